@@ -1,0 +1,105 @@
+cmake_minimum_required(VERSION 3.18)
+project(freeswing VERSION 0.1.0 LANGUAGES CXX)
+
+# One build serves three consumers: the Python extension (scikit-build-core), the compiled apps,
+# and the GoogleTest suite. Sources are globbed so that a new concept is one new file.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(FREESWING_BUILD_TESTS "Build the GoogleTest suite" OFF)
+option(FREESWING_BUILD_PYTHON "Build the pybind11 module freeswing._core" ON)
+option(FREESWING_BUILD_APPS "Build the compiled command-line apps" ON)
+option(FREESWING_DEV_INPLACE "Copy _core into python/freeswing after each build (development)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(ompl QUIET)
+
+if(TARGET yaml-cpp::yaml-cpp)
+  set(FREESWING_YAML yaml-cpp::yaml-cpp)
+else()
+  set(FREESWING_YAML yaml-cpp)
+endif()
+
+file(GLOB FREESWING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
+add_library(freeswing_core STATIC ${FREESWING_SOURCES})
+target_include_directories(freeswing_core PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+find_library(OROCOS_KDL_LIB NAMES orocos-kdl HINTS ${orocos_kdl_LIBRARY_DIRS})
+target_link_libraries(freeswing_core PUBLIC Eigen3::Eigen ${OROCOS_KDL_LIB} ${urdfdom_LIBRARIES}
+  ${FREESWING_YAML} OpenMP::OpenMP_CXX)
+if(ompl_FOUND OR OMPL_FOUND)
+  target_include_directories(freeswing_core PUBLIC ${OMPL_INCLUDE_DIRS})
+  target_link_libraries(freeswing_core PUBLIC ${OMPL_LIBRARIES})
+  target_compile_definitions(freeswing_core PUBLIC FREESWING_HAVE_OMPL=1)
+endif()
+target_compile_options(freeswing_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_compile_definitions(freeswing_core PUBLIC
+  FREESWING_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+if(FREESWING_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  if(NOT pybind11_DIR)
+    execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
+      OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+  endif()
+  find_package(pybind11 CONFIG REQUIRED)
+  file(GLOB FREESWING_BINDINGS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/bindings/*.cpp)
+  pybind11_add_module(_core ${FREESWING_BINDINGS})
+  target_link_libraries(_core PRIVATE freeswing_core)
+  install(TARGETS _core LIBRARY DESTINATION freeswing)
+  if(FREESWING_DEV_INPLACE)
+    add_custom_command(TARGET _core POST_BUILD COMMAND ${CMAKE_COMMAND} -E copy
+      $<TARGET_FILE:_core> ${CMAKE_CURRENT_SOURCE_DIR}/python/freeswing/)
+  endif()
+endif()
+
+if(FREESWING_BUILD_APPS)
+  file(GLOB FREESWING_APPS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
+  foreach(app_src ${FREESWING_APPS})
+    get_filename_component(app ${app_src} NAME_WE)
+    string(REPLACE "_" "-" app_name ${app})
+    add_executable(${app_name} ${app_src})
+    target_link_libraries(${app_name} PRIVATE freeswing_core)
+    if(SKBUILD)
+      # Installed into the environment's bin/ beside the `freeswing` console script.
+      install(TARGETS ${app_name} RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
+    else()
+      install(TARGETS ${app_name} RUNTIME DESTINATION bin)
+    endif()
+  endforeach()
+endif()
+
+if(FREESWING_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB FREESWING_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/*.cpp)
+  add_executable(freeswing_tests ${FREESWING_TESTS})
+  target_link_libraries(freeswing_tests PRIVATE freeswing_core GTest::gtest GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(freeswing_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 60)
+  file(GLOB FREESWING_BENCH CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+  foreach(b_src ${FREESWING_BENCH})
+    get_filename_component(b ${b_src} NAME_WE)
+    add_executable(${b} ${b_src})
+    target_link_libraries(${b} PRIVATE freeswing_core)
+  endforeach()
+endif()
+
+if(SKBUILD)
+  # Robots and scenarios ship in the wheel as freeswing/data (see python/freeswing/data.py).
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/data/ DESTINATION freeswing/data)
+endif()

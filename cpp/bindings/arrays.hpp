@@ -1,0 +1,54 @@
+#pragma once
+// numpy ⇄ C++ helpers for batched calls: shape checks whose messages name the argument.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <string>
+#include <vector>
+
+#include "freeswing/error.hpp"
+#include "freeswing/robot.hpp"
+
+namespace freeswing::py {
+
+namespace pyb = pybind11;
+using DArray = pyb::array_t<double, pyb::array::c_style | pyb::array::forcecast>;
+
+// Converts any array-like to a C-contiguous float64 array, or throws InputError naming arg.
+inline DArray as_darray(const pyb::handle& obj, const std::string& arg) {
+  DArray a = DArray::ensure(obj);  // null (error cleared) when not convertible
+  if (!a) throw InputError(arg + ": expected a numeric array");
+  return a;
+}
+
+// A batch of configurations: (n,) → N = 1 and single = true, or (N, n).
+struct Batch {
+  DArray a;
+  std::int64_t N = 0;
+  bool single = false;
+  const double* data() const { return a.data(); }
+};
+
+inline Batch as_batch(const pyb::handle& obj, int n, const std::string& arg) {
+  Batch b;
+  b.a = as_darray(obj, arg);
+  if (b.a.ndim() == 1) {
+    require(b.a.shape(0) == n, arg + ": expected " + std::to_string(n) +
+                                   " joint angles, got shape (" + std::to_string(b.a.shape(0)) + ",)");
+    b.N = 1;
+    b.single = true;
+  } else if (b.a.ndim() == 2) {
+    require(b.a.shape(1) == n, arg + ": expected shape (N, " + std::to_string(n) + "), got (" +
+                                   std::to_string(b.a.shape(0)) + ", " +
+                                   std::to_string(b.a.shape(1)) + ")");
+    b.N = b.a.shape(0);
+  } else {
+    throw InputError(arg + ": expected shape (" + std::to_string(n) + ",) or (N, " +
+                     std::to_string(n) + "), got " + std::to_string(b.a.ndim()) + " dimensions");
+  }
+  return b;
+}
+
+inline DArray new_array(std::vector<pyb::ssize_t> shape) { return DArray(shape); }
+
+}  // namespace freeswing::py

@@ -1,0 +1,232 @@
+// freeswing._core: InputError, Robot (loaders, fk, positions, jacobian, mass_matrix),
+// degraded_indices, thread control.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "arrays.hpp"
+#include "freeswing/batch.hpp"
+#include "freeswing/parallel.hpp"
+#include "registry.hpp"
+
+namespace freeswing::py {
+
+namespace {
+
+// Failed/locked joint(s): None, an int (1-based), a name ("J2"), or a list of those.
+JointMask locked_mask(const Robot& r, const pyb::handle& obj, const std::string& arg) {
+  if (obj.is_none()) return 0;
+  auto one = [&](const pyb::handle& h) -> int {
+    if (pyb::isinstance<pyb::bool_>(h)) throw InputError(arg + ": expected a joint number or name");
+    if (pyb::isinstance<pyb::int_>(h)) return r.joint_index(h.cast<int>(), arg);
+    if (pyb::isinstance<pyb::str>(h)) return r.joint_index(h.cast<std::string>(), arg);
+    if (pyb::hasattr(h, "__index__")) return r.joint_index(h.attr("__index__")().cast<int>(), arg);
+    throw InputError(arg + ": expected a joint number (1-based) or a name like 'J2'");
+  };
+  if (pyb::isinstance<pyb::list>(obj) || pyb::isinstance<pyb::tuple>(obj)) {
+    JointMask m = 0;
+    for (auto h : obj) m |= 1u << one(h);
+    return m;
+  }
+  return 1u << one(obj);
+}
+
+}  // namespace
+
+JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg) {
+  return locked_mask(r, obj, arg);
+}
+
+}  // namespace freeswing::py
+
+using namespace freeswing;
+using namespace freeswing::py;
+
+FREESWING_BINDING(robot, 0) {
+  static pyb::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  (void)input_error;
+
+  m.def("num_threads", &num_threads, "Threads used by the batched C++ loops.");
+  m.def("set_num_threads", &set_num_threads, pyb::arg("n"),
+        "Set the threads of the batched C++ loops (n <= 0: all cores). Results do not depend on it.");
+
+  pyb::class_<Robot>(m, "Robot", "A serial chain of revolute joints (C++ core).")
+      .def_static("from_file", &Robot::from_file, pyb::arg("path"),
+                  "Load a robot from a YAML DH file (.yaml/.yml) or a URDF file (.urdf).")
+      .def_static("from_urdf_string", &Robot::from_urdf_string, pyb::arg("xml"),
+                  pyb::arg("source") = "<string>")
+      .def_property_readonly("n", &Robot::n)
+      .def_property_readonly("name", &Robot::name)
+      .def_property_readonly("joint_names",
+                             [](const Robot& r) {
+                               std::vector<std::string> v;
+                               for (auto& j : r.joints()) v.push_back(j.name);
+                               return v;
+                             })
+      .def_property_readonly("joint_labels",
+                             [](const Robot& r) {
+                               std::vector<std::string> v;
+                               for (auto& j : r.joints()) v.push_back(j.label.empty() ? j.name : j.label);
+                               return v;
+                             })
+      .def_property_readonly("lower", &Robot::lower, "Lower joint limits (rad).")
+      .def_property_readonly("upper", &Robot::upper, "Upper joint limits (rad).")
+      .def_property_readonly("max_velocity",
+                             [](const Robot& r) {
+                               Eigen::VectorXd v(r.n());
+                               for (int i = 0; i < r.n(); ++i) v(i) = r.joints()[i].max_velocity;
+                               return v;
+                             }, "Joint speed limits (rad/s, 0 = not given).")
+      .def_property_readonly("max_acceleration",
+                             [](const Robot& r) {
+                               Eigen::VectorXd v(r.n());
+                               for (int i = 0; i < r.n(); ++i) v(i) = r.joints()[i].max_acceleration;
+                               return v;
+                             }, "Joint acceleration limits (rad/s², 0 = not given).")
+      .def_property_readonly("link_masses",
+                             [](const Robot& r) {
+                               Eigen::VectorXd v(r.n());
+                               for (int i = 0; i < r.n(); ++i) v(i) = r.links()[i].mass;
+                               return v;
+                             })
+      .def("joint_index",
+           [](const Robot& r, const pyb::object& j) {
+             return __builtin_ctz(locked_mask(r, j, "joint"));
+           },
+           pyb::arg("joint"), "0-based index of a joint given as 1-based number or name.")
+      .def(
+          "fk",
+          [](const Robot& r, const pyb::object& q) {
+            Batch b = as_batch(q, r.n(), "q");
+            check_batch(r, b.data(), b.N, "q");
+            DArray out = b.single ? new_array({4, 4}) : new_array({b.N, 4, 4});
+            {
+              pyb::gil_scoped_release nogil;
+              fk_batch(r, b.data(), b.N, out.mutable_data());
+            }
+            return out;
+          },
+          pyb::arg("q"), "End-effector pose: (n,) → (4, 4) or (N, n) → (N, 4, 4).")
+      .def(
+          "positions",
+          [](const Robot& r, const pyb::object& q) {
+            Batch b = as_batch(q, r.n(), "Q");
+            check_batch(r, b.data(), b.N, "Q");
+            DArray out = b.single ? new_array({3}) : new_array({b.N, 3});
+            {
+              pyb::gil_scoped_release nogil;
+              positions_batch(r, b.data(), b.N, out.mutable_data());
+            }
+            return out;
+          },
+          pyb::arg("Q"), "End-effector positions: (N, n) → (N, 3).")
+      .def(
+          "jacobian",
+          [](const Robot& r, const pyb::object& q) {
+            Batch b = as_batch(q, r.n(), "q");
+            check_batch(r, b.data(), b.N, "q");
+            DArray out = b.single ? new_array({6, r.n()}) : new_array({b.N, 6, r.n()});
+            {
+              pyb::gil_scoped_release nogil;
+              jacobian_batch(r, b.data(), b.N, out.mutable_data());
+            }
+            return out;
+          },
+          pyb::arg("q"), "Geometric Jacobian, base frame, rows [v; ω]: (6, n) or (N, 6, n).")
+      .def(
+          "joint_frames",
+          [](const Robot& r, const pyb::object& q) {
+            Batch b = as_batch(q, r.n(), "q");
+            require(b.single, "q: joint_frames takes one configuration of shape (n,)");
+            check_batch(r, b.data(), 1, "q");
+            std::vector<Frame> F(r.n() + 1);
+            joint_frames(r, b.data(), F.data());
+            DArray out = new_array({r.n() + 1, 4, 4});
+            for (int i = 0; i <= r.n(); ++i)
+              Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(out.mutable_data() + 16 * i) =
+                  F[i].matrix();
+            return out;
+          },
+          pyb::arg("q"), "Frames 0..n: frame i < n has joint i+1's axis as z; frame n is the end-effector.")
+      .def(
+          "body_frames",
+          [](const Robot& r, const pyb::object& q) {
+            Batch b = as_batch(q, r.n(), "q");
+            require(b.single, "q: body_frames takes one configuration of shape (n,)");
+            check_batch(r, b.data(), 1, "q");
+            std::vector<Frame> F(r.n() + 1);
+            joint_frames(r, b.data(), F.data());
+            DArray out = new_array({r.n(), 4, 4});
+            for (int i = 0; i < r.n(); ++i) {
+              Eigen::Matrix4d T = F[i].matrix();
+              T.topLeftCorner<3, 3>() *=
+                  Eigen::AngleAxisd(b.data()[i], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+              Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(out.mutable_data() + 16 * i) =
+                  T * r.body(i).matrix();
+            }
+            return out;
+          },
+          pyb::arg("q"), "Link body frames 1..n (where each link's COM and inertia are given).")
+      .def_property_readonly("link_coms", [](const Robot& r) {
+            Eigen::MatrixXd c(r.n(), 3);
+            for (int i = 0; i < r.n(); ++i) c.row(i) = r.links()[i].com.transpose();
+            return c; }, "Link COMs (n, 3) in their body frames (m).")
+      .def_property_readonly("link_inertias", [](const Robot& r) {
+            std::vector<Eigen::Matrix3d> v;
+            for (int i = 0; i < r.n(); ++i) v.push_back(r.links()[i].inertia);
+            return v; }, "Link inertias about their COMs in body axes (kg m^2).")
+      .def(
+          "fk_kdl",
+          [](const Robot& r, const Eigen::VectorXd& q) {
+            r.check_q(q, "q");
+            return fk_kdl(r, q).matrix();
+          },
+          pyb::arg("q"), "End-effector pose from KDL's solver (reference implementation).")
+      .def(
+          "jacobian_kdl",
+          [](const Robot& r, const Eigen::VectorXd& q) {
+            r.check_q(q, "q");
+            return jacobian_kdl(r, q);
+          },
+          pyb::arg("q"), "Jacobian from KDL's solver (reference implementation).")
+      .def(
+          "mass_matrix",
+          [](const Robot& r, const pyb::object& q) {
+            Batch b = as_batch(q, r.n(), "q");
+            require(b.single, "q: mass_matrix takes one configuration of shape (n,)");
+            check_batch(r, b.data(), 1, "q");
+            return mass_matrix(r, Eigen::Map<const Eigen::VectorXd>(b.data(), r.n()));
+          },
+          pyb::arg("q"), "Joint-space inertia matrix M(q) (n, n) from KDL::ChainDynParam.")
+      .def("__repr__", [](const Robot& r) {
+        return "<freeswing.Robot '" + r.name() + "' with " + std::to_string(r.n()) + " joints>";
+      });
+
+  m.def(
+      "degraded_indices",
+      [](const Robot& r, const pyb::object& Q, const pyb::object& failed_joint,
+         double characteristic_length) {
+        require(std::isfinite(characteristic_length) && characteristic_length >= 0,
+                "characteristic_length: must be a finite length >= 0 (0 = no scaling)");
+        const JointMask mask = locked_mask(r, failed_joint, "failed_joint");
+        Batch b = as_batch(Q, r.n(), "Q");
+        check_batch(r, b.data(), b.N, "Q");
+        std::vector<pyb::ssize_t> shape;
+        if (!b.single) shape.push_back(b.N);
+        DArray w(shape), k(shape), s(shape);
+        {
+          pyb::gil_scoped_release nogil;
+          indices_batch(r, b.data(), b.N, mask, characteristic_length, w.mutable_data(),
+                        k.mutable_data(), s.mutable_data());
+        }
+        pyb::dict d;
+        d["manipulability"] = w;
+        d["condition_number"] = k;
+        d["min_singular_value"] = s;
+        return d;
+      },
+      pyb::arg("robot"), pyb::arg("Q"), pyb::arg("failed_joint") = pyb::none(),
+      pyb::arg("characteristic_length") = 0.0,
+      "Degraded manipulability, condition number and minimum singular value of the Jacobian "
+      "with the failed (locked) joint(s) removed. failed_joint: 1-based number, 'J2', a list, or "
+      "None. Returns a dict of (N,) arrays (scalars for a single (n,) configuration).");
+}

@@ -1,0 +1,78 @@
+#pragma once
+// A serial chain of revolute joints, in one canonical form shared by every loader:
+//
+//   T(q) = P0 · Rz(q1) · P1 · Rz(q2) · P2 · … · Rz(qn) · Pn
+//
+// P0 is the base frame, Pi the fixed transform after joint i (Pn includes the tool). Joint i
+// rotates about the z axis of the frame just before Rz(qi) ("joint frame" i−1). Standard DH is
+// Pi = Rz(offset)·Tz(d)·Tx(a)·Rx(α); modified DH and URDF are brought to the same form by the
+// loaders. Link i's inertial data are stored in its body frame Bi = (frame after Rz(qi))·Ei.
+// The KDL chain (segments with RotZ joints, tips Pi) is built from this form.
+#include <Eigen/Dense>
+#include <kdl/chain.hpp>
+#include <string>
+#include <vector>
+
+namespace freeswing {
+
+constexpr int kMaxJoints = 12;  // fixed-size kernels are sized for this
+
+struct Joint {
+  std::string name;      // "J1".."Jn"
+  std::string label;     // the source file's own name for the joint (URDF), may be empty
+  double lower = -M_PI;  // rad
+  double upper = M_PI;   // rad
+  double max_velocity = 0.0;      // rad/s, 0 = not given
+  double max_acceleration = 0.0;  // rad/s^2, 0 = not given
+  double max_torque = 0.0;        // N·m, 0 = not given
+};
+
+struct LinkInertia {
+  double mass = 0.0;                                   // kg
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();       // m, in the body frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();   // kg·m², about the COM, body axes
+};
+
+class Robot {
+ public:
+  Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isometry3d> after,
+        std::vector<Eigen::Isometry3d> body, std::vector<LinkInertia> links,
+        std::vector<Joint> joints);
+
+  // Loaders: YAML DH file (.yaml/.yml) or URDF (.urdf), chosen by extension.
+  static Robot from_file(const std::string& path);
+  static Robot from_yaml(const std::string& path);
+  static Robot from_urdf(const std::string& path);
+  static Robot from_urdf_string(const std::string& xml, const std::string& source = "<string>");
+
+  int n() const { return static_cast<int>(joints_.size()); }
+  const std::string& name() const { return name_; }
+  const std::vector<Joint>& joints() const { return joints_; }
+  const std::vector<LinkInertia>& links() const { return links_; }
+  const Eigen::Isometry3d& base() const { return base_; }
+  const Eigen::Isometry3d& after(int i) const { return after_[i]; }  // P_{i+1}, 0-based joint i
+  const Eigen::Isometry3d& body(int i) const { return body_[i]; }    // E_{i+1}
+  const KDL::Chain& chain() const { return chain_; }
+  Eigen::VectorXd lower() const;
+  Eigen::VectorXd upper() const;
+
+  // Resolves a user joint reference: "J3", "3" or a joint name → 0-based index.
+  int joint_index(const std::string& ref, const std::string& argname = "joint") const;
+  int joint_index(int one_based, const std::string& argname = "joint") const;
+
+  // Checks a configuration's size and finiteness; the message names `argname`.
+  void check_q(const Eigen::Ref<const Eigen::VectorXd>& q, const std::string& argname = "q") const;
+
+ private:
+  void build_chain();
+
+  std::string name_;
+  Eigen::Isometry3d base_;
+  std::vector<Eigen::Isometry3d> after_;
+  std::vector<Eigen::Isometry3d> body_;
+  std::vector<LinkInertia> links_;
+  std::vector<Joint> joints_;
+  KDL::Chain chain_;
+};
+
+}  // namespace freeswing

@@ -1,0 +1,21 @@
+"""freeswing — free-swinging joint failure treatment and fault-tolerant path planning for
+redundant space manipulators.
+
+Angles are radians everywhere in the API; user-facing joint numbers are 1-based (J1..Jn).
+"""
+from __future__ import annotations
+
+from . import _core
+from ._core import InputError, Robot, degraded_indices, num_threads, set_num_threads
+from .data import data_path
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "InputError",
+    "Robot",
+    "data_path",
+    "degraded_indices",
+    "num_threads",
+    "set_num_threads",
+]
