@@ -42,8 +42,7 @@ using namespace freeswing;
 using namespace freeswing::py;
 
 FREESWING_BINDING(robot, 0) {
-  static pyb::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
-  (void)input_error;
+  pyb::register_exception<InputError>(m, "InputError", PyExc_ValueError);
 
   m.def("num_threads", &num_threads, "Threads used by the batched C++ loops.");
   m.def("set_num_threads", &set_num_threads, pyb::arg("n"),
