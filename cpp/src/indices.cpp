@@ -1,6 +1,6 @@
 #include "freeswing/indices.hpp"
 
-#include <Eigen/SVD>
+#include "freeswing/singular_values.hpp"
 #include <limits>
 
 namespace freeswing {
@@ -20,8 +20,7 @@ DegradedIndices degraded_indices(const JacobianMat& J, JointMask locked, double 
     out.condition_number = std::numeric_limits<double>::infinity();
     return out;
   }
-  Eigen::JacobiSVD<JacobianMat> svd(Jf);
-  const auto& s = svd.singularValues();
+  const SmallVec s = singular_values(Jf);
   double w = 1.0;
   for (int i = 0; i < r; ++i) w *= s(i);
   out.manipulability = w;
