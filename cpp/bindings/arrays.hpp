@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "freeswing/error.hpp"
+#include "freeswing/indices.hpp"
 #include "freeswing/robot.hpp"
 
 namespace freeswing::py {
@@ -48,6 +49,9 @@ inline Batch as_batch(const pyb::handle& obj, int n, const std::string& arg) {
   }
   return b;
 }
+
+// Joint argument(s): None, a 1-based int, a name ("J2") or a list → mask (bind_robot.cpp).
+JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
 
 inline DArray new_array(std::vector<pyb::ssize_t> shape) { return DArray(shape); }
 
