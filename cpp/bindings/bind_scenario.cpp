@@ -1,0 +1,81 @@
+// Scenario files: parsed and validated in C++ (shared with the compiled app), handed to Python
+// as a nested dict (angles in radians, as inside the library).
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "arrays.hpp"
+#include "freeswing/scenario.hpp"
+#include "registry.hpp"
+
+using namespace freeswing;
+using namespace freeswing::py;
+
+namespace {
+pyb::object opt(const std::optional<double>& v) { return v ? pyb::cast(*v) : pyb::none(); }
+}  // namespace
+
+FREESWING_BINDING(scenario, 6) {
+  m.def(
+      "load_scenario",
+      [](const std::string& path, const std::string& data_dir) {
+        const Scenario s = load_scenario(path, data_dir);
+        pyb::dict d;
+        d["path"] = s.path;
+        d["name"] = s.name;
+        d["description"] = s.description;
+        d["robot_path"] = s.robot_path;
+        d["failed_joint"] = s.failed_joint;
+        d["q_at_failure"] = s.q_at_failure;
+        d["dq_at_failure"] = s.dq_at_failure;
+        d["seed"] = s.seed;
+        pyb::dict la;
+        la["step"] = s.lock_angle.step;
+        la["range"] = s.lock_angle.range ? pyb::cast(*s.lock_angle.range) : pyb::none();
+        la["thresholds"] = pyb::make_tuple(s.lock_angle.w_min, s.lock_angle.kappa_max, s.lock_angle.s_min);
+        la["samples"] = s.lock_angle.samples;
+        la["seeds"] = s.lock_angle.seeds;
+        la["cell"] = s.lock_angle.cell;
+        la["characteristic_length"] = s.lock_angle.characteristic_length;
+        d["lock_angle"] = la;
+        pyb::dict ad;
+        ad["controller"] = s.adjustment.controller;
+        ad["omega_n"] = opt(s.adjustment.omega_n);
+        ad["zeta"] = opt(s.adjustment.zeta);
+        ad["friction"] = opt(s.adjustment.friction);
+        ad["dt"] = s.adjustment.dt;
+        ad["t_max"] = s.adjustment.t_max;
+        ad["gravity"] = s.adjustment.gravity;
+        d["adjustment"] = ad;
+        pyb::dict mp;
+        mp["mode"] = s.map.mode;
+        mp["cell"] = s.map.cell;
+        mp["box"] = s.map.box ? pyb::cast(Eigen::VectorXd(*s.map.box)) : pyb::none();
+        mp["samples"] = s.map.samples;
+        mp["kappa_scale"] = s.map.kappa_scale;
+        d["map"] = mp;
+        pyb::dict pl;
+        pl["planner"] = s.planning.planner;
+        pl["compare_with"] = s.planning.compare_with;
+        pl["r"] = s.planning.r;
+        pl["u_min"] = s.planning.u_min;
+        pl["reduce"] = s.planning.reduce;
+        pyb::list tasks;
+        for (const auto& t : s.planning.tasks) {
+          pyb::dict td;
+          td["name"] = t.name;
+          td["start"] = t.start ? pyb::cast(Eigen::Vector3d(*t.start)) : pyb::none();
+          td["goal"] = t.goal;
+          tasks.append(td);
+        }
+        pl["tasks"] = tasks;
+        d["planning"] = pl;
+        pyb::dict tr;
+        tr["ds"] = s.trajectory.ds;
+        tr["dt"] = s.trajectory.dt;
+        tr["path_tolerance"] = s.trajectory.path_tolerance;
+        d["trajectory"] = tr;
+        return d;
+      },
+      pyb::arg("path"), pyb::arg("data_dir") = "",
+      "Load and validate a scenario YAML file; errors name the field. Returns a nested dict.");
+}

@@ -1,0 +1,28 @@
+# ssrms_bupt with J1 free-swinging; configuration at failure as in paper_j2.yaml.
+name: bupt_j1
+description: ssrms_bupt with J1 free-swinging, same configuration at failure as paper_j2.
+robot: ../robots/ssrms_bupt.yaml
+failed_joint: J1
+q_at_failure_deg: [116.564965, 60.000000, 44.653440, 105.429059, -76.508486, -87.304642, 168.683867]
+dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]
+seed: 1
+lock_angle:
+  step_deg: 1
+  thresholds: {manipulability: 100, condition_number: 9, min_singular_value: 0.85}
+  samples: 50000
+  seeds: 3
+  cell: 0.5
+adjustment:
+  controller: pd-shooting
+map:
+  mode: fixed-attitude
+  cell: 0.5
+planning:
+  planner: astar-ikpi
+  compare_with: [astar]
+  r: 5
+  u_min: 1.2
+  reduce: true
+  tasks:
+    - {name: paper_goal, goal: [4.50, 2.40, 0.30]}
+trajectory: {ds: 0.01, dt: 0.05, path_tolerance: 0.001}
