@@ -1,0 +1,97 @@
+// freeswing-treat SCENARIO --out DIR — the whole failure treatment without Python (figures
+// aside): the same pipeline as `freeswing treat`, deterministic for the scenario's seed.
+//
+// Writes DIR/summary.json and DIR/*.csv (each whole or not at all) and prints one status line
+// on stdout: a JSON object with "status", "exit_code" and the key numbers.
+// Exit codes: 0 done, 2 bad input (the message names the file and field), 3 infeasible (no lock
+// angle, no path), 1 internal error.
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+
+#include "freeswing/error.hpp"
+#include "freeswing/json_writer.hpp"
+#include "freeswing/treatment_report.hpp"
+
+using namespace freeswing;
+
+namespace {
+
+int usage(const char* msg) {
+  if (msg) std::fprintf(stderr, "freeswing-treat: error: %s\n", msg);
+  std::fprintf(stderr, "usage: freeswing-treat SCENARIO.yaml --out DIR [--quiet]\n");
+  return 2;
+}
+
+void status_line(const std::string& status, int code, const std::string& message,
+                 const TreatmentResult* r) {
+  JsonWriter j;
+  j.begin_object().field("tool", "freeswing-treat").field("status", status).field("exit_code", code);
+  j.field("message", message);
+  if (r && r->lock.ok) {
+    j.field("best_angle_deg", r->lock.best_angle * 180 / M_PI);
+    j.field("passive_final_deg", r->passive.passive_final * 180 / M_PI);
+    j.field("ee_position_error_m", r->ee_position_error);
+    for (const auto& T : r->tasks)
+      if (T.name == r->tasks.front().name) j.field("path_found", T.main.found).field("min_ikpi", T.main.min_ikpi);
+  }
+  j.end_object();
+  std::cout << j.str() << std::endl;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scenario_path, out_dir;
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out") {
+      if (++i >= argc) return usage("--out needs a folder");
+      out_dir = argv[i];
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else if (a == "-h" || a == "--help") {
+      usage(nullptr);
+      return 0;
+    } else if (!a.empty() && a[0] == '-') {
+      return usage(("unknown option " + a).c_str());
+    } else if (scenario_path.empty()) {
+      scenario_path = a;
+    } else {
+      return usage("more than one scenario given");
+    }
+  }
+  if (scenario_path.empty()) return usage("no scenario file given");
+  if (out_dir.empty()) return usage("--out DIR is required");
+  try {
+    const Scenario s = load_scenario(scenario_path, FREESWING_DATA_DIR);
+    std::filesystem::create_directories(out_dir);
+    TreatmentOptions opt;
+    if (!quiet)
+      opt.progress = [last = std::string()](const char* stage, double) mutable {
+        if (stage != last) std::fprintf(stderr, "freeswing-treat: %s\n", stage), last = stage;
+      };
+    const TreatmentResult r = treat(s, opt);
+    const Robot robot = Robot::from_file(s.robot_path);
+    bool ok = write_file_atomic((std::filesystem::path(out_dir) / "summary.json").string(),
+                                treatment_summary_json(s, r) + "\n");
+    for (const auto& f : treatment_series_csv(robot, r))
+      ok = ok && write_file_atomic((std::filesystem::path(out_dir) / f.name).string(), f.text);
+    if (!ok) {
+      status_line("error", 1, "cannot write to " + out_dir, &r);
+      return 1;
+    }
+    status_line(r.status == 0 ? "done" : "infeasible", r.status, r.message, &r);
+    return r.status;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "freeswing-treat: error: %s\n", e.what());
+    status_line("bad-input", 2, e.what(), nullptr);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "freeswing-treat: internal error: %s\n", e.what());
+    status_line("error", 1, e.what(), nullptr);
+    return 1;
+  }
+}

@@ -1,0 +1,155 @@
+// The lock-angle study (SPEC §3).
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include "arrays.hpp"
+#include "freeswing/lock_angle_study.hpp"
+#include "registry.hpp"
+
+using namespace freeswing;
+using namespace freeswing::py;
+
+namespace {
+
+Frame pose_from(const pyb::object& obj) {
+  DArray P = as_darray(obj, "pose");
+  require(P.ndim() == 2 && P.shape(0) == 4 && P.shape(1) == 4, "pose: expected a (4, 4) homogeneous transform");
+  Frame F;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) F.R(i, j) = P.at(i, j);
+    F.p(i) = P.at(i, 3);
+  }
+  return F;
+}
+
+pyb::dict indices_dict(const DegradedIndices& d) {
+  pyb::dict o;
+  o["manipulability"] = d.manipulability;
+  o["condition_number"] = d.condition_number;
+  o["min_singular_value"] = d.min_singular_value;
+  return o;
+}
+
+}  // namespace
+
+FREESWING_BINDING(lock_angle, 7) {
+  m.def(
+      "lock_angle_study",
+      [](const Robot& r, const pyb::object& failed_joint, const pyb::object& pose_obj,
+         const Eigen::VectorXd& q_failure, double step, const pyb::object& range,
+         std::tuple<double, double, double> thresholds, std::int64_t samples, int seeds,
+         std::uint64_t seed, double cell, double tie_sigma, double characteristic_length,
+         bool converge, double converge_tol, std::int64_t max_samples, const pyb::object& progress) {
+        const JointMask mask = parse_locked(r, failed_joint, "failed_joint");
+        require(mask && !(mask & (mask - 1)), "failed_joint: give exactly one joint");
+        const Frame pose = pose_from(pose_obj);
+        LockAngleOptions o;
+        o.step = step;
+        if (!range.is_none()) {
+          auto rg = range.cast<std::pair<double, double>>();
+          o.has_range = true, o.range_lo = rg.first, o.range_hi = rg.second;
+        }
+        std::tie(o.w_min, o.kappa_max, o.s_min) = thresholds;
+        o.samples = samples, o.seeds = seeds, o.seed = seed, o.cell = cell, o.tie_sigma = tie_sigma;
+        o.char_length = characteristic_length;
+        o.converge = converge, o.converge_tol = converge_tol, o.max_samples = max_samples;
+        std::function<void(const char*, double)> cb;
+        if (!progress.is_none()) {
+          cb = [progress](const char* s, double f) {
+            pyb::gil_scoped_acquire gil;
+            progress(s, f);
+          };
+          o.progress = cb;
+        }
+        LockAngleResult R;
+        {
+          pyb::gil_scoped_release nogil;
+          R = lock_angle_study(r, __builtin_ctz(mask), pose, q_failure, o);
+        }
+        pyb::dict d;
+        d["ok"] = R.ok;
+        d["message"] = R.message;
+        d["failed_joint"] = r.joints()[R.locked].name;
+        d["angles"] = R.angles;
+        const int n = r.n();
+        Eigen::MatrixXd A(R.set_a.size(), n);
+        Eigen::VectorXi ai(R.set_a.size());
+        Eigen::VectorXd w(R.set_a.size()), k(R.set_a.size()), s(R.set_a.size());
+        Eigen::Matrix<bool, Eigen::Dynamic, 1> inb(R.set_a.size());
+        for (size_t i = 0; i < R.set_a.size(); ++i) {
+          A.row(i) = R.set_a[i].q.transpose();
+          ai(i) = R.set_a[i].angle_index;
+          w(i) = R.set_a[i].indices.manipulability;
+          k(i) = R.set_a[i].indices.condition_number;
+          s(i) = R.set_a[i].indices.min_singular_value;
+          inb(i) = R.set_a[i].in_b;
+        }
+        pyb::dict sa;
+        sa["q"] = A;
+        sa["angle_index"] = ai;
+        sa["manipulability"] = w;
+        sa["condition_number"] = k;
+        sa["min_singular_value"] = s;
+        sa["in_b"] = inb;
+        d["set_a"] = sa;
+        d["set_a_count"] = R.set_a_count;
+        d["set_b_count"] = R.set_b_count;
+        d["set_c_count"] = R.set_c_count;
+        pyb::list cands;
+        for (const auto& c : R.candidates) {
+          pyb::dict cd;
+          cd["angle"] = c.angle;
+          cd["volume_m3"] = c.volume;
+          cd["volume_std_m3"] = c.volume_std;
+          cd["volumes_m3"] = c.volumes;
+          cd["configurations"] = c.configurations;
+          cd["tied"] = c.tied;
+          cd["best_ikpi"] = c.best_ikpi;
+          cands.append(cd);
+        }
+        d["candidates"] = cands;
+        pyb::dict g;
+        g["origin"] = R.grid.origin;
+        g["cell"] = R.grid.cell;
+        g["shape"] = R.grid.shape;
+        d["grid"] = g;
+        d["samples"] = R.samples;
+        d["seeds"] = seeds;
+        d["best"] = R.best;
+        d["best_angle"] = R.best_angle;
+        d["best_configuration"] = R.best_q;
+        if (R.ok) d["best_indices"] = indices_dict(R.set_a[R.candidates[R.best].best_configuration].indices);
+        d["best_by_index"] = pyb::dict();
+        if (R.best_by_w >= 0) {
+          pyb::dict bb;
+          auto one = [&](int i) {
+            pyb::dict e = indices_dict(R.set_a[i].indices);
+            e["angle"] = R.angles[R.set_a[i].angle_index];
+            return e;
+          };
+          bb["manipulability"] = one(R.best_by_w);
+          bb["condition_number"] = one(R.best_by_kappa);
+          bb["min_singular_value"] = one(R.best_by_s);
+          d["best_by_index"] = bb;
+        }
+        pyb::list conv;
+        for (const auto& c : R.convergence) conv.append(pyb::make_tuple(c.samples, c.best_volume, c.best_angle));
+        d["convergence"] = conv;
+        pyb::dict t;
+        t["ik_s"] = R.time_ik;
+        t["volume_s"] = R.time_volume;
+        t["total_s"] = R.time_total;
+        d["timings"] = t;
+        return d;
+      },
+      pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("pose"), pyb::arg("q_failure"),
+      pyb::arg("step") = M_PI / 180.0, pyb::arg("range") = pyb::none(),
+      pyb::arg("thresholds") = std::make_tuple(100.0, 9.0, 0.85), pyb::arg("samples") = 50000,
+      pyb::arg("seeds") = 3, pyb::arg("seed") = 1, pyb::arg("cell") = 0.5, pyb::arg("tie_sigma") = 2.0,
+      pyb::arg("characteristic_length") = 0.0, pyb::arg("converge") = false,
+      pyb::arg("converge_tol") = 0.01, pyb::arg("max_samples") = 3200000,
+      pyb::arg("progress") = pyb::none(),
+      "The lock-angle study of SPEC §3 (radians). Returns a dict; ok=False with a message when no "
+      "angle qualifies.");
+}

@@ -1,0 +1,188 @@
+#include "freeswing/treatment.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "freeswing/error.hpp"
+#include "freeswing/reduced_model.hpp"
+
+namespace freeswing {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Stopwatch {
+  Clock::time_point t0 = Clock::now();
+  double lap() {
+    const auto t = Clock::now();
+    const double s = std::chrono::duration<double>(t - t0).count();
+    t0 = t;
+    return s;
+  }
+};
+
+Eigen::Vector3d rot_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  Eigen::AngleAxisd aa(A * B.transpose());
+  return aa.angle() * aa.axis();
+}
+
+}  // namespace
+
+TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
+  TreatmentResult R;
+  auto progress = [&](const char* st, double f) {
+    if (topt.progress) topt.progress(st, f);
+  };
+  Stopwatch sw;
+  const Robot robot = Robot::from_file(s.robot_path);
+  R.robot_name = robot.name();
+  const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
+  R.failed = k;
+  if (s.q_at_failure.size() != robot.n())
+    throw InputError(s.path + ": field 'q_at_failure_deg': expected " + std::to_string(robot.n()) +
+                     " angles for robot '" + robot.name() + "', got " + std::to_string(s.q_at_failure.size()));
+  for (int i = 0; i < robot.n(); ++i)
+    if (s.q_at_failure(i) < robot.joints()[i].lower - 1e-9 || s.q_at_failure(i) > robot.joints()[i].upper + 1e-9)
+      throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
+                       " is outside its joint limits");
+  R.pose_at_failure = fk(robot, s.q_at_failure.data());
+
+  // 1. Lock-angle study.
+  LockAngleOptions lo;
+  lo.step = s.lock_angle.step;
+  if (s.lock_angle.range) lo.has_range = true, lo.range_lo = s.lock_angle.range->first, lo.range_hi = s.lock_angle.range->second;
+  lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
+  lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
+  lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
+  lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
+  R.lock = lock_angle_study(robot, k, R.pose_at_failure, s.q_at_failure, lo);
+  R.stage_times.push_back({"lock_angle", sw.lap()});
+  if (!R.lock.ok) {
+    R.status = 3;
+    R.message = R.lock.message;
+    return R;
+  }
+
+  // 2. Underactuated adjustment of the passive joint through its active neighbour.
+  progress("underactuated adjustment", 0.0);
+  const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
+  ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity);
+  R.active_joint = robot.joints()[model.active_joint()].name;
+  R.axis_relation = to_string(model.axis_relation());
+  PassiveOptions po;
+  po.controller = s.adjustment.controller;
+  if (s.adjustment.omega_n) po.gains.omega_n = *s.adjustment.omega_n;
+  if (s.adjustment.zeta) po.gains.zeta = *s.adjustment.zeta;
+  if (s.adjustment.friction) po.friction = *s.adjustment.friction;
+  po.dt = s.adjustment.dt;
+  po.t_max = s.adjustment.t_max;
+  R.passive_options = po;
+  R.passive = adjust_passive(model, R.lock.best_angle, po);
+  R.stage_times.push_back({"underactuated", sw.lap()});
+  if (!R.passive.settled) {
+    R.status = 3;
+    R.message = "adjustment: the passive joint did not settle at the target within t_max";
+    return R;
+  }
+  R.lock_angle = R.passive.passive_final;
+
+  // 3. Healthy-joint stage: drive to the study's configuration, re-solved at the angle the
+  // brake actually caught (within tol_q of the target), so the end-effector returns to T0.
+  progress("healthy-joint stage", 0.0);
+  Eigen::VectorXd q1 = s.q_at_failure;
+  q1(model.active_joint()) = R.passive.active_final;
+  q1(k) = R.lock_angle;
+  Eigen::VectorXd target = R.lock.best_q;
+  target(k) = R.lock_angle;
+  if (!track_pose(robot, k, target, R.pose_at_failure.p, R.pose_at_failure.R, 1e-12))
+    target = R.lock.best_q, target(k) = R.lock_angle;
+  HealthyOptions ho;
+  ho.gains = po.gains;
+  ho.dt = po.dt;
+  ho.t_max = po.t_max;
+  ho.gravity = gravity;
+  R.healthy = adjust_healthy(robot, k, R.lock_angle, q1, target, ho);
+  R.q_final = R.healthy.q_reached;
+  R.stage2_final_error = R.healthy.final_error;
+  const Frame Ff = fk(robot, R.q_final.data());
+  R.ee_position_error = (Ff.p - R.pose_at_failure.p).norm();
+  R.ee_attitude_error = rot_error(Ff.R, R.pose_at_failure.R).norm();
+  R.stage_times.push_back({"healthy", sw.lap()});
+
+  // 4. DWWIKP map with the fixed attitude of the pose at failure.
+  MapOptions mo;
+  mo.mode = parse_map_mode(s.map.mode);
+  mo.samples = s.map.samples;
+  mo.seed = s.seed;
+  mo.cell = s.map.cell;
+  if (s.map.box) {
+    mo.has_box = true;
+    mo.box_lo = s.map.box->head<3>();
+    mo.box_hi = s.map.box->tail<3>();
+  }
+  mo.kappa_scale = s.map.kappa_scale == "linear" ? KappaScale::Linear : KappaScale::Log;
+  mo.progress = [&](const char* st, double f) { progress("map", f); (void)st; };
+  R.map = build_dwwikp(robot, k, R.lock_angle, R.pose_at_failure.R, mo);
+  R.stage_times.push_back({"map", sw.lap()});
+
+  // 5–6. Planning and the joint trajectory, per task.
+  const PlanMap pm{R.map.grid, R.map.ikpi.data()};
+  TrajectoryOptions to;
+  to.ds = s.trajectory.ds, to.dt = s.trajectory.dt, to.path_tolerance = s.trajectory.path_tolerance;
+  double t_plan = 0, t_traj = 0;
+  for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
+    const ScenarioTask& st = s.planning.tasks[ti];
+    progress("planning", double(ti) / s.planning.tasks.size());
+    TaskResult T;
+    T.name = st.name;
+    T.start = st.start ? *st.start : R.pose_at_failure.p;
+    T.goal = st.goal;
+    PlanRequest req;
+    req.start = T.start, req.goal = T.goal, req.r = s.planning.r, req.u_min = s.planning.u_min;
+    req.seed = s.seed;
+    const std::string where = s.path + ": planning.tasks[" + std::to_string(ti) + "]";
+    try {
+      req.reduce = false;
+      T.main_raw = plan(s.planning.planner, pm, req);
+      if (s.planning.reduce && T.main_raw.found) {
+        req.reduce = true;
+        T.main = plan(s.planning.planner, pm, req);
+      } else {
+        T.main = T.main_raw;
+      }
+      req.reduce = false;
+      for (const auto& name : s.planning.compare_with) T.compare.push_back(plan(name, pm, req));
+    } catch (const InputError& e) {
+      throw InputError(where + ": " + e.what());
+    }
+    t_plan += sw.lap();
+    if (!T.main.found) {
+      T.message = "no path from start to goal above u_min = " + std::to_string(s.planning.u_min);
+      R.status = 3;
+      R.message = "task '" + T.name + "': " + T.message;
+    } else {
+      progress("trajectory", double(ti) / s.planning.tasks.size());
+      std::vector<Eigen::Vector3d> wp = T.main.waypoints;
+      if (st.start) {  // the arm is at the pose at failure: reach the task's start first
+        wp.insert(wp.begin(), R.pose_at_failure.p);
+      }
+      T.trajectory = joint_trajectory(robot, k, R.q_final, wp, R.pose_at_failure.R, to);
+      T.ok = T.trajectory.ok;
+      if (!T.ok) {
+        T.message = T.trajectory.message;
+        R.status = 3;
+        R.message = "task '" + T.name + "': " + T.message;
+      }
+      t_traj += sw.lap();
+    }
+    R.tasks.push_back(std::move(T));
+  }
+  R.stage_times.push_back({"planning", t_plan});
+  R.stage_times.push_back({"trajectory", t_traj});
+  progress("done", 1.0);
+  return R;
+}
+
+}  // namespace freeswing

@@ -1,0 +1,77 @@
+"""Find the optimal locked angle of a free-swinging joint (SPEC §3, paper §2.2).
+
+The pose to keep is the end-effector pose of --q-deg, the configuration at the moment of failure.
+Exit codes: 0 done, 2 bad input, 3 no angle qualifies (set B empty: the message gives the best
+angles by each index)."""
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+HELP = "optimal locked angle of the failed joint"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--robot", required=True, help="robot file (.yaml DH or .urdf)")
+    p.add_argument("--failed-joint", required=True, help="J1..Jn or a joint number")
+    p.add_argument("--q-deg", type=float, nargs="+", required=True, metavar="DEG",
+                   help="configuration at failure (deg); its FK is the pose to keep")
+    p.add_argument("--step-deg", type=float, default=1.0, help="sweep step (default 1)")
+    p.add_argument("--range-deg", type=float, nargs=2, default=None, metavar=("LO", "HI"),
+                   help="sweep range (default: the joint's limits within ±180)")
+    p.add_argument("--thresholds", type=float, nargs=3, default=(100.0, 9.0, 0.85),
+                   metavar=("W_MIN", "KAPPA_MAX", "S_MIN"), help="default: the paper's 100 9 0.85")
+    p.add_argument("--samples", type=int, default=50000, help="Monte Carlo samples per angle (default 50000)")
+    p.add_argument("--seeds", type=int, default=3, help="seeds for the volume spread (default 3)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--cell", type=float, default=0.5, help="common grid cell (m, default 0.5)")
+    p.add_argument("--converge", action="store_true",
+                   help="double the samples of the leading angles until the best volume is stable")
+    p.add_argument("--tol", type=float, default=0.01, help="convergence tolerance (relative, default 0.01)")
+    p.add_argument("--max-samples", type=int, default=3_200_000)
+    p.add_argument("--json", default=None, help="write the result as JSON")
+    p.add_argument("--plot", default=None, help="write the volume-vs-angle figure (png/pdf/svg)")
+
+
+def run(args) -> int:
+    from .. import Robot
+    from ..io import write_json
+    from ..lock_angle import lock_angle_study, plot_lock_angle
+    from ..progress import Progress
+
+    robot = Robot.from_file(args.robot)
+    q = np.radians(np.asarray(args.q_deg, float))
+    if q.shape != (robot.n,):
+        raise ValueError(f"--q-deg: expected {robot.n} angles (J1..J{robot.n}), got {q.size}")
+    fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
+    bar = Progress("lock-angle")
+    res = lock_angle_study(robot, fj, q=q, step_deg=args.step_deg, range_deg=args.range_deg,
+                           thresholds=args.thresholds, samples=args.samples, seeds=args.seeds,
+                           seed=args.seed, cell=args.cell, converge=args.converge,
+                           converge_tol=args.tol, max_samples=args.max_samples, progress=bar)
+    bar.close()
+    out = res.to_json()
+    out["q_at_failure_deg"] = list(map(float, args.q_deg))
+    if args.json:
+        write_json(args.json, out)
+    print(f"sets: A = {out['set_a_count']}, B = {out['set_b_count']}, C = {out['set_c_count']} "
+          f"(paper, J2 of its arm: 2384 / 119 / 79)")
+    if not res.ok:
+        print(f"freeswing lock-angle: {res.message}", file=sys.stderr)
+        for k, v in out["best_by_index"].items():
+            print(f"  best by {k:<18}: {v['angle_deg']:8.2f} deg (w = {v['manipulability']:.4g}, "
+                  f"kappa = {v['condition_number']:.4g}, s = {v['min_singular_value']:.4g})", file=sys.stderr)
+        return 3
+    b = out["candidates"][res.best]
+    print(f"best locked angle of {out['failed_joint']}: {out['best_angle_deg']:.2f} deg "
+          f"(volume {b['volume_m3']:.1f} ± {b['volume_std_m3']:.1f} m³, {sum(c['tied'] for c in out['candidates'])} "
+          f"angles tied within noise, IKPI {b['best_ikpi']:.3f})")
+    print("configuration [deg]: " + " ".join(f"{x:.2f}" for x in out["best_configuration_deg"]))
+    bi = out["best_indices"]
+    print(f"indices: w = {bi['manipulability']:.4g}, kappa = {bi['condition_number']:.4g}, "
+          f"s = {bi['min_singular_value']:.4g}; {out['timings_s']['total_s']:.2f} s")
+    if args.plot:
+        plot_lock_angle(res, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
