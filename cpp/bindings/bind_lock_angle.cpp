@@ -33,6 +33,88 @@ pyb::dict indices_dict(const DegradedIndices& d) {
 
 }  // namespace
 
+namespace freeswing::py {
+
+pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) {
+  pyb::dict d;
+  d["ok"] = R.ok;
+  d["message"] = R.message;
+  d["failed_joint"] = r.joints()[R.locked].name;
+  d["angles"] = R.angles;
+  const int n = r.n();
+  Eigen::MatrixXd A(R.set_a.size(), n);
+  Eigen::VectorXi ai(R.set_a.size());
+  Eigen::VectorXd w(R.set_a.size()), k(R.set_a.size()), s(R.set_a.size());
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> inb(R.set_a.size());
+  for (size_t i = 0; i < R.set_a.size(); ++i) {
+    A.row(i) = R.set_a[i].q.transpose();
+    ai(i) = R.set_a[i].angle_index;
+    w(i) = R.set_a[i].indices.manipulability;
+    k(i) = R.set_a[i].indices.condition_number;
+    s(i) = R.set_a[i].indices.min_singular_value;
+    inb(i) = R.set_a[i].in_b;
+  }
+  pyb::dict sa;
+  sa["q"] = A;
+  sa["angle_index"] = ai;
+  sa["manipulability"] = w;
+  sa["condition_number"] = k;
+  sa["min_singular_value"] = s;
+  sa["in_b"] = inb;
+  d["set_a"] = sa;
+  d["set_a_count"] = R.set_a_count;
+  d["set_b_count"] = R.set_b_count;
+  d["set_c_count"] = R.set_c_count;
+  pyb::list cands;
+  for (const auto& c : R.candidates) {
+    pyb::dict cd;
+    cd["angle"] = c.angle;
+    cd["volume_m3"] = c.volume;
+    cd["volume_std_m3"] = c.volume_std;
+    cd["volumes_m3"] = c.volumes;
+    cd["configurations"] = c.configurations;
+    cd["tied"] = c.tied;
+    cd["best_ikpi"] = c.best_ikpi;
+    cands.append(cd);
+  }
+  d["candidates"] = cands;
+  pyb::dict g;
+  g["origin"] = R.grid.origin;
+  g["cell"] = R.grid.cell;
+  g["shape"] = R.grid.shape;
+  d["grid"] = g;
+  d["samples"] = R.samples;
+  d["seeds"] = seeds;
+  d["best"] = R.best;
+  d["best_angle"] = R.best_angle;
+  d["best_configuration"] = R.best_q;
+  if (R.ok) d["best_indices"] = indices_dict(R.set_a[R.candidates[R.best].best_configuration].indices);
+  d["best_by_index"] = pyb::dict();
+  if (R.best_by_w >= 0) {
+    pyb::dict bb;
+    auto one = [&](int i) {
+      pyb::dict e = indices_dict(R.set_a[i].indices);
+      e["angle"] = R.angles[R.set_a[i].angle_index];
+      return e;
+    };
+    bb["manipulability"] = one(R.best_by_w);
+    bb["condition_number"] = one(R.best_by_kappa);
+    bb["min_singular_value"] = one(R.best_by_s);
+    d["best_by_index"] = bb;
+  }
+  pyb::list conv;
+  for (const auto& c : R.convergence) conv.append(pyb::make_tuple(c.samples, c.best_volume, c.best_angle));
+  d["convergence"] = conv;
+  pyb::dict t;
+  t["ik_s"] = R.time_ik;
+  t["volume_s"] = R.time_volume;
+  t["total_s"] = R.time_total;
+  d["timings"] = t;
+  return d;
+}
+
+}  // namespace freeswing::py
+
 FREESWING_BINDING(lock_angle, 7) {
   m.def(
       "lock_angle_study",
@@ -67,81 +149,7 @@ FREESWING_BINDING(lock_angle, 7) {
           pyb::gil_scoped_release nogil;
           R = lock_angle_study(r, __builtin_ctz(mask), pose, q_failure, o);
         }
-        pyb::dict d;
-        d["ok"] = R.ok;
-        d["message"] = R.message;
-        d["failed_joint"] = r.joints()[R.locked].name;
-        d["angles"] = R.angles;
-        const int n = r.n();
-        Eigen::MatrixXd A(R.set_a.size(), n);
-        Eigen::VectorXi ai(R.set_a.size());
-        Eigen::VectorXd w(R.set_a.size()), k(R.set_a.size()), s(R.set_a.size());
-        Eigen::Matrix<bool, Eigen::Dynamic, 1> inb(R.set_a.size());
-        for (size_t i = 0; i < R.set_a.size(); ++i) {
-          A.row(i) = R.set_a[i].q.transpose();
-          ai(i) = R.set_a[i].angle_index;
-          w(i) = R.set_a[i].indices.manipulability;
-          k(i) = R.set_a[i].indices.condition_number;
-          s(i) = R.set_a[i].indices.min_singular_value;
-          inb(i) = R.set_a[i].in_b;
-        }
-        pyb::dict sa;
-        sa["q"] = A;
-        sa["angle_index"] = ai;
-        sa["manipulability"] = w;
-        sa["condition_number"] = k;
-        sa["min_singular_value"] = s;
-        sa["in_b"] = inb;
-        d["set_a"] = sa;
-        d["set_a_count"] = R.set_a_count;
-        d["set_b_count"] = R.set_b_count;
-        d["set_c_count"] = R.set_c_count;
-        pyb::list cands;
-        for (const auto& c : R.candidates) {
-          pyb::dict cd;
-          cd["angle"] = c.angle;
-          cd["volume_m3"] = c.volume;
-          cd["volume_std_m3"] = c.volume_std;
-          cd["volumes_m3"] = c.volumes;
-          cd["configurations"] = c.configurations;
-          cd["tied"] = c.tied;
-          cd["best_ikpi"] = c.best_ikpi;
-          cands.append(cd);
-        }
-        d["candidates"] = cands;
-        pyb::dict g;
-        g["origin"] = R.grid.origin;
-        g["cell"] = R.grid.cell;
-        g["shape"] = R.grid.shape;
-        d["grid"] = g;
-        d["samples"] = R.samples;
-        d["seeds"] = seeds;
-        d["best"] = R.best;
-        d["best_angle"] = R.best_angle;
-        d["best_configuration"] = R.best_q;
-        if (R.ok) d["best_indices"] = indices_dict(R.set_a[R.candidates[R.best].best_configuration].indices);
-        d["best_by_index"] = pyb::dict();
-        if (R.best_by_w >= 0) {
-          pyb::dict bb;
-          auto one = [&](int i) {
-            pyb::dict e = indices_dict(R.set_a[i].indices);
-            e["angle"] = R.angles[R.set_a[i].angle_index];
-            return e;
-          };
-          bb["manipulability"] = one(R.best_by_w);
-          bb["condition_number"] = one(R.best_by_kappa);
-          bb["min_singular_value"] = one(R.best_by_s);
-          d["best_by_index"] = bb;
-        }
-        pyb::list conv;
-        for (const auto& c : R.convergence) conv.append(pyb::make_tuple(c.samples, c.best_volume, c.best_angle));
-        d["convergence"] = conv;
-        pyb::dict t;
-        t["ik_s"] = R.time_ik;
-        t["volume_s"] = R.time_volume;
-        t["total_s"] = R.time_total;
-        d["timings"] = t;
-        return d;
+        return lock_result_dict(r, R, seeds);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("pose"), pyb::arg("q_failure"),
       pyb::arg("step") = M_PI / 180.0, pyb::arg("range") = pyb::none(),

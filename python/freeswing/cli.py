@@ -12,6 +12,7 @@ COMMANDS = {
     "info": "freeswing.commands.info",
     "demo": "freeswing.commands.demo",
     "lock-angle": "freeswing.commands.lock_angle",
+    "treat": "freeswing.commands.treat",
 }
 
 

@@ -1,0 +1,65 @@
+// The whole treatment (issue 8): the same C++ pipeline as the app; Python adds figures and HTML.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include "arrays.hpp"
+#include "freeswing/treatment_report.hpp"
+#include "registry.hpp"
+
+namespace freeswing::py {
+pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds);
+}
+
+using namespace freeswing;
+using namespace freeswing::py;
+
+namespace {
+template <class T>
+pyb::array_t<T> grid_array(const std::vector<T>& v, const GridSpec& g) {
+  pyb::array_t<T> a({g.shape[0], g.shape[1], g.shape[2]});
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+}  // namespace
+
+FREESWING_BINDING(treatment, 9) {
+  m.def(
+      "treat",
+      [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress) {
+        const Scenario s = load_scenario(scenario_path, data_dir);
+        TreatmentOptions o;
+        if (!progress.is_none())
+          o.progress = [progress](const char* st, double f) {
+            pyb::gil_scoped_acquire gil;
+            progress(st, f);
+          };
+        TreatmentResult R;
+        {
+          pyb::gil_scoped_release nogil;
+          R = treat(s, o);
+        }
+        const Robot robot = Robot::from_file(s.robot_path);
+        pyb::dict d;
+        d["summary_json"] = treatment_summary_json(s, R);
+        pyb::dict csv;
+        for (const auto& f : treatment_series_csv(robot, R)) csv[pyb::str(f.name)] = f.text;
+        d["csv"] = csv;
+        d["lock"] = lock_result_dict(robot, R.lock, s.lock_angle.seeds);
+        if (R.map.grid.size() > 0) {
+          pyb::dict mp;
+          mp["origin"] = R.map.grid.origin;
+          mp["cell"] = R.map.grid.cell;
+          mp["ikpi"] = grid_array(R.map.ikpi, R.map.grid);
+          mp["count"] = grid_array(R.map.count, R.map.grid);
+          mp["manipulability"] = grid_array(R.map.manipulability, R.map.grid);
+          mp["condition_number"] = grid_array(R.map.condition_number, R.map.grid);
+          mp["min_singular_value"] = grid_array(R.map.min_singular_value, R.map.grid);
+          d["map"] = mp;
+        }
+        return d;
+      },
+      pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
+      "Run the whole failure treatment of a scenario file. Returns the summary JSON text, the CSV "
+      "series, the lock-angle study and the map layers (for figures).");
+}

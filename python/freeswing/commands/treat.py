@@ -1,0 +1,53 @@
+"""Run the whole failure treatment of a scenario file: lock-angle study, underactuated and
+healthy-joint adjustment, DWWIKP map, fault-tolerant planning and the joint trajectory.
+
+Writes DIR/summary.json, CSV series, map.npz/.vti, every figure and DIR/report.html.
+Exit codes: 0 done, 2 bad input (the message names the field), 3 infeasible."""
+from __future__ import annotations
+
+import sys
+
+HELP = "the whole failure treatment of a scenario (report, figures, trajectory)"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("scenario", help="scenario YAML file (see data/scenarios/)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures (faster)")
+
+
+def print_summary(s: dict, out) -> None:
+    la = s["lock_angle"]
+    print(f"scenario {s['scenario']}: {s['robot']}, {s['failed_joint']} free-swinging -> {s['status']}")
+    print(f"  lock angle   sets A/B/C = {la['set_a_count']}/{la['set_b_count']}/{la['set_c_count']}, "
+          f"best {la['best_angle_deg']:.1f} deg" if la["ok"] else f"  lock angle   {la['message']}")
+    ad = s.get("adjustment")
+    if ad:
+        print(f"  adjustment   {ad['controller']}: {ad['passive_final_deg']:.3f} deg after {ad['passive_settle_time_s']:.1f} s "
+              f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg); EE back within {ad['ee_position_error_m']:.2e} m")
+    mp = s.get("map")
+    if mp:
+        print(f"  map          {mp['mode']}: {mp['reachable_cells']} of {mp['cells']} cells reachable")
+    for t in s["tasks"]:
+        p = t["path"]
+        msg = (f"{p['length_m']:.2f} m, {len(p['waypoints'])} waypoints, IKPI >= {p['min_ikpi']:.2f}"
+               if p["found"] else "no path")
+        tr = t["trajectory"]
+        tmsg = f"; trajectory {tr['duration_s']:.1f} s" if tr["ok"] else (f"; trajectory: {tr['message']}" if p["found"] else "")
+        print(f"  task {t['name']:<10} {msg}{tmsg}")
+    st = s["stage_times_s"]
+    print("  times [s]    " + ", ".join(f"{k} {v:.2f}" for k, v in st.items()))
+    print(f"wrote {out}/summary.json and {out}/report.html")
+
+
+def run(args) -> int:
+    from ..progress import Progress
+    from ..treatment import treat
+
+    bar = Progress("treat")
+    s = treat(args.scenario, args.out, progress=bar, figures=not args.no_figures)
+    bar.close()
+    print_summary(s, args.out)
+    if s["status"] != "done":
+        print(f"freeswing treat: {s['message']}", file=sys.stderr)
+    return int(s["exit_code"])
