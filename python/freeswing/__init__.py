@@ -8,6 +8,7 @@ from __future__ import annotations
 from . import _core
 from ._core import InputError, Robot, degraded_indices, num_threads, set_num_threads
 from .data import data_path
+from .planning import plan, planners
 
 __version__ = "0.1.0"
 
@@ -17,5 +18,7 @@ __all__ = [
     "data_path",
     "degraded_indices",
     "num_threads",
+    "plan",
+    "planners",
     "set_num_threads",
 ]

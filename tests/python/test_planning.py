@@ -1,0 +1,314 @@
+"""Planners against independent references: Dijkstra written here (heapq), dense sampling of
+segments, and the path invariants the method promises (SPEC §7)."""
+import heapq
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+import freeswing as fs
+from freeswing import _core
+from freeswing.planning import grid_of, measure_path, reduce_path
+from plan_maps import SHELL_GOAL, SHELL_START, random_map, shell_map
+
+MOVES = [d for d in itertools.product((-1, 0, 1), repeat=3) if d != (0, 0, 0)]
+
+
+def dijkstra(u, cell, s, t, passable, enter_cost):
+    """Optimal cost from cell s to cell t over 26-connected moves: step length + enter_cost."""
+    shape = u.shape
+    dist = {s: 0.0}
+    pq = [(0.0, s)]
+    done = set()
+    while pq:
+        d, c = heapq.heappop(pq)
+        if c in done:
+            continue
+        done.add(c)
+        if c == t:
+            return d
+        for m in MOVES:
+            n = (c[0] + m[0], c[1] + m[1], c[2] + m[2])
+            if not all(0 <= n[a] < shape[a] for a in range(3)) or not passable(u[n]):
+                continue
+            nd = d + cell * math.sqrt(m[0] ** 2 + m[1] ** 2 + m[2] ** 2) + enter_cost(u[n])
+            if nd < dist.get(n, math.inf):
+                dist[n] = nd
+                heapq.heappush(pq, (nd, n))
+    return None
+
+
+def center(vmap, idx):
+    return vmap.origin + vmap.cell * (np.asarray(idx) + 0.5)
+
+
+def random_point_in(vmap, idx, rng):
+    return vmap.origin + vmap.cell * (np.asarray(idx) + rng.uniform(0.05, 0.95, 3))
+
+
+def passable_cells(u, lo):
+    ok = ~np.isnan(u) & (np.nan_to_num(u, nan=-1) >= lo)
+    return [tuple(int(v) for v in i) for i in np.argwhere(ok)]
+
+
+def cells_of_path(vmap, waypoints):
+    """Cell centres of a grid path's interior waypoints → indices (checks they are centres)."""
+    idx = []
+    for p in waypoints[1:-1]:
+        i = np.floor((p - vmap.origin) / vmap.cell).astype(int)
+        np.testing.assert_allclose(p, center(vmap, i), atol=1e-9)
+        idx.append(tuple(i))
+    return idx
+
+
+def dense_cells(vmap, a, b, n=None):
+    """Cells hit by dense samples of segment a→b (independent of the voxel traversal)."""
+    L = np.linalg.norm(b - a)
+    n = n or max(2, int(L / vmap.cell * 400))
+    t = np.linspace(0, 1, n)
+    p = a[None] + t[:, None] * (b - a)[None]
+    i = np.floor((p - vmap.origin) / vmap.cell).astype(int)
+    i = np.clip(i, 0, np.array(vmap.shape) - 1)
+    return t, i
+
+
+def assert_path_valid(vmap, waypoints, u_min):
+    """Every dense sample of every segment lies in a cell with U >= u_min."""
+    u = vmap.ikpi
+    for a, b in zip(waypoints[:-1], waypoints[1:]):
+        if np.linalg.norm(b - a) == 0:
+            continue
+        t, i = dense_cells(vmap, a, b)
+        # skip samples within 1e-6 m of a cell face: the traversal does not count a segment that
+        # only touches a cell along an edge or corner
+        frac = (a[None] + t[:, None] * (b - a)[None] - vmap.origin) / vmap.cell
+        away = np.all(np.abs(frac - np.round(frac)) > 1e-6 / vmap.cell, axis=1)
+        vals = u[i[away, 0], i[away, 1], i[away, 2]]
+        assert np.all(vals >= u_min), f"segment {a}->{b} crosses U = {np.nanmin(vals)} / NaN"
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_astar_matches_dijkstra(seed):
+    vmap = random_map((7, 8, 6), seed, p_unreachable=0.3)
+    u = vmap.ikpi
+    rng = np.random.default_rng(100 + seed)
+    cells = passable_cells(u, -np.inf)
+    for _ in range(4):
+        s, t = (cells[k] for k in rng.choice(len(cells), 2, replace=False))
+        ref = dijkstra(u, vmap.cell, s, t, lambda v: not np.isnan(v), lambda v: 0.0)
+        res = fs.plan(vmap, random_point_in(vmap, s, rng), random_point_in(vmap, t, rng), planner="astar")
+        if ref is None:
+            assert not res["found"] and len(res["waypoints"]) == 0
+            continue
+        assert res["found"]
+        assert res["search_cost"] == pytest.approx(ref, rel=1e-5)
+        path = cells_of_path(vmap, res["waypoints"])
+        assert path[0] == s and path[-1] == t
+        for c0, c1 in zip(path[:-1], path[1:]):
+            assert max(abs(c0[a] - c1[a]) for a in range(3)) == 1
+            assert not np.isnan(u[c1])
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_astar_ikpi_optimal_and_above_u_min(seed):
+    vmap = random_map((8, 7, 6), seed, p_unreachable=0.15)
+    u = vmap.ikpi
+    r, u_min = 5.0, 1.2
+    rng = np.random.default_rng(200 + seed)
+    cells = passable_cells(u, u_min)
+    some_found = False
+    for _ in range(4):
+        s, t = (cells[k] for k in rng.choice(len(cells), 2, replace=False))
+        ref = dijkstra(u, vmap.cell, s, t, lambda v: v >= u_min, lambda v: r / v)
+        res = fs.plan(vmap, random_point_in(vmap, s, rng), random_point_in(vmap, t, rng),
+                      planner="astar-ikpi", r=r, u_min=u_min)
+        if ref is None:
+            assert not res["found"]
+            continue
+        some_found = True
+        assert res["found"]
+        path = cells_of_path(vmap, res["waypoints"])
+        assert all(u[c] >= u_min for c in path)
+        own = sum(vmap.cell * math.dist(c0, c1) + r / float(u[c1]) for c0, c1 in zip(path[:-1], path[1:]))
+        assert own == pytest.approx(ref, rel=1e-5)
+        assert res["search_cost"] == pytest.approx(ref, rel=1e-5)
+        assert res["cells_below_u_min"] == 0 and res["min_ikpi"] >= u_min
+        assert_path_valid(vmap, res["waypoints"], u_min)
+    assert some_found
+
+
+def test_reduced_paths_valid_keep_endpoints_fewer_points():
+    vmap = shell_map()
+    for planner, u_min in (("astar-ikpi", 1.2), ("astar", 0.0)):
+        raw = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner=planner)
+        red = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner=planner, reduce=True)
+        w, wr = raw["waypoints"], red["waypoints"]
+        assert raw["found"] and red["found"]
+        np.testing.assert_array_equal(wr[0], SHELL_START)
+        np.testing.assert_array_equal(wr[-1], SHELL_GOAL)
+        assert 2 <= len(wr) < len(w)
+        # the kept points are a subsequence of the original ones
+        pos = [int(np.flatnonzero(np.all(w == p, axis=1))[0]) for p in wr]
+        assert pos == sorted(pos)
+        if planner == "astar-ikpi":
+            assert_path_valid(vmap, wr, u_min)
+            assert red["cells_below_u_min"] == 0
+        else:  # reachable only: no sample in an unreachable cell
+            assert_path_valid(vmap, wr, -np.inf)
+        assert red["length_m"] <= raw["length_m"] + 1e-9
+
+
+def test_reduce_path_keeps_an_invalid_input_segment():
+    vmap = shell_map()
+    a, b = np.array(SHELL_START), np.array(SHELL_GOAL)
+    out = reduce_path(vmap, np.array([a, b]), u_min=1.2)
+    np.testing.assert_array_equal(out, [a, b])
+
+
+def test_paper_like_task_traditional_crosses_low_cells_improved_does_not():
+    vmap = shell_map()
+    trad = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar")
+    impr = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar-ikpi")
+    assert trad["cells_below_u_min"] > 0 and trad["cells_unreachable"] == 0
+    assert impr["cells_below_u_min"] == 0 and impr["min_ikpi"] >= 1.2
+    assert impr["length_m"] > trad["length_m"]
+    line = measure_path(vmap, [SHELL_START, SHELL_GOAL])
+    assert line["cells_unreachable"] > 0  # the straight line crosses the unreachable core (Fig. 8)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_voxel_traversal_matches_dense_sampling(seed):
+    rng = np.random.default_rng(seed)
+    shape = (9, 7, 8)
+    origin, cell = np.array([-1.3, 0.2, 4.0]), 0.37
+    g = _core.GridSpec(origin, cell, shape)
+    box = cell * np.array(shape)
+    a, b = origin + rng.uniform(0, 1, 3) * box, origin + rng.uniform(0, 1, 3) * box
+    if seed % 4 == 0:  # axis-parallel in one or two axes
+        b[seed % 3] = a[seed % 3]
+    cells, t0, t1, inside = _core.voxel_traversal(g, a, b)
+    assert inside
+    assert t0[0] == 0 and t1[-1] == 1 and np.all(t1 > t0) and np.all(t0[1:] == t1[:-1])
+    assert np.all(np.abs(np.diff(cells, axis=0)).max(axis=1) == 1)
+    assert len({tuple(c) for c in cells}) == len(cells)
+    t, idx = dense_cells(type("M", (), {"origin": origin, "cell": cell, "shape": shape})(), a, b, n=200001)
+    k = np.searchsorted(t1, t, side="left").clip(0, len(cells) - 1)
+    # away from the cell boundaries the sample's cell is the traversal's cell for that t
+    margin = 1e-7
+    away = (t > t0[k] + margin) & (t < t1[k] - margin)
+    np.testing.assert_array_equal(idx[away], cells[k[away]])
+    # every traversed cell with a non-negligible stretch is seen by the samples
+    sampled = {tuple(c) for c in idx}
+    for c, s0, s1 in zip(cells, t0, t1):
+        if s1 - s0 > 2e-5:
+            assert tuple(c) in sampled
+
+
+def test_voxel_traversal_diagonal_through_edge_visits_two_cells():
+    g = _core.GridSpec([0.3, -0.7, 1.1], 0.5, (4, 4, 4))
+    c = lambda i: np.array([0.3, -0.7, 1.1]) + 0.5 * (np.array(i) + 0.5)
+    for d in [(1, 1, 0), (1, 0, -1), (1, 1, 1), (-1, 1, -1)]:
+        i0 = np.array([1, 1, 1])
+        cells, t0, t1, _ = _core.voxel_traversal(g, c(i0), c(i0 + d))
+        np.testing.assert_array_equal(cells, [i0, i0 + d])
+        assert t1[0] == pytest.approx(0.5)
+
+
+def test_voxel_traversal_outside_is_reported():
+    g = _core.GridSpec([0, 0, 0], 1.0, (3, 3, 3))
+    *_, inside = _core.voxel_traversal(g, [0.5, 0.5, 0.5], [3.5, 0.5, 0.5])
+    assert not inside
+
+
+OMPL = [p for p in fs.planners() if p.startswith("ompl:")]
+
+
+@pytest.mark.parametrize("planner", OMPL)
+def test_ompl_paths_are_valid(planner):
+    vmap = shell_map(cell=1.0)
+    res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner=planner, time_limit=0.4, seed=1)
+    assert res["time_s"] < 5.0
+    if not res["found"]:  # a time-bounded sampler may fail; it must say so, not fake a path
+        assert len(res["waypoints"]) == 0
+        pytest.skip(f"{planner} found no path in 0.4 s")
+    w = res["waypoints"]
+    np.testing.assert_allclose(w[0], SHELL_START)
+    np.testing.assert_allclose(w[-1], SHELL_GOAL)
+    assert_path_valid(vmap, w, 1.2)
+    assert res["cells_below_u_min"] == 0
+    # the objective OMPL optimised is the cost we measure along its path
+    assert res["search_cost"] == pytest.approx(res["cost"], rel=1e-9)
+    # cost ≥ length · (1 + r / U_max)
+    assert res["cost"] >= res["length_m"] * (1 + 5.0 / np.nanmax(vmap.ikpi)) - 1e-9
+
+
+def test_ompl_planners_registered():
+    assert {"astar", "astar-ikpi", "ompl:RRTstar", "ompl:PRMstar", "ompl:BITstar",
+            "ompl:InformedRRTstar"} <= set(fs.planners())
+
+
+def test_measure_path_against_dense_sampling():
+    vmap = shell_map()
+    res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar-ikpi", reduce=True)
+    m = measure_path(vmap, res["waypoints"], r=5.0, u_min=1.2)
+    # the length-weighted integral against a fine Riemann sum of (1 + r/U) along the path
+    total, length = 0.0, 0.0
+    for a, b in zip(res["waypoints"][:-1], res["waypoints"][1:]):
+        t, i = dense_cells(vmap, a, b, n=100000)
+        v = vmap.ikpi[i[:, 0], i[:, 1], i[:, 2]].astype(float)
+        L = np.linalg.norm(b - a)
+        total += L * np.mean(1 + 5.0 / v)
+        length += L
+    assert m["length_m"] == pytest.approx(length)
+    assert m["cost"] == pytest.approx(total, rel=2e-3)
+    assert m["s1"][-1] == pytest.approx(length)
+    assert m["min_ikpi"] == pytest.approx(float(np.min(m["u"])))
+
+
+# --- bad input -------------------------------------------------------------------------------
+
+def test_bad_endpoints_name_the_problem():
+    vmap = shell_map()
+    with pytest.raises(fs.InputError, match=r"start: .* outside the map"):
+        fs.plan(vmap, (50, 0, 0), SHELL_GOAL)
+    with pytest.raises(fs.InputError, match=r"goal: .* unreachable cell"):
+        fs.plan(vmap, SHELL_START, (0, 0, 0))  # the unreachable core
+    with pytest.raises(fs.InputError, match=r"goal: .* below u_min"):
+        fs.plan(vmap, SHELL_START, (0.2, 5.0, 5.0))  # inside the low slab
+    # the traditional A* ignores u_min, so a low start is fine there
+    assert fs.plan(vmap, (0.2, 5.0, 5.0), SHELL_GOAL, planner="astar")["found"]
+    with pytest.raises(fs.InputError, match=r"start: must be 3"):
+        fs.plan(vmap, (np.nan, 0, 0), SHELL_GOAL)
+    with pytest.raises(fs.InputError, match="planner: unknown planner 'dijkstra'"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="dijkstra")
+    with pytest.raises(fs.InputError, match="u_min"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, u_min=-1)
+    with pytest.raises(fs.InputError, match="r: "):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, r=float("inf"))
+    with pytest.raises(fs.InputError, match="time_limit"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="ompl:RRTstar", time_limit=0)
+
+
+def test_bad_map_values_are_rejected():
+    vmap = random_map((4, 4, 4), 0)
+    vmap.ikpi[1, 2, 3] = -0.5
+    with pytest.raises(fs.InputError, match=r"ikpi: cell \(1, 2, 3\) holds -0.5"):
+        fs.plan(vmap, [0, 3, 1], [0.5, 3.5, 2])
+
+
+@pytest.mark.parametrize("planner", ["astar", "astar-ikpi", "ompl:RRTstar", "ompl:BITstar"])
+def test_no_path_is_a_result_not_an_error(planner):
+    u = np.full((12, 10, 10), 2.0, np.float32)
+    u[6, :, :] = np.nan  # a wall splits the map in two
+    vmap = fs.voxelmap.VoxelMap(origin=[0, 0, 0], cell=1.0, layers={"ikpi": u})
+    res = fs.plan(vmap, [1.5, 5, 5], [10.5, 5, 5], planner=planner, time_limit=0.2)
+    assert res["found"] is False and "no path" in res["status"]
+    assert len(res["waypoints"]) == 0 and math.isnan(res["length_m"])
+    assert res["time_s"] < 3.0
+
+
+def test_memory_cap_is_an_input_error():
+    vmap = random_map((10, 10, 10), 1, p_unreachable=0.0, lo=1.5)
+    with pytest.raises(fs.InputError, match="memory cap"):
+        fs.plan(vmap, [0, 3, 1], [3, 6, 4], memory_cap=1000)
