@@ -63,7 +63,11 @@ bool grid_astar(const GridSpec& g, std::int64_t s, std::int64_t t, Passable pass
     return cell * std::sqrt(dx * dx + dy * dy + dz * dz) + h_step * cheb;
   };
   constexpr std::uint8_t kClosed = 0x80, kNoParent = 0x1f;
-  std::vector<float> gs(static_cast<std::size_t>(n), std::numeric_limits<float>::infinity());
+  // g = -inf marks an impassable cell, so the neighbour loop reads one array: a move is taken only
+  // if it improves g, which an impassable cell (-inf) or a closed one (final g, consistent h) never is.
+  std::vector<float> gs(static_cast<std::size_t>(n));
+  for (std::int64_t f = 0; f < n; ++f)
+    gs[f] = passable(f) ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
   std::vector<std::uint8_t> meta(static_cast<std::size_t>(n), kNoParent);
 
   struct Entry {
@@ -117,15 +121,17 @@ bool grid_astar(const GridSpec& g, std::int64_t s, std::int64_t t, Passable pass
       break;
     }
     const float gc = gs[c];
+    const bool interior = ix > 0 && iy > 0 && iz > 0 && ix + 1 < g.shape[0] && iy + 1 < ny && iz + 1 < nz;
     for (std::size_t k = 0; k < mv.size(); ++k) {
       const Move& m = mv[k];
       const std::int64_t jx = ix + m.dx, jy = iy + m.dy, jz = iz + m.dz;
-      if (jx < 0 || jy < 0 || jz < 0 || jx >= g.shape[0] || jy >= ny || jz >= nz) continue;
+      if (!interior && (jx < 0 || jy < 0 || jz < 0 || jx >= g.shape[0] || jy >= ny || jz >= nz)) continue;
       const std::int64_t j = c + m.offset;
-      if (meta[j] & kClosed) continue;
-      if (!passable(j)) continue;
-      const float gn = gc + m.length + enter_cost(j);
-      if (gn < gs[j]) {
+      const float gj = gs[j];
+      const float base = gc + m.length;
+      if (!(base < gj)) continue;
+      const float gn = base + enter_cost(j);
+      if (gn < gj) {
         gs[j] = gn;
         meta[j] = static_cast<std::uint8_t>(k);
         push(gn + h(jx, jy, jz), static_cast<std::uint32_t>(j));

@@ -11,6 +11,8 @@ from ._core import InputError
 COMMANDS = {
     "info": "freeswing.commands.info",
     "demo": "freeswing.commands.demo",
+    "plan": "freeswing.commands.plan",
+    "compare": "freeswing.commands.compare",
 }
 
 
