@@ -1,0 +1,258 @@
+// freeswing._core: ReducedModel (reconfigure), the underactuated passive-joint stage, the
+// healthy-joint stage and the controller registry.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <kdl/chaindynparam.hpp>
+
+#include "arrays.hpp"
+#include "freeswing/healthy_stage.hpp"
+#include "freeswing/indices.hpp"
+#include "freeswing/reduced_model.hpp"
+#include "freeswing/underactuated.hpp"
+#include "registry.hpp"
+
+namespace freeswing::py {
+JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
+}
+
+using namespace freeswing;
+using namespace freeswing::py;
+
+namespace {
+
+int one_joint(const Robot& r, const pyb::handle& obj, const std::string& arg) {
+  require(!obj.is_none(), arg + ": a joint is required (J1..J" + std::to_string(r.n()) + ")");
+  require(!(pyb::isinstance<pyb::list>(obj) || pyb::isinstance<pyb::tuple>(obj)),
+          arg + ": expected one joint, not a list");
+  return __builtin_ctz(parse_locked(r, obj, arg));
+}
+
+Eigen::VectorXd config(const Robot& r, const pyb::handle& q, const std::string& arg) {
+  Batch b = as_batch(q, r.n(), arg);
+  require(b.single, arg + ": expected one configuration of shape (" + std::to_string(r.n()) + ",)");
+  Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(b.data(), r.n());
+  r.check_q(v, arg);
+  return v;
+}
+
+Eigen::Vector3d gravity_vec(const pyb::handle& g) {
+  if (g.is_none()) return Eigen::Vector3d::Zero();
+  DArray a = as_darray(g, "gravity");
+  require(a.ndim() == 1 && a.shape(0) == 3, "gravity: expected a 3-vector in the base frame (m/s^2)");
+  Eigen::Vector3d v(a.data()[0], a.data()[1], a.data()[2]);
+  require(v.allFinite(), "gravity: must be finite");
+  return v;
+}
+
+pyb::dict body_dict(const BodyInertia& b) {
+  pyb::dict d;
+  d["mass"] = b.mass;
+  d["com"] = b.com;
+  d["inertia"] = b.inertia;
+  return d;
+}
+
+std::vector<std::string> link_names(const std::vector<int>& v) {
+  std::vector<std::string> s;
+  for (int i : v) s.push_back("L" + std::to_string(i + 1));
+  return s;
+}
+
+void check_finite(std::initializer_list<double> v, const char* what) {
+  for (double x : v) require(std::isfinite(x), std::string(what) + ": must be finite");
+}
+
+template <class T>
+pyb::array_t<double> arr(const std::vector<T>& v) {
+  return pyb::array_t<double>(v.size(), v.data());
+}
+
+}  // namespace
+
+FREESWING_BINDING(dynamics, 20) {
+  pyb::class_<ReducedModel>(m, "ReducedModel",
+                            "The 2-DOF active/passive model of an arm with a free-swinging joint "
+                            "(SPEC §4). Angles are absolute joint angles (rad); rows/columns are "
+                            "ordered (active, passive).")
+      .def_property_readonly("active_joint", [](const ReducedModel& r) { return "J" + std::to_string(r.active_joint() + 1); })
+      .def_property_readonly("passive_joint", [](const ReducedModel& r) { return "J" + std::to_string(r.passive_joint() + 1); })
+      .def_property_readonly("active_index", &ReducedModel::active_joint, "0-based")
+      .def_property_readonly("passive_index", &ReducedModel::passive_joint, "0-based")
+      .def_property_readonly("active_is_proximal", &ReducedModel::active_is_proximal)
+      .def_property_readonly("axis_relation", [](const ReducedModel& r) { return std::string(to_string(r.axis_relation())); },
+                             "'perpendicular', 'parallel' or 'general'")
+      .def_property_readonly("axis_angle", &ReducedModel::axis_angle, "rad, between the joint axes (0..pi/2)")
+      .def_property_readonly("active_links", [](const ReducedModel& r) { return link_names(r.active_links()); })
+      .def_property_readonly("passive_links", [](const ReducedModel& r) { return link_names(r.passive_links()); })
+      .def_property_readonly("active_mass", [](const ReducedModel& r) { return r.active_body().mass; })
+      .def_property_readonly("passive_mass", [](const ReducedModel& r) { return r.passive_body().mass; })
+      .def_property_readonly("active_com", [](const ReducedModel& r) { return Eigen::Vector3d(r.active_body_world().com); },
+                             "fused COM of the active link, base frame, at q (m)")
+      .def_property_readonly("passive_com", [](const ReducedModel& r) { return Eigen::Vector3d(r.passive_body_world().com); })
+      .def_property_readonly("active_inertia", [](const ReducedModel& r) { return Eigen::Matrix3d(r.active_body_world().inertia); },
+                             "fused inertia about its COM, base axes, at q (kg m^2)")
+      .def_property_readonly("passive_inertia", [](const ReducedModel& r) { return Eigen::Matrix3d(r.passive_body_world().inertia); })
+      .def_property_readonly("active_body", [](const ReducedModel& r) { return body_dict(r.active_body()); },
+                             "mass/com/inertia in the frame after the active joint's rotation")
+      .def_property_readonly("passive_body", [](const ReducedModel& r) { return body_dict(r.passive_body()); })
+      .def_property_readonly("q", [](const ReducedModel& r) { return r.q0(); })
+      .def_property_readonly("qa0", &ReducedModel::qa0)
+      .def_property_readonly("qp0", &ReducedModel::qp0)
+      .def_property_readonly("gravity", [](const ReducedModel& r) { return Eigen::Vector3d(r.gravity()); })
+      .def("mass_matrix", [](const ReducedModel& r, double qa, double qp) { check_finite({qa, qp}, "qa/qp"); return Eigen::Matrix2d(r.mass_matrix(qa, qp)); },
+           pyb::arg("qa"), pyb::arg("qp"), "2x2 inertia matrix (closed form).")
+      .def("bias", [](const ReducedModel& r, double qa, double qp, double dqa, double dqp) {
+             check_finite({qa, qp, dqa, dqp}, "qa/qp/dqa/dqp");
+             return Eigen::Vector2d(r.bias(qa, qp, dqa, dqp)); },
+           pyb::arg("qa"), pyb::arg("qp"), pyb::arg("dqa"), pyb::arg("dqp"), "Coriolis/centrifugal torques (closed form).")
+      .def("gravity_torque", [](const ReducedModel& r, double qa, double qp) { check_finite({qa, qp}, "qa/qp"); return Eigen::Vector2d(r.gravity_torque(qa, qp)); },
+           pyb::arg("qa"), pyb::arg("qp"))
+      .def("mass_matrix_kdl", [](const ReducedModel& r, double qa, double qp) { return Eigen::Matrix2d(r.mass_matrix_kdl(qa, qp)); },
+           pyb::arg("qa"), pyb::arg("qp"), "The same from KDL::ChainDynParam on the 2-DOF chain.")
+      .def("bias_kdl", [](const ReducedModel& r, double qa, double qp, double dqa, double dqp) { return Eigen::Vector2d(r.bias_kdl(qa, qp, dqa, dqp)); },
+           pyb::arg("qa"), pyb::arg("qp"), pyb::arg("dqa"), pyb::arg("dqp"))
+      .def("gravity_torque_kdl", [](const ReducedModel& r, double qa, double qp) { return Eigen::Vector2d(r.gravity_torque_kdl(qa, qp)); },
+           pyb::arg("qa"), pyb::arg("qp"))
+      .def("kinetic_energy", &ReducedModel::kinetic_energy, pyb::arg("qa"), pyb::arg("qp"), pyb::arg("dqa"), pyb::arg("dqp"))
+      .def("__repr__", [](const ReducedModel& r) {
+        return "<freeswing.ReducedModel active J" + std::to_string(r.active_joint() + 1) + ", passive J" +
+               std::to_string(r.passive_joint() + 1) + ", " + to_string(r.axis_relation()) + ">";
+      });
+
+  m.def(
+      "reconfigure",
+      [](const Robot& r, const pyb::object& failed_joint, const pyb::object& q, const std::string& active,
+         const pyb::object& gravity) {
+        const int k = one_joint(r, failed_joint, "failed_joint");
+        return ReducedModel(r, k, config(r, q, "q"), parse_active_side(active), gravity_vec(gravity));
+      },
+      pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q"), pyb::arg("active") = "front",
+      pyb::arg("gravity") = pyb::none(),
+      "Dynamics model reconfiguration: the 2-DOF active/passive model of robot at q with "
+      "failed_joint free-swinging. active='front' (J(k-1); J2 when J1 fails) or 'back' (J(k+1)). "
+      "gravity: None (orbit) or a 3-vector in the base frame.");
+
+  m.def("controllers", []() {
+    std::vector<std::pair<std::string, std::string>> v;
+    for (const auto& c : controllers()) v.emplace_back(c.name, c.description);
+    return v;
+  }, "Registered passive-joint controllers: [(name, description)].");
+
+  m.def(
+      "adjust_passive",
+      [](const ReducedModel& model, double target, const std::string& controller, double omega_n,
+         double zeta, const pyb::object& friction, double friction_tau, double dt, double tol_q,
+         double tol_v, double t_max, double record_dt, double pfl_duration, double min_coupling) {
+        PassiveOptions o;
+        o.controller = controller;
+        o.gains = {omega_n, zeta};
+        if (!friction.is_none()) {
+          o.friction = friction.cast<double>();
+          require(std::isfinite(o.friction) && o.friction >= 0, "friction: must be finite and >= 0 N m s/rad");
+        }
+        o.friction_tau = friction_tau;
+        o.dt = dt;
+        o.tol_q = tol_q;
+        o.tol_v = tol_v;
+        o.t_max = t_max;
+        o.record_dt = record_dt;
+        o.pfl_duration = pfl_duration;
+        o.min_coupling = min_coupling;
+        PassiveResult r;
+        {
+          pyb::gil_scoped_release nogil;
+          r = adjust_passive(model, target, o);
+        }
+        pyb::dict d;
+        d["controller"] = r.controller;
+        d["friction"] = r.friction;
+        d["settled"] = r.settled;
+        d["passive_settle_time"] = r.passive_settle_time;
+        d["active_settle_time"] = r.active_settle_time;
+        d["passive_final"] = r.passive_final;
+        d["active_final"] = r.active_final;
+        d["passive_error"] = r.passive_error;
+        d["peak_torque"] = r.peak_torque;
+        d["qa_star"] = r.qa_star;
+        d["min_coupling"] = r.min_coupling;
+        d["t_end"] = r.t_end;
+        d["shots"] = r.shots;
+        pyb::dict s;
+        s["t"] = arr(r.series.t);
+        s["qa"] = arr(r.series.qa);
+        s["qp"] = arr(r.series.qp);
+        s["dqa"] = arr(r.series.dqa);
+        s["dqp"] = arr(r.series.dqp);
+        s["tau"] = arr(r.series.tau);
+        d["series"] = s;
+        return d;
+      },
+      pyb::arg("model"), pyb::arg("target"), pyb::arg("controller") = "pd-shooting",
+      pyb::arg("omega_n") = PdGains{}.omega_n, pyb::arg("zeta") = PdGains{}.zeta,
+      pyb::arg("friction") = pyb::none(), pyb::arg("friction_tau") = PassiveOptions{}.friction_tau,
+      pyb::arg("dt") = PassiveOptions{}.dt, pyb::arg("tol_q") = PassiveOptions{}.tol_q,
+      pyb::arg("tol_v") = PassiveOptions{}.tol_v, pyb::arg("t_max") = PassiveOptions{}.t_max,
+      pyb::arg("record_dt") = PassiveOptions{}.record_dt,
+      pyb::arg("pfl_duration") = PassiveOptions{}.pfl_duration,
+      pyb::arg("min_coupling") = PassiveOptions{}.min_coupling,
+      "Underactuated stage: drive the active joint so that the passive joint comes to rest at "
+      "target (rad) and is braked. friction None: M_pp / friction_tau.");
+
+  m.def(
+      "adjust_healthy",
+      [](const Robot& r, const pyb::object& locked_joint, double lock_angle, const pyb::object& q_start,
+         const pyb::object& final_q, double omega_n, double zeta, double dt, double tol_q, double tol_v,
+         double t_max, double record_dt, const pyb::object& gravity) {
+        const int k = one_joint(r, locked_joint, "locked_joint");
+        require(std::isfinite(lock_angle), "lock_angle: must be finite");
+        HealthyOptions o;
+        o.gains = {omega_n, zeta};
+        o.dt = dt;
+        o.tol_q = tol_q;
+        o.tol_v = tol_v;
+        o.t_max = t_max;
+        o.record_dt = record_dt;
+        o.gravity = gravity_vec(gravity);
+        require(std::isfinite(dt) && dt > 0 && dt <= 0.1, "dt: must be in (0, 0.1] s");
+        const Eigen::VectorXd qs = config(r, q_start, "q_start"), qf = config(r, final_q, "final_q");
+        HealthyResult h;
+        {
+          pyb::gil_scoped_release nogil;
+          h = adjust_healthy(r, k, lock_angle, qs, qf, o);
+        }
+        pyb::dict d;
+        d["settled"] = h.settled;
+        d["settle_time"] = h.settle_time;
+        d["final_error"] = h.final_error;
+        d["q_reached"] = h.q_reached;
+        d["peak_torque"] = h.peak_torque;
+        d["free_joints"] = h.free_joints;
+        d["t"] = arr(h.t);
+        DArray Q = new_array({static_cast<pyb::ssize_t>(h.t.size()), r.n()});
+        std::copy(h.Q.begin(), h.Q.end(), Q.mutable_data());
+        d["Q"] = Q;
+        return d;
+      },
+      pyb::arg("robot"), pyb::arg("locked_joint"), pyb::arg("lock_angle"), pyb::arg("q_start"),
+      pyb::arg("final_q"), pyb::arg("omega_n") = PdGains{}.omega_n, pyb::arg("zeta") = PdGains{}.zeta,
+      pyb::arg("dt") = HealthyOptions{}.dt, pyb::arg("tol_q") = HealthyOptions{}.tol_q,
+      pyb::arg("tol_v") = HealthyOptions{}.tol_v, pyb::arg("t_max") = HealthyOptions{}.t_max,
+      pyb::arg("record_dt") = HealthyOptions{}.record_dt, pyb::arg("gravity") = pyb::none(),
+      "Healthy-joint stage: locked_joint braked at lock_angle, the other joints driven from "
+      "q_start to final_q by joint-space computed torque.");
+
+  m.def(
+      "coriolis_kdl",
+      [](const Robot& r, const pyb::object& q, const pyb::object& dq) {
+        const Eigen::VectorXd a = config(r, q, "q"), b = config(r, dq, "dq");
+        KDL::ChainDynParam dyn(r.chain(), KDL::Vector::Zero());
+        KDL::JntArray qa(r.n()), qd(r.n()), c(r.n());
+        qa.data = a;
+        qd.data = b;
+        dyn.JntToCoriolis(qa, qd, c);
+        return Eigen::VectorXd(c.data);
+      },
+      pyb::arg("robot"), pyb::arg("q"), pyb::arg("dq"),
+      "Full-arm Coriolis/centrifugal torques C(q, dq) dq from KDL::ChainDynParam (reference).");
+}

@@ -1,0 +1,316 @@
+#include "freeswing/underactuated.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "freeswing/error.hpp"
+
+namespace freeswing {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+std::string fmt(double x, int prec = 4) {
+  std::ostringstream s;
+  s.precision(prec);
+  s << x;
+  return s.str();
+}
+
+std::string jname(int i) { return "J" + std::to_string(i + 1); }
+
+void check_options(const PassiveOptions& o) {
+  require(std::isfinite(o.gains.omega_n) && o.gains.omega_n > 0, "omega_n: must be > 0 rad/s");
+  require(std::isfinite(o.gains.zeta) && o.gains.zeta > 0, "zeta: must be > 0");
+  require(std::isfinite(o.dt) && o.dt > 0 && o.dt <= 0.1, "dt: must be in (0, 0.1] s");
+  require(std::isfinite(o.tol_q) && o.tol_q > 0, "tol_q: must be > 0");
+  require(std::isfinite(o.tol_v) && o.tol_v > 0, "tol_v: must be > 0");
+  require(std::isfinite(o.t_max) && o.t_max > 0 && o.t_max <= 1e5, "t_max: must be in (0, 1e5] s");
+  require(std::isfinite(o.record_dt) && o.record_dt > 0, "record_dt: must be > 0");
+  require(std::isfinite(o.friction_tau) && o.friction_tau > 0, "friction_tau: must be > 0 s");
+  require(std::isfinite(o.friction), "friction: must be finite (negative = default)");
+  require(std::isfinite(o.pfl_duration) && o.pfl_duration > 0, "pfl_duration: must be > 0 s");
+  require(std::isfinite(o.min_coupling) && o.min_coupling >= 0 && o.min_coupling < 1,
+          "min_coupling: must be in [0, 1)");
+}
+
+double coupling_ratio(const Eigen::Matrix2d& M) {
+  return std::abs(M(0, 1)) / std::sqrt(M(0, 0) * M(1, 1));
+}
+
+// The common loop: controller ctl(x, t, braked) → τ; brake when the passive joint is in
+// tolerance and nearly still; stop when braked and rest(x) holds, or at t_max.
+template <class Ctl, class Rest, class OnBrake>
+void run_loop(const ReducedSim& sim, double target, const PassiveOptions& o, Ctl&& ctl,
+              Rest&& rest, OnBrake&& on_brake, PassiveResult& r) {
+  ReducedState x;
+  x << sim.model().qa0(), sim.model().qp0(), 0, 0, 0, 0;
+  const long stride = std::max(1L, std::lround(o.record_dt / o.dt));
+  const long steps = static_cast<long>(std::ceil(o.t_max / o.dt));
+  bool braked = false;
+  double t = 0, last_active_moving = 0;
+  auto record = [&](double tau) {
+    r.series.t.push_back(t);
+    r.series.qa.push_back(x(0));
+    r.series.qp.push_back(x(1));
+    r.series.dqa.push_back(x(2));
+    r.series.dqp.push_back(braked ? 0.0 : x(3));
+    r.series.tau.push_back(tau);
+  };
+  const size_t expect = static_cast<size_t>(std::min<long>(steps / stride + 2, 2'000'000));
+  for (auto* v : {&r.series.t, &r.series.qa, &r.series.qp, &r.series.dqa, &r.series.dqp, &r.series.tau})
+    v->reserve(expect);
+  double tau = 0;
+  for (long k = 0; k < steps; ++k) {
+    tau = ctl(x, t, braked);
+    r.peak_torque = std::max(r.peak_torque, std::abs(tau));
+    if (k % stride == 0) record(tau);
+    sim.step(x, tau, braked);
+    t = (k + 1) * o.dt;
+    if (!braked && std::abs(x(1) - target) < o.tol_q && std::abs(x(3)) < o.tol_v) {
+      braked = true;
+      x(3) = 0;
+      r.passive_settle_time = t;
+      on_brake(x);
+    }
+    const bool active_rest = rest(x, braked);
+    if (!active_rest) last_active_moving = t;
+    if (braked && active_rest) {
+      r.settled = true;
+      break;
+    }
+    if (!x.allFinite()) throw InputError("simulation diverged at t = " + fmt(t) + " s");
+  }
+  record(tau);
+  r.t_end = t;
+  r.active_settle_time = last_active_moving;
+  r.passive_final = x(1);
+  r.active_final = x(0);
+  r.passive_error = x(1) - target;
+}
+
+PassiveResult run_pd_shooting(const ReducedModel& m, double target, const PassiveOptions& o);
+PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions& o);
+
+}  // namespace
+
+double collocated_torque(const ReducedModel& m, const ReducedState& x, double v, double mu,
+                         bool braked) {
+  Eigen::Matrix2d M;
+  Eigen::Vector2d hg;
+  const double dqp = braked ? 0.0 : x(3);
+  m.evaluate(x(0), x(1), x(2), dqp, M, hg);
+  if (braked) return M(0, 0) * v + hg(0);
+  return (M(0, 0) - M(0, 1) * M(1, 0) / M(1, 1)) * v + hg(0) -
+         M(0, 1) * (hg(1) + mu * dqp) / M(1, 1);
+}
+
+void QuinticRef::eval(double t, double& q, double& dq, double& ddq) const {
+  const double s = std::min(1.0, std::max(0.0, t / T));
+  const double d = q1 - q0;
+  q = q0 + d * s * s * s * (10 - 15 * s + 6 * s * s);
+  if (t <= 0 || t >= T) {
+    dq = ddq = 0;
+    return;
+  }
+  dq = d * 30 * s * s * (1 - s) * (1 - s) / T;
+  ddq = d * 60 * s * (1 - s) * (1 - 2 * s) / (T * T);
+}
+
+double PflController::torque(const ReducedState& x, double t, double* coupling) const {
+  Eigen::Matrix2d M;
+  Eigen::Vector2d hg;
+  model->evaluate(x(0), x(1), x(2), x(3), M, hg);
+  double qr, dqr, ddqr;
+  ref.eval(t, qr, dqr, ddqr);
+  const double v = ddqr + gains.kd() * (dqr - x(3)) + gains.kp() * (qr - x(1));
+  if (coupling) *coupling = coupling_ratio(M);
+  const double dda = -(M(1, 1) * v + hg(1) + mu * x(3)) / M(1, 0);
+  return M(0, 0) * dda + M(0, 1) * v + hg(0);
+}
+
+double friction_for(const ReducedModel& m, const PassiveOptions& o) {
+  if (o.friction >= 0) return o.friction;
+  const Eigen::Matrix2d M = m.mass_matrix(m.qa0(), m.qp0());
+  return M(1, 1) / o.friction_tau;
+}
+
+double settling_angle(const ReducedModel& m, double qa_star, const PassiveOptions& o, double mu) {
+  ReducedSim sim(m, mu, o.dt);
+  PdActiveController pd{&m, o.gains, qa_star, mu};
+  ReducedState x;
+  x << m.qa0(), m.qp0(), 0, 0, 0, 0;
+  const bool still_by_coast = m.gravity().isZero(0.0);
+  const long steps = static_cast<long>(std::ceil(o.t_max / o.dt));
+  for (long k = 0; k < steps; ++k) {
+    sim.step(x, pd.torque(x, false), false);
+    if (std::abs(x(0) - qa_star) < 1e-8 && std::abs(x(2)) < 1e-8) {
+      // In orbit, once the active joint is still the passive one coasts down exponentially:
+      // M_pp q̈p = −μ q̇p, so it travels M_pp q̇p / μ more.
+      if (still_by_coast) return x(1) + m.mass_matrix(x(0), x(1))(1, 1) * x(3) / mu;
+      if (std::abs(x(3)) < 1e-10) return x(1);
+    }
+    if (!x.allFinite()) break;
+  }
+  return NAN;
+}
+
+namespace {
+
+PassiveResult run_pd_shooting(const ReducedModel& m, double target, const PassiveOptions& o) {
+  const double mu = friction_for(m, o);
+  require(mu > 0, "friction: pd-shooting needs friction > 0 on the passive joint (without it the "
+                  "passive joint never comes to rest once the active one stops); use pfl");
+  PassiveResult r;
+  r.controller = "pd-shooting";
+  r.friction = mu;
+  const double qa0 = m.qa0();
+  const double f0 = m.qp0() - target;
+  auto f = [&](double d) {
+    ++r.shots;
+    return settling_angle(m, qa0 + d, o, mu) - target;
+  };
+  double d_star = 0;
+  if (std::abs(f0) >= 0.1 * o.tol_q) {
+    // Scan outward in both directions for the smallest move that brackets a root.
+    const double step = 2 * kDeg, dmax = M_PI;
+    double prev[2] = {f0, f0}, prevd[2] = {0, 0};
+    bool found = false;
+    double lo = 0, hi = 0, flo = 0, fhi = 0;
+    double seen_min = m.qp0(), seen_max = m.qp0();
+    for (int i = 1; !found && i * step <= dmax + 1e-12; ++i) {
+      for (int s = 0; s < 2 && !found; ++s) {
+        const double d = (s == 0 ? 1 : -1) * i * step;
+        const double fd = f(d);
+        if (!std::isfinite(fd)) continue;
+        seen_min = std::min(seen_min, fd + target);
+        seen_max = std::max(seen_max, fd + target);
+        if ((fd > 0) != (prev[s] > 0)) {
+          found = true;
+          lo = prevd[s], flo = prev[s], hi = d, fhi = fd;
+        }
+        prev[s] = fd;
+        prevd[s] = d;
+      }
+    }
+    if (!found)
+      throw InputError(
+          "pd-shooting: no set-point of the active joint " + jname(m.active_joint()) +
+          " within ±180° makes " + jname(m.passive_joint()) + " settle at " + fmt(target / kDeg) +
+          " deg; from " + fmt(m.qp0() / kDeg) + " deg the passive joint settles only within [" +
+          fmt(seen_min / kDeg) + ", " + fmt(seen_max / kDeg) +
+          "] deg (a rest-to-rest move of the active joint carries it toward larger effective "
+          "inertia about the active axis); try --controller pfl");
+    // Illinois regula falsi on [lo, hi].
+    int side = 0;
+    for (int it = 0; it < 100; ++it) {
+      const double d = (lo * fhi - hi * flo) / (fhi - flo);
+      const double fd = f(d);
+      d_star = d;
+      if (!std::isfinite(fd) || std::abs(fd) < 1e-9 || std::abs(hi - lo) < 1e-12) break;
+      if ((fd > 0) == (fhi > 0)) {
+        hi = d, fhi = fd;
+        if (side == -1) flo *= 0.5;
+        side = -1;
+      } else {
+        lo = d, flo = fd;
+        if (side == 1) fhi *= 0.5;
+        side = 1;
+      }
+    }
+  }
+  r.qa_star = qa0 + d_star;
+  ReducedSim sim(m, mu, o.dt);
+  PdActiveController pd{&m, o.gains, r.qa_star, mu};
+  run_loop(
+      sim, target, o, [&](const ReducedState& x, double, bool braked) { return pd.torque(x, braked); },
+      [&](const ReducedState& x, bool) {
+        return std::abs(x(0) - r.qa_star) < o.tol_q && std::abs(x(2)) < o.tol_v;
+      },
+      [](const ReducedState&) {}, r);
+  return r;
+}
+
+PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions& o) {
+  const double mu = friction_for(m, o);
+  PassiveResult r;
+  r.controller = "pfl";
+  r.friction = mu;
+  PflController pfl{&m, o.gains, QuinticRef{m.qp0(), target, o.pfl_duration}, mu};
+  auto refuse = [&](double c, double t, double qa, double qp) {
+    throw InputError("pfl: the inertial coupling of " + jname(m.active_joint()) + " on " +
+                     jname(m.passive_joint()) + " is too weak: |M_pa|/sqrt(M_aa M_pp) = " +
+                     fmt(c, 3) + " < min_coupling " + fmt(o.min_coupling, 3) + " at t = " +
+                     fmt(t) + " s (qa = " + fmt(qa / kDeg) + " deg, qp = " + fmt(qp / kDeg) +
+                     " deg); use pd-shooting or another active joint");
+  };
+  // With the active joint proximal, M depends on qp alone: check the whole reference first.
+  r.min_coupling = INFINITY;
+  if (m.active_is_proximal()) {
+    for (int i = 0; i <= 200; ++i) {
+      const double t = o.pfl_duration * i / 200.0;
+      double q, dq, ddq;
+      pfl.ref.eval(t, q, dq, ddq);
+      const double c = coupling_ratio(m.mass_matrix(m.qa0(), q));
+      r.min_coupling = std::min(r.min_coupling, c);
+      if (c < o.min_coupling) refuse(c, t, m.qa0(), q);
+    }
+  }
+  double hold = 0;
+  const PdGains hold_gains = o.gains;
+  run_loop(
+      ReducedSim(m, mu, o.dt), target, o,
+      [&](const ReducedState& x, double t, bool braked) {
+        if (braked) {
+          const double v = hold_gains.kp() * (hold - x(0)) - hold_gains.kd() * x(2);
+          return collocated_torque(m, x, v, mu, true);
+        }
+        double c;
+        const double tau = pfl.torque(x, t, &c);
+        r.min_coupling = std::min(r.min_coupling, c);
+        if (c < o.min_coupling) refuse(c, t, x(0), x(1));
+        return tau;
+      },
+      [&](const ReducedState& x, bool braked) {
+        return braked && std::abs(x(0) - hold) < o.tol_q && std::abs(x(2)) < o.tol_v;
+      },
+      [&](const ReducedState& x) {
+        hold = x(0);  // once the passive joint is braked, stop the active one where it is
+      },
+      r);
+  return r;
+}
+
+}  // namespace
+
+const std::vector<ControllerInfo>& controllers() {
+  static const std::vector<ControllerInfo> v = {
+      {"pd-shooting",
+       "the paper's PD (computed torque, Kp = wn^2, Kd = 2 zeta wn) on the active joint; its "
+       "set-point is found by a root search on the passive joint's simulated settling angle",
+       &run_pd_shooting},
+      {"pfl",
+       "Spong's non-collocated partial feedback linearization: the passive joint tracks a quintic "
+       "reference through the inertial coupling; refuses where |M_pa| is too weak",
+       &run_pfl},
+  };
+  return v;
+}
+
+const ControllerInfo& controller(const std::string& name) {
+  std::string names;
+  for (const auto& c : controllers()) {
+    if (name == c.name) return c;
+    names += (names.empty() ? "" : ", ") + std::string(c.name);
+  }
+  throw InputError("controller: unknown '" + name + "' (choose one of: " + names + ")");
+}
+
+PassiveResult adjust_passive(const ReducedModel& m, double target, const PassiveOptions& o) {
+  check_options(o);
+  require(std::isfinite(target), "target: must be finite");
+  return controller(o.controller).run(m, target, o);
+}
+
+}  // namespace freeswing
