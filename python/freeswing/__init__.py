@@ -8,11 +8,17 @@ from __future__ import annotations
 from . import _core
 from ._core import InputError, Robot, degraded_indices, num_threads, set_num_threads
 from .data import data_path
+from ._core import ReducedModel
+from .failure_treatment import adjust, controllers, reconfigure
 
 __version__ = "0.1.0"
 
 __all__ = [
     "InputError",
+    "ReducedModel",
+    "adjust",
+    "controllers",
+    "reconfigure",
     "Robot",
     "data_path",
     "degraded_indices",

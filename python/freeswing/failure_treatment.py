@@ -1,0 +1,162 @@
+"""Failure treatment after a free-swinging joint failure (SPEC §4–5, paper §3): the underactuated
+stage (the passive joint is brought to its target by the active joint and braked) and the
+healthy-joint stage (the other joints go to the final configuration; the end-effector returns to
+its pose at failure when that configuration has the same forward kinematics).
+
+Angles in radians. Defaults: PD gains omega_n = 0.75 rad/s, zeta = 1 (critically damped: the
+active joint settles in ~8 s, the paper's figure); viscous friction on the passive joint
+mu = M_pp / 5 s (a 5 s coast time constant) unless given; 1 ms RK4.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+
+DEFAULT_OMEGA_N = 0.75
+DEFAULT_ZETA = 1.0
+DEFAULT_FRICTION_TAU = 5.0
+
+
+def reconfigure(robot, failed_joint, q, active: str = "front", gravity=None):
+    """The 2-DOF active/passive model (a ``ReducedModel``) of ``robot`` at ``q`` with
+    ``failed_joint`` free-swinging: active joint J(k-1) (``active='front'``; J2 when J1 fails)
+    or J(k+1) (``'back'``). ``gravity``: None (orbit) or a base-frame 3-vector (m/s²)."""
+    return _core.reconfigure(robot, failed_joint, q, active, gravity)
+
+
+def controllers() -> dict:
+    """Registered passive-joint controllers: {name: description}."""
+    return dict(_core.controllers())
+
+
+def _pose_error(T, T0) -> np.ndarray:
+    dp = T0[:3, 3] - T[:3, 3]
+    Re = T0[:3, :3] @ T[:3, :3].T
+    w = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
+    return np.r_[dp, w]
+
+
+def locked_ik(robot, locked_joint, lock_angle, T_target, q_init, iters: int = 200, tol: float = 1e-12):
+    """Configuration with ``locked_joint`` at ``lock_angle`` whose end-effector pose is
+    ``T_target`` (damped least squares from ``q_init``). Returns (q, residual norm)."""
+    k = robot.joint_index(locked_joint)
+    q = np.array(q_init, dtype=float)
+    q[k] = lock_angle
+    free = [i for i in range(robot.n) if i != k]
+    lam = 1e-6
+    e = _pose_error(robot.fk(q), T_target)
+    for _ in range(iters):
+        if np.linalg.norm(e) < tol:
+            break
+        J = robot.jacobian(q)[:, free]
+        dq = np.linalg.solve(J.T @ J + lam * np.eye(len(free)), J.T @ e)
+        q_new = q.copy()
+        q_new[free] += dq
+        e_new = _pose_error(robot.fk(q_new), T_target)
+        if np.linalg.norm(e_new) < np.linalg.norm(e):
+            q, e, lam = q_new, e_new, max(lam / 10, 1e-12)
+        else:
+            lam *= 10
+            if lam > 1e6:
+                break
+    return q, float(np.linalg.norm(e))
+
+
+def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
+           omega_n: float = DEFAULT_OMEGA_N, zeta: float = DEFAULT_ZETA, friction=None,
+           friction_tau: float = DEFAULT_FRICTION_TAU, final_q=None, active: str = "front",
+           gravity=None, dt: float = 1e-3, tol_q: float = np.radians(0.05),
+           tol_v: float = np.radians(0.005), t_max: float = 300.0, record_dt: float = 0.01,
+           pfl_duration: float = 30.0, min_coupling: float = 0.02,
+           stage2_omega_n=None, stage2_zeta=None) -> dict:
+    """Both stages of the failure treatment. ``final_q``: the final configuration (the lock-angle
+    study's output); None: solved here by IK so that the end-effector returns to its pose at
+    failure with the failed joint at ``target``. Returns a dict (angles in rad) with the keys of
+    the ``adjust`` command and the time series ``stage1`` and ``stage2``."""
+    q = np.asarray(q, dtype=float)
+    model = reconfigure(robot, failed_joint, q, active, gravity)
+    k = model.passive_index
+    if not np.isfinite(target):
+        raise _core.InputError("target: must be finite")
+    lo, hi = robot.lower[k], robot.upper[k]
+    if not lo <= target <= hi:
+        raise _core.InputError(f"target: {np.degrees(target):.3f} deg is outside the limits of "
+                               f"{model.passive_joint} [{np.degrees(lo):.1f}, {np.degrees(hi):.1f}] deg")
+    p1 = _core.adjust_passive(model, target, controller, omega_n, zeta, friction, friction_tau,
+                              dt, tol_q, tol_v, t_max, record_dt, pfl_duration, min_coupling)
+    T0 = robot.fk(q)
+    out = {
+        "robot": robot.name,
+        "controller": p1["controller"],
+        "failed_joint": model.passive_joint,
+        "active_joint": model.active_joint,
+        "axis_relation": model.axis_relation,
+        "active_links": model.active_links,
+        "passive_links": model.passive_links,
+        "active_mass": model.active_mass,
+        "passive_mass": model.passive_mass,
+        "omega_n": omega_n,
+        "zeta": zeta,
+        "kp": omega_n ** 2,
+        "kd": 2 * zeta * omega_n,
+        "friction": p1["friction"],
+        "friction_source": "argument" if friction is not None else f"M_pp / {friction_tau:g} s",
+        "dt": dt,
+        "q_failure": q,
+        "target": target,
+        "passive_settled": p1["settled"],
+        "passive_final": p1["passive_final"],
+        "passive_error": p1["passive_error"],
+        "passive_settle_time_s": p1["passive_settle_time"],
+        "active_initial": model.qa0,
+        "active_final": p1["active_final"],
+        "active_settle_time_s": p1["active_settle_time"],
+        "active_setpoint": p1["qa_star"],
+        "min_coupling": p1["min_coupling"],
+        "peak_active_torque_nm": p1["peak_torque"],
+        "stage1": p1["series"],
+    }
+    a = model.active_index
+    out["active_within_limits"] = bool(np.all((p1["series"]["qa"] >= robot.lower[a]) &
+                                              (p1["series"]["qa"] <= robot.upper[a])))
+    # Stage 2 starts where stage 1 ended: the passive joint braked, the active one at rest.
+    q_start = q.copy()
+    q_start[k] = p1["passive_final"]
+    q_start[a] = p1["active_final"]
+    if final_q is None:
+        final_q, resid = locked_ik(robot, k + 1, p1["passive_final"], T0, q_start)
+        out["final_q_source"] = "ik"
+        if resid > 1e-8:
+            raise _core.InputError(
+                f"final_q: no configuration with {model.passive_joint} at "
+                f"{np.degrees(p1['passive_final']):.3f} deg reaches the pose at failure "
+                f"(IK residual {resid:.3g}); give --final-q-deg")
+    else:
+        final_q = np.asarray(final_q, dtype=float)
+        if final_q.shape != (robot.n,) or not np.all(np.isfinite(final_q)):
+            raise _core.InputError(f"final_q: expected {robot.n} finite joint angles")
+        if abs(final_q[k] - target) > np.radians(0.01):
+            raise _core.InputError(
+                f"final_q: its {model.passive_joint} entry {np.degrees(final_q[k]):.4f} deg is not "
+                f"the target {np.degrees(target):.4f} deg")
+        out["final_q_source"] = "argument"
+    p2 = _core.adjust_healthy(robot, k + 1, p1["passive_final"], q_start, final_q,
+                              stage2_omega_n or omega_n, stage2_zeta or zeta, dt,
+                              np.radians(0.01), np.radians(0.005), t_max, 0.05, gravity)
+    Tf = robot.fk(p2["q_reached"])
+    err = _pose_error(Tf, T0)
+    out.update({
+        "final_q": final_q,
+        "stage2_omega_n": stage2_omega_n or omega_n,
+        "stage2_zeta": stage2_zeta or zeta,
+        "stage2_settled": p2["settled"],
+        "stage2_time_s": p2["settle_time"],
+        "stage2_final_error": p2["final_error"],
+        "q_reached": p2["q_reached"],
+        "ee_position_error_m": float(np.linalg.norm(err[:3])),
+        "ee_orientation_error_rad": float(np.linalg.norm(err[3:])),
+        "stage2_peak_torque_nm": p2["peak_torque"],
+        "stage2": {"t": p2["t"], "Q": p2["Q"]},
+    })
+    return out

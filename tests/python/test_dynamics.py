@@ -1,0 +1,89 @@
+"""Python face of the dynamics reconfiguration and the failure-treatment command."""
+import json
+
+import numpy as np
+import pytest
+
+import freeswing as fs
+from freeswing.cli import main
+
+from conftest import random_q
+
+PAPER_Q_DEG = [114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61]
+STRETCHED_Q_DEG = [114.46, 60, 90, 0, -75.09, -77.02, -160.61]  # J2 reachable by pd-shooting
+
+
+@pytest.mark.parametrize("arm", ["bupt", "canadarm2"])
+def test_reduced_model_is_full_model_with_others_locked(arm, request):
+    robot = request.getfixturevalue(arm)
+    for q in random_q(robot, 3, seed=4):
+        for k in range(1, robot.n + 1):
+            m = fs.reconfigure(robot, k, q)
+            a, p = m.active_index, m.passive_index
+            M = robot.mass_matrix(q)
+            np.testing.assert_allclose(m.mass_matrix(q[a], q[p]), M[np.ix_([a, p], [a, p])],
+                                       rtol=1e-10, atol=1e-9)
+            dq = np.zeros(robot.n)
+            dq[a], dq[p] = 0.3, -0.7
+            h = fs._core.coriolis_kdl(robot, q, dq)
+            np.testing.assert_allclose(m.bias(q[a], q[p], 0.3, -0.7), h[[a, p]], rtol=1e-9, atol=1e-8)
+            assert m.passive_mass == pytest.approx(sum(robot.link_masses[[int(s[1:]) - 1 for s in m.passive_links]]))
+
+
+def test_reconfigure_cases(bupt):
+    q = np.radians(PAPER_Q_DEG)
+    m = fs.reconfigure(bupt, "J2", q)
+    assert (m.active_joint, m.passive_joint, m.axis_relation) == ("J1", "J2", "perpendicular")
+    assert m.active_links == ["L1"] and m.passive_links == ["L2", "L3", "L4", "L5", "L6", "L7"]
+    assert m.passive_mass == pytest.approx(310.0)
+    m4 = fs.reconfigure(bupt, "J4", q)
+    assert (m4.active_joint, m4.axis_relation) == ("J3", "parallel")
+    m1 = fs.reconfigure(bupt, "J1", q)
+    assert m1.active_joint == "J2" and not m1.active_is_proximal
+    assert fs.reconfigure(bupt, "J2", q, active="back").active_joint == "J3"
+    g = fs.reconfigure(bupt, "J2", q, gravity=[0, 0, -9.81])
+    np.testing.assert_allclose(g.gravity_torque(q[0], q[1]), g.gravity_torque_kdl(q[0], q[1]), atol=1e-8)
+    with pytest.raises(fs.InputError, match="active"):
+        fs.reconfigure(bupt, "J2", q, active="sideways")
+    with pytest.raises(fs.InputError, match="failed_joint"):
+        fs.reconfigure(bupt, "J9", q)
+    assert set(fs.controllers()) == {"pd-shooting", "pfl"}
+
+
+def test_adjust_command_end_to_end(tmp_path, bupt):
+    out = tmp_path / "a.json"
+    csv = tmp_path / "a.csv"
+    png = tmp_path / "a.png"
+    rc = main(["adjust", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
+               "--q-deg", *map(str, STRETCHED_Q_DEG), "--target-deg", "92", "--dt", "0.002",
+               "--json", str(out), "--series", str(csv), "--plot", str(png)])
+    assert rc == 0
+    s = json.loads(out.read_text())
+    for key in ["controller", "passive_final_deg", "passive_settle_time_s", "active_final_deg",
+                "stage2_final_error_deg", "ee_position_error_m", "peak_active_torque_nm",
+                "omega_n_rad_s", "zeta", "friction_nms_per_rad"]:
+        assert key in s
+    assert s["controller"] == "pd-shooting"
+    assert abs(s["passive_final_deg"] - 92) < 0.1
+    assert s["stage2_final_error_deg"] < 0.02
+    # Independent check of the end-effector claim from the reported configurations.
+    T0 = bupt.fk(np.radians(STRETCHED_Q_DEG))
+    T1 = bupt.fk(np.radians(s["q_reached_deg"]))
+    assert np.linalg.norm(T1[:3, 3] - T0[:3, 3]) == pytest.approx(s["ee_position_error_m"], abs=1e-9)
+    assert s["ee_position_error_m"] < 5e-3
+    rows = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert rows.shape[1] == 2 + 7 + 1
+    assert png.stat().st_size > 10000
+
+
+def test_pfl_refuses_weak_coupling_with_the_figure(capsys):
+    q = [114.46, 70, 46.85, 105.59, -75.09, -77.02, -160.61]
+    rc = main(["adjust", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
+               "--q-deg", *map(str, q), "--target-deg", "92", "--controller", "pfl"])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "|M_pa|/sqrt(M_aa M_pp) = 0.00" in err and "min_coupling" in err
+    rc = main(["adjust", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
+               "--q-deg", *map(str, q), "--target-deg", "92", "--controller", "bang-bang"])
+    assert rc == 2
+    assert "pd-shooting, pfl" in capsys.readouterr().err
