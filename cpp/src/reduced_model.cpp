@@ -132,6 +132,18 @@ ReducedModel::ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd
   u_ = f1_j2_.linear().col(2);
   v2_ = f1_j2_.translation().cross(u_);
   I1o_ = about_origin(prox_.mass, prox_.com, prox_.inertia);
+  // Exact discrete Fourier fit on five equally spaced angles (degree 2 needs five).
+  trig_.setZero();
+  for (int s = 0; s < 5; ++s) {
+    const double t = 2 * M_PI * s / 5;
+    Eigen::Matrix2d Ms;
+    eval12(t, Ms, nullptr);
+    const double e[3] = {Ms(0, 0), Ms(0, 1), Ms(1, 1)};
+    const double b[5] = {1.0 / 5, 2.0 / 5 * std::cos(t), 2.0 / 5 * std::sin(t),
+                         2.0 / 5 * std::cos(2 * t), 2.0 / 5 * std::sin(2 * t)};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 5; ++j) trig_(i, j) += e[i] * b[j];
+  }
 
   // The 2-DOF KDL chain: fixed base → proximal joint, proximal body, distal joint and body.
   chain_ = std::make_shared<KDL::Chain>();
@@ -213,8 +225,13 @@ void ReducedModel::evaluate(double qa, double qp, double dqa, double dqp, Eigen:
   const bool ap = active_is_proximal();
   const double q1 = ap ? qa : qp, q2 = ap ? qp : qa;
   const double d1 = ap ? dqa : dqp, d2 = ap ? dqp : dqa;
+  // The fitted trigonometric form (eval12 is the direct formula it is fitted to).
+  const double c = std::cos(q2), s = std::sin(q2), c2 = c * c - s * s, s2 = 2 * s * c;
+  const Eigen::Matrix<double, 5, 1> basis(1.0, c, s, c2, s2), dbasis(0.0, -s, c, -2 * s2, 2 * c2);
+  const Eigen::Vector3d m = trig_ * basis, dm = trig_ * dbasis;
   Eigen::Matrix2d M12, dM;
-  eval12(q2, M12, &dM);
+  M12 << m(0), m(1), m(1), m(2);
+  dM << dm(0), dm(1), dm(1), dm(2);
   // h = Ṁ q̇ − ½ ∂(q̇ᵀMq̇)/∂q, with M a function of q2 only.
   Eigen::Vector2d h12(dM(0, 0) * d1 * d2 + dM(0, 1) * d2 * d2,
                       0.5 * dM(1, 1) * d2 * d2 - 0.5 * dM(0, 0) * d1 * d1);

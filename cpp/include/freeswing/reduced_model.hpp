@@ -100,6 +100,10 @@ class ReducedModel {
   // Precomputed closed-form constants (F1 coordinates).
   Eigen::Vector3d u_, v2_;  // distal axis direction, and the linear part p12 × u of its twist
   Eigen::Matrix3d I1o_;     // proximal inertia about F1's origin
+  // M11, M12, M22 are trigonometric polynomials of degree 2 in q2 (R(q2) enters at most
+  // quadratically): c0 + c1 cos q2 + s1 sin q2 + c2 cos 2q2 + s2 sin 2q2, fitted exactly from
+  // five samples of eval12. Row i = entry (M11, M12, M22), columns (c0, c1, s1, c2, s2).
+  Eigen::Matrix<double, 3, 5> trig_;
   std::shared_ptr<KDL::Chain> chain_;
 };
 
