@@ -13,6 +13,7 @@ COMMANDS = {
     "demo": "freeswing.commands.demo",
     "plan": "freeswing.commands.plan",
     "compare": "freeswing.commands.compare",
+    "adjust": "freeswing.commands.adjust",
 }
 
 
