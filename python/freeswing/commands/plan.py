@@ -25,7 +25,8 @@ def add_arguments(p) -> None:
     p.add_argument("--list", action="store_true", help="list the planners and exit")
 
 
-def print_result(res, out=sys.stdout) -> None:
+def print_result(res, out=None) -> None:
+    out = out or sys.stdout  # looked up at call time (tests capture stdout)
     f = lambda x, n=3: "n/a" if x is None or x != x else f"{x:.{n}f}"
     print(f"planner {res['planner']}: {res['status']}", file=out)
     if not res["found"]:
