@@ -95,7 +95,7 @@ bool make_sweep(const ReducedChain& c, bool first, SweepPlan& plan);
 
 struct SweepScratch {
   std::vector<double> cand;  // per sample: up to 4 candidates × (6 angles + residual)
-  std::vector<int> count;
+  std::vector<int> count, next, prev;
 };
 // Appends raw (unwrapped, polished) solutions of `c` for `target`.
 void sweep_solve(const SweepPlan& plan, const ReducedChain& c, const Frame& target, int samples,

@@ -43,7 +43,14 @@ struct LockedIk::Impl {
   IkOptions opt;
   IkMethod method = IkMethod::MultiStart;
   Split split;                // ClosedForm
-  SweepPlan sweep;            // Sweep
+  struct SweepForm {          // Sweep: one or two formulations (chain and its inverse)
+    ReducedChain work;
+    bool inverted = false;
+    SweepPlan plan;
+  };
+  SweepForm sweeps[2];
+  int nsweep = 0;
+  std::vector<Vec6> raw2;
   Frame A0inv, A6inv;
   std::vector<Vec6> raw, uniq;
   SweepScratch scratch;
@@ -62,12 +69,14 @@ struct LockedIk::Impl {
     return true;
   }
   bool try_sweep(bool inv, bool first) {
-    const ReducedChain w = inv ? invert_chain(chain) : chain;
-    SweepPlan p;
-    if (!make_sweep(w, first, p)) return false;
-    work = w;
-    inverted = inv;
-    sweep = p;
+    if (nsweep >= opt.sweep_formulations) return false;
+    for (int i = 0; i < nsweep; ++i)
+      if (sweeps[i].inverted == inv) return false;  // one formulation per direction
+    SweepForm f;
+    f.work = inv ? invert_chain(chain) : chain;
+    f.inverted = inv;
+    if (!make_sweep(f.work, first, f.plan)) return false;
+    sweeps[nsweep++] = f;
     return true;
   }
 
@@ -78,6 +87,8 @@ struct LockedIk::Impl {
                               std::to_string(chain.m));
     require(o.sweep_samples >= 8 && o.sweep_samples <= 100000,
             "options.sweep_samples: must be in 8..100000");
+    require(o.sweep_formulations == 1 || o.sweep_formulations == 2,
+            "options.sweep_formulations: must be 1 or 2");
     require(o.multistart_seeds >= 1 && o.multistart_seeds <= 1000000,
             "options.multistart_seeds: must be in 1..1000000");
     require(std::isfinite(o.tolerance) && o.tolerance >= 1e-14 && o.tolerance <= 1e-3,
@@ -92,9 +103,14 @@ struct LockedIk::Impl {
               "on one side and two on the other");
     }
     if (!done && (want == IkMethod::Auto || want == IkMethod::Sweep)) {
-      done = try_sweep(false, true) || try_sweep(false, false) || try_sweep(true, false) ||
-             try_sweep(true, true);
-      if (done) method = IkMethod::Sweep;
+      try_sweep(false, true) || try_sweep(false, false);
+      try_sweep(true, true) || try_sweep(true, false);
+      done = nsweep > 0;
+      if (done) {
+        method = IkMethod::Sweep;
+        work = sweeps[0].work;
+        inverted = sweeps[0].inverted;
+      }
       require(done || want == IkMethod::Auto,
               "options.method: sweep needs a consecutive parallel axis pair with two joints "
               "on one side and two on the other (after the swept end joint)");
@@ -128,7 +144,21 @@ struct LockedIk::Impl {
         }
       }
     } else if (method == IkMethod::Sweep) {
-      sweep_solve(sweep, work, target, opt.sweep_samples, tol, raw, scratch);
+      for (int f = 0; f < nsweep; ++f) {
+        const SweepForm& F = sweeps[f];
+        raw2.clear();
+        sweep_solve(F.plan, F.work, F.inverted ? inv(pose_in) : pose_in, opt.sweep_samples, tol,
+                    raw2, scratch);
+        for (Vec6 u : raw2) {
+          if (F.inverted) {
+            Vec6 v;
+            for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
+            u = v;
+          }
+          raw.push_back(u);
+        }
+      }
+      return;
     } else {
       multistart_solve(work, target, opt.multistart_seeds, tol, raw);
     }

@@ -76,39 +76,58 @@ void sweep_solve(const SweepPlan& plan, const ReducedChain& c, const Frame& targ
     for (int i = 0; i < 6; ++i) u[i] = u0[i];
     if (newton_polish(c, target, u.data(), tol)) raw.push_back(u);
   };
-  const double kMatch = 0.6;  // rad: farther than this, two samples are not the same branch
+  auto seed_between = [&](const double* ua, const double* ub, double t) {
+    double u[6];
+    for (int i = 0; i < 6; ++i) u[i] = ua[i] + t * wrap_pi(ub[i] - ua[i]);
+    seed(u);
+  };
+  auto at = [&](int j, int a) { return &sc.cand[(static_cast<size_t>(j) * 4 + a) * kStride]; };
+  // Follow branches: nxt = nearest candidate at the next sample (same branch if close enough).
+  const double kMatch = 0.6;  // rad
+  sc.next.assign(static_cast<size_t>(N) * 4, -1);
+  sc.prev.assign(static_cast<size_t>(N) * 4, -1);
   for (int j = 0; j < N; ++j) {
     const int jn = (j + 1) % N;
-    const double* A = &sc.cand[static_cast<size_t>(j) * 4 * kStride];
-    const double* B = &sc.cand[static_cast<size_t>(jn) * 4 * kStride];
-    const int na = sc.count[j], nb = sc.count[jn];
-    bool b_matched[4] = {false, false, false, false};
-    for (int a = 0; a < na; ++a) {
-      const double* ua = A + a * kStride;
+    for (int a = 0; a < sc.count[j]; ++a) {
       int best = -1;
       double bd = kMatch;
-      for (int b = 0; b < nb; ++b) {
-        const double d = cdist(ua, B + b * kStride);
+      for (int b = 0; b < sc.count[jn]; ++b) {
+        const double d = cdist(at(j, a), at(jn, b));
         if (d < bd) { bd = d; best = b; }
       }
-      if (best < 0) { seed(ua); continue; }  // branch ends after sample j
-      b_matched[best] = true;
-      const double* ub = B + best * kStride;
-      const double ra = ua[6], rb = ub[6];
-      if ((ra < 0) != (rb < 0) || ra == 0) {
-        const double t = ra == rb ? 0.0 : ra / (ra - rb);
-        double u[6];
-        for (int i = 0; i < 6; ++i) u[i] = ua[i] + t * wrap_pi(ub[i] - ua[i]);
-        seed(u);
+      sc.next[j * 4 + a] = best;
+      if (best >= 0) sc.prev[jn * 4 + best] = a;
+    }
+  }
+  for (int j = 0; j < N; ++j) {
+    const int jn = (j + 1) % N, jp = (j + N - 1) % N;
+    for (int a = 0; a < sc.count[j]; ++a) {
+      const double* ua = at(j, a);
+      const int b = sc.next[j * 4 + a], p = sc.prev[j * 4 + a];
+      if (b < 0 || p < 0) seed(ua);  // a branch end: a solution may lie before the fold
+      if (b < 0) continue;
+      const double* ub = at(jn, b);
+      const double r1 = ua[6], r2 = ub[6];
+      if ((r1 < 0) != (r2 < 0) || r1 == 0) {
+        seed_between(ua, ub, r1 == r2 ? 0.0 : r1 / (r1 - r2));
+        continue;
+      }
+      if (p < 0) continue;
+      // |r| has a local minimum without a sign change: two close roots may hide in it. Fit a
+      // parabola through the three samples and seed at its roots.
+      const double* up = at(jp, p);
+      const double r0 = up[6];
+      if ((r0 < 0) != (r1 < 0) || std::abs(r1) > std::abs(r0) || std::abs(r1) > std::abs(r2))
+        continue;
+      const double A = 0.5 * (r0 + r2) - r1, B = 0.5 * (r2 - r0);
+      const double disc = B * B - 4 * A * r1;
+      if (A == 0 || disc < 0) continue;
+      for (int sg = -1; sg <= 1; sg += 2) {
+        const double t = (-B + sg * std::sqrt(disc)) / (2 * A);
+        if (t >= 0 && t <= 1.5) seed_between(ua, ub, t);
+        else if (t < 0 && t >= -1.5) seed_between(ua, up, -t);
       }
     }
-    for (int b = 0; b < nb; ++b)
-      if (!b_matched[b]) {
-        // branch starts at sample jn unless some other candidate at j is close to it
-        bool near = false;
-        for (int a = 0; a < na && !near; ++a) near = cdist(A + a * kStride, B + b * kStride) < kMatch;
-        if (!near) seed(B + b * kStride);
-      }
   }
 }
 

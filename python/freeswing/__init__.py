@@ -8,6 +8,7 @@ from __future__ import annotations
 from . import _core
 from ._core import InputError, Robot, degraded_indices, num_threads, set_num_threads
 from .data import data_path
+from ._core import ik_locked, ik_locked_batch, ik_method
 
 __version__ = "0.1.0"
 
@@ -16,6 +17,9 @@ __all__ = [
     "Robot",
     "data_path",
     "degraded_indices",
+    "ik_locked",
+    "ik_locked_batch",
+    "ik_method",
     "num_threads",
     "set_num_threads",
 ]

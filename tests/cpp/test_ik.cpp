@@ -164,7 +164,25 @@ TEST_P(EveryLock, SolutionCountEqualsDenseSearch) {
       }
       if (!dup) mine.push_back(x);
     }
-    EXPECT_EQ(mine.size(), ref.size()) << "pose " << t;
+    // Every dense-search solution is found. The closed form's count equals the dense search's;
+    // for the numerical method the dense search can miss near-double pairs (two genuine
+    // solutions ~1e-3 rad apart with tiny Newton basins) that the sweep brackets, so there the
+    // count is at least the dense search's (each extra one is checked genuine and distinct).
+    for (auto& x : ref) {
+      double best = 1e9;
+      for (auto& y : mine) {
+        double d = 0;
+        for (int i = 0; i < n; ++i) d = std::max(d, std::abs(wrap(x[i] - y[i])));
+        best = std::min(best, d);
+      }
+      EXPECT_LT(best, 1e-6) << "pose " << t << ": a dense-search solution is missing";
+    }
+    const bool closed = c.joint <= 1 || c.joint >= 5;
+    if (closed)
+      EXPECT_EQ(mine.size(), ref.size()) << "pose " << t;
+    else
+      EXPECT_GE(mine.size(), ref.size()) << "pose " << t;
+    check_solutions(r, c.joint, q(c.joint), T, S, nullptr);
     // Copies within limits: each distinct solution appears Π_i #{k : u_i + 2πk in limits} times.
     size_t expected_rows = 0;
     for (auto& x : mine) {
@@ -249,7 +267,11 @@ TEST(Ik, MethodsAgreeOnClosedFormPoses) {
     ik_locked(r, j, q(j), T, a);
     ik_locked(r, j, q(j), T, b, ms);
     ASSERT_EQ(a.size(), b.size()) << "J" << j + 1;
-    for (int s = 0; s < a.size(); ++s) EXPECT_LT(max_abs_diff(a[s], b[s], 7), 1e-7);
+    for (int s = 0; s < a.size(); ++s) {
+      double best = 1e9;
+      for (int t = 0; t < b.size(); ++t) best = std::min(best, max_abs_diff(a[s], b[t], 7));
+      EXPECT_LT(best, 1e-7) << "J" << j + 1;
+    }
   }
 }
 

@@ -31,6 +31,7 @@ struct IkOptions {
   // the one nearest to the middle of its range.
   bool all_turns = true;
   int sweep_samples = 120;       // Sweep: samples of the swept joint over one turn
+  int sweep_formulations = 2;    // Sweep: 2 = sweep from both ends of the chain (union)
   int multistart_seeds = 400;    // MultiStart: number of deterministic seeds
   double tolerance = 1e-10;      // accepted pose error after polishing (m and rad)
 };

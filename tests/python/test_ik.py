@@ -1,0 +1,124 @@
+"""ik_locked / ik_locked_batch from Python: round trips through fk, input validation, batch
+bookkeeping, and an independent numpy dense search (vectorised damped Newton from many seeds)."""
+import numpy as np
+import pytest
+
+import freeswing as fs
+
+from conftest import random_q
+
+
+def pose_errors(robot, Q, T):
+    F = robot.fk(Q)
+    dp = np.linalg.norm(F[:, :3, 3] - T[:3, 3], axis=1)
+    Rr = np.einsum("ji,njk->nik", T[:3, :3], F[:, :3, :3])
+    ang = np.arccos(np.clip((np.trace(Rr, axis1=1, axis2=2) - 1) / 2, -1, 1))
+    return dp, ang
+
+
+@pytest.mark.parametrize("joint", [1, 2, 3, 4, 5, 6, 7])
+def test_round_trip_both_arms(bupt, canadarm2, joint):
+    for robot in (bupt, canadarm2):
+        Q = random_q(robot, 20, seed=joint)
+        T = robot.fk(Q)
+        for q, t in zip(Q, T):
+            S = fs.ik_locked(robot, joint, q[joint - 1], t)
+            assert S.shape[1] == robot.n and S.shape[0] >= 1
+            assert np.all(S >= robot.lower) and np.all(S <= robot.upper)
+            assert np.all(S[:, joint - 1] == q[joint - 1])
+            dp, ang = pose_errors(robot, S, t)
+            assert dp.max() <= 1e-9 and ang.max() <= 1e-9
+            assert np.abs(S - q).max(axis=1).min() < 1e-6
+
+
+def test_joint_by_name_and_method(bupt):
+    q = random_q(bupt, 1, seed=3)[0]
+    T = bupt.fk(q)
+    a = fs.ik_locked(bupt, "J2", q[1], T)
+    b = fs.ik_locked(bupt, 2, q[1], T)
+    assert np.array_equal(a, b)
+    assert fs.ik_method(bupt, "J2") == "closed_form"
+    assert fs.ik_method(bupt, "J4") == "sweep"
+
+
+def test_unreachable_gives_empty(bupt):
+    T = np.eye(4)
+    T[0, 3] = 50.0
+    S = fs.ik_locked(bupt, 2, 0.1, T)
+    assert S.shape == (0, 7)
+
+
+def test_invalid_inputs(bupt):
+    T = np.eye(4)
+    T[1, 1] = np.nan
+    with pytest.raises(ValueError, match="pose"):
+        fs.ik_locked(bupt, 2, 0.0, T)
+    R = np.eye(4)
+    R[0, 1] = 0.2
+    with pytest.raises(ValueError, match="pose.*orthonormal"):
+        fs.ik_locked(bupt, 2, 0.0, R)
+    with pytest.raises(ValueError, match="pose"):
+        fs.ik_locked(bupt, 2, 0.0, np.eye(3))
+    with pytest.raises(ValueError, match="failed_joint"):
+        fs.ik_locked(bupt, 8, 0.0, np.eye(4))
+    with pytest.raises(ValueError, match="locked_angle"):
+        fs.ik_locked(bupt, 2, 4.0, np.eye(4))
+    with pytest.raises(ValueError, match="poses"):
+        fs.ik_locked_batch(bupt, 2, np.zeros(2), np.full((2, 4, 4), np.nan))
+
+
+def test_batch_matches_single(canadarm2):
+    Q = random_q(canadarm2, 12, seed=8)
+    T = canadarm2.fk(Q)
+    S, idx = fs.ik_locked_batch(canadarm2, "J4", Q[:, 3], T)
+    assert S.shape[0] == idx.shape[0]
+    assert np.all(np.diff(idx) >= 0)
+    for k in range(len(Q)):
+        single = fs.ik_locked(canadarm2, "J4", Q[k, 3], T[k])
+        assert np.array_equal(S[idx == k], single)
+    # a scalar angle broadcasts
+    S2, idx2 = fs.ik_locked_batch(canadarm2, 4, 0.3, T[:3])
+    assert np.all(S2[:, 3] == 0.3)
+
+
+def dense_search(robot, joint, angle, T, seeds=4000, iters=60, seed=0):
+    """Independent: damped Newton from many random seeds on robot.fk / robot.jacobian (numpy,
+    vectorised over seeds), distinct converged solutions modulo 2π."""
+    rng = np.random.default_rng(seed)
+    n = robot.n
+    free = [i for i in range(n) if i != joint - 1]
+    Q = rng.uniform(-np.pi, np.pi, size=(seeds, n))
+    Q[:, joint - 1] = angle
+    for _ in range(iters):
+        F = robot.fk(Q)
+        J = robot.jacobian(Q)[:, :, free]
+        ep = T[:3, 3] - F[:, :3, 3]
+        Re = np.einsum("ij,nkj->nik", T[:3, :3], F[:, :3, :3])  # R_t R^T
+        w = 0.5 * np.stack([Re[:, 2, 1] - Re[:, 1, 2], Re[:, 0, 2] - Re[:, 2, 0],
+                            Re[:, 1, 0] - Re[:, 0, 1]], axis=1)
+        e = np.concatenate([ep, w], axis=1)
+        H = np.einsum("nki,nkj->nij", J, J) + 1e-6 * np.eye(6)
+        d = np.linalg.solve(H, np.einsum("nki,nk->ni", J, e)[..., None])[..., 0]
+        m = np.abs(d).max(axis=1, keepdims=True)
+        d *= np.minimum(1.0, 0.5 / np.maximum(m, 1e-300))
+        Q[:, free] += d
+    dp, ang = pose_errors(robot, Q, T)
+    ok = (dp < 1e-9) & (ang < 1e-9)
+    W = np.angle(np.exp(1j * Q[ok]))
+    sols = []
+    for x in W:
+        if not any(np.abs(np.angle(np.exp(1j * (x - y)))).max() < 1e-6 for y in sols):
+            sols.append(x)
+    return sols
+
+
+@pytest.mark.parametrize("joint", [2, 7])
+def test_closed_form_count_equals_dense_search(bupt, joint):
+    for s in range(2):
+        q = random_q(bupt, 1, seed=40 + s)[0]
+        T = bupt.fk(q)
+        S = fs.ik_locked(bupt, joint, q[joint - 1], T)
+        ref = dense_search(bupt, joint, q[joint - 1], T)
+        assert len(ref) == S.shape[0]
+        for x in ref:
+            assert np.abs(np.angle(np.exp(1j * (S - x)))).max(axis=1).min() < 1e-6
