@@ -12,7 +12,8 @@ def pose_errors(robot, Q, T):
     F = robot.fk(Q)
     dp = np.linalg.norm(F[:, :3, 3] - T[:3, 3], axis=1)
     Rr = np.einsum("ji,njk->nik", T[:3, :3], F[:, :3, :3])
-    ang = np.arccos(np.clip((np.trace(Rr, axis1=1, axis2=2) - 1) / 2, -1, 1))
+    v = np.stack([Rr[:, 2, 1] - Rr[:, 1, 2], Rr[:, 0, 2] - Rr[:, 2, 0], Rr[:, 1, 0] - Rr[:, 0, 1]], 1)
+    ang = np.arctan2(0.5 * np.linalg.norm(v, axis=1), 0.5 * (np.trace(Rr, axis1=1, axis2=2) - 1))
     return dp, ang
 
 
@@ -37,8 +38,10 @@ def test_joint_by_name_and_method(bupt):
     a = fs.ik_locked(bupt, "J2", q[1], T)
     b = fs.ik_locked(bupt, 2, q[1], T)
     assert np.array_equal(a, b)
-    assert fs.ik_method(bupt, "J2") == "closed_form"
-    assert fs.ik_method(bupt, "J4") == "sweep"
+    assert fs.ik_method(bupt, "J2", 0.3) == "closed_form"
+    assert fs.ik_method(bupt, "J4", 0.3) == "sweep"
+    # J2 locked at 0 makes J1 parallel to J3..J5 (four parallel axes): no 6-DOF closed form
+    assert fs.ik_method(bupt, "J2", 0.0) == "multistart"
 
 
 def test_unreachable_gives_empty(bupt):
