@@ -38,9 +38,8 @@ inline void mul_rz(Frame& F, double t) {
 inline Eigen::Vector3d rz_t(double c, double s, const Eigen::Vector3d& v) {
   return {c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z()};
 }
-inline double wrap_pi(double a) {  // → (−π, π]
-  a = std::remainder(a, 2 * M_PI);
-  return a <= -M_PI ? a + 2 * M_PI : a;
+inline double wrap_pi(double a) {  // → [−π, π] (cheap: one rounding)
+  return a - 2 * M_PI * std::nearbyint(a * (0.5 / M_PI));
 }
 
 // Pose error (position, rotation vector) of `F` vs target: e = [p_t − p; log(R_t Rᵀ)].

@@ -56,16 +56,25 @@ struct Eval {
   double n1, n2, F;
 };
 
-inline Eval eval(const Split& s, const Eigen::Vector3d& g, const Eigen::Vector3d& h, double det,
-                 double y) {
+// cos, sin of the sample angles jπ/4
+constexpr double kC[8] = {1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2, 0, M_SQRT1_2};
+constexpr double kS[8] = {0, M_SQRT1_2, 1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2};
+
+inline Eval eval_cs(const Split& s, const Eigen::Vector3d& g, const Eigen::Vector3d& h,
+                    double det, double cy, double sy) {
   Eval e;
-  e.v.noalias() = s.CRt * rz_t(std::cos(y), std::sin(y), s.bw);
+  e.v.noalias() = s.CRt * rz_t(cy, sy, s.bw);
   const double g1 = s.sigma * s.a.z() - g.z() * e.v.z();
   const double g2 = s.sigma * s.c1 - e.v.dot(s.cinv) - s.bwbp - h.z() * e.v.z();
   e.n1 = h.y() * g1 - g.y() * g2;
   e.n2 = -h.x() * g1 + g.x() * g2;
   e.F = e.n1 * e.n1 + e.n2 * e.n2 - det * det * (e.v.x() * e.v.x() + e.v.y() * e.v.y());
   return e;
+}
+
+inline Eval eval(const Split& s, const Eigen::Vector3d& g, const Eigen::Vector3d& h, double det,
+                 double y) {
+  return eval_cs(s, g, h, det, std::cos(y), std::sin(y));
 }
 
 }  // namespace
@@ -81,7 +90,7 @@ int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res) {
   double Fs[8], scale = 0;
   int jmax = 0;
   for (int j = 0; j < 8; ++j) {
-    const Eval e = eval(s, g, h, det, j * (M_PI / 4));
+    const Eval e = eval_cs(s, g, h, det, kC[j], kS[j]);
     Fs[j] = e.F;
     scale += e.n1 * e.n1 + e.n2 * e.n2 + det * det * e.v.squaredNorm();
     if (std::abs(Fs[j]) > std::abs(Fs[jmax])) jmax = j;
@@ -89,12 +98,11 @@ int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res) {
   if (std::abs(Fs[jmax]) < 1e-13 * scale) return -1;  // F ≡ 0: a continuum of solutions
   double a0 = 0, a1 = 0, b1 = 0, a2 = 0, b2 = 0;
   for (int j = 0; j < 8; ++j) {
-    const double t = j * (M_PI / 4);
     a0 += Fs[j];
-    a1 += Fs[j] * std::cos(t);
-    b1 += Fs[j] * std::sin(t);
-    a2 += Fs[j] * std::cos(2 * t);
-    b2 += Fs[j] * std::sin(2 * t);
+    a1 += Fs[j] * kC[j];
+    b1 += Fs[j] * kS[j];
+    a2 += Fs[j] * kC[(2 * j) % 8];
+    b2 += Fs[j] * kS[(2 * j) % 8];
   }
   a0 /= 8;
   a1 /= 4;
@@ -104,7 +112,8 @@ int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res) {
   // y = φ + 2·atan(t), with φ + π at the largest sample: the quartic's leading coefficient
   // F(φ + π) is then as far from 0 as it gets (no root escapes to t = ∞).
   const double phi = jmax * (M_PI / 4) - M_PI;
-  const double c1p = std::cos(phi), s1p = std::sin(phi), c2p = std::cos(2 * phi), s2p = std::sin(2 * phi);
+  const int jp = (jmax + 4) % 8;  // φ = jp·π/4 (mod 2π)
+  const double c1p = kC[jp], s1p = kS[jp], c2p = kC[(2 * jp) % 8], s2p = kS[(2 * jp) % 8];
   const double A1c = a1 * c1p + b1 * s1p, B1c = b1 * c1p - a1 * s1p;
   const double A2c = a2 * c2p + b2 * s2p, B2c = b2 * c2p - a2 * s2p;
   const double poly[5] = {a0 + A1c + A2c, 2 * B1c + 4 * B2c, 2 * a0 - 6 * A2c, 2 * B1c - 4 * B2c,
