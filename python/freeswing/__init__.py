@@ -11,6 +11,7 @@ from .data import data_path
 from .planning import plan, planners
 from ._core import ReducedModel
 from .failure_treatment import adjust, controllers, reconfigure
+from ._core import ik_locked, ik_locked_batch, ik_method
 
 __version__ = "0.1.0"
 
@@ -23,6 +24,9 @@ __all__ = [
     "Robot",
     "data_path",
     "degraded_indices",
+    "ik_locked",
+    "ik_locked_batch",
+    "ik_method",
     "num_threads",
     "plan",
     "planners",
