@@ -8,14 +8,27 @@ from __future__ import annotations
 from . import _core
 from ._core import InputError, Robot, degraded_indices, num_threads, set_num_threads
 from .data import data_path
+from .planning import plan, planners
+from ._core import ReducedModel
+from .failure_treatment import adjust, controllers, reconfigure
+from ._core import ik_locked, ik_locked_batch, ik_method
 
 __version__ = "0.1.0"
 
 __all__ = [
     "InputError",
+    "ReducedModel",
+    "adjust",
+    "controllers",
+    "reconfigure",
     "Robot",
     "data_path",
     "degraded_indices",
+    "ik_locked",
+    "ik_locked_batch",
+    "ik_method",
     "num_threads",
+    "plan",
+    "planners",
     "set_num_threads",
 ]

@@ -13,6 +13,9 @@ COMMANDS = {
     "demo": "freeswing.commands.demo",
     "lock-angle": "freeswing.commands.lock_angle",
     "treat": "freeswing.commands.treat",
+    "plan": "freeswing.commands.plan",
+    "compare": "freeswing.commands.compare",
+    "adjust": "freeswing.commands.adjust",
 }
 
 
