@@ -1,4 +1,4 @@
-#include "freeswing/small_svd.hpp"
+#include "freeswing/singular_values.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,21 +7,21 @@
 
 namespace freeswing {
 
-int small_singular_values(const SmallMat& A, double* s) {
+SmallVec singular_values(const SmallMat& A) {
   // Orthogonalize the shorter side's vectors: the columns of A if cols ≤ rows, else of Aᵀ.
   const bool tall = A.cols() <= A.rows();
   const int r = static_cast<int>(tall ? A.cols() : A.rows());  // vectors to orthogonalize
   const int len = static_cast<int>(tall ? A.rows() : A.cols());
-  double V[kMaxJoints][kMaxJoints];  // V[j] = vector j (contiguous)
+  double V[12][12];  // V[j] = vector j (contiguous)
   for (int j = 0; j < r; ++j)
     for (int i = 0; i < len; ++i) V[j][i] = tall ? A(i, j) : A(j, i);
 
   // Pairs in round-robin order: each round's pairs are disjoint, so their rotations are
   // independent and the CPU overlaps their sqrt/divide latencies (the cost of a 6×6 SVD).
-  int P[kMaxJoints * kMaxJoints / 2][2], npairs = 0;
+  int P[12 * 12 / 2][2], npairs = 0;
   {
     const int m = r + (r & 1);  // odd r: a dummy player m − 1 sits out each round
-    int ring[kMaxJoints + 1];
+    int ring[13];
     for (int i = 0; i < m; ++i) ring[i] = i;
     for (int round = 0; round < m - 1; ++round) {
       for (int i = 0; i < m / 2; ++i) {
@@ -39,7 +39,7 @@ int small_singular_values(const SmallMat& A, double* s) {
   }
   // Rotate while |a·b| > tol·|a||b| (LAPACK's dgesvj criterion): orthogonal to rounding.
   const double tol = len * std::numeric_limits<double>::epsilon(), tol2 = tol * tol;
-  double nrm[kMaxJoints];  // squared norms, updated per rotation and refreshed every sweep
+  double nrm[12];  // squared norms, updated per rotation and refreshed every sweep
   for (int sweep = 0; sweep < 40; ++sweep) {
     for (int j = 0; j < r; ++j) {
       double n2 = 0;
@@ -69,13 +69,14 @@ int small_singular_values(const SmallMat& A, double* s) {
     }
     if (!rotated) break;
   }
+  SmallVec sv(r);
   for (int j = 0; j < r; ++j) {
     double n2 = 0;
     for (int i = 0; i < len; ++i) n2 += V[j][i] * V[j][i];
-    s[j] = std::sqrt(n2);
+    sv(j) = std::sqrt(n2);
   }
-  std::sort(s, s + r, std::greater<double>());
-  return r;
+  std::sort(sv.data(), sv.data() + r, std::greater<double>());
+  return sv;
 }
 
 }  // namespace freeswing

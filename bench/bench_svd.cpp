@@ -1,4 +1,4 @@
-// Degraded-index kernel: one-sided Jacobi (small_singular_values, used by degraded_indices)
+// Degraded-index kernel: one-sided Jacobi (singular_values, used by degraded_indices)
 // against Eigen::JacobiSVD on the reference arm's 6×6 degraded Jacobians (J2 locked), one thread.
 #include <Eigen/SVD>
 #include <chrono>
@@ -6,7 +6,7 @@
 #include <random>
 
 #include "freeswing/indices.hpp"
-#include "freeswing/small_svd.hpp"
+#include "freeswing/singular_values.hpp"
 
 using namespace freeswing;
 
@@ -26,7 +26,7 @@ int main() {
       if (i != 1) A.col(c++) = J.col(i);
   }
   using clk = std::chrono::steady_clock;
-  double sink = 0, s[kMaxJoints];
+  double sink = 0;
   auto t0 = clk::now();
   for (const auto& A : Js) {
     Eigen::JacobiSVD<SmallMat> svd(A);
@@ -34,8 +34,7 @@ int main() {
   }
   auto t1 = clk::now();
   for (const auto& A : Js) {
-    small_singular_values(A, s);
-    sink -= s[5];
+    sink -= singular_values(A)(5);
   }
   auto t2 = clk::now();
   for (int k = 0; k < N; ++k) {
