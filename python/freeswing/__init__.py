@@ -8,14 +8,18 @@ from __future__ import annotations
 from . import _core
 from ._core import InputError, Robot, degraded_indices, num_threads, set_num_threads
 from .data import data_path
+from .dwwikp import build_map, ikpi, ikpi_ranges
 
 __version__ = "0.1.0"
 
 __all__ = [
     "InputError",
     "Robot",
+    "build_map",
     "data_path",
     "degraded_indices",
+    "ikpi",
+    "ikpi_ranges",
     "num_threads",
     "set_num_threads",
 ]

@@ -2,19 +2,27 @@
 
 Layer arrays have the grid's shape and C order (``layer[ix, iy, iz]``, matching the C++
 ``GridSpec``); cell (ix, iy, iz) spans ``origin + cell * [i, i + 1)`` per axis. The ``ikpi``
-layer is float32 with NaN where the cell is unreachable. Files: ``.npz`` holding ``ikpi``,
-``origin`` (3,), ``cell`` (scalar, m), ``shape`` (3,), every other layer by name, and
-``meta_json`` (a JSON string of the metadata). Written atomically.
+layer is float32 with NaN where the cell is unreachable. Files (written atomically, read back
+identical):
+
+- ``.npz`` holding ``ikpi``, ``origin`` (3,), ``cell`` (scalar, m), ``shape`` (3,), every other
+  layer by name, and ``meta_json`` (a JSON string of the metadata);
+- ``.vti``: VTK XML ImageData (ParaView opens it): every layer as cell data, base64 + zlib,
+  the metadata JSON as a UInt8 field-data array ``freeswing_meta_json``; written without vtk;
+- ``.json`` (``save_meta``): the metadata plus the grid (origin, cell, shape, layer dtypes).
 """
 from __future__ import annotations
 
+import base64
 import json
+import xml.etree.ElementTree as ET
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .io import atomic_write
+from .io import _jsonable, atomic_write, write_json
 
 _RESERVED = {"origin", "cell", "shape", "meta_json"}
 
@@ -61,9 +69,12 @@ class VoxelMap:
         return tuple(int(x) for x in u)
 
     def save(self, path) -> Path:
+        """Write the map as .npz or .vti (chosen by the file's suffix)."""
         path = Path(path)
+        if path.suffix == ".vti":
+            return self.save_vti(path)
         if path.suffix != ".npz":
-            raise ValueError(f"{path}: a voxel map is saved as .npz")
+            raise ValueError(f"{path}: a voxel map is saved as .npz or .vti")
         arrays = {k: np.ascontiguousarray(v) for k, v in self.layers.items()}
         arrays.update(origin=self.origin, cell=np.float64(self.cell),
                       shape=np.array(self.shape, dtype=np.int64),
@@ -77,9 +88,12 @@ class VoxelMap:
 
     @classmethod
     def load(cls, path) -> "VoxelMap":
+        """Read a map written by save() (.npz, or .vti by its suffix)."""
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"{path}: no such map file")
+        if path.suffix == ".vti":
+            return cls.load_vti(path)
         try:
             z = np.load(path, allow_pickle=False)
         except Exception as e:  # not an npz, truncated, ...
@@ -94,3 +108,112 @@ class VoxelMap:
         if m.ikpi.ndim != 3:
             raise ValueError(f"{path}: field 'ikpi' must be a 3-D array, got shape {m.ikpi.shape}")
         return m
+
+    # ---- metadata sidecar ------------------------------------------------------------------
+
+    def save_meta(self, path) -> Path:
+        """JSON metadata: the map's meta plus its grid and layer dtypes."""
+        return write_json(path, {**self.meta, "grid": {
+            "origin": self.origin.tolist(), "cell": self.cell, "shape": list(self.shape),
+            "layers": {k: str(v.dtype) for k, v in self.layers.items()}}})
+
+    # ---- VTK ImageData (.vti) --------------------------------------------------------------
+
+    def save_vti(self, path) -> Path:
+        """VTK XML ImageData: layers as cell data (x fastest, as VTK wants), zlib-compressed."""
+        path = Path(path)
+        nx, ny, nz = self.shape
+        root = ET.Element("VTKFile", type="ImageData", version="1.0", byte_order="LittleEndian",
+                          header_type="UInt64", compressor="vtkZLibDataCompressor")
+        img = ET.SubElement(root, "ImageData", WholeExtent=f"0 {nx} 0 {ny} 0 {nz}",
+                            Origin=" ".join(repr(float(x)) for x in self.origin),
+                            Spacing=" ".join([repr(self.cell)] * 3))
+        fd = ET.SubElement(img, "FieldData")
+        meta = np.frombuffer(json.dumps(_jsonable(self.meta)).encode(), dtype=np.uint8)
+        _vti_array(fd, "freeswing_meta_json", meta, NumberOfTuples=str(meta.size))
+        piece = ET.SubElement(img, "Piece", Extent=f"0 {nx} 0 {ny} 0 {nz}")
+        cd = ET.SubElement(piece, "CellData", Scalars="ikpi" if "ikpi" in self.layers else "")
+        for name, arr in self.layers.items():
+            _vti_array(cd, name, np.asarray(arr).ravel(order="F"))
+        tree = ET.ElementTree(root)
+
+        def w(tmp):
+            tree.write(tmp, encoding="utf-8", xml_declaration=True)
+
+        return atomic_write(path, w)
+
+    @classmethod
+    def load_vti(cls, path) -> "VoxelMap":
+        path = Path(path)
+        try:
+            root = ET.parse(path).getroot()
+        except ET.ParseError as e:
+            raise ValueError(f"{path}: not a readable .vti file ({e})") from None
+        img = root.find("ImageData")
+        if root.get("type") != "ImageData" or img is None:
+            raise ValueError(f"{path}: not a VTK ImageData file")
+        ext = [int(x) for x in img.get("WholeExtent").split()]
+        shape = (ext[1] - ext[0], ext[3] - ext[2], ext[5] - ext[4])
+        spacing = [float(x) for x in img.get("Spacing").split()]
+        if len(set(spacing)) != 1:
+            raise ValueError(f"{path}: cells must be cubes (Spacing {spacing})")
+        comp = root.get("compressor") == "vtkZLibDataCompressor"
+        htype = np.dtype("<u8" if root.get("header_type", "UInt32") == "UInt64" else "<u4")
+        meta = {}
+        for da in img.iterfind("FieldData/DataArray"):
+            if da.get("Name") == "freeswing_meta_json":
+                meta = json.loads(_vti_decode(da, comp, htype).tobytes().decode())
+        layers = {}
+        for da in img.iterfind("Piece/CellData/DataArray"):
+            a = _vti_decode(da, comp, htype)
+            layers[da.get("Name")] = a.reshape(shape, order="F").copy(order="C")
+        if "ikpi" not in layers:
+            raise ValueError(f"{path}: map file lacks the cell array 'ikpi'")
+        return cls(origin=[float(x) for x in img.get("Origin").split()], cell=spacing[0],
+                   layers=layers, meta=meta)
+
+
+_VTK_TYPES = {"float32": "Float32", "float64": "Float64", "int8": "Int8", "uint8": "UInt8",
+              "int16": "Int16", "uint16": "UInt16", "int32": "Int32", "uint32": "UInt32",
+              "int64": "Int64", "uint64": "UInt64"}
+_NP_TYPES = {v: k for k, v in _VTK_TYPES.items()}
+_BLOCK = 1 << 15
+
+
+def _vti_array(parent, name, a, **attrs):
+    """A base64, zlib-compressed DataArray (VTK's block header: nblocks, block, last, sizes)."""
+    a = np.ascontiguousarray(a)
+    if a.dtype == np.bool_:
+        a = a.astype(np.uint8)
+    if a.dtype.name not in _VTK_TYPES:
+        raise ValueError(f"layers['{name}']: dtype {a.dtype} has no VTK type")
+    raw = a.astype(a.dtype.newbyteorder("<"), copy=False).tobytes()
+    blocks = [zlib.compress(raw[i:i + _BLOCK]) for i in range(0, len(raw), _BLOCK)] or [zlib.compress(b"")]
+    last = len(raw) - (len(blocks) - 1) * _BLOCK if raw else 0
+    header = np.array([len(blocks), _BLOCK, last, *map(len, blocks)], dtype="<u8")
+    el = ET.SubElement(parent, "DataArray", type=_VTK_TYPES[a.dtype.name], Name=name,
+                       format="binary", **attrs)
+    el.text = base64.b64encode(header.tobytes()).decode() + base64.b64encode(b"".join(blocks)).decode()
+
+
+def _vti_decode(da, compressed, htype) -> np.ndarray:
+    dtype = np.dtype(_NP_TYPES[da.get("type")]).newbyteorder("<")
+    if da.get("format") != "binary":
+        raise ValueError(f"DataArray {da.get('Name')}: only format='binary' is read")
+    text = "".join(da.text.split())
+    hs = htype.itemsize
+    if not compressed:
+        raw = base64.b64decode(text)
+        n = int(np.frombuffer(raw[:hs], htype)[0])
+        return np.frombuffer(raw[hs:hs + n], dtype)
+    def b64len(nbytes):
+        return 4 * -(-nbytes // 3)
+    nb = int(np.frombuffer(base64.b64decode(text[:b64len(hs)])[:hs], htype)[0])
+    hlen = b64len(hs * (3 + nb))
+    header = np.frombuffer(base64.b64decode(text[:hlen])[:hs * (3 + nb)], htype)
+    data = base64.b64decode(text[hlen:])
+    out, pos = [], 0
+    for size in header[3:]:
+        out.append(zlib.decompress(data[pos:pos + int(size)]))
+        pos += int(size)
+    return np.frombuffer(b"".join(out), dtype)

@@ -1,0 +1,164 @@
+"""The integrated kinematics performance index (IKPI) and the DWWIKP map (SPEC §6, paper §4.1).
+
+``ikpi`` scores configurations, ``build_map`` builds the voxel map of the degraded workspace
+(C++ core, parallel, deterministic for a seed and any thread count) and returns a VoxelMap.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from . import _core
+from .voxelmap import VoxelMap
+
+MODES = ("fixed-attitude", "monte-carlo")
+INDEX_KEYS = ("manipulability", "condition_number", "min_singular_value")
+
+
+def ikpi_ranges(indices: dict, kappa_scale: str = "log") -> dict:
+    """Normalization ranges [min, max] of a sample set's indices (κ over its finite values)."""
+    return _core.ikpi_ranges(*(np.asarray(indices[k], float) for k in INDEX_KEYS), kappa_scale)
+
+
+def ikpi(robot_or_indices, Q=None, failed_joint=None, *, ranges=None, kappa_scale="log",
+         characteristic_length=0.0):
+    """IKPI u = N(w) + N(s) + 1 − N(κ) ∈ [0, 3] (SPEC §6); higher is better.
+
+    Either ``ikpi(indices)`` with a dict like ``degraded_indices`` returns, or
+    ``ikpi(robot, Q, failed_joint)`` for configurations Q ((n,) or (N, n), rad).
+    ``ranges``: dict ``{"manipulability": [lo, hi], "condition_number": [lo, hi],
+    "min_singular_value": [lo, hi]}`` (κ's range in κ units also on the log scale); None = the
+    min and max of the given set itself. ``kappa_scale``: "log" (default) or "linear".
+    """
+    if isinstance(robot_or_indices, _core.Robot):
+        if Q is None:
+            raise ValueError("Q: configurations are required with a robot")
+        indices = _core.degraded_indices(robot_or_indices, Q, failed_joint, characteristic_length)
+    else:
+        indices = robot_or_indices
+        if Q is not None or failed_joint is not None:
+            raise ValueError("Q, failed_joint: only with a robot as first argument")
+    for k in INDEX_KEYS:
+        if k not in indices:
+            raise ValueError(f"indices: missing '{k}'")
+    arrs = [np.asarray(indices[k], float) for k in INDEX_KEYS]
+    if ranges is None:
+        ranges = _core.ikpi_ranges(*arrs, kappa_scale)
+    u = _core.ikpi_from_indices(*arrs, dict(ranges), kappa_scale)
+    return float(u) if np.ndim(u) == 0 else u
+
+
+class Progress:
+    """A one-line progress display on stderr, only when stderr is a terminal."""
+
+    def __init__(self, label: str, enabled: bool | None = None):
+        self.label = label
+        self.on = sys.stderr.isatty() if enabled is None else enabled
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+
+    def __call__(self, stage: str, fraction: float) -> None:
+        if not self.on:
+            return
+        now = time.perf_counter()
+        if fraction < 1 and now - self.last < 0.1:
+            return
+        self.last = now
+        bar = "#" * int(30 * fraction)
+        sys.stderr.write(f"\r{self.label} {stage:9s} [{bar:30s}] {100 * fraction:5.1f}% "
+                         f"{now - self.t0:6.1f} s")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.on:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _pose_from(robot, pose_or_q, mode):
+    """(4×4 pose, q or None) from a pose, a configuration, or None (monte-carlo only)."""
+    if pose_or_q is None:
+        if mode == "fixed-attitude":
+            raise ValueError("pose_or_q: fixed-attitude mode needs the pose (4×4) or the "
+                             "configuration (n,) at failure")
+        return None, None
+    a = np.asarray(pose_or_q, dtype=float)
+    if a.shape == (4, 4):
+        if not np.all(np.isfinite(a)):
+            raise ValueError("pose: must be finite")
+        return a, None
+    if a.shape == (robot.n,):
+        return robot.fk(a), a
+    raise ValueError(f"pose_or_q: expected a 4×4 pose or {robot.n} joint angles (rad), got shape {a.shape}")
+
+
+def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-attitude",
+              box=None, cell=0.5, samples=200_000, seed=0, ranges=None, kappa_scale="log",
+              characteristic_length=0.0, memory_cap_mb=2048.0, progress=None) -> VoxelMap:
+    """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
+    (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
+    samples in the cell, or IK solutions at its centre) and the three indices (float32) of the
+    configuration that gave the cell's minimum.
+
+    pose_or_q: the end-effector pose at failure (4×4) or the configuration at failure (n,);
+        fixed-attitude mode keeps its attitude. Not needed in monte-carlo mode.
+    mode: "fixed-attitude" (default) or "monte-carlo" (the paper).
+    box: [xmin, ymin, zmin, xmax, ymax, zmax] (m); None = the Monte Carlo workspace's bounding
+        box snapped outwards to multiples of ``cell``.
+    samples, seed: Monte Carlo samples (the map in monte-carlo mode; the normalization ranges
+        and default box in both modes).
+    ranges: fixed normalization ranges (see ``ikpi``); None = min/max over the samples.
+    memory_cap_mb: checked before anything of the grid's or the samples' size is allocated.
+    progress: None = a progress line on stderr if it is a terminal; False = silent; or a
+        callable(stage, fraction).
+    """
+    if mode not in MODES:
+        raise ValueError(f"mode: expected one of {MODES}, got {mode!r}")
+    pose, q = _pose_from(robot, pose_or_q, mode)
+    attitude = np.eye(3) if pose is None else pose[:3, :3]
+    if isinstance(failed_joint, str) and failed_joint.isdigit():
+        failed_joint = int(failed_joint)
+    shown = None
+    if progress is None or progress is True:
+        shown = Progress(f"map {mode}", True if progress else None)
+        cb = shown if shown.on else None
+    else:
+        cb = progress or None
+    try:
+        d = _core.build_dwwikp(robot, failed_joint, float(locked_angle), attitude, mode,
+                               int(samples), int(seed), float(cell),
+                               None if box is None else [float(x) for x in box],
+                               None if ranges is None else dict(ranges), kappa_scale,
+                               float(characteristic_length), float(memory_cap_mb), cb)
+    finally:
+        if shown is not None:
+            shown.close()
+    k = robot.joint_index(failed_joint)
+    origin = np.asarray(d["origin"], float)
+    shape = tuple(int(x) for x in d["shape"])
+    meta = {
+        "kind": "dwwikp",
+        "robot": robot.name,
+        "failed_joint": robot.joint_names[k],
+        "locked_angle_rad": float(locked_angle),
+        "locked_angle_deg": float(np.degrees(locked_angle)),
+        "mode": mode,
+        "ranges": d["ranges"],
+        "kappa_scale": d["ranges"]["kappa_scale"],
+        "ranges_from": "given" if ranges is not None else "samples (min, max)",
+        "characteristic_length": float(characteristic_length),
+        "samples": int(d["samples"]),
+        "seed": int(seed),
+        "cell": float(d["cell"]),
+        "box": [*origin.tolist(), *(origin + d["cell"] * np.array(shape)).tolist()],
+        "cells": int(np.prod(shape)),
+        "reachable_cells": int(d["reachable_cells"]),
+        "coverage_ratio": float(d["coverage_ratio"]),
+        "sample_bbox": [*np.asarray(d["sample_lo"]).tolist(), *np.asarray(d["sample_hi"]).tolist()],
+        "pose": None if pose is None else pose.tolist(),
+        "q_deg": None if q is None else np.degrees(q).tolist(),
+    }
+    layers = {name: d[name] for name in ("ikpi", "count", *INDEX_KEYS)}
+    return VoxelMap(origin=origin, cell=float(d["cell"]), layers=layers, meta=meta)
