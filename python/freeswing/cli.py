@@ -11,6 +11,7 @@ from ._core import InputError
 COMMANDS = {
     "info": "freeswing.commands.info",
     "demo": "freeswing.commands.demo",
+    "map": "freeswing.commands.map",
 }
 
 
