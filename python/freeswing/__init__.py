@@ -9,6 +9,7 @@ from . import _core
 from ._core import InputError, Robot, degraded_indices, num_threads, set_num_threads
 from .data import data_path
 from .dwwikp import build_map, ikpi, ikpi_ranges
+from .planning import plan, planners
 
 __version__ = "0.1.0"
 
@@ -21,5 +22,7 @@ __all__ = [
     "ikpi",
     "ikpi_ranges",
     "num_threads",
+    "plan",
+    "planners",
     "set_num_threads",
 ]

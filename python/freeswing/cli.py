@@ -12,6 +12,8 @@ COMMANDS = {
     "info": "freeswing.commands.info",
     "demo": "freeswing.commands.demo",
     "map": "freeswing.commands.map",
+    "plan": "freeswing.commands.plan",
+    "compare": "freeswing.commands.compare",
 }
 
 
