@@ -186,3 +186,60 @@ def test_cli_map(tmp_path):
                         str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
                         "--locked-deg", "92", "--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 2 and "--q-deg" in r.stderr
+
+
+# ---- fixed-attitude mode: cells against direct all-solutions IK calls at their centres -------
+
+needs_ik = pytest.mark.skipif(not hasattr(fs, "ik_locked"), reason="locked-joint IK (issue 3) not in this build")
+
+
+@pytest.fixture(scope="module")
+def fa_map(bupt):
+    return fs.build_map(bupt, "J2", LOCKED, PAPER_Q, mode="fixed-attitude", cell=2.0, samples=20000,
+                        seed=1, progress=False)
+
+
+@needs_ik
+def test_fixed_attitude_cells_agree_with_ik_at_centres(bupt, fa_map):
+    m = fa_map
+    R = bupt.fk(PAPER_Q)[:3, :3]
+    centres = m.centers().reshape(-1, 3)
+    flat_u, flat_n = m.ikpi.ravel(), m.layers["count"].ravel()
+    rng = np.random.default_rng(0)
+    reach = np.flatnonzero(np.isfinite(flat_u))
+    unreach = np.flatnonzero(~np.isfinite(flat_u))
+    assert reach.size > 50 and unreach.size > 50
+    for c in np.concatenate([rng.choice(reach, 40, replace=False), rng.choice(unreach, 40, replace=False)]):
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = R, centres[c]
+        Q = np.asarray(fs.ik_locked(bupt, "J2", LOCKED, T)).reshape(-1, bupt.n)
+        assert Q.shape[0] == flat_n[c]
+        if Q.shape[0] == 0:
+            assert np.isnan(flat_u[c])  # unreachable ⇔ no IK solution at the centre
+            continue
+        np.testing.assert_allclose(bupt.fk(Q)[:, :3, 3], np.broadcast_to(centres[c], (len(Q), 3)), atol=1e-8)
+        u = numpy_ikpi(fs.degraded_indices(bupt, Q, failed_joint=2), m.meta["ranges"])
+        assert flat_u[c] == pytest.approx(float(np.float32(u.min())), abs=1e-6)
+
+
+@needs_ik
+def test_fixed_attitude_shares_box_and_ranges_with_monte_carlo(bupt, fa_map):
+    assert fa_map.locate(bupt.fk(PAPER_Q)[:3, 3]) is not None and fa_map.meta["mode"] == "fixed-attitude"
+    # the map's default box and ranges come from the same Monte Carlo samples as monte-carlo mode
+    mc = fs.build_map(bupt, "J2", LOCKED, mode="monte-carlo", cell=2.0, samples=20000, seed=1, progress=False)
+    assert fa_map.meta["ranges"] == mc.meta["ranges"]
+    np.testing.assert_array_equal(fa_map.origin, mc.origin)
+
+
+@needs_ik
+def test_fixed_attitude_thread_count_independence(bupt):
+    old = fs.num_threads()
+    maps = []
+    try:
+        for t in (1, 2):
+            fs.set_num_threads(t)
+            maps.append(fs.build_map(bupt, "J2", LOCKED, PAPER_Q, cell=3.0, samples=5000, progress=False))
+    finally:
+        fs.set_num_threads(old)
+    for k in maps[0].layers:
+        np.testing.assert_array_equal(maps[0].layers[k], maps[1].layers[k])
