@@ -10,15 +10,25 @@ from ._core import InputError, Robot, degraded_indices, num_threads, set_num_thr
 from .data import data_path
 from .dwwikp import build_map, ikpi, ikpi_ranges
 from .planning import plan, planners
+from ._core import ReducedModel
+from .failure_treatment import adjust, controllers, reconfigure
+from ._core import ik_locked, ik_locked_batch, ik_method
 
 __version__ = "0.1.0"
 
 __all__ = [
     "InputError",
+    "ReducedModel",
+    "adjust",
+    "controllers",
+    "reconfigure",
     "Robot",
     "build_map",
     "data_path",
     "degraded_indices",
+    "ik_locked",
+    "ik_locked_batch",
+    "ik_method",
     "ikpi",
     "ikpi_ranges",
     "num_threads",

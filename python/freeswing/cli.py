@@ -14,6 +14,7 @@ COMMANDS = {
     "map": "freeswing.commands.map",
     "plan": "freeswing.commands.plan",
     "compare": "freeswing.commands.compare",
+    "adjust": "freeswing.commands.adjust",
 }
 
 
