@@ -8,6 +8,7 @@ from __future__ import annotations
 from . import _core
 from ._core import InputError, Robot, degraded_indices, num_threads, set_num_threads
 from .data import data_path
+from .dwwikp import build_map, ikpi, ikpi_ranges
 from .planning import plan, planners
 from ._core import ReducedModel
 from .failure_treatment import adjust, controllers, reconfigure
@@ -22,11 +23,14 @@ __all__ = [
     "controllers",
     "reconfigure",
     "Robot",
+    "build_map",
     "data_path",
     "degraded_indices",
     "ik_locked",
     "ik_locked_batch",
     "ik_method",
+    "ikpi",
+    "ikpi_ranges",
     "num_threads",
     "plan",
     "planners",

@@ -13,6 +13,7 @@ COMMANDS = {
     "demo": "freeswing.commands.demo",
     "lock-angle": "freeswing.commands.lock_angle",
     "treat": "freeswing.commands.treat",
+    "map": "freeswing.commands.map",
     "plan": "freeswing.commands.plan",
     "compare": "freeswing.commands.compare",
     "adjust": "freeswing.commands.adjust",

@@ -3,7 +3,8 @@
 // orthogonalize the columns by plane rotations; the singular values are the column norms.
 // It has high relative accuracy (Demmel & Veselić 1992) — small σ of an ill-conditioned
 // Jacobian (κ up to ~1e8 on the reference arm) come out as accurately as with JacobiSVD — and
-// it is several times faster than Eigen's JacobiSVD at 6 × 6 (bench/bench_kinematics).
+// it is ~3× faster than Eigen's JacobiSVD at 6 × 6 (bench/bench_svd): pairs are visited in
+// round-robin order so that consecutive rotations are independent and their latencies overlap.
 #include <Eigen/Dense>
 
 namespace freeswing {
