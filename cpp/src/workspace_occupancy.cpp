@@ -8,10 +8,6 @@
 
 namespace freeswing {
 
-namespace {
-constexpr std::int64_t kChunk = 1 << 15;  // samples per parallel chunk (bounds scratch memory)
-}
-
 WorkspaceOccupancy::WorkspaceOccupancy(const Robot& robot, int locked, std::vector<double> angles,
                                        GridSpec grid, std::uint64_t seed, double memory_cap_bytes)
     : robot_(robot), locked_(locked), angles_(std::move(angles)), grid_(grid), seed_(seed) {
@@ -63,35 +59,63 @@ GridSpec WorkspaceOccupancy::common_grid(const Robot& robot, int locked,
   return GridSpec::covering(lo, hi, cell);
 }
 
+// Common random numbers make every candidate share the healthy joints of sample k, so the
+// end-effector position factors as p = A.p + A.R · Rz(θ_c) · s, with A the frame before the
+// locked joint and s the position of the end-effector in the frame after its rotation. Both
+// are computed once per sample; each candidate then costs a 2-D rotation and a 3×3 product
+// instead of a full forward kinematics.
 void WorkspaceOccupancy::add_samples(std::int64_t N) {
   require(N >= 0, "samples: must be >= 0");
-  const int n = robot_.n();
-  const JointMask mask = 1u << locked_;
-  std::vector<std::int64_t> cell(std::min(N, kChunk));
-  for (size_t c = 0; c < angles_.size(); ++c) {
-    std::vector<double> lq(n, angles_[c]);
-    for (std::int64_t first = 0; first < N; first += kChunk) {
-      const std::int64_t m = std::min(kChunk, N - first);
+  const int n = robot_.n(), k = locked_;
+  const int C = static_cast<int>(angles_.size());
+  std::vector<double> cs(C), sn(C);
+  for (int c = 0; c < C; ++c) cs[c] = std::cos(angles_[c]), sn[c] = std::sin(angles_[c]);
+  const JointMask mask = 1u << k;
+  std::vector<double> lq(n, 0.0);
+  std::vector<std::int64_t> outside(C, 0);
 #pragma omp parallel
-      {
-        std::vector<double> q(n);
+  {
+    std::vector<double> q(n);
+    std::vector<std::int64_t> out_local(C, 0);
 #pragma omp for schedule(static)
-        for (std::int64_t k = 0; k < m; ++k) {
-          sample_configuration(robot_, mask, lq.data(), seed_, samples_ + first + k, q.data());
-          Index3 i;
-          cell[k] = grid_.locate(position(robot_, q.data()), i) ? grid_.flat(i) : -1;
-        }
+    for (std::int64_t m = 0; m < N; ++m) {
+      sample_configuration(robot_, mask, lq.data(), seed_, samples_ + m, q.data());
+      Eigen::Matrix3d R = robot_.base().linear();
+      Eigen::Vector3d p = robot_.base().translation();
+      for (int j = 0; j < k; ++j) {
+        const double c = std::cos(q[j]), s = std::sin(q[j]);
+        const Eigen::Vector3d x = R.col(0), y = R.col(1);
+        R.col(0) = c * x + s * y;
+        R.col(1) = c * y - s * x;
+        p += R * robot_.after(j).translation();
+        R = R * robot_.after(j).linear();
       }
-      auto& marks = marks_[c];
-      for (std::int64_t k = 0; k < m; ++k) {  // serial: order-independent and cheap
-        if (cell[k] < 0) {
-          ++outside_[c];
-        } else if (!marks[cell[k]]) {
-          marks[cell[k]] = 1;
-          ++count_[c];
+      Eigen::Vector3d v = Eigen::Vector3d::Zero();
+      for (int j = n - 1; j > k; --j) {
+        v = robot_.after(j).translation() + robot_.after(j).linear() * v;
+        const double c = std::cos(q[j]), s = std::sin(q[j]);
+        v = Eigen::Vector3d(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z());
+      }
+      v = robot_.after(k).translation() + robot_.after(k).linear() * v;
+      for (int c = 0; c < C; ++c) {
+        const Eigen::Vector3d w(cs[c] * v.x() - sn[c] * v.y(), sn[c] * v.x() + cs[c] * v.y(), v.z());
+        Index3 i;
+        if (grid_.locate(p + R * w, i)) {
+          // Only ever 0 → 1: the final marks do not depend on the order of the writes.
+          __atomic_store_n(&marks_[c][grid_.flat(i)], std::uint8_t{1}, __ATOMIC_RELAXED);
+        } else {
+          ++out_local[c];
         }
       }
     }
+#pragma omp critical
+    for (int c = 0; c < C; ++c) outside[c] += out_local[c];
+  }
+  for (int c = 0; c < C; ++c) {
+    outside_[c] += outside[c];
+    std::int64_t cnt = 0;
+    for (std::uint8_t b : marks_[c]) cnt += b;
+    count_[c] = cnt;
   }
   samples_ += N;
 }
