@@ -79,7 +79,14 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   po.dt = s.adjustment.dt;
   po.t_max = s.adjustment.t_max;
   R.passive_options = po;
-  R.passive = adjust_passive(model, R.lock.best_angle, po);
+  try {
+    R.passive = adjust_passive(model, R.lock.best_angle, po);
+  } catch (const InputError& e) {  // a controller's refusal: the scenario is infeasible as given
+    R.status = 3;
+    R.message = std::string("adjustment: ") + e.what();
+    R.stage_times.push_back({"underactuated", sw.lap()});
+    return R;
+  }
   R.stage_times.push_back({"underactuated", sw.lap()});
   if (!R.passive.settled) {
     R.status = 3;
@@ -103,6 +110,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   ho.dt = po.dt;
   ho.t_max = po.t_max;
   ho.gravity = gravity;
+  ho.tol_q = 1e-3 * M_PI / 180;  // 0.001°: the end-effector comes back within ~0.2 mm on 10 m arms
   R.healthy = adjust_healthy(robot, k, R.lock_angle, q1, target, ho);
   R.q_final = R.healthy.q_reached;
   R.stage2_final_error = R.healthy.final_error;
@@ -164,11 +172,12 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       R.message = "task '" + T.name + "': " + T.message;
     } else {
       progress("trajectory", double(ti) / s.planning.tasks.size());
+      // The arm is where stage 2 left it (the pose at failure up to the controller's tolerance,
+      // ee_position_error): the trajectory starts there, with that attitude, and joins the path.
       std::vector<Eigen::Vector3d> wp = T.main.waypoints;
-      if (st.start) {  // the arm is at the pose at failure: reach the task's start first
-        wp.insert(wp.begin(), R.pose_at_failure.p);
-      }
-      T.trajectory = joint_trajectory(robot, k, R.q_final, wp, R.pose_at_failure.R, to);
+      if (st.start) wp.insert(wp.begin(), R.pose_at_failure.p);  // reach the task's start first
+      wp.front() = Ff.p;
+      T.trajectory = joint_trajectory(robot, k, R.q_final, wp, Ff.R, to);
       T.ok = T.trajectory.ok;
       if (!T.ok) {
         T.message = T.trajectory.message;
