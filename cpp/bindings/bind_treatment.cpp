@@ -42,6 +42,7 @@ FREESWING_BINDING(treatment, 9) {
         const Robot robot = Robot::from_file(s.robot_path);
         pyb::dict d;
         d["summary_json"] = treatment_summary_json(s, R);
+        d["robot_path"] = s.robot_path;
         pyb::dict csv;
         for (const auto& f : treatment_series_csv(robot, R)) csv[pyb::str(f.name)] = f.text;
         d["csv"] = csv;

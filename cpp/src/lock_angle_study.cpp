@@ -161,35 +161,16 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   };
   res.convergence.push_back({res.samples, res.candidates[leader()].volume, res.candidates[leader()].angle});
 
-  // Convergence: grow the leading candidates (within converge_keep of the best) until stable.
+  // Convergence: keep doubling every candidate's samples until the leading volume changes by
+  // less than converge_tol (relative). One forward kinematics per sample serves all candidates
+  // (WorkspaceOccupancy), so growing all of them costs little more than growing one.
   if (opt.converge) {
-    std::vector<int> keep;
-    const double vb = res.candidates[leader()].volume;
-    for (size_t c = 0; c < res.candidates.size(); ++c)
-      if (res.candidates[c].volume >= (1 - opt.converge_keep) * vb) keep.push_back(static_cast<int>(c));
-    std::vector<double> kept_angles;
-    for (int c : keep) kept_angles.push_back(res.candidates[c].angle);
-    // Restart the kept candidates' streams on the same seeds: occupancy after N samples is a
-    // prefix property, so continuing from scratch to 2N gives the same counts as adding N more.
-    std::vector<WorkspaceOccupancy> grow;
-    for (int k = 0; k < opt.seeds; ++k) {
-      grow.emplace_back(robot, locked, kept_angles, res.grid, opt.seed + 1000003ull * k,
-                        opt.memory_cap_bytes / opt.seeds);
-      grow.back().add_samples(res.samples);
-    }
-    double prev = vb;
+    double prev = res.candidates[leader()].volume;
     while (res.samples * 2 <= opt.max_samples) {
-      for (auto& g : grow) g.add_samples(res.samples);
+      for (auto& o : occ) o.add_samples(res.samples);
       res.samples *= 2;
-      for (size_t j = 0; j < keep.size(); ++j) {
-        auto& C = res.candidates[keep[j]];
-        C.volumes.clear();
-        for (auto& g : grow) C.volumes.push_back(g.occupied()[j] * cell3);
-        mean_std(C.volumes, C.volume, C.volume_std);
-      }
-      int b = keep[0];
-      for (int c : keep)
-        if (res.candidates[c].volume > res.candidates[b].volume) b = c;
+      update_volumes();
+      const int b = leader();
       res.convergence.push_back({res.samples, res.candidates[b].volume, res.candidates[b].angle});
       progress("convergence", std::log2(double(res.samples) / opt.samples) /
                                   std::max(1.0, std::log2(double(opt.max_samples) / opt.samples)));
@@ -197,11 +178,6 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
       if (std::abs(cur - prev) <= opt.converge_tol * cur) break;
       prev = cur;
     }
-    // Candidates not grown keep their smaller-sample volumes; they were already out of the
-    // running by more than converge_keep, and volumes only grow with samples — mark them.
-    for (size_t c = 0; c < res.candidates.size(); ++c)
-      if (std::find(keep.begin(), keep.end(), static_cast<int>(c)) == keep.end())
-        res.candidates[c].volume_std = res.candidates[c].volume_std;  // unchanged
   }
   res.time_volume = since(t_vol);
 

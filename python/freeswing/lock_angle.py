@@ -103,6 +103,10 @@ def plot_lock_angle(result: LockAngleResult, path) -> None:
     v = np.array([c["volume_m3"] for c in r["candidates"]])
     s = np.array([c["volume_std_m3"] for c in r["candidates"]])
     tied = np.array([c["tied"] for c in r["candidates"]], bool)
+    # Break the line where set C has a gap (angles that failed the thresholds).
+    gap = np.r_[False, np.diff(a) > 1.5 * np.min(np.diff(a))] if len(a) > 2 else np.zeros(len(a), bool)
+    a, v, s = (np.insert(x.astype(float), np.flatnonzero(gap), np.nan) for x in (a, v, s))
+    tied = np.insert(tied, np.flatnonzero(gap), False)
     ax.fill_between(a, v - s, v + s, color="tab:blue", alpha=0.2, lw=0, label="±1 std over seeds")
     ax.plot(a, v, ".-", color="tab:blue", ms=4, lw=0.8, label="mean volume")
     if tied.any():

@@ -48,13 +48,9 @@ def treat(scenario, out_dir, progress=None, figures: bool = True) -> dict:
                               **{k: v for k, v in summary["map"].items() if k not in ("origin", "cell", "shape")}})
         vmap.save(out / "map.npz")
         files.append("map.npz")
-        try:
-            from .voxelmap import write_vti  # provided by the map module
-
-            write_vti(vmap, out / "map.vti")
-            files.append("map.vti")
-        except ImportError:
-            pass
+        vmap.save(out / "map.vti")
+        vmap.save_meta(out / "map.json")
+        files += ["map.vti", "map.json"]
     figs = []
     t1 = time.perf_counter()
     if figures:
@@ -80,19 +76,30 @@ def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
     figs.append(("Fig. 3 — degraded-workspace volume against the locked angle (spread over seeds)",
                  "fig3_lock_angle.png"))
     csv = res["csv"]
-    if "adjust_passive.csv" in csv:
-        from .adjust_plots import plot_passive_series, plot_healthy_series
+    robot = _core.Robot.from_file(res["robot_path"])
+    if "adjust_passive.csv" in csv and "adjust_healthy.csv" in csv:
+        from .commands.adjust import plot as plot_adjust
 
-        plot_passive_series(_csv(csv["adjust_passive.csv"]), summary["adjustment"], out / "fig4_adjust_passive.png")
-        figs.append(("Fig. 4 — underactuated adjustment: active and passive joint angles", "fig4_adjust_passive.png"))
-        if "adjust_healthy.csv" in csv:
-            plot_healthy_series(_csv(csv["adjust_healthy.csv"]), summary, out / "fig5_adjust_healthy.png")
-            figs.append(("Fig. 5 — healthy joints driven to the optimal configuration", "fig5_adjust_healthy.png"))
+        ad = summary["adjustment"]
+        p1, p2 = _csv(csv["adjust_passive.csv"]), _csv(csv["adjust_healthy.csv"])
+        r = {"stage1": {"t": p1["t_s"], "qa": np.radians(p1["active_deg"]), "qp": np.radians(p1["passive_deg"])},
+             "stage2": {"t": p2["t_s"], "Q": np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(robot.n)]))},
+             "failed_joint": summary["failed_joint"], "active_joint": ad["active_joint"],
+             "controller": ad["controller"], "target": np.radians(ad["target_deg"]),
+             "passive_settle_time_s": ad["passive_settle_time_s"] or float("nan"),
+             "passive_final": np.radians(ad["passive_final_deg"])}
+        plot_adjust(out / "fig4_5_adjustment.png", r, robot)
+        figs.append(("Figs. 4–5 — underactuated adjustment (active and passive joint) and the healthy-joint "
+                     "stage", "fig4_5_adjustment.png"))
     if vmap is not None:
-        from .map_plots import map_figures
+        from .dwwikp_plots import plot_sections, plot_workspace
 
-        for cap, name in map_figures(out, vmap, summary):
-            figs.append((cap, name))
+        plot_workspace(robot, summary["failed_joint"], np.radians(summary["map"]["locked_angle_deg"]),
+                       out / "fig6_workspace.png")
+        figs.append(("Fig. 6 — degraded workspace: end-effector point cloud and envelope", "fig6_workspace.png"))
+        plot_sections(vmap, out / "fig7_sections.png", point=summary["pose_at_failure"]["position_m"])
+        figs.append(("Fig. 7 — map sections through the pose at failure, coloured by each index and by IKPI",
+                     "fig7_sections.png"))
         from .plan_plots import paper_figures
 
         for t in summary["tasks"]:

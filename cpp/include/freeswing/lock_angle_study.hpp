@@ -12,8 +12,8 @@
 //  best are tied and the tie goes to the best IKPI of their B configurations (then to the one
 //  closest to the configuration at failure). Its configuration: the member of B at θk* with
 //  the best IKPI, then closest to the configuration at failure.
-//  Convergence (past the paper): optionally double the samples of the leading candidates until
-//  the best volume changes by less than `converge_tol` (relative).
+//  Convergence (past the paper): optionally double the samples of every candidate until the
+//  leading volume changes by less than `converge_tol` (relative) or max_samples is reached.
 #include <functional>
 #include <string>
 #include <vector>
@@ -39,7 +39,6 @@ struct LockAngleOptions {
   bool converge = false;
   double converge_tol = 0.01;
   std::int64_t max_samples = 3200000;
-  double converge_keep = 0.05;        // grow candidates within this fraction of the best
   double memory_cap_bytes = 2e9;
   std::function<void(const char* stage, double fraction)> progress;
 };

@@ -1,0 +1,134 @@
+"""The lock-angle study (SPEC §3): checked against direct IK/indices calls, brute-force
+rasterization, thread-count independence and the CLI's error paths."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import freeswing as fs
+from freeswing import _core
+from freeswing.lock_angle import lock_angle_study
+
+PAPER_Q = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
+SMALL = dict(samples=4000, seeds=2, step_deg=3.0)
+
+
+@pytest.fixture(scope="module")
+def bupt():
+    return fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+
+
+@pytest.fixture(scope="module")
+def paper_result(bupt):
+    return lock_angle_study(bupt, "J2", q=PAPER_Q, **SMALL)
+
+
+def test_sets_match_direct_ik_and_indices(bupt, paper_result):
+    r = paper_result.raw
+    pose = bupt.fk(PAPER_Q)
+    angles = np.asarray(r["angles"])
+    np.testing.assert_allclose(angles, np.radians(np.arange(-180, 180.01, 3.0)), atol=1e-12)
+    # Set A = every IK solution at every angle (independent per-angle calls).
+    total = 0
+    for a in angles:
+        total += len(fs.ik_locked(bupt, "J2", a, pose))
+    assert r["set_a_count"] == total
+    A = r["set_a"]
+    np.testing.assert_allclose(bupt.fk(A["q"]), np.broadcast_to(pose, (len(A["q"]), 4, 4)), atol=1e-9)
+    d = fs.degraded_indices(bupt, A["q"], failed_joint="J2")
+    in_b = (d["manipulability"] > 100) & (d["condition_number"] < 9) & (d["min_singular_value"] > 0.85)
+    assert np.array_equal(in_b, A["in_b"]) and r["set_b_count"] == in_b.sum()
+    assert r["set_c_count"] == len(np.unique(A["angle_index"][in_b]))
+
+
+def test_volumes_match_brute_force_raster(bupt, paper_result):
+    r = paper_result.raw
+    g = r["grid"]
+    c = r["candidates"][len(r["candidates"]) // 2]
+    Q = _core.sample_configurations(bupt, "J2", c["angle"], r["samples"], seed=1)  # seed of the 1st run
+    P = bupt.positions(Q)
+    idx = np.floor((P - np.asarray(g["origin"])) / g["cell"]).astype(int)
+    assert np.all(idx >= 0) and np.all(idx < np.asarray(g["shape"]))
+    occupied = len(np.unique(np.ravel_multi_index(idx.T, tuple(g["shape"]))))
+    assert c["volumes_m3"][0] == pytest.approx(occupied * g["cell"] ** 3)
+    assert c["volume_m3"] == pytest.approx(np.mean(c["volumes_m3"]))
+
+
+def test_chosen_configuration_passes_thresholds_and_keeps_pose(bupt, paper_result):
+    r = paper_result
+    assert r.ok
+    q = np.asarray(r.best_configuration)
+    np.testing.assert_allclose(bupt.fk(q), bupt.fk(PAPER_Q), atol=1e-9)
+    assert q[1] == pytest.approx(r.best_angle)
+    d = fs.degraded_indices(bupt, q, failed_joint=2)
+    assert d["manipulability"] > 100 and d["condition_number"] < 9 and d["min_singular_value"] > 0.85
+    best = r.candidates[r.best]
+    assert best["tied"]
+    vmax = max(c["volume_m3"] for c in r.candidates)
+    assert best["volume_m3"] >= vmax - 2 * max(c["volume_std_m3"] for c in r.candidates)
+
+
+def test_deterministic_for_seed_and_threads(bupt):
+    kw = dict(samples=3000, seeds=2, step_deg=10.0)
+    old = fs.num_threads()
+    try:
+        fs.set_num_threads(1)
+        a = lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json()
+        fs.set_num_threads(2)
+        b = lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json()
+    finally:
+        fs.set_num_threads(old)
+    for d in (a, b):
+        d.pop("timings_s")
+    assert a == b
+
+
+def test_convergence_grows_samples_and_volume(bupt):
+    r = lock_angle_study(bupt, "J2", q=PAPER_Q, samples=2000, seeds=1, step_deg=30.0,
+                         converge=True, converge_tol=1e-9, max_samples=16000)
+    conv = r.raw["convergence"]
+    assert [c[0] for c in conv] == [2000, 4000, 8000, 16000]
+    assert all(b[1] >= a[1] for a, b in zip(conv, conv[1:]))  # occupancy only grows
+    assert r.samples == 16000
+
+
+def test_errors(bupt):
+    with pytest.raises(ValueError, match="failed_joint"):
+        lock_angle_study(bupt, 9, q=PAPER_Q)
+    with pytest.raises(ValueError, match="q"):
+        lock_angle_study(bupt, 2, q=np.r_[PAPER_Q[:6], np.nan])
+    far = bupt.fk(PAPER_Q)
+    far[:3, 3] = [40.0, 0, 0]
+    r = lock_angle_study(bupt, 2, pose=far, **SMALL)
+    assert not r.ok and "set A is empty" in r.message
+    r = lock_angle_study(bupt, 2, q=PAPER_Q, thresholds=(1e6, 9, 0.85), **SMALL)
+    assert not r.ok and "set B is empty" in r.message
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "freeswing.cli", "lock-angle", "--robot",
+                           str(fs.data_path("robots", "ssrms_bupt.yaml")), *args],
+                          capture_output=True, text=True)
+
+
+def test_cli_json_plot_and_empty_b(tmp_path):
+    q = [str(x) for x in np.degrees(PAPER_Q)]
+    out = tmp_path / "r.json"
+    p = run_cli("--failed-joint", "J2", "--q-deg", *q, "--samples", "3000", "--seeds", "2",
+                "--step-deg", "5", "--json", str(out), "--plot", str(tmp_path / "f.png"))
+    assert p.returncode == 0, p.stderr
+    j = json.loads(out.read_text())
+    for k in ("best_angle_deg", "best_configuration_deg", "set_a_count", "set_b_count", "set_c_count",
+              "candidates", "grid", "samples"):
+        assert k in j
+    assert set(j["grid"]) >= {"origin", "cell", "shape"}
+    assert set(j["candidates"][0]) >= {"angle_deg", "volume_m3", "volume_std_m3"}
+    assert (tmp_path / "f.png").stat().st_size > 10000
+    p = run_cli("--failed-joint", "J2", "--q-deg", *q, "--thresholds", "1e6", "9", "0.85", "--step-deg", "5")
+    assert p.returncode == 3
+    assert "set B is empty" in p.stderr and "best by manipulability" in p.stderr
+    assert "Traceback" not in p.stderr
+    p = run_cli("--failed-joint", "J0", "--q-deg", *q)
+    assert p.returncode == 2 and "failed_joint" in p.stderr and "Traceback" not in p.stderr
