@@ -30,4 +30,7 @@ planning:
   reduce: true
   tasks:
     - {name: paper_goal, goal: [4.50, 2.40, 0.30]}
+    # A goal on the far side whose straight line crosses unreachable cells (5 on the paper's
+    # map data/maps/paper_j2_map.npz) and whose traditional A* path passes cells below U_min.
+    - {name: detour, goal: [-3.75, -2.25, -6.75]}
 trajectory: {ds: 0.01, dt: 0.05, path_tolerance: 0.001}
