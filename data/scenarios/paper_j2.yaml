@@ -14,8 +14,10 @@ seed: 1
 lock_angle:
   step_deg: 1
   thresholds: {manipulability: 100, condition_number: 9, min_singular_value: 0.85}
-  samples: 50000
-  seeds: 3
+  # 400 000 samples per angle, not the paper's 50 000: with 50 000 the volume curve is flat
+  # within noise from 60 to 120 deg and the choice is decided by noise (docs/lock_angle.md).
+  samples: 400000
+  seeds: 2
   cell: 0.5
 adjustment:
   controller: pd-shooting
