@@ -27,8 +27,8 @@ def test_paper_scenario_pose_is_the_papers():
 
 @pytest.mark.parametrize("old, new, field", [
     ("failed_joint: J2\n", "", "failed_joint"),
-    ("samples: 50000", "samples: -5", "lock_angle.samples"),
-    ("samples: 50000", "samples: 1.5", "lock_angle.samples"),
+    ("samples: 400000", "samples: -5", "lock_angle.samples"),
+    ("samples: 400000", "samples: 1.5", "lock_angle.samples"),
     ("controller: pd-shooting", "controller: bang-bang", "adjustment.controller"),
     ("u_min: 1.2", "u_min: 7", "planning.u_min"),
     ("goal: [4.50, 2.40, 0.30]", "goal: [4.50, 2.40]", r"planning.tasks\[0\].goal"),

@@ -116,7 +116,7 @@ def test_app_gives_the_same_numbers(demo, tmp_path):
 
 @pytest.mark.parametrize("old, new, field", [
     ("failed_joint: J2", "failed_joint: J9", "failed_joint"),
-    ("samples: 50000", "samples: lots", "lock_angle.samples"),
+    ("samples: 400000", "samples: lots", "lock_angle.samples"),
     ("controller: pd-shooting", "controller: magic", "adjustment.controller"),
 ])
 def test_bad_scenarios_exit_2_naming_the_field(tmp_path, old, new, field):
