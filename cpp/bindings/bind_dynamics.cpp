@@ -99,6 +99,13 @@ FREESWING_BINDING(dynamics, 20) {
       .def_property_readonly("q", [](const ReducedModel& r) { return r.q0(); })
       .def_property_readonly("qa0", &ReducedModel::qa0)
       .def_property_readonly("qp0", &ReducedModel::qp0)
+      .def_property_readonly("dqa0", &ReducedModel::dqa0,
+                             "active joint's velocity just after the other joints are braked (rad/s)")
+      .def_property_readonly("dqp0", &ReducedModel::dqp0, "the same for the passive joint (rad/s)")
+      .def_property_readonly("dq", [](const ReducedModel& r) { return r.dq_at_failure(); },
+                             "the full arm's joint velocities at failure (rad/s)")
+      .def_property_readonly("active_limits", [](const ReducedModel& r) {
+        return std::make_pair(r.active_lower(), r.active_upper()); }, "(lower, upper) rad")
       .def_property_readonly("gravity", [](const ReducedModel& r) { return Eigen::Vector3d(r.gravity()); })
       .def("mass_matrix", [](const ReducedModel& r, double qa, double qp) { check_finite({qa, qp}, "qa/qp"); return Eigen::Matrix2d(r.mass_matrix(qa, qp)); },
            pyb::arg("qa"), pyb::arg("qp"), "2x2 inertia matrix (closed form).")
@@ -123,15 +130,23 @@ FREESWING_BINDING(dynamics, 20) {
   m.def(
       "reconfigure",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& q, const std::string& active,
-         const pyb::object& gravity) {
+         const pyb::object& gravity, const pyb::object& dq) {
         const int k = one_joint(r, failed_joint, "failed_joint");
-        return ReducedModel(r, k, config(r, q, "q"), parse_active_side(active), gravity_vec(gravity));
+        Eigen::VectorXd v;
+        if (!dq.is_none()) {
+          Batch b = as_batch(dq, r.n(), "dq");
+          require(b.single, "dq: expected one velocity vector of shape (" + std::to_string(r.n()) + ",)");
+          v = Eigen::Map<const Eigen::VectorXd>(b.data(), r.n());
+        }
+        return ReducedModel(r, k, config(r, q, "q"), parse_active_side(active), gravity_vec(gravity), v);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q"), pyb::arg("active") = "front",
-      pyb::arg("gravity") = pyb::none(),
+      pyb::arg("gravity") = pyb::none(), pyb::arg("dq") = pyb::none(),
       "Dynamics model reconfiguration: the 2-DOF active/passive model of robot at q with "
       "failed_joint free-swinging. active='front' (J(k-1); J2 when J1 fails) or 'back' (J(k+1)). "
-      "gravity: None (orbit) or a 3-vector in the base frame.");
+      "gravity: None (orbit) or a 3-vector in the base frame. dq: joint velocities at failure "
+      "(rad/s, all joints; None = at rest): the other joints are braked at once and the two free "
+      "joints keep their generalized momenta.");
 
   m.def("controllers", []() {
     std::vector<std::pair<std::string, std::string>> v;
@@ -143,7 +158,8 @@ FREESWING_BINDING(dynamics, 20) {
       "adjust_passive",
       [](const ReducedModel& model, double target, const std::string& controller, double omega_n,
          double zeta, const pyb::object& friction, double friction_tau, double dt, double tol_q,
-         double tol_v, double t_max, double record_dt, double pfl_duration, double min_coupling) {
+         double tol_v, double t_max, double record_dt, double pfl_duration, double min_coupling,
+         double max_active_speed, bool enforce_active_limits) {
         PassiveOptions o;
         o.controller = controller;
         o.gains = {omega_n, zeta};
@@ -159,6 +175,8 @@ FREESWING_BINDING(dynamics, 20) {
         o.record_dt = record_dt;
         o.pfl_duration = pfl_duration;
         o.min_coupling = min_coupling;
+        o.max_active_speed = max_active_speed;
+        o.enforce_active_limits = enforce_active_limits;
         PassiveResult r;
         {
           pyb::gil_scoped_release nogil;
@@ -196,8 +214,11 @@ FREESWING_BINDING(dynamics, 20) {
       pyb::arg("record_dt") = PassiveOptions{}.record_dt,
       pyb::arg("pfl_duration") = PassiveOptions{}.pfl_duration,
       pyb::arg("min_coupling") = PassiveOptions{}.min_coupling,
+      pyb::arg("max_active_speed") = PassiveOptions{}.max_active_speed,
+      pyb::arg("enforce_active_limits") = PassiveOptions{}.enforce_active_limits,
       "Underactuated stage: drive the active joint so that the passive joint comes to rest at "
-      "target (rad) and is braked. friction None: M_pp / friction_tau.");
+      "target (rad) and is braked, starting from the model's state at failure (qa0, qp0, dqa0, "
+      "dqp0). friction None: M_pp / friction_tau.");
 
   m.def(
       "adjust_healthy",

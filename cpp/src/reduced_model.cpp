@@ -78,7 +78,8 @@ ActiveSide parse_active_side(const std::string& s) {
 }
 
 ReducedModel::ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd& q,
-                           ActiveSide side, const Eigen::Vector3d& gravity)
+                           ActiveSide side, const Eigen::Vector3d& gravity,
+                           const Eigen::VectorXd& dq)
     : q0_(q), gravity_(gravity) {
   const int n = robot.n();
   require(n >= 2, "robot: the reduced model needs at least two joints");
@@ -154,6 +155,23 @@ ReducedModel::ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd
                                   freeswing::to_kdl(Eigen::Isometry3d(f1_j2_.inverse())) * to_kdl(prox_)));
   chain_->addSegment(KDL::Segment("distal", KDL::Joint("J" + std::to_string(j2_ + 1), KDL::Joint::RotZ),
                                   KDL::Frame::Identity(), to_kdl(dist_)));
+
+  active_lo_ = robot.joints()[active_].lower;
+  active_hi_ = robot.joints()[active_].upper;
+  dq_fail_ = dq.size() ? dq : Eigen::VectorXd::Zero(n);
+  require(dq_fail_.size() == n, "dq: expected " + std::to_string(n) + " joint velocities, got " +
+                                    std::to_string(dq.size()));
+  require(dq_fail_.allFinite(), "dq: must be finite");
+  if (!dq_fail_.isZero(0.0)) {
+    // Momentum of the two free joints through the braking impulse: M_red v = (M_full dq)_{a,p}.
+    const Eigen::MatrixXd Mf = freeswing::mass_matrix(robot, q);
+    const Eigen::VectorXd p = Mf * dq_fail_;
+    const Eigen::Vector2d v = mass_matrix(q(active_), q(passive_))
+                                  .ldlt()
+                                  .solve(Eigen::Vector2d(p(active_), p(passive_)));
+    dqa0_ = v(0);
+    dqp0_ = v(1);
+  }
 }
 
 BodyInertia ReducedModel::active_body_world() const {

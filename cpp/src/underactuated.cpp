@@ -33,6 +33,26 @@ void check_options(const PassiveOptions& o) {
   require(std::isfinite(o.pfl_duration) && o.pfl_duration > 0, "pfl_duration: must be > 0 s");
   require(std::isfinite(o.min_coupling) && o.min_coupling >= 0 && o.min_coupling < 1,
           "min_coupling: must be in [0, 1)");
+  require(o.max_active_speed > 0, "max_active_speed: must be > 0 rad/s");
+}
+
+bool outside_limits(const ReducedModel& m, double qa) {
+  const double eps = 1e-9;
+  return qa < m.active_lower() - eps || qa > m.active_upper() + eps;
+}
+
+[[noreturn]] void refuse_limits(const ReducedModel& m, const std::string& who, double t, double qa,
+                                double qp, const std::string& why) {
+  throw InputError(who + ": the active joint " + jname(m.active_joint()) + " would leave its limits [" +
+                   fmt(m.active_lower() / kDeg) + ", " + fmt(m.active_upper() / kDeg) +
+                   "] deg at t = " + fmt(t) + " s (" + jname(m.active_joint()) + " = " + fmt(qa / kDeg) +
+                   " deg, " + jname(m.passive_joint()) + " = " + fmt(qp / kDeg) + " deg)" + why);
+}
+
+ReducedState initial_state(const ReducedModel& m) {
+  ReducedState x;
+  x << m.qa0(), m.qp0(), m.dqa0(), m.dqp0(), 0, 0;
+  return x;
 }
 
 double coupling_ratio(const Eigen::Matrix2d& M) {
@@ -44,8 +64,8 @@ double coupling_ratio(const Eigen::Matrix2d& M) {
 template <class Ctl, class Rest, class OnBrake>
 void run_loop(const ReducedSim& sim, double target, const PassiveOptions& o, Ctl&& ctl,
               Rest&& rest, OnBrake&& on_brake, PassiveResult& r) {
-  ReducedState x;
-  x << sim.model().qa0(), sim.model().qp0(), 0, 0, 0, 0;
+  const ReducedModel& m = sim.model();
+  ReducedState x = initial_state(m);
   const long stride = std::max(1L, std::lround(o.record_dt / o.dt));
   const long steps = static_cast<long>(std::ceil(o.t_max / o.dt));
   bool braked = false;
@@ -80,7 +100,11 @@ void run_loop(const ReducedSim& sim, double target, const PassiveOptions& o, Ctl
       r.settled = true;
       break;
     }
-    if (!x.allFinite()) throw InputError("simulation diverged at t = " + fmt(t) + " s");
+    if (!x.allFinite())
+      throw InputError(r.controller + ": the simulation became non-finite at t = " + fmt(t) +
+                       " s (last torque " + fmt(tau) + " N m); reduce dt");
+    if (o.enforce_active_limits && outside_limits(m, x(0)))
+      refuse_limits(m, r.controller, t, x(0), x(1), "");
   }
   record(tau);
   r.t_end = t;
@@ -107,15 +131,21 @@ double collocated_torque(const ReducedModel& m, const ReducedState& x, double v,
 }
 
 void QuinticRef::eval(double t, double& q, double& dq, double& ddq) const {
-  const double s = std::min(1.0, std::max(0.0, t / T));
-  const double d = q1 - q0;
-  q = q0 + d * s * s * s * (10 - 15 * s + 6 * s * s);
-  if (t <= 0 || t >= T) {
-    dq = ddq = 0;
+  if (t >= T) {
+    q = q1, dq = ddq = 0;
     return;
   }
-  dq = d * 30 * s * s * (1 - s) * (1 - s) / T;
-  ddq = d * 60 * s * (1 - s) * (1 - 2 * s) / (T * T);
+  if (t <= 0) {
+    q = q0, dq = v0, ddq = 0;
+    return;
+  }
+  // q(s) = q0 + w s + a3 s³ + a4 s⁴ + a5 s⁵, s = t/T, w = v0 T: q(1) = q1, q'(1) = q''(1) = 0
+  // and q''(0) = 0 give a3 = 10e + 4w, a4 = −15e − 7w, a5 = 6e + 3w with e = q1 − q0 − w.
+  const double s = t / T, w = v0 * T, e = q1 - q0 - w;
+  const double a3 = 10 * e + 4 * w, a4 = -15 * e - 7 * w, a5 = 6 * e + 3 * w;
+  q = q0 + s * (w + s * s * (a3 + s * (a4 + s * a5)));
+  dq = (w + s * s * (3 * a3 + s * (4 * a4 + s * 5 * a5))) / T;
+  ddq = s * (6 * a3 + s * (12 * a4 + s * 20 * a5)) / (T * T);
 }
 
 double PflController::torque(const ReducedState& x, double t, double* coupling) const {
@@ -136,15 +166,17 @@ double friction_for(const ReducedModel& m, const PassiveOptions& o) {
   return M(1, 1) / o.friction_tau;
 }
 
-double settling_angle(const ReducedModel& m, double qa_star, const PassiveOptions& o, double mu) {
+double settling_angle(const ReducedModel& m, double qa_star, const PassiveOptions& o, double mu,
+                      bool* left_limits) {
   ReducedSim sim(m, mu, o.dt);
   PdActiveController pd{&m, o.gains, qa_star, mu};
-  ReducedState x;
-  x << m.qa0(), m.qp0(), 0, 0, 0, 0;
+  ReducedState x = initial_state(m);
+  if (left_limits) *left_limits = outside_limits(m, qa_star);
   const bool still_by_coast = m.gravity().isZero(0.0);
   const long steps = static_cast<long>(std::ceil(o.t_max / o.dt));
   for (long k = 0; k < steps; ++k) {
     sim.step(x, pd.torque(x, false), false);
+    if (left_limits && !*left_limits && outside_limits(m, x(0))) *left_limits = true;
     if (std::abs(x(0) - qa_star) < 1e-8 && std::abs(x(2)) < 1e-8) {
       // In orbit, once the active joint is still the passive one coasts down exponentially:
       // M_pp q̈p = −μ q̇p, so it travels M_pp q̇p / μ more.
@@ -166,22 +198,40 @@ PassiveResult run_pd_shooting(const ReducedModel& m, double target, const Passiv
   r.controller = "pd-shooting";
   r.friction = mu;
   const double qa0 = m.qa0();
-  const double f0 = m.qp0() - target;
-  auto f = [&](double d) {
+  const bool lim = o.enforce_active_limits;
+  // Set-points whose motion leaves the active joint's limits are not admissible (NaN).
+  bool any_cut = false;
+  auto f = [&](double d) -> double {
     ++r.shots;
-    return settling_angle(m, qa0 + d, o, mu) - target;
+    bool left = false;
+    const double sa = settling_angle(m, qa0 + d, o, mu, lim ? &left : nullptr);
+    if (left) {
+      any_cut = true;
+      return NAN;
+    }
+    return sa - target;
   };
+  const double f0 = f(0);  // where the passive joint comes to rest if the active one holds still
+  require(std::isfinite(f0),
+          "pd-shooting: holding " + jname(m.active_joint()) + " at its angle at failure, the " +
+              "motion does not come to rest within the limits and t_max");
   double d_star = 0;
   if (std::abs(f0) >= 0.1 * o.tol_q) {
     // Scan outward in both directions for the smallest move that brackets a root.
     const double step = 2 * kDeg, dmax = M_PI;
     double prev[2] = {f0, f0}, prevd[2] = {0, 0};
-    bool found = false;
+    bool found = false, open[2] = {true, true};
     double lo = 0, hi = 0, flo = 0, fhi = 0;
-    double seen_min = m.qp0(), seen_max = m.qp0();
+    double seen_min = f0 + target, seen_max = f0 + target;
     for (int i = 1; !found && i * step <= dmax + 1e-12; ++i) {
       for (int s = 0; s < 2 && !found; ++s) {
+        if (!open[s]) continue;
         const double d = (s == 0 ? 1 : -1) * i * step;
+        if (lim && outside_limits(m, qa0 + d)) {
+          open[s] = false;  // the set-point itself is past the limit: no need to look further
+          any_cut = true;
+          continue;
+        }
         const double fd = f(d);
         if (!std::isfinite(fd)) continue;
         seen_min = std::min(seen_min, fd + target);
@@ -197,11 +247,16 @@ PassiveResult run_pd_shooting(const ReducedModel& m, double target, const Passiv
     if (!found)
       throw InputError(
           "pd-shooting: no set-point of the active joint " + jname(m.active_joint()) +
-          " within ±180° makes " + jname(m.passive_joint()) + " settle at " + fmt(target / kDeg) +
-          " deg; from " + fmt(m.qp0() / kDeg) + " deg the passive joint settles only within [" +
-          fmt(seen_min / kDeg) + ", " + fmt(seen_max / kDeg) +
-          "] deg (a rest-to-rest move of the active joint carries it toward larger effective "
-          "inertia about the active axis); try --controller pfl");
+          " within ±180° of " + fmt(qa0 / kDeg) + " deg" +
+          (any_cut ? " and within its limits [" + fmt(m.active_lower() / kDeg) + ", " +
+                         fmt(m.active_upper() / kDeg) + "] deg"
+                   : std::string()) +
+          " makes " + jname(m.passive_joint()) + " settle at " + fmt(target / kDeg) +
+          " deg; from " + fmt(m.qp0() / kDeg) + " deg (moving at " + fmt(m.dqp0() / kDeg) +
+          " deg/s) the passive joint settles only within [" + fmt(seen_min / kDeg) + ", " +
+          fmt(seen_max / kDeg) +
+          "] deg (a rest-to-rest move of the active joint carries the passive joint toward larger "
+          "effective inertia about the active axis, M_aa - M_ap^2/M_pp, whichever way it turns)");
     // Illinois regula falsi on [lo, hi].
     int side = 0;
     for (int it = 0; it < 100; ++it) {
@@ -237,13 +292,34 @@ PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions
   PassiveResult r;
   r.controller = "pfl";
   r.friction = mu;
-  PflController pfl{&m, o.gains, QuinticRef{m.qp0(), target, o.pfl_duration}, mu};
+  PflController pfl{&m, o.gains, QuinticRef{m.qp0(), target, o.pfl_duration, m.dqp0()}, mu};
   auto refuse = [&](double c, double t, double qa, double qp) {
     throw InputError("pfl: the inertial coupling of " + jname(m.active_joint()) + " on " +
                      jname(m.passive_joint()) + " is too weak: |M_pa|/sqrt(M_aa M_pp) = " +
                      fmt(c, 3) + " < min_coupling " + fmt(o.min_coupling, 3) + " at t = " +
                      fmt(t) + " s (qa = " + fmt(qa / kDeg) + " deg, qp = " + fmt(qp / kDeg) +
                      " deg); use pd-shooting or another active joint");
+  };
+  // Where the passive joint's reference runs against the centrifugal torque
+  // h_p ∋ −½ ∂M_aa/∂qp q̇a², the acceleration PFL asks of the active joint grows with q̇a²:
+  // its speed blows up in finite time. Explain that instead of diverging.
+  auto runaway_why = [&](const ReducedState& x) {
+    const double h = 1e-6;
+    const double dMaa = (m.mass_matrix(x(0), x(1) + h)(0, 0) - m.mass_matrix(x(0), x(1) - h)(0, 0)) / (2 * h);
+    const bool against = dMaa * (target - m.qp0()) < 0;
+    return std::string(against ? "; " + jname(m.passive_joint()) + " has to move toward smaller inertia "
+                                 "about " + jname(m.active_joint()) + " (dM_aa/dq_p = " + fmt(dMaa, 3) +
+                                 " kg m^2/rad), against the centrifugal torque -1/2 dM_aa/dq_p dq_a^2, so "
+                                 "the active joint's speed runs away; use pd-shooting, a longer "
+                                 "pfl_duration or another configuration"
+                               : std::string());
+  };
+  auto runaway = [&](double t, const ReducedState& x) {
+    throw InputError("pfl: the active joint " + jname(m.active_joint()) + " runs away: |dq| = " +
+                     fmt(std::abs(x(2)) / kDeg) + " deg/s > max_active_speed " +
+                     fmt(o.max_active_speed / kDeg) + " deg/s at t = " + fmt(t) + " s (" +
+                     jname(m.active_joint()) + " = " + fmt(x(0) / kDeg) + " deg, " +
+                     jname(m.passive_joint()) + " = " + fmt(x(1) / kDeg) + " deg)" + runaway_why(x));
   };
   // With the active joint proximal, M depends on qp alone: check the whole reference first.
   r.min_coupling = INFINITY;
@@ -270,6 +346,9 @@ PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions
         const double tau = pfl.torque(x, t, &c);
         r.min_coupling = std::min(r.min_coupling, c);
         if (c < o.min_coupling) refuse(c, t, x(0), x(1));
+        if (std::abs(x(2)) > o.max_active_speed) runaway(t, x);
+        if (o.enforce_active_limits && outside_limits(m, x(0)))
+          refuse_limits(m, "pfl", t, x(0), x(1), runaway_why(x));
         return tau;
       },
       [&](const ReducedState& x, bool braked) {

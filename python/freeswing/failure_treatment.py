@@ -18,11 +18,14 @@ DEFAULT_ZETA = 1.0
 DEFAULT_FRICTION_TAU = 5.0
 
 
-def reconfigure(robot, failed_joint, q, active: str = "front", gravity=None):
+def reconfigure(robot, failed_joint, q, active: str = "front", gravity=None, dq=None):
     """The 2-DOF active/passive model (a ``ReducedModel``) of ``robot`` at ``q`` with
     ``failed_joint`` free-swinging: active joint J(k-1) (``active='front'``; J2 when J1 fails)
-    or J(k+1) (``'back'``). ``gravity``: None (orbit) or a base-frame 3-vector (m/s²)."""
-    return _core.reconfigure(robot, failed_joint, q, active, gravity)
+    or J(k+1) (``'back'``). ``gravity``: None (orbit) or a base-frame 3-vector (m/s²).
+    ``dq``: the joint velocities at failure (rad/s, all joints; None = at rest). The other
+    joints are braked at once and the two free joints keep their generalized momenta, so the
+    model starts at ``(qa0, qp0, dqa0, dqp0)``."""
+    return _core.reconfigure(robot, failed_joint, q, active, gravity, dq)
 
 
 def controllers() -> dict:
@@ -69,13 +72,16 @@ def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
            gravity=None, dt: float = 1e-3, tol_q: float = np.radians(0.05),
            tol_v: float = np.radians(0.005), t_max: float = 300.0, record_dt: float = 0.01,
            pfl_duration: float = 30.0, min_coupling: float = 0.02,
-           stage2_omega_n=None, stage2_zeta=None) -> dict:
+           stage2_omega_n=None, stage2_zeta=None, dq=None,
+           max_active_speed: float = np.radians(30.0), enforce_active_limits: bool = True) -> dict:
     """Both stages of the failure treatment. ``final_q``: the final configuration (the lock-angle
     study's output); None: solved here by IK so that the end-effector returns to its pose at
     failure with the failed joint at ``target``. Returns a dict (angles in rad) with the keys of
-    the ``adjust`` command and the time series ``stage1`` and ``stage2``."""
+    the ``adjust`` command and the time series ``stage1`` and ``stage2``. ``dq``: the joint
+    velocities at failure (rad/s; None = at rest). The active joint is kept within its limits
+    (refusal otherwise) unless ``enforce_active_limits`` is False."""
     q = np.asarray(q, dtype=float)
-    model = reconfigure(robot, failed_joint, q, active, gravity)
+    model = reconfigure(robot, failed_joint, q, active, gravity, dq)
     k = model.passive_index
     if not np.isfinite(target):
         raise _core.InputError("target: must be finite")
@@ -84,7 +90,8 @@ def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
         raise _core.InputError(f"target: {np.degrees(target):.3f} deg is outside the limits of "
                                f"{model.passive_joint} [{np.degrees(lo):.1f}, {np.degrees(hi):.1f}] deg")
     p1 = _core.adjust_passive(model, target, controller, omega_n, zeta, friction, friction_tau,
-                              dt, tol_q, tol_v, t_max, record_dt, pfl_duration, min_coupling)
+                              dt, tol_q, tol_v, t_max, record_dt, pfl_duration, min_coupling,
+                              max_active_speed, enforce_active_limits)
     T0 = robot.fk(q)
     out = {
         "robot": robot.name,
@@ -104,6 +111,9 @@ def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
         "friction_source": "argument" if friction is not None else f"M_pp / {friction_tau:g} s",
         "dt": dt,
         "q_failure": q,
+        "dq_failure": np.asarray(model.dq),
+        "active_initial_velocity": model.dqa0,
+        "passive_initial_velocity": model.dqp0,
         "target": target,
         "passive_settled": p1["settled"],
         "passive_final": p1["passive_final"],

@@ -40,10 +40,15 @@ ActiveSide parse_active_side(const std::string& s);  // "front" | "back"
 
 class ReducedModel {
  public:
-  // failed: 0-based joint index; q: the configuration at failure; gravity in the base frame.
+  // failed: 0-based joint index; q: the configuration at failure; gravity in the base frame;
+  // dq: the joint velocities at failure (rad/s, all n; empty = at rest). The other joints are
+  // braked at once; the brake impulses act on their own coordinates only, so the two free
+  // joints keep their generalized momenta (M dq)_a, (M dq)_p of the full arm, and the model
+  // starts with the velocities (dqa0, dqp0) that give those momenta (see dqa0(), dqp0()).
   ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd& q,
                ActiveSide side = ActiveSide::Front,
-               const Eigen::Vector3d& gravity = Eigen::Vector3d::Zero());
+               const Eigen::Vector3d& gravity = Eigen::Vector3d::Zero(),
+               const Eigen::VectorXd& dq = Eigen::VectorXd());
 
   int active_joint() const { return active_; }    // 0-based
   int passive_joint() const { return passive_; }  // 0-based (the failed joint)
@@ -51,6 +56,13 @@ class ReducedModel {
   double qa0() const { return q0_(active_); }
   double qp0() const { return q0_(passive_); }
   const Eigen::VectorXd& q0() const { return q0_; }
+  // Velocities of the active and passive joints just after the others are braked (rad/s).
+  double dqa0() const { return dqa0_; }
+  double dqp0() const { return dqp0_; }
+  const Eigen::VectorXd& dq_at_failure() const { return dq_fail_; }
+  // Limits of the active joint (rad), from the robot.
+  double active_lower() const { return active_lo_; }
+  double active_upper() const { return active_hi_; }
   const Eigen::Vector3d& gravity() const { return gravity_; }
   int n_robot() const { return static_cast<int>(q0_.size()); }
 
@@ -88,7 +100,8 @@ class ReducedModel {
   Eigen::Vector2d gravity12(double q1, double q2) const;
 
   int active_ = 0, passive_ = 0, j1_ = 0, j2_ = 0;
-  Eigen::VectorXd q0_;
+  Eigen::VectorXd q0_, dq_fail_;
+  double dqa0_ = 0, dqp0_ = 0, active_lo_ = -M_PI, active_hi_ = M_PI;
   Eigen::Vector3d gravity_;
   AxisRelation relation_ = AxisRelation::General;
   double axis_angle_ = 0.0;

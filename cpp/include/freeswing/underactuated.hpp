@@ -39,9 +39,10 @@ struct PdActiveController {
   }
 };
 
-// Quintic (minimum-jerk) rest-to-rest reference from q0 to q1 over T.
+// Quintic reference from q0 (with velocity v0, zero acceleration) to q1 at rest over T;
+// v0 = 0 is the minimum-jerk rest-to-rest profile.
 struct QuinticRef {
-  double q0 = 0, q1 = 0, T = 1;
+  double q0 = 0, q1 = 0, T = 1, v0 = 0;
   void eval(double t, double& q, double& dq, double& ddq) const;
 };
 
@@ -68,6 +69,12 @@ struct PassiveOptions {
   double record_dt = 0.01;           // s between recorded samples
   double pfl_duration = 30;          // s, duration of the pfl reference
   double min_coupling = 0.02;        // pfl guard on |M_pa| / sqrt(M_aa M_pp)
+  // pfl guard on the active joint's speed (rad/s): PFL's internal (active-joint) dynamics run
+  // away in finite time where the centrifugal torque −½ ∂M_aa/∂qp q̇a² opposes the reference.
+  double max_active_speed = 30 * M_PI / 180;
+  // Refuse (InputError) when the active joint would leave its limits; pd-shooting only
+  // considers set-points whose whole motion stays inside them.
+  bool enforce_active_limits = true;
 };
 
 struct Series {
@@ -102,11 +109,15 @@ const ControllerInfo& controller(const std::string& name);  // InputError names 
 double friction_for(const ReducedModel& m, const PassiveOptions& o);
 
 // Runs the named controller until the passive joint is braked at target and the active joint
-// is at rest (or t_max).
+// is at rest (or t_max). The simulation starts at the model's state at failure
+// (qa0, qp0, dqa0, dqp0).
 PassiveResult adjust_passive(const ReducedModel& m, double target, const PassiveOptions& o);
 
 // pd-shooting's inner map: where the passive joint comes to rest when the active joint is
-// driven to qa_star from the model's initial state (no brake). Exposed for tests.
-double settling_angle(const ReducedModel& m, double qa_star, const PassiveOptions& o, double mu);
+// driven to qa_star from the model's initial state (no brake). Exposed for tests. NaN when the
+// simulation does not come to rest within t_max; *left_limits (if given) tells whether the
+// active joint left its limits on the way.
+double settling_angle(const ReducedModel& m, double qa_star, const PassiveOptions& o, double mu,
+                      bool* left_limits = nullptr);
 
 }  // namespace freeswing

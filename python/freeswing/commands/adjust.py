@@ -18,6 +18,8 @@ def add_arguments(p) -> None:
     p.add_argument("--failed-joint", required=True, help="the free-swinging joint: J1..Jn")
     p.add_argument("--q-deg", type=float, nargs="+", required=True, metavar="DEG",
                    help="configuration at failure, degrees, J1..Jn")
+    p.add_argument("--dq-deg-s", type=float, nargs="+", default=None, metavar="DEG_S",
+                   help="joint velocities at failure, deg/s, J1..Jn (default: at rest)")
     p.add_argument("--target-deg", type=float, required=True, help="lock angle of the failed joint (deg)")
     p.add_argument("--controller", default="pd-shooting", help="pd-shooting (default) or pfl")
     p.add_argument("--active", default="front", choices=["front", "back"],
@@ -61,6 +63,9 @@ def summary(r: dict, robot) -> dict:
         "friction_source": r["friction_source"],
         "dt_s": r["dt"],
         "q_failure_deg": np.degrees(r["q_failure"]),
+        "dq_failure_deg_s": np.degrees(r["dq_failure"]),
+        "active_initial_velocity_deg_s": _deg(r["active_initial_velocity"]),
+        "passive_initial_velocity_deg_s": _deg(r["passive_initial_velocity"]),
         "target_deg": _deg(r["target"]),
         "passive_settled": r["passive_settled"],
         "passive_final_deg": _deg(r["passive_final"]),
@@ -178,10 +183,15 @@ def run(args) -> int:
         fq = np.radians(np.asarray(args.final_q_deg, dtype=float))
         if fq.shape != (robot.n,):
             raise ValueError(f"--final-q-deg: expected {robot.n} angles, got {fq.size}")
+    dq = None
+    if args.dq_deg_s is not None:
+        dq = np.radians(np.asarray(args.dq_deg_s, dtype=float))
+        if dq.shape != (robot.n,):
+            raise ValueError(f"--dq-deg-s: expected {robot.n} velocities, got {dq.size}")
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
     r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
                zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
-               gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration)
+               gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq)
     s = summary(r, robot)
     print_summary(s)
     if args.json:
