@@ -148,6 +148,10 @@ FREESWING_BINDING(dynamics, 20) {
       "(rad/s, all joints; None = at rest): the other joints are braked at once and the two free "
       "joints keep their generalized momenta.");
 
+  m.def("passive_is_cyclic", &passive_is_cyclic, pyb::arg("model"),
+        "True when nothing depends on the passive angle (its rest angle is then fixed).");
+  m.def("natural_rest_angle", &natural_rest_angle, pyb::arg("model"), pyb::arg("friction"),
+        "qp0 + p_p(0)/friction: where a cyclic passive joint comes to rest (rad).");
   m.def("controllers", []() {
     std::vector<std::pair<std::string, std::string>> v;
     for (const auto& c : controllers()) v.emplace_back(c.name, c.description);

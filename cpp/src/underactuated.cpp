@@ -292,7 +292,12 @@ PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions
   PassiveResult r;
   r.controller = "pfl";
   r.friction = mu;
-  PflController pfl{&m, o.gains, QuinticRef{m.qp0(), target, o.pfl_duration, m.dqp0()}, mu};
+  // A passive joint already moving toward its target: shorten the reference so that it does
+  // not overshoot (the quintic from velocity v0 is monotone while v0 T <= 2.5 (q1 - q0)).
+  double T = o.pfl_duration;
+  const double dist = target - m.qp0(), v0 = m.dqp0();
+  if (v0 * dist > 0 && v0 * T > 2.5 * dist) T = 2.5 * dist / v0;
+  PflController pfl{&m, o.gains, QuinticRef{m.qp0(), target, T, v0}, mu};
   auto refuse = [&](double c, double t, double qa, double qp) {
     throw InputError("pfl: the inertial coupling of " + jname(m.active_joint()) + " on " +
                      jname(m.passive_joint()) + " is too weak: |M_pa|/sqrt(M_aa M_pp) = " +
@@ -325,7 +330,7 @@ PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions
   r.min_coupling = INFINITY;
   if (m.active_is_proximal()) {
     for (int i = 0; i <= 200; ++i) {
-      const double t = o.pfl_duration * i / 200.0;
+      const double t = T * i / 200.0;
       double q, dq, ddq;
       pfl.ref.eval(t, q, dq, ddq);
       const double c = coupling_ratio(m.mass_matrix(m.qa0(), q));
@@ -386,10 +391,44 @@ const ControllerInfo& controller(const std::string& name) {
   throw InputError("controller: unknown '" + name + "' (choose one of: " + names + ")");
 }
 
+bool passive_is_cyclic(const ReducedModel& m) {
+  // Nothing depends on the passive angle: M (in absolute angles) and gravity are the same for
+  // every qp. Then ṗ_p = −μ q̇p exactly, so μ (qp(∞) − qp0) = p_p(0): the passive joint comes
+  // to rest at the same angle whatever the active joint does (J1 of a fixed-base arm in orbit;
+  // an axisymmetric last link).
+  const Eigen::Matrix2d M0 = m.mass_matrix(m.qa0(), m.qp0());
+  const double scale = M0.cwiseAbs().maxCoeff();
+  for (int i = 1; i < 8; ++i) {
+    const double qp = m.qp0() + 2 * M_PI * i / 8.0;
+    if ((m.mass_matrix(m.qa0(), qp) - M0).cwiseAbs().maxCoeff() > 1e-9 * scale) return false;
+    if (m.gravity_torque(m.qa0(), qp).cwiseAbs().maxCoeff() > 1e-9 * scale) return false;
+  }
+  return true;
+}
+
+double natural_rest_angle(const ReducedModel& m, double mu) {
+  const Eigen::Matrix2d M = m.mass_matrix(m.qa0(), m.qp0());
+  return m.qp0() + (M(1, 0) * m.dqa0() + M(1, 1) * m.dqp0()) / mu;
+}
+
 PassiveResult adjust_passive(const ReducedModel& m, double target, const PassiveOptions& o) {
   check_options(o);
   require(std::isfinite(target), "target: must be finite");
-  return controller(o.controller).run(m, target, o);
+  const ControllerInfo& c = controller(o.controller);
+  const double mu = friction_for(m, o);
+  if (mu > 0 && passive_is_cyclic(m)) {
+    const double rest = natural_rest_angle(m, mu);
+    if (std::abs(rest - target) >= o.tol_q)
+      throw InputError(
+          std::string(c.name) + ": " + jname(m.active_joint()) + " cannot move " +
+          jname(m.passive_joint()) + ": nothing in the reduced model depends on " +
+          jname(m.passive_joint()) + "'s angle (inertia and gravity are the same at every angle), so " +
+          "its momentum changes by friction alone and it comes to rest at " + fmt(rest / kDeg) +
+          " deg (angle at failure + momentum / friction) whatever the active joint does, not at the "
+          "target " + fmt(target / kDeg) + " deg; lock it at " + fmt(rest / kDeg) +
+          " deg or choose another active joint");
+  }
+  return c.run(m, target, o);
 }
 
 }  // namespace freeswing

@@ -1,6 +1,6 @@
 # ssrms_bupt with J5 free-swinging; configuration at failure as in paper_j2.yaml.
 name: bupt_j5
-description: ssrms_bupt with J5 free-swinging, same configuration at failure as paper_j2.
+description: ssrms_bupt with J5 free-swinging, at the paper end-effector pose (IK branch with J2 at 60 deg, the former paper_j2 configuration).
 robot: ../robots/ssrms_bupt.yaml
 failed_joint: J5
 q_at_failure_deg: [116.564965, 60.000000, 44.653440, 105.429059, -76.508486, -87.304642, 168.683867]

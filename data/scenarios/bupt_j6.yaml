@@ -1,9 +1,14 @@
 # ssrms_bupt with J6 free-swinging; configuration at failure as in paper_j2.yaml.
 name: bupt_j6
-description: ssrms_bupt with J6 free-swinging, same configuration at failure as paper_j2.
+description: ssrms_bupt with J6 free-swinging, paper pose, IK branch with J6 at -70 deg.
 robot: ../robots/ssrms_bupt.yaml
 failed_joint: J6
-q_at_failure_deg: [116.564965, 60.000000, 44.653440, 105.429059, -76.508486, -87.304642, 168.683867]
+# Configuration at failure: the pose of the other bupt scenarios, on the IK branch with J6 at
+# -70 deg (freeswing.ik_locked(robot, 6, -70 deg, pose)). With this pose kept, J6 can only lie in
+# [-104.5, -66.5] or [66.5, 104.5] deg, and J5 moves carry J6 toward -90 deg (its largest
+# inertia about J5): from the old -87.3 deg only [-113.6, -87.3] was reachable; from -70 deg
+# pd-shooting settles J6 anywhere in about [-88, -70] deg (J5 -69.95 -> -33.15 deg for -85 deg).
+q_at_failure_deg: [111.368307823, 119.400047963, 50.020471401, 106.205407631, -69.952382880, -70.000000000, -132.773972881]
 dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]
 seed: 1
 lock_angle:

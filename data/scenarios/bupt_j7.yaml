@@ -1,8 +1,12 @@
 # ssrms_bupt with J7 free-swinging; configuration at failure as in paper_j2.yaml.
 name: bupt_j7
-description: ssrms_bupt with J7 free-swinging, same configuration at failure as paper_j2.
+description: ssrms_bupt with J7 free-swinging, at the paper end-effector pose (IK branch with J2 at 60 deg, the former paper_j2 configuration).
 robot: ../robots/ssrms_bupt.yaml
 failed_joint: J7
+# Adjustment: J7 cannot be moved by J6. The last link is axisymmetric about J7 (COM on the axis,
+# Ixx = Iyy), so nothing depends on J7's angle and it is not coupled to J6 at all: it comes to
+# rest where friction stops it. adjust_passive refuses any other target with that explanation;
+# the pipeline has to lock J7 where it stops (docs/dynamics.md).
 q_at_failure_deg: [116.564965, 60.000000, 44.653440, 105.429059, -76.508486, -87.304642, 168.683867]
 dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]
 seed: 1

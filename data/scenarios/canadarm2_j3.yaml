@@ -3,7 +3,12 @@ name: canadarm2_j3
 description: Canadarm2 with the shoulder pitch joint (J3) free-swinging.
 robot: ../robots/canadarm2.yaml
 failed_joint: J3
-q_at_failure_deg: [10, -30, 20, -60, 40, 20, -10]
+# Configuration at failure: the pose of [10, -30, 20, -60, 40, 20, -10] deg, on the IK branch with
+# J3 at 40 deg (freeswing.ik_locked(robot, 3, 40 deg, pose)). From J3 = 20 deg on the original
+# branch a J2 move can only carry J3 up to ~34 deg (toward larger inertia about J2); from 40 deg on
+# this branch it carries J3 down to anywhere in [-13.7, 40] deg, which holds the middle of its
+# range: pd-shooting settles J3 at 0 deg with J2 moving -29.8 -> -146.5 deg (limits +-270).
+q_at_failure_deg: [-22.994777795, -29.840938795, 40.000000000, -58.849295014, 24.675684796, 21.327769333, 20.469985595]
 seed: 1
 lock_angle:
   step_deg: 1

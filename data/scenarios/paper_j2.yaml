@@ -1,15 +1,23 @@
 # The paper's case (Chen et al. 2018, §5): SSRMS-type arm (ssrms_bupt), J2 free-swinging.
-# The paper does not give the configuration at failure. We take the one that has the same
-# end-effector pose as the paper's optimal locked configuration
+# The paper does not give the configuration at failure. We take one with the same end-effector
+# pose as the paper's optimal locked configuration
 #   [114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61] deg
-# but with J2 at 60 deg (found by continuation of the 6-DOF IK from J2 = 92 deg down to 60 deg),
-# so the lock-angle study has to rediscover an angle near the paper's 92 deg for this pose.
+# on the same IK branch (freeswing.ik_locked(robot, 2, 76 deg, pose), the solution nearest the
+# paper's), with J2 at 76 deg and turning at +4 deg/s (its speed limit) when it failed.
+# Why J2 is moving: at this pose J2 = 88..94 deg lies near a MINIMUM of J1's effective inertia
+# M_aa - M_ap^2/M_pp (J2 ~ 90 deg brings the booms closest to J1's axis), and a rest-to-rest move
+# of J1 always carries J2 toward LARGER inertia, i.e. away from ~90 deg (docs/dynamics.md). With
+# the arm at rest, pd-shooting can only reach 88..94 deg from another IK branch (see the doc). With
+# J2 coasting toward the target (friction alone would stop it at 76 + 5 s x 4 deg/s = 96 deg),
+# J1's PD move (+13..+43 deg, at rest after ~14 s) trims where J2 comes to rest; J2 is braked at
+# the target after 20-33 s. The adjustment uses the defaults: pd-shooting, omega_n 0.75 rad/s,
+# zeta 1, friction M_pp / 5 s (120 N m s/rad here).
 name: paper_j2
 description: Paper scenario - J2 of the SSRMS-type arm swings freely; goal [4.50, 2.40, 0.30] m.
 robot: ../robots/ssrms_bupt.yaml
 failed_joint: J2
-q_at_failure_deg: [116.564965, 60.000000, 44.653440, 105.429059, -76.508486, -87.304642, 168.683867]
-dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]
+q_at_failure_deg: [115.624920541, 76.000000000, 45.641606240, 105.431264912, -76.433979715, -82.051102988, -176.106940347]
+dq_at_failure_deg_s: [0, 4, 0, 0, 0, 0, 0]
 seed: 1
 lock_angle:
   step_deg: 1

@@ -113,6 +113,13 @@ double friction_for(const ReducedModel& m, const PassiveOptions& o);
 // (qa0, qp0, dqa0, dqp0).
 PassiveResult adjust_passive(const ReducedModel& m, double target, const PassiveOptions& o);
 
+// True when nothing in the reduced model depends on the passive angle (M and gravity are the
+// same at every qp: J1 of a fixed-base arm in orbit, an axisymmetric last link). Then the
+// passive joint comes to rest at natural_rest_angle(m, mu) = qp0 + p_p(0)/μ whatever the
+// active joint does, and adjust_passive refuses any other target.
+bool passive_is_cyclic(const ReducedModel& m);
+double natural_rest_angle(const ReducedModel& m, double mu);
+
 // pd-shooting's inner map: where the passive joint comes to rest when the active joint is
 // driven to qa_star from the model's initial state (no brake). Exposed for tests. NaN when the
 // simulation does not come to rest within t_max; *left_limits (if given) tells whether the

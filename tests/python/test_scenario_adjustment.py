@@ -1,0 +1,84 @@
+"""The packaged scenarios get through the underactuated adjustment for their own failed joint
+(or, where physics forbids it, refuse with the reason), and paper_j2 is at the paper's pose.
+About 5 s in all (pd-shooting at dt = 2 ms)."""
+import numpy as np
+import pytest
+
+import freeswing as fs
+from freeswing import _core
+
+PAPER_Q_DEG = [114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61]  # paper §5, optimal config
+
+# Representative target (deg) near the middle of each failed joint's useful range.
+TARGETS = {"paper_j2": 92, "bupt_j3": 0, "bupt_j4": 0, "bupt_j5": 0, "bupt_j6": -85,
+           "canadarm2_j3": 0}
+# Nothing in the reduced model depends on these joints' angles: no neighbour can move them.
+UNCONTROLLABLE = {"bupt_j1", "bupt_j7"}
+
+
+def load(name):
+    s = _core.load_scenario(str(fs.data_path("scenarios", name + ".yaml")), str(fs.data_path()))
+    robot = fs.Robot.from_file(s["robot_path"])
+    model = fs.reconfigure(robot, s["failed_joint"], s["q_at_failure"], dq=s["dq_at_failure"])
+    return s, robot, model
+
+
+def test_paper_scenario_is_at_the_paper_pose():
+    s, robot, _ = load("paper_j2")
+    T = robot.fk(s["q_at_failure"])
+    T_paper = robot.fk(np.radians(PAPER_Q_DEG))
+    assert np.abs(T - T_paper).max() < 1e-9
+    # ...and on the paper configuration's IK branch: the nearest of ik_locked's solutions.
+    S = fs.ik_locked(robot, 2, s["q_at_failure"][1], T_paper)
+    nearest = S[np.argmin(np.abs(S - np.radians(PAPER_Q_DEG)).sum(1))]
+    assert np.abs(nearest - s["q_at_failure"]).max() < 1e-8
+
+
+@pytest.mark.parametrize("name", sorted(TARGETS))
+def test_adjustment_settles_for_each_packaged_scenario(name):
+    s, robot, model = load(name)
+    a = model.active_index
+    target = np.radians(TARGETS[name])
+    r = _core.adjust_passive(model, target, s["adjustment"]["controller"], dt=2e-3)
+    assert r["settled"]
+    assert abs(np.degrees(r["passive_final"]) - TARGETS[name]) < 0.1
+    qa = r["series"]["qa"]
+    assert np.all((qa >= robot.lower[a]) & (qa <= robot.upper[a]))
+    assert abs(np.degrees(r["active_final"] - model.qa0)) > 1  # the active joint did the work
+
+
+def test_paper_scenario_has_the_papers_shape():
+    # J1 moves and stops; J2, swinging at failure, is braked at the target well after J1 is still.
+    s, robot, model = load("paper_j2")
+    assert np.degrees(model.dqp0) == pytest.approx(4.0)
+    for tgt in (88, 92, 94):
+        r = _core.adjust_passive(model, np.radians(tgt), dt=2e-3)
+        assert r["settled"] and abs(np.degrees(r["passive_error"])) < 0.1
+        assert 5 < np.degrees(abs(r["qa_star"] - model.qa0)) < 60
+        assert r["active_settle_time"] < 20 and r["passive_settle_time"] > 15
+
+
+@pytest.mark.parametrize("name", sorted(UNCONTROLLABLE))
+def test_uncontrollable_joints_refuse_with_their_rest_angle(name):
+    s, robot, model = load(name)
+    assert _core.passive_is_cyclic(model)
+    k = model.passive_index
+    with pytest.raises(fs.InputError, match="comes to rest at"):
+        _core.adjust_passive(model, s["q_at_failure"][k] + 0.5, dt=2e-3)
+
+
+def test_adjust_command_takes_velocities_at_failure(tmp_path):
+    import json
+
+    from freeswing.cli import main
+
+    s, robot, _ = load("paper_j2")
+    out = tmp_path / "a.json"
+    rc = main(["adjust", "--robot", s["robot_path"], "--failed-joint", "J2",
+               "--q-deg", *map(str, np.degrees(s["q_at_failure"])), "--dq-deg-s", "0", "4", "0", "0", "0", "0", "0",
+               "--target-deg", "92", "--dt", "0.002", "--json", str(out)])
+    assert rc == 0
+    j = json.loads(out.read_text())
+    assert j["passive_initial_velocity_deg_s"] == pytest.approx(4.0)
+    assert abs(j["passive_final_deg"] - 92) < 0.1 and j["active_within_limits"]
+    assert j["ee_position_error_m"] < 1e-3
