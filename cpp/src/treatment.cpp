@@ -68,7 +68,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   // 2. Underactuated adjustment of the passive joint through its active neighbour.
   progress("underactuated adjustment", 0.0);
   const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
-  ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity);
+  ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity, s.dq_at_failure);
   R.active_joint = robot.joints()[model.active_joint()].name;
   R.axis_relation = to_string(model.axis_relation());
   PassiveOptions po;
