@@ -42,6 +42,73 @@ void mean_std(const std::vector<double>& v, double& mean, double& sd) {
 
 }  // namespace
 
+bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_failure,
+                       const LockAngleOptions& opt, double lo, double hi) {
+  // Step 6: the best angle, ties within noise broken by IKPI, then closeness to q at failure.
+  auto allowed = [&](const LockCandidate& C) { return C.angle >= lo - 1e-12 && C.angle <= hi + 1e-12; };
+  int lead = -1;
+  for (size_t c = 0; c < res.candidates.size(); ++c) {
+    res.candidates[c].tied = false;
+    res.candidates[c].best_ikpi = NAN;
+    res.candidates[c].best_configuration = -1;
+    if (allowed(res.candidates[c]) && (lead < 0 || res.candidates[c].volume > res.candidates[lead].volume))
+      lead = static_cast<int>(c);
+  }
+  if (lead < 0) {
+    res.ok = false;
+    res.best = -1;
+    return false;
+  }
+  const double vmax = res.candidates[lead].volume;
+  std::vector<int> tied;
+  for (size_t c = 0; c < res.candidates.size(); ++c) {
+    auto& C = res.candidates[c];
+    if (!allowed(C)) continue;
+    const double noise = opt.tie_sigma * std::max(C.volume_std, res.candidates[lead].volume_std);
+    C.tied = C.volume >= vmax - noise;
+    if (C.tied) tied.push_back(static_cast<int>(c));
+  }
+  // IKPI normalization from Monte Carlo samples at the tied angles (one range for all, so the
+  // values compare across angles).
+  const int n = robot.n(), locked = res.locked;
+  IndexRangeAccumulator acc;
+  for (int c : tied) {
+    std::vector<double> lq(n, res.candidates[c].angle);
+    const std::int64_t N = std::max<std::int64_t>(1000, opt.ikpi_samples / std::max<size_t>(1, tied.size()));
+    std::vector<double> q(n);
+    for (std::int64_t k = 0; k < N; ++k) {
+      sample_configuration(robot, 1u << locked, lq.data(), opt.seed ^ 0x1C91ull, k, q.data());
+      acc.add(degraded_indices(robot, q.data(), 1u << locked, opt.char_length));
+    }
+  }
+  for (int c : tied)  // the B members themselves widen the ranges, so they stay within [0, 3]
+    for (int s : res.candidates[c].configurations) acc.add(res.set_a[s].indices);
+  res.ikpi_normalization = acc.normalization(KappaScale::Log);
+  int best = -1;
+  double best_u = -INFINITY, best_d = INFINITY;
+  for (int c : tied) {
+    auto& C = res.candidates[c];
+    for (int s : C.configurations) {
+      const double u = ikpi(res.set_a[s].indices, res.ikpi_normalization);
+      const double d = config_distance(res.set_a[s].q, q_failure);
+      if (C.best_configuration < 0 || u > C.best_ikpi + 1e-12 ||
+          (std::abs(u - C.best_ikpi) <= 1e-12 &&
+           d < config_distance(res.set_a[C.best_configuration].q, q_failure))) {
+        C.best_ikpi = u;
+        C.best_configuration = s;
+      }
+      if (u > best_u + 1e-12 || (std::abs(u - best_u) <= 1e-12 && d < best_d)) {
+        best_u = u, best_d = d, best = c;
+      }
+    }
+  }
+  res.best = best;
+  res.best_angle = res.candidates[best].angle;
+  res.best_q = res.set_a[res.candidates[best].best_configuration].q;
+  res.ok = true;
+  return true;
+}
+
 LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& pose,
                                  const Eigen::VectorXd& q_failure, const LockAngleOptions& opt) {
   const auto t_start = Clock::now();
@@ -181,55 +248,10 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   }
   res.time_volume = since(t_vol);
 
-  // Step 6: the best angle, ties within noise broken by IKPI, then closeness to q at failure.
-  const int lead = leader();
-  const double vmax = res.candidates[lead].volume;
-  std::vector<int> tied;
-  for (size_t c = 0; c < res.candidates.size(); ++c) {
-    auto& C = res.candidates[c];
-    const double noise = opt.tie_sigma * std::max(C.volume_std, res.candidates[lead].volume_std);
-    C.tied = C.volume >= vmax - noise;
-    if (C.tied) tied.push_back(static_cast<int>(c));
-  }
-  // IKPI normalization from Monte Carlo samples at the tied angles (one range for all, so the
-  // values compare across angles).
-  IndexRangeAccumulator acc;
-  for (int c : tied) {
-    std::vector<double> lq(n, res.candidates[c].angle);
-    const std::int64_t N = std::max<std::int64_t>(1000, opt.ikpi_samples / std::max<size_t>(1, tied.size()));
-    std::vector<double> q(n);
-    for (std::int64_t k = 0; k < N; ++k) {
-      sample_configuration(robot, 1u << locked, lq.data(), opt.seed ^ 0x1C91ull, k, q.data());
-      acc.add(degraded_indices(robot, q.data(), 1u << locked, opt.char_length));
-    }
-  }
-  for (int c : tied)  // the B members themselves widen the ranges, so they stay within [0, 3]
-    for (int s : res.candidates[c].configurations) acc.add(res.set_a[s].indices);
-  res.ikpi_normalization = acc.normalization(KappaScale::Log);
-  int best = -1;
-  double best_u = -INFINITY, best_d = INFINITY;
-  for (int c : tied) {
-    auto& C = res.candidates[c];
-    for (int s : C.configurations) {
-      const double u = ikpi(res.set_a[s].indices, res.ikpi_normalization);
-      const double d = config_distance(res.set_a[s].q, q_failure);
-      if (C.best_configuration < 0 || u > C.best_ikpi + 1e-12 ||
-          (std::abs(u - C.best_ikpi) <= 1e-12 &&
-           d < config_distance(res.set_a[C.best_configuration].q, q_failure))) {
-        C.best_ikpi = u;
-        C.best_configuration = s;
-      }
-      if (u > best_u + 1e-12 || (std::abs(u - best_u) <= 1e-12 && d < best_d)) {
-        best_u = u, best_d = d, best = c;
-      }
-    }
-  }
-  res.best = best;
-  res.best_angle = res.candidates[best].angle;
-  res.best_q = res.set_a[res.candidates[best].best_configuration].q;
-  res.ok = true;
+  choose_lock_angle(robot, res, q_failure, opt, -INFINITY, INFINITY);
   res.time_total = since(t_start);
   return res;
 }
+
 
 }  // namespace freeswing

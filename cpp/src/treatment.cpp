@@ -49,24 +49,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
                        " is outside its joint limits");
   R.pose_at_failure = fk(robot, s.q_at_failure.data());
 
-  // 1. Lock-angle study.
-  LockAngleOptions lo;
-  lo.step = s.lock_angle.step;
-  if (s.lock_angle.range) lo.has_range = true, lo.range_lo = s.lock_angle.range->first, lo.range_hi = s.lock_angle.range->second;
-  lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
-  lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
-  lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
-  lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
-  R.lock = lock_angle_study(robot, k, R.pose_at_failure, s.q_at_failure, lo);
-  R.stage_times.push_back({"lock_angle", sw.lap()});
-  if (!R.lock.ok) {
-    R.status = 3;
-    R.message = R.lock.message;
-    return R;
-  }
-
-  // 2. Underactuated adjustment of the passive joint through its active neighbour.
-  progress("underactuated adjustment", 0.0);
+  // The reduced model first: it says whether the passive joint can be driven at all.
   const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
   ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity, s.dq_at_failure);
   R.active_joint = robot.joints()[model.active_joint()].name;
@@ -79,11 +62,85 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   po.dt = s.adjustment.dt;
   po.t_max = s.adjustment.t_max;
   R.passive_options = po;
-  try {
-    R.passive = adjust_passive(model, R.lock.best_angle, po);
-  } catch (const InputError& e) {  // a controller's refusal: the scenario is infeasible as given
+  const double mu = friction_for(model, po);
+
+  // 1. Lock-angle study.
+  LockAngleOptions lo;
+  lo.step = s.lock_angle.step;
+  if (s.lock_angle.range) lo.has_range = true, lo.range_lo = s.lock_angle.range->first, lo.range_hi = s.lock_angle.range->second;
+  lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
+  lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
+  lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
+  lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
+  if (passive_is_cyclic(model)) {
+    // No neighbour can move this joint (SPEC §4's model does not depend on its angle): it coasts
+    // to rest at one angle whatever the active joint does, so that is the only lock angle.
+    const Joint& J = robot.joints()[k];
+    double rest = natural_rest_angle(model, mu);
+    if (rest > J.upper || rest < J.lower) rest = std::remainder(rest, 2 * M_PI);
+    std::ostringstream m;
+    m << R.active_joint << " cannot drive " << robot.joints()[k].name
+      << " (nothing in the reduced model depends on its angle): it coasts to rest at "
+      << rest * 180 / M_PI << " deg, the only possible lock angle";
+    R.lock_note = m.str();
+    if (rest < J.lower || rest > J.upper) {
+      R.status = 3;
+      R.message = "adjustment: " + R.lock_note + ", outside the joint's limits";
+      return R;
+    }
+    lo.has_range = true, lo.range_lo = rest, lo.range_hi = rest + 0.5 * lo.step;
+    // With one possible angle the thresholds cannot select anything: keep every configuration
+    // there (set B = set A) and let the IKPI pick; the summary carries the indices.
+    lo.w_min = -INFINITY, lo.kappa_max = INFINITY, lo.s_min = -INFINITY;
+    R.lock_note += "; thresholds waived (one possible angle), configuration chosen by IKPI";
+  }
+  R.lock = lock_angle_study(robot, k, R.pose_at_failure, s.q_at_failure, lo);
+  R.stage_times.push_back({"lock_angle", sw.lap()});
+  if (!R.lock.ok) {
     R.status = 3;
-    R.message = std::string("adjustment: ") + e.what();
+    R.message = R.lock.message + (R.lock_note.empty() ? "" : " (" + R.lock_note + ")");
+    return R;
+  }
+  R.unrestricted_best_angle = R.lock.best_angle;
+
+  // 2. Underactuated adjustment of the passive joint through its active neighbour. If the
+  // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
+  // within the passive joint's reachable settling range) and try once more.
+  progress("underactuated adjustment", 0.0);
+  auto attempt = [&]() -> bool {
+    try {
+      R.passive = adjust_passive(model, R.lock.best_angle, po);
+      return true;
+    } catch (const InputError& e) {
+      R.message = std::string("adjustment: ") + e.what();
+      return false;
+    }
+  };
+  bool adjusted = attempt();
+  if (!adjusted && po.controller == "pd-shooting" && !passive_is_cyclic(model)) {
+    double rlo = INFINITY, rhi = -INFINITY;
+    const Joint& A = robot.joints()[model.active_joint()];
+    for (int i = 0; i <= 48; ++i) {
+      const double qa = model.qa0() - M_PI + i * (2 * M_PI / 48);
+      if (qa < A.lower || qa > A.upper) continue;
+      bool left = false;
+      const double th = settling_angle(model, qa, po, mu, &left);
+      if (std::isfinite(th) && !left) rlo = std::min(rlo, th), rhi = std::max(rhi, th);
+    }
+    const double margin = 0.5 * M_PI / 180;
+    if (rlo < rhi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, rlo + margin, rhi - margin)) {
+      R.reach_lo = rlo, R.reach_hi = rhi;
+      std::ostringstream m;
+      m << "the study's best angle " << R.unrestricted_best_angle * 180 / M_PI
+        << " deg cannot be reached by " << po.controller << " (the passive joint settles only within ["
+        << rlo * 180 / M_PI << ", " << rhi * 180 / M_PI << "] deg); locked at the best reachable angle";
+      R.lock_note = m.str();
+      R.message.clear();
+      adjusted = attempt();
+    }
+  }
+  if (!adjusted) {
+    R.status = 3;
     R.stage_times.push_back({"underactuated", sw.lap()});
     return R;
   }
@@ -150,7 +207,6 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     PlanRequest req;
     req.start = T.start, req.goal = T.goal, req.r = s.planning.r, req.u_min = s.planning.u_min;
     req.seed = s.seed;
-    const std::string where = s.path + ": planning.tasks[" + std::to_string(ti) + "]";
     try {
       req.reduce = false;
       T.main_raw = plan(s.planning.planner, pm, req);
@@ -163,10 +219,15 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       req.reduce = false;
       for (const auto& name : s.planning.compare_with) T.compare.push_back(plan(name, pm, req));
     } catch (const InputError& e) {
-      throw InputError(where + ": " + e.what());
+      // A start or goal the degraded arm cannot use (outside the map, unreachable, below
+      // u_min) is a finding about this failure, not a malformed file: the task is infeasible.
+      T.message = e.what();
     }
     t_plan += sw.lap();
-    if (!T.main.found) {
+    if (!T.message.empty()) {
+      R.status = 3;
+      R.message = "task '" + T.name + "': " + T.message;
+    } else if (!T.main.found) {
       T.message = "no path from start to goal above u_min = " + std::to_string(s.planning.u_min);
       R.status = 3;
       R.message = "task '" + T.name + "': " + T.message;

@@ -62,6 +62,10 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.field("ok", L.ok).field("message", L.message);
   j.field("set_a_count", L.set_a_count).field("set_b_count", L.set_b_count).field("set_c_count", L.set_c_count);
   j.field("best_angle_deg", L.best_angle * kDeg);
+  j.field("unrestricted_best_angle_deg", r.unrestricted_best_angle * kDeg);
+  j.field("note", r.lock_note);
+  j.key("reachable_range_deg");
+  if (std::isfinite(r.reach_lo)) j.array(std::vector<double>{r.reach_lo * kDeg, r.reach_hi * kDeg}); else j.null();
   j.key("best_configuration_deg");
   if (L.ok) j.array(deg(L.best_q)); else j.null();
   if (L.ok) {

@@ -87,6 +87,11 @@ struct LockAngleResult {
   double time_ik = 0, time_volume = 0, time_total = 0;     // s
 };
 
+// Step 6 alone: (re)choose θk* among the candidates with lo ≤ θ ≤ hi (rad) — e.g. the angles
+// the adjustment can actually reach. Returns false (res.ok = false) if none is in the interval.
+bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_failure,
+                       const LockAngleOptions& opt, double lo, double hi);
+
 LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& pose,
                                  const Eigen::VectorXd& q_failure, const LockAngleOptions& opt);
 

@@ -37,6 +37,9 @@ struct TreatmentResult {
   int failed = 0;                    // 0-based
   Frame pose_at_failure;
   LockAngleResult lock;
+  std::string lock_note;             // why the lock angle differs from the study's free choice
+  double unrestricted_best_angle = NAN;  // rad, the study's choice before reachability
+  double reach_lo = NAN, reach_hi = NAN; // rad, the passive joint's reachable settling range
   std::string active_joint;          // "J1"
   std::string axis_relation;
   PassiveResult passive;
