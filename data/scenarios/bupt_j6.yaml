@@ -13,7 +13,9 @@ dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]
 seed: 1
 lock_angle:
   step_deg: 1
-  thresholds: {manipulability: 100, condition_number: 9, min_singular_value: 0.85}
+  # The paper's (100, 9, 0.85) leave set B empty with J6 locked (best over set A: w ~ 20-50,
+  # kappa ~ 25-40, s ~ 0.25; see `freeswing lock-angle`), so they are relaxed here.
+  thresholds: {manipulability: 25, condition_number: 40, min_singular_value: 0.2}
   samples: 50000
   seeds: 3
   cell: 0.5
