@@ -165,13 +165,11 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
     res.time_total = since(t_start);
     return res;
   }
-  for (int s = 0; s < M; ++s) {
-    const auto& d = res.set_a[s].indices;
+  for (int s = 0; s < M; ++s) {  // the best by each single index, for the empty-B message
     auto better = [&](int cur, auto key) { return cur < 0 || key(res.set_a[s].indices) > key(res.set_a[cur].indices); };
     if (better(res.best_by_w, [](const DegradedIndices& x) { return x.manipulability; })) res.best_by_w = s;
     if (better(res.best_by_kappa, [](const DegradedIndices& x) { return -x.condition_number; })) res.best_by_kappa = s;
     if (better(res.best_by_s, [](const DegradedIndices& x) { return x.min_singular_value; })) res.best_by_s = s;
-    (void)d;
   }
 
   // Steps 2–3: sets B and C.
