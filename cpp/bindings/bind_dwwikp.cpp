@@ -116,7 +116,7 @@ FREESWING_BINDING(dwwikp, 10) {
          const Eigen::Matrix3d& attitude, const std::string& mode, std::int64_t samples,
          std::uint64_t seed, double cell, const pyb::object& box, const pyb::object& ranges,
          const std::string& kappa_scale, double characteristic_length, double memory_cap_mb,
-         const pyb::object& progress) {
+         const pyb::object& progress, const pyb::object& branch_start, double branch_max_step) {
         const JointMask mask = parse_locked(r, failed_joint, "failed_joint");
         require(mask && !(mask & (mask - 1)), "failed_joint: exactly one joint");
         MapOptions o;
@@ -139,6 +139,12 @@ FREESWING_BINDING(dwwikp, 10) {
           o.has_ranges = true;
           o.ranges = parse_norm(pyb::cast<pyb::dict>(ranges), kappa_scale);
         }
+        if (!branch_start.is_none()) {
+          DArray b = as_darray(branch_start, "branch_start");
+          require(b.ndim() == 1, "branch_start: expected a 1-D configuration (rad)");
+          o.branch_start = Eigen::Map<const Eigen::VectorXd>(b.data(), b.size());
+        }
+        o.branch_max_step = branch_max_step;
         if (!progress.is_none()) {
           o.progress = [progress](const char* stage, double f) {
             pyb::gil_scoped_acquire gil;
@@ -167,6 +173,20 @@ FREESWING_BINDING(dwwikp, 10) {
         d["sample_hi"] = map.sample_hi;
         d["coverage_ratio"] = map.coverage_ratio();
         d["reachable_cells"] = map.reachable_cells();
+        if (map.mode == MapMode::FixedAttitudeBranch) {
+          pyb::array_t<float> bq({map.grid.shape[0], map.grid.shape[1], map.grid.shape[2],
+                                  static_cast<pyb::ssize_t>(map.joints)});
+          std::copy(map.branch_q.begin(), map.branch_q.end(), bq.mutable_data());
+          d["branch_q"] = bq;
+          pyb::dict b;
+          b["start_cell"] = map.grid.unflat(map.branch.start_cell);
+          b["start_distance_deg"] = map.branch.start_distance * 180 / M_PI;
+          b["start_continued"] = map.branch.start_continued;
+          b["max_step_deg"] = map.branch.max_step * 180 / M_PI;
+          b["rejected_steps"] = map.branch.rejected_steps;
+          b["rejected_seams"] = map.branch.rejected_seams;
+          d["branch"] = b;
+        }
         return d;
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle"), pyb::arg("attitude"),
@@ -174,5 +194,6 @@ FREESWING_BINDING(dwwikp, 10) {
       pyb::arg("cell") = 0.5, pyb::arg("box") = pyb::none(), pyb::arg("ranges") = pyb::none(),
       pyb::arg("kappa_scale") = "log", pyb::arg("characteristic_length") = 0.0,
       pyb::arg("memory_cap_mb") = 2048.0, pyb::arg("progress") = pyb::none(),
+      pyb::arg("branch_start") = pyb::none(), pyb::arg("branch_max_step") = 0.0,
       "The DWWIKP grid (SPEC §6) as a dict of layers and metadata; see freeswing.build_map.");
 }

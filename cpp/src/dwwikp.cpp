@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "freeswing/dwwikp_branch.hpp"
 #include "freeswing/error.hpp"
 #include "freeswing/locked_ik_cells.hpp"
 #include "freeswing/sampling.hpp"
@@ -13,11 +14,23 @@ namespace freeswing {
 MapMode parse_map_mode(const std::string& s) {
   if (s == "monte-carlo") return MapMode::MonteCarlo;
   if (s == "fixed-attitude") return MapMode::FixedAttitude;
-  throw InputError("mode: expected 'fixed-attitude' or 'monte-carlo', got '" + s + "'");
+  if (s == "fixed-attitude-branch") return MapMode::FixedAttitudeBranch;
+  throw InputError("mode: expected 'fixed-attitude', 'fixed-attitude-branch' or 'monte-carlo', got '" +
+                   s + "'");
 }
 
 const char* map_mode_name(MapMode m) {
-  return m == MapMode::MonteCarlo ? "monte-carlo" : "fixed-attitude";
+  switch (m) {
+    case MapMode::MonteCarlo: return "monte-carlo";
+    case MapMode::FixedAttitudeBranch: return "fixed-attitude-branch";
+    default: return "fixed-attitude";
+  }
+}
+
+double map_bytes_per_cell(MapMode mode, int joints) {
+  // Branch mode: + the float configuration layer, and its search state (first row 8, count 4,
+  // branch row 8).
+  return kMapBytesPerCell + (mode == MapMode::FixedAttitudeBranch ? 4.0 * joints + 20 : 0.0);
 }
 
 std::int64_t DwwikpMap::reachable_cells() const {
@@ -118,10 +131,20 @@ void check_options(const Robot& robot, int failed, double locked_angle,
     require(opt.samples >= 2,
             "samples: need >= 2 Monte Carlo samples for the index ranges and the default box "
             "(or give both ranges and box)");
-  if (opt.mode == MapMode::FixedAttitude) {
+  if (opt.mode != MapMode::MonteCarlo) {
     require(R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
                 R.determinant() > 0,
             "pose: the attitude must be a rotation matrix");
+  }
+  if (opt.mode == MapMode::FixedAttitudeBranch) {
+    require(opt.branch_start.size() == robot.n(),
+            "branch_start: fixed-attitude-branch needs the start configuration (" +
+                std::to_string(robot.n()) + " angles, rad)");
+    robot.check_q(opt.branch_start, "branch_start");
+    require(std::abs(opt.branch_start(failed) - locked_angle) <= 1e-6,
+            "branch_start: its " + j.name + " must be the locked angle (within 1e-6 rad)");
+    require(std::isfinite(opt.branch_max_step) && opt.branch_max_step >= 0,
+            "branch_max_step: must be >= 0 rad (0 = default)");
   }
 }
 
@@ -138,7 +161,7 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
   m.samples = opt.samples;
   if (opt.has_box) {
     m.grid = GridSpec::covering(opt.box_lo, opt.box_hi, opt.cell);
-    m.grid.check_memory(kMapBytesPerCell, opt.memory_cap_bytes, "box/cell");
+    m.grid.check_memory(map_bytes_per_cell(opt.mode, robot.n()), opt.memory_cap_bytes, "box/cell");
   }
 
   // Pass 1: the samples' index ranges and bounding box (kept for pass 2 if they fit).
@@ -147,7 +170,7 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
   std::vector<Sample> kept;
   if (need_pass1) {
     const double buf = double(opt.samples) * sizeof(Sample);
-    const double grid_bytes = opt.has_box ? m.grid.size() * kMapBytesPerCell : 0.0;
+    const double grid_bytes = opt.has_box ? m.grid.size() * map_bytes_per_cell(opt.mode, robot.n()) : 0.0;
     const bool keep = mc && buf <= opt.sample_buffer_cap_bytes &&
                       buf + grid_bytes <= opt.memory_cap_bytes && buf <= 0.5 * opt.memory_cap_bytes;
     std::vector<Sample> chunk;
@@ -174,8 +197,9 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
       snapped_box(lo, hi, opt.cell, blo, bhi);
       m.grid = GridSpec::covering(blo, bhi, opt.cell);
       const double cap = opt.memory_cap_bytes - kept.size() * sizeof(Sample);
-      if (m.grid.size() * kMapBytesPerCell > cap) std::vector<Sample>().swap(kept);  // recompute
-      m.grid.check_memory(kMapBytesPerCell, opt.memory_cap_bytes, "box/cell");
+      const double per_cell = map_bytes_per_cell(opt.mode, robot.n());
+      if (m.grid.size() * per_cell > cap) std::vector<Sample>().swap(kept);  // recompute
+      m.grid.check_memory(per_cell, opt.memory_cap_bytes, "box/cell");
     }
   } else {
     m.normalization = opt.ranges;
@@ -194,6 +218,8 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
       reduce_samples(m, s, N, u, cell);
       report(opt, "map", double(first + N) / opt.samples);
     }
+  } else if (opt.mode == MapMode::FixedAttitudeBranch) {
+    fill_branch_map(robot, failed, locked_angle, attitude, opt, m);
   } else {
     LockedCellSolver solver(robot, failed, locked_angle, attitude, opt.char_length, m.normalization);
     const std::int64_t C = m.grid.size();

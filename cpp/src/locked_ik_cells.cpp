@@ -22,7 +22,7 @@ std::vector<Eigen::VectorXd> LockedCellSolver::solutions(const Eigen::Vector3d& 
   return out;
 }
 
-void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out) const {
+void LockedCellSolver::solve_all(const Eigen::Vector3d* centres, std::int64_t N, IkBatch& b) const {
   // One batched IK call for the chunk (parallel inside, output grouped by input in input order).
   std::vector<Frame> poses(N);
   for (std::int64_t i = 0; i < N; ++i) {
@@ -30,8 +30,12 @@ void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, Cel
     poses[i].p = centres[i];
   }
   const std::vector<double> angles(N, locked_angle_);
-  IkBatch b;
   ik_locked_batch(robot_, failed_, angles.data(), poses.data(), N, b);
+}
+
+void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out) const {
+  IkBatch b;
+  solve_all(centres, N, b);
   const std::int64_t M = b.size();
   const int n = robot_.n();
   const JointMask mask = JointMask(1u) << failed_;

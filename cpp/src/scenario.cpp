@@ -167,7 +167,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
   if (const YAML::Node n = root["map"]) {
     R.keys(n, {"mode", "cell", "box", "samples", "kappa_scale"}, "map");
     auto& M = s.map;
-    if (n["mode"]) M.mode = one_of(R, n["mode"], "map.mode", {"fixed-attitude", "monte-carlo"});
+    if (n["mode"]) M.mode = one_of(R, n["mode"], "map.mode", {"fixed-attitude", "fixed-attitude-branch", "monte-carlo"});
     if (n["cell"]) M.cell = R.positive(n["cell"], "map.cell");
     if (n["box"]) {
       auto b = R.list(n["box"], "map.box", 6);

@@ -132,6 +132,8 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   }
   mo.kappa_scale = s.map.kappa_scale == "linear" ? KappaScale::Linear : KappaScale::Log;
   mo.progress = [&](const char* st, double f) { progress("map", f); (void)st; };
+  // The branch map continues the branch the arm is on after stage 2, where the trajectories start.
+  if (mo.mode == MapMode::FixedAttitudeBranch) mo.branch_start = R.q_final;
   R.map = build_dwwikp(robot, k, R.lock_angle, R.pose_at_failure.R, mo);
   R.stage_times.push_back({"map", sw.lap()});
 

@@ -19,7 +19,7 @@ lock_angle:
 adjustment:
   controller: pd-shooting
 map:
-  mode: fixed-attitude
+  mode: fixed-attitude-branch
   cell: 0.5
 planning:
   planner: astar-ikpi

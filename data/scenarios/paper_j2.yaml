@@ -30,7 +30,8 @@ lock_angle:
 adjustment:
   controller: pd-shooting
 map:
-  mode: fixed-attitude
+  # The IK branch the arm is on after stage 2 (the path follower cannot change branch).
+  mode: fixed-attitude-branch
   cell: 0.5
 planning:
   planner: astar-ikpi
@@ -40,7 +41,11 @@ planning:
   reduce: true
   tasks:
     - {name: paper_goal, goal: [4.50, 2.40, 0.30]}
-    # A goal on the far side whose straight line crosses unreachable cells (5 on the paper's
-    # map data/maps/paper_j2_map.npz) and whose traditional A* path passes cells below U_min.
-    - {name: detour, goal: [-3.75, -2.25, -6.75]}
+    # A goal across J1's axis: the straight line from the start crosses 3 cells the arm cannot
+    # reach on its branch (the singular column over J1, x = y = 0.25 m) on the branch map; both
+    # planners go around it (astar-ikpi reduced: 6.45 m, 4 waypoints) and the trajectory follows.
+    # On this map no goal makes the traditional A* pass cells below U_min while the improved A*
+    # finds a path: every goal whose A* path crosses such cells is cut off from the start by them
+    # (docs/dwwikp.md). The former goal [-3.75, -2.25, -6.75] is one of those.
+    - {name: detour, goal: [0.25, 0.25, -2.75]}
 trajectory: {ds: 0.01, dt: 0.05, path_tolerance: 0.001}

@@ -13,6 +13,7 @@ from .planning import plan, planners
 from ._core import ReducedModel
 from .failure_treatment import adjust, controllers, reconfigure
 from ._core import ik_locked, ik_locked_batch, ik_method
+from .dwwikp import branch_configurations
 
 __version__ = "0.1.0"
 
@@ -24,6 +25,7 @@ __all__ = [
     "reconfigure",
     "Robot",
     "build_map",
+    "branch_configurations",
     "data_path",
     "degraded_indices",
     "ik_locked",

@@ -13,7 +13,7 @@ import numpy as np
 from . import _core
 from .voxelmap import VoxelMap
 
-MODES = ("fixed-attitude", "monte-carlo")
+MODES = ("fixed-attitude", "fixed-attitude-branch", "monte-carlo")
 INDEX_KEYS = ("manipulability", "condition_number", "min_singular_value")
 
 
@@ -80,7 +80,7 @@ class Progress:
 def _pose_from(robot, pose_or_q, mode):
     """(4×4 pose, q or None) from a pose, a configuration, or None (monte-carlo only)."""
     if pose_or_q is None:
-        if mode == "fixed-attitude":
+        if mode != "monte-carlo":
             raise ValueError("pose_or_q: fixed-attitude mode needs the pose (4×4) or the "
                              "configuration (n,) at failure")
         return None, None
@@ -94,9 +94,19 @@ def _pose_from(robot, pose_or_q, mode):
     raise ValueError(f"pose_or_q: expected a 4×4 pose or {robot.n} joint angles (rad), got shape {a.shape}")
 
 
+def branch_configurations(m: VoxelMap) -> np.ndarray:
+    """The branch configuration of every cell of a fixed-attitude-branch map, shape
+    (nx, ny, nz, n) float32 (rad, NaN = not on the branch)."""
+    names = sorted((k for k in m.layers if k.startswith("branch_q")), key=lambda k: int(k[8:]))
+    if not names:
+        raise ValueError("map: not a fixed-attitude-branch map (no branch_q layers)")
+    return np.stack([m.layers[k] for k in names], axis=-1)
+
+
 def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-attitude",
               box=None, cell=0.5, samples=200_000, seed=0, ranges=None, kappa_scale="log",
-              characteristic_length=0.0, memory_cap_mb=2048.0, progress=None) -> VoxelMap:
+              characteristic_length=0.0, memory_cap_mb=2048.0, progress=None, branch_start=None,
+              branch_max_step=0.0) -> VoxelMap:
     """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
     (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
     samples in the cell, or IK solutions at its centre) and the three indices (float32) of the
@@ -104,7 +114,9 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
 
     pose_or_q: the end-effector pose at failure (4×4) or the configuration at failure (n,);
         fixed-attitude mode keeps its attitude. Not needed in monte-carlo mode.
-    mode: "fixed-attitude" (default) or "monte-carlo" (the paper).
+    mode: "fixed-attitude" (default; min over every IK solution at the cell centre),
+        "fixed-attitude-branch" (the one solution continuously connected to ``branch_start``:
+        what the path follower executes) or "monte-carlo" (the paper).
     box: [xmin, ymin, zmin, xmax, ymax, zmax] (m); None = the Monte Carlo workspace's bounding
         box snapped outwards to multiples of ``cell``.
     samples, seed: Monte Carlo samples (the map in monte-carlo mode; the normalization ranges
@@ -113,10 +125,25 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
     memory_cap_mb: checked before anything of the grid's or the samples' size is allocated.
     progress: None = a progress line on stderr if it is a terminal; False = silent; or a
         callable(stage, fraction).
+    branch_start: fixed-attitude-branch only: the configuration (n,) the arm starts from (its
+        failed joint at ``locked_angle``); default ``pose_or_q`` when that is a configuration.
+        The map then has layers ``branch_q1`` … ``branch_qn`` (float32, rad, NaN = not on the
+        branch) and ``meta["branch"]``.
+    branch_max_step: largest joint difference (rad, max over joints) between the branch
+        solutions of neighbouring cells; 0 = the default (50° per metre of cell, 25° at 0.5 m).
     """
     if mode not in MODES:
         raise ValueError(f"mode: expected one of {MODES}, got {mode!r}")
     pose, q = _pose_from(robot, pose_or_q, mode)
+    if mode == "fixed-attitude-branch":
+        if branch_start is None:
+            if q is None:
+                raise ValueError("branch_start: fixed-attitude-branch needs the start configuration "
+                                 "(give branch_start, or the configuration as pose_or_q)")
+            branch_start = q
+        branch_start = np.asarray(branch_start, dtype=float)
+    elif branch_start is not None:
+        raise ValueError("branch_start: only with mode='fixed-attitude-branch'")
     attitude = np.eye(3) if pose is None else pose[:3, :3]
     if isinstance(failed_joint, str) and failed_joint.isdigit():
         failed_joint = int(failed_joint)
@@ -131,7 +158,8 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
                                int(samples), int(seed), float(cell),
                                None if box is None else [float(x) for x in box],
                                None if ranges is None else dict(ranges), kappa_scale,
-                               float(characteristic_length), float(memory_cap_mb), cb)
+                               float(characteristic_length), float(memory_cap_mb), cb,
+                               branch_start, float(branch_max_step))
     finally:
         if shown is not None:
             shown.close()
@@ -161,4 +189,9 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         "q_deg": None if q is None else np.degrees(q).tolist(),
     }
     layers = {name: d[name] for name in ("ikpi", "count", *INDEX_KEYS)}
+    if "branch_q" in d:
+        bq = d["branch_q"]
+        layers.update({f"branch_q{i + 1}": bq[..., i].copy() for i in range(bq.shape[-1])})
+        meta["branch"] = {**{k: (list(v) if k == "start_cell" else v) for k, v in d["branch"].items()},
+                          "start_q_deg": np.degrees(branch_start).tolist()}
     return VoxelMap(origin=origin, cell=float(d["cell"]), layers=layers, meta=meta)

@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "freeswing/ik.hpp"
 #include "freeswing/ikpi.hpp"
 
 namespace freeswing {
@@ -26,6 +27,11 @@ class LockedCellSolver {
 
   // Results for N centres (parallel inside; the first solution in solver order wins a tie).
   void solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out) const;
+
+  // Every solution at N centres in one batched IK call: b.q (M × n) grouped by centre in input
+  // order (b.index[s] = its centre), solver order within a centre. Deterministic for any thread
+  // count. The fixed-attitude minimum (solve) and the branch map (dwwikp_branch.cpp) use it.
+  void solve_all(const Eigen::Vector3d* centres, std::int64_t N, IkBatch& b) const;
 
   // Every solution at one centre, rows of n joint angles (rad), in solver order.
   std::vector<Eigen::VectorXd> solutions(const Eigen::Vector3d& centre) const;

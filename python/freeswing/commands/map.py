@@ -16,10 +16,18 @@ def add_arguments(p) -> None:
     p.add_argument("--locked-deg", type=float, required=True, help="locked angle of the failed joint (deg)")
     p.add_argument("--q-deg", type=float, nargs="+", metavar="DEG",
                    help="configuration at failure, J1..Jn (deg); its end-effector attitude is kept "
-                        "in fixed-attitude mode (required there)")
-    p.add_argument("--mode", choices=("fixed-attitude", "monte-carlo"), default="fixed-attitude",
+                        "in the fixed-attitude modes (required there); in fixed-attitude-branch "
+                        "mode it is also the branch start, so its failed-joint entry must equal "
+                        "--locked-deg")
+    p.add_argument("--mode", choices=("fixed-attitude", "fixed-attitude-branch", "monte-carlo"),
+                   default="fixed-attitude",
                    help="fixed-attitude (default): all IK solutions at each cell centre; "
-                        "monte-carlo: per-cell minimum over random samples (the paper)")
+                        "fixed-attitude-branch: the one IK branch continued from --q-deg (what the "
+                        "path follower executes); monte-carlo: per-cell minimum over random "
+                        "samples (the paper)")
+    p.add_argument("--branch-max-step-deg", type=float, default=0.0,
+                   help="fixed-attitude-branch: largest joint difference between neighbouring "
+                        "cells' solutions (deg); 0 = default (50 deg per metre of cell, 25 at 0.5 m)")
     p.add_argument("--box", type=float, nargs=6, metavar=("XMIN", "YMIN", "ZMIN", "XMAX", "YMAX", "ZMAX"),
                    help="map box (m); default: the Monte Carlo workspace bounding box")
     p.add_argument("--cell", type=float, default=0.5, help="cell side (m), default 0.5")
@@ -53,15 +61,23 @@ def run(args) -> int:
         if len(args.q_deg) != robot.n:
             raise ValueError(f"--q-deg: expected {robot.n} angles, got {len(args.q_deg)}")
         q = np.radians(args.q_deg)
-    elif args.mode == "fixed-attitude":
-        raise ValueError("--q-deg: fixed-attitude mode needs the configuration at failure")
+    elif args.mode != "monte-carlo":
+        raise ValueError(f"--q-deg: {args.mode} mode needs the configuration at failure")
+    if args.mode == "fixed-attitude-branch":
+        k = robot.joint_index(int(args.failed_joint) if args.failed_joint.isdigit() else args.failed_joint)
+        if abs(args.q_deg[k] - args.locked_deg) > 1e-6:
+            raise ValueError(f"--q-deg: in fixed-attitude-branch mode it is the branch start, so its "
+                             f"{robot.joint_names[k]} ({args.q_deg[k]:g}) must equal --locked-deg "
+                             f"({args.locked_deg:g})")
     ranges = None
     if args.ranges:
         w0, w1, k0, k1, s0, s1 = args.ranges
         ranges = {"manipulability": [w0, w1], "condition_number": [k0, k1], "min_singular_value": [s0, s1]}
     m = build_map(robot, args.failed_joint, np.radians(args.locked_deg), q, mode=args.mode,
                   box=args.box, cell=args.cell, samples=args.samples, seed=args.seed,
-                  ranges=ranges, kappa_scale=args.kappa_scale, memory_cap_mb=args.memory_cap_mb)
+                  ranges=ranges, kappa_scale=args.kappa_scale, memory_cap_mb=args.memory_cap_mb,
+                  **({"branch_max_step": np.radians(args.branch_max_step_deg)}
+                     if args.mode == "fixed-attitude-branch" else {}))
     out = Path(args.out)
     m.save(out)
     m.save_meta(out.with_suffix(".json"))
