@@ -2,7 +2,9 @@
 //   monte-carlo   200 000 samples, IKPI, 0.5 m cells, default box       target ≤ 0.3 s
 //   fixed-attitude the paper's 22 × 22 × 21 m box at 0.5 m (81 312 cells) target ≤ 5 s, 2 cores
 // Each is timed with 1 thread and with all threads (best of 3); the 1-thread run is the baseline.
-//   build/dev/bench_dwwikp [monte-carlo|fixed-attitude|all]
+//   fixed-attitude-branch vs fixed-attitude, the same default box (0.5 m), start at the paper's
+//                  locked configuration; the ratio is what the branch continuation costs
+//   build/dev/bench_dwwikp [monte-carlo|fixed-attitude|branch|all]
 #include <omp.h>
 
 #include <chrono>
@@ -26,7 +28,7 @@ double best_of_3(const Robot& r, const Eigen::Matrix3d& R, const MapOptions& o, 
   return best;
 }
 
-void run(const Robot& r, const Eigen::Matrix3d& R, const MapOptions& o, const char* what, double target) {
+double run(const Robot& r, const Eigen::Matrix3d& R, const MapOptions& o, const char* what, double target) {
   const int all = omp_get_num_procs();
   DwwikpMap m;
   set_num_threads(1);
@@ -39,6 +41,7 @@ void run(const Robot& r, const Eigen::Matrix3d& R, const MapOptions& o, const ch
               (long long)m.grid.size(), (long long)m.reachable_cells(), (long long)m.samples);
   std::printf("  1 thread %.3f s, %d threads %.3f s (speed-up %.2fx), target %.2f s: %s\n", t1, all, tn,
               t1 / tn, target, tn <= target ? "met" : "MISSED");
+  return tn;
 }
 
 }  // namespace
@@ -68,5 +71,15 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
       std::printf("fixed-attitude  not run: %s\n", e.what());
     }
+  }
+  if (which == "all" || which == "branch") {
+    MapOptions o;
+    o.samples = 200000;
+    o.mode = MapMode::FixedAttitude;
+    const double tf = run(r, R, o, "default box, 0.5 m cells, ranges from 200 000 samples", 5.0);
+    o.mode = MapMode::FixedAttitudeBranch;
+    o.branch_start = Eigen::Map<Eigen::VectorXd>(q, 7);
+    const double tb = run(r, R, o, "the same, branch from the paper's locked configuration", 5.0);
+    std::printf("  branch / fixed-attitude (all threads): %.2fx\n", tb / tf);
   }
 }

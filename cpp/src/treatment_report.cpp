@@ -115,6 +115,18 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
         .key("condition_number").array(std::vector<double>{N.condition_number.lo, N.condition_number.hi})
         .key("min_singular_value").array(std::vector<double>{N.min_singular_value.lo, N.min_singular_value.hi})
         .field("kappa_scale", N.kappa_scale == KappaScale::Log ? "log" : "linear").end_object();
+    if (r.map.mode == MapMode::FixedAttitudeBranch) {
+      const BranchInfo& B = r.map.branch;
+      const Index3 sc = r.map.grid.unflat(B.start_cell);
+      j.key("branch").begin_object()
+          .key("start_cell").array(std::vector<long long>{sc[0], sc[1], sc[2]})
+          .field("start_distance_deg", B.start_distance * kDeg)
+          .field("start_continued", B.start_continued)
+          .field("max_step_deg", B.max_step * kDeg)
+          .field("rejected_steps", static_cast<long long>(B.rejected_steps))
+          .field("rejected_seams", static_cast<long long>(B.rejected_seams))
+          .end_object();
+    }
     j.end_object();
   }
   j.key("tasks").begin_array();

@@ -1,0 +1,139 @@
+"""The fixed-attitude-branch DWWIKP through Python: layers, files, CLI, and on the paper scenario
+(the state the C++ treatment leaves the arm in) paths planned on it that the joint trajectory
+actually follows, unlike paths planned on the all-branch map."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import freeswing as fs
+from freeswing import _core
+from freeswing.data import data_dir
+from freeswing.voxelmap import VoxelMap
+
+LOCKED = np.radians(92.0)
+PAPER_Q = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
+RANGES = {"manipulability": [2.1e-7, 215.3], "condition_number": [4.43, 7.04e7],
+          "min_singular_value": [7.9e-8, 0.99993]}
+
+
+def small_box(robot, q, half=3.0):
+    p = robot.fk(q)[:3, 3]
+    return [*(p - half), *(p + half)]
+
+
+def test_layers_meta_and_round_trip(bupt, tmp_path):
+    box = small_box(bupt, PAPER_Q)
+    m = fs.build_map(bupt, "J2", LOCKED, PAPER_Q, mode="fixed-attitude-branch", box=box, cell=0.5,
+                     ranges=RANGES, progress=False)
+    f = fs.build_map(bupt, "J2", LOCKED, PAPER_Q, mode="fixed-attitude", box=box, cell=0.5,
+                     ranges=RANGES, progress=False)
+    assert m.meta["mode"] == "fixed-attitude-branch"
+    assert m.meta["branch"]["start_continued"] and m.meta["branch"]["max_step_deg"] == pytest.approx(25)
+    Q = fs.branch_configurations(m)
+    assert Q.shape == (*m.shape, 7) and Q.dtype == np.float32
+    on = np.isfinite(m.ikpi)
+    assert np.array_equal(on, np.isfinite(Q[..., 0]))
+    # Subset of the all-branch map, never below its minimum; same solution counts.
+    assert not np.any(on & ~np.isfinite(f.ikpi))
+    assert np.all(m.ikpi[on] >= f.ikpi[on])
+    assert np.array_equal(m.layers["count"], f.layers["count"])
+    assert 0 < on.sum() < np.isfinite(f.ikpi).sum()
+    # FK of the stored configurations (numpy side) = the cell centres, with the start's attitude.
+    idx = np.argwhere(on)[::7]
+    R0 = bupt.fk(PAPER_Q)[:3, :3]
+    for i in idx:
+        T = bupt.fk(Q[tuple(i)].astype(float))
+        assert np.linalg.norm(T[:3, 3] - (m.origin + m.cell * (i + 0.5))) < 2e-5
+        assert np.linalg.norm(T[:3, :3] - R0) < 2e-6
+    # The value is the IKPI of the stored configuration (the map's normalization).
+    u = fs.ikpi(bupt, Q[on][:50].astype(float), "J2", ranges=m.meta["ranges"])
+    np.testing.assert_allclose(m.ikpi[on][:50], u, atol=1e-4)
+    m.save(tmp_path / "b.npz")
+    back = VoxelMap.load(tmp_path / "b.npz")
+    np.testing.assert_array_equal(fs.branch_configurations(back), Q)
+    assert back.meta["branch"] == m.meta["branch"]
+
+
+def test_argument_errors(bupt):
+    with pytest.raises(ValueError, match="branch_start"):
+        fs.build_map(bupt, "J2", LOCKED, bupt.fk(PAPER_Q), mode="fixed-attitude-branch", progress=False)
+    q = PAPER_Q.copy()
+    q[1] = np.radians(80)
+    with pytest.raises(fs.InputError, match="locked angle"):
+        fs.build_map(bupt, "J2", LOCKED, PAPER_Q, mode="fixed-attitude-branch", branch_start=q,
+                     box=small_box(bupt, PAPER_Q), ranges=RANGES, progress=False)
+    with pytest.raises(ValueError, match="branch_start"):
+        fs.build_map(bupt, "J2", LOCKED, PAPER_Q, mode="fixed-attitude", branch_start=PAPER_Q,
+                     progress=False)
+
+
+def test_cli(tmp_path):
+    base = [sys.executable, "-m", "freeswing.cli", "map", "--robot",
+            str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2", "--mode",
+            "fixed-attitude-branch", "--samples", "2000", "--cell", "2", "--out", str(tmp_path / "m.npz")]
+    q = ["114.46", "92", "46.85", "105.59", "-75.09", "-77.02", "-160.61"]
+    r = subprocess.run(base + ["--locked-deg", "92", "--q-deg", *q], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    m = VoxelMap.load(tmp_path / "m.npz")
+    assert m.meta["mode"] == "fixed-attitude-branch" and "branch_q7" in m.layers
+    r = subprocess.run(base + ["--locked-deg", "93", "--q-deg", *q], capture_output=True, text=True)
+    assert r.returncode == 2 and "--locked-deg" in r.stderr
+
+
+@pytest.fixture(scope="module")
+def paper_state(bupt):
+    """The C++ treatment of the packaged paper scenario: its map (branch mode) and q_final."""
+    res = _core.treat(str(fs.data_path("scenarios", "paper_j2.yaml")), str(data_dir()), None)
+    s = json.loads(res["summary_json"])
+    assert s["map"]["mode"] == "fixed-attitude-branch"
+    q_final = np.radians(s["adjustment"]["final_configuration_deg"])
+    lock = np.radians(s["map"]["locked_angle_deg"])
+    q_final[1] = lock
+    pose = bupt.fk(np.radians(s["q_at_failure_deg"]))
+    return s, res, q_final, lock, pose
+
+
+def test_paper_scenario_both_tasks_plan_and_follow(paper_state):
+    s, _, _, _, _ = paper_state
+    assert s["exit_code"] == 0, s["message"]
+    assert [t["ok"] for t in s["tasks"]] == [True, True]
+    detour = s["tasks"][1]
+    line = detour["path"]  # the planned path is longer than the straight line, which is blocked
+    assert line["length_m"] > np.linalg.norm(np.subtract(detour["goal"], detour["start"])) + 0.2
+
+
+def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
+    s, res, q_final, lock, pose = paper_state
+    m = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude-branch", branch_start=q_final,
+                     seed=1, progress=False)  # the scenario's seed
+    # The same map as the treatment's (same ranges, box, branch start).
+    np.testing.assert_array_equal(m.ikpi, res["map"]["ikpi"])
+    f = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude", seed=1, progress=False)
+    p0 = bupt.fk(q_final)[:3, 3]
+    start = np.asarray(s["pose_at_failure"]["position_m"])
+    rng = np.random.default_rng(5)
+
+    def follow_rate(vmap, n):
+        cells = np.argwhere(np.isfinite(vmap.ikpi) & (vmap.ikpi >= 1.2))
+        planned = followed = 0
+        for c in cells[rng.permutation(len(cells))]:
+            goal = vmap.origin + vmap.cell * (c + 0.5)
+            r = fs.plan(vmap, start, goal, planner="astar-ikpi", reduce=True)
+            if not r["found"]:
+                continue
+            wp = np.asarray(r["waypoints"])
+            wp[0] = p0
+            planned += 1
+            followed += _core.joint_trajectory(bupt, "J2", q_final, wp)["ok"]
+            if planned == n:
+                break
+        return planned, followed
+
+    planned, followed = follow_rate(m, 25)
+    assert planned == 25 and followed == 25
+    # The all-branch map plans paths the arm cannot follow (measured: ~3 in 4 fail).
+    planned, followed = follow_rate(f, 25)
+    assert planned == 25 and followed < 20
