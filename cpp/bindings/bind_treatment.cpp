@@ -56,6 +56,13 @@ FREESWING_BINDING(treatment, 9) {
           mp["manipulability"] = grid_array(R.map.manipulability, R.map.grid);
           mp["condition_number"] = grid_array(R.map.condition_number, R.map.grid);
           mp["min_singular_value"] = grid_array(R.map.min_singular_value, R.map.grid);
+          // fixed-attitude-branch: one layer per joint, the cell's branch configuration (rad).
+          const int nj = R.map.joints;
+          for (int i = 0; i < nj && !R.map.branch_q.empty(); ++i) {
+            std::vector<float> layer(R.map.grid.size());
+            for (std::int64_t c = 0; c < R.map.grid.size(); ++c) layer[c] = R.map.branch_q[c * nj + i];
+            mp[("branch_q" + std::to_string(i + 1)).c_str()] = grid_array(layer, R.map.grid);
+          }
           d["map"] = mp;
         }
         return d;

@@ -137,3 +137,14 @@ def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
     # The all-branch map plans paths the arm cannot follow (measured: ~3 in 4 fail).
     planned, followed = follow_rate(f, 25)
     assert planned == 25 and followed < 20
+
+
+def test_treatment_returns_the_branch_layers(bupt, paper_state):
+    _, res, q_final, _, _ = paper_state
+    m = res["map"]
+    Q = np.stack([m[f"branch_q{i + 1}"] for i in range(7)], axis=-1)
+    on = np.isfinite(m["ikpi"])
+    assert np.array_equal(on, np.isfinite(Q[..., 0]))
+    # The start cell's configuration is q_final carried to the cell centre: close to q_final.
+    i = tuple(int(x) for x in np.floor((bupt.fk(q_final)[:3, 3] - m["origin"]) / m["cell"]))
+    assert on[i] and np.abs(Q[i] - q_final).max() < np.radians(25)
