@@ -19,11 +19,16 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def app_path():
-    for p in (os.environ.get("FREESWING_TREAT"), shutil.which("freeswing-treat"),
-              REPO / "build" / "dev" / "freeswing-treat", REPO / "build" / "pip" / "freeswing-treat"):
+    """The app built with the freeswing under test: the source tree's dev build when freeswing is
+    imported from python/, else the one installed beside this Python (pip install .)."""
+    from_source = Path(fs.__file__).resolve().is_relative_to(REPO / "python")
+    cands = [os.environ.get("FREESWING_TREAT")]
+    cands += ([REPO / "build" / "dev" / "freeswing-treat"] if from_source else
+              [Path(sys.executable).parent / "freeswing-treat", shutil.which("freeswing-treat")])
+    for p in cands:
         if p and Path(p).exists():
             return str(p)
-    pytest.skip("freeswing-treat not built")
+    pytest.fail("freeswing-treat is not built (it should come with the package)")
 
 
 @pytest.fixture(scope="module")
