@@ -126,6 +126,7 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
                                                   : "no IK solution within the joint limits")
           << ")";
         out.message = m.str();
+        out.t.clear(), out.q.clear(), out.segment.clear();  // no partial trajectory
         return out;
       }
     }

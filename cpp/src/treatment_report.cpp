@@ -199,7 +199,7 @@ std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentRes
   }
   for (const auto& T : r.tasks) {
     const Trajectory& X = T.trajectory;
-    if (X.t.empty()) continue;
+    if (X.t.empty() || X.qd.size() != X.t.size() || X.qdd.size() != X.t.size()) continue;
     std::ostringstream o;
     o << "t_s,segment";
     for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_deg";

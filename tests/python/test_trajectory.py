@@ -60,3 +60,10 @@ def test_bad_input(bupt):
         _core.joint_trajectory(bupt, 0, PAPER_Q, np.array([p0, p0 + 0.1]))
     T = _core.joint_trajectory(bupt, "J2", PAPER_Q, np.array([p0 + 1.0, p0]))
     assert not T["ok"] and "q_start" in T["message"]
+
+
+def test_failure_in_a_later_segment_leaves_no_partial_trajectory(bupt):
+    p0 = bupt.fk(PAPER_Q)[:3, 3]
+    T = _core.joint_trajectory(bupt, "J2", PAPER_Q, np.array([p0, [4.5, 2.4, 0.3], [40.0, 0, 0]]))
+    assert not T["ok"] and "segment 2" in T["message"]
+    assert len(T["t"]) == 0 and T["q"].shape[0] == 0 and T["qd"].shape[0] == 0
