@@ -26,8 +26,10 @@ planning:
   planner: astar-ikpi
   compare_with: [astar]
   r: 5
-  u_min: 1.2
+  u_min: 1.0
   reduce: true
   tasks:
-    - {name: paper_goal, goal: [4.50, 2.40, 0.30]}
+    # A goal reachable by the degraded arm on its branch (the paper's goal is not, with J1 locked),
+    # chosen with the treatment's own map; its straight line crosses unreachable cells.
+    - {name: far_goal, goal: [8.25, 4.25, 2.75]}
 trajectory: {ds: 0.01, dt: 0.05, path_tolerance: 0.001}

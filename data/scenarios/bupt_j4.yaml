@@ -26,5 +26,7 @@ planning:
   u_min: 1.2
   reduce: true
   tasks:
-    - {name: paper_goal, goal: [4.50, 2.40, 0.30]}
+    # A goal reachable by the degraded arm on its branch (the paper's goal is not, with J4 locked),
+    # chosen with the treatment's own map; its straight line crosses unreachable cells.
+    - {name: far_goal, goal: [-2.75, -5.25, -4.25]}
 trajectory: {ds: 0.01, dt: 0.05, path_tolerance: 0.001}

@@ -28,5 +28,6 @@ planning:
   u_min: 1.2
   reduce: true
   tasks:
-    - {name: reach_in, goal: [8.0, -4.0, 3.0]}
+    # Reachable on the arm's branch after the treatment; the straight line crosses unreachable cells.
+    - {name: reach_over, goal: [10.88, 2.62, 3.38]}
 trajectory: {ds: 0.02, dt: 0.1, path_tolerance: 0.001}

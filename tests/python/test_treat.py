@@ -137,3 +137,25 @@ def test_bad_scenarios_exit_2_naming_the_field(tmp_path, old, new, field):
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
         assert r.returncode == 2, (cmd, r.stdout, r.stderr)
         assert field in r.stderr and "Traceback" not in r.stderr
+
+
+OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml") if p.stem != "paper_j2")
+
+
+@pytest.mark.parametrize("name", OTHER)
+def test_every_packaged_scenario_is_treated(name, tmp_path):
+    """Each packaged scenario goes through every stage with the compiled app (exit 0), and its
+    numbers hold up against FK computed here."""
+    p = subprocess.run([app_path(), str(fs.data_path("scenarios", f"{name}.yaml")), "--out", str(tmp_path),
+                        "--quiet"], capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stdout + p.stderr
+    s = json.loads((tmp_path / "summary.json").read_text())
+    robot = fs.Robot.from_file(fs._core.load_scenario(str(fs.data_path("scenarios", f"{name}.yaml")))["robot_path"])
+    k = robot.joint_index(s["failed_joint"])
+    qf = np.radians(s["adjustment"]["final_configuration_deg"])
+    T0 = robot.fk(np.radians(s["q_at_failure_deg"]))
+    assert np.linalg.norm(robot.fk(qf)[:3, 3] - T0[:3, 3]) < 1e-3
+    assert abs(np.degrees(qf[k]) - s["lock_angle"]["best_angle_deg"]) < 0.1
+    for t in s["tasks"]:
+        assert t["ok"] and t["path"]["cells_below_u_min"] == 0
+        assert t["trajectory"]["max_path_error_m"] <= t["trajectory"]["path_tolerance_m"]
