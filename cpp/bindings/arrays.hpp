@@ -8,6 +8,7 @@
 
 #include "freeswing/error.hpp"
 #include "freeswing/indices.hpp"
+#include "freeswing/kinematics.hpp"
 #include "freeswing/robot.hpp"
 
 namespace freeswing::py {
@@ -52,6 +53,11 @@ inline Batch as_batch(const pyb::handle& obj, int n, const std::string& arg) {
 
 // Joint argument(s): None, a 1-based int, a name ("J2") or a list → mask (bind_robot.cpp).
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
+// Exactly one joint (not None, not a list) → 0-based index (bind_robot.cpp).
+int one_joint(const Robot& r, const pyb::handle& obj, const std::string& arg = "failed_joint");
+
+// A (4, 4) homogeneous transform → Frame, checked (finite, orthonormal, last row) (bind_ik.cpp).
+Frame pose_arg(const pyb::handle& obj, const std::string& arg = "pose");
 
 inline DArray new_array(std::vector<pyb::ssize_t> shape) { return DArray(shape); }
 

@@ -21,13 +21,6 @@ using namespace freeswing::py;
 
 namespace {
 
-int one_joint(const Robot& r, const pyb::handle& obj, const std::string& arg) {
-  require(!obj.is_none(), arg + ": a joint is required (J1..J" + std::to_string(r.n()) + ")");
-  require(!(pyb::isinstance<pyb::list>(obj) || pyb::isinstance<pyb::tuple>(obj)),
-          arg + ": expected one joint, not a list");
-  return __builtin_ctz(parse_locked(r, obj, arg));
-}
-
 Eigen::VectorXd config(const Robot& r, const pyb::handle& q, const std::string& arg) {
   Batch b = as_batch(q, r.n(), arg);
   require(b.single, arg + ": expected one configuration of shape (" + std::to_string(r.n()) + ",)");

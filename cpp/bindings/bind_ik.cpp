@@ -17,13 +17,6 @@ using namespace freeswing::py;
 
 namespace {
 
-int one_joint(const Robot& r, const pyb::handle& obj) {
-  require(!obj.is_none(), "failed_joint: a joint is required (1-based number or name like 'J2')");
-  require(!pyb::isinstance<pyb::list>(obj) && !pyb::isinstance<pyb::tuple>(obj),
-          "failed_joint: exactly one joint, not a list");
-  return __builtin_ctz(parse_locked(r, obj, "failed_joint"));
-}
-
 IkOptions options(const std::string& method, bool all_turns, int sweep_samples,
                   int multistart_seeds) {
   IkOptions o;
@@ -38,6 +31,10 @@ IkOptions options(const std::string& method, bool all_turns, int sweep_samples,
   o.multistart_seeds = multistart_seeds;
   return o;
 }
+
+}  // namespace
+
+namespace freeswing::py {
 
 Frame to_frame(const double* T, const std::string& arg) {
   Frame F;
@@ -54,7 +51,14 @@ Frame to_frame(const double* T, const std::string& arg) {
   return F;
 }
 
-}  // namespace
+Frame pose_arg(const pyb::handle& obj, const std::string& arg) {
+  DArray T = as_darray(obj, arg);
+  require(T.ndim() == 2 && T.shape(0) == 4 && T.shape(1) == 4,
+          arg + ": expected a (4, 4) homogeneous transform");
+  return to_frame(T.data(), arg);
+}
+
+}  // namespace freeswing::py
 
 FREESWING_BINDING(ik, 30) {
   m.def(
@@ -63,10 +67,7 @@ FREESWING_BINDING(ik, 30) {
          const pyb::object& pose, const std::string& method, bool all_turns, int sweep_samples,
          int multistart_seeds) {
         const int j = one_joint(r, failed_joint);
-        DArray T = as_darray(pose, "pose");
-        require(T.ndim() == 2 && T.shape(0) == 4 && T.shape(1) == 4,
-                "pose: expected a (4, 4) homogeneous transform");
-        const Frame F = to_frame(T.data(), "pose");
+        const Frame F = pose_arg(pose);
         const IkOptions o = options(method, all_turns, sweep_samples, multistart_seeds);
         IkSolutions S;
         {

@@ -12,17 +12,6 @@ using namespace freeswing::py;
 
 namespace {
 
-Frame pose_from(const pyb::object& obj) {
-  DArray P = as_darray(obj, "pose");
-  require(P.ndim() == 2 && P.shape(0) == 4 && P.shape(1) == 4, "pose: expected a (4, 4) homogeneous transform");
-  Frame F;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) F.R(i, j) = P.at(i, j);
-    F.p(i) = P.at(i, 3);
-  }
-  return F;
-}
-
 pyb::dict indices_dict(const DegradedIndices& d) {
   pyb::dict o;
   o["manipulability"] = d.manipulability;
@@ -123,9 +112,8 @@ FREESWING_BINDING(lock_angle, 7) {
          std::tuple<double, double, double> thresholds, std::int64_t samples, int seeds,
          std::uint64_t seed, double cell, double tie_sigma, double characteristic_length,
          bool converge, double converge_tol, std::int64_t max_samples, const pyb::object& progress) {
-        const JointMask mask = parse_locked(r, failed_joint, "failed_joint");
-        require(mask && !(mask & (mask - 1)), "failed_joint: give exactly one joint");
-        const Frame pose = pose_from(pose_obj);
+        const int joint = one_joint(r, failed_joint);
+        const Frame pose = pose_arg(pose_obj);
         LockAngleOptions o;
         o.step = step;
         if (!range.is_none()) {
@@ -147,7 +135,7 @@ FREESWING_BINDING(lock_angle, 7) {
         LockAngleResult R;
         {
           pyb::gil_scoped_release nogil;
-          R = lock_angle_study(r, __builtin_ctz(mask), pose, q_failure, o);
+          R = lock_angle_study(r, joint, pose, q_failure, o);
         }
         return lock_result_dict(r, R, seeds);
       },

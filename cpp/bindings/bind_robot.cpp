@@ -36,6 +36,13 @@ JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string
   return locked_mask(r, obj, arg);
 }
 
+int one_joint(const Robot& r, const pyb::handle& obj, const std::string& arg) {
+  require(!obj.is_none(), arg + ": a joint is required (J1..J" + std::to_string(r.n()) + " or a number)");
+  require(!(pyb::isinstance<pyb::list>(obj) || pyb::isinstance<pyb::tuple>(obj)),
+          arg + ": expected one joint, not a list");
+  return __builtin_ctz(locked_mask(r, obj, arg));
+}
+
 }  // namespace freeswing::py
 
 using namespace freeswing;

@@ -23,8 +23,7 @@ FREESWING_BINDING(trajectory, 5) {
       [](const Robot& r, const pyb::object& failed_joint, const Eigen::VectorXd& q_start,
          const pyb::object& waypoints, const pyb::object& attitude, double ds, double dt,
          double max_joint_step, double path_tolerance) {
-        const JointMask mask = parse_locked(r, failed_joint, "failed_joint");
-        require(mask && !(mask & (mask - 1)), "failed_joint: give exactly one joint");
+        const int joint = one_joint(r, failed_joint);
         DArray W = as_darray(waypoints, "waypoints");
         require(W.ndim() == 2 && W.shape(1) == 3, "waypoints: expected shape (M, 3)");
         std::vector<Eigen::Vector3d> wp(W.shape(0));
@@ -45,7 +44,7 @@ FREESWING_BINDING(trajectory, 5) {
         Trajectory T;
         {
           pyb::gil_scoped_release nogil;
-          T = joint_trajectory(r, __builtin_ctz(mask), q_start, wp, R, o);
+          T = joint_trajectory(r, joint, q_start, wp, R, o);
         }
         pyb::dict d;
         d["ok"] = T.ok;

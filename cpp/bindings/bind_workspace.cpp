@@ -8,14 +8,6 @@
 using namespace freeswing;
 using namespace freeswing::py;
 
-namespace {
-int one_joint(const Robot& r, const pyb::handle& j) {
-  const JointMask m = parse_locked(r, j, "failed_joint");
-  require(m != 0 && (m & (m - 1)) == 0, "failed_joint: give exactly one joint");
-  return __builtin_ctz(m);
-}
-}  // namespace
-
 FREESWING_BINDING(workspace, 2) {
   pyb::class_<WorkspaceOccupancy>(m, "WorkspaceOccupancy",
                                   "Monte Carlo degraded workspaces of candidate locked angles on one common grid.")
