@@ -14,10 +14,16 @@ from ._core import ReducedModel
 from .failure_treatment import adjust, controllers, reconfigure
 from ._core import ik_locked, ik_locked_batch, ik_method
 from .dwwikp import branch_configurations
+from .lock_angle import lock_angle_study
+from ._core import joint_trajectory
+from .treatment import treat
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "joint_trajectory",
+    "lock_angle_study",
+    "treat",
     "InputError",
     "ReducedModel",
     "adjust",
