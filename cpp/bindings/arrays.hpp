@@ -3,10 +3,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
 #include "freeswing/error.hpp"
+#include "freeswing/grid.hpp"
 #include "freeswing/indices.hpp"
 #include "freeswing/kinematics.hpp"
 #include "freeswing/robot.hpp"
@@ -58,6 +60,14 @@ int one_joint(const Robot& r, const pyb::handle& obj, const std::string& arg = "
 
 // A (4, 4) homogeneous transform → Frame, checked (finite, orthonormal, last row) (bind_ik.cpp).
 Frame pose_arg(const pyb::handle& obj, const std::string& arg = "pose");
+
+// A per-cell layer (grid.size() values, C order) as an (nx, ny, nz) numpy array.
+template <class T>
+pyb::array_t<T> grid_array(const std::vector<T>& v, const GridSpec& g) {
+  pyb::array_t<T> a({g.shape[0], g.shape[1], g.shape[2]});
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
 
 inline DArray new_array(std::vector<pyb::ssize_t> shape) { return DArray(shape); }
 

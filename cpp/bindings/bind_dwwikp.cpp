@@ -57,12 +57,6 @@ pyb::dict norm_dict(const IkpiNormalization& n) {
   return d;
 }
 
-pyb::array_t<float> float_layer(const std::vector<float>& v, const GridSpec& g) {
-  pyb::array_t<float> a({g.shape[0], g.shape[1], g.shape[2]});
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
-
 }  // namespace
 
 FREESWING_BINDING(dwwikp, 10) {
@@ -160,13 +154,13 @@ FREESWING_BINDING(dwwikp, 10) {
         d["origin"] = map.grid.origin;
         d["cell"] = map.grid.cell;
         d["shape"] = map.grid.shape;
-        d["ikpi"] = float_layer(map.ikpi, map.grid);
+        d["ikpi"] = grid_array(map.ikpi, map.grid);
         pyb::array_t<std::int32_t> cnt({map.grid.shape[0], map.grid.shape[1], map.grid.shape[2]});
         std::copy(map.count.begin(), map.count.end(), cnt.mutable_data());
         d["count"] = cnt;
-        d["manipulability"] = float_layer(map.manipulability, map.grid);
-        d["condition_number"] = float_layer(map.condition_number, map.grid);
-        d["min_singular_value"] = float_layer(map.min_singular_value, map.grid);
+        d["manipulability"] = grid_array(map.manipulability, map.grid);
+        d["condition_number"] = grid_array(map.condition_number, map.grid);
+        d["min_singular_value"] = grid_array(map.min_singular_value, map.grid);
         d["ranges"] = norm_dict(map.normalization);
         d["samples"] = map.samples;
         d["sample_lo"] = map.sample_lo;

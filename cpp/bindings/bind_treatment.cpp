@@ -14,15 +14,6 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds);
 using namespace freeswing;
 using namespace freeswing::py;
 
-namespace {
-template <class T>
-pyb::array_t<T> grid_array(const std::vector<T>& v, const GridSpec& g) {
-  pyb::array_t<T> a({g.shape[0], g.shape[1], g.shape[2]});
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
-}  // namespace
-
 FREESWING_BINDING(treatment, 9) {
   m.def(
       "treat",
