@@ -33,10 +33,12 @@ else()
   set(FREESWING_YAML yaml-cpp)
 endif()
 
-file(GLOB FREESWING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
+# Sources by paper stage: cpp/src/<stage>/*.cpp; private headers in cpp/src/detail/.
+file(GLOB_RECURSE FREESWING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(freeswing_core STATIC ${FREESWING_SOURCES})
 target_include_directories(freeswing_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+target_include_directories(freeswing_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 find_library(OROCOS_KDL_LIB NAMES orocos-kdl HINTS ${orocos_kdl_LIBRARY_DIRS})
 target_link_libraries(freeswing_core PUBLIC Eigen3::Eigen ${OROCOS_KDL_LIB} ${urdfdom_LIBRARIES}
   ${FREESWING_YAML} OpenMP::OpenMP_CXX)
@@ -85,9 +87,12 @@ endif()
 if(FREESWING_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
-  file(GLOB FREESWING_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/*.cpp)
+  file(GLOB_RECURSE FREESWING_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/*.cpp)
   add_executable(freeswing_tests ${FREESWING_TESTS})
   target_link_libraries(freeswing_tests PRIVATE freeswing_core GTest::gtest GTest::gtest_main)
+  # Tests may check private kernels too.
+  target_include_directories(freeswing_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src
+    ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp)
   include(GoogleTest)
   gtest_discover_tests(freeswing_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
     DISCOVERY_TIMEOUT 60)

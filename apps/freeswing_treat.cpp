@@ -10,9 +10,9 @@
 #include <filesystem>
 #include <iostream>
 
-#include "freeswing/error.hpp"
-#include "freeswing/json_writer.hpp"
-#include "freeswing/treatment_report.hpp"
+#include "freeswing/core/error.hpp"
+#include "freeswing/core/json_writer.hpp"
+#include "freeswing/pipeline/treatment_report.hpp"
 
 using namespace freeswing;
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "freeswing/planner.hpp"
+#include "freeswing/planning/planner.hpp"
 
 using namespace freeswing;
 

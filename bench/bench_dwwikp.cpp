@@ -11,8 +11,8 @@
 #include <cstdio>
 #include <string>
 
-#include "freeswing/dwwikp.hpp"
-#include "freeswing/parallel.hpp"
+#include "freeswing/dwwikp/dwwikp.hpp"
+#include "freeswing/core/parallel.hpp"
 
 using namespace freeswing;
 

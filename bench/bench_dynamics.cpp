@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "freeswing/reduced_model.hpp"
-#include "freeswing/underactuated.hpp"
+#include "freeswing/dynamics/reduced_model.hpp"
+#include "freeswing/dynamics/underactuated.hpp"
 
 static std::atomic<long> g_allocs{0};
 extern "C" void* __libc_malloc(std::size_t);

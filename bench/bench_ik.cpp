@@ -8,8 +8,8 @@
 #include <random>
 #include <string>
 
-#include "freeswing/ik.hpp"
-#include "freeswing/parallel.hpp"
+#include "freeswing/ik/ik.hpp"
+#include "freeswing/core/parallel.hpp"
 
 using namespace freeswing;
 using Clock = std::chrono::steady_clock;

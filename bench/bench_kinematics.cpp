@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <random>
 
-#include "freeswing/batch.hpp"
-#include "freeswing/kinematics.hpp"
+#include "freeswing/core/batch.hpp"
+#include "freeswing/core/kinematics.hpp"
 
 using namespace freeswing;
 using Clock = std::chrono::steady_clock;

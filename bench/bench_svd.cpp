@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <random>
 
-#include "freeswing/indices.hpp"
-#include "freeswing/singular_values.hpp"
+#include "freeswing/core/indices.hpp"
+#include "freeswing/core/singular_values.hpp"
 
 using namespace freeswing;
 

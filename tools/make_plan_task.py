@@ -13,7 +13,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "python"))
 
-from freeswing.plan_task import make_task  # noqa: E402
+from freeswing.planning.task import make_task  # noqa: E402
 
 
 def main(argv=None) -> int:

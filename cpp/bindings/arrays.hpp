@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "freeswing/error.hpp"
-#include "freeswing/grid.hpp"
-#include "freeswing/indices.hpp"
-#include "freeswing/kinematics.hpp"
-#include "freeswing/robot.hpp"
+#include "freeswing/core/error.hpp"
+#include "freeswing/core/grid.hpp"
+#include "freeswing/core/indices.hpp"
+#include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/robot.hpp"
 
 namespace freeswing::py {
 

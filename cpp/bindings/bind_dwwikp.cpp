@@ -4,8 +4,8 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/dwwikp.hpp"
-#include "registry.hpp"
+#include "freeswing/dwwikp/dwwikp.hpp"
+#include "bindings.hpp"
 
 namespace freeswing::py {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
@@ -59,7 +59,7 @@ pyb::dict norm_dict(const IkpiNormalization& n) {
 
 }  // namespace
 
-FREESWING_BINDING(dwwikp, 10) {
+void bind_dwwikp(pybind11::module_& m) {
   m.def(
       "ikpi_ranges",
       [](const pyb::object& w, const pyb::object& kappa, const pyb::object& smin,

@@ -6,11 +6,11 @@
 #include <kdl/chaindynparam.hpp>
 
 #include "arrays.hpp"
-#include "freeswing/healthy_stage.hpp"
-#include "freeswing/indices.hpp"
-#include "freeswing/reduced_model.hpp"
-#include "freeswing/underactuated.hpp"
-#include "registry.hpp"
+#include "freeswing/dynamics/healthy_stage.hpp"
+#include "freeswing/core/indices.hpp"
+#include "freeswing/dynamics/reduced_model.hpp"
+#include "freeswing/dynamics/underactuated.hpp"
+#include "bindings.hpp"
 
 namespace freeswing::py {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
@@ -63,7 +63,7 @@ pyb::array_t<double> arr(const std::vector<T>& v) {
 
 }  // namespace
 
-FREESWING_BINDING(dynamics, 20) {
+void bind_dynamics(pybind11::module_& m) {
   pyb::class_<ReducedModel>(m, "ReducedModel",
                             "The 2-DOF active/passive model of an arm with a free-swinging joint "
                             "(SPEC §4). Angles are absolute joint angles (rad); rows/columns are "

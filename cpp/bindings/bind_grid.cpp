@@ -3,9 +3,9 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/grid.hpp"
-#include "freeswing/sampling.hpp"
-#include "registry.hpp"
+#include "freeswing/core/grid.hpp"
+#include "freeswing/core/sampling.hpp"
+#include "bindings.hpp"
 
 namespace freeswing::py {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
@@ -14,7 +14,7 @@ JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string
 using namespace freeswing;
 using namespace freeswing::py;
 
-FREESWING_BINDING(grid, 1) {
+void bind_grid(pybind11::module_& m) {
   pyb::class_<GridSpec>(m, "GridSpec", "Voxel grid geometry: origin (min corner, m), cell (m), shape.")
       .def(pyb::init([](const Eigen::Vector3d& origin, double cell, const Index3& shape) {
              GridSpec g;

@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include "arrays.hpp"
-#include "freeswing/indices.hpp"
-#include "freeswing/ik.hpp"
-#include "registry.hpp"
+#include "freeswing/core/indices.hpp"
+#include "freeswing/ik/ik.hpp"
+#include "bindings.hpp"
 
 namespace freeswing::py {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
@@ -60,7 +60,7 @@ Frame pose_arg(const pyb::handle& obj, const std::string& arg) {
 
 }  // namespace freeswing::py
 
-FREESWING_BINDING(ik, 30) {
+void bind_ik(pybind11::module_& m) {
   m.def(
       "ik_locked",
       [](const Robot& r, const pyb::object& failed_joint, double locked_angle,

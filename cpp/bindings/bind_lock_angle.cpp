@@ -4,8 +4,8 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/lock_angle_study.hpp"
-#include "registry.hpp"
+#include "freeswing/lock_angle/lock_angle_study.hpp"
+#include "bindings.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -104,7 +104,7 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
 
 }  // namespace freeswing::py
 
-FREESWING_BINDING(lock_angle, 7) {
+void bind_lock_angle(pybind11::module_& m) {
   m.def(
       "lock_angle_study",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& pose_obj,

@@ -4,9 +4,9 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/planner.hpp"
-#include "freeswing/voxel_traversal.hpp"
-#include "registry.hpp"
+#include "freeswing/planning/planner.hpp"
+#include "freeswing/planning/voxel_traversal.hpp"
+#include "bindings.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -48,7 +48,7 @@ Eigen::Vector3d as_point(const pyb::handle& obj, const std::string& arg) {
 
 }  // namespace
 
-FREESWING_BINDING(planning, 20) {
+void bind_planning(pybind11::module_& m) {
   m.def("planners", [] {
     pyb::list out;
     for (const auto& p : planner_registry()) {

@@ -4,9 +4,9 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/batch.hpp"
-#include "freeswing/parallel.hpp"
-#include "registry.hpp"
+#include "freeswing/core/batch.hpp"
+#include "freeswing/core/parallel.hpp"
+#include "bindings.hpp"
 
 namespace freeswing::py {
 
@@ -48,7 +48,7 @@ int one_joint(const Robot& r, const pyb::handle& obj, const std::string& arg) {
 using namespace freeswing;
 using namespace freeswing::py;
 
-FREESWING_BINDING(robot, 0) {
+void bind_robot(pybind11::module_& m) {
   pyb::register_exception<InputError>(m, "InputError", PyExc_ValueError);
 
   m.def("num_threads", &num_threads, "Threads used by the batched C++ loops.");

@@ -4,8 +4,8 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/scenario.hpp"
-#include "registry.hpp"
+#include "freeswing/pipeline/scenario.hpp"
+#include "bindings.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -14,7 +14,7 @@ namespace {
 pyb::object opt(const std::optional<double>& v) { return v ? pyb::cast(*v) : pyb::none(); }
 }  // namespace
 
-FREESWING_BINDING(scenario, 6) {
+void bind_scenario(pybind11::module_& m) {
   m.def(
       "load_scenario",
       [](const std::string& path, const std::string& data_dir) {

@@ -3,8 +3,8 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/trajectory.hpp"
-#include "registry.hpp"
+#include "freeswing/trajectory/trajectory.hpp"
+#include "bindings.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -17,7 +17,7 @@ Eigen::MatrixXd stack(const std::vector<Eigen::VectorXd>& v, int n) {
 }
 }  // namespace
 
-FREESWING_BINDING(trajectory, 5) {
+void bind_trajectory(pybind11::module_& m) {
   m.def(
       "joint_trajectory",
       [](const Robot& r, const pyb::object& failed_joint, const Eigen::VectorXd& q_start,

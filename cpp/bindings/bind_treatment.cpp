@@ -4,8 +4,8 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/treatment_report.hpp"
-#include "registry.hpp"
+#include "freeswing/pipeline/treatment_report.hpp"
+#include "bindings.hpp"
 
 namespace freeswing::py {
 pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds);
@@ -14,7 +14,7 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds);
 using namespace freeswing;
 using namespace freeswing::py;
 
-FREESWING_BINDING(treatment, 9) {
+void bind_treatment(pybind11::module_& m) {
   m.def(
       "treat",
       [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress) {

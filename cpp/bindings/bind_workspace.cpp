@@ -2,13 +2,13 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/workspace_occupancy.hpp"
-#include "registry.hpp"
+#include "freeswing/lock_angle/workspace_occupancy.hpp"
+#include "bindings.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
 
-FREESWING_BINDING(workspace, 2) {
+void bind_workspace(pybind11::module_& m) {
   pyb::class_<WorkspaceOccupancy>(m, "WorkspaceOccupancy",
                                   "Monte Carlo degraded workspaces of candidate locked angles on one common grid.")
       .def(pyb::init([](const Robot& r, const pyb::object& failed_joint, std::vector<double> angles,

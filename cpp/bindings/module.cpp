@@ -1,37 +1,17 @@
-#include <algorithm>
-#include <vector>
-
-#include "registry.hpp"
-
-namespace freeswing::py {
-
-namespace {
-struct Entry {
-  int order;
-  std::string name;
-  BindFn fn;
-};
-std::vector<Entry>& entries() {
-  static std::vector<Entry> e;
-  return e;
-}
-}  // namespace
-
-Registration::Registration(int order, const char* name, BindFn fn) {
-  entries().push_back({order, name, fn});
-}
-
-void bind_all(pybind11::module_& m) {
-  auto e = entries();
-  std::stable_sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) {
-    return a.order != b.order ? a.order < b.order : a.name < b.name;
-  });
-  for (const auto& x : e) x.fn(m);
-}
-
-}  // namespace freeswing::py
+#include "bindings.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "freeswing C++ core";
-  freeswing::py::bind_all(m);
+  // Explicit order: each part may use the types bound by the parts before it.
+  bind_robot(m);
+  bind_grid(m);
+  bind_workspace(m);
+  bind_trajectory(m);
+  bind_scenario(m);
+  bind_lock_angle(m);
+  bind_treatment(m);
+  bind_dwwikp(m);
+  bind_dynamics(m);
+  bind_planning(m);
+  bind_ik(m);
 }

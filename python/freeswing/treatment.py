@@ -79,7 +79,7 @@ def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
     csv = res["csv"]
     robot = _core.Robot.from_file(res["robot_path"])
     if "adjust_passive.csv" in csv and "adjust_healthy.csv" in csv:
-        from .commands.adjust import plot as plot_adjust
+        from .cli.adjust import plot as plot_adjust
 
         ad = summary["adjustment"]
         p1, p2 = _csv(csv["adjust_passive.csv"]), _csv(csv["adjust_healthy.csv"])
@@ -93,7 +93,7 @@ def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
         figs.append(("Figs. 4–5 — underactuated adjustment (active and passive joint) and the healthy-joint "
                      "stage", "fig4_5_adjustment.png"))
     if vmap is not None:
-        from .dwwikp_plots import plot_sections, plot_workspace
+        from .plots.dwwikp import plot_sections, plot_workspace
 
         plot_workspace(robot, summary["failed_joint"], np.radians(summary["map"]["locked_angle_deg"]),
                        out / "fig6_workspace.png")
@@ -101,7 +101,7 @@ def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
         plot_sections(vmap, out / "fig7_sections.png", point=summary["pose_at_failure"]["position_m"])
         figs.append(("Fig. 7 — map sections through the pose at failure, coloured by each index and by IKPI",
                      "fig7_sections.png"))
-        from .plan_plots import paper_figures
+        from .plots.planning import paper_figures
 
         for t in summary["tasks"]:
             if not t["path"]["found"]:

@@ -3,7 +3,7 @@
 #include <random>
 #include <string>
 
-#include "freeswing/robot.hpp"
+#include "freeswing/core/robot.hpp"
 
 namespace freeswing::test {
 

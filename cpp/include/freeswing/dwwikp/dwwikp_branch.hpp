@@ -1,0 +1,37 @@
+#pragma once
+// The fixed-attitude-branch DWWIKP (docs/dwwikp.md): the map of what the path follower executes.
+// The follower (trajectory.hpp) tracks the path by Newton from the previous point, so the arm
+// stays on the IK branch it starts on; a cell is useful only if that branch reaches it.
+//
+//  1. every IK solution of the locked arm at every cell centre (attitude at failure), by the
+//     batched IK of LockedCellSolver (parallel, deterministic);
+//  2. the start cell (the one holding the start configuration's end-effector) takes the solution
+//     nearest the start configuration continued by Newton to the cell centre;
+//  3. breadth-first continuation over the 26-connected grid, in a fixed order (serial): a newly
+//     reached cell takes its solution nearest (max-abs joint difference, no wrapping: a joint
+//     cannot pass its limits) to the solution of the cell it is reached from, accepted only if
+//       - the difference is below `max_step`,
+//       - Newton continuation from the parent's solution along the straight segment between the
+//         two centres (steps of cell/4, as the follower tracks) ends on that same solution
+//         (no fold or joint limit in between: nearest-solution alone can jump branches), and
+//       - it differs by less than `max_step` from every neighbour already on the branch (no
+//         seams between branch cells);
+//     else the cell may still be reached later from another neighbour;
+//  4. U_e = the IKPI of the cell's branch solution (in parallel); count = solutions at the centre.
+#include "freeswing/dwwikp/dwwikp.hpp"
+
+namespace freeswing {
+
+// Default neighbour threshold for cells of side `cell` (m): 50° per metre of cell side, i.e.
+// 25° at 0.5 m, clamped to [2°, 45°]. On the reference arm the joints change by a median 8–9°
+// and a 90th percentile 15–20° between neighbouring 0.5 m branch cells (docs/dwwikp.md); the
+// tail beyond 25° is near singularities, where the path follower struggles anyway.
+double default_branch_max_step(double cell);
+
+// Fills the layers of `m` (grid, normalization set; layers allocated by the caller) and
+// m.branch_q / m.branch. Throws InputError if the start is outside the box or its cell holds no
+// solution on its branch. Checks opt.memory_cap_bytes before storing each chunk of solutions.
+void fill_branch_map(const Robot& robot, int failed_joint, double locked_angle,
+                     const Eigen::Matrix3d& attitude, const MapOptions& opt, DwwikpMap& m);
+
+}  // namespace freeswing

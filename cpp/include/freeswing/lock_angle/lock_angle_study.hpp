@@ -1,0 +1,98 @@
+#pragma once
+// The optimal locked angle of the failed joint (SPEC §3, paper §2.2 Steps 1–9).
+//
+//  A: sweep θk over its range by `step`; every IK solution of the arm with joint k locked at θk
+//     that keeps the end-effector pose at failure.
+//  B: members of A with w > w_min, κ < κ_max, s > s_min (degraded indices, SPEC §2).
+//  C: the distinct θk of B.
+//  For each θk in C: Monte Carlo degraded workspace (healthy joints uniform in their limits),
+//  rasterized on ONE common grid; volume = occupied cells · cell³, for `seeds` seeds (mean and
+//  spread). All candidates share each seed's random stream (common random numbers).
+//  θk* = argmax of the mean volume, except that candidates within `tie_sigma` spreads of the
+//  best are tied and the tie goes to the best IKPI of their B configurations (then to the one
+//  closest to the configuration at failure). Its configuration: the member of B at θk* with
+//  the best IKPI, then closest to the configuration at failure.
+//  Convergence (past the paper): optionally double the samples of every candidate until the
+//  leading volume changes by less than `converge_tol` (relative) or max_samples is reached.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "freeswing/core/grid.hpp"
+#include "freeswing/dwwikp/ikpi.hpp"
+#include "freeswing/core/kinematics.hpp"
+
+namespace freeswing {
+
+struct LockAngleOptions {
+  double step = M_PI / 180.0;         // rad
+  bool has_range = false;             // default: the joint's limits within [−180°, 180°]
+  double range_lo = -M_PI, range_hi = M_PI;
+  double w_min = 100, kappa_max = 9, s_min = 0.85;  // paper thresholds
+  double char_length = 0;             // SPEC §2 scaling of linear rows, 0 = off (paper)
+  std::int64_t samples = 50000;       // Monte Carlo samples per candidate angle and seed
+  int seeds = 3;                      // seeds for the volume spread
+  std::uint64_t seed = 1;
+  double cell = 0.5;                  // m, common grid cell
+  double tie_sigma = 2.0;             // candidates within this many spreads of the best tie
+  std::int64_t ikpi_samples = 20000;  // samples for the IKPI normalization of the tie-break
+  bool converge = false;
+  double converge_tol = 0.01;
+  std::int64_t max_samples = 3200000;
+  double memory_cap_bytes = 2e9;
+  std::function<void(const char* stage, double fraction)> progress;
+};
+
+struct LockConfiguration {
+  int angle_index = 0;      // into LockAngleResult::angles
+  Eigen::VectorXd q;        // rad, full n-vector
+  DegradedIndices indices;
+  bool in_b = false;
+};
+
+struct LockCandidate {
+  double angle = 0;               // rad
+  std::vector<double> volumes;    // m³ per seed
+  double volume = 0;              // m³, mean over seeds
+  double volume_std = 0;          // m³, sample std over seeds (0 for one seed)
+  std::vector<int> configurations;  // indices into set_a of its B members
+  double best_ikpi = NAN;         // of its B members (set for tied candidates)
+  int best_configuration = -1;    // index into set_a
+  bool tied = false;
+};
+
+struct ConvergencePoint {
+  std::int64_t samples;
+  double best_volume;   // m³, mean over seeds, of the leading candidate at this count
+  double best_angle;    // rad
+};
+
+struct LockAngleResult {
+  bool ok = false;
+  std::string message;                  // why no angle (set B empty, pose unreachable, …)
+  int locked = 0;                       // 0-based
+  std::vector<double> angles;           // the sweep (rad)
+  std::vector<LockConfiguration> set_a;
+  int set_a_count = 0, set_b_count = 0, set_c_count = 0;
+  std::vector<LockCandidate> candidates;  // set C, in sweep order
+  GridSpec grid;
+  std::int64_t samples = 0;             // per candidate and seed (after convergence)
+  int best = -1;                        // index into candidates
+  double best_angle = NAN;              // rad
+  Eigen::VectorXd best_q;               // rad
+  IkpiNormalization ikpi_normalization;
+  std::vector<ConvergencePoint> convergence;
+  // The best by each single index over set A (for the message when B is empty).
+  int best_by_w = -1, best_by_kappa = -1, best_by_s = -1;  // indices into set_a
+  double time_ik = 0, time_volume = 0, time_total = 0;     // s
+};
+
+// Step 6 alone: (re)choose θk* among the candidates with lo ≤ θ ≤ hi (rad) — e.g. the angles
+// the adjustment can actually reach. Returns false (res.ok = false) if none is in the interval.
+bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_failure,
+                       const LockAngleOptions& opt, double lo, double hi);
+
+LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& pose,
+                                 const Eigen::VectorXd& q_failure, const LockAngleOptions& opt);
+
+}  // namespace freeswing

@@ -1,0 +1,118 @@
+#pragma once
+// Fault-tolerant path planning on a DWWIKP map (SPEC §7): every planner behind one interface,
+// found by name in a registry. A new planner is one file in cpp/src/planning/ (a Planner subclass and a
+// factory function) plus one line in planner_registry.cpp.
+//
+// The map is a GridSpec plus one float per cell (U_e, the IKPI; NaN = unreachable). Planners see
+// a passability threshold `lo`: a cell (or a point in it) is passable iff U >= lo. The
+// traditional A* uses lo = -inf (every reachable cell); the IKPI-constrained planners use
+// lo = u_min (or the smallest positive float when u_min = 0, so that r / U stays finite).
+#include <Eigen/Dense>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "freeswing/core/grid.hpp"
+
+namespace freeswing {
+
+// A non-owning view of a map: u has grid.size() floats in the grid's C order.
+struct PlanMap {
+  GridSpec grid;
+  const float* u = nullptr;
+};
+
+struct PlanRequest {
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();  // m, in the map's frame
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+  double r = 5.0;            // cost coefficient of the IKPI term r / U (paper: 5)
+  double u_min = 1.2;        // minimum admissible IKPI (paper: 1.2)
+  bool reduce = false;       // apply point reduction (paper §4.2.3) to the found path
+  std::uint64_t seed = 0;    // for sampling-based planners
+  double time_limit = 1.0;   // s, planning time of the sampling-based planners (they use all of it)
+  double memory_cap = 4.0 * (1u << 30);  // bytes of search state a grid planner may allocate
+};
+
+// What a planner returns before the common post-processing.
+struct PlannerOutput {
+  bool found = false;
+  std::string status;                       // human-readable: "exact solution", "no path", …
+  std::vector<Eigen::Vector3d> waypoints;   // start … goal (m)
+  double search_cost = 0;                   // the planner's own objective for this path
+  std::int64_t expansions = 0;              // A*: cells expanded; OMPL: vertices in its graph
+  double state_bytes_per_cell = 0;          // grid planners: peak search memory / map cells
+};
+
+// The common result (SPEC §7, issue 7 point 3), filled by plan().
+struct PlanResult {
+  std::string planner;
+  bool found = false;
+  std::string status;
+  std::vector<Eigen::Vector3d> waypoints;   // after reduction when requested
+  std::size_t raw_waypoints = 0;            // count before reduction
+  double length_m = 0;                      // polyline length
+  double cost = 0;                          // ∫ (1 + r/U) ds along the returned path (comparable)
+  double search_cost = 0;                   // the planner's own objective (before reduction)
+  double min_ikpi = 0, mean_ikpi = 0;       // over the cells the path crosses (reachable ones)
+  std::int64_t cells_passed = 0;            // cells crossed, consecutive repeats merged
+  std::int64_t cells_below_u_min = 0;       // of those, U < u_min or unreachable
+  std::int64_t cells_unreachable = 0;       // of those, NaN
+  std::int64_t expansions = 0;
+  double state_bytes_per_cell = 0;
+  double time_s = 0;                        // the planner's search
+  double reduce_time_s = 0;                 // point reduction
+};
+
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  // True if the planner honours u_min (start/goal below it are then an input error).
+  virtual bool constrained() const = 0;
+  // Inputs are validated by plan(); lo is the passability threshold (see above). Must return
+  // (found = false) rather than throw when there is no path, within bounded time and memory.
+  virtual PlannerOutput solve(const PlanMap& map, const PlanRequest& req, float lo) = 0;
+};
+
+struct PlannerInfo {
+  std::string name;
+  std::string description;
+  std::function<std::unique_ptr<Planner>()> make;
+};
+
+const std::vector<PlannerInfo>& planner_registry();
+std::vector<std::string> planner_names();
+// Throws InputError naming the known planners when `name` is not registered.
+const PlannerInfo& find_planner(const std::string& name);
+
+// Validates map and request (InputError naming start/goal/r/u_min/… and what is wrong), runs the
+// planner, reduces the path if asked, and measures the result along the path.
+PlanResult plan(const std::string& planner, const PlanMap& map, const PlanRequest& req);
+
+// Passability threshold for a planner kind (see the header comment).
+float passability_threshold(bool constrained, double u_min);
+
+// Checks that every cell is NaN or a finite value >= 0; throws InputError naming `what`.
+void validate_map(const PlanMap& map, const std::string& what = "ikpi");
+
+// Path measures along a polyline, at cell resolution (exact voxel traversal of each segment).
+struct PathProfile {
+  std::vector<std::int64_t> cells;          // flat indices, consecutive repeats merged
+  std::vector<double> s0, s1;               // arc length (m) at entry and exit of each
+  std::vector<float> u;                     // U of each (NaN = unreachable)
+};
+struct PathMeasures {
+  double length_m = 0, cost = 0, min_ikpi = 0, mean_ikpi = 0;
+  std::int64_t cells_passed = 0, cells_below_u_min = 0, cells_unreachable = 0;
+  bool inside = true;                       // false if a waypoint lies outside the map
+};
+PathMeasures measure_path(const PlanMap& map, const std::vector<Eigen::Vector3d>& path, double r,
+                          double u_min, PathProfile* profile = nullptr);
+
+// Point reduction (paper §4.2.3): from each kept point, jump to the farthest later waypoint whose
+// straight segment crosses only passable cells (U >= lo); keeps the endpoints; never adds points.
+std::vector<Eigen::Vector3d> reduce_path(const PlanMap& map, const std::vector<Eigen::Vector3d>& path,
+                                         float lo);
+
+}  // namespace freeswing

@@ -1,0 +1,170 @@
+#pragma once
+// The A* engine shared by the grid planners (`astar`, `astar-ikpi`): 26-connected moves between
+// cell centres, step cost = step length + enter_cost(entered cell), only passable cells.
+//
+// Memory: 5 bytes per cell (float g, one byte = parent direction + closed bit) plus a binary heap
+// of (float f, uint32 cell) with lazy deletion. The heap is capped at 11/8 entries per cell so the
+// total stays ≤ 16 B/cell; at the cap, stale entries (closed cells, superseded f) are dropped,
+// which leaves at most one entry per open cell.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "freeswing/core/error.hpp"
+#include "freeswing/core/grid.hpp"
+
+namespace freeswing::detail {
+
+struct AStarStats {
+  std::int64_t expansions = 0;
+  std::int64_t pushes = 0;
+  std::size_t peak_heap_capacity = 0;
+  double bytes_per_cell = 0;
+};
+
+struct Move {
+  int dx, dy, dz;
+  std::int64_t offset;
+  float length;
+};
+
+inline std::vector<Move> moves26(const GridSpec& g) {
+  std::vector<Move> m;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (!dx && !dy && !dz) continue;
+        m.push_back({dx, dy, dz, (dx * g.shape[1] + dy) * g.shape[2] + dz,
+                     static_cast<float>(g.cell * std::sqrt(double(dx * dx + dy * dy + dz * dz)))});
+      }
+  return m;
+}
+
+// Search from cell s to cell t (both passable). passable(f) and enter_cost(f) (>= 0) take a flat
+// index; h_step is an admissible lower bound on enter_cost per step (0 is always safe): the
+// heuristic is Euclidean distance + h_step · (Chebyshev distance in cells), which is consistent.
+// On success fills `cells` (s … t) and returns true; returns false when t is unreachable.
+template <class Passable, class EnterCost>
+bool grid_astar(const GridSpec& g, std::int64_t s, std::int64_t t, Passable passable,
+                EnterCost enter_cost, float h_step, double memory_cap, std::vector<std::int64_t>& cells,
+                AStarStats& st) {
+  const std::int64_t n = g.size();
+  require(n < (std::int64_t(1) << 32), "map: more than 2^32 cells is not supported by the grid A*");
+  g.check_memory(16.0, memory_cap, "map");
+  const std::int64_t ny = g.shape[1], nz = g.shape[2];
+  const auto mv = moves26(g);
+  const Index3 ti = g.unflat(t);
+  const float cell = static_cast<float>(g.cell);
+  auto h = [&](std::int64_t ix, std::int64_t iy, std::int64_t iz) -> float {
+    const float dx = float(ix - ti[0]), dy = float(iy - ti[1]), dz = float(iz - ti[2]);
+    const float cheb = std::max({std::fabs(dx), std::fabs(dy), std::fabs(dz)});
+    return cell * std::sqrt(dx * dx + dy * dy + dz * dz) + h_step * cheb;
+  };
+  constexpr std::uint8_t kClosed = 0x80, kNoParent = 0x1f;
+  // g = -inf marks an impassable cell, so the neighbour loop reads one array: a move is taken only
+  // if it improves g, which an impassable cell (-inf) or a closed one (final g, consistent h) never is.
+  std::vector<float> gs(static_cast<std::size_t>(n));
+  for (std::int64_t f = 0; f < n; ++f)
+    gs[f] = passable(f) ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+  std::vector<std::uint8_t> meta(static_cast<std::size_t>(n), kNoParent);
+
+  struct Entry {
+    float f;
+    std::uint32_t idx;
+  };
+  auto cmp = [](const Entry& a, const Entry& b) { return a.f > b.f; };  // min-heap on f
+  const std::size_t cap = std::max<std::size_t>(1024, static_cast<std::size_t>(n) * 11 / 8);
+  std::vector<Entry> heap;
+  heap.reserve(std::min<std::size_t>(cap, 4096));
+  auto f_of = [&](std::uint32_t idx) {
+    const std::int64_t ix = idx / (ny * nz), iy = (idx / nz) % ny, iz = idx % nz;
+    return gs[idx] + h(ix, iy, iz);
+  };
+  auto push = [&](float f, std::uint32_t idx) {
+    if (heap.size() == heap.capacity()) {
+      if (heap.capacity() >= cap) {  // drop stale entries; at most one live entry per open cell
+        heap.erase(std::remove_if(heap.begin(), heap.end(),
+                                  [&](const Entry& e) {
+                                    return (meta[e.idx] & kClosed) || e.f > f_of(e.idx);
+                                  }),
+                   heap.end());
+        std::make_heap(heap.begin(), heap.end(), cmp);
+      } else {
+        heap.reserve(std::min(cap, 2 * heap.capacity()));
+      }
+    }
+    heap.push_back({f, idx});
+    std::push_heap(heap.begin(), heap.end(), cmp);
+    ++st.pushes;
+  };
+
+  gs[s] = 0.f;
+  {
+    const Index3 si = g.unflat(s);
+    push(h(si[0], si[1], si[2]), static_cast<std::uint32_t>(s));
+  }
+  bool found = false;
+  while (!heap.empty()) {
+    const Entry e = heap.front();
+    std::pop_heap(heap.begin(), heap.end(), cmp);
+    heap.pop_back();
+    const std::uint32_t c = e.idx;
+    if (meta[c] & kClosed) continue;
+    const std::int64_t ix = c / (ny * nz), iy = (c / nz) % ny, iz = c % nz;
+    if (e.f > gs[c] + h(ix, iy, iz)) continue;  // superseded entry
+    meta[c] |= kClosed;
+    ++st.expansions;
+    if (c == t) {
+      found = true;
+      break;
+    }
+    const float gc = gs[c];
+    const bool interior = ix > 0 && iy > 0 && iz > 0 && ix + 1 < g.shape[0] && iy + 1 < ny && iz + 1 < nz;
+    for (std::size_t k = 0; k < mv.size(); ++k) {
+      const Move& m = mv[k];
+      const std::int64_t jx = ix + m.dx, jy = iy + m.dy, jz = iz + m.dz;
+      if (!interior && (jx < 0 || jy < 0 || jz < 0 || jx >= g.shape[0] || jy >= ny || jz >= nz)) continue;
+      const std::int64_t j = c + m.offset;
+      const float gj = gs[j];
+      const float base = gc + m.length;
+      if (!(base < gj)) continue;
+      const float gn = base + enter_cost(j);
+      if (gn < gj) {
+        gs[j] = gn;
+        meta[j] = static_cast<std::uint8_t>(k);
+        push(gn + h(jx, jy, jz), static_cast<std::uint32_t>(j));
+      }
+    }
+  }
+  st.peak_heap_capacity = std::max(st.peak_heap_capacity, heap.capacity());
+  st.bytes_per_cell = (5.0 * n + sizeof(Entry) * double(heap.capacity())) / double(n);
+  cells.clear();
+  if (!found) return false;
+  for (std::int64_t c = t;;) {
+    cells.push_back(c);
+    if (c == s) break;
+    c -= mv[meta[c] & 0x1f].offset;
+  }
+  std::reverse(cells.begin(), cells.end());
+  return true;
+}
+
+// Waypoints of a cell path: the exact start point, the cell centres, the exact goal point
+// (the start→centre and centre→goal legs stay inside their cells, so they add no crossings).
+inline std::vector<Eigen::Vector3d> cell_path_waypoints(const GridSpec& g,
+                                                        const std::vector<std::int64_t>& cells,
+                                                        const Eigen::Vector3d& start,
+                                                        const Eigen::Vector3d& goal) {
+  std::vector<Eigen::Vector3d> w;
+  w.push_back(start);
+  for (auto c : cells) {
+    const Eigen::Vector3d p = g.center(g.unflat(c));
+    if ((p - w.back()).norm() > 0) w.push_back(p);
+  }
+  if ((goal - w.back()).norm() > 0 || w.size() == 1) w.push_back(goal);
+  return w;
+}
+
+}  // namespace freeswing::detail

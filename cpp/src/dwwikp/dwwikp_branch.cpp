@@ -1,0 +1,212 @@
+// The fixed-attitude-branch DWWIKP: one IK branch, continued from the start configuration over
+// the grid (see dwwikp_branch.hpp for the method).
+#include "freeswing/dwwikp/dwwikp_branch.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <sstream>
+
+#include "freeswing/core/error.hpp"
+#include "detail/locked_ik_cells.hpp"
+#include "freeswing/trajectory/trajectory.hpp"
+
+namespace freeswing {
+
+double default_branch_max_step(double cell) {
+  const double deg = M_PI / 180.0;
+  return std::clamp(50.0 * deg * cell, 2.0 * deg, 45.0 * deg);
+}
+
+namespace {
+
+// Max-abs joint difference (rad), no wrapping: joints cannot pass their limits.
+double joint_distance(const double* a, const double* b, int n) {
+  double d = 0;
+  for (int i = 0; i < n; ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
+}
+
+// The start configuration carried by Newton (steps of ≤ 2 cm and ≤ 0.5°, each joint moving
+// ≤ 2° per step, like the path follower) from its own pose to (centre, attitude). False if it
+// fails; q is then unspecified.
+bool continue_to(const Robot& robot, int failed, Eigen::VectorXd& q, const Eigen::Vector3d& centre,
+                 const Eigen::Matrix3d& R) {
+  const Frame F0 = fk(robot, q.data());
+  const Eigen::Quaterniond a(F0.R), b(R);
+  const double ang = a.angularDistance(b);
+  const int steps = std::max(1, static_cast<int>(std::ceil(
+                                    std::max((centre - F0.p).norm() / 0.02, ang / (0.5 * M_PI / 180)))));
+  for (int k = 1; k <= steps; ++k) {
+    const double t = double(k) / steps;
+    const Eigen::Vector3d p = F0.p + t * (centre - F0.p);
+    const Eigen::Matrix3d Rk = a.slerp(t, b).toRotationMatrix();
+    Eigen::VectorXd q1 = q;
+    if (!track_pose(robot, failed, q1, p, Rk, 1e-10)) return false;
+    if ((q1 - q).cwiseAbs().maxCoeff() > 2.0 * M_PI / 180) return false;
+    q = q1;
+  }
+  return true;
+}
+
+// True if Newton continuation from configuration `from` (at centre a) along the straight segment
+// to centre b, in steps of at most `h`, ends at configuration `to` (the same solution): the two
+// cells' solutions are on one branch along the segment, as the path follower would track it.
+bool connected(const Robot& robot, int failed, const double* from, const double* to,
+               const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Matrix3d& R,
+               double h) {
+  const int n = robot.n();
+  Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(from, n);
+  const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / h)));
+  for (int k = 1; k <= steps; ++k)
+    if (!track_pose(robot, failed, q, a + (double(k) / steps) * (b - a), R, 1e-10)) return false;
+  return joint_distance(q.data(), to, n) < 1e-6;
+}
+
+}  // namespace
+
+void fill_branch_map(const Robot& robot, int failed, double locked_angle,
+                     const Eigen::Matrix3d& attitude, const MapOptions& opt, DwwikpMap& m) {
+  const int n = robot.n();
+  const GridSpec& g = m.grid;
+  const std::int64_t C = g.size();
+  const double thr = opt.branch_max_step > 0 ? opt.branch_max_step : default_branch_max_step(g.cell);
+  m.branch = BranchInfo{};
+  m.branch.max_step = thr;
+
+  // Start cell (validated before the IK pass, so a bad start costs nothing).
+  Eigen::VectorXd q0 = opt.branch_start;
+  q0(failed) = locked_angle;
+  const Frame F0 = fk(robot, q0.data());
+  Index3 si;
+  if (!g.locate(F0.p, si)) {
+    std::ostringstream e;
+    e << "branch_start: its end-effector [" << F0.p.transpose() << "] m lies outside the map box";
+    throw InputError(e.str());
+  }
+  const std::int64_t start = g.flat(si);
+  m.branch.start_cell = start;
+
+  // 1. Every solution at every centre, chunk by chunk: first[c], num[c] index the rows of Q.
+  std::vector<std::int64_t> first(C, 0);
+  std::vector<std::int32_t> num(C, 0);
+  std::vector<double> Q;
+  const double grid_bytes = C * map_bytes_per_cell(m.mode, n);
+  {
+    LockedCellSolver solver(robot, failed, locked_angle, attitude, opt.char_length, m.normalization);
+    std::vector<Eigen::Vector3d> centres;
+    IkBatch b;
+    for (std::int64_t c0 = 0; c0 < C; c0 += opt.chunk) {
+      const std::int64_t c1 = std::min(C, c0 + opt.chunk);
+      centres.resize(c1 - c0);
+      for (std::int64_t c = c0; c < c1; ++c) centres[c - c0] = g.center(g.unflat(c));
+      solver.solve_all(centres.data(), c1 - c0, b);
+      const double need = grid_bytes + double(Q.size() + b.q.size()) * sizeof(double);
+      if (need > opt.memory_cap_bytes) {
+        std::ostringstream e;
+        e << "memory_cap: the branch map's IK solutions need more than " << need / (1 << 20)
+          << " MiB (cap " << opt.memory_cap_bytes / (1 << 20) << " MiB); use a smaller box/cell";
+        throw InputError(e.str());
+      }
+      const std::int64_t row0 = static_cast<std::int64_t>(Q.size()) / n;
+      Q.insert(Q.end(), b.q.begin(), b.q.end());
+      for (int s = 0; s < b.size(); ++s) {
+        const std::int64_t c = c0 + b.index[s];
+        if (num[c]++ == 0) first[c] = row0 + s;
+      }
+      if (opt.progress) opt.progress("map", 0.9 * double(c1) / C);
+    }
+  }
+  for (std::int64_t c = 0; c < C; ++c) m.count[c] = num[c];
+  auto row = [&](std::int64_t r) { return Q.data() + r * n; };
+  // The solution of cell c nearest ref (the first in solver order on a tie), and its distance.
+  auto nearest = [&](std::int64_t c, const double* ref, double& dist) {
+    std::int64_t best = -1;
+    dist = INFINITY;
+    for (std::int32_t k = 0; k < num[c]; ++k) {
+      const double d = joint_distance(row(first[c] + k), ref, n);
+      if (d < dist) dist = d, best = first[c] + k;
+    }
+    return best;
+  };
+
+  // 2. The start cell's solution.
+  if (num[start] == 0) {
+    std::ostringstream e;
+    e << "branch_start: the centre of its end-effector's cell [" << g.center(si).transpose()
+      << "] m has no IK solution with the map's attitude";
+    throw InputError(e.str());
+  }
+  Eigen::VectorXd qc = q0;
+  m.branch.start_continued = continue_to(robot, failed, qc, g.center(si), attitude);
+  if (!m.branch.start_continued) qc = q0;  // fall back to the start configuration itself
+  std::vector<std::int64_t> sol(C, -1);    // the branch solution's row, -1 = not on the branch
+  double d0;
+  sol[start] = nearest(start, qc.data(), d0);
+  m.branch.start_distance = d0;
+  // Continued: the same branch up to the IK's accuracy; not continued: within one step.
+  if (d0 > (m.branch.start_continued ? 1e-6 : thr)) {
+    std::ostringstream e;
+    e << "branch_start: no IK solution at the centre of its cell [" << g.center(si).transpose()
+      << "] m lies on its branch (nearest differs by " << d0 * 180 / M_PI << " deg"
+      << (m.branch.start_continued ? "" : "; the Newton continuation to the centre failed") << ")";
+    throw InputError(e.str());
+  }
+
+  // 3. Breadth-first continuation (serial, fixed neighbour order: deterministic).
+  std::deque<std::int64_t> queue{start};
+  auto for_neighbours = [&](std::int64_t c, auto&& f) {
+    const Index3 i = g.unflat(c);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (!dx && !dy && !dz) continue;
+          const Index3 j{i[0] + dx, i[1] + dy, i[2] + dz};
+          if (g.inside(j)) f(g.flat(j));
+        }
+  };
+  while (!queue.empty()) {
+    const std::int64_t p = queue.front();
+    queue.pop_front();
+    for_neighbours(p, [&](std::int64_t c) {
+      if (sol[c] >= 0 || num[c] == 0) return;
+      double d;
+      const std::int64_t s = nearest(c, row(sol[p]), d);
+      if (d >= thr || !connected(robot, failed, row(sol[p]), row(s), g.center(g.unflat(p)),
+                                 g.center(g.unflat(c)), attitude, 0.25 * g.cell)) {
+        ++m.branch.rejected_steps;
+        return;
+      }
+      bool agree = true;
+      for_neighbours(c, [&](std::int64_t o) {
+        if (agree && sol[o] >= 0 && joint_distance(row(s), row(sol[o]), n) >= thr) agree = false;
+      });
+      if (!agree) {
+        ++m.branch.rejected_seams;
+        return;
+      }
+      sol[c] = s;
+      queue.push_back(c);
+    });
+  }
+
+  // 4. Values: the IKPI and indices of each branch solution (per cell, in parallel).
+  m.joints = n;
+  m.branch_q.assign(static_cast<std::size_t>(C) * n, std::numeric_limits<float>::quiet_NaN());
+  const JointMask mask = JointMask(1u) << failed;
+#pragma omp parallel for schedule(static)
+  for (std::int64_t c = 0; c < C; ++c) {
+    if (sol[c] < 0) continue;
+    const double* q = row(sol[c]);
+    const DegradedIndices d = degraded_indices(robot, q, mask, opt.char_length);
+    m.ikpi[c] = static_cast<float>(ikpi(d, m.normalization));
+    m.manipulability[c] = static_cast<float>(d.manipulability);
+    m.condition_number[c] = static_cast<float>(d.condition_number);
+    m.min_singular_value[c] = static_cast<float>(d.min_singular_value);
+    for (int i = 0; i < n; ++i) m.branch_q[c * n + i] = static_cast<float>(q[i]);
+  }
+  if (opt.progress) opt.progress("map", 1.0);
+}
+
+}  // namespace freeswing

@@ -1,0 +1,60 @@
+#include "detail/locked_ik_cells.hpp"
+
+#include "freeswing/core/error.hpp"
+#include "freeswing/ik/ik.hpp"
+
+namespace freeswing {
+
+LockedCellSolver::LockedCellSolver(const Robot& robot, int failed_joint, double locked_angle,
+                                   const Eigen::Matrix3d& attitude, double char_length,
+                                   const IkpiNormalization& norm)
+    : robot_(robot), failed_(failed_joint), locked_angle_(locked_angle), R_(attitude),
+      char_length_(char_length), norm_(norm) {}
+
+std::vector<Eigen::VectorXd> LockedCellSolver::solutions(const Eigen::Vector3d& centre) const {
+  Frame pose;
+  pose.R = R_;
+  pose.p = centre;
+  IkSolutions s;
+  ik_locked(robot_, failed_, locked_angle_, pose, s);
+  std::vector<Eigen::VectorXd> out;
+  for (int i = 0; i < s.size(); ++i) out.emplace_back(Eigen::Map<const Eigen::VectorXd>(s[i], robot_.n()));
+  return out;
+}
+
+void LockedCellSolver::solve_all(const Eigen::Vector3d* centres, std::int64_t N, IkBatch& b) const {
+  // One batched IK call for the chunk (parallel inside, output grouped by input in input order).
+  std::vector<Frame> poses(N);
+  for (std::int64_t i = 0; i < N; ++i) {
+    poses[i].R = R_;
+    poses[i].p = centres[i];
+  }
+  const std::vector<double> angles(N, locked_angle_);
+  ik_locked_batch(robot_, failed_, angles.data(), poses.data(), N, b);
+}
+
+void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out) const {
+  IkBatch b;
+  solve_all(centres, N, b);
+  const std::int64_t M = b.size();
+  const int n = robot_.n();
+  const JointMask mask = JointMask(1u) << failed_;
+  std::vector<DegradedIndices> d(M);
+  std::vector<double> u(M);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t s = 0; s < M; ++s) {
+    d[s] = degraded_indices(robot_, b.q.data() + s * n, mask, char_length_);
+    u[s] = ikpi(d[s], norm_);
+  }
+  for (std::int64_t s = 0; s < M; ++s) {  // in solver order: the first solution wins a tie
+    CellResult& r = out[b.index[s]];
+    if (r.solutions == 0 || u[s] < r.ikpi) {
+      r.ikpi = u[s];
+      r.indices = d[s];
+      r.best = r.solutions;
+    }
+    ++r.solutions;
+  }
+}
+
+}  // namespace freeswing

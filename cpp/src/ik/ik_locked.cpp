@@ -1,0 +1,304 @@
+// LockedIk: method selection from the chain's geometry, the closed-form driver, the final
+// clean-up (polish, wrap into limits, deduplicate), and the single and batched entry points.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "freeswing/core/error.hpp"
+#include "detail/ik_internal.hpp"
+
+namespace freeswing {
+
+using namespace ik;
+
+const char* ik_method_name(IkMethod m) {
+  switch (m) {
+    case IkMethod::ClosedForm: return "closed_form";
+    case IkMethod::Sweep: return "sweep";
+    case IkMethod::MultiStart: return "multistart";
+    default: return "auto";
+  }
+}
+
+namespace {
+
+// T⁻¹ = A6⁻¹·Rz(−u6)·…·Rz(−u1)·A0⁻¹: the reversed chain in canonical form, angles negated.
+ReducedChain invert_chain(const ReducedChain& c) {
+  ReducedChain r = c;
+  for (int i = 0; i <= c.m; ++i) r.A[i] = inv(c.A[c.m - i]);
+  for (int i = 0; i < c.m; ++i) {
+    r.joint[i] = c.joint[c.m - 1 - i];
+    r.lower[i] = -c.upper[c.m - 1 - i];
+    r.upper[i] = -c.lower[c.m - 1 - i];
+  }
+  return r;
+}
+
+}  // namespace
+
+struct LockedIk::Impl {
+  ReducedChain chain;  // solutions are in its joint order
+  ReducedChain work;   // chain the solver runs on (chain or its inverse)
+  bool inverted = false;
+  IkOptions opt;
+  IkMethod method = IkMethod::MultiStart;
+  Split split;                // ClosedForm
+  struct SweepForm {          // Sweep: one or two formulations (chain and its inverse)
+    ReducedChain work;
+    bool inverted = false;
+    SweepPlan plan;
+  };
+  SweepForm sweeps[2];
+  int nsweep = 0;
+  std::vector<Vec6> raw2;
+  Frame A0inv, A6inv;
+  std::vector<Vec6> raw, uniq;
+  SweepScratch scratch;
+  std::vector<int> order;
+  std::vector<double> tmp;
+
+  bool try_closed_form(bool inv) {
+    const ReducedChain w = inv ? invert_chain(chain) : chain;
+    // triple at free joints 1, 2, 3: one joint before, two after
+    if (!axes_parallel(w, 1) || !axes_parallel(w, 2)) return false;
+    Split s = make_split(3, w.A[1], w.A[2], w.A[3], w.A[4], w.A[5]);
+    if (!s.ok) return false;
+    work = w;
+    inverted = inv;
+    split = s;
+    return true;
+  }
+  bool try_sweep(bool inv, bool first) {
+    if (nsweep >= opt.sweep_formulations) return false;
+    for (int i = 0; i < nsweep; ++i)
+      if (sweeps[i].inverted == inv) return false;  // one formulation per direction
+    SweepForm f;
+    f.work = inv ? invert_chain(chain) : chain;
+    f.inverted = inv;
+    if (!make_sweep(f.work, first, f.plan)) return false;
+    sweeps[nsweep++] = f;
+    return true;
+  }
+
+  void init(const IkOptions& o) {
+    opt = o;
+    require(chain.m == 6, "robot: inverse kinematics needs 6 free joints (a 7-joint arm with one "
+                          "joint locked, or a 6-joint arm); this chain has " +
+                              std::to_string(chain.m));
+    require(o.sweep_samples >= 8 && o.sweep_samples <= 100000,
+            "options.sweep_samples: must be in 8..100000");
+    require(o.sweep_formulations == 1 || o.sweep_formulations == 2,
+            "options.sweep_formulations: must be 1 or 2");
+    require(o.multistart_seeds >= 1 && o.multistart_seeds <= 1000000,
+            "options.multistart_seeds: must be in 1..1000000");
+    require(std::isfinite(o.tolerance) && o.tolerance >= 1e-14 && o.tolerance <= 1e-3,
+            "options.tolerance: must be in [1e-14, 1e-3]");
+    const IkMethod want = o.method;
+    bool done = false;
+    if (want == IkMethod::Auto || want == IkMethod::ClosedForm) {
+      done = try_closed_form(false) || try_closed_form(true);
+      if (done) method = IkMethod::ClosedForm;
+      require(done || want == IkMethod::Auto,
+              "options.method: closed_form needs three consecutive parallel axes with one joint "
+              "on one side and two on the other");
+    }
+    if (!done && (want == IkMethod::Auto || want == IkMethod::Sweep)) {
+      try_sweep(false, true) || try_sweep(false, false);
+      try_sweep(true, true) || try_sweep(true, false);
+      done = nsweep > 0;
+      if (done) {
+        method = IkMethod::Sweep;
+        work = sweeps[0].work;
+        inverted = sweeps[0].inverted;
+      }
+      require(done || want == IkMethod::Auto,
+              "options.method: sweep needs a consecutive parallel axis pair with two joints "
+              "on one side and two on the other (after the swept end joint)");
+    }
+    if (!done) {
+      work = chain;
+      inverted = false;
+      method = IkMethod::MultiStart;
+    }
+    A0inv = inv(work.A[0]);
+    A6inv = inv(work.A[6]);
+    raw.reserve(64);
+    uniq.reserve(64);
+  }
+
+  void solve_raw(const Frame& pose_in) {
+    raw.clear();
+    const Frame target = inverted ? inv(pose_in) : pose_in;
+    const double tol = opt.tolerance;
+    if (method == IkMethod::ClosedForm) {
+      const Frame Q = mul(mul(A0inv, target), A6inv);
+      double out[8][6], res[8];
+      const int nc = split_solve(split, Q, out, res);
+      if (nc < 0) {  // degenerate pose for the closed form: fall back
+        multistart_solve(work, target, opt.multistart_seeds, tol, raw);
+      } else {
+        for (int r = 0; r < nc; ++r) {
+          Vec6 u;
+          for (int i = 0; i < 6; ++i) u[i] = out[r][i];
+          if (newton_polish(work, target, u.data(), tol, 10)) raw.push_back(u);
+        }
+      }
+    } else if (method == IkMethod::Sweep) {
+      for (int f = 0; f < nsweep; ++f) {
+        const SweepForm& F = sweeps[f];
+        raw2.clear();
+        sweep_solve(F.plan, F.work, F.inverted ? inv(pose_in) : pose_in, opt.sweep_samples, tol,
+                    raw2, scratch);
+        for (Vec6 u : raw2) {
+          if (F.inverted) {
+            Vec6 v;
+            for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
+            u = v;
+          }
+          raw.push_back(u);
+        }
+      }
+      return;
+    } else {
+      multistart_solve(work, target, opt.multistart_seeds, tol, raw);
+    }
+    if (inverted)
+      for (Vec6& u : raw) {
+        Vec6 v;
+        for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
+        u = v;
+      }
+  }
+
+  // Wrap, deduplicate, expand into the limits, append full n-vectors to q.
+  int finish(std::vector<double>& q) {
+    uniq.clear();
+    for (Vec6 u : raw) {
+      for (double& x : u) x = wrap_pi(x);
+      bool dup = false;
+      for (const Vec6& v : uniq) {
+        double d = 0;
+        for (int i = 0; i < 6; ++i) d = std::max(d, std::abs(wrap_pi(u[i] - v[i])));
+        if (d < 1e-7) { dup = true; break; }
+      }
+      if (!dup) uniq.push_back(u);
+    }
+    const int n = chain.n;
+    const size_t first_row = q.size() / n;
+    int count = 0;
+    for (const Vec6& u : uniq) {
+      double copies[6][4];
+      int nc[6];
+      bool ok = true;
+      for (int i = 0; i < 6 && ok; ++i) {
+        const double lo = chain.lower[i], hi = chain.upper[i];
+        nc[i] = 0;
+        const int k0 = static_cast<int>(std::ceil((lo - 1e-12 - u[i]) / (2 * M_PI)));
+        for (int k = k0; nc[i] < 4; ++k) {
+          double x = u[i] + 2 * M_PI * k;
+          if (x > hi + 1e-12) break;
+          copies[i][nc[i]++] = std::min(hi, std::max(lo, x));
+        }
+        if (nc[i] == 0) ok = false;
+        if (ok && !opt.all_turns && nc[i] > 1) {
+          const double mid = 0.5 * (lo + hi);
+          double best = copies[i][0];
+          for (int c = 1; c < nc[i]; ++c)
+            if (std::abs(copies[i][c] - mid) < std::abs(best - mid)) best = copies[i][c];
+          copies[i][0] = best;
+          nc[i] = 1;
+        }
+      }
+      if (!ok) continue;
+      int idx[6] = {0, 0, 0, 0, 0, 0};
+      while (true) {
+        const size_t base = q.size();
+        q.resize(base + n);
+        if (chain.locked >= 0) q[base + chain.locked] = chain.locked_angle;
+        for (int i = 0; i < 6; ++i) q[base + chain.joint[i]] = copies[i][idx[i]];
+        ++count;
+        int i = 0;
+        while (i < 6 && ++idx[i] == nc[i]) idx[i++] = 0;
+        if (i == 6) break;
+      }
+    }
+    // Deterministic order: rows sorted lexicographically.
+    if (count > 1) {
+      double* b = q.data() + first_row * n;
+      order.resize(count);
+      for (int i = 0; i < count; ++i) order[i] = i;
+      std::sort(order.begin(), order.end(), [&](int a, int c) {
+        return std::lexicographical_compare(b + a * n, b + a * n + n, b + c * n, b + c * n + n);
+      });
+      tmp.assign(b, b + static_cast<size_t>(count) * n);
+      for (int i = 0; i < count; ++i)
+        std::memcpy(b + static_cast<size_t>(i) * n, tmp.data() + static_cast<size_t>(order[i]) * n,
+                    n * sizeof(double));
+    }
+    return count;
+  }
+};
+
+LockedIk::LockedIk(const Robot& robot, int locked, double angle, const IkOptions& opt)
+    : impl_(new Impl) {
+  try {
+    require(locked >= 0 && locked < robot.n(),
+            "failed_joint: joint index out of range 1.." + std::to_string(robot.n()));
+    const Joint& j = robot.joints()[locked];
+    require(std::isfinite(angle), "locked_angle: must be finite");
+    require(angle >= j.lower - 1e-12 && angle <= j.upper + 1e-12,
+            "locked_angle: " + std::to_string(angle) + " rad is outside the limits of " + j.name +
+                " [" + std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
+    impl_->chain = reduce_chain(robot, locked, angle);
+    impl_->init(opt);
+  } catch (...) {
+    delete impl_;
+    throw;
+  }
+}
+
+LockedIk::LockedIk(const ReducedChain& chain, const IkOptions& opt) : impl_(new Impl) {
+  try {
+    impl_->chain = chain;
+    impl_->init(opt);
+  } catch (...) {
+    delete impl_;
+    throw;
+  }
+}
+
+LockedIk::~LockedIk() { delete impl_; }
+LockedIk::LockedIk(LockedIk&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
+
+IkMethod LockedIk::method() const { return impl_->method; }
+const ReducedChain& LockedIk::chain() const { return impl_->chain; }
+
+int LockedIk::solve_append(const Frame& pose, std::vector<double>& q) {
+  impl_->solve_raw(pose);
+  return impl_->finish(q);
+}
+
+int LockedIk::solve(const Frame& pose, IkSolutions& out) {
+  check_pose(pose, "pose");
+  out.n = impl_->chain.n;
+  out.q.clear();
+  out.method = impl_->method;
+  return solve_append(pose, out.q);
+}
+
+void check_pose(const Frame& pose, const std::string& argname) {
+  require(pose.R.allFinite() && pose.p.allFinite(), argname + ": contains NaN or Inf");
+  const double e = (pose.R.transpose() * pose.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  require(e < 1e-6 && pose.R.determinant() > 0,
+          argname + ": the rotation part is not orthonormal with determinant +1 (error " +
+              std::to_string(e) + ")");
+}
+
+int ik_locked(const Robot& robot, int locked, double angle, const Frame& pose, IkSolutions& out,
+              const IkOptions& opt) {
+  check_pose(pose, "pose");
+  LockedIk plan(robot, locked, angle, opt);
+  return plan.solve(pose, out);
+}
+
+}  // namespace freeswing

@@ -1,0 +1,110 @@
+// Real roots of a small real polynomial by derivative isolation: the roots of p' split the real
+// line into intervals on which p is monotone, each holding at most one root, found by a
+// safeguarded Newton–bisection. Exact in the sense that no simple root is missed.
+#include <algorithm>
+#include <cmath>
+
+#include "detail/ik_internal.hpp"
+
+namespace freeswing::ik {
+
+namespace {
+
+inline double horner(const double* c, int d, double x) {
+  double v = c[d];
+  for (int i = d - 1; i >= 0; --i) v = v * x + c[i];
+  return v;
+}
+
+inline double horner_d(const double* c, int d, double x, double& dv) {
+  double v = c[d];
+  dv = 0;
+  for (int i = d - 1; i >= 0; --i) {
+    dv = dv * x + v;
+    v = v * x + c[i];
+  }
+  return v;
+}
+
+double refine(const double* c, int d, double lo, double hi, double flo) {
+  double x = 0.5 * (lo + hi);
+  for (int it = 0; it < 100; ++it) {
+    double df;
+    const double f = horner_d(c, d, x, df);
+    if (f == 0) return x;
+    if ((f < 0) == (flo < 0)) lo = x; else hi = x;
+    double xn = df != 0 ? x - f / df : 0.5 * (lo + hi);
+    if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);
+    if (std::abs(xn - x) <= 1e-15 * (1 + std::abs(x)) || hi - lo <= 1e-15 * (1 + std::abs(x)))
+      return xn;
+    x = xn;
+  }
+  return x;
+}
+
+}  // namespace
+
+int poly_real_roots(const double* c, int d, double* roots) {
+  double cmax = 0;
+  for (int i = 0; i <= d; ++i) cmax = std::max(cmax, std::abs(c[i]));
+  while (d > 0 && std::abs(c[d]) <= 1e-15 * cmax) --d;
+  if (d <= 0) return 0;
+  if (d == 1) {
+    roots[0] = -c[0] / c[1];
+    return 1;
+  }
+  if (d == 2) {
+    const double a = c[2], b = c[1], cc = c[0];
+    const double disc = b * b - 4 * a * cc;
+    if (disc < 0) {
+      if (disc > -1e-12 * (b * b + std::abs(4 * a * cc))) {
+        roots[0] = -b / (2 * a);
+        return 1;
+      }
+      return 0;
+    }
+    const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+    double r0 = q / a, r1 = q != 0 ? cc / q : r0;
+    if (r0 > r1) std::swap(r0, r1);
+    roots[0] = r0;
+    roots[1] = r1;
+    return 2;
+  }
+  double dc[8];
+  for (int i = 0; i < d; ++i) dc[i] = (i + 1) * c[i + 1];
+  double crit[8];
+  const int nc = poly_real_roots(dc, d - 1, crit);
+  double bound = 0;
+  for (int i = 0; i < d; ++i) bound = std::max(bound, std::abs(c[i] / c[d]));
+  bound += 1;
+  double pts[10];
+  int np = 0;
+  pts[np++] = -bound;
+  for (int i = 0; i < nc; ++i)
+    if (crit[i] > -bound && crit[i] < bound) pts[np++] = crit[i];
+  pts[np++] = bound;
+  double f[10], mag[10];
+  for (int i = 0; i < np; ++i) {
+    f[i] = horner(c, d, pts[i]);
+    double m = 0, x = 1;
+    for (int j = 0; j <= d; ++j, x *= std::abs(pts[i])) m += std::abs(c[j]) * x;
+    mag[i] = m;
+  }
+  int nr = 0;
+  for (int i = 0; i < np; ++i) {
+    // A critical point where p (nearly) vanishes is a double root.
+    const bool touch = i > 0 && i < np - 1 && std::abs(f[i]) <= 1e-12 * mag[i];
+    if (touch) {
+      if (nr == 0 || pts[i] - roots[nr - 1] > 1e-9 * (1 + std::abs(pts[i]))) roots[nr++] = pts[i];
+      continue;
+    }
+    if (i + 1 < np && (f[i] < 0) != (f[i + 1] < 0) &&
+        !(i + 1 < np - 1 && std::abs(f[i + 1]) <= 1e-12 * mag[i + 1])) {
+      const double r = refine(c, d, pts[i], pts[i + 1], f[i]);
+      if (nr == 0 || r - roots[nr - 1] > 1e-9 * (1 + std::abs(r))) roots[nr++] = r;
+    }
+  }
+  return nr;
+}
+
+}  // namespace freeswing::ik

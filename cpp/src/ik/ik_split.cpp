@@ -1,0 +1,181 @@
+// Closed-form subproblem for a chain Rz(x)·A1·[group of k parallel joints]·B·Rz(y)·C·Rz(w) = Q.
+//
+// The group's product Rz(g1)·G2·Rz(g2)(·G3·Rz(g3)) keeps its axis z (up to the sign σ) and
+// shifts along it by a constant c0, whatever g. That gives three equations in (x, y, w) only:
+//   (E1) the group axis z_g = Rz(x)·a makes a fixed angle with joint x's axis: e_z·z_g = a_z;
+//   (E2) the end of the group lies at axial height c1 = c0 + a·A1.p along z_g;
+//   and z_g's direction, which fixes x once y, w are known.
+// Written from the tip side, z_g = σ·Q.R·Rz(−w)·v(y) with v(y) = Cᵀ·Rz(−y)·Bᵀe_z, (E1), (E2)
+// become  g·ω = γ1(y),  h·ω = γ2(y)  for ω = R2(−w)·v_xy(y), where g = (Qᵀe_z)_xy, h = (QᵀQ.p)_xy,
+// so ω = K⁻¹γ(y) and |ω|² = |v_xy(y)|² is a trigonometric polynomial of degree 2 in y: a quartic
+// in tan(y/2), ≤ 4 roots. Each root gives w (the angle from v_xy to ω) and x; the group is then a
+// planar 3R (two elbows) or, for k = 2, a planar 2R that reaches only one circle (residual).
+#include <cmath>
+
+#include "detail/ik_internal.hpp"
+
+namespace freeswing::ik {
+
+Split make_split(int k, const Frame& A1, const Frame& G2, const Frame& G3, const Frame& B,
+                 const Frame& C) {
+  Split s;
+  s.k = k;
+  s.A1 = A1;
+  s.A1inv = inv(A1);
+  s.G2 = G2;
+  s.G3 = G3;
+  s.B = B;
+  const double sig2 = G2.R(2, 2) > 0 ? 1.0 : -1.0;
+  const double sig3 = k == 3 ? (G3.R(2, 2) > 0 ? 1.0 : -1.0) : 1.0;
+  s.sigma = sig2 * sig3;
+  const double c0 = G2.p.z() + (k == 3 ? sig2 * G3.p.z() : 0.0);
+  s.a = A1.R.col(2);
+  s.c1 = c0 + s.a.dot(A1.p);
+  s.bw = B.R.row(2).transpose();
+  const Eigen::Vector3d bp = -(B.R.transpose() * B.p);
+  s.bwbp = s.bw.dot(bp);
+  s.Cinv = inv(C);
+  s.cinv = s.Cinv.p;
+  s.CRt = C.R.transpose();
+  s.p2 = G2.p.head<2>();
+  s.M2 = G2.R.topLeftCorner<2, 2>();
+  s.p3 = k == 3 ? Eigen::Vector2d(G3.p.head<2>()) : Eigen::Vector2d::Zero();
+  s.p2n2 = s.p2.squaredNorm();
+  s.p3n2 = s.p3.squaredNorm();
+  // Joint x must not be parallel to the group, joint y not either (else v is constant).
+  const double axy = std::hypot(s.a.x(), s.a.y());
+  const double bxy = std::hypot(s.bw.x(), s.bw.y());
+  s.ok = axy > 1e-9 && bxy > 1e-9 && (k == 3 || s.p2n2 > 1e-18);
+  return s;
+}
+
+namespace {
+
+struct Eval {
+  Eigen::Vector3d v;
+  double n1, n2, F;
+};
+
+// cos, sin of the sample angles jπ/4
+constexpr double kC[8] = {1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2, 0, M_SQRT1_2};
+constexpr double kS[8] = {0, M_SQRT1_2, 1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2};
+
+inline Eval eval_cs(const Split& s, const Eigen::Vector3d& g, const Eigen::Vector3d& h,
+                    double det, double cy, double sy) {
+  Eval e;
+  e.v.noalias() = s.CRt * rz_t(cy, sy, s.bw);
+  const double g1 = s.sigma * s.a.z() - g.z() * e.v.z();
+  const double g2 = s.sigma * s.c1 - e.v.dot(s.cinv) - s.bwbp - h.z() * e.v.z();
+  e.n1 = h.y() * g1 - g.y() * g2;
+  e.n2 = -h.x() * g1 + g.x() * g2;
+  e.F = e.n1 * e.n1 + e.n2 * e.n2 - det * det * (e.v.x() * e.v.x() + e.v.y() * e.v.y());
+  return e;
+}
+
+inline Eval eval(const Split& s, const Eigen::Vector3d& g, const Eigen::Vector3d& h, double det,
+                 double y) {
+  return eval_cs(s, g, h, det, std::cos(y), std::sin(y));
+}
+
+}  // namespace
+
+int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res) {
+  const Eigen::Vector3d g = Q.R.row(2).transpose();
+  const Eigen::Vector3d h = Q.R.transpose() * Q.p;
+  const double det = g.x() * h.y() - g.y() * h.x();
+  const double hscale = 1.0 + h.norm() + std::abs(s.c1) + s.cinv.norm();
+  if (std::abs(det) < 1e-9 * hscale) return -1;  // tip axis meets joint x's axis: degenerate
+
+  // F(y) is a trigonometric polynomial of degree 2: 8 samples give its coefficients exactly.
+  double Fs[8], scale = 0;
+  int jmax = 0;
+  for (int j = 0; j < 8; ++j) {
+    const Eval e = eval_cs(s, g, h, det, kC[j], kS[j]);
+    Fs[j] = e.F;
+    scale += e.n1 * e.n1 + e.n2 * e.n2 + det * det * e.v.squaredNorm();
+    if (std::abs(Fs[j]) > std::abs(Fs[jmax])) jmax = j;
+  }
+  if (std::abs(Fs[jmax]) < 1e-13 * scale) return -1;  // F ≡ 0: a continuum of solutions
+  double a0 = 0, a1 = 0, b1 = 0, a2 = 0, b2 = 0;
+  for (int j = 0; j < 8; ++j) {
+    a0 += Fs[j];
+    a1 += Fs[j] * kC[j];
+    b1 += Fs[j] * kS[j];
+    a2 += Fs[j] * kC[(2 * j) % 8];
+    b2 += Fs[j] * kS[(2 * j) % 8];
+  }
+  a0 /= 8;
+  a1 /= 4;
+  b1 /= 4;
+  a2 /= 4;
+  b2 /= 4;
+  // y = φ + 2·atan(t), with φ + π at the largest sample: the quartic's leading coefficient
+  // F(φ + π) is then as far from 0 as it gets (no root escapes to t = ∞).
+  const double phi = jmax * (M_PI / 4) - M_PI;
+  const int jp = (jmax + 4) % 8;  // φ = jp·π/4 (mod 2π)
+  const double c1p = kC[jp], s1p = kS[jp], c2p = kC[(2 * jp) % 8], s2p = kS[(2 * jp) % 8];
+  const double A1c = a1 * c1p + b1 * s1p, B1c = b1 * c1p - a1 * s1p;
+  const double A2c = a2 * c2p + b2 * s2p, B2c = b2 * c2p - a2 * s2p;
+  const double poly[5] = {a0 + A1c + A2c, 2 * B1c + 4 * B2c, 2 * a0 - 6 * A2c, 2 * B1c - 4 * B2c,
+                          a0 - A1c + A2c};
+  double roots[4];
+  const int nr = poly_real_roots(poly, 4, roots);
+
+  int nc = 0;
+  for (int r = 0; r < nr; ++r) {
+    const double y = phi + 2 * std::atan(roots[r]);
+    const Eval e = eval(s, g, h, det, y);
+    const double wx = e.n1 / det, wy = e.n2 / det;  // ω
+    const double w = std::atan2(e.v.y(), e.v.x()) - std::atan2(wy, wx);
+    const double cw = std::cos(w), sw = std::sin(w);
+    const Eigen::Vector3d zg = s.sigma * (Q.R * rz_t(cw, sw, e.v));  // Rz(−w)·v
+    const double x = std::atan2(zg.y(), zg.x()) - std::atan2(s.a.y(), s.a.x());
+    // G = A1⁻¹·Rz(−x)·Q·Rz(−w)·C⁻¹·Rz(−y)·B⁻¹
+    Frame H = Q;
+    mul_rz(H, -w);
+    H = mul(H, s.Cinv);
+    mul_rz(H, -y);
+    H = mul(mul(rz(-x), H), inv(s.B));
+    const Frame G = mul(s.A1inv, H);
+    const Eigen::Vector2d P = G.p.head<2>();
+    const double angP = std::atan2(P.y(), P.x());
+    if (s.k == 2) {
+      const double g1 = angP - std::atan2(s.p2.y(), s.p2.x());
+      const Eigen::Matrix3d X = (rz(g1).R * s.G2.R).transpose() * G.R;
+      double* o = out[nc];
+      o[0] = x;
+      o[1] = g1;
+      o[2] = std::atan2(X(1, 0), X(0, 0));
+      o[3] = y;
+      o[4] = w;
+      res[nc] = P.norm() - std::sqrt(s.p2n2);
+      ++nc;
+      continue;
+    }
+    const Eigen::Vector2d d = s.M2.transpose() * s.p2;
+    const double al = d.dot(s.p3), be = s.p3.x() * d.y() - s.p3.y() * d.x();
+    const double rho = std::hypot(al, be);
+    double kap = 0.5 * (P.squaredNorm() - s.p2n2 - s.p3n2);
+    if (!(rho > 0) || std::abs(kap) > rho * (1 + 1e-9)) continue;  // out of the planar reach
+    kap = std::max(-rho, std::min(rho, kap));
+    const double base = std::atan2(be, al), half = std::acos(kap / rho);
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+      if (sgn == 1 && half == 0) break;
+      const double g2 = base + sgn * half;
+      const Eigen::Vector2d rr = s.p2 + s.M2 * Eigen::Rotation2Dd(g2).toRotationMatrix() * s.p3;
+      const double g1 = angP - std::atan2(rr.y(), rr.x());
+      const Eigen::Matrix3d X = (rz(g1).R * s.G2.R * rz(g2).R * s.G3.R).transpose() * G.R;
+      double* o = out[nc];
+      o[0] = x;
+      o[1] = g1;
+      o[2] = g2;
+      o[3] = std::atan2(X(1, 0), X(0, 0));
+      o[4] = y;
+      o[5] = w;
+      ++nc;
+    }
+  }
+  return nc;
+}
+
+}  // namespace freeswing::ik

@@ -1,0 +1,255 @@
+#include "freeswing/lock_angle/lock_angle_study.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "freeswing/core/error.hpp"
+#include "freeswing/ik/ik.hpp"
+#include "freeswing/core/sampling.hpp"
+#include "freeswing/lock_angle/workspace_occupancy.hpp"
+
+namespace freeswing {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Wrapped angular distance between configurations (rad, Euclidean over joints).
+double config_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double s = 0;
+  for (int i = 0; i < a.size(); ++i) {
+    const double d = std::remainder(a(i) - b(i), 2 * M_PI);
+    s += d * d;
+  }
+  return std::sqrt(s);
+}
+
+void mean_std(const std::vector<double>& v, double& mean, double& sd) {
+  mean = 0;
+  for (double x : v) mean += x;
+  mean /= v.size();
+  sd = 0;
+  if (v.size() > 1) {
+    for (double x : v) sd += (x - mean) * (x - mean);
+    sd = std::sqrt(sd / (v.size() - 1));
+  }
+}
+
+}  // namespace
+
+bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_failure,
+                       const LockAngleOptions& opt, double lo, double hi) {
+  // Step 6: the best angle, ties within noise broken by IKPI, then closeness to q at failure.
+  auto allowed = [&](const LockCandidate& C) { return C.angle >= lo - 1e-12 && C.angle <= hi + 1e-12; };
+  int lead = -1;
+  for (size_t c = 0; c < res.candidates.size(); ++c) {
+    res.candidates[c].tied = false;
+    res.candidates[c].best_ikpi = NAN;
+    res.candidates[c].best_configuration = -1;
+    if (allowed(res.candidates[c]) && (lead < 0 || res.candidates[c].volume > res.candidates[lead].volume))
+      lead = static_cast<int>(c);
+  }
+  if (lead < 0) {
+    res.ok = false;
+    res.best = -1;
+    return false;
+  }
+  const double vmax = res.candidates[lead].volume;
+  std::vector<int> tied;
+  for (size_t c = 0; c < res.candidates.size(); ++c) {
+    auto& C = res.candidates[c];
+    if (!allowed(C)) continue;
+    const double noise = opt.tie_sigma * std::max(C.volume_std, res.candidates[lead].volume_std);
+    C.tied = C.volume >= vmax - noise;
+    if (C.tied) tied.push_back(static_cast<int>(c));
+  }
+  // IKPI normalization from Monte Carlo samples at the tied angles (one range for all, so the
+  // values compare across angles).
+  const int n = robot.n(), locked = res.locked;
+  IndexRangeAccumulator acc;
+  for (int c : tied) {
+    std::vector<double> lq(n, res.candidates[c].angle);
+    const std::int64_t N = std::max<std::int64_t>(1000, opt.ikpi_samples / std::max<size_t>(1, tied.size()));
+    std::vector<double> q(n);
+    for (std::int64_t k = 0; k < N; ++k) {
+      sample_configuration(robot, 1u << locked, lq.data(), opt.seed ^ 0x1C91ull, k, q.data());
+      acc.add(degraded_indices(robot, q.data(), 1u << locked, opt.char_length));
+    }
+  }
+  for (int c : tied)  // the B members themselves widen the ranges, so they stay within [0, 3]
+    for (int s : res.candidates[c].configurations) acc.add(res.set_a[s].indices);
+  res.ikpi_normalization = acc.normalization(KappaScale::Log);
+  int best = -1;
+  double best_u = -INFINITY, best_d = INFINITY;
+  for (int c : tied) {
+    auto& C = res.candidates[c];
+    for (int s : C.configurations) {
+      const double u = ikpi(res.set_a[s].indices, res.ikpi_normalization);
+      const double d = config_distance(res.set_a[s].q, q_failure);
+      if (C.best_configuration < 0 || u > C.best_ikpi + 1e-12 ||
+          (std::abs(u - C.best_ikpi) <= 1e-12 &&
+           d < config_distance(res.set_a[C.best_configuration].q, q_failure))) {
+        C.best_ikpi = u;
+        C.best_configuration = s;
+      }
+      if (u > best_u + 1e-12 || (std::abs(u - best_u) <= 1e-12 && d < best_d)) {
+        best_u = u, best_d = d, best = c;
+      }
+    }
+  }
+  res.best = best;
+  res.best_angle = res.candidates[best].angle;
+  res.best_q = res.set_a[res.candidates[best].best_configuration].q;
+  res.ok = true;
+  return true;
+}
+
+LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& pose,
+                                 const Eigen::VectorXd& q_failure, const LockAngleOptions& opt) {
+  const auto t_start = Clock::now();
+  const int n = robot.n();
+  require(locked >= 0 && locked < n, "failed_joint: out of range");
+  check_pose(pose, "pose");
+  robot.check_q(q_failure, "q_failure");
+  require(std::isfinite(opt.step) && opt.step > 0, "step_deg: must be > 0");
+  require(opt.samples >= 1, "samples: must be >= 1");
+  require(opt.seeds >= 1, "seeds: must be >= 1");
+  require(std::isfinite(opt.cell) && opt.cell > 0, "cell: must be a positive length (m)");
+  require(opt.kappa_max >= 1, "thresholds: the condition number bound must be >= 1");
+  auto progress = [&](const char* s, double f) {
+    if (opt.progress) opt.progress(s, f);
+  };
+
+  LockAngleResult res;
+  res.locked = locked;
+  const Joint& J = robot.joints()[locked];
+  double lo = std::max(J.lower, -M_PI), hi = std::min(J.upper, M_PI);
+  if (opt.has_range) {
+    require(opt.range_lo < opt.range_hi, "range_deg: lower must be below upper");
+    require(opt.range_lo >= J.lower - 1e-12 && opt.range_hi <= J.upper + 1e-12,
+            "range_deg: outside the failed joint's limits");
+    lo = opt.range_lo, hi = opt.range_hi;
+  }
+  const int count = static_cast<int>(std::floor((hi - lo) / opt.step + 1e-9)) + 1;
+  require(count <= 1000000, "step_deg: too small (more than 1e6 angles)");
+  for (int i = 0; i < count; ++i) res.angles.push_back(lo + i * opt.step);
+
+  // Step 1: set A — every IK solution at every swept angle (batched, parallel).
+  progress("inverse kinematics", 0.0);
+  const auto t_ik = Clock::now();
+  std::vector<Frame> poses(count, pose);
+  IkBatch batch;
+  ik_locked_batch(robot, locked, res.angles.data(), poses.data(), count, batch);
+  res.time_ik = since(t_ik);
+  progress("inverse kinematics", 1.0);
+  const int M = batch.size();
+  res.set_a.resize(M);
+#pragma omp parallel for schedule(static)
+  for (int s = 0; s < M; ++s) {
+    LockConfiguration& c = res.set_a[s];
+    c.angle_index = static_cast<int>(batch.index[s]);
+    c.q = Eigen::Map<const Eigen::VectorXd>(batch.q.data() + static_cast<size_t>(s) * n, n);
+    c.indices = degraded_indices(robot, c.q.data(), 1u << locked, opt.char_length);
+    c.in_b = c.indices.manipulability > opt.w_min && c.indices.condition_number < opt.kappa_max &&
+             c.indices.min_singular_value > opt.s_min;
+  }
+  res.set_a_count = M;
+  if (M == 0) {
+    res.message = "pose: the end-effector pose at failure is not reachable with the failed joint "
+                  "locked at any swept angle (set A is empty)";
+    res.time_total = since(t_start);
+    return res;
+  }
+  for (int s = 0; s < M; ++s) {  // the best by each single index, for the empty-B message
+    auto better = [&](int cur, auto key) { return cur < 0 || key(res.set_a[s].indices) > key(res.set_a[cur].indices); };
+    if (better(res.best_by_w, [](const DegradedIndices& x) { return x.manipulability; })) res.best_by_w = s;
+    if (better(res.best_by_kappa, [](const DegradedIndices& x) { return -x.condition_number; })) res.best_by_kappa = s;
+    if (better(res.best_by_s, [](const DegradedIndices& x) { return x.min_singular_value; })) res.best_by_s = s;
+  }
+
+  // Steps 2–3: sets B and C.
+  for (int s = 0; s < M; ++s) {
+    if (!res.set_a[s].in_b) continue;
+    ++res.set_b_count;
+    const int ai = res.set_a[s].angle_index;
+    if (res.candidates.empty() || res.candidates.back().angle != res.angles[ai]) {
+      LockCandidate c;
+      c.angle = res.angles[ai];
+      res.candidates.push_back(c);
+    }
+    res.candidates.back().configurations.push_back(s);
+  }
+  res.set_c_count = static_cast<int>(res.candidates.size());
+  if (res.candidates.empty()) {
+    std::ostringstream m;
+    m << "thresholds: no configuration of set A (" << M << ") passes w > " << opt.w_min
+      << ", kappa < " << opt.kappa_max << ", s > " << opt.s_min << " (set B is empty)";
+    res.message = m.str();
+    res.time_total = since(t_start);
+    return res;
+  }
+
+  // Steps 4–5: Monte Carlo volumes on one common grid, several seeds.
+  const auto t_vol = Clock::now();
+  std::vector<double> cand_angles;
+  for (const auto& c : res.candidates) cand_angles.push_back(c.angle);
+  res.grid = WorkspaceOccupancy::common_grid(robot, locked, cand_angles, opt.cell, opt.seed);
+  std::vector<WorkspaceOccupancy> occ;
+  occ.reserve(opt.seeds);
+  const double cell3 = opt.cell * opt.cell * opt.cell;
+  for (int k = 0; k < opt.seeds; ++k) {
+    occ.emplace_back(robot, locked, cand_angles, res.grid, opt.seed + 1000003ull * k,
+                     opt.memory_cap_bytes / opt.seeds);
+    occ.back().add_samples(opt.samples);
+    progress("workspace volumes", double(k + 1) / opt.seeds);
+  }
+  auto update_volumes = [&]() {
+    for (size_t c = 0; c < res.candidates.size(); ++c) {
+      auto& C = res.candidates[c];
+      C.volumes.clear();
+      for (auto& o : occ) C.volumes.push_back(o.occupied()[c] * cell3);
+      mean_std(C.volumes, C.volume, C.volume_std);
+    }
+  };
+  update_volumes();
+  res.samples = opt.samples;
+  auto leader = [&]() {
+    int b = 0;
+    for (size_t c = 1; c < res.candidates.size(); ++c)
+      if (res.candidates[c].volume > res.candidates[b].volume) b = static_cast<int>(c);
+    return b;
+  };
+  res.convergence.push_back({res.samples, res.candidates[leader()].volume, res.candidates[leader()].angle});
+
+  // Convergence: keep doubling every candidate's samples until the leading volume changes by
+  // less than converge_tol (relative). One forward kinematics per sample serves all candidates
+  // (WorkspaceOccupancy), so growing all of them costs little more than growing one.
+  if (opt.converge) {
+    double prev = res.candidates[leader()].volume;
+    while (res.samples * 2 <= opt.max_samples) {
+      for (auto& o : occ) o.add_samples(res.samples);
+      res.samples *= 2;
+      update_volumes();
+      const int b = leader();
+      res.convergence.push_back({res.samples, res.candidates[b].volume, res.candidates[b].angle});
+      progress("convergence", std::log2(double(res.samples) / opt.samples) /
+                                  std::max(1.0, std::log2(double(opt.max_samples) / opt.samples)));
+      const double cur = res.candidates[b].volume;
+      if (std::abs(cur - prev) <= opt.converge_tol * cur) break;
+      prev = cur;
+    }
+  }
+  res.time_volume = since(t_vol);
+
+  choose_lock_angle(robot, res, q_failure, opt, -INFINITY, INFINITY);
+  res.time_total = since(t_start);
+  return res;
+}
+
+
+}  // namespace freeswing

@@ -1,0 +1,224 @@
+#include "freeswing/pipeline/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "freeswing/core/error.hpp"
+
+namespace freeswing {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+namespace fs = std::filesystem;
+
+struct Reader {
+  std::string file;
+  [[noreturn]] void fail(const std::string& field, const std::string& msg) const {
+    throw InputError(file + ": field '" + field + "': " + msg);
+  }
+  void keys(const YAML::Node& m, const std::set<std::string>& allowed, const std::string& where) const {
+    if (!m.IsMap()) fail(where.empty() ? "(top level)" : where, "expected a map");
+    for (auto it = m.begin(); it != m.end(); ++it) {
+      const std::string k = it->first.as<std::string>();
+      if (!allowed.count(k)) fail(join(where, k), "unknown field");
+    }
+  }
+  static std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+  double num(const YAML::Node& v, const std::string& f) const {
+    if (!v.IsScalar()) fail(f, "expected a number");
+    double x;
+    try {
+      x = v.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(f, "expected a number, got '" + v.Scalar() + "'");
+    }
+    if (!std::isfinite(x)) fail(f, "must be finite");
+    return x;
+  }
+  double positive(const YAML::Node& v, const std::string& f) const {
+    const double x = num(v, f);
+    if (!(x > 0)) fail(f, "must be > 0");
+    return x;
+  }
+  std::int64_t count(const YAML::Node& v, const std::string& f, std::int64_t lo) const {
+    const double x = num(v, f);
+    if (x != std::floor(x) || x < lo || x > 1e12)
+      fail(f, "must be an integer >= " + std::to_string(lo));
+    return static_cast<std::int64_t>(x);
+  }
+  std::string str(const YAML::Node& v, const std::string& f) const {
+    if (!v.IsScalar()) fail(f, "expected a string");
+    return v.as<std::string>();
+  }
+  bool boolean(const YAML::Node& v, const std::string& f) const {
+    try {
+      return v.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(f, "expected true or false");
+    }
+  }
+  std::vector<double> list(const YAML::Node& v, const std::string& f, size_t n = 0) const {
+    if (!v.IsSequence()) fail(f, "expected a list of numbers");
+    if (n && v.size() != n) fail(f, "expected " + std::to_string(n) + " numbers, got " + std::to_string(v.size()));
+    std::vector<double> out;
+    for (size_t i = 0; i < v.size(); ++i) out.push_back(num(v[i], f + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+  Eigen::Vector3d vec3(const YAML::Node& v, const std::string& f) const {
+    auto l = list(v, f, 3);
+    return {l[0], l[1], l[2]};
+  }
+};
+
+std::string one_of(const Reader& R, const YAML::Node& v, const std::string& f,
+                   const std::set<std::string>& allowed) {
+  std::string s = R.str(v, f);
+  if (!allowed.count(s)) {
+    std::string all;
+    for (auto& a : allowed) all += (all.empty() ? "" : ", ") + a;
+    R.fail(f, "'" + s + "' is not one of: " + all);
+  }
+  return s;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::string& data_dir) {
+  Reader R{path};
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path + ": cannot open scenario file");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ": not valid YAML: " + e.what());
+  }
+  Scenario s;
+  s.path = path;
+  R.keys(root, {"name", "description", "robot", "failed_joint", "q_at_failure_deg",
+                "dq_at_failure_deg_s", "seed", "lock_angle", "adjustment", "map", "planning",
+                "trajectory"}, "");
+  for (const char* req : {"robot", "failed_joint", "q_at_failure_deg"})
+    if (!root[req]) R.fail(req, "missing (required)");
+  s.name = root["name"] ? R.str(root["name"], "name") : fs::path(path).stem().string();
+  if (root["description"]) s.description = R.str(root["description"], "description");
+
+  // robot: a path relative to the scenario file, or the name of a packaged robot.
+  const std::string rob = R.str(root["robot"], "robot");
+  fs::path cand = fs::path(path).parent_path() / rob;
+  if (fs::exists(cand)) {
+    s.robot_path = cand.lexically_normal().string();
+  } else if (fs::exists(rob)) {
+    s.robot_path = rob;
+  } else if (!data_dir.empty() && fs::exists(fs::path(data_dir) / "robots" / (rob + ".yaml"))) {
+    s.robot_path = (fs::path(data_dir) / "robots" / (rob + ".yaml")).string();
+  } else {
+    R.fail("robot", "no robot file '" + rob + "' (relative to the scenario, or a packaged robot name)");
+  }
+  s.failed_joint = R.str(root["failed_joint"], "failed_joint");
+  auto q = R.list(root["q_at_failure_deg"], "q_at_failure_deg");
+  s.q_at_failure = Eigen::Map<Eigen::VectorXd>(q.data(), q.size()) * kDeg;
+  s.dq_at_failure = Eigen::VectorXd::Zero(q.size());
+  if (root["dq_at_failure_deg_s"]) {
+    auto dq = R.list(root["dq_at_failure_deg_s"], "dq_at_failure_deg_s", q.size());
+    s.dq_at_failure = Eigen::Map<Eigen::VectorXd>(dq.data(), dq.size()) * kDeg;
+  }
+  if (root["seed"]) s.seed = static_cast<std::uint64_t>(R.count(root["seed"], "seed", 0));
+
+  if (const YAML::Node n = root["lock_angle"]) {
+    R.keys(n, {"step_deg", "range_deg", "thresholds", "samples", "seeds", "cell", "characteristic_length"}, "lock_angle");
+    auto& L = s.lock_angle;
+    if (n["step_deg"]) L.step = R.positive(n["step_deg"], "lock_angle.step_deg") * kDeg;
+    if (n["range_deg"]) {
+      auto r = R.list(n["range_deg"], "lock_angle.range_deg", 2);
+      if (!(r[0] < r[1])) R.fail("lock_angle.range_deg", "lower must be below upper");
+      L.range = std::make_pair(r[0] * kDeg, r[1] * kDeg);
+    }
+    if (const YAML::Node t = n["thresholds"]) {
+      R.keys(t, {"manipulability", "condition_number", "min_singular_value"}, "lock_angle.thresholds");
+      if (t["manipulability"]) L.w_min = R.num(t["manipulability"], "lock_angle.thresholds.manipulability");
+      if (t["condition_number"]) L.kappa_max = R.num(t["condition_number"], "lock_angle.thresholds.condition_number");
+      if (t["min_singular_value"]) L.s_min = R.num(t["min_singular_value"], "lock_angle.thresholds.min_singular_value");
+      if (L.kappa_max < 1) R.fail("lock_angle.thresholds.condition_number", "must be >= 1");
+    }
+    if (n["samples"]) L.samples = R.count(n["samples"], "lock_angle.samples", 1);
+    if (n["seeds"]) L.seeds = static_cast<int>(R.count(n["seeds"], "lock_angle.seeds", 1));
+    if (n["cell"]) L.cell = R.positive(n["cell"], "lock_angle.cell");
+    if (n["characteristic_length"]) L.characteristic_length = R.num(n["characteristic_length"], "lock_angle.characteristic_length");
+  }
+  if (const YAML::Node n = root["adjustment"]) {
+    R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "gravity"}, "adjustment");
+    auto& A = s.adjustment;
+    if (n["controller"]) A.controller = one_of(R, n["controller"], "adjustment.controller", {"pd-shooting", "pfl"});
+    if (n["omega_n"]) A.omega_n = R.positive(n["omega_n"], "adjustment.omega_n");
+    if (n["zeta"]) A.zeta = R.positive(n["zeta"], "adjustment.zeta");
+    if (n["friction"]) {
+      A.friction = R.num(n["friction"], "adjustment.friction");
+      if (*A.friction < 0) R.fail("adjustment.friction", "must be >= 0");
+    }
+    if (n["dt"]) A.dt = R.positive(n["dt"], "adjustment.dt");
+    if (n["t_max"]) A.t_max = R.positive(n["t_max"], "adjustment.t_max");
+    if (n["gravity"]) A.gravity = R.boolean(n["gravity"], "adjustment.gravity");
+  }
+  if (const YAML::Node n = root["map"]) {
+    R.keys(n, {"mode", "cell", "box", "samples", "kappa_scale"}, "map");
+    auto& M = s.map;
+    if (n["mode"]) M.mode = one_of(R, n["mode"], "map.mode", {"fixed-attitude", "fixed-attitude-branch", "monte-carlo"});
+    if (n["cell"]) M.cell = R.positive(n["cell"], "map.cell");
+    if (n["box"]) {
+      auto b = R.list(n["box"], "map.box", 6);
+      for (int a = 0; a < 3; ++a)
+        if (!(b[a] < b[a + 3])) R.fail("map.box", "each max must exceed its min (xmin ymin zmin xmax ymax zmax)");
+      M.box = Eigen::Map<Eigen::Matrix<double, 6, 1>>(b.data());
+    }
+    if (n["samples"]) M.samples = R.count(n["samples"], "map.samples", 1);
+    if (n["kappa_scale"]) M.kappa_scale = one_of(R, n["kappa_scale"], "map.kappa_scale", {"log", "linear"});
+  }
+  if (const YAML::Node n = root["planning"]) {
+    R.keys(n, {"planner", "compare_with", "r", "u_min", "reduce", "tasks"}, "planning");
+    auto& P = s.planning;
+    if (n["planner"]) P.planner = R.str(n["planner"], "planning.planner");
+    if (n["compare_with"]) {
+      if (!n["compare_with"].IsSequence()) R.fail("planning.compare_with", "expected a list of planner names");
+      P.compare_with.clear();
+      for (size_t i = 0; i < n["compare_with"].size(); ++i)
+        P.compare_with.push_back(R.str(n["compare_with"][i], "planning.compare_with[" + std::to_string(i) + "]"));
+    }
+    if (n["r"]) {
+      P.r = R.num(n["r"], "planning.r");
+      if (P.r < 0) R.fail("planning.r", "must be >= 0");
+    }
+    if (n["u_min"]) {
+      P.u_min = R.num(n["u_min"], "planning.u_min");
+      if (P.u_min < 0 || P.u_min > 3) R.fail("planning.u_min", "must be in [0, 3]");
+    }
+    if (n["reduce"]) P.reduce = R.boolean(n["reduce"], "planning.reduce");
+    if (const YAML::Node t = n["tasks"]) {
+      if (!t.IsSequence() || t.size() == 0) R.fail("planning.tasks", "expected a non-empty list of tasks");
+      for (size_t i = 0; i < t.size(); ++i) {
+        const std::string w = "planning.tasks[" + std::to_string(i) + "]";
+        R.keys(t[i], {"name", "start", "goal"}, w);
+        ScenarioTask task;
+        task.name = t[i]["name"] ? R.str(t[i]["name"], w + ".name") : "task" + std::to_string(i + 1);
+        if (!t[i]["goal"]) R.fail(w + ".goal", "missing (required)");
+        task.goal = R.vec3(t[i]["goal"], w + ".goal");
+        if (t[i]["start"]) task.start = R.vec3(t[i]["start"], w + ".start");
+        P.tasks.push_back(task);
+      }
+    }
+  }
+  if (s.planning.tasks.empty()) R.fail("planning.tasks", "missing: at least one task with a goal");
+  if (const YAML::Node n = root["trajectory"]) {
+    R.keys(n, {"ds", "dt", "path_tolerance"}, "trajectory");
+    if (n["ds"]) s.trajectory.ds = R.positive(n["ds"], "trajectory.ds");
+    if (n["dt"]) s.trajectory.dt = R.positive(n["dt"], "trajectory.dt");
+    if (n["path_tolerance"]) s.trajectory.path_tolerance = R.positive(n["path_tolerance"], "trajectory.path_tolerance");
+  }
+  return s;
+}
+
+}  // namespace freeswing

@@ -1,0 +1,260 @@
+#include "freeswing/pipeline/treatment.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "freeswing/core/error.hpp"
+#include "freeswing/dynamics/reduced_model.hpp"
+
+namespace freeswing {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Stopwatch {
+  Clock::time_point t0 = Clock::now();
+  double lap() {
+    const auto t = Clock::now();
+    const double s = std::chrono::duration<double>(t - t0).count();
+    t0 = t;
+    return s;
+  }
+};
+
+Eigen::Vector3d rot_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  Eigen::AngleAxisd aa(A * B.transpose());
+  return aa.angle() * aa.axis();
+}
+
+}  // namespace
+
+TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
+  TreatmentResult R;
+  auto progress = [&](const char* st, double f) {
+    if (topt.progress) topt.progress(st, f);
+  };
+  Stopwatch sw;
+  const Robot robot = Robot::from_file(s.robot_path);
+  R.robot_name = robot.name();
+  const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
+  R.failed = k;
+  if (s.q_at_failure.size() != robot.n())
+    throw InputError(s.path + ": field 'q_at_failure_deg': expected " + std::to_string(robot.n()) +
+                     " angles for robot '" + robot.name() + "', got " + std::to_string(s.q_at_failure.size()));
+  for (int i = 0; i < robot.n(); ++i)
+    if (s.q_at_failure(i) < robot.joints()[i].lower - 1e-9 || s.q_at_failure(i) > robot.joints()[i].upper + 1e-9)
+      throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
+                       " is outside its joint limits");
+  R.pose_at_failure = fk(robot, s.q_at_failure.data());
+
+  // The reduced model first: it says whether the passive joint can be driven at all.
+  const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
+  ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity, s.dq_at_failure);
+  R.active_joint = robot.joints()[model.active_joint()].name;
+  R.axis_relation = to_string(model.axis_relation());
+  PassiveOptions po;
+  po.controller = s.adjustment.controller;
+  if (s.adjustment.omega_n) po.gains.omega_n = *s.adjustment.omega_n;
+  if (s.adjustment.zeta) po.gains.zeta = *s.adjustment.zeta;
+  if (s.adjustment.friction) po.friction = *s.adjustment.friction;
+  po.dt = s.adjustment.dt;
+  po.t_max = s.adjustment.t_max;
+  R.passive_options = po;
+  const double mu = friction_for(model, po);
+
+  // 1. Lock-angle study.
+  LockAngleOptions lo;
+  lo.step = s.lock_angle.step;
+  if (s.lock_angle.range) lo.has_range = true, lo.range_lo = s.lock_angle.range->first, lo.range_hi = s.lock_angle.range->second;
+  lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
+  lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
+  lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
+  lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
+  if (passive_is_cyclic(model)) {
+    // No neighbour can move this joint (SPEC §4's model does not depend on its angle): it coasts
+    // to rest at one angle whatever the active joint does, so that is the only lock angle.
+    const Joint& J = robot.joints()[k];
+    double rest = natural_rest_angle(model, mu);
+    if (rest > J.upper || rest < J.lower) rest = std::remainder(rest, 2 * M_PI);
+    std::ostringstream m;
+    m << R.active_joint << " cannot drive " << robot.joints()[k].name
+      << " (nothing in the reduced model depends on its angle): it coasts to rest at "
+      << rest * 180 / M_PI << " deg, the only possible lock angle";
+    R.lock_note = m.str();
+    if (rest < J.lower || rest > J.upper) {
+      R.status = 3;
+      R.message = "adjustment: " + R.lock_note + ", outside the joint's limits";
+      return R;
+    }
+    lo.has_range = true, lo.range_lo = rest, lo.range_hi = rest + 0.5 * lo.step;
+    // With one possible angle the thresholds cannot select anything: keep every configuration
+    // there (set B = set A) and let the IKPI pick; the summary carries the indices.
+    lo.w_min = -INFINITY, lo.kappa_max = INFINITY, lo.s_min = -INFINITY;
+    R.lock_note += "; thresholds waived (one possible angle), configuration chosen by IKPI";
+  }
+  R.lock = lock_angle_study(robot, k, R.pose_at_failure, s.q_at_failure, lo);
+  R.stage_times.push_back({"lock_angle", sw.lap()});
+  if (!R.lock.ok) {
+    R.status = 3;
+    R.message = R.lock.message + (R.lock_note.empty() ? "" : " (" + R.lock_note + ")");
+    return R;
+  }
+  R.unrestricted_best_angle = R.lock.best_angle;
+
+  // 2. Underactuated adjustment of the passive joint through its active neighbour. If the
+  // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
+  // within the passive joint's reachable settling range) and try once more.
+  progress("underactuated adjustment", 0.0);
+  auto attempt = [&]() -> bool {
+    try {
+      R.passive = adjust_passive(model, R.lock.best_angle, po);
+      return true;
+    } catch (const InputError& e) {
+      R.message = std::string("adjustment: ") + e.what();
+      return false;
+    }
+  };
+  bool adjusted = attempt();
+  if (!adjusted && po.controller == "pd-shooting" && !passive_is_cyclic(model)) {
+    double rlo = INFINITY, rhi = -INFINITY;
+    const Joint& A = robot.joints()[model.active_joint()];
+    for (int i = 0; i <= 48; ++i) {
+      const double qa = model.qa0() - M_PI + i * (2 * M_PI / 48);
+      if (qa < A.lower || qa > A.upper) continue;
+      bool left = false;
+      const double th = settling_angle(model, qa, po, mu, &left);
+      if (std::isfinite(th) && !left) rlo = std::min(rlo, th), rhi = std::max(rhi, th);
+    }
+    const double margin = 0.5 * M_PI / 180;
+    if (rlo < rhi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, rlo + margin, rhi - margin)) {
+      R.reach_lo = rlo, R.reach_hi = rhi;
+      std::ostringstream m;
+      m << "the study's best angle " << R.unrestricted_best_angle * 180 / M_PI
+        << " deg cannot be reached by " << po.controller << " (the passive joint settles only within ["
+        << rlo * 180 / M_PI << ", " << rhi * 180 / M_PI << "] deg); locked at the best reachable angle";
+      R.lock_note = m.str();
+      R.message.clear();
+      adjusted = attempt();
+    }
+  }
+  if (!adjusted) {
+    R.status = 3;
+    R.stage_times.push_back({"underactuated", sw.lap()});
+    return R;
+  }
+  R.stage_times.push_back({"underactuated", sw.lap()});
+  if (!R.passive.settled) {
+    R.status = 3;
+    R.message = "adjustment: the passive joint did not settle at the target within t_max";
+    return R;
+  }
+  R.lock_angle = R.passive.passive_final;
+
+  // 3. Healthy-joint stage: drive to the study's configuration, re-solved at the angle the
+  // brake actually caught (within tol_q of the target), so the end-effector returns to T0.
+  progress("healthy-joint stage", 0.0);
+  Eigen::VectorXd q1 = s.q_at_failure;
+  q1(model.active_joint()) = R.passive.active_final;
+  q1(k) = R.lock_angle;
+  Eigen::VectorXd target = R.lock.best_q;
+  target(k) = R.lock_angle;
+  if (!track_pose(robot, k, target, R.pose_at_failure.p, R.pose_at_failure.R, 1e-12))
+    target = R.lock.best_q, target(k) = R.lock_angle;
+  HealthyOptions ho;
+  ho.gains = po.gains;
+  ho.dt = po.dt;
+  ho.t_max = po.t_max;
+  ho.gravity = gravity;
+  ho.tol_q = 1e-3 * M_PI / 180;  // 0.001°: the end-effector comes back within ~0.2 mm on 10 m arms
+  R.healthy = adjust_healthy(robot, k, R.lock_angle, q1, target, ho);
+  R.q_final = R.healthy.q_reached;
+  R.stage2_final_error = R.healthy.final_error;
+  const Frame Ff = fk(robot, R.q_final.data());
+  R.ee_position_error = (Ff.p - R.pose_at_failure.p).norm();
+  R.ee_attitude_error = rot_error(Ff.R, R.pose_at_failure.R).norm();
+  R.stage_times.push_back({"healthy", sw.lap()});
+
+  // 4. DWWIKP map with the fixed attitude of the pose at failure.
+  MapOptions mo;
+  mo.mode = parse_map_mode(s.map.mode);
+  mo.samples = s.map.samples;
+  mo.seed = s.seed;
+  mo.cell = s.map.cell;
+  if (s.map.box) {
+    mo.has_box = true;
+    mo.box_lo = s.map.box->head<3>();
+    mo.box_hi = s.map.box->tail<3>();
+  }
+  mo.kappa_scale = s.map.kappa_scale == "linear" ? KappaScale::Linear : KappaScale::Log;
+  mo.progress = [&](const char* st, double f) { progress("map", f); (void)st; };
+  // The branch map continues the branch the arm is on after stage 2, where the trajectories start.
+  if (mo.mode == MapMode::FixedAttitudeBranch) mo.branch_start = R.q_final;
+  R.map = build_dwwikp(robot, k, R.lock_angle, R.pose_at_failure.R, mo);
+  R.stage_times.push_back({"map", sw.lap()});
+
+  // 5–6. Planning and the joint trajectory, per task.
+  const PlanMap pm{R.map.grid, R.map.ikpi.data()};
+  TrajectoryOptions to;
+  to.ds = s.trajectory.ds, to.dt = s.trajectory.dt, to.path_tolerance = s.trajectory.path_tolerance;
+  double t_plan = 0, t_traj = 0;
+  for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
+    const ScenarioTask& st = s.planning.tasks[ti];
+    progress("planning", double(ti) / s.planning.tasks.size());
+    TaskResult T;
+    T.name = st.name;
+    T.start = st.start ? *st.start : R.pose_at_failure.p;
+    T.goal = st.goal;
+    PlanRequest req;
+    req.start = T.start, req.goal = T.goal, req.r = s.planning.r, req.u_min = s.planning.u_min;
+    req.seed = s.seed;
+    try {
+      req.reduce = false;
+      T.main_raw = plan(s.planning.planner, pm, req);
+      if (s.planning.reduce && T.main_raw.found) {
+        req.reduce = true;
+        T.main = plan(s.planning.planner, pm, req);
+      } else {
+        T.main = T.main_raw;
+      }
+      req.reduce = false;
+      for (const auto& name : s.planning.compare_with) T.compare.push_back(plan(name, pm, req));
+    } catch (const InputError& e) {
+      // A start or goal the degraded arm cannot use (outside the map, unreachable, below
+      // u_min) is a finding about this failure, not a malformed file: the task is infeasible.
+      T.message = e.what();
+    }
+    t_plan += sw.lap();
+    if (!T.message.empty()) {
+      R.status = 3;
+      R.message = "task '" + T.name + "': " + T.message;
+    } else if (!T.main.found) {
+      T.message = "no path from start to goal above u_min = " + std::to_string(s.planning.u_min);
+      R.status = 3;
+      R.message = "task '" + T.name + "': " + T.message;
+    } else {
+      progress("trajectory", double(ti) / s.planning.tasks.size());
+      // The arm is where stage 2 left it (the pose at failure up to the controller's tolerance,
+      // ee_position_error): the trajectory starts there, with that attitude, and joins the path.
+      std::vector<Eigen::Vector3d> wp = T.main.waypoints;
+      if (st.start) wp.insert(wp.begin(), R.pose_at_failure.p);  // reach the task's start first
+      wp.front() = Ff.p;
+      T.trajectory = joint_trajectory(robot, k, R.q_final, wp, Ff.R, to);
+      T.ok = T.trajectory.ok;
+      if (!T.ok) {
+        T.message = T.trajectory.message;
+        R.status = 3;
+        R.message = "task '" + T.name + "': " + T.message;
+      }
+      t_traj += sw.lap();
+    }
+    R.tasks.push_back(std::move(T));
+  }
+  R.stage_times.push_back({"planning", t_plan});
+  R.stage_times.push_back({"trajectory", t_traj});
+  progress("done", 1.0);
+  return R;
+}
+
+}  // namespace freeswing

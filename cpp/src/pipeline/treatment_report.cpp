@@ -1,0 +1,222 @@
+#include "freeswing/pipeline/treatment_report.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+#include "freeswing/core/json_writer.hpp"
+
+namespace freeswing {
+
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+
+std::vector<double> deg(const Eigen::VectorXd& q) {
+  std::vector<double> v(q.size());
+  for (int i = 0; i < q.size(); ++i) v[i] = q(i) * kDeg;
+  return v;
+}
+
+void write_vec3(JsonWriter& j, const Eigen::Vector3d& p) { j.array(std::vector<double>{p.x(), p.y(), p.z()}); }
+
+void write_plan(JsonWriter& j, const PlanResult& p) {
+  j.begin_object();
+  j.field("planner", p.planner).field("found", p.found).field("status", p.status);
+  j.key("waypoints").begin_array();
+  for (const auto& w : p.waypoints) write_vec3(j, w);
+  j.end_array();
+  j.field("raw_waypoints", static_cast<long long>(p.raw_waypoints));
+  j.field("length_m", p.length_m).field("cost", p.cost).field("min_ikpi", p.min_ikpi);
+  j.field("mean_ikpi", p.mean_ikpi).field("cells_passed", static_cast<long long>(p.cells_passed));
+  j.field("cells_below_u_min", static_cast<long long>(p.cells_below_u_min));
+  j.field("cells_unreachable", static_cast<long long>(p.cells_unreachable));
+  j.field("expansions", static_cast<long long>(p.expansions)).field("time_s", p.time_s);
+  j.end_object();
+}
+
+std::string fmt(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", x);
+  return b;
+}
+
+}  // namespace
+
+std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) {
+  JsonWriter j;
+  j.begin_object();
+  j.field("scenario", s.name).field("robot", r.robot_name);
+  j.field("failed_joint", "J" + std::to_string(r.failed + 1));
+  j.field("status", r.status == 0 ? "done" : "infeasible").field("exit_code", r.status);
+  j.field("message", r.message);
+  j.key("q_at_failure_deg").array(deg(s.q_at_failure));
+  j.key("pose_at_failure").begin_object();
+  j.key("position_m");
+  write_vec3(j, r.pose_at_failure.p);
+  j.key("rotation").begin_array();
+  for (int i = 0; i < 3; ++i) j.array(std::vector<double>{r.pose_at_failure.R(i, 0), r.pose_at_failure.R(i, 1), r.pose_at_failure.R(i, 2)});
+  j.end_array().end_object();
+
+  const LockAngleResult& L = r.lock;
+  j.key("lock_angle").begin_object();
+  j.field("ok", L.ok).field("message", L.message);
+  j.field("set_a_count", L.set_a_count).field("set_b_count", L.set_b_count).field("set_c_count", L.set_c_count);
+  j.field("best_angle_deg", L.best_angle * kDeg);
+  j.field("unrestricted_best_angle_deg", r.unrestricted_best_angle * kDeg);
+  j.field("note", r.lock_note);
+  j.key("reachable_range_deg");
+  if (std::isfinite(r.reach_lo)) j.array(std::vector<double>{r.reach_lo * kDeg, r.reach_hi * kDeg}); else j.null();
+  j.key("best_configuration_deg");
+  if (L.ok) j.array(deg(L.best_q)); else j.null();
+  if (L.ok) {
+    const auto& bi = L.set_a[L.candidates[L.best].best_configuration].indices;
+    j.key("best_indices").begin_object().field("manipulability", bi.manipulability)
+        .field("condition_number", bi.condition_number).field("min_singular_value", bi.min_singular_value).end_object();
+    j.field("best_ikpi", L.candidates[L.best].best_ikpi);
+  }
+  j.key("candidates").begin_array();
+  for (const auto& c : L.candidates)
+    j.begin_object().field("angle_deg", c.angle * kDeg).field("volume_m3", c.volume)
+        .field("volume_std_m3", c.volume_std).field("tied", c.tied).end_object();
+  j.end_array();
+  j.key("grid").begin_object().key("origin");
+  write_vec3(j, L.grid.origin);
+  j.field("cell", L.grid.cell).key("shape").array(std::vector<long long>{L.grid.shape[0], L.grid.shape[1], L.grid.shape[2]});
+  j.end_object();
+  j.field("samples", static_cast<long long>(L.samples));
+  j.end_object();
+
+  if (L.ok) {
+    const PassiveResult& P = r.passive;
+    j.key("adjustment").begin_object();
+    j.field("controller", P.controller).field("active_joint", r.active_joint).field("axis_relation", r.axis_relation);
+    j.field("omega_n", r.passive_options.gains.omega_n).field("zeta", r.passive_options.gains.zeta);
+    j.field("friction", P.friction).field("dt_s", r.passive_options.dt);
+    j.field("settled", P.settled).field("target_deg", L.best_angle * kDeg);
+    j.field("passive_final_deg", P.passive_final * kDeg).field("passive_error_deg", P.passive_error * kDeg);
+    j.field("passive_settle_time_s", P.passive_settle_time).field("active_final_deg", P.active_final * kDeg);
+    j.field("active_settle_time_s", P.active_settle_time).field("peak_active_torque_nm", P.peak_torque);
+    j.field("stage2_settled", r.healthy.settled).field("stage2_settle_time_s", r.healthy.settle_time);
+    j.field("stage2_final_error_deg", r.stage2_final_error * kDeg);
+    j.field("ee_position_error_m", r.ee_position_error).field("ee_attitude_error_rad", r.ee_attitude_error);
+    j.key("final_configuration_deg");
+    if (r.q_final.size()) j.array(deg(r.q_final)); else j.null();
+    j.end_object();
+  }
+  if (r.map.grid.size() > 0) {
+    j.key("map").begin_object();
+    j.field("mode", map_mode_name(r.map.mode)).field("locked_angle_deg", r.lock_angle * kDeg);
+    j.key("origin");
+    write_vec3(j, r.map.grid.origin);
+    j.field("cell", r.map.grid.cell);
+    j.key("shape").array(std::vector<long long>{r.map.grid.shape[0], r.map.grid.shape[1], r.map.grid.shape[2]});
+    j.field("cells", static_cast<long long>(r.map.grid.size()));
+    j.field("reachable_cells", static_cast<long long>(r.map.reachable_cells()));
+    j.field("samples", static_cast<long long>(r.map.samples)).field("coverage_ratio", r.map.coverage_ratio());
+    const auto& N = r.map.normalization;
+    j.key("normalization").begin_object()
+        .key("manipulability").array(std::vector<double>{N.manipulability.lo, N.manipulability.hi})
+        .key("condition_number").array(std::vector<double>{N.condition_number.lo, N.condition_number.hi})
+        .key("min_singular_value").array(std::vector<double>{N.min_singular_value.lo, N.min_singular_value.hi})
+        .field("kappa_scale", N.kappa_scale == KappaScale::Log ? "log" : "linear").end_object();
+    if (r.map.mode == MapMode::FixedAttitudeBranch) {
+      const BranchInfo& B = r.map.branch;
+      const Index3 sc = r.map.grid.unflat(B.start_cell);
+      j.key("branch").begin_object()
+          .key("start_cell").array(std::vector<long long>{sc[0], sc[1], sc[2]})
+          .field("start_distance_deg", B.start_distance * kDeg)
+          .field("start_continued", B.start_continued)
+          .field("max_step_deg", B.max_step * kDeg)
+          .field("rejected_steps", static_cast<long long>(B.rejected_steps))
+          .field("rejected_seams", static_cast<long long>(B.rejected_seams))
+          .end_object();
+    }
+    j.end_object();
+  }
+  j.key("tasks").begin_array();
+  for (const auto& T : r.tasks) {
+    j.begin_object().field("name", T.name).field("ok", T.ok).field("message", T.message);
+    j.key("start");
+    write_vec3(j, T.start);
+    j.key("goal");
+    write_vec3(j, T.goal);
+    j.field("r", s.planning.r).field("u_min", s.planning.u_min).field("reduced", s.planning.reduce);
+    j.key("path");
+    write_plan(j, T.main);
+    j.key("path_unreduced");
+    write_plan(j, T.main_raw);
+    j.key("compare").begin_array();
+    for (const auto& c : T.compare) write_plan(j, c);
+    j.end_array();
+    const Trajectory& X = T.trajectory;
+    j.key("trajectory").begin_object().field("ok", X.ok).field("message", X.message)
+        .field("duration_s", X.duration).field("samples", static_cast<long long>(X.t.size()))
+        .field("max_path_error_m", X.max_path_error).field("path_tolerance_m", s.trajectory.path_tolerance)
+        .field("max_attitude_error_rad", X.max_attitude_error)
+        .field("max_velocity_ratio", X.max_velocity_ratio)
+        .field("max_acceleration_ratio", X.max_acceleration_ratio).end_object();
+    j.end_object();
+  }
+  j.end_array();
+  j.key("stage_times_s").begin_object();
+  double total = 0;
+  for (const auto& [name, t] : r.stage_times) j.field(name, t), total += t;
+  j.field("total", total).end_object();
+  j.end_object();
+  return j.str();
+}
+
+std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentResult& r) {
+  std::vector<CsvFile> out;
+  const int n = robot.n();
+  {
+    std::ostringstream o;
+    o << "angle_deg,volume_m3,volume_std_m3,tied\n";
+    for (const auto& c : r.lock.candidates)
+      o << fmt(c.angle * kDeg) << ',' << fmt(c.volume) << ',' << fmt(c.volume_std) << ',' << (c.tied ? 1 : 0) << '\n';
+    out.push_back({"lock_angle.csv", o.str()});
+  }
+  if (!r.passive.series.t.empty()) {
+    const Series& S = r.passive.series;
+    std::ostringstream o;
+    o << "t_s,active_deg,passive_deg,active_rate_deg_s,passive_rate_deg_s,active_torque_nm\n";
+    for (size_t i = 0; i < S.t.size(); ++i)
+      o << fmt(S.t[i]) << ',' << fmt(S.qa[i] * kDeg) << ',' << fmt(S.qp[i] * kDeg) << ',' << fmt(S.dqa[i] * kDeg)
+        << ',' << fmt(S.dqp[i] * kDeg) << ',' << fmt(S.tau[i]) << '\n';
+    out.push_back({"adjust_passive.csv", o.str()});
+  }
+  if (!r.healthy.t.empty()) {
+    std::ostringstream o;
+    o << "t_s";
+    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_deg";
+    o << '\n';
+    for (size_t m = 0; m < r.healthy.t.size(); ++m) {
+      o << fmt(r.healthy.t[m]);
+      for (int i = 0; i < n; ++i) o << ',' << fmt(r.healthy.Q[m * n + i] * kDeg);
+      o << '\n';
+    }
+    out.push_back({"adjust_healthy.csv", o.str()});
+  }
+  for (const auto& T : r.tasks) {
+    const Trajectory& X = T.trajectory;
+    if (X.t.empty() || X.qd.size() != X.t.size() || X.qdd.size() != X.t.size()) continue;
+    std::ostringstream o;
+    o << "t_s,segment";
+    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_deg";
+    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_rate_deg_s";
+    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_acc_deg_s2";
+    o << ",x_m,y_m,z_m\n";
+    for (size_t m = 0; m < X.t.size(); ++m) {
+      o << fmt(X.t[m]) << ',' << X.segment[m];
+      for (int i = 0; i < n; ++i) o << ',' << fmt(X.q[m](i) * kDeg);
+      for (int i = 0; i < n; ++i) o << ',' << fmt(X.qd[m](i) * kDeg);
+      for (int i = 0; i < n; ++i) o << ',' << fmt(X.qdd[m](i) * kDeg);
+      const Eigen::Vector3d p = position(robot, X.q[m].data());
+      o << ',' << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z()) << '\n';
+    }
+    out.push_back({"trajectory_" + T.name + ".csv", o.str()});
+  }
+  return out;
+}
+
+}  // namespace freeswing

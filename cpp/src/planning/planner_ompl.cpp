@@ -1,0 +1,172 @@
+// OMPL planners on the DWWIKP map, in R³ (SPEC §7, past the paper): a state is valid iff its cell
+// has U >= u_min, a motion is valid iff every cell its segment crosses is (exact voxel traversal,
+// no sampling resolution), and the objective is ∫ (1 + r/U) ds, integrated exactly over the
+// traversed cells. Any ompl::base::PlannerAllocator can be wrapped (see planner_registry.cpp).
+#ifdef FREESWING_HAVE_OMPL
+#include "detail/planner_ompl.hpp"
+
+#include <ompl/base/Goal.h>
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/OptimizationObjective.h>
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include "freeswing/planning/voxel_traversal.hpp"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace freeswing {
+
+namespace {
+
+Eigen::Vector3d vec(const ob::State* s) {
+  const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+  return {v->values[0], v->values[1], v->values[2]};
+}
+
+class VoxelMotionValidator : public ob::MotionValidator {
+ public:
+  VoxelMotionValidator(const ob::SpaceInformationPtr& si, const PlanMap& m, float lo)
+      : ob::MotionValidator(si), m_(m), lo_(lo) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    return segment_passable(m_.grid, m_.u, lo_, vec(s1), vec(s2));
+  }
+  // Also reports the last valid state: just before the first impassable cell the segment enters.
+  bool checkMotion(const ob::State* s1, const ob::State* s2,
+                   std::pair<ob::State*, double>& last_valid) const override {
+    double t_bad = 0;
+    const bool ok = traverse_segment(m_.grid, vec(s1), vec(s2),
+                                     [&](const Index3&, std::int64_t f, double t0, double) {
+                                       t_bad = t0;
+                                       return m_.u[f] >= lo_;
+                                     });
+    if (!ok) {
+      const double t = std::max(0.0, t_bad - 1e-9);
+      if (last_valid.first) si_->getStateSpace()->interpolate(s1, s2, t, last_valid.first);
+      last_valid.second = t;
+    }
+    return ok;
+  }
+
+ private:
+  PlanMap m_;
+  float lo_;
+};
+
+class IkpiObjective : public ob::OptimizationObjective {
+ public:
+  IkpiObjective(const ob::SpaceInformationPtr& si, const PlanMap& m, double r, float lo, double u_max)
+      : ob::OptimizationObjective(si), m_(m), r_(r), lo_(lo), rate_min_(1.0 + r / u_max) {
+    description_ = "integral of (1 + r/U) ds over the voxel traversal";
+    setCostThreshold(ob::Cost(0.0));  // never satisfied: optimize for the whole time limit
+    setCostToGoHeuristic([this](const ob::State* s, const ob::Goal* goal) {
+      const auto* region = goal->as<ob::GoalRegion>();
+      return ob::Cost(std::max(0.0, region->distanceGoal(s)) * rate_min_);
+    });
+  }
+  ob::Cost stateCost(const ob::State*) const override { return identityCost(); }
+  ob::Cost motionCost(const ob::State* s1, const ob::State* s2) const override {
+    const Eigen::Vector3d a = vec(s1), b = vec(s2);
+    const double len = (b - a).norm();
+    double c = 0;
+    const bool ok = traverse_segment(m_.grid, a, b, [&](const Index3&, std::int64_t f, double t0, double t1) {
+      const float u = m_.u[f];
+      if (!(u >= lo_)) return false;
+      c += (t1 - t0) * len * (1.0 + r_ / u);
+      return true;
+    });
+    return ok ? ob::Cost(c) : infiniteCost();
+  }
+  ob::Cost motionCostHeuristic(const ob::State* s1, const ob::State* s2) const override {
+    return ob::Cost((vec(s2) - vec(s1)).norm() * rate_min_);  // admissible: U <= U_max
+  }
+
+ private:
+  PlanMap m_;
+  double r_;
+  float lo_;
+  double rate_min_;
+};
+
+class OmplPlanner : public Planner {
+ public:
+  explicit OmplPlanner(ob::PlannerAllocator alloc) : alloc_(std::move(alloc)) {}
+  bool constrained() const override { return true; }
+  PlannerOutput solve(const PlanMap& m, const PlanRequest& q, float lo) override {
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    seed_once(q.seed);
+    const GridSpec& g = m.grid;
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    ob::RealVectorBounds bounds(3);
+    const Eigen::Vector3d hi = g.max_corner();
+    for (int a = 0; a < 3; ++a) {
+      bounds.setLow(a, g.origin(a));
+      bounds.setHigh(a, hi(a));
+    }
+    space->setBounds(bounds);
+    og::SimpleSetup ss(space);
+    const ob::SpaceInformationPtr si = ss.getSpaceInformation();
+    ss.setStateValidityChecker([&m, lo](const ob::State* s) {
+      Index3 i;
+      return m.grid.locate(vec(s), i) && m.u[m.grid.flat(i)] >= lo;
+    });
+    si->setMotionValidator(std::make_shared<VoxelMotionValidator>(si, m, lo));
+    float u_max = 0.f;
+    for (std::int64_t f = 0, n = g.size(); f < n; ++f)
+      if (m.u[f] >= lo) u_max = std::max(u_max, m.u[f]);
+    auto obj = std::make_shared<IkpiObjective>(si, m, q.r, lo, std::max(u_max, lo));
+    ss.setOptimizationObjective(obj);
+    ob::ScopedState<> start(space), goal(space);
+    for (int a = 0; a < 3; ++a) {
+      start[a] = q.start(a);
+      goal[a] = q.goal(a);
+    }
+    ss.setStartAndGoalStates(start, goal);
+    ob::PlannerPtr planner = alloc_(si);
+    ss.setPlanner(planner);
+    ss.setup();
+    const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(q.time_limit));
+
+    PlannerOutput out;
+    ob::PlannerData pd(si);
+    planner->getPlannerData(pd);
+    out.expansions = pd.numVertices();
+    out.found = ss.haveExactSolutionPath();
+    out.status = out.found ? "exact solution" : "no path within the time limit (" + status.asString() + ")";
+    if (out.found) {
+      const og::PathGeometric& path = ss.getSolutionPath();
+      for (std::size_t k = 0; k < path.getStateCount(); ++k) out.waypoints.push_back(vec(path.getState(k)));
+      out.search_cost = path.cost(obj).value();
+    }
+    return out;
+  }
+
+ private:
+  // OMPL seeds every generator from one global seed that can only be set before the first one
+  // exists: the seed takes effect for the first OMPL run of the process only.
+  static void seed_once(std::uint64_t seed) {
+    static std::once_flag once;
+    std::call_once(once, [seed] { ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed + 1)); });
+  }
+  ob::PlannerAllocator alloc_;
+};
+
+}  // namespace
+
+std::unique_ptr<Planner> make_ompl_planner(ob::PlannerAllocator alloc) {
+  return std::make_unique<OmplPlanner>(std::move(alloc));
+}
+
+}  // namespace freeswing
+#endif  // FREESWING_HAVE_OMPL

@@ -1,0 +1,43 @@
+// Flight-style (issue 8): after start-up, the control loop allocates nothing — the heap
+// allocations of a whole adjustment do not grow with the number of control steps.
+#include <gtest/gtest.h>
+
+#include "alloc_counter.hpp"
+#include "freeswing/pipeline/scenario.hpp"
+#include "freeswing/dynamics/underactuated.hpp"
+#include "test_helpers.hpp"
+
+using namespace freeswing;
+
+namespace {
+
+long allocations_of_adjustment(const std::string& controller, double dt) {
+  const Scenario s = load_scenario(test::data("scenarios/paper_j2.yaml"));
+  const Robot robot = Robot::from_file(s.robot_path);
+  ReducedModel model(robot, 1, s.q_at_failure, ActiveSide::Front, Eigen::Vector3d::Zero(), s.dq_at_failure);
+  PassiveOptions o;
+  o.controller = controller;
+  o.dt = dt;
+  long n;
+  PassiveResult r;
+  {
+    test::CountAllocs count;
+    r = adjust_passive(model, 92.0 * M_PI / 180, o);
+    n = count.count();
+  }
+  EXPECT_TRUE(r.settled) << controller << " dt " << dt;
+  return n;
+}
+
+}  // namespace
+
+TEST(ControlLoop, AllocationsDoNotGrowWithSteps) {
+  for (const char* ctl : {"pfl"}) {
+    const long a = allocations_of_adjustment(ctl, 1e-3);
+    const long b = allocations_of_adjustment(ctl, 0.5e-3);  // twice the control steps
+    // Thousands more steps, at most a couple more allocations (start-up differs by the
+    // duration-dependent buffer sizes): nothing is allocated per control step.
+    EXPECT_LE(std::abs(b - a), 2) << ctl;
+    EXPECT_LT(a, 100) << ctl;  // start-up only: buffers reserved once
+  }
+}
