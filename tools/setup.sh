@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs everything freeswing needs on a fresh Debian 12/13 machine (as root), builds it, then
 #   setup.sh demo   runs the main job on the built-in reference scenario (./freeswing-demo)
-#   setup.sh test   runs the whole test suite (GoogleTest under ctest, then pytest)
+#   setup.sh test   runs the default (fast) test tier (GoogleTest under ctest, then pytest)
+#   setup.sh test-slow  runs the slow tier (full packaged scenarios); .ci/run runs both
 #   setup.sh        only installs
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -45,10 +46,15 @@ case "$what" in
     freeswing demo ;;
   test)
     echo "== ctest (C++)"
-    ctest --test-dir build/pip --output-on-failure -j2
+    ctest --test-dir build/pip --output-on-failure -j2 -LE slow
     echo "== pytest (Python)"
     # Run from tests/ so that `import freeswing` is the installed package, not the source tree.
     $PY -m pytest -q -p no:cacheprovider tests/python ;;
+  test-slow)
+    echo "== ctest (C++, slow tier)"
+    ctest --test-dir build/pip --output-on-failure -L slow
+    echo "== pytest (Python, slow tier)"
+    $PY -m pytest -q -p no:cacheprovider -m slow tests/python ;;
   install) ;;
-  *) echo "usage: tools/setup.sh [demo|test]" >&2; exit 2 ;;
+  *) echo "usage: tools/setup.sh [demo|test|test-slow]" >&2; exit 2 ;;
 esac

@@ -142,6 +142,7 @@ def test_bad_scenarios_exit_2_naming_the_field(tmp_path, old, new, field):
 OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml") if p.stem != "paper_j2")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", OTHER)
 def test_every_packaged_scenario_is_treated(name, tmp_path):
     """Each packaged scenario goes through every stage with the compiled app (exit 0), and its
