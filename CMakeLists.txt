@@ -26,6 +26,8 @@ find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(ompl QUIET)
+find_package(fcl REQUIRED)      # collision checking (cpp/src/collision)
+find_package(assimp REQUIRED)   # mesh files of URDF links and obstacles
 
 if(TARGET yaml-cpp::yaml-cpp)
   set(FREESWING_YAML yaml-cpp::yaml-cpp)
@@ -42,6 +44,12 @@ target_include_directories(freeswing_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cp
 find_library(OROCOS_KDL_LIB NAMES orocos-kdl HINTS ${orocos_kdl_LIBRARY_DIRS})
 target_link_libraries(freeswing_core PUBLIC Eigen3::Eigen ${OROCOS_KDL_LIB} ${urdfdom_LIBRARIES}
   ${FREESWING_YAML} OpenMP::OpenMP_CXX)
+target_link_libraries(freeswing_core PRIVATE fcl)
+if(TARGET assimp::assimp)
+  target_link_libraries(freeswing_core PRIVATE assimp::assimp)
+else()
+  target_link_libraries(freeswing_core PRIVATE ${ASSIMP_LIBRARIES})
+endif()
 if(ompl_FOUND OR OMPL_FOUND)
   target_include_directories(freeswing_core PUBLIC ${OMPL_INCLUDE_DIRS})
   target_link_libraries(freeswing_core PUBLIC ${OMPL_LIBRARIES})

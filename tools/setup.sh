@@ -12,7 +12,7 @@ export DEBIAN_FRONTEND=noninteractive
 SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 APT_PKGS="build-essential git python3 python3-dev python3-venv python3-pip
   libeigen3-dev liborocos-kdl-dev libompl-dev libboost-serialization-dev libboost-filesystem-dev
-  libboost-system-dev liburdfdom-dev libgtest-dev libyaml-cpp-dev"
+  libboost-system-dev liburdfdom-dev libgtest-dev libyaml-cpp-dev libfcl-dev libassimp-dev"
 missing=$(dpkg-query -W -f='${Package} ${Status}\n' $APT_PKGS 2>/dev/null | grep -v "install ok installed" | cut -d' ' -f1 || true)
 # dpkg-query prints nothing for unknown packages: compare counts too.
 known=$(dpkg-query -W -f='${Package}\n' $APT_PKGS 2>/dev/null | wc -l || true)

@@ -6,6 +6,7 @@
 #include "arrays.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "bindings.hpp"
+#include "py_collision_world.hpp"
 
 namespace freeswing::py {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
@@ -110,7 +111,8 @@ void bind_dwwikp(pybind11::module_& m) {
          const Eigen::Matrix3d& attitude, const std::string& mode, std::int64_t samples,
          std::uint64_t seed, double cell, const pyb::object& box, const pyb::object& ranges,
          const std::string& kappa_scale, double characteristic_length, double memory_cap_mb,
-         const pyb::object& progress, const pyb::object& branch_start, double branch_max_step) {
+         const pyb::object& progress, const pyb::object& branch_start, double branch_max_step,
+         const pyb::object& collision) {
         const JointMask mask = parse_locked(r, failed_joint, "failed_joint");
         require(mask && !(mask & (mask - 1)), "failed_joint: exactly one joint");
         MapOptions o;
@@ -139,6 +141,12 @@ void bind_dwwikp(pybind11::module_& m) {
           o.branch_start = Eigen::Map<const Eigen::VectorXd>(b.data(), b.size());
         }
         o.branch_max_step = branch_max_step;
+        if (!collision.is_none()) {
+          const PyWorld& w = pyb::cast<const PyWorld&>(collision);
+          require(w.robot->n() == r.n() && w.robot->name() == r.name(),
+                  "collision: a CollisionWorld of another robot ('" + w.robot->name() + "')");
+          o.collision = w.world.get();
+        }
         if (!progress.is_none()) {
           o.progress = [progress](const char* stage, double f) {
             pyb::gil_scoped_acquire gil;
@@ -167,6 +175,7 @@ void bind_dwwikp(pybind11::module_& m) {
         d["sample_hi"] = map.sample_hi;
         d["coverage_ratio"] = map.coverage_ratio();
         d["reachable_cells"] = map.reachable_cells();
+        if (!map.collision.empty()) d["collision"] = grid_array(map.collision, map.grid);
         if (map.mode == MapMode::FixedAttitudeBranch) {
           pyb::array_t<float> bq({map.grid.shape[0], map.grid.shape[1], map.grid.shape[2],
                                   static_cast<pyb::ssize_t>(map.joints)});
@@ -189,5 +198,6 @@ void bind_dwwikp(pybind11::module_& m) {
       pyb::arg("kappa_scale") = "log", pyb::arg("characteristic_length") = 0.0,
       pyb::arg("memory_cap_mb") = 2048.0, pyb::arg("progress") = pyb::none(),
       pyb::arg("branch_start") = pyb::none(), pyb::arg("branch_max_step") = 0.0,
+      pyb::arg("collision") = pyb::none(),
       "The DWWIKP grid (SPEC §6) as a dict of layers and metadata; see freeswing.build_map.");
 }

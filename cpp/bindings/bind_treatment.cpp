@@ -47,6 +47,7 @@ void bind_treatment(pybind11::module_& m) {
           mp["manipulability"] = grid_array(R.map.manipulability, R.map.grid);
           mp["condition_number"] = grid_array(R.map.condition_number, R.map.grid);
           mp["min_singular_value"] = grid_array(R.map.min_singular_value, R.map.grid);
+          if (!R.map.collision.empty()) mp["collision"] = grid_array(R.map.collision, R.map.grid);
           // fixed-attitude-branch: one layer per joint, the cell's branch configuration (rad).
           const int nj = R.map.joints;
           for (int i = 0; i < nj && !R.map.branch_q.empty(); ++i) {

@@ -9,22 +9,22 @@ convention: standard
 joints:
   - {offset_deg: 0, d: 0.5, a: 0.0, alpha_deg: 90, limits_deg: [-180, 180],
      max_velocity_deg_s: 4, max_acceleration_deg_s2: 2,
-     mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854]}
+     mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854], collision: {radius: 0.2}}
   - {offset_deg: 0, d: 0.5, a: 0.0, alpha_deg: 90, limits_deg: [-180, 180],
      max_velocity_deg_s: 4, max_acceleration_deg_s2: 2,
-     mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854]}
+     mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854], collision: {radius: 0.2}}
   - {offset_deg: 0, d: 0.0, a: 5.0, alpha_deg: 0, limits_deg: [-180, 180],
      max_velocity_deg_s: 4, max_acceleration_deg_s2: 2,
-     mass: 70.0, com: [-2.5, 0, 0], inertia: [0.0875, 145.8333, 145.8333]}
+     mass: 70.0, com: [-2.5, 0, 0], inertia: [0.0875, 145.8333, 145.8333], collision: {radius: 0.2}}
   - {offset_deg: 0, d: 0.0, a: 5.0, alpha_deg: 0, limits_deg: [-180, 180],
      max_velocity_deg_s: 4, max_acceleration_deg_s2: 2,
-     mass: 70.0, com: [-2.5, 0, 0], inertia: [0.0875, 145.8333, 145.8333]}
+     mass: 70.0, com: [-2.5, 0, 0], inertia: [0.0875, 145.8333, 145.8333], collision: {radius: 0.2}}
   - {offset_deg: 0, d: 0.5, a: 0.0, alpha_deg: 90, limits_deg: [-180, 180],
      max_velocity_deg_s: 4, max_acceleration_deg_s2: 2,
-     mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854]}
+     mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854], collision: {radius: 0.2}}
   - {offset_deg: 0, d: 0.5, a: 0.0, alpha_deg: 90, limits_deg: [-180, 180],
      max_velocity_deg_s: 4, max_acceleration_deg_s2: 2,
-     mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854]}
+     mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854], collision: {radius: 0.2}}
   - {offset_deg: 0, d: 0.6, a: 0.0, alpha_deg: 0, limits_deg: [-180, 180],
      max_velocity_deg_s: 4, max_acceleration_deg_s2: 2,
-     mass: 42.5, com: [0, 0, -0.3], inertia: [1.2750, 1.2750, 0.0531]}
+     mass: 42.5, com: [0, 0, -0.3], inertia: [1.2750, 1.2750, 0.0531], collision: {radius: 0.2}}

@@ -106,7 +106,7 @@ def branch_configurations(m: VoxelMap) -> np.ndarray:
 def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-attitude",
               box=None, cell=0.5, samples=200_000, seed=0, ranges=None, kappa_scale="log",
               characteristic_length=0.0, memory_cap_mb=2048.0, progress=None, branch_start=None,
-              branch_max_step=0.0) -> VoxelMap:
+              branch_max_step=0.0, collision=None) -> VoxelMap:
     """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
     (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
     samples in the cell, or IK solutions at its centre) and the three indices (float32) of the
@@ -131,6 +131,10 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         branch) and ``meta["branch"]``.
     branch_max_step: largest joint difference (rad, max over joints) between the branch
         solutions of neighbouring cells; 0 = the default (50° per metre of cell, 25° at 0.5 m).
+    collision: a ``CollisionWorld`` (``freeswing.collision_world``) or None. A configuration
+        that collides makes no cell reachable (monte-carlo: the sample is dropped;
+        fixed-attitude: the IK solution; branch: the branch does not enter the cell); the map
+        then has an int32 layer ``collision`` counting what was dropped per cell.
     """
     if mode not in MODES:
         raise ValueError(f"mode: expected one of {MODES}, got {mode!r}")
@@ -159,7 +163,7 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
                                None if box is None else [float(x) for x in box],
                                None if ranges is None else dict(ranges), kappa_scale,
                                float(characteristic_length), float(memory_cap_mb), cb,
-                               branch_start, float(branch_max_step))
+                               branch_start, float(branch_max_step), collision)
     finally:
         if shown is not None:
             shown.close()
@@ -188,7 +192,9 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         "pose": None if pose is None else pose.tolist(),
         "q_deg": None if q is None else np.degrees(q).tolist(),
     }
-    layers = {name: d[name] for name in ("ikpi", "count", *INDEX_KEYS)}
+    layers = {name: d[name] for name in ("ikpi", "count", *INDEX_KEYS, "collision") if name in d}
+    if "collision" in d:
+        meta["collision_cells"] = int(np.sum((d["collision"] > 0) & np.isnan(d["ikpi"])))
     if "branch_q" in d:
         bq = d["branch_q"]
         layers.update({f"branch_q{i + 1}": bq[..., i].copy() for i in range(bq.shape[-1])})

@@ -43,8 +43,8 @@ def treat(scenario, out_dir, progress=None, figures: bool = True) -> dict:
         m = res["map"]
         vmap = VoxelMap(origin=m["origin"], cell=m["cell"],
                         layers={k: m[k] for k in ("ikpi", "count", "manipulability", "condition_number",
-                                                  "min_singular_value") + tuple(
-                                                      k for k in m if k.startswith("branch_q"))},
+                                                  "min_singular_value", "collision") + tuple(
+                                                      k for k in m if k.startswith("branch_q")) if k in m},
                         meta={"robot": summary["robot"], "failed_joint": summary["failed_joint"],
                               **{k: v for k, v in summary["map"].items() if k not in ("origin", "cell", "shape")}})
         vmap.save(out / "map.npz")

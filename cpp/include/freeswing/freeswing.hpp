@@ -10,6 +10,8 @@
 #include "freeswing/core/robot.hpp"
 #include "freeswing/core/sampling.hpp"
 #include "freeswing/core/singular_values.hpp"
+#include "freeswing/collision/collision_world.hpp"
+#include "freeswing/collision/shapes.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/ik/locked_arm.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"

@@ -52,6 +52,29 @@ Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isomet
             who + ": link inertia violates the triangle inequality (not a physical body)");
   }
   build_chain();
+  set_geometry({});
+}
+
+void Robot::set_geometry(RobotGeometry g) {
+  const size_t B = joints_.size() + 1;
+  require(g.bodies.size() <= B && g.names.size() <= B && g.aliases.size() <= B,
+          "robot '" + name_ + "': collision geometry for more bodies than the chain has");
+  g.bodies.resize(B);
+  g.aliases.resize(B);
+  for (size_t i = g.names.size(); i < B; ++i) g.names.push_back("L" + std::to_string(i));
+  for (size_t i = 0; i < B; ++i)
+    for (const Shape& s : g.bodies[i]) {
+      const std::string who = "robot '" + name_ + "', link " + g.names[i] + ": collision " + s.kind_name();
+      require(s.pose.matrix().allFinite(), who + ": pose is not finite");
+      require(std::isfinite(s.radius) && s.radius >= 0 && std::isfinite(s.length) && s.length >= 0 &&
+                  s.size.allFinite() && (s.size.array() >= 0).all(),
+              who + ": sizes must be finite and >= 0");
+    }
+  for (auto& [a, b] : g.allowed) {
+    require(a >= 0 && b >= 0 && a < int(B) && b < int(B), "robot '" + name_ + "': allowed collision pair out of range");
+    if (a > b) std::swap(a, b);
+  }
+  geometry_ = std::move(g);
 }
 
 void Robot::build_chain() {

@@ -5,6 +5,7 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -52,6 +53,61 @@ LinkInertia from_kdl(const KDL::RigidBodyInertia& rb) {
   return L;
 }
 
+// A mesh's file: "package://pkg/rest" is looked up as <ancestor>/rest or <ancestor>/pkg/rest for
+// the ancestors of the URDF's folder; "file://" is a path; anything else is relative to the URDF.
+std::string mesh_path(const std::string& uri, const std::string& source) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(source).parent_path();
+  const std::string pkg = "package://", file = "file://";
+  if (uri.rfind(file, 0) == 0) return uri.substr(file.size());
+  if (uri.rfind(pkg, 0) == 0) {
+    const std::string r = uri.substr(pkg.size());
+    const size_t slash = r.find('/');
+    const std::string name = r.substr(0, slash), rest = slash == std::string::npos ? "" : r.substr(slash + 1);
+    for (fs::path a = fs::absolute(dir.empty() ? fs::path(".") : dir); ; a = a.parent_path()) {
+      if (fs::exists(a / rest)) return (a / rest).string();
+      if (fs::exists(a / name / rest)) return (a / name / rest).string();
+      if (a == a.parent_path()) break;
+    }
+    return rest;  // reported as missing by the mesh loader
+  }
+  return fs::path(uri).is_absolute() || dir.empty() ? uri : (dir / uri).string();
+}
+
+// The link's <collision> elements as shapes in the frame `frame_from_link` maps from.
+void link_collisions(const urdf::Link& link, const Eigen::Isometry3d& frame_from_link,
+                     const std::string& source, std::vector<Shape>& out) {
+  for (const auto& col : link.collision_array) {
+    if (!col || !col->geometry) continue;
+    const Eigen::Isometry3d T = frame_from_link * to_iso(col->origin);
+    const std::string what = source + ": link '" + link.name + "': <collision>";
+    switch (col->geometry->type) {
+      case urdf::Geometry::SPHERE: {
+        const auto& g = static_cast<const urdf::Sphere&>(*col->geometry);
+        Shape sh = Shape::sphere(g.radius, Eigen::Vector3d::Zero());
+        sh.pose = T;
+        out.push_back(sh);
+        break;
+      }
+      case urdf::Geometry::BOX: {
+        const auto& g = static_cast<const urdf::Box&>(*col->geometry);
+        out.push_back(Shape::box({g.dim.x, g.dim.y, g.dim.z}, T));
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& g = static_cast<const urdf::Cylinder&>(*col->geometry);
+        out.push_back(Shape::cylinder(g.radius, g.length, T));
+        break;
+      }
+      case urdf::Geometry::MESH: {
+        const auto& g = static_cast<const urdf::Mesh&>(*col->geometry);
+        out.push_back(Shape::mesh(mesh_path(g.filename, source), {g.scale.x, g.scale.y, g.scale.z}, T, what));
+        break;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Robot Robot::from_urdf_string(const std::string& xml, const std::string& source) {
@@ -68,6 +124,10 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source)
   // the base before the first joint). `inertia`: the moving body being accumulated.
   Eigen::Isometry3d pending = Eigen::Isometry3d::Identity();
   KDL::RigidBodyInertia inertia = KDL::RigidBodyInertia::Zero();
+  RobotGeometry geom;  // body 0: links before the first joint; body i: links joint i moves
+  geom.bodies.emplace_back();
+  geom.names.push_back(link->name);
+  geom.aliases.emplace_back();
   auto close_body = [&]() {
     if (joints.empty()) return;
     Eigen::Isometry3d body_from_after = body.back().inverse();
@@ -75,6 +135,8 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source)
   };
   while (true) {
     if (!joints.empty()) inertia = inertia + link_inertia(*link, pending);
+    link_collisions(*link, pending, source, geom.bodies.back());
+    if (link->name != geom.names.back()) geom.aliases.back().push_back(link->name);
     if (link->child_joints.empty()) break;
     if (link->child_joints.size() > 1)
       throw InputError(source + ": link '" + link->name +
@@ -118,6 +180,9 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source)
       links.emplace_back();
       pending = Ra.inverse();
       inertia = KDL::RigidBodyInertia::Zero();
+      geom.bodies.emplace_back();
+      geom.names.push_back(j.child_link_name);
+      geom.aliases.emplace_back();
     } else {
       throw InputError(source + ": joint '" + j.name +
                        "': only revolute, continuous and fixed joints are supported");
@@ -128,7 +193,9 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source)
   if (joints.empty()) throw InputError(source + ": URDF has no revolute joints");
   close_body();
   after.back() = pending;  // tool frame = the leaf link's frame
-  return Robot(model->getName(), P0, after, body, links, joints);
+  Robot robot(model->getName(), P0, after, body, links, joints);
+  robot.set_geometry(std::move(geom));
+  return robot;
 }
 
 Robot Robot::from_urdf(const std::string& path) {

@@ -7,7 +7,9 @@
 //   joints:
 //     - {offset_deg: 0, d: 0.5, a: 0, alpha_deg: 90, limits_deg: [-180, 180],
 //        max_velocity_deg_s: 4, max_acceleration_deg_s2: 1, max_torque_nm: 2332,
-//        mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854]}
+//        mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854],
+//        collision: {radius: 0.2}}      # optional: a capsule from DH frame i-1 to frame i
+//   allowed_collisions: [[L1, L3]]     # optional: link pairs never checked against each other
 //
 // Angles take a `_deg` key or the plain key in radians. inertia: [ixx, iyy, izz] (diagonal),
 // [ixx, iyy, izz, ixy, ixz, iyz] or a 3×3 list, about the COM in DH frame i.
@@ -138,8 +140,8 @@ Robot Robot::from_yaml(const std::string& path) {
     throw InputError(path + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) throw InputError(path + ": expected a YAML map at the top level");
-  check_keys(root, {"name", "convention", "base", "tool", "joints", "description", "source"}, c,
-             "");
+  check_keys(root, {"name", "convention", "base", "tool", "joints", "description", "source",
+                    "allowed_collisions"}, c, "");
   const std::string name = root["name"] ? root["name"].as<std::string>() : "robot";
   std::string conv = root["convention"] ? root["convention"].as<std::string>() : "standard";
   if (conv != "standard" && conv != "modified")
@@ -156,6 +158,7 @@ Robot Robot::from_yaml(const std::string& path) {
   std::vector<Joint> joints(n);
   std::vector<LinkInertia> links(n);
   std::vector<double> off(n, 0.0), d(n, 0.0), a(n, 0.0), al(n, 0.0);
+  std::vector<double> radius(n, -1.0);  // capsule radius per link, < 0 = none
   for (int i = 0; i < n; ++i) {
     const YAML::Node j = js[i];
     const std::string w = "joints[" + std::to_string(i) + "] (J" + std::to_string(i + 1) + ").";
@@ -163,7 +166,7 @@ Robot Robot::from_yaml(const std::string& path) {
     check_keys(j,
                {"name", "offset", "offset_deg", "d", "a", "alpha", "alpha_deg", "limits",
                 "limits_deg", "max_velocity", "max_velocity_deg_s", "max_acceleration",
-                "max_acceleration_deg_s2", "max_torque_nm", "mass", "com", "inertia"},
+                "max_acceleration_deg_s2", "max_torque_nm", "mass", "com", "inertia", "collision"},
                c, w);
     joints[i].name = "J" + std::to_string(i + 1);
     if (j["name"]) joints[i].label = j["name"].as<std::string>();
@@ -197,6 +200,13 @@ Robot Robot::from_yaml(const std::string& path) {
     }
     if (j["com"]) links[i].com = as_vec3(j["com"], c, w + "com");
     if (j["inertia"]) links[i].inertia = inertia(j["inertia"], c, w + "inertia");
+    if (const YAML::Node col = j["collision"]) {
+      if (!col.IsMap()) c.fail(w + "collision", "expected a map {radius: R}");
+      check_keys(col, {"radius"}, c, w + "collision.");
+      if (!col["radius"]) c.fail(w + "collision.radius", "missing");
+      radius[i] = as_number(col["radius"], c, w + "collision.radius");
+      if (!(radius[i] > 0)) c.fail(w + "collision.radius", "must be > 0 (m)");
+    }
   }
 
   std::vector<Eigen::Isometry3d> after(n), body(n);
@@ -213,9 +223,30 @@ Robot Robot::from_yaml(const std::string& path) {
     }
   }
   try {
-    return Robot(name, P0, after, body, links, joints);
+    Robot robot(name, P0, after, body, links, joints);
+    // Link i's capsule joins the origins of joint frames i-1 and i (both fixed in link i).
+    RobotGeometry g;
+    g.bodies.resize(n + 1);
+    for (int i = 0; i < n; ++i)
+      if (radius[i] > 0)
+        g.bodies[i + 1].push_back(Shape::capsule(Eigen::Vector3d::Zero(), after[i].translation(), radius[i]));
+    if (const YAML::Node ac = root["allowed_collisions"]) {
+      if (!ac.IsSequence()) c.fail("allowed_collisions", "expected a list of link pairs [[L1, L3], ...]");
+      g.names.clear();
+      for (int i = 0; i <= n; ++i) g.names.push_back("L" + std::to_string(i));
+      for (size_t k = 0; k < ac.size(); ++k) {
+        const std::string f = "allowed_collisions[" + std::to_string(k) + "]";
+        if (!ac[k].IsSequence() || ac[k].size() != 2 || !ac[k][0].IsScalar() || !ac[k][1].IsScalar())
+          c.fail(f, "expected a pair of link names [La, Lb]");
+        g.allowed.emplace_back(g.body_index(ac[k][0].as<std::string>(), path + ": field '" + f + "'"),
+                               g.body_index(ac[k][1].as<std::string>(), path + ": field '" + f + "'"));
+      }
+    }
+    robot.set_geometry(std::move(g));
+    return robot;
   } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
+    const std::string m = e.what();
+    throw InputError(m.rfind(path, 0) == 0 ? m : path + ": " + m);
   }
 }
 

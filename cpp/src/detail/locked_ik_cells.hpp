@@ -12,9 +12,12 @@
 
 namespace freeswing {
 
+class CollisionWorld;
+
 struct CellResult {
-  int solutions = 0;                                         // 0 = unreachable
-  double ikpi = std::numeric_limits<double>::quiet_NaN();    // min over the solutions
+  int solutions = 0;                                         // IK solutions at the centre
+  int colliding = 0;                                         // of those, colliding (dropped)
+  double ikpi = std::numeric_limits<double>::quiet_NaN();    // min over the free solutions
   DegradedIndices indices;                                   // of the minimizing solution
   int best = -1;                                             // its index in solver order
 };
@@ -26,7 +29,9 @@ class LockedCellSolver {
                    const IkpiNormalization& norm);
 
   // Results for N centres (parallel inside; the first solution in solver order wins a tie).
-  void solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out) const;
+  // Solutions that collide in `collision` (may be null) are counted and left out of the minimum.
+  void solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out,
+             const CollisionWorld* collision = nullptr) const;
 
   // Every solution at N centres in one batched IK call: b.q (M × n) grouped by centre in input
   // order (b.index[s] = its centre), solver order within a centre. Deterministic for any thread

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/dwwikp/dwwikp_branch.hpp"
 #include "freeswing/core/error.hpp"
 #include "detail/locked_ik_cells.hpp"
@@ -50,6 +51,7 @@ namespace {
 struct Sample {  // one Monte Carlo configuration's end-effector position and indices
   Eigen::Vector3d p;
   DegradedIndices d;
+  bool collides = false;
 };
 
 struct Locked {
@@ -57,18 +59,22 @@ struct Locked {
   std::vector<double> q;  // locked angle at the failed joint, zero elsewhere
 };
 
+// check_collisions: only the map pass needs to know (the range pass uses every sample).
 void compute_samples(const Robot& robot, const Locked& L, const MapOptions& opt, std::int64_t first,
-                     std::int64_t N, Sample* out) {
-  const int n = robot.n();
-#pragma omp parallel for schedule(static)
-  for (std::int64_t k = 0; k < N; ++k) {
-    double q[kMaxJoints];
-    sample_configuration(robot, L.mask, L.q.data(), opt.seed, first + k, q);
-    (void)n;
-    JacobianMat J;
-    Frame F;
-    jacobian(robot, q, J, &F);
-    out[k] = {F.p, degraded_indices(J, L.mask, opt.char_length)};
+                     std::int64_t N, Sample* out, bool check_collisions) {
+  const CollisionWorld* cw = check_collisions && opt.collision && opt.collision->active() ? opt.collision : nullptr;
+#pragma omp parallel
+  {
+    std::unique_ptr<CollisionQuery> cq = cw ? std::make_unique<CollisionQuery>(*cw) : nullptr;
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < N; ++k) {
+      double q[kMaxJoints];
+      sample_configuration(robot, L.mask, L.q.data(), opt.seed, first + k, q);
+      JacobianMat J;
+      Frame F;
+      jacobian(robot, q, J, &F);
+      out[k] = {F.p, degraded_indices(J, L.mask, opt.char_length), cq ? cq->collides(q) : false};
+    }
   }
 }
 
@@ -100,6 +106,10 @@ void reduce_samples(DwwikpMap& m, const Sample* s, std::int64_t N, std::vector<d
   for (std::int64_t k = 0; k < N; ++k) {  // serial: the first sample wins a tie
     const std::int64_t c = cell[k];
     if (c < 0) continue;
+    if (s[k].collides) {  // dropped: the arm cannot be there
+      ++m.collision[c];
+      continue;
+    }
     ++m.count[c];
     const float uf = static_cast<float>(u[k]);
     if (std::isnan(m.ikpi[c]) || uf < m.ikpi[c]) {
@@ -181,7 +191,7 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
     for (std::int64_t first = 0; first < opt.samples; first += opt.chunk) {
       const std::int64_t N = std::min(opt.chunk, opt.samples - first);
       Sample* s = keep ? kept.data() + first : chunk.data();
-      compute_samples(robot, L, opt, first, N, s);
+      compute_samples(robot, L, opt, first, N, s, keep);  // kept samples serve the map pass too
       for (std::int64_t k = 0; k < N; ++k) {  // serial and exact: order-independent anyway
         acc.add(s[k].d);
         lo = lo.cwiseMin(s[k].p);
@@ -205,6 +215,7 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
     m.normalization = opt.ranges;
   }
   allocate(m);
+  if (opt.collision && opt.collision->active()) m.collision.assign(m.grid.size(), 0);
 
   // Pass 2: the map.
   if (mc) {
@@ -214,7 +225,7 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
     for (std::int64_t first = 0; first < opt.samples; first += opt.chunk) {
       const std::int64_t N = std::min(opt.chunk, opt.samples - first);
       const Sample* s = kept.empty() ? chunk.data() : kept.data() + first;
-      if (kept.empty()) compute_samples(robot, L, opt, first, N, chunk.data());
+      if (kept.empty()) compute_samples(robot, L, opt, first, N, chunk.data(), true);
       reduce_samples(m, s, N, u, cell);
       report(opt, "map", double(first + N) / opt.samples);
     }
@@ -230,11 +241,12 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
       centres.resize(c1 - c0);
       res.assign(c1 - c0, CellResult{});
       for (std::int64_t c = c0; c < c1; ++c) centres[c - c0] = m.grid.center(m.grid.unflat(c));
-      solver.solve(centres.data(), c1 - c0, res.data());
+      solver.solve(centres.data(), c1 - c0, res.data(), opt.collision);
       for (std::int64_t c = c0; c < c1; ++c) {
         const CellResult& r = res[c - c0];
         m.count[c] = r.solutions;
-        if (r.solutions > 0) {
+        if (!m.collision.empty()) m.collision[c] = r.colliding;
+        if (r.solutions > r.colliding) {
           m.ikpi[c] = static_cast<float>(r.ikpi);
           m.manipulability[c] = static_cast<float>(r.indices.manipulability);
           m.condition_number[c] = static_cast<float>(r.indices.condition_number);

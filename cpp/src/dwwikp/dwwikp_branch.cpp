@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/error.hpp"
 #include "detail/locked_ik_cells.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
@@ -120,6 +121,17 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
   }
   for (std::int64_t c = 0; c < C; ++c) m.count[c] = num[c];
   auto row = [&](std::int64_t r) { return Q.data() + r * n; };
+  // Which solutions collide (every row, in parallel): the branch does not enter such a cell.
+  const std::int64_t rows = static_cast<std::int64_t>(Q.size()) / n;
+  std::vector<std::uint8_t> hit(rows, 0);
+  if (opt.collision && opt.collision->active()) {
+#pragma omp parallel
+    {
+      CollisionQuery cq(*opt.collision);
+#pragma omp for schedule(static)
+      for (std::int64_t r = 0; r < rows; ++r) hit[r] = cq.collides(row(r));
+    }
+  }
   // The solution of cell c nearest ref (the first in solver order on a tie), and its distance.
   auto nearest = [&](std::int64_t c, const double* ref, double& dist) {
     std::int64_t best = -1;
@@ -145,6 +157,14 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
   double d0;
   sol[start] = nearest(start, qc.data(), d0);
   m.branch.start_distance = d0;
+  if (hit[sol[start]]) {
+    Contact ct;
+    CollisionQuery(*opt.collision).collides(row(sol[start]), &ct);
+    std::ostringstream e;
+    e << "branch_start: the configuration of its cell [" << g.center(si).transpose()
+      << "] m collides (" << opt.collision->describe(ct) << ")";
+    throw InputError(e.str());
+  }
   // Continued: the same branch up to the IK's accuracy; not continued: within one step.
   if (d0 > (m.branch.start_continued ? 1e-6 : thr)) {
     std::ostringstream e;
@@ -178,6 +198,10 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
         ++m.branch.rejected_steps;
         return;
       }
+      if (hit[s]) {  // the branch would collide there
+        if (!m.collision.empty()) m.collision[c] = 1;
+        return;
+      }
       bool agree = true;
       for_neighbours(c, [&](std::int64_t o) {
         if (agree && sol[o] >= 0 && joint_distance(row(s), row(sol[o]), n) >= thr) agree = false;
@@ -190,6 +214,10 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
       queue.push_back(c);
     });
   }
+
+  if (!m.collision.empty())  // a cell reached later from another side is not a collision cell
+    for (std::int64_t c = 0; c < C; ++c)
+      if (sol[c] >= 0) m.collision[c] = 0;
 
   // 4. Values: the IKPI and indices of each branch solution (per cell, in parallel).
   m.joints = n;

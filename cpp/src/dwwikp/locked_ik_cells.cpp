@@ -1,5 +1,8 @@
 #include "detail/locked_ik_cells.hpp"
 
+#include <memory>
+
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/ik/ik.hpp"
 
@@ -33,7 +36,8 @@ void LockedCellSolver::solve_all(const Eigen::Vector3d* centres, std::int64_t N,
   ik_locked_batch(robot_, failed_, angles.data(), poses.data(), N, b);
 }
 
-void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out) const {
+void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out,
+                             const CollisionWorld* collision) const {
   IkBatch b;
   solve_all(centres, N, b);
   const std::int64_t M = b.size();
@@ -41,14 +45,25 @@ void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, Cel
   const JointMask mask = JointMask(1u) << failed_;
   std::vector<DegradedIndices> d(M);
   std::vector<double> u(M);
-#pragma omp parallel for schedule(static)
-  for (std::int64_t s = 0; s < M; ++s) {
-    d[s] = degraded_indices(robot_, b.q.data() + s * n, mask, char_length_);
-    u[s] = ikpi(d[s], norm_);
+  std::vector<std::uint8_t> hit(M, 0);
+  const CollisionWorld* cw = collision && collision->active() ? collision : nullptr;
+#pragma omp parallel
+  {
+    std::unique_ptr<CollisionQuery> cq = cw ? std::make_unique<CollisionQuery>(*cw) : nullptr;
+#pragma omp for schedule(static)
+    for (std::int64_t s = 0; s < M; ++s) {
+      d[s] = degraded_indices(robot_, b.q.data() + s * n, mask, char_length_);
+      u[s] = ikpi(d[s], norm_);
+      if (cq) hit[s] = cq->collides(b.q.data() + s * n);
+    }
   }
   for (std::int64_t s = 0; s < M; ++s) {  // in solver order: the first solution wins a tie
     CellResult& r = out[b.index[s]];
-    if (r.solutions == 0 || u[s] < r.ikpi) {
+    if (hit[s]) {
+      ++r.solutions, ++r.colliding;
+      continue;
+    }
+    if (r.solutions == r.colliding || u[s] < r.ikpi) {
       r.ikpi = u[s];
       r.indices = d[s];
       r.best = r.solutions;

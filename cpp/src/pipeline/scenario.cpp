@@ -7,6 +7,7 @@
 #include <set>
 
 #include "freeswing/core/error.hpp"
+#include "detail/obstacles_yaml.hpp"
 
 namespace freeswing {
 
@@ -101,7 +102,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
   s.path = path;
   R.keys(root, {"name", "description", "robot", "failed_joint", "q_at_failure_deg",
                 "dq_at_failure_deg_s", "seed", "lock_angle", "adjustment", "map", "planning",
-                "trajectory"}, "");
+                "trajectory", "obstacles", "collision"}, "");
   for (const char* req : {"robot", "failed_joint", "q_at_failure_deg"})
     if (!root[req]) R.fail(req, "missing (required)");
   s.name = root["name"] ? R.str(root["name"], "name") : fs::path(path).stem().string();
@@ -211,6 +212,8 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
       }
     }
   }
+  s.obstacles = parse_obstacles(root["obstacles"], path);
+  s.collision = parse_collision_settings(root["collision"], path);
   if (s.planning.tasks.empty()) R.fail("planning.tasks", "missing: at least one task with a goal");
   if (const YAML::Node n = root["trajectory"]) {
     R.keys(n, {"ds", "dt", "path_tolerance"}, "trajectory");

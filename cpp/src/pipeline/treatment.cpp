@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 #include "freeswing/core/error.hpp"
@@ -28,6 +30,13 @@ Eigen::Vector3d rot_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
   return aa.angle() * aa.axis();
 }
 
+// "at t = 12.3 s: link L3 and obstacle 'truss'" for a motion that collides.
+std::string motion_message(const CollisionWorld& w, const MotionCheck& m) {
+  std::ostringstream o;
+  o << "collides at t = " << m.time << " s: " << w.describe(m.contact);
+  return o.str();
+}
+
 }  // namespace
 
 TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
@@ -48,6 +57,44 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
                        " is outside its joint limits");
   R.pose_at_failure = fk(robot, s.q_at_failure.data());
+
+  // Collisions: the world of the robot's shapes and the scenario's obstacles.
+  std::unique_ptr<CollisionWorld> world;
+  try {
+    world = std::make_unique<CollisionWorld>(robot, s.obstacles, s.collision);
+  } catch (const InputError& e) {
+    throw InputError(s.path + ": " + e.what());
+  }
+  auto& RC = R.collision;
+  RC.active = world->active();
+  RC.obstacles = s.obstacles;
+  RC.clearance = world->clearance();
+  for (auto [a, b] : world->self_pairs()) RC.self_pairs.emplace_back(world->body_name(a), world->body_name(b));
+  for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
+    const ScenarioTask& t = s.planning.tasks[ti];
+    const std::string w = s.path + ": field 'planning.tasks[" + std::to_string(ti) + "].";
+    for (const auto& [what, p] : {std::make_pair(std::string("goal"), std::optional<Eigen::Vector3d>(t.goal)),
+                                  std::make_pair(std::string("start"), t.start)}) {
+      if (!p) continue;
+      const int o = world->obstacle_at(*p);
+      if (o >= 0) {
+        std::ostringstream e;
+        e << w << what << "': [" << p->x() << ", " << p->y() << ", " << p->z() << "] m lies inside obstacle '"
+          << world->obstacles()[o].name << "'";
+        throw InputError(e.str());
+      }
+    }
+  }
+  {
+    Contact c;
+    if (world->active() && CollisionQuery(*world).collides(s.q_at_failure.data(), &c)) {
+      RC.at_failure = true;
+      RC.at_failure_pair = world->describe(c);
+      R.status = 3;
+      R.message = "the configuration at failure already collides: " + RC.at_failure_pair;
+      return R;
+    }
+  }
 
   // The reduced model first: it says whether the passive joint can be driven at all.
   const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
@@ -151,6 +198,19 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     return R;
   }
   R.lock_angle = R.passive.passive_final;
+  if (world->active()) {
+    // The passive stage moves the active and the passive joint only.
+    const Series& S = R.passive.series;
+    std::vector<Eigen::VectorXd> Q(S.t.size(), s.q_at_failure);
+    for (size_t m = 0; m < S.t.size(); ++m) Q[m](model.active_joint()) = S.qa[m], Q[m](k) = S.qp[m];
+    RC.passive = check_motion(*world, S.t, Q);
+    if (!RC.passive.ok) {
+      RC.passive_pair = world->describe(RC.passive.contact);
+      R.status = 3;
+      R.message = "adjustment: the passive-stage motion " + motion_message(*world, RC.passive);
+      return R;
+    }
+  }
 
   // 3. Healthy-joint stage: drive to the study's configuration, re-solved at the angle the
   // brake actually caught (within tol_q of the target), so the end-effector returns to T0.
@@ -174,6 +234,19 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   const Frame Ff = fk(robot, R.q_final.data());
   R.ee_position_error = (Ff.p - R.pose_at_failure.p).norm();
   R.ee_attitude_error = rot_error(Ff.R, R.pose_at_failure.R).norm();
+  if (world->active() && !R.healthy.t.empty()) {
+    const int n = robot.n();
+    std::vector<Eigen::VectorXd> Q;
+    for (size_t m = 0; m < R.healthy.t.size(); ++m) Q.push_back(Eigen::Map<const Eigen::VectorXd>(&R.healthy.Q[m * n], n));
+    RC.healthy = check_motion(*world, R.healthy.t, Q);
+    if (!RC.healthy.ok) {
+      RC.healthy_pair = world->describe(RC.healthy.contact);
+      R.status = 3;
+      R.message = "adjustment: the healthy-joint stage " + motion_message(*world, RC.healthy);
+      R.stage_times.push_back({"healthy", sw.lap()});
+      return R;
+    }
+  }
   R.stage_times.push_back({"healthy", sw.lap()});
 
   // 4. DWWIKP map with the fixed attitude of the pose at failure.
@@ -191,6 +264,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   mo.progress = [&](const char* st, double f) { progress("map", f); (void)st; };
   // The branch map continues the branch the arm is on after stage 2, where the trajectories start.
   if (mo.mode == MapMode::FixedAttitudeBranch) mo.branch_start = R.q_final;
+  mo.collision = world.get();
   R.map = build_dwwikp(robot, k, R.lock_angle, R.pose_at_failure.R, mo);
   R.stage_times.push_back({"map", sw.lap()});
 
@@ -242,6 +316,14 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       wp.front() = Ff.p;
       T.trajectory = joint_trajectory(robot, k, R.q_final, wp, Ff.R, to);
       T.ok = T.trajectory.ok;
+      if (T.ok && world->active()) {
+        T.collision = check_motion(*world, T.trajectory.t, T.trajectory.q);
+        if (!T.collision.ok) {
+          T.ok = false;
+          T.collision_pair = world->describe(T.collision.contact);
+          T.trajectory.message = "trajectory: " + motion_message(*world, T.collision);
+        }
+      }
       if (!T.ok) {
         T.message = T.trajectory.message;
         R.status = 3;

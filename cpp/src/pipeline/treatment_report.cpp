@@ -34,6 +34,36 @@ void write_plan(JsonWriter& j, const PlanResult& p) {
   j.end_object();
 }
 
+void write_shape(JsonWriter& j, const Shape& sh) {
+  j.field("kind", sh.kind_name());
+  const Eigen::Vector3d c = sh.pose.translation();
+  j.key("center");
+  write_vec3(j, c);
+  j.key("rotation").begin_array();
+  for (int i = 0; i < 3; ++i) j.array(std::vector<double>{sh.pose(i, 0), sh.pose(i, 1), sh.pose(i, 2)});
+  j.end_array();
+  if (sh.kind == Shape::Kind::Box) {
+    j.key("size");
+    write_vec3(j, sh.size);
+  }
+  if (sh.kind != Shape::Kind::Box && sh.kind != Shape::Kind::Mesh) j.field("radius", sh.radius);
+  if (sh.kind == Shape::Kind::Cylinder || sh.kind == Shape::Kind::Capsule) j.field("length", sh.length);
+  if (sh.kind == Shape::Kind::Mesh) j.field("file", sh.source).field("triangles", static_cast<long long>(sh.triangles.size()));
+  Eigen::Vector3d lo, hi;
+  sh.bounds(lo, hi);
+  j.key("bounds").array(std::vector<double>{lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()});
+}
+
+void write_motion(JsonWriter& j, const MotionCheck& m, const std::string& pair) {
+  j.begin_object().field("ok", m.ok).field("pair", pair);
+  j.key("time_s");
+  if (m.ok) j.null(); else j.value(m.time);
+  j.key("min_distance_m");
+  if (std::isfinite(m.min_distance)) j.value(m.min_distance); else j.null();
+  j.field("configurations_checked", static_cast<long long>(m.checked));
+  j.end_object();
+}
+
 std::string fmt(double x) {
   char b[32];
   std::snprintf(b, sizeof b, "%.10g", x);
@@ -56,6 +86,27 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.key("rotation").begin_array();
   for (int i = 0; i < 3; ++i) j.array(std::vector<double>{r.pose_at_failure.R(i, 0), r.pose_at_failure.R(i, 1), r.pose_at_failure.R(i, 2)});
   j.end_array().end_object();
+
+  {
+    const auto& C = r.collision;
+    j.key("collision").begin_object().field("active", C.active).field("clearance_m", C.clearance);
+    j.key("obstacles").begin_array();
+    for (const auto& o : C.obstacles) {
+      j.begin_object().field("name", o.name);
+      write_shape(j, o.shape);
+      j.end_object();
+    }
+    j.end_array();
+    j.key("self_pairs").begin_array();
+    for (const auto& [a, b] : C.self_pairs) j.array(std::vector<std::string>{a, b});
+    j.end_array();
+    j.field("at_failure_collides", C.at_failure).field("at_failure_pair", C.at_failure_pair);
+    j.key("passive_stage");
+    write_motion(j, C.passive, C.passive_pair);
+    j.key("healthy_stage");
+    write_motion(j, C.healthy, C.healthy_pair);
+    j.end_object();
+  }
 
   const LockAngleResult& L = r.lock;
   j.key("lock_angle").begin_object();
@@ -112,6 +163,12 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     j.key("shape").array(std::vector<long long>{r.map.grid.shape[0], r.map.grid.shape[1], r.map.grid.shape[2]});
     j.field("cells", static_cast<long long>(r.map.grid.size()));
     j.field("reachable_cells", static_cast<long long>(r.map.reachable_cells()));
+    if (!r.map.collision.empty()) {
+      long long cells = 0;  // cells left empty only by collisions
+      for (std::size_t c = 0; c < r.map.collision.size(); ++c)
+        cells += r.map.collision[c] > 0 && std::isnan(r.map.ikpi[c]);
+      j.field("collision_cells", cells);
+    }
     j.field("samples", static_cast<long long>(r.map.samples)).field("coverage_ratio", r.map.coverage_ratio());
     const auto& N = r.map.normalization;
     j.key("normalization").begin_object()
@@ -154,7 +211,10 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
         .field("max_path_error_m", X.max_path_error).field("path_tolerance_m", s.trajectory.path_tolerance)
         .field("max_attitude_error_rad", X.max_attitude_error)
         .field("max_velocity_ratio", X.max_velocity_ratio)
-        .field("max_acceleration_ratio", X.max_acceleration_ratio).end_object();
+        .field("max_acceleration_ratio", X.max_acceleration_ratio);
+    j.key("collision");
+    write_motion(j, T.collision, T.collision_pair);
+    j.end_object();
     j.end_object();
   }
   j.end_array();

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/collision/shapes.hpp"
+
 namespace freeswing {
 
 constexpr int kMaxJoints = 12;  // fixed-size kernels are sized for this
@@ -63,6 +65,11 @@ class Robot {
   // Checks a configuration's size and finiteness; the message names `argname`.
   void check_q(const Eigen::Ref<const Eigen::VectorXd>& q, const std::string& argname = "q") const;
 
+  // Collision geometry (bodies 0..n, see shapes.hpp); empty unless the robot file gives it.
+  const RobotGeometry& geometry() const { return geometry_; }
+  // Sets it: bodies/names padded to n + 1 ("L0".."Ln"), shapes and allowed pairs checked.
+  void set_geometry(RobotGeometry g);
+
  private:
   void build_chain();
 
@@ -73,6 +80,7 @@ class Robot {
   std::vector<LinkInertia> links_;
   std::vector<Joint> joints_;
   KDL::Chain chain_;
+  RobotGeometry geometry_;
 };
 
 }  // namespace freeswing

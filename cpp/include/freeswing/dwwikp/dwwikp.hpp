@@ -30,6 +30,8 @@
 
 namespace freeswing {
 
+class CollisionWorld;  // freeswing/collision/collision_world.hpp
+
 enum class MapMode { MonteCarlo, FixedAttitude, FixedAttitudeBranch };
 
 // "monte-carlo" | "fixed-attitude" | "fixed-attitude-branch"
@@ -57,13 +59,19 @@ struct MapOptions {
   // fixed-attitude-branch: largest max-abs joint difference (rad) accepted between the solutions
   // of two neighbouring cells; 0 = default_branch_max_step(cell).
   double branch_max_step = 0.0;
+  // Obstacles and self-collision (may be null): a configuration that collides does not make its
+  // cell reachable (monte-carlo: the sample is dropped; fixed-attitude: the IK solution is
+  // dropped; branch: the branch does not enter the cell). The map's `collision` layer counts
+  // what was dropped per cell. The world must outlive the call.
+  const CollisionWorld* collision = nullptr;
   // Tests only: keep the samples between the range pass and the map pass only if they fit in
   // this many bytes (otherwise they are recomputed; the result is the same).
   double sample_buffer_cap_bytes = 1e18;
 };
 
-// Bytes per cell of a map: the ikpi value layer is 4 (float); the extras are 16.
-constexpr double kMapBytesPerCell = 4 + 4 + 3 * 4;
+// Bytes per cell of a map: the ikpi value layer is 4 (float); the extras (count, three indices,
+// collision) are 20.
+constexpr double kMapBytesPerCell = 4 + 4 + 3 * 4 + 4;
 // Per cell, for the mode (the branch mode adds its n-float configuration layer and its search).
 double map_bytes_per_cell(MapMode mode, int joints);
 
@@ -86,6 +94,9 @@ struct DwwikpMap {
   // The three indices of the configuration that gave the cell's minimum (NaN if unreachable).
   std::vector<float> manipulability, condition_number, min_singular_value;
   IkpiNormalization normalization;
+  // Configurations dropped because they collide, per cell (samples, IK solutions at the centre,
+  // or 1 when the branch's solution there collides); empty when no collision world was given.
+  std::vector<std::int32_t> collision;
   std::int64_t samples = 0;
   Eigen::Vector3d sample_lo = Eigen::Vector3d::Constant(NAN), sample_hi = sample_lo;  // bbox (m)
   // fixed-attitude-branch: the branch configuration of each cell, cells × joints floats (rad,

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/collision/collision_world.hpp"
+
 namespace freeswing {
 
 struct ScenarioTask {
@@ -60,6 +62,9 @@ struct Scenario {
     bool reduce = true;
     std::vector<ScenarioTask> tasks;
   } planning;
+
+  std::vector<Obstacle> obstacles;  // base frame (docs/collision.md)
+  CollisionSettings collision;
 
   struct TrajectorySettings {
     double ds = 0.01, dt = 0.05, path_tolerance = 1e-3;

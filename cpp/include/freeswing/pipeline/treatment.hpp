@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "freeswing/dynamics/healthy_stage.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"
@@ -25,6 +26,8 @@ struct TaskResult {
   PlanResult main_raw;               // the same before reduction
   std::vector<PlanResult> compare;   // compare_with planners (not reduced)
   Trajectory trajectory;             // along `main`
+  MotionCheck collision;             // of the trajectory (ok when nothing is checked)
+  std::string collision_pair;        // the pair it met, when it collides
   bool ok = false;
   std::string message;
 };
@@ -51,6 +54,17 @@ struct TreatmentResult {
   double ee_attitude_error = NAN;    // rad
   double lock_angle = NAN;           // rad, where the passive joint was braked
   DwwikpMap map;
+  // Collisions (docs/collision.md): what was checked and what each motion met.
+  struct Collision {
+    bool active = false;             // robot shapes and something to check them against
+    std::vector<Obstacle> obstacles;
+    std::vector<std::pair<std::string, std::string>> self_pairs;
+    double clearance = 0;
+    bool at_failure = false;         // the configuration at failure already collides
+    std::string at_failure_pair;     // "link L3 and obstacle 'truss'"
+    MotionCheck passive, healthy;    // the two adjustment stages
+    std::string passive_pair, healthy_pair;
+  } collision;
   std::vector<TaskResult> tasks;
   std::vector<std::pair<std::string, double>> stage_times;  // s
 };

@@ -1,0 +1,210 @@
+// Collision checking (FCL): a world of the robot's link shapes and the obstacles, batched checks,
+// distances and certified motion checks. Obstacles come as the scenario's YAML text.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+
+#include "arrays.hpp"
+#include "bindings.hpp"
+#include "py_collision_world.hpp"
+#include "freeswing/collision/collision_world.hpp"
+#include "freeswing/pipeline/scenario.hpp"
+
+using namespace freeswing;
+using namespace freeswing::py;
+
+namespace {
+
+pyb::dict shape_dict(const Shape& s) {
+  pyb::dict d;
+  d["kind"] = s.kind_name();
+  d["pose"] = Eigen::Matrix4d(s.pose.matrix());
+  if (s.kind == Shape::Kind::Box) d["size"] = s.size;
+  if (s.kind != Shape::Kind::Box && s.kind != Shape::Kind::Mesh) d["radius"] = s.radius;
+  if (s.kind == Shape::Kind::Cylinder || s.kind == Shape::Kind::Capsule) d["length"] = s.length;
+  if (s.kind == Shape::Kind::Mesh) {
+    d["file"] = s.source;
+    pyb::array_t<double> v({static_cast<pyb::ssize_t>(s.vertices.size()), pyb::ssize_t(3)});
+    for (size_t i = 0; i < s.vertices.size(); ++i)
+      for (int a = 0; a < 3; ++a) v.mutable_at(i, a) = s.vertices[i](a);
+    pyb::array_t<std::int32_t> t({static_cast<pyb::ssize_t>(s.triangles.size()), pyb::ssize_t(3)});
+    for (size_t i = 0; i < s.triangles.size(); ++i)
+      for (int a = 0; a < 3; ++a) t.mutable_at(i, a) = s.triangles[i][a];
+    d["vertices"] = v;
+    d["triangles"] = t;
+  }
+  Eigen::Vector3d lo, hi;
+  s.bounds(lo, hi);
+  d["bounds"] = std::vector<double>{lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
+  return d;
+}
+
+pyb::object contact_dict(const CollisionWorld& w, const Contact& c) {
+  if (!c.valid()) return pyb::none();
+  pyb::dict d;
+  d["pair"] = w.describe(c);
+  d["link"] = w.body_name(c.body);
+  d["obstacle"] = c.obstacle >= 0 ? pyb::cast(w.obstacles()[c.obstacle].name) : pyb::none();
+  d["other_link"] = c.other >= 0 ? pyb::cast(w.body_name(c.other)) : pyb::none();
+  d["distance"] = c.distance;
+  return d;
+}
+
+}  // namespace
+
+void bind_collision(pybind11::module_& m) {
+  m.def(
+      "robot_collision_shapes",
+      [](const Robot& r) {
+        pyb::list bodies;
+        const RobotGeometry& g = r.geometry();
+        for (size_t b = 0; b < g.bodies.size(); ++b) {
+          pyb::dict d;
+          d["name"] = g.names[b];
+          pyb::list shapes;
+          for (const Shape& s : g.bodies[b]) shapes.append(shape_dict(s));
+          d["shapes"] = shapes;
+          bodies.append(d);
+        }
+        return bodies;
+      },
+      pyb::arg("robot"),
+      "The robot's collision shapes per body (0 = base, i = the body joint i moves), poses in the "
+      "body's frame just after Rz(q_i).");
+
+  pyb::class_<PyWorld>(m, "CollisionWorld")
+      .def(pyb::init([](const Robot& r, const std::string& obstacles_yaml, const std::string& source, bool self,
+                        const std::vector<std::pair<std::string, std::string>>& allowed, double clearance) {
+             auto w = std::make_unique<PyWorld>();
+             w->robot = std::make_shared<Robot>(r);
+             std::vector<Obstacle> obs;
+             if (!obstacles_yaml.empty()) obs = obstacles_from_yaml(obstacles_yaml, source);
+             CollisionSettings s;
+             s.self = self;
+             s.allowed_pairs = allowed;
+             s.clearance = clearance;
+             w->world = std::make_unique<CollisionWorld>(*w->robot, std::move(obs), s);
+             return w;
+           }),
+           pyb::arg("robot"), pyb::arg("obstacles_yaml") = "", pyb::arg("source") = "obstacles",
+           pyb::arg("self_collision") = true, pyb::arg("allowed_pairs") = std::vector<std::pair<std::string, std::string>>{},
+           pyb::arg("clearance") = 0.0)
+      .def_static(
+          "from_scenario",
+          [](const std::string& path, const std::string& data_dir) {
+            const Scenario s = load_scenario(path, data_dir);
+            auto w = std::make_unique<PyWorld>();
+            w->robot = std::make_shared<Robot>(Robot::from_file(s.robot_path));
+            w->world = std::make_unique<CollisionWorld>(*w->robot, s.obstacles, s.collision);
+            return w;
+          },
+          pyb::arg("scenario"), pyb::arg("data_dir") = "",
+          "The world of a scenario file: its robot, `obstacles:` and `collision:` settings.")
+      .def_property_readonly("robot", [](const PyWorld& w) { return *w.robot; })
+      .def_property_readonly("active", [](const PyWorld& w) { return w.world->active(); })
+      .def_property_readonly("clearance", [](const PyWorld& w) { return w.world->clearance(); })
+      .def_property_readonly("self_pairs",
+                             [](const PyWorld& w) {
+                               std::vector<std::pair<std::string, std::string>> p;
+                               for (auto [a, b] : w.world->self_pairs())
+                                 p.emplace_back(w.world->body_name(a), w.world->body_name(b));
+                               return p;
+                             })
+      .def_property_readonly("obstacles",
+                             [](const PyWorld& w) {
+                               pyb::list l;
+                               for (const Obstacle& o : w.world->obstacles()) {
+                                 pyb::dict d = shape_dict(o.shape);
+                                 d["name"] = o.name;
+                                 l.append(d);
+                               }
+                               return l;
+                             })
+      .def(
+          "collides",
+          [](PyWorld& w, const pyb::object& q) -> pyb::object {
+            Batch b = as_batch(q, w.robot->n(), "q");
+            std::vector<std::uint8_t> out(b.N);
+            {
+              pyb::gil_scoped_release nogil;
+              const int n = w.robot->n();
+#pragma omp parallel
+              {
+                CollisionQuery cq(*w.world);
+#pragma omp for schedule(static)
+                for (std::int64_t k = 0; k < b.N; ++k) out[k] = cq.collides(b.data() + k * n);
+              }
+            }
+            if (b.single) return pyb::bool_(out[0]);
+            pyb::array_t<bool> a(b.N);
+            for (std::int64_t k = 0; k < b.N; ++k) a.mutable_at(k) = out[k];
+            return a;
+          },
+          pyb::arg("q"), "Whether each configuration ((n,) or (N, n), rad) collides (parallel).")
+      .def(
+          "distance",
+          [](PyWorld& w, const pyb::object& q) -> pyb::object {
+            Batch b = as_batch(q, w.robot->n(), "q");
+            DArray out(std::vector<pyb::ssize_t>{static_cast<pyb::ssize_t>(b.N)});
+            double* o = out.mutable_data();
+            {
+              pyb::gil_scoped_release nogil;
+              const int n = w.robot->n();
+#pragma omp parallel
+              {
+                CollisionQuery cq(*w.world);
+#pragma omp for schedule(static)
+                for (std::int64_t k = 0; k < b.N; ++k) o[k] = cq.distance(b.data() + k * n);
+              }
+            }
+            if (b.single) return pyb::float_(o[0]);
+            return std::move(out);
+          },
+          pyb::arg("q"), "Smallest distance (m) between checked pairs per configuration (0 = overlap).")
+      .def(
+          "contact",
+          [](PyWorld& w, const Eigen::VectorXd& q) {
+            w.robot->check_q(q);
+            CollisionQuery cq(*w.world);
+            Contact c;
+            if (!cq.collides(q.data(), &c)) return pyb::object(pyb::none());
+            return contact_dict(*w.world, c);
+          },
+          pyb::arg("q"), "The first contact found at q (a dict naming the pair), or None.")
+      .def(
+          "nearest",
+          [](PyWorld& w, const Eigen::VectorXd& q) {
+            w.robot->check_q(q);
+            CollisionQuery cq(*w.world);
+            Contact c;
+            cq.distance(q.data(), &c);
+            return contact_dict(*w.world, c);
+          },
+          pyb::arg("q"), "The nearest checked pair at q and its distance (a dict), or None.")
+      .def(
+          "check_motion",
+          [](PyWorld& w, const std::vector<double>& t, const pyb::object& Q) {
+            Batch b = as_batch(Q, w.robot->n(), "Q");
+            require(t.empty() || static_cast<std::int64_t>(t.size()) == b.N, "t: one time per configuration");
+            std::vector<Eigen::VectorXd> qs;
+            for (std::int64_t k = 0; k < b.N; ++k)
+              qs.push_back(Eigen::Map<const Eigen::VectorXd>(b.data() + k * w.robot->n(), w.robot->n()));
+            MotionCheck r;
+            {
+              pyb::gil_scoped_release nogil;
+              r = check_motion(*w.world, t, qs);
+            }
+            pyb::dict d;
+            d["ok"] = r.ok;
+            d["time"] = r.time;
+            d["contact"] = contact_dict(*w.world, r.contact);
+            d["q"] = r.q.size() ? pyb::cast(r.q) : pyb::none();
+            d["min_distance"] = r.min_distance;
+            d["checked"] = r.checked;
+            return d;
+          },
+          pyb::arg("t"), pyb::arg("Q"),
+          "Certified check of the joint-space motion through the rows of Q (straight segments): "
+          "ok, the first contact's time, pair and configuration, the smallest distance met.");
+}

@@ -1,0 +1,125 @@
+#pragma once
+// Collision checking of the arm against its obstacles and itself, with FCL (docs/collision.md).
+//
+//   CollisionWorld  the immutable part: the robot's body shapes, the obstacles (in FCL's dynamic
+//                   AABB tree broadphase, built once), the self-collision pairs (non-adjacent
+//                   bodies minus the allowed ones) and the clearance. Shared by all threads.
+//   CollisionQuery  one per thread: the robot bodies placed at a configuration.
+//
+// A configuration "collides" when some robot body is closer than `clearance` to an obstacle or
+// to a body it is checked against (clearance 0: the shapes overlap or touch). Results and the
+// reported pair are deterministic (fixed checking order).
+#include <Eigen/Dense>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "freeswing/collision/shapes.hpp"
+#include "freeswing/core/robot.hpp"
+
+namespace freeswing {
+
+struct Obstacle {
+  std::string name;
+  Shape shape;  // pose in the base frame
+};
+
+struct CollisionSettings {
+  bool self = true;  // check non-adjacent robot bodies against each other
+  // Further body pairs never checked (link names as RobotGeometry::body_index takes them).
+  std::vector<std::pair<std::string, std::string>> allowed_pairs;
+  double clearance = 0.0;  // m
+};
+
+// What a check found: robot body `body` against obstacle `obstacle` or robot body `other`.
+struct Contact {
+  int body = -1;
+  int obstacle = -1;
+  int other = -1;
+  double distance = INFINITY;  // m; <= 0 when the shapes overlap
+  bool valid() const { return body >= 0; }
+};
+
+class CollisionWorld {
+ public:
+  CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacles, const CollisionSettings& s = {});
+  ~CollisionWorld();
+  CollisionWorld(const CollisionWorld&) = delete;
+  CollisionWorld& operator=(const CollisionWorld&) = delete;
+
+  const Robot& robot() const { return robot_; }
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  const std::vector<std::pair<int, int>>& self_pairs() const { return self_pairs_; }
+  double clearance() const { return clearance_; }
+  // True when there is anything to check (robot shapes, and obstacles or self pairs).
+  bool active() const { return active_; }
+  // "link L3 and obstacle 'truss'", "links L1 and L4".
+  std::string describe(const Contact& c) const;
+  const std::string& body_name(int body) const;
+
+  // The first obstacle containing point p (base frame, m), or -1. Mesh obstacles are surfaces:
+  // only points on them count.
+  int obstacle_at(const Eigen::Vector3d& p) const;
+
+  // Upper bound on how far any point of body `body` (1..n) moves along the straight joint-space
+  // motion by dq (n values, rad): Σ_j |dq_j| · R_j, R_j bounding the distance from joint j's
+  // axis to the body over all configurations.
+  double motion_bound(int body, const double* dq) const;
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  const Robot& robot_;
+  std::vector<Obstacle> obstacles_;
+  std::vector<std::pair<int, int>> self_pairs_;
+  double clearance_ = 0;
+  bool active_ = false;
+  std::vector<std::vector<double>> reach_;  // reach_[body][joint]
+  std::unique_ptr<Impl> impl_;
+};
+
+class CollisionQuery {
+ public:
+  explicit CollisionQuery(const CollisionWorld& world);
+  ~CollisionQuery();
+  CollisionQuery(CollisionQuery&&) noexcept;
+
+  // Does configuration q (n angles, rad, not checked) collide? The first contact found is
+  // written to *c (its distance is 0 for overlapping shapes, else the gap below the clearance).
+  bool collides(const double* q, Contact* c = nullptr);
+  // Smallest distance between checked pairs (0 when some pair overlaps), with that pair.
+  double distance(const double* q, Contact* c = nullptr);
+  // Per robot body (n + 1 values): distance to the nearest obstacle; per self pair (in
+  // world.self_pairs() order): the pair's distance. Infinity where there is nothing.
+  void clearances(const double* q, double* body_to_obstacles, double* pair_distance);
+
+ private:
+  void place(const double* q);
+  const CollisionWorld* world_;
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+// Obstacles from the YAML text of an `obstacles:` list (the scenario's format, docs/collision.md);
+// mesh files relative to the folder of `source`; errors name `source` and the field.
+std::vector<Obstacle> obstacles_from_yaml(const std::string& yaml_text, const std::string& source);
+
+// A joint-space motion: straight segments between the configurations Q[k] at times t[k].
+struct MotionCheck {
+  bool ok = true;             // no contact along the whole motion
+  Contact contact;            // the first contact, when !ok
+  double time = NAN;          // s, when it happens (the earliest checked configuration)
+  Eigen::VectorXd q;          // that configuration
+  double min_distance = INFINITY;  // m, smallest distance at the checked configurations
+  std::int64_t checked = 0;   // configurations checked (samples and refinements)
+};
+
+// Certified along the segments, not only at the samples: a segment is accepted when every
+// body's motion bound is below its distance to what it is checked against (conservative
+// advancement), otherwise it is split in two, down to 1e-6 rad. Empty or inactive: ok.
+MotionCheck check_motion(const CollisionWorld& world, const std::vector<double>& t,
+                         const std::vector<Eigen::VectorXd>& Q);
+
+}  // namespace freeswing

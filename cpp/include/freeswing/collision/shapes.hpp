@@ -1,0 +1,58 @@
+#pragma once
+// Collision shapes as plain data (no FCL types): the robot's link geometry (URDF <collision>
+// elements, or a capsule per DH link) and the scenario's obstacles. collision_world.hpp turns
+// them into FCL objects. Lengths in metres; a shape's pose is in the frame of what carries it
+// (a robot body's moving frame, or the base frame for obstacles).
+#include <Eigen/Geometry>
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace freeswing {
+
+struct Shape {
+  enum class Kind { Box, Sphere, Cylinder, Capsule, Mesh };
+  Kind kind = Kind::Sphere;
+  // Box: full side lengths. Sphere/Cylinder/Capsule: radius; Cylinder/Capsule: length along
+  // the local z axis (centred on the origin; a capsule's length excludes its caps).
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  double radius = 0, length = 0;
+  // Mesh: triangles in the shape's local frame (already scaled).
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  std::string source;  // the mesh file, or empty
+
+  static Shape box(const Eigen::Vector3d& size, const Eigen::Isometry3d& pose);
+  static Shape sphere(double radius, const Eigen::Vector3d& center);
+  static Shape cylinder(double radius, double length, const Eigen::Isometry3d& pose);
+  // The capsule (or sphere, for a zero-length segment) of radius r around segment a–b.
+  static Shape capsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius);
+  // Loads a triangle mesh (STL, OBJ, DAE, … through assimp), scaled per axis; InputError
+  // names `what` and the file when it cannot be read or has no triangles.
+  static Shape mesh(const std::string& file, const Eigen::Vector3d& scale,
+                    const Eigen::Isometry3d& pose, const std::string& what);
+
+  const char* kind_name() const;
+  // Radius of a sphere about the carrier frame's origin that contains the shape.
+  double reach() const;
+  // Axis-aligned bounds in the carrier frame.
+  void bounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const;
+};
+
+// A robot's collision geometry: body 0 is the base (fixed, base frame), body i (1..n) the body
+// joint i moves, in its frame just after Rz(q_i) (where Robot::body(i-1) is given).
+struct RobotGeometry {
+  std::vector<std::vector<Shape>> bodies;     // n + 1
+  std::vector<std::string> names;             // n + 1: "L0".."Ln" or the URDF link names
+  std::vector<std::vector<std::string>> aliases;  // further names per body (folded URDF links)
+  std::vector<std::pair<int, int>> allowed;   // body pairs never checked (i < j)
+
+  bool empty() const;
+  // Body index of a link name: "L0".."Ln", "base", a URDF link name (any link folded into the
+  // body); InputError naming `what` otherwise.
+  int body_index(const std::string& name, const std::string& what) const;
+};
+
+}  // namespace freeswing

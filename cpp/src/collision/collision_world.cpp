@@ -1,0 +1,377 @@
+// FCL-backed collision checking: the obstacles in a dynamic AABB tree (built once, queried by
+// every thread), the robot's body shapes placed per query, self pairs pre-filtered by the
+// bodies' bounding boxes.
+#include "freeswing/collision/collision_world.hpp"
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <set>
+#include <sstream>
+
+#include "freeswing/core/error.hpp"
+#include "freeswing/core/kinematics.hpp"
+
+namespace freeswing {
+
+namespace {
+
+using Geom = std::shared_ptr<fcl::CollisionGeometryd>;
+
+Geom make_geometry(const Shape& s, const std::string& what) {
+  auto positive = [&](double x, const char* f) {
+    require(std::isfinite(x) && x > 0, what + ": " + s.kind_name() + " " + f + " must be > 0 (m)");
+  };
+  switch (s.kind) {
+    case Shape::Kind::Box:
+      for (int a = 0; a < 3; ++a) positive(s.size(a), "size");
+      return std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
+    case Shape::Kind::Sphere:
+      positive(s.radius, "radius");
+      return std::make_shared<fcl::Sphered>(s.radius);
+    case Shape::Kind::Cylinder:
+      positive(s.radius, "radius"), positive(s.length, "length");
+      return std::make_shared<fcl::Cylinderd>(s.radius, s.length);
+    case Shape::Kind::Capsule:
+      positive(s.radius, "radius"), positive(s.length, "length");
+      return std::make_shared<fcl::Capsuled>(s.radius, s.length);
+    default: {
+      require(!s.triangles.empty(), what + ": mesh has no triangles");
+      auto m = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      std::vector<fcl::Triangle> tri;
+      tri.reserve(s.triangles.size());
+      const int nv = static_cast<int>(s.vertices.size());
+      for (const auto& t : s.triangles) {
+        require(t[0] >= 0 && t[1] >= 0 && t[2] >= 0 && t[0] < nv && t[1] < nv && t[2] < nv,
+                what + ": mesh triangle refers to a missing vertex");
+        tri.emplace_back(t[0], t[1], t[2]);
+      }
+      m->beginModel();
+      m->addSubModel(s.vertices, tri);
+      m->endModel();
+      m->computeLocalAABB();
+      return m;
+    }
+  }
+}
+
+// A collision object whose bounding box is padded by the clearance, so that the broadphase
+// reports every pair closer than it.
+class PaddedObject : public fcl::CollisionObjectd {
+ public:
+  PaddedObject(const Geom& g, const Eigen::Isometry3d& T, double pad) : fcl::CollisionObjectd(g, T) {
+    computeAABB();
+    aabb.min_ -= Eigen::Vector3d::Constant(pad);
+    aabb.max_ += Eigen::Vector3d::Constant(pad);
+  }
+};
+
+// Narrowphase: the pair's distance, 0 when the shapes overlap.
+double pair_distance(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b) {
+  fcl::CollisionRequestd creq;
+  creq.gjk_solver_type = fcl::GST_INDEP;
+  fcl::CollisionResultd cres;
+  if (fcl::collide(a, b, creq, cres) > 0) return 0.0;
+  fcl::DistanceRequestd dreq;
+  dreq.gjk_solver_type = fcl::GST_INDEP;
+  dreq.distance_tolerance = 1e-9;  // GJK stops within this of the true distance
+  fcl::DistanceResultd dres;
+  const double d = fcl::distance(a, b, dreq, dres);
+  return std::max(0.0, d);
+}
+
+bool pair_hits(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, double clearance, double& dist) {
+  if (clearance <= 0) {
+    fcl::CollisionRequestd req;
+    fcl::CollisionResultd res;
+    dist = 0;
+    return fcl::collide(a, b, req, res) > 0;
+  }
+  dist = pair_distance(a, b);
+  return dist < clearance;
+}
+
+bool aabb_near(const fcl::AABBd& a, const fcl::AABBd& b, double pad) {
+  return (a.min_.array() <= b.max_.array() + pad).all() && (b.min_.array() <= a.max_.array() + pad).all();
+}
+
+}  // namespace
+
+struct CollisionWorld::Impl {
+  struct BodyShape {
+    int body;
+    Geom geom;
+    Eigen::Isometry3d pose;  // in the body's frame
+  };
+  std::vector<BodyShape> shapes;             // robot shapes, by body
+  std::vector<std::vector<int>> by_body;     // shape indices per body
+  std::vector<std::unique_ptr<PaddedObject>> obstacle_objects;
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+};
+
+struct CollisionQuery::State {
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;  // per robot shape
+  std::vector<fcl::AABBd> body_box;
+  std::vector<Frame> frames;
+};
+
+CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacles, const CollisionSettings& s)
+    : robot_(robot), obstacles_(std::move(obstacles)), clearance_(s.clearance), impl_(std::make_unique<Impl>()) {
+  require(std::isfinite(s.clearance) && s.clearance >= 0, "collision.clearance: must be a finite length >= 0 (m)");
+  const RobotGeometry& G = robot.geometry();
+  const int B = robot.n() + 1;
+  impl_->by_body.resize(B);
+  for (int b = 0; b < B; ++b)
+    for (const Shape& sh : G.bodies[b]) {
+      impl_->by_body[b].push_back(static_cast<int>(impl_->shapes.size()));
+      impl_->shapes.push_back({b, make_geometry(sh, "robot '" + robot.name() + "', link " + G.names[b]), sh.pose});
+    }
+  std::set<std::string> names;
+  for (size_t k = 0; k < obstacles_.size(); ++k) {
+    const Obstacle& o = obstacles_[k];
+    const std::string what = "obstacles[" + std::to_string(k) + "] ('" + o.name + "')";
+    require(!o.name.empty(), "obstacles[" + std::to_string(k) + "]: needs a name");
+    require(names.insert(o.name).second, what + ": the name is used twice");
+    require(o.shape.pose.matrix().allFinite(), what + ": pose is not finite");
+    auto obj = std::make_unique<PaddedObject>(make_geometry(o.shape, what), o.shape.pose, clearance_);
+    obj->setUserData(reinterpret_cast<void*>(k + 1));  // 0 (null) marks robot objects
+    impl_->obstacle_objects.push_back(std::move(obj));
+  }
+  for (auto& o : impl_->obstacle_objects) impl_->manager.registerObject(o.get());
+  impl_->manager.setup();
+
+  // Self pairs: bodies with shapes, not adjacent (consecutive, or only shapeless bodies between),
+  // not allowed by the robot file or the settings.
+  std::set<std::pair<int, int>> allowed(G.allowed.begin(), G.allowed.end());
+  for (const auto& [a, b] : s.allowed_pairs) {
+    int i = G.body_index(a, "collision.allowed_pairs"), j = G.body_index(b, "collision.allowed_pairs");
+    allowed.insert({std::min(i, j), std::max(i, j)});
+  }
+  if (s.self) {
+    for (int a = 0; a < B; ++a) {
+      if (impl_->by_body[a].empty()) continue;
+      for (int b = a + 1; b < B; ++b) {
+        if (impl_->by_body[b].empty()) continue;
+        bool adjacent = true;
+        for (int m = a + 1; m < b; ++m) adjacent = adjacent && impl_->by_body[m].empty();
+        if (!adjacent && !allowed.count({a, b})) self_pairs_.push_back({a, b});
+      }
+    }
+  }
+  active_ = !impl_->shapes.empty() && (!obstacles_.empty() || !self_pairs_.empty());
+
+  // Motion bounds: distance from joint j's origin to any point of body i is at most the chain
+  // length between their frames plus the body's reach about its own frame.
+  const int n = robot.n();
+  reach_.assign(B, std::vector<double>(n, 0.0));
+  for (int i = 1; i < B; ++i) {
+    double body_reach = 0;
+    for (const Shape& sh : G.bodies[i]) body_reach = std::max(body_reach, sh.reach());
+    double chain = 0;
+    for (int j = i - 1; j >= 0; --j) {
+      reach_[i][j] = chain + body_reach;
+      if (j > 0) chain += robot.after(j - 1).translation().norm();
+    }
+  }
+}
+
+CollisionWorld::~CollisionWorld() = default;
+
+double CollisionWorld::motion_bound(int body, const double* dq) const {
+  double b = 0;
+  for (int j = 0; j < body && j < robot_.n(); ++j) b += std::abs(dq[j]) * reach_[body][j];
+  return b;
+}
+
+int CollisionWorld::obstacle_at(const Eigen::Vector3d& p) const {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = p;
+  fcl::CollisionObjectd point(std::make_shared<fcl::Sphered>(1e-9), T);
+  point.setUserData(nullptr);
+  for (size_t k = 0; k < impl_->obstacle_objects.size(); ++k) {
+    fcl::CollisionRequestd req;
+    fcl::CollisionResultd res;
+    if (fcl::collide(&point, impl_->obstacle_objects[k].get(), req, res) > 0) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+const std::string& CollisionWorld::body_name(int body) const { return robot_.geometry().names.at(body); }
+
+std::string CollisionWorld::describe(const Contact& c) const {
+  if (!c.valid()) return "nothing";
+  if (c.obstacle >= 0) return "link " + body_name(c.body) + " and obstacle '" + obstacles_[c.obstacle].name + "'";
+  return "links " + body_name(c.body) + " and " + body_name(c.other);
+}
+
+CollisionQuery::CollisionQuery(const CollisionWorld& w) : world_(&w), s_(std::make_unique<State>()) {
+  const auto& I = w.impl();
+  for (const auto& sh : I.shapes) {
+    s_->objects.push_back(std::make_unique<fcl::CollisionObjectd>(sh.geom));
+    s_->objects.back()->setUserData(nullptr);  // FCL leaves it uninitialized; null = robot object
+  }
+  s_->body_box.resize(I.by_body.size());
+  s_->frames.resize(w.robot().n() + 1);
+  // The base does not move.
+  for (int k : I.by_body[0]) {
+    s_->objects[k]->setTransform(I.shapes[k].pose);
+    s_->objects[k]->computeAABB();
+  }
+  if (!I.by_body[0].empty()) {
+    fcl::AABBd box = s_->objects[I.by_body[0][0]]->getAABB();
+    for (int k : I.by_body[0]) box += s_->objects[k]->getAABB();
+    s_->body_box[0] = box;
+  }
+}
+
+CollisionQuery::~CollisionQuery() = default;
+CollisionQuery::CollisionQuery(CollisionQuery&&) noexcept = default;
+
+void CollisionQuery::place(const double* q) {
+  const auto& I = world_->impl();
+  const Robot& r = world_->robot();
+  joint_frames(r, q, s_->frames.data());
+  for (int b = 1; b <= r.n(); ++b) {
+    if (I.by_body[b].empty()) continue;
+    // The body's frame: joint frame b-1 turned by q_b about its z.
+    Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
+    M.linear() = s_->frames[b - 1].R * Eigen::AngleAxisd(q[b - 1], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    M.translation() = s_->frames[b - 1].p;
+    bool first = true;
+    for (int k : I.by_body[b]) {
+      fcl::CollisionObjectd& o = *s_->objects[k];
+      o.setTransform(M * I.shapes[k].pose);
+      o.computeAABB();
+      if (first) s_->body_box[b] = o.getAABB(), first = false;
+      else s_->body_box[b] += o.getAABB();
+    }
+  }
+}
+
+namespace {
+
+struct HitData {
+  double clearance;
+  double dist = INFINITY;
+  int obstacle = -1;
+};
+
+bool hit_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data) {
+  auto* h = static_cast<HitData*>(data);
+  // o2 (or o1) is the obstacle, the one with user data from the manager.
+  fcl::CollisionObjectd* obst = o2->getUserData() ? o2 : o1;
+  fcl::CollisionObjectd* link = obst == o2 ? o1 : o2;
+  double d;
+  if (pair_hits(link, obst, h->clearance, d)) {
+    h->dist = d;
+    h->obstacle = static_cast<int>(reinterpret_cast<std::intptr_t>(obst->getUserData())) - 1;
+    return true;  // stop
+  }
+  return false;
+}
+
+struct DistData {
+  double best = INFINITY;
+  int obstacle = -1;
+};
+
+bool dist_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data, double& dist) {
+  auto* h = static_cast<DistData*>(data);
+  fcl::CollisionObjectd* obst = o2->getUserData() ? o2 : o1;
+  fcl::CollisionObjectd* link = obst == o2 ? o1 : o2;
+  const double d = pair_distance(link, obst);
+  if (d < h->best) {
+    h->best = d;
+    h->obstacle = static_cast<int>(reinterpret_cast<std::intptr_t>(obst->getUserData())) - 1;
+  }
+  dist = h->best;
+  return h->best <= 0;  // stop at an overlap
+}
+
+}  // namespace
+
+bool CollisionQuery::collides(const double* q, Contact* c) {
+  const CollisionWorld& w = *world_;
+  if (!w.active()) return false;
+  place(q);
+  const auto& I = w.impl();
+  const double cl = w.clearance();
+  if (!w.obstacles().empty()) {
+    for (size_t k = 0; k < I.shapes.size(); ++k) {
+      // The obstacles' boxes carry the padding.
+      HitData h{cl};
+      I.manager.collide(s_->objects[k].get(), &h, hit_callback);
+      if (h.obstacle >= 0) {
+        if (c) *c = Contact{I.shapes[k].body, h.obstacle, -1, h.dist};
+        return true;
+      }
+    }
+  }
+  for (const auto& [a, b] : w.self_pairs()) {
+    if (!aabb_near(s_->body_box[a], s_->body_box[b], cl)) continue;
+    for (int ka : I.by_body[a])
+      for (int kb : I.by_body[b]) {
+        if (!aabb_near(s_->objects[ka]->getAABB(), s_->objects[kb]->getAABB(), cl)) continue;
+        double d;
+        if (pair_hits(s_->objects[ka].get(), s_->objects[kb].get(), cl, d)) {
+          if (c) *c = Contact{a, -1, b, d};
+          return true;
+        }
+      }
+  }
+  return false;
+}
+
+void CollisionQuery::clearances(const double* q, double* env, double* pair) {
+  const CollisionWorld& w = *world_;
+  const auto& I = w.impl();
+  const int B = w.robot().n() + 1;
+  std::fill(env, env + B, INFINITY);
+  std::fill(pair, pair + w.self_pairs().size(), INFINITY);
+  if (!w.active()) return;
+  place(q);
+  if (!w.obstacles().empty())
+    for (size_t k = 0; k < I.shapes.size(); ++k) {
+      DistData h;
+      I.manager.distance(s_->objects[k].get(), &h, dist_callback);
+      env[I.shapes[k].body] = std::min(env[I.shapes[k].body], h.best);
+    }
+  for (size_t p = 0; p < w.self_pairs().size(); ++p) {
+    const auto [a, b] = w.self_pairs()[p];
+    for (int ka : I.by_body[a])
+      for (int kb : I.by_body[b]) pair[p] = std::min(pair[p], pair_distance(s_->objects[ka].get(), s_->objects[kb].get()));
+  }
+}
+
+double CollisionQuery::distance(const double* q, Contact* c) {
+  const CollisionWorld& w = *world_;
+  const int B = w.robot().n() + 1;
+  std::vector<double> env(B), pair(w.self_pairs().size());
+  clearances(q, env.data(), pair.data());
+  double best = INFINITY;
+  Contact bc;
+  if (w.active() && !w.obstacles().empty()) {
+    // Which obstacle: recomputed for the nearest body only (clearances keeps minima).
+    for (int b = 0; b < B; ++b)
+      if (env[b] < best) best = env[b], bc = Contact{b, -1, -1, env[b]};
+    if (bc.valid()) {
+      const auto& I = w.impl();
+      DistData h;
+      for (int k : I.by_body[bc.body]) I.manager.distance(s_->objects[k].get(), &h, dist_callback);
+      bc.obstacle = h.obstacle;
+    }
+  }
+  for (size_t p = 0; p < pair.size(); ++p)
+    if (pair[p] < best) best = pair[p], bc = Contact{w.self_pairs()[p].first, -1, w.self_pairs()[p].second, pair[p]};
+  if (c) *c = bc;
+  return best;
+}
+
+}  // namespace freeswing
