@@ -147,8 +147,7 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
   for (auto& o : impl_->obstacle_objects) impl_->manager.registerObject(o.get());
   impl_->manager.setup();
 
-  // Self pairs: bodies with shapes, not adjacent (consecutive, or only shapeless bodies between),
-  // not allowed by the robot file or the settings.
+  // Self pairs: bodies with shapes, not adjacent, not allowed by the robot file or the settings.
   std::set<std::pair<int, int>> allowed(G.allowed.begin(), G.allowed.end());
   for (const auto& [a, b] : s.allowed_pairs) {
     int i = G.body_index(a, "collision.allowed_pairs"), j = G.body_index(b, "collision.allowed_pairs");
@@ -159,8 +158,11 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
       if (impl_->by_body[a].empty()) continue;
       for (int b = a + 1; b < B; ++b) {
         if (impl_->by_body[b].empty()) continue;
+        // Adjacent: consecutive, or joined only through shapeless zero-length bodies (joints
+        // at one point).
         bool adjacent = true;
-        for (int m = a + 1; m < b; ++m) adjacent = adjacent && impl_->by_body[m].empty();
+        for (int m = a + 1; m < b; ++m)
+          adjacent = adjacent && impl_->by_body[m].empty() && robot.after(m - 1).translation().norm() < 1e-9;
         if (!adjacent && !allowed.count({a, b})) self_pairs_.push_back({a, b});
       }
     }

@@ -204,11 +204,9 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     std::vector<Eigen::VectorXd> Q(S.t.size(), s.q_at_failure);
     for (size_t m = 0; m < S.t.size(); ++m) Q[m](model.active_joint()) = S.qa[m], Q[m](k) = S.qp[m];
     RC.passive = check_motion(*world, S.t, Q);
-    if (!RC.passive.ok) {
+    if (!RC.passive.ok) {  // reported: the motion after the failure is not a planned one
       RC.passive_pair = world->describe(RC.passive.contact);
-      R.status = 3;
-      R.message = "adjustment: the passive-stage motion " + motion_message(*world, RC.passive);
-      return R;
+      RC.warnings.push_back("the passive-stage motion " + motion_message(*world, RC.passive));
     }
   }
 
@@ -241,10 +239,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     RC.healthy = check_motion(*world, R.healthy.t, Q);
     if (!RC.healthy.ok) {
       RC.healthy_pair = world->describe(RC.healthy.contact);
-      R.status = 3;
-      R.message = "adjustment: the healthy-joint stage " + motion_message(*world, RC.healthy);
-      R.stage_times.push_back({"healthy", sw.lap()});
-      return R;
+      RC.warnings.push_back("the healthy-joint stage " + motion_message(*world, RC.healthy));
     }
   }
   R.stage_times.push_back({"healthy", sw.lap()});

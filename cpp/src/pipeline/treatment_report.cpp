@@ -105,6 +105,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     write_motion(j, C.passive, C.passive_pair);
     j.key("healthy_stage");
     write_motion(j, C.healthy, C.healthy_pair);
+    j.key("warnings").array(C.warnings);
     j.end_object();
   }
 

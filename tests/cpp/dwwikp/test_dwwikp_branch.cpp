@@ -197,7 +197,7 @@ TEST_F(BranchMap, InputErrorsNameTheArgument) {
   o = opt;
   o.memory_cap_bytes = 4352 * 40.0;  // the layers fit, not the search and solutions
   EXPECT_NE(msg(o).find("box/cell"), std::string::npos);
-  o.memory_cap_bytes = 4352 * 70.0;  // layers and search fit (68 B/cell), the IK solutions do not
+  o.memory_cap_bytes = 4352 * 74.0;  // layers and search fit (72 B/cell), the IK solutions do not
   EXPECT_NE(msg(o).find("memory_cap"), std::string::npos);
   o = opt;
   o.branch_max_step = -1;

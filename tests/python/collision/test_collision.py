@@ -10,6 +10,20 @@ from freeswing.collision import collision_world, robot_shapes
 R_BOOM = 0.2  # ssrms_bupt / canadarm2 capsule radius
 
 
+@pytest.fixture(scope="module")
+def capsules(tmp_path_factory):
+    """ssrms_bupt with a 0.2 m capsule on every link (the packaged file has them on the booms
+    and the end link only)."""
+    import re
+
+    text = fs.data_path("robots", "ssrms_bupt.yaml").read_text()
+    text = text.replace(", collision: {radius: 0.2}", "")
+    text = re.sub(r"(inertia: \[[^\]]*\])\}", r"\1, collision: {radius: 0.2}}", text)
+    p = tmp_path_factory.mktemp("robots") / "bupt_capsules.yaml"
+    p.write_text(text)
+    return fs.Robot.from_file(str(p))
+
+
 def capsule_segments(robot, q):
     """(n, 2, 3): each link's capsule axis, between consecutive joint frame origins (numpy, from
     the robot's joint frames, not from the collision code)."""
@@ -52,7 +66,10 @@ def seg_seg_distance(p1, q1, p2, q2):
     return np.linalg.norm(p1 + s * d1 - (p2 + t * d2))
 
 
-def test_dh_links_are_capsules_between_frame_origins(bupt):
+def test_dh_links_are_capsules_between_frame_origins(bupt, capsules):
+    # The packaged arm: the booms and the end link.
+    assert [i for i, b in enumerate(robot_shapes(bupt)) if b["shapes"]] == [3, 4, 7]
+    bupt = capsules
     q = np.radians([10, 80, 30, 100, -70, -80, -170])
     shapes = robot_shapes(bupt)
     assert [b["name"] for b in shapes] == [f"L{i}" for i in range(8)]
@@ -71,7 +88,8 @@ def test_dh_links_are_capsules_between_frame_origins(bupt):
         assert np.allclose(ends, sorted(map(tuple, np.round(segs[i - 1], 9))), atol=1e-9)
 
 
-def test_distance_to_boxes_matches_numpy(bupt):
+def test_distance_to_boxes_matches_numpy(capsules):
+    bupt = capsules
     rng = np.random.default_rng(3)
     obstacles, boxes = [], []
     for k in range(4):
@@ -99,7 +117,8 @@ def test_distance_to_boxes_matches_numpy(bupt):
     assert checked > 20 and hits.sum() > 3  # both cases exercised
 
 
-def test_distance_to_capsules_matches_segment_to_segment(bupt):
+def test_distance_to_capsules_matches_segment_to_segment(capsules):
+    bupt = capsules
     rng = np.random.default_rng(4)
     struts = [(rng.uniform(-8, 8, 3), rng.uniform(-8, 8, 3), rng.uniform(0.1, 0.5)) for _ in range(5)]
     obstacles = [{"name": f"s{k}", "capsule": {"from": a.tolist(), "to": b.tolist(), "radius": r}}
@@ -112,10 +131,15 @@ def test_distance_to_capsules_matches_segment_to_segment(bupt):
         assert d == pytest.approx(max(ref, 0.0), abs=1e-6)
 
 
-def test_self_collision_pairs_and_contact(bupt):
+def test_self_collision_pairs_and_contact(capsules):
+    bupt = capsules
     w = collision_world(bupt)
     pairs = w.self_pairs
     assert ("L1", "L2") not in pairs and ("L1", "L3") in pairs and len(pairs) == 15
+    # The packaged arm checks the end link against both booms (L5, L6 carry no shape but are
+    # not zero-length, so L4 and L7 are not adjacent).
+    assert collision_world(fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))).self_pairs == [
+        ("L3", "L7"), ("L4", "L7")]
     rng = np.random.default_rng(5)
     Q = rng.uniform(-np.pi, np.pi, (400, 7))
     hits = w.collides(Q)
@@ -145,7 +169,8 @@ def test_clearance_counts_near_misses(bupt):
     assert collision_world(bupt, ob, self_collision=False).obstacles[0]["kind"] == "box"
 
 
-def test_motion_check_finds_a_contact_between_samples(bupt):
+def test_motion_check_finds_a_contact_between_samples(capsules):
+    bupt = capsules
     """Two configurations on either side of a thin plate: both free, the motion between them
     passes through it; samples alone would miss it, the certified check does not."""
     q0 = np.radians([0, 90, 30, 60, 0, 0, 0])  # the tip 8 m from J1's axis

@@ -62,8 +62,11 @@ struct TreatmentResult {
     double clearance = 0;
     bool at_failure = false;         // the configuration at failure already collides
     std::string at_failure_pair;     // "link L3 and obstacle 'truss'"
-    MotionCheck passive, healthy;    // the two adjustment stages
+    // The two adjustment stages: checked and reported (warnings), not refused: they follow
+    // from the failure and the controller, not from a plan.
+    MotionCheck passive, healthy;
     std::string passive_pair, healthy_pair;
+    std::vector<std::string> warnings;
   } collision;
   std::vector<TaskResult> tasks;
   std::vector<std::pair<std::string, double>> stage_times;  // s
