@@ -17,10 +17,12 @@ from .dwwikp import branch_configurations
 from .lock_angle import lock_angle_study
 from ._core import joint_trajectory
 from .treatment import treat
+from .atlas.run import atlas  # the function; its modules: freeswing.atlas.<name>
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "atlas",
     "joint_trajectory",
     "lock_angle_study",
     "treat",

@@ -17,6 +17,7 @@ COMMANDS = {
     "plan": "freeswing.cli.plan",
     "compare": "freeswing.cli.compare",
     "adjust": "freeswing.cli.adjust",
+    "atlas": "freeswing.cli.atlas",
 }
 
 

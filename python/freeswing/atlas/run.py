@@ -1,0 +1,309 @@
+"""Running an atlas on Dask: one task per (state, failed joint), gathered by the client, written
+in atomic Parquet partitions as they come, skipped on a rerun when already written.
+
+Dask does the scheduling and the fault tolerance: a worker that dies mid-task has its tasks
+rerun elsewhere (up to ``distributed.scheduler.allowed-failures`` times; then the row is
+written with status error and the KilledWorker message).
+"""
+from __future__ import annotations
+
+import math
+import os
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+
+def resolve_robot(spec) -> Path:
+    """A robot file path, or the name of a packaged robot (``ssrms_bupt``)."""
+    from ..data import data_dir
+
+    p = Path(spec)
+    if p.is_file():
+        return p
+    for cand in (data_dir() / "robots" / f"{spec}.yaml", data_dir() / "robots" / f"{spec}.urdf"):
+        if cand.is_file():
+            return cand
+    raise FileNotFoundError(f"robot: {spec}: no such file, and no packaged robot of that name")
+
+
+def _joint_list(robot, joints) -> list:
+    if joints is None:
+        return list(range(1, robot.n + 1))
+    out = []
+    for j in joints:
+        try:
+            k = robot.joint_index(int(j) if isinstance(j, str) and j.isdigit() else j) + 1
+        except Exception:
+            raise ValueError(f"joints: {j!r} is not a joint of robot '{robot.name}' "
+                             f"(J1 … J{robot.n} or 1 … {robot.n})") from None
+        if k in out:
+            raise ValueError(f"joints: J{k} is given twice")
+        out.append(k)
+    return out
+
+
+def make_jobs(robot, mission, joints, opts, done_keys=()) -> list:
+    """The jobs of every (state, joint) not in ``done_keys`` ((t_s, "Jk") pairs), time-major."""
+    from .row import task_seed
+
+    done = set(done_keys)
+    jobs = []
+    for i, t in enumerate(mission.t_s):
+        for j in joints:
+            name = robot.joint_names[j - 1]
+            if (float(t), name) in done:
+                continue
+            jobs.append({"t_s": float(t), "joint": j, "joint_name": name,
+                         "seed": task_seed(opts.seed, t, j), "q_deg": mission.q_deg[i].tolist(),
+                         "rate_deg_s": None if mission.rate_deg_s is None else mission.rate_deg_s[i].tolist()})
+    return jobs
+
+
+def _run_job(job: dict, common: dict) -> dict:
+    from .row import compute_row
+
+    return compute_row({**job, **common})
+
+
+def _identity(x):
+    return x
+
+
+def _probe() -> dict:
+    import freeswing
+
+    return {"version": freeswing.__version__, "cpus": os.cpu_count() or 1}
+
+
+@contextmanager
+def _client(scheduler, workers):
+    """(client, threads_by_host): a LocalCluster of processes by default, or the cluster at
+    ``scheduler`` (an address or a distributed.Client)."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    import freeswing
+
+    cluster = None
+    own = True
+    if scheduler is None:
+        cpus = os.cpu_count() or 1
+        n = int(workers) if workers else cpus
+        if n < 1:
+            raise ValueError(f"workers: must be >= 1, got {workers}")
+        threads = max(1, cpus // n)
+        # Workers import this very freeswing, and each task gets its share of the cores.
+        here = str(Path(freeswing.__file__).resolve().parent.parent)
+        env = {"PYTHONPATH": os.pathsep.join(x for x in (here, os.environ.get("PYTHONPATH")) if x),
+               "OMP_NUM_THREADS": str(threads)}
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=":0", silence_logs=logging.ERROR, env=env)
+        client = Client(cluster)
+    elif isinstance(scheduler, Client):
+        client, own = scheduler, False
+    else:
+        try:
+            client = Client(str(scheduler), timeout=30)
+        except (OSError, TimeoutError) as e:
+            raise ValueError(f"scheduler: cannot connect to {scheduler} ({e})") from None
+    try:
+        if scheduler is not None:
+            try:
+                client.wait_for_workers(1, timeout=60)
+            except TimeoutError:
+                raise ValueError(f"scheduler: no worker joined {client.scheduler.address} within 60 s") from None
+        try:
+            probes = client.run(_probe)
+        except Exception as e:  # noqa: BLE001 - a worker without freeswing fails to unpickle _probe
+            raise ValueError(f"scheduler: a worker cannot run freeswing ({type(e).__name__}: {e})") from None
+        for addr, p in probes.items():
+            if p["version"] != freeswing.__version__:
+                raise ValueError(f"scheduler: worker {addr} runs freeswing {p['version']}, "
+                                 f"this client {freeswing.__version__}")
+        info = _workers(client)
+        per_host: dict = {}
+        for addr, w in info.items():
+            host = addr.rsplit(":", 1)[0]
+            cpus = probes.get(addr, {}).get("cpus", 1)
+            tot, c = per_host.get(host, (0, cpus))
+            per_host[host] = (tot + int(w.get("nthreads", 1)), max(c, cpus))
+        threads_by_host = {h: max(1, c // max(1, t)) for h, (t, c) in per_host.items()}
+        yield client, threads_by_host
+    finally:
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def _workers(client) -> dict:
+    """address → worker info of every worker (recent Dask lists only 5 unless asked)."""
+    import inspect
+
+    if "n_workers" in inspect.signature(client.scheduler_info).parameters:
+        return client.scheduler_info(n_workers=-1)["workers"]
+    return client.scheduler_info()["workers"]
+
+
+def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, seed=None,
+          tasks=None, out=None, scheduler=None, workers=None, threads=None, progress=None,
+          retry_errors=False, flush_rows=100, flush_s=30.0, report=None, **options):
+    """The fault-tolerance atlas of a mission: for every state of ``mission`` and every failed
+    joint of ``joints`` (default all), the lock-angle study, the adjustment and the tasks.
+    Returns a pandas DataFrame, one row per (t_s, failed_joint), time-major.
+
+    config: an atlas YAML file (see freeswing.atlas.options; keyword arguments override it), or
+        an AtlasOptions (then used as it is).
+    robot: a .yaml/.urdf file or a packaged robot's name. mission: CSV (t_s, J1_deg … Jn_deg,
+        optional J1_rate_deg_s …). samples, seed: as for ``freeswing lock-angle``; each row is
+        seeded by (seed, t_s, joint) alone (its ``seed`` column).
+    tasks: a tasks YAML file or a list of {name, goal, start}: per task, whether a path still
+        exists and its length.
+    out: the Parquet folder (resumable: rows already there are skipped); None = a temporary one.
+    scheduler: None = a LocalCluster of ``workers`` processes (default: one per core), or the
+        address of a Dask scheduler (tcp://host:8786), or a distributed.Client; "inline" = in
+        this process without Dask (debugging).
+    threads: freeswing threads per task (default: the host's cores / its concurrent tasks).
+    progress: None = a bar on a terminal, False = silent, or callable(stage, fraction).
+    retry_errors: recompute rows written with status error.
+    flush_rows, flush_s: write a partition every so many rows or seconds.
+    report: a folder for the heat maps and report.html (None = none).
+    Other keyword arguments: any field of AtlasOptions (step_deg, seeds, cell, thresholds,
+    controller, map_mode, u_min, ...).
+    """
+    import copy
+    import tempfile
+
+    from .. import Robot
+    from .mission import read_mission
+    from .options import AtlasOptions, resolve_options
+    from .row import empty_row, robot_payload
+    from .store import FORMAT, AtlasStore
+
+    if isinstance(config, AtlasOptions):
+        opts = copy.deepcopy(config)
+    else:
+        opts = resolve_options(config, tasks, robot=None if robot is None else str(robot),
+                               mission=None if mission is None else str(mission), joints=joints,
+                               samples=samples, seed=seed, out=None if out is None else str(out), **options)
+    robot_path = resolve_robot(opts.robot)
+    payload = robot_payload(robot_path)
+    rob = Robot.from_file(str(robot_path))
+    ms = read_mission(opts.mission, rob)
+    jl = _joint_list(rob, opts.joints)
+    tmp = None
+    if opts.out is None:
+        tmp = tempfile.TemporaryDirectory(prefix="freeswing-atlas-")
+        opts.out = str(Path(tmp.name) / "atlas.parquet")
+    meta = {"format": FORMAT, "robot": rob.name, "robot_file": payload["name"],
+            "robot_sha256": payload["sha256"], "row_options": opts.row_options()}
+    store = AtlasStore(opts.out, meta)
+    old = store.read()
+    _check_states(old, ms, rob, opts.out)
+    keep = old if not retry_errors else old[old["status"] != "error"]
+    jobs = make_jobs(rob, ms, jl, opts, zip(keep["t_s"].astype(float), keep["failed_joint"]))
+    total = len(ms) * len(jl)
+    skipped = total - len(jobs)
+    if progress is None:
+        from ..progress import Progress
+
+        bar = Progress("atlas")
+    else:
+        bar = progress or None
+    common = {"robot": payload, "options": opts.row_options(), "threads": threads}
+    stats = {"rows": total, "computed": 0, "skipped": skipped, "partitions": 0, "workers": 0}
+    store.open()
+    buffer: list = []
+    last = time.perf_counter()
+
+    def flush():
+        nonlocal buffer, last
+        if buffer:
+            store.write(buffer)
+            stats["partitions"] += 1
+        buffer, last = [], time.perf_counter()
+
+    def take(row):
+        nonlocal buffer
+        buffer.append(row)
+        stats["computed"] += 1
+        if len(buffer) >= flush_rows or time.perf_counter() - last >= flush_s:
+            flush()
+        if bar:
+            bar("rows", (skipped + stats["computed"]) / total if total else 1.0)
+
+    t0 = time.perf_counter()
+    try:
+        if jobs and scheduler == "inline":
+            from .row import compute_row
+
+            stats["workers"] = 1
+            for job in jobs:
+                take(compute_row({**job, **common}))
+        elif jobs:
+            from distributed import as_completed
+
+            with _client(scheduler, workers) as (client, threads_by_host):
+                stats["workers"] = len(_workers(client))
+                common["threads_by_host"] = threads_by_host
+                # The shared part travels once, as a task (recomputed if its holder dies).
+                cf = client.submit(_identity, common, key=f"atlas-common-{store._run}", pure=False)
+                by_key = {}
+                futures = []
+                for job in jobs:
+                    key = f"atlas-row-{store._run}-{job['joint']}-{job['t_s']!r}"
+                    f = client.submit(_run_job, job, cf, key=key, pure=False)
+                    by_key[f.key] = job
+                    futures.append(f)
+                try:
+                    for f in as_completed(futures):
+                        try:
+                            row = f.result()
+                        except Exception as e:  # noqa: BLE001 - KilledWorker after allowed-failures
+                            row = empty_row({**by_key[f.key], **common})
+                            row.update(status="error", message=f"{type(e).__name__}: {e}", worker="",
+                                       time_s=math.nan, cpu_time_s=math.nan)
+                        f.release()
+                        take(row)
+                finally:
+                    client.cancel(futures)
+    finally:
+        flush()
+        if bar and hasattr(bar, "close"):
+            bar.close()
+    stats["wall_s"] = time.perf_counter() - t0
+    df = store.read()
+    wanted = {(float(t), rob.joint_names[j - 1]) for t in ms.t_s for j in jl}
+    df = df[[(float(t), n) in wanted for t, n in zip(df["t_s"], df["failed_joint"])]]
+    df = df.sort_values(["t_s", "joint"], kind="stable").reset_index(drop=True)
+    df.attrs["atlas"] = {**stats, "out": opts.out, "robot": rob.name,
+                         "tasks": [t["name"] for t in opts.tasks], "joints": [rob.joint_names[j - 1] for j in jl]}
+    if report:
+        from .report import write_report
+
+        write_report(df, report, df.attrs["atlas"], opts)
+    if tmp is not None:
+        tmp.cleanup()
+    return df
+
+
+def _check_states(old, ms, robot, out) -> None:
+    """Rows already written must be of the mission's states (same angles and rates)."""
+    if not len(old):
+        return
+    idx = {float(t): i for i, t in enumerate(ms.t_s)}
+    for t, name, q, rate in zip(old["t_s"], old["failed_joint"], old["q_deg"], old["rate_deg_s"]):
+        i = idx.get(float(t))
+        if i is None:
+            continue
+        same_q = np.array_equal(np.asarray(q, float), ms.q_deg[i])
+        mine = None if ms.rate_deg_s is None else ms.rate_deg_s[i]
+        same_rate = (rate is None and mine is None) or (
+            rate is not None and mine is not None and np.array_equal(np.asarray(rate, float), mine))
+        if not (same_q and same_rate):
+            raise ValueError(f"out: {out} has a row at t_s = {t:g} s ({name}) for another state than "
+                             f"the mission's {ms.path}; give another --out")
