@@ -78,30 +78,38 @@ def _probe() -> dict:
     return {"version": freeswing.__version__, "cpus": os.cpu_count() or 1}
 
 
+def local_cluster(workers=None):
+    """A Dask LocalCluster of ``workers`` processes (default: one per core), one task at a time
+    each, whose workers import this very freeswing and use their share of the cores."""
+    import logging
+
+    from distributed import LocalCluster
+
+    import freeswing
+
+    cpus = os.cpu_count() or 1
+    n = int(workers) if workers else cpus
+    if n < 1:
+        raise ValueError(f"workers: must be >= 1, got {workers}")
+    here = str(Path(freeswing.__file__).resolve().parent.parent)
+    env = {"PYTHONPATH": os.pathsep.join(x for x in (here, os.environ.get("PYTHONPATH")) if x),
+           "OMP_NUM_THREADS": str(max(1, cpus // n))}
+    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                        silence_logs=logging.ERROR, env=env)
+
+
 @contextmanager
 def _client(scheduler, workers):
     """(client, threads_by_host): a LocalCluster of processes by default, or the cluster at
     ``scheduler`` (an address or a distributed.Client)."""
-    import logging
-
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     import freeswing
 
     cluster = None
     own = True
     if scheduler is None:
-        cpus = os.cpu_count() or 1
-        n = int(workers) if workers else cpus
-        if n < 1:
-            raise ValueError(f"workers: must be >= 1, got {workers}")
-        threads = max(1, cpus // n)
-        # Workers import this very freeswing, and each task gets its share of the cores.
-        here = str(Path(freeswing.__file__).resolve().parent.parent)
-        env = {"PYTHONPATH": os.pathsep.join(x for x in (here, os.environ.get("PYTHONPATH")) if x),
-               "OMP_NUM_THREADS": str(threads)}
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=":0", silence_logs=logging.ERROR, env=env)
+        cluster = local_cluster(workers)
         client = Client(cluster)
     elif isinstance(scheduler, Client):
         client, own = scheduler, False

@@ -1,0 +1,244 @@
+"""The atlas on Dask: rows equal to the direct `freeswing lock-angle` / `freeswing adjust` runs of
+the same state, joint, samples and seed, whatever the cluster; complete after a worker is killed
+mid-run; resumed after an interruption. Test-sized: two states, coarse sweeps, few samples, 10 ms
+integration steps (the full packaged mission is in the slow tier)."""
+import json
+import os
+import signal
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import freeswing as fs
+from freeswing.atlas.mission import write_mission
+from freeswing.cli import main
+
+pytest.importorskip("distributed")
+
+# Computed by the workers; these columns say who and how long, not what.
+RUN_COLUMNS = ["worker", "time_s", "cpu_time_s"]
+
+BUPT_Q = [115.624920541, 76.0, 45.641606240, 105.431264912, -76.433979715, -82.051102988, -176.106940347]
+CANADARM2_Q = [-22.994777795, -29.840938795, 40.0, -58.849295014, 24.675684796, 21.327769333, 20.469985595]
+
+# Per arm: two states (the second moved and moving) and two joints: one whose study finds an
+# angle (the neighbour can drive the joint there, or - canadarm2's moving state - cannot), one
+# where set B is empty; test-sized options.
+CASES = {
+    "ssrms_bupt": dict(q=BUPT_Q, moved=(1, 1.0), rates=[0, 4, 0, 0, 0, 0, 0], joints=["J2", "J5"],
+                       opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02)),
+    "canadarm2": dict(q=CANADARM2_Q, moved=(1, -2.0), rates=[0, 0.5, 0, 0, 0, 0, 0], joints=["J2", "J4"],
+                      opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02, cell=0.75,
+                                thresholds=(100.0, 20.0, 0.5))),
+}
+
+
+@pytest.fixture(scope="module")
+def bupt_ref(tmp_path_factory):
+    """The ssrms_bupt case's mission and its rows computed here, without Dask."""
+    case = CASES["ssrms_bupt"]
+    m = _mission(tmp_path_factory.mktemp("bupt"), case)
+    kw = dict(robot="ssrms_bupt", mission=m, joints=case["joints"], progress=False, **case["opts"])
+    return kw, fs.atlas(scheduler="inline", **kw)
+
+
+def _mission(tmp_path, case):
+    q2 = list(case["q"])
+    i, d = case["moved"]
+    q2[i] += d
+    return write_mission(tmp_path / "mission.csv", [0.0, 1.5], [case["q"], q2],
+                         [[0] * 7, case["rates"]])
+
+
+def _robot_file(name):
+    return str(fs.data_path("robots", f"{name}.yaml"))
+
+
+def _same_rows(a, b):
+    cols = [c for c in a.columns if c not in RUN_COLUMNS]
+    pd.testing.assert_frame_equal(a[cols].reset_index(drop=True), b[cols].reset_index(drop=True))
+
+
+def _direct(tmp_path, robot_name, row, o) -> dict:
+    """What `freeswing lock-angle` and `freeswing adjust` print (as JSON) for the row's state,
+    joint, samples and seed; the excursion from FK of adjust's written series."""
+    rp = _robot_file(robot_name)
+    q = [repr(float(x)) for x in row["q_deg"]]
+    la = tmp_path / f"la_{row['failed_joint']}_{row['t_s']}.json"
+    th = [str(x) for x in o.get("thresholds", (100, 9, 0.85))]
+    args = ["lock-angle", "--robot", rp, "--failed-joint", row["failed_joint"], "--q-deg", *q,
+            "--samples", str(o["samples"]), "--seeds", str(o["seeds"]), "--step-deg", str(o["step_deg"]),
+            "--cell", str(o.get("cell", 0.5)), "--thresholds", *th, "--seed", str(row["seed"]), "--json", str(la)]
+    code = main(args)
+    out = {"lock": json.loads(la.read_text()), "lock_code": code}
+    if code != 0:
+        return out
+    lock = out["lock"]
+    ad = tmp_path / f"ad_{row['failed_joint']}_{row['t_s']}.json"
+    series = tmp_path / f"ad_{row['failed_joint']}_{row['t_s']}.csv"
+    try:
+        code = main(["adjust", "--robot", rp, "--failed-joint", row["failed_joint"], "--q-deg", *q,
+                     "--dq-deg-s", *[repr(float(x)) for x in row["rate_deg_s"]],
+                     "--target-deg", repr(lock["best_angle_deg"]),
+                     "--final-q-deg", *[repr(x) for x in lock["best_configuration_deg"]],
+                     "--dt", str(o["dt"]), "--json", str(ad), "--series", str(series)])
+    except SystemExit as e:  # pragma: no cover - argparse
+        raise AssertionError(e)
+    out["adjust_code"] = code
+    if ad.exists():
+        out["adjust"] = json.loads(ad.read_text())
+        s = np.genfromtxt(series, delimiter=",", names=True)
+        robot = fs.Robot.from_file(rp)
+        Q = np.radians(np.column_stack([s[f"J{i + 1}_deg"] for i in range(robot.n)]))
+        p0 = robot.fk(np.radians(np.asarray(row["q_deg"], float)))[:3, 3]
+        out["excursion_m"] = float(np.max(np.linalg.norm(robot.positions(Q) - p0, axis=1)))
+    return out
+
+
+@pytest.mark.parametrize("robot_name", sorted(CASES))
+def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_client, bupt_ref, robot_name):
+    case = CASES[robot_name]
+    if robot_name == "ssrms_bupt":
+        kw, here = bupt_ref
+    else:
+        kw = dict(robot=robot_name, mission=_mission(tmp_path, case), joints=case["joints"], progress=False,
+                  **case["opts"])
+        here = fs.atlas(scheduler="inline", **kw)
+    two = fs.atlas(scheduler=dask_client, out=tmp_path / "two.parquet", **kw)
+    assert len(two) == 2 * len(case["joints"]) and two.attrs["atlas"]["workers"] == 2
+    assert set(two["worker"]) <= set(dask_client.scheduler_info()["workers"])
+    assert set(here["worker"]) == {"local"}
+    _same_rows(two, here)
+    # Read back from the Parquet folder by pandas alone: the same table.
+    _same_rows(pd.read_parquet(tmp_path / "two.parquet").sort_values(["t_s", "joint"]), two)
+    statuses = set()
+    for _, row in two.iterrows():
+        d = _direct(tmp_path, robot_name, row, case["opts"])
+        lock = d["lock"]
+        assert (row["set_a_count"], row["set_b_count"], row["set_c_count"]) == \
+            (lock["set_a_count"], lock["set_b_count"], lock["set_c_count"])
+        statuses.add(row["status"])
+        if d["lock_code"] != 0:
+            assert row["status"] == "infeasible" and np.isnan(row["best_angle_deg"])
+            assert row["message"] == f"lock angle: {lock['message']}"
+            continue
+        assert row["best_angle_deg"] == lock["best_angle_deg"]
+        assert row["best_configuration_deg"].tolist() == lock["best_configuration_deg"]
+        best = [c for c in lock["candidates"] if c["angle_deg"] == lock["best_angle_deg"]]
+        assert row["volume_m3"] == best[0]["volume_m3"]
+        if "adjust" not in d:  # adjust refused the target (exit 2)
+            assert d["adjust_code"] == 2 and row["adjust_feasible"] is False
+            continue
+        a = d["adjust"]
+        step = case["opts"]["dt"] * 1.0001  # the target comes back from JSON degrees: allow a step
+        assert row["adjust_feasible"] == (d["adjust_code"] == 0)
+        assert row["settle_time_s"] == pytest.approx(a["passive_settle_time_s"], abs=step)
+        assert row["healthy_time_s"] == pytest.approx(a["stage2_time_s"], abs=step)
+        assert row["locked_at_deg"] == pytest.approx(a["passive_final_deg"], abs=1e-9)
+        assert row["ee_excursion_m"] == pytest.approx(d["excursion_m"], rel=1e-6, abs=1e-6)
+    assert {"done", "infeasible"} <= statuses
+
+
+def test_a_worker_killed_mid_run_is_retried_and_the_table_is_complete(tmp_path, dask_client, bupt_ref):
+    kw, ref = bupt_ref
+    pids = dask_client.run(os.getpid)
+    killed = []
+
+    def kill_one_busy_worker(stage, fraction):
+        if killed:
+            return
+        busy = [w for w, keys in dask_client.processing().items() if keys]
+        if busy:
+            os.kill(pids[busy[0]], signal.SIGKILL)
+            killed.append(busy[0])
+
+    df = fs.atlas(scheduler=dask_client, out=tmp_path / "k.parquet", flush_rows=1,
+                  **{**kw, "progress": kill_one_busy_worker})
+    assert killed, "no worker was busy after the first row: nothing was killed"
+    assert len(df) == len(ref) and (df["status"] != "error").all()
+    _same_rows(df, ref)
+    dask_client.wait_for_workers(2, timeout=60)  # the nanny restarted it
+
+
+def test_resume_after_an_interrupted_run(tmp_path, dask_client, bupt_ref):
+    kw, ref = bupt_ref
+    out = tmp_path / "r.parquet"
+    seen = []
+
+    def interrupt(stage, fraction):
+        seen.append(fraction)
+        if len(seen) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        fs.atlas(scheduler=dask_client, out=out, flush_rows=1, **{**kw, "progress": interrupt})
+    parts = sorted(out.glob("*.parquet"))
+    first = pd.read_parquet(out)
+    assert len(parts) == 2 and len(first) == 2            # the two rows taken, one partition each
+    assert not list(out.glob(".*"))                         # no temporary file left behind
+    # A partition a crash left half-written would be a hidden temporary file: readers skip it.
+    (out / ".part-crashed.parquet").write_bytes(b"PAR1 half")
+    df = fs.atlas(scheduler=dask_client, out=out, **kw)
+    assert df.attrs["atlas"]["skipped"] == 2 and df.attrs["atlas"]["computed"] == len(ref) - 2
+    _same_rows(df, ref)
+    kept = df.merge(first[["t_s", "failed_joint", "time_s"]], on=["t_s", "failed_joint"], suffixes=("", "_first"))
+    assert len(kept) == 2 and (kept["time_s"] == kept["time_s_first"]).all()  # not recomputed
+    again = fs.atlas(scheduler="inline", out=out, **kw)
+    assert again.attrs["atlas"]["computed"] == 0
+    _same_rows(again, ref)
+    # Other options would mix two atlases in one table: refused, naming the option.
+    with pytest.raises(ValueError, match=r"r\.parquet holds an atlas made with other options "
+                                         r"\(row_options\.samples: 400 then, 500 now\)"):
+        fs.atlas(scheduler="inline", out=out, **{**kw, "samples": 500})
+
+
+def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_client, capsys):
+    case = CASES["ssrms_bupt"]
+    _mission(tmp_path, case)
+    cfg = tmp_path / "atlas.yaml"
+    cfg.write_text("robot: ssrms_bupt\nmission: mission.csv\njoints: [J3]\nout: cli.parquet\n"
+                   "lock_angle: {samples: 400, step_deg: 15, seeds: 1}\nadjustment: {dt: 0.02}\n"
+                   "map: {cell: 1.0, samples: 4000}\n"
+                   "planning: {tasks: [{name: near, goal: [4.5, 2.4, 0.3]}, {name: far, goal: [40, 0, 0]}]}\n")
+    # The command line overrides the file (joints); the out folder is relative to the file.
+    code = main(["atlas", str(cfg), "--joints", "J2", "5", "--scheduler", dask_client.scheduler.address])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert "4 rows (2 states x 2 joints)" in text and "on 2 workers" in text
+    df = pd.read_parquet(tmp_path / "cli.parquet").sort_values(["t_s", "joint"])
+    assert df["failed_joint"].tolist() == ["J2", "J5"] * 2
+    # J2: the near goal has a path on the map at the braked angle, at least as long as the
+    # straight line from where the arm stopped (less a cell); the far one lies outside the
+    # degraded workspace. J5: no lock angle, so no task is tried.
+    robot = fs.Robot.from_file(_robot_file("ssrms_bupt"))
+    for _, r in df.iterrows():
+        if r["failed_joint"] == "J5":
+            assert r["task_near_reachable"] is None and np.isnan(r["task_near_path_length_m"])
+            continue
+        assert r["adjust_feasible"] is True
+        q_end = np.array(r["best_configuration_deg"])
+        q_end[1] = r["locked_at_deg"]
+        line = np.linalg.norm(robot.fk(np.radians(q_end))[:3, 3] - np.array([4.5, 2.4, 0.3]))
+        assert r["task_near_reachable"] is True and r["task_near_path_length_m"] >= line - 1.0
+        assert r["task_far_reachable"] is False and np.isnan(r["task_far_path_length_m"])
+        assert r["status"] == "infeasible" and r["message"].startswith("task 'far': ")
+    rep = tmp_path / "cli_report"
+    for f in ("atlas_status_volume.png", "atlas_lock_angle.png", "report.html"):
+        assert (rep / f).stat().st_size > 1000
+    page = (rep / "report.html").read_text()
+    assert "atlas_status_volume.png" in page and "J5" in page
+
+
+def test_cli_errors_name_the_input(tmp_path, capsys):
+    bad = tmp_path / "m.csv"
+    bad.write_text("t_s,J1_deg\n0,0\n")
+    assert main(["atlas", "--robot", "ssrms_bupt", "--mission", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert "m.csv: missing column 'J2_deg'" in capsys.readouterr().err
+    assert main(["atlas", "--robot", "no_such_arm", "--mission", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert "robot: no_such_arm: no such file" in capsys.readouterr().err
+    m = _mission(tmp_path, CASES["ssrms_bupt"])
+    assert main(["atlas", "--robot", "ssrms_bupt", "--mission", str(m), "--joints", "J9",
+                 "--out", str(tmp_path / "o")]) == 2
+    assert "joints: 'J9' is not a joint of robot 'ssrms_bupt'" in capsys.readouterr().err

@@ -1,0 +1,85 @@
+"""The mission CSV and the atlas options: what is read, and errors that name file, column/field
+and row."""
+import numpy as np
+import pytest
+
+import freeswing as fs
+from freeswing.atlas.mission import read_mission, write_mission
+from freeswing.atlas.options import read_atlas_file, resolve_options
+from freeswing.atlas.row import task_seed
+
+Q = [115.624920541, 76.0, 45.641606240, 105.431264912, -76.433979715, -82.051102988, -176.106940347]
+
+
+def _csv(path, header, rows):
+    path.write_text(",".join(header) + "\n" + "\n".join(",".join(map(str, r)) for r in rows) + "\n")
+    return path
+
+
+def test_mission_roundtrip_sorted_and_extra_columns_ignored(tmp_path, bupt):
+    cols = ["t_s", "segment"] + [f"J{i}_deg" for i in range(1, 8)] + [f"J{i}_rate_deg_s" for i in range(1, 8)] \
+        + [f"J{i}_acc_deg_s2" for i in range(1, 8)]
+    rows = [[2.0, 0, *Q, *range(7), *[0] * 7], [1.0, 0, *Q, *[0] * 7, *[0] * 7]]
+    m = read_mission(_csv(tmp_path / "m.csv", cols, rows), bupt)
+    assert m.t_s.tolist() == [1.0, 2.0]          # sorted by time, rates follow their rows
+    assert m.rate_deg_s[1].tolist() == list(map(float, range(7)))
+    assert m.q_deg.shape == (2, 7) and np.array_equal(m.q_deg[0], Q)
+    write_mission(tmp_path / "w.csv", m.t_s, m.q_deg, m.rate_deg_s)
+    m2 = read_mission(tmp_path / "w.csv", bupt)
+    assert np.allclose(m2.q_deg, m.q_deg, rtol=1e-9) and np.allclose(m2.rate_deg_s, m.rate_deg_s)
+    m3 = read_mission(_csv(tmp_path / "n.csv", ["t_s"] + cols[2:9], [[0, *Q]]), bupt)
+    assert m3.rate_deg_s is None                  # no rate columns: at rest
+
+
+@pytest.mark.parametrize("header,rows,match", [
+    (["t_s"] + [f"J{i}_deg" for i in range(1, 7)], [[0, *Q[:6]]], r"m\.csv: missing column 'J7_deg'"),
+    (["t_s"] + [f"J{i}_deg" for i in range(1, 9)], [[0, *Q, 0]], r"column 'J8_deg' is not a joint column"),
+    (["t_s"] + [f"J{i}_deg" for i in range(1, 8)], [[0, *Q], [1, *Q[:3], 200, *Q[4:]]],
+     r"column 'J4_deg', row 2: 200 deg is outside the joint's limits \[-180, 180\]"),
+    (["t_s"] + [f"J{i}_deg" for i in range(1, 8)], [[0, *Q], [0, *Q]], r"rows 1 and 2 have the same time 0 s"),
+    (["t_s"] + [f"J{i}_deg" for i in range(1, 8)], [["x", *Q]], r"column 't_s', row 1: 'x' is not a finite number"),
+    (["t_s"] + [f"J{i}_deg" for i in range(1, 8)] + ["J1_rate_deg_s"], [[0, *Q, 1]],
+     r"rate columns are all or none; missing 'J2_rate_deg_s'"),
+])
+def test_mission_errors_name_file_column_row(tmp_path, bupt, header, rows, match):
+    with pytest.raises(ValueError, match=match):
+        read_mission(_csv(tmp_path / "m.csv", header, rows), bupt)
+
+
+def test_packaged_mission_and_atlas_file(bupt):
+    o = resolve_options(fs.data_path("missions", "paper_task.yaml"))
+    m = read_mission(o.mission, bupt)
+    assert len(m) == 20 and m.rate_deg_s is not None
+    assert o.tasks == [{"name": "paper_goal", "goal": [4.5, 2.4, 0.3], "start": None}]
+    # The packaged states lie on the trajectory the file says: the end-effector moves from the
+    # pose at failure of paper_j2 towards the paper's goal, at a fixed attitude.
+    P = bupt.fk(np.radians(m.q_deg))
+    goal = np.array([4.5, 2.4, 0.3])
+    d = np.linalg.norm(P[:, :3, 3] - goal, axis=1)
+    assert d[-1] < 0.02 and np.all(np.diff(d) < 1e-9)
+    assert np.allclose(P[:, :3, :3], P[0, :3, :3], atol=1e-6)
+
+
+def test_atlas_file_errors_name_the_field(tmp_path):
+    f = tmp_path / "a.yaml"
+    f.write_text("robot: ssrms_bupt\nmission: m.csv\nlock_angle: {samples: -3}\n")
+    with pytest.raises(ValueError, match=r"a\.yaml: field 'lock_angle\.samples': must be an integer >= 1"):
+        read_atlas_file(f)
+    f.write_text("robot: ssrms_bupt\nplanning: {tasks: [{name: a b, goal: [1, 2, 3]}]}\n")
+    with pytest.raises(ValueError, match=r"field 'planning\.tasks\[0\]\.name'"):
+        read_atlas_file(f)
+    f.write_text("robot: ssrms_bupt\nlockangle: {}\n")
+    with pytest.raises(ValueError, match=r"field 'lockangle': unknown field"):
+        read_atlas_file(f)
+    # Keyword arguments (the command line) override the file.
+    f.write_text("robot: ssrms_bupt\nmission: m.csv\nlock_angle: {samples: 7, seeds: 2}\n")
+    o = resolve_options(f, samples=9)
+    assert (o.samples, o.seeds, o.mission) == (9, 2, str(tmp_path / "m.csv"))
+
+
+def test_task_seed_depends_on_seed_time_and_joint_only():
+    s = task_seed(1, 0.5, 2)
+    assert s == task_seed(1, 0.5, 2) and 0 <= s < 2**63
+    others = {task_seed(2, 0.5, 2), task_seed(1, 0.5 + 1e-12, 2), task_seed(1, 0.5, 3)}
+    assert s not in others and len(others) == 3
+    assert task_seed(1, 0.0, 1) == task_seed(1, -0.0, 1)
