@@ -2,7 +2,9 @@
 // (~81 000 cells, target ≤ 20 ms) and at 0.1 m (~10 M cells, target ≤ 5 s and ≤ 16 B/cell), on a
 // synthetic IKPI map (spherical-shell workspace, smooth field, low slab with one window; the same
 // field as tests/python/plan_maps.py); rows "/none": a goal in a sealed pocket (no path, the
-// search exhausts the reachable set). Usage: bench_astar [--quick]
+// search exhausts the reachable set). Each row in both geometries of the same run: "cons" (the
+// default: a diagonal move needs the cells beside its edge/corner passable) and "cut" (the paper's
+// corner cutting). Usage: bench_astar [--quick]
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
@@ -38,7 +40,7 @@ int main(int argc, char** argv) {
   PlanRequest q;
   q.start = {-6.0, 3.0, 0.3};
   q.goal = {4.5, 2.4, 0.3};
-  std::printf("%-6s %-16s %10s %7s %10s %10s %9s %10s %8s\n", "cell", "planner", "cells", "reps", "median_ms",
+  std::printf("%-6s %-5s %-16s %10s %7s %10s %10s %9s %10s %8s\n", "cell", "geom", "planner", "cells", "reps", "median_ms",
               "expansions", "ns/exp", "B/cell", "length");
   for (double cell : {0.5, 0.1}) {
     if (quick && cell < 0.5) continue;
@@ -55,7 +57,9 @@ int main(int argc, char** argv) {
           if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) == 2)
             u[g.flat(pc[0] + dx, pc[1] + dy, pc[2] + dz)] = std::numeric_limits<float>::quiet_NaN();
     const PlanMap map{g, u.data()};
-    for (const char* name : {"astar", "astar-ikpi", "astar/none", "astar-ikpi/none"}) {
+    for (const char* name : {"astar", "astar-ikpi", "astar/none", "astar-ikpi/none"})
+    for (bool cut : {false, true}) {
+      q.corner_cutting = cut;
       const std::string full(name);
       const bool none = full.find("/none") != std::string::npos;
       q.goal = none ? pocket : Eigen::Vector3d(4.5, 2.4, 0.3);
@@ -69,7 +73,7 @@ int main(int argc, char** argv) {
       }
       std::sort(t.begin(), t.end());
       const double med = t[t.size() / 2];
-      std::printf("%-6.2f %-16s %10lld %7d %10.2f %10lld %9.1f %10.2f %8.2f\n", cell, name,
+      std::printf("%-6.2f %-5s %-16s %10lld %7d %10.2f %10lld %9.1f %10.2f %8.2f\n", cell, cut ? "cut" : "cons", name,
                   static_cast<long long>(g.size()), reps, 1e3 * med, static_cast<long long>(res.expansions),
                   1e9 * med / std::max<std::int64_t>(1, res.expansions), res.state_bytes_per_cell, res.found ? res.length_m : 0.0);
     }

@@ -64,7 +64,7 @@ void bind_planning(pybind11::module_& m) {
       "plan",
       [](const std::string& planner, const GridSpec& g, const FArray& u, const pyb::handle& start,
          const pyb::handle& goal, double r, double u_min, bool reduce, std::uint64_t seed, double time_limit,
-         double memory_cap) {
+         double memory_cap, bool corner_cutting) {
         const PlanMap map = map_view(g, u, "ikpi");
         PlanRequest q;
         q.start = as_point(start, "start");
@@ -75,6 +75,7 @@ void bind_planning(pybind11::module_& m) {
         q.seed = seed;
         q.time_limit = time_limit;
         q.memory_cap = memory_cap;
+        q.corner_cutting = corner_cutting;
         PlanResult res;
         {
           pyb::gil_scoped_release nogil;
@@ -103,15 +104,20 @@ void bind_planning(pybind11::module_& m) {
       pyb::arg("planner"), pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("start"), pyb::arg("goal"),
       pyb::arg("r") = 5.0, pyb::arg("u_min") = 1.2, pyb::arg("reduce") = false, pyb::arg("seed") = 0,
       pyb::arg("time_limit") = 1.0, pyb::arg("memory_cap") = 4.0 * (1u << 30),
-      "Plan from start to goal on the map (grid, ikpi); returns a dict (see docs/planning.md).");
+      pyb::arg("corner_cutting") = false,
+      "Plan from start to goal on the map (grid, ikpi); returns a dict (see docs/planning.md). "
+      "corner_cutting=False (default): a diagonal move or reduced segment may pass a face, edge or "
+      "corner only if every cell sharing it is passable, and the measures count every touched "
+      "cell; True: the paper's corner cutting.");
 
   m.def(
       "measure_path",
-      [](const GridSpec& g, const FArray& u, const pyb::handle& waypoints, double r, double u_min) {
+      [](const GridSpec& g, const FArray& u, const pyb::handle& waypoints, double r, double u_min,
+         bool corner_cutting) {
         const PlanMap map = map_view(g, u, "ikpi");
         const auto path = as_points(waypoints, "waypoints");
         PathProfile prof;
-        const PathMeasures pm = measure_path(map, path, r, u_min, &prof);
+        const PathMeasures pm = measure_path(map, path, r, u_min, &prof, traversal_for(corner_cutting));
         pyb::dict d;
         d["length_m"] = pm.length_m;
         d["cost"] = pm.cost;
@@ -130,28 +136,31 @@ void bind_planning(pybind11::module_& m) {
         return d;
       },
       pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("waypoints"), pyb::arg("r") = 5.0, pyb::arg("u_min") = 1.2,
+      pyb::arg("corner_cutting") = false,
       "Measures of a polyline at cell resolution, with the per-cell profile (flat cells, entry and "
-      "exit arc length s0/s1, U).");
+      "exit arc length s0/s1, U; s0 == s1 for a cell the path only touches).");
 
   m.def(
       "reduce_path",
-      [](const GridSpec& g, const FArray& u, const pyb::handle& waypoints, double u_min, bool reachable_only) {
+      [](const GridSpec& g, const FArray& u, const pyb::handle& waypoints, double u_min, bool reachable_only,
+         bool corner_cutting) {
         const PlanMap map = map_view(g, u, "ikpi");
         require(std::isfinite(u_min) && u_min >= 0, "u_min: must be a finite number >= 0");
         return points_array(reduce_path(map, as_points(waypoints, "waypoints"),
-                                        passability_threshold(!reachable_only, u_min)));
+                                        passability_threshold(!reachable_only, u_min),
+                                        traversal_for(corner_cutting)));
       },
       pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("waypoints"), pyb::arg("u_min") = 1.2,
-      pyb::arg("reachable_only") = false,
+      pyb::arg("reachable_only") = false, pyb::arg("corner_cutting") = false,
       "Point reduction: keeps the endpoints and, greedily, the farthest waypoint reachable by a "
       "straight segment through cells with U >= u_min (or any reachable cell if reachable_only).");
 
   m.def(
       "voxel_traversal",
-      [](const GridSpec& g, const pyb::handle& p0, const pyb::handle& p1) {
+      [](const GridSpec& g, const pyb::handle& p0, const pyb::handle& p1, bool corner_cutting) {
         std::vector<std::int64_t> cells;
         std::vector<double> t0s, t1s;
-        const bool inside = traverse_segment(g, as_point(p0, "p0"), as_point(p1, "p1"),
+        const bool inside = traverse_segment(g, as_point(p0, "p0"), as_point(p1, "p1"), traversal_for(corner_cutting),
                                              [&](const Index3& i, std::int64_t, double t0, double t1) {
                                                cells.insert(cells.end(), i.begin(), i.end());
                                                t0s.push_back(t0);
@@ -163,7 +172,9 @@ void bind_planning(pybind11::module_& m) {
         return pyb::make_tuple(c, pyb::array_t<double>(t0s.size(), t0s.data()),
                                pyb::array_t<double>(t1s.size(), t1s.data()), inside);
       },
-      pyb::arg("grid"), pyb::arg("p0"), pyb::arg("p1"),
-      "Cells (k, 3) crossed by the segment p0→p1 in order, their parameter intervals t0, t1 and "
-      "whether both endpoints lie in the grid box.");
+      pyb::arg("grid"), pyb::arg("p0"), pyb::arg("p1"), pyb::arg("corner_cutting") = false,
+      "Cells (k, 3) the segment p0→p1 traverses, in order, their parameter intervals t0, t1 and "
+      "whether both endpoints lie in the grid box. Default: every cell whose closed box the "
+      "segment touches (t0 == t1 where it only touches a face, edge or corner); corner_cutting: "
+      "only the cells whose interior it crosses (Amanatides & Woo).");
 }

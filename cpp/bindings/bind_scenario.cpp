@@ -59,6 +59,7 @@ void bind_scenario(pybind11::module_& m) {
         pl["r"] = s.planning.r;
         pl["u_min"] = s.planning.u_min;
         pl["reduce"] = s.planning.reduce;
+        pl["corner_cutting"] = s.planning.corner_cutting;
         pyb::list tasks;
         for (const auto& t : s.planning.tasks) {
           pyb::dict td;

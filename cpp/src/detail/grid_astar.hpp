@@ -1,6 +1,8 @@
 #pragma once
 // The A* engine shared by the grid planners (`astar`, `astar-ikpi`): 26-connected moves between
-// cell centres, step cost = step length + enter_cost(entered cell), only passable cells.
+// cell centres, step cost = step length + enter_cost(entered cell), only passable cells. Unless
+// corner cutting is allowed, a diagonal move also needs every cell sharing the edge or corner it
+// passes through (the other cells of the 2×2 or 2×2×2 block of the two cells) to be passable.
 //
 // Memory: 5 bytes per cell (float g, one byte = parent direction + closed bit) plus a binary heap
 // of (float f, uint32 cell) with lazy deletion. The heap is capped at 11/8 entries per cell so the
@@ -28,16 +30,28 @@ struct Move {
   int dx, dy, dz;
   std::int64_t offset;
   float length;
+  int n_side = 0;                 // cells beside a diagonal move (2 for an edge, 6 for a corner)
+  std::int64_t side[6] = {0, 0, 0, 0, 0, 0};  // their offsets from the cell moved from
 };
 
 inline std::vector<Move> moves26(const GridSpec& g) {
   std::vector<Move> m;
+  auto off = [&](int x, int y, int z) { return (x * g.shape[1] + y) * g.shape[2] + z; };
   for (int dx = -1; dx <= 1; ++dx)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dz = -1; dz <= 1; ++dz) {
         if (!dx && !dy && !dz) continue;
-        m.push_back({dx, dy, dz, (dx * g.shape[1] + dy) * g.shape[2] + dz,
-                     static_cast<float>(g.cell * std::sqrt(double(dx * dx + dy * dy + dz * dz)))});
+        Move mv{dx, dy, dz, off(dx, dy, dz),
+                static_cast<float>(g.cell * std::sqrt(double(dx * dx + dy * dy + dz * dz)))};
+        // The block spanned by the two cells: every corner (ex, ey, ez), e_a ∈ {0, d_a}.
+        for (int ex = 0; ex <= std::abs(dx); ++ex)
+          for (int ey = 0; ey <= std::abs(dy); ++ey)
+            for (int ez = 0; ez <= std::abs(dz); ++ez) {
+              const int n_off = ex + ey + ez;
+              if (n_off == 0 || n_off == std::abs(dx) + std::abs(dy) + std::abs(dz)) continue;
+              mv.side[mv.n_side++] = off(ex * dx, ey * dy, ez * dz);
+            }
+        m.push_back(mv);
       }
   return m;
 }
@@ -49,7 +63,7 @@ inline std::vector<Move> moves26(const GridSpec& g) {
 template <class Passable, class EnterCost>
 bool grid_astar(const GridSpec& g, std::int64_t s, std::int64_t t, Passable passable,
                 EnterCost enter_cost, float h_step, double memory_cap, std::vector<std::int64_t>& cells,
-                AStarStats& st) {
+                AStarStats& st, bool corner_cutting = false) {
   const std::int64_t n = g.size();
   require(n < (std::int64_t(1) << 32), "map: more than 2^32 cells is not supported by the grid A*");
   g.check_memory(16.0, memory_cap, "map");
@@ -65,9 +79,9 @@ bool grid_astar(const GridSpec& g, std::int64_t s, std::int64_t t, Passable pass
   constexpr std::uint8_t kClosed = 0x80, kNoParent = 0x1f;
   // g = -inf marks an impassable cell, so the neighbour loop reads one array: a move is taken only
   // if it improves g, which an impassable cell (-inf) or a closed one (final g, consistent h) never is.
+  constexpr float kBlocked = -std::numeric_limits<float>::infinity();
   std::vector<float> gs(static_cast<std::size_t>(n));
-  for (std::int64_t f = 0; f < n; ++f)
-    gs[f] = passable(f) ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+  for (std::int64_t f = 0; f < n; ++f) gs[f] = passable(f) ? std::numeric_limits<float>::infinity() : kBlocked;
   std::vector<std::uint8_t> meta(static_cast<std::size_t>(n), kNoParent);
 
   struct Entry {
@@ -130,6 +144,11 @@ bool grid_astar(const GridSpec& g, std::int64_t s, std::int64_t t, Passable pass
       const float gj = gs[j];
       const float base = gc + m.length;
       if (!(base < gj)) continue;
+      if (!corner_cutting) {
+        bool clear = true;
+        for (int q = 0; q < m.n_side && clear; ++q) clear = gs[c + m.side[q]] != kBlocked;
+        if (!clear) continue;
+      }
       const float gn = base + enter_cost(j);
       if (gn < gj) {
         gs[j] = gn;

@@ -179,7 +179,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
     if (n["kappa_scale"]) M.kappa_scale = one_of(R, n["kappa_scale"], "map.kappa_scale", {"log", "linear"});
   }
   if (const YAML::Node n = root["planning"]) {
-    R.keys(n, {"planner", "compare_with", "r", "u_min", "reduce", "tasks"}, "planning");
+    R.keys(n, {"planner", "compare_with", "r", "u_min", "reduce", "corner_cutting", "tasks"}, "planning");
     auto& P = s.planning;
     if (n["planner"]) P.planner = R.str(n["planner"], "planning.planner");
     if (n["compare_with"]) {
@@ -197,6 +197,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
       if (P.u_min < 0 || P.u_min > 3) R.fail("planning.u_min", "must be in [0, 3]");
     }
     if (n["reduce"]) P.reduce = R.boolean(n["reduce"], "planning.reduce");
+    if (n["corner_cutting"]) P.corner_cutting = R.boolean(n["corner_cutting"], "planning.corner_cutting");
     if (const YAML::Node t = n["tasks"]) {
       if (!t.IsSequence() || t.size() == 0) R.fail("planning.tasks", "expected a non-empty list of tasks");
       for (size_t i = 0; i < t.size(); ++i) {

@@ -209,6 +209,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     PlanRequest req;
     req.start = T.start, req.goal = T.goal, req.r = s.planning.r, req.u_min = s.planning.u_min;
     req.seed = s.seed;
+    req.corner_cutting = s.planning.corner_cutting;
     try {
       req.reduce = false;
       T.main_raw = plan(s.planning.planner, pm, req);

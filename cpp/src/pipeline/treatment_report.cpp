@@ -141,6 +141,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     j.key("goal");
     write_vec3(j, T.goal);
     j.field("r", s.planning.r).field("u_min", s.planning.u_min).field("reduced", s.planning.reduce);
+    j.field("corner_cutting", s.planning.corner_cutting);
     j.key("path");
     write_plan(j, T.main);
     j.key("path_unreduced");

@@ -5,7 +5,7 @@
 namespace freeswing {
 
 std::vector<Eigen::Vector3d> reduce_path(const PlanMap& m, const std::vector<Eigen::Vector3d>& path,
-                                         float lo) {
+                                         float lo, Traversal mode) {
   if (path.size() <= 2) return path;
   std::vector<Eigen::Vector3d> out{path.front()};
   std::size_t i = 0;
@@ -13,7 +13,7 @@ std::vector<Eigen::Vector3d> reduce_path(const PlanMap& m, const std::vector<Eig
     std::size_t j = path.size() - 1;
     // Farthest later point reachable by one passable straight segment; the next point is kept
     // regardless (an input segment that is itself impassable is not made worse).
-    while (j > i + 1 && !segment_passable(m.grid, m.u, lo, path[i], path[j])) --j;
+    while (j > i + 1 && !segment_passable(m.grid, m.u, lo, path[i], path[j], mode)) --j;
     out.push_back(path[j]);
     i = j;
   }

@@ -97,10 +97,10 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
   }
   if (q.reduce) {
     t0 = clock::now();
-    res.waypoints = reduce_path(m, res.waypoints, lo);
+    res.waypoints = reduce_path(m, res.waypoints, lo, traversal_for(q.corner_cutting));
     res.reduce_time_s = std::chrono::duration<double>(clock::now() - t0).count();
   }
-  const PathMeasures pm = measure_path(m, res.waypoints, q.r, q.u_min);
+  const PathMeasures pm = measure_path(m, res.waypoints, q.r, q.u_min, nullptr, traversal_for(q.corner_cutting));
   res.length_m = pm.length_m;
   res.cost = pm.cost;
   res.min_ikpi = pm.min_ikpi;

@@ -20,7 +20,7 @@ class AStarPlanner : public Planner {
     PlannerOutput out;
     out.found = detail::grid_astar(
         g, g.flat(si), g.flat(ti), [&](std::int64_t f) { return m.u[f] >= lo; },
-        [](std::int64_t) { return 0.f; }, 0.f, q.memory_cap, cells, st);
+        [](std::int64_t) { return 0.f; }, 0.f, q.memory_cap, cells, st, q.corner_cutting);
     out.expansions = st.expansions;
     out.state_bytes_per_cell = st.bytes_per_cell;
     if (!out.found) {

@@ -30,7 +30,7 @@ class AStarIkpiPlanner : public Planner {
     PlannerOutput out;
     out.found = detail::grid_astar(
         g, g.flat(si), g.flat(ti), [&](std::int64_t f) { return m.u[f] >= lo; },
-        [&](std::int64_t f) { return r / m.u[f]; }, h_step, q.memory_cap, cells, st);
+        [&](std::int64_t f) { return r / m.u[f]; }, h_step, q.memory_cap, cells, st, q.corner_cutting);
     out.expansions = st.expansions;
     out.state_bytes_per_cell = st.bytes_per_cell;
     if (!out.found) {

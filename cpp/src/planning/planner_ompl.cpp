@@ -37,16 +37,16 @@ Eigen::Vector3d vec(const ob::State* s) {
 
 class VoxelMotionValidator : public ob::MotionValidator {
  public:
-  VoxelMotionValidator(const ob::SpaceInformationPtr& si, const PlanMap& m, float lo)
-      : ob::MotionValidator(si), m_(m), lo_(lo) {}
+  VoxelMotionValidator(const ob::SpaceInformationPtr& si, const PlanMap& m, float lo, Traversal mode)
+      : ob::MotionValidator(si), m_(m), lo_(lo), mode_(mode) {}
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    return segment_passable(m_.grid, m_.u, lo_, vec(s1), vec(s2));
+    return segment_passable(m_.grid, m_.u, lo_, vec(s1), vec(s2), mode_);
   }
   // Also reports the last valid state: just before the first impassable cell the segment enters.
   bool checkMotion(const ob::State* s1, const ob::State* s2,
                    std::pair<ob::State*, double>& last_valid) const override {
     double t_bad = 0;
-    const bool ok = traverse_segment(m_.grid, vec(s1), vec(s2),
+    const bool ok = traverse_segment(m_.grid, vec(s1), vec(s2), mode_,
                                      [&](const Index3&, std::int64_t f, double t0, double) {
                                        t_bad = t0;
                                        return m_.u[f] >= lo_;
@@ -62,12 +62,14 @@ class VoxelMotionValidator : public ob::MotionValidator {
  private:
   PlanMap m_;
   float lo_;
+  Traversal mode_;
 };
 
 class IkpiObjective : public ob::OptimizationObjective {
  public:
-  IkpiObjective(const ob::SpaceInformationPtr& si, const PlanMap& m, double r, float lo, double u_max)
-      : ob::OptimizationObjective(si), m_(m), r_(r), lo_(lo), rate_min_(1.0 + r / u_max) {
+  IkpiObjective(const ob::SpaceInformationPtr& si, const PlanMap& m, double r, float lo, double u_max,
+                Traversal mode)
+      : ob::OptimizationObjective(si), m_(m), r_(r), lo_(lo), rate_min_(1.0 + r / u_max), mode_(mode) {
     description_ = "integral of (1 + r/U) ds over the voxel traversal";
     setCostThreshold(ob::Cost(0.0));  // never satisfied: optimize for the whole time limit
     setCostToGoHeuristic([this](const ob::State* s, const ob::Goal* goal) {
@@ -79,13 +81,23 @@ class IkpiObjective : public ob::OptimizationObjective {
   ob::Cost motionCost(const ob::State* s1, const ob::State* s2) const override {
     const Eigen::Vector3d a = vec(s1), b = vec(s2);
     const double len = (b - a).norm();
-    double c = 0;
-    const bool ok = traverse_segment(m_.grid, a, b, [&](const Index3&, std::int64_t f, double t0, double t1) {
+    // The same integral as measure_path: cells sharing one interval cost the worst of them.
+    double c = 0, g0 = 0, g1 = 0, grate = 0;
+    const bool ok = traverse_segment(m_.grid, a, b, mode_, [&](const Index3&, std::int64_t f, double t0, double t1) {
       const float u = m_.u[f];
       if (!(u >= lo_)) return false;
-      c += (t1 - t0) * len * (1.0 + r_ / u);
+      if (t1 > t0) {
+        const double rate = 1.0 + r_ / u;
+        if (t0 == g0 && t1 == g1) {
+          grate = std::max(grate, rate);
+        } else {
+          c += (g1 - g0) * len * grate;
+          g0 = t0, g1 = t1, grate = rate;
+        }
+      }
       return true;
     });
+    c += (g1 - g0) * len * grate;
     return ok ? ob::Cost(c) : infiniteCost();
   }
   ob::Cost motionCostHeuristic(const ob::State* s1, const ob::State* s2) const override {
@@ -97,6 +109,7 @@ class IkpiObjective : public ob::OptimizationObjective {
   double r_;
   float lo_;
   double rate_min_;
+  Traversal mode_;
 };
 
 class OmplPlanner : public Planner {
@@ -121,11 +134,12 @@ class OmplPlanner : public Planner {
       Index3 i;
       return m.grid.locate(vec(s), i) && m.u[m.grid.flat(i)] >= lo;
     });
-    si->setMotionValidator(std::make_shared<VoxelMotionValidator>(si, m, lo));
+    const Traversal mode = traversal_for(q.corner_cutting);
+    si->setMotionValidator(std::make_shared<VoxelMotionValidator>(si, m, lo, mode));
     float u_max = 0.f;
     for (std::int64_t f = 0, n = g.size(); f < n; ++f)
       if (m.u[f] >= lo) u_max = std::max(u_max, m.u[f]);
-    auto obj = std::make_shared<IkpiObjective>(si, m, q.r, lo, std::max(u_max, lo));
+    auto obj = std::make_shared<IkpiObjective>(si, m, q.r, lo, std::max(u_max, lo), mode);
     ss.setOptimizationObjective(obj);
     ob::ScopedState<> start(space), goal(space);
     for (int a = 0; a < 3; ++a) {

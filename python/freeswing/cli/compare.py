@@ -20,6 +20,8 @@ def add_arguments(p) -> None:
     p.add_argument("--r", type=float, default=None, help="IKPI cost coefficient (default: task's or 5)")
     p.add_argument("--u-min", type=float, default=None, help="minimum IKPI (default: task's or 1.2)")
     p.add_argument("--reduce", action="store_true", help="apply point reduction to every path")
+    p.add_argument("--corner-cutting", action="store_true",
+                   help="the paper's geometry (diagonals may cut past cell edges and corners)")
     p.add_argument("--time-limit", type=float, default=1.0, help="time of sampling-based planners (s)")
     p.add_argument("--out", default="freeswing-compare", help="output folder")
 
@@ -55,11 +57,12 @@ def run(args) -> int:
             print(f"\r{n[0]}/{total} {row['planner']:22s}", end="", file=sys.stderr, flush=True)
 
     rows, t = timed_compare(vmap, names, pairs, seeds=range(args.seeds), r=r, u_min=u_min, reduce=args.reduce,
-                            time_limit=args.time_limit, progress=progress)
+                            time_limit=args.time_limit, progress=progress, corner_cutting=args.corner_cutting)
     if tty:
         print(file=sys.stderr)
     os.makedirs(args.out, exist_ok=True)
-    meta = {"map": str(map_path), "r": r, "u_min": u_min, "reduce": args.reduce, "time_limit": args.time_limit,
+    meta = {"map": str(map_path), "r": r, "u_min": u_min, "reduce": args.reduce,
+            "corner_cutting": args.corner_cutting, "time_limit": args.time_limit,
             "seeds": args.seeds, "pairs": [[list(map(float, s)), list(map(float, g))] for s, g in pairs]}
     write_csv(os.path.join(args.out, "compare.csv"), rows)
     write_json_table(os.path.join(args.out, "compare.json"), rows, meta)

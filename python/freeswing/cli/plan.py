@@ -17,6 +17,9 @@ def add_arguments(p) -> None:
     p.add_argument("--r", type=float, default=5.0, help="IKPI cost coefficient r (default 5)")
     p.add_argument("--u-min", type=float, default=1.2, help="minimum admissible IKPI (default 1.2)")
     p.add_argument("--reduce", action="store_true", help="apply point reduction (paper §4.2.3)")
+    p.add_argument("--corner-cutting", action="store_true",
+                   help="the paper's geometry: let diagonal moves and reduced segments cut past edges and "
+                        "corners of cells below u_min (default: every touched cell must be passable)")
     p.add_argument("--seed", type=int, default=0, help="seed of sampling-based planners")
     p.add_argument("--time-limit", type=float, default=1.0, help="time of sampling-based planners (s)")
     p.add_argument("--json", default=None, help="write the result as JSON to this file")
@@ -34,7 +37,8 @@ def print_result(res, out=None) -> None:
     print(f"  waypoints {len(res['waypoints'])} (before reduction {res['raw_waypoints']}), "
           f"length {f(res['length_m'])} m, cost {f(res['cost'])} (own objective {f(res['search_cost'])})",
           file=out)
-    print(f"  IKPI along the path: min {f(res['min_ikpi'])}, mean {f(res['mean_ikpi'])}; cells crossed "
+    print(f"  IKPI along the path: min {f(res['min_ikpi'])}, mean {f(res['mean_ikpi'])}; cells "
+          f"{'crossed' if res.get('corner_cutting') else 'touched'} "
           f"{res['cells_passed']}, below u_min {res['cells_below_u_min']}, unreachable {res['cells_unreachable']}",
           file=out)
     print(f"  expansions {res['expansions']}, time {f(res['time_s'] * 1e3, 2)} ms", file=out)
@@ -52,7 +56,8 @@ def run(args) -> int:
         if getattr(args, k) is None:
             raise ValueError(f"--{k}: required")
     vmap = as_map(args.map)
-    kw = dict(r=args.r, u_min=args.u_min, seed=args.seed, time_limit=args.time_limit)
+    kw = dict(r=args.r, u_min=args.u_min, seed=args.seed, time_limit=args.time_limit,
+              corner_cutting=args.corner_cutting)
     res = plan(vmap, args.start, args.goal, planner=args.planner, reduce=args.reduce, **kw)
     print_result(res)
     if args.json:

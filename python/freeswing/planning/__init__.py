@@ -44,8 +44,13 @@ def grid_of(vmap: VoxelMap):
 
 def plan(vmap, start, goal, planner: str = DEFAULT_PLANNER, r: float = 5.0, u_min: float = 1.2,
          reduce: bool = False, seed: int = 0, time_limit: float = 1.0,
-         memory_cap: float = 4 * 2**30) -> dict:
+         memory_cap: float = 4 * 2**30, corner_cutting: bool = False) -> dict:
     """Plan a path from ``start`` to ``goal`` (m, map frame).
+
+    By default the geometry is conservative: a diagonal move or a reduced segment may pass a
+    face, edge or corner only if every cell sharing it is passable, and the measures count every
+    cell the path touches. ``corner_cutting=True`` is the paper's variant (only the cells whose
+    interior the path crosses), for comparison.
 
     Raises InputError when start/goal lie outside the map, in an unreachable cell, or (for the
     planners that honour ``u_min``, i.e. all but ``astar``) in a cell below ``u_min``. When no path
@@ -55,26 +60,31 @@ def plan(vmap, start, goal, planner: str = DEFAULT_PLANNER, r: float = 5.0, u_mi
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
     res = _core.plan(planner, g, u, np.asarray(start, float), np.asarray(goal, float), r=r, u_min=u_min,
-                     reduce=reduce, seed=seed, time_limit=time_limit, memory_cap=memory_cap)
+                     reduce=reduce, seed=seed, time_limit=time_limit, memory_cap=memory_cap,
+                     corner_cutting=corner_cutting)
     res.update(start=[float(x) for x in start], goal=[float(x) for x in goal], r=float(r),
-               u_min=float(u_min), reduce=bool(reduce), seed=int(seed), time_limit=float(time_limit))
+               u_min=float(u_min), reduce=bool(reduce), seed=int(seed), time_limit=float(time_limit),
+               corner_cutting=bool(corner_cutting))
     return res
 
 
-def measure_path(vmap, waypoints, r: float = 5.0, u_min: float = 1.2) -> dict:
+def measure_path(vmap, waypoints, r: float = 5.0, u_min: float = 1.2, corner_cutting: bool = False) -> dict:
     """Measures of any polyline (k, 3) on the map, with its per-cell IKPI profile: ``cells``
-    (flat indices), ``s0``/``s1`` (arc length at entry/exit, m) and ``u`` (NaN = unreachable)."""
+    (flat indices), ``s0``/``s1`` (arc length at entry/exit, m; equal for a cell the path only
+    touches at a face, edge or corner) and ``u`` (NaN = unreachable)."""
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
-    return _core.measure_path(g, u, np.asarray(waypoints, float).reshape(-1, 3), r=r, u_min=u_min)
+    return _core.measure_path(g, u, np.asarray(waypoints, float).reshape(-1, 3), r=r, u_min=u_min,
+                              corner_cutting=corner_cutting)
 
 
-def reduce_path(vmap, waypoints, u_min: float = 1.2, reachable_only: bool = False) -> np.ndarray:
+def reduce_path(vmap, waypoints, u_min: float = 1.2, reachable_only: bool = False,
+                corner_cutting: bool = False) -> np.ndarray:
     """Point reduction (paper §4.2.3) of any polyline; see _core.reduce_path."""
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
     return _core.reduce_path(g, u, np.asarray(waypoints, float).reshape(-1, 3), u_min=u_min,
-                             reachable_only=reachable_only)
+                             reachable_only=reachable_only, corner_cutting=corner_cutting)
 
 
 RESULT_KEYS = ["planner", "found", "status", "length_m", "cost", "search_cost", "min_ikpi", "mean_ikpi",

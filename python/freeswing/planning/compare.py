@@ -26,7 +26,7 @@ _STATUS = ["Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal
 
 
 def compare(vmap, planners, pairs, seeds=(0,), r=5.0, u_min=1.2, reduce=False, time_limit=1.0,
-            progress=None) -> list[dict]:
+            progress=None, corner_cutting=False) -> list[dict]:
     """One row per (pair, planner, seed); ``pairs`` is a list of (start, goal)."""
     vmap = as_map(vmap)
     rows = []
@@ -34,7 +34,7 @@ def compare(vmap, planners, pairs, seeds=(0,), r=5.0, u_min=1.2, reduce=False, t
         for name in planners:
             for seed in seeds:
                 res = plan(vmap, start, goal, planner=name, r=r, u_min=u_min, reduce=reduce, seed=seed,
-                           time_limit=time_limit)
+                           time_limit=time_limit, corner_cutting=corner_cutting)
                 row = {key: res.get(key) for key in ROW_KEYS if key in res}
                 row.update(pair=k, planner=name, seed=int(seed), num_waypoints=len(res["waypoints"]),
                            start=list(map(float, start)), goal=list(map(float, goal)))

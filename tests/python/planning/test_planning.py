@@ -15,8 +15,17 @@ from plan_maps import SHELL_GOAL, SHELL_START, random_map, shell_map
 MOVES = [d for d in itertools.product((-1, 0, 1), repeat=3) if d != (0, 0, 0)]
 
 
-def dijkstra(u, cell, s, t, passable, enter_cost):
-    """Optimal cost from cell s to cell t over 26-connected moves: step length + enter_cost."""
+def block_clear(u, c, m, passable):
+    """Every cell of the block spanned by c and c + m (those sharing the edge/corner) passable."""
+    for e in itertools.product(*[(0, d) if d else (0,) for d in m]):
+        if not passable(u[c[0] + e[0], c[1] + e[1], c[2] + e[2]]):
+            return False
+    return True
+
+
+def dijkstra(u, cell, s, t, passable, enter_cost, corner_cutting=False):
+    """Optimal cost from cell s to cell t over 26-connected moves: step length + enter_cost.
+    Without corner cutting a diagonal move needs the whole block of the two cells passable."""
     shape = u.shape
     dist = {s: 0.0}
     pq = [(0.0, s)]
@@ -31,6 +40,8 @@ def dijkstra(u, cell, s, t, passable, enter_cost):
         for m in MOVES:
             n = (c[0] + m[0], c[1] + m[1], c[2] + m[2])
             if not all(0 <= n[a] < shape[a] for a in range(3)) or not passable(u[n]):
+                continue
+            if not corner_cutting and not block_clear(u, c, m, passable):
                 continue
             nd = d + cell * math.sqrt(m[0] ** 2 + m[1] ** 2 + m[2] ** 2) + enter_cost(u[n])
             if nd < dist.get(n, math.inf):
@@ -73,31 +84,52 @@ def dense_cells(vmap, a, b, n=None):
     return t, i
 
 
-def assert_path_valid(vmap, waypoints, u_min):
-    """Every dense sample of every segment lies in a cell with U >= u_min."""
-    u = vmap.ikpi
-    for a, b in zip(waypoints[:-1], waypoints[1:]):
-        if np.linalg.norm(b - a) == 0:
+def touched_cells(vmap, a, b, eps=1e-9):
+    """Brute force, independent of the voxel traversal: every cell whose closed box (grown by
+    eps cells) meets the segment a→b, by intersecting the slab intervals of t within [0, 1]."""
+    shape = np.array(vmap.shape)
+    idx = np.stack(np.meshgrid(*[np.arange(n) for n in shape], indexing="ij"), -1).reshape(-1, 3)
+    u0 = (np.asarray(a, float) - vmap.origin) / vmap.cell
+    d = (np.asarray(b, float) - np.asarray(a, float)) / vmap.cell
+    lo, hi = np.zeros(len(idx)), np.ones(len(idx))
+    for k in range(3):
+        b0, b1 = idx[:, k] - eps, idx[:, k] + 1 + eps
+        if d[k] == 0:
+            out = (u0[k] < b0) | (u0[k] > b1)
+            hi[out] = -1
             continue
-        t, i = dense_cells(vmap, a, b)
-        # skip samples within 1e-6 m of a cell face: the traversal does not count a segment that
-        # only touches a cell along an edge or corner
-        frac = (a[None] + t[:, None] * (b - a)[None] - vmap.origin) / vmap.cell
-        away = np.all(np.abs(frac - np.round(frac)) > 1e-6 / vmap.cell, axis=1)
-        vals = u[i[away, 0], i[away, 1], i[away, 2]]
-        assert np.all(vals >= u_min), f"segment {a}->{b} crosses U = {np.nanmin(vals)} / NaN"
+        t0, t1 = (b0 - u0[k]) / d[k], (b1 - u0[k]) / d[k]
+        lo, hi = np.maximum(lo, np.minimum(t0, t1)), np.minimum(hi, np.maximum(t0, t1))
+    return {tuple(int(v) for v in c) for c in idx[lo <= hi]}
 
 
+def path_touched_cells(vmap, waypoints):
+    cells = set()
+    for a, b in zip(waypoints[:-1], waypoints[1:]):
+        if np.linalg.norm(np.asarray(b) - np.asarray(a)) > 0:
+            cells |= touched_cells(vmap, a, b)
+    return cells
+
+
+def assert_path_valid(vmap, waypoints, u_min):
+    """Every cell any segment touches (faces, edges, corners included) has U >= u_min."""
+    u = vmap.ikpi
+    for c in path_touched_cells(vmap, waypoints):
+        assert u[c] >= u_min, f"the path touches cell {c} with U = {u[c]}"
+
+
+@pytest.mark.parametrize("corner_cutting", [False, True])
 @pytest.mark.parametrize("seed", range(6))
-def test_astar_matches_dijkstra(seed):
+def test_astar_matches_dijkstra(seed, corner_cutting):
     vmap = random_map((7, 8, 6), seed, p_unreachable=0.3)
     u = vmap.ikpi
     rng = np.random.default_rng(100 + seed)
     cells = passable_cells(u, -np.inf)
     for _ in range(4):
         s, t = (cells[k] for k in rng.choice(len(cells), 2, replace=False))
-        ref = dijkstra(u, vmap.cell, s, t, lambda v: not np.isnan(v), lambda v: 0.0)
-        res = fs.plan(vmap, random_point_in(vmap, s, rng), random_point_in(vmap, t, rng), planner="astar")
+        ref = dijkstra(u, vmap.cell, s, t, lambda v: not np.isnan(v), lambda v: 0.0, corner_cutting)
+        res = fs.plan(vmap, random_point_in(vmap, s, rng), random_point_in(vmap, t, rng), planner="astar",
+                      corner_cutting=corner_cutting)
         if ref is None:
             assert not res["found"] and len(res["waypoints"]) == 0
             continue
@@ -108,10 +140,14 @@ def test_astar_matches_dijkstra(seed):
         for c0, c1 in zip(path[:-1], path[1:]):
             assert max(abs(c0[a] - c1[a]) for a in range(3)) == 1
             assert not np.isnan(u[c1])
+        if not corner_cutting:  # no touched cell is unreachable
+            assert all(not np.isnan(u[c]) for c in path_touched_cells(vmap, res["waypoints"]))
+            assert res["cells_unreachable"] == 0
 
 
+@pytest.mark.parametrize("corner_cutting", [False, True])
 @pytest.mark.parametrize("seed", range(6))
-def test_astar_ikpi_optimal_and_above_u_min(seed):
+def test_astar_ikpi_optimal_and_above_u_min(seed, corner_cutting):
     vmap = random_map((8, 7, 6), seed, p_unreachable=0.15)
     u = vmap.ikpi
     r, u_min = 5.0, 1.2
@@ -120,9 +156,9 @@ def test_astar_ikpi_optimal_and_above_u_min(seed):
     some_found = False
     for _ in range(4):
         s, t = (cells[k] for k in rng.choice(len(cells), 2, replace=False))
-        ref = dijkstra(u, vmap.cell, s, t, lambda v: v >= u_min, lambda v: r / v)
+        ref = dijkstra(u, vmap.cell, s, t, lambda v: v >= u_min, lambda v: r / v, corner_cutting)
         res = fs.plan(vmap, random_point_in(vmap, s, rng), random_point_in(vmap, t, rng),
-                      planner="astar-ikpi", r=r, u_min=u_min)
+                      planner="astar-ikpi", r=r, u_min=u_min, corner_cutting=corner_cutting)
         if ref is None:
             assert not res["found"]
             continue
@@ -133,8 +169,9 @@ def test_astar_ikpi_optimal_and_above_u_min(seed):
         own = sum(vmap.cell * math.dist(c0, c1) + r / float(u[c1]) for c0, c1 in zip(path[:-1], path[1:]))
         assert own == pytest.approx(ref, rel=1e-5)
         assert res["search_cost"] == pytest.approx(ref, rel=1e-5)
-        assert res["cells_below_u_min"] == 0 and res["min_ikpi"] >= u_min
-        assert_path_valid(vmap, res["waypoints"], u_min)
+        if not corner_cutting:
+            assert res["cells_below_u_min"] == 0 and res["min_ikpi"] >= u_min
+            assert_path_valid(vmap, res["waypoints"], u_min)
     assert some_found
 
 
@@ -187,7 +224,7 @@ def test_voxel_traversal_matches_dense_sampling(seed):
     a, b = origin + rng.uniform(0, 1, 3) * box, origin + rng.uniform(0, 1, 3) * box
     if seed % 4 == 0:  # axis-parallel in one or two axes
         b[seed % 3] = a[seed % 3]
-    cells, t0, t1, inside = _core.voxel_traversal(g, a, b)
+    cells, t0, t1, inside = _core.voxel_traversal(g, a, b, corner_cutting=True)
     assert inside
     assert t0[0] == 0 and t1[-1] == 1 and np.all(t1 > t0) and np.all(t0[1:] == t1[:-1])
     assert np.all(np.abs(np.diff(cells, axis=0)).max(axis=1) == 1)
@@ -205,14 +242,51 @@ def test_voxel_traversal_matches_dense_sampling(seed):
             assert tuple(c) in sampled
 
 
-def test_voxel_traversal_diagonal_through_edge_visits_two_cells():
+def test_corner_cutting_diagonal_through_edge_visits_two_cells():
     g = _core.GridSpec([0.3, -0.7, 1.1], 0.5, (4, 4, 4))
     c = lambda i: np.array([0.3, -0.7, 1.1]) + 0.5 * (np.array(i) + 0.5)
     for d in [(1, 1, 0), (1, 0, -1), (1, 1, 1), (-1, 1, -1)]:
         i0 = np.array([1, 1, 1])
-        cells, t0, t1, _ = _core.voxel_traversal(g, c(i0), c(i0 + d))
+        cells, t0, t1, _ = _core.voxel_traversal(g, c(i0), c(i0 + d), corner_cutting=True)
         np.testing.assert_array_equal(cells, [i0, i0 + d])
         assert t1[0] == pytest.approx(0.5)
+
+
+def test_conservative_diagonal_touches_the_whole_block():
+    g = _core.GridSpec([0.3, -0.7, 1.1], 0.5, (4, 4, 4))
+    c = lambda i: np.array([0.3, -0.7, 1.1]) + 0.5 * (np.array(i) + 0.5)
+    i0 = np.array([1, 1, 1])
+    for d in [(1, 1, 0), (1, 0, -1), (1, 1, 1), (-1, 1, -1)]:
+        cells, t0, t1, _ = _core.voxel_traversal(g, c(i0), c(i0 + d))
+        block = {tuple(int(x) for x in i0 + e) for e in itertools.product(*[(0, v) if v else (0,) for v in d])}
+        assert {tuple(x) for x in cells} == block
+        crossed = {tuple(x) for x, a, b in zip(cells, t0, t1) if b > a}
+        assert crossed == {tuple(i0), tuple(i0 + d)}  # the others are touched at the edge/corner only
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_conservative_traversal_matches_brute_force(seed):
+    rng = np.random.default_rng(50 + seed)
+    shape, origin, cell = (6, 5, 7), np.array([-1.3, 0.2, 4.0]), 0.37
+    g = _core.GridSpec(origin, cell, shape)
+    vm = type("M", (), {"origin": origin, "cell": cell, "shape": shape})()
+    for _ in range(10):
+        ua, ub = rng.uniform(0, 1, 3) * shape, rng.uniform(0, 1, 3) * shape
+        kind = rng.integers(4)
+        if kind == 1:   # along a face in one axis
+            k = rng.integers(3)
+            ua[k] = ub[k] = rng.integers(1, shape[k])
+        elif kind == 2:  # cell centre to cell centre (a planner's waypoints)
+            ua, ub = np.floor(ua) + 0.5, np.floor(ub) + 0.5
+        elif kind == 3:  # through a grid vertex
+            ua = np.floor(ua)
+        a, b = origin + cell * ua, origin + cell * ub
+        cells, t0, t1, inside = _core.voxel_traversal(g, a, b)
+        assert inside
+        got = [tuple(int(v) for v in x) for x in cells]
+        assert len(set(got)) == len(got)
+        exact, grown = touched_cells(vm, a, b, 1e-12), touched_cells(vm, a, b, 1e-7)
+        assert exact <= set(got) <= grown
 
 
 def test_voxel_traversal_outside_is_reported():

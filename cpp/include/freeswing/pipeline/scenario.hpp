@@ -58,6 +58,7 @@ struct Scenario {
     double r = 5.0;
     double u_min = 1.2;
     bool reduce = true;
+    bool corner_cutting = false;  // true: the paper's geometry (see PlanRequest)
     std::vector<ScenarioTask> tasks;
   } planning;
 

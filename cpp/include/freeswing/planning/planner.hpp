@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "freeswing/core/grid.hpp"
+#include "freeswing/planning/voxel_traversal.hpp"
 
 namespace freeswing {
 
@@ -30,6 +31,10 @@ struct PlanRequest {
   double r = 5.0;            // cost coefficient of the IKPI term r / U (paper: 5)
   double u_min = 1.2;        // minimum admissible IKPI (paper: 1.2)
   bool reduce = false;       // apply point reduction (paper §4.2.3) to the found path
+  // false (default): a diagonal move or a reduced segment may pass a face, edge or corner only if
+  // every cell sharing it is passable, and the measures count every touched cell; true: the
+  // paper's corner cutting (only the cells whose interior the path crosses).
+  bool corner_cutting = false;
   std::uint64_t seed = 0;    // for sampling-based planners
   double time_limit = 1.0;   // s, planning time of the sampling-based planners (they use all of it)
   double memory_cap = 4.0 * (1u << 30);  // bytes of search state a grid planner may allocate
@@ -55,8 +60,8 @@ struct PlanResult {
   double length_m = 0;                      // polyline length
   double cost = 0;                          // ∫ (1 + r/U) ds along the returned path (comparable)
   double search_cost = 0;                   // the planner's own objective (before reduction)
-  double min_ikpi = 0, mean_ikpi = 0;       // over the cells the path crosses (reachable ones)
-  std::int64_t cells_passed = 0;            // cells crossed, consecutive repeats merged
+  double min_ikpi = 0, mean_ikpi = 0;       // over the cells the path traverses (reachable ones)
+  std::int64_t cells_passed = 0;            // cells traversed (touched, unless corner cutting)
   std::int64_t cells_below_u_min = 0;       // of those, U < u_min or unreachable
   std::int64_t cells_unreachable = 0;       // of those, NaN
   std::int64_t expansions = 0;
@@ -96,10 +101,11 @@ float passability_threshold(bool constrained, double u_min);
 // Checks that every cell is NaN or a finite value >= 0; throws InputError naming `what`.
 void validate_map(const PlanMap& map, const std::string& what = "ikpi");
 
-// Path measures along a polyline, at cell resolution (exact voxel traversal of each segment).
+// Path measures along a polyline, at cell resolution (exact voxel traversal of each segment, in
+// `mode`: by default every cell a segment touches, faces, edges and corners included).
 struct PathProfile {
-  std::vector<std::int64_t> cells;          // flat indices, consecutive repeats merged
-  std::vector<double> s0, s1;               // arc length (m) at entry and exit of each
+  std::vector<std::int64_t> cells;          // flat indices; a cell met again where it was left merges
+  std::vector<double> s0, s1;               // arc length (m) at entry and exit (equal: touched only)
   std::vector<float> u;                     // U of each (NaN = unreachable)
 };
 struct PathMeasures {
@@ -108,11 +114,13 @@ struct PathMeasures {
   bool inside = true;                       // false if a waypoint lies outside the map
 };
 PathMeasures measure_path(const PlanMap& map, const std::vector<Eigen::Vector3d>& path, double r,
-                          double u_min, PathProfile* profile = nullptr);
+                          double u_min, PathProfile* profile = nullptr,
+                          Traversal mode = Traversal::Conservative);
 
 // Point reduction (paper §4.2.3): from each kept point, jump to the farthest later waypoint whose
-// straight segment crosses only passable cells (U >= lo); keeps the endpoints; never adds points.
+// straight segment traverses (in `mode`) only passable cells (U >= lo); keeps the endpoints; never
+// adds points.
 std::vector<Eigen::Vector3d> reduce_path(const PlanMap& map, const std::vector<Eigen::Vector3d>& path,
-                                         float lo);
+                                         float lo, Traversal mode = Traversal::Conservative);
 
 }  // namespace freeswing
