@@ -17,6 +17,21 @@ from freeswing.cli import main
 
 pytest.importorskip("distributed")
 
+
+@pytest.fixture(scope="module")
+def dask_client():
+    """One LocalCluster of 2 worker processes for these tests (the kill test's victim is
+    restarted by its nanny)."""
+    from distributed import Client
+
+    from freeswing.atlas.run import local_cluster
+
+    cluster = local_cluster(2)
+    client = Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
+
 # Computed by the workers; these columns say who and how long, not what.
 RUN_COLUMNS = ["worker", "time_s", "cpu_time_s"]
 
@@ -97,7 +112,7 @@ def _direct(tmp_path, robot_name, row, o) -> dict:
     return out
 
 
-@pytest.mark.parametrize("robot_name", sorted(CASES))
+@pytest.mark.parametrize("robot_name", ["ssrms_bupt", pytest.param("canadarm2", marks=pytest.mark.slow)])
 def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_client, bupt_ref, robot_name):
     case = CASES[robot_name]
     if robot_name == "ssrms_bupt":
