@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
         if (stage != last) std::fprintf(stderr, "freeswing-treat: %s\n", stage), last = stage;
       };
     const TreatmentResult r = treat(s, opt);
-    const Robot robot = Robot::from_file(s.robot_path);
+    const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
     bool ok = write_file_atomic((std::filesystem::path(out_dir) / "summary.json").string(),
                                 treatment_summary_json(s, r) + "\n");
     for (const auto& f : treatment_series_csv(robot, r))

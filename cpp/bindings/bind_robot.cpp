@@ -3,6 +3,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "arrays.hpp"
 #include "freeswing/core/batch.hpp"
 #include "freeswing/core/parallel.hpp"
@@ -56,10 +58,59 @@ void bind_robot(pybind11::module_& m) {
         "Set the threads of the batched C++ loops (n <= 0: all cores). Results do not depend on it.");
 
   pyb::class_<Robot>(m, "Robot", "A serial chain of revolute joints (C++ core).")
-      .def_static("from_file", &Robot::from_file, pyb::arg("path"),
-                  "Load a robot from a YAML DH file (.yaml/.yml) or a URDF file (.urdf).")
-      .def_static("from_urdf_string", &Robot::from_urdf_string, pyb::arg("xml"),
-                  pyb::arg("source") = "<string>")
+      .def_static(
+          "from_file",
+          [](const std::string& path, const std::optional<std::string>& base_link,
+             const std::optional<std::string>& tip_link) {
+            return Robot::from_file(path, {base_link.value_or(""), tip_link.value_or("")});
+          },
+          pyb::arg("path"), pyb::arg("base_link") = pyb::none(), pyb::arg("tip_link") = pyb::none(),
+          "Load a robot from a YAML DH file (.yaml/.yml) or a URDF file (.urdf/.xml). For a URDF "
+          "tree, base_link and tip_link select the chain (default: the root link, and the only "
+          "leaf a chain of revolute joints ends at); side subtrees are lumped into the chain link "
+          "that carries them.")
+      .def_static(
+          "from_urdf_string",
+          [](const std::string& xml, const std::string& source, const std::optional<std::string>& base_link,
+             const std::optional<std::string>& tip_link) {
+            return Robot::from_urdf_string(xml, source, {base_link.value_or(""), tip_link.value_or("")});
+          },
+          pyb::arg("xml"), pyb::arg("source") = "<string>", pyb::arg("base_link") = pyb::none(),
+          pyb::arg("tip_link") = pyb::none())
+      .def_property_readonly("source", &Robot::source, "The file the robot was loaded from.")
+      .def_property_readonly("link_labels", &Robot::link_labels,
+                             "URDF link names: [0] the base link, [i] the child link of joint i "
+                             "(empty for YAML robots).")
+      .def_property_readonly("joint_continuous",
+                             [](const Robot& r) {
+                               std::vector<bool> v;
+                               for (auto& j : r.joints()) v.push_back(j.continuous);
+                               return v;
+                             }, "True for joints without stops (URDF continuous).")
+      .def_property_readonly(
+          "collision",
+          [](const Robot& r) {
+            static const char* kinds[] = {"box", "cylinder", "sphere", "mesh"};
+            pyb::list out;
+            for (const auto& list : r.collision()) {
+              pyb::list l;
+              for (const auto& c : list) {
+                pyb::dict d;
+                d["type"] = kinds[static_cast<int>(c.type)];
+                d["size"] = c.size;
+                d["mesh"] = c.mesh;
+                d["link"] = c.link;
+                d["pose"] = Eigen::Matrix4d(c.pose.matrix());
+                l.append(d);
+              }
+              out.append(l);
+            }
+            return out;
+          },
+          "URDF collision shapes per link: [0] the fixed base (pose in the base frame), [i] link i "
+          "(pose in body frame i, see body_frames); lumped side links bring theirs. Each a dict "
+          "type (box/cylinder/sphere/mesh), size (box x y z; cylinder radius length; sphere "
+          "radius; mesh scale), mesh (file as written), link (URDF link), pose (4, 4).")
       .def_property_readonly("n", &Robot::n)
       .def_property_readonly("name", &Robot::name)
       .def_property_readonly("joint_names",

@@ -24,6 +24,8 @@ void bind_scenario(pybind11::module_& m) {
         d["name"] = s.name;
         d["description"] = s.description;
         d["robot_path"] = s.robot_path;
+        d["robot_base_link"] = s.robot_chain.base_link.empty() ? pyb::none() : pyb::cast(s.robot_chain.base_link);
+        d["robot_tip_link"] = s.robot_chain.tip_link.empty() ? pyb::none() : pyb::cast(s.robot_chain.tip_link);
         d["failed_joint"] = s.failed_joint;
         d["q_at_failure"] = s.q_at_failure;
         d["dq_at_failure"] = s.dq_at_failure;

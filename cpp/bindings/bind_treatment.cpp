@@ -30,10 +30,12 @@ void bind_treatment(pybind11::module_& m) {
           pyb::gil_scoped_release nogil;
           R = treat(s, o);
         }
-        const Robot robot = Robot::from_file(s.robot_path);
+        const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
         pyb::dict d;
         d["summary_json"] = treatment_summary_json(s, R);
         d["robot_path"] = s.robot_path;
+        d["robot_base_link"] = s.robot_chain.base_link.empty() ? pyb::none() : pyb::cast(s.robot_chain.base_link);
+        d["robot_tip_link"] = s.robot_chain.tip_link.empty() ? pyb::none() : pyb::cast(s.robot_chain.tip_link);
         pyb::dict csv;
         for (const auto& f : treatment_series_csv(robot, R)) csv[pyb::str(f.name)] = f.text;
         d["csv"] = csv;

@@ -77,7 +77,7 @@ def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
     figs.append(("Fig. 3 — degraded-workspace volume against the locked angle (spread over seeds)",
                  "fig3_lock_angle.png"))
     csv = res["csv"]
-    robot = _core.Robot.from_file(res["robot_path"])
+    robot = _core.Robot.from_file(res["robot_path"], res["robot_base_link"], res["robot_tip_link"])
     if "adjust_passive.csv" in csv and "adjust_healthy.csv" in csv:
         from .cli.adjust import plot as plot_adjust
 

@@ -29,13 +29,16 @@ Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isomet
           "robot '" + name_ + "': inconsistent joint/link counts");
   require(finite_iso(base_), "robot '" + name_ + "': base frame is not finite");
   for (size_t i = 0; i < n; ++i) {
-    const std::string who = "robot '" + name_ + "', joint " + joints_[i].name;
+    const std::string who = "robot '" + name_ + "', joint " + joints_[i].name +
+                            (joints_[i].label.empty() ? "" : " ('" + joints_[i].label + "')");
     require(finite_iso(after_[i]) && finite_iso(body_[i]), who + ": geometry is not finite");
     const Joint& j = joints_[i];
     require(std::isfinite(j.lower) && std::isfinite(j.upper), who + ": limits must be finite");
     require(j.lower < j.upper, who + ": lower limit must be below the upper limit");
-    require(j.upper - j.lower <= 2 * M_PI * 1.5 + 1e-9,
-            who + ": limit range exceeds 540 deg");
+    // Two turns (±360°, the "unlimited" joints of many URDFs) at most: beyond that a joint
+    // angle no longer names one winding the IK and the trajectories can keep apart.
+    require(j.upper - j.lower <= 4 * M_PI + 1e-9,
+            who + ": limit range exceeds 720 deg (two turns)");
     require(j.max_velocity >= 0 && j.max_acceleration >= 0 && j.max_torque >= 0,
             who + ": max_velocity/max_acceleration/max_torque must be >= 0");
     const LinkInertia& L = links_[i];
@@ -52,6 +55,19 @@ Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isomet
             who + ": link inertia violates the triangle inequality (not a physical body)");
   }
   build_chain();
+  collision_.resize(n + 1);
+}
+
+void Robot::set_source(std::string file, std::vector<std::string> link_labels,
+                       std::vector<std::vector<CollisionShape>> collision) {
+  require(link_labels.empty() || link_labels.size() == joints_.size() + 1,
+          "robot '" + name_ + "': link_labels: expected n + 1 names");
+  require(collision.empty() || collision.size() == joints_.size() + 1,
+          "robot '" + name_ + "': collision: expected n + 1 lists");
+  source_ = std::move(file);
+  link_labels_ = std::move(link_labels);
+  collision_ = std::move(collision);
+  if (collision_.empty()) collision_.resize(joints_.size() + 1);
 }
 
 void Robot::build_chain() {

@@ -1,11 +1,17 @@
-// Robot from URDF, parsed with urdfdom; the chain is walked from the root link to the single
-// leaf. Revolute/continuous joints become chain joints, fixed joints are folded into the
-// neighbouring transforms and their links' inertia fused into the moving body before them.
+// Robot from URDF, parsed with urdfdom. The chain is the path of the tree from the base link to
+// the tip link (default: the root, and the only leaf a revolute chain can end at). Revolute and
+// continuous joints on it are the chain joints; fixed joints on it are folded into the
+// neighbouring transforms. Everything else the chain carries — side subtrees such as fingers,
+// cameras, flanges, whatever their joints (held at zero, the URDF's reference pose) — is lumped
+// rigidly, mass, inertia and collision shapes, into the chain link that carries it, so the mass
+// matrix is that of the whole tree with every non-chain joint locked.
 #include <kdl/rigidbodyinertia.hpp>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "freeswing/core/error.hpp"
@@ -52,91 +58,263 @@ LinkInertia from_kdl(const KDL::RigidBodyInertia& rb) {
   return L;
 }
 
+// The link's <collision> shapes, posed in the frame `frame_from_link` maps from.
+void add_collision(const urdf::Link& link, const Eigen::Isometry3d& frame_from_link,
+                   std::vector<CollisionShape>& out) {
+  std::vector<urdf::CollisionSharedPtr> all = link.collision_array;
+  if (all.empty() && link.collision) all.push_back(link.collision);
+  for (const auto& c : all) {
+    if (!c || !c->geometry) continue;
+    CollisionShape s;
+    s.link = link.name;
+    s.pose = frame_from_link * to_iso(c->origin);
+    switch (c->geometry->type) {
+      case urdf::Geometry::BOX: {
+        const auto& b = static_cast<const urdf::Box&>(*c->geometry);
+        s.type = CollisionShape::Type::Box;
+        s.size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& y = static_cast<const urdf::Cylinder&>(*c->geometry);
+        s.type = CollisionShape::Type::Cylinder;
+        s.size = Eigen::Vector3d(y.radius, y.length, 0);
+        break;
+      }
+      case urdf::Geometry::SPHERE: {
+        s.type = CollisionShape::Type::Sphere;
+        s.size = Eigen::Vector3d(static_cast<const urdf::Sphere&>(*c->geometry).radius, 0, 0);
+        break;
+      }
+      case urdf::Geometry::MESH: {
+        const auto& m = static_cast<const urdf::Mesh&>(*c->geometry);
+        s.type = CollisionShape::Type::Mesh;
+        s.mesh = m.filename;
+        s.size = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+        break;
+      }
+      default:
+        continue;
+    }
+    out.push_back(s);
+  }
+}
+
+const char* type_name(int type) {
+  switch (type) {
+    case urdf::Joint::REVOLUTE: return "revolute";
+    case urdf::Joint::CONTINUOUS: return "continuous";
+    case urdf::Joint::PRISMATIC: return "prismatic";
+    case urdf::Joint::FLOATING: return "floating";
+    case urdf::Joint::PLANAR: return "planar";
+    case urdf::Joint::FIXED: return "fixed";
+    default: return "unknown";
+  }
+}
+
+bool moves(const urdf::Joint& j) { return j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS; }
+
+// Why the joint cannot be a chain joint ("" if it can).
+std::string chain_refusal(const urdf::Joint& j) {
+  const std::string who = "URDF joint '" + j.name + "'";
+  if (j.type == urdf::Joint::FIXED) return "";
+  if (!moves(j))
+    return who + " is " + type_name(j.type) +
+           " and lies on the chain from base to tip; freeswing models chains of revolute joints "
+           "(choose another tip_link, or make the joint fixed)";
+  if (j.mimic)
+    return who + " is a mimic joint (it follows '" + j.mimic->joint_name +
+           "') and lies on the chain from base to tip; every chain joint must move on its own";
+  return "";
+}
+
+// Links from `base` (first) to `tip` (last), or empty if tip is not in base's subtree.
+std::vector<urdf::LinkConstSharedPtr> path_between(const urdf::LinkConstSharedPtr& base,
+                                                   urdf::LinkConstSharedPtr tip) {
+  std::vector<urdf::LinkConstSharedPtr> path;
+  for (; tip; tip = tip->getParent()) {
+    path.push_back(tip);
+    if (tip == base) {
+      std::reverse(path.begin(), path.end());
+      return path;
+    }
+  }
+  return {};
+}
+
+std::string names(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "'" : ", '") + x + "'";
+  return s;
+}
+
 }  // namespace
 
-Robot Robot::from_urdf_string(const std::string& xml, const std::string& source) {
+Robot Robot::from_urdf_string(const std::string& xml, const std::string& source,
+                              const ChainSelection& sel) {
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) throw InputError(source + ": not a valid URDF (urdfdom could not parse it)");
-  urdf::LinkConstSharedPtr link = model->getRoot();
-  if (!link) throw InputError(source + ": URDF has no root link");
+  if (!model->getRoot()) throw InputError(source + ": URDF has no root link");
 
+  std::vector<std::string> all_links;
+  for (const auto& kv : model->links_) all_links.push_back(kv.first);
+  std::sort(all_links.begin(), all_links.end());
+  auto find_link = [&](const std::string& name, const char* field) {
+    urdf::LinkConstSharedPtr l = model->getLink(name);
+    if (!l)
+      throw InputError(source + ": " + field + " '" + name + "': no such link (links: " +
+                       names(all_links) + ")");
+    return l;
+  };
+  const urdf::LinkConstSharedPtr base =
+      sel.base_link.empty() ? model->getRoot() : find_link(sel.base_link, "base_link");
+
+  std::vector<urdf::LinkConstSharedPtr> path;
+  if (!sel.tip_link.empty()) {
+    path = path_between(base, find_link(sel.tip_link, "tip_link"));
+    if (path.empty())
+      throw InputError(source + ": tip_link '" + sel.tip_link + "' is not below base_link '" +
+                       base->name + "' in the URDF tree");
+  } else {
+    // Candidate tips: leaves reached from the base through revolute, continuous and fixed
+    // (non-mimic) joints, with at least one revolute joint on the way.
+    std::vector<std::pair<std::string, int>> cand;  // leaf, revolute joints on its path
+    std::vector<std::pair<std::string, std::string>> refused;  // leaf, why it cannot end a chain
+    std::function<void(const urdf::LinkConstSharedPtr&, int, const std::string&)> walk =
+        [&](const urdf::LinkConstSharedPtr& l, int nrev, const std::string& why) {
+          if (l->child_joints.empty()) {
+            if (why.empty() && nrev > 0) cand.emplace_back(l->name, nrev);
+            else if (l != base) refused.emplace_back(l->name, why.empty() ? "no revolute joint on the way" : why);
+            return;
+          }
+          for (const auto& j : l->child_joints) {
+            const urdf::LinkConstSharedPtr c = model->getLink(j->child_link_name);
+            if (c) walk(c, nrev + (moves(*j) ? 1 : 0), why.empty() ? chain_refusal(*j) : why);
+          }
+        };
+    walk(base, 0, "");
+    if (cand.size() != 1) {
+      std::string list;
+      for (const auto& c : cand)
+        list += (list.empty() ? "'" : ", '") + c.first + "' (" + std::to_string(c.second) + " joints)";
+      if (cand.empty()) {
+        std::string why;
+        for (const auto& r : refused) why += (why.empty() ? "" : "; ") + ("'" + r.first + "': " + r.second);
+        throw InputError(source + ": no leaf link below '" + base->name +
+                         "' ends a chain of revolute joints" + (why.empty() ? "" : " (" + why + ")"));
+      }
+      throw InputError(source + ": the URDF tree has several tips below base link '" + base->name +
+                       "': " + list + "; choose one with tip_link (--tip-link)");
+    }
+    path = path_between(base, model->getLink(cand[0].first));
+  }
+
+  // Walk the chain. `pending`: the current path link's frame relative to the frame just after
+  // the last chain joint's Rz (or to the base frame before the first). `inertia`: the moving
+  // body being accumulated, in that same frame.
   Eigen::Isometry3d P0 = Eigen::Isometry3d::Identity();
   std::vector<Eigen::Isometry3d> after, body;
   std::vector<LinkInertia> links;
   std::vector<Joint> joints;
-  // `pending`: current link frame relative to the frame just after the last joint's Rz (or to
-  // the base before the first joint). `inertia`: the moving body being accumulated.
+  std::vector<std::string> labels{base->name};
+  std::vector<std::vector<CollisionShape>> shapes(1);  // in the frame after Rz; [0] base frame
   Eigen::Isometry3d pending = Eigen::Isometry3d::Identity();
   KDL::RigidBodyInertia inertia = KDL::RigidBodyInertia::Zero();
   auto close_body = [&]() {
     if (joints.empty()) return;
-    Eigen::Isometry3d body_from_after = body.back().inverse();
-    links.back() = from_kdl(to_kdl(body_from_after) * inertia);
+    links.back() = from_kdl(to_kdl(body.back().inverse()) * inertia);
   };
-  while (true) {
-    if (!joints.empty()) inertia = inertia + link_inertia(*link, pending);
-    if (link->child_joints.empty()) break;
-    if (link->child_joints.size() > 1)
-      throw InputError(source + ": link '" + link->name +
-                       "' has several child joints; freeswing needs a serial chain");
-    const urdf::Joint& j = *link->child_joints[0];
+  // A path link and every side subtree hanging off it (not the next path link), all rigid at
+  // the non-chain joints' zero positions, go to the current body (to the base before J1).
+  std::function<void(const urdf::Link&, const Eigen::Isometry3d&, const urdf::Link*)> lump =
+      [&](const urdf::Link& l, const Eigen::Isometry3d& X, const urdf::Link* next) {
+        if (!joints.empty()) inertia = inertia + link_inertia(l, X);
+        add_collision(l, X, shapes.back());
+        for (const auto& j : l.child_joints) {
+          const urdf::LinkConstSharedPtr c = model->getLink(j->child_link_name);
+          if (!c || c.get() == next) continue;
+          lump(*c, X * to_iso(j->parent_to_joint_origin_transform), nullptr);
+        }
+      };
+  for (size_t p = 0; p < path.size(); ++p) {
+    const urdf::Link& link = *path[p];
+    lump(link, pending, p + 1 < path.size() ? path[p + 1].get() : nullptr);
+    if (p + 1 == path.size()) break;
+    const urdf::Joint& j = *path[p + 1]->parent_joint;
+    const std::string refusal = chain_refusal(j);
+    if (!refusal.empty()) throw InputError(source + ": " + refusal);
     const Eigen::Isometry3d origin = to_iso(j.parent_to_joint_origin_transform);
     if (j.type == urdf::Joint::FIXED) {
       pending = pending * origin;
-    } else if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS) {
-      Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
-      if (!(axis.norm() > 1e-12))
-        throw InputError(source + ": joint '" + j.name + "': field 'axis' is zero");
-      axis.normalize();
-      Eigen::Isometry3d Ra = Eigen::Isometry3d::Identity();
-      Ra.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis)
-                        .toRotationMatrix();
-      const Eigen::Isometry3d before = pending * origin * Ra;  // z of this frame = joint axis
-      if (joints.empty()) {
-        P0 = before;
-      } else {
-        close_body();
-        after.back() = before;
-      }
-      Joint J;
-      J.name = "J" + std::to_string(joints.size() + 1);
-      J.label = j.name;
-      if (j.type == urdf::Joint::REVOLUTE) {
-        if (!j.limits)
-          throw InputError(source + ": joint '" + j.name + "': field 'limit' is missing");
-        J.lower = j.limits->lower;
-        J.upper = j.limits->upper;
-        if (!(J.lower < J.upper))
-          throw InputError(source + ": joint '" + j.name +
-                           "': field 'limit': lower must be below upper");
-        J.max_velocity = std::max(0.0, j.limits->velocity);
-        J.max_torque = std::max(0.0, j.limits->effort);
-      }
-      joints.push_back(J);
-      body.push_back(Ra.inverse());  // child link frame relative to the frame after Rz
-      after.push_back(Eigen::Isometry3d::Identity());
-      links.emplace_back();
-      pending = Ra.inverse();
-      inertia = KDL::RigidBodyInertia::Zero();
-    } else {
-      throw InputError(source + ": joint '" + j.name +
-                       "': only revolute, continuous and fixed joints are supported");
+      continue;
     }
-    link = model->getLink(j.child_link_name);
-    if (!link) throw InputError(source + ": joint '" + j.name + "' has no child link");
+    const std::string who = source + ": URDF joint '" + j.name + "'";
+    Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+    if (!(axis.norm() > 1e-12)) throw InputError(who + ": field 'axis' is zero");
+    axis.normalize();
+    Eigen::Isometry3d Ra = Eigen::Isometry3d::Identity();
+    Ra.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+    const Eigen::Isometry3d before = pending * origin * Ra;  // z of this frame = joint axis
+    if (joints.empty()) {
+      P0 = before;
+    } else {
+      close_body();
+      after.back() = before;
+    }
+    Joint J;
+    J.name = "J" + std::to_string(joints.size() + 1);
+    J.label = j.name;
+    if (j.type == urdf::Joint::REVOLUTE) {
+      if (!j.limits) throw InputError(who + ": field 'limit' is missing");
+      J.lower = j.limits->lower;
+      J.upper = j.limits->upper;
+      if (!(J.lower < J.upper))
+        throw InputError(who + ": field 'limit': lower (" + std::to_string(J.lower) +
+                         ") must be below upper (" + std::to_string(J.upper) + ")");
+    } else {
+      // No stop: two turns of travel either way, so no motion that winds through ±180° meets
+      // a false limit (the lock-angle sweep still covers one turn).
+      J.continuous = true;
+      J.lower = -2 * M_PI;
+      J.upper = 2 * M_PI;
+    }
+    if (j.limits) {
+      J.max_velocity = std::max(0.0, j.limits->velocity);
+      J.max_torque = std::max(0.0, j.limits->effort);
+    }
+    joints.push_back(J);
+    body.push_back(Ra.inverse());  // child link frame relative to the frame after Rz
+    after.push_back(Eigen::Isometry3d::Identity());
+    links.emplace_back();
+    labels.push_back(path[p + 1]->name);
+    shapes.emplace_back();
+    pending = Ra.inverse();
+    inertia = KDL::RigidBodyInertia::Zero();
   }
-  if (joints.empty()) throw InputError(source + ": URDF has no revolute joints");
+  if (joints.empty())
+    throw InputError(source + ": no revolute joint between base link '" + base->name +
+                     "' and tip link '" + path.back()->name + "'");
   close_body();
-  after.back() = pending;  // tool frame = the leaf link's frame
-  return Robot(model->getName(), P0, after, body, links, joints);
+  after.back() = pending;  // tool frame = the tip link's frame
+
+  // Shapes of link i: from the frame after Rz to body frame i (= the URDF link frame).
+  for (size_t i = 1; i < shapes.size(); ++i)
+    for (auto& s : shapes[i]) s.pose = body[i - 1].inverse() * s.pose;
+  try {
+    Robot r(model->getName(), P0, after, body, links, joints);
+    r.set_source(source, labels, shapes);
+    return r;
+  } catch (const InputError& e) {
+    throw InputError(source + ": " + e.what());
+  }
 }
 
-Robot Robot::from_urdf(const std::string& path) {
+Robot Robot::from_urdf(const std::string& path, const ChainSelection& chain) {
   std::ifstream f(path);
   if (!f) throw InputError(path + ": cannot open robot file");
   std::stringstream ss;
   ss << f.rdbuf();
-  return from_urdf_string(ss.str(), path);
+  return from_urdf_string(ss.str(), path, chain);
 }
 
 }  // namespace freeswing

@@ -213,18 +213,25 @@ Robot Robot::from_yaml(const std::string& path) {
     }
   }
   try {
-    return Robot(name, P0, after, body, links, joints);
+    Robot r(name, P0, after, body, links, joints);
+    r.set_source(path, {}, {});
+    return r;
   } catch (const InputError& e) {
     throw InputError(path + ": " + e.what());
   }
 }
 
-Robot Robot::from_file(const std::string& path) {
+Robot Robot::from_file(const std::string& path, const ChainSelection& chain) {
   auto ends = [&](const std::string& s) {
     return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
   };
-  if (ends(".urdf") || ends(".URDF") || ends(".xml")) return from_urdf(path);
-  if (ends(".yaml") || ends(".yml")) return from_yaml(path);
+  if (ends(".urdf") || ends(".URDF") || ends(".xml")) return from_urdf(path, chain);
+  if (ends(".yaml") || ends(".yml")) {
+    if (!chain.base_link.empty() || !chain.tip_link.empty())
+      throw InputError(path + ": base_link/tip_link select links of a URDF tree; a YAML DH file "
+                              "is one chain already");
+    return from_yaml(path);
+  }
   throw InputError(path + ": unknown robot file type (expected .yaml, .yml or .urdf)");
 }
 

@@ -107,8 +107,20 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
   s.name = root["name"] ? R.str(root["name"], "name") : fs::path(path).stem().string();
   if (root["description"]) s.description = R.str(root["description"], "description");
 
-  // robot: a path relative to the scenario file, or the name of a packaged robot.
-  const std::string rob = R.str(root["robot"], "robot");
+  // robot: a path relative to the scenario file, or the name of a packaged robot; or a map
+  // {file: <that>, base_link: …, tip_link: …} selecting the chain of a URDF tree.
+  std::string rob, rob_field = "robot";
+  if (root["robot"].IsMap()) {
+    const YAML::Node r = root["robot"];
+    R.keys(r, {"file", "base_link", "tip_link"}, "robot");
+    if (!r["file"]) R.fail("robot.file", "missing (required)");
+    rob_field = "robot.file";
+    rob = R.str(r["file"], rob_field);
+    if (r["base_link"]) s.robot_chain.base_link = R.str(r["base_link"], "robot.base_link");
+    if (r["tip_link"]) s.robot_chain.tip_link = R.str(r["tip_link"], "robot.tip_link");
+  } else {
+    rob = R.str(root["robot"], "robot");
+  }
   fs::path cand = fs::path(path).parent_path() / rob;
   if (fs::exists(cand)) {
     s.robot_path = cand.lexically_normal().string();
@@ -117,7 +129,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
   } else if (!data_dir.empty() && fs::exists(fs::path(data_dir) / "robots" / (rob + ".yaml"))) {
     s.robot_path = (fs::path(data_dir) / "robots" / (rob + ".yaml")).string();
   } else {
-    R.fail("robot", "no robot file '" + rob + "' (relative to the scenario, or a packaged robot name)");
+    R.fail(rob_field, "no robot file '" + rob + "' (relative to the scenario, or a packaged robot name)");
   }
   s.failed_joint = R.str(root["failed_joint"], "failed_joint");
   auto q = R.list(root["q_at_failure_deg"], "q_at_failure_deg");

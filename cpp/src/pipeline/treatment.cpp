@@ -36,7 +36,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     if (topt.progress) topt.progress(st, f);
   };
   Stopwatch sw;
-  const Robot robot = Robot::from_file(s.robot_path);
+  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
   R.robot_name = robot.name();
   const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
   R.failed = k;

@@ -8,13 +8,15 @@ import sys
 
 import numpy as np
 
+from .robot_args import add_robot_arguments, load_robot
+
 HELP = "underactuated adjustment of a free-swinging joint, then the healthy joints"
 
 
 def add_arguments(p) -> None:
     from ..failure_treatment import DEFAULT_FRICTION_TAU, DEFAULT_OMEGA_N, DEFAULT_ZETA
 
-    p.add_argument("--robot", required=True, help="robot file (.yaml DH or .urdf)")
+    add_robot_arguments(p)
     p.add_argument("--failed-joint", required=True, help="the free-swinging joint: J1..Jn")
     p.add_argument("--q-deg", type=float, nargs="+", required=True, metavar="DEG",
                    help="configuration at failure, degrees, J1..Jn")
@@ -170,11 +172,10 @@ def print_summary(s: dict) -> None:
 
 
 def run(args) -> int:
-    from .. import Robot
     from ..failure_treatment import adjust
     from ..io import write_json
 
-    robot = Robot.from_file(args.robot)
+    robot = load_robot(args)
     q = np.radians(np.asarray(args.q_deg, dtype=float))
     if q.shape != (robot.n,):
         raise ValueError(f"--q-deg: expected {robot.n} angles, got {q.size}")

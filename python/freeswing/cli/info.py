@@ -5,11 +5,13 @@ import json
 
 import numpy as np
 
+from .robot_args import add_robot_arguments, load_robot
+
 HELP = "pose and degraded indices of a robot at a configuration"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--robot", required=True, help="robot file (.yaml DH or .urdf)")
+    add_robot_arguments(p)
     p.add_argument("--q-deg", type=float, nargs="+", required=True, metavar="DEG",
                    help="joint angles in degrees, J1..Jn")
     p.add_argument("--failed-joint", default=None, help="failed joint: J1..Jn or a number")
@@ -51,9 +53,8 @@ def print_report(r: dict) -> None:
 
 
 def run(args) -> int:
-    from .. import Robot
 
-    robot = Robot.from_file(args.robot)
+    robot = load_robot(args)
     r = report(robot, args.q_deg, args.failed_joint)
     print_report(r)
     if args.json:

@@ -9,11 +9,13 @@ import sys
 
 import numpy as np
 
+from .robot_args import add_robot_arguments, load_robot
+
 HELP = "optimal locked angle of the failed joint"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--robot", required=True, help="robot file (.yaml DH or .urdf)")
+    add_robot_arguments(p)
     p.add_argument("--failed-joint", required=True, help="J1..Jn or a joint number")
     p.add_argument("--q-deg", type=float, nargs="+", required=True, metavar="DEG",
                    help="configuration at failure (deg); its FK is the pose to keep")
@@ -35,12 +37,11 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from .. import Robot
     from ..io import write_json
     from ..lock_angle import lock_angle_study, plot_lock_angle
     from ..progress import Progress
 
-    robot = Robot.from_file(args.robot)
+    robot = load_robot(args)
     q = np.radians(np.asarray(args.q_deg, float))
     if q.shape != (robot.n,):
         raise ValueError(f"--q-deg: expected {robot.n} angles (J1..J{robot.n}), got {q.size}")

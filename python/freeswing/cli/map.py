@@ -7,11 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .robot_args import add_robot_arguments, load_robot
+
 HELP = "DWWIKP voxel map of the arm with its failed joint locked (SPEC §6)"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--robot", required=True, help="robot file (.yaml DH or .urdf)")
+    add_robot_arguments(p)
     p.add_argument("--failed-joint", required=True, help="failed (locked) joint: J1..Jn or a number")
     p.add_argument("--locked-deg", type=float, required=True, help="locked angle of the failed joint (deg)")
     p.add_argument("--q-deg", type=float, nargs="+", metavar="DEG",
@@ -47,7 +49,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from .. import Robot, build_map, set_num_threads
+    from .. import build_map, set_num_threads
     from ..plots.dwwikp import plot_sections, plot_workspace
 
     if not args.out.endswith(".npz"):
@@ -55,7 +57,7 @@ def run(args) -> int:
     if args.vti and not args.vti.endswith(".vti"):
         raise ValueError("--vti: expected a .vti file name")
     set_num_threads(args.threads)
-    robot = Robot.from_file(args.robot)
+    robot = load_robot(args)
     q = None
     if args.q_deg is not None:
         if len(args.q_deg) != robot.n:

@@ -13,7 +13,7 @@ namespace {
 
 long allocations_of_adjustment(const std::string& controller, double dt) {
   const Scenario s = load_scenario(test::data("scenarios/paper_j2.yaml"));
-  const Robot robot = Robot::from_file(s.robot_path);
+  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
   ReducedModel model(robot, 1, s.q_at_failure, ActiveSide::Front, Eigen::Vector3d::Zero(), s.dq_at_failure);
   PassiveOptions o;
   o.controller = controller;

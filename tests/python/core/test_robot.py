@@ -188,13 +188,14 @@ def test_missing_and_unparsable_files(tmp_path):
         fs.Robot.from_file(str(tmp_path / "robot.txt"))
 
 
-def test_urdf_branching_tree_rejected(tmp_path):
+def test_urdf_tree_needs_a_tip_when_it_has_several(tmp_path):
     u = tmp_path / "tree.urdf"
     j = lambda n, c: (f"<joint name='{n}' type='revolute'><parent link='a'/><child link='{c}'/>"
                       "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>")
     u.write_text("<robot name='x'><link name='a'/><link name='b'/><link name='c'/>" + j("j1", "b") + j("j2", "c") + "</robot>")
-    with pytest.raises(ValueError, match="serial chain"):
+    with pytest.raises(ValueError, match=r"several tips below base link 'a': 'b' \(1 joints\), 'c' \(1 joints\)"):
         fs.Robot.from_file(str(u))
+    assert fs.Robot.from_file(str(u), tip_link="c").joint_labels == ["j2"]
 
 
 def test_cli_info_and_demo(tmp_path):

@@ -22,6 +22,7 @@ struct Joint {
   std::string label;     // the source file's own name for the joint (URDF), may be empty
   double lower = -M_PI;  // rad
   double upper = M_PI;   // rad
+  bool continuous = false;        // no mechanical stop (URDF "continuous"): limits set to ±360°
   double max_velocity = 0.0;      // rad/s, 0 = not given
   double max_acceleration = 0.0;  // rad/s^2, 0 = not given
   double max_torque = 0.0;        // N·m, 0 = not given
@@ -33,17 +34,36 @@ struct LinkInertia {
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();   // kg·m², about the COM, body axes
 };
 
+// A collision shape of the URDF (<collision>), kept with the chain link that carries it.
+struct CollisionShape {
+  enum class Type { Box, Cylinder, Sphere, Mesh };
+  Type type = Type::Box;
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: x y z; cylinder: radius length 0;
+                                                   // sphere: radius 0 0; mesh: scale x y z
+  std::string mesh;        // mesh file name as written in the URDF (mesh only)
+  std::string link;        // the URDF link it belongs to (a lumped side link keeps its name)
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // in the carrying link's body frame
+};
+
+// Which part of a URDF tree is the chain. Empty = default: the root link, and the only leaf a
+// chain of revolute joints can end at.
+struct ChainSelection {
+  std::string base_link, tip_link;
+};
+
 class Robot {
  public:
   Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isometry3d> after,
         std::vector<Eigen::Isometry3d> body, std::vector<LinkInertia> links,
         std::vector<Joint> joints);
 
-  // Loaders: YAML DH file (.yaml/.yml) or URDF (.urdf), chosen by extension.
-  static Robot from_file(const std::string& path);
+  // Loaders: YAML DH file (.yaml/.yml) or URDF (.urdf/.xml), chosen by extension. `chain`
+  // selects the base and tip links of a URDF tree (a YAML file is one chain: it must be empty).
+  static Robot from_file(const std::string& path, const ChainSelection& chain = {});
   static Robot from_yaml(const std::string& path);
-  static Robot from_urdf(const std::string& path);
-  static Robot from_urdf_string(const std::string& xml, const std::string& source = "<string>");
+  static Robot from_urdf(const std::string& path, const ChainSelection& chain = {});
+  static Robot from_urdf_string(const std::string& xml, const std::string& source = "<string>",
+                                const ChainSelection& chain = {});
 
   int n() const { return static_cast<int>(joints_.size()); }
   const std::string& name() const { return name_; }
@@ -55,6 +75,16 @@ class Robot {
   const KDL::Chain& chain() const { return chain_; }
   Eigen::VectorXd lower() const;
   Eigen::VectorXd upper() const;
+
+  // The file the robot came from ("" if built in code) and, for a URDF, the names of the links:
+  // link_labels()[0] the base link, [i] the child link of joint i (its body frame).
+  const std::string& source() const { return source_; }
+  const std::vector<std::string>& link_labels() const { return link_labels_; }
+  // Collision shapes per link: [0] the fixed base, [i] link i (pose in body frame i). Subtrees
+  // lumped into a chain link bring their shapes with them. Empty lists for YAML robots.
+  const std::vector<std::vector<CollisionShape>>& collision() const { return collision_; }
+  void set_source(std::string file, std::vector<std::string> link_labels,
+                  std::vector<std::vector<CollisionShape>> collision);
 
   // Resolves a user joint reference: "J3", "3" or a joint name → 0-based index.
   int joint_index(const std::string& ref, const std::string& argname = "joint") const;
@@ -73,6 +103,9 @@ class Robot {
   std::vector<LinkInertia> links_;
   std::vector<Joint> joints_;
   KDL::Chain chain_;
+  std::string source_;
+  std::vector<std::string> link_labels_;
+  std::vector<std::vector<CollisionShape>> collision_;
 };
 
 }  // namespace freeswing

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/robot.hpp"
+
 namespace freeswing {
 
 struct ScenarioTask {
@@ -21,6 +23,7 @@ struct Scenario {
   std::string name;
   std::string description;
   std::string robot_path;   // resolved: relative to the scenario file, or packaged robots/
+  ChainSelection robot_chain;  // URDF base/tip links (robot: {file, base_link, tip_link})
   std::string failed_joint; // "J2" (as written; resolved against the robot later)
   Eigen::VectorXd q_at_failure;   // rad
   Eigen::VectorXd dq_at_failure;  // rad/s (zeros if not given)
