@@ -15,6 +15,8 @@ import freeswing as fs
 from freeswing.atlas.mission import write_mission
 from freeswing.cli import main
 
+from third_party_arms import erd_path
+
 pytest.importorskip("distributed")
 
 
@@ -36,6 +38,7 @@ def dask_client():
 RUN_COLUMNS = ["worker", "time_s", "cpu_time_s"]
 
 BUPT_Q = [115.624920541, 76.0, 45.641606240, 105.431264912, -76.433979715, -82.051102988, -176.106940347]
+PANDA_Q = [11.459156, -22.918312, 5.729578, -114.591559, 5.729578, 103.132403, 40.107046]
 CANADARM2_Q = [-22.994777795, -29.840938795, 40.0, -58.849295014, 24.675684796, 21.327769333, 20.469985595]
 
 # Per arm: two states (the second moved and moving) and two joints: one whose study finds an
@@ -44,6 +47,8 @@ CANADARM2_Q = [-22.994777795, -29.840938795, 40.0, -58.849295014, 24.675684796, 
 CASES = {
     "ssrms_bupt": dict(q=BUPT_Q, moved=(1, 1.0), rates=[0, 4, 0, 0, 0, 0, 0], joints=["J2", "J5"],
                        opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02)),
+    "panda": dict(q=PANDA_Q, moved=(5, 3.0), rates=[0, 0, 0, 0, 0, 10, 0], joints=["J2", "J6"],
+                  opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02, cell=0.05, thresholds=(0.01, 50.0, 0.05))),
     "canadarm2": dict(q=CANADARM2_Q, moved=(1, -2.0), rates=[0, 0.5, 0, 0, 0, 0, 0], joints=["J2", "J4"],
                       opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02, cell=0.75,
                                 thresholds=(100.0, 20.0, 0.5))),
@@ -68,6 +73,8 @@ def _mission(tmp_path, case):
 
 
 def _robot_file(name):
+    if name == "panda":  # a third-party arm, from its unmodified URDF
+        return str(erd_path("panda_description/urdf/panda.urdf"))
     return str(fs.data_path("robots", f"{name}.yaml"))
 
 
@@ -112,14 +119,14 @@ def _direct(tmp_path, robot_name, row, o) -> dict:
     return out
 
 
-@pytest.mark.parametrize("robot_name", ["ssrms_bupt", pytest.param("canadarm2", marks=pytest.mark.slow)])
+@pytest.mark.parametrize("robot_name", ["ssrms_bupt", "panda", pytest.param("canadarm2", marks=pytest.mark.slow)])
 def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_client, bupt_ref, robot_name):
     case = CASES[robot_name]
     if robot_name == "ssrms_bupt":
         kw, here = bupt_ref
     else:
-        kw = dict(robot=robot_name, mission=_mission(tmp_path, case), joints=case["joints"], progress=False,
-                  **case["opts"])
+        kw = dict(robot=_robot_file(robot_name), mission=_mission(tmp_path, case), joints=case["joints"],
+                  progress=False, **case["opts"])
         here = fs.atlas(scheduler="inline", **kw)
     two = fs.atlas(scheduler=dask_client, out=tmp_path / "two.parquet", **kw)
     assert len(two) == 2 * len(case["joints"]) and two.attrs["atlas"]["workers"] == 2
