@@ -54,25 +54,6 @@ pyb::object contact_dict(const CollisionWorld& w, const Contact& c) {
 }  // namespace
 
 void bind_collision(pybind11::module_& m) {
-  m.def(
-      "robot_collision_shapes",
-      [](const Robot& r) {
-        pyb::list bodies;
-        const RobotGeometry& g = r.geometry();
-        for (size_t b = 0; b < g.bodies.size(); ++b) {
-          pyb::dict d;
-          d["name"] = g.names[b];
-          pyb::list shapes;
-          for (const Shape& s : g.bodies[b]) shapes.append(shape_dict(s));
-          d["shapes"] = shapes;
-          bodies.append(d);
-        }
-        return bodies;
-      },
-      pyb::arg("robot"),
-      "The robot's collision shapes per body (0 = base, i = the body joint i moves), poses in the "
-      "body's frame just after Rz(q_i).");
-
   pyb::class_<PyWorld>(m, "CollisionWorld")
       .def(pyb::init([](const Robot& r, const std::string& obstacles_yaml, const std::string& source, bool self,
                         const std::vector<std::pair<std::string, std::string>>& allowed, double clearance) {
@@ -102,6 +83,22 @@ void bind_collision(pybind11::module_& m) {
           pyb::arg("scenario"), pyb::arg("data_dir") = "",
           "The world of a scenario file: its robot, `obstacles:` and `collision:` settings.")
       .def_property_readonly("robot", [](const PyWorld& w) { return *w.robot; })
+      .def_property_readonly(
+          "bodies",
+          [](const PyWorld& w) {
+            pyb::list bodies;
+            for (size_t b = 0; b < w.world->bodies().size(); ++b) {
+              pyb::dict d;
+              d["name"] = w.world->body_name(static_cast<int>(b));
+              pyb::list shapes;
+              for (const Shape& s : w.world->bodies()[b]) shapes.append(shape_dict(s));
+              d["shapes"] = shapes;
+              bodies.append(d);
+            }
+            return bodies;
+          },
+          "The robot's shapes per body (0 = base, i = the link joint i moves), posed in the body's "
+          "frame just after Rz(q_i) (the base's in the base frame).")
       .def_property_readonly("active", [](const PyWorld& w) { return w.world->active(); })
       .def_property_readonly("clearance", [](const PyWorld& w) { return w.world->clearance(); })
       .def_property_readonly("self_pairs",

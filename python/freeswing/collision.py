@@ -36,5 +36,6 @@ def scenario_world(scenario_path):
 
 
 def robot_shapes(robot) -> list:
-    """The robot's collision shapes per body: [{name, shapes: [{kind, pose (4×4), ...}]}]."""
-    return _core.robot_collision_shapes(robot)
+    """The robot's collision shapes per body: [{name, shapes: [{kind, pose (4×4), ...}]}], each
+    pose in the body's frame just after Rz(q_i) (body 0: the base frame)."""
+    return _core.CollisionWorld(robot, "", "robot", False, [], 0.0).bodies

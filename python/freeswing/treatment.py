@@ -77,7 +77,7 @@ def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
     figs.append(("Fig. 3 — degraded-workspace volume against the locked angle (spread over seeds)",
                  "fig3_lock_angle.png"))
     csv = res["csv"]
-    robot = _core.Robot.from_file(res["robot_path"])
+    robot = _core.Robot.from_file(res["robot_path"], res["robot_base_link"], res["robot_tip_link"])
     if "adjust_passive.csv" in csv and "adjust_healthy.csv" in csv:
         from .cli.adjust import plot as plot_adjust
 
@@ -95,10 +95,12 @@ def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
     if vmap is not None:
         from .plots.dwwikp import plot_sections, plot_workspace
 
+        obstacles = summary.get("collision", {}).get("obstacles") or None
         plot_workspace(robot, summary["failed_joint"], np.radians(summary["map"]["locked_angle_deg"]),
-                       out / "fig6_workspace.png")
+                       out / "fig6_workspace.png", obstacles=obstacles)
         figs.append(("Fig. 6 — degraded workspace: end-effector point cloud and envelope", "fig6_workspace.png"))
-        plot_sections(vmap, out / "fig7_sections.png", point=summary["pose_at_failure"]["position_m"])
+        plot_sections(vmap, out / "fig7_sections.png", point=summary["pose_at_failure"]["position_m"],
+                      obstacles=obstacles)
         figs.append(("Fig. 7 — map sections through the pose at failure, coloured by each index and by IKPI",
                      "fig7_sections.png"))
         from .plots.planning import paper_figures
@@ -114,7 +116,8 @@ def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
             for c in t["compare"]:
                 if c["found"] and c["planner"] == "astar":
                     results["traditional A*"] = np.array(c["waypoints"])
-            for p in paper_figures(folder, vmap, t["start"], t["goal"], results, t["r"], t["u_min"]):
+            for p in paper_figures(folder, vmap, t["start"], t["goal"], results, t["r"], t["u_min"],
+                                   obstacles=obstacles):
                 figs.append((f"Task {t['name']}: {p.stem.replace('_', ' ')}", f"task_{t['name']}/{p.name}"))
             name = f"trajectory_{t['name']}.csv"
             if name in csv:

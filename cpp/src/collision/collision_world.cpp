@@ -125,13 +125,44 @@ struct CollisionQuery::State {
 CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacles, const CollisionSettings& s)
     : robot_(robot), obstacles_(std::move(obstacles)), clearance_(s.clearance), impl_(std::make_unique<Impl>()) {
   require(std::isfinite(s.clearance) && s.clearance >= 0, "collision.clearance: must be a finite length >= 0 (m)");
-  const RobotGeometry& G = robot.geometry();
+  // The robot's shapes, moved from body frame i to the frame after Rz(q_i).
   const int B = robot.n() + 1;
+  bodies_.resize(B);
+  aliases_.resize(B);
+  for (int b = 0; b < B; ++b)
+    names_.push_back(b < static_cast<int>(robot.link_labels().size()) ? robot.link_labels()[b] : "L" + std::to_string(b));
+  for (int b = 0; b < B && b < static_cast<int>(robot.collision().size()); ++b) {
+    const Eigen::Isometry3d F = b == 0 ? Eigen::Isometry3d::Identity() : robot.body(b - 1);
+    for (const CollisionShape& c : robot.collision()[b]) {
+      const Eigen::Isometry3d T = F * c.pose;
+      const std::string what = robot.source() + ": link '" + (c.link.empty() ? names_[b] : c.link) + "': collision";
+      switch (c.type) {
+        case CollisionShape::Type::Box: bodies_[b].push_back(Shape::box(c.size, T)); break;
+        case CollisionShape::Type::Sphere: bodies_[b].push_back(Shape::sphere(c.size(0), Eigen::Vector3d::Zero())), bodies_[b].back().pose = T; break;
+        case CollisionShape::Type::Cylinder: bodies_[b].push_back(Shape::cylinder(c.size(0), c.size(1), T)); break;
+        case CollisionShape::Type::Capsule:
+          if (c.size(1) > 0) {
+            Shape sh = Shape::cylinder(c.size(0), c.size(1), T);
+            sh.kind = Shape::Kind::Capsule;
+            bodies_[b].push_back(sh);
+          } else {
+            bodies_[b].push_back(Shape::sphere(c.size(0), Eigen::Vector3d::Zero())), bodies_[b].back().pose = T;
+          }
+          break;
+        case CollisionShape::Type::Mesh:
+          bodies_[b].push_back(Shape::mesh(resolve_mesh_path(c.mesh, robot.source()), c.size, T, what));
+          break;
+      }
+      if (!c.link.empty() && c.link != names_[b] &&
+          std::find(aliases_[b].begin(), aliases_[b].end(), c.link) == aliases_[b].end())
+        aliases_[b].push_back(c.link);
+    }
+  }
   impl_->by_body.resize(B);
   for (int b = 0; b < B; ++b)
-    for (const Shape& sh : G.bodies[b]) {
+    for (const Shape& sh : bodies_[b]) {
       impl_->by_body[b].push_back(static_cast<int>(impl_->shapes.size()));
-      impl_->shapes.push_back({b, make_geometry(sh, "robot '" + robot.name() + "', link " + G.names[b]), sh.pose});
+      impl_->shapes.push_back({b, make_geometry(sh, "robot '" + robot.name() + "', link " + names_[b]), sh.pose});
     }
   std::set<std::string> names;
   for (size_t k = 0; k < obstacles_.size(); ++k) {
@@ -148,9 +179,9 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
   impl_->manager.setup();
 
   // Self pairs: bodies with shapes, not adjacent, not allowed by the robot file or the settings.
-  std::set<std::pair<int, int>> allowed(G.allowed.begin(), G.allowed.end());
+  std::set<std::pair<int, int>> allowed;
   for (const auto& [a, b] : s.allowed_pairs) {
-    int i = G.body_index(a, "collision.allowed_pairs"), j = G.body_index(b, "collision.allowed_pairs");
+    int i = body_index(a, "collision.allowed_pairs"), j = body_index(b, "collision.allowed_pairs");
     allowed.insert({std::min(i, j), std::max(i, j)});
   }
   if (s.self) {
@@ -175,7 +206,7 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
   reach_.assign(B, std::vector<double>(n, 0.0));
   for (int i = 1; i < B; ++i) {
     double body_reach = 0;
-    for (const Shape& sh : G.bodies[i]) body_reach = std::max(body_reach, sh.reach());
+    for (const Shape& sh : bodies_[i]) body_reach = std::max(body_reach, sh.reach());
     double chain = 0;
     for (int j = i - 1; j >= 0; --j) {
       reach_[i][j] = chain + body_reach;
@@ -205,7 +236,26 @@ int CollisionWorld::obstacle_at(const Eigen::Vector3d& p) const {
   return -1;
 }
 
-const std::string& CollisionWorld::body_name(int body) const { return robot_.geometry().names.at(body); }
+const std::string& CollisionWorld::body_name(int body) const { return names_.at(body); }
+
+int CollisionWorld::body_index(const std::string& name, const std::string& what) const {
+  const int n = static_cast<int>(names_.size());
+  for (int i = 0; i < n; ++i) {
+    if (name == names_[i]) return i;
+    for (const auto& a : aliases_[i])
+      if (name == a) return i;
+  }
+  if (name == "base") return 0;
+  if (name.size() >= 2 && (name[0] == 'L' || name[0] == 'l') && name.size() < 5 &&
+      name.find_first_not_of("0123456789", 1) == std::string::npos) {
+    const int i = std::stoi(name.substr(1));
+    if (i >= 0 && i < n) return i;
+  }
+  std::string known;
+  for (int i = 0; i < n; ++i) known += (known.empty() ? "" : ", ") + names_[i];
+  throw InputError(what + ": unknown link '" + name + "' (links: " + known + "; or L0..L" +
+                   std::to_string(n - 1) + ")");
+}
 
 std::string CollisionWorld::describe(const Contact& c) const {
   if (!c.valid()) return "nothing";

@@ -136,30 +136,23 @@ void Shape::bounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const {
   hi = t + half;
 }
 
-bool RobotGeometry::empty() const {
-  for (const auto& b : bodies)
-    if (!b.empty()) return false;
-  return true;
-}
-
-int RobotGeometry::body_index(const std::string& name, const std::string& what) const {
-  const int n = static_cast<int>(names.size());
-  for (int i = 0; i < n; ++i) {
-    if (name == names[i]) return i;
-    if (i < static_cast<int>(aliases.size()))
-      for (const auto& a : aliases[i])
-        if (name == a) return i;
+std::string resolve_mesh_path(const std::string& uri, const std::string& robot_file) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(robot_file).parent_path();
+  const std::string pkg = "package://", file = "file://";
+  if (uri.rfind(file, 0) == 0) return uri.substr(file.size());
+  if (uri.rfind(pkg, 0) == 0) {
+    const std::string r = uri.substr(pkg.size());
+    const size_t slash = r.find('/');
+    const std::string name = r.substr(0, slash), rest = slash == std::string::npos ? "" : r.substr(slash + 1);
+    for (fs::path a = fs::absolute(dir.empty() ? fs::path(".") : dir);; a = a.parent_path()) {
+      if (fs::exists(a / rest)) return (a / rest).string();
+      if (fs::exists(a / name / rest)) return (a / name / rest).string();
+      if (a == a.parent_path()) break;
+    }
+    return rest;  // reported as missing by the mesh loader
   }
-  if (name == "base") return 0;
-  if (name.size() >= 2 && (name[0] == 'L' || name[0] == 'l') &&
-      name.find_first_not_of("0123456789", 1) == std::string::npos && name.size() < 5) {
-    const int i = std::stoi(name.substr(1));
-    if (i >= 0 && i < n) return i;
-  }
-  std::string known;
-  for (int i = 0; i < n; ++i) known += (known.empty() ? "" : ", ") + names[i];
-  throw InputError(what + ": unknown link '" + name + "' (links: " + known + "; or L0..L" +
-                   std::to_string(n - 1) + ")");
+  return fs::path(uri).is_absolute() || dir.empty() ? uri : (dir / uri).string();
 }
 
 }  // namespace freeswing

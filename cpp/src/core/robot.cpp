@@ -29,13 +29,16 @@ Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isomet
           "robot '" + name_ + "': inconsistent joint/link counts");
   require(finite_iso(base_), "robot '" + name_ + "': base frame is not finite");
   for (size_t i = 0; i < n; ++i) {
-    const std::string who = "robot '" + name_ + "', joint " + joints_[i].name;
+    const std::string who = "robot '" + name_ + "', joint " + joints_[i].name +
+                            (joints_[i].label.empty() ? "" : " ('" + joints_[i].label + "')");
     require(finite_iso(after_[i]) && finite_iso(body_[i]), who + ": geometry is not finite");
     const Joint& j = joints_[i];
     require(std::isfinite(j.lower) && std::isfinite(j.upper), who + ": limits must be finite");
     require(j.lower < j.upper, who + ": lower limit must be below the upper limit");
-    require(j.upper - j.lower <= 2 * M_PI * 1.5 + 1e-9,
-            who + ": limit range exceeds 540 deg");
+    // Two turns (±360°, the "unlimited" joints of many URDFs) at most: beyond that a joint
+    // angle no longer names one winding the IK and the trajectories can keep apart.
+    require(j.upper - j.lower <= 4 * M_PI + 1e-9,
+            who + ": limit range exceeds 720 deg (two turns)");
     require(j.max_velocity >= 0 && j.max_acceleration >= 0 && j.max_torque >= 0,
             who + ": max_velocity/max_acceleration/max_torque must be >= 0");
     const LinkInertia& L = links_[i];
@@ -52,29 +55,19 @@ Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isomet
             who + ": link inertia violates the triangle inequality (not a physical body)");
   }
   build_chain();
-  set_geometry({});
+  collision_.resize(n + 1);
 }
 
-void Robot::set_geometry(RobotGeometry g) {
-  const size_t B = joints_.size() + 1;
-  require(g.bodies.size() <= B && g.names.size() <= B && g.aliases.size() <= B,
-          "robot '" + name_ + "': collision geometry for more bodies than the chain has");
-  g.bodies.resize(B);
-  g.aliases.resize(B);
-  for (size_t i = g.names.size(); i < B; ++i) g.names.push_back("L" + std::to_string(i));
-  for (size_t i = 0; i < B; ++i)
-    for (const Shape& s : g.bodies[i]) {
-      const std::string who = "robot '" + name_ + "', link " + g.names[i] + ": collision " + s.kind_name();
-      require(s.pose.matrix().allFinite(), who + ": pose is not finite");
-      require(std::isfinite(s.radius) && s.radius >= 0 && std::isfinite(s.length) && s.length >= 0 &&
-                  s.size.allFinite() && (s.size.array() >= 0).all(),
-              who + ": sizes must be finite and >= 0");
-    }
-  for (auto& [a, b] : g.allowed) {
-    require(a >= 0 && b >= 0 && a < int(B) && b < int(B), "robot '" + name_ + "': allowed collision pair out of range");
-    if (a > b) std::swap(a, b);
-  }
-  geometry_ = std::move(g);
+void Robot::set_source(std::string file, std::vector<std::string> link_labels,
+                       std::vector<std::vector<CollisionShape>> collision) {
+  require(link_labels.empty() || link_labels.size() == joints_.size() + 1,
+          "robot '" + name_ + "': link_labels: expected n + 1 names");
+  require(collision.empty() || collision.size() == joints_.size() + 1,
+          "robot '" + name_ + "': collision: expected n + 1 lists");
+  source_ = std::move(file);
+  link_labels_ = std::move(link_labels);
+  collision_ = std::move(collision);
+  if (collision_.empty()) collision_.resize(joints_.size() + 1);
 }
 
 void Robot::build_chain() {

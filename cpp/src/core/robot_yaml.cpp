@@ -9,7 +9,6 @@
 //        max_velocity_deg_s: 4, max_acceleration_deg_s2: 1, max_torque_nm: 2332,
 //        mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854],
 //        collision: {radius: 0.2}}      # optional: a capsule from DH frame i-1 to frame i
-//   allowed_collisions: [[L1, L3]]     # optional: link pairs never checked against each other
 //
 // Angles take a `_deg` key or the plain key in radians. inertia: [ixx, iyy, izz] (diagonal),
 // [ixx, iyy, izz, ixy, ixz, iyz] or a 3×3 list, about the COM in DH frame i.
@@ -140,8 +139,7 @@ Robot Robot::from_yaml(const std::string& path) {
     throw InputError(path + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) throw InputError(path + ": expected a YAML map at the top level");
-  check_keys(root, {"name", "convention", "base", "tool", "joints", "description", "source",
-                    "allowed_collisions"}, c, "");
+  check_keys(root, {"name", "convention", "base", "tool", "joints", "description", "source"}, c, "");
   const std::string name = root["name"] ? root["name"].as<std::string>() : "robot";
   std::string conv = root["convention"] ? root["convention"].as<std::string>() : "standard";
   if (conv != "standard" && conv != "modified")
@@ -223,39 +221,43 @@ Robot Robot::from_yaml(const std::string& path) {
     }
   }
   try {
-    Robot robot(name, P0, after, body, links, joints);
-    // Link i's capsule joins the origins of joint frames i-1 and i (both fixed in link i).
-    RobotGeometry g;
-    g.bodies.resize(n + 1);
-    for (int i = 0; i < n; ++i)
-      if (radius[i] > 0)
-        g.bodies[i + 1].push_back(Shape::capsule(Eigen::Vector3d::Zero(), after[i].translation(), radius[i]));
-    if (const YAML::Node ac = root["allowed_collisions"]) {
-      if (!ac.IsSequence()) c.fail("allowed_collisions", "expected a list of link pairs [[L1, L3], ...]");
-      g.names.clear();
-      for (int i = 0; i <= n; ++i) g.names.push_back("L" + std::to_string(i));
-      for (size_t k = 0; k < ac.size(); ++k) {
-        const std::string f = "allowed_collisions[" + std::to_string(k) + "]";
-        if (!ac[k].IsSequence() || ac[k].size() != 2 || !ac[k][0].IsScalar() || !ac[k][1].IsScalar())
-          c.fail(f, "expected a pair of link names [La, Lb]");
-        g.allowed.emplace_back(g.body_index(ac[k][0].as<std::string>(), path + ": field '" + f + "'"),
-                               g.body_index(ac[k][1].as<std::string>(), path + ": field '" + f + "'"));
-      }
+    Robot r(name, P0, after, body, links, joints);
+    // Link i's capsule joins the origins of joint frames i-1 and i (both fixed in link i); it is
+    // stored in body frame i like a URDF shape.
+    std::vector<std::vector<CollisionShape>> shapes(n + 1);
+    for (int i = 0; i < n; ++i) {
+      if (!(radius[i] > 0)) continue;
+      const Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = after[i].translation();  // after-Rz frame
+      CollisionShape c;
+      c.type = CollisionShape::Type::Capsule;
+      c.link = "L" + std::to_string(i + 1);
+      c.size = Eigen::Vector3d(radius[i], (b - a).norm(), 0);
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      if (c.size(1) > 1e-12)
+        T.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized()).toRotationMatrix();
+      T.translation() = 0.5 * (a + b);
+      c.pose = body[i].inverse() * T;
+      shapes[i + 1].push_back(c);
     }
-    robot.set_geometry(std::move(g));
-    return robot;
+    r.set_source(path, {}, shapes);
+    return r;
   } catch (const InputError& e) {
     const std::string m = e.what();
     throw InputError(m.rfind(path, 0) == 0 ? m : path + ": " + m);
   }
 }
 
-Robot Robot::from_file(const std::string& path) {
+Robot Robot::from_file(const std::string& path, const ChainSelection& chain) {
   auto ends = [&](const std::string& s) {
     return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
   };
-  if (ends(".urdf") || ends(".URDF") || ends(".xml")) return from_urdf(path);
-  if (ends(".yaml") || ends(".yml")) return from_yaml(path);
+  if (ends(".urdf") || ends(".URDF") || ends(".xml")) return from_urdf(path, chain);
+  if (ends(".yaml") || ends(".yml")) {
+    if (!chain.base_link.empty() || !chain.tip_link.empty())
+      throw InputError(path + ": base_link/tip_link select links of a URDF tree; a YAML DH file "
+                              "is one chain already");
+    return from_yaml(path);
+  }
   throw InputError(path + ": unknown robot file type (expected .yaml, .yml or .urdf)");
 }
 

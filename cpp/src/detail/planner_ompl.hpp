@@ -9,5 +9,7 @@
 
 namespace freeswing {
 std::unique_ptr<Planner> make_ompl_planner(ompl::base::PlannerAllocator alloc);
+// The same planners in the locked arm's joint space (planner_ompl_joint.cpp).
+std::unique_ptr<Planner> make_ompl_joint_planner(ompl::base::PlannerAllocator alloc);
 }
 #endif

@@ -45,7 +45,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     if (topt.progress) topt.progress(st, f);
   };
   Stopwatch sw;
-  const Robot robot = Robot::from_file(s.robot_path);
+  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
   R.robot_name = robot.name();
   const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
   R.failed = k;
@@ -265,6 +265,9 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
 
   // 5–6. Planning and the joint trajectory, per task.
   const PlanMap pm{R.map.grid, R.map.ikpi.data()};
+  JointSpaceContext jctx;
+  jctx.robot = &robot, jctx.locked = k, jctx.q_start = R.q_final, jctx.attitude = Ff.R;
+  jctx.collision = world->active() ? world.get() : nullptr;
   TrajectoryOptions to;
   to.ds = s.trajectory.ds, to.dt = s.trajectory.dt, to.path_tolerance = s.trajectory.path_tolerance;
   double t_plan = 0, t_traj = 0;
@@ -277,7 +280,10 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     T.goal = st.goal;
     PlanRequest req;
     req.start = T.start, req.goal = T.goal, req.r = s.planning.r, req.u_min = s.planning.u_min;
+    // The joint-space planners start from the arm after stage 2 (tasks that start there).
+    if (!st.start) req.joint = &jctx;
     req.seed = s.seed;
+    req.corner_cutting = s.planning.corner_cutting;
     try {
       req.reduce = false;
       T.main_raw = plan(s.planning.planner, pm, req);

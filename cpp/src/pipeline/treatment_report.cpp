@@ -31,6 +31,11 @@ void write_plan(JsonWriter& j, const PlanResult& p) {
   j.field("cells_below_u_min", static_cast<long long>(p.cells_below_u_min));
   j.field("cells_unreachable", static_cast<long long>(p.cells_unreachable));
   j.field("expansions", static_cast<long long>(p.expansions)).field("time_s", p.time_s);
+  if (!p.joint_path.empty()) {
+    j.key("joint_path_deg").begin_array();
+    for (const auto& q : p.joint_path) j.array(deg(q));
+    j.end_array();
+  }
   j.end_object();
 }
 
@@ -199,6 +204,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     j.key("goal");
     write_vec3(j, T.goal);
     j.field("r", s.planning.r).field("u_min", s.planning.u_min).field("reduced", s.planning.reduce);
+    j.field("corner_cutting", s.planning.corner_cutting);
     j.key("path");
     write_plan(j, T.main);
     j.key("path_unreduced");

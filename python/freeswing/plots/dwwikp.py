@@ -29,7 +29,7 @@ def _save(fig, path):
     return path
 
 
-def plot_sections(m, path, point=None):
+def plot_sections(m, path, point=None, obstacles=None):
     """2 × 4 panels: the XY section through ``point`` (default: the grid centre) and the XZ
     section, coloured by w, κ (log), s of the minimizing configuration, and by U_e (IKPI)."""
     from matplotlib.colors import LogNorm
@@ -65,6 +65,14 @@ def plot_sections(m, path, point=None):
             im = ax.imshow(a, origin="lower", extent=extent, cmap="jet", norm=norm,
                            interpolation="nearest", **kw)
             ax.plot(point[0], point[1 if row == 0 else 2], "k+", ms=12, mew=2)
+            if obstacles:
+                from .collision import draw_obstacle_sections
+
+                centre = m.origin + m.cell * (np.array(idx) + 0.5)
+                if row == 0:
+                    draw_obstacle_sections(ax, obstacles, (0, 1), centre[2], 2)
+                else:
+                    draw_obstacle_sections(ax, obstacles, (0, 2), centre[1], 1)
             fig.colorbar(im, ax=ax, shrink=0.8)
             ax.set_title(f"{title}\n{where}", fontsize=10)
             ax.set_xlabel(labels[0])
@@ -77,7 +85,7 @@ def plot_sections(m, path, point=None):
     return _save(fig, path)
 
 
-def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0):
+def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0, obstacles=None):
     """Fig. 6: end-effector positions of random configurations of the locked arm and the
     convex envelope of the full Monte Carlo cloud."""
     from scipy.spatial import ConvexHull
@@ -96,6 +104,11 @@ def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=
     ax2.plot_trisurf(P[:, 0], P[:, 1], P[:, 2], triangles=hull.simplices, color="tab:blue",
                      alpha=0.25, edgecolor="none")
     ax2.set_title(f"envelope (convex hull), volume {hull.volume:.0f} m³")
+    if obstacles:
+        from .collision import draw_obstacles
+
+        for a in (ax, ax2):
+            draw_obstacles(a, obstacles)
     for a in (ax, ax2):
         a.set_xlabel("x [m]")
         a.set_ylabel("y [m]")

@@ -27,7 +27,7 @@ struct Obstacle {
 
 struct CollisionSettings {
   bool self = true;  // check non-adjacent robot bodies against each other
-  // Further body pairs never checked (link names as RobotGeometry::body_index takes them).
+  // Further body pairs never checked (link names as CollisionWorld::body_index takes them).
   std::vector<std::pair<std::string, std::string>> allowed_pairs;
   double clearance = 0.0;  // m
 };
@@ -57,6 +57,12 @@ class CollisionWorld {
   // "link L3 and obstacle 'truss'", "links L1 and L4".
   std::string describe(const Contact& c) const;
   const std::string& body_name(int body) const;
+  // Body 0 is the base (fixed), body i (1..n) the link joint i moves. Its shapes are posed in
+  // the frame just after Rz(q_i) (the base's in the base frame); names "L0".."Ln" or the URDF's.
+  const std::vector<std::vector<Shape>>& bodies() const { return bodies_; }
+  // Body of a link name: "L0".."Ln", "base", a URDF link name (also of a lumped side link);
+  // InputError naming `what` otherwise.
+  int body_index(const std::string& name, const std::string& what) const;
 
   // The first obstacle containing point p (base frame, m), or -1. Mesh obstacles are surfaces:
   // only points on them count.
@@ -77,6 +83,9 @@ class CollisionWorld {
   double clearance_ = 0;
   bool active_ = false;
   std::vector<std::vector<double>> reach_;  // reach_[body][joint]
+  std::vector<std::vector<Shape>> bodies_;
+  std::vector<std::string> names_;
+  std::vector<std::vector<std::string>> aliases_;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -1,12 +1,11 @@
 #pragma once
-// Collision shapes as plain data (no FCL types): the robot's link geometry (URDF <collision>
-// elements, or a capsule per DH link) and the scenario's obstacles. collision_world.hpp turns
-// them into FCL objects. Lengths in metres; a shape's pose is in the frame of what carries it
+// Collision shapes as plain data (no FCL types): the robot's link geometry (Robot::collision():
+// URDF <collision> elements, or a capsule per DH link) and the scenario's obstacles.
+// collision_world.hpp turns them into FCL objects. Lengths in metres; a shape's pose is in the frame of what carries it
 // (a robot body's moving frame, or the base frame for obstacles).
 #include <Eigen/Geometry>
 #include <array>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace freeswing {
@@ -41,18 +40,9 @@ struct Shape {
   void bounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const;
 };
 
-// A robot's collision geometry: body 0 is the base (fixed, base frame), body i (1..n) the body
-// joint i moves, in its frame just after Rz(q_i) (where Robot::body(i-1) is given).
-struct RobotGeometry {
-  std::vector<std::vector<Shape>> bodies;     // n + 1
-  std::vector<std::string> names;             // n + 1: "L0".."Ln" or the URDF link names
-  std::vector<std::vector<std::string>> aliases;  // further names per body (folded URDF links)
-  std::vector<std::pair<int, int>> allowed;   // body pairs never checked (i < j)
-
-  bool empty() const;
-  // Body index of a link name: "L0".."Ln", "base", a URDF link name (any link folded into the
-  // body); InputError naming `what` otherwise.
-  int body_index(const std::string& name, const std::string& what) const;
-};
+// The file a URDF mesh refers to: "package://pkg/rest" is looked up as <ancestor>/rest or
+// <ancestor>/pkg/rest for the ancestors of the robot file's folder; "file://" is a path;
+// anything else is relative to the robot file.
+std::string resolve_mesh_path(const std::string& uri, const std::string& robot_file);
 
 }  // namespace freeswing

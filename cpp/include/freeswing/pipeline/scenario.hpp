@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "freeswing/collision/collision_world.hpp"
+#include "freeswing/core/robot.hpp"
 
 namespace freeswing {
 
@@ -23,6 +24,7 @@ struct Scenario {
   std::string name;
   std::string description;
   std::string robot_path;   // resolved: relative to the scenario file, or packaged robots/
+  ChainSelection robot_chain;  // URDF base/tip links (robot: {file, base_link, tip_link})
   std::string failed_joint; // "J2" (as written; resolved against the robot later)
   Eigen::VectorXd q_at_failure;   // rad
   Eigen::VectorXd dq_at_failure;  // rad/s (zeros if not given)
@@ -60,6 +62,7 @@ struct Scenario {
     double r = 5.0;
     double u_min = 1.2;
     bool reduce = true;
+    bool corner_cutting = false;  // true: the paper's geometry (see PlanRequest)
     std::vector<ScenarioTask> tasks;
   } planning;
 

@@ -15,8 +15,23 @@
 #include <vector>
 
 #include "freeswing/core/grid.hpp"
+#include "freeswing/planning/voxel_traversal.hpp"
 
 namespace freeswing {
+
+class Robot;           // freeswing/core/robot.hpp
+class CollisionWorld;  // freeswing/collision/collision_world.hpp
+
+// The locked arm, for the joint-space planners (`ompl-joint:*`): they plan in the n − 1 free
+// joints from q_start (whose end-effector is the request's start) to an IK solution of the
+// locked arm at the goal with `attitude`, every state and motion checked in `collision`.
+struct JointSpaceContext {
+  const Robot* robot = nullptr;
+  int locked = -1;                                        // 0-based
+  Eigen::VectorXd q_start;                                // rad, n angles
+  Eigen::Matrix3d attitude = Eigen::Matrix3d::Identity(); // of the goal pose
+  const CollisionWorld* collision = nullptr;              // null: joint limits only
+};
 
 // A non-owning view of a map: u has grid.size() floats in the grid's C order.
 struct PlanMap {
@@ -30,9 +45,14 @@ struct PlanRequest {
   double r = 5.0;            // cost coefficient of the IKPI term r / U (paper: 5)
   double u_min = 1.2;        // minimum admissible IKPI (paper: 1.2)
   bool reduce = false;       // apply point reduction (paper §4.2.3) to the found path
+  // false (default): a diagonal move or a reduced segment may pass a face, edge or corner only if
+  // every cell sharing it is passable, and the measures count every touched cell; true: the
+  // paper's corner cutting (only the cells whose interior the path crosses).
+  bool corner_cutting = false;
   std::uint64_t seed = 0;    // for sampling-based planners
   double time_limit = 1.0;   // s, planning time of the sampling-based planners (they use all of it)
   double memory_cap = 4.0 * (1u << 30);  // bytes of search state a grid planner may allocate
+  const JointSpaceContext* joint = nullptr;  // required by the joint-space planners
 };
 
 // What a planner returns before the common post-processing.
@@ -43,6 +63,7 @@ struct PlannerOutput {
   double search_cost = 0;                   // the planner's own objective for this path
   std::int64_t expansions = 0;              // A*: cells expanded; OMPL: vertices in its graph
   double state_bytes_per_cell = 0;          // grid planners: peak search memory / map cells
+  std::vector<Eigen::VectorXd> joint_path;  // joint-space planners: start … goal (rad)
 };
 
 // The common result (SPEC §7, issue 7 point 3), filled by plan().
@@ -52,11 +73,14 @@ struct PlanResult {
   std::string status;
   std::vector<Eigen::Vector3d> waypoints;   // after reduction when requested
   std::size_t raw_waypoints = 0;            // count before reduction
+  // Joint-space planners: the configurations start … goal (rad); `waypoints` is then the
+  // end-effector's path through them (joint steps of at most 1°). Empty for Cartesian planners.
+  std::vector<Eigen::VectorXd> joint_path;
   double length_m = 0;                      // polyline length
   double cost = 0;                          // ∫ (1 + r/U) ds along the returned path (comparable)
   double search_cost = 0;                   // the planner's own objective (before reduction)
-  double min_ikpi = 0, mean_ikpi = 0;       // over the cells the path crosses (reachable ones)
-  std::int64_t cells_passed = 0;            // cells crossed, consecutive repeats merged
+  double min_ikpi = 0, mean_ikpi = 0;       // over the cells the path traverses (reachable ones)
+  std::int64_t cells_passed = 0;            // cells traversed (touched, unless corner cutting)
   std::int64_t cells_below_u_min = 0;       // of those, U < u_min or unreachable
   std::int64_t cells_unreachable = 0;       // of those, NaN
   std::int64_t expansions = 0;
@@ -73,6 +97,9 @@ class Planner {
   // Inputs are validated by plan(); lo is the passability threshold (see above). Must return
   // (found = false) rather than throw when there is no path, within bounded time and memory.
   virtual PlannerOutput solve(const PlanMap& map, const PlanRequest& req, float lo) = 0;
+  // True for planners in the locked arm's joint space (they need PlanRequest::joint; no point
+  // reduction).
+  virtual bool joint_space() const { return false; }
 };
 
 struct PlannerInfo {
@@ -96,10 +123,11 @@ float passability_threshold(bool constrained, double u_min);
 // Checks that every cell is NaN or a finite value >= 0; throws InputError naming `what`.
 void validate_map(const PlanMap& map, const std::string& what = "ikpi");
 
-// Path measures along a polyline, at cell resolution (exact voxel traversal of each segment).
+// Path measures along a polyline, at cell resolution (exact voxel traversal of each segment, in
+// `mode`: by default every cell a segment touches, faces, edges and corners included).
 struct PathProfile {
-  std::vector<std::int64_t> cells;          // flat indices, consecutive repeats merged
-  std::vector<double> s0, s1;               // arc length (m) at entry and exit of each
+  std::vector<std::int64_t> cells;          // flat indices; a cell met again where it was left merges
+  std::vector<double> s0, s1;               // arc length (m) at entry and exit (equal: touched only)
   std::vector<float> u;                     // U of each (NaN = unreachable)
 };
 struct PathMeasures {
@@ -108,11 +136,13 @@ struct PathMeasures {
   bool inside = true;                       // false if a waypoint lies outside the map
 };
 PathMeasures measure_path(const PlanMap& map, const std::vector<Eigen::Vector3d>& path, double r,
-                          double u_min, PathProfile* profile = nullptr);
+                          double u_min, PathProfile* profile = nullptr,
+                          Traversal mode = Traversal::Conservative);
 
 // Point reduction (paper §4.2.3): from each kept point, jump to the farthest later waypoint whose
-// straight segment crosses only passable cells (U >= lo); keeps the endpoints; never adds points.
+// straight segment traverses (in `mode`) only passable cells (U >= lo); keeps the endpoints; never
+// adds points.
 std::vector<Eigen::Vector3d> reduce_path(const PlanMap& map, const std::vector<Eigen::Vector3d>& path,
-                                         float lo);
+                                         float lo, Traversal mode = Traversal::Conservative);
 
 }  // namespace freeswing
