@@ -142,17 +142,26 @@ void bind_robot(pybind11::module_& m) {
           "joint_frames",
           [](const Robot& r, const pyb::object& q) {
             Batch b = as_batch(q, r.n(), "q");
-            require(b.single, "q: joint_frames takes one configuration of shape (n,)");
-            check_batch(r, b.data(), 1, "q");
-            std::vector<Frame> F(r.n() + 1);
-            joint_frames(r, b.data(), F.data());
-            DArray out = new_array({r.n() + 1, 4, 4});
-            for (int i = 0; i <= r.n(); ++i)
-              Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(out.mutable_data() + 16 * i) =
-                  F[i].matrix();
+            check_batch(r, b.data(), b.N, "q");
+            const int n = r.n();
+            DArray out = b.single ? new_array({n + 1, 4, 4}) : new_array({b.N, n + 1, 4, 4});
+            {
+              pyb::gil_scoped_release nogil;
+              std::vector<Frame> F(n + 1);
+              double* o = out.mutable_data();
+              for (std::int64_t k = 0; k < b.N; ++k) {
+                joint_frames(r, b.data() + k * n, F.data());
+                for (int i = 0; i <= n; ++i, o += 16) {
+                  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> T(o);
+                  T = F[i].matrix();
+                }
+              }
+            }
             return out;
           },
-          pyb::arg("q"), "Frames 0..n: frame i < n has joint i+1's axis as z; frame n is the end-effector.")
+          pyb::arg("q"),
+          "Frames 0..n: frame i < n has joint i+1's axis as z; frame n is the end-effector. "
+          "(n,) → (n+1, 4, 4) or (N, n) → (N, n+1, 4, 4).")
       .def(
           "body_frames",
           [](const Robot& r, const pyb::object& q) {

@@ -5,12 +5,10 @@
 """
 from __future__ import annotations
 
-import sys
-import time
-
 import numpy as np
 
 from . import _core
+from .progress import Progress
 from .voxelmap import VoxelMap
 
 MODES = ("fixed-attitude", "fixed-attitude-branch", "monte-carlo")
@@ -48,33 +46,6 @@ def ikpi(robot_or_indices, Q=None, failed_joint=None, *, ranges=None, kappa_scal
         ranges = _core.ikpi_ranges(*arrs, kappa_scale)
     u = _core.ikpi_from_indices(*arrs, dict(ranges), kappa_scale)
     return float(u) if np.ndim(u) == 0 else u
-
-
-class Progress:
-    """A one-line progress display on stderr, only when stderr is a terminal."""
-
-    def __init__(self, label: str, enabled: bool | None = None):
-        self.label = label
-        self.on = sys.stderr.isatty() if enabled is None else enabled
-        self.t0 = time.perf_counter()
-        self.last = 0.0
-
-    def __call__(self, stage: str, fraction: float) -> None:
-        if not self.on:
-            return
-        now = time.perf_counter()
-        if fraction < 1 and now - self.last < 0.1:
-            return
-        self.last = now
-        bar = "#" * int(30 * fraction)
-        sys.stderr.write(f"\r{self.label} {stage:9s} [{bar:30s}] {100 * fraction:5.1f}% "
-                         f"{now - self.t0:6.1f} s")
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.on:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
 
 
 def _pose_from(robot, pose_or_q, mode):
@@ -149,8 +120,8 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         failed_joint = int(failed_joint)
     shown = None
     if progress is None or progress is True:
-        shown = Progress(f"map {mode}", True if progress else None)
-        cb = shown if shown.on else None
+        shown = Progress(f"map {mode}", enabled=True if progress else None)
+        cb = shown if shown.enabled else None
     else:
         cb = progress or None
     try:

@@ -173,6 +173,7 @@ def run(args) -> int:
     from .. import Robot
     from ..failure_treatment import adjust
     from ..io import write_json
+    from ..progress import Progress
 
     robot = Robot.from_file(args.robot)
     q = np.radians(np.asarray(args.q_deg, dtype=float))
@@ -189,9 +190,12 @@ def run(args) -> int:
         if dq.shape != (robot.n,):
             raise ValueError(f"--dq-deg-s: expected {robot.n} velocities, got {dq.size}")
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
-    r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
-               zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
-               gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq)
+    with Progress("adjust") as bar:
+        bar("both stages (simulating)", 0.0)
+        r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
+                   zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
+                   gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq)
+        bar("both stages (simulating)", 1.0)
     s = summary(r, robot)
     print_summary(s)
     if args.json:

@@ -4,7 +4,6 @@ compare.json (runs and a per-planner summary) and one OMPL benchmark log per pai
 from __future__ import annotations
 
 import json
-import sys
 
 HELP = "compare planners on a DWWIKP map (CSV, JSON, OMPL benchmark logs)"
 
@@ -30,6 +29,7 @@ def run(args) -> int:
     from ..planning.compare import summary, timed_compare, write_csv, write_json_table, write_ompl_logs
     from ..planning.task import load_task
     from ..planning import as_map, planners
+    from ..progress import Progress
 
     pairs, r, u_min, map_path = [], 5.0, 1.2, args.map
     if args.task:
@@ -46,18 +46,9 @@ def run(args) -> int:
     u_min = args.u_min if args.u_min is not None else u_min
     names = args.planners or planners()
     vmap = as_map(map_path)
-    tty = sys.stderr.isatty()
-    total = len(pairs) * len(names) * args.seeds
-
-    def progress(row, n=[0]):
-        n[0] += 1
-        if tty:
-            print(f"\r{n[0]}/{total} {row['planner']:22s}", end="", file=sys.stderr, flush=True)
-
-    rows, t = timed_compare(vmap, names, pairs, seeds=range(args.seeds), r=r, u_min=u_min, reduce=args.reduce,
-                            time_limit=args.time_limit, progress=progress)
-    if tty:
-        print(file=sys.stderr)
+    with Progress("compare", total=len(pairs) * len(names) * args.seeds) as bar:
+        rows, t = timed_compare(vmap, names, pairs, seeds=range(args.seeds), r=r, u_min=u_min, reduce=args.reduce,
+                                time_limit=args.time_limit, progress=lambda row: bar.advance(note=str(row["planner"])))
     os.makedirs(args.out, exist_ok=True)
     meta = {"map": str(map_path), "r": r, "u_min": u_min, "reduce": args.reduce, "time_limit": args.time_limit,
             "seeds": args.seeds, "pairs": [[list(map(float, s)), list(map(float, g))] for s, g in pairs]}

@@ -6,18 +6,20 @@ HELP = "run the whole treatment on the built-in paper scenario into ./freeswing-
 
 
 def add_arguments(p) -> None:
+    from .treat import add_figure_arguments
+
     p.add_argument("--out", default="freeswing-demo", help="output folder (default ./freeswing-demo)")
-    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    add_figure_arguments(p)
 
 
 def run(args) -> int:
     from .. import data_path
     from ..progress import Progress
     from ..treatment import treat
-    from .treat import print_summary
+    from .treat import figure_mode, print_summary
 
-    bar = Progress("demo")
-    s = treat(data_path("scenarios", "paper_j2.yaml"), args.out, progress=bar, figures=not args.no_figures)
-    bar.close()
+    with Progress("demo") as bar:
+        s = treat(data_path("scenarios", "paper_j2.yaml"), args.out, progress=bar, figures=figure_mode(args),
+                  workers=args.figure_workers)
     print_summary(s, args.out)
     return int(s["exit_code"])

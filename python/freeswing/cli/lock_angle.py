@@ -45,12 +45,11 @@ def run(args) -> int:
     if q.shape != (robot.n,):
         raise ValueError(f"--q-deg: expected {robot.n} angles (J1..J{robot.n}), got {q.size}")
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
-    bar = Progress("lock-angle")
-    res = lock_angle_study(robot, fj, q=q, step_deg=args.step_deg, range_deg=args.range_deg,
-                           thresholds=args.thresholds, samples=args.samples, seeds=args.seeds,
-                           seed=args.seed, cell=args.cell, converge=args.converge,
-                           converge_tol=args.tol, max_samples=args.max_samples, progress=bar)
-    bar.close()
+    with Progress("lock-angle") as bar:
+        res = lock_angle_study(robot, fj, q=q, step_deg=args.step_deg, range_deg=args.range_deg,
+                               thresholds=args.thresholds, samples=args.samples, seeds=args.seeds,
+                               seed=args.seed, cell=args.cell, converge=args.converge,
+                               converge_tol=args.tol, max_samples=args.max_samples, progress=bar)
     out = res.to_json()
     out["q_at_failure_deg"] = list(map(float, args.q_deg))
     if args.json:

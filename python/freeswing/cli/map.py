@@ -49,6 +49,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from .. import Robot, build_map, set_num_threads
     from ..plots.dwwikp import plot_sections, plot_workspace
+    from ..progress import Progress
 
     if not args.out.endswith(".npz"):
         raise ValueError("--out: the map is written as .npz")
@@ -87,9 +88,13 @@ def run(args) -> int:
         written.append(args.vti)
     if args.plot:
         plot = Path(args.plot)
-        plot_sections(m, plot, point=None if q is None else robot.fk(q)[:3, 3])
         ws = plot.with_name(plot.stem + "_workspace" + plot.suffix)
-        plot_workspace(robot, args.failed_joint, np.radians(args.locked_deg), ws, seed=args.seed)
+        with Progress("map", total=2) as bar:
+            bar.update(0, stage="figures")
+            plot_sections(m, plot, point=None if q is None else robot.fk(q)[:3, 3])
+            bar.advance(note=plot.name)
+            plot_workspace(robot, args.failed_joint, np.radians(args.locked_deg), ws, seed=args.seed)
+            bar.advance(note=ws.name)
         written += [str(plot), str(ws)]
     u = m.ikpi[np.isfinite(m.ikpi)]
     meta = m.meta

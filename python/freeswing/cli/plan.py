@@ -43,6 +43,7 @@ def print_result(res, out=None) -> None:
 def run(args) -> int:
     from ..io import write_json
     from ..planning import as_map, plan, planner_descriptions, to_json
+    from ..progress import Progress
 
     if args.list:
         for name, d in planner_descriptions().items():
@@ -53,7 +54,10 @@ def run(args) -> int:
             raise ValueError(f"--{k}: required")
     vmap = as_map(args.map)
     kw = dict(r=args.r, u_min=args.u_min, seed=args.seed, time_limit=args.time_limit)
-    res = plan(vmap, args.start, args.goal, planner=args.planner, reduce=args.reduce, **kw)
+    with Progress("plan") as bar:
+        bar("planning", 0.0)
+        res = plan(vmap, args.start, args.goal, planner=args.planner, reduce=args.reduce, **kw)
+        bar("planning", 1.0)
     print_result(res)
     if args.json:
         out = to_json(res)
@@ -78,10 +82,17 @@ def run(args) -> int:
                 labelled["improved A*"] = raw["waypoints"]
                 label = "improved A*, reduced"
             labelled[label] = res["waypoints"]
-        if args.plot:
-            plot_plan(args.plot, vmap, {**paths, **labelled}, r=args.r, u_min=args.u_min)
-            print(f"wrote {args.plot}")
-        if args.figures:
-            for p in paper_figures(args.figures, vmap, args.start, args.goal, labelled, r=args.r, u_min=args.u_min):
-                print(f"wrote {p}")
+        written = []
+        with Progress("plan") as bar:
+            bar("figures", 0.0)
+            if args.plot:
+                plot_plan(args.plot, vmap, {**paths, **labelled}, r=args.r, u_min=args.u_min)
+                written.append(args.plot)
+                bar("figures", 0.25 if args.figures else 1.0)
+            if args.figures:
+                written += paper_figures(args.figures, vmap, args.start, args.goal, labelled, r=args.r,
+                                         u_min=args.u_min)
+                bar("figures", 1.0)
+        for p in written:
+            print(f"wrote {p}")
     return 0 if res["found"] else 1

@@ -1,7 +1,8 @@
 """Run the whole failure treatment of a scenario file: lock-angle study, underactuated and
 healthy-joint adjustment, DWWIKP map, fault-tolerant planning and the joint trajectory.
 
-Writes DIR/summary.json, CSV series, map.npz/.vti, every figure and DIR/report.html.
+Writes DIR/summary.json, CSV series, map.npz/.vti and DIR/report.html with its figures
+(interactive by default; --figures png|html|both|none).
 Exit codes: 0 done, 2 bad input (the message names the field), 3 infeasible."""
 from __future__ import annotations
 
@@ -13,7 +14,28 @@ HELP = "the whole failure treatment of a scenario (report, figures, trajectory)"
 def add_arguments(p) -> None:
     p.add_argument("scenario", help="scenario YAML file (see data/scenarios/)")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--no-figures", action="store_true", help="skip the figures (faster)")
+    add_figure_arguments(p)
+
+
+def add_figure_arguments(p) -> None:
+    from ..report import DEFAULT_FIGURES, FIGURE_MODES
+
+    p.add_argument("--figures", choices=FIGURE_MODES, default=None,
+                   help=f"html: interactive report.html (plotly, offline; default {DEFAULT_FIGURES}); png: static "
+                        "figures only; both; none: the report page with the numbers only")
+    p.add_argument("--no-figures", action="store_true", help="the same as --figures none")
+    p.add_argument("--figure-workers", type=int, default=None, metavar="N",
+                   help="processes rendering the PNG figures (default: one per core, at most 4; 1 = no pool)")
+
+
+def figure_mode(args) -> str:
+    from ..report import DEFAULT_FIGURES
+
+    if args.no_figures:
+        if args.figures not in (None, "none"):
+            raise ValueError(f"--no-figures: contradicts --figures {args.figures}")
+        return "none"
+    return args.figures or DEFAULT_FIGURES
 
 
 def print_summary(s: dict, out) -> None:
@@ -44,9 +66,8 @@ def run(args) -> int:
     from ..progress import Progress
     from ..treatment import treat
 
-    bar = Progress("treat")
-    s = treat(args.scenario, args.out, progress=bar, figures=not args.no_figures)
-    bar.close()
+    with Progress("treat") as bar:
+        s = treat(args.scenario, args.out, progress=bar, figures=figure_mode(args), workers=args.figure_workers)
     print_summary(s, args.out)
     if s["status"] != "done":
         print(f"freeswing treat: {s['message']}", file=sys.stderr)

@@ -2,31 +2,14 @@
 envelope) and Fig. 7 (sections coloured by each kinematics index and by the IKPI)."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from ..io import atomic_write
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from .mpl import pyplot as _plt
+from .mpl import save
 
 
 def _save(fig, path):
-    path = Path(path)
-
-    def w(tmp):
-        fig.savefig(tmp, dpi=120, format=path.suffix.lstrip(".") or "png")
-
-    atomic_write(path, w)
-    _plt().close(fig)
-    return path
+    return save(fig, path, dpi=100)
 
 
 def plot_sections(m, path, point=None):
@@ -44,7 +27,15 @@ def plot_sections(m, path, point=None):
               ("condition_number", "degraded condition number $\\kappa_f$", "log"),
               ("min_singular_value", "degraded min. singular value $s_f$", None),
               ("ikpi", "IKPI $U_e$", None)]
-    fig, axes = plt.subplots(2, 4, figsize=(18, 8.5), constrained_layout=True)
+    # Axes placed by hand: a layout engine measures every text many times over (slow).
+    fig = plt.figure(figsize=(17, 8))
+    axes = np.empty((2, 4), object)
+    caxes = np.empty((2, 4), object)
+    for r in range(2):
+        for c in range(4):
+            x0, y0 = 0.04 + c * 0.245, 0.535 - r * 0.475
+            axes[r, c] = fig.add_axes([x0, y0, 0.16, 0.36])
+            caxes[r, c] = fig.add_axes([x0 + 0.165, y0 + 0.02, 0.008, 0.32])
     sections = [("XY", lambda a: a[:, :, idx[2]], (lo[0], hi[0], lo[1], hi[1]), ("x [m]", "y [m]"),
                  f"z = {m.origin[2] + m.cell * (idx[2] + 0.5):.2f} m"),
                 ("XZ", lambda a: a[:, idx[1], :], (lo[0], hi[0], lo[2], hi[2]), ("x [m]", "z [m]"),
@@ -54,6 +45,7 @@ def plot_sections(m, path, point=None):
             ax = axes[row, col]
             if key not in m.layers:
                 ax.set_visible(False)
+                caxes[row, col].set_visible(False)
                 continue
             a = np.asarray(cut(m.layers[key]), float).T  # rows = second axis
             a = np.where(np.isfinite(a), a, np.nan)
@@ -65,7 +57,7 @@ def plot_sections(m, path, point=None):
             im = ax.imshow(a, origin="lower", extent=extent, cmap="jet", norm=norm,
                            interpolation="nearest", **kw)
             ax.plot(point[0], point[1 if row == 0 else 2], "k+", ms=12, mew=2)
-            fig.colorbar(im, ax=ax, shrink=0.8)
+            fig.colorbar(im, cax=caxes[row, col])
             ax.set_title(f"{title}\n{where}", fontsize=10)
             ax.set_xlabel(labels[0])
             ax.set_ylabel(labels[1])
@@ -77,9 +69,9 @@ def plot_sections(m, path, point=None):
     return _save(fig, path)
 
 
-def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0):
-    """Fig. 6: end-effector positions of random configurations of the locked arm and the
-    convex envelope of the full Monte Carlo cloud."""
+def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0, shown=8000):
+    """Fig. 6: end-effector positions of random configurations of the locked arm (the first
+    ``shown`` of them) and the convex envelope of all ``samples``."""
     from scipy.spatial import ConvexHull
 
     from .. import _core
@@ -88,10 +80,12 @@ def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=
     Q = _core.sample_configurations(robot, failed_joint, float(locked_angle), int(samples), seed=seed)
     P = robot.positions(Q)
     hull = ConvexHull(P)
-    fig = plt.figure(figsize=(13, 6), constrained_layout=True)
+    fig = plt.figure(figsize=(13, 6))
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.88, wspace=0.05)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
-    ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=0.3, c=P[:, 2], cmap="viridis", alpha=0.5)
-    ax.set_title(f"degraded workspace: {samples} samples")
+    S = P[:shown]
+    ax.scatter(S[:, 0], S[:, 1], S[:, 2], s=0.5, c=S[:, 2], cmap="viridis", alpha=0.5, depthshade=False)
+    ax.set_title(f"degraded workspace: {len(S)} of {samples} samples")
     ax2 = fig.add_subplot(1, 2, 2, projection="3d")
     ax2.plot_trisurf(P[:, 0], P[:, 1], P[:, 2], triangles=hull.simplices, color="tab:blue",
                      alpha=0.25, edgecolor="none")

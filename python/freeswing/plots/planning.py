@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..io import atomic_write
 from ..planning import measure_path
+from .interactive.cloud import coarsen
+from .mpl import pyplot as _plt
+from .mpl import save
 
 STYLE = {  # label → (colour, line style)
     "straight line": ("0.35", ":"),
@@ -16,23 +18,10 @@ STYLE = {  # label → (colour, line style)
 }
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _cells_scatter(ax, vmap, u_min, max_points=6000, seed=0):
-    """Reachable cells coloured by IKPI (a random subset on big maps); low cells in grey."""
-    u = vmap.ikpi
-    idx = np.argwhere(~np.isnan(u))
-    if len(idx) > max_points:
-        idx = idx[np.random.default_rng(seed).choice(len(idx), max_points, replace=False)]
-    p = vmap.origin + vmap.cell * (idx + 0.5)
-    v = u[tuple(idx.T)]
+def _cells_scatter(ax, vmap, u_min, max_points=4000):
+    """Reachable cells coloured by IKPI (merged into blocks on big maps, by the rule of
+    plots.interactive.cloud: a block shows its lowest IKPI); low cells in grey."""
+    p, v = coarsen(vmap, max_points).points()
     low = v < u_min
     ax.scatter(*p[low].T, s=2, c="0.75", alpha=0.25, depthshade=False, label=f"U < {u_min:g}")
     sc = ax.scatter(*p[~low].T, s=2, c=v[~low], cmap="viridis", vmin=u_min, vmax=max(3.0, float(np.nanmax(v))),
@@ -41,11 +30,7 @@ def _cells_scatter(ax, vmap, u_min, max_points=6000, seed=0):
 
 
 def _save(fig, path):
-    def w(tmp):
-        fig.savefig(tmp, dpi=130, format=str(path).rsplit(".", 1)[-1] if "." in str(path) else "png")
-
-    atomic_write(path, w)
-    _plt().close(fig)
+    save(fig, path, dpi=100)
 
 
 def workspace_axes(fig, pos, vmap, u_min, title):

@@ -1,0 +1,103 @@
+"""What a report is drawn from: the run's summary, its CSV series, its map and its robot (the
+files a treatment writes), plus the motions of the arm rebuilt from the series."""
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+
+def parse_csv(text: str) -> dict:
+    """A CSV with a header row → {column: float array}."""
+    f = io.StringIO(text)
+    names = f.readline().strip().split(",")
+    a = np.loadtxt(f, delimiter=",", ndmin=2) if text.count("\n") > 1 else np.zeros((0, len(names)))
+    if a.shape[1] != len(names):
+        raise ValueError(f"CSV: {a.shape[1]} columns for {len(names)} names")
+    return {k: a[:, i] for i, k in enumerate(names)}
+
+
+@dataclass
+class RunData:
+    """summary: the summary dict (summary.json); series: CSV name → columns; vmap: the DWWIKP
+    VoxelMap or None; robot_path: the robot file; lock_raw: the lock-angle study's raw result
+    (optional: the static Fig. 3's convergence panel); obstacles: obstacle dicts (see
+    plots.interactive.obstacles), default the summary's ``obstacles``."""
+    summary: dict
+    series: dict
+    vmap: object = None
+    robot_path: str = ""
+    lock_raw: dict | None = None
+    obstacles: list = field(default=None)
+
+    def __post_init__(self):
+        if self.obstacles is None:
+            self.obstacles = list(self.summary.get("obstacles") or [])
+
+    @cached_property
+    def robot(self):
+        from .. import _core
+
+        return _core.Robot.from_file(str(self.robot_path))
+
+    def joint(self, name: str) -> int:
+        return self.robot.joint_index(name)
+
+    # -- motions -------------------------------------------------------------------------------
+    def adjustment_motions(self) -> list:
+        """The underactuated stage (active and passive joints move, the others braked at the
+        configuration at failure) and the healthy-joint stage, on one clock."""
+        from ..plots.interactive.arm import Motion
+
+        s, out = self.summary, []
+        ad = s.get("adjustment")
+        p1, p2 = self.series.get("adjust_passive.csv"), self.series.get("adjust_healthy.csv")
+        if not ad or p1 is None or not len(p1["t_s"]):
+            return out
+        q0 = np.radians(np.asarray(s["q_at_failure_deg"], float))
+        Q = np.repeat(q0[None], len(p1["t_s"]), 0)
+        Q[:, self.joint(ad["active_joint"])] = np.radians(p1["active_deg"])
+        Q[:, self.joint(s["failed_joint"])] = np.radians(p1["passive_deg"])
+        out.append(Motion("underactuated stage", p1["t_s"], Q))
+        if p2 is not None and len(p2["t_s"]):
+            n = self.robot.n
+            Q2 = np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(n)]))
+            out.append(Motion("healthy-joint stage", p1["t_s"][-1] + p2["t_s"], Q2))
+        return out
+
+    def trajectory(self, task: str):
+        return self.series.get(f"trajectory_{task}.csv")
+
+    def trajectory_motion(self, task: str):
+        from ..plots.interactive.arm import Motion
+
+        tr = self.trajectory(task)
+        if tr is None or not len(tr["t_s"]):
+            return None
+        Q = np.radians(np.column_stack([tr[f"J{i + 1}_deg"] for i in range(self.robot.n)]))
+        return Motion(f"task {task}", tr["t_s"], Q)
+
+    # -- paths ---------------------------------------------------------------------------------
+    @staticmethod
+    def planner_label(name: str) -> str:
+        """The paper's names for its two planners; other planners keep their registry name."""
+        return {"astar-ikpi": "improved A*", "astar": "traditional A*"}.get(name, name)
+
+    @classmethod
+    def task_paths(cls, task: dict) -> dict:
+        """label → (waypoints (k, 3), the planner's measures or None) of every planner that
+        found a path, after the straight line from start to goal."""
+        paths = {"straight line": (np.array([task["start"], task["goal"]], float), None)}
+        main = task.get("path", {})
+        label = cls.planner_label(main.get("planner", ""))
+        raw = task.get("path_unreduced", {})
+        if task.get("reduced") and raw.get("found"):
+            paths[label] = (np.array(raw["waypoints"], float), raw)
+        if main.get("found"):
+            paths[f"{label}, reduced" if task.get("reduced") else label] = (np.array(main["waypoints"], float), main)
+        for c in task.get("compare", []):
+            if c.get("found"):
+                paths.setdefault(cls.planner_label(c["planner"]), (np.array(c["waypoints"], float), c))
+        return paths

@@ -1,0 +1,194 @@
+"""The interactive figures of a run, by report section: plotly specs built from RunData."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..plots.interactive.arm import arm_animation
+from ..plots.interactive.obstacles import obstacle_traces
+from ..plots.interactive.series import ikpi_profile_figure, joint_panels, lock_angle_figure
+from ..plots.interactive.style import PALETTE, PLANNER_STYLE
+from ..plots.interactive.workspace import workspace_figure
+
+
+@dataclass
+class Interactive:
+    section: str       # "lock", "adjust", "arm", "map" or "task:<name>"
+    key: str           # unique, used in the page's element ids
+    caption: str
+    spec: dict
+
+
+def _deg(x):
+    return np.degrees(np.asarray(x, float))
+
+
+def _limits(robot, i):
+    """(angle, rate, acceleration) limits of joint i in deg, deg/s, deg/s² (None when not given)."""
+    v, a = float(robot.max_velocity[i]), float(robot.max_acceleration[i])
+    return ((float(_deg(robot.lower[i])), float(_deg(robot.upper[i]))),
+            (-float(_deg(v)), float(_deg(v))) if v > 0 else None,
+            (-float(_deg(a)), float(_deg(a))) if a > 0 else None)
+
+
+def _joint_label(robot, i, failed=None, active=None):
+    tag = " (locked)" if i == failed else (" (active)" if i == active else "")
+    return f"{robot.joint_names[i]}{tag}"
+
+
+def adjustment_figures(d) -> list:
+    s, robot = d.summary, d.robot
+    ad = s.get("adjustment")
+    p1, p2 = d.series.get("adjust_passive.csv"), d.series.get("adjust_healthy.csv")
+    out = []
+    if not ad or p1 is None:
+        return out
+    ia, ip = d.joint(ad["active_joint"]), d.joint(s["failed_joint"])
+    cols = [("angle", "deg", False), ("rate", "deg/s", True)]
+    rows = []
+    for i, y, dy, col in ((ia, p1["active_deg"], p1["active_rate_deg_s"], PALETTE[3]),
+                          (ip, p1["passive_deg"], p1["passive_rate_deg_s"], PALETTE[1])):
+        lim_q, lim_v, _ = _limits(robot, i)
+        rows.append((f"{robot.joint_names[i]} ({'active' if i == ia else 'passive'})", col,
+                     [(y, lim_q), (dy, lim_v)]))
+    out.append(Interactive("adjust", "stage1", "Underactuated stage: the active joint drives the free-swinging "
+                           "(passive) joint to its locked angle; shaded: beyond the joint's limits",
+                           joint_panels(p1["t_s"], rows, cols, "Underactuated stage: active and passive joints",
+                                        height_per_row=170)))
+    if p2 is not None and len(p2["t_s"]) > 1:
+        t = p2["t_s"]
+        rows = []
+        for i in range(robot.n):
+            q = p2[f"J{i + 1}_deg"]
+            lim_q, lim_v, _ = _limits(robot, i)
+            rows.append((_joint_label(robot, i, failed=ip), PALETTE[i % len(PALETTE)],
+                         [(q, lim_q), (np.gradient(q, t), lim_v)]))
+        out.append(Interactive("adjust", "stage2", "Healthy-joint stage: every other joint goes to the final "
+                               "configuration (rates by finite differences of the angles); shaded: beyond the "
+                               "limits", joint_panels(t, rows, cols, "Healthy-joint stage: all joints")))
+    return out
+
+
+def trajectory_figure(d, task) -> Interactive | None:
+    tr = d.trajectory(task["name"])
+    if tr is None or len(tr["t_s"]) < 2:
+        return None
+    robot = d.robot
+    ip = d.joint(d.summary["failed_joint"])
+    rows = []
+    for i in range(robot.n):
+        j = f"J{i + 1}"
+        lq, lv, la = _limits(robot, i)
+        rows.append((_joint_label(robot, i, failed=ip), PALETTE[i % len(PALETTE)],
+                     [(tr[f"{j}_deg"], lq), (tr[f"{j}_rate_deg_s"], lv), (tr[f"{j}_acc_deg_s2"], la)]))
+    x = task.get("trajectory", {})
+    cols = [("angle", "deg", False), ("rate", "deg/s", True), ("acceleration", "deg/s²", True)]
+    title = (f"Task {task['name']}: joint trajectory, {x.get('duration_s', float('nan')):.1f} s; peak speed "
+             f"{x.get('max_velocity_ratio', float('nan')):.2f} and acceleration "
+             f"{x.get('max_acceleration_ratio', float('nan')):.2f} of the limits")
+    return Interactive(f"task:{task['name']}", f"traj-{task['name']}",
+                       "Joint angles, rates and accelerations along the path; shaded: beyond each joint's limits",
+                       joint_panels(tr["t_s"], rows, cols, title))
+
+
+def _path_entries(paths_by_task) -> list:
+    entries = []
+    for name, paths in paths_by_task.items():
+        for label, (w, info) in paths.items():
+            text = "" if not info else (
+                f"length {info['length_m']:.2f} m, IKPI min {info['min_ikpi']:.2f} / mean "
+                f"{info['mean_ikpi']:.2f}, {info['cells_below_u_min']} cells below U_min")
+            entries.append({"label": label, "points": w, "group": f"task {name}", "text": text})
+    return entries
+
+
+def map_figure(d, paths_by_task) -> Interactive | None:
+    if d.vmap is None:
+        return None
+    s = d.summary
+    u_min = next((t["u_min"] for t in s.get("tasks", [])), None)
+    markers = [{"label": "pose at failure", "point": s["pose_at_failure"]["position_m"], "symbol": "x",
+                "color": "#d62728", "text": "failure", "group": "poses"}]
+    for t in s.get("tasks", []):
+        markers.append({"label": f"goal {t['name']}", "point": t["goal"], "symbol": "diamond", "color": "black",
+                        "text": t["name"], "group": f"task {t['name']}", "showlegend": False})
+    mp = s.get("map", {})
+    spec = workspace_figure(d.vmap, u_min=u_min, paths=_path_entries(paths_by_task), markers=markers,
+                            obstacles=d.obstacles,
+                            title=f"DWWIKP ({mp.get('mode', '')}), {s['failed_joint']} locked at "
+                                  f"{mp.get('locked_angle_deg', float('nan')):.2f}°")
+    return Interactive("map", "workspace", "The degraded workspace coloured by IKPI with every planned path "
+                       "(start = the pose at failure). Drag to turn; the sliders raise the IKPI floor and move "
+                       "section planes; click legend entries to hide them.", spec)
+
+
+def arm_figure(d, paths_by_task) -> Interactive | None:
+    motions = d.adjustment_motions()
+    for t in d.summary.get("tasks", []):
+        m = d.trajectory_motion(t["name"])
+        if m is not None:
+            motions.append(m)
+    if not motions:
+        return None
+    static = []
+    for name, paths in paths_by_task.items():
+        for label, (w, _) in paths.items():
+            if label == "straight line":
+                continue
+            col, dash = PLANNER_STYLE.get(label, ("#888", "solid"))
+            static.append({"type": "scatter3d", "mode": "lines", "name": f"{name}: {label}",
+                           "x": w[:, 0], "y": w[:, 1], "z": w[:, 2], "legendgroup": f"path {name}",
+                           "line": {"color": col, "width": 3, "dash": dash}, "opacity": 0.7, "hoverinfo": "name"})
+    static += obstacle_traces(d.obstacles)
+    ip = d.joint(d.summary["failed_joint"])
+    ad = d.summary.get("adjustment") or {}
+    hl = {ip: "#d62728"}
+    if ad.get("active_joint"):
+        hl[d.joint(ad["active_joint"])] = "#ff7f0e"
+    spec = arm_animation(d.robot, motions, static_traces=static, highlight=hl,
+                         title=f"{d.summary['robot']}: the arm through the treatment "
+                               f"({d.summary['failed_joint']} red, active joint orange)")
+    return Interactive("arm", "arm", "The arm's links (lines between the frame origins) along the adjustment "
+                       "stages and each trajectory, with the end-effector's trace. ▶ plays a motion; the slider "
+                       "scrubs through all of them.", spec)
+
+
+def profile_figure(d, task, paths) -> Interactive | None:
+    if d.vmap is None:
+        return None
+    from ..planning import measure_path
+
+    prof = []
+    for label, (w, _) in paths.items():
+        m = measure_path(d.vmap, w, r=task["r"], u_min=task["u_min"])
+        prof.append((label, m["s0"], m["s1"], m["u"]))
+    return Interactive(f"task:{task['name']}", f"profile-{task['name']}",
+                       "IKPI of every cell each path crosses (unreachable cells at 0)",
+                       ikpi_profile_figure(prof, task["u_min"], f"Task {task['name']}: IKPI along each path"))
+
+
+def interactive_figures(d, progress=None) -> list:
+    """Every interactive figure of the run, in page order."""
+    s = d.summary
+    paths_by_task = {t["name"]: d.task_paths(t) for t in s.get("tasks", []) if t.get("path", {}).get("found")}
+    out = []
+    la = s.get("lock_angle") or {}
+    if la.get("candidates"):
+        out.append(Interactive("lock", "lock", "Degraded-workspace volume against the locked angle: band = ±1 "
+                               "std over seeds; shaded = angles tied with the best within noise",
+                               lock_angle_figure({"failed_joint": s.get("failed_joint", ""), **la},
+                                                 s.get("robot", ""))))
+    out += adjustment_figures(d)
+    for f in (arm_figure(d, paths_by_task), map_figure(d, paths_by_task)):
+        if f is not None:
+            out.append(f)
+    for t in s.get("tasks", []):
+        if t["name"] in paths_by_task:
+            f = profile_figure(d, t, paths_by_task[t["name"]])
+            if f is not None:
+                out.append(f)
+        f = trajectory_figure(d, t)
+        if f is not None:
+            out.append(f)
+    return out

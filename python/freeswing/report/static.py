@@ -1,0 +1,211 @@
+"""The static PNG figures of a run (the paper's Figs. 3–10 and the trajectories) as jobs that
+render in a process pool while the main process builds the interactive page.
+
+A job is plain data (a function's dotted name and picklable arguments); each worker imports
+matplotlib once and writes its files through the same atomic writer as everything else.
+"""
+from __future__ import annotations
+
+import importlib
+import multiprocessing as mp
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Job:
+    section: str          # report section (see interactive.Interactive.section)
+    files: list           # [(caption, file name relative to the folder)]
+    func: str             # "module:function", called as function(folder, **kwargs)
+    kwargs: dict = field(default_factory=dict)
+    cost: float = 1.0     # rough relative cost: the pool starts the dearest first
+
+
+def run_job(folder: str, job: Job) -> list:
+    mod, name = job.func.split(":")
+    getattr(importlib.import_module(mod), name)(folder, **job.kwargs)
+    return job.files
+
+
+# -- the figure functions (called in the workers) ---------------------------------------------
+def lock_angle_png(folder, lock: dict, robot_name: str, name: str) -> None:
+    from ..lock_angle import LockAngleResult, plot_lock_angle
+
+    plot_lock_angle(LockAngleResult(lock, robot_name), os.path.join(folder, name))
+
+
+def adjustment_png(folder, r: dict, robot_path: str, name: str) -> None:
+    from .. import _core
+    from ..cli.adjust import plot
+
+    plot(os.path.join(folder, name), r, _core.Robot.from_file(robot_path))
+
+
+def workspace_png(folder, robot_path: str, failed_joint: str, locked_angle: float, name: str) -> None:
+    from .. import _core
+    from ..plots.dwwikp import plot_workspace
+
+    plot_workspace(_core.Robot.from_file(robot_path), failed_joint, locked_angle, os.path.join(folder, name))
+
+
+def sections_png(folder, vmap, point, name: str) -> None:
+    from ..plots.dwwikp import plot_sections
+
+    plot_sections(vmap, os.path.join(folder, name), point=point)
+
+
+def planning_png(folder, vmap, subdir: str, start, goal, results: dict, r: float, u_min: float) -> None:
+    from ..plots.planning import paper_figures
+
+    paper_figures(os.path.join(folder, subdir), vmap, start, goal, results, r, u_min)
+
+
+def trajectory_png(folder, tr: dict, task: dict, name: str) -> None:
+    from ..plots.trajectory import plot_trajectory
+
+    plot_trajectory(tr, task, os.path.join(folder, name))
+
+
+# -- the jobs of a run -------------------------------------------------------------------------
+def _lock_for_plot(d) -> dict:
+    """What Fig. 3 needs of the lock-angle study: its raw result when there, else the summary."""
+    la = d.summary["lock_angle"]
+    raw = d.lock_raw
+    if raw is not None:
+        keep = ("ok", "failed_joint", "set_c_count", "samples", "seeds", "best", "convergence")
+        out = {k: raw[k] for k in keep if k in raw}
+        out["candidates"] = [{k: c[k] for k in ("angle", "volume_m3", "volume_std_m3", "tied")}
+                             for c in raw["candidates"]]
+        return out
+    cands = [{"angle": np.radians(c["angle_deg"]), "volume_m3": c["volume_m3"],
+              "volume_std_m3": c.get("volume_std_m3") or 0.0, "tied": bool(c.get("tied"))}
+             for c in la.get("candidates", [])]
+    best = None
+    if la.get("ok") and cands:
+        best = int(np.argmin([abs(np.degrees(c["angle"]) - la["best_angle_deg"]) for c in cands]))
+    return {"ok": bool(la.get("ok")) and best is not None, "failed_joint": d.summary["failed_joint"],
+            "set_c_count": la.get("set_c_count"), "samples": la.get("samples"), "seeds": la.get("seeds", 1),
+            "best": best, "convergence": [], "candidates": cands}
+
+
+def _adjust_for_plot(d) -> dict | None:
+    ad = d.summary.get("adjustment")
+    p1, p2 = d.series.get("adjust_passive.csv"), d.series.get("adjust_healthy.csv")
+    if not ad or p1 is None or p2 is None:
+        return None
+    n = d.robot.n
+    return {"stage1": {"t": p1["t_s"], "qa": np.radians(p1["active_deg"]), "qp": np.radians(p1["passive_deg"])},
+            "stage2": {"t": p2["t_s"], "Q": np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(n)]))},
+            "failed_joint": d.summary["failed_joint"], "active_joint": ad["active_joint"],
+            "controller": ad["controller"], "target": np.radians(ad["target_deg"]),
+            "passive_settle_time_s": ad.get("passive_settle_time_s") or float("nan"),
+            "passive_final": np.radians(ad["passive_final_deg"])}
+
+
+def static_jobs(d) -> list:
+    s, M = d.summary, "freeswing.report.static:"
+    jobs = []
+    if (s.get("lock_angle") or {}).get("candidates"):
+        jobs.append(Job("lock", [("Fig. 3 — degraded-workspace volume against the locked angle (spread over seeds)",
+                                  "fig3_lock_angle.png")], M + "lock_angle_png",
+                        {"lock": _lock_for_plot(d), "robot_name": s["robot"], "name": "fig3_lock_angle.png"}, 1))
+    r = _adjust_for_plot(d)
+    if r is not None:
+        jobs.append(Job("adjust", [("Figs. 4–5 — underactuated adjustment (active and passive joint) and the "
+                                    "healthy-joint stage", "fig4_5_adjustment.png")], M + "adjustment_png",
+                        {"r": r, "robot_path": str(d.robot_path), "name": "fig4_5_adjustment.png"}, 1))
+    vmap = d.vmap
+    if vmap is not None:
+        from ..voxelmap import VoxelMap
+
+        keep = ("ikpi", "manipulability", "condition_number", "min_singular_value")
+        small = VoxelMap(origin=vmap.origin, cell=vmap.cell,
+                         layers={k: vmap.layers[k] for k in keep if k in vmap.layers}, meta=dict(vmap.meta))
+        jobs.append(Job("map", [("Fig. 6 — degraded workspace: end-effector point cloud and envelope",
+                                 "fig6_workspace.png")], M + "workspace_png",
+                        {"robot_path": str(d.robot_path), "failed_joint": s["failed_joint"],
+                         "locked_angle": float(np.radians(s["map"]["locked_angle_deg"])),
+                         "name": "fig6_workspace.png"}, 3))
+        jobs.append(Job("map", [("Fig. 7 — map sections through the pose at failure, coloured by each index and "
+                                 "by IKPI", "fig7_sections.png")], M + "sections_png",
+                        {"vmap": small, "point": s["pose_at_failure"]["position_m"], "name": "fig7_sections.png"}, 4))
+        for t in s.get("tasks", []):
+            if not t["path"]["found"]:
+                continue
+            sub = f"task_{t['name']}"
+            results = {k: w for k, (w, _) in d.task_paths(t).items() if k != "straight line"}
+            files = [(f"Task {t['name']}: {stem.replace('_', ' ')}", f"{sub}/{stem}.png")
+                     for stem in ("fig8_straight_line", "fig9_paths", "fig10_ikpi_profile")]
+            jobs.append(Job(f"task:{t['name']}", files, M + "planning_png",
+                            {"vmap": small, "subdir": sub, "start": t["start"], "goal": t["goal"],
+                             "results": results, "r": t["r"], "u_min": t["u_min"]}, 3))
+    for t in s.get("tasks", []):
+        tr = d.trajectory(t["name"])
+        if tr is not None and len(tr["t_s"]) > 1 and t.get("trajectory", {}).get("ok"):
+            name = f"task_{t['name']}/trajectory.png"
+            jobs.append(Job(f"task:{t['name']}", [(f"Task {t['name']}: joint trajectory of the locked arm", name)],
+                            M + "trajectory_png", {"tr": tr, "task": t, "name": name}, 1))
+    return jobs
+
+
+# -- the pool ----------------------------------------------------------------------------------
+def default_workers(n_jobs: int) -> int:
+    env = os.environ.get("FREESWING_FIGURE_WORKERS")
+    if env is not None:
+        try:
+            return max(0, int(env))
+        except ValueError:
+            raise ValueError(f"FREESWING_FIGURE_WORKERS: expected a number of processes, got {env!r}") from None
+    return min(n_jobs, os.cpu_count() or 1, 4)
+
+
+def _context():
+    methods = mp.get_all_start_methods()
+    if "forkserver" in methods:
+        ctx = mp.get_context("forkserver")
+        # Workers fork from a server that already imported matplotlib and numpy.
+        ctx.set_forkserver_preload(["freeswing.report.static", "freeswing.plots.mpl", "matplotlib.pyplot"])
+        return ctx
+    return mp.get_context("spawn")
+
+
+class StaticRender:
+    """Starts the jobs (in a pool when ``workers`` > 1) and collects their files with ``wait``."""
+
+    def __init__(self, folder, jobs: list, workers: int | None = None):
+        self.given = list(jobs)  # page order
+        self.folder, self.jobs = str(folder), sorted(jobs, key=lambda j: -j.cost)
+        self.workers = default_workers(len(jobs)) if workers is None else workers
+        self._pool, self._futures = None, []
+        if self.workers > 1 and len(self.jobs) > 1:
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=_context())
+            self._futures = [self._pool.submit(run_job, self.folder, j) for j in self.jobs]
+
+    def wait(self, progress=None) -> dict:
+        """section → [(caption, file)] of every figure written, in job order per section."""
+        done = {}
+        if progress:
+            progress.update(0, total=len(self.jobs), stage="figures (png)")
+        try:
+            if self._pool is None:
+                for j in self.jobs:
+                    done[id(j)] = run_job(self.folder, j)
+                    if progress:
+                        progress.advance(stage="figures (png)", note=j.files[0][1])
+            else:
+                index = {f: j for f, j in zip(self._futures, self.jobs)}
+                for f in as_completed(self._futures):
+                    j = index[f]
+                    done[id(j)] = f.result()
+                    if progress:
+                        progress.advance(stage="figures (png)", note=j.files[0][1])
+        finally:
+            if self._pool is not None:
+                self._pool.shutdown(wait=True, cancel_futures=True)
+        out = {}
+        for j in self.given:
+            out.setdefault(j.section, []).extend(done[id(j)])
+        return out
