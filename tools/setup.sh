@@ -12,7 +12,7 @@ export DEBIAN_FRONTEND=noninteractive
 SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 APT_PKGS="build-essential git python3 python3-dev python3-venv python3-pip
   libeigen3-dev liborocos-kdl-dev libompl-dev libboost-serialization-dev libboost-filesystem-dev
-  libboost-system-dev liburdfdom-dev libgtest-dev libyaml-cpp-dev"
+  libboost-system-dev liburdfdom-dev libgtest-dev libyaml-cpp-dev chromium chromium-driver"
 missing=$(dpkg-query -W -f='${Package} ${Status}\n' $APT_PKGS 2>/dev/null | grep -v "install ok installed" | cut -d' ' -f1 || true)
 # dpkg-query prints nothing for unknown packages: compare counts too.
 known=$(dpkg-query -W -f='${Package}\n' $APT_PKGS 2>/dev/null | wc -l || true)
@@ -36,7 +36,7 @@ export PATH="$BIN:$PATH"
 
 echo "== pip: build tools and Python dependencies"
 $PY -m pip install -q --disable-pip-version-check "scikit-build-core>=0.8" "pybind11>=2.11" \
-  "cmake>=3.18" ninja numpy matplotlib scipy PyYAML pytest
+  "cmake>=3.18" ninja numpy matplotlib scipy PyYAML "plotly>=5.19" pytest "selenium>=4.11" Pillow
 echo "== build and install freeswing (C++ core, apps, tests, Python module)"
 $PY -m pip install -q --disable-pip-version-check --no-build-isolation \
   -Cbuild-dir=build/pip -Ccmake.define.FREESWING_BUILD_TESTS=ON .

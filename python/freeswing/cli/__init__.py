@@ -13,6 +13,7 @@ COMMANDS = {
     "demo": "freeswing.cli.demo",
     "lock-angle": "freeswing.cli.lock_angle",
     "treat": "freeswing.cli.treat",
+    "report": "freeswing.cli.report",
     "map": "freeswing.cli.map",
     "plan": "freeswing.cli.plan",
     "compare": "freeswing.cli.compare",

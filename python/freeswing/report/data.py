@@ -36,6 +36,24 @@ class RunData:
         if self.obstacles is None:
             self.obstacles = list(self.summary.get("obstacles") or [])
 
+    @classmethod
+    def from_folder(cls, folder, robot_path) -> "RunData":
+        """What a treatment wrote into ``folder`` (summary.json, the CSV series, map.npz), with
+        the run's robot file (the compiled app and ``treat`` write the same files)."""
+        import json
+        from pathlib import Path
+
+        from ..voxelmap import VoxelMap
+
+        folder = Path(folder)
+        sp = folder / "summary.json"
+        if not sp.is_file():
+            raise FileNotFoundError(f"{sp}: no summary.json (not a treatment output folder?)")
+        summary = json.loads(sp.read_text())
+        series = {p.name: parse_csv(p.read_text()) for p in sorted(folder.glob("*.csv"))}
+        vmap = VoxelMap.load(folder / "map.npz") if (folder / "map.npz").is_file() else None
+        return cls(summary, series, vmap, str(robot_path))
+
     @cached_property
     def robot(self):
         from .. import _core

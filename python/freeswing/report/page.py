@@ -159,8 +159,12 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     for t in s.get("tasks", []):
         parts.append(f"<h2 id='task-{html.escape(t['name'])}'>4. Task {html.escape(t['name'])}</h2>"
                      + _table(_task_rows(t)) + figs(f"task:{t['name']}"))
-    st = s.get("stage_times_s", {})
-    parts.append("<h2>Stage times</h2>" + _table([(k, f"{v:.3f} s") for k, v in st.items() if v is not None]))
+    # The computation's stages (the figures and this page are timed after it is written: see
+    # stage_times_s.figures in summary.json).
+    st = {k: v for k, v in (s.get("stage_times_s") or {}).items()
+          if v is not None and k not in ("figures", "pipeline_python_call")}
+    parts.append("<h2>Stage times</h2>" + _table([(k, f"{v:.3f} s") for k, v in st.items()])
+                 + "<p>The figures and this page: <code>stage_times_s.figures</code> in summary.json.</p>")
     scripts = ""
     if interactive:
         if not plotly_js:

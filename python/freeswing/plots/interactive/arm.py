@@ -54,7 +54,7 @@ def arm_animation(robot, motions, *, static_traces=(), frames_per_motion: int = 
     sizes = [7] + [5] * (n_pts - 2) + [6]
 
     def arm(p):
-        return {"x": p[:, 0], "y": p[:, 1], "z": p[:, 2]}
+        return {"type": "scatter3d", "x": p[:, 0], "y": p[:, 1], "z": p[:, 2]}
 
     frames, steps = [], []
     off = 0

@@ -128,6 +128,10 @@ def obstacle_mesh(o: dict, what: str = "obstacle"):
         v, f = _capsule(_positive(o, "radius", what), float(o.get("length", 0.0)))
     else:
         raise ValueError(f"{what}.shape: expected box, sphere, cylinder or capsule, got {kind or None!r}")
+    # Weld the coincident vertices of a lathe's poles and drop the triangles that collapse.
+    v, inv = np.unique(np.round(v, 12), axis=0, return_inverse=True)
+    f = inv.reshape(-1)[f]
+    f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0])]
     R, c = placement(o, what)
     return v @ R.T + c, f
 

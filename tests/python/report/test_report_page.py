@@ -1,0 +1,193 @@
+"""report.html of a test-sized run: offline (plotly.js beside the page), every figure a valid
+plotly figure (plotly's own schema), and the drawn numbers equal to the run's files read here
+independently (map.npz, summary.json, the CSVs, the robot file)."""
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import freeswing as fs
+from freeswing.report import RunData, build_report, check_mode
+from freeswing.voxelmap import VoxelMap
+
+from page_specs import page_specs
+
+
+@pytest.fixture(scope="module")
+def page(tiny_html):
+    out, s = tiny_html
+    html = (out / "report.html").read_text()
+    return out, s, html, page_specs(html)
+
+
+def test_offline_page_with_plotly_js_beside_it(page):
+    import plotly
+
+    out, s, html, specs = page
+    js = out / "plotly.min.js"
+    assert js.read_bytes() == (Path(plotly.__file__).parent / "package_data" / "plotly.min.js").read_bytes()
+    assert re.findall(r"<script src='([^']+)'", html) == ["plotly.min.js"]
+    # nothing is fetched from the network: no absolute URL in any src/href
+    assert not re.search(r"(src|href)\s*=\s*['\"]?(https?:)?//", html)
+    assert html.count("class='fs-plot'") == len(specs) >= 8
+    assert {"lock", "stage1", "stage2", "arm", "workspace", "profile-near", "traj-near", "traj-far"} <= set(specs)
+    assert "report.html" in s["files"] and "plotly.min.js" in s["files"]
+
+
+def test_every_figure_passes_plotly_validation(page):
+    import plotly.graph_objects as go
+
+    for key, spec in page[3].items():
+        go.Figure(spec)  # raises on any property plotly does not know
+
+
+def test_cloud_is_the_maps_reachable_cells(page):
+    out, s, _, specs = page
+    ws = specs["workspace"]
+    vmap = VoxelMap.load(out / "map.npz")
+    reach = np.argwhere(np.isfinite(vmap.ikpi))
+    assert len(reach) <= 30_000  # no merging at this size: one point per cell
+    cloud = [t for t in ws["data"] if t.get("legendgroup") == "cloud"]
+    P = np.concatenate([np.column_stack([t["x"], t["y"], t["z"]]) for t in cloud])
+    U = np.concatenate([t["marker"]["color"] for t in cloud])
+    centres = vmap.origin + vmap.cell * (reach + 0.5)
+    order = lambda A: np.lexsort(np.round(A, 3).T[::-1])
+    np.testing.assert_allclose(P[order(P)], centres[order(centres)], atol=1e-5)
+    np.testing.assert_allclose(np.sort(U), np.sort(vmap.ikpi[tuple(reach.T)]), atol=1e-6)
+    # the floor slider: each step leaves visible exactly the cells at or above its floor
+    floor = ws["layout"]["sliders"][0]
+    assert any("U_min" in st["label"] for st in floor["steps"])
+    for st in floor["steps"]:
+        level = float(st["label"].split()[0])
+        vis, idx = st["args"]
+        shown = sum(len(ws["data"][i]["x"]) for i, v in zip(idx, vis["visible"]) if v)
+        assert shown == int(np.sum(vmap.ikpi[np.isfinite(vmap.ikpi)] >= level - 1e-6)), level
+
+
+def test_section_planes_show_the_map_layers(page):
+    out, _, _, specs = page
+    ws = specs["workspace"]
+    vmap = VoxelMap.load(out / "map.npz")
+    for axis, slider in zip(range(3), ws["layout"]["sliders"][1:4]):
+        steps = slider["steps"]
+        assert steps[0]["label"] == "off" and len(steps) > 1
+        for st in steps[1:]:
+            pos = float(st["label"].split()[0])
+            k = int(np.floor((pos - vmap.origin[axis]) / vmap.cell))
+            expect = np.take(vmap.ikpi, k, axis=axis).T
+            got = np.asarray(st["args"][0]["surfacecolor"][0], float)
+            np.testing.assert_allclose(got, expect, atol=1e-6)
+            plane = np.asarray(st["args"][0]["xyz"[axis]][0], float)
+            assert np.all(np.isnan(plane) == np.isnan(expect))
+            np.testing.assert_allclose(plane[np.isfinite(plane)], pos, atol=1e-5)
+
+
+def test_paths_start_goal_drawn_from_the_summary(page):
+    _, s, _, specs = page
+    data = specs["workspace"]["data"]
+    for t in s["tasks"]:
+        group = [d for d in data if d.get("legendgroup") == f"task {t['name']}" and d["type"] == "scatter3d"
+                 and d.get("mode", "").startswith("lines")]
+        drawn = {d["name"]: np.column_stack([d["x"], d["y"], d["z"]]) for d in group}
+        np.testing.assert_allclose(drawn["improved A*, reduced"], t["path"]["waypoints"], atol=1e-5)
+        np.testing.assert_allclose(drawn["improved A*"], t["path_unreduced"]["waypoints"], atol=1e-5)
+        np.testing.assert_allclose(drawn["traditional A*"], t["compare"][0]["waypoints"], atol=1e-5)
+        np.testing.assert_allclose(drawn["straight line"], [t["start"], t["goal"]], atol=1e-5)
+
+
+def test_arm_animation_follows_the_trajectory(page):
+    """The end of the drawn arm is the end-effector the trajectory CSV records (the C++ FK
+    along the path), and every link keeps its length in every frame (a rigid DH chain)."""
+    out, s, _, specs = page
+    arm = specs["arm"]
+    frames = arm["frames"]
+    assert {f["group"] for f in frames} == {"underactuated stage", "healthy-joint stage", "task near", "task far"}
+    tr = np.genfromtxt(out / "trajectory_far.csv", delimiter=",", names=True)
+    ee_csv = np.column_stack([tr["x_m"], tr["y_m"], tr["z_m"]])
+    far = [f for f in frames if f["group"] == "task far"]
+    assert 2 <= len(far) <= 60
+    tips = np.array([[f["data"][0][c][-1] for c in "xyz"] for f in far])
+    # each drawn tip is one of the recorded samples, the first and last among them
+    d = np.linalg.norm(tips[:, None] - ee_csv[None], axis=2).min(axis=1)
+    assert d.max() < 1e-4
+    np.testing.assert_allclose(tips[[0, -1]], ee_csv[[0, -1]], atol=1e-4)
+    # the end-effector trace of a frame runs from the motion's start to its tip
+    last = far[-1]["data"][1]
+    np.testing.assert_allclose([last[c][-1] for c in "xyz"], tips[-1], atol=1e-6)
+    L = [np.linalg.norm(np.diff(np.column_stack([f["data"][0][c] for c in "xyz"]), axis=0), axis=1) for f in frames]
+    np.testing.assert_allclose(np.std(L, axis=0), 0, atol=1e-4)
+    assert len(arm["layout"]["sliders"][0]["steps"]) <= 80
+
+
+def test_joint_limit_bands_are_the_robot_files_limits(page):
+    """Shaded bands start at the limits written in the robot file (read here with PyYAML)."""
+    _, s, _, specs = page
+    doc = yaml.safe_load(fs.data_path("robots", "ssrms_bupt.yaml").read_text())
+    limits = [j["limits_deg"] for j in doc["joints"]]
+    fig = specs["traj-far"]
+    n = len(limits)
+    # panel k = row (joint) * 3 + column (angle, rate, acceleration); angle bands on y{3 j + 1}
+    for j, (lo, hi) in enumerate(limits):
+        yref = "y" + ("" if j == 0 else str(3 * j + 1))
+        ys = sorted({(sh["y0"], sh["y1"]) for sh in fig["layout"]["shapes"] if sh["yref"] == yref})
+        assert ys[0][1] == pytest.approx(lo) and ys[1][0] == pytest.approx(hi), (j, ys)
+    assert len(fig["data"]) == 3 * n
+
+
+def test_lock_angle_curve_and_tied_band(page):
+    _, s, _, specs = page
+    fig = specs["lock"]
+    la = s["lock_angle"]
+    mean = next(d for d in fig["data"] if d["name"] == "mean volume")
+    x, y = np.asarray(mean["x"], float), np.asarray(mean["y"], float)
+    ok = np.isfinite(x)
+    cands = sorted(la["candidates"], key=lambda c: c["angle_deg"])
+    np.testing.assert_allclose(x[ok], [c["angle_deg"] for c in cands], atol=1e-4)
+    np.testing.assert_allclose(y[ok], [c["volume_m3"] for c in cands], rtol=1e-6)
+    tied = [c["angle_deg"] for c in cands if c["tied"]]
+    for a in tied:  # every tied angle lies inside a shaded band
+        assert any(sh["x0"] <= a <= sh["x1"] for sh in fig["layout"]["shapes"])
+    star = next(d for d in fig["data"] if d["name"].startswith("chosen"))
+    assert star["x"][0] == pytest.approx(la["best_angle_deg"])
+
+
+def test_same_run_same_page(tiny_data, tmp_path):
+    a = build_report(tmp_path / "a", tiny_data, "html")
+    build_report(tmp_path / "b", tiny_data, "html")
+    assert (tmp_path / "a" / "report.html").read_bytes() == (tmp_path / "b" / "report.html").read_bytes()
+    assert a == ["plotly.min.js", "report.html"]
+
+
+def test_no_figures_mode_writes_the_numbers_only(tiny_data, tmp_path):
+    files = build_report(tmp_path, tiny_data, "none")
+    html = (tmp_path / "report.html").read_text()
+    assert files == ["report.html"] and not (tmp_path / "plotly.min.js").exists()
+    assert "<script" not in html and "Stage times" in html and "tiny_j2" in html
+
+
+def test_bad_figure_mode_is_named(capsys):
+    from freeswing.cli import main
+
+    with pytest.raises(ValueError, match="figures: expected one of html, png, both, none"):
+        check_mode("pdf")
+    with pytest.raises(SystemExit) as e:
+        main(["treat", "x.yaml", "--out", "o", "--figures", "pdf"])
+    assert e.value.code == 2 and "--figures" in capsys.readouterr().err
+
+
+def test_report_command_rewrites_a_folder(tiny_html, tiny_scenario, tmp_path, capsys):
+    """`freeswing report` on the files alone (as the compiled app leaves them) gives the page
+    the treatment wrote."""
+    import shutil
+
+    from freeswing.cli import main
+
+    src, s = tiny_html
+    for f in ["summary.json", "map.npz"] + [f for f in s["files"] if f.endswith(".csv")]:
+        shutil.copy(src / f, tmp_path / f)
+    assert main(["report", str(tmp_path), "--scenario", str(tiny_scenario), "--figures", "html"]) == 0
+    assert (tmp_path / "report.html").read_text() == (src / "report.html").read_text()
+    assert main(["report", str(tmp_path / "nowhere"), "--scenario", str(tiny_scenario)]) == 2
+    assert "summary.json" in capsys.readouterr().err
