@@ -92,7 +92,7 @@ def plot_lock_angle(result: LockAngleResult, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io import atomic_write
+    from .plots.mpl import save
 
     r = result.raw
     conv = r["convergence"]
@@ -133,5 +133,4 @@ def plot_lock_angle(result: LockAngleResult, path) -> None:
         ax2.set_title("convergence of the leading candidate", fontsize=10)
         ax2.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format=str(path).rsplit(".", 1)[-1]))
-    plt.close(fig)
+    save(fig, path, dpi=110)

@@ -92,7 +92,7 @@ def summary(r: dict, robot) -> dict:
 
 
 def write_series(path, r: dict, robot) -> None:
-    from ..io import atomic_write
+    from ..plots.mpl import save
 
     s1, s2 = r["stage1"], r["stage2"]
     k = robot.joint_index(r["failed_joint"])
@@ -123,7 +123,7 @@ def plot(path, r: dict, robot) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io import atomic_write
+    from ..plots.mpl import save
 
     s1, s2 = r["stage1"], r["stage2"]
     k = robot.joint_index(r["failed_joint"])
@@ -145,8 +145,7 @@ def plot(path, r: dict, robot) -> None:
     ax2.set_title(f"Healthy joints ({r['failed_joint']} locked at {np.degrees(r['passive_final']):.2f} deg)")
     ax2.legend(ncol=2)
     fig.tight_layout()
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
-    plt.close(fig)
+    save(fig, path, dpi=110)
 
 
 def print_summary(s: dict) -> None:

@@ -27,41 +27,38 @@ def plot_sections(m, path, point=None):
               ("condition_number", "degraded condition number $\\kappa_f$", "log"),
               ("min_singular_value", "degraded min. singular value $s_f$", None),
               ("ikpi", "IKPI $U_e$", None)]
-    # Axes placed by hand: a layout engine measures every text many times over (slow).
+    # Axes placed by hand (a layout engine measures every text many times over: slow); one
+    # colour scale and colour bar per index, shared by both sections.
+    from matplotlib.colors import Normalize
+
     fig = plt.figure(figsize=(17, 8))
-    axes = np.empty((2, 4), object)
-    caxes = np.empty((2, 4), object)
-    for r in range(2):
-        for c in range(4):
-            x0, y0 = 0.04 + c * 0.245, 0.535 - r * 0.475
-            axes[r, c] = fig.add_axes([x0, y0, 0.16, 0.36])
-            caxes[r, c] = fig.add_axes([x0 + 0.165, y0 + 0.02, 0.008, 0.32])
-    sections = [("XY", lambda a: a[:, :, idx[2]], (lo[0], hi[0], lo[1], hi[1]), ("x [m]", "y [m]"),
-                 f"z = {m.origin[2] + m.cell * (idx[2] + 0.5):.2f} m"),
-                ("XZ", lambda a: a[:, idx[1], :], (lo[0], hi[0], lo[2], hi[2]), ("x [m]", "z [m]"),
-                 f"y = {m.origin[1] + m.cell * (idx[1] + 0.5):.2f} m")]
-    for row, (_, cut, extent, labels, where) in enumerate(sections):
-        for col, (key, title, scale) in enumerate(panels):
-            ax = axes[row, col]
-            if key not in m.layers:
-                ax.set_visible(False)
-                caxes[row, col].set_visible(False)
-                continue
-            a = np.asarray(cut(m.layers[key]), float).T  # rows = second axis
-            a = np.where(np.isfinite(a), a, np.nan)
-            norm = None
-            if scale == "log":
-                ok = a[np.isfinite(a) & (a > 0)]
-                norm = LogNorm(vmin=ok.min(), vmax=ok.max()) if ok.size else None
-            kw = dict(vmin=0, vmax=3) if key == "ikpi" else {}
-            im = ax.imshow(a, origin="lower", extent=extent, cmap="jet", norm=norm,
-                           interpolation="nearest", **kw)
-            ax.plot(point[0], point[1 if row == 0 else 2], "k+", ms=12, mew=2)
-            fig.colorbar(im, cax=caxes[row, col])
+    sections = [(lambda a: a[:, :, idx[2]], (lo[0], hi[0], lo[1], hi[1]), ("x [m]", "y [m]"),
+                 f"z = {m.origin[2] + m.cell * (idx[2] + 0.5):.2f} m", 1),
+                (lambda a: a[:, idx[1], :], (lo[0], hi[0], lo[2], hi[2]), ("x [m]", "z [m]"),
+                 f"y = {m.origin[1] + m.cell * (idx[1] + 0.5):.2f} m", 2)]
+    for col, (key, title, scale) in enumerate(panels):
+        if key not in m.layers:
+            continue
+        cuts = [np.asarray(cut(m.layers[key]), float).T for cut, *_ in sections]  # rows = second axis
+        cuts = [np.where(np.isfinite(a), a, np.nan) for a in cuts]
+        vals = np.concatenate([a[np.isfinite(a)] for a in cuts])
+        if key == "ikpi":
+            norm = Normalize(0, 3)
+        elif scale == "log" and (vals > 0).any():
+            norm = LogNorm(vmin=vals[vals > 0].min(), vmax=vals.max())
+        else:
+            norm = Normalize(vals.min(), vals.max()) if vals.size else Normalize(0, 1)
+        x0 = 0.04 + col * 0.245
+        for row, ((_, extent, labels, where, k2), a) in enumerate(zip(sections, cuts)):
+            ax = fig.add_axes([x0, 0.535 - row * 0.475, 0.16, 0.36])
+            im = ax.imshow(a, origin="lower", extent=extent, cmap="jet", norm=norm, interpolation="nearest")
+            ax.plot(point[0], point[k2], "k+", ms=12, mew=2)
             ax.set_title(f"{title}\n{where}", fontsize=10)
             ax.set_xlabel(labels[0])
             ax.set_ylabel(labels[1])
             ax.set_aspect("equal")
+            ax.locator_params(nbins=5)
+        fig.colorbar(im, cax=fig.add_axes([x0 + 0.168, 0.14, 0.008, 0.7]))
     meta = m.meta
     fig.suptitle(f"DWWIKP ({meta.get('mode', '?')}) of {meta.get('robot', '?')}, "
                  f"{meta.get('failed_joint', '?')} locked at {meta.get('locked_angle_deg', float('nan')):.1f}°"
