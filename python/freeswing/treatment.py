@@ -53,7 +53,8 @@ def treat(scenario, out_dir, progress=None, figures="html", workers=None) -> dic
     # Everything from here on is the report: its time is stage_times_s["figures"].
     t1 = time.perf_counter()
     data = RunData(summary, {name: parse_csv(text) for name, text in res["csv"].items()}, vmap,
-                   res["robot_path"], lock_raw=res["lock"])
+                   res["robot_path"], lock_raw=res["lock"], robot_base_link=res.get("robot_base_link"),
+                   robot_tip_link=res.get("robot_tip_link"))
     files += build_report(out, data, mode, progress=progress, workers=workers)
     summary["stage_times_s"]["figures"] = time.perf_counter() - t1
     summary["stage_times_s"]["pipeline_python_call"] = t_pipeline

@@ -36,7 +36,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     if (topt.progress) topt.progress(st, f);
   };
   Stopwatch sw;
-  const Robot robot = Robot::from_file(s.robot_path);
+  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
   R.robot_name = robot.name();
   const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
   R.failed = k;
@@ -209,6 +209,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     PlanRequest req;
     req.start = T.start, req.goal = T.goal, req.r = s.planning.r, req.u_min = s.planning.u_min;
     req.seed = s.seed;
+    req.corner_cutting = s.planning.corner_cutting;
     try {
       req.reduce = false;
       T.main_raw = plan(s.planning.planner, pm, req);

@@ -22,22 +22,25 @@ def parse_csv(text: str) -> dict:
 @dataclass
 class RunData:
     """summary: the summary dict (summary.json); series: CSV name → columns; vmap: the DWWIKP
-    VoxelMap or None; robot_path: the robot file; lock_raw: the lock-angle study's raw result
-    (optional: the static Fig. 3's convergence panel); obstacles: obstacle dicts (see
-    plots.interactive.obstacles), default the summary's ``obstacles``."""
+    VoxelMap or None; robot_path (and for URDF trees robot_base_link / robot_tip_link): the
+    robot of the run; lock_raw: the lock-angle study's raw result (optional: the static Fig. 3's
+    convergence panel); obstacles: obstacle dicts (see plots.interactive.obstacles), default
+    the summary's ``obstacles``."""
     summary: dict
     series: dict
     vmap: object = None
     robot_path: str = ""
     lock_raw: dict | None = None
     obstacles: list = field(default=None)
+    robot_base_link: str | None = None
+    robot_tip_link: str | None = None
 
     def __post_init__(self):
         if self.obstacles is None:
             self.obstacles = list(self.summary.get("obstacles") or [])
 
     @classmethod
-    def from_folder(cls, folder, robot_path) -> "RunData":
+    def from_folder(cls, folder, robot_path, base_link=None, tip_link=None) -> "RunData":
         """What a treatment wrote into ``folder`` (summary.json, the CSV series, map.npz), with
         the run's robot file (the compiled app and ``treat`` write the same files)."""
         import json
@@ -52,13 +55,18 @@ class RunData:
         summary = json.loads(sp.read_text())
         series = {p.name: parse_csv(p.read_text()) for p in sorted(folder.glob("*.csv"))}
         vmap = VoxelMap.load(folder / "map.npz") if (folder / "map.npz").is_file() else None
-        return cls(summary, series, vmap, str(robot_path))
+        return cls(summary, series, vmap, str(robot_path), robot_base_link=base_link, robot_tip_link=tip_link)
+
+    @property
+    def robot_spec(self) -> tuple:
+        """(file, base link, tip link): what a worker process needs to load the robot."""
+        return (str(self.robot_path), self.robot_base_link, self.robot_tip_link)
 
     @cached_property
     def robot(self):
         from .. import _core
 
-        return _core.Robot.from_file(str(self.robot_path))
+        return _core.Robot.from_file(*self.robot_spec)
 
     def joint(self, name: str) -> int:
         return self.robot.joint_index(name)

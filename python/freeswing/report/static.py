@@ -37,18 +37,18 @@ def lock_angle_png(folder, lock: dict, robot_name: str, name: str) -> None:
     plot_lock_angle(LockAngleResult(lock, robot_name), os.path.join(folder, name))
 
 
-def adjustment_png(folder, r: dict, robot_path: str, name: str) -> None:
+def adjustment_png(folder, r: dict, robot: tuple, name: str) -> None:
     from .. import _core
     from ..cli.adjust import plot
 
-    plot(os.path.join(folder, name), r, _core.Robot.from_file(robot_path))
+    plot(os.path.join(folder, name), r, _core.Robot.from_file(*robot))
 
 
-def workspace_png(folder, robot_path: str, failed_joint: str, locked_angle: float, name: str) -> None:
+def workspace_png(folder, robot: tuple, failed_joint: str, locked_angle: float, name: str) -> None:
     from .. import _core
     from ..plots.dwwikp import plot_workspace
 
-    plot_workspace(_core.Robot.from_file(robot_path), failed_joint, locked_angle, os.path.join(folder, name))
+    plot_workspace(_core.Robot.from_file(*robot), failed_joint, locked_angle, os.path.join(folder, name))
 
 
 def sections_png(folder, vmap, point, name: str) -> None:
@@ -116,7 +116,7 @@ def static_jobs(d) -> list:
     if r is not None:
         jobs.append(Job("adjust", [("Figs. 4–5 — underactuated adjustment (active and passive joint) and the "
                                     "healthy-joint stage", "fig4_5_adjustment.png")], M + "adjustment_png",
-                        {"r": r, "robot_path": str(d.robot_path), "name": "fig4_5_adjustment.png"}, 1))
+                        {"r": r, "robot": d.robot_spec, "name": "fig4_5_adjustment.png"}, 1))
     vmap = d.vmap
     if vmap is not None:
         from ..voxelmap import VoxelMap
@@ -126,7 +126,7 @@ def static_jobs(d) -> list:
                          layers={k: vmap.layers[k] for k in keep if k in vmap.layers}, meta=dict(vmap.meta))
         jobs.append(Job("map", [("Fig. 6 — degraded workspace: end-effector point cloud and envelope",
                                  "fig6_workspace.png")], M + "workspace_png",
-                        {"robot_path": str(d.robot_path), "failed_joint": s["failed_joint"],
+                        {"robot": d.robot_spec, "failed_joint": s["failed_joint"],
                          "locked_angle": float(np.radians(s["map"]["locked_angle_deg"])),
                          "name": "fig6_workspace.png"}, 3))
         jobs.append(Job("map", [("Fig. 7 — map sections through the pose at failure, coloured by each index and "
