@@ -94,7 +94,7 @@ def summary(r: dict, robot) -> dict:
 
 
 def write_series(path, r: dict, robot) -> None:
-    from ..plots.mpl import save
+    from ..io import atomic_write
 
     s1, s2 = r["stage1"], r["stage2"]
     k = robot.joint_index(r["failed_joint"])

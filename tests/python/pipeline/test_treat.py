@@ -34,7 +34,7 @@ def app_path():
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
     out = tmp_path_factory.mktemp("demo")
-    p = subprocess.run([sys.executable, "-m", "freeswing.cli", "demo", "--out", str(out), "--figures", "both"],
+    p = subprocess.run([sys.executable, "-m", "freeswing.cli", "demo", "--out", str(out)],
                        capture_output=True, text=True, timeout=900)
     assert p.returncode == 0, p.stdout + p.stderr
     return out, json.loads((out / "summary.json").read_text())
@@ -49,11 +49,10 @@ def seg_dist(p, a, b):
 def test_demo_files(demo):
     out, s = demo
     for f in ("summary.json", "report.html", "map.npz", "map.vti", "lock_angle.csv", "adjust_passive.csv",
-              "adjust_healthy.csv", "fig3_lock_angle.png", "fig4_5_adjustment.png", "fig6_workspace.png",
-              "fig7_sections.png", "plotly.min.js"):
+              "adjust_healthy.csv", "plotly.min.js"):
         assert (out / f).exists(), f
-    html = (out / "report.html").read_text()
-    assert "fig3_lock_angle.png" in html and "Stage times" in html and "class='fs-plot'" in html
+    html = (out / "report.html").read_text()  # the interactive report (PNGs: tests/python/report)
+    assert "Stage times" in html and html.count("class='fs-plot'") >= 8
     assert set(s["stage_times_s"]) >= {"lock_angle", "underactuated", "healthy", "map", "planning", "trajectory"}
 
 

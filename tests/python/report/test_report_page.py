@@ -191,3 +191,18 @@ def test_report_command_rewrites_a_folder(tiny_html, tiny_scenario, tmp_path, ca
     assert (tmp_path / "report.html").read_text() == (src / "report.html").read_text()
     assert main(["report", str(tmp_path / "nowhere"), "--scenario", str(tiny_scenario)]) == 2
     assert "summary.json" in capsys.readouterr().err
+
+
+def test_png_jobs_in_the_pool_write_their_files(tiny_data, tmp_path):
+    """Two of the static figures through the process pool (the whole set: test_browser.py)."""
+    from PIL import Image
+
+    from freeswing.report.static import StaticRender, static_jobs
+
+    jobs = [j for j in static_jobs(tiny_data) if j.func.endswith(("lock_angle_png", "trajectory_png"))][:2]
+    out = StaticRender(tmp_path, jobs, workers=2).wait()
+    names = [f for imgs in out.values() for _, f in imgs]
+    assert len(names) == 2
+    for f in names:
+        with Image.open(tmp_path / f) as im:
+            assert im.format == "PNG" and im.size[0] > 500
