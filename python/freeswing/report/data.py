@@ -25,7 +25,7 @@ class RunData:
     VoxelMap or None; robot_path (and for URDF trees robot_base_link / robot_tip_link): the
     robot of the run; lock_raw: the lock-angle study's raw result (optional: the static Fig. 3's
     convergence panel); obstacles: obstacle dicts (see plots.interactive.obstacles), default
-    the summary's ``obstacles``."""
+    the summary's ``collision.obstacles``."""
     summary: dict
     series: dict
     vmap: object = None
@@ -37,7 +37,8 @@ class RunData:
 
     def __post_init__(self):
         if self.obstacles is None:
-            self.obstacles = list(self.summary.get("obstacles") or [])
+            c = self.summary.get("collision") or {}
+            self.obstacles = list(c.get("obstacles") or self.summary.get("obstacles") or [])
 
     @classmethod
     def from_folder(cls, folder, robot_path, base_link=None, tip_link=None) -> "RunData":

@@ -41,7 +41,7 @@ def test_sphere_cylinder_capsule_volumes():
 
 
 @pytest.mark.parametrize("o, msg", [
-    ({"shape": "cone", "radius": 1}, r"obstacles\[0\] \(x\)\.shape: expected box"),
+    ({"shape": "cone", "radius": 1}, r"obstacles\[0\] \(x\)\.kind: expected box"),
     ({"shape": "box", "size": [1, 2]}, r"\.size: expected 3"),
     ({"shape": "box", "size": [1, -2, 1]}, r"\.size: side lengths must be > 0"),
     ({"shape": "sphere"}, r"\.radius: missing"),
@@ -58,3 +58,23 @@ def test_traces_share_a_legend_group():
                          {"shape": "sphere", "radius": 1, "center": [2, 0, 0]}])
     assert [x["name"] for x in t] == ["truss", "obstacle 2"]
     assert {x["legendgroup"] for x in t} == {"obstacles"} and all(x["type"] == "mesh3d" for x in t)
+
+
+def test_scenario_form_and_summary_form_agree():
+    """The scenario file's nested form gives the mesh of the summary's flat form."""
+    R = _rpy(0.3, -0.2, 0.9)
+    flat = [{"kind": "capsule", "center": [1, 2, 3], "radius": 0.5, "length": 2.0, "rotation": R},
+            {"kind": "cylinder", "center": [0, 0, 1], "radius": 0.3, "length": 1.0, "rotation": R}]
+    axis = R[:, 2]
+    nested = [{"capsule": {"from": list(np.array([1, 2, 3]) - axis), "to": list(np.array([1, 2, 3]) + axis),
+                           "radius": 0.5}},
+              {"cylinder": {"center": [0, 0, 1], "radius": 0.3, "length": 1.0, "axis": list(axis)}}]
+    for a, b in zip(flat, nested):
+        va, fa = obstacle_mesh(a)
+        vb, fb = obstacle_mesh(b)
+        # the same solid (the frame about the axis may differ): same volume, same extent along it
+        assert abs(volume(va, fa)) == pytest.approx(abs(volume(vb, fb)), rel=1e-9)
+        np.testing.assert_allclose(np.ptp(va @ axis), np.ptp(vb @ axis), atol=1e-12)
+    v, f = obstacle_mesh({"kind": "mesh", "bounds": [0, 0, 0, 1, 2, 3], "file": "m.stl"})
+    assert closed(f) and abs(volume(v, f)) == pytest.approx(6)
+    assert obstacle_traces([{"kind": "mesh", "bounds": [0, 0, 0, 1, 1, 1], "name": "m"}])[0]["name"] == "m (bounds)"

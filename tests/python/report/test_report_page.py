@@ -206,3 +206,26 @@ def test_png_jobs_in_the_pool_write_their_files(tiny_data, tmp_path):
     for f in names:
         with Image.open(tmp_path / f) as im:
             assert im.format == "PNG" and im.size[0] > 500
+
+
+def test_obstacles_of_the_summary_are_drawn(tiny_data, tmp_path):
+    """Obstacles listed in the summary (collision.obstacles, as the treatment writes them) appear
+    in the workspace and the arm figures, where they are."""
+    import copy
+
+    d = copy.copy(tiny_data)
+    d.summary = {**tiny_data.summary, "collision": {"obstacles": [
+        {"name": "truss", "kind": "box", "center": [3, 3, 1], "rotation": np.eye(3).tolist(), "size": [1, 2, 0.5]},
+        {"name": "tank", "kind": "sphere", "center": [-2, 1, 0], "rotation": np.eye(3).tolist(), "radius": 0.8}]}}
+    d.obstacles = None
+    d.__post_init__()
+    build_report(tmp_path, d, "html")
+    specs = page_specs((tmp_path / "report.html").read_text())
+    for key in ("workspace", "arm"):
+        meshes = {t["name"]: t for t in specs[key]["data"] if t["type"] == "mesh3d"}
+        assert set(meshes) == {"truss", "tank"}
+        box = np.column_stack([meshes["truss"][c] for c in "xyz"])
+        np.testing.assert_allclose(box.min(0), [2.5, 2.0, 0.75], atol=1e-6)
+        np.testing.assert_allclose(box.max(0), [3.5, 4.0, 1.25], atol=1e-6)
+        ball = np.column_stack([meshes["tank"][c] for c in "xyz"])
+        np.testing.assert_allclose(np.linalg.norm(ball - [-2, 1, 0], axis=1), 0.8, atol=1e-6)

@@ -1,15 +1,20 @@
-"""Obstacles (boxes, spheres, cylinders, capsules) as plotly mesh3d traces.
+"""Obstacles (boxes, spheres, cylinders, capsules; meshes as their bounding boxes) as plotly
+mesh3d traces.
 
-An obstacle is a dict in the base frame (metres)::
+An obstacle is a dict in the base frame (metres), as the treatment's summary lists them under
+``collision.obstacles``::
 
-    {"name": "truss", "shape": "box", "size": [lx, ly, lz], "center": [x, y, z]}
-    {"name": "tank", "shape": "sphere", "radius": r, "center": [...]}
-    {"name": "boom", "shape": "cylinder", "radius": r, "length": l, "center": [...]}
+    {"name": "truss", "kind": "box", "size": [lx, ly, lz], "center": [x, y, z], "rotation": R}
+    {"name": "tank", "kind": "sphere", "radius": r, "center": [...]}
+    {"name": "boom", "kind": "cylinder", "radius": r, "length": l, "center": [...]}
+    {"name": "module", "kind": "mesh", "bounds": [xmin, ymin, zmin, xmax, ymax, zmax]}
 
-``shape`` may also be given as ``kind`` or ``type``; a box's ``size`` holds full side lengths;
-cylinders and capsules lie along their local z axis, centred on ``center``. The orientation is
-``rotation`` (3×3), ``rpy_deg`` / ``rpy`` (roll-pitch-yaw about fixed x, y, z) or a 4×4 ``pose``
-(which also gives the centre). A bad entry raises ValueError naming its index and field.
+``kind`` may also be given as ``shape`` or ``type``; a box's ``size`` holds full side lengths;
+cylinders and capsules lie along their local z axis, centred on ``center`` (a capsule's length
+excludes its caps). The orientation is ``rotation`` (3×3), ``rpy_deg`` / ``rpy`` (roll-pitch-yaw
+about fixed x, y, z) or a 4×4 ``pose`` (which also gives the centre). The scenario file's form
+``{"name": ..., "box": {"center": ..., "size": ...}}`` is accepted too (capsules by ``from`` /
+``to``, cylinders by ``axis``). A bad entry raises ValueError naming its index and field.
 """
 from __future__ import annotations
 
@@ -110,11 +115,48 @@ def _capsule(r, length, m=24):
     return _lathe(pr, pz, m)
 
 
+_KINDS = ("box", "sphere", "cylinder", "capsule", "mesh")
+
+
+def _z_to(axis) -> np.ndarray:
+    """A rotation taking the z axis to ``axis``."""
+    z = np.asarray(axis, float) / np.linalg.norm(axis)
+    v, c = np.cross([0.0, 0.0, 1.0], z), z[2]
+    if np.linalg.norm(v) < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + K + K @ K / (1 + c)
+
+
+def _flatten(o: dict, what: str) -> dict:
+    """The scenario file's nested form → the flat one."""
+    key = next((k for k in _KINDS if isinstance(o.get(k), dict)), None)
+    if key is None:
+        return o
+    f = {"name": o.get("name"), "kind": key, **o[key]}
+    if key == "capsule" and "from" in f and "to" in f:
+        a, b = _vec(f, "from", 3, f"{what}.capsule"), _vec(f, "to", 3, f"{what}.capsule")
+        f.update(center=(a + b) / 2, length=float(np.linalg.norm(b - a)))
+        if f["length"] > 0:
+            f["rotation"] = _z_to(b - a)
+    if key == "cylinder" and "axis" in f:
+        ax = _vec(f, "axis", 3, f"{what}.cylinder")
+        if not np.linalg.norm(ax) > 0:
+            raise ValueError(f"{what}.cylinder.axis: must not be zero")
+        f["rotation"] = _z_to(ax)
+    return f
+
+
 def obstacle_mesh(o: dict, what: str = "obstacle"):
     """(vertices (V, 3) base frame, triangles (F, 3)) of one obstacle dict."""
     if not isinstance(o, dict):
         raise ValueError(f"{what}: expected a dict with a shape, got {type(o).__name__}")
+    o = _flatten(o, what)
     kind = str(o.get("shape", o.get("kind", o.get("type", "")))).lower()
+    if kind == "mesh":  # drawn as its axis-aligned bounds in the base frame
+        b = _vec(o, "bounds", 6, what)
+        v, f = _box(b[3:] - b[:3])
+        return v + (b[:3] + b[3:]) / 2, f
     if kind == "box":
         size = _vec(o, "size", 3, what)
         if np.any(size <= 0):
@@ -127,7 +169,7 @@ def obstacle_mesh(o: dict, what: str = "obstacle"):
     elif kind == "capsule":
         v, f = _capsule(_positive(o, "radius", what), float(o.get("length", 0.0)))
     else:
-        raise ValueError(f"{what}.shape: expected box, sphere, cylinder or capsule, got {kind or None!r}")
+        raise ValueError(f"{what}.kind: expected box, sphere, cylinder, capsule or mesh, got {kind or None!r}")
     # Weld the coincident vertices of a lathe's poles and drop the triangles that collapse.
     v, inv = np.unique(np.round(v, 12), axis=0, return_inverse=True)
     f = inv.reshape(-1)[f]
@@ -142,6 +184,8 @@ def obstacle_traces(obstacles, color: str = OBSTACLE_COLOR, opacity: float = 0.4
     for i, o in enumerate(obstacles or ()):
         name = str(o.get("name", f"obstacle {i + 1}")) if isinstance(o, dict) else f"obstacle {i + 1}"
         v, f = obstacle_mesh(o, f"obstacles[{i}] ({name})")
+        if isinstance(o, dict) and str(o.get("kind", "")).lower() == "mesh":
+            name += " (bounds)"
         traces.append({"type": "mesh3d", "name": name, "legendgroup": "obstacles",
                        "showlegend": True, "x": v[:, 0], "y": v[:, 1], "z": v[:, 2],
                        "i": f[:, 0].astype(np.int32), "j": f[:, 1].astype(np.int32),
