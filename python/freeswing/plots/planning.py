@@ -40,6 +40,7 @@ def workspace_axes(fig, pos, vmap, u_min, title):
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     ax.set_title(title)
+    ax.locator_params(nbins=5)  # fewer ticks: each one is a costly artist to lay out
     return ax, sc
 
 
