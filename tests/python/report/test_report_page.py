@@ -229,3 +229,17 @@ def test_obstacles_of_the_summary_are_drawn(tiny_data, tmp_path):
         np.testing.assert_allclose(box.max(0), [3.5, 4.0, 1.25], atol=1e-6)
         ball = np.column_stack([meshes["tank"][c] for c in "xyz"])
         np.testing.assert_allclose(np.linalg.norm(ball - [-2, 1, 0], axis=1), 0.8, atol=1e-6)
+
+
+def test_an_infeasible_run_still_gets_its_page(tiny_scenario, tmp_path):
+    """No angle passes the thresholds: no adjustment, map or path; the page says so and every
+    figure that can be drawn is (here none but the empty lock-angle study's)."""
+    text = tiny_scenario.read_text().replace("manipulability: 100,", "manipulability: 1.0e12,")
+    p = tmp_path / "infeasible.yaml"
+    p.write_text(text)
+    s = fs.treat(p, tmp_path / "out", figures="both", workers=1)
+    assert s["status"] == "infeasible" and s["exit_code"] == 3
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "infeasible" in html and "Stage times" in html
+    specs = page_specs(html)
+    assert "workspace" not in specs and "arm" not in specs
