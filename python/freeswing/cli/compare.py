@@ -4,7 +4,6 @@ compare.json (runs and a per-planner summary) and one OMPL benchmark log per pai
 from __future__ import annotations
 
 import json
-import sys
 
 HELP = "compare planners on a DWWIKP map (CSV, JSON, OMPL benchmark logs)"
 
@@ -32,6 +31,7 @@ def run(args) -> int:
     from ..planning.compare import summary, timed_compare, write_csv, write_json_table, write_ompl_logs
     from ..planning.task import load_task
     from ..planning import as_map, planners
+    from ..progress import Progress
 
     pairs, r, u_min, map_path = [], 5.0, 1.2, args.map
     if args.task:
@@ -48,18 +48,10 @@ def run(args) -> int:
     u_min = args.u_min if args.u_min is not None else u_min
     names = args.planners or [p for p in planners() if not p.startswith("ompl-joint:")]  # map-only planners
     vmap = as_map(map_path)
-    tty = sys.stderr.isatty()
-    total = len(pairs) * len(names) * args.seeds
-
-    def progress(row, n=[0]):
-        n[0] += 1
-        if tty:
-            print(f"\r{n[0]}/{total} {row['planner']:22s}", end="", file=sys.stderr, flush=True)
-
-    rows, t = timed_compare(vmap, names, pairs, seeds=range(args.seeds), r=r, u_min=u_min, reduce=args.reduce,
-                            time_limit=args.time_limit, progress=progress, corner_cutting=args.corner_cutting)
-    if tty:
-        print(file=sys.stderr)
+    with Progress("compare", total=len(pairs) * len(names) * args.seeds) as bar:
+        rows, t = timed_compare(vmap, names, pairs, seeds=range(args.seeds), r=r, u_min=u_min, reduce=args.reduce,
+                                time_limit=args.time_limit, progress=lambda row: bar.advance(note=str(row["planner"])),
+                                corner_cutting=args.corner_cutting)
     os.makedirs(args.out, exist_ok=True)
     meta = {"map": str(map_path), "r": r, "u_min": u_min, "reduce": args.reduce,
             "corner_cutting": args.corner_cutting, "time_limit": args.time_limit,
