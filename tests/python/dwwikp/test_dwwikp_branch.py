@@ -107,9 +107,12 @@ def test_paper_scenario_both_tasks_plan_and_follow(paper_state):
 
 def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
     s, res, q_final, lock, pose = paper_state
+    from freeswing.collision import scenario_world
+
+    world = scenario_world(fs.data_path("scenarios", "paper_j2.yaml"))  # self-collision of the arm
     m = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude-branch", branch_start=q_final,
-                     seed=1, progress=False)  # the scenario's seed
-    # The same map as the treatment's (same ranges, box, branch start).
+                     seed=1, progress=False, collision=world)  # the scenario's seed
+    # The same map as the treatment's (same ranges, box, branch start, collision world).
     np.testing.assert_array_equal(m.ikpi, res["map"]["ikpi"])
     f = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude", seed=1, progress=False)
     p0 = bupt.fk(q_final)[:3, 3]

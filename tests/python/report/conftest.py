@@ -35,6 +35,9 @@ planning:
     - {{name: near, goal: [4.50, 2.40, 0.30]}}
     - {{name: far, goal: [2.0, 4.0, 2.0]}}
 trajectory: {{ds: 0.05, dt: 0.2, path_tolerance: 0.001}}
+# The arm's self-collision (end link against the booms, docs/collision.md) empties the 'far'
+# goal's cell on this coarse branch map; the report tests do not depend on it.
+collision: {{self: false}}
 """
 
 
