@@ -66,23 +66,30 @@ def plot_sections(m, path, point=None):
     return _save(fig, path)
 
 
-def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0, shown=8000):
-    """Fig. 6: end-effector positions of random configurations of the locked arm (the first
-    ``shown`` of them) and the convex envelope of all ``samples``."""
-    from scipy.spatial import ConvexHull
-
+def workspace_samples(robot, failed_joint, locked_angle, samples=20000, seed=0):
+    """End-effector positions (samples, 3) of random configurations of the locked arm, and the
+    figure's title."""
     from .. import _core
 
-    plt = _plt()
     Q = _core.sample_configurations(robot, failed_joint, float(locked_angle), int(samples), seed=seed)
-    P = robot.positions(Q)
+    j = robot.joint_names[robot.joint_index(failed_joint)]
+    return robot.positions(Q), f"{robot.name}, {j} locked at {np.degrees(locked_angle):.1f}° (base frame)"
+
+
+def plot_workspace_points(P, title, path, shown=8000):
+    """Fig. 6 from end-effector positions P (N, 3): the first ``shown`` of them and the convex
+    envelope of all (numpy, scipy and matplotlib only: safe in a forked worker)."""
+    from scipy.spatial import ConvexHull
+
+    plt = _plt()
+    P = np.asarray(P, float)
     hull = ConvexHull(P)
     fig = plt.figure(figsize=(13, 6))
     fig.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.88, wspace=0.05)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     S = P[:shown]
     ax.scatter(S[:, 0], S[:, 1], S[:, 2], s=0.5, c=S[:, 2], cmap="viridis", alpha=0.5, depthshade=False)
-    ax.set_title(f"degraded workspace: {len(S)} of {samples} samples")
+    ax.set_title(f"degraded workspace: {len(S)} of {len(P)} samples")
     ax2 = fig.add_subplot(1, 2, 2, projection="3d")
     ax2.plot_trisurf(P[:, 0], P[:, 1], P[:, 2], triangles=hull.simplices, color="tab:blue",
                      alpha=0.25, edgecolor="none")
@@ -92,6 +99,13 @@ def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=
         a.set_ylabel("y [m]")
         a.set_zlabel("z [m]")
         a.set_box_aspect((1, 1, 1))
-    j = robot.joint_names[robot.joint_index(failed_joint)]
-    fig.suptitle(f"{robot.name}, {j} locked at {np.degrees(locked_angle):.1f}° (base frame)")
+        a.locator_params(nbins=5)
+    fig.suptitle(title)
     return _save(fig, path)
+
+
+def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0, shown=8000):
+    """Fig. 6: end-effector positions of random configurations of the locked arm (the first
+    ``shown`` of them) and the convex envelope of all ``samples``."""
+    P, title = workspace_samples(robot, failed_joint, locked_angle, samples, seed)
+    return plot_workspace_points(P, title, path, shown)

@@ -9,7 +9,10 @@ from __future__ import annotations
 import importlib
 import multiprocessing as mp
 import os
+import sys
+import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -44,11 +47,10 @@ def adjustment_png(folder, r: dict, robot: tuple, name: str) -> None:
     plot(os.path.join(folder, name), r, _core.Robot.from_file(*robot))
 
 
-def workspace_png(folder, robot: tuple, failed_joint: str, locked_angle: float, name: str) -> None:
-    from .. import _core
-    from ..plots.dwwikp import plot_workspace
+def workspace_png(folder, points, title: str, name: str) -> None:
+    from ..plots.dwwikp import plot_workspace_points
 
-    plot_workspace(_core.Robot.from_file(*robot), failed_joint, locked_angle, os.path.join(folder, name))
+    plot_workspace_points(points, title, os.path.join(folder, name))
 
 
 def sections_png(folder, vmap, point, name: str) -> None:
@@ -124,11 +126,12 @@ def static_jobs(d) -> list:
         keep = ("ikpi", "manipulability", "condition_number", "min_singular_value")
         small = VoxelMap(origin=vmap.origin, cell=vmap.cell,
                          layers={k: vmap.layers[k] for k in keep if k in vmap.layers}, meta=dict(vmap.meta))
+        from ..plots.dwwikp import workspace_samples
+
+        P, title = workspace_samples(d.robot, s["failed_joint"], float(np.radians(s["map"]["locked_angle_deg"])))
         jobs.append(Job("map", [("Fig. 6 — degraded workspace: end-effector point cloud and envelope",
                                  "fig6_workspace.png")], M + "workspace_png",
-                        {"robot": d.robot_spec, "failed_joint": s["failed_joint"],
-                         "locked_angle": float(np.radians(s["map"]["locked_angle_deg"])),
-                         "name": "fig6_workspace.png"}, 3))
+                        {"points": P, "title": title, "name": "fig6_workspace.png"}, 3))
         jobs.append(Job("map", [("Fig. 7 — map sections through the pose at failure, coloured by each index and "
                                  "by IKPI", "fig7_sections.png")], M + "sections_png",
                         {"vmap": small, "point": s["pose_at_failure"]["position_m"], "name": "fig7_sections.png"}, 4))
@@ -162,18 +165,34 @@ def default_workers(n_jobs: int) -> int:
     return min(n_jobs, os.cpu_count() or 1, 4)
 
 
+def _warm_matplotlib() -> None:
+    """Import matplotlib and draw one small figure with text, so that forked workers start with
+    its modules, rc parameters and font caches loaded."""
+    import io
+
+    from ..plots.mpl import pyplot
+
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(1, 1))
+    ax.set_title("warm-up $x$")
+    fig.savefig(io.BytesIO(), format="png", dpi=20)
+    plt.close(fig)
+
+
 def _context():
-    methods = mp.get_all_start_methods()
-    if "forkserver" in methods:
-        ctx = mp.get_context("forkserver")
-        # Workers fork from a server that already imported matplotlib and numpy.
-        ctx.set_forkserver_preload(["freeswing.report.static", "freeswing.plots.mpl", "matplotlib.pyplot"])
-        return ctx
+    """fork on Linux: the workers inherit the warmed matplotlib and never re-run the caller's
+    __main__ (no `if __name__ == "__main__"` needed in scripts). It is safe here because the
+    jobs run no OpenMP code (the one job that needs the C++ samplers gets its samples from the
+    parent). Elsewhere spawn."""
+    if sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods():
+        return mp.get_context("fork")
     return mp.get_context("spawn")
 
 
 class StaticRender:
-    """Starts the jobs (in a pool when ``workers`` > 1) and collects their files with ``wait``."""
+    """Starts the jobs (in a pool when ``workers`` > 1) and collects their files with ``wait``.
+    If the pool breaks (a worker killed, no processes allowed) the jobs left run in this
+    process, with a note on stderr."""
 
     def __init__(self, folder, jobs: list, workers: int | None = None):
         self.given = list(jobs)  # page order
@@ -181,30 +200,50 @@ class StaticRender:
         self.workers = default_workers(len(jobs)) if workers is None else workers
         self._pool, self._futures = None, []
         if self.workers > 1 and len(self.jobs) > 1:
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=_context())
-            self._futures = [self._pool.submit(run_job, self.folder, j) for j in self.jobs]
+            ctx = _context()
+            if ctx.get_start_method() == "fork":
+                _warm_matplotlib()
+            with warnings.catch_warnings():
+                # Python >= 3.12 warns when forking with threads alive (here OpenMP's idle
+                # workers); the children never enter OpenMP (see _context).
+                warnings.filterwarnings("ignore", message=r".*use of fork\(\) may lead to deadlocks",
+                                        category=DeprecationWarning)
+                try:
+                    self._pool = ProcessPoolExecutor(min(self.workers, len(self.jobs)), mp_context=ctx)
+                    self._futures = [self._pool.submit(run_job, self.folder, j) for j in self.jobs]
+                except (OSError, RuntimeError) as e:  # no processes here: render in this one
+                    print(f"freeswing: figures drawn in one process ({e})", file=sys.stderr)
+                    self._shutdown()
+
+    def _shutdown(self):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        self._pool, self._futures = None, []
 
     def wait(self, progress=None) -> dict:
         """section → [(caption, file)] of every figure written, in job order per section."""
         done = {}
+
+        def finished(j, files):
+            done[id(j)] = files
+            if progress:
+                progress.advance(stage="figures (png)", note=j.files[0][1])
+
         if progress:
             progress.update(0, total=len(self.jobs), stage="figures (png)")
         try:
-            if self._pool is None:
-                for j in self.jobs:
-                    done[id(j)] = run_job(self.folder, j)
-                    if progress:
-                        progress.advance(stage="figures (png)", note=j.files[0][1])
-            else:
-                index = {f: j for f, j in zip(self._futures, self.jobs)}
-                for f in as_completed(self._futures):
-                    j = index[f]
-                    done[id(j)] = f.result()
-                    if progress:
-                        progress.advance(stage="figures (png)", note=j.files[0][1])
-        finally:
             if self._pool is not None:
-                self._pool.shutdown(wait=True, cancel_futures=True)
+                index = {f: j for f, j in zip(self._futures, self.jobs)}
+                try:
+                    for f in as_completed(self._futures):
+                        finished(index[f], f.result())
+                except BrokenProcessPool as e:
+                    print(f"freeswing: the figure processes stopped ({e}); drawing the rest here", file=sys.stderr)
+            for j in self.jobs:
+                if id(j) not in done:
+                    finished(j, run_job(self.folder, j))
+        finally:
+            self._shutdown()
         out = {}
         for j in self.given:
             out.setdefault(j.section, []).extend(done[id(j)])

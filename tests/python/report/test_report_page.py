@@ -193,16 +193,31 @@ def test_report_command_rewrites_a_folder(tiny_html, tiny_scenario, tmp_path, ca
     assert "summary.json" in capsys.readouterr().err
 
 
-def test_png_jobs_in_the_pool_write_their_files(tiny_data, tmp_path):
-    """Two of the static figures through the process pool (the whole set: test_browser.py)."""
+def test_png_jobs_in_the_pool_from_a_plain_script(tiny_html, tmp_path):
+    """Two of the static figures through the process pool (the whole set: test_browser.py),
+    started from a script without an `if __name__ == "__main__"` guard: the workers must not
+    run the script again (it prints once) and the PNGs are whole."""
+    import subprocess
+    import sys
+
     from PIL import Image
 
-    from freeswing.report.static import StaticRender, static_jobs
-
-    jobs = [j for j in static_jobs(tiny_data) if j.func.endswith(("lock_angle_png", "trajectory_png"))][:2]
-    out = StaticRender(tmp_path, jobs, workers=2).wait()
-    names = [f for imgs in out.values() for _, f in imgs]
-    assert len(names) == 2
+    script = tmp_path / "plain.py"
+    script.write_text(f"""
+import freeswing as fs
+from freeswing.report import RunData
+from freeswing.report.static import StaticRender, static_jobs
+d = RunData.from_folder({str(tiny_html[0])!r}, {str(fs.data_path("robots", "ssrms_bupt.yaml"))!r})
+jobs = [j for j in static_jobs(d) if j.func.endswith(("lock_angle_png", "trajectory_png"))][:2]
+out = StaticRender({str(tmp_path)!r}, jobs, workers=2).wait()
+print("RAN", *[f for imgs in out.values() for _, f in imgs])
+""")
+    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    lines = [ln for ln in p.stdout.splitlines() if ln.startswith("RAN")]
+    assert len(lines) == 1, p.stdout
+    names = lines[0].split()[1:]
+    assert len(names) == 2 and "freeswing:" not in p.stderr and "Warning" not in p.stderr, p.stderr
     for f in names:
         with Image.open(tmp_path / f) as im:
             assert im.format == "PNG" and im.size[0] > 500
