@@ -52,8 +52,8 @@ def build_report(folder, data: RunData, figures: str = DEFAULT_FIGURES, progress
                 progress("figures (interactive)", 1.0)
         static = render.wait(progress) if render else {}
     except BaseException:
-        if render is not None and render._pool is not None:
-            render._pool.shutdown(wait=True, cancel_futures=True)
+        if render is not None:
+            render.close()
         raise
     for images in static.values():
         for _, name in images:

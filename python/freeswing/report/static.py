@@ -213,9 +213,10 @@ class StaticRender:
                     self._futures = [self._pool.submit(run_job, self.folder, j) for j in self.jobs]
                 except (OSError, RuntimeError) as e:  # no processes here: render in this one
                     print(f"freeswing: figures drawn in one process ({e})", file=sys.stderr)
-                    self._shutdown()
+                    self.close()
 
-    def _shutdown(self):
+    def close(self):
+        """Stop the pool (jobs not started are dropped)."""
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
         self._pool, self._futures = None, []
@@ -243,7 +244,7 @@ class StaticRender:
                 if id(j) not in done:
                     finished(j, run_job(self.folder, j))
         finally:
-            self._shutdown()
+            self.close()
         out = {}
         for j in self.given:
             out.setdefault(j.section, []).extend(done[id(j)])
