@@ -157,6 +157,80 @@ def _workers(client) -> dict:
     return client.scheduler_info()["workers"]
 
 
+class _Writer:
+    """Takes the rows as they come: buffers them, writes a partition every ``flush_rows`` rows or
+    ``flush_s`` seconds (and on close), and moves the progress bar."""
+
+    def __init__(self, store, stats, bar, total, flush_rows, flush_s):
+        self.store, self.stats, self.bar, self.total = store, stats, bar, total
+        self.flush_rows, self.flush_s = max(1, int(flush_rows)), float(flush_s)
+        self.buffer: list = []
+        self.last = time.perf_counter()
+        if bar:
+            bar("rows", stats["skipped"] / total if total else 1.0)
+
+    def take(self, row) -> None:
+        self.buffer.append(row)
+        self.stats["computed"] += 1
+        if len(self.buffer) >= self.flush_rows or time.perf_counter() - self.last >= self.flush_s:
+            self.flush()
+        if self.bar:
+            self.bar("rows", (self.stats["skipped"] + self.stats["computed"]) / self.total)
+
+    def flush(self) -> None:
+        if self.buffer:
+            self.store.write(self.buffer)
+            self.stats["partitions"] += 1
+        self.buffer, self.last = [], time.perf_counter()
+
+    def close(self) -> None:
+        self.flush()
+        if self.bar and hasattr(self.bar, "close"):
+            self.bar.close()
+
+
+def _run_inline(jobs, common, writer, stats) -> None:
+    from .row import compute_row
+
+    stats["workers"] = 1
+    t = time.perf_counter()
+    for job in jobs:
+        writer.take(compute_row({**job, **common}))
+    stats["compute_s"] = time.perf_counter() - t
+
+
+def _run_dask(jobs, common, writer, stats, scheduler, workers, run_id) -> None:
+    from distributed import as_completed
+
+    from .row import empty_row
+
+    with _client(scheduler, workers) as (client, threads_by_host):
+        stats["workers"] = len(_workers(client))
+        t = time.perf_counter()
+        common = {**common, "threads_by_host": threads_by_host}
+        # The shared part travels once, as a task (recomputed if the worker holding it dies).
+        cf = client.submit(_identity, common, key=f"atlas-common-{run_id}", pure=False)
+        by_key, futures = {}, []
+        for job in jobs:
+            f = client.submit(_run_job, job, cf, key=f"atlas-row-{run_id}-{job['joint']}-{job['t_s']!r}",
+                              pure=False)
+            by_key[f.key] = job
+            futures.append(f)
+        try:
+            for f in as_completed(futures):
+                try:
+                    row = f.result()
+                except Exception as e:  # noqa: BLE001 - KilledWorker once allowed-failures is spent
+                    row = empty_row({**by_key[f.key], **common})
+                    row.update(status="error", message=f"{type(e).__name__}: {e}", worker="",
+                               time_s=math.nan, cpu_time_s=math.nan)
+                f.release()
+                writer.take(row)
+        finally:
+            client.cancel(futures)
+        stats["compute_s"] = time.perf_counter() - t
+
+
 def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, seed=None,
           tasks=None, out=None, scheduler=None, workers=None, threads=None, progress=None,
           retry_errors=False, flush_rows=100, flush_s=30.0, report=None, **options):
@@ -189,7 +263,7 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
     from .. import Robot
     from .mission import read_mission
     from .options import AtlasOptions, resolve_options
-    from .row import empty_row, robot_payload
+    from .row import robot_payload
     from .store import FORMAT, AtlasStore
 
     if isinstance(config, AtlasOptions):
@@ -225,65 +299,17 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
     common = {"robot": payload, "options": opts.row_options(), "threads": threads}
     stats = {"rows": total, "computed": 0, "skipped": skipped, "partitions": 0, "workers": 0}
     store.open()
-    buffer: list = []
-    last = time.perf_counter()
-
-    def flush():
-        nonlocal buffer, last
-        if buffer:
-            store.write(buffer)
-            stats["partitions"] += 1
-        buffer, last = [], time.perf_counter()
-
-    def take(row):
-        nonlocal buffer
-        buffer.append(row)
-        stats["computed"] += 1
-        if len(buffer) >= flush_rows or time.perf_counter() - last >= flush_s:
-            flush()
-        if bar:
-            bar("rows", (skipped + stats["computed"]) / total if total else 1.0)
-
+    writer = _Writer(store, stats, bar, total, flush_rows, flush_s)
     t0 = time.perf_counter()
     try:
         if jobs and scheduler == "inline":
-            from .row import compute_row
-
-            stats["workers"] = 1
-            for job in jobs:
-                take(compute_row({**job, **common}))
+            _run_inline(jobs, common, writer, stats)
         elif jobs:
-            from distributed import as_completed
-
-            with _client(scheduler, workers) as (client, threads_by_host):
-                stats["workers"] = len(_workers(client))
-                common["threads_by_host"] = threads_by_host
-                # The shared part travels once, as a task (recomputed if its holder dies).
-                cf = client.submit(_identity, common, key=f"atlas-common-{store._run}", pure=False)
-                by_key = {}
-                futures = []
-                for job in jobs:
-                    key = f"atlas-row-{store._run}-{job['joint']}-{job['t_s']!r}"
-                    f = client.submit(_run_job, job, cf, key=key, pure=False)
-                    by_key[f.key] = job
-                    futures.append(f)
-                try:
-                    for f in as_completed(futures):
-                        try:
-                            row = f.result()
-                        except Exception as e:  # noqa: BLE001 - KilledWorker after allowed-failures
-                            row = empty_row({**by_key[f.key], **common})
-                            row.update(status="error", message=f"{type(e).__name__}: {e}", worker="",
-                                       time_s=math.nan, cpu_time_s=math.nan)
-                        f.release()
-                        take(row)
-                finally:
-                    client.cancel(futures)
+            _run_dask(jobs, common, writer, stats, scheduler, workers, store.run_id)
     finally:
-        flush()
-        if bar and hasattr(bar, "close"):
-            bar.close()
+        writer.close()
     stats["wall_s"] = time.perf_counter() - t0
+    stats.setdefault("compute_s", stats["wall_s"])
     df = store.read()
     wanted = {(float(t), rob.joint_names[j - 1]) for t in ms.t_s for j in jl}
     df = df[[(float(t), n) in wanted for t, n in zip(df["t_s"], df["failed_joint"])]]

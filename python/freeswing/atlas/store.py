@@ -59,7 +59,7 @@ class AtlasStore:
         self.meta = meta = json.loads(json.dumps(_jsonable(meta)))  # as read back from the file
         self.task_names = [t["name"] for t in meta["row_options"]["tasks"]]
         self.schema = schema(self.task_names)
-        self._run = uuid.uuid4().hex[:8]
+        self.run_id = uuid.uuid4().hex[:8]  # names this run's partitions
         self._part = 0
         mf = self.path / META
         if mf.exists():
@@ -103,7 +103,7 @@ class AtlasStore:
         cols = {c: [_clean(r.get(c)) for r in rows] for c in self.schema.names}
         table = pa.Table.from_pydict(cols, schema=self.schema)
         self._part += 1
-        path = self.path / f"part-{self._run}-{self._part:05d}.parquet"
+        path = self.path / f"part-{self.run_id}-{self._part:05d}.parquet"
         atomic_write(path, lambda tmp: pq.write_table(table, tmp))
         return path
 

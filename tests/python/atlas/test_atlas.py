@@ -187,11 +187,8 @@ def test_a_worker_killed_mid_run_is_retried_and_the_table_is_complete(tmp_path, 
 def test_resume_after_an_interrupted_run(tmp_path, dask_client, bupt_ref):
     kw, ref = bupt_ref
     out = tmp_path / "r.parquet"
-    seen = []
-
     def interrupt(stage, fraction):
-        seen.append(fraction)
-        if len(seen) == 2:
+        if round(fraction * len(ref)) == 2:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
@@ -264,3 +261,38 @@ def test_cli_errors_name_the_input(tmp_path, capsys):
     assert main(["atlas", "--robot", "ssrms_bupt", "--mission", str(m), "--joints", "J9",
                  "--out", str(tmp_path / "o")]) == 2
     assert "joints: 'J9' is not a joint of robot 'ssrms_bupt'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_packaged_mission_whole_atlas_with_two_workers_killed(tmp_path, dask_client):
+    """The packaged mission (20 states x 7 joints, the paper's goal as a task) at a moderate
+    resolution, with a worker killed twice along the way: complete, no errors, and the rows of
+    one state equal the direct runs."""
+    opts = dict(samples=3000, step_deg=3, seeds=1)
+    pids = {}
+    kills = []
+
+    def kill(stage, fraction):
+        n = round(fraction * 140)
+        if (n >= 10 and len(kills) == 0) or (n >= 70 and len(kills) == 1):
+            pids.update(dask_client.run(os.getpid))
+            busy = [w for w, keys in dask_client.processing().items() if keys]
+            if busy:
+                os.kill(pids[busy[0]], signal.SIGKILL)
+                kills.append(busy[0])
+
+    cfg = fs.data_path("missions", "paper_task.yaml")
+    df = fs.atlas(cfg, scheduler=dask_client, out=tmp_path / "p.parquet", progress=kill,
+                  report=tmp_path / "report", **opts)
+    assert len(kills) == 2
+    assert len(df) == 140 and (df["status"] != "error").all(), df[df["status"] == "error"]["message"].tolist()
+    assert (tmp_path / "report" / "report.html").exists()
+    t = sorted(set(df["t_s"]))[10]
+    o = {**opts, "dt": 1e-3, "cell": 0.5, "thresholds": (100, 9, 0.85)}
+    for _, row in df[df["t_s"] == t].iterrows():
+        d = _direct(tmp_path, "ssrms_bupt", row, o)
+        lock = d["lock"]
+        assert row["set_b_count"] == lock["set_b_count"]
+        if d["lock_code"] == 0:
+            assert row["best_angle_deg"] == lock["best_angle_deg"]
+            assert row["adjust_feasible"] == (d.get("adjust_code") == 0)
