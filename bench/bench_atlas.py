@@ -16,7 +16,7 @@ the first submission to the last row (cluster start-up excluded), the CPU time o
   overhead/task = (workers x wall - sum(row wall)) / rows, and as a share of the mean row wall
                   time: scheduling, transfers, the client, and the idle tail at the end
   contention    = sum(row wall) / sum(row CPU): 1 when nothing else competes for the cores
-Trivial rows (set B empty, ~20 ms each) give the per-task overhead of Dask alone.
+Short rows (J5 swept every 30 deg: set B empty, ~10 ms each) give Dask's per-task cost alone.
 """
 import argparse
 import os
@@ -102,11 +102,11 @@ def main() -> int:
           f"overhead {100 * best[(2, 1)]['overhead'] / best[(2, 1)]['mean_row']:.1f} % of a row "
           f"(target <= 5 %); tables identical: {same}")
 
-    # Dask's own per-task cost: rows that end at once (set B empty for J5 at every state).
+    # Dask's own per-task cost: rows that end at once (J5: set B empty; a 30-degree sweep).
     many = write_mission(tmp / "many.csv", np.arange(200) * 0.1, np.repeat(ms.q_deg[:1], 200, 0),
                          np.repeat(ms.rate_deg_s[:1], 200, 0))
-    r = run(many, 2, 1, joints=["J5"], samples=2000, tasks=[])
-    print("trivial rows (J5, set B empty):")
+    r = run(many, 2, 1, joints=["J5"], samples=200, step_deg=30, seeds=1, tasks=[])
+    print("short rows (J5 with a 30-degree sweep: set B empty):")
     show(r)
 
     if not a.skip_whole:
