@@ -330,10 +330,17 @@ def _check(o: AtlasOptions) -> None:
     if len(tuple(o.thresholds)) != 3:
         bad("thresholds", "expected (w_min, kappa_max, s_min)")
     o.thresholds = tuple(float(x) for x in o.thresholds)
-    for k in ("range_deg", "gravity", "map_box"):
+    for k, n in (("range_deg", 2), ("gravity", 3), ("map_box", 6)):
         v = getattr(o, k)
         if v is not None:
-            setattr(o, k, tuple(float(x) for x in v))
+            v = tuple(float(x) for x in v)
+            if len(v) != n or not all(math.isfinite(x) for x in v):
+                bad(k, f"expected {n} finite numbers, got {v!r}")
+            setattr(o, k, v)
+    if o.range_deg is not None and not o.range_deg[0] < o.range_deg[1]:
+        bad("range_deg", f"expected lo < hi, got {o.range_deg!r}")
+    if o.map_box is not None and not all(a < b for a, b in zip(o.map_box[:3], o.map_box[3:])):
+        bad("map_box", f"expected [xmin, ymin, zmin, xmax, ymax, zmax] with min < max, got {o.map_box!r}")
     from ..dwwikp import MODES
 
     if o.map_mode not in MODES:

@@ -88,8 +88,11 @@ class AtlasStore:
             return self.schema.empty_table().to_pandas()
         table = ds.dataset(str(self.path), format="parquet", schema=self.schema).to_table()
         df = table.to_pandas()
-        return df.drop_duplicates(["t_s", "failed_joint"], keep="first").reset_index(drop=True) \
-            if len(df) else pd.DataFrame(columns=self.schema.names)
+        if not len(df):
+            return pd.DataFrame(columns=self.schema.names)
+        # A row recomputed by --retry-errors is in a later partition than its error: keep it.
+        order = np.argsort((df["status"] == "error").to_numpy(), kind="stable")
+        return df.iloc[order].drop_duplicates(["t_s", "failed_joint"], keep="first").reset_index(drop=True)
 
     def write(self, rows: list) -> Path | None:
         """Write rows as one new partition, atomically. Returns its path."""

@@ -1,6 +1,9 @@
 """The mission CSV and the atlas options: what is read, and errors that name file, column/field
 and row."""
+import json
+
 import numpy as np
+import pandas as pd
 import pytest
 
 import freeswing as fs
@@ -83,3 +86,42 @@ def test_task_seed_depends_on_seed_time_and_joint_only():
     others = {task_seed(2, 0.5, 2), task_seed(1, 0.5 + 1e-12, 2), task_seed(1, 0.5, 3)}
     assert s not in others and len(others) == 3
     assert task_seed(1, 0.0, 1) == task_seed(1, -0.0, 1)
+
+
+def test_rows_written_as_errors_are_kept_unless_retried(tmp_path, bupt):
+    """An error row (a worker that died each time it ran the row) is part of the table; a rerun
+    skips it, a rerun with retry_errors computes it, and the new row replaces it."""
+    from freeswing.atlas.mission import write_mission
+    from freeswing.atlas.row import empty_row
+    from freeswing.atlas.store import AtlasStore
+
+    m = write_mission(tmp_path / "m.csv", [0.0], [Q])
+    kw = dict(robot="ssrms_bupt", mission=m, joints=["J5"], samples=200, step_deg=30, seeds=1,
+              scheduler="inline", progress=False, out=tmp_path / "a.parquet")
+    done = fs.atlas(**kw)
+    assert done["status"].tolist() == ["infeasible"]
+    # Replace the table by one whose row is an error, as a KilledWorker leaves it.
+    meta = json.loads((tmp_path / "a.parquet" / "_atlas.json").read_text())
+    for f in (tmp_path / "a.parquet").glob("*.parquet"):
+        f.unlink()
+    job = {"t_s": 0.0, "joint": 5, "joint_name": "J5", "seed": int(done["seed"][0]), "q_deg": list(done["q_deg"][0]),
+           "rate_deg_s": None, "options": meta["row_options"]}
+    AtlasStore(tmp_path / "a.parquet", meta).write([{**empty_row(job), "message": "KilledWorker: …", "worker": "",
+                                                      "time_s": float("nan"), "cpu_time_s": float("nan")}])
+    kept = fs.atlas(**kw)
+    assert kept["status"].tolist() == ["error"] and kept.attrs["atlas"]["computed"] == 0
+    again = fs.atlas(**kw, retry_errors=True)
+    assert again.attrs["atlas"]["computed"] == 1
+    cols = [c for c in done.columns if c not in ("worker", "time_s", "cpu_time_s")]
+    pd.testing.assert_frame_equal(again[cols], done[cols])
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(range_deg=(50, 40)), r"range_deg: expected lo < hi"),
+    (dict(map_box=(0, 0, 0, 1, -1, 1)), r"map_box: expected \[xmin"),
+    (dict(samples=0), r"samples: must be an integer >= 1"),
+    (dict(controller="nope"), r"controller: 'nope' is not a controller"),
+])
+def test_options_checked_before_any_row(kw, match):
+    with pytest.raises(ValueError, match=match):
+        resolve_options(robot="ssrms_bupt", mission="m.csv", **kw)
