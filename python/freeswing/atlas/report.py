@@ -1,14 +1,14 @@
-"""The atlas's report: the heat maps (PNG) and one self-contained HTML page with the counts per
-joint, the reasons rows are infeasible, and the options the table was made with."""
+"""The atlas's report folder: heat maps (PNG, matplotlib) and report.html with the same maps
+interactive (plotly.js written beside the page: no network), the counts per joint, why rows are
+not done, and the options the table was made with."""
 from __future__ import annotations
 
 import html
+import re
 from pathlib import Path
 
-from ..io import atomic_write
-
-FIGURES = (("atlas_status_volume.png", "Status and degraded-workspace volume, failed joint × mission time"),
-           ("atlas_lock_angle.png", "Chosen lock angle, failed joint × mission time"))
+PNGS = (("atlas_status_volume.png", "Status and degraded-workspace volume, failed joint × mission time"),
+        ("atlas_lock_angle.png", "Chosen lock angle, failed joint × mission time"))
 
 
 def _table(header, rows) -> str:
@@ -17,49 +17,69 @@ def _table(header, rows) -> str:
     return f"<table><tr>{h}</tr>{b}</table>"
 
 
-def write_report(df, folder, info: dict, opts) -> Path:
-    """Write the figures and report.html into ``folder``; returns the page's path."""
-    from ..plots.atlas import plot_lock_angle, plot_status_volume
+def _per_joint(df, joints) -> list:
+    rows = []
+    for j in joints:
+        d = df[df["failed_joint"] == j]
+        vc = d["status"].value_counts()
+        a = d["best_angle_deg"]
+        rows.append([j, *(int(vc.get(s, 0)) for s in ("done", "infeasible", "error")),
+                     f"{a.min():.1f} … {a.max():.1f}" if a.notna().any() else "–",
+                     f"{d['time_s'].mean():.2f}" if len(d) else "–"])
+    return rows
 
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
+
+_NUMBER = re.compile(r"[-+]?\d+(\.\d+)?([eE][-+]?\d+)?")
+
+
+def _reasons(df) -> list:
+    """Why rows are not done: their messages with every number replaced by #, counted."""
+    bad = df[df["status"] != "done"]
+    key = bad["message"].map(lambda m: _NUMBER.sub("#", m)[:200])
+    return [[int(n), k] for k, n in key.value_counts().head(12).items()]
+
+
+def write_report(df, folder, info: dict, opts, figures: str = "both") -> list:
+    """Write the report into ``folder`` (figures: html, png, both or none, as for ``treat``).
+    Returns the files written."""
+    from ..plots.atlas import plot_lock_angle, plot_status_volume
+    from ..report import check_mode
+    from ..report.files import ReportFiles
+    from ..report.interactive import Interactive
+    from ..report.page import CSS, LOADER, _plot
+
+    mode = check_mode(figures)
+    files = ReportFiles(folder)
     title = f"{info['robot']}, {Path(opts.mission).name}"
-    if len(df):
-        plot_status_volume(df, folder / FIGURES[0][0], title)
-        plot_lock_angle(df, folder / FIGURES[1][0], title)
-    parts = [f"<h1>Fault-tolerance atlas: {html.escape(title)}</h1>",
+    pngs = []
+    if mode in ("png", "both") and len(df):
+        for (name, cap), plot in zip(PNGS, (plot_status_volume, plot_lock_angle)):
+            plot(df, files._target(name), title)
+            files.record(name)
+            pngs.append((name, cap))
+    figs = []
+    if mode in ("html", "both"):
+        from ..plots.interactive.atlas import atlas_figures
+
+        figs = [Interactive("atlas", k, c, s) for k, c, s in atlas_figures(df, info["tasks"], title)]
+    parts = [f"<h1>Fault-tolerance atlas — {html.escape(title)}</h1>",
              f"<p>{len(df)} rows: {len(set(df['t_s']))} states × {len(info['joints'])} failed joints; "
              f"computed {info['computed']} ({info['skipped']} already written) on {info['workers']} "
              f"workers in {info['wall_s']:.1f} s. Table: <code>{html.escape(str(info['out']))}</code></p>"]
-    rows = []
-    for j in info["joints"]:
-        d = df[df["failed_joint"] == j]
-        vc = d["status"].value_counts()
-        rows.append([j, *(int(vc.get(s, 0)) for s in ("done", "infeasible", "error")),
-                     f"{d['best_angle_deg'].min():.1f} … {d['best_angle_deg'].max():.1f}" if d["best_angle_deg"].notna().any() else "–",
-                     f"{d['time_s'].mean():.2f}" if len(d) else "–"])
     parts.append("<h2>Per failed joint</h2>" + _table(
-        ["joint", "done", "infeasible", "error", "lock angle range (deg)", "mean time per row (s)"], rows))
-    bad = df[df["status"] != "done"]
-    if len(bad):
-        # Messages carry numbers of their state; group by the text before the first number.
-        import re
-
-        key = bad["message"].map(lambda m: re.split(r"[-+]?\d", m, maxsplit=1)[0].strip() or m)
-        top = key.value_counts().head(12)
+        ["joint", "done", "infeasible", "error", "lock angle range (deg)", "mean time per row (s)"],
+        _per_joint(df, info["joints"])))
+    if (df["status"] != "done").any():
         parts.append("<h2>Why rows are not done</h2>" + _table(
-            ["rows", "reason (first example's text up to its first number)"], [[int(n), k] for k, n in top.items()]))
-    for f, cap in FIGURES:
-        if (folder / f).exists():
-            parts.append(f"<figure><img src='{html.escape(f)}' alt='{html.escape(cap)}'>"
-                         f"<figcaption>{html.escape(cap)}</figcaption></figure>")
+            ["rows", "reason (numbers shown as #)"], _reasons(df)))
+    parts.append("<h2>Heat maps</h2>" + "".join(_plot(f) for f in figs))
+    parts.append("".join(f"<figure><img src='{html.escape(n)}' alt='{html.escape(c)}'>"
+                         f"<figcaption>{html.escape(c)}</figcaption></figure>" for n, c in pngs))
     parts.append("<h2>Options</h2>" + _table(["option", "value"], [[k, v] for k, v in opts.row_options().items()]))
-    css = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}"
-           "table{border-collapse:collapse;margin:.5em 0}th,td{border:1px solid #ccc;padding:3px 8px;text-align:left}"
-           "th{background:#f4f4f4;font-weight:normal;color:#555}img{max-width:100%;border:1px solid #ddd}"
-           "figure{margin:1.5em 0}figcaption{color:#555;font-size:90%}")
-    page = (f"<!doctype html><html><head><meta charset='utf-8'><title>freeswing atlas</title>"
-            f"<style>{css}</style></head><body>{''.join(parts)}</body></html>\n")
-    path = folder / "report.html"
-    atomic_write(path, lambda tmp: Path(tmp).write_text(page, encoding="utf-8"))
-    return path
+    scripts = ""
+    if figs:
+        scripts = f"<script src='{html.escape(files.plotly_js())}' charset='utf-8'></script><script>{LOADER}</script>"
+    page = (f"<!doctype html><html lang='en'><head><meta charset='utf-8'><title>freeswing atlas — "
+            f"{html.escape(title)}</title><style>{CSS}</style></head><body>{''.join(parts)}{scripts}</body></html>\n")
+    files.text("report.html", page)
+    return files.written

@@ -42,7 +42,7 @@ def _joint_list(robot, joints) -> list:
         if k in out:
             raise ValueError(f"joints: J{k} is given twice")
         out.append(k)
-    return out
+    return sorted(out)
 
 
 def make_jobs(robot, mission, joints, opts, done_keys=()) -> list:
@@ -166,16 +166,23 @@ class _Writer:
         self.flush_rows, self.flush_s = max(1, int(flush_rows)), float(flush_s)
         self.buffer: list = []
         self.last = time.perf_counter()
-        if bar:
-            bar("rows", stats["skipped"] / total if total else 1.0)
+        self._show()
+
+    def _show(self) -> None:
+        done = self.stats["skipped"] + self.stats["computed"]
+        if not self.bar:
+            return
+        if hasattr(self.bar, "update"):  # freeswing.progress.Progress: rows done / total
+            self.bar.update(done, self.total, stage="rows")
+        else:
+            self.bar("rows", done / self.total if self.total else 1.0)
 
     def take(self, row) -> None:
         self.buffer.append(row)
         self.stats["computed"] += 1
         if len(self.buffer) >= self.flush_rows or time.perf_counter() - self.last >= self.flush_s:
             self.flush()
-        if self.bar:
-            self.bar("rows", (self.stats["skipped"] + self.stats["computed"]) / self.total)
+        self._show()
 
     def flush(self) -> None:
         if self.buffer:
@@ -233,7 +240,7 @@ def _run_dask(jobs, common, writer, stats, scheduler, workers, run_id) -> None:
 
 def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, seed=None,
           tasks=None, out=None, scheduler=None, workers=None, threads=None, progress=None,
-          retry_errors=False, flush_rows=100, flush_s=30.0, report=None, **options):
+          retry_errors=False, flush_rows=100, flush_s=30.0, report=None, figures="both", **options):
     """The fault-tolerance atlas of a mission: for every state of ``mission`` and every failed
     joint of ``joints`` (default all), the lock-angle study, the adjustment and the tasks.
     Returns a pandas DataFrame, one row per (t_s, failed_joint), time-major.
@@ -253,7 +260,8 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
     progress: None = a bar on a terminal, False = silent, or callable(stage, fraction).
     retry_errors: recompute rows written with status error.
     flush_rows, flush_s: write a partition every so many rows or seconds.
-    report: a folder for the heat maps and report.html (None = none).
+    report: a folder for the heat maps and report.html (None = none); figures: html (the maps
+        interactive in the page), png, both (default) or none (the page with the numbers only).
     Other keyword arguments: any field of AtlasOptions (step_deg, seeds, cell, thresholds,
     controller, map_mode, u_min, ...).
     """
@@ -319,7 +327,7 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
     if report:
         from .report import write_report
 
-        write_report(df, report, df.attrs["atlas"], opts)
+        write_report(df, report, df.attrs["atlas"], opts, figures)
     if tmp is not None:
         tmp.cleanup()
     return df

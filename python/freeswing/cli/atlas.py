@@ -18,6 +18,8 @@ HELP = "fault-tolerance atlas of a whole mission (Dask, Parquet)"
 
 
 def add_arguments(p) -> None:
+    from ..report import FIGURE_MODES
+
     p.add_argument("config", nargs="?", default=None, help="atlas YAML file (optional)")
     p.add_argument("--robot", default=None, help="robot file (.yaml DH or .urdf) or a packaged robot's name")
     p.add_argument("--mission", default=None, help="mission CSV: t_s, J1_deg … Jn_deg [, J1_rate_deg_s …]")
@@ -37,7 +39,10 @@ def add_arguments(p) -> None:
                    help="freeswing threads per task (default: the host's cores / its concurrent tasks)")
     p.add_argument("--retry-errors", action="store_true", help="recompute rows written with status error")
     p.add_argument("--report", default=None, help="folder for the heat maps and report.html")
-    p.add_argument("--no-report", action="store_true", help="write no figures")
+    p.add_argument("--figures", choices=FIGURE_MODES, default="both",
+                   help="html: heat maps interactive in report.html; png: matplotlib images; both "
+                        "(default); none: the page with the numbers only")
+    p.add_argument("--no-report", action="store_true", help="write no report folder at all")
 
 
 def default_report(out) -> Path:
@@ -60,7 +65,7 @@ def run(args) -> int:
     bar = Progress("atlas")
     try:
         df = atlas(opts, scheduler=args.scheduler, workers=args.workers, threads=args.threads,
-                   retry_errors=args.retry_errors, progress=bar, report=report)
+                   retry_errors=args.retry_errors, progress=bar, report=report, figures=args.figures)
     except KeyboardInterrupt:
         bar.close()
         print(f"freeswing atlas: interrupted; the rows done so far are in {opts.out} (rerun to resume)",

@@ -12,7 +12,7 @@ STATUS = ("done", "infeasible", "error")
 STATUS_COLOURS = ("#4caf50", "#ff9800", "#d32f2f")
 
 
-def _grid(df, value):
+def grid(df, value):
     """(times, joint names, (joints, times) array of ``value`` per cell, NaN where no row)."""
     times = np.unique(df["t_s"].to_numpy(float))
     joints = sorted(set(df["failed_joint"]), key=lambda s: int(df.loc[df["failed_joint"] == s, "joint"].iloc[0]))
@@ -70,8 +70,8 @@ def plot_status_volume(df, path, title: str = "") -> None:
     from matplotlib.colors import ListedColormap
     from matplotlib.figure import Figure
 
-    times, joints, S = _grid(df, lambda d: [STATUS.index(s) if s in STATUS else np.nan for s in d["status"]])
-    _, _, V = _grid(df, "volume_m3")
+    times, joints, S = grid(df, lambda d: [STATUS.index(s) if s in STATUS else np.nan for s in d["status"]])
+    _, _, V = grid(df, "volume_m3")
     fig = Figure(figsize=(_width(times), 1.6 + 0.7 * len(joints)), layout="constrained")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     m1 = _mesh(ax1, times, S, cmap=ListedColormap(STATUS_COLOURS), vmin=-0.5, vmax=2.5,
@@ -97,8 +97,8 @@ def plot_status_volume(df, path, title: str = "") -> None:
 def plot_lock_angle(df, path, title: str = "") -> None:
     from matplotlib.figure import Figure
 
-    times, joints, A = _grid(df, "best_angle_deg")
-    _, _, F = _grid(df, lambda d: d["adjust_feasible"].astype("boolean").astype("Float64")
+    times, joints, A = grid(df, "best_angle_deg")
+    _, _, F = grid(df, lambda d: d["adjust_feasible"].astype("boolean").astype("Float64")
                     .to_numpy(float, na_value=np.nan))
     fig = Figure(figsize=(_width(times), 1.4 + 0.4 * len(joints)), layout="constrained")
     ax = fig.subplots()
