@@ -49,7 +49,10 @@ def print_summary(s: dict, out) -> None:
               f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg); EE back within {ad['ee_position_error_m']:.2e} m")
     mp = s.get("map")
     if mp:
-        print(f"  map          {mp['mode']}: {mp['reachable_cells']} of {mp['cells']} cells reachable")
+        col = f", {mp['collision_cells']} emptied by collisions" if mp.get("collision_cells") else ""
+        print(f"  map          {mp['mode']}: {mp['reachable_cells']} of {mp['cells']} cells reachable{col}")
+    for w in (s.get("collision") or {}).get("warnings", []):
+        print(f"  collision    warning: {w}")
     for t in s["tasks"]:
         p = t["path"]
         msg = (f"{p['length_m']:.2f} m, {len(p['waypoints'])} waypoints, IKPI >= {p['min_ikpi']:.2f}"
