@@ -25,6 +25,7 @@ find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # sha256 of a run's files (output_run.cpp)
 find_package(ompl QUIET)
 
 if(TARGET yaml-cpp::yaml-cpp)
@@ -41,7 +42,7 @@ target_include_directories(freeswing_core PUBLIC
 target_include_directories(freeswing_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 find_library(OROCOS_KDL_LIB NAMES orocos-kdl HINTS ${orocos_kdl_LIBRARY_DIRS})
 target_link_libraries(freeswing_core PUBLIC Eigen3::Eigen ${OROCOS_KDL_LIB} ${urdfdom_LIBRARIES}
-  ${FREESWING_YAML} OpenMP::OpenMP_CXX)
+  ${FREESWING_YAML} OpenMP::OpenMP_CXX OpenSSL::Crypto)
 if(ompl_FOUND OR OMPL_FOUND)
   target_include_directories(freeswing_core PUBLIC ${OMPL_INCLUDE_DIRS})
   target_link_libraries(freeswing_core PUBLIC ${OMPL_LIBRARIES})
@@ -50,6 +51,9 @@ endif()
 target_compile_options(freeswing_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_compile_definitions(freeswing_core PUBLIC
   FREESWING_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# The version goes into each run's manifest (one file, so a version bump rebuilds only it).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/core/output_run.cpp PROPERTIES
+  COMPILE_DEFINITIONS FREESWING_VERSION="${PROJECT_VERSION}")
 
 if(FREESWING_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)

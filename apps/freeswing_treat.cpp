@@ -1,17 +1,22 @@
 // freeswing-treat SCENARIO --out DIR — the whole failure treatment without Python (figures
 // aside): the same pipeline as `freeswing treat`, deterministic for the scenario's seed.
 //
-// Writes DIR/summary.json and DIR/*.csv (each whole or not at all) and prints one status line
-// on stdout: a JSON object with "status", "exit_code" and the key numbers.
-// Exit codes: 0 done, 2 bad input (the message names the file and field), 3 infeasible (no lock
-// angle, no path), 1 internal error.
+// Writes DIR/summary.json, DIR/*.csv and DIR/manifest.json as one unit (OutputRun: staged beside
+// DIR and swapped into place, so DIR holds the previous complete run or this one) and prints one
+// status line on stdout: a JSON object with "status", "exit_code" and the key numbers.
+// Exit codes: 0 done, 2 bad input (the message names the file and field; found before any work),
+// 3 infeasible (no lock angle, no path), 1 internal error.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/json_writer.hpp"
+#include "freeswing/core/output_run.hpp"
 #include "freeswing/pipeline/treatment_report.hpp"
 
 using namespace freeswing;
@@ -20,7 +25,7 @@ namespace {
 
 int usage(const char* msg) {
   if (msg) std::fprintf(stderr, "freeswing-treat: error: %s\n", msg);
-  std::fprintf(stderr, "usage: freeswing-treat SCENARIO.yaml --out DIR [--quiet]\n");
+  std::fprintf(stderr, "usage: freeswing-treat SCENARIO.yaml --out DIR [--memory-cap-mb MB] [--quiet]\n");
   return 2;
 }
 
@@ -45,11 +50,18 @@ void status_line(const std::string& status, int code, const std::string& message
 int main(int argc, char** argv) {
   std::string scenario_path, out_dir;
   bool quiet = false;
+  double memory_cap_mb = 0;  // 0: the default budget
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--out") {
       if (++i >= argc) return usage("--out needs a folder");
       out_dir = argv[i];
+    } else if (a == "--memory-cap-mb") {
+      if (++i >= argc) return usage("--memory-cap-mb needs a number of MiB");
+      char* end = nullptr;
+      memory_cap_mb = std::strtod(argv[i], &end);
+      if (!end || *end || !(memory_cap_mb > 0) || !std::isfinite(memory_cap_mb))
+        return usage("--memory-cap-mb: expected a positive number of MiB");
     } else if (a == "--quiet") {
       quiet = true;
     } else if (a == "-h" || a == "--help") {
@@ -67,20 +79,22 @@ int main(int argc, char** argv) {
   if (out_dir.empty()) return usage("--out DIR is required");
   try {
     const Scenario s = load_scenario(scenario_path, FREESWING_DATA_DIR);
-    std::filesystem::create_directories(out_dir);
     TreatmentOptions opt;
+    if (memory_cap_mb > 0) opt.memory_budget_bytes = caps::memory_budget(memory_cap_mb * (1 << 20), "--memory-cap-mb");
+    OutputRun run(out_dir, "freeswing-treat");  // refuses a file or a foreign folder before any work
+    run.set_scenario(scenario_path);
     if (!quiet)
       opt.progress = [last = std::string()](const char* stage, double) mutable {
         if (stage != last) std::fprintf(stderr, "freeswing-treat: %s\n", stage), last = stage;
       };
     const TreatmentResult r = treat(s, opt);
     const Robot robot = Robot::from_file(s.robot_path);
-    bool ok = write_file_atomic((std::filesystem::path(out_dir) / "summary.json").string(),
-                                treatment_summary_json(s, r) + "\n");
-    for (const auto& f : treatment_series_csv(robot, r))
-      ok = ok && write_file_atomic((std::filesystem::path(out_dir) / f.name).string(), f.text);
-    if (!ok) {
-      status_line("error", 1, "cannot write to " + out_dir, &r);
+    try {
+      run.write("summary.json", treatment_summary_json(s, r) + "\n");
+      for (const auto& f : treatment_series_csv(robot, r)) run.write(f.name, f.text);
+      run.commit();
+    } catch (const std::exception& e) {
+      status_line("error", 1, std::string("cannot write the run to ") + out_dir + ": " + e.what(), &r);
       return 1;
     }
     status_line(r.status == 0 ? "done" : "infeasible", r.status, r.message, &r);
@@ -90,8 +104,12 @@ int main(int argc, char** argv) {
     status_line("bad-input", 2, e.what(), nullptr);
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "freeswing-treat: internal error: %s\n", e.what());
+    std::fprintf(stderr, "freeswing-treat: internal error: %s\n", escape_invalid_utf8(e.what()).c_str());
     status_line("error", 1, e.what(), nullptr);
+    return 1;
+  } catch (...) {
+    std::fprintf(stderr, "freeswing-treat: internal error\n");
+    status_line("error", 1, "internal error", nullptr);
     return 1;
   }
 }

@@ -2,7 +2,9 @@
 # Installs everything freeswing needs on a fresh Debian 12/13 machine (as root), builds it, then
 #   setup.sh demo   runs the main job on the built-in reference scenario (./freeswing-demo)
 #   setup.sh test   runs the default (fast) test tier (GoogleTest under ctest, then pytest)
-#   setup.sh test-slow  runs the slow tier (full packaged scenarios); .ci/run runs both
+#   setup.sh test-slow  runs the slow tier (full packaged scenarios)
+#   setup.sh test-sanitize  the C++ default tier under AddressSanitizer + UBSan (tools/sanitize.sh)
+# .ci/run runs test, test-slow and test-sanitize.
 #   setup.sh        only installs
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,7 +38,7 @@ export PATH="$BIN:$PATH"
 
 echo "== pip: build tools and Python dependencies"
 $PY -m pip install -q --disable-pip-version-check "scikit-build-core>=0.8" "pybind11>=2.11" \
-  "cmake>=3.18" ninja numpy matplotlib scipy PyYAML pytest
+  "cmake>=3.18" ninja numpy matplotlib scipy PyYAML pytest vtk
 echo "== build and install freeswing (C++ core, apps, tests, Python module)"
 $PY -m pip install -q --disable-pip-version-check --no-build-isolation \
   -Cbuild-dir=build/pip -Ccmake.define.FREESWING_BUILD_TESTS=ON .
@@ -55,6 +57,9 @@ case "$what" in
     ctest --test-dir build/pip --output-on-failure -L slow
     echo "== pytest (Python, slow tier)"
     $PY -m pytest -q -p no:cacheprovider -m slow tests/python ;;
+  test-sanitize)
+    echo "== ctest (C++, AddressSanitizer + UndefinedBehaviorSanitizer)"
+    bash tools/sanitize.sh ;;
   install) ;;
-  *) echo "usage: tools/setup.sh [demo|test|test-slow]" >&2; exit 2 ;;
+  *) echo "usage: tools/setup.sh [demo|test|test-slow|test-sanitize]" >&2; exit 2 ;;
 esac

@@ -20,6 +20,24 @@ using DArray = pyb::array_t<double, pyb::array::c_style | pyb::array::forcecast>
 
 // Converts any array-like to a C-contiguous float64 array, or throws InputError naming arg.
 inline DArray as_darray(const pyb::handle& obj, const std::string& arg) {
+  // forcecast would drop an imaginary part silently: complex input is refused, as is None.
+  if (obj.is_none()) throw InputError(arg + ": expected a numeric array, got None");
+  if (PyComplex_Check(obj.ptr())) throw InputError(arg + ": complex numbers are not accepted");
+  if (pyb::isinstance<pyb::array>(obj)) {
+    const char kind = pyb::reinterpret_borrow<pyb::array>(obj).dtype().kind();
+    if (kind == 'c') throw InputError(arg + ": complex arrays are not accepted (real numbers expected)");
+    if (kind == 'O' || kind == 'U' || kind == 'S' || kind == 'V')
+      throw InputError(arg + ": expected a numeric array");
+  } else if (pyb::isinstance<pyb::sequence>(obj) && !pyb::isinstance<pyb::str>(obj)) {
+    // A nested list: let numpy decide its dtype first, so complex entries are seen.
+    pyb::object arr;
+    try {
+      arr = pyb::module_::import("numpy").attr("asarray")(obj);
+    } catch (const pyb::error_already_set&) {  // ragged or not numbers
+      throw InputError(arg + ": expected a numeric array");
+    }
+    return as_darray(arr, arg);
+  }
   DArray a = DArray::ensure(obj);  // null (error cleared) when not convertible
   if (!a) throw InputError(arg + ": expected a numeric array");
   return a;

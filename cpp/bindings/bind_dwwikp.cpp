@@ -6,6 +6,7 @@
 #include "arrays.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "bindings.hpp"
+#include "freeswing/core/caps.hpp"
 
 namespace freeswing::py {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
@@ -121,7 +122,7 @@ void bind_dwwikp(pybind11::module_& m) {
         o.kappa_scale = parse_scale(kappa_scale);
         o.char_length = characteristic_length;
         require(std::isfinite(memory_cap_mb) && memory_cap_mb > 0, "memory_cap_mb: must be > 0");
-        o.memory_cap_bytes = memory_cap_mb * (1 << 20);
+        o.memory_cap_bytes = caps::memory_budget(memory_cap_mb * (1 << 20), "memory_cap_mb");
         if (!box.is_none()) {
           auto b = pyb::cast<std::vector<double>>(box);
           require(b.size() == 6, "box: expected [xmin, ymin, zmin, xmax, ymax, zmax] (m)");

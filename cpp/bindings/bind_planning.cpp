@@ -7,6 +7,7 @@
 #include "freeswing/planning/planner.hpp"
 #include "freeswing/planning/voxel_traversal.hpp"
 #include "bindings.hpp"
+#include "freeswing/core/caps.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -74,7 +75,7 @@ void bind_planning(pybind11::module_& m) {
         q.reduce = reduce;
         q.seed = seed;
         q.time_limit = time_limit;
-        q.memory_cap = memory_cap;
+        q.memory_cap = caps::memory_budget(memory_cap, "memory_cap");
         PlanResult res;
         {
           pyb::gil_scoped_release nogil;

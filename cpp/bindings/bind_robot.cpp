@@ -17,9 +17,29 @@ JointMask locked_mask(const Robot& r, const pyb::handle& obj, const std::string&
   if (obj.is_none()) return 0;
   auto one = [&](const pyb::handle& h) -> int {
     if (pyb::isinstance<pyb::bool_>(h)) throw InputError(arg + ": expected a joint number or name");
-    if (pyb::isinstance<pyb::int_>(h)) return r.joint_index(h.cast<int>(), arg);
+    if (pyb::isinstance<pyb::int_>(h)) {
+      long long v = 0;
+      try {
+        v = h.cast<long long>();
+      } catch (const std::exception&) {  // beyond 64 bits
+        throw InputError(arg + ": joint number out of range 1.." + std::to_string(r.n()));
+      }
+      require(v >= 1 && v <= r.n(), arg + ": joint number " + std::to_string(v) + " is out of range 1.." +
+                                        std::to_string(r.n()) + " (J1..J" + std::to_string(r.n()) + ")");
+      return r.joint_index(static_cast<int>(v), arg);
+    }
     if (pyb::isinstance<pyb::str>(h)) return r.joint_index(h.cast<std::string>(), arg);
-    if (pyb::hasattr(h, "__index__")) return r.joint_index(h.attr("__index__")().cast<int>(), arg);
+    if (pyb::hasattr(h, "__index__")) {
+      long long v = 0;
+      try {
+        v = h.attr("__index__")().cast<long long>();
+      } catch (const std::exception&) {  // e.g. a numpy array of several numbers
+        throw InputError(arg + ": expected one joint number (1-based) or a name like 'J2'");
+      }
+      require(v >= 1 && v <= r.n(), arg + ": joint number " + std::to_string(v) + " is out of range 1.." +
+                                        std::to_string(r.n()));
+      return r.joint_index(static_cast<int>(v), arg);
+    }
     throw InputError(arg + ": expected a joint number (1-based) or a name like 'J2'");
   };
   if (pyb::isinstance<pyb::list>(obj) || pyb::isinstance<pyb::tuple>(obj)) {
@@ -95,9 +115,7 @@ void bind_robot(pybind11::module_& m) {
                                return v;
                              })
       .def("joint_index",
-           [](const Robot& r, const pyb::object& j) {
-             return __builtin_ctz(locked_mask(r, j, "joint"));
-           },
+           [](const Robot& r, const pyb::object& j) { return one_joint(r, j, "joint"); },
            pyb::arg("joint"), "0-based index of a joint given as 1-based number or name.")
       .def(
           "fk",

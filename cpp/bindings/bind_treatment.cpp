@@ -16,10 +16,21 @@ using namespace freeswing::py;
 
 void bind_treatment(pybind11::module_& m) {
   m.def(
+      "check_scenario",
+      [](const std::string& scenario_path, const std::string& data_dir) {
+        check_scenario(load_scenario(scenario_path, data_dir));
+      },
+      pyb::arg("scenario"), pyb::arg("data_dir") = "",
+      "Read a scenario and make every check the treatment makes before its work (robot file, "
+      "joint, configuration, caps, map size, dynamics model); raises InputError naming the file "
+      "and the field.");
+  m.def(
       "treat",
-      [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress) {
+      [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress,
+         double memory_budget_bytes) {
         const Scenario s = load_scenario(scenario_path, data_dir);
         TreatmentOptions o;
+        if (memory_budget_bytes > 0) o.memory_budget_bytes = memory_budget_bytes;
         if (!progress.is_none())
           o.progress = [progress](const char* st, double f) {
             pyb::gil_scoped_acquire gil;
@@ -59,6 +70,7 @@ void bind_treatment(pybind11::module_& m) {
         return d;
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
+      pyb::arg("memory_budget_bytes") = 0.0,
       "Run the whole failure treatment of a scenario file. Returns the summary JSON text, the CSV "
       "series, the lock-angle study and the map layers (for figures).");
 }

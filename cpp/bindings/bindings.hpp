@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 
 void bind_robot(pybind11::module_& m);
+void bind_output(pybind11::module_& m);
 void bind_grid(pybind11::module_& m);
 void bind_workspace(pybind11::module_& m);
 void bind_trajectory(pybind11::module_& m);

@@ -4,6 +4,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "freeswing C++ core";
   // Explicit order: each part may use the types bound by the parts before it.
   bind_robot(m);
+  bind_output(m);
   bind_grid(m);
   bind_workspace(m);
   bind_trajectory(m);

@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 
+from .arguments import check_samples, check_seed
 from . import _core
 from .voxelmap import VoxelMap
 
@@ -153,6 +154,8 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         cb = shown if shown.on else None
     else:
         cb = progress or None
+    samples = check_samples(samples, "samples", "map_samples", lo=0)
+    seed = check_seed(seed)
     try:
         d = _core.build_dwwikp(robot, failed_joint, float(locked_angle), attitude, mode,
                                int(samples), int(seed), float(cell),

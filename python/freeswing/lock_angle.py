@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
+from .arguments import check_samples, check_seed
 
 
 @dataclass
@@ -74,6 +75,10 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, ra
         pose = robot.fk(q_fail)
     if len(tuple(thresholds)) != 3:
         raise ValueError("thresholds: expected (w_min, kappa_max, s_min)")
+    samples = check_samples(samples, "samples", "lock_samples")
+    seeds = check_samples(seeds, "seeds", "lock_seeds")
+    seed = check_seed(seed)
+    max_samples = check_samples(max_samples, "max_samples", "lock_samples")
     rng = None if range_deg is None else tuple(np.radians(np.asarray(range_deg, float)))
     raw = _core.lock_angle_study(
         robot, failed_joint, np.asarray(pose, float), q_fail, step=float(np.radians(step_deg)),

@@ -21,51 +21,48 @@ def _csv(text: str) -> dict:
     return {k: np.atleast_1d(arr[k]) for k in arr.dtype.names}
 
 
-def treat(scenario, out_dir, progress=None, figures: bool = True) -> dict:
-    """Run the scenario and write everything into ``out_dir``. Returns the summary dict (the
-    same numbers the compiled app writes), with the written files listed under ``files``."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
-    res = _core.treat(str(scenario), str(data_dir()), progress)
-    summary = json.loads(res["summary_json"])
-    t_pipeline = time.perf_counter() - t0
-    files = []
+def treat(scenario, out_dir, progress=None, figures: bool = True, memory_cap_mb: float | None = None) -> dict:
+    """Run the scenario and write everything into ``out_dir`` as one unit (an OutputRun: built in
+    a staging folder beside it, with manifest.json, then swapped into place; a failure or a kill
+    leaves the previous run there). Returns the summary dict (the same numbers the compiled app
+    writes), with the written files listed under ``files``. ``memory_cap_mb``: the run's memory
+    budget (default 2 GiB or half the physical memory; refused above the physical memory)."""
+    budget = 0.0 if memory_cap_mb is None else _core.memory_budget(float(memory_cap_mb) * 2**20, "memory_cap_mb")
+    run = _core.OutputRun(str(out_dir), "freeswing treat")  # refuses a file or a foreign folder first
+    with run:
+        out = Path(run.staging)
+        t0 = time.perf_counter()
+        res = _core.treat(str(scenario), str(data_dir()), progress, budget)
+        summary = json.loads(res["summary_json"])
+        t_pipeline = time.perf_counter() - t0
 
-    def write_text(name, text):
-        atomic_write(out / name, lambda tmp: Path(tmp).write_text(text))
-        files.append(name)
+        for name, text in res["csv"].items():
+            run.write(name, text)
+        vmap = None
+        if "map" in res:
+            m = res["map"]
+            vmap = VoxelMap(origin=m["origin"], cell=m["cell"],
+                            layers={k: m[k] for k in ("ikpi", "count", "manipulability", "condition_number",
+                                                      "min_singular_value") + tuple(
+                                                          k for k in m if k.startswith("branch_q"))},
+                            meta={"robot": summary["robot"], "failed_joint": summary["failed_joint"],
+                                  **{k: v for k, v in summary["map"].items() if k not in ("origin", "cell", "shape")}})
+            vmap.save(out / "map.npz")
+            vmap.save(out / "map.vti")
+            vmap.save_meta(out / "map.json")
+        figs = []
+        t1 = time.perf_counter()
+        if figures:
+            figs = _figures(out, summary, res, vmap)
+        summary["stage_times_s"]["figures"] = time.perf_counter() - t1
+        summary["stage_times_s"]["pipeline_python_call"] = t_pipeline
+        write_json(out / "summary.json", summary)
+        from .report import write_report
 
-    for name, text in res["csv"].items():
-        write_text(name, text)
-    vmap = None
-    if "map" in res:
-        m = res["map"]
-        vmap = VoxelMap(origin=m["origin"], cell=m["cell"],
-                        layers={k: m[k] for k in ("ikpi", "count", "manipulability", "condition_number",
-                                                  "min_singular_value") + tuple(
-                                                      k for k in m if k.startswith("branch_q"))},
-                        meta={"robot": summary["robot"], "failed_joint": summary["failed_joint"],
-                              **{k: v for k, v in summary["map"].items() if k not in ("origin", "cell", "shape")}})
-        vmap.save(out / "map.npz")
-        files.append("map.npz")
-        vmap.save(out / "map.vti")
-        vmap.save_meta(out / "map.json")
-        files += ["map.vti", "map.json"]
-    figs = []
-    t1 = time.perf_counter()
-    if figures:
-        figs = _figures(out, summary, res, vmap)
-    summary["stage_times_s"]["figures"] = time.perf_counter() - t1
-    summary["stage_times_s"]["pipeline_python_call"] = t_pipeline
-    files += [f for _, f in figs]
-    write_json(out / "summary.json", summary)
-    files.append("summary.json")
-    from .report import write_report
-
-    write_report(out, summary, figs)
-    files.append("report.html")
-    summary["files"] = files
+        write_report(out, summary, figs)
+        run.set_scenario(str(scenario))
+        manifest = run.commit()
+    summary["files"] = [f["name"] for f in manifest] + ["manifest.json"]
     return summary
 
 

@@ -1,7 +1,8 @@
 #pragma once
 // Opt-in heap-allocation counter for the whole test executable (alloc_counter.cpp replaces the
-// global operator new and malloc/calloc/realloc). Counting happens only inside a CountAllocs
-// scope, so the other tests linked into the same binary are not disturbed.
+// global operator new and malloc/calloc/realloc, or under AddressSanitizer counts through its
+// allocation hook). Counting happens only inside a CountAllocs scope, so the other tests linked
+// into the same binary are not disturbed.
 #include <atomic>
 
 namespace freeswing::test {

@@ -1,11 +1,13 @@
 #pragma once
 // Umbrella header: the whole public C++ API of freeswing, by paper stage.
 #include "freeswing/core/batch.hpp"
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/grid.hpp"
 #include "freeswing/core/indices.hpp"
 #include "freeswing/core/json_writer.hpp"
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/output_run.hpp"
 #include "freeswing/core/parallel.hpp"
 #include "freeswing/core/robot.hpp"
 #include "freeswing/core/sampling.hpp"

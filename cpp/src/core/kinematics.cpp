@@ -1,5 +1,7 @@
 #include "freeswing/core/kinematics.hpp"
 
+#include "freeswing/core/error.hpp"
+
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
@@ -107,6 +109,8 @@ Eigen::MatrixXd jacobian_kdl(const Robot& robot, const Eigen::VectorXd& q) {
 }
 
 Eigen::MatrixXd mass_matrix(const Robot& robot, const Eigen::VectorXd& q) {
+  require(robot.has_dynamics(), "robot '" + robot.name() + "': the file gives no link masses or "
+                                "inertias (kinematics only): no mass matrix");
   KDL::ChainDynParam dyn(robot.chain(), KDL::Vector::Zero());
   KDL::JntSpaceInertiaMatrix M(robot.n());
   dyn.JntToMass(to_jnt(q), M);

@@ -7,13 +7,16 @@
 #include <cmath>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "detail/kdl_convert.hpp"
+#include "freeswing/core/kinematics.hpp"
 
 namespace freeswing {
 
 namespace {
 bool finite_iso(const Eigen::Isometry3d& T) { return T.matrix().allFinite(); }
+bool short_iso(const Eigen::Isometry3d& T) { return T.translation().cwiseAbs().maxCoeff() <= caps::kLength; }
 }  // namespace
 
 Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isometry3d> after,
@@ -21,6 +24,9 @@ Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isomet
              std::vector<Joint> joints)
     : name_(std::move(name)), base_(base), after_(std::move(after)), body_(std::move(body)),
       links_(std::move(links)), joints_(std::move(joints)) {
+  // Names reach JSON and Python strings: bytes that are not UTF-8 are shown escaped.
+  name_ = escape_invalid_utf8(name_);
+  for (Joint& j : joints_) j.label = escape_invalid_utf8(j.label);
   const size_t n = joints_.size();
   require(n >= 1, "robot '" + name_ + "': the chain has no revolute joints");
   require(n <= kMaxJoints, "robot '" + name_ + "': " + std::to_string(n) +
@@ -28,9 +34,11 @@ Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isomet
   require(after_.size() == n && body_.size() == n && links_.size() == n,
           "robot '" + name_ + "': inconsistent joint/link counts");
   require(finite_iso(base_), "robot '" + name_ + "': base frame is not finite");
+  require(short_iso(base_), "robot '" + name_ + "': base frame: offset above the cap of 1e4 m");
   for (size_t i = 0; i < n; ++i) {
     const std::string who = "robot '" + name_ + "', joint " + joints_[i].name;
     require(finite_iso(after_[i]) && finite_iso(body_[i]), who + ": geometry is not finite");
+    require(short_iso(after_[i]) && short_iso(body_[i]), who + ": an offset is above the cap of 1e4 m");
     const Joint& j = joints_[i];
     require(std::isfinite(j.lower) && std::isfinite(j.upper), who + ": limits must be finite");
     require(j.lower < j.upper, who + ": lower limit must be below the upper limit");
@@ -41,6 +49,9 @@ Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isomet
     const LinkInertia& L = links_[i];
     require(std::isfinite(L.mass) && L.mass >= 0, who + ": link mass must be finite and >= 0");
     require(L.com.allFinite() && L.inertia.allFinite(), who + ": link com/inertia not finite");
+    require(L.mass <= caps::kMass && L.inertia.cwiseAbs().maxCoeff() <= caps::kMass,
+            who + ": link mass or inertia above the cap of 1e9 (kg, kg m^2)");
+    require(L.com.cwiseAbs().maxCoeff() <= caps::kLength, who + ": link com above the cap of 1e4 m");
     require((L.inertia - L.inertia.transpose()).cwiseAbs().maxCoeff() <=
                 1e-9 * (1.0 + L.inertia.cwiseAbs().maxCoeff()),
             who + ": link inertia must be symmetric");
@@ -52,6 +63,34 @@ Robot::Robot(std::string name, Eigen::Isometry3d base, std::vector<Eigen::Isomet
             who + ": link inertia violates the triangle inequality (not a physical body)");
   }
   build_chain();
+  check_dynamics();
+}
+
+// A robot that carries mass data must have a finite, positive-definite joint-space inertia (the
+// dynamics divide by it); checked at the middle of the limits. A kinematics-only file (no mass
+// or inertia anywhere) is accepted: mass_matrix() and the dynamics refuse it.
+void Robot::check_dynamics() {
+  has_dynamics_ = false;
+  for (const LinkInertia& L : links_)
+    if (L.mass > 0 || L.inertia.cwiseAbs().maxCoeff() > 0) has_dynamics_ = true;
+  const Eigen::VectorXd q = 0.5 * (lower() + upper());
+  const Eigen::Matrix4d T = fk_kdl(*this, q).matrix();
+  require(T.allFinite(), "robot '" + name_ + "': forward kinematics is not finite (lengths too large)");
+  if (!has_dynamics_) return;
+  const Eigen::MatrixXd M = freeswing::mass_matrix(*this, q);
+  require(M.allFinite(), "robot '" + name_ + "': the mass matrix is not finite (masses, inertias or "
+                         "lengths too large)");
+  // Positive definite, relative to its scale: every joint must move something with inertia.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (M + M.transpose()));
+  const double top = es.eigenvalues().cwiseAbs().maxCoeff();
+  if (!(es.eigenvalues().minCoeff() > 1e-12 * top && top > 0)) {
+    for (int i = n() - 1; i >= 0; --i)
+      require(M(i, i) > 1e-12 * top,
+              "robot '" + name_ + "', joint " + joints_[i].name +
+                  ": the links it moves have no mass or inertia about its axis (the mass matrix "
+                  "is singular)");
+    throw InputError("robot '" + name_ + "': the mass matrix is not positive definite (link inertias)");
+  }
 }
 
 void Robot::build_chain() {

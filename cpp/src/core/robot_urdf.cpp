@@ -5,10 +5,13 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
+#include "detail/input_file.hpp"
 #include "detail/kdl_convert.hpp"
 #include "freeswing/core/robot.hpp"
 #include "detail/transforms.hpp"
@@ -52,10 +55,50 @@ LinkInertia from_kdl(const KDL::RigidBodyInertia& rb) {
   return L;
 }
 
+// Size and element nesting depth, bounded before urdfdom sees the text: its XML parser recurses
+// per nesting level (deep documents overflow the stack) and takes time quadratic in the depth.
+void check_xml_bounds(const std::string& xml, const std::string& source) {
+  if (static_cast<double>(xml.size()) > caps::kUrdfBytes)
+    throw InputError(source + ": URDF of " + std::to_string(xml.size()) + " bytes, above the cap of " +
+                     std::to_string(static_cast<long long>(caps::kUrdfBytes)) + " bytes");
+  int depth = 0;
+  const size_t n = xml.size();
+  for (size_t i = 0; i < n; ++i) {
+    if (xml[i] != '<') continue;
+    auto skip_to = [&](const char* end) {
+      const size_t e = xml.find(end, i + 1);
+      i = e == std::string::npos ? n : e + std::strlen(end) - 1;
+    };
+    if (xml.compare(i, 4, "<!--") == 0) { skip_to("-->"); continue; }
+    if (xml.compare(i, 9, "<![CDATA[") == 0) { skip_to("]]>"); continue; }
+    if (i + 1 < n && (xml[i + 1] == '?' || xml[i + 1] == '!')) { skip_to(">"); continue; }
+    if (i + 1 < n && xml[i + 1] == '/') { --depth; skip_to(">"); continue; }
+    // An opening tag: find its end, outside quoted attribute values.
+    size_t j = i + 1;
+    char quote = 0;
+    for (; j < n; ++j) {
+      if (quote) { if (xml[j] == quote) quote = 0; }
+      else if (xml[j] == '"' || xml[j] == '\'') quote = xml[j];
+      else if (xml[j] == '>') break;
+    }
+    if (j >= n) break;  // unterminated: urdfdom reports it
+    if (xml[j - 1] != '/' && ++depth > caps::kUrdfDepth)
+      throw InputError(source + ": URDF elements nested more than " + std::to_string(caps::kUrdfDepth) +
+                       " deep (above the cap)");
+    i = j;
+  }
+}
+
 }  // namespace
 
 Robot Robot::from_urdf_string(const std::string& xml, const std::string& source) {
-  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  check_xml_bounds(xml, source);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    throw InputError(source + ": not a valid URDF (" + e.what() + ")");
+  }
   if (!model) throw InputError(source + ": not a valid URDF (urdfdom could not parse it)");
   urdf::LinkConstSharedPtr link = model->getRoot();
   if (!link) throw InputError(source + ": URDF has no root link");
@@ -128,15 +171,15 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source)
   if (joints.empty()) throw InputError(source + ": URDF has no revolute joints");
   close_body();
   after.back() = pending;  // tool frame = the leaf link's frame
-  return Robot(model->getName(), P0, after, body, links, joints);
+  try {
+    return Robot(model->getName(), P0, after, body, links, joints);
+  } catch (const InputError& e) {
+    throw InputError(source + ": " + e.what());
+  }
 }
 
 Robot Robot::from_urdf(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw InputError(path + ": cannot open robot file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return from_urdf_string(ss.str(), path);
+  return from_urdf_string(detail::read_input_file(path, "robot", caps::kUrdfBytes), path);
 }
 
 }  // namespace freeswing

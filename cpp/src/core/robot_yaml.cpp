@@ -14,9 +14,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
+#include "detail/input_file.hpp"
 #include "freeswing/core/robot.hpp"
 #include "detail/transforms.hpp"
 
@@ -45,6 +48,22 @@ double as_number(const YAML::Node& v, const Ctx& c, const std::string& field) {
   return x;
 }
 
+// A number of magnitude <= cap (caps.hpp: lengths, masses).
+double bounded(const YAML::Node& v, const Ctx& c, const std::string& field, double cap, const char* unit) {
+  const double x = as_number(v, c, field);
+  if (std::abs(x) > cap) {
+    char b[64];
+    std::snprintf(b, sizeof b, "magnitude above the cap of %g %s", cap, unit);
+    c.fail(field, b);
+  }
+  return x;
+}
+
+std::string as_string(const YAML::Node& v, const Ctx& c, const std::string& field) {
+  if (!v.IsScalar()) c.fail(field, "expected a string");
+  return v.Scalar();
+}
+
 std::vector<double> as_list(const YAML::Node& v, const Ctx& c, const std::string& field) {
   if (!v.IsSequence()) c.fail(field, "expected a list of numbers");
   std::vector<double> out;
@@ -53,9 +72,11 @@ std::vector<double> as_list(const YAML::Node& v, const Ctx& c, const std::string
   return out;
 }
 
-Eigen::Vector3d as_vec3(const YAML::Node& v, const Ctx& c, const std::string& field) {
+Eigen::Vector3d as_vec3(const YAML::Node& v, const Ctx& c, const std::string& field, double cap = 1e300) {
   auto l = as_list(v, c, field);
   if (l.size() != 3) c.fail(field, "expected 3 numbers, got " + std::to_string(l.size()));
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(l[i]) > cap) c.fail(field, "magnitude above the cap of " + std::to_string(int(cap)));
   return {l[0], l[1], l[2]};
 }
 
@@ -72,7 +93,8 @@ bool angle(const YAML::Node& m, const std::string& key, const Ctx& c, const std:
 void check_keys(const YAML::Node& m, const std::set<std::string>& allowed, const Ctx& c,
                 const std::string& where) {
   for (auto it = m.begin(); it != m.end(); ++it) {
-    const std::string k = it->first.as<std::string>();
+    if (!it->first.IsScalar()) c.fail(where.empty() ? "(top level)" : where, "a key must be a plain name");
+    const std::string k = it->first.Scalar();
     if (!allowed.count(k)) c.fail(where + k, "unknown field");
   }
 }
@@ -81,7 +103,7 @@ Eigen::Isometry3d frame(const YAML::Node& m, const Ctx& c, const std::string& wh
   if (!m.IsMap()) c.fail(where, "expected a map with xyz and rpy/rpy_deg");
   check_keys(m, {"xyz", "rpy", "rpy_deg", "rotation"}, c, where + ".");
   Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), r = Eigen::Vector3d::Zero();
-  if (m["xyz"]) xyz = as_vec3(m["xyz"], c, where + ".xyz");
+  if (m["xyz"]) xyz = as_vec3(m["xyz"], c, where + ".xyz", caps::kLength);
   if (m["rpy"] && m["rpy_deg"]) c.fail(where + ".rpy", "give either 'rpy' or 'rpy_deg'");
   if (m["rpy"]) r = as_vec3(m["rpy"], c, where + ".rpy");
   if (m["rpy_deg"]) r = as_vec3(m["rpy_deg"], c, where + ".rpy_deg") * kDeg;
@@ -112,9 +134,12 @@ Eigen::Matrix3d inertia(const YAML::Node& v, const Ctx& c, const std::string& fi
       if (row.size() != 3) c.fail(field, "a 3x3 inertia needs 3 rows of 3 numbers");
       for (int k = 0; k < 3; ++k) I(r, k) = row[k];
     }
+    if (I.cwiseAbs().maxCoeff() > caps::kMass) c.fail(field, "magnitude above the cap of 1e9 kg m^2");
     return I;
   }
   auto l = as_list(v, c, field);
+  for (double x : l)
+    if (std::abs(x) > caps::kMass) c.fail(field, "magnitude above the cap of 1e9 kg m^2");
   if (l.size() == 3) {
     I.diagonal() << l[0], l[1], l[2];
   } else if (l.size() == 6) {
@@ -127,21 +152,28 @@ Eigen::Matrix3d inertia(const YAML::Node& v, const Ctx& c, const std::string& fi
 
 }  // namespace
 
+namespace {
+Robot read_yaml(const std::string& path);
+}  // namespace
+
 Robot Robot::from_yaml(const std::string& path) {
-  Ctx c{path};
-  YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot open robot file");
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ": not valid YAML: " + e.what());
+    return read_yaml(path);
+  } catch (const YAML::Exception& e) {  // a conversion the field checks did not foresee
+    throw InputError(path + ": " + e.what());
   }
+}
+
+namespace {
+
+Robot read_yaml(const std::string& path) {
+  Ctx c{path};
+  const YAML::Node root = detail::load_yaml_file(path, "robot");
   if (!root.IsMap()) throw InputError(path + ": expected a YAML map at the top level");
   check_keys(root, {"name", "convention", "base", "tool", "joints", "description", "source"}, c,
              "");
-  const std::string name = root["name"] ? root["name"].as<std::string>() : "robot";
-  std::string conv = root["convention"] ? root["convention"].as<std::string>() : "standard";
+  const std::string name = root["name"] ? as_string(root["name"], c, "name") : "robot";
+  std::string conv = root["convention"] ? as_string(root["convention"], c, "convention") : "standard";
   if (conv != "standard" && conv != "modified")
     c.fail("convention", "must be 'standard' or 'modified', got '" + conv + "'");
   Eigen::Isometry3d base = root["base"] ? frame(root["base"], c, "base")
@@ -166,12 +198,12 @@ Robot Robot::from_yaml(const std::string& path) {
                 "max_acceleration_deg_s2", "max_torque_nm", "mass", "com", "inertia"},
                c, w);
     joints[i].name = "J" + std::to_string(i + 1);
-    if (j["name"]) joints[i].label = j["name"].as<std::string>();
+    if (j["name"]) joints[i].label = as_string(j["name"], c, w + "name");
     angle(j, "offset", c, w, off[i]);
     if (!j["d"]) c.fail(w + "d", "missing");
     if (!j["a"]) c.fail(w + "a", "missing");
-    d[i] = as_number(j["d"], c, w + "d");
-    a[i] = as_number(j["a"], c, w + "a");
+    d[i] = bounded(j["d"], c, w + "d", caps::kLength, "m");
+    a[i] = bounded(j["a"], c, w + "a", caps::kLength, "m");
     if (!angle(j, "alpha", c, w, al[i])) c.fail(w + "alpha_deg", "missing");
     if (j["limits"] && j["limits_deg"]) c.fail(w + "limits", "give either limits or limits_deg");
     if (j["limits"] || j["limits_deg"]) {
@@ -192,10 +224,10 @@ Robot Robot::from_yaml(const std::string& path) {
     if (joints[i].max_velocity < 0 || joints[i].max_acceleration < 0 || joints[i].max_torque < 0)
       c.fail(w + "max_*", "speed, acceleration and torque limits must be >= 0");
     if (j["mass"]) {
-      links[i].mass = as_number(j["mass"], c, w + "mass");
+      links[i].mass = bounded(j["mass"], c, w + "mass", caps::kMass, "kg");
       if (links[i].mass < 0) c.fail(w + "mass", "must be >= 0");
     }
-    if (j["com"]) links[i].com = as_vec3(j["com"], c, w + "com");
+    if (j["com"]) links[i].com = as_vec3(j["com"], c, w + "com", caps::kLength);
     if (j["inertia"]) links[i].inertia = inertia(j["inertia"], c, w + "inertia");
   }
 
@@ -218,6 +250,8 @@ Robot Robot::from_yaml(const std::string& path) {
     throw InputError(path + ": " + e.what());
   }
 }
+
+}  // namespace
 
 Robot Robot::from_file(const std::string& path) {
   auto ends = [&](const std::string& s) {

@@ -159,6 +159,7 @@ inline std::vector<Eigen::Vector3d> cell_path_waypoints(const GridSpec& g,
                                                         const Eigen::Vector3d& goal) {
   std::vector<Eigen::Vector3d> w;
   w.push_back(start);
+  if (cells.size() == 1) return {start, goal};  // one (convex, passable) cell: the straight line
   for (auto c : cells) {
     const Eigen::Vector3d p = g.center(g.unflat(c));
     if ((p - w.back()).norm() > 0) w.push_back(p);

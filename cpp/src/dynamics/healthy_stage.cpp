@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 
 namespace freeswing {
@@ -15,6 +16,8 @@ HealthyResult adjust_healthy(const Robot& robot, int locked, double lock_angle,
   require(std::isfinite(o.gains.zeta) && o.gains.zeta > 0, "zeta: must be > 0");
   require(std::isfinite(o.t_max) && o.t_max > 0 && o.t_max <= 1e5, "t_max: must be in (0, 1e5] s");
   require(std::isfinite(o.record_dt) && o.record_dt > 0, "record_dt: must be > 0");
+  require(std::isfinite(o.dt) && o.dt > 0, "dt: must be > 0 s");
+  caps::check_count(o.t_max / o.dt, caps::kSimulationSteps, "dt", "the simulation steps t_max / dt");
   LockedArm arm(robot, locked, lock_angle, o.gravity);
   LockedArmSim sim(arm, o.dt);
   const int d = arm.dof(), n = robot.n();

@@ -24,7 +24,9 @@ BodyInertia from_kdl(const KDL::RigidBodyInertia& I) {
   b.mass = I.getMass();
   b.com = to_eigen(I.getCOG());
   // KDL keeps the rotational inertia about the frame origin; move it to the COM.
-  Eigen::Map<const Eigen::Matrix3d> Io(I.getRotationalInertia().data);
+  // getRotationalInertia() returns by value: copy it before the temporary goes away.
+  const KDL::RotationalInertia Ir = I.getRotationalInertia();
+  const Eigen::Matrix3d Io = Eigen::Map<const Eigen::Matrix3d>(Ir.data);
   const Eigen::Vector3d& c = b.com;
   b.inertia = Io - b.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
   b.inertia = 0.5 * (b.inertia + b.inertia.transpose()).eval();

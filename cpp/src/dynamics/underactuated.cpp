@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 
 namespace freeswing {
@@ -34,6 +35,7 @@ void check_options(const PassiveOptions& o) {
   require(std::isfinite(o.min_coupling) && o.min_coupling >= 0 && o.min_coupling < 1,
           "min_coupling: must be in [0, 1)");
   require(o.max_active_speed > 0, "max_active_speed: must be > 0 rad/s");
+  caps::check_count(o.t_max / o.dt, caps::kSimulationSteps, "dt", "the simulation steps t_max / dt");
 }
 
 bool outside_limits(const ReducedModel& m, double qa) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <omp.h>
 
 #include "freeswing/core/error.hpp"
@@ -35,6 +37,12 @@ void ik_locked_batch(const Robot& robot, int locked, const double* angles, const
     std::vector<std::int64_t> item;
   };
   std::vector<Part> parts(T);
+  // A plan depends on its angle (e.g. closed_form needs parallel axes, which one locked angle may
+  // give and another not): an exception must not leave the parallel region (that aborts), so the
+  // one of the lowest input index is kept and rethrown after it.
+  std::int64_t err_k = N;
+  std::string err_msg;
+  bool err_input = true;
 #pragma omp parallel num_threads(T)
   {
     Part& part = parts[omp_get_thread_num()];
@@ -42,14 +50,26 @@ void ik_locked_batch(const Robot& robot, int locked, const double* angles, const
     double plan_angle = 0;
 #pragma omp for schedule(dynamic, 16)
     for (std::int64_t k = 0; k < N; ++k) {
-      if (!plan || std::memcmp(&plan_angle, &angles[k], sizeof(double)) != 0) {
-        plan.reset(new LockedIk(robot, locked, angles[k], opt));
-        plan_angle = angles[k];
+      try {
+        if (!plan || std::memcmp(&plan_angle, &angles[k], sizeof(double)) != 0) {
+          plan.reset();
+          plan.reset(new LockedIk(robot, locked, angles[k], opt));
+          plan_angle = angles[k];
+        }
+        part.item.push_back(k);
+        part.first.push_back(static_cast<std::int64_t>(part.q.size() / n));
+        counts[k] = plan->solve_append(poses[k], part.q);
+      } catch (const std::exception& e) {
+        const bool input = dynamic_cast<const InputError*>(&e) != nullptr;
+#pragma omp critical(ik_batch_error)
+        if (k < err_k) err_k = k, err_msg = e.what(), err_input = input;
       }
-      part.item.push_back(k);
-      part.first.push_back(static_cast<std::int64_t>(part.q.size() / n));
-      counts[k] = plan->solve_append(poses[k], part.q);
     }
+  }
+  if (err_k < N) {
+    const std::string m = "locked_angles[" + std::to_string(err_k) + "]: " + err_msg;
+    if (err_input) throw InputError(m);
+    throw std::runtime_error(m);
   }
   std::vector<std::int64_t> offset(N + 1, 0);
   for (std::int64_t k = 0; k < N; ++k) offset[k + 1] = offset[k] + counts[k];

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/core/sampling.hpp"
@@ -120,7 +121,19 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   require(opt.samples >= 1, "samples: must be >= 1");
   require(opt.seeds >= 1, "seeds: must be >= 1");
   require(std::isfinite(opt.cell) && opt.cell > 0, "cell: must be a positive length (m)");
+  require(!std::isnan(opt.w_min) && !std::isnan(opt.kappa_max) && !std::isnan(opt.s_min),
+          "thresholds: must be numbers (not NaN)");
   require(opt.kappa_max >= 1, "thresholds: the condition number bound must be >= 1");
+  require(std::isfinite(opt.char_length) && opt.char_length >= 0,
+          "characteristic_length: must be a finite length >= 0 (0 = no scaling)");
+  caps::check_count(double(opt.samples), caps::kLockSamples, "samples", "the samples per angle and seed");
+  caps::check_count(double(opt.seeds), caps::kLockSeeds, "seeds", "the seeds");
+  caps::check_count(double(opt.samples) * opt.seeds, caps::kLockSampleWork, "samples", "samples x seeds");
+  if (opt.converge) {
+    require(opt.max_samples >= 1, "max_samples: must be >= 1");
+    caps::check_count(double(opt.max_samples) * opt.seeds, caps::kLockSampleWork, "max_samples",
+                      "max_samples x seeds");
+  }
   auto progress = [&](const char* s, double f) {
     if (opt.progress) opt.progress(s, f);
   };
@@ -135,8 +148,9 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
             "range_deg: outside the failed joint's limits");
     lo = opt.range_lo, hi = opt.range_hi;
   }
-  const int count = static_cast<int>(std::floor((hi - lo) / opt.step + 1e-9)) + 1;
-  require(count <= 1000000, "step_deg: too small (more than 1e6 angles)");
+  const double angles = std::floor((hi - lo) / opt.step + 1e-9) + 1;  // in double: no overflow
+  caps::check_count(angles, caps::kLockAngles, "step_deg", "the swept angles");
+  const int count = static_cast<int>(angles);
   for (int i = 0; i < count; ++i) res.angles.push_back(lo + i * opt.step);
 
   // Step 1: set A — every IK solution at every swept angle (batched, parallel).

@@ -6,7 +6,10 @@
 #include <filesystem>
 #include <set>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
+#include "freeswing/planning/planner.hpp"
+#include "detail/input_file.hpp"
 
 namespace freeswing {
 
@@ -23,7 +26,8 @@ struct Reader {
   void keys(const YAML::Node& m, const std::set<std::string>& allowed, const std::string& where) const {
     if (!m.IsMap()) fail(where.empty() ? "(top level)" : where, "expected a map");
     for (auto it = m.begin(); it != m.end(); ++it) {
-      const std::string k = it->first.as<std::string>();
+      if (!it->first.IsScalar()) fail(where.empty() ? "(top level)" : where, "a key must be a plain name");
+      const std::string k = it->first.Scalar();
       if (!allowed.count(k)) fail(join(where, k), "unknown field");
     }
   }
@@ -44,22 +48,35 @@ struct Reader {
     if (!(x > 0)) fail(f, "must be > 0");
     return x;
   }
-  std::int64_t count(const YAML::Node& v, const std::string& f, std::int64_t lo) const {
+  // An integer in [lo, cap] (caps.hpp), checked in floating point before any cast.
+  std::int64_t count(const YAML::Node& v, const std::string& f, std::int64_t lo, double cap) const {
     const double x = num(v, f);
-    if (x != std::floor(x) || x < lo || x > 1e12)
-      fail(f, "must be an integer >= " + std::to_string(lo));
+    if (x != std::floor(x) || x < lo) fail(f, "must be an integer >= " + std::to_string(lo));
+    try {
+      caps::check_count(x, cap, f, "the value");
+    } catch (const InputError& e) {
+      throw InputError(file + ": " + e.what());
+    }
     return static_cast<std::int64_t>(x);
+  }
+  double at_most(double x, double cap, const std::string& f, const std::string& what) const {
+    try {
+      caps::check_count(x, cap, f, what);
+    } catch (const InputError& e) {
+      throw InputError(file + ": " + e.what());
+    }
+    return x;
   }
   std::string str(const YAML::Node& v, const std::string& f) const {
     if (!v.IsScalar()) fail(f, "expected a string");
-    return v.as<std::string>();
+    return escape_invalid_utf8(v.Scalar());  // names reach JSON and Python strings
   }
   bool boolean(const YAML::Node& v, const std::string& f) const {
     try {
-      return v.as<bool>();
+      if (v.IsScalar()) return v.as<bool>();
     } catch (const YAML::Exception&) {
-      fail(f, "expected true or false");
     }
+    fail(f, "expected true or false");
   }
   std::vector<double> list(const YAML::Node& v, const std::string& f, size_t n = 0) const {
     if (!v.IsSequence()) fail(f, "expected a list of numbers");
@@ -85,18 +102,34 @@ std::string one_of(const Reader& R, const YAML::Node& v, const std::string& f,
   return s;
 }
 
+void known_planner(const Reader& R, const std::string& name, const std::string& f) {
+  try {
+    find_planner(name);
+  } catch (const InputError& e) {
+    std::string msg = e.what();
+    const std::string pre = "planner: ";
+    if (msg.compare(0, pre.size(), pre) == 0) msg = msg.substr(pre.size());
+    R.fail(f, msg);
+  }
+}
+
+Scenario read_scenario(const std::string& path, const std::string& data_dir);
+
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::string& data_dir) {
-  Reader R{path};
-  YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot open scenario file");
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ": not valid YAML: " + e.what());
+    return read_scenario(path, data_dir);
+  } catch (const YAML::Exception& e) {  // a conversion the field checks did not foresee
+    throw InputError(path + ": " + e.what());
   }
+}
+
+namespace {
+
+Scenario read_scenario(const std::string& path, const std::string& data_dir) {
+  Reader R{path};
+  const YAML::Node root = detail::load_yaml_file(path, "scenario");
   Scenario s;
   s.path = path;
   R.keys(root, {"name", "description", "robot", "failed_joint", "q_at_failure_deg",
@@ -109,12 +142,17 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
 
   // robot: a path relative to the scenario file, or the name of a packaged robot.
   const std::string rob = R.str(root["robot"], "robot");
+  auto exists = [](const fs::path& p) {
+    std::error_code ec;  // a name the file system refuses (too long, ...) is simply not there
+    return fs::exists(p, ec);
+  };
+  if (rob.empty() || rob.find('\0') != std::string::npos) R.fail("robot", "expected a file or robot name");
   fs::path cand = fs::path(path).parent_path() / rob;
-  if (fs::exists(cand)) {
+  if (exists(cand)) {
     s.robot_path = cand.lexically_normal().string();
-  } else if (fs::exists(rob)) {
+  } else if (exists(rob)) {
     s.robot_path = rob;
-  } else if (!data_dir.empty() && fs::exists(fs::path(data_dir) / "robots" / (rob + ".yaml"))) {
+  } else if (!data_dir.empty() && exists(fs::path(data_dir) / "robots" / (rob + ".yaml"))) {
     s.robot_path = (fs::path(data_dir) / "robots" / (rob + ".yaml")).string();
   } else {
     R.fail("robot", "no robot file '" + rob + "' (relative to the scenario, or a packaged robot name)");
@@ -127,7 +165,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
     auto dq = R.list(root["dq_at_failure_deg_s"], "dq_at_failure_deg_s", q.size());
     s.dq_at_failure = Eigen::Map<Eigen::VectorXd>(dq.data(), dq.size()) * kDeg;
   }
-  if (root["seed"]) s.seed = static_cast<std::uint64_t>(R.count(root["seed"], "seed", 0));
+  if (root["seed"]) s.seed = static_cast<std::uint64_t>(R.count(root["seed"], "seed", 0, 1e15));
 
   if (const YAML::Node n = root["lock_angle"]) {
     R.keys(n, {"step_deg", "range_deg", "thresholds", "samples", "seeds", "cell", "characteristic_length"}, "lock_angle");
@@ -138,6 +176,8 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
       if (!(r[0] < r[1])) R.fail("lock_angle.range_deg", "lower must be below upper");
       L.range = std::make_pair(r[0] * kDeg, r[1] * kDeg);
     }
+    const double span = L.range ? L.range->second - L.range->first : 2 * M_PI;
+    R.at_most(span / L.step + 1, caps::kLockAngles, "lock_angle.step_deg", "the swept angles");
     if (const YAML::Node t = n["thresholds"]) {
       R.keys(t, {"manipulability", "condition_number", "min_singular_value"}, "lock_angle.thresholds");
       if (t["manipulability"]) L.w_min = R.num(t["manipulability"], "lock_angle.thresholds.manipulability");
@@ -145,10 +185,15 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
       if (t["min_singular_value"]) L.s_min = R.num(t["min_singular_value"], "lock_angle.thresholds.min_singular_value");
       if (L.kappa_max < 1) R.fail("lock_angle.thresholds.condition_number", "must be >= 1");
     }
-    if (n["samples"]) L.samples = R.count(n["samples"], "lock_angle.samples", 1);
-    if (n["seeds"]) L.seeds = static_cast<int>(R.count(n["seeds"], "lock_angle.seeds", 1));
+    if (n["samples"]) L.samples = R.count(n["samples"], "lock_angle.samples", 1, caps::kLockSamples);
+    if (n["seeds"]) L.seeds = static_cast<int>(R.count(n["seeds"], "lock_angle.seeds", 1, caps::kLockSeeds));
+    R.at_most(double(L.samples) * L.seeds, caps::kLockSampleWork, "lock_angle.samples",
+              "samples x seeds");
     if (n["cell"]) L.cell = R.positive(n["cell"], "lock_angle.cell");
-    if (n["characteristic_length"]) L.characteristic_length = R.num(n["characteristic_length"], "lock_angle.characteristic_length");
+    if (n["characteristic_length"]) {
+      L.characteristic_length = R.num(n["characteristic_length"], "lock_angle.characteristic_length");
+      if (L.characteristic_length < 0) R.fail("lock_angle.characteristic_length", "must be >= 0 (0 = no scaling)");
+    }
   }
   if (const YAML::Node n = root["adjustment"]) {
     R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "gravity"}, "adjustment");
@@ -161,7 +206,10 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
       if (*A.friction < 0) R.fail("adjustment.friction", "must be >= 0");
     }
     if (n["dt"]) A.dt = R.positive(n["dt"], "adjustment.dt");
+    if (A.dt > 0.1) R.fail("adjustment.dt", "must be in (0, 0.1] s");
     if (n["t_max"]) A.t_max = R.positive(n["t_max"], "adjustment.t_max");
+    if (A.t_max > 1e5) R.fail("adjustment.t_max", "must be in (0, 1e5] s");
+    R.at_most(A.t_max / A.dt, caps::kSimulationSteps, "adjustment.dt", "the simulation steps t_max / dt");
     if (n["gravity"]) A.gravity = R.boolean(n["gravity"], "adjustment.gravity");
   }
   if (const YAML::Node n = root["map"]) {
@@ -175,22 +223,32 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
         if (!(b[a] < b[a + 3])) R.fail("map.box", "each max must exceed its min (xmin ymin zmin xmax ymax zmax)");
       M.box = Eigen::Map<Eigen::Matrix<double, 6, 1>>(b.data());
     }
-    if (n["samples"]) M.samples = R.count(n["samples"], "map.samples", 1);
+    if (M.box) {
+      double cells = 1;
+      for (int a = 0; a < 3; ++a) cells *= std::ceil(((*M.box)(a + 3) - (*M.box)(a)) / M.cell);
+      R.at_most(cells, caps::kGridCells, "map.cell", "the cells of map.box");
+    }
+    if (n["samples"]) M.samples = R.count(n["samples"], "map.samples", 1, caps::kMapSamples);
     if (n["kappa_scale"]) M.kappa_scale = one_of(R, n["kappa_scale"], "map.kappa_scale", {"log", "linear"});
   }
   if (const YAML::Node n = root["planning"]) {
     R.keys(n, {"planner", "compare_with", "r", "u_min", "reduce", "tasks"}, "planning");
     auto& P = s.planning;
     if (n["planner"]) P.planner = R.str(n["planner"], "planning.planner");
+    known_planner(R, P.planner, "planning.planner");
     if (n["compare_with"]) {
       if (!n["compare_with"].IsSequence()) R.fail("planning.compare_with", "expected a list of planner names");
       P.compare_with.clear();
-      for (size_t i = 0; i < n["compare_with"].size(); ++i)
-        P.compare_with.push_back(R.str(n["compare_with"][i], "planning.compare_with[" + std::to_string(i) + "]"));
+      for (size_t i = 0; i < n["compare_with"].size(); ++i) {
+        const std::string f = "planning.compare_with[" + std::to_string(i) + "]";
+        P.compare_with.push_back(R.str(n["compare_with"][i], f));
+        known_planner(R, P.compare_with.back(), f);
+      }
     }
     if (n["r"]) {
       P.r = R.num(n["r"], "planning.r");
       if (P.r < 0) R.fail("planning.r", "must be >= 0");
+      R.at_most(P.r, caps::kPlanningR, "planning.r", "r");
     }
     if (n["u_min"]) {
       P.u_min = R.num(n["u_min"], "planning.u_min");
@@ -214,11 +272,16 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
   if (s.planning.tasks.empty()) R.fail("planning.tasks", "missing: at least one task with a goal");
   if (const YAML::Node n = root["trajectory"]) {
     R.keys(n, {"ds", "dt", "path_tolerance"}, "trajectory");
+    // Smallest steps (caps: 1e6 dense points or samples would then cover only 1 m or 1 s).
     if (n["ds"]) s.trajectory.ds = R.positive(n["ds"], "trajectory.ds");
+    if (s.trajectory.ds < 1e-6) R.fail("trajectory.ds", "must be >= 1e-6 m");
     if (n["dt"]) s.trajectory.dt = R.positive(n["dt"], "trajectory.dt");
+    if (s.trajectory.dt < 1e-6) R.fail("trajectory.dt", "must be >= 1e-6 s");
     if (n["path_tolerance"]) s.trajectory.path_tolerance = R.positive(n["path_tolerance"], "trajectory.path_tolerance");
   }
   return s;
 }
+
+}  // namespace
 
 }  // namespace freeswing

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
 
@@ -23,6 +24,29 @@ struct Stopwatch {
   }
 };
 
+// The map's grid, bounded before any stage runs: the scenario's box, or without one the cube
+// the arm can reach (the sum of its link offsets around the first joint), at the map's cell.
+void check_map_size(const Scenario& s, const Robot& robot, double budget) {
+  const double per_cell = map_bytes_per_cell(parse_map_mode(s.map.mode), robot.n());
+  double cells = 1;
+  std::string what;
+  if (s.map.box) {
+    for (int a = 0; a < 3; ++a) cells *= std::ceil(((*s.map.box)(a + 3) - (*s.map.box)(a)) / s.map.cell);
+    what = "the cells of map.box";
+  } else {
+    double reach = 0;
+    for (int i = 0; i < robot.n(); ++i) reach += robot.after(i).translation().norm();
+    cells = std::pow(std::ceil(2 * reach / s.map.cell) + 2, 3);
+    what = "the cells of the arm's reach cube (give map.box to bound it)";
+  }
+  try {
+    caps::check_count(cells, caps::kGridCells, "map.cell", what);
+    caps::check_count(cells * per_cell, budget, "map.cell", "the map's memory in bytes for " + what);
+  } catch (const InputError& e) {
+    throw InputError(s.path + ": " + e.what());
+  }
+}
+
 Eigen::Vector3d rot_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
   Eigen::AngleAxisd aa(A * B.transpose());
   return aa.angle() * aa.axis();
@@ -30,7 +54,28 @@ Eigen::Vector3d rot_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
 
 }  // namespace
 
+void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
+  const Robot robot = Robot::from_file(s.robot_path);
+  const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
+  if (s.q_at_failure.size() != robot.n())
+    throw InputError(s.path + ": field 'q_at_failure_deg': expected " + std::to_string(robot.n()) +
+                     " angles for robot '" + robot.name() + "', got " + std::to_string(s.q_at_failure.size()));
+  for (int i = 0; i < robot.n(); ++i)
+    if (s.q_at_failure(i) < robot.joints()[i].lower - 1e-9 || s.q_at_failure(i) > robot.joints()[i].upper + 1e-9)
+      throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
+                       " is outside its joint limits");
+  const double budget = caps::memory_budget(topt.memory_budget_bytes, "memory_cap");
+  check_map_size(s, robot, budget);
+  try {
+    const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
+    ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity, s.dq_at_failure);
+  } catch (const InputError& e) {
+    throw InputError(s.path + ": " + e.what());
+  }
+}
+
 TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
+  check_scenario(s, topt);  // every input check before any stage's work
   TreatmentResult R;
   auto progress = [&](const char* st, double f) {
     if (topt.progress) topt.progress(st, f);
@@ -48,6 +93,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
                        " is outside its joint limits");
   R.pose_at_failure = fk(robot, s.q_at_failure.data());
+  const double budget = topt.memory_budget_bytes;
 
   // The reduced model first: it says whether the passive joint can be driven at all.
   const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
@@ -71,6 +117,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
   lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
   lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
+  lo.memory_cap_bytes = budget;
   lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
   if (passive_is_cyclic(model)) {
     // No neighbour can move this joint (SPEC §4's model does not depend on its angle): it coasts
@@ -188,6 +235,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     mo.box_hi = s.map.box->tail<3>();
   }
   mo.kappa_scale = s.map.kappa_scale == "linear" ? KappaScale::Linear : KappaScale::Log;
+  mo.memory_cap_bytes = budget;
   mo.progress = [&](const char* st, double f) { progress("map", f); (void)st; };
   // The branch map continues the branch the arm is on after stage 2, where the trajectories start.
   if (mo.mode == MapMode::FixedAttitudeBranch) mo.branch_start = R.q_final;
@@ -198,6 +246,9 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   const PlanMap pm{R.map.grid, R.map.ikpi.data()};
   TrajectoryOptions to;
   to.ds = s.trajectory.ds, to.dt = s.trajectory.dt, to.path_tolerance = s.trajectory.path_tolerance;
+  // The map stays in memory while the tasks are planned and timed: they share what it leaves.
+  const double left = budget - double(R.map.grid.size()) * map_bytes_per_cell(mo.mode, robot.n());
+  to.memory_cap_bytes = std::max(left, 1.0);
   double t_plan = 0, t_traj = 0;
   for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
     const ScenarioTask& st = s.planning.tasks[ti];
@@ -209,6 +260,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     PlanRequest req;
     req.start = T.start, req.goal = T.goal, req.r = s.planning.r, req.u_min = s.planning.u_min;
     req.seed = s.seed;
+    req.memory_cap = std::max(left, 1.0);
     try {
       req.reduce = false;
       T.main_raw = plan(s.planning.planner, pm, req);

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/planning/planner.hpp"
 
@@ -76,9 +77,17 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
   check_endpoint(m, q.goal, "goal", constrained, q.u_min);
   const float lo = passability_threshold(constrained, q.u_min);
 
+  require(q.r <= caps::kPlanningR, "r: above the cap of 1e6 (the search costs r / U are floats)");
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
-  PlannerOutput out = planner->solve(m, q, lo);
+  PlannerOutput out;
+  if (q.start == q.goal) {  // nothing to plan: the zero-length path, whatever the planner
+    out.found = true;
+    out.status = "start is the goal";
+    out.waypoints = {q.start, q.goal};
+  } else {
+    out = planner->solve(m, q, lo);
+  }
   PlanResult res;
   res.time_s = std::chrono::duration<double>(clock::now() - t0).count();
   res.planner = name;

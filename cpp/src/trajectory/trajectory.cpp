@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 
 namespace freeswing {
@@ -83,7 +84,16 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
   require(attitude.allFinite() &&
               (attitude * attitude.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6,
           "attitude: not a rotation matrix");
-  require(opt.ds > 0 && opt.dt > 0 && opt.max_joint_step > 0, "trajectory options: ds, dt, max_joint_step must be > 0");
+  require(std::isfinite(opt.ds) && opt.ds > 0 && std::isfinite(opt.dt) && opt.dt > 0 &&
+              std::isfinite(opt.max_joint_step) && opt.max_joint_step > 0,
+          "trajectory options: ds, dt, max_joint_step must be finite and > 0");
+  require(std::isfinite(opt.path_tolerance) && opt.path_tolerance > 0,
+          "path_tolerance: must be a finite length > 0 (m)");
+  require(std::isfinite(opt.memory_cap_bytes) && opt.memory_cap_bytes > 0, "memory_cap: must be > 0");
+  // The dense IK points, counted in floating point before any work (caps.hpp).
+  double length = 0;
+  for (size_t seg = 0; seg + 1 < waypoints.size(); ++seg) length += (waypoints[seg + 1] - waypoints[seg]).norm();
+  caps::check_count(length / opt.ds, caps::kTrajectoryPoints, "ds", "the dense IK points (path length / ds)");
 
   Trajectory out;
   const Frame F0 = fk(robot, q_start.data());
@@ -98,8 +108,14 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     amax(i) = j.max_acceleration > 0 ? j.max_acceleration : opt.default_max_acceleration;
   }
 
+  // 1–2. Per segment: dense IK points and the timing profile.
+  struct Segment {
+    size_t index;
+    std::vector<DensePoint> pts;
+    Trapezoid prof{1, 1, 1};
+  };
+  std::vector<Segment> segs;
   Eigen::VectorXd q = q_start;
-  double t0 = 0;
   for (size_t seg = 0; seg + 1 < waypoints.size(); ++seg) {
     const Eigen::Vector3d a = waypoints[seg], b = waypoints[seg + 1];
     const double L = (b - a).norm();
@@ -126,8 +142,7 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
                                                   : "no IK solution within the joint limits")
           << ")";
         out.message = m.str();
-        out.t.clear(), out.q.clear(), out.segment.clear();  // no partial trajectory
-        return out;
+        return out;  // no partial trajectory
       }
     }
     out.dense_points += static_cast<int>(pts.size());
@@ -158,11 +173,25 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
       if (d1(i) > 0) acc = std::min(acc, 0.5 * amax(i) / d1(i));
     }
     if (!std::isfinite(acc)) acc = 1.0;
-    const Trapezoid prof(L, v, acc);
-    // 3. sample: q(s) linearly between dense points
-    const int steps = std::max(1, static_cast<int>(std::ceil(prof.T / opt.dt)));
+    q = pts.back().q;
+    segs.push_back({seg, std::move(pts), Trapezoid(L, v, acc)});
+  }
+  // The output samples, counted in floating point before they are made (caps.hpp): their count
+  // and their memory (q, qd, qdd and the CSV text, ~64 bytes per joint and sample).
+  double samples = 1;
+  for (const Segment& S : segs) samples += std::ceil(S.prof.T / opt.dt);
+  caps::check_count(samples, caps::kTrajectorySamples, "dt", "the trajectory samples (duration / dt)");
+  caps::check_count(samples * (64.0 * n + 64), opt.memory_cap_bytes, "dt",
+                    "the trajectory's memory in bytes");
+
+  // 3. sample: q(s) linearly between dense points
+  double t0 = 0;
+  for (const Segment& S : segs) {
+    const Trapezoid& prof = S.prof;
+    const auto& pts = S.pts;
+    const std::int64_t steps = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(prof.T / opt.dt)));
     size_t k = 0;
-    for (int m = (seg == 0 ? 0 : 1); m <= steps; ++m) {
+    for (std::int64_t m = (out.t.empty() ? 0 : 1); m <= steps; ++m) {
       const double t = prof.T * m / steps;
       double sv, sd;
       prof.at(t, sv, sd);
@@ -171,12 +200,19 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
       out.t.push_back(t0 + t);
       out.q.push_back((1 - w) * pts[k].q + w * pts[k + 1].q);
       out.q.back()(locked) = q_start(locked);  // exactly, not up to interpolation rounding
-      out.segment.push_back(static_cast<int>(seg));
+      out.segment.push_back(static_cast<int>(S.index));
     }
     t0 += prof.T;
-    q = pts.back().q;
   }
-  // Velocities and accelerations by central differences on the samples; checks.
+  if (segs.empty()) {  // a zero-length path: the arm stays where it is
+    out.t.push_back(0.0);
+    out.q.push_back(q_start);
+    out.segment.push_back(0);
+  }
+  // Velocities and accelerations by central differences on the samples (at rest at both ends:
+  // the profile is rest-to-rest), then the checks on what a controller interpolating the samples
+  // executes: velocities of each interval, accelerations at every sample (the end ones from
+  // rest), and the end-effector both at the samples and midway between them.
   const size_t T = out.t.size();
   out.qd.assign(T, Eigen::VectorXd::Zero(n));
   out.qdd.assign(T, Eigen::VectorXd::Zero(n));
@@ -185,14 +221,32 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     out.qd[m] = (out.q[m + 1] - out.q[m - 1]) / (h1 + h2);
     out.qdd[m] = 2.0 * ((out.q[m + 1] - out.q[m]) / h2 - (out.q[m] - out.q[m - 1]) / h1) / (h1 + h2);
   }
-  for (size_t m = 0; m < T; ++m) {
-    const Frame F = fk(robot, out.q[m].data());
-    const int sg = out.segment[m];
+  if (T >= 2) {  // from rest over the first interval, to rest over the last
+    const double h0 = out.t[1] - out.t[0], h1 = out.t[T - 1] - out.t[T - 2];
+    out.qdd[0] = 2.0 * (out.q[1] - out.q[0]) / (h0 * h0);
+    out.qdd[T - 1] = 2.0 * (out.q[T - 2] - out.q[T - 1]) / (h1 * h1);
+  }
+  auto path_error = [&](const Eigen::VectorXd& qs, int sg) {
+    const Frame F = fk(robot, qs.data());
     const Eigen::Vector3d a = waypoints[sg], b = waypoints[sg + 1];
     const Eigen::Vector3d u = (b - a).normalized();
     const double along = std::clamp((F.p - a).dot(u), 0.0, (b - a).norm());
     out.max_path_error = std::max(out.max_path_error, (F.p - (a + along * u)).norm());
     out.max_attitude_error = std::max(out.max_attitude_error, rot_error(attitude, F.R).norm());
+  };
+  double mid_error = 0;
+  for (size_t m = 0; m < T; ++m) {
+    path_error(out.q[m], out.segment[m]);
+    if (m + 1 < T) {
+      const double before = out.max_path_error;
+      out.max_path_error = 0;
+      path_error(0.5 * (out.q[m] + out.q[m + 1]), out.segment[m + 1]);
+      mid_error = std::max(mid_error, out.max_path_error);
+      out.max_path_error = std::max(before, out.max_path_error);
+      const double h = out.t[m + 1] - out.t[m];
+      for (int i = 0; i < n; ++i)
+        out.max_velocity_ratio = std::max(out.max_velocity_ratio, std::abs(out.q[m + 1](i) - out.q[m](i)) / h / vmax(i));
+    }
     for (int i = 0; i < n; ++i) {
       out.max_velocity_ratio = std::max(out.max_velocity_ratio, std::abs(out.qd[m](i)) / vmax(i));
       out.max_acceleration_ratio = std::max(out.max_acceleration_ratio, std::abs(out.qdd[m](i)) / amax(i));
@@ -203,7 +257,8 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
   if (!out.ok) {
     std::ostringstream m;
     m << "trajectory: FK deviates " << out.max_path_error << " m from the path (tolerance "
-      << opt.path_tolerance << " m); use a smaller ds";
+      << opt.path_tolerance << " m); "
+      << (mid_error >= out.max_path_error ? "between samples: use a smaller dt" : "use a smaller ds");
     out.message = m.str();
   }
   return out;

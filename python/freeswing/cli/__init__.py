@@ -44,6 +44,21 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args._run(args) or 0)
-    except (InputError, ValueError, FileNotFoundError) as e:
-        print(f"freeswing {args.command}: error: {e}", file=sys.stderr)
+    except (InputError, ValueError, FileNotFoundError, IsADirectoryError, NotADirectoryError) as e:
+        print(f"freeswing {args.command}: error: {_safe(e)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"freeswing {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # never a traceback: a one-line internal error (FREESWING_DEBUG=1 shows it)
+        import os
+
+        if os.environ.get("FREESWING_DEBUG"):
+            raise
+        print(f"freeswing {args.command}: internal error: {type(e).__name__}: {_safe(e)}", file=sys.stderr)
+        return 1
+
+
+def _safe(e: BaseException) -> str:
+    """The message with bytes that are not UTF-8 shown as \\xNN (surrogate escapes included)."""
+    return str(e).encode("utf-8", "backslashreplace").decode("utf-8")

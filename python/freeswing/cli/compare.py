@@ -1,6 +1,7 @@
 """Compare planners on a DWWIKP map: planners × start/goal pairs × seeds. Writes compare.csv,
 compare.json (runs and a per-planner summary) and one OMPL benchmark log per pair
-(ompl_benchmark_pairK.log, for ompl_benchmark_statistics.py / Planner Arena) to --out."""
+(ompl_benchmark_pairK.log, for ompl_benchmark_statistics.py / Planner Arena) to --out, written as
+one unit with manifest.json (staged beside it, then swapped into place)."""
 from __future__ import annotations
 
 import json
@@ -46,6 +47,9 @@ def run(args) -> int:
     u_min = args.u_min if args.u_min is not None else u_min
     names = args.planners or planners()
     vmap = as_map(map_path)
+    from .. import _core
+
+    run = _core.OutputRun(args.out, "freeswing compare")  # one unit; a bad --out is refused first
     tty = sys.stderr.isatty()
     total = len(pairs) * len(names) * args.seeds
 
@@ -54,16 +58,21 @@ def run(args) -> int:
         if tty:
             print(f"\r{n[0]}/{total} {row['planner']:22s}", end="", file=sys.stderr, flush=True)
 
-    rows, t = timed_compare(vmap, names, pairs, seeds=range(args.seeds), r=r, u_min=u_min, reduce=args.reduce,
-                            time_limit=args.time_limit, progress=progress)
+    try:
+        rows, t = timed_compare(vmap, names, pairs, seeds=range(args.seeds), r=r, u_min=u_min, reduce=args.reduce,
+                                time_limit=args.time_limit, progress=progress)
+    except BaseException:
+        run.abort()
+        raise
     if tty:
         print(file=sys.stderr)
-    os.makedirs(args.out, exist_ok=True)
     meta = {"map": str(map_path), "r": r, "u_min": u_min, "reduce": args.reduce, "time_limit": args.time_limit,
             "seeds": args.seeds, "pairs": [[list(map(float, s)), list(map(float, g))] for s, g in pairs]}
-    write_csv(os.path.join(args.out, "compare.csv"), rows)
-    write_json_table(os.path.join(args.out, "compare.json"), rows, meta)
-    write_ompl_logs(args.out, rows, setup=json.dumps(meta), time_limit=args.time_limit, total_time=t)
+    with run:
+        write_csv(os.path.join(run.staging, "compare.csv"), rows)
+        write_json_table(os.path.join(run.staging, "compare.json"), rows, meta)
+        write_ompl_logs(run.staging, rows, setup=json.dumps(meta), time_limit=args.time_limit, total_time=t)
+        run.commit()
     print(f"{'pair':>4s} {'planner':22s} {'success':>7s} {'cost':>9s} {'length':>8s} {'min U':>6s} "
           f"{'mean U':>6s} {'<u_min':>6s} {'points':>6s} {'time ms':>9s}")
     for s in summary(rows):

@@ -1,7 +1,8 @@
 """Run the whole failure treatment of a scenario file: lock-angle study, underactuated and
 healthy-joint adjustment, DWWIKP map, fault-tolerant planning and the joint trajectory.
 
-Writes DIR/summary.json, CSV series, map.npz/.vti, every figure and DIR/report.html.
+Writes DIR/summary.json, CSV series, map.npz/.vti, every figure, DIR/report.html and
+DIR/manifest.json as one unit (staged beside DIR, then swapped into place).
 Exit codes: 0 done, 2 bad input (the message names the field), 3 infeasible."""
 from __future__ import annotations
 
@@ -14,6 +15,8 @@ def add_arguments(p) -> None:
     p.add_argument("scenario", help="scenario YAML file (see data/scenarios/)")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-figures", action="store_true", help="skip the figures (faster)")
+    p.add_argument("--memory-cap-mb", type=float, default=None,
+                   help="the run's memory budget (MiB; default 2048 or half the physical memory)")
 
 
 def print_summary(s: dict, out) -> None:
@@ -45,8 +48,11 @@ def run(args) -> int:
     from ..treatment import treat
 
     bar = Progress("treat")
-    s = treat(args.scenario, args.out, progress=bar, figures=not args.no_figures)
-    bar.close()
+    try:
+        s = treat(args.scenario, args.out, progress=bar, figures=not args.no_figures,
+                  memory_cap_mb=args.memory_cap_mb)
+    finally:
+        bar.close()
     print_summary(s, args.out)
     if s["status"] != "done":
         print(f"freeswing treat: {s['message']}", file=sys.stderr)

@@ -14,6 +14,7 @@ import os
 import numpy as np
 
 from .. import _core
+from ..arguments import check_seed
 from ..voxelmap import VoxelMap
 
 DEFAULT_PLANNER = "astar-ikpi"
@@ -44,7 +45,7 @@ def grid_of(vmap: VoxelMap):
 
 def plan(vmap, start, goal, planner: str = DEFAULT_PLANNER, r: float = 5.0, u_min: float = 1.2,
          reduce: bool = False, seed: int = 0, time_limit: float = 1.0,
-         memory_cap: float = 4 * 2**30) -> dict:
+         memory_cap: float | None = None) -> dict:
     """Plan a path from ``start`` to ``goal`` (m, map frame).
 
     Raises InputError when start/goal lie outside the map, in an unreachable cell, or (for the
@@ -54,6 +55,9 @@ def plan(vmap, start, goal, planner: str = DEFAULT_PLANNER, r: float = 5.0, u_mi
     """
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
+    if memory_cap is None:  # the default budget: 2 GiB, or half the physical memory
+        memory_cap = _core.default_memory_budget()
+    seed = check_seed(seed)
     res = _core.plan(planner, g, u, np.asarray(start, float), np.asarray(goal, float), r=r, u_min=u_min,
                      reduce=reduce, seed=seed, time_limit=time_limit, memory_cap=memory_cap)
     res.update(start=[float(x) for x in start], goal=[float(x) for x in goal], r=float(r),

@@ -125,3 +125,29 @@ def test_closed_form_count_equals_dense_search(bupt, joint):
         assert len(ref) == S.shape[0]
         for x in ref:
             assert np.abs(np.angle(np.exp(1j * (S - x)))).max(axis=1).min() < 1e-6
+
+
+def test_batch_error_inside_the_parallel_loop_is_an_input_error():
+    """ik_locked_batch(r, "J2", [0.3, 0.0], [T, T], method="closed_form") aborted the process:
+    the closed form exists at 0.3 but not at 0 (four parallel axes), and the InputError escaped
+    an OpenMP region. Run in a child process so that a regression is a crash, not a dead runner."""
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent("""
+        import numpy as np, freeswing as fs
+        r = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+        T = r.fk(np.radians([10, 20, 30, 40, 50, 60, 70]))
+        try:
+            fs.ik_locked_batch(r, "J2", [0.3, 0.0], np.array([T, T]), method="closed_form")
+        except fs.InputError as e:
+            print("InputError:", e)
+        q, idx = fs.ik_locked_batch(r, "J2", [0.3, 0.3], np.array([T, T]), method="closed_form")
+        print("ok", len(q))
+    """)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    first, second = p.stdout.splitlines()[:2]
+    assert first.startswith("InputError: locked_angles[1]:") and "closed_form" in first, first
+    assert second.startswith("ok")

@@ -132,3 +132,19 @@ def test_cli_json_plot_and_empty_b(tmp_path):
     assert "Traceback" not in p.stderr
     p = run_cli("--failed-joint", "J0", "--q-deg", *q)
     assert p.returncode == 2 and "failed_joint" in p.stderr and "Traceback" not in p.stderr
+
+
+@pytest.mark.parametrize("kw, field", [
+    ({"thresholds": (float("nan"), 9.0, 0.85)}, "thresholds"),
+    ({"thresholds": (100.0, float("nan"), 0.85)}, "thresholds"),
+    ({"characteristic_length": -1.0}, "characteristic_length"),
+    ({"characteristic_length": float("nan")}, "characteristic_length"),
+    ({"step_deg": 1e-7}, "step_deg"),         # exited 1: "cannot create std::vector larger than max_size()"
+    ({"samples": 10**12}, "samples"),          # ran with no end
+    ({"seeds": 4294967297}, "seeds"),         # silently became 1
+    ({"seed": -1}, "seed"),
+])
+def test_refused_before_work(bupt, kw, field):
+    """NaN thresholds and a negative or NaN characteristic length were accepted silently."""
+    with pytest.raises(fs.InputError, match=field):
+        lock_angle_study(bupt, 2, q=PAPER_Q, **kw)

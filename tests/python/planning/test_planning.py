@@ -312,3 +312,27 @@ def test_memory_cap_is_an_input_error():
     vmap = random_map((10, 10, 10), 1, p_unreachable=0.0, lo=1.5)
     with pytest.raises(fs.InputError, match="memory cap"):
         fs.plan(vmap, [0, 3, 1], [3, 6, 4], memory_cap=1000)
+
+
+@pytest.mark.parametrize("planner", ["astar", "astar-ikpi"])
+def test_start_equal_goal_is_the_zero_length_path(planner):
+    """A* with start == goal returned a 0.37 m, 3-waypoint detour through the cell centre."""
+    vmap = random_map((6, 6, 6), 3, p_unreachable=0.0, lo=1.5)
+    p = vmap.origin + np.array([1.1, 1.3, 0.7])
+    res = fs.plan(vmap, p, p, planner=planner, reduce=True)
+    assert res["found"] and res["length_m"] == 0
+    np.testing.assert_array_equal(np.asarray(res["waypoints"]), [p, p])
+    # Two points of one cell: the straight line, not via the centre.
+    q = p + np.array([0.1, 0.05, 0.0])
+    res = fs.plan(vmap, p, q, planner=planner)
+    assert len(res["waypoints"]) == 2
+    assert res["length_m"] == pytest.approx(np.linalg.norm(q - p))
+
+
+def test_huge_r_is_refused_not_no_path():
+    """r = 1e308 overflowed the float search costs and gave "no path"."""
+    vmap = random_map((6, 6, 6), 3, p_unreachable=0.0, lo=1.5)
+    a, b = vmap.origin + 0.2, vmap.origin + 2.7
+    with pytest.raises(fs.InputError, match="r: above the cap"):
+        fs.plan(vmap, a, b, r=1e308)
+    assert fs.plan(vmap, a, b, r=1e6)["found"]

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/error.hpp"
+
 namespace freeswing {
 
 class JsonWriter {
@@ -59,7 +61,8 @@ class JsonWriter {
       first_.back() = false;
     }
   }
-  void str(const std::string& s) {
+  void str(const std::string& raw) {
+    const std::string s = escape_invalid_utf8(raw);  // JSON text is UTF-8
     out_ += '"';
     for (char c : s) {
       switch (c) {

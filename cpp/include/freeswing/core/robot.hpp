@@ -53,6 +53,8 @@ class Robot {
   const Eigen::Isometry3d& after(int i) const { return after_[i]; }  // P_{i+1}, 0-based joint i
   const Eigen::Isometry3d& body(int i) const { return body_[i]; }    // E_{i+1}
   const KDL::Chain& chain() const { return chain_; }
+  // False for a kinematics-only file (no link mass or inertia at all).
+  bool has_dynamics() const { return has_dynamics_; }
   Eigen::VectorXd lower() const;
   Eigen::VectorXd upper() const;
 
@@ -65,6 +67,7 @@ class Robot {
 
  private:
   void build_chain();
+  void check_dynamics();
 
   std::string name_;
   Eigen::Isometry3d base_;
@@ -73,6 +76,7 @@ class Robot {
   std::vector<LinkInertia> links_;
   std::vector<Joint> joints_;
   KDL::Chain chain_;
+  bool has_dynamics_ = false;
 };
 
 }  // namespace freeswing

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "freeswing/dynamics/healthy_stage.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"
@@ -57,9 +58,19 @@ struct TreatmentResult {
 
 struct TreatmentOptions {
   std::function<void(const char* stage, double fraction)> progress;
+  // The run's one memory budget (bytes), shared by every stage; refused above the machine's
+  // physical memory (caps.hpp).
+  double memory_budget_bytes = caps::default_memory_budget();
 };
 
-// Throws InputError for a bad scenario (the app's exit code 2).
+// Throws InputError for a bad scenario (the app's exit code 2), before any stage's work when the
+// scenario itself is malformed or asks for more than a cap; status 3 is a well-formed problem
+// without a solution.
 TreatmentResult treat(const Scenario& scenario, const TreatmentOptions& opt = {});
+
+// The checks treat() makes before any stage's work: the robot file, the failed joint, the
+// configuration at failure, the memory budget, the map's size and the dynamics model. Throws
+// InputError naming the file and the field.
+void check_scenario(const Scenario& scenario, const TreatmentOptions& opt = {});
 
 }  // namespace freeswing

@@ -8,8 +8,12 @@
 //  2. each segment is timed rest-to-rest with a trapezoidal profile in its arc length s, scaled
 //     so that |q'(s)|·ṡ ≤ v_max and |q'(s)|·|s̈| + |q''(s)|·ṡ² ≤ a_max for every joint (bounds of
 //     q' and q'' measured on the dense points);
-//  3. sampled every `dt`; the report carries the largest FK deviation from the path and the
-//     largest velocity/acceleration ratio to the limits, measured on the samples.
+//  3. sampled every `dt`; the report carries the largest FK deviation from the path (at the
+//     samples and midway between them, where a controller interpolating the samples goes) and
+//     the largest velocity/acceleration ratio to the limits, measured by finite differences of
+//     the samples (each interval, and from rest at both ends).
+// Dense points (length / ds) and samples (duration / dt) are counted before they are made and
+// refused above their caps (caps.hpp) with an InputError naming ds or dt.
 #include <string>
 #include <vector>
 
@@ -24,7 +28,8 @@ struct TrajectoryOptions {
   double default_max_velocity = 4.0 * M_PI / 180.0;      // rad/s, for joints without a limit
   double default_max_acceleration = 2.0 * M_PI / 180.0;  // rad/s², likewise
   double ik_tolerance = 1e-10;            // m and rad, Newton convergence
-  double path_tolerance = 1e-3;           // m, stated tolerance of FK vs path on the samples
+  double path_tolerance = 1e-3;           // m, stated tolerance of FK vs path, at and between samples
+  double memory_cap_bytes = 2.0 * (1 << 30);  // the samples' memory (the run's budget)
 };
 
 struct Trajectory {

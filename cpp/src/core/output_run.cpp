@@ -1,0 +1,222 @@
+#include "freeswing/core/output_run.hpp"
+
+#include <fcntl.h>
+#include <openssl/evp.h>
+#include <signal.h>
+#include <stdio.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+
+#include "freeswing/core/error.hpp"
+#include "freeswing/core/json_writer.hpp"
+
+#ifndef FREESWING_VERSION
+#define FREESWING_VERSION "unknown"
+#endif
+
+namespace freeswing {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_counter{0};
+
+// Tests: FREESWING_TEST_KILL_AT=<step> makes commit() SIGKILL its own process at that step
+// (manifest, exchange, aside, moved, cleaned), to check what a kill there leaves;
+// FREESWING_TEST_NO_EXCHANGE=1 takes the two-rename path.
+void test_kill_point(const char* step) {
+  const char* at = std::getenv("FREESWING_TEST_KILL_AT");
+  if (at && std::strcmp(at, step) == 0) kill(getpid(), SIGKILL);
+}
+
+bool pid_alive(long pid) { return pid > 0 && (kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+
+// ".<name>.<kind>-<pid>-<n>" → pid, or -1 if `entry` is not such a name.
+long owner_pid(const std::string& entry, const std::string& prefix) {
+  if (entry.compare(0, prefix.size(), prefix) != 0) return -1;
+  const std::string rest = entry.substr(prefix.size());
+  char* end = nullptr;
+  const long pid = std::strtol(rest.c_str(), &end, 10);
+  return end && *end == '-' ? pid : -1;
+}
+
+fs::path normal(const std::string& target) {
+  fs::path p = fs::path(target).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // "out/" → "out"
+  return p;
+}
+
+}  // namespace
+
+const char* freeswing_version() { return FREESWING_VERSION; }
+
+std::string sha256_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error(path + ": cannot read for its checksum");
+  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
+  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1)
+    throw std::runtime_error("sha256: OpenSSL could not start a digest");
+  std::vector<char> buf(1 << 16);
+  while (f) {
+    f.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    if (f.gcount() > 0) EVP_DigestUpdate(ctx.get(), buf.data(), static_cast<size_t>(f.gcount()));
+  }
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_DigestFinal_ex(ctx.get(), md, &len);
+  static const char hex[] = "0123456789abcdef";
+  std::string out;
+  for (unsigned i = 0; i < len; ++i) out += hex[md[i] >> 4], out += hex[md[i] & 0xF];
+  return out;
+}
+
+OutputRun::OutputRun(const std::string& target, const std::string& tool, const std::string& argname)
+    : tool_(tool) {
+  const fs::path t = normal(target);
+  if (t.empty() || t.filename() == "." || t.filename() == "..")
+    throw InputError(argname + ": '" + target + "' is not a folder name a run can be written to");
+  target_ = t.string();
+  const fs::path parent = t.has_parent_path() ? t.parent_path() : fs::path(".");
+  const std::string name = t.filename().string();
+  std::error_code ec;
+  const auto st = fs::symlink_status(t, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(fs::status(t, ec)))
+      throw InputError(argname + ": '" + target + "' exists and is not a folder");
+    if (!fs::is_empty(t, ec) && !fs::exists(t / "manifest.json", ec))
+      throw InputError(argname + ": '" + target + "' is a folder holding other files (no manifest.json "
+                       "of a freeswing run): give a new or an empty folder");
+  }
+  fs::create_directories(parent, ec);
+  if (ec) throw InputError(argname + ": cannot create the folder '" + parent.string() + "': " + ec.message());
+
+  // Leftovers of runs that were killed: staging folders (deleted), and a previous run moved
+  // aside by the two-rename swap (put back if the new one never arrived, else deleted).
+  const std::string staging_prefix = "." + name + ".staging-", old_prefix = "." + name + ".old-";
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string entry = e.path().filename().string();
+    const long sp = owner_pid(entry, staging_prefix), op = owner_pid(entry, old_prefix);
+    std::error_code ec2;
+    if (sp >= 0 && !pid_alive(sp)) {
+      fs::remove_all(e.path(), ec2);
+    } else if (op >= 0 && !pid_alive(op)) {
+      if (!fs::exists(t, ec2) && fs::exists(e.path() / "manifest.json", ec2)) fs::rename(e.path(), t, ec2);
+      else fs::remove_all(e.path(), ec2);
+    }
+  }
+  staging_ = (parent / (staging_prefix + std::to_string(getpid()) + "-" + std::to_string(g_counter++))).string();
+  fs::remove_all(staging_, ec);
+  if (!fs::create_directory(staging_, ec) || ec)
+    throw InputError(argname + ": cannot create a folder beside '" + target + "': " + ec.message());
+  open_ = true;
+}
+
+OutputRun::~OutputRun() {
+  if (open_ && !committed_) abort();
+}
+
+void OutputRun::abort() {
+  std::error_code ec;
+  if (open_) fs::remove_all(staging_, ec);
+  open_ = false;
+}
+
+std::string OutputRun::path(const std::string& name) const {
+  require(open_ && !committed_, "output run: already committed or aborted");
+  const fs::path rel = fs::path(name).lexically_normal();
+  require(!name.empty() && rel.is_relative() && !rel.empty() && *rel.begin() != "..",
+          "output run: '" + name + "' is not a file name inside the run");
+  const fs::path p = fs::path(staging_) / rel;
+  std::error_code ec;
+  fs::create_directories(p.parent_path(), ec);
+  if (ec) throw std::runtime_error(p.parent_path().string() + ": " + ec.message());
+  return p.string();
+}
+
+void OutputRun::write(const std::string& name, const std::string& bytes) const {
+  if (!write_file_atomic(path(name), bytes))
+    throw std::runtime_error("cannot write " + name + " into the run for " + target_);
+}
+
+void OutputRun::set_scenario(const std::string& scenario_path) {
+  scenario_path_ = scenario_path;
+  scenario_sha256_ = sha256_file(scenario_path);
+}
+
+std::vector<ManifestEntry> OutputRun::commit() {
+  require(open_ && !committed_, "output run: already committed or aborted");
+  const fs::path root(staging_);
+  std::vector<ManifestEntry> files;
+  std::vector<fs::path> temporaries;
+  for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator(); ++it) {
+    const std::string leaf = it->path().filename().string();
+    if (!leaf.empty() && leaf[0] == '.') {  // a writer's temporary: not part of the run
+      temporaries.push_back(it->path());
+      if (it->is_directory()) it.disable_recursion_pending();
+      continue;
+    }
+    if (!it->is_regular_file()) continue;
+    const std::string rel = fs::relative(it->path(), root).generic_string();
+    if (rel == "manifest.json") continue;
+    files.push_back({rel, static_cast<long long>(it->file_size()), sha256_file(it->path().string())});
+  }
+  for (const auto& p : temporaries) {
+    std::error_code ec;
+    fs::remove_all(p, ec);
+  }
+  std::sort(files.begin(), files.end(), [](const ManifestEntry& a, const ManifestEntry& b) { return a.name < b.name; });
+  JsonWriter j;
+  j.begin_object().field("format", "freeswing-run-manifest/1").field("tool", tool_).field("version", freeswing_version());
+  j.key("scenario");
+  if (scenario_path_.empty()) j.null();
+  else j.begin_object().field("path", scenario_path_).field("sha256", scenario_sha256_).end_object();
+  j.key("files").begin_array();
+  for (const auto& f : files) j.begin_object().field("name", f.name).field("size", f.size).field("sha256", f.sha256).end_object();
+  j.end_array().end_object();
+  write(std::string("manifest.json"), j.str() + "\n");
+  test_kill_point("manifest");
+
+  const fs::path t(target_);
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(t, ec))) {
+    fs::rename(staging_, t, ec);
+    if (ec) throw std::runtime_error("cannot move the run into place at " + target_ + ": " + ec.message());
+  } else if (!std::getenv("FREESWING_TEST_NO_EXCHANGE") &&
+             renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) == 0) {
+    test_kill_point("exchange");
+    fs::remove_all(staging_, ec);  // now the previous run
+  } else {
+    // No atomic exchange on this file system: move the previous run aside, then the new one in;
+    // a kill between the two renames is repaired by the next OutputRun on this target.
+    const fs::path old = t.parent_path().empty() ? fs::path(".") : t.parent_path();
+    const fs::path aside = old / ("." + t.filename().string() + ".old-" + std::to_string(getpid()) + "-" +
+                                  std::to_string(g_counter++));
+    fs::rename(t, aside, ec);
+    if (ec) throw std::runtime_error("cannot move the previous run at " + target_ + " aside: " + ec.message());
+    test_kill_point("aside");
+    fs::rename(staging_, t, ec);
+    if (ec) {
+      std::error_code ec2;
+      fs::rename(aside, t, ec2);
+      throw std::runtime_error("cannot move the run into place at " + target_ + ": " + ec.message());
+    }
+    test_kill_point("moved");
+    fs::remove_all(aside, ec);
+  }
+  test_kill_point("cleaned");
+  committed_ = true;
+  open_ = false;
+  return files;
+}
+
+}  // namespace freeswing

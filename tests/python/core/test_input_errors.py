@@ -1,0 +1,189 @@
+"""Bad robot files and arguments are refused with an InputError naming the file and the field,
+before any work: yaml-cpp conversions, bytes that are not UTF-8, deep or huge URDFs, offsets that
+make the mass matrix overflow, kinematics-only files, joint arguments, complex arrays, the memory
+budget. Each reproduces a finding of the reliability probe and checks its correct answer."""
+import math
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import freeswing as fs
+
+BUPT = fs.data_path("robots", "ssrms_bupt.yaml")
+URDF = fs.data_path("robots", "canadarm2.urdf")
+
+
+def bupt_text():
+    return BUPT.read_text()
+
+
+def write(tmp_path, name, data):
+    p = tmp_path / name
+    (p.write_bytes if isinstance(data, bytes) else p.write_text)(data)
+    return p
+
+
+@pytest.mark.parametrize("old, new, field", [
+    ("name: ssrms_bupt", "name: [a, b]", "name"),
+    ("name: ssrms_bupt", "[a, b]: 1\nname: x", "a key must be a plain name"),
+    ("convention: standard", "convention: {a: 1}", "convention"),
+])
+def test_yaml_conversions_are_input_errors(tmp_path, old, new, field):
+    text = bupt_text()
+    assert old in text
+    p = write(tmp_path, "r.yaml", text.replace(old, new, 1))
+    with pytest.raises(fs.InputError, match=field) as e:
+        fs.Robot.from_file(str(p))
+    assert str(p) in str(e.value)
+
+
+def test_info_cli_exits_2_without_traceback(tmp_path):
+    p = write(tmp_path, "r.yaml", bupt_text().replace("name: ssrms_bupt", "name: [a, b]", 1))
+    r = subprocess.run([sys.executable, "-m", "freeswing.cli", "info", "--robot", str(p), "--q-deg"] + ["0"] * 7,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "Traceback" not in r.stderr and "name" in r.stderr, r.stderr
+
+
+def test_non_utf8_bytes_are_escaped(tmp_path):
+    p = write(tmp_path, "r.yaml", BUPT.read_bytes().replace(b"name: ssrms_bupt", b"name: ok\n\xff\xfebad: 1", 1))
+    with pytest.raises(fs.InputError) as e:
+        fs.Robot.from_file(str(p))
+    assert "\\xff\\xfebad" in str(e.value) and "unknown field" in str(e.value)
+    # A name that is not UTF-8 is kept, escaped, so it can reach Python and JSON.
+    p2 = write(tmp_path, "r2.yaml", BUPT.read_bytes().replace(b"name: ssrms_bupt", b"name: arm\xe9", 1))
+    assert fs.Robot.from_file(str(p2)).name == "arm\\xe9"
+
+
+def test_deep_urdf_is_refused_quickly(tmp_path):
+    """50 000 nested elements used to overflow urdfdom's stack (after ~13 s): refused before
+    parsing. Run in a child process so that a regression shows as a crash, not a dead runner."""
+    text = URDF.read_text().replace("</robot>", "<a>" * 50000 + "</a>" * 50000 + "</robot>")
+    p = write(tmp_path, "deep.urdf", text)
+    code = f"import freeswing as fs\ntry:\n fs.Robot.from_file({str(p)!r})\nexcept fs.InputError as e:\n print(e)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "nested more than 200 deep" in r.stdout and str(p) in r.stdout
+
+
+def test_urdf_depth_cap_counts_only_elements(tmp_path):
+    """Comments, CDATA, declarations and '>' inside attribute values do not count as nesting."""
+    text = URDF.read_text().replace("<robot", "<!-- " + "<a>" * 500 + " -->\n<robot", 1)
+    text = text.replace("</robot>", "<![CDATA[" + "<b>" * 500 + "]]></robot>")
+    assert fs.Robot.from_file(str(write(tmp_path, "c.urdf", text))).n == 7
+    text = URDF.read_text().replace("</robot>", "<a>" * 150 + "</a>" * 150 + "</robot>")
+    assert fs.Robot.from_file(str(write(tmp_path, "d.urdf", text))).n == 7  # within the cap
+
+
+def test_huge_urdf_is_refused(tmp_path):
+    text = URDF.read_text().replace("</robot>", "<!--" + "x" * 17_000_000 + "--></robot>")
+    with pytest.raises(fs.InputError, match="above the cap"):
+        fs.Robot.from_file(str(write(tmp_path, "big.urdf", text)))
+
+
+def test_tool_offset_minus_1e300_refused(tmp_path):
+    """A tool offset of -1e300 m gave a non-finite mass matrix; lengths are capped at 1e4 m."""
+    text = bupt_text()
+    assert "joints:" in text and "tool:" not in text
+    p = write(tmp_path, "t.yaml", text.replace("joints:", "tool: {xyz: [-1e300, 0, 0]}\njoints:", 1))
+    with pytest.raises(fs.InputError, match=r"tool\.xyz.*cap"):
+        fs.Robot.from_file(str(p))
+    # 1e4 m is accepted, and the mass matrix is then finite and positive definite.
+    p = write(tmp_path, "t2.yaml", text.replace("joints:", "tool: {xyz: [-1e4, 0, 0]}\njoints:", 1))
+    r = fs.Robot.from_file(str(p))
+    M = r.mass_matrix(0.5 * (r.lower + r.upper))
+    assert np.all(np.isfinite(M)) and np.linalg.eigvalsh(M).min() > 0
+
+
+def test_urdf_offset_above_cap_refused(tmp_path):
+    text = URDF.read_text()
+    i = text.index('xyz="', text.index("<joint"))
+    j = text.index('"', i + 5)
+    p = write(tmp_path, "o.urdf", text[:i] + 'xyz="1e300 0 0' + text[j:])
+    with pytest.raises(fs.InputError, match="cap of 1e4 m") as e:
+        fs.Robot.from_file(str(p))
+    assert str(p) in str(e.value)
+
+
+def test_massless_link_at_the_tip_makes_the_mass_matrix_singular(tmp_path):
+    """A robot with masses must have a positive-definite mass matrix: a last link without mass
+    or inertia leaves J7 moving nothing."""
+    import yaml
+
+    doc = yaml.safe_load(bupt_text())
+    doc["joints"][-1].update(mass=0, inertia=[0, 0, 0])
+    p = write(tmp_path, "m.yaml", yaml.safe_dump(doc))
+    with pytest.raises(fs.InputError, match="J7.*no mass or inertia"):
+        fs.Robot.from_file(str(p))
+
+
+def test_kinematics_only_robot_has_no_mass_matrix(tmp_path):
+    import yaml
+
+    doc = yaml.safe_load(bupt_text())
+    for j in doc["joints"]:
+        for k in ("mass", "com", "inertia"):
+            j.pop(k, None)
+    r = fs.Robot.from_file(str(write(tmp_path, "k.yaml", yaml.safe_dump(doc))))
+    assert np.all(np.isfinite(r.fk(np.zeros(7))))
+    with pytest.raises(fs.InputError, match="kinematics only"):
+        r.mass_matrix(np.zeros(7))
+
+
+@pytest.mark.parametrize("arg, ok", [(2, 1), ("J3", 2), (np.int64(4), 3), (None, None), ([2, 3], None),
+                                     ((1,), None), (True, None), (0, None), (8, None), (2**70, None),
+                                     (np.array([2, 3]), None), (2.5, None)])
+def test_joint_index(bupt, arg, ok):
+    """joint_index(None) used to return 32 and joint_index([2, 3]) 1."""
+    if ok is None:
+        with pytest.raises(fs.InputError, match="joint"):
+            bupt.joint_index(arg)
+    else:
+        assert bupt.joint_index(arg) == ok
+
+
+@pytest.mark.parametrize("q", [np.zeros(7) + 0.5j, [0, 0, 0, 0, 0, 0, 1j], [0] * 6 + [complex(1, 0)]])
+def test_complex_arrays_are_refused(bupt, q):
+    """numpy's cast dropped the imaginary part silently."""
+    with pytest.raises(fs.InputError, match="complex"):
+        bupt.fk(q)
+    with pytest.raises(fs.InputError, match="complex"):
+        fs.degraded_indices(bupt, q, failed_joint=2)
+
+
+@pytest.mark.parametrize("q", [None, "abc", [[0] * 7, [0] * 6], [object()] * 7])
+def test_non_numeric_arrays_are_refused(bupt, q):
+    with pytest.raises(fs.InputError, match="numeric|expected"):
+        bupt.fk(q)
+
+
+@pytest.mark.parametrize("cl", [-1.0, float("nan"), float("inf")])
+def test_characteristic_length_refused(bupt, cl):
+    with pytest.raises(fs.InputError, match="characteristic_length"):
+        fs.degraded_indices(bupt, np.zeros(7), failed_joint=2, characteristic_length=cl)
+
+
+def test_memory_budget_is_capped_by_physical_memory():
+    phys = fs._core.physical_memory_bytes()
+    with open("/proc/meminfo") as f:
+        ram = int(next(l for l in f if l.startswith("MemTotal")).split()[1]) * 1024
+    assert 0 < phys <= ram
+    assert fs._core.memory_budget(phys / 2) == phys / 2
+    with pytest.raises(fs.InputError, match="physical memory"):
+        fs._core.memory_budget(phys * 1.01, "--memory-cap-mb")
+    assert fs._core.default_memory_budget() <= min(2 * 2**30, phys / 2)
+
+
+def test_build_map_memory_cap_above_ram_refused(bupt):
+    mb = fs._core.physical_memory_bytes() / 2**20 * 2
+    with pytest.raises(fs.InputError, match="memory_cap_mb.*physical memory"):
+        fs.build_map(bupt, 2, 1.0, np.radians([0, 60, 30, 90, -60, 30, 0]), cell=2.0, samples=100,
+                     memory_cap_mb=mb, progress=False)
+
+
+@pytest.mark.parametrize("seed", [-1, 2**64, 1.5, "1"])
+def test_bad_seeds_are_input_errors(bupt, seed):
+    with pytest.raises(fs.InputError, match="seed"):
+        fs.build_map(bupt, 2, 1.0, mode="monte-carlo", cell=2.0, samples=100, seed=seed, progress=False)

@@ -1,0 +1,126 @@
+"""A run's output folder is one unit (OutputRun): staged beside the target, manifest.json with
+every file's size and sha256 (checked here with hashlib), swapped into place. A kill at any
+step of the commit leaves the previous complete run or the new one, never a mix; nothing of an
+older run survives a newer one; no temporary file is left behind."""
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+import freeswing as fs
+
+
+def manifest_ok(folder: Path) -> dict:
+    """The manifest lists exactly the folder's files, with their true sizes and sha256."""
+    m = json.loads((folder / "manifest.json").read_text())
+    listed = {f["name"]: f for f in m["files"]}
+    present = {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
+    assert present == set(listed) | {"manifest.json"}, (present, set(listed))
+    for name, f in listed.items():
+        data = (folder / name).read_bytes()
+        assert f["size"] == len(data) and f["sha256"] == hashlib.sha256(data).hexdigest(), name
+    assert m["version"] == fs.__version__
+    return m
+
+
+def leftovers(parent: Path, name: str) -> list:
+    return sorted(p.name for p in parent.iterdir() if p.name.startswith(f".{name}."))
+
+
+def write_run(target, files: dict, scenario=None):
+    with fs._core.OutputRun(str(target), "test") as run:
+        for k, v in files.items():
+            run.write(k, v)
+        if scenario:
+            run.set_scenario(str(scenario))
+        return run.commit()
+
+
+def test_manifest_and_replacement(tmp_path):
+    out = tmp_path / "out"
+    scen = fs.data_path("scenarios", "paper_j2.yaml")
+    write_run(out, {"summary.json": "{}\n", "trajectory_a.csv": "t\n0\n", "task_a/fig.png": b"\x89PNG"}, scen)
+    m = manifest_ok(out)
+    assert m["scenario"]["sha256"] == hashlib.sha256(scen.read_bytes()).hexdigest()
+    assert {f["name"] for f in m["files"]} == {"summary.json", "trajectory_a.csv", "task_a/fig.png"}
+    # A second run without task a: its trajectory and figure folder do not survive.
+    write_run(out, {"summary.json": '{"run": 2}\n', "trajectory_b.csv": "t\n0\n"})
+    manifest_ok(out)
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "summary.json", "trajectory_b.csv"]
+    assert leftovers(tmp_path, "out") == []
+
+
+def test_abandoned_run_leaves_the_previous_one(tmp_path):
+    out = tmp_path / "out"
+    write_run(out, {"a.txt": "first"})
+    with pytest.raises(RuntimeError):
+        with fs._core.OutputRun(str(out), "test") as run:
+            run.write("a.txt", "second")
+            Path(run.staging, ".half-written.tmp").write_text("x")
+            raise RuntimeError("the pipeline failed")
+    assert (out / "a.txt").read_text() == "first"
+    manifest_ok(out)
+    assert leftovers(tmp_path, "out") == []
+
+
+def test_writer_temporaries_are_not_part_of_the_run(tmp_path):
+    out = tmp_path / "out"
+    with fs._core.OutputRun(str(out), "test") as run:
+        Path(run.path("fig.png")).write_bytes(b"png")
+        Path(run.staging, ".fig.png.abc.png").write_bytes(b"")  # a savefig temporary
+        run.commit()
+    assert sorted(p.name for p in out.iterdir()) == ["fig.png", "manifest.json"]
+
+
+@pytest.mark.parametrize("bad, why", [("file", "not a folder"), ("foreign", "no manifest.json")])
+def test_refused_targets(tmp_path, bad, why):
+    target = tmp_path / "t"
+    if bad == "file":
+        target.write_text("precious")
+    else:
+        target.mkdir()
+        (target / "thesis.tex").write_text("precious")
+    with pytest.raises(fs.InputError, match=why):
+        fs._core.OutputRun(str(target), "test")
+    assert (target.read_text() if bad == "file" else (target / "thesis.tex").read_text()) == "precious"
+    assert leftovers(tmp_path, "t") == []
+
+
+CHILD = textwrap.dedent("""
+    import sys
+    import freeswing as fs
+    run = fs._core.OutputRun(sys.argv[1], "test")
+    for i in range(5):
+        run.write(f"new_{i}.txt", "new run " * 100)
+    run.commit()
+""")
+
+
+@pytest.mark.parametrize("exchange", [True, False])
+@pytest.mark.parametrize("step", ["manifest", "exchange", "aside", "moved", "cleaned"])
+def test_kill_at_every_commit_step(tmp_path, step, exchange):
+    """SIGKILL at each step of the commit: the target is then the old run or the new one, whole
+    (its manifest matches its files), and the next run on the target clears every leftover."""
+    if step == "exchange" and not exchange or step in ("aside", "moved") and exchange:
+        pytest.skip("not a step of this swap")
+    out = tmp_path / "out"
+    write_run(out, {f"old_{i}.txt": "old run" for i in range(5)})
+    env = {**os.environ, "FREESWING_TEST_KILL_AT": step}
+    if not exchange:
+        env["FREESWING_TEST_NO_EXCHANGE"] = "1"
+    p = subprocess.run([sys.executable, "-c", CHILD, str(out)], env=env, capture_output=True, timeout=60)
+    assert p.returncode == -9, p.stderr
+    # Between the two renames of the fallback the target is briefly absent: the next OutputRun
+    # (any writer's, or a reader opening one) puts the previous run back.
+    fs._core.OutputRun(str(out), "test").abort()
+    names = {f.name for f in out.iterdir()} - {"manifest.json"}
+    assert names in ({f"old_{i}.txt" for i in range(5)}, {f"new_{i}.txt" for i in range(5)}), names
+    manifest_ok(out)
+    expect_new = step not in ("manifest", "aside")
+    assert names == ({f"new_{i}.txt" for i in range(5)} if expect_new else {f"old_{i}.txt" for i in range(5)})
+    assert leftovers(tmp_path, "out") == []
