@@ -316,6 +316,8 @@ def worker() -> None:
     import freeswing as fs
 
     selftest = os.environ.get("FREESWING_FUZZ_SELFTEST")
+    sys.stdout.write("ready\n")  # imports done: the per-case clock starts now
+    sys.stdout.flush()
     for line in sys.stdin:
         c = json.loads(line)
         out = {"index": c["index"]}
@@ -360,7 +362,7 @@ class Report:
                 f"{len(self.findings)} findings")
 
 
-def run(cases: list, timeout_s: float = 20.0, env=None) -> Report:
+def run(cases: list, timeout_s: float = 20.0, env=None, startup_s: float = 300.0) -> Report:
     """Runs the cases in worker processes; a crash or a hang is recorded and the worker replaced."""
     import selectors
 
@@ -374,25 +376,31 @@ def run(cases: list, timeout_s: float = 20.0, env=None) -> Report:
         sel = selectors.DefaultSelector()
         sel.register(proc.stdout, selectors.EVENT_READ)
         buf = b""
+
+        def read_line(seconds):
+            nonlocal buf
+            import time
+
+            t_end = time.monotonic() + seconds
+            while b"\n" not in buf:
+                left = t_end - time.monotonic()
+                if left <= 0 or not sel.select(left):
+                    return None
+                chunk = os.read(proc.stdout.fileno(), 65536)
+                if not chunk:
+                    return None
+                buf += chunk
+            line, buf = buf.split(b"\n", 1)
+            return line
+
         try:
+            if read_line(startup_s) != b"ready":
+                raise RuntimeError("the fuzz worker did not start (cannot import freeswing?)")
             while pending:
                 c = pending[0]
                 proc.stdin.write((json.dumps(c.__dict__) + "\n").encode())
                 proc.stdin.flush()
-                line = None
-                import time
-
-                t_end = time.monotonic() + timeout_s
-                while line is None:
-                    left = t_end - time.monotonic()
-                    if left <= 0 or not sel.select(left):
-                        break
-                    chunk = os.read(proc.stdout.fileno(), 65536)
-                    if not chunk:
-                        break
-                    buf += chunk
-                    if b"\n" in buf:
-                        line, buf = buf.split(b"\n", 1)
+                line = read_line(timeout_s)
                 pending.pop(0)
                 rep.cases += 1
                 if line is None:

@@ -17,15 +17,17 @@ def bupt():
     return fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
 
 
-def seg_dist(p, a, b):
+def max_seg_dist(bupt, Q, a, b):
+    """Largest distance of FK(Q) (a batch) from the segment a-b."""
+    P = bupt.fk(Q)[:, :3, 3]
     u = b - a
-    t = np.clip(np.dot(p - a, u) / np.dot(u, u), 0, 1)
-    return np.linalg.norm(p - (a + t * u))
+    t = np.clip((P - a) @ u / (u @ u), 0, 1)
+    return np.linalg.norm(P - (a + t[:, None] * u), axis=1).max()
 
 
 def path(bupt):
     p0 = bupt.fk(PAPER_Q)[:3, 3]
-    return np.array([p0, p0 + [0.0, 1.5, -1.0]])
+    return np.array([p0, p0 + [0.0, 0.6, -0.4]])
 
 
 def test_coarse_dt_is_checked_between_samples(bupt):
@@ -36,8 +38,7 @@ def test_coarse_dt_is_checked_between_samples(bupt):
     assert len(t) >= 2
     # What the samples command: straight joint-space lines between them. Their midpoints' FK,
     # and the interval speeds, measured here.
-    mids = 0.5 * (q[1:] + q[:-1])
-    dev = max(seg_dist(bupt.fk(m)[:3, 3], W[0], W[1]) for m in mids)
+    dev = max_seg_dist(bupt, 0.5 * (q[1:] + q[:-1]), W[0], W[1])
     speed = np.max(np.abs(np.diff(q, axis=0)) / np.diff(t)[:, None] / bupt.max_velocity)
     assert T["max_path_error_m"] >= dev - 1e-12
     assert T["max_velocity_ratio"] >= speed - 1e-12 and T["max_velocity_ratio"] > 0
@@ -49,8 +50,7 @@ def test_fine_dt_is_ok_and_checked_the_same_way(bupt):
     W = path(bupt)
     T = _core.joint_trajectory(bupt, "J2", PAPER_Q, W, dt=0.05)
     q = T["q"]
-    mids = 0.5 * (q[1:] + q[:-1])
-    dev = max(seg_dist(bupt.fk(m)[:3, 3], W[0], W[1]) for m in mids)
+    dev = max_seg_dist(bupt, 0.5 * (q[1:] + q[:-1]), W[0], W[1])
     assert T["ok"] and dev <= T["path_tolerance_m"]
     # accelerations from rest at both ends, by finite differences here
     t = T["t"]
