@@ -140,13 +140,25 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
   s.name = root["name"] ? R.str(root["name"], "name") : fs::path(path).stem().string();
   if (root["description"]) s.description = R.str(root["description"], "description");
 
-  // robot: a path relative to the scenario file, or the name of a packaged robot.
-  const std::string rob = R.str(root["robot"], "robot");
+  // robot: a path relative to the scenario file, or the name of a packaged robot; or a map
+  // {file: <that>, base_link: …, tip_link: …} selecting the chain of a URDF tree.
+  std::string rob, rob_field = "robot";
+  if (root["robot"].IsMap()) {
+    const YAML::Node r = root["robot"];
+    R.keys(r, {"file", "base_link", "tip_link"}, "robot");
+    if (!r["file"]) R.fail("robot.file", "missing (required)");
+    rob_field = "robot.file";
+    rob = R.str(r["file"], rob_field);
+    if (r["base_link"]) s.robot_chain.base_link = R.str(r["base_link"], "robot.base_link");
+    if (r["tip_link"]) s.robot_chain.tip_link = R.str(r["tip_link"], "robot.tip_link");
+  } else {
+    rob = R.str(root["robot"], "robot");
+  }
   auto exists = [](const fs::path& p) {
     std::error_code ec;  // a name the file system refuses (too long, ...) is simply not there
     return fs::exists(p, ec);
   };
-  if (rob.empty() || rob.find('\0') != std::string::npos) R.fail("robot", "expected a file or robot name");
+  if (rob.empty() || rob.find('\0') != std::string::npos) R.fail(rob_field, "expected a file or robot name");
   fs::path cand = fs::path(path).parent_path() / rob;
   if (exists(cand)) {
     s.robot_path = cand.lexically_normal().string();
@@ -155,7 +167,7 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
   } else if (!data_dir.empty() && exists(fs::path(data_dir) / "robots" / (rob + ".yaml"))) {
     s.robot_path = (fs::path(data_dir) / "robots" / (rob + ".yaml")).string();
   } else {
-    R.fail("robot", "no robot file '" + rob + "' (relative to the scenario, or a packaged robot name)");
+    R.fail(rob_field, "no robot file '" + rob + "' (relative to the scenario, or a packaged robot name)");
   }
   s.failed_joint = R.str(root["failed_joint"], "failed_joint");
   auto q = R.list(root["q_at_failure_deg"], "q_at_failure_deg");
@@ -232,7 +244,7 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
     if (n["kappa_scale"]) M.kappa_scale = one_of(R, n["kappa_scale"], "map.kappa_scale", {"log", "linear"});
   }
   if (const YAML::Node n = root["planning"]) {
-    R.keys(n, {"planner", "compare_with", "r", "u_min", "reduce", "tasks"}, "planning");
+    R.keys(n, {"planner", "compare_with", "r", "u_min", "reduce", "corner_cutting", "tasks"}, "planning");
     auto& P = s.planning;
     if (n["planner"]) P.planner = R.str(n["planner"], "planning.planner");
     known_planner(R, P.planner, "planning.planner");
@@ -255,6 +267,7 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
       if (P.u_min < 0 || P.u_min > 3) R.fail("planning.u_min", "must be in [0, 3]");
     }
     if (n["reduce"]) P.reduce = R.boolean(n["reduce"], "planning.reduce");
+    if (n["corner_cutting"]) P.corner_cutting = R.boolean(n["corner_cutting"], "planning.corner_cutting");
     if (const YAML::Node t = n["tasks"]) {
       if (!t.IsSequence() || t.size() == 0) R.fail("planning.tasks", "expected a non-empty list of tasks");
       for (size_t i = 0; i < t.size(); ++i) {

@@ -55,7 +55,7 @@ Eigen::Vector3d rot_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
 }  // namespace
 
 void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
-  const Robot robot = Robot::from_file(s.robot_path);
+  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
   const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
   if (s.q_at_failure.size() != robot.n())
     throw InputError(s.path + ": field 'q_at_failure_deg': expected " + std::to_string(robot.n()) +
@@ -81,7 +81,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     if (topt.progress) topt.progress(st, f);
   };
   Stopwatch sw;
-  const Robot robot = Robot::from_file(s.robot_path);
+  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
   R.robot_name = robot.name();
   const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
   R.failed = k;
@@ -261,6 +261,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     req.start = T.start, req.goal = T.goal, req.r = s.planning.r, req.u_min = s.planning.u_min;
     req.seed = s.seed;
     req.memory_cap = std::max(left, 1.0);
+    req.corner_cutting = s.planning.corner_cutting;
     try {
       req.reduce = false;
       T.main_raw = plan(s.planning.planner, pm, req);
