@@ -387,7 +387,11 @@ def run(cases: list, timeout_s: float = 20.0, env=None, startup_s: float = 300.0
                 if left <= 0 or not sel.select(left):
                     return None
                 chunk = os.read(proc.stdout.fileno(), 65536)
-                if not chunk:
+                if not chunk:  # the worker closed its output: it died
+                    try:
+                        proc.wait(timeout=30)
+                    except subprocess.TimeoutExpired:
+                        pass
                     return None
                 buf += chunk
             line, buf = buf.split(b"\n", 1)

@@ -124,3 +124,40 @@ def test_kill_at_every_commit_step(tmp_path, step, exchange):
     expect_new = step not in ("manifest", "aside")
     assert names == ({f"new_{i}.txt" for i in range(5)} if expect_new else {f"old_{i}.txt" for i in range(5)})
     assert leftovers(tmp_path, "out") == []
+
+
+SMALL = """\
+name: small
+robot: ../robots/ssrms_bupt.yaml
+failed_joint: J2
+q_at_failure_deg: [115.624920541, 76.0, 45.641606240, 105.431264912, -76.433979715, -82.051102988, -176.106940347]
+dq_at_failure_deg_s: [0, 4, 0, 0, 0, 0, 0]
+lock_angle: {step_deg: 2, range_deg: [86, 96], samples: 2000, seeds: 1, cell: 1.0}
+map: {mode: fixed-attitude, cell: 1.0, samples: 2000}
+planning:
+  tasks:
+{tasks}
+"""
+
+
+@pytest.mark.slow
+def test_app_run_replaces_the_previous_run_whole(tmp_path):
+    """Two app runs into one folder: the second has one task fewer, and that task's trajectory
+    does not survive; each run's manifest matches its files."""
+    from test_exit_codes import run_app, scenario
+
+    two = "    - {name: a, goal: [4.5, 2.4, 0.3]}\n    - {name: b, goal: [4.0, 2.0, 0.5]}"
+    out = tmp_path / "out"
+    p = scenario(tmp_path, text=SMALL.replace("{tasks}", two))
+    code, status, err = run_app([p, "--out", out, "--quiet"], timeout=600)
+    assert code in (0, 3), (status, err)
+    first = {f["name"] for f in manifest_ok(out)["files"]}
+    assert {"summary.json", "lock_angle.csv"} <= first
+    p = scenario(tmp_path, text=SMALL.replace("{tasks}", two.splitlines()[0]))
+    code, status, err = run_app([p, "--out", out, "--quiet"], timeout=600)
+    m = manifest_ok(out)
+    assert m["tool"] == "freeswing-treat" and m["scenario"]["sha256"] == hashlib.sha256(p.read_bytes()).hexdigest()
+    assert not (out / "trajectory_b.csv").exists()
+    assert json.loads((out / "summary.json").read_text())["scenario"] == "small"
+    assert [t["name"] for t in json.loads((out / "summary.json").read_text())["tasks"]] == ["a"]
+    assert leftovers(tmp_path, "out") == []

@@ -160,3 +160,26 @@ def test_every_packaged_scenario_is_treated(name, tmp_path):
     for t in s["tasks"]:
         assert t["ok"] and t["path"]["cells_below_u_min"] == 0
         assert t["trajectory"]["max_path_error_m"] <= t["trajectory"]["path_tolerance_m"]
+
+
+def test_demo_folder_is_one_run_with_a_manifest(demo):
+    """treat writes its folder as one unit: manifest.json lists every file with its sha256
+    (checked with hashlib) and the scenario; VTK reads the same IKPI from map.vti as map.npz."""
+    import hashlib
+
+    out, s = demo
+    m = json.loads((out / "manifest.json").read_text())
+    files = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()} - {"manifest.json"}
+    assert {f["name"] for f in m["files"]} == files
+    for f in m["files"]:
+        assert f["sha256"] == hashlib.sha256((out / f["name"]).read_bytes()).hexdigest(), f["name"]
+    assert m["scenario"]["sha256"] == hashlib.sha256(SCEN.read_bytes()).hexdigest()
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    r = vtk.vtkXMLImageDataReader()
+    r.SetFileName(str(out / "map.vti"))
+    r.Update()
+    img = r.GetOutput()
+    u = vtk_to_numpy(img.GetCellData().GetArray("ikpi")).reshape(np.array(img.GetDimensions()) - 1, order="F")
+    np.testing.assert_array_equal(u, VoxelMap.load(out / "map.npz").ikpi)
