@@ -5,7 +5,6 @@ one unit with manifest.json (staged beside it, then swapped into place)."""
 from __future__ import annotations
 
 import json
-import sys
 
 HELP = "compare planners on a DWWIKP map (CSV, JSON, OMPL benchmark logs)"
 
@@ -33,6 +32,7 @@ def run(args) -> int:
     from ..planning.compare import summary, timed_compare, write_csv, write_json_table, write_ompl_logs
     from ..planning.task import load_task
     from ..planning import as_map, planners
+    from ..progress import Progress
 
     pairs, r, u_min, map_path = [], 5.0, 1.2, args.map
     if args.task:
@@ -52,22 +52,15 @@ def run(args) -> int:
     from .. import _core
 
     run = _core.OutputRun(args.out, "freeswing compare")  # one unit; a bad --out is refused first
-    tty = sys.stderr.isatty()
-    total = len(pairs) * len(names) * args.seeds
-
-    def progress(row, n=[0]):
-        n[0] += 1
-        if tty:
-            print(f"\r{n[0]}/{total} {row['planner']:22s}", end="", file=sys.stderr, flush=True)
-
     try:
-        rows, t = timed_compare(vmap, names, pairs, seeds=range(args.seeds), r=r, u_min=u_min, reduce=args.reduce,
-                                time_limit=args.time_limit, progress=progress, corner_cutting=args.corner_cutting)
+        with Progress("compare", total=len(pairs) * len(names) * args.seeds) as bar:
+            rows, t = timed_compare(vmap, names, pairs, seeds=range(args.seeds), r=r, u_min=u_min,
+                                    reduce=args.reduce, time_limit=args.time_limit,
+                                    progress=lambda row: bar.advance(note=str(row["planner"])),
+                                    corner_cutting=args.corner_cutting)
     except BaseException:
         run.abort()
         raise
-    if tty:
-        print(file=sys.stderr)
     meta = {"map": str(map_path), "r": r, "u_min": u_min, "reduce": args.reduce,
             "corner_cutting": args.corner_cutting, "time_limit": args.time_limit,
             "seeds": args.seeds, "pairs": [[list(map(float, s)), list(map(float, g))] for s, g in pairs]}
