@@ -1,6 +1,6 @@
 """The treatment with obstacles, on a test-sized version of the packaged paper_j2_truss case:
 the planned path goes around the truss and its trajectory is certified free, while the straight
-line strikes it; a goal inside an obstacle, a colliding configuration at failure and a colliding
+line strikes it; a goal inside an obstacle and a colliding configuration at failure each give
 the clear error the docs promise."""
 import json
 
@@ -102,3 +102,20 @@ def test_configuration_at_failure_that_collides_is_reported(tmp_path, bupt):
     t = np.clip(np.dot(tip - a, b - a) / np.dot(b - a, b - a), 0, 1)
     assert np.linalg.norm(a + t * (b - a) - tip) <= 0.7 + 1e-9
     assert s["collision"]["at_failure_collides"]
+
+
+@pytest.mark.slow
+def test_packaged_truss_scenario(bupt):
+    """data/scenarios/paper_j2_truss.yaml: the planned path's trajectory is certified free, the
+    straight line from the pose at failure to the goal strikes the truss."""
+    path = fs.data_path("scenarios", "paper_j2_truss.yaml")
+    s, _ = run(path)
+    assert s["status"] == "done", s["message"]
+    t = {x["name"]: x for x in s["tasks"]}["around_truss"]
+    assert t["ok"] and t["trajectory"]["collision"]["ok"]
+    world = scenario_world(path)
+    q_final = np.radians(s["adjustment"]["final_configuration_deg"])
+    F = bupt.fk(q_final)
+    line = fs.joint_trajectory(bupt, 2, q_final, np.array([F[:3, 3], t["goal"]]), F[:3, :3])
+    hit = world.check_motion(list(line["t"]), line["q"])
+    assert line["ok"] and not hit["ok"] and hit["contact"]["obstacle"] == "truss"
