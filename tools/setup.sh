@@ -36,7 +36,8 @@ export PATH="$BIN:$PATH"
 
 echo "== pip: build tools and Python dependencies"
 $PY -m pip install -q --disable-pip-version-check "scikit-build-core>=0.8" "pybind11>=2.11" \
-  "cmake>=3.18" ninja numpy matplotlib scipy PyYAML pytest
+  "cmake>=3.18" ninja numpy matplotlib scipy PyYAML pytest \
+  "eaik>=1.2" "example-robot-data>=4"
 echo "== build and install freeswing (C++ core, apps, tests, Python module)"
 $PY -m pip install -q --disable-pip-version-check --no-build-isolation \
   -Cbuild-dir=build/pip -Ccmake.define.FREESWING_BUILD_TESTS=ON .

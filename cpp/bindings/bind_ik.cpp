@@ -1,7 +1,9 @@
 // freeswing._core: ik_locked, ik_locked_batch (every IK solution with the failed joint locked).
 #include <pybind11/stl.h>
 
+#include <array>
 #include <cmath>
+#include <memory>
 
 #include "arrays.hpp"
 #include "freeswing/core/indices.hpp"
@@ -18,19 +20,92 @@ using namespace freeswing::py;
 namespace {
 
 IkOptions options(const std::string& method, bool all_turns, int sweep_samples,
-                  int multistart_seeds) {
+                  int multistart_seeds, int continuum_samples) {
   IkOptions o;
   if (method == "auto") o.method = IkMethod::Auto;
-  else if (method == "closed_form") o.method = IkMethod::ClosedForm;
-  else if (method == "sweep") o.method = IkMethod::Sweep;
+  else if (method == "closed_form") o.method = IkMethod::ClosedForm;  // either closed form
+  else if (method == "spherical_wrist") o.method = IkMethod::SphericalWrist;
+  else if (method == "sweep" || method == "parallel_pair_sweep") o.method = IkMethod::Sweep;
   else if (method == "multistart") o.method = IkMethod::MultiStart;
-  else throw InputError("method: expected 'auto', 'closed_form', 'sweep' or 'multistart', got '" +
-                        method + "'");
+  else throw InputError("method: expected 'auto', 'closed_form', 'spherical_wrist', "
+                        "'parallel_pair_sweep' or 'multistart', got '" + method + "'");
   o.all_turns = all_turns;
   o.sweep_samples = sweep_samples;
   o.multistart_seeds = multistart_seeds;
+  o.continuum_samples = continuum_samples;
   return o;
 }
+
+// A few plans per thread, keyed by everything they are built from (the robot's kinematics and
+// limits, the lock, the options): repeated calls at one lock angle (a loop over poses) skip the
+// plan's construction. The key is compared in full, so a new Robot at a reused address can
+// never hit a stale plan.
+class PlanCache {
+ public:
+  LockedIk& get(const Robot& r, int joint, double angle, const IkOptions& o) {
+    key_.clear();
+    key_.push_back(r.n());
+    key_.push_back(joint);
+    key_.push_back(angle);
+    key_.push_back(static_cast<double>(o.method) + 16 * o.all_turns);
+    key_.push_back(o.sweep_samples);
+    key_.push_back(o.sweep_formulations);
+    key_.push_back(o.multistart_seeds);
+    key_.push_back(o.continuum_samples);
+    key_.push_back(o.tolerance);
+    push(r.base());
+    for (int i = 0; i < r.n(); ++i) {
+      push(r.after(i));
+      key_.push_back(r.joints()[i].lower);
+      key_.push_back(r.joints()[i].upper);
+    }
+    for (Entry& e : entries_)
+      if (e.plan && e.key == key_) {
+        e.used = ++clock_;
+        return *e.plan;
+      }
+    Entry* slot = &entries_[0];
+    for (Entry& e : entries_)
+      if (e.used < slot->used) slot = &e;
+    slot->plan.reset();  // constructing may throw: never leave a plan under a wrong key
+    slot->plan = std::make_unique<LockedIk>(r, joint, angle, o);
+    slot->key = key_;
+    slot->used = ++clock_;
+    return *slot->plan;
+  }
+
+ private:
+  void push(const Eigen::Isometry3d& T) {
+    const double* d = T.matrix().data();
+    key_.insert(key_.end(), d, d + 12);
+  }
+  struct Entry {
+    std::vector<double> key;
+    std::unique_ptr<LockedIk> plan;
+    std::uint64_t used = 0;
+  };
+  std::array<Entry, 4> entries_;
+  std::vector<double> key_;
+  std::uint64_t clock_ = 0;
+};
+
+LockedIk& cached_plan(const Robot& r, int joint, double angle, const IkOptions& o) {
+  thread_local PlanCache cache;
+  return cache.get(r, joint, angle, o);
+}
+
+// The typed results of full=True.
+struct PyIkResult {
+  DArray q;
+  std::string method;
+  bool complete = false, continuum = false;
+};
+struct PyIkBatchResult {
+  DArray q;
+  pyb::array_t<std::int64_t> index;
+  std::vector<std::string> method;
+  pyb::array_t<bool> complete, continuum;
+};
 
 }  // namespace
 
@@ -42,16 +117,22 @@ Frame to_frame(const double* T, const std::string& arg) {
     for (int j = 0; j < 3; ++j) F.R(i, j) = T[4 * i + j];
     F.p(i) = T[4 * i + 3];
   }
+  // Messages are built only on failure: this runs once per solve.
   for (int k = 0; k < 16; ++k)
-    require(std::isfinite(T[k]), arg + ": contains NaN or Inf");
-  require(std::abs(T[12]) < 1e-9 && std::abs(T[13]) < 1e-9 && std::abs(T[14]) < 1e-9 &&
-              std::abs(T[15] - 1) < 1e-9,
-          arg + ": the last row of a homogeneous transform must be [0, 0, 0, 1]");
+    if (!std::isfinite(T[k])) throw InputError(arg + ": contains NaN or Inf");
+  if (!(std::abs(T[12]) < 1e-9 && std::abs(T[13]) < 1e-9 && std::abs(T[14]) < 1e-9 &&
+        std::abs(T[15] - 1) < 1e-9))
+    throw InputError(arg + ": the last row of a homogeneous transform must be [0, 0, 0, 1]");
   check_pose(F, arg);
   return F;
 }
 
 Frame pose_arg(const pyb::handle& obj, const std::string& arg) {
+  using CArray = pyb::array_t<double, pyb::array::c_style>;
+  if (CArray::check_(obj)) {  // already float64, C order: read in place
+    const auto a = pyb::reinterpret_borrow<CArray>(obj);
+    if (a.ndim() == 2 && a.shape(0) == 4 && a.shape(1) == 4) return to_frame(a.data(), arg);
+  }
   DArray T = as_darray(obj, arg);
   require(T.ndim() == 2 && T.shape(0) == 4 && T.shape(1) == 4,
           arg + ": expected a (4, 4) homogeneous transform");
@@ -61,38 +142,110 @@ Frame pose_arg(const pyb::handle& obj, const std::string& arg) {
 }  // namespace freeswing::py
 
 void bind_ik(pybind11::module_& m) {
+  pyb::class_<PyIkResult>(m, "IkResult",
+                          "Every solution of one locked-joint IK solve, with what the method "
+                          "proves about them.")
+      .def_property_readonly("q", [](const PyIkResult& r) { return r.q; },
+                             "(M, n) solutions (rad), sorted; the locked joint at its angle.")
+      .def_property_readonly("method", [](const PyIkResult& r) { return r.method; },
+                             "The decomposition used: 'three_parallel', 'spherical_wrist', "
+                             "'parallel_pair_sweep' or 'multistart'.")
+      .def_property_readonly("complete", [](const PyIkResult& r) { return r.complete; },
+                             "True when the method proves that no solution was missed.")
+      .def_property_readonly("continuum", [](const PyIkResult& r) { return r.continuum; },
+                             "True when the locked arm has a self-motion manifold at this pose: "
+                             "q is then a parameterised sample of one family.")
+      .def("__len__", [](const PyIkResult& r) { return r.q.shape(0); })
+      .def("to_dict",
+           [](const PyIkResult& r) {
+             pyb::dict d;
+             d["q"] = r.q;
+             d["method"] = r.method;
+             d["complete"] = r.complete;
+             d["continuum"] = r.continuum;
+             return d;
+           })
+      .def("__repr__", [](const PyIkResult& r) {
+        return "<IkResult " + std::to_string(r.q.shape(0)) + " solutions, method='" + r.method +
+               "', complete=" + (r.complete ? "True" : "False") +
+               ", continuum=" + (r.continuum ? "True" : "False") + ">";
+      });
+  pyb::class_<PyIkBatchResult>(m, "IkBatchResult",
+                               "Solutions of a batched locked-joint IK solve, with per-input "
+                               "method, completeness and continuum flags.")
+      .def_property_readonly("q", [](const PyIkBatchResult& r) { return r.q; },
+                             "(M, n) solutions of every input, grouped by input in input order.")
+      .def_property_readonly("index", [](const PyIkBatchResult& r) { return r.index; },
+                             "(M,) the input of each solution.")
+      .def_property_readonly("method", [](const PyIkBatchResult& r) { return r.method; },
+                             "Per input: the decomposition used.")
+      .def_property_readonly("complete", [](const PyIkBatchResult& r) { return r.complete; },
+                             "(N,) bool per input: the method proves no solution was missed.")
+      .def_property_readonly("continuum", [](const PyIkBatchResult& r) { return r.continuum; },
+                             "(N,) bool per input: a self-motion manifold, sampled.")
+      .def("to_dict",
+           [](const PyIkBatchResult& r) {
+             pyb::dict d;
+             d["q"] = r.q;
+             d["index"] = r.index;
+             d["method"] = r.method;
+             d["complete"] = r.complete;
+             d["continuum"] = r.continuum;
+             return d;
+           })
+      .def("__repr__", [](const PyIkBatchResult& r) {
+        return "<IkBatchResult " + std::to_string(r.q.shape(0)) + " solutions of " +
+               std::to_string(r.complete.shape(0)) + " inputs>";
+      });
+
   m.def(
       "ik_locked",
       [](const Robot& r, const pyb::object& failed_joint, double locked_angle,
          const pyb::object& pose, const std::string& method, bool all_turns, int sweep_samples,
-         int multistart_seeds) {
-        const int j = one_joint(r, failed_joint);
-        const Frame F = pose_arg(pose);
-        const IkOptions o = options(method, all_turns, sweep_samples, multistart_seeds);
-        IkSolutions S;
-        {
-          pyb::gil_scoped_release nogil;
-          LockedIk plan(r, j, locked_angle, o);
-          plan.solve(F, S);
+         int multistart_seeds, int continuum_samples, bool full) -> pyb::object {
+        int j = -1;
+        if (PyLong_CheckExact(failed_joint.ptr())) {  // the common case, without conversions
+          const long k = PyLong_AsLong(failed_joint.ptr());
+          if (k >= 1 && k <= r.n()) j = static_cast<int>(k - 1);
         }
-        DArray out = new_array({S.size(), r.n()});
-        std::copy(S.q.begin(), S.q.end(), out.mutable_data());
-        return out;
+        if (j < 0) j = one_joint(r, failed_joint);
+        static const std::string kPose = "pose";
+        const Frame F = pose_arg(pose, kPose);
+        const IkOptions o =
+            options(method, all_turns, sweep_samples, multistart_seeds, continuum_samples);
+        LockedIk& plan = cached_plan(r, j, locked_angle, o);
+        thread_local std::vector<double> q;
+        q.clear();
+        int M;
+        if (ik_method_is_closed_form(plan.method())) {  // microseconds: keep the GIL
+          M = plan.solve_append(F, q);
+        } else {
+          pyb::gil_scoped_release nogil;
+          M = plan.solve_append(F, q);
+        }
+        DArray out = new_array({M, r.n()});
+        std::copy(q.begin(), q.end(), out.mutable_data());
+        if (!full) return std::move(out);
+        const IkStatus st = plan.status();
+        return pyb::cast(PyIkResult{out, ik_method_name(st.method), st.complete, st.continuum});
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle"), pyb::arg("pose"),
       pyb::kw_only(), pyb::arg("method") = "auto", pyb::arg("all_turns") = true,
       pyb::arg("sweep_samples") = 120, pyb::arg("multistart_seeds") = 400,
+      pyb::arg("continuum_samples") = 36, pyb::arg("full") = false,
       "Every joint solution (M, n) reaching `pose` (4×4) with `failed_joint` (1-based number or "
       "'J2') locked at `locked_angle` (rad, within its limits). Rows are within the joint limits "
       "(all 2π copies where a range exceeds 360°, unless all_turns=False), sorted, reproduce the "
-      "pose to 1e-10. M = 0 when the pose is unreachable. method: 'auto' (closed form where "
-      "three consecutive parallel axes remain, else the sweep, else multi-start), or forced.");
+      "pose to 1e-10. M = 0 when the pose is unreachable. method: 'auto' (the decomposition "
+      "found in the locked chain's axes: 'three_parallel' or 'spherical_wrist' closed forms, "
+      "else 'parallel_pair_sweep', else 'multistart'), or forced ('closed_form' = either closed "
+      "form). full=True returns an IkResult (q, method, complete, continuum) instead of q.");
 
   m.def(
       "ik_locked_batch",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& locked_angles,
          const pyb::object& poses, const std::string& method, bool all_turns, int sweep_samples,
-         int multistart_seeds) {
+         int multistart_seeds, int continuum_samples, bool full) -> pyb::object {
         const int j = one_joint(r, failed_joint);
         DArray A = as_darray(locked_angles, "locked_angles");
         DArray P = as_darray(poses, "poses");
@@ -101,7 +254,8 @@ void bind_ik(pybind11::module_& m) {
         const std::int64_t N = P.shape(0);
         require(A.ndim() == 0 || (A.ndim() == 1 && (A.shape(0) == N || A.shape(0) == 1)),
                 "locked_angles: expected a scalar or shape (N,) matching poses");
-        const IkOptions o = options(method, all_turns, sweep_samples, multistart_seeds);
+        const IkOptions o =
+            options(method, all_turns, sweep_samples, multistart_seeds, continuum_samples);
         std::vector<double> ang(N);
         const bool scalar = A.ndim() == 0 || A.shape(0) == 1;
         for (std::int64_t k = 0; k < N; ++k) ang[k] = A.data()[scalar ? 0 : k];
@@ -117,14 +271,24 @@ void bind_ik(pybind11::module_& m) {
         std::copy(B.q.begin(), B.q.end(), q.mutable_data());
         pyb::array_t<std::int64_t> idx(B.size());
         std::copy(B.index.begin(), B.index.end(), idx.mutable_data());
-        return pyb::make_tuple(q, idx);
+        if (!full) return pyb::make_tuple(q, idx);
+        PyIkBatchResult res{q, idx, {}, pyb::array_t<bool>(N), pyb::array_t<bool>(N)};
+        res.method.reserve(N);
+        for (std::int64_t k = 0; k < N; ++k) {
+          res.method.emplace_back(ik_method_name(static_cast<IkMethod>(B.method[k])));
+          res.complete.mutable_data()[k] = B.complete[k];
+          res.continuum.mutable_data()[k] = B.continuum[k];
+        }
+        return pyb::cast(std::move(res));
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angles"), pyb::arg("poses"),
       pyb::kw_only(), pyb::arg("method") = "auto", pyb::arg("all_turns") = true,
       pyb::arg("sweep_samples") = 120, pyb::arg("multistart_seeds") = 400,
+      pyb::arg("continuum_samples") = 36, pyb::arg("full") = false,
       "Batched ik_locked over N (locked angle, pose) pairs, in parallel (OpenMP): locked_angles "
       "(N,) or a scalar, poses (N, 4, 4). Returns (solutions (M, n), index (M,)) where index[s] "
-      "is the input of solution s; grouped by input in input order, thread-count independent.");
+      "is the input of solution s; grouped by input in input order, thread-count independent. "
+      "full=True returns an IkBatchResult (q, index, and per input method, complete, continuum).");
 
   m.def(
       "ik_method",
@@ -133,5 +297,6 @@ void bind_ik(pybind11::module_& m) {
         return std::string(ik_method_name(plan.method()));
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle") = 0.0,
-      "The method ik_locked picks for this failed joint: 'closed_form', 'sweep' or 'multistart'.");
+      "The method ik_locked picks for this failed joint and lock angle: 'three_parallel', "
+      "'spherical_wrist', 'parallel_pair_sweep' or 'multistart'.");
 }

@@ -83,6 +83,39 @@ namespace freeswing::ik {
 
 using Vec6 = std::array<double, 6>;
 
+// Roots of e0 + e1·cos u + e2·sin u = 0 (≤ 2). Returns the count, or −1 when the equation holds
+// for every u (|e0|, |e1|, |e2| ≤ eps). A tangency within 1e-9 is one (double) root.
+int trig1_roots(double e0, double e1, double e2, double eps, double* u);
+// Roots of a trigonometric polynomial of degree 2 given by its samples at y = jπ/4 (j = 0..7):
+// the quartic in tan((y − φ)/2), centred so that no root escapes to infinity. Returns the count,
+// or −1 when the samples are ≤ eps (F ≡ 0).
+int trig2_roots(const double* Fs, double eps, double* y);
+// z ∈ R² with c·z = g and |z| = r (a line meets a circle): ≤ 2 solutions, or −1 if c ≈ 0.
+int line_circle(const Eigen::Vector2d& c, double g, double r, Eigen::Vector2d* z);
+
+// Spherical wrist: free joints 4, 5, 6 of the chain meet at one point W (Pieper). W's position
+// fixes joints 1–3 (a 3R positioning problem: a quartic, or two trig. equations of degree 1
+// when joints 1 and 2 meet or are parallel); the wrist's three rotations then follow in closed
+// form. A free parameter (joints 1–3 all through one point, a wrist at its singularity, W on
+// axis 1) is a continuum: it is sampled and reported.
+struct SphericalPlan {
+  bool ok = false;
+  Frame A[7];
+  Eigen::Vector3d w_tip;  // W in the tip frame
+  Eigen::Vector3d p3;     // W in the frame of joint 3 (after its rotation)
+  Eigen::Vector3d a, b;   // axis 1 and A1's origin seen from frame 1
+  double det = 0, lambda = 0;
+  int kcase = 0;          // 0: quartic, 1: axes 1 ∥ 2, 2: one equation in u3 alone
+  double scale = 1;       // a length of the chain (tolerances)
+};
+bool make_spherical(const ReducedChain& c, SphericalPlan& p);
+struct SphericalStatus {
+  bool continuum = false, degenerate = false;
+};
+// Appends candidates (unpolished) to `out`; `samples` per free parameter of a continuum.
+void spherical_solve(const SphericalPlan& p, const Frame& target, int samples,
+                     std::vector<Vec6>& out, SphericalStatus& st);
+
 // The 1-D sweep plan: the swept joint is the first (first = true) or last joint of a 6-chain
 // whose other five joints have the pattern [1][parallel pair][2] of Split (k = 2).
 struct SweepPlan {

@@ -28,6 +28,9 @@ void ik_locked_batch(const Robot& robot, int locked, const double* angles, const
   const int n = robot.n();
   out.n = n;
   std::vector<std::int64_t> counts(N, 0);
+  out.method.assign(N, 0);
+  out.complete.assign(N, 0);
+  out.continuum.assign(N, 0);
   const int T = std::max(1, std::min<int>(omp_get_max_threads(), static_cast<int>(std::max<std::int64_t>(1, N / 4))));
   struct Part {
     std::vector<double> q;
@@ -49,6 +52,10 @@ void ik_locked_batch(const Robot& robot, int locked, const double* angles, const
       part.item.push_back(k);
       part.first.push_back(static_cast<std::int64_t>(part.q.size() / n));
       counts[k] = plan->solve_append(poses[k], part.q);
+      const IkStatus st = plan->status();
+      out.method[k] = static_cast<std::uint8_t>(st.method);
+      out.complete[k] = st.complete;
+      out.continuum[k] = st.continuum;
     }
   }
   std::vector<std::int64_t> offset(N + 1, 0);

@@ -96,10 +96,12 @@ Eigen::Matrix<double, 6, 1> pose_error(const Frame& target, const Frame& F) {
 
 bool newton_polish(const ReducedChain& c, const Frame& target, double* u, double tol,
                    int max_iter) {
-  Eigen::Matrix<double, 6, 6> J;
-  Frame F;
-  chain_jacobian(c, u, J, F);
+  Frame F = chain_fk(c, u);
   Eigen::Matrix<double, 6, 1> e = pose_error(target, F);
+  // Closed-form candidates are usually exact already: no Jacobian needed.
+  if (e.head<3>().norm() <= 1e-2 * tol && e.tail<3>().norm() <= 1e-2 * tol) return true;
+  Eigen::Matrix<double, 6, 6> J;
+  chain_jacobian(c, u, J, F);
   double err = e.squaredNorm();
   double lambda = 1e-12;
   for (int it = 0; it < max_iter; ++it) {

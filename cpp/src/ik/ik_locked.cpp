@@ -13,11 +13,16 @@ using namespace ik;
 
 const char* ik_method_name(IkMethod m) {
   switch (m) {
-    case IkMethod::ClosedForm: return "closed_form";
-    case IkMethod::Sweep: return "sweep";
+    case IkMethod::ClosedForm: return "three_parallel";
+    case IkMethod::SphericalWrist: return "spherical_wrist";
+    case IkMethod::Sweep: return "parallel_pair_sweep";
     case IkMethod::MultiStart: return "multistart";
     default: return "auto";
   }
+}
+
+bool ik_method_is_closed_form(IkMethod m) {
+  return m == IkMethod::ClosedForm || m == IkMethod::SphericalWrist;
 }
 
 namespace {
@@ -43,6 +48,8 @@ struct LockedIk::Impl {
   IkOptions opt;
   IkMethod method = IkMethod::MultiStart;
   Split split;                // ClosedForm
+  SphericalPlan sph;          // SphericalWrist
+  IkStatus status;            // of the last solve
   struct SweepForm {          // Sweep: one or two formulations (chain and its inverse)
     ReducedChain work;
     bool inverted = false;
@@ -52,7 +59,7 @@ struct LockedIk::Impl {
   int nsweep = 0;
   std::vector<Vec6> raw2;
   Frame A0inv, A6inv;
-  std::vector<Vec6> raw, uniq;
+  std::vector<Vec6> raw, uniq, cand;
   SweepScratch scratch;
   std::vector<int> order;
   std::vector<double> tmp;
@@ -66,6 +73,15 @@ struct LockedIk::Impl {
     work = w;
     inverted = inv;
     split = s;
+    return true;
+  }
+  bool try_spherical(bool inv) {
+    const ReducedChain w = inv ? invert_chain(chain) : chain;
+    SphericalPlan p;
+    if (!make_spherical(w, p)) return false;
+    work = w;
+    inverted = inv;
+    sph = p;
     return true;
   }
   bool try_sweep(bool inv, bool first) {
@@ -91,16 +107,26 @@ struct LockedIk::Impl {
             "options.sweep_formulations: must be 1 or 2");
     require(o.multistart_seeds >= 1 && o.multistart_seeds <= 1000000,
             "options.multistart_seeds: must be in 1..1000000");
+    require(o.continuum_samples >= 2 && o.continuum_samples <= 100000,
+            "options.continuum_samples: must be in 2..100000");
     require(std::isfinite(o.tolerance) && o.tolerance >= 1e-14 && o.tolerance <= 1e-3,
             "options.tolerance: must be in [1e-14, 1e-3]");
     const IkMethod want = o.method;
     bool done = false;
-    if (want == IkMethod::Auto || want == IkMethod::ClosedForm) {
-      done = try_closed_form(false) || try_closed_form(true);
-      if (done) method = IkMethod::ClosedForm;
+    if (want == IkMethod::Auto || want == IkMethod::ClosedForm ||
+        want == IkMethod::SphericalWrist) {
+      if (want != IkMethod::SphericalWrist) {
+        done = try_closed_form(false) || try_closed_form(true);
+        if (done) method = IkMethod::ClosedForm;
+      }
+      if (!done) {
+        done = try_spherical(false) || try_spherical(true);
+        if (done) method = IkMethod::SphericalWrist;
+      }
       require(done || want == IkMethod::Auto,
-              "options.method: closed_form needs three consecutive parallel axes with one joint "
-              "on one side and two on the other");
+              "options.method: no closed form for this chain (it needs three consecutive "
+              "parallel axes with one joint on one side and two on the other, or three axes "
+              "through one point at either end)");
     }
     if (!done && (want == IkMethod::Auto || want == IkMethod::Sweep)) {
       try_sweep(false, true) || try_sweep(false, false);
@@ -130,11 +156,23 @@ struct LockedIk::Impl {
     raw.clear();
     const Frame target = inverted ? inv(pose_in) : pose_in;
     const double tol = opt.tolerance;
-    if (method == IkMethod::ClosedForm) {
+    status.method = method;
+    status.complete = ik_method_is_closed_form(method);
+    status.continuum = false;
+    if (method == IkMethod::SphericalWrist) {
+      SphericalStatus st;
+      cand.clear();
+      spherical_solve(sph, target, opt.continuum_samples, cand, st);
+      for (Vec6 u : cand)
+        if (newton_polish(work, target, u.data(), tol, 30)) raw.push_back(u);
+      status.continuum = st.continuum;
+      status.complete = !st.degenerate;
+    } else if (method == IkMethod::ClosedForm) {
       const Frame Q = mul(mul(A0inv, target), A6inv);
       double out[8][6], res[8];
       const int nc = split_solve(split, Q, out, res);
       if (nc < 0) {  // degenerate pose for the closed form: fall back
+        status.complete = false;
         multistart_solve(work, target, opt.multistart_seeds, tol, raw);
       } else {
         for (int r = 0; r < nc; ++r) {
@@ -271,6 +309,7 @@ LockedIk::~LockedIk() { delete impl_; }
 LockedIk::LockedIk(LockedIk&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
 
 IkMethod LockedIk::method() const { return impl_->method; }
+IkStatus LockedIk::status() const { return impl_->status; }
 const ReducedChain& LockedIk::chain() const { return impl_->chain; }
 
 int LockedIk::solve_append(const Frame& pose, std::vector<double>& q) {
@@ -282,16 +321,21 @@ int LockedIk::solve(const Frame& pose, IkSolutions& out) {
   check_pose(pose, "pose");
   out.n = impl_->chain.n;
   out.q.clear();
-  out.method = impl_->method;
-  return solve_append(pose, out.q);
+  const int k = solve_append(pose, out.q);
+  out.method = impl_->status.method;
+  out.complete = impl_->status.complete;
+  out.continuum = impl_->status.continuum;
+  return k;
 }
 
 void check_pose(const Frame& pose, const std::string& argname) {
-  require(pose.R.allFinite() && pose.p.allFinite(), argname + ": contains NaN or Inf");
+  // Messages are built only on failure: this runs once per solve.
+  if (!(pose.R.allFinite() && pose.p.allFinite()))
+    throw InputError(argname + ": contains NaN or Inf");
   const double e = (pose.R.transpose() * pose.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  require(e < 1e-6 && pose.R.determinant() > 0,
-          argname + ": the rotation part is not orthonormal with determinant +1 (error " +
-              std::to_string(e) + ")");
+  if (!(e < 1e-6 && pose.R.determinant() > 0))
+    throw InputError(argname + ": the rotation part is not orthonormal with determinant +1 (error " +
+                     std::to_string(e) + ")");
 }
 
 int ik_locked(const Robot& robot, int locked, double angle, const Frame& pose, IkSolutions& out,

@@ -88,42 +88,17 @@ int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res) {
 
   // F(y) is a trigonometric polynomial of degree 2: 8 samples give its coefficients exactly.
   double Fs[8], scale = 0;
-  int jmax = 0;
   for (int j = 0; j < 8; ++j) {
     const Eval e = eval_cs(s, g, h, det, kC[j], kS[j]);
     Fs[j] = e.F;
     scale += e.n1 * e.n1 + e.n2 * e.n2 + det * det * e.v.squaredNorm();
-    if (std::abs(Fs[j]) > std::abs(Fs[jmax])) jmax = j;
   }
-  if (std::abs(Fs[jmax]) < 1e-13 * scale) return -1;  // F ≡ 0: a continuum of solutions
-  double a0 = 0, a1 = 0, b1 = 0, a2 = 0, b2 = 0;
-  for (int j = 0; j < 8; ++j) {
-    a0 += Fs[j];
-    a1 += Fs[j] * kC[j];
-    b1 += Fs[j] * kS[j];
-    a2 += Fs[j] * kC[(2 * j) % 8];
-    b2 += Fs[j] * kS[(2 * j) % 8];
-  }
-  a0 /= 8;
-  a1 /= 4;
-  b1 /= 4;
-  a2 /= 4;
-  b2 /= 4;
-  // y = φ + 2·atan(t), with φ + π at the largest sample: the quartic's leading coefficient
-  // F(φ + π) is then as far from 0 as it gets (no root escapes to t = ∞).
-  const double phi = jmax * (M_PI / 4) - M_PI;
-  const int jp = (jmax + 4) % 8;  // φ = jp·π/4 (mod 2π)
-  const double c1p = kC[jp], s1p = kS[jp], c2p = kC[(2 * jp) % 8], s2p = kS[(2 * jp) % 8];
-  const double A1c = a1 * c1p + b1 * s1p, B1c = b1 * c1p - a1 * s1p;
-  const double A2c = a2 * c2p + b2 * s2p, B2c = b2 * c2p - a2 * s2p;
-  const double poly[5] = {a0 + A1c + A2c, 2 * B1c + 4 * B2c, 2 * a0 - 6 * A2c, 2 * B1c - 4 * B2c,
-                          a0 - A1c + A2c};
-  double roots[4];
-  const int nr = poly_real_roots(poly, 4, roots);
-
+  double ys[4];
+  const int nr = trig2_roots(Fs, 1e-13 * scale, ys);
+  if (nr < 0) return -1;  // F ≡ 0: a continuum of solutions
   int nc = 0;
   for (int r = 0; r < nr; ++r) {
-    const double y = phi + 2 * std::atan(roots[r]);
+    const double y = ys[r];
     const Eval e = eval(s, g, h, det, y);
     const double wx = e.n1 / det, wy = e.n2 / det;  // ω
     const double w = std::atan2(e.v.y(), e.v.x()) - std::atan2(wy, wx);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "freeswing/core/error.hpp"
 #include "freeswing/ik/ik.hpp"
@@ -310,3 +311,31 @@ TEST(Ik, BatchEqualsSingleSolvesForAnyThreadCount) {
 }
 
 }  // namespace
+
+// The KUKA iiwa 14 (spherical shoulder and wrist): every lock but J4 is the spherical-wrist
+// closed form, complete, with the generating configuration among the solutions; J4 locked
+// leaves a self-motion continuum, flagged, every sample reaching the pose.
+TEST(Ik, SphericalWristArmEveryLock) {
+  const Robot r = Robot::from_file(data("robots/kuka_iiwa14.yaml"));
+  std::mt19937_64 g(5);
+  for (int j = 0; j < 7; ++j) {
+    for (int t = 0; t < 40; ++t) {
+      double q[7];
+      for (int i = 0; i < 7; ++i)
+        q[i] = std::uniform_real_distribution<double>(r.joints()[i].lower, r.joints()[i].upper)(g);
+      const Frame T = fk(r, q);
+      IkSolutions S;
+      ik_locked(r, j, q[j], T, S);
+      EXPECT_EQ(S.method, IkMethod::SphericalWrist);
+      EXPECT_TRUE(S.complete);
+      EXPECT_EQ(S.continuum, j == 3);
+      const bool found = check_solutions(r, j, q[j], T, S, q);
+      if (j != 3) {
+        EXPECT_TRUE(found) << "J" << j + 1 << " pose " << t;
+        EXPECT_LE(S.size(), 8);
+      } else {
+        EXPECT_GE(S.size(), 10);  // a sample of 36 per free parameter, within the limits
+      }
+    }
+  }
+}

@@ -38,8 +38,8 @@ def test_joint_by_name_and_method(bupt):
     a = fs.ik_locked(bupt, "J2", q[1], T)
     b = fs.ik_locked(bupt, 2, q[1], T)
     assert np.array_equal(a, b)
-    assert fs.ik_method(bupt, "J2", 0.3) == "closed_form"
-    assert fs.ik_method(bupt, "J4", 0.3) == "sweep"
+    assert fs.ik_method(bupt, "J2", 0.3) == "three_parallel"
+    assert fs.ik_method(bupt, "J4", 0.3) == "parallel_pair_sweep"
     # J2 locked at 0 makes J1 parallel to J3..J5 (four parallel axes): no 6-DOF closed form
     assert fs.ik_method(bupt, "J2", 0.0) == "multistart"
 

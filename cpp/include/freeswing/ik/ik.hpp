@@ -6,8 +6,10 @@
 //   T(u) = A0 · Rz(u1) · A1 · … · Rz(u6) · A6
 // in the canonical form of robot.hpp. A LockedIk plan, built once per (chain, locked angle),
 // picks the method from the chain's geometry:
-//   - ClosedForm: three consecutive parallel axes with one joint before and two after them (or
-//     the reverse): a trigonometric quartic in one joint, then a planar 3R; up to 8 solutions;
+//   - ClosedForm ("three_parallel"): three consecutive parallel axes with one joint before and
+//     two after them (or the reverse): a trigonometric quartic in one joint, then a planar 3R;
+//   - SphericalWrist: the last (or first) three axes meet at one point: Pieper's decoupling into
+//     a 3R positioning problem (a quartic or two degree-1 equations) and a 3R orientation;
 //   - Sweep: a consecutive parallel pair: 1-D sweep of an end joint, closed-form subproblem per
 //     sample, roots of its residual bracketed and refined by Newton;
 //   - MultiStart: any other chain: deterministic seeds + damped Newton + deduplication.
@@ -21,11 +23,15 @@
 
 namespace freeswing {
 
-enum class IkMethod { Auto = 0, ClosedForm = 1, Sweep = 2, MultiStart = 3 };
+enum class IkMethod { Auto = 0, ClosedForm = 1, Sweep = 2, MultiStart = 3, SphericalWrist = 4 };
+// "three_parallel", "parallel_pair_sweep", "multistart", "spherical_wrist" ("auto").
 const char* ik_method_name(IkMethod m);
+// True for the methods whose candidates provably contain every solution (closed forms).
+bool ik_method_is_closed_form(IkMethod m);
 
 struct IkOptions {
-  IkMethod method = IkMethod::Auto;  // force a method (tests, comparisons); Auto = best available
+  // Force a method (tests, comparisons); Auto = best available. ClosedForm = either closed form.
+  IkMethod method = IkMethod::Auto;
   // Where a joint's limit range exceeds 360° (canadarm2: ±270°), every 2π copy of an angle that
   // lies within the limits is a distinct solution (all_turns = true). false: one copy per joint,
   // the one nearest to the middle of its range.
@@ -33,6 +39,7 @@ struct IkOptions {
   int sweep_samples = 120;       // Sweep: samples of the swept joint over one turn
   int sweep_formulations = 2;    // Sweep: 2 = sweep from both ends of the chain (union)
   int multistart_seeds = 400;    // MultiStart: number of deterministic seeds
+  int continuum_samples = 36;    // a self-motion continuum: samples per free parameter
   double tolerance = 1e-10;      // accepted pose error after polishing (m and rad)
 };
 
@@ -57,10 +64,22 @@ void chain_jacobian(const ReducedChain& c, const double* u, Eigen::Matrix<double
 bool axes_parallel(const ReducedChain& c, int i, double tol = 1e-10);
 
 // Solutions as rows of n angles (the locked joint at its angle).
+// What a solve proved about its result.
+struct IkStatus {
+  IkMethod method = IkMethod::Auto;  // the decomposition used
+  // True when the method proves that no solution was missed (a closed form on a non-degenerate
+  // pose); false for the numerical searches and for degenerate poses.
+  bool complete = false;
+  // True when the locked arm has a self-motion manifold at this pose: the rows are then a
+  // parameterised sample of it (one family), not isolated solutions.
+  bool continuum = false;
+};
+
 struct IkSolutions {
   int n = 0;
   std::vector<double> q;            // size() × n, row-major
   IkMethod method = IkMethod::Auto;  // the method that produced them
+  bool complete = false, continuum = false;  // see IkStatus
   int size() const { return n ? static_cast<int>(q.size() / n) : 0; }
   const double* operator[](int i) const { return q.data() + static_cast<size_t>(i) * n; }
 };
@@ -81,6 +100,8 @@ class LockedIk {
   int solve(const Frame& pose, IkSolutions& out);
   // Appends the solutions as rows to `q` without validation (hot loops); returns the count.
   int solve_append(const Frame& pose, std::vector<double>& q);
+  // What the last solve proved (method, complete, continuum).
+  IkStatus status() const;
   IkMethod method() const;
   const ReducedChain& chain() const;
 
@@ -105,6 +126,7 @@ struct IkBatch {
   int n = 0;
   std::vector<double> q;               // M × n
   std::vector<std::int64_t> index;     // M
+  std::vector<std::uint8_t> method, complete, continuum;  // N: IkStatus per input
   int size() const { return static_cast<int>(index.size()); }
 };
 void ik_locked_batch(const Robot& robot, int locked, const double* angles, const Frame* poses,

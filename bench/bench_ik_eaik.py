@@ -1,0 +1,129 @@
+"""Locked-joint IK against EAIK (pip `eaik`, Ostermeier et al. 2024), in one run, one thread,
+Python call against Python call, on the same poses: for every lock of ssrms_bupt, canadarm2, the
+KUKA iiwa 14, Panda and xArm7 (example-robot-data). Columns: our method and its flags, µs per
+pose for freeswing and for EAIK (where EAIK has a decomposition), the ratio, and how the
+solution sets compare within the joint limits (poses where they differ, solutions one side
+lacks), and whether the generating configuration was found.
+
+    PYTHONPATH=python python bench/bench_ik_eaik.py [poses=300] [arms=ssrms_bupt,canadarm2,iiwa,panda,xarm7]
+"""
+import os
+import sys
+import time
+
+import numpy as np
+
+import freeswing as fs
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python", "ik"))
+import thirdparty_arms  # noqa: E402
+
+try:
+    from eaik.IK_HP import HPRobot
+except ImportError:  # pragma: no cover
+    HPRobot = None
+
+
+def load(name):
+    if name in ("ssrms_bupt", "canadarm2"):
+        return fs.Robot.from_file(str(fs.data_path("robots", name + ".yaml")))
+    return thirdparty_arms.load(name)
+
+
+def eaik_robot(robot, joint0, angle):
+    """EAIK's H-P model of `robot` (axes and offsets at q = 0), joint0 fixed at angle, and the
+    end-effector orientation at q = 0 (EAIK's tool frame is the base orientation)."""
+    F = robot.joint_frames(np.zeros(robot.n))
+    o = F[:, :3, 3]
+    H = F[: robot.n, :3, 2]
+    P = np.vstack([o[0], np.diff(o, axis=0)])
+    return HPRobot(H, P, fixed_axes=[(joint0, angle)]), F[robot.n, :3, :3], F[0]
+
+
+def wrap(Q):
+    return (np.asarray(Q) + np.pi) % (2 * np.pi) - np.pi
+
+
+def in_limits(robot, Q):
+    """Rows of Q (any 2π copy) within the limits."""
+    ok = np.ones(len(Q), bool)
+    for i in range(robot.n):
+        lo, hi = robot.lower[i], robot.upper[i]
+        x = Q[:, i]
+        k = np.ceil((lo - 1e-9 - x) / (2 * np.pi))
+        ok &= x + 2 * np.pi * k <= hi + 1e-9
+    return Q[ok]
+
+
+def unique_rows(Q, tol=1e-6):
+    out = []
+    for q in wrap(Q):
+        if not any(np.abs(wrap(q - p)).max() < tol for p in out):
+            out.append(q)
+    return np.array(out).reshape(-1, Q.shape[1])
+
+
+def set_diff(A, B, tol=1e-6):
+    """Rows of A with no row of B within tol (mod 2π)."""
+    if len(A) == 0:
+        return 0
+    if len(B) == 0:
+        return len(A)
+    d = np.abs(wrap(A[:, None, :] - B[None, :, :])).max(axis=2).min(axis=1)
+    return int((d > tol).sum())
+
+
+def main():
+    n_poses = int(sys.argv[1]) if len(sys.argv) > 1 else 300
+    arms = sys.argv[2].split(",") if len(sys.argv) > 2 else [
+        "ssrms_bupt", "canadarm2", "iiwa", "panda", "xarm7"]
+    fs.set_num_threads(1)
+    print(f"{n_poses} random poses per lock (generating q uniform in the limits), one thread")
+    hdr = (f"{'arm':<11} {'lock':<4} {'method':<20} {'cmpl':>5} {'cont':>5} {'fs us':>8} "
+           f"{'EAIK us':>8} {'fs/EAIK':>8} {'EAIK family':<38} {'pose diff':>9} "
+           f"{'fs-only':>7} {'EAIK-only':>9} {'q found':>8}")
+    print(hdr)
+    for name in arms:
+        robot = load(name)
+        rng = np.random.default_rng(7)
+        for j in range(robot.n):
+            Q = rng.uniform(robot.lower, robot.upper, size=(n_poses, robot.n))
+            angle = float(Q[0, j])
+            Q[:, j] = angle  # one lock angle, as in a workspace map
+            T = robot.fk(Q)
+            res = fs.ik_locked(robot, j + 1, angle, T[0], full=True)
+            t0 = time.perf_counter()
+            sols = [fs.ik_locked(robot, j + 1, angle, t) for t in T]
+            us_fs = (time.perf_counter() - t0) / n_poses * 1e6
+            found = sum(len(S) > 0 and np.abs(S - q).max(axis=1).min() < 1e-6
+                        for S, q in zip(sols, Q))
+            flags = [fs.ik_locked(robot, j + 1, angle, t, full=True) for t in T[:50]]
+            cmpl = all(f.complete for f in flags)
+            cont = sum(f.continuum for f in flags)
+            us_e, fam, ndiff, only_fs, only_e = float("nan"), "-", "-", "-", "-"
+            if HPRobot is not None:
+                er, Ree, _ = eaik_robot(robot, j, angle)
+                fam = er.getKinematicFamily() if er.hasKnownDecomposition() else "(none)"
+                if er.hasKnownDecomposition():
+                    Te = T.copy()
+                    Te[:, :3, :3] = T[:, :3, :3] @ Ree.T
+                    t0 = time.perf_counter()
+                    es = [er.IK(t) for t in Te]
+                    us_e = (time.perf_counter() - t0) / n_poses * 1e6
+                    ndiff = only_fs = only_e = 0
+                    for S, e in zip(sols, es):
+                        E = np.array(e.Q).reshape(-1, robot.n)[~np.asarray(e.is_LS, bool)]
+                        E = unique_rows(in_limits(robot, E))
+                        U = unique_rows(S)
+                        a, b = set_diff(U, E), set_diff(E, U)
+                        only_fs += a
+                        only_e += b
+                        ndiff += (a + b) > 0
+            ratio = us_fs / us_e if us_e == us_e else float("nan")
+            print(f"{name:<11} J{j + 1:<3} {res.method:<20} {str(cmpl):>5} {cont:>5} "
+                  f"{us_fs:8.1f} {us_e:8.1f} {ratio:8.2f} {fam[:38]:<38} {ndiff!s:>9} "
+                  f"{only_fs!s:>7} {only_e!s:>9} {found:>4}/{n_poses}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

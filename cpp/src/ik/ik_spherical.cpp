@@ -1,0 +1,214 @@
+// Closed form for a 6-chain whose last three axes meet at one point W (a spherical wrist; a
+// spherical shoulder is the same problem on the inverted chain). Pieper's decoupling, written
+// with the subproblems of IK-Geo (Elias & Wen 2022):
+//
+//   position: A0·Rz(u0)·A1·Rz(u1)·m(u2) = W, m(u2) = A2·Rz(u2)·p3. In frame 1, with
+//   a = A1ᵀe_z (axis 0) and b = A1.Rᵀ·A1.p, the distance |X| = |y| and the height X_z = y_z are
+//   two equations linear in z = (Rz(u1)·m)_xy:  b_xy·z = g1(u2),  a_xy·z = g2(u2),  where g1, g2
+//   are trigonometric polynomials of degree 1 in u2. If K = [b_xy; a_xy] is regular, z = K⁻¹g and
+//   |z|² = |m_xy|² is of degree 2 in u2 (a quartic). If K is singular (axes 0 and 1 meet or are
+//   parallel) a combination of the two equations is free of u1: one degree-1 equation in u2
+//   (subproblem 3/4), then z on a line and a circle. u0 follows from the direction of X.
+//   orientation: Rz(u3)·A4·Rz(u4)·A5·Rz(u5) = M: the third axis must reach M·e_z — one degree-1
+//   equation in u4 (subproblem 4), then u3 and u5 (subproblem 1).
+//
+// Every step returns all its real roots, so the candidates contain every solution. A parameter
+// that no equation fixes (all three of joints 0–2 through one point, W on axis 0 or 1, or a wrist
+// at its singularity) is a self-motion continuum: it is sampled and reported as such.
+#include <cmath>
+
+#include "detail/ik_internal.hpp"
+
+namespace freeswing::ik {
+
+namespace {
+
+constexpr double kGeomTol = 1e-5;
+
+inline Eigen::Matrix3d rzm(double t) {
+  const double c = std::cos(t), s = std::sin(t);
+  Eigen::Matrix3d R;
+  R << c, -s, 0, s, c, 0, 0, 0, 1;
+  return R;
+}
+
+// Point where axis z of a frame meets the axis of the next joint (A: next frame); false if the
+// axes are parallel or skew.
+bool meet_next(const Frame& A, double tol, double& s) {
+  const Eigen::Vector3d d = A.R.col(2);
+  const Eigen::Vector2d dxy = d.head<2>();
+  if (dxy.squaredNorm() < 1e-16) return false;
+  const double t = -A.p.head<2>().dot(dxy) / dxy.squaredNorm();
+  if ((A.p.head<2>() + t * dxy).norm() > tol) return false;
+  s = A.p.z() + t * d.z();
+  return true;
+}
+
+}  // namespace
+
+bool make_spherical(const ReducedChain& c, SphericalPlan& p) {
+  p.ok = false;
+  if (c.m != 6) return false;
+  for (int i = 0; i < 7; ++i) p.A[i] = c.A[i];
+  double L = 1;
+  for (int i = 1; i < 6; ++i) L += c.A[i].p.norm();
+  // Axes that meet within 1e-5·L (URDFs round π/2 to 1.5708: 4e-6 rad) are taken to meet: the
+  // closed form then seeds Newton on the true chain, which moves each solution by O(1e-5).
+  const double tol = kGeomTol * L;
+  double s;
+  if (!meet_next(c.A[4], tol, s)) return false;
+  const Eigen::Vector3d W3(0, 0, s);
+  const Eigen::Vector3d W4 = inv(c.A[4]).R * W3 + inv(c.A[4]).p;
+  if (W4.head<2>().norm() > tol) return false;
+  const Frame A5i = inv(c.A[5]);
+  const Eigen::Vector3d W5 = A5i.R * W4 + A5i.p;
+  if (W5.head<2>().norm() > tol) return false;  // axis 5 misses W
+  const Frame A6i = inv(c.A[6]);
+  p.w_tip = A6i.R * W5 + A6i.p;
+  p.p3 = c.A[3].R * W3 + c.A[3].p;
+  p.a = c.A[1].R.row(2).transpose();
+  p.b = c.A[1].R.transpose() * c.A[1].p;
+  p.det = p.b.x() * p.a.y() - p.b.y() * p.a.x();
+  p.scale = L + p.p3.norm();
+  const double axy = p.a.head<2>().norm();
+  if (std::abs(p.det) > kGeomTol * p.scale) {
+    p.kcase = 0;
+  } else if (axy < kGeomTol) {
+    p.kcase = 1;
+    if (p.b.head<2>().norm() < tol) return false;  // axes 0 and 1 coincide
+  } else {
+    p.kcase = 2;
+    p.lambda = p.b.head<2>().dot(p.a.head<2>()) / (axy * axy);
+  }
+  p.ok = true;
+  return true;
+}
+
+void spherical_solve(const SphericalPlan& p, const Frame& target, int samples,
+                     std::vector<Vec6>& out, SphericalStatus& st) {
+  const Frame* A = p.A;
+  const Eigen::Vector3d W = target.R * p.w_tip + target.p;
+  const Eigen::Vector3d y = A[0].R.transpose() * (W - A[0].p);
+  const double yy = y.squaredNorm(), a1p2 = A[1].p.squaredNorm();
+  const double L2 = p.scale * p.scale;
+  const double tol = 1e-9 * p.scale;
+
+  struct G {
+    Eigen::Vector3d m;
+    double g1, g2;
+  };
+  auto eval = [&](double cu, double su) {
+    G e;
+    const Eigen::Vector3d r(cu * p.p3.x() - su * p.p3.y(), su * p.p3.x() + cu * p.p3.y(), p.p3.z());
+    e.m.noalias() = A[2].R * r;
+    e.m += A[2].p;
+    e.g1 = 0.5 * (yy - a1p2 - e.m.squaredNorm()) - p.b.z() * e.m.z();
+    e.g2 = y.z() - A[1].p.z() - p.a.z() * e.m.z();
+    return e;
+  };
+  auto sample = [&](int k) { return -M_PI + 2 * M_PI * k / samples; };
+
+  // Orientation of the wrist once u0..u2 are known.
+  const Eigen::Matrix3d Mt = target.R * A[6].R.transpose();
+  const Eigen::Vector3d cw = A[5].R.col(2), aw = A[4].R.row(2).transpose();
+  auto wrist = [&](const double* u) {
+    const Eigen::Matrix3d F3 =
+        A[0].R * rzm(u[0]) * A[1].R * rzm(u[1]) * A[2].R * rzm(u[2]) * A[3].R;
+    const Eigen::Matrix3d M = F3.transpose() * Mt;
+    const Eigen::Vector3d d = M.col(2);
+    const double e1 = aw.x() * cw.x() + aw.y() * cw.y(), e2 = aw.y() * cw.x() - aw.x() * cw.y();
+    double u4s[2];
+    const int n4 = trig1_roots(aw.z() * cw.z() - d.z(), e1, e2, 1e-12, u4s);
+    if (n4 < 0) { st.degenerate = true; return; }
+    for (int k = 0; k < n4; ++k) {
+      const Eigen::Matrix3d R4 = A[4].R * rzm(u4s[k]);
+      const Eigen::Vector3d v = R4 * cw;
+      auto finish = [&](double u3) {
+        const Eigen::Matrix3d X = (rzm(u3) * R4 * A[5].R).transpose() * M;
+        out.push_back({u[0], u[1], u[2], u3, u4s[k], std::atan2(X(1, 0), X(0, 0))});
+      };
+      if (v.head<2>().norm() < 1e-9) {  // axis 5 on axis 3: only u3 + u5 is fixed
+        st.continuum = true;
+        for (int j = 0; j < samples; ++j) finish(sample(j));
+      } else {
+        finish(std::atan2(d.y(), d.x()) - std::atan2(v.y(), v.x()));
+      }
+    }
+  };
+
+  // Joints 0 and 1 from u2 and z = (Rz(u1)·m)_xy.
+  auto shoulder = [&](double u2, const Eigen::Vector2d& z, const Eigen::Vector3d& m) {
+    double u[6] = {0, 0, u2, 0, 0, 0};
+    auto with_u1 = [&](double u1) {
+      u[1] = u1;
+      const Eigen::Vector3d X = A[1].R * (rzm(u1) * m) + A[1].p;
+      if (X.head<2>().norm() < tol && y.head<2>().norm() < tol) {  // W on axis 0
+        st.continuum = true;
+        for (int j = 0; j < samples; ++j) {
+          u[0] = sample(j);
+          wrist(u);
+        }
+        return;
+      }
+      u[0] = std::atan2(y.y(), y.x()) - std::atan2(X.y(), X.x());
+      wrist(u);
+    };
+    if (m.head<2>().norm() < tol) {  // W on axis 1
+      st.continuum = true;
+      for (int j = 0; j < samples; ++j) with_u1(sample(j));
+      return;
+    }
+    with_u1(std::atan2(z.y(), z.x()) - std::atan2(m.y(), m.x()));
+  };
+
+  auto solve_u2 = [&](double u2) {
+    const G e = eval(std::cos(u2), std::sin(u2));
+    const double r = e.m.head<2>().norm();
+    Eigen::Vector2d z[2];
+    int nz;
+    if (p.kcase == 0) {
+      z[0] = Eigen::Vector2d(p.a.y() * e.g1 - p.b.y() * e.g2, -p.a.x() * e.g1 + p.b.x() * e.g2) /
+             p.det;
+      nz = 1;
+    } else if (p.kcase == 1) {
+      nz = line_circle(p.b.head<2>(), e.g1, r, z);
+    } else {
+      nz = line_circle(p.a.head<2>(), e.g2, r, z);
+    }
+    for (int k = 0; k < nz; ++k) shoulder(u2, z[k], e.m);
+  };
+
+  double u2s[4];
+  int n2;
+  if (p.kcase == 0) {
+    constexpr double kC[8] = {1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2, 0, M_SQRT1_2};
+    constexpr double kS[8] = {0, M_SQRT1_2, 1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2};
+    double Fs[8], scale = 0;
+    for (int j = 0; j < 8; ++j) {
+      const G e = eval(kC[j], kS[j]);
+      const Eigen::Vector2d ag(p.a.y() * e.g1 - p.b.y() * e.g2, -p.a.x() * e.g1 + p.b.x() * e.g2);
+      const double rxy2 = e.m.head<2>().squaredNorm();
+      Fs[j] = ag.squaredNorm() - p.det * p.det * rxy2;
+      scale += ag.squaredNorm() + p.det * p.det * e.m.squaredNorm();
+    }
+    n2 = trig2_roots(Fs, 1e-13 * scale, u2s);
+  } else {
+    // one degree-1 equation in u2: E = g2 (axes 0 ∥ 1) or g1 − λ·g2 (K singular)
+    double E[4];
+    const double cs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+    for (int j = 0; j < 4; ++j) {
+      const G e = eval(cs[j][0], cs[j][1]);
+      E[j] = p.kcase == 1 ? e.g2 : e.g1 - p.lambda * e.g2;
+    }
+    n2 = trig1_roots(0.25 * (E[0] + E[1] + E[2] + E[3]), 0.5 * (E[0] - E[2]),
+                     0.5 * (E[1] - E[3]), 1e-10 * L2, u2s);
+  }
+  if (n2 < 0) {  // no equation fixes u2: a continuum (or, for the quartic, a degenerate pose)
+    st.continuum = true;
+    for (int j = 0; j < samples; ++j) solve_u2(sample(j));
+    return;
+  }
+  for (int k = 0; k < n2; ++k) solve_u2(u2s[k]);
+}
+
+}  // namespace freeswing::ik
