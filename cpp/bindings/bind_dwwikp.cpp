@@ -110,7 +110,8 @@ void bind_dwwikp(pybind11::module_& m) {
          const Eigen::Matrix3d& attitude, const std::string& mode, std::int64_t samples,
          std::uint64_t seed, double cell, const pyb::object& box, const pyb::object& ranges,
          const std::string& kappa_scale, double characteristic_length, double memory_cap_mb,
-         const pyb::object& progress, const pyb::object& branch_start, double branch_max_step) {
+         const pyb::object& progress, const pyb::object& branch_start, double branch_max_step,
+         const std::string& branch_solver) {
         const JointMask mask = parse_locked(r, failed_joint, "failed_joint");
         require(mask && !(mask & (mask - 1)), "failed_joint: exactly one joint");
         MapOptions o;
@@ -139,6 +140,9 @@ void bind_dwwikp(pybind11::module_& m) {
           o.branch_start = Eigen::Map<const Eigen::VectorXd>(b.data(), b.size());
         }
         o.branch_max_step = branch_max_step;
+        require(branch_solver == "continuation" || branch_solver == "per-cell",
+                "branch_solver: expected 'continuation' or 'per-cell', got '" + branch_solver + "'");
+        o.branch_per_cell = branch_solver == "per-cell";
         if (!progress.is_none()) {
           o.progress = [progress](const char* stage, double f) {
             pyb::gil_scoped_acquire gil;
@@ -179,6 +183,7 @@ void bind_dwwikp(pybind11::module_& m) {
           b["max_step_deg"] = map.branch.max_step * 180 / M_PI;
           b["rejected_steps"] = map.branch.rejected_steps;
           b["rejected_seams"] = map.branch.rejected_seams;
+          b["solver"] = map.branch.per_cell ? "per-cell" : "continuation";
           d["branch"] = b;
         }
         return d;
@@ -189,5 +194,6 @@ void bind_dwwikp(pybind11::module_& m) {
       pyb::arg("kappa_scale") = "log", pyb::arg("characteristic_length") = 0.0,
       pyb::arg("memory_cap_mb") = 2048.0, pyb::arg("progress") = pyb::none(),
       pyb::arg("branch_start") = pyb::none(), pyb::arg("branch_max_step") = 0.0,
+      pyb::arg("branch_solver") = "continuation",
       "The DWWIKP grid (SPEC §6) as a dict of layers and metadata; see freeswing.build_map.");
 }

@@ -106,7 +106,7 @@ def branch_configurations(m: VoxelMap) -> np.ndarray:
 def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-attitude",
               box=None, cell=0.5, samples=200_000, seed=0, ranges=None, kappa_scale="log",
               characteristic_length=0.0, memory_cap_mb=2048.0, progress=None, branch_start=None,
-              branch_max_step=0.0) -> VoxelMap:
+              branch_max_step=0.0, branch_solver="continuation") -> VoxelMap:
     """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
     (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
     samples in the cell, or IK solutions at its centre) and the three indices (float32) of the
@@ -131,6 +131,10 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         branch) and ``meta["branch"]``.
     branch_max_step: largest joint difference (rad, max over joints) between the branch
         solutions of neighbouring cells; 0 = the default (50° per metre of cell, 25° at 0.5 m).
+    branch_solver: "continuation" (default: each cell's solution continued by Newton from the
+        neighbour it is reached from; ``count`` is 1 on the branch) or "per-cell" (every IK
+        solution at every centre, the nearest taken; ``count`` = solutions at the centre). The
+        per-cell solve is also the fallback when the start cannot be continued to its centre.
     """
     if mode not in MODES:
         raise ValueError(f"mode: expected one of {MODES}, got {mode!r}")
@@ -159,7 +163,7 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
                                None if box is None else [float(x) for x in box],
                                None if ranges is None else dict(ranges), kappa_scale,
                                float(characteristic_length), float(memory_cap_mb), cb,
-                               branch_start, float(branch_max_step))
+                               branch_start, float(branch_max_step), str(branch_solver))
     finally:
         if shown is not None:
             shown.close()

@@ -57,14 +57,19 @@ struct Locked {
   std::vector<double> q;  // locked angle at the failed joint, zero elsewhere
 };
 
+// indices = false: positions only (the default box when the ranges are given), no SVD.
 void compute_samples(const Robot& robot, const Locked& L, const MapOptions& opt, std::int64_t first,
-                     std::int64_t N, Sample* out) {
+                     std::int64_t N, Sample* out, bool indices = true) {
   const int n = robot.n();
 #pragma omp parallel for schedule(static)
   for (std::int64_t k = 0; k < N; ++k) {
     double q[kMaxJoints];
     sample_configuration(robot, L.mask, L.q.data(), opt.seed, first + k, q);
     (void)n;
+    if (!indices) {
+      out[k].p = fk(robot, q).p;
+      continue;
+    }
     JacobianMat J;
     Frame F;
     jacobian(robot, q, J, &F);
@@ -181,9 +186,10 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
     for (std::int64_t first = 0; first < opt.samples; first += opt.chunk) {
       const std::int64_t N = std::min(opt.chunk, opt.samples - first);
       Sample* s = keep ? kept.data() + first : chunk.data();
-      compute_samples(robot, L, opt, first, N, s);
+      const bool indices = !opt.has_ranges || mc;  // else only the box is needed
+      compute_samples(robot, L, opt, first, N, s, indices);
       for (std::int64_t k = 0; k < N; ++k) {  // serial and exact: order-independent anyway
-        acc.add(s[k].d);
+        if (indices) acc.add(s[k].d);
         lo = lo.cwiseMin(s[k].p);
         hi = hi.cwiseMax(s[k].p);
       }

@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/ik/ik.hpp"
+#include "detail/ik_internal.hpp"
 #include "detail/locked_ik_cells.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
 
@@ -64,30 +66,68 @@ bool connected(const Robot& robot, int failed, const double* from, const double*
   return joint_distance(q.data(), to, n) < 1e-6;
 }
 
+// Newton continuation of the locked arm's free joints u (the reduced 6-chain) from the pose at
+// centre a to centre b at attitude R: a predictor along the Jacobian, then a Newton corrector.
+// The step is accepted when the corrector converges in ≤ 4 iterations close to the prediction
+// (no jump to another branch) and inside the limits; otherwise it is halved (≤ kMaxHalvings
+// times: a cell beyond a fold or a limit fails after at most 2^k small steps).
+constexpr int kMaxHalvings = 3;
+bool continue_chain(const ReducedChain& c, double* u, const Eigen::Vector3d& a,
+                    const Eigen::Vector3d& b, const Eigen::Matrix3d& R, int depth = 0) {
+  Eigen::Matrix<double, 6, 6> J;
+  Frame F;
+  chain_jacobian(c, u, J, F);
+  Frame target;
+  target.R = R;
+  target.p = b;
+  Eigen::Matrix<double, 6, 1> dx = ik::pose_error(target, F);
+  Eigen::Matrix<double, 6, 1> du = J.partialPivLu().solve(dx);
+  double v[6];
+  bool ok = du.allFinite() && du.cwiseAbs().maxCoeff() < 0.35;
+  if (ok) {
+    for (int i = 0; i < 6; ++i) v[i] = u[i] + du(i);
+    ok = false;
+    for (int it = 0; it < 4 && !ok; ++it) {
+      chain_jacobian(c, v, J, F);
+      const Eigen::Matrix<double, 6, 1> e = ik::pose_error(target, F);
+      if (e.head<3>().norm() < 1e-11 && e.tail<3>().norm() < 1e-11) {
+        ok = true;
+        break;
+      }
+      const Eigen::Matrix<double, 6, 1> d = J.partialPivLu().solve(e);
+      if (!d.allFinite()) break;
+      for (int i = 0; i < 6; ++i) v[i] += d(i);
+    }
+    if (ok) {
+      double off = 0;
+      for (int i = 0; i < 6; ++i) off = std::max(off, std::abs(v[i] - u[i] - du(i)));
+      ok = off <= 0.3 * du.cwiseAbs().maxCoeff() + 1e-9;
+      for (int i = 0; i < 6 && ok; ++i) ok = v[i] >= c.lower[i] && v[i] <= c.upper[i];
+    }
+  }
+  if (ok) {
+    std::copy(v, v + 6, u);
+    return true;
+  }
+  if (depth >= kMaxHalvings) return false;
+  const Eigen::Vector3d mid = 0.5 * (a + b);
+  return continue_chain(c, u, a, mid, R, depth + 1) && continue_chain(c, u, mid, b, R, depth + 1);
+}
+
 }  // namespace
 
-void fill_branch_map(const Robot& robot, int failed, double locked_angle,
-                     const Eigen::Matrix3d& attitude, const MapOptions& opt, DwwikpMap& m) {
+// The per-cell branch: every IK solution at every centre (batched IK), then breadth-first over
+// the grid, each cell taking its solution nearest the neighbour's, checked by a Newton walk
+// between the two centres. Fills m.count (solutions per centre), `on` and `BQ`.
+template <class Neighbours>
+void per_cell_branch(const Robot& robot, int failed, double locked_angle,
+                     const Eigen::Matrix3d& attitude, const MapOptions& opt, DwwikpMap& m,
+                     const Eigen::VectorXd& q0, Eigen::VectorXd qc, const Index3& si, double thr,
+                     Neighbours&& for_neighbours, std::vector<char>& on, std::vector<double>& BQ) {
   const int n = robot.n();
   const GridSpec& g = m.grid;
   const std::int64_t C = g.size();
-  const double thr = opt.branch_max_step > 0 ? opt.branch_max_step : default_branch_max_step(g.cell);
-  m.branch = BranchInfo{};
-  m.branch.max_step = thr;
-
-  // Start cell (validated before the IK pass, so a bad start costs nothing).
-  Eigen::VectorXd q0 = opt.branch_start;
-  q0(failed) = locked_angle;
-  const Frame F0 = fk(robot, q0.data());
-  Index3 si;
-  if (!g.locate(F0.p, si)) {
-    std::ostringstream e;
-    e << "branch_start: its end-effector [" << F0.p.transpose() << "] m lies outside the map box";
-    throw InputError(e.str());
-  }
   const std::int64_t start = g.flat(si);
-  m.branch.start_cell = start;
-
   // 1. Every solution at every centre, chunk by chunk: first[c], num[c] index the rows of Q.
   std::vector<std::int64_t> first(C, 0);
   std::vector<std::int32_t> num(C, 0);
@@ -138,8 +178,6 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
       << "] m has no IK solution with the map's attitude";
     throw InputError(e.str());
   }
-  Eigen::VectorXd qc = q0;
-  m.branch.start_continued = continue_to(robot, failed, qc, g.center(si), attitude);
   if (!m.branch.start_continued) qc = q0;  // fall back to the start configuration itself
   std::vector<std::int64_t> sol(C, -1);    // the branch solution's row, -1 = not on the branch
   double d0;
@@ -156,16 +194,6 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
 
   // 3. Breadth-first continuation (serial, fixed neighbour order: deterministic).
   std::deque<std::int64_t> queue{start};
-  auto for_neighbours = [&](std::int64_t c, auto&& f) {
-    const Index3 i = g.unflat(c);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (!dx && !dy && !dz) continue;
-          const Index3 j{i[0] + dx, i[1] + dy, i[2] + dz};
-          if (g.inside(j)) f(g.flat(j));
-        }
-  };
   while (!queue.empty()) {
     const std::int64_t p = queue.front();
     queue.pop_front();
@@ -191,14 +219,118 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
     });
   }
 
+  BQ.assign(static_cast<std::size_t>(C) * n, std::numeric_limits<double>::quiet_NaN());
+  for (std::int64_t c = 0; c < C; ++c) {
+    if (sol[c] < 0) continue;
+    on[c] = 1;
+    std::copy(row(sol[c]), row(sol[c]) + n, &BQ[c * n]);
+  }
+}
+
+void fill_branch_map(const Robot& robot, int failed, double locked_angle,
+                     const Eigen::Matrix3d& attitude, const MapOptions& opt, DwwikpMap& m) {
+  const int n = robot.n();
+  const GridSpec& g = m.grid;
+  const std::int64_t C = g.size();
+  const double thr = opt.branch_max_step > 0 ? opt.branch_max_step : default_branch_max_step(g.cell);
+  m.branch = BranchInfo{};
+  m.branch.max_step = thr;
+
+  // Start cell (validated before the IK pass, so a bad start costs nothing).
+  Eigen::VectorXd q0 = opt.branch_start;
+  q0(failed) = locked_angle;
+  const Frame F0 = fk(robot, q0.data());
+  Index3 si;
+  if (!g.locate(F0.p, si)) {
+    std::ostringstream e;
+    e << "branch_start: its end-effector [" << F0.p.transpose() << "] m lies outside the map box";
+    throw InputError(e.str());
+  }
+  const std::int64_t start = g.flat(si);
+  m.branch.start_cell = start;
+  auto for_neighbours = [&](std::int64_t c, auto&& f) {
+    const Index3 i = g.unflat(c);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (!dx && !dy && !dz) continue;
+          const Index3 j{i[0] + dx, i[1] + dy, i[2] + dz};
+          if (g.inside(j)) f(g.flat(j));
+        }
+  };
+  std::vector<double> BQ;  // the branch configuration of every cell (NaN = not on the branch)
+  std::vector<char> on(C, 0);
+
+  // Continuation (default): the start continued to its cell's centre, then breadth-first over
+  // the grid, each cell's solution continued by Newton from the neighbour it is reached from.
+  const ReducedChain rc = reduce_chain(robot, failed, locked_angle);
+  double u0[6];
+  for (int i = 0; i < 6; ++i) u0[i] = q0(rc.joint[i]);
+  const bool continued = !opt.branch_per_cell &&
+                         continue_chain(rc, u0, F0.p, g.center(si), attitude);
+  if (continued) {
+    m.branch.start_continued = true;
+    const double need = C * (map_bytes_per_cell(m.mode, n) + (6.0 + n) * sizeof(double));
+    if (need > opt.memory_cap_bytes) {
+      std::ostringstream e;
+      e << "memory_cap: the branch map needs more than " << need / (1 << 20) << " MiB (cap "
+        << opt.memory_cap_bytes / (1 << 20) << " MiB); use a smaller box/cell";
+      throw InputError(e.str());
+    }
+    std::vector<double> U(static_cast<std::size_t>(C) * 6, 0.0);
+    std::copy(u0, u0 + 6, &U[start * 6]);
+    m.branch.start_distance = 0;
+    on[start] = 1;
+    std::deque<std::int64_t> queue{start};
+    while (!queue.empty()) {
+      const std::int64_t p = queue.front();
+      queue.pop_front();
+      for_neighbours(p, [&](std::int64_t c) {
+        if (on[c]) return;
+        double u[6];
+        std::copy(&U[p * 6], &U[p * 6] + 6, u);
+        if (!continue_chain(rc, u, g.center(g.unflat(p)), g.center(g.unflat(c)), attitude) ||
+            joint_distance(u, &U[p * 6], 6) >= thr) {
+          ++m.branch.rejected_steps;
+          return;
+        }
+        bool agree = true;
+        for_neighbours(c, [&](std::int64_t o) {
+          if (agree && on[o] && joint_distance(u, &U[o * 6], 6) >= thr) agree = false;
+        });
+        if (!agree) {
+          ++m.branch.rejected_seams;
+          return;
+        }
+        std::copy(u, u + 6, &U[c * 6]);
+        on[c] = 1;
+        queue.push_back(c);
+      });
+    }
+    BQ.assign(static_cast<std::size_t>(C) * n, std::numeric_limits<double>::quiet_NaN());
+    for (std::int64_t c = 0; c < C; ++c) {
+      m.count[c] = on[c];
+      if (!on[c]) continue;
+      BQ[c * n + failed] = locked_angle;
+      for (int i = 0; i < 6; ++i) BQ[c * n + rc.joint[i]] = U[c * 6 + i];
+    }
+    if (opt.progress) opt.progress("map", 0.9);
+  } else {
+    m.branch.per_cell = true;
+    Eigen::VectorXd qc = q0;
+    m.branch.start_continued = continue_to(robot, failed, qc, g.center(si), attitude);
+    per_cell_branch(robot, failed, locked_angle, attitude, opt, m, q0, qc, si, thr,
+                    for_neighbours, on, BQ);
+  }
+
   // 4. Values: the IKPI and indices of each branch solution (per cell, in parallel).
   m.joints = n;
   m.branch_q.assign(static_cast<std::size_t>(C) * n, std::numeric_limits<float>::quiet_NaN());
   const JointMask mask = JointMask(1u) << failed;
 #pragma omp parallel for schedule(static)
   for (std::int64_t c = 0; c < C; ++c) {
-    if (sol[c] < 0) continue;
-    const double* q = row(sol[c]);
+    if (!on[c]) continue;
+    const double* q = &BQ[c * n];
     const DegradedIndices d = degraded_indices(robot, q, mask, opt.char_length);
     m.ikpi[c] = static_cast<float>(ikpi(d, m.normalization));
     m.manipulability[c] = static_cast<float>(d.manipulability);

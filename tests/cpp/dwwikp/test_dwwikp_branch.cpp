@@ -147,9 +147,19 @@ TEST_F(BranchMap, SubsetOfTheAllBranchMapAndNeverBelowItsMinimum) {
   const DwwikpMap b = build(MapMode::FixedAttitudeBranch);
   const DwwikpMap f = build(MapMode::FixedAttitude);
   ASSERT_EQ(b.grid.size(), f.grid.size());
+  opt.branch_per_cell = true;
+  const DwwikpMap p = build(MapMode::FixedAttitudeBranch);
+  opt.branch_per_cell = false;
+  EXPECT_FALSE(b.branch.per_cell);
+  EXPECT_TRUE(p.branch.per_cell);
   std::int64_t nb = 0, nf = 0;
   for (std::int64_t c = 0; c < b.grid.size(); ++c) {
-    EXPECT_EQ(b.count[c], f.count[c]);
+    // Newton continuation between neighbours gives the per-cell all-solutions branch.
+    EXPECT_EQ(b.count[c], std::isnan(b.ikpi[c]) ? 0 : 1);
+    EXPECT_EQ(p.count[c], f.count[c]);
+    EXPECT_EQ(std::isnan(b.ikpi[c]), std::isnan(p.ikpi[c])) << "cell " << c;
+    for (int i = 0; i < b.joints && !std::isnan(b.ikpi[c]); ++i)
+      EXPECT_NEAR(b.branch_q[c * b.joints + i], p.branch_q[c * p.joints + i], 1e-5);
     nf += !std::isnan(f.ikpi[c]);
     if (std::isnan(b.ikpi[c])) continue;
     ++nb;

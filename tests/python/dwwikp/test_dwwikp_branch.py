@@ -30,16 +30,25 @@ def test_layers_meta_and_round_trip(bupt, tmp_path):
                      ranges=RANGES, progress=False)
     f = fs.build_map(bupt, "J2", LOCKED, PAPER_Q, mode="fixed-attitude", box=box, cell=0.5,
                      ranges=RANGES, progress=False)
+    p = fs.build_map(bupt, "J2", LOCKED, PAPER_Q, mode="fixed-attitude-branch", box=box, cell=0.5,
+                     ranges=RANGES, progress=False, branch_solver="per-cell")
     assert m.meta["mode"] == "fixed-attitude-branch"
     assert m.meta["branch"]["start_continued"] and m.meta["branch"]["max_step_deg"] == pytest.approx(25)
+    assert m.meta["branch"]["solver"] == "continuation" and p.meta["branch"]["solver"] == "per-cell"
     Q = fs.branch_configurations(m)
     assert Q.shape == (*m.shape, 7) and Q.dtype == np.float32
     on = np.isfinite(m.ikpi)
     assert np.array_equal(on, np.isfinite(Q[..., 0]))
+    # Newton continuation between neighbours = the per-cell all-solutions branch (same cells,
+    # same configurations); count is 1 on the continued branch, the solutions per centre per cell.
+    P = fs.branch_configurations(p)
+    assert np.array_equal(on, np.isfinite(P[..., 0]))
+    np.testing.assert_allclose(Q[on], P[on], atol=1e-6)
+    assert np.array_equal(m.layers["count"], on.astype(np.int32))
     # Subset of the all-branch map, never below its minimum; same solution counts.
     assert not np.any(on & ~np.isfinite(f.ikpi))
     assert np.all(m.ikpi[on] >= f.ikpi[on])
-    assert np.array_equal(m.layers["count"], f.layers["count"])
+    assert np.array_equal(p.layers["count"], f.layers["count"])
     assert 0 < on.sum() < np.isfinite(f.ikpi).sum()
     # FK of the stored configurations (numpy side) = the cell centres, with the start's attitude.
     idx = np.argwhere(on)[::7]

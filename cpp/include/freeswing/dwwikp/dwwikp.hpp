@@ -57,6 +57,11 @@ struct MapOptions {
   // fixed-attitude-branch: largest max-abs joint difference (rad) accepted between the solutions
   // of two neighbouring cells; 0 = default_branch_max_step(cell).
   double branch_max_step = 0.0;
+  // fixed-attitude-branch: true = solve every IK solution at every cell centre and pick the
+  // nearest (the count layer then holds the solutions at each centre); false (default) = continue
+  // the branch cell to cell by Newton from the neighbour it is reached from (count = 1 on the
+  // branch). The per-cell solve is also the fallback when the start cannot be continued.
+  bool branch_per_cell = false;
   // Tests only: keep the samples between the range pass and the map pass only if they fit in
   // this many bytes (otherwise they are recomputed; the result is the same).
   double sample_buffer_cap_bytes = 1e18;
@@ -76,6 +81,8 @@ struct BranchInfo {
   double max_step = NAN;              // rad: the neighbour threshold used
   std::int64_t rejected_steps = 0;    // neighbour attempts refused (nearest solution too far)
   std::int64_t rejected_seams = 0;    // refused because another reached neighbour disagreed
+  bool per_cell = false;              // the branch came from the per-cell solve (not Newton
+                                      // continuation between neighbours)
 };
 
 struct DwwikpMap {
