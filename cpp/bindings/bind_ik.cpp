@@ -27,6 +27,7 @@ IkOptions options(const std::string& method, bool all_turns, int sweep_samples,
   else if (method == "spherical_wrist") o.method = IkMethod::SphericalWrist;
   else if (method == "sweep" || method == "parallel_pair_sweep") o.method = IkMethod::Sweep;
   else if (method == "multistart") o.method = IkMethod::MultiStart;
+  else if (method == "end_pair_sweep") o.method = IkMethod::EndPairSweep;
   else throw InputError("method: expected 'auto', 'closed_form', 'spherical_wrist', "
                         "'parallel_pair_sweep' or 'multistart', got '" + method + "'");
   o.all_turns = all_turns;

@@ -107,6 +107,7 @@ struct SphericalPlan {
   double det = 0, lambda = 0;
   int kcase = 0;          // 0: quartic, 1: axes 1 ∥ 2, 2: one equation in u3 alone
   double scale = 1;       // a length of the chain (tolerances)
+  bool exact = true;      // the axes meet to rounding (not snapped within kGeomTol)
 };
 bool make_spherical(const ReducedChain& c, SphericalPlan& p);
 struct SphericalStatus {
@@ -132,6 +133,28 @@ struct SweepScratch {
 // Appends raw (unwrapped, polished) solutions of `c` for `target`.
 void sweep_solve(const SweepPlan& plan, const ReducedChain& c, const Frame& target, int samples,
                  double tol, std::vector<Vec6>& raw, SweepScratch& scratch);
+// The branch following of a sweep, given sc.cand / sc.count (N samples, ≤ 4 candidates of
+// 6 angles + a signed residual each): seeds at sign changes, |r| minima and branch ends,
+// Newton-polished on `c`; appends raw solutions.
+void sweep_branches(const ReducedChain& c, const Frame& target, int N, double tol,
+                    std::vector<Vec6>& raw, SweepScratch& sc);
+
+// End-pair sweep: the first two free axes meet at a point S. Sweeping the last joint, the
+// middle three position S seen from the tip (the 3R positioning of SphericalPlan) and the
+// orientation leaves one residual per branch: the angle between axes 0 and 1.
+struct EndPairPlan {
+  bool ok = false;
+  Frame A[7];
+  Eigen::Vector3d S;      // the meeting point, base frame
+  Eigen::Vector3d s1;     // S in frame 1 (after u1)
+  Eigen::Vector3d a, b;   // position subproblem: axis u2 and A3's origin seen from frame 3
+  double det = 0, lambda = 0, scale = 1, cos01 = 0;
+  int kcase = 0;
+};
+bool make_endpair(const ReducedChain& c, EndPairPlan& p);
+void endpair_solve(const EndPairPlan& p, const ReducedChain& c, const Frame& target, int samples,
+                   double tol, std::vector<Vec6>& raw, SweepScratch& scratch);
+
 void multistart_solve(const ReducedChain& c, const Frame& target, int seeds, double tol,
                       std::vector<Vec6>& raw);
 

@@ -16,6 +16,7 @@ const char* ik_method_name(IkMethod m) {
     case IkMethod::ClosedForm: return "three_parallel";
     case IkMethod::SphericalWrist: return "spherical_wrist";
     case IkMethod::Sweep: return "parallel_pair_sweep";
+    case IkMethod::EndPairSweep: return "end_pair_sweep";
     case IkMethod::MultiStart: return "multistart";
     default: return "auto";
   }
@@ -49,6 +50,13 @@ struct LockedIk::Impl {
   IkMethod method = IkMethod::MultiStart;
   Split split;                // ClosedForm
   SphericalPlan sph;          // SphericalWrist
+  struct EndPairForm {        // EndPairSweep: one or two formulations (chain and its inverse)
+    ReducedChain work;
+    bool inverted = false;
+    EndPairPlan plan;
+  };
+  EndPairForm endpairs[2];
+  int nendpair = 0;
   IkStatus status;            // of the last solve
   struct SweepForm {          // Sweep: one or two formulations (chain and its inverse)
     ReducedChain work;
@@ -82,6 +90,14 @@ struct LockedIk::Impl {
     work = w;
     inverted = inv;
     sph = p;
+    return true;
+  }
+  bool try_endpair(bool inv) {
+    EndPairForm f;
+    f.work = inv ? invert_chain(chain) : chain;
+    f.inverted = inv;
+    if (nendpair >= opt.sweep_formulations || !make_endpair(f.work, f.plan)) return false;
+    endpairs[nendpair++] = f;
     return true;
   }
   bool try_sweep(bool inv, bool first) {
@@ -141,6 +157,18 @@ struct LockedIk::Impl {
               "options.method: sweep needs a consecutive parallel axis pair with two joints "
               "on one side and two on the other (after the swept end joint)");
     }
+    if (!done && (want == IkMethod::Auto || want == IkMethod::EndPairSweep)) {
+      try_endpair(false);
+      try_endpair(true);
+      done = nendpair > 0;
+      if (done) {
+        method = IkMethod::EndPairSweep;
+        work = endpairs[0].work;
+        inverted = endpairs[0].inverted;
+      }
+      require(done || want == IkMethod::Auto,
+              "options.method: end_pair_sweep needs the first or last two axes to meet");
+    }
     if (!done) {
       work = chain;
       inverted = false;
@@ -166,7 +194,7 @@ struct LockedIk::Impl {
       for (Vec6 u : cand)
         if (newton_polish(work, target, u.data(), tol, 30)) raw.push_back(u);
       status.continuum = st.continuum;
-      status.complete = !st.degenerate;
+      status.complete = !st.degenerate && sph.exact;
     } else if (method == IkMethod::ClosedForm) {
       const Frame Q = mul(mul(A0inv, target), A6inv);
       double out[8][6], res[8];
@@ -181,6 +209,23 @@ struct LockedIk::Impl {
           if (newton_polish(work, target, u.data(), tol, 10)) raw.push_back(u);
         }
       }
+    } else if (method == IkMethod::EndPairSweep) {
+      // both ends where both pairs meet (the union: their degenerate samples differ)
+      for (int f = 0; f < nendpair; ++f) {
+        const EndPairForm& F = endpairs[f];
+        raw2.clear();
+        endpair_solve(F.plan, F.work, F.inverted ? inv(pose_in) : pose_in, opt.sweep_samples, tol,
+                      raw2, scratch);
+        for (Vec6 u : raw2) {
+          if (F.inverted) {
+            Vec6 v;
+            for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
+            u = v;
+          }
+          raw.push_back(u);
+        }
+      }
+      return;
     } else if (method == IkMethod::Sweep) {
       for (int f = 0; f < nsweep; ++f) {
         const SweepForm& F = sweeps[f];

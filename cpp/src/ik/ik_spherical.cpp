@@ -15,6 +15,7 @@
 // Every step returns all its real roots, so the candidates contain every solution. A parameter
 // that no equation fixes (all three of joints 0–2 through one point, W on axis 0 or 1, or a wrist
 // at its singularity) is a self-motion continuum: it is sampled and reported as such.
+#include <algorithm>
 #include <cmath>
 
 #include "detail/ik_internal.hpp"
@@ -34,12 +35,13 @@ inline Eigen::Matrix3d rzm(double t) {
 
 // Point where axis z of a frame meets the axis of the next joint (A: next frame); false if the
 // axes are parallel or skew.
-bool meet_next(const Frame& A, double tol, double& s) {
+bool meet_next(const Frame& A, double tol, double& s, double& miss) {
   const Eigen::Vector3d d = A.R.col(2);
   const Eigen::Vector2d dxy = d.head<2>();
   if (dxy.squaredNorm() < 1e-16) return false;
   const double t = -A.p.head<2>().dot(dxy) / dxy.squaredNorm();
-  if ((A.p.head<2>() + t * dxy).norm() > tol) return false;
+  miss = (A.p.head<2>() + t * dxy).norm();
+  if (miss > tol) return false;
   s = A.p.z() + t * d.z();
   return true;
 }
@@ -55,14 +57,15 @@ bool make_spherical(const ReducedChain& c, SphericalPlan& p) {
   // Axes that meet within 1e-5·L (URDFs round π/2 to 1.5708: 4e-6 rad) are taken to meet: the
   // closed form then seeds Newton on the true chain, which moves each solution by O(1e-5).
   const double tol = kGeomTol * L;
-  double s;
-  if (!meet_next(c.A[4], tol, s)) return false;
+  double s, miss;
+  if (!meet_next(c.A[4], tol, s, miss)) return false;
   const Eigen::Vector3d W3(0, 0, s);
   const Eigen::Vector3d W4 = inv(c.A[4]).R * W3 + inv(c.A[4]).p;
   if (W4.head<2>().norm() > tol) return false;
   const Frame A5i = inv(c.A[5]);
   const Eigen::Vector3d W5 = A5i.R * W4 + A5i.p;
   if (W5.head<2>().norm() > tol) return false;  // axis 5 misses W
+  double dev = std::max({miss, W4.head<2>().norm(), W5.head<2>().norm()});
   const Frame A6i = inv(c.A[6]);
   p.w_tip = A6i.R * W5 + A6i.p;
   p.p3 = c.A[3].R * W3 + c.A[3].p;
@@ -75,11 +78,16 @@ bool make_spherical(const ReducedChain& c, SphericalPlan& p) {
     p.kcase = 0;
   } else if (axy < kGeomTol) {
     p.kcase = 1;
+    dev = std::max(dev, axy * L);
     if (p.b.head<2>().norm() < tol) return false;  // axes 0 and 1 coincide
   } else {
     p.kcase = 2;
+    dev = std::max(dev, std::abs(p.det));
     p.lambda = p.b.head<2>().dot(p.a.head<2>()) / (axy * axy);
   }
+  // Exact (to rounding) geometry: the closed form is complete. Snapped geometry: Newton moves
+  // each candidate to the true chain, but a near-tangent pair can be lost, so not proven.
+  p.exact = dev <= 1e-9 * L;
   p.ok = true;
   return true;
 }

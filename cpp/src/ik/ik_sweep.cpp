@@ -71,10 +71,15 @@ void sweep_solve(const SweepPlan& plan, const ReducedChain& c, const Frame& targ
     }
     sc.count[j] = k;
   }
+  sweep_branches(c, target, N, tol, raw, sc);
+}
+
+void sweep_branches(const ReducedChain& c, const Frame& target, int N, double tol,
+                    std::vector<Vec6>& raw, SweepScratch& sc) {
   auto seed = [&](const double* u0) {
     Vec6 u;
     for (int i = 0; i < 6; ++i) u[i] = u0[i];
-    if (newton_polish(c, target, u.data(), tol)) raw.push_back(u);
+    if (newton_polish(c, target, u.data(), tol, 80)) raw.push_back(u);
   };
   auto seed_between = [&](const double* ua, const double* ub, double t) {
     double u[6];

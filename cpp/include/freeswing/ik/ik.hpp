@@ -12,6 +12,8 @@
 //     a 3R positioning problem (a quartic or two degree-1 equations) and a 3R orientation;
 //   - Sweep: a consecutive parallel pair: 1-D sweep of an end joint, closed-form subproblem per
 //     sample, roots of its residual bracketed and refined by Newton;
+//   - EndPairSweep: the first (or last) two axes meet at a point: 1-D sweep of the joint at the
+//     other end, a 3R positioning closed form per sample, one orientation residual;
 //   - MultiStart: any other chain: deterministic seeds + damped Newton + deduplication.
 // Every solution is Newton-polished on the 6×6 Jacobian, lies within the joint limits and
 // reproduces the pose to `tolerance`. Unreachable pose → no solution, no exception.
@@ -23,8 +25,10 @@
 
 namespace freeswing {
 
-enum class IkMethod { Auto = 0, ClosedForm = 1, Sweep = 2, MultiStart = 3, SphericalWrist = 4 };
-// "three_parallel", "parallel_pair_sweep", "multistart", "spherical_wrist" ("auto").
+enum class IkMethod {
+  Auto = 0, ClosedForm = 1, Sweep = 2, MultiStart = 3, SphericalWrist = 4, EndPairSweep = 5
+};
+// "three_parallel", "parallel_pair_sweep", "multistart", "spherical_wrist", "end_pair_sweep".
 const char* ik_method_name(IkMethod m);
 // True for the methods whose candidates provably contain every solution (closed forms).
 bool ik_method_is_closed_form(IkMethod m);
