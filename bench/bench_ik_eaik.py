@@ -3,7 +3,7 @@ Python call against Python call, on the same poses: for every lock of ssrms_bupt
 KUKA iiwa 14, Panda and xArm7 (example-robot-data). Columns: our method and its flags, µs per
 pose for freeswing and for EAIK (where EAIK has a decomposition), the ratio, and how the
 solution sets compare within the joint limits (poses where they differ, solutions one side
-lacks), and whether the generating configuration was found.
+lacks), and whether the generating configuration was found. Times are the best of 3 runs.
 
     PYTHONPATH=python python bench/bench_ik_eaik.py [poses=300] [arms=ssrms_bupt,canadarm2,iiwa,panda,xarm7]
 """
@@ -73,6 +73,17 @@ def set_diff(A, B, tol=1e-6):
     return int((d > tol).sum())
 
 
+def best_of(f, repeats=3):
+    """µs of the fastest of `repeats` runs (the machine may be shared: the minimum is the
+    least disturbed)."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        best = min(best, time.perf_counter() - t0)
+    return best * 1e6
+
+
 def main():
     n_poses = int(sys.argv[1]) if len(sys.argv) > 1 else 300
     arms = sys.argv[2].split(",") if len(sys.argv) > 2 else [
@@ -92,9 +103,8 @@ def main():
             Q[:, j] = angle  # one lock angle, as in a workspace map
             T = robot.fk(Q)
             res = fs.ik_locked(robot, j + 1, angle, T[0], full=True)
-            t0 = time.perf_counter()
+            us_fs = best_of(lambda: [fs.ik_locked(robot, j + 1, angle, t) for t in T]) / n_poses
             sols = [fs.ik_locked(robot, j + 1, angle, t) for t in T]
-            us_fs = (time.perf_counter() - t0) / n_poses * 1e6
             found = sum(len(S) > 0 and np.abs(S - q).max(axis=1).min() < 1e-6
                         for S, q in zip(sols, Q))
             flags = [fs.ik_locked(robot, j + 1, angle, t, full=True) for t in T[:50]]
@@ -107,9 +117,8 @@ def main():
                 if er.hasKnownDecomposition():
                     Te = T.copy()
                     Te[:, :3, :3] = T[:, :3, :3] @ Ree.T
-                    t0 = time.perf_counter()
+                    us_e = best_of(lambda: [er.IK(t) for t in Te]) / n_poses
                     es = [er.IK(t) for t in Te]
-                    us_e = (time.perf_counter() - t0) / n_poses * 1e6
                     ndiff = only_fs = only_e = 0
                     for S, e in zip(sols, es):
                         E = np.array(e.Q).reshape(-1, robot.n)[~np.asarray(e.is_LS, bool)]
