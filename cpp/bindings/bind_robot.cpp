@@ -19,9 +19,29 @@ JointMask locked_mask(const Robot& r, const pyb::handle& obj, const std::string&
   if (obj.is_none()) return 0;
   auto one = [&](const pyb::handle& h) -> int {
     if (pyb::isinstance<pyb::bool_>(h)) throw InputError(arg + ": expected a joint number or name");
-    if (pyb::isinstance<pyb::int_>(h)) return r.joint_index(h.cast<int>(), arg);
+    if (pyb::isinstance<pyb::int_>(h)) {
+      long long v = 0;
+      try {
+        v = h.cast<long long>();
+      } catch (const std::exception&) {  // beyond 64 bits
+        throw InputError(arg + ": joint number out of range 1.." + std::to_string(r.n()));
+      }
+      require(v >= 1 && v <= r.n(), arg + ": joint number " + std::to_string(v) + " is out of range 1.." +
+                                        std::to_string(r.n()) + " (J1..J" + std::to_string(r.n()) + ")");
+      return r.joint_index(static_cast<int>(v), arg);
+    }
     if (pyb::isinstance<pyb::str>(h)) return r.joint_index(h.cast<std::string>(), arg);
-    if (pyb::hasattr(h, "__index__")) return r.joint_index(h.attr("__index__")().cast<int>(), arg);
+    if (pyb::hasattr(h, "__index__")) {
+      long long v = 0;
+      try {
+        v = h.attr("__index__")().cast<long long>();
+      } catch (const std::exception&) {  // e.g. a numpy array of several numbers
+        throw InputError(arg + ": expected one joint number (1-based) or a name like 'J2'");
+      }
+      require(v >= 1 && v <= r.n(), arg + ": joint number " + std::to_string(v) + " is out of range 1.." +
+                                        std::to_string(r.n()));
+      return r.joint_index(static_cast<int>(v), arg);
+    }
     throw InputError(arg + ": expected a joint number (1-based) or a name like 'J2'");
   };
   if (pyb::isinstance<pyb::list>(obj) || pyb::isinstance<pyb::tuple>(obj)) {
@@ -146,9 +166,7 @@ void bind_robot(pybind11::module_& m) {
                                return v;
                              })
       .def("joint_index",
-           [](const Robot& r, const pyb::object& j) {
-             return __builtin_ctz(locked_mask(r, j, "joint"));
-           },
+           [](const Robot& r, const pyb::object& j) { return one_joint(r, j, "joint"); },
            pyb::arg("joint"), "0-based index of a joint given as 1-based number or name.")
       .def(
           "fk",
@@ -193,17 +211,26 @@ void bind_robot(pybind11::module_& m) {
           "joint_frames",
           [](const Robot& r, const pyb::object& q) {
             Batch b = as_batch(q, r.n(), "q");
-            require(b.single, "q: joint_frames takes one configuration of shape (n,)");
-            check_batch(r, b.data(), 1, "q");
-            std::vector<Frame> F(r.n() + 1);
-            joint_frames(r, b.data(), F.data());
-            DArray out = new_array({r.n() + 1, 4, 4});
-            for (int i = 0; i <= r.n(); ++i)
-              Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(out.mutable_data() + 16 * i) =
-                  F[i].matrix();
+            check_batch(r, b.data(), b.N, "q");
+            const int n = r.n();
+            DArray out = b.single ? new_array({n + 1, 4, 4}) : new_array({b.N, n + 1, 4, 4});
+            {
+              pyb::gil_scoped_release nogil;
+              std::vector<Frame> F(n + 1);
+              double* o = out.mutable_data();
+              for (std::int64_t k = 0; k < b.N; ++k) {
+                joint_frames(r, b.data() + k * n, F.data());
+                for (int i = 0; i <= n; ++i, o += 16) {
+                  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> T(o);
+                  T = F[i].matrix();
+                }
+              }
+            }
             return out;
           },
-          pyb::arg("q"), "Frames 0..n: frame i < n has joint i+1's axis as z; frame n is the end-effector.")
+          pyb::arg("q"),
+          "Frames 0..n: frame i < n has joint i+1's axis as z; frame n is the end-effector. "
+          "(n,) → (n+1, 4, 4) or (N, n) → (N, n+1, 4, 4).")
       .def(
           "body_frames",
           [](const Robot& r, const pyb::object& q) {

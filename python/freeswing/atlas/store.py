@@ -59,7 +59,7 @@ class AtlasStore:
         self.meta = meta = json.loads(json.dumps(_jsonable(meta)))  # as read back from the file
         self.task_names = [t["name"] for t in meta["row_options"]["tasks"]]
         self.schema = schema(self.task_names)
-        self._run = uuid.uuid4().hex[:8]
+        self.run_id = uuid.uuid4().hex[:8]  # names this run's partitions
         self._part = 0
         mf = self.path / META
         if mf.exists():
@@ -88,8 +88,11 @@ class AtlasStore:
             return self.schema.empty_table().to_pandas()
         table = ds.dataset(str(self.path), format="parquet", schema=self.schema).to_table()
         df = table.to_pandas()
-        return df.drop_duplicates(["t_s", "failed_joint"], keep="first").reset_index(drop=True) \
-            if len(df) else pd.DataFrame(columns=self.schema.names)
+        if not len(df):
+            return pd.DataFrame(columns=self.schema.names)
+        # A row recomputed by --retry-errors is in a later partition than its error: keep it.
+        order = np.argsort((df["status"] == "error").to_numpy(), kind="stable")
+        return df.iloc[order].drop_duplicates(["t_s", "failed_joint"], keep="first").reset_index(drop=True)
 
     def write(self, rows: list) -> Path | None:
         """Write rows as one new partition, atomically. Returns its path."""
@@ -103,7 +106,7 @@ class AtlasStore:
         cols = {c: [_clean(r.get(c)) for r in rows] for c in self.schema.names}
         table = pa.Table.from_pydict(cols, schema=self.schema)
         self._part += 1
-        path = self.path / f"part-{self._run}-{self._part:05d}.parquet"
+        path = self.path / f"part-{self.run_id}-{self._part:05d}.parquet"
         atomic_write(path, lambda tmp: pq.write_table(table, tmp))
         return path
 
