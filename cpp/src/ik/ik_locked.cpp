@@ -140,7 +140,7 @@ struct LockedIk::Impl {
         if (done) method = IkMethod::SphericalWrist;
       }
       require(done || want == IkMethod::Auto,
-              "options.method: no closed form for this chain (it needs three consecutive "
+              "options.method: no closed_form for this chain (it needs three consecutive "
               "parallel axes with one joint on one side and two on the other, or three axes "
               "through one point at either end)");
     }
