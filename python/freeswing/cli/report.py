@@ -1,6 +1,8 @@
 """(Re)write the report of a treatment output folder: report.html and its figures, from the
-files the treatment wrote (summary.json, the CSV series, map.npz). Works on the folders of
-``freeswing treat`` and of the compiled app ``freeswing-treat`` (which draws no figures)."""
+files the treatment wrote (summary.json, the CSV series, map.npz). Works on the runs of
+``freeswing treat`` and of the compiled app ``freeswing-treat`` (which draws no figures). The
+folder is rewritten as one new run (staged, manifest.json, swapped into place): its data files
+are carried over, the former page, plotly.js and PNG figures are replaced."""
 from __future__ import annotations
 
 HELP = "write report.html and the figures of a treatment output folder"
@@ -9,7 +11,7 @@ HELP = "write report.html and the figures of a treatment output folder"
 def add_arguments(p) -> None:
     from .treat import add_figure_arguments
 
-    p.add_argument("folder", help="output folder of a treatment (holds summary.json)")
+    p.add_argument("folder", help="output folder of a treatment (holds summary.json and manifest.json)")
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--scenario", help="the scenario file of the run (its robot is used)")
     src.add_argument("--robot", help="the robot file of the run")
@@ -18,12 +20,25 @@ def add_arguments(p) -> None:
     add_figure_arguments(p)
 
 
+def is_report_output(name: str) -> bool:
+    """The files a report writes (replaced by a new report); everything else is the run's data."""
+    return name in ("report.html", "plotly.min.js", "manifest.json") or name.endswith(".png")
+
+
 def run(args) -> int:
+    import json
+    import os
+    import shutil
+    from pathlib import Path
+
     from .. import _core
     from ..progress import Progress
     from ..report import RunData, build_report
     from .treat import figure_mode
 
+    folder = Path(args.folder)
+    if not (folder / "summary.json").is_file():
+        raise FileNotFoundError(f"{folder / 'summary.json'}: no summary.json (not a treatment output folder?)")
     if args.robot:
         robot = (args.robot, args.base_link, args.tip_link)
     else:
@@ -31,8 +46,22 @@ def run(args) -> int:
             raise ValueError("--base-link/--tip-link: only with --robot (a scenario names its own chain)")
         sc = _core.load_scenario(args.scenario)
         robot = (sc["robot_path"], sc.get("robot_base_link"), sc.get("robot_tip_link"))
-    data = RunData.from_folder(args.folder, *robot)
-    with Progress("report") as bar:
-        files = build_report(args.folder, data, figure_mode(args), progress=bar, workers=args.figure_workers)
-    print(f"wrote {len(files)} files in {args.folder}: " + ", ".join(files[-3:]))
+    mode = figure_mode(args)
+    data = RunData.from_folder(folder, *robot)
+    old = json.loads((folder / "manifest.json").read_text()) if (folder / "manifest.json").is_file() else {}
+    with _core.OutputRun(str(folder), "freeswing report", "folder") as out:
+        for f in sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()):
+            if not is_report_output(f):
+                dst = Path(out.path(f))
+                try:
+                    os.link(folder / f, dst)  # same file system: no copy
+                except OSError:
+                    shutil.copy2(folder / f, dst)
+        with Progress("report") as bar:
+            files = build_report(out.staging, data, mode, progress=bar, workers=args.figure_workers)
+        scen = args.scenario or (old.get("scenario") or {}).get("path")
+        if scen and Path(scen).is_file():
+            out.set_scenario(str(scen))
+        out.commit()
+    print(f"wrote {folder}/report.html ({', '.join(files[:-1]) or 'no figures'})")
     return 0

@@ -178,20 +178,33 @@ def test_bad_figure_mode_is_named(capsys):
 
 
 def test_report_command_rewrites_a_folder(tiny_html, tiny_scenario, tmp_path, capsys):
-    """`freeswing report` on the files alone (as the compiled app leaves them) gives the page
-    the treatment wrote."""
+    """`freeswing report` on a run's files (as the compiled app leaves them: no page) gives the
+    page the treatment wrote, as a new run whose manifest lists it; a folder that is not a run
+    is refused, naming it."""
+    import json
     import shutil
 
     from freeswing.cli import main
 
     src, s = tiny_html
-    for f in ["summary.json", "map.npz"] + [f for f in s["files"] if f.endswith(".csv")]:
-        shutil.copy(src / f, tmp_path / f)
-    assert main(["report", str(tmp_path), "--scenario", str(tiny_scenario), "--figures", "html"]) == 0
-    assert (tmp_path / "report.html").read_text() == (src / "report.html").read_text()
+    run = tmp_path / "run"
+    shutil.copytree(src, run)
+    (run / "report.html").unlink()
+    (run / "plotly.min.js").unlink()
+    assert main(["report", str(run), "--scenario", str(tiny_scenario), "--figures", "html"]) == 0
+    assert (run / "report.html").read_text() == (src / "report.html").read_text()
+    m = json.loads((run / "manifest.json").read_text())
+    names = {f["name"] for f in m["files"]}
+    assert m["tool"] == "freeswing report" and {"report.html", "plotly.min.js", "summary.json", "map.npz"} <= names
+    assert names == {p.name for p in run.iterdir()} - {"manifest.json"}
     assert main(["report", str(tmp_path / "nowhere"), "--scenario", str(tiny_scenario)]) == 2
     assert "summary.json" in capsys.readouterr().err
-
+    loose = tmp_path / "loose"
+    loose.mkdir()
+    shutil.copy(src / "summary.json", loose)
+    assert main(["report", str(loose), "--scenario", str(tiny_scenario)]) == 2
+    err = capsys.readouterr().err
+    assert "folder" in err and "Traceback" not in err
 
 def test_png_jobs_in_the_pool_from_a_plain_script(tiny_html, tmp_path):
     """Two of the static figures through the process pool (the whole set: test_browser.py),
