@@ -15,8 +15,9 @@ void bind_output(pybind11::module_& m) {
                          "writes manifest.json (size and sha256 of every file, the scenario, the "
                          "version) and swaps the run into place (see output_run.hpp). A context "
                          "manager: leaving the block without commit() deletes the staging folder.")
-      .def(pyb::init<const std::string&, const std::string&, const std::string&>(), pyb::arg("target"),
-           pyb::arg("tool"), pyb::arg("argname") = "--out")
+      .def(pyb::init<const std::string&, const std::string&, const std::string&, bool>(), pyb::arg("target"),
+           pyb::arg("tool"), pyb::arg("argname") = "--out", pyb::arg("amend") = false,
+           "amend=True: start from a copy of the existing run at target (to add or rewrite files).")
       .def_property_readonly("target", &OutputRun::target)
       .def_property_readonly("staging", &OutputRun::staging, "The folder to write the run's files into.")
       .def_property_readonly("committed", &OutputRun::committed)

@@ -80,7 +80,8 @@ std::string sha256_file(const std::string& path) {
   return out;
 }
 
-OutputRun::OutputRun(const std::string& target, const std::string& tool, const std::string& argname)
+OutputRun::OutputRun(const std::string& target, const std::string& tool, const std::string& argname,
+                     bool amend)
     : tool_(tool) {
   const fs::path t = normal(target);
   if (t.empty() || t.filename() == "." || t.filename() == "..")
@@ -97,6 +98,8 @@ OutputRun::OutputRun(const std::string& target, const std::string& tool, const s
       throw InputError(argname + ": '" + target + "' is a folder holding other files (no manifest.json "
                        "of a freeswing run): give a new or an empty folder");
   }
+  if (amend && !fs::exists(t / "manifest.json", ec))
+    throw InputError(argname + ": '" + target + "' is not a freeswing run (no manifest.json)");
   fs::create_directories(parent, ec);
   if (ec) throw InputError(argname + ": cannot create the folder '" + parent.string() + "': " + ec.message());
 
@@ -119,6 +122,14 @@ OutputRun::OutputRun(const std::string& target, const std::string& tool, const s
   if (!fs::create_directory(staging_, ec) || ec)
     throw InputError(argname + ": cannot create a folder beside '" + target + "': " + ec.message());
   open_ = true;
+  if (amend) {
+    // Copies, not hard links: a writer may rewrite a file in place.
+    fs::copy(t, staging_, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+    if (ec) {
+      abort();
+      throw InputError(argname + ": cannot copy the run '" + target + "': " + ec.message());
+    }
+  }
 }
 
 OutputRun::~OutputRun() {

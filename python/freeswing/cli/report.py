@@ -32,7 +32,20 @@ def run(args) -> int:
         sc = _core.load_scenario(args.scenario)
         robot = (sc["robot_path"], sc.get("robot_base_link"), sc.get("robot_tip_link"))
     data = RunData.from_folder(args.folder, *robot)
+    # A run written by treat or the app is changed as one unit: a copy gets the report, then it
+    # replaces the run (a folder without manifest.json is written in place, as before).
+    from pathlib import Path
+
+    run = _core.OutputRun(args.folder, "freeswing report", "folder", True) \
+        if (Path(args.folder) / "manifest.json").exists() else None
     with Progress("report") as bar:
-        files = build_report(args.folder, data, figure_mode(args), progress=bar, workers=args.figure_workers)
+        try:
+            files = build_report(run.staging if run else args.folder, data, figure_mode(args), progress=bar,
+                                 workers=args.figure_workers)
+            if run:
+                run.commit()
+        finally:
+            if run and not run.committed:
+                run.abort()
     print(f"wrote {len(files)} files in {args.folder}: " + ", ".join(files[-3:]))
     return 0

@@ -161,3 +161,22 @@ def test_app_run_replaces_the_previous_run_whole(tmp_path):
     assert json.loads((out / "summary.json").read_text())["scenario"] == "small"
     assert [t["name"] for t in json.loads((out / "summary.json").read_text())["tasks"]] == ["a"]
     assert leftovers(tmp_path, "out") == []
+
+
+def test_amend_changes_a_run_as_one_unit(tmp_path):
+    """A command adding files to an existing run (freeswing report) works on a copy: the previous
+    run stays whole until the swap, and the new manifest covers old and new files."""
+    out = tmp_path / "out"
+    write_run(out, {"summary.json": "{}\n", "map.npz": b"npz"})
+    with fs._core.OutputRun(str(out), "report", "folder", True) as run:
+        assert sorted(p.name for p in Path(run.staging).iterdir()) == ["manifest.json", "map.npz", "summary.json"]
+        Path(run.staging, "summary.json").write_text('{"rewritten": true}\n')  # in place, on the copy
+        run.write("report.html", "<html></html>")
+        assert (out / "summary.json").read_text() == "{}\n"  # the previous run is untouched
+        run.commit()
+    assert {f["name"] for f in manifest_ok(out)["files"]} == {"summary.json", "map.npz", "report.html"}
+    assert (out / "summary.json").read_text() == '{"rewritten": true}\n'
+    (tmp_path / "plain").mkdir()
+    with pytest.raises(fs.InputError, match="not a freeswing run"):
+        fs._core.OutputRun(str(tmp_path / "plain"), "report", "folder", True)
+    assert leftovers(tmp_path, "out") == [] and leftovers(tmp_path, "plain") == []

@@ -20,7 +20,9 @@
 // destructor, or by the next OutputRun on the same target if the process died.
 //
 // A writer adds a file to the run by writing it anywhere under staging() (sub-folders allowed)
-// before commit(); the manifest lists every regular file found there at commit time.
+// before commit(); the manifest lists every regular file found there at commit time. To change
+// an existing run (add a report to it), open it with amend = true: its files are copied into the
+// staging folder first, and the previous run stays whole until the swap.
 #include <string>
 #include <vector>
 
@@ -36,7 +38,10 @@ class OutputRun {
  public:
   // `target`: the output folder. Throws InputError (naming `argname`) if it is an existing file,
   // or a non-empty folder without a manifest.json (not a previous run: it is never replaced).
-  OutputRun(const std::string& target, const std::string& tool, const std::string& argname = "--out");
+  // amend = true: the new run starts as a copy of the previous one (a command that adds or
+  // rewrites some files of an existing run, such as its report); the target must then be a run.
+  OutputRun(const std::string& target, const std::string& tool, const std::string& argname = "--out",
+            bool amend = false);
   ~OutputRun();  // not committed: the staging folder is deleted
   OutputRun(const OutputRun&) = delete;
   OutputRun& operator=(const OutputRun&) = delete;
