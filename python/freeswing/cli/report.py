@@ -1,8 +1,9 @@
 """(Re)write the report of a treatment output folder: report.html and its figures, from the
 files the treatment wrote (summary.json, the CSV series, map.npz). Works on the runs of
-``freeswing treat`` and of the compiled app ``freeswing-treat`` (which draws no figures). The
-folder is rewritten as one new run (staged, manifest.json, swapped into place): its data files
-are carried over, the former page, plotly.js and PNG figures are replaced."""
+``freeswing treat`` and of the compiled app ``freeswing-treat`` (which draws no figures). A run
+(a folder with manifest.json) is changed as one unit: a copy gets the new report — its former
+page, plotly.js and PNG figures removed first, so no stale figure survives — then replaces the
+run. A folder without manifest.json is written in place."""
 from __future__ import annotations
 
 HELP = "write report.html and the figures of a treatment output folder"
@@ -11,7 +12,7 @@ HELP = "write report.html and the figures of a treatment output folder"
 def add_arguments(p) -> None:
     from .treat import add_figure_arguments
 
-    p.add_argument("folder", help="output folder of a treatment (holds summary.json and manifest.json)")
+    p.add_argument("folder", help="output folder of a treatment (holds summary.json)")
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--scenario", help="the scenario file of the run (its robot is used)")
     src.add_argument("--robot", help="the robot file of the run")
@@ -22,13 +23,10 @@ def add_arguments(p) -> None:
 
 def is_report_output(name: str) -> bool:
     """The files a report writes (replaced by a new report); everything else is the run's data."""
-    return name in ("report.html", "plotly.min.js", "manifest.json") or name.endswith(".png")
+    return name in ("report.html", "plotly.min.js") or name.endswith(".png")
 
 
 def run(args) -> int:
-    import json
-    import os
-    import shutil
     from pathlib import Path
 
     from .. import _core
@@ -48,20 +46,20 @@ def run(args) -> int:
         robot = (sc["robot_path"], sc.get("robot_base_link"), sc.get("robot_tip_link"))
     mode = figure_mode(args)
     data = RunData.from_folder(folder, *robot)
-    old = json.loads((folder / "manifest.json").read_text()) if (folder / "manifest.json").is_file() else {}
-    with _core.OutputRun(str(folder), "freeswing report", "folder") as out:
-        for f in sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()):
-            if not is_report_output(f):
-                dst = Path(out.path(f))
-                try:
-                    os.link(folder / f, dst)  # same file system: no copy
-                except OSError:
-                    shutil.copy2(folder / f, dst)
+    run = _core.OutputRun(str(folder), "freeswing report", "folder", True) \
+        if (folder / "manifest.json").exists() else None
+    try:
+        target = Path(run.staging) if run else folder
+        if run:
+            for p in sorted(target.rglob("*")):
+                if p.is_file() and is_report_output(p.relative_to(target).as_posix()):
+                    p.unlink()
         with Progress("report") as bar:
-            files = build_report(out.staging, data, mode, progress=bar, workers=args.figure_workers)
-        scen = args.scenario or (old.get("scenario") or {}).get("path")
-        if scen and Path(scen).is_file():
-            out.set_scenario(str(scen))
-        out.commit()
+            files = build_report(target, data, mode, progress=bar, workers=args.figure_workers)
+        if run:
+            run.commit()
+    finally:
+        if run and not run.committed:
+            run.abort()
     print(f"wrote {folder}/report.html ({', '.join(files[:-1]) or 'no figures'})")
     return 0

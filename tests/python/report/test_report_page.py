@@ -179,8 +179,7 @@ def test_bad_figure_mode_is_named(capsys):
 
 def test_report_command_rewrites_a_folder(tiny_html, tiny_scenario, tmp_path, capsys):
     """`freeswing report` on a run's files (as the compiled app leaves them: no page) gives the
-    page the treatment wrote, as a new run whose manifest lists it; a folder that is not a run
-    is refused, naming it."""
+    page the treatment wrote, as a new run whose manifest lists it."""
     import json
     import shutil
 
@@ -197,14 +196,21 @@ def test_report_command_rewrites_a_folder(tiny_html, tiny_scenario, tmp_path, ca
     names = {f["name"] for f in m["files"]}
     assert m["tool"] == "freeswing report" and {"report.html", "plotly.min.js", "summary.json", "map.npz"} <= names
     assert names == {p.name for p in run.iterdir()} - {"manifest.json"}
+    # both → html: the PNGs of the former report go
+    assert main(["report", str(run), "--scenario", str(tiny_scenario), "--figures", "png", "--figure-workers", "1"]) == 0
+    assert (run / "fig3_lock_angle.png").is_file()
+    assert main(["report", str(run), "--scenario", str(tiny_scenario), "--figures", "html"]) == 0
+    assert not list(run.rglob("*.png"))
+    assert {f["name"] for f in json.loads((run / "manifest.json").read_text())["files"]} == names
     assert main(["report", str(tmp_path / "nowhere"), "--scenario", str(tiny_scenario)]) == 2
     assert "summary.json" in capsys.readouterr().err
+    # a folder without a manifest (not a run) is written in place
     loose = tmp_path / "loose"
     loose.mkdir()
-    shutil.copy(src / "summary.json", loose)
-    assert main(["report", str(loose), "--scenario", str(tiny_scenario)]) == 2
-    err = capsys.readouterr().err
-    assert "folder" in err and "Traceback" not in err
+    for f in ["summary.json", "map.npz"] + [f for f in s["files"] if f.endswith(".csv")]:
+        shutil.copy(src / f, loose / f)
+    assert main(["report", str(loose), "--scenario", str(tiny_scenario), "--figures", "none"]) == 0
+    assert (loose / "report.html").is_file() and not (loose / "manifest.json").exists()
 
 def test_png_jobs_in_the_pool_from_a_plain_script(tiny_html, tmp_path):
     """Two of the static figures through the process pool (the whole set: test_browser.py),
