@@ -54,6 +54,9 @@ def run(args) -> int:
             for p in sorted(target.rglob("*")):
                 if p.is_file() and is_report_output(p.relative_to(target).as_posix()):
                     p.unlink()
+            for p in sorted((p for p in target.rglob("*") if p.is_dir()), reverse=True):
+                if not any(p.iterdir()):  # a task folder that only held figures
+                    p.rmdir()
         with Progress("report") as bar:
             files = build_report(target, data, mode, progress=bar, workers=args.figure_workers)
         if run:

@@ -196,11 +196,12 @@ def test_report_command_rewrites_a_folder(tiny_html, tiny_scenario, tmp_path, ca
     names = {f["name"] for f in m["files"]}
     assert m["tool"] == "freeswing report" and {"report.html", "plotly.min.js", "summary.json", "map.npz"} <= names
     assert names == {p.name for p in run.iterdir()} - {"manifest.json"}
-    # both → html: the PNGs of the former report go
-    assert main(["report", str(run), "--scenario", str(tiny_scenario), "--figures", "png", "--figure-workers", "1"]) == 0
-    assert (run / "fig3_lock_angle.png").is_file()
+    # the PNGs of a former report (say --figures both) go
+    (run / "task_near").mkdir()
+    for f in ("fig3_lock_angle.png", "task_near/fig9_paths.png"):
+        (run / f).write_bytes(b"\x89PNG old")
     assert main(["report", str(run), "--scenario", str(tiny_scenario), "--figures", "html"]) == 0
-    assert not list(run.rglob("*.png"))
+    assert not list(run.rglob("*.png")) and not (run / "task_near").exists()
     assert {f["name"] for f in json.loads((run / "manifest.json").read_text())["files"]} == names
     assert main(["report", str(tmp_path / "nowhere"), "--scenario", str(tiny_scenario)]) == 2
     assert "summary.json" in capsys.readouterr().err
