@@ -59,9 +59,10 @@ struct Locked {
   std::vector<double> q;  // locked angle at the failed joint, zero elsewhere
 };
 
+// indices = false: positions only (the default box when the ranges are given), no SVD.
 // check_collisions: only the map pass needs to know (the range pass uses every sample).
 void compute_samples(const Robot& robot, const Locked& L, const MapOptions& opt, std::int64_t first,
-                     std::int64_t N, Sample* out, bool check_collisions) {
+                     std::int64_t N, Sample* out, bool indices, bool check_collisions) {
   const CollisionWorld* cw = check_collisions && opt.collision && opt.collision->active() ? opt.collision : nullptr;
 #pragma omp parallel
   {
@@ -70,10 +71,16 @@ void compute_samples(const Robot& robot, const Locked& L, const MapOptions& opt,
     for (std::int64_t k = 0; k < N; ++k) {
       double q[kMaxJoints];
       sample_configuration(robot, L.mask, L.q.data(), opt.seed, first + k, q);
+      const bool hit = cq ? cq->collides(q) : false;
+      if (!indices) {
+        out[k].p = fk(robot, q).p;
+        out[k].collides = hit;
+        continue;
+      }
       JacobianMat J;
       Frame F;
       jacobian(robot, q, J, &F);
-      out[k] = {F.p, degraded_indices(J, L.mask, opt.char_length), cq ? cq->collides(q) : false};
+      out[k] = {F.p, degraded_indices(J, L.mask, opt.char_length), hit};
     }
   }
 }
@@ -191,9 +198,10 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
     for (std::int64_t first = 0; first < opt.samples; first += opt.chunk) {
       const std::int64_t N = std::min(opt.chunk, opt.samples - first);
       Sample* s = keep ? kept.data() + first : chunk.data();
-      compute_samples(robot, L, opt, first, N, s, keep);  // kept samples serve the map pass too
+      const bool indices = !opt.has_ranges || mc;  // else only the box is needed
+      compute_samples(robot, L, opt, first, N, s, indices, keep);  // kept samples serve the map pass too
       for (std::int64_t k = 0; k < N; ++k) {  // serial and exact: order-independent anyway
-        acc.add(s[k].d);
+        if (indices) acc.add(s[k].d);
         lo = lo.cwiseMin(s[k].p);
         hi = hi.cwiseMax(s[k].p);
       }
@@ -225,7 +233,7 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
     for (std::int64_t first = 0; first < opt.samples; first += opt.chunk) {
       const std::int64_t N = std::min(opt.chunk, opt.samples - first);
       const Sample* s = kept.empty() ? chunk.data() : kept.data() + first;
-      if (kept.empty()) compute_samples(robot, L, opt, first, N, chunk.data(), true);
+      if (kept.empty()) compute_samples(robot, L, opt, first, N, chunk.data(), true, true);
       reduce_samples(m, s, N, u, cell);
       report(opt, "map", double(first + N) / opt.samples);
     }
