@@ -296,3 +296,45 @@ def test_packaged_mission_whole_atlas_with_two_workers_killed(tmp_path, dask_cli
         if d["lock_code"] == 0:
             assert row["best_angle_deg"] == lock["best_angle_deg"]
             assert row["adjust_feasible"] == (d.get("adjust_code") == 0)
+
+
+@pytest.mark.slow
+def test_cli_on_a_cluster_started_with_dask_scheduler_and_dask_worker(tmp_path, bupt_ref):
+    """The README's multi-machine recipe on one machine: `dask scheduler`, `dask worker
+    --nworkers 2 --nthreads 1`, then `freeswing atlas --scheduler`: the same rows."""
+    import subprocess
+    import sys
+    import time
+
+    kw, ref = bupt_ref
+    sched_file = tmp_path / "scheduler.json"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(Path(fs.__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")])}
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [subprocess.Popen(dask + ["--port", "0", "--no-dashboard", "--scheduler-file", str(sched_file)],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(600):
+            if sched_file.exists() and sched_file.stat().st_size:
+                break
+            time.sleep(0.1)
+        address = json.loads(sched_file.read_text())["address"]
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "2", "--nthreads", "1",
+             "--no-dashboard"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        o = kw
+        args = ["atlas", "--robot", "ssrms_bupt", "--mission", str(o["mission"]), "--joints", *o["joints"],
+                "--samples", str(o["samples"]), "--step-deg", str(o["step_deg"]), "--seeds", str(o["seeds"]),
+                "--out", str(tmp_path / "d.parquet"), "--scheduler", address, "--no-report"]
+        # the adjustment's dt is not a command-line option: through a YAML file
+        cfg = tmp_path / "a.yaml"
+        cfg.write_text(f"adjustment: {{dt: {o['dt']}}}\n")
+        assert main(["atlas", str(cfg), *args[1:]]) == 0
+        df = pd.read_parquet(tmp_path / "d.parquet").sort_values(["t_s", "joint"])
+        _same_rows(df, ref)
+        assert len(set(df["worker"])) >= 1 and all(w.startswith("tcp://") for w in df["worker"])
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+        for p in procs[::-1]:
+            p.wait(timeout=60)
