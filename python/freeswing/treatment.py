@@ -1,6 +1,7 @@
 """The whole failure treatment of a scenario: the C++ pipeline (the same one the
 compiled app ``freeswing-treat`` runs), then every file a user wants to look at: summary.json,
-CSV series, the map (.npz, .vti), the figures and one HTML report page."""
+CSV series, the map (.npz, .vti), the figures and one HTML report page, written as one run
+(freeswing._core.OutputRun: staged, with manifest.json, swapped into place)."""
 from __future__ import annotations
 
 import json
@@ -9,56 +10,57 @@ from pathlib import Path
 
 from . import _core
 from .data import data_dir
-from .io import atomic_write, write_json
+from .io import write_json
 from .voxelmap import VoxelMap
 
 
-def treat(scenario, out_dir, progress=None, figures="html", workers=None) -> dict:
-    """Run the scenario and write everything into ``out_dir``. Returns the summary dict (the
-    same numbers the compiled app writes), with the written files listed under ``files``.
+def treat(scenario, out_dir, progress=None, figures="html", workers=None,
+          memory_cap_mb: float | None = None) -> dict:
+    """Run the scenario and write everything into ``out_dir`` as one unit (an OutputRun: built in
+    a staging folder beside it, with manifest.json, then swapped into place; a failure or a kill
+    leaves the previous run there). Returns the summary dict (the same numbers the compiled app
+    writes), with the written files listed under ``files``.
 
     figures: "html" (interactive report, default), "png" (static figures), "both" or "none"
-    (see freeswing.report); workers: processes for the PNG figures (None = one per core)."""
+    (see freeswing.report); workers: processes for the PNG figures (None = one per core);
+    memory_cap_mb: the run's memory budget (default 2 GiB or half the physical memory; refused
+    above the physical memory)."""
     from .report import RunData, build_report, check_mode, parse_csv
 
     mode = check_mode(figures)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
-    res = _core.treat(str(scenario), str(data_dir()), progress)
-    summary = json.loads(res["summary_json"])
-    t_pipeline = time.perf_counter() - t0
-    files = []
-
-    def write_text(name, text):
-        atomic_write(out / name, lambda tmp: Path(tmp).write_text(text))
-        files.append(name)
-
-    for name, text in res["csv"].items():
-        write_text(name, text)
-    vmap = None
-    if "map" in res:
-        m = res["map"]
-        vmap = VoxelMap(origin=m["origin"], cell=m["cell"],
-                        layers={k: m[k] for k in ("ikpi", "count", "manipulability", "condition_number",
-                                                  "min_singular_value") + tuple(
-                                                      k for k in m if k.startswith("branch_q"))},
-                        meta={"robot": summary["robot"], "failed_joint": summary["failed_joint"],
-                              **{k: v for k, v in summary["map"].items() if k not in ("origin", "cell", "shape")}})
-        vmap.save(out / "map.npz")
-        files.append("map.npz")
-        vmap.save(out / "map.vti")
-        vmap.save_meta(out / "map.json")
-        files += ["map.vti", "map.json"]
-    # Everything from here on is the report: its time is stage_times_s["figures"].
-    t1 = time.perf_counter()
-    data = RunData(summary, {name: parse_csv(text) for name, text in res["csv"].items()}, vmap,
-                   res["robot_path"], lock_raw=res["lock"], robot_base_link=res.get("robot_base_link"),
-                   robot_tip_link=res.get("robot_tip_link"))
-    files += build_report(out, data, mode, progress=progress, workers=workers)
-    summary["stage_times_s"]["figures"] = time.perf_counter() - t1
-    summary["stage_times_s"]["pipeline_python_call"] = t_pipeline
-    write_json(out / "summary.json", summary)
-    files.append("summary.json")
-    summary["files"] = files
+    budget = 0.0 if memory_cap_mb is None else _core.memory_budget(float(memory_cap_mb) * 2**20, "memory_cap_mb")
+    run = _core.OutputRun(str(out_dir), "freeswing treat")  # refuses a file or a foreign folder first
+    with run:
+        # Every writer writes into the staging folder; commit() lists and swaps it.
+        out = Path(run.staging)
+        t0 = time.perf_counter()
+        res = _core.treat(str(scenario), str(data_dir()), progress, budget)
+        summary = json.loads(res["summary_json"])
+        t_pipeline = time.perf_counter() - t0
+        for name, text in res["csv"].items():
+            run.write(name, text)
+        vmap = None
+        if "map" in res:
+            m = res["map"]
+            vmap = VoxelMap(origin=m["origin"], cell=m["cell"],
+                            layers={k: m[k] for k in ("ikpi", "count", "manipulability", "condition_number",
+                                                      "min_singular_value") + tuple(
+                                                          k for k in m if k.startswith("branch_q"))},
+                            meta={"robot": summary["robot"], "failed_joint": summary["failed_joint"],
+                                  **{k: v for k, v in summary["map"].items() if k not in ("origin", "cell", "shape")}})
+            vmap.save(out / "map.npz")
+            vmap.save(out / "map.vti")
+            vmap.save_meta(out / "map.json")
+        # Everything from here on is the report: its time is stage_times_s["figures"].
+        t1 = time.perf_counter()
+        data = RunData(summary, {name: parse_csv(text) for name, text in res["csv"].items()}, vmap,
+                       res["robot_path"], lock_raw=res["lock"], robot_base_link=res.get("robot_base_link"),
+                       robot_tip_link=res.get("robot_tip_link"))
+        build_report(out, data, mode, progress=progress, workers=workers)
+        summary["stage_times_s"]["figures"] = time.perf_counter() - t1
+        summary["stage_times_s"]["pipeline_python_call"] = t_pipeline
+        write_json(out / "summary.json", summary)
+        run.set_scenario(str(scenario))
+        manifest = run.commit()
+    summary["files"] = [f["name"] for f in manifest] + ["manifest.json"]
     return summary
