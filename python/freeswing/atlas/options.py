@@ -317,12 +317,12 @@ def _check(o: AtlasOptions) -> None:
         bad("robot", "give the robot (a .yaml/.urdf file or a packaged robot's name)")
     if o.mission is None:
         bad("mission", "give the mission CSV (t_s, J1_deg … Jn_deg)")
-    if isinstance(o.samples, bool) or not isinstance(o.samples, int) or o.samples < 1:
-        bad("samples", f"must be an integer >= 1, got {o.samples!r}")
-    if isinstance(o.seeds, bool) or not isinstance(o.seeds, int) or o.seeds < 1:
-        bad("seeds", f"must be an integer >= 1, got {o.seeds!r}")
-    if isinstance(o.seed, bool) or not isinstance(o.seed, int) or not 0 <= o.seed < 2**63:
-        bad("seed", f"must be an integer in [0, 2^63), got {o.seed!r}")
+    from ..arguments import check_samples, check_seed
+
+    o.samples = check_samples(o.samples, "samples", "lock_samples")
+    o.seeds = check_samples(o.seeds, "seeds", "lock_seeds")
+    o.map_samples = check_samples(o.map_samples, "map_samples", "map_samples")
+    o.seed = check_seed(o.seed)
     for k in ("step_deg", "cell", "omega_n", "zeta", "dt", "map_cell", "r"):
         v = getattr(o, k)
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):

@@ -119,7 +119,8 @@ def test_rows_written_as_errors_are_kept_unless_retried(tmp_path, bupt):
 @pytest.mark.parametrize("kw,match", [
     (dict(range_deg=(50, 40)), r"range_deg: expected lo < hi"),
     (dict(map_box=(0, 0, 0, 1, -1, 1)), r"map_box: expected \[xmin"),
-    (dict(samples=0), r"samples: must be an integer >= 1"),
+    (dict(samples=0), r"samples: 0 is outside \[1, "),
+    (dict(seed=-1), r"seed: -1 is outside \[0, "),
     (dict(controller="nope"), r"controller: 'nope' is not a controller"),
 ])
 def test_options_checked_before_any_row(kw, match):
