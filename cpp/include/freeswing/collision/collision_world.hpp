@@ -119,7 +119,7 @@ std::vector<Obstacle> obstacles_from_yaml(const std::string& yaml_text, const st
 struct MotionCheck {
   bool ok = true;             // no contact along the whole motion
   Contact contact;            // the first contact, when !ok
-  double time = NAN;          // s, when it happens (the earliest checked configuration)
+  double time = NAN;          // s, when it begins: the earliest contact along the motion (to 1e-6 rad)
   Eigen::VectorXd q;          // that configuration
   double min_distance = INFINITY;  // m, smallest distance at the checked configurations
   std::int64_t checked = 0;   // configurations checked (samples and refinements)
