@@ -4,7 +4,7 @@
 #   setup.sh test   runs the default (fast) test tier (GoogleTest under ctest, then pytest)
 #   setup.sh test-slow  runs the slow tier (full packaged scenarios)
 #   setup.sh test-sanitize  the C++ default tier under AddressSanitizer + UBSan (tools/sanitize.sh)
-# .ci/run runs test and test-slow.
+# .ci/run runs test, test-slow and test-sanitize.
 #   setup.sh        only installs
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -27,7 +27,9 @@ static inline void note() {
 #ifdef FREESWING_ASAN
 // AddressSanitizer owns malloc and operator new (replacing them would hand it blocks it did not
 // allocate); it calls a hook on every allocation instead, which counts the same events.
-#include <sanitizer/allocator_interface.h>
+// (declared here: GCC ships no sanitizer/allocator_interface.h; libasan exports the function)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
 void on_malloc(const volatile void*, std::size_t) { note(); }
