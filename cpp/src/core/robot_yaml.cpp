@@ -7,7 +7,8 @@
 //   joints:
 //     - {offset_deg: 0, d: 0.5, a: 0, alpha_deg: 90, limits_deg: [-180, 180],
 //        max_velocity_deg_s: 4, max_acceleration_deg_s2: 1, max_torque_nm: 2332,
-//        mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854]}
+//        mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854],
+//        collision: {radius: 0.2}}      # optional: a capsule from DH frame i-1 to frame i
 //
 // Angles take a `_deg` key or the plain key in radians. inertia: [ixx, iyy, izz] (diagonal),
 // [ixx, iyy, izz, ixy, ixz, iyz] or a 3×3 list, about the COM in DH frame i.
@@ -188,6 +189,7 @@ Robot read_yaml(const std::string& path) {
   std::vector<Joint> joints(n);
   std::vector<LinkInertia> links(n);
   std::vector<double> off(n, 0.0), d(n, 0.0), a(n, 0.0), al(n, 0.0);
+  std::vector<double> radius(n, -1.0);  // capsule radius per link, < 0 = none
   for (int i = 0; i < n; ++i) {
     const YAML::Node j = js[i];
     const std::string w = "joints[" + std::to_string(i) + "] (J" + std::to_string(i + 1) + ").";
@@ -195,7 +197,7 @@ Robot read_yaml(const std::string& path) {
     check_keys(j,
                {"name", "offset", "offset_deg", "d", "a", "alpha", "alpha_deg", "limits",
                 "limits_deg", "max_velocity", "max_velocity_deg_s", "max_acceleration",
-                "max_acceleration_deg_s2", "max_torque_nm", "mass", "com", "inertia"},
+                "max_acceleration_deg_s2", "max_torque_nm", "mass", "com", "inertia", "collision"},
                c, w);
     joints[i].name = "J" + std::to_string(i + 1);
     if (j["name"]) joints[i].label = as_string(j["name"], c, w + "name");
@@ -229,6 +231,13 @@ Robot read_yaml(const std::string& path) {
     }
     if (j["com"]) links[i].com = as_vec3(j["com"], c, w + "com", caps::kLength);
     if (j["inertia"]) links[i].inertia = inertia(j["inertia"], c, w + "inertia");
+    if (const YAML::Node col = j["collision"]) {
+      if (!col.IsMap()) c.fail(w + "collision", "expected a map {radius: R}");
+      check_keys(col, {"radius"}, c, w + "collision.");
+      if (!col["radius"]) c.fail(w + "collision.radius", "missing");
+      radius[i] = as_number(col["radius"], c, w + "collision.radius");
+      if (!(radius[i] > 0)) c.fail(w + "collision.radius", "must be > 0 (m)");
+    }
   }
 
   std::vector<Eigen::Isometry3d> after(n), body(n);
@@ -246,10 +255,28 @@ Robot read_yaml(const std::string& path) {
   }
   try {
     Robot r(name, P0, after, body, links, joints);
-    r.set_source(path, {}, {});
+    // Link i's capsule joins the origins of joint frames i-1 and i (both fixed in link i); it is
+    // stored in body frame i like a URDF shape.
+    std::vector<std::vector<CollisionShape>> shapes(n + 1);
+    for (int i = 0; i < n; ++i) {
+      if (!(radius[i] > 0)) continue;
+      const Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = after[i].translation();  // after-Rz frame
+      CollisionShape c;
+      c.type = CollisionShape::Type::Capsule;
+      c.link = "L" + std::to_string(i + 1);
+      c.size = Eigen::Vector3d(radius[i], (b - a).norm(), 0);
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      if (c.size(1) > 1e-12)
+        T.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized()).toRotationMatrix();
+      T.translation() = 0.5 * (a + b);
+      c.pose = body[i].inverse() * T;
+      shapes[i + 1].push_back(c);
+    }
+    r.set_source(path, {}, shapes);
     return r;
   } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
+    const std::string m = e.what();
+    throw InputError(m.rfind(path, 0) == 0 ? m : path + ": " + m);
   }
 }
 

@@ -7,6 +7,7 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/robot.hpp"
 #include "freeswing/planning/planner.hpp"
 
 namespace freeswing {
@@ -72,6 +73,10 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
   require(std::isfinite(q.time_limit) && q.time_limit > 0, "time_limit: must be a positive number of seconds");
   require(q.memory_cap > 0, "memory_cap: must be positive (bytes)");
   auto planner = info.make();
+  if (planner->joint_space())
+    require(q.joint && q.joint->robot && q.joint->q_start.size() == q.joint->robot->n(),
+            "planner: '" + name + "' plans in the locked arm's joint space and needs the arm (the "
+            "robot, failed joint and start configuration; the treatment gives them)");
   const bool constrained = planner->constrained();
   check_endpoint(m, q.start, "start", constrained, q.u_min);
   check_endpoint(m, q.goal, "goal", constrained, q.u_min);
@@ -98,13 +103,14 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
   res.state_bytes_per_cell = out.state_bytes_per_cell;
   res.raw_waypoints = out.waypoints.size();
   res.waypoints = std::move(out.waypoints);
+  res.joint_path = std::move(out.joint_path);
   if (!res.found) {
     res.waypoints.clear();
     res.length_m = res.cost = res.search_cost = std::numeric_limits<double>::quiet_NaN();
     res.min_ikpi = res.mean_ikpi = std::numeric_limits<double>::quiet_NaN();
     return res;
   }
-  if (q.reduce) {
+  if (q.reduce && !planner->joint_space()) {
     t0 = clock::now();
     res.waypoints = reduce_path(m, res.waypoints, lo, traversal_for(q.corner_cutting));
     res.reduce_time_s = std::chrono::duration<double>(clock::now() - t0).count();

@@ -6,6 +6,7 @@
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/prm/PRMstar.h>
 #include <ompl/geometric/planners/rrt/InformedRRTstar.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 
 #include "detail/planner_ompl.hpp"
@@ -21,6 +22,10 @@ template <class P>
 static std::unique_ptr<Planner> ompl_planner() {
   return make_ompl_planner([](const ompl::base::SpaceInformationPtr& si) { return std::make_shared<P>(si); });
 }
+template <class P>
+static std::unique_ptr<Planner> ompl_joint_planner() {
+  return make_ompl_joint_planner([](const ompl::base::SpaceInformationPtr& si) { return std::make_shared<P>(si); });
+}
 #endif
 
 const std::vector<PlannerInfo>& planner_registry() {
@@ -34,6 +39,13 @@ const std::vector<PlannerInfo>& planner_registry() {
       {"ompl:BITstar", "OMPL BIT*, objective integral of (1 + r/U) ds, U >= u_min", ompl_planner<ompl::geometric::BITstar>},
       {"ompl:InformedRRTstar", "OMPL Informed RRT*, objective integral of (1 + r/U) ds, U >= u_min",
        ompl_planner<ompl::geometric::InformedRRTstar>},
+      {"ompl-joint:RRTConnect",
+       "OMPL RRT-Connect in the locked arm's joint space (n-1 free joints) to a collision-free IK "
+       "solution at the goal; collision-checked states and certified motions; no map constraint",
+       ompl_joint_planner<ompl::geometric::RRTConnect>},
+      {"ompl-joint:RRTstar",
+       "OMPL RRT* in the locked arm's joint space, shortest joint path; otherwise as ompl-joint:RRTConnect",
+       ompl_joint_planner<ompl::geometric::RRTstar>},
 #endif
   };
   return table;

@@ -47,22 +47,23 @@ def adjustment_png(folder, r: dict, robot: tuple, name: str) -> None:
     plot(os.path.join(folder, name), r, _core.Robot.from_file(*robot))
 
 
-def workspace_png(folder, points, title: str, name: str) -> None:
+def workspace_png(folder, points, title: str, name: str, obstacles=None) -> None:
     from ..plots.dwwikp import plot_workspace_points
 
-    plot_workspace_points(points, title, os.path.join(folder, name))
+    plot_workspace_points(points, title, os.path.join(folder, name), obstacles=obstacles)
 
 
-def sections_png(folder, vmap, point, name: str) -> None:
+def sections_png(folder, vmap, point, name: str, obstacles=None) -> None:
     from ..plots.dwwikp import plot_sections
 
-    plot_sections(vmap, os.path.join(folder, name), point=point)
+    plot_sections(vmap, os.path.join(folder, name), point=point, obstacles=obstacles)
 
 
-def planning_png(folder, vmap, subdir: str, start, goal, results: dict, r: float, u_min: float) -> None:
+def planning_png(folder, vmap, subdir: str, start, goal, results: dict, r: float, u_min: float,
+                 obstacles=None) -> None:
     from ..plots.planning import paper_figures
 
-    paper_figures(os.path.join(folder, subdir), vmap, start, goal, results, r, u_min)
+    paper_figures(os.path.join(folder, subdir), vmap, start, goal, results, r, u_min, obstacles=obstacles)
 
 
 def trajectory_png(folder, tr: dict, task: dict, name: str) -> None:
@@ -131,10 +132,11 @@ def static_jobs(d) -> list:
         P, title = workspace_samples(d.robot, s["failed_joint"], float(np.radians(s["map"]["locked_angle_deg"])))
         jobs.append(Job("map", [("Fig. 6 — degraded workspace: end-effector point cloud and envelope",
                                  "fig6_workspace.png")], M + "workspace_png",
-                        {"points": P, "title": title, "name": "fig6_workspace.png"}, 3))
+                        {"points": P, "title": title, "name": "fig6_workspace.png", "obstacles": d.obstacles}, 3))
         jobs.append(Job("map", [("Fig. 7 — map sections through the pose at failure, coloured by each index and "
                                  "by IKPI", "fig7_sections.png")], M + "sections_png",
-                        {"vmap": small, "point": s["pose_at_failure"]["position_m"], "name": "fig7_sections.png"}, 4))
+                        {"vmap": small, "point": s["pose_at_failure"]["position_m"], "name": "fig7_sections.png",
+                         "obstacles": d.obstacles}, 4))
         for t in s.get("tasks", []):
             if not t["path"]["found"]:
                 continue
@@ -144,7 +146,7 @@ def static_jobs(d) -> list:
                      for stem in ("fig8_straight_line", "fig9_paths", "fig10_ikpi_profile")]
             jobs.append(Job(f"task:{t['name']}", files, M + "planning_png",
                             {"vmap": small, "subdir": sub, "start": t["start"], "goal": t["goal"],
-                             "results": results, "r": t["r"], "u_min": t["u_min"]}, 3))
+                             "results": results, "r": t["r"], "u_min": t["u_min"], "obstacles": d.obstacles}, 3))
     for t in s.get("tasks", []):
         tr = d.trajectory(t["name"])
         if tr is not None and len(tr["t_s"]) > 1 and t.get("trajectory", {}).get("ok"):

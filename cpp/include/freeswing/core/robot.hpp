@@ -34,12 +34,14 @@ struct LinkInertia {
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();   // kg·m², about the COM, body axes
 };
 
-// A collision shape of the URDF (<collision>), kept with the chain link that carries it.
+// A collision shape of the URDF (<collision>), kept with the chain link that carries it; for
+// DH YAML robots: a capsule per link with `collision: {radius: R}` (docs/collision.md).
 struct CollisionShape {
-  enum class Type { Box, Cylinder, Sphere, Mesh };
+  enum class Type { Box, Cylinder, Sphere, Mesh, Capsule };
   Type type = Type::Box;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: x y z; cylinder: radius length 0;
-                                                   // sphere: radius 0 0; mesh: scale x y z
+                                                   // sphere: radius 0 0; mesh: scale x y z;
+                                                   // capsule: radius length 0 (along local z)
   std::string mesh;        // mesh file name as written in the URDF (mesh only)
   std::string link;        // the URDF link it belongs to (a lumped side link keeps its name)
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // in the carrying link's body frame
@@ -83,7 +85,7 @@ class Robot {
   const std::string& source() const { return source_; }
   const std::vector<std::string>& link_labels() const { return link_labels_; }
   // Collision shapes per link: [0] the fixed base, [i] link i (pose in body frame i). Subtrees
-  // lumped into a chain link bring their shapes with them. Empty lists for YAML robots.
+  // lumped into a chain link bring their shapes with them. YAML robots: capsules (optional).
   const std::vector<std::vector<CollisionShape>>& collision() const { return collision_; }
   void set_source(std::string file, std::vector<std::string> link_labels,
                   std::vector<std::vector<CollisionShape>> collision);

@@ -19,6 +19,20 @@
 
 namespace freeswing {
 
+class Robot;           // freeswing/core/robot.hpp
+class CollisionWorld;  // freeswing/collision/collision_world.hpp
+
+// The locked arm, for the joint-space planners (`ompl-joint:*`): they plan in the n − 1 free
+// joints from q_start (whose end-effector is the request's start) to an IK solution of the
+// locked arm at the goal with `attitude`, every state and motion checked in `collision`.
+struct JointSpaceContext {
+  const Robot* robot = nullptr;
+  int locked = -1;                                        // 0-based
+  Eigen::VectorXd q_start;                                // rad, n angles
+  Eigen::Matrix3d attitude = Eigen::Matrix3d::Identity(); // of the goal pose
+  const CollisionWorld* collision = nullptr;              // null: joint limits only
+};
+
 // A non-owning view of a map: u has grid.size() floats in the grid's C order.
 struct PlanMap {
   GridSpec grid;
@@ -38,6 +52,7 @@ struct PlanRequest {
   std::uint64_t seed = 0;    // for sampling-based planners
   double time_limit = 1.0;   // s, planning time of the sampling-based planners (they use all of it)
   double memory_cap = 4.0 * (1u << 30);  // bytes of search state a grid planner may allocate
+  const JointSpaceContext* joint = nullptr;  // required by the joint-space planners
 };
 
 // What a planner returns before the common post-processing.
@@ -48,6 +63,7 @@ struct PlannerOutput {
   double search_cost = 0;                   // the planner's own objective for this path
   std::int64_t expansions = 0;              // A*: cells expanded; OMPL: vertices in its graph
   double state_bytes_per_cell = 0;          // grid planners: peak search memory / map cells
+  std::vector<Eigen::VectorXd> joint_path;  // joint-space planners: start … goal (rad)
 };
 
 // The common result (SPEC §7, issue 7 point 3), filled by plan().
@@ -57,6 +73,9 @@ struct PlanResult {
   std::string status;
   std::vector<Eigen::Vector3d> waypoints;   // after reduction when requested
   std::size_t raw_waypoints = 0;            // count before reduction
+  // Joint-space planners: the configurations start … goal (rad); `waypoints` is then the
+  // end-effector's path through them (joint steps of at most 1°). Empty for Cartesian planners.
+  std::vector<Eigen::VectorXd> joint_path;
   double length_m = 0;                      // polyline length
   double cost = 0;                          // ∫ (1 + r/U) ds along the returned path (comparable)
   double search_cost = 0;                   // the planner's own objective (before reduction)
@@ -78,6 +97,9 @@ class Planner {
   // Inputs are validated by plan(); lo is the passability threshold (see above). Must return
   // (found = false) rather than throw when there is no path, within bounded time and memory.
   virtual PlannerOutput solve(const PlanMap& map, const PlanRequest& req, float lo) = 0;
+  // True for planners in the locked arm's joint space (they need PlanRequest::joint; no point
+  // reduction).
+  virtual bool joint_space() const { return false; }
 };
 
 struct PlannerInfo {
