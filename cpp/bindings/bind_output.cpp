@@ -69,6 +69,8 @@ void bind_output(pybind11::module_& m) {
   c["mass"] = caps::kMass;
   c["urdf_bytes"] = caps::kUrdfBytes;
   c["urdf_depth"] = caps::kUrdfDepth;
+  c["urdf_links"] = caps::kUrdfLinks;
   c["yaml_bytes"] = caps::kYamlBytes;
+  c["mesh_bytes"] = caps::kMeshBytes;
   m.attr("CAPS") = c;
 }

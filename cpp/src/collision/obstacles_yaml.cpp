@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <set>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "detail/transforms.hpp"
 
@@ -22,7 +23,8 @@ struct In {
   void keys(const YAML::Node& n, const std::set<std::string>& allowed, const std::string& f) const {
     if (!n.IsMap()) fail(f, "expected a map");
     for (auto it = n.begin(); it != n.end(); ++it) {
-      const std::string k = it->first.as<std::string>();
+      if (!it->first.IsScalar()) fail(f, "a key must be a plain name");
+      const std::string k = escape_invalid_utf8(it->first.Scalar());
       if (!allowed.count(k)) {
         std::string all;
         for (const auto& a : allowed) all += (all.empty() ? "" : ", ") + a;
@@ -41,15 +43,24 @@ struct In {
     if (!std::isfinite(x)) fail(f, "must be finite");
     return x;
   }
-  double positive(const YAML::Node& v, const std::string& f) const {
+  double length(const YAML::Node& v, const std::string& f) const {
     const double x = num(v, f);
+    if (std::abs(x) > caps::kLength) fail(f, "magnitude above the cap of 1e4 m");
+    return x;
+  }
+  std::string name(const YAML::Node& v, const std::string& f) const {
+    if (!v.IsScalar()) fail(f, "expected a name");
+    return escape_invalid_utf8(v.Scalar());  // names reach JSON and Python strings
+  }
+  double positive(const YAML::Node& v, const std::string& f) const {
+    const double x = length(v, f);
     if (!(x > 0)) fail(f, "must be > 0 (m)");
     return x;
   }
   Eigen::Vector3d vec3(const YAML::Node& v, const std::string& f) const {
     if (!v) fail(f, "missing");
     if (!v.IsSequence() || v.size() != 3) fail(f, "expected 3 numbers");
-    return {num(v[0], f + "[0]"), num(v[1], f + "[1]"), num(v[2], f + "[2]")};
+    return {length(v[0], f + "[0]"), length(v[1], f + "[1]"), length(v[2], f + "[2]")};
   }
   Eigen::Matrix3d rotation(const YAML::Node& n, const std::string& f) const {
     if (!n["rpy_deg"]) return Eigen::Matrix3d::Identity();
@@ -79,7 +90,7 @@ std::vector<Obstacle> parse_obstacles(const YAML::Node& list, const std::string&
     const std::string w = field + "[" + std::to_string(k) + "]";
     in.keys(o, {"name", "box", "sphere", "cylinder", "capsule", "mesh"}, w);
     Obstacle ob;
-    ob.name = o["name"] && o["name"].IsScalar() ? o["name"].as<std::string>() : "obstacle" + std::to_string(k + 1);
+    ob.name = o["name"] ? in.name(o["name"], w + ".name") : "obstacle" + std::to_string(k + 1);
     if (!names.insert(ob.name).second) in.fail(w + ".name", "'" + ob.name + "' is used by another obstacle");
     int kinds = 0;
     for (const char* kind : {"box", "sphere", "cylinder", "capsule", "mesh"}) kinds += bool(o[kind]);
@@ -113,12 +124,12 @@ std::vector<Obstacle> parse_obstacles(const YAML::Node& list, const std::string&
       const YAML::Node m = o["mesh"];
       in.keys(m, {"file", "scale", "xyz", "rpy_deg"}, w + ".mesh");
       if (!m["file"] || !m["file"].IsScalar()) in.fail(w + ".mesh.file", "missing (a mesh file, e.g. module.stl)");
-      std::filesystem::path f = m["file"].as<std::string>();
+      std::filesystem::path f = m["file"].Scalar();
       if (f.is_relative() && !dir.empty()) f = dir / f;
       Eigen::Vector3d scale = Eigen::Vector3d::Ones();
       if (const YAML::Node s = m["scale"]) {
         if (s.IsSequence()) scale = in.vec3(s, w + ".mesh.scale");
-        else scale.setConstant(in.num(s, w + ".mesh.scale"));
+        else scale.setConstant(in.length(s, w + ".mesh.scale"));
         if (!(scale.array() > 0).all()) in.fail(w + ".mesh.scale", "must be > 0");
       }
       const Eigen::Vector3d xyz = m["xyz"] ? in.vec3(m["xyz"], w + ".mesh.xyz") : Eigen::Vector3d::Zero();
@@ -153,7 +164,7 @@ CollisionSettings parse_collision_settings(const YAML::Node& n, const std::strin
     }
   }
   if (n["clearance"]) {
-    s.clearance = in.num(n["clearance"], field + ".clearance");
+    s.clearance = in.length(n["clearance"], field + ".clearance");
     if (s.clearance < 0) in.fail(field + ".clearance", "must be >= 0 (m)");
   }
   if (const YAML::Node p = n["allowed_pairs"]) {
@@ -162,7 +173,7 @@ CollisionSettings parse_collision_settings(const YAML::Node& n, const std::strin
       const std::string f = field + ".allowed_pairs[" + std::to_string(k) + "]";
       if (!p[k].IsSequence() || p[k].size() != 2 || !p[k][0].IsScalar() || !p[k][1].IsScalar())
         in.fail(f, "expected a pair of link names [La, Lb]");
-      s.allowed_pairs.emplace_back(p[k][0].as<std::string>(), p[k][1].as<std::string>());
+      s.allowed_pairs.emplace_back(escape_invalid_utf8(p[k][0].Scalar()), escape_invalid_utf8(p[k][1].Scalar()));
     }
   }
   return s;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 
 namespace freeswing {
@@ -52,7 +53,12 @@ Shape Shape::capsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double 
 
 Shape Shape::mesh(const std::string& file, const Eigen::Vector3d& scale, const Eigen::Isometry3d& pose,
                   const std::string& what) {
-  if (!std::filesystem::exists(file)) throw InputError(what + ": mesh file '" + file + "' does not exist");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) throw InputError(what + ": mesh file '" + file + "' does not exist");
+  const auto bytes = std::filesystem::file_size(file, ec);
+  if (ec || static_cast<double>(bytes) > caps::kMeshBytes)
+    throw InputError(what + ": mesh file '" + file + "' of " + std::to_string(bytes) + " bytes, above the cap of " +
+                     std::to_string(static_cast<long long>(caps::kMeshBytes)) + " bytes");
   Assimp::Importer imp;
   const aiScene* sc = imp.ReadFile(file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
                                              aiProcess_PreTransformVertices);

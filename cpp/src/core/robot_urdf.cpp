@@ -5,6 +5,7 @@
 // cameras, flanges, whatever their joints (held at zero, the URDF's reference pose) — is lumped
 // rigidly, mass, inertia and collision shapes, into the chain link that carries it, so the mass
 // matrix is that of the whole tree with every non-chain joint locked.
+#include <console_bridge/console.h>
 #include <kdl/rigidbodyinertia.hpp>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
@@ -13,6 +14,8 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <mutex>
+#include <set>
 #include <sstream>
 
 #include "freeswing/core/caps.hpp"
@@ -185,18 +188,58 @@ void check_xml_bounds(const std::string& xml, const std::string& source) {
   }
 }
 
-}  // namespace
+// urdfdom says why it refuses a file only through console_bridge (printed on stderr): the
+// messages are collected instead and become the InputError's reason (the element at fault).
+class UrdfLog : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && lines.size() < 3) lines.push_back(text);
+  }
+  std::vector<std::string> lines;
+};
 
-Robot Robot::from_urdf_string(const std::string& xml, const std::string& source,
-                              const ChainSelection& sel) {
-  check_xml_bounds(xml, source);
+urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& source) {
+  static std::mutex mu;  // console_bridge's output handler is process-wide
+  std::lock_guard<std::mutex> lock(mu);
+  UrdfLog log;
+  struct Restore {
+    ~Restore() { console_bridge::restorePreviousOutputHandler(); }
+  };
+  console_bridge::useOutputHandler(&log);
+  Restore restore;
   urdf::ModelInterfaceSharedPtr model;
   try {
     model = urdf::parseURDF(xml);
   } catch (const std::exception& e) {
     throw InputError(source + ": not a valid URDF (" + e.what() + ")");
   }
-  if (!model) throw InputError(source + ": not a valid URDF (urdfdom could not parse it)");
+  if (!model) {
+    // TinyXML's descriptions of a syntax error (it gives urdfdom no line): the file is not XML.
+    static const std::set<std::string> xml_syntax{
+        "Error", "Failed to open file", "Error parsing Element.", "Failed to read Element name",
+        "Error reading Element value.", "Error reading Attributes.", "Error: empty tag.",
+        "Error reading end tag.", "Error parsing Unknown.", "Error parsing Comment.",
+        "Error parsing Declaration.", "Error document empty.",
+        "Error null (0) or unexpected EOF found in input stream.", "Error parsing CDATA."};
+    if (log.lines.size() == 1 && xml_syntax.count(log.lines[0]))
+      throw InputError(source + ": not well-formed XML (" + log.lines[0] + ")");
+    std::string why;
+    for (const auto& l : log.lines) why += (why.empty() ? "" : "; ") + l;
+    throw InputError(source + ": not a valid URDF (" + (why.empty() ? "urdfdom could not parse it" : why) + ")");
+  }
+  // The tree walks below recurse once per link: bound the links before walking.
+  if (static_cast<double>(model->links_.size()) > caps::kUrdfLinks)
+    throw InputError(source + ": URDF of " + std::to_string(model->links_.size()) + " links, above the cap of " +
+                     std::to_string(static_cast<long long>(caps::kUrdfLinks)));
+  return model;
+}
+
+}  // namespace
+
+Robot Robot::from_urdf_string(const std::string& xml, const std::string& source,
+                              const ChainSelection& sel) {
+  check_xml_bounds(xml, source);
+  const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, source);
   if (!model->getRoot()) throw InputError(source + ": URDF has no root link");
 
   std::vector<std::string> all_links;

@@ -185,6 +185,8 @@ Robot read_yaml(const std::string& path) {
   if (!js || !js.IsSequence() || js.size() == 0)
     c.fail("joints", "expected a non-empty list of joints");
 
+  if (js.size() > static_cast<size_t>(kMaxJoints))  // before any per-joint work
+    c.fail("joints", std::to_string(js.size()) + " joints; at most " + std::to_string(kMaxJoints) + " are supported");
   const int n = static_cast<int>(js.size());
   std::vector<Joint> joints(n);
   std::vector<LinkInertia> links(n);

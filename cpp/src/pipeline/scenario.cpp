@@ -53,18 +53,16 @@ struct Reader {
   std::int64_t count(const YAML::Node& v, const std::string& f, std::int64_t lo, double cap) const {
     const double x = num(v, f);
     if (x != std::floor(x) || x < lo) fail(f, "must be an integer >= " + std::to_string(lo));
-    try {
-      caps::check_count(x, cap, f, "the value");
-    } catch (const InputError& e) {
-      throw InputError(file + ": " + e.what());
-    }
+    at_most(x, cap, f, "the value");
     return static_cast<std::int64_t>(x);
   }
   double at_most(double x, double cap, const std::string& f, const std::string& what) const {
     try {
       caps::check_count(x, cap, f, what);
-    } catch (const InputError& e) {
-      throw InputError(file + ": " + e.what());
+    } catch (const InputError& e) {  // "<f>: <what> would be …" → "<file>: field '<f>': <what> would be …"
+      std::string m = e.what();
+      if (m.compare(0, f.size() + 2, f + ": ") == 0) m = m.substr(f.size() + 2);
+      fail(f, m);
     }
     return x;
   }

@@ -44,8 +44,9 @@ void check_map_size(const Scenario& s, const Robot& robot, double budget) {
   try {
     caps::check_count(cells, caps::kGridCells, "map.cell", what);
     caps::check_count(cells * per_cell, budget, "map.cell", "the map's memory in bytes for " + what);
-  } catch (const InputError& e) {
-    throw InputError(s.path + ": " + e.what());
+  } catch (const InputError& e) {  // "map.cell: …" → "<file>: field 'map.cell': …"
+    const std::string m = e.what(), f = "map.cell: ";
+    throw InputError(s.path + ": field 'map.cell': " + (m.compare(0, f.size(), f) == 0 ? m.substr(f.size()) : m));
   }
 }
 
@@ -59,6 +60,33 @@ std::string motion_message(const CollisionWorld& w, const MotionCheck& m) {
   std::ostringstream o;
   o << "collides at t = " << m.time << " s: " << w.describe(m.contact);
   return o.str();
+}
+
+// The world of the robot's shapes and the scenario's obstacles (meshes read, shapes checked),
+// with no task endpoint inside an obstacle.
+std::unique_ptr<CollisionWorld> collision_world(const Scenario& s, const Robot& robot) {
+  std::unique_ptr<CollisionWorld> world;
+  try {
+    world = std::make_unique<CollisionWorld>(robot, s.obstacles, s.collision);
+  } catch (const InputError& e) {
+    throw InputError(s.path + ": " + e.what());
+  }
+  for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
+    const ScenarioTask& t = s.planning.tasks[ti];
+    const std::string w = s.path + ": field 'planning.tasks[" + std::to_string(ti) + "].";
+    for (const auto& [what, p] : {std::make_pair(std::string("goal"), std::optional<Eigen::Vector3d>(t.goal)),
+                                  std::make_pair(std::string("start"), t.start)}) {
+      if (!p) continue;
+      const int o = world->obstacle_at(*p);
+      if (o >= 0) {
+        std::ostringstream e;
+        e << w << what << "': [" << p->x() << ", " << p->y() << ", " << p->z() << "] m lies inside obstacle '"
+          << world->obstacles()[o].name << "'";
+        throw InputError(e.str());
+      }
+    }
+  }
+  return world;
 }
 
 }  // namespace
@@ -75,6 +103,7 @@ void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
                        " is outside its joint limits");
   const double budget = caps::memory_budget(topt.memory_budget_bytes, "memory_cap");
   check_map_size(s, robot, budget);
+  collision_world(s, robot);
   try {
     const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
     ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity, s.dq_at_failure);
@@ -105,32 +134,12 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   const double budget = topt.memory_budget_bytes;
 
   // Collisions: the world of the robot's shapes and the scenario's obstacles.
-  std::unique_ptr<CollisionWorld> world;
-  try {
-    world = std::make_unique<CollisionWorld>(robot, s.obstacles, s.collision);
-  } catch (const InputError& e) {
-    throw InputError(s.path + ": " + e.what());
-  }
+  const std::unique_ptr<CollisionWorld> world = collision_world(s, robot);
   auto& RC = R.collision;
   RC.active = world->active();
   RC.obstacles = s.obstacles;
   RC.clearance = world->clearance();
   for (auto [a, b] : world->self_pairs()) RC.self_pairs.emplace_back(world->body_name(a), world->body_name(b));
-  for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
-    const ScenarioTask& t = s.planning.tasks[ti];
-    const std::string w = s.path + ": field 'planning.tasks[" + std::to_string(ti) + "].";
-    for (const auto& [what, p] : {std::make_pair(std::string("goal"), std::optional<Eigen::Vector3d>(t.goal)),
-                                  std::make_pair(std::string("start"), t.start)}) {
-      if (!p) continue;
-      const int o = world->obstacle_at(*p);
-      if (o >= 0) {
-        std::ostringstream e;
-        e << w << what << "': [" << p->x() << ", " << p->y() << ", " << p->z() << "] m lies inside obstacle '"
-          << world->obstacles()[o].name << "'";
-        throw InputError(e.str());
-      }
-    }
-  }
   {
     Contact c;
     if (world->active() && CollisionQuery(*world).collides(s.q_at_failure.data(), &c)) {

@@ -187,3 +187,81 @@ def test_build_map_memory_cap_above_ram_refused(bupt):
 def test_bad_seeds_are_input_errors(bupt, seed):
     with pytest.raises(fs.InputError, match="seed"):
         fs.build_map(bupt, 2, 1.0, mode="monte-carlo", cell=2.0, samples=100, seed=seed, progress=False)
+
+
+def _flat_chain_urdf(n_links, joint_text='<limit lower="-1" upper="1" effort="1" velocity="1"/>'):
+    """A URDF whose links form one chain n_links long (flat XML: no nesting)."""
+    parts = ['<robot name="chain"><link name="l0"/>']
+    for i in range(1, n_links):
+        parts.append(f'<link name="l{i}"/><joint name="j{i}" type="revolute"><parent link="l{i - 1}"/>'
+                     f'<child link="l{i}"/>{joint_text}</joint>')
+    parts.append("</robot>")
+    return "".join(parts)
+
+
+def test_urdf_link_count_is_capped(tmp_path):
+    """The URDF tree walks recurse once per link: more links than the cap are refused first."""
+    cap = int(fs._core.CAPS["urdf_links"])
+    p = write(tmp_path, "chain.urdf", _flat_chain_urdf(cap + 1))
+    with pytest.raises(fs.InputError, match=f"{cap + 1} links, above the cap of {cap}") as e:
+        fs.Robot.from_file(str(p))
+    assert str(p) in str(e.value)
+
+
+@pytest.mark.slow
+def test_urdf_of_110000_chained_links_does_not_crash(tmp_path):
+    """A flat 16 MB URDF of ~110 000 chained links overflowed the stack in the tree walk (SIGSEGV)."""
+    text = _flat_chain_urdf(110_000, '<limit effort="1" velocity="1"/>')
+    assert len(text) < 16e6
+    p = write(tmp_path, "long.urdf", text)
+    code = f"import freeswing as fs\ntry:\n fs.Robot.from_file({str(p)!r})\nexcept fs.InputError as e:\n print(e)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "links, above the cap" in r.stdout
+
+
+def test_urdfdom_reason_is_in_the_message_not_on_stderr(tmp_path):
+    """urdfdom tells why it refuses a file only on stderr (console_bridge): the reason, which names
+    the element at fault, becomes part of the InputError, and nothing is printed."""
+    text = URDF.read_text()
+    i = text.index("<child link=")
+    j = text.index("/>", i)
+    p = write(tmp_path, "bad.urdf", text[:i] + '<child link="no_such_link"' + text[j:])
+    code = f"import freeswing as fs\ntry:\n fs.Robot.from_file({str(p)!r})\nexcept fs.InputError as e:\n print(e)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    assert str(p) in r.stdout and "no_such_link" in r.stdout and "not a valid URDF" in r.stdout, r.stdout
+
+
+def test_yaml_robot_joint_count_refused_before_the_joints_are_read(tmp_path):
+    """13 joints, the 13th not even valid: the count is refused first (kMaxJoints = 12)."""
+    import yaml
+
+    doc = yaml.safe_load(bupt_text())
+    doc["joints"] = doc["joints"] + doc["joints"][:5] + [{"d": "not a number"}]
+    p = write(tmp_path, "13.yaml", yaml.safe_dump(doc))
+    with pytest.raises(fs.InputError, match=r"field 'joints'.*13 joints; at most 12"):
+        fs.Robot.from_file(str(p))
+
+
+@pytest.mark.parametrize("yaml_text, field", [
+    ("- {name: [a, b], box: {center: [0, 0, 9], size: [1, 1, 1]}}", r"obstacles\[0\]\.name"),
+    ("- {[x]: 1}", r"obstacles\[0\]': a key must be a plain name"),
+    ("- {sphere: {center: [0, 0, 1e300], radius: 1}}", r"obstacles\[0\]\.sphere\.center\[2\].*cap of 1e4 m"),
+    ("- {capsule: {from: [0, 0, 9], to: [0, 0, 10], radius: 2e4}}", r"obstacles\[0\]\.capsule\.radius.*cap"),
+    ("- {name: \"\\xff\", box: {center: [0, 0, 9], size: [1, 1, 1]}}\n- {name: \"\\xff\", sphere: {center: [0, 0, 9], radius: 1}}",
+     r"obstacles\[1\]\.name"),
+])
+def test_obstacle_fields_are_checked(bupt, yaml_text, field):
+    with pytest.raises(fs.InputError, match=field) as e:
+        fs._core.CollisionWorld(bupt, yaml_text, "obs.yaml")
+    assert "obs.yaml" in str(e.value)
+
+
+def test_mesh_file_size_is_capped(bupt, tmp_path):
+    """A mesh is read whole by assimp: a file above the cap is refused before it is opened."""
+    big = tmp_path / "huge.stl"
+    with open(big, "wb") as f:  # sparse: no disk used
+        f.truncate(int(fs._core.CAPS["mesh_bytes"]) + 1)
+    with pytest.raises(fs.InputError, match=r"mesh\.file.*above the cap"):
+        fs._core.CollisionWorld(bupt, f"- {{mesh: {{file: {big}}}}}", str(tmp_path / "obs.yaml"))

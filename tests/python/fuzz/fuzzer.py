@@ -131,7 +131,7 @@ def mutate_yaml_tree(doc, rng: random.Random):
 def mutate_text(text: bytes, rng: random.Random) -> bytes:
     """Byte-level mutations (the parsers' error paths)."""
     b = bytearray(text)
-    op = rng.randrange(8)
+    op = rng.randrange(9)
     if op == 0 and b:  # flip bytes
         for _ in range(rng.randrange(1, 8)):
             i = rng.randrange(len(b))
@@ -160,6 +160,10 @@ def mutate_text(text: bytes, rng: random.Random) -> bytes:
         if len(b) > 4:
             i, j = sorted(rng.sample(range(len(b)), 2))
             b = b[:i] + b[j:] + b[i:j]
+    elif op == 7:  # deep flow nesting (a parser that recurses per level)
+        i = rng.randrange(len(b) + 1)
+        depth = rng.choice([10, 1000, 100000])
+        b[i:i] = rng.choice([b"[", b"{a: "]) * depth
     else:  # a random printable insert
         i = rng.randrange(len(b) + 1)
         b[i:i] = bytes(rng.choice(b"{}[]:,-&*!|>'\"#%@` \n\t") for _ in range(rng.randrange(1, 6)))
@@ -206,6 +210,16 @@ def _mutate_urdf_tree(text: bytes, rng: random.Random) -> bytes:
         tag = rng.choice([b"x", b"link", b"origin"])
         nest = (b"<" + tag + b">") * depth + (b"</" + tag + b">") * depth
         return text.replace(b"</robot>", nest + b"</robot>", 1)
+    elif op == 6 and rng.random() < 0.1:  # a long flat chain of links hung below the root
+        n = rng.choice([20, 1001, 3000])
+        root_link = root.find("link")
+        parent = root_link.attrib.get("name", "") if root_link is not None else ""
+        for i in range(n):
+            ET.SubElement(root, "link", name=f"fz{i}")
+            j = ET.SubElement(root, "joint", name=f"fzj{i}", type=rng.choice(["revolute", "fixed"]))
+            ET.SubElement(j, "parent", link=parent if i == 0 else f"fz{i - 1}")
+            ET.SubElement(j, "child", link=f"fz{i}")
+            ET.SubElement(j, "limit", lower="-1", upper="1", effort="1", velocity="1")
     elif op == 6:  # joints whose parent/child are shuffled
         joints = root.findall("joint")
         if len(joints) >= 2:
@@ -281,6 +295,13 @@ def generate(n: int, seed: int, folder: Path) -> list:
 
 # ---- the oracle (runs in the worker) --------------------------------------------------------
 
+# Where an InputError puts the fault: a field of the file ("field 'map.cell'"), a joint, link or
+# element of the robot (urdfdom names them in brackets: "joint [wrist_pitch]"), a line of the
+# text, or the whole file: its size, nesting or link count, its top level, XML that is not
+# well-formed (TinyXML gives no line).
+LOCATED = re.compile(r"field '|line \d+|\bjoint\b|\blinks?\b|\bJ\d+\b|\[[^\]]*\]|top level|nested more than|"
+                     r"above the cap|not well-formed XML|'robot' element|no root link|tip_link|base_link")
+
 def check_robot(fs, np, path: str, index: int) -> str:
     r = fs.Robot.from_file(path)
     rng = np.random.default_rng(index)
@@ -293,6 +314,9 @@ def check_robot(fs, np, path: str, index: int) -> str:
         J = r.jacobian(Q)
         if not np.all(np.isfinite(J)):
             return "accepted robot: Jacobian not finite"
+    # Its collision shapes (URDF meshes and primitives, DH capsules) load and can be queried.
+    w = fs._core.CollisionWorld(r)
+    w.collides(Q)
     try:
         for q in Q:
             M = r.mass_matrix(q)
@@ -341,6 +365,8 @@ def worker() -> None:
             out["message"] = msg[:500]
             if c["path"] not in msg and os.path.dirname(c["path"]) not in msg:
                 out["outcome"] = "InputError without the file name"
+            elif not LOCATED.search(msg):
+                out["outcome"] = "InputError without the field"
         except BaseException as e:  # noqa: BLE001 - any other type is a finding
             out["outcome"] = f"foreign exception {type(e).__name__}"
             out["message"] = str(e)[:500]

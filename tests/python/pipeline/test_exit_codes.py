@@ -68,6 +68,15 @@ BAD = [
     ("name: paper_j2", "name: [a, b]", "name"),                           # yaml-cpp conversion: exit 1
     ("seed: 1", "seed: -1", "seed"),
     ("failed_joint: J2", "failed_joint: J9", "failed_joint"),
+    # Obstacles are read, and their meshes loaded, with the rest of the scenario.
+    ("seed: 1", "seed: 1\nobstacles: [{name: [a, b], box: {center: [9, 9, 9], size: [1, 1, 1]}}]",
+     "obstacles[0].name"),                                                # silently renamed 'obstacle1'
+    ("seed: 1", "seed: 1\nobstacles: [{box: {center: [9, 9, 9], size: [1e300, 1, 1]}}]",
+     "obstacles[0].box.size[0]"),
+    ("seed: 1", "seed: 1\nobstacles: [{mesh: {file: no_such.stl}}]", "obstacles[0].mesh.file"),
+    ("seed: 1", "seed: 1\nobstacles: [{box: {center: [4.5, 2.4, 0.3], size: [1, 1, 1]}}]",
+     "planning.tasks[0].goal"),                                           # the goal inside an obstacle
+    ("seed: 1", "seed: 1\ncollision: {[a]: 1}", "collision"),            # yaml-cpp conversion error
 ]
 
 

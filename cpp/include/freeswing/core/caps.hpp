@@ -22,6 +22,8 @@ constexpr double kLength = 1e4;              // m: any length in a robot or scen
 constexpr double kMass = 1e9;                // kg (and kg·m² for inertias)
 constexpr double kUrdfBytes = 16e6;          // URDF text size
 constexpr int kUrdfDepth = 200;              // URDF element nesting depth
+constexpr double kUrdfLinks = 1000;          // links of a URDF tree (the tree walks recurse per link)
+constexpr double kMeshBytes = 64e6;          // collision mesh file size (STL, OBJ, DAE, ...)
 constexpr double kYamlBytes = 16e6;          // robot / scenario YAML text size
 
 // `count` (computed in double by the caller) must be finite and <= cap; otherwise InputError
