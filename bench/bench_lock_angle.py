@@ -12,7 +12,7 @@ import numpy as np
 
 import freeswing as fs
 from freeswing import _core
-from freeswing.lock_angle import lock_angle_study
+from freeswing.lock_angle import PAPER_THRESHOLDS, lock_angle_study
 
 PAPER_Q = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
 
@@ -20,11 +20,11 @@ PAPER_Q = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
 def main():
     seeds = int(sys.argv[1]) if len(sys.argv) > 1 else 1
     r = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
-    lock_angle_study(r, "J2", q=PAPER_Q, samples=1000, seeds=1)  # warm-up
+    lock_angle_study(r, "J2", q=PAPER_Q, samples=1000, seeds=1, thresholds=PAPER_THRESHOLDS, cell=0.5)  # warm-up
     best = None
     for _ in range(3):
         t0 = time.perf_counter()
-        res = lock_angle_study(r, "J2", q=PAPER_Q, samples=50000, seeds=seeds)
+        res = lock_angle_study(r, "J2", q=PAPER_Q, samples=50000, seeds=seeds, thresholds=PAPER_THRESHOLDS, cell=0.5)
         t = time.perf_counter() - t0
         best = t if best is None else min(best, t)
     tm = res.raw["timings"]

@@ -110,7 +110,8 @@ void bind_dwwikp(pybind11::module_& m) {
          const Eigen::Matrix3d& attitude, const std::string& mode, std::int64_t samples,
          std::uint64_t seed, double cell, const pyb::object& box, const pyb::object& ranges,
          const std::string& kappa_scale, double characteristic_length, double memory_cap_mb,
-         const pyb::object& progress, const pyb::object& branch_start, double branch_max_step) {
+         const pyb::object& progress, const pyb::object& branch_start, double branch_max_step,
+         double branch_start_step, int ik_multistart_seeds, int ik_sweep_samples) {
         const JointMask mask = parse_locked(r, failed_joint, "failed_joint");
         require(mask && !(mask & (mask - 1)), "failed_joint: exactly one joint");
         MapOptions o;
@@ -139,6 +140,9 @@ void bind_dwwikp(pybind11::module_& m) {
           o.branch_start = Eigen::Map<const Eigen::VectorXd>(b.data(), b.size());
         }
         o.branch_max_step = branch_max_step;
+        o.branch_start_step = branch_start_step;
+        if (ik_multistart_seeds > 0) o.ik.multistart_seeds = ik_multistart_seeds;
+        if (ik_sweep_samples > 0) o.ik.sweep_samples = ik_sweep_samples;
         if (!progress.is_none()) {
           o.progress = [progress](const char* stage, double f) {
             pyb::gil_scoped_acquire gil;
@@ -185,9 +189,11 @@ void bind_dwwikp(pybind11::module_& m) {
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle"), pyb::arg("attitude"),
       pyb::arg("mode") = "fixed-attitude", pyb::arg("samples") = 200000, pyb::arg("seed") = 0,
-      pyb::arg("cell") = 0.5, pyb::arg("box") = pyb::none(), pyb::arg("ranges") = pyb::none(),
+      pyb::arg("cell") = 0.0, pyb::arg("box") = pyb::none(), pyb::arg("ranges") = pyb::none(),
       pyb::arg("kappa_scale") = "log", pyb::arg("characteristic_length") = 0.0,
       pyb::arg("memory_cap_mb") = 2048.0, pyb::arg("progress") = pyb::none(),
       pyb::arg("branch_start") = pyb::none(), pyb::arg("branch_max_step") = 0.0,
+      pyb::arg("branch_start_step") = 0.0, pyb::arg("ik_multistart_seeds") = 0,
+      pyb::arg("ik_sweep_samples") = 0,
       "The DWWIKP grid (SPEC §6) as a dict of layers and metadata; see freeswing.build_map.");
 }

@@ -3,6 +3,8 @@
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "arrays.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"
 #include "bindings.hpp"
@@ -54,6 +56,12 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
   d["set_a_count"] = R.set_a_count;
   d["set_b_count"] = R.set_b_count;
   d["set_c_count"] = R.set_c_count;
+  pyb::dict th;
+  th["rule"] = R.threshold_rule == ThresholdRule::Absolute ? "absolute" : "top_fraction";
+  th["manipulability"] = R.w_min;
+  th["condition_number"] = R.kappa_max;
+  th["min_singular_value"] = R.s_min;
+  d["thresholds"] = th;
   pyb::list cands;
   for (const auto& c : R.candidates) {
     pyb::dict cd;
@@ -109,9 +117,10 @@ void bind_lock_angle(pybind11::module_& m) {
       "lock_angle_study",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& pose_obj,
          const Eigen::VectorXd& q_failure, double step, const pyb::object& range,
-         std::tuple<double, double, double> thresholds, std::int64_t samples, int seeds,
-         std::uint64_t seed, double cell, double tie_sigma, double characteristic_length,
-         bool converge, double converge_tol, std::int64_t max_samples, const pyb::object& progress) {
+         const std::optional<std::tuple<double, double, double>>& thresholds, double top_fraction,
+         std::int64_t samples, int seeds, std::uint64_t seed, double cell, double tie_sigma,
+         double characteristic_length, bool converge, double converge_tol, std::int64_t max_samples,
+         const pyb::object& progress, int ik_multistart_seeds, int ik_sweep_samples) {
         const int joint = one_joint(r, failed_joint);
         const Frame pose = pose_arg(pose_obj);
         LockAngleOptions o;
@@ -120,7 +129,14 @@ void bind_lock_angle(pybind11::module_& m) {
           auto rg = range.cast<std::pair<double, double>>();
           o.has_range = true, o.range_lo = rg.first, o.range_hi = rg.second;
         }
-        std::tie(o.w_min, o.kappa_max, o.s_min) = thresholds;
+        if (thresholds) {
+          o.threshold_rule = ThresholdRule::Absolute;
+          std::tie(o.w_min, o.kappa_max, o.s_min) = *thresholds;
+        } else {
+          o.top_fraction = top_fraction;
+        }
+        if (ik_multistart_seeds > 0) o.ik.multistart_seeds = ik_multistart_seeds;
+        if (ik_sweep_samples > 0) o.ik.sweep_samples = ik_sweep_samples;
         o.samples = samples, o.seeds = seeds, o.seed = seed, o.cell = cell, o.tie_sigma = tie_sigma;
         o.char_length = characteristic_length;
         o.converge = converge, o.converge_tol = converge_tol, o.max_samples = max_samples;
@@ -141,11 +157,14 @@ void bind_lock_angle(pybind11::module_& m) {
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("pose"), pyb::arg("q_failure"),
       pyb::arg("step") = M_PI / 180.0, pyb::arg("range") = pyb::none(),
-      pyb::arg("thresholds") = std::make_tuple(100.0, 9.0, 0.85), pyb::arg("samples") = 50000,
-      pyb::arg("seeds") = 3, pyb::arg("seed") = 1, pyb::arg("cell") = 0.5, pyb::arg("tie_sigma") = 2.0,
+      pyb::arg("thresholds") = pyb::none(), pyb::arg("top_fraction") = 0.1, pyb::arg("samples") = 0,
+      pyb::arg("seeds") = 3, pyb::arg("seed") = 1, pyb::arg("cell") = 0.0, pyb::arg("tie_sigma") = 2.0,
       pyb::arg("characteristic_length") = 0.0, pyb::arg("converge") = false,
       pyb::arg("converge_tol") = 0.01, pyb::arg("max_samples") = 3200000,
-      pyb::arg("progress") = pyb::none(),
-      "The lock-angle study of SPEC §3 (radians). Returns a dict; ok=False with a message when no "
+      pyb::arg("progress") = pyb::none(), pyb::arg("ik_multistart_seeds") = 0,
+      pyb::arg("ik_sweep_samples") = 0,
+      "The lock-angle study of SPEC §3 (radians). thresholds (w_min, kappa_max, s_min): the "
+      "absolute filter; None: the best top_fraction of set A on all three indices. samples / cell "
+      "0: the arm's defaults (docs/defaults.md). Returns a dict; ok=False with a message when no "
       "angle qualifies.");
 }

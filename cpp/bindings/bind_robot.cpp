@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "arrays.hpp"
+#include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/batch.hpp"
 #include "freeswing/core/parallel.hpp"
 #include "bindings.hpp"
@@ -78,6 +79,14 @@ void bind_robot(pybind11::module_& m) {
           pyb::arg("xml"), pyb::arg("source") = "<string>", pyb::arg("base_link") = pyb::none(),
           pyb::arg("tip_link") = pyb::none())
       .def_property_readonly("source", &Robot::source, "The file the robot was loaded from.")
+      .def_property_readonly("reach", &arm_reach,
+                             "Reach (m): the sum of the distances between consecutive joint-frame "
+                             "origins and the end-effector, an upper bound of the end-effector's "
+                             "distance from J1's frame origin; the scale of the defaults "
+                             "(docs/defaults.md).")
+      .def_property_readonly("default_cell", [](const Robot& r) { return default_cell(arm_reach(r)); },
+                             "Default cell side (m) of the lock-angle grid and the map: reach / 25, "
+                             "two significant digits.")
       .def_property_readonly("link_labels", &Robot::link_labels,
                              "URDF link names: [0] the base link, [i] the child link of joint i "
                              "(empty for YAML robots).")

@@ -33,12 +33,20 @@ void bind_scenario(pybind11::module_& m) {
         pyb::dict la;
         la["step"] = s.lock_angle.step;
         la["range"] = s.lock_angle.range ? pyb::cast(*s.lock_angle.range) : pyb::none();
-        la["thresholds"] = pyb::make_tuple(s.lock_angle.w_min, s.lock_angle.kappa_max, s.lock_angle.s_min);
+        la["thresholds"] = s.lock_angle.absolute_thresholds
+                               ? pyb::object(pyb::make_tuple(s.lock_angle.w_min, s.lock_angle.kappa_max, s.lock_angle.s_min))
+                               : pyb::object(pyb::none());
+        la["top_fraction"] = s.lock_angle.top_fraction;
+        la["converge"] = s.lock_angle.converge;
         la["samples"] = s.lock_angle.samples;
         la["seeds"] = s.lock_angle.seeds;
         la["cell"] = s.lock_angle.cell;
         la["characteristic_length"] = s.lock_angle.characteristic_length;
         d["lock_angle"] = la;
+        pyb::dict ik;
+        ik["multistart_seeds"] = s.ik.multistart_seeds;
+        ik["sweep_samples"] = s.ik.sweep_samples;
+        d["ik"] = ik;
         pyb::dict ad;
         ad["controller"] = s.adjustment.controller;
         ad["omega_n"] = opt(s.adjustment.omega_n);
@@ -54,6 +62,12 @@ void bind_scenario(pybind11::module_& m) {
         mp["box"] = s.map.box ? pyb::cast(Eigen::VectorXd(*s.map.box)) : pyb::none();
         mp["samples"] = s.map.samples;
         mp["kappa_scale"] = s.map.kappa_scale;
+        pyb::dict br;
+        br["max_step"] = s.map.branch_max_step;
+        br["start_step"] = s.map.branch_start_step;
+        br["start_attitude_step"] = s.map.branch_start_attitude_step;
+        br["start_joint_step"] = s.map.branch_start_joint_step;
+        mp["branch"] = br;
         d["map"] = mp;
         pyb::dict pl;
         pl["planner"] = s.planning.planner;

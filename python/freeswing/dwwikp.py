@@ -104,9 +104,10 @@ def branch_configurations(m: VoxelMap) -> np.ndarray:
 
 
 def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-attitude",
-              box=None, cell=0.5, samples=200_000, seed=0, ranges=None, kappa_scale="log",
+              box=None, cell=None, samples=200_000, seed=0, ranges=None, kappa_scale="log",
               characteristic_length=0.0, memory_cap_mb=2048.0, progress=None, branch_start=None,
-              branch_max_step=0.0) -> VoxelMap:
+              branch_max_step=0.0, branch_start_step=0.0, ik_multistart_seeds=None,
+              ik_sweep_samples=None) -> VoxelMap:
     """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
     (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
     samples in the cell, or IK solutions at its centre) and the three indices (float32) of the
@@ -119,6 +120,7 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         what the path follower executes) or "monte-carlo" (the paper).
     box: [xmin, ymin, zmin, xmax, ymax, zmax] (m); None = the Monte Carlo workspace's bounding
         box snapped outwards to multiples of ``cell``.
+    cell: cell side (m); None = the arm's reach / 25 (docs/defaults.md; 0.5 m on ssrms_bupt).
     samples, seed: Monte Carlo samples (the map in monte-carlo mode; the normalization ranges
         and default box in both modes).
     ranges: fixed normalization ranges (see ``ikpi``); None = min/max over the samples.
@@ -130,7 +132,11 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         The map then has layers ``branch_q1`` … ``branch_qn`` (float32, rad, NaN = not on the
         branch) and ``meta["branch"]``.
     branch_max_step: largest joint difference (rad, max over joints) between the branch
-        solutions of neighbouring cells; 0 = the default (50° per metre of cell, 25° at 0.5 m).
+        solutions of neighbouring cells; 0 = the default (25° at a cell of reach / 25.2, in
+        proportion to cell / reach, within [2°, 45°]).
+    branch_start_step: Newton step (m) carrying ``branch_start`` to its cell's centre; 0 = the
+        default, reach / 600.
+    ik_multistart_seeds, ik_sweep_samples: options of the locked-arm IK (None = its defaults).
     """
     if mode not in MODES:
         raise ValueError(f"mode: expected one of {MODES}, got {mode!r}")
@@ -155,11 +161,12 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         cb = progress or None
     try:
         d = _core.build_dwwikp(robot, failed_joint, float(locked_angle), attitude, mode,
-                               int(samples), int(seed), float(cell),
+                               int(samples), int(seed), float(cell or 0.0),
                                None if box is None else [float(x) for x in box],
                                None if ranges is None else dict(ranges), kappa_scale,
                                float(characteristic_length), float(memory_cap_mb), cb,
-                               branch_start, float(branch_max_step))
+                               branch_start, float(branch_max_step), float(branch_start_step),
+                               int(ik_multistart_seeds or 0), int(ik_sweep_samples or 0))
     finally:
         if shown is not None:
             shown.close()

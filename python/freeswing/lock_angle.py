@@ -41,6 +41,7 @@ class LockAngleResult:
             "set_a_count": r["set_a_count"],
             "set_b_count": r["set_b_count"],
             "set_c_count": r["set_c_count"],
+            "thresholds": r["thresholds"],
             "candidates": [
                 {"angle_deg": float(np.degrees(c["angle"])), "volume_m3": c["volume_m3"],
                  "volume_std_m3": c["volume_std_m3"], "volumes_m3": c["volumes_m3"],
@@ -61,26 +62,40 @@ class LockAngleResult:
         return out
 
 
+PAPER_THRESHOLDS = (100.0, 9.0, 0.85)  # w_min, kappa_max, s_min: the paper's, for its 17 m arm
+
+
 def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, range_deg=None,
-                     thresholds=(100.0, 9.0, 0.85), samples=50000, seeds=3, seed=1, cell=0.5,
+                     thresholds=None, top_fraction=0.1, samples=None, seeds=3, seed=1, cell=None,
                      tie_sigma=2.0, characteristic_length=0.0, converge=False, converge_tol=0.01,
-                     max_samples=3_200_000, progress=None) -> LockAngleResult:
+                     max_samples=3_200_000, ik_multistart_seeds=None, ik_sweep_samples=None,
+                     progress=None) -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
-    configuration at failure (rad), whose FK is the pose (q also breaks the final tie)."""
+    configuration at failure (rad), whose FK is the pose (q also breaks the final tie).
+
+    ``thresholds=(w_min, kappa_max, s_min)`` is the paper's absolute filter (``PAPER_THRESHOLDS``);
+    the default ``None`` keeps the best ``top_fraction`` of set A on all three indices, a rule
+    that suits any arm. ``samples`` and ``cell`` default to the arm's size (docs/defaults.md):
+    cells of reach / 25 and 10 samples per 3 cells of the common grid (400 000 on the
+    reference arm)."""
     if pose is None and q is None:
         raise ValueError("pose: give the pose to keep, or q (the configuration at failure)")
     q_fail = np.zeros(robot.n) if q is None else np.asarray(q, float)
     if pose is None:
         pose = robot.fk(q_fail)
-    if len(tuple(thresholds)) != 3:
-        raise ValueError("thresholds: expected (w_min, kappa_max, s_min)")
+    if thresholds is not None:
+        if len(tuple(thresholds)) != 3:
+            raise ValueError("thresholds: expected (w_min, kappa_max, s_min)")
+        thresholds = tuple(float(x) for x in thresholds)
     rng = None if range_deg is None else tuple(np.radians(np.asarray(range_deg, float)))
     raw = _core.lock_angle_study(
         robot, failed_joint, np.asarray(pose, float), q_fail, step=float(np.radians(step_deg)),
-        range=rng, thresholds=tuple(float(x) for x in thresholds), samples=int(samples),
-        seeds=int(seeds), seed=int(seed), cell=float(cell), tie_sigma=float(tie_sigma),
-        characteristic_length=float(characteristic_length), converge=bool(converge),
-        converge_tol=float(converge_tol), max_samples=int(max_samples), progress=progress)
+        range=rng, thresholds=thresholds, top_fraction=float(top_fraction),
+        samples=int(samples or 0), seeds=int(seeds), seed=int(seed), cell=float(cell or 0.0),
+        tie_sigma=float(tie_sigma), characteristic_length=float(characteristic_length),
+        converge=bool(converge), converge_tol=float(converge_tol), max_samples=int(max_samples),
+        progress=progress, ik_multistart_seeds=int(ik_multistart_seeds or 0),
+        ik_sweep_samples=int(ik_sweep_samples or 0))
     return LockAngleResult(raw, robot.name)
 
 

@@ -36,3 +36,32 @@ def _load(name: str):
 
 def erd_robots() -> dict:
     return {name: _load(name) for name in CHAINS}
+
+
+def synthetic_7dof_urdf(limits_deg, truncate=None, name="srs7") -> str:
+    """A 7-joint spherical-shoulder/elbow/spherical-wrist arm (the KUKA iiwa's layout: 0.36 m
+    shoulder, 0.42 m upper arm, 0.40 m forearm, 0.126 m flange) with revolute limits ±limits_deg.
+    truncate: write the limits in radians with this many decimals, rounded towards zero (as many
+    vendor URDFs do), so they lie a hair inside the whole-degree values."""
+    import math
+
+    def rad(d):
+        x = math.radians(d)
+        if truncate is not None:
+            x = math.floor(x * 10 ** truncate) / 10 ** truncate
+        return repr(x)
+
+    z = [0.1575, 0.2025, 0.2045, 0.2155, 0.1845, 0.2155, 0.081, 0.045]
+    axes = ["0 0 1", "0 1 0", "0 0 1", "0 -1 0", "0 0 1", "0 1 0", "0 0 1"]
+    links = "".join(
+        f"<link name='l{i}'><inertial><origin xyz='0 0 0.05'/><mass value='{4 - 0.4 * i:.2f}'/>"
+        "<inertia ixx='0.02' iyy='0.02' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>"
+        for i in range(8))
+    joints = "".join(
+        f"<joint name='j{i + 1}' type='revolute'><parent link='l{i}'/><child link='l{i + 1}'/>"
+        f"<origin xyz='0 0 {z[i]}'/><axis xyz='{axes[i]}'/>"
+        f"<limit lower='-{rad(limits_deg[i])}' upper='{rad(limits_deg[i])}' effort='100' velocity='1.5'/>"
+        "</joint>" for i in range(7))
+    tool = ("<link name='flange'/><joint name='flange_joint' type='fixed'><parent link='l7'/>"
+            f"<child link='flange'/><origin xyz='0 0 {z[7]}'/></joint>")
+    return f"<robot name='{name}'>{links}{joints}{tool}</robot>"

@@ -23,7 +23,7 @@ class LockedCellSolver {
  public:
   LockedCellSolver(const Robot& robot, int failed_joint, double locked_angle,
                    const Eigen::Matrix3d& attitude, double char_length,
-                   const IkpiNormalization& norm);
+                   const IkpiNormalization& norm, const IkOptions& ik = {});
 
   // Results for N centres (parallel inside; the first solution in solver order wins a tie).
   void solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out) const;
@@ -43,6 +43,7 @@ class LockedCellSolver {
   Eigen::Matrix3d R_;
   double char_length_;
   IkpiNormalization norm_;
+  IkOptions ik_;
 };
 
 }  // namespace freeswing

@@ -116,8 +116,7 @@ void check_options(const Robot& robot, int failed, double locked_angle,
   require(failed >= 0 && failed < robot.n(), "failed_joint: out of range");
   const Joint& j = robot.joints()[failed];
   require(std::isfinite(locked_angle), "locked_angle: must be finite (rad)");
-  require(locked_angle >= j.lower - 1e-12 && locked_angle <= j.upper + 1e-12,
-          "locked_angle: outside " + j.name + "'s limits");
+  require(within_limits(j, locked_angle), "locked_angle: outside " + j.name + "'s limits");
   require(opt.samples >= 0 && opt.samples < (std::int64_t(1) << 31),
           "samples: must be in [0, 2^31)");
   require(std::isfinite(opt.cell) && opt.cell > 0, "cell: must be a positive length (m)");
@@ -145,13 +144,22 @@ void check_options(const Robot& robot, int failed, double locked_angle,
             "branch_start: its " + j.name + " must be the locked angle (within 1e-6 rad)");
     require(std::isfinite(opt.branch_max_step) && opt.branch_max_step >= 0,
             "branch_max_step: must be >= 0 rad (0 = default)");
+    require(std::isfinite(opt.branch_start_step) && opt.branch_start_step >= 0,
+            "branch_start_step: must be >= 0 m (0 = default)");
+    require(std::isfinite(opt.branch_start_attitude_step) && opt.branch_start_attitude_step > 0,
+            "branch_start_attitude_step: must be > 0 rad");
+    require(std::isfinite(opt.branch_start_joint_step) && opt.branch_start_joint_step > 0,
+            "branch_start_joint_step: must be > 0 rad");
   }
 }
 
 }  // namespace
 
 DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
-                       const Eigen::Matrix3d& attitude, const MapOptions& opt) {
+                       const Eigen::Matrix3d& attitude, const MapOptions& options) {
+  MapOptions opt = options;
+  require(std::isfinite(opt.cell) && opt.cell >= 0, "cell: must be a positive length (m), or 0 for the default");
+  if (opt.cell == 0) opt.cell = default_cell(arm_reach(robot));
   check_options(robot, failed, locked_angle, attitude, opt);
   Locked L{JointMask(1u) << failed, std::vector<double>(robot.n(), 0.0)};
   L.q[failed] = locked_angle;
@@ -221,7 +229,7 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
   } else if (opt.mode == MapMode::FixedAttitudeBranch) {
     fill_branch_map(robot, failed, locked_angle, attitude, opt, m);
   } else {
-    LockedCellSolver solver(robot, failed, locked_angle, attitude, opt.char_length, m.normalization);
+    LockedCellSolver solver(robot, failed, locked_angle, attitude, opt.char_length, m.normalization, opt.ik);
     const std::int64_t C = m.grid.size();
     std::vector<Eigen::Vector3d> centres;
     std::vector<CellResult> res;

@@ -14,11 +14,6 @@
 
 namespace freeswing {
 
-double default_branch_max_step(double cell) {
-  const double deg = M_PI / 180.0;
-  return std::clamp(50.0 * deg * cell, 2.0 * deg, 45.0 * deg);
-}
-
 namespace {
 
 // Max-abs joint difference (rad), no wrapping: joints cannot pass their limits.
@@ -28,23 +23,23 @@ double joint_distance(const double* a, const double* b, int n) {
   return d;
 }
 
-// The start configuration carried by Newton (steps of ≤ 2 cm and ≤ 0.5°, each joint moving
-// ≤ 2° per step, like the path follower) from its own pose to (centre, attitude). False if it
-// fails; q is then unspecified.
+// The start configuration carried by Newton (steps of at most `lin` m and `ang` rad of attitude,
+// each joint moving at most `joint` rad per step, like the path follower) from its own pose to
+// (centre, attitude). False if it fails; q is then unspecified.
 bool continue_to(const Robot& robot, int failed, Eigen::VectorXd& q, const Eigen::Vector3d& centre,
-                 const Eigen::Matrix3d& R) {
+                 const Eigen::Matrix3d& R, double lin, double ang_step, double joint) {
   const Frame F0 = fk(robot, q.data());
   const Eigen::Quaterniond a(F0.R), b(R);
   const double ang = a.angularDistance(b);
   const int steps = std::max(1, static_cast<int>(std::ceil(
-                                    std::max((centre - F0.p).norm() / 0.02, ang / (0.5 * M_PI / 180)))));
+                                    std::max((centre - F0.p).norm() / lin, ang / ang_step))));
   for (int k = 1; k <= steps; ++k) {
     const double t = double(k) / steps;
     const Eigen::Vector3d p = F0.p + t * (centre - F0.p);
     const Eigen::Matrix3d Rk = a.slerp(t, b).toRotationMatrix();
     Eigen::VectorXd q1 = q;
     if (!track_pose(robot, failed, q1, p, Rk, 1e-10)) return false;
-    if ((q1 - q).cwiseAbs().maxCoeff() > 2.0 * M_PI / 180) return false;
+    if ((q1 - q).cwiseAbs().maxCoeff() > joint) return false;
     q = q1;
   }
   return true;
@@ -71,7 +66,9 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
   const int n = robot.n();
   const GridSpec& g = m.grid;
   const std::int64_t C = g.size();
-  const double thr = opt.branch_max_step > 0 ? opt.branch_max_step : default_branch_max_step(g.cell);
+  const double reach = arm_reach(robot);
+  const double thr = opt.branch_max_step > 0 ? opt.branch_max_step : default_branch_max_step(g.cell, reach);
+  const double start_step = opt.branch_start_step > 0 ? opt.branch_start_step : default_branch_start_step(reach);
   m.branch = BranchInfo{};
   m.branch.max_step = thr;
 
@@ -83,7 +80,7 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
   if (!g.locate(F0.p, si)) {
     std::ostringstream e;
     e << "branch_start: its end-effector [" << F0.p.transpose() << "] m lies outside the map box";
-    throw InputError(e.str());
+    throw InfeasibleError(e.str());
   }
   const std::int64_t start = g.flat(si);
   m.branch.start_cell = start;
@@ -94,7 +91,7 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
   std::vector<double> Q;
   const double grid_bytes = C * map_bytes_per_cell(m.mode, n);
   {
-    LockedCellSolver solver(robot, failed, locked_angle, attitude, opt.char_length, m.normalization);
+    LockedCellSolver solver(robot, failed, locked_angle, attitude, opt.char_length, m.normalization, opt.ik);
     std::vector<Eigen::Vector3d> centres;
     IkBatch b;
     for (std::int64_t c0 = 0; c0 < C; c0 += opt.chunk) {
@@ -136,10 +133,11 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
     std::ostringstream e;
     e << "branch_start: the centre of its end-effector's cell [" << g.center(si).transpose()
       << "] m has no IK solution with the map's attitude";
-    throw InputError(e.str());
+    throw InfeasibleError(e.str());
   }
   Eigen::VectorXd qc = q0;
-  m.branch.start_continued = continue_to(robot, failed, qc, g.center(si), attitude);
+  m.branch.start_continued = continue_to(robot, failed, qc, g.center(si), attitude, start_step,
+                                         opt.branch_start_attitude_step, opt.branch_start_joint_step);
   if (!m.branch.start_continued) qc = q0;  // fall back to the start configuration itself
   std::vector<std::int64_t> sol(C, -1);    // the branch solution's row, -1 = not on the branch
   double d0;
@@ -151,7 +149,7 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
     e << "branch_start: no IK solution at the centre of its cell [" << g.center(si).transpose()
       << "] m lies on its branch (nearest differs by " << d0 * 180 / M_PI << " deg"
       << (m.branch.start_continued ? "" : "; the Newton continuation to the centre failed") << ")";
-    throw InputError(e.str());
+    throw InfeasibleError(e.str());
   }
 
   // 3. Breadth-first continuation (serial, fixed neighbour order: deterministic).

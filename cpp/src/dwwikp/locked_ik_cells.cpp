@@ -7,16 +7,16 @@ namespace freeswing {
 
 LockedCellSolver::LockedCellSolver(const Robot& robot, int failed_joint, double locked_angle,
                                    const Eigen::Matrix3d& attitude, double char_length,
-                                   const IkpiNormalization& norm)
+                                   const IkpiNormalization& norm, const IkOptions& ik)
     : robot_(robot), failed_(failed_joint), locked_angle_(locked_angle), R_(attitude),
-      char_length_(char_length), norm_(norm) {}
+      char_length_(char_length), norm_(norm), ik_(ik) {}
 
 std::vector<Eigen::VectorXd> LockedCellSolver::solutions(const Eigen::Vector3d& centre) const {
   Frame pose;
   pose.R = R_;
   pose.p = centre;
   IkSolutions s;
-  ik_locked(robot_, failed_, locked_angle_, pose, s);
+  ik_locked(robot_, failed_, locked_angle_, pose, s, ik_);
   std::vector<Eigen::VectorXd> out;
   for (int i = 0; i < s.size(); ++i) out.emplace_back(Eigen::Map<const Eigen::VectorXd>(s[i], robot_.n()));
   return out;
@@ -30,7 +30,7 @@ void LockedCellSolver::solve_all(const Eigen::Vector3d* centres, std::int64_t N,
     poses[i].p = centres[i];
   }
   const std::vector<double> angles(N, locked_angle_);
-  ik_locked_batch(robot_, failed_, angles.data(), poses.data(), N, b);
+  ik_locked_batch(robot_, failed_, angles.data(), poses.data(), N, b, ik_);
 }
 
 void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out) const {

@@ -37,8 +37,7 @@ void check_options(const PassiveOptions& o) {
 }
 
 bool outside_limits(const ReducedModel& m, double qa) {
-  const double eps = 1e-9;
-  return qa < m.active_lower() - eps || qa > m.active_upper() + eps;
+  return qa < m.active_lower() - kLimitTolerance || qa > m.active_upper() + kLimitTolerance;
 }
 
 [[noreturn]] void refuse_limits(const ReducedModel& m, const std::string& who, double t, double qa,

@@ -18,7 +18,7 @@ void ik_locked_batch(const Robot& robot, int locked, const double* angles, const
           "failed_joint: joint index out of range 1.." + std::to_string(robot.n()));
   const Joint& jl = robot.joints()[locked];
   for (std::int64_t k = 0; k < N; ++k) {
-    require(std::isfinite(angles[k]) && angles[k] >= jl.lower - 1e-12 && angles[k] <= jl.upper + 1e-12,
+    require(std::isfinite(angles[k]) && within_limits(jl, angles[k]),
             "locked_angles[" + std::to_string(k) + "]: not finite or outside the limits of " +
                 jl.name);
     check_pose(poses[k], "poses[" + std::to_string(k) + "]");

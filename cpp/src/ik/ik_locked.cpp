@@ -246,7 +246,7 @@ LockedIk::LockedIk(const Robot& robot, int locked, double angle, const IkOptions
             "failed_joint: joint index out of range 1.." + std::to_string(robot.n()));
     const Joint& j = robot.joints()[locked];
     require(std::isfinite(angle), "locked_angle: must be finite");
-    require(angle >= j.lower - 1e-12 && angle <= j.upper + 1e-12,
+    require(within_limits(j, angle),
             "locked_angle: " + std::to_string(angle) + " rad is outside the limits of " + j.name +
                 " [" + std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
     impl_->chain = reduce_chain(robot, locked, angle);

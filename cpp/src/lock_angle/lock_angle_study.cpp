@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <sstream>
 
+#include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/core/sampling.hpp"
@@ -19,15 +21,10 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Wrapped angular distance between configurations (rad, Euclidean over joints).
-double config_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  double s = 0;
-  for (int i = 0; i < a.size(); ++i) {
-    const double d = std::remainder(a(i) - b(i), 2 * M_PI);
-    s += d * d;
-  }
-  return std::sqrt(s);
-}
+// Joint-space motion between configurations (rad, Euclidean over joints). Not wrapped: a joint
+// gets to another angle by turning through the angles between (within its limits), so on a
+// joint with more than a turn of travel a 2π copy of an angle is a whole turn away.
+double config_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm(); }
 
 void mean_std(const std::vector<double>& v, double& mean, double& sd) {
   mean = 0;
@@ -37,6 +34,65 @@ void mean_std(const std::vector<double>& v, double& mean, double& sd) {
   if (v.size() > 1) {
     for (double x : v) sd += (x - mean) * (x - mean);
     sd = std::sqrt(sd / (v.size() - 1));
+  }
+}
+
+// The default sweep (see LockAngleOptions) or the given range, which must lie within the limits.
+void sweep_range(const Joint& J, const LockAngleOptions& opt, double& lo, double& hi) {
+  if (opt.has_range) {
+    require(opt.range_lo <= opt.range_hi, "range_deg: lower must be below upper");
+    require(within_limits(J, opt.range_lo) && within_limits(J, opt.range_hi),
+            "range_deg: outside the limits of the failed joint " + J.name);
+    lo = clamp_to_limits(J, opt.range_lo), hi = clamp_to_limits(J, opt.range_hi);
+    return;
+  }
+  lo = J.lower, hi = J.upper;
+  if (hi - lo > 2 * M_PI) {  // one turn is every configuration
+    if (lo <= -M_PI && hi >= M_PI) lo = -M_PI, hi = M_PI;
+    else hi = lo + 2 * M_PI;
+  }
+}
+
+// Set B (Step 2) by the options' rule; records the thresholds that made it.
+void select_set_b(const LockAngleOptions& opt, LockAngleResult& res) {
+  const int M = static_cast<int>(res.set_a.size());
+  res.threshold_rule = opt.threshold_rule;
+  if (opt.threshold_rule == ThresholdRule::Absolute || M == 0) {
+    res.w_min = opt.w_min, res.kappa_max = opt.kappa_max, res.s_min = opt.s_min;
+    for (auto& c : res.set_a)
+      c.in_b = c.indices.manipulability > opt.w_min && c.indices.condition_number < opt.kappa_max &&
+               c.indices.min_singular_value > opt.s_min;
+    return;
+  }
+  // Percentile of each member within A for each index (the fraction of A it is at least as good
+  // as; ties share one value), its score the worst of the three.
+  std::vector<double> score(M, 1.0);
+  auto rank = [&](auto key) {  // key: larger is better
+    std::vector<int> o(M);
+    for (int i = 0; i < M; ++i) o[i] = i;
+    std::sort(o.begin(), o.end(), [&](int a, int b) { return key(res.set_a[a].indices) < key(res.set_a[b].indices); });
+    for (int i = 0; i < M;) {
+      int j = i;
+      while (j + 1 < M && !(key(res.set_a[o[i]].indices) < key(res.set_a[o[j + 1]].indices))) ++j;
+      for (int t = i; t <= j; ++t) score[o[t]] = std::min(score[o[t]], double(j + 1) / M);
+      i = j + 1;
+    }
+  };
+  rank([](const DegradedIndices& d) { return d.manipulability; });
+  rank([](const DegradedIndices& d) { return -d.condition_number; });
+  rank([](const DegradedIndices& d) { return d.min_singular_value; });
+  std::vector<double> sorted = score;
+  std::sort(sorted.begin(), sorted.end(), std::greater<double>());
+  const int keep = std::max(1, static_cast<int>(std::ceil(opt.top_fraction * M - 1e-9)));
+  const double cut = sorted[keep - 1];
+  res.w_min = INFINITY, res.kappa_max = -INFINITY, res.s_min = INFINITY;
+  for (int i = 0; i < M; ++i) {
+    auto& c = res.set_a[i];
+    c.in_b = score[i] >= cut;
+    if (!c.in_b) continue;
+    res.w_min = std::min(res.w_min, c.indices.manipulability);
+    res.kappa_max = std::max(res.kappa_max, c.indices.condition_number);
+    res.s_min = std::min(res.s_min, c.indices.min_singular_value);
   }
 }
 
@@ -117,10 +173,14 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   check_pose(pose, "pose");
   robot.check_q(q_failure, "q_failure");
   require(std::isfinite(opt.step) && opt.step > 0, "step_deg: must be > 0");
-  require(opt.samples >= 1, "samples: must be >= 1");
+  require(opt.samples >= 0, "samples: must be >= 1 (or 0 for the default)");
   require(opt.seeds >= 1, "seeds: must be >= 1");
-  require(std::isfinite(opt.cell) && opt.cell > 0, "cell: must be a positive length (m)");
-  require(opt.kappa_max >= 1, "thresholds: the condition number bound must be >= 1");
+  require(std::isfinite(opt.cell) && opt.cell >= 0, "cell: must be a positive length (m), or 0 for the default");
+  if (opt.threshold_rule == ThresholdRule::Absolute)
+    require(opt.kappa_max >= 1, "thresholds: the condition number bound must be >= 1");
+  else
+    require(opt.top_fraction > 0 && opt.top_fraction <= 1, "top_fraction: must be in (0, 1]");
+  const double cell = opt.cell > 0 ? opt.cell : default_cell(arm_reach(robot));
   auto progress = [&](const char* s, double f) {
     if (opt.progress) opt.progress(s, f);
   };
@@ -128,23 +188,19 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   LockAngleResult res;
   res.locked = locked;
   const Joint& J = robot.joints()[locked];
-  double lo = std::max(J.lower, -M_PI), hi = std::min(J.upper, M_PI);
-  if (opt.has_range) {
-    require(opt.range_lo < opt.range_hi, "range_deg: lower must be below upper");
-    require(opt.range_lo >= J.lower - 1e-12 && opt.range_hi <= J.upper + 1e-12,
-            "range_deg: outside the failed joint's limits");
-    lo = opt.range_lo, hi = opt.range_hi;
-  }
+  double lo, hi;
+  sweep_range(J, opt, lo, hi);
   const int count = static_cast<int>(std::floor((hi - lo) / opt.step + 1e-9)) + 1;
   require(count <= 1000000, "step_deg: too small (more than 1e6 angles)");
-  for (int i = 0; i < count; ++i) res.angles.push_back(lo + i * opt.step);
+  // Inside the limits exactly: the last step may overshoot `hi` by rounding.
+  for (int i = 0; i < count; ++i) res.angles.push_back(std::min(hi, lo + i * opt.step));
 
   // Step 1: set A — every IK solution at every swept angle (batched, parallel).
   progress("inverse kinematics", 0.0);
   const auto t_ik = Clock::now();
   std::vector<Frame> poses(count, pose);
   IkBatch batch;
-  ik_locked_batch(robot, locked, res.angles.data(), poses.data(), count, batch);
+  ik_locked_batch(robot, locked, res.angles.data(), poses.data(), count, batch, opt.ik);
   res.time_ik = since(t_ik);
   progress("inverse kinematics", 1.0);
   const int M = batch.size();
@@ -155,9 +211,8 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
     c.angle_index = static_cast<int>(batch.index[s]);
     c.q = Eigen::Map<const Eigen::VectorXd>(batch.q.data() + static_cast<size_t>(s) * n, n);
     c.indices = degraded_indices(robot, c.q.data(), 1u << locked, opt.char_length);
-    c.in_b = c.indices.manipulability > opt.w_min && c.indices.condition_number < opt.kappa_max &&
-             c.indices.min_singular_value > opt.s_min;
   }
+  select_set_b(opt, res);
   res.set_a_count = M;
   if (M == 0) {
     res.message = "pose: the end-effector pose at failure is not reachable with the failed joint "
@@ -186,9 +241,19 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   }
   res.set_c_count = static_cast<int>(res.candidates.size());
   if (res.candidates.empty()) {
+    // Only the Absolute rule can leave B empty. Say which index fails and by how much.
+    const DegradedIndices& bw = res.set_a[res.best_by_w].indices;
+    const DegradedIndices& bk = res.set_a[res.best_by_kappa].indices;
+    const DegradedIndices& bs = res.set_a[res.best_by_s].indices;
     std::ostringstream m;
     m << "thresholds: no configuration of set A (" << M << ") passes w > " << opt.w_min
-      << ", kappa < " << opt.kappa_max << ", s > " << opt.s_min << " (set B is empty)";
+      << ", kappa < " << opt.kappa_max << ", s > " << opt.s_min
+      << " (set B is empty); best over set A: manipulability " << bw.manipulability
+      << (bw.manipulability > opt.w_min ? " (passes)" : " (fails)") << ", condition number "
+      << bk.condition_number << (bk.condition_number < opt.kappa_max ? " (passes)" : " (fails)")
+      << ", min singular value " << bs.min_singular_value
+      << (bs.min_singular_value > opt.s_min ? " (passes)" : " (fails)")
+      << "; thresholds: {top_fraction: 0.1} ranks set A instead (docs/defaults.md)";
     res.message = m.str();
     res.time_total = since(t_start);
     return res;
@@ -198,14 +263,15 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   const auto t_vol = Clock::now();
   std::vector<double> cand_angles;
   for (const auto& c : res.candidates) cand_angles.push_back(c.angle);
-  res.grid = WorkspaceOccupancy::common_grid(robot, locked, cand_angles, opt.cell, opt.seed);
+  res.grid = WorkspaceOccupancy::common_grid(robot, locked, cand_angles, cell, opt.seed);
+  const std::int64_t samples = opt.samples > 0 ? opt.samples : default_lock_samples(res.grid.size());
   std::vector<WorkspaceOccupancy> occ;
   occ.reserve(opt.seeds);
-  const double cell3 = opt.cell * opt.cell * opt.cell;
+  const double cell3 = cell * cell * cell;
   for (int k = 0; k < opt.seeds; ++k) {
     occ.emplace_back(robot, locked, cand_angles, res.grid, opt.seed + 1000003ull * k,
                      opt.memory_cap_bytes / opt.seeds);
-    occ.back().add_samples(opt.samples);
+    occ.back().add_samples(samples);
     progress("workspace volumes", double(k + 1) / opt.seeds);
   }
   auto update_volumes = [&]() {
@@ -217,7 +283,7 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
     }
   };
   update_volumes();
-  res.samples = opt.samples;
+  res.samples = samples;
   auto leader = [&]() {
     int b = 0;
     for (size_t c = 1; c < res.candidates.size(); ++c)
@@ -237,8 +303,8 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
       update_volumes();
       const int b = leader();
       res.convergence.push_back({res.samples, res.candidates[b].volume, res.candidates[b].angle});
-      progress("convergence", std::log2(double(res.samples) / opt.samples) /
-                                  std::max(1.0, std::log2(double(opt.max_samples) / opt.samples)));
+      progress("convergence", std::log2(double(res.samples) / samples) /
+                                  std::max(1.0, std::log2(double(opt.max_samples) / samples)));
       const double cur = res.candidates[b].volume;
       if (std::abs(cur - prev) <= opt.converge_tol * cur) break;
       prev = cur;

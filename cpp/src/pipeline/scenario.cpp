@@ -5,8 +5,11 @@
 #include <cmath>
 #include <filesystem>
 #include <set>
+#include <sstream>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/indices.hpp"
+#include "freeswing/core/sampling.hpp"
 
 namespace freeswing {
 
@@ -100,7 +103,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
   Scenario s;
   s.path = path;
   R.keys(root, {"name", "description", "robot", "failed_joint", "q_at_failure_deg",
-                "dq_at_failure_deg_s", "seed", "lock_angle", "adjustment", "map", "planning",
+                "dq_at_failure_deg_s", "seed", "lock_angle", "ik", "adjustment", "map", "planning",
                 "trajectory"}, "");
   for (const char* req : {"robot", "failed_joint", "q_at_failure_deg"})
     if (!root[req]) R.fail(req, "missing (required)");
@@ -141,8 +144,27 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
   }
   if (root["seed"]) s.seed = static_cast<std::uint64_t>(R.count(root["seed"], "seed", 0));
 
+  // The robot, checked against the scenario now rather than stages later.
+  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
+  const int k = robot.joint_index(s.failed_joint, path + ": field 'failed_joint'");
+  if (s.q_at_failure.size() != robot.n())
+    R.fail("q_at_failure_deg", "expected " + std::to_string(robot.n()) + " angles for robot '" +
+                                   robot.name() + "', got " + std::to_string(s.q_at_failure.size()));
+  for (int i = 0; i < robot.n(); ++i) {
+    const Joint& J = robot.joints()[i];
+    if (!within_limits(J, s.q_at_failure(i))) {
+      std::ostringstream m;
+      m << J.name << (J.label.empty() ? "" : " (" + J.label + ")") << " = " << s.q_at_failure(i) / kDeg
+        << " deg is outside its limits [" << J.lower / kDeg << ", " << J.upper / kDeg << "] deg";
+      R.fail("q_at_failure_deg", m.str());
+    }
+  }
+  const std::string why = redundancy_refusal(robot, k);
+  if (!why.empty()) R.fail("failed_joint", why);
+
   if (const YAML::Node n = root["lock_angle"]) {
-    R.keys(n, {"step_deg", "range_deg", "thresholds", "samples", "seeds", "cell", "characteristic_length"}, "lock_angle");
+    R.keys(n, {"step_deg", "range_deg", "thresholds", "samples", "seeds", "cell", "characteristic_length",
+               "converge"}, "lock_angle");
     auto& L = s.lock_angle;
     if (n["step_deg"]) L.step = R.positive(n["step_deg"], "lock_angle.step_deg") * kDeg;
     if (n["range_deg"]) {
@@ -151,16 +173,40 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
       L.range = std::make_pair(r[0] * kDeg, r[1] * kDeg);
     }
     if (const YAML::Node t = n["thresholds"]) {
-      R.keys(t, {"manipulability", "condition_number", "min_singular_value"}, "lock_angle.thresholds");
-      if (t["manipulability"]) L.w_min = R.num(t["manipulability"], "lock_angle.thresholds.manipulability");
-      if (t["condition_number"]) L.kappa_max = R.num(t["condition_number"], "lock_angle.thresholds.condition_number");
-      if (t["min_singular_value"]) L.s_min = R.num(t["min_singular_value"], "lock_angle.thresholds.min_singular_value");
-      if (L.kappa_max < 1) R.fail("lock_angle.thresholds.condition_number", "must be >= 1");
+      const std::string w = "lock_angle.thresholds";
+      R.keys(t, {"manipulability", "condition_number", "min_singular_value", "top_fraction"}, w);
+      const bool abs = t["manipulability"] || t["condition_number"] || t["min_singular_value"];
+      if (abs && t["top_fraction"])
+        R.fail(w, "give either top_fraction (a rule for any arm) or absolute values "
+                  "(manipulability, condition_number, min_singular_value), not both");
+      if (t["top_fraction"]) {
+        L.top_fraction = R.num(t["top_fraction"], w + ".top_fraction");
+        if (!(L.top_fraction > 0 && L.top_fraction <= 1)) R.fail(w + ".top_fraction", "must be in (0, 1]");
+      }
+      if (abs) {
+        // Absolute values: a missing one is the paper's.
+        L.absolute_thresholds = true;
+        if (t["manipulability"]) L.w_min = R.num(t["manipulability"], w + ".manipulability");
+        if (t["condition_number"]) L.kappa_max = R.num(t["condition_number"], w + ".condition_number");
+        if (t["min_singular_value"]) L.s_min = R.num(t["min_singular_value"], w + ".min_singular_value");
+        if (L.kappa_max < 1) R.fail(w + ".condition_number", "must be >= 1");
+      }
     }
     if (n["samples"]) L.samples = R.count(n["samples"], "lock_angle.samples", 1);
     if (n["seeds"]) L.seeds = static_cast<int>(R.count(n["seeds"], "lock_angle.seeds", 1));
     if (n["cell"]) L.cell = R.positive(n["cell"], "lock_angle.cell");
-    if (n["characteristic_length"]) L.characteristic_length = R.num(n["characteristic_length"], "lock_angle.characteristic_length");
+    if (n["characteristic_length"]) {
+      L.characteristic_length = R.num(n["characteristic_length"], "lock_angle.characteristic_length");
+      if (L.characteristic_length < 0) R.fail("lock_angle.characteristic_length", "must be >= 0 (0 = no scaling)");
+    }
+    if (n["converge"]) L.converge = R.boolean(n["converge"], "lock_angle.converge");
+  }
+  if (const YAML::Node n = root["ik"]) {
+    R.keys(n, {"multistart_seeds", "sweep_samples"}, "ik");
+    if (n["multistart_seeds"]) s.ik.multistart_seeds = static_cast<int>(R.count(n["multistart_seeds"], "ik.multistart_seeds", 1));
+    if (n["sweep_samples"]) s.ik.sweep_samples = static_cast<int>(R.count(n["sweep_samples"], "ik.sweep_samples", 8));
+    if (s.ik.multistart_seeds > 100000) R.fail("ik.multistart_seeds", "must be <= 100000");
+    if (s.ik.sweep_samples > 100000) R.fail("ik.sweep_samples", "must be <= 100000");
   }
   if (const YAML::Node n = root["adjustment"]) {
     R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "gravity"}, "adjustment");
@@ -177,7 +223,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
     if (n["gravity"]) A.gravity = R.boolean(n["gravity"], "adjustment.gravity");
   }
   if (const YAML::Node n = root["map"]) {
-    R.keys(n, {"mode", "cell", "box", "samples", "kappa_scale"}, "map");
+    R.keys(n, {"mode", "cell", "box", "samples", "kappa_scale", "branch"}, "map");
     auto& M = s.map;
     if (n["mode"]) M.mode = one_of(R, n["mode"], "map.mode", {"fixed-attitude", "fixed-attitude-branch", "monte-carlo"});
     if (n["cell"]) M.cell = R.positive(n["cell"], "map.cell");
@@ -189,6 +235,16 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
     }
     if (n["samples"]) M.samples = R.count(n["samples"], "map.samples", 1);
     if (n["kappa_scale"]) M.kappa_scale = one_of(R, n["kappa_scale"], "map.kappa_scale", {"log", "linear"});
+    if (const YAML::Node b = n["branch"]) {
+      const std::string w = "map.branch";
+      R.keys(b, {"max_step_deg", "start_step", "start_attitude_step_deg", "start_joint_step_deg"}, w);
+      if (b["max_step_deg"]) M.branch_max_step = R.positive(b["max_step_deg"], w + ".max_step_deg") * kDeg;
+      if (b["start_step"]) M.branch_start_step = R.positive(b["start_step"], w + ".start_step");
+      if (b["start_attitude_step_deg"])
+        M.branch_start_attitude_step = R.positive(b["start_attitude_step_deg"], w + ".start_attitude_step_deg") * kDeg;
+      if (b["start_joint_step_deg"])
+        M.branch_start_joint_step = R.positive(b["start_joint_step_deg"], w + ".start_joint_step_deg") * kDeg;
+    }
   }
   if (const YAML::Node n = root["planning"]) {
     R.keys(n, {"planner", "compare_with", "r", "u_min", "reduce", "corner_cutting", "tasks"}, "planning");
@@ -232,6 +288,31 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
     if (n["path_tolerance"]) s.trajectory.path_tolerance = R.positive(n["path_tolerance"], "trajectory.path_tolerance");
   }
   return s;
+}
+
+std::string redundancy_refusal(const Robot& robot, int failed) {
+  const std::string who = "robot '" + robot.name() + "' with " + robot.joints()[failed].name + " locked";
+  const int free = robot.n() - 1;
+  if (free != 6)
+    return who + " keeps " + std::to_string(free) + " joint" + (free == 1 ? "" : "s") +
+           (free < 6 ? ", fewer than the 6 an end-effector pose needs: the arm is not redundant, so a "
+                       "free-swinging joint cannot be locked and the task pose kept"
+                     : "; the treatment needs exactly 6 (a 7-joint arm): the locked-arm inverse "
+                       "kinematics solves 6-joint chains");
+  // Rank: the six remaining columns must span all six directions somewhere (deterministic
+  // configurations over the whole joint space, the failed joint included).
+  const std::vector<double> zero(robot.n(), 0.0);
+  std::vector<double> q(robot.n());
+  double best = 0;
+  for (int k = 0; k < 64; ++k) {
+    sample_configuration(robot, 0, zero.data(), 0x5EDu, k, q.data());
+    const DegradedIndices d = degraded_indices(robot, q.data(), JointMask(1u) << failed);
+    if (std::isfinite(d.condition_number)) best = std::max(best, 1.0 / d.condition_number);
+  }
+  if (!(best > 1e-9))
+    return who + ": the 6 remaining joints cannot move the end-effector in all 6 directions (their "
+                 "Jacobian has rank < 6 everywhere: two of them share an axis, or the chain is planar)";
+  return "";
 }
 
 }  // namespace freeswing

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
 
@@ -38,13 +39,14 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   Stopwatch sw;
   const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
   R.robot_name = robot.name();
+  R.reach = arm_reach(robot);
   const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
   R.failed = k;
   if (s.q_at_failure.size() != robot.n())
     throw InputError(s.path + ": field 'q_at_failure_deg': expected " + std::to_string(robot.n()) +
                      " angles for robot '" + robot.name() + "', got " + std::to_string(s.q_at_failure.size()));
   for (int i = 0; i < robot.n(); ++i)
-    if (s.q_at_failure(i) < robot.joints()[i].lower - 1e-9 || s.q_at_failure(i) > robot.joints()[i].upper + 1e-9)
+    if (!within_limits(robot.joints()[i], s.q_at_failure(i)))
       throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
                        " is outside its joint limits");
   R.pose_at_failure = fk(robot, s.q_at_failure.data());
@@ -68,9 +70,16 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   LockAngleOptions lo;
   lo.step = s.lock_angle.step;
   if (s.lock_angle.range) lo.has_range = true, lo.range_lo = s.lock_angle.range->first, lo.range_hi = s.lock_angle.range->second;
+  lo.threshold_rule = s.lock_angle.absolute_thresholds ? ThresholdRule::Absolute : ThresholdRule::TopFraction;
+  lo.top_fraction = s.lock_angle.top_fraction;
   lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
   lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
   lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
+  lo.converge = s.lock_angle.converge;
+  IkOptions iko;
+  if (s.ik.multistart_seeds > 0) iko.multistart_seeds = s.ik.multistart_seeds;
+  if (s.ik.sweep_samples > 0) iko.sweep_samples = s.ik.sweep_samples;
+  lo.ik = iko;
   lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
   if (passive_is_cyclic(model)) {
     // No neighbour can move this joint (SPEC §4's model does not depend on its angle): it coasts
@@ -88,9 +97,10 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       R.message = "adjustment: " + R.lock_note + ", outside the joint's limits";
       return R;
     }
-    lo.has_range = true, lo.range_lo = rest, lo.range_hi = rest + 0.5 * lo.step;
+    lo.has_range = true, lo.range_lo = rest, lo.range_hi = rest;
     // With one possible angle the thresholds cannot select anything: keep every configuration
     // there (set B = set A) and let the IKPI pick; the summary carries the indices.
+    lo.threshold_rule = ThresholdRule::Absolute;
     lo.w_min = -INFINITY, lo.kappa_max = INFINITY, lo.s_min = -INFINITY;
     R.lock_note += "; thresholds waived (one possible angle), configuration chosen by IKPI";
   }
@@ -128,12 +138,33 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       if (std::isfinite(th) && !left) rlo = std::min(rlo, th), rhi = std::max(rhi, th);
     }
     const double margin = 0.5 * M_PI / 180;
-    if (rlo < rhi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, rlo + margin, rhi - margin)) {
+    const Joint& P = robot.joints()[k];
+    const double alo = std::max(P.lower, rlo + margin), ahi = std::min(P.upper, rhi - margin);
+    bool rechosen = alo <= ahi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, alo, ahi);
+    std::string how = "locked at the best reachable angle of set C";
+    if (!rechosen && alo <= ahi && lo.threshold_rule == ThresholdRule::TopFraction) {
+      // No member of set C is reachable: rank set A within the reachable range by the same rule
+      // (a relative rule finds the best there; absolute thresholds would only be failed again).
+      LockAngleOptions within = lo;
+      within.has_range = true, within.range_lo = alo, within.range_hi = ahi;
+      LockAngleResult L2 = lock_angle_study(robot, k, R.pose_at_failure, s.q_at_failure, within);
+      if (L2.ok) {
+        R.lock = std::move(L2);
+        rechosen = true;
+        how = "the study re-run over the reachable range, set B by the same rule";
+      } else {
+        std::ostringstream m;
+        m << "; over the reachable range [" << alo * 180 / M_PI << ", " << ahi * 180 / M_PI
+          << "] deg the lock-angle study finds nothing either: " << L2.message;
+        R.message += m.str();
+      }
+    }
+    if (rechosen) {
       R.reach_lo = rlo, R.reach_hi = rhi;
       std::ostringstream m;
       m << "the study's best angle " << R.unrestricted_best_angle * 180 / M_PI
         << " deg cannot be reached by " << po.controller << " (the passive joint settles only within ["
-        << rlo * 180 / M_PI << ", " << rhi * 180 / M_PI << "] deg); locked at the best reachable angle";
+        << rlo * 180 / M_PI << ", " << rhi * 180 / M_PI << "] deg); " << how;
       R.lock_note = m.str();
       R.message.clear();
       adjusted = attempt();
@@ -147,7 +178,24 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   R.stage_times.push_back({"underactuated", sw.lap()});
   if (!R.passive.settled) {
     R.status = 3;
-    R.message = "adjustment: the passive joint did not settle at the target within t_max";
+    std::ostringstream m;
+    m << "adjustment: the passive joint " << robot.joints()[k].name << " did not settle at the target "
+      << R.lock.best_angle * 180 / M_PI << " deg within t_max = " << po.t_max << " s (it ended at "
+      << R.passive.passive_final * 180 / M_PI << " deg)";
+    if (gravity.norm() > 0) {
+      // On the ground the unactuated joint hangs: gravity, not coasting, decides where it rests.
+      double peak = 0;
+      for (int i = 0; i < 72; ++i)
+        peak = std::max(peak, std::abs(model.gravity_torque(R.passive.active_final, i * M_PI / 36)(1)));
+      m << ". With gravity the passive joint is pulled toward the angle where its link hangs "
+           "(gravity torque about its axis up to "
+        << peak << " N m, torque at the target "
+        << model.gravity_torque(R.passive.active_final, R.lock.best_angle)(1)
+        << " N m): the treatment can lock it only at a rest angle of gravity for some set-point of "
+           "the active joint, not at an angle chosen for the workspace; run the scenario in orbit "
+           "(adjustment.gravity: false) for the planned lock angle (docs/defaults.md, on the ground)";
+    }
+    R.message = m.str();
     return R;
   }
   R.lock_angle = R.passive.passive_final;
@@ -188,10 +236,23 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     mo.box_hi = s.map.box->tail<3>();
   }
   mo.kappa_scale = s.map.kappa_scale == "linear" ? KappaScale::Linear : KappaScale::Log;
+  mo.branch_max_step = s.map.branch_max_step;
+  mo.branch_start_step = s.map.branch_start_step;
+  mo.branch_start_attitude_step = s.map.branch_start_attitude_step;
+  mo.branch_start_joint_step = s.map.branch_start_joint_step;
+  mo.ik = iko;
   mo.progress = [&](const char* st, double f) { progress("map", f); (void)st; };
   // The branch map continues the branch the arm is on after stage 2, where the trajectories start.
   if (mo.mode == MapMode::FixedAttitudeBranch) mo.branch_start = R.q_final;
-  R.map = build_dwwikp(robot, k, R.lock_angle, R.pose_at_failure.R, mo);
+  try {
+    R.map = build_dwwikp(robot, k, R.lock_angle, R.pose_at_failure.R, mo);
+  } catch (const InfeasibleError& e) {
+    // The input is fine; the locked arm's branch cannot be mapped from where it is.
+    R.status = 3;
+    R.message = std::string("map: ") + e.what();
+    R.stage_times.push_back({"map", sw.lap()});
+    return R;
+  }
   R.stage_times.push_back({"map", sw.lap()});
 
   // 5–6. Planning and the joint trajectory, per task.

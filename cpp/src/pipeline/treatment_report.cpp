@@ -45,7 +45,7 @@ std::string fmt(double x) {
 std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) {
   JsonWriter j;
   j.begin_object();
-  j.field("scenario", s.name).field("robot", r.robot_name);
+  j.field("scenario", s.name).field("robot", r.robot_name).field("reach_m", r.reach);
   j.field("failed_joint", "J" + std::to_string(r.failed + 1));
   j.field("status", r.status == 0 ? "done" : "infeasible").field("exit_code", r.status);
   j.field("message", r.message);
@@ -61,6 +61,11 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.key("lock_angle").begin_object();
   j.field("ok", L.ok).field("message", L.message);
   j.field("set_a_count", L.set_a_count).field("set_b_count", L.set_b_count).field("set_c_count", L.set_c_count);
+  j.key("thresholds").begin_object()
+      .field("rule", L.threshold_rule == ThresholdRule::Absolute ? "absolute" : "top_fraction");
+  if (L.threshold_rule == ThresholdRule::TopFraction) j.field("top_fraction", s.lock_angle.top_fraction);
+  j.field("manipulability", L.w_min).field("condition_number", L.kappa_max)
+      .field("min_singular_value", L.s_min).end_object();
   j.field("best_angle_deg", L.best_angle * kDeg);
   j.field("unrestricted_best_angle_deg", r.unrestricted_best_angle * kDeg);
   j.field("note", r.lock_note);

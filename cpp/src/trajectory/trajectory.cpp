@@ -55,7 +55,7 @@ bool track_pose(const Robot& robot, int locked, Eigen::VectorXd& q, const Eigen:
     e << p - F.p, rot_error(R, F.R);
     if (e.head<3>().norm() < tol && e.tail<3>().norm() < tol) {
       for (int i = 0; i < n; ++i)
-        if (q(i) < robot.joints()[i].lower - 1e-12 || q(i) > robot.joints()[i].upper + 1e-12)
+        if (!within_limits(robot.joints()[i], q(i)))
           return false;
       return true;
     }

@@ -27,6 +27,8 @@ def report(robot, q_deg, failed_joint) -> dict:
     T = robot.fk(q)
     out = {
         "robot": robot.name,
+        "reach_m": float(robot.reach),
+        "default_cell_m": float(robot.default_cell),
         "q_deg": [float(x) for x in q_deg],
         "position_m": T[:3, 3].tolist(),
         "rotation": T[:3, :3].tolist(),
@@ -41,7 +43,7 @@ def report(robot, q_deg, failed_joint) -> dict:
 
 
 def print_report(r: dict) -> None:
-    print(f"robot            {r['robot']}")
+    print(f"robot            {r['robot']} (reach {r['reach_m']:.4g} m, default cell {r['default_cell_m']:g} m)")
     print(f"q [deg]          {np.array2string(np.array(r['q_deg']), precision=2)}")
     print(f"EE position [m]  {np.array2string(np.array(r['position_m']), precision=4)}")
     print("EE rotation      " + np.array2string(np.array(r["rotation"]), precision=4,

@@ -21,13 +21,20 @@ def add_arguments(p) -> None:
                    help="configuration at failure (deg); its FK is the pose to keep")
     p.add_argument("--step-deg", type=float, default=1.0, help="sweep step (default 1)")
     p.add_argument("--range-deg", type=float, nargs=2, default=None, metavar=("LO", "HI"),
-                   help="sweep range (default: the joint's limits within ±180)")
-    p.add_argument("--thresholds", type=float, nargs=3, default=(100.0, 9.0, 0.85),
-                   metavar=("W_MIN", "KAPPA_MAX", "S_MIN"), help="default: the paper's 100 9 0.85")
-    p.add_argument("--samples", type=int, default=50000, help="Monte Carlo samples per angle (default 50000)")
+                   help="sweep range (default: the joint's limits; one turn of a joint that has more)")
+    p.add_argument("--thresholds", type=float, nargs=3, default=None,
+                   metavar=("W_MIN", "KAPPA_MAX", "S_MIN"),
+                   help="absolute set-B filter (the paper's 100 9 0.85, for its space arm); "
+                        "default: --top-fraction")
+    p.add_argument("--top-fraction", type=float, default=0.1,
+                   help="set B = the best fraction of set A on all three indices (default 0.1)")
+    p.add_argument("--samples", type=int, default=None,
+                   help="Monte Carlo samples per angle (default: 10 per 3 cells of the common grid, "
+                        "≈ 400 000 at the default cell; the paper's 50 000 is noise-limited)")
     p.add_argument("--seeds", type=int, default=3, help="seeds for the volume spread (default 3)")
     p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--cell", type=float, default=0.5, help="common grid cell (m, default 0.5)")
+    p.add_argument("--cell", type=float, default=None,
+                   help="common grid cell (m, default: the arm's reach / 25, 0.5 m on ssrms_bupt)")
     p.add_argument("--converge", action="store_true",
                    help="double the samples of the leading angles until the best volume is stable")
     p.add_argument("--tol", type=float, default=0.01, help="convergence tolerance (relative, default 0.01)")
@@ -48,7 +55,8 @@ def run(args) -> int:
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
     bar = Progress("lock-angle")
     res = lock_angle_study(robot, fj, q=q, step_deg=args.step_deg, range_deg=args.range_deg,
-                           thresholds=args.thresholds, samples=args.samples, seeds=args.seeds,
+                           thresholds=args.thresholds, top_fraction=args.top_fraction,
+                           samples=args.samples, seeds=args.seeds,
                            seed=args.seed, cell=args.cell, converge=args.converge,
                            converge_tol=args.tol, max_samples=args.max_samples, progress=bar)
     bar.close()
@@ -56,8 +64,13 @@ def run(args) -> int:
     out["q_at_failure_deg"] = list(map(float, args.q_deg))
     if args.json:
         write_json(args.json, out)
-    print(f"sets: A = {out['set_a_count']}, B = {out['set_b_count']}, C = {out['set_c_count']} "
-          f"(paper, J2 of its arm: 2384 / 119 / 79)")
+    th = out["thresholds"]
+    rule = (f"best {args.top_fraction:g} of set A: w >= {th['manipulability']:.4g}, "
+            f"kappa <= {th['condition_number']:.4g}, s >= {th['min_singular_value']:.4g}"
+            if th["rule"] == "top_fraction" else
+            f"w > {th['manipulability']:g}, kappa < {th['condition_number']:g}, s > {th['min_singular_value']:g}")
+    print(f"sets: A = {out['set_a_count']}, B = {out['set_b_count']} ({rule}), C = {out['set_c_count']}; "
+          f"{out['samples']} samples x {out['seeds']} seeds per angle, cells of {out['grid']['cell']:g} m")
     if not res.ok:
         print(f"freeswing lock-angle: {res.message}", file=sys.stderr)
         for k, v in out["best_by_index"].items():

@@ -29,10 +29,12 @@ def add_arguments(p) -> None:
                         "samples (the paper)")
     p.add_argument("--branch-max-step-deg", type=float, default=0.0,
                    help="fixed-attitude-branch: largest joint difference between neighbouring "
-                        "cells' solutions (deg); 0 = default (50 deg per metre of cell, 25 at 0.5 m)")
+                        "cells' solutions (deg); 0 = default (25 deg at a cell of reach / 25.2, in "
+                        "proportion to cell / reach)")
     p.add_argument("--box", type=float, nargs=6, metavar=("XMIN", "YMIN", "ZMIN", "XMAX", "YMAX", "ZMAX"),
                    help="map box (m); default: the Monte Carlo workspace bounding box")
-    p.add_argument("--cell", type=float, default=0.5, help="cell side (m), default 0.5")
+    p.add_argument("--cell", type=float, default=None,
+                   help="cell side (m); default the arm's reach / 25 (0.5 m on ssrms_bupt)")
     p.add_argument("--samples", type=int, default=200_000,
                    help="Monte Carlo samples (the map in monte-carlo mode; ranges and box), default 200000")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")

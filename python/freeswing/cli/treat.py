@@ -22,9 +22,12 @@ def print_summary(s: dict, out) -> None:
     print(f"  lock angle   sets A/B/C = {la['set_a_count']}/{la['set_b_count']}/{la['set_c_count']}, "
           f"best {la['best_angle_deg']:.1f} deg" if la["ok"] else f"  lock angle   {la['message']}")
     ad = s.get("adjustment")
-    if ad:
+    if ad and ad["settled"]:
         print(f"  adjustment   {ad['controller']}: {ad['passive_final_deg']:.3f} deg after {ad['passive_settle_time_s']:.1f} s "
               f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg); EE back within {ad['ee_position_error_m']:.2e} m")
+    elif ad:
+        print(f"  adjustment   {ad['controller']}: not settled at {ad['target_deg']:.2f} deg "
+              f"(ended at {ad['passive_final_deg']:.2f} deg)")
     mp = s.get("map")
     if mp:
         print(f"  map          {mp['mode']}: {mp['reachable_cells']} of {mp['cells']} cells reachable")

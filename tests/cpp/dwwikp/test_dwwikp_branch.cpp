@@ -89,8 +89,8 @@ TEST_F(BranchMap, EveryCellHoldsAnIkSolutionAtItsCentre) {
   EXPECT_EQ(m.branch.start_cell, m.grid.flat(si));
   EXPECT_TRUE(m.branch.start_continued);
   EXPECT_LT(m.branch.start_distance, 1e-8);
-  EXPECT_NEAR(m.branch.max_step, default_branch_max_step(0.5), 1e-15);
-  EXPECT_NEAR(m.branch.max_step, 25 * kDeg, 1e-12);
+  EXPECT_NEAR(m.branch.max_step, default_branch_max_step(0.5, arm_reach(robot)), 1e-15);
+  EXPECT_NEAR(m.branch.max_step, 25 * kDeg, 0.1 * kDeg);  // the reference arm: 25° at 0.5 m
 }
 
 TEST_F(BranchMap, NeighboursAreCloseAndNewtonTracksBetweenThem) {

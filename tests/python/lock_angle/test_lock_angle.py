@@ -9,10 +9,10 @@ import pytest
 
 import freeswing as fs
 from freeswing import _core
-from freeswing.lock_angle import lock_angle_study
+from freeswing.lock_angle import PAPER_THRESHOLDS, lock_angle_study
 
 PAPER_Q = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
-SMALL = dict(samples=4000, seeds=2, step_deg=3.0)
+SMALL = dict(samples=4000, seeds=2, step_deg=3.0, thresholds=PAPER_THRESHOLDS, cell=0.5)
 
 
 @pytest.fixture(scope="module")
@@ -103,8 +103,13 @@ def test_errors(bupt):
     far[:3, 3] = [40.0, 0, 0]
     r = lock_angle_study(bupt, 2, pose=far, **SMALL)
     assert not r.ok and "set A is empty" in r.message
-    r = lock_angle_study(bupt, 2, q=PAPER_Q, thresholds=(1e6, 9, 0.85), **SMALL)
+    r = lock_angle_study(bupt, 2, q=PAPER_Q, **{**SMALL, "thresholds": (1e6, 9, 0.85)})
     assert not r.ok and "set B is empty" in r.message
+    # The message gives each index's best value over set A against its threshold.
+    best = r.raw["best_by_index"]
+    assert f"manipulability {best['manipulability']['manipulability']:.6g} (fails)" in r.message
+    assert f"condition number {best['condition_number']['condition_number']:.6g} (passes)" in r.message
+    assert f"min singular value {best['min_singular_value']['min_singular_value']:.6g} (passes)" in r.message
 
 
 def run_cli(*args):
@@ -132,3 +137,63 @@ def test_cli_json_plot_and_empty_b(tmp_path):
     assert "Traceback" not in p.stderr
     p = run_cli("--failed-joint", "J0", "--q-deg", *q)
     assert p.returncode == 2 and "failed_joint" in p.stderr and "Traceback" not in p.stderr
+
+
+def _top_fraction_numpy(w, k, s, f):
+    """Set B of the top-fraction rule, computed independently: each member's worst percentile
+    within set A over the three indices (the fraction of A it is at least as good as)."""
+    M = len(w)
+    pct = lambda x: np.array([(x <= v).sum() for v in x]) / M  # noqa: E731 - larger x is better
+    score = np.minimum(np.minimum(pct(w), pct(-k)), pct(s))
+    cut = np.sort(score)[::-1][max(1, int(np.ceil(f * M - 1e-9))) - 1]
+    return score >= cut
+
+
+@pytest.mark.parametrize("f", [0.1, 0.35])
+def test_top_fraction_rule_matches_numpy(bupt, f):
+    r = lock_angle_study(bupt, "J2", q=PAPER_Q, samples=2000, seeds=1, step_deg=6.0, top_fraction=f)
+    A = r.raw["set_a"]
+    in_b = _top_fraction_numpy(A["manipulability"], A["condition_number"], A["min_singular_value"], f)
+    assert np.array_equal(in_b, A["in_b"])
+    assert in_b.sum() >= np.ceil(f * len(in_b))
+    # The reported thresholds are a filter that selects exactly set B.
+    th = r.raw["thresholds"]
+    assert th["rule"] == "top_fraction"
+    again = ((A["manipulability"] >= th["manipulability"]) & (A["condition_number"] <= th["condition_number"])
+             & (A["min_singular_value"] >= th["min_singular_value"]))
+    assert np.array_equal(again, in_b)
+
+
+def test_sweep_stays_inside_whole_degree_limits(tmp_path):
+    """Limits written as radians truncated from whole degrees (as many URDFs do): the 1° sweep
+    must end on the limit, not a rounding step beyond it (which the IK would refuse)."""
+    from third_party_arms import synthetic_7dof_urdf
+
+    u = tmp_path / "srs.urdf"
+    u.write_text(synthetic_7dof_urdf(limits_deg=[170, 120, 170, 120, 170, 120, 175], truncate=11))
+    r = fs.Robot.from_file(str(u))
+    q = np.radians([10, 40, 0, -70, 0, 50, 0])
+    # 240 steps of 1° overshoot the truncated limit by 6e-12 rad; test-sized IK (few seeds).
+    assert r.lower[3] + 240 * np.radians(1.0) > r.upper[3] + 1e-12
+    res = lock_angle_study(r, "J4", q=q, samples=2000, seeds=1, step_deg=1.0, ik_multistart_seeds=8)
+    a = np.asarray(res.raw["angles"])
+    assert len(a) == 241 and a.min() >= r.lower[3] and a.max() <= r.upper[3]
+    assert a[0] == r.lower[3] and a[-1] == r.upper[3]  # the sweep ends on the limit
+
+
+def test_sweep_of_more_than_a_turn_covers_one_turn():
+    from third_party_arms import erd_robots
+
+    xarm = erd_robots()["xarm7"]  # J1, J3, J5, J7: ±360°
+    q = np.radians([0, 20, 0, 60, 0, 40, 0])
+    res = lock_angle_study(xarm, "J3", q=q, samples=2000, seeds=1, step_deg=10.0)
+    a = np.degrees(res.raw["angles"])
+    np.testing.assert_allclose(a, np.arange(-180, 180.1, 10), atol=1e-9)
+
+
+def test_cli_prints_this_arms_counts_not_the_papers():
+    q = [str(x) for x in np.degrees(PAPER_Q)]
+    p = run_cli("--failed-joint", "J2", "--q-deg", *q, "--samples", "3000", "--seeds", "1", "--step-deg", "10")
+    assert p.returncode == 0, p.stderr
+    assert "2384" not in p.stdout and "paper" not in p.stdout
+    assert "best 0.1 of set A" in p.stdout and "cells of 0.5 m" in p.stdout

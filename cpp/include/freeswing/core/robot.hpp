@@ -17,6 +17,12 @@ namespace freeswing {
 
 constexpr int kMaxJoints = 12;  // fixed-size kernels are sized for this
 
+// The one tolerance of every joint-limit check (rad). Code that produces joint angles (sweeps,
+// IK, samples) keeps them inside [lower, upper] exactly; code that checks an angle allows this
+// much beyond, so rounding (degrees to radians, sums of steps) is never a violation while any
+// real excursion (a nano-radian is far below any joint's resolution) is.
+constexpr double kLimitTolerance = 1e-9;
+
 struct Joint {
   std::string name;      // "J1".."Jn"
   std::string label;     // the source file's own name for the joint (URDF), may be empty
@@ -27,6 +33,11 @@ struct Joint {
   double max_acceleration = 0.0;  // rad/s^2, 0 = not given
   double max_torque = 0.0;        // N·m, 0 = not given
 };
+
+inline bool within_limits(const Joint& j, double q) {
+  return q >= j.lower - kLimitTolerance && q <= j.upper + kLimitTolerance;
+}
+inline double clamp_to_limits(const Joint& j, double q) { return q < j.lower ? j.lower : q > j.upper ? j.upper : q; }
 
 struct LinkInertia {
   double mass = 0.0;                                   // kg

@@ -25,8 +25,10 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/grid.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
+#include "freeswing/ik/ik.hpp"
 
 namespace freeswing {
 
@@ -40,7 +42,7 @@ struct MapOptions {
   MapMode mode = MapMode::FixedAttitude;
   std::int64_t samples = 200000;  // Monte Carlo samples (the map itself in monte-carlo mode)
   std::uint64_t seed = 0;
-  double cell = 0.5;  // m
+  double cell = 0.0;  // m; 0 = default_cell(arm_reach(robot)) (arm_scale.hpp)
   bool has_box = false;
   Eigen::Vector3d box_lo = Eigen::Vector3d::Zero(), box_hi = Eigen::Vector3d::Zero();  // m
   bool has_ranges = false;
@@ -55,8 +57,17 @@ struct MapOptions {
   // angle) where the branch starts; its end-effector must lie in the map's box.
   Eigen::VectorXd branch_start;
   // fixed-attitude-branch: largest max-abs joint difference (rad) accepted between the solutions
-  // of two neighbouring cells; 0 = default_branch_max_step(cell).
+  // of two neighbouring cells; 0 = default_branch_max_step(cell, reach) (arm_scale.hpp).
   double branch_max_step = 0.0;
+  // fixed-attitude-branch: the start configuration is carried to its cell's centre in Newton
+  // steps of at most branch_start_step (m; 0 = default_branch_start_step(reach)) and
+  // branch_start_attitude_step (rad) of attitude, each moving no joint by more than
+  // branch_start_joint_step (rad).
+  double branch_start_step = 0.0;
+  double branch_start_attitude_step = 0.5 * M_PI / 180.0;
+  double branch_start_joint_step = kBranchStartJointStep;
+  // fixed-attitude modes: options of the locked-arm IK at the cell centres.
+  IkOptions ik;
   // Tests only: keep the samples between the range pass and the map pass only if they fit in
   // this many bytes (otherwise they are recomputed; the result is the same).
   double sample_buffer_cap_bytes = 1e18;

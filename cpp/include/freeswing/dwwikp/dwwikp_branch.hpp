@@ -18,15 +18,10 @@
 //         seams between branch cells);
 //     else the cell may still be reached later from another neighbour;
 //  4. U_e = the IKPI of the cell's branch solution (in parallel); count = solutions at the centre.
+#include "freeswing/core/arm_scale.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 
 namespace freeswing {
-
-// Default neighbour threshold for cells of side `cell` (m): 50° per metre of cell side, i.e.
-// 25° at 0.5 m, clamped to [2°, 45°]. On the reference arm the joints change by a median 8–9°
-// and a 90th percentile 15–20° between neighbouring 0.5 m branch cells (docs/dwwikp.md); the
-// tail beyond 25° is near singularities, where the path follower struggles anyway.
-double default_branch_max_step(double cell);
 
 // Fills the layers of `m` (grid, normalization set; layers allocated by the caller) and
 // m.branch_q / m.branch. Throws InputError if the start is outside the box or its cell holds no

@@ -21,19 +21,34 @@
 #include "freeswing/core/grid.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/ik/ik.hpp"
 
 namespace freeswing {
 
+// Set B from set A (Step 2). Absolute: the paper's filter w > w_min, κ < κ_max, s > s_min with
+// given values (the paper's 100 / 9 / 0.85 suit its 17 m arm only: w and s carry the arm's
+// units). TopFraction (default, any arm): the configurations of set A that are best on all three
+// indices at once — ranked by their worst percentile within A over the three indices, the best
+// `top_fraction` of A (at least one; ties kept). That is the filter w ≥ w*, κ ≤ κ*, s ≥ s* with
+// the three thresholds at one common percentile of A, reported in LockAngleResult::thresholds.
+enum class ThresholdRule { TopFraction, Absolute };
+
 struct LockAngleOptions {
   double step = M_PI / 180.0;         // rad
-  bool has_range = false;             // default: the joint's limits within [−180°, 180°]
+  // Default sweep: the joint's limits; a range over one turn is swept over one turn only,
+  // [−180°, 180°] when the limits contain it (the paper), else [lower, lower + 360°].
+  bool has_range = false;
   double range_lo = -M_PI, range_hi = M_PI;
-  double w_min = 100, kappa_max = 9, s_min = 0.85;  // paper thresholds
+  ThresholdRule threshold_rule = ThresholdRule::TopFraction;
+  double top_fraction = 0.1;
+  double w_min = 100, kappa_max = 9, s_min = 0.85;  // Absolute rule (the paper's values)
   double char_length = 0;             // SPEC §2 scaling of linear rows, 0 = off (paper)
-  std::int64_t samples = 50000;       // Monte Carlo samples per candidate angle and seed
+  std::int64_t samples = 0;           // Monte Carlo samples per candidate angle and seed;
+                                      // 0 = default_lock_samples(cells of the common grid)
   int seeds = 3;                      // seeds for the volume spread
   std::uint64_t seed = 1;
-  double cell = 0.5;                  // m, common grid cell
+  double cell = 0;                    // m, common grid cell; 0 = default_cell(arm_reach(robot))
+  IkOptions ik;                       // options of the locked-arm IK of set A
   double tie_sigma = 2.0;             // candidates within this many spreads of the best tie
   std::int64_t ikpi_samples = 20000;  // samples for the IKPI normalization of the tie-break
   bool converge = false;
@@ -84,6 +99,9 @@ struct LockAngleResult {
   std::vector<ConvergencePoint> convergence;
   // The best by each single index over set A (for the message when B is empty).
   int best_by_w = -1, best_by_kappa = -1, best_by_s = -1;  // indices into set_a
+  // The thresholds that made set B: the given ones (Absolute), or those the rule found.
+  ThresholdRule threshold_rule = ThresholdRule::TopFraction;
+  double w_min = NAN, kappa_max = NAN, s_min = NAN;
   double time_ik = 0, time_volume = 0, time_total = 0;     // s
 };
 

@@ -29,15 +29,25 @@ struct Scenario {
   Eigen::VectorXd dq_at_failure;  // rad/s (zeros if not given)
   std::uint64_t seed = 1;
 
+  // Defaults that depend on the arm's size are 0 here and resolved by the stages from the
+  // robot (docs/defaults.md); the summary reports the values used.
   struct LockAngle {
     double step = M_PI / 180.0;                 // rad
-    std::optional<std::pair<double, double>> range;  // rad; default the joint's limits
+    std::optional<std::pair<double, double>> range;  // rad; default the joint's limits (one turn)
+    bool absolute_thresholds = false;           // thresholds: {manipulability, …} given
+    double top_fraction = 0.1;                  // thresholds: {top_fraction} (the default rule)
     double w_min = 100, kappa_max = 9, s_min = 0.85;
-    std::int64_t samples = 50000;
+    std::int64_t samples = 0;                   // 0 = 10 per 3 cells of the common grid
     int seeds = 3;
-    double cell = 0.5;
+    double cell = 0;                            // 0 = the arm's reach / 25
     double characteristic_length = 0;
+    bool converge = false;
   } lock_angle;
+
+  struct Ik {
+    int multistart_seeds = 0;  // 0 = the solver's default
+    int sweep_samples = 0;
+  } ik;
 
   struct Adjustment {
     std::string controller = "pd-shooting";
@@ -48,11 +58,16 @@ struct Scenario {
   } adjustment;
 
   struct Map {
-    std::string mode = "fixed-attitude";
-    double cell = 0.5;
+    std::string mode = "fixed-attitude-branch";  // the branch the arm can follow
+    double cell = 0;                             // 0 = the arm's reach / 25
     std::optional<Eigen::Matrix<double, 6, 1>> box;  // xmin ymin zmin xmax ymax zmax
     std::int64_t samples = 200000;
     std::string kappa_scale = "log";
+    // fixed-attitude-branch (dwwikp.hpp MapOptions; 0 = the arm's default)
+    double branch_max_step = 0;            // rad
+    double branch_start_step = 0;          // m
+    double branch_start_attitude_step = 0.5 * M_PI / 180.0;  // rad
+    double branch_start_joint_step = 2.0 * M_PI / 180.0;     // rad
   } map;
 
   struct Planning {
@@ -71,6 +86,12 @@ struct Scenario {
 };
 
 // data_dir: where packaged robots live (for `robot: ssrms_bupt` style names); may be empty.
+// The robot is loaded and checked against the scenario (the failed joint, the configuration at
+// failure within the limits, and whether the arm can still hold a pose with that joint locked).
 Scenario load_scenario(const std::string& path, const std::string& data_dir = "");
+
+// Why the arm cannot be treated for a failure of joint `failed` (0-based), or "" if it can: the
+// locked arm must keep exactly six joints that move the end-effector in all six directions.
+std::string redundancy_refusal(const Robot& robot, int failed);
 
 }  // namespace freeswing

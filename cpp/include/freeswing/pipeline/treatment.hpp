@@ -34,6 +34,7 @@ struct TreatmentResult {
   int status = 0;
   std::string message;
   std::string robot_name;
+  double reach = NAN;                // m, arm_reach: the scale of the arm's defaults
   int failed = 0;                    // 0-based
   Frame pose_at_failure;
   LockAngleResult lock;

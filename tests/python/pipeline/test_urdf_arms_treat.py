@@ -1,0 +1,123 @@
+"""Third-party 7-DOF arms treated end to end from their unmodified URDFs (example-robot-data's
+Panda and xArm7), in orbit: a scenario naming only the robot, the failed joint, the
+configuration at failure and one goal 0.2 m from the end-effector. Every trajectory the
+treatment writes is checked independently: FK of its samples against the goal and the attitude
+at failure, its positions against the URDF's limits, its rates by finite differences."""
+import csv
+
+import numpy as np
+import pytest
+
+import freeswing as fs
+from third_party_arms import CHAINS, erd_path, erd_robots
+
+Q_DEG = {"panda": [0, -45, 0, -135, 0, 90, 45], "xarm7": [0, 20, 0, 60, 0, 40, 0]}
+GOAL_OFFSET = np.array([0.0, 0.2, 0.0])  # m, from the end-effector at failure
+# Test-sized: coarse sweep, few samples, a coarse map box around the task, fewer IK seeds, a
+# 5 ms integration step.
+TEST_SIZED = ("lock_angle: {{step_deg: 10, samples: 20000, seeds: 1}}\n"
+              "ik: {{multistart_seeds: 100}}\n"
+              "adjustment: {{dt: 0.005}}\n"
+              "map: {{samples: 20000, cell: 0.05, box: [{box}]}}\n")
+
+
+def scenario(tmp_path, arm, joint, sized=True):
+    rel, base, tip = CHAINS[arm]
+    robot = erd_robots()[arm]
+    p0 = robot.fk(np.radians(Q_DEG[arm]))[:3, 3]
+    goal = p0 + GOAL_OFFSET
+    links = "".join(f", {k}: {v}" for k, v in (("base_link", base), ("tip_link", tip)) if v)
+    text = (f"robot: {{file: '{erd_path(rel)}'{links}}}\n"
+            f"failed_joint: {joint}\n"
+            f"q_at_failure_deg: {Q_DEG[arm]}\n"
+            f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n")
+    if sized:
+        lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+        text += TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]))
+    path = tmp_path / f"{arm}_{joint}.yaml"
+    path.write_text(text)
+    return path, robot, goal
+
+
+def seg_dist(p, a, b):
+    u = b - a
+    t = np.clip(np.dot(p - a, u) / max(np.dot(u, u), 1e-300), 0, 1)
+    return np.linalg.norm(p - (a + t * u))
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def check_treatment(tmp_path, arm, joint, sized=True):
+    path, robot, goal = scenario(tmp_path, arm, joint, sized)
+    out = tmp_path / "out"
+    s = fs.treat(str(path), str(out), figures=False)
+    assert s["exit_code"] == 0, s["message"]
+    t = s["tasks"][0]
+    assert t["path"]["found"] and t["trajectory"]["ok"]
+    k = robot.joint_index(joint)
+    X = read_csv(out / "trajectory_reach.csv")
+    Q = np.radians(np.column_stack([X[f"J{i + 1}_deg"] for i in range(robot.n)]))
+    # Within the URDF's position limits; the failed joint stays where it was braked.
+    assert np.all(Q >= robot.lower - 1e-9) and np.all(Q <= robot.upper + 1e-9)
+    np.testing.assert_allclose(Q[:, k], np.radians(s["map"]["locked_angle_deg"]), atol=1e-12)
+    # Speeds by finite differences of the positions, against the URDF's velocity limits.
+    dt = np.diff(X["t_s"])
+    v = np.abs(np.diff(Q, axis=0)) / dt[:, None]
+    assert np.all(v <= robot.max_velocity * (1 + 1e-6)), (v.max(0), robot.max_velocity)
+    # FK: the arm ends at the goal, holding one attitude throughout: the pose at failure's, as
+    # the healthy-joint stage brought it back (within its tolerance).
+    T = robot.fk(Q)
+    tol = t["trajectory"]["path_tolerance_m"]
+    assert np.linalg.norm(T[-1, :3, 3] - goal) <= tol
+    W = np.array([T[0, :3, 3]] + t["path"]["waypoints"][1:])  # the path, from where the arm is
+    assert max(min(seg_dist(p, a, b) for a, b in zip(W, W[1:])) for p in T[:, :3, 3]) <= tol
+    angle = lambda A, B: np.arccos(np.clip((np.einsum("...ij,...ij->...", A, B) - 1) / 2, -1, 1))  # noqa: E731
+    drift = angle(T[:, :3, :3], T[0, :3, :3]).max()
+    assert drift <= t["trajectory"]["max_attitude_error_rad"] + 1e-9 and drift < 1e-3  # honest, small
+    assert angle(T[0, :3, :3], np.asarray(s["pose_at_failure"]["rotation"])) < 1e-4
+    np.testing.assert_allclose(T[0, :3, 3], s["pose_at_failure"]["position_m"], atol=1e-3)
+    return s
+
+
+@pytest.mark.parametrize("arm, joint", [("panda", "J6"), ("xarm7", "J5")])
+def test_treated_end_to_end_test_sized(tmp_path, arm, joint):
+    check_treatment(tmp_path, arm, joint)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm, joint", [("panda", "J3"), ("panda", "J5"), ("xarm7", "J2"), ("xarm7", "J6")])
+def test_more_failed_joints_test_sized(tmp_path, arm, joint):
+    check_treatment(tmp_path, arm, joint)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm, joint", [("panda", "J6"), ("xarm7", "J5")])
+def test_minimal_scenario_with_every_default(tmp_path, arm, joint):
+    """Nothing but the robot, the failed joint, q at failure and the goal: the defaults follow the
+    arm's size (cells of reach / 25, the whole workspace, 10 samples per 3 cells)."""
+    s = check_treatment(tmp_path, arm, joint, sized=False)
+    assert s["map"]["cell"] == erd_robots()[arm].default_cell
+    assert s["lock_angle"]["thresholds"]["rule"] == "top_fraction"
+
+
+def test_locked_elbow_is_a_finding_not_bad_input(tmp_path):
+    """Panda J4 (the elbow) locked: with the attitude held the end-effector can only move on a
+    sphere, so the branch map cannot start. The scenario is fine: exit 3 (infeasible), not 2."""
+    path, _, _ = scenario(tmp_path, "panda", "J4")
+    s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
+    assert s["exit_code"] == 3 and s["message"].startswith("map: branch_start:"), s["message"]
+
+
+@pytest.mark.slow
+def test_on_the_ground_the_passive_joint_falls(tmp_path):
+    """With gravity the passive joint hangs where gravity puts it: the treatment says so."""
+    path, _, _ = scenario(tmp_path, "panda", "J6")
+    path.write_text(path.read_text().replace("adjustment: {dt: 0.005}", "adjustment: {dt: 0.005, gravity: true}"))
+    s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
+    assert s["exit_code"] == 3
+    assert "did not settle" in s["message"] and "With gravity the passive joint is pulled toward" in s["message"]
+    assert "run the scenario in orbit" in s["message"]
