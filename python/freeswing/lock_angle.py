@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
+from .arguments import check_samples, check_seed
 
 
 @dataclass
@@ -87,6 +88,11 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, ra
         if len(tuple(thresholds)) != 3:
             raise ValueError("thresholds: expected (w_min, kappa_max, s_min)")
         thresholds = tuple(float(x) for x in thresholds)
+    if samples is not None:
+        samples = check_samples(samples, "samples", "lock_samples")
+    seeds = check_samples(seeds, "seeds", "lock_seeds")
+    seed = check_seed(seed)
+    max_samples = check_samples(max_samples, "max_samples", "lock_samples")
     rng = None if range_deg is None else tuple(np.radians(np.asarray(range_deg, float)))
     raw = _core.lock_angle_study(
         robot, failed_joint, np.asarray(pose, float), q_fail, step=float(np.radians(step_deg)),
@@ -107,7 +113,7 @@ def plot_lock_angle(result: LockAngleResult, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io import atomic_write
+    from .plots.mpl import save
 
     r = result.raw
     conv = r["convergence"]
@@ -148,5 +154,4 @@ def plot_lock_angle(result: LockAngleResult, path) -> None:
         ax2.set_title("convergence of the leading candidate", fontsize=10)
         ax2.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format=str(path).rsplit(".", 1)[-1]))
-    plt.close(fig)
+    save(fig, path, dpi=110)

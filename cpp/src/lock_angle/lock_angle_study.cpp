@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "freeswing/core/arm_scale.hpp"
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/core/sampling.hpp"
@@ -176,10 +177,23 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   require(opt.samples >= 0, "samples: must be >= 1 (or 0 for the default)");
   require(opt.seeds >= 1, "seeds: must be >= 1");
   require(std::isfinite(opt.cell) && opt.cell >= 0, "cell: must be a positive length (m), or 0 for the default");
-  if (opt.threshold_rule == ThresholdRule::Absolute)
+  if (opt.threshold_rule == ThresholdRule::Absolute) {
+    require(!std::isnan(opt.w_min) && !std::isnan(opt.kappa_max) && !std::isnan(opt.s_min),
+            "thresholds: must be numbers (not NaN)");
     require(opt.kappa_max >= 1, "thresholds: the condition number bound must be >= 1");
-  else
+  } else {
     require(opt.top_fraction > 0 && opt.top_fraction <= 1, "top_fraction: must be in (0, 1]");
+  }
+  require(std::isfinite(opt.char_length) && opt.char_length >= 0,
+          "characteristic_length: must be a finite length >= 0 (0 = no scaling)");
+  caps::check_count(double(opt.samples), caps::kLockSamples, "samples", "the samples per angle and seed");
+  caps::check_count(double(opt.seeds), caps::kLockSeeds, "seeds", "the seeds");
+  caps::check_count(double(opt.samples) * opt.seeds, caps::kLockSampleWork, "samples", "samples x seeds");
+  if (opt.converge) {
+    require(opt.max_samples >= 1, "max_samples: must be >= 1");
+    caps::check_count(double(opt.max_samples) * opt.seeds, caps::kLockSampleWork, "max_samples",
+                      "max_samples x seeds");
+  }
   const double cell = opt.cell > 0 ? opt.cell : default_cell(arm_reach(robot));
   auto progress = [&](const char* s, double f) {
     if (opt.progress) opt.progress(s, f);
@@ -190,8 +204,9 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   const Joint& J = robot.joints()[locked];
   double lo, hi;
   sweep_range(J, opt, lo, hi);
-  const int count = static_cast<int>(std::floor((hi - lo) / opt.step + 1e-9)) + 1;
-  require(count <= 1000000, "step_deg: too small (more than 1e6 angles)");
+  const double angles = std::floor((hi - lo) / opt.step + 1e-9) + 1;  // in double: no overflow
+  caps::check_count(angles, caps::kLockAngles, "step_deg", "the swept angles");
+  const int count = static_cast<int>(angles);
   // Inside the limits exactly: the last step may overshoot `hi` by rounding.
   for (int i = 0; i < count; ++i) res.angles.push_back(std::min(hi, lo + i * opt.step));
 
@@ -265,6 +280,8 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   for (const auto& c : res.candidates) cand_angles.push_back(c.angle);
   res.grid = WorkspaceOccupancy::common_grid(robot, locked, cand_angles, cell, opt.seed);
   const std::int64_t samples = opt.samples > 0 ? opt.samples : default_lock_samples(res.grid.size());
+  caps::check_count(double(samples) * opt.seeds, caps::kLockSampleWork, "samples",
+                    "samples x seeds (default: 10 per 3 cells of the common grid)");
   std::vector<WorkspaceOccupancy> occ;
   occ.reserve(opt.seeds);
   const double cell3 = cell * cell * cell;

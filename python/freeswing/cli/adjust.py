@@ -125,7 +125,7 @@ def plot(path, r: dict, robot) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io import atomic_write
+    from ..plots.mpl import save
 
     s1, s2 = r["stage1"], r["stage2"]
     k = robot.joint_index(r["failed_joint"])
@@ -147,8 +147,7 @@ def plot(path, r: dict, robot) -> None:
     ax2.set_title(f"Healthy joints ({r['failed_joint']} locked at {np.degrees(r['passive_final']):.2f} deg)")
     ax2.legend(ncol=2)
     fig.tight_layout()
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
-    plt.close(fig)
+    save(fig, path, dpi=110)
 
 
 def print_summary(s: dict) -> None:
@@ -174,6 +173,7 @@ def print_summary(s: dict) -> None:
 def run(args) -> int:
     from ..failure_treatment import adjust
     from ..io import write_json
+    from ..progress import Progress
 
     robot = load_robot(args)
     q = np.radians(np.asarray(args.q_deg, dtype=float))
@@ -190,9 +190,12 @@ def run(args) -> int:
         if dq.shape != (robot.n,):
             raise ValueError(f"--dq-deg-s: expected {robot.n} velocities, got {dq.size}")
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
-    r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
-               zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
-               gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq)
+    with Progress("adjust") as bar:
+        bar("both stages (simulating)", 0.0)
+        r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
+                   zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
+                   gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq)
+        bar("both stages (simulating)", 1.0)
     s = summary(r, robot)
     print_summary(s)
     if args.json:

@@ -2,31 +2,14 @@
 envelope) and Fig. 7 (sections coloured by each kinematics index and by the IKPI)."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from ..io import atomic_write
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from .mpl import pyplot as _plt
+from .mpl import save
 
 
 def _save(fig, path):
-    path = Path(path)
-
-    def w(tmp):
-        fig.savefig(tmp, dpi=120, format=path.suffix.lstrip(".") or "png")
-
-    atomic_write(path, w)
-    _plt().close(fig)
-    return path
+    return save(fig, path, dpi=100)
 
 
 def plot_sections(m, path, point=None):
@@ -44,32 +27,38 @@ def plot_sections(m, path, point=None):
               ("condition_number", "degraded condition number $\\kappa_f$", "log"),
               ("min_singular_value", "degraded min. singular value $s_f$", None),
               ("ikpi", "IKPI $U_e$", None)]
-    fig, axes = plt.subplots(2, 4, figsize=(18, 8.5), constrained_layout=True)
-    sections = [("XY", lambda a: a[:, :, idx[2]], (lo[0], hi[0], lo[1], hi[1]), ("x [m]", "y [m]"),
-                 f"z = {m.origin[2] + m.cell * (idx[2] + 0.5):.2f} m"),
-                ("XZ", lambda a: a[:, idx[1], :], (lo[0], hi[0], lo[2], hi[2]), ("x [m]", "z [m]"),
-                 f"y = {m.origin[1] + m.cell * (idx[1] + 0.5):.2f} m")]
-    for row, (_, cut, extent, labels, where) in enumerate(sections):
-        for col, (key, title, scale) in enumerate(panels):
-            ax = axes[row, col]
-            if key not in m.layers:
-                ax.set_visible(False)
-                continue
-            a = np.asarray(cut(m.layers[key]), float).T  # rows = second axis
-            a = np.where(np.isfinite(a), a, np.nan)
-            norm = None
-            if scale == "log":
-                ok = a[np.isfinite(a) & (a > 0)]
-                norm = LogNorm(vmin=ok.min(), vmax=ok.max()) if ok.size else None
-            kw = dict(vmin=0, vmax=3) if key == "ikpi" else {}
-            im = ax.imshow(a, origin="lower", extent=extent, cmap="jet", norm=norm,
-                           interpolation="nearest", **kw)
-            ax.plot(point[0], point[1 if row == 0 else 2], "k+", ms=12, mew=2)
-            fig.colorbar(im, ax=ax, shrink=0.8)
+    # Axes placed by hand (a layout engine measures every text many times over: slow); one
+    # colour scale and colour bar per index, shared by both sections.
+    from matplotlib.colors import Normalize
+
+    fig = plt.figure(figsize=(17, 8))
+    sections = [(lambda a: a[:, :, idx[2]], (lo[0], hi[0], lo[1], hi[1]), ("x [m]", "y [m]"),
+                 f"z = {m.origin[2] + m.cell * (idx[2] + 0.5):.2f} m", 1),
+                (lambda a: a[:, idx[1], :], (lo[0], hi[0], lo[2], hi[2]), ("x [m]", "z [m]"),
+                 f"y = {m.origin[1] + m.cell * (idx[1] + 0.5):.2f} m", 2)]
+    for col, (key, title, scale) in enumerate(panels):
+        if key not in m.layers:
+            continue
+        cuts = [np.asarray(cut(m.layers[key]), float).T for cut, *_ in sections]  # rows = second axis
+        cuts = [np.where(np.isfinite(a), a, np.nan) for a in cuts]
+        vals = np.concatenate([a[np.isfinite(a)] for a in cuts])
+        if key == "ikpi":
+            norm = Normalize(0, 3)
+        elif scale == "log" and (vals > 0).any():
+            norm = LogNorm(vmin=vals[vals > 0].min(), vmax=vals.max())
+        else:
+            norm = Normalize(vals.min(), vals.max()) if vals.size else Normalize(0, 1)
+        x0 = 0.04 + col * 0.245
+        for row, ((_, extent, labels, where, k2), a) in enumerate(zip(sections, cuts)):
+            ax = fig.add_axes([x0, 0.535 - row * 0.475, 0.16, 0.36])
+            im = ax.imshow(a, origin="lower", extent=extent, cmap="jet", norm=norm, interpolation="nearest")
+            ax.plot(point[0], point[k2], "k+", ms=12, mew=2)
             ax.set_title(f"{title}\n{where}", fontsize=10)
             ax.set_xlabel(labels[0])
             ax.set_ylabel(labels[1])
             ax.set_aspect("equal")
+            ax.locator_params(nbins=5)
+        fig.colorbar(im, cax=fig.add_axes([x0 + 0.168, 0.14, 0.008, 0.7]))
     meta = m.meta
     fig.suptitle(f"DWWIKP ({meta.get('mode', '?')}) of {meta.get('robot', '?')}, "
                  f"{meta.get('failed_joint', '?')} locked at {meta.get('locked_angle_deg', float('nan')):.1f}°"
@@ -77,21 +66,30 @@ def plot_sections(m, path, point=None):
     return _save(fig, path)
 
 
-def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0):
-    """Fig. 6: end-effector positions of random configurations of the locked arm and the
-    convex envelope of the full Monte Carlo cloud."""
-    from scipy.spatial import ConvexHull
-
+def workspace_samples(robot, failed_joint, locked_angle, samples=20000, seed=0):
+    """End-effector positions (samples, 3) of random configurations of the locked arm, and the
+    figure's title."""
     from .. import _core
 
-    plt = _plt()
     Q = _core.sample_configurations(robot, failed_joint, float(locked_angle), int(samples), seed=seed)
-    P = robot.positions(Q)
+    j = robot.joint_names[robot.joint_index(failed_joint)]
+    return robot.positions(Q), f"{robot.name}, {j} locked at {np.degrees(locked_angle):.1f}° (base frame)"
+
+
+def plot_workspace_points(P, title, path, shown=8000):
+    """Fig. 6 from end-effector positions P (N, 3): the first ``shown`` of them and the convex
+    envelope of all (numpy, scipy and matplotlib only: safe in a forked worker)."""
+    from scipy.spatial import ConvexHull
+
+    plt = _plt()
+    P = np.asarray(P, float)
     hull = ConvexHull(P)
-    fig = plt.figure(figsize=(13, 6), constrained_layout=True)
+    fig = plt.figure(figsize=(13, 6))
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.88, wspace=0.05)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
-    ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=0.3, c=P[:, 2], cmap="viridis", alpha=0.5)
-    ax.set_title(f"degraded workspace: {samples} samples")
+    S = P[:shown]
+    ax.scatter(S[:, 0], S[:, 1], S[:, 2], s=0.5, c=S[:, 2], cmap="viridis", alpha=0.5, depthshade=False)
+    ax.set_title(f"degraded workspace: {len(S)} of {len(P)} samples")
     ax2 = fig.add_subplot(1, 2, 2, projection="3d")
     ax2.plot_trisurf(P[:, 0], P[:, 1], P[:, 2], triangles=hull.simplices, color="tab:blue",
                      alpha=0.25, edgecolor="none")
@@ -101,6 +99,13 @@ def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=
         a.set_ylabel("y [m]")
         a.set_zlabel("z [m]")
         a.set_box_aspect((1, 1, 1))
-    j = robot.joint_names[robot.joint_index(failed_joint)]
-    fig.suptitle(f"{robot.name}, {j} locked at {np.degrees(locked_angle):.1f}° (base frame)")
+        a.locator_params(nbins=5)
+    fig.suptitle(title)
     return _save(fig, path)
+
+
+def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0, shown=8000):
+    """Fig. 6: end-effector positions of random configurations of the locked arm (the first
+    ``shown`` of them) and the convex envelope of all ``samples``."""
+    P, title = workspace_samples(robot, failed_joint, locked_angle, samples, seed)
+    return plot_workspace_points(P, title, path, shown)

@@ -84,6 +84,8 @@ class Robot {
   const Eigen::Isometry3d& after(int i) const { return after_[i]; }  // P_{i+1}, 0-based joint i
   const Eigen::Isometry3d& body(int i) const { return body_[i]; }    // E_{i+1}
   const KDL::Chain& chain() const { return chain_; }
+  // False for a kinematics-only file (no link mass or inertia at all).
+  bool has_dynamics() const { return has_dynamics_; }
   Eigen::VectorXd lower() const;
   Eigen::VectorXd upper() const;
 
@@ -106,6 +108,7 @@ class Robot {
 
  private:
   void build_chain();
+  void check_dynamics();
 
   std::string name_;
   Eigen::Isometry3d base_;
@@ -114,6 +117,7 @@ class Robot {
   std::vector<LinkInertia> links_;
   std::vector<Joint> joints_;
   KDL::Chain chain_;
+  bool has_dynamics_ = false;
   std::string source_;
   std::vector<std::string> link_labels_;
   std::vector<std::vector<CollisionShape>> collision_;
