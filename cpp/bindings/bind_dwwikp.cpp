@@ -6,6 +6,7 @@
 #include "arrays.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "bindings.hpp"
+#include "py_collision_world.hpp"
 #include "freeswing/core/caps.hpp"
 
 namespace freeswing::py {
@@ -112,7 +113,8 @@ void bind_dwwikp(pybind11::module_& m) {
          std::uint64_t seed, double cell, const pyb::object& box, const pyb::object& ranges,
          const std::string& kappa_scale, double characteristic_length, double memory_cap_mb,
          const pyb::object& progress, const pyb::object& branch_start, double branch_max_step,
-         double branch_start_step, int ik_multistart_seeds, int ik_sweep_samples) {
+         const std::string& branch_solver, const pyb::object& collision, double branch_start_step,
+         int ik_multistart_seeds, int ik_sweep_samples) {
         const JointMask mask = parse_locked(r, failed_joint, "failed_joint");
         require(mask && !(mask & (mask - 1)), "failed_joint: exactly one joint");
         MapOptions o;
@@ -144,6 +146,15 @@ void bind_dwwikp(pybind11::module_& m) {
         o.branch_start_step = branch_start_step;
         if (ik_multistart_seeds > 0) o.ik.multistart_seeds = ik_multistart_seeds;
         if (ik_sweep_samples > 0) o.ik.sweep_samples = ik_sweep_samples;
+        require(branch_solver == "continuation" || branch_solver == "per-cell",
+                "branch_solver: expected 'continuation' or 'per-cell', got '" + branch_solver + "'");
+        o.branch_per_cell = branch_solver == "per-cell";
+        if (!collision.is_none()) {
+          const PyWorld& w = pyb::cast<const PyWorld&>(collision);
+          require(w.robot->n() == r.n() && w.robot->name() == r.name(),
+                  "collision: a CollisionWorld of another robot ('" + w.robot->name() + "')");
+          o.collision = w.world.get();
+        }
         if (!progress.is_none()) {
           o.progress = [progress](const char* stage, double f) {
             pyb::gil_scoped_acquire gil;
@@ -172,6 +183,7 @@ void bind_dwwikp(pybind11::module_& m) {
         d["sample_hi"] = map.sample_hi;
         d["coverage_ratio"] = map.coverage_ratio();
         d["reachable_cells"] = map.reachable_cells();
+        if (!map.collision.empty()) d["collision"] = grid_array(map.collision, map.grid);
         if (map.mode == MapMode::FixedAttitudeBranch) {
           pyb::array_t<float> bq({map.grid.shape[0], map.grid.shape[1], map.grid.shape[2],
                                   static_cast<pyb::ssize_t>(map.joints)});
@@ -184,6 +196,7 @@ void bind_dwwikp(pybind11::module_& m) {
           b["max_step_deg"] = map.branch.max_step * 180 / M_PI;
           b["rejected_steps"] = map.branch.rejected_steps;
           b["rejected_seams"] = map.branch.rejected_seams;
+          b["solver"] = map.branch.per_cell ? "per-cell" : "continuation";
           d["branch"] = b;
         }
         return d;
@@ -194,6 +207,7 @@ void bind_dwwikp(pybind11::module_& m) {
       pyb::arg("kappa_scale") = "log", pyb::arg("characteristic_length") = 0.0,
       pyb::arg("memory_cap_mb") = 2048.0, pyb::arg("progress") = pyb::none(),
       pyb::arg("branch_start") = pyb::none(), pyb::arg("branch_max_step") = 0.0,
+      pyb::arg("branch_solver") = "continuation", pyb::arg("collision") = pyb::none(),
       pyb::arg("branch_start_step") = 0.0, pyb::arg("ik_multistart_seeds") = 0,
       pyb::arg("ik_sweep_samples") = 0,
       "The DWWIKP grid (SPEC §6) as a dict of layers and metadata; see freeswing.build_map.");

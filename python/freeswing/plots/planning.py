@@ -33,9 +33,13 @@ def _save(fig, path):
     save(fig, path, dpi=100)
 
 
-def workspace_axes(fig, pos, vmap, u_min, title):
+def workspace_axes(fig, pos, vmap, u_min, title, obstacles=None):
     ax = fig.add_subplot(pos, projection="3d")
     sc = _cells_scatter(ax, vmap, u_min)
+    if obstacles:
+        from .collision import draw_obstacles
+
+        draw_obstacles(ax, obstacles)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
@@ -70,11 +74,13 @@ def draw_profiles(ax, vmap, paths: dict, r, u_min):
     ax.legend(fontsize=8)
 
 
-def plot_plan(path, vmap, paths: dict, r=5.0, u_min=1.2, title="Fault-tolerant path on the DWWIKP"):
-    """One figure: the paths in the workspace (left) and the IKPI along each (right)."""
+def plot_plan(path, vmap, paths: dict, r=5.0, u_min=1.2, title="Fault-tolerant path on the DWWIKP",
+              obstacles=None):
+    """One figure: the paths in the workspace (left) and the IKPI along each (right); obstacles
+    (see plots/collision.py) drawn in the workspace."""
     plt = _plt()
     fig = plt.figure(figsize=(13, 5.5))
-    ax, sc = workspace_axes(fig, 121, vmap, u_min, title)
+    ax, sc = workspace_axes(fig, 121, vmap, u_min, title, obstacles)
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
@@ -83,7 +89,7 @@ def plot_plan(path, vmap, paths: dict, r=5.0, u_min=1.2, title="Fault-tolerant p
     _save(fig, path)
 
 
-def paper_figures(folder, vmap, start, goal, results: dict, r=5.0, u_min=1.2) -> list:
+def paper_figures(folder, vmap, start, goal, results: dict, r=5.0, u_min=1.2, obstacles=None) -> list:
     """fig8_straight_line.png, fig9_paths.png, fig10_ikpi_profile.png in ``folder``.
     ``results`` maps labels (see STYLE) to plan results or waypoint arrays."""
     import pathlib
@@ -94,7 +100,7 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=5.0, u_min=1.2) ->
     paths = {k: (v["waypoints"] if isinstance(v, dict) else v) for k, v in results.items()}
     out = []
     fig = plt.figure(figsize=(12, 5.5))
-    ax, sc = workspace_axes(fig, 121, vmap, u_min, "Fig. 8: the straight line from start to goal")
+    ax, sc = workspace_axes(fig, 121, vmap, u_min, "Fig. 8: the straight line from start to goal", obstacles)
     draw_paths(ax, line)
     ax.legend(fontsize=7)
     draw_profiles(fig.add_subplot(122), vmap, line, r, u_min)
@@ -102,7 +108,7 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=5.0, u_min=1.2) ->
     _save(fig, folder / "fig8_straight_line.png")
     out.append(folder / "fig8_straight_line.png")
     fig = plt.figure(figsize=(8, 7))
-    ax, sc = workspace_axes(fig, 111, vmap, u_min, "Fig. 9: improved, reduced and traditional paths")
+    ax, sc = workspace_axes(fig, 111, vmap, u_min, "Fig. 9: improved, reduced and traditional paths", obstacles)
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
