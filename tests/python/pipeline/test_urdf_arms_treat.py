@@ -106,10 +106,13 @@ def test_minimal_scenario_with_every_default(tmp_path, arm, joint):
 
 def test_locked_elbow_is_a_finding_not_bad_input(tmp_path):
     """Panda J4 (the elbow) locked: with the attitude held the end-effector can only move on a
-    sphere, so the branch map cannot start. The scenario is fine: exit 3 (infeasible), not 2."""
+    sphere, so the map cannot start there or does not reach the goal off that sphere. The
+    scenario is fine: exit 3 (infeasible), not 2 (bad input)."""
     path, _, _ = scenario(tmp_path, "panda", "J4")
     s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
-    assert s["exit_code"] == 3 and s["message"].startswith("map: branch_start:"), s["message"]
+    assert s["exit_code"] == 3, s["message"]
+    assert (s["message"].startswith("map: branch_start:")
+            or "lies in an unreachable cell" in s["message"]), s["message"]
 
 
 @pytest.mark.slow
