@@ -7,6 +7,7 @@
 #include "freeswing/planning/planner.hpp"
 #include "freeswing/planning/voxel_traversal.hpp"
 #include "bindings.hpp"
+#include "py_collision_world.hpp"
 #include "freeswing/core/caps.hpp"
 
 using namespace freeswing;
@@ -65,9 +66,24 @@ void bind_planning(pybind11::module_& m) {
       "plan",
       [](const std::string& planner, const GridSpec& g, const FArray& u, const pyb::handle& start,
          const pyb::handle& goal, double r, double u_min, bool reduce, std::uint64_t seed, double time_limit,
-         double memory_cap, bool corner_cutting) {
+         double memory_cap, bool corner_cutting, const pyb::object& arm) {
         const PlanMap map = map_view(g, u, "ikpi");
         PlanRequest q;
+        // Joint-space planners: arm = (robot, failed_joint, q_start, attitude, CollisionWorld|None).
+        JointSpaceContext ctx;
+        std::shared_ptr<Robot> robot;
+        if (!arm.is_none()) {
+          auto t = pyb::cast<pyb::tuple>(arm);
+          require(t.size() == 5, "arm: expected (robot, failed_joint, q_start, attitude, collision)");
+          robot = std::make_shared<Robot>(pyb::cast<const Robot&>(t[0]));
+          ctx.robot = robot.get();
+          ctx.locked = one_joint(*robot, t[1]);
+          ctx.q_start = pyb::cast<Eigen::VectorXd>(t[2]);
+          robot->check_q(ctx.q_start, "q_start");
+          ctx.attitude = pyb::cast<Eigen::Matrix3d>(t[3]);
+          if (!t[4].is_none()) ctx.collision = pyb::cast<const PyWorld&>(t[4]).world.get();
+          q.joint = &ctx;
+        }
         q.start = as_point(start, "start");
         q.goal = as_point(goal, "goal");
         q.r = r;
@@ -100,13 +116,22 @@ void bind_planning(pybind11::module_& m) {
         d["state_bytes_per_cell"] = res.state_bytes_per_cell;
         d["time_s"] = res.time_s;
         d["reduce_time_s"] = res.reduce_time_s;
+        if (!res.joint_path.empty()) {
+          DArray jp(std::vector<pyb::ssize_t>{static_cast<pyb::ssize_t>(res.joint_path.size()),
+                                              static_cast<pyb::ssize_t>(res.joint_path[0].size())});
+          for (size_t k = 0; k < res.joint_path.size(); ++k)
+            for (int i = 0; i < res.joint_path[k].size(); ++i) jp.mutable_at(k, i) = res.joint_path[k](i);
+          d["joint_path"] = jp;
+        }
         return d;
       },
       pyb::arg("planner"), pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("start"), pyb::arg("goal"),
       pyb::arg("r") = 5.0, pyb::arg("u_min") = 1.2, pyb::arg("reduce") = false, pyb::arg("seed") = 0,
       pyb::arg("time_limit") = 1.0, pyb::arg("memory_cap") = 4.0 * (1u << 30),
-      pyb::arg("corner_cutting") = false,
+      pyb::arg("corner_cutting") = false, pyb::arg("arm") = pyb::none(),
       "Plan from start to goal on the map (grid, ikpi); returns a dict (see docs/planning.md). "
+      "The joint-space planners (ompl-joint:*) need arm = (robot, failed_joint, q_start, "
+      "attitude, CollisionWorld or None). "
       "corner_cutting=False (default): a diagonal move or reduced segment may pass a face, edge or "
       "corner only if every cell sharing it is passable, and the measures count every touched "
       "cell; True: the paper's corner cutting.");

@@ -6,8 +6,10 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <memory>
 #include <sstream>
 
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "detail/ik_internal.hpp"
@@ -160,6 +162,17 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
   }
   for (std::int64_t c = 0; c < C; ++c) m.count[c] = num[c];
   auto row = [&](std::int64_t r) { return Q.data() + r * n; };
+  // Which solutions collide (every row, in parallel): the branch does not enter such a cell.
+  const std::int64_t rows = static_cast<std::int64_t>(Q.size()) / n;
+  std::vector<std::uint8_t> hit(rows, 0);
+  if (opt.collision && opt.collision->active()) {
+#pragma omp parallel
+    {
+      CollisionQuery cq(*opt.collision);
+#pragma omp for schedule(static)
+      for (std::int64_t r = 0; r < rows; ++r) hit[r] = cq.collides(row(r));
+    }
+  }
   // The solution of cell c nearest ref (the first in solver order on a tie), and its distance.
   auto nearest = [&](std::int64_t c, const double* ref, double& dist) {
     std::int64_t best = -1;
@@ -191,6 +204,14 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
       << (m.branch.start_continued ? "" : "; the Newton continuation to the centre failed") << ")";
     throw InputError(e.str());
   }
+  if (hit[sol[start]]) {
+    Contact ct;
+    CollisionQuery(*opt.collision).collides(row(sol[start]), &ct);
+    std::ostringstream e;
+    e << "branch_start: the configuration of its cell [" << g.center(si).transpose()
+      << "] m collides (" << opt.collision->describe(ct) << ")";
+    throw InputError(e.str());
+  }
 
   // 3. Breadth-first continuation (serial, fixed neighbour order: deterministic).
   std::deque<std::int64_t> queue{start};
@@ -204,6 +225,10 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
       if (d >= thr || !connected(robot, failed, row(sol[p]), row(s), g.center(g.unflat(p)),
                                  g.center(g.unflat(c)), attitude, 0.25 * g.cell)) {
         ++m.branch.rejected_steps;
+        return;
+      }
+      if (hit[s]) {  // the branch would collide there
+        if (!m.collision.empty()) m.collision[c] = 1;
         return;
       }
       bool agree = true;
@@ -279,6 +304,21 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
     }
     std::vector<double> U(static_cast<std::size_t>(C) * 6, 0.0);
     std::copy(u0, u0 + 6, &U[start * 6]);
+    // Collision of a continued solution u (the full configuration: u on the free joints).
+    std::unique_ptr<CollisionQuery> cq;
+    if (opt.collision && opt.collision->active()) cq = std::make_unique<CollisionQuery>(*opt.collision);
+    Eigen::VectorXd qfull = q0;
+    auto collides = [&](const double* u, Contact* ct = nullptr) {
+      if (!cq) return false;
+      for (int i = 0; i < 6; ++i) qfull(rc.joint[i]) = u[i];
+      return cq->collides(qfull.data(), ct);
+    };
+    if (Contact ct; collides(u0, &ct)) {
+      std::ostringstream e;
+      e << "branch_start: the configuration of its cell [" << g.center(si).transpose()
+        << "] m collides (" << opt.collision->describe(ct) << ")";
+      throw InputError(e.str());
+    }
     m.branch.start_distance = 0;
     on[start] = 1;
     std::deque<std::int64_t> queue{start};
@@ -292,6 +332,10 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
         if (!continue_chain(rc, u, g.center(g.unflat(p)), g.center(g.unflat(c)), attitude) ||
             joint_distance(u, &U[p * 6], 6) >= thr) {
           ++m.branch.rejected_steps;
+          return;
+        }
+        if (collides(u)) {  // the branch would collide there
+          if (!m.collision.empty()) m.collision[c] = 1;
           return;
         }
         bool agree = true;
@@ -322,6 +366,10 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
     per_cell_branch(robot, failed, locked_angle, attitude, opt, m, q0, qc, si, thr,
                     for_neighbours, on, BQ);
   }
+
+  if (!m.collision.empty())  // a cell reached later from another side is not a collision cell
+    for (std::int64_t c = 0; c < C; ++c)
+      if (on[c]) m.collision[c] = 0;
 
   // 4. Values: the IKPI and indices of each branch solution (per cell, in parallel).
   m.joints = n;

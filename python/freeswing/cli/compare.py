@@ -47,7 +47,7 @@ def run(args) -> int:
         raise ValueError("--map: required (or a --task that names its map)")
     r = args.r if args.r is not None else r
     u_min = args.u_min if args.u_min is not None else u_min
-    names = args.planners or planners()
+    names = args.planners or [p for p in planners() if not p.startswith("ompl-joint:")]  # map-only planners
     vmap = as_map(map_path)
     from .. import _core
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/robot.hpp"
 
 namespace freeswing {
@@ -64,6 +65,9 @@ struct Scenario {
     bool corner_cutting = false;  // true: the paper's geometry (see PlanRequest)
     std::vector<ScenarioTask> tasks;
   } planning;
+
+  std::vector<Obstacle> obstacles;  // base frame (docs/collision.md)
+  CollisionSettings collision;
 
   struct TrajectorySettings {
     double ds = 0.01, dt = 0.05, path_tolerance = 1e-3;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/caps.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "freeswing/dynamics/healthy_stage.hpp"
@@ -26,6 +27,8 @@ struct TaskResult {
   PlanResult main_raw;               // the same before reduction
   std::vector<PlanResult> compare;   // compare_with planners (not reduced)
   Trajectory trajectory;             // along `main`
+  MotionCheck collision;             // of the trajectory (ok when nothing is checked)
+  std::string collision_pair;        // the pair it met, when it collides
   bool ok = false;
   std::string message;
 };
@@ -52,6 +55,20 @@ struct TreatmentResult {
   double ee_attitude_error = NAN;    // rad
   double lock_angle = NAN;           // rad, where the passive joint was braked
   DwwikpMap map;
+  // Collisions (docs/collision.md): what was checked and what each motion met.
+  struct Collision {
+    bool active = false;             // robot shapes and something to check them against
+    std::vector<Obstacle> obstacles;
+    std::vector<std::pair<std::string, std::string>> self_pairs;
+    double clearance = 0;
+    bool at_failure = false;         // the configuration at failure already collides
+    std::string at_failure_pair;     // "link L3 and obstacle 'truss'"
+    // The two adjustment stages: checked and reported (warnings), not refused: they follow
+    // from the failure and the controller, not from a plan.
+    MotionCheck passive, healthy;
+    std::string passive_pair, healthy_pair;
+    std::vector<std::string> warnings;
+  } collision;
   std::vector<TaskResult> tasks;
   std::vector<std::pair<std::string, double>> stage_times;  // s
 };
