@@ -26,7 +26,7 @@ class LockedCellSolver {
  public:
   LockedCellSolver(const Robot& robot, int failed_joint, double locked_angle,
                    const Eigen::Matrix3d& attitude, double char_length,
-                   const IkpiNormalization& norm);
+                   const IkpiNormalization& norm, const IkOptions& ik = {});
 
   // Results for N centres (parallel inside; the first solution in solver order wins a tie).
   // Solutions that collide in `collision` (may be null) are counted and left out of the minimum.
@@ -48,6 +48,7 @@ class LockedCellSolver {
   Eigen::Matrix3d R_;
   double char_length_;
   IkpiNormalization norm_;
+  IkOptions ik_;
 };
 
 }  // namespace freeswing

@@ -46,7 +46,7 @@ CANADARM2_Q = [-22.994777795, -29.840938795, 40.0, -58.849295014, 24.675684796, 
 # where set B is empty; test-sized options.
 CASES = {
     "ssrms_bupt": dict(q=BUPT_Q, moved=(1, 1.0), rates=[0, 4, 0, 0, 0, 0, 0], joints=["J2", "J5"],
-                       opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02)),
+                       opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02, thresholds=(100.0, 9.0, 0.85))),
     "panda": dict(q=PANDA_Q, moved=(5, 3.0), rates=[0, 0, 0, 0, 0, 10, 0], joints=["J2", "J6"],
                   opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02, cell=0.05, thresholds=(0.01, 50.0, 0.05))),
     "canadarm2": dict(q=CANADARM2_Q, moved=(1, -2.0), rates=[0, 0.5, 0, 0, 0, 0, 0], joints=["J2", "J4"],
@@ -89,10 +89,12 @@ def _direct(tmp_path, robot_name, row, o) -> dict:
     rp = _robot_file(robot_name)
     q = [repr(float(x)) for x in row["q_deg"]]
     la = tmp_path / f"la_{row['failed_joint']}_{row['t_s']}.json"
-    th = [str(x) for x in o.get("thresholds", (100, 9, 0.85))]
+    # Both sides use the same defaults (the arm's cell, set B by top fraction) unless the case sets them.
+    th = ["--thresholds", *[str(x) for x in o["thresholds"]]] if "thresholds" in o else []
+    cell = ["--cell", str(o["cell"])] if "cell" in o else []
     args = ["lock-angle", "--robot", rp, "--failed-joint", row["failed_joint"], "--q-deg", *q,
             "--samples", str(o["samples"]), "--seeds", str(o["seeds"]), "--step-deg", str(o["step_deg"]),
-            "--cell", str(o.get("cell", 0.5)), "--thresholds", *th, "--seed", str(row["seed"]), "--json", str(la)]
+            *cell, *th, "--seed", str(row["seed"]), "--json", str(la)]
     code = main(args)
     out = {"lock": json.loads(la.read_text()), "lock_code": code}
     if code != 0:
@@ -218,7 +220,8 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
     _mission(tmp_path, case)
     cfg = tmp_path / "atlas.yaml"
     cfg.write_text("robot: ssrms_bupt\nmission: mission.csv\njoints: [J3]\nout: cli.parquet\n"
-                   "lock_angle: {samples: 400, step_deg: 15, seeds: 1}\nadjustment: {dt: 0.02}\n"
+                   "lock_angle: {samples: 400, step_deg: 15, seeds: 1, thresholds: {manipulability: 100, "
+                   "condition_number: 9, min_singular_value: 0.85}}\nadjustment: {dt: 0.02}\n"
                    "map: {cell: 1.0, samples: 4000}\n"
                    "planning: {tasks: [{name: near, goal: [4.5, 2.4, 0.3]}, {name: far, goal: [40, 0, 0]}]}\n")
     # The command line overrides the file (joints); the out folder is relative to the file.

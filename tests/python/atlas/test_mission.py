@@ -97,7 +97,7 @@ def test_rows_written_as_errors_are_kept_unless_retried(tmp_path, bupt):
 
     m = write_mission(tmp_path / "m.csv", [0.0], [Q])
     kw = dict(robot="ssrms_bupt", mission=m, joints=["J5"], samples=200, step_deg=30, seeds=1,
-              scheduler="inline", progress=False, out=tmp_path / "a.parquet")
+              thresholds=(100.0, 9.0, 0.85), scheduler="inline", progress=False, out=tmp_path / "a.parquet")
     done = fs.atlas(**kw)
     assert done["status"].tolist() == ["infeasible"]
     # Replace the table by one whose row is an error, as a KilledWorker leaves it.
