@@ -33,6 +33,17 @@ from pathlib import Path
 import yaml
 
 REPO = Path(__file__).resolve().parents[3]
+# libyaml's loader and dumper when PyYAML has them (the pure-Python ones take most of the time).
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def _load(text):
+    return yaml.load(text, Loader=_LOADER)
+
+
+def _dump(doc, **kw):
+    return yaml.dump(doc, Dumper=_DUMPER, **kw)
 DATA = REPO / "data"
 
 # Values that probe ranges, types and casts.
@@ -241,9 +252,9 @@ def make_case(kind: str, seed_path: Path, rng: random.Random) -> bytes:
         else:
             if rng.random() < 0.7:
                 try:
-                    doc = yaml.safe_load(text)
+                    doc = _load(text)
                     doc = mutate_yaml_tree(doc, rng)
-                    text = yaml.safe_dump(doc, allow_unicode=True, sort_keys=False).encode("utf-8", "surrogateescape")
+                    text = _dump(doc, allow_unicode=True, sort_keys=False).encode("utf-8", "surrogateescape")
                     continue
                 except Exception:  # not YAML any more: mutate bytes
                     pass
@@ -273,7 +284,7 @@ def generate(n: int, seed: int, folder: Path) -> list:
             p = d / f"robot{src.suffix}"
             p.write_bytes(make_case(kind, src, rng))
         else:
-            doc = yaml.safe_load(src.read_text())
+            doc = _load(src.read_text())
             robot_src = (src.parent / doc["robot"]).resolve()
             if not robot_src.exists():  # a packaged robot's name
                 robot_src = DATA / "robots" / f"{doc['robot']}.yaml"
@@ -283,7 +294,7 @@ def generate(n: int, seed: int, folder: Path) -> list:
             else:
                 shutil.copy(robot_src, robot)
             doc["robot"] = robot.name
-            base = yaml.safe_dump(doc, sort_keys=False).encode()
+            base = _dump(doc, sort_keys=False).encode()
             tmp = d / "seed.yaml"
             tmp.write_bytes(base)
             p = d / "scenario.yaml"

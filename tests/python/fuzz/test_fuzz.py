@@ -20,6 +20,7 @@ def _run(n, seed, tmp_path):
     assert rep.cases == n
     # The corpus is not trivial: both outcomes occur, for both kinds of file.
     assert rep.accepted > n // 20 and rep.refused > n // 4, rep.summary()
+    print(rep.summary())  # the counts (pytest -s)
     return rep
 
 
