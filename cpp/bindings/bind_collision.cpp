@@ -198,10 +198,13 @@ void bind_collision(pybind11::module_& m) {
             d["contact"] = contact_dict(*w.world, r.contact);
             d["q"] = r.q.size() ? pyb::cast(r.q) : pyb::none();
             d["min_distance"] = r.min_distance;
+            d["closest"] = contact_dict(*w.world, r.closest);
+            d["closest_time"] = r.closest_time;
             d["checked"] = r.checked;
             return d;
           },
           pyb::arg("t"), pyb::arg("Q"),
           "Certified check of the joint-space motion through the rows of Q (straight segments): "
-          "ok, the first contact's time, pair and configuration, the smallest distance met.");
+          "ok, the first contact's time, pair and configuration, the smallest distance met at the "
+          "checked configurations and where (closest, closest_time).");
 }

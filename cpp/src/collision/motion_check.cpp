@@ -35,6 +35,7 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
   (void)n;
 
   // Distances at q; false when q is in contact (closer than the clearance).
+  Eigen::VectorXd q_closest;
   auto evaluate = [&](const Eigen::VectorXd& q, double time, Eval& e) -> bool {
     e.q = q, e.t = time;
     e.env.resize(B), e.pair.resize(P);
@@ -43,7 +44,7 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
     double d = INFINITY;
     for (double x : e.env) d = std::min(d, x);
     for (double x : e.pair) d = std::min(d, x);
-    out.min_distance = std::min(out.min_distance, d);
+    if (d < out.min_distance) out.min_distance = d, out.closest_time = time, q_closest = q;
     e.free = !(d < cl || d <= 0);
     return e.free;
   };
@@ -63,6 +64,8 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
   auto report = [&](const Eval& e) {
     out.ok = false, out.time = e.t, out.q = e.q;
     cq.distance(e.q.data(), &out.contact);  // names the pair
+    out.closest = out.contact, out.closest_time = e.t;  // a colliding motion: its first contact
+    out.pair = out.closest_pair = w.describe(out.contact);
     return out;
   };
 
@@ -100,6 +103,10 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
     }
     if (hit) return report(*hit);
     prev = std::move(next);
+  }
+  if (q_closest.size()) {
+    cq.distance(q_closest.data(), &out.closest);
+    if (out.closest.valid()) out.closest_pair = w.describe(out.closest);
   }
   return out;
 }

@@ -61,6 +61,21 @@ std::string motion_message(const CollisionWorld& w, const MotionCheck& m) {
   return o.str();
 }
 
+// An adjustment stage's motion, given as its written series (times t, configurations Q): the
+// arm has to make it, so a contact anywhere along it makes the treatment infeasible (exit 3),
+// the message naming the stage, the time and the pair. Writes the check (closest approach) to
+// `out` either way.
+bool stage_collides(const CollisionWorld& w, const std::string& stage, const std::vector<double>& t,
+                    const std::vector<Eigen::VectorXd>& Q, MotionCheck& out, std::string& pair,
+                    TreatmentResult& R) {
+  out = check_motion(w, t, Q);
+  if (out.ok) return false;
+  pair = out.pair;
+  R.status = 3;
+  R.message = "adjustment: " + stage + " " + motion_message(w, out);
+  return true;
+}
+
 }  // namespace
 
 void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
@@ -250,11 +265,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     const Series& S = R.passive.series;
     std::vector<Eigen::VectorXd> Q(S.t.size(), s.q_at_failure);
     for (size_t m = 0; m < S.t.size(); ++m) Q[m](model.active_joint()) = S.qa[m], Q[m](k) = S.qp[m];
-    RC.passive = check_motion(*world, S.t, Q);
-    if (!RC.passive.ok) {  // reported: the motion after the failure is not a planned one
-      RC.passive_pair = world->describe(RC.passive.contact);
-      RC.warnings.push_back("the passive-stage motion " + motion_message(*world, RC.passive));
-    }
+    if (stage_collides(*world, "the passive-stage motion", S.t, Q, RC.passive, RC.passive_pair, R)) return R;
   }
 
   // 3. Healthy-joint stage: drive to the study's configuration, re-solved at the angle the
@@ -283,10 +294,9 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     const int n = robot.n();
     std::vector<Eigen::VectorXd> Q;
     for (size_t m = 0; m < R.healthy.t.size(); ++m) Q.push_back(Eigen::Map<const Eigen::VectorXd>(&R.healthy.Q[m * n], n));
-    RC.healthy = check_motion(*world, R.healthy.t, Q);
-    if (!RC.healthy.ok) {
-      RC.healthy_pair = world->describe(RC.healthy.contact);
-      RC.warnings.push_back("the healthy-joint stage " + motion_message(*world, RC.healthy));
+    if (stage_collides(*world, "the healthy-joint stage", R.healthy.t, Q, RC.healthy, RC.healthy_pair, R)) {
+      R.stage_times.push_back({"healthy", sw.lap()});
+      return R;
     }
   }
   R.stage_times.push_back({"healthy", sw.lap()});

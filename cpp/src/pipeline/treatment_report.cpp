@@ -63,8 +63,12 @@ void write_motion(JsonWriter& j, const MotionCheck& m, const std::string& pair) 
   j.begin_object().field("ok", m.ok).field("pair", pair);
   j.key("time_s");
   if (m.ok) j.null(); else j.value(m.time);
+  // The closest approach at the checked configurations (the first contact when it collides).
   j.key("min_distance_m");
   if (std::isfinite(m.min_distance)) j.value(m.min_distance); else j.null();
+  j.field("closest_pair", m.closest_pair);
+  j.key("closest_time_s");
+  if (std::isfinite(m.closest_time)) j.value(m.closest_time); else j.null();
   j.field("configurations_checked", static_cast<long long>(m.checked));
   j.end_object();
 }

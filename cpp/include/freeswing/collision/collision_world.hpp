@@ -122,6 +122,10 @@ struct MotionCheck {
   double time = NAN;          // s, when it begins: the earliest contact along the motion (to 1e-6 rad)
   Eigen::VectorXd q;          // that configuration
   double min_distance = INFINITY;  // m, smallest distance at the checked configurations
+  // The closest approach: where min_distance was met (the first contact, when !ok) and the pair.
+  Contact closest;
+  double closest_time = NAN;  // s
+  std::string pair, closest_pair;  // CollisionWorld::describe of contact and closest
   std::int64_t checked = 0;   // configurations checked (samples and refinements)
 };
 

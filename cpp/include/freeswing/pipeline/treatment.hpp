@@ -63,8 +63,8 @@ struct TreatmentResult {
     double clearance = 0;
     bool at_failure = false;         // the configuration at failure already collides
     std::string at_failure_pair;     // "link L3 and obstacle 'truss'"
-    // The two adjustment stages: checked and reported (warnings), not refused: they follow
-    // from the failure and the controller, not from a plan.
+    // The two adjustment stages: the arm has to make them, so a contact along either makes
+    // the treatment infeasible; both report their closest approach.
     MotionCheck passive, healthy;
     std::string passive_pair, healthy_pair;
     std::vector<std::string> warnings;
