@@ -1,0 +1,139 @@
+"""The adjustment motions with obstacles: the arm has to make the passive-stage and healthy-joint
+motions, so a contact along either makes the treatment infeasible (exit 3), the message naming
+the stage, the time and the pair; the contact is checked against the written series with a numpy
+distance (segment to point), and the motion before it is free. Test-sized: the small truss
+scenario of test_collision_treat, with a probe sphere placed on the arm's way."""
+import io
+import re
+
+import numpy as np
+import pytest
+
+from test_collision_treat import run, small, write  # noqa: F401 (small: a fixture)
+
+# ssrms_bupt.yaml: capsules of radius 0.2 m on L3, L4 and L7, between DH frame origins i-1 and i.
+CAPSULES = (3, 4, 7)
+R_LINK = 0.2
+R_PROBE = 0.3
+Q_FAIL = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
+
+
+def seg_point(a, b, p):
+    u = b - a
+    t = np.clip(np.dot(p - a, u) / np.dot(u, u), 0.0, 1.0)
+    return float(np.linalg.norm(a + t * u - p))
+
+
+def link_distances(robot, q, p):
+    """Distance (m) from point p to each capsule's axis, by link number."""
+    F = robot.joint_frames(q)
+    return {i: seg_point(F[i - 1][:3, 3], F[i][:3, 3], p) for i in CAPSULES}
+
+
+def series(csv_text):
+    a = np.genfromtxt(io.StringIO(csv_text), delimiter=",", names=True)
+    return a
+
+
+def passive_qs(csv_text):
+    a = series(csv_text)
+    Q = np.tile(Q_FAIL, (len(a), 1))
+    Q[:, 0], Q[:, 1] = np.radians(a["active_deg"]), np.radians(a["passive_deg"])  # J1 drives J2
+    return a["t_s"], Q
+
+
+def healthy_qs(csv_text):
+    a = series(csv_text)
+    return a["t_s"], np.radians(np.column_stack([a[f"J{i}_deg"] for i in range(1, 8)]))
+
+
+def probe(p):
+    return f"  - {{name: probe, sphere: {{center: [{p[0]:.6f}, {p[1]:.6f}, {p[2]:.6f}], radius: {R_PROBE}}}}}"
+
+
+@pytest.fixture(scope="module")
+def free_run(tmp_path_factory):
+    """The small scenario without obstacles or self-collision: where the two stages take the arm."""
+    p = write(tmp_path_factory.mktemp("free"), obstacles="  []\ncollision: {self: false}")
+    s, res = run(p)
+    assert s["status"] == "done", s["message"]
+    return res["csv"]
+
+
+def check_refusal(s, stage):
+    assert s["exit_code"] == 3 and s["status"] == "infeasible"
+    m = re.fullmatch(rf"adjustment: {stage} collides at t = ([0-9.e+-]+) s: link (L\d) and obstacle 'probe'",
+                     s["message"])
+    assert m, s["message"]
+    tc, link = float(m.group(1)), int(m.group(2)[1:])
+    key = "passive_stage" if "passive" in stage else "healthy_stage"
+    rep = s["collision"][key]
+    assert rep["ok"] is False and rep["pair"] == f"link L{link} and obstacle 'probe'"
+    assert rep["time_s"] == pytest.approx(tc, rel=1e-5) and rep["closest_time_s"] == pytest.approx(tc, rel=1e-5)
+    return tc, link
+
+
+def test_passive_stage_contact_is_infeasible(tmp_path, bupt, free_run):
+    t, Q = passive_qs(free_run["adjust_passive.csv"])
+    # The probe sits where the tip passes halfway through the passive stage.
+    mid = len(t) // 2
+    center = bupt.joint_frames(Q[mid])[7][:3, 3]
+    assert min(link_distances(bupt, Q_FAIL, center).values()) > R_PROBE + R_LINK + 0.05
+    s, res = run(write(tmp_path, obstacles=probe(center) + "\ncollision: {self: false}"))
+    tc, link = check_refusal(s, "the passive-stage motion")
+    # Independently, on the written series: the motion is free before tc, and in contact at tc
+    # (linear interpolation between the 12 ms samples: well within 1 cm here).
+    t2, Q2 = passive_qs(res["csv"]["adjust_passive.csv"])
+    before = t2 < tc
+    assert before.any() and not before.all()
+    for q in Q2[before]:
+        assert min(link_distances(bupt, q, center).values()) >= R_PROBE + R_LINK - 1e-6
+    qc = np.array([np.interp(tc, t2, Q2[:, j]) for j in range(7)])
+    assert link_distances(bupt, qc, center)[link] <= R_PROBE + R_LINK + 0.01
+    assert 0 < tc < t2[mid] + 1e-9  # no later than the sample the probe was put on
+
+
+def test_healthy_stage_contact_is_infeasible(tmp_path, bupt, free_run):
+    tp, Qp = passive_qs(free_run["adjust_passive.csv"])
+    t, Q = healthy_qs(free_run["adjust_healthy.csv"])
+    # The probe goes on the tip at the healthy-stage sample farthest from everything the arm
+    # occupied before (at failure and along the passive stage).
+    tips = np.array([bupt.joint_frames(q)[7][:3, 3] for q in Q])  # L7's far end
+    segs = [(F[i - 1][:3, 3], F[i][:3, 3]) for q in Qp[::10] for F in [bupt.joint_frames(q)] for i in CAPSULES]
+    A, B = (np.array(x) for x in zip(*segs))  # (S, 3) each
+    u = B - A
+    w = np.clip(np.einsum("ksd,sd->ks", tips[:, None, :] - A[None], u) / np.einsum("sd,sd->s", u, u), 0, 1)
+    clear = np.linalg.norm(A[None] + w[..., None] * u[None] - tips[:, None, :], axis=2).min(axis=1)
+    k = int(np.argmax(clear))
+    assert clear[k] > R_PROBE + R_LINK + 0.1
+    center = tips[k]
+    s, res = run(write(tmp_path, obstacles=probe(center) + "\ncollision: {self: false}"))
+    tc, link = check_refusal(s, "the healthy-joint stage")
+    assert s["collision"]["passive_stage"]["ok"] is True
+    assert s["collision"]["passive_stage"]["min_distance_m"] >= clear[k] - R_PROBE - R_LINK - 0.05
+    t2, Q2 = healthy_qs(res["csv"]["adjust_healthy.csv"])
+    for q in Q2[t2 < tc]:
+        assert min(link_distances(bupt, q, center).values()) >= R_PROBE + R_LINK - 1e-6
+    qc = np.array([np.interp(tc, t2, Q2[:, j]) for j in range(7)])
+    assert link_distances(bupt, qc, center)[link] <= R_PROBE + R_LINK + 0.02
+    assert tc <= t[k] + 1e-9
+
+
+def test_closest_approach_of_both_stages_is_reported(small, bupt):
+    """The small truss run: each stage's closest approach is a distance at a time with its pair,
+    and that distance is what FCL's distance gives at the written series' configuration there."""
+    from freeswing.collision import scenario_world
+
+    path, s, res = small
+    world = scenario_world(path)
+    for key, csv, qs_of in (("passive_stage", "adjust_passive.csv", passive_qs),
+                            ("healthy_stage", "adjust_healthy.csv", healthy_qs)):
+        rep = s["collision"][key]
+        if rep["ok"] is False:  # a contact: its closest approach is the contact
+            assert rep["closest_pair"] == rep["pair"] and rep["closest_time_s"] == rep["time_s"]
+            continue
+        assert rep["min_distance_m"] > 0 and rep["closest_pair"]
+        t, Q = qs_of(res["csv"][csv])
+        d = world.distance(Q)
+        # the check sees every written sample (and more): its minimum is no larger than theirs
+        assert rep["min_distance_m"] <= d.min() + 1e-9
