@@ -5,6 +5,7 @@
 
 #include "arrays.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"
+#include "py_collision_world.hpp"
 #include "bindings.hpp"
 
 using namespace freeswing;
@@ -34,7 +35,7 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
   Eigen::MatrixXd A(R.set_a.size(), n);
   Eigen::VectorXi ai(R.set_a.size());
   Eigen::VectorXd w(R.set_a.size()), k(R.set_a.size()), s(R.set_a.size());
-  Eigen::Matrix<bool, Eigen::Dynamic, 1> inb(R.set_a.size());
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> inb(R.set_a.size()), col(R.set_a.size());
   for (size_t i = 0; i < R.set_a.size(); ++i) {
     A.row(i) = R.set_a[i].q.transpose();
     ai(i) = R.set_a[i].angle_index;
@@ -42,6 +43,7 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
     k(i) = R.set_a[i].indices.condition_number;
     s(i) = R.set_a[i].indices.min_singular_value;
     inb(i) = R.set_a[i].in_b;
+    col(i) = R.set_a[i].collides;
   }
   pyb::dict sa;
   sa["q"] = A;
@@ -50,7 +52,10 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
   sa["condition_number"] = k;
   sa["min_singular_value"] = s;
   sa["in_b"] = inb;
+  sa["collides"] = col;
   d["set_a"] = sa;
+  d["set_a_colliding"] = R.set_a_colliding;
+  d["set_b_colliding"] = R.set_b_colliding;
   d["set_a_count"] = R.set_a_count;
   d["set_b_count"] = R.set_b_count;
   d["set_c_count"] = R.set_c_count;
@@ -111,7 +116,8 @@ void bind_lock_angle(pybind11::module_& m) {
          const Eigen::VectorXd& q_failure, double step, const pyb::object& range,
          std::tuple<double, double, double> thresholds, std::int64_t samples, int seeds,
          std::uint64_t seed, double cell, double tie_sigma, double characteristic_length,
-         bool converge, double converge_tol, std::int64_t max_samples, const pyb::object& progress) {
+         bool converge, double converge_tol, std::int64_t max_samples, const pyb::object& progress,
+         const PyWorld* collision) {
         const int joint = one_joint(r, failed_joint);
         const Frame pose = pose_arg(pose_obj);
         LockAngleOptions o;
@@ -124,6 +130,11 @@ void bind_lock_angle(pybind11::module_& m) {
         o.samples = samples, o.seeds = seeds, o.seed = seed, o.cell = cell, o.tie_sigma = tie_sigma;
         o.char_length = characteristic_length;
         o.converge = converge, o.converge_tol = converge_tol, o.max_samples = max_samples;
+        if (collision) {
+          require(collision->robot->n() == r.n() && collision->robot->name() == r.name(),
+                  "collision: the world of another robot (" + collision->robot->name() + ")");
+          o.collision = collision->world.get();
+        }
         std::function<void(const char*, double)> cb;
         if (!progress.is_none()) {
           cb = [progress](const char* s, double f) {
@@ -145,7 +156,7 @@ void bind_lock_angle(pybind11::module_& m) {
       pyb::arg("seeds") = 3, pyb::arg("seed") = 1, pyb::arg("cell") = 0.5, pyb::arg("tie_sigma") = 2.0,
       pyb::arg("characteristic_length") = 0.0, pyb::arg("converge") = false,
       pyb::arg("converge_tol") = 0.01, pyb::arg("max_samples") = 3200000,
-      pyb::arg("progress") = pyb::none(),
+      pyb::arg("progress") = pyb::none(), pyb::arg("collision") = nullptr,
       "The lock-angle study of SPEC §3 (radians). Returns a dict; ok=False with a message when no "
       "angle qualifies.");
 }

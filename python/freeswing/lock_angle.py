@@ -42,6 +42,8 @@ class LockAngleResult:
             "set_a_count": r["set_a_count"],
             "set_b_count": r["set_b_count"],
             "set_c_count": r["set_c_count"],
+            "set_a_colliding": r["set_a_colliding"],
+            "set_b_colliding": r["set_b_colliding"],
             "candidates": [
                 {"angle_deg": float(np.degrees(c["angle"])), "volume_m3": c["volume_m3"],
                  "volume_std_m3": c["volume_std_m3"], "volumes_m3": c["volumes_m3"],
@@ -65,9 +67,11 @@ class LockAngleResult:
 def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, range_deg=None,
                      thresholds=(100.0, 9.0, 0.85), samples=50000, seeds=3, seed=1, cell=0.5,
                      tie_sigma=2.0, characteristic_length=0.0, converge=False, converge_tol=0.01,
-                     max_samples=3_200_000, progress=None) -> LockAngleResult:
+                     max_samples=3_200_000, progress=None, collision=None) -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
-    configuration at failure (rad), whose FK is the pose (q also breaks the final tie)."""
+    configuration at failure (rad), whose FK is the pose (q also breaks the final tie).
+    ``collision``: a CollisionWorld of the robot (freeswing.collision): set-A configurations that
+    collide are marked (``set_a["collides"]``) and never enter set B."""
     if pose is None and q is None:
         raise ValueError("pose: give the pose to keep, or q (the configuration at failure)")
     q_fail = np.zeros(robot.n) if q is None else np.asarray(q, float)
@@ -85,7 +89,8 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, ra
         range=rng, thresholds=tuple(float(x) for x in thresholds), samples=int(samples),
         seeds=int(seeds), seed=int(seed), cell=float(cell), tie_sigma=float(tie_sigma),
         characteristic_length=float(characteristic_length), converge=bool(converge),
-        converge_tol=float(converge_tol), max_samples=int(max_samples), progress=progress)
+        converge_tol=float(converge_tol), max_samples=int(max_samples), progress=progress,
+        collision=collision)
     return LockAngleResult(raw, robot.name)
 
 

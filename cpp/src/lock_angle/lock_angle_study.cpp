@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/ik/ik.hpp"
@@ -163,14 +165,26 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   progress("inverse kinematics", 1.0);
   const int M = batch.size();
   res.set_a.resize(M);
-#pragma omp parallel for schedule(static)
-  for (int s = 0; s < M; ++s) {
-    LockConfiguration& c = res.set_a[s];
-    c.angle_index = static_cast<int>(batch.index[s]);
-    c.q = Eigen::Map<const Eigen::VectorXd>(batch.q.data() + static_cast<size_t>(s) * n, n);
-    c.indices = degraded_indices(robot, c.q.data(), 1u << locked, opt.char_length);
-    c.in_b = c.indices.manipulability > opt.w_min && c.indices.condition_number < opt.kappa_max &&
-             c.indices.min_singular_value > opt.s_min;
+  const CollisionWorld* world = opt.collision && opt.collision->active() ? opt.collision : nullptr;
+#pragma omp parallel
+  {
+    std::optional<CollisionQuery> cq;
+    if (world) cq.emplace(*world);
+#pragma omp for schedule(static)
+    for (int s = 0; s < M; ++s) {
+      LockConfiguration& c = res.set_a[s];
+      c.angle_index = static_cast<int>(batch.index[s]);
+      c.q = Eigen::Map<const Eigen::VectorXd>(batch.q.data() + static_cast<size_t>(s) * n, n);
+      c.indices = degraded_indices(robot, c.q.data(), 1u << locked, opt.char_length);
+      c.in_b = c.indices.manipulability > opt.w_min && c.indices.condition_number < opt.kappa_max &&
+               c.indices.min_singular_value > opt.s_min;
+      c.collides = cq && cq->collides(c.q.data());
+    }
+  }
+  for (auto& c : res.set_a) {  // a colliding configuration cannot be the one the arm takes
+    if (!c.collides) continue;
+    ++res.set_a_colliding;
+    if (c.in_b) ++res.set_b_colliding, c.in_b = false;
   }
   res.set_a_count = M;
   if (M == 0) {
@@ -202,7 +216,9 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   if (res.candidates.empty()) {
     std::ostringstream m;
     m << "thresholds: no configuration of set A (" << M << ") passes w > " << opt.w_min
-      << ", kappa < " << opt.kappa_max << ", s > " << opt.s_min << " (set B is empty)";
+      << ", kappa < " << opt.kappa_max << ", s > " << opt.s_min;
+    if (res.set_b_colliding > 0) m << " without colliding (" << res.set_b_colliding << " pass but collide)";
+    m << " (set B is empty)";
     res.message = m.str();
     res.time_total = since(t_start);
     return res;

@@ -122,6 +122,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.key("lock_angle").begin_object();
   j.field("ok", L.ok).field("message", L.message);
   j.field("set_a_count", L.set_a_count).field("set_b_count", L.set_b_count).field("set_c_count", L.set_c_count);
+  j.field("set_a_colliding", L.set_a_colliding).field("set_b_colliding", L.set_b_colliding);
   j.field("best_angle_deg", L.best_angle * kDeg);
   j.field("unrestricted_best_angle_deg", r.unrestricted_best_angle * kDeg);
   j.field("note", r.lock_note);

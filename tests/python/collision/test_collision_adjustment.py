@@ -91,6 +91,13 @@ def test_passive_stage_contact_is_infeasible(tmp_path, bupt, free_run):
     qc = np.array([np.interp(tc, t2, Q2[:, j]) for j in range(7)])
     assert link_distances(bupt, qc, center)[link] <= R_PROBE + R_LINK + 0.01
     assert 0 < tc < t2[mid] + 1e-9  # no later than the sample the probe was put on
+    # The lock-angle study saw the probe too: its colliding members of set A, counted in the
+    # summary, are those a numpy distance puts in it.
+    A = res["lock"]["set_a"]
+    expect = np.array([min(link_distances(bupt, q, center).values()) < R_PROBE + R_LINK for q in A["q"]])
+    np.testing.assert_array_equal(A["collides"], expect)
+    assert s["lock_angle"]["set_a_colliding"] == expect.sum()
+    assert 0 <= s["lock_angle"]["set_b_colliding"] <= expect.sum() and not (A["in_b"] & expect).any()
 
 
 def test_healthy_stage_contact_is_infeasible(tmp_path, bupt, free_run):

@@ -24,6 +24,8 @@
 
 namespace freeswing {
 
+class CollisionWorld;
+
 struct LockAngleOptions {
   double step = M_PI / 180.0;         // rad
   bool has_range = false;             // default: the joint's limits within [−180°, 180°]
@@ -41,11 +43,15 @@ struct LockAngleOptions {
   std::int64_t max_samples = 3200000;
   double memory_cap_bytes = 2e9;
   std::function<void(const char* stage, double fraction)> progress;
+  // Obstacles and self-collision (docs/collision.md): a member of set A that collides is kept in
+  // set A (marked) but never enters set B. Null or inactive: nothing is checked.
+  const CollisionWorld* collision = nullptr;
 };
 
 struct LockConfiguration {
   int angle_index = 0;      // into LockAngleResult::angles
   Eigen::VectorXd q;        // rad, full n-vector
+  bool collides = false;    // against LockAngleOptions::collision
   DegradedIndices indices;
   bool in_b = false;
 };
@@ -74,6 +80,8 @@ struct LockAngleResult {
   std::vector<double> angles;           // the sweep (rad)
   std::vector<LockConfiguration> set_a;
   int set_a_count = 0, set_b_count = 0, set_c_count = 0;
+  // Members of A that collide; of those, how many pass the thresholds (left out of B for it).
+  int set_a_colliding = 0, set_b_colliding = 0;
   std::vector<LockCandidate> candidates;  // set C, in sweep order
   GridSpec grid;
   std::int64_t samples = 0;             // per candidate and seed (after convergence)

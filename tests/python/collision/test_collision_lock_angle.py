@@ -1,0 +1,69 @@
+"""Lock-angle candidates with obstacles: a member of set A that collides is marked and never enters
+set B (so it is never the chosen configuration), with counts. Checked against a numpy distance
+(capsule axis to a sphere's centre) on every member of set A."""
+import numpy as np
+import pytest
+
+import freeswing as fs
+from freeswing.collision import collision_world
+
+Q_FAIL = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
+CAPSULES = (3, 4, 7)  # ssrms_bupt.yaml: radius 0.2 m, between DH frame origins i-1 and i
+R_LINK, R_TANK = 0.2, 0.6
+STUDY = dict(step_deg=2, range_deg=[80, 110], samples=1000, seeds=1)
+
+
+def axis_distance(robot, q, p):
+    F = robot.joint_frames(q)
+    d = []
+    for i in CAPSULES:
+        a, b = F[i - 1][:3, 3], F[i][:3, 3]
+        t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0, 1)
+        d.append(np.linalg.norm(a + t * (b - a) - p))
+    return min(d)
+
+
+@pytest.fixture(scope="module")
+def free_study(bupt):
+    return fs.lock_angle_study(bupt, "J2", q=Q_FAIL, **STUDY)
+
+
+def test_colliding_members_of_set_a_leave_set_b(bupt, free_study):
+    A = free_study.set_a
+    assert free_study.ok and free_study.set_a_colliding == 0 and not A["collides"].any()
+    # A tank on the elbow (frame 3's origin) of the member of B whose elbow is farthest from the
+    # arm at failure.
+    elbows = np.array([bupt.joint_frames(q)[3][:3, 3] for q in A["q"]])
+    clear = np.array([axis_distance(bupt, Q_FAIL, e) if b else -1 for e, b in zip(elbows, A["in_b"])])
+    elbow = elbows[int(np.argmax(clear))]
+    assert clear.max() > R_TANK + R_LINK
+    world = collision_world(bupt, [{"name": "tank", "sphere": {"center": elbow.tolist(), "radius": R_TANK}}],
+                            self_collision=False)
+    L = fs.lock_angle_study(bupt, "J2", q=Q_FAIL, collision=world, **STUDY)
+    expect = np.array([axis_distance(bupt, q, elbow) < R_TANK + R_LINK for q in A["q"]])
+    np.testing.assert_array_equal(L.set_a["q"], A["q"])  # the same set A, marked
+    np.testing.assert_array_equal(L.set_a["collides"], expect)
+    assert 0 < expect.sum() < len(expect)
+    assert L.set_a_colliding == expect.sum()
+    assert L.set_b_colliding == (expect & A["in_b"]).sum() > 0
+    np.testing.assert_array_equal(L.set_a["in_b"], A["in_b"] & ~expect)
+    assert L.set_b_count == free_study.set_b_count - L.set_b_colliding
+    # the chosen configuration is free (numpy)
+    assert L.ok and axis_distance(bupt, np.asarray(L.best_configuration), elbow) >= R_TANK + R_LINK
+    js = L.to_json()
+    assert js["set_a_colliding"] == L.set_a_colliding and js["set_b_colliding"] == L.set_b_colliding
+
+
+def test_every_member_colliding_empties_set_b_with_a_message(bupt):
+    # A tank around the end-effector position: every member of A keeps that pose, so all collide
+    # (the arm at failure too - the study itself does not check the failure configuration).
+    tip = bupt.joint_frames(Q_FAIL)[7][:3, 3]
+    world = collision_world(bupt, [{"name": "tank", "sphere": {"center": tip.tolist(), "radius": 0.3}}])
+    L = fs.lock_angle_study(bupt, "J2", q=Q_FAIL, collision=world, **STUDY)
+    assert not L.ok and L.set_b_count == 0 and L.set_a_colliding == L.set_a_count > 0
+    assert "collide" in L.message and "set B is empty" in L.message
+
+
+def test_world_of_another_robot_is_refused(bupt, canadarm2):
+    with pytest.raises(ValueError, match="collision: the world of another robot"):
+        fs.lock_angle_study(bupt, "J2", q=Q_FAIL, collision=collision_world(canadarm2), **STUDY)
