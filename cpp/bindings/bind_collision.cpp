@@ -25,6 +25,7 @@ pyb::dict shape_dict(const Shape& s) {
   if (s.kind == Shape::Kind::Cylinder || s.kind == Shape::Kind::Capsule) d["length"] = s.length;
   if (s.kind == Shape::Kind::Mesh) {
     d["file"] = s.source;
+    d["convex"] = s.convex;
     pyb::array_t<double> v({static_cast<pyb::ssize_t>(s.vertices.size()), pyb::ssize_t(3)});
     for (size_t i = 0; i < s.vertices.size(); ++i)
       for (int a = 0; a < 3; ++a) v.mutable_at(i, a) = s.vertices[i](a);

@@ -7,6 +7,7 @@
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
@@ -25,7 +26,39 @@ namespace {
 
 using Geom = std::shared_ptr<fcl::CollisionGeometryd>;
 
-Geom make_geometry(const Shape& s, const std::string& what) {
+// A link mesh convex to within 1 % of its size (every vertex at most that far in front of any
+// face's plane; decimated collision hulls such as example-robot-data's Panda: 0.3-1 mm) is
+// checked as the convex hull of its vertices: solid, conservative (it contains the mesh), and
+// GJK on it is two orders of magnitude faster than the triangle-mesh distance. The hull's faces
+// are not needed: FCL's support function then searches the vertices linearly (exact).
+std::shared_ptr<fcl::Convexd> convex_hull_of(const Shape& s) {
+  std::vector<Eigen::Vector3d> v = s.vertices;
+  std::sort(v.begin(), v.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+  v.erase(std::unique(v.begin(), v.end()), v.end());  // STL files repeat every shared vertex
+  Eigen::Vector3d lo = v.front(), hi = v.front();
+  for (const auto& x : v) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  const double tol = 0.01 * (hi - lo).norm();
+  // Faces wound outwards (every vertex behind every plane) or all inwards (every one in front).
+  bool outward = true, inward = true;
+  for (const auto& t : s.triangles) {
+    const Eigen::Vector3d &a = s.vertices[t[0]], &b = s.vertices[t[1]], &c = s.vertices[t[2]];
+    const Eigen::Vector3d nrm = (b - a).cross(c - a);
+    if (!(nrm.norm() > 0)) continue;  // a degenerate triangle has no plane
+    const Eigen::Vector3d u = nrm.normalized();
+    for (const auto& x : v) {
+      const double h = u.dot(x - a);
+      outward = outward && h <= tol, inward = inward && h >= -tol;
+    }
+    if (!outward && !inward) return nullptr;
+  }
+  auto verts = std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(v));
+  auto faces = std::make_shared<const std::vector<int>>();
+  return std::make_shared<fcl::Convexd>(verts, 0, faces);
+}
+
+Geom make_geometry(const Shape& s, const std::string& what, bool convex_if_near = false) {
   auto positive = [&](double x, const char* f) {
     require(std::isfinite(x) && x > 0, what + ": " + s.kind_name() + " " + f + " must be > 0 (m)");
   };
@@ -44,6 +77,11 @@ Geom make_geometry(const Shape& s, const std::string& what) {
       return std::make_shared<fcl::Capsuled>(s.radius, s.length);
     default: {
       require(!s.triangles.empty(), what + ": mesh has no triangles");
+      if (convex_if_near)
+        if (auto c = convex_hull_of(s)) {
+          c->computeLocalAABB();
+          return c;
+        }
       auto m = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
       std::vector<fcl::Triangle> tri;
       tri.reserve(s.triangles.size());
@@ -73,18 +111,27 @@ class PaddedObject : public fcl::CollisionObjectd {
   }
 };
 
-// Narrowphase: the pair's distance, 0 when the shapes overlap.
-double pair_distance(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b) {
-  fcl::CollisionRequestd creq;
-  creq.gjk_solver_type = fcl::GST_INDEP;
-  fcl::CollisionResultd cres;
-  if (fcl::collide(a, b, creq, cres) > 0) return 0.0;
+bool aabb_near(const fcl::AABBd& a, const fcl::AABBd& b, double pad) {
+  return (a.min_.array() <= b.max_.array() + pad).all() && (b.min_.array() <= a.max_.array() + pad).all();
+}
+
+// Narrowphase: the pair's distance, 0 when the shapes overlap. rel_err > 0: a lower bound within
+// that relative error (FCL prunes the bounding-volume pairs that cannot bring the distance below
+// (1 + rel_err)⁻¹ of the best found, so the best found divided by 1 + rel_err bounds it from below).
+double pair_distance(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, double rel_err = 0) {
+  if (aabb_near(a->getAABB(), b->getAABB(), 0)) {  // disjoint boxes cannot overlap
+    fcl::CollisionRequestd creq;
+    creq.gjk_solver_type = fcl::GST_INDEP;
+    fcl::CollisionResultd cres;
+    if (fcl::collide(a, b, creq, cres) > 0) return 0.0;
+  }
   fcl::DistanceRequestd dreq;
   dreq.gjk_solver_type = fcl::GST_INDEP;
   dreq.distance_tolerance = 1e-9;  // GJK stops within this of the true distance
+  dreq.rel_err = rel_err;
   fcl::DistanceResultd dres;
   const double d = fcl::distance(a, b, dreq, dres);
-  return std::max(0.0, d);
+  return std::max(0.0, d) / (1 + rel_err);
 }
 
 bool pair_hits(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, double clearance, double& dist) {
@@ -96,10 +143,6 @@ bool pair_hits(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, d
   }
   dist = pair_distance(a, b);
   return dist < clearance;
-}
-
-bool aabb_near(const fcl::AABBd& a, const fcl::AABBd& b, double pad) {
-  return (a.min_.array() <= b.max_.array() + pad).all() && (b.min_.array() <= a.max_.array() + pad).all();
 }
 
 }  // namespace
@@ -160,9 +203,10 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
   }
   impl_->by_body.resize(B);
   for (int b = 0; b < B; ++b)
-    for (const Shape& sh : bodies_[b]) {
+    for (Shape& sh : bodies_[b]) {
       impl_->by_body[b].push_back(static_cast<int>(impl_->shapes.size()));
-      impl_->shapes.push_back({b, make_geometry(sh, "robot '" + robot.name() + "', link " + names_[b]), sh.pose});
+      impl_->shapes.push_back({b, make_geometry(sh, "robot '" + robot.name() + "', link " + names_[b], true), sh.pose});
+      sh.convex = impl_->shapes.back().geom->getNodeType() == fcl::GEOM_CONVEX;
     }
   std::set<std::string> names;
   for (size_t k = 0; k < obstacles_.size(); ++k) {
@@ -221,6 +265,13 @@ double CollisionWorld::motion_bound(int body, const double* dq) const {
   double b = 0;
   for (int j = 0; j < body && j < robot_.n(); ++j) b += std::abs(dq[j]) * reach_[body][j];
   return b;
+}
+
+double CollisionWorld::relative_motion_bound(int a, int b, const double* dq) const {
+  if (a > b) std::swap(a, b);
+  double s = 0;
+  for (int j = std::max(a, 0); j < b && j < robot_.n(); ++j) s += std::abs(dq[j]) * reach_[b][j];
+  return s;
 }
 
 int CollisionWorld::obstacle_at(const Eigen::Vector3d& p) const {
@@ -332,13 +383,14 @@ bool hit_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* da
 struct DistData {
   double best = INFINITY;
   int obstacle = -1;
+  double rel_err = 0;
 };
 
 bool dist_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data, double& dist) {
   auto* h = static_cast<DistData*>(data);
   fcl::CollisionObjectd* obst = o2->getUserData() ? o2 : o1;
   fcl::CollisionObjectd* link = obst == o2 ? o1 : o2;
-  const double d = pair_distance(link, obst);
+  const double d = pair_distance(link, obst, h->rel_err);
   if (d < h->best) {
     h->best = d;
     h->obstacle = static_cast<int>(reinterpret_cast<std::intptr_t>(obst->getUserData())) - 1;
@@ -381,7 +433,7 @@ bool CollisionQuery::collides(const double* q, Contact* c) {
   return false;
 }
 
-void CollisionQuery::clearances(const double* q, double* env, double* pair) {
+void CollisionQuery::clearances(const double* q, double* env, double* pair, double rel_err) {
   const CollisionWorld& w = *world_;
   const auto& I = w.impl();
   const int B = w.robot().n() + 1;
@@ -392,13 +444,15 @@ void CollisionQuery::clearances(const double* q, double* env, double* pair) {
   if (!w.obstacles().empty())
     for (size_t k = 0; k < I.shapes.size(); ++k) {
       DistData h;
+      h.rel_err = rel_err;
       I.manager.distance(s_->objects[k].get(), &h, dist_callback);
       env[I.shapes[k].body] = std::min(env[I.shapes[k].body], h.best);
     }
   for (size_t p = 0; p < w.self_pairs().size(); ++p) {
     const auto [a, b] = w.self_pairs()[p];
     for (int ka : I.by_body[a])
-      for (int kb : I.by_body[b]) pair[p] = std::min(pair[p], pair_distance(s_->objects[ka].get(), s_->objects[kb].get()));
+      for (int kb : I.by_body[b])
+        pair[p] = std::min(pair[p], pair_distance(s_->objects[ka].get(), s_->objects[kb].get(), rel_err));
   }
 }
 

@@ -1,7 +1,9 @@
 // Certified collision checking of a joint-space motion by conservative advancement: along the
 // straight segment qa → qb no point of body i moves farther than B_i = motion_bound(i, qb − qa),
 // so if its distances d(qa), d(qb) to what it is checked against satisfy
-//   (d(qa) + d(qb) − B) / 2 > clearance      (B_i for obstacles, B_a + B_b for a self pair)
+//   (d(qa) + d(qb) − B) / 2 > clearance
+// (B_i for obstacles; for a self pair a < b, the bound of b's motion relative to a, which only
+// the joints between them cause)
 // the distance stays above the clearance on the whole segment; otherwise the segment is halved.
 #include <algorithm>
 #include <cmath>
@@ -32,18 +34,28 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
   CollisionQuery cq(w);
   constexpr std::int64_t kMaxChecks = 20'000'000;  // bounded work on pathological inputs
   constexpr double kMinStep = 1e-6;                // rad: below this a near-touch is a contact
-  (void)n;
+  // Distances as lower bounds within 5 % (conservative for the certificate, and FCL prunes far
+  // more of the mesh–mesh work); the closest approach is re-measured exactly at the end.
+  constexpr double kRelErr = 0.05;
+  // The closest approach is measured to 5 % (+ 1 mm) over the samples (see `covered`).
+  constexpr double kApproachTol = 0.05;
 
   // Distances at q; false when q is in contact (closer than the clearance).
   Eigen::VectorXd q_closest;
   auto evaluate = [&](const Eigen::VectorXd& q, double time, Eval& e) -> bool {
     e.q = q, e.t = time;
     e.env.resize(B), e.pair.resize(P);
-    cq.clearances(q.data(), e.env.data(), e.pair.data());
+    cq.clearances(q.data(), e.env.data(), e.pair.data(), kRelErr);
     ++out.checked;
-    double d = INFINITY;
-    for (double x : e.env) d = std::min(d, x);
-    for (double x : e.pair) d = std::min(d, x);
+    auto smallest = [&] {
+      double d = INFINITY;
+      for (double x : e.env) d = std::min(d, x);
+      for (double x : e.pair) d = std::min(d, x);
+      return d;
+    };
+    double d = smallest();
+    // A lower bound below the clearance: measured exactly before it counts as a contact.
+    if (d < cl || d <= 0) cq.clearances(q.data(), e.env.data(), e.pair.data()), d = smallest();
     if (d < out.min_distance) out.min_distance = d, out.closest_time = time, q_closest = q;
     e.free = !(d < cl || d <= 0);
     return e.free;
@@ -57,7 +69,9 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
       if (std::isfinite(a.env[i]) && 0.5 * (a.env[i] + b.env[i] - bound[i]) <= cl) return false;
     for (size_t p = 0; p < P; ++p) {
       const auto [x, y] = w.self_pairs()[p];
-      if (std::isfinite(a.pair[p]) && 0.5 * (a.pair[p] + b.pair[p] - bound[x] - bound[y]) <= cl) return false;
+      // Only the joints between the two bodies change their distance.
+      const double rel = w.relative_motion_bound(x, y, dq.data());
+      if (std::isfinite(a.pair[p]) && 0.5 * (a.pair[p] + b.pair[p] - rel) <= cl) return false;
     }
     return true;
   };
@@ -69,11 +83,45 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
     return out;
   };
 
+  // One-sided advancement over the samples: from an evaluated configuration a, the path on to
+  // later samples (per joint, the summed |Δq| of its segments) moves body i by at most B_i, so
+  // its distance stays above d_i(a) − B_i. While that stays above the clearance, and above the
+  // closest approach met so far less kApproachTol (so the closest approach is still measured to
+  // that tolerance), the samples need no evaluation.
+  auto time_of = [&](size_t k) { return k < t.size() ? t[k] : double(k); };
+  Eigen::VectorXd path(n), step(n);
+  auto covered = [&](const Eval& a, const Eigen::VectorXd& L) {
+    const double m = out.min_distance;
+    const double floor = std::isfinite(m) ? std::max(cl, m - kApproachTol * m - 1e-3) : cl;
+    for (int i = 1; i < B; ++i)
+      if (std::isfinite(a.env[i]) && !(a.env[i] - w.motion_bound(i, L.data()) > floor)) return false;
+    for (size_t p = 0; p < P; ++p) {
+      const auto [x, y] = w.self_pairs()[p];
+      if (std::isfinite(a.pair[p]) && !(a.pair[p] - w.relative_motion_bound(x, y, L.data()) > floor)) return false;
+    }
+    return true;
+  };
+
   Eval prev;
-  if (!evaluate(Q[0], t.empty() ? 0.0 : t[0], prev)) return report(prev);
+  if (!evaluate(Q[0], time_of(0), prev)) return report(prev);
   for (size_t k = 1; k < Q.size(); ++k) {
+    path.setZero();
+    size_t reach = k - 1;
+    for (size_t s = k; s < Q.size(); ++s) {
+      step = (Q[s] - Q[s - 1]).cwiseAbs();
+      path += step;
+      if (!covered(prev, path)) break;
+      reach = s;
+    }
+    if (reach >= k) {  // samples k..reach are certified free: continue from the last of them
+      Eval next;
+      evaluate(Q[reach], time_of(reach), next);
+      prev = std::move(next);
+      k = reach;
+      continue;
+    }
     Eval next;
-    evaluate(Q[k], k < t.size() ? t[k] : double(k), next);
+    evaluate(Q[k], time_of(k), next);
     // The earliest contact on the segment (a colliding sample or midpoint ends the segment
     // there: only what lies before it is searched further). Depth-first, earlier half first:
     // everything before the popped segment is certified.
@@ -105,7 +153,7 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
     prev = std::move(next);
   }
   if (q_closest.size()) {
-    cq.distance(q_closest.data(), &out.closest);
+    out.min_distance = cq.distance(q_closest.data(), &out.closest);
     if (out.closest.valid()) out.closest_pair = w.describe(out.closest);
   }
   return out;

@@ -257,6 +257,45 @@ TEST(Collision, MotionBoundHoldsOnDenseSampling) {
   }
 }
 
+// Seen from body a, no point of body b > a moves farther than relative_motion_bound(a, b): the
+// capsule points of b tracked in a's frame on a dense sampling of the motion; and the bound
+// ignores the joints up to a (they move both bodies together).
+TEST(Collision, RelativeMotionBoundHoldsOnDenseSampling) {
+  const Robot& r = bupt();
+  const CollisionWorld w(r, {});
+  std::mt19937_64 g(16);
+  std::uniform_real_distribution<double> u(-1, 1);
+  auto body_pose = [&](const Eigen::VectorXd& q, int body) {
+    std::vector<Frame> F(r.n() + 1);
+    joint_frames(r, q.data(), F.data());
+    Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
+    M.linear() = F[body - 1].R * Eigen::AngleAxisd(q(body - 1), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    M.translation() = F[body - 1].p;
+    return M;
+  };
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd qa = test::random_q(r, g);
+    Eigen::VectorXd dq(r.n());
+    for (int j = 0; j < r.n(); ++j) dq(j) = 0.6 * u(g);
+    for (auto [a, b] : {std::pair{3, 7}, std::pair{4, 7}, std::pair{3, 4}}) {
+      const Shape& sh = w.bodies()[b][0];
+      double moved = 0;
+      for (double z : {-0.5, 0.5})
+        for (int k = 0; k < 8; ++k) {
+          const Eigen::Vector3d p(sh.radius * std::cos(k * M_PI / 4), sh.radius * std::sin(k * M_PI / 4), z * sh.length);
+          auto in_a = [&](const Eigen::VectorXd& q) { return Eigen::Vector3d(body_pose(q, a).inverse() * body_pose(q, b) * (sh.pose * p)); };
+          const Eigen::Vector3d p0 = in_a(qa);
+          for (int s = 1; s <= 200; ++s) moved = std::max(moved, (in_a(qa + (s / 200.0) * dq) - p0).norm());
+        }
+      EXPECT_LE(moved, w.relative_motion_bound(a, b, dq.data()) + 1e-9) << "trial " << trial;
+      EXPECT_LE(w.relative_motion_bound(a, b, dq.data()), w.motion_bound(b, dq.data()) + 1e-12);
+      Eigen::VectorXd only_before = Eigen::VectorXd::Zero(r.n());
+      only_before.head(a) = dq.head(a);  // joints 1..a: the pair moves as one
+      EXPECT_EQ(w.relative_motion_bound(a, b, only_before.data()), 0.0);
+    }
+  }
+}
+
 // The certified motion check against dense re-sampling: a certified motion has no colliding
 // sample; a motion with one is refused, no later than the first colliding sample.
 TEST(Collision, MotionCheckAgreesWithDenseResampling) {

@@ -72,6 +72,10 @@ class CollisionWorld {
   // motion by dq (n values, rad): Σ_j |dq_j| · R_j, R_j bounding the distance from joint j's
   // axis to the body over all configurations.
   double motion_bound(int body, const double* dq) const;
+  // The same bound for body b as seen from body a < b (a self pair's relative motion): only
+  // joints a+1..b move b relative to a, Σ_{a<j≤b} |dq_j| · R_bj — much tighter than the sum of
+  // both bodies' bounds when the pair sits far out on the chain (a wrist against a forearm).
+  double relative_motion_bound(int a, int b, const double* dq) const;
 
   struct Impl;
   const Impl& impl() const { return *impl_; }
@@ -102,7 +106,8 @@ class CollisionQuery {
   double distance(const double* q, Contact* c = nullptr);
   // Per robot body (n + 1 values): distance to the nearest obstacle; per self pair (in
   // world.self_pairs() order): the pair's distance. Infinity where there is nothing.
-  void clearances(const double* q, double* body_to_obstacles, double* pair_distance);
+  // rel_err > 0: each value is a lower bound of the distance within that relative error (faster).
+  void clearances(const double* q, double* body_to_obstacles, double* pair_distance, double rel_err = 0);
 
  private:
   void place(const double* q);

@@ -22,6 +22,8 @@ struct Shape {
   std::vector<std::array<int, 3>> triangles;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   std::string source;  // the mesh file, or empty
+  // A robot link mesh checked as its convex hull (convex to within 1 % of its size).
+  bool convex = false;
 
   static Shape box(const Eigen::Vector3d& size, const Eigen::Isometry3d& pose);
   static Shape sphere(double radius, const Eigen::Vector3d& center);
