@@ -57,10 +57,10 @@ class AtlasOptions:
     # lock-angle study (freeswing lock-angle)
     step_deg: float = _LA["step_deg"]
     range_deg: tuple | None = _LA["range_deg"]
-    thresholds: tuple = tuple(_LA["thresholds"])
-    samples: int = _LA["samples"]
+    thresholds: tuple | None = _LA["thresholds"]  # None: the best top fraction of set A
+    samples: int | None = _LA["samples"]          # None: the arm's default (docs/defaults.md)
     seeds: int = _LA["seeds"]
-    cell: float = _LA["cell"]
+    cell: float | None = _LA["cell"]              # None: the arm's reach / 25
     # adjustment (freeswing adjust)
     controller: str = _AD["controller"]
     omega_n: float = _AD["omega_n"]
@@ -73,7 +73,7 @@ class AtlasOptions:
     # the arm is on and cannot change it, so a goal is reachable only on that branch.
     tasks: list = field(default_factory=list)   # [{"name", "goal": [x, y, z], "start": [..] | None}]
     map_mode: str = "fixed-attitude-branch"
-    map_cell: float = _MAP["cell"]
+    map_cell: float | None = _MAP["cell"]
     map_samples: int = _MAP["samples"]
     map_box: tuple | None = _MAP["box"]
     planner: str = _PLAN["planner"]
@@ -319,17 +319,21 @@ def _check(o: AtlasOptions) -> None:
         bad("mission", "give the mission CSV (t_s, J1_deg … Jn_deg)")
     from ..arguments import check_samples, check_seed
 
-    o.samples = check_samples(o.samples, "samples", "lock_samples")
+    if o.samples is not None:  # None: the arm's default (docs/defaults.md)
+        o.samples = check_samples(o.samples, "samples", "lock_samples")
     o.seeds = check_samples(o.seeds, "seeds", "lock_seeds")
     o.map_samples = check_samples(o.map_samples, "map_samples", "map_samples")
     o.seed = check_seed(o.seed)
     for k in ("step_deg", "cell", "omega_n", "zeta", "dt", "map_cell", "r"):
         v = getattr(o, k)
+        if v is None and k in ("cell", "map_cell"):
+            continue  # the arm's default
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             bad(k, f"must be a finite number > 0, got {v!r}")
-    if len(tuple(o.thresholds)) != 3:
-        bad("thresholds", "expected (w_min, kappa_max, s_min)")
-    o.thresholds = tuple(float(x) for x in o.thresholds)
+    if o.thresholds is not None:
+        if len(tuple(o.thresholds)) != 3:
+            bad("thresholds", "expected (w_min, kappa_max, s_min)")
+        o.thresholds = tuple(float(x) for x in o.thresholds)
     for k, n in (("range_deg", 2), ("gravity", 3), ("map_box", 6)):
         v = getattr(o, k)
         if v is not None:

@@ -231,7 +231,7 @@ def test_panda_obstacle_case_end_to_end(panda, tmp_path):
             "lock_angle: {step_deg: 10, samples: 20000, seeds: 1,\n"
             "             thresholds: {manipulability: 0.0, condition_number: 1000, min_singular_value: 0.0}}\n"
             "adjustment: {dt: 0.005}\n"
-            f"map: {{samples: 20000, cell: 0.05, box: {np.r_[lo, hi].round(4).tolist()}}}\n"
+            f"map: {{mode: fixed-attitude, samples: 20000, cell: 0.05, box: {np.r_[lo, hi].round(4).tolist()}}}\n"
             f"obstacles: [{json.dumps(post)}]\n")
     path = tmp_path / "panda_post.yaml"
     path.write_text(text)
