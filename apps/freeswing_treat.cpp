@@ -20,7 +20,7 @@ namespace {
 
 int usage(const char* msg) {
   if (msg) std::fprintf(stderr, "freeswing-treat: error: %s\n", msg);
-  std::fprintf(stderr, "usage: freeswing-treat SCENARIO.yaml --out DIR [--quiet]\n");
+  std::fprintf(stderr, "usage: freeswing-treat SCENARIO.yaml --out DIR [--choose nearest|ikpi] [--quiet]\n");
   return 2;
 }
 
@@ -31,8 +31,9 @@ void status_line(const std::string& status, int code, const std::string& message
   j.field("message", message);
   if (r && r->lock.ok) {
     j.field("best_angle_deg", r->lock.best_angle * 180 / M_PI);
-    j.field("passive_final_deg", r->passive.passive_final * 180 / M_PI);
-    j.field("ee_position_error_m", r->ee_position_error);
+    j.field("passive_final_deg", r->adjustment.passive.passive_final * 180 / M_PI);
+    j.field("ee_position_error_m", r->adjustment.ee_position_error);
+    j.field("healthy_max_ee_excursion_m", r->adjustment.healthy.max_ee_excursion);
     for (const auto& T : r->tasks)
       if (T.name == r->tasks.front().name) j.field("path_found", T.main.found).field("min_ikpi", T.main.min_ikpi);
   }
@@ -43,13 +44,17 @@ void status_line(const std::string& status, int code, const std::string& message
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario_path, out_dir;
+  std::string scenario_path, out_dir, choose;
   bool quiet = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--out") {
       if (++i >= argc) return usage("--out needs a folder");
       out_dir = argv[i];
+    } else if (a == "--choose") {
+      if (++i >= argc) return usage("--choose needs nearest or ikpi");
+      choose = argv[i];
+      if (choose != "nearest" && choose != "ikpi") return usage("--choose: expected nearest or ikpi");
     } else if (a == "--quiet") {
       quiet = true;
     } else if (a == "-h" || a == "--help") {
@@ -69,6 +74,7 @@ int main(int argc, char** argv) {
     const Scenario s = load_scenario(scenario_path, FREESWING_DATA_DIR);
     std::filesystem::create_directories(out_dir);
     TreatmentOptions opt;
+    opt.choose = choose;
     if (!quiet)
       opt.progress = [last = std::string()](const char* stage, double) mutable {
         if (stage != last) std::fprintf(stderr, "freeswing-treat: %s\n", stage), last = stage;

@@ -68,12 +68,14 @@ int main() {
   const double kdl_allocs = double(g_allocs) / N;
 
   ReducedSim sim(m, 5.0, 1e-3);
-  PdActiveController pd{&m, PdGains{}, q(0) + 0.1, 5.0};
+  // A 0.1 rad move at 4°/s, 2°/s² (the reference arm's limits), then holding.
+  PdActiveController pd{&m, PdGains{}, RampProfile::plan(q(0), 0, q(0) + 0.1, 0.0698, 0.0349), 5.0};
+  long k_step = 0;
   ReducedState x;
   x << q(0), q(1), 0, 0, 0, 0;
   g_allocs = 0;
   const long steps = 1000000;  // 1000 s of simulated time at 1 ms
-  const double t_step = ns_per(steps, [&](long) { sim.step(x, pd.torque(x, false), false); });
+  const double t_step = ns_per(steps, [&](long) { sim.step(x, pd.torque(x, 1e-3 * double(k_step++ % 10000), false), false); });
   const double step_allocs = double(g_allocs) / steps;
   sink = sink + x(1);
 

@@ -10,6 +10,8 @@
 #include "freeswing/core/indices.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
 #include "freeswing/dynamics/underactuated.hpp"
+#include "freeswing/pipeline/adjustment.hpp"
+#include "freeswing/pipeline/treatment_report.hpp"
 #include "bindings.hpp"
 
 namespace freeswing::py {
@@ -29,6 +31,10 @@ Eigen::VectorXd config(const Robot& r, const pyb::handle& q, const std::string& 
   return v;
 }
 
+}  // namespace
+
+namespace freeswing::py {
+
 Eigen::Vector3d gravity_vec(const pyb::handle& g) {
   if (g.is_none()) return Eigen::Vector3d::Zero();
   DArray a = as_darray(g, "gravity");
@@ -37,6 +43,10 @@ Eigen::Vector3d gravity_vec(const pyb::handle& g) {
   require(v.allFinite(), "gravity: must be finite");
   return v;
 }
+
+}  // namespace freeswing::py
+
+namespace {
 
 pyb::dict body_dict(const BodyInertia& b) {
   pyb::dict d;
@@ -59,6 +69,57 @@ void check_finite(std::initializer_list<double> v, const char* what) {
 template <class T>
 pyb::array_t<double> arr(const std::vector<T>& v) {
   return pyb::array_t<double>(v.size(), v.data());
+}
+
+}  // namespace
+
+namespace freeswing::py {
+
+// {"max_velocity_deg_s": x | [n], "max_acceleration_deg_s2": x | [n]} → overrides (rad).
+LimitOverrides limit_overrides(const pyb::object& obj, int n) {
+  LimitOverrides o;
+  if (obj.is_none()) return o;
+  require(pyb::isinstance<pyb::dict>(obj), "limits: expected a dict with max_velocity_deg_s and/or max_acceleration_deg_s2");
+  const pyb::dict d = obj.cast<pyb::dict>();
+  for (auto item : d) {
+    const std::string k = item.first.cast<std::string>();
+    std::vector<double>* out = k == "max_velocity_deg_s" ? &o.max_velocity
+                               : k == "max_acceleration_deg_s2" ? &o.max_acceleration : nullptr;
+    require(out != nullptr, "limits: unknown key '" + k + "' (max_velocity_deg_s, max_acceleration_deg_s2)");
+    DArray a = as_darray(item.second, "limits." + k);
+    require(a.ndim() <= 1 && (a.size() == 1 || a.size() == n),
+            "limits." + k + ": expected one value or " + std::to_string(n));
+    for (pyb::ssize_t i = 0; i < a.size(); ++i) {
+      require(std::isfinite(a.data()[i]) && a.data()[i] > 0, "limits." + k + ": must be > 0");
+      out->push_back(a.data()[i] * M_PI / 180);
+    }
+  }
+  return o;
+}
+
+}  // namespace freeswing::py
+
+namespace {
+
+pyb::dict series_dict(const Series& S) {
+  pyb::dict s;
+  s["t"] = arr(S.t);
+  s["qa"] = arr(S.qa);
+  s["qp"] = arr(S.qp);
+  s["dqa"] = arr(S.dqa);
+  s["dqp"] = arr(S.dqp);
+  s["tau"] = arr(S.tau);
+  return s;
+}
+
+pyb::dict healthy_series(const Robot& r, const HealthyResult& h) {
+  pyb::dict d;
+  d["t"] = arr(h.t);
+  DArray Q = new_array({static_cast<pyb::ssize_t>(h.t.size()), r.n()});
+  std::copy(h.Q.begin(), h.Q.end(), Q.mutable_data());
+  d["Q"] = Q;
+  d["excursion"] = arr(h.excursion);
+  return d;
 }
 
 }  // namespace
@@ -156,7 +217,8 @@ void bind_dynamics(pybind11::module_& m) {
       [](const ReducedModel& model, double target, const std::string& controller, double omega_n,
          double zeta, const pyb::object& friction, double friction_tau, double dt, double tol_q,
          double tol_v, double t_max, double record_dt, double pfl_duration, double min_coupling,
-         double max_active_speed, bool enforce_active_limits) {
+         bool enforce_active_limits, double active_max_velocity, double active_max_acceleration,
+         double active_max_torque, bool passive_stops) {
         PassiveOptions o;
         o.controller = controller;
         o.gains = {omega_n, zeta};
@@ -172,8 +234,11 @@ void bind_dynamics(pybind11::module_& m) {
         o.record_dt = record_dt;
         o.pfl_duration = pfl_duration;
         o.min_coupling = min_coupling;
-        o.max_active_speed = max_active_speed;
         o.enforce_active_limits = enforce_active_limits;
+        o.active_max_velocity = active_max_velocity;
+        o.active_max_acceleration = active_max_acceleration;
+        o.active_max_torque = active_max_torque;
+        o.passive_stops = passive_stops;
         PassiveResult r;
         {
           pyb::gil_scoped_release nogil;
@@ -193,14 +258,18 @@ void bind_dynamics(pybind11::module_& m) {
         d["min_coupling"] = r.min_coupling;
         d["t_end"] = r.t_end;
         d["shots"] = r.shots;
-        pyb::dict s;
-        s["t"] = arr(r.series.t);
-        s["qa"] = arr(r.series.qa);
-        s["qp"] = arr(r.series.qp);
-        s["dqa"] = arr(r.series.dqa);
-        s["dqp"] = arr(r.series.dqp);
-        s["tau"] = arr(r.series.tau);
-        d["series"] = s;
+        d["active_max_velocity"] = r.limits.velocity;
+        d["active_max_acceleration"] = r.limits.acceleration;
+        d["active_max_torque"] = r.limits.torque;
+        d["peak_active_speed"] = r.peak_active_speed;
+        d["peak_active_acceleration"] = r.peak_active_acceleration;
+        d["peak_passive_speed"] = r.peak_passive_speed;
+        d["reference_duration"] = r.reference_duration;
+        d["slowdowns"] = r.slowdowns;
+        d["stop_hits"] = r.stop_hits;
+        d["first_stop_time"] = r.first_stop_time;
+        d["stop_angle"] = r.stop_angle;
+        d["series"] = series_dict(r.series);
         return d;
       },
       pyb::arg("model"), pyb::arg("target"), pyb::arg("controller") = "pd-shooting",
@@ -211,17 +280,20 @@ void bind_dynamics(pybind11::module_& m) {
       pyb::arg("record_dt") = PassiveOptions{}.record_dt,
       pyb::arg("pfl_duration") = PassiveOptions{}.pfl_duration,
       pyb::arg("min_coupling") = PassiveOptions{}.min_coupling,
-      pyb::arg("max_active_speed") = PassiveOptions{}.max_active_speed,
       pyb::arg("enforce_active_limits") = PassiveOptions{}.enforce_active_limits,
+      pyb::arg("active_max_velocity") = NAN, pyb::arg("active_max_acceleration") = NAN,
+      pyb::arg("active_max_torque") = NAN, pyb::arg("passive_stops") = true,
       "Underactuated stage: drive the active joint so that the passive joint comes to rest at "
       "target (rad) and is braked, starting from the model's state at failure (qa0, qp0, dqa0, "
-      "dqp0). friction None: M_pp / friction_tau.");
+      "dqp0). friction None: M_pp / friction_tau. The active joint keeps its speed, acceleration "
+      "and torque limits (rad/s, rad/s^2, N m; NaN = the robot file's or the default; torque 0 = "
+      "none); the passive joint's position limits are inelastic stops unless passive_stops=False.");
 
   m.def(
       "adjust_healthy",
       [](const Robot& r, const pyb::object& locked_joint, double lock_angle, const pyb::object& q_start,
          const pyb::object& final_q, double omega_n, double zeta, double dt, double tol_q, double tol_v,
-         double t_max, double record_dt, const pyb::object& gravity) {
+         double t_max, double record_dt, const pyb::object& gravity, const pyb::object& limits) {
         const int k = one_joint(r, locked_joint, "locked_joint");
         require(std::isfinite(lock_angle), "lock_angle: must be finite");
         HealthyOptions o;
@@ -232,6 +304,7 @@ void bind_dynamics(pybind11::module_& m) {
         o.t_max = t_max;
         o.record_dt = record_dt;
         o.gravity = gravity_vec(gravity);
+        o.limits = motion_limits(r, limit_overrides(limits, r.n()));
         require(std::isfinite(dt) && dt > 0 && dt <= 0.1, "dt: must be in (0, 0.1] s");
         const Eigen::VectorXd qs = config(r, q_start, "q_start"), qf = config(r, final_q, "final_q");
         HealthyResult h;
@@ -246,10 +319,15 @@ void bind_dynamics(pybind11::module_& m) {
         d["q_reached"] = h.q_reached;
         d["peak_torque"] = h.peak_torque;
         d["free_joints"] = h.free_joints;
-        d["t"] = arr(h.t);
-        DArray Q = new_array({static_cast<pyb::ssize_t>(h.t.size()), r.n()});
-        std::copy(h.Q.begin(), h.Q.end(), Q.mutable_data());
-        d["Q"] = Q;
+        d["motion"] = h.motion;
+        d["duration"] = h.duration;
+        d["slowdowns"] = h.slowdowns;
+        d["peak_velocity_ratio"] = h.peak_velocity_ratio;
+        d["peak_acceleration_ratio"] = h.peak_acceleration_ratio;
+        d["peak_torque_ratio"] = h.peak_torque_ratio;
+        d["max_ee_excursion"] = h.max_ee_excursion;
+        pyb::dict srs = healthy_series(r, h);
+        for (auto kv : srs) d[kv.first] = kv.second;
         return d;
       },
       pyb::arg("robot"), pyb::arg("locked_joint"), pyb::arg("lock_angle"), pyb::arg("q_start"),
@@ -257,8 +335,72 @@ void bind_dynamics(pybind11::module_& m) {
       pyb::arg("dt") = HealthyOptions{}.dt, pyb::arg("tol_q") = HealthyOptions{}.tol_q,
       pyb::arg("tol_v") = HealthyOptions{}.tol_v, pyb::arg("t_max") = HealthyOptions{}.t_max,
       pyb::arg("record_dt") = HealthyOptions{}.record_dt, pyb::arg("gravity") = pyb::none(),
-      "Healthy-joint stage: locked_joint braked at lock_angle, the other joints driven from "
-      "q_start to final_q by joint-space computed torque.");
+      pyb::arg("limits") = pyb::none(),
+      "Healthy-joint stage: locked_joint braked at lock_angle, the other joints moved from q_start "
+      "(at rest) to final_q along one synchronised rest-to-rest joint motion within every joint's "
+      "speed, acceleration and torque limits (limits: the scenario-style overrides, None = the "
+      "robot file's and the defaults), tracked by computed torque.");
+
+  m.def(
+      "adjust",
+      [](const Robot& r, const pyb::object& failed_joint, const pyb::object& q, double target,
+         const std::string& controller, double omega_n, double zeta, const pyb::object& friction,
+         double friction_tau, const pyb::object& final_q, const std::string& active, const pyb::object& gravity,
+         double dt, const pyb::object& dq, double pfl_duration, double min_coupling, bool enforce_active_limits,
+         const pyb::object& limits, double max_ee_excursion, double t_max) {
+        const int k = one_joint(r, failed_joint, "failed_joint");
+        const Eigen::VectorXd qv = config(r, q, "q");
+        Eigen::VectorXd dqv = Eigen::VectorXd::Zero(r.n());
+        if (!dq.is_none()) dqv = config(r, dq, "dq");
+        require(std::isfinite(target), "target: must be finite");
+        AdjustmentOptions o;
+        o.side = parse_active_side(active);
+        o.gravity = gravity_vec(gravity);
+        o.limits = limit_overrides(limits, r.n());
+        require(!(max_ee_excursion <= 0), "max_ee_excursion_m: must be > 0 m");
+        o.max_ee_excursion = std::isnan(max_ee_excursion) ? INFINITY : max_ee_excursion;
+        PassiveOptions& p = o.passive;
+        p.controller = controller;
+        p.gains = {omega_n, zeta};
+        if (!friction.is_none()) {
+          p.friction = friction.cast<double>();
+          require(std::isfinite(p.friction) && p.friction >= 0, "friction: must be finite and >= 0 N m s/rad");
+        }
+        p.friction_tau = friction_tau;
+        p.dt = dt;
+        p.t_max = t_max;
+        p.pfl_duration = pfl_duration;
+        p.min_coupling = min_coupling;
+        p.enforce_active_limits = enforce_active_limits;
+        Eigen::VectorXd fq;
+        if (!final_q.is_none()) fq = config(r, final_q, "final_q");
+        AdjustmentResult a;
+        {
+          pyb::gil_scoped_release nogil;
+          a = adjust(r, k, qv, dqv, target, fq.size() ? &fq : nullptr, o);
+        }
+        pyb::dict d;
+        d["summary_json"] = adjustment_json(r, a, o.max_ee_excursion);
+        pyb::dict csv;
+        for (const auto& f : adjustment_series_csv(r, a)) csv[pyb::str(f.name)] = f.text;
+        d["csv"] = csv;
+        d["stage1"] = series_dict(a.passive.series);
+        d["stage2"] = healthy_series(r, a.healthy);
+        return d;
+      },
+      pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q"), pyb::arg("target"),
+      pyb::arg("controller") = "pd-shooting", pyb::arg("omega_n") = PdGains{}.omega_n,
+      pyb::arg("zeta") = PdGains{}.zeta, pyb::arg("friction") = pyb::none(),
+      pyb::arg("friction_tau") = PassiveOptions{}.friction_tau, pyb::arg("final_q") = pyb::none(),
+      pyb::arg("active") = "front", pyb::arg("gravity") = pyb::none(), pyb::arg("dt") = PassiveOptions{}.dt,
+      pyb::arg("dq") = pyb::none(), pyb::arg("pfl_duration") = PassiveOptions{}.pfl_duration,
+      pyb::arg("min_coupling") = PassiveOptions{}.min_coupling,
+      pyb::arg("enforce_active_limits") = PassiveOptions{}.enforce_active_limits,
+      pyb::arg("limits") = pyb::none(), pyb::arg("max_ee_excursion") = NAN,
+      pyb::arg("t_max") = PassiveOptions{}.t_max,
+      "Both adjustment stages, the C++ implementation `treat` uses: returns the summary JSON text "
+      "(summary.json's 'adjustment' object), the CSV texts (adjust_passive.csv, adjust_healthy.csv) "
+      "and the series (stage1: t, qa, qp, dqa, dqp, tau; stage2: t, Q, excursion).");
 
   m.def(
       "coriolis_kdl",

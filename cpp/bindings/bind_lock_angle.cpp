@@ -33,7 +33,7 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
   const int n = r.n();
   Eigen::MatrixXd A(R.set_a.size(), n);
   Eigen::VectorXi ai(R.set_a.size());
-  Eigen::VectorXd w(R.set_a.size()), k(R.set_a.size()), s(R.set_a.size());
+  Eigen::VectorXd w(R.set_a.size()), k(R.set_a.size()), s(R.set_a.size()), u(R.set_a.size()), mo(R.set_a.size());
   Eigen::Matrix<bool, Eigen::Dynamic, 1> inb(R.set_a.size());
   for (size_t i = 0; i < R.set_a.size(); ++i) {
     A.row(i) = R.set_a[i].q.transpose();
@@ -42,6 +42,8 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
     k(i) = R.set_a[i].indices.condition_number;
     s(i) = R.set_a[i].indices.min_singular_value;
     inb(i) = R.set_a[i].in_b;
+    u(i) = R.set_a[i].ikpi;
+    mo(i) = R.set_a[i].motion;
   }
   pyb::dict sa;
   sa["q"] = A;
@@ -50,6 +52,8 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
   sa["condition_number"] = k;
   sa["min_singular_value"] = s;
   sa["in_b"] = inb;
+  sa["ikpi"] = u;        // NaN except for the B members of tied angles
+  sa["motion"] = mo;     // rad, likewise
   d["set_a"] = sa;
   d["set_a_count"] = R.set_a_count;
   d["set_b_count"] = R.set_b_count;
@@ -77,7 +81,11 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
   d["best"] = R.best;
   d["best_angle"] = R.best_angle;
   d["best_configuration"] = R.best_q;
-  if (R.ok) d["best_indices"] = indices_dict(R.set_a[R.candidates[R.best].best_configuration].indices);
+  d["choose"] = to_string(R.rule);
+  d["best_configuration_index"] = R.best_configuration;
+  d["other_rule_configuration_index"] = R.other_rule_configuration;
+  d["motion_from"] = R.motion_from;
+  if (R.ok) d["best_indices"] = indices_dict(R.set_a[R.best_configuration].indices);
   d["best_by_index"] = pyb::dict();
   if (R.best_by_w >= 0) {
     pyb::dict bb;
@@ -111,7 +119,8 @@ void bind_lock_angle(pybind11::module_& m) {
          const Eigen::VectorXd& q_failure, double step, const pyb::object& range,
          std::tuple<double, double, double> thresholds, std::int64_t samples, int seeds,
          std::uint64_t seed, double cell, double tie_sigma, double characteristic_length,
-         bool converge, double converge_tol, std::int64_t max_samples, const pyb::object& progress) {
+         bool converge, double converge_tol, std::int64_t max_samples, const pyb::object& progress,
+         const std::string& choose) {
         const int joint = one_joint(r, failed_joint);
         const Frame pose = pose_arg(pose_obj);
         LockAngleOptions o;
@@ -124,6 +133,7 @@ void bind_lock_angle(pybind11::module_& m) {
         o.samples = samples, o.seeds = seeds, o.seed = seed, o.cell = cell, o.tie_sigma = tie_sigma;
         o.char_length = characteristic_length;
         o.converge = converge, o.converge_tol = converge_tol, o.max_samples = max_samples;
+        o.choose = parse_choose_rule(choose);
         std::function<void(const char*, double)> cb;
         if (!progress.is_none()) {
           cb = [progress](const char* s, double f) {
@@ -145,7 +155,8 @@ void bind_lock_angle(pybind11::module_& m) {
       pyb::arg("seeds") = 3, pyb::arg("seed") = 1, pyb::arg("cell") = 0.5, pyb::arg("tie_sigma") = 2.0,
       pyb::arg("characteristic_length") = 0.0, pyb::arg("converge") = false,
       pyb::arg("converge_tol") = 0.01, pyb::arg("max_samples") = 3200000,
-      pyb::arg("progress") = pyb::none(),
-      "The lock-angle study of SPEC §3 (radians). Returns a dict; ok=False with a message when no "
-      "angle qualifies.");
+      pyb::arg("progress") = pyb::none(), pyb::arg("choose") = "nearest",
+      "The lock-angle study of SPEC §3 (radians). choose: 'nearest' (least joint motion from "
+      "q_failure with the failed joint at each candidate angle, then IKPI) or 'ikpi' (IKPI first). "
+      "Returns a dict; ok=False with a message when no angle qualifies.");
 }

@@ -28,6 +28,11 @@ void bind_scenario(pybind11::module_& m) {
         d["q_at_failure"] = s.q_at_failure;
         d["dq_at_failure"] = s.dq_at_failure;
         d["seed"] = s.seed;
+        d["gravity"] = s.gravity ? pyb::cast(Eigen::Vector3d(*s.gravity)) : pyb::none();
+        pyb::dict lim;
+        lim["max_velocity"] = s.limits.max_velocity;
+        lim["max_acceleration"] = s.limits.max_acceleration;
+        d["limits"] = lim;
         pyb::dict la;
         la["step"] = s.lock_angle.step;
         la["range"] = s.lock_angle.range ? pyb::cast(*s.lock_angle.range) : pyb::none();
@@ -36,6 +41,7 @@ void bind_scenario(pybind11::module_& m) {
         la["seeds"] = s.lock_angle.seeds;
         la["cell"] = s.lock_angle.cell;
         la["characteristic_length"] = s.lock_angle.characteristic_length;
+        la["choose"] = s.lock_angle.choose;
         d["lock_angle"] = la;
         pyb::dict ad;
         ad["controller"] = s.adjustment.controller;
@@ -44,7 +50,7 @@ void bind_scenario(pybind11::module_& m) {
         ad["friction"] = opt(s.adjustment.friction);
         ad["dt"] = s.adjustment.dt;
         ad["t_max"] = s.adjustment.t_max;
-        ad["gravity"] = s.adjustment.gravity;
+        ad["max_ee_excursion_m"] = opt(s.adjustment.max_ee_excursion_m);
         d["adjustment"] = ad;
         pyb::dict mp;
         mp["mode"] = s.map.mode;

@@ -6,6 +6,11 @@
 #include "freeswing/trajectory/trajectory.hpp"
 #include "bindings.hpp"
 
+namespace freeswing::py {
+LimitOverrides limit_overrides(const pyb::object& obj, int n);  // bind_dynamics.cpp
+Eigen::Vector3d gravity_vec(const pyb::handle& g);               // bind_dynamics.cpp
+}
+
 using namespace freeswing;
 using namespace freeswing::py;
 
@@ -22,7 +27,7 @@ void bind_trajectory(pybind11::module_& m) {
       "joint_trajectory",
       [](const Robot& r, const pyb::object& failed_joint, const Eigen::VectorXd& q_start,
          const pyb::object& waypoints, const pyb::object& attitude, double ds, double dt,
-         double max_joint_step, double path_tolerance) {
+         double max_joint_step, double path_tolerance, const pyb::object& limits, const pyb::object& gravity) {
         const int joint = one_joint(r, failed_joint);
         DArray W = as_darray(waypoints, "waypoints");
         require(W.ndim() == 2 && W.shape(1) == 3, "waypoints: expected shape (M, 3)");
@@ -41,6 +46,8 @@ void bind_trajectory(pybind11::module_& m) {
         o.dt = dt;
         o.max_joint_step = max_joint_step;
         o.path_tolerance = path_tolerance;
+        o.limits = motion_limits(r, limit_overrides(limits, r.n()));
+        o.gravity = gravity_vec(gravity);
         Trajectory T;
         {
           pyb::gil_scoped_release nogil;
@@ -53,6 +60,13 @@ void bind_trajectory(pybind11::module_& m) {
         d["q"] = stack(T.q, r.n());
         d["qd"] = stack(T.qd, r.n());
         d["qdd"] = stack(T.qdd, r.n());
+        d["tau"] = stack(T.tau, r.n());
+        d["max_torque_ratio"] = T.max_torque_ratio;
+        d["peak_torque"] = T.peak_torque;
+        d["slowdowns"] = T.slowdowns;
+        d["max_velocity"] = o.limits.velocity;
+        d["max_acceleration"] = o.limits.acceleration;
+        d["max_torque"] = o.limits.torque;
         d["segment"] = T.segment;
         d["duration_s"] = T.duration;
         d["max_path_error_m"] = T.max_path_error;
@@ -67,10 +81,14 @@ void bind_trajectory(pybind11::module_& m) {
       pyb::arg("attitude") = pyb::none(), pyb::arg("ds") = TrajectoryOptions{}.ds,
       pyb::arg("dt") = TrajectoryOptions{}.dt,
       pyb::arg("max_joint_step") = TrajectoryOptions{}.max_joint_step,
-      pyb::arg("path_tolerance") = TrajectoryOptions{}.path_tolerance,
+      pyb::arg("path_tolerance") = TrajectoryOptions{}.path_tolerance, pyb::arg("limits") = pyb::none(),
+      pyb::arg("gravity") = pyb::none(),
       "Joint trajectory of the arm with `failed_joint` locked at q_start's angle, following the "
       "straight segments between waypoints (M, 3) at a fixed attitude (default: that of q_start), "
-      "one continuous IK branch, each segment timed rest-to-rest within the joint speed and "
-      "acceleration limits. Returns a dict (t, q, qd, qdd, checks); ok=False with a message "
-      "when the path cannot be followed.");
+      "one continuous IK branch, each segment timed rest-to-rest within the joint speed, "
+      "acceleration and (where the robot file gives them) torque limits, checked on the samples "
+      "by central differences and inverse dynamics (gravity: None = orbit, or a base-frame "
+      "3-vector); limits: scenario-style overrides {max_velocity_deg_s, max_acceleration_deg_s2}. "
+      "Returns a dict (t, q, qd, qdd, tau, checks); ok=False with a message when the path cannot be "
+      "followed or a limit cannot be met.");
 }

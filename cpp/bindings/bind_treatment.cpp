@@ -17,9 +17,12 @@ using namespace freeswing::py;
 void bind_treatment(pybind11::module_& m) {
   m.def(
       "treat",
-      [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress) {
+      [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress,
+         const std::string& choose) {
         const Scenario s = load_scenario(scenario_path, data_dir);
         TreatmentOptions o;
+        if (!choose.empty()) parse_choose_rule(choose);  // InputError names the choices
+        o.choose = choose;
         if (!progress.is_none())
           o.progress = [progress](const char* st, double f) {
             pyb::gil_scoped_acquire gil;
@@ -59,6 +62,7 @@ void bind_treatment(pybind11::module_& m) {
         return d;
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
+      pyb::arg("choose") = "",
       "Run the whole failure treatment of a scenario file. Returns the summary JSON text, the CSV "
       "series, the lock-angle study and the map layers (for figures).");
 }

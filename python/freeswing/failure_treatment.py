@@ -1,13 +1,20 @@
 """Failure treatment after a free-swinging joint failure (SPEC §4–5, paper §3): the underactuated
 stage (the passive joint is brought to its target by the active joint and braked) and the
-healthy-joint stage (the other joints go to the final configuration; the end-effector returns to
-its pose at failure when that configuration has the same forward kinematics).
+healthy-joint stage (the other joints move to the final configuration along a synchronised
+motion within every joint's limits; the end-effector returns to its pose at failure).
 
-Angles in radians. Defaults: PD gains omega_n = 0.75 rad/s, zeta = 1 (critically damped: the
-active joint settles in ~8 s, the paper's figure); viscous friction on the passive joint
-mu = M_pp / 5 s (a 5 s coast time constant) unless given; 1 ms RK4.
+One implementation: ``adjust`` calls the C++ adjustment that ``freeswing treat`` runs, and
+returns the same keys as the "adjustment" object of its summary.json.
+
+Defaults: PD gains omega_n = 0.75 rad/s, zeta = 1 (critical damping: the paper's 8 s settling
+time); viscous friction on the passive joint mu = M_pp / 5 s (a 5 s coast time constant) unless
+given; 1 ms RK4; the joints' speed/acceleration/torque limits of the robot file, with the default
+of docs/dynamics.md where the file has none.
 """
 from __future__ import annotations
+
+import json
+import math
 
 import numpy as np
 
@@ -33,140 +40,34 @@ def controllers() -> dict:
     return dict(_core.controllers())
 
 
-def _pose_error(T, T0) -> np.ndarray:
-    dp = T0[:3, 3] - T[:3, 3]
-    Re = T0[:3, :3] @ T[:3, :3].T
-    w = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
-    return np.r_[dp, w]
-
-
-def locked_ik(robot, locked_joint, lock_angle, T_target, q_init, iters: int = 200, tol: float = 1e-12):
-    """Configuration with ``locked_joint`` at ``lock_angle`` whose end-effector pose is
-    ``T_target`` (damped least squares from ``q_init``). Returns (q, residual norm)."""
-    k = robot.joint_index(locked_joint)
-    q = np.array(q_init, dtype=float)
-    q[k] = lock_angle
-    free = [i for i in range(robot.n) if i != k]
-    lam = 1e-6
-    e = _pose_error(robot.fk(q), T_target)
-    for _ in range(iters):
-        if np.linalg.norm(e) < tol:
-            break
-        J = robot.jacobian(q)[:, free]
-        dq = np.linalg.solve(J.T @ J + lam * np.eye(len(free)), J.T @ e)
-        q_new = q.copy()
-        q_new[free] += dq
-        e_new = _pose_error(robot.fk(q_new), T_target)
-        if np.linalg.norm(e_new) < np.linalg.norm(e):
-            q, e, lam = q_new, e_new, max(lam / 10, 1e-12)
-        else:
-            lam *= 10
-            if lam > 1e6:
-                break
-    return q, float(np.linalg.norm(e))
-
-
 def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
            omega_n: float = DEFAULT_OMEGA_N, zeta: float = DEFAULT_ZETA, friction=None,
            friction_tau: float = DEFAULT_FRICTION_TAU, final_q=None, active: str = "front",
-           gravity=None, dt: float = 1e-3, tol_q: float = np.radians(0.05),
-           tol_v: float = np.radians(0.005), t_max: float = 300.0, record_dt: float = 0.01,
-           pfl_duration: float = 30.0, min_coupling: float = 0.02,
-           stage2_omega_n=None, stage2_zeta=None, dq=None,
-           max_active_speed: float = np.radians(30.0), enforce_active_limits: bool = True) -> dict:
-    """Both stages of the failure treatment. ``final_q``: the final configuration (the lock-angle
-    study's output); None: solved here by IK so that the end-effector returns to its pose at
-    failure with the failed joint at ``target``. Returns a dict (angles in rad) with the keys of
-    the ``adjust`` command and the time series ``stage1`` and ``stage2``. ``dq``: the joint
-    velocities at failure (rad/s; None = at rest). The active joint is kept within its limits
-    (refusal otherwise) unless ``enforce_active_limits`` is False."""
-    q = np.asarray(q, dtype=float)
-    model = reconfigure(robot, failed_joint, q, active, gravity, dq)
-    k = model.passive_index
-    if not np.isfinite(target):
-        raise _core.InputError("target: must be finite")
-    lo, hi = robot.lower[k], robot.upper[k]
-    if not lo <= target <= hi:
-        raise _core.InputError(f"target: {np.degrees(target):.3f} deg is outside the limits of "
-                               f"{model.passive_joint} [{np.degrees(lo):.1f}, {np.degrees(hi):.1f}] deg")
-    p1 = _core.adjust_passive(model, target, controller, omega_n, zeta, friction, friction_tau,
-                              dt, tol_q, tol_v, t_max, record_dt, pfl_duration, min_coupling,
-                              max_active_speed, enforce_active_limits)
-    T0 = robot.fk(q)
-    out = {
-        "robot": robot.name,
-        "controller": p1["controller"],
-        "failed_joint": model.passive_joint,
-        "active_joint": model.active_joint,
-        "axis_relation": model.axis_relation,
-        "active_links": model.active_links,
-        "passive_links": model.passive_links,
-        "active_mass": model.active_mass,
-        "passive_mass": model.passive_mass,
-        "omega_n": omega_n,
-        "zeta": zeta,
-        "kp": omega_n ** 2,
-        "kd": 2 * zeta * omega_n,
-        "friction": p1["friction"],
-        "friction_source": "argument" if friction is not None else f"M_pp / {friction_tau:g} s",
-        "dt": dt,
-        "q_failure": q,
-        "dq_failure": np.asarray(model.dq),
-        "active_initial_velocity": model.dqa0,
-        "passive_initial_velocity": model.dqp0,
-        "target": target,
-        "passive_settled": p1["settled"],
-        "passive_final": p1["passive_final"],
-        "passive_error": p1["passive_error"],
-        "passive_settle_time_s": p1["passive_settle_time"],
-        "active_initial": model.qa0,
-        "active_final": p1["active_final"],
-        "active_settle_time_s": p1["active_settle_time"],
-        "active_setpoint": p1["qa_star"],
-        "min_coupling": p1["min_coupling"],
-        "peak_active_torque_nm": p1["peak_torque"],
-        "stage1": p1["series"],
-    }
-    a = model.active_index
-    out["active_within_limits"] = bool(np.all((p1["series"]["qa"] >= robot.lower[a]) &
-                                              (p1["series"]["qa"] <= robot.upper[a])))
-    # Stage 2 starts where stage 1 ended: the passive joint braked, the active one at rest.
-    q_start = q.copy()
-    q_start[k] = p1["passive_final"]
-    q_start[a] = p1["active_final"]
-    if final_q is None:
-        final_q, resid = locked_ik(robot, k + 1, p1["passive_final"], T0, q_start)
-        out["final_q_source"] = "ik"
-        if resid > 1e-8:
-            raise _core.InputError(
-                f"final_q: no configuration with {model.passive_joint} at "
-                f"{np.degrees(p1['passive_final']):.3f} deg reaches the pose at failure "
-                f"(IK residual {resid:.3g}); give --final-q-deg")
-    else:
-        final_q = np.asarray(final_q, dtype=float)
-        if final_q.shape != (robot.n,) or not np.all(np.isfinite(final_q)):
-            raise _core.InputError(f"final_q: expected {robot.n} finite joint angles")
-        if abs(final_q[k] - target) > np.radians(0.01):
-            raise _core.InputError(
-                f"final_q: its {model.passive_joint} entry {np.degrees(final_q[k]):.4f} deg is not "
-                f"the target {np.degrees(target):.4f} deg")
-        out["final_q_source"] = "argument"
-    p2 = _core.adjust_healthy(robot, k + 1, p1["passive_final"], q_start, final_q,
-                              stage2_omega_n or omega_n, stage2_zeta or zeta, dt,
-                              np.radians(0.01), np.radians(0.005), t_max, 0.05, gravity)
-    Tf = robot.fk(p2["q_reached"])
-    err = _pose_error(Tf, T0)
-    out.update({
-        "final_q": final_q,
-        "stage2_omega_n": stage2_omega_n or omega_n,
-        "stage2_zeta": stage2_zeta or zeta,
-        "stage2_settled": p2["settled"],
-        "stage2_time_s": p2["settle_time"],
-        "stage2_final_error": p2["final_error"],
-        "q_reached": p2["q_reached"],
-        "ee_position_error_m": float(np.linalg.norm(err[:3])),
-        "ee_orientation_error_rad": float(np.linalg.norm(err[3:])),
-        "stage2_peak_torque_nm": p2["peak_torque"],
-        "stage2": {"t": p2["t"], "Q": p2["Q"]},
-    })
+           gravity=None, dt: float = 1e-3, dq=None, pfl_duration: float = 30.0,
+           min_coupling: float = 0.02, enforce_active_limits: bool = True, limits=None,
+           max_ee_excursion_m=None, t_max: float = 300.0) -> dict:
+    """Both stages of the failure treatment from the configuration ``q`` (rad) and velocities
+    ``dq`` (rad/s; None = at rest) at failure, the passive joint driven to ``target`` (rad).
+
+    ``final_q``: the final configuration (the lock-angle study's); None: the IK solution with the
+    passive joint at its brake angle that reaches the pose at failure with the least joint
+    motion. ``limits``: ``{"max_velocity_deg_s": x or [n], "max_acceleration_deg_s2": x or [n]}``
+    (as a scenario's ``limits``). ``max_ee_excursion_m``: a healthy-joint motion that takes the
+    end-effector farther from its pose at failure makes the result infeasible (``status`` 3).
+
+    Returns the "adjustment" object of ``treat``'s summary.json (angles in degrees, as labelled;
+    NaN as None), plus ``csv`` (the texts of adjust_passive.csv and adjust_healthy.csv) and
+    ``series`` (``stage1``: t, qa, qp, dqa, dqp, tau in s/rad/N m; ``stage2``: t, Q in rad,
+    excursion in m)."""
+    d = _core.adjust(robot, failed_joint, np.asarray(q, float), float(target), controller,
+                     omega_n=omega_n, zeta=zeta, friction=friction, friction_tau=friction_tau,
+                     final_q=None if final_q is None else np.asarray(final_q, float), active=active,
+                     gravity=gravity, dt=dt, dq=None if dq is None else np.asarray(dq, float),
+                     pfl_duration=pfl_duration, min_coupling=min_coupling,
+                     enforce_active_limits=enforce_active_limits, limits=limits,
+                     max_ee_excursion=math.nan if max_ee_excursion_m is None else float(max_ee_excursion_m),
+                     t_max=t_max)
+    out = json.loads(d["summary_json"])
+    out["csv"] = d["csv"]
+    out["series"] = {"stage1": d["stage1"], "stage2": d["stage2"]}
     return out

@@ -28,6 +28,25 @@ class LockAngleResult:
     def best_configuration_deg(self) -> list:
         return np.degrees(self.raw["best_configuration"]).tolist()
 
+    def choice(self) -> dict | None:
+        """The chosen configuration and the one the other rule would choose, with the trade-off:
+        joint motion (deg) from the configuration it is measured from, IKPI and volume."""
+        r = self.raw
+        if not r["ok"]:
+            return None
+        A = r["set_a"]
+
+        def member(i):
+            a = r["angles"][int(A["angle_index"][i])]
+            vol = next(c["volume_m3"] for c in r["candidates"] if c["angle"] == a)
+            return {"angle_deg": float(np.degrees(a)), "configuration_deg": np.degrees(A["q"][i]).tolist(),
+                    "motion_deg": float(np.degrees(A["motion"][i])), "ikpi": float(A["ikpi"][i]),
+                    "volume_m3": float(vol)}
+
+        return {"rule": r["choose"], "motion_from_deg": np.degrees(r["motion_from"]).tolist(),
+                "winner": member(r["best_configuration_index"]),
+                "other_rule": member(r["other_rule_configuration_index"])}
+
     def to_json(self) -> dict:
         r = self.raw
         out = {
@@ -38,6 +57,7 @@ class LockAngleResult:
             "best_angle_deg": self.best_angle_deg if r["ok"] else None,
             "best_configuration_deg": self.best_configuration_deg if r["ok"] else None,
             "best_indices": r.get("best_indices"),
+            "choice": self.choice(),
             "set_a_count": r["set_a_count"],
             "set_b_count": r["set_b_count"],
             "set_c_count": r["set_c_count"],
@@ -64,9 +84,12 @@ class LockAngleResult:
 def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, range_deg=None,
                      thresholds=(100.0, 9.0, 0.85), samples=50000, seeds=3, seed=1, cell=0.5,
                      tie_sigma=2.0, characteristic_length=0.0, converge=False, converge_tol=0.01,
-                     max_samples=3_200_000, progress=None) -> LockAngleResult:
+                     max_samples=3_200_000, progress=None, choose="nearest") -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
-    configuration at failure (rad), whose FK is the pose (q also breaks the final tie)."""
+    configuration at failure (rad), whose FK is the pose. ``choose``: among the angles tied
+    within noise and their set-B configurations, ``"nearest"`` (default) takes the least joint
+    motion from ``q`` (its failed joint at each candidate angle; differences the short way), then
+    the best IKPI; ``"ikpi"`` the best IKPI, then the least motion."""
     if pose is None and q is None:
         raise ValueError("pose: give the pose to keep, or q (the configuration at failure)")
     q_fail = np.zeros(robot.n) if q is None else np.asarray(q, float)
@@ -80,7 +103,7 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, ra
         range=rng, thresholds=tuple(float(x) for x in thresholds), samples=int(samples),
         seeds=int(seeds), seed=int(seed), cell=float(cell), tie_sigma=float(tie_sigma),
         characteristic_length=float(characteristic_length), converge=bool(converge),
-        converge_tol=float(converge_tol), max_samples=int(max_samples), progress=progress)
+        converge_tol=float(converge_tol), max_samples=int(max_samples), progress=progress, choose=choose)
     return LockAngleResult(raw, robot.name)
 
 
@@ -115,7 +138,9 @@ def plot_lock_angle(result: LockAngleResult, path) -> None:
         b = r["candidates"][r["best"]]
         ax.axvline(np.degrees(b["angle"]), color="tab:red", ls="--", lw=1)
         ax.plot([np.degrees(b["angle"])], [b["volume_m3"]], "*", color="tab:red", ms=14,
-                label=f"chosen {np.degrees(b['angle']):.0f}° (best IKPI among tied)")
+                label=f"chosen {np.degrees(b['angle']):.0f}° ("
+                      + ("least joint motion" if r.get("choose", "nearest") == "nearest" else "best IKPI")
+                      + " among tied)")
     ax.set_xlabel(f"locked angle of {r['failed_joint']} (deg)")
     ax.set_ylabel("degraded workspace volume (m³)")
     ax.set_title(f"{result.robot_name}, {r['failed_joint']} failed: set C = {r['set_c_count']} angles, "

@@ -33,6 +33,16 @@ def write_report(out_dir, summary: dict, figures: list[tuple[str, str]]) -> Path
              f"<p>Robot <b>{html.escape(s.get('robot', ''))}</b>, failed joint <b>{s.get('failed_joint')}</b>; "
              f"status <b>{html.escape(s.get('status', ''))}</b> {html.escape(s.get('message', ''))}</p>"]
     parts.append("<h2>1. Optimal locked angle</h2>")
+    ch = la.get("choice") or {}
+
+    def member(m):
+        if not m:
+            return "–"
+        return (f"{_fmt(m.get('angle_deg'), 1)}°: [{', '.join(f'{x:.2f}' for x in m.get('configuration_deg', []))}]°, "
+                f"joint motion {_fmt(m.get('motion_deg'), 2)}°, IKPI {_fmt(m.get('ikpi'))}, volume "
+                f"{_fmt(m.get('volume_m3'), 1)} m³")
+
+    other = "IKPI first" if ch.get("rule") == "nearest" else "least joint motion first"
     parts.append(_table([
         ("sets A / B / C", f"{la.get('set_a_count')} / {la.get('set_b_count')} / {la.get('set_c_count')} "
                            "(paper: 2384 / 119 / 79)"),
@@ -41,6 +51,8 @@ def write_report(out_dir, summary: dict, figures: list[tuple[str, str]]) -> Path
         ("indices w / κ / s", " / ".join(_fmt((la.get("best_indices") or {}).get(k)) for k in
                                           ("manipulability", "condition_number", "min_singular_value"))),
         ("Monte Carlo samples per angle", la.get("samples")),
+        (f"chosen ({html.escape(str(ch.get('rule', '')))})", member(ch.get("winner"))),
+        (f"the other rule would take ({other})", member(ch.get("other_rule"))),
     ]))
     if ad:
         parts.append("<h2>2. Underactuated and healthy-joint adjustment</h2>")
@@ -53,8 +65,22 @@ def write_report(out_dir, summary: dict, figures: list[tuple[str, str]]) -> Path
             ("active joint", f"stops at {_fmt(ad.get('active_final_deg'))}° after {_fmt(ad.get('active_settle_time_s'), 1)} s "
                              "(paper: 19.94° after 8 s)"),
             ("peak active torque", f"{_fmt(ad.get('peak_active_torque_nm'), 1)} N·m"),
-            ("healthy stage", f"final error {_fmt(ad.get('stage2_final_error_deg'), 4)}°, end-effector back within "
-                              f"{_fmt(ad.get('ee_position_error_m'), 6)} m"),
+            ("active joint against its limits", "peak speed {} and acceleration {} of the limits".format(
+                _fmt((ad.get("passive_stage") or {}).get("peak_velocity_ratio"), 2),
+                _fmt((ad.get("passive_stage") or {}).get("peak_acceleration_ratio"), 2))),
+            ("limit stop", "none" if not ((ad.get("passive_stage") or {}).get("limit_stop") or {}).get("hits") else
+             f"{ad['failed_joint']} hit its stop at {_fmt(ad['passive_stage']['limit_stop']['angle_deg'], 2)}°"),
+            ("healthy stage", "synchronised motion of {} s (joint motion {}°), peak speed {} / acceleration {} / "
+                              "torque {} of the limits; final error {}°, end-effector back within {} m".format(
+                _fmt((ad.get("healthy_stage") or {}).get("duration_s"), 1),
+                _fmt((ad.get("healthy_stage") or {}).get("motion_norm_deg"), 2),
+                _fmt((ad.get("healthy_stage") or {}).get("peak_velocity_ratio"), 2),
+                _fmt((ad.get("healthy_stage") or {}).get("peak_acceleration_ratio"), 2),
+                _fmt((ad.get("healthy_stage") or {}).get("peak_torque_ratio"), 2),
+                _fmt(ad.get("stage2_final_error_deg"), 4), _fmt(ad.get("ee_position_error_m"), 6))),
+            ("end-effector excursion from the pose at failure",
+             f"≤ {_fmt(ad.get('passive_max_ee_excursion_m'), 3)} m (passive stage), "
+             f"≤ {_fmt(ad.get('healthy_max_ee_excursion_m'), 3)} m (healthy-joint stage)"),
         ]))
     if mp:
         parts.append("<h2>3. Degraded workspace with IKPI (DWWIKP)</h2>")
@@ -75,8 +101,9 @@ def write_report(out_dir, summary: dict, figures: list[tuple[str, str]]) -> Path
         tr = t.get("trajectory", {})
         rows.append(("joint trajectory", f"{_fmt(tr.get('ok'))}: {_fmt(tr.get('duration_s'), 1)} s, FK off the path ≤ "
                      f"{_fmt(tr.get('max_path_error_m'), 6)} m (tolerance {_fmt(tr.get('path_tolerance_m'), 4)} m), "
-                     f"peak speed {_fmt(tr.get('max_velocity_ratio'), 2)} and acceleration "
-                     f"{_fmt(tr.get('max_acceleration_ratio'), 2)} of the limits"))
+                     f"peak speed {_fmt(tr.get('max_velocity_ratio'), 2)}, acceleration "
+                     f"{_fmt(tr.get('max_acceleration_ratio'), 2)} and torque "
+                     f"{_fmt(tr.get('max_torque_ratio'), 2)} of the limits"))
         parts.append(f"<h2>4. Task {html.escape(t['name'])}</h2>" + _table(rows))
     st = s.get("stage_times_s", {})
     parts.append("<h2>Stage times</h2>" + _table([(k, f"{v:.3f} s") for k, v in st.items()]))

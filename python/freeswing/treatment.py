@@ -21,13 +21,19 @@ def _csv(text: str) -> dict:
     return {k: np.atleast_1d(arr[k]) for k in arr.dtype.names}
 
 
-def treat(scenario, out_dir, progress=None, figures: bool = True) -> dict:
+def passive_excursion(text):
+    """The ee_excursion_m column of an adjust_passive.csv text (None if absent)."""
+    return None if not text else _csv(text)["ee_excursion_m"]
+
+
+def treat(scenario, out_dir, progress=None, figures: bool = True, choose=None) -> dict:
     """Run the scenario and write everything into ``out_dir``. Returns the summary dict (the
-    same numbers the compiled app writes), with the written files listed under ``files``."""
+    same numbers the compiled app writes), with the written files listed under ``files``.
+    ``choose``: override the scenario's ``lock_angle.choose`` ("nearest" or "ikpi")."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    res = _core.treat(str(scenario), str(data_dir()), progress)
+    res = _core.treat(str(scenario), str(data_dir()), progress, choose or "")
     summary = json.loads(res["summary_json"])
     t_pipeline = time.perf_counter() - t0
     files = []
@@ -83,15 +89,13 @@ def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
 
         ad = summary["adjustment"]
         p1, p2 = _csv(csv["adjust_passive.csv"]), _csv(csv["adjust_healthy.csv"])
-        r = {"stage1": {"t": p1["t_s"], "qa": np.radians(p1["active_deg"]), "qp": np.radians(p1["passive_deg"])},
-             "stage2": {"t": p2["t_s"], "Q": np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(robot.n)]))},
-             "failed_joint": summary["failed_joint"], "active_joint": ad["active_joint"],
-             "controller": ad["controller"], "target": np.radians(ad["target_deg"]),
-             "passive_settle_time_s": ad["passive_settle_time_s"] or float("nan"),
-             "passive_final": np.radians(ad["passive_final_deg"])}
-        plot_adjust(out / "fig4_5_adjustment.png", r, robot)
-        figs.append(("Figs. 4–5 — underactuated adjustment (active and passive joint) and the healthy-joint "
-                     "stage", "fig4_5_adjustment.png"))
+        s1 = {"t": p1["t_s"], "qa": np.radians(p1["active_deg"]), "qp": np.radians(p1["passive_deg"])}
+        s2 = {"t": p2["t_s"], "Q": np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(robot.n)])),
+              "excursion": p2["ee_excursion_m"]}
+        plot_adjust(out / "fig4_5_adjustment.png", ad, s1, s2, robot, p1["ee_excursion_m"])
+        figs.append(("Figs. 4–5 — underactuated adjustment (active and passive joint), the healthy-joint "
+                     "stage, and the end-effector's distance from its pose at failure over both",
+                     "fig4_5_adjustment.png"))
     if vmap is not None:
         from .plots.dwwikp import plot_sections, plot_workspace
 
@@ -141,8 +145,9 @@ def _plot_trajectory(tr: dict, task: dict, path) -> None:
     x = task["trajectory"]
     ax[0].set_title(f"joint trajectory, {x['duration_s']:.1f} s; FK off the path ≤ {x['max_path_error_m']:.1e} m",
                     fontsize=10)
-    ax[1].set_title(f"peak speed {x['max_velocity_ratio']:.2f}, acceleration {x['max_acceleration_ratio']:.2f} of the limits",
-                    fontsize=10)
+    tq = x.get("max_torque_ratio")
+    ax[1].set_title(f"peak speed {x['max_velocity_ratio']:.2f}, acceleration {x['max_acceleration_ratio']:.2f}"
+                    + (f", torque {tq:.2f}" if tq is not None else "") + " of the limits", fontsize=10)
     for a in ax:
         a.grid(alpha=0.3)
     ax[0].legend(fontsize=7, ncol=2)

@@ -1,10 +1,113 @@
 #include "freeswing/dynamics/healthy_stage.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/motion_profile.hpp"
 
 namespace freeswing {
+
+namespace {
+
+// One tracked run of the reference at `scale` of the acceleration limits.
+HealthyResult run(const Robot& robot, int locked, double lock_angle, const Eigen::VectorXd& q_start,
+                  const Eigen::VectorXd& final_q, const HealthyOptions& o, const MotionLimits& L,
+                  double scale, double& torque_scale_needed, std::string& refusal) {
+  LockedArm arm(robot, locked, lock_angle, o.gravity);
+  LockedArmSim sim(arm, o.dt);
+  const int d = arm.dof(), n = robot.n();
+  HealthyResult r;
+  r.free_joints = arm.free_joints();
+  r.peak_torque.assign(d, 0.0);
+  Eigen::VectorXd q0(d), delta(d), vmax(d), amax(d);
+  const Eigen::VectorXd full_delta = joint_motion(robot, q_start, final_q);
+  r.motion = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < d; ++i) {
+    const int j = r.free_joints[i];
+    q0(i) = q_start(j);
+    delta(i) = full_delta(j);
+    r.motion(j) = delta(i);
+    vmax(i) = o.limit_margin * L.velocity(j) * std::sqrt(scale);
+    amax(i) = o.limit_margin * L.acceleration(j) * scale;
+  }
+  const SyncedMove ref(q0, delta, vmax, amax);
+  r.duration = ref.duration();
+  const Eigen::Vector3d p0 = o.excursion_from.allFinite() ? Eigen::Vector3d(o.excursion_from)
+                                                           : fk(robot, q_start.data()).p;
+  ArmState x(2 * d + 1);
+  x.head(d) = q0;
+  x.segment(d, d).setZero();
+  x(2 * d) = 0;
+  const long stride = std::max(1L, std::lround(o.record_dt / o.dt));
+  const long steps = static_cast<long>(std::ceil((r.duration + o.t_max) / o.dt));
+  MatJ M;
+  VecJ h, g, tau(d), v(d), e(d);
+  Eigen::VectorXd qr(d), dqr(d), ddqr(d), dq_prev(d);
+  bool any_torque = false;
+  for (int i = 0; i < d; ++i) any_torque |= L.has_torque(r.free_joints[i]);
+  if (any_torque) r.peak_torque_ratio = 0;
+  torque_scale_needed = 1;
+  double t = 0, excursion = 0;
+  auto measure = [&]() {
+    const Eigen::VectorXd q = arm.full(x.data());
+    excursion = (fk(robot, q.data()).p - p0).norm();
+    r.max_ee_excursion = std::max(r.max_ee_excursion, excursion);
+    return q;
+  };
+  auto record = [&]() {
+    const Eigen::VectorXd q = measure();
+    r.t.push_back(t);
+    r.Q.insert(r.Q.end(), q.data(), q.data() + n);
+    r.excursion.push_back(excursion);
+  };
+  const auto target = (q0 + delta).eval();
+  for (long k = 0; k < steps; ++k) {
+    ref.at(t, qr, dqr, ddqr);
+    e = target - x.head(d);
+    if (t >= r.duration && e.cwiseAbs().maxCoeff() < o.tol_q && x.segment(d, d).cwiseAbs().maxCoeff() < o.tol_v) {
+      r.settled = true;
+      break;
+    }
+    if (k % stride == 0) record(); else measure();
+    arm.evaluate(x.data(), x.data() + d, M, h, g);
+    v = ddqr + o.gains.kd() * (dqr - x.segment(d, d)) + o.gains.kp() * (qr - x.head(d));
+    tau = M * v + h + g;
+    for (int i = 0; i < d; ++i) {
+      const int j = r.free_joints[i];
+      r.peak_torque[i] = std::max(r.peak_torque[i], std::abs(tau(i)));
+      if (!L.has_torque(j)) continue;
+      r.peak_torque_ratio = std::max(r.peak_torque_ratio, std::abs(tau(i)) / L.torque(j));
+      const double room = L.torque(j) - std::abs(g(i));
+      if (room <= 0) {
+        std::ostringstream s;
+        s << "healthy-joint stage: holding " << robot.joints()[j].name << " against gravity takes "
+          << std::abs(g(i)) << " N m, above its torque limit " << L.torque(j) << " N m";
+        refusal = s.str();
+      } else {
+        torque_scale_needed = std::max(torque_scale_needed, std::abs(tau(i) - g(i)) / room);
+      }
+    }
+    dq_prev = x.segment(d, d);
+    sim.step(x, tau);
+    t = (k + 1) * o.dt;
+    if (!x.allFinite()) throw InputError("healthy-joint simulation diverged at t = " + std::to_string(t));
+    for (int i = 0; i < d; ++i) {
+      const int j = r.free_joints[i];
+      r.peak_velocity_ratio = std::max(r.peak_velocity_ratio, std::abs(x(d + i)) / L.velocity(j));
+      r.peak_acceleration_ratio =
+          std::max(r.peak_acceleration_ratio, std::abs(x(d + i) - dq_prev(i)) / o.dt / L.acceleration(j));
+    }
+  }
+  record();
+  r.settle_time = r.settled ? t : NAN;
+  r.final_error = (target - x.head(d)).cwiseAbs().maxCoeff();
+  r.q_reached = arm.full(x.data());
+  return r;
+}
+
+}  // namespace
 
 HealthyResult adjust_healthy(const Robot& robot, int locked, double lock_angle,
                              const Eigen::VectorXd& q_start, const Eigen::VectorXd& final_q,
@@ -15,50 +118,27 @@ HealthyResult adjust_healthy(const Robot& robot, int locked, double lock_angle,
   require(std::isfinite(o.gains.zeta) && o.gains.zeta > 0, "zeta: must be > 0");
   require(std::isfinite(o.t_max) && o.t_max > 0 && o.t_max <= 1e5, "t_max: must be in (0, 1e5] s");
   require(std::isfinite(o.record_dt) && o.record_dt > 0, "record_dt: must be > 0");
-  LockedArm arm(robot, locked, lock_angle, o.gravity);
-  LockedArmSim sim(arm, o.dt);
-  const int d = arm.dof(), n = robot.n();
-  HealthyResult r;
-  r.free_joints = arm.free_joints();
-  r.peak_torque.assign(d, 0.0);
-  ArmState x(2 * d + 1);
-  VecJ target(d);
-  for (int i = 0; i < d; ++i) {
-    x(i) = q_start(r.free_joints[i]);
-    x(d + i) = 0;
-    target(i) = final_q(r.free_joints[i]);
-  }
-  x(2 * d) = 0;
-  const long stride = std::max(1L, std::lround(o.record_dt / o.dt));
-  const long steps = static_cast<long>(std::ceil(o.t_max / o.dt));
-  MatJ M;
-  VecJ h, g, tau(d), v(d);
-  double t = 0;
-  auto record = [&]() {
-    r.t.push_back(t);
-    const Eigen::VectorXd q = arm.full(x.data());
-    r.Q.insert(r.Q.end(), q.data(), q.data() + n);
-  };
-  for (long k = 0; k < steps; ++k) {
-    const auto e = (target - x.head(d)).eval();
-    if (e.cwiseAbs().maxCoeff() < o.tol_q && x.segment(d, d).cwiseAbs().maxCoeff() < o.tol_v) {
-      r.settled = true;
-      break;
+  require(std::isfinite(o.dt) && o.dt > 0 && o.dt <= 0.1, "dt: must be in (0, 0.1] s");
+  require(std::isfinite(o.limit_margin) && o.limit_margin > 0 && o.limit_margin <= 1, "limit_margin: must be in (0, 1]");
+  const MotionLimits L = o.limits.n() ? o.limits : motion_limits(robot);
+  require(L.n() == robot.n(), "limits: expected " + std::to_string(robot.n()) + " joints");
+  double scale = 1.0;
+  for (int round = 0;; ++round) {
+    double need = 1;
+    std::string refusal;
+    HealthyResult r = run(robot, locked, lock_angle, q_start, final_q, o, L, scale, need, refusal);
+    r.slowdowns = round;
+    if (!refusal.empty()) throw InputError(refusal);
+    // Time × c scales the dynamic torque by 1/c²: slow down until it fits.
+    if (need <= 1.0 + 1e-9) return r;
+    if (round >= 6) {
+      std::ostringstream s;
+      s << "healthy-joint stage: the torque limits are exceeded (" << r.peak_torque_ratio
+        << " of the limit) even at " << 100 * scale << " % of the acceleration limits";
+      throw InputError(s.str());
     }
-    if (k % stride == 0) record();
-    arm.evaluate(x.data(), x.data() + d, M, h, g);
-    v = o.gains.kp() * e - o.gains.kd() * x.segment(d, d);
-    tau = M * v + h + g;
-    for (int i = 0; i < d; ++i) r.peak_torque[i] = std::max(r.peak_torque[i], std::abs(tau(i)));
-    sim.step(x, tau);
-    t = (k + 1) * o.dt;
-    if (!x.allFinite()) throw InputError("healthy-joint simulation diverged at t = " + std::to_string(t));
+    scale /= need * 1.02;
   }
-  record();
-  r.settle_time = r.settled ? t : NAN;
-  r.final_error = (target - x.head(d)).cwiseAbs().maxCoeff();
-  r.q_reached = arm.full(x.data());
-  return r;
 }
 
 }  // namespace freeswing

@@ -158,6 +158,8 @@ ReducedModel::ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd
 
   active_lo_ = robot.joints()[active_].lower;
   active_hi_ = robot.joints()[active_].upper;
+  active_joint_ = robot.joints()[active_];
+  passive_joint_ = robot.joints()[passive_];
   dq_fail_ = dq.size() ? dq : Eigen::VectorXd::Zero(n);
   require(dq_fail_.size() == n, "dq: expected " + std::to_string(n) + " joint velocities, got " +
                                     std::to_string(dq.size()));

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/joint_limits.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/core/sampling.hpp"
 #include "freeswing/lock_angle/workspace_occupancy.hpp"
@@ -19,15 +20,6 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Wrapped angular distance between configurations (rad, Euclidean over joints).
-double config_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  double s = 0;
-  for (int i = 0; i < a.size(); ++i) {
-    const double d = std::remainder(a(i) - b(i), 2 * M_PI);
-    s += d * d;
-  }
-  return std::sqrt(s);
-}
 
 void mean_std(const std::vector<double>& v, double& mean, double& sd) {
   mean = 0;
@@ -42,9 +34,19 @@ void mean_std(const std::vector<double>& v, double& mean, double& sd) {
 
 }  // namespace
 
-bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_failure,
-                       const LockAngleOptions& opt, double lo, double hi) {
-  // Step 6: the best angle, ties within noise broken by IKPI, then closeness to q at failure.
+ChooseRule parse_choose_rule(const std::string& s) {
+  if (s == "nearest") return ChooseRule::Nearest;
+  if (s == "ikpi") return ChooseRule::Ikpi;
+  throw InputError("choose: '" + s + "' is not one of: nearest, ikpi");
+}
+
+const char* to_string(ChooseRule r) { return r == ChooseRule::Nearest ? "nearest" : "ikpi"; }
+
+bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_from,
+                       const LockAngleOptions& opt, double lo, double hi, bool braked) {
+  robot.check_q(q_from, "q_from");
+  // Step 6: the best angle; ties within noise are decided by the rule (least joint motion, then
+  // IKPI; or IKPI, then motion).
   auto allowed = [&](const LockCandidate& C) { return C.angle >= lo - 1e-12 && C.angle <= hi + 1e-12; };
   int lead = -1;
   for (size_t c = 0; c < res.candidates.size(); ++c) {
@@ -54,6 +56,8 @@ bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::Ve
     if (allowed(res.candidates[c]) && (lead < 0 || res.candidates[c].volume > res.candidates[lead].volume))
       lead = static_cast<int>(c);
   }
+  for (auto& m : res.set_a) m.ikpi = m.motion = NAN;
+  res.best_configuration = res.other_rule_configuration = -1;
   if (lead < 0) {
     res.ok = false;
     res.best = -1;
@@ -84,27 +88,45 @@ bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::Ve
   for (int c : tied)  // the B members themselves widen the ranges, so they stay within [0, 3]
     for (int s : res.candidates[c].configurations) acc.add(res.set_a[s].indices);
   res.ikpi_normalization = acc.normalization(KappaScale::Log);
+  for (int c : tied)
+    for (int s : res.candidates[c].configurations) {
+      LockConfiguration& m = res.set_a[s];
+      Eigen::VectorXd from = q_from;
+      if (!braked) from(locked) = res.candidates[c].angle;
+      m.ikpi = ikpi(m.indices, res.ikpi_normalization);
+      m.motion = joint_motion(robot, from, m.q).norm();
+    }
+  // a better than b under a rule: the first key, then the second; exact ties by set order.
+  constexpr double kMotionTie = 1e-9, kIkpiTie = 1e-12;
+  auto better = [&](int a, int b, ChooseRule rule) {
+    if (b < 0) return true;
+    const LockConfiguration &A = res.set_a[a], &B = res.set_a[b];
+    const bool motion_tie = std::abs(A.motion - B.motion) <= kMotionTie;
+    const bool ikpi_tie = std::abs(A.ikpi - B.ikpi) <= kIkpiTie;
+    if (rule == ChooseRule::Nearest) {
+      if (!motion_tie) return A.motion < B.motion;
+      return !ikpi_tie && A.ikpi > B.ikpi;
+    }
+    if (!ikpi_tie) return A.ikpi > B.ikpi;
+    return !motion_tie && A.motion < B.motion;
+  };
+  const ChooseRule other = opt.choose == ChooseRule::Nearest ? ChooseRule::Ikpi : ChooseRule::Nearest;
   int best = -1;
-  double best_u = -INFINITY, best_d = INFINITY;
   for (int c : tied) {
     auto& C = res.candidates[c];
     for (int s : C.configurations) {
-      const double u = ikpi(res.set_a[s].indices, res.ikpi_normalization);
-      const double d = config_distance(res.set_a[s].q, q_failure);
-      if (C.best_configuration < 0 || u > C.best_ikpi + 1e-12 ||
-          (std::abs(u - C.best_ikpi) <= 1e-12 &&
-           d < config_distance(res.set_a[C.best_configuration].q, q_failure))) {
-        C.best_ikpi = u;
-        C.best_configuration = s;
-      }
-      if (u > best_u + 1e-12 || (std::abs(u - best_u) <= 1e-12 && d < best_d)) {
-        best_u = u, best_d = d, best = c;
-      }
+      if (better(s, C.best_configuration, opt.choose)) C.best_configuration = s;
+      if (better(s, res.best_configuration, opt.choose)) res.best_configuration = s, best = c;
+      if (better(s, res.other_rule_configuration, other)) res.other_rule_configuration = s;
     }
+    C.best_ikpi = res.set_a[C.best_configuration].ikpi;
   }
+  res.rule = opt.choose;
+  res.from_braked = braked;
+  res.motion_from = q_from;
   res.best = best;
   res.best_angle = res.candidates[best].angle;
-  res.best_q = res.set_a[res.candidates[best].best_configuration].q;
+  res.best_q = res.set_a[res.best_configuration].q;
   res.ok = true;
   return true;
 }

@@ -68,6 +68,13 @@ struct Reader {
     for (size_t i = 0; i < v.size(); ++i) out.push_back(num(v[i], f + "[" + std::to_string(i) + "]"));
     return out;
   }
+  // One number (every joint) or a list of n (per joint).
+  std::vector<double> scalar_or_list(const YAML::Node& v, const std::string& f, size_t n) const {
+    if (v.IsScalar()) return {num(v, f)};
+    if (!v.IsSequence()) fail(f, "expected a number (all joints) or a list of " + std::to_string(n) + " (per joint)");
+    if (v.size() != n) fail(f, "expected " + std::to_string(n) + " values (J1..J" + std::to_string(n) + "), got " + std::to_string(v.size()));
+    return list(v, f, n);
+  }
   Eigen::Vector3d vec3(const YAML::Node& v, const std::string& f) const {
     auto l = list(v, f, 3);
     return {l[0], l[1], l[2]};
@@ -100,8 +107,8 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
   Scenario s;
   s.path = path;
   R.keys(root, {"name", "description", "robot", "failed_joint", "q_at_failure_deg",
-                "dq_at_failure_deg_s", "seed", "lock_angle", "adjustment", "map", "planning",
-                "trajectory"}, "");
+                "dq_at_failure_deg_s", "seed", "gravity", "limits", "lock_angle", "adjustment", "map",
+                "planning", "trajectory"}, "");
   for (const char* req : {"robot", "failed_joint", "q_at_failure_deg"})
     if (!root[req]) R.fail(req, "missing (required)");
   s.name = root["name"] ? R.str(root["name"], "name") : fs::path(path).stem().string();
@@ -128,9 +135,25 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
     s.dq_at_failure = Eigen::Map<Eigen::VectorXd>(dq.data(), dq.size()) * kDeg;
   }
   if (root["seed"]) s.seed = static_cast<std::uint64_t>(R.count(root["seed"], "seed", 0));
+  if (root["gravity"]) s.gravity = R.vec3(root["gravity"], "gravity");
+  if (const YAML::Node n = root["limits"]) {
+    R.keys(n, {"max_velocity_deg_s", "max_acceleration_deg_s2"}, "limits");
+    auto rad = [&](const char* key, std::vector<double>& out) {
+      if (!n[key]) return;
+      const std::string f = std::string("limits.") + key;
+      out = R.scalar_or_list(n[key], f, q.size());
+      for (double& x : out) {
+        if (!(x > 0)) R.fail(f, "must be > 0");
+        x *= kDeg;
+      }
+    };
+    rad("max_velocity_deg_s", s.limits.max_velocity);
+    rad("max_acceleration_deg_s2", s.limits.max_acceleration);
+  }
 
   if (const YAML::Node n = root["lock_angle"]) {
-    R.keys(n, {"step_deg", "range_deg", "thresholds", "samples", "seeds", "cell", "characteristic_length"}, "lock_angle");
+    R.keys(n, {"step_deg", "range_deg", "thresholds", "samples", "seeds", "cell", "characteristic_length", "choose"},
+           "lock_angle");
     auto& L = s.lock_angle;
     if (n["step_deg"]) L.step = R.positive(n["step_deg"], "lock_angle.step_deg") * kDeg;
     if (n["range_deg"]) {
@@ -149,9 +172,12 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
     if (n["seeds"]) L.seeds = static_cast<int>(R.count(n["seeds"], "lock_angle.seeds", 1));
     if (n["cell"]) L.cell = R.positive(n["cell"], "lock_angle.cell");
     if (n["characteristic_length"]) L.characteristic_length = R.num(n["characteristic_length"], "lock_angle.characteristic_length");
+    if (n["choose"]) L.choose = one_of(R, n["choose"], "lock_angle.choose", {"nearest", "ikpi"});
   }
   if (const YAML::Node n = root["adjustment"]) {
-    R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "gravity"}, "adjustment");
+    if (n["gravity"])
+      R.fail("adjustment.gravity", "replaced by the top-level field 'gravity: [gx, gy, gz]' (m/s^2, base frame)");
+    R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "max_ee_excursion_m"}, "adjustment");
     auto& A = s.adjustment;
     if (n["controller"]) A.controller = one_of(R, n["controller"], "adjustment.controller", {"pd-shooting", "pfl"});
     if (n["omega_n"]) A.omega_n = R.positive(n["omega_n"], "adjustment.omega_n");
@@ -162,7 +188,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
     }
     if (n["dt"]) A.dt = R.positive(n["dt"], "adjustment.dt");
     if (n["t_max"]) A.t_max = R.positive(n["t_max"], "adjustment.t_max");
-    if (n["gravity"]) A.gravity = R.boolean(n["gravity"], "adjustment.gravity");
+    if (n["max_ee_excursion_m"]) A.max_ee_excursion_m = R.positive(n["max_ee_excursion_m"], "adjustment.max_ee_excursion_m");
   }
   if (const YAML::Node n = root["map"]) {
     R.keys(n, {"mode", "cell", "box", "samples", "kappa_scale"}, "map");

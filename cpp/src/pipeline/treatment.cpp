@@ -23,11 +23,6 @@ struct Stopwatch {
   }
 };
 
-Eigen::Vector3d rot_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  Eigen::AngleAxisd aa(A * B.transpose());
-  return aa.angle() * aa.axis();
-}
-
 }  // namespace
 
 TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
@@ -48,20 +43,25 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
                        " is outside its joint limits");
   R.pose_at_failure = fk(robot, s.q_at_failure.data());
+  R.limits = motion_limits(robot, s.limits, s.path + ": field 'limits'");
+  R.gravity = s.gravity ? *s.gravity : Eigen::Vector3d::Zero();
+  R.max_ee_excursion = s.adjustment.max_ee_excursion_m ? *s.adjustment.max_ee_excursion_m : INFINITY;
 
   // The reduced model first: it says whether the passive joint can be driven at all.
-  const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
-  ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity, s.dq_at_failure);
-  R.active_joint = robot.joints()[model.active_joint()].name;
-  R.axis_relation = to_string(model.axis_relation());
-  PassiveOptions po;
+  AdjustmentOptions ao;
+  ao.gravity = R.gravity;
+  ao.limits = s.limits;
+  ao.max_ee_excursion = R.max_ee_excursion;
+  PassiveOptions& po = ao.passive;
   po.controller = s.adjustment.controller;
   if (s.adjustment.omega_n) po.gains.omega_n = *s.adjustment.omega_n;
   if (s.adjustment.zeta) po.gains.zeta = *s.adjustment.zeta;
   if (s.adjustment.friction) po.friction = *s.adjustment.friction;
   po.dt = s.adjustment.dt;
   po.t_max = s.adjustment.t_max;
-  R.passive_options = po;
+  const ReducedModel model = adjustment_model(robot, k, s.q_at_failure, s.dq_at_failure, ao);
+  R.active_joint = robot.joints()[model.active_joint()].name;
+  R.axis_relation = to_string(model.axis_relation());
   const double mu = friction_for(model, po);
 
   // 1. Lock-angle study.
@@ -71,6 +71,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
   lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
   lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
+  lo.choose = parse_choose_rule(topt.choose.empty() ? s.lock_angle.choose : topt.choose);
   lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
   if (passive_is_cyclic(model)) {
     // No neighbour can move this joint (SPEC §4's model does not depend on its angle): it coasts
@@ -90,9 +91,9 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     }
     lo.has_range = true, lo.range_lo = rest, lo.range_hi = rest + 0.5 * lo.step;
     // With one possible angle the thresholds cannot select anything: keep every configuration
-    // there (set B = set A) and let the IKPI pick; the summary carries the indices.
+    // there (set B = set A) and let the rule pick; the summary carries the indices.
     lo.w_min = -INFINITY, lo.kappa_max = INFINITY, lo.s_min = -INFINITY;
-    R.lock_note += "; thresholds waived (one possible angle), configuration chosen by IKPI";
+    R.lock_note += "; thresholds waived (one possible angle)";
   }
   R.lock = lock_angle_study(robot, k, R.pose_at_failure, s.q_at_failure, lo);
   R.stage_times.push_back({"lock_angle", sw.lap()});
@@ -107,74 +108,94 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
   // within the passive joint's reachable settling range) and try once more.
   progress("underactuated adjustment", 0.0);
-  auto attempt = [&]() -> bool {
+  auto attempt = [&](double angle, AdjustmentResult& out) -> bool {
     try {
-      R.passive = adjust_passive(model, R.lock.best_angle, po);
+      out = AdjustmentResult{};
+      run_passive_stage(robot, model, angle, ao, out);
       return true;
     } catch (const InputError& e) {
       R.message = std::string("adjustment: ") + e.what();
       return false;
     }
   };
-  bool adjusted = attempt();
+  double allow_lo = -INFINITY, allow_hi = INFINITY;
+  bool adjusted = attempt(R.lock.best_angle, R.adjustment);
   if (!adjusted && po.controller == "pd-shooting" && !passive_is_cyclic(model)) {
     double rlo = INFINITY, rhi = -INFINITY;
     const Joint& A = robot.joints()[model.active_joint()];
+    PassiveOptions scan = po;
+    scan.active_max_velocity = R.limits.velocity(model.active_joint());
+    scan.active_max_acceleration = R.limits.acceleration(model.active_joint());
     for (int i = 0; i <= 48; ++i) {
       const double qa = model.qa0() - M_PI + i * (2 * M_PI / 48);
       if (qa < A.lower || qa > A.upper) continue;
       bool left = false;
-      const double th = settling_angle(model, qa, po, mu, &left);
+      const double th = settling_angle(model, qa, scan, mu, &left);
       if (std::isfinite(th) && !left) rlo = std::min(rlo, th), rhi = std::max(rhi, th);
     }
     const double margin = 0.5 * M_PI / 180;
     if (rlo < rhi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, rlo + margin, rhi - margin)) {
       R.reach_lo = rlo, R.reach_hi = rhi;
+      allow_lo = rlo + margin, allow_hi = rhi - margin;
       std::ostringstream m;
       m << "the study's best angle " << R.unrestricted_best_angle * 180 / M_PI
         << " deg cannot be reached by " << po.controller << " (the passive joint settles only within ["
         << rlo * 180 / M_PI << ", " << rhi * 180 / M_PI << "] deg); locked at the best reachable angle";
       R.lock_note = m.str();
       R.message.clear();
-      adjusted = attempt();
+      adjusted = attempt(R.lock.best_angle, R.adjustment);
     }
   }
-  if (!adjusted) {
-    R.status = 3;
-    R.stage_times.push_back({"underactuated", sw.lap()});
-    return R;
+  if (adjusted && R.adjustment.passive.settled) {
+    // The configuration is chosen again from where the arm actually is once the passive joint
+    // is braked; if that moves the choice to another angle, the adjustment is planned for it
+    // (from the state at failure: nothing has been executed yet).
+    for (int round = 0; round < 3; ++round) {
+      const double braked_at = R.adjustment.target;
+      choose_lock_angle(robot, R.lock, R.adjustment.q_post_brake, lo, allow_lo, allow_hi, true);
+      if (std::abs(R.lock.best_angle - braked_at) < 1e-12) break;
+      AdjustmentResult other;
+      const std::string keep = R.message;
+      if (!attempt(R.lock.best_angle, other) || !other.passive.settled) {
+        // The other angle cannot be reached: keep the braked one and choose among its members.
+        R.message = keep;
+        choose_lock_angle(robot, R.lock, R.adjustment.q_post_brake, lo, braked_at, braked_at, true);
+        break;
+      }
+      R.adjustment = std::move(other);
+    }
   }
   R.stage_times.push_back({"underactuated", sw.lap()});
-  if (!R.passive.settled) {
+  if (!adjusted) {
+    R.status = 3;
+    return R;
+  }
+  if (!R.adjustment.passive.settled) {
     R.status = 3;
     R.message = "adjustment: the passive joint did not settle at the target within t_max";
     return R;
   }
-  R.lock_angle = R.passive.passive_final;
+  R.lock_angle = R.adjustment.lock_angle;
 
-  // 3. Healthy-joint stage: drive to the study's configuration, re-solved at the angle the
-  // brake actually caught (within tol_q of the target), so the end-effector returns to T0.
+  // 3. Healthy-joint stage: a planned motion to the chosen configuration, re-solved at the angle
+  // the brake actually caught (within tol_q of the target), so the end-effector returns to T0.
   progress("healthy-joint stage", 0.0);
-  Eigen::VectorXd q1 = s.q_at_failure;
-  q1(model.active_joint()) = R.passive.active_final;
-  q1(k) = R.lock_angle;
-  Eigen::VectorXd target = R.lock.best_q;
-  target(k) = R.lock_angle;
-  if (!track_pose(robot, k, target, R.pose_at_failure.p, R.pose_at_failure.R, 1e-12))
-    target = R.lock.best_q, target(k) = R.lock_angle;
-  HealthyOptions ho;
-  ho.gains = po.gains;
-  ho.dt = po.dt;
-  ho.t_max = po.t_max;
-  ho.gravity = gravity;
-  ho.tol_q = 1e-3 * M_PI / 180;  // 0.001°: the end-effector comes back within ~0.2 mm on 10 m arms
-  R.healthy = adjust_healthy(robot, k, R.lock_angle, q1, target, ho);
-  R.q_final = R.healthy.q_reached;
-  R.stage2_final_error = R.healthy.final_error;
+  try {
+    run_healthy_stage(robot, R.lock.best_q, std::string("study (") + to_string(lo.choose) + ")", ao, R.adjustment);
+  } catch (const InputError& e) {
+    R.status = 3;
+    R.message = std::string("adjustment: ") + e.what();
+    R.stage_times.push_back({"healthy", sw.lap()});
+    return R;
+  }
+  R.q_final = R.adjustment.q_final;
   const Frame Ff = fk(robot, R.q_final.data());
-  R.ee_position_error = (Ff.p - R.pose_at_failure.p).norm();
-  R.ee_attitude_error = rot_error(Ff.R, R.pose_at_failure.R).norm();
   R.stage_times.push_back({"healthy", sw.lap()});
+  if (R.adjustment.status != 0) {
+    R.status = R.adjustment.status;
+    R.message = R.adjustment.message;
+    return R;
+  }
 
   // 4. DWWIKP map with the fixed attitude of the pose at failure.
   MapOptions mo;
@@ -198,6 +219,8 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   const PlanMap pm{R.map.grid, R.map.ikpi.data()};
   TrajectoryOptions to;
   to.ds = s.trajectory.ds, to.dt = s.trajectory.dt, to.path_tolerance = s.trajectory.path_tolerance;
+  to.limits = R.limits;
+  to.gravity = R.gravity;
   double t_plan = 0, t_traj = 0;
   for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
     const ScenarioTask& st = s.planning.tasks[ti];

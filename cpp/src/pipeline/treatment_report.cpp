@@ -40,7 +40,145 @@ std::string fmt(double x) {
   return b;
 }
 
+std::vector<double> deg_vec(const std::vector<double>& v) {
+  std::vector<double> o(v.size());
+  for (size_t i = 0; i < v.size(); ++i) o[i] = v[i] * kDeg;
+  return o;
+}
+
+void write_limits(JsonWriter& j, const MotionLimits& L) {
+  std::vector<double> v(L.n()), a(L.n()), t(L.n());
+  for (int i = 0; i < L.n(); ++i) {
+    v[i] = L.velocity(i) * kDeg, a[i] = L.acceleration(i) * kDeg;
+    t[i] = L.has_torque(i) ? L.torque(i) : NAN;
+  }
+  j.begin_object().key("max_velocity_deg_s").array(v).key("max_acceleration_deg_s2").array(a);
+  j.key("max_torque_nm").array(t).key("velocity_source").array(L.velocity_source);
+  j.key("acceleration_source").array(L.acceleration_source).end_object();
+}
+
+void write_member(JsonWriter& j, const LockAngleResult& L, int s) {
+  const LockConfiguration& m = L.set_a[s];
+  double vol = NAN;
+  for (const auto& c : L.candidates)
+    if (c.angle == L.angles[m.angle_index]) vol = c.volume;
+  j.begin_object().field("angle_deg", L.angles[m.angle_index] * kDeg);
+  j.key("configuration_deg").array(deg(m.q));
+  j.field("motion_deg", m.motion * kDeg).field("ikpi", m.ikpi).field("volume_m3", vol).end_object();
+}
+
+// Ends of each recorded configuration of the passive stage: the arm at failure with the
+// active and passive joints where the series has them.
+double passive_excursion(const Robot& robot, const AdjustmentResult& a, size_t i) {
+  Eigen::VectorXd q = a.q_failure;
+  q(a.active) = a.passive.series.qa[i];
+  q(a.failed) = a.passive.series.qp[i];
+  return (position(robot, q.data()) - a.pose_at_failure.p).norm();
+}
+
+void write_adjustment(JsonWriter& j, const Robot& robot, const AdjustmentResult& a, double max_ee_excursion) {
+  const PassiveResult& P = a.passive;
+  const PassiveOptions& o = a.passive_options;
+  const int n = robot.n();
+  j.begin_object();
+  j.field("failed_joint", robot.joints()[a.failed].name);
+  j.field("controller", P.controller).field("active_joint", a.active_joint).field("axis_relation", a.axis_relation);
+  j.field("omega_n", o.gains.omega_n).field("zeta", o.gains.zeta).field("kp", o.gains.kp()).field("kd", o.gains.kd());
+  j.field("friction", P.friction).field("dt_s", o.dt);
+  j.key("q_failure_deg").array(deg(a.q_failure)).key("dq_failure_deg_s").array(deg(a.dq_failure));
+  j.field("settled", P.settled).field("target_deg", a.target * kDeg);
+  j.field("passive_final_deg", P.passive_final * kDeg).field("passive_error_deg", P.passive_error * kDeg);
+  j.field("passive_settle_time_s", P.passive_settle_time);
+  j.field("active_initial_deg", a.q_failure(a.active) * kDeg).field("active_final_deg", P.active_final * kDeg);
+  j.field("active_setpoint_deg", P.qa_star * kDeg);
+  j.field("active_settle_time_s", P.active_settle_time).field("peak_active_torque_nm", P.peak_torque);
+  j.key("post_brake_configuration_deg");
+  if (a.q_post_brake.size()) j.array(deg(a.q_post_brake)); else j.null();
+  j.key("passive_stage").begin_object();
+  j.field("duration_s", P.t_end).field("reference_duration_s", P.reference_duration);
+  j.key("active_limits").begin_object().field("max_velocity_deg_s", P.limits.velocity * kDeg)
+      .field("max_acceleration_deg_s2", P.limits.acceleration * kDeg)
+      .field("max_torque_nm", P.limits.torque > 0 ? P.limits.torque : NAN)
+      .field("velocity_source", P.limits.velocity_source).field("acceleration_source", P.limits.acceleration_source)
+      .end_object();
+  j.field("peak_velocity_ratio", P.limits.velocity > 0 ? P.peak_active_speed / P.limits.velocity : NAN);
+  j.field("peak_acceleration_ratio", P.limits.acceleration > 0 ? P.peak_active_acceleration / P.limits.acceleration : NAN);
+  j.field("peak_torque_nm", P.peak_torque);
+  j.field("peak_torque_ratio", P.limits.torque > 0 ? P.peak_torque / P.limits.torque : NAN);
+  j.field("slowdowns", P.slowdowns).field("min_coupling", P.min_coupling);
+  j.field("passive_peak_speed_deg_s", P.peak_passive_speed * kDeg);
+  const double pv = a.limits.n() ? a.limits.velocity(a.failed) : NAN;
+  j.field("passive_peak_speed_ratio", P.peak_passive_speed / pv);
+  j.key("limit_stop").begin_object().field("hits", P.stop_hits).field("first_time_s", P.first_stop_time)
+      .field("angle_deg", P.stop_angle * kDeg).end_object();
+  j.field("max_ee_excursion_m", a.passive_max_ee_excursion);
+  j.end_object();
+  j.field("passive_max_ee_excursion_m", a.passive_max_ee_excursion);
+  j.field("final_configuration_source", a.final_q_source);
+  j.key("target_configuration_deg");
+  if (a.final_q.size()) j.array(deg(a.final_q)); else j.null();
+  if (a.healthy_done) {
+    const HealthyResult& H = a.healthy;
+    j.field("stage2_settled", H.settled).field("stage2_settle_time_s", H.settle_time);
+    j.field("stage2_final_error_deg", H.final_error * kDeg);
+    j.key("healthy_stage").begin_object();
+    j.field("duration_s", H.duration).field("settle_time_s", H.settle_time);
+    j.key("motion_deg").array(deg(H.motion));
+    j.field("motion_norm_deg", H.motion.norm() * kDeg);
+    j.field("peak_velocity_ratio", H.peak_velocity_ratio).field("peak_acceleration_ratio", H.peak_acceleration_ratio);
+    j.field("peak_torque_ratio", H.peak_torque_ratio);
+    std::vector<double> pt(n, NAN);
+    for (size_t i = 0; i < H.free_joints.size(); ++i) pt[H.free_joints[i]] = H.peak_torque[i];
+    j.key("peak_torque_nm").array(pt);
+    j.field("slowdowns", H.slowdowns).field("max_ee_excursion_m", H.max_ee_excursion);
+    j.end_object();
+    j.field("healthy_max_ee_excursion_m", H.max_ee_excursion);
+  } else {
+    j.field("stage2_settled", false);
+  }
+  j.field("max_ee_excursion_bound_m", max_ee_excursion);
+  j.field("ee_position_error_m", a.ee_position_error).field("ee_attitude_error_rad", a.ee_attitude_error);
+  j.key("final_configuration_deg");
+  if (a.q_final.size()) j.array(deg(a.q_final)); else j.null();
+  j.field("status", a.status).field("message", a.message);
+  j.end_object();
+}
+
 }  // namespace
+
+std::string adjustment_json(const Robot& robot, const AdjustmentResult& a, double max_ee_excursion) {
+  JsonWriter j;
+  write_adjustment(j, robot, a, max_ee_excursion);
+  return j.str();
+}
+
+std::vector<CsvFile> adjustment_series_csv(const Robot& robot, const AdjustmentResult& a) {
+  std::vector<CsvFile> out;
+  const int n = robot.n();
+  if (!a.passive.series.t.empty()) {
+    const Series& S = a.passive.series;
+    std::ostringstream o;
+    o << "t_s,active_deg,passive_deg,active_rate_deg_s,passive_rate_deg_s,active_torque_nm,ee_excursion_m\n";
+    for (size_t i = 0; i < S.t.size(); ++i)
+      o << fmt(S.t[i]) << ',' << fmt(S.qa[i] * kDeg) << ',' << fmt(S.qp[i] * kDeg) << ',' << fmt(S.dqa[i] * kDeg)
+        << ',' << fmt(S.dqp[i] * kDeg) << ',' << fmt(S.tau[i]) << ',' << fmt(passive_excursion(robot, a, i)) << '\n';
+    out.push_back({"adjust_passive.csv", o.str()});
+  }
+  if (a.healthy_done && !a.healthy.t.empty()) {
+    const HealthyResult& H = a.healthy;
+    std::ostringstream o;
+    o << "t_s";
+    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_deg";
+    o << ",ee_excursion_m\n";
+    for (size_t m = 0; m < H.t.size(); ++m) {
+      o << fmt(H.t[m]);
+      for (int i = 0; i < n; ++i) o << ',' << fmt(H.Q[m * n + i] * kDeg);
+      o << ',' << fmt(H.excursion[m]) << '\n';
+    }
+    out.push_back({"adjust_healthy.csv", o.str()});
+  }
+  return out;
+}
 
 std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) {
   JsonWriter j;
@@ -56,6 +194,12 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.key("rotation").begin_array();
   for (int i = 0; i < 3; ++i) j.array(std::vector<double>{r.pose_at_failure.R(i, 0), r.pose_at_failure.R(i, 1), r.pose_at_failure.R(i, 2)});
   j.end_array().end_object();
+  j.key("gravity_m_s2");
+  if (s.gravity) write_vec3(j, *s.gravity); else j.null();
+  if (r.limits.n()) {
+    j.key("limits");
+    write_limits(j, r.limits);
+  }
 
   const LockAngleResult& L = r.lock;
   j.key("lock_angle").begin_object();
@@ -69,10 +213,24 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.key("best_configuration_deg");
   if (L.ok) j.array(deg(L.best_q)); else j.null();
   if (L.ok) {
-    const auto& bi = L.set_a[L.candidates[L.best].best_configuration].indices;
+    const auto& bi = L.set_a[L.best_configuration].indices;
     j.key("best_indices").begin_object().field("manipulability", bi.manipulability)
         .field("condition_number", bi.condition_number).field("min_singular_value", bi.min_singular_value).end_object();
-    j.field("best_ikpi", L.candidates[L.best].best_ikpi);
+    j.field("best_ikpi", L.set_a[L.best_configuration].ikpi);
+    // The choice among the tied angles and their set-B configurations: the winner and the one
+    // the other rule would take, with the trade-off.
+    j.key("choice").begin_object().field("rule", to_string(L.rule)).field("from_post_brake", L.from_braked);
+    j.key("motion_from_deg").array(deg(L.motion_from));
+    j.key("winner");
+    write_member(j, L, L.best_configuration);
+    j.key("other_rule");
+    write_member(j, L, L.other_rule_configuration);
+    j.end_object();
+    j.key("tied_configurations").begin_array();
+    for (const auto& c : L.candidates)
+      if (c.tied)
+        for (int m : c.configurations) write_member(j, L, m);
+    j.end_array();
   }
   j.key("candidates").begin_array();
   for (const auto& c : L.candidates)
@@ -86,22 +244,9 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.field("samples", static_cast<long long>(L.samples));
   j.end_object();
 
-  if (L.ok) {
-    const PassiveResult& P = r.passive;
-    j.key("adjustment").begin_object();
-    j.field("controller", P.controller).field("active_joint", r.active_joint).field("axis_relation", r.axis_relation);
-    j.field("omega_n", r.passive_options.gains.omega_n).field("zeta", r.passive_options.gains.zeta);
-    j.field("friction", P.friction).field("dt_s", r.passive_options.dt);
-    j.field("settled", P.settled).field("target_deg", L.best_angle * kDeg);
-    j.field("passive_final_deg", P.passive_final * kDeg).field("passive_error_deg", P.passive_error * kDeg);
-    j.field("passive_settle_time_s", P.passive_settle_time).field("active_final_deg", P.active_final * kDeg);
-    j.field("active_settle_time_s", P.active_settle_time).field("peak_active_torque_nm", P.peak_torque);
-    j.field("stage2_settled", r.healthy.settled).field("stage2_settle_time_s", r.healthy.settle_time);
-    j.field("stage2_final_error_deg", r.stage2_final_error * kDeg);
-    j.field("ee_position_error_m", r.ee_position_error).field("ee_attitude_error_rad", r.ee_attitude_error);
-    j.key("final_configuration_deg");
-    if (r.q_final.size()) j.array(deg(r.q_final)); else j.null();
-    j.end_object();
+  if (L.ok && !r.adjustment.passive.controller.empty()) {
+    j.key("adjustment");
+    write_adjustment(j, Robot::from_file(s.robot_path), r.adjustment, r.max_ee_excursion);
   }
   if (r.map.grid.size() > 0) {
     j.key("map").begin_object();
@@ -155,7 +300,8 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
         .field("max_path_error_m", X.max_path_error).field("path_tolerance_m", s.trajectory.path_tolerance)
         .field("max_attitude_error_rad", X.max_attitude_error)
         .field("max_velocity_ratio", X.max_velocity_ratio)
-        .field("max_acceleration_ratio", X.max_acceleration_ratio).end_object();
+        .field("max_acceleration_ratio", X.max_acceleration_ratio)
+        .field("max_torque_ratio", X.max_torque_ratio).field("slowdowns", X.slowdowns).end_object();
     j.end_object();
   }
   j.end_array();
@@ -177,27 +323,7 @@ std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentRes
       o << fmt(c.angle * kDeg) << ',' << fmt(c.volume) << ',' << fmt(c.volume_std) << ',' << (c.tied ? 1 : 0) << '\n';
     out.push_back({"lock_angle.csv", o.str()});
   }
-  if (!r.passive.series.t.empty()) {
-    const Series& S = r.passive.series;
-    std::ostringstream o;
-    o << "t_s,active_deg,passive_deg,active_rate_deg_s,passive_rate_deg_s,active_torque_nm\n";
-    for (size_t i = 0; i < S.t.size(); ++i)
-      o << fmt(S.t[i]) << ',' << fmt(S.qa[i] * kDeg) << ',' << fmt(S.qp[i] * kDeg) << ',' << fmt(S.dqa[i] * kDeg)
-        << ',' << fmt(S.dqp[i] * kDeg) << ',' << fmt(S.tau[i]) << '\n';
-    out.push_back({"adjust_passive.csv", o.str()});
-  }
-  if (!r.healthy.t.empty()) {
-    std::ostringstream o;
-    o << "t_s";
-    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_deg";
-    o << '\n';
-    for (size_t m = 0; m < r.healthy.t.size(); ++m) {
-      o << fmt(r.healthy.t[m]);
-      for (int i = 0; i < n; ++i) o << ',' << fmt(r.healthy.Q[m * n + i] * kDeg);
-      o << '\n';
-    }
-    out.push_back({"adjust_healthy.csv", o.str()});
-  }
+  for (auto& f : adjustment_series_csv(robot, r.adjustment)) out.push_back(std::move(f));
   for (const auto& T : r.tasks) {
     const Trajectory& X = T.trajectory;
     if (X.t.empty() || X.qd.size() != X.t.size() || X.qdd.size() != X.t.size()) continue;
@@ -206,12 +332,14 @@ std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentRes
     for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_deg";
     for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_rate_deg_s";
     for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_acc_deg_s2";
+    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_torque_nm";
     o << ",x_m,y_m,z_m\n";
     for (size_t m = 0; m < X.t.size(); ++m) {
       o << fmt(X.t[m]) << ',' << X.segment[m];
       for (int i = 0; i < n; ++i) o << ',' << fmt(X.q[m](i) * kDeg);
       for (int i = 0; i < n; ++i) o << ',' << fmt(X.qd[m](i) * kDeg);
       for (int i = 0; i < n; ++i) o << ',' << fmt(X.qdd[m](i) * kDeg);
+      for (int i = 0; i < n; ++i) o << ',' << fmt(m < X.tau.size() ? X.tau[m](i) : NAN);
       const Eigen::Vector3d p = position(robot, X.q[m].data());
       o << ',' << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z()) << '\n';
     }

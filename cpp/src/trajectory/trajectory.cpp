@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/motion_profile.hpp"
+#include "freeswing/ik/locked_arm.hpp"
 
 namespace freeswing {
 
@@ -21,25 +23,12 @@ struct DensePoint {
   Eigen::VectorXd q;
 };
 
-// Trapezoidal rest-to-rest profile over length L with speed v and acceleration a.
-struct Trapezoid {
-  double L, v, a, t_acc, t_flat, T;
-  Trapezoid(double L_, double v_, double a_) : L(L_), v(v_), a(a_) {
-    if (v * v / a > L) v = std::sqrt(L * a);  // triangle
-    t_acc = v / a;
-    t_flat = (L - v * t_acc) / v;
-    T = 2 * t_acc + t_flat;
-  }
-  void at(double t, double& s, double& sd) const {
-    if (t <= t_acc) {
-      s = 0.5 * a * t * t, sd = a * t;
-    } else if (t <= t_acc + t_flat) {
-      s = 0.5 * a * t_acc * t_acc + v * (t - t_acc), sd = v;
-    } else {
-      const double r = std::max(0.0, T - t);
-      s = L - 0.5 * a * r * r, sd = a * r;
-    }
-  }
+struct Segment {
+  Eigen::Vector3d a, b, u;
+  double L = 0;
+  std::vector<DensePoint> pts;
+  double v = 1, acc = 1;  // nominal arc-length speed and acceleration bounds
+  double slow = 1;        // time scale (≥ 1) that keeps the samples within the limits
 };
 
 }  // namespace
@@ -72,6 +61,19 @@ bool track_pose(const Robot& robot, int locked, Eigen::VectorXd& q, const Eigen:
   return false;
 }
 
+void central_differences(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& q,
+                         std::vector<Eigen::VectorXd>& qd, std::vector<Eigen::VectorXd>& qdd) {
+  const size_t T = t.size();
+  const Eigen::Index n = T ? q[0].size() : 0;
+  qd.assign(T, Eigen::VectorXd::Zero(n));
+  qdd.assign(T, Eigen::VectorXd::Zero(n));
+  for (size_t m = 1; m + 1 < T; ++m) {
+    const double h1 = t[m] - t[m - 1], h2 = t[m + 1] - t[m];
+    qd[m] = (q[m + 1] - q[m - 1]) / (h1 + h2);
+    qdd[m] = 2.0 * ((q[m + 1] - q[m]) / h2 - (q[m] - q[m - 1]) / h1) / (h1 + h2);
+  }
+}
+
 Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorXd& q_start,
                             const std::vector<Eigen::Vector3d>& waypoints,
                             const Eigen::Matrix3d& attitude, const TrajectoryOptions& opt) {
@@ -84,6 +86,9 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
               (attitude * attitude.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6,
           "attitude: not a rotation matrix");
   require(opt.ds > 0 && opt.dt > 0 && opt.max_joint_step > 0, "trajectory options: ds, dt, max_joint_step must be > 0");
+  require(opt.gravity.allFinite(), "gravity: must be finite");
+  const MotionLimits lim = opt.limits.n() ? opt.limits : motion_limits(robot);
+  require(lim.n() == n, "limits: expected " + std::to_string(n) + " joints");
 
   Trajectory out;
   const Frame F0 = fk(robot, q_start.data());
@@ -91,55 +96,50 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     out.message = "q_start: its end-effector pose is not the first waypoint with the given attitude";
     return out;
   }
-  Eigen::VectorXd vmax(n), amax(n);
-  for (int i = 0; i < n; ++i) {
-    const Joint& j = robot.joints()[i];
-    vmax(i) = j.max_velocity > 0 ? j.max_velocity : opt.default_max_velocity;
-    amax(i) = j.max_acceleration > 0 ? j.max_acceleration : opt.default_max_acceleration;
-  }
+  const Eigen::VectorXd& vmax = lim.velocity;
+  const Eigen::VectorXd& amax = lim.acceleration;
 
+  // 1–2. Dense IK along each segment and its nominal timing bounds.
+  std::vector<Segment> segs;
   Eigen::VectorXd q = q_start;
-  double t0 = 0;
-  for (size_t seg = 0; seg + 1 < waypoints.size(); ++seg) {
-    const Eigen::Vector3d a = waypoints[seg], b = waypoints[seg + 1];
-    const double L = (b - a).norm();
-    if (L < 1e-12) continue;
-    const Eigen::Vector3d u = (b - a) / L;
-    // 1. dense IK with adaptive refinement
-    std::vector<DensePoint> pts{{0.0, q}};
-    double s = 0, h = std::min(opt.ds, L);
-    while (s < L - 1e-12) {
-      const double s1 = std::min(L, s + h);
-      Eigen::VectorXd q1 = pts.back().q;
-      const bool conv = track_pose(robot, locked, q1, a + s1 * u, attitude, opt.ik_tolerance);
-      const double step = (q1 - pts.back().q).cwiseAbs().maxCoeff();
+  for (size_t w = 0; w + 1 < waypoints.size(); ++w) {
+    Segment S;
+    S.a = waypoints[w], S.b = waypoints[w + 1];
+    S.L = (S.b - S.a).norm();
+    if (S.L < 1e-12) continue;
+    S.u = (S.b - S.a) / S.L;
+    S.pts.push_back({0.0, q});
+    double s = 0, h = std::min(opt.ds, S.L);
+    while (s < S.L - 1e-12) {
+      const double s1 = std::min(S.L, s + h);
+      Eigen::VectorXd q1 = S.pts.back().q;
+      const bool conv = track_pose(robot, locked, q1, S.a + s1 * S.u, attitude, opt.ik_tolerance);
+      const double step = (q1 - S.pts.back().q).cwiseAbs().maxCoeff();
       if (conv && step <= opt.max_joint_step) {
-        pts.push_back({s1, q1});
+        S.pts.push_back({s1, q1});
         s = s1;
         h = std::min(opt.ds, h * 2);
       } else if (h > opt.ds * 1e-4) {
         h *= 0.5;
       } else {
         std::ostringstream m;
-        m << "trajectory: segment " << seg + 1 << " cannot be followed on one IK branch at "
-          << s << " m of " << L << " m (" << (conv ? "joint jump: near a singularity"
-                                                  : "no IK solution within the joint limits")
+        m << "trajectory: segment " << w + 1 << " cannot be followed on one IK branch at "
+          << s << " m of " << S.L << " m (" << (conv ? "joint jump: near a singularity"
+                                                     : "no IK solution within the joint limits")
           << ")";
         out.message = m.str();
-        out.t.clear(), out.q.clear(), out.segment.clear();  // no partial trajectory
-        return out;
+        return out;  // no partial trajectory
       }
     }
-    out.dense_points += static_cast<int>(pts.size());
-    // 2. bounds of q'(s) and q''(s) from the dense points
+    out.dense_points += static_cast<int>(S.pts.size());
     Eigen::VectorXd d1 = Eigen::VectorXd::Zero(n), d2 = Eigen::VectorXd::Zero(n);
-    for (size_t k = 1; k < pts.size(); ++k) {
-      const double dsk = pts[k].s - pts[k - 1].s;
-      const Eigen::VectorXd g = (pts[k].q - pts[k - 1].q) / dsk;
+    for (size_t k = 1; k < S.pts.size(); ++k) {
+      const double dsk = S.pts[k].s - S.pts[k - 1].s;
+      const Eigen::VectorXd g = (S.pts[k].q - S.pts[k - 1].q) / dsk;
       d1 = d1.cwiseMax(g.cwiseAbs());
-      if (k + 1 < pts.size()) {
-        const double ds2 = pts[k + 1].s - pts[k].s;
-        const Eigen::VectorXd g2 = (pts[k + 1].q - pts[k].q) / ds2;
+      if (k + 1 < S.pts.size()) {
+        const double ds2 = S.pts[k + 1].s - S.pts[k].s;
+        const Eigen::VectorXd g2 = (S.pts[k + 1].q - S.pts[k].q) / ds2;
         d2 = d2.cwiseMax(((g2 - g) / (0.5 * (dsk + ds2))).cwiseAbs());
       }
     }
@@ -158,54 +158,134 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
       if (d1(i) > 0) acc = std::min(acc, 0.5 * amax(i) / d1(i));
     }
     if (!std::isfinite(acc)) acc = 1.0;
-    const Trapezoid prof(L, v, acc);
-    // 3. sample: q(s) linearly between dense points
-    const int steps = std::max(1, static_cast<int>(std::ceil(prof.T / opt.dt)));
-    size_t k = 0;
-    for (int m = (seg == 0 ? 0 : 1); m <= steps; ++m) {
-      const double t = prof.T * m / steps;
-      double sv, sd;
-      prof.at(t, sv, sd);
-      while (k + 2 < pts.size() && pts[k + 1].s < sv) ++k;
-      const double w = std::clamp((sv - pts[k].s) / (pts[k + 1].s - pts[k].s), 0.0, 1.0);
-      out.t.push_back(t0 + t);
-      out.q.push_back((1 - w) * pts[k].q + w * pts[k + 1].q);
-      out.q.back()(locked) = q_start(locked);  // exactly, not up to interpolation rounding
-      out.segment.push_back(static_cast<int>(seg));
+    S.v = v, S.acc = acc;
+    q = S.pts.back().q;
+    segs.push_back(std::move(S));
+  }
+  if (segs.empty()) {
+    out.message = "waypoints: the path has zero length";
+    return out;
+  }
+
+  LockedArm arm(robot, locked, q_start(locked), opt.gravity);
+  std::vector<int> free = arm.free_joints();
+  const int d = arm.dof();
+  MatJ M;
+  VecJ h, g, qf(d), dqf(d), ddqf(d);
+  bool any_torque = false;
+  for (int i = 0; i < n; ++i) any_torque |= i != locked && lim.has_torque(i);
+
+  // 3. Sample, measure, slow down the segments that exceed a limit, repeat.
+  const double tol = 1 + opt.limit_tolerance;
+  for (int round = 0;; ++round) {
+    out.t.clear(), out.q.clear(), out.segment.clear();
+    double t0 = 0;
+    for (size_t sg = 0; sg < segs.size(); ++sg) {
+      const Segment& S = segs[sg];
+      const RampProfile prof = RampProfile::plan(0, 0, S.L, S.v / S.slow, S.acc / (S.slow * S.slow));
+      const double T = prof.duration();
+      const int steps = std::max(1, static_cast<int>(std::ceil(T / opt.dt - 1e-9)));
+      size_t k = 0;
+      for (int m = (sg == 0 ? 0 : 1); m <= steps; ++m) {
+        const double t = T * m / steps;
+        double sv, sd, sa;
+        prof.at(t, sv, sd, sa);
+        while (k + 2 < S.pts.size() && S.pts[k + 1].s < sv) ++k;
+        const double w = std::clamp((sv - S.pts[k].s) / (S.pts[k + 1].s - S.pts[k].s), 0.0, 1.0);
+        Eigen::VectorXd qs = (1 - w) * S.pts[k].q + w * S.pts[k + 1].q;
+        // Exactly on the path: Newton from the interpolation (if it fails, the interpolation
+        // stays and the path check below reports the deviation).
+        Eigen::VectorXd qn = qs;
+        if (m == steps) qn = S.pts.back().q;
+        else if (m > 0 && !track_pose(robot, locked, qn, S.a + sv * S.u, attitude, opt.ik_tolerance)) qn = qs;
+        qn(locked) = q_start(locked);
+        out.t.push_back(t0 + t);
+        out.q.push_back(qn);
+        out.segment.push_back(static_cast<int>(sg));
+      }
+      t0 += T;
     }
-    t0 += prof.T;
-    q = pts.back().q;
+    out.duration = t0;
+    central_differences(out.t, out.q, out.qd, out.qdd);
+    // Ratios to the limits; the time scale each segment needs (time × c: speed / c, the dynamic
+    // torque and the acceleration / c²; gravity torque unchanged).
+    const size_t T = out.t.size();
+    out.tau.assign(T, Eigen::VectorXd::Zero(n));
+    out.peak_torque = Eigen::VectorXd::Zero(n);
+    out.max_velocity_ratio = out.max_acceleration_ratio = 0;
+    out.max_torque_ratio = any_torque ? 0.0 : NAN;
+    std::vector<double> need(segs.size(), 1.0);
+    std::string torque_refusal;
+    for (size_t m = 0; m < T; ++m) {
+      double rv = 0, ra = 0, rt = 0;
+      for (int i = 0; i < n; ++i) {
+        if (i == locked) continue;
+        rv = std::max(rv, std::abs(out.qd[m](i)) / vmax(i));
+        ra = std::max(ra, std::abs(out.qdd[m](i)) / amax(i));
+      }
+      for (int c = 0; c < d; ++c) {
+        qf(c) = out.q[m](free[c]);
+        dqf(c) = out.qd[m](free[c]);
+        ddqf(c) = out.qdd[m](free[c]);
+      }
+      arm.evaluate(qf.data(), dqf.data(), M, h, g);
+      const VecJ tau = M * ddqf + h + g;
+      for (int c = 0; c < d; ++c) {
+        const int i = free[c];
+        out.tau[m](i) = tau(c);
+        out.peak_torque(i) = std::max(out.peak_torque(i), std::abs(tau(c)));
+        if (!lim.has_torque(i)) continue;
+        out.max_torque_ratio = std::max(out.max_torque_ratio, std::abs(tau(c)) / lim.torque(i));
+        const double room = lim.torque(i) - std::abs(g(c));
+        if (room <= 0) {
+          std::ostringstream s;
+          s << "trajectory: holding " << robot.joints()[i].name << " against gravity takes " << std::abs(g(c))
+            << " N m at t = " << out.t[m] << " s, above its torque limit " << lim.torque(i) << " N m";
+          torque_refusal = s.str();
+        } else {
+          rt = std::max(rt, std::abs(tau(c) - g(c)) / room);
+        }
+      }
+      out.max_velocity_ratio = std::max(out.max_velocity_ratio, rv);
+      out.max_acceleration_ratio = std::max(out.max_acceleration_ratio, ra);
+      const double c = std::max({rv, std::sqrt(ra), std::sqrt(rt)});
+      // A sample at a junction belongs to both segments it joins.
+      const int sg = out.segment[m];
+      need[sg] = std::max(need[sg], c);
+      if (m + 1 < T && out.segment[m + 1] != sg) need[out.segment[m + 1]] = std::max(need[out.segment[m + 1]], c);
+    }
+    if (!torque_refusal.empty()) {
+      out.message = torque_refusal;
+      out.ok = false;
+      break;
+    }
+    bool slowed = false;
+    for (size_t sg = 0; sg < segs.size(); ++sg)
+      if (need[sg] > tol) segs[sg].slow *= need[sg] * 1.001, slowed = true;
+    if (!slowed || round >= 12) break;
+    ++out.slowdowns;
   }
-  // Velocities and accelerations by central differences on the samples; checks.
-  const size_t T = out.t.size();
-  out.qd.assign(T, Eigen::VectorXd::Zero(n));
-  out.qdd.assign(T, Eigen::VectorXd::Zero(n));
-  for (size_t m = 1; m + 1 < T; ++m) {
-    const double h1 = out.t[m] - out.t[m - 1], h2 = out.t[m + 1] - out.t[m];
-    out.qd[m] = (out.q[m + 1] - out.q[m - 1]) / (h1 + h2);
-    out.qdd[m] = 2.0 * ((out.q[m + 1] - out.q[m]) / h2 - (out.q[m] - out.q[m - 1]) / h1) / (h1 + h2);
-  }
-  for (size_t m = 0; m < T; ++m) {
+
+  for (size_t m = 0; m < out.t.size(); ++m) {
     const Frame F = fk(robot, out.q[m].data());
-    const int sg = out.segment[m];
-    const Eigen::Vector3d a = waypoints[sg], b = waypoints[sg + 1];
-    const Eigen::Vector3d u = (b - a).normalized();
-    const double along = std::clamp((F.p - a).dot(u), 0.0, (b - a).norm());
-    out.max_path_error = std::max(out.max_path_error, (F.p - (a + along * u)).norm());
+    const Segment& S = segs[out.segment[m]];
+    const double along = std::clamp((F.p - S.a).dot(S.u), 0.0, S.L);
+    out.max_path_error = std::max(out.max_path_error, (F.p - (S.a + along * S.u)).norm());
     out.max_attitude_error = std::max(out.max_attitude_error, rot_error(attitude, F.R).norm());
-    for (int i = 0; i < n; ++i) {
-      out.max_velocity_ratio = std::max(out.max_velocity_ratio, std::abs(out.qd[m](i)) / vmax(i));
-      out.max_acceleration_ratio = std::max(out.max_acceleration_ratio, std::abs(out.qdd[m](i)) / amax(i));
-    }
   }
-  out.duration = t0;
-  out.ok = out.max_path_error <= opt.path_tolerance;
-  if (!out.ok) {
-    std::ostringstream m;
+  if (!out.message.empty()) return out;
+  std::ostringstream m;
+  if (out.max_path_error > opt.path_tolerance) {
     m << "trajectory: FK deviates " << out.max_path_error << " m from the path (tolerance "
       << opt.path_tolerance << " m); use a smaller ds";
-    out.message = m.str();
+  } else if (out.max_velocity_ratio > tol || out.max_acceleration_ratio > tol ||
+             (any_torque && out.max_torque_ratio > tol)) {
+    m << "trajectory: the joint limits are exceeded after " << out.slowdowns
+      << " slow-downs (speed " << out.max_velocity_ratio << ", acceleration " << out.max_acceleration_ratio
+      << ", torque " << out.max_torque_ratio << " of the limits)";
   }
+  out.message = m.str();
+  out.ok = out.message.empty();
   return out;
 }
 

@@ -1,10 +1,13 @@
 """Treat a free-swinging joint failure: drive the failed (passive) joint to its target angle with
 the active joint (underactuated stage, then brake it), and move the healthy joints to the final
-configuration (the end-effector returns to its pose at failure). Prints the gains and friction
-used; optional JSON summary, CSV time series and figures (paper Figs. 4 and 5)."""
+configuration along a limit-respecting motion (the end-effector returns to its pose at failure).
+The same C++ adjustment as `freeswing treat`: --json writes the keys of its summary.json
+"adjustment" object, --series DIR its adjust_passive.csv and adjust_healthy.csv, --plot the
+paper's Figs. 4 and 5 with the end-effector excursion."""
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -30,94 +33,34 @@ def add_arguments(p) -> None:
     p.add_argument("--friction", type=float, default=None,
                    help=f"viscous friction of the passive joint, N m s/rad (default M_pp / {DEFAULT_FRICTION_TAU:g} s)")
     p.add_argument("--final-q-deg", type=float, nargs="+", default=None, metavar="DEG",
-                   help="final configuration (the lock-angle study's output); default: IK to the pose at failure")
+                   help="final configuration (the lock-angle study's output); default: the IK solution "
+                        "nearest the post-brake configuration")
     p.add_argument("--pfl-duration", type=float, default=30.0, help="pfl reference duration, s (default 30)")
     p.add_argument("--dt", type=float, default=1e-3, help="integration step, s (default 0.001)")
+    p.add_argument("--t-max", type=float, default=300.0, help="time limit of each stage, s (default 300)")
     p.add_argument("--gravity", type=float, nargs=3, default=None, metavar="G",
                    help="gravity in the base frame, m/s^2 (default: none, orbit)")
-    p.add_argument("--json", default=None, help="write the summary as JSON")
-    p.add_argument("--series", default=None, help="write the time series as CSV")
-    p.add_argument("--plot", default=None, help="write the figure (PNG): passive/active angles and healthy joints")
+    p.add_argument("--max-velocity-deg-s", type=float, nargs="+", default=None, metavar="V",
+                   help="speed limit, one value (all joints) or J1..Jn; tightens the robot file's")
+    p.add_argument("--max-acceleration-deg-s2", type=float, nargs="+", default=None, metavar="A",
+                   help="acceleration limit, one value (all joints) or J1..Jn; tightens the robot file's")
+    p.add_argument("--max-ee-excursion-m", type=float, default=None,
+                   help="infeasible (exit 3) if the healthy-joint motion takes the end-effector farther "
+                        "than this from its pose at failure")
+    p.add_argument("--json", default=None, help="write the summary as JSON (summary.json's 'adjustment' keys)")
+    p.add_argument("--series", default=None, metavar="DIR",
+                   help="write adjust_passive.csv and adjust_healthy.csv into DIR")
+    p.add_argument("--plot", default=None, help="write the figure (PNG): Figs. 4 and 5 and the excursion")
 
 
-def _deg(x):
-    return None if x is None else float(np.degrees(x))
+def _num(x, fmt=".3f"):
+    return "n/a" if x is None else format(x, fmt)
 
 
-def summary(r: dict, robot) -> dict:
-    out = {
-        "robot": r["robot"],
-        "controller": r["controller"],
-        "failed_joint": r["failed_joint"],
-        "active_joint": r["active_joint"],
-        "axis_relation": r["axis_relation"],
-        "active_links": r["active_links"],
-        "passive_links": r["passive_links"],
-        "active_mass_kg": r["active_mass"],
-        "passive_mass_kg": r["passive_mass"],
-        "omega_n_rad_s": r["omega_n"],
-        "zeta": r["zeta"],
-        "kp": r["kp"],
-        "kd": r["kd"],
-        "friction_nms_per_rad": r["friction"],
-        "friction_source": r["friction_source"],
-        "dt_s": r["dt"],
-        "q_failure_deg": np.degrees(r["q_failure"]),
-        "dq_failure_deg_s": np.degrees(r["dq_failure"]),
-        "active_initial_velocity_deg_s": _deg(r["active_initial_velocity"]),
-        "passive_initial_velocity_deg_s": _deg(r["passive_initial_velocity"]),
-        "target_deg": _deg(r["target"]),
-        "passive_settled": r["passive_settled"],
-        "passive_final_deg": _deg(r["passive_final"]),
-        "passive_error_deg": _deg(r["passive_error"]),
-        "passive_settle_time_s": r["passive_settle_time_s"],
-        "active_initial_deg": _deg(r["active_initial"]),
-        "active_final_deg": _deg(r["active_final"]),
-        "active_setpoint_deg": _deg(r["active_setpoint"]),
-        "active_settle_time_s": r["active_settle_time_s"],
-        "active_within_limits": r["active_within_limits"],
-        "min_coupling": r["min_coupling"],
-        "peak_active_torque_nm": r["peak_active_torque_nm"],
-        "final_q_deg": np.degrees(r["final_q"]),
-        "final_q_source": r["final_q_source"],
-        "stage2_settled": r["stage2_settled"],
-        "stage2_time_s": r["stage2_time_s"],
-        "stage2_final_error_deg": _deg(r["stage2_final_error"]),
-        "q_reached_deg": np.degrees(r["q_reached"]),
-        "ee_position_error_m": r["ee_position_error_m"],
-        "ee_orientation_error_rad": r["ee_orientation_error_rad"],
-        "stage2_peak_torque_nm": r["stage2_peak_torque_nm"],
-    }
-    return out
-
-
-def write_series(path, r: dict, robot) -> None:
-    from ..io import atomic_write
-
-    s1, s2 = r["stage1"], r["stage2"]
-    k = robot.joint_index(r["failed_joint"])
-    a = robot.joint_index(r["active_joint"])
-    n = robot.n
-    t1_end = s1["t"][-1]
-    # One table: stage-1 rows then stage-2 rows (time continues), all joints in degrees.
-    Q1 = np.tile(r["q_failure"], (len(s1["t"]), 1))
-    Q1[:, a] = s1["qa"]
-    Q1[:, k] = s1["qp"]
-    rows = np.vstack([
-        np.column_stack([np.full(len(s1["t"]), 1), s1["t"], np.degrees(Q1), s1["tau"]]),
-        np.column_stack([np.full(len(s2["t"]), 2), t1_end + s2["t"], np.degrees(s2["Q"]),
-                         np.full(len(s2["t"]), np.nan)]),
-    ])
-    header = ",".join(["stage", "t_s"] + [f"{robot.joint_names[i]}_deg" for i in range(n)] +
-                      ["tau_active_nm"])
-
-    def w(tmp):
-        np.savetxt(tmp, rows, delimiter=",", header=header, comments="", fmt="%.9g")
-
-    atomic_write(path, w)
-
-
-def plot(path, r: dict, robot) -> None:
+def plot(path, ad: dict, stage1: dict, stage2: dict, robot, passive_excursion=None) -> None:
+    """Paper Fig. 4 (active and passive joints), Fig. 5 (healthy joints) and the end-effector
+    distance from its pose at failure over both stages. stage1: t, qa, qp (rad); stage2: t, Q
+    (rad), excursion (m); passive_excursion: the stage-1 excursion (m) if known."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -125,79 +68,122 @@ def plot(path, r: dict, robot) -> None:
 
     from ..io import atomic_write
 
-    s1, s2 = r["stage1"], r["stage2"]
-    k = robot.joint_index(r["failed_joint"])
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
-    ax1.plot(s1["t"], np.degrees(s1["qa"]), label=f"{r['active_joint']} (active)")
-    ax1.plot(s1["t"], np.degrees(s1["qp"]), label=f"{r['failed_joint']} (passive)")
-    ax1.axhline(np.degrees(r["target"]), color="gray", ls=":", lw=1)
-    if np.isfinite(r["passive_settle_time_s"]):
-        ax1.axvline(r["passive_settle_time_s"], color="gray", ls="--", lw=1, label="brake")
+    k = robot.joint_index(ad["failed_joint"])
+    fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(17, 4.5))
+    t1 = np.asarray(stage1["t"])
+    ax1.plot(t1, np.degrees(stage1["qa"]), label=f"{ad['active_joint']} (active)")
+    ax1.plot(t1, np.degrees(stage1["qp"]), label=f"{ad['failed_joint']} (passive)")
+    ax1.axhline(ad["target_deg"], color="gray", ls=":", lw=1)
+    if ad.get("passive_settle_time_s") is not None:
+        ax1.axvline(ad["passive_settle_time_s"], color="gray", ls="--", lw=1, label="brake")
+    ps = ad["passive_stage"]
     ax1.set_xlabel("time (s)")
     ax1.set_ylabel("joint angle (deg)")
-    ax1.set_title(f"Passive-joint adjustment ({r['controller']})")
-    ax1.legend()
+    ax1.set_title(f"Fig. 4: passive-joint adjustment ({ad['controller']}); {ad['active_joint']} peak "
+                  f"{_num(ps['peak_velocity_ratio'], '.2f')} / {_num(ps['peak_acceleration_ratio'], '.2f')} "
+                  "of its speed / acceleration limits", fontsize=9)
+    ax1.legend(fontsize=8)
+    t2 = np.asarray(stage2["t"])
+    Q = np.asarray(stage2["Q"])
     for i in range(robot.n):
-        if i != k:
-            ax2.plot(s2["t"], np.degrees(s2["Q"][:, i]), label=robot.joint_names[i])
-    ax2.set_xlabel("time (s)")
+        if i != k and len(t2):
+            ax2.plot(t2, np.degrees(Q[:, i]), label=robot.joint_names[i])
+    hs = ad.get("healthy_stage") or {}
+    ax2.set_xlabel("time since the brake (s)")
     ax2.set_ylabel("joint angle (deg)")
-    ax2.set_title(f"Healthy joints ({r['failed_joint']} locked at {np.degrees(r['passive_final']):.2f} deg)")
-    ax2.legend(ncol=2)
+    ax2.set_title(f"Fig. 5: healthy joints ({ad['failed_joint']} locked at {ad['passive_final_deg']:.2f}°), "
+                  f"{_num(hs.get('duration_s'), '.1f')} s, peak {_num(hs.get('peak_velocity_ratio'), '.2f')} / "
+                  f"{_num(hs.get('peak_acceleration_ratio'), '.2f')} of the limits", fontsize=9)
+    ax2.legend(ncol=2, fontsize=8)
+    t_end = float(t1[-1]) if len(t1) else 0.0
+    if passive_excursion is not None:
+        ax3.plot(t1, passive_excursion, color="tab:blue", label="passive stage")
+    if len(t2):
+        ax3.plot(t_end + t2, stage2["excursion"], color="tab:green", label="healthy-joint stage")
+    if ad.get("max_ee_excursion_bound_m") is not None:
+        ax3.axhline(ad["max_ee_excursion_bound_m"], color="tab:red", ls="--", lw=1, label="max_ee_excursion_m")
+    ax3.set_xlabel("time since the failure (s)")
+    ax3.set_ylabel("end-effector distance from its pose at failure (m)")
+    ax3.set_title(f"excursion: ≤ {_num(ad.get('passive_max_ee_excursion_m'), '.2f')} m (passive), "
+                  f"≤ {_num(ad.get('healthy_max_ee_excursion_m'), '.2f')} m (healthy)", fontsize=9)
+    ax3.legend(fontsize=8)
+    for a in (ax1, ax2, ax3):
+        a.grid(alpha=0.3)
     fig.tight_layout()
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
     plt.close(fig)
 
 
 def print_summary(s: dict) -> None:
-    print(f"robot {s['robot']}: {s['failed_joint']} free-swinging, active {s['active_joint']} "
-          f"({s['axis_relation']} axes), controller {s['controller']}")
-    print(f"gains       omega_n = {s['omega_n_rad_s']:g} rad/s, zeta = {s['zeta']:g} "
-          f"(Kp = {s['kp']:.4g}, Kd = {s['kd']:.4g}); dt = {s['dt_s']:g} s")
-    print(f"friction    {s['friction_nms_per_rad']:.4g} N m s/rad ({s['friction_source']})")
-    print(f"passive     {s['failed_joint']} -> {s['passive_final_deg']:.3f} deg (target {s['target_deg']:g}, "
-          f"error {s['passive_error_deg']:+.3f}), braked at {s['passive_settle_time_s']:.2f} s"
-          + ("" if s["passive_settled"] else "  [NOT SETTLED]"))
-    print(f"active      {s['active_joint']} {s['active_initial_deg']:.2f} -> {s['active_final_deg']:.2f} deg, "
-          f"at rest after {s['active_settle_time_s']:.2f} s, peak torque {s['peak_active_torque_nm']:.4g} N m")
-    print(f"healthy     to final_q ({s['final_q_source']}) in {s['stage2_time_s']:.2f} s, "
-          f"max error {s['stage2_final_error_deg']:.4f} deg" + ("" if s["stage2_settled"] else "  [NOT SETTLED]"))
-    print(f"end-effector back at the pose at failure within {s['ee_position_error_m']:.3g} m, "
-          f"{s['ee_orientation_error_rad']:.3g} rad")
-    if not s["active_within_limits"]:
-        print(f"warning: the active joint {s['active_joint']} left its joint limits during the adjustment",
-              file=sys.stderr)
+    ps, hs = s["passive_stage"], s.get("healthy_stage") or {}
+    lim = ps["active_limits"]
+    print(f"{s['failed_joint']} free-swinging, active {s['active_joint']} ({s['axis_relation']} axes), "
+          f"controller {s['controller']}")
+    print(f"gains       omega_n = {s['omega_n']:g} rad/s, zeta = {s['zeta']:g} (Kp = {s['kp']:.4g}, "
+          f"Kd = {s['kd']:.4g}); dt = {s['dt_s']:g} s; friction {s['friction']:.4g} N m s/rad")
+    print(f"passive     {s['failed_joint']} -> {_num(s['passive_final_deg'])} deg (target {s['target_deg']:g}), "
+          f"braked at {_num(s['passive_settle_time_s'], '.2f')} s" + ("" if s["settled"] else "  [NOT SETTLED]"))
+    print(f"active      {s['active_joint']} {s['active_initial_deg']:.2f} -> {_num(s['active_final_deg'], '.2f')} deg, "
+          f"peak {_num(ps['peak_velocity_ratio'], '.2f')} of {lim['max_velocity_deg_s']:g} deg/s and "
+          f"{_num(ps['peak_acceleration_ratio'], '.2f')} of {lim['max_acceleration_deg_s2']:g} deg/s^2, "
+          f"peak torque {s['peak_active_torque_nm']:.4g} N m")
+    if ps["limit_stop"]["hits"]:
+        print(f"limit stop  {s['failed_joint']} hit its stop at {ps['limit_stop']['angle_deg']:.2f} deg "
+              f"(t = {ps['limit_stop']['first_time_s']:.2f} s, {ps['limit_stop']['hits']} contact(s))")
+    if hs:
+        print(f"healthy     to the final configuration ({s['final_configuration_source']}) in "
+              f"{_num(hs['duration_s'], '.2f')} s, joint motion {hs['motion_norm_deg']:.2f} deg, peak "
+              f"{hs['peak_velocity_ratio']:.2f} / {hs['peak_acceleration_ratio']:.2f} of the speed / acceleration "
+              f"limits" + ("" if s["stage2_settled"] else "  [NOT SETTLED]"))
+        print(f"excursion   end-effector at most {s['passive_max_ee_excursion_m']:.3f} m (passive stage), "
+              f"{s['healthy_max_ee_excursion_m']:.3f} m (healthy stage) from its pose at failure")
+        print(f"end-effector back at the pose at failure within {s['ee_position_error_m']:.3g} m, "
+              f"{s['ee_attitude_error_rad']:.3g} rad")
 
 
 def run(args) -> int:
     from .. import Robot
     from ..failure_treatment import adjust
-    from ..io import write_json
+    from ..io import atomic_write, write_json
 
     robot = Robot.from_file(args.robot)
-    q = np.radians(np.asarray(args.q_deg, dtype=float))
-    if q.shape != (robot.n,):
-        raise ValueError(f"--q-deg: expected {robot.n} angles, got {q.size}")
-    fq = None
-    if args.final_q_deg is not None:
-        fq = np.radians(np.asarray(args.final_q_deg, dtype=float))
-        if fq.shape != (robot.n,):
-            raise ValueError(f"--final-q-deg: expected {robot.n} angles, got {fq.size}")
-    dq = None
-    if args.dq_deg_s is not None:
-        dq = np.radians(np.asarray(args.dq_deg_s, dtype=float))
-        if dq.shape != (robot.n,):
-            raise ValueError(f"--dq-deg-s: expected {robot.n} velocities, got {dq.size}")
+
+    def vec(name, v, unit=np.radians):
+        if v is None:
+            return None
+        a = np.asarray(v, dtype=float)
+        if a.shape != (robot.n,):
+            raise ValueError(f"--{name}: expected {robot.n} values (J1..J{robot.n}), got {a.size}")
+        return unit(a)
+
+    q = vec("q-deg", args.q_deg)
+    fq = vec("final-q-deg", args.final_q_deg)
+    dq = vec("dq-deg-s", args.dq_deg_s)
+    limits = {}
+    if args.max_velocity_deg_s is not None:
+        limits["max_velocity_deg_s"] = args.max_velocity_deg_s
+    if args.max_acceleration_deg_s2 is not None:
+        limits["max_acceleration_deg_s2"] = args.max_acceleration_deg_s2
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
     r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
                zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
-               gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq)
-    s = summary(r, robot)
-    print_summary(s)
+               gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq,
+               limits=limits or None, max_ee_excursion_m=args.max_ee_excursion_m, t_max=args.t_max)
+    csv, series = r.pop("csv"), r.pop("series")
+    print_summary(r)
     if args.json:
-        write_json(args.json, s)
+        write_json(args.json, r)
     if args.series:
-        write_series(args.series, r, robot)
+        folder = Path(args.series)
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, text in csv.items():
+            atomic_write(folder / name, lambda tmp, text=text: Path(tmp).write_text(text))
     if args.plot:
-        plot(args.plot, r, robot)
-    return 0 if (s["passive_settled"] and s["stage2_settled"]) else 1
+        from ..treatment import passive_excursion
+
+        plot(args.plot, r, series["stage1"], series["stage2"], robot,
+             passive_excursion(csv.get("adjust_passive.csv")))
+    if r["status"] != 0:
+        print(f"freeswing adjust: {r['message']}", file=sys.stderr)
+        return r["status"]
+    return 0 if (r["settled"] and r["stage2_settled"]) else 1

@@ -30,6 +30,8 @@ def add_arguments(p) -> None:
                    help="double the samples of the leading angles until the best volume is stable")
     p.add_argument("--tol", type=float, default=0.01, help="convergence tolerance (relative, default 0.01)")
     p.add_argument("--max-samples", type=int, default=3_200_000)
+    p.add_argument("--choose", default="nearest", choices=["nearest", "ikpi"],
+                   help="among tied angles: least joint motion from --q-deg first (default), or best IKPI first")
     p.add_argument("--json", default=None, help="write the result as JSON")
     p.add_argument("--plot", default=None, help="write the volume-vs-angle figure (png/pdf/svg)")
 
@@ -49,7 +51,8 @@ def run(args) -> int:
     res = lock_angle_study(robot, fj, q=q, step_deg=args.step_deg, range_deg=args.range_deg,
                            thresholds=args.thresholds, samples=args.samples, seeds=args.seeds,
                            seed=args.seed, cell=args.cell, converge=args.converge,
-                           converge_tol=args.tol, max_samples=args.max_samples, progress=bar)
+                           converge_tol=args.tol, max_samples=args.max_samples, progress=bar,
+                           choose=args.choose)
     bar.close()
     out = res.to_json()
     out["q_at_failure_deg"] = list(map(float, args.q_deg))
@@ -68,6 +71,11 @@ def run(args) -> int:
           f"(volume {b['volume_m3']:.1f} ± {b['volume_std_m3']:.1f} m³, {sum(c['tied'] for c in out['candidates'])} "
           f"angles tied within noise, IKPI {b['best_ikpi']:.3f})")
     print("configuration [deg]: " + " ".join(f"{x:.2f}" for x in out["best_configuration_deg"]))
+    ch = out["choice"]
+    for label, m in (("chosen", ch["winner"]), (f"the other rule's ({'ikpi' if ch['rule'] == 'nearest' else 'nearest'})",
+                                                ch["other_rule"])):
+        print(f"{label}: {m['angle_deg']:.0f} deg, joint motion {m['motion_deg']:.2f} deg, IKPI {m['ikpi']:.3f}, "
+              f"volume {m['volume_m3']:.1f} m³")
     bi = out["best_indices"]
     print(f"indices: w = {bi['manipulability']:.4g}, kappa = {bi['condition_number']:.4g}, "
           f"s = {bi['min_singular_value']:.4g}; {out['timings_s']['total_s']:.2f} s")

@@ -14,6 +14,8 @@ def add_arguments(p) -> None:
     p.add_argument("scenario", help="scenario YAML file (see data/scenarios/)")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-figures", action="store_true", help="skip the figures (faster)")
+    p.add_argument("--choose", default=None, choices=["nearest", "ikpi"],
+                   help="override the scenario's lock_angle.choose (least joint motion first, or IKPI first)")
 
 
 def print_summary(s: dict, out) -> None:
@@ -24,7 +26,12 @@ def print_summary(s: dict, out) -> None:
     ad = s.get("adjustment")
     if ad:
         print(f"  adjustment   {ad['controller']}: {ad['passive_final_deg']:.3f} deg after {ad['passive_settle_time_s']:.1f} s "
-              f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg); EE back within {ad['ee_position_error_m']:.2e} m")
+              f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg)")
+        if ad.get("healthy_stage"):
+            hs = ad["healthy_stage"]
+            print(f"  healthy      {hs['duration_s']:.1f} s, joint motion {hs['motion_norm_deg']:.1f} deg, end-effector "
+                  f"at most {ad['healthy_max_ee_excursion_m']:.2f} m from its pose; back within "
+                  f"{ad['ee_position_error_m']:.2e} m")
     mp = s.get("map")
     if mp:
         print(f"  map          {mp['mode']}: {mp['reachable_cells']} of {mp['cells']} cells reachable")
@@ -45,7 +52,7 @@ def run(args) -> int:
     from ..treatment import treat
 
     bar = Progress("treat")
-    s = treat(args.scenario, args.out, progress=bar, figures=not args.no_figures)
+    s = treat(args.scenario, args.out, progress=bar, figures=not args.no_figures, choose=args.choose)
     bar.close()
     print_summary(s, args.out)
     if s["status"] != "done":

@@ -11,7 +11,7 @@ using namespace freeswing;
 
 namespace {
 
-long allocations_of_adjustment(const std::string& controller, double dt) {
+long allocations_of_adjustment(const std::string& controller, double dt, double target_deg) {
   const Scenario s = load_scenario(test::data("scenarios/paper_j2.yaml"));
   const Robot robot = Robot::from_file(s.robot_path);
   ReducedModel model(robot, 1, s.q_at_failure, ActiveSide::Front, Eigen::Vector3d::Zero(), s.dq_at_failure);
@@ -22,7 +22,7 @@ long allocations_of_adjustment(const std::string& controller, double dt) {
   PassiveResult r;
   {
     test::CountAllocs count;
-    r = adjust_passive(model, 92.0 * M_PI / 180, o);
+    r = adjust_passive(model, target_deg * M_PI / 180, o);
     n = count.count();
   }
   EXPECT_TRUE(r.settled) << controller << " dt " << dt;
@@ -32,9 +32,10 @@ long allocations_of_adjustment(const std::string& controller, double dt) {
 }  // namespace
 
 TEST(ControlLoop, AllocationsDoNotGrowWithSteps) {
-  for (const char* ctl : {"pfl"}) {
-    const long a = allocations_of_adjustment(ctl, 1e-3);
-    const long b = allocations_of_adjustment(ctl, 0.5e-3);  // twice the control steps
+  // pd-shooting from this state reaches 93.4–102° within J1's rate limits, pfl also 92°.
+  for (auto [ctl, target] : {std::pair<const char*, double>{"pfl", 92.0}, {"pd-shooting", 95.0}}) {
+    const long a = allocations_of_adjustment(ctl, 1e-3, target);
+    const long b = allocations_of_adjustment(ctl, 0.5e-3, target);  // twice the control steps
     // Thousands more steps, at most a couple more allocations (start-up differs by the
     // duration-dependent buffer sizes): nothing is allocated per control step.
     EXPECT_LE(std::abs(b - a), 2) << ctl;

@@ -268,7 +268,7 @@ TEST(FlightStyle, ControllerAndIntegratorStepsDoNotAllocate) {
   q *= kDeg;
   ReducedModel m(r, 1, q, ActiveSide::Front, Eigen::Vector3d(0, 0, -9.81));
   ReducedSim sim(m, 5.0);
-  PdActiveController pd{&m, PdGains{}, q(0) + 0.1, 5.0};
+  PdActiveController pd{&m, PdGains{}, RampProfile::plan(q(0), 0, q(0) + 0.1, 0.07, 0.035), 5.0};
   PflController pfl{&m, PdGains{}, QuinticRef{q(1), 92 * kDeg, 30}, 5.0};
   ReducedState x;
   x << q(0), q(1), 0.01, 0.02, 0, 0;
@@ -277,7 +277,7 @@ TEST(FlightStyle, ControllerAndIntegratorStepsDoNotAllocate) {
     test::CountAllocs count;
     double c;
     for (int i = 0; i < 1000; ++i) {
-      const double tau = (i % 2) ? pd.torque(x, i > 500) : pfl.torque(x, i * 1e-3, &c);
+      const double tau = (i % 2) ? pd.torque(x, i * 1e-3, i > 500) : pfl.torque(x, i * 1e-3, &c);
       sim.step(x, tau, i > 500);
     }
     n_alloc = count.count();

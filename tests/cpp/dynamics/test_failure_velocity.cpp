@@ -152,17 +152,24 @@ TEST(FailureVelocity, PflRunawayAndPdShootingRangeAreExplained) {
   EXPECT_NE(e.find("settles only within"), std::string::npos) << e;
 }
 
-// pd-shooting's set-points are kept within the active joint's limits: the paper-pose case
-// with J2 = 80 deg used to be solved by taking J1 from 115 to 287 deg.
+// pd-shooting's set-points are kept within the active joint's position limits: with J1 limited
+// to [100, 130] deg, a target that needs J1 at −62 deg is refused (naming the limits), and solved
+// only when the limits are not enforced.
 TEST(FailureVelocity, ActiveJointLimitsAreEnforced) {
-  Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
+  const Robot full = Robot::from_file(data("robots/ssrms_bupt.yaml"));
+  std::vector<Eigen::Isometry3d> after, body;
+  std::vector<LinkInertia> links = full.links();
+  std::vector<Joint> joints = full.joints();
+  for (int i = 0; i < full.n(); ++i) after.push_back(full.after(i)), body.push_back(full.body(i));
+  joints[0].lower = 100 * kDeg, joints[0].upper = 130 * kDeg;
+  const Robot r("narrow_j1", full.base(), after, body, links, joints);
   ReducedModel m(r, 1, deg({115.3596, 80, 45.9182, 105.4563, -76.2171, -80.7579, -172.2697}));
   PassiveOptions o;
   o.dt = 2e-3;
-  const std::string e = message([&] { adjust_passive(m, 92 * kDeg, o); });
-  EXPECT_NE(e.find("within its limits [-180, 180] deg"), std::string::npos) << e;
+  const std::string e = message([&] { adjust_passive(m, 62 * kDeg, o); });
+  EXPECT_NE(e.find("within its limits [100, 130] deg"), std::string::npos) << e;
   o.enforce_active_limits = false;
-  const PassiveResult res = adjust_passive(m, 92 * kDeg, o);
+  const PassiveResult res = adjust_passive(m, 62 * kDeg, o);
   EXPECT_TRUE(res.settled);
-  EXPECT_GT(res.qa_star, M_PI);  // only outside the limits
+  EXPECT_LT(res.qa_star, 100 * kDeg);  // only outside the limits
 }

@@ -15,5 +15,9 @@ class InputError : public std::invalid_argument {
 inline void require(bool cond, const std::string& what) {
   if (!cond) throw InputError(what);
 }
+// The same for a literal message: no string is built unless it fails (allocation-free checks).
+inline void require(bool cond, const char* what) {
+  if (!cond) throw InputError(what);
+}
 
 }  // namespace freeswing

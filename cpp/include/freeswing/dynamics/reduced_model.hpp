@@ -63,6 +63,11 @@ class ReducedModel {
   // Limits of the active joint (rad), from the robot.
   double active_lower() const { return active_lo_; }
   double active_upper() const { return active_hi_; }
+  // The robot file's data of the two joints (limits: position, speed, acceleration, torque).
+  const Joint& active_joint_data() const { return active_joint_; }
+  const Joint& passive_joint_data() const { return passive_joint_; }
+  double passive_lower() const { return passive_joint_.lower; }
+  double passive_upper() const { return passive_joint_.upper; }
   const Eigen::Vector3d& gravity() const { return gravity_; }
   int n_robot() const { return static_cast<int>(q0_.size()); }
 
@@ -103,6 +108,7 @@ class ReducedModel {
   Eigen::VectorXd q0_, dq_fail_;
   double dqa0_ = 0, dqp0_ = 0, active_lo_ = -M_PI, active_hi_ = M_PI;
   Eigen::Vector3d gravity_;
+  Joint active_joint_, passive_joint_;
   AxisRelation relation_ = AxisRelation::General;
   double axis_angle_ = 0.0;
   std::vector<int> prox_links_, dist_links_;

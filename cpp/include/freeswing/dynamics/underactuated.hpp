@@ -1,16 +1,21 @@
 #pragma once
 // Underactuated adjustment of the passive joint (SPEC §5, paper §3.2.1): controllers chosen by
 // name from a small registry, each driving the active joint of a ReducedModel so that the
-// passive (failed) joint comes to rest at its target, where it is braked.
-//   pd-shooting — the paper's PD on the active joint (computed torque, Kp = ωn², Kd = 2ζωn);
-//                 its set-point q_a* is found by a 1-D root search on the simulated settling
+// passive (failed) joint comes to rest at its target, where it is braked. The active joint stays
+// within its speed, acceleration and torque limits; the passive joint's position limits are
+// inelastic stops (a swing that reaches one is reported).
+//   pd-shooting — the paper's PD on the active joint (computed torque, Kp = ωn², Kd = 2ζωn)
+//                 around a minimum-time reference to the set-point q_a* within the active
+//                 joint's limits; q_a* is found by a 1-D root search on the simulated settling
 //                 angle of the passive joint.
 //   pfl         — Spong's non-collocated partial feedback linearization: the passive joint
-//                 tracks a quintic reference; refuses where |M_pa| is too weak.
+//                 tracks a quintic reference; refuses where |M_pa| is too weak, and lengthens the
+//                 reference until the active joint keeps its limits.
 #include <Eigen/Dense>
 #include <string>
 #include <vector>
 
+#include "freeswing/core/motion_profile.hpp"
 #include "freeswing/dynamics/simulator.hpp"
 
 namespace freeswing {
@@ -27,22 +32,28 @@ struct PdGains {
 double collocated_torque(const ReducedModel& m, const ReducedState& x, double v, double mu,
                          bool braked);
 
-// The paper's PD law on the active joint, through collocated computed torque. Allocation-free.
+// The paper's PD law on the active joint, through collocated computed torque, around the
+// reference `ref` (a RampProfile to the set-point within the joint's limits):
+// q̈a = q̈ref + Kd(q̇ref − q̇a) + Kp(qref − qa). Allocation-free.
 struct PdActiveController {
   const ReducedModel* model;
   PdGains gains;
-  double qa_star;
+  RampProfile ref;
   double mu;
-  double torque(const ReducedState& x, bool braked) const {
-    const double v = gains.kp() * (qa_star - x(0)) - gains.kd() * x(2);
-    return collocated_torque(*model, x, v, mu, braked);
+  double acceleration(const ReducedState& x, double t) const {
+    double q, dq, ddq;
+    ref.at(t, q, dq, ddq);
+    return ddq + gains.kd() * (dq - x(2)) + gains.kp() * (q - x(0));
+  }
+  double torque(const ReducedState& x, double t, bool braked) const {
+    return collocated_torque(*model, x, acceleration(x, t), mu, braked);
   }
 };
 
-// Quintic reference from q0 (with velocity v0, zero acceleration) to q1 at rest over T;
-// v0 = 0 is the minimum-jerk rest-to-rest profile.
+// Quintic reference from q0 (with velocity v0 and acceleration a0) to q1 at rest over T;
+// v0 = a0 = 0 is the minimum-jerk rest-to-rest profile.
 struct QuinticRef {
-  double q0 = 0, q1 = 0, T = 1, v0 = 0;
+  double q0 = 0, q1 = 0, T = 1, v0 = 0, a0 = 0;
   void eval(double t, double& q, double& dq, double& ddq) const;
 };
 
@@ -67,19 +78,32 @@ struct PassiveOptions {
   double tol_v = 0.005 * M_PI / 180; // … and |q̇p| < tol_v
   double t_max = 300;                // s
   double record_dt = 0.01;           // s between recorded samples
-  double pfl_duration = 30;          // s, duration of the pfl reference
+  double pfl_duration = 30;          // s, duration of the pfl reference (lengthened if needed)
   double min_coupling = 0.02;        // pfl guard on |M_pa| / sqrt(M_aa M_pp)
-  // pfl guard on the active joint's speed (rad/s): PFL's internal (active-joint) dynamics run
-  // away in finite time where the centrifugal torque −½ ∂M_aa/∂qp q̇a² opposes the reference.
-  double max_active_speed = 30 * M_PI / 180;
-  // Refuse (InputError) when the active joint would leave its limits; pd-shooting only
-  // considers set-points whose whole motion stays inside them.
+  // The active joint's limits: speed and acceleration (rad/s, rad/s²; NaN = the robot file's,
+  // or the default of core/joint_limits.hpp) and torque (N·m; 0 = none; NaN = the file's).
+  double active_max_velocity = NAN, active_max_acceleration = NAN, active_max_torque = NAN;
+  // References are planned at this fraction of each limit, so that tracking and integration
+  // errors stay inside the limit itself.
+  double limit_margin = 0.995;
+  // Refuse (InputError) when the active joint would leave its position limits; pd-shooting
+  // only considers set-points whose whole motion stays inside them.
   bool enforce_active_limits = true;
+  // The passive joint's position limits act as inelastic stops (its velocity is lost, the
+  // active joint keeps its generalized momentum); false: the limits are ignored.
+  bool passive_stops = true;
 };
 
 struct Series {
   std::vector<double> t, qa, qp, dqa, dqp, tau;
 };
+
+// The active joint's limits actually used (resolved from PassiveOptions and the robot file).
+struct ActiveLimits {
+  double velocity = 0, acceleration = 0, torque = 0;  // torque 0 = none
+  std::string velocity_source, acceleration_source;   // "file", "scenario", "default"
+};
+ActiveLimits active_limits(const ReducedModel& m, const PassiveOptions& o);
 
 struct PassiveResult {
   std::string controller;
@@ -94,6 +118,15 @@ struct PassiveResult {
   double min_coupling = NAN;         // pfl: smallest |M_pa|/sqrt(M_aa M_pp) met
   double t_end = 0;
   int shots = 0;                     // pd-shooting simulations in the root search
+  // The active joint against its limits, measured on the simulation (every step).
+  ActiveLimits limits;
+  double peak_active_speed = 0, peak_active_acceleration = 0;  // rad/s, rad/s²
+  double reference_duration = NAN;   // s, of the active (pd-shooting) or passive (pfl) reference
+  int slowdowns = 0;                 // re-plans at lower acceleration to meet the torque limit
+  double peak_passive_speed = 0;     // rad/s (free-swinging: not commanded, reported)
+  // Passive joint limit stops met by the swing (0 = none).
+  int stop_hits = 0;
+  double first_stop_time = NAN, stop_angle = NAN;  // s, rad
   Series series;
 };
 
@@ -121,10 +154,16 @@ bool passive_is_cyclic(const ReducedModel& m);
 double natural_rest_angle(const ReducedModel& m, double mu);
 
 // pd-shooting's inner map: where the passive joint comes to rest when the active joint is
-// driven to qa_star from the model's initial state (no brake). Exposed for tests. NaN when the
+// driven to qa_star from the model's initial state (no brake), along the minimum-time reference
+// within its speed/acceleration limits (`scale` < 1 plans it at that fraction of the
+// acceleration limit and √scale of the speed limit). Exposed for tests. NaN when the
 // simulation does not come to rest within t_max; *left_limits (if given) tells whether the
 // active joint left its limits on the way.
 double settling_angle(const ReducedModel& m, double qa_star, const PassiveOptions& o, double mu,
-                      bool* left_limits = nullptr);
+                      bool* left_limits = nullptr, double scale = 1.0);
+
+// The reference pd-shooting drives the active joint along (from its state at failure to rest at
+// qa_star), for the limits of o scaled as in settling_angle.
+RampProfile active_reference(const ReducedModel& m, double qa_star, const PassiveOptions& o, double scale = 1.0);
 
 }  // namespace freeswing

@@ -9,20 +9,30 @@
 //  rasterized on ONE common grid; volume = occupied cells · cell³, for `seeds` seeds (mean and
 //  spread). All candidates share each seed's random stream (common random numbers).
 //  θk* = argmax of the mean volume, except that candidates within `tie_sigma` spreads of the
-//  best are tied and the tie goes to the best IKPI of their B configurations (then to the one
-//  closest to the configuration at failure). Its configuration: the member of B at θk* with
-//  the best IKPI, then closest to the configuration at failure.
+//  best are tied. Among the tied angles and their B configurations the choice (`choose`) is by
+//  default the least joint motion from the configuration the arm is in once the passive joint
+//  is braked (the arm's own IK branch: a configuration on another branch is reached only by
+//  sweeping the end-effector far from its pose), then the best IKPI; `Ikpi` reverses the order.
+//  Joint motion = Euclidean norm of the joint differences, each taken the short way within the
+//  joint's limits (joint_limits.hpp). Before the adjustment the post-brake configuration is
+//  estimated as the configuration at failure with the failed joint at the candidate angle.
 //  Convergence (past the paper): optionally double the samples of every candidate until the
 //  leading volume changes by less than `converge_tol` (relative) or max_samples is reached.
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "freeswing/core/robot.hpp"
+
 #include "freeswing/core/grid.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
 #include "freeswing/core/kinematics.hpp"
 
 namespace freeswing {
+
+enum class ChooseRule { Nearest, Ikpi };
+ChooseRule parse_choose_rule(const std::string& s);  // "nearest" | "ikpi"
+const char* to_string(ChooseRule r);
 
 struct LockAngleOptions {
   double step = M_PI / 180.0;         // rad
@@ -35,6 +45,7 @@ struct LockAngleOptions {
   std::uint64_t seed = 1;
   double cell = 0.5;                  // m, common grid cell
   double tie_sigma = 2.0;             // candidates within this many spreads of the best tie
+  ChooseRule choose = ChooseRule::Nearest;
   std::int64_t ikpi_samples = 20000;  // samples for the IKPI normalization of the tie-break
   bool converge = false;
   double converge_tol = 0.01;
@@ -48,6 +59,9 @@ struct LockConfiguration {
   Eigen::VectorXd q;        // rad, full n-vector
   DegradedIndices indices;
   bool in_b = false;
+  // Set for the B members of tied angles by the choice:
+  double ikpi = NAN;        // IKPI (normalization of LockAngleResult::ikpi_normalization)
+  double motion = NAN;      // rad, joint motion from the (estimated or actual) post-brake configuration
 };
 
 struct LockCandidate {
@@ -80,6 +94,11 @@ struct LockAngleResult {
   int best = -1;                        // index into candidates
   double best_angle = NAN;              // rad
   Eigen::VectorXd best_q;               // rad
+  ChooseRule rule = ChooseRule::Nearest;
+  int best_configuration = -1;          // index into set_a: the winner
+  int other_rule_configuration = -1;    // index into set_a: the winner under the other rule
+  bool from_braked = false;             // the motion is from the actual post-brake configuration
+  Eigen::VectorXd motion_from;          // rad, the configuration the motion is measured from
   IkpiNormalization ikpi_normalization;
   std::vector<ConvergencePoint> convergence;
   // The best by each single index over set A (for the message when B is empty).
@@ -87,10 +106,14 @@ struct LockAngleResult {
   double time_ik = 0, time_volume = 0, time_total = 0;     // s
 };
 
-// Step 6 alone: (re)choose θk* among the candidates with lo ≤ θ ≤ hi (rad) — e.g. the angles
-// the adjustment can actually reach. Returns false (res.ok = false) if none is in the interval.
-bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_failure,
-                       const LockAngleOptions& opt, double lo, double hi);
+// Step 6 alone: (re)choose θk* and its configuration among the candidates with lo ≤ θ ≤ hi (rad)
+// — e.g. the angles the adjustment can actually reach. q_from: the configuration the motion is
+// measured from; braked = false: the configuration at failure, its failed-joint entry replaced by
+// each candidate's angle (the estimate before the adjustment); true: the actual post-brake
+// configuration (the failed joint's difference counts). Returns false (res.ok = false) if no
+// candidate is in the interval.
+bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_from,
+                       const LockAngleOptions& opt, double lo, double hi, bool braked = false);
 
 LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& pose,
                                  const Eigen::VectorXd& q_failure, const LockAngleOptions& opt);

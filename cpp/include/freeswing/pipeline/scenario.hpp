@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/joint_limits.hpp"
+
 namespace freeswing {
 
 struct ScenarioTask {
@@ -25,6 +27,8 @@ struct Scenario {
   Eigen::VectorXd q_at_failure;   // rad
   Eigen::VectorXd dq_at_failure;  // rad/s (zeros if not given)
   std::uint64_t seed = 1;
+  std::optional<Eigen::Vector3d> gravity;  // m/s², base frame; none = orbit
+  LimitOverrides limits;          // rad/s, rad/s²: speed/acceleration limits (see joint_limits.hpp)
 
   struct LockAngle {
     double step = M_PI / 180.0;                 // rad
@@ -34,6 +38,7 @@ struct Scenario {
     int seeds = 3;
     double cell = 0.5;
     double characteristic_length = 0;
+    std::string choose = "nearest";  // among tied angles: least joint motion first, or "ikpi" first
   } lock_angle;
 
   struct Adjustment {
@@ -41,7 +46,9 @@ struct Scenario {
     std::optional<double> omega_n, zeta, friction;  // default: the controller's own
     double dt = 1e-3;
     double t_max = 200;
-    bool gravity = false;
+    // The healthy-joint stage may not take the end-effector farther than this from its pose at
+    // failure (m); none = no bound.
+    std::optional<double> max_ee_excursion_m;
   } adjustment;
 
   struct Map {

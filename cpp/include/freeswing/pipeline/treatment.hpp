@@ -9,12 +9,11 @@
 #include <vector>
 
 #include "freeswing/dwwikp/dwwikp.hpp"
-#include "freeswing/dynamics/healthy_stage.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"
-#include "freeswing/planning/planner.hpp"
+#include "freeswing/pipeline/adjustment.hpp"
 #include "freeswing/pipeline/scenario.hpp"
+#include "freeswing/planning/planner.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
-#include "freeswing/dynamics/underactuated.hpp"
 
 namespace freeswing {
 
@@ -30,25 +29,24 @@ struct TaskResult {
 };
 
 struct TreatmentResult {
-  // exit status: 0 done, 3 infeasible (no lock angle, or no path for a task)
+  // exit status: 0 done, 3 infeasible (no lock angle, the joint cannot be brought to it, a
+  // healthy-joint motion beyond max_ee_excursion_m, no path, a path the arm cannot follow)
   int status = 0;
   std::string message;
   std::string robot_name;
   int failed = 0;                    // 0-based
   Frame pose_at_failure;
+  MotionLimits limits;               // every commanded motion's limits (joint_limits.hpp)
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
   LockAngleResult lock;
   std::string lock_note;             // why the lock angle differs from the study's free choice
   double unrestricted_best_angle = NAN;  // rad, the study's choice before reachability
   double reach_lo = NAN, reach_hi = NAN; // rad, the passive joint's reachable settling range
   std::string active_joint;          // "J1"
   std::string axis_relation;
-  PassiveResult passive;
-  PassiveOptions passive_options;
-  HealthyResult healthy;
-  Eigen::VectorXd q_final;           // after the healthy stage, re-solved at the actual lock angle
-  double stage2_final_error = NAN;   // rad, max |q − target| over healthy joints at the end
-  double ee_position_error = NAN;    // m, |FK(q_final) − p at failure|
-  double ee_attitude_error = NAN;    // rad
+  AdjustmentResult adjustment;       // both adjustment stages (adjustment.hpp)
+  double max_ee_excursion = INFINITY;  // m, the scenario's bound on the healthy-joint stage
+  Eigen::VectorXd q_final;           // after the healthy stage
   double lock_angle = NAN;           // rad, where the passive joint was braked
   DwwikpMap map;
   std::vector<TaskResult> tasks;
@@ -57,6 +55,7 @@ struct TreatmentResult {
 
 struct TreatmentOptions {
   std::function<void(const char* stage, double fraction)> progress;
+  std::string choose;  // non-empty: overrides the scenario's lock_angle.choose ("nearest" | "ikpi")
 };
 
 // Throws InputError for a bad scenario (the app's exit code 2).

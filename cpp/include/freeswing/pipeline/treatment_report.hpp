@@ -16,4 +16,10 @@ struct CsvFile {
 };
 std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentResult& r);
 
+// The adjustment alone, as `treat` writes it: the object of summary.json's "adjustment" key, and
+// adjust_passive.csv / adjust_healthy.csv (used by `freeswing adjust` too, so both faces write
+// the same keys and layouts).
+std::string adjustment_json(const Robot& robot, const AdjustmentResult& a, double max_ee_excursion);
+std::vector<CsvFile> adjustment_series_csv(const Robot& robot, const AdjustmentResult& a);
+
 }  // namespace freeswing

@@ -8,11 +8,15 @@
 //  2. each segment is timed rest-to-rest with a trapezoidal profile in its arc length s, scaled
 //     so that |q'(s)|·ṡ ≤ v_max and |q'(s)|·|s̈| + |q''(s)|·ṡ² ≤ a_max for every joint (bounds of
 //     q' and q'' measured on the dense points);
-//  3. sampled every `dt`; the report carries the largest FK deviation from the path and the
-//     largest velocity/acceleration ratio to the limits, measured on the samples.
+//  3. sampled every `dt` (at most), each sample solved exactly on the path by Newton from the
+//     dense points; speed, acceleration (central differences of the samples) and, where the robot
+//     file gives torque limits, the inverse-dynamics torque τ = M q̈ + h + g are checked against
+//     the limits, and a segment that exceeds any is slowed down (time scaled) and resampled.
+//     `ok` means every limit holds and FK of every sample follows the path within tolerance.
 #include <string>
 #include <vector>
 
+#include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/kinematics.hpp"
 
 namespace freeswing {
@@ -20,25 +24,30 @@ namespace freeswing {
 struct TrajectoryOptions {
   double ds = 0.01;                       // m between dense IK points
   double max_joint_step = 2.0 * M_PI / 180.0;  // rad, per dense step, any joint
-  double dt = 0.05;                       // s, output sampling
-  double default_max_velocity = 4.0 * M_PI / 180.0;      // rad/s, for joints without a limit
-  double default_max_acceleration = 2.0 * M_PI / 180.0;  // rad/s², likewise
+  double dt = 0.05;                       // s, output sampling (at most)
+  MotionLimits limits;                    // empty (n() == 0): motion_limits(robot)
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s², base frame, for the torque check
   double ik_tolerance = 1e-10;            // m and rad, Newton convergence
   double path_tolerance = 1e-3;           // m, stated tolerance of FK vs path on the samples
+  double limit_tolerance = 1e-6;          // relative: a ratio up to 1 + this counts as within
 };
 
 struct Trajectory {
   bool ok = false;
   std::string message;                   // why not, when !ok
   std::vector<double> t;                 // (T,) s
-  std::vector<Eigen::VectorXd> q, qd, qdd;  // (T, n)
+  std::vector<Eigen::VectorXd> q, qd, qdd;  // (T, n); qd, qdd by central differences of q
+  std::vector<Eigen::VectorXd> tau;      // (T, n) N·m, inverse dynamics (0 for the locked joint)
   std::vector<int> segment;              // (T,) waypoint segment of each sample
   double duration = 0;                   // s
   double max_path_error = 0;             // m: FK of samples vs the straight segments
   double max_attitude_error = 0;         // rad
-  double max_velocity_ratio = 0;         // max |qd| / v_max over samples and joints (≤ 1)
-  double max_acceleration_ratio = 0;     // likewise for qdd (finite differences)
+  double max_velocity_ratio = 0;         // max |qd| / v_max over samples and joints
+  double max_acceleration_ratio = 0;     // likewise for qdd
+  double max_torque_ratio = NAN;         // max |τ| / τ_max over joints with a torque limit (NaN: none)
+  Eigen::VectorXd peak_torque;           // N·m per joint
   int dense_points = 0;
+  int slowdowns = 0;                     // resampling rounds needed to meet the limits
 };
 
 // q_start: full configuration at the first waypoint (its FK must be there); joint `locked`
@@ -51,5 +60,10 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
 // does not converge within `iters` or leaves the joint limits.
 bool track_pose(const Robot& robot, int locked, Eigen::VectorXd& q, const Eigen::Vector3d& p,
                 const Eigen::Matrix3d& R, double tol, int iters = 30);
+
+// Central-difference rates of a sampled joint series (rows = samples, possibly unequal steps);
+// the first and last rows get zero (the motions here start and end at rest).
+void central_differences(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& q,
+                         std::vector<Eigen::VectorXd>& qd, std::vector<Eigen::VectorXd>& qdd);
 
 }  // namespace freeswing

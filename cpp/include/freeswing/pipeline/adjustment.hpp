@@ -1,0 +1,79 @@
+#pragma once
+// The adjustment after the failure (SPEC §5, paper §3.2), in one implementation shared by
+// `treat()` (the whole treatment), `freeswing adjust` and Python's `freeswing.adjust`:
+//  1. the passive joint is driven to its target by the active joint and braked there
+//     (underactuated.hpp: the active joint within its speed/acceleration/torque limits, the
+//     passive joint's position limits as stops);
+//  2. the healthy joints move, along a synchronised limit-respecting motion tracked by computed
+//     torque (healthy_stage.hpp), to the final configuration re-solved at the angle the brake
+//     actually caught, so the end-effector comes back to its pose at failure.
+// The end-effector excursion from the pose at failure is measured in both stages.
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+
+#include "freeswing/core/joint_limits.hpp"
+#include "freeswing/core/kinematics.hpp"
+#include "freeswing/dynamics/healthy_stage.hpp"
+#include "freeswing/dynamics/reduced_model.hpp"
+#include "freeswing/dynamics/underactuated.hpp"
+
+namespace freeswing {
+
+struct AdjustmentOptions {
+  PassiveOptions passive;              // controller, gains, friction, dt, t_max, …
+  ActiveSide side = ActiveSide::Front;
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s², base frame
+  LimitOverrides limits;               // scenario speed/acceleration limits (joint_limits.hpp)
+  double healthy_tol_q = 1e-3 * M_PI / 180;  // 0.001°: the end-effector back within ~0.2 mm on 10 m arms
+  double healthy_record_dt = 0.05;     // s
+  double max_ee_excursion = INFINITY;  // m: a healthy-joint motion going farther is infeasible
+};
+
+struct AdjustmentResult {
+  int status = 0;                      // 0 done, 3 infeasible (message says why)
+  std::string message;
+  int failed = 0, active = 0;          // 0-based
+  std::string active_joint, axis_relation;
+  Frame pose_at_failure;
+  Eigen::VectorXd q_failure, dq_failure;
+  double target = NAN;                 // rad, the passive joint's target
+  PassiveOptions passive_options;      // as used (friction resolved)
+  MotionLimits limits;
+  PassiveResult passive;
+  Eigen::VectorXd q_post_brake;        // the arm once the passive joint is braked and the active one at rest
+  double lock_angle = NAN;             // rad, where the brake caught the passive joint
+  double passive_max_ee_excursion = NAN;  // m, over the recorded passive-stage samples
+  Eigen::VectorXd final_q;             // the healthy stage's target (re-solved at lock_angle)
+  std::string final_q_source;          // "given", "ik-nearest"
+  HealthyResult healthy;
+  bool healthy_done = false;
+  Eigen::VectorXd q_final;             // reached
+  double ee_position_error = NAN, ee_attitude_error = NAN;  // m, rad: |FK(q_final) − pose at failure|
+};
+
+// The reduced model the adjustment uses.
+ReducedModel adjustment_model(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
+                              const AdjustmentOptions& o);
+
+// Stage 1 into `r` (fills everything up to lock_angle); throws InputError when the controller
+// refuses (the message says why).
+void run_passive_stage(const Robot& robot, const ReducedModel& model, double target, const AdjustmentOptions& o,
+                       AdjustmentResult& r);
+
+// The IK solution with the passive joint at r.lock_angle that reaches the pose at failure with
+// the least joint motion from the post-brake configuration (empty if none).
+Eigen::VectorXd nearest_final_configuration(const Robot& robot, const AdjustmentResult& r);
+
+// Stage 2 into `r`, to final_q (its failed-joint entry is replaced by the brake angle and the
+// healthy joints re-solved there to the pose at failure). Sets status 3 when the motion takes
+// the end-effector farther than o.max_ee_excursion; throws InputError when a torque limit cannot
+// be met.
+void run_healthy_stage(const Robot& robot, const Eigen::VectorXd& final_q, const std::string& source,
+                       const AdjustmentOptions& o, AdjustmentResult& r);
+
+// Both stages. final_q: the final configuration (null: nearest_final_configuration).
+AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
+                        double target, const Eigen::VectorXd* final_q, const AdjustmentOptions& o);
+
+}  // namespace freeswing
