@@ -7,11 +7,13 @@
 # Why J2 is moving: at this pose J2 = 88..94 deg lies near a MINIMUM of J1's effective inertia
 # M_aa - M_ap^2/M_pp (J2 ~ 90 deg brings the booms closest to J1's axis), and a rest-to-rest move
 # of J1 always carries J2 toward LARGER inertia, i.e. away from ~90 deg (docs/dynamics.md). With
-# the arm at rest, pd-shooting can only reach 88..94 deg from another IK branch (see the doc). With
 # J2 coasting toward the target (friction alone would stop it at 76 + 5 s x 4 deg/s = 96 deg),
-# J1's PD move (+13..+43 deg, at rest after ~14 s) trims where J2 comes to rest; J2 is braked at
-# the target after 20-33 s. The adjustment uses the defaults: pd-shooting, omega_n 0.75 rad/s,
-# zeta 1, friction M_pp / 5 s (120 N m s/rad here).
+# J1's move trims where J2 comes to rest. Within J1's own limits (4 deg/s, 2 deg/s^2) pd-shooting
+# can bring J2 to rest only within [93.4, 102] deg from this state, so of the angles tied on
+# volume (86..97 deg) the treatment locks J2 at 94 deg, the reachable one whose configuration is
+# nearest the arm once J2 is braked (J1 +12.8 deg, at rest after 5.2 s; J2 braked after 29.5 s).
+# With J2 at rest at failure only [52, 76] deg is reachable. The adjustment uses the defaults: pd-shooting, omega_n 0.75 rad/s, zeta 1, friction
+# M_pp / 5 s (120 N m s/rad here).
 name: paper_j2
 description: Paper scenario - J2 of the SSRMS-type arm swings freely; goal [4.50, 2.40, 0.30] m.
 robot: ../robots/ssrms_bupt.yaml
@@ -41,11 +43,11 @@ planning:
   reduce: true
   tasks:
     - {name: paper_goal, goal: [4.50, 2.40, 0.30]}
-    # A goal across J1's axis: the straight line from the start crosses 3 cells the arm cannot
-    # reach on its branch (the singular column over J1, x = y = 0.25 m) on the branch map; both
-    # planners go around it (astar-ikpi reduced: 6.45 m, 4 waypoints) and the trajectory follows.
-    # On this map no goal makes the traditional A* pass cells below U_min while the improved A*
-    # finds a path: every goal whose A* path crosses such cells is cut off from the start by them
-    # (docs/dwwikp.md). The former goal [-3.75, -2.25, -6.75] is one of those.
-    - {name: detour, goal: [0.25, 0.25, -2.75]}
+    # A goal across J1's axis: on the branch map of the arm after the treatment (the paper
+    # configuration's own IK branch), the straight line from the start crosses 2 cells the arm
+    # cannot reach (the singular column around J1's axis); both planners go around it (astar-ikpi
+    # reduced: 7.2 m, 3 waypoints) and the trajectory follows. The same holds with J2 at rest at
+    # failure (locked then at 75 deg, another map). The former goal [0.25, 0.25, -2.75] was
+    # reachable only on the branch the former IKPI-first choice drove the arm to (J1 -56 deg).
+    - {name: detour, goal: [-0.25, 1.25, 3.75]}
 trajectory: {ds: 0.01, dt: 0.05, path_tolerance: 0.001}
