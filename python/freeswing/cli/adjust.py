@@ -11,13 +11,15 @@ from pathlib import Path
 
 import numpy as np
 
+from .robot_args import add_robot_arguments, load_robot
+
 HELP = "underactuated adjustment of a free-swinging joint, then the healthy joints"
 
 
 def add_arguments(p) -> None:
     from ..failure_treatment import DEFAULT_FRICTION_TAU, DEFAULT_OMEGA_N, DEFAULT_ZETA
 
-    p.add_argument("--robot", required=True, help="robot file (.yaml DH or .urdf)")
+    add_robot_arguments(p)
     p.add_argument("--failed-joint", required=True, help="the free-swinging joint: J1..Jn")
     p.add_argument("--q-deg", type=float, nargs="+", required=True, metavar="DEG",
                    help="configuration at failure, degrees, J1..Jn")
@@ -61,13 +63,9 @@ def plot(path, ad: dict, stage1: dict, stage2: dict, robot, passive_excursion=No
     """Paper Fig. 4 (active and passive joints), Fig. 5 (healthy joints) and the end-effector
     distance from its pose at failure over both stages. stage1: t, qa, qp (rad); stage2: t, Q
     (rad), excursion (m); passive_excursion: the stage-1 excursion (m) if known."""
-    import matplotlib
+    from ..plots.mpl import pyplot, save
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..io import atomic_write
-
+    plt = pyplot()
     k = robot.joint_index(ad["failed_joint"])
     fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(17, 4.5))
     t1 = np.asarray(stage1["t"])
@@ -110,8 +108,7 @@ def plot(path, ad: dict, stage1: dict, stage2: dict, robot, passive_excursion=No
     for a in (ax1, ax2, ax3):
         a.grid(alpha=0.3)
     fig.tight_layout()
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-    plt.close(fig)
+    save(fig, path, dpi=110)
 
 
 def print_summary(s: dict) -> None:
@@ -142,11 +139,11 @@ def print_summary(s: dict) -> None:
 
 
 def run(args) -> int:
-    from .. import Robot
     from ..failure_treatment import adjust
     from ..io import atomic_write, write_json
+    from ..progress import Progress
 
-    robot = Robot.from_file(args.robot)
+    robot = load_robot(args)
 
     def vec(name, v, unit=np.radians):
         if v is None:
@@ -165,10 +162,13 @@ def run(args) -> int:
     if args.max_acceleration_deg_s2 is not None:
         limits["max_acceleration_deg_s2"] = args.max_acceleration_deg_s2
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
-    r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
-               zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
-               gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq,
-               limits=limits or None, max_ee_excursion_m=args.max_ee_excursion_m, t_max=args.t_max)
+    with Progress("adjust") as bar:
+        bar("both stages (simulating)", 0.0)
+        r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
+                   zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
+                   gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq,
+                   limits=limits or None, max_ee_excursion_m=args.max_ee_excursion_m, t_max=args.t_max)
+        bar("both stages (simulating)", 1.0)
     csv, series = r.pop("csv"), r.pop("series")
     print_summary(r)
     if args.json:

@@ -7,11 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .robot_args import add_robot_arguments, load_robot
+
 HELP = "DWWIKP voxel map of the arm with its failed joint locked (SPEC §6)"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--robot", required=True, help="robot file (.yaml DH or .urdf)")
+    add_robot_arguments(p)
     p.add_argument("--failed-joint", required=True, help="failed (locked) joint: J1..Jn or a number")
     p.add_argument("--locked-deg", type=float, required=True, help="locked angle of the failed joint (deg)")
     p.add_argument("--q-deg", type=float, nargs="+", metavar="DEG",
@@ -47,15 +49,16 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from .. import Robot, build_map, set_num_threads
+    from .. import build_map, set_num_threads
     from ..plots.dwwikp import plot_sections, plot_workspace
+    from ..progress import Progress
 
     if not args.out.endswith(".npz"):
         raise ValueError("--out: the map is written as .npz")
     if args.vti and not args.vti.endswith(".vti"):
         raise ValueError("--vti: expected a .vti file name")
     set_num_threads(args.threads)
-    robot = Robot.from_file(args.robot)
+    robot = load_robot(args)
     q = None
     if args.q_deg is not None:
         if len(args.q_deg) != robot.n:
@@ -87,9 +90,13 @@ def run(args) -> int:
         written.append(args.vti)
     if args.plot:
         plot = Path(args.plot)
-        plot_sections(m, plot, point=None if q is None else robot.fk(q)[:3, 3])
         ws = plot.with_name(plot.stem + "_workspace" + plot.suffix)
-        plot_workspace(robot, args.failed_joint, np.radians(args.locked_deg), ws, seed=args.seed)
+        with Progress("map", total=2) as bar:
+            bar.update(0, stage="figures")
+            plot_sections(m, plot, point=None if q is None else robot.fk(q)[:3, 3])
+            bar.advance(note=plot.name)
+            plot_workspace(robot, args.failed_joint, np.radians(args.locked_deg), ws, seed=args.seed)
+            bar.advance(note=ws.name)
         written += [str(plot), str(ws)]
     u = m.ikpi[np.isfinite(m.ikpi)]
     meta = m.meta
