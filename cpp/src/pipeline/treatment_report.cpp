@@ -134,7 +134,9 @@ void write_adjustment(JsonWriter& j, const Robot& robot, const AdjustmentResult&
     j.end_object();
     j.field("healthy_max_ee_excursion_m", H.max_ee_excursion);
   } else {
-    j.field("stage2_settled", false);
+    j.field("stage2_settled", false).field("stage2_settle_time_s", NAN).field("stage2_final_error_deg", NAN);
+    j.key("healthy_stage").null();
+    j.field("healthy_max_ee_excursion_m", NAN);
   }
   j.field("max_ee_excursion_bound_m", max_ee_excursion);
   j.field("ee_position_error_m", a.ee_position_error).field("ee_attitude_error_rad", a.ee_attitude_error);

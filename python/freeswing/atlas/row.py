@@ -143,8 +143,9 @@ def _fill(row: dict, robot, job: dict) -> None:
         row.update(status="infeasible", adjust_feasible=False, message=f"adjustment: {e}")
         return
     feasible = bool(adj["settled"] and adj["stage2_settled"] and adj["status"] == 0)
-    row.update(adjust_feasible=feasible, locked_at_deg=float(adj["passive_final_deg"]),
-               settle_time_s=float(adj["passive_settle_time_s"]), healthy_time_s=float(adj["stage2_settle_time_s"]),
+    num = lambda x: np.nan if x is None else float(x)  # JSON null: a stage that did not finish
+    row.update(adjust_feasible=feasible, locked_at_deg=num(adj["passive_final_deg"]),
+               settle_time_s=num(adj["passive_settle_time_s"]), healthy_time_s=num(adj["stage2_settle_time_s"]),
                ee_excursion_m=excursion(robot, q, adj))
     if not feasible:
         which = ("the passive joint" if not adj["settled"] else

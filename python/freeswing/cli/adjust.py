@@ -179,11 +179,12 @@ def run(args) -> int:
         for name, text in csv.items():
             atomic_write(folder / name, lambda tmp, text=text: Path(tmp).write_text(text))
     if args.plot:
-        from ..treatment import passive_excursion
+        from ..report.data import parse_csv
 
-        plot(args.plot, r, series["stage1"], series["stage2"], robot,
-             passive_excursion(csv.get("adjust_passive.csv")))
+        p1 = parse_csv(csv["adjust_passive.csv"]) if "adjust_passive.csv" in csv else None
+        plot(args.plot, r, series["stage1"], series["stage2"], robot, None if p1 is None else p1["ee_excursion_m"])
     if r["status"] != 0:
         print(f"freeswing adjust: {r['message']}", file=sys.stderr)
-        return r["status"]
-    return 0 if (r["settled"] and r["stage2_settled"]) else 1
+    if not (r["settled"] and r["stage2_settled"]):
+        return 1  # a stage did not settle within t_max
+    return r["status"]  # 0, or 3: the motion exceeds max_ee_excursion_m

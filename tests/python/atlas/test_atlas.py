@@ -43,12 +43,15 @@ CANADARM2_Q = [-22.994777795, -29.840938795, 40.0, -58.849295014, 24.675684796, 
 
 # Per arm: two states (the second moved and moving) and two joints: one whose study finds an
 # angle (the neighbour can drive the joint there, or - canadarm2's moving state - cannot), one
-# where set B is empty; test-sized options.
+# where set B is empty; test-sized options. ssrms_bupt's J2 sweep is 95° and 110°: within J1's
+# speed and acceleration limits the moving state can bring J2 to rest at 95° (reachable 94.5-104°),
+# the state at rest cannot (52-76°). Panda's sweep is 0-90°, where Panda's J1 can bring J2 to rest.
 CASES = {
     "ssrms_bupt": dict(q=BUPT_Q, moved=(1, 1.0), rates=[0, 4, 0, 0, 0, 0, 0], joints=["J2", "J5"],
-                       opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02)),
+                       opts=dict(samples=400, step_deg=15, range_deg=(95.0, 110.0), seeds=1, dt=0.02)),
     "panda": dict(q=PANDA_Q, moved=(5, 3.0), rates=[0, 0, 0, 0, 0, 10, 0], joints=["J2", "J6"],
-                  opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02, cell=0.05, thresholds=(0.01, 50.0, 0.05))),
+                  opts=dict(samples=400, step_deg=15, range_deg=(0.0, 90.0), seeds=1, dt=0.02, cell=0.05,
+                            thresholds=(0.01, 50.0, 0.05))),
     "canadarm2": dict(q=CANADARM2_Q, moved=(1, -2.0), rates=[0, 0.5, 0, 0, 0, 0, 0], joints=["J2", "J4"],
                       opts=dict(samples=400, step_deg=15, seeds=1, dt=0.02, cell=0.75,
                                 thresholds=(100.0, 20.0, 0.5))),
@@ -93,6 +96,8 @@ def _direct(tmp_path, robot_name, row, o) -> dict:
     args = ["lock-angle", "--robot", rp, "--failed-joint", row["failed_joint"], "--q-deg", *q,
             "--samples", str(o["samples"]), "--seeds", str(o["seeds"]), "--step-deg", str(o["step_deg"]),
             "--cell", str(o.get("cell", 0.5)), "--thresholds", *th, "--seed", str(row["seed"]), "--json", str(la)]
+    if o.get("range_deg") is not None:
+        args += ["--range-deg", *map(str, o["range_deg"])]
     code = main(args)
     out = {"lock": json.loads(la.read_text()), "lock_code": code}
     if code != 0:
@@ -118,8 +123,10 @@ def _direct(tmp_path, robot_name, row, o) -> dict:
         Q1 = np.tile(q0, (len(s1), 1))
         Q1[:, robot.joint_index(a["active_joint"])] = np.radians(s1["active_deg"])
         Q1[:, robot.joint_index(a["failed_joint"])] = np.radians(s1["passive_deg"])
-        s2 = np.atleast_1d(np.genfromtxt(series / "adjust_healthy.csv", delimiter=",", names=True))
-        Q2 = np.radians(np.column_stack([s2[f"J{i + 1}_deg"] for i in range(robot.n)]))
+        Q2 = np.zeros((0, robot.n))
+        if (series / "adjust_healthy.csv").exists():  # absent when the passive joint did not settle
+            s2 = np.atleast_1d(np.genfromtxt(series / "adjust_healthy.csv", delimiter=",", names=True))
+            Q2 = np.radians(np.column_stack([s2[f"J{i + 1}_deg"] for i in range(robot.n)]))
         p0 = robot.fk(q0)[:3, 3]
         out["excursion_m"] = float(np.max(np.linalg.norm(robot.positions(np.vstack([Q1, Q2])) - p0, axis=1)))
     return out
@@ -161,10 +168,11 @@ def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_
             continue
         a = d["adjust"]
         step = case["opts"]["dt"] * 1.0001  # the target comes back from JSON degrees: allow a step
-        assert row["adjust_feasible"] == (d["adjust_code"] == 0)
-        assert row["settle_time_s"] == pytest.approx(a["passive_settle_time_s"], abs=step)
-        assert row["healthy_time_s"] == pytest.approx(a["stage2_settle_time_s"], abs=step)
-        assert row["locked_at_deg"] == pytest.approx(a["passive_final_deg"], abs=1e-9)
+        assert row["adjust_feasible"] == (d["adjust_code"] == 0), row["message"]
+        num = lambda x: np.nan if x is None else x  # JSON null: a stage that did not finish
+        assert row["settle_time_s"] == pytest.approx(num(a["passive_settle_time_s"]), abs=step, nan_ok=True)
+        assert row["healthy_time_s"] == pytest.approx(num(a["stage2_settle_time_s"]), abs=step, nan_ok=True)
+        assert row["locked_at_deg"] == pytest.approx(num(a["passive_final_deg"]), abs=1e-9, nan_ok=True)
         assert row["ee_excursion_m"] == pytest.approx(d["excursion_m"], rel=1e-6, abs=1e-6)
     assert {"done", "infeasible"} <= statuses
 
@@ -227,7 +235,7 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
     _mission(tmp_path, case)
     cfg = tmp_path / "atlas.yaml"
     cfg.write_text("robot: ssrms_bupt\nmission: mission.csv\njoints: [J3]\nout: cli.parquet\n"
-                   "lock_angle: {samples: 400, step_deg: 15, seeds: 1}\nadjustment: {dt: 0.02}\n"
+                   "lock_angle: {samples: 400, step_deg: 15, range_deg: [95, 110], seeds: 1}\nadjustment: {dt: 0.02}\n"
                    "map: {cell: 1.0, samples: 4000}\n"
                    "planning: {tasks: [{name: near, goal: [4.5, 2.4, 0.3]}, {name: far, goal: [40, 0, 0]}]}\n")
     # The command line overrides the file (joints); the out folder is relative to the file.
@@ -244,6 +252,9 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
     for _, r in df.iterrows():
         if r["failed_joint"] == "J5":
             assert r["task_near_reachable"] is None and np.isnan(r["task_near_path_length_m"])
+            continue
+        if r["t_s"] == 0:  # J2 at rest at failure: J1 within its limits can bring it to 52-76° only
+            assert r["adjust_feasible"] is False and "settles only within" in r["message"]
             continue
         assert r["adjust_feasible"] is True
         q_end = np.array(r["best_configuration_deg"])

@@ -52,27 +52,37 @@ def test_reconfigure_cases(bupt):
 
 def test_adjust_command_end_to_end(tmp_path, bupt):
     out = tmp_path / "a.json"
-    csv = tmp_path / "a.csv"
+    series = tmp_path / "series"
     png = tmp_path / "a.png"
     rc = main(["adjust", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
                "--q-deg", *map(str, STRETCHED_Q_DEG), "--target-deg", "92", "--dt", "0.002",
-               "--json", str(out), "--series", str(csv), "--plot", str(png)])
+               "--json", str(out), "--series", str(series), "--plot", str(png)])
     assert rc == 0
     s = json.loads(out.read_text())
+    # The keys of treat's summary.json "adjustment" object: one implementation, one layout.
     for key in ["controller", "passive_final_deg", "passive_settle_time_s", "active_final_deg",
-                "stage2_final_error_deg", "ee_position_error_m", "peak_active_torque_nm",
-                "omega_n_rad_s", "zeta", "friction_nms_per_rad"]:
+                "stage2_final_error_deg", "ee_position_error_m", "peak_active_torque_nm", "omega_n", "zeta",
+                "friction", "passive_stage", "healthy_stage", "healthy_max_ee_excursion_m",
+                "post_brake_configuration_deg", "final_configuration_deg", "final_configuration_source"]:
         assert key in s
-    assert s["controller"] == "pd-shooting"
+    assert s["controller"] == "pd-shooting" and s["final_configuration_source"] == "ik-nearest"
     assert abs(s["passive_final_deg"] - 92) < 0.1
     assert s["stage2_final_error_deg"] < 0.02
     # Independent check of the end-effector claim from the reported configurations.
     T0 = bupt.fk(np.radians(STRETCHED_Q_DEG))
-    T1 = bupt.fk(np.radians(s["q_reached_deg"]))
+    T1 = bupt.fk(np.radians(s["final_configuration_deg"]))
     assert np.linalg.norm(T1[:3, 3] - T0[:3, 3]) == pytest.approx(s["ee_position_error_m"], abs=1e-9)
     assert s["ee_position_error_m"] < 5e-3
-    rows = np.loadtxt(csv, delimiter=",", skiprows=1)
-    assert rows.shape[1] == 2 + 7 + 1
+    # The final configuration without --final-q-deg: of every IK solution at the brake angle, the
+    # one nearest the post-brake configuration (differences the short way within ±180°).
+    pb = np.radians(s["post_brake_configuration_deg"])
+    sols = fs.ik_locked(bupt, "J2", np.radians(s["passive_final_deg"]), T0)
+    dist = [np.linalg.norm(np.remainder(q - pb + np.pi, 2 * np.pi) - np.pi) for q in sols]
+    np.testing.assert_allclose(np.radians(s["target_configuration_deg"]), sols[int(np.argmin(dist))], atol=1e-6)
+    p1 = np.genfromtxt(series / "adjust_passive.csv", delimiter=",", names=True)
+    p2 = np.genfromtxt(series / "adjust_healthy.csv", delimiter=",", names=True)
+    assert {"t_s", "active_deg", "passive_deg", "ee_excursion_m"} <= set(p1.dtype.names)
+    assert {"t_s", "J1_deg", "J7_deg", "ee_excursion_m"} <= set(p2.dtype.names)
     assert png.stat().st_size > 10000
 
 

@@ -9,9 +9,10 @@ from freeswing import _core
 
 PAPER_Q_DEG = [114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61]  # paper §5, optimal config
 
-# Representative target (deg) near the middle of each failed joint's useful range.
-TARGETS = {"paper_j2": 92, "bupt_j3": 0, "bupt_j4": 0, "bupt_j5": 0, "bupt_j6": -85,
-           "canadarm2_j3": 0}
+# Representative target (deg) inside the range each failed joint can be brought to with the
+# active joint within its speed, acceleration (and for Canadarm2 torque) limits.
+TARGETS = {"paper_j2": 94, "bupt_j3": 42, "bupt_j4": 60, "bupt_j5": 0, "bupt_j6": -85,
+           "canadarm2_j3": 35}
 # Nothing in the reduced model depends on these joints' angles: no neighbour can move them.
 UNCONTROLLABLE = {"bupt_j1", "bupt_j7"}
 
@@ -45,17 +46,31 @@ def test_adjustment_settles_for_each_packaged_scenario(name):
     qa = r["series"]["qa"]
     assert np.all((qa >= robot.lower[a]) & (qa <= robot.upper[a]))
     assert abs(np.degrees(r["active_final"] - model.qa0)) > 1  # the active joint did the work
+    # Within its rate limits, by finite differences of the recorded angles (10 ms apart).
+    t = r["series"]["t"]
+    k = 5
+    h = t[2 * k:] - t[k:-k]
+    v = (qa[2 * k:] - qa[:-2 * k]) / (2 * h)
+    acc = (qa[2 * k:] - 2 * qa[k:-k] + qa[:-2 * k]) / h**2
+    assert np.abs(v).max() <= r["active_max_velocity"] * (1 + 1e-6)
+    assert np.abs(acc[:-1]).max() <= r["active_max_acceleration"] * (1 + 1e-3)
+    if r["active_max_torque"] > 0:
+        assert r["peak_torque"] <= r["active_max_torque"]
 
 
 def test_paper_scenario_has_the_papers_shape():
     # J1 moves and stops; J2, swinging at failure, is braked at the target well after J1 is still.
+    # Within J1's limits (4°/s, 2°/s²) pd-shooting reaches 93.4–102°, not the paper's 92°.
     s, robot, model = load("paper_j2")
     assert np.degrees(model.dqp0) == pytest.approx(4.0)
-    for tgt in (88, 92, 94):
+    for tgt in (94, 95, 97):
         r = _core.adjust_passive(model, np.radians(tgt), dt=2e-3)
         assert r["settled"] and abs(np.degrees(r["passive_error"])) < 0.1
-        assert 5 < np.degrees(abs(r["qa_star"] - model.qa0)) < 60
+        assert np.degrees(abs(r["qa_star"] - model.qa0)) < 60
         assert r["active_settle_time"] < 20 and r["passive_settle_time"] > 15
+        assert np.degrees(r["peak_active_speed"]) <= 4 + 1e-9
+    with pytest.raises(fs.InputError, match=r"settles only within \[93\.\d+, 10\d(\.\d+)?\] deg"):
+        _core.adjust_passive(model, np.radians(92), dt=2e-3)
 
 
 @pytest.mark.parametrize("name", sorted(UNCONTROLLABLE))
@@ -76,9 +91,10 @@ def test_adjust_command_takes_velocities_at_failure(tmp_path):
     out = tmp_path / "a.json"
     rc = main(["adjust", "--robot", s["robot_path"], "--failed-joint", "J2",
                "--q-deg", *map(str, np.degrees(s["q_at_failure"])), "--dq-deg-s", "0", "4", "0", "0", "0", "0", "0",
-               "--target-deg", "92", "--dt", "0.002", "--json", str(out)])
+               "--target-deg", "96", "--dt", "0.002", "--json", str(out)])
     assert rc == 0
     j = json.loads(out.read_text())
-    assert j["passive_initial_velocity_deg_s"] == pytest.approx(4.0)
-    assert abs(j["passive_final_deg"] - 92) < 0.1 and j["active_within_limits"]
+    assert j["dq_failure_deg_s"][1] == pytest.approx(4.0)
+    assert abs(j["passive_final_deg"] - 96) < 0.1
+    assert j["passive_stage"]["peak_velocity_ratio"] <= 1 and j["passive_stage"]["peak_acceleration_ratio"] <= 1
     assert j["ee_position_error_m"] < 1e-3

@@ -1,0 +1,113 @@
+// A joint trajectory is `ok` only when every limit holds on its samples: speed and acceleration
+// by finite differences recomputed here from the positions alone, torque by KDL's recursive
+// Newton–Euler on the locked chain.
+#include <gtest/gtest.h>
+
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
+
+#include "freeswing/core/joint_limits.hpp"
+#include "freeswing/ik/locked_arm.hpp"
+#include "freeswing/trajectory/trajectory.hpp"
+#include "test_helpers.hpp"
+
+using namespace freeswing;
+
+namespace {
+constexpr double kDeg = M_PI / 180;
+
+struct Ratios {
+  double v = 0, a = 0, tau = 0;
+};
+
+Ratios check(const Robot& r, int locked, const Trajectory& T, const MotionLimits& L, const Eigen::Vector3d& g) {
+  Ratios out;
+  LockedArm arm(r, locked, T.q[0](locked));
+  KDL::ChainIdSolver_RNE rne(arm.chain(), KDL::Vector(g.x(), g.y(), g.z()));
+  const int d = arm.dof();
+  for (size_t m = 1; m + 1 < T.t.size(); ++m) {
+    const double h1 = T.t[m] - T.t[m - 1], h2 = T.t[m + 1] - T.t[m];
+    const Eigen::VectorXd v = (T.q[m + 1] - T.q[m - 1]) / (h1 + h2);
+    const Eigen::VectorXd a = 2.0 * ((T.q[m + 1] - T.q[m]) / h2 - (T.q[m] - T.q[m - 1]) / h1) / (h1 + h2);
+    out.v = std::max(out.v, v.cwiseQuotient(L.velocity).cwiseAbs().maxCoeff());
+    out.a = std::max(out.a, a.cwiseQuotient(L.acceleration).cwiseAbs().maxCoeff());
+    KDL::JntArray q(d), qd(d), qdd(d), tau(d);
+    KDL::Wrenches f(arm.chain().getNrOfSegments(), KDL::Wrench::Zero());
+    for (int c = 0; c < d; ++c) {
+      const int j = arm.free_joints()[c];
+      q(c) = T.q[m](j), qd(c) = v(j), qdd(c) = a(j);
+    }
+    rne.CartToJnt(q, qd, qdd, f, tau);
+    for (int c = 0; c < d; ++c) {
+      const int j = arm.free_joints()[c];
+      if (L.has_torque(j)) out.tau = std::max(out.tau, std::abs(tau(c)) / L.torque(j));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(TrajectoryLimits, OkMeansSpeedAndAccelerationHoldByFiniteDifferences) {
+  const Robot r = Robot::from_file(test::data("robots/ssrms_bupt.yaml"));
+  Eigen::VectorXd q(7);
+  q << 114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61;
+  q *= kDeg;
+  const Frame F = fk(r, q.data());
+  const std::vector<Eigen::Vector3d> wp{F.p, F.p + Eigen::Vector3d(0.6, -0.4, 0.3), F.p + Eigen::Vector3d(1.2, 0.2, 0.1)};
+  for (double vcap : {double(NAN), 1.0}) {  // the file's limits, then a scenario's 1°/s on every joint
+    TrajectoryOptions o;
+    o.dt = 0.05;
+    o.limits = motion_limits(r, std::isnan(vcap) ? LimitOverrides{} : LimitOverrides{{vcap * kDeg}, {}});
+    const Trajectory T = joint_trajectory(r, 1, q, wp, F.R, o);
+    ASSERT_TRUE(T.ok) << T.message;
+    const Ratios x = check(r, 1, T, o.limits, Eigen::Vector3d::Zero());
+    EXPECT_LE(x.v, 1 + 1e-6);
+    EXPECT_LE(x.a, 1 + 1e-6);
+    EXPECT_NEAR(x.v, T.max_velocity_ratio, 1e-9);
+    EXPECT_NEAR(x.a, T.max_acceleration_ratio, 1e-9);
+    EXPECT_LT(T.max_path_error, 1e-6);
+  }
+}
+
+// Canadarm2 from its URDF: speed and effort from the file, acceleration the default (v_max / 2 s),
+// and torque under a weak gravity (lunar gravity alone would take J4 above its 2332 N·m: that is
+// refused, naming the joint): the trajectory slows down until the torque holds, by recursive
+// Newton–Euler of the samples.
+TEST(TrajectoryLimits, UrdfDefaultsAndTorqueUnderGravity) {
+  const Robot r = Robot::from_file(test::data("robots/canadarm2.urdf"));
+  Eigen::VectorXd q(7);
+  q << -23, -29.8, 20, -58.8, 24.7, 21.3, 20.5;
+  q *= kDeg;
+  const Frame F = fk(r, q.data());
+  const std::vector<Eigen::Vector3d> wp{F.p, F.p + Eigen::Vector3d(0.0, 0.8, 0.4)};
+  TrajectoryOptions o;
+  o.dt = 0.1;
+  o.gravity = Eigen::Vector3d(0, 0, -1.62);
+  o.limits = motion_limits(r);
+  const Trajectory moon = joint_trajectory(r, 2, q, wp, F.R, o);
+  EXPECT_FALSE(moon.ok);
+  EXPECT_NE(moon.message.find("holding J4 against gravity"), std::string::npos) << moon.message;
+  const Eigen::Vector3d g(0, 0, -0.3);
+  o.dt = 0.1;
+  o.gravity = g;
+  o.limits = motion_limits(r);
+  for (int i = 0; i < 7; ++i) ASSERT_EQ(o.limits.acceleration_source[i], "default");
+  const Trajectory T = joint_trajectory(r, 2, q, wp, F.R, o);
+  ASSERT_TRUE(T.ok) << T.message << " " << T.max_velocity_ratio << " " << T.max_acceleration_ratio << " " << T.max_torque_ratio;
+  const Ratios x = check(r, 2, T, o.limits, g);
+  EXPECT_LE(x.v, 1 + 1e-6);
+  EXPECT_LE(x.a, 1 + 1e-6);
+  EXPECT_LE(x.tau, 1 + 1e-6);
+  // Halve every torque limit above the gravity load: the same path takes longer, within them.
+  MotionLimits tight = o.limits;
+  for (int i = 0; i < 7; ++i) tight.torque(i) = std::max(1.0, 0.6 * T.peak_torque(i));
+  o.limits = tight;
+  const Trajectory T2 = joint_trajectory(r, 2, q, wp, F.R, o);
+  if (T2.ok) {
+    EXPECT_GT(T2.slowdowns, 0);
+    EXPECT_GT(T2.duration, T.duration);
+    EXPECT_LE(check(r, 2, T2, tight, g).tau, 1 + 1e-6);
+  } else {  // gravity alone above a limit: refused, and it says so
+    EXPECT_NE(T2.message.find("gravity"), std::string::npos) << T2.message;
+  }
+}
