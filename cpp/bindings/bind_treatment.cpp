@@ -16,13 +16,23 @@ using namespace freeswing::py;
 
 void bind_treatment(pybind11::module_& m) {
   m.def(
+      "check_scenario",
+      [](const std::string& scenario_path, const std::string& data_dir) {
+        check_scenario(load_scenario(scenario_path, data_dir));
+      },
+      pyb::arg("scenario"), pyb::arg("data_dir") = "",
+      "Read a scenario and make every check the treatment makes before its work (robot file, "
+      "joint, configuration, caps, map size, dynamics model); raises InputError naming the file "
+      "and the field.");
+  m.def(
       "treat",
       [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress,
-         const std::string& choose) {
+         const std::string& choose, double memory_budget_bytes) {
         const Scenario s = load_scenario(scenario_path, data_dir);
         TreatmentOptions o;
         if (!choose.empty()) parse_choose_rule(choose);  // InputError names the choices
         o.choose = choose;
+        if (memory_budget_bytes > 0) o.memory_budget_bytes = memory_budget_bytes;
         if (!progress.is_none())
           o.progress = [progress](const char* st, double f) {
             pyb::gil_scoped_acquire gil;
@@ -52,6 +62,7 @@ void bind_treatment(pybind11::module_& m) {
           mp["manipulability"] = grid_array(R.map.manipulability, R.map.grid);
           mp["condition_number"] = grid_array(R.map.condition_number, R.map.grid);
           mp["min_singular_value"] = grid_array(R.map.min_singular_value, R.map.grid);
+          if (!R.map.collision.empty()) mp["collision"] = grid_array(R.map.collision, R.map.grid);
           // fixed-attitude-branch: one layer per joint, the cell's branch configuration (rad).
           const int nj = R.map.joints;
           for (int i = 0; i < nj && !R.map.branch_q.empty(); ++i) {
@@ -64,7 +75,7 @@ void bind_treatment(pybind11::module_& m) {
         return d;
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
-      pyb::arg("choose") = "",
+      pyb::arg("choose") = "", pyb::arg("memory_budget_bytes") = 0.0,
       "Run the whole failure treatment of a scenario file. Returns the summary JSON text, the CSV "
       "series, the lock-angle study and the map layers (for figures).");
 }

@@ -12,21 +12,25 @@ from .dwwikp import build_map, ikpi, ikpi_ranges
 from .planning import plan, planners
 from ._core import ReducedModel
 from .failure_treatment import adjust, controllers, reconfigure
-from ._core import ik_locked, ik_locked_batch, ik_method
+from ._core import IkBatchResult, IkResult, ik_locked, ik_locked_batch, ik_method
 from .dwwikp import branch_configurations
 from .lock_angle import lock_angle_study
 from ._core import joint_trajectory
 from .treatment import treat
+from .collision import collision_world
 from .atlas.run import atlas  # the function; its modules: freeswing.atlas.<name>
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "collision_world",
     "atlas",
     "joint_trajectory",
     "lock_angle_study",
     "treat",
     "InputError",
+    "IkBatchResult",
+    "IkResult",
     "ReducedModel",
     "adjust",
     "controllers",

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/core/motion_profile.hpp"
@@ -34,6 +35,8 @@ HealthyResult run(const Robot& robot, int locked, double lock_angle, const Eigen
   }
   const SyncedMove ref(q0, delta, vmax, amax);
   r.duration = ref.duration();
+  caps::check_count((r.duration + o.t_max) / o.dt, caps::kSimulationSteps, "dt",
+                    "the simulation steps (motion duration + t_max) / dt");
   const Eigen::Vector3d p0 = o.excursion_from.allFinite() ? Eigen::Vector3d(o.excursion_from)
                                                            : fk(robot, q_start.data()).p;
   ArmState x(2 * d + 1);
@@ -119,6 +122,7 @@ HealthyResult adjust_healthy(const Robot& robot, int locked, double lock_angle,
   require(std::isfinite(o.t_max) && o.t_max > 0 && o.t_max <= 1e5, "t_max: must be in (0, 1e5] s");
   require(std::isfinite(o.record_dt) && o.record_dt > 0, "record_dt: must be > 0");
   require(std::isfinite(o.dt) && o.dt > 0 && o.dt <= 0.1, "dt: must be in (0, 0.1] s");
+  caps::check_count(o.t_max / o.dt, caps::kSimulationSteps, "dt", "the simulation steps t_max / dt");
   require(std::isfinite(o.limit_margin) && o.limit_margin > 0 && o.limit_margin <= 1, "limit_margin: must be in (0, 1]");
   const MotionLimits L = o.limits.n() ? o.limits : motion_limits(robot);
   require(L.n() == robot.n(), "limits: expected " + std::to_string(robot.n()) + " joints");

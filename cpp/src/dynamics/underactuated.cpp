@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/joint_limits.hpp"
 
@@ -42,6 +43,7 @@ void check_options(const PassiveOptions& o) {
   require(std::isnan(o.active_max_torque) || (std::isfinite(o.active_max_torque) && o.active_max_torque >= 0),
           "active_max_torque: must be >= 0 N m (0 = none, NaN = the robot file's)");
   require(std::isfinite(o.limit_margin) && o.limit_margin > 0 && o.limit_margin <= 1, "limit_margin: must be in (0, 1]");
+  caps::check_count(o.t_max / o.dt, caps::kSimulationSteps, "dt", "the simulation steps t_max / dt");
 }
 
 // Thrown inside a controller when the active joint would exceed a rate or torque limit.

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/motion_profile.hpp"
 #include "freeswing/ik/locked_arm.hpp"
@@ -72,6 +74,11 @@ void central_differences(const std::vector<double>& t, const std::vector<Eigen::
     qd[m] = (q[m + 1] - q[m - 1]) / (h1 + h2);
     qdd[m] = 2.0 * ((q[m + 1] - q[m]) / h2 - (q[m] - q[m - 1]) / h1) / (h1 + h2);
   }
+  if (T >= 2) {  // from rest over the first interval, to rest over the last
+    const double h0 = t[1] - t[0], h1 = t[T - 1] - t[T - 2];
+    qdd[0] = 2.0 * (q[1] - q[0]) / (h0 * h0);
+    qdd[T - 1] = 2.0 * (q[T - 2] - q[T - 1]) / (h1 * h1);
+  }
 }
 
 Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorXd& q_start,
@@ -85,8 +92,18 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
   require(attitude.allFinite() &&
               (attitude * attitude.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6,
           "attitude: not a rotation matrix");
-  require(opt.ds > 0 && opt.dt > 0 && opt.max_joint_step > 0, "trajectory options: ds, dt, max_joint_step must be > 0");
+  require(std::isfinite(opt.ds) && opt.ds > 0 && std::isfinite(opt.dt) && opt.dt > 0 &&
+              std::isfinite(opt.max_joint_step) && opt.max_joint_step > 0,
+          "trajectory options: ds, dt, max_joint_step must be finite and > 0");
+  require(std::isfinite(opt.path_tolerance) && opt.path_tolerance > 0,
+          "path_tolerance: must be a finite length > 0 (m)");
+  require(std::isfinite(opt.memory_cap_bytes) && opt.memory_cap_bytes > 0, "memory_cap: must be > 0");
+  // The dense IK points, counted in floating point before any work (caps.hpp).
+  double length = 0;
+  for (size_t seg = 0; seg + 1 < waypoints.size(); ++seg) length += (waypoints[seg + 1] - waypoints[seg]).norm();
+  caps::check_count(length / opt.ds, caps::kTrajectoryPoints, "ds", "the dense IK points (path length / ds)");
   require(opt.gravity.allFinite(), "gravity: must be finite");
+  require(std::isfinite(opt.limit_tolerance) && opt.limit_tolerance >= 0, "limit_tolerance: must be >= 0");
   const MotionLimits lim = opt.limits.n() ? opt.limits : motion_limits(robot);
   require(lim.n() == n, "limits: expected " + std::to_string(n) + " joints");
 
@@ -162,8 +179,13 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     q = S.pts.back().q;
     segs.push_back(std::move(S));
   }
-  if (segs.empty()) {
-    out.message = "waypoints: the path has zero length";
+  if (segs.empty()) {  // a zero-length path: the arm stays where it is
+    out.t.push_back(0.0);
+    out.q.push_back(q_start);
+    out.qd.assign(1, Eigen::VectorXd::Zero(n));
+    out.qdd.assign(1, Eigen::VectorXd::Zero(n));
+    out.segment.push_back(0);
+    out.ok = true;
     return out;
   }
 
@@ -179,14 +201,22 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
   const double tol = 1 + opt.limit_tolerance;
   for (int round = 0;; ++round) {
     out.t.clear(), out.q.clear(), out.segment.clear();
+    // The output samples, counted in floating point before they are made (caps.hpp): their
+    // count and their memory (q, qd, qdd, τ and the CSV text, ~64 bytes per joint and sample).
+    double samples = 1;
+    for (const Segment& S : segs)
+      samples += std::ceil(RampProfile::plan(0, 0, S.L, S.v / S.slow, S.acc / (S.slow * S.slow)).duration() / opt.dt);
+    caps::check_count(samples, caps::kTrajectorySamples, "dt", "the trajectory samples (duration / dt)");
+    caps::check_count(samples * (64.0 * n + 64), opt.memory_cap_bytes, "dt", "the trajectory's memory in bytes");
     double t0 = 0;
     for (size_t sg = 0; sg < segs.size(); ++sg) {
       const Segment& S = segs[sg];
       const RampProfile prof = RampProfile::plan(0, 0, S.L, S.v / S.slow, S.acc / (S.slow * S.slow));
       const double T = prof.duration();
-      const int steps = std::max(1, static_cast<int>(std::ceil(T / opt.dt - 1e-9)));
+      const std::int64_t steps =
+          std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(T / opt.dt - 1e-9)));
       size_t k = 0;
-      for (int m = (sg == 0 ? 0 : 1); m <= steps; ++m) {
+      for (std::int64_t m = (sg == 0 ? 0 : 1); m <= steps; ++m) {
         const double t = T * m / steps;
         double sv, sd, sa;
         prof.at(t, sv, sd, sa);
@@ -222,6 +252,9 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
         if (i == locked) continue;
         rv = std::max(rv, std::abs(out.qd[m](i)) / vmax(i));
         ra = std::max(ra, std::abs(out.qdd[m](i)) / amax(i));
+        // what a controller interpolating the samples commands over the next interval
+        if (m + 1 < T)
+          rv = std::max(rv, std::abs(out.q[m + 1](i) - out.q[m](i)) / (out.t[m + 1] - out.t[m]) / vmax(i));
       }
       for (int c = 0; c < d; ++c) {
         qf(c) = out.q[m](free[c]);
@@ -266,18 +299,32 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     ++out.slowdowns;
   }
 
-  for (size_t m = 0; m < out.t.size(); ++m) {
-    const Frame F = fk(robot, out.q[m].data());
-    const Segment& S = segs[out.segment[m]];
+  // The end-effector at the samples and midway between them (where a controller interpolating
+  // the samples goes).
+  auto path_error = [&](const Eigen::VectorXd& qs, int sg) {
+    const Frame F = fk(robot, qs.data());
+    const Segment& S = segs[sg];
     const double along = std::clamp((F.p - S.a).dot(S.u), 0.0, S.L);
-    out.max_path_error = std::max(out.max_path_error, (F.p - (S.a + along * S.u)).norm());
-    out.max_attitude_error = std::max(out.max_attitude_error, rot_error(attitude, F.R).norm());
+    return std::make_pair((F.p - (S.a + along * S.u)).norm(), rot_error(attitude, F.R).norm());
+  };
+  double mid_error = 0;
+  for (size_t m = 0; m < out.t.size(); ++m) {
+    const auto [e, ea] = path_error(out.q[m], out.segment[m]);
+    out.max_path_error = std::max(out.max_path_error, e);
+    out.max_attitude_error = std::max(out.max_attitude_error, ea);
+    if (m + 1 < out.t.size()) {
+      const auto [em, eam] = path_error(0.5 * (out.q[m] + out.q[m + 1]), out.segment[m + 1]);
+      mid_error = std::max(mid_error, em);
+      out.max_path_error = std::max(out.max_path_error, em);
+      out.max_attitude_error = std::max(out.max_attitude_error, eam);
+    }
   }
   if (!out.message.empty()) return out;
   std::ostringstream m;
   if (out.max_path_error > opt.path_tolerance) {
     m << "trajectory: FK deviates " << out.max_path_error << " m from the path (tolerance "
-      << opt.path_tolerance << " m); use a smaller ds";
+      << opt.path_tolerance << " m); "
+      << (mid_error >= out.max_path_error ? "between samples: use a smaller dt" : "use a smaller ds");
   } else if (out.max_velocity_ratio > tol || out.max_acceleration_ratio > tol ||
              (any_torque && out.max_torque_ratio > tol)) {
     m << "trajectory: the joint limits are exceeded after " << out.slowdowns

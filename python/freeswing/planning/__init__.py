@@ -14,6 +14,7 @@ import os
 import numpy as np
 
 from .. import _core
+from ..arguments import check_seed
 from ..voxelmap import VoxelMap
 
 DEFAULT_PLANNER = "astar-ikpi"
@@ -44,8 +45,13 @@ def grid_of(vmap: VoxelMap):
 
 def plan(vmap, start, goal, planner: str = DEFAULT_PLANNER, r: float = 5.0, u_min: float = 1.2,
          reduce: bool = False, seed: int = 0, time_limit: float = 1.0,
-         memory_cap: float = 4 * 2**30, corner_cutting: bool = False) -> dict:
+         memory_cap: float | None = None, corner_cutting: bool = False, arm=None) -> dict:
     """Plan a path from ``start`` to ``goal`` (m, map frame).
+
+    ``arm``: for the joint-space planners (``ompl-joint:*``), the tuple ``(robot, failed_joint,
+    q_start, attitude, collision_world_or_None)``; they plan in the free joints from ``q_start``
+    (its end-effector at ``start``) to a collision-free IK solution at ``goal`` with ``attitude``
+    (3×3), and return ``joint_path`` (configurations, rad) besides the end-effector's waypoints.
 
     By default the geometry is conservative: a diagonal move or a reduced segment may pass a
     face, edge or corner only if every cell sharing it is passable, and the measures count every
@@ -59,9 +65,12 @@ def plan(vmap, start, goal, planner: str = DEFAULT_PLANNER, r: float = 5.0, u_mi
     """
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
+    if memory_cap is None:  # the default budget: 2 GiB, or half the physical memory
+        memory_cap = _core.default_memory_budget()
+    seed = check_seed(seed)
     res = _core.plan(planner, g, u, np.asarray(start, float), np.asarray(goal, float), r=r, u_min=u_min,
                      reduce=reduce, seed=seed, time_limit=time_limit, memory_cap=memory_cap,
-                     corner_cutting=corner_cutting)
+                     corner_cutting=corner_cutting, arm=None if arm is None else tuple(arm))
     res.update(start=[float(x) for x in start], goal=[float(x) for x in goal], r=float(r),
                u_min=float(u_min), reduce=bool(reduce), seed=int(seed), time_limit=float(time_limit),
                corner_cutting=bool(corner_cutting))

@@ -1,6 +1,8 @@
 // A joint trajectory is `ok` only when every limit holds on its samples: speed and acceleration
 // by finite differences recomputed here from the positions alone, torque by KDL's recursive
 // Newton–Euler on the locked chain.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
@@ -24,7 +26,17 @@ Ratios check(const Robot& r, int locked, const Trajectory& T, const MotionLimits
   LockedArm arm(r, locked, T.q[0](locked));
   KDL::ChainIdSolver_RNE rne(arm.chain(), KDL::Vector(g.x(), g.y(), g.z()));
   const int d = arm.dof();
-  for (size_t m = 1; m + 1 < T.t.size(); ++m) {
+  const size_t N = T.t.size();
+  // What a controller interpolating the samples commands: each interval's speed, and the
+  // accelerations from rest over the first interval and to rest over the last.
+  for (size_t m = 0; m + 1 < N; ++m)
+    out.v = std::max(out.v, ((T.q[m + 1] - T.q[m]) / (T.t[m + 1] - T.t[m])).cwiseQuotient(L.velocity).cwiseAbs().maxCoeff());
+  if (N >= 2) {
+    const double h0 = T.t[1] - T.t[0], h1 = T.t[N - 1] - T.t[N - 2];
+    out.a = std::max(out.a, (2.0 * (T.q[1] - T.q[0]) / (h0 * h0)).cwiseQuotient(L.acceleration).cwiseAbs().maxCoeff());
+    out.a = std::max(out.a, (2.0 * (T.q[N - 2] - T.q[N - 1]) / (h1 * h1)).cwiseQuotient(L.acceleration).cwiseAbs().maxCoeff());
+  }
+  for (size_t m = 1; m + 1 < N; ++m) {
     const double h1 = T.t[m] - T.t[m - 1], h2 = T.t[m + 1] - T.t[m];
     const Eigen::VectorXd v = (T.q[m + 1] - T.q[m - 1]) / (h1 + h2);
     const Eigen::VectorXd a = 2.0 * ((T.q[m + 1] - T.q[m]) / h2 - (T.q[m] - T.q[m - 1]) / h1) / (h1 + h2);
@@ -43,6 +55,16 @@ Ratios check(const Robot& r, int locked, const Trajectory& T, const MotionLimits
     }
   }
   return out;
+}
+
+double polyline_distance(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& w) {
+  double best = INFINITY;
+  for (size_t i = 0; i + 1 < w.size(); ++i) {
+    const Eigen::Vector3d u = w[i + 1] - w[i];
+    const double t = std::clamp((p - w[i]).dot(u) / u.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (p - (w[i] + t * u)).norm());
+  }
+  return best;
 }
 
 }  // namespace
@@ -65,7 +87,12 @@ TEST(TrajectoryLimits, OkMeansSpeedAndAccelerationHoldByFiniteDifferences) {
     EXPECT_LE(x.a, 1 + 1e-6);
     EXPECT_NEAR(x.v, T.max_velocity_ratio, 1e-9);
     EXPECT_NEAR(x.a, T.max_acceleration_ratio, 1e-9);
-    EXPECT_LT(T.max_path_error, 1e-6);
+    // The samples lie on the path (Newton); midway between them, the chord of one step.
+    double on = 0;
+    for (size_t m = 0; m < T.t.size(); ++m) on = std::max(on, polyline_distance(fk(r, T.q[m].data()).p, wp));
+    EXPECT_LT(on, 1e-6);
+    EXPECT_LE(on, T.max_path_error);
+    EXPECT_LT(T.max_path_error, o.path_tolerance);
   }
 }
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/collision/collision_world.hpp"
+#include "freeswing/core/caps.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"
 #include "freeswing/pipeline/adjustment.hpp"
@@ -24,6 +26,8 @@ struct TaskResult {
   PlanResult main_raw;               // the same before reduction
   std::vector<PlanResult> compare;   // compare_with planners (not reduced)
   Trajectory trajectory;             // along `main`
+  MotionCheck collision;             // of the trajectory (ok when nothing is checked)
+  std::string collision_pair;        // the pair it met, when it collides
   bool ok = false;
   std::string message;
 };
@@ -49,6 +53,20 @@ struct TreatmentResult {
   Eigen::VectorXd q_final;           // after the healthy stage
   double lock_angle = NAN;           // rad, where the passive joint was braked
   DwwikpMap map;
+  // Collisions (docs/collision.md): what was checked and what each motion met.
+  struct Collision {
+    bool active = false;             // robot shapes and something to check them against
+    std::vector<Obstacle> obstacles;
+    std::vector<std::pair<std::string, std::string>> self_pairs;
+    double clearance = 0;
+    bool at_failure = false;         // the configuration at failure already collides
+    std::string at_failure_pair;     // "link L3 and obstacle 'truss'"
+    // The two adjustment stages: checked and reported (warnings), not refused: they follow
+    // from the failure and the controller, not from a plan.
+    MotionCheck passive, healthy;
+    std::string passive_pair, healthy_pair;
+    std::vector<std::string> warnings;
+  } collision;
   std::vector<TaskResult> tasks;
   std::vector<std::pair<std::string, double>> stage_times;  // s
 };
@@ -56,9 +74,19 @@ struct TreatmentResult {
 struct TreatmentOptions {
   std::function<void(const char* stage, double fraction)> progress;
   std::string choose;  // non-empty: overrides the scenario's lock_angle.choose ("nearest" | "ikpi")
+  // The run's one memory budget (bytes), shared by every stage; refused above the machine's
+  // physical memory (caps.hpp).
+  double memory_budget_bytes = caps::default_memory_budget();
 };
 
-// Throws InputError for a bad scenario (the app's exit code 2).
+// Throws InputError for a bad scenario (the app's exit code 2), before any stage's work when the
+// scenario itself is malformed or asks for more than a cap; status 3 is a well-formed problem
+// without a solution.
 TreatmentResult treat(const Scenario& scenario, const TreatmentOptions& opt = {});
+
+// The checks treat() makes before any stage's work: the robot file, the failed joint, the
+// configuration at failure, the memory budget, the map's size and the dynamics model. Throws
+// InputError naming the file and the field.
+void check_scenario(const Scenario& scenario, const TreatmentOptions& opt = {});
 
 }  // namespace freeswing

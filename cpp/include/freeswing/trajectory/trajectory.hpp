@@ -9,10 +9,14 @@
 //     so that |q'(s)|·ṡ ≤ v_max and |q'(s)|·|s̈| + |q''(s)|·ṡ² ≤ a_max for every joint (bounds of
 //     q' and q'' measured on the dense points);
 //  3. sampled every `dt` (at most), each sample solved exactly on the path by Newton from the
-//     dense points; speed, acceleration (central differences of the samples) and, where the robot
-//     file gives torque limits, the inverse-dynamics torque τ = M q̈ + h + g are checked against
-//     the limits, and a segment that exceeds any is slowed down (time scaled) and resampled.
-//     `ok` means every limit holds and FK of every sample follows the path within tolerance.
+//     dense points; speed and acceleration (finite differences of the samples: each interval,
+//     central differences, and from rest at both ends) and, where the robot file gives torque
+//     limits, the inverse-dynamics torque τ = M q̈ + h + g are checked against the limits, and a
+//     segment that exceeds any is slowed down (time scaled) and resampled. `ok` means every
+//     limit holds and FK follows the path within tolerance, at the samples and midway between
+//     them (where a controller interpolating the samples goes).
+// Dense points (length / ds) and samples (duration / dt) are counted before they are made and
+// refused above their caps (caps.hpp) with an InputError naming ds or dt.
 #include <string>
 #include <vector>
 
@@ -28,8 +32,9 @@ struct TrajectoryOptions {
   MotionLimits limits;                    // empty (n() == 0): motion_limits(robot)
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s², base frame, for the torque check
   double ik_tolerance = 1e-10;            // m and rad, Newton convergence
-  double path_tolerance = 1e-3;           // m, stated tolerance of FK vs path on the samples
+  double path_tolerance = 1e-3;           // m, stated tolerance of FK vs path, at and between samples
   double limit_tolerance = 1e-6;          // relative: a ratio up to 1 + this counts as within
+  double memory_cap_bytes = 2.0 * (1 << 30);  // the samples' memory (the run's budget)
 };
 
 struct Trajectory {
