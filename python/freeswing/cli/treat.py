@@ -49,7 +49,7 @@ def print_summary(s: dict, out) -> None:
     print(f"  lock angle   sets A/B/C = {la['set_a_count']}/{la['set_b_count']}/{la['set_c_count']}, "
           f"best {la['best_angle_deg']:.1f} deg" if la["ok"] else f"  lock angle   {la['message']}")
     ad = s.get("adjustment")
-    if ad:
+    if ad and ad["settled"]:
         print(f"  adjustment   {ad['controller']}: {ad['passive_final_deg']:.3f} deg after {ad['passive_settle_time_s']:.1f} s "
               f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg)")
         if ad.get("healthy_stage"):
@@ -57,6 +57,9 @@ def print_summary(s: dict, out) -> None:
             print(f"  healthy      {hs['duration_s']:.1f} s, joint motion {hs['motion_norm_deg']:.1f} deg, end-effector "
                   f"at most {ad['healthy_max_ee_excursion_m']:.2f} m from its pose; back within "
                   f"{ad['ee_position_error_m']:.2e} m")
+    elif ad:
+        print(f"  adjustment   {ad['controller']}: not settled at {ad['target_deg']:.2f} deg "
+              f"(ended at {ad['passive_final_deg']:.2f} deg)")
     mp = s.get("map")
     if mp:
         col = f", {mp['collision_cells']} emptied by collisions" if mp.get("collision_cells") else ""
