@@ -27,9 +27,11 @@ void bind_treatment(pybind11::module_& m) {
   m.def(
       "treat",
       [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress,
-         double memory_budget_bytes) {
+         const std::string& choose, double memory_budget_bytes) {
         const Scenario s = load_scenario(scenario_path, data_dir);
         TreatmentOptions o;
+        if (!choose.empty()) parse_choose_rule(choose);  // InputError names the choices
+        o.choose = choose;
         if (memory_budget_bytes > 0) o.memory_budget_bytes = memory_budget_bytes;
         if (!progress.is_none())
           o.progress = [progress](const char* st, double f) {
@@ -73,7 +75,7 @@ void bind_treatment(pybind11::module_& m) {
         return d;
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
-      pyb::arg("memory_budget_bytes") = 0.0,
+      pyb::arg("choose") = "", pyb::arg("memory_budget_bytes") = 0.0,
       "Run the whole failure treatment of a scenario file. Returns the summary JSON text, the CSV "
       "series, the lock-angle study and the map layers (for figures).");
 }

@@ -86,7 +86,7 @@ def excursion(robot, q, adj: dict) -> float:
     """Largest end-effector distance (m) from its position at failure over both adjustment stages,
     by FK of the recorded series: stage 1 moves the active and the passive joint with the others
     braked at q; stage 2 moves the healthy joints."""
-    s1, s2 = adj["stage1"], adj["stage2"]
+    s1, s2 = adj["series"]["stage1"], adj["series"]["stage2"]
     k = robot.joint_index(adj["failed_joint"])
     a = robot.joint_index(adj["active_joint"])
     Q1 = np.tile(np.asarray(q, float), (len(s1["t"]), 1))
@@ -142,22 +142,25 @@ def _fill(row: dict, robot, job: dict) -> None:
         # leaving the active joint's limits): a finding about this failure, not a bad input.
         row.update(status="infeasible", adjust_feasible=False, message=f"adjustment: {e}")
         return
-    feasible = bool(adj["passive_settled"] and adj["stage2_settled"])
-    row.update(adjust_feasible=feasible, locked_at_deg=float(np.degrees(adj["passive_final"])),
-               settle_time_s=float(adj["passive_settle_time_s"]), healthy_time_s=float(adj["stage2_time_s"]),
+    feasible = bool(adj["settled"] and adj["stage2_settled"] and adj["status"] == 0)
+    num = lambda x: np.nan if x is None else float(x)  # JSON null: a stage that did not finish
+    row.update(adjust_feasible=feasible, locked_at_deg=num(adj["passive_final_deg"]),
+               settle_time_s=num(adj["passive_settle_time_s"]), healthy_time_s=num(adj["stage2_settle_time_s"]),
                ee_excursion_m=excursion(robot, q, adj))
     if not feasible:
-        which = "the passive joint" if not adj["passive_settled"] else "the healthy joints"
+        which = ("the passive joint" if not adj["settled"] else
+                 "the healthy joints" if not adj["stage2_settled"] else adj["message"])
         row.update(status="infeasible", message=f"adjustment: {which} did not settle")
         return
     row.update(status="done")
     if not o["tasks"]:
         return
     branch = o["map_mode"] == "fixed-attitude-branch"
-    vmap = build_map(robot, j, adj["passive_final"], q, mode=o["map_mode"], box=o["map_box"],
+    q_reached = np.radians(adj["final_configuration_deg"])
+    vmap = build_map(robot, j, np.radians(adj["passive_final_deg"]), q, mode=o["map_mode"], box=o["map_box"],
                      cell=o["map_cell"], samples=o["map_samples"], seed=job["seed"], progress=False,
-                     branch_start=adj["q_reached"] if branch else None)
-    p_reached = robot.fk(adj["q_reached"])[:3, 3]
+                     branch_start=q_reached if branch else None)
+    p_reached = robot.fk(q_reached)[:3, 3]
     failed = []
     for t in o["tasks"]:
         start = p_reached if t["start"] is None else np.asarray(t["start"], float)

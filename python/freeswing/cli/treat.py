@@ -16,6 +16,8 @@ def add_arguments(p) -> None:
     p.add_argument("scenario", help="scenario YAML file (see data/scenarios/)")
     p.add_argument("--out", required=True, help="output folder")
     add_figure_arguments(p)
+    p.add_argument("--choose", default=None, choices=["nearest", "ikpi"],
+                   help="override the scenario's lock_angle.choose (least joint motion first, or IKPI first)")
     p.add_argument("--memory-cap-mb", type=float, default=None,
                    help="the run's memory budget (MiB; default 2048 or half the physical memory)")
 
@@ -49,7 +51,12 @@ def print_summary(s: dict, out) -> None:
     ad = s.get("adjustment")
     if ad and ad["settled"]:
         print(f"  adjustment   {ad['controller']}: {ad['passive_final_deg']:.3f} deg after {ad['passive_settle_time_s']:.1f} s "
-              f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg); EE back within {ad['ee_position_error_m']:.2e} m")
+              f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg)")
+        if ad.get("healthy_stage"):
+            hs = ad["healthy_stage"]
+            print(f"  healthy      {hs['duration_s']:.1f} s, joint motion {hs['motion_norm_deg']:.1f} deg, end-effector "
+                  f"at most {ad['healthy_max_ee_excursion_m']:.2f} m from its pose; back within "
+                  f"{ad['ee_position_error_m']:.2e} m")
     elif ad:
         print(f"  adjustment   {ad['controller']}: not settled at {ad['target_deg']:.2f} deg "
               f"(ended at {ad['passive_final_deg']:.2f} deg)")
@@ -77,7 +84,7 @@ def run(args) -> int:
 
     with Progress("treat") as bar:
         s = treat(args.scenario, args.out, progress=bar, figures=figure_mode(args), workers=args.figure_workers,
-                  memory_cap_mb=args.memory_cap_mb)
+                  choose=getattr(args, "choose", None), memory_cap_mb=args.memory_cap_mb)
     print_summary(s, args.out)
     if s["status"] != "done":
         print(f"freeswing treat: {s['message']}", file=sys.stderr)

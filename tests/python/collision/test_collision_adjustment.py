@@ -15,6 +15,7 @@ from test_collision_treat import run, small, write  # noqa: F401 (small: a fixtu
 CAPSULES = (3, 4, 7)
 R_LINK = 0.2
 R_PROBE = 0.3
+R_SMALL = 0.05  # the healthy-stage probe: the planned healthy motion stays near the passive one
 Q_FAIL = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
 
 
@@ -47,8 +48,8 @@ def healthy_qs(csv_text):
     return a["t_s"], np.radians(np.column_stack([a[f"J{i}_deg"] for i in range(1, 8)]))
 
 
-def probe(p):
-    return f"  - {{name: probe, sphere: {{center: [{p[0]:.6f}, {p[1]:.6f}, {p[2]:.6f}], radius: {R_PROBE}}}}}"
+def probe(p, r=R_PROBE):
+    return f"  - {{name: probe, sphere: {{center: [{p[0]:.6f}, {p[1]:.6f}, {p[2]:.6f}], radius: {r}}}}}"
 
 
 @pytest.fixture(scope="module")
@@ -103,27 +104,36 @@ def test_passive_stage_contact_is_infeasible(tmp_path, bupt, free_run):
 def test_healthy_stage_contact_is_infeasible(tmp_path, bupt, free_run):
     tp, Qp = passive_qs(free_run["adjust_passive.csv"])
     t, Q = healthy_qs(free_run["adjust_healthy.csv"])
-    # The probe goes on the tip at the healthy-stage sample farthest from everything the arm
-    # occupied before (at failure and along the passive stage).
-    tips = np.array([bupt.joint_frames(q)[7][:3, 3] for q in Q])  # L7's far end
-    segs = [(F[i - 1][:3, 3], F[i][:3, 3]) for q in Qp[::10] for F in [bupt.joint_frames(q)] for i in CAPSULES]
+    # The probe goes on the point of a capsule axis, over the healthy-stage samples, farthest
+    # from everything the arm occupied before (at failure and along the passive stage)
+    cand, when = [], []
+    for m, q in enumerate(Q):
+        F = bupt.joint_frames(q)
+        for i in CAPSULES:
+            for f in np.linspace(0, 1, 11):
+                cand.append(F[i - 1][:3, 3] + f * (F[i][:3, 3] - F[i - 1][:3, 3]))
+                when.append(t[m])
+    tips, when = np.array(cand), np.array(when)
+    # (and from the final configuration: the lock-angle study would drop it if the probe hit it)
+    avoid = list(Qp[::10]) + [Q[-1]]
+    segs = [(F[i - 1][:3, 3], F[i][:3, 3]) for q in avoid for F in [bupt.joint_frames(q)] for i in CAPSULES]
     A, B = (np.array(x) for x in zip(*segs))  # (S, 3) each
     u = B - A
     w = np.clip(np.einsum("ksd,sd->ks", tips[:, None, :] - A[None], u) / np.einsum("sd,sd->s", u, u), 0, 1)
     clear = np.linalg.norm(A[None] + w[..., None] * u[None] - tips[:, None, :], axis=2).min(axis=1)
     k = int(np.argmax(clear))
-    assert clear[k] > R_PROBE + R_LINK + 0.1
+    assert clear[k] > R_SMALL + R_LINK + 0.02, clear[k]
     center = tips[k]
-    s, res = run(write(tmp_path, obstacles=probe(center) + "\ncollision: {self: false}"))
+    s, res = run(write(tmp_path, obstacles=probe(center, R_SMALL) + "\ncollision: {self: false}"))
     tc, link = check_refusal(s, "the healthy-joint stage")
     assert s["collision"]["passive_stage"]["ok"] is True
-    assert s["collision"]["passive_stage"]["min_distance_m"] >= clear[k] - R_PROBE - R_LINK - 0.05
+    assert s["collision"]["passive_stage"]["min_distance_m"] >= clear[k] - R_SMALL - R_LINK - 0.01
     t2, Q2 = healthy_qs(res["csv"]["adjust_healthy.csv"])
     for q in Q2[t2 < tc]:
-        assert min(link_distances(bupt, q, center).values()) >= R_PROBE + R_LINK - 1e-6
+        assert min(link_distances(bupt, q, center).values()) >= R_SMALL + R_LINK - 1e-6
     qc = np.array([np.interp(tc, t2, Q2[:, j]) for j in range(7)])
-    assert link_distances(bupt, qc, center)[link] <= R_PROBE + R_LINK + 0.02
-    assert tc <= t[k] + 1e-9
+    assert link_distances(bupt, qc, center)[link] <= R_SMALL + R_LINK + 0.02
+    assert tc <= when[k] + 1e-9
 
 
 def test_closest_approach_of_both_stages_is_reported(small, bupt):
@@ -142,5 +152,6 @@ def test_closest_approach_of_both_stages_is_reported(small, bupt):
         assert rep["min_distance_m"] > 0 and rep["closest_pair"]
         t, Q = qs_of(res["csv"][csv])
         d = world.distance(Q)
-        # the check sees every written sample (and more): its minimum is no larger than theirs
-        assert rep["min_distance_m"] <= d.min() + 1e-9
+        # The closest approach, measured to 5 % + 1 mm over the samples (docs/collision.md), at
+        # a configuration it names: FCL's distance of the written series is within that.
+        assert rep["min_distance_m"] <= d.min() * 1.05 + 1e-3 + 1e-9

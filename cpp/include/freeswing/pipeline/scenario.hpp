@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "freeswing/collision/collision_world.hpp"
+#include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/robot.hpp"
 
 namespace freeswing {
@@ -29,6 +30,8 @@ struct Scenario {
   Eigen::VectorXd q_at_failure;   // rad
   Eigen::VectorXd dq_at_failure;  // rad/s (zeros if not given)
   std::uint64_t seed = 1;
+  std::optional<Eigen::Vector3d> gravity;  // m/s², base frame; none = orbit
+  LimitOverrides limits;          // rad/s, rad/s²: speed/acceleration limits (see joint_limits.hpp)
 
   // Defaults that depend on the arm's size are 0 here and resolved by the stages from the
   // robot (docs/defaults.md); the summary reports the values used.
@@ -42,6 +45,7 @@ struct Scenario {
     int seeds = 3;
     double cell = 0;                            // 0 = the arm's reach / 25
     double characteristic_length = 0;
+    std::string choose = "nearest";  // among tied angles: least joint motion first, or "ikpi" first
     bool converge = false;
   } lock_angle;
 
@@ -55,7 +59,9 @@ struct Scenario {
     std::optional<double> omega_n, zeta, friction;  // default: the controller's own
     double dt = 1e-3;
     double t_max = 200;
-    bool gravity = false;
+    // The healthy-joint stage may not take the end-effector farther than this from its pose at
+    // failure (m); none = no bound.
+    std::optional<double> max_ee_excursion_m;
   } adjustment;
 
   struct Map {
