@@ -28,5 +28,10 @@ planning:
   tasks:
     # A goal reachable by the degraded arm on its branch (the paper's goal is not, with J4 locked),
     # chosen with the treatment's own map; its straight line crosses unreachable cells.
+    # With J4 (the elbow) locked, the workspace at this attitude is a thin shell, one cell thick at
+    # 0.5 m: its traversable cells form one sheet connected through edges and corners, but no face
+    # path joins start and goal. The default (conservative) planner therefore answers infeasible
+    # (exit 3) and says that with planning.corner_cutting: true (the paper's geometry) a path of
+    # ~29 m exists, whose trajectory then follows it within 0.001 m (tests/python/pipeline/test_treat.py).
     - {name: far_goal, goal: [-2.75, -5.25, -4.25]}
 trajectory: {ds: 0.01, dt: 0.05, path_tolerance: 0.001}

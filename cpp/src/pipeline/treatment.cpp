@@ -445,7 +445,24 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       R.status = 3;
       R.message = "task '" + T.name + "': " + T.message;
     } else if (!T.main.found) {
-      T.message = "no path from start to goal above u_min = " + std::to_string(s.planning.u_min);
+      std::ostringstream m;
+      m << "no path from start to goal above u_min = " << s.planning.u_min;
+      if (!req.corner_cutting) {
+        // Say whether the cells connect only through edges and corners they share with cells
+        // that are not traversable (thin workspaces): the paper's geometry would pass there.
+        PlanRequest cut = req;
+        cut.corner_cutting = true, cut.joint = nullptr;
+        try {
+          const PlanResult other = plan(s.planning.planner, pm, cut);
+          if (other.found)
+            m << " without corner cutting: the traversable cells between them meet only at edges and corners "
+                 "shared with cells that are unreachable or below u_min (with planning.corner_cutting: true, "
+                 "the paper's geometry, a path of " << other.length_m << " m exists, which the trajectory stage "
+                 "then checks)";
+        } catch (const InputError&) {
+        }
+      }
+      T.message = m.str();
       R.status = 3;
       R.message = "task '" + T.name + "': " + T.message;
     } else {

@@ -138,7 +138,10 @@ def test_bad_scenarios_exit_2_naming_the_field(tmp_path, old, new, field):
         assert field in r.stderr and "Traceback" not in r.stderr
 
 
-OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml") if p.stem != "paper_j2")
+# Packaged scenarios whose documented answer is "infeasible" (exit 3) under the default planner,
+# with the reason checked independently in their own test.
+INFEASIBLE = {"bupt_j4": "task 'far_goal': no path from start to goal above u_min = 1.2 without corner cutting"}
+OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml") if p.stem not in ("paper_j2", *INFEASIBLE))
 
 
 @pytest.mark.slow
@@ -182,3 +185,71 @@ def test_demo_folder_is_one_run_with_a_manifest(demo):
     img = r.GetOutput()
     u = vtk_to_numpy(img.GetCellData().GetArray("ikpi")).reshape(np.array(img.GetDimensions()) - 1, order="F")
     np.testing.assert_array_equal(u, VoxelMap.load(out / "map.npz").ikpi)
+
+
+def _cells(res, s, point):
+    m = res["map"]
+    return tuple(np.floor((np.asarray(point) - np.asarray(m["origin"])) / m["cell"]).astype(int))
+
+
+@pytest.mark.slow
+def test_bupt_j4_far_goal_connects_only_through_edges_and_corners(tmp_path):
+    """bupt_j4 (J4, the elbow, locked): at the fixed attitude the degraded arm's workspace is a
+    thin shell, one cell thick on the 0.5 m map. Its traversable cells form one 26-connected sheet
+    but 6-connected pieces of a few cells: conservative planning (a move or segment may pass a
+    face, edge or corner only if every cell touching it is traversable, i.e. 6-connectivity) has
+    no path to far_goal, and says that corner cutting has one. Checked by an independent cell walk
+    (scipy's connected components) of the treatment's own map; then, with corner cutting on, the
+    path is found and its written trajectory follows it (FK of the CSV) within the tolerance."""
+    from scipy import ndimage
+
+    from freeswing.data import data_dir
+
+    path = fs.data_path("scenarios", "bupt_j4.yaml")
+    res = fs._core.treat(str(path), str(data_dir()), None)
+    s = json.loads(res["summary_json"])
+    assert s["exit_code"] == 3 and s["message"].startswith(INFEASIBLE["bupt_j4"]), s["message"]
+    assert "corner_cutting: true" in s["message"]
+    (t,) = s["tasks"]
+    ik = np.asarray(res["map"]["ikpi"], float)
+    ok = np.isfinite(ik) & (ik >= t["u_min"])
+    a, b = _cells(res, s, t["start"]), _cells(res, s, t["goal"])
+    assert ok[a] and ok[b]
+    six, _ = ndimage.label(ok, structure=ndimage.generate_binary_structure(3, 1))
+    all26, _ = ndimage.label(ok, structure=ndimage.generate_binary_structure(3, 3))
+    assert six[a] != six[b] and all26[a] == all26[b]
+    assert (six == six[a]).sum() < 50 < (all26 == all26[a]).sum()
+    # Even through cells that are merely reachable (any IKPI) there is no face-connected way.
+    reach, _ = ndimage.label(np.isfinite(ik), structure=ndimage.generate_binary_structure(3, 1))
+    assert reach[a] != reach[b]
+
+    # The paper's geometry: corner cutting on.
+    text = path.read_text().replace("../robots/", str(fs.data_path("robots")) + "/")
+    text = text.replace("  reduce: true\n", "  reduce: true\n  corner_cutting: true\n", 1)
+    assert "corner_cutting: true" in text
+    cc = tmp_path / "bupt_j4_cc.yaml"
+    cc.write_text(text)
+    out = tmp_path / "out"
+    p = subprocess.run([app_path(), str(cc), "--out", str(out), "--quiet"], capture_output=True, text=True,
+                       timeout=900)
+    assert p.returncode == 0, p.stdout + p.stderr
+    s2 = json.loads((out / "summary.json").read_text())
+    (t2,) = s2["tasks"]
+    assert t2["path"]["found"] and t2["ok"]
+    robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+    import csv
+
+    with open(out / "trajectory_far_goal.csv") as f:
+        rows = list(csv.DictReader(f))
+    Q = np.radians([[float(r[f"J{i + 1}_deg"]) for i in range(7)] for r in rows])
+    P = robot.fk(Q)[:, :3, 3]
+    W = np.asarray(t2["path"]["waypoints"])
+    W[0] = P[0]
+    def dist(p):
+        d = np.inf
+        for u, v in zip(W, W[1:]):
+            w = np.clip(np.dot(p - u, v - u) / np.dot(v - u, v - u), 0, 1)
+            d = min(d, np.linalg.norm(p - (u + w * (v - u))))
+        return d
+    assert max(dist(p) for p in P) <= t2["trajectory"]["path_tolerance_m"]
+    assert np.linalg.norm(P[-1] - np.asarray(t2["goal"])) <= t2["trajectory"]["path_tolerance_m"]
