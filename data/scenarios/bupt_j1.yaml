@@ -31,5 +31,10 @@ planning:
   tasks:
     # A goal reachable by the degraded arm on its branch (the paper's goal is not, with J1 locked),
     # chosen with the treatment's own map; its straight line crosses unreachable cells.
+    # On this branch map start and goal are joined only through cells that meet at edges and
+    # corners (not even merely reachable cells share faces along the way), so the default
+    # (conservative) planner answers infeasible (exit 3) and says that with
+    # planning.corner_cutting: true (the paper's geometry) a path of ~8.7 m exists, whose
+    # trajectory then follows it within 0.001 m (tests/python/pipeline/test_treat.py).
     - {name: far_goal, goal: [8.25, 4.25, 2.75]}
 trajectory: {ds: 0.01, dt: 0.05, path_tolerance: 0.001}

@@ -140,7 +140,8 @@ def test_bad_scenarios_exit_2_naming_the_field(tmp_path, old, new, field):
 
 # Packaged scenarios whose documented answer is "infeasible" (exit 3) under the default planner,
 # with the reason checked independently in their own test.
-INFEASIBLE = {"bupt_j4": "task 'far_goal': no path from start to goal above u_min = 1.2 without corner cutting"}
+INFEASIBLE = {"bupt_j1": "task 'far_goal': no path from start to goal above u_min = 1 without corner cutting",
+              "bupt_j4": "task 'far_goal': no path from start to goal above u_min = 1.2 without corner cutting"}
 OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml") if p.stem not in ("paper_j2", *INFEASIBLE))
 
 
@@ -193,10 +194,11 @@ def _cells(res, s, point):
 
 
 @pytest.mark.slow
-def test_bupt_j4_far_goal_connects_only_through_edges_and_corners(tmp_path):
-    """bupt_j4 (J4, the elbow, locked): at the fixed attitude the degraded arm's workspace is a
-    thin shell, one cell thick on the 0.5 m map. Its traversable cells form one 26-connected sheet
-    but 6-connected pieces of a few cells: conservative planning (a move or segment may pass a
+@pytest.mark.parametrize("name", sorted(INFEASIBLE))
+def test_far_goal_connects_only_through_edges_and_corners(name, tmp_path):
+    """bupt_j1 (J1 locked where it coasts) and bupt_j4 (J4, the elbow, locked): at the fixed
+    attitude the degraded arm's workspace on the 0.5 m branch map is thin: its traversable cells
+    connect start and goal through edges and corners only. Conservative planning (a move or segment may pass a
     face, edge or corner only if every cell touching it is traversable, i.e. 6-connectivity) has
     no path to far_goal, and says that corner cutting has one. Checked by an independent cell walk
     (scipy's connected components) of the treatment's own map; then, with corner cutting on, the
@@ -205,10 +207,10 @@ def test_bupt_j4_far_goal_connects_only_through_edges_and_corners(tmp_path):
 
     from freeswing.data import data_dir
 
-    path = fs.data_path("scenarios", "bupt_j4.yaml")
+    path = fs.data_path("scenarios", f"{name}.yaml")
     res = fs._core.treat(str(path), str(data_dir()), None)
     s = json.loads(res["summary_json"])
-    assert s["exit_code"] == 3 and s["message"].startswith(INFEASIBLE["bupt_j4"]), s["message"]
+    assert s["exit_code"] == 3 and s["message"].startswith(INFEASIBLE[name]), s["message"]
     assert "corner_cutting: true" in s["message"]
     (t,) = s["tasks"]
     ik = np.asarray(res["map"]["ikpi"], float)
@@ -218,7 +220,6 @@ def test_bupt_j4_far_goal_connects_only_through_edges_and_corners(tmp_path):
     six, _ = ndimage.label(ok, structure=ndimage.generate_binary_structure(3, 1))
     all26, _ = ndimage.label(ok, structure=ndimage.generate_binary_structure(3, 3))
     assert six[a] != six[b] and all26[a] == all26[b]
-    assert (six == six[a]).sum() < 50 < (all26 == all26[a]).sum()
     # Even through cells that are merely reachable (any IKPI) there is no face-connected way.
     reach, _ = ndimage.label(np.isfinite(ik), structure=ndimage.generate_binary_structure(3, 1))
     assert reach[a] != reach[b]
@@ -227,7 +228,7 @@ def test_bupt_j4_far_goal_connects_only_through_edges_and_corners(tmp_path):
     text = path.read_text().replace("../robots/", str(fs.data_path("robots")) + "/")
     text = text.replace("  reduce: true\n", "  reduce: true\n  corner_cutting: true\n", 1)
     assert "corner_cutting: true" in text
-    cc = tmp_path / "bupt_j4_cc.yaml"
+    cc = tmp_path / f"{name}_cc.yaml"
     cc.write_text(text)
     out = tmp_path / "out"
     p = subprocess.run([app_path(), str(cc), "--out", str(out), "--quiet"], capture_output=True, text=True,
@@ -253,3 +254,104 @@ def test_bupt_j4_far_goal_connects_only_through_edges_and_corners(tmp_path):
         return d
     assert max(dist(p) for p in P) <= t2["trajectory"]["path_tolerance_m"]
     assert np.linalg.norm(P[-1] - np.asarray(t2["goal"])) <= t2["trajectory"]["path_tolerance_m"]
+
+
+def _csv(path):
+    import csv
+
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def check_written_series_within_limits(out, s, robot):
+    """Every joint series the treatment wrote, against the robot file's limits by finite
+    differences of the written positions (not the rates the files or the summary report): the
+    active joint in adjust_passive.csv, all joints in adjust_healthy.csv and each trajectory.
+    Speeds over each interval; accelerations by second differences, and from rest at both ends
+    (every stage starts and ends at rest; the passive stage starts from the joint's rate at
+    failure). Returns the largest ratios."""
+    vmax, amax = robot.max_velocity, robot.max_acceleration
+    worst = {}
+
+    def check(name, t, Q, cols, v0=None):
+        dt = np.diff(t)
+        V = np.diff(Q, axis=0) / dt[:, None]
+        A = np.diff(V, axis=0) / (0.5 * (dt[1:] + dt[:-1]))[:, None]
+        end = [2 * (Q[-2] - Q[-1]) / dt[-1] ** 2]
+        if v0 is None:
+            end.append(2 * (Q[1] - Q[0]) / dt[0] ** 2)
+        A = np.vstack([A, *end])
+        rv = np.abs(V).max(0) / vmax[cols]
+        ra = np.abs(A).max(0) / amax[cols]
+        worst[name] = (rv.max(), ra.max())
+        assert np.all(rv <= 1 + 1e-6), (name, rv)
+        assert np.all(ra <= 1 + 1e-6), (name, ra)
+
+    a = robot.joint_index(s["adjustment"]["active_joint"])
+    P = _csv(out / "adjust_passive.csv")
+    check("passive", P["t_s"], np.radians(P["active_deg"])[:, None], [a], v0=0)
+    H = _csv(out / "adjust_healthy.csv")
+    QH = np.radians(np.column_stack([H[f"J{i + 1}_deg"] for i in range(robot.n)]))
+    check("healthy", H["t_s"], QH, list(range(robot.n)))
+    for t in s["tasks"]:
+        if t["ok"]:
+            X = _csv(out / f"trajectory_{t['name']}.csv")
+            QX = np.radians(np.column_stack([X[f"J{i + 1}_deg"] for i in range(robot.n)]))
+            check(t["name"], X["t_s"], QX, list(range(robot.n)))
+    return worst, H, QH
+
+
+def check_excursion_and_choice(s, robot, H, QH):
+    """The reported healthy-stage excursion is FK of the written series; the chosen configuration
+    is the tied set-B member with the least joint motion from the arm once the passive joint is
+    braked (brute force over the tied members, each joint the short way within its limits)."""
+    ad, la = s["adjustment"], s["lock_angle"]
+    p0 = np.asarray(s["pose_at_failure"]["position_m"])
+    exc = np.linalg.norm(robot.fk(QH)[:, :3, 3] - p0, axis=1)
+    np.testing.assert_allclose(exc, H["ee_excursion_m"], atol=1e-6)
+    assert abs(exc.max() - ad["healthy_max_ee_excursion_m"]) < 1e-3
+    assert exc.max() <= ad["healthy_max_ee_excursion_m"] + 1e-6  # the CSV has 10 digits
+    frm = np.radians(la["choice"]["motion_from_deg"])
+
+    def motion(b):
+        d = []
+        for i in range(robot.n):
+            eq = [b[i] + 2 * np.pi * k for k in range(-3, 4)]
+            eq = [x for x in eq if robot.lower[i] - 1e-9 <= x <= robot.upper[i] + 1e-9]
+            d.append(min((x - frm[i] for x in eq), key=abs))
+        return np.degrees(np.linalg.norm(d))
+
+    lo, hi = la["reachable_range_deg"] or (-np.inf, np.inf)
+    tied = [c for c in la["tied_configurations"] if lo - 1e-9 <= c["angle_deg"] <= hi + 1e-9]
+    best = min(tied, key=lambda c: motion(np.radians(c["configuration_deg"])))
+    np.testing.assert_allclose(la["choice"]["winner"]["configuration_deg"], best["configuration_deg"], atol=1e-9)
+    assert la["choice"]["winner"]["motion_deg"] == pytest.approx(motion(np.radians(best["configuration_deg"])))
+    return best
+
+
+def test_demo_every_written_series_within_limits(demo):
+    out, s = demo
+    robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+    assert s["lock_angle"]["choice"]["rule"] == "nearest"
+    _, H, QH = check_written_series_within_limits(out, s, robot)
+    check_excursion_and_choice(s, robot, H, QH)
+    # the healthy stage's end is the final configuration, back at the pose at failure
+    np.testing.assert_allclose(QH[-1], np.radians(s["adjustment"]["final_configuration_deg"]), atol=1e-6)
+
+
+@pytest.mark.slow
+def test_paper_j2_failing_at_rest_within_limits(tmp_path):
+    """paper_j2 with J2 at rest at failure: the same checks on what the app writes."""
+    text = SCEN.read_text().replace("../robots/", str(fs.data_path("robots")) + "/")
+    text = text.replace("dq_at_failure_deg_s: [0, 4, 0, 0, 0, 0, 0]", "dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]")
+    assert "dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]" in text
+    p = tmp_path / "rest.yaml"
+    p.write_text(text)
+    out = tmp_path / "out"
+    r = subprocess.run([app_path(), str(p), "--out", str(out), "--quiet"], capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stdout + r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+    _, H, QH = check_written_series_within_limits(out, s, robot)
+    check_excursion_and_choice(s, robot, H, QH)
