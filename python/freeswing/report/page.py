@@ -86,7 +86,24 @@ def _lock_rows(la):
         ("indices w / κ / s", " / ".join(_fmt((la.get("best_indices") or {}).get(k)) for k in
                                           ("manipulability", "condition_number", "min_singular_value"))),
         ("Monte Carlo samples per angle", _fmt(la.get("samples"))),
-    ]
+    ] + _choice_rows(la.get("choice"))
+
+
+def _choice_rows(ch):
+    """The configuration chosen by the rule and the runner-up the other rule would take."""
+    if not ch:
+        return []
+
+    def one(c):
+        return (f"{_fmt(c.get('angle_deg'), 2)}°: joint motion {_fmt(c.get('motion_deg'), 1)}°, IKPI "
+                f"{_fmt(c.get('ikpi'))}, volume {_fmt(c.get('volume_m3'), 1)} m³")
+
+    rule = html.escape(str(ch.get("rule", "")))
+    other = "ikpi" if rule == "nearest" else "nearest"
+    rows = [(f"chosen ({rule})", one(ch["winner"]))] if ch.get("winner") else []
+    if ch.get("other_rule"):
+        rows.append((f"runner-up ({other} first)", one(ch["other_rule"])))
+    return rows
 
 
 def _adjust_rows(ad):
@@ -101,7 +118,21 @@ def _adjust_rows(ad):
         ("peak active torque", f"{_fmt(ad.get('peak_active_torque_nm'), 1)} N·m"),
         ("healthy stage", f"final error {_fmt(ad.get('stage2_final_error_deg'), 4)}°, end-effector back within "
                           f"{_fmt(ad.get('ee_position_error_m'), 6)} m"),
-    ]
+    ] + _stage_limit_rows(ad)
+
+
+def _stage_limit_rows(ad):
+    """Per stage: duration, peak speed / acceleration / torque as ratios to the limits, and the
+    end-effector's largest distance from its pose at failure."""
+    rows = []
+    for name, st in (("passive stage", ad.get("passive_stage")), ("healthy-joint motion", ad.get("healthy_stage"))):
+        if not st:
+            continue
+        rows.append((name, f"{_fmt(st.get('duration_s'), 1)} s; peak speed {_fmt(st.get('peak_velocity_ratio'), 3)}, "
+                           f"acceleration {_fmt(st.get('peak_acceleration_ratio'), 3)}, torque "
+                           f"{_fmt(st.get('peak_torque_ratio'), 3)} of the limits; end-effector at most "
+                           f"{_fmt(st.get('max_ee_excursion_m'), 3)} m from its pose at failure"))
+    return rows
 
 
 def _map_rows(mp):

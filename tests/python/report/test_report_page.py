@@ -278,3 +278,17 @@ def test_an_infeasible_run_still_gets_its_page(tiny_scenario, tmp_path):
     assert "infeasible" in html and "Stage times" in html
     specs = page_specs(html)
     assert "workspace" not in specs and "arm" not in specs
+
+
+def test_choice_and_stage_limits_on_the_page(page):
+    """The page shows the chosen configuration and the other rule's runner-up (motion, IKPI,
+    volume) and, per adjustment stage, the peak ratios to the limits and the excursion, with the
+    summary's numbers."""
+    out, s, html, _ = page
+    ch = s["lock_angle"]["choice"]
+    assert f"chosen ({ch['rule']})" in html
+    assert f"{ch['winner']['motion_deg']:.1f}°" in html
+    if ch.get("other_rule"):
+        assert "first)" in html and f"{ch['other_rule']['motion_deg']:.1f}°" in html
+    hs = s["adjustment"]["healthy_stage"]
+    assert "healthy-joint motion" in html and f"{hs['duration_s']:.1f} s; peak speed" in html
