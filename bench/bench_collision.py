@@ -10,6 +10,7 @@ for boxes (the point-to-box distance is convex along a segment). It is checked a
 """
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -51,6 +52,22 @@ def station(rng):
         obs.append({"name": f"strut{k}", "capsule": {"from": a.tolist(), "to": b.tolist(), "radius": r}})
         caps.append((a, b, r))
     return obs, boxes, spheres, caps
+
+
+def seven_capsule_arm():
+    """ssrms_bupt with a capsule of radius R_LINK on every link (the packaged file carries them on
+    L3, L4 and L7 only): the 7 capsules the numpy baseline computes."""
+    import tempfile
+
+    import yaml
+
+    src = fs.data_path("robots", "ssrms_bupt.yaml")
+    doc = yaml.safe_load(src.read_text())
+    for j in doc["joints"]:
+        j["collision"] = {"radius": R_LINK}
+    path = Path(tempfile.mkdtemp()) / "ssrms_bupt_7_capsules.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return fs.Robot.from_file(str(path))
 
 
 def capsule_axes(robot, Q):
@@ -102,7 +119,7 @@ def numpy_min_distance(A, B, boxes, spheres, caps):
 def main():
     N = int(sys.argv[1]) if len(sys.argv) > 1 else 20_000
     rng = np.random.default_rng(0)
-    robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+    robot = seven_capsule_arm()
     obs, boxes, spheres, caps = station(rng)
     w = collision_world(robot, obs, self_collision=False)
     Q = rng.uniform(robot.lower, robot.upper, (N, robot.n))
