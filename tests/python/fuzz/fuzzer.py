@@ -39,6 +39,11 @@ _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 
 def _load(text):
+    # libyaml's composer recurses per nesting level (a deep flow would overflow this process's
+    # stack): such text is left to the byte mutations.
+    b = text.encode("utf-8", "surrogateescape") if isinstance(text, str) else text
+    if b.count(b"[") + b.count(b"{") > 2000:
+        raise ValueError("too deeply nested for the mutator")
     return yaml.load(text, Loader=_LOADER)
 
 
