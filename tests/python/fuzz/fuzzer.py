@@ -316,7 +316,7 @@ def generate(n: int, seed: int, folder: Path) -> list:
 # text, or the whole file: its size, nesting or link count, its top level, XML that is not
 # well-formed (TinyXML gives no line).
 LOCATED = re.compile(r"field '|line \d+|\bjoint\b|\blinks?\b|\bJ\d+\b|\[[^\]]*\]|top level|nested more than|"
-                     r"above the cap|not well-formed XML|'robot' element|no root link|tip_link|base_link")
+                     r"above the cap|not well-formed XML|'robot' element|material '|no root link|tip_link|base_link")
 
 def check_robot(fs, np, path: str, index: int) -> str:
     r = fs.Robot.from_file(path)
