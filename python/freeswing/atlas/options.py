@@ -7,7 +7,8 @@ The lock-angle and adjustment defaults are read from ``freeswing.lock_angle_stud
 
 YAML (every field optional except where the command line gives it)::
 
-    robot: ../robots/ssrms_bupt.yaml   # relative to this file, or a packaged robot's name
+    robot: ../robots/ssrms_bupt.yaml   # relative to this file, or a packaged robot's name; a URDF
+                                       # tree: {file: arm.urdf, base_link: …, tip_link: …}
     mission: paper_task.csv            # relative to this file
     joints: [J2, J3]                   # default: every joint
     seed: 1
@@ -51,6 +52,8 @@ _LA, _AD, _MAP, _PLAN = _api_defaults()
 @dataclass
 class AtlasOptions:
     robot: str | None = None
+    base_link: str | None = None        # URDF trees: the chain's base and tip links (None: the default)
+    tip_link: str | None = None
     mission: str | None = None
     joints: list | None = None          # names "J2" or 1-based numbers; None = all
     seed: int = _LA["seed"]
@@ -239,7 +242,19 @@ def read_atlas_file(path) -> dict:
     out: dict = {}
     base = path.resolve().parent
     if "robot" in d:
-        r = R.string(d["robot"], "robot")
+        r = d["robot"]
+        if isinstance(r, dict):  # {file, base_link, tip_link}: the chain of a URDF tree
+            R.keys(r, {"file", "base_link", "tip_link"}, "robot")
+            if "file" not in r:
+                R.fail("robot.file", "missing (the URDF file)")
+            for k in ("base_link", "tip_link"):
+                if k in r:
+                    out[k] = R.string(r[k], f"robot.{k}")
+            r = r["file"]
+            f = "robot.file"
+        else:
+            f = "robot"
+        r = R.string(r, f)
         p = base / r
         out["robot"] = str(p) if (p.exists() or "/" in r or r.endswith((".yaml", ".urdf"))) else r
     if "mission" in d:

@@ -29,12 +29,15 @@ def task_seed(seed: int, t_s: float, joint: int) -> int:
     return int(state >> np.uint64(1))
 
 
-def robot_payload(path) -> dict:
-    """The robot file's text, shipped to every worker (remote workers need not share our files)."""
+def robot_payload(path, base_link=None, tip_link=None) -> dict:
+    """The robot file's text and, for a URDF tree, the chain's links, shipped to every worker
+    (remote workers need not share our files). sha256 identifies the robot: the file's, or the
+    file's with the links when they are given."""
     path = Path(path)
     text = path.read_text()
-    return {"text": text, "suffix": path.suffix, "sha256": hashlib.sha256(text.encode()).hexdigest(),
-            "name": path.name}
+    key = text if base_link is None and tip_link is None else f"{text}\0{base_link or ''}\0{tip_link or ''}"
+    return {"text": text, "suffix": path.suffix, "sha256": hashlib.sha256(key.encode()).hexdigest(),
+            "name": path.name, "base_link": base_link, "tip_link": tip_link}
 
 
 def load_robot(payload: dict):
@@ -51,7 +54,8 @@ def load_robot(payload: dict):
             from ..io import atomic_write
 
             atomic_write(p, lambda tmp: Path(tmp).write_text(payload["text"]))
-        r = _ROBOTS[sha] = Robot.from_file(str(p))
+        r = _ROBOTS[sha] = Robot.from_file(str(p), base_link=payload.get("base_link"),
+                                           tip_link=payload.get("tip_link"))
     return r
 
 

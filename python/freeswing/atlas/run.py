@@ -247,7 +247,8 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
 
     config: an atlas YAML file (see freeswing.atlas.options; keyword arguments override it), or
         an AtlasOptions (then used as it is).
-    robot: a .yaml/.urdf file or a packaged robot's name. mission: CSV (t_s, J1_deg … Jn_deg,
+    robot: a .yaml/.urdf file or a packaged robot's name (a URDF tree's chain: the keyword
+        options base_link, tip_link). mission: CSV (t_s, J1_deg … Jn_deg,
         optional J1_rate_deg_s …). samples, seed: as for ``freeswing lock-angle``; each row is
         seeded by (seed, t_s, joint) alone (its ``seed`` column).
     tasks: a tasks YAML file or a list of {name, goal, start}: per task, whether a path still
@@ -281,8 +282,8 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
                                mission=None if mission is None else str(mission), joints=joints,
                                samples=samples, seed=seed, out=None if out is None else str(out), **options)
     robot_path = resolve_robot(opts.robot)
-    payload = robot_payload(robot_path)
-    rob = Robot.from_file(str(robot_path))
+    payload = robot_payload(robot_path, opts.base_link, opts.tip_link)
+    rob = Robot.from_file(str(robot_path), base_link=opts.base_link, tip_link=opts.tip_link)
     ms = read_mission(opts.mission, rob)
     jl = _joint_list(rob, opts.joints)
     tmp = None

@@ -22,10 +22,13 @@ def add_arguments(p) -> None:
 
     p.add_argument("config", nargs="?", default=None, help="atlas YAML file (optional)")
     p.add_argument("--robot", default=None, help="robot file (.yaml DH or .urdf) or a packaged robot's name")
+    p.add_argument("--base-link", default=None, help="URDF tree: the chain's base link (default: the root)")
+    p.add_argument("--tip-link", default=None,
+                   help="URDF tree: the chain's tip link (default: the only leaf a revolute chain ends at)")
     p.add_argument("--mission", default=None, help="mission CSV: t_s, J1_deg … Jn_deg [, J1_rate_deg_s …]")
     p.add_argument("--joints", nargs="+", default=None, metavar="J", help="failed joints (default: all)")
     p.add_argument("--samples", type=int, default=None,
-                   help="Monte Carlo samples per angle, as for lock-angle (default 50000)")
+                   help="Monte Carlo samples per angle, as for lock-angle (default: the arm's, docs/defaults.md)")
     p.add_argument("--seed", type=int, default=None,
                    help="as for lock-angle (default 1); row (t, Jk) uses the seed derived from (seed, t, k)")
     p.add_argument("--step-deg", type=float, default=None, help="lock-angle sweep step (default 1)")
@@ -56,7 +59,8 @@ def run(args) -> int:
     from ..atlas.run import atlas
     from ..progress import Progress
 
-    opts = resolve_options(args.config, args.tasks, robot=args.robot, mission=args.mission,
+    opts = resolve_options(args.config, args.tasks, robot=args.robot, base_link=args.base_link,
+                           tip_link=args.tip_link, mission=args.mission,
                            joints=args.joints, samples=args.samples, seed=args.seed,
                            step_deg=args.step_deg, seeds=args.seeds, out=args.out)
     if opts.out is None:

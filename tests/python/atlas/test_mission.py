@@ -126,3 +126,38 @@ def test_rows_written_as_errors_are_kept_unless_retried(tmp_path, bupt):
 def test_options_checked_before_any_row(kw, match):
     with pytest.raises(ValueError, match=match):
         resolve_options(robot="ssrms_bupt", mission="m.csv", **kw)
+
+
+def test_atlas_on_a_chain_of_a_urdf_tree(tmp_path):
+    """robot: {file, base_link, tip_link} (or --base-link/--tip-link) picks the chain; the rows
+    are those of `freeswing lock-angle --tip-link` on the same chain, and differ from the default
+    chain's (the Panda's TCP sits 0.1034 m past panda_link8, so the indices differ)."""
+    import json
+
+    from freeswing.atlas.mission import write_mission
+    from freeswing.cli import main
+    from third_party_arms import erd_path
+
+    urdf = str(erd_path("panda_description/urdf/panda.urdf"))
+    q = [0, -45, 0, -135, 0, 90, 45]
+    m = write_mission(tmp_path / "m.csv", [0.0], [q], [[0] * 7])
+    f = tmp_path / "a.yaml"
+    f.write_text(f"robot: {{file: '{urdf}', tip_link: panda_link8}}\nmission: m.csv\n")
+    o = resolve_options(f)
+    assert (o.robot, o.base_link, o.tip_link) == (urdf, None, "panda_link8")
+    f.write_text("robot: {tip_link: panda_link8}\n")
+    with pytest.raises(ValueError, match=r"a\.yaml: field 'robot\.file': missing"):
+        read_atlas_file(f)
+    opts = dict(mission=m, joints=["J6"], samples=400, step_deg=30, seeds=1, cell=0.05, dt=0.02,
+                progress=False)
+    rows = {tip: fs.atlas(scheduler="inline", robot=urdf, tip_link=tip, out=tmp_path / f"{tip}.parquet", **opts)
+            for tip in ("panda_link8", None)}
+    la = tmp_path / "la.json"
+    assert main(["lock-angle", "--robot", urdf, "--tip-link", "panda_link8", "--failed-joint", "J6",
+                 "--q-deg", *map(str, q), "--samples", "400", "--seeds", "1", "--step-deg", "30",
+                 "--cell", "0.05", "--seed", str(int(rows["panda_link8"]["seed"][0])), "--json", str(la)]) in (0, 3)
+    direct = json.loads(la.read_text())
+    r8, tcp = rows["panda_link8"].iloc[0], rows[None].iloc[0]
+    assert r8["set_a_count"] == direct["set_a_count"]
+    assert r8["best_angle_deg"] == pytest.approx(direct["best_angle_deg"], abs=1e-9)
+    assert r8["volume_m3"] != tcp["volume_m3"]
