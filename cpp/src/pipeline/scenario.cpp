@@ -277,7 +277,7 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
         if (!(b[a] < b[a + 3])) R.fail("map.box", "each max must exceed its min (xmin ymin zmin xmax ymax zmax)");
       M.box = Eigen::Map<Eigen::Matrix<double, 6, 1>>(b.data());
     }
-    if (M.box) {
+    if (M.box && M.cell > 0) {  // cell 0: the arm's, checked with the robot (treatment.cpp)
       double cells = 1;
       for (int a = 0; a < 3; ++a) cells *= std::ceil(((*M.box)(a + 3) - (*M.box)(a)) / M.cell);
       R.at_most(cells, caps::kGridCells, "map.cell", "the cells of map.box");

@@ -31,15 +31,16 @@ struct Stopwatch {
 // the arm can reach (the sum of its link offsets around the first joint), at the map's cell.
 void check_map_size(const Scenario& s, const Robot& robot, double budget) {
   const double per_cell = map_bytes_per_cell(parse_map_mode(s.map.mode), robot.n());
+  const double cell = s.map.cell > 0 ? s.map.cell : default_cell(arm_reach(robot));  // 0: the arm's
   double cells = 1;
   std::string what;
   if (s.map.box) {
-    for (int a = 0; a < 3; ++a) cells *= std::ceil(((*s.map.box)(a + 3) - (*s.map.box)(a)) / s.map.cell);
+    for (int a = 0; a < 3; ++a) cells *= std::ceil(((*s.map.box)(a + 3) - (*s.map.box)(a)) / cell);
     what = "the cells of map.box";
   } else {
     double reach = 0;
     for (int i = 0; i < robot.n(); ++i) reach += robot.after(i).translation().norm();
-    cells = std::pow(std::ceil(2 * reach / s.map.cell) + 2, 3);
+    cells = std::pow(std::ceil(2 * reach / cell) + 2, 3);
     what = "the cells of the arm's reach cube (give map.box to bound it)";
   }
   try {

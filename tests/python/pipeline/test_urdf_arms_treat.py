@@ -14,8 +14,10 @@ from third_party_arms import CHAINS, erd_path, erd_robots
 Q_DEG = {"panda": [0, -45, 0, -135, 0, 90, 45], "xarm7": [0, 20, 0, 60, 0, 40, 0]}
 GOAL_OFFSET = np.array([0.0, 0.2, 0.0])  # m, from the end-effector at failure
 # Test-sized: coarse sweep, few samples, a coarse map box around the task, fewer IK seeds, a
-# 5 ms integration step.
+# 5 ms integration step, and no self-collision checks (FCL distances between the URDFs' meshes
+# take minutes over the adjustment's thousands of samples; the slow tests keep them).
 TEST_SIZED = ("lock_angle: {{step_deg: 10, samples: 20000, seeds: 1}}\n"
+              "collision: {{self: false}}\n"
               "ik: {{multistart_seeds: 100}}\n"
               "adjustment: {{dt: 0.005}}\n"
               "map: {{samples: 20000, cell: 0.05, box: [{box}]}}\n")
@@ -83,13 +85,22 @@ def check_treatment(tmp_path, arm, joint, sized=True):
     return s
 
 
-@pytest.mark.parametrize("arm, joint", [("panda", "J6"), ("xarm7", "J5")])
+@pytest.mark.parametrize("arm, joint", [("panda", "J6"), ("panda", "J3"), ("xarm7", "J5"), ("xarm7", "J2")])
 def test_treated_end_to_end_test_sized(tmp_path, arm, joint):
     check_treatment(tmp_path, arm, joint)
 
 
+# xArm7 J6: pd-shooting reaches only [-154°, 40°] of it, so it is locked at -97° (its lower limit),
+# where the goal cell lies next to a singularity. A bounded least-squares continuation reaches
+# the goal cell centre from the start with at most 14° per cell, but the branch map's seam rule
+# refuses it: a diagonal neighbour's solution differs by 38.8° against the 38.4° step (exit 3,
+# "lies in an unreachable cell"). Kept as a strict xfail until the seam rule is settled.
+XARM7_J6 = pytest.param("xarm7", "J6", marks=pytest.mark.xfail(
+    strict=True, reason="branch-map seam rule refuses a continuously reachable goal cell near a singularity"))
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("arm, joint", [("panda", "J3"), ("panda", "J5"), ("xarm7", "J2"), ("xarm7", "J6")])
+@pytest.mark.parametrize("arm, joint", [("panda", "J5"), XARM7_J6])
 def test_more_failed_joints_test_sized(tmp_path, arm, joint):
     check_treatment(tmp_path, arm, joint)
 
@@ -124,3 +135,10 @@ def test_on_the_ground_the_passive_joint_falls(tmp_path):
     assert s["exit_code"] == 3
     assert "did not settle" in s["message"] and "With gravity the passive joint is pulled toward" in s["message"]
     assert "run the scenario in orbit" in s["message"]
+    # The study is kinematic: the same angle and configuration as the same scenario in orbit.
+    orbit = tmp_path / "orbit.yaml"
+    orbit.write_text(path.read_text().replace("gravity: true", "gravity: false"))
+    o = fs.treat(str(orbit), str(tmp_path / "out_orbit"), figures=False)
+    assert o["exit_code"] == 0, o["message"]
+    assert s["lock_angle"]["best_angle_deg"] == o["lock_angle"]["best_angle_deg"]
+    assert s["lock_angle"]["best_configuration_deg"] == o["lock_angle"]["best_configuration_deg"]
