@@ -15,7 +15,7 @@ from .voxelmap import VoxelMap
 
 
 def treat(scenario, out_dir, progress=None, figures="html", workers=None,
-          memory_cap_mb: float | None = None) -> dict:
+          memory_cap_mb: float | None = None, choose=None) -> dict:
     """Run the scenario and write everything into ``out_dir`` as one unit (an OutputRun: built in
     a staging folder beside it, with manifest.json, then swapped into place; a failure or a kill
     leaves the previous run there). Returns the summary dict (the same numbers the compiled app
@@ -24,7 +24,8 @@ def treat(scenario, out_dir, progress=None, figures="html", workers=None,
     figures: "html" (interactive report, default), "png" (static figures), "both" or "none"
     (see freeswing.report); workers: processes for the PNG figures (None = one per core);
     memory_cap_mb: the run's memory budget (default 2 GiB or half the physical memory; refused
-    above the physical memory)."""
+    above the physical memory); choose: override the scenario's ``lock_angle.choose``
+    ("nearest": least joint motion first, or "ikpi")."""
     from .report import RunData, build_report, check_mode, parse_csv
 
     mode = check_mode(figures)
@@ -34,7 +35,7 @@ def treat(scenario, out_dir, progress=None, figures="html", workers=None,
         # Every writer writes into the staging folder; commit() lists and swaps it.
         out = Path(run.staging)
         t0 = time.perf_counter()
-        res = _core.treat(str(scenario), str(data_dir()), progress, budget)
+        res = _core.treat(str(scenario), str(data_dir()), progress, choose or "", budget)
         summary = json.loads(res["summary_json"])
         t_pipeline = time.perf_counter() - t0
         for name, text in res["csv"].items():
