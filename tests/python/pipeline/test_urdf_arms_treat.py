@@ -93,8 +93,8 @@ def check_treatment(tmp_path, arm, joint, sized=True):
 PD_SHOOTING_JUMP = pytest.mark.xfail(reason="pd-shooting: settling angle jumps across the target", strict=False)
 
 
-@PD_SHOOTING_JUMP
-@pytest.mark.parametrize("arm, joint", [("panda", "J6"), ("panda", "J3"), ("xarm7", "J5"), ("xarm7", "J2")])
+@pytest.mark.parametrize("arm, joint", [pytest.param("panda", "J6", marks=PD_SHOOTING_JUMP), ("panda", "J3"),
+                                        pytest.param("xarm7", "J5", marks=PD_SHOOTING_JUMP), ("xarm7", "J2")])
 def test_treated_end_to_end_test_sized(tmp_path, arm, joint):
     check_treatment(tmp_path, arm, joint)
 
@@ -147,8 +147,9 @@ def test_on_the_ground_the_passive_joint_falls(tmp_path):
     assert "run the scenario in orbit" in s["message"]
     # The study is kinematic: the same angle and configuration as the same scenario in orbit.
     orbit = tmp_path / "orbit.yaml"
-    orbit.write_text(path.read_text().replace("gravity: true", "gravity: false"))
+    orbit.write_text(path.read_text().replace("\ngravity: [0, 0, -9.81]", ""))
+    assert "gravity" not in orbit.read_text()
     o = fs.treat(str(orbit), str(tmp_path / "out_orbit"), figures=False)
-    assert o["exit_code"] == 0, o["message"]
+    assert s["lock_angle"]["ok"] and o["lock_angle"]["ok"], o["message"]
     assert s["lock_angle"]["best_angle_deg"] == o["lock_angle"]["best_angle_deg"]
     assert s["lock_angle"]["best_configuration_deg"] == o["lock_angle"]["best_configuration_deg"]
