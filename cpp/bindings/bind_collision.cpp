@@ -25,6 +25,7 @@ pyb::dict shape_dict(const Shape& s) {
   if (s.kind == Shape::Kind::Cylinder || s.kind == Shape::Kind::Capsule) d["length"] = s.length;
   if (s.kind == Shape::Kind::Mesh) {
     d["file"] = s.source;
+    d["convex"] = s.convex;
     pyb::array_t<double> v({static_cast<pyb::ssize_t>(s.vertices.size()), pyb::ssize_t(3)});
     for (size_t i = 0; i < s.vertices.size(); ++i)
       for (int a = 0; a < 3; ++a) v.mutable_at(i, a) = s.vertices[i](a);
@@ -198,10 +199,13 @@ void bind_collision(pybind11::module_& m) {
             d["contact"] = contact_dict(*w.world, r.contact);
             d["q"] = r.q.size() ? pyb::cast(r.q) : pyb::none();
             d["min_distance"] = r.min_distance;
+            d["closest"] = contact_dict(*w.world, r.closest);
+            d["closest_time"] = r.closest_time;
             d["checked"] = r.checked;
             return d;
           },
           pyb::arg("t"), pyb::arg("Q"),
           "Certified check of the joint-space motion through the rows of Q (straight segments): "
-          "ok, the first contact's time, pair and configuration, the smallest distance met.");
+          "ok, the first contact's time, pair and configuration, the smallest distance met at the "
+          "checked configurations and where (closest, closest_time).");
 }

@@ -7,6 +7,7 @@
 
 #include "arrays.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"
+#include "py_collision_world.hpp"
 #include "bindings.hpp"
 
 using namespace freeswing;
@@ -36,7 +37,7 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
   Eigen::MatrixXd A(R.set_a.size(), n);
   Eigen::VectorXi ai(R.set_a.size());
   Eigen::VectorXd w(R.set_a.size()), k(R.set_a.size()), s(R.set_a.size()), u(R.set_a.size()), mo(R.set_a.size());
-  Eigen::Matrix<bool, Eigen::Dynamic, 1> inb(R.set_a.size());
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> inb(R.set_a.size()), col(R.set_a.size());
   for (size_t i = 0; i < R.set_a.size(); ++i) {
     A.row(i) = R.set_a[i].q.transpose();
     ai(i) = R.set_a[i].angle_index;
@@ -44,6 +45,7 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
     k(i) = R.set_a[i].indices.condition_number;
     s(i) = R.set_a[i].indices.min_singular_value;
     inb(i) = R.set_a[i].in_b;
+    col(i) = R.set_a[i].collides;
     u(i) = R.set_a[i].ikpi;
     mo(i) = R.set_a[i].motion;
   }
@@ -54,9 +56,12 @@ pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) 
   sa["condition_number"] = k;
   sa["min_singular_value"] = s;
   sa["in_b"] = inb;
+  sa["collides"] = col;
   sa["ikpi"] = u;        // NaN except for the B members of tied angles
   sa["motion"] = mo;     // rad, likewise
   d["set_a"] = sa;
+  d["set_a_colliding"] = R.set_a_colliding;
+  d["set_b_colliding"] = R.set_b_colliding;
   d["set_a_count"] = R.set_a_count;
   d["set_b_count"] = R.set_b_count;
   d["set_c_count"] = R.set_c_count;
@@ -129,7 +134,7 @@ void bind_lock_angle(pybind11::module_& m) {
          std::int64_t samples, int seeds, std::uint64_t seed, double cell, double tie_sigma,
          double characteristic_length, bool converge, double converge_tol, std::int64_t max_samples,
          const pyb::object& progress, int ik_multistart_seeds, int ik_sweep_samples,
-         const std::string& choose) {
+         const std::string& choose, const PyWorld* collision) {
         const int joint = one_joint(r, failed_joint);
         const Frame pose = pose_arg(pose_obj);
         LockAngleOptions o;
@@ -150,6 +155,11 @@ void bind_lock_angle(pybind11::module_& m) {
         o.char_length = characteristic_length;
         o.converge = converge, o.converge_tol = converge_tol, o.max_samples = max_samples;
         o.choose = parse_choose_rule(choose);
+        if (collision) {
+          require(collision->robot->n() == r.n() && collision->robot->name() == r.name(),
+                  "collision: the world of another robot (" + collision->robot->name() + ")");
+          o.collision = collision->world.get();
+        }
         std::function<void(const char*, double)> cb;
         if (!progress.is_none()) {
           cb = [progress](const char* s, double f) {
@@ -172,10 +182,11 @@ void bind_lock_angle(pybind11::module_& m) {
       pyb::arg("characteristic_length") = 0.0, pyb::arg("converge") = false,
       pyb::arg("converge_tol") = 0.01, pyb::arg("max_samples") = 3200000,
       pyb::arg("progress") = pyb::none(), pyb::arg("ik_multistart_seeds") = 0,
-      pyb::arg("ik_sweep_samples") = 0, pyb::arg("choose") = "nearest",
+      pyb::arg("ik_sweep_samples") = 0, pyb::arg("choose") = "nearest", pyb::arg("collision") = nullptr,
       "The lock-angle study of SPEC §3 (radians). thresholds (w_min, kappa_max, s_min): the "
       "absolute filter; None: the best top_fraction of set A on all three indices. samples / cell "
       "0: the arm's defaults (docs/defaults.md). choose: 'nearest' (least joint motion from q_failure "
-      "with the failed joint at each candidate angle, then IKPI) or 'ikpi' (IKPI first). Returns a dict; ok=False with a message when no "
+      "with the failed joint at each candidate angle, then IKPI) or 'ikpi' (IKPI first). collision: "
+      "a CollisionWorld (its colliding members of set A leave set B). Returns a dict; ok=False with a message when no "
       "angle qualifies.");
 }

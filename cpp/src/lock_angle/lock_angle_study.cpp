@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <sstream>
 
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
@@ -247,14 +249,26 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   progress("inverse kinematics", 1.0);
   const int M = batch.size();
   res.set_a.resize(M);
-#pragma omp parallel for schedule(static)
-  for (int s = 0; s < M; ++s) {
-    LockConfiguration& c = res.set_a[s];
-    c.angle_index = static_cast<int>(batch.index[s]);
-    c.q = Eigen::Map<const Eigen::VectorXd>(batch.q.data() + static_cast<size_t>(s) * n, n);
-    c.indices = degraded_indices(robot, c.q.data(), 1u << locked, opt.char_length);
+  const CollisionWorld* world = opt.collision && opt.collision->active() ? opt.collision : nullptr;
+#pragma omp parallel
+  {
+    std::optional<CollisionQuery> cq;
+    if (world) cq.emplace(*world);
+#pragma omp for schedule(static)
+    for (int s = 0; s < M; ++s) {
+      LockConfiguration& c = res.set_a[s];
+      c.angle_index = static_cast<int>(batch.index[s]);
+      c.q = Eigen::Map<const Eigen::VectorXd>(batch.q.data() + static_cast<size_t>(s) * n, n);
+      c.indices = degraded_indices(robot, c.q.data(), 1u << locked, opt.char_length);
+      c.collides = cq && cq->collides(c.q.data());
+    }
   }
   select_set_b(opt, res);
+  for (auto& c : res.set_a) {  // a colliding configuration cannot be the one the arm takes
+    if (!c.collides) continue;
+    ++res.set_a_colliding;
+    if (c.in_b) ++res.set_b_colliding, c.in_b = false;
+  }
   res.set_a_count = M;
   if (M == 0) {
     res.message = "pose: the end-effector pose at failure is not reachable with the failed joint "
@@ -283,14 +297,17 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   }
   res.set_c_count = static_cast<int>(res.candidates.size());
   if (res.candidates.empty()) {
-    // Only the Absolute rule can leave B empty. Say which index fails and by how much.
+    // Only the Absolute rule, or collisions, can leave B empty. Say which index fails and by how much.
     const DegradedIndices& bw = res.set_a[res.best_by_w].indices;
     const DegradedIndices& bk = res.set_a[res.best_by_kappa].indices;
     const DegradedIndices& bs = res.set_a[res.best_by_s].indices;
     std::ostringstream m;
     m << "thresholds: no configuration of set A (" << M << ") passes w > " << opt.w_min
       << ", kappa < " << opt.kappa_max << ", s > " << opt.s_min
-      << " (set B is empty); best over set A: manipulability " << bw.manipulability
+      << " (set B is empty)";
+    if (res.set_b_colliding > 0)
+      m << "; " << res.set_b_colliding << " configurations pass but collide";
+    m << "; best over set A: manipulability " << bw.manipulability
       << (bw.manipulability > opt.w_min ? " (passes)" : " (fails)") << ", condition number "
       << bk.condition_number << (bk.condition_number < opt.kappa_max ? " (passes)" : " (fails)")
       << ", min singular value " << bs.min_singular_value
