@@ -14,10 +14,8 @@ from third_party_arms import CHAINS, erd_path, erd_robots
 Q_DEG = {"panda": [0, -45, 0, -135, 0, 90, 45], "xarm7": [0, 20, 0, 60, 0, 40, 0]}
 GOAL_OFFSET = np.array([0.0, 0.2, 0.0])  # m, from the end-effector at failure
 # Test-sized: coarse sweep, few samples, a coarse map box around the task, fewer IK seeds, a
-# 5 ms integration step, and no self-collision checks (FCL distances between the URDFs' meshes
-# take minutes over the adjustment's thousands of samples; the slow tests keep them).
+# 5 ms integration step (self-collision checked, as by default).
 TEST_SIZED = ("lock_angle: {{step_deg: 10, samples: 20000, seeds: 1}}\n"
-              "collision: {{self: false}}\n"
               "ik: {{multistart_seeds: 100}}\n"
               "adjustment: {{dt: 0.005}}\n"
               "map: {{samples: 20000, cell: 0.05, box: [{box}]}}\n")
