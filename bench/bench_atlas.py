@@ -6,11 +6,13 @@ paper's goal as a task).
 
 Scaling: the first --states states of the mission x 7 joints with the file's options (the
 lock-angle study at 50 000 samples, 1 deg, 3 seeds; the adjustment; the task), on a fresh local
-cluster of 1 worker and of 2 workers, each worker one task at a time with 1 freeswing thread (and,
+cluster of 1 worker and of 2 workers (and the plain loop in this process: scheduler="inline",
+no Dask), each worker one task at a time with 1 freeswing thread (and,
 for reference, 1 worker with 2 threads: one task using both cores). Per run: the wall time from
 the first submission to the last row (cluster start-up excluded), the CPU time of every row
 (process time of the task) and the load average. Figures:
   speed-up      = wall(1 worker) / wall(2 workers)
+  Dask overhead = wall(1 worker) / wall(plain loop) - 1
   efficiency E  = sum(row CPU) / (workers x wall): the share of the workers' time spent computing
                   rows (1 on an idle machine with no overhead; other processes' load lowers it)
   overhead/task = (workers x wall - sum(row wall)) / rows, and as a share of the mean row wall
@@ -40,21 +42,30 @@ def load() -> str:
 
 
 def run(mission, workers, threads, joints=None, **opts) -> dict:
+    """workers = 0: the plain loop (scheduler="inline": the same rows and Parquet writes in this
+    process, no Dask), the baseline of Dask's overhead."""
     from distributed import Client
 
-    cluster = local_cluster(workers)
-    client = Client(cluster)
-    try:
-        client.run(lambda: __import__("freeswing").lock_angle_study)  # workers warm
+    if workers == 0:
         l0 = load()
-        df = fs.atlas(CONFIG, mission=mission, joints=joints, scheduler=client, threads=threads,
+        df = fs.atlas(CONFIG, mission=mission, joints=joints, scheduler="inline", threads=threads,
                       progress=False, **opts)
         l1 = load()
-    finally:
-        client.close()
-        cluster.close()
+    else:
+        cluster = local_cluster(workers)
+        client = Client(cluster)
+        try:
+            client.run(lambda: __import__("freeswing").lock_angle_study)  # workers warm
+            l0 = load()
+            df = fs.atlas(CONFIG, mission=mission, joints=joints, scheduler=client, threads=threads,
+                          progress=False, **opts)
+            l1 = load()
+        finally:
+            client.close()
+            cluster.close()
     st = df.attrs["atlas"]
     wall = st["wall_s"]
+    workers = max(1, workers)
     n = len(df)
     return {"workers": workers, "threads": threads, "rows": n, "wall": wall,
             "cpu": float(df["cpu_time_s"].sum()), "row_wall": float(df["time_s"].sum()),
@@ -63,8 +74,8 @@ def run(mission, workers, threads, joints=None, **opts) -> dict:
             "mean_row": float(df["time_s"].mean()), "load": f"{l0} -> {l1}", "df": df}
 
 
-def show(r) -> None:
-    print(f"  {r['workers']} worker(s) x {r['threads']} thread(s): {r['rows']} rows in {r['wall']:7.2f} s; "
+def show(r, label=None) -> None:
+    print(f"  {label or str(r['workers']) + ' worker(s)'} x {r['threads']} thread(s): {r['rows']} rows in {r['wall']:7.2f} s; "
           f"row CPU {r['cpu']:7.2f} s, E = {r['eff']:.3f}, overhead/task {1e3 * r['overhead']:7.1f} ms "
           f"({100 * r['overhead'] / r['mean_row']:.1f} % of a row's {r['mean_row']:.3f} s), "
           f"contention {r['row_wall'] / r['cpu']:.2f}; load {r['load']}")
@@ -87,9 +98,9 @@ def main() -> int:
     best = {}
     for rep in range(a.repeat):
         print(f"repeat {rep + 1}")
-        for w, th in ((1, 1), (2, 1), (1, 2)):
+        for w, th in ((0, 1), (1, 1), (2, 1), (1, 2)):
             r = run(sub, w, th)
-            show(r)
+            show(r, "plain loop (no Dask)" if w == 0 else None)
             k = (w, th)
             if k not in best or r["wall"] < best[k]["wall"]:
                 best[k] = r
@@ -101,6 +112,10 @@ def main() -> int:
           f"E = {best[(1, 1)]['eff']:.3f} (1 worker), {best[(2, 1)]['eff']:.3f} (2 workers); "
           f"overhead {100 * best[(2, 1)]['overhead'] / best[(2, 1)]['mean_row']:.1f} % of a row "
           f"(target <= 5 %); tables identical: {same}")
+    print(f"Dask, 1 worker x 1 thread, against the plain loop in this process: "
+          f"{100 * (best[(1, 1)]['wall'] / best[(0, 1)]['wall'] - 1):+.1f} % wall (target <= 5 %); "
+          f"per row {1e3 * (best[(1, 1)]['wall'] - best[(0, 1)]['wall']) / best[(1, 1)]['rows']:+.1f} ms "
+          f"of {best[(0, 1)]['mean_row']:.3f} s")
 
     # Dask's own per-task cost: rows that end at once (J5: set B empty; a 30-degree sweep).
     many = write_mission(tmp / "many.csv", np.arange(200) * 0.1, np.repeat(ms.q_deg[:1], 200, 0),
