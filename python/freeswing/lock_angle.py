@@ -97,7 +97,7 @@ def plot_lock_angle(result: LockAngleResult, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .plots.mpl import save
+    from .plots.mpl import margins, save
 
     r = result.raw
     conv = r["convergence"]
@@ -137,5 +137,5 @@ def plot_lock_angle(result: LockAngleResult, path) -> None:
         ax2.set_ylabel("best volume (m³)")
         ax2.set_title("convergence of the leading candidate", fontsize=10)
         ax2.grid(alpha=0.3, which="both")
-    fig.tight_layout()
+    margins(fig, left=0.8, right=0.2, top=0.35, wspace=0.85)
     save(fig, path, dpi=110)

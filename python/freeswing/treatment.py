@@ -33,6 +33,11 @@ def treat(scenario, out_dir, progress=None, figures="html", workers=None,
     with run:
         # Every writer writes into the staging folder; commit() lists and swaps it.
         out = Path(run.staging)
+        if mode in ("png", "both"):
+            # The PNG figures' imports overlap the C++ pipeline (which releases the GIL).
+            from .report.static import warm_up_in_background
+
+            warm_up_in_background()
         t0 = time.perf_counter()
         res = _core.treat(str(scenario), str(data_dir()), progress, budget)
         summary = json.loads(res["summary_json"])

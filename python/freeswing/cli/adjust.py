@@ -125,7 +125,7 @@ def plot(path, r: dict, robot) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..plots.mpl import save
+    from ..plots.mpl import margins, save
 
     s1, s2 = r["stage1"], r["stage2"]
     k = robot.joint_index(r["failed_joint"])
@@ -146,7 +146,7 @@ def plot(path, r: dict, robot) -> None:
     ax2.set_ylabel("joint angle (deg)")
     ax2.set_title(f"Healthy joints ({r['failed_joint']} locked at {np.degrees(r['passive_final']):.2f} deg)")
     ax2.legend(ncol=2)
-    fig.tight_layout()
+    margins(fig, left=0.75, right=0.2, top=0.35, wspace=0.85)
     save(fig, path, dpi=110)
 
 

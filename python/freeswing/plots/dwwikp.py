@@ -60,10 +60,18 @@ def plot_sections(m, path, point=None, obstacles=None):
                 centre = m.origin + m.cell * (np.array(idx) + 0.5)
                 draw_obstacle_sections(ax, obstacles, (0, k2), centre[3 - k2], 3 - k2)
             ax.set_title(f"{title}\n{where}", fontsize=10)
-            ax.set_xlabel(labels[0])
-            ax.set_ylabel(labels[1])
             ax.set_aspect("equal")
             ax.locator_params(nbins=5)
+            # Both rows span the same x range and each row the same second axis: ticks on the
+            # outer panels only (ticks and their labels are the costliest artists to draw).
+            if row == 1:
+                ax.set_xlabel(labels[0])
+            else:
+                ax.set_xticks([])
+            if col == 0:
+                ax.set_ylabel(labels[1])
+            else:
+                ax.set_yticks([])
         fig.colorbar(im, cax=fig.add_axes([x0 + 0.168, 0.14, 0.008, 0.7]))
     meta = m.meta
     fig.suptitle(f"DWWIKP ({meta.get('mode', '?')}) of {meta.get('robot', '?')}, "
@@ -82,7 +90,7 @@ def workspace_samples(robot, failed_joint, locked_angle, samples=20000, seed=0):
     return robot.positions(Q), f"{robot.name}, {j} locked at {np.degrees(locked_angle):.1f}° (base frame)"
 
 
-def plot_workspace_points(P, title, path, shown=8000, obstacles=None):
+def plot_workspace_points(P, title, path, shown=4000, obstacles=None):
     """Fig. 6 from end-effector positions P (N, 3): the first ``shown`` of them and the convex
     envelope of all (numpy, scipy and matplotlib only: safe in a forked worker); obstacles
     (plots/collision.py) drawn in both."""
@@ -111,12 +119,12 @@ def plot_workspace_points(P, title, path, shown=8000, obstacles=None):
         a.set_ylabel("y [m]")
         a.set_zlabel("z [m]")
         a.set_box_aspect((1, 1, 1))
-        a.locator_params(nbins=5)
+        a.locator_params(nbins=4)
     fig.suptitle(title)
     return _save(fig, path)
 
 
-def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0, shown=8000,
+def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0, shown=4000,
                    obstacles=None):
     """Fig. 6: end-effector positions of random configurations of the locked arm (the first
     ``shown`` of them) and the convex envelope of all ``samples``; obstacles drawn in both."""

@@ -7,8 +7,8 @@ import numpy as np
 
 from ..planning import measure_path
 from .interactive.cloud import coarsen
+from .mpl import margins, save
 from .mpl import pyplot as _plt
-from .mpl import save
 
 STYLE = {  # label → (colour, line style)
     "straight line": ("0.35", ":"),
@@ -44,7 +44,7 @@ def workspace_axes(fig, pos, vmap, u_min, title, obstacles=None):
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     ax.set_title(title)
-    ax.locator_params(nbins=5)  # fewer ticks: each one is a costly artist to lay out
+    ax.locator_params(nbins=4)  # fewer ticks: each one is a costly artist to lay out
     return ax, sc
 
 
@@ -85,7 +85,7 @@ def plot_plan(path, vmap, paths: dict, r=5.0, u_min=1.2, title="Fault-tolerant p
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
     draw_profiles(fig.add_subplot(122), vmap, paths, r, u_min)
-    fig.tight_layout()
+    margins(fig, left=0.3, right=0.2, bottom=0.55, top=0.4, wspace=0.9)
     _save(fig, path)
 
 
@@ -104,7 +104,7 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=5.0, u_min=1.2, ob
     draw_paths(ax, line)
     ax.legend(fontsize=7)
     draw_profiles(fig.add_subplot(122), vmap, line, r, u_min)
-    fig.tight_layout()
+    margins(fig, left=0.3, right=0.2, bottom=0.55, top=0.4, wspace=0.9)
     _save(fig, folder / "fig8_straight_line.png")
     out.append(folder / "fig8_straight_line.png")
     fig = plt.figure(figsize=(8, 7))
@@ -112,13 +112,13 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=5.0, u_min=1.2, ob
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
-    fig.tight_layout()
+    margins(fig, left=0.3, right=0.3, bottom=0.3, top=0.4)
     _save(fig, folder / "fig9_paths.png")
     out.append(folder / "fig9_paths.png")
     fig, ax = plt.subplots(figsize=(8, 4.5))
     draw_profiles(ax, vmap, paths, r, u_min)
     ax.set_title("Fig. 10: IKPI along each path")
-    fig.tight_layout()
+    margins(fig, left=0.75, right=0.2, bottom=0.55, top=0.4)
     _save(fig, folder / "fig10_ikpi_profile.png")
     out.append(folder / "fig10_ikpi_profile.png")
     return out

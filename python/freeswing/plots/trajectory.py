@@ -1,7 +1,7 @@
 """Static figure of a task's joint trajectory: angles and rates of every joint against time."""
 from __future__ import annotations
 
-from .mpl import pyplot, save
+from .mpl import margins, pyplot, save
 
 
 def plot_trajectory(tr: dict, task: dict, path) -> None:
@@ -24,5 +24,5 @@ def plot_trajectory(tr: dict, task: dict, path) -> None:
     for a in ax:
         a.grid(alpha=0.3)
     ax[0].legend(fontsize=7, ncol=2)
-    fig.tight_layout()
+    margins(fig, left=0.75, right=0.2, top=0.35, wspace=0.85)
     save(fig, path, dpi=100)

@@ -167,18 +167,71 @@ def default_workers(n_jobs: int) -> int:
     return min(n_jobs, os.cpu_count() or 1, 4)
 
 
-def _warm_matplotlib() -> None:
-    """Import matplotlib and draw one small figure with text, so that forked workers start with
-    its modules, rc parameters and font caches loaded."""
+def _warm_matplotlib(scipy: bool = True) -> None:
+    """Import what the figures use (matplotlib with its 3-D axes, the figure modules and, with
+    ``scipy``, scipy.spatial for the one job that needs it) and draw one small figure with the
+    kinds of artists they draw, so that forked workers start with the modules, rc parameters,
+    font and mathtext caches loaded (about half a second of CPU, otherwise paid by each worker)."""
     import io
 
+    import mpl_toolkits.mplot3d  # noqa: F401
+
+    if scipy:
+        import scipy.spatial  # noqa: F401
+
+    from .. import lock_angle  # noqa: F401
+    from ..cli import adjust  # noqa: F401
+    from ..plots import collision, dwwikp, planning, trajectory  # noqa: F401
     from ..plots.mpl import pyplot
 
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(1, 1))
-    ax.set_title("warm-up $x$")
+    fig = plt.figure(figsize=(2, 1))
+    ax = fig.add_subplot(121)
+    im = ax.imshow([[1.0, 10.0]], norm="log")
+    ax.set_title("warm-up $x$", fontsize=10)
+    ax.plot([0, 1], [0, 1], label="a")
+    ax.legend(fontsize=7)
+    fig.colorbar(im, ax=ax)
+    ax3 = fig.add_subplot(122, projection="3d")
+    ax3.scatter([0, 1], [0, 1], [0, 1], c=[0, 1], s=1, depthshade=False)
     fig.savefig(io.BytesIO(), format="png", dpi=20)
     plt.close(fig)
+
+
+_warming = {"thread": None, "done": False}
+
+
+def warm_up_in_background() -> None:
+    """Start the warm-up of the PNG figures (see _warm_matplotlib) in a thread of this process,
+    so that it overlaps work that releases the GIL (the C++ pipeline of a treatment). The pool
+    joins it before it forks its workers."""
+    import threading
+
+    if _warming["done"] or _warming["thread"] is not None:
+        return
+
+    def warm():
+        try:
+            _warm_matplotlib()
+        except Exception:  # noqa: BLE001 - the pool warms again in the foreground (and reports)
+            return
+        _warming["done"] = True
+
+    _warming["thread"] = threading.Thread(target=warm, name="freeswing-figures-warm-up", daemon=True)
+    _warming["thread"].start()
+
+
+def _settle_warm_up(fork: bool) -> None:
+    """Wait for the background warm-up (matplotlib is not thread-safe: nothing draws beside
+    it); before a fork, warm up here if it did not run."""
+    t = _warming["thread"]
+    if t is not None:
+        t.join()
+        _warming["thread"] = None
+    if fork and not _warming["done"]:
+        # in the foreground: scipy is left to the worker that needs it (in parallel)
+        _warm_matplotlib(scipy=False)
+        _warming["done"] = True
 
 
 def _context():
@@ -201,10 +254,12 @@ class StaticRender:
         self.folder, self.jobs = str(folder), sorted(jobs, key=lambda j: -j.cost)
         self.workers = default_workers(len(jobs)) if workers is None else workers
         self._pool, self._futures = None, []
-        if self.workers > 1 and len(self.jobs) > 1:
+        pooled = self.workers > 1 and len(self.jobs) > 1
+        if not pooled:
+            _settle_warm_up(fork=False)
+        else:
             ctx = _context()
-            if ctx.get_start_method() == "fork":
-                _warm_matplotlib()
+            _settle_warm_up(fork=ctx.get_start_method() == "fork")
             with warnings.catch_warnings():
                 # Python >= 3.12 warns when forking with threads alive (here OpenMP's idle
                 # workers); the children never enter OpenMP (see _context).
