@@ -7,6 +7,8 @@ import subprocess
 import sys
 import threading
 
+import pytest
+
 import freeswing as fs
 from freeswing.progress import Progress
 
@@ -14,13 +16,18 @@ Q = ["115.6", "76", "45.6", "105.4", "-76.4", "-82.1", "-176.1"]
 
 
 def run_lock_angle(stderr_tty: bool):
-    cmd = [sys.executable, "-m", "freeswing.cli", "lock-angle", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")),
-           "--failed-joint", "J2", "--q-deg", *Q, "--step-deg", "30", "--samples", "2000", "--seeds", "1"]
+    return run_cli(["lock-angle", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
+                    "--q-deg", *Q, "--step-deg", "30", "--samples", "2000", "--seeds", "1"], stderr_tty)
+
+
+def run_cli(args, stderr_tty: bool, cwd=None):
+    """(exit code, stderr) of `python -m freeswing.cli ARGS`, stderr a pipe or a pseudo-terminal."""
+    cmd = [sys.executable, "-m", "freeswing.cli", *args]
     if not stderr_tty:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=cwd)
         return p.returncode, p.stderr
     master, slave = pty.openpty()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=slave)
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=slave, cwd=cwd)
     os.close(slave)
     chunks = []
     while True:
@@ -32,7 +39,7 @@ def run_lock_angle(stderr_tty: bool):
             break
         chunks.append(b)
     os.close(master)
-    return p.wait(timeout=120), b"".join(chunks).decode()
+    return p.wait(timeout=300), b"".join(chunks).decode()
 
 
 def test_lock_angle_shows_progress_on_a_terminal_only():
@@ -41,6 +48,33 @@ def test_lock_angle_shows_progress_on_a_terminal_only():
     assert "\rlock-angle: " in err and "100.0%" in err and "[" in err
     rc, err = run_lock_angle(stderr_tty=False)
     assert rc == 0 and "lock-angle:" not in err and "\r" not in err
+
+
+@pytest.mark.slow
+def test_map_treat_compare_atlas_show_progress_on_a_terminal_only(tiny_scenario, tmp_path):
+    """The other long commands of the list (map, treat, compare, atlas): a bar on a terminal,
+    nothing in a pipe; the same exit code either way."""
+    from freeswing.atlas.mission import write_mission
+
+    robot = str(fs.data_path("robots", "ssrms_bupt.yaml"))
+    mission = write_mission(tmp_path / "mission.csv", [0.0], [[float(x) for x in Q]], None)
+    commands = {
+        "map": lambda k: ["map", "--robot", robot, "--failed-joint", "J2", "--locked-deg", "94", "--q-deg", *Q,
+                          "--mode", "monte-carlo", "--cell", "1.0", "--samples", "20000",
+                          "--out", str(tmp_path / f"m{k}.npz")],
+        "treat": lambda k: ["treat", str(tiny_scenario), "--out", str(tmp_path / f"t{k}"), "--figures", "none"],
+        "compare": lambda k: ["compare", "--map", str(tmp_path / "m0.npz"), "--pair", "4.5", "2.4", "0.3", "2", "4", "2",
+                              "--planners", "astar", "astar-ikpi", "--out", str(tmp_path / f"c{k}")],
+        "atlas": lambda k: ["atlas", "--robot", robot, "--mission", str(mission), "--joints", "J2", "J5",
+                            "--samples", "400", "--step-deg", "30", "--seeds", "1", "--scheduler", "inline",
+                            "--no-report", "--out", str(tmp_path / f"a{k}.parquet")],
+    }
+    for name, args in commands.items():
+        rc, err = run_cli(args(0), stderr_tty=True, cwd=tmp_path)
+        assert rc in (0, 3), (name, err)  # 3: infeasible rows or paths are results, not failures
+        assert f"\r{name}" in err and "%" in err and "[" in err, (name, err)
+        rc2, err2 = run_cli(args(1), stderr_tty=False, cwd=tmp_path)
+        assert rc2 == rc and f"{name}:" not in err2.replace(f"freeswing {name}:", "") and "\r" not in err2, (name, err2)
 
 
 def test_one_line_per_stage_and_counted_items():
