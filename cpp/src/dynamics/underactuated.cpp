@@ -231,7 +231,7 @@ RampProfile active_reference(const ReducedModel& m, double qa_star, const Passiv
 double settling_angle(const ReducedModel& m, double qa_star, const PassiveOptions& o, double mu,
                       bool* left_limits, double scale) {
   ReducedSim sim(m, mu, o.dt);
-  PdActiveController pd{&m, o.gains, active_reference(m, qa_star, o, scale), mu};
+  PdActiveController pd{&m, o.gains, active_reference(m, qa_star, o, scale), mu, o.dt};
   ReducedState x = initial_state(m);
   if (left_limits) *left_limits = outside_limits(m, qa_star);
   const bool still_by_coast = m.gravity().isZero(0.0);
@@ -346,7 +346,7 @@ PassiveResult shoot(const ReducedModel& m, double target, const PassiveOptions& 
   }
   r.qa_star = qa0 + d_star;
   ReducedSim sim(m, mu, o.dt);
-  PdActiveController pd{&m, o.gains, active_reference(m, r.qa_star, o, scale), mu};
+  PdActiveController pd{&m, o.gains, active_reference(m, r.qa_star, o, scale), mu, o.dt};
   r.reference_duration = pd.ref.duration();
   run_loop(
       sim, target, o, [&](const ReducedState& x, double t, bool braked) { return pd.torque(x, t, braked); },

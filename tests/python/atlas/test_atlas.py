@@ -177,7 +177,9 @@ def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_
         assert row["healthy_time_s"] == pytest.approx(num(a["stage2_settle_time_s"]), abs=step, nan_ok=True)
         assert row["locked_at_deg"] == pytest.approx(num(a["passive_final_deg"]), abs=1e-9, nan_ok=True)
         assert row["ee_excursion_m"] == pytest.approx(d["excursion_m"], rel=1e-6, abs=1e-6)
-    assert {"done", "infeasible"} <= statuses
+    # Panda's rows were partly infeasible only through the pd-shooting set-point jump (a reference
+    # corner at a sample instant), fixed: they may now all be done.
+    assert "done" in statuses and (robot_name == "panda" or "infeasible" in statuses)
 
 
 def test_a_worker_killed_mid_run_is_retried_and_the_table_is_complete(tmp_path, dask_client, bupt_ref):

@@ -83,15 +83,6 @@ def check_treatment(tmp_path, arm, joint, sized=True):
     return s
 
 
-# Known defect (limit-respecting pd-shooting, docs/dynamics.md): on these light wrists the
-# passive joint's settling angle jumps across the target near the shooting's set-point (Panda J6:
-# from 48.60 to 49.13 deg at J5 = 45.845 deg, for any target in between), so the passive joint
-# comes to rest 0.1-0.5 deg (xArm7 J5: 23 deg) from the target and the run ends "did not settle"
-# (exit 3). Being fixed; the marks go when it is.
-PD_SHOOTING_JUMP = pytest.mark.xfail(reason="pd-shooting: settling angle jumps across the target", strict=False)
-
-
-@PD_SHOOTING_JUMP
 @pytest.mark.parametrize("arm, joint", [("panda", "J6"), ("xarm7", "J5")])
 def test_treated_end_to_end_test_sized(tmp_path, arm, joint):
     check_treatment(tmp_path, arm, joint)
@@ -113,7 +104,6 @@ def test_minimal_scenario_with_every_default(tmp_path, arm, joint):
     assert s["lock_angle"]["thresholds"]["rule"] == "top_fraction"
 
 
-@PD_SHOOTING_JUMP
 def test_locked_elbow_is_a_finding_not_bad_input(tmp_path):
     """Panda J4 (the elbow) locked: with the attitude held the end-effector can only move on a
     sphere, so the map cannot start there or does not reach the goal off that sphere. The

@@ -40,9 +40,20 @@ struct PdActiveController {
   PdGains gains;
   RampProfile ref;
   double mu;
+  // The control step (> 0: the torque is held over [t, t + dt]). The feed-forward is then the
+  // reference's mean acceleration over the step, so the held value integrates to the reference's
+  // velocity at the next sample wherever its corners fall; the acceleration sampled at t would
+  // make a corner near a sample instant switch a whole step early or late, which makes where the
+  // passive joint comes to rest jump with the set-point.
+  double dt = 0;
   double acceleration(const ReducedState& x, double t) const {
     double q, dq, ddq;
     ref.at(t, q, dq, ddq);
+    if (dt > 0) {
+      double q1, dq1, ddq1;
+      ref.at(t + dt, q1, dq1, ddq1);
+      ddq = (dq1 - dq) / dt;
+    }
     return ddq + gains.kd() * (dq - x(2)) + gains.kp() * (q - x(0));
   }
   double torque(const ReducedState& x, double t, bool braked) const {
