@@ -31,6 +31,8 @@
 
 namespace freeswing {
 
+class CollisionWorld;
+
 enum class ChooseRule { Nearest, Ikpi };
 ChooseRule parse_choose_rule(const std::string& s);  // "nearest" | "ikpi"
 const char* to_string(ChooseRule r);
@@ -41,6 +43,7 @@ const char* to_string(ChooseRule r);
 // indices at once — ranked by their worst percentile within A over the three indices, the best
 // `top_fraction` of A (at least one; ties kept). That is the filter w ≥ w*, κ ≤ κ*, s ≥ s* with
 // the three thresholds at one common percentile of A, reported in LockAngleResult::thresholds.
+// With a collision world, the members of B that collide then leave it.
 enum class ThresholdRule { TopFraction, Absolute };
 
 struct LockAngleOptions {
@@ -67,11 +70,15 @@ struct LockAngleOptions {
   std::int64_t max_samples = 3200000;
   double memory_cap_bytes = 2e9;
   std::function<void(const char* stage, double fraction)> progress;
+  // Obstacles and self-collision (docs/collision.md): a member of set A that collides is kept in
+  // set A (marked) but never enters set B. Null or inactive: nothing is checked.
+  const CollisionWorld* collision = nullptr;
 };
 
 struct LockConfiguration {
   int angle_index = 0;      // into LockAngleResult::angles
   Eigen::VectorXd q;        // rad, full n-vector
+  bool collides = false;    // against LockAngleOptions::collision
   DegradedIndices indices;
   bool in_b = false;
   // Set for the B members of tied angles by the choice:
@@ -103,6 +110,8 @@ struct LockAngleResult {
   std::vector<double> angles;           // the sweep (rad)
   std::vector<LockConfiguration> set_a;
   int set_a_count = 0, set_b_count = 0, set_c_count = 0;
+  // Members of A that collide; of those, how many pass the thresholds (left out of B for it).
+  int set_a_colliding = 0, set_b_colliding = 0;
   std::vector<LockCandidate> candidates;  // set C, in sweep order
   GridSpec grid;
   std::int64_t samples = 0;             // per candidate and seed (after convergence)
