@@ -28,8 +28,10 @@ IkOptions options(const std::string& method, bool all_turns, int sweep_samples,
   else if (method == "sweep" || method == "parallel_pair_sweep") o.method = IkMethod::Sweep;
   else if (method == "multistart") o.method = IkMethod::MultiStart;
   else if (method == "end_pair_sweep") o.method = IkMethod::EndPairSweep;
+  else if (method == "general_6r") o.method = IkMethod::General6R;
   else throw InputError("method: expected 'auto', 'closed_form', 'spherical_wrist', "
-                        "'parallel_pair_sweep' or 'multistart', got '" + method + "'");
+                        "'general_6r', 'parallel_pair_sweep', 'end_pair_sweep' or "
+                        "'multistart', got '" + method + "'");
   o.all_turns = all_turns;
   o.sweep_samples = sweep_samples;
   o.multistart_seeds = multistart_seeds;
@@ -293,11 +295,15 @@ void bind_ik(pybind11::module_& m) {
 
   m.def(
       "ik_method",
-      [](const Robot& r, const pyb::object& failed_joint, double locked_angle) {
-        LockedIk plan(r, one_joint(r, failed_joint), locked_angle);
+      [](const Robot& r, const pyb::object& failed_joint, double locked_angle,
+         const std::string& method) {
+        LockedIk plan(r, one_joint(r, failed_joint), locked_angle,
+                      options(method, true, 120, 400, 36));
         return std::string(ik_method_name(plan.method()));
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle") = 0.0,
-      "The method ik_locked picks for this failed joint and lock angle: 'three_parallel', "
-      "'spherical_wrist', 'parallel_pair_sweep' or 'multistart'.");
+      pyb::arg("method") = "auto",
+      "The method ik_locked picks for this failed joint and lock angle (and requested method): "
+      "'three_parallel', 'spherical_wrist', 'general_6r', 'parallel_pair_sweep', "
+      "'end_pair_sweep' or 'multistart'.");
 }

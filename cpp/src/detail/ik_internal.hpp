@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "freeswing/ik/ik.hpp"
 
 namespace freeswing::ik {
@@ -154,6 +156,56 @@ struct EndPairPlan {
 bool make_endpair(const ReducedChain& c, EndPairPlan& p);
 void endpair_solve(const EndPairPlan& p, const ReducedChain& c, const Frame& target, int samples,
                    double tol, std::vector<Vec6>& raw, SweepScratch& scratch);
+
+// General 6R (ik_general6r.cpp): the Raghavan–Roth elimination as a 24×24 eigenvalue problem.
+struct G6Lhs {
+  Eigen::Matrix<double, 14, 27> A;  // 14 functions × products of (1, cos, sin) of v3, v4, v5
+};
+struct G6Plan {
+  bool ok = false;
+  int k = 5;               // formulation: loop links rotated by k …
+  bool rev = false;        // … of the chain or of its inverse
+  bool lhs_fixed = false;  // the pose is not among L3..L5: their coefficients are precomputed
+  G6Lhs lhs;
+  double score = 0;        // regularity on synthetic poses (min relative singular value)
+  double scale = 1;
+  int perm[6] = {0, 1, 2, 3, 4, 5};  // formulation joint i is chain joint perm[i] …
+  double sign = 1;                   // … times sign
+};
+struct G6System {
+  Frame L[6];
+  Eigen::Matrix<double, 14, 27> A;  // A·m(v3..v5) = B·n(v1, v2), the constant moved into A
+  Eigen::Matrix<double, 14, 8> B;
+  Eigen::ColPivHouseholderQR<Eigen::Matrix<double, 14, 8>> qr;
+  Eigen::Matrix<double, 6, 27> E6;  // the left null space of B applied to A
+  double rank_ratio = 0;
+};
+struct G6Sigma {
+  Eigen::Matrix<double, 12, 12> S[3];  // Σ(x) = S0 + x·S1 + x²·S2
+};
+struct G6Status {
+  bool degenerate = false;  // B rank-deficient or Σ singular for every x at this pose
+  bool complete = false;    // every real eigenvalue is accounted for by a verified solution
+  int candidates = 0, eigen_real = 0;
+};
+struct G6Scratch {
+  G6System sys;
+  G6Sigma sigma;
+  Eigen::PartialPivLU<Eigen::Matrix<double, 12, 12>> lu;
+  Eigen::Matrix<double, 24, 24> companion;
+  Eigen::EigenSolver<Eigen::Matrix<double, 24, 24>> es;
+  std::vector<Vec6> sol;
+  std::vector<char> used;
+};
+void general6r_lhs(const Frame& L3, const Frame& L4, const Frame& L5, G6Lhs& out);
+void general6r_perm(int k, bool rev, int* perm, double& sign);
+// The eliminated system of formulation p at `target`; false if B is rank-deficient.
+bool general6r_system(const G6Plan& p, const ReducedChain& c, const Frame& target, G6System& sys);
+// Picks a regular formulation for the chain (tested on synthetic poses); false if none is.
+bool make_general6r(const ReducedChain& c, G6Plan& p);
+// Appends the polished solutions (raw, chain angles) of every real eigenvalue.
+void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target, double tol,
+                     std::vector<Vec6>& raw, G6Status& st, G6Scratch& sc);
 
 void multistart_solve(const ReducedChain& c, const Frame& target, int seeds, double tol,
                       std::vector<Vec6>& raw);

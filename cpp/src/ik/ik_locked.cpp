@@ -18,6 +18,7 @@ const char* ik_method_name(IkMethod m) {
     case IkMethod::Sweep: return "parallel_pair_sweep";
     case IkMethod::EndPairSweep: return "end_pair_sweep";
     case IkMethod::MultiStart: return "multistart";
+    case IkMethod::General6R: return "general_6r";
     default: return "auto";
   }
 }
@@ -83,6 +84,81 @@ struct LockedIk::Impl {
     split = s;
     return true;
   }
+  G6Plan g6;                  // General6R (also the fallback of the closed forms)
+  G6Scratch g6s;
+  bool g6_tried = false, g6_ok = false;
+  bool general6r() {
+    if (!g6_tried) {
+      g6_tried = true;
+      g6_ok = make_general6r(chain, g6);
+    }
+    return g6_ok;
+  }
+  // A pose the chosen method cannot solve (a degenerate pose of a closed form, or of the
+  // elimination): the general solver, else the sweeps, else multistart; raw in chain order.
+  void fallback(const Frame& pose_in) {
+    raw.clear();
+    status.complete = false;
+    status.continuum = false;
+    if (method != IkMethod::General6R && general6r()) {
+      G6Status g;
+      general6r_solve(g6, chain, pose_in, opt.tolerance, raw, g, g6s);
+      if (!g.degenerate) {
+        status.method = IkMethod::General6R;
+        status.complete = g.complete;
+        return;
+      }
+      raw.clear();
+    }
+    if (nsweep > 0 || nendpair > 0) {
+      status.method = nsweep > 0 ? IkMethod::Sweep : IkMethod::EndPairSweep;
+      run_secondary(pose_in);
+      return;
+    }
+    status.method = IkMethod::MultiStart;
+    multistart_solve(chain, pose_in, opt.multistart_seeds, opt.tolerance, raw);
+  }
+  // Appends (chain order) the raw solutions of the sweeps and of a snapped spherical wrist
+  // planned next to the elimination: a second, independent source for the poses where the
+  // elimination's certificate fails.
+  void run_forms(const ReducedChain& w, bool inverted_form, const Frame& pose_in, int kind,
+                 const void* plan) {
+    raw2.clear();
+    const Frame target = inverted_form ? inv(pose_in) : pose_in;
+    if (kind == 0)
+      sweep_solve(*static_cast<const SweepPlan*>(plan), w, target, opt.sweep_samples,
+                  opt.tolerance, raw2, scratch);
+    else if (kind == 1)
+      endpair_solve(*static_cast<const EndPairPlan*>(plan), w, target, opt.sweep_samples,
+                    opt.tolerance, raw2, scratch);
+    else {
+      SphericalStatus st;
+      cand.clear();
+      spherical_solve(*static_cast<const SphericalPlan*>(plan), target, opt.continuum_samples,
+                      cand, st);
+      for (Vec6 u : cand)
+        if (newton_polish(w, target, u.data(), opt.tolerance, 30)) raw2.push_back(u);
+    }
+    for (Vec6 u : raw2) {
+      if (inverted_form) {
+        Vec6 v;
+        for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
+        u = v;
+      }
+      raw.push_back(u);
+    }
+  }
+  void run_secondary(const Frame& pose_in) {
+    for (int f = 0; f < nsweep; ++f)
+      run_forms(sweeps[f].work, sweeps[f].inverted, pose_in, 0, &sweeps[f].plan);
+    for (int f = 0; f < nendpair; ++f)
+      run_forms(endpairs[f].work, endpairs[f].inverted, pose_in, 1, &endpairs[f].plan);
+    if (sph_secondary) run_forms(sph_work, sph_inverted, pose_in, 2, &sph);
+  }
+  bool sph_secondary = false;  // a snapped spherical wrist kept next to the elimination
+  ReducedChain sph_work;
+  bool sph_inverted = false;
+
   bool try_spherical(bool inv) {
     const ReducedChain w = inv ? invert_chain(chain) : chain;
     SphericalPlan p;
@@ -143,6 +219,36 @@ struct LockedIk::Impl {
               "options.method: no closed_form for this chain (it needs three consecutive "
               "parallel axes with one joint on one side and two on the other, or three axes "
               "through one point at either end)");
+      // Axes that meet only within the snapping tolerance (URDFs rounding π/2): the general
+      // solver is exact on the true chain, the snapped closed form is not.
+      if (done && want == IkMethod::Auto && method == IkMethod::SphericalWrist && !sph.exact &&
+          general6r()) {
+        method = IkMethod::General6R;
+        sph_secondary = true;
+        sph_work = work;
+        sph_inverted = inverted;
+        work = chain;
+        inverted = false;
+      }
+    }
+    if (!done && (want == IkMethod::Auto || want == IkMethod::General6R)) {
+      done = general6r();
+      if (done) {
+        method = IkMethod::General6R;
+        work = chain;
+        inverted = false;
+        if (want == IkMethod::Auto) {  // the sweeps as the second source (run_secondary)
+          try_sweep(false, true) || try_sweep(false, false);
+          try_sweep(true, true) || try_sweep(true, false);
+          if (nsweep == 0) {
+            try_endpair(false);
+            try_endpair(true);
+          }
+        }
+      }
+      require(done || want == IkMethod::Auto,
+              "options.method: general_6r found no regular formulation of this chain (every "
+              "choice of eliminated joints is degenerate for its geometry)");
     }
     if (!done && (want == IkMethod::Auto || want == IkMethod::Sweep)) {
       try_sweep(false, true) || try_sweep(false, false);
@@ -187,6 +293,17 @@ struct LockedIk::Impl {
     status.method = method;
     status.complete = ik_method_is_closed_form(method);
     status.continuum = false;
+    if (method == IkMethod::General6R) {
+      G6Status g;
+      general6r_solve(g6, chain, pose_in, tol, raw, g, g6s);
+      if (g.degenerate) {
+        fallback(pose_in);
+      } else {
+        status.complete = g.complete;
+        if (!g.complete) run_secondary(pose_in);  // the union: not proven, fewer misses
+      }
+      return;
+    }
     if (method == IkMethod::SphericalWrist) {
       SphericalStatus st;
       cand.clear();
@@ -200,8 +317,8 @@ struct LockedIk::Impl {
       double out[8][6], res[8];
       const int nc = split_solve(split, Q, out, res);
       if (nc < 0) {  // degenerate pose for the closed form: fall back
-        status.complete = false;
-        multistart_solve(work, target, opt.multistart_seeds, tol, raw);
+        fallback(pose_in);
+        return;
       } else {
         for (int r = 0; r < nc; ++r) {
           Vec6 u;

@@ -63,21 +63,22 @@ TEST_P(EveryLock, ContainsTheConfigurationThatMadeThePose) {
   std::mt19937_64 g(100 + c.joint);
   const bool closed = c.joint <= 1 || c.joint >= 5;
   const int trials = 1000;
-  int found = 0;
+  int found = 0, certified = 0;
   IkSolutions S;
   for (int t = 0; t < trials; ++t) {
     Eigen::VectorXd q = test::random_q(r, g);
     const Frame T = fk(r, q.data());
     LockedIk plan(r, c.joint, q(c.joint));
-    EXPECT_EQ(plan.method(), closed ? IkMethod::ClosedForm : IkMethod::Sweep);
+    EXPECT_EQ(plan.method(), closed ? IkMethod::ClosedForm : IkMethod::General6R);
     plan.solve(T, S);
     if (check_solutions(r, c.joint, q(c.joint), T, S, q.data())) ++found;
+    certified += S.complete;
   }
-  if (closed)
-    EXPECT_EQ(found, trials);
-  else
-    EXPECT_GE(found, static_cast<int>(std::ceil(0.995 * trials)));
+  EXPECT_EQ(found, trials);
+  // The elimination certifies all but the poses near a singularity (a near-double root).
+  EXPECT_GE(certified, closed ? trials : static_cast<int>(0.97 * trials));
   RecordProperty("found", found);
+  RecordProperty("certified", certified);
 }
 
 std::vector<Case> cases() {

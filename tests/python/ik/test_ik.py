@@ -39,10 +39,11 @@ def test_joint_by_name_and_method(bupt):
     b = fs.ik_locked(bupt, 2, q[1], T)
     assert np.array_equal(a, b)
     assert fs.ik_method(bupt, "J2", 0.3) == "three_parallel"
-    assert fs.ik_method(bupt, "J4", 0.3) == "parallel_pair_sweep"
+    assert fs.ik_method(bupt, "J4", 0.3) == "general_6r"
+    assert fs.ik_method(bupt, "J4", 0.3, method="sweep") == "parallel_pair_sweep"
     # J2 locked at 0 makes J1 parallel to J3..J5 (four parallel axes): no 6-DOF closed form;
     # J1 and J2 (or J6 and J7) still meet
-    assert fs.ik_method(bupt, "J2", 0.0) == "end_pair_sweep"
+    assert fs.ik_method(bupt, "J2", 0.0, method="end_pair_sweep") == "end_pair_sweep"
 
 
 def test_unreachable_gives_empty(bupt):

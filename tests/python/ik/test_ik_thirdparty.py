@@ -86,9 +86,9 @@ def test_iiwa_j4_is_a_continuum(iiwa):
 @pytest.mark.parametrize("arm", ["panda", "xarm7"])
 @pytest.mark.parametrize("joint", [4, 5, 6, 7])
 def test_spherical_shoulder_arms(arm, joint, request):
-    """Panda's shoulder axes meet exactly: complete. xArm7's URDF rounds π/2 to 1.5708, so its
-    axes miss by ~1 µm: the closed form of the snapped geometry seeds Newton on the true chain,
-    not proven complete (a near-tangent pair can be lost)."""
+    """Panda's shoulder axes meet exactly: the closed form, complete. xArm7's URDF rounds π/2 to
+    1.5708, so its axes miss by ~1 µm: the elimination (general_6r) on the true chain, with the
+    snapped closed form as a second source where its certificate fails."""
     robot = request.getfixturevalue(arm)
     rng = np.random.default_rng(10 + joint)
     missed = 0
@@ -96,17 +96,17 @@ def test_spherical_shoulder_arms(arm, joint, request):
         q = rng.uniform(robot.lower, robot.upper)
         T = robot.fk(q)
         res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True)
-        assert res.method == "spherical_wrist" and res.complete == (arm == "panda")
+        assert res.method == ("spherical_wrist" if arm == "panda" else "general_6r")
+        assert res.complete or arm == "xarm7"
         dp, ang = pose_errors(robot, res.q, T)
         assert len(res.q) == 0 or (dp.max() <= 1e-9 and ang.max() <= 1e-9)
         found = len(res.q) > 0 and np.abs(res.q - q).max(axis=1).min() < 1e-6
-        assert found or arm == "xarm7"
         missed += not found
         if k == 0 and joint == 5:  # every solution an independent dense search finds
             for x in dense_search(robot, joint, q[joint - 1], T, seeds=1500):
                 if np.all((x >= robot.lower) & (x <= robot.upper)):
                     assert circ(res.q, x).max(axis=1).min() < 1e-6
-    assert missed <= 1
+    assert missed == 0
 
 
 def test_full_result_is_typed(iiwa):
@@ -133,24 +133,22 @@ def test_full_result_is_typed(iiwa):
 
 @pytest.mark.parametrize("arm", ["panda", "xarm7"])
 @pytest.mark.parametrize("joint", [1, 2, 3])
-def test_shoulder_pair_sweep(arm, joint, request):
-    """J1-J3 locked: two shoulder axes still meet (end_pair_sweep, not multistart). Every row
-    reaches the pose within the limits; the generating configuration is found except near a
-    singularity (docs/ik.md: a near-double root); one pose against the dense search."""
+def test_shoulder_locks_general_6r(arm, joint, request):
+    """J1-J3 locked: no closed form (only two shoulder axes meet): the elimination
+    (general_6r). Every row reaches the pose within the limits, the generating configuration is
+    always found, and one pose against the dense search."""
     robot = request.getfixturevalue(arm)
     rng = np.random.default_rng(20 + joint)
-    missed = 0
     for k in range(10):
         q = rng.uniform(robot.lower, robot.upper)
         T = robot.fk(q)
         res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True)
-        assert res.method in ("end_pair_sweep", "parallel_pair_sweep") and not res.complete
+        assert res.method == "general_6r"
         dp, ang = pose_errors(robot, res.q, T)
-        assert len(res.q) == 0 or (dp.max() <= 1e-9 and ang.max() <= 1e-9)
+        assert dp.max() <= 1e-9 and ang.max() <= 1e-9
         assert np.all(res.q >= robot.lower) and np.all(res.q <= robot.upper)
-        missed += len(res.q) == 0 or np.abs(res.q - q).max(axis=1).min() > 1e-6
+        assert np.abs(res.q - q).max(axis=1).min() < 1e-6
         if k == 0 and joint == 1:
             for x in dense_search(robot, joint, q[joint - 1], T, seeds=1500):
                 if np.all((x >= robot.lower) & (x <= robot.upper)):
                     assert circ(res.q, x).max(axis=1).min() < 1e-6
-    assert missed <= 1

@@ -26,9 +26,11 @@
 namespace freeswing {
 
 enum class IkMethod {
-  Auto = 0, ClosedForm = 1, Sweep = 2, MultiStart = 3, SphericalWrist = 4, EndPairSweep = 5
+  Auto = 0, ClosedForm = 1, Sweep = 2, MultiStart = 3, SphericalWrist = 4, EndPairSweep = 5,
+  General6R = 6
 };
-// "three_parallel", "parallel_pair_sweep", "multistart", "spherical_wrist", "end_pair_sweep".
+// "three_parallel", "parallel_pair_sweep", "multistart", "spherical_wrist", "end_pair_sweep",
+// "general_6r".
 const char* ik_method_name(IkMethod m);
 // True for the methods whose candidates provably contain every solution (closed forms).
 bool ik_method_is_closed_form(IkMethod m);

@@ -1,0 +1,102 @@
+"""The general 6R solver (method 'general_6r': Raghavan-Roth elimination, every real eigenvalue
+of a 24x24 companion matrix): on a 7R arm of random DH geometry (no parallel or meeting axes),
+against the numpy dense search; forced on the arms EAIK decomposes, against EAIK (every EAIK
+solution found, every row verified by fk); and in 'auto' on the locks that have no closed form
+(ssrms_bupt and canadarm2 J3-J5, Panda and xArm7 J1-J3), against the generating configuration."""
+import numpy as np
+import pytest
+
+import freeswing as fs
+
+from test_ik import dense_search, pose_errors
+from test_ik_thirdparty import circ, eaik_solutions
+from thirdparty_arms import load
+
+
+def general_arm(tmp_path, seed=5):
+    """A 7R arm with random DH lengths and twists: no two axes parallel or meeting."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(7):
+        d, a = rng.uniform(0.1, 0.6, 2)
+        alpha = rng.uniform(25, 155) * rng.choice([-1, 1])
+        rows.append(f"  - {{offset_deg: 0, d: {d:.6f}, a: {a:.6f}, alpha_deg: {alpha:.6f}, "
+                    f"limits_deg: [-180, 180], max_velocity_deg_s: 10}}")
+    p = tmp_path / "general7r.yaml"
+    p.write_text("name: general7r\nconvention: standard\njoints:\n" + "\n".join(rows) + "\n")
+    return fs.Robot.from_file(str(p))
+
+
+def in_limits(robot, Q):
+    return Q[np.all((Q >= robot.lower - 1e-9) & (Q <= robot.upper + 1e-9), axis=1)]
+
+
+@pytest.mark.parametrize("joint", [1, 4, 7])
+def test_general_arm_every_dense_search_solution(tmp_path, joint):
+    robot = general_arm(tmp_path)
+    assert fs.ik_method(robot, joint, 0.3) == "general_6r"
+    rng = np.random.default_rng(100 + joint)
+    for k in range(3):
+        q = rng.uniform(robot.lower, robot.upper)
+        T = robot.fk(q)
+        res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True)
+        assert res.method == "general_6r"
+        dp, ang = pose_errors(robot, res.q, T)
+        assert dp.max() <= 1e-9 and ang.max() <= 1e-9
+        assert np.abs(res.q - q).max(axis=1).min() < 1e-6
+        assert len(res.q) <= 16 and len(res.q) % 2 == 0  # real roots of a degree-16 polynomial
+        if k == 0 and joint == 4:  # the numpy search is slow: one pose
+            ref = in_limits(robot, np.array(dense_search(robot, joint, q[joint - 1], T,
+                                                         seeds=1500)))
+            assert len(ref) >= 2
+            for x in ref:
+                assert circ(res.q, x).max(axis=1).min() < 1e-6
+        assert res.complete or k > 0
+
+
+@pytest.mark.parametrize("arm,joint", [("ssrms_bupt", 2), ("ssrms_bupt", 7), ("iiwa", 1),
+                                       ("iiwa", 6), ("panda", 5), ("panda", 7)])
+def test_forced_general_6r_certificate_against_eaik(arm, joint, bupt):
+    """On chains EAIK decomposes (parallel and meeting axes: the special geometry an
+    elimination can trip on), forced general_6r: every row verified by fk, and whenever it
+    certifies complete, every EAIK solution within the limits is among its rows."""
+    robot = bupt if arm == "ssrms_bupt" else load(arm)
+    rng = np.random.default_rng(30 + joint)
+    certified = 0
+    for _ in range(8):
+        q = rng.uniform(robot.lower, robot.upper)
+        T = robot.fk(q)
+        res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True, method="general_6r")
+        dp, ang = pose_errors(robot, res.q, T)
+        assert len(res.q) == 0 or (dp.max() <= 1e-9 and ang.max() <= 1e-9)
+        if res.complete:
+            certified += 1
+            for x in eaik_solutions(robot, joint - 1, q[joint - 1], T):
+                assert circ(res.q, x).max(axis=1).min() < 1e-6
+            assert np.abs(res.q - q).max(axis=1).min() < 1e-6
+    assert certified >= 1
+
+
+@pytest.mark.parametrize("arm,joints", [("ssrms_bupt", [3, 4, 5]), ("canadarm2", [3, 5]),
+                                        ("panda", [1, 2, 3]), ("xarm7", [1, 2, 3]),
+                                        ("xarm7", [4, 5])])
+def test_auto_uses_general_6r_without_a_closed_form(arm, joints, bupt, canadarm2):
+    """xArm7 J4-J7: the axes miss by ~1 µm (URDF π/2 = 1.5708), the eigenvalues cluster and the
+    certificate may fail; the snapped closed form is then the second source (not asserted
+    complete)."""
+    robot = {"ssrms_bupt": bupt, "canadarm2": canadarm2}.get(arm) or load(arm)
+    for joint in joints:
+        rng = np.random.default_rng(50 + joint)
+        Q = rng.uniform(robot.lower, robot.upper, size=(25, robot.n))
+        Q[:, joint - 1] = Q[0, joint - 1]
+        n_complete = 0
+        for q, T in zip(Q, robot.fk(Q)):
+            res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True, all_turns=False)
+            assert res.method == "general_6r"
+            dp, ang = pose_errors(robot, res.q, T)
+            assert dp.max() <= 1e-9 and ang.max() <= 1e-9
+            assert np.all(res.q >= robot.lower) and np.all(res.q <= robot.upper)
+            assert circ(res.q, q).max(axis=1).min() < 1e-6
+            n_complete += res.complete
+        if not (arm == "xarm7" and joint >= 4):
+            assert n_complete >= 23  # the certificate fails only near a singular pose
