@@ -25,7 +25,9 @@ namespace {
 
 int usage(const char* msg) {
   if (msg) std::fprintf(stderr, "freeswing-treat: error: %s\n", msg);
-  std::fprintf(stderr, "usage: freeswing-treat SCENARIO.yaml --out DIR [--memory-cap-mb MB] [--quiet]\n");
+  std::fprintf(stderr,
+               "usage: freeswing-treat SCENARIO.yaml --out DIR [--choose nearest|ikpi] [--memory-cap-mb MB] "
+               "[--quiet]\n");
   return 2;
 }
 
@@ -36,8 +38,9 @@ void status_line(const std::string& status, int code, const std::string& message
   j.field("message", message);
   if (r && r->lock.ok) {
     j.field("best_angle_deg", r->lock.best_angle * 180 / M_PI);
-    j.field("passive_final_deg", r->passive.passive_final * 180 / M_PI);
-    j.field("ee_position_error_m", r->ee_position_error);
+    j.field("passive_final_deg", r->adjustment.passive.passive_final * 180 / M_PI);
+    j.field("ee_position_error_m", r->adjustment.ee_position_error);
+    j.field("healthy_max_ee_excursion_m", r->adjustment.healthy.max_ee_excursion);
     for (const auto& T : r->tasks)
       if (T.name == r->tasks.front().name) j.field("path_found", T.main.found).field("min_ikpi", T.main.min_ikpi);
   }
@@ -48,7 +51,7 @@ void status_line(const std::string& status, int code, const std::string& message
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario_path, out_dir;
+  std::string scenario_path, out_dir, choose;
   bool quiet = false;
   double memory_cap_mb = 0;  // 0: the default budget
   for (int i = 1; i < argc; ++i) {
@@ -56,6 +59,10 @@ int main(int argc, char** argv) {
     if (a == "--out") {
       if (++i >= argc) return usage("--out needs a folder");
       out_dir = argv[i];
+    } else if (a == "--choose") {
+      if (++i >= argc) return usage("--choose needs nearest or ikpi");
+      choose = argv[i];
+      if (choose != "nearest" && choose != "ikpi") return usage("--choose: expected nearest or ikpi");
     } else if (a == "--memory-cap-mb") {
       if (++i >= argc) return usage("--memory-cap-mb needs a number of MiB");
       char* end = nullptr;
@@ -80,6 +87,7 @@ int main(int argc, char** argv) {
   try {
     const Scenario s = load_scenario(scenario_path, FREESWING_DATA_DIR);
     TreatmentOptions opt;
+    opt.choose = choose;
     if (memory_cap_mb > 0) opt.memory_budget_bytes = caps::memory_budget(memory_cap_mb * (1 << 20), "--memory-cap-mb");
     OutputRun run(out_dir, "freeswing-treat");  // refuses a file or a foreign folder before any work
     run.set_scenario(scenario_path);

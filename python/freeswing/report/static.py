@@ -44,7 +44,8 @@ def adjustment_png(folder, r: dict, robot: tuple, name: str) -> None:
     from .. import _core
     from ..cli.adjust import plot
 
-    plot(os.path.join(folder, name), r, _core.Robot.from_file(*robot))
+    plot(os.path.join(folder, name), r["adjustment"], r["stage1"], r["stage2"], _core.Robot.from_file(*robot),
+         r["passive_excursion"])
 
 
 def workspace_png(folder, points, title: str, name: str, obstacles=None) -> None:
@@ -101,11 +102,9 @@ def _adjust_for_plot(d) -> dict | None:
         return None
     n = d.robot.n
     return {"stage1": {"t": p1["t_s"], "qa": np.radians(p1["active_deg"]), "qp": np.radians(p1["passive_deg"])},
-            "stage2": {"t": p2["t_s"], "Q": np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(n)]))},
-            "failed_joint": d.summary["failed_joint"], "active_joint": ad["active_joint"],
-            "controller": ad["controller"], "target": np.radians(ad["target_deg"]),
-            "passive_settle_time_s": ad.get("passive_settle_time_s") or float("nan"),
-            "passive_final": np.radians(ad["passive_final_deg"])}
+            "stage2": {"t": p2["t_s"], "Q": np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(n)])),
+                       "excursion": p2.get("ee_excursion_m")},
+            "passive_excursion": p1.get("ee_excursion_m"), "adjustment": ad}
 
 
 def static_jobs(d) -> list:
@@ -117,8 +116,9 @@ def static_jobs(d) -> list:
                         {"lock": _lock_for_plot(d), "robot_name": s["robot"], "name": "fig3_lock_angle.png"}, 1))
     r = _adjust_for_plot(d)
     if r is not None:
-        jobs.append(Job("adjust", [("Figs. 4–5 — underactuated adjustment (active and passive joint) and the "
-                                    "healthy-joint stage", "fig4_5_adjustment.png")], M + "adjustment_png",
+        jobs.append(Job("adjust", [("Figs. 4–5 — underactuated adjustment (active and passive joint), the "
+                                    "healthy-joint stage, and the end-effector's distance from its pose at "
+                                    "failure over both", "fig4_5_adjustment.png")], M + "adjustment_png",
                         {"r": r, "robot": d.robot_spec, "name": "fig4_5_adjustment.png"}, 1))
     vmap = d.vmap
     if vmap is not None:
