@@ -81,9 +81,8 @@ def test_forced_general_6r_certificate_against_eaik(arm, joint, bupt):
                                         ("panda", [1, 2, 3]), ("xarm7", [1, 2, 3]),
                                         ("xarm7", [4, 5])])
 def test_auto_uses_general_6r_without_a_closed_form(arm, joints, bupt, canadarm2):
-    """xArm7 J4-J7: the axes miss by ~1 µm (URDF π/2 = 1.5708), the eigenvalues cluster and the
-    certificate may fail; the snapped closed form is then the second source (not asserted
-    complete)."""
+    """xArm7 J4-J7: the axes miss by ~1 µm (URDF π/2 = 1.5708), the eigenvalues may cluster and
+    the certificate fail; then the snapped closed form (not asserted complete)."""
     robot = {"ssrms_bupt": bupt, "canadarm2": canadarm2}.get(arm) or load(arm)
     for joint in joints:
         rng = np.random.default_rng(50 + joint)
@@ -92,7 +91,8 @@ def test_auto_uses_general_6r_without_a_closed_form(arm, joints, bupt, canadarm2
         n_complete = 0
         for q, T in zip(Q, robot.fk(Q)):
             res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True, all_turns=False)
-            assert res.method == "general_6r"
+            snapped = arm == "xarm7" and joint >= 4
+            assert res.method == "general_6r" or (snapped and res.method == "spherical_wrist")
             dp, ang = pose_errors(robot, res.q, T)
             assert dp.max() <= 1e-9 and ang.max() <= 1e-9
             assert np.all(res.q >= robot.lower) and np.all(res.q <= robot.upper)

@@ -87,8 +87,9 @@ def test_iiwa_j4_is_a_continuum(iiwa):
 @pytest.mark.parametrize("joint", [4, 5, 6, 7])
 def test_spherical_shoulder_arms(arm, joint, request):
     """Panda's shoulder axes meet exactly: the closed form, complete. xArm7's URDF rounds π/2 to
-    1.5708, so its axes miss by ~1 µm: the elimination (general_6r) on the true chain, with the
-    snapped closed form as a second source where its certificate fails."""
+    1.5708, so its axes miss by ~1 µm: the elimination (general_6r) on the true chain where it
+    certifies the chain's synthetic poses, with the snapped closed form as a second source;
+    else the snapped closed form, Newton-polished on the true chain (not complete)."""
     robot = request.getfixturevalue(arm)
     rng = np.random.default_rng(10 + joint)
     missed = 0
@@ -96,7 +97,7 @@ def test_spherical_shoulder_arms(arm, joint, request):
         q = rng.uniform(robot.lower, robot.upper)
         T = robot.fk(q)
         res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True)
-        assert res.method == ("spherical_wrist" if arm == "panda" else "general_6r")
+        assert res.method == "spherical_wrist" or (arm == "xarm7" and res.method == "general_6r")
         assert res.complete or arm == "xarm7"
         dp, ang = pose_errors(robot, res.q, T)
         assert len(res.q) == 0 or (dp.max() <= 1e-9 and ang.max() <= 1e-9)
