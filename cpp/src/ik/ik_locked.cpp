@@ -94,20 +94,6 @@ struct LockedIk::Impl {
     }
     return g6_ok;
   }
-  // Near-special geometry (axes that miss by ~1 µm) can give the elimination spurious real
-  // roots at every pose: use it only if it certifies two synthetic poses of the chain.
-  bool general6r_certifies() {
-    const double us[2][6] = {{0.47, -0.91, 1.23, -2.11, 0.63, 1.71},
-                             {-1.37, 2.29, -0.52, 0.88, -2.46, -0.19}};
-    for (const auto& u : us) {
-      G6Status g;
-      raw.clear();
-      general6r_solve(g6, chain, chain_fk(chain, u), opt.tolerance, raw, g, g6s);
-      if (g.degenerate || !g.complete) return false;
-    }
-    raw.clear();
-    return true;
-  }
   // A pose the chosen method cannot solve (a degenerate pose of a closed form, or of the
   // elimination): the general solver, else the sweeps, else multistart; raw in chain order.
   void fallback(const Frame& pose_in) {
@@ -234,9 +220,10 @@ struct LockedIk::Impl {
               "parallel axes with one joint on one side and two on the other, or three axes "
               "through one point at either end)");
       // Axes that meet only within the snapping tolerance (URDFs rounding π/2): the general
-      // solver is exact on the true chain, the snapped closed form is not.
+      // solver is exact on the true chain, the snapped closed form is not (it loses
+      // near-tangent pairs); where the elimination does not certify, the union of both.
       if (done && want == IkMethod::Auto && method == IkMethod::SphericalWrist && !sph.exact &&
-          general6r() && general6r_certifies()) {
+          general6r()) {
         method = IkMethod::General6R;
         sph_secondary = true;
         sph_work = work;
