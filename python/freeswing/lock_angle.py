@@ -62,6 +62,8 @@ class LockAngleResult:
             "set_a_count": r["set_a_count"],
             "set_b_count": r["set_b_count"],
             "set_c_count": r["set_c_count"],
+            "set_a_colliding": r["set_a_colliding"],
+            "set_b_colliding": r["set_b_colliding"],
             "thresholds": r["thresholds"],
             "candidates": [
                 {"angle_deg": float(np.degrees(c["angle"])), "volume_m3": c["volume_m3"],
@@ -90,7 +92,7 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, ra
                      thresholds=None, top_fraction=0.1, samples=None, seeds=3, seed=1, cell=None,
                      tie_sigma=2.0, characteristic_length=0.0, converge=False, converge_tol=0.01,
                      max_samples=3_200_000, ik_multistart_seeds=None, ik_sweep_samples=None,
-                     progress=None, choose="nearest") -> LockAngleResult:
+                     progress=None, choose="nearest", collision=None) -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
     configuration at failure (rad), whose FK is the pose. ``choose``: among the angles tied
     within noise and their set-B configurations, ``"nearest"`` (default) takes the least joint
@@ -101,7 +103,8 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, ra
     the default ``None`` keeps the best ``top_fraction`` of set A on all three indices, a rule
     that suits any arm. ``samples`` and ``cell`` default to the arm's size (docs/defaults.md):
     cells of reach / 25 and 10 samples per 3 cells of the common grid (400 000 on the
-    reference arm)."""
+    reference arm). ``collision``: a CollisionWorld of the robot (freeswing.collision): set-A
+    configurations that collide are marked (``set_a["collides"]``) and never enter set B."""
     if pose is None and q is None:
         raise ValueError("pose: give the pose to keep, or q (the configuration at failure)")
     q_fail = np.zeros(robot.n) if q is None else np.asarray(q, float)
@@ -124,7 +127,7 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, ra
         tie_sigma=float(tie_sigma), characteristic_length=float(characteristic_length),
         converge=bool(converge), converge_tol=float(converge_tol), max_samples=int(max_samples),
         progress=progress, ik_multistart_seeds=int(ik_multistart_seeds or 0),
-        ik_sweep_samples=int(ik_sweep_samples or 0), choose=choose)
+        ik_sweep_samples=int(ik_sweep_samples or 0), choose=choose, collision=collision)
     return LockAngleResult(raw, robot.name)
 
 
