@@ -179,7 +179,13 @@ def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_
         assert row["ee_excursion_m"] == pytest.approx(d["excursion_m"], rel=1e-6, abs=1e-6)
     # Panda's rows were partly infeasible only through the pd-shooting set-point jump (a reference
     # corner at a sample instant), fixed: they may now all be done.
-    assert "done" in statuses and (robot_name == "panda" or "infeasible" in statuses)
+    # canadarm2: since the passive stage keeps J1 within its 4 deg/s and 2 deg/s^2, J2 settles only
+    # within about [-60, -29] deg from either state, and the study's angle (-180 / 165 deg) is
+    # outside, so every row is infeasible; the rows are still compared with the direct runs above.
+    if robot_name == "canadarm2":
+        assert statuses == {"infeasible"} and any("pd-shooting" in m for m in two["message"])
+    else:
+        assert "done" in statuses and (robot_name == "panda" or "infeasible" in statuses)
 
 
 def test_a_worker_killed_mid_run_is_retried_and_the_table_is_complete(tmp_path, dask_client, bupt_ref):
