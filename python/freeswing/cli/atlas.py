@@ -33,6 +33,13 @@ def add_arguments(p) -> None:
                    help="as for lock-angle (default 1); row (t, Jk) uses the seed derived from (seed, t, k)")
     p.add_argument("--step-deg", type=float, default=None, help="lock-angle sweep step (default 1)")
     p.add_argument("--seeds", type=int, default=None, help="lock-angle seeds for the volume spread (default 3)")
+    p.add_argument("--range-deg", type=float, nargs=2, default=None, metavar=("LO", "HI"),
+                   help="lock-angle sweep range, as for lock-angle (default: the joint's limits)")
+    p.add_argument("--thresholds", type=float, nargs=3, default=None, metavar=("W_MIN", "KAPPA_MAX", "S_MIN"),
+                   help="lock-angle absolute set-B filter, as for lock-angle (default: the top fraction)")
+    p.add_argument("--cell", type=float, default=None,
+                   help="lock-angle common grid cell (m), as for lock-angle (default: the arm's reach / 25)")
+    p.add_argument("--dt", type=float, default=None, help="adjustment integration step (s), as for adjust (default 0.001)")
     p.add_argument("--tasks", default=None, help="tasks YAML: tasks: [{name, goal: [x, y, z], start: …}]")
     p.add_argument("--out", default=None, help="output Parquet folder (required here or in CONFIG)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -62,7 +69,8 @@ def run(args) -> int:
     opts = resolve_options(args.config, args.tasks, robot=args.robot, base_link=args.base_link,
                            tip_link=args.tip_link, mission=args.mission,
                            joints=args.joints, samples=args.samples, seed=args.seed,
-                           step_deg=args.step_deg, seeds=args.seeds, out=args.out)
+                           step_deg=args.step_deg, seeds=args.seeds, range_deg=args.range_deg,
+                           thresholds=args.thresholds, cell=args.cell, dt=args.dt, out=args.out)
     if opts.out is None:
         raise ValueError("--out: give the output Parquet folder (or 'out' in the atlas file)")
     report = None if args.no_report else (args.report or default_report(opts.out))

@@ -328,9 +328,6 @@ def test_packaged_mission_whole_atlas_with_two_workers_killed(tmp_path, dask_cli
 
 
 @pytest.mark.slow
-# Known open defect: since the flyable stages landed, this run's row statuses differ from the
-# in-process reference's (75 % of rows); to be explained (options the CLI passes vs the API).
-@pytest.mark.xfail(reason="CLI cluster rows differ from the in-process reference, open")
 def test_cli_on_a_cluster_started_with_dask_scheduler_and_dask_worker(tmp_path, bupt_ref):
     """The README's multi-machine recipe on one machine: `dask scheduler`, `dask worker
     --nworkers 2 --nthreads 1`, then `freeswing atlas --scheduler`: the same rows."""
@@ -354,14 +351,20 @@ def test_cli_on_a_cluster_started_with_dask_scheduler_and_dask_worker(tmp_path, 
         procs.append(subprocess.Popen(
             [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "2", "--nthreads", "1",
              "--no-dashboard"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        # Every option the reference was made with, on the command line (an option left out
+        # would give other rows: the sweep range and the set-B filter decide the statuses).
         o = kw
         args = ["atlas", "--robot", "ssrms_bupt", "--mission", str(o["mission"]), "--joints", *o["joints"],
                 "--samples", str(o["samples"]), "--step-deg", str(o["step_deg"]), "--seeds", str(o["seeds"]),
-                "--out", str(tmp_path / "d.parquet"), "--scheduler", address, "--no-report"]
-        # the adjustment's dt is not a command-line option: through a YAML file
-        cfg = tmp_path / "a.yaml"
-        cfg.write_text(f"adjustment: {{dt: {o['dt']}}}\n")
-        assert main(["atlas", str(cfg), *args[1:]]) == 0
+                "--range-deg", *map(str, o["range_deg"]), "--thresholds", *map(str, o["thresholds"]),
+                "--dt", str(o["dt"]), "--out", str(tmp_path / "d.parquet"), "--scheduler", address, "--no-report"]
+        assert main(args) == 0
+        # The options the table records are the reference's, field by field.
+        from freeswing.atlas.options import resolve_options
+
+        want = resolve_options(**{k: (str(v) if k == "mission" else v) for k, v in kw.items() if k != "progress"})
+        got = json.loads((tmp_path / "d.parquet" / "_atlas.json").read_text())["row_options"]
+        assert got == json.loads(json.dumps(want.row_options(), default=list))
         df = pd.read_parquet(tmp_path / "d.parquet").sort_values(["t_s", "joint"])
         _same_rows(df, ref)
         assert len(set(df["worker"])) >= 1 and all(w.startswith("tcp://") for w in df["worker"])
