@@ -80,7 +80,8 @@ def _probe() -> dict:
 
 def local_cluster(workers=None):
     """A Dask LocalCluster of ``workers`` processes (default: one per core), one task at a time
-    each, whose workers import this very freeswing and use their share of the cores."""
+    each, whose workers import this very freeswing and use their share of the cores (OpenMP:
+    cores / workers threads), without Dask's profiler."""
     import logging
 
     from distributed import LocalCluster
@@ -91,11 +92,17 @@ def local_cluster(workers=None):
     n = int(workers) if workers else cpus
     if n < 1:
         raise ValueError(f"workers: must be >= 1, got {workers}")
+    import dask
+
     here = str(Path(freeswing.__file__).resolve().parent.parent)
     env = {"PYTHONPATH": os.pathsep.join(x for x in (here, os.environ.get("PYTHONPATH")) if x),
            "OMP_NUM_THREADS": str(max(1, cpus // n))}
-    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                        silence_logs=logging.ERROR, env=env)
+    # No statistical profiler in the workers: it samples every thread's stack every 10 ms, and
+    # its CPU (measured: +17 % on rows of ~3 s) comes out of the rows' cores. The nannies keep
+    # this configuration for the workers they restart.
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                            silence_logs=logging.ERROR, env=env)
 
 
 @contextmanager
