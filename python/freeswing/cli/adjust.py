@@ -63,7 +63,7 @@ def plot(path, ad: dict, stage1: dict, stage2: dict, robot, passive_excursion=No
     """Paper Fig. 4 (active and passive joints), Fig. 5 (healthy joints) and the end-effector
     distance from its pose at failure over both stages. stage1: t, qa, qp (rad); stage2: t, Q
     (rad), excursion (m); passive_excursion: the stage-1 excursion (m) if known."""
-    from ..plots.mpl import pyplot, save
+    from ..plots.mpl import margins, pyplot, save
 
     plt = pyplot()
     k = robot.joint_index(ad["failed_joint"])
@@ -107,7 +107,7 @@ def plot(path, ad: dict, stage1: dict, stage2: dict, robot, passive_excursion=No
     ax3.legend(fontsize=8)
     for a in (ax1, ax2, ax3):
         a.grid(alpha=0.3)
-    fig.tight_layout()
+    margins(fig, left=0.75, right=0.2, bottom=0.55, top=0.4, wspace=0.85)  # not tight_layout: see margins
     save(fig, path, dpi=110)
 
 

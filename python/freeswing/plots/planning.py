@@ -91,34 +91,78 @@ def plot_plan(path, vmap, paths: dict, r=5.0, u_min=1.2, title="Fault-tolerant p
 
 def paper_figures(folder, vmap, start, goal, results: dict, r=5.0, u_min=1.2, obstacles=None) -> list:
     """fig8_straight_line.png, fig9_paths.png, fig10_ikpi_profile.png in ``folder``.
-    ``results`` maps labels (see STYLE) to plan results or waypoint arrays."""
+    ``results`` maps labels (see STYLE) to plan results or waypoint arrays.
+
+    Figs. 8 and 9 share one figure: the workspace (3-D, the map's cells) on the left and the
+    IKPI along the path(s) on the right. The 3-D axes with the cells - most of the drawing -
+    is drawn once; each figure is that picture with its own paths, legend, title and profile
+    panel drawn over it (matplotlib blitting). Fig. 10 is Fig. 9's profile panel, cut out of
+    its pixels."""
     import pathlib
+
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image
+
+    from ..io import atomic_write
 
     plt = _plt()
     folder = pathlib.Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
     line = {"straight line": np.array([start, goal], float)}
     paths = {k: (v["waypoints"] if isinstance(v, dict) else v) for k, v in results.items()}
+    dpi = 100
+    fig = plt.figure(figsize=(13, 5.5), dpi=dpi)
+    ax, sc = workspace_axes(fig, 121, vmap, u_min, " ", obstacles)
+    ax.set_position([0.0, 0.03, 0.5, 0.87])
+    fig.colorbar(sc, cax=fig.add_axes([0.49, 0.2, 0.01, 0.55]), label="IKPI U_e")
+    prof = fig.add_axes([0.6, 0.1, 0.38, 0.8])
+    prof.set_visible(False)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()                       # the cells, axes and colour bar: once
+    background = canvas.copy_from_bbox(fig.bbox)
+
+    def png(target, box=None):
+        rgb = np.asarray(canvas.buffer_rgba())[..., :3]
+        if box is not None:             # (x0, y0, x1, y1) in pixels from the bottom left
+            h = rgb.shape[0]
+            x0, y0, x1, y1 = box
+            rgb = rgb[max(0, h - y1):h - max(0, y0), max(0, x0):x1]
+        atomic_write(target, lambda tmp: Image.fromarray(np.ascontiguousarray(rgb)).save(
+            tmp, format="png", compress_level=1))
+
+    def variant(drawn: dict, title: str, profile_title: str | None):
+        canvas.restore_region(background)
+        draw_paths(ax, drawn)
+        leg = ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.02, 0.9))
+        ax.set_title(title)
+        r_ = canvas.get_renderer()
+        for a in ax.lines[len(ax.lines) - len(drawn):] + ax.collections[-2:]:
+            ax.draw_artist(a)
+        ax.draw_artist(leg)
+        ax.draw_artist(ax.title)
+        prof.cla()
+        prof.set_visible(True)
+        draw_profiles(prof, vmap, drawn, r, u_min)
+        if profile_title:
+            prof.set_title(profile_title)
+        fig.draw_artist(prof)
+        # take the variant's artists away again for the next one
+        for a in ax.lines[len(ax.lines) - len(drawn):] + ax.collections[-2:]:
+            a.remove()
+        leg.remove()
+        return prof.get_tightbbox(r_)
+
     out = []
-    fig = plt.figure(figsize=(12, 5.5))
-    ax, sc = workspace_axes(fig, 121, vmap, u_min, "Fig. 8: the straight line from start to goal", obstacles)
-    draw_paths(ax, line)
-    ax.legend(fontsize=7)
-    draw_profiles(fig.add_subplot(122), vmap, line, r, u_min)
-    margins(fig, left=0.3, right=0.2, bottom=0.55, top=0.4, wspace=0.9)
-    _save(fig, folder / "fig8_straight_line.png")
-    out.append(folder / "fig8_straight_line.png")
-    fig = plt.figure(figsize=(8, 7))
-    ax, sc = workspace_axes(fig, 111, vmap, u_min, "Fig. 9: improved, reduced and traditional paths", obstacles)
-    draw_paths(ax, paths)
-    ax.legend(fontsize=7, loc="upper left")
-    fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
-    margins(fig, left=0.3, right=0.3, bottom=0.3, top=0.4)
-    _save(fig, folder / "fig9_paths.png")
+    b = variant(paths, "Fig. 9: improved, reduced and traditional paths", "Fig. 10: IKPI along each path")
+    png(folder / "fig9_paths.png")
     out.append(folder / "fig9_paths.png")
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    draw_profiles(ax, vmap, paths, r, u_min)
-    ax.set_title("Fig. 10: IKPI along each path")
-    margins(fig, left=0.75, right=0.2, bottom=0.55, top=0.4)
-    _save(fig, folder / "fig10_ikpi_profile.png")
+    pad = 6
+    png(folder / "fig10_ikpi_profile.png",
+        (int(b.x0) - pad, int(b.y0) - pad, int(np.ceil(b.x1)) + pad, int(np.ceil(b.y1)) + pad))
     out.append(folder / "fig10_ikpi_profile.png")
-    return out
+    variant(line, "Fig. 8: the straight line from start to goal", None)
+    png(folder / "fig8_straight_line.png")
+    out.append(folder / "fig8_straight_line.png")
+    plt.close(fig)
+    return [out[2], out[0], out[1]]

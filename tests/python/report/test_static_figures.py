@@ -31,7 +31,7 @@ def test_margins_keep_texts_inside_and_panels_apart(tiny_data, tmp_path, kept_fi
     for job in _jobs(tiny_data, "lock_angle_png", "adjustment_png", "planning_png", "trajectory_png"):
         static.run_job(str(tmp_path), job)
     figs = [plt.figure(n) for n in plt.get_fignums()]
-    assert len(figs) >= 6  # lock angle, adjustment, a task's three planning figures, a trajectory
+    assert len(figs) >= 4  # lock angle, adjustment, a task's planning figure (Figs. 8-10 from one), a trajectory
     for fig in figs:
         fig.canvas.draw()
         r = fig.canvas.get_renderer()
