@@ -20,6 +20,12 @@ namespace freeswing {
 
 namespace {
 
+// Distance between the centres of two neighbouring cells, in cells, by the squared index offset
+// (1: a face, 2: an edge, 3: a corner neighbour). The step limit is a bound on the joint change
+// per distance the end-effector travels (max_step per cell width), so a neighbour across an
+// edge or a corner, √2 or √3 cells away, may differ by √2 or √3 times max_step.
+constexpr double kCentreDistance[4] = {0.0, 1.0, 1.4142135623730951, 1.7320508075688772};
+
 // Max-abs joint difference (rad), no wrapping: joints cannot pass their limits.
 double joint_distance(const double* a, const double* b, int n) {
   double d = 0;
@@ -213,11 +219,11 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
   while (!queue.empty()) {
     const std::int64_t p = queue.front();
     queue.pop_front();
-    for_neighbours(p, [&](std::int64_t c) {
+    for_neighbours(p, [&](std::int64_t c, double cells) {
       if (sol[c] >= 0 || num[c] == 0) return;
       double d;
       const std::int64_t s = nearest(c, row(sol[p]), d);
-      if (d >= thr || !connected(robot, failed, row(sol[p]), row(s), g.center(g.unflat(p)),
+      if (d >= thr * cells || !connected(robot, failed, row(sol[p]), row(s), g.center(g.unflat(p)),
                                  g.center(g.unflat(c)), attitude, 0.25 * g.cell)) {
         ++m.branch.rejected_steps;
         return;
@@ -227,8 +233,8 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
         return;
       }
       bool agree = true;
-      for_neighbours(c, [&](std::int64_t o) {
-        if (agree && sol[o] >= 0 && joint_distance(row(s), row(sol[o]), n) >= thr) agree = false;
+      for_neighbours(c, [&](std::int64_t o, double cells_o) {
+        if (agree && sol[o] >= 0 && joint_distance(row(s), row(sol[o]), n) >= thr * cells_o) agree = false;
       });
       if (!agree) {
         ++m.branch.rejected_seams;
@@ -277,7 +283,7 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
         for (int dz = -1; dz <= 1; ++dz) {
           if (!dx && !dy && !dz) continue;
           const Index3 j{i[0] + dx, i[1] + dy, i[2] + dz};
-          if (g.inside(j)) f(g.flat(j));
+          if (g.inside(j)) f(g.flat(j), kCentreDistance[dx * dx + dy * dy + dz * dz]);
         }
   };
   std::vector<double> BQ;  // the branch configuration of every cell (NaN = not on the branch)
@@ -322,12 +328,12 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
     while (!queue.empty()) {
       const std::int64_t p = queue.front();
       queue.pop_front();
-      for_neighbours(p, [&](std::int64_t c) {
+      for_neighbours(p, [&](std::int64_t c, double cells) {
         if (on[c]) return;
         double u[6];
         std::copy(&U[p * 6], &U[p * 6] + 6, u);
         if (!continue_chain(rc, u, g.center(g.unflat(p)), g.center(g.unflat(c)), attitude) ||
-            joint_distance(u, &U[p * 6], 6) >= thr) {
+            joint_distance(u, &U[p * 6], 6) >= thr * cells) {
           ++m.branch.rejected_steps;
           return;
         }
@@ -336,8 +342,8 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
           return;
         }
         bool agree = true;
-        for_neighbours(c, [&](std::int64_t o) {
-          if (agree && on[o] && joint_distance(u, &U[o * 6], 6) >= thr) agree = false;
+        for_neighbours(c, [&](std::int64_t o, double cells_o) {
+          if (agree && on[o] && joint_distance(u, &U[o * 6], 6) >= thr * cells_o) agree = false;
         });
         if (!agree) {
           ++m.branch.rejected_seams;

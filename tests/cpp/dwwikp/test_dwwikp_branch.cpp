@@ -107,7 +107,9 @@ TEST_F(BranchMap, NeighboursAreCloseAndNewtonTracksBetweenThem) {
           const Index3 j{i[0] + dx, i[1] + dy, i[2] + dz};
           if (!m.grid.inside(j) || m.grid.flat(j) <= c || std::isnan(m.ikpi[m.grid.flat(j)])) continue;
           const Eigen::VectorXd qb = q_of(m, m.grid.flat(j));
-          ASSERT_LT((qa - qb).cwiseAbs().maxCoeff(), thr + 1e-5);
+          // The step bounds the joint change per cell width of centre distance: a face, edge or
+          // corner neighbour (1, √2, √3 cells away) within 1, √2, √3 steps.
+          ASSERT_LT((qa - qb).cwiseAbs().maxCoeff(), thr * std::sqrt(dx * dx + dy * dy + dz * dz) + 1e-5);
           ++pairs;
           // Newton along the segment between the centres, written here (the follower's method):
           // 20 steps from a's configuration must arrive at b's.

@@ -89,12 +89,9 @@ def test_treated_end_to_end_test_sized(tmp_path, arm, joint):
 
 
 # xArm7 J6: pd-shooting reaches only [-154°, 40°] of it, so it is locked at -97° (its lower limit),
-# where the goal cell lies next to a singularity. A bounded least-squares continuation reaches
-# the goal cell centre from the start with at most 14° per cell, but the branch map's seam rule
-# refuses it: a diagonal neighbour's solution differs by 38.8° against the 38.4° step (exit 3,
-# "lies in an unreachable cell"). Kept as a strict xfail until the seam rule is settled.
-XARM7_J6 = pytest.param("xarm7", "J6", marks=pytest.mark.xfail(
-    strict=True, reason="branch-map seam rule refuses a continuously reachable goal cell near a singularity"))
+# where the goal cell lies next to a singularity: the joints change fast there, 38.8° between the
+# goal cell and its corner neighbour (√3 cells apart: 0.56 of √3 × the 38.4° step per cell).
+XARM7_J6 = ("xarm7", "J6")
 
 
 @pytest.mark.slow

@@ -59,7 +59,8 @@ struct MapOptions {
   // angle) where the branch starts; its end-effector must lie in the map's box.
   Eigen::VectorXd branch_start;
   // fixed-attitude-branch: largest max-abs joint difference (rad) accepted between the solutions
-  // of two neighbouring cells; 0 = default_branch_max_step(cell, reach) (arm_scale.hpp).
+  // of two face-neighbouring cells, per cell width of centre distance (edge and corner
+  // neighbours: √2, √3 times it); 0 = default_branch_max_step(cell, reach) (arm_scale.hpp).
   double branch_max_step = 0.0;
   // fixed-attitude-branch, per cell (and the fallback when continuation cannot start): the start
   // configuration is carried to its cell's centre in Newton steps of at most branch_start_step

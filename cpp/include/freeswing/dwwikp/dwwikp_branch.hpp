@@ -10,11 +10,13 @@
 //  3. breadth-first continuation over the 26-connected grid, in a fixed order (serial): a newly
 //     reached cell takes its solution nearest (max-abs joint difference, no wrapping: a joint
 //     cannot pass its limits) to the solution of the cell it is reached from, accepted only if
-//       - the difference is below `max_step`,
+//       - the difference is below `max_step` per cell width of distance between the two
+//         centres (√2 or √3 steps to an edge or corner neighbour: a bound on the joint change
+//         per distance the end-effector travels),
 //       - Newton continuation from the parent's solution along the straight segment between the
 //         two centres (steps of cell/4, as the follower tracks) ends on that same solution
 //         (no fold or joint limit in between: nearest-solution alone can jump branches), and
-//       - it differs by less than `max_step` from every neighbour already on the branch (no
+//       - it differs by less than that bound from every neighbour already on the branch (no
 //         seams between branch cells);
 //     else the cell may still be reached later from another neighbour;
 //  4. U_e = the IKPI of the cell's branch solution (in parallel); count = solutions at the centre.
