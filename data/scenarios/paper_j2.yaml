@@ -43,11 +43,13 @@ planning:
   reduce: true
   tasks:
     - {name: paper_goal, goal: [4.50, 2.40, 0.30]}
-    # A goal across J1's axis: on the branch map of the arm after the treatment (the paper
-    # configuration's own IK branch), the straight line from the start crosses 2 cells the arm
-    # cannot reach (the singular column around J1's axis); both planners go around it (astar-ikpi
-    # reduced: 7.2 m, 3 waypoints) and the trajectory follows. The same holds with J2 at rest at
-    # failure (locked then at 75 deg, another map). The former goal [0.25, 0.25, -2.75] was
-    # reachable only on the branch the former IKPI-first choice drove the arm to (J1 -56 deg).
+    # A goal across J1's axis, where the joints change fast from cell to cell: on the branch map
+    # of the arm after the treatment (the paper configuration's own IK branch) its straight line
+    # (6.8 m) is reachable and followed; with J2 at rest at failure (locked then at 75 deg,
+    # another map) it crosses cells that branch does not reach, and astar-ikpi goes around
+    # (7.2 m, 3 waypoints). Two of the straight line's cells at 94 deg were refused by the former
+    # branch-map step bound (a 25.6 deg change to a corner neighbour 0.87 m away, judged as if it
+    # were one cell away). The former goal [0.25, 0.25, -2.75] was reachable only on the branch
+    # the former IKPI-first choice drove the arm to (J1 -56 deg).
     - {name: detour, goal: [-0.25, 1.25, 3.75]}
 trajectory: {ds: 0.01, dt: 0.05, path_tolerance: 0.001}

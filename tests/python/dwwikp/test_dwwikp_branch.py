@@ -105,13 +105,52 @@ def paper_state(bupt):
     return s, res, q_final, lock, pose
 
 
-def test_paper_scenario_both_tasks_plan_and_follow(paper_state):
-    s, _, _, _, _ = paper_state
+def _newton_track(robot, locked, qa, pa, pb, R, steps=20):
+    """Newton, written here, from configuration qa (end-effector at pa, attitude R) along the
+    straight segment to pb, the locked joint fixed: the configuration it arrives at."""
+    q = np.array(qa, float)
+    free = [i for i in range(robot.n) if i != locked]
+    for k in range(1, steps + 1):
+        p = pa + k / steps * (pb - pa)
+        for _ in range(50):
+            T = robot.fk(q)
+            Re = R @ T[:3, :3].T
+            w = np.arccos(np.clip((np.trace(Re) - 1) / 2, -1, 1))
+            ax = np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
+            rot = ax * (w / (2 * np.sin(w))) if w > 1e-12 else 0.5 * ax
+            e = np.r_[p - T[:3, 3], rot]
+            if np.linalg.norm(e) < 1e-11:
+                break
+            q[free] += np.linalg.solve(robot.jacobian(q)[:, free], e)
+    return q
+
+
+def test_paper_scenario_both_tasks_plan_and_follow(bupt, paper_state):
+    s, res, _, _, pose = paper_state
     assert s["exit_code"] == 0, s["message"]
     assert [t["ok"] for t in s["tasks"]] == [True, True]
+    # The second goal lies across J1's axis, where the joints change fast from cell to cell (up to
+    # 25.6° to a corner neighbour 0.87 m away, within the step per distance); its straight line
+    # is on the branch: between every two consecutive cells it crosses, Newton written here from
+    # one cell's stored configuration along the segment between their centres lands on the
+    # other's (one branch, no seam).
     detour = s["tasks"][1]
-    line = detour["path"]  # the planned path is longer than the straight line, which is blocked
-    assert line["length_m"] > np.linalg.norm(np.subtract(detour["goal"], detour["start"])) + 0.2
+    m = res["map"]
+    origin, cell = np.asarray(m["origin"]), m["cell"]
+    Q = np.stack([np.asarray(m[f"branch_q{i + 1}"], float) for i in range(7)], axis=-1)
+    a, b = np.asarray(detour["start"]), np.asarray(detour["goal"])
+    cells = []
+    for x in np.linspace(0, 1, 2000):
+        c = tuple(np.floor((a + x * (b - a) - origin) / cell).astype(int))
+        if not cells or cells[-1] != c:
+            cells.append(c)
+    assert len(cells) > 10
+    for c, d in zip(cells, cells[1:]):
+        assert np.isfinite(Q[c]).all() and np.isfinite(Q[d]).all(), (c, d)
+        centre = lambda i: origin + cell * (np.asarray(i) + 0.5)  # noqa: E731
+        q = _newton_track(bupt, 1, Q[c], centre(c), centre(d), pose[:3, :3])
+        np.testing.assert_allclose(q, Q[d], atol=2e-5)  # float32 storage
+    assert detour["path"]["cells_unreachable"] == 0
 
 
 def test_paths_on_the_branch_map_are_followed(bupt, paper_state):

@@ -142,12 +142,10 @@ def test_bad_scenarios_exit_2_naming_the_field(tmp_path, old, new, field):
 # with the reason checked independently in their own test.
 INFEASIBLE = {"bupt_j1": "task 'far_goal': no path from start to goal above u_min = 1 without corner cutting",
               "bupt_j4": "task 'far_goal': no path from start to goal above u_min = 1.2 without corner cutting"}
-OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml") if p.stem not in ("paper_j2", *INFEASIBLE))
-# Known open defect: bupt_j6's passive-stage motion now hits the self-collision check (links L4
-# and L7 at t = 1.87 s, 0.2 m capsules) and exits 3; whether the capsule model or the motion is at
-# fault is not yet settled, so the case is an expected failure until it is.
-OTHER = [pytest.param(n, marks=pytest.mark.xfail(reason="bupt_j6: passive stage self-collides (L4/L7), open"))
-         if n == "bupt_j6" else n for n in OTHER]
+# bupt_j6's documented answer is infeasible too: its passive-stage motion brings the end link
+# against the boom (test_bupt_j6_passive_stage_self_collides).
+OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml")
+               if p.stem not in ("paper_j2", "bupt_j6", *INFEASIBLE))
 
 
 @pytest.mark.slow
@@ -168,6 +166,74 @@ def test_every_packaged_scenario_is_treated(name, tmp_path):
     for t in s["tasks"]:
         assert t["ok"] and t["path"]["cells_below_u_min"] == 0
         assert t["trajectory"]["max_path_error_m"] <= t["trajectory"]["path_tolerance_m"]
+
+
+def _dh_origins(joints, q):
+    """The DH frame origins O_0..O_n of a DH robot file's joints at q (standard convention),
+    written here from the file's numbers."""
+    T, out = np.eye(4), [np.zeros(3)]
+    for j, th in zip(joints, q):
+        th, al = th + np.radians(j["offset_deg"]), np.radians(j["alpha_deg"])
+        ct, st, ca, sa = np.cos(th), np.sin(th), np.cos(al), np.sin(al)
+        T = T @ np.array([[ct, -st * ca, st * sa, j["a"] * ct], [st, ct * ca, -ct * sa, j["a"] * st],
+                          [0, sa, ca, j["d"]], [0, 0, 0, 1]])
+        out.append(T[:3, 3].copy())
+    return np.array(out)
+
+
+def _segment_distance(p1, q1, p2, q2):
+    """Closest distance of two segments (Ericson, Real-Time Collision Detection, 5.1.9)."""
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a, e, f, c, b = d1 @ d1, d2 @ d2, d2 @ r, d1 @ r, d1 @ d2
+    s = np.clip((b * f - c * e) / (a * e - b * b), 0, 1) if a * e - b * b > 1e-15 else 0.0
+    t = (b * s + f) / e
+    if t < 0:
+        t, s = 0.0, np.clip(-c / a, 0, 1)
+    elif t > 1:
+        t, s = 1.0, np.clip((b - c) / a, 0, 1)
+    return np.linalg.norm(p1 + s * d1 - (p2 + t * d2))
+
+
+@pytest.mark.slow
+def test_bupt_j6_passive_stage_self_collides(tmp_path):
+    """bupt_j6: J5 drives the free-swinging J6 to the study's angle, and that motion brings the end
+    link's capsule (L7, 0.2 m) into the second boom's (L4, 0.2 m): a real contact of the robot
+    file's geometry, not an adjacency rule (three joints and 0.71 m of wrist offsets lie between
+    them). The answer is infeasible (exit 3) naming the stage, the time and the pair. Checked
+    here from the written adjust_passive.csv with DH frames and segment distances computed in
+    numpy: 4 mm of clearance at failure, contact from the reported time on."""
+    import csv
+
+    import yaml
+
+    scen = fs.data_path("scenarios", "bupt_j6.yaml")
+    p = subprocess.run([app_path(), str(scen), "--out", str(tmp_path), "--quiet"], capture_output=True,
+                       text=True, timeout=900)
+    assert p.returncode == 3, p.stdout + p.stderr
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["message"].startswith("adjustment: the passive-stage motion collides at t = "), s["message"]
+    assert s["message"].endswith("links L4 and L7"), s["message"]
+    c = s["collision"]["passive_stage"]
+    assert not c["ok"] and c["pair"] == "links L4 and L7"
+    joints = yaml.safe_load(fs.data_path("robots", "ssrms_bupt.yaml").read_text())["joints"]
+    contact = 2 * joints[3]["collision"]["radius"]  # both capsules: 0.2 m
+    assert contact == 2 * joints[6]["collision"]["radius"] == pytest.approx(0.4)
+    with open(tmp_path / "adjust_passive.csv") as f:
+        rows = list(csv.DictReader(f))
+    k, a = 5, 4  # J6 passive, J5 active (0-based)
+    q = np.radians(s["q_at_failure_deg"])
+    t, d = [], []
+    for r in rows:
+        q[a], q[k] = np.radians(float(r["active_deg"])), np.radians(float(r["passive_deg"]))
+        O = _dh_origins(joints, q)
+        t.append(float(r["t_s"]))
+        d.append(_segment_distance(O[3], O[4], O[6], O[7]))  # L4: O3-O4, L7: O6-O7
+    t, d = np.array(t), np.array(d)
+    assert d[0] > contact and d[0] - contact < 0.01   # free at failure, by 4 mm
+    first = t[np.argmax(d < contact)]
+    assert abs(first - c["time_s"]) <= 0.011          # the reported time, within one 10 ms sample
+    assert np.all(d[t < c["time_s"] - 0.011] > contact)
+    assert d.min() < contact - 0.04                   # not grazing: 5 cm deep by the end
 
 
 def test_demo_folder_is_one_run_with_a_manifest(demo):
