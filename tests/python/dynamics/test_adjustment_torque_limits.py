@@ -1,0 +1,102 @@
+"""The adjustment's torques against the URDF's torque (effort) limits on third-party arms
+(example-robot-data's Panda and xArm7), checked with Pinocchio's recursive Newton-Euler on the
+whole tree (fingers and flanges locked at zero), in orbit, from finite differences of the
+positions the treatment writes (adjust_passive.csv, adjust_healthy.csv), not from the torques it
+reports. The efforts are lowered until they bind, so the stages must slow down to keep them."""
+import csv
+import io
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import freeswing as fs
+from third_party_arms import erd_path
+
+# arm: (URDF, configuration at failure (deg), failed joint, target (deg), efforts J1..J7 (N m))
+CASES = {
+    # J6 free-swinging, J5 drives it (peak 0.057 N m with the file's 12 N m), the healthy joints
+    # peak at 0.2-1.1 N m: every limit below what the unconstrained motions use.
+    "panda": ("panda_description/urdf/panda.urdf", [0, -45, 0, -135, 0, 90, 45], "J6", 80,
+              [0.4, 0.4, 0.4, 0.4, 0.03, 0.4, 0.4]),
+    # J5 free-swinging, J4 drives it (0.71 N m unconstrained), healthy joints 0.02-0.3 N m.
+    "xarm7": ("xarm_description/urdf/xarm7.urdf", [0, 20, 0, 60, 0, 40, 0], "J5", 10,
+              [0.15, 0.15, 0.15, 0.35, 0.15, 0.15, 0.15]),
+}
+
+
+def weak_urdf(tmp_path, rel, labels, efforts):
+    """The URDF with the chain joints' effort limits replaced (everything else unchanged)."""
+    tree = ET.parse(erd_path(rel))
+    joints = {j.get("name"): j for j in tree.getroot().findall("joint")}  # not <transmission>s
+    for label, e in zip(labels, efforts):
+        joints[label].find("limit").set("effort", repr(e))
+    p = tmp_path / "weak.urdf"
+    tree.write(p)
+    return p
+
+
+def read(text):
+    rows = list(csv.DictReader(io.StringIO(text)))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def rnea_torques(model, robot, Q, t, moving):
+    """Joint torques of the chain (whole tree, other joints locked at zero, no gravity) along the
+    configurations Q at times t; velocities and accelerations by finite differences, zero for the
+    joints not in `moving` (braked)."""
+    data = model.createData()
+    vidx = [model.joints[model.getJointId(lb)].idx_v for lb in robot.joint_labels]
+    qidx = [model.joints[model.getJointId(lb)].idx_q for lb in robot.joint_labels]
+    V = np.gradient(Q, t, axis=0)
+    A = np.gradient(V, t, axis=0)
+    still = [i for i in range(robot.n) if i not in moving]
+    V[:, still] = A[:, still] = 0
+    tau = np.empty_like(Q)
+    for m in range(len(t)):
+        qp, v, a = pin.neutral(model), np.zeros(model.nv), np.zeros(model.nv)
+        qp[qidx], v[vidx], a[vidx] = Q[m], V[m], A[m]
+        tau[m] = pin.rnea(model, data, qp, v, a)[vidx]
+    return tau, V
+
+
+@pytest.mark.parametrize("arm", sorted(CASES))
+def test_both_stages_keep_the_urdf_torque_limits_by_rnea(tmp_path, arm):
+    rel, q_deg, failed, target_deg, efforts = CASES[arm]
+    labels = fs.Robot.from_file(str(erd_path(rel))).joint_labels
+    path = weak_urdf(tmp_path, rel, labels, efforts)
+    robot = fs.Robot.from_file(str(path))
+    q = np.radians(q_deg)
+    r = fs.adjust(robot, failed, q, np.radians(target_deg), dt=0.002)
+    assert r["status"] == 0 and r["settled"] and r["stage2_settled"], r["message"]
+    ps, hs = r["passive_stage"], r["healthy_stage"]
+    # The limits bind: both stages had to slow down.
+    assert ps["slowdowns"] >= 1 and hs["slowdowns"] >= 1
+    k, a = robot.joint_index(failed), robot.joint_index(r["active_joint"])
+    assert ps["active_limits"]["max_torque_nm"] == efforts[a]  # read from the file
+    model = pin.buildModelFromUrdf(str(path))
+    model.gravity.linear[:] = 0  # in orbit
+
+    # Passive stage: the active joint's torque within its limit. The passive joint carries only
+    # its viscous friction, so Newton-Euler must give -mu dq_p there (the simulation obeys the
+    # same rigid-body dynamics as Pinocchio's model).
+    P = read(r["csv"]["adjust_passive.csv"])
+    Q1 = np.tile(q, (len(P["t_s"]), 1))
+    Q1[:, a], Q1[:, k] = np.radians(P["active_deg"]), np.radians(P["passive_deg"])
+    tau1, V1 = rnea_torques(model, robot, Q1, P["t_s"], [a, k])
+    ratio1 = np.abs(tau1[:, a]).max() / efforts[a]
+    assert 0.8 < ratio1 <= 1.0 + 0.01, ratio1  # 10 ms samples of a 2 ms controller
+    assert ratio1 == pytest.approx(ps["peak_torque_ratio"], abs=0.02)
+    resid = tau1[:, k] + r["friction"] * V1[:, k]
+    assert np.abs(resid).max() <= 0.1 * np.abs(tau1[:, k]).max() + 1e-9
+
+    # Healthy-joint stage: every healthy joint within its limit; the locked joint does not move.
+    H = read(r["csv"]["adjust_healthy.csv"])
+    Q2 = np.radians(np.column_stack([H[f"J{i + 1}_deg"] for i in range(robot.n)]))
+    np.testing.assert_allclose(Q2[:, k], Q2[0, k], atol=1e-12)
+    healthy = [i for i in range(robot.n) if i != k]
+    tau2, _ = rnea_torques(model, robot, Q2, H["t_s"], healthy)
+    ratio2 = (np.abs(tau2[:, healthy]) / np.asarray(efforts)[healthy]).max()
+    assert 0.7 < ratio2 <= 1.0 + 0.01, ratio2  # 50 ms samples smooth the peaks
+    assert ratio2 <= hs["peak_torque_ratio"] + 0.01
