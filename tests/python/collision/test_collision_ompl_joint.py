@@ -1,0 +1,230 @@
+"""The joint-space OMPL planners (ompl-joint:*) against independent geometry: the joint path is
+resampled densely (no link point moves more than 1-2 cm between samples, by the chain-length
+bound computed here) and every sample is checked with a numpy distance (capsule axes to the box
+by golden-section search and to each other by the clamped segment-to-segment closed form on
+ssrms_bupt; a sphere against the Panda's link hulls from scipy's qhull, posed by Pinocchio); the
+path ends at an IK solution whose forward kinematics is the goal pose; the straight joint-space
+line to that solution strikes the obstacle (numpy again), so the planner really went around."""
+import numpy as np
+import pytest
+
+import freeswing as fs
+from freeswing.collision import collision_world
+from freeswing.voxelmap import VoxelMap
+
+R_BOOM = 0.2
+Q_PAPER = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
+TRUSS = {"name": "truss", "box": {"center": [5.68, 1.25, -1.70], "size": [0.6, 0.6, 6.0]}}
+PLANNERS = ["ompl-joint:RRTConnect", "ompl-joint:RRTstar"]
+
+
+def open_map(lo=-20.0, cells=40, cell=1.0):
+    """Every cell reachable: the joint-space planners need the map only for their endpoints."""
+    return VoxelMap(origin=[lo] * 3, cell=cell, layers={"ikpi": np.ones((cells,) * 3, np.float32)})
+
+
+def resample(path, step_m, reach_m):
+    """The joint polyline cut so that no link point moves more than step_m between samples: a
+    point at most reach_m from every joint axis moves at most Σ|Δq_j|·reach_m."""
+    out = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        k = max(1, int(np.ceil(np.abs(b - a).sum() * reach_m / step_m)))
+        out.append(a + np.linspace(0, 1, k + 1)[1:, None] * (b - a))
+    return np.concatenate(out)
+
+
+def seg_box(A, B, R, c, half, iters=32):
+    """(N,) distance from the segments A–B (N, 3) to a box (rotation R, centre c, half sides):
+    the point-to-box distance is convex along a segment; golden-section search, ends included."""
+    a, d = (A - c) @ R, (B - A) @ R
+    dist = lambda t: np.linalg.norm((p := a + t[:, None] * d) - np.clip(p, -half, half), axis=1)  # noqa: E731
+    g = (np.sqrt(5) - 1) / 2
+    lo, hi = np.zeros(len(A)), np.ones(len(A))
+    for _ in range(iters):
+        m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        left = dist(m1) < dist(m2)
+        hi, lo = np.where(left, m2, hi), np.where(left, lo, m1)
+    return np.minimum.reduce([dist(0.5 * (lo + hi)), dist(np.zeros(len(A))), dist(np.ones(len(A)))])
+
+
+def seg_seg(P1, Q1, P2, Q2):
+    """(N,) closest distance between segments P1–Q1 and P2–Q2 (Ericson 5.1.9, clamped)."""
+    d1, d2, r = Q1 - P1, Q2 - P2, P1 - P2
+    dot = lambda x, y: np.einsum("ij,ij->i", x, y)  # noqa: E731
+    a, e, f, c, b = dot(d1, d1), dot(d2, d2), dot(d2, r), dot(d1, r), dot(d1, d2)
+    den = a * e - b * b
+    s = np.where(den > 1e-15, np.clip((b * f - c * e) / np.where(den > 1e-15, den, 1), 0, 1), 0)
+    t = (b * s + f) / e
+    s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
+    t = np.clip(t, 0, 1)
+    return np.linalg.norm(P1 + s[:, None] * d1 - (P2 + t[:, None] * d2), axis=1)
+
+
+def bupt_distance(robot, Q, box):
+    """(N,) numpy distance of ssrms_bupt's capsules (L3, L4, L7: radius 0.2 m between joint frame
+    origins) to the box and of its non-adjacent capsule pairs (L3–L7, L4–L7) to each other."""
+    O = robot.joint_frames(Q)[:, :, :3, 3]  # (N, 8, 3)
+    seg = {i: (O[:, i - 1], O[:, i]) for i in (3, 4, 7)}
+    c, size = np.asarray(box["center"], float), np.asarray(box["size"], float)
+    d = np.min([seg_box(*seg[i], np.eye(3), c, size / 2) for i in seg], axis=0) - R_BOOM
+    d_self = np.min([seg_seg(*seg[i], *seg[j]) for i, j in ((3, 7), (4, 7))], axis=0) - 2 * R_BOOM
+    return d, d_self
+
+
+@pytest.fixture(scope="module")
+def truss_case(bupt):
+    """J2 braked at the paper's configuration (76°), the truss of paper_j2_truss beside the arm,
+    a goal past it with the attitude at failure."""
+    F = bupt.fk(Q_PAPER)
+    world = collision_world(bupt, [TRUSS])
+    return world, F, np.array([5.75, 0.25, -3.25])
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_joint_path_is_free_and_reaches_the_goal_ssrms(bupt, truss_case, planner):
+    world, F, goal = truss_case
+    res = fs.plan(open_map(), F[:3, 3], goal, planner=planner, seed=1, time_limit=0.3,
+                  arm=(bupt, "J2", Q_PAPER, F[:3, :3], world))
+    assert res["found"], res["status"]
+    J = res["joint_path"]
+    assert J.shape[1] == 7 and np.allclose(J[0], Q_PAPER, atol=1e-12)
+    assert np.all(J[:, 1] == Q_PAPER[1])  # the braked joint never moves
+    assert np.all((J >= bupt.lower - 1e-12) & (J <= bupt.upper + 1e-12))
+    # The goal is an IK solution of the locked arm: its forward kinematics is the goal pose.
+    G = bupt.fk(J[-1])
+    assert np.linalg.norm(G[:3, 3] - goal) < 1e-6 and np.abs(G[:3, :3] - F[:3, :3]).max() < 1e-6
+    # Dense resampling (2 cm of link-point motion), every sample free by numpy.
+    reach = sum(np.linalg.norm(bupt.joint_frames(Q_PAPER)[i + 1, :3, 3] - bupt.joint_frames(Q_PAPER)[i, :3, 3])
+                for i in range(7))  # link lengths are configuration-independent on a DH chain
+    dense = resample(J, 0.02, reach)
+    d, d_self = bupt_distance(bupt, dense, TRUSS["box"])
+    assert len(dense) > 500 and d.min() > 0 and d_self.min() > 0, (d.min(), d_self.min())
+    # The straight joint-space line to the same goal configuration strikes the truss (or the arm
+    # itself): the planner had something to avoid.
+    line = resample(np.array([J[0], J[-1]]), 0.02, reach)
+    ld, ld_self = bupt_distance(bupt, line, TRUSS["box"])
+    assert min(ld.min(), ld_self.min()) < 0
+    # The end-effector's waypoints follow the joint path (FK at its samples).
+    wp = res["waypoints"]
+    assert np.allclose(wp[0], F[:3, 3]) and np.allclose(wp[-1], goal, atol=1e-6)
+
+
+def test_start_that_collides_is_refused(bupt):
+    F = bupt.fk(Q_PAPER)
+    tip = F[:3, 3]
+    ball = {"name": "ball", "sphere": {"center": tip.tolist(), "radius": 0.3}}
+    world = collision_world(bupt, [ball])
+    res = fs.plan(open_map(), tip, tip + [0.0, -2.0, -2.0], planner="ompl-joint:RRTConnect", time_limit=0.2,
+                  arm=(bupt, "J2", Q_PAPER, F[:3, :3], world))
+    assert not res["found"] and res["status"] == "no path: the start configuration collides"
+
+
+def test_goal_inside_an_obstacle_has_no_free_solution(bupt, truss_case):
+    world, F, _ = truss_case
+    inside = np.array([5.68, 1.25, -3.0])  # in the truss
+    res = fs.plan(open_map(), F[:3, 3], inside, planner="ompl-joint:RRTConnect", time_limit=0.2,
+                  arm=(bupt, "J2", Q_PAPER, F[:3, :3], world))
+    assert not res["found"]
+    assert res["status"] == "no path: no collision-free IK solution of the locked arm at the goal"
+
+
+# --- a third-party arm: example-robot-data's Panda, its URDF collision meshes -------------------
+
+pin = pytest.importorskip("pinocchio")
+spatial = pytest.importorskip("scipy.spatial")
+from test_collision_panda import READY, URDF, panda, pin_model, read_stl, urdf_geometry  # noqa: E402,F401
+
+BODY = {"panda_link8": "panda_link7", "panda_hand": "panda_link7", "panda_leftfinger": "panda_link7",
+        "panda_rightfinger": "panda_link7"}
+
+
+def points_to_hull(P, H):
+    """(N,) distance from points P (N, 3) to the solid convex hull H (0 inside), vectorized:
+    the nearest of its triangles' interiors and edges."""
+    inside = np.all(P @ H.equations[:, :3].T + H.equations[:, 3] <= 0, axis=1)
+    S = H.points[H.simplices]
+    A, B, C = S[:, 0], S[:, 1], S[:, 2]
+    n = np.cross(B - A, C - A)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    X = P[:, None, :] - A[None]                                   # (N, M, 3)
+    h = np.einsum("nmi,mi->nm", X, n)
+    proj = P[:, None, :] - h[..., None] * n[None]
+    ok = np.ones(h.shape, bool)
+    for U, V in ((A, B), (B, C), (C, A)):
+        ok &= np.einsum("nmi,mi->nm", np.cross((V - U)[None], proj - U[None]), n) >= -1e-15
+    d = np.where(ok, np.abs(h), np.inf)
+    for U, V in ((A, B), (B, C), (C, A)):
+        e = V - U
+        t = np.clip(np.einsum("nmi,mi->nm", P[:, None, :] - U[None], e) / np.einsum("mi,mi->m", e, e), 0, 1)
+        d = np.minimum(d, np.linalg.norm(U[None] + t[..., None] * e[None] - P[:, None, :], axis=2))
+    return np.where(inside, 0.0, d.min(1))
+
+
+@pytest.fixture(scope="module")
+def panda_hulls(urdf_geometry):
+    """{urdf link: [(ConvexHull in the link's frame)]} of the mesh collision elements, and the
+    finger boxes as hulls of their corners."""
+    out = {}
+    for link, shapes in urdf_geometry.items():
+        for kind, x, T in shapes:
+            if kind == "mesh":
+                V = read_stl(x) @ T[:3, :3].T + T[:3, 3]
+            else:
+                corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * x
+                V = corners @ T[:3, :3].T + T[:3, 3]
+            out.setdefault(link, []).append(spatial.ConvexHull(V))
+    return out
+
+
+def panda_sphere_distance(pin_model, hulls, Q, c, r):
+    """(N,) numpy distance from a sphere (centre c, radius r) to every Panda collision hull,
+    the centre carried into each link's frame by Pinocchio's forward kinematics."""
+    m, d = pin_model
+    best = np.full(len(Q), np.inf)
+    local = {link: np.empty((len(Q), 3)) for link in hulls}
+    for k, q in enumerate(Q):
+        qp = np.zeros(m.nq)
+        qp[:7] = q
+        pin.framesForwardKinematics(m, d, qp)
+        for link in hulls:
+            M = d.oMf[m.getFrameId(link)]
+            local[link][k] = M.rotation.T @ (c - M.translation)
+    for link, hs in hulls.items():
+        for H in hs:
+            # Exact distances only where the hull's bounding ball comes within 5 cm of the
+            # sphere; elsewhere that ball's distance, a lower bound above 5 cm.
+            ctr = H.points[H.vertices].mean(0)
+            rad = np.linalg.norm(H.points[H.vertices] - ctr, axis=1).max()
+            lower = np.linalg.norm(local[link] - ctr, axis=1) - rad - r
+            near = lower < 0.05
+            d = np.maximum(lower, 0.05)
+            d[near] = points_to_hull(local[link][near], H) - r
+            best = np.minimum(best, d)
+    return best
+
+
+def test_joint_path_is_free_and_reaches_the_goal_panda(panda, pin_model, panda_hulls):
+    """The Panda, J6 braked at the ready pose, a ball between the hand and a goal 0.4 m along y.
+    Self-collision off: with the Panda's 21 self pairs of link meshes each certified motion costs
+    ~0.1-0.5 s (a distance query per pair and configuration), too slow for the default tier."""
+    F = panda.fk(READY)
+    p0 = F[:3, 3]
+    goal = p0 + [0, 0.4, 0]
+    c, r = np.array([p0[0], p0[1] + 0.2, p0[2]]), 0.06
+    world = collision_world(panda, [{"name": "ball", "sphere": {"center": c.tolist(), "radius": r}}],
+                            self_collision=False)
+    vm = open_map(lo=-1.5, cells=30, cell=0.1)
+    res = fs.plan(vm, p0, goal, planner="ompl-joint:RRTConnect", seed=2, time_limit=1.0,
+                  arm=(panda, "J6", READY, F[:3, :3], world))
+    assert res["found"], res["status"]
+    J = res["joint_path"]
+    assert np.allclose(J[0], READY) and np.all(J[:, 5] == READY[5])
+    G = panda.fk(J[-1])
+    assert np.linalg.norm(G[:3, 3] - goal) < 1e-6 and np.abs(G[:3, :3] - F[:3, :3]).max() < 1e-6
+    reach = 1.4  # m: bounds the Panda's chain with its hand (about 1.2 m from J1 to the fingertips)
+    dense = resample(J, 0.01, reach)
+    d = panda_sphere_distance(pin_model, panda_hulls, dense, c, r)
+    assert d.min() > 0, d.min()
+    # The straight line to the same goal configuration strikes the ball.
+    line = resample(np.array([J[0], J[-1]]), 0.01, reach)
+    assert panda_sphere_distance(pin_model, panda_hulls, line, c, r).min() < 0
