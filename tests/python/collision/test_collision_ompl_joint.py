@@ -11,8 +11,8 @@ import pytest
 import freeswing as fs
 from freeswing.collision import collision_world
 from freeswing.voxelmap import VoxelMap
+from numpy_geometry import bupt_distance, chain_length, resample
 
-R_BOOM = 0.2
 Q_PAPER = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
 TRUSS = {"name": "truss", "box": {"center": [5.68, 1.25, -1.70], "size": [0.6, 0.6, 6.0]}}
 PLANNERS = ["ompl-joint:RRTConnect", "ompl-joint:RRTstar"]
@@ -21,54 +21,6 @@ PLANNERS = ["ompl-joint:RRTConnect", "ompl-joint:RRTstar"]
 def open_map(lo=-20.0, cells=40, cell=1.0):
     """Every cell reachable: the joint-space planners need the map only for their endpoints."""
     return VoxelMap(origin=[lo] * 3, cell=cell, layers={"ikpi": np.ones((cells,) * 3, np.float32)})
-
-
-def resample(path, step_m, reach_m):
-    """The joint polyline cut so that no link point moves more than step_m between samples: a
-    point at most reach_m from every joint axis moves at most Σ|Δq_j|·reach_m."""
-    out = [path[:1]]
-    for a, b in zip(path[:-1], path[1:]):
-        k = max(1, int(np.ceil(np.abs(b - a).sum() * reach_m / step_m)))
-        out.append(a + np.linspace(0, 1, k + 1)[1:, None] * (b - a))
-    return np.concatenate(out)
-
-
-def seg_box(A, B, R, c, half, iters=32):
-    """(N,) distance from the segments A–B (N, 3) to a box (rotation R, centre c, half sides):
-    the point-to-box distance is convex along a segment; golden-section search, ends included."""
-    a, d = (A - c) @ R, (B - A) @ R
-    dist = lambda t: np.linalg.norm((p := a + t[:, None] * d) - np.clip(p, -half, half), axis=1)  # noqa: E731
-    g = (np.sqrt(5) - 1) / 2
-    lo, hi = np.zeros(len(A)), np.ones(len(A))
-    for _ in range(iters):
-        m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)
-        left = dist(m1) < dist(m2)
-        hi, lo = np.where(left, m2, hi), np.where(left, lo, m1)
-    return np.minimum.reduce([dist(0.5 * (lo + hi)), dist(np.zeros(len(A))), dist(np.ones(len(A)))])
-
-
-def seg_seg(P1, Q1, P2, Q2):
-    """(N,) closest distance between segments P1–Q1 and P2–Q2 (Ericson 5.1.9, clamped)."""
-    d1, d2, r = Q1 - P1, Q2 - P2, P1 - P2
-    dot = lambda x, y: np.einsum("ij,ij->i", x, y)  # noqa: E731
-    a, e, f, c, b = dot(d1, d1), dot(d2, d2), dot(d2, r), dot(d1, r), dot(d1, d2)
-    den = a * e - b * b
-    s = np.where(den > 1e-15, np.clip((b * f - c * e) / np.where(den > 1e-15, den, 1), 0, 1), 0)
-    t = (b * s + f) / e
-    s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
-    t = np.clip(t, 0, 1)
-    return np.linalg.norm(P1 + s[:, None] * d1 - (P2 + t[:, None] * d2), axis=1)
-
-
-def bupt_distance(robot, Q, box):
-    """(N,) numpy distance of ssrms_bupt's capsules (L3, L4, L7: radius 0.2 m between joint frame
-    origins) to the box and of its non-adjacent capsule pairs (L3–L7, L4–L7) to each other."""
-    O = robot.joint_frames(Q)[:, :, :3, 3]  # (N, 8, 3)
-    seg = {i: (O[:, i - 1], O[:, i]) for i in (3, 4, 7)}
-    c, size = np.asarray(box["center"], float), np.asarray(box["size"], float)
-    d = np.min([seg_box(*seg[i], np.eye(3), c, size / 2) for i in seg], axis=0) - R_BOOM
-    d_self = np.min([seg_seg(*seg[i], *seg[j]) for i, j in ((3, 7), (4, 7))], axis=0) - 2 * R_BOOM
-    return d, d_self
 
 
 @pytest.fixture(scope="module")
@@ -94,8 +46,7 @@ def test_joint_path_is_free_and_reaches_the_goal_ssrms(bupt, truss_case, planner
     G = bupt.fk(J[-1])
     assert np.linalg.norm(G[:3, 3] - goal) < 1e-6 and np.abs(G[:3, :3] - F[:3, :3]).max() < 1e-6
     # Dense resampling (2 cm of link-point motion), every sample free by numpy.
-    reach = sum(np.linalg.norm(bupt.joint_frames(Q_PAPER)[i + 1, :3, 3] - bupt.joint_frames(Q_PAPER)[i, :3, 3])
-                for i in range(7))  # link lengths are configuration-independent on a DH chain
+    reach = chain_length(bupt, Q_PAPER)
     dense = resample(J, 0.02, reach)
     d, d_self = bupt_distance(bupt, dense, TRUSS["box"])
     assert len(dense) > 500 and d.min() > 0 and d_self.min() > 0, (d.min(), d_self.min())

@@ -11,6 +11,7 @@ import freeswing as fs
 from freeswing import _core
 from freeswing.collision import scenario_world
 from freeswing.data import data_dir
+from numpy_geometry import bupt_distance, chain_length, resample, trajectory_q
 
 SMALL = """name: small_truss
 robot: {robot}
@@ -53,6 +54,19 @@ def small(tmp_path_factory):
     return p, *run(p)
 
 
+def both_halves_by_numpy(bupt, planned_csv, line_q):
+    """Independently of FCL: the planned trajectory the treatment wrote, resampled between its
+    samples to 2 cm of link-point motion, keeps every capsule off the truss and off the other
+    capsules; the straight line's joint trajectory, resampled alike, drives one into the truss."""
+    box = {"center": [5.68, 1.25, -1.70], "size": [0.6, 0.6, 6.0]}
+    _, Q = trajectory_q(planned_csv)
+    reach = chain_length(bupt, Q[0])
+    d, d_self = bupt_distance(bupt, resample(Q, 0.02, reach), box)
+    assert d.min() > 0 and d_self.min() > 0, (d.min(), d_self.min())
+    d, _ = bupt_distance(bupt, resample(np.asarray(line_q), 0.02, reach), box)
+    assert d.min() < -0.05, d.min()  # well into the truss, not a graze
+
+
 def test_path_goes_around_the_truss_and_is_certified(small, bupt):
     path, s, res = small
     assert s["status"] == "done", s["message"]
@@ -76,6 +90,7 @@ def test_path_goes_around_the_truss_and_is_certified(small, bupt):
     assert line["ok"]
     hit = world.check_motion(list(line["t"]), line["q"])
     assert not hit["ok"] and hit["contact"]["obstacle"] == "truss"
+    both_halves_by_numpy(bupt, res["csv"]["trajectory_around_truss.csv"], line["q"])
     assert t["path"]["length_m"] > np.linalg.norm(np.subtract(t["goal"], t["start"])) + 0.5
 
 
@@ -83,6 +98,65 @@ def test_goal_inside_an_obstacle_is_an_input_error(tmp_path):
     p = write(tmp_path, goal="[5.7, 1.3, -1.0]")
     with pytest.raises(fs.InputError, match=r"planning\.tasks\[0\]\.goal.*inside obstacle 'truss'"):
         run(p)
+
+
+def test_start_inside_an_obstacle_is_an_input_error(tmp_path):
+    p = write(tmp_path, goal="[5.75, 0.25, -3.25], start: [5.7, 1.3, -1.0]")
+    with pytest.raises(fs.InputError, match=r"planning\.tasks\[0\]\.start.*\[5\.7, 1\.3, -1\] m lies inside obstacle 'truss'"):
+        run(p)
+
+
+def capsule_sphere_distance(robot, Q, c, r):
+    """(N, 8) numpy distance of each capsule-carrying link of ssrms_bupt (L3, L4, L7: radius 0.2 m
+    between consecutive joint frame origins) to a sphere; inf for the links without one."""
+    O = robot.joint_frames(Q)[:, :, :3, 3]
+    D = np.full((len(Q), 8), np.inf)
+    for i in (3, 4, 7):
+        a, b = O[:, i - 1], O[:, i]
+        t = np.clip(np.einsum("ni,ni->n", c - a, b - a) / np.einsum("ni,ni->n", b - a, b - a), 0, 1)
+        D[:, i] = np.linalg.norm(a + t[:, None] * (b - a) - c, axis=1) - r - 0.2
+    return D
+
+
+def test_colliding_trajectory_is_infeasible_and_names_pair_and_time(tmp_path, bupt):
+    """A task whose start lies 1 m from the arm: the trajectory first moves the end-effector
+    there on a straight line the planner does not plan, through a pebble placed on it. The
+    treatment stops with exit 3 naming the pair and the time; independently, on the written
+    trajectory resampled 200 times per sample step, the numpy distance of the named link to the
+    pebble first reaches zero at that time, and every link is clear of it before."""
+    q = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
+    p0 = bupt.fk(q)[:3, 3]
+    start, peb = p0 + [0, -1.0, 0], p0 + [0, -0.5, 0]
+    goal = start + [0, -0.5, -0.5]
+    pebble = f"  - {{name: pebble, sphere: {{center: {peb.round(3).tolist()}, radius: 0.1}}}}"
+    p = write(tmp_path, goal=f"{goal.round(3).tolist()}, start: {start.round(3).tolist()}", obstacles=pebble)
+    s, res = run(p)
+    assert s["exit_code"] == 3 and s["status"] == "infeasible"
+    import re
+
+    m = re.fullmatch(r"task 'around_truss': trajectory: collides at t = ([0-9.e+-]+) s: link (L\d) and obstacle 'pebble'",
+                     s["message"])
+    assert m, s["message"]
+    t_hit, link = float(m.group(1)), int(m.group(2)[1:])
+    col = s["tasks"][0]["trajectory"]["collision"]
+    assert not col["ok"] and col["pair"] == f"link L{link} and obstacle 'pebble'"
+    assert col["time_s"] == pytest.approx(t_hit, abs=1e-5)
+    # The written trajectory, straight joint segments between its samples (as the check takes it).
+    import csv
+    import io
+
+    rows = list(csv.DictReader(io.StringIO(res["csv"]["trajectory_around_truss.csv"])))
+    t = np.array([float(r["t_s"]) for r in rows])
+    Q = np.radians([[float(r[f"J{j}_deg"]) for j in range(1, 8)] for r in rows])
+    u = np.linspace(0, 1, 200, endpoint=False)
+    td = np.concatenate([t[:-1, None] + u * np.diff(t)[:, None]]).ravel()
+    Qd = (Q[:-1, None] + u[None, :, None] * np.diff(Q, axis=0)[:, None]).reshape(-1, 7)
+    D = capsule_sphere_distance(bupt, Qd, peb.round(3), 0.1)
+    first = int(np.argmax(D.min(1) <= 0))
+    assert D.min(1)[first] <= 0 and np.all(D[:first] > 0)  # a contact, and nothing before it
+    assert int(np.argmin(D[first])) == link  # the named link is the one in contact
+    dt = np.diff(td).max()
+    assert td[first - 1] - 1e-6 <= t_hit <= td[first] + 1e-6, (t_hit, td[first - 1], td[first], dt)
 
 
 def test_configuration_at_failure_that_collides_is_reported(tmp_path, bupt):
@@ -109,7 +183,7 @@ def test_packaged_truss_scenario(bupt):
     """data/scenarios/paper_j2_truss.yaml: the planned path's trajectory is certified free, the
     straight line from the pose at failure to the goal strikes the truss."""
     path = fs.data_path("scenarios", "paper_j2_truss.yaml")
-    s, _ = run(path)
+    s, res = run(path)
     assert s["status"] == "done", s["message"]
     t = {x["name"]: x for x in s["tasks"]}["around_truss"]
     assert t["ok"] and t["trajectory"]["collision"]["ok"]
@@ -119,3 +193,4 @@ def test_packaged_truss_scenario(bupt):
     line = fs.joint_trajectory(bupt, 2, q_final, np.array([F[:3, 3], t["goal"]]), F[:3, :3])
     hit = world.check_motion(list(line["t"]), line["q"])
     assert line["ok"] and not hit["ok"] and hit["contact"]["obstacle"] == "truss"
+    both_halves_by_numpy(bupt, res["csv"]["trajectory_around_truss.csv"], line["q"])

@@ -1,0 +1,72 @@
+"""Independent numpy geometry for the collision tests: segment-to-box and segment-to-segment
+distances, ssrms_bupt's capsules (computed from its joint frames, not from the collision code),
+and joint paths resampled so that no link point moves more than a given step."""
+import numpy as np
+
+R_BOOM = 0.2  # ssrms_bupt / canadarm2 capsule radius
+
+
+def resample(path, step_m, reach_m):
+    """The joint polyline cut so that no link point moves more than step_m between samples: a
+    point at most reach_m from every joint axis moves at most Σ|Δq_j|·reach_m."""
+    out = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        k = max(1, int(np.ceil(np.abs(b - a).sum() * reach_m / step_m)))
+        out.append(a + np.linspace(0, 1, k + 1)[1:, None] * (b - a))
+    return np.concatenate(out)
+
+
+def seg_box(A, B, R, c, half, iters=32):
+    """(N,) distance from the segments A–B (N, 3) to a box (rotation R, centre c, half sides):
+    the point-to-box distance is convex along a segment; golden-section search, ends included."""
+    a, d = (A - c) @ R, (B - A) @ R
+    dist = lambda t: np.linalg.norm((p := a + t[:, None] * d) - np.clip(p, -half, half), axis=1)  # noqa: E731
+    g = (np.sqrt(5) - 1) / 2
+    lo, hi = np.zeros(len(A)), np.ones(len(A))
+    for _ in range(iters):
+        m1, m2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        left = dist(m1) < dist(m2)
+        hi, lo = np.where(left, m2, hi), np.where(left, lo, m1)
+    return np.minimum.reduce([dist(0.5 * (lo + hi)), dist(np.zeros(len(A))), dist(np.ones(len(A)))])
+
+
+def seg_seg(P1, Q1, P2, Q2):
+    """(N,) closest distance between segments P1–Q1 and P2–Q2 (Ericson 5.1.9, clamped)."""
+    d1, d2, r = Q1 - P1, Q2 - P2, P1 - P2
+    dot = lambda x, y: np.einsum("ij,ij->i", x, y)  # noqa: E731
+    a, e, f, c, b = dot(d1, d1), dot(d2, d2), dot(d2, r), dot(d1, r), dot(d1, d2)
+    den = a * e - b * b
+    s = np.where(den > 1e-15, np.clip((b * f - c * e) / np.where(den > 1e-15, den, 1), 0, 1), 0)
+    t = (b * s + f) / e
+    s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
+    t = np.clip(t, 0, 1)
+    return np.linalg.norm(P1 + s[:, None] * d1 - (P2 + t[:, None] * d2), axis=1)
+
+
+def bupt_distance(robot, Q, box):
+    """(N,) numpy distance of ssrms_bupt's capsules (L3, L4, L7: radius 0.2 m between joint frame
+    origins) to the box and of its non-adjacent capsule pairs (L3–L7, L4–L7) to each other."""
+    O = robot.joint_frames(Q)[:, :, :3, 3]  # (N, 8, 3)
+    seg = {i: (O[:, i - 1], O[:, i]) for i in (3, 4, 7)}
+    c, size = np.asarray(box["center"], float), np.asarray(box["size"], float)
+    d = np.min([seg_box(*seg[i], np.eye(3), c, size / 2) for i in seg], axis=0) - R_BOOM
+    d_self = np.min([seg_seg(*seg[i], *seg[j]) for i, j in ((3, 7), (4, 7))], axis=0) - 2 * R_BOOM
+    return d, d_self
+
+
+def chain_length(robot, q):
+    """Σ of the distances between consecutive joint frame origins (configuration-independent on a
+    DH chain): bounds every link point's distance from every joint axis."""
+    O = robot.joint_frames(q)[:, :3, 3]
+    return float(np.linalg.norm(np.diff(O, axis=0), axis=1).sum())
+
+
+def trajectory_q(csv_text):
+    """(t, Q rad) of a trajectory CSV the treatment writes."""
+    import csv
+    import io
+
+    rows = list(csv.DictReader(io.StringIO(csv_text)))
+    cols = [k for k in rows[0] if k.startswith("J") and k.endswith("_deg") and "_rate" not in k]
+    return (np.array([float(r["t_s"]) for r in rows]),
+            np.radians(np.array([[float(r[c]) for c in cols] for r in rows])))
