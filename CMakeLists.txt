@@ -114,6 +114,7 @@ if(FREESWING_BUILD_TESTS)
     add_executable(${b} ${b_src})
     target_link_libraries(${b} PRIVATE freeswing_core)
   endforeach()
+  target_link_libraries(bench_collision_broadphase PRIVATE fcl)  # FCL's managers, compared directly
 endif()
 
 if(SKBUILD)

@@ -1,6 +1,8 @@
 """Collision check of the 7 capsules of ssrms_bupt against 20 primitives (boxes, spheres,
-capsules): freeswing (FCL with its dynamic AABB tree broadphase, one thread) vs a vectorized
-numpy distance computation of the same check, measured in the same run.
+capsules): freeswing (bounding spheres and boxes before FCL's narrowphase, one thread; see
+bench_collision_broadphase.cpp for the broadphase choices) vs a vectorized numpy distance
+computation of the same check, measured in the same run. Prints the load average: the target
+(<= 5 us per configuration) is a wall-clock figure on a shared machine.
 
     PYTHONPATH=python python bench/bench_collision.py [N]
 
@@ -131,7 +133,9 @@ def main():
     t_np, d_np = best_of(lambda: numpy_min_distance(A, B, boxes, spheres, caps))
     agree = np.mean(hit == (d_np <= 0))
     dd = np.abs(d_fcl - np.maximum(d_np[: N // 10], 0)).max()
-    print(f"N = {N} configurations, 7 capsules vs 20 primitives (8 boxes, 6 spheres, 6 capsules)")
+    load = open("/proc/loadavg").read().split()[:3]
+    print(f"N = {N} configurations, 7 capsules vs 20 primitives (8 boxes, 6 spheres, 6 capsules); "
+          f"load average {' '.join(load)}")
     print(f"colliding configurations: {hit.mean() * 100:.1f}%  (numpy agrees on {agree * 100:.2f}%; "
           f"distance max |FCL - numpy| {dd:.1e} m)")
     print(f"freeswing collides (FCL + broadphase, 1 thread)  {t_fcl / N * 1e6:7.2f} us/config")

@@ -156,11 +156,25 @@ struct CollisionWorld::Impl {
   std::vector<BodyShape> shapes;             // robot shapes, by body
   std::vector<std::vector<int>> by_body;     // shape indices per body
   std::vector<std::unique_ptr<PaddedObject>> obstacle_objects;
+  // Bounding spheres of the obstacles (base frame, radius padded by the clearance): a pair whose
+  // spheres are apart needs no narrowphase. It rejects about half the pairs the boxes pass
+  // (long booms and turned boxes have loose axis-aligned boxes), and FCL's narrowphase is
+  // most of the cost (bench/bench_collision_broadphase.cpp).
+  std::vector<Eigen::Vector3d> obstacle_centre;
+  std::vector<double> obstacle_radius;
   fcl::DynamicAABBTreeCollisionManagerd manager;
 };
 
+namespace {
+// Up to this many obstacles, collides() scans them linearly (bounding sphere, box, narrowphase):
+// for the 20 primitives of the benchmark the scan is faster than the tree's traversal. Beyond
+// it, the dynamic AABB tree (with the same sphere test before the narrowphase).
+constexpr size_t kLinearScanMax = 64;
+}  // namespace
+
 struct CollisionQuery::State {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;  // per robot shape
+  std::vector<Eigen::Vector3d> centre;                          // its bounding sphere's centre
   std::vector<fcl::AABBd> body_box;
   std::vector<Frame> frames;
 };
@@ -217,6 +231,9 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
     require(o.shape.pose.matrix().allFinite(), what + ": pose is not finite");
     auto obj = std::make_unique<PaddedObject>(make_geometry(o.shape, what), o.shape.pose, clearance_);
     obj->setUserData(reinterpret_cast<void*>(k + 1));  // 0 (null) marks robot objects
+    const fcl::CollisionGeometryd& g = *obj->collisionGeometry();
+    impl_->obstacle_centre.push_back(o.shape.pose * g.aabb_center);
+    impl_->obstacle_radius.push_back(g.aabb_radius + clearance_);
     impl_->obstacle_objects.push_back(std::move(obj));
   }
   for (auto& o : impl_->obstacle_objects) impl_->manager.registerObject(o.get());
@@ -320,12 +337,14 @@ CollisionQuery::CollisionQuery(const CollisionWorld& w) : world_(&w), s_(std::ma
     s_->objects.push_back(std::make_unique<fcl::CollisionObjectd>(sh.geom));
     s_->objects.back()->setUserData(nullptr);  // FCL leaves it uninitialized; null = robot object
   }
+  s_->centre.resize(I.shapes.size());
   s_->body_box.resize(I.by_body.size());
   s_->frames.resize(w.robot().n() + 1);
   // The base does not move.
   for (int k : I.by_body[0]) {
     s_->objects[k]->setTransform(I.shapes[k].pose);
     s_->objects[k]->computeAABB();
+    s_->centre[k] = I.shapes[k].pose * I.shapes[k].geom->aabb_center;
   }
   if (!I.by_body[0].empty()) {
     fcl::AABBd box = s_->objects[I.by_body[0][0]]->getAABB();
@@ -350,8 +369,10 @@ void CollisionQuery::place(const double* q) {
     bool first = true;
     for (int k : I.by_body[b]) {
       fcl::CollisionObjectd& o = *s_->objects[k];
-      o.setTransform(M * I.shapes[k].pose);
+      const Eigen::Isometry3d T = M * I.shapes[k].pose;
+      o.setTransform(T);
       o.computeAABB();
+      s_->centre[k] = T * I.shapes[k].geom->aabb_center;
       if (first) s_->body_box[b] = o.getAABB(), first = false;
       else s_->body_box[b] += o.getAABB();
     }
@@ -360,8 +381,16 @@ void CollisionQuery::place(const double* q) {
 
 namespace {
 
+bool spheres_apart(const Eigen::Vector3d& a, double ra, const Eigen::Vector3d& b, double rb) {
+  return (a - b).squaredNorm() > (ra + rb) * (ra + rb);
+}
+
 struct HitData {
   double clearance;
+  Eigen::Vector3d centre;  // the robot shape's bounding sphere
+  double radius;
+  const std::vector<Eigen::Vector3d>* obstacle_centre;
+  const std::vector<double>* obstacle_radius;
   double dist = INFINITY;
   int obstacle = -1;
 };
@@ -371,10 +400,12 @@ bool hit_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* da
   // o2 (or o1) is the obstacle, the one with user data from the manager.
   fcl::CollisionObjectd* obst = o2->getUserData() ? o2 : o1;
   fcl::CollisionObjectd* link = obst == o2 ? o1 : o2;
+  const int j = static_cast<int>(reinterpret_cast<std::intptr_t>(obst->getUserData())) - 1;
+  if (spheres_apart(h->centre, h->radius, (*h->obstacle_centre)[j], (*h->obstacle_radius)[j])) return false;
   double d;
   if (pair_hits(link, obst, h->clearance, d)) {
     h->dist = d;
-    h->obstacle = static_cast<int>(reinterpret_cast<std::intptr_t>(obst->getUserData())) - 1;
+    h->obstacle = j;
     return true;  // stop
   }
   return false;
@@ -407,10 +438,27 @@ bool CollisionQuery::collides(const double* q, Contact* c) {
   place(q);
   const auto& I = w.impl();
   const double cl = w.clearance();
-  if (!w.obstacles().empty()) {
+  // The obstacles' boxes and spheres carry the padding.
+  const size_t m = I.obstacle_objects.size();
+  if (m > 0 && m <= kLinearScanMax) {
     for (size_t k = 0; k < I.shapes.size(); ++k) {
-      // The obstacles' boxes carry the padding.
-      HitData h{cl};
+      const fcl::CollisionObjectd* link = s_->objects[k].get();
+      const double r = I.shapes[k].geom->aabb_radius;
+      for (size_t j = 0; j < m; ++j) {
+        const PaddedObject* o = I.obstacle_objects[j].get();
+        if (spheres_apart(s_->centre[k], r, I.obstacle_centre[j], I.obstacle_radius[j]) ||
+            !link->getAABB().overlap(o->getAABB()))
+          continue;
+        double d;
+        if (pair_hits(link, o, cl, d)) {
+          if (c) *c = Contact{I.shapes[k].body, static_cast<int>(j), -1, d};
+          return true;
+        }
+      }
+    }
+  } else if (m > 0) {
+    for (size_t k = 0; k < I.shapes.size(); ++k) {
+      HitData h{cl, s_->centre[k], I.shapes[k].geom->aabb_radius, &I.obstacle_centre, &I.obstacle_radius};
       I.manager.collide(s_->objects[k].get(), &h, hit_callback);
       if (h.obstacle >= 0) {
         if (c) *c = Contact{I.shapes[k].body, h.obstacle, -1, h.dist};
@@ -422,7 +470,10 @@ bool CollisionQuery::collides(const double* q, Contact* c) {
     if (!aabb_near(s_->body_box[a], s_->body_box[b], cl)) continue;
     for (int ka : I.by_body[a])
       for (int kb : I.by_body[b]) {
-        if (!aabb_near(s_->objects[ka]->getAABB(), s_->objects[kb]->getAABB(), cl)) continue;
+        if (spheres_apart(s_->centre[ka], I.shapes[ka].geom->aabb_radius + cl, s_->centre[kb],
+                          I.shapes[kb].geom->aabb_radius) ||
+            !aabb_near(s_->objects[ka]->getAABB(), s_->objects[kb]->getAABB(), cl))
+          continue;
         double d;
         if (pair_hits(s_->objects[ka].get(), s_->objects[kb].get(), cl, d)) {
           if (c) *c = Contact{a, -1, b, d};

@@ -101,7 +101,7 @@ def test_distance_to_boxes_matches_numpy(capsules):
         from scipy.spatial.transform import Rotation
         boxes.append((Rotation.from_euler("xyz", rpy, degrees=True).as_matrix(), c, size))
     w = collision_world(bupt, obstacles, self_collision=False)
-    Q = rng.uniform(-np.pi, np.pi, (60, 7))
+    Q = rng.uniform(-np.pi, np.pi, (100, 7))
     d_fcl = w.distance(Q)
     hits = w.collides(Q)
     checked = 0
@@ -124,7 +124,7 @@ def test_distance_to_capsules_matches_segment_to_segment(capsules):
     obstacles = [{"name": f"s{k}", "capsule": {"from": a.tolist(), "to": b.tolist(), "radius": r}}
                  for k, (a, b, r) in enumerate(struts)]
     w = collision_world(bupt, obstacles, self_collision=False)
-    Q = rng.uniform(-np.pi, np.pi, (60, 7))
+    Q = rng.uniform(-np.pi, np.pi, (100, 7))
     for q, d in zip(Q, w.distance(Q)):
         ref = min(seg_seg_distance(p, e, a, b) - R_BOOM - r for p, e in capsule_segments(bupt, q)
                   for a, b, r in struts)
@@ -155,6 +155,51 @@ def test_self_collision_pairs_and_contact(capsules):
     # Allowing every pair leaves nothing to check.
     none = collision_world(bupt, allowed_pairs=pairs)
     assert not none.active and not none.collides(Q).any()
+
+
+@pytest.mark.parametrize("count", [12, 90])  # a linear scan up to 64 obstacles, the AABB tree beyond
+def test_collides_and_its_contact_match_numpy_with_many_obstacles(capsules, count):
+    """Boxes, spheres and struts around the arm: collides() (bounding spheres and boxes before
+    FCL's narrowphase) agrees with the numpy distances on every configuration, and the contact
+    it names is a real one; with a clearance, near misses count."""
+    from numpy_geometry import seg_box, seg_seg
+    from scipy.spatial.transform import Rotation
+
+    bupt = capsules
+    rng = np.random.default_rng(11 + count)
+    Q = rng.uniform(-np.pi, np.pi, (100, 7))
+    S = np.stack([capsule_segments(bupt, q) for q in Q])  # (100, 7, 2, 3)
+    A, B = S[:, :, 0].reshape(-1, 3), S[:, :, 1].reshape(-1, 3)
+    B = np.where((np.linalg.norm(B - A, axis=1) > 0)[:, None], B, A + [1e-12, 0, 0])  # point links
+    obstacles, D = [], []
+    for k in range(count):
+        c = rng.normal(size=3)
+        c = c / np.linalg.norm(c) * rng.uniform(2, 9)
+        if k % 3 == 0:
+            size, rpy = rng.uniform(0.3, 2, 3), rng.uniform(-180, 180, 3)
+            R = Rotation.from_euler("xyz", rpy, degrees=True).as_matrix()
+            obstacles.append({"name": f"o{k}", "box": {"center": c.tolist(), "size": size.tolist(), "rpy_deg": rpy.tolist()}})
+            D.append(seg_box(A, B, R, c, size / 2, iters=60))
+        elif k % 3 == 1:
+            r = rng.uniform(0.2, 1.0)
+            obstacles.append({"name": f"o{k}", "sphere": {"center": c.tolist(), "radius": r}})
+            t = np.clip(np.einsum("ni,ni->n", c - A, B - A) / np.einsum("ni,ni->n", B - A, B - A), 0, 1)
+            D.append(np.linalg.norm(A + t[:, None] * (B - A) - c, axis=1) - r)
+        else:
+            e, r = c + rng.normal(size=3), rng.uniform(0.1, 0.3)
+            obstacles.append({"name": f"o{k}", "capsule": {"from": c.tolist(), "to": e.tolist(), "radius": r}})
+            D.append(seg_seg(A, B, np.broadcast_to(c, A.shape), np.broadcast_to(e, A.shape)) - r)
+    D = np.stack(D, axis=1).reshape(len(Q), 7, count) - R_BOOM  # (configs, links, obstacles)
+    for clearance in (0.0, 0.3):
+        w = collision_world(bupt, obstacles, self_collision=False, clearance=clearance)
+        hits = w.collides(Q)
+        for q, hit, Dq in zip(Q, hits, D):
+            assert hit == (Dq.min() < clearance - 1e-9 or Dq.min() <= 0), (Dq.min(), clearance)
+            if hit:
+                c = w.contact(q)
+                i, j = int(c["link"][1:]) - 1, int(c["obstacle"][1:])
+                assert Dq[i, j] <= clearance + 1e-6
+        assert 3 <= hits.sum() <= 97  # both answers exercised
 
 
 def test_clearance_counts_near_misses(bupt):
