@@ -132,6 +132,11 @@ def _stage_limit_rows(ad):
                            f"acceleration {_fmt(st.get('peak_acceleration_ratio'), 3)}, torque "
                            f"{_fmt(st.get('peak_torque_ratio'), 3)} of the limits; end-effector at most "
                            f"{_fmt(st.get('max_ee_excursion_m'), 3)} m from its pose at failure"))
+    stop = (ad.get("passive_stage") or {}).get("limit_stop") or {}
+    if stop.get("hits"):
+        rows.append(("passive-joint limit stop", f"{_fmt(ad.get('failed_joint'))} reached its limit stop at "
+                     f"{_fmt(stop.get('angle_deg'), 2)}° (first at t = {_fmt(stop.get('first_time_s'), 2)} s, "
+                     f"{stop['hits']} contact(s))"))
     return rows
 
 

@@ -138,3 +138,27 @@ def test_on_the_ground_the_passive_joint_falls(tmp_path):
     assert s["lock_angle"]["ok"] and o["lock_angle"]["ok"], o["message"]
     assert s["lock_angle"]["best_angle_deg"] == o["lock_angle"]["best_angle_deg"]
     assert s["lock_angle"]["best_configuration_deg"] == o["lock_angle"]["best_configuration_deg"]
+
+
+@pytest.mark.slow
+def test_excursion_bound_makes_the_treatment_infeasible(tmp_path):
+    """adjustment.max_ee_excursion_m: a healthy-joint motion that takes the end-effector farther
+    from its pose at failure is infeasible (exit 3), the message giving both distances; the
+    distance is FK of the written adjust_healthy.csv."""
+    path, robot, _ = scenario(tmp_path, "panda", "J6")
+    text = path.read_text()
+    assert "adjustment: {dt: 0.005}" in text
+    path.write_text(text.replace("adjustment: {dt: 0.005}", "adjustment: {dt: 0.005, max_ee_excursion_m: 0.002}"))
+    out = tmp_path / "out"
+    s = fs.treat(str(path), str(out), figures=False)
+    assert s["exit_code"] == 3, s["message"]
+    assert s["message"].startswith("healthy-joint stage: the motion to the final configuration takes the end-effector")
+    assert "more than max_ee_excursion_m = 0.002 m" in s["message"]
+    H = read_csv(out / "adjust_healthy.csv")
+    Q = np.radians(np.column_stack([H[f"J{i + 1}_deg"] for i in range(robot.n)]))
+    exc = np.linalg.norm(robot.fk(Q)[:, :3, 3] - np.asarray(s["pose_at_failure"]["position_m"]), axis=1)
+    assert exc.max() > 0.002
+    assert abs(exc.max() - s["adjustment"]["healthy_max_ee_excursion_m"]) < 1e-3
+    said = float(s["message"].split("takes the end-effector ")[1].split(" m from")[0])
+    assert said == pytest.approx(exc.max(), abs=1e-3)
+    assert not s["tasks"] or not any(t.get("ok") for t in s["tasks"])  # stopped before planning
