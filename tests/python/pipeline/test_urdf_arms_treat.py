@@ -130,6 +130,10 @@ def test_on_the_ground_the_passive_joint_falls(tmp_path):
     assert s["exit_code"] == 3
     assert "did not settle" in s["message"] and "With gravity the passive joint is pulled toward" in s["message"]
     assert "run the scenario in orbit" in s["message"]
+    # What it computed up to there is written: the passive joint, in the written series, never
+    # comes to rest at the study's angle.
+    P = read_csv(tmp_path / "out" / "adjust_passive.csv")
+    assert abs(P["passive_deg"][-1] - s["lock_angle"]["best_angle_deg"]) > 1.0
     # The study is kinematic: the same angle and configuration as the same scenario in orbit.
     orbit = tmp_path / "orbit.yaml"
     orbit.write_text(path.read_text().replace("\ngravity: [0, 0, -9.81]", ""))
