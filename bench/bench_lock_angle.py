@@ -27,20 +27,19 @@ def main():
         res = lock_angle_study(r, "J2", q=PAPER_Q, samples=50000, seeds=seeds)
         t = time.perf_counter() - t0
         best = t if best is None else min(best, t)
-    tm = res.raw["timings"]
-    C = res.raw["set_c_count"]
-    g = res.raw["grid"]
-    sub = res.raw["candidates"][:: max(1, C // 8)]
+    C = res.set_c_count
+    g = res.grid
+    sub = res.candidates[:: max(1, C // 8)]
     t0 = time.perf_counter()
     for c in sub:
-        Q = _core.sample_configurations(r, "J2", c["angle"], 50000, seed=1)
+        Q = _core.sample_configurations(r, "J2", c.angle, 50000, seed=1)
         P = r.positions(Q)
-        idx = np.floor((P - np.asarray(g["origin"])) / g["cell"]).astype(np.int64)
-        len(np.unique(np.ravel_multi_index(idx.T, tuple(g["shape"]))))
+        idx = np.floor((P - np.asarray(g.origin)) / g.cell).astype(np.int64)
+        len(np.unique(np.ravel_multi_index(idx.T, tuple(g.shape))))
     t_base = (time.perf_counter() - t0) / len(sub) * C * seeds
-    print(f"threads {fs.num_threads()}, seeds {seeds}: sets A/B/C = {res.raw['set_a_count']}/"
-          f"{res.raw['set_b_count']}/{C}")
-    print(f"lock-angle study end to end   {best:7.3f} s  (IK {tm['ik_s']:.3f} s, volumes {tm['volume_s']:.3f} s)")
+    print(f"threads {fs.num_threads()}, seeds {seeds}: sets A/B/C = {res.set_a_count}/"
+          f"{res.set_b_count}/{C}")
+    print(f"lock-angle study end to end   {best:7.3f} s  (IK {res.time_ik:.3f} s, volumes {res.time_volume:.3f} s)")
     print(f"baseline (FK + numpy raster)  {t_base:7.3f} s  for the volumes alone")
     print(f"ratio baseline / study        {t_base / best:7.1f}x")
 

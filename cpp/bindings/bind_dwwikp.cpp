@@ -1,193 +1,226 @@
-// IKPI (SPEC §6) and the DWWIKP map builder.
+// The IKPI (docs/method.md §6, paper Eqs. 24-26) and the DWWIKP map builder: options, the
+// normalization and the map as typed classes.
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/dwwikp/dwwikp.hpp"
 #include "bindings.hpp"
-
-namespace freeswing::py {
-JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
-}
+#include "freeswing/core/units.hpp"
+#include "freeswing/dwwikp/dwwikp.hpp"
+#include "freeswing/dwwikp/map_json.hpp"
+#include "typed.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
 
 namespace {
 
-KappaScale parse_scale(const std::string& s) {
-  if (s == "log") return KappaScale::Log;
-  if (s == "linear") return KappaScale::Linear;
-  throw InputError("kappa_scale: expected 'log' or 'linear', got '" + s + "'");
-}
-
-const char* scale_name(KappaScale k) { return k == KappaScale::Log ? "log" : "linear"; }
-
-IndexRange parse_range(const pyb::dict& d, const char* key) {
-  const std::string arg = std::string("ranges['") + key + "']";
-  if (!d.contains(key)) throw InputError(arg + ": missing (need manipulability, condition_number, min_singular_value)");
-  auto v = pyb::cast<std::vector<double>>(d[key]);
-  require(v.size() == 2, arg + ": expected [lo, hi]");
-  return {v[0], v[1]};
-}
-
-IkpiNormalization parse_norm(const pyb::dict& d, const std::string& scale) {
+// A normalization given as an IkpiNormalization or as its dict form (map metadata, JSON):
+// {"manipulability": [lo, hi], "condition_number": [lo, hi], "min_singular_value": [lo, hi],
+//  "kappa_scale": "log"}; kappa_scale (if given) overrides the dict's.
+IkpiNormalization as_normalization(const pyb::handle& obj, const std::string& kappa_scale) {
   IkpiNormalization n;
-  for (auto item : d) {
-    const auto k = pyb::cast<std::string>(item.first);
-    require(k == "manipulability" || k == "condition_number" || k == "min_singular_value" ||
-                k == "kappa_scale",
-            "ranges: unknown key '" + k + "'");
+  if (pyb::isinstance<IkpiNormalization>(obj)) {
+    n = obj.cast<IkpiNormalization>();
+  } else {
+    require(pyb::isinstance<pyb::dict>(obj), "ranges: expected an IkpiNormalization or a dict of [lo, hi]");
+    const auto d = pyb::reinterpret_borrow<pyb::dict>(obj);
+    for (auto item : d) {
+      const auto k = pyb::cast<std::string>(item.first);
+      require(k == "manipulability" || k == "condition_number" || k == "min_singular_value" || k == "kappa_scale",
+              "ranges: unknown key '" + k + "'");
+    }
+    auto range = [&](const char* key) {
+      const std::string arg = std::string("ranges['") + key + "']";
+      require(d.contains(key), arg + ": missing (need manipulability, condition_number, min_singular_value)");
+      auto v = pyb::cast<std::vector<double>>(d[key]);
+      require(v.size() == 2, arg + ": expected [lo, hi]");
+      return IndexRange{v[0], v[1]};
+    };
+    n.manipulability = range("manipulability");
+    n.condition_number = range("condition_number");
+    n.min_singular_value = range("min_singular_value");
+    if (d.contains("kappa_scale")) n.kappa_scale = parse_kappa_scale(pyb::cast<std::string>(d["kappa_scale"]));
   }
-  n.manipulability = parse_range(d, "manipulability");
-  n.condition_number = parse_range(d, "condition_number");
-  n.min_singular_value = parse_range(d, "min_singular_value");
-  n.kappa_scale = parse_scale(scale);
+  if (!kappa_scale.empty()) n.kappa_scale = parse_kappa_scale(kappa_scale);
   n.validate();
   return n;
 }
 
-pyb::dict norm_dict(const IkpiNormalization& n) {
-  pyb::dict d;
-  d["manipulability"] = std::vector<double>{n.manipulability.lo, n.manipulability.hi};
-  d["condition_number"] = std::vector<double>{n.condition_number.lo, n.condition_number.hi};
-  d["min_singular_value"] = std::vector<double>{n.min_singular_value.lo, n.min_singular_value.hi};
-  d["kappa_scale"] = scale_name(n.kappa_scale);
-  return d;
+struct IndexArrays {
+  DArray w, k, s;
+};
+IndexArrays index_arrays(const pyb::object& w, const pyb::object& kappa, const pyb::object& smin) {
+  IndexArrays a{as_darray(w, "manipulability"), as_darray(kappa, "condition_number"),
+                as_darray(smin, "min_singular_value")};
+  require(a.w.size() == a.k.size() && a.w.size() == a.s.size(), "indices: arrays differ in size");
+  for (pyb::ssize_t i = 0; i < a.w.size(); ++i)
+    require(!std::isnan(a.w.data()[i]) && !std::isnan(a.k.data()[i]) && !std::isnan(a.s.data()[i]),
+            "indices: contain NaN (element " + std::to_string(i) + ")");
+  return a;
+}
+
+template <class T>
+pyb::array_t<T> layer(const std::vector<T>& v, const GridSpec& g) {
+  return grid_array(v, g);
 }
 
 }  // namespace
 
 void bind_dwwikp(pybind11::module_& m) {
+  auto range = pyb::class_<IndexRange>(m, "IndexRange", "A normalization range [lo, hi].")
+      .def(pyb::init([](double lo, double hi) { return IndexRange{lo, hi}; }), pyb::arg("lo"), pyb::arg("hi"))
+      .def_readwrite("lo", &IndexRange::lo)
+      .def_readwrite("hi", &IndexRange::hi);
+  typed(range);
+
+  auto norm = pyb::class_<IkpiNormalization>(m, "IkpiNormalization",
+                                             "The IKPI normalization: a range per index and the scale of kappa.")
+      .def(pyb::init<>())
+      .def_readwrite("manipulability", &IkpiNormalization::manipulability)
+      .def_readwrite("condition_number", &IkpiNormalization::condition_number, "in kappa units, on either scale")
+      .def_readwrite("min_singular_value", &IkpiNormalization::min_singular_value)
+      .def_property("kappa_scale", [](const IkpiNormalization& n) { return std::string(kappa_scale_name(n.kappa_scale)); },
+                    [](IkpiNormalization& n, const std::string& s) { n.kappa_scale = parse_kappa_scale(s); },
+                    "'log' (default) or 'linear'")
+      .def_static("from_dict", [](const pyb::dict& d) { return as_normalization(d, ""); }, pyb::arg("d"),
+                  "From the dict form of map metadata ({'manipulability': [lo, hi], ...}).");
+  typed(norm);
+  with_json<IkpiNormalization>(norm);
+
+  auto bi = pyb::class_<BranchInfo>(m, "BranchInfo", "What the fixed-attitude-branch continuation did.")
+      .def_readonly("start_cell", &BranchInfo::start_cell, "flat index of the start's cell")
+      .def_readonly("start_distance", &BranchInfo::start_distance, "rad")
+      .def_readonly("start_continued", &BranchInfo::start_continued)
+      .def_readonly("max_step", &BranchInfo::max_step, "rad, the neighbour threshold used")
+      .def_readonly("rejected_steps", &BranchInfo::rejected_steps)
+      .def_readonly("rejected_seams", &BranchInfo::rejected_seams);
+  typed(bi);
+
+  auto opt = pyb::class_<MapOptions>(m, "MapOptions", "Options of the DWWIKP map builder (metres, radians).")
+      .def_property("mode", [](const MapOptions& o) { return std::string(map_mode_name(o.mode)); },
+                    [](MapOptions& o, const std::string& s) { o.mode = parse_map_mode(s); },
+                    "'fixed-attitude' (default), 'fixed-attitude-branch' or 'monte-carlo'")
+      .def_readwrite("samples", &MapOptions::samples, "Monte Carlo samples (the map itself in monte-carlo mode)")
+      .def_readwrite("seed", &MapOptions::seed)
+      .def_readwrite("cell", &MapOptions::cell, "m")
+      .def_property("box",
+                    [](const MapOptions& o) -> pyb::object {
+                      if (!o.has_box) return pyb::none();
+                      return pyb::cast(std::vector<double>{o.box_lo.x(), o.box_lo.y(), o.box_lo.z(), o.box_hi.x(),
+                                                           o.box_hi.y(), o.box_hi.z()});
+                    },
+                    [](MapOptions& o, const pyb::object& v) {
+                      o.has_box = !v.is_none();
+                      if (!o.has_box) return;
+                      const auto b = pyb::cast<std::vector<double>>(v);
+                      require(b.size() == 6, "box: expected [xmin, ymin, zmin, xmax, ymax, zmax] (m)");
+                      o.box_lo = {b[0], b[1], b[2]};
+                      o.box_hi = {b[3], b[4], b[5]};
+                    },
+                    "[xmin, ymin, zmin, xmax, ymax, zmax] m; None = the samples' bounding box, snapped")
+      .def_property("ranges", [](const MapOptions& o) -> pyb::object { return o.has_ranges ? pyb::cast(o.ranges) : pyb::none(); },
+                    [](MapOptions& o, const pyb::object& v) {
+                      o.has_ranges = !v.is_none();
+                      if (o.has_ranges) o.ranges = as_normalization(v, "");
+                    },
+                    "fixed normalization (an IkpiNormalization or its dict); None = min/max of the samples")
+      .def_property("kappa_scale", [](const MapOptions& o) { return std::string(kappa_scale_name(o.kappa_scale)); },
+                    [](MapOptions& o, const std::string& s) { o.kappa_scale = parse_kappa_scale(s); },
+                    "scale of kappa when the ranges come from the samples")
+      .def_readwrite("characteristic_length", &MapOptions::char_length, "m, the indices' length scale (0 = none)")
+      .def_readwrite("memory_cap_bytes", &MapOptions::memory_cap_bytes)
+      .def_readwrite("chunk", &MapOptions::chunk, "samples or cells per progress step")
+      .def_property("branch_start",
+                    [](const MapOptions& o) -> pyb::object { return o.branch_start.size() ? pyb::cast(o.branch_start) : pyb::none(); },
+                    [](MapOptions& o, const pyb::object& v) {
+                      if (v.is_none()) { o.branch_start.resize(0); return; }
+                      DArray b = as_darray(v, "branch_start");
+                      require(b.ndim() == 1, "branch_start: expected a 1-D configuration (rad)");
+                      o.branch_start = Eigen::Map<const Eigen::VectorXd>(b.data(), b.size());
+                    },
+                    "fixed-attitude-branch: the configuration (rad) where the branch starts")
+      .def_readwrite("branch_max_step", &MapOptions::branch_max_step,
+                     "rad, largest joint difference between neighbouring cells' solutions (0 = default)")
+      .def_readwrite("sample_buffer_cap_bytes", &MapOptions::sample_buffer_cap_bytes, "tests only");
+  typed_options<MapOptions>(opt, {"mode", "samples", "seed", "cell", "box"});
+  with_json<MapOptions>(opt);
+
+  auto map = pyb::class_<DwwikpMap>(m, "DwwikpMap", "A DWWIKP map: the grid, its layers (C order) and metadata.")
+      .def_readonly("grid", &DwwikpMap::grid)
+      .def_property_readonly("mode", [](const DwwikpMap& d) { return std::string(map_mode_name(d.mode)); })
+      .def_property_readonly("ikpi", [](const DwwikpMap& d) { return layer(d.ikpi, d.grid); },
+                             "U_e per cell (float32, NaN = unreachable), a copy")
+      .def_property_readonly("count", [](const DwwikpMap& d) { return layer(d.count, d.grid); },
+                             "int32: samples in the cell, or IK solutions at its centre")
+      .def_property_readonly("manipulability", [](const DwwikpMap& d) { return layer(d.manipulability, d.grid); })
+      .def_property_readonly("condition_number", [](const DwwikpMap& d) { return layer(d.condition_number, d.grid); })
+      .def_property_readonly("min_singular_value", [](const DwwikpMap& d) { return layer(d.min_singular_value, d.grid); })
+      .def_readonly("normalization", &DwwikpMap::normalization)
+      .def_readonly("samples", &DwwikpMap::samples)
+      .def_readonly("sample_lo", &DwwikpMap::sample_lo, "m, the samples' bounding box")
+      .def_readonly("sample_hi", &DwwikpMap::sample_hi)
+      .def_readonly("joints", &DwwikpMap::joints, "branch mode: joints per branch configuration (else 0)")
+      .def_property_readonly("branch_q", [](const DwwikpMap& d) -> pyb::object {
+            if (d.branch_q.empty()) return pyb::none();
+            pyb::array_t<float> bq({d.grid.shape[0], d.grid.shape[1], d.grid.shape[2], static_cast<pyb::ssize_t>(d.joints)});
+            std::copy(d.branch_q.begin(), d.branch_q.end(), bq.mutable_data());
+            return std::move(bq); }, "fixed-attitude-branch: (nx, ny, nz, n) float32 rad (NaN off the branch); else None")
+      .def_readonly("branch", &DwwikpMap::branch)
+      .def_property_readonly("reachable_cells", &DwwikpMap::reachable_cells)
+      .def_property_readonly("coverage_ratio", &DwwikpMap::coverage_ratio, "samples per cell of the box");
+  typed(map, {"mode", "grid", "reachable_cells", "samples"});
+  with_json<DwwikpMap>(map);
+
   m.def(
       "ikpi_ranges",
-      [](const pyb::object& w, const pyb::object& kappa, const pyb::object& smin,
-         const std::string& kappa_scale) {
-        DArray W = as_darray(w, "manipulability"), K = as_darray(kappa, "condition_number"),
-               S = as_darray(smin, "min_singular_value");
-        require(W.size() == K.size() && W.size() == S.size(), "indices: arrays differ in size");
+      [](const pyb::object& w, const pyb::object& kappa, const pyb::object& smin, const std::string& kappa_scale) {
+        const IndexArrays a = index_arrays(w, kappa, smin);
         IndexRangeAccumulator acc;
-        for (pyb::ssize_t i = 0; i < W.size(); ++i) {
-          const DegradedIndices d{W.data()[i], K.data()[i], S.data()[i]};
-          require(!std::isnan(d.manipulability) && !std::isnan(d.condition_number) &&
-                      !std::isnan(d.min_singular_value),
-                  "indices: contain NaN");
-          acc.add(d);
-        }
-        return norm_dict(acc.normalization(parse_scale(kappa_scale)));
+        for (pyb::ssize_t i = 0; i < a.w.size(); ++i) acc.add({a.w.data()[i], a.k.data()[i], a.s.data()[i]});
+        return acc.normalization(parse_kappa_scale(kappa_scale));
       },
       pyb::arg("manipulability"), pyb::arg("condition_number"), pyb::arg("min_singular_value"),
       pyb::arg("kappa_scale") = "log",
-      "Normalization ranges [min, max] of a sample set's indices (κ: finite values only).");
+      "The normalization [min, max] of a sample set's indices (kappa: finite values only).");
 
   m.def(
       "ikpi_from_indices",
-      [](const pyb::object& w, const pyb::object& kappa, const pyb::object& smin,
-         const pyb::dict& ranges, const std::string& kappa_scale) {
-        DArray W = as_darray(w, "manipulability"), K = as_darray(kappa, "condition_number"),
-               S = as_darray(smin, "min_singular_value");
-        require(W.size() == K.size() && W.size() == S.size(), "indices: arrays differ in size");
-        const IkpiNormalization n = parse_norm(ranges, kappa_scale);
-        for (pyb::ssize_t i = 0; i < W.size(); ++i)
-          require(!std::isnan(W.data()[i]) && !std::isnan(K.data()[i]) && !std::isnan(S.data()[i]),
-                  "indices: contain NaN (element " + std::to_string(i) + ")");
-        std::vector<pyb::ssize_t> shape(W.shape(), W.shape() + W.ndim());
+      [](const pyb::object& w, const pyb::object& kappa, const pyb::object& smin, const pyb::object& ranges,
+         const std::string& kappa_scale) {
+        const IndexArrays a = index_arrays(w, kappa, smin);
+        const IkpiNormalization n = as_normalization(ranges, kappa_scale);
+        std::vector<pyb::ssize_t> shape(a.w.shape(), a.w.shape() + a.w.ndim());
         DArray u(shape);
         {
           pyb::gil_scoped_release nogil;
-          ikpi_batch(W.data(), K.data(), S.data(), W.size(), n, u.mutable_data());
+          ikpi_batch(a.w.data(), a.k.data(), a.s.data(), a.w.size(), n, u.mutable_data());
         }
         return u;
       },
       pyb::arg("manipulability"), pyb::arg("condition_number"), pyb::arg("min_singular_value"),
-      pyb::arg("ranges"), pyb::arg("kappa_scale") = "log",
-      "IKPI u = N(w) + N(s) + 1 − N(κ) ∈ [0, 3] (SPEC §6) of index arrays.");
+      pyb::arg("ranges"), pyb::arg("kappa_scale") = "",
+      "IKPI u = N(w) + N(s) + 1 - N(kappa) in [0, 3] of index arrays. ranges: an IkpiNormalization or "
+      "its dict; kappa_scale: '' = the ranges' own.");
 
   m.def(
       "build_dwwikp",
-      [](const Robot& r, const pyb::object& failed_joint, double locked_angle,
-         const Eigen::Matrix3d& attitude, const std::string& mode, std::int64_t samples,
-         std::uint64_t seed, double cell, const pyb::object& box, const pyb::object& ranges,
-         const std::string& kappa_scale, double characteristic_length, double memory_cap_mb,
-         const pyb::object& progress, const pyb::object& branch_start, double branch_max_step) {
-        const JointMask mask = parse_locked(r, failed_joint, "failed_joint");
-        require(mask && !(mask & (mask - 1)), "failed_joint: exactly one joint");
-        MapOptions o;
-        o.mode = parse_map_mode(mode);
-        o.samples = samples;
-        o.seed = seed;
-        o.cell = cell;
-        o.kappa_scale = parse_scale(kappa_scale);
-        o.char_length = characteristic_length;
-        require(std::isfinite(memory_cap_mb) && memory_cap_mb > 0, "memory_cap_mb: must be > 0");
-        o.memory_cap_bytes = memory_cap_mb * (1 << 20);
-        if (!box.is_none()) {
-          auto b = pyb::cast<std::vector<double>>(box);
-          require(b.size() == 6, "box: expected [xmin, ymin, zmin, xmax, ymax, zmax] (m)");
-          o.has_box = true;
-          o.box_lo = {b[0], b[1], b[2]};
-          o.box_hi = {b[3], b[4], b[5]};
-        }
-        if (!ranges.is_none()) {
-          o.has_ranges = true;
-          o.ranges = parse_norm(pyb::cast<pyb::dict>(ranges), kappa_scale);
-        }
-        if (!branch_start.is_none()) {
-          DArray b = as_darray(branch_start, "branch_start");
-          require(b.ndim() == 1, "branch_start: expected a 1-D configuration (rad)");
-          o.branch_start = Eigen::Map<const Eigen::VectorXd>(b.data(), b.size());
-        }
-        o.branch_max_step = branch_max_step;
+      [](const Robot& r, const pyb::object& failed_joint, double locked_angle, const Eigen::Matrix3d& attitude,
+         const pyb::object& options, const pyb::object& progress, const pyb::kwargs& kw) {
+        const int k = one_joint(r, failed_joint);
+        MapOptions o = options_from<MapOptions>(options, kw, "build_dwwikp");
         if (!progress.is_none()) {
           o.progress = [progress](const char* stage, double f) {
             pyb::gil_scoped_acquire gil;
             progress(stage, f);
           };
         }
-        DwwikpMap map;
-        {
-          pyb::gil_scoped_release nogil;
-          map = build_dwwikp(r, __builtin_ctz(mask), locked_angle, attitude, o);
-        }
-        pyb::dict d;
-        d["origin"] = map.grid.origin;
-        d["cell"] = map.grid.cell;
-        d["shape"] = map.grid.shape;
-        d["ikpi"] = grid_array(map.ikpi, map.grid);
-        pyb::array_t<std::int32_t> cnt({map.grid.shape[0], map.grid.shape[1], map.grid.shape[2]});
-        std::copy(map.count.begin(), map.count.end(), cnt.mutable_data());
-        d["count"] = cnt;
-        d["manipulability"] = grid_array(map.manipulability, map.grid);
-        d["condition_number"] = grid_array(map.condition_number, map.grid);
-        d["min_singular_value"] = grid_array(map.min_singular_value, map.grid);
-        d["ranges"] = norm_dict(map.normalization);
-        d["samples"] = map.samples;
-        d["sample_lo"] = map.sample_lo;
-        d["sample_hi"] = map.sample_hi;
-        d["coverage_ratio"] = map.coverage_ratio();
-        d["reachable_cells"] = map.reachable_cells();
-        if (map.mode == MapMode::FixedAttitudeBranch) {
-          pyb::array_t<float> bq({map.grid.shape[0], map.grid.shape[1], map.grid.shape[2],
-                                  static_cast<pyb::ssize_t>(map.joints)});
-          std::copy(map.branch_q.begin(), map.branch_q.end(), bq.mutable_data());
-          d["branch_q"] = bq;
-          pyb::dict b;
-          b["start_cell"] = map.grid.unflat(map.branch.start_cell);
-          b["start_distance_deg"] = map.branch.start_distance * 180 / M_PI;
-          b["start_continued"] = map.branch.start_continued;
-          b["max_step_deg"] = map.branch.max_step * 180 / M_PI;
-          b["rejected_steps"] = map.branch.rejected_steps;
-          b["rejected_seams"] = map.branch.rejected_seams;
-          d["branch"] = b;
-        }
-        return d;
+        pyb::gil_scoped_release nogil;
+        return build_dwwikp(r, k, locked_angle, attitude, o);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle"), pyb::arg("attitude"),
-      pyb::arg("mode") = "fixed-attitude", pyb::arg("samples") = 200000, pyb::arg("seed") = 0,
-      pyb::arg("cell") = 0.5, pyb::arg("box") = pyb::none(), pyb::arg("ranges") = pyb::none(),
-      pyb::arg("kappa_scale") = "log", pyb::arg("characteristic_length") = 0.0,
-      pyb::arg("memory_cap_mb") = 2048.0, pyb::arg("progress") = pyb::none(),
-      pyb::arg("branch_start") = pyb::none(), pyb::arg("branch_max_step") = 0.0,
-      "The DWWIKP grid (SPEC §6) as a dict of layers and metadata; see freeswing.build_map.");
+      pyb::arg("options") = pyb::none(), pyb::arg("progress") = pyb::none(),
+      "The DWWIKP grid. options: a MapOptions; keywords override its fields. Returns a DwwikpMap; "
+      "see freeswing.build_map for the VoxelMap form.");
 }

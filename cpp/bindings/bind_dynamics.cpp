@@ -11,6 +11,8 @@
 #include "freeswing/dynamics/reduced_model.hpp"
 #include "freeswing/dynamics/underactuated.hpp"
 #include "bindings.hpp"
+#include "freeswing/dynamics/adjustment_json.hpp"
+#include "typed.hpp"
 
 namespace freeswing::py {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
@@ -38,14 +40,6 @@ Eigen::Vector3d gravity_vec(const pyb::handle& g) {
   return v;
 }
 
-pyb::dict body_dict(const BodyInertia& b) {
-  pyb::dict d;
-  d["mass"] = b.mass;
-  d["com"] = b.com;
-  d["inertia"] = b.inertia;
-  return d;
-}
-
 std::vector<std::string> link_names(const std::vector<int>& v) {
   std::vector<std::string> s;
   for (int i : v) s.push_back("L" + std::to_string(i + 1));
@@ -56,14 +50,133 @@ void check_finite(std::initializer_list<double> v, const char* what) {
   for (double x : v) require(std::isfinite(x), std::string(what) + ": must be finite");
 }
 
-template <class T>
-pyb::array_t<double> arr(const std::vector<T>& v) {
-  return pyb::array_t<double>(v.size(), v.data());
+pyb::array_t<double> arr(const std::vector<double>& v) { return pyb::array_t<double>(v.size(), v.data()); }
+
+std::vector<double> vec(const pyb::handle& a, const char* what) {
+  DArray d = as_darray(a, what);
+  require(d.ndim() == 1, std::string(what) + ": expected a 1-D array");
+  return std::vector<double>(d.data(), d.data() + d.size());
+}
+
+// A series field: a 1-D numpy array, read and written whole.
+template <class C, class T>
+void series_field(C& c, const char* name, std::vector<double> T::*f, const char* doc) {
+  c.def_property(name, [f](const T& s) { return arr(s.*f); },
+                 [f, name](T& s, const pyb::object& a) { s.*f = vec(a, name); }, doc);
+}
+
+// The gains as flat fields too, so that `omega_n=` and `zeta=` work as keyword overrides.
+template <class C, class O>
+void gain_fields(C& c) {
+  c.def_property("omega_n", [](const O& o) { return o.gains.omega_n; }, [](O& o, double v) { o.gains.omega_n = v; },
+                 "rad/s, natural frequency of the PD (= gains.omega_n)");
+  c.def_property("zeta", [](const O& o) { return o.gains.zeta; }, [](O& o, double v) { o.gains.zeta = v; },
+                 "damping ratio of the PD (= gains.zeta)");
 }
 
 }  // namespace
 
 void bind_dynamics(pybind11::module_& m) {
+  auto body = pyb::class_<BodyInertia>(m, "BodyInertia", "Mass (kg), COM (m) and inertia about the COM (kg m^2) of a body.")
+      .def_readwrite("mass", &BodyInertia::mass)
+      .def_readwrite("com", &BodyInertia::com)
+      .def_readwrite("inertia", &BodyInertia::inertia);
+  typed(body, {"mass", "com"});
+
+  auto gains = pyb::class_<PdGains>(m, "PdGains", "PD gains Kp = omega_n^2, Kd = 2 zeta omega_n.")
+      .def_readwrite("omega_n", &PdGains::omega_n, "rad/s")
+      .def_readwrite("zeta", &PdGains::zeta)
+      .def_property_readonly("kp", &PdGains::kp)
+      .def_property_readonly("kd", &PdGains::kd);
+  typed_options<PdGains>(gains, {"omega_n", "zeta"});
+
+  auto popt = pyb::class_<PassiveOptions>(m, "PassiveOptions", "Options of the underactuated (passive-joint) stage.")
+      .def_readwrite("controller", &PassiveOptions::controller, "a registered controller (freeswing.controllers())")
+      .def_readwrite("gains", &PassiveOptions::gains);
+  gain_fields<decltype(popt), PassiveOptions>(popt);
+  popt.def_property("friction",
+                    [](const PassiveOptions& o) -> pyb::object { return o.friction < 0 ? pyb::none() : pyb::cast(o.friction); },
+                    [](PassiveOptions& o, const pyb::object& v) {
+                      if (v.is_none()) { o.friction = -1; return; }
+                      const double f = v.cast<double>();
+                      require(std::isfinite(f) && f >= 0, "friction: must be finite and >= 0 N m s/rad (None: M_pp / friction_tau)");
+                      o.friction = f;
+                    }, "N m s/rad on the passive joint; None = M_pp / friction_tau")
+      .def_readwrite("friction_tau", &PassiveOptions::friction_tau, "s, the default friction's coast time constant")
+      .def_readwrite("dt", &PassiveOptions::dt, "s, RK4 step")
+      .def_readwrite("tol_q", &PassiveOptions::tol_q, "rad: brake when |qp - target| < tol_q ...")
+      .def_readwrite("tol_v", &PassiveOptions::tol_v, "rad/s: ... and |dqp| < tol_v")
+      .def_readwrite("t_max", &PassiveOptions::t_max, "s")
+      .def_readwrite("record_dt", &PassiveOptions::record_dt, "s between recorded samples")
+      .def_readwrite("pfl_duration", &PassiveOptions::pfl_duration, "s, duration of the pfl reference")
+      .def_readwrite("min_coupling", &PassiveOptions::min_coupling, "pfl guard on |M_pa| / sqrt(M_aa M_pp)")
+      .def_readwrite("max_active_speed", &PassiveOptions::max_active_speed, "rad/s, pfl guard on the active joint's speed")
+      .def_readwrite("enforce_active_limits", &PassiveOptions::enforce_active_limits,
+                     "refuse motions that take the active joint out of its limits");
+  typed_options<PassiveOptions>(popt, {"controller", "omega_n", "zeta", "friction", "dt", "t_max"});
+  with_json<PassiveOptions>(popt);
+
+  auto series = pyb::class_<Series>(m, "Series", "Recorded samples of the passive-joint stage (rad, rad/s, N m).");
+  series_field(series, "t", &Series::t, "s");
+  series_field(series, "qa", &Series::qa, "active joint angle (rad)");
+  series_field(series, "qp", &Series::qp, "passive joint angle (rad)");
+  series_field(series, "dqa", &Series::dqa, "rad/s");
+  series_field(series, "dqp", &Series::dqp, "rad/s (0 once braked)");
+  series_field(series, "tau", &Series::tau, "active joint torque (N m)");
+  typed(series, {"t"});
+
+  auto pres = pyb::class_<PassiveResult>(m, "PassiveResult", "The underactuated stage's outcome and its time series.")
+      .def_readwrite("controller", &PassiveResult::controller)
+      .def_readwrite("friction", &PassiveResult::friction, "N m s/rad, as used")
+      .def_readwrite("settled", &PassiveResult::settled, "passive joint braked and active joint at rest")
+      .def_readwrite("passive_settle_time", &PassiveResult::passive_settle_time, "s, when the brake engaged")
+      .def_readwrite("active_settle_time", &PassiveResult::active_settle_time, "s, when the active joint came to rest")
+      .def_readwrite("passive_final", &PassiveResult::passive_final, "rad")
+      .def_readwrite("active_final", &PassiveResult::active_final, "rad")
+      .def_readwrite("passive_error", &PassiveResult::passive_error, "rad, final - target")
+      .def_readwrite("peak_torque", &PassiveResult::peak_torque, "N m, active joint")
+      .def_readwrite("qa_star", &PassiveResult::qa_star, "rad, pd-shooting's set-point")
+      .def_readwrite("min_coupling", &PassiveResult::min_coupling, "pfl: smallest |M_pa|/sqrt(M_aa M_pp) met")
+      .def_readwrite("t_end", &PassiveResult::t_end, "s")
+      .def_readwrite("shots", &PassiveResult::shots, "pd-shooting simulations in the root search")
+      .def_readwrite("series", &PassiveResult::series);
+  typed(pres, {"controller", "settled", "passive_final", "passive_settle_time", "active_final", "peak_torque"});
+  with_json<PassiveResult>(pres);
+
+  auto hopt = pyb::class_<HealthyOptions>(m, "HealthyOptions", "Options of the healthy-joint stage.")
+      .def_readwrite("gains", &HealthyOptions::gains);
+  gain_fields<decltype(hopt), HealthyOptions>(hopt);
+  hopt.def_readwrite("dt", &HealthyOptions::dt, "s, RK4 step")
+      .def_readwrite("tol_q", &HealthyOptions::tol_q, "rad: done when every |e| < tol_q ...")
+      .def_readwrite("tol_v", &HealthyOptions::tol_v, "rad/s: ... and every |dq| < tol_v")
+      .def_readwrite("t_max", &HealthyOptions::t_max, "s")
+      .def_readwrite("record_dt", &HealthyOptions::record_dt, "s between recorded samples")
+      .def_readwrite("gravity", &HealthyOptions::gravity, "m/s^2, base frame (zero in orbit)");
+  typed_options<HealthyOptions>(hopt, {"omega_n", "zeta", "dt", "t_max"});
+  with_json<HealthyOptions>(hopt);
+
+  auto hres = pyb::class_<HealthyResult>(m, "HealthyResult", "The healthy-joint stage's outcome and its time series.")
+      .def_readwrite("settled", &HealthyResult::settled)
+      .def_readwrite("settle_time", &HealthyResult::settle_time, "s")
+      .def_readwrite("final_error", &HealthyResult::final_error, "rad, max |q - final_q| over the healthy joints at the end")
+      .def_readwrite("q_reached", &HealthyResult::q_reached, "rad, the full configuration at the end")
+      .def_readwrite("peak_torque", &HealthyResult::peak_torque, "N m per healthy joint (order of free_joints)")
+      .def_readwrite("free_joints", &HealthyResult::free_joints, "0-based")
+      .def_property("t", [](const HealthyResult& h) { return arr(h.t); },
+                    [](HealthyResult& h, const pyb::object& a) { h.t = vec(a, "t"); }, "s, recorded times")
+      .def_property("Q", [](const HealthyResult& h) {
+            const pyb::ssize_t T = h.t.size(), n = T ? pyb::ssize_t(h.Q.size() / T) : h.q_reached.size();
+            DArray Q = new_array({T, n});
+            std::copy(h.Q.begin(), h.Q.end(), Q.mutable_data());
+            return Q; },
+          [](HealthyResult& h, const pyb::object& a) {
+            DArray d = as_darray(a, "Q");
+            require(d.ndim() == 2 && d.shape(0) == pyb::ssize_t(h.t.size()), "Q: expected shape (len(t), n)");
+            h.Q.assign(d.data(), d.data() + d.size()); },
+          "rad, recorded full configurations (len(t), n)");
+  typed(hres, {"settled", "settle_time", "final_error", "q_reached"});
+  with_json<HealthyResult>(hres);
+
   pyb::class_<ReducedModel>(m, "ReducedModel",
                             "The 2-DOF active/passive model of an arm with a free-swinging joint "
                             "(SPEC §4). Angles are absolute joint angles (rad); rows/columns are "
@@ -86,9 +199,9 @@ void bind_dynamics(pybind11::module_& m) {
       .def_property_readonly("active_inertia", [](const ReducedModel& r) { return Eigen::Matrix3d(r.active_body_world().inertia); },
                              "fused inertia about its COM, base axes, at q (kg m^2)")
       .def_property_readonly("passive_inertia", [](const ReducedModel& r) { return Eigen::Matrix3d(r.passive_body_world().inertia); })
-      .def_property_readonly("active_body", [](const ReducedModel& r) { return body_dict(r.active_body()); },
+      .def_property_readonly("active_body", [](const ReducedModel& r) { return r.active_body(); },
                              "mass/com/inertia in the frame after the active joint's rotation")
-      .def_property_readonly("passive_body", [](const ReducedModel& r) { return body_dict(r.passive_body()); })
+      .def_property_readonly("passive_body", [](const ReducedModel& r) { return r.passive_body(); })
       .def_property_readonly("q", [](const ReducedModel& r) { return r.q0(); })
       .def_property_readonly("qa0", &ReducedModel::qa0)
       .def_property_readonly("qp0", &ReducedModel::qp0)
@@ -153,112 +266,35 @@ void bind_dynamics(pybind11::module_& m) {
 
   m.def(
       "adjust_passive",
-      [](const ReducedModel& model, double target, const std::string& controller, double omega_n,
-         double zeta, const pyb::object& friction, double friction_tau, double dt, double tol_q,
-         double tol_v, double t_max, double record_dt, double pfl_duration, double min_coupling,
-         double max_active_speed, bool enforce_active_limits) {
-        PassiveOptions o;
-        o.controller = controller;
-        o.gains = {omega_n, zeta};
-        if (!friction.is_none()) {
-          o.friction = friction.cast<double>();
-          require(std::isfinite(o.friction) && o.friction >= 0, "friction: must be finite and >= 0 N m s/rad");
-        }
-        o.friction_tau = friction_tau;
-        o.dt = dt;
-        o.tol_q = tol_q;
-        o.tol_v = tol_v;
-        o.t_max = t_max;
-        o.record_dt = record_dt;
-        o.pfl_duration = pfl_duration;
-        o.min_coupling = min_coupling;
-        o.max_active_speed = max_active_speed;
-        o.enforce_active_limits = enforce_active_limits;
-        PassiveResult r;
-        {
-          pyb::gil_scoped_release nogil;
-          r = adjust_passive(model, target, o);
-        }
-        pyb::dict d;
-        d["controller"] = r.controller;
-        d["friction"] = r.friction;
-        d["settled"] = r.settled;
-        d["passive_settle_time"] = r.passive_settle_time;
-        d["active_settle_time"] = r.active_settle_time;
-        d["passive_final"] = r.passive_final;
-        d["active_final"] = r.active_final;
-        d["passive_error"] = r.passive_error;
-        d["peak_torque"] = r.peak_torque;
-        d["qa_star"] = r.qa_star;
-        d["min_coupling"] = r.min_coupling;
-        d["t_end"] = r.t_end;
-        d["shots"] = r.shots;
-        pyb::dict s;
-        s["t"] = arr(r.series.t);
-        s["qa"] = arr(r.series.qa);
-        s["qp"] = arr(r.series.qp);
-        s["dqa"] = arr(r.series.dqa);
-        s["dqp"] = arr(r.series.dqp);
-        s["tau"] = arr(r.series.tau);
-        d["series"] = s;
-        return d;
+      [](const ReducedModel& model, double target, const pyb::object& options, const pyb::kwargs& kw) {
+        const PassiveOptions o = options_from<PassiveOptions>(options, kw, "adjust_passive");
+        pyb::gil_scoped_release nogil;
+        return adjust_passive(model, target, o);
       },
-      pyb::arg("model"), pyb::arg("target"), pyb::arg("controller") = "pd-shooting",
-      pyb::arg("omega_n") = PdGains{}.omega_n, pyb::arg("zeta") = PdGains{}.zeta,
-      pyb::arg("friction") = pyb::none(), pyb::arg("friction_tau") = PassiveOptions{}.friction_tau,
-      pyb::arg("dt") = PassiveOptions{}.dt, pyb::arg("tol_q") = PassiveOptions{}.tol_q,
-      pyb::arg("tol_v") = PassiveOptions{}.tol_v, pyb::arg("t_max") = PassiveOptions{}.t_max,
-      pyb::arg("record_dt") = PassiveOptions{}.record_dt,
-      pyb::arg("pfl_duration") = PassiveOptions{}.pfl_duration,
-      pyb::arg("min_coupling") = PassiveOptions{}.min_coupling,
-      pyb::arg("max_active_speed") = PassiveOptions{}.max_active_speed,
-      pyb::arg("enforce_active_limits") = PassiveOptions{}.enforce_active_limits,
+      pyb::arg("model"), pyb::arg("target"), pyb::arg("options") = pyb::none(),
       "Underactuated stage: drive the active joint so that the passive joint comes to rest at "
       "target (rad) and is braked, starting from the model's state at failure (qa0, qp0, dqa0, "
-      "dqp0). friction None: M_pp / friction_tau.");
+      "dqp0). options: a PassiveOptions (default PassiveOptions()); keywords override its fields "
+      "(controller, omega_n, zeta, friction, dt, t_max, ...). Returns a PassiveResult.");
 
   m.def(
       "adjust_healthy",
       [](const Robot& r, const pyb::object& locked_joint, double lock_angle, const pyb::object& q_start,
-         const pyb::object& final_q, double omega_n, double zeta, double dt, double tol_q, double tol_v,
-         double t_max, double record_dt, const pyb::object& gravity) {
+         const pyb::object& final_q, const pyb::object& options, const pyb::kwargs& kw) {
         const int k = one_joint(r, locked_joint, "locked_joint");
         require(std::isfinite(lock_angle), "lock_angle: must be finite");
-        HealthyOptions o;
-        o.gains = {omega_n, zeta};
-        o.dt = dt;
-        o.tol_q = tol_q;
-        o.tol_v = tol_v;
-        o.t_max = t_max;
-        o.record_dt = record_dt;
-        o.gravity = gravity_vec(gravity);
-        require(std::isfinite(dt) && dt > 0 && dt <= 0.1, "dt: must be in (0, 0.1] s");
+        const HealthyOptions o = options_from<HealthyOptions>(options, kw, "adjust_healthy");
+        require(std::isfinite(o.dt) && o.dt > 0 && o.dt <= 0.1, "dt: must be in (0, 0.1] s");
         const Eigen::VectorXd qs = config(r, q_start, "q_start"), qf = config(r, final_q, "final_q");
-        HealthyResult h;
-        {
-          pyb::gil_scoped_release nogil;
-          h = adjust_healthy(r, k, lock_angle, qs, qf, o);
-        }
-        pyb::dict d;
-        d["settled"] = h.settled;
-        d["settle_time"] = h.settle_time;
-        d["final_error"] = h.final_error;
-        d["q_reached"] = h.q_reached;
-        d["peak_torque"] = h.peak_torque;
-        d["free_joints"] = h.free_joints;
-        d["t"] = arr(h.t);
-        DArray Q = new_array({static_cast<pyb::ssize_t>(h.t.size()), r.n()});
-        std::copy(h.Q.begin(), h.Q.end(), Q.mutable_data());
-        d["Q"] = Q;
-        return d;
+        pyb::gil_scoped_release nogil;
+        return adjust_healthy(r, k, lock_angle, qs, qf, o);
       },
       pyb::arg("robot"), pyb::arg("locked_joint"), pyb::arg("lock_angle"), pyb::arg("q_start"),
-      pyb::arg("final_q"), pyb::arg("omega_n") = PdGains{}.omega_n, pyb::arg("zeta") = PdGains{}.zeta,
-      pyb::arg("dt") = HealthyOptions{}.dt, pyb::arg("tol_q") = HealthyOptions{}.tol_q,
-      pyb::arg("tol_v") = HealthyOptions{}.tol_v, pyb::arg("t_max") = HealthyOptions{}.t_max,
-      pyb::arg("record_dt") = HealthyOptions{}.record_dt, pyb::arg("gravity") = pyb::none(),
+      pyb::arg("final_q"), pyb::arg("options") = pyb::none(),
       "Healthy-joint stage: locked_joint braked at lock_angle, the other joints driven from "
-      "q_start to final_q by joint-space computed torque.");
+      "q_start to final_q by joint-space computed torque. options: a HealthyOptions; keywords "
+      "override its fields (omega_n, zeta, dt, tol_q, tol_v, t_max, record_dt, gravity). Returns a "
+      "HealthyResult.");
 
   m.def(
       "coriolis_kdl",

@@ -1,151 +1,130 @@
-// The lock-angle study (SPEC §3).
+// The lock-angle study (docs/method.md §3, paper §2.2): options and result classes.
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/lock_angle/lock_angle_study.hpp"
 #include "bindings.hpp"
+#include "freeswing/lock_angle/lock_angle_json.hpp"
+#include "freeswing/lock_angle/lock_angle_study.hpp"
+#include "freeswing/core/units.hpp"
+#include "typed.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
 
-namespace {
-
-pyb::dict indices_dict(const DegradedIndices& d) {
-  pyb::dict o;
-  o["manipulability"] = d.manipulability;
-  o["condition_number"] = d.condition_number;
-  o["min_singular_value"] = d.min_singular_value;
-  return o;
-}
-
-}  // namespace
-
-namespace freeswing::py {
-
-pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds) {
-  pyb::dict d;
-  d["ok"] = R.ok;
-  d["message"] = R.message;
-  d["failed_joint"] = r.joints()[R.locked].name;
-  d["angles"] = R.angles;
-  const int n = r.n();
-  Eigen::MatrixXd A(R.set_a.size(), n);
-  Eigen::VectorXi ai(R.set_a.size());
-  Eigen::VectorXd w(R.set_a.size()), k(R.set_a.size()), s(R.set_a.size());
-  Eigen::Matrix<bool, Eigen::Dynamic, 1> inb(R.set_a.size());
-  for (size_t i = 0; i < R.set_a.size(); ++i) {
-    A.row(i) = R.set_a[i].q.transpose();
-    ai(i) = R.set_a[i].angle_index;
-    w(i) = R.set_a[i].indices.manipulability;
-    k(i) = R.set_a[i].indices.condition_number;
-    s(i) = R.set_a[i].indices.min_singular_value;
-    inb(i) = R.set_a[i].in_b;
-  }
-  pyb::dict sa;
-  sa["q"] = A;
-  sa["angle_index"] = ai;
-  sa["manipulability"] = w;
-  sa["condition_number"] = k;
-  sa["min_singular_value"] = s;
-  sa["in_b"] = inb;
-  d["set_a"] = sa;
-  d["set_a_count"] = R.set_a_count;
-  d["set_b_count"] = R.set_b_count;
-  d["set_c_count"] = R.set_c_count;
-  pyb::list cands;
-  for (const auto& c : R.candidates) {
-    pyb::dict cd;
-    cd["angle"] = c.angle;
-    cd["volume_m3"] = c.volume;
-    cd["volume_std_m3"] = c.volume_std;
-    cd["volumes_m3"] = c.volumes;
-    cd["configurations"] = c.configurations;
-    cd["tied"] = c.tied;
-    cd["best_ikpi"] = c.best_ikpi;
-    cands.append(cd);
-  }
-  d["candidates"] = cands;
-  pyb::dict g;
-  g["origin"] = R.grid.origin;
-  g["cell"] = R.grid.cell;
-  g["shape"] = R.grid.shape;
-  d["grid"] = g;
-  d["samples"] = R.samples;
-  d["seeds"] = seeds;
-  d["best"] = R.best;
-  d["best_angle"] = R.best_angle;
-  d["best_configuration"] = R.best_q;
-  if (R.ok) d["best_indices"] = indices_dict(R.set_a[R.candidates[R.best].best_configuration].indices);
-  d["best_by_index"] = pyb::dict();
-  if (R.best_by_w >= 0) {
-    pyb::dict bb;
-    auto one = [&](int i) {
-      pyb::dict e = indices_dict(R.set_a[i].indices);
-      e["angle"] = R.angles[R.set_a[i].angle_index];
-      return e;
-    };
-    bb["manipulability"] = one(R.best_by_w);
-    bb["condition_number"] = one(R.best_by_kappa);
-    bb["min_singular_value"] = one(R.best_by_s);
-    d["best_by_index"] = bb;
-  }
-  pyb::list conv;
-  for (const auto& c : R.convergence) conv.append(pyb::make_tuple(c.samples, c.best_volume, c.best_angle));
-  d["convergence"] = conv;
-  pyb::dict t;
-  t["ik_s"] = R.time_ik;
-  t["volume_s"] = R.time_volume;
-  t["total_s"] = R.time_total;
-  d["timings"] = t;
-  return d;
-}
-
-}  // namespace freeswing::py
-
 void bind_lock_angle(pybind11::module_& m) {
+  auto di = pyb::class_<DegradedIndices>(m, "DegradedIndices", "The three degraded indices of one configuration.")
+      .def_readwrite("manipulability", &DegradedIndices::manipulability)
+      .def_readwrite("condition_number", &DegradedIndices::condition_number)
+      .def_readwrite("min_singular_value", &DegradedIndices::min_singular_value);
+  typed(di);
+
+  auto opt = pyb::class_<LockAngleOptions>(m, "LockAngleOptions", "Options of the lock-angle study (radians, metres).")
+      .def_readwrite("step", &LockAngleOptions::step, "rad, sweep step")
+      .def_property("range",
+                    [](const LockAngleOptions& o) -> pyb::object {
+                      return o.has_range ? pyb::cast(std::make_pair(o.range_lo, o.range_hi)) : pyb::none();
+                    },
+                    [](LockAngleOptions& o, const pyb::object& v) {
+                      o.has_range = !v.is_none();
+                      if (o.has_range) std::tie(o.range_lo, o.range_hi) = v.cast<std::pair<double, double>>();
+                    },
+                    "(lo, hi) rad, the sweep; None = the joint's limits within [-180, 180] deg")
+      .def_property("thresholds",
+                    [](const LockAngleOptions& o) { return std::make_tuple(o.w_min, o.kappa_max, o.s_min); },
+                    [](LockAngleOptions& o, const std::tuple<double, double, double>& t) {
+                      std::tie(o.w_min, o.kappa_max, o.s_min) = t;
+                    },
+                    "(w_min, kappa_max, s_min), the set-B thresholds (paper: 100, 9, 0.85)")
+      .def_readwrite("characteristic_length", &LockAngleOptions::char_length,
+                     "m, scaling of the Jacobian's linear rows (0 = off, the paper)")
+      .def_readwrite("samples", &LockAngleOptions::samples, "Monte Carlo samples per candidate angle and seed")
+      .def_readwrite("seeds", &LockAngleOptions::seeds, "seeds for the volume spread")
+      .def_readwrite("seed", &LockAngleOptions::seed)
+      .def_readwrite("cell", &LockAngleOptions::cell, "m, common grid cell")
+      .def_readwrite("tie_sigma", &LockAngleOptions::tie_sigma, "candidates within this many spreads of the best tie")
+      .def_readwrite("ikpi_samples", &LockAngleOptions::ikpi_samples, "samples of the tie-break's IKPI normalization")
+      .def_readwrite("converge", &LockAngleOptions::converge, "double the samples until the best volume is stable")
+      .def_readwrite("converge_tol", &LockAngleOptions::converge_tol, "relative")
+      .def_readwrite("max_samples", &LockAngleOptions::max_samples)
+      .def_readwrite("memory_cap_bytes", &LockAngleOptions::memory_cap_bytes);
+  typed_options<LockAngleOptions>(opt, {"step", "range", "thresholds", "samples", "seeds", "cell"});
+  with_json<LockAngleOptions>(opt);
+
+  auto conf = pyb::class_<LockConfiguration>(m, "LockConfiguration", "A member of set A: an IK solution at one swept angle.")
+      .def_readwrite("angle_index", &LockConfiguration::angle_index, "into LockAngleResult.angles")
+      .def_readwrite("q", &LockConfiguration::q, "rad, the full configuration")
+      .def_readwrite("indices", &LockConfiguration::indices)
+      .def_readwrite("in_b", &LockConfiguration::in_b, "passes the thresholds (set B)");
+  typed(conf, {"angle_index", "in_b"});
+
+  auto cand = pyb::class_<LockCandidate>(m, "LockCandidate", "A member of set C: an angle and its degraded-workspace volume.")
+      .def_readwrite("angle", &LockCandidate::angle, "rad")
+      .def_readwrite("volumes", &LockCandidate::volumes, "m^3 per seed")
+      .def_readwrite("volume", &LockCandidate::volume, "m^3, mean over seeds")
+      .def_readwrite("volume_std", &LockCandidate::volume_std, "m^3, sample std over seeds")
+      .def_readwrite("configurations", &LockCandidate::configurations, "indices into set_a of its B members")
+      .def_readwrite("best_ikpi", &LockCandidate::best_ikpi, "of its B members (tied candidates)")
+      .def_readwrite("best_configuration", &LockCandidate::best_configuration, "index into set_a")
+      .def_readwrite("tied", &LockCandidate::tied, "within tie_sigma spreads of the best volume");
+  typed(cand, {"angle", "volume", "volume_std", "tied"});
+
+  auto conv = pyb::class_<ConvergencePoint>(m, "ConvergencePoint", "The leading candidate at one sample count.")
+      .def_readwrite("samples", &ConvergencePoint::samples)
+      .def_readwrite("best_volume", &ConvergencePoint::best_volume, "m^3")
+      .def_readwrite("best_angle", &ConvergencePoint::best_angle, "rad");
+  typed(conv);
+
+  auto res = pyb::class_<LockAngleResult>(m, "LockAngleResult", "The lock-angle study's answer (radians).")
+      .def_readwrite("ok", &LockAngleResult::ok)
+      .def_readwrite("message", &LockAngleResult::message, "why no angle qualifies, when not ok")
+      .def_property_readonly("failed_joint", [](const LockAngleResult& r) { return "J" + std::to_string(r.locked + 1); })
+      .def_readwrite("locked", &LockAngleResult::locked, "0-based index of the failed joint")
+      .def_readwrite("angles", &LockAngleResult::angles, "rad, the sweep")
+      .def_readwrite("set_a", &LockAngleResult::set_a, "set A (a copy: read it once)")
+      .def_readwrite("set_a_count", &LockAngleResult::set_a_count)
+      .def_readwrite("set_b_count", &LockAngleResult::set_b_count)
+      .def_readwrite("set_c_count", &LockAngleResult::set_c_count)
+      .def_readwrite("candidates", &LockAngleResult::candidates, "set C, in sweep order")
+      .def_readwrite("grid", &LockAngleResult::grid, "the common grid of the volumes")
+      .def_readwrite("samples", &LockAngleResult::samples, "per candidate and seed (after convergence)")
+      .def_readwrite("seeds", &LockAngleResult::seeds)
+      .def_readwrite("best", &LockAngleResult::best, "index into candidates (-1 when not ok)")
+      .def_readwrite("best_angle", &LockAngleResult::best_angle, "rad")
+      .def_readwrite("best_configuration", &LockAngleResult::best_q, "rad")
+      .def_property_readonly("best_angle_deg", [](const LockAngleResult& r) { return rad_to_deg(r.best_angle); })
+      .def_property_readonly("best_configuration_deg",
+                             [](const LockAngleResult& r) { return Eigen::VectorXd(r.best_q * kDegPerRad); })
+      .def_readwrite("convergence", &LockAngleResult::convergence)
+      .def_readwrite("best_by_w", &LockAngleResult::best_by_w, "index into set_a of the best manipulability")
+      .def_readwrite("best_by_kappa", &LockAngleResult::best_by_kappa, "… of the best condition number")
+      .def_readwrite("best_by_s", &LockAngleResult::best_by_s, "… of the best minimum singular value")
+      .def_readwrite("time_ik", &LockAngleResult::time_ik, "s")
+      .def_readwrite("time_volume", &LockAngleResult::time_volume, "s")
+      .def_readwrite("time_total", &LockAngleResult::time_total, "s");
+  typed(res, {"ok", "failed_joint", "best_angle", "set_a_count", "set_b_count", "set_c_count", "samples"});
+  with_json<LockAngleResult>(res);
+
   m.def(
       "lock_angle_study",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& pose_obj,
-         const Eigen::VectorXd& q_failure, double step, const pyb::object& range,
-         std::tuple<double, double, double> thresholds, std::int64_t samples, int seeds,
-         std::uint64_t seed, double cell, double tie_sigma, double characteristic_length,
-         bool converge, double converge_tol, std::int64_t max_samples, const pyb::object& progress) {
+         const Eigen::VectorXd& q_failure, const pyb::object& options, const pyb::object& progress,
+         const pyb::kwargs& kw) {
         const int joint = one_joint(r, failed_joint);
         const Frame pose = pose_arg(pose_obj);
-        LockAngleOptions o;
-        o.step = step;
-        if (!range.is_none()) {
-          auto rg = range.cast<std::pair<double, double>>();
-          o.has_range = true, o.range_lo = rg.first, o.range_hi = rg.second;
-        }
-        std::tie(o.w_min, o.kappa_max, o.s_min) = thresholds;
-        o.samples = samples, o.seeds = seeds, o.seed = seed, o.cell = cell, o.tie_sigma = tie_sigma;
-        o.char_length = characteristic_length;
-        o.converge = converge, o.converge_tol = converge_tol, o.max_samples = max_samples;
-        std::function<void(const char*, double)> cb;
+        LockAngleOptions o = options_from<LockAngleOptions>(options, kw, "lock_angle_study");
         if (!progress.is_none()) {
-          cb = [progress](const char* s, double f) {
+          o.progress = [progress](const char* s, double f) {
             pyb::gil_scoped_acquire gil;
             progress(s, f);
           };
-          o.progress = cb;
         }
-        LockAngleResult R;
-        {
-          pyb::gil_scoped_release nogil;
-          R = lock_angle_study(r, joint, pose, q_failure, o);
-        }
-        return lock_result_dict(r, R, seeds);
+        pyb::gil_scoped_release nogil;
+        return lock_angle_study(r, joint, pose, q_failure, o);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("pose"), pyb::arg("q_failure"),
-      pyb::arg("step") = M_PI / 180.0, pyb::arg("range") = pyb::none(),
-      pyb::arg("thresholds") = std::make_tuple(100.0, 9.0, 0.85), pyb::arg("samples") = 50000,
-      pyb::arg("seeds") = 3, pyb::arg("seed") = 1, pyb::arg("cell") = 0.5, pyb::arg("tie_sigma") = 2.0,
-      pyb::arg("characteristic_length") = 0.0, pyb::arg("converge") = false,
-      pyb::arg("converge_tol") = 0.01, pyb::arg("max_samples") = 3200000,
-      pyb::arg("progress") = pyb::none(),
-      "The lock-angle study of SPEC §3 (radians). Returns a dict; ok=False with a message when no "
-      "angle qualifies.");
+      pyb::arg("options") = pyb::none(), pyb::arg("progress") = pyb::none(),
+      "The lock-angle study (radians). options: a LockAngleOptions; keywords override its fields. "
+      "Returns a LockAngleResult; ok=False with a message when no angle qualifies.");
 }

@@ -4,9 +4,11 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
+#include "freeswing/planning/plan_json.hpp"
 #include "freeswing/planning/planner.hpp"
 #include "freeswing/planning/voxel_traversal.hpp"
 #include "bindings.hpp"
+#include "typed.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -46,90 +48,130 @@ Eigen::Vector3d as_point(const pyb::handle& obj, const std::string& arg) {
   return {a.at(0), a.at(1), a.at(2)};
 }
 
+// measure_path's answer: the measures and the per-cell profile.
+struct MeasuredPath : PathMeasures {
+  PathProfile profile;
+};
+
 }  // namespace
 
 void bind_planning(pybind11::module_& m) {
-  m.def("planners", [] {
-    pyb::list out;
-    for (const auto& p : planner_registry()) {
-      pyb::dict d;
-      d["name"] = p.name;
-      d["description"] = p.description;
-      out.append(d);
-    }
-    return out;
-  }, "The registered planners: a list of {name, description}.");
+  auto param = pyb::class_<PlannerParam>(m, "PlannerParam", "One parameter of a planner's own (OMPL ParamSet style).")
+      .def_readonly("name", &PlannerParam::name)
+      .def_readonly("default_value", &PlannerParam::default_value)
+      .def_readonly("range", &PlannerParam::range, "OMPL's range suggestion ('lo:step:hi', 'a,b' or '')");
+  typed(param, {"name", "default_value", "range"});
+
+  auto spec = pyb::class_<PlannerSpec>(m, "PlannerSpec", "What a registered planner does and the parameters it takes.")
+      .def_readonly("name", &PlannerSpec::name)
+      .def_readonly("description", &PlannerSpec::description)
+      .def_readonly("honours_u_min", &PlannerSpec::honours_u_min,
+                    "cells below u_min are impassable; a start or goal below it is refused")
+      .def_readonly("uses_time_limit", &PlannerSpec::uses_time_limit,
+                    "an anytime sampler: it runs for the whole time_limit")
+      .def_readonly("proves_infeasibility", &PlannerSpec::proves_infeasibility,
+                    "found=False means that no path exists, not that none was found in time")
+      .def_readonly("params", &PlannerSpec::params);
+  typed(spec, {"name", "honours_u_min", "uses_time_limit", "proves_infeasibility", "params"});
+  with_json<PlannerSpec>(spec);
+
+  m.def("planner_specs", [] {
+    std::vector<PlannerSpec> v;
+    for (const auto& p : planner_registry()) v.push_back(p.spec);
+    return v;
+  }, "The registered planners' specs, in registry order.");
+  m.def("planner_spec", [](const std::string& name) { return find_planner(name).spec; }, pyb::arg("name"),
+        "The spec of one planner (InputError naming the known ones if it is not registered).");
+
+  auto req = pyb::class_<PlanRequest>(m, "PlanRequest", "Options of a planning run (start, goal and the planner settings).")
+      .def_readwrite("start", &PlanRequest::start, "m, map frame")
+      .def_readwrite("goal", &PlanRequest::goal, "m, map frame")
+      .def_readwrite("r", &PlanRequest::r, "cost coefficient of the IKPI term r / U (paper: 5)")
+      .def_readwrite("u_min", &PlanRequest::u_min, "minimum admissible IKPI (paper: 1.2)")
+      .def_readwrite("reduce", &PlanRequest::reduce, "apply point reduction to the found path")
+      .def_readwrite("seed", &PlanRequest::seed, "seed of the sampling-based planners")
+      .def_readwrite("time_limit", &PlanRequest::time_limit, "s: planning time of the anytime samplers")
+      .def_readwrite("memory_cap", &PlanRequest::memory_cap, "bytes of search state a grid planner may allocate")
+      .def_readwrite("params", &PlanRequest::params, "the planner's own parameters by name, as text");
+  typed_options<PlanRequest>(req, {"start", "goal", "r", "u_min", "reduce", "seed", "time_limit", "params"});
+  with_json<PlanRequest>(req);
+
+  auto res = pyb::class_<PlanResult>(m, "PlanResult", "A planning result, measured the same way for every planner.")
+      .def_readwrite("planner", &PlanResult::planner)
+      .def_readwrite("request", &PlanResult::request)
+      .def_readwrite("found", &PlanResult::found)
+      .def_readwrite("status", &PlanResult::status)
+      .def_property("waypoints", [](const PlanResult& r) { return points_array(r.waypoints); },
+                    [](PlanResult& r, const pyb::object& w) { r.waypoints = as_points(w, "waypoints"); },
+                    "(k, 3) m: start … goal (after reduction when requested); empty when not found")
+      .def_readwrite("raw_waypoints", &PlanResult::raw_waypoints, "waypoints before reduction")
+      .def_readwrite("length_m", &PlanResult::length_m)
+      .def_readwrite("cost", &PlanResult::cost, "integral of (1 + r/U) ds along the path (comparable)")
+      .def_readwrite("search_cost", &PlanResult::search_cost, "the planner's own objective (before reduction)")
+      .def_readwrite("min_ikpi", &PlanResult::min_ikpi)
+      .def_readwrite("mean_ikpi", &PlanResult::mean_ikpi)
+      .def_readwrite("cells_passed", &PlanResult::cells_passed)
+      .def_readwrite("cells_below_u_min", &PlanResult::cells_below_u_min)
+      .def_readwrite("cells_unreachable", &PlanResult::cells_unreachable)
+      .def_readwrite("expansions", &PlanResult::expansions)
+      .def_readwrite("state_bytes_per_cell", &PlanResult::state_bytes_per_cell)
+      .def_readwrite("time_s", &PlanResult::time_s)
+      .def_readwrite("reduce_time_s", &PlanResult::reduce_time_s);
+  typed(res, {"planner", "found", "status", "waypoints", "length_m", "cost", "min_ikpi", "cells_below_u_min"});
+  with_json<PlanResult>(res);
+
+  auto meas = pyb::class_<MeasuredPath>(m, "PathMeasures", "Measures of a polyline on a map, with its per-cell profile.")
+      .def_readonly("length_m", &MeasuredPath::length_m)
+      .def_readonly("cost", &MeasuredPath::cost)
+      .def_readonly("min_ikpi", &MeasuredPath::min_ikpi)
+      .def_readonly("mean_ikpi", &MeasuredPath::mean_ikpi)
+      .def_readonly("cells_passed", &MeasuredPath::cells_passed)
+      .def_readonly("cells_below_u_min", &MeasuredPath::cells_below_u_min)
+      .def_readonly("cells_unreachable", &MeasuredPath::cells_unreachable)
+      .def_readonly("inside", &MeasuredPath::inside, "False if a waypoint lies outside the map")
+      .def_property_readonly("cells", [](const MeasuredPath& p) {
+            pyb::array_t<std::int64_t> c(static_cast<pyb::ssize_t>(p.profile.cells.size()));
+            std::copy(p.profile.cells.begin(), p.profile.cells.end(), c.mutable_data());
+            return c; }, "flat indices of the crossed cells, consecutive repeats merged")
+      .def_property_readonly("s0", [](const MeasuredPath& p) { return pyb::array_t<double>(p.profile.s0.size(), p.profile.s0.data()); },
+                             "arc length at entry of each cell (m)")
+      .def_property_readonly("s1", [](const MeasuredPath& p) { return pyb::array_t<double>(p.profile.s1.size(), p.profile.s1.data()); },
+                             "arc length at exit of each cell (m)")
+      .def_property_readonly("u", [](const MeasuredPath& p) { return pyb::array_t<float>(p.profile.u.size(), p.profile.u.data()); },
+                             "U of each crossed cell (NaN = unreachable)");
+  typed(meas, {"length_m", "cost", "min_ikpi", "mean_ikpi", "cells_passed", "cells_below_u_min", "cells_unreachable"});
 
   m.def(
       "plan",
       [](const std::string& planner, const GridSpec& g, const FArray& u, const pyb::handle& start,
-         const pyb::handle& goal, double r, double u_min, bool reduce, std::uint64_t seed, double time_limit,
-         double memory_cap) {
+         const pyb::handle& goal, const pyb::object& options, const pyb::kwargs& kw) {
         const PlanMap map = map_view(g, u, "ikpi");
-        PlanRequest q;
+        PlanRequest q = options_from<PlanRequest>(options, kw, "plan");
         q.start = as_point(start, "start");
         q.goal = as_point(goal, "goal");
-        q.r = r;
-        q.u_min = u_min;
-        q.reduce = reduce;
-        q.seed = seed;
-        q.time_limit = time_limit;
-        q.memory_cap = memory_cap;
         PlanResult res;
         {
           pyb::gil_scoped_release nogil;
           res = plan(planner, map, q);
         }
-        pyb::dict d;
-        d["planner"] = res.planner;
-        d["found"] = res.found;
-        d["status"] = res.status;
-        d["waypoints"] = points_array(res.waypoints);
-        d["raw_waypoints"] = res.raw_waypoints;
-        d["length_m"] = res.length_m;
-        d["cost"] = res.cost;
-        d["search_cost"] = res.search_cost;
-        d["min_ikpi"] = res.min_ikpi;
-        d["mean_ikpi"] = res.mean_ikpi;
-        d["cells_passed"] = res.cells_passed;
-        d["cells_below_u_min"] = res.cells_below_u_min;
-        d["cells_unreachable"] = res.cells_unreachable;
-        d["expansions"] = res.expansions;
-        d["state_bytes_per_cell"] = res.state_bytes_per_cell;
-        d["time_s"] = res.time_s;
-        d["reduce_time_s"] = res.reduce_time_s;
-        return d;
+        return res;
       },
       pyb::arg("planner"), pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("start"), pyb::arg("goal"),
-      pyb::arg("r") = 5.0, pyb::arg("u_min") = 1.2, pyb::arg("reduce") = false, pyb::arg("seed") = 0,
-      pyb::arg("time_limit") = 1.0, pyb::arg("memory_cap") = 4.0 * (1u << 30),
-      "Plan from start to goal on the map (grid, ikpi); returns a dict (see docs/planning.md).");
+      pyb::arg("options") = pyb::none(),
+      "Plan from start to goal on the map (grid, ikpi). options: a PlanRequest (its start and goal are "
+      "replaced); keywords override its fields. Returns a PlanResult (see docs/planning.md).");
 
   m.def(
       "measure_path",
       [](const GridSpec& g, const FArray& u, const pyb::handle& waypoints, double r, double u_min) {
         const PlanMap map = map_view(g, u, "ikpi");
         const auto path = as_points(waypoints, "waypoints");
-        PathProfile prof;
-        const PathMeasures pm = measure_path(map, path, r, u_min, &prof);
-        pyb::dict d;
-        d["length_m"] = pm.length_m;
-        d["cost"] = pm.cost;
-        d["min_ikpi"] = pm.min_ikpi;
-        d["mean_ikpi"] = pm.mean_ikpi;
-        d["cells_passed"] = pm.cells_passed;
-        d["cells_below_u_min"] = pm.cells_below_u_min;
-        d["cells_unreachable"] = pm.cells_unreachable;
-        d["inside"] = pm.inside;
-        pyb::array_t<std::int64_t> cells(static_cast<pyb::ssize_t>(prof.cells.size()));
-        std::copy(prof.cells.begin(), prof.cells.end(), cells.mutable_data());
-        d["cells"] = cells;
-        d["s0"] = pyb::array_t<double>(prof.s0.size(), prof.s0.data());
-        d["s1"] = pyb::array_t<double>(prof.s1.size(), prof.s1.data());
-        d["u"] = pyb::array_t<float>(prof.u.size(), prof.u.data());
-        return d;
+        MeasuredPath out;
+        static_cast<PathMeasures&>(out) = measure_path(map, path, r, u_min, &out.profile);
+        return out;
       },
-      pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("waypoints"), pyb::arg("r") = 5.0, pyb::arg("u_min") = 1.2,
+      pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("waypoints"), pyb::arg("r") = PlanRequest{}.r,
+      pyb::arg("u_min") = PlanRequest{}.u_min,
       "Measures of a polyline at cell resolution, with the per-cell profile (flat cells, entry and "
       "exit arc length s0/s1, U).");
 
@@ -141,7 +183,7 @@ void bind_planning(pybind11::module_& m) {
         return points_array(reduce_path(map, as_points(waypoints, "waypoints"),
                                         passability_threshold(!reachable_only, u_min)));
       },
-      pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("waypoints"), pyb::arg("u_min") = 1.2,
+      pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("waypoints"), pyb::arg("u_min") = PlanRequest{}.u_min,
       pyb::arg("reachable_only") = false,
       "Point reduction: keeps the endpoints and, greedily, the farthest waypoint reachable by a "
       "straight segment through cells with U >= u_min (or any reachable cell if reachable_only).");

@@ -208,6 +208,12 @@ void bind_robot(pybind11::module_& m) {
       });
 
   m.def(
+      "rotation_error",
+      [](const Eigen::Matrix3d& R_target, const Eigen::Matrix3d& R) { return rotation_error(R_target, R); },
+      pyb::arg("R_target"), pyb::arg("R"),
+      "The rotation vector w (rad, base axes) with R_target = exp([w]x) R; |w| is the angle between them.");
+
+  m.def(
       "degraded_indices",
       [](const Robot& r, const pyb::object& Q, const pyb::object& failed_joint,
          double characteristic_length) {

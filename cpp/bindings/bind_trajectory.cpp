@@ -1,28 +1,74 @@
-// Joint trajectory of the locked arm along a Cartesian path.
+// Joint trajectory of the locked arm along a Cartesian path: options and result classes.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/trajectory/trajectory.hpp"
 #include "bindings.hpp"
+#include "freeswing/trajectory/trajectory.hpp"
+#include "freeswing/trajectory/trajectory_json.hpp"
+#include "typed.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
 
 namespace {
-Eigen::MatrixXd stack(const std::vector<Eigen::VectorXd>& v, int n) {
+
+Eigen::MatrixXd stack(const std::vector<Eigen::VectorXd>& v, Eigen::Index n) {
   Eigen::MatrixXd M(v.size(), n);
   for (size_t i = 0; i < v.size(); ++i) M.row(i) = v[i].transpose();
   return M;
 }
+
+std::vector<Eigen::VectorXd> rows(const Eigen::MatrixXd& M) {
+  std::vector<Eigen::VectorXd> v(M.rows());
+  for (Eigen::Index i = 0; i < M.rows(); ++i) v[i] = M.row(i).transpose();
+  return v;
+}
+
+Eigen::Index joints(const Trajectory& T) { return T.q.empty() ? 0 : T.q.front().size(); }
+
 }  // namespace
 
 void bind_trajectory(pybind11::module_& m) {
+  auto opt = pyb::class_<TrajectoryOptions>(m, "TrajectoryOptions", "Options of the joint trajectory (m, rad, s).")
+      .def_readwrite("ds", &TrajectoryOptions::ds, "m between dense IK points")
+      .def_readwrite("max_joint_step", &TrajectoryOptions::max_joint_step, "rad per dense step, any joint")
+      .def_readwrite("dt", &TrajectoryOptions::dt, "s, output sampling")
+      .def_readwrite("default_max_velocity", &TrajectoryOptions::default_max_velocity,
+                     "rad/s for joints the robot file gives no limit")
+      .def_readwrite("default_max_acceleration", &TrajectoryOptions::default_max_acceleration, "rad/s^2, likewise")
+      .def_readwrite("ik_tolerance", &TrajectoryOptions::ik_tolerance, "m and rad, Newton convergence")
+      .def_readwrite("path_tolerance", &TrajectoryOptions::path_tolerance, "m, stated tolerance of FK vs the path");
+  typed_options<TrajectoryOptions>(opt, {"ds", "dt", "max_joint_step", "path_tolerance"});
+  with_json<TrajectoryOptions>(opt);
+
+  auto tr = pyb::class_<Trajectory>(m, "Trajectory", "A timed joint trajectory and its checks (rad, s).")
+      .def_readwrite("options", &Trajectory::options)
+      .def_readwrite("ok", &Trajectory::ok)
+      .def_readwrite("message", &Trajectory::message, "why not, when not ok")
+      .def_property("t", [](const Trajectory& T) { return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(T.t.data(), T.t.size())); },
+                    [](Trajectory& T, const Eigen::VectorXd& t) { T.t.assign(t.data(), t.data() + t.size()); }, "(T,) s")
+      .def_property("q", [](const Trajectory& T) { return stack(T.q, joints(T)); },
+                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.q = rows(M); }, "(T, n) rad")
+      .def_property("qd", [](const Trajectory& T) { return stack(T.qd, joints(T)); },
+                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.qd = rows(M); }, "(T, n) rad/s")
+      .def_property("qdd", [](const Trajectory& T) { return stack(T.qdd, joints(T)); },
+                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.qdd = rows(M); }, "(T, n) rad/s^2")
+      .def_readwrite("segment", &Trajectory::segment, "(T,) waypoint segment of each sample")
+      .def_readwrite("duration", &Trajectory::duration, "s")
+      .def_readwrite("max_path_error", &Trajectory::max_path_error, "m, FK of the samples vs the segments")
+      .def_readwrite("max_attitude_error", &Trajectory::max_attitude_error, "rad")
+      .def_readwrite("max_velocity_ratio", &Trajectory::max_velocity_ratio, "max |qd| / v_max over samples and joints")
+      .def_readwrite("max_acceleration_ratio", &Trajectory::max_acceleration_ratio, "likewise for qdd")
+      .def_readwrite("dense_points", &Trajectory::dense_points);
+  typed(tr, {"ok", "duration", "t", "max_path_error", "max_velocity_ratio", "max_acceleration_ratio"});
+  with_json<Trajectory>(tr);
+
   m.def(
       "joint_trajectory",
       [](const Robot& r, const pyb::object& failed_joint, const Eigen::VectorXd& q_start,
-         const pyb::object& waypoints, const pyb::object& attitude, double ds, double dt,
-         double max_joint_step, double path_tolerance) {
+         const pyb::object& waypoints, const pyb::object& attitude, const pyb::object& options,
+         const pyb::kwargs& kw) {
         const int joint = one_joint(r, failed_joint);
         DArray W = as_darray(waypoints, "waypoints");
         require(W.ndim() == 2 && W.shape(1) == 3, "waypoints: expected shape (M, 3)");
@@ -36,41 +82,16 @@ void bind_trajectory(pybind11::module_& m) {
           for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) R(i, j) = A.at(i, j);
         }
-        TrajectoryOptions o;
-        o.ds = ds;
-        o.dt = dt;
-        o.max_joint_step = max_joint_step;
-        o.path_tolerance = path_tolerance;
-        Trajectory T;
-        {
-          pyb::gil_scoped_release nogil;
-          T = joint_trajectory(r, joint, q_start, wp, R, o);
-        }
-        pyb::dict d;
-        d["ok"] = T.ok;
-        d["message"] = T.message;
-        d["t"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(T.t.data(), T.t.size()));
-        d["q"] = stack(T.q, r.n());
-        d["qd"] = stack(T.qd, r.n());
-        d["qdd"] = stack(T.qdd, r.n());
-        d["segment"] = T.segment;
-        d["duration_s"] = T.duration;
-        d["max_path_error_m"] = T.max_path_error;
-        d["max_attitude_error_rad"] = T.max_attitude_error;
-        d["max_velocity_ratio"] = T.max_velocity_ratio;
-        d["max_acceleration_ratio"] = T.max_acceleration_ratio;
-        d["dense_points"] = T.dense_points;
-        d["path_tolerance_m"] = path_tolerance;
-        return d;
+        const TrajectoryOptions o = options_from<TrajectoryOptions>(options, kw, "joint_trajectory");
+        pyb::gil_scoped_release nogil;
+        return joint_trajectory(r, joint, q_start, wp, R, o);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q_start"), pyb::arg("waypoints"),
-      pyb::arg("attitude") = pyb::none(), pyb::arg("ds") = TrajectoryOptions{}.ds,
-      pyb::arg("dt") = TrajectoryOptions{}.dt,
-      pyb::arg("max_joint_step") = TrajectoryOptions{}.max_joint_step,
-      pyb::arg("path_tolerance") = TrajectoryOptions{}.path_tolerance,
+      pyb::arg("attitude") = pyb::none(), pyb::arg("options") = pyb::none(),
       "Joint trajectory of the arm with `failed_joint` locked at q_start's angle, following the "
       "straight segments between waypoints (M, 3) at a fixed attitude (default: that of q_start), "
       "one continuous IK branch, each segment timed rest-to-rest within the joint speed and "
-      "acceleration limits. Returns a dict (t, q, qd, qdd, checks); ok=False with a message "
-      "when the path cannot be followed.");
+      "acceleration limits. options: a TrajectoryOptions; keywords override its fields (ds, dt, "
+      "max_joint_step, path_tolerance, ...). Returns a Trajectory; ok=False with a message when "
+      "the path cannot be followed.");
 }

@@ -1,20 +1,63 @@
-// The whole treatment (issue 8): the same C++ pipeline as the app; Python adds figures and HTML.
+// The whole treatment: the same C++ pipeline as the app, with its result as typed classes (Python
+// adds figures and HTML; the summary and the CSV series are the core's serialisers).
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/pipeline/treatment_report.hpp"
 #include "bindings.hpp"
-
-namespace freeswing::py {
-pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds);
-}
+#include "freeswing/pipeline/treatment_report.hpp"
+#include "typed.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
 
 void bind_treatment(pybind11::module_& m) {
+  auto task = pyb::class_<TaskResult>(m, "TaskResult", "One planning task of a treatment: its paths and trajectory.")
+      .def_readonly("name", &TaskResult::name)
+      .def_readonly("start", &TaskResult::start, "m")
+      .def_readonly("goal", &TaskResult::goal, "m")
+      .def_readonly("main", &TaskResult::main, "the scenario's planner (after reduction if asked)")
+      .def_readonly("main_raw", &TaskResult::main_raw, "the same before reduction")
+      .def_readonly("compare", &TaskResult::compare, "the comparison planners (not reduced)")
+      .def_readonly("trajectory", &TaskResult::trajectory, "along `main`")
+      .def_readonly("ok", &TaskResult::ok)
+      .def_readonly("message", &TaskResult::message);
+  typed(task, {"name", "ok", "main", "trajectory"});
+
+  auto res = pyb::class_<TreatmentResult>(m, "TreatmentResult", "The whole treatment of a scenario (radians).")
+      .def_readonly("status", &TreatmentResult::status, "exit status: 0 done, 3 infeasible")
+      .def_readonly("message", &TreatmentResult::message)
+      .def_readonly("robot_name", &TreatmentResult::robot_name)
+      .def_property_readonly("robot_path", [](const TreatmentResult& r) { return r.scenario.robot_path; })
+      .def_property_readonly("failed_joint", [](const TreatmentResult& r) { return "J" + std::to_string(r.failed + 1); })
+      .def_property_readonly("pose_at_failure", [](const TreatmentResult& r) { return r.pose_at_failure.matrix(); }, "(4, 4)")
+      .def_readonly("lock", &TreatmentResult::lock)
+      .def_readonly("lock_note", &TreatmentResult::lock_note, "why the lock angle differs from the study's choice")
+      .def_readonly("unrestricted_best_angle", &TreatmentResult::unrestricted_best_angle, "rad")
+      .def_readonly("active_joint", &TreatmentResult::active_joint)
+      .def_readonly("axis_relation", &TreatmentResult::axis_relation)
+      .def_readonly("passive", &TreatmentResult::passive)
+      .def_readonly("passive_options", &TreatmentResult::passive_options)
+      .def_readonly("healthy", &TreatmentResult::healthy)
+      .def_readonly("q_final", &TreatmentResult::q_final, "rad, after the healthy stage")
+      .def_readonly("stage2_final_error", &TreatmentResult::stage2_final_error, "rad")
+      .def_readonly("ee_position_error", &TreatmentResult::ee_position_error, "m")
+      .def_readonly("ee_attitude_error", &TreatmentResult::ee_attitude_error, "rad")
+      .def_readonly("lock_angle", &TreatmentResult::lock_angle, "rad, where the passive joint was braked")
+      .def_readonly("map", &TreatmentResult::map)
+      .def_readonly("tasks", &TreatmentResult::tasks)
+      .def_readonly("stage_times", &TreatmentResult::stage_times, "[(stage, s)]")
+      .def("summary_json", [](const TreatmentResult& r) { return treatment_summary_json(r.scenario, r); },
+           "summary.json's text (the same the compiled app writes).")
+      .def("series_csv", [](const TreatmentResult& r) {
+             const Robot robot = Robot::from_file(r.scenario.robot_path);
+             std::vector<std::pair<std::string, std::string>> v;
+             for (const auto& f : treatment_series_csv(robot, r)) v.emplace_back(f.name, f.text);
+             return v;
+           }, "The CSV files' (name, text), as the app writes them.");
+  typed(res, {"status", "failed_joint", "lock_angle", "message"});
+
   m.def(
       "treat",
       [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress) {
@@ -25,40 +68,9 @@ void bind_treatment(pybind11::module_& m) {
             pyb::gil_scoped_acquire gil;
             progress(st, f);
           };
-        TreatmentResult R;
-        {
-          pyb::gil_scoped_release nogil;
-          R = treat(s, o);
-        }
-        const Robot robot = Robot::from_file(s.robot_path);
-        pyb::dict d;
-        d["summary_json"] = treatment_summary_json(s, R);
-        d["robot_path"] = s.robot_path;
-        pyb::dict csv;
-        for (const auto& f : treatment_series_csv(robot, R)) csv[pyb::str(f.name)] = f.text;
-        d["csv"] = csv;
-        d["lock"] = lock_result_dict(robot, R.lock, s.lock_angle.seeds);
-        if (R.map.grid.size() > 0) {
-          pyb::dict mp;
-          mp["origin"] = R.map.grid.origin;
-          mp["cell"] = R.map.grid.cell;
-          mp["ikpi"] = grid_array(R.map.ikpi, R.map.grid);
-          mp["count"] = grid_array(R.map.count, R.map.grid);
-          mp["manipulability"] = grid_array(R.map.manipulability, R.map.grid);
-          mp["condition_number"] = grid_array(R.map.condition_number, R.map.grid);
-          mp["min_singular_value"] = grid_array(R.map.min_singular_value, R.map.grid);
-          // fixed-attitude-branch: one layer per joint, the cell's branch configuration (rad).
-          const int nj = R.map.joints;
-          for (int i = 0; i < nj && !R.map.branch_q.empty(); ++i) {
-            std::vector<float> layer(R.map.grid.size());
-            for (std::int64_t c = 0; c < R.map.grid.size(); ++c) layer[c] = R.map.branch_q[c * nj + i];
-            mp[("branch_q" + std::to_string(i + 1)).c_str()] = grid_array(layer, R.map.grid);
-          }
-          d["map"] = mp;
-        }
-        return d;
+        pyb::gil_scoped_release nogil;
+        return treat(s, o);
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
-      "Run the whole failure treatment of a scenario file. Returns the summary JSON text, the CSV "
-      "series, the lock-angle study and the map layers (for figures).");
+      "Run the whole failure treatment of a scenario file. Returns a TreatmentResult.");
 }

@@ -17,10 +17,17 @@ from .dwwikp import branch_configurations
 from .lock_angle import lock_angle_study
 from ._core import joint_trajectory
 from .treatment import treat
+# Typed options and results (C++ classes; see their to_dict() / to_json()).
+from ._core import (DwwikpMap, HealthyOptions, HealthyResult, IkpiNormalization, LockAngleOptions,
+                    LockAngleResult, MapOptions, PassiveOptions, PassiveResult, PathMeasures, PlannerSpec,
+                    PlanRequest, PlanResult, Trajectory, TrajectoryOptions, TreatmentResult)
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "DwwikpMap", "HealthyOptions", "HealthyResult", "IkpiNormalization", "LockAngleOptions",
+    "LockAngleResult", "MapOptions", "PassiveOptions", "PassiveResult", "PathMeasures", "PlannerSpec",
+    "PlanRequest", "PlanResult", "Trajectory", "TrajectoryOptions", "TreatmentResult",
     "joint_trajectory",
     "lock_angle_study",
     "treat",

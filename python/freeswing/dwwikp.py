@@ -1,25 +1,36 @@
-"""The integrated kinematics performance index (IKPI) and the DWWIKP map (SPEC §6, paper §4.1).
+"""The integrated kinematics performance index (IKPI) and the DWWIKP map (docs/method.md §6,
+paper §4.1).
 
 ``ikpi`` scores configurations, ``build_map`` builds the voxel map of the degraded workspace
 (C++ core, parallel, deterministic for a seed and any thread count) and returns a VoxelMap.
 """
 from __future__ import annotations
 
-import sys
-import time
+import json
+from typing import Any, Optional
 
 import numpy as np
 
 from . import _core
+from ._core import IkpiNormalization, MapOptions
+from .progress import Progress
 from .voxelmap import VoxelMap
 
 MODES = ("fixed-attitude", "fixed-attitude-branch", "monte-carlo")
 INDEX_KEYS = ("manipulability", "condition_number", "min_singular_value")
 
 
-def ikpi_ranges(indices: dict, kappa_scale: str = "log") -> dict:
+def _index_arrays(indices) -> list:
+    get = (lambda k: indices[k]) if isinstance(indices, dict) else (lambda k: getattr(indices, k))
+    try:
+        return [np.asarray(get(k), float) for k in INDEX_KEYS]
+    except (KeyError, AttributeError):
+        raise ValueError(f"indices: expected {', '.join(INDEX_KEYS)}") from None
+
+
+def ikpi_ranges(indices, kappa_scale: str = "log") -> IkpiNormalization:
     """Normalization ranges [min, max] of a sample set's indices (κ over its finite values)."""
-    return _core.ikpi_ranges(*(np.asarray(indices[k], float) for k in INDEX_KEYS), kappa_scale)
+    return _core.ikpi_ranges(*_index_arrays(indices), kappa_scale)
 
 
 def ikpi(robot_or_indices, Q=None, failed_joint=None, *, ranges=None, kappa_scale="log",
@@ -28,9 +39,10 @@ def ikpi(robot_or_indices, Q=None, failed_joint=None, *, ranges=None, kappa_scal
 
     Either ``ikpi(indices)`` with a dict like ``degraded_indices`` returns, or
     ``ikpi(robot, Q, failed_joint)`` for configurations Q ((n,) or (N, n), rad).
-    ``ranges``: dict ``{"manipulability": [lo, hi], "condition_number": [lo, hi],
-    "min_singular_value": [lo, hi]}`` (κ's range in κ units also on the log scale); None = the
-    min and max of the given set itself. ``kappa_scale``: "log" (default) or "linear".
+    ``ranges``: an :class:`IkpiNormalization` or its dict form ``{"manipulability": [lo, hi],
+    "condition_number": [lo, hi], "min_singular_value": [lo, hi]}`` (κ's range in κ units also on
+    the log scale; a map's ``meta["ranges"]``); None = the min and max of the given set itself.
+    ``kappa_scale``: "log" (default) or "linear".
     """
     if isinstance(robot_or_indices, _core.Robot):
         if Q is None:
@@ -40,41 +52,11 @@ def ikpi(robot_or_indices, Q=None, failed_joint=None, *, ranges=None, kappa_scal
         indices = robot_or_indices
         if Q is not None or failed_joint is not None:
             raise ValueError("Q, failed_joint: only with a robot as first argument")
-    for k in INDEX_KEYS:
-        if k not in indices:
-            raise ValueError(f"indices: missing '{k}'")
-    arrs = [np.asarray(indices[k], float) for k in INDEX_KEYS]
+    arrs = _index_arrays(indices)
     if ranges is None:
         ranges = _core.ikpi_ranges(*arrs, kappa_scale)
-    u = _core.ikpi_from_indices(*arrs, dict(ranges), kappa_scale)
+    u = _core.ikpi_from_indices(*arrs, ranges, kappa_scale)
     return float(u) if np.ndim(u) == 0 else u
-
-
-class Progress:
-    """A one-line progress display on stderr, only when stderr is a terminal."""
-
-    def __init__(self, label: str, enabled: bool | None = None):
-        self.label = label
-        self.on = sys.stderr.isatty() if enabled is None else enabled
-        self.t0 = time.perf_counter()
-        self.last = 0.0
-
-    def __call__(self, stage: str, fraction: float) -> None:
-        if not self.on:
-            return
-        now = time.perf_counter()
-        if fraction < 1 and now - self.last < 0.1:
-            return
-        self.last = now
-        bar = "#" * int(30 * fraction)
-        sys.stderr.write(f"\r{self.label} {stage:9s} [{bar:30s}] {100 * fraction:5.1f}% "
-                         f"{now - self.t0:6.1f} s")
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.on:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
 
 
 def _pose_from(robot, pose_or_q, mode):
@@ -103,14 +85,19 @@ def branch_configurations(m: VoxelMap) -> np.ndarray:
     return np.stack([m.layers[k] for k in names], axis=-1)
 
 
-def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-attitude",
-              box=None, cell=0.5, samples=200_000, seed=0, ranges=None, kappa_scale="log",
-              characteristic_length=0.0, memory_cap_mb=2048.0, progress=None, branch_start=None,
-              branch_max_step=0.0) -> VoxelMap:
+def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Optional[str] = None,
+              box=None, cell: Optional[float] = None, samples: Optional[int] = None,
+              seed: Optional[int] = None, ranges=None, kappa_scale: Optional[str] = None,
+              characteristic_length: Optional[float] = None, memory_cap_mb: Optional[float] = None,
+              progress=None, branch_start=None, branch_max_step: Optional[float] = None,
+              options: Optional[MapOptions] = None) -> VoxelMap:
     """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
     (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
     samples in the cell, or IK solutions at its centre) and the three indices (float32) of the
     configuration that gave the cell's minimum.
+
+    Every option defaults to ``MapOptions()`` (or the given ``options``); a keyword given here
+    overrides it.
 
     pose_or_q: the end-effector pose at failure (4×4) or the configuration at failure (n,);
         fixed-attitude mode keeps its attitude. Not needed in monte-carlo mode.
@@ -132,16 +119,25 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
     branch_max_step: largest joint difference (rad, max over joints) between the branch
         solutions of neighbouring cells; 0 = the default (50° per metre of cell, 25° at 0.5 m).
     """
-    if mode not in MODES:
-        raise ValueError(f"mode: expected one of {MODES}, got {mode!r}")
-    pose, q = _pose_from(robot, pose_or_q, mode)
-    if mode == "fixed-attitude-branch":
+    o = MapOptions() if options is None else options.__copy__()
+    given = dict(mode=mode, box=box, cell=cell, samples=samples, seed=seed, ranges=ranges,
+                 kappa_scale=kappa_scale, characteristic_length=characteristic_length,
+                 branch_max_step=branch_max_step)
+    for k, v in given.items():
+        if v is not None:
+            setattr(o, k, [float(x) for x in v] if k == "box" else v)
+    if memory_cap_mb is not None:
+        o.memory_cap_bytes = float(memory_cap_mb) * 2**20
+    if o.mode not in MODES:  # the setter checks it; kept for the message's wording
+        raise ValueError(f"mode: expected one of {MODES}, got {o.mode!r}")
+    pose, q = _pose_from(robot, pose_or_q, o.mode)
+    if o.mode == "fixed-attitude-branch":
         if branch_start is None:
             if q is None:
                 raise ValueError("branch_start: fixed-attitude-branch needs the start configuration "
                                  "(give branch_start, or the configuration as pose_or_q)")
             branch_start = q
-        branch_start = np.asarray(branch_start, dtype=float)
+        o.branch_start = np.asarray(branch_start, dtype=float)
     elif branch_start is not None:
         raise ValueError("branch_start: only with mode='fixed-attitude-branch'")
     attitude = np.eye(3) if pose is None else pose[:3, :3]
@@ -149,49 +145,43 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         failed_joint = int(failed_joint)
     shown = None
     if progress is None or progress is True:
-        shown = Progress(f"map {mode}", True if progress else None)
-        cb = shown if shown.on else None
+        shown = Progress(f"map {o.mode}", enabled=True if progress else None)
+        cb = shown if shown.enabled else None
     else:
         cb = progress or None
     try:
-        d = _core.build_dwwikp(robot, failed_joint, float(locked_angle), attitude, mode,
-                               int(samples), int(seed), float(cell),
-                               None if box is None else [float(x) for x in box],
-                               None if ranges is None else dict(ranges), kappa_scale,
-                               float(characteristic_length), float(memory_cap_mb), cb,
-                               branch_start, float(branch_max_step))
+        d = _core.build_dwwikp(robot, failed_joint, float(locked_angle), attitude, o, cb)
     finally:
         if shown is not None:
             shown.close()
+    return map_to_voxelmap(d, robot, failed_joint, float(locked_angle), o, pose=pose, q=q)
+
+
+def map_to_voxelmap(d: "_core.DwwikpMap", robot, failed_joint, locked_angle: float,
+                    options: Optional[MapOptions] = None, pose=None, q=None) -> VoxelMap:
+    """A C++ DwwikpMap as a VoxelMap: its layers, and as metadata the map's own JSON form (the
+    serialiser summary.json uses) plus what it was built from."""
     k = robot.joint_index(failed_joint)
-    origin = np.asarray(d["origin"], float)
-    shape = tuple(int(x) for x in d["shape"])
-    meta = {
+    own = json.loads(d.to_json())
+    meta: dict[str, Any] = {
         "kind": "dwwikp",
         "robot": robot.name,
         "failed_joint": robot.joint_names[k],
         "locked_angle_rad": float(locked_angle),
         "locked_angle_deg": float(np.degrees(locked_angle)),
-        "mode": mode,
-        "ranges": d["ranges"],
-        "kappa_scale": d["ranges"]["kappa_scale"],
-        "ranges_from": "given" if ranges is not None else "samples (min, max)",
-        "characteristic_length": float(characteristic_length),
-        "samples": int(d["samples"]),
-        "seed": int(seed),
-        "cell": float(d["cell"]),
-        "box": [*origin.tolist(), *(origin + d["cell"] * np.array(shape)).tolist()],
-        "cells": int(np.prod(shape)),
-        "reachable_cells": int(d["reachable_cells"]),
-        "coverage_ratio": float(d["coverage_ratio"]),
-        "sample_bbox": [*np.asarray(d["sample_lo"]).tolist(), *np.asarray(d["sample_hi"]).tolist()],
-        "pose": None if pose is None else pose.tolist(),
+        **{key: own[key] for key in ("mode", "ranges", "kappa_scale")},
+        "ranges_from": "given" if options is not None and options.ranges is not None else "samples (min, max)",
+        "characteristic_length": 0.0 if options is None else float(options.characteristic_length),
+        "samples": own["samples"],
+        "seed": None if options is None else int(options.seed),
+        **{key: own[key] for key in ("cell", "box", "cells", "reachable_cells", "coverage_ratio", "sample_bbox")},
+        "pose": None if pose is None else np.asarray(pose).tolist(),
         "q_deg": None if q is None else np.degrees(q).tolist(),
     }
-    layers = {name: d[name] for name in ("ikpi", "count", *INDEX_KEYS)}
-    if "branch_q" in d:
-        bq = d["branch_q"]
+    layers = {name: getattr(d, name) for name in ("ikpi", "count", *INDEX_KEYS)}
+    if d.branch_q is not None:
+        bq = d.branch_q
         layers.update({f"branch_q{i + 1}": bq[..., i].copy() for i in range(bq.shape[-1])})
-        meta["branch"] = {**{k: (list(v) if k == "start_cell" else v) for k, v in d["branch"].items()},
-                          "start_q_deg": np.degrees(branch_start).tolist()}
-    return VoxelMap(origin=origin, cell=float(d["cell"]), layers=layers, meta=meta)
+        start = None if options is None or options.branch_start is None else np.degrees(options.branch_start).tolist()
+        meta["branch"] = {**own["branch"], "start_q_deg": start}
+    return VoxelMap(origin=np.asarray(d.grid.origin), cell=float(d.grid.cell), layers=layers, meta=meta)

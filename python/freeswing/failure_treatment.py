@@ -13,9 +13,10 @@ import numpy as np
 
 from . import _core
 
-DEFAULT_OMEGA_N = 0.75
-DEFAULT_ZETA = 1.0
-DEFAULT_FRICTION_TAU = 5.0
+_D = _core.PassiveOptions()  # the defaults live in the C++ option structs
+DEFAULT_OMEGA_N = _D.omega_n
+DEFAULT_ZETA = _D.zeta
+DEFAULT_FRICTION_TAU = _D.friction_tau
 
 
 def reconfigure(robot, failed_joint, q, active: str = "front", gravity=None, dq=None):
@@ -66,14 +67,15 @@ def locked_ik(robot, locked_joint, lock_angle, T_target, q_init, iters: int = 20
     return q, float(np.linalg.norm(e))
 
 
-def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
+def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
            omega_n: float = DEFAULT_OMEGA_N, zeta: float = DEFAULT_ZETA, friction=None,
            friction_tau: float = DEFAULT_FRICTION_TAU, final_q=None, active: str = "front",
-           gravity=None, dt: float = 1e-3, tol_q: float = np.radians(0.05),
-           tol_v: float = np.radians(0.005), t_max: float = 300.0, record_dt: float = 0.01,
-           pfl_duration: float = 30.0, min_coupling: float = 0.02,
+           gravity=None, dt: float = _D.dt, tol_q: float = _D.tol_q,
+           tol_v: float = _D.tol_v, t_max: float = _D.t_max, record_dt: float = _D.record_dt,
+           pfl_duration: float = _D.pfl_duration, min_coupling: float = _D.min_coupling,
            stage2_omega_n=None, stage2_zeta=None, dq=None,
-           max_active_speed: float = np.radians(30.0), enforce_active_limits: bool = True) -> dict:
+           max_active_speed: float = _D.max_active_speed,
+           enforce_active_limits: bool = _D.enforce_active_limits) -> dict:
     """Both stages of the failure treatment. ``final_q``: the final configuration (the lock-angle
     study's output); None: solved here by IK so that the end-effector returns to its pose at
     failure with the failed joint at ``target``. Returns a dict (angles in rad) with the keys of
@@ -89,13 +91,15 @@ def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
     if not lo <= target <= hi:
         raise _core.InputError(f"target: {np.degrees(target):.3f} deg is outside the limits of "
                                f"{model.passive_joint} [{np.degrees(lo):.1f}, {np.degrees(hi):.1f}] deg")
-    p1 = _core.adjust_passive(model, target, controller, omega_n, zeta, friction, friction_tau,
-                              dt, tol_q, tol_v, t_max, record_dt, pfl_duration, min_coupling,
-                              max_active_speed, enforce_active_limits)
+    p1 = _core.adjust_passive(model, target, controller=controller, omega_n=omega_n, zeta=zeta,
+                              friction=friction, friction_tau=friction_tau, dt=dt, tol_q=tol_q,
+                              tol_v=tol_v, t_max=t_max, record_dt=record_dt, pfl_duration=pfl_duration,
+                              min_coupling=min_coupling, max_active_speed=max_active_speed,
+                              enforce_active_limits=enforce_active_limits)
     T0 = robot.fk(q)
     out = {
         "robot": robot.name,
-        "controller": p1["controller"],
+        "controller": p1.controller,
         "failed_joint": model.passive_joint,
         "active_joint": model.active_joint,
         "axis_relation": model.axis_relation,
@@ -107,7 +111,7 @@ def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
         "zeta": zeta,
         "kp": omega_n ** 2,
         "kd": 2 * zeta * omega_n,
-        "friction": p1["friction"],
+        "friction": p1.friction,
         "friction_source": "argument" if friction is not None else f"M_pp / {friction_tau:g} s",
         "dt": dt,
         "q_failure": q,
@@ -115,32 +119,32 @@ def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
         "active_initial_velocity": model.dqa0,
         "passive_initial_velocity": model.dqp0,
         "target": target,
-        "passive_settled": p1["settled"],
-        "passive_final": p1["passive_final"],
-        "passive_error": p1["passive_error"],
-        "passive_settle_time_s": p1["passive_settle_time"],
+        "passive_settled": p1.settled,
+        "passive_final": p1.passive_final,
+        "passive_error": p1.passive_error,
+        "passive_settle_time_s": p1.passive_settle_time,
         "active_initial": model.qa0,
-        "active_final": p1["active_final"],
-        "active_settle_time_s": p1["active_settle_time"],
-        "active_setpoint": p1["qa_star"],
-        "min_coupling": p1["min_coupling"],
-        "peak_active_torque_nm": p1["peak_torque"],
-        "stage1": p1["series"],
+        "active_final": p1.active_final,
+        "active_settle_time_s": p1.active_settle_time,
+        "active_setpoint": p1.qa_star,
+        "min_coupling": p1.min_coupling,
+        "peak_active_torque_nm": p1.peak_torque,
+        "stage1": p1.series.to_dict(),
     }
     a = model.active_index
-    out["active_within_limits"] = bool(np.all((p1["series"]["qa"] >= robot.lower[a]) &
-                                              (p1["series"]["qa"] <= robot.upper[a])))
+    out["active_within_limits"] = bool(np.all((p1.series.qa >= robot.lower[a]) &
+                                              (p1.series.qa <= robot.upper[a])))
     # Stage 2 starts where stage 1 ended: the passive joint braked, the active one at rest.
     q_start = q.copy()
-    q_start[k] = p1["passive_final"]
-    q_start[a] = p1["active_final"]
+    q_start[k] = p1.passive_final
+    q_start[a] = p1.active_final
     if final_q is None:
-        final_q, resid = locked_ik(robot, k + 1, p1["passive_final"], T0, q_start)
+        final_q, resid = locked_ik(robot, k + 1, p1.passive_final, T0, q_start)
         out["final_q_source"] = "ik"
         if resid > 1e-8:
             raise _core.InputError(
                 f"final_q: no configuration with {model.passive_joint} at "
-                f"{np.degrees(p1['passive_final']):.3f} deg reaches the pose at failure "
+                f"{np.degrees(p1.passive_final):.3f} deg reaches the pose at failure "
                 f"(IK residual {resid:.3g}); give --final-q-deg")
     else:
         final_q = np.asarray(final_q, dtype=float)
@@ -151,22 +155,23 @@ def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
                 f"final_q: its {model.passive_joint} entry {np.degrees(final_q[k]):.4f} deg is not "
                 f"the target {np.degrees(target):.4f} deg")
         out["final_q_source"] = "argument"
-    p2 = _core.adjust_healthy(robot, k + 1, p1["passive_final"], q_start, final_q,
-                              stage2_omega_n or omega_n, stage2_zeta or zeta, dt,
-                              np.radians(0.01), np.radians(0.005), t_max, 0.05, gravity)
-    Tf = robot.fk(p2["q_reached"])
+    p2 = _core.adjust_healthy(robot, k + 1, p1.passive_final, q_start, final_q,
+                              omega_n=stage2_omega_n or omega_n, zeta=stage2_zeta or zeta, dt=dt,
+                              tol_q=np.radians(0.01), tol_v=np.radians(0.005), t_max=t_max, record_dt=0.05,
+                              **({} if gravity is None else {"gravity": np.asarray(gravity, float)}))
+    Tf = robot.fk(p2.q_reached)
     err = _pose_error(Tf, T0)
     out.update({
         "final_q": final_q,
         "stage2_omega_n": stage2_omega_n or omega_n,
         "stage2_zeta": stage2_zeta or zeta,
-        "stage2_settled": p2["settled"],
-        "stage2_time_s": p2["settle_time"],
-        "stage2_final_error": p2["final_error"],
-        "q_reached": p2["q_reached"],
+        "stage2_settled": p2.settled,
+        "stage2_time_s": p2.settle_time,
+        "stage2_final_error": p2.final_error,
+        "q_reached": p2.q_reached,
         "ee_position_error_m": float(np.linalg.norm(err[:3])),
         "ee_orientation_error_rad": float(np.linalg.norm(err[3:])),
-        "stage2_peak_torque_nm": p2["peak_torque"],
-        "stage2": {"t": p2["t"], "Q": p2["Q"]},
+        "stage2_peak_torque_nm": p2.peak_torque,
+        "stage2": {"t": p2.t, "Q": p2.Q},
     })
     return out

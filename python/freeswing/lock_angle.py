@@ -1,108 +1,69 @@
-"""The optimal locked angle of the failed joint (SPEC §3, paper §2.2): Python face of the C++
-study, with JSON output and the paper's Fig. 3 (degraded-workspace volume against locked angle)."""
+"""The optimal locked angle of the failed joint (docs/method.md §3, paper §2.2): the Python face
+of the C++ study, and the paper's Fig. 3 (degraded-workspace volume against locked angle).
+
+``lock_angle_study`` returns the C++ :class:`freeswing.LockAngleResult` (fields in radians;
+``to_json()`` is the text ``freeswing lock-angle --json`` and summary.json carry)."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+import os
+from typing import Any, Optional
 
 import numpy as np
 
 from . import _core
+from ._core import LockAngleOptions, LockAngleResult
+from .plots import new_figure, save_figure
+
+__all__ = ["LockAngleOptions", "LockAngleResult", "lock_angle_study", "plot_lock_angle"]
 
 
-@dataclass
-class LockAngleResult:
-    raw: dict
-    robot_name: str
-
-    def __getattr__(self, k):
-        try:
-            return self.raw[k]
-        except KeyError:
-            raise AttributeError(k) from None
-
-    @property
-    def best_angle_deg(self) -> float:
-        return float(np.degrees(self.raw["best_angle"]))
-
-    @property
-    def best_configuration_deg(self) -> list:
-        return np.degrees(self.raw["best_configuration"]).tolist()
-
-    def to_json(self) -> dict:
-        r = self.raw
-        out = {
-            "ok": r["ok"],
-            "message": r["message"],
-            "robot": self.robot_name,
-            "failed_joint": r["failed_joint"],
-            "best_angle_deg": self.best_angle_deg if r["ok"] else None,
-            "best_configuration_deg": self.best_configuration_deg if r["ok"] else None,
-            "best_indices": r.get("best_indices"),
-            "set_a_count": r["set_a_count"],
-            "set_b_count": r["set_b_count"],
-            "set_c_count": r["set_c_count"],
-            "candidates": [
-                {"angle_deg": float(np.degrees(c["angle"])), "volume_m3": c["volume_m3"],
-                 "volume_std_m3": c["volume_std_m3"], "volumes_m3": c["volumes_m3"],
-                 "b_configurations": len(c["configurations"]), "tied": c["tied"],
-                 "best_ikpi": None if not np.isfinite(c["best_ikpi"]) else c["best_ikpi"]}
-                for c in r["candidates"]
-            ],
-            "grid": {"origin": list(map(float, r["grid"]["origin"])), "cell": r["grid"]["cell"],
-                     "shape": list(r["grid"]["shape"])},
-            "samples": r["samples"],
-            "seeds": r["seeds"],
-            "convergence": [{"samples": s, "best_volume_m3": v, "best_angle_deg": float(np.degrees(a))}
-                            for s, v, a in r["convergence"]],
-            "best_by_index": {k: {**v, "angle_deg": float(np.degrees(v["angle"]))}
-                              for k, v in r["best_by_index"].items()},
-            "timings_s": r["timings"],
-        }
-        return out
-
-
-def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg=1.0, range_deg=None,
-                     thresholds=(100.0, 9.0, 0.85), samples=50000, seeds=3, seed=1, cell=0.5,
-                     tie_sigma=2.0, characteristic_length=0.0, converge=False, converge_tol=0.01,
-                     max_samples=3_200_000, progress=None) -> LockAngleResult:
+def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Optional[float] = None,
+                     range_deg=None, thresholds=None, samples: Optional[int] = None,
+                     seeds: Optional[int] = None, seed: Optional[int] = None, cell: Optional[float] = None,
+                     tie_sigma: Optional[float] = None, characteristic_length: Optional[float] = None,
+                     converge: Optional[bool] = None, converge_tol: Optional[float] = None,
+                     max_samples: Optional[int] = None, progress=None,
+                     options: Optional[LockAngleOptions] = None) -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
-    configuration at failure (rad), whose FK is the pose (q also breaks the final tie)."""
+    configuration at failure (rad), whose FK is the pose (q also breaks the final tie).
+
+    Every option defaults to ``LockAngleOptions()`` (or the given ``options``); the keywords here
+    override it (``step_deg`` and ``range_deg`` in degrees, the rest as in LockAngleOptions)."""
     if pose is None and q is None:
         raise ValueError("pose: give the pose to keep, or q (the configuration at failure)")
     q_fail = np.zeros(robot.n) if q is None else np.asarray(q, float)
     if pose is None:
         pose = robot.fk(q_fail)
-    if len(tuple(thresholds)) != 3:
-        raise ValueError("thresholds: expected (w_min, kappa_max, s_min)")
-    rng = None if range_deg is None else tuple(np.radians(np.asarray(range_deg, float)))
-    raw = _core.lock_angle_study(
-        robot, failed_joint, np.asarray(pose, float), q_fail, step=float(np.radians(step_deg)),
-        range=rng, thresholds=tuple(float(x) for x in thresholds), samples=int(samples),
-        seeds=int(seeds), seed=int(seed), cell=float(cell), tie_sigma=float(tie_sigma),
-        characteristic_length=float(characteristic_length), converge=bool(converge),
-        converge_tol=float(converge_tol), max_samples=int(max_samples), progress=progress)
-    return LockAngleResult(raw, robot.name)
+    kw: dict[str, Any] = dict(samples=samples, seeds=seeds, seed=seed, cell=cell, tie_sigma=tie_sigma,
+                              characteristic_length=characteristic_length, converge=converge,
+                              converge_tol=converge_tol, max_samples=max_samples)
+    kw = {k: v for k, v in kw.items() if v is not None}
+    if step_deg is not None:
+        kw["step"] = float(np.radians(step_deg))
+    if range_deg is not None:
+        kw["range"] = tuple(float(x) for x in np.radians(np.asarray(range_deg, float)))
+    if thresholds is not None:
+        if len(tuple(thresholds)) != 3:
+            raise ValueError("thresholds: expected (w_min, kappa_max, s_min)")
+        kw["thresholds"] = tuple(float(x) for x in thresholds)
+    return _core.lock_angle_study(robot, failed_joint, np.asarray(pose, float), q_fail, options,
+                                  progress, **kw)
 
 
-def plot_lock_angle(result: LockAngleResult, path) -> None:
+def plot_lock_angle(result: LockAngleResult, path: str | os.PathLike, robot_name: str = "") -> None:
     """The paper's Fig. 3: degraded-workspace volume against the locked angle, with the spread
     over seeds; a second panel shows the convergence of the best volume with samples."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .io import atomic_write
-
-    r = result.raw
-    conv = r["convergence"]
+    r = result
+    conv = r.convergence
+    cands = r.candidates
     ncol = 2 if len(conv) > 1 else 1
-    fig, axes = plt.subplots(1, ncol, figsize=(7.5 * ncol, 4.6), squeeze=False)
+    fig = new_figure(figsize=(7.5 * ncol, 4.6))
+    axes = fig.subplots(1, ncol, squeeze=False)
     ax = axes[0, 0]
-    a = np.degrees([c["angle"] for c in r["candidates"]])
-    v = np.array([c["volume_m3"] for c in r["candidates"]])
-    s = np.array([c["volume_std_m3"] for c in r["candidates"]])
-    tied = np.array([c["tied"] for c in r["candidates"]], bool)
+    a = np.degrees([c.angle for c in cands])
+    v = np.array([c.volume for c in cands])
+    s = np.array([c.volume_std for c in cands])
+    tied = np.array([c.tied for c in cands], bool)
     # Break the line where set C has a gap (angles that failed the thresholds).
     gap = np.r_[False, np.diff(a) > 1.5 * np.min(np.diff(a))] if len(a) > 2 else np.zeros(len(a), bool)
     a, v, s = (np.insert(x.astype(float), np.flatnonzero(gap), np.nan) for x in (a, v, s))
@@ -111,27 +72,28 @@ def plot_lock_angle(result: LockAngleResult, path) -> None:
     ax.plot(a, v, ".-", color="tab:blue", ms=4, lw=0.8, label="mean volume")
     if tied.any():
         ax.plot(a[tied], v[tied], "o", mfc="none", color="tab:orange", ms=7, label="tied within noise")
-    if r["ok"]:
-        b = r["candidates"][r["best"]]
-        ax.axvline(np.degrees(b["angle"]), color="tab:red", ls="--", lw=1)
-        ax.plot([np.degrees(b["angle"])], [b["volume_m3"]], "*", color="tab:red", ms=14,
-                label=f"chosen {np.degrees(b['angle']):.0f}° (best IKPI among tied)")
-    ax.set_xlabel(f"locked angle of {r['failed_joint']} (deg)")
+    if r.ok:
+        b = cands[r.best]
+        ax.axvline(np.degrees(b.angle), color="tab:red", ls="--", lw=1)
+        ax.plot([np.degrees(b.angle)], [b.volume], "*", color="tab:red", ms=14,
+                label=f"chosen {np.degrees(b.angle):.0f}° (best IKPI among tied)")
+    ax.set_xlabel(f"locked angle of {r.failed_joint} (deg)")
     ax.set_ylabel("degraded workspace volume (m³)")
-    ax.set_title(f"{result.robot_name}, {r['failed_joint']} failed: set C = {r['set_c_count']} angles, "
-                 f"{r['samples']} samples × {r['seeds']} seeds", fontsize=10)
+    who = f"{robot_name}, " if robot_name else ""
+    ax.set_title(f"{who}{r.failed_joint} failed: set C = {r.set_c_count} angles, "
+                 f"{r.samples} samples × {r.seeds} seeds", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower center")
     if ncol == 2:
         ax2 = axes[0, 1]
-        ns = [c[0] for c in conv]
-        ax2.semilogx(ns, [c[1] for c in conv], "o-")
-        for nn, vv, aa in conv:
-            ax2.annotate(f"{np.degrees(aa):.0f}°", (nn, vv), textcoords="offset points", xytext=(4, -10), fontsize=8)
+        ns = [c.samples for c in conv]
+        ax2.semilogx(ns, [c.best_volume for c in conv], "o-")
+        for c in conv:
+            ax2.annotate(f"{np.degrees(c.best_angle):.0f}°", (c.samples, c.best_volume), textcoords="offset points",
+                         xytext=(4, -10), fontsize=8)
         ax2.set_xlabel("Monte Carlo samples per candidate")
         ax2.set_ylabel("best volume (m³)")
         ax2.set_title("convergence of the leading candidate", fontsize=10)
         ax2.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format=str(path).rsplit(".", 1)[-1]))
-    plt.close(fig)
+    save_figure(fig, path)

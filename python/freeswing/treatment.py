@@ -1,14 +1,14 @@
-"""The whole failure treatment of a scenario (issue 8): the C++ pipeline (the same one the
-compiled app ``freeswing-treat`` runs), then every file a user wants to look at: summary.json,
-CSV series, the map (.npz, .vti), the figures and one HTML report page."""
+"""The whole failure treatment of a scenario: the C++ pipeline (the same one the compiled app
+``freeswing-treat`` runs), then every file a user wants to look at: summary.json, the CSV series,
+the map (.npz, .vti), the figures and one HTML report page. The summary and the CSV series are
+written by the core's serialisers; the figures are drawn from the result's arrays."""
 from __future__ import annotations
 
-import io
 import json
+import os
 import time
 from pathlib import Path
-
-import numpy as np
+from typing import Any, Callable, Optional
 
 from . import _core
 from .data import data_dir
@@ -16,19 +16,15 @@ from .io import atomic_write, write_json
 from .voxelmap import VoxelMap
 
 
-def _csv(text: str) -> dict:
-    arr = np.genfromtxt(io.StringIO(text), delimiter=",", names=True)
-    return {k: np.atleast_1d(arr[k]) for k in arr.dtype.names}
-
-
-def treat(scenario, out_dir, progress=None, figures: bool = True) -> dict:
+def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike,
+          progress: Optional[Callable[[str, float], None]] = None, figures: bool = True) -> dict:
     """Run the scenario and write everything into ``out_dir``. Returns the summary dict (the
     same numbers the compiled app writes), with the written files listed under ``files``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    res = _core.treat(str(scenario), str(data_dir()), progress)
-    summary = json.loads(res["summary_json"])
+    res = _core.treat(os.fspath(scenario), str(data_dir()), progress)
+    summary = json.loads(res.summary_json())
     t_pipeline = time.perf_counter() - t0
     files = []
 
@@ -36,26 +32,22 @@ def treat(scenario, out_dir, progress=None, figures: bool = True) -> dict:
         atomic_write(out / name, lambda tmp: Path(tmp).write_text(text))
         files.append(name)
 
-    for name, text in res["csv"].items():
+    for name, text in res.series_csv():
         write_text(name, text)
+    robot = _core.Robot.from_file(res.robot_path)
     vmap = None
-    if "map" in res:
-        m = res["map"]
-        vmap = VoxelMap(origin=m["origin"], cell=m["cell"],
-                        layers={k: m[k] for k in ("ikpi", "count", "manipulability", "condition_number",
-                                                  "min_singular_value") + tuple(
-                                                      k for k in m if k.startswith("branch_q"))},
-                        meta={"robot": summary["robot"], "failed_joint": summary["failed_joint"],
-                              **{k: v for k, v in summary["map"].items() if k not in ("origin", "cell", "shape")}})
+    if res.map.grid.size > 0:
+        from .dwwikp import map_to_voxelmap
+
+        vmap = map_to_voxelmap(res.map, robot, res.failed_joint, res.lock_angle)
         vmap.save(out / "map.npz")
-        files.append("map.npz")
         vmap.save(out / "map.vti")
         vmap.save_meta(out / "map.json")
-        files += ["map.vti", "map.json"]
+        files += ["map.npz", "map.vti", "map.json"]
     figs = []
     t1 = time.perf_counter()
     if figures:
-        figs = _figures(out, summary, res, vmap)
+        figs = _figures(out, res, robot, vmap)
     summary["stage_times_s"]["figures"] = time.perf_counter() - t1
     summary["stage_times_s"]["pipeline_python_call"] = t_pipeline
     files += [f for _, f in figs]
@@ -69,83 +61,47 @@ def treat(scenario, out_dir, progress=None, figures: bool = True) -> dict:
     return summary
 
 
-def _figures(out: Path, summary: dict, res: dict, vmap) -> list:
-    from .lock_angle import LockAngleResult, plot_lock_angle
+def _figures(out: Path, res: Any, robot: Any, vmap: Optional[VoxelMap]) -> list:
+    from .lock_angle import plot_lock_angle
+    from .plots.dynamics import plot_adjustment, plot_trajectory
 
     figs = []
-    plot_lock_angle(LockAngleResult(res["lock"], summary["robot"]), out / "fig3_lock_angle.png")
+    plot_lock_angle(res.lock, out / "fig3_lock_angle.png", res.robot_name)
     figs.append(("Fig. 3 — degraded-workspace volume against the locked angle (spread over seeds)",
                  "fig3_lock_angle.png"))
-    csv = res["csv"]
-    robot = _core.Robot.from_file(res["robot_path"])
-    if "adjust_passive.csv" in csv and "adjust_healthy.csv" in csv:
-        from .cli.adjust import plot as plot_adjust
-
-        ad = summary["adjustment"]
-        p1, p2 = _csv(csv["adjust_passive.csv"]), _csv(csv["adjust_healthy.csv"])
-        r = {"stage1": {"t": p1["t_s"], "qa": np.radians(p1["active_deg"]), "qp": np.radians(p1["passive_deg"])},
-             "stage2": {"t": p2["t_s"], "Q": np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(robot.n)]))},
-             "failed_joint": summary["failed_joint"], "active_joint": ad["active_joint"],
-             "controller": ad["controller"], "target": np.radians(ad["target_deg"]),
-             "passive_settle_time_s": ad["passive_settle_time_s"] or float("nan"),
-             "passive_final": np.radians(ad["passive_final_deg"])}
-        plot_adjust(out / "fig4_5_adjustment.png", r, robot)
+    p, h = res.passive, res.healthy
+    if len(p.series.t) and len(h.t):
+        s = p.series
+        plot_adjustment(out / "fig4_5_adjustment.png", robot, failed_joint=res.failed_joint,
+                        active_joint=res.active_joint, controller=p.controller, target=res.lock.best_angle,
+                        stage1_t=s.t, stage1_qa=s.qa, stage1_qp=s.qp, brake_time=p.passive_settle_time,
+                        stage2_t=h.t, stage2_Q=h.Q, lock_angle=res.lock_angle)
         figs.append(("Figs. 4–5 — underactuated adjustment (active and passive joint) and the healthy-joint "
                      "stage", "fig4_5_adjustment.png"))
     if vmap is not None:
         from .plots.dwwikp import plot_sections, plot_workspace
-
-        plot_workspace(robot, summary["failed_joint"], np.radians(summary["map"]["locked_angle_deg"]),
-                       out / "fig6_workspace.png")
-        figs.append(("Fig. 6 — degraded workspace: end-effector point cloud and envelope", "fig6_workspace.png"))
-        plot_sections(vmap, out / "fig7_sections.png", point=summary["pose_at_failure"]["position_m"])
-        figs.append(("Fig. 7 — map sections through the pose at failure, coloured by each index and by IKPI",
-                     "fig7_sections.png"))
         from .plots.planning import paper_figures
 
-        for t in summary["tasks"]:
-            if not t["path"]["found"]:
+        plot_workspace(robot, res.failed_joint, res.lock_angle, out / "fig6_workspace.png")
+        figs.append(("Fig. 6 — degraded workspace: end-effector point cloud and envelope", "fig6_workspace.png"))
+        plot_sections(vmap, out / "fig7_sections.png", point=res.pose_at_failure[:3, 3])
+        figs.append(("Fig. 7 — map sections through the pose at failure, coloured by each index and by IKPI",
+                     "fig7_sections.png"))
+        for t in res.tasks:
+            if not t.main.found:
                 continue
-            folder = out / f"task_{t['name']}"
+            folder = out / f"task_{t.name}"
             folder.mkdir(exist_ok=True)
-            results = {"improved A*": np.array(t["path_unreduced"]["waypoints"])}
-            if t["reduced"]:
-                results["improved A*, reduced"] = np.array(t["path"]["waypoints"])
-            for c in t["compare"]:
-                if c["found"] and c["planner"] == "astar":
-                    results["traditional A*"] = np.array(c["waypoints"])
-            for p in paper_figures(folder, vmap, t["start"], t["goal"], results, t["r"], t["u_min"]):
-                figs.append((f"Task {t['name']}: {p.stem.replace('_', ' ')}", f"task_{t['name']}/{p.name}"))
-            name = f"trajectory_{t['name']}.csv"
-            if name in csv:
-                _plot_trajectory(_csv(csv[name]), t, out / f"task_{t['name']}" / "trajectory.png")
-                figs.append((f"Task {t['name']}: joint trajectory of the locked arm", f"task_{t['name']}/trajectory.png"))
+            req = t.main.request
+            results = {"improved A*": t.main_raw.waypoints}
+            if req.reduce:
+                results["improved A*, reduced"] = t.main.waypoints
+            for c in t.compare:
+                if c.found and c.planner == "astar":
+                    results["traditional A*"] = c.waypoints
+            for f in paper_figures(folder, vmap, t.start, t.goal, results, req.r, req.u_min):
+                figs.append((f"Task {t.name}: {f.stem.replace('_', ' ')}", f"task_{t.name}/{f.name}"))
+            if len(t.trajectory.t):
+                plot_trajectory(folder / "trajectory.png", robot, t.trajectory)
+                figs.append((f"Task {t.name}: joint trajectory of the locked arm", f"task_{t.name}/trajectory.png"))
     return figs
-
-
-def _plot_trajectory(tr: dict, task: dict, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    t = tr["t_s"]
-    joints = sorted({k.split("_")[0] for k in tr if k.startswith("J") and k.endswith("_deg")},
-                    key=lambda s: int(s[1:]))
-    fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
-    for j in joints:
-        ax[0].plot(t, tr[f"{j}_deg"], label=j)
-        ax[1].plot(t, tr[f"{j}_rate_deg_s"], label=j)
-    ax[0].set_xlabel("t (s)"), ax[0].set_ylabel("joint angle (deg)")
-    ax[1].set_xlabel("t (s)"), ax[1].set_ylabel("joint rate (deg/s)")
-    x = task["trajectory"]
-    ax[0].set_title(f"joint trajectory, {x['duration_s']:.1f} s; FK off the path ≤ {x['max_path_error_m']:.1e} m",
-                    fontsize=10)
-    ax[1].set_title(f"peak speed {x['max_velocity_ratio']:.2f}, acceleration {x['max_acceleration_ratio']:.2f} of the limits",
-                    fontsize=10)
-    for a in ax:
-        a.grid(alpha=0.3)
-    ax[0].legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-    plt.close(fig)

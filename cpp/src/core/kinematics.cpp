@@ -17,6 +17,19 @@ Eigen::Matrix4d Frame::matrix() const {
   return T;
 }
 
+Eigen::Vector3d rotation_error(const Eigen::Matrix3d& R_target, const Eigen::Matrix3d& R) {
+  const Eigen::Matrix3d Re = R_target * R.transpose();
+  const double cos_t = 0.5 * (Re.trace() - 1.0);
+  const Eigen::Vector3d v(Re(2, 1) - Re(1, 2), Re(0, 2) - Re(2, 0), Re(1, 0) - Re(0, 1));
+  if (cos_t > 0.9) {  // small angles: asin of the skew part is accurate where acos is not
+    const double s = 0.5 * v.norm();  // sin θ
+    const double t = std::asin(std::min(1.0, s));
+    return 0.5 * v * (s > 1e-300 ? t / s : 1.0);
+  }
+  const Eigen::AngleAxisd aa(Re);
+  return aa.angle() * aa.axis();
+}
+
 namespace {
 
 // F ← F · Rz(q): only the first two columns of R change.

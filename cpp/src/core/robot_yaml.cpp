@@ -18,13 +18,12 @@
 
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/robot.hpp"
+#include "freeswing/core/units.hpp"
 #include "detail/transforms.hpp"
 
 namespace freeswing {
 
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 
 struct Ctx {
   std::string file;
@@ -64,7 +63,7 @@ bool angle(const YAML::Node& m, const std::string& key, const Ctx& c, const std:
            double& out) {
   const bool has_deg = bool(m[key + "_deg"]), has_rad = bool(m[key]);
   if (has_deg && has_rad) c.fail(where + key, "give either '" + key + "' or '" + key + "_deg'");
-  if (has_deg) out = as_number(m[key + "_deg"], c, where + key + "_deg") * kDeg;
+  if (has_deg) out = as_number(m[key + "_deg"], c, where + key + "_deg") * kRadPerDeg;
   if (has_rad) out = as_number(m[key], c, where + key);
   return has_deg || has_rad;
 }
@@ -84,7 +83,7 @@ Eigen::Isometry3d frame(const YAML::Node& m, const Ctx& c, const std::string& wh
   if (m["xyz"]) xyz = as_vec3(m["xyz"], c, where + ".xyz");
   if (m["rpy"] && m["rpy_deg"]) c.fail(where + ".rpy", "give either 'rpy' or 'rpy_deg'");
   if (m["rpy"]) r = as_vec3(m["rpy"], c, where + ".rpy");
-  if (m["rpy_deg"]) r = as_vec3(m["rpy_deg"], c, where + ".rpy_deg") * kDeg;
+  if (m["rpy_deg"]) r = as_vec3(m["rpy_deg"], c, where + ".rpy_deg") * kRadPerDeg;
   Eigen::Isometry3d T = xyz_rpy(xyz, r);
   if (m["rotation"]) {  // a 3×3 rotation matrix, rows
     if (m["rpy"] || m["rpy_deg"]) c.fail(where + ".rotation", "give either rotation or rpy");
@@ -179,15 +178,15 @@ Robot Robot::from_yaml(const std::string& path) {
       const std::string f = w + (deg ? "limits_deg" : "limits");
       auto l = as_list(deg ? j["limits_deg"] : j["limits"], c, f);
       if (l.size() != 2) c.fail(f, "expected [lower, upper]");
-      joints[i].lower = l[0] * (deg ? kDeg : 1.0);
-      joints[i].upper = l[1] * (deg ? kDeg : 1.0);
+      joints[i].lower = l[0] * (deg ? kRadPerDeg : 1.0);
+      joints[i].upper = l[1] * (deg ? kRadPerDeg : 1.0);
       if (!(joints[i].lower < joints[i].upper)) c.fail(f, "lower must be below upper");
     }
     double v = 0;
     if (angle(j, "max_velocity", c, w, v)) joints[i].max_velocity = v;
-    if (j["max_velocity_deg_s"]) joints[i].max_velocity = as_number(j["max_velocity_deg_s"], c, w + "max_velocity_deg_s") * kDeg;
+    if (j["max_velocity_deg_s"]) joints[i].max_velocity = as_number(j["max_velocity_deg_s"], c, w + "max_velocity_deg_s") * kRadPerDeg;
     if (j["max_acceleration"]) joints[i].max_acceleration = as_number(j["max_acceleration"], c, w + "max_acceleration");
-    if (j["max_acceleration_deg_s2"]) joints[i].max_acceleration = as_number(j["max_acceleration_deg_s2"], c, w + "max_acceleration_deg_s2") * kDeg;
+    if (j["max_acceleration_deg_s2"]) joints[i].max_acceleration = as_number(j["max_acceleration_deg_s2"], c, w + "max_acceleration_deg_s2") * kRadPerDeg;
     if (j["max_torque_nm"]) joints[i].max_torque = as_number(j["max_torque_nm"], c, w + "max_torque_nm");
     if (joints[i].max_velocity < 0 || joints[i].max_acceleration < 0 || joints[i].max_torque < 0)
       c.fail(w + "max_*", "speed, acceleration and torque limits must be >= 0");

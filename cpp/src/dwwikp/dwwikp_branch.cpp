@@ -11,11 +11,12 @@
 #include "freeswing/core/error.hpp"
 #include "detail/locked_ik_cells.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
 double default_branch_max_step(double cell) {
-  const double deg = M_PI / 180.0;
+  const double deg = kRadPerDeg;
   return std::clamp(50.0 * deg * cell, 2.0 * deg, 45.0 * deg);
 }
 
@@ -37,14 +38,14 @@ bool continue_to(const Robot& robot, int failed, Eigen::VectorXd& q, const Eigen
   const Eigen::Quaterniond a(F0.R), b(R);
   const double ang = a.angularDistance(b);
   const int steps = std::max(1, static_cast<int>(std::ceil(
-                                    std::max((centre - F0.p).norm() / 0.02, ang / (0.5 * M_PI / 180)))));
+                                    std::max((centre - F0.p).norm() / 0.02, ang / (0.5 * kRadPerDeg)))));
   for (int k = 1; k <= steps; ++k) {
     const double t = double(k) / steps;
     const Eigen::Vector3d p = F0.p + t * (centre - F0.p);
     const Eigen::Matrix3d Rk = a.slerp(t, b).toRotationMatrix();
     Eigen::VectorXd q1 = q;
     if (!track_pose(robot, failed, q1, p, Rk, 1e-10)) return false;
-    if ((q1 - q).cwiseAbs().maxCoeff() > 2.0 * M_PI / 180) return false;
+    if ((q1 - q).cwiseAbs().maxCoeff() > 2.0 * kRadPerDeg) return false;
     q = q1;
   }
   return true;
@@ -149,7 +150,7 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
   if (d0 > (m.branch.start_continued ? 1e-6 : thr)) {
     std::ostringstream e;
     e << "branch_start: no IK solution at the centre of its cell [" << g.center(si).transpose()
-      << "] m lies on its branch (nearest differs by " << d0 * 180 / M_PI << " deg"
+      << "] m lies on its branch (nearest differs by " << d0 * kDegPerRad << " deg"
       << (m.branch.start_continued ? "" : "; the Newton continuation to the centre failed") << ")";
     throw InputError(e.str());
   }

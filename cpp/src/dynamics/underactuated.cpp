@@ -4,12 +4,11 @@
 #include <sstream>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 
 std::string fmt(double x, int prec = 4) {
   std::ostringstream s;
@@ -44,9 +43,9 @@ bool outside_limits(const ReducedModel& m, double qa) {
 [[noreturn]] void refuse_limits(const ReducedModel& m, const std::string& who, double t, double qa,
                                 double qp, const std::string& why) {
   throw InputError(who + ": the active joint " + jname(m.active_joint()) + " would leave its limits [" +
-                   fmt(m.active_lower() / kDeg) + ", " + fmt(m.active_upper() / kDeg) +
-                   "] deg at t = " + fmt(t) + " s (" + jname(m.active_joint()) + " = " + fmt(qa / kDeg) +
-                   " deg, " + jname(m.passive_joint()) + " = " + fmt(qp / kDeg) + " deg)" + why);
+                   fmt(m.active_lower() / kRadPerDeg) + ", " + fmt(m.active_upper() / kRadPerDeg) +
+                   "] deg at t = " + fmt(t) + " s (" + jname(m.active_joint()) + " = " + fmt(qa / kRadPerDeg) +
+                   " deg, " + jname(m.passive_joint()) + " = " + fmt(qp / kRadPerDeg) + " deg)" + why);
 }
 
 ReducedState initial_state(const ReducedModel& m) {
@@ -218,7 +217,7 @@ PassiveResult run_pd_shooting(const ReducedModel& m, double target, const Passiv
   double d_star = 0;
   if (std::abs(f0) >= 0.1 * o.tol_q) {
     // Scan outward in both directions for the smallest move that brackets a root.
-    const double step = 2 * kDeg, dmax = M_PI;
+    const double step = 2 * kRadPerDeg, dmax = M_PI;
     double prev[2] = {f0, f0}, prevd[2] = {0, 0};
     bool found = false, open[2] = {true, true};
     double lo = 0, hi = 0, flo = 0, fhi = 0;
@@ -247,14 +246,14 @@ PassiveResult run_pd_shooting(const ReducedModel& m, double target, const Passiv
     if (!found)
       throw InputError(
           "pd-shooting: no set-point of the active joint " + jname(m.active_joint()) +
-          " within ±180° of " + fmt(qa0 / kDeg) + " deg" +
-          (any_cut ? " and within its limits [" + fmt(m.active_lower() / kDeg) + ", " +
-                         fmt(m.active_upper() / kDeg) + "] deg"
+          " within ±180° of " + fmt(qa0 / kRadPerDeg) + " deg" +
+          (any_cut ? " and within its limits [" + fmt(m.active_lower() / kRadPerDeg) + ", " +
+                         fmt(m.active_upper() / kRadPerDeg) + "] deg"
                    : std::string()) +
-          " makes " + jname(m.passive_joint()) + " settle at " + fmt(target / kDeg) +
-          " deg; from " + fmt(m.qp0() / kDeg) + " deg (moving at " + fmt(m.dqp0() / kDeg) +
-          " deg/s) the passive joint settles only within [" + fmt(seen_min / kDeg) + ", " +
-          fmt(seen_max / kDeg) +
+          " makes " + jname(m.passive_joint()) + " settle at " + fmt(target / kRadPerDeg) +
+          " deg; from " + fmt(m.qp0() / kRadPerDeg) + " deg (moving at " + fmt(m.dqp0() / kRadPerDeg) +
+          " deg/s) the passive joint settles only within [" + fmt(seen_min / kRadPerDeg) + ", " +
+          fmt(seen_max / kRadPerDeg) +
           "] deg (a rest-to-rest move of the active joint carries the passive joint toward larger "
           "effective inertia about the active axis, M_aa - M_ap^2/M_pp, whichever way it turns)");
     // Illinois regula falsi on [lo, hi].
@@ -302,7 +301,7 @@ PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions
     throw InputError("pfl: the inertial coupling of " + jname(m.active_joint()) + " on " +
                      jname(m.passive_joint()) + " is too weak: |M_pa|/sqrt(M_aa M_pp) = " +
                      fmt(c, 3) + " < min_coupling " + fmt(o.min_coupling, 3) + " at t = " +
-                     fmt(t) + " s (qa = " + fmt(qa / kDeg) + " deg, qp = " + fmt(qp / kDeg) +
+                     fmt(t) + " s (qa = " + fmt(qa / kRadPerDeg) + " deg, qp = " + fmt(qp / kRadPerDeg) +
                      " deg); use pd-shooting or another active joint");
   };
   // Where the passive joint's reference runs against the centrifugal torque
@@ -321,10 +320,10 @@ PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions
   };
   auto runaway = [&](double t, const ReducedState& x) {
     throw InputError("pfl: the active joint " + jname(m.active_joint()) + " runs away: |dq| = " +
-                     fmt(std::abs(x(2)) / kDeg) + " deg/s > max_active_speed " +
-                     fmt(o.max_active_speed / kDeg) + " deg/s at t = " + fmt(t) + " s (" +
-                     jname(m.active_joint()) + " = " + fmt(x(0) / kDeg) + " deg, " +
-                     jname(m.passive_joint()) + " = " + fmt(x(1) / kDeg) + " deg)" + runaway_why(x));
+                     fmt(std::abs(x(2)) / kRadPerDeg) + " deg/s > max_active_speed " +
+                     fmt(o.max_active_speed / kRadPerDeg) + " deg/s at t = " + fmt(t) + " s (" +
+                     jname(m.active_joint()) + " = " + fmt(x(0) / kRadPerDeg) + " deg, " +
+                     jname(m.passive_joint()) + " = " + fmt(x(1) / kRadPerDeg) + " deg)" + runaway_why(x));
   };
   // With the active joint proximal, M depends on qp alone: check the whole reference first.
   r.min_coupling = INFINITY;
@@ -423,9 +422,9 @@ PassiveResult adjust_passive(const ReducedModel& m, double target, const Passive
           std::string(c.name) + ": " + jname(m.active_joint()) + " cannot move " +
           jname(m.passive_joint()) + ": nothing in the reduced model depends on " +
           jname(m.passive_joint()) + "'s angle (inertia and gravity are the same at every angle), so " +
-          "its momentum changes by friction alone and it comes to rest at " + fmt(rest / kDeg) +
+          "its momentum changes by friction alone and it comes to rest at " + fmt(rest / kRadPerDeg) +
           " deg (angle at failure + momentum / friction) whatever the active joint does, not at the "
-          "target " + fmt(target / kDeg) + " deg; lock it at " + fmt(rest / kDeg) +
+          "target " + fmt(target / kRadPerDeg) + " deg; lock it at " + fmt(rest / kRadPerDeg) +
           " deg or choose another active joint");
   }
   return c.run(m, target, o);

@@ -80,17 +80,7 @@ namespace ik {
 Eigen::Matrix<double, 6, 1> pose_error(const Frame& target, const Frame& F) {
   Eigen::Matrix<double, 6, 1> e;
   e.head<3>() = target.p - F.p;
-  const Eigen::Matrix3d Re = target.R * F.R.transpose();
-  const double cos_t = 0.5 * (Re.trace() - 1.0);
-  const Eigen::Vector3d v(Re(2, 1) - Re(1, 2), Re(0, 2) - Re(2, 0), Re(1, 0) - Re(0, 1));
-  if (cos_t > 0.9) {
-    const double s = 0.5 * v.norm();  // sin θ
-    const double t = std::asin(std::min(1.0, s));
-    e.tail<3>() = 0.5 * v * (s > 1e-300 ? t / s : 1.0);
-  } else {
-    const Eigen::AngleAxisd aa(Re);
-    e.tail<3>() = aa.angle() * aa.axis();
-  }
+  e.tail<3>() = rotation_error(target.R, F.R);
   return e;
 }
 

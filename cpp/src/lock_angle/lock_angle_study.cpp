@@ -127,6 +127,7 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
 
   LockAngleResult res;
   res.locked = locked;
+  res.seeds = opt.seeds;
   const Joint& J = robot.joints()[locked];
   double lo = std::max(J.lower, -M_PI), hi = std::min(J.upper, M_PI);
   if (opt.has_range) {

@@ -7,12 +7,11 @@
 #include <set>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 namespace fs = std::filesystem;
 
 struct Reader {
@@ -121,22 +120,22 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
   }
   s.failed_joint = R.str(root["failed_joint"], "failed_joint");
   auto q = R.list(root["q_at_failure_deg"], "q_at_failure_deg");
-  s.q_at_failure = Eigen::Map<Eigen::VectorXd>(q.data(), q.size()) * kDeg;
+  s.q_at_failure = Eigen::Map<Eigen::VectorXd>(q.data(), q.size()) * kRadPerDeg;
   s.dq_at_failure = Eigen::VectorXd::Zero(q.size());
   if (root["dq_at_failure_deg_s"]) {
     auto dq = R.list(root["dq_at_failure_deg_s"], "dq_at_failure_deg_s", q.size());
-    s.dq_at_failure = Eigen::Map<Eigen::VectorXd>(dq.data(), dq.size()) * kDeg;
+    s.dq_at_failure = Eigen::Map<Eigen::VectorXd>(dq.data(), dq.size()) * kRadPerDeg;
   }
   if (root["seed"]) s.seed = static_cast<std::uint64_t>(R.count(root["seed"], "seed", 0));
 
   if (const YAML::Node n = root["lock_angle"]) {
     R.keys(n, {"step_deg", "range_deg", "thresholds", "samples", "seeds", "cell", "characteristic_length"}, "lock_angle");
     auto& L = s.lock_angle;
-    if (n["step_deg"]) L.step = R.positive(n["step_deg"], "lock_angle.step_deg") * kDeg;
+    if (n["step_deg"]) L.step = R.positive(n["step_deg"], "lock_angle.step_deg") * kRadPerDeg;
     if (n["range_deg"]) {
       auto r = R.list(n["range_deg"], "lock_angle.range_deg", 2);
       if (!(r[0] < r[1])) R.fail("lock_angle.range_deg", "lower must be below upper");
-      L.range = std::make_pair(r[0] * kDeg, r[1] * kDeg);
+      L.range = std::make_pair(r[0] * kRadPerDeg, r[1] * kRadPerDeg);
     }
     if (const YAML::Node t = n["thresholds"]) {
       R.keys(t, {"manipulability", "condition_number", "min_singular_value"}, "lock_angle.thresholds");

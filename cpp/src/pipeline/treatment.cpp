@@ -6,6 +6,7 @@
 
 #include "freeswing/core/error.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
@@ -23,15 +24,11 @@ struct Stopwatch {
   }
 };
 
-Eigen::Vector3d rot_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  Eigen::AngleAxisd aa(A * B.transpose());
-  return aa.angle() * aa.axis();
-}
-
 }  // namespace
 
 TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   TreatmentResult R;
+  R.scenario = s;
   auto progress = [&](const char* st, double f) {
     if (topt.progress) topt.progress(st, f);
   };
@@ -81,7 +78,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     std::ostringstream m;
     m << R.active_joint << " cannot drive " << robot.joints()[k].name
       << " (nothing in the reduced model depends on its angle): it coasts to rest at "
-      << rest * 180 / M_PI << " deg, the only possible lock angle";
+      << rest * kDegPerRad << " deg, the only possible lock angle";
     R.lock_note = m.str();
     if (rest < J.lower || rest > J.upper) {
       R.status = 3;
@@ -127,13 +124,13 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       const double th = settling_angle(model, qa, po, mu, &left);
       if (std::isfinite(th) && !left) rlo = std::min(rlo, th), rhi = std::max(rhi, th);
     }
-    const double margin = 0.5 * M_PI / 180;
+    const double margin = 0.5 * kRadPerDeg;
     if (rlo < rhi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, rlo + margin, rhi - margin)) {
       R.reach_lo = rlo, R.reach_hi = rhi;
       std::ostringstream m;
-      m << "the study's best angle " << R.unrestricted_best_angle * 180 / M_PI
+      m << "the study's best angle " << R.unrestricted_best_angle * kDegPerRad
         << " deg cannot be reached by " << po.controller << " (the passive joint settles only within ["
-        << rlo * 180 / M_PI << ", " << rhi * 180 / M_PI << "] deg); locked at the best reachable angle";
+        << rlo * kDegPerRad << ", " << rhi * kDegPerRad << "] deg); locked at the best reachable angle";
       R.lock_note = m.str();
       R.message.clear();
       adjusted = attempt();
@@ -167,13 +164,13 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   ho.dt = po.dt;
   ho.t_max = po.t_max;
   ho.gravity = gravity;
-  ho.tol_q = 1e-3 * M_PI / 180;  // 0.001°: the end-effector comes back within ~0.2 mm on 10 m arms
+  ho.tol_q = 1e-3 * kRadPerDeg;  // 0.001°: the end-effector comes back within ~0.2 mm on 10 m arms
   R.healthy = adjust_healthy(robot, k, R.lock_angle, q1, target, ho);
   R.q_final = R.healthy.q_reached;
   R.stage2_final_error = R.healthy.final_error;
   const Frame Ff = fk(robot, R.q_final.data());
   R.ee_position_error = (Ff.p - R.pose_at_failure.p).norm();
-  R.ee_attitude_error = rot_error(Ff.R, R.pose_at_failure.R).norm();
+  R.ee_attitude_error = rotation_error(Ff.R, R.pose_at_failure.R).norm();
   R.stage_times.push_back({"healthy", sw.lap()});
 
   // 4. DWWIKP map with the fixed attitude of the pose at failure.

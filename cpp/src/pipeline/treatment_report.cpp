@@ -4,35 +4,23 @@
 #include <sstream>
 
 #include "freeswing/core/json_writer.hpp"
+#include "freeswing/dwwikp/map_json.hpp"
+#include "freeswing/lock_angle/lock_angle_json.hpp"
+#include "freeswing/planning/plan_json.hpp"
+#include "freeswing/trajectory/trajectory_json.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
 namespace {
 
-constexpr double kDeg = 180.0 / M_PI;
-
 std::vector<double> deg(const Eigen::VectorXd& q) {
   std::vector<double> v(q.size());
-  for (int i = 0; i < q.size(); ++i) v[i] = q(i) * kDeg;
+  for (int i = 0; i < q.size(); ++i) v[i] = q(i) * kDegPerRad;
   return v;
 }
 
 void write_vec3(JsonWriter& j, const Eigen::Vector3d& p) { j.array(std::vector<double>{p.x(), p.y(), p.z()}); }
-
-void write_plan(JsonWriter& j, const PlanResult& p) {
-  j.begin_object();
-  j.field("planner", p.planner).field("found", p.found).field("status", p.status);
-  j.key("waypoints").begin_array();
-  for (const auto& w : p.waypoints) write_vec3(j, w);
-  j.end_array();
-  j.field("raw_waypoints", static_cast<long long>(p.raw_waypoints));
-  j.field("length_m", p.length_m).field("cost", p.cost).field("min_ikpi", p.min_ikpi);
-  j.field("mean_ikpi", p.mean_ikpi).field("cells_passed", static_cast<long long>(p.cells_passed));
-  j.field("cells_below_u_min", static_cast<long long>(p.cells_below_u_min));
-  j.field("cells_unreachable", static_cast<long long>(p.cells_unreachable));
-  j.field("expansions", static_cast<long long>(p.expansions)).field("time_s", p.time_s);
-  j.end_object();
-}
 
 std::string fmt(double x) {
   char b[32];
@@ -59,31 +47,12 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
 
   const LockAngleResult& L = r.lock;
   j.key("lock_angle").begin_object();
-  j.field("ok", L.ok).field("message", L.message);
-  j.field("set_a_count", L.set_a_count).field("set_b_count", L.set_b_count).field("set_c_count", L.set_c_count);
-  j.field("best_angle_deg", L.best_angle * kDeg);
-  j.field("unrestricted_best_angle_deg", r.unrestricted_best_angle * kDeg);
+  write_json_fields(j, L);
+  // What the treatment did with the study's answer.
+  j.field("unrestricted_best_angle_deg", r.unrestricted_best_angle * kDegPerRad);
   j.field("note", r.lock_note);
   j.key("reachable_range_deg");
-  if (std::isfinite(r.reach_lo)) j.array(std::vector<double>{r.reach_lo * kDeg, r.reach_hi * kDeg}); else j.null();
-  j.key("best_configuration_deg");
-  if (L.ok) j.array(deg(L.best_q)); else j.null();
-  if (L.ok) {
-    const auto& bi = L.set_a[L.candidates[L.best].best_configuration].indices;
-    j.key("best_indices").begin_object().field("manipulability", bi.manipulability)
-        .field("condition_number", bi.condition_number).field("min_singular_value", bi.min_singular_value).end_object();
-    j.field("best_ikpi", L.candidates[L.best].best_ikpi);
-  }
-  j.key("candidates").begin_array();
-  for (const auto& c : L.candidates)
-    j.begin_object().field("angle_deg", c.angle * kDeg).field("volume_m3", c.volume)
-        .field("volume_std_m3", c.volume_std).field("tied", c.tied).end_object();
-  j.end_array();
-  j.key("grid").begin_object().key("origin");
-  write_vec3(j, L.grid.origin);
-  j.field("cell", L.grid.cell).key("shape").array(std::vector<long long>{L.grid.shape[0], L.grid.shape[1], L.grid.shape[2]});
-  j.end_object();
-  j.field("samples", static_cast<long long>(L.samples));
+  if (std::isfinite(r.reach_lo)) j.array(std::vector<double>{r.reach_lo * kDegPerRad, r.reach_hi * kDegPerRad}); else j.null();
   j.end_object();
 
   if (L.ok) {
@@ -92,12 +61,12 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     j.field("controller", P.controller).field("active_joint", r.active_joint).field("axis_relation", r.axis_relation);
     j.field("omega_n", r.passive_options.gains.omega_n).field("zeta", r.passive_options.gains.zeta);
     j.field("friction", P.friction).field("dt_s", r.passive_options.dt);
-    j.field("settled", P.settled).field("target_deg", L.best_angle * kDeg);
-    j.field("passive_final_deg", P.passive_final * kDeg).field("passive_error_deg", P.passive_error * kDeg);
-    j.field("passive_settle_time_s", P.passive_settle_time).field("active_final_deg", P.active_final * kDeg);
+    j.field("settled", P.settled).field("target_deg", L.best_angle * kDegPerRad);
+    j.field("passive_final_deg", P.passive_final * kDegPerRad).field("passive_error_deg", P.passive_error * kDegPerRad);
+    j.field("passive_settle_time_s", P.passive_settle_time).field("active_final_deg", P.active_final * kDegPerRad);
     j.field("active_settle_time_s", P.active_settle_time).field("peak_active_torque_nm", P.peak_torque);
     j.field("stage2_settled", r.healthy.settled).field("stage2_settle_time_s", r.healthy.settle_time);
-    j.field("stage2_final_error_deg", r.stage2_final_error * kDeg);
+    j.field("stage2_final_error_deg", r.stage2_final_error * kDegPerRad);
     j.field("ee_position_error_m", r.ee_position_error).field("ee_attitude_error_rad", r.ee_attitude_error);
     j.key("final_configuration_deg");
     if (r.q_final.size()) j.array(deg(r.q_final)); else j.null();
@@ -105,32 +74,8 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   }
   if (r.map.grid.size() > 0) {
     j.key("map").begin_object();
-    j.field("mode", map_mode_name(r.map.mode)).field("locked_angle_deg", r.lock_angle * kDeg);
-    j.key("origin");
-    write_vec3(j, r.map.grid.origin);
-    j.field("cell", r.map.grid.cell);
-    j.key("shape").array(std::vector<long long>{r.map.grid.shape[0], r.map.grid.shape[1], r.map.grid.shape[2]});
-    j.field("cells", static_cast<long long>(r.map.grid.size()));
-    j.field("reachable_cells", static_cast<long long>(r.map.reachable_cells()));
-    j.field("samples", static_cast<long long>(r.map.samples)).field("coverage_ratio", r.map.coverage_ratio());
-    const auto& N = r.map.normalization;
-    j.key("normalization").begin_object()
-        .key("manipulability").array(std::vector<double>{N.manipulability.lo, N.manipulability.hi})
-        .key("condition_number").array(std::vector<double>{N.condition_number.lo, N.condition_number.hi})
-        .key("min_singular_value").array(std::vector<double>{N.min_singular_value.lo, N.min_singular_value.hi})
-        .field("kappa_scale", N.kappa_scale == KappaScale::Log ? "log" : "linear").end_object();
-    if (r.map.mode == MapMode::FixedAttitudeBranch) {
-      const BranchInfo& B = r.map.branch;
-      const Index3 sc = r.map.grid.unflat(B.start_cell);
-      j.key("branch").begin_object()
-          .key("start_cell").array(std::vector<long long>{sc[0], sc[1], sc[2]})
-          .field("start_distance_deg", B.start_distance * kDeg)
-          .field("start_continued", B.start_continued)
-          .field("max_step_deg", B.max_step * kDeg)
-          .field("rejected_steps", static_cast<long long>(B.rejected_steps))
-          .field("rejected_seams", static_cast<long long>(B.rejected_seams))
-          .end_object();
-    }
+    write_json_fields(j, r.map);
+    j.field("locked_angle_deg", r.lock_angle * kDegPerRad);
     j.end_object();
   }
   j.key("tasks").begin_array();
@@ -142,19 +87,14 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     write_vec3(j, T.goal);
     j.field("r", s.planning.r).field("u_min", s.planning.u_min).field("reduced", s.planning.reduce);
     j.key("path");
-    write_plan(j, T.main);
+    write_json(j, T.main);
     j.key("path_unreduced");
-    write_plan(j, T.main_raw);
+    write_json(j, T.main_raw);
     j.key("compare").begin_array();
-    for (const auto& c : T.compare) write_plan(j, c);
+    for (const auto& c : T.compare) write_json(j, c);
     j.end_array();
-    const Trajectory& X = T.trajectory;
-    j.key("trajectory").begin_object().field("ok", X.ok).field("message", X.message)
-        .field("duration_s", X.duration).field("samples", static_cast<long long>(X.t.size()))
-        .field("max_path_error_m", X.max_path_error).field("path_tolerance_m", s.trajectory.path_tolerance)
-        .field("max_attitude_error_rad", X.max_attitude_error)
-        .field("max_velocity_ratio", X.max_velocity_ratio)
-        .field("max_acceleration_ratio", X.max_acceleration_ratio).end_object();
+    j.key("trajectory");
+    write_json(j, T.trajectory);
     j.end_object();
   }
   j.end_array();
@@ -173,7 +113,7 @@ std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentRes
     std::ostringstream o;
     o << "angle_deg,volume_m3,volume_std_m3,tied\n";
     for (const auto& c : r.lock.candidates)
-      o << fmt(c.angle * kDeg) << ',' << fmt(c.volume) << ',' << fmt(c.volume_std) << ',' << (c.tied ? 1 : 0) << '\n';
+      o << fmt(c.angle * kDegPerRad) << ',' << fmt(c.volume) << ',' << fmt(c.volume_std) << ',' << (c.tied ? 1 : 0) << '\n';
     out.push_back({"lock_angle.csv", o.str()});
   }
   if (!r.passive.series.t.empty()) {
@@ -181,8 +121,8 @@ std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentRes
     std::ostringstream o;
     o << "t_s,active_deg,passive_deg,active_rate_deg_s,passive_rate_deg_s,active_torque_nm\n";
     for (size_t i = 0; i < S.t.size(); ++i)
-      o << fmt(S.t[i]) << ',' << fmt(S.qa[i] * kDeg) << ',' << fmt(S.qp[i] * kDeg) << ',' << fmt(S.dqa[i] * kDeg)
-        << ',' << fmt(S.dqp[i] * kDeg) << ',' << fmt(S.tau[i]) << '\n';
+      o << fmt(S.t[i]) << ',' << fmt(S.qa[i] * kDegPerRad) << ',' << fmt(S.qp[i] * kDegPerRad) << ',' << fmt(S.dqa[i] * kDegPerRad)
+        << ',' << fmt(S.dqp[i] * kDegPerRad) << ',' << fmt(S.tau[i]) << '\n';
     out.push_back({"adjust_passive.csv", o.str()});
   }
   if (!r.healthy.t.empty()) {
@@ -192,7 +132,7 @@ std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentRes
     o << '\n';
     for (size_t m = 0; m < r.healthy.t.size(); ++m) {
       o << fmt(r.healthy.t[m]);
-      for (int i = 0; i < n; ++i) o << ',' << fmt(r.healthy.Q[m * n + i] * kDeg);
+      for (int i = 0; i < n; ++i) o << ',' << fmt(r.healthy.Q[m * n + i] * kDegPerRad);
       o << '\n';
     }
     out.push_back({"adjust_healthy.csv", o.str()});
@@ -208,9 +148,9 @@ std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentRes
     o << ",x_m,y_m,z_m\n";
     for (size_t m = 0; m < X.t.size(); ++m) {
       o << fmt(X.t[m]) << ',' << X.segment[m];
-      for (int i = 0; i < n; ++i) o << ',' << fmt(X.q[m](i) * kDeg);
-      for (int i = 0; i < n; ++i) o << ',' << fmt(X.qd[m](i) * kDeg);
-      for (int i = 0; i < n; ++i) o << ',' << fmt(X.qdd[m](i) * kDeg);
+      for (int i = 0; i < n; ++i) o << ',' << fmt(X.q[m](i) * kDegPerRad);
+      for (int i = 0; i < n; ++i) o << ',' << fmt(X.qd[m](i) * kDegPerRad);
+      for (int i = 0; i < n; ++i) o << ',' << fmt(X.qdd[m](i) * kDegPerRad);
       const Eigen::Vector3d p = position(robot, X.q[m].data());
       o << ',' << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z()) << '\n';
     }

@@ -70,8 +70,18 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
   require(std::isfinite(q.u_min) && q.u_min >= 0, "u_min: must be a finite number >= 0");
   require(std::isfinite(q.time_limit) && q.time_limit > 0, "time_limit: must be a positive number of seconds");
   require(q.memory_cap > 0, "memory_cap: must be positive (bytes)");
+  for (const auto& [k, v] : q.params) {
+    bool known = false;
+    std::string names;
+    for (const auto& par : info.spec.params) {
+      known = known || par.name == k;
+      names += (names.empty() ? "" : ", ") + par.name;
+    }
+    require(known, "params: " + name + " has no parameter '" + k + "'" +
+                       (names.empty() ? std::string(" (it takes none)") : " (known: " + names + ")"));
+  }
   auto planner = info.make();
-  const bool constrained = planner->constrained();
+  const bool constrained = info.spec.honours_u_min;
   check_endpoint(m, q.start, "start", constrained, q.u_min);
   check_endpoint(m, q.goal, "goal", constrained, q.u_min);
   const float lo = passability_threshold(constrained, q.u_min);
@@ -80,6 +90,7 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
   auto t0 = clock::now();
   PlannerOutput out = planner->solve(m, q, lo);
   PlanResult res;
+  res.request = q;
   res.time_s = std::chrono::duration<double>(clock::now() - t0).count();
   res.planner = name;
   res.found = out.found;

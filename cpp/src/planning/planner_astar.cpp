@@ -9,7 +9,6 @@ namespace {
 
 class AStarPlanner : public Planner {
  public:
-  bool constrained() const override { return false; }
   PlannerOutput solve(const PlanMap& m, const PlanRequest& q, float lo) override {
     const GridSpec& g = m.grid;
     Index3 si, ti;

@@ -14,7 +14,6 @@ namespace {
 
 class AStarIkpiPlanner : public Planner {
  public:
-  bool constrained() const override { return true; }
   PlannerOutput solve(const PlanMap& m, const PlanRequest& q, float lo) override {
     const GridSpec& g = m.grid;
     Index3 si, ti;

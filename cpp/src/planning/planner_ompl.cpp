@@ -1,4 +1,4 @@
-// OMPL planners on the DWWIKP map, in R³ (SPEC §7, past the paper): a state is valid iff its cell
+// OMPL planners on the DWWIKP map, in R³ (docs/method.md §7, past the paper): a state is valid iff its cell
 // has U >= u_min, a motion is valid iff every cell its segment crosses is (exact voxel traversal,
 // no sampling resolution), and the objective is ∫ (1 + r/U) ds, integrated exactly over the
 // traversed cells. Any ompl::base::PlannerAllocator can be wrapped (see planner_registry.cpp).
@@ -19,8 +19,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <mutex>
 
+#include "freeswing/core/error.hpp"
 #include "freeswing/planning/voxel_traversal.hpp"
 
 namespace ob = ompl::base;
@@ -102,7 +104,6 @@ class IkpiObjective : public ob::OptimizationObjective {
 class OmplPlanner : public Planner {
  public:
   explicit OmplPlanner(ob::PlannerAllocator alloc) : alloc_(std::move(alloc)) {}
-  bool constrained() const override { return true; }
   PlannerOutput solve(const PlanMap& m, const PlanRequest& q, float lo) override {
     ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
     seed_once(q.seed);
@@ -134,6 +135,18 @@ class OmplPlanner : public Planner {
     }
     ss.setStartAndGoalStates(start, goal);
     ob::PlannerPtr planner = alloc_(si);
+    for (const auto& [name, value] : q.params) {
+      bool set = false;
+      try {
+        set = planner->params().setParam(name, value);
+      } catch (const std::exception&) {  // OMPL's lexical cast of the text
+      }
+      auto& ps = planner->params();
+      require(set, "params['" + name + "']: " + planner->getName() + " refuses the value '" + value + "'" +
+                       (ps.hasParam(name) && !ps[name].getRangeSuggestion().empty()
+                            ? " (range " + ps[name].getRangeSuggestion() + ")"
+                            : std::string()));
+    }
     ss.setPlanner(planner);
     ss.setup();
     const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(q.time_limit));
@@ -166,6 +179,21 @@ class OmplPlanner : public Planner {
 
 std::unique_ptr<Planner> make_ompl_planner(ob::PlannerAllocator alloc) {
   return std::make_unique<OmplPlanner>(std::move(alloc));
+}
+
+std::vector<PlannerParam> ompl_planner_params(const ob::PlannerAllocator& alloc) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);  // some getters warn about deprecated options
+  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+  space->setBounds(0.0, 1.0);
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker([](const ob::State*) { return true; });
+  const ob::PlannerPtr planner = alloc(si);
+  std::map<std::string, std::string> values;
+  planner->params().getParams(values);
+  std::vector<PlannerParam> out;
+  for (const auto& [name, value] : values)
+    out.push_back({name, value, planner->params()[name].getRangeSuggestion()});
+  return out;
 }
 
 }  // namespace freeswing

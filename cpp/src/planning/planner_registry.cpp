@@ -1,4 +1,4 @@
-// The registry of planners by name: one line per planner.
+// The registry of planners by name: one entry per planner, with its spec and parameters.
 #include "freeswing/core/error.hpp"
 #include "freeswing/planning/planner.hpp"
 
@@ -18,38 +18,48 @@ std::unique_ptr<Planner> make_astar_ikpi_planner();  // planner_astar_ikpi.cpp
 
 #ifdef FREESWING_HAVE_OMPL
 template <class P>
-static std::unique_ptr<Planner> ompl_planner() {
-  return make_ompl_planner([](const ompl::base::SpaceInformationPtr& si) { return std::make_shared<P>(si); });
+static ompl::base::PlannerAllocator allocator() {
+  return [](const ompl::base::SpaceInformationPtr& si) { return std::make_shared<P>(si); };
 }
 #endif
 
 const std::vector<PlannerInfo>& planner_registry() {
-  static const std::vector<PlannerInfo> table = {
-      {"astar", "traditional A* (paper Eq. 30): shortest path through reachable cells", make_astar_planner},
-      {"astar-ikpi", "improved A* (paper Eq. 31): length + r/U per step, cells below u_min impassable",
-       make_astar_ikpi_planner},
+  // {name, description, honours_u_min, uses_time_limit, proves_infeasibility, params}
+  static const std::vector<PlannerInfo> table = [] {
+    std::vector<PlannerInfo> v = {
+        {{"astar", "traditional A* (paper Eq. 30): shortest path through reachable cells", false, false, true, {}},
+         make_astar_planner},
+        {{"astar-ikpi", "improved A* (paper Eq. 31): length + r/U per step, cells below u_min impassable", true,
+          false, true, {}},
+         make_astar_ikpi_planner},
+    };
 #ifdef FREESWING_HAVE_OMPL
-      {"ompl:RRTstar", "OMPL RRT*, objective integral of (1 + r/U) ds, U >= u_min", ompl_planner<ompl::geometric::RRTstar>},
-      {"ompl:PRMstar", "OMPL PRM*, objective integral of (1 + r/U) ds, U >= u_min", ompl_planner<ompl::geometric::PRMstar>},
-      {"ompl:BITstar", "OMPL BIT*, objective integral of (1 + r/U) ds, U >= u_min", ompl_planner<ompl::geometric::BITstar>},
-      {"ompl:InformedRRTstar", "OMPL Informed RRT*, objective integral of (1 + r/U) ds, U >= u_min",
-       ompl_planner<ompl::geometric::InformedRRTstar>},
+    auto ompl = [&v](const char* name, const char* what, ompl::base::PlannerAllocator alloc) {
+      v.push_back({{name, std::string("OMPL ") + what + ", objective integral of (1 + r/U) ds, U >= u_min", true,
+                    true, false, ompl_planner_params(alloc)},
+                   [alloc] { return make_ompl_planner(alloc); }});
+    };
+    ompl("ompl:RRTstar", "RRT*", allocator<ompl::geometric::RRTstar>());
+    ompl("ompl:PRMstar", "PRM*", allocator<ompl::geometric::PRMstar>());
+    ompl("ompl:BITstar", "BIT*", allocator<ompl::geometric::BITstar>());
+    ompl("ompl:InformedRRTstar", "Informed RRT*", allocator<ompl::geometric::InformedRRTstar>());
 #endif
-  };
+    return v;
+  }();
   return table;
 }
 
 std::vector<std::string> planner_names() {
   std::vector<std::string> n;
-  for (const auto& p : planner_registry()) n.push_back(p.name);
+  for (const auto& p : planner_registry()) n.push_back(p.spec.name);
   return n;
 }
 
 const PlannerInfo& find_planner(const std::string& name) {
   for (const auto& p : planner_registry())
-    if (p.name == name) return p;
+    if (p.spec.name == name) return p;
   std::string known;
-  for (const auto& p : planner_registry()) known += (known.empty() ? "" : ", ") + p.name;
+  for (const auto& p : planner_registry()) known += (known.empty() ? "" : ", ") + p.spec.name;
   throw InputError("planner: unknown planner '" + name + "' (known: " + known + ")");
 }
 

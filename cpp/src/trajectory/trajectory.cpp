@@ -10,12 +10,6 @@ namespace freeswing {
 
 namespace {
 
-// Rotation error as a vector: ω with R_target ≈ exp([ω]) R.
-Eigen::Vector3d rot_error(const Eigen::Matrix3d& R_target, const Eigen::Matrix3d& R) {
-  Eigen::AngleAxisd aa(R_target * R.transpose());
-  return aa.angle() * aa.axis();
-}
-
 struct DensePoint {
   double s;  // arc length within its segment
   Eigen::VectorXd q;
@@ -52,7 +46,7 @@ bool track_pose(const Robot& robot, int locked, Eigen::VectorXd& q, const Eigen:
   for (int it = 0; it < iters; ++it) {
     jacobian(robot, q.data(), J, &F);
     Eigen::Matrix<double, 6, 1> e;
-    e << p - F.p, rot_error(R, F.R);
+    e << p - F.p, rotation_error(R, F.R);
     if (e.head<3>().norm() < tol && e.tail<3>().norm() < tol) {
       for (int i = 0; i < n; ++i)
         if (q(i) < robot.joints()[i].lower - 1e-12 || q(i) > robot.joints()[i].upper + 1e-12)
@@ -86,8 +80,9 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
   require(opt.ds > 0 && opt.dt > 0 && opt.max_joint_step > 0, "trajectory options: ds, dt, max_joint_step must be > 0");
 
   Trajectory out;
+  out.options = opt;
   const Frame F0 = fk(robot, q_start.data());
-  if ((F0.p - waypoints[0]).norm() > 1e-6 || rot_error(attitude, F0.R).norm() > 1e-6) {
+  if ((F0.p - waypoints[0]).norm() > 1e-6 || rotation_error(attitude, F0.R).norm() > 1e-6) {
     out.message = "q_start: its end-effector pose is not the first waypoint with the given attitude";
     return out;
   }
@@ -192,7 +187,7 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     const Eigen::Vector3d u = (b - a).normalized();
     const double along = std::clamp((F.p - a).dot(u), 0.0, (b - a).norm());
     out.max_path_error = std::max(out.max_path_error, (F.p - (a + along * u)).norm());
-    out.max_attitude_error = std::max(out.max_attitude_error, rot_error(attitude, F.R).norm());
+    out.max_attitude_error = std::max(out.max_attitude_error, rotation_error(attitude, F.R).norm());
     for (int i = 0; i < n; ++i) {
       out.max_velocity_ratio = std::max(out.max_velocity_ratio, std::abs(out.qd[m](i)) / vmax(i));
       out.max_acceleration_ratio = std::max(out.max_acceleration_ratio, std::abs(out.qdd[m](i)) / amax(i));

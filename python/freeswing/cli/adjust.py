@@ -12,7 +12,10 @@ HELP = "underactuated adjustment of a free-swinging joint, then the healthy join
 
 
 def add_arguments(p) -> None:
-    from ..failure_treatment import DEFAULT_FRICTION_TAU, DEFAULT_OMEGA_N, DEFAULT_ZETA
+    from .._core import PassiveOptions
+
+    d = PassiveOptions()
+    DEFAULT_OMEGA_N, DEFAULT_ZETA, DEFAULT_FRICTION_TAU = d.omega_n, d.zeta, d.friction_tau
 
     p.add_argument("--robot", required=True, help="robot file (.yaml DH or .urdf)")
     p.add_argument("--failed-joint", required=True, help="the free-swinging joint: J1..Jn")
@@ -21,7 +24,8 @@ def add_arguments(p) -> None:
     p.add_argument("--dq-deg-s", type=float, nargs="+", default=None, metavar="DEG_S",
                    help="joint velocities at failure, deg/s, J1..Jn (default: at rest)")
     p.add_argument("--target-deg", type=float, required=True, help="lock angle of the failed joint (deg)")
-    p.add_argument("--controller", default="pd-shooting", help="pd-shooting (default) or pfl")
+    p.add_argument("--controller", default=PassiveOptions().controller,
+                   help=f"a registered controller (default {PassiveOptions().controller}; see freeswing.controllers())")
     p.add_argument("--active", default="front", choices=["front", "back"],
                    help="active joint: front = J(k-1) (J2 when J1 fails), back = J(k+1)")
     p.add_argument("--omega-n", type=float, default=DEFAULT_OMEGA_N,
@@ -31,8 +35,9 @@ def add_arguments(p) -> None:
                    help=f"viscous friction of the passive joint, N m s/rad (default M_pp / {DEFAULT_FRICTION_TAU:g} s)")
     p.add_argument("--final-q-deg", type=float, nargs="+", default=None, metavar="DEG",
                    help="final configuration (the lock-angle study's output); default: IK to the pose at failure")
-    p.add_argument("--pfl-duration", type=float, default=30.0, help="pfl reference duration, s (default 30)")
-    p.add_argument("--dt", type=float, default=1e-3, help="integration step, s (default 0.001)")
+    p.add_argument("--pfl-duration", type=float, default=d.pfl_duration,
+                   help=f"pfl reference duration, s (default {d.pfl_duration:g})")
+    p.add_argument("--dt", type=float, default=d.dt, help=f"integration step, s (default {d.dt:g})")
     p.add_argument("--gravity", type=float, nargs=3, default=None, metavar="G",
                    help="gravity in the base frame, m/s^2 (default: none, orbit)")
     p.add_argument("--json", default=None, help="write the summary as JSON")
@@ -118,35 +123,13 @@ def write_series(path, r: dict, robot) -> None:
 
 
 def plot(path, r: dict, robot) -> None:
-    import matplotlib
+    from ..plots.dynamics import plot_adjustment
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..io import atomic_write
-
-    s1, s2 = r["stage1"], r["stage2"]
-    k = robot.joint_index(r["failed_joint"])
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.5))
-    ax1.plot(s1["t"], np.degrees(s1["qa"]), label=f"{r['active_joint']} (active)")
-    ax1.plot(s1["t"], np.degrees(s1["qp"]), label=f"{r['failed_joint']} (passive)")
-    ax1.axhline(np.degrees(r["target"]), color="gray", ls=":", lw=1)
-    if np.isfinite(r["passive_settle_time_s"]):
-        ax1.axvline(r["passive_settle_time_s"], color="gray", ls="--", lw=1, label="brake")
-    ax1.set_xlabel("time (s)")
-    ax1.set_ylabel("joint angle (deg)")
-    ax1.set_title(f"Passive-joint adjustment ({r['controller']})")
-    ax1.legend()
-    for i in range(robot.n):
-        if i != k:
-            ax2.plot(s2["t"], np.degrees(s2["Q"][:, i]), label=robot.joint_names[i])
-    ax2.set_xlabel("time (s)")
-    ax2.set_ylabel("joint angle (deg)")
-    ax2.set_title(f"Healthy joints ({r['failed_joint']} locked at {np.degrees(r['passive_final']):.2f} deg)")
-    ax2.legend(ncol=2)
-    fig.tight_layout()
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
-    plt.close(fig)
+    plot_adjustment(path, robot, failed_joint=r["failed_joint"], active_joint=r["active_joint"],
+                    controller=r["controller"], target=r["target"], stage1_t=r["stage1"]["t"],
+                    stage1_qa=r["stage1"]["qa"], stage1_qp=r["stage1"]["qp"],
+                    brake_time=r["passive_settle_time_s"], stage2_t=r["stage2"]["t"], stage2_Q=r["stage2"]["Q"],
+                    lock_angle=r["passive_final"])
 
 
 def print_summary(s: dict) -> None:

@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 import sys
 
+from .._core import PlanRequest
+
 HELP = "compare planners on a DWWIKP map (CSV, JSON, OMPL benchmark logs)"
 
 
@@ -17,10 +19,12 @@ def add_arguments(p) -> None:
     p.add_argument("--planners", nargs="+", default=None,
                    help="planner names (default: every registered planner)")
     p.add_argument("--seeds", type=int, default=1, help="runs per planner and pair, seeds 0..N-1 (default 1)")
-    p.add_argument("--r", type=float, default=None, help="IKPI cost coefficient (default: task's or 5)")
-    p.add_argument("--u-min", type=float, default=None, help="minimum IKPI (default: task's or 1.2)")
+    d = PlanRequest()
+    p.add_argument("--r", type=float, default=None, help=f"IKPI cost coefficient (default: task's or {d.r:g})")
+    p.add_argument("--u-min", type=float, default=None, help=f"minimum IKPI (default: task's or {d.u_min:g})")
     p.add_argument("--reduce", action="store_true", help="apply point reduction to every path")
-    p.add_argument("--time-limit", type=float, default=1.0, help="time of sampling-based planners (s)")
+    p.add_argument("--time-limit", type=float, default=d.time_limit,
+                   help=f"time of the planners that use one (s, default {d.time_limit:g})")
     p.add_argument("--out", default="freeswing-compare", help="output folder")
 
 
@@ -31,7 +35,8 @@ def run(args) -> int:
     from ..planning.task import load_task
     from ..planning import as_map, planners
 
-    pairs, r, u_min, map_path = [], 5.0, 1.2, args.map
+    d = PlanRequest()
+    pairs, r, u_min, map_path = [], d.r, d.u_min, args.map
     if args.task:
         task = load_task(args.task)
         pairs.append((task["start"], task["goal"]))

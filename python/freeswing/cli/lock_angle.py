@@ -1,13 +1,16 @@
-"""Find the optimal locked angle of a free-swinging joint (SPEC §3, paper §2.2).
+"""Find the optimal locked angle of a free-swinging joint (docs/method.md §3, paper §2.2).
 
 The pose to keep is the end-effector pose of --q-deg, the configuration at the moment of failure.
 Exit codes: 0 done, 2 bad input, 3 no angle qualifies (set B empty: the message gives the best
 angles by each index)."""
 from __future__ import annotations
 
+import json
 import sys
 
 import numpy as np
+
+from .._core import LockAngleOptions
 
 HELP = "optimal locked angle of the failed joint"
 
@@ -17,19 +20,24 @@ def add_arguments(p) -> None:
     p.add_argument("--failed-joint", required=True, help="J1..Jn or a joint number")
     p.add_argument("--q-deg", type=float, nargs="+", required=True, metavar="DEG",
                    help="configuration at failure (deg); its FK is the pose to keep")
-    p.add_argument("--step-deg", type=float, default=1.0, help="sweep step (default 1)")
+    d = LockAngleOptions()
+    p.add_argument("--step-deg", type=float, default=float(np.degrees(d.step)),
+                   help=f"sweep step (default {np.degrees(d.step):g})")
     p.add_argument("--range-deg", type=float, nargs=2, default=None, metavar=("LO", "HI"),
                    help="sweep range (default: the joint's limits within ±180)")
-    p.add_argument("--thresholds", type=float, nargs=3, default=(100.0, 9.0, 0.85),
-                   metavar=("W_MIN", "KAPPA_MAX", "S_MIN"), help="default: the paper's 100 9 0.85")
-    p.add_argument("--samples", type=int, default=50000, help="Monte Carlo samples per angle (default 50000)")
-    p.add_argument("--seeds", type=int, default=3, help="seeds for the volume spread (default 3)")
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--cell", type=float, default=0.5, help="common grid cell (m, default 0.5)")
+    p.add_argument("--thresholds", type=float, nargs=3, default=d.thresholds,
+                   metavar=("W_MIN", "KAPPA_MAX", "S_MIN"),
+                   help="default: the paper's " + " ".join(f"{x:g}" for x in d.thresholds))
+    p.add_argument("--samples", type=int, default=d.samples,
+                   help=f"Monte Carlo samples per angle (default {d.samples})")
+    p.add_argument("--seeds", type=int, default=d.seeds, help=f"seeds for the volume spread (default {d.seeds})")
+    p.add_argument("--seed", type=int, default=d.seed)
+    p.add_argument("--cell", type=float, default=d.cell, help=f"common grid cell (m, default {d.cell:g})")
     p.add_argument("--converge", action="store_true",
                    help="double the samples of the leading angles until the best volume is stable")
-    p.add_argument("--tol", type=float, default=0.01, help="convergence tolerance (relative, default 0.01)")
-    p.add_argument("--max-samples", type=int, default=3_200_000)
+    p.add_argument("--tol", type=float, default=d.converge_tol,
+                   help=f"convergence tolerance (relative, default {d.converge_tol:g})")
+    p.add_argument("--max-samples", type=int, default=d.max_samples)
     p.add_argument("--json", default=None, help="write the result as JSON")
     p.add_argument("--plot", default=None, help="write the volume-vs-angle figure (png/pdf/svg)")
 
@@ -51,8 +59,7 @@ def run(args) -> int:
                            seed=args.seed, cell=args.cell, converge=args.converge,
                            converge_tol=args.tol, max_samples=args.max_samples, progress=bar)
     bar.close()
-    out = res.to_json()
-    out["q_at_failure_deg"] = list(map(float, args.q_deg))
+    out = {"robot": robot.name, **json.loads(res.to_json()), "q_at_failure_deg": list(map(float, args.q_deg))}
     if args.json:
         write_json(args.json, out)
     print(f"sets: A = {out['set_a_count']}, B = {out['set_b_count']}, C = {out['set_c_count']} "
@@ -72,6 +79,6 @@ def run(args) -> int:
     print(f"indices: w = {bi['manipulability']:.4g}, kappa = {bi['condition_number']:.4g}, "
           f"s = {bi['min_singular_value']:.4g}; {out['timings_s']['total_s']:.2f} s")
     if args.plot:
-        plot_lock_angle(res, args.plot)
+        plot_lock_angle(res, args.plot, robot.name)
         print(f"wrote {args.plot}")
     return 0

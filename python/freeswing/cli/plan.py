@@ -4,7 +4,10 @@ registered planner (`freeswing plan --list`). Prints the path measures; --json w
 comparison), --figures DIR the paper-like Figs. 8-10."""
 from __future__ import annotations
 
+import json
 import sys
+
+from .._core import PlanRequest
 
 HELP = "plan a fault-tolerant path on a DWWIKP map"
 
@@ -13,12 +16,16 @@ def add_arguments(p) -> None:
     p.add_argument("--map", help="DWWIKP map (.npz, layer 'ikpi')")
     p.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "Z"), help="start point (m)")
     p.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "Z"), help="goal point (m)")
+    d = PlanRequest()
     p.add_argument("--planner", default="astar-ikpi", help="planner name (default astar-ikpi; see --list)")
-    p.add_argument("--r", type=float, default=5.0, help="IKPI cost coefficient r (default 5)")
-    p.add_argument("--u-min", type=float, default=1.2, help="minimum admissible IKPI (default 1.2)")
+    p.add_argument("--r", type=float, default=d.r, help=f"IKPI cost coefficient r (default {d.r:g})")
+    p.add_argument("--u-min", type=float, default=d.u_min, help=f"minimum admissible IKPI (default {d.u_min:g})")
     p.add_argument("--reduce", action="store_true", help="apply point reduction (paper §4.2.3)")
-    p.add_argument("--seed", type=int, default=0, help="seed of sampling-based planners")
-    p.add_argument("--time-limit", type=float, default=1.0, help="time of sampling-based planners (s)")
+    p.add_argument("--seed", type=int, default=d.seed, help="seed of sampling-based planners")
+    p.add_argument("--time-limit", type=float, default=d.time_limit,
+                   help=f"time of the planners that use one (s, default {d.time_limit:g})")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter of the planner's own (see --list), repeatable")
     p.add_argument("--json", default=None, help="write the result as JSON to this file")
     p.add_argument("--plot", default=None, help="write a figure (png/pdf/svg) of the path")
     p.add_argument("--figures", default=None, metavar="DIR", help="write the paper-like Figs. 8-10 to DIR")
@@ -28,35 +35,44 @@ def add_arguments(p) -> None:
 def print_result(res, out=None) -> None:
     out = out or sys.stdout  # looked up at call time (tests capture stdout)
     f = lambda x, n=3: "n/a" if x is None or x != x else f"{x:.{n}f}"
-    print(f"planner {res['planner']}: {res['status']}", file=out)
-    if not res["found"]:
+    print(f"planner {res.planner}: {res.status}", file=out)
+    if not res.found:
         return
-    print(f"  waypoints {len(res['waypoints'])} (before reduction {res['raw_waypoints']}), "
-          f"length {f(res['length_m'])} m, cost {f(res['cost'])} (own objective {f(res['search_cost'])})",
+    print(f"  waypoints {len(res.waypoints)} (before reduction {res.raw_waypoints}), "
+          f"length {f(res.length_m)} m, cost {f(res.cost)} (own objective {f(res.search_cost)})",
           file=out)
-    print(f"  IKPI along the path: min {f(res['min_ikpi'])}, mean {f(res['mean_ikpi'])}; cells crossed "
-          f"{res['cells_passed']}, below u_min {res['cells_below_u_min']}, unreachable {res['cells_unreachable']}",
+    print(f"  IKPI along the path: min {f(res.min_ikpi)}, mean {f(res.mean_ikpi)}; cells crossed "
+          f"{res.cells_passed}, below u_min {res.cells_below_u_min}, unreachable {res.cells_unreachable}",
           file=out)
-    print(f"  expansions {res['expansions']}, time {f(res['time_s'] * 1e3, 2)} ms", file=out)
+    print(f"  expansions {res.expansions}, time {f(res.time_s * 1e3, 2)} ms", file=out)
 
 
 def run(args) -> int:
     from ..io import write_json
-    from ..planning import as_map, plan, planner_descriptions, to_json
+    from ..planning import as_map, plan, planner_specs
 
     if args.list:
-        for name, d in planner_descriptions().items():
-            print(f"{name:22s} {d}")
+        for name, s in planner_specs().items():
+            kind = ", ".join(k for k in ("honours_u_min", "uses_time_limit", "proves_infeasibility") if getattr(s, k))
+            print(f"{name:22s} {s.description}\n{'':22s} [{kind}]")
+            for p in s.params:
+                print(f"{'':24s}--param {p.name}={p.default_value}" + (f"  (range {p.range})" if p.range else ""))
         return 0
+    params = {}
+    for kv in args.param:
+        if "=" not in kv:
+            raise ValueError(f"--param: expected NAME=VALUE, got {kv!r}")
+        k, v = kv.split("=", 1)
+        params[k] = v
     for k in ("map", "start", "goal"):
         if getattr(args, k) is None:
             raise ValueError(f"--{k}: required")
     vmap = as_map(args.map)
     kw = dict(r=args.r, u_min=args.u_min, seed=args.seed, time_limit=args.time_limit)
-    res = plan(vmap, args.start, args.goal, planner=args.planner, reduce=args.reduce, **kw)
+    res = plan(vmap, args.start, args.goal, planner=args.planner, reduce=args.reduce, params=params, **kw)
     print_result(res)
     if args.json:
-        out = to_json(res)
+        out = json.loads(res.to_json())
         out["map"] = str(args.map)
         write_json(args.json, out)
         print(f"wrote {args.json}")
@@ -67,21 +83,21 @@ def run(args) -> int:
         labelled = {}
         try:
             trad = plan(vmap, args.start, args.goal, planner="astar", **kw)
-            if trad["found"]:
-                labelled["traditional A*"] = trad["waypoints"]
+            if trad.found:
+                labelled["traditional A*"] = trad.waypoints
         except ValueError:
             pass
-        if res["found"]:
+        if res.found:
             label = {"astar-ikpi": "improved A*", "astar": "traditional A*"}.get(args.planner, args.planner)
             if args.reduce and args.planner == "astar-ikpi":
                 raw = plan(vmap, args.start, args.goal, planner=args.planner, **kw)
-                labelled["improved A*"] = raw["waypoints"]
+                labelled["improved A*"] = raw.waypoints
                 label = "improved A*, reduced"
-            labelled[label] = res["waypoints"]
+            labelled[label] = res.waypoints
         if args.plot:
             plot_plan(args.plot, vmap, {**paths, **labelled}, r=args.r, u_min=args.u_min)
             print(f"wrote {args.plot}")
         if args.figures:
             for p in paper_figures(args.figures, vmap, args.start, args.goal, labelled, r=args.r, u_min=args.u_min):
                 print(f"wrote {p}")
-    return 0 if res["found"] else 1
+    return 0 if res.found else 1

@@ -1,19 +1,22 @@
-"""Fault-tolerant path planning on a DWWIKP map (SPEC §7, paper §4.2).
+"""Fault-tolerant path planning on a DWWIKP map (docs/method.md §7, paper §4.2).
 
     res = freeswing.plan(vmap, start, goal, planner="astar-ikpi", r=5, u_min=1.2, reduce=True)
-    res["found"], res["waypoints"], res["min_ikpi"], ...
+    res.found, res.waypoints, res.min_ikpi, ...   # a freeswing.PlanResult
 
-``vmap`` is a :class:`freeswing.voxelmap.VoxelMap` (or a path to its ``.npz``); its ``ikpi`` layer
-holds U_e per cell, NaN = unreachable. Every planner is measured the same way along its path (see
-docs/planning.md for the keys).
+``vmap`` is a :class:`freeswing.voxelmap.VoxelMap` (or the path of its ``.npz``); its ``ikpi``
+layer holds U_e per cell, NaN = unreachable. Every planner is measured the same way along its path
+(see docs/planning.md for the fields). The defaults of every option are those of
+``freeswing.PlanRequest()`` (the C++ ``PlanRequest``).
 """
 from __future__ import annotations
 
 import os
+from typing import Any, Mapping, Optional
 
 import numpy as np
 
 from .. import _core
+from .._core import PathMeasures, PlannerSpec, PlanRequest, PlanResult
 from ..voxelmap import VoxelMap
 
 DEFAULT_PLANNER = "astar-ikpi"
@@ -21,14 +24,20 @@ DEFAULT_PLANNER = "astar-ikpi"
 
 def planners() -> list[str]:
     """Names of the registered planners."""
-    return [p["name"] for p in _core.planners()]
+    return [s.name for s in _core.planner_specs()]
+
+
+def planner_specs() -> dict[str, PlannerSpec]:
+    """The registered planners' specs by name: what each does (``honours_u_min``,
+    ``uses_time_limit``, ``proves_infeasibility``) and its own ``params``."""
+    return {s.name: s for s in _core.planner_specs()}
 
 
 def planner_descriptions() -> dict[str, str]:
-    return {p["name"]: p["description"] for p in _core.planners()}
+    return {s.name: s.description for s in _core.planner_specs()}
 
 
-def as_map(vmap) -> VoxelMap:
+def as_map(vmap: VoxelMap | str | os.PathLike) -> VoxelMap:
     if isinstance(vmap, VoxelMap):
         return vmap
     if isinstance(vmap, (str, os.PathLike)):
@@ -36,55 +45,51 @@ def as_map(vmap) -> VoxelMap:
     raise TypeError("vmap: expected a VoxelMap or the path of a map .npz file")
 
 
-def grid_of(vmap: VoxelMap):
+def grid_of(vmap: VoxelMap) -> tuple[_core.GridSpec, np.ndarray]:
     """The C++ GridSpec and the float32 IKPI array (no copy if already float32, C order)."""
     u = np.ascontiguousarray(vmap.ikpi, dtype=np.float32)
     return _core.GridSpec(vmap.origin, vmap.cell, u.shape), u
 
 
-def plan(vmap, start, goal, planner: str = DEFAULT_PLANNER, r: float = 5.0, u_min: float = 1.2,
-         reduce: bool = False, seed: int = 0, time_limit: float = 1.0,
-         memory_cap: float = 4 * 2**30) -> dict:
-    """Plan a path from ``start`` to ``goal`` (m, map frame).
+def plan(vmap: VoxelMap | str | os.PathLike, start: Any, goal: Any, planner: str = DEFAULT_PLANNER,
+         options: Optional[PlanRequest] = None, *, params: Optional[Mapping[str, Any]] = None,
+         **overrides: Any) -> PlanResult:
+    """Plan a path from ``start`` to ``goal`` (m, map frame) with the named planner.
+
+    ``options``: a :class:`PlanRequest` (default ``PlanRequest()``); keyword arguments override
+    its fields: ``r``, ``u_min``, ``reduce``, ``seed``, ``time_limit`` (s), ``memory_cap``
+    (bytes). ``params``: the planner's own parameters (``planner_specs()[name].params``), values
+    given as text or numbers.
 
     Raises InputError when start/goal lie outside the map, in an unreachable cell, or (for the
-    planners that honour ``u_min``, i.e. all but ``astar``) in a cell below ``u_min``. When no path
-    exists the result has ``found=False``. ``time_limit`` (s) bounds the sampling-based planners,
-    which use all of it; the grid planners ignore it.
+    planners whose spec ``honours_u_min``) in a cell below ``u_min``. When no path exists, or none
+    was found in time, the result has ``found=False``. The planners whose spec says
+    ``uses_time_limit`` use all of ``time_limit``; the others ignore it.
     """
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
-    res = _core.plan(planner, g, u, np.asarray(start, float), np.asarray(goal, float), r=r, u_min=u_min,
-                     reduce=reduce, seed=seed, time_limit=time_limit, memory_cap=memory_cap)
-    res.update(start=[float(x) for x in start], goal=[float(x) for x in goal], r=float(r),
-               u_min=float(u_min), reduce=bool(reduce), seed=int(seed), time_limit=float(time_limit))
-    return res
+    if params is not None:
+        overrides["params"] = {str(k): str(v) for k, v in params.items()}
+    return _core.plan(planner, g, u, np.asarray(start, float), np.asarray(goal, float), options, **overrides)
 
 
-def measure_path(vmap, waypoints, r: float = 5.0, u_min: float = 1.2) -> dict:
+def measure_path(vmap: VoxelMap | str | os.PathLike, waypoints: Any, r: Optional[float] = None,
+                 u_min: Optional[float] = None) -> PathMeasures:
     """Measures of any polyline (k, 3) on the map, with its per-cell IKPI profile: ``cells``
-    (flat indices), ``s0``/``s1`` (arc length at entry/exit, m) and ``u`` (NaN = unreachable)."""
+    (flat indices), ``s0``/``s1`` (arc length at entry/exit, m) and ``u`` (NaN = unreachable).
+    r, u_min: default those of ``PlanRequest()``."""
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
-    return _core.measure_path(g, u, np.asarray(waypoints, float).reshape(-1, 3), r=r, u_min=u_min)
+    d = PlanRequest()
+    return _core.measure_path(g, u, np.asarray(waypoints, float).reshape(-1, 3),
+                              r=d.r if r is None else r, u_min=d.u_min if u_min is None else u_min)
 
 
-def reduce_path(vmap, waypoints, u_min: float = 1.2, reachable_only: bool = False) -> np.ndarray:
+def reduce_path(vmap: VoxelMap | str | os.PathLike, waypoints: Any, u_min: Optional[float] = None,
+                reachable_only: bool = False) -> np.ndarray:
     """Point reduction (paper §4.2.3) of any polyline; see _core.reduce_path."""
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
-    return _core.reduce_path(g, u, np.asarray(waypoints, float).reshape(-1, 3), u_min=u_min,
+    return _core.reduce_path(g, u, np.asarray(waypoints, float).reshape(-1, 3),
+                             u_min=PlanRequest().u_min if u_min is None else u_min,
                              reachable_only=reachable_only)
-
-
-RESULT_KEYS = ["planner", "found", "status", "length_m", "cost", "search_cost", "min_ikpi", "mean_ikpi",
-               "cells_passed", "cells_below_u_min", "cells_unreachable", "expansions", "time_s",
-               "reduce_time_s", "raw_waypoints"]
-
-
-def to_json(res: dict) -> dict:
-    """A JSON-able copy of a plan result (waypoints as lists; NaN/inf become null on writing)."""
-    out = dict(res)
-    out["waypoints"] = np.asarray(res["waypoints"]).tolist()
-    out["num_waypoints"] = len(out["waypoints"])
-    return out

@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import datetime
 import io
+import json
 import math
 import socket
 import time
@@ -13,7 +14,7 @@ import time
 import numpy as np
 
 from ..io import atomic_write, write_json
-from . import as_map, plan
+from . import as_map, plan, planner_specs
 
 ROW_KEYS = ["pair", "planner", "seed", "found", "status", "length_m", "cost", "search_cost", "min_ikpi",
             "mean_ikpi", "cells_passed", "cells_below_u_min", "cells_unreachable", "num_waypoints",
@@ -25,19 +26,19 @@ _STATUS = ["Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal
            "Approximate solution", "Exact solution", "Crash", "Abort", "Infeasible"]
 
 
-def compare(vmap, planners, pairs, seeds=(0,), r=5.0, u_min=1.2, reduce=False, time_limit=1.0,
-            progress=None) -> list[dict]:
-    """One row per (pair, planner, seed); ``pairs`` is a list of (start, goal)."""
+def compare(vmap, planners, pairs, seeds=(0,), options=None, progress=None, **overrides) -> list[dict]:
+    """One row per (pair, planner, seed); ``pairs`` is a list of (start, goal). ``options`` (a
+    PlanRequest) and keyword overrides (r, u_min, reduce, time_limit, …) as for ``plan``."""
     vmap = as_map(vmap)
     rows = []
     for k, (start, goal) in enumerate(pairs):
         for name in planners:
             for seed in seeds:
-                res = plan(vmap, start, goal, planner=name, r=r, u_min=u_min, reduce=reduce, seed=seed,
-                           time_limit=time_limit)
-                row = {key: res.get(key) for key in ROW_KEYS if key in res}
-                row.update(pair=k, planner=name, seed=int(seed), num_waypoints=len(res["waypoints"]),
-                           start=list(map(float, start)), goal=list(map(float, goal)))
+                res = plan(vmap, start, goal, name, options, **{**overrides, "seed": int(seed)})
+                out = json.loads(res.to_json())  # the one serialiser of a plan result
+                row = {key: out[key] for key in ROW_KEYS if key in out}
+                row.update(pair=k, planner=name, seed=int(seed), start=list(map(float, start)),
+                           goal=list(map(float, goal)))
                 rows.append(row)
                 if progress:
                     progress(row)
@@ -100,7 +101,8 @@ _RUN_PROPERTIES = [
     ("solution segments INTEGER", lambda r: max(r["num_waypoints"] - 1, 0) if r["found"] else None),
     ("solved BOOLEAN", "found"),
     ("status ENUM", lambda r: _STATUS.index("Exact solution") if r["found"] else
-     _STATUS.index("Timeout") if str(r["planner"]).startswith("ompl:") else _STATUS.index("Infeasible")),
+     _STATUS.index("Infeasible") if planner_specs()[r["planner"]].proves_infeasibility else
+     _STATUS.index("Timeout")),
     ("time REAL", "time_s"),
 ]
 

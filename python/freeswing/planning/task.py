@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import as_map, measure_path, plan
+from . import PlanRequest, as_map, measure_path, plan
 
 
 def sha256(path) -> str:
@@ -37,30 +37,34 @@ def load_task(path) -> dict:
     return task
 
 
-def check_pair(vmap, start, goal, r=5.0, u_min=1.2) -> dict | None:
+def check_pair(vmap, start, goal, r=None, u_min=None) -> dict | None:
     """The task's observations if (start, goal) qualifies, else None: both endpoints meet u_min,
     the straight line crosses cells below u_min, the traditional A* path passes such cells and the
     improved A* finds a path that does not."""
+    d = PlanRequest()
+    r, u_min = (d.r if r is None else r), (d.u_min if u_min is None else u_min)
     try:
         trad = plan(vmap, start, goal, planner="astar", r=r, u_min=u_min)
         impr = plan(vmap, start, goal, planner="astar-ikpi", r=r, u_min=u_min)
     except ValueError:
         return None
     line = measure_path(vmap, [start, goal], r=r, u_min=u_min)
-    if not (trad["found"] and impr["found"] and line["cells_below_u_min"] > 0
-            and trad["cells_below_u_min"] > 0 and impr["cells_below_u_min"] == 0):
+    if not (trad.found and impr.found and line.cells_below_u_min > 0
+            and trad.cells_below_u_min > 0 and impr.cells_below_u_min == 0):
         return None
-    return {"straight_line_cells_below_u_min": int(line["cells_below_u_min"]),
-            "straight_line_cells_unreachable": int(line["cells_unreachable"]),
-            "astar_cells_below_u_min": int(trad["cells_below_u_min"]), "astar_length_m": trad["length_m"],
-            "astar_ikpi_length_m": impr["length_m"], "astar_ikpi_min_ikpi": impr["min_ikpi"]}
+    return {"straight_line_cells_below_u_min": int(line.cells_below_u_min),
+            "straight_line_cells_unreachable": int(line.cells_unreachable),
+            "astar_cells_below_u_min": int(trad.cells_below_u_min), "astar_length_m": trad.length_m,
+            "astar_ikpi_length_m": impr.length_m, "astar_ikpi_min_ikpi": impr.min_ikpi}
 
 
-def make_task(map_path, out_path, start=None, goal=None, r=5.0, u_min=1.2, seed=0, candidates=300,
+def make_task(map_path, out_path, start=None, goal=None, r=None, u_min=None, seed=0, candidates=300,
               name=None) -> dict:
     """Write a task file for the map. With start/goal given, they are checked; otherwise random
     pairs of cells with U >= u_min are tried (seeded) and the qualifying pair whose traditional A*
     path crosses the most cells below u_min is kept. Raises ValueError if none qualifies."""
+    d = PlanRequest()
+    r, u_min = (d.r if r is None else r), (d.u_min if u_min is None else u_min)
     vmap = as_map(map_path)
     if start is not None and goal is not None:
         obs = check_pair(vmap, start, goal, r, u_min)

@@ -6,27 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import atomic_write
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path):
-    path = Path(path)
-
-    def w(tmp):
-        fig.savefig(tmp, dpi=120, format=path.suffix.lstrip(".") or "png")
-
-    atomic_write(path, w)
-    _plt().close(fig)
-    return path
+from . import new_figure, save_figure
 
 
 def plot_sections(m, path, point=None):
@@ -34,7 +14,6 @@ def plot_sections(m, path, point=None):
     section, coloured by w, κ (log), s of the minimizing configuration, and by U_e (IKPI)."""
     from matplotlib.colors import LogNorm
 
-    plt = _plt()
     point = np.asarray(point if point is not None else m.origin + m.cell * np.array(m.shape) / 2, float)
     idx = m.locate(point)
     if idx is None:
@@ -44,7 +23,8 @@ def plot_sections(m, path, point=None):
               ("condition_number", "degraded condition number $\\kappa_f$", "log"),
               ("min_singular_value", "degraded min. singular value $s_f$", None),
               ("ikpi", "IKPI $U_e$", None)]
-    fig, axes = plt.subplots(2, 4, figsize=(18, 8.5), constrained_layout=True)
+    fig = new_figure(figsize=(18, 8.5), constrained_layout=True)
+    axes = fig.subplots(2, 4)
     sections = [("XY", lambda a: a[:, :, idx[2]], (lo[0], hi[0], lo[1], hi[1]), ("x [m]", "y [m]"),
                  f"z = {m.origin[2] + m.cell * (idx[2] + 0.5):.2f} m"),
                 ("XZ", lambda a: a[:, idx[1], :], (lo[0], hi[0], lo[2], hi[2]), ("x [m]", "z [m]"),
@@ -74,7 +54,7 @@ def plot_sections(m, path, point=None):
     fig.suptitle(f"DWWIKP ({meta.get('mode', '?')}) of {meta.get('robot', '?')}, "
                  f"{meta.get('failed_joint', '?')} locked at {meta.get('locked_angle_deg', float('nan')):.1f}°"
                  f" — white = unreachable, + = pose at failure")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0):
@@ -84,11 +64,10 @@ def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=
 
     from .. import _core
 
-    plt = _plt()
     Q = _core.sample_configurations(robot, failed_joint, float(locked_angle), int(samples), seed=seed)
     P = robot.positions(Q)
     hull = ConvexHull(P)
-    fig = plt.figure(figsize=(13, 6), constrained_layout=True)
+    fig = new_figure(figsize=(13, 6), constrained_layout=True)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=0.3, c=P[:, 2], cmap="viridis", alpha=0.5)
     ax.set_title(f"degraded workspace: {samples} samples")
@@ -103,4 +82,4 @@ def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=
         a.set_box_aspect((1, 1, 1))
     j = robot.joint_names[robot.joint_index(failed_joint)]
     fig.suptitle(f"{robot.name}, {j} locked at {np.degrees(locked_angle):.1f}° (base frame)")
-    return _save(fig, path)
+    return save_figure(fig, path)

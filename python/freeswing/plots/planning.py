@@ -1,12 +1,14 @@
 """Figures of the planning results, after the paper's Figs. 8–10: the straight line across
 unreachable cells, the improved / reduced / traditional paths in the workspace (3-D), and the IKPI
-along each path with the U_min line. matplotlib, Agg backend."""
+along each path with the U_min line. matplotlib figures drawn without pyplot (no backend is
+chosen or changed)."""
 from __future__ import annotations
 
 import numpy as np
 
-from ..io import atomic_write
+from .._core import PlanRequest
 from ..planning import measure_path
+from . import new_figure, save_figure
 
 STYLE = {  # label → (colour, line style)
     "straight line": ("0.35", ":"),
@@ -14,15 +16,6 @@ STYLE = {  # label → (colour, line style)
     "improved A*": ("tab:blue", "-"),
     "improved A*, reduced": ("tab:green", "--"),
 }
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _cells_scatter(ax, vmap, u_min, max_points=6000, seed=0):
@@ -38,14 +31,6 @@ def _cells_scatter(ax, vmap, u_min, max_points=6000, seed=0):
     sc = ax.scatter(*p[~low].T, s=2, c=v[~low], cmap="viridis", vmin=u_min, vmax=max(3.0, float(np.nanmax(v))),
                     alpha=0.18, depthshade=False)
     return sc
-
-
-def _save(fig, path):
-    def w(tmp):
-        fig.savefig(tmp, dpi=130, format=str(path).rsplit(".", 1)[-1] if "." in str(path) else "png")
-
-    atomic_write(path, w)
-    _plt().close(fig)
 
 
 def workspace_axes(fig, pos, vmap, u_min, title):
@@ -72,8 +57,8 @@ def draw_profiles(ax, vmap, paths: dict, r, u_min):
     """IKPI of each crossed cell against arc length (unreachable cells drawn at 0)."""
     for label, w in paths.items():
         m = measure_path(vmap, w, r=r, u_min=u_min)
-        s = np.column_stack([m["s0"], m["s1"]]).ravel()
-        u = np.repeat(np.nan_to_num(m["u"], nan=0.0), 2)
+        s = np.column_stack([m.s0, m.s1]).ravel()
+        u = np.repeat(np.nan_to_num(m.u, nan=0.0), 2)
         col, ls = STYLE.get(label, (None, "-"))
         ax.plot(s, u, color=col, ls=ls, lw=1.6, label=label)
     ax.axhline(u_min, color="k", lw=1, ls="-.", label=f"U_min = {u_min:g}")
@@ -84,49 +69,56 @@ def draw_profiles(ax, vmap, paths: dict, r, u_min):
     ax.legend(fontsize=8)
 
 
-def plot_plan(path, vmap, paths: dict, r=5.0, u_min=1.2, title="Fault-tolerant path on the DWWIKP"):
-    """One figure: the paths in the workspace (left) and the IKPI along each (right)."""
-    plt = _plt()
-    fig = plt.figure(figsize=(13, 5.5))
+def _defaults(r, u_min):
+    d = PlanRequest()
+    return (d.r if r is None else r), (d.u_min if u_min is None else u_min)
+
+
+def plot_plan(path, vmap, paths: dict, r=None, u_min=None, title="Fault-tolerant path on the DWWIKP"):
+    """One figure: the paths in the workspace (left) and the IKPI along each (right).
+    r, u_min: default those of ``PlanRequest()``."""
+    r, u_min = _defaults(r, u_min)
+    fig = new_figure(figsize=(13, 5.5))
     ax, sc = workspace_axes(fig, 121, vmap, u_min, title)
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
     draw_profiles(fig.add_subplot(122), vmap, paths, r, u_min)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path, dpi=130)
 
 
-def paper_figures(folder, vmap, start, goal, results: dict, r=5.0, u_min=1.2) -> list:
+def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None) -> list:
     """fig8_straight_line.png, fig9_paths.png, fig10_ikpi_profile.png in ``folder``.
     ``results`` maps labels (see STYLE) to plan results or waypoint arrays."""
     import pathlib
 
-    plt = _plt()
+    r, u_min = _defaults(r, u_min)
     folder = pathlib.Path(folder)
     line = {"straight line": np.array([start, goal], float)}
-    paths = {k: (v["waypoints"] if isinstance(v, dict) else v) for k, v in results.items()}
+    paths = {k: (v.waypoints if hasattr(v, "waypoints") else v) for k, v in results.items()}
     out = []
-    fig = plt.figure(figsize=(12, 5.5))
+    fig = new_figure(figsize=(12, 5.5))
     ax, sc = workspace_axes(fig, 121, vmap, u_min, "Fig. 8: the straight line from start to goal")
     draw_paths(ax, line)
     ax.legend(fontsize=7)
     draw_profiles(fig.add_subplot(122), vmap, line, r, u_min)
     fig.tight_layout()
-    _save(fig, folder / "fig8_straight_line.png")
+    save_figure(fig, folder / "fig8_straight_line.png", dpi=130)
     out.append(folder / "fig8_straight_line.png")
-    fig = plt.figure(figsize=(8, 7))
+    fig = new_figure(figsize=(8, 7))
     ax, sc = workspace_axes(fig, 111, vmap, u_min, "Fig. 9: improved, reduced and traditional paths")
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
     fig.tight_layout()
-    _save(fig, folder / "fig9_paths.png")
+    save_figure(fig, folder / "fig9_paths.png", dpi=130)
     out.append(folder / "fig9_paths.png")
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig = new_figure(figsize=(8, 4.5))
+    ax = fig.subplots()
     draw_profiles(ax, vmap, paths, r, u_min)
     ax.set_title("Fig. 10: IKPI along each path")
     fig.tight_layout()
-    _save(fig, folder / "fig10_ikpi_profile.png")
+    save_figure(fig, folder / "fig10_ikpi_profile.png", dpi=130)
     out.append(folder / "fig10_ikpi_profile.png")
     return out

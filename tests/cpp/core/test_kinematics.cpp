@@ -1,6 +1,8 @@
 // Fast kinematics kernels against KDL's solvers and against finite differences.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "freeswing/core/kinematics.hpp"
 #include "test_helpers.hpp"
 
@@ -118,3 +120,23 @@ INSTANTIATE_TEST_SUITE_P(Arms, EveryArm, ::testing::ValuesIn(arms()),
                          });
 
 }  // namespace
+
+// rotation_error inverts the exponential map: R_target = exp([ω]×)·R gives back ω, from tiny
+// angles (where acos of the trace loses all digits) to nearly π.
+TEST(RotationError, InvertsTheExponentialMap) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n01;
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d axis = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
+    const double angle = k < 500 ? std::pow(10.0, -12 + 11 * u01(rng)) : (M_PI - 1e-6) * u01(rng);
+    const Eigen::Vector3d w = angle * axis;
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(3 * u01(rng), Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized())
+            .toRotationMatrix();
+    const Eigen::Matrix3d Rt = Eigen::AngleAxisd(angle, axis).toRotationMatrix() * R;
+    const Eigen::Vector3d e = freeswing::rotation_error(Rt, R);
+    EXPECT_LT((e - w).norm(), 1e-12 + 1e-9 * angle) << "angle " << angle;
+  }
+  EXPECT_EQ(freeswing::rotation_error(Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity()).norm(), 0.0);
+}

@@ -87,7 +87,7 @@ def test_cli(tmp_path):
 def paper_state(bupt):
     """The C++ treatment of the packaged paper scenario: its map (branch mode) and q_final."""
     res = _core.treat(str(fs.data_path("scenarios", "paper_j2.yaml")), str(data_dir()), None)
-    s = json.loads(res["summary_json"])
+    s = json.loads(res.summary_json())
     assert s["map"]["mode"] == "fixed-attitude-branch"
     q_final = np.radians(s["adjustment"]["final_configuration_deg"])
     lock = np.radians(s["map"]["locked_angle_deg"])
@@ -110,7 +110,7 @@ def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
     m = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude-branch", branch_start=q_final,
                      seed=1, progress=False)  # the scenario's seed
     # The same map as the treatment's (same ranges, box, branch start).
-    np.testing.assert_array_equal(m.ikpi, res["map"]["ikpi"])
+    np.testing.assert_array_equal(m.ikpi, res.map.ikpi)
     f = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude", seed=1, progress=False)
     p0 = bupt.fk(q_final)[:3, 3]
     start = np.asarray(s["pose_at_failure"]["position_m"])
@@ -122,12 +122,12 @@ def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
         for c in cells[rng.permutation(len(cells))]:
             goal = vmap.origin + vmap.cell * (c + 0.5)
             r = fs.plan(vmap, start, goal, planner="astar-ikpi", reduce=True)
-            if not r["found"]:
+            if not r.found:
                 continue
-            wp = np.asarray(r["waypoints"])
+            wp = np.asarray(r.waypoints)
             wp[0] = p0
             planned += 1
-            followed += _core.joint_trajectory(bupt, "J2", q_final, wp)["ok"]
+            followed += _core.joint_trajectory(bupt, "J2", q_final, wp).ok
             if planned == n:
                 break
         return planned, followed
@@ -141,10 +141,10 @@ def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
 
 def test_treatment_returns_the_branch_layers(bupt, paper_state):
     _, res, q_final, _, _ = paper_state
-    m = res["map"]
-    Q = np.stack([m[f"branch_q{i + 1}"] for i in range(7)], axis=-1)
-    on = np.isfinite(m["ikpi"])
-    assert np.array_equal(on, np.isfinite(Q[..., 0]))
+    m = res.map
+    Q = m.branch_q
+    on = np.isfinite(m.ikpi)
+    assert Q.shape == on.shape + (7,) and np.array_equal(on, np.isfinite(Q[..., 0]))
     # The start cell's configuration is q_final carried to the cell centre: close to q_final.
-    i = tuple(int(x) for x in np.floor((bupt.fk(q_final)[:3, 3] - m["origin"]) / m["cell"]))
+    i = tuple(int(x) for x in np.floor((bupt.fk(q_final)[:3, 3] - m.grid.origin) / m.grid.cell))
     assert on[i] and np.abs(Q[i] - q_final).max() < np.radians(25)

@@ -39,12 +39,12 @@ def test_adjustment_settles_for_each_packaged_scenario(name):
     s, robot, model = load(name)
     a = model.active_index
     target = np.radians(TARGETS[name])
-    r = _core.adjust_passive(model, target, s["adjustment"]["controller"], dt=2e-3)
-    assert r["settled"]
-    assert abs(np.degrees(r["passive_final"]) - TARGETS[name]) < 0.1
-    qa = r["series"]["qa"]
+    r = _core.adjust_passive(model, target, controller=s["adjustment"]["controller"], dt=2e-3)
+    assert r.settled
+    assert abs(np.degrees(r.passive_final) - TARGETS[name]) < 0.1
+    qa = r.series.qa
     assert np.all((qa >= robot.lower[a]) & (qa <= robot.upper[a]))
-    assert abs(np.degrees(r["active_final"] - model.qa0)) > 1  # the active joint did the work
+    assert abs(np.degrees(r.active_final - model.qa0)) > 1  # the active joint did the work
 
 
 def test_paper_scenario_has_the_papers_shape():
@@ -53,9 +53,9 @@ def test_paper_scenario_has_the_papers_shape():
     assert np.degrees(model.dqp0) == pytest.approx(4.0)
     for tgt in (88, 92, 94):
         r = _core.adjust_passive(model, np.radians(tgt), dt=2e-3)
-        assert r["settled"] and abs(np.degrees(r["passive_error"])) < 0.1
-        assert 5 < np.degrees(abs(r["qa_star"] - model.qa0)) < 60
-        assert r["active_settle_time"] < 20 and r["passive_settle_time"] > 15
+        assert r.settled and abs(np.degrees(r.passive_error)) < 0.1
+        assert 5 < np.degrees(abs(r.qa_star - model.qa0)) < 60
+        assert r.active_settle_time < 20 and r.passive_settle_time > 15
 
 
 @pytest.mark.parametrize("name", sorted(UNCONTROLLABLE))

@@ -26,34 +26,35 @@ def paper_result(bupt):
 
 
 def test_sets_match_direct_ik_and_indices(bupt, paper_result):
-    r = paper_result.raw
+    r = paper_result
     pose = bupt.fk(PAPER_Q)
-    angles = np.asarray(r["angles"])
+    angles = np.asarray(r.angles)
     np.testing.assert_allclose(angles, np.radians(np.arange(-180, 180.01, 3.0)), atol=1e-12)
     # Set A = every IK solution at every angle (independent per-angle calls).
     total = 0
     for a in angles:
         total += len(fs.ik_locked(bupt, "J2", a, pose))
-    assert r["set_a_count"] == total
-    A = r["set_a"]
-    np.testing.assert_allclose(bupt.fk(A["q"]), np.broadcast_to(pose, (len(A["q"]), 4, 4)), atol=1e-9)
-    d = fs.degraded_indices(bupt, A["q"], failed_joint="J2")
+    assert r.set_a_count == total
+    A = r.set_a
+    Q = np.array([c.q for c in A])
+    np.testing.assert_allclose(bupt.fk(Q), np.broadcast_to(pose, (len(Q), 4, 4)), atol=1e-9)
+    d = fs.degraded_indices(bupt, Q, failed_joint="J2")
     in_b = (d["manipulability"] > 100) & (d["condition_number"] < 9) & (d["min_singular_value"] > 0.85)
-    assert np.array_equal(in_b, A["in_b"]) and r["set_b_count"] == in_b.sum()
-    assert r["set_c_count"] == len(np.unique(A["angle_index"][in_b]))
+    assert np.array_equal(in_b, [c.in_b for c in A]) and r.set_b_count == in_b.sum()
+    assert r.set_c_count == len(np.unique(np.array([c.angle_index for c in A])[in_b]))
 
 
 def test_volumes_match_brute_force_raster(bupt, paper_result):
-    r = paper_result.raw
-    g = r["grid"]
-    c = r["candidates"][len(r["candidates"]) // 2]
-    Q = _core.sample_configurations(bupt, "J2", c["angle"], r["samples"], seed=1)  # seed of the 1st run
+    r = paper_result
+    g = r.grid
+    c = r.candidates[len(r.candidates) // 2]
+    Q = _core.sample_configurations(bupt, "J2", c.angle, r.samples, seed=1)  # seed of the 1st run
     P = bupt.positions(Q)
-    idx = np.floor((P - np.asarray(g["origin"])) / g["cell"]).astype(int)
-    assert np.all(idx >= 0) and np.all(idx < np.asarray(g["shape"]))
-    occupied = len(np.unique(np.ravel_multi_index(idx.T, tuple(g["shape"]))))
-    assert c["volumes_m3"][0] == pytest.approx(occupied * g["cell"] ** 3)
-    assert c["volume_m3"] == pytest.approx(np.mean(c["volumes_m3"]))
+    idx = np.floor((P - np.asarray(g.origin)) / g.cell).astype(int)
+    assert np.all(idx >= 0) and np.all(idx < np.asarray(g.shape))
+    occupied = len(np.unique(np.ravel_multi_index(idx.T, tuple(g.shape))))
+    assert c.volumes[0] == pytest.approx(occupied * g.cell ** 3)
+    assert c.volume == pytest.approx(np.mean(c.volumes))
 
 
 def test_chosen_configuration_passes_thresholds_and_keeps_pose(bupt, paper_result):
@@ -65,9 +66,9 @@ def test_chosen_configuration_passes_thresholds_and_keeps_pose(bupt, paper_resul
     d = fs.degraded_indices(bupt, q, failed_joint=2)
     assert d["manipulability"] > 100 and d["condition_number"] < 9 and d["min_singular_value"] > 0.85
     best = r.candidates[r.best]
-    assert best["tied"]
-    vmax = max(c["volume_m3"] for c in r.candidates)
-    assert best["volume_m3"] >= vmax - 2 * max(c["volume_std_m3"] for c in r.candidates)
+    assert best.tied
+    vmax = max(c.volume for c in r.candidates)
+    assert best.volume >= vmax - 2 * max(c.volume_std for c in r.candidates)
 
 
 def test_deterministic_for_seed_and_threads(bupt):
@@ -75,9 +76,9 @@ def test_deterministic_for_seed_and_threads(bupt):
     old = fs.num_threads()
     try:
         fs.set_num_threads(1)
-        a = lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json()
+        a = json.loads(lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json())
         fs.set_num_threads(2)
-        b = lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json()
+        b = json.loads(lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json())
     finally:
         fs.set_num_threads(old)
     for d in (a, b):
@@ -88,9 +89,9 @@ def test_deterministic_for_seed_and_threads(bupt):
 def test_convergence_grows_samples_and_volume(bupt):
     r = lock_angle_study(bupt, "J2", q=PAPER_Q, samples=2000, seeds=1, step_deg=30.0,
                          converge=True, converge_tol=1e-9, max_samples=16000)
-    conv = r.raw["convergence"]
-    assert [c[0] for c in conv] == [2000, 4000, 8000, 16000]
-    assert all(b[1] >= a[1] for a, b in zip(conv, conv[1:]))  # occupancy only grows
+    conv = r.convergence
+    assert [c.samples for c in conv] == [2000, 4000, 8000, 16000]
+    assert all(b.best_volume >= a.best_volume for a, b in zip(conv, conv[1:]))  # occupancy only grows
     assert r.samples == 16000
 
 

@@ -109,7 +109,8 @@ def test_app_gives_the_same_numbers(demo, tmp_path):
 
     def strip(d):
         if isinstance(d, dict):
-            return {k: strip(v) for k, v in d.items() if k not in ("stage_times_s", "time_s", "files")}
+            return {k: strip(v) for k, v in d.items()
+                    if k not in ("stage_times_s", "time_s", "reduce_time_s", "timings_s", "files")}
         if isinstance(d, list):
             return [strip(v) for v in d]
         return d

@@ -124,13 +124,13 @@ def test_make_task_with_given_pair_and_by_search(map_file, tmp_path):
     assert task["map_path"] == str(map_file.resolve()) and task["start"] == list(SHELL_START)
     trad = fs.plan(task["map_path"], task["start"], task["goal"], planner="astar")
     impr = fs.plan(task["map_path"], task["start"], task["goal"], planner="astar-ikpi")
-    assert trad["cells_below_u_min"] > 0 and impr["cells_below_u_min"] == 0 and impr["found"]
+    assert trad.cells_below_u_min > 0 and impr.cells_below_u_min == 0 and impr.found
     coarse = tmp_path / "coarse.npz"
     shell_map(cell=1.0).save(coarse)
     t = make_task(coarse, tmp_path / "task2.json", candidates=15, seed=3)
     trad = fs.plan(coarse, t["start"], t["goal"], planner="astar")
     impr = fs.plan(coarse, t["start"], t["goal"], planner="astar-ikpi")
-    assert trad["cells_below_u_min"] > 0 and impr["cells_below_u_min"] == 0 and impr["found"]
+    assert trad.cells_below_u_min > 0 and impr.cells_below_u_min == 0 and impr.found
     with pytest.raises(ValueError, match="does not qualify"):
         make_task(map_file, tmp_path / "bad.json", start=(-6, 3, 0.3), goal=(-6, 4, 0.3))
 
@@ -147,6 +147,6 @@ def test_packaged_paper_task():
     trad = fs.plan(task["map_path"], task["start"], task["goal"], planner="astar", r=r, u_min=u_min)
     impr = fs.plan(task["map_path"], task["start"], task["goal"], planner="astar-ikpi", r=r, u_min=u_min)
     red = fs.plan(task["map_path"], task["start"], task["goal"], planner="astar-ikpi", r=r, u_min=u_min, reduce=True)
-    assert trad["found"] and trad["cells_below_u_min"] > 0
-    assert impr["found"] and impr["cells_below_u_min"] == 0 and impr["min_ikpi"] >= u_min
-    assert red["cells_below_u_min"] == 0 and len(red["waypoints"]) <= len(impr["waypoints"])
+    assert trad.found and trad.cells_below_u_min > 0
+    assert impr.found and impr.cells_below_u_min == 0 and impr.min_ikpi >= u_min
+    assert red.cells_below_u_min == 0 and len(red.waypoints) <= len(impr.waypoints)

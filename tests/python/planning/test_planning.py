@@ -9,7 +9,7 @@ import pytest
 
 import freeswing as fs
 from freeswing import _core
-from freeswing.planning import grid_of, measure_path, reduce_path
+from freeswing.planning import grid_of, measure_path, planner_specs, reduce_path
 from plan_maps import SHELL_GOAL, SHELL_START, random_map, shell_map
 
 MOVES = [d for d in itertools.product((-1, 0, 1), repeat=3) if d != (0, 0, 0)]
@@ -99,11 +99,11 @@ def test_astar_matches_dijkstra(seed):
         ref = dijkstra(u, vmap.cell, s, t, lambda v: not np.isnan(v), lambda v: 0.0)
         res = fs.plan(vmap, random_point_in(vmap, s, rng), random_point_in(vmap, t, rng), planner="astar")
         if ref is None:
-            assert not res["found"] and len(res["waypoints"]) == 0
+            assert not res.found and len(res.waypoints) == 0
             continue
-        assert res["found"]
-        assert res["search_cost"] == pytest.approx(ref, rel=1e-5)
-        path = cells_of_path(vmap, res["waypoints"])
+        assert res.found
+        assert res.search_cost == pytest.approx(ref, rel=1e-5)
+        path = cells_of_path(vmap, res.waypoints)
         assert path[0] == s and path[-1] == t
         for c0, c1 in zip(path[:-1], path[1:]):
             assert max(abs(c0[a] - c1[a]) for a in range(3)) == 1
@@ -124,17 +124,17 @@ def test_astar_ikpi_optimal_and_above_u_min(seed):
         res = fs.plan(vmap, random_point_in(vmap, s, rng), random_point_in(vmap, t, rng),
                       planner="astar-ikpi", r=r, u_min=u_min)
         if ref is None:
-            assert not res["found"]
+            assert not res.found
             continue
         some_found = True
-        assert res["found"]
-        path = cells_of_path(vmap, res["waypoints"])
+        assert res.found
+        path = cells_of_path(vmap, res.waypoints)
         assert all(u[c] >= u_min for c in path)
         own = sum(vmap.cell * math.dist(c0, c1) + r / float(u[c1]) for c0, c1 in zip(path[:-1], path[1:]))
         assert own == pytest.approx(ref, rel=1e-5)
-        assert res["search_cost"] == pytest.approx(ref, rel=1e-5)
-        assert res["cells_below_u_min"] == 0 and res["min_ikpi"] >= u_min
-        assert_path_valid(vmap, res["waypoints"], u_min)
+        assert res.search_cost == pytest.approx(ref, rel=1e-5)
+        assert res.cells_below_u_min == 0 and res.min_ikpi >= u_min
+        assert_path_valid(vmap, res.waypoints, u_min)
     assert some_found
 
 
@@ -143,8 +143,8 @@ def test_reduced_paths_valid_keep_endpoints_fewer_points():
     for planner, u_min in (("astar-ikpi", 1.2), ("astar", 0.0)):
         raw = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner=planner)
         red = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner=planner, reduce=True)
-        w, wr = raw["waypoints"], red["waypoints"]
-        assert raw["found"] and red["found"]
+        w, wr = raw.waypoints, red.waypoints
+        assert raw.found and red.found
         np.testing.assert_array_equal(wr[0], SHELL_START)
         np.testing.assert_array_equal(wr[-1], SHELL_GOAL)
         assert 2 <= len(wr) < len(w)
@@ -153,10 +153,10 @@ def test_reduced_paths_valid_keep_endpoints_fewer_points():
         assert pos == sorted(pos)
         if planner == "astar-ikpi":
             assert_path_valid(vmap, wr, u_min)
-            assert red["cells_below_u_min"] == 0
+            assert red.cells_below_u_min == 0
         else:  # reachable only: no sample in an unreachable cell
             assert_path_valid(vmap, wr, -np.inf)
-        assert red["length_m"] <= raw["length_m"] + 1e-9
+        assert red.length_m <= raw.length_m + 1e-9
 
 
 def test_reduce_path_keeps_an_invalid_input_segment():
@@ -170,11 +170,11 @@ def test_paper_like_task_traditional_crosses_low_cells_improved_does_not():
     vmap = shell_map()
     trad = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar")
     impr = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar-ikpi")
-    assert trad["cells_below_u_min"] > 0 and trad["cells_unreachable"] == 0
-    assert impr["cells_below_u_min"] == 0 and impr["min_ikpi"] >= 1.2
-    assert impr["length_m"] > trad["length_m"]
+    assert trad.cells_below_u_min > 0 and trad.cells_unreachable == 0
+    assert impr.cells_below_u_min == 0 and impr.min_ikpi >= 1.2
+    assert impr.length_m > trad.length_m
     line = measure_path(vmap, [SHELL_START, SHELL_GOAL])
-    assert line["cells_unreachable"] > 0  # the straight line crosses the unreachable core (Fig. 8)
+    assert line.cells_unreachable > 0  # the straight line crosses the unreachable core (Fig. 8)
 
 
 @pytest.mark.parametrize("seed", range(20))
@@ -221,26 +221,26 @@ def test_voxel_traversal_outside_is_reported():
     assert not inside
 
 
-OMPL = [p for p in fs.planners() if p.startswith("ompl:")]
+OMPL = [name for name, s in planner_specs().items() if s.uses_time_limit]
 
 
 @pytest.mark.parametrize("planner", OMPL)
 def test_ompl_paths_are_valid(planner):
     vmap = shell_map(cell=1.0)
     res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner=planner, time_limit=0.4, seed=1)
-    assert res["time_s"] < 5.0
-    if not res["found"]:  # a time-bounded sampler may fail; it must say so, not fake a path
-        assert len(res["waypoints"]) == 0
+    assert res.time_s < 5.0
+    if not res.found:  # a time-bounded sampler may fail; it must say so, not fake a path
+        assert len(res.waypoints) == 0
         pytest.skip(f"{planner} found no path in 0.4 s")
-    w = res["waypoints"]
+    w = res.waypoints
     np.testing.assert_allclose(w[0], SHELL_START)
     np.testing.assert_allclose(w[-1], SHELL_GOAL)
     assert_path_valid(vmap, w, 1.2)
-    assert res["cells_below_u_min"] == 0
+    assert res.cells_below_u_min == 0
     # the objective OMPL optimised is the cost we measure along its path
-    assert res["search_cost"] == pytest.approx(res["cost"], rel=1e-9)
+    assert res.search_cost == pytest.approx(res.cost, rel=1e-9)
     # cost ≥ length · (1 + r / U_max)
-    assert res["cost"] >= res["length_m"] * (1 + 5.0 / np.nanmax(vmap.ikpi)) - 1e-9
+    assert res.cost >= res.length_m * (1 + 5.0 / np.nanmax(vmap.ikpi)) - 1e-9
 
 
 def test_ompl_planners_registered():
@@ -251,19 +251,19 @@ def test_ompl_planners_registered():
 def test_measure_path_against_dense_sampling():
     vmap = shell_map()
     res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar-ikpi", reduce=True)
-    m = measure_path(vmap, res["waypoints"], r=5.0, u_min=1.2)
+    m = measure_path(vmap, res.waypoints, r=5.0, u_min=1.2)
     # the length-weighted integral against a fine Riemann sum of (1 + r/U) along the path
     total, length = 0.0, 0.0
-    for a, b in zip(res["waypoints"][:-1], res["waypoints"][1:]):
+    for a, b in zip(res.waypoints[:-1], res.waypoints[1:]):
         t, i = dense_cells(vmap, a, b, n=100000)
         v = vmap.ikpi[i[:, 0], i[:, 1], i[:, 2]].astype(float)
         L = np.linalg.norm(b - a)
         total += L * np.mean(1 + 5.0 / v)
         length += L
-    assert m["length_m"] == pytest.approx(length)
-    assert m["cost"] == pytest.approx(total, rel=2e-3)
-    assert m["s1"][-1] == pytest.approx(length)
-    assert m["min_ikpi"] == pytest.approx(float(np.min(m["u"])))
+    assert m.length_m == pytest.approx(length)
+    assert m.cost == pytest.approx(total, rel=2e-3)
+    assert m.s1[-1] == pytest.approx(length)
+    assert m.min_ikpi == pytest.approx(float(np.min(m.u)))
 
 
 # --- bad input -------------------------------------------------------------------------------
@@ -277,7 +277,7 @@ def test_bad_endpoints_name_the_problem():
     with pytest.raises(fs.InputError, match=r"goal: .* below u_min"):
         fs.plan(vmap, SHELL_START, (0.2, 5.0, 5.0))  # inside the low slab
     # the traditional A* ignores u_min, so a low start is fine there
-    assert fs.plan(vmap, (0.2, 5.0, 5.0), SHELL_GOAL, planner="astar")["found"]
+    assert fs.plan(vmap, (0.2, 5.0, 5.0), SHELL_GOAL, planner="astar").found
     with pytest.raises(fs.InputError, match=r"start: must be 3"):
         fs.plan(vmap, (np.nan, 0, 0), SHELL_GOAL)
     with pytest.raises(fs.InputError, match="planner: unknown planner 'dijkstra'"):
@@ -303,12 +303,80 @@ def test_no_path_is_a_result_not_an_error(planner):
     u[6, :, :] = np.nan  # a wall splits the map in two
     vmap = fs.voxelmap.VoxelMap(origin=[0, 0, 0], cell=1.0, layers={"ikpi": u})
     res = fs.plan(vmap, [1.5, 5, 5], [10.5, 5, 5], planner=planner, time_limit=0.2)
-    assert res["found"] is False and "no path" in res["status"]
-    assert len(res["waypoints"]) == 0 and math.isnan(res["length_m"])
-    assert res["time_s"] < 3.0
+    assert res.found is False and "no path" in res.status
+    assert len(res.waypoints) == 0 and math.isnan(res.length_m)
+    assert res.time_s < 3.0
 
 
 def test_memory_cap_is_an_input_error():
     vmap = random_map((10, 10, 10), 1, p_unreachable=0.0, lo=1.5)
     with pytest.raises(fs.InputError, match="memory cap"):
         fs.plan(vmap, [0, 3, 1], [3, 6, 4], memory_cap=1000)
+
+
+# --- the registry's specs, checked against what each planner does ------------------------------
+
+@pytest.mark.parametrize("name", sorted(planner_specs()))
+def test_spec_honours_u_min_is_what_the_planner_does(name):
+    vmap = shell_map(cell=1.0)
+    low = (0.2, 5.0, 5.0)  # inside the low slab (U < 1.2)
+    spec = planner_specs()[name]
+    if spec.honours_u_min:
+        with pytest.raises(fs.InputError, match="below u_min"):
+            fs.plan(vmap, low, SHELL_GOAL, planner=name, time_limit=0.2)
+    else:
+        res = fs.plan(vmap, low, SHELL_GOAL, planner=name, time_limit=0.2)
+        assert res.found and res.cells_below_u_min > 0
+
+
+@pytest.mark.parametrize("name", sorted(planner_specs()))
+def test_spec_proves_infeasibility_is_what_the_planner_reports(name):
+    u = np.full((8, 6, 6), 2.0, np.float32)
+    u[4, :, :] = np.nan  # a wall: no path exists
+    vmap = fs.voxelmap.VoxelMap(origin=[0, 0, 0], cell=1.0, layers={"ikpi": u})
+    res = fs.plan(vmap, [1.5, 3, 3], [6.5, 3, 3], planner=name, time_limit=0.2)
+    assert not res.found
+    if planner_specs()[name].uses_time_limit:  # an anytime sampler searches for all of it
+        assert res.time_s >= 0.2
+    # only a complete search may call it a proof
+    assert ("within the time limit" in res.status) != planner_specs()[name].proves_infeasibility
+
+
+def test_planner_params_are_ompls_paramset():
+    specs = planner_specs()
+    assert specs["astar"].params == [] and specs["astar-ikpi"].params == []
+    if "ompl:RRTstar" not in specs:
+        pytest.skip("built without OMPL")
+    names = {p.name: p for p in specs["ompl:RRTstar"].params}
+    assert {"range", "goal_bias", "rewire_factor"} <= set(names)
+    vmap = shell_map(cell=1.0)
+    res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="ompl:RRTstar", time_limit=0.2, params={"range": 0.75})
+    assert res.request.params == {"range": "0.75"}
+    with pytest.raises(fs.InputError, match=r"params: ompl:RRTstar has no parameter 'speed' \(known: .*range"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="ompl:RRTstar", params={"speed": 2})
+    with pytest.raises(fs.InputError, match="params: astar has no parameter 'range' \\(it takes none\\)"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar", params={"range": 2})
+    with pytest.raises(fs.InputError, match=r"params\['goal_bias'\]: .* refuses the value 'lots'"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="ompl:RRTstar", time_limit=0.1, params={"goal_bias": "lots"})
+
+
+def test_plan_result_is_typed_and_serialised_once():
+    import json
+
+    vmap = shell_map()
+    res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar-ikpi", reduce=True, u_min=1.2)
+    assert isinstance(res, fs.PlanResult) and res.waypoints.shape[1] == 3
+    assert len(repr(res)) < 300 and repr(res).startswith("PlanResult(planner='astar-ikpi'")
+    d = res.to_dict()
+    assert d["found"] is True and d["request"]["u_min"] == 1.2 and d["waypoints"].shape == res.waypoints.shape
+    j = json.loads(res.to_json())
+    assert j["waypoints"] == res.waypoints.tolist() and j["num_waypoints"] == len(res.waypoints)
+    assert j["request"]["start"] == list(SHELL_START) and j["request"]["reduce"] is True
+    # options: a PlanRequest and keyword overrides, the defaults in one place
+    opt = fs.PlanRequest(u_min=1.5, r=2.0)
+    assert (opt.u_min, opt.r, opt.reduce) == (1.5, 2.0, fs.PlanRequest().reduce)
+    res2 = fs.plan(vmap, SHELL_START, SHELL_GOAL, "astar-ikpi", opt, reduce=True)
+    assert (res2.request.u_min, res2.request.r, res2.request.reduce) == (1.5, 2.0, True)
+    assert opt.reduce is False  # the caller's options are not changed
+    with pytest.raises(fs.InputError, match="plan: unknown option 'umin'"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, umin=1.0)

@@ -23,16 +23,16 @@ def test_follows_path_within_limits(bupt):
     p0 = bupt.fk(PAPER_Q)[:3, 3]
     W = np.array([p0, [4.0, 4.0, 2.0], [3.0, 5.0, 1.0], [4.5, 2.4, 0.3]])
     T = _core.joint_trajectory(bupt, "J2", PAPER_Q, W)
-    assert T["ok"], T["message"]
-    q, t = T["q"], T["t"]
+    assert T.ok, T.message
+    q, t = T.q, T.t
     np.testing.assert_allclose(q[0], PAPER_Q, atol=1e-12)
     assert np.all(q[:, 1] == PAPER_Q[1])                       # the locked joint never moves
     F = bupt.fk(q)
     np.testing.assert_allclose(F[-1, :3, 3], W[-1], atol=1e-6)  # ends at the goal
     R0 = bupt.fk(PAPER_Q)[:3, :3]
     assert np.abs(F[:, :3, :3] - R0).max() < 1e-6              # attitude kept
-    err = max(seg_dist(F[k, :3, 3], W[s], W[s + 1]) for k, s in enumerate(T["segment"]))
-    assert err <= T["path_tolerance_m"]
+    err = max(seg_dist(F[k, :3, 3], W[s], W[s + 1]) for k, s in enumerate(T.segment))
+    assert err <= T.options.path_tolerance
     # limits, by finite differences of the samples written here
     vmax, amax = bupt.max_velocity, bupt.max_acceleration
     qd = np.gradient(q, t, axis=0)
@@ -47,7 +47,7 @@ def test_follows_path_within_limits(bupt):
 def test_unreachable_goal_reports_not_raises(bupt):
     p0 = bupt.fk(PAPER_Q)[:3, 3]
     T = _core.joint_trajectory(bupt, "J2", PAPER_Q, np.array([p0, [40.0, 0, 0]]))
-    assert not T["ok"] and "segment 1" in T["message"]
+    assert not T.ok and "segment 1" in T.message
 
 
 def test_bad_input(bupt):
@@ -59,11 +59,11 @@ def test_bad_input(bupt):
     with pytest.raises(ValueError, match="failed_joint"):
         _core.joint_trajectory(bupt, 0, PAPER_Q, np.array([p0, p0 + 0.1]))
     T = _core.joint_trajectory(bupt, "J2", PAPER_Q, np.array([p0 + 1.0, p0]))
-    assert not T["ok"] and "q_start" in T["message"]
+    assert not T.ok and "q_start" in T.message
 
 
 def test_failure_in_a_later_segment_leaves_no_partial_trajectory(bupt):
     p0 = bupt.fk(PAPER_Q)[:3, 3]
     T = _core.joint_trajectory(bupt, "J2", PAPER_Q, np.array([p0, [4.5, 2.4, 0.3], [40.0, 0, 0]]))
-    assert not T["ok"] and "segment 2" in T["message"]
-    assert len(T["t"]) == 0 and T["q"].shape[0] == 0 and T["qd"].shape[0] == 0
+    assert not T.ok and "segment 2" in T.message
+    assert len(T.t) == 0 and T.q.shape[0] == 0 and T.qd.shape[0] == 0

@@ -1,6 +1,7 @@
 #pragma once
 // A minimal streaming JSON writer (objects, arrays, numbers, strings, bools, null). Non-finite
 // numbers are written as null, as JSON has no NaN/Inf.
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -40,6 +41,7 @@ class JsonWriter {
   JsonWriter& value(const std::string& s) { sep(); str(s); return *this; }
   JsonWriter& value(const char* s) { return value(std::string(s)); }
   JsonWriter& null() { sep(); out_ += "null"; return *this; }
+  JsonWriter& value(const Eigen::Vector3d& p) { return array(std::vector<double>{p.x(), p.y(), p.z()}); }
   template <class V>
   JsonWriter& array(const V& v) {
     begin_array();
@@ -83,6 +85,15 @@ class JsonWriter {
   std::vector<bool> first_;
   bool pending_key_ = false;
 };
+
+// The JSON text of anything with a serialiser `void write_json(JsonWriter&, const T&)` (one per
+// result type, next to it in its stage: the app, the CLI and Python all write through it).
+template <class T>
+std::string to_json(const T& x) {
+  JsonWriter j;
+  write_json(j, x);
+  return j.str();
+}
 
 // Writes `text` to `path` whole or not at all (temporary file + rename).
 bool write_file_atomic(const std::string& path, const std::string& text);

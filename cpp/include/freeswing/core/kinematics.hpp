@@ -25,6 +25,10 @@ void jacobian(const Robot& robot, const double* q, JacobianMat& J, Frame* ee = n
 // frame n is the end-effector. For standard DH these are the DH frames 0..n.
 void joint_frames(const Robot& robot, const double* q, Frame* frames /* n+1 */);
 
+// The rotation error ω (rad, base axes) with R_target = exp([ω]×)·R: |ω| is the angle between
+// the two attitudes. The one definition used by IK, the trajectory checks and the treatment.
+Eigen::Vector3d rotation_error(const Eigen::Matrix3d& R_target, const Eigen::Matrix3d& R);
+
 // KDL reference implementations (allocate; for checks and one-off calls).
 Frame fk_kdl(const Robot& robot, const Eigen::VectorXd& q);
 Eigen::MatrixXd jacobian_kdl(const Robot& robot, const Eigen::VectorXd& q);

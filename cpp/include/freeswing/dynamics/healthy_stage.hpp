@@ -6,14 +6,15 @@
 #include <vector>
 
 #include "freeswing/dynamics/underactuated.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
 struct HealthyOptions {
   PdGains gains;
   double dt = 1e-3;
-  double tol_q = 0.01 * M_PI / 180;   // done when every |e| < tol_q …
-  double tol_v = 0.005 * M_PI / 180;  // … and every |q̇| < tol_v
+  double tol_q = 0.01 * kRadPerDeg;   // done when every |e| < tol_q …
+  double tol_v = 0.005 * kRadPerDeg;  // … and every |q̇| < tol_v
   double t_max = 300;
   double record_dt = 0.05;
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();

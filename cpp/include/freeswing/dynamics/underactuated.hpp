@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "freeswing/dynamics/simulator.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
@@ -63,15 +64,15 @@ struct PassiveOptions {
   double friction = -1;              // N·m·s/rad on the passive joint; < 0: M_pp / friction_tau
   double friction_tau = 5.0;         // s, the default's coast time constant M_pp/μ
   double dt = 1e-3;                  // s
-  double tol_q = 0.05 * M_PI / 180;  // brake when |qp − qp*| < tol_q …
-  double tol_v = 0.005 * M_PI / 180; // … and |q̇p| < tol_v
+  double tol_q = 0.05 * kRadPerDeg;  // brake when |qp − qp*| < tol_q …
+  double tol_v = 0.005 * kRadPerDeg; // … and |q̇p| < tol_v
   double t_max = 300;                // s
   double record_dt = 0.01;           // s between recorded samples
   double pfl_duration = 30;          // s, duration of the pfl reference
   double min_coupling = 0.02;        // pfl guard on |M_pa| / sqrt(M_aa M_pp)
   // pfl guard on the active joint's speed (rad/s): PFL's internal (active-joint) dynamics run
   // away in finite time where the centrifugal torque −½ ∂M_aa/∂qp q̇a² opposes the reference.
-  double max_active_speed = 30 * M_PI / 180;
+  double max_active_speed = 30 * kRadPerDeg;
   // Refuse (InputError) when the active joint would leave its limits; pd-shooting only
   // considers set-points whose whole motion stays inside them.
   bool enforce_active_limits = true;

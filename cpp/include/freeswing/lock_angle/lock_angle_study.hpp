@@ -21,11 +21,12 @@
 #include "freeswing/core/grid.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
 struct LockAngleOptions {
-  double step = M_PI / 180.0;         // rad
+  double step = kRadPerDeg;         // rad
   bool has_range = false;             // default: the joint's limits within [−180°, 180°]
   double range_lo = -M_PI, range_hi = M_PI;
   double w_min = 100, kappa_max = 9, s_min = 0.85;  // paper thresholds
@@ -77,6 +78,7 @@ struct LockAngleResult {
   std::vector<LockCandidate> candidates;  // set C, in sweep order
   GridSpec grid;
   std::int64_t samples = 0;             // per candidate and seed (after convergence)
+  int seeds = 0;                        // seeds of the volume spread
   int best = -1;                        // index into candidates
   double best_angle = NAN;              // rad
   Eigen::VectorXd best_q;               // rad

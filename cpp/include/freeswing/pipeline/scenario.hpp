@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/units.hpp"
+
 namespace freeswing {
 
 struct ScenarioTask {
@@ -27,7 +29,7 @@ struct Scenario {
   std::uint64_t seed = 1;
 
   struct LockAngle {
-    double step = M_PI / 180.0;                 // rad
+    double step = kRadPerDeg;                 // rad
     std::optional<std::pair<double, double>> range;  // rad; default the joint's limits
     double w_min = 100, kappa_max = 9, s_min = 0.85;
     std::int64_t samples = 50000;

@@ -30,6 +30,7 @@ struct TaskResult {
 };
 
 struct TreatmentResult {
+  Scenario scenario;                 // what was treated
   // exit status: 0 done, 3 infeasible (no lock angle, or no path for a task)
   int status = 0;
   std::string message;

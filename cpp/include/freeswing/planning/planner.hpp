@@ -1,7 +1,9 @@
 #pragma once
-// Fault-tolerant path planning on a DWWIKP map (SPEC §7): every planner behind one interface,
-// found by name in a registry. A new planner is one file in cpp/src/planning/ (a Planner subclass and a
-// factory function) plus one line in planner_registry.cpp.
+// Fault-tolerant path planning on a DWWIKP map (docs/method.md §7, paper §4.2): every planner
+// behind one interface, found by name in a registry that also says what each planner does
+// (PlannerSpec) and which parameters of its own it takes (in the style of OMPL's ParamSet). A new
+// planner is one file in cpp/src/planning/ (a Planner subclass and a factory function) plus one
+// entry in planner_registry.cpp.
 //
 // The map is a GridSpec plus one float per cell (U_e, the IKPI; NaN = unreachable). Planners see
 // a passability threshold `lo`: a cell (or a point in it) is passable iff U >= lo. The
@@ -10,6 +12,7 @@
 #include <Eigen/Dense>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,6 +36,9 @@ struct PlanRequest {
   std::uint64_t seed = 0;    // for sampling-based planners
   double time_limit = 1.0;   // s, planning time of the sampling-based planners (they use all of it)
   double memory_cap = 4.0 * (1u << 30);  // bytes of search state a grid planner may allocate
+  // The planner's own parameters by name (PlannerSpec::params), as text like OMPL's ParamSet;
+  // unknown names and bad values are an InputError naming them.
+  std::map<std::string, std::string> params;
 };
 
 // What a planner returns before the common post-processing.
@@ -45,9 +51,10 @@ struct PlannerOutput {
   double state_bytes_per_cell = 0;          // grid planners: peak search memory / map cells
 };
 
-// The common result (SPEC §7, issue 7 point 3), filled by plan().
+// The common result, filled by plan(): every planner's path measured the same way.
 struct PlanResult {
   std::string planner;
+  PlanRequest request;                      // what was asked
   bool found = false;
   std::string status;
   std::vector<Eigen::Vector3d> waypoints;   // after reduction when requested
@@ -68,16 +75,32 @@ struct PlanResult {
 class Planner {
  public:
   virtual ~Planner() = default;
-  // True if the planner honours u_min (start/goal below it are then an input error).
-  virtual bool constrained() const = 0;
-  // Inputs are validated by plan(); lo is the passability threshold (see above). Must return
-  // (found = false) rather than throw when there is no path, within bounded time and memory.
+  // Inputs are validated by plan() (including req.params against the spec); lo is the
+  // passability threshold (see above). Must return (found = false) rather than throw when there
+  // is no path, within bounded time and memory.
   virtual PlannerOutput solve(const PlanMap& map, const PlanRequest& req, float lo) = 0;
 };
 
-struct PlannerInfo {
+// One parameter of a planner's own, as OMPL's ParamSet lists them.
+struct PlannerParam {
+  std::string name;
+  std::string default_value;  // as text
+  std::string range;          // OMPL's range suggestion ("lo:step:hi", "0,1", or "")
+};
+
+// What a planner does, so that callers never guess from its name.
+struct PlannerSpec {
   std::string name;
   std::string description;
+  bool honours_u_min = true;         // cells below u_min are impassable; start/goal below it refused
+  bool uses_time_limit = false;      // an anytime sampler: it runs for the whole time_limit
+  bool proves_infeasibility = false; // found = false means no path exists (complete search),
+                                     // not "none found in time"
+  std::vector<PlannerParam> params;
+};
+
+struct PlannerInfo {
+  PlannerSpec spec;
   std::function<std::unique_ptr<Planner>()> make;
 };
 

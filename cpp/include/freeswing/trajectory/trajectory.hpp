@@ -14,20 +14,22 @@
 #include <vector>
 
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
 struct TrajectoryOptions {
   double ds = 0.01;                       // m between dense IK points
-  double max_joint_step = 2.0 * M_PI / 180.0;  // rad, per dense step, any joint
+  double max_joint_step = 2.0 * kRadPerDeg;  // rad, per dense step, any joint
   double dt = 0.05;                       // s, output sampling
-  double default_max_velocity = 4.0 * M_PI / 180.0;      // rad/s, for joints without a limit
-  double default_max_acceleration = 2.0 * M_PI / 180.0;  // rad/s², likewise
+  double default_max_velocity = 4.0 * kRadPerDeg;      // rad/s, for joints without a limit
+  double default_max_acceleration = 2.0 * kRadPerDeg;  // rad/s², likewise
   double ik_tolerance = 1e-10;            // m and rad, Newton convergence
   double path_tolerance = 1e-3;           // m, stated tolerance of FK vs path on the samples
 };
 
 struct Trajectory {
+  TrajectoryOptions options;             // what it was computed with
   bool ok = false;
   std::string message;                   // why not, when !ok
   std::vector<double> t;                 // (T,) s

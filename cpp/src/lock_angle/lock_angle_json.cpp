@@ -1,0 +1,91 @@
+#include "freeswing/lock_angle/lock_angle_json.hpp"
+
+#include "freeswing/core/units.hpp"
+
+namespace freeswing {
+
+namespace {
+
+std::vector<double> deg(const Eigen::VectorXd& q) {
+  std::vector<double> v(q.size());
+  for (int i = 0; i < q.size(); ++i) v[i] = rad_to_deg(q(i));
+  return v;
+}
+
+void indices(JsonWriter& j, const DegradedIndices& d) {
+  j.field("manipulability", d.manipulability).field("condition_number", d.condition_number);
+  j.field("min_singular_value", d.min_singular_value);
+}
+
+}  // namespace
+
+void write_json(JsonWriter& j, const LockAngleOptions& o) {
+  j.begin_object();
+  j.field("step_deg", rad_to_deg(o.step)).key("range_deg");
+  if (o.has_range) j.array(std::vector<double>{rad_to_deg(o.range_lo), rad_to_deg(o.range_hi)}); else j.null();
+  j.key("thresholds").begin_object().field("manipulability", o.w_min).field("condition_number", o.kappa_max)
+      .field("min_singular_value", o.s_min).end_object();
+  j.field("characteristic_length_m", o.char_length).field("samples", static_cast<long long>(o.samples));
+  j.field("seeds", o.seeds).field("seed", static_cast<long long>(o.seed)).field("cell_m", o.cell);
+  j.field("tie_sigma", o.tie_sigma).field("ikpi_samples", static_cast<long long>(o.ikpi_samples));
+  j.field("converge", o.converge).field("converge_tol", o.converge_tol);
+  j.field("max_samples", static_cast<long long>(o.max_samples)).field("memory_cap_bytes", o.memory_cap_bytes);
+  j.end_object();
+}
+
+void write_json_fields(JsonWriter& j, const LockAngleResult& r) {
+  j.field("ok", r.ok).field("message", r.message).field("failed_joint", "J" + std::to_string(r.locked + 1));
+  j.field("set_a_count", r.set_a_count).field("set_b_count", r.set_b_count).field("set_c_count", r.set_c_count);
+  j.key("best_angle_deg");
+  if (r.ok) j.value(rad_to_deg(r.best_angle)); else j.null();
+  j.key("best_configuration_deg");
+  if (r.ok) j.array(deg(r.best_q)); else j.null();
+  j.key("best_indices");
+  if (r.ok) {
+    j.begin_object();
+    indices(j, r.set_a[r.candidates[r.best].best_configuration].indices);
+    j.end_object();
+  } else {
+    j.null();
+  }
+  j.key("best_ikpi");
+  if (r.ok) j.value(r.candidates[r.best].best_ikpi); else j.null();
+  j.key("candidates").begin_array();
+  for (const auto& c : r.candidates) {
+    j.begin_object().field("angle_deg", rad_to_deg(c.angle)).field("volume_m3", c.volume);
+    j.field("volume_std_m3", c.volume_std).key("volumes_m3").array(c.volumes);
+    j.field("b_configurations", static_cast<long long>(c.configurations.size()));
+    j.field("tied", c.tied).field("best_ikpi", c.best_ikpi).end_object();
+  }
+  j.end_array();
+  j.key("grid").begin_object().field("origin", r.grid.origin).field("cell", r.grid.cell);
+  j.key("shape").array(std::vector<long long>{r.grid.shape[0], r.grid.shape[1], r.grid.shape[2]});
+  j.end_object();
+  j.field("samples", static_cast<long long>(r.samples)).field("seeds", r.seeds);
+  j.key("convergence").begin_array();
+  for (const auto& c : r.convergence)
+    j.begin_object().field("samples", static_cast<long long>(c.samples)).field("best_volume_m3", c.best_volume)
+        .field("best_angle_deg", rad_to_deg(c.best_angle)).end_object();
+  j.end_array();
+  j.key("best_by_index").begin_object();
+  if (r.best_by_w >= 0) {
+    const std::pair<const char*, int> best[] = {
+        {"manipulability", r.best_by_w}, {"condition_number", r.best_by_kappa}, {"min_singular_value", r.best_by_s}};
+    for (const auto& [name, i] : best) {
+      j.key(name).begin_object().field("angle_deg", rad_to_deg(r.angles[r.set_a[i].angle_index]));
+      indices(j, r.set_a[i].indices);
+      j.end_object();
+    }
+  }
+  j.end_object();
+  j.key("timings_s").begin_object().field("ik_s", r.time_ik).field("volume_s", r.time_volume)
+      .field("total_s", r.time_total).end_object();
+}
+
+void write_json(JsonWriter& j, const LockAngleResult& r) {
+  j.begin_object();
+  write_json_fields(j, r);
+  j.end_object();
+}
+
+}  // namespace freeswing

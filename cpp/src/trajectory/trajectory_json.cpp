@@ -1,0 +1,26 @@
+#include "freeswing/trajectory/trajectory_json.hpp"
+
+#include "freeswing/core/units.hpp"
+
+namespace freeswing {
+
+void write_json(JsonWriter& j, const TrajectoryOptions& o) {
+  j.begin_object();
+  j.field("ds_m", o.ds).field("max_joint_step_deg", rad_to_deg(o.max_joint_step)).field("dt_s", o.dt);
+  j.field("default_max_velocity_deg_s", rad_to_deg(o.default_max_velocity));
+  j.field("default_max_acceleration_deg_s2", rad_to_deg(o.default_max_acceleration));
+  j.field("ik_tolerance", o.ik_tolerance).field("path_tolerance_m", o.path_tolerance);
+  j.end_object();
+}
+
+void write_json(JsonWriter& j, const Trajectory& x) {
+  j.begin_object().field("ok", x.ok).field("message", x.message);
+  j.field("duration_s", x.duration).field("samples", static_cast<long long>(x.t.size()));
+  j.field("max_path_error_m", x.max_path_error).field("path_tolerance_m", x.options.path_tolerance);
+  j.field("max_attitude_error_rad", x.max_attitude_error);
+  j.field("max_velocity_ratio", x.max_velocity_ratio).field("max_acceleration_ratio", x.max_acceleration_ratio);
+  j.field("dense_points", x.dense_points);
+  j.end_object();
+}
+
+}  // namespace freeswing
