@@ -89,6 +89,10 @@ void bind_planning(pybind11::module_& m) {
       .def_readwrite("r", &PlanRequest::r, "cost coefficient of the IKPI term r / U (paper: 5)")
       .def_readwrite("u_min", &PlanRequest::u_min, "minimum admissible IKPI (paper: 1.2)")
       .def_readwrite("reduce", &PlanRequest::reduce, "apply point reduction to the found path")
+      .def_readwrite("corner_cutting", &PlanRequest::corner_cutting,
+                     "False (default): a diagonal move or reduced segment may pass a face, edge or corner only "
+                     "if every cell sharing it is passable, and the measures count every touched cell; True: "
+                     "the paper's corner cutting")
       .def_readwrite("seed", &PlanRequest::seed, "seed of the sampling-based planners")
       .def_readwrite("time_limit", &PlanRequest::time_limit, "s: planning time of the anytime samplers")
       .def_readwrite("memory_cap", &PlanRequest::memory_cap, "bytes of search state a grid planner may allocate")
@@ -163,37 +167,41 @@ void bind_planning(pybind11::module_& m) {
 
   m.def(
       "measure_path",
-      [](const GridSpec& g, const FArray& u, const pyb::handle& waypoints, double r, double u_min) {
+      [](const GridSpec& g, const FArray& u, const pyb::handle& waypoints, double r, double u_min,
+         bool corner_cutting) {
         const PlanMap map = map_view(g, u, "ikpi");
         const auto path = as_points(waypoints, "waypoints");
         MeasuredPath out;
-        static_cast<PathMeasures&>(out) = measure_path(map, path, r, u_min, &out.profile);
+        static_cast<PathMeasures&>(out) =
+            measure_path(map, path, r, u_min, &out.profile, traversal_for(corner_cutting));
         return out;
       },
       pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("waypoints"), pyb::arg("r") = PlanRequest{}.r,
-      pyb::arg("u_min") = PlanRequest{}.u_min,
+      pyb::arg("u_min") = PlanRequest{}.u_min, pyb::arg("corner_cutting") = PlanRequest{}.corner_cutting,
       "Measures of a polyline at cell resolution, with the per-cell profile (flat cells, entry and "
-      "exit arc length s0/s1, U).");
+      "exit arc length s0/s1, U; s0 == s1 for a cell the path only touches).");
 
   m.def(
       "reduce_path",
-      [](const GridSpec& g, const FArray& u, const pyb::handle& waypoints, double u_min, bool reachable_only) {
+      [](const GridSpec& g, const FArray& u, const pyb::handle& waypoints, double u_min, bool reachable_only,
+         bool corner_cutting) {
         const PlanMap map = map_view(g, u, "ikpi");
         require(std::isfinite(u_min) && u_min >= 0, "u_min: must be a finite number >= 0");
         return points_array(reduce_path(map, as_points(waypoints, "waypoints"),
-                                        passability_threshold(!reachable_only, u_min)));
+                                        passability_threshold(!reachable_only, u_min),
+                                        traversal_for(corner_cutting)));
       },
       pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("waypoints"), pyb::arg("u_min") = PlanRequest{}.u_min,
-      pyb::arg("reachable_only") = false,
+      pyb::arg("reachable_only") = false, pyb::arg("corner_cutting") = PlanRequest{}.corner_cutting,
       "Point reduction: keeps the endpoints and, greedily, the farthest waypoint reachable by a "
       "straight segment through cells with U >= u_min (or any reachable cell if reachable_only).");
 
   m.def(
       "voxel_traversal",
-      [](const GridSpec& g, const pyb::handle& p0, const pyb::handle& p1) {
+      [](const GridSpec& g, const pyb::handle& p0, const pyb::handle& p1, bool corner_cutting) {
         std::vector<std::int64_t> cells;
         std::vector<double> t0s, t1s;
-        const bool inside = traverse_segment(g, as_point(p0, "p0"), as_point(p1, "p1"),
+        const bool inside = traverse_segment(g, as_point(p0, "p0"), as_point(p1, "p1"), traversal_for(corner_cutting),
                                              [&](const Index3& i, std::int64_t, double t0, double t1) {
                                                cells.insert(cells.end(), i.begin(), i.end());
                                                t0s.push_back(t0);
@@ -205,7 +213,9 @@ void bind_planning(pybind11::module_& m) {
         return pyb::make_tuple(c, pyb::array_t<double>(t0s.size(), t0s.data()),
                                pyb::array_t<double>(t1s.size(), t1s.data()), inside);
       },
-      pyb::arg("grid"), pyb::arg("p0"), pyb::arg("p1"),
-      "Cells (k, 3) crossed by the segment p0→p1 in order, their parameter intervals t0, t1 and "
-      "whether both endpoints lie in the grid box.");
+      pyb::arg("grid"), pyb::arg("p0"), pyb::arg("p1"), pyb::arg("corner_cutting") = false,
+      "Cells (k, 3) the segment p0→p1 traverses, in order, their parameter intervals t0, t1 and "
+      "whether both endpoints lie in the grid box. Default: every cell whose closed box the "
+      "segment touches (t0 == t1 where it only touches a face, edge or corner); corner_cutting: "
+      "only the cells whose interior it crosses (Amanatides & Woo).");
 }

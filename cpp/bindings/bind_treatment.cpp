@@ -50,8 +50,10 @@ void bind_treatment(pybind11::module_& m) {
       .def_readonly("stage_times", &TreatmentResult::stage_times, "[(stage, s)]")
       .def("summary_json", [](const TreatmentResult& r) { return treatment_summary_json(r.scenario, r); },
            "summary.json's text (the same the compiled app writes).")
+      .def("robot", [](const TreatmentResult& r) { return Robot::from_file(r.scenario.robot_path, r.scenario.robot_chain); },
+           "The treated robot, loaded again from its file (and URDF chain).")
       .def("series_csv", [](const TreatmentResult& r) {
-             const Robot robot = Robot::from_file(r.scenario.robot_path);
+             const Robot robot = Robot::from_file(r.scenario.robot_path, r.scenario.robot_chain);
              std::vector<std::pair<std::string, std::string>> v;
              for (const auto& f : treatment_series_csv(robot, r)) v.emplace_back(f.name, f.text);
              return v;

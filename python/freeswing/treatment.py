@@ -34,7 +34,7 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike,
 
     for name, text in res.series_csv():
         write_text(name, text)
-    robot = _core.Robot.from_file(res.robot_path)
+    robot = res.robot()
     vmap = None
     if res.map.grid.size > 0:
         from .dwwikp import map_to_voxelmap

@@ -5,7 +5,7 @@ namespace freeswing {
 void write_json(JsonWriter& j, const PlanRequest& q) {
   j.begin_object();
   j.field("start", q.start).field("goal", q.goal).field("r", q.r).field("u_min", q.u_min);
-  j.field("reduce", q.reduce).field("seed", static_cast<long long>(q.seed));
+  j.field("reduce", q.reduce).field("corner_cutting", q.corner_cutting).field("seed", static_cast<long long>(q.seed));
   j.field("time_limit_s", q.time_limit).field("memory_cap_bytes", q.memory_cap);
   j.key("params").begin_object();
   for (const auto& [k, v] : q.params) j.field(k, v);

@@ -57,9 +57,14 @@ def plan(vmap: VoxelMap | str | os.PathLike, start: Any, goal: Any, planner: str
     """Plan a path from ``start`` to ``goal`` (m, map frame) with the named planner.
 
     ``options``: a :class:`PlanRequest` (default ``PlanRequest()``); keyword arguments override
-    its fields: ``r``, ``u_min``, ``reduce``, ``seed``, ``time_limit`` (s), ``memory_cap``
-    (bytes). ``params``: the planner's own parameters (``planner_specs()[name].params``), values
-    given as text or numbers.
+    its fields: ``r``, ``u_min``, ``reduce``, ``corner_cutting``, ``seed``, ``time_limit`` (s),
+    ``memory_cap`` (bytes). ``params``: the planner's own parameters
+    (``planner_specs()[name].params``), values given as text or numbers.
+
+    By default the geometry is conservative: a diagonal move or a reduced segment may pass a
+    face, edge or corner only if every cell sharing it is passable, and the measures count every
+    cell the path touches. ``corner_cutting=True`` is the paper's variant (only the cells whose
+    interior the path crosses), for comparison.
 
     Raises InputError when start/goal lie outside the map, in an unreachable cell, or (for the
     planners whose spec ``honours_u_min``) in a cell below ``u_min``. When no path exists, or none
@@ -74,22 +79,24 @@ def plan(vmap: VoxelMap | str | os.PathLike, start: Any, goal: Any, planner: str
 
 
 def measure_path(vmap: VoxelMap | str | os.PathLike, waypoints: Any, r: Optional[float] = None,
-                 u_min: Optional[float] = None) -> PathMeasures:
+                 u_min: Optional[float] = None, corner_cutting: bool = False) -> PathMeasures:
     """Measures of any polyline (k, 3) on the map, with its per-cell IKPI profile: ``cells``
-    (flat indices), ``s0``/``s1`` (arc length at entry/exit, m) and ``u`` (NaN = unreachable).
-    r, u_min: default those of ``PlanRequest()``."""
+    (flat indices), ``s0``/``s1`` (arc length at entry/exit, m; equal for a cell the path only
+    touches at a face, edge or corner) and ``u`` (NaN = unreachable). r, u_min: default those
+    of ``PlanRequest()``."""
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
     d = PlanRequest()
     return _core.measure_path(g, u, np.asarray(waypoints, float).reshape(-1, 3),
-                              r=d.r if r is None else r, u_min=d.u_min if u_min is None else u_min)
+                              r=d.r if r is None else r, u_min=d.u_min if u_min is None else u_min,
+                              corner_cutting=corner_cutting)
 
 
 def reduce_path(vmap: VoxelMap | str | os.PathLike, waypoints: Any, u_min: Optional[float] = None,
-                reachable_only: bool = False) -> np.ndarray:
+                reachable_only: bool = False, corner_cutting: bool = False) -> np.ndarray:
     """Point reduction (paper §4.2.3) of any polyline; see _core.reduce_path."""
     vmap = as_map(vmap)
     g, u = grid_of(vmap)
     return _core.reduce_path(g, u, np.asarray(waypoints, float).reshape(-1, 3),
                              u_min=PlanRequest().u_min if u_min is None else u_min,
-                             reachable_only=reachable_only)
+                             reachable_only=reachable_only, corner_cutting=corner_cutting)
