@@ -1,4 +1,4 @@
-// Grid A* speed and search memory (issue 7 point 8): the paper's 22 × 22 × 21 m box at 0.5 m
+// Grid A* speed and search memory (the README's targets): the paper's 22 × 22 × 21 m box at 0.5 m
 // (~81 000 cells, target ≤ 20 ms) and at 0.1 m (~10 M cells, target ≤ 5 s and ≤ 16 B/cell), on a
 // synthetic IKPI map (spherical-shell workspace, smooth field, low slab with one window; the same
 // field as tests/python/plan_maps.py); rows "/none": a goal in a sealed pocket (no path, the

@@ -1,4 +1,4 @@
-// DWWIKP map benchmarks on the reference arm, J2 locked at 92° (SPEC §6, issue 6 targets):
+// DWWIKP map benchmarks on the reference arm, J2 locked at 92° (docs/method.md §6; the README's targets):
 //   monte-carlo   200 000 samples, IKPI, 0.5 m cells, default box       target ≤ 0.3 s
 //   fixed-attitude the paper's 22 × 22 × 21 m box at 0.5 m (81 312 cells) target ≤ 5 s, 2 cores
 // Each is timed with 1 thread and with all threads (best of 3); the 1-thread run is the baseline.

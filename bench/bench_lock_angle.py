@@ -1,4 +1,4 @@
-"""The paper scenario's lock-angle study end to end (issue 4 target: ≤ 2 s on 2 cores):
+"""The paper scenario's lock-angle study end to end (target: ≤ 2 s on 2 cores):
 ssrms_bupt, J2, the paper's configuration as q, 361 angles, 50 000 samples per candidate of set C.
 Baseline in the same run: the same volumes the straightforward way (per candidate: sample,
 batched FK, numpy rasterization), timed on a subset of the candidates and scaled to all.

@@ -2,6 +2,7 @@
 // numpy ⇄ C++ helpers for batched calls: shape checks whose messages name the argument.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl/filesystem.h>  // str and os.PathLike arguments as std::filesystem::path
 
 #include <algorithm>
 #include <string>

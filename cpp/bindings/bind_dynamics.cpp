@@ -179,7 +179,7 @@ void bind_dynamics(pybind11::module_& m) {
 
   pyb::class_<ReducedModel>(m, "ReducedModel",
                             "The 2-DOF active/passive model of an arm with a free-swinging joint "
-                            "(SPEC §4). Angles are absolute joint angles (rad); rows/columns are "
+                            "(docs/method.md §4). Angles are absolute joint angles (rad); rows/columns are "
                             "ordered (active, passive).")
       .def_property_readonly("active_joint", [](const ReducedModel& r) { return "J" + std::to_string(r.active_joint() + 1); })
       .def_property_readonly("passive_joint", [](const ReducedModel& r) { return "J" + std::to_string(r.passive_joint() + 1); })

@@ -60,9 +60,9 @@ void bind_robot(pybind11::module_& m) {
   pyb::class_<Robot>(m, "Robot", "A serial chain of revolute joints (C++ core).")
       .def_static(
           "from_file",
-          [](const std::string& path, const std::optional<std::string>& base_link,
+          [](const std::filesystem::path& path, const std::optional<std::string>& base_link,
              const std::optional<std::string>& tip_link) {
-            return Robot::from_file(path, {base_link.value_or(""), tip_link.value_or("")});
+            return Robot::from_file(path.string(), {base_link.value_or(""), tip_link.value_or("")});
           },
           pyb::arg("path"), pyb::arg("base_link") = pyb::none(), pyb::arg("tip_link") = pyb::none(),
           "Load a robot from a YAML DH file (.yaml/.yml) or a URDF file (.urdf/.xml). For a URDF "

@@ -17,8 +17,8 @@ pyb::object opt(const std::optional<double>& v) { return v ? pyb::cast(*v) : pyb
 void bind_scenario(pybind11::module_& m) {
   m.def(
       "load_scenario",
-      [](const std::string& path, const std::string& data_dir) {
-        const Scenario s = load_scenario(path, data_dir);
+      [](const std::filesystem::path& path, const std::filesystem::path& data_dir) {
+        const Scenario s = load_scenario(path.string(), data_dir.string());
         pyb::dict d;
         d["path"] = s.path;
         d["name"] = s.name;

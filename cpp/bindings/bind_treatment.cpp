@@ -62,8 +62,8 @@ void bind_treatment(pybind11::module_& m) {
 
   m.def(
       "treat",
-      [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress) {
-        const Scenario s = load_scenario(scenario_path, data_dir);
+      [](const std::filesystem::path& scenario_path, const std::filesystem::path& data_dir, const pyb::object& progress) {
+        const Scenario s = load_scenario(scenario_path.string(), data_dir.string());
         TreatmentOptions o;
         if (!progress.is_none())
           o.progress = [progress](const char* st, double f) {

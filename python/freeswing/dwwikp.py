@@ -35,7 +35,7 @@ def ikpi_ranges(indices, kappa_scale: str = "log") -> IkpiNormalization:
 
 def ikpi(robot_or_indices, Q=None, failed_joint=None, *, ranges=None, kappa_scale="log",
          characteristic_length=0.0):
-    """IKPI u = N(w) + N(s) + 1 − N(κ) ∈ [0, 3] (SPEC §6); higher is better.
+    """IKPI u = N(w) + N(s) + 1 − N(κ) ∈ [0, 3] (docs/method.md §6); higher is better.
 
     Either ``ikpi(indices)`` with a dict like ``degraded_indices`` returns, or
     ``ikpi(robot, Q, failed_joint)`` for configurations Q ((n,) or (N, n), rad).

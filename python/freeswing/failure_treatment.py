@@ -1,4 +1,4 @@
-"""Failure treatment after a free-swinging joint failure (SPEC §4–5, paper §3): the underactuated
+"""Failure treatment after a free-swinging joint failure (docs/method.md §4–5, paper §3): the underactuated
 stage (the passive joint is brought to its target by the active joint and braked) and the
 healthy-joint stage (the other joints go to the final configuration; the end-effector returns to
 its pose at failure when that configuration has the same forward kinematics).

@@ -70,7 +70,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
   lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
   if (passive_is_cyclic(model)) {
-    // No neighbour can move this joint (SPEC §4's model does not depend on its angle): it coasts
+    // No neighbour can move this joint (docs/method.md §4's model does not depend on its angle): it coasts
     // to rest at one angle whatever the active joint does, so that is the only lock angle.
     const Joint& J = robot.joints()[k];
     double rest = natural_rest_angle(model, mu);

@@ -1,4 +1,4 @@
-"""Build the degraded workspace with integrated kinematics performance (DWWIKP, SPEC §6) of an
+"""Build the degraded workspace with integrated kinematics performance (DWWIKP, docs/method.md §6) of an
 arm with its failed joint locked, and write it as .npz (plus .vti for ParaView, a .json
 metadata sidecar and figures like the paper's Figs. 6 and 7)."""
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 
 from .robot_args import add_robot_arguments, load_robot
 
-HELP = "DWWIKP voxel map of the arm with its failed joint locked (SPEC §6)"
+HELP = "DWWIKP voxel map of the arm with its failed joint locked (docs/method.md §6)"
 
 
 def add_arguments(p) -> None:

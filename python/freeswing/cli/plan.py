@@ -1,4 +1,4 @@
-"""Plan a fault-tolerant path on a DWWIKP map (SPEC §7): the improved A* by default, or any
+"""Plan a fault-tolerant path on a DWWIKP map (docs/method.md §7): the improved A* by default, or any
 registered planner (`freeswing plan --list`). Prints the path measures; --json writes the result,
 --plot one figure (workspace + IKPI profile, with the traditional A* and the straight line for
 comparison), --figures DIR the paper-like Figs. 8-10."""

@@ -1,4 +1,4 @@
-// Flight-style (issue 8): after start-up, the control loop allocates nothing — the heap
+// Flight-style: after start-up, the control loop allocates nothing — the heap
 // allocations of a whole adjustment do not grow with the number of control steps.
 #include <gtest/gtest.h>
 

@@ -38,7 +38,7 @@ Full full_dynamics(const Robot& r, const Eigen::VectorXd& q, const Eigen::Vector
 
 class BothArms : public ::testing::TestWithParam<std::string> {};
 
-// The defining property (SPEC §4), for every failed joint: M is the full M's 2×2 submatrix and
+// The defining property (docs/method.md §4), for every failed joint: M is the full M's 2×2 submatrix and
 // h the full h with the other joints still, at the locked configuration and away from it in
 // (qa, qp); the closed form and KDL on the 2-DOF chain agree; gravity matches the full model's.
 TEST_P(BothArms, ReducedModelIsTheFullModelWithOtherJointsLocked) {

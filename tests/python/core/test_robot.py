@@ -50,7 +50,7 @@ def test_indices_against_numpy_svd(bupt, fj):
     np.testing.assert_allclose(d["manipulability"], s.prod(axis=1), rtol=1e-9)
     np.testing.assert_allclose(d["min_singular_value"], s[:, -1], rtol=1e-9, atol=1e-14)
     np.testing.assert_allclose(d["condition_number"], s[:, 0] / s[:, -1], rtol=1e-8)
-    # Same as sqrt(det(J_f J_fᵀ)) with the column zeroed (SPEC §2), where that is well-conditioned.
+    # Same as sqrt(det(J_f J_fᵀ)) with the column zeroed (docs/method.md §2), where that is well-conditioned.
     Jz = J.copy()
     Jz[:, :, fj - 1] = 0
     det = np.sqrt(np.abs(np.linalg.det(Jz @ np.swapaxes(Jz, 1, 2))))

@@ -1,5 +1,5 @@
 """IKPI and the DWWIKP map through the Python API and the CLI, checked against numpy
-re-implementations written here (SPEC §6)."""
+re-implementations written here (docs/method.md §6)."""
 import base64
 import json
 import subprocess
@@ -86,7 +86,7 @@ def test_monte_carlo_map_matches_numpy_raster(bupt):
 
 
 def test_reference_arm_matches_spec_figures(bupt):
-    """SPEC §6: J2 at 92°, 200 000 samples, 0.5 m: median ≈ 1.1, ≈ 43% ≥ 1.2, paper config ≈ 2.6."""
+    """docs/method.md §6: J2 at 92°, 200 000 samples, 0.5 m: median ≈ 1.1, ≈ 43% ≥ 1.2, paper config ≈ 2.6."""
     m = fs.build_map(bupt, "J2", LOCKED, mode="monte-carlo", samples=200_000, seed=0, progress=False)
     u = m.ikpi[np.isfinite(m.ikpi)]
     assert abs(np.median(u) - 1.1) < 0.05
@@ -190,7 +190,7 @@ def test_cli_map(tmp_path):
 
 # ---- fixed-attitude mode: cells against direct all-solutions IK calls at their centres -------
 
-needs_ik = pytest.mark.skipif(not hasattr(fs, "ik_locked"), reason="locked-joint IK (issue 3) not in this build")
+needs_ik = pytest.mark.skipif(not hasattr(fs, "ik_locked"), reason="locked-joint IK not in this build")
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""The lock-angle study (SPEC §3): checked against direct IK/indices calls, brute-force
+"""The lock-angle study (docs/method.md §3): checked against direct IK/indices calls, brute-force
 rasterization, thread-count independence and the CLI's error paths."""
 import json
 import subprocess

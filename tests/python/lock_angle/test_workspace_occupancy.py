@@ -70,7 +70,7 @@ def test_incremental_equals_one_shot_and_matches_numpy_raster(bupt):
 
 
 def test_paper_volume_symmetry(bupt):
-    """SPEC §3: the volume is symmetric, V(θ) = V(180° − θ) for J2 (here within noise)."""
+    """docs/method.md §3: the volume is symmetric, V(θ) = V(180° − θ) for J2 (here within noise)."""
     ang = list(np.radians([60.0, 120.0]))
     grid = _core.WorkspaceOccupancy.common_grid(bupt, 2, ang, 0.5)
     w = _core.WorkspaceOccupancy(bupt, 2, ang, grid, seed=1)

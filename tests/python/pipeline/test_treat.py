@@ -1,4 +1,4 @@
-"""The whole treatment (issue 8): the demo's invariants checked independently (FK of the
+"""The whole treatment: the demo's invariants checked independently (FK of the
 trajectory against the path, the map's cells along the path), the compiled app against the
 Python pipeline, and bad scenario files."""
 import json

@@ -1,5 +1,5 @@
 """Planners against independent references: Dijkstra written here (heapq), dense sampling of
-segments, and the path invariants the method promises (SPEC §7)."""
+segments, and the path invariants the method promises (docs/method.md §7)."""
 import heapq
 import itertools
 import math

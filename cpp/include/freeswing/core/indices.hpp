@@ -1,5 +1,5 @@
 #pragma once
-// Degraded kinematics performance indices (SPEC §2): the Jacobian with the locked joints'
+// Degraded kinematics performance indices (docs/method.md §2): the Jacobian with the locked joints'
 // columns removed, its r = min(6, active columns) largest singular values σ1 ≥ … ≥ σr, and
 //   manipulability      w = Π σi     (not sqrt(det JJᵀ): that underflows, and is 0 for r < 6)
 //   condition number    κ = σ1 / σr  (+∞ when σr = 0)

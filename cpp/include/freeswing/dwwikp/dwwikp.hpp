@@ -1,5 +1,5 @@
 #pragma once
-// The degraded workspace with integrated kinematics performance (DWWIKP, SPEC §6, paper §4.1):
+// The degraded workspace with integrated kinematics performance (DWWIKP, docs/method.md §6, paper §4.1):
 // a voxel grid (the shared GridSpec) over the workspace of the arm with its failed joint locked;
 // each reachable cell holds U_e, the minimum IKPI over the configurations that put the
 // end-effector in it; NaN = unreachable.
@@ -46,7 +46,7 @@ struct MapOptions {
   bool has_ranges = false;
   IkpiNormalization ranges;                   // used when has_ranges
   KappaScale kappa_scale = KappaScale::Log;   // when the ranges come from the samples
-  double char_length = 0.0;                   // indices' length scale (0 = none, SPEC §2)
+  double char_length = 0.0;                   // indices' length scale (0 = none, docs/method.md §2)
   double memory_cap_bytes = 2.0 * (1 << 30);  // everything of the grid's or samples' size
   std::int64_t chunk = 1 << 16;               // samples or cells per progress step
   // Called on the calling thread between chunks: stage name and fraction of it done.

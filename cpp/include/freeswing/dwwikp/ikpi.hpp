@@ -1,5 +1,5 @@
 #pragma once
-// Integrated kinematics performance index (SPEC §6, paper Eqs. 24–26):
+// Integrated kinematics performance index (docs/method.md §6, paper Eqs. 24–26):
 //   N(x) = clamp((x − lo) / (hi − lo), 0, 1),   u = N(w_f) + N(s_f) + (1 − N(κ_f)) ∈ [0, 3],
 // higher is better. κ spans orders of magnitude (≈ 6 … 1e8 on the reference arm with J2 locked),
 // so by default N is taken of log κ over [log lo, log hi]; KappaScale::Linear is the paper's
@@ -7,7 +7,7 @@
 //
 // Ranges come from the user or from a sample set: this project's convention is the min and max
 // of the set (κ's max over its finite values). On the reference arm that convention reproduces
-// SPEC §6's measured figures (see docs/dwwikp.md).
+// the figures measured in docs/method.md §6 and docs/dwwikp.md.
 #include <cmath>
 #include <cstdint>
 

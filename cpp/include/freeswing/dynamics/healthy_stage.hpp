@@ -1,5 +1,5 @@
 #pragma once
-// Healthy-joint stage (SPEC §5 end, paper §3.2.2): the failed joint is braked at its angle, the
+// Healthy-joint stage (docs/method.md §5 end, paper §3.2.2): the failed joint is braked at its angle, the
 // two links beside it are one body (LockedArm), and the n−1 healthy joints are driven to the
 // final configuration by joint-space computed torque τ = M(Kp e − Kd q̇) + h + g.
 #include <Eigen/Dense>

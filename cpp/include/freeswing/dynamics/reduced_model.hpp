@@ -1,5 +1,5 @@
 #pragma once
-// Dynamics model reconfiguration (SPEC §4, paper §3.1): when joint k swings freely, every joint
+// Dynamics model reconfiguration (docs/method.md §4, paper §3.1): when joint k swings freely, every joint
 // but the active one and the passive one (k) is locked, and the arm becomes a 2-DOF chain:
 //   base  = links before the proximal joint (fixed to the ground),
 //   proximal body = the link between the two joints,

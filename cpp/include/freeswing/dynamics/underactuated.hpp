@@ -1,5 +1,5 @@
 #pragma once
-// Underactuated adjustment of the passive joint (SPEC §5, paper §3.2.1): controllers chosen by
+// Underactuated adjustment of the passive joint (docs/method.md §5, paper §3.2.1): controllers chosen by
 // name from a small registry, each driving the active joint of a ReducedModel so that the
 // passive (failed) joint comes to rest at its target, where it is braked.
 //   pd-shooting — the paper's PD on the active joint (computed torque, Kp = ωn², Kd = 2ζωn);

@@ -1,5 +1,5 @@
 #pragma once
-// Every inverse-kinematics solution of a 7-joint arm with one joint locked (SPEC §3 step 1),
+// Every inverse-kinematics solution of a 7-joint arm with one joint locked (docs/method.md §3 step 1),
 // or of any 6-joint chain. See docs/ik.md for the method, its completeness and its cost.
 //
 // The locked joint is fused into its neighbours, giving a ReducedChain of 6 free joints

@@ -1,9 +1,9 @@
 #pragma once
-// The optimal locked angle of the failed joint (SPEC §3, paper §2.2 Steps 1–9).
+// The optimal locked angle of the failed joint (docs/method.md §3, paper §2.2 Steps 1–9).
 //
 //  A: sweep θk over its range by `step`; every IK solution of the arm with joint k locked at θk
 //     that keeps the end-effector pose at failure.
-//  B: members of A with w > w_min, κ < κ_max, s > s_min (degraded indices, SPEC §2).
+//  B: members of A with w > w_min, κ < κ_max, s > s_min (degraded indices, docs/method.md §2).
 //  C: the distinct θk of B.
 //  For each θk in C: Monte Carlo degraded workspace (healthy joints uniform in their limits),
 //  rasterized on ONE common grid; volume = occupied cells · cell³, for `seeds` seeds (mean and
@@ -30,7 +30,7 @@ struct LockAngleOptions {
   bool has_range = false;             // default: the joint's limits within [−180°, 180°]
   double range_lo = -M_PI, range_hi = M_PI;
   double w_min = 100, kappa_max = 9, s_min = 0.85;  // paper thresholds
-  double char_length = 0;             // SPEC §2 scaling of linear rows, 0 = off (paper)
+  double char_length = 0;             // docs/method.md §2 scaling of linear rows, 0 = off (paper)
   std::int64_t samples = 50000;       // Monte Carlo samples per candidate angle and seed
   int seeds = 3;                      // seeds for the volume spread
   std::uint64_t seed = 1;

@@ -1,6 +1,6 @@
 #pragma once
 // Monte Carlo degraded workspaces of several candidate locked angles rasterized on ONE common
-// grid (SPEC §3.4–3.5): volume estimate = occupied cells · cell³.
+// grid (docs/method.md §3 steps 4–5): volume estimate = occupied cells · cell³.
 //
 // All candidates share the same random stream for the healthy joints (common random numbers):
 // sample k of every candidate has the same healthy-joint angles, only the locked joint differs.

@@ -1,5 +1,5 @@
 #pragma once
-// The whole failure treatment of a scenario (issue 8), one C++ function shared by the compiled
+// The whole failure treatment of a scenario one C++ function shared by the compiled
 // app `freeswing-treat` and `freeswing treat` (which adds figures and the HTML report):
 //   lock-angle study → underactuated adjustment of the passive joint → healthy-joint stage →
 //   DWWIKP map at the actual lock angle with the attitude at failure → planning of every task

@@ -1,6 +1,6 @@
 #pragma once
 // A Cartesian path of the locked arm (waypoints at a fixed end-effector attitude) turned into an
-// executable joint trajectory (SPEC §7, past the paper):
+// executable joint trajectory (docs/method.md §7, past the paper):
 //  1. dense points along each straight segment; at each, IK of the n−1 healthy joints by Newton
 //     from the previous point's solution — one continuous branch by construction; a joint step
 //     larger than `max_joint_step` (a branch jump or a near-singularity) is refined, and refused
