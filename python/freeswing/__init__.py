@@ -21,6 +21,7 @@ from .treatment import treat
 from ._core import (DwwikpMap, HealthyOptions, HealthyResult, IkpiNormalization, LockAngleOptions,
                     LockAngleResult, MapOptions, PassiveOptions, PassiveResult, PathMeasures, PlannerSpec,
                     PlanRequest, PlanResult, Trajectory, TrajectoryOptions, TreatmentResult)
+from .atlas.run import atlas  # the function; its modules: freeswing.atlas.<name>
 
 __version__ = "0.1.0"
 
@@ -28,6 +29,7 @@ __all__ = [
     "DwwikpMap", "HealthyOptions", "HealthyResult", "IkpiNormalization", "LockAngleOptions",
     "LockAngleResult", "MapOptions", "PassiveOptions", "PassiveResult", "PathMeasures", "PlannerSpec",
     "PlanRequest", "PlanResult", "Trajectory", "TrajectoryOptions", "TreatmentResult",
+    "atlas",
     "joint_trajectory",
     "lock_angle_study",
     "treat",

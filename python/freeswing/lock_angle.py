@@ -5,6 +5,7 @@ of the C++ study, and the paper's Fig. 3 (degraded-workspace volume against lock
 ``to_json()`` is the text ``freeswing lock-angle --json`` and summary.json carry)."""
 from __future__ import annotations
 
+import json
 import os
 from typing import Any, Optional
 
@@ -12,7 +13,7 @@ import numpy as np
 
 from . import _core
 from ._core import LockAngleOptions, LockAngleResult
-from .plots import new_figure, save_figure
+from .plots.mpl import figure, save
 
 __all__ = ["LockAngleOptions", "LockAngleResult", "lock_angle_study", "plot_lock_angle"]
 
@@ -50,50 +51,55 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
                                   progress, **kw)
 
 
-def plot_lock_angle(result: LockAngleResult, path: str | os.PathLike, robot_name: str = "") -> None:
+def plot_lock_angle(result, path: str | os.PathLike, robot_name: str = "") -> None:
     """The paper's Fig. 3: degraded-workspace volume against the locked angle, with the spread
-    over seeds; a second panel shows the convergence of the best volume with samples."""
-    r = result
-    conv = r.convergence
-    cands = r.candidates
+    over seeds; a second panel shows the convergence of the best volume with samples.
+
+    ``result``: a LockAngleResult, or its JSON form (``json.loads(result.to_json())``, the
+    ``lock_angle`` block of summary.json)."""
+    r = json.loads(result.to_json()) if hasattr(result, "to_json") else result
+    conv = r.get("convergence") or []
+    cands = r["candidates"]
     ncol = 2 if len(conv) > 1 else 1
-    fig = new_figure(figsize=(7.5 * ncol, 4.6))
+    fig = figure(figsize=(7.5 * ncol, 4.6))
     axes = fig.subplots(1, ncol, squeeze=False)
     ax = axes[0, 0]
-    a = np.degrees([c.angle for c in cands])
-    v = np.array([c.volume for c in cands])
-    s = np.array([c.volume_std for c in cands])
-    tied = np.array([c.tied for c in cands], bool)
+    a = np.array([c["angle_deg"] for c in cands], float)
+    v = np.array([c["volume_m3"] for c in cands], float)
+    s = np.array([c.get("volume_std_m3") or 0.0 for c in cands], float)
+    tied = np.array([bool(c.get("tied")) for c in cands], bool)
+    best = None
+    if r.get("ok") and len(a):
+        best = int(np.argmin(np.abs(a - r["best_angle_deg"])))
     # Break the line where set C has a gap (angles that failed the thresholds).
     gap = np.r_[False, np.diff(a) > 1.5 * np.min(np.diff(a))] if len(a) > 2 else np.zeros(len(a), bool)
-    a, v, s = (np.insert(x.astype(float), np.flatnonzero(gap), np.nan) for x in (a, v, s))
+    a, v, s = (np.insert(x, np.flatnonzero(gap), np.nan) for x in (a, v, s))
     tied = np.insert(tied, np.flatnonzero(gap), False)
     ax.fill_between(a, v - s, v + s, color="tab:blue", alpha=0.2, lw=0, label="±1 std over seeds")
     ax.plot(a, v, ".-", color="tab:blue", ms=4, lw=0.8, label="mean volume")
     if tied.any():
         ax.plot(a[tied], v[tied], "o", mfc="none", color="tab:orange", ms=7, label="tied within noise")
-    if r.ok:
-        b = cands[r.best]
-        ax.axvline(np.degrees(b.angle), color="tab:red", ls="--", lw=1)
-        ax.plot([np.degrees(b.angle)], [b.volume], "*", color="tab:red", ms=14,
-                label=f"chosen {np.degrees(b.angle):.0f}° (best IKPI among tied)")
-    ax.set_xlabel(f"locked angle of {r.failed_joint} (deg)")
+    if best is not None:
+        b = cands[best]
+        ax.axvline(b["angle_deg"], color="tab:red", ls="--", lw=1)
+        ax.plot([b["angle_deg"]], [b["volume_m3"]], "*", color="tab:red", ms=14,
+                label=f"chosen {b['angle_deg']:.0f}° (best IKPI among tied)")
+    ax.set_xlabel(f"locked angle of {r['failed_joint']} (deg)")
     ax.set_ylabel("degraded workspace volume (m³)")
     who = f"{robot_name}, " if robot_name else ""
-    ax.set_title(f"{who}{r.failed_joint} failed: set C = {r.set_c_count} angles, "
-                 f"{r.samples} samples × {r.seeds} seeds", fontsize=10)
+    ax.set_title(f"{who}{r['failed_joint']} failed: set C = {r['set_c_count']} angles, "
+                 f"{r['samples']} samples × {r.get('seeds', 1)} seeds", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower center")
     if ncol == 2:
         ax2 = axes[0, 1]
-        ns = [c.samples for c in conv]
-        ax2.semilogx(ns, [c.best_volume for c in conv], "o-")
+        ax2.semilogx([c["samples"] for c in conv], [c["best_volume_m3"] for c in conv], "o-")
         for c in conv:
-            ax2.annotate(f"{np.degrees(c.best_angle):.0f}°", (c.samples, c.best_volume), textcoords="offset points",
-                         xytext=(4, -10), fontsize=8)
+            ax2.annotate(f"{c['best_angle_deg']:.0f}°", (c["samples"], c["best_volume_m3"]),
+                         textcoords="offset points", xytext=(4, -10), fontsize=8)
         ax2.set_xlabel("Monte Carlo samples per candidate")
         ax2.set_ylabel("best volume (m³)")
         ax2.set_title("convergence of the leading candidate", fontsize=10)
         ax2.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    save_figure(fig, path)
+    save(fig, path, dpi=110)

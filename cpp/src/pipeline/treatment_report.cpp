@@ -107,56 +107,73 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   return j.str();
 }
 
-std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentResult& r) {
-  std::vector<CsvFile> out;
+std::vector<SeriesTable> treatment_series(const Robot& robot, const TreatmentResult& r) {
+  std::vector<SeriesTable> out;
   const int n = robot.n();
+  auto joints = [n](const char* suffix) {
+    std::vector<std::string> c;
+    for (int i = 0; i < n; ++i) c.push_back("J" + std::to_string(i + 1) + suffix);
+    return c;
+  };
+  auto append = [](std::vector<std::string>& a, const std::vector<std::string>& b) { a.insert(a.end(), b.begin(), b.end()); };
   {
-    std::ostringstream o;
-    o << "angle_deg,volume_m3,volume_std_m3,tied\n";
+    SeriesTable T{"lock_angle.csv", {"angle_deg", "volume_m3", "volume_std_m3", "tied"}, {}};
     for (const auto& c : r.lock.candidates)
-      o << fmt(c.angle * kDegPerRad) << ',' << fmt(c.volume) << ',' << fmt(c.volume_std) << ',' << (c.tied ? 1 : 0) << '\n';
-    out.push_back({"lock_angle.csv", o.str()});
+      T.values.insert(T.values.end(), {c.angle * kDegPerRad, c.volume, c.volume_std, c.tied ? 1.0 : 0.0});
+    out.push_back(std::move(T));
   }
   if (!r.passive.series.t.empty()) {
     const Series& S = r.passive.series;
-    std::ostringstream o;
-    o << "t_s,active_deg,passive_deg,active_rate_deg_s,passive_rate_deg_s,active_torque_nm\n";
+    SeriesTable T{"adjust_passive.csv",
+                  {"t_s", "active_deg", "passive_deg", "active_rate_deg_s", "passive_rate_deg_s", "active_torque_nm"}, {}};
     for (size_t i = 0; i < S.t.size(); ++i)
-      o << fmt(S.t[i]) << ',' << fmt(S.qa[i] * kDegPerRad) << ',' << fmt(S.qp[i] * kDegPerRad) << ',' << fmt(S.dqa[i] * kDegPerRad)
-        << ',' << fmt(S.dqp[i] * kDegPerRad) << ',' << fmt(S.tau[i]) << '\n';
-    out.push_back({"adjust_passive.csv", o.str()});
+      T.values.insert(T.values.end(), {S.t[i], S.qa[i] * kDegPerRad, S.qp[i] * kDegPerRad, S.dqa[i] * kDegPerRad,
+                                       S.dqp[i] * kDegPerRad, S.tau[i]});
+    out.push_back(std::move(T));
   }
   if (!r.healthy.t.empty()) {
-    std::ostringstream o;
-    o << "t_s";
-    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_deg";
-    o << '\n';
+    SeriesTable T{"adjust_healthy.csv", {"t_s"}, {}};
+    append(T.columns, joints("_deg"));
     for (size_t m = 0; m < r.healthy.t.size(); ++m) {
-      o << fmt(r.healthy.t[m]);
-      for (int i = 0; i < n; ++i) o << ',' << fmt(r.healthy.Q[m * n + i] * kDegPerRad);
-      o << '\n';
+      T.values.push_back(r.healthy.t[m]);
+      for (int i = 0; i < n; ++i) T.values.push_back(r.healthy.Q[m * n + i] * kDegPerRad);
     }
-    out.push_back({"adjust_healthy.csv", o.str()});
+    out.push_back(std::move(T));
   }
-  for (const auto& T : r.tasks) {
-    const Trajectory& X = T.trajectory;
+  for (const auto& task : r.tasks) {
+    const Trajectory& X = task.trajectory;
     if (X.t.empty() || X.qd.size() != X.t.size() || X.qdd.size() != X.t.size()) continue;
-    std::ostringstream o;
-    o << "t_s,segment";
-    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_deg";
-    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_rate_deg_s";
-    for (int i = 0; i < n; ++i) o << ",J" << i + 1 << "_acc_deg_s2";
-    o << ",x_m,y_m,z_m\n";
+    SeriesTable T{"trajectory_" + task.name + ".csv", {"t_s", "segment"}, {}};
+    append(T.columns, joints("_deg"));
+    append(T.columns, joints("_rate_deg_s"));
+    append(T.columns, joints("_acc_deg_s2"));
+    append(T.columns, {"x_m", "y_m", "z_m"});
     for (size_t m = 0; m < X.t.size(); ++m) {
-      o << fmt(X.t[m]) << ',' << X.segment[m];
-      for (int i = 0; i < n; ++i) o << ',' << fmt(X.q[m](i) * kDegPerRad);
-      for (int i = 0; i < n; ++i) o << ',' << fmt(X.qd[m](i) * kDegPerRad);
-      for (int i = 0; i < n; ++i) o << ',' << fmt(X.qdd[m](i) * kDegPerRad);
+      T.values.push_back(X.t[m]);
+      T.values.push_back(X.segment[m]);
+      for (int i = 0; i < n; ++i) T.values.push_back(X.q[m](i) * kDegPerRad);
+      for (int i = 0; i < n; ++i) T.values.push_back(X.qd[m](i) * kDegPerRad);
+      for (int i = 0; i < n; ++i) T.values.push_back(X.qdd[m](i) * kDegPerRad);
       const Eigen::Vector3d p = position(robot, X.q[m].data());
-      o << ',' << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z()) << '\n';
+      T.values.insert(T.values.end(), {p.x(), p.y(), p.z()});
     }
-    out.push_back({"trajectory_" + T.name + ".csv", o.str()});
+    out.push_back(std::move(T));
   }
+  return out;
+}
+
+std::string to_csv(const SeriesTable& t) {
+  std::ostringstream o;
+  for (size_t c = 0; c < t.columns.size(); ++c) o << (c ? "," : "") << t.columns[c];
+  o << '\n';
+  const size_t w = t.columns.size();
+  for (size_t k = 0; k < t.values.size(); ++k) o << fmt(t.values[k]) << ((k + 1) % w ? ',' : '\n');
+  return o.str();
+}
+
+std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentResult& r) {
+  std::vector<CsvFile> out;
+  for (const auto& t : treatment_series(robot, r)) out.push_back({t.name, to_csv(t)});
   return out;
 }
 

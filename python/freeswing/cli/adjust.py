@@ -125,13 +125,9 @@ def write_series(path, r: dict, robot) -> None:
 
 
 def plot(path, r: dict, robot) -> None:
-    from ..plots.dynamics import plot_adjustment
+    from ..plots.dynamics import plot_adjustment_stages
 
-    plot_adjustment(path, robot, failed_joint=r["failed_joint"], active_joint=r["active_joint"],
-                    controller=r["controller"], target=r["target"], stage1_t=r["stage1"]["t"],
-                    stage1_qa=r["stage1"]["qa"], stage1_qp=r["stage1"]["qp"],
-                    brake_time=r["passive_settle_time_s"], stage2_t=r["stage2"]["t"], stage2_Q=r["stage2"]["Q"],
-                    lock_angle=r["passive_final"])
+    plot_adjustment_stages(path, r, robot)
 
 
 def print_summary(s: dict) -> None:
@@ -157,6 +153,7 @@ def print_summary(s: dict) -> None:
 def run(args) -> int:
     from ..failure_treatment import adjust
     from ..io import write_json
+    from ..progress import Progress
 
     robot = load_robot(args)
     q = np.radians(np.asarray(args.q_deg, dtype=float))
@@ -173,9 +170,12 @@ def run(args) -> int:
         if dq.shape != (robot.n,):
             raise ValueError(f"--dq-deg-s: expected {robot.n} velocities, got {dq.size}")
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
-    r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
-               zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
-               gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq)
+    with Progress("adjust") as bar:
+        bar("both stages (simulating)", 0.0)
+        r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
+                   zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
+                   gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq)
+        bar("both stages (simulating)", 1.0)
     s = summary(r, robot)
     print_summary(s)
     if args.json:

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._core import PlanRequest
 from ..planning import measure_path
-from . import new_figure, save_figure
+from .interactive.cloud import coarsen
+from .mpl import figure, save
 
 STYLE = {  # label → (colour, line style)
     "straight line": ("0.35", ":"),
@@ -18,19 +18,16 @@ STYLE = {  # label → (colour, line style)
 }
 
 
-def _cells_scatter(ax, vmap, u_min, max_points=6000, seed=0):
-    """Reachable cells coloured by IKPI (a random subset on big maps); low cells in grey."""
-    u = vmap.ikpi
-    idx = np.argwhere(~np.isnan(u))
-    if len(idx) > max_points:
-        idx = idx[np.random.default_rng(seed).choice(len(idx), max_points, replace=False)]
-    p = vmap.origin + vmap.cell * (idx + 0.5)
-    v = u[tuple(idx.T)]
+def _cells_scatter(ax, vmap, u_min, max_points=4000):
+    """Reachable cells coloured by IKPI (merged into blocks on big maps, by the rule of
+    plots.interactive.cloud: a block shows its lowest IKPI); low cells in grey."""
+    p, v = coarsen(vmap, max_points).points()
     low = v < u_min
     ax.scatter(*p[low].T, s=2, c="0.75", alpha=0.25, depthshade=False, label=f"U < {u_min:g}")
     sc = ax.scatter(*p[~low].T, s=2, c=v[~low], cmap="viridis", vmin=u_min, vmax=max(3.0, float(np.nanmax(v))),
                     alpha=0.18, depthshade=False)
     return sc
+
 
 
 def workspace_axes(fig, pos, vmap, u_min, title):
@@ -40,6 +37,7 @@ def workspace_axes(fig, pos, vmap, u_min, title):
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     ax.set_title(title)
+    ax.locator_params(nbins=5)  # fewer ticks: each one is a costly artist to lay out
     return ax, sc
 
 
@@ -78,14 +76,14 @@ def plot_plan(path, vmap, paths: dict, r=None, u_min=None, title="Fault-tolerant
     """One figure: the paths in the workspace (left) and the IKPI along each (right).
     r, u_min: default those of ``PlanRequest()``."""
     r, u_min = _defaults(r, u_min)
-    fig = new_figure(figsize=(13, 5.5))
+    fig = figure(figsize=(13, 5.5))
     ax, sc = workspace_axes(fig, 121, vmap, u_min, title)
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
     draw_profiles(fig.add_subplot(122), vmap, paths, r, u_min)
     fig.tight_layout()
-    save_figure(fig, path, dpi=130)
+    save(fig, path)
 
 
 def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None) -> list:
@@ -98,27 +96,27 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None) 
     line = {"straight line": np.array([start, goal], float)}
     paths = {k: (v.waypoints if hasattr(v, "waypoints") else v) for k, v in results.items()}
     out = []
-    fig = new_figure(figsize=(12, 5.5))
+    fig = figure(figsize=(12, 5.5))
     ax, sc = workspace_axes(fig, 121, vmap, u_min, "Fig. 8: the straight line from start to goal")
     draw_paths(ax, line)
     ax.legend(fontsize=7)
     draw_profiles(fig.add_subplot(122), vmap, line, r, u_min)
     fig.tight_layout()
-    save_figure(fig, folder / "fig8_straight_line.png", dpi=130)
+    save(fig, folder / "fig8_straight_line.png")
     out.append(folder / "fig8_straight_line.png")
-    fig = new_figure(figsize=(8, 7))
+    fig = figure(figsize=(8, 7))
     ax, sc = workspace_axes(fig, 111, vmap, u_min, "Fig. 9: improved, reduced and traditional paths")
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
     fig.tight_layout()
-    save_figure(fig, folder / "fig9_paths.png", dpi=130)
+    save(fig, folder / "fig9_paths.png")
     out.append(folder / "fig9_paths.png")
-    fig = new_figure(figsize=(8, 4.5))
+    fig = figure(figsize=(8, 4.5))
     ax = fig.subplots()
     draw_profiles(ax, vmap, paths, r, u_min)
     ax.set_title("Fig. 10: IKPI along each path")
     fig.tight_layout()
-    save_figure(fig, folder / "fig10_ikpi_profile.png", dpi=130)
+    save(fig, folder / "fig10_ikpi_profile.png")
     out.append(folder / "fig10_ikpi_profile.png")
     return out
