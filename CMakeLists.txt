@@ -14,6 +14,7 @@ option(FREESWING_BUILD_TESTS "Build the GoogleTest suite" OFF)
 option(FREESWING_BUILD_PYTHON "Build the pybind11 module freeswing._core" ON)
 option(FREESWING_BUILD_APPS "Build the compiled command-line apps" ON)
 option(FREESWING_DEV_INPLACE "Copy _core into python/freeswing after each build (development)" OFF)
+option(FREESWING_STUBS "Generate the type stubs of _core with pybind11-stubgen" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -65,6 +66,30 @@ if(FREESWING_BUILD_PYTHON)
   if(FREESWING_DEV_INPLACE)
     add_custom_command(TARGET _core POST_BUILD COMMAND ${CMAKE_COMMAND} -E copy
       $<TARGET_FILE:_core> ${CMAKE_CURRENT_SOURCE_DIR}/python/freeswing/)
+  endif()
+  # Type stubs of _core (pybind11-stubgen), shipped beside it with py.typed: the module is
+  # imported alone (an empty freeswing package around it), and any C++ type left in a
+  # signature fails the build.
+  if(FREESWING_STUBS)
+    execute_process(COMMAND ${Python_EXECUTABLE} -c "import pybind11_stubgen" RESULT_VARIABLE _no_stubgen
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(_no_stubgen)
+      message(FATAL_ERROR "pybind11-stubgen is needed for the type stubs: pip install pybind11-stubgen "
+                          "(or configure with -DFREESWING_STUBS=OFF)")
+    endif()
+    set(_stubs ${CMAKE_CURRENT_BINARY_DIR}/stubgen)
+    add_custom_command(TARGET _core POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${_stubs}/pkg/freeswing
+      COMMAND ${CMAKE_COMMAND} -E touch ${_stubs}/pkg/freeswing/__init__.py
+      COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:_core> ${_stubs}/pkg/freeswing/
+      COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${_stubs}/pkg ${Python_EXECUTABLE} -m pybind11_stubgen
+              freeswing._core -o ${_stubs}/out --exit-code
+      VERBATIM)
+    install(FILES ${_stubs}/out/freeswing/_core.pyi DESTINATION freeswing)
+    if(FREESWING_DEV_INPLACE)
+      add_custom_command(TARGET _core POST_BUILD COMMAND ${CMAKE_COMMAND} -E copy
+        ${_stubs}/out/freeswing/_core.pyi ${CMAKE_CURRENT_SOURCE_DIR}/python/freeswing/)
+    endif()
   endif()
 endif()
 

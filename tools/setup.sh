@@ -36,7 +36,7 @@ export PATH="$BIN:$PATH"
 
 echo "== pip: build tools and Python dependencies"
 $PY -m pip install -q --disable-pip-version-check "scikit-build-core>=0.8" "pybind11>=2.11" \
-  "cmake>=3.18" ninja numpy matplotlib scipy PyYAML pandas pyarrow "dask[distributed]" "plotly>=5.19" \
+  "pybind11-stubgen>=2.5" mypy "cmake>=3.18" ninja numpy matplotlib scipy PyYAML pandas pyarrow "dask[distributed]" "plotly>=5.19" \
   pytest pin example-robot-data "selenium>=4.11" Pillow
 echo "== build and install freeswing (C++ core, apps, tests, Python module)"
 $PY -m pip install -q --disable-pip-version-check --no-build-isolation \

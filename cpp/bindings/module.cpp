@@ -9,9 +9,9 @@ PYBIND11_MODULE(_core, m) {
   bind_trajectory(m);
   bind_scenario(m);
   bind_lock_angle(m);
-  bind_treatment(m);
   bind_dwwikp(m);
   bind_dynamics(m);
   bind_planning(m);
   bind_ik(m);
+  bind_treatment(m);  // its results hold every stage's result types
 }

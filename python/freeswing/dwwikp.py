@@ -30,7 +30,8 @@ def _index_arrays(indices) -> list:
 
 def ikpi_ranges(indices, kappa_scale: str = "log") -> IkpiNormalization:
     """Normalization ranges [min, max] of a sample set's indices (κ over its finite values)."""
-    return _core.ikpi_ranges(*_index_arrays(indices), kappa_scale)
+    w, k, s = _index_arrays(indices)
+    return _core.ikpi_ranges(w, k, s, kappa_scale)
 
 
 def ikpi(robot_or_indices, Q=None, failed_joint=None, *, ranges=None, kappa_scale="log",

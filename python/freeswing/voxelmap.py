@@ -19,6 +19,7 @@ import xml.etree.ElementTree as ET
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -29,7 +30,7 @@ _RESERVED = {"origin", "cell", "shape", "meta_json"}
 
 @dataclass
 class VoxelMap:
-    origin: np.ndarray                   # (3,) m, min corner of cell (0, 0, 0)
+    origin: Any                          # (3,) m, min corner of cell (0, 0, 0); stored as an array
     cell: float                          # m
     layers: dict = field(default_factory=dict)   # name -> array of the grid's shape
     meta: dict = field(default_factory=dict)     # JSON-able metadata
@@ -75,7 +76,7 @@ class VoxelMap:
             return self.save_vti(path)
         if path.suffix != ".npz":
             raise ValueError(f"{path}: a voxel map is saved as .npz or .vti")
-        arrays = {k: np.ascontiguousarray(v) for k, v in self.layers.items()}
+        arrays: dict[str, Any] = {k: np.ascontiguousarray(v) for k, v in self.layers.items()}
         arrays.update(origin=self.origin, cell=np.float64(self.cell),
                       shape=np.array(self.shape, dtype=np.int64),
                       meta_json=np.array(json.dumps(self.meta)))
@@ -152,9 +153,9 @@ class VoxelMap:
         img = root.find("ImageData")
         if root.get("type") != "ImageData" or img is None:
             raise ValueError(f"{path}: not a VTK ImageData file")
-        ext = [int(x) for x in img.get("WholeExtent").split()]
+        ext = [int(x) for x in img.get("WholeExtent", "").split()]
         shape = (ext[1] - ext[0], ext[3] - ext[2], ext[5] - ext[4])
-        spacing = [float(x) for x in img.get("Spacing").split()]
+        spacing = [float(x) for x in img.get("Spacing", "").split()]
         if len(set(spacing)) != 1:
             raise ValueError(f"{path}: cells must be cubes (Spacing {spacing})")
         comp = root.get("compressor") == "vtkZLibDataCompressor"
@@ -169,7 +170,7 @@ class VoxelMap:
             layers[da.get("Name")] = a.reshape(shape, order="F").copy(order="C")
         if "ikpi" not in layers:
             raise ValueError(f"{path}: map file lacks the cell array 'ikpi'")
-        return cls(origin=[float(x) for x in img.get("Origin").split()], cell=spacing[0],
+        return cls(origin=np.array([float(x) for x in img.get("Origin", "").split()]), cell=spacing[0],
                    layers=layers, meta=meta)
 
 

@@ -1,9 +1,9 @@
 """The atlas's options: one dataclass, filled from a scenario-like YAML file and from keyword
 arguments (the command line's options), validated with errors that name the file and the field.
 
-The lock-angle and adjustment defaults are read from ``freeswing.lock_angle_study`` and
-``freeswing.adjust`` themselves, so ``--samples``/``--seed`` etc. mean exactly what they mean for
-``freeswing lock-angle`` and ``freeswing adjust``.
+The defaults are those of the C++ option structs (``LockAngleOptions``, ``PassiveOptions``,
+``MapOptions``, ``PlanRequest``), the one source every command reads, so ``--samples``/``--seed``
+etc. mean exactly what they mean for ``freeswing lock-angle`` and ``freeswing adjust``.
 
 YAML (every field optional except where the command line gives it)::
 
@@ -23,7 +23,6 @@ YAML (every field optional except where the command line gives it)::
 from __future__ import annotations
 
 import hashlib
-import inspect
 import json
 import math
 import re
@@ -31,18 +30,17 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 
-def _defaults(fn) -> dict:
-    return {k: p.default for k, p in inspect.signature(fn).parameters.items()
-            if p.default is not inspect.Parameter.empty}
-
-
 def _api_defaults():
-    from ..dwwikp import build_map
-    from ..failure_treatment import adjust
-    from ..lock_angle import lock_angle_study
-    from ..planning import plan
+    from .._core import LockAngleOptions, MapOptions, PassiveOptions, PlanRequest
+    from ..planning import DEFAULT_PLANNER
 
-    return _defaults(lock_angle_study), _defaults(adjust), _defaults(build_map), _defaults(plan)
+    la, ad, mp, pl = LockAngleOptions(), PassiveOptions(), MapOptions(), PlanRequest()
+    return (dict(seed=la.seed, step_deg=math.degrees(la.step), range_deg=None, thresholds=la.thresholds,
+                 samples=la.samples, seeds=la.seeds, cell=la.cell),
+            dict(controller=ad.controller, omega_n=ad.omega_n, zeta=ad.zeta, friction=ad.friction, dt=ad.dt,
+                 gravity=None),
+            dict(cell=mp.cell, samples=mp.samples, box=mp.box),
+            dict(planner=DEFAULT_PLANNER, r=pl.r, u_min=pl.u_min))
 
 
 _LA, _AD, _MAP, _PLAN = _api_defaults()

@@ -130,8 +130,8 @@ def _fill(row: dict, robot, job: dict) -> None:
         row.update(status="infeasible", message=f"lock angle: {res.message}")
         return
     best = res.candidates[res.best]
-    row.update(best_angle_deg=res.best_angle_deg, volume_m3=float(best["volume_m3"]),
-               volume_std_m3=float(best["volume_std_m3"]),
+    row.update(best_angle_deg=res.best_angle_deg, volume_m3=float(best.volume),
+               volume_std_m3=float(best.volume_std),
                best_configuration_deg=res.best_configuration_deg)
     try:
         adj = adjust(robot, j, q, res.best_angle, o["controller"], omega_n=o["omega_n"], zeta=o["zeta"],
@@ -164,7 +164,7 @@ def _fill(row: dict, robot, job: dict) -> None:
         try:
             p = plan(vmap, start, t["goal"], planner=o["planner"], r=o["r"], u_min=o["u_min"],
                      reduce=o["reduce"], seed=job["seed"])
-            found, length, why = bool(p["found"]), float(p["length_m"]), "no path above u_min"
+            found, length, why = bool(p.found), float(p.length_m), "no path above u_min"
         except InputError as e:  # start or goal outside the map, unreachable or below u_min
             found, length, why = False, np.nan, str(e)
         row[f"task_{t['name']}_reachable"] = found

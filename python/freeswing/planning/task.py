@@ -94,6 +94,7 @@ def make_task(map_path, out_path, start=None, goal=None, r=None, u_min=None, see
         import os
 
         rel = Path(os.path.relpath(map_path, out_path.parent.resolve()))
+    assert best is not None
     task = {"name": name or out_path.stem, "map": str(rel), "map_sha256": sha256(map_path),
             "start": [float(x) for x in best[0]], "goal": [float(x) for x in best[1]], "r": float(r),
             "u_min": float(u_min), "observed": best[2]}

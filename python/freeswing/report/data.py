@@ -29,7 +29,7 @@ class RunData:
     series: dict
     vmap: object = None
     robot_path: str = ""
-    obstacles: list = field(default=None)
+    obstacles: list | None = None
     robot_base_link: str | None = None
     robot_tip_link: str | None = None
 
@@ -76,7 +76,8 @@ class RunData:
         configuration at failure) and the healthy-joint stage, on one clock."""
         from ..plots.interactive.arm import Motion
 
-        s, out = self.summary, []
+        s = self.summary
+        out: list = []
         ad = s.get("adjustment")
         p1, p2 = self.series.get("adjust_passive.csv"), self.series.get("adjust_healthy.csv")
         if not ad or p1 is None or not len(p1["t_s"]):

@@ -41,7 +41,7 @@ def adjustment_figures(d) -> list:
     s, robot = d.summary, d.robot
     ad = s.get("adjustment")
     p1, p2 = d.series.get("adjust_passive.csv"), d.series.get("adjust_healthy.csv")
-    out = []
+    out: list = []
     if not ad or p1 is None:
         return out
     ia, ip = d.joint(ad["active_joint"]), d.joint(s["failed_joint"])
@@ -162,7 +162,7 @@ def profile_figure(d, task, paths) -> Interactive | None:
     prof = []
     for label, (w, _) in paths.items():
         m = measure_path(d.vmap, w, r=task["r"], u_min=task["u_min"])
-        prof.append((label, m["s0"], m["s1"], m["u"]))
+        prof.append((label, m.s0, m.s1, m.u))
     return Interactive(f"task:{task['name']}", f"profile-{task['name']}",
                        "IKPI of every cell each path crosses (unreachable cells at 0)",
                        ikpi_profile_figure(prof, task["u_min"], f"Task {task['name']}: IKPI along each path"))

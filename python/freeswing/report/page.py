@@ -133,7 +133,7 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     """The page's HTML. interactive: Interactive figures; static: section → [(caption, file)];
     plotly_js: the plotly.js file name beside the page (needed when there are interactive figures)."""
     s, static = summary, static or {}
-    by_section = {}
+    by_section: dict = {}
     for f in interactive:
         by_section.setdefault(f.section, []).append(f)
     only_png = not interactive

@@ -185,7 +185,7 @@ class StaticRender:
         finally:
             if self._pool is not None:
                 self._pool.shutdown(wait=True, cancel_futures=True)
-        out = {}
+        out: dict = {}
         for j in self.given:
             out.setdefault(j.section, []).extend(done[id(j)])
         return out

@@ -83,21 +83,19 @@ def test_cli(tmp_path):
     assert r.returncode == 2 and "--locked-deg" in r.stderr
 
 
-@pytest.fixture(scope="module")
-def paper_state(bupt):
-    """The C++ treatment of the packaged paper scenario: its map (branch mode) and q_final."""
-    res = _core.treat(str(fs.data_path("scenarios", "paper_j2.yaml")), str(data_dir()), None)
-    s = json.loads(res.summary_json())
+def state_of(bupt, out, s):
+    """The state the C++ treatment left the arm in (from its files): q_final, lock, pose, map."""
     assert s["map"]["mode"] == "fixed-attitude-branch"
     q_final = np.radians(s["adjustment"]["final_configuration_deg"])
     lock = np.radians(s["map"]["locked_angle_deg"])
     q_final[1] = lock
     pose = bupt.fk(np.radians(s["q_at_failure_deg"]))
-    return s, res, q_final, lock, pose
+    return q_final, lock, pose, VoxelMap.load(out / "map.npz")
 
 
-def test_paper_scenario_both_tasks_plan_and_follow(paper_state):
-    s, _, _, _, _ = paper_state
+@pytest.mark.slow
+def test_paper_scenario_both_tasks_plan_and_follow(paper_treated):
+    _, s = paper_treated
     assert s["exit_code"] == 0, s["message"]
     assert [t["ok"] for t in s["tasks"]] == [True, True]
     detour = s["tasks"][1]
@@ -105,13 +103,15 @@ def test_paper_scenario_both_tasks_plan_and_follow(paper_state):
     assert line["length_m"] > np.linalg.norm(np.subtract(detour["goal"], detour["start"])) + 0.2
 
 
-def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
-    s, res, q_final, lock, pose = paper_state
-    m = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude-branch", branch_start=q_final,
-                     seed=1, progress=False)  # the scenario's seed
+def test_paths_on_the_branch_map_are_followed(bupt, treated):
+    scenario, out, s = treated
+    q_final, lock, pose, tm = state_of(bupt, out, s)
+    sc = _core.load_scenario(str(scenario), str(data_dir()))
+    kw = dict(seed=1, cell=sc["map"]["cell"], samples=sc["map"]["samples"], progress=False)  # the scenario's
+    m = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude-branch", branch_start=q_final, **kw)
     # The same map as the treatment's (same ranges, box, branch start).
-    np.testing.assert_array_equal(m.ikpi, res.map.ikpi)
-    f = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude", seed=1, progress=False)
+    np.testing.assert_array_equal(m.ikpi, tm.ikpi)
+    f = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude", **kw)
     p0 = bupt.fk(q_final)[:3, 3]
     start = np.asarray(s["pose_at_failure"]["position_m"])
     rng = np.random.default_rng(5)
@@ -139,12 +139,12 @@ def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
     assert planned == 25 and followed < 20
 
 
-def test_treatment_returns_the_branch_layers(bupt, paper_state):
-    _, res, q_final, _, _ = paper_state
-    m = res.map
-    Q = m.branch_q
+def test_treatment_returns_the_branch_layers(bupt, treated):
+    _, out, s = treated
+    q_final, _, _, m = state_of(bupt, out, s)
+    Q = fs.branch_configurations(m)
     on = np.isfinite(m.ikpi)
     assert Q.shape == on.shape + (7,) and np.array_equal(on, np.isfinite(Q[..., 0]))
     # The start cell's configuration is q_final carried to the cell centre: close to q_final.
-    i = tuple(int(x) for x in np.floor((bupt.fk(q_final)[:3, 3] - m.grid.origin) / m.grid.cell))
+    i = tuple(int(x) for x in np.floor((bupt.fk(q_final)[:3, 3] - m.origin) / m.cell))
     assert on[i] and np.abs(Q[i] - q_final).max() < np.radians(25)

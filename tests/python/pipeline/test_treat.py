@@ -1,6 +1,7 @@
-"""The whole treatment: the demo's invariants checked independently (FK of the
-trajectory against the path, the map's cells along the path), the compiled app against the
-Python pipeline, and bad scenario files."""
+"""The whole treatment: the invariants checked independently (FK of the trajectory against the
+path, the map's cells along the path), the compiled app against the Python pipeline, and bad
+scenario files. The default tier checks the test-sized copy of the paper's case, the slow tier
+also the packaged scenario itself (the `treated` fixture, tests/python/conftest.py)."""
 import json
 import os
 import shutil
@@ -31,23 +32,14 @@ def app_path():
     pytest.fail("freeswing-treat is not built (it should come with the package)")
 
 
-@pytest.fixture(scope="module")
-def demo(tmp_path_factory):
-    out = tmp_path_factory.mktemp("demo")
-    p = subprocess.run([sys.executable, "-m", "freeswing.cli", "demo", "--out", str(out)],
-                       capture_output=True, text=True, timeout=900)
-    assert p.returncode == 0, p.stdout + p.stderr
-    return out, json.loads((out / "summary.json").read_text())
-
-
 def seg_dist(p, a, b):
     u = b - a
     t = np.clip(np.dot(p - a, u) / max(np.dot(u, u), 1e-300), 0, 1)
     return np.linalg.norm(p - (a + t * u))
 
 
-def test_demo_files(demo):
-    out, s = demo
+def test_treatment_files(treated):
+    _, out, s = treated
     for f in ("summary.json", "report.html", "map.npz", "map.vti", "lock_angle.csv", "adjust_passive.csv",
               "adjust_healthy.csv", "plotly.min.js"):
         assert (out / f).exists(), f
@@ -56,8 +48,8 @@ def test_demo_files(demo):
     assert set(s["stage_times_s"]) >= {"lock_angle", "underactuated", "healthy", "map", "planning", "trajectory"}
 
 
-def test_demo_invariants(demo):
-    out, s = demo
+def test_treatment_invariants(treated):
+    _, out, s = treated
     robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
     la, ad = s["lock_angle"], s["adjustment"]
     # the chosen configuration keeps the pose at failure and passes the thresholds
@@ -97,10 +89,10 @@ def test_demo_invariants(demo):
         assert np.all(np.abs(np.diff(Q, axis=0)) < np.radians(2))  # one branch, no jumps
 
 
-def test_app_gives_the_same_numbers(demo, tmp_path):
-    _, s = demo
-    p = subprocess.run([app_path(), str(SCEN), "--out", str(tmp_path), "--quiet"], capture_output=True,
-                       text=True, timeout=900)
+def test_app_gives_the_same_numbers(treated, tmp_path):
+    scenario, out, s = treated
+    p = subprocess.run([app_path(), str(scenario), "--out", str(tmp_path), "--quiet"], capture_output=True,
+                       text=True, timeout=1800)
     assert p.returncode == 0, p.stderr
     status = json.loads(p.stdout.strip().splitlines()[-1])
     assert status["status"] == "done" and status["exit_code"] == 0
@@ -116,7 +108,7 @@ def test_app_gives_the_same_numbers(demo, tmp_path):
 
     assert strip(a) == strip(s)
     for f in ("lock_angle.csv", "adjust_passive.csv", "adjust_healthy.csv"):
-        assert (tmp_path / f).read_text() == (Path(demo[0]) / f).read_text()
+        assert (tmp_path / f).read_text() == (Path(out) / f).read_text()
 
 
 @pytest.mark.parametrize("old, new, field", [
@@ -139,7 +131,7 @@ def test_bad_scenarios_exit_2_naming_the_field(tmp_path, old, new, field):
         assert field in r.stderr and "Traceback" not in r.stderr
 
 
-OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml") if p.stem != "paper_j2")
+OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml") if p.stem != "paper_j2")  # paper: `treated`
 
 
 @pytest.mark.slow

@@ -49,7 +49,7 @@ def _section(cloud, axis: int):
         c = np.take(cloud.values, s, axis=axis).T.astype(np.float32)  # (len w, len u)
         h = np.where(np.isfinite(c), np.float32(ax[axis][s]), np.float32(np.nan))
         planes.append((float(ax[axis][s]), h, c))
-    coords = [None, None, None]
+    coords: list = [None, None, None]
     coords[u], coords[w] = A.astype(np.float32), B.astype(np.float32)
     key = "xyz"[axis]
     coords[axis] = planes[0][1]
