@@ -10,6 +10,8 @@
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "freeswing/dwwikp/map_json.hpp"
 #include "typed.hpp"
+#include "freeswing/core/caps.hpp"
+#include "py_collision_world.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -95,7 +97,8 @@ void bind_dwwikp(pybind11::module_& m) {
       .def_readonly("start_continued", &BranchInfo::start_continued)
       .def_readonly("max_step", &BranchInfo::max_step, "rad, the neighbour threshold used")
       .def_readonly("rejected_steps", &BranchInfo::rejected_steps)
-      .def_readonly("rejected_seams", &BranchInfo::rejected_seams);
+      .def_readonly("rejected_seams", &BranchInfo::rejected_seams)
+      .def_property_readonly("solver", [](const BranchInfo& b) { return std::string(b.per_cell ? "per-cell" : "continuation"); });
   typed(bi);
 
   auto opt = pyb::class_<MapOptions>(m, "MapOptions", "Options of the DWWIKP map builder (metres, radians).")
@@ -143,6 +146,12 @@ void bind_dwwikp(pybind11::module_& m) {
                     "fixed-attitude-branch: the configuration (rad) where the branch starts")
       .def_readwrite("branch_max_step", &MapOptions::branch_max_step,
                      "rad, largest joint difference between neighbouring cells' solutions (0 = default)")
+      .def_property("branch_solver", [](const MapOptions& o) { return std::string(o.branch_per_cell ? "per-cell" : "continuation"); },
+                    [](MapOptions& o, const std::string& s) {
+                      require(s == "continuation" || s == "per-cell",
+                              "branch_solver: expected 'continuation' or 'per-cell', got '" + s + "'");
+                      o.branch_per_cell = s == "per-cell";
+                    }, "fixed-attitude-branch: 'continuation' (default) or 'per-cell'")
       .def_readwrite("sample_buffer_cap_bytes", &MapOptions::sample_buffer_cap_bytes, "tests only");
   typed_options<MapOptions>(opt, {"mode", "samples", "seed", "cell", "box"});
   with_json<MapOptions>(opt);
@@ -168,6 +177,11 @@ void bind_dwwikp(pybind11::module_& m) {
             std::copy(d.branch_q.begin(), d.branch_q.end(), bq.mutable_data());
             return std::move(bq); }, "fixed-attitude-branch: (nx, ny, nz, n) float32 rad (NaN off the branch); else None")
       .def_readonly("branch", &DwwikpMap::branch)
+      .def_property_readonly("collision", [](const DwwikpMap& d) -> pyb::object {
+            if (d.collision.empty()) return pyb::none();
+            return layer(d.collision, d.grid); },
+            "int32 per cell: colliding configurations dropped (branch mode: 1 where the branch's solution "
+            "collides); None when no collision world was given")
       .def_property_readonly("reachable_cells", &DwwikpMap::reachable_cells)
       .def_property_readonly("coverage_ratio", &DwwikpMap::coverage_ratio, "samples per cell of the box");
   typed(map, {"mode", "grid", "reachable_cells", "samples"});
@@ -207,9 +221,17 @@ void bind_dwwikp(pybind11::module_& m) {
   m.def(
       "build_dwwikp",
       [](const Robot& r, const pyb::object& failed_joint, double locked_angle, const Eigen::Matrix3d& attitude,
-         const pyb::object& options, const pyb::object& progress, const pyb::kwargs& kw) {
+         const pyb::object& options, const pyb::object& progress, const pyb::object& collision, const pyb::kwargs& kw) {
         const int k = one_joint(r, failed_joint);
         MapOptions o = options_from<MapOptions>(options, kw, "build_dwwikp");
+        require(std::isfinite(o.memory_cap_bytes) && o.memory_cap_bytes > 0, "memory_cap_bytes: must be > 0");
+        o.memory_cap_bytes = caps::memory_budget(o.memory_cap_bytes, "memory_cap_bytes");
+        if (!collision.is_none()) {  // an argument, not an option: the world must outlive the call
+          const PyWorld& w = pyb::cast<const PyWorld&>(collision);
+          require(w.robot->n() == r.n() && w.robot->name() == r.name(),
+                  "collision: a CollisionWorld of another robot ('" + w.robot->name() + "')");
+          o.collision = w.world.get();
+        }
         if (!progress.is_none()) {
           o.progress = [progress](const char* stage, double f) {
             pyb::gil_scoped_acquire gil;
@@ -220,7 +242,8 @@ void bind_dwwikp(pybind11::module_& m) {
         return build_dwwikp(r, k, locked_angle, attitude, o);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle"), pyb::arg("attitude"),
-      pyb::arg("options") = pyb::none(), pyb::arg("progress") = pyb::none(),
-      "The DWWIKP grid. options: a MapOptions; keywords override its fields. Returns a DwwikpMap; "
+      pyb::arg("options") = pyb::none(), pyb::arg("progress") = pyb::none(), pyb::arg("collision") = pyb::none(),
+      "The DWWIKP grid. options: a MapOptions; keywords override its fields; collision: a "
+      "CollisionWorld of the robot (a colliding configuration counts for no cell). Returns a DwwikpMap; "
       "see freeswing.build_map for the VoxelMap form.");
 }

@@ -6,6 +6,7 @@
 #include <kdl/chaindynparam.hpp>
 
 #include "arrays.hpp"
+#include "freeswing/dynamics/controller.hpp"
 #include "freeswing/dynamics/healthy_stage.hpp"
 #include "freeswing/core/indices.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
@@ -258,9 +259,24 @@ void bind_dynamics(pybind11::module_& m) {
         "True when nothing depends on the passive angle (its rest angle is then fixed).");
   m.def("natural_rest_angle", &natural_rest_angle, pyb::arg("model"), pyb::arg("friction"),
         "qp0 + p_p(0)/friction: where a cyclic passive joint comes to rest (rad).");
+  auto cspec = pyb::class_<ControllerSpec>(m, "ControllerSpec", "What a registered passive-joint controller does and reads.")
+      .def_readonly("name", &ControllerSpec::name)
+      .def_readonly("description", &ControllerSpec::description)
+      .def_readonly("needs_friction", &ControllerSpec::needs_friction,
+                    "refuses a passive joint without friction (it would never come to rest)")
+      .def_readonly("options", &ControllerSpec::options,
+                    "the PassiveOptions fields it reads besides the common ones");
+  typed(cspec, {"name", "needs_friction", "options"});
+  m.def("controller_specs", [] {
+    std::vector<ControllerSpec> v;
+    for (const auto& c : controller_registry()) v.push_back(c.spec);
+    return v;
+  }, "The registered controllers' specs, in registry order.");
+  m.def("controller_spec", [](const std::string& name) { return find_controller(name).spec; }, pyb::arg("name"),
+        "The spec of one controller (InputError naming the known ones if it is not registered).");
   m.def("controllers", []() {
     std::vector<std::pair<std::string, std::string>> v;
-    for (const auto& c : controllers()) v.emplace_back(c.name, c.description);
+    for (const auto& c : controller_registry()) v.emplace_back(c.spec.name, c.spec.description);
     return v;
   }, "Registered passive-joint controllers: [(name, description)].");
 

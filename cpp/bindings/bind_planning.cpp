@@ -9,6 +9,8 @@
 #include "freeswing/planning/voxel_traversal.hpp"
 #include "bindings.hpp"
 #include "typed.hpp"
+#include "py_collision_world.hpp"
+#include "freeswing/core/caps.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -71,10 +73,13 @@ void bind_planning(pybind11::module_& m) {
                     "an anytime sampler: it runs for the whole time_limit")
       .def_readonly("proves_infeasibility", &PlannerSpec::proves_infeasibility,
                     "found=False means that no path exists, not that none was found in time")
+      .def_readonly("joint_space", &PlannerSpec::joint_space,
+                    "plans in the locked arm's joint space: plan() needs arm=; no point reduction")
       .def_readonly("params", &PlannerSpec::params);
-  typed(spec, {"name", "honours_u_min", "uses_time_limit", "proves_infeasibility", "params"});
+  typed(spec, {"name", "honours_u_min", "uses_time_limit", "proves_infeasibility", "joint_space", "params"});
   with_json<PlannerSpec>(spec);
 
+  m.attr("DEFAULT_PLANNER") = kDefaultPlanner;
   m.def("planner_specs", [] {
     std::vector<PlannerSpec> v;
     for (const auto& p : planner_registry()) v.push_back(p.spec);
@@ -120,7 +125,14 @@ void bind_planning(pybind11::module_& m) {
       .def_readwrite("expansions", &PlanResult::expansions)
       .def_readwrite("state_bytes_per_cell", &PlanResult::state_bytes_per_cell)
       .def_readwrite("time_s", &PlanResult::time_s)
-      .def_readwrite("reduce_time_s", &PlanResult::reduce_time_s);
+      .def_readwrite("reduce_time_s", &PlanResult::reduce_time_s)
+      .def_property_readonly("joint_path", [](const PlanResult& r) -> pyb::object {
+            if (r.joint_path.empty()) return pyb::none();
+            DArray jp = new_array({static_cast<pyb::ssize_t>(r.joint_path.size()), static_cast<pyb::ssize_t>(r.joint_path[0].size())});
+            for (size_t k = 0; k < r.joint_path.size(); ++k)
+              for (int i = 0; i < r.joint_path[k].size(); ++i) jp.mutable_at(k, i) = r.joint_path[k](i);
+            return std::move(jp); },
+            "joint-space planners: (k, n) rad, start … goal (waypoints is the end-effector through them); else None");
   typed(res, {"planner", "found", "status", "waypoints", "length_m", "cost", "min_ikpi", "cells_below_u_min"});
   with_json<PlanResult>(res);
 
@@ -148,22 +160,42 @@ void bind_planning(pybind11::module_& m) {
   m.def(
       "plan",
       [](const std::string& planner, const GridSpec& g, const FArray& u, const pyb::handle& start,
-         const pyb::handle& goal, const pyb::object& options, const pyb::kwargs& kw) {
+         const pyb::handle& goal, const pyb::object& options, const pyb::object& arm, const pyb::kwargs& kw) {
         const PlanMap map = map_view(g, u, "ikpi");
         PlanRequest q = options_from<PlanRequest>(options, kw, "plan");
         q.start = as_point(start, "start");
         q.goal = as_point(goal, "goal");
+        q.memory_cap = caps::memory_budget(q.memory_cap, "memory_cap");
+        // Joint-space planners: arm = (robot, failed_joint, q_start, attitude, CollisionWorld|None),
+        // an argument (not an option): its objects must outlive the call.
+        JointSpaceContext ctx;
+        std::shared_ptr<Robot> robot;
+        if (!arm.is_none()) {
+          auto t = pyb::cast<pyb::tuple>(arm);
+          require(t.size() == 5, "arm: expected (robot, failed_joint, q_start, attitude, collision)");
+          robot = std::make_shared<Robot>(pyb::cast<const Robot&>(t[0]));
+          ctx.robot = robot.get();
+          ctx.locked = one_joint(*robot, t[1]);
+          ctx.q_start = pyb::cast<Eigen::VectorXd>(t[2]);
+          robot->check_q(ctx.q_start, "q_start");
+          ctx.attitude = pyb::cast<Eigen::Matrix3d>(t[3]);
+          if (!t[4].is_none()) ctx.collision = pyb::cast<const PyWorld&>(t[4]).world.get();
+          q.joint = &ctx;
+        }
         PlanResult res;
         {
           pyb::gil_scoped_release nogil;
           res = plan(planner, map, q);
         }
+        res.request.joint = nullptr;  // the context lives on this call's stack only
         return res;
       },
       pyb::arg("planner"), pyb::arg("grid"), pyb::arg("ikpi"), pyb::arg("start"), pyb::arg("goal"),
-      pyb::arg("options") = pyb::none(),
+      pyb::arg("options") = pyb::none(), pyb::arg("arm") = pyb::none(),
       "Plan from start to goal on the map (grid, ikpi). options: a PlanRequest (its start and goal are "
-      "replaced); keywords override its fields. Returns a PlanResult (see docs/planning.md).");
+      "replaced); keywords override its fields. The joint-space planners (PlannerSpec.joint_space) "
+      "need arm = (robot, failed_joint, q_start, attitude, CollisionWorld or None). Returns a "
+      "PlanResult (see docs/planning.md).");
 
   m.def(
       "measure_path",

@@ -94,4 +94,24 @@ void bind_trajectory(pybind11::module_& m) {
       "acceleration limits. options: a TrajectoryOptions; keywords override its fields (ds, dt, "
       "max_joint_step, path_tolerance, ...). Returns a Trajectory; ok=False with a message when "
       "the path cannot be followed.");
+
+  m.def(
+      "track_pose",
+      [](const Robot& r, const pyb::object& locked_joint, const Eigen::VectorXd& q, const pyb::object& pose,
+         double tol, int iters) -> pyb::object {
+        const int k = one_joint(r, locked_joint);
+        r.check_q(q, "q");
+        const Frame F = pose_arg(pose, "pose");
+        require(std::isfinite(tol) && tol > 0, "tol: must be > 0");
+        require(iters > 0, "iters: must be > 0");
+        Eigen::VectorXd x = q;
+        if (!track_pose(r, k, x, F.p, F.R, tol, iters)) return pyb::none();
+        return pyb::cast(x);
+      },
+      pyb::arg("robot"), pyb::arg("locked_joint"), pyb::arg("q"), pyb::arg("pose"), pyb::arg("tol") = 1e-12,
+      pyb::arg("iters") = 30,
+      "Newton's method on the healthy joints from q (the locked joint stays at q's value) toward the "
+      "(4, 4) pose, the solve the treatment uses to re-solve its final configuration at the angle the "
+      "brake caught. Returns the configuration (rad), or None if it does not converge to tol within "
+      "iters or leaves the joint limits.");
 }

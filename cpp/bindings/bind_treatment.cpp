@@ -13,6 +13,15 @@ using namespace freeswing;
 using namespace freeswing::py;
 
 void bind_treatment(pybind11::module_& m) {
+  m.def(
+      "check_scenario",
+      [](const std::filesystem::path& scenario_path, const std::filesystem::path& data_dir) {
+        check_scenario(load_scenario(scenario_path.string(), data_dir.string()));
+      },
+      pyb::arg("scenario"), pyb::arg("data_dir") = "",
+      "Read a scenario and make every check the treatment makes before its work (robot file, "
+      "joint, configuration, caps, map size, dynamics model); raises InputError naming the file "
+      "and the field.");
   auto task = pyb::class_<TaskResult>(m, "TaskResult", "One planning task of a treatment: its paths and trajectory.")
       .def_readonly("name", &TaskResult::name)
       .def_readonly("start", &TaskResult::start, "m")
@@ -21,9 +30,29 @@ void bind_treatment(pybind11::module_& m) {
       .def_readonly("main_raw", &TaskResult::main_raw, "the same before reduction")
       .def_readonly("compare", &TaskResult::compare, "the comparison planners (not reduced)")
       .def_readonly("trajectory", &TaskResult::trajectory, "along `main`")
+      .def_readonly("collision", &TaskResult::collision, "the trajectory's motion check (ok when nothing is checked)")
+      .def_readonly("collision_pair", &TaskResult::collision_pair, "the pair it met, when it collides")
       .def_readonly("ok", &TaskResult::ok)
       .def_readonly("message", &TaskResult::message);
   typed(task, {"name", "ok", "main", "trajectory"});
+
+  using Collision = TreatmentResult::Collision;
+  auto col = pyb::class_<Collision>(m, "TreatmentCollision", "What a treatment checked for collisions and what each motion met.")
+      .def_readonly("active", &Collision::active, "robot shapes and something to check them against")
+      .def_property_readonly("obstacles", [](const Collision& c) {
+             std::vector<std::string> v;
+             for (const auto& o : c.obstacles) v.push_back(o.name);
+             return v; }, "the obstacles' names (their shapes: summary_json()'s collision.obstacles)")
+      .def_readonly("self_pairs", &Collision::self_pairs)
+      .def_readonly("clearance", &Collision::clearance, "m")
+      .def_readonly("at_failure", &Collision::at_failure, "the configuration at failure already collides")
+      .def_readonly("at_failure_pair", &Collision::at_failure_pair)
+      .def_readonly("passive", &Collision::passive, "the underactuated stage's motion check")
+      .def_readonly("healthy", &Collision::healthy, "the healthy-joint stage's motion check")
+      .def_readonly("passive_pair", &Collision::passive_pair)
+      .def_readonly("healthy_pair", &Collision::healthy_pair)
+      .def_readonly("warnings", &Collision::warnings);
+  typed(col, {"active", "obstacles", "at_failure", "warnings"});
 
   auto res = pyb::class_<TreatmentResult>(m, "TreatmentResult", "The whole treatment of a scenario (radians).")
       .def_readonly("status", &TreatmentResult::status, "exit status: 0 done, 3 infeasible")
@@ -46,6 +75,7 @@ void bind_treatment(pybind11::module_& m) {
       .def_readonly("ee_attitude_error", &TreatmentResult::ee_attitude_error, "rad")
       .def_readonly("lock_angle", &TreatmentResult::lock_angle, "rad, where the passive joint was braked")
       .def_readonly("map", &TreatmentResult::map)
+      .def_readonly("collision", &TreatmentResult::collision)
       .def_readonly("tasks", &TreatmentResult::tasks)
       .def_readonly("stage_times", &TreatmentResult::stage_times, "[(stage, s)]")
       .def("summary_json", [](const TreatmentResult& r) { return treatment_summary_json(r.scenario, r); },
@@ -83,9 +113,11 @@ void bind_treatment(pybind11::module_& m) {
 
   m.def(
       "treat",
-      [](const std::filesystem::path& scenario_path, const std::filesystem::path& data_dir, const pyb::object& progress) {
+      [](const std::filesystem::path& scenario_path, const std::filesystem::path& data_dir, const pyb::object& progress,
+         double memory_budget_bytes) {
         const Scenario s = load_scenario(scenario_path.string(), data_dir.string());
         TreatmentOptions o;
+        if (memory_budget_bytes > 0) o.memory_budget_bytes = memory_budget_bytes;
         if (!progress.is_none())
           o.progress = [progress](const char* st, double f) {
             pyb::gil_scoped_acquire gil;
@@ -95,5 +127,7 @@ void bind_treatment(pybind11::module_& m) {
         return treat(s, o);
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
-      "Run the whole failure treatment of a scenario file. Returns a TreatmentResult.");
+      pyb::arg("memory_budget_bytes") = 0.0,
+      "Run the whole failure treatment of a scenario file. memory_budget_bytes: the run's one "
+      "memory budget (0 = the default: 2 GiB or half the physical memory). Returns a TreatmentResult.");
 }

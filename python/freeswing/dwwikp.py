@@ -11,6 +11,7 @@ from typing import Any, Optional
 
 import numpy as np
 
+from .arguments import check_samples, check_seed
 from . import _core
 from ._core import IkpiNormalization, MapOptions
 from .progress import Progress
@@ -91,6 +92,7 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
               seed: Optional[int] = None, ranges=None, kappa_scale: Optional[str] = None,
               characteristic_length: Optional[float] = None, memory_cap_mb: Optional[float] = None,
               progress=None, branch_start=None, branch_max_step: Optional[float] = None,
+              branch_solver: Optional[str] = None, collision=None,
               options: Optional[MapOptions] = None) -> VoxelMap:
     """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
     (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
@@ -119,16 +121,28 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
         branch) and ``meta["branch"]``.
     branch_max_step: largest joint difference (rad, max over joints) between the branch
         solutions of neighbouring cells; 0 = the default (50° per metre of cell, 25° at 0.5 m).
+    branch_solver: "continuation" (default: each cell's solution continued by Newton from the
+        neighbour it is reached from; ``count`` is 1 on the branch) or "per-cell" (every IK
+        solution at every centre, the nearest taken; ``count`` = solutions at the centre). The
+        per-cell solve is also the fallback when the start cannot be continued to its centre.
+    collision: a ``CollisionWorld`` (``freeswing.collision_world``) or None. A configuration
+        that collides makes no cell reachable (monte-carlo: the sample is dropped;
+        fixed-attitude: the IK solution; branch: the branch does not enter the cell); the map
+        then has an int32 layer ``collision`` counting what was dropped per cell.
     """
     o = MapOptions() if options is None else options.__copy__()
+    if samples is not None:
+        samples = check_samples(samples, "samples", "map_samples", lo=0)
+    if seed is not None:
+        seed = check_seed(seed)
     given = dict(mode=mode, box=box, cell=cell, samples=samples, seed=seed, ranges=ranges,
                  kappa_scale=kappa_scale, characteristic_length=characteristic_length,
-                 branch_max_step=branch_max_step)
+                 branch_max_step=branch_max_step, branch_solver=branch_solver)
     for k, v in given.items():
         if v is not None:
             setattr(o, k, [float(x) for x in v] if k == "box" else v)
-    if memory_cap_mb is not None:
-        o.memory_cap_bytes = float(memory_cap_mb) * 2**20
+    if memory_cap_mb is not None:  # refused above the physical memory, naming the argument
+        o.memory_cap_bytes = _core.memory_budget(float(memory_cap_mb) * 2**20, "memory_cap_mb")
     if o.mode not in MODES:  # the setter checks it; kept for the message's wording
         raise ValueError(f"mode: expected one of {MODES}, got {o.mode!r}")
     pose, q = _pose_from(robot, pose_or_q, o.mode)
@@ -151,7 +165,7 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
     else:
         cb = progress or None
     try:
-        d = _core.build_dwwikp(robot, failed_joint, float(locked_angle), attitude, o, cb)
+        d = _core.build_dwwikp(robot, failed_joint, float(locked_angle), attitude, o, cb, collision)
     finally:
         if shown is not None:
             shown.close()
@@ -180,6 +194,9 @@ def map_to_voxelmap(d: "_core.DwwikpMap", robot, failed_joint, locked_angle: flo
         "q_deg": None if q is None else np.degrees(q).tolist(),
     }
     layers = {name: getattr(d, name) for name in ("ikpi", "count", *INDEX_KEYS)}
+    if d.collision is not None:
+        layers["collision"] = d.collision
+        meta["collision_cells"] = own["collision_cells"]
     if d.branch_q is not None:
         bq = d.branch_q
         layers.update({f"branch_q{i + 1}": bq[..., i].copy() for i in range(bq.shape[-1])})

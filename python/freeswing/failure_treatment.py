@@ -29,42 +29,21 @@ def reconfigure(robot, failed_joint, q, active: str = "front", gravity=None, dq=
     return _core.reconfigure(robot, failed_joint, q, active, gravity, dq)
 
 
-def controllers() -> dict:
+def controllers() -> dict[str, str]:
     """Registered passive-joint controllers: {name: description}."""
-    return dict(_core.controllers())
+    return {s.name: s.description for s in _core.controller_specs()}
 
 
-def _pose_error(T, T0) -> np.ndarray:
-    dp = T0[:3, 3] - T[:3, 3]
-    Re = T0[:3, :3] @ T[:3, :3].T
-    w = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
-    return np.r_[dp, w]
+def controller_specs() -> dict[str, _core.ControllerSpec]:
+    """The registered controllers' specs by name (the planners' registry shape): what each needs
+    (``needs_friction``) and which ``PassiveOptions`` fields it reads (``options``)."""
+    return {s.name: s for s in _core.controller_specs()}
 
 
-def locked_ik(robot, locked_joint, lock_angle, T_target, q_init, iters: int = 200, tol: float = 1e-12):
-    """Configuration with ``locked_joint`` at ``lock_angle`` whose end-effector pose is
-    ``T_target`` (damped least squares from ``q_init``). Returns (q, residual norm)."""
-    k = robot.joint_index(locked_joint)
-    q = np.array(q_init, dtype=float)
-    q[k] = lock_angle
-    free = [i for i in range(robot.n) if i != k]
-    lam = 1e-6
-    e = _pose_error(robot.fk(q), T_target)
-    for _ in range(iters):
-        if np.linalg.norm(e) < tol:
-            break
-        J = robot.jacobian(q)[:, free]
-        dq = np.linalg.solve(J.T @ J + lam * np.eye(len(free)), J.T @ e)
-        q_new = q.copy()
-        q_new[free] += dq
-        e_new = _pose_error(robot.fk(q_new), T_target)
-        if np.linalg.norm(e_new) < np.linalg.norm(e):
-            q, e, lam = q_new, e_new, max(lam / 10, 1e-12)
-        else:
-            lam *= 10
-            if lam > 1e6:
-                break
-    return q, float(np.linalg.norm(e))
+def _ee_errors(T, T0) -> tuple[float, float]:
+    """Position (m) and attitude (rad) error of T against T0 (the core's rotation error)."""
+    return (float(np.linalg.norm(T[:3, 3] - T0[:3, 3])),
+            float(np.linalg.norm(_core.rotation_error(T[:3, :3], T0[:3, :3]))))
 
 
 def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
@@ -138,14 +117,17 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
     q_start = q.copy()
     q_start[k] = p1.passive_final
     q_start[a] = p1.active_final
+    # The final configuration at the angle the brake caught: without final_q, the IK solution
+    # (all of them, the core's locked IK) nearest to where stage 1 left the arm; with it, final_q
+    # re-solved there by the treatment's Newton solve.
     if final_q is None:
-        final_q, resid = locked_ik(robot, k + 1, p1.passive_final, T0, q_start)
+        S = _core.ik_locked(robot, k + 1, p1.passive_final, T0)
         out["final_q_source"] = "ik"
-        if resid > 1e-8:
+        if len(S) == 0:
             raise _core.InputError(
                 f"final_q: no configuration with {model.passive_joint} at "
-                f"{np.degrees(p1.passive_final):.3f} deg reaches the pose at failure "
-                f"(IK residual {resid:.3g}); give --final-q-deg")
+                f"{np.degrees(p1.passive_final):.3f} deg reaches the pose at failure; give --final-q-deg")
+        final_q = S[int(np.argmin(np.abs(S - q_start).max(axis=1)))]
     else:
         final_q = np.asarray(final_q, dtype=float)
         if final_q.shape != (robot.n,) or not np.all(np.isfinite(final_q)):
@@ -155,12 +137,15 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
                 f"final_q: its {model.passive_joint} entry {np.degrees(final_q[k]):.4f} deg is not "
                 f"the target {np.degrees(target):.4f} deg")
         out["final_q_source"] = "argument"
+        braked = final_q.copy()
+        braked[k] = p1.passive_final
+        solved = _core.track_pose(robot, k + 1, braked, T0)
+        final_q = braked if solved is None else solved
+    # The other tolerances are HealthyOptions' (the treatment's).
     p2 = _core.adjust_healthy(robot, k + 1, p1.passive_final, q_start, final_q,
-                              omega_n=stage2_omega_n or omega_n, zeta=stage2_zeta or zeta, dt=dt,
-                              tol_q=np.radians(0.01), tol_v=np.radians(0.005), t_max=t_max, record_dt=0.05,
+                              omega_n=stage2_omega_n or omega_n, zeta=stage2_zeta or zeta, dt=dt, t_max=t_max,
                               **({} if gravity is None else {"gravity": np.asarray(gravity, float)}))
-    Tf = robot.fk(p2.q_reached)
-    err = _pose_error(Tf, T0)
+    pos_err, att_err = _ee_errors(robot.fk(p2.q_reached), T0)
     out.update({
         "final_q": final_q,
         "stage2_omega_n": stage2_omega_n or omega_n,
@@ -169,8 +154,8 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
         "stage2_time_s": p2.settle_time,
         "stage2_final_error": p2.final_error,
         "q_reached": p2.q_reached,
-        "ee_position_error_m": float(np.linalg.norm(err[:3])),
-        "ee_orientation_error_rad": float(np.linalg.norm(err[3:])),
+        "ee_position_error_m": pos_err,
+        "ee_orientation_error_rad": att_err,
         "stage2_peak_torque_nm": p2.peak_torque,
         "stage2": {"t": p2.t, "Q": p2.Q},
     })

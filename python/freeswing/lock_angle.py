@@ -12,6 +12,7 @@ from typing import Any, Optional
 import numpy as np
 
 from . import _core
+from .arguments import check_samples, check_seed
 from ._core import LockAngleOptions, LockAngleResult
 from .plots.mpl import figure, save
 
@@ -39,6 +40,11 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
                               characteristic_length=characteristic_length, converge=converge,
                               converge_tol=converge_tol, max_samples=max_samples)
     kw = {k: v for k, v in kw.items() if v is not None}
+    for name, cap in (("samples", "lock_samples"), ("seeds", "lock_seeds"), ("max_samples", "lock_samples")):
+        if name in kw:
+            kw[name] = check_samples(kw[name], name, cap)
+    if "seed" in kw:
+        kw["seed"] = check_seed(kw["seed"])
     if step_deg is not None:
         kw["step"] = float(np.radians(step_deg))
     if range_deg is not None:

@@ -2,7 +2,9 @@
 order, in one session (one namespace) per file, and its ```bash blocks as shell commands, in a
 scratch folder where `data/` is the package's data folder. A block preceded by the comment
 `<!-- doc-test: skip (reason) -->` is not run (installing the machine, running the whole suite);
-```text blocks are synopses, not examples."""
+```yaml blocks are parsed, and a scenario among them is read by the core's scenario reader;
+```text blocks are synopses (an API's signatures, a file's layout), not examples. Any other block
+(another language, or none named) fails the test: every block is one of these."""
 from __future__ import annotations
 
 import os
@@ -18,7 +20,8 @@ from freeswing.data import data_dir
 
 REPO = Path(__file__).resolve().parents[2]
 DOCS = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
-FENCE = re.compile(r"(<!-- doc-test: skip[^>]*-->\s*\n)?```(\w+)[^\n]*\n(.*?)```", re.S)
+FENCE = re.compile(r"(<!-- doc-test: skip[^>]*-->\s*\n)?```(\w*)[^\n]*\n(.*?)```", re.S)
+LANGS = {"python", "bash", "yaml", "text"}
 
 
 def blocks(path: Path, lang: str) -> list[tuple[int, str]]:
@@ -67,3 +70,32 @@ def test_shell_examples_run(doc, tmp_path):
         p = subprocess.run(["bash", "-c", prelude + code], cwd=cwd, env=env, capture_output=True, text=True,
                            timeout=300)
         assert p.returncode == 0, f"{path.name}, the bash block at line {line} exits {p.returncode}:\n{p.stderr}"
+
+
+def test_every_block_is_run_or_checked():
+    bad = []
+    for path in DOCS:
+        text = path.read_text()
+        for m in FENCE.finditer(text):
+            if m.group(2) not in LANGS:
+                bad.append(f"{path.name}:{text[:m.start()].count(chr(10)) + 1}: ```{m.group(2)}")
+    assert not bad, "blocks neither run nor checked (tag them python, bash, yaml or text): " + ", ".join(bad)
+
+
+@pytest.mark.parametrize("doc", [p.name for p in DOCS if blocks(p, "yaml")])
+def test_yaml_examples_parse(doc, tmp_path):
+    import yaml
+
+    from freeswing import _core
+
+    path = next(p for p in DOCS if p.name == doc)
+    for line, code in blocks(path, "yaml"):
+        d = yaml.safe_load(code)
+        assert isinstance(d, dict), f"{path.name}:{line}: not a mapping"
+        if "failed_joint" in d:  # a scenario: the core reads it (robots relative to it, as packaged)
+            (tmp_path / "robots").symlink_to(data_dir() / "robots", target_is_directory=True)
+            (tmp_path / "scenarios").mkdir()
+            f = tmp_path / "scenarios" / "example.yaml"
+            f.write_text(code)
+            s = _core.load_scenario(str(f), str(data_dir()))
+            assert s["failed_joint"] == d["failed_joint"]

@@ -1,5 +1,7 @@
 #include "freeswing/dwwikp/map_json.hpp"
 
+#include <cmath>
+
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/units.hpp"
 
@@ -34,6 +36,8 @@ void write_json(JsonWriter& j, const MapOptions& o) {
   if (o.has_ranges) write_json(j, o.ranges); else j.null();
   j.field("kappa_scale", kappa_scale_name(o.kappa_scale)).field("characteristic_length_m", o.char_length);
   j.field("memory_cap_bytes", o.memory_cap_bytes).field("branch_max_step_deg", rad_to_deg(o.branch_max_step));
+  j.field("branch_solver", o.branch_per_cell ? "per-cell" : "continuation");
+  j.field("collision", o.collision != nullptr);
   j.end_object();
 }
 
@@ -45,6 +49,11 @@ void write_json_fields(JsonWriter& j, const DwwikpMap& m) {
   j.key("box").array(std::vector<double>{g.origin.x(), g.origin.y(), g.origin.z(), hi.x(), hi.y(), hi.z()});
   j.field("cells", static_cast<long long>(g.size()));
   j.field("reachable_cells", static_cast<long long>(m.reachable_cells()));
+  if (!m.collision.empty()) {
+    long long cells = 0;  // cells left empty only by collisions
+    for (std::size_t c = 0; c < m.collision.size(); ++c) cells += m.collision[c] > 0 && std::isnan(m.ikpi[c]);
+    j.field("collision_cells", cells);
+  }
   j.field("samples", static_cast<long long>(m.samples)).field("coverage_ratio", m.coverage_ratio());
   j.key("sample_bbox").array(std::vector<double>{m.sample_lo.x(), m.sample_lo.y(), m.sample_lo.z(),
                                                  m.sample_hi.x(), m.sample_hi.y(), m.sample_hi.z()});
@@ -61,6 +70,7 @@ void write_json_fields(JsonWriter& j, const DwwikpMap& m) {
         .field("max_step_deg", rad_to_deg(B.max_step))
         .field("rejected_steps", static_cast<long long>(B.rejected_steps))
         .field("rejected_seams", static_cast<long long>(B.rejected_seams))
+        .field("solver", B.per_cell ? "per-cell" : "continuation")
         .end_object();
   }
 }

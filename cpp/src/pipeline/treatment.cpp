@@ -2,8 +2,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <sstream>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
 #include "freeswing/core/units.hpp"
@@ -24,9 +27,60 @@ struct Stopwatch {
   }
 };
 
+// The map's grid, bounded before any stage runs: the scenario's box, or without one the cube
+// the arm can reach (the sum of its link offsets around the first joint), at the map's cell.
+void check_map_size(const Scenario& s, const Robot& robot, double budget) {
+  const double per_cell = map_bytes_per_cell(parse_map_mode(s.map.mode), robot.n());
+  double cells = 1;
+  std::string what;
+  if (s.map.box) {
+    for (int a = 0; a < 3; ++a) cells *= std::ceil(((*s.map.box)(a + 3) - (*s.map.box)(a)) / s.map.cell);
+    what = "the cells of map.box";
+  } else {
+    double reach = 0;
+    for (int i = 0; i < robot.n(); ++i) reach += robot.after(i).translation().norm();
+    cells = std::pow(std::ceil(2 * reach / s.map.cell) + 2, 3);
+    what = "the cells of the arm's reach cube (give map.box to bound it)";
+  }
+  try {
+    caps::check_count(cells, caps::kGridCells, "map.cell", what);
+    caps::check_count(cells * per_cell, budget, "map.cell", "the map's memory in bytes for " + what);
+  } catch (const InputError& e) {
+    throw InputError(s.path + ": " + e.what());
+  }
+}
+
+// "at t = 12.3 s: link L3 and obstacle 'truss'" for a motion that collides.
+std::string motion_message(const CollisionWorld& w, const MotionCheck& m) {
+  std::ostringstream o;
+  o << "collides at t = " << m.time << " s: " << w.describe(m.contact);
+  return o.str();
+}
+
 }  // namespace
 
+void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
+  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
+  const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
+  if (s.q_at_failure.size() != robot.n())
+    throw InputError(s.path + ": field 'q_at_failure_deg': expected " + std::to_string(robot.n()) +
+                     " angles for robot '" + robot.name() + "', got " + std::to_string(s.q_at_failure.size()));
+  for (int i = 0; i < robot.n(); ++i)
+    if (s.q_at_failure(i) < robot.joints()[i].lower - 1e-9 || s.q_at_failure(i) > robot.joints()[i].upper + 1e-9)
+      throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
+                       " is outside its joint limits");
+  const double budget = caps::memory_budget(topt.memory_budget_bytes, "memory_cap");
+  check_map_size(s, robot, budget);
+  try {
+    const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
+    ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity, s.dq_at_failure);
+  } catch (const InputError& e) {
+    throw InputError(s.path + ": " + e.what());
+  }
+}
+
 TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
+  check_scenario(s, topt);  // every input check before any stage's work
   TreatmentResult R;
   R.scenario = s;
   auto progress = [&](const char* st, double f) {
@@ -45,6 +99,45 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
                        " is outside its joint limits");
   R.pose_at_failure = fk(robot, s.q_at_failure.data());
+  const double budget = topt.memory_budget_bytes;
+
+  // Collisions: the world of the robot's shapes and the scenario's obstacles.
+  std::unique_ptr<CollisionWorld> world;
+  try {
+    world = std::make_unique<CollisionWorld>(robot, s.obstacles, s.collision);
+  } catch (const InputError& e) {
+    throw InputError(s.path + ": " + e.what());
+  }
+  auto& RC = R.collision;
+  RC.active = world->active();
+  RC.obstacles = s.obstacles;
+  RC.clearance = world->clearance();
+  for (auto [a, b] : world->self_pairs()) RC.self_pairs.emplace_back(world->body_name(a), world->body_name(b));
+  for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
+    const ScenarioTask& t = s.planning.tasks[ti];
+    const std::string w = s.path + ": field 'planning.tasks[" + std::to_string(ti) + "].";
+    for (const auto& [what, p] : {std::make_pair(std::string("goal"), std::optional<Eigen::Vector3d>(t.goal)),
+                                  std::make_pair(std::string("start"), t.start)}) {
+      if (!p) continue;
+      const int o = world->obstacle_at(*p);
+      if (o >= 0) {
+        std::ostringstream e;
+        e << w << what << "': [" << p->x() << ", " << p->y() << ", " << p->z() << "] m lies inside obstacle '"
+          << world->obstacles()[o].name << "'";
+        throw InputError(e.str());
+      }
+    }
+  }
+  {
+    Contact c;
+    if (world->active() && CollisionQuery(*world).collides(s.q_at_failure.data(), &c)) {
+      RC.at_failure = true;
+      RC.at_failure_pair = world->describe(c);
+      R.status = 3;
+      R.message = "the configuration at failure already collides: " + RC.at_failure_pair;
+      return R;
+    }
+  }
 
   // The reduced model first: it says whether the passive joint can be driven at all.
   const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
@@ -68,6 +161,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
   lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
   lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
+  lo.memory_cap_bytes = budget;
   lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
   if (passive_is_cyclic(model)) {
     // No neighbour can move this joint (docs/method.md §4's model does not depend on its angle): it coasts
@@ -148,6 +242,17 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     return R;
   }
   R.lock_angle = R.passive.passive_final;
+  if (world->active()) {
+    // The passive stage moves the active and the passive joint only.
+    const Series& S = R.passive.series;
+    std::vector<Eigen::VectorXd> Q(S.t.size(), s.q_at_failure);
+    for (size_t m = 0; m < S.t.size(); ++m) Q[m](model.active_joint()) = S.qa[m], Q[m](k) = S.qp[m];
+    RC.passive = check_motion(*world, S.t, Q);
+    if (!RC.passive.ok) {  // reported: the motion after the failure is not a planned one
+      RC.passive_pair = world->describe(RC.passive.contact);
+      RC.warnings.push_back("the passive-stage motion " + motion_message(*world, RC.passive));
+    }
+  }
 
   // 3. Healthy-joint stage: drive to the study's configuration, re-solved at the angle the
   // brake actually caught (within tol_q of the target), so the end-effector returns to T0.
@@ -164,13 +269,22 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   ho.dt = po.dt;
   ho.t_max = po.t_max;
   ho.gravity = gravity;
-  ho.tol_q = 1e-3 * kRadPerDeg;  // 0.001°: the end-effector comes back within ~0.2 mm on 10 m arms
   R.healthy = adjust_healthy(robot, k, R.lock_angle, q1, target, ho);
   R.q_final = R.healthy.q_reached;
   R.stage2_final_error = R.healthy.final_error;
   const Frame Ff = fk(robot, R.q_final.data());
   R.ee_position_error = (Ff.p - R.pose_at_failure.p).norm();
   R.ee_attitude_error = rotation_error(Ff.R, R.pose_at_failure.R).norm();
+  if (world->active() && !R.healthy.t.empty()) {
+    const int n = robot.n();
+    std::vector<Eigen::VectorXd> Q;
+    for (size_t m = 0; m < R.healthy.t.size(); ++m) Q.push_back(Eigen::Map<const Eigen::VectorXd>(&R.healthy.Q[m * n], n));
+    RC.healthy = check_motion(*world, R.healthy.t, Q);
+    if (!RC.healthy.ok) {
+      RC.healthy_pair = world->describe(RC.healthy.contact);
+      RC.warnings.push_back("the healthy-joint stage " + motion_message(*world, RC.healthy));
+    }
+  }
   R.stage_times.push_back({"healthy", sw.lap()});
 
   // 4. DWWIKP map with the fixed attitude of the pose at failure.
@@ -185,16 +299,24 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     mo.box_hi = s.map.box->tail<3>();
   }
   mo.kappa_scale = s.map.kappa_scale == "linear" ? KappaScale::Linear : KappaScale::Log;
+  mo.memory_cap_bytes = budget;
   mo.progress = [&](const char* st, double f) { progress("map", f); (void)st; };
   // The branch map continues the branch the arm is on after stage 2, where the trajectories start.
   if (mo.mode == MapMode::FixedAttitudeBranch) mo.branch_start = R.q_final;
+  mo.collision = world.get();
   R.map = build_dwwikp(robot, k, R.lock_angle, R.pose_at_failure.R, mo);
   R.stage_times.push_back({"map", sw.lap()});
 
   // 5–6. Planning and the joint trajectory, per task.
   const PlanMap pm{R.map.grid, R.map.ikpi.data()};
+  JointSpaceContext jctx;
+  jctx.robot = &robot, jctx.locked = k, jctx.q_start = R.q_final, jctx.attitude = Ff.R;
+  jctx.collision = world->active() ? world.get() : nullptr;
   TrajectoryOptions to;
   to.ds = s.trajectory.ds, to.dt = s.trajectory.dt, to.path_tolerance = s.trajectory.path_tolerance;
+  // The map stays in memory while the tasks are planned and timed: they share what it leaves.
+  const double left = budget - double(R.map.grid.size()) * map_bytes_per_cell(mo.mode, robot.n());
+  to.memory_cap_bytes = std::max(left, 1.0);
   double t_plan = 0, t_traj = 0;
   for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
     const ScenarioTask& st = s.planning.tasks[ti];
@@ -205,7 +327,10 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     T.goal = st.goal;
     PlanRequest req;
     req.start = T.start, req.goal = T.goal, req.r = s.planning.r, req.u_min = s.planning.u_min;
+    // The joint-space planners start from the arm after stage 2 (tasks that start there).
+    if (!st.start) req.joint = &jctx;
     req.seed = s.seed;
+    req.memory_cap = std::max(left, 1.0);
     req.corner_cutting = s.planning.corner_cutting;
     try {
       req.reduce = false;
@@ -240,6 +365,14 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       wp.front() = Ff.p;
       T.trajectory = joint_trajectory(robot, k, R.q_final, wp, Ff.R, to);
       T.ok = T.trajectory.ok;
+      if (T.ok && world->active()) {
+        T.collision = check_motion(*world, T.trajectory.t, T.trajectory.q);
+        if (!T.collision.ok) {
+          T.ok = false;
+          T.collision_pair = world->describe(T.collision.contact);
+          T.trajectory.message = "trajectory: " + motion_message(*world, T.collision);
+        }
+      }
       if (!T.ok) {
         T.message = T.trajectory.message;
         R.status = 3;

@@ -1,8 +1,10 @@
 #include "freeswing/pipeline/treatment_report.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
+#include "freeswing/collision/collision_json.hpp"
 #include "freeswing/core/json_writer.hpp"
 #include "freeswing/dwwikp/map_json.hpp"
 #include "freeswing/lock_angle/lock_angle_json.hpp"
@@ -44,6 +46,28 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.key("rotation").begin_array();
   for (int i = 0; i < 3; ++i) j.array(std::vector<double>{r.pose_at_failure.R(i, 0), r.pose_at_failure.R(i, 1), r.pose_at_failure.R(i, 2)});
   j.end_array().end_object();
+
+  {
+    const auto& C = r.collision;
+    j.key("collision").begin_object().field("active", C.active).field("clearance_m", C.clearance);
+    j.key("obstacles").begin_array();
+    for (const auto& o : C.obstacles) {
+      j.begin_object().field("name", o.name);
+      write_json_fields(j, o.shape);
+      j.end_object();
+    }
+    j.end_array();
+    j.key("self_pairs").begin_array();
+    for (const auto& [a, b] : C.self_pairs) j.array(std::vector<std::string>{a, b});
+    j.end_array();
+    j.field("at_failure_collides", C.at_failure).field("at_failure_pair", C.at_failure_pair);
+    j.key("passive_stage");
+    write_json(j, C.passive, C.passive_pair);
+    j.key("healthy_stage");
+    write_json(j, C.healthy, C.healthy_pair);
+    j.key("warnings").array(C.warnings);
+    j.end_object();
+  }
 
   const LockAngleResult& L = r.lock;
   j.key("lock_angle").begin_object();
@@ -94,8 +118,11 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     j.key("compare").begin_array();
     for (const auto& c : T.compare) write_json(j, c);
     j.end_array();
-    j.key("trajectory");
-    write_json(j, T.trajectory);
+    j.key("trajectory").begin_object();
+    write_json_fields(j, T.trajectory);
+    j.key("collision");
+    write_json(j, T.collision, T.collision_pair);
+    j.end_object();
     j.end_object();
   }
   j.end_array();
@@ -159,6 +186,10 @@ std::vector<SeriesTable> treatment_series(const Robot& robot, const TreatmentRes
     }
     out.push_back(std::move(T));
   }
+  // The values as the CSV files hold them (10 significant digits): the arrays Python draws from
+  // and the files `freeswing report` reads back give the same figures.
+  for (auto& t : out)
+    for (double& v : t.values) v = std::strtod(fmt(v).c_str(), nullptr);
   return out;
 }
 

@@ -1,5 +1,9 @@
 #include "freeswing/planning/plan_json.hpp"
 
+#include <vector>
+
+#include "freeswing/core/units.hpp"
+
 namespace freeswing {
 
 void write_json(JsonWriter& j, const PlanRequest& q) {
@@ -28,6 +32,15 @@ void write_json(JsonWriter& j, const PlanResult& p) {
   j.field("expansions", static_cast<long long>(p.expansions));
   j.field("state_bytes_per_cell", p.state_bytes_per_cell);
   j.field("time_s", p.time_s).field("reduce_time_s", p.reduce_time_s);
+  if (!p.joint_path.empty()) {  // joint-space planners
+    j.key("joint_path_deg").begin_array();
+    for (const auto& q : p.joint_path) {
+      std::vector<double> d(q.size());
+      for (int i = 0; i < q.size(); ++i) d[i] = rad_to_deg(q(i));
+      j.array(d);
+    }
+    j.end_array();
+  }
   j.key("request");
   write_json(j, p.request);
   j.end_object();
@@ -37,7 +50,7 @@ void write_json(JsonWriter& j, const PlannerSpec& s) {
   j.begin_object();
   j.field("name", s.name).field("description", s.description);
   j.field("honours_u_min", s.honours_u_min).field("uses_time_limit", s.uses_time_limit);
-  j.field("proves_infeasibility", s.proves_infeasibility);
+  j.field("proves_infeasibility", s.proves_infeasibility).field("joint_space", s.joint_space);
   j.key("params").begin_array();
   for (const auto& p : s.params)
     j.begin_object().field("name", p.name).field("default", p.default_value).field("range", p.range).end_object();

@@ -149,18 +149,7 @@ class OmplPlanner : public Planner {
     }
     ss.setStartAndGoalStates(start, goal);
     ob::PlannerPtr planner = alloc_(si);
-    for (const auto& [name, value] : q.params) {
-      bool set = false;
-      try {
-        set = planner->params().setParam(name, value);
-      } catch (const std::exception&) {  // OMPL's lexical cast of the text
-      }
-      auto& ps = planner->params();
-      require(set, "params['" + name + "']: " + planner->getName() + " refuses the value '" + value + "'" +
-                       (ps.hasParam(name) && !ps[name].getRangeSuggestion().empty()
-                            ? " (range " + ps[name].getRangeSuggestion() + ")"
-                            : std::string()));
-    }
+    apply_ompl_params(*planner, q.params);
     ss.setPlanner(planner);
     ss.setup();
     const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(q.time_limit));
@@ -193,6 +182,21 @@ class OmplPlanner : public Planner {
 
 std::unique_ptr<Planner> make_ompl_planner(ob::PlannerAllocator alloc) {
   return std::make_unique<OmplPlanner>(std::move(alloc));
+}
+
+void apply_ompl_params(ob::Planner& planner, const std::map<std::string, std::string>& params) {
+  auto& ps = planner.params();
+  for (const auto& [name, value] : params) {
+    bool set = false;
+    try {
+      set = ps.setParam(name, value);
+    } catch (const std::exception&) {  // OMPL's lexical cast of the text
+    }
+    require(set, "params['" + name + "']: " + planner.getName() + " refuses the value '" + value + "'" +
+                     (ps.hasParam(name) && !ps[name].getRangeSuggestion().empty()
+                          ? " (range " + ps[name].getRangeSuggestion() + ")"
+                          : std::string()));
+  }
 }
 
 std::vector<PlannerParam> ompl_planner_params(const ob::PlannerAllocator& alloc) {

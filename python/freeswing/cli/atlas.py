@@ -18,16 +18,23 @@ HELP = "fault-tolerance atlas of a whole mission (Dask, Parquet)"
 
 
 def add_arguments(p) -> None:
+    import math
+
+    from .._core import LockAngleOptions
+    from ..report import FIGURE_MODES
+
+    d = LockAngleOptions()  # the defaults the atlas options read (atlas/options.py)
+
     p.add_argument("config", nargs="?", default=None, help="atlas YAML file (optional)")
     p.add_argument("--robot", default=None, help="robot file (.yaml DH or .urdf) or a packaged robot's name")
     p.add_argument("--mission", default=None, help="mission CSV: t_s, J1_deg … Jn_deg [, J1_rate_deg_s …]")
     p.add_argument("--joints", nargs="+", default=None, metavar="J", help="failed joints (default: all)")
     p.add_argument("--samples", type=int, default=None,
-                   help="Monte Carlo samples per angle, as for lock-angle (default 50000)")
+                   help=f"Monte Carlo samples per angle, as for lock-angle (default {d.samples})")
     p.add_argument("--seed", type=int, default=None,
-                   help="as for lock-angle (default 1); row (t, Jk) uses the seed derived from (seed, t, k)")
-    p.add_argument("--step-deg", type=float, default=None, help="lock-angle sweep step (default 1)")
-    p.add_argument("--seeds", type=int, default=None, help="lock-angle seeds for the volume spread (default 3)")
+                   help=f"as for lock-angle (default {d.seed}); row (t, Jk) uses the seed derived from (seed, t, k)")
+    p.add_argument("--step-deg", type=float, default=None, help=f"lock-angle sweep step (default {math.degrees(d.step):g})")
+    p.add_argument("--seeds", type=int, default=None, help=f"lock-angle seeds for the volume spread (default {d.seeds})")
     p.add_argument("--tasks", default=None, help="tasks YAML: tasks: [{name, goal: [x, y, z], start: …}]")
     p.add_argument("--out", default=None, help="output Parquet folder (required here or in CONFIG)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -37,7 +44,10 @@ def add_arguments(p) -> None:
                    help="freeswing threads per task (default: the host's cores / its concurrent tasks)")
     p.add_argument("--retry-errors", action="store_true", help="recompute rows written with status error")
     p.add_argument("--report", default=None, help="folder for the heat maps and report.html")
-    p.add_argument("--no-report", action="store_true", help="write no figures")
+    p.add_argument("--figures", choices=FIGURE_MODES, default="both",
+                   help="html: heat maps interactive in report.html; png: matplotlib images; both "
+                        "(default); none: the page with the numbers only")
+    p.add_argument("--no-report", action="store_true", help="write no report folder at all")
 
 
 def default_report(out) -> Path:
@@ -60,7 +70,7 @@ def run(args) -> int:
     bar = Progress("atlas")
     try:
         df = atlas(opts, scheduler=args.scheduler, workers=args.workers, threads=args.threads,
-                   retry_errors=args.retry_errors, progress=bar, report=report)
+                   retry_errors=args.retry_errors, progress=bar, report=report, figures=args.figures)
     except KeyboardInterrupt:
         bar.close()
         print(f"freeswing atlas: interrupted; the rows done so far are in {opts.out} (rerun to resume)",

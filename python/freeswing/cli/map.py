@@ -13,6 +13,9 @@ HELP = "DWWIKP voxel map of the arm with its failed joint locked (docs/method.md
 
 
 def add_arguments(p) -> None:
+    from .._core import MapOptions
+
+    d = MapOptions()  # the defaults live in the C++ option struct
     add_robot_arguments(p)
     p.add_argument("--failed-joint", required=True, help="failed (locked) joint: J1..Jn or a number")
     p.add_argument("--locked-deg", type=float, required=True, help="locked angle of the failed joint (deg)")
@@ -22,25 +25,26 @@ def add_arguments(p) -> None:
                         "mode it is also the branch start, so its failed-joint entry must equal "
                         "--locked-deg")
     p.add_argument("--mode", choices=("fixed-attitude", "fixed-attitude-branch", "monte-carlo"),
-                   default="fixed-attitude",
-                   help="fixed-attitude (default): all IK solutions at each cell centre; "
+                   default=d.mode,
+                   help=f"(default {d.mode}) fixed-attitude: all IK solutions at each cell centre; "
                         "fixed-attitude-branch: the one IK branch continued from --q-deg (what the "
                         "path follower executes); monte-carlo: per-cell minimum over random "
                         "samples (the paper)")
-    p.add_argument("--branch-max-step-deg", type=float, default=0.0,
+    p.add_argument("--branch-max-step-deg", type=float, default=float(np.degrees(d.branch_max_step)),
                    help="fixed-attitude-branch: largest joint difference between neighbouring "
                         "cells' solutions (deg); 0 = default (50 deg per metre of cell, 25 at 0.5 m)")
     p.add_argument("--box", type=float, nargs=6, metavar=("XMIN", "YMIN", "ZMIN", "XMAX", "YMAX", "ZMAX"),
                    help="map box (m); default: the Monte Carlo workspace bounding box")
-    p.add_argument("--cell", type=float, default=0.5, help="cell side (m), default 0.5")
-    p.add_argument("--samples", type=int, default=200_000,
-                   help="Monte Carlo samples (the map in monte-carlo mode; ranges and box), default 200000")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--kappa-scale", choices=("log", "linear"), default="log",
-                   help="normalize the condition number on a log (default) or linear scale")
+    p.add_argument("--cell", type=float, default=d.cell, help=f"cell side (m), default {d.cell:g}")
+    p.add_argument("--samples", type=int, default=d.samples,
+                   help=f"Monte Carlo samples (the map in monte-carlo mode; ranges and box), default {d.samples}")
+    p.add_argument("--seed", type=int, default=d.seed, help=f"random seed (default {d.seed})")
+    p.add_argument("--kappa-scale", choices=("log", "linear"), default=d.kappa_scale,
+                   help=f"normalize the condition number on a log or linear scale (default {d.kappa_scale})")
     p.add_argument("--ranges", type=float, nargs=6, metavar=("WLO", "WHI", "KLO", "KHI", "SLO", "SHI"),
                    help="fixed normalization ranges of w, kappa, s (default: min/max of the samples)")
-    p.add_argument("--memory-cap-mb", type=float, default=2048.0, help="memory cap (MiB), default 2048")
+    p.add_argument("--memory-cap-mb", type=float, default=d.memory_cap_bytes / 2**20,
+                   help="memory cap (MiB), default 2048 or half the physical memory")
     p.add_argument("--threads", type=int, default=0, help="threads (0 = all cores)")
     p.add_argument("--out", required=True, help="output map (.npz)")
     p.add_argument("--vti", help="also write the map as VTK ImageData (.vti) for ParaView")
@@ -106,7 +110,10 @@ def run(args) -> int:
     print(f"reachable cells {u.size} of {meta['cells']} ({meta['samples']} samples, "
           f"coverage N/N_c = {meta['coverage_ratio']:.3f})")
     if u.size:
+        from .._core import PlanRequest
+
+        u_min = PlanRequest().u_min
         print(f"IKPI per cell: min {u.min():.3f}  median {np.median(u):.3f}  max {u.max():.3f}  "
-              f"cells >= 1.2: {100 * np.mean(u >= 1.2):.1f}%")
+              f"cells >= {u_min:g}: {100 * np.mean(u >= u_min):.1f}%")
     print("wrote " + ", ".join(written))
     return 0

@@ -17,7 +17,9 @@ def add_arguments(p) -> None:
     p.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "Z"), help="start point (m)")
     p.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "Z"), help="goal point (m)")
     d = PlanRequest()
-    p.add_argument("--planner", default="astar-ikpi", help="planner name (default astar-ikpi; see --list)")
+    from .._core import DEFAULT_PLANNER
+
+    p.add_argument("--planner", default=DEFAULT_PLANNER, help=f"planner name (default {DEFAULT_PLANNER}; see --list)")
     p.add_argument("--r", type=float, default=d.r, help=f"IKPI cost coefficient r (default {d.r:g})")
     p.add_argument("--u-min", type=float, default=d.u_min, help=f"minimum admissible IKPI (default {d.u_min:g})")
     p.add_argument("--reduce", action="store_true", help="apply point reduction (paper §4.2.3)")

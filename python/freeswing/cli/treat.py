@@ -2,7 +2,8 @@
 healthy-joint adjustment, DWWIKP map, fault-tolerant planning and the joint trajectory.
 
 Writes DIR/summary.json, CSV series, map.npz/.vti and DIR/report.html with its figures
-(interactive by default; --figures png|html|both|none).
+(interactive by default; --figures png|html|both|none), and DIR/manifest.json: the folder is
+written as one unit (staged beside DIR, then swapped into place).
 Exit codes: 0 done, 2 bad input (the message names the field), 3 infeasible."""
 from __future__ import annotations
 
@@ -15,6 +16,8 @@ def add_arguments(p) -> None:
     p.add_argument("scenario", help="scenario YAML file (see data/scenarios/)")
     p.add_argument("--out", required=True, help="output folder")
     add_figure_arguments(p)
+    p.add_argument("--memory-cap-mb", type=float, default=None,
+                   help="the run's memory budget (MiB; default 2048 or half the physical memory)")
 
 
 def add_figure_arguments(p) -> None:
@@ -49,7 +52,10 @@ def print_summary(s: dict, out) -> None:
               f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg); EE back within {ad['ee_position_error_m']:.2e} m")
     mp = s.get("map")
     if mp:
-        print(f"  map          {mp['mode']}: {mp['reachable_cells']} of {mp['cells']} cells reachable")
+        col = f", {mp['collision_cells']} emptied by collisions" if mp.get("collision_cells") else ""
+        print(f"  map          {mp['mode']}: {mp['reachable_cells']} of {mp['cells']} cells reachable{col}")
+    for w in (s.get("collision") or {}).get("warnings", []):
+        print(f"  collision    warning: {w}")
     for t in s["tasks"]:
         p = t["path"]
         msg = (f"{p['length_m']:.2f} m, {len(p['waypoints'])} waypoints, IKPI >= {p['min_ikpi']:.2f}"
@@ -67,7 +73,8 @@ def run(args) -> int:
     from ..treatment import treat
 
     with Progress("treat") as bar:
-        s = treat(args.scenario, args.out, progress=bar, figures=figure_mode(args), workers=args.figure_workers)
+        s = treat(args.scenario, args.out, progress=bar, figures=figure_mode(args), workers=args.figure_workers,
+                  memory_cap_mb=args.memory_cap_mb)
     print_summary(s, args.out)
     if s["status"] != "done":
         print(f"freeswing treat: {s['message']}", file=sys.stderr)

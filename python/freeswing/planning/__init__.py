@@ -17,9 +17,10 @@ import numpy as np
 
 from .. import _core
 from .._core import PathMeasures, PlannerSpec, PlanRequest, PlanResult
+from ..arguments import check_seed
 from ..voxelmap import VoxelMap
 
-DEFAULT_PLANNER = "astar-ikpi"
+DEFAULT_PLANNER: str = _core.DEFAULT_PLANNER  # the C++ default (the treatment's too)
 
 
 def planners() -> list[str]:
@@ -53,13 +54,18 @@ def grid_of(vmap: VoxelMap) -> tuple[_core.GridSpec, np.ndarray]:
 
 def plan(vmap: VoxelMap | str | os.PathLike, start: Any, goal: Any, planner: str = DEFAULT_PLANNER,
          options: Optional[PlanRequest] = None, *, params: Optional[Mapping[str, Any]] = None,
-         **overrides: Any) -> PlanResult:
+         arm: Optional[tuple] = None, **overrides: Any) -> PlanResult:
     """Plan a path from ``start`` to ``goal`` (m, map frame) with the named planner.
 
     ``options``: a :class:`PlanRequest` (default ``PlanRequest()``); keyword arguments override
     its fields: ``r``, ``u_min``, ``reduce``, ``corner_cutting``, ``seed``, ``time_limit`` (s),
     ``memory_cap`` (bytes). ``params``: the planner's own parameters
     (``planner_specs()[name].params``), values given as text or numbers.
+
+    ``arm``: for the joint-space planners (spec ``joint_space``: ``ompl-joint:*``), the tuple ``(robot, failed_joint,
+    q_start, attitude, collision_world_or_None)``; they plan in the free joints from ``q_start``
+    (its end-effector at ``start``) to a collision-free IK solution at ``goal`` with ``attitude``
+    (3×3), and return ``joint_path`` (configurations, rad) besides the end-effector's waypoints.
 
     By default the geometry is conservative: a diagonal move or a reduced segment may pass a
     face, edge or corner only if every cell sharing it is passable, and the measures count every
@@ -75,7 +81,10 @@ def plan(vmap: VoxelMap | str | os.PathLike, start: Any, goal: Any, planner: str
     g, u = grid_of(vmap)
     if params is not None:
         overrides["params"] = {str(k): str(v) for k, v in params.items()}
-    return _core.plan(planner, g, u, np.asarray(start, float), np.asarray(goal, float), options, **overrides)
+    if "seed" in overrides:
+        overrides["seed"] = check_seed(overrides["seed"])
+    return _core.plan(planner, g, u, np.asarray(start, float), np.asarray(goal, float), options,
+                      None if arm is None else tuple(arm), **overrides)
 
 
 def measure_path(vmap: VoxelMap | str | os.PathLike, waypoints: Any, r: Optional[float] = None,

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._core import PlanRequest
 from ..planning import measure_path
 from .interactive.cloud import coarsen
 from .mpl import figure, save
@@ -30,9 +31,13 @@ def _cells_scatter(ax, vmap, u_min, max_points=4000):
 
 
 
-def workspace_axes(fig, pos, vmap, u_min, title):
+def workspace_axes(fig, pos, vmap, u_min, title, obstacles=None):
     ax = fig.add_subplot(pos, projection="3d")
     sc = _cells_scatter(ax, vmap, u_min)
+    if obstacles:
+        from .collision import draw_obstacles
+
+        draw_obstacles(ax, obstacles)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
@@ -72,12 +77,13 @@ def _defaults(r, u_min):
     return (d.r if r is None else r), (d.u_min if u_min is None else u_min)
 
 
-def plot_plan(path, vmap, paths: dict, r=None, u_min=None, title="Fault-tolerant path on the DWWIKP"):
-    """One figure: the paths in the workspace (left) and the IKPI along each (right).
-    r, u_min: default those of ``PlanRequest()``."""
+def plot_plan(path, vmap, paths: dict, r=None, u_min=None, title="Fault-tolerant path on the DWWIKP",
+              obstacles=None):
+    """One figure: the paths in the workspace (left) and the IKPI along each (right); obstacles
+    (see plots/collision.py) drawn in the workspace. r, u_min: default those of ``PlanRequest()``."""
     r, u_min = _defaults(r, u_min)
     fig = figure(figsize=(13, 5.5))
-    ax, sc = workspace_axes(fig, 121, vmap, u_min, title)
+    ax, sc = workspace_axes(fig, 121, vmap, u_min, title, obstacles)
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
@@ -86,7 +92,7 @@ def plot_plan(path, vmap, paths: dict, r=None, u_min=None, title="Fault-tolerant
     save(fig, path)
 
 
-def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None) -> list:
+def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None, obstacles=None) -> list:
     """fig8_straight_line.png, fig9_paths.png, fig10_ikpi_profile.png in ``folder``.
     ``results`` maps labels (see STYLE) to plan results or waypoint arrays."""
     import pathlib
@@ -97,7 +103,7 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None) 
     paths = {k: (v.waypoints if hasattr(v, "waypoints") else v) for k, v in results.items()}
     out = []
     fig = figure(figsize=(12, 5.5))
-    ax, sc = workspace_axes(fig, 121, vmap, u_min, "Fig. 8: the straight line from start to goal")
+    ax, sc = workspace_axes(fig, 121, vmap, u_min, "Fig. 8: the straight line from start to goal", obstacles)
     draw_paths(ax, line)
     ax.legend(fontsize=7)
     draw_profiles(fig.add_subplot(122), vmap, line, r, u_min)
@@ -105,7 +111,7 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None) 
     save(fig, folder / "fig8_straight_line.png")
     out.append(folder / "fig8_straight_line.png")
     fig = figure(figsize=(8, 7))
-    ax, sc = workspace_axes(fig, 111, vmap, u_min, "Fig. 9: improved, reduced and traditional paths")
+    ax, sc = workspace_axes(fig, 111, vmap, u_min, "Fig. 9: improved, reduced and traditional paths", obstacles)
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")

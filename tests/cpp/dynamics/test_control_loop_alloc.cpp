@@ -33,11 +33,12 @@ long allocations_of_adjustment(const std::string& controller, double dt) {
 
 TEST(ControlLoop, AllocationsDoNotGrowWithSteps) {
   for (const char* ctl : {"pfl"}) {
+    allocations_of_adjustment(ctl, 1e-3);  // the first call builds the controller registry (static)
     const long a = allocations_of_adjustment(ctl, 1e-3);
     const long b = allocations_of_adjustment(ctl, 0.5e-3);  // twice the control steps
     // Thousands more steps, at most a couple more allocations (start-up differs by the
     // duration-dependent buffer sizes): nothing is allocated per control step.
-    EXPECT_LE(std::abs(b - a), 2) << ctl;
+    EXPECT_LE(std::abs(b - a), 2) << ctl << ": " << a << " and " << b << " allocations";
     EXPECT_LT(a, 100) << ctl;  // start-up only: buffers reserved once
   }
 }

@@ -187,11 +187,8 @@ def test_a_worker_killed_mid_run_is_retried_and_the_table_is_complete(tmp_path, 
 def test_resume_after_an_interrupted_run(tmp_path, dask_client, bupt_ref):
     kw, ref = bupt_ref
     out = tmp_path / "r.parquet"
-    seen = []
-
     def interrupt(stage, fraction):
-        seen.append(fraction)
-        if len(seen) == 2:
+        if round(fraction * len(ref)) == 2:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
@@ -264,3 +261,80 @@ def test_cli_errors_name_the_input(tmp_path, capsys):
     assert main(["atlas", "--robot", "ssrms_bupt", "--mission", str(m), "--joints", "J9",
                  "--out", str(tmp_path / "o")]) == 2
     assert "joints: 'J9' is not a joint of robot 'ssrms_bupt'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_packaged_mission_whole_atlas_with_two_workers_killed(tmp_path, dask_client):
+    """The packaged mission (20 states x 7 joints, the paper's goal as a task) at a moderate
+    resolution, with a worker killed twice along the way: complete, no errors, and the rows of
+    one state equal the direct runs."""
+    opts = dict(samples=3000, step_deg=3, seeds=1)
+    pids = {}
+    kills = []
+
+    def kill(stage, fraction):
+        n = round(fraction * 140)
+        if (n >= 10 and len(kills) == 0) or (n >= 70 and len(kills) == 1):
+            pids.update(dask_client.run(os.getpid))
+            busy = [w for w, keys in dask_client.processing().items() if keys]
+            if busy:
+                os.kill(pids[busy[0]], signal.SIGKILL)
+                kills.append(busy[0])
+
+    cfg = fs.data_path("missions", "paper_task.yaml")
+    df = fs.atlas(cfg, scheduler=dask_client, out=tmp_path / "p.parquet", progress=kill,
+                  report=tmp_path / "report", **opts)
+    assert len(kills) == 2
+    assert len(df) == 140 and (df["status"] != "error").all(), df[df["status"] == "error"]["message"].tolist()
+    assert (tmp_path / "report" / "report.html").exists()
+    t = sorted(set(df["t_s"]))[10]
+    o = {**opts, "dt": 1e-3, "cell": 0.5, "thresholds": (100, 9, 0.85)}
+    for _, row in df[df["t_s"] == t].iterrows():
+        d = _direct(tmp_path, "ssrms_bupt", row, o)
+        lock = d["lock"]
+        assert row["set_b_count"] == lock["set_b_count"]
+        if d["lock_code"] == 0:
+            assert row["best_angle_deg"] == lock["best_angle_deg"]
+            assert row["adjust_feasible"] == (d.get("adjust_code") == 0)
+
+
+@pytest.mark.slow
+def test_cli_on_a_cluster_started_with_dask_scheduler_and_dask_worker(tmp_path, bupt_ref):
+    """The README's multi-machine recipe on one machine: `dask scheduler`, `dask worker
+    --nworkers 2 --nthreads 1`, then `freeswing atlas --scheduler`: the same rows."""
+    import subprocess
+    import sys
+    import time
+
+    kw, ref = bupt_ref
+    sched_file = tmp_path / "scheduler.json"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(Path(fs.__file__).resolve().parent.parent), os.environ.get("PYTHONPATH", "")])}
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [subprocess.Popen(dask + ["--port", "0", "--no-dashboard", "--scheduler-file", str(sched_file)],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(600):
+            if sched_file.exists() and sched_file.stat().st_size:
+                break
+            time.sleep(0.1)
+        address = json.loads(sched_file.read_text())["address"]
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "2", "--nthreads", "1",
+             "--no-dashboard"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        o = kw
+        args = ["atlas", "--robot", "ssrms_bupt", "--mission", str(o["mission"]), "--joints", *o["joints"],
+                "--samples", str(o["samples"]), "--step-deg", str(o["step_deg"]), "--seeds", str(o["seeds"]),
+                "--out", str(tmp_path / "d.parquet"), "--scheduler", address, "--no-report"]
+        # the adjustment's dt is not a command-line option: through a YAML file
+        cfg = tmp_path / "a.yaml"
+        cfg.write_text(f"adjustment: {{dt: {o['dt']}}}\n")
+        assert main(["atlas", str(cfg), *args[1:]]) == 0
+        df = pd.read_parquet(tmp_path / "d.parquet").sort_values(["t_s", "joint"])
+        _same_rows(df, ref)
+        assert len(set(df["worker"])) >= 1 and all(w.startswith("tcp://") for w in df["worker"])
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+        for p in procs[::-1]:
+            p.wait(timeout=60)

@@ -295,7 +295,8 @@ def test_voxel_traversal_outside_is_reported():
     assert not inside
 
 
-OMPL = [name for name, s in planner_specs().items() if s.uses_time_limit]
+OMPL = [name for name, s in planner_specs().items() if s.uses_time_limit and not s.joint_space]
+MAP_PLANNERS = sorted(name for name, s in planner_specs().items() if not s.joint_space)  # no arm needed
 
 
 @pytest.mark.parametrize("planner", OMPL)
@@ -390,7 +391,7 @@ def test_memory_cap_is_an_input_error():
 
 # --- the registry's specs, checked against what each planner does ------------------------------
 
-@pytest.mark.parametrize("name", sorted(planner_specs()))
+@pytest.mark.parametrize("name", MAP_PLANNERS)
 def test_spec_honours_u_min_is_what_the_planner_does(name):
     vmap = shell_map(cell=1.0)
     low = (0.2, 5.0, 5.0)  # inside the low slab (U < 1.2)
@@ -403,7 +404,7 @@ def test_spec_honours_u_min_is_what_the_planner_does(name):
         assert res.found and res.cells_below_u_min > 0
 
 
-@pytest.mark.parametrize("name", sorted(planner_specs()))
+@pytest.mark.parametrize("name", MAP_PLANNERS)
 def test_spec_proves_infeasibility_is_what_the_planner_reports(name):
     u = np.full((8, 6, 6), 2.0, np.float32)
     u[4, :, :] = np.nan  # a wall: no path exists
@@ -454,3 +455,54 @@ def test_plan_result_is_typed_and_serialised_once():
     assert opt.reduce is False  # the caller's options are not changed
     with pytest.raises(fs.InputError, match="plan: unknown option 'umin'"):
         fs.plan(vmap, SHELL_START, SHELL_GOAL, umin=1.0)
+
+
+@pytest.mark.parametrize("planner", ["astar", "astar-ikpi"])
+def test_start_equal_goal_is_the_zero_length_path(planner):
+    """A* with start == goal returned a 0.37 m, 3-waypoint detour through the cell centre."""
+    vmap = random_map((6, 6, 6), 3, p_unreachable=0.0, lo=1.5)
+    p = vmap.origin + np.array([1.1, 1.3, 0.7])
+    res = fs.plan(vmap, p, p, planner=planner, reduce=True)
+    assert res.found and res.length_m == 0
+    np.testing.assert_array_equal(res.waypoints, [p, p])
+    # Two points of one cell: the straight line, not via the centre.
+    q = p + np.array([0.1, 0.05, 0.0])
+    res = fs.plan(vmap, p, q, planner=planner)
+    assert len(res.waypoints) == 2
+    assert res.length_m == pytest.approx(np.linalg.norm(q - p))
+
+
+def test_huge_r_is_refused_not_no_path():
+    """r = 1e308 overflowed the float search costs and gave "no path"."""
+    vmap = random_map((6, 6, 6), 3, p_unreachable=0.0, lo=1.5)
+    a, b = vmap.origin + 0.2, vmap.origin + 2.7
+    with pytest.raises(fs.InputError, match="r: above the cap"):
+        fs.plan(vmap, a, b, r=1e308)
+    assert fs.plan(vmap, a, b, r=1e6).found
+
+
+@pytest.mark.parametrize("name", sorted(n for n, s in planner_specs().items() if s.joint_space))
+def test_joint_space_planners_need_the_arm_and_return_its_path(name, bupt):
+    """The spec's joint_space: plan() refuses without the arm; with it, the joint path starts at
+    q_start, keeps the locked joint, ends at an IK solution of the goal with the start's attitude
+    (checked by FK), and the end-effector waypoints are the FK of the joint path's steps."""
+    import json
+
+    q = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
+    T = bupt.fk(q)
+    p0, goal = T[:3, 3], T[:3, 3] + np.array([0.3, 0.2, 0.1])
+    vmap = fs.voxelmap.VoxelMap(origin=p0 - 2.5, cell=0.5, layers={"ikpi": np.full((10, 10, 10), 2.0, np.float32)})
+    with pytest.raises(fs.InputError, match="needs the arm"):
+        fs.plan(vmap, p0, goal, planner=name, time_limit=0.2)
+    res = fs.plan(vmap, p0, goal, planner=name, time_limit=1.0, seed=1, arm=(bupt, "J2", q, T[:3, :3], None))
+    assert res.found, res.status
+    J = res.joint_path
+    np.testing.assert_allclose(J[0], q, atol=1e-9)
+    assert np.all(J[:, 1] == q[1])  # the failed joint stays locked
+    Tg = bupt.fk(J[-1])
+    assert np.linalg.norm(Tg[:3, 3] - goal) < 1e-6
+    assert np.linalg.norm(fs._core.rotation_error(Tg[:3, :3], T[:3, :3])) < 1e-6
+    np.testing.assert_allclose(res.waypoints[0], p0, atol=1e-9)
+    np.testing.assert_allclose(res.waypoints[-1], Tg[:3, 3], atol=1e-9)
+    j = json.loads(res.to_json())
+    np.testing.assert_allclose(np.radians(j["joint_path_deg"]), J, atol=1e-12)

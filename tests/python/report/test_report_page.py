@@ -178,31 +178,66 @@ def test_bad_figure_mode_is_named(capsys):
 
 
 def test_report_command_rewrites_a_folder(tiny_html, tiny_scenario, tmp_path, capsys):
-    """`freeswing report` on the files alone (as the compiled app leaves them) gives the page
-    the treatment wrote."""
+    """`freeswing report` on a run's files (as the compiled app leaves them: no page) gives the
+    page the treatment wrote, as a new run whose manifest lists it."""
+    import json
     import shutil
 
     from freeswing.cli import main
 
     src, s = tiny_html
-    for f in ["summary.json", "map.npz"] + [f for f in s["files"] if f.endswith(".csv")]:
-        shutil.copy(src / f, tmp_path / f)
-    assert main(["report", str(tmp_path), "--scenario", str(tiny_scenario), "--figures", "html"]) == 0
-    assert (tmp_path / "report.html").read_text() == (src / "report.html").read_text()
+    run = tmp_path / "run"
+    shutil.copytree(src, run)
+    (run / "report.html").unlink()
+    (run / "plotly.min.js").unlink()
+    assert main(["report", str(run), "--scenario", str(tiny_scenario), "--figures", "html"]) == 0
+    assert (run / "report.html").read_text() == (src / "report.html").read_text()
+    m = json.loads((run / "manifest.json").read_text())
+    names = {f["name"] for f in m["files"]}
+    assert m["tool"] == "freeswing report" and {"report.html", "plotly.min.js", "summary.json", "map.npz"} <= names
+    assert names == {p.name for p in run.iterdir()} - {"manifest.json"}
+    # the PNGs of a former report (say --figures both) go
+    (run / "task_near").mkdir()
+    for f in ("fig3_lock_angle.png", "task_near/fig9_paths.png"):
+        (run / f).write_bytes(b"\x89PNG old")
+    assert main(["report", str(run), "--scenario", str(tiny_scenario), "--figures", "html"]) == 0
+    assert not list(run.rglob("*.png")) and not (run / "task_near").exists()
+    assert {f["name"] for f in json.loads((run / "manifest.json").read_text())["files"]} == names
     assert main(["report", str(tmp_path / "nowhere"), "--scenario", str(tiny_scenario)]) == 2
     assert "summary.json" in capsys.readouterr().err
+    # a folder without a manifest (not a run) is written in place
+    loose = tmp_path / "loose"
+    loose.mkdir()
+    for f in ["summary.json", "map.npz"] + [f for f in s["files"] if f.endswith(".csv")]:
+        shutil.copy(src / f, loose / f)
+    assert main(["report", str(loose), "--scenario", str(tiny_scenario), "--figures", "none"]) == 0
+    assert (loose / "report.html").is_file() and not (loose / "manifest.json").exists()
 
+def test_png_jobs_in_the_pool_from_a_plain_script(tiny_html, tmp_path):
+    """Two of the static figures through the process pool (the whole set: test_browser.py),
+    started from a script without an `if __name__ == "__main__"` guard: the workers must not
+    run the script again (it prints once) and the PNGs are whole."""
+    import subprocess
+    import sys
 
-def test_png_jobs_in_the_pool_write_their_files(tiny_data, tmp_path):
-    """Two of the static figures through the process pool (the whole set: test_browser.py)."""
     from PIL import Image
 
-    from freeswing.report.static import StaticRender, static_jobs
-
-    jobs = [j for j in static_jobs(tiny_data) if j.func.endswith(("lock_angle_png", "trajectory_png"))][:2]
-    out = StaticRender(tmp_path, jobs, workers=2).wait()
-    names = [f for imgs in out.values() for _, f in imgs]
-    assert len(names) == 2
+    script = tmp_path / "plain.py"
+    script.write_text(f"""
+import freeswing as fs
+from freeswing.report import RunData
+from freeswing.report.static import StaticRender, static_jobs
+d = RunData.from_folder({str(tiny_html[0])!r}, {str(fs.data_path("robots", "ssrms_bupt.yaml"))!r})
+jobs = [j for j in static_jobs(d) if j.func.endswith(("lock_angle_png", "trajectory_png"))][:2]
+out = StaticRender({str(tmp_path)!r}, jobs, workers=2).wait()
+print("RAN", *[f for imgs in out.values() for _, f in imgs])
+""")
+    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    lines = [ln for ln in p.stdout.splitlines() if ln.startswith("RAN")]
+    assert len(lines) == 1, p.stdout
+    names = lines[0].split()[1:]
+    assert len(names) == 2 and "freeswing:" not in p.stderr and "Warning" not in p.stderr, p.stderr
     for f in names:
         with Image.open(tmp_path / f) as im:
             assert im.format == "PNG" and im.size[0] > 500

@@ -13,7 +13,8 @@ namespace freeswing {
 struct HealthyOptions {
   PdGains gains;
   double dt = 1e-3;
-  double tol_q = 0.01 * kRadPerDeg;   // done when every |e| < tol_q …
+  // done when every |e| < tol_q (0.001°: the end-effector comes back within ~0.2 mm on 10 m arms) …
+  double tol_q = 0.001 * kRadPerDeg;
   double tol_v = 0.005 * kRadPerDeg;  // … and every |q̇| < tol_v
   double t_max = 300;
   double record_dt = 0.05;

@@ -1,6 +1,6 @@
 #pragma once
 // Underactuated adjustment of the passive joint (docs/method.md §5, paper §3.2.1): controllers chosen by
-// name from a small registry, each driving the active joint of a ReducedModel so that the
+// name from a registry (dynamics/controller.hpp, one file each), each driving the active joint of a ReducedModel so that the
 // passive (failed) joint comes to rest at its target, where it is braked.
 //   pd-shooting — the paper's PD on the active joint (computed torque, Kp = ωn², Kd = 2ζωn);
 //                 its set-point q_a* is found by a 1-D root search on the simulated settling
@@ -98,18 +98,10 @@ struct PassiveResult {
   Series series;
 };
 
-struct ControllerInfo {
-  const char* name;
-  const char* description;
-  PassiveResult (*run)(const ReducedModel&, double target, const PassiveOptions&);
-};
-const std::vector<ControllerInfo>& controllers();
-const ControllerInfo& controller(const std::string& name);  // InputError names the choices
-
 // Friction actually used for options o on model m.
 double friction_for(const ReducedModel& m, const PassiveOptions& o);
 
-// Runs the named controller until the passive joint is braked at target and the active joint
+// Runs the named controller (find_controller) until the passive joint is braked at target and the active joint
 // is at rest (or t_max). The simulation starts at the model's state at failure
 // (qa0, qp0, dqa0, dqp0).
 PassiveResult adjust_passive(const ReducedModel& m, double target, const PassiveOptions& o);

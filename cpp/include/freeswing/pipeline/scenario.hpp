@@ -9,7 +9,14 @@
 #include <vector>
 
 #include "freeswing/core/units.hpp"
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/robot.hpp"
+#include "freeswing/dwwikp/dwwikp.hpp"
+#include "freeswing/dwwikp/map_json.hpp"
+#include "freeswing/dynamics/underactuated.hpp"
+#include "freeswing/lock_angle/lock_angle_study.hpp"
+#include "freeswing/planning/planner.hpp"
+#include "freeswing/trajectory/trajectory.hpp"
 
 namespace freeswing {
 
@@ -30,44 +37,50 @@ struct Scenario {
   Eigen::VectorXd dq_at_failure;  // rad/s (zeros if not given)
   std::uint64_t seed = 1;
 
+  // Every default is the stage's option struct's (the one source the CLI and Python read too).
   struct LockAngle {
-    double step = kRadPerDeg;                 // rad
+    double step = LockAngleOptions{}.step;           // rad
     std::optional<std::pair<double, double>> range;  // rad; default the joint's limits
-    double w_min = 100, kappa_max = 9, s_min = 0.85;
-    std::int64_t samples = 50000;
-    int seeds = 3;
-    double cell = 0.5;
-    double characteristic_length = 0;
+    double w_min = LockAngleOptions{}.w_min, kappa_max = LockAngleOptions{}.kappa_max,
+           s_min = LockAngleOptions{}.s_min;
+    std::int64_t samples = LockAngleOptions{}.samples;
+    int seeds = LockAngleOptions{}.seeds;
+    double cell = LockAngleOptions{}.cell;
+    double characteristic_length = LockAngleOptions{}.char_length;
   } lock_angle;
 
   struct Adjustment {
-    std::string controller = "pd-shooting";
+    std::string controller = PassiveOptions{}.controller;
     std::optional<double> omega_n, zeta, friction;  // default: the controller's own
-    double dt = 1e-3;
-    double t_max = 200;
+    double dt = PassiveOptions{}.dt;
+    double t_max = PassiveOptions{}.t_max;
     bool gravity = false;
   } adjustment;
 
   struct Map {
-    std::string mode = "fixed-attitude";
-    double cell = 0.5;
+    std::string mode = map_mode_name(MapOptions{}.mode);
+    double cell = MapOptions{}.cell;
     std::optional<Eigen::Matrix<double, 6, 1>> box;  // xmin ymin zmin xmax ymax zmax
-    std::int64_t samples = 200000;
-    std::string kappa_scale = "log";
+    std::int64_t samples = MapOptions{}.samples;
+    std::string kappa_scale = kappa_scale_name(MapOptions{}.kappa_scale);
   } map;
 
   struct Planning {
-    std::string planner = "astar-ikpi";
+    std::string planner = kDefaultPlanner;
     std::vector<std::string> compare_with{"astar"};
-    double r = 5.0;
-    double u_min = 1.2;
-    bool reduce = true;
-    bool corner_cutting = false;  // true: the paper's geometry (see PlanRequest)
+    double r = PlanRequest{}.r;
+    double u_min = PlanRequest{}.u_min;
+    bool reduce = true;  // the treatment follows the reduced path (paper §4.2.3); plan() alone does not reduce
+    bool corner_cutting = PlanRequest{}.corner_cutting;  // true: the paper's geometry (see PlanRequest)
     std::vector<ScenarioTask> tasks;
   } planning;
 
+  std::vector<Obstacle> obstacles;  // base frame (docs/collision.md)
+  CollisionSettings collision;
+
   struct TrajectorySettings {
-    double ds = 0.01, dt = 0.05, path_tolerance = 1e-3;
+    double ds = TrajectoryOptions{}.ds, dt = TrajectoryOptions{}.dt,
+           path_tolerance = TrajectoryOptions{}.path_tolerance;
   } trajectory;
 };
 

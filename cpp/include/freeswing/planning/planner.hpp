@@ -17,10 +17,28 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/grid.hpp"
 #include "freeswing/planning/voxel_traversal.hpp"
 
 namespace freeswing {
+
+class Robot;           // freeswing/core/robot.hpp
+class CollisionWorld;  // freeswing/collision/collision_world.hpp
+
+// The locked arm, for the joint-space planners (`ompl-joint:*`): they plan in the n − 1 free
+// joints from q_start (whose end-effector is the request's start) to an IK solution of the
+// locked arm at the goal with `attitude`, every state and motion checked in `collision`.
+struct JointSpaceContext {
+  const Robot* robot = nullptr;
+  int locked = -1;                                        // 0-based
+  Eigen::VectorXd q_start;                                // rad, n angles
+  Eigen::Matrix3d attitude = Eigen::Matrix3d::Identity(); // of the goal pose
+  const CollisionWorld* collision = nullptr;              // null: joint limits only
+};
+
+// The planner of the treatment and of plan() when none is named.
+inline constexpr const char* kDefaultPlanner = "astar-ikpi";
 
 // A non-owning view of a map: u has grid.size() floats in the grid's C order.
 struct PlanMap {
@@ -40,10 +58,13 @@ struct PlanRequest {
   bool corner_cutting = false;
   std::uint64_t seed = 0;    // for sampling-based planners
   double time_limit = 1.0;   // s, planning time of the sampling-based planners (they use all of it)
-  double memory_cap = 4.0 * (1u << 30);  // bytes of search state a grid planner may allocate
+  // bytes of search state a grid planner may allocate: the default run budget (2 GiB, or half
+  // the physical memory when that is less)
+  double memory_cap = caps::default_memory_budget();
   // The planner's own parameters by name (PlannerSpec::params), as text like OMPL's ParamSet;
   // unknown names and bad values are an InputError naming them.
   std::map<std::string, std::string> params;
+  const JointSpaceContext* joint = nullptr;  // required by the joint-space planners
 };
 
 // What a planner returns before the common post-processing.
@@ -54,6 +75,7 @@ struct PlannerOutput {
   double search_cost = 0;                   // the planner's own objective for this path
   std::int64_t expansions = 0;              // A*: cells expanded; OMPL: vertices in its graph
   double state_bytes_per_cell = 0;          // grid planners: peak search memory / map cells
+  std::vector<Eigen::VectorXd> joint_path;  // joint-space planners: start … goal (rad)
 };
 
 // The common result, filled by plan(): every planner's path measured the same way.
@@ -64,6 +86,9 @@ struct PlanResult {
   std::string status;
   std::vector<Eigen::Vector3d> waypoints;   // after reduction when requested
   std::size_t raw_waypoints = 0;            // count before reduction
+  // Joint-space planners: the configurations start … goal (rad); `waypoints` is then the
+  // end-effector's path through them (joint steps of at most 1°). Empty for Cartesian planners.
+  std::vector<Eigen::VectorXd> joint_path;
   double length_m = 0;                      // polyline length
   double cost = 0;                          // ∫ (1 + r/U) ds along the returned path (comparable)
   double search_cost = 0;                   // the planner's own objective (before reduction)
@@ -101,6 +126,8 @@ struct PlannerSpec {
   bool uses_time_limit = false;      // an anytime sampler: it runs for the whole time_limit
   bool proves_infeasibility = false; // found = false means no path exists (complete search),
                                      // not "none found in time"
+  bool joint_space = false;          // plans in the locked arm's joint space: needs
+                                     // PlanRequest::joint; no point reduction
   std::vector<PlannerParam> params;
 };
 

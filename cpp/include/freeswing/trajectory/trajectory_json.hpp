@@ -8,5 +8,7 @@ namespace freeswing {
 
 void write_json(JsonWriter& j, const TrajectoryOptions& o);
 void write_json(JsonWriter& j, const Trajectory& t);
+// The trajectory's fields without the enclosing braces, for callers that add their own beside them.
+void write_json_fields(JsonWriter& j, const Trajectory& t);
 
 }  // namespace freeswing

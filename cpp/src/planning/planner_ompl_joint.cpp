@@ -1,0 +1,179 @@
+// `ompl-joint:*`: OMPL planners in the locked arm's joint space, a comparison for the Cartesian
+// planners on the map. The state is the n − 1 free joints within their limits; a state is valid
+// when the arm does not collide; a motion (straight in joint space) is valid when the certified
+// check finds no contact along it (collision_world.hpp). The goal: every collision-free IK
+// solution of the locked arm at the goal position with the given attitude. Objective: joint-space
+// path length. The end-effector does not hold the attitude between start and goal.
+#ifdef FREESWING_HAVE_OMPL
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/goals/GoalStates.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+#include "detail/planner_ompl.hpp"
+#include "freeswing/collision/collision_world.hpp"
+#include "freeswing/core/kinematics.hpp"
+#include "freeswing/ik/ik.hpp"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace freeswing {
+
+namespace {
+
+struct Arm {
+  const JointSpaceContext* ctx;
+  std::vector<int> free;  // the healthy joints, 0-based
+  Eigen::VectorXd full(const ob::State* s) const {
+    Eigen::VectorXd q = ctx->q_start;
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    for (size_t k = 0; k < free.size(); ++k) q(free[k]) = v->values[k];
+    return q;
+  }
+  void set(ob::State* s, const Eigen::VectorXd& q) const {
+    auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    for (size_t k = 0; k < free.size(); ++k) v->values[k] = q(free[k]);
+  }
+};
+
+class CertifiedMotion : public ob::MotionValidator {
+ public:
+  CertifiedMotion(const ob::SpaceInformationPtr& si, const Arm& arm) : ob::MotionValidator(si), arm_(arm) {}
+  bool checkMotion(const ob::State* a, const ob::State* b) const override {
+    if (!si_->isValid(b)) return false;
+    if (!arm_.ctx->collision) return true;
+    return check_motion(*arm_.ctx->collision, {0.0, 1.0}, {arm_.full(a), arm_.full(b)}).ok;
+  }
+  bool checkMotion(const ob::State* a, const ob::State* b, std::pair<ob::State*, double>& last) const override {
+    // Bisection for the last valid point (only some planners ask).
+    if (checkMotion(a, b)) return true;
+    double lo = 0, hi = 1;
+    ob::State* m = si_->allocState();
+    for (int it = 0; it < 20; ++it) {
+      const double t = 0.5 * (lo + hi);
+      si_->getStateSpace()->interpolate(a, b, t, m);
+      (checkMotion(a, m) ? lo : hi) = t;
+    }
+    if (last.first) si_->getStateSpace()->interpolate(a, b, lo, last.first);
+    last.second = lo;
+    si_->freeState(m);
+    return false;
+  }
+
+ private:
+  Arm arm_;
+};
+
+class OmplJointPlanner : public Planner {
+ public:
+  explicit OmplJointPlanner(ob::PlannerAllocator alloc) : alloc_(std::move(alloc)) {}
+  PlannerOutput solve(const PlanMap&, const PlanRequest& q, float) override {
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    static std::once_flag once;  // OMPL's global seed: the first run of the process only
+    std::call_once(once, [&] { ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(q.seed + 1)); });
+    const JointSpaceContext& c = *q.joint;
+    const Robot& robot = *c.robot;
+    const int n = robot.n();
+    Arm arm{&c, {}};
+    for (int i = 0; i < n; ++i)
+      if (i != c.locked) arm.free.push_back(i);
+    const int m = static_cast<int>(arm.free.size());
+    auto space = std::make_shared<ob::RealVectorStateSpace>(m);
+    ob::RealVectorBounds bounds(m);
+    for (int k = 0; k < m; ++k) {
+      bounds.setLow(k, robot.joints()[arm.free[k]].lower);
+      bounds.setHigh(k, robot.joints()[arm.free[k]].upper);
+    }
+    space->setBounds(bounds);
+    og::SimpleSetup ss(space);
+    const ob::SpaceInformationPtr si = ss.getSpaceInformation();
+    auto query = c.collision ? std::make_shared<CollisionQuery>(*c.collision) : nullptr;
+    ss.setStateValidityChecker([arm, query](const ob::State* s) {
+      if (!query) return true;
+      const Eigen::VectorXd qf = arm.full(s);
+      return !query->collides(qf.data());
+    });
+    si->setMotionValidator(std::make_shared<CertifiedMotion>(si, arm));
+    ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
+
+    PlannerOutput out;
+    ob::ScopedState<> start(space);
+    arm.set(start.get(), c.q_start);
+    if (query && query->collides(c.q_start.data())) {
+      out.status = "no path: the start configuration collides";
+      return out;
+    }
+    // Goal states: the collision-free IK solutions at the goal.
+    Frame pose;
+    pose.R = c.attitude;
+    pose.p = q.goal;
+    IkSolutions sols;
+    ik_locked(robot, c.locked, c.q_start(c.locked), pose, sols);
+    auto goals = std::make_shared<ob::GoalStates>(si);
+    for (int k = 0; k < sols.size(); ++k) {
+      const Eigen::VectorXd g = Eigen::Map<const Eigen::VectorXd>(sols[k], n);
+      bool inside = true;
+      for (int i = 0; i < n; ++i) inside = inside && g(i) >= robot.joints()[i].lower && g(i) <= robot.joints()[i].upper;
+      if (!inside || (query && query->collides(g.data()))) continue;
+      ob::ScopedState<> gs(space);
+      arm.set(gs.get(), g);
+      goals->addState(gs);
+    }
+    if (goals->getStateCount() == 0) {
+      out.status = "no path: no collision-free IK solution of the locked arm at the goal";
+      return out;
+    }
+    ss.setStartState(start);
+    ss.setGoal(goals);
+    ob::PlannerPtr planner = alloc_(si);
+    apply_ompl_params(*planner, q.params);
+    ss.setPlanner(planner);
+    ss.setup();
+    const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(q.time_limit));
+    ob::PlannerData pd(si);
+    planner->getPlannerData(pd);
+    out.expansions = pd.numVertices();
+    out.found = ss.haveExactSolutionPath();
+    out.status = out.found ? "exact solution" : "no path within the time limit (" + status.asString() + ")";
+    if (!out.found) return out;
+    ss.simplifySolution(0.2 * q.time_limit);
+    og::PathGeometric& path = ss.getSolutionPath();
+    out.search_cost = path.length();
+    for (std::size_t k = 0; k < path.getStateCount(); ++k) out.joint_path.push_back(arm.full(path.getState(k)));
+    // The end-effector through the joint path, at joint steps of at most 1°.
+    out.waypoints.push_back(q.start);
+    for (std::size_t k = 1; k < out.joint_path.size(); ++k) {
+      const Eigen::VectorXd &a = out.joint_path[k - 1], &b = out.joint_path[k];
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / (M_PI / 180))));
+      for (int s = 1; s <= steps; ++s) {
+        const Eigen::VectorXd qs = a + (double(s) / steps) * (b - a);
+        out.waypoints.push_back(position(robot, qs.data()));
+      }
+    }
+    out.waypoints.back() = q.goal;  // FK of the goal solution, up to the IK's accuracy
+    return out;
+  }
+
+ private:
+  ob::PlannerAllocator alloc_;
+};
+
+}  // namespace
+
+std::unique_ptr<Planner> make_ompl_joint_planner(ob::PlannerAllocator alloc) {
+  return std::make_unique<OmplJointPlanner>(std::move(alloc));
+}
+
+}  // namespace freeswing
+#endif  // FREESWING_HAVE_OMPL
