@@ -107,7 +107,7 @@ void bind_dwwikp(pybind11::module_& m) {
                     "'fixed-attitude' (default), 'fixed-attitude-branch' or 'monte-carlo'")
       .def_readwrite("samples", &MapOptions::samples, "Monte Carlo samples (the map itself in monte-carlo mode)")
       .def_readwrite("seed", &MapOptions::seed)
-      .def_readwrite("cell", &MapOptions::cell, "m")
+      .def_readwrite("cell", &MapOptions::cell, "m (0 = the arm's reach / 25)")
       .def_property("box",
                     [](const MapOptions& o) -> pyb::object {
                       if (!o.has_box) return pyb::none();
@@ -152,6 +152,17 @@ void bind_dwwikp(pybind11::module_& m) {
                               "branch_solver: expected 'continuation' or 'per-cell', got '" + s + "'");
                       o.branch_per_cell = s == "per-cell";
                     }, "fixed-attitude-branch: 'continuation' (default) or 'per-cell'")
+      .def_readwrite("branch_start_step", &MapOptions::branch_start_step,
+                     "fixed-attitude-branch: m per continuation step from the start to its cell centre "
+                     "(0 = the arm's default)")
+      .def_readwrite("branch_start_attitude_step", &MapOptions::branch_start_attitude_step, "rad, likewise of attitude")
+      .def_readwrite("branch_start_joint_step", &MapOptions::branch_start_joint_step, "rad, the largest joint step there")
+      .def_property("ik_multistart_seeds", [](const MapOptions& o) { return o.ik.multistart_seeds; },
+                    [](MapOptions& o, int v) { o.ik.multistart_seeds = v > 0 ? v : IkOptions{}.multistart_seeds; },
+                    "locked IK at the cell centres: multi-start seeds (0 = the solver's default)")
+      .def_property("ik_sweep_samples", [](const MapOptions& o) { return o.ik.sweep_samples; },
+                    [](MapOptions& o, int v) { o.ik.sweep_samples = v > 0 ? v : IkOptions{}.sweep_samples; },
+                    "locked IK at the cell centres: sweep samples (0 = the solver's default)")
       .def_readwrite("sample_buffer_cap_bytes", &MapOptions::sample_buffer_cap_bytes, "tests only");
   typed_options<MapOptions>(opt, {"mode", "samples", "seed", "cell", "box"});
   with_json<MapOptions>(opt);

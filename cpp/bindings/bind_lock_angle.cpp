@@ -3,6 +3,8 @@
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "freeswing/lock_angle/lock_angle_json.hpp"
@@ -30,19 +32,34 @@ void bind_lock_angle(pybind11::module_& m) {
                       o.has_range = !v.is_none();
                       if (o.has_range) std::tie(o.range_lo, o.range_hi) = v.cast<std::pair<double, double>>();
                     },
-                    "(lo, hi) rad, the sweep; None = the joint's limits within [-180, 180] deg")
+                    "(lo, hi) rad, the sweep; None = the joint's limits (one turn: [-180, 180] deg when they "
+                    "contain it, else [lower, lower + 360])")
       .def_property("thresholds",
-                    [](const LockAngleOptions& o) { return std::make_tuple(o.w_min, o.kappa_max, o.s_min); },
-                    [](LockAngleOptions& o, const std::tuple<double, double, double>& t) {
-                      std::tie(o.w_min, o.kappa_max, o.s_min) = t;
+                    [](const LockAngleOptions& o) -> pyb::object {
+                      if (o.threshold_rule != ThresholdRule::Absolute) return pyb::none();
+                      return pyb::cast(std::make_tuple(o.w_min, o.kappa_max, o.s_min));
                     },
-                    "(w_min, kappa_max, s_min), the set-B thresholds (paper: 100, 9, 0.85)")
+                    [](LockAngleOptions& o, const std::optional<std::tuple<double, double, double>>& t) {
+                      o.threshold_rule = t ? ThresholdRule::Absolute : ThresholdRule::TopFraction;
+                      if (t) std::tie(o.w_min, o.kappa_max, o.s_min) = *t;
+                    },
+                    "(w_min, kappa_max, s_min): the absolute set-B filter (the paper's 100, 9, 0.85 suit "
+                    "its 17 m arm only); None (default): the best top_fraction of set A on all three indices")
+      .def_readwrite("top_fraction", &LockAngleOptions::top_fraction,
+                     "the share of set A kept as set B when thresholds is None (docs/defaults.md)")
+      .def_property("ik_multistart_seeds", [](const LockAngleOptions& o) { return o.ik.multistart_seeds; },
+                    [](LockAngleOptions& o, int v) { o.ik.multistart_seeds = v > 0 ? v : IkOptions{}.multistart_seeds; },
+                    "locked IK of set A: multi-start seeds (0 = the solver's default)")
+      .def_property("ik_sweep_samples", [](const LockAngleOptions& o) { return o.ik.sweep_samples; },
+                    [](LockAngleOptions& o, int v) { o.ik.sweep_samples = v > 0 ? v : IkOptions{}.sweep_samples; },
+                    "locked IK of set A: sweep samples (0 = the solver's default)")
       .def_readwrite("characteristic_length", &LockAngleOptions::char_length,
                      "m, scaling of the Jacobian's linear rows (0 = off, the paper)")
-      .def_readwrite("samples", &LockAngleOptions::samples, "Monte Carlo samples per candidate angle and seed")
+      .def_readwrite("samples", &LockAngleOptions::samples,
+                     "Monte Carlo samples per candidate angle and seed (0 = 10 per 3 cells of the common grid)")
       .def_readwrite("seeds", &LockAngleOptions::seeds, "seeds for the volume spread")
       .def_readwrite("seed", &LockAngleOptions::seed)
-      .def_readwrite("cell", &LockAngleOptions::cell, "m, common grid cell")
+      .def_readwrite("cell", &LockAngleOptions::cell, "m, common grid cell (0 = the arm's reach / 25)")
       .def_readwrite("tie_sigma", &LockAngleOptions::tie_sigma, "candidates within this many spreads of the best tie")
       .def_readwrite("ikpi_samples", &LockAngleOptions::ikpi_samples, "samples of the tie-break's IKPI normalization")
       .def_readwrite("converge", &LockAngleOptions::converge, "double the samples until the best volume is stable")
@@ -86,6 +103,11 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_readwrite("set_a_count", &LockAngleResult::set_a_count)
       .def_readwrite("set_b_count", &LockAngleResult::set_b_count)
       .def_readwrite("set_c_count", &LockAngleResult::set_c_count)
+      .def_property_readonly("threshold_rule", [](const LockAngleResult& r) {
+             return std::string(r.threshold_rule == ThresholdRule::Absolute ? "absolute" : "top_fraction"); })
+      .def_property_readonly("thresholds", [](const LockAngleResult& r) {
+             return std::make_tuple(r.w_min, r.kappa_max, r.s_min); },
+             "(w_min, kappa_max, s_min) that made set B: the given ones, or those the rule found")
       .def_readwrite("candidates", &LockAngleResult::candidates, "set C, in sweep order")
       .def_readwrite("grid", &LockAngleResult::grid, "the common grid of the volumes")
       .def_readwrite("samples", &LockAngleResult::samples, "per candidate and seed (after convergence)")

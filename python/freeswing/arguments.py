@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import operator
 
 from ._core import CAPS, InputError
 
@@ -16,7 +17,7 @@ def check_int(x, name: str, lo: int, hi: float) -> int:
     if isinstance(x, numbers.Real) and not isinstance(x, numbers.Integral):
         if not math.isfinite(x) or x != math.floor(x):
             raise InputError(f"{name}: expected an integer, got {x!r}")
-    v = int(x)
+    v = operator.index(x) if isinstance(x, numbers.Integral) else int(float(x))  # exact for big ints
     if v < lo or v > hi:
         raise InputError(f"{name}: {v} is outside [{lo}, {hi:.6g}]")
     return v

@@ -93,6 +93,8 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
               characteristic_length: Optional[float] = None, memory_cap_mb: Optional[float] = None,
               progress=None, branch_start=None, branch_max_step: Optional[float] = None,
               branch_solver: Optional[str] = None, collision=None,
+              branch_start_step: Optional[float] = None, ik_multistart_seeds: Optional[int] = None,
+              ik_sweep_samples: Optional[int] = None,
               options: Optional[MapOptions] = None) -> VoxelMap:
     """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
     (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
@@ -109,6 +111,7 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
         what the path follower executes) or "monte-carlo" (the paper).
     box: [xmin, ymin, zmin, xmax, ymax, zmax] (m); None = the Monte Carlo workspace's bounding
         box snapped outwards to multiples of ``cell``.
+    cell: cell side (m); None = the arm's reach / 25 (docs/defaults.md; 0.5 m on ssrms_bupt).
     samples, seed: Monte Carlo samples (the map in monte-carlo mode; the normalization ranges
         and default box in both modes).
     ranges: fixed normalization ranges (see ``ikpi``); None = min/max over the samples.
@@ -120,7 +123,8 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
         The map then has layers ``branch_q1`` … ``branch_qn`` (float32, rad, NaN = not on the
         branch) and ``meta["branch"]``.
     branch_max_step: largest joint difference (rad, max over joints) between the branch
-        solutions of neighbouring cells; 0 = the default (50° per metre of cell, 25° at 0.5 m).
+        solutions of neighbouring cells; 0 = the default (25° at a cell of reach / 25.2, in
+        proportion to cell / reach, within [2°, 45°]).
     branch_solver: "continuation" (default: each cell's solution continued by Newton from the
         neighbour it is reached from; ``count`` is 1 on the branch) or "per-cell" (every IK
         solution at every centre, the nearest taken; ``count`` = solutions at the centre). The
@@ -129,6 +133,9 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
         that collides makes no cell reachable (monte-carlo: the sample is dropped;
         fixed-attitude: the IK solution; branch: the branch does not enter the cell); the map
         then has an int32 layer ``collision`` counting what was dropped per cell.
+    branch_start_step: per-cell solver (and its fallback): Newton step (m) carrying
+        ``branch_start`` to its cell's centre; 0 = the default, reach / 600.
+    ik_multistart_seeds, ik_sweep_samples: options of the locked-arm IK (None = its defaults).
     """
     o = MapOptions() if options is None else options.__copy__()
     if samples is not None:
@@ -137,7 +144,9 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
         seed = check_seed(seed)
     given = dict(mode=mode, box=box, cell=cell, samples=samples, seed=seed, ranges=ranges,
                  kappa_scale=kappa_scale, characteristic_length=characteristic_length,
-                 branch_max_step=branch_max_step, branch_solver=branch_solver)
+                 branch_max_step=branch_max_step, branch_solver=branch_solver,
+                 branch_start_step=branch_start_step, ik_multistart_seeds=ik_multistart_seeds,
+                 ik_sweep_samples=ik_sweep_samples)
     for k, v in given.items():
         if v is not None:
             setattr(o, k, [float(x) for x in v] if k == "box" else v)

@@ -19,18 +19,25 @@ from .plots.mpl import figure, save
 __all__ = ["LockAngleOptions", "LockAngleResult", "lock_angle_study", "plot_lock_angle"]
 
 
+PAPER_THRESHOLDS = (100.0, 9.0, 0.85)  # w_min, kappa_max, s_min: the paper's, for its 17 m arm
+
+
 def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Optional[float] = None,
-                     range_deg=None, thresholds=None, samples: Optional[int] = None,
-                     seeds: Optional[int] = None, seed: Optional[int] = None, cell: Optional[float] = None,
-                     tie_sigma: Optional[float] = None, characteristic_length: Optional[float] = None,
-                     converge: Optional[bool] = None, converge_tol: Optional[float] = None,
-                     max_samples: Optional[int] = None, progress=None,
-                     options: Optional[LockAngleOptions] = None) -> LockAngleResult:
+                     range_deg=None, thresholds=None, top_fraction: Optional[float] = None,
+                     samples: Optional[int] = None, seeds: Optional[int] = None, seed: Optional[int] = None,
+                     cell: Optional[float] = None, tie_sigma: Optional[float] = None,
+                     characteristic_length: Optional[float] = None, converge: Optional[bool] = None,
+                     converge_tol: Optional[float] = None, max_samples: Optional[int] = None,
+                     ik_multistart_seeds: Optional[int] = None, ik_sweep_samples: Optional[int] = None,
+                     progress=None, options: Optional[LockAngleOptions] = None) -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
     configuration at failure (rad), whose FK is the pose (q also breaks the final tie).
 
     Every option defaults to ``LockAngleOptions()`` (or the given ``options``); the keywords here
-    override it (``step_deg`` and ``range_deg`` in degrees, the rest as in LockAngleOptions)."""
+    override it (``step_deg`` and ``range_deg`` in degrees, the rest as in LockAngleOptions).
+    ``thresholds=(w_min, kappa_max, s_min)`` is the paper's absolute filter (``PAPER_THRESHOLDS``);
+    by default set B is the best ``top_fraction`` of set A on all three indices, a rule that suits
+    any arm. ``samples`` and ``cell`` default to the arm's size (docs/defaults.md)."""
     if pose is None and q is None:
         raise ValueError("pose: give the pose to keep, or q (the configuration at failure)")
     q_fail = np.zeros(robot.n) if q is None else np.asarray(q, float)
@@ -38,7 +45,8 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
         pose = robot.fk(q_fail)
     kw: dict[str, Any] = dict(samples=samples, seeds=seeds, seed=seed, cell=cell, tie_sigma=tie_sigma,
                               characteristic_length=characteristic_length, converge=converge,
-                              converge_tol=converge_tol, max_samples=max_samples)
+                              converge_tol=converge_tol, max_samples=max_samples, top_fraction=top_fraction,
+                              ik_multistart_seeds=ik_multistart_seeds, ik_sweep_samples=ik_sweep_samples)
     kw = {k: v for k, v in kw.items() if v is not None}
     for name, cap in (("samples", "lock_samples"), ("seeds", "lock_seeds"), ("max_samples", "lock_samples")):
         if name in kw:

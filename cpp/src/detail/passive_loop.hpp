@@ -22,8 +22,7 @@ inline std::string fmt(double x, int prec = 4) {
 inline std::string jname(int i) { return "J" + std::to_string(i + 1); }
 
 inline bool outside_limits(const ReducedModel& m, double qa) {
-  const double eps = 1e-9;
-  return qa < m.active_lower() - eps || qa > m.active_upper() + eps;
+  return qa < m.active_lower() - kLimitTolerance || qa > m.active_upper() + kLimitTolerance;
 }
 
 [[noreturn]] inline void refuse_limits(const ReducedModel& m, const std::string& who, double t, double qa,

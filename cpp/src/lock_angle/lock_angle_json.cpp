@@ -23,8 +23,11 @@ void write_json(JsonWriter& j, const LockAngleOptions& o) {
   j.begin_object();
   j.field("step_deg", rad_to_deg(o.step)).key("range_deg");
   if (o.has_range) j.array(std::vector<double>{rad_to_deg(o.range_lo), rad_to_deg(o.range_hi)}); else j.null();
-  j.key("thresholds").begin_object().field("manipulability", o.w_min).field("condition_number", o.kappa_max)
-      .field("min_singular_value", o.s_min).end_object();
+  j.key("thresholds").begin_object()
+      .field("rule", o.threshold_rule == ThresholdRule::Absolute ? "absolute" : "top_fraction");
+  if (o.threshold_rule == ThresholdRule::TopFraction) j.field("top_fraction", o.top_fraction);
+  else j.field("manipulability", o.w_min).field("condition_number", o.kappa_max).field("min_singular_value", o.s_min);
+  j.end_object();
   j.field("characteristic_length_m", o.char_length).field("samples", static_cast<long long>(o.samples));
   j.field("seeds", o.seeds).field("seed", static_cast<long long>(o.seed)).field("cell_m", o.cell);
   j.field("tie_sigma", o.tie_sigma).field("ikpi_samples", static_cast<long long>(o.ikpi_samples));
@@ -36,6 +39,12 @@ void write_json(JsonWriter& j, const LockAngleOptions& o) {
 void write_json_fields(JsonWriter& j, const LockAngleResult& r) {
   j.field("ok", r.ok).field("message", r.message).field("failed_joint", "J" + std::to_string(r.locked + 1));
   j.field("set_a_count", r.set_a_count).field("set_b_count", r.set_b_count).field("set_c_count", r.set_c_count);
+  // The thresholds that made set B: the given ones, or those the rule found.
+  j.key("thresholds").begin_object()
+      .field("rule", r.threshold_rule == ThresholdRule::Absolute ? "absolute" : "top_fraction");
+  if (r.threshold_rule == ThresholdRule::TopFraction) j.field("top_fraction", r.top_fraction);
+  j.field("manipulability", r.w_min).field("condition_number", r.kappa_max)
+      .field("min_singular_value", r.s_min).end_object();
   j.key("best_angle_deg");
   if (r.ok) j.value(rad_to_deg(r.best_angle)); else j.null();
   j.key("best_configuration_deg");

@@ -35,7 +35,7 @@ std::string fmt(double x) {
 std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) {
   JsonWriter j;
   j.begin_object();
-  j.field("scenario", s.name).field("robot", r.robot_name);
+  j.field("scenario", s.name).field("robot", r.robot_name).field("reach_m", r.reach);
   j.field("failed_joint", "J" + std::to_string(r.failed + 1));
   j.field("status", r.status == 0 ? "done" : "infeasible").field("exit_code", r.status);
   j.field("message", r.message);

@@ -23,6 +23,7 @@
 #include "detail/planner_ompl.hpp"
 #include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/units.hpp"
 #include "freeswing/ik/ik.hpp"
 
 namespace ob = ompl::base;
@@ -155,7 +156,7 @@ class OmplJointPlanner : public Planner {
     out.waypoints.push_back(q.start);
     for (std::size_t k = 1; k < out.joint_path.size(); ++k) {
       const Eigen::VectorXd &a = out.joint_path[k - 1], &b = out.joint_path[k];
-      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / (M_PI / 180))));
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / kRadPerDeg)));
       for (int s = 1; s <= steps; ++s) {
         const Eigen::VectorXd qs = a + (double(s) / steps) * (b - a);
         out.waypoints.push_back(position(robot, qs.data()));

@@ -38,16 +38,26 @@ struct Scenario {
   std::uint64_t seed = 1;
 
   // Every default is the stage's option struct's (the one source the CLI and Python read too).
+  // Defaults that depend on the arm's size are 0 there and resolved by the stages from the robot
+  // (docs/defaults.md); the summary reports the values used.
   struct LockAngle {
     double step = LockAngleOptions{}.step;           // rad
-    std::optional<std::pair<double, double>> range;  // rad; default the joint's limits
+    std::optional<std::pair<double, double>> range;  // rad; default the joint's limits (one turn)
+    bool absolute_thresholds = LockAngleOptions{}.threshold_rule == ThresholdRule::Absolute;
+    double top_fraction = LockAngleOptions{}.top_fraction;  // thresholds: {top_fraction} (the default rule)
     double w_min = LockAngleOptions{}.w_min, kappa_max = LockAngleOptions{}.kappa_max,
            s_min = LockAngleOptions{}.s_min;
-    std::int64_t samples = LockAngleOptions{}.samples;
+    std::int64_t samples = LockAngleOptions{}.samples;  // 0 = 10 per 3 cells of the common grid
     int seeds = LockAngleOptions{}.seeds;
-    double cell = LockAngleOptions{}.cell;
+    double cell = LockAngleOptions{}.cell;               // 0 = the arm's reach / 25
     double characteristic_length = LockAngleOptions{}.char_length;
+    bool converge = LockAngleOptions{}.converge;
   } lock_angle;
+
+  struct Ik {
+    int multistart_seeds = 0;  // 0 = the solver's default
+    int sweep_samples = 0;
+  } ik;
 
   struct Adjustment {
     std::string controller = PassiveOptions{}.controller;
@@ -58,11 +68,18 @@ struct Scenario {
   } adjustment;
 
   struct Map {
-    std::string mode = map_mode_name(MapOptions{}.mode);
-    double cell = MapOptions{}.cell;
+    // The treatment's own choice: the branch the arm can follow (MapOptions' default is the
+    // fixed-attitude map, every IK solution).
+    std::string mode = "fixed-attitude-branch";
+    double cell = MapOptions{}.cell;                 // 0 = the arm's reach / 25
     std::optional<Eigen::Matrix<double, 6, 1>> box;  // xmin ymin zmin xmax ymax zmax
     std::int64_t samples = MapOptions{}.samples;
     std::string kappa_scale = kappa_scale_name(MapOptions{}.kappa_scale);
+    // fixed-attitude-branch (dwwikp.hpp MapOptions; 0 = the arm's default)
+    double branch_max_step = MapOptions{}.branch_max_step;                        // rad
+    double branch_start_step = MapOptions{}.branch_start_step;                    // m
+    double branch_start_attitude_step = MapOptions{}.branch_start_attitude_step;  // rad
+    double branch_start_joint_step = MapOptions{}.branch_start_joint_step;        // rad
   } map;
 
   struct Planning {
@@ -85,6 +102,12 @@ struct Scenario {
 };
 
 // data_dir: where packaged robots live (for `robot: ssrms_bupt` style names); may be empty.
+// The robot is loaded and checked against the scenario (the failed joint, the configuration at
+// failure within the limits, and whether the arm can still hold a pose with that joint locked).
 Scenario load_scenario(const std::string& path, const std::string& data_dir = "");
+
+// Why the arm cannot be treated for a failure of joint `failed` (0-based), or "" if it can: the
+// locked arm must keep exactly six joints that move the end-effector in all six directions.
+std::string redundancy_refusal(const Robot& robot, int failed);
 
 }  // namespace freeswing
