@@ -92,7 +92,9 @@ def test_yaml_examples_parse(doc, tmp_path):
     for line, code in blocks(path, "yaml"):
         d = yaml.safe_load(code)
         assert isinstance(d, dict), f"{path.name}:{line}: not a mapping"
-        if "failed_joint" in d:  # a scenario: the core reads it (robots relative to it, as packaged)
+        # A whole scenario (not a snippet naming the user's own robot file): the core reads it, its
+        # robot relative to it as packaged.
+        if "failed_joint" in d and "q_at_failure_deg" in d and isinstance(d.get("robot"), str):
             (tmp_path / "robots").symlink_to(data_dir() / "robots", target_is_directory=True)
             (tmp_path / "scenarios").mkdir()
             f = tmp_path / "scenarios" / "example.yaml"

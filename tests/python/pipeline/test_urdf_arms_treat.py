@@ -83,6 +83,7 @@ def check_treatment(tmp_path, arm, joint, sized=True):
     return s
 
 
+@pytest.mark.slow  # 35-65 s of CPU each: over the default tier's budget (tests/python/conftest.py)
 @pytest.mark.parametrize("arm, joint", [("panda", "J6"), ("xarm7", "J5")])
 def test_treated_end_to_end_test_sized(tmp_path, arm, joint):
     check_treatment(tmp_path, arm, joint)
@@ -104,6 +105,7 @@ def test_minimal_scenario_with_every_default(tmp_path, arm, joint):
     assert s["lock_angle"]["thresholds"]["rule"] == "top_fraction"
 
 
+@pytest.mark.slow  # 25 s of CPU: over the default tier's budget
 def test_locked_elbow_is_a_finding_not_bad_input(tmp_path):
     """Panda J4 (the elbow) locked: with the attitude held the end-effector can only move on a
     sphere, so the map cannot start there or does not reach the goal off that sphere. The
