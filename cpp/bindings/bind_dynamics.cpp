@@ -11,6 +11,8 @@
 #include "freeswing/core/indices.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
 #include "freeswing/dynamics/underactuated.hpp"
+#include "freeswing/pipeline/adjustment.hpp"
+#include "freeswing/pipeline/treatment_report.hpp"
 #include "bindings.hpp"
 #include "freeswing/dynamics/adjustment_json.hpp"
 #include "typed.hpp"
@@ -32,14 +34,9 @@ Eigen::VectorXd config(const Robot& r, const pyb::handle& q, const std::string& 
   return v;
 }
 
-Eigen::Vector3d gravity_vec(const pyb::handle& g) {
-  if (g.is_none()) return Eigen::Vector3d::Zero();
-  DArray a = as_darray(g, "gravity");
-  require(a.ndim() == 1 && a.shape(0) == 3, "gravity: expected a 3-vector in the base frame (m/s^2)");
-  Eigen::Vector3d v(a.data()[0], a.data()[1], a.data()[2]);
-  require(v.allFinite(), "gravity: must be finite");
-  return v;
-}
+}  // namespace
+
+namespace freeswing::py {
 
 std::vector<std::string> link_names(const std::vector<int>& v) {
   std::vector<std::string> s;
@@ -73,6 +70,31 @@ void gain_fields(C& c) {
                  "rad/s, natural frequency of the PD (= gains.omega_n)");
   c.def_property("zeta", [](const O& o) { return o.gains.zeta; }, [](O& o, double v) { o.gains.zeta = v; },
                  "damping ratio of the PD (= gains.zeta)");
+}
+
+}  // namespace
+
+namespace {
+
+pyb::dict series_dict(const Series& S) {
+  pyb::dict s;
+  s["t"] = arr(S.t);
+  s["qa"] = arr(S.qa);
+  s["qp"] = arr(S.qp);
+  s["dqa"] = arr(S.dqa);
+  s["dqp"] = arr(S.dqp);
+  s["tau"] = arr(S.tau);
+  return s;
+}
+
+pyb::dict healthy_series(const Robot& r, const HealthyResult& h) {
+  pyb::dict d;
+  d["t"] = arr(h.t);
+  DArray Q = new_array({static_cast<pyb::ssize_t>(h.t.size()), r.n()});
+  std::copy(h.Q.begin(), h.Q.end(), Q.mutable_data());
+  d["Q"] = Q;
+  d["excursion"] = arr(h.excursion);
+  return d;
 }
 
 }  // namespace
@@ -111,9 +133,17 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readwrite("record_dt", &PassiveOptions::record_dt, "s between recorded samples")
       .def_readwrite("pfl_duration", &PassiveOptions::pfl_duration, "s, duration of the pfl reference")
       .def_readwrite("min_coupling", &PassiveOptions::min_coupling, "pfl guard on |M_pa| / sqrt(M_aa M_pp)")
-      .def_readwrite("max_active_speed", &PassiveOptions::max_active_speed, "rad/s, pfl guard on the active joint's speed")
+      .def_readwrite("active_max_velocity", &PassiveOptions::active_max_velocity,
+                     "rad/s, the active joint's speed limit (NaN = the robot file's or the default)")
+      .def_readwrite("active_max_acceleration", &PassiveOptions::active_max_acceleration,
+                     "rad/s^2, its acceleration limit (NaN = the robot file's or the default)")
+      .def_readwrite("active_max_torque", &PassiveOptions::active_max_torque,
+                     "N m, its torque limit (0 = none, NaN = the robot file's)")
+      .def_readwrite("limit_margin", &PassiveOptions::limit_margin, "references are planned at this fraction of each limit")
       .def_readwrite("enforce_active_limits", &PassiveOptions::enforce_active_limits,
-                     "refuse motions that take the active joint out of its limits");
+                     "refuse motions that take the active joint out of its position limits")
+      .def_readwrite("passive_stops", &PassiveOptions::passive_stops,
+                     "the passive joint's position limits act as inelastic stops");
   typed_options<PassiveOptions>(popt, {"controller", "omega_n", "zeta", "friction", "dt", "t_max"});
   with_json<PassiveOptions>(popt);
 
@@ -125,6 +155,14 @@ void bind_dynamics(pybind11::module_& m) {
   series_field(series, "dqp", &Series::dqp, "rad/s (0 once braked)");
   series_field(series, "tau", &Series::tau, "active joint torque (N m)");
   typed(series, {"t"});
+
+  auto alim = pyb::class_<ActiveLimits>(m, "ActiveLimits", "The active joint's limits as used (rad/s, rad/s^2, N m; torque 0 = none).")
+      .def_readwrite("velocity", &ActiveLimits::velocity, "rad/s")
+      .def_readwrite("acceleration", &ActiveLimits::acceleration, "rad/s^2")
+      .def_readwrite("torque", &ActiveLimits::torque, "N m (0 = none)")
+      .def_readwrite("velocity_source", &ActiveLimits::velocity_source, "file, scenario or default")
+      .def_readwrite("acceleration_source", &ActiveLimits::acceleration_source, "file, scenario or default");
+  typed(alim, {"velocity", "acceleration", "torque"});
 
   auto pres = pyb::class_<PassiveResult>(m, "PassiveResult", "The underactuated stage's outcome and its time series.")
       .def_readwrite("controller", &PassiveResult::controller)
@@ -140,6 +178,16 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readwrite("min_coupling", &PassiveResult::min_coupling, "pfl: smallest |M_pa|/sqrt(M_aa M_pp) met")
       .def_readwrite("t_end", &PassiveResult::t_end, "s")
       .def_readwrite("shots", &PassiveResult::shots, "pd-shooting simulations in the root search")
+      .def_readwrite("limits", &PassiveResult::limits, "the active joint's limits as used")
+      .def_readwrite("peak_active_speed", &PassiveResult::peak_active_speed, "rad/s, on the simulation (every step)")
+      .def_readwrite("peak_active_acceleration", &PassiveResult::peak_active_acceleration, "rad/s^2")
+      .def_readwrite("reference_duration", &PassiveResult::reference_duration,
+                     "s, of the active (pd-shooting) or passive (pfl) reference")
+      .def_readwrite("slowdowns", &PassiveResult::slowdowns, "re-plans at lower acceleration to meet the torque limit")
+      .def_readwrite("peak_passive_speed", &PassiveResult::peak_passive_speed, "rad/s (not commanded, reported)")
+      .def_readwrite("stop_hits", &PassiveResult::stop_hits, "passive joint limit stops met by the swing")
+      .def_readwrite("first_stop_time", &PassiveResult::first_stop_time, "s")
+      .def_readwrite("stop_angle", &PassiveResult::stop_angle, "rad")
       .def_readwrite("series", &PassiveResult::series);
   typed(pres, {"controller", "settled", "passive_final", "passive_settle_time", "active_final", "peak_torque"});
   with_json<PassiveResult>(pres);
@@ -152,7 +200,11 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readwrite("tol_v", &HealthyOptions::tol_v, "rad/s: ... and every |dq| < tol_v")
       .def_readwrite("t_max", &HealthyOptions::t_max, "s")
       .def_readwrite("record_dt", &HealthyOptions::record_dt, "s between recorded samples")
-      .def_readwrite("gravity", &HealthyOptions::gravity, "m/s^2, base frame (zero in orbit)");
+      .def_readwrite("gravity", &HealthyOptions::gravity, "m/s^2, base frame (zero in orbit)")
+      .def_readwrite("limits", &HealthyOptions::limits, "empty (MotionLimits()): the robot's (motion_limits(robot))")
+      .def_readwrite("limit_margin", &HealthyOptions::limit_margin, "the reference is planned at this fraction of each limit")
+      .def_readwrite("excursion_from", &HealthyOptions::excursion_from,
+                     "m, the point the end-effector excursion is measured from (NaN: FK of q_start)");
   typed_options<HealthyOptions>(hopt, {"omega_n", "zeta", "dt", "t_max"});
   with_json<HealthyOptions>(hopt);
 
@@ -163,6 +215,16 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readwrite("q_reached", &HealthyResult::q_reached, "rad, the full configuration at the end")
       .def_readwrite("peak_torque", &HealthyResult::peak_torque, "N m per healthy joint (order of free_joints)")
       .def_readwrite("free_joints", &HealthyResult::free_joints, "0-based")
+      .def_readwrite("motion", &HealthyResult::motion, "rad, commanded joint motion (short way; 0 for the locked joint)")
+      .def_readwrite("duration", &HealthyResult::duration, "s, of the reference")
+      .def_readwrite("slowdowns", &HealthyResult::slowdowns, "re-plans at lower acceleration to meet the torque limits")
+      .def_readwrite("peak_velocity_ratio", &HealthyResult::peak_velocity_ratio, "max over joints of |dq|/v_max")
+      .def_readwrite("peak_acceleration_ratio", &HealthyResult::peak_acceleration_ratio, "max over joints of |ddq|/a_max")
+      .def_readwrite("peak_torque_ratio", &HealthyResult::peak_torque_ratio, "max over joints of |tau|/tau_max (NaN: none given)")
+      .def_readwrite("max_ee_excursion", &HealthyResult::max_ee_excursion, "m, from excursion_from")
+      .def_property("excursion", [](const HealthyResult& h) { return arr(h.excursion); },
+                    [](HealthyResult& h, const pyb::object& a) { h.excursion = vec(a, "excursion"); },
+                    "m, recorded end-effector distance from excursion_from")
       .def_property("t", [](const HealthyResult& h) { return arr(h.t); },
                     [](HealthyResult& h, const pyb::object& a) { h.t = vec(a, "t"); }, "s, recorded times")
       .def_property("Q", [](const HealthyResult& h) {
@@ -177,6 +239,33 @@ void bind_dynamics(pybind11::module_& m) {
           "rad, recorded full configurations (len(t), n)");
   typed(hres, {"settled", "settle_time", "final_error", "q_reached"});
   with_json<HealthyResult>(hres);
+
+  auto ares = pyb::class_<AdjustmentResult>(m, "AdjustmentResult",
+                                            "Both adjustment stages after a failure (radians): the passive joint brought "
+                                            "to its target and braked, then the healthy joints to the final configuration.")
+      .def_readwrite("status", &AdjustmentResult::status, "0 done, 3 infeasible (message says why)")
+      .def_readwrite("message", &AdjustmentResult::message)
+      .def_property_readonly("failed_joint", [](const AdjustmentResult& a) { return "J" + std::to_string(a.failed + 1); })
+      .def_readwrite("active_joint", &AdjustmentResult::active_joint)
+      .def_readwrite("axis_relation", &AdjustmentResult::axis_relation)
+      .def_property_readonly("pose_at_failure", [](const AdjustmentResult& a) { return a.pose_at_failure.matrix(); }, "(4, 4)")
+      .def_readwrite("q_failure", &AdjustmentResult::q_failure, "rad")
+      .def_readwrite("dq_failure", &AdjustmentResult::dq_failure, "rad/s")
+      .def_readwrite("target", &AdjustmentResult::target, "rad, the passive joint's target")
+      .def_readwrite("passive_options", &AdjustmentResult::passive_options, "as used (friction resolved)")
+      .def_readwrite("limits", &AdjustmentResult::limits)
+      .def_readwrite("passive", &AdjustmentResult::passive, "the underactuated stage")
+      .def_readwrite("q_post_brake", &AdjustmentResult::q_post_brake, "rad, the passive joint braked and the active one at rest")
+      .def_readwrite("lock_angle", &AdjustmentResult::lock_angle, "rad, where the brake caught the passive joint")
+      .def_readwrite("passive_max_ee_excursion", &AdjustmentResult::passive_max_ee_excursion, "m")
+      .def_readwrite("final_q", &AdjustmentResult::final_q, "rad, the healthy stage's target (re-solved at lock_angle)")
+      .def_readwrite("final_q_source", &AdjustmentResult::final_q_source)
+      .def_readwrite("healthy", &AdjustmentResult::healthy, "the healthy-joint stage")
+      .def_readwrite("healthy_done", &AdjustmentResult::healthy_done)
+      .def_readwrite("q_final", &AdjustmentResult::q_final, "rad, reached")
+      .def_readwrite("ee_position_error", &AdjustmentResult::ee_position_error, "m, |FK(q_final) - pose at failure|")
+      .def_readwrite("ee_attitude_error", &AdjustmentResult::ee_attitude_error, "rad");
+  typed(ares, {"status", "failed_joint", "active_joint", "target", "lock_angle", "ee_position_error"});
 
   pyb::class_<ReducedModel>(m, "ReducedModel",
                             "The 2-DOF active/passive model of an arm with a free-swinging joint "
@@ -296,21 +385,86 @@ void bind_dynamics(pybind11::module_& m) {
   m.def(
       "adjust_healthy",
       [](const Robot& r, const pyb::object& locked_joint, double lock_angle, const pyb::object& q_start,
-         const pyb::object& final_q, const pyb::object& options, const pyb::kwargs& kw) {
+         const pyb::object& final_q, const pyb::object& options, const pyb::object& limits, const pyb::kwargs& kw) {
         const int k = one_joint(r, locked_joint, "locked_joint");
         require(std::isfinite(lock_angle), "lock_angle: must be finite");
-        const HealthyOptions o = options_from<HealthyOptions>(options, kw, "adjust_healthy");
+        HealthyOptions o = options_from<HealthyOptions>(options, kw, "adjust_healthy");
+        if (!limits.is_none()) o.limits = limits_arg(r, limits);
         require(std::isfinite(o.dt) && o.dt > 0 && o.dt <= 0.1, "dt: must be in (0, 0.1] s");
         const Eigen::VectorXd qs = config(r, q_start, "q_start"), qf = config(r, final_q, "final_q");
         pyb::gil_scoped_release nogil;
         return adjust_healthy(r, k, lock_angle, qs, qf, o);
       },
       pyb::arg("robot"), pyb::arg("locked_joint"), pyb::arg("lock_angle"), pyb::arg("q_start"),
-      pyb::arg("final_q"), pyb::arg("options") = pyb::none(),
-      "Healthy-joint stage: locked_joint braked at lock_angle, the other joints driven from "
-      "q_start to final_q by joint-space computed torque. options: a HealthyOptions; keywords "
-      "override its fields (omega_n, zeta, dt, tol_q, tol_v, t_max, record_dt, gravity). Returns a "
+      pyb::arg("final_q"), pyb::arg("options") = pyb::none(), pyb::arg("limits") = pyb::none(),
+      "Healthy-joint stage: locked_joint braked at lock_angle, the other joints moved from q_start "
+      "(at rest) to final_q along one synchronised rest-to-rest joint motion within every joint's "
+      "speed, acceleration and torque limits (limits: the scenario-style overrides "
+      "{max_velocity_deg_s, max_acceleration_deg_s2}, None = the robot file's and the defaults), "
+      "tracked by computed torque. options: a HealthyOptions; keywords override its fields "
+      "(omega_n, zeta, dt, tol_q, tol_v, t_max, record_dt, gravity, limit_margin). Returns a "
       "HealthyResult.");
+
+  m.def(
+      "adjust",
+      [](const Robot& r, const pyb::object& failed_joint, const pyb::object& q, double target,
+         const std::string& controller, double omega_n, double zeta, const pyb::object& friction,
+         double friction_tau, const pyb::object& final_q, const std::string& active, const pyb::object& gravity,
+         double dt, const pyb::object& dq, double pfl_duration, double min_coupling, bool enforce_active_limits,
+         const pyb::object& limits, double max_ee_excursion, double t_max) {
+        const int k = one_joint(r, failed_joint, "failed_joint");
+        const Eigen::VectorXd qv = config(r, q, "q");
+        Eigen::VectorXd dqv = Eigen::VectorXd::Zero(r.n());
+        if (!dq.is_none()) dqv = config(r, dq, "dq");
+        require(std::isfinite(target), "target: must be finite");
+        AdjustmentOptions o;
+        o.side = parse_active_side(active);
+        o.gravity = gravity_vec(gravity);
+        o.limits = limit_overrides(limits, r.n());
+        require(!(max_ee_excursion <= 0), "max_ee_excursion_m: must be > 0 m");
+        o.max_ee_excursion = std::isnan(max_ee_excursion) ? INFINITY : max_ee_excursion;
+        PassiveOptions& p = o.passive;
+        p.controller = controller;
+        p.gains = {omega_n, zeta};
+        if (!friction.is_none()) {
+          p.friction = friction.cast<double>();
+          require(std::isfinite(p.friction) && p.friction >= 0, "friction: must be finite and >= 0 N m s/rad");
+        }
+        p.friction_tau = friction_tau;
+        p.dt = dt;
+        p.t_max = t_max;
+        p.pfl_duration = pfl_duration;
+        p.min_coupling = min_coupling;
+        p.enforce_active_limits = enforce_active_limits;
+        Eigen::VectorXd fq;
+        if (!final_q.is_none()) fq = config(r, final_q, "final_q");
+        AdjustmentResult a;
+        {
+          pyb::gil_scoped_release nogil;
+          a = adjust(r, k, qv, dqv, target, fq.size() ? &fq : nullptr, o);
+        }
+        pyb::dict d;
+        d["summary_json"] = adjustment_json(r, a, o.max_ee_excursion);
+        pyb::dict csv;
+        for (const auto& f : adjustment_series_csv(r, a)) csv[pyb::str(f.name)] = f.text;
+        d["csv"] = csv;
+        d["stage1"] = series_dict(a.passive.series);
+        d["stage2"] = healthy_series(r, a.healthy);
+        return d;
+      },
+      pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q"), pyb::arg("target"),
+      pyb::arg("controller") = "pd-shooting", pyb::arg("omega_n") = PdGains{}.omega_n,
+      pyb::arg("zeta") = PdGains{}.zeta, pyb::arg("friction") = pyb::none(),
+      pyb::arg("friction_tau") = PassiveOptions{}.friction_tau, pyb::arg("final_q") = pyb::none(),
+      pyb::arg("active") = "front", pyb::arg("gravity") = pyb::none(), pyb::arg("dt") = PassiveOptions{}.dt,
+      pyb::arg("dq") = pyb::none(), pyb::arg("pfl_duration") = PassiveOptions{}.pfl_duration,
+      pyb::arg("min_coupling") = PassiveOptions{}.min_coupling,
+      pyb::arg("enforce_active_limits") = PassiveOptions{}.enforce_active_limits,
+      pyb::arg("limits") = pyb::none(), pyb::arg("max_ee_excursion") = NAN,
+      pyb::arg("t_max") = PassiveOptions{}.t_max,
+      "Both adjustment stages, the C++ implementation `treat` uses: returns the summary JSON text "
+      "(summary.json's 'adjustment' object), the CSV texts (adjust_passive.csv, adjust_healthy.csv) "
+      "and the series (stage1: t, qa, qp, dqa, dqp, tau; stage2: t, Q, excursion).");
 
   m.def(
       "coriolis_kdl",

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "arrays.hpp"
+#include "py_collision_world.hpp"
 #include "bindings.hpp"
 #include "freeswing/lock_angle/lock_angle_json.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"
@@ -61,6 +62,10 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_readwrite("seed", &LockAngleOptions::seed)
       .def_readwrite("cell", &LockAngleOptions::cell, "m, common grid cell (0 = the arm's reach / 25)")
       .def_readwrite("tie_sigma", &LockAngleOptions::tie_sigma, "candidates within this many spreads of the best tie")
+      .def_property("choose", [](const LockAngleOptions& o) { return std::string(to_string(o.choose)); },
+                    [](LockAngleOptions& o, const std::string& v) { o.choose = parse_choose_rule(v); },
+                    "among the tied angles: 'nearest' (least joint motion from the post-brake estimate, then "
+                    "IKPI) or 'ikpi' (IKPI first)")
       .def_readwrite("ikpi_samples", &LockAngleOptions::ikpi_samples, "samples of the tie-break's IKPI normalization")
       .def_readwrite("converge", &LockAngleOptions::converge, "double the samples until the best volume is stable")
       .def_readwrite("converge_tol", &LockAngleOptions::converge_tol, "relative")
@@ -73,7 +78,10 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_readwrite("angle_index", &LockConfiguration::angle_index, "into LockAngleResult.angles")
       .def_readwrite("q", &LockConfiguration::q, "rad, the full configuration")
       .def_readwrite("indices", &LockConfiguration::indices)
-      .def_readwrite("in_b", &LockConfiguration::in_b, "passes the thresholds (set B)");
+      .def_readwrite("in_b", &LockConfiguration::in_b, "passes the thresholds (set B)")
+      .def_readwrite("collides", &LockConfiguration::collides, "against the study's collision world")
+      .def_readwrite("ikpi", &LockConfiguration::ikpi, "IKPI (NaN except for the B members of tied angles)")
+      .def_readwrite("motion", &LockConfiguration::motion, "rad, joint motion from the post-brake configuration (likewise)");
   typed(conf, {"angle_index", "in_b"});
 
   auto cand = pyb::class_<LockCandidate>(m, "LockCandidate", "A member of set C: an angle and its degraded-workspace volume.")
@@ -103,6 +111,8 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_readwrite("set_a_count", &LockAngleResult::set_a_count)
       .def_readwrite("set_b_count", &LockAngleResult::set_b_count)
       .def_readwrite("set_c_count", &LockAngleResult::set_c_count)
+      .def_readwrite("set_a_colliding", &LockAngleResult::set_a_colliding, "members of set A that collide")
+      .def_readwrite("set_b_colliding", &LockAngleResult::set_b_colliding, "of those, how many passed the thresholds")
       .def_property_readonly("threshold_rule", [](const LockAngleResult& r) {
              return std::string(r.threshold_rule == ThresholdRule::Absolute ? "absolute" : "top_fraction"); })
       .def_property_readonly("thresholds", [](const LockAngleResult& r) {
@@ -115,6 +125,16 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_readwrite("best", &LockAngleResult::best, "index into candidates (-1 when not ok)")
       .def_readwrite("best_angle", &LockAngleResult::best_angle, "rad")
       .def_readwrite("best_configuration", &LockAngleResult::best_q, "rad")
+      .def_property_readonly("choose", [](const LockAngleResult& r) { return std::string(to_string(r.rule)); },
+                             "the rule that chose among the tied angles")
+      .def_readwrite("best_configuration_index", &LockAngleResult::best_configuration, "index into set_a: the winner")
+      .def_readwrite("other_rule_configuration_index", &LockAngleResult::other_rule_configuration,
+                     "index into set_a: the other rule's winner")
+      .def_readwrite("from_braked", &LockAngleResult::from_braked, "the motion is from the actual post-brake configuration")
+      .def_readwrite("motion_from", &LockAngleResult::motion_from, "rad, the configuration the motion is measured from")
+      .def_property_readonly("best_indices", [](const LockAngleResult& r) -> pyb::object {
+             if (!r.ok || r.best_configuration < 0) return pyb::none();
+             return pyb::cast(r.set_a[r.best_configuration].indices); }, "the winner's degraded indices (None when not ok)")
       .def_property_readonly("best_angle_deg", [](const LockAngleResult& r) { return rad_to_deg(r.best_angle); })
       .def_property_readonly("best_configuration_deg",
                              [](const LockAngleResult& r) { return Eigen::VectorXd(r.best_q * kDegPerRad); })
@@ -131,11 +151,16 @@ void bind_lock_angle(pybind11::module_& m) {
   m.def(
       "lock_angle_study",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& pose_obj,
-         const Eigen::VectorXd& q_failure, const pyb::object& options, const pyb::object& progress,
+         const Eigen::VectorXd& q_failure, const pyb::object& options, const pyb::object& progress, const PyWorld* collision,
          const pyb::kwargs& kw) {
         const int joint = one_joint(r, failed_joint);
         const Frame pose = pose_arg(pose_obj);
         LockAngleOptions o = options_from<LockAngleOptions>(options, kw, "lock_angle_study");
+        if (collision) {
+          require(collision->robot->n() == r.n() && collision->robot->name() == r.name(),
+                  "collision: the world of another robot (" + collision->robot->name() + ")");
+          o.collision = collision->world.get();
+        }
         if (!progress.is_none()) {
           o.progress = [progress](const char* s, double f) {
             pyb::gil_scoped_acquire gil;
@@ -146,7 +171,10 @@ void bind_lock_angle(pybind11::module_& m) {
         return lock_angle_study(r, joint, pose, q_failure, o);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("pose"), pyb::arg("q_failure"),
-      pyb::arg("options") = pyb::none(), pyb::arg("progress") = pyb::none(),
-      "The lock-angle study (radians). options: a LockAngleOptions; keywords override its fields. "
-      "Returns a LockAngleResult; ok=False with a message when no angle qualifies.");
+      pyb::arg("options") = pyb::none(), pyb::arg("progress") = pyb::none(), pyb::arg("collision") = nullptr,
+      "The lock-angle study (docs/method.md §3, radians). options: a LockAngleOptions; keywords "
+      "override its fields (thresholds None: the best top_fraction of set A on all three indices; "
+      "samples / cell 0: the arm's defaults, docs/defaults.md; choose: 'nearest' or 'ikpi'). "
+      "collision: a CollisionWorld (its colliding members of set A leave set B). Returns a "
+      "LockAngleResult; ok=False with a message when no angle qualifies.");
 }

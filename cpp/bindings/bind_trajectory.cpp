@@ -34,9 +34,9 @@ void bind_trajectory(pybind11::module_& m) {
       .def_readwrite("ds", &TrajectoryOptions::ds, "m between dense IK points")
       .def_readwrite("max_joint_step", &TrajectoryOptions::max_joint_step, "rad per dense step, any joint")
       .def_readwrite("dt", &TrajectoryOptions::dt, "s, output sampling")
-      .def_readwrite("default_max_velocity", &TrajectoryOptions::default_max_velocity,
-                     "rad/s for joints the robot file gives no limit")
-      .def_readwrite("default_max_acceleration", &TrajectoryOptions::default_max_acceleration, "rad/s^2, likewise")
+      .def_readwrite("limits", &TrajectoryOptions::limits, "empty (MotionLimits()): the robot's (motion_limits(robot))")
+      .def_readwrite("gravity", &TrajectoryOptions::gravity, "m/s^2, base frame, for the torque check (zero in orbit)")
+      .def_readwrite("limit_tolerance", &TrajectoryOptions::limit_tolerance, "relative: a ratio up to 1 + this counts as within")
       .def_readwrite("ik_tolerance", &TrajectoryOptions::ik_tolerance, "m and rad, Newton convergence")
       .def_readwrite("path_tolerance", &TrajectoryOptions::path_tolerance, "m, stated tolerance of FK vs the path");
   typed_options<TrajectoryOptions>(opt, {"ds", "dt", "max_joint_step", "path_tolerance"});
@@ -54,12 +54,19 @@ void bind_trajectory(pybind11::module_& m) {
                     [](Trajectory& T, const Eigen::MatrixXd& M) { T.qd = rows(M); }, "(T, n) rad/s")
       .def_property("qdd", [](const Trajectory& T) { return stack(T.qdd, joints(T)); },
                     [](Trajectory& T, const Eigen::MatrixXd& M) { T.qdd = rows(M); }, "(T, n) rad/s^2")
+      .def_property("tau", [](const Trajectory& T) { return stack(T.tau, joints(T)); },
+                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.tau = rows(M); },
+                    "(T, n) N m, inverse dynamics (0 for the locked joint)")
       .def_readwrite("segment", &Trajectory::segment, "(T,) waypoint segment of each sample")
       .def_readwrite("duration", &Trajectory::duration, "s")
       .def_readwrite("max_path_error", &Trajectory::max_path_error, "m, FK of the samples vs the segments")
       .def_readwrite("max_attitude_error", &Trajectory::max_attitude_error, "rad")
       .def_readwrite("max_velocity_ratio", &Trajectory::max_velocity_ratio, "max |qd| / v_max over samples and joints")
       .def_readwrite("max_acceleration_ratio", &Trajectory::max_acceleration_ratio, "likewise for qdd")
+      .def_readwrite("max_torque_ratio", &Trajectory::max_torque_ratio,
+                     "max |tau| / tau_max over the joints with a torque limit (NaN: none)")
+      .def_readwrite("peak_torque", &Trajectory::peak_torque, "N m per joint")
+      .def_readwrite("slowdowns", &Trajectory::slowdowns, "resampling rounds needed to meet the limits")
       .def_readwrite("dense_points", &Trajectory::dense_points);
   typed(tr, {"ok", "duration", "t", "max_path_error", "max_velocity_ratio", "max_acceleration_ratio"});
   with_json<Trajectory>(tr);
@@ -68,7 +75,7 @@ void bind_trajectory(pybind11::module_& m) {
       "joint_trajectory",
       [](const Robot& r, const pyb::object& failed_joint, const Eigen::VectorXd& q_start,
          const pyb::object& waypoints, const pyb::object& attitude, const pyb::object& options,
-         const pyb::kwargs& kw) {
+         const pyb::object& limits, const pyb::kwargs& kw) {
         const int joint = one_joint(r, failed_joint);
         DArray W = as_darray(waypoints, "waypoints");
         require(W.ndim() == 2 && W.shape(1) == 3, "waypoints: expected shape (M, 3)");
@@ -82,18 +89,22 @@ void bind_trajectory(pybind11::module_& m) {
           for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) R(i, j) = A.at(i, j);
         }
-        const TrajectoryOptions o = options_from<TrajectoryOptions>(options, kw, "joint_trajectory");
+        TrajectoryOptions o = options_from<TrajectoryOptions>(options, kw, "joint_trajectory");
+        if (!limits.is_none()) o.limits = limits_arg(r, limits);
         pyb::gil_scoped_release nogil;
         return joint_trajectory(r, joint, q_start, wp, R, o);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q_start"), pyb::arg("waypoints"),
-      pyb::arg("attitude") = pyb::none(), pyb::arg("options") = pyb::none(),
+      pyb::arg("attitude") = pyb::none(), pyb::arg("options") = pyb::none(), pyb::arg("limits") = pyb::none(),
       "Joint trajectory of the arm with `failed_joint` locked at q_start's angle, following the "
       "straight segments between waypoints (M, 3) at a fixed attitude (default: that of q_start), "
-      "one continuous IK branch, each segment timed rest-to-rest within the joint speed and "
-      "acceleration limits. options: a TrajectoryOptions; keywords override its fields (ds, dt, "
-      "max_joint_step, path_tolerance, ...). Returns a Trajectory; ok=False with a message when "
-      "the path cannot be followed.");
+      "one continuous IK branch, each segment timed rest-to-rest within the joint speed, "
+      "acceleration and (where the robot file gives them) torque limits, checked on the samples "
+      "by central differences and inverse dynamics (options.gravity: zero = orbit). limits: a "
+      "MotionLimits or scenario-style overrides {max_velocity_deg_s, max_acceleration_deg_s2} "
+      "(None: options.limits, empty = the robot's). options: a TrajectoryOptions; keywords override "
+      "its fields (ds, dt, max_joint_step, path_tolerance, gravity, ...). Returns a Trajectory; "
+      "ok=False with a message when the path cannot be followed or a limit cannot be met.");
 
   m.def(
       "track_pose",

@@ -64,15 +64,16 @@ void bind_treatment(pybind11::module_& m) {
       .def_readonly("lock", &TreatmentResult::lock)
       .def_readonly("lock_note", &TreatmentResult::lock_note, "why the lock angle differs from the study's choice")
       .def_readonly("unrestricted_best_angle", &TreatmentResult::unrestricted_best_angle, "rad")
+      .def_readonly("reach", &TreatmentResult::reach, "m, arm_reach: the scale of the arm's defaults")
+      .def_readonly("reach_lo", &TreatmentResult::reach_lo, "rad, the passive joint's reachable settling range (low)")
+      .def_readonly("reach_hi", &TreatmentResult::reach_hi, "rad, ... (high)")
+      .def_readonly("limits", &TreatmentResult::limits, "every commanded motion's limits")
+      .def_readonly("gravity", &TreatmentResult::gravity, "m/s^2, base frame (zero in orbit)")
       .def_readonly("active_joint", &TreatmentResult::active_joint)
       .def_readonly("axis_relation", &TreatmentResult::axis_relation)
-      .def_readonly("passive", &TreatmentResult::passive)
-      .def_readonly("passive_options", &TreatmentResult::passive_options)
-      .def_readonly("healthy", &TreatmentResult::healthy)
+      .def_readonly("adjustment", &TreatmentResult::adjustment, "both adjustment stages")
+      .def_readonly("max_ee_excursion", &TreatmentResult::max_ee_excursion, "m, the scenario's bound on the healthy-joint stage")
       .def_readonly("q_final", &TreatmentResult::q_final, "rad, after the healthy stage")
-      .def_readonly("stage2_final_error", &TreatmentResult::stage2_final_error, "rad")
-      .def_readonly("ee_position_error", &TreatmentResult::ee_position_error, "m")
-      .def_readonly("ee_attitude_error", &TreatmentResult::ee_attitude_error, "rad")
       .def_readonly("lock_angle", &TreatmentResult::lock_angle, "rad, where the passive joint was braked")
       .def_readonly("map", &TreatmentResult::map)
       .def_readonly("collision", &TreatmentResult::collision)
@@ -114,9 +115,11 @@ void bind_treatment(pybind11::module_& m) {
   m.def(
       "treat",
       [](const std::filesystem::path& scenario_path, const std::filesystem::path& data_dir, const pyb::object& progress,
-         double memory_budget_bytes) {
+         const std::string& choose, double memory_budget_bytes) {
         const Scenario s = load_scenario(scenario_path.string(), data_dir.string());
         TreatmentOptions o;
+        if (!choose.empty()) parse_choose_rule(choose);  // InputError names the choices
+        o.choose = choose;
         if (memory_budget_bytes > 0) o.memory_budget_bytes = memory_budget_bytes;
         if (!progress.is_none())
           o.progress = [progress](const char* st, double f) {
@@ -127,7 +130,8 @@ void bind_treatment(pybind11::module_& m) {
         return treat(s, o);
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
-      pyb::arg("memory_budget_bytes") = 0.0,
-      "Run the whole failure treatment of a scenario file. memory_budget_bytes: the run's one "
-      "memory budget (0 = the default: 2 GiB or half the physical memory). Returns a TreatmentResult.");
+      pyb::arg("choose") = "", pyb::arg("memory_budget_bytes") = 0.0,
+      "Run the whole failure treatment of a scenario file. choose: '' (the scenario's), 'nearest' or "
+      "'ikpi' (the rule among tied lock angles). memory_budget_bytes: the run's one memory budget "
+      "(0 = the default: 2 GiB or half the physical memory). Returns a TreatmentResult.");
 }

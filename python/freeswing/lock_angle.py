@@ -14,7 +14,7 @@ import numpy as np
 from . import _core
 from .arguments import check_samples, check_seed
 from ._core import LockAngleOptions, LockAngleResult
-from .plots.mpl import figure, save
+from .plots.mpl import figure, margins, save
 
 __all__ = ["LockAngleOptions", "LockAngleResult", "lock_angle_study", "plot_lock_angle"]
 
@@ -29,15 +29,22 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
                      characteristic_length: Optional[float] = None, converge: Optional[bool] = None,
                      converge_tol: Optional[float] = None, max_samples: Optional[int] = None,
                      ik_multistart_seeds: Optional[int] = None, ik_sweep_samples: Optional[int] = None,
-                     progress=None, options: Optional[LockAngleOptions] = None) -> LockAngleResult:
+                     progress=None, choose: Optional[str] = None, collision=None,
+                     options: Optional[LockAngleOptions] = None) -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
-    configuration at failure (rad), whose FK is the pose (q also breaks the final tie).
+    configuration at failure (rad), whose FK is the pose. ``choose``: among the angles tied
+    within noise and their set-B configurations, ``"nearest"`` (default) takes the least joint
+    motion from ``q`` (its failed joint at each candidate angle; differences the short way within
+    the limits), then the best IKPI; ``"ikpi"`` the best IKPI, then the least motion.
 
     Every option defaults to ``LockAngleOptions()`` (or the given ``options``); the keywords here
     override it (``step_deg`` and ``range_deg`` in degrees, the rest as in LockAngleOptions).
     ``thresholds=(w_min, kappa_max, s_min)`` is the paper's absolute filter (``PAPER_THRESHOLDS``);
-    by default set B is the best ``top_fraction`` of set A on all three indices, a rule that suits
-    any arm. ``samples`` and ``cell`` default to the arm's size (docs/defaults.md)."""
+    the default ``None`` keeps the best ``top_fraction`` of set A on all three indices, a rule
+    that suits any arm. ``samples`` and ``cell`` default to the arm's size (docs/defaults.md):
+    cells of reach / 25 and 10 samples per 3 cells of the common grid (400 000 on the
+    reference arm). ``collision``: a CollisionWorld of the robot (freeswing.collision): set-A
+    configurations that collide are marked (``set_a[i].collides``) and never enter set B."""
     if pose is None and q is None:
         raise ValueError("pose: give the pose to keep, or q (the configuration at failure)")
     q_fail = np.zeros(robot.n) if q is None else np.asarray(q, float)
@@ -61,8 +68,10 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
         if len(tuple(thresholds)) != 3:
             raise ValueError("thresholds: expected (w_min, kappa_max, s_min)")
         kw["thresholds"] = tuple(float(x) for x in thresholds)
+    if choose is not None:
+        kw["choose"] = choose
     return _core.lock_angle_study(robot, failed_joint, np.asarray(pose, float), q_fail, options,
-                                  progress, **kw)
+                                  progress, collision, **kw)
 
 
 def plot_lock_angle(result, path: str | os.PathLike, robot_name: str = "") -> None:
@@ -95,9 +104,11 @@ def plot_lock_angle(result, path: str | os.PathLike, robot_name: str = "") -> No
         ax.plot(a[tied], v[tied], "o", mfc="none", color="tab:orange", ms=7, label="tied within noise")
     if best is not None:
         b = cands[best]
+        rule = (r.get("choice") or {}).get("rule", "nearest")
         ax.axvline(b["angle_deg"], color="tab:red", ls="--", lw=1)
         ax.plot([b["angle_deg"]], [b["volume_m3"]], "*", color="tab:red", ms=14,
-                label=f"chosen {b['angle_deg']:.0f}° (best IKPI among tied)")
+                label=f"chosen {b['angle_deg']:.0f}° ("
+                      + ("least joint motion" if rule == "nearest" else "best IKPI") + " among tied)")
     ax.set_xlabel(f"locked angle of {r['failed_joint']} (deg)")
     ax.set_ylabel("degraded workspace volume (m³)")
     who = f"{robot_name}, " if robot_name else ""
@@ -115,5 +126,5 @@ def plot_lock_angle(result, path: str | os.PathLike, robot_name: str = "") -> No
         ax2.set_ylabel("best volume (m³)")
         ax2.set_title("convergence of the leading candidate", fontsize=10)
         ax2.grid(alpha=0.3, which="both")
-    fig.tight_layout()
+    margins(fig, left=0.8, right=0.2, top=0.35, wspace=0.85)
     save(fig, path, dpi=110)

@@ -19,7 +19,7 @@ from .io import write_json
 
 def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any = None,
           figures: Any = "html", workers: Optional[int] = None,
-          memory_cap_mb: Optional[float] = None) -> dict:
+          memory_cap_mb: Optional[float] = None, choose: Optional[str] = None) -> dict:
     """Run the scenario and write everything into ``out_dir`` as one unit (an OutputRun: built in
     a staging folder beside it, with manifest.json, then swapped into place; a failure or a kill
     leaves the previous run there). Returns the summary dict (the same numbers the compiled app
@@ -28,7 +28,8 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
     figures: "html" (interactive report, default), "png" (static figures), "both" or "none"
     (see freeswing.report); workers: processes for the PNG figures (None = one per core);
     memory_cap_mb: the run's memory budget (default 2 GiB or half the physical memory; refused
-    above the physical memory)."""
+    above the physical memory); choose: override the scenario's ``lock_angle.choose``
+    ("nearest": least joint motion first, or "ikpi")."""
     from .report import RunData, build_report, check_mode
 
     mode = check_mode(figures)
@@ -37,8 +38,13 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
     with run:
         # Every writer writes into the staging folder; commit() lists and swaps it.
         out = Path(run.staging)
+        if mode in ("png", "both"):
+            # The PNG figures' imports overlap the C++ pipeline (which releases the GIL).
+            from .report.static import warm_up_in_background
+
+            warm_up_in_background()
         t0 = time.perf_counter()
-        res = _core.treat(os.fspath(scenario), str(data_dir()), progress, budget)
+        res = _core.treat(os.fspath(scenario), str(data_dir()), progress, choose or "", budget)
         summary = json.loads(res.summary_json())
         t_pipeline = time.perf_counter() - t0
         for name, text in res.series_csv():

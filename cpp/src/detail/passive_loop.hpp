@@ -1,12 +1,13 @@
 #pragma once
-// What the passive-joint controllers share (controller_*.cpp): messages, the limit checks and the
-// common simulation loop with its brake.
+// What the passive-joint controllers share (controller_*.cpp): messages, the limit checks, the
+// passive joint's limit stops and the common simulation loop with its brake.
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/units.hpp"
 #include "freeswing/dynamics/underactuated.hpp"
 
@@ -21,6 +22,25 @@ inline std::string fmt(double x, int prec = 4) {
 
 inline std::string jname(int i) { return "J" + std::to_string(i + 1); }
 
+// Thrown inside a controller when the active joint would exceed a rate or torque limit.
+struct LimitExceeded {
+  std::string what;
+};
+
+// Inelastic stop at the passive joint's position limits: the stop's impulse acts on the passive
+// coordinate only, so the passive joint loses its velocity and the active joint keeps its
+// generalized momentum p_a = M_aa q̇a + M_ap q̇p. Returns true if the stop acted this step.
+inline bool apply_stop(const ReducedModel& m, ReducedState& x) {
+  const double lo = m.passive_lower(), hi = m.passive_upper();
+  if (x(1) >= lo && x(1) <= hi) return false;
+  const double lim = x(1) > hi ? hi : lo;
+  const Eigen::Matrix2d M = m.mass_matrix(x(0), lim);
+  x(2) += M(0, 1) * x(3) / M(0, 0);
+  x(1) = lim;
+  x(3) = 0;
+  return true;
+}
+
 inline bool outside_limits(const ReducedModel& m, double qa) {
   return qa < m.active_lower() - kLimitTolerance || qa > m.active_upper() + kLimitTolerance;
 }
@@ -28,9 +48,9 @@ inline bool outside_limits(const ReducedModel& m, double qa) {
 [[noreturn]] inline void refuse_limits(const ReducedModel& m, const std::string& who, double t, double qa,
                                 double qp, const std::string& why) {
   throw InputError(who + ": the active joint " + jname(m.active_joint()) + " would leave its limits [" +
-                   fmt(m.active_lower() / kRadPerDeg) + ", " + fmt(m.active_upper() / kRadPerDeg) +
-                   "] deg at t = " + fmt(t) + " s (" + jname(m.active_joint()) + " = " + fmt(qa / kRadPerDeg) +
-                   " deg, " + jname(m.passive_joint()) + " = " + fmt(qp / kRadPerDeg) + " deg)" + why);
+                   fmt(m.active_lower() * kDegPerRad) + ", " + fmt(m.active_upper() * kDegPerRad) +
+                   "] deg at t = " + fmt(t) + " s (" + jname(m.active_joint()) + " = " + fmt(qa * kDegPerRad) +
+                   " deg, " + jname(m.passive_joint()) + " = " + fmt(qp * kDegPerRad) + " deg)" + why);
 }
 
 inline ReducedState initial_state(const ReducedModel& m) {
@@ -66,12 +86,26 @@ void run_loop(const ReducedSim& sim, double target, const PassiveOptions& o, Ctl
   for (auto* v : {&r.series.t, &r.series.qa, &r.series.qp, &r.series.dqa, &r.series.dqp, &r.series.tau})
     v->reserve(expect);
   double tau = 0;
+  bool at_stop = false;
+  r.peak_active_speed = std::abs(x(2));
+  r.peak_passive_speed = std::abs(x(3));
   for (long k = 0; k < steps; ++k) {
     tau = ctl(x, t, braked);
     r.peak_torque = std::max(r.peak_torque, std::abs(tau));
     if (k % stride == 0) record(tau);
+    const double dqa = x(2);
     sim.step(x, tau, braked);
     t = (k + 1) * o.dt;
+    if (!braked && o.passive_stops) {
+      const bool hit = apply_stop(m, x);
+      if (hit && !at_stop) {
+        if (r.stop_hits++ == 0) r.first_stop_time = t, r.stop_angle = x(1);
+      }
+      at_stop = hit || (at_stop && std::abs(x(3)) < 1e-12);
+    }
+    r.peak_active_speed = std::max(r.peak_active_speed, std::abs(x(2)));
+    r.peak_active_acceleration = std::max(r.peak_active_acceleration, std::abs(x(2) - dqa) / o.dt);
+    if (!braked) r.peak_passive_speed = std::max(r.peak_passive_speed, std::abs(x(3)));
     if (!braked && std::abs(x(1) - target) < o.tol_q && std::abs(x(3)) < o.tol_v) {
       braked = true;
       x(3) = 0;

@@ -11,16 +11,18 @@ const std::vector<ControllerInfo>& controller_registry() {
   // {name, description, needs_friction, options}
   static const std::vector<ControllerInfo> table = {
       {{"pd-shooting",
-        "the paper's PD (computed torque, Kp = wn^2, Kd = 2 zeta wn) on the active joint; its "
-        "set-point is found by a root search on the passive joint's simulated settling angle",
+        "the paper's PD (computed torque, Kp = wn^2, Kd = 2 zeta wn) on the active joint around a "
+        "minimum-time reference within its limits; its set-point is found by a root search on the "
+        "passive joint's simulated settling angle",
         true,
         {"omega_n", "zeta", "enforce_active_limits"}},
        make_pd_shooting_controller},
       {{"pfl",
         "Spong's non-collocated partial feedback linearization: the passive joint tracks a quintic "
-        "reference through the inertial coupling; refuses where |M_pa| is too weak",
+        "reference through the inertial coupling; refuses where |M_pa| is too weak, and lengthens the "
+        "reference until the active joint keeps its limits",
         false,
-        {"omega_n", "zeta", "pfl_duration", "min_coupling", "max_active_speed", "enforce_active_limits"}},
+        {"omega_n", "zeta", "pfl_duration", "min_coupling", "enforce_active_limits"}},
        make_pfl_controller},
   };
   return table;

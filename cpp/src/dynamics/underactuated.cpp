@@ -25,7 +25,14 @@ void check_options(const PassiveOptions& o) {
   require(std::isfinite(o.pfl_duration) && o.pfl_duration > 0, "pfl_duration: must be > 0 s");
   require(std::isfinite(o.min_coupling) && o.min_coupling >= 0 && o.min_coupling < 1,
           "min_coupling: must be in [0, 1)");
-  require(o.max_active_speed > 0, "max_active_speed: must be > 0 rad/s");
+  require(std::isnan(o.active_max_velocity) || (std::isfinite(o.active_max_velocity) && o.active_max_velocity > 0),
+          "active_max_velocity: must be > 0 rad/s (NaN = the robot file's)");
+  require(std::isnan(o.active_max_acceleration) ||
+              (std::isfinite(o.active_max_acceleration) && o.active_max_acceleration > 0),
+          "active_max_acceleration: must be > 0 rad/s^2 (NaN = the robot file's)");
+  require(std::isnan(o.active_max_torque) || (std::isfinite(o.active_max_torque) && o.active_max_torque >= 0),
+          "active_max_torque: must be >= 0 N m (0 = none, NaN = the robot file's)");
+  require(std::isfinite(o.limit_margin) && o.limit_margin > 0 && o.limit_margin <= 1, "limit_margin: must be in (0, 1]");
   caps::check_count(o.t_max / o.dt, caps::kSimulationSteps, "dt", "the simulation steps t_max / dt");
 }
 
@@ -46,6 +53,18 @@ double friction_for(const ReducedModel& m, const PassiveOptions& o) {
   if (o.friction >= 0) return o.friction;
   const Eigen::Matrix2d M = m.mass_matrix(m.qa0(), m.qp0());
   return M(1, 1) / o.friction_tau;
+}
+
+ActiveLimits active_limits(const ReducedModel& m, const PassiveOptions& o) {
+  ActiveLimits L;
+  const Joint& J = m.active_joint_data();
+  rate_limits(J, o.active_max_velocity, o.active_max_acceleration, L.velocity, L.acceleration,
+              &L.velocity_source, &L.acceleration_source);
+  if (!std::isnan(o.active_max_velocity)) L.velocity = o.active_max_velocity, L.velocity_source = "scenario";
+  if (!std::isnan(o.active_max_acceleration))
+    L.acceleration = o.active_max_acceleration, L.acceleration_source = "scenario";
+  L.torque = std::isnan(o.active_max_torque) ? J.max_torque : o.active_max_torque;
+  return L;
 }
 
 bool passive_is_cyclic(const ReducedModel& m) {
@@ -80,9 +99,9 @@ PassiveResult adjust_passive(const ReducedModel& m, double target, const Passive
           c.spec.name + ": " + jname(m.active_joint()) + " cannot move " +
           jname(m.passive_joint()) + ": nothing in the reduced model depends on " +
           jname(m.passive_joint()) + "'s angle (inertia and gravity are the same at every angle), so " +
-          "its momentum changes by friction alone and it comes to rest at " + fmt(rest / kRadPerDeg) +
+          "its momentum changes by friction alone and it comes to rest at " + fmt(rest * kDegPerRad) +
           " deg (angle at failure + momentum / friction) whatever the active joint does, not at the "
-          "target " + fmt(target / kRadPerDeg) + " deg; lock it at " + fmt(rest / kRadPerDeg) +
+          "target " + fmt(target * kDegPerRad) + " deg; lock it at " + fmt(rest * kDegPerRad) +
           " deg or choose another active joint");
   }
   return c.make()->run(m, target, o);

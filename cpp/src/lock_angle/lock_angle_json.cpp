@@ -17,6 +17,17 @@ void indices(JsonWriter& j, const DegradedIndices& d) {
   j.field("min_singular_value", d.min_singular_value);
 }
 
+// A member of set B as the choice saw it.
+void write_member(JsonWriter& j, const LockAngleResult& L, int s) {
+  const LockConfiguration& m = L.set_a[s];
+  double vol = NAN;
+  for (const auto& c : L.candidates)
+    if (c.angle == L.angles[m.angle_index]) vol = c.volume;
+  j.begin_object().field("angle_deg", rad_to_deg(L.angles[m.angle_index]));
+  j.key("configuration_deg").array(deg(m.q));
+  j.field("motion_deg", rad_to_deg(m.motion)).field("ikpi", m.ikpi).field("volume_m3", vol).end_object();
+}
+
 }  // namespace
 
 void write_json(JsonWriter& j, const LockAngleOptions& o) {
@@ -30,7 +41,7 @@ void write_json(JsonWriter& j, const LockAngleOptions& o) {
   j.end_object();
   j.field("characteristic_length_m", o.char_length).field("samples", static_cast<long long>(o.samples));
   j.field("seeds", o.seeds).field("seed", static_cast<long long>(o.seed)).field("cell_m", o.cell);
-  j.field("tie_sigma", o.tie_sigma).field("ikpi_samples", static_cast<long long>(o.ikpi_samples));
+  j.field("tie_sigma", o.tie_sigma).field("choose", to_string(o.choose)).field("ikpi_samples", static_cast<long long>(o.ikpi_samples));
   j.field("converge", o.converge).field("converge_tol", o.converge_tol);
   j.field("max_samples", static_cast<long long>(o.max_samples)).field("memory_cap_bytes", o.memory_cap_bytes);
   j.end_object();
@@ -39,6 +50,7 @@ void write_json(JsonWriter& j, const LockAngleOptions& o) {
 void write_json_fields(JsonWriter& j, const LockAngleResult& r) {
   j.field("ok", r.ok).field("message", r.message).field("failed_joint", "J" + std::to_string(r.locked + 1));
   j.field("set_a_count", r.set_a_count).field("set_b_count", r.set_b_count).field("set_c_count", r.set_c_count);
+  j.field("set_a_colliding", r.set_a_colliding).field("set_b_colliding", r.set_b_colliding);
   // The thresholds that made set B: the given ones, or those the rule found.
   j.key("thresholds").begin_object()
       .field("rule", r.threshold_rule == ThresholdRule::Absolute ? "absolute" : "top_fraction");
@@ -52,13 +64,29 @@ void write_json_fields(JsonWriter& j, const LockAngleResult& r) {
   j.key("best_indices");
   if (r.ok) {
     j.begin_object();
-    indices(j, r.set_a[r.candidates[r.best].best_configuration].indices);
+    indices(j, r.set_a[r.best_configuration].indices);
     j.end_object();
   } else {
     j.null();
   }
   j.key("best_ikpi");
-  if (r.ok) j.value(r.candidates[r.best].best_ikpi); else j.null();
+  if (r.ok) j.value(r.set_a[r.best_configuration].ikpi); else j.null();
+  if (r.ok) {
+    // The choice among the tied angles and their set-B configurations: the winner and the one
+    // the other rule would take, with the trade-off.
+    j.key("choice").begin_object().field("rule", to_string(r.rule)).field("from_post_brake", r.from_braked);
+    j.key("motion_from_deg").array(deg(r.motion_from));
+    j.key("winner");
+    write_member(j, r, r.best_configuration);
+    j.key("other_rule");
+    write_member(j, r, r.other_rule_configuration);
+    j.end_object();
+    j.key("tied_configurations").begin_array();
+    for (const auto& c : r.candidates)
+      if (c.tied)
+        for (int m : c.configurations) write_member(j, r, m);
+    j.end_array();
+  }
   j.key("candidates").begin_array();
   for (const auto& c : r.candidates) {
     j.begin_object().field("angle_deg", rad_to_deg(c.angle)).field("volume_m3", c.volume);

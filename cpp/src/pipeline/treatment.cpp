@@ -32,22 +32,24 @@ struct Stopwatch {
 // the arm can reach (the sum of its link offsets around the first joint), at the map's cell.
 void check_map_size(const Scenario& s, const Robot& robot, double budget) {
   const double per_cell = map_bytes_per_cell(parse_map_mode(s.map.mode), robot.n());
+  const double cell = s.map.cell > 0 ? s.map.cell : default_cell(arm_reach(robot));  // 0: the arm's
   double cells = 1;
   std::string what;
   if (s.map.box) {
-    for (int a = 0; a < 3; ++a) cells *= std::ceil(((*s.map.box)(a + 3) - (*s.map.box)(a)) / s.map.cell);
+    for (int a = 0; a < 3; ++a) cells *= std::ceil(((*s.map.box)(a + 3) - (*s.map.box)(a)) / cell);
     what = "the cells of map.box";
   } else {
     double reach = 0;
     for (int i = 0; i < robot.n(); ++i) reach += robot.after(i).translation().norm();
-    cells = std::pow(std::ceil(2 * reach / s.map.cell) + 2, 3);
+    cells = std::pow(std::ceil(2 * reach / cell) + 2, 3);
     what = "the cells of the arm's reach cube (give map.box to bound it)";
   }
   try {
     caps::check_count(cells, caps::kGridCells, "map.cell", what);
     caps::check_count(cells * per_cell, budget, "map.cell", "the map's memory in bytes for " + what);
-  } catch (const InputError& e) {
-    throw InputError(s.path + ": " + e.what());
+  } catch (const InputError& e) {  // "map.cell: …" → "<file>: field 'map.cell': …"
+    const std::string m = e.what(), f = "map.cell: ";
+    throw InputError(s.path + ": field 'map.cell': " + (m.compare(0, f.size(), f) == 0 ? m.substr(f.size()) : m));
   }
 }
 
@@ -56,6 +58,48 @@ std::string motion_message(const CollisionWorld& w, const MotionCheck& m) {
   std::ostringstream o;
   o << "collides at t = " << m.time << " s: " << w.describe(m.contact);
   return o.str();
+}
+
+// The world of the robot's shapes and the scenario's obstacles (meshes read, shapes checked),
+// with no task endpoint inside an obstacle.
+std::unique_ptr<CollisionWorld> collision_world(const Scenario& s, const Robot& robot) {
+  std::unique_ptr<CollisionWorld> world;
+  try {
+    world = std::make_unique<CollisionWorld>(robot, s.obstacles, s.collision);
+  } catch (const InputError& e) {
+    throw InputError(s.path + ": " + e.what());
+  }
+  for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
+    const ScenarioTask& t = s.planning.tasks[ti];
+    const std::string w = s.path + ": field 'planning.tasks[" + std::to_string(ti) + "].";
+    for (const auto& [what, p] : {std::make_pair(std::string("goal"), std::optional<Eigen::Vector3d>(t.goal)),
+                                  std::make_pair(std::string("start"), t.start)}) {
+      if (!p) continue;
+      const int o = world->obstacle_at(*p);
+      if (o >= 0) {
+        std::ostringstream e;
+        e << w << what << "': [" << p->x() << ", " << p->y() << ", " << p->z() << "] m lies inside obstacle '"
+          << world->obstacles()[o].name << "'";
+        throw InputError(e.str());
+      }
+    }
+  }
+  return world;
+}
+
+// An adjustment stage's motion, given as its written series (times t, configurations Q): the
+// arm has to make it, so a contact anywhere along it makes the treatment infeasible (exit 3),
+// the message naming the stage, the time and the pair. Writes the check (closest approach) to
+// `out` either way.
+bool stage_collides(const CollisionWorld& w, const std::string& stage, const std::vector<double>& t,
+                    const std::vector<Eigen::VectorXd>& Q, MotionCheck& out, std::string& pair,
+                    TreatmentResult& R) {
+  out = check_motion(w, t, Q);
+  if (out.ok) return false;
+  pair = out.pair;
+  R.status = 3;
+  R.message = "adjustment: " + stage + " " + motion_message(w, out);
+  return true;
 }
 
 }  // namespace
@@ -72,9 +116,12 @@ void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
                        " is outside its joint limits");
   const double budget = caps::memory_budget(topt.memory_budget_bytes, "memory_cap");
   check_map_size(s, robot, budget);
+  collision_world(s, robot);
   try {
-    const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
-    ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity, s.dq_at_failure);
+    motion_limits(robot, s.limits, s.path + ": field 'limits'");
+    AdjustmentOptions ao;
+    ao.gravity = s.gravity ? *s.gravity : Eigen::Vector3d::Zero();
+    adjustment_model(robot, k, s.q_at_failure, s.dq_at_failure, ao);
   } catch (const InputError& e) {
     throw InputError(s.path + ": " + e.what());
   }
@@ -101,35 +148,18 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
                        " is outside its joint limits");
   R.pose_at_failure = fk(robot, s.q_at_failure.data());
+  R.limits = motion_limits(robot, s.limits, s.path + ": field 'limits'");
+  R.gravity = s.gravity ? *s.gravity : Eigen::Vector3d::Zero();
+  R.max_ee_excursion = s.adjustment.max_ee_excursion_m ? *s.adjustment.max_ee_excursion_m : INFINITY;
   const double budget = topt.memory_budget_bytes;
 
   // Collisions: the world of the robot's shapes and the scenario's obstacles.
-  std::unique_ptr<CollisionWorld> world;
-  try {
-    world = std::make_unique<CollisionWorld>(robot, s.obstacles, s.collision);
-  } catch (const InputError& e) {
-    throw InputError(s.path + ": " + e.what());
-  }
+  const std::unique_ptr<CollisionWorld> world = collision_world(s, robot);
   auto& RC = R.collision;
   RC.active = world->active();
   RC.obstacles = s.obstacles;
   RC.clearance = world->clearance();
   for (auto [a, b] : world->self_pairs()) RC.self_pairs.emplace_back(world->body_name(a), world->body_name(b));
-  for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
-    const ScenarioTask& t = s.planning.tasks[ti];
-    const std::string w = s.path + ": field 'planning.tasks[" + std::to_string(ti) + "].";
-    for (const auto& [what, p] : {std::make_pair(std::string("goal"), std::optional<Eigen::Vector3d>(t.goal)),
-                                  std::make_pair(std::string("start"), t.start)}) {
-      if (!p) continue;
-      const int o = world->obstacle_at(*p);
-      if (o >= 0) {
-        std::ostringstream e;
-        e << w << what << "': [" << p->x() << ", " << p->y() << ", " << p->z() << "] m lies inside obstacle '"
-          << world->obstacles()[o].name << "'";
-        throw InputError(e.str());
-      }
-    }
-  }
   {
     Contact c;
     if (world->active() && CollisionQuery(*world).collides(s.q_at_failure.data(), &c)) {
@@ -142,18 +172,20 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   }
 
   // The reduced model first: it says whether the passive joint can be driven at all.
-  const Eigen::Vector3d gravity = s.adjustment.gravity ? Eigen::Vector3d(0, 0, -9.81) : Eigen::Vector3d::Zero();
-  ReducedModel model(robot, k, s.q_at_failure, ActiveSide::Front, gravity, s.dq_at_failure);
-  R.active_joint = robot.joints()[model.active_joint()].name;
-  R.axis_relation = to_string(model.axis_relation());
-  PassiveOptions po;
+  AdjustmentOptions ao;
+  ao.gravity = R.gravity;
+  ao.limits = s.limits;
+  ao.max_ee_excursion = R.max_ee_excursion;
+  PassiveOptions& po = ao.passive;
   po.controller = s.adjustment.controller;
   if (s.adjustment.omega_n) po.gains.omega_n = *s.adjustment.omega_n;
   if (s.adjustment.zeta) po.gains.zeta = *s.adjustment.zeta;
   if (s.adjustment.friction) po.friction = *s.adjustment.friction;
   po.dt = s.adjustment.dt;
   po.t_max = s.adjustment.t_max;
-  R.passive_options = po;
+  const ReducedModel model = adjustment_model(robot, k, s.q_at_failure, s.dq_at_failure, ao);
+  R.active_joint = robot.joints()[model.active_joint()].name;
+  R.axis_relation = to_string(model.axis_relation());
   const double mu = friction_for(model, po);
 
   // 1. Lock-angle study.
@@ -165,6 +197,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
   lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
   lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
+  lo.choose = parse_choose_rule(topt.choose.empty() ? s.lock_angle.choose : topt.choose);
   lo.converge = s.lock_angle.converge;
   IkOptions iko;
   if (s.ik.multistart_seeds > 0) iko.multistart_seeds = s.ik.multistart_seeds;
@@ -172,6 +205,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   lo.ik = iko;
   lo.memory_cap_bytes = budget;
   lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
+  lo.collision = world.get();  // a colliding configuration is never chosen
   if (passive_is_cyclic(model)) {
     // No neighbour can move this joint (docs/method.md §4's model does not depend on its angle): it coasts
     // to rest at one angle whatever the active joint does, so that is the only lock angle.
@@ -190,10 +224,10 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     }
     lo.has_range = true, lo.range_lo = rest, lo.range_hi = rest;
     // With one possible angle the thresholds cannot select anything: keep every configuration
-    // there (set B = set A) and let the IKPI pick; the summary carries the indices.
+    // there (set B = set A) and let the rule pick; the summary carries the indices.
     lo.threshold_rule = ThresholdRule::Absolute;
     lo.w_min = -INFINITY, lo.kappa_max = INFINITY, lo.s_min = -INFINITY;
-    R.lock_note += "; thresholds waived (one possible angle), configuration chosen by IKPI";
+    R.lock_note += "; thresholds waived (one possible angle)";
   }
   R.lock = lock_angle_study(robot, k, R.pose_at_failure, s.q_at_failure, lo);
   R.stage_times.push_back({"lock_angle", sw.lap()});
@@ -208,24 +242,29 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
   // within the passive joint's reachable settling range) and try once more.
   progress("underactuated adjustment", 0.0);
-  auto attempt = [&]() -> bool {
+  auto attempt = [&](double angle, AdjustmentResult& out) -> bool {
     try {
-      R.passive = adjust_passive(model, R.lock.best_angle, po);
+      out = AdjustmentResult{};
+      run_passive_stage(robot, model, angle, ao, out);
       return true;
     } catch (const InputError& e) {
       R.message = std::string("adjustment: ") + e.what();
       return false;
     }
   };
-  bool adjusted = attempt();
+  double allow_lo = -INFINITY, allow_hi = INFINITY;
+  bool adjusted = attempt(R.lock.best_angle, R.adjustment);
   if (!adjusted && po.controller == "pd-shooting" && !passive_is_cyclic(model)) {
     double rlo = INFINITY, rhi = -INFINITY;
     const Joint& A = robot.joints()[model.active_joint()];
+    PassiveOptions scan = po;
+    scan.active_max_velocity = R.limits.velocity(model.active_joint());
+    scan.active_max_acceleration = R.limits.acceleration(model.active_joint());
     for (int i = 0; i <= 48; ++i) {
       const double qa = model.qa0() - M_PI + i * (2 * M_PI / 48);
       if (qa < A.lower || qa > A.upper) continue;
       bool left = false;
-      const double th = settling_angle(model, qa, po, mu, &left);
+      const double th = settling_angle(model, qa, scan, mu, &left);
       if (std::isfinite(th) && !left) rlo = std::min(rlo, th), rhi = std::max(rhi, th);
     }
     const double margin = 0.5 * kRadPerDeg;
@@ -252,88 +291,101 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     }
     if (rechosen) {
       R.reach_lo = rlo, R.reach_hi = rhi;
+      allow_lo = rlo + margin, allow_hi = rhi - margin;
       std::ostringstream m;
       m << "the study's best angle " << R.unrestricted_best_angle * kDegPerRad
         << " deg cannot be reached by " << po.controller << " (the passive joint settles only within ["
         << rlo * kDegPerRad << ", " << rhi * kDegPerRad << "] deg); " << how;
       R.lock_note = m.str();
       R.message.clear();
-      adjusted = attempt();
+      adjusted = attempt(R.lock.best_angle, R.adjustment);
     }
   }
-  if (!adjusted) {
-    R.status = 3;
-    R.stage_times.push_back({"underactuated", sw.lap()});
-    return R;
+  if (adjusted && R.adjustment.passive.settled) {
+    // The configuration is chosen again from where the arm actually is once the passive joint
+    // is braked; if that moves the choice to another angle, the adjustment is planned for it
+    // (from the state at failure: nothing has been executed yet).
+    for (int round = 0; round < 3; ++round) {
+      const double braked_at = R.adjustment.target;
+      choose_lock_angle(robot, R.lock, R.adjustment.q_post_brake, lo, allow_lo, allow_hi, true);
+      if (std::abs(R.lock.best_angle - braked_at) < 1e-12) break;
+      AdjustmentResult other;
+      const std::string keep = R.message;
+      if (!attempt(R.lock.best_angle, other) || !other.passive.settled) {
+        // The other angle cannot be reached: keep the braked one and choose among its members.
+        R.message = keep;
+        choose_lock_angle(robot, R.lock, R.adjustment.q_post_brake, lo, braked_at, braked_at, true);
+        break;
+      }
+      R.adjustment = std::move(other);
+    }
   }
   R.stage_times.push_back({"underactuated", sw.lap()});
-  if (!R.passive.settled) {
+  if (!adjusted) {
+    R.status = 3;
+    return R;
+  }
+  if (!R.adjustment.passive.settled) {
     R.status = 3;
     std::ostringstream m;
     m << "adjustment: the passive joint " << robot.joints()[k].name << " did not settle at the target "
       << R.lock.best_angle * kDegPerRad << " deg within t_max = " << po.t_max << " s (it ended at "
-      << R.passive.passive_final * kDegPerRad << " deg)";
-    if (gravity.norm() > 0) {
+      << R.adjustment.passive.passive_final * kDegPerRad << " deg)";
+    if (R.gravity.norm() > 0) {
       // On the ground the unactuated joint hangs: gravity, not coasting, decides where it rests.
       double peak = 0;
       for (int i = 0; i < 72; ++i)
-        peak = std::max(peak, std::abs(model.gravity_torque(R.passive.active_final, i * M_PI / 36)(1)));
+        peak = std::max(peak, std::abs(model.gravity_torque(R.adjustment.passive.active_final, i * M_PI / 36)(1)));
       m << ". With gravity the passive joint is pulled toward the angle where its link hangs "
            "(gravity torque about its axis up to "
         << peak << " N m, torque at the target "
-        << model.gravity_torque(R.passive.active_final, R.lock.best_angle)(1)
+        << model.gravity_torque(R.adjustment.passive.active_final, R.lock.best_angle)(1)
         << " N m): the treatment can lock it only at a rest angle of gravity for some set-point of "
            "the active joint, not at an angle chosen for the workspace; run the scenario in orbit "
-           "(adjustment.gravity: false) for the planned lock angle (docs/defaults.md, on the ground)";
+           "(no gravity field) for the planned lock angle (docs/defaults.md, on the ground)";
     }
     R.message = m.str();
     return R;
   }
-  R.lock_angle = R.passive.passive_final;
+  R.lock_angle = R.adjustment.lock_angle;
   if (world->active()) {
     // The passive stage moves the active and the passive joint only.
-    const Series& S = R.passive.series;
+    const Series& S = R.adjustment.passive.series;
+    const int a = R.adjustment.active;
     std::vector<Eigen::VectorXd> Q(S.t.size(), s.q_at_failure);
-    for (size_t m = 0; m < S.t.size(); ++m) Q[m](model.active_joint()) = S.qa[m], Q[m](k) = S.qp[m];
-    RC.passive = check_motion(*world, S.t, Q);
-    if (!RC.passive.ok) {  // reported: the motion after the failure is not a planned one
-      RC.passive_pair = world->describe(RC.passive.contact);
-      RC.warnings.push_back("the passive-stage motion " + motion_message(*world, RC.passive));
-    }
+    for (size_t m = 0; m < S.t.size(); ++m) Q[m](a) = S.qa[m], Q[m](k) = S.qp[m];
+    if (stage_collides(*world, "the passive-stage motion", S.t, Q, RC.passive, RC.passive_pair, R)) return R;
   }
 
-  // 3. Healthy-joint stage: drive to the study's configuration, re-solved at the angle the
-  // brake actually caught (within tol_q of the target), so the end-effector returns to T0.
+  // 3. Healthy-joint stage: a planned motion to the chosen configuration, re-solved at the angle
+  // the brake actually caught (within tol_q of the target), so the end-effector returns to T0.
   progress("healthy-joint stage", 0.0);
-  Eigen::VectorXd q1 = s.q_at_failure;
-  q1(model.active_joint()) = R.passive.active_final;
-  q1(k) = R.lock_angle;
-  Eigen::VectorXd target = R.lock.best_q;
-  target(k) = R.lock_angle;
-  if (!track_pose(robot, k, target, R.pose_at_failure.p, R.pose_at_failure.R, 1e-12))
-    target = R.lock.best_q, target(k) = R.lock_angle;
-  HealthyOptions ho;
-  ho.gains = po.gains;
-  ho.dt = po.dt;
-  ho.t_max = po.t_max;
-  ho.gravity = gravity;
-  R.healthy = adjust_healthy(robot, k, R.lock_angle, q1, target, ho);
-  R.q_final = R.healthy.q_reached;
-  R.stage2_final_error = R.healthy.final_error;
+  try {
+    run_healthy_stage(robot, R.lock.best_q, std::string("study (") + to_string(lo.choose) + ")", ao, R.adjustment);
+  } catch (const InputError& e) {
+    R.status = 3;
+    R.message = std::string("adjustment: ") + e.what();
+    R.stage_times.push_back({"healthy", sw.lap()});
+    return R;
+  }
+  R.q_final = R.adjustment.q_final;
   const Frame Ff = fk(robot, R.q_final.data());
-  R.ee_position_error = (Ff.p - R.pose_at_failure.p).norm();
-  R.ee_attitude_error = rotation_error(Ff.R, R.pose_at_failure.R).norm();
-  if (world->active() && !R.healthy.t.empty()) {
+  const HealthyResult& H = R.adjustment.healthy;
+  if (world->active() && !H.t.empty()) {
     const int n = robot.n();
     std::vector<Eigen::VectorXd> Q;
-    for (size_t m = 0; m < R.healthy.t.size(); ++m) Q.push_back(Eigen::Map<const Eigen::VectorXd>(&R.healthy.Q[m * n], n));
-    RC.healthy = check_motion(*world, R.healthy.t, Q);
-    if (!RC.healthy.ok) {
-      RC.healthy_pair = world->describe(RC.healthy.contact);
-      RC.warnings.push_back("the healthy-joint stage " + motion_message(*world, RC.healthy));
+    for (size_t m = 0; m < H.t.size(); ++m) Q.push_back(Eigen::Map<const Eigen::VectorXd>(&H.Q[m * n], n));
+    if (stage_collides(*world, "the healthy-joint stage", H.t, Q, RC.healthy, RC.healthy_pair, R)) {
+      R.stage_times.push_back({"healthy", sw.lap()});
+      return R;
     }
   }
   R.stage_times.push_back({"healthy", sw.lap()});
+  if (R.adjustment.status != 0) {
+    R.status = R.adjustment.status;
+    R.message = R.adjustment.message;
+    return R;
+  }
 
   // 4. DWWIKP map with the fixed attitude of the pose at failure.
   MapOptions mo;
@@ -375,6 +427,8 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   jctx.collision = world->active() ? world.get() : nullptr;
   TrajectoryOptions to;
   to.ds = s.trajectory.ds, to.dt = s.trajectory.dt, to.path_tolerance = s.trajectory.path_tolerance;
+  to.limits = R.limits;
+  to.gravity = R.gravity;
   // The map stays in memory while the tasks are planned and timed: they share what it leaves.
   const double left = budget - double(R.map.grid.size()) * map_bytes_per_cell(mo.mode, robot.n());
   to.memory_cap_bytes = std::max(left, 1.0);
@@ -414,7 +468,24 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       R.status = 3;
       R.message = "task '" + T.name + "': " + T.message;
     } else if (!T.main.found) {
-      T.message = "no path from start to goal above u_min = " + std::to_string(s.planning.u_min);
+      std::ostringstream m;
+      m << "no path from start to goal above u_min = " << s.planning.u_min;
+      if (!req.corner_cutting) {
+        // Say whether the cells connect only through edges and corners they share with cells
+        // that are not traversable (thin workspaces): the paper's geometry would pass there.
+        PlanRequest cut = req;
+        cut.corner_cutting = true, cut.joint = nullptr;
+        try {
+          const PlanResult other = plan(s.planning.planner, pm, cut);
+          if (other.found)
+            m << " without corner cutting: the traversable cells between them meet only at edges and corners "
+                 "shared with cells that are unreachable or below u_min (with planning.corner_cutting: true, "
+                 "the paper's geometry, a path of " << other.length_m << " m exists, which the trajectory stage "
+                 "then checks)";
+        } catch (const InputError&) {
+        }
+      }
+      T.message = m.str();
       R.status = 3;
       R.message = "task '" + T.name + "': " + T.message;
     } else {

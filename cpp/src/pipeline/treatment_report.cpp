@@ -30,7 +30,154 @@ std::string fmt(double x) {
   return b;
 }
 
+std::vector<std::string> joint_columns(int n, const char* suffix) {
+  std::vector<std::string> c;
+  for (int i = 0; i < n; ++i) c.push_back("J" + std::to_string(i + 1) + suffix);
+  return c;
+}
+
+void append(std::vector<std::string>& a, const std::vector<std::string>& b) { a.insert(a.end(), b.begin(), b.end()); }
+
+// The values as the CSV files hold them (10 significant digits): the arrays Python draws from
+// and the files `freeswing report` reads back give the same figures.
+void as_written(std::vector<SeriesTable>& tables) {
+  for (auto& t : tables)
+    for (double& v : t.values) v = std::strtod(fmt(v).c_str(), nullptr);
+}
+
+void write_limits(JsonWriter& j, const MotionLimits& L) {
+  std::vector<double> v(L.n()), a(L.n()), t(L.n());
+  for (int i = 0; i < L.n(); ++i) {
+    v[i] = L.velocity(i) * kDegPerRad, a[i] = L.acceleration(i) * kDegPerRad;
+    t[i] = L.has_torque(i) ? L.torque(i) : NAN;
+  }
+  j.begin_object().key("max_velocity_deg_s").array(v).key("max_acceleration_deg_s2").array(a);
+  j.key("max_torque_nm").array(t).key("velocity_source").array(L.velocity_source);
+  j.key("acceleration_source").array(L.acceleration_source).end_object();
+}
+
+// Ends of each recorded configuration of the passive stage: the arm at failure with the
+// active and passive joints where the series has them.
+double passive_excursion(const Robot& robot, const AdjustmentResult& a, size_t i) {
+  Eigen::VectorXd q = a.q_failure;
+  q(a.active) = a.passive.series.qa[i];
+  q(a.failed) = a.passive.series.qp[i];
+  return (position(robot, q.data()) - a.pose_at_failure.p).norm();
+}
+
+void write_adjustment(JsonWriter& j, const Robot& robot, const AdjustmentResult& a, double max_ee_excursion) {
+  const PassiveResult& P = a.passive;
+  const PassiveOptions& o = a.passive_options;
+  const int n = robot.n();
+  j.begin_object();
+  j.field("failed_joint", robot.joints()[a.failed].name);
+  j.field("controller", P.controller).field("active_joint", a.active_joint).field("axis_relation", a.axis_relation);
+  j.field("omega_n", o.gains.omega_n).field("zeta", o.gains.zeta).field("kp", o.gains.kp()).field("kd", o.gains.kd());
+  j.field("friction", P.friction).field("dt_s", o.dt);
+  j.key("q_failure_deg").array(deg(a.q_failure)).key("dq_failure_deg_s").array(deg(a.dq_failure));
+  j.field("settled", P.settled).field("target_deg", a.target * kDegPerRad);
+  j.field("passive_final_deg", P.passive_final * kDegPerRad).field("passive_error_deg", P.passive_error * kDegPerRad);
+  j.field("passive_settle_time_s", P.passive_settle_time);
+  j.field("active_initial_deg", a.q_failure(a.active) * kDegPerRad).field("active_final_deg", P.active_final * kDegPerRad);
+  j.field("active_setpoint_deg", P.qa_star * kDegPerRad);
+  j.field("active_settle_time_s", P.active_settle_time).field("peak_active_torque_nm", P.peak_torque);
+  j.key("post_brake_configuration_deg");
+  if (a.q_post_brake.size()) j.array(deg(a.q_post_brake)); else j.null();
+  j.key("passive_stage").begin_object();
+  j.field("duration_s", P.t_end).field("reference_duration_s", P.reference_duration);
+  j.key("active_limits").begin_object().field("max_velocity_deg_s", P.limits.velocity * kDegPerRad)
+      .field("max_acceleration_deg_s2", P.limits.acceleration * kDegPerRad)
+      .field("max_torque_nm", P.limits.torque > 0 ? P.limits.torque : NAN)
+      .field("velocity_source", P.limits.velocity_source).field("acceleration_source", P.limits.acceleration_source)
+      .end_object();
+  j.field("peak_velocity_ratio", P.limits.velocity > 0 ? P.peak_active_speed / P.limits.velocity : NAN);
+  j.field("peak_acceleration_ratio", P.limits.acceleration > 0 ? P.peak_active_acceleration / P.limits.acceleration : NAN);
+  j.field("peak_torque_nm", P.peak_torque);
+  j.field("peak_torque_ratio", P.limits.torque > 0 ? P.peak_torque / P.limits.torque : NAN);
+  j.field("slowdowns", P.slowdowns).field("min_coupling", P.min_coupling);
+  j.field("passive_peak_speed_deg_s", P.peak_passive_speed * kDegPerRad);
+  const double pv = a.limits.n() ? a.limits.velocity(a.failed) : NAN;
+  j.field("passive_peak_speed_ratio", P.peak_passive_speed / pv);
+  j.key("limit_stop").begin_object().field("hits", P.stop_hits).field("first_time_s", P.first_stop_time)
+      .field("angle_deg", P.stop_angle * kDegPerRad).end_object();
+  j.field("max_ee_excursion_m", a.passive_max_ee_excursion);
+  j.end_object();
+  j.field("passive_max_ee_excursion_m", a.passive_max_ee_excursion);
+  j.field("final_configuration_source", a.final_q_source);
+  j.key("target_configuration_deg");
+  if (a.final_q.size()) j.array(deg(a.final_q)); else j.null();
+  if (a.healthy_done) {
+    const HealthyResult& H = a.healthy;
+    j.field("stage2_settled", H.settled).field("stage2_settle_time_s", H.settle_time);
+    j.field("stage2_final_error_deg", H.final_error * kDegPerRad);
+    j.key("healthy_stage").begin_object();
+    j.field("duration_s", H.duration).field("settle_time_s", H.settle_time);
+    j.key("motion_deg").array(deg(H.motion));
+    j.field("motion_norm_deg", H.motion.norm() * kDegPerRad);
+    j.field("peak_velocity_ratio", H.peak_velocity_ratio).field("peak_acceleration_ratio", H.peak_acceleration_ratio);
+    j.field("peak_torque_ratio", H.peak_torque_ratio);
+    std::vector<double> pt(n, NAN);
+    for (size_t i = 0; i < H.free_joints.size(); ++i) pt[H.free_joints[i]] = H.peak_torque[i];
+    j.key("peak_torque_nm").array(pt);
+    j.field("slowdowns", H.slowdowns).field("max_ee_excursion_m", H.max_ee_excursion);
+    j.end_object();
+    j.field("healthy_max_ee_excursion_m", H.max_ee_excursion);
+  } else {
+    j.field("stage2_settled", false).field("stage2_settle_time_s", NAN).field("stage2_final_error_deg", NAN);
+    j.key("healthy_stage").null();
+    j.field("healthy_max_ee_excursion_m", NAN);
+  }
+  j.field("max_ee_excursion_bound_m", max_ee_excursion);
+  j.field("ee_position_error_m", a.ee_position_error).field("ee_attitude_error_rad", a.ee_attitude_error);
+  j.key("final_configuration_deg");
+  if (a.q_final.size()) j.array(deg(a.q_final)); else j.null();
+  j.field("status", a.status).field("message", a.message);
+  j.end_object();
+}
+
 }  // namespace
+
+std::string adjustment_json(const Robot& robot, const AdjustmentResult& a, double max_ee_excursion) {
+  JsonWriter j;
+  write_adjustment(j, robot, a, max_ee_excursion);
+  return j.str();
+}
+
+std::vector<SeriesTable> adjustment_series(const Robot& robot, const AdjustmentResult& a) {
+  std::vector<SeriesTable> out;
+  const int n = robot.n();
+  if (!a.passive.series.t.empty()) {
+    const Series& S = a.passive.series;
+    SeriesTable T{"adjust_passive.csv",
+                  {"t_s", "active_deg", "passive_deg", "active_rate_deg_s", "passive_rate_deg_s", "active_torque_nm",
+                   "ee_excursion_m"},
+                  {}};
+    for (size_t i = 0; i < S.t.size(); ++i)
+      T.values.insert(T.values.end(), {S.t[i], S.qa[i] * kDegPerRad, S.qp[i] * kDegPerRad, S.dqa[i] * kDegPerRad,
+                                       S.dqp[i] * kDegPerRad, S.tau[i], passive_excursion(robot, a, i)});
+    out.push_back(std::move(T));
+  }
+  if (a.healthy_done && !a.healthy.t.empty()) {
+    const HealthyResult& H = a.healthy;
+    SeriesTable T{"adjust_healthy.csv", {"t_s"}, {}};
+    append(T.columns, joint_columns(n, "_deg"));
+    T.columns.push_back("ee_excursion_m");
+    for (size_t m = 0; m < H.t.size(); ++m) {
+      T.values.push_back(H.t[m]);
+      for (int i = 0; i < n; ++i) T.values.push_back(H.Q[m * n + i] * kDegPerRad);
+      T.values.push_back(H.excursion[m]);
+    }
+    out.push_back(std::move(T));
+  }
+  as_written(out);
+  return out;
+}
+
+std::vector<CsvFile> adjustment_series_csv(const Robot& robot, const AdjustmentResult& a) {
+  std::vector<CsvFile> out;
+  for (const auto& t : adjustment_series(robot, a)) out.push_back({t.name, to_csv(t)});
+  return out;
+}
 
 std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) {
   JsonWriter j;
@@ -46,6 +193,12 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.key("rotation").begin_array();
   for (int i = 0; i < 3; ++i) j.array(std::vector<double>{r.pose_at_failure.R(i, 0), r.pose_at_failure.R(i, 1), r.pose_at_failure.R(i, 2)});
   j.end_array().end_object();
+  j.key("gravity_m_s2");
+  if (s.gravity) write_vec3(j, *s.gravity); else j.null();
+  if (r.limits.n()) {
+    j.key("limits");
+    write_limits(j, r.limits);
+  }
 
   {
     const auto& C = r.collision;
@@ -79,22 +232,9 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   if (std::isfinite(r.reach_lo)) j.array(std::vector<double>{r.reach_lo * kDegPerRad, r.reach_hi * kDegPerRad}); else j.null();
   j.end_object();
 
-  if (L.ok) {
-    const PassiveResult& P = r.passive;
-    j.key("adjustment").begin_object();
-    j.field("controller", P.controller).field("active_joint", r.active_joint).field("axis_relation", r.axis_relation);
-    j.field("omega_n", r.passive_options.gains.omega_n).field("zeta", r.passive_options.gains.zeta);
-    j.field("friction", P.friction).field("dt_s", r.passive_options.dt);
-    j.field("settled", P.settled).field("target_deg", L.best_angle * kDegPerRad);
-    j.field("passive_final_deg", P.passive_final * kDegPerRad).field("passive_error_deg", P.passive_error * kDegPerRad);
-    j.field("passive_settle_time_s", P.passive_settle_time).field("active_final_deg", P.active_final * kDegPerRad);
-    j.field("active_settle_time_s", P.active_settle_time).field("peak_active_torque_nm", P.peak_torque);
-    j.field("stage2_settled", r.healthy.settled).field("stage2_settle_time_s", r.healthy.settle_time);
-    j.field("stage2_final_error_deg", r.stage2_final_error * kDegPerRad);
-    j.field("ee_position_error_m", r.ee_position_error).field("ee_attitude_error_rad", r.ee_attitude_error);
-    j.key("final_configuration_deg");
-    if (r.q_final.size()) j.array(deg(r.q_final)); else j.null();
-    j.end_object();
+  if (L.ok && !r.adjustment.passive.controller.empty()) {
+    j.key("adjustment");
+    write_adjustment(j, Robot::from_file(s.robot_path), r.adjustment, r.max_ee_excursion);
   }
   if (r.map.grid.size() > 0) {
     j.key("map").begin_object();
@@ -120,6 +260,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     j.end_array();
     j.key("trajectory").begin_object();
     write_json_fields(j, T.trajectory);
+    write_json_fields(j, T.trajectory);
     j.key("collision");
     write_json(j, T.collision, T.collision_pair);
     j.end_object();
@@ -137,43 +278,21 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
 std::vector<SeriesTable> treatment_series(const Robot& robot, const TreatmentResult& r) {
   std::vector<SeriesTable> out;
   const int n = robot.n();
-  auto joints = [n](const char* suffix) {
-    std::vector<std::string> c;
-    for (int i = 0; i < n; ++i) c.push_back("J" + std::to_string(i + 1) + suffix);
-    return c;
-  };
-  auto append = [](std::vector<std::string>& a, const std::vector<std::string>& b) { a.insert(a.end(), b.begin(), b.end()); };
   {
     SeriesTable T{"lock_angle.csv", {"angle_deg", "volume_m3", "volume_std_m3", "tied"}, {}};
     for (const auto& c : r.lock.candidates)
       T.values.insert(T.values.end(), {c.angle * kDegPerRad, c.volume, c.volume_std, c.tied ? 1.0 : 0.0});
     out.push_back(std::move(T));
   }
-  if (!r.passive.series.t.empty()) {
-    const Series& S = r.passive.series;
-    SeriesTable T{"adjust_passive.csv",
-                  {"t_s", "active_deg", "passive_deg", "active_rate_deg_s", "passive_rate_deg_s", "active_torque_nm"}, {}};
-    for (size_t i = 0; i < S.t.size(); ++i)
-      T.values.insert(T.values.end(), {S.t[i], S.qa[i] * kDegPerRad, S.qp[i] * kDegPerRad, S.dqa[i] * kDegPerRad,
-                                       S.dqp[i] * kDegPerRad, S.tau[i]});
-    out.push_back(std::move(T));
-  }
-  if (!r.healthy.t.empty()) {
-    SeriesTable T{"adjust_healthy.csv", {"t_s"}, {}};
-    append(T.columns, joints("_deg"));
-    for (size_t m = 0; m < r.healthy.t.size(); ++m) {
-      T.values.push_back(r.healthy.t[m]);
-      for (int i = 0; i < n; ++i) T.values.push_back(r.healthy.Q[m * n + i] * kDegPerRad);
-    }
-    out.push_back(std::move(T));
-  }
+  for (auto& f : adjustment_series(robot, r.adjustment)) out.push_back(std::move(f));
   for (const auto& task : r.tasks) {
     const Trajectory& X = task.trajectory;
     if (X.t.empty() || X.qd.size() != X.t.size() || X.qdd.size() != X.t.size()) continue;
     SeriesTable T{"trajectory_" + task.name + ".csv", {"t_s", "segment"}, {}};
-    append(T.columns, joints("_deg"));
-    append(T.columns, joints("_rate_deg_s"));
-    append(T.columns, joints("_acc_deg_s2"));
+    append(T.columns, joint_columns(n, "_deg"));
+    append(T.columns, joint_columns(n, "_rate_deg_s"));
+    append(T.columns, joint_columns(n, "_acc_deg_s2"));
+    append(T.columns, joint_columns(n, "_torque_nm"));
     append(T.columns, {"x_m", "y_m", "z_m"});
     for (size_t m = 0; m < X.t.size(); ++m) {
       T.values.push_back(X.t[m]);
@@ -181,15 +300,13 @@ std::vector<SeriesTable> treatment_series(const Robot& robot, const TreatmentRes
       for (int i = 0; i < n; ++i) T.values.push_back(X.q[m](i) * kDegPerRad);
       for (int i = 0; i < n; ++i) T.values.push_back(X.qd[m](i) * kDegPerRad);
       for (int i = 0; i < n; ++i) T.values.push_back(X.qdd[m](i) * kDegPerRad);
+      for (int i = 0; i < n; ++i) T.values.push_back(m < X.tau.size() ? X.tau[m](i) : NAN);
       const Eigen::Vector3d p = position(robot, X.q[m].data());
       T.values.insert(T.values.end(), {p.x(), p.y(), p.z()});
     }
     out.push_back(std::move(T));
   }
-  // The values as the CSV files hold them (10 significant digits): the arrays Python draws from
-  // and the files `freeswing report` reads back give the same figures.
-  for (auto& t : out)
-    for (double& v : t.values) v = std::strtod(fmt(v).c_str(), nullptr);
+  as_written(out);
   return out;
 }
 

@@ -7,9 +7,9 @@ namespace freeswing {
 void write_json(JsonWriter& j, const TrajectoryOptions& o) {
   j.begin_object();
   j.field("ds_m", o.ds).field("max_joint_step_deg", rad_to_deg(o.max_joint_step)).field("dt_s", o.dt);
-  j.field("default_max_velocity_deg_s", rad_to_deg(o.default_max_velocity));
-  j.field("default_max_acceleration_deg_s2", rad_to_deg(o.default_max_acceleration));
+  j.field("gravity_m_s2", o.gravity).field("limits_given", o.limits.n() > 0);
   j.field("ik_tolerance", o.ik_tolerance).field("path_tolerance_m", o.path_tolerance);
+  j.field("limit_tolerance", o.limit_tolerance);
   j.end_object();
 }
 
@@ -19,6 +19,7 @@ void write_json_fields(JsonWriter& j, const Trajectory& x) {
   j.field("max_path_error_m", x.max_path_error).field("path_tolerance_m", x.options.path_tolerance);
   j.field("max_attitude_error_rad", x.max_attitude_error);
   j.field("max_velocity_ratio", x.max_velocity_ratio).field("max_acceleration_ratio", x.max_acceleration_ratio);
+  j.field("max_torque_ratio", x.max_torque_ratio).field("slowdowns", x.slowdowns);
   j.field("dense_points", x.dense_points);
 }
 

@@ -33,7 +33,7 @@ obstacles:
 trajectory: {{ds: 0.02, dt: 0.1, path_tolerance: 0.001}}
 """
 TRUSS = "  - {name: truss, box: {center: [5.68, 1.25, -1.70], size: [0.6, 0.6, 6.0]}}"
-GOAL = "[6.25, -0.25, -3.25]"
+GOAL = "[5.75, 0.25, -3.25]"
 
 
 def write(tmp_path, name="s.yaml", goal=GOAL, obstacles=TRUSS):

@@ -10,10 +10,11 @@ from freeswing import _core
 # The paper's case (ssrms_bupt, J2 free-swinging at 76° and 4°/s), driven to 92°.
 Q = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
 DQ = np.radians([0, 4, 0, 0, 0, 0, 0])
-TARGET = np.radians(92.0)
-COMMON = {"dt", "tol_q", "tol_v", "t_max", "record_dt", "friction", "friction_tau"}
-OTHER = {"pfl_duration": 12.0, "min_coupling": 0.001, "max_active_speed": 0.5, "omega_n": 0.9, "zeta": 0.8,
-         "enforce_active_limits": False}
+# Within J1's limits (4°/s, 2°/s²) pd-shooting brings J2 to 93.4–102° from this state, pfl to 92°.
+TARGETS = {"pd-shooting": np.radians(95.0), "pfl": np.radians(92.0)}
+COMMON = {"dt", "tol_q", "tol_v", "t_max", "record_dt", "friction", "friction_tau", "active_max_velocity",
+          "active_max_acceleration", "active_max_torque", "limit_margin", "passive_stops"}
+OTHER = {"pfl_duration": 12.0, "min_coupling": 0.001, "omega_n": 0.9, "zeta": 0.8, "enforce_active_limits": False}
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +38,7 @@ def test_registry_lists_every_controller_once():
 def test_needs_friction_is_what_the_controller_does(model, name):
     spec = fs.controller_specs()[name]
     try:
-        _core.adjust_passive(model, TARGET, controller=name, friction=0.0, dt=4e-3, t_max=60)
+        _core.adjust_passive(model, TARGETS[name], controller=name, friction=0.0, dt=4e-3, t_max=60)
         refused = None
     except fs.InputError as e:
         refused = str(e)
@@ -50,14 +51,14 @@ def test_needs_friction_is_what_the_controller_does(model, name):
 @pytest.mark.parametrize("name", sorted(fs.controller_specs()))
 def test_options_outside_the_spec_change_nothing(model, name):
     spec = fs.controller_specs()[name]
-    base = _core.adjust_passive(model, TARGET, controller=name, dt=4e-3)
-    assert base.settled and abs(base.passive_final - TARGET) < _core.PassiveOptions().tol_q
+    base = _core.adjust_passive(model, TARGETS[name], controller=name, dt=4e-3)
+    assert base.settled and abs(base.passive_final - TARGETS[name]) < _core.PassiveOptions().tol_q
     unused = {k: v for k, v in OTHER.items() if k not in spec.options}
     for k, v in unused.items():
-        r = _core.adjust_passive(model, TARGET, controller=name, dt=4e-3, **{k: v})
+        r = _core.adjust_passive(model, TARGETS[name], controller=name, dt=4e-3, **{k: v})
         np.testing.assert_array_equal(r.series.qa, base.series.qa, err_msg=k)
         np.testing.assert_array_equal(r.series.tau, base.series.tau, err_msg=k)
     # and one it lists does change it (the spec is not merely a superset)
     used = [k for k in spec.options if k in ("omega_n", "pfl_duration")]
-    r = _core.adjust_passive(model, TARGET, controller=name, dt=4e-3, **{used[0]: OTHER[used[0]]})
+    r = _core.adjust_passive(model, TARGETS[name], controller=name, dt=4e-3, **{used[0]: OTHER[used[0]]})
     assert not np.array_equal(r.series.qa[: len(base.series.qa)], base.series.qa[: len(r.series.qa)])

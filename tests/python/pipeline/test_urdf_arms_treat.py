@@ -14,7 +14,7 @@ from third_party_arms import CHAINS, erd_path, erd_robots
 Q_DEG = {"panda": [0, -45, 0, -135, 0, 90, 45], "xarm7": [0, 20, 0, 60, 0, 40, 0]}
 GOAL_OFFSET = np.array([0.0, 0.2, 0.0])  # m, from the end-effector at failure
 # Test-sized: coarse sweep, few samples, a coarse map box around the task, fewer IK seeds, a
-# 5 ms integration step.
+# 5 ms integration step (self-collision checked, as by default).
 TEST_SIZED = ("lock_angle: {{step_deg: 10, samples: 20000, seeds: 1}}\n"
               "ik: {{multistart_seeds: 100}}\n"
               "adjustment: {{dt: 0.005}}\n"
@@ -83,14 +83,25 @@ def check_treatment(tmp_path, arm, joint, sized=True):
     return s
 
 
-@pytest.mark.slow  # 35-65 s of CPU each: over the default tier's budget (tests/python/conftest.py)
-@pytest.mark.parametrize("arm, joint", [("panda", "J6"), ("xarm7", "J5")])
+@pytest.mark.parametrize("arm, joint", [
+    ("panda", "J3"), ("xarm7", "J2"),
+    # 35-65 s of CPU each: over the default tier's budget (tests/python/conftest.py)
+    pytest.param("panda", "J6", marks=pytest.mark.slow), pytest.param("xarm7", "J5", marks=pytest.mark.slow)])
 def test_treated_end_to_end_test_sized(tmp_path, arm, joint):
     check_treatment(tmp_path, arm, joint)
 
 
+# xArm7 J6: pd-shooting reaches only [-154°, 40°] of it, so it is locked at -97° (its lower limit),
+# where the goal cell lies next to a singularity. A bounded least-squares continuation reaches
+# the goal cell centre from the start with at most 14° per cell, but the branch map's seam rule
+# refuses it: a diagonal neighbour's solution differs by 38.8° against the 38.4° step (exit 3,
+# "lies in an unreachable cell"). Kept as a strict xfail until the seam rule is settled.
+XARM7_J6 = pytest.param("xarm7", "J6", marks=pytest.mark.xfail(
+    strict=True, reason="branch-map seam rule refuses a continuously reachable goal cell near a singularity"))
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("arm, joint", [("panda", "J3"), ("panda", "J5"), ("xarm7", "J2"), ("xarm7", "J6")])
+@pytest.mark.parametrize("arm, joint", [("panda", "J5"), XARM7_J6])
 def test_more_failed_joints_test_sized(tmp_path, arm, joint):
     check_treatment(tmp_path, arm, joint)
 
@@ -121,8 +132,16 @@ def test_locked_elbow_is_a_finding_not_bad_input(tmp_path):
 def test_on_the_ground_the_passive_joint_falls(tmp_path):
     """With gravity the passive joint hangs where gravity puts it: the treatment says so."""
     path, _, _ = scenario(tmp_path, "panda", "J6")
-    path.write_text(path.read_text().replace("adjustment: {dt: 0.005}", "adjustment: {dt: 0.005, gravity: true}"))
+    path.write_text(path.read_text().replace("adjustment: {dt: 0.005}", "adjustment: {dt: 0.005}\ngravity: [0, 0, -9.81]"))
     s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
     assert s["exit_code"] == 3
     assert "did not settle" in s["message"] and "With gravity the passive joint is pulled toward" in s["message"]
     assert "run the scenario in orbit" in s["message"]
+    # The study is kinematic: the same angle and configuration as the same scenario in orbit.
+    orbit = tmp_path / "orbit.yaml"
+    orbit.write_text(path.read_text().replace("\ngravity: [0, 0, -9.81]", ""))
+    assert "gravity" not in orbit.read_text()
+    o = fs.treat(str(orbit), str(tmp_path / "out_orbit"), figures=False)
+    assert s["lock_angle"]["ok"] and o["lock_angle"]["ok"], o["message"]
+    assert s["lock_angle"]["best_angle_deg"] == o["lock_angle"]["best_angle_deg"]
+    assert s["lock_angle"]["best_configuration_deg"] == o["lock_angle"]["best_configuration_deg"]

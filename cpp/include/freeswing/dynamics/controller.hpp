@@ -28,7 +28,7 @@ struct ControllerSpec {
   std::string description;
   bool needs_friction = false;  // refuses a passive joint without friction (it would never rest)
   // The PassiveOptions fields it reads besides the common ones (dt, tol_q, tol_v, t_max,
-  // record_dt, friction, friction_tau).
+  // record_dt, friction, friction_tau, the active joint's limits and limit_margin, passive_stops).
   std::vector<std::string> options;
 };
 

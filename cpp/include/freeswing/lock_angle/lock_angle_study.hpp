@@ -9,14 +9,20 @@
 //  rasterized on ONE common grid; volume = occupied cells · cell³, for `seeds` seeds (mean and
 //  spread). All candidates share each seed's random stream (common random numbers).
 //  θk* = argmax of the mean volume, except that candidates within `tie_sigma` spreads of the
-//  best are tied and the tie goes to the best IKPI of their B configurations (then to the one
-//  closest to the configuration at failure). Its configuration: the member of B at θk* with
-//  the best IKPI, then closest to the configuration at failure.
+//  best are tied. Among the tied angles and their B configurations the choice (`choose`) is by
+//  default the least joint motion from the configuration the arm is in once the passive joint
+//  is braked (the arm's own IK branch: a configuration on another branch is reached only by
+//  sweeping the end-effector far from its pose), then the best IKPI; `Ikpi` reverses the order.
+//  Joint motion = Euclidean norm of the joint differences, each taken the short way within the
+//  joint's limits (joint_limits.hpp). Before the adjustment the post-brake configuration is
+//  estimated as the configuration at failure with the failed joint at the candidate angle.
 //  Convergence (past the paper): optionally double the samples of every candidate until the
 //  leading volume changes by less than `converge_tol` (relative) or max_samples is reached.
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "freeswing/core/robot.hpp"
 
 #include "freeswing/core/grid.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
@@ -26,12 +32,19 @@
 
 namespace freeswing {
 
+class CollisionWorld;
+
+enum class ChooseRule { Nearest, Ikpi };
+ChooseRule parse_choose_rule(const std::string& s);  // "nearest" | "ikpi"
+const char* to_string(ChooseRule r);
+
 // Set B from set A (Step 2). Absolute: the paper's filter w > w_min, κ < κ_max, s > s_min with
 // given values (the paper's 100 / 9 / 0.85 suit its 17 m arm only: w and s carry the arm's
 // units). TopFraction (default, any arm): the configurations of set A that are best on all three
 // indices at once — ranked by their worst percentile within A over the three indices, the best
 // `top_fraction` of A (at least one; ties kept). That is the filter w ≥ w*, κ ≤ κ*, s ≥ s* with
 // the three thresholds at one common percentile of A, reported in LockAngleResult::thresholds.
+// With a collision world, the members of B that collide then leave it.
 enum class ThresholdRule { TopFraction, Absolute };
 
 struct LockAngleOptions {
@@ -51,19 +64,27 @@ struct LockAngleOptions {
   double cell = 0;                    // m, common grid cell; 0 = default_cell(arm_reach(robot))
   IkOptions ik;                       // options of the locked-arm IK of set A
   double tie_sigma = 2.0;             // candidates within this many spreads of the best tie
+  ChooseRule choose = ChooseRule::Nearest;
   std::int64_t ikpi_samples = 20000;  // samples for the IKPI normalization of the tie-break
   bool converge = false;
   double converge_tol = 0.01;
   std::int64_t max_samples = 3200000;
   double memory_cap_bytes = 2e9;
   std::function<void(const char* stage, double fraction)> progress;
+  // Obstacles and self-collision (docs/collision.md): a member of set A that collides is kept in
+  // set A (marked) but never enters set B. Null or inactive: nothing is checked.
+  const CollisionWorld* collision = nullptr;
 };
 
 struct LockConfiguration {
   int angle_index = 0;      // into LockAngleResult::angles
   Eigen::VectorXd q;        // rad, full n-vector
+  bool collides = false;    // against LockAngleOptions::collision
   DegradedIndices indices;
   bool in_b = false;
+  // Set for the B members of tied angles by the choice:
+  double ikpi = NAN;        // IKPI (normalization of LockAngleResult::ikpi_normalization)
+  double motion = NAN;      // rad, joint motion from the (estimated or actual) post-brake configuration
 };
 
 struct LockCandidate {
@@ -90,6 +111,8 @@ struct LockAngleResult {
   std::vector<double> angles;           // the sweep (rad)
   std::vector<LockConfiguration> set_a;
   int set_a_count = 0, set_b_count = 0, set_c_count = 0;
+  // Members of A that collide; of those, how many pass the thresholds (left out of B for it).
+  int set_a_colliding = 0, set_b_colliding = 0;
   std::vector<LockCandidate> candidates;  // set C, in sweep order
   GridSpec grid;
   std::int64_t samples = 0;             // per candidate and seed (after convergence)
@@ -97,6 +120,11 @@ struct LockAngleResult {
   int best = -1;                        // index into candidates
   double best_angle = NAN;              // rad
   Eigen::VectorXd best_q;               // rad
+  ChooseRule rule = ChooseRule::Nearest;
+  int best_configuration = -1;          // index into set_a: the winner
+  int other_rule_configuration = -1;    // index into set_a: the winner under the other rule
+  bool from_braked = false;             // the motion is from the actual post-brake configuration
+  Eigen::VectorXd motion_from;          // rad, the configuration the motion is measured from
   IkpiNormalization ikpi_normalization;
   std::vector<ConvergencePoint> convergence;
   // The best by each single index over set A (for the message when B is empty).
@@ -108,10 +136,14 @@ struct LockAngleResult {
   double time_ik = 0, time_volume = 0, time_total = 0;     // s
 };
 
-// Step 6 alone: (re)choose θk* among the candidates with lo ≤ θ ≤ hi (rad) — e.g. the angles
-// the adjustment can actually reach. Returns false (res.ok = false) if none is in the interval.
-bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_failure,
-                       const LockAngleOptions& opt, double lo, double hi);
+// Step 6 alone: (re)choose θk* and its configuration among the candidates with lo ≤ θ ≤ hi (rad)
+// — e.g. the angles the adjustment can actually reach. q_from: the configuration the motion is
+// measured from; braked = false: the configuration at failure, its failed-joint entry replaced by
+// each candidate's angle (the estimate before the adjustment); true: the actual post-brake
+// configuration (the failed joint's difference counts). Returns false (res.ok = false) if no
+// candidate is in the interval.
+bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_from,
+                       const LockAngleOptions& opt, double lo, double hi, bool braked = false);
 
 LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& pose,
                                  const Eigen::VectorXd& q_failure, const LockAngleOptions& opt);

@@ -10,6 +10,7 @@
 
 #include "freeswing/core/units.hpp"
 #include "freeswing/collision/collision_world.hpp"
+#include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/robot.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "freeswing/dwwikp/map_json.hpp"
@@ -36,6 +37,8 @@ struct Scenario {
   Eigen::VectorXd q_at_failure;   // rad
   Eigen::VectorXd dq_at_failure;  // rad/s (zeros if not given)
   std::uint64_t seed = 1;
+  std::optional<Eigen::Vector3d> gravity;  // m/s², base frame; none = orbit
+  LimitOverrides limits;          // rad/s, rad/s²: speed/acceleration limits (see joint_limits.hpp)
 
   // Every default is the stage's option struct's (the one source the CLI and Python read too).
   // Defaults that depend on the arm's size are 0 there and resolved by the stages from the robot
@@ -51,6 +54,8 @@ struct Scenario {
     int seeds = LockAngleOptions{}.seeds;
     double cell = LockAngleOptions{}.cell;               // 0 = the arm's reach / 25
     double characteristic_length = LockAngleOptions{}.char_length;
+    // among tied angles: least joint motion first ("nearest"), or "ikpi" first
+    std::string choose = to_string(LockAngleOptions{}.choose);
     bool converge = LockAngleOptions{}.converge;
   } lock_angle;
 
@@ -64,7 +69,9 @@ struct Scenario {
     std::optional<double> omega_n, zeta, friction;  // default: the controller's own
     double dt = PassiveOptions{}.dt;
     double t_max = PassiveOptions{}.t_max;
-    bool gravity = false;
+    // The healthy-joint stage may not take the end-effector farther than this from its pose at
+    // failure (m); none = no bound.
+    std::optional<double> max_ee_excursion_m;
   } adjustment;
 
   struct Map {
