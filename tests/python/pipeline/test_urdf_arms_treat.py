@@ -39,6 +39,27 @@ def scenario(tmp_path, arm, joint, sized=True):
     return path, robot, goal
 
 
+EFFORTS = {"panda": np.array([87, 87, 87, 87, 12, 12, 12.0]), "xarm7": np.array([50, 50, 30, 30, 30, 20, 20.0])}
+
+
+def urdf_torques(arm, robot, Q, t):
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(erd_path(CHAINS[arm][0])))
+    model.gravity.linear[:] = 0
+    data = model.createData()
+    vidx = [model.joints[model.getJointId(lb)].idx_v for lb in robot.joint_labels]
+    qidx = [model.joints[model.getJointId(lb)].idx_q for lb in robot.joint_labels]
+    V = np.gradient(Q, t, axis=0)
+    A = np.gradient(V, t, axis=0)
+    out = np.empty_like(Q)
+    for m in range(len(t)):
+        qp, v, a = pin.neutral(model), np.zeros(model.nv), np.zeros(model.nv)
+        qp[qidx], v[vidx], a[vidx] = Q[m], V[m], A[m]
+        out[m] = pin.rnea(model, data, qp, v, a)[vidx]
+    return out
+
+
 def seg_dist(p, a, b):
     u = b - a
     t = np.clip(np.dot(p - a, u) / max(np.dot(u, u), 1e-300), 0, 1)
@@ -68,6 +89,16 @@ def check_treatment(tmp_path, arm, joint, sized=True):
     dt = np.diff(X["t_s"])
     v = np.abs(np.diff(Q, axis=0)) / dt[:, None]
     assert np.all(v <= robot.max_velocity * (1 + 1e-6)), (v.max(0), robot.max_velocity)
+    # Accelerations by second differences, against the documented default (a URDF has none): the
+    # joint's speed limit / 2 s (docs/defaults.md).
+    assert np.all(robot.max_acceleration == 0)
+    amax = robot.max_velocity / 2.0
+    acc = np.abs(np.diff(np.diff(Q, axis=0) / dt[:, None], axis=0)) / (0.5 * (dt[1:] + dt[:-1]))[:, None]
+    assert np.all(acc <= amax * (1 + 1e-6)), (acc.max(0) / amax)
+    # Torques: Pinocchio's Newton-Euler of the whole tree (other joints locked, in orbit) on the
+    # differenced positions, against the URDF's efforts.
+    tau = urdf_torques(arm, robot, Q, X["t_s"])
+    assert np.all(np.abs(tau) <= EFFORTS[arm] * (1 + 1e-3)), np.abs(tau).max(0) / EFFORTS[arm]
     # FK: the arm ends at the goal, holding one attitude throughout: the pose at failure's, as
     # the healthy-joint stage brought it back (within its tolerance).
     T = robot.fk(Q)
