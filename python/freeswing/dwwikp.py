@@ -104,7 +104,8 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode="fixed-
         The map then has layers ``branch_q1`` … ``branch_qn`` (float32, rad, NaN = not on the
         branch) and ``meta["branch"]``.
     branch_max_step: largest joint difference (rad, max over joints) between the branch
-        solutions of neighbouring cells; 0 = the default (25° at a cell of reach / 25.2, in
+        solutions of face-neighbouring cells, per cell width of distance between their centres
+        (edge and corner neighbours: √2, √3 times it); 0 = the default (25° at a cell of reach / 25.2, in
         proportion to cell / reach, within [2°, 45°]).
     branch_solver: "continuation" (default: each cell's solution continued by Newton from the
         neighbour it is reached from; ``count`` is 1 on the branch) or "per-cell" (every IK

@@ -28,8 +28,8 @@ def add_arguments(p) -> None:
                         "path follower executes); monte-carlo: per-cell minimum over random "
                         "samples (the paper)")
     p.add_argument("--branch-max-step-deg", type=float, default=0.0,
-                   help="fixed-attitude-branch: largest joint difference between neighbouring "
-                        "cells' solutions (deg); 0 = default (25 deg at a cell of reach / 25.2, in "
+                   help="fixed-attitude-branch: largest joint difference between face-neighbouring "
+                        "cells' solutions (deg; sqrt 2, sqrt 3 times it across an edge, a corner); 0 = default (25 deg at a cell of reach / 25.2, in "
                         "proportion to cell / reach)")
     p.add_argument("--box", type=float, nargs=6, metavar=("XMIN", "YMIN", "ZMIN", "XMAX", "YMAX", "ZMAX"),
                    help="map box (m); default: the Monte Carlo workspace bounding box")
