@@ -86,6 +86,42 @@ std::unique_ptr<CollisionWorld> collision_world(const Scenario& s, const Robot& 
   return world;
 }
 
+// What the collision settings leave unchecked, said in summary.json's collision.warnings (and by
+// the CLI): obstacles the arm has no shapes to strike, or lies too short to reach, and a
+// self-collision check with nothing to check.
+std::vector<std::string> collision_warnings(const CollisionWorld& w, const Scenario& s) {
+  std::vector<std::string> out;
+  const Robot& robot = w.robot();
+  bool shapes = false;
+  double shape_reach = 0;  // m, about each body's frame
+  for (const auto& body : w.bodies())
+    for (const Shape& sh : body) shapes = true, shape_reach = std::max(shape_reach, sh.reach());
+  if (!shapes && !s.obstacles.empty())
+    out.push_back("robot '" + robot.name() + "' carries no collision shapes: its " +
+                  std::to_string(s.obstacles.size()) + " obstacle(s) are not checked (give its DH joints " +
+                  "collision: {radius: R}, or its URDF links <collision> elements)");
+  if (shapes && s.collision.self && w.self_pairs().empty())
+    out.push_back("collision.self is true, but no two non-adjacent links of robot '" + robot.name() +
+                  "' both carry shapes: no self-collision is checked");
+  // Every robot point lies within this distance of the base origin.
+  double reach = robot.base().translation().norm() + shape_reach + w.clearance();
+  for (int i = 0; i < robot.n(); ++i) reach += robot.after(i).translation().norm();
+  if (shapes)
+    for (const Obstacle& o : w.obstacles()) {
+      Eigen::Vector3d lo, hi;
+      o.shape.bounds(lo, hi);
+      const double d = Eigen::Vector3d::Zero().cwiseMax(lo).cwiseMin(hi).norm();
+      if (d > reach) {
+        std::ostringstream m;
+        m.precision(3);
+        m << "obstacle '" << o.name << "' lies " << d << " m from the base, beyond the " << reach
+          << " m any part of the arm can reach: it can never be struck (a misplaced obstacle?)";
+        out.push_back(m.str());
+      }
+    }
+  return out;
+}
+
 // An adjustment stage's motion, given as its written series (times t, configurations Q): the
 // arm has to make it, so a contact anywhere along it makes the treatment infeasible (exit 3),
 // the message naming the stage, the time and the pair. Writes the check (closest approach) to
@@ -158,6 +194,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   RC.obstacles = s.obstacles;
   RC.clearance = world->clearance();
   for (auto [a, b] : world->self_pairs()) RC.self_pairs.emplace_back(world->body_name(a), world->body_name(b));
+  RC.warnings = collision_warnings(*world, s);
   {
     Contact c;
     if (world->active() && CollisionQuery(*world).collides(s.q_at_failure.data(), &c)) {

@@ -77,6 +77,7 @@ def test_path_goes_around_the_truss_and_is_certified(small, bupt):
     assert [o["name"] for o in obs] == ["truss"] and obs[0]["kind"] == "box"
     assert obs[0]["bounds"] == pytest.approx([5.38, 0.95, -4.7, 5.98, 1.55, 1.3])
     assert s["map"]["collision_cells"] > 0 and res["map"]["collision"].sum() > 0
+    assert s["collision"]["warnings"] == []  # everything the scenario asks for is checked
     # Independently: the planned trajectory's samples, re-checked, and the straight line, which
     # strikes the truss.
     world = scenario_world(path)
@@ -92,6 +93,33 @@ def test_path_goes_around_the_truss_and_is_certified(small, bupt):
     assert not hit["ok"] and hit["contact"]["obstacle"] == "truss"
     both_halves_by_numpy(bupt, res["csv"]["trajectory_around_truss.csv"], line["q"])
     assert t["path"]["length_m"] > np.linalg.norm(np.subtract(t["goal"], t["start"])) + 0.5
+
+
+def test_warnings_say_what_goes_unchecked(tmp_path, bupt):
+    """collision.warnings: an arm without shapes cannot strike the obstacles; an obstacle farther
+    from the base than the chain's length plus the shapes' reach can never be struck (checked
+    here from the robot's DH frames: the bound is larger than any link point's distance)."""
+    import re
+
+    far = "  - {name: moon, sphere: {center: [40.0, 0.0, 0.0], radius: 1.0}}"
+    s, _ = run(write(tmp_path, "far.yaml", obstacles=TRUSS + "\n" + far))
+    (w,) = s["collision"]["warnings"]
+    m = re.fullmatch(r"obstacle 'moon' lies ([0-9.]+) m from the base, beyond the ([0-9.]+) m any part of the arm "
+                     r"can reach: it can never be struck \(a misplaced obstacle\?\)", w)
+    assert m, w
+    assert float(m.group(1)) == pytest.approx(39.0, abs=0.05)
+    O = bupt.joint_frames(np.random.default_rng(0).uniform(bupt.lower, bupt.upper, (2000, 7)))[:, :, :3, 3]
+    assert np.linalg.norm(O, axis=2).max() + 0.2 <= float(m.group(2)) < 39.0
+    # The same arm without its capsules: nothing can be checked.
+    bare = tmp_path / "bare.yaml"
+    bare.write_text(fs.data_path("robots", "ssrms_bupt.yaml").read_text().replace(", collision: {radius: 0.2}", ""))
+    p = write(tmp_path, "bare_s.yaml")
+    p.write_text(p.read_text().replace(str(fs.data_path("robots", "ssrms_bupt.yaml")), str(bare)))
+    s, _ = run(p)
+    assert s["collision"]["warnings"] == [
+        "robot 'ssrms_bupt' carries no collision shapes: its 1 obstacle(s) are not checked (give its DH joints "
+        "collision: {radius: R}, or its URDF links <collision> elements)"]
+    assert not s["collision"]["active"]
 
 
 def test_goal_inside_an_obstacle_is_an_input_error(tmp_path):
