@@ -65,3 +65,52 @@ def test_pool_after_background_warm_up_draws_what_one_process_draws(tiny_data, t
         with Image.open(tmp_path / "pool" / name) as a, Image.open(tmp_path / "one" / name) as b:
             assert a.mode == b.mode == "RGB" and a.size == b.size and a.size[0] > 500
             assert np.array_equal(np.asarray(a), np.asarray(b)), name
+
+
+def test_obstacles_are_drawn_in_the_workspace_and_path_figures(tiny_data, tmp_path, kept_figures, monkeypatch):
+    """The summary's obstacles in fig6 (workspace) and in fig8/fig9 (straight line, paths): a box
+    drawn as its six faces through the corners computed here, a sphere as a surface at its radius,
+    each named; and outlined in the fig7 section the plane cuts."""
+    import copy
+    from itertools import product
+
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    plt = kept_figures
+    c = np.array(tiny_data.summary["pose_at_failure"]["position_m"], float)
+    d = copy.copy(tiny_data)
+    d.obstacles = [
+        {"name": "truss", "kind": "box", "center": (c + [1, 0, 0]).tolist(), "rotation": np.eye(3).tolist(),
+         "size": [0.4, 0.6, 2.0], "bounds": np.r_[c + [0.8, -0.3, -1], c + [1.2, 0.3, 1]].tolist()},
+        {"name": "tank", "kind": "sphere", "center": (c - [0, 2, 0]).tolist(), "rotation": np.eye(3).tolist(),
+         "radius": 0.5, "bounds": np.r_[c - [0.5, 2.5, 0.5], c - [-0.5, 1.5, -0.5]].tolist()}]
+    from freeswing.plots import dwwikp, planning
+
+    # What is drawn is judged on the figures themselves: rendering them to PNG adds nothing here.
+    for mod in (dwwikp, planning):
+        monkeypatch.setattr(mod, "save", lambda fig, path, dpi=100: None)
+    for job in _jobs(d, "workspace_png", "sections_png", "planning_png")[:3]:  # fig6, fig7, one task's
+        static.run_job(str(tmp_path), job)
+    corners = {tuple(np.round(c + [1, 0, 0] + np.array(s) * [0.2, 0.3, 1.0], 9)) for s in product((-1, 1), repeat=3)}
+    drawn = {}
+    for n in plt.get_fignums():
+        fig = plt.figure(n)
+        for ax in fig.axes:
+            if hasattr(ax, "zaxis"):
+                names = {t.get_text() for t in ax.texts}
+                polys = [np.asarray(p._faces) for p in ax.collections if isinstance(p, Poly3DCollection)]
+                box_pts = {tuple(np.round(v, 9)) for f in polys if f.shape == (6, 4, 3) for v in f.reshape(-1, 3)}
+                on_sphere = [np.abs(np.linalg.norm(f.reshape(-1, 3) - (c - [0, 2, 0]), axis=1) - 0.5).max()
+                             for f in polys if len(f) > 6]
+                drawn[ax.get_title()] = ({"truss", "tank"} <= names, box_pts == corners,
+                                         bool(on_sphere) and min(on_sphere) < 1e-9)
+            else:
+                hatched = [p for p in ax.patches if p.get_hatch() == "//"]
+                drawn.setdefault("sections", []).append(len(hatched))
+    titles = [t for t in drawn if t != "sections"]
+    # fig6's two panels (samples, envelope), fig8 and fig9
+    assert any(t.startswith("degraded workspace") for t in titles) and any(t.startswith("envelope") for t in titles)
+    assert any(t.startswith("Fig. 8") for t in titles) and any(t.startswith("Fig. 9") for t in titles)
+    for t in titles:
+        assert tuple(map(bool, drawn[t])) == (True, True, True), (t, drawn[t])
+    assert max(drawn["sections"]) >= 1  # the section through the pose at failure cuts the truss
