@@ -1,4 +1,4 @@
-"""Failure treatment after a free-swinging joint failure (SPEC §4–5, paper §3): the underactuated
+"""Failure treatment after a free-swinging joint failure (docs/method.md §4–5, paper §3): the underactuated
 stage (the passive joint is brought to its target by the active joint and braked) and the
 healthy-joint stage (the other joints move to the final configuration along a synchronised
 motion within every joint's limits; the end-effector returns to its pose at failure).
@@ -20,9 +20,10 @@ import numpy as np
 
 from . import _core
 
-DEFAULT_OMEGA_N = 0.75
-DEFAULT_ZETA = 1.0
-DEFAULT_FRICTION_TAU = 5.0
+_D = _core.PassiveOptions()  # the defaults live in the C++ option structs
+DEFAULT_OMEGA_N = _D.omega_n
+DEFAULT_ZETA = _D.zeta
+DEFAULT_FRICTION_TAU = _D.friction_tau
 
 
 def reconfigure(robot, failed_joint, q, active: str = "front", gravity=None, dq=None):
@@ -35,17 +36,23 @@ def reconfigure(robot, failed_joint, q, active: str = "front", gravity=None, dq=
     return _core.reconfigure(robot, failed_joint, q, active, gravity, dq)
 
 
-def controllers() -> dict:
+def controllers() -> dict[str, str]:
     """Registered passive-joint controllers: {name: description}."""
-    return dict(_core.controllers())
+    return {s.name: s.description for s in _core.controller_specs()}
 
 
-def adjust(robot, failed_joint, q, target, controller: str = "pd-shooting", *,
+def controller_specs() -> dict[str, _core.ControllerSpec]:
+    """The registered controllers' specs by name (the planners' registry shape): what each needs
+    (``needs_friction``) and which ``PassiveOptions`` fields it reads (``options``)."""
+    return {s.name: s for s in _core.controller_specs()}
+
+
+def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
            omega_n: float = DEFAULT_OMEGA_N, zeta: float = DEFAULT_ZETA, friction=None,
            friction_tau: float = DEFAULT_FRICTION_TAU, final_q=None, active: str = "front",
-           gravity=None, dt: float = 1e-3, dq=None, pfl_duration: float = 30.0,
-           min_coupling: float = 0.02, enforce_active_limits: bool = True, limits=None,
-           max_ee_excursion_m=None, t_max: float = 300.0) -> dict:
+           gravity=None, dt: float = _D.dt, dq=None, pfl_duration: float = _D.pfl_duration,
+           min_coupling: float = _D.min_coupling, enforce_active_limits: bool = _D.enforce_active_limits, limits=None,
+           max_ee_excursion_m=None, t_max: float = _D.t_max) -> dict:
     """Both stages of the failure treatment from the configuration ``q`` (rad) and velocities
     ``dq`` (rad/s; None = at rest) at failure, the passive joint driven to ``target`` (rad).
 

@@ -57,6 +57,7 @@ void sweep_range(const Joint& J, const LockAngleOptions& opt, double& lo, double
 void select_set_b(const LockAngleOptions& opt, LockAngleResult& res) {
   const int M = static_cast<int>(res.set_a.size());
   res.threshold_rule = opt.threshold_rule;
+  if (opt.threshold_rule == ThresholdRule::TopFraction) res.top_fraction = opt.top_fraction;
   if (opt.threshold_rule == ThresholdRule::Absolute || M == 0) {
     res.w_min = opt.w_min, res.kappa_max = opt.kappa_max, res.s_min = opt.s_min;
     for (auto& c : res.set_a)
@@ -230,6 +231,7 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
 
   LockAngleResult res;
   res.locked = locked;
+  res.seeds = opt.seeds;
   const Joint& J = robot.joints()[locked];
   double lo, hi;
   sweep_range(J, opt, lo, hi);

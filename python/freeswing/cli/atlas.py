@@ -18,7 +18,12 @@ HELP = "fault-tolerance atlas of a whole mission (Dask, Parquet)"
 
 
 def add_arguments(p) -> None:
+    import math
+
+    from .._core import LockAngleOptions, PassiveOptions
     from ..report import FIGURE_MODES
+
+    d = LockAngleOptions()  # the defaults the atlas options read (atlas/options.py)
 
     p.add_argument("config", nargs="?", default=None, help="atlas YAML file (optional)")
     p.add_argument("--robot", default=None, help="robot file (.yaml DH or .urdf) or a packaged robot's name")
@@ -30,16 +35,17 @@ def add_arguments(p) -> None:
     p.add_argument("--samples", type=int, default=None,
                    help="Monte Carlo samples per angle, as for lock-angle (default: the arm's, docs/defaults.md)")
     p.add_argument("--seed", type=int, default=None,
-                   help="as for lock-angle (default 1); row (t, Jk) uses the seed derived from (seed, t, k)")
-    p.add_argument("--step-deg", type=float, default=None, help="lock-angle sweep step (default 1)")
-    p.add_argument("--seeds", type=int, default=None, help="lock-angle seeds for the volume spread (default 3)")
+                   help=f"as for lock-angle (default {d.seed}); row (t, Jk) uses the seed derived from (seed, t, k)")
+    p.add_argument("--step-deg", type=float, default=None, help=f"lock-angle sweep step (default {math.degrees(d.step):g})")
+    p.add_argument("--seeds", type=int, default=None, help=f"lock-angle seeds for the volume spread (default {d.seeds})")
     p.add_argument("--range-deg", type=float, nargs=2, default=None, metavar=("LO", "HI"),
                    help="lock-angle sweep range, as for lock-angle (default: the joint's limits)")
     p.add_argument("--thresholds", type=float, nargs=3, default=None, metavar=("W_MIN", "KAPPA_MAX", "S_MIN"),
                    help="lock-angle absolute set-B filter, as for lock-angle (default: the top fraction)")
     p.add_argument("--cell", type=float, default=None,
                    help="lock-angle common grid cell (m), as for lock-angle (default: the arm's reach / 25)")
-    p.add_argument("--dt", type=float, default=None, help="adjustment integration step (s), as for adjust (default 0.001)")
+    p.add_argument("--dt", type=float, default=None,
+                   help="adjustment integration step (s), as for adjust (default " + f"{PassiveOptions().dt:g})")
     p.add_argument("--tasks", default=None, help="tasks YAML: tasks: [{name, goal: [x, y, z], start: …}]")
     p.add_argument("--out", default=None, help="output Parquet folder (required here or in CONFIG)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",

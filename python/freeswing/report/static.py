@@ -35,17 +35,17 @@ def run_job(folder: str, job: Job) -> list:
 
 # -- the figure functions (called in the workers) ---------------------------------------------
 def lock_angle_png(folder, lock: dict, robot_name: str, name: str) -> None:
-    from ..lock_angle import LockAngleResult, plot_lock_angle
+    from ..lock_angle import plot_lock_angle
 
-    plot_lock_angle(LockAngleResult(lock, robot_name), os.path.join(folder, name))
+    plot_lock_angle(lock, os.path.join(folder, name), robot_name)
 
 
 def adjustment_png(folder, r: dict, robot: tuple, name: str) -> None:
     from .. import _core
-    from ..cli.adjust import plot
+    from ..plots.dynamics import plot_adjustment
 
-    plot(os.path.join(folder, name), r["adjustment"], r["stage1"], r["stage2"], _core.Robot.from_file(*robot),
-         r["passive_excursion"])
+    plot_adjustment(os.path.join(folder, name), r["adjustment"], r["stage1"], r["stage2"],
+                    _core.Robot.from_file(*robot), r["passive_excursion"])
 
 
 def workspace_png(folder, points, title: str, name: str, obstacles=None) -> None:
@@ -74,27 +74,6 @@ def trajectory_png(folder, tr: dict, task: dict, name: str) -> None:
 
 
 # -- the jobs of a run -------------------------------------------------------------------------
-def _lock_for_plot(d) -> dict:
-    """What Fig. 3 needs of the lock-angle study: its raw result when there, else the summary."""
-    la = d.summary["lock_angle"]
-    raw = d.lock_raw
-    if raw is not None:
-        keep = ("ok", "failed_joint", "set_c_count", "samples", "seeds", "best", "convergence")
-        out = {k: raw[k] for k in keep if k in raw}
-        out["candidates"] = [{k: c[k] for k in ("angle", "volume_m3", "volume_std_m3", "tied")}
-                             for c in raw["candidates"]]
-        return out
-    cands = [{"angle": np.radians(c["angle_deg"]), "volume_m3": c["volume_m3"],
-              "volume_std_m3": c.get("volume_std_m3") or 0.0, "tied": bool(c.get("tied"))}
-             for c in la.get("candidates", [])]
-    best = None
-    if la.get("ok") and cands:
-        best = int(np.argmin([abs(np.degrees(c["angle"]) - la["best_angle_deg"]) for c in cands]))
-    return {"ok": bool(la.get("ok")) and best is not None, "failed_joint": d.summary["failed_joint"],
-            "set_c_count": la.get("set_c_count"), "samples": la.get("samples"), "seeds": la.get("seeds", 1),
-            "best": best, "convergence": [], "candidates": cands}
-
-
 def _adjust_for_plot(d) -> dict | None:
     ad = d.summary.get("adjustment")
     p1, p2 = d.series.get("adjust_passive.csv"), d.series.get("adjust_healthy.csv")
@@ -113,7 +92,7 @@ def static_jobs(d) -> list:
     if (s.get("lock_angle") or {}).get("candidates"):
         jobs.append(Job("lock", [("Fig. 3 — degraded-workspace volume against the locked angle (spread over seeds)",
                                   "fig3_lock_angle.png")], M + "lock_angle_png",
-                        {"lock": _lock_for_plot(d), "robot_name": s["robot"], "name": "fig3_lock_angle.png"}, 1))
+                        {"lock": s["lock_angle"], "robot_name": s["robot"], "name": "fig3_lock_angle.png"}, 1))
     r = _adjust_for_plot(d)
     if r is not None:
         jobs.append(Job("adjust", [("Figs. 4–5 — underactuated adjustment (active and passive joint), the "
@@ -180,12 +159,10 @@ def _warm_matplotlib(scipy: bool = True) -> None:
         import scipy.spatial  # noqa: F401
 
     from .. import lock_angle  # noqa: F401
-    from ..cli import adjust  # noqa: F401
-    from ..plots import collision, dwwikp, planning, trajectory  # noqa: F401
-    from ..plots.mpl import pyplot
+    from ..plots import collision, dwwikp, dynamics, planning, trajectory  # noqa: F401
+    from ..plots.mpl import figure
 
-    plt = pyplot()
-    fig = plt.figure(figsize=(2, 1))
+    fig = figure(figsize=(2, 1))
     ax = fig.add_subplot(121)
     im = ax.imshow([[1.0, 10.0]], norm="log")
     ax.set_title("warm-up $x$", fontsize=10)
@@ -195,7 +172,6 @@ def _warm_matplotlib(scipy: bool = True) -> None:
     ax3 = fig.add_subplot(122, projection="3d")
     ax3.scatter([0, 1], [0, 1], [0, 1], c=[0, 1], s=1, depthshade=False)
     fig.savefig(io.BytesIO(), format="png", dpi=20)
-    plt.close(fig)
 
 
 _warming = {"thread": None, "done": False}
@@ -302,7 +278,7 @@ class StaticRender:
                     finished(j, run_job(self.folder, j))
         finally:
             self.close()
-        out = {}
+        out: dict = {}
         for j in self.given:
             out.setdefault(j.section, []).extend(done[id(j)])
         return out

@@ -7,6 +7,7 @@
 
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 
+#include "freeswing/core/units.hpp"
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/ik/locked_arm.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
@@ -15,7 +16,6 @@
 using namespace freeswing;
 
 namespace {
-constexpr double kDeg = M_PI / 180;
 
 struct Ratios {
   double v = 0, a = 0, tau = 0;
@@ -73,13 +73,13 @@ TEST(TrajectoryLimits, OkMeansSpeedAndAccelerationHoldByFiniteDifferences) {
   const Robot r = Robot::from_file(test::data("robots/ssrms_bupt.yaml"));
   Eigen::VectorXd q(7);
   q << 114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61;
-  q *= kDeg;
+  q *= kRadPerDeg;
   const Frame F = fk(r, q.data());
   const std::vector<Eigen::Vector3d> wp{F.p, F.p + Eigen::Vector3d(0.6, -0.4, 0.3), F.p + Eigen::Vector3d(1.2, 0.2, 0.1)};
   for (double vcap : {double(NAN), 1.0}) {  // the file's limits, then a scenario's 1°/s on every joint
     TrajectoryOptions o;
     o.dt = 0.05;
-    o.limits = motion_limits(r, std::isnan(vcap) ? LimitOverrides{} : LimitOverrides{{vcap * kDeg}, {}});
+    o.limits = motion_limits(r, std::isnan(vcap) ? LimitOverrides{} : LimitOverrides{{vcap * kRadPerDeg}, {}});
     const Trajectory T = joint_trajectory(r, 1, q, wp, F.R, o);
     ASSERT_TRUE(T.ok) << T.message;
     const Ratios x = check(r, 1, T, o.limits, Eigen::Vector3d::Zero());
@@ -104,7 +104,7 @@ TEST(TrajectoryLimits, UrdfDefaultsAndTorqueUnderGravity) {
   const Robot r = Robot::from_file(test::data("robots/canadarm2.urdf"));
   Eigen::VectorXd q(7);
   q << -23, -29.8, 20, -58.8, 24.7, 21.3, 20.5;
-  q *= kDeg;
+  q *= kRadPerDeg;
   const Frame F = fk(r, q.data());
   const std::vector<Eigen::Vector3d> wp{F.p, F.p + Eigen::Vector3d(0.0, 0.8, 0.4)};
   TrajectoryOptions o;

@@ -1,6 +1,8 @@
 """Lock-angle candidates with obstacles: a member of set A that collides is marked and never enters
 set B (so it is never the chosen configuration), with counts. Checked against a numpy distance
 (capsule axis to a sphere's centre) on every member of set A."""
+import json
+
 import numpy as np
 import pytest
 
@@ -23,13 +25,20 @@ def axis_distance(robot, q, p):
     return min(d)
 
 
+def set_a(L) -> dict:
+    """Set A as arrays: q (N, n), collides, in_b."""
+    A = L.set_a
+    return {"q": np.array([c.q for c in A]), "collides": np.array([c.collides for c in A], bool),
+            "in_b": np.array([c.in_b for c in A], bool)}
+
+
 @pytest.fixture(scope="module")
 def free_study(bupt):
     return fs.lock_angle_study(bupt, "J2", q=Q_FAIL, **STUDY)
 
 
 def test_colliding_members_of_set_a_leave_set_b(bupt, free_study):
-    A = free_study.set_a
+    A = set_a(free_study)
     assert free_study.ok and free_study.set_a_colliding == 0 and not A["collides"].any()
     # A tank on the elbow (frame 3's origin) of the member of B whose elbow is farthest from the
     # arm at failure.
@@ -41,16 +50,16 @@ def test_colliding_members_of_set_a_leave_set_b(bupt, free_study):
                             self_collision=False)
     L = fs.lock_angle_study(bupt, "J2", q=Q_FAIL, collision=world, **STUDY)
     expect = np.array([axis_distance(bupt, q, elbow) < R_TANK + R_LINK for q in A["q"]])
-    np.testing.assert_array_equal(L.set_a["q"], A["q"])  # the same set A, marked
-    np.testing.assert_array_equal(L.set_a["collides"], expect)
+    np.testing.assert_array_equal(set_a(L)["q"], A["q"])  # the same set A, marked
+    np.testing.assert_array_equal(set_a(L)["collides"], expect)
     assert 0 < expect.sum() < len(expect)
     assert L.set_a_colliding == expect.sum()
     assert L.set_b_colliding == (expect & A["in_b"]).sum() > 0
-    np.testing.assert_array_equal(L.set_a["in_b"], A["in_b"] & ~expect)
+    np.testing.assert_array_equal(set_a(L)["in_b"], A["in_b"] & ~expect)
     assert L.set_b_count == free_study.set_b_count - L.set_b_colliding
     # the chosen configuration is free (numpy)
     assert L.ok and axis_distance(bupt, np.asarray(L.best_configuration), elbow) >= R_TANK + R_LINK
-    js = L.to_json()
+    js = json.loads(L.to_json())
     assert js["set_a_colliding"] == L.set_a_colliding and js["set_b_colliding"] == L.set_b_colliding
 
 

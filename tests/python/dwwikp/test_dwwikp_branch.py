@@ -92,17 +92,14 @@ def test_cli(tmp_path):
     assert r.returncode == 2 and "--locked-deg" in r.stderr
 
 
-@pytest.fixture(scope="module")
-def paper_state(bupt):
-    """The C++ treatment of the packaged paper scenario: its map (branch mode) and q_final."""
-    res = _core.treat(str(fs.data_path("scenarios", "paper_j2.yaml")), str(data_dir()), None)
-    s = json.loads(res["summary_json"])
+def state_of(bupt, out, s):
+    """The state the C++ treatment left the arm in (from its files): q_final, lock, pose, map."""
     assert s["map"]["mode"] == "fixed-attitude-branch"
     q_final = np.radians(s["adjustment"]["final_configuration_deg"])
     lock = np.radians(s["map"]["locked_angle_deg"])
     q_final[1] = lock
     pose = bupt.fk(np.radians(s["q_at_failure_deg"]))
-    return s, res, q_final, lock, pose
+    return q_final, lock, pose, VoxelMap.load(out / "map.npz")
 
 
 def _newton_track(robot, locked, qa, pa, pb, R, steps=20):
@@ -125,8 +122,10 @@ def _newton_track(robot, locked, qa, pa, pb, R, steps=20):
     return q
 
 
-def test_paper_scenario_both_tasks_plan_and_follow(bupt, paper_state):
-    s, res, _, _, pose = paper_state
+@pytest.mark.slow
+def test_paper_scenario_both_tasks_plan_and_follow(bupt, paper_treated):
+    out, s = paper_treated
+    _, _, pose, m = state_of(bupt, out, s)
     assert s["exit_code"] == 0, s["message"]
     assert [t["ok"] for t in s["tasks"]] == [True, True]
     # The second goal lies across J1's axis, where the joints change fast from cell to cell (up to
@@ -135,9 +134,8 @@ def test_paper_scenario_both_tasks_plan_and_follow(bupt, paper_state):
     # one cell's stored configuration along the segment between their centres lands on the
     # other's (one branch, no seam).
     detour = s["tasks"][1]
-    m = res["map"]
-    origin, cell = np.asarray(m["origin"]), m["cell"]
-    Q = np.stack([np.asarray(m[f"branch_q{i + 1}"], float) for i in range(7)], axis=-1)
+    origin, cell = np.asarray(m.origin), m.cell
+    Q = np.stack([np.asarray(m.layers[f"branch_q{i + 1}"], float) for i in range(7)], axis=-1)
     a, b = np.asarray(detour["start"]), np.asarray(detour["goal"])
     cells = []
     for x in np.linspace(0, 1, 2000):
@@ -153,16 +151,19 @@ def test_paper_scenario_both_tasks_plan_and_follow(bupt, paper_state):
     assert detour["path"]["cells_unreachable"] == 0
 
 
-def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
-    s, res, q_final, lock, pose = paper_state
+def test_paths_on_the_branch_map_are_followed(bupt, treated):
+    scenario, out, s = treated
+    q_final, lock, pose, tm = state_of(bupt, out, s)
+    sc = _core.load_scenario(str(scenario), str(data_dir()))
+    kw = dict(seed=1, cell=sc["map"]["cell"], samples=sc["map"]["samples"], progress=False)  # the scenario's
     from freeswing.collision import scenario_world
 
-    world = scenario_world(fs.data_path("scenarios", "paper_j2.yaml"))  # self-collision of the arm
-    m = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude-branch", branch_start=q_final,
-                     seed=1, progress=False, collision=world)  # the scenario's seed
+    world = scenario_world(scenario)  # the scenario's collision settings (the paper's: self-collision)
+    m = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude-branch", branch_start=q_final, collision=world,
+                     **kw)
     # The same map as the treatment's (same ranges, box, branch start, collision world).
-    np.testing.assert_array_equal(m.ikpi, res["map"]["ikpi"])
-    f = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude", seed=1, progress=False)
+    np.testing.assert_array_equal(m.ikpi, tm.ikpi)
+    f = fs.build_map(bupt, "J2", lock, pose, mode="fixed-attitude", **kw)
     p0 = bupt.fk(q_final)[:3, 3]
     start = np.asarray(s["pose_at_failure"]["position_m"])
     rng = np.random.default_rng(5)
@@ -173,29 +174,30 @@ def test_paths_on_the_branch_map_are_followed(bupt, paper_state):
         for c in cells[rng.permutation(len(cells))]:
             goal = vmap.origin + vmap.cell * (c + 0.5)
             r = fs.plan(vmap, start, goal, planner="astar-ikpi", reduce=True)
-            if not r["found"]:
+            if not r.found:
                 continue
-            wp = np.asarray(r["waypoints"])
+            wp = np.asarray(r.waypoints)
             wp[0] = p0
             planned += 1
-            followed += _core.joint_trajectory(bupt, "J2", q_final, wp)["ok"]
+            followed += _core.joint_trajectory(bupt, "J2", q_final, wp).ok
             if planned == n:
                 break
         return planned, followed
 
     planned, followed = follow_rate(m, 25)
     assert planned == 25 and followed == 25
-    # The all-branch map plans paths the arm cannot follow (measured: ~3 in 4 fail).
+    # The all-branch map plans paths the arm cannot follow (measured: 5 of 25 fail on the
+    # test-sized scenario, ~3 in 4 on the paper's).
     planned, followed = follow_rate(f, 25)
-    assert planned == 25 and followed < 20
+    assert planned == 25 and followed < planned
 
 
-def test_treatment_returns_the_branch_layers(bupt, paper_state):
-    _, res, q_final, _, _ = paper_state
-    m = res["map"]
-    Q = np.stack([m[f"branch_q{i + 1}"] for i in range(7)], axis=-1)
-    on = np.isfinite(m["ikpi"])
-    assert np.array_equal(on, np.isfinite(Q[..., 0]))
+def test_treatment_returns_the_branch_layers(bupt, treated):
+    _, out, s = treated
+    q_final, _, _, m = state_of(bupt, out, s)
+    Q = fs.branch_configurations(m)
+    on = np.isfinite(m.ikpi)
+    assert Q.shape == on.shape + (7,) and np.array_equal(on, np.isfinite(Q[..., 0]))
     # The start cell's configuration is q_final carried to the cell centre: close to q_final.
-    i = tuple(int(x) for x in np.floor((bupt.fk(q_final)[:3, 3] - m["origin"]) / m["cell"]))
+    i = tuple(int(x) for x in np.floor((bupt.fk(q_final)[:3, 3] - m.origin) / m.cell))
     assert on[i] and np.abs(Q[i] - q_final).max() < np.radians(25)

@@ -49,7 +49,7 @@ def test_the_lock_angle_study_sweeps_inside_the_passive_joints_limits():
     k = robot.joint_index("J6")
     q = np.radians([0, -45, 0, -135, 0, 90, 45])
     res = fs.lock_angle_study(robot, "J6", q=q, step_deg=10, samples=10000, seeds=1)
-    angles = np.asarray(res.raw["angles"])
+    angles = np.asarray(res.angles)
     lo, hi = robot.lower[k], robot.upper[k]
     assert angles[0] == lo and hi - np.radians(10) < angles[-1] <= hi  # covers the limits, inside
     assert np.all((angles >= lo) & (angles <= hi))

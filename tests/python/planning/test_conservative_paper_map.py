@@ -27,17 +27,17 @@ def test_paper_map_paths_touch_no_cell_below_u_min(bupt):
     for g in goals:
         cut = fs.plan(vmap, start, g, reduce=True, corner_cutting=True)
         cons = fs.plan(vmap, start, g, reduce=True)
-        assert cut["found"]
-        walk = [u[c] for c in path_touched_cells(vmap, cut["waypoints"])]
+        assert cut.found
+        walk = [u[c] for c in path_touched_cells(vmap, cut.waypoints)]
         if np.any(np.isnan(walk)) or np.nanmin(walk) < 1.2:
             cut_touching_bad += 1
-        if not cons["found"]:
+        if not cons.found:
             continue  # connected to the start only through corners of unsafe cells
         conservative_found += 1
-        walk = np.array([u[c] for c in path_touched_cells(vmap, cons["waypoints"])])
+        walk = np.array([u[c] for c in path_touched_cells(vmap, cons.waypoints)])
         assert not np.any(np.isnan(walk)) and walk.min() >= 1.2
-        assert cons["min_ikpi"] == pytest.approx(float(walk.min()))
-        assert cons["cells_below_u_min"] == 0 and cons["cells_unreachable"] == 0
-        assert cons["cells_passed"] >= len(walk)  # a cell left and re-entered counts again
+        assert cons.min_ikpi == pytest.approx(float(walk.min()))
+        assert cons.cells_below_u_min == 0 and cons.cells_unreachable == 0
+        assert cons.cells_passed >= len(walk)  # a cell left and re-entered counts again
     assert cut_touching_bad >= 6       # the paper's geometry: most of these paths cut corners
     assert conservative_found >= 3

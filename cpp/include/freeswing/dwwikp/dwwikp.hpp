@@ -1,5 +1,5 @@
 #pragma once
-// The degraded workspace with integrated kinematics performance (DWWIKP, SPEC §6, paper §4.1):
+// The degraded workspace with integrated kinematics performance (DWWIKP, docs/method.md §6, paper §4.1):
 // a voxel grid (the shared GridSpec) over the workspace of the arm with its failed joint locked;
 // each reachable cell holds U_e, the minimum IKPI over the configurations that put the
 // end-effector in it; NaN = unreachable.
@@ -25,8 +25,10 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/grid.hpp"
+#include "freeswing/core/units.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
 #include "freeswing/ik/ik.hpp"
 
@@ -50,8 +52,8 @@ struct MapOptions {
   bool has_ranges = false;
   IkpiNormalization ranges;                   // used when has_ranges
   KappaScale kappa_scale = KappaScale::Log;   // when the ranges come from the samples
-  double char_length = 0.0;                   // indices' length scale (0 = none, SPEC §2)
-  double memory_cap_bytes = 2.0 * (1 << 30);  // everything of the grid's or samples' size
+  double char_length = 0.0;                   // indices' length scale (0 = none, docs/method.md §2)
+  double memory_cap_bytes = caps::default_memory_budget();  // everything of the grid's or samples' size
   std::int64_t chunk = 1 << 16;               // samples or cells per progress step
   // Called on the calling thread between chunks: stage name and fraction of it done.
   std::function<void(const char* stage, double fraction)> progress;
@@ -67,7 +69,7 @@ struct MapOptions {
   // (m; 0 = default_branch_start_step(reach)) and branch_start_attitude_step (rad) of attitude,
   // each moving no joint by more than branch_start_joint_step (rad).
   double branch_start_step = 0.0;
-  double branch_start_attitude_step = 0.5 * M_PI / 180.0;
+  double branch_start_attitude_step = 0.5 * kRadPerDeg;
   double branch_start_joint_step = kBranchStartJointStep;
   // fixed-attitude modes: options of the locked-arm IK at the cell centres.
   IkOptions ik;
