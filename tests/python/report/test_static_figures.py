@@ -111,9 +111,10 @@ def test_obstacles_are_drawn_in_the_workspace_and_path_figures(tiny_data, tmp_pa
                 hatched = [p for p in ax.patches if p.get_hatch() == "//"]
                 drawn.setdefault("sections", []).append(len(hatched))
     titles = [t for t in drawn if t != "sections"]
-    # fig6's two panels (samples, envelope), fig8 and fig9
+    # fig6's two panels (samples, envelope), and the 3-D axes fig8 and fig9 share (drawn once:
+    # its title is the last one drawn over it, fig8's)
     assert any(t.startswith("degraded workspace") for t in titles) and any(t.startswith("envelope") for t in titles)
-    assert any(t.startswith("Fig. 8") for t in titles) and any(t.startswith("Fig. 9") for t in titles)
+    assert any(t.startswith("Fig. 8") for t in titles)
     for t in titles:
         assert tuple(map(bool, drawn[t])) == (True, True, True), (t, drawn[t])
     assert max(drawn["sections"]) >= 1  # the section through the pose at failure cuts the truss
