@@ -98,3 +98,21 @@ def test_no_comment_points_outside_the_repository():
                 if pat.search(line):
                     hits.append(f"{p.relative_to(REPO)}:{k}: {line.strip()}")
     assert not hits
+
+
+def test_one_meaning_of_a_degree():
+    """Degrees and radians convert through core/units.hpp only (kRadPerDeg, kDegPerRad): no C++
+    file defines a constant of its own named kDeg (it once meant pi/180 in three files and 180/pi
+    in another)."""
+    pat = re.compile(r"\b(?:constexpr|const)\s+double\s+k[A-Za-z]*Deg[A-Za-z]*\s*=")
+    units = REPO / "cpp" / "include" / "freeswing" / "core" / "units.hpp"
+    hits = []
+    for folder in ("cpp", "apps", "bench", "tests"):
+        for p in (REPO / folder).rglob("*"):
+            if p.suffix not in (".cpp", ".hpp", ".h") or p == units:
+                continue
+            for k, line in enumerate(p.read_text(errors="replace").splitlines(), 1):
+                if pat.search(line) or re.search(r"\bkDeg\b", line):
+                    hits.append(f"{p.relative_to(REPO)}:{k}: {line.strip()}")
+    assert not hits
+    assert "kRadPerDeg = kPi / 180.0" in units.read_text() and "kDegPerRad = 180.0 / kPi" in units.read_text()

@@ -7,6 +7,16 @@
 
 namespace freeswing {
 
+namespace {
+
+// Below this many rows a batch runs on the calling thread: waking OpenMP's team costs more than
+// the rows (about 1 us each), and on a busy machine a parallel region of one row waited for its
+// descheduled workers for 15-30 ms (Robot.fk of one configuration took ~27 ms against ~1 us for
+// joint_frames, which has no parallel region).
+constexpr std::int64_t kParallelRows = 256;
+
+}  // namespace
+
 void check_batch(const Robot& robot, const double* Q, std::int64_t N, const char* argname) {
   const int n = robot.n();
   for (std::int64_t k = 0; k < N * n; ++k)
@@ -16,7 +26,7 @@ void check_batch(const Robot& robot, const double* Q, std::int64_t N, const char
 }
 
 void fk_batch(const Robot& robot, const double* Q, std::int64_t N, double* T) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (N >= kParallelRows)
   for (std::int64_t k = 0; k < N; ++k) {
     const Frame F = fk(robot, Q + k * robot.n());
     Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(T + 16 * k) = F.matrix();
@@ -24,7 +34,7 @@ void fk_batch(const Robot& robot, const double* Q, std::int64_t N, double* T) {
 }
 
 void positions_batch(const Robot& robot, const double* Q, std::int64_t N, double* P) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (N >= kParallelRows)
   for (std::int64_t k = 0; k < N; ++k) {
     const Eigen::Vector3d p = position(robot, Q + k * robot.n());
     P[3 * k] = p.x();
@@ -35,7 +45,7 @@ void positions_batch(const Robot& robot, const double* Q, std::int64_t N, double
 
 void jacobian_batch(const Robot& robot, const double* Q, std::int64_t N, double* Jout) {
   const int n = robot.n();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (N >= kParallelRows)
   for (std::int64_t k = 0; k < N; ++k) {
     JacobianMat J;
     jacobian(robot, Q + k * n, J);
@@ -46,7 +56,7 @@ void jacobian_batch(const Robot& robot, const double* Q, std::int64_t N, double*
 
 void indices_batch(const Robot& robot, const double* Q, std::int64_t N, JointMask locked,
                    double char_length, double* w, double* kappa, double* smin) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (N >= kParallelRows)
   for (std::int64_t k = 0; k < N; ++k) {
     const DegradedIndices d = degraded_indices(robot, Q + k * robot.n(), locked, char_length);
     w[k] = d.manipulability;
