@@ -41,6 +41,13 @@ ReducedChain invert_chain(const ReducedChain& c) {
   return r;
 }
 
+// A solution of the inverted chain as angles of the chain itself: reversed order, negated.
+Vec6 mirrored(const Vec6& u) {
+  Vec6 v;
+  for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
+  return v;
+}
+
 }  // namespace
 
 struct LockedIk::Impl {
@@ -139,14 +146,7 @@ struct LockedIk::Impl {
       for (Vec6 u : cand)
         if (newton_polish(w, target, u.data(), opt.tolerance, 30)) raw2.push_back(u);
     }
-    for (Vec6 u : raw2) {
-      if (inverted_form) {
-        Vec6 v;
-        for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
-        u = v;
-      }
-      raw.push_back(u);
-    }
+    for (const Vec6& u : raw2) raw.push_back(inverted_form ? mirrored(u) : u);
   }
   void run_secondary(const Frame& pose_in) {
     for (int f = 0; f < nsweep; ++f)
@@ -329,46 +329,16 @@ struct LockedIk::Impl {
       }
     } else if (method == IkMethod::EndPairSweep) {
       // both ends where both pairs meet (the union: their degenerate samples differ)
-      for (int f = 0; f < nendpair; ++f) {
-        const EndPairForm& F = endpairs[f];
-        raw2.clear();
-        endpair_solve(F.plan, F.work, F.inverted ? inv(pose_in) : pose_in, opt.sweep_samples, tol,
-                      raw2, scratch);
-        for (Vec6 u : raw2) {
-          if (F.inverted) {
-            Vec6 v;
-            for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
-            u = v;
-          }
-          raw.push_back(u);
-        }
-      }
+      for (int f = 0; f < nendpair; ++f) run_forms(endpairs[f].work, endpairs[f].inverted, pose_in, 1, &endpairs[f].plan);
       return;
     } else if (method == IkMethod::Sweep) {
-      for (int f = 0; f < nsweep; ++f) {
-        const SweepForm& F = sweeps[f];
-        raw2.clear();
-        sweep_solve(F.plan, F.work, F.inverted ? inv(pose_in) : pose_in, opt.sweep_samples, tol,
-                    raw2, scratch);
-        for (Vec6 u : raw2) {
-          if (F.inverted) {
-            Vec6 v;
-            for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
-            u = v;
-          }
-          raw.push_back(u);
-        }
-      }
+      for (int f = 0; f < nsweep; ++f) run_forms(sweeps[f].work, sweeps[f].inverted, pose_in, 0, &sweeps[f].plan);
       return;
     } else {
       multistart_solve(work, target, opt.multistart_seeds, tol, raw);
     }
     if (inverted)
-      for (Vec6& u : raw) {
-        Vec6 v;
-        for (int i = 0; i < 6; ++i) v[i] = -u[5 - i];
-        u = v;
-      }
+      for (Vec6& u : raw) u = mirrored(u);
   }
 
   // Wrap, deduplicate, expand into the limits, append full n-vectors to q.

@@ -12,17 +12,11 @@
 #include "test_helpers.hpp"
 
 using namespace freeswing;
+using test::deg;
 using test::data;
 
 namespace {
 
-
-Eigen::VectorXd deg(std::initializer_list<double> v) {
-  Eigen::VectorXd q(v.size());
-  int i = 0;
-  for (double x : v) q(i++) = x * kRadPerDeg;
-  return q;
-}
 
 std::string message(const std::function<void()>& f) {
   try {

@@ -18,15 +18,9 @@
 #include "test_helpers.hpp"
 
 using namespace freeswing;
+using test::deg;
 
 namespace {
-
-Eigen::VectorXd deg(std::initializer_list<double> v) {
-  Eigen::VectorXd q(v.size());
-  int i = 0;
-  for (double x : v) q(i++) = x * kRadPerDeg;
-  return q;
-}
 
 // Largest |central difference| ratios of a series (rows t, columns joints) to per-joint limits,
 // the differences taken `stride` samples apart (steps may differ: the last sample comes when the

@@ -17,6 +17,24 @@ def pose_errors(robot, Q, T):
     return dp, ang
 
 
+def random_pose_solutions(robot, joint, seed, count, method):
+    """For `count` configurations drawn uniformly within the limits (numpy's generator, `seed`):
+    the locked IK of each one's pose, checked against it by forward kinematics (every row within
+    1e-9 m and rad, in the limits, the generating configuration among them, the given method).
+    Yields (k, q, T, res)."""
+    rng = np.random.default_rng(seed)
+    for k in range(count):
+        q = rng.uniform(robot.lower, robot.upper)
+        T = robot.fk(q)
+        res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True)
+        assert res.method == method
+        dp, ang = pose_errors(robot, res.q, T)
+        assert dp.max() <= 1e-9 and ang.max() <= 1e-9
+        assert np.all(res.q >= robot.lower - 1e-9) and np.all(res.q <= robot.upper + 1e-9)
+        assert np.abs(res.q - q).max(axis=1).min() < 1e-6
+        yield k, q, T, res
+
+
 @pytest.mark.parametrize("joint", [1, 2, 3, 4, 5, 6, 7])
 def test_round_trip_both_arms(bupt, canadarm2, joint):
     for robot in (bupt, canadarm2):

@@ -8,7 +8,7 @@ import pytest
 
 import freeswing as fs
 
-from test_ik import dense_search, pose_errors
+from test_ik import dense_search, pose_errors, random_pose_solutions
 from test_ik_thirdparty import circ, eaik_solutions
 from thirdparty_arms import load
 
@@ -35,15 +35,7 @@ def in_limits(robot, Q):
 def test_general_arm_every_dense_search_solution(tmp_path, joint):
     robot = general_arm(tmp_path)
     assert fs.ik_method(robot, joint, 0.3) == "general_6r"
-    rng = np.random.default_rng(100 + joint)
-    for k in range(3):
-        q = rng.uniform(robot.lower, robot.upper)
-        T = robot.fk(q)
-        res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True)
-        assert res.method == "general_6r"
-        dp, ang = pose_errors(robot, res.q, T)
-        assert dp.max() <= 1e-9 and ang.max() <= 1e-9
-        assert np.abs(res.q - q).max(axis=1).min() < 1e-6
+    for k, q, T, res in random_pose_solutions(robot, joint, 100 + joint, 3, "general_6r"):
         assert len(res.q) <= 16 and len(res.q) % 2 == 0  # real roots of a degree-16 polynomial
         if k == 0 and joint == 4:  # the numpy search is slow: one pose
             ref = in_limits(robot, np.array(dense_search(robot, joint, q[joint - 1], T,

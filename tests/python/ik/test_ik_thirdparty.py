@@ -8,7 +8,7 @@ from eaik.IK_HP import HPRobot
 
 import freeswing as fs
 
-from test_ik import dense_search, pose_errors
+from test_ik import dense_search, pose_errors, random_pose_solutions
 from thirdparty_arms import load
 
 
@@ -139,16 +139,7 @@ def test_shoulder_locks_general_6r(arm, joint, request):
     (general_6r). Every row reaches the pose within the limits, the generating configuration is
     always found, and one pose against the dense search."""
     robot = request.getfixturevalue(arm)
-    rng = np.random.default_rng(20 + joint)
-    for k in range(10):
-        q = rng.uniform(robot.lower, robot.upper)
-        T = robot.fk(q)
-        res = fs.ik_locked(robot, joint, q[joint - 1], T, full=True)
-        assert res.method == "general_6r"
-        dp, ang = pose_errors(robot, res.q, T)
-        assert dp.max() <= 1e-9 and ang.max() <= 1e-9
-        assert np.all(res.q >= robot.lower) and np.all(res.q <= robot.upper)
-        assert np.abs(res.q - q).max(axis=1).min() < 1e-6
+    for k, q, T, res in random_pose_solutions(robot, joint, 20 + joint, 10, "general_6r"):
         if k == 0 and joint == 1:
             for x in dense_search(robot, joint, q[joint - 1], T, seeds=1500):
                 if np.all((x >= robot.lower) & (x <= robot.upper)):
