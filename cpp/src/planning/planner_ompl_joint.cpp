@@ -49,11 +49,24 @@ struct Arm {
 
 class CertifiedMotion : public ob::MotionValidator {
  public:
-  CertifiedMotion(const ob::SpaceInformationPtr& si, const Arm& arm) : ob::MotionValidator(si), arm_(arm) {}
+  CertifiedMotion(const ob::SpaceInformationPtr& si, const Arm& arm)
+      : ob::MotionValidator(si),
+        arm_(arm),
+        query_(arm.ctx->collision ? std::make_shared<CollisionQuery>(*arm.ctx->collision) : nullptr) {}
   bool checkMotion(const ob::State* a, const ob::State* b) const override {
     if (!si_->isValid(b)) return false;
     if (!arm_.ctx->collision) return true;
-    return check_motion(*arm_.ctx->collision, {0.0, 1.0}, {arm_.full(a), arm_.full(b)}).ok;
+    const Eigen::VectorXd qa = arm_.full(a), qb = arm_.full(b);
+    // Most motions a planner proposes collide: a coarse boolean scan of the segment (far cheaper
+    // than the distances the certificate needs) rejects them before the certificate is tried.
+    if (query_) {
+      const int k = std::max(2, static_cast<int>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / kScanStep)));
+      for (int i = 1; i < k; ++i) {
+        const Eigen::VectorXd q = qa + (double(i) / k) * (qb - qa);
+        if (query_->collides(q.data())) return false;
+      }
+    }
+    return check_motion(*arm_.ctx->collision, {0.0, 1.0}, {qa, qb}).ok;
   }
   bool checkMotion(const ob::State* a, const ob::State* b, std::pair<ob::State*, double>& last) const override {
     // Bisection for the last valid point (only some planners ask).
@@ -72,7 +85,9 @@ class CertifiedMotion : public ob::MotionValidator {
   }
 
  private:
+  static constexpr double kScanStep = 2.0 * M_PI / 180;  // rad, any joint, between scanned states
   Arm arm_;
+  std::shared_ptr<CollisionQuery> query_;  // the planner runs on one thread
 };
 
 class OmplJointPlanner : public Planner {
