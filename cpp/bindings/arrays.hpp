@@ -2,6 +2,7 @@
 // numpy ⇄ C++ helpers for batched calls: shape checks whose messages name the argument.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl/filesystem.h>  // str and os.PathLike arguments as std::filesystem::path
 
 #include <algorithm>
 #include <string>
@@ -10,6 +11,7 @@
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/grid.hpp"
 #include "freeswing/core/indices.hpp"
+#include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/core/robot.hpp"
 
@@ -75,6 +77,15 @@ inline Batch as_batch(const pyb::handle& obj, int n, const std::string& arg) {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
 // Exactly one joint (not None, not a list) → 0-based index (bind_robot.cpp).
 int one_joint(const Robot& r, const pyb::handle& obj, const std::string& arg = "failed_joint");
+
+// Gravity: None (orbit: zero) or a base-frame 3-vector (m/s^2) (bind_robot.cpp).
+Eigen::Vector3d gravity_vec(const pyb::handle& g);
+
+// Motion limits from a Python argument (bind_robot.cpp): None = the robot file's and the defaults;
+// a MotionLimits (checked against the robot); or the scenario-style overrides
+// {"max_velocity_deg_s": x | [n], "max_acceleration_deg_s2": x | [n]}.
+MotionLimits limits_arg(const Robot& r, const pyb::handle& obj, const std::string& arg = "limits");
+LimitOverrides limit_overrides(const pyb::handle& obj, int n, const std::string& arg = "limits");
 
 // A (4, 4) homogeneous transform → Frame, checked (finite, orthonormal, last row) (bind_ik.cpp).
 Frame pose_arg(const pyb::handle& obj, const std::string& arg = "pose");

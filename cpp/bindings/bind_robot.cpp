@@ -9,7 +9,9 @@
 #include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/batch.hpp"
 #include "freeswing/core/parallel.hpp"
+#include "freeswing/core/units.hpp"
 #include "bindings.hpp"
+#include "typed.hpp"
 
 namespace freeswing::py {
 
@@ -66,6 +68,45 @@ int one_joint(const Robot& r, const pyb::handle& obj, const std::string& arg) {
   return __builtin_ctz(locked_mask(r, obj, arg));
 }
 
+Eigen::Vector3d gravity_vec(const pyb::handle& g) {
+  if (g.is_none()) return Eigen::Vector3d::Zero();
+  DArray a = as_darray(g, "gravity");
+  require(a.ndim() == 1 && a.shape(0) == 3, "gravity: expected a 3-vector in the base frame (m/s^2)");
+  Eigen::Vector3d v(a.data()[0], a.data()[1], a.data()[2]);
+  require(v.allFinite(), "gravity: must be finite");
+  return v;
+}
+
+LimitOverrides limit_overrides(const pyb::handle& obj, int n, const std::string& arg) {
+  LimitOverrides o;
+  if (obj.is_none()) return o;
+  require(pyb::isinstance<pyb::dict>(obj), arg + ": expected a dict with max_velocity_deg_s and/or max_acceleration_deg_s2");
+  for (auto item : pyb::reinterpret_borrow<pyb::dict>(obj)) {
+    const std::string k = item.first.cast<std::string>();
+    std::vector<double>* out = k == "max_velocity_deg_s" ? &o.max_velocity
+                               : k == "max_acceleration_deg_s2" ? &o.max_acceleration : nullptr;
+    require(out != nullptr, arg + ": unknown key '" + k + "' (max_velocity_deg_s, max_acceleration_deg_s2)");
+    DArray a = as_darray(item.second, arg + "." + k);
+    require(a.ndim() <= 1 && (a.size() == 1 || a.size() == n),
+            arg + "." + k + ": expected one value or " + std::to_string(n));
+    for (pyb::ssize_t i = 0; i < a.size(); ++i) {
+      require(std::isfinite(a.data()[i]) && a.data()[i] > 0, arg + "." + k + ": must be > 0");
+      out->push_back(a.data()[i] * kRadPerDeg);
+    }
+  }
+  return o;
+}
+
+MotionLimits limits_arg(const Robot& r, const pyb::handle& obj, const std::string& arg) {
+  if (pyb::isinstance<MotionLimits>(obj)) {
+    const MotionLimits L = obj.cast<MotionLimits>();
+    require(L.n() == r.n() && L.acceleration.size() == r.n() && L.torque.size() == r.n(),
+            arg + ": expected the limits of " + std::to_string(r.n()) + " joints");
+    return L;
+  }
+  return motion_limits(r, limit_overrides(obj, r.n(), arg), arg);
+}
+
 }  // namespace freeswing::py
 
 using namespace freeswing;
@@ -81,9 +122,9 @@ void bind_robot(pybind11::module_& m) {
   pyb::class_<Robot>(m, "Robot", "A serial chain of revolute joints (C++ core).")
       .def_static(
           "from_file",
-          [](const std::string& path, const std::optional<std::string>& base_link,
+          [](const std::filesystem::path& path, const std::optional<std::string>& base_link,
              const std::optional<std::string>& tip_link) {
-            return Robot::from_file(path, {base_link.value_or(""), tip_link.value_or("")});
+            return Robot::from_file(path.string(), {base_link.value_or(""), tip_link.value_or("")});
           },
           pyb::arg("path"), pyb::arg("base_link") = pyb::none(), pyb::arg("tip_link") = pyb::none(),
           "Load a robot from a YAML DH file (.yaml/.yml) or a URDF file (.urdf/.xml). For a URDF "
@@ -295,6 +336,12 @@ void bind_robot(pybind11::module_& m) {
       });
 
   m.def(
+      "rotation_error",
+      [](const Eigen::Matrix3d& R_target, const Eigen::Matrix3d& R) { return rotation_error(R_target, R); },
+      pyb::arg("R_target"), pyb::arg("R"),
+      "The rotation vector w (rad, base axes) with R_target = exp([w]x) R; |w| is the angle between them.");
+
+  m.def(
       "degraded_indices",
       [](const Robot& r, const pyb::object& Q, const pyb::object& failed_joint,
          double characteristic_length) {
@@ -322,4 +369,20 @@ void bind_robot(pybind11::module_& m) {
       "Degraded manipulability, condition number and minimum singular value of the Jacobian "
       "with the failed (locked) joint(s) removed. failed_joint: 1-based number, 'J2', a list, or "
       "None. Returns a dict of (N,) arrays (scalars for a single (n,) configuration).");
+
+  auto lim = pyb::class_<MotionLimits>(m, "MotionLimits",
+                                       "Per-joint motion limits every commanded motion respects (rad/s, rad/s^2, "
+                                       "N m; torque 0 = not given, not checked), with where each came from.")
+      .def(pyb::init<>())
+      .def_readwrite("velocity", &MotionLimits::velocity, "rad/s")
+      .def_readwrite("acceleration", &MotionLimits::acceleration, "rad/s^2")
+      .def_readwrite("torque", &MotionLimits::torque, "N m (0 = not given)")
+      .def_readwrite("velocity_source", &MotionLimits::velocity_source, "file, scenario or default")
+      .def_readwrite("acceleration_source", &MotionLimits::acceleration_source, "file, scenario or default");
+  typed(lim, {"velocity", "acceleration", "torque"});
+  m.def(
+      "motion_limits", [](const Robot& r, const pyb::object& limits) { return limits_arg(r, limits); },
+      pyb::arg("robot"), pyb::arg("limits") = pyb::none(),
+      "The robot's motion limits: its file's, else the defaults (docs/defaults.md), tightened by the "
+      "scenario-style overrides {max_velocity_deg_s, max_acceleration_deg_s2} (one value or one per joint).");
 }

@@ -11,18 +11,25 @@ from .data import data_path
 from .dwwikp import build_map, ikpi, ikpi_ranges
 from .planning import plan, planners
 from ._core import ReducedModel
-from .failure_treatment import adjust, controllers, reconfigure
+from .failure_treatment import adjust, controller_specs, controllers, reconfigure
 from ._core import IkBatchResult, IkResult, ik_locked, ik_locked_batch, ik_method
 from .dwwikp import branch_configurations
 from .lock_angle import lock_angle_study
 from ._core import joint_trajectory
 from .treatment import treat
+# Typed options and results (C++ classes; see their to_dict() / to_json()).
+from ._core import (DwwikpMap, HealthyOptions, HealthyResult, IkpiNormalization, LockAngleOptions,
+                    LockAngleResult, MapOptions, PassiveOptions, PassiveResult, PathMeasures, PlannerSpec,
+                    PlanRequest, PlanResult, Trajectory, TrajectoryOptions, TreatmentResult)
 from .collision import collision_world
 from .atlas.run import atlas  # the function; its modules: freeswing.atlas.<name>
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "DwwikpMap", "HealthyOptions", "HealthyResult", "IkpiNormalization", "LockAngleOptions",
+    "LockAngleResult", "MapOptions", "PassiveOptions", "PassiveResult", "PathMeasures", "PlannerSpec",
+    "PlanRequest", "PlanResult", "Trajectory", "TrajectoryOptions", "TreatmentResult",
     "collision_world",
     "atlas",
     "joint_trajectory",
@@ -33,6 +40,7 @@ __all__ = [
     "IkResult",
     "ReducedModel",
     "adjust",
+    "controller_specs",
     "controllers",
     "reconfigure",
     "Robot",

@@ -7,13 +7,14 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/units.hpp"
 #include "detail/transforms.hpp"
 
 namespace freeswing {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+
 
 struct In {
   std::string file;
@@ -64,7 +65,7 @@ struct In {
   }
   Eigen::Matrix3d rotation(const YAML::Node& n, const std::string& f) const {
     if (!n["rpy_deg"]) return Eigen::Matrix3d::Identity();
-    const Eigen::Vector3d r = vec3(n["rpy_deg"], f + ".rpy_deg") * kDeg;
+    const Eigen::Vector3d r = vec3(n["rpy_deg"], f + ".rpy_deg") * kRadPerDeg;
     return rpy(r.x(), r.y(), r.z());
   }
 };

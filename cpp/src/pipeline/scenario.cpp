@@ -9,6 +9,7 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/units.hpp"
 #include "freeswing/core/indices.hpp"
 #include "freeswing/core/sampling.hpp"
 #include "detail/obstacles_yaml.hpp"
@@ -18,8 +19,6 @@
 namespace freeswing {
 
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 namespace fs = std::filesystem;
 
 struct Reader {
@@ -180,11 +179,11 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
   }
   s.failed_joint = R.str(root["failed_joint"], "failed_joint");
   auto q = R.list(root["q_at_failure_deg"], "q_at_failure_deg");
-  s.q_at_failure = Eigen::Map<Eigen::VectorXd>(q.data(), q.size()) * kDeg;
+  s.q_at_failure = Eigen::Map<Eigen::VectorXd>(q.data(), q.size()) * kRadPerDeg;
   s.dq_at_failure = Eigen::VectorXd::Zero(q.size());
   if (root["dq_at_failure_deg_s"]) {
     auto dq = R.list(root["dq_at_failure_deg_s"], "dq_at_failure_deg_s", q.size());
-    s.dq_at_failure = Eigen::Map<Eigen::VectorXd>(dq.data(), dq.size()) * kDeg;
+    s.dq_at_failure = Eigen::Map<Eigen::VectorXd>(dq.data(), dq.size()) * kRadPerDeg;
   }
   if (root["seed"]) s.seed = static_cast<std::uint64_t>(R.count(root["seed"], "seed", 0, 1e15));
   if (root["gravity"]) s.gravity = R.vec3(root["gravity"], "gravity");
@@ -196,7 +195,7 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
       out = R.scalar_or_list(n[key], f, q.size());
       for (double& x : out) {
         if (!(x > 0)) R.fail(f, "must be > 0");
-        x *= kDeg;
+        x *= kRadPerDeg;
       }
     };
     rad("max_velocity_deg_s", s.limits.max_velocity);
@@ -213,8 +212,8 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
     const Joint& J = robot.joints()[i];
     if (!within_limits(J, s.q_at_failure(i))) {
       std::ostringstream m;
-      m << J.name << (J.label.empty() ? "" : " (" + J.label + ")") << " = " << s.q_at_failure(i) / kDeg
-        << " deg is outside its limits [" << J.lower / kDeg << ", " << J.upper / kDeg << "] deg";
+      m << J.name << (J.label.empty() ? "" : " (" + J.label + ")") << " = " << s.q_at_failure(i) / kRadPerDeg
+        << " deg is outside its limits [" << J.lower / kRadPerDeg << ", " << J.upper / kRadPerDeg << "] deg";
       R.fail("q_at_failure_deg", m.str());
     }
   }
@@ -225,11 +224,11 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
     R.keys(n, {"step_deg", "range_deg", "thresholds", "samples", "seeds", "cell", "characteristic_length",
                "converge", "choose"}, "lock_angle");
     auto& L = s.lock_angle;
-    if (n["step_deg"]) L.step = R.positive(n["step_deg"], "lock_angle.step_deg") * kDeg;
+    if (n["step_deg"]) L.step = R.positive(n["step_deg"], "lock_angle.step_deg") * kRadPerDeg;
     if (n["range_deg"]) {
       auto r = R.list(n["range_deg"], "lock_angle.range_deg", 2);
       if (!(r[0] < r[1])) R.fail("lock_angle.range_deg", "lower must be below upper");
-      L.range = std::make_pair(r[0] * kDeg, r[1] * kDeg);
+      L.range = std::make_pair(r[0] * kRadPerDeg, r[1] * kRadPerDeg);
     }
     const double span = L.range ? L.range->second - L.range->first : 2 * M_PI;
     R.at_most(span / L.step + 1, caps::kLockAngles, "lock_angle.step_deg", "the swept angles");
@@ -310,12 +309,12 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
     if (const YAML::Node b = n["branch"]) {
       const std::string w = "map.branch";
       R.keys(b, {"max_step_deg", "start_step", "start_attitude_step_deg", "start_joint_step_deg"}, w);
-      if (b["max_step_deg"]) M.branch_max_step = R.positive(b["max_step_deg"], w + ".max_step_deg") * kDeg;
+      if (b["max_step_deg"]) M.branch_max_step = R.positive(b["max_step_deg"], w + ".max_step_deg") * kRadPerDeg;
       if (b["start_step"]) M.branch_start_step = R.positive(b["start_step"], w + ".start_step");
       if (b["start_attitude_step_deg"])
-        M.branch_start_attitude_step = R.positive(b["start_attitude_step_deg"], w + ".start_attitude_step_deg") * kDeg;
+        M.branch_start_attitude_step = R.positive(b["start_attitude_step_deg"], w + ".start_attitude_step_deg") * kRadPerDeg;
       if (b["start_joint_step_deg"])
-        M.branch_start_joint_step = R.positive(b["start_joint_step_deg"], w + ".start_joint_step_deg") * kDeg;
+        M.branch_start_joint_step = R.positive(b["start_joint_step_deg"], w + ".start_joint_step_deg") * kRadPerDeg;
     }
   }
   if (const YAML::Node n = root["planning"]) {

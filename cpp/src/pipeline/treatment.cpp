@@ -10,6 +10,7 @@
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
@@ -165,6 +166,7 @@ void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
 TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   check_scenario(s, topt);  // every input check before any stage's work
   TreatmentResult R;
+  R.scenario = s;
   auto progress = [&](const char* st, double f) {
     if (topt.progress) topt.progress(st, f);
   };
@@ -242,7 +244,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
   lo.collision = world.get();  // a colliding configuration is never chosen
   if (passive_is_cyclic(model)) {
-    // No neighbour can move this joint (SPEC §4's model does not depend on its angle): it coasts
+    // No neighbour can move this joint (docs/method.md §4's model does not depend on its angle): it coasts
     // to rest at one angle whatever the active joint does, so that is the only lock angle.
     const Joint& J = robot.joints()[k];
     double rest = natural_rest_angle(model, mu);
@@ -250,7 +252,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     std::ostringstream m;
     m << R.active_joint << " cannot drive " << robot.joints()[k].name
       << " (nothing in the reduced model depends on its angle): it coasts to rest at "
-      << rest * 180 / M_PI << " deg, the only possible lock angle";
+      << rest * kDegPerRad << " deg, the only possible lock angle";
     R.lock_note = m.str();
     if (rest < J.lower || rest > J.upper) {
       R.status = 3;
@@ -302,7 +304,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       const double th = settling_angle(model, qa, scan, mu, &left);
       if (std::isfinite(th) && !left) rlo = std::min(rlo, th), rhi = std::max(rhi, th);
     }
-    const double margin = 0.5 * M_PI / 180;
+    const double margin = 0.5 * kRadPerDeg;
     const Joint& P = robot.joints()[k];
     const double alo = std::max(P.lower, rlo + margin), ahi = std::min(P.upper, rhi - margin);
     bool rechosen = alo <= ahi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, alo, ahi);
@@ -319,7 +321,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
         how = "the study re-run over the reachable range, set B by the same rule";
       } else {
         std::ostringstream m;
-        m << "; over the reachable range [" << alo * 180 / M_PI << ", " << ahi * 180 / M_PI
+        m << "; over the reachable range [" << alo * kDegPerRad << ", " << ahi * kDegPerRad
           << "] deg the lock-angle study finds nothing either: " << L2.message;
         R.message += m.str();
       }
@@ -328,9 +330,9 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       R.reach_lo = rlo, R.reach_hi = rhi;
       allow_lo = rlo + margin, allow_hi = rhi - margin;
       std::ostringstream m;
-      m << "the study's best angle " << R.unrestricted_best_angle * 180 / M_PI
+      m << "the study's best angle " << R.unrestricted_best_angle * kDegPerRad
         << " deg cannot be reached by " << po.controller << " (the passive joint settles only within ["
-        << rlo * 180 / M_PI << ", " << rhi * 180 / M_PI << "] deg); " << how;
+        << rlo * kDegPerRad << ", " << rhi * kDegPerRad << "] deg); " << how;
       R.lock_note = m.str();
       R.message.clear();
       adjusted = attempt(R.lock.best_angle, R.adjustment);
@@ -364,8 +366,8 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     R.status = 3;
     std::ostringstream m;
     m << "adjustment: the passive joint " << robot.joints()[k].name << " did not settle at the target "
-      << R.lock.best_angle * 180 / M_PI << " deg within t_max = " << po.t_max << " s (it ended at "
-      << R.adjustment.passive.passive_final * 180 / M_PI << " deg)";
+      << R.lock.best_angle * kDegPerRad << " deg within t_max = " << po.t_max << " s (it ended at "
+      << R.adjustment.passive.passive_final * kDegPerRad << " deg)";
     if (R.gravity.norm() > 0) {
       // On the ground the unactuated joint hangs: gravity, not coasting, decides where it rests.
       double peak = 0;

@@ -14,12 +14,6 @@ namespace freeswing {
 
 namespace {
 
-// Rotation error as a vector: ω with R_target ≈ exp([ω]) R.
-Eigen::Vector3d rot_error(const Eigen::Matrix3d& R_target, const Eigen::Matrix3d& R) {
-  Eigen::AngleAxisd aa(R_target * R.transpose());
-  return aa.angle() * aa.axis();
-}
-
 struct DensePoint {
   double s;  // arc length within its segment
   Eigen::VectorXd q;
@@ -43,7 +37,7 @@ bool track_pose(const Robot& robot, int locked, Eigen::VectorXd& q, const Eigen:
   for (int it = 0; it < iters; ++it) {
     jacobian(robot, q.data(), J, &F);
     Eigen::Matrix<double, 6, 1> e;
-    e << p - F.p, rot_error(R, F.R);
+    e << p - F.p, rotation_error(R, F.R);
     if (e.head<3>().norm() < tol && e.tail<3>().norm() < tol) {
       for (int i = 0; i < n; ++i)
         if (!within_limits(robot.joints()[i], q(i)))
@@ -108,8 +102,10 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
   require(lim.n() == n, "limits: expected " + std::to_string(n) + " joints");
 
   Trajectory out;
+  out.options = opt;
+  out.options.limits = lim;  // the limits used
   const Frame F0 = fk(robot, q_start.data());
-  if ((F0.p - waypoints[0]).norm() > 1e-6 || rot_error(attitude, F0.R).norm() > 1e-6) {
+  if ((F0.p - waypoints[0]).norm() > 1e-6 || rotation_error(attitude, F0.R).norm() > 1e-6) {
     out.message = "q_start: its end-effector pose is not the first waypoint with the given attitude";
     return out;
   }
@@ -305,7 +301,7 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     const Frame F = fk(robot, qs.data());
     const Segment& S = segs[sg];
     const double along = std::clamp((F.p - S.a).dot(S.u), 0.0, S.L);
-    return std::make_pair((F.p - (S.a + along * S.u)).norm(), rot_error(attitude, F.R).norm());
+    return std::make_pair((F.p - (S.a + along * S.u)).norm(), rotation_error(attitude, F.R).norm());
   };
   double mid_error = 0;
   for (size_t m = 0; m < out.t.size(); ++m) {

@@ -1,14 +1,15 @@
 """Figures of the planning results, after the paper's Figs. 8–10: the straight line across
 unreachable cells, the improved / reduced / traditional paths in the workspace (3-D), and the IKPI
-along each path with the U_min line. matplotlib, Agg backend."""
+along each path with the U_min line. matplotlib figures drawn without pyplot (no backend is
+chosen or changed)."""
 from __future__ import annotations
 
 import numpy as np
 
+from .._core import PlanRequest
 from ..planning import measure_path
 from .interactive.cloud import coarsen
-from .mpl import margins, save
-from .mpl import pyplot as _plt
+from .mpl import figure, margins, save
 
 STYLE = {  # label → (colour, line style)
     "straight line": ("0.35", ":"),
@@ -28,9 +29,6 @@ def _cells_scatter(ax, vmap, u_min, max_points=4000):
                     alpha=0.18, depthshade=False)
     return sc
 
-
-def _save(fig, path):
-    save(fig, path, dpi=100)
 
 
 def workspace_axes(fig, pos, vmap, u_min, title, obstacles=None):
@@ -62,8 +60,8 @@ def draw_profiles(ax, vmap, paths: dict, r, u_min):
     """IKPI of each crossed cell against arc length (unreachable cells drawn at 0)."""
     for label, w in paths.items():
         m = measure_path(vmap, w, r=r, u_min=u_min)
-        s = np.column_stack([m["s0"], m["s1"]]).ravel()
-        u = np.repeat(np.nan_to_num(m["u"], nan=0.0), 2)
+        s = np.column_stack([m.s0, m.s1]).ravel()
+        u = np.repeat(np.nan_to_num(m.u, nan=0.0), 2)
         col, ls = STYLE.get(label, (None, "-"))
         ax.plot(s, u, color=col, ls=ls, lw=1.6, label=label)
     ax.axhline(u_min, color="k", lw=1, ls="-.", label=f"U_min = {u_min:g}")
@@ -74,51 +72,57 @@ def draw_profiles(ax, vmap, paths: dict, r, u_min):
     ax.legend(fontsize=8)
 
 
-def plot_plan(path, vmap, paths: dict, r=5.0, u_min=1.2, title="Fault-tolerant path on the DWWIKP",
+def _defaults(r, u_min):
+    d = PlanRequest()
+    return (d.r if r is None else r), (d.u_min if u_min is None else u_min)
+
+
+def plot_plan(path, vmap, paths: dict, r=None, u_min=None, title="Fault-tolerant path on the DWWIKP",
               obstacles=None):
     """One figure: the paths in the workspace (left) and the IKPI along each (right); obstacles
-    (see plots/collision.py) drawn in the workspace."""
-    plt = _plt()
-    fig = plt.figure(figsize=(13, 5.5))
+    (see plots/collision.py) drawn in the workspace. r, u_min: default those of ``PlanRequest()``."""
+    r, u_min = _defaults(r, u_min)
+    fig = figure(figsize=(13, 5.5))
     ax, sc = workspace_axes(fig, 121, vmap, u_min, title, obstacles)
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
     draw_profiles(fig.add_subplot(122), vmap, paths, r, u_min)
     margins(fig, left=0.3, right=0.2, bottom=0.55, top=0.4, wspace=0.9)
-    _save(fig, path)
+    save(fig, path)
 
 
-def paper_figures(folder, vmap, start, goal, results: dict, r=5.0, u_min=1.2, obstacles=None) -> list:
+def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None, obstacles=None) -> list:
     """fig8_straight_line.png, fig9_paths.png, fig10_ikpi_profile.png in ``folder``.
     ``results`` maps labels (see STYLE) to plan results or waypoint arrays."""
     import pathlib
 
-    plt = _plt()
+    r, u_min = _defaults(r, u_min)
     folder = pathlib.Path(folder)
     line = {"straight line": np.array([start, goal], float)}
-    paths = {k: (v["waypoints"] if isinstance(v, dict) else v) for k, v in results.items()}
+    paths = {k: (v.waypoints if hasattr(v, "waypoints") else v) for k, v in results.items()}
     out = []
-    fig = plt.figure(figsize=(12, 5.5))
+    fig = figure(figsize=(12, 5.5))
     ax, sc = workspace_axes(fig, 121, vmap, u_min, "Fig. 8: the straight line from start to goal", obstacles)
     draw_paths(ax, line)
     ax.legend(fontsize=7)
     draw_profiles(fig.add_subplot(122), vmap, line, r, u_min)
     margins(fig, left=0.3, right=0.2, bottom=0.55, top=0.4, wspace=0.9)
-    _save(fig, folder / "fig8_straight_line.png")
+    save(fig, folder / "fig8_straight_line.png")
     out.append(folder / "fig8_straight_line.png")
-    fig = plt.figure(figsize=(8, 7))
+    fig = figure(figsize=(8, 7))
     ax, sc = workspace_axes(fig, 111, vmap, u_min, "Fig. 9: improved, reduced and traditional paths", obstacles)
     draw_paths(ax, paths)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="IKPI U_e")
     margins(fig, left=0.3, right=0.3, bottom=0.3, top=0.4)
-    _save(fig, folder / "fig9_paths.png")
+    save(fig, folder / "fig9_paths.png")
     out.append(folder / "fig9_paths.png")
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig = figure(figsize=(8, 4.5))
+    ax = fig.subplots()
     draw_profiles(ax, vmap, paths, r, u_min)
     ax.set_title("Fig. 10: IKPI along each path")
     margins(fig, left=0.75, right=0.2, bottom=0.55, top=0.4)
-    _save(fig, folder / "fig10_ikpi_profile.png")
+    save(fig, folder / "fig10_ikpi_profile.png")
     out.append(folder / "fig10_ikpi_profile.png")
     return out

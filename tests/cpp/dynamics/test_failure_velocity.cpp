@@ -4,6 +4,7 @@
 // depends on).
 #include <gtest/gtest.h>
 
+#include "freeswing/core/units.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
@@ -15,12 +16,11 @@ using test::data;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180;
 
 Eigen::VectorXd deg(std::initializer_list<double> v) {
   Eigen::VectorXd q(v.size());
   int i = 0;
-  for (double x : v) q(i++) = x * kDeg;
+  for (double x : v) q(i++) = x * kRadPerDeg;
   return q;
 }
 
@@ -97,7 +97,7 @@ TEST(FailureVelocity, PassiveJointCoastsToMomentumOverFriction) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
   const Eigen::VectorXd q = deg({115.6, 76, 45.6, 105.4, -76.4, -82.1, -176.1});
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
-  dq(1) = 4 * kDeg;
+  dq(1) = 4 * kRadPerDeg;
   ReducedModel m(r, 1, q, ActiveSide::Front, Eigen::Vector3d::Zero(), dq);
   PassiveOptions o;
   o.dt = 2e-3;
@@ -118,7 +118,7 @@ TEST(FailureVelocity, CyclicPassiveJointRefusedWithItsRestAngle) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
   const Eigen::VectorXd q = deg({116.56, 60, 44.65, 105.43, -76.51, -87.3, 168.68});
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
-  dq(0) = 1 * kDeg;
+  dq(0) = 1 * kRadPerDeg;
   ReducedModel m(r, 0, q, ActiveSide::Front, Eigen::Vector3d::Zero(), dq);
   ASSERT_TRUE(passive_is_cyclic(m));
   EXPECT_FALSE(passive_is_cyclic(ReducedModel(r, 1, q)));
@@ -128,11 +128,11 @@ TEST(FailureVelocity, CyclicPassiveJointRefusedWithItsRestAngle) {
   const Eigen::Matrix2d M = m.mass_matrix(m.qa0(), m.qp0());
   const double rest = q(0) + (M(1, 0) * m.dqa0() + M(1, 1) * m.dqp0()) / mu;
   EXPECT_NEAR(natural_rest_angle(m, mu), rest, 1e-12);
-  const std::string e = message([&] { adjust_passive(m, 90 * kDeg, o); });
+  const std::string e = message([&] { adjust_passive(m, 90 * kRadPerDeg, o); });
   EXPECT_NE(e.find("comes to rest at"), std::string::npos) << e;
   const PassiveResult res = adjust_passive(m, rest, o);
   EXPECT_TRUE(res.settled);
-  EXPECT_NEAR(res.passive_final, rest, 0.05 * kDeg);
+  EXPECT_NEAR(res.passive_final, rest, 0.05 * kRadPerDeg);
 }
 
 // The old paper_j2 configuration: pfl used to report "simulation diverged at t = 11.25 s". The
@@ -144,11 +144,11 @@ TEST(FailureVelocity, PflRunawayAndPdShootingRangeAreExplained) {
   PassiveOptions o;
   o.dt = 2e-3;
   o.controller = "pfl";
-  std::string e = message([&] { adjust_passive(m, 92 * kDeg, o); });
+  std::string e = message([&] { adjust_passive(m, 92 * kRadPerDeg, o); });
   EXPECT_NE(e.find("runs away"), std::string::npos) << e;
   EXPECT_NE(e.find("centrifugal"), std::string::npos) << e;
   o.controller = "pd-shooting";
-  e = message([&] { adjust_passive(m, 92 * kDeg, o); });
+  e = message([&] { adjust_passive(m, 92 * kRadPerDeg, o); });
   EXPECT_NE(e.find("settles only within"), std::string::npos) << e;
 }
 
@@ -161,15 +161,15 @@ TEST(FailureVelocity, ActiveJointLimitsAreEnforced) {
   std::vector<LinkInertia> links = full.links();
   std::vector<Joint> joints = full.joints();
   for (int i = 0; i < full.n(); ++i) after.push_back(full.after(i)), body.push_back(full.body(i));
-  joints[0].lower = 100 * kDeg, joints[0].upper = 130 * kDeg;
+  joints[0].lower = 100 * kRadPerDeg, joints[0].upper = 130 * kRadPerDeg;
   const Robot r("narrow_j1", full.base(), after, body, links, joints);
   ReducedModel m(r, 1, deg({115.3596, 80, 45.9182, 105.4563, -76.2171, -80.7579, -172.2697}));
   PassiveOptions o;
   o.dt = 2e-3;
-  const std::string e = message([&] { adjust_passive(m, 62 * kDeg, o); });
+  const std::string e = message([&] { adjust_passive(m, 62 * kRadPerDeg, o); });
   EXPECT_NE(e.find("within its limits [100, 130] deg"), std::string::npos) << e;
   o.enforce_active_limits = false;
-  const PassiveResult res = adjust_passive(m, 62 * kDeg, o);
+  const PassiveResult res = adjust_passive(m, 62 * kRadPerDeg, o);
   EXPECT_TRUE(res.settled);
-  EXPECT_LT(res.qa_star, 100 * kDeg);  // only outside the limits
+  EXPECT_LT(res.qa_star, 100 * kRadPerDeg);  // only outside the limits
 }

@@ -7,6 +7,7 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 
+#include "freeswing/core/units.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/dynamics/healthy_stage.hpp"
@@ -19,12 +20,11 @@
 using namespace freeswing;
 
 namespace {
-constexpr double kDeg = M_PI / 180;
 
 Eigen::VectorXd deg(std::initializer_list<double> v) {
   Eigen::VectorXd q(v.size());
   int i = 0;
-  for (double x : v) q(i++) = x * kDeg;
+  for (double x : v) q(i++) = x * kRadPerDeg;
   return q;
 }
 
@@ -67,7 +67,7 @@ TEST(FlyableHealthyStage, WithinLimitsShortWayAndExcursionByKdlFk) {
   o.limits = motion_limits(r);
   const Eigen::Vector3d p_ref = fk(r, qf.data()).p;
   o.excursion_from = p_ref;
-  const HealthyResult h = adjust_healthy(r, 1, 94 * kDeg, q0, qf, o);
+  const HealthyResult h = adjust_healthy(r, 1, 94 * kRadPerDeg, q0, qf, o);
   ASSERT_TRUE(h.settled);
   // Each joint the short way among the 2π-equivalents of its target within its limits (brute
   // force): J7 176.11° → −158.66° cannot take the 25° across the ±180° stop (201.34° is outside
@@ -114,7 +114,7 @@ TEST(FlyableHealthyStage, TorqueLimitsHoldByRecursiveNewtonEuler) {
   const Robot r = with_joint_limits(full, 0, full.joints()[0].lower, full.joints()[0].upper, 300.0);
   const Eigen::VectorXd q0 = deg({-23, -29.8, 20, -58.8, 24.7, 21.3, 20.5});
   Eigen::VectorXd qf = q0;
-  qf(0) += 25 * kDeg, qf(3) -= 10 * kDeg, qf(5) += 15 * kDeg;
+  qf(0) += 25 * kRadPerDeg, qf(3) -= 10 * kRadPerDeg, qf(5) += 15 * kRadPerDeg;
   HealthyOptions o;
   o.dt = 2e-3;
   o.record_dt = 0.02;
@@ -154,16 +154,16 @@ TEST(FlyablePassiveStage, ActiveJointWithinItsLimitsByFiniteDifferences) {
   ReducedModel m(r, 1, s.q_at_failure, ActiveSide::Front, Eigen::Vector3d::Zero(), s.dq_at_failure);
   PassiveOptions o;
   o.dt = 2e-3;
-  const PassiveResult res = adjust_passive(m, 97 * kDeg, o);
+  const PassiveResult res = adjust_passive(m, 97 * kRadPerDeg, o);
   ASSERT_TRUE(res.settled);
   std::vector<Eigen::VectorXd> qa;
   for (double x : res.series.qa) qa.push_back(Eigen::VectorXd::Constant(1, x));
   double rv, ra;
-  fd_ratios(res.series.t, qa, 5, Eigen::VectorXd::Constant(1, 4 * kDeg), Eigen::VectorXd::Constant(1, 2 * kDeg), rv, ra);
+  fd_ratios(res.series.t, qa, 5, Eigen::VectorXd::Constant(1, 4 * kRadPerDeg), Eigen::VectorXd::Constant(1, 2 * kRadPerDeg), rv, ra);
   EXPECT_LE(rv, 1.0);
   EXPECT_LE(ra, 1.0 + 1e-3);
   EXPECT_GT(ra, 0.9);
-  EXPECT_NEAR(res.peak_active_speed, rv * 4 * kDeg, 0.01 * 4 * kDeg);
+  EXPECT_NEAR(res.peak_active_speed, rv * 4 * kRadPerDeg, 0.01 * 4 * kRadPerDeg);
 }
 
 // A swing that reaches the passive joint's limit stop: J2 limited to [70, 80]° and coasting up
@@ -171,40 +171,40 @@ TEST(FlyablePassiveStage, ActiveJointWithinItsLimitsByFiniteDifferences) {
 // the result reports the contact.
 TEST(FlyablePassiveStage, LimitStopIsModelledAndReported) {
   const Scenario s = load_scenario(test::data("scenarios/paper_j2.yaml"));
-  const Robot r = with_joint_limits(Robot::from_file(s.robot_path), 1, 70 * kDeg, 80 * kDeg);
+  const Robot r = with_joint_limits(Robot::from_file(s.robot_path), 1, 70 * kRadPerDeg, 80 * kRadPerDeg);
   ReducedModel m(r, 1, s.q_at_failure, ActiveSide::Front, Eigen::Vector3d::Zero(), s.dq_at_failure);
   PassiveOptions o;
   o.dt = 2e-3;
-  const PassiveResult res = adjust_passive(m, 80 * kDeg, o);
+  const PassiveResult res = adjust_passive(m, 80 * kRadPerDeg, o);
   EXPECT_TRUE(res.settled);
   EXPECT_GE(res.stop_hits, 1);
-  EXPECT_NEAR(res.stop_angle, 80 * kDeg, 1e-12);
+  EXPECT_NEAR(res.stop_angle, 80 * kRadPerDeg, 1e-12);
   EXPECT_NEAR(res.first_stop_time, 1.0, 0.2);  // 4° at 4°/s, slowing under friction
-  for (double qp : res.series.qp) EXPECT_LE(qp, 80 * kDeg + 1e-12);
+  for (double qp : res.series.qp) EXPECT_LE(qp, 80 * kRadPerDeg + 1e-12);
   // Without the stop model the joint swings past its limit (what the stop prevents).
   o.passive_stops = false;
   bool left = false;
-  EXPECT_GT(settling_angle(m, m.qa0(), o, friction_for(m, o), &left), 80 * kDeg);
+  EXPECT_GT(settling_angle(m, m.qa0(), o, friction_for(m, o), &left), 80 * kRadPerDeg);
 }
 
 // The study never picks an angle outside the failed joint's limits.
 TEST(FlyablePassiveStage, LockAngleStudyStaysWithinThePassiveJointsLimits) {
   const Robot full = Robot::from_file(test::data("robots/ssrms_bupt.yaml"));
-  const Robot r = with_joint_limits(full, 1, 70 * kDeg, 100 * kDeg);
+  const Robot r = with_joint_limits(full, 1, 70 * kRadPerDeg, 100 * kRadPerDeg);
   const Eigen::VectorXd q = deg({115.62, 76, 45.64, 105.43, -76.43, -82.05, -176.11});
   LockAngleOptions o;
-  o.step = 2 * kDeg;
+  o.step = 2 * kRadPerDeg;
   o.samples = 3000;
   o.seeds = 1;
   o.cell = 1.0;
   const LockAngleResult res = lock_angle_study(r, 1, fk(r, q.data()), q, o);
   ASSERT_TRUE(res.ok);
   for (double a : res.angles) {
-    EXPECT_GE(a, 70 * kDeg - 1e-12);
-    EXPECT_LE(a, 100 * kDeg + 1e-12);
+    EXPECT_GE(a, 70 * kRadPerDeg - 1e-12);
+    EXPECT_LE(a, 100 * kRadPerDeg + 1e-12);
   }
-  EXPECT_GE(res.best_angle, 70 * kDeg - 1e-12);
-  EXPECT_LE(res.best_angle, 100 * kDeg + 1e-12);
+  EXPECT_GE(res.best_angle, 70 * kRadPerDeg - 1e-12);
+  EXPECT_LE(res.best_angle, 100 * kRadPerDeg + 1e-12);
 }
 
 // One adjustment: with a bound on the excursion below what the motion needs, the result is
@@ -215,11 +215,11 @@ TEST(FlyableAdjustment, ExcursionBoundMakesItInfeasible) {
   AdjustmentOptions o;
   o.passive.dt = 2e-3;
   const Eigen::VectorXd fq = deg({114.29, 94, 47.02, 105.62, -74.84, -76.43, -158.66});
-  AdjustmentResult a = adjust(r, 1, s.q_at_failure, s.dq_at_failure, 94 * kDeg, &fq, o);
+  AdjustmentResult a = adjust(r, 1, s.q_at_failure, s.dq_at_failure, 94 * kRadPerDeg, &fq, o);
   ASSERT_EQ(a.status, 0) << a.message;
   EXPECT_LT(a.ee_position_error, 1e-3);
   o.max_ee_excursion = 0.5 * a.healthy.max_ee_excursion;
-  a = adjust(r, 1, s.q_at_failure, s.dq_at_failure, 94 * kDeg, &fq, o);
+  a = adjust(r, 1, s.q_at_failure, s.dq_at_failure, 94 * kRadPerDeg, &fq, o);
   EXPECT_EQ(a.status, 3);
   EXPECT_NE(a.message.find("max_ee_excursion_m"), std::string::npos) << a.message;
 }

@@ -3,7 +3,6 @@ motions, so a contact along either makes the treatment infeasible (exit 3), the 
 the stage, the time and the pair; the contact is checked against the written series with a numpy
 distance (segment to point), and the motion before it is free. Test-sized: the small truss
 scenario of test_collision_treat, with a probe sphere placed on the arm's way."""
-import io
 import re
 
 import numpy as np
@@ -31,20 +30,14 @@ def link_distances(robot, q, p):
     return {i: seg_point(F[i - 1][:3, 3], F[i][:3, 3], p) for i in CAPSULES}
 
 
-def series(csv_text):
-    a = np.genfromtxt(io.StringIO(csv_text), delimiter=",", names=True)
-    return a
-
-
-def passive_qs(csv_text):
-    a = series(csv_text)
-    Q = np.tile(Q_FAIL, (len(a), 1))
+def passive_qs(a):
+    """a: adjust_passive.csv's columns (TreatmentResult.series())."""
+    Q = np.tile(Q_FAIL, (len(a["t_s"]), 1))
     Q[:, 0], Q[:, 1] = np.radians(a["active_deg"]), np.radians(a["passive_deg"])  # J1 drives J2
     return a["t_s"], Q
 
 
-def healthy_qs(csv_text):
-    a = series(csv_text)
+def healthy_qs(a):
     return a["t_s"], np.radians(np.column_stack([a[f"J{i}_deg"] for i in range(1, 8)]))
 
 
@@ -58,7 +51,7 @@ def free_run(tmp_path_factory):
     p = write(tmp_path_factory.mktemp("free"), obstacles="  []\ncollision: {self: false}")
     s, res = run(p)
     assert s["status"] == "done", s["message"]
-    return res["csv"]
+    return res.series()
 
 
 def check_refusal(s, stage):
@@ -84,7 +77,7 @@ def test_passive_stage_contact_is_infeasible(tmp_path, bupt, free_run):
     tc, link = check_refusal(s, "the passive-stage motion")
     # Independently, on the written series: the motion is free before tc, and in contact at tc
     # (linear interpolation between the 12 ms samples: well within 1 cm here).
-    t2, Q2 = passive_qs(res["csv"]["adjust_passive.csv"])
+    t2, Q2 = passive_qs(res.series()["adjust_passive.csv"])
     before = t2 < tc
     assert before.any() and not before.all()
     for q in Q2[before]:
@@ -94,7 +87,8 @@ def test_passive_stage_contact_is_infeasible(tmp_path, bupt, free_run):
     assert 0 < tc < t2[mid] + 1e-9  # no later than the sample the probe was put on
     # The lock-angle study saw the probe too: its colliding members of set A, counted in the
     # summary, are those a numpy distance puts in it.
-    A = res["lock"]["set_a"]
+    A = {"q": np.array([c.q for c in res.lock.set_a]), "collides": np.array([c.collides for c in res.lock.set_a]),
+         "in_b": np.array([c.in_b for c in res.lock.set_a])}
     expect = np.array([min(link_distances(bupt, q, center).values()) < R_PROBE + R_LINK for q in A["q"]])
     np.testing.assert_array_equal(A["collides"], expect)
     assert s["lock_angle"]["set_a_colliding"] == expect.sum()
@@ -128,7 +122,7 @@ def test_healthy_stage_contact_is_infeasible(tmp_path, bupt, free_run):
     tc, link = check_refusal(s, "the healthy-joint stage")
     assert s["collision"]["passive_stage"]["ok"] is True
     assert s["collision"]["passive_stage"]["min_distance_m"] >= clear[k] - R_SMALL - R_LINK - 0.01
-    t2, Q2 = healthy_qs(res["csv"]["adjust_healthy.csv"])
+    t2, Q2 = healthy_qs(res.series()["adjust_healthy.csv"])
     for q in Q2[t2 < tc]:
         assert min(link_distances(bupt, q, center).values()) >= R_SMALL + R_LINK - 1e-6
     qc = np.array([np.interp(tc, t2, Q2[:, j]) for j in range(7)])
@@ -150,7 +144,7 @@ def test_closest_approach_of_both_stages_is_reported(small, bupt):
             assert rep["closest_pair"] == rep["pair"] and rep["closest_time_s"] == rep["time_s"]
             continue
         assert rep["min_distance_m"] > 0 and rep["closest_pair"]
-        t, Q = qs_of(res["csv"][csv])
+        t, Q = qs_of(res.series()[csv])
         d = world.distance(Q)
         # The closest approach, measured to 5 % + 1 mm over the samples (docs/collision.md), at
         # a configuration it names: FCL's distance of the written series is within that.

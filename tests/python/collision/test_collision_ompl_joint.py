@@ -37,8 +37,8 @@ def test_joint_path_is_free_and_reaches_the_goal_ssrms(bupt, truss_case, planner
     world, F, goal = truss_case
     res = fs.plan(open_map(), F[:3, 3], goal, planner=planner, seed=1, time_limit=0.3,
                   arm=(bupt, "J2", Q_PAPER, F[:3, :3], world))
-    assert res["found"], res["status"]
-    J = res["joint_path"]
+    assert res.found, res.status
+    J = res.joint_path
     assert J.shape[1] == 7 and np.allclose(J[0], Q_PAPER, atol=1e-12)
     assert np.all(J[:, 1] == Q_PAPER[1])  # the braked joint never moves
     assert np.all((J >= bupt.lower - 1e-12) & (J <= bupt.upper + 1e-12))
@@ -56,7 +56,7 @@ def test_joint_path_is_free_and_reaches_the_goal_ssrms(bupt, truss_case, planner
     ld, ld_self = bupt_distance(bupt, line, TRUSS["box"])
     assert min(ld.min(), ld_self.min()) < 0
     # The end-effector's waypoints follow the joint path (FK at its samples).
-    wp = res["waypoints"]
+    wp = res.waypoints
     assert np.allclose(wp[0], F[:3, 3]) and np.allclose(wp[-1], goal, atol=1e-6)
 
 
@@ -67,7 +67,7 @@ def test_start_that_collides_is_refused(bupt):
     world = collision_world(bupt, [ball])
     res = fs.plan(open_map(), tip, tip + [0.0, -2.0, -2.0], planner="ompl-joint:RRTConnect", time_limit=0.2,
                   arm=(bupt, "J2", Q_PAPER, F[:3, :3], world))
-    assert not res["found"] and res["status"] == "no path: the start configuration collides"
+    assert not res.found and res.status == "no path: the start configuration collides"
 
 
 def test_goal_inside_an_obstacle_has_no_free_solution(bupt, truss_case):
@@ -75,8 +75,8 @@ def test_goal_inside_an_obstacle_has_no_free_solution(bupt, truss_case):
     inside = np.array([5.68, 1.25, -3.0])  # in the truss
     res = fs.plan(open_map(), F[:3, 3], inside, planner="ompl-joint:RRTConnect", time_limit=0.2,
                   arm=(bupt, "J2", Q_PAPER, F[:3, :3], world))
-    assert not res["found"]
-    assert res["status"] == "no path: no collision-free IK solution of the locked arm at the goal"
+    assert not res.found
+    assert res.status == "no path: no collision-free IK solution of the locked arm at the goal"
 
 
 # --- a third-party arm: example-robot-data's Panda, its URDF collision meshes -------------------
@@ -167,8 +167,8 @@ def test_joint_path_is_free_and_reaches_the_goal_panda(panda, pin_model, panda_h
     vm = open_map(lo=-1.5, cells=30, cell=0.1)
     res = fs.plan(vm, p0, goal, planner="ompl-joint:RRTConnect", seed=2, time_limit=1.0,
                   arm=(panda, "J6", READY, F[:3, :3], world))
-    assert res["found"], res["status"]
-    J = res["joint_path"]
+    assert res.found, res.status
+    J = res.joint_path
     assert np.allclose(J[0], READY) and np.all(J[:, 5] == READY[5])
     G = panda.fk(J[-1])
     assert np.linalg.norm(G[:3, 3] - goal) < 1e-6 and np.abs(G[:3, :3] - F[:3, :3]).max() < 1e-6

@@ -14,27 +14,32 @@ def _jobs(data, *names):
 
 @pytest.fixture
 def kept_figures(monkeypatch):
-    """The figures the plot functions draw, kept open after they are saved."""
-    from freeswing.plots.mpl import pyplot
+    """The figures the plot functions draw (plots.mpl.figure makes matplotlib Figures, no pyplot)."""
+    import matplotlib.figure
 
-    plt = pyplot()
-    plt.close("all")
-    monkeypatch.setattr(plt, "close", lambda *a, **k: None)
-    yield plt
-    monkeypatch.undo()
-    plt.close("all")
+    made = []
+
+    class Kept(matplotlib.figure.Figure):
+        def __init__(self, *a, **k):
+            super().__init__(*a, **k)
+            made.append(self)
+
+    monkeypatch.setattr(matplotlib.figure, "Figure", Kept)
+    return made
 
 
 @pytest.mark.slow
 def test_margins_keep_texts_inside_and_panels_apart(tiny_data, tmp_path, kept_figures):
-    plt = kept_figures
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
     for job in _jobs(tiny_data, "lock_angle_png", "adjustment_png", "planning_png", "trajectory_png"):
         static.run_job(str(tmp_path), job)
-    figs = [plt.figure(n) for n in plt.get_fignums()]
+    figs = list(kept_figures)
     assert len(figs) >= 6  # lock angle, adjustment, a task's three planning figures, a trajectory
     for fig in figs:
-        fig.canvas.draw()
-        r = fig.canvas.get_renderer()
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()
+        r = canvas.get_renderer()
         W, H = fig.bbox.width, fig.bbox.height
         # every axes with what it drew around it (tick labels, axis labels, title, legend)
         for a in fig.axes:
@@ -76,7 +81,6 @@ def test_obstacles_are_drawn_in_the_workspace_and_path_figures(tiny_data, tmp_pa
 
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    plt = kept_figures
     c = np.array(tiny_data.summary["pose_at_failure"]["position_m"], float)
     d = copy.copy(tiny_data)
     d.obstacles = [
@@ -93,8 +97,7 @@ def test_obstacles_are_drawn_in_the_workspace_and_path_figures(tiny_data, tmp_pa
         static.run_job(str(tmp_path), job)
     corners = {tuple(np.round(c + [1, 0, 0] + np.array(s) * [0.2, 0.3, 1.0], 9)) for s in product((-1, 1), repeat=3)}
     drawn = {}
-    for n in plt.get_fignums():
-        fig = plt.figure(n)
+    for fig in kept_figures:
         for ax in fig.axes:
             if hasattr(ax, "zaxis"):
                 names = {t.get_text() for t in ax.texts}

@@ -1,6 +1,6 @@
 #pragma once
-// Underactuated adjustment of the passive joint (SPEC §5, paper §3.2.1): controllers chosen by
-// name from a small registry, each driving the active joint of a ReducedModel so that the
+// Underactuated adjustment of the passive joint (docs/method.md §5, paper §3.2.1): controllers chosen by
+// name from a registry (dynamics/controller.hpp, one file each), each driving the active joint of a ReducedModel so that the
 // passive (failed) joint comes to rest at its target, where it is braked. The active joint stays
 // within its speed, acceleration and torque limits; the passive joint's position limits are
 // inelastic stops (a swing that reaches one is reported).
@@ -17,6 +17,7 @@
 
 #include "freeswing/core/motion_profile.hpp"
 #include "freeswing/dynamics/simulator.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
@@ -85,8 +86,8 @@ struct PassiveOptions {
   double friction = -1;              // N·m·s/rad on the passive joint; < 0: M_pp / friction_tau
   double friction_tau = 5.0;         // s, the default's coast time constant M_pp/μ
   double dt = 1e-3;                  // s
-  double tol_q = 0.05 * M_PI / 180;  // brake when |qp − qp*| < tol_q …
-  double tol_v = 0.005 * M_PI / 180; // … and |q̇p| < tol_v
+  double tol_q = 0.05 * kRadPerDeg;  // brake when |qp − qp*| < tol_q …
+  double tol_v = 0.005 * kRadPerDeg; // … and |q̇p| < tol_v
   double t_max = 300;                // s
   double record_dt = 0.01;           // s between recorded samples
   double pfl_duration = 30;          // s, duration of the pfl reference (lengthened if needed)
@@ -141,18 +142,10 @@ struct PassiveResult {
   Series series;
 };
 
-struct ControllerInfo {
-  const char* name;
-  const char* description;
-  PassiveResult (*run)(const ReducedModel&, double target, const PassiveOptions&);
-};
-const std::vector<ControllerInfo>& controllers();
-const ControllerInfo& controller(const std::string& name);  // InputError names the choices
-
 // Friction actually used for options o on model m.
 double friction_for(const ReducedModel& m, const PassiveOptions& o);
 
-// Runs the named controller until the passive joint is braked at target and the active joint
+// Runs the named controller (find_controller) until the passive joint is braked at target and the active joint
 // is at rest (or t_max). The simulation starts at the model's state at failure
 // (qa0, qp0, dqa0, dqp0).
 PassiveResult adjust_passive(const ReducedModel& m, double target, const PassiveOptions& o);

@@ -1,6 +1,6 @@
 #pragma once
 // A Cartesian path of the locked arm (waypoints at a fixed end-effector attitude) turned into an
-// executable joint trajectory (SPEC §7, past the paper):
+// executable joint trajectory (docs/method.md §7, past the paper):
 //  1. dense points along each straight segment; at each, IK of the n−1 healthy joints by Newton
 //     from the previous point's solution — one continuous branch by construction; a joint step
 //     larger than `max_joint_step` (a branch jump or a near-singularity) is refined, and refused
@@ -22,12 +22,13 @@
 
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
 struct TrajectoryOptions {
   double ds = 0.01;                       // m between dense IK points
-  double max_joint_step = 2.0 * M_PI / 180.0;  // rad, per dense step, any joint
+  double max_joint_step = 2.0 * kRadPerDeg;  // rad, per dense step, any joint
   double dt = 0.05;                       // s, output sampling (at most)
   MotionLimits limits;                    // empty (n() == 0): motion_limits(robot)
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s², base frame, for the torque check
@@ -38,6 +39,7 @@ struct TrajectoryOptions {
 };
 
 struct Trajectory {
+  TrajectoryOptions options;             // what it was computed with
   bool ok = false;
   std::string message;                   // why not, when !ok
   std::vector<double> t;                 // (T,) s
