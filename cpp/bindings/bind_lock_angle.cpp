@@ -151,11 +151,14 @@ void bind_lock_angle(pybind11::module_& m) {
   m.def(
       "lock_angle_study",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& pose_obj,
-         const Eigen::VectorXd& q_failure, const pyb::object& options, const pyb::object& progress, const PyWorld* collision,
+         const Eigen::VectorXd& q_failure, const pyb::object& options, const pyb::object& progress, const pyb::object& collision_obj,
          const pyb::kwargs& kw) {
         const int joint = one_joint(r, failed_joint);
         const Frame pose = pose_arg(pose_obj);
         LockAngleOptions o = options_from<LockAngleOptions>(options, kw, "lock_angle_study");
+        require(collision_obj.is_none() || pyb::isinstance<PyWorld>(collision_obj),
+                "collision: expected a CollisionWorld (freeswing.collision) or None");
+        const PyWorld* collision = collision_obj.is_none() ? nullptr : collision_obj.cast<const PyWorld*>();
         if (collision) {
           require(collision->robot->n() == r.n() && collision->robot->name() == r.name(),
                   "collision: the world of another robot (" + collision->robot->name() + ")");
@@ -171,7 +174,7 @@ void bind_lock_angle(pybind11::module_& m) {
         return lock_angle_study(r, joint, pose, q_failure, o);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("pose"), pyb::arg("q_failure"),
-      pyb::arg("options") = pyb::none(), pyb::arg("progress") = pyb::none(), pyb::arg("collision") = nullptr,
+      pyb::arg("options") = pyb::none(), pyb::arg("progress") = pyb::none(), pyb::arg("collision") = pyb::none(),
       "The lock-angle study (docs/method.md §3, radians). options: a LockAngleOptions; keywords "
       "override its fields (thresholds None: the best top_fraction of set A on all three indices; "
       "samples / cell 0: the arm's defaults, docs/defaults.md; choose: 'nearest' or 'ikpi'). "

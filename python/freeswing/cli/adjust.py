@@ -130,7 +130,10 @@ def run(args) -> int:
         folder = Path(args.series)
         folder.mkdir(parents=True, exist_ok=True)
         for name, text in csv.items():
-            atomic_write(folder / name, lambda tmp, text=text: Path(tmp).write_text(text))
+            def write(tmp, text: str = text) -> None:
+                Path(tmp).write_text(text)
+
+            atomic_write(folder / name, write)
     if args.plot:
         from ..plots.dynamics import plot_adjustment
         from ..report.data import parse_csv

@@ -11,6 +11,7 @@ import multiprocessing as mp
 import os
 import sys
 import warnings
+from typing import Any
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
@@ -146,16 +147,16 @@ def default_workers(n_jobs: int) -> int:
     return min(n_jobs, os.cpu_count() or 1, 4)
 
 
-def _warm_matplotlib(scipy: bool = True) -> None:
+def _warm_matplotlib(with_scipy: bool = True) -> None:
     """Import what the figures use (matplotlib with its 3-D axes, the figure modules and, with
-    ``scipy``, scipy.spatial for the one job that needs it) and draw one small figure with the
+    ``with_scipy``, scipy.spatial for the one job that needs it) and draw one small figure with the
     kinds of artists they draw, so that forked workers start with the modules, rc parameters,
     font and mathtext caches loaded (about half a second of CPU, otherwise paid by each worker)."""
     import io
 
     import mpl_toolkits.mplot3d  # noqa: F401
 
-    if scipy:
+    if with_scipy:
         import scipy.spatial  # noqa: F401
 
     from .. import lock_angle  # noqa: F401
@@ -174,7 +175,7 @@ def _warm_matplotlib(scipy: bool = True) -> None:
     fig.savefig(io.BytesIO(), format="png", dpi=20)
 
 
-_warming = {"thread": None, "done": False}
+_warming: dict[str, Any] = {"thread": None, "done": False}
 
 
 def warm_up_in_background() -> None:
@@ -193,8 +194,9 @@ def warm_up_in_background() -> None:
             return
         _warming["done"] = True
 
-    _warming["thread"] = threading.Thread(target=warm, name="freeswing-figures-warm-up", daemon=True)
-    _warming["thread"].start()
+    thread = threading.Thread(target=warm, name="freeswing-figures-warm-up", daemon=True)
+    _warming["thread"] = thread
+    thread.start()
 
 
 def _settle_warm_up(fork: bool) -> None:
@@ -206,7 +208,7 @@ def _settle_warm_up(fork: bool) -> None:
         _warming["thread"] = None
     if fork and not _warming["done"]:
         # in the foreground: scipy is left to the worker that needs it (in parallel)
-        _warm_matplotlib(scipy=False)
+        _warm_matplotlib(with_scipy=False)
         _warming["done"] = True
 
 
