@@ -1,5 +1,6 @@
 #include "freeswing/dynamics/healthy_stage.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -47,7 +48,7 @@ HealthyResult run(const Robot& robot, int locked, double lock_angle, const Eigen
   const long steps = static_cast<long>(std::ceil((r.duration + o.t_max) / o.dt));
   MatJ M;
   VecJ h, g, tau(d), v(d), e(d);
-  Eigen::VectorXd qr(d), dqr(d), ddqr(d), dq_prev(d);
+  Eigen::VectorXd qr(d), dqr(d), ddqr(d), qr1(d), dqr1(d), ddqr1(d), dq_prev(d);
   bool any_torque = false;
   for (int i = 0; i < d; ++i) any_torque |= L.has_torque(r.free_joints[i]);
   if (any_torque) r.peak_torque_ratio = 0;
@@ -75,7 +76,12 @@ HealthyResult run(const Robot& robot, int locked, double lock_angle, const Eigen
     }
     if (k % stride == 0) record(); else measure();
     arm.evaluate(x.data(), x.data() + d, M, h, g);
-    v = ddqr + o.gains.kd() * (dqr - x.segment(d, d)) + o.gains.kp() * (qr - x.head(d));
+    // Feed-forward: the reference's mean acceleration over the control step [t, t + dt], not its
+    // value at t. The torque is held over the step, so this integrates to the reference's velocity
+    // at the next sample wherever the profile's corners fall; the sampled value would carry a
+    // whole step of a_max across a corner, which the feedback then corrects beyond the limit.
+    ref.at(t + o.dt, qr1, dqr1, ddqr1);
+    v = (dqr1 - dqr) / o.dt + o.gains.kd() * (dqr - x.segment(d, d)) + o.gains.kp() * (qr - x.head(d));
     tau = M * v + h + g;
     for (int i = 0; i < d; ++i) {
       const int j = r.free_joints[i];
@@ -133,12 +139,17 @@ HealthyResult adjust_healthy(const Robot& robot, int locked, double lock_angle,
     HealthyResult r = run(robot, locked, lock_angle, q_start, final_q, o, L, scale, need, refusal);
     r.slowdowns = round;
     if (!refusal.empty()) throw InputError(refusal);
-    // Time × c scales the dynamic torque by 1/c²: slow down until it fits.
+    // Time × c scales the dynamic torque and the accelerations by 1/c², the speeds by 1/c: slow
+    // down until all fit. The tracked motion can exceed its reference's rates by a little (the
+    // torque is held over each control step while M and h change: about 10 % on a 1 m arm at
+    // 5 ms steps, 0.5 % at 1 ms), so the simulated rates are checked as well as the torques.
+    need = std::max({need, r.peak_acceleration_ratio, r.peak_velocity_ratio * r.peak_velocity_ratio});
     if (need <= 1.0 + 1e-9) return r;
     if (round >= 6) {
       std::ostringstream s;
-      s << "healthy-joint stage: the torque limits are exceeded (" << r.peak_torque_ratio
-        << " of the limit) even at " << 100 * scale << " % of the acceleration limits";
+      s << "healthy-joint stage: the limits are exceeded (peak speed " << r.peak_velocity_ratio
+        << ", acceleration " << r.peak_acceleration_ratio << ", torque " << r.peak_torque_ratio
+        << " of the limits) even at " << 100 * scale << " % of the acceleration limits; reduce dt";
       throw InputError(s.str());
     }
     scale /= need * 1.02;

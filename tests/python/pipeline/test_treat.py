@@ -342,7 +342,10 @@ def check_written_series_within_limits(out, s, robot):
     Speeds over each interval; accelerations by second differences, and from rest at both ends
     (every stage starts and ends at rest; the passive stage starts from the joint's rate at
     failure). Returns the largest ratios."""
-    vmax, amax = robot.max_velocity, robot.max_acceleration
+    # A file without acceleration limits (every URDF) gets the documented default: the joint's
+    # speed limit / 2 s (docs/defaults.md).
+    vmax = robot.max_velocity
+    amax = np.where(robot.max_acceleration > 0, robot.max_acceleration, vmax / 2.0)
     worst = {}
 
     def check(name, t, Q, cols, v0=None):
@@ -396,7 +399,10 @@ def check_excursion_and_choice(s, robot, H, QH):
     lo, hi = la["reachable_range_deg"] or (-np.inf, np.inf)
     tied = [c for c in la["tied_configurations"] if lo - 1e-9 <= c["angle_deg"] <= hi + 1e-9]
     best = min(tied, key=lambda c: motion(np.radians(c["configuration_deg"])))
-    np.testing.assert_allclose(la["choice"]["winner"]["configuration_deg"], best["configuration_deg"], atol=1e-9)
+    # The same configuration up to whole turns of a joint with more than a turn of travel (the
+    # xArm7's ±360° joints: q and q + 360° are one pose and the same short-way motion).
+    d = np.subtract(la["choice"]["winner"]["configuration_deg"], best["configuration_deg"])
+    np.testing.assert_allclose((d + 180) % 360 - 180, 0, atol=1e-9)
     assert la["choice"]["winner"]["motion_deg"] == pytest.approx(motion(np.radians(best["configuration_deg"])))
     return best
 

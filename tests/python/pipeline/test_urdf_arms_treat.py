@@ -111,6 +111,14 @@ def check_treatment(tmp_path, arm, joint, sized=True):
     assert drift <= t["trajectory"]["max_attitude_error_rad"] + 1e-9 and drift < 1e-3  # honest, small
     assert angle(T[0, :3, :3], np.asarray(s["pose_at_failure"]["rotation"])) < 1e-4
     np.testing.assert_allclose(T[0, :3, 3], s["pose_at_failure"]["position_m"], atol=1e-3)
+    # The adjustment's written series (the active joint in adjust_passive.csv, every joint in
+    # adjust_healthy.csv) within the limits by finite differences, the excursion equal to FK of
+    # adjust_healthy.csv, and the chosen configuration the tied set-B member nearest the
+    # post-brake configuration (brute force), as on paper_j2.
+    from test_treat import check_excursion_and_choice, check_written_series_within_limits
+
+    _, H, QH = check_written_series_within_limits(out, s, robot)
+    check_excursion_and_choice(s, robot, H, QH)
     return s
 
 

@@ -4,8 +4,10 @@
 // passive stage left them to the final configuration along a planned motion: one synchronised
 // rest-to-rest move in joint space (straight line, differences taken the short way within the
 // joint limits, every joint starting and stopping together), timed within every joint's speed
-// and acceleration limits, tracked by computed torque τ = M(q̈ref + Kd ė̇ + Kp e) + h + g, and
-// slowed down until the torque stays within the limits the robot file gives.
+// and acceleration limits, tracked by computed torque τ = M(q̈ref + Kd ė + Kp e) + h + g (q̈ref:
+// the reference's mean acceleration over each control step), and slowed down until the
+// simulated speeds and accelerations, and the torque where the robot file gives limits, stay
+// within them.
 #include <Eigen/Dense>
 #include <vector>
 
@@ -35,7 +37,7 @@ struct HealthyResult {
   Eigen::VectorXd q_reached;      // full configuration at the end (locked joint at its angle)
   Eigen::VectorXd motion;         // rad, commanded joint motion (short way; 0 for the locked joint)
   double duration = 0;            // s, of the reference
-  int slowdowns = 0;              // re-plans at lower acceleration to meet the torque limits
+  int slowdowns = 0;              // re-plans at lower acceleration to meet the limits
   // Against the limits, on the simulation (every step): max over joints of |q̇|/v_max,
   // |q̈|/a_max and |τ|/τ_max (NaN: no torque limit given).
   double peak_velocity_ratio = 0, peak_acceleration_ratio = 0, peak_torque_ratio = NAN;
