@@ -17,6 +17,7 @@
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/json_writer.hpp"
 #include "freeswing/core/output_run.hpp"
+#include "freeswing/core/units.hpp"
 #include "freeswing/pipeline/treatment_report.hpp"
 
 using namespace freeswing;
@@ -37,8 +38,8 @@ void status_line(const std::string& status, int code, const std::string& message
   j.begin_object().field("tool", "freeswing-treat").field("status", status).field("exit_code", code);
   j.field("message", message);
   if (r && r->lock.ok) {
-    j.field("best_angle_deg", r->lock.best_angle * 180 / M_PI);
-    j.field("passive_final_deg", r->adjustment.passive.passive_final * 180 / M_PI);
+    j.field("best_angle_deg", r->lock.best_angle * kDegPerRad);
+    j.field("passive_final_deg", r->adjustment.passive.passive_final * kDegPerRad);
     j.field("ee_position_error_m", r->adjustment.ee_position_error);
     j.field("healthy_max_ee_excursion_m", r->adjustment.healthy.max_ee_excursion);
     for (const auto& T : r->tasks)

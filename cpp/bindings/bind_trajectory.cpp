@@ -1,33 +1,81 @@
-// Joint trajectory of the locked arm along a Cartesian path.
+// Joint trajectory of the locked arm along a Cartesian path: options and result classes.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/trajectory/trajectory.hpp"
 #include "bindings.hpp"
-
-namespace freeswing::py {
-LimitOverrides limit_overrides(const pyb::object& obj, int n);  // bind_dynamics.cpp
-Eigen::Vector3d gravity_vec(const pyb::handle& g);               // bind_dynamics.cpp
-}
+#include "freeswing/trajectory/trajectory.hpp"
+#include "freeswing/trajectory/trajectory_json.hpp"
+#include "typed.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
 
 namespace {
-Eigen::MatrixXd stack(const std::vector<Eigen::VectorXd>& v, int n) {
+
+Eigen::MatrixXd stack(const std::vector<Eigen::VectorXd>& v, Eigen::Index n) {
   Eigen::MatrixXd M(v.size(), n);
   for (size_t i = 0; i < v.size(); ++i) M.row(i) = v[i].transpose();
   return M;
 }
+
+std::vector<Eigen::VectorXd> rows(const Eigen::MatrixXd& M) {
+  std::vector<Eigen::VectorXd> v(M.rows());
+  for (Eigen::Index i = 0; i < M.rows(); ++i) v[i] = M.row(i).transpose();
+  return v;
+}
+
+Eigen::Index joints(const Trajectory& T) { return T.q.empty() ? 0 : T.q.front().size(); }
+
 }  // namespace
 
 void bind_trajectory(pybind11::module_& m) {
+  auto opt = pyb::class_<TrajectoryOptions>(m, "TrajectoryOptions", "Options of the joint trajectory (m, rad, s).")
+      .def_readwrite("ds", &TrajectoryOptions::ds, "m between dense IK points")
+      .def_readwrite("max_joint_step", &TrajectoryOptions::max_joint_step, "rad per dense step, any joint")
+      .def_readwrite("dt", &TrajectoryOptions::dt, "s, output sampling")
+      .def_readwrite("limits", &TrajectoryOptions::limits, "empty (MotionLimits()): the robot's (motion_limits(robot))")
+      .def_readwrite("gravity", &TrajectoryOptions::gravity, "m/s^2, base frame, for the torque check (zero in orbit)")
+      .def_readwrite("limit_tolerance", &TrajectoryOptions::limit_tolerance, "relative: a ratio up to 1 + this counts as within")
+      .def_readwrite("ik_tolerance", &TrajectoryOptions::ik_tolerance, "m and rad, Newton convergence")
+      .def_readwrite("path_tolerance", &TrajectoryOptions::path_tolerance, "m, stated tolerance of FK vs the path");
+  typed_options<TrajectoryOptions>(opt, {"ds", "dt", "max_joint_step", "path_tolerance"});
+  with_json<TrajectoryOptions>(opt);
+
+  auto tr = pyb::class_<Trajectory>(m, "Trajectory", "A timed joint trajectory and its checks (rad, s).")
+      .def_readwrite("options", &Trajectory::options)
+      .def_readwrite("ok", &Trajectory::ok)
+      .def_readwrite("message", &Trajectory::message, "why not, when not ok")
+      .def_property("t", [](const Trajectory& T) { return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(T.t.data(), T.t.size())); },
+                    [](Trajectory& T, const Eigen::VectorXd& t) { T.t.assign(t.data(), t.data() + t.size()); }, "(T,) s")
+      .def_property("q", [](const Trajectory& T) { return stack(T.q, joints(T)); },
+                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.q = rows(M); }, "(T, n) rad")
+      .def_property("qd", [](const Trajectory& T) { return stack(T.qd, joints(T)); },
+                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.qd = rows(M); }, "(T, n) rad/s")
+      .def_property("qdd", [](const Trajectory& T) { return stack(T.qdd, joints(T)); },
+                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.qdd = rows(M); }, "(T, n) rad/s^2")
+      .def_property("tau", [](const Trajectory& T) { return stack(T.tau, joints(T)); },
+                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.tau = rows(M); },
+                    "(T, n) N m, inverse dynamics (0 for the locked joint)")
+      .def_readwrite("segment", &Trajectory::segment, "(T,) waypoint segment of each sample")
+      .def_readwrite("duration", &Trajectory::duration, "s")
+      .def_readwrite("max_path_error", &Trajectory::max_path_error, "m, FK of the samples vs the segments")
+      .def_readwrite("max_attitude_error", &Trajectory::max_attitude_error, "rad")
+      .def_readwrite("max_velocity_ratio", &Trajectory::max_velocity_ratio, "max |qd| / v_max over samples and joints")
+      .def_readwrite("max_acceleration_ratio", &Trajectory::max_acceleration_ratio, "likewise for qdd")
+      .def_readwrite("max_torque_ratio", &Trajectory::max_torque_ratio,
+                     "max |tau| / tau_max over the joints with a torque limit (NaN: none)")
+      .def_readwrite("peak_torque", &Trajectory::peak_torque, "N m per joint")
+      .def_readwrite("slowdowns", &Trajectory::slowdowns, "resampling rounds needed to meet the limits")
+      .def_readwrite("dense_points", &Trajectory::dense_points);
+  typed(tr, {"ok", "duration", "t", "max_path_error", "max_velocity_ratio", "max_acceleration_ratio"});
+  with_json<Trajectory>(tr);
+
   m.def(
       "joint_trajectory",
       [](const Robot& r, const pyb::object& failed_joint, const Eigen::VectorXd& q_start,
-         const pyb::object& waypoints, const pyb::object& attitude, double ds, double dt,
-         double max_joint_step, double path_tolerance, const pyb::object& limits, const pyb::object& gravity) {
+         const pyb::object& waypoints, const pyb::object& attitude, const pyb::object& options,
+         const pyb::object& limits, const pyb::kwargs& kw) {
         const int joint = one_joint(r, failed_joint);
         DArray W = as_darray(waypoints, "waypoints");
         require(W.ndim() == 2 && W.shape(1) == 3, "waypoints: expected shape (M, 3)");
@@ -41,54 +89,40 @@ void bind_trajectory(pybind11::module_& m) {
           for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) R(i, j) = A.at(i, j);
         }
-        TrajectoryOptions o;
-        o.ds = ds;
-        o.dt = dt;
-        o.max_joint_step = max_joint_step;
-        o.path_tolerance = path_tolerance;
-        o.limits = motion_limits(r, limit_overrides(limits, r.n()));
-        o.gravity = gravity_vec(gravity);
-        Trajectory T;
-        {
-          pyb::gil_scoped_release nogil;
-          T = joint_trajectory(r, joint, q_start, wp, R, o);
-        }
-        pyb::dict d;
-        d["ok"] = T.ok;
-        d["message"] = T.message;
-        d["t"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(T.t.data(), T.t.size()));
-        d["q"] = stack(T.q, r.n());
-        d["qd"] = stack(T.qd, r.n());
-        d["qdd"] = stack(T.qdd, r.n());
-        d["tau"] = stack(T.tau, r.n());
-        d["max_torque_ratio"] = T.max_torque_ratio;
-        d["peak_torque"] = T.peak_torque;
-        d["slowdowns"] = T.slowdowns;
-        d["max_velocity"] = o.limits.velocity;
-        d["max_acceleration"] = o.limits.acceleration;
-        d["max_torque"] = o.limits.torque;
-        d["segment"] = T.segment;
-        d["duration_s"] = T.duration;
-        d["max_path_error_m"] = T.max_path_error;
-        d["max_attitude_error_rad"] = T.max_attitude_error;
-        d["max_velocity_ratio"] = T.max_velocity_ratio;
-        d["max_acceleration_ratio"] = T.max_acceleration_ratio;
-        d["dense_points"] = T.dense_points;
-        d["path_tolerance_m"] = path_tolerance;
-        return d;
+        TrajectoryOptions o = options_from<TrajectoryOptions>(options, kw, "joint_trajectory");
+        if (!limits.is_none()) o.limits = limits_arg(r, limits);
+        pyb::gil_scoped_release nogil;
+        return joint_trajectory(r, joint, q_start, wp, R, o);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q_start"), pyb::arg("waypoints"),
-      pyb::arg("attitude") = pyb::none(), pyb::arg("ds") = TrajectoryOptions{}.ds,
-      pyb::arg("dt") = TrajectoryOptions{}.dt,
-      pyb::arg("max_joint_step") = TrajectoryOptions{}.max_joint_step,
-      pyb::arg("path_tolerance") = TrajectoryOptions{}.path_tolerance, pyb::arg("limits") = pyb::none(),
-      pyb::arg("gravity") = pyb::none(),
+      pyb::arg("attitude") = pyb::none(), pyb::arg("options") = pyb::none(), pyb::arg("limits") = pyb::none(),
       "Joint trajectory of the arm with `failed_joint` locked at q_start's angle, following the "
       "straight segments between waypoints (M, 3) at a fixed attitude (default: that of q_start), "
       "one continuous IK branch, each segment timed rest-to-rest within the joint speed, "
       "acceleration and (where the robot file gives them) torque limits, checked on the samples "
-      "by central differences and inverse dynamics (gravity: None = orbit, or a base-frame "
-      "3-vector); limits: scenario-style overrides {max_velocity_deg_s, max_acceleration_deg_s2}. "
-      "Returns a dict (t, q, qd, qdd, tau, checks); ok=False with a message when the path cannot be "
-      "followed or a limit cannot be met.");
+      "by central differences and inverse dynamics (options.gravity: zero = orbit). limits: a "
+      "MotionLimits or scenario-style overrides {max_velocity_deg_s, max_acceleration_deg_s2} "
+      "(None: options.limits, empty = the robot's). options: a TrajectoryOptions; keywords override "
+      "its fields (ds, dt, max_joint_step, path_tolerance, gravity, ...). Returns a Trajectory; "
+      "ok=False with a message when the path cannot be followed or a limit cannot be met.");
+
+  m.def(
+      "track_pose",
+      [](const Robot& r, const pyb::object& locked_joint, const Eigen::VectorXd& q, const pyb::object& pose,
+         double tol, int iters) -> pyb::object {
+        const int k = one_joint(r, locked_joint);
+        r.check_q(q, "q");
+        const Frame F = pose_arg(pose, "pose");
+        require(std::isfinite(tol) && tol > 0, "tol: must be > 0");
+        require(iters > 0, "iters: must be > 0");
+        Eigen::VectorXd x = q;
+        if (!track_pose(r, k, x, F.p, F.R, tol, iters)) return pyb::none();
+        return pyb::cast(x);
+      },
+      pyb::arg("robot"), pyb::arg("locked_joint"), pyb::arg("q"), pyb::arg("pose"), pyb::arg("tol") = 1e-12,
+      pyb::arg("iters") = 30,
+      "Newton's method on the healthy joints from q (the locked joint stays at q's value) toward the "
+      "(4, 4) pose, the solve the treatment uses to re-solve its final configuration at the angle the "
+      "brake caught. Returns the configuration (rad), or None if it does not converge to tol within "
+      "iters or leaves the joint limits.");
 }

@@ -1,16 +1,16 @@
 """Static figure of a task's joint trajectory: angles and rates of every joint against time."""
 from __future__ import annotations
 
-from .mpl import margins, pyplot, save
+from .mpl import figure, margins, save
 
 
 def plot_trajectory(tr: dict, task: dict, path) -> None:
     """tr: the trajectory CSV's columns (t_s, J*_deg, J*_rate_deg_s); task: its summary entry."""
-    plt = pyplot()
     t = tr["t_s"]
     joints = sorted({k.split("_")[0] for k in tr if k.startswith("J") and k.endswith("_deg")},
                     key=lambda s: int(s[1:]))
-    fig, ax = plt.subplots(1, 2, figsize=(11, 3.8))
+    fig = figure(figsize=(11, 3.8))
+    ax = fig.subplots(1, 2)
     for j in joints:
         ax[0].plot(t, tr[f"{j}_deg"], label=j, lw=1.2)
         ax[1].plot(t, tr[f"{j}_rate_deg_s"], label=j, lw=1.2)

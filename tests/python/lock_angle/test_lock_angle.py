@@ -1,4 +1,4 @@
-"""The lock-angle study (SPEC §3): checked against direct IK/indices calls, brute-force
+"""The lock-angle study (docs/method.md §3): checked against direct IK/indices calls, brute-force
 rasterization, thread-count independence and the CLI's error paths."""
 import json
 import subprocess
@@ -26,34 +26,35 @@ def paper_result(bupt):
 
 
 def test_sets_match_direct_ik_and_indices(bupt, paper_result):
-    r = paper_result.raw
+    r = paper_result
     pose = bupt.fk(PAPER_Q)
-    angles = np.asarray(r["angles"])
+    angles = np.asarray(r.angles)
     np.testing.assert_allclose(angles, np.radians(np.arange(-180, 180.01, 3.0)), atol=1e-12)
     # Set A = every IK solution at every angle (independent per-angle calls).
     total = 0
     for a in angles:
         total += len(fs.ik_locked(bupt, "J2", a, pose))
-    assert r["set_a_count"] == total
-    A = r["set_a"]
-    np.testing.assert_allclose(bupt.fk(A["q"]), np.broadcast_to(pose, (len(A["q"]), 4, 4)), atol=1e-9)
-    d = fs.degraded_indices(bupt, A["q"], failed_joint="J2")
+    assert r.set_a_count == total
+    A = r.set_a
+    Q = np.array([c.q for c in A])
+    np.testing.assert_allclose(bupt.fk(Q), np.broadcast_to(pose, (len(Q), 4, 4)), atol=1e-9)
+    d = fs.degraded_indices(bupt, Q, failed_joint="J2")
     in_b = (d["manipulability"] > 100) & (d["condition_number"] < 9) & (d["min_singular_value"] > 0.85)
-    assert np.array_equal(in_b, A["in_b"]) and r["set_b_count"] == in_b.sum()
-    assert r["set_c_count"] == len(np.unique(A["angle_index"][in_b]))
+    assert np.array_equal(in_b, [c.in_b for c in A]) and r.set_b_count == in_b.sum()
+    assert r.set_c_count == len(np.unique(np.array([c.angle_index for c in A])[in_b]))
 
 
 def test_volumes_match_brute_force_raster(bupt, paper_result):
-    r = paper_result.raw
-    g = r["grid"]
-    c = r["candidates"][len(r["candidates"]) // 2]
-    Q = _core.sample_configurations(bupt, "J2", c["angle"], r["samples"], seed=1)  # seed of the 1st run
+    r = paper_result
+    g = r.grid
+    c = r.candidates[len(r.candidates) // 2]
+    Q = _core.sample_configurations(bupt, "J2", c.angle, r.samples, seed=1)  # seed of the 1st run
     P = bupt.positions(Q)
-    idx = np.floor((P - np.asarray(g["origin"])) / g["cell"]).astype(int)
-    assert np.all(idx >= 0) and np.all(idx < np.asarray(g["shape"]))
-    occupied = len(np.unique(np.ravel_multi_index(idx.T, tuple(g["shape"]))))
-    assert c["volumes_m3"][0] == pytest.approx(occupied * g["cell"] ** 3)
-    assert c["volume_m3"] == pytest.approx(np.mean(c["volumes_m3"]))
+    idx = np.floor((P - np.asarray(g.origin)) / g.cell).astype(int)
+    assert np.all(idx >= 0) and np.all(idx < np.asarray(g.shape))
+    occupied = len(np.unique(np.ravel_multi_index(idx.T, tuple(g.shape))))
+    assert c.volumes[0] == pytest.approx(occupied * g.cell ** 3)
+    assert c.volume == pytest.approx(np.mean(c.volumes))
 
 
 def test_chosen_configuration_passes_thresholds_and_keeps_pose(bupt, paper_result):
@@ -65,9 +66,9 @@ def test_chosen_configuration_passes_thresholds_and_keeps_pose(bupt, paper_resul
     d = fs.degraded_indices(bupt, q, failed_joint=2)
     assert d["manipulability"] > 100 and d["condition_number"] < 9 and d["min_singular_value"] > 0.85
     best = r.candidates[r.best]
-    assert best["tied"]
-    vmax = max(c["volume_m3"] for c in r.candidates)
-    assert best["volume_m3"] >= vmax - 2 * max(c["volume_std_m3"] for c in r.candidates)
+    assert best.tied
+    vmax = max(c.volume for c in r.candidates)
+    assert best.volume >= vmax - 2 * max(c.volume_std for c in r.candidates)
 
 
 def test_deterministic_for_seed_and_threads(bupt):
@@ -75,9 +76,9 @@ def test_deterministic_for_seed_and_threads(bupt):
     old = fs.num_threads()
     try:
         fs.set_num_threads(1)
-        a = lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json()
+        a = json.loads(lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json())
         fs.set_num_threads(2)
-        b = lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json()
+        b = json.loads(lock_angle_study(bupt, "J2", q=PAPER_Q, **kw).to_json())
     finally:
         fs.set_num_threads(old)
     for d in (a, b):
@@ -88,9 +89,9 @@ def test_deterministic_for_seed_and_threads(bupt):
 def test_convergence_grows_samples_and_volume(bupt):
     r = lock_angle_study(bupt, "J2", q=PAPER_Q, samples=2000, seeds=1, step_deg=30.0,
                          converge=True, converge_tol=1e-9, max_samples=16000)
-    conv = r.raw["convergence"]
-    assert [c[0] for c in conv] == [2000, 4000, 8000, 16000]
-    assert all(b[1] >= a[1] for a, b in zip(conv, conv[1:]))  # occupancy only grows
+    conv = r.convergence
+    assert [c.samples for c in conv] == [2000, 4000, 8000, 16000]
+    assert all(b.best_volume >= a.best_volume for a, b in zip(conv, conv[1:]))  # occupancy only grows
     assert r.samples == 16000
 
 
@@ -106,10 +107,10 @@ def test_errors(bupt):
     r = lock_angle_study(bupt, 2, q=PAPER_Q, **{**SMALL, "thresholds": (1e6, 9, 0.85)})
     assert not r.ok and "set B is empty" in r.message
     # The message gives each index's best value over set A against its threshold.
-    best = r.raw["best_by_index"]
-    assert f"manipulability {best['manipulability']['manipulability']:.6g} (fails)" in r.message
-    assert f"condition number {best['condition_number']['condition_number']:.6g} (passes)" in r.message
-    assert f"min singular value {best['min_singular_value']['min_singular_value']:.6g} (passes)" in r.message
+    A = r.set_a
+    assert f"manipulability {A[r.best_by_w].indices.manipulability:.6g} (fails)" in r.message
+    assert f"condition number {A[r.best_by_kappa].indices.condition_number:.6g} (passes)" in r.message
+    assert f"min singular value {A[r.best_by_s].indices.min_singular_value:.6g} (passes)" in r.message
 
 
 def run_cli(*args):
@@ -152,15 +153,16 @@ def _top_fraction_numpy(w, k, s, f):
 @pytest.mark.parametrize("f", [0.1, 0.35])
 def test_top_fraction_rule_matches_numpy(bupt, f):
     r = lock_angle_study(bupt, "J2", q=PAPER_Q, samples=2000, seeds=1, step_deg=6.0, top_fraction=f)
-    A = r.raw["set_a"]
+    set_a = r.set_a
+    A = {k: np.array([getattr(c.indices, k) for c in set_a]) for k in ("manipulability", "condition_number",
+                                                                       "min_singular_value")}
     in_b = _top_fraction_numpy(A["manipulability"], A["condition_number"], A["min_singular_value"], f)
-    assert np.array_equal(in_b, A["in_b"])
+    assert np.array_equal(in_b, [c.in_b for c in set_a])
     assert in_b.sum() >= np.ceil(f * len(in_b))
     # The reported thresholds are a filter that selects exactly set B.
-    th = r.raw["thresholds"]
-    assert th["rule"] == "top_fraction"
-    again = ((A["manipulability"] >= th["manipulability"]) & (A["condition_number"] <= th["condition_number"])
-             & (A["min_singular_value"] >= th["min_singular_value"]))
+    assert r.threshold_rule == "top_fraction"
+    w_min, kappa_max, s_min = r.thresholds
+    again = (A["manipulability"] >= w_min) & (A["condition_number"] <= kappa_max) & (A["min_singular_value"] >= s_min)
     assert np.array_equal(again, in_b)
 
 
@@ -176,7 +178,7 @@ def test_sweep_stays_inside_whole_degree_limits(tmp_path):
     # 240 steps of 1° overshoot the truncated limit by 6e-12 rad; test-sized IK (few seeds).
     assert r.lower[3] + 240 * np.radians(1.0) > r.upper[3] + 1e-12
     res = lock_angle_study(r, "J4", q=q, samples=2000, seeds=1, step_deg=1.0, ik_multistart_seeds=8)
-    a = np.asarray(res.raw["angles"])
+    a = np.asarray(res.angles)
     assert len(a) == 241 and a.min() >= r.lower[3] and a.max() <= r.upper[3]
     assert a[0] == r.lower[3] and a[-1] == r.upper[3]  # the sweep ends on the limit
 
@@ -187,7 +189,7 @@ def test_sweep_of_more_than_a_turn_covers_one_turn():
     xarm = erd_robots()["xarm7"]  # J1, J3, J5, J7: ±360°
     q = np.radians([0, 20, 0, 60, 0, 40, 0])
     res = lock_angle_study(xarm, "J3", q=q, samples=2000, seeds=1, step_deg=10.0)
-    a = np.degrees(res.raw["angles"])
+    a = np.degrees(res.angles)
     np.testing.assert_allclose(a, np.arange(-180, 180.1, 10), atol=1e-9)
 
 

@@ -1,9 +1,9 @@
 #pragma once
-// The optimal locked angle of the failed joint (SPEC §3, paper §2.2 Steps 1–9).
+// The optimal locked angle of the failed joint (docs/method.md §3, paper §2.2 Steps 1–9).
 //
 //  A: sweep θk over its range by `step`; every IK solution of the arm with joint k locked at θk
 //     that keeps the end-effector pose at failure.
-//  B: members of A with w > w_min, κ < κ_max, s > s_min (degraded indices, SPEC §2).
+//  B: members of A with w > w_min, κ < κ_max, s > s_min (degraded indices, docs/method.md §2).
 //  C: the distinct θk of B.
 //  For each θk in C: Monte Carlo degraded workspace (healthy joints uniform in their limits),
 //  rasterized on ONE common grid; volume = occupied cells · cell³, for `seeds` seeds (mean and
@@ -27,6 +27,7 @@
 #include "freeswing/core/grid.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/units.hpp"
 #include "freeswing/ik/ik.hpp"
 
 namespace freeswing {
@@ -47,7 +48,7 @@ const char* to_string(ChooseRule r);
 enum class ThresholdRule { TopFraction, Absolute };
 
 struct LockAngleOptions {
-  double step = M_PI / 180.0;         // rad
+  double step = kRadPerDeg;         // rad
   // Default sweep: the joint's limits; a range over one turn is swept over one turn only,
   // [−180°, 180°] when the limits contain it (the paper), else [lower, lower + 360°].
   bool has_range = false;
@@ -55,7 +56,7 @@ struct LockAngleOptions {
   ThresholdRule threshold_rule = ThresholdRule::TopFraction;
   double top_fraction = 0.1;
   double w_min = 100, kappa_max = 9, s_min = 0.85;  // Absolute rule (the paper's values)
-  double char_length = 0;             // SPEC §2 scaling of linear rows, 0 = off (paper)
+  double char_length = 0;             // docs/method.md §2 scaling of linear rows, 0 = off (paper)
   std::int64_t samples = 0;           // Monte Carlo samples per candidate angle and seed;
                                       // 0 = default_lock_samples(cells of the common grid)
   int seeds = 3;                      // seeds for the volume spread
@@ -115,6 +116,7 @@ struct LockAngleResult {
   std::vector<LockCandidate> candidates;  // set C, in sweep order
   GridSpec grid;
   std::int64_t samples = 0;             // per candidate and seed (after convergence)
+  int seeds = 0;                        // seeds of the volume spread
   int best = -1;                        // index into candidates
   double best_angle = NAN;              // rad
   Eigen::VectorXd best_q;               // rad
@@ -129,6 +131,7 @@ struct LockAngleResult {
   int best_by_w = -1, best_by_kappa = -1, best_by_s = -1;  // indices into set_a
   // The thresholds that made set B: the given ones (Absolute), or those the rule found.
   ThresholdRule threshold_rule = ThresholdRule::TopFraction;
+  double top_fraction = NAN;  // the rule's share of set A (TopFraction)
   double w_min = NAN, kappa_max = NAN, s_min = NAN;
   double time_ik = 0, time_volume = 0, time_total = 0;     // s
 };

@@ -8,9 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/units.hpp"
 #include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/robot.hpp"
+#include "freeswing/dwwikp/dwwikp.hpp"
+#include "freeswing/dwwikp/map_json.hpp"
+#include "freeswing/dynamics/underactuated.hpp"
+#include "freeswing/lock_angle/lock_angle_study.hpp"
+#include "freeswing/planning/planner.hpp"
+#include "freeswing/trajectory/trajectory.hpp"
 
 namespace freeswing {
 
@@ -33,20 +40,23 @@ struct Scenario {
   std::optional<Eigen::Vector3d> gravity;  // m/s², base frame; none = orbit
   LimitOverrides limits;          // rad/s, rad/s²: speed/acceleration limits (see joint_limits.hpp)
 
-  // Defaults that depend on the arm's size are 0 here and resolved by the stages from the
-  // robot (docs/defaults.md); the summary reports the values used.
+  // Every default is the stage's option struct's (the one source the CLI and Python read too).
+  // Defaults that depend on the arm's size are 0 there and resolved by the stages from the robot
+  // (docs/defaults.md); the summary reports the values used.
   struct LockAngle {
-    double step = M_PI / 180.0;                 // rad
+    double step = LockAngleOptions{}.step;           // rad
     std::optional<std::pair<double, double>> range;  // rad; default the joint's limits (one turn)
-    bool absolute_thresholds = false;           // thresholds: {manipulability, …} given
-    double top_fraction = 0.1;                  // thresholds: {top_fraction} (the default rule)
-    double w_min = 100, kappa_max = 9, s_min = 0.85;
-    std::int64_t samples = 0;                   // 0 = 10 per 3 cells of the common grid
-    int seeds = 3;
-    double cell = 0;                            // 0 = the arm's reach / 25
-    double characteristic_length = 0;
-    std::string choose = "nearest";  // among tied angles: least joint motion first, or "ikpi" first
-    bool converge = false;
+    bool absolute_thresholds = LockAngleOptions{}.threshold_rule == ThresholdRule::Absolute;
+    double top_fraction = LockAngleOptions{}.top_fraction;  // thresholds: {top_fraction} (the default rule)
+    double w_min = LockAngleOptions{}.w_min, kappa_max = LockAngleOptions{}.kappa_max,
+           s_min = LockAngleOptions{}.s_min;
+    std::int64_t samples = LockAngleOptions{}.samples;  // 0 = 10 per 3 cells of the common grid
+    int seeds = LockAngleOptions{}.seeds;
+    double cell = LockAngleOptions{}.cell;               // 0 = the arm's reach / 25
+    double characteristic_length = LockAngleOptions{}.char_length;
+    // among tied angles: least joint motion first ("nearest"), or "ikpi" first
+    std::string choose = to_string(LockAngleOptions{}.choose);
+    bool converge = LockAngleOptions{}.converge;
   } lock_angle;
 
   struct Ik {
@@ -55,35 +65,37 @@ struct Scenario {
   } ik;
 
   struct Adjustment {
-    std::string controller = "pd-shooting";
+    std::string controller = PassiveOptions{}.controller;
     std::optional<double> omega_n, zeta, friction;  // default: the controller's own
-    double dt = 1e-3;
-    double t_max = 200;
+    double dt = PassiveOptions{}.dt;
+    double t_max = PassiveOptions{}.t_max;
     // The healthy-joint stage may not take the end-effector farther than this from its pose at
     // failure (m); none = no bound.
     std::optional<double> max_ee_excursion_m;
   } adjustment;
 
   struct Map {
-    std::string mode = "fixed-attitude-branch";  // the branch the arm can follow
-    double cell = 0;                             // 0 = the arm's reach / 25
+    // The treatment's own choice: the branch the arm can follow (MapOptions' default is the
+    // fixed-attitude map, every IK solution).
+    std::string mode = "fixed-attitude-branch";
+    double cell = MapOptions{}.cell;                 // 0 = the arm's reach / 25
     std::optional<Eigen::Matrix<double, 6, 1>> box;  // xmin ymin zmin xmax ymax zmax
-    std::int64_t samples = 200000;
-    std::string kappa_scale = "log";
+    std::int64_t samples = MapOptions{}.samples;
+    std::string kappa_scale = kappa_scale_name(MapOptions{}.kappa_scale);
     // fixed-attitude-branch (dwwikp.hpp MapOptions; 0 = the arm's default)
-    double branch_max_step = 0;            // rad
-    double branch_start_step = 0;          // m
-    double branch_start_attitude_step = 0.5 * M_PI / 180.0;  // rad
-    double branch_start_joint_step = 2.0 * M_PI / 180.0;     // rad
+    double branch_max_step = MapOptions{}.branch_max_step;                        // rad
+    double branch_start_step = MapOptions{}.branch_start_step;                    // m
+    double branch_start_attitude_step = MapOptions{}.branch_start_attitude_step;  // rad
+    double branch_start_joint_step = MapOptions{}.branch_start_joint_step;        // rad
   } map;
 
   struct Planning {
-    std::string planner = "astar-ikpi";
+    std::string planner = kDefaultPlanner;
     std::vector<std::string> compare_with{"astar"};
-    double r = 5.0;
-    double u_min = 1.2;
-    bool reduce = true;
-    bool corner_cutting = false;  // true: the paper's geometry (see PlanRequest)
+    double r = PlanRequest{}.r;
+    double u_min = PlanRequest{}.u_min;
+    bool reduce = true;  // the treatment follows the reduced path (paper §4.2.3); plan() alone does not reduce
+    bool corner_cutting = PlanRequest{}.corner_cutting;  // true: the paper's geometry (see PlanRequest)
     std::vector<ScenarioTask> tasks;
   } planning;
 
@@ -91,7 +103,8 @@ struct Scenario {
   CollisionSettings collision;
 
   struct TrajectorySettings {
-    double ds = 0.01, dt = 0.05, path_tolerance = 1e-3;
+    double ds = TrajectoryOptions{}.ds, dt = TrajectoryOptions{}.dt,
+           path_tolerance = TrajectoryOptions{}.path_tolerance;
   } trajectory;
 };
 

@@ -1,6 +1,6 @@
 #pragma once
 // The treatment's machine-readable outputs, written identically by the app and by Python:
-// summary.json and the CSV time series.
+// summary.json and the time series (tables: CSV files, and arrays in Python).
 #include <string>
 #include <vector>
 
@@ -9,6 +9,15 @@
 namespace freeswing {
 
 std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r);
+
+// One time series: named columns (units in the names), values row-major.
+struct SeriesTable {
+  std::string name;                  // its CSV file's name inside the output folder
+  std::vector<std::string> columns;
+  std::vector<double> values;        // rows × columns
+};
+std::vector<SeriesTable> treatment_series(const Robot& robot, const TreatmentResult& r);
+std::string to_csv(const SeriesTable& t);  // a header row, then %.10g values
 
 struct CsvFile {
   std::string name;  // file name inside the output folder
@@ -20,6 +29,7 @@ std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentRes
 // adjust_passive.csv / adjust_healthy.csv (used by `freeswing adjust` too, so both faces write
 // the same keys and layouts).
 std::string adjustment_json(const Robot& robot, const AdjustmentResult& a, double max_ee_excursion);
+std::vector<SeriesTable> adjustment_series(const Robot& robot, const AdjustmentResult& a);
 std::vector<CsvFile> adjustment_series_csv(const Robot& robot, const AdjustmentResult& a);
 
 }  // namespace freeswing
