@@ -1,6 +1,6 @@
 // µs per all-solutions IK solve (one core) for each failed joint of ssrms_bupt, against KDL's
 // ChainIkSolverPos_LMA (one solution, random seed) on the same reduced 6-joint chain and poses.
-//   bench_ik [trials=2000] [robot.yaml]
+//   bench_ik [trials=2000] [robot.yaml] [lock=all (1-based: one lock only, e.g. under callgrind)]
 #include <kdl/chainiksolverpos_lma.hpp>
 
 #include <chrono>
@@ -40,7 +40,9 @@ int main(int argc, char** argv) {
   std::printf("robot %s, %d poses per joint, one thread\n", r.name().c_str(), trials);
   std::printf("%-5s %-12s %10s %8s %12s %9s %12s\n", "lock", "method", "us/solve", "sols",
               "KDL-LMA us", "LMA ok%", "ratio ours/LMA");
+  const int only = argc > 3 ? std::stoi(argv[3]) - 1 : -1;
   for (int j = 0; j < r.n(); ++j) {
+    if (only >= 0 && j != only) continue;
     std::mt19937_64 g(42 + j);
     std::vector<Frame> T(trials);
     const double angle = 0.4;  // one lock angle, as in a workspace map

@@ -1,9 +1,12 @@
 """Locked-joint IK against EAIK (pip `eaik`, Ostermeier et al. 2024), in one run, one thread,
 Python call against Python call, on the same poses: for every lock of ssrms_bupt, canadarm2, the
 KUKA iiwa 14, Panda and xArm7 (example-robot-data). Columns: our method and its flags, µs per
-pose for freeswing and for EAIK (where EAIK has a decomposition), the ratio, and how the
+pose for freeswing (all 2π copies, and all_turns=False: one copy per joint, EAIK's output) and
+for EAIK (where EAIK has a decomposition; the call alone, and with its solutions fetched into
+Python: `.Q`), the ratios, and how the
 solution sets compare within the joint limits (poses where they differ, solutions one side
-lacks), and whether the generating configuration was found. Times are the best of 3 runs.
+lacks), and whether the generating configuration was found. Times are the best of 7 runs
+(the machine is shared: the least disturbed run), freeswing and EAIK interleaved.
 
     PYTHONPATH=python python bench/bench_ik_eaik.py [poses=300] [arms=ssrms_bupt,canadarm2,iiwa,panda,xarm7]
 """
@@ -73,7 +76,7 @@ def set_diff(A, B, tol=1e-6):
     return int((d > tol).sum())
 
 
-def best_of(f, repeats=3):
+def best_of(f, repeats=7):
     """µs of the fastest of `repeats` runs (the machine may be shared: the minimum is the
     least disturbed)."""
     best = float("inf")
@@ -91,7 +94,8 @@ def main():
     fs.set_num_threads(1)
     print(f"{n_poses} random poses per lock (generating q uniform in the limits), one thread")
     hdr = (f"{'arm':<11} {'lock':<4} {'method':<20} {'cmpl':>5} {'cont':>5} {'fs us':>8} "
-           f"{'EAIK us':>8} {'fs/EAIK':>8} {'EAIK family':<38} {'pose diff':>9} "
+           f"{'1turn us':>8} {'EAIK us':>8} {'EAIK+Q':>8} {'fs/EAIK':>8} {'1turn/E':>8} "
+           f"{'EAIK family':<38} {'pose diff':>9} "
            f"{'fs-only':>7} {'EAIK-only':>9} {'q found':>8}")
     print(hdr)
     for name in arms:
@@ -110,7 +114,10 @@ def main():
             flags = [fs.ik_locked(robot, j + 1, angle, t, full=True) for t in T[:50]]
             cmpl = all(f.complete for f in flags)
             cont = sum(f.continuum for f in flags)
-            us_e, fam, ndiff, only_fs, only_e = float("nan"), "-", "-", "-", "-"
+            us_1 = best_of(lambda: [fs.ik_locked(robot, j + 1, angle, t, all_turns=False)
+                                    for t in T]) / n_poses
+            us_e = us_eq = float("nan")
+            fam, ndiff, only_fs, only_e = "-", "-", "-", "-"
             if HPRobot is not None:
                 er, Ree, _ = eaik_robot(robot, j, angle)
                 fam = er.getKinematicFamily() if er.hasKnownDecomposition() else "(none)"
@@ -118,6 +125,11 @@ def main():
                     Te = T.copy()
                     Te[:, :3, :3] = T[:, :3, :3] @ Ree.T
                     us_e = best_of(lambda: [er.IK(t) for t in Te]) / n_poses
+                    us_eq = best_of(lambda: [er.IK(t).Q for t in Te]) / n_poses
+                    # again, interleaved with ours, so that a load change shows in both
+                    us_fs = min(us_fs, best_of(lambda: [fs.ik_locked(robot, j + 1, angle, t)
+                                                        for t in T]) / n_poses)
+                    us_e = min(us_e, best_of(lambda: [er.IK(t) for t in Te]) / n_poses)
                     es = [er.IK(t) for t in Te]
                     ndiff = only_fs = only_e = 0
                     for S, e in zip(sols, es):
@@ -129,8 +141,10 @@ def main():
                         only_e += b
                         ndiff += (a + b) > 0
             ratio = us_fs / us_e if us_e == us_e else float("nan")
+            ratio1 = us_1 / us_e if us_e == us_e else float("nan")
             print(f"{name:<11} J{j + 1:<3} {res.method:<20} {str(cmpl):>5} {cont:>5} "
-                  f"{us_fs:8.1f} {us_e:8.1f} {ratio:8.2f} {fam[:38]:<38} {ndiff!s:>9} "
+                  f"{us_fs:8.1f} {us_1:8.1f} {us_e:8.1f} {us_eq:8.1f} {ratio:8.2f} {ratio1:8.2f} "
+                  f"{fam[:38]:<38} {ndiff!s:>9} "
                   f"{only_fs!s:>7} {only_e!s:>9} {found:>4}/{n_poses}", flush=True)
 
 

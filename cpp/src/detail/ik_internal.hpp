@@ -30,19 +30,24 @@ inline Frame rz(double t) {
   return r;
 }
 // F ← F · Rz(t)
-inline void mul_rz(Frame& F, double t) {
-  const double c = std::cos(t), s = std::sin(t);
+inline void mul_rz_cs(Frame& F, double c, double s) {  // F ← F · Rz(t), c = cos t, s = sin t
   const Eigen::Vector3d x = F.R.col(0), y = F.R.col(1);
   F.R.col(0) = c * x + s * y;
   F.R.col(1) = c * y - s * x;
 }
+inline void mul_rz(Frame& F, double t) { mul_rz_cs(F, std::cos(t), std::sin(t)); }
 // Rz(t)ᵀ·v
 inline Eigen::Vector3d rz_t(double c, double s, const Eigen::Vector3d& v) {
   return {c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z()};
 }
-inline double wrap_pi(double a) {  // → [−π, π] (cheap: one rounding)
-  return a - 2 * M_PI * std::nearbyint(a * (0.5 / M_PI));
+inline double wrap_pi(double a) {  // → [−π, π] (cheap: one inline rounding, no libm call)
+  const double t = a * (0.5 / M_PI);
+  if (!(std::abs(t) < 4e18)) return a;  // NaN / Inf / absurd: left as is
+  return a - 2 * M_PI * static_cast<double>(static_cast<long long>(t + (t >= 0 ? 0.5 : -0.5)));
 }
+
+// chain_fk from the cosine and sine of each free joint, cs = [c0, s0, c1, s1, …].
+Frame chain_fk_cs(const ReducedChain& c, const double* cs);
 
 // Pose error (position, rotation vector) of `F` vs target: e = [p_t − p; log(R_t Rᵀ)].
 Eigen::Matrix<double, 6, 1> pose_error(const Frame& target, const Frame& F);
@@ -54,7 +59,7 @@ Eigen::Matrix<double, 6, 1> pose_error(const Frame& target, const Frame& F);
 // pair cannot place the group's end on the required circle unless res = 0.
 struct Split {
   int k = 3;
-  Frame A1, A1inv, G2, G3, B, Cinv;
+  Frame A1, A1inv, G2, G3, B, Binv, Cinv;
   double sigma = 1;       // product of the group's axis signs
   Eigen::Vector3d a, bw;  // joint x's axis in its frame; B's axis pulled back
   double c1 = 0, bwbp = 0;
@@ -64,12 +69,15 @@ struct Split {
   Eigen::Vector2d p2, p3;
   Eigen::Matrix2d M2;
   double p2n2 = 0, p3n2 = 0, plan_alpha_d = 0;
+  double al = 0, be = 0, rho = 0, base = 0;  // the elbow: (M2ᵀp2)·p3, its cross, hypot, angle
   bool ok = false;
 };
 Split make_split(int k, const Frame& A1, const Frame& G2, const Frame& G3, const Frame& B,
                  const Frame& C);
 // Returns the number of candidates (≤ 8), or −1 if the pose is degenerate for this method.
-int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res);
+// cs (optional, k = 3): the cosine and sine of each output angle, [c0, s0, …, c5, s5].
+int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res,
+                double (*cs)[12] = nullptr);
 
 // Real roots of Σ c[i] tⁱ (degree d ≤ 8), ascending; returns their count.
 int poly_real_roots(const double* c, int d, double* roots);

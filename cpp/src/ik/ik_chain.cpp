@@ -52,6 +52,18 @@ Frame chain_fk(const ReducedChain& c, const double* u) {
   return F;
 }
 
+namespace ik {
+Frame chain_fk_cs(const ReducedChain& c, const double* cs) {
+  Frame F = c.A[0];
+  for (int i = 0; i < c.m; ++i) {
+    mul_rz_cs(F, cs[2 * i], cs[2 * i + 1]);
+    F.p.noalias() += F.R * c.A[i + 1].p;
+    F.R = F.R * c.A[i + 1].R;
+  }
+  return F;
+}
+}  // namespace ik
+
 void chain_jacobian(const ReducedChain& c, const double* u, Eigen::Matrix<double, 6, 6>& J,
                     Frame& ee) {
   Eigen::Matrix<double, 3, 6> z, o;

@@ -285,6 +285,8 @@ struct LockedIk::Impl {
     A6inv = inv(work.A[6]);
     raw.reserve(64);
     uniq.reserve(64);
+    for (int i = 0; i < 6; ++i) by_pos[i] = i;
+    std::sort(by_pos, by_pos + 6, [&](int a, int c) { return chain.joint[a] > chain.joint[c]; });
   }
 
   void solve_raw(const Frame& pose_in) {
@@ -315,8 +317,8 @@ struct LockedIk::Impl {
       status.complete = !st.degenerate && sph.exact;
     } else if (method == IkMethod::ClosedForm) {
       const Frame Q = mul(mul(A0inv, target), A6inv);
-      double out[8][6], res[8];
-      const int nc = split_solve(split, Q, out, res);
+      double out[8][6], res[8], cs[8][12];
+      const int nc = split_solve(split, Q, out, res, cs);
       if (nc < 0) {  // degenerate pose for the closed form: fall back
         fallback(pose_in);
         return;
@@ -324,7 +326,12 @@ struct LockedIk::Impl {
         for (int r = 0; r < nc; ++r) {
           Vec6 u;
           for (int i = 0; i < 6; ++i) u[i] = out[r][i];
-          if (newton_polish(work, target, u.data(), tol, 10)) raw.push_back(u);
+          // Verified by FK from the cosines and sines the closed form already holds; Newton
+          // only where the candidate is not exact to 1e-2·tolerance.
+          const Eigen::Matrix<double, 6, 1> e = pose_error(target, chain_fk_cs(work, cs[r]));
+          if ((e.head<3>().norm() <= 1e-2 * tol && e.tail<3>().norm() <= 1e-2 * tol) ||
+              newton_polish(work, target, u.data(), tol, 10))
+            raw.push_back(u);
         }
       }
     } else if (method == IkMethod::EndPairSweep) {
@@ -371,7 +378,10 @@ struct LockedIk::Impl {
       }
   }
 
-  // Wrap, deduplicate, expand into the limits, append full n-vectors to q.
+  // Wrap, deduplicate, expand into the limits, append full n-vectors to q, sorted.
+  // Each geometric solution's 2π copies are written as one run already in lexicographic order
+  // (the last robot joint turning fastest, copies ascending); the runs are then merged, so the
+  // ~100 rows of a ±270° arm are never sorted as a whole.
   int finish(std::vector<double>& q) {
     uniq.clear();
     for (Vec6 u : raw) {
@@ -379,14 +389,14 @@ struct LockedIk::Impl {
       bool dup = false;
       for (const Vec6& v : uniq) {
         double d = 0;
-        for (int i = 0; i < 6; ++i) d = std::max(d, std::abs(wrap_pi(u[i] - v[i])));
+        for (int i = 0; i < 6 && d < 1e-7; ++i) d = std::max(d, std::abs(wrap_pi(u[i] - v[i])));
         if (d < 1e-7) { dup = true; break; }
       }
       if (!dup) uniq.push_back(u);
     }
     const int n = chain.n;
-    const size_t first_row = q.size() / n;
-    int count = 0;
+    const size_t first = q.size();
+    run_end.clear();
     for (const Vec6& u : uniq) {
       double copies[6][4];
       int nc[6];
@@ -394,12 +404,13 @@ struct LockedIk::Impl {
       for (int i = 0; i < 6 && ok; ++i) {
         const double lo = chain.lower[i], hi = chain.upper[i];
         nc[i] = 0;
-        const int k0 = static_cast<int>(std::ceil((lo - 1e-12 - u[i]) / (2 * M_PI)));
-        for (int k = k0; nc[i] < 4; ++k) {
-          double x = u[i] + 2 * M_PI * k;
-          if (x > hi + 1e-12) break;
+        // the lowest copy ≥ lo − 1e-12 (u is wrapped to [−π, π] and the limits are finite)
+        const double z = (lo - 1e-12 - u[i]) * (0.5 / M_PI);
+        long long kz = static_cast<long long>(z);  // ceil(z), inline (|z| is small)
+        if (static_cast<double>(kz) < z) ++kz;
+        double x = u[i] + 2 * M_PI * static_cast<double>(kz);
+        for (; nc[i] < 4 && x <= hi + 1e-12; x += 2 * M_PI)
           copies[i][nc[i]++] = std::min(hi, std::max(lo, x));
-        }
         if (nc[i] == 0) ok = false;
         if (ok && !opt.all_turns && nc[i] > 1) {
           const double mid = 0.5 * (lo + hi);
@@ -411,32 +422,60 @@ struct LockedIk::Impl {
         }
       }
       if (!ok) continue;
+      size_t rows = 1;
+      for (int i = 0; i < 6; ++i) rows *= nc[i];
+      size_t base = q.size();
+      q.resize(base + rows * n);
       int idx[6] = {0, 0, 0, 0, 0, 0};
-      while (true) {
-        const size_t base = q.size();
-        q.resize(base + n);
+      for (size_t r = 0; r < rows; ++r, base += n) {
         if (chain.locked >= 0) q[base + chain.locked] = chain.locked_angle;
         for (int i = 0; i < 6; ++i) q[base + chain.joint[i]] = copies[i][idx[i]];
-        ++count;
-        int i = 0;
-        while (i < 6 && ++idx[i] == nc[i]) idx[i++] = 0;
-        if (i == 6) break;
+        int k = 0;
+        while (k < 6 && ++idx[by_pos[k]] == nc[by_pos[k]]) idx[by_pos[k++]] = 0;
+        if (k == 6) break;
       }
+      run_end.push_back(q.size());
     }
-    // Deterministic order: rows sorted lexicographically.
-    if (count > 1) {
-      double* b = q.data() + first_row * n;
-      order.resize(count);
-      for (int i = 0; i < count; ++i) order[i] = i;
-      std::sort(order.begin(), order.end(), [&](int a, int c) {
-        return std::lexicographical_compare(b + a * n, b + a * n + n, b + c * n, b + c * n + n);
-      });
-      tmp.assign(b, b + static_cast<size_t>(count) * n);
-      for (int i = 0; i < count; ++i)
-        std::memcpy(b + static_cast<size_t>(i) * n, tmp.data() + static_cast<size_t>(order[i]) * n,
-                    n * sizeof(double));
+    const int count = static_cast<int>((q.size() - first) / n);
+    const int runs = static_cast<int>(run_end.size());
+    if (runs > 1) {  // k-way merge of the sorted runs (rows are distinct: no ties)
+      size_t head[kMaxRuns];
+      const int R = std::min(runs, kMaxRuns);
+      if (runs > kMaxRuns) {  // never for ≤ 16 solutions; sort as a whole to stay correct
+        sort_rows(q.data() + first, count, n);
+        return count;
+      }
+      for (int r = 0; r < R; ++r) head[r] = r == 0 ? first : run_end[r - 1];
+      tmp.resize(q.size() - first);
+      const double* b = q.data();
+      for (size_t o = 0; o < tmp.size(); o += n) {
+        int best = -1;
+        for (int r = 0; r < R; ++r) {
+          if (head[r] == run_end[r]) continue;
+          if (best < 0 || std::lexicographical_compare(b + head[r], b + head[r] + n, b + head[best],
+                                                       b + head[best] + n))
+            best = r;
+        }
+        std::memcpy(tmp.data() + o, b + head[best], n * sizeof(double));
+        head[best] += n;
+      }
+      std::memcpy(q.data() + first, tmp.data(), tmp.size() * sizeof(double));
     }
     return count;
+  }
+  static constexpr int kMaxRuns = 64;
+  int by_pos[6] = {0, 1, 2, 3, 4, 5};  // free joints by robot position, last first (odometer)
+  std::vector<size_t> run_end;
+  void sort_rows(double* b, int count, int n) {
+    order.resize(count);
+    for (int i = 0; i < count; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](int a, int c) {
+      return std::lexicographical_compare(b + a * n, b + a * n + n, b + c * n, b + c * n + n);
+    });
+    tmp.assign(b, b + static_cast<size_t>(count) * n);
+    for (int i = 0; i < count; ++i)
+      std::memcpy(b + static_cast<size_t>(i) * n, tmp.data() + static_cast<size_t>(order[i]) * n,
+                  n * sizeof(double));
   }
 };
 

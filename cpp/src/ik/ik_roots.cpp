@@ -26,8 +26,10 @@ inline double horner_d(const double* c, int d, double x, double& dv) {
   return v;
 }
 
-double refine(const double* c, int d, double lo, double hi, double flo) {
-  double x = 0.5 * (lo + hi);
+double refine(const double* c, int d, double lo, double hi, double flo, double fhi) {
+  // start at the secant point of the bracket (p is monotone on it): fewer Newton steps
+  double x = lo - flo * (hi - lo) / (fhi - flo);
+  if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
   for (int it = 0; it < 100; ++it) {
     double df;
     const double f = horner_d(c, d, x, df);
@@ -74,9 +76,16 @@ int poly_real_roots(const double* c, int d, double* roots) {
   for (int i = 0; i < d; ++i) dc[i] = (i + 1) * c[i + 1];
   double crit[8];
   const int nc = poly_real_roots(dc, d - 1, crit);
+  // Fujiwara's bound on |root|: 2·max |c_i/c_d|^(1/(d−i)) (the last term halved). Within a
+  // factor 2 of the largest root, so that the outer intervals are short and Newton from their
+  // middle converges in a few steps (Cauchy's 1 + max |c_i/c_d| can be far larger).
   double bound = 0;
-  for (int i = 0; i < d; ++i) bound = std::max(bound, std::abs(c[i] / c[d]));
-  bound += 1;
+  for (int i = 0; i < d; ++i) {
+    const double r = std::abs(c[i] / c[d]) * (i == 0 ? 0.5 : 1.0);
+    const int k = d - i;
+    bound = std::max(bound, k == 1 ? r : k == 2 ? std::sqrt(r) : std::pow(r, 1.0 / k));
+  }
+  bound = 2 * bound * (1 + 1e-12) + 1e-300;
   double pts[10];
   int np = 0;
   pts[np++] = -bound;
@@ -100,7 +109,7 @@ int poly_real_roots(const double* c, int d, double* roots) {
     }
     if (i + 1 < np && (f[i] < 0) != (f[i + 1] < 0) &&
         !(i + 1 < np - 1 && std::abs(f[i + 1]) <= 1e-12 * mag[i + 1])) {
-      const double r = refine(c, d, pts[i], pts[i + 1], f[i]);
+      const double r = refine(c, d, pts[i], pts[i + 1], f[i], f[i + 1]);
       if (nr == 0 || r - roots[nr - 1] > 1e-9 * (1 + std::abs(r))) roots[nr++] = r;
     }
   }

@@ -10,6 +10,7 @@
 // so ω = K⁻¹γ(y) and |ω|² = |v_xy(y)|² is a trigonometric polynomial of degree 2 in y: a quartic
 // in tan(y/2), ≤ 4 roots. Each root gives w (the angle from v_xy to ω) and x; the group is then a
 // planar 3R (two elbows) or, for k = 2, a planar 2R that reaches only one circle (residual).
+#include <algorithm>
 #include <cmath>
 
 #include "detail/ik_internal.hpp"
@@ -25,6 +26,7 @@ Split make_split(int k, const Frame& A1, const Frame& G2, const Frame& G3, const
   s.G2 = G2;
   s.G3 = G3;
   s.B = B;
+  s.Binv = inv(B);
   const double sig2 = G2.R(2, 2) > 0 ? 1.0 : -1.0;
   const double sig3 = k == 3 ? (G3.R(2, 2) > 0 ? 1.0 : -1.0) : 1.0;
   s.sigma = sig2 * sig3;
@@ -42,6 +44,11 @@ Split make_split(int k, const Frame& A1, const Frame& G2, const Frame& G3, const
   s.p3 = k == 3 ? Eigen::Vector2d(G3.p.head<2>()) : Eigen::Vector2d::Zero();
   s.p2n2 = s.p2.squaredNorm();
   s.p3n2 = s.p3.squaredNorm();
+  const Eigen::Vector2d d = s.M2.transpose() * s.p2;
+  s.al = d.dot(s.p3);
+  s.be = s.p3.x() * d.y() - s.p3.y() * d.x();
+  s.rho = std::hypot(s.al, s.be);
+  s.base = std::atan2(s.be, s.al);
   // Joint x must not be parallel to the group, joint y not either (else v is constant).
   const double axy = std::hypot(s.a.x(), s.a.y());
   const double bxy = std::hypot(s.bw.x(), s.bw.y());
@@ -79,7 +86,7 @@ inline Eval eval(const Split& s, const Eigen::Vector3d& g, const Eigen::Vector3d
 
 }  // namespace
 
-int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res) {
+int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res, double (*cs)[12]) {
   const Eigen::Vector3d g = Q.R.row(2).transpose();
   const Eigen::Vector3d h = Q.R.transpose() * Q.p;
   const double det = g.x() * h.y() - g.y() * h.x();
@@ -97,25 +104,34 @@ int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res) {
   const int nr = trig2_roots(Fs, 1e-13 * scale, ys);
   if (nr < 0) return -1;  // F ≡ 0: a continuum of solutions
   int nc = 0;
+  // Angles are formed once each by atan2 from the vectors they turn; their cosines and sines
+  // are read off the same vectors (no atan2 of a difference, no sincos of a result).
   for (int r = 0; r < nr; ++r) {
     const double y = ys[r];
-    const Eval e = eval(s, g, h, det, y);
-    const double wx = e.n1 / det, wy = e.n2 / det;  // ω
-    const double w = std::atan2(e.v.y(), e.v.x()) - std::atan2(wy, wx);
-    const double cw = std::cos(w), sw = std::sin(w);
+    const double cy = std::cos(y), sy = std::sin(y);
+    const Eval e = eval_cs(s, g, h, det, cy, sy);
+    const double wx = e.n1 / det, wy = e.n2 / det;  // ω = Rz(−w)·v_xy
+    const double wd = wx * e.v.x() + wy * e.v.y(), wc = wx * e.v.y() - wy * e.v.x();
+    const double wn = std::sqrt(wd * wd + wc * wc);
+    const double w = wn > 0 ? std::atan2(wc, wd) : std::atan2(e.v.y(), e.v.x()) - std::atan2(wy, wx);
+    const double cw = wn > 0 ? wd / wn : std::cos(w), sw = wn > 0 ? wc / wn : std::sin(w);
     const Eigen::Vector3d zg = s.sigma * (Q.R * rz_t(cw, sw, e.v));  // Rz(−w)·v
-    const double x = std::atan2(zg.y(), zg.x()) - std::atan2(s.a.y(), s.a.x());
+    const double xd = zg.x() * s.a.x() + zg.y() * s.a.y(), xc = s.a.x() * zg.y() - s.a.y() * zg.x();
+    const double xn = std::sqrt(xd * xd + xc * xc);
+    const double x = xn > 0 ? std::atan2(xc, xd) : -std::atan2(s.a.y(), s.a.x());
+    const double cx = xn > 0 ? xd / xn : std::cos(x), sx = xn > 0 ? xc / xn : std::sin(x);
     // G = A1⁻¹·Rz(−x)·Q·Rz(−w)·C⁻¹·Rz(−y)·B⁻¹
     Frame H = Q;
-    mul_rz(H, -w);
+    mul_rz_cs(H, cw, -sw);
     H = mul(H, s.Cinv);
-    mul_rz(H, -y);
-    H = mul(mul(rz(-x), H), inv(s.B));
-    const Frame G = mul(s.A1inv, H);
+    mul_rz_cs(H, cy, -sy);
+    H = mul(H, s.Binv);
+    Frame Rx;
+    Rx.R << cx, sx, 0, -sx, cx, 0, 0, 0, 1;  // Rz(−x)
+    const Frame G = mul(s.A1inv, mul(Rx, H));
     const Eigen::Vector2d P = G.p.head<2>();
-    const double angP = std::atan2(P.y(), P.x());
     if (s.k == 2) {
-      const double g1 = angP - std::atan2(s.p2.y(), s.p2.x());
+      const double g1 = std::atan2(P.y(), P.x()) - std::atan2(s.p2.y(), s.p2.x());
       const Eigen::Matrix3d X = (rz(g1).R * s.G2.R).transpose() * G.R;
       double* o = out[nc];
       o[0] = x;
@@ -127,19 +143,28 @@ int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res) {
       ++nc;
       continue;
     }
-    const Eigen::Vector2d d = s.M2.transpose() * s.p2;
-    const double al = d.dot(s.p3), be = s.p3.x() * d.y() - s.p3.y() * d.x();
-    const double rho = std::hypot(al, be);
+    const double rho = s.rho;
     double kap = 0.5 * (P.squaredNorm() - s.p2n2 - s.p3n2);
     if (!(rho > 0) || std::abs(kap) > rho * (1 + 1e-9)) continue;  // out of the planar reach
     kap = std::max(-rho, std::min(rho, kap));
-    const double base = std::atan2(be, al), half = std::acos(kap / rho);
+    const double ch = kap / rho, sh = std::sqrt(std::max(0.0, 1 - ch * ch));  // half = acos(ch)
+    const double half = std::atan2(sh, ch);
+    const double cb = s.al / rho, sb = s.be / rho;
     for (int sgn = -1; sgn <= 1; sgn += 2) {
       if (sgn == 1 && half == 0) break;
-      const double g2 = base + sgn * half;
-      const Eigen::Vector2d rr = s.p2 + s.M2 * Eigen::Rotation2Dd(g2).toRotationMatrix() * s.p3;
-      const double g1 = angP - std::atan2(rr.y(), rr.x());
-      const Eigen::Matrix3d X = (rz(g1).R * s.G2.R * rz(g2).R * s.G3.R).transpose() * G.R;
+      const double g2 = s.base + sgn * half;
+      const double c2 = cb * ch - sgn * sb * sh, s2 = sb * ch + sgn * cb * sh;  // of g2
+      const Eigen::Vector2d rr = s.p2 + s.M2 * Eigen::Vector2d(c2 * s.p3.x() - s2 * s.p3.y(),
+                                                               s2 * s.p3.x() + c2 * s.p3.y());
+      // g1 turns rr onto P
+      const double gd = rr.dot(P), gc = rr.x() * P.y() - rr.y() * P.x();
+      const double gn = std::sqrt(gd * gd + gc * gc);
+      const double g1 = std::atan2(gc, gd);
+      const double c1 = gn > 0 ? gd / gn : std::cos(g1), s1 = gn > 0 ? gc / gn : std::sin(g1);
+      Eigen::Matrix3d R1, R2;
+      R1 << c1, -s1, 0, s1, c1, 0, 0, 0, 1;
+      R2 << c2, -s2, 0, s2, c2, 0, 0, 0, 1;
+      const Eigen::Matrix3d X = (R1 * s.G2.R * R2 * s.G3.R).transpose() * G.R;
       double* o = out[nc];
       o[0] = x;
       o[1] = g1;
@@ -147,6 +172,12 @@ int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res) {
       o[3] = std::atan2(X(1, 0), X(0, 0));
       o[4] = y;
       o[5] = w;
+      if (cs) {
+        const double xn3 = std::sqrt(X(0, 0) * X(0, 0) + X(1, 0) * X(1, 0));
+        const double c3 = xn3 > 0 ? X(0, 0) / xn3 : 1, s3 = xn3 > 0 ? X(1, 0) / xn3 : 0;
+        const double v[12] = {cx, sx, c1, s1, c2, s2, c3, s3, cy, sy, cw, sw};
+        std::copy(v, v + 12, cs[nc]);
+      }
       ++nc;
     }
   }

@@ -153,3 +153,31 @@ def test_batch_error_inside_the_parallel_loop_is_an_input_error():
     first, second = p.stdout.splitlines()[:2]
     assert first.startswith("InputError: locked_angles[1]:") and "closed_form" in first, first
     assert second.startswith("ok")
+
+
+@pytest.mark.parametrize("joint", [1, 4, 7])
+def test_rows_sorted_and_every_turn_present(canadarm2, joint):
+    """canadarm2's ±270° joints: the rows are sorted lexicographically (checked with numpy's
+    lexsort) and hold every 2π copy within the limits of every geometric solution (rebuilt
+    here from all_turns=False's one copy per solution: the Cartesian product of each joint's
+    copies), no more and no fewer."""
+    Q = random_q(canadarm2, 6, seed=30 + joint)
+    for q in Q:
+        T = canadarm2.fk(q)
+        S = fs.ik_locked(canadarm2, joint, q[joint - 1], T)
+        assert (np.lexsort(S.T[::-1]) == np.arange(len(S))).all()
+        one = fs.ik_locked(canadarm2, joint, q[joint - 1], T, all_turns=False)
+        expect = []
+        for u in one:
+            per_joint = []
+            for i in range(canadarm2.n):
+                k = np.arange(-3, 4)
+                c = u[i] + 2 * np.pi * k
+                ok = (c >= canadarm2.lower[i] - 1e-9) & (c <= canadarm2.upper[i] + 1e-9)
+                per_joint.append(c[ok] if i != joint - 1 else np.array([u[i]]))
+            grid = np.stack(np.meshgrid(*per_joint, indexing="ij"), -1).reshape(-1, canadarm2.n)
+            expect.append(grid)
+        E = np.concatenate(expect)
+        assert len(E) == len(S)
+        d = np.abs(S[:, None, :] - E[None, :, :]).max(axis=2)
+        assert d.min(axis=1).max() < 1e-9 and d.min(axis=0).max() < 1e-9
