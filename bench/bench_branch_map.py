@@ -4,6 +4,9 @@ per-cell all-solutions IK (the fallback), in the same run. The start is the firs
 conditioned configuration (min singular value of the locked arm > 0.3) of a seeded draw, since
 a start near a singularity or a joint limit cannot be continued by either solver.
 
+CPU time is reported next to wall time: on one thread it is the work itself, which a shared
+machine's preemption does not inflate.
+
     PYTHONPATH=python python bench/bench_branch_map.py [joints=3,4,5] [solvers=continuation,per-cell] [threads=1]
 """
 import sys
@@ -46,13 +49,13 @@ def main():
         q = start_configuration(robot, j)
         res = {}
         for solver in solvers:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             m = fs.build_map(robot, j, q[j - 1], q, mode="fixed-attitude-branch", cell=0.5,
                              ranges=RANGES, progress=False, branch_solver=solver)
-            t = time.perf_counter() - t0
+            t, cpu = time.perf_counter() - t0, time.process_time() - c0
             Q = fs.branch_configurations(m)
             res[solver] = (t, np.isfinite(Q[..., 0]), Q)
-            print(f"J{j} {solver:<13} {t:7.2f} s  {m.meta['cells']} cells, "
+            print(f"J{j} {solver:<13} {t:7.2f} s wall, {cpu:7.2f} s CPU  {m.meta['cells']} cells, "
                   f"{int(np.isfinite(Q[..., 0]).sum())} on the branch "
                   f"(solver used: {m.meta['branch']['solver']})", flush=True)
         if len(res) == 2:

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <Eigen/SVD>
+
 #include "freeswing/core/error.hpp"
 #include "detail/ik_internal.hpp"
 
@@ -155,6 +157,29 @@ struct LockedIk::Impl {
       run_forms(endpairs[f].work, endpairs[f].inverted, pose_in, 1, &endpairs[f].plan);
     if (sph_secondary) run_forms(sph_work, sph_inverted, pose_in, 2, &sph);
   }
+  // Near a singular pose two solutions approach each other across a fold (a near-double
+  // root): the elimination may return one of the pair and the sweep's samples straddle both.
+  // The pair splits along the Jacobian's null direction, so Newton is seeded from each
+  // ill-conditioned solution a few steps along ±that direction (it converges to the twin, or
+  // back, which the deduplication drops).
+  void fold_twins(const Frame& pose_in) {
+    const size_t n0 = raw.size();
+    for (size_t r = 0; r < n0; ++r) {
+      Eigen::Matrix<double, 6, 6> J;
+      Frame F;
+      chain_jacobian(chain, raw[r].data(), J, F);
+      const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(J, Eigen::ComputeFullV);
+      const auto sv = svd.singularValues();
+      if (!(sv(5) < 1e-2 * sv(0))) continue;
+      const Eigen::Matrix<double, 6, 1> v = svd.matrixV().col(5);
+      for (double step : {0.002, 0.006, 0.02, 0.06, 0.2})
+        for (int sg = -1; sg <= 1; sg += 2) {
+          Vec6 u = raw[r];
+          for (int i = 0; i < 6; ++i) u[i] += sg * step * v(i);
+          if (newton_polish(chain, pose_in, u.data(), opt.tolerance, 30)) raw.push_back(u);
+        }
+    }
+  }
   bool sph_secondary = false;  // a snapped spherical wrist kept next to the elimination
   ReducedChain sph_work;
   bool sph_inverted = false;
@@ -303,7 +328,10 @@ struct LockedIk::Impl {
         fallback(pose_in);
       } else {
         status.complete = g.complete;
-        if (!g.complete) run_secondary(pose_in);  // the union: not proven, fewer misses
+        if (!g.complete) {  // the union: not proven, fewer misses
+          run_secondary(pose_in);
+          fold_twins(pose_in);
+        }
       }
       return;
     }

@@ -100,3 +100,31 @@ def test_auto_uses_general_6r_without_a_closed_form(arm, joints, bupt, canadarm2
             n_complete += res.complete
         if not (arm == "xarm7" and joint >= 4):
             assert n_complete >= 23  # the certificate fails only near a singular pose
+
+
+# Two of 100 000 random poses (bench/bench_ik_completeness.py, ssrms_bupt J3) where the
+# generating configuration was missed: near-singular poses (min singular value 0.003 and
+# 0.0016) where it has a twin 0.049 and 0.0026 rad away across a fold; the elimination returned
+# the twin, did not certify, and the 120-sample sweep straddled both.
+FOLD_POSES = [
+    [-1.5666136482543198, 0.9543886189964121, -0.20565870101575046, -0.7687879855305528,
+     -2.3245130660253577, -3.0122699081329984, -2.2397231323912794],
+    [2.8215876640189483, 1.63127414956291, -0.20565870101575046, -1.6561794707566917,
+     -3.0496569444676256, -2.1679231213208654, 2.8500136057992256],
+]
+
+
+@pytest.mark.parametrize("k", [0, 1])
+def test_fold_twin_found_near_a_singular_pose(bupt, k):
+    """The generating configuration (a root known by construction) is among the rows, and so
+    is every root of a dense 3600-sample sweep (independent of the elimination)."""
+    q = np.array(FOLD_POSES[k])
+    T = bupt.fk(q)
+    res = fs.ik_locked(bupt, 3, q[2], T, full=True, all_turns=False)
+    assert not res.complete  # near-double root: not proven, and said so
+    wrap = lambda x: (x + np.pi) % (2 * np.pi) - np.pi  # noqa: E731
+    assert np.abs(wrap(res.q - q)).max(axis=1).min() < 1e-9
+    ref = fs.ik_locked(bupt, 3, q[2], T, all_turns=False, method="sweep", sweep_samples=3600)
+    assert len(ref) >= 8
+    d = np.abs(wrap(ref[:, None] - res.q[None])).max(axis=2).min(axis=1)
+    assert d.max() < 1e-6
