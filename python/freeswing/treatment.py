@@ -1,21 +1,25 @@
-"""The whole failure treatment of a scenario: the C++ pipeline (the same one the
-compiled app ``freeswing-treat`` runs), then every file a user wants to look at: summary.json,
-CSV series, the map (.npz, .vti), the figures and one HTML report page, written as one run
-(freeswing._core.OutputRun: staged, with manifest.json, swapped into place)."""
+"""The whole failure treatment of a scenario: the C++ pipeline (the same one the compiled app
+``freeswing-treat`` runs), then every file a user wants to look at: summary.json, the CSV series,
+the map (.npz, .vti), the figures and one HTML report page, written as one run
+(freeswing._core.OutputRun: staged, with manifest.json, swapped into place). The summary and the
+series are the core's serialisers; the report is drawn from the result's arrays (no CSV is parsed
+back)."""
 from __future__ import annotations
 
 import json
+import os
 import time
 from pathlib import Path
+from typing import Any, Optional
 
 from . import _core
 from .data import data_dir
 from .io import write_json
-from .voxelmap import VoxelMap
 
 
-def treat(scenario, out_dir, progress=None, figures="html", workers=None,
-          memory_cap_mb: float | None = None, choose=None) -> dict:
+def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any = None,
+          figures: Any = "html", workers: Optional[int] = None,
+          memory_cap_mb: Optional[float] = None, choose: Optional[str] = None) -> dict:
     """Run the scenario and write everything into ``out_dir`` as one unit (an OutputRun: built in
     a staging folder beside it, with manifest.json, then swapped into place; a failure or a kill
     leaves the previous run there). Returns the summary dict (the same numbers the compiled app
@@ -26,11 +30,11 @@ def treat(scenario, out_dir, progress=None, figures="html", workers=None,
     memory_cap_mb: the run's memory budget (default 2 GiB or half the physical memory; refused
     above the physical memory); choose: override the scenario's ``lock_angle.choose``
     ("nearest": least joint motion first, or "ikpi")."""
-    from .report import RunData, build_report, check_mode, parse_csv
+    from .report import RunData, build_report, check_mode
 
     mode = check_mode(figures)
     budget = 0.0 if memory_cap_mb is None else _core.memory_budget(float(memory_cap_mb) * 2**20, "memory_cap_mb")
-    run = _core.OutputRun(str(out_dir), "freeswing treat")  # refuses a file or a foreign folder first
+    run = _core.OutputRun(os.fspath(out_dir), "freeswing treat")  # refuses a file or a foreign folder first
     with run:
         # Every writer writes into the staging folder; commit() lists and swaps it.
         out = Path(run.staging)
@@ -40,33 +44,28 @@ def treat(scenario, out_dir, progress=None, figures="html", workers=None,
 
             warm_up_in_background()
         t0 = time.perf_counter()
-        res = _core.treat(str(scenario), str(data_dir()), progress, choose or "", budget)
-        summary = json.loads(res["summary_json"])
+        res = _core.treat(os.fspath(scenario), str(data_dir()), progress, choose or "", budget)
+        summary = json.loads(res.summary_json())
         t_pipeline = time.perf_counter() - t0
-        for name, text in res["csv"].items():
+        for name, text in res.series_csv():
             run.write(name, text)
         vmap = None
-        if "map" in res:
-            m = res["map"]
-            vmap = VoxelMap(origin=m["origin"], cell=m["cell"],
-                            layers={k: m[k] for k in ("ikpi", "count", "manipulability", "condition_number",
-                                                      "min_singular_value") + tuple(
-                                                          k for k in m if k.startswith("branch_q"))},
-                            meta={"robot": summary["robot"], "failed_joint": summary["failed_joint"],
-                                  **{k: v for k, v in summary["map"].items() if k not in ("origin", "cell", "shape")}})
+        if res.map.grid.size > 0:
+            from .dwwikp import map_to_voxelmap
+
+            vmap = map_to_voxelmap(res.map, res.robot(), res.failed_joint, res.lock_angle)
             vmap.save(out / "map.npz")
             vmap.save(out / "map.vti")
             vmap.save_meta(out / "map.json")
         # Everything from here on is the report: its time is stage_times_s["figures"].
         t1 = time.perf_counter()
-        data = RunData(summary, {name: parse_csv(text) for name, text in res["csv"].items()}, vmap,
-                       res["robot_path"], lock_raw=res["lock"], robot_base_link=res.get("robot_base_link"),
-                       robot_tip_link=res.get("robot_tip_link"))
+        data = RunData(summary, res.series(), vmap, res.robot_path, robot_base_link=res.robot_base_link,
+                       robot_tip_link=res.robot_tip_link)
         build_report(out, data, mode, progress=progress, workers=workers)
         summary["stage_times_s"]["figures"] = time.perf_counter() - t1
         summary["stage_times_s"]["pipeline_python_call"] = t_pipeline
         write_json(out / "summary.json", summary)
-        run.set_scenario(str(scenario))
+        run.set_scenario(os.fspath(scenario))
         manifest = run.commit()
     summary["files"] = [f["name"] for f in manifest] + ["manifest.json"]
     return summary

@@ -72,12 +72,22 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
   require(std::isfinite(q.u_min) && q.u_min >= 0, "u_min: must be a finite number >= 0");
   require(std::isfinite(q.time_limit) && q.time_limit > 0, "time_limit: must be a positive number of seconds");
   require(q.memory_cap > 0, "memory_cap: must be positive (bytes)");
+  for (const auto& [k, v] : q.params) {
+    bool known = false;
+    std::string names;
+    for (const auto& par : info.spec.params) {
+      known = known || par.name == k;
+      names += (names.empty() ? "" : ", ") + par.name;
+    }
+    require(known, "params: " + name + " has no parameter '" + k + "'" +
+                       (names.empty() ? std::string(" (it takes none)") : " (known: " + names + ")"));
+  }
   auto planner = info.make();
-  if (planner->joint_space())
+  if (info.spec.joint_space)
     require(q.joint && q.joint->robot && q.joint->q_start.size() == q.joint->robot->n(),
             "planner: '" + name + "' plans in the locked arm's joint space and needs the arm (the "
             "robot, failed joint and start configuration; the treatment gives them)");
-  const bool constrained = planner->constrained();
+  const bool constrained = info.spec.honours_u_min;
   check_endpoint(m, q.start, "start", constrained, q.u_min);
   check_endpoint(m, q.goal, "goal", constrained, q.u_min);
   const float lo = passability_threshold(constrained, q.u_min);
@@ -94,6 +104,7 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
     out = planner->solve(m, q, lo);
   }
   PlanResult res;
+  res.request = q;
   res.time_s = std::chrono::duration<double>(clock::now() - t0).count();
   res.planner = name;
   res.found = out.found;
@@ -110,7 +121,7 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
     res.min_ikpi = res.mean_ikpi = std::numeric_limits<double>::quiet_NaN();
     return res;
   }
-  if (q.reduce && !planner->joint_space()) {
+  if (q.reduce && !info.spec.joint_space) {
     t0 = clock::now();
     res.waypoints = reduce_path(m, res.waypoints, lo, traversal_for(q.corner_cutting));
     res.reduce_time_s = std::chrono::duration<double>(clock::now() - t0).count();

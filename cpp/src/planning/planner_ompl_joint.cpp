@@ -23,6 +23,7 @@
 #include "detail/planner_ompl.hpp"
 #include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/units.hpp"
 #include "freeswing/ik/ik.hpp"
 
 namespace ob = ompl::base;
@@ -78,8 +79,6 @@ class CertifiedMotion : public ob::MotionValidator {
 class OmplJointPlanner : public Planner {
  public:
   explicit OmplJointPlanner(ob::PlannerAllocator alloc) : alloc_(std::move(alloc)) {}
-  bool constrained() const override { return false; }
-  bool joint_space() const override { return true; }
   PlannerOutput solve(const PlanMap&, const PlanRequest& q, float) override {
     ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
     static std::once_flag once;  // OMPL's global seed: the first run of the process only
@@ -139,6 +138,7 @@ class OmplJointPlanner : public Planner {
     ss.setStartState(start);
     ss.setGoal(goals);
     ob::PlannerPtr planner = alloc_(si);
+    apply_ompl_params(*planner, q.params);
     ss.setPlanner(planner);
     ss.setup();
     const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(q.time_limit));
@@ -156,7 +156,7 @@ class OmplJointPlanner : public Planner {
     out.waypoints.push_back(q.start);
     for (std::size_t k = 1; k < out.joint_path.size(); ++k) {
       const Eigen::VectorXd &a = out.joint_path[k - 1], &b = out.joint_path[k];
-      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / (M_PI / 180))));
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / kRadPerDeg)));
       for (int s = 1; s <= steps; ++s) {
         const Eigen::VectorXd qs = a + (double(s) / steps) * (b - a);
         out.waypoints.push_back(position(robot, qs.data()));

@@ -4,12 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .mpl import pyplot as _plt
-from .mpl import save
+from .mpl import figure, save
 
-
-def _save(fig, path):
-    return save(fig, path, dpi=100)
 
 
 def plot_sections(m, path, point=None, obstacles=None):
@@ -18,7 +14,6 @@ def plot_sections(m, path, point=None, obstacles=None):
     obstacles (plots/collision.py) cut by a section are outlined."""
     from matplotlib.colors import LogNorm
 
-    plt = _plt()
     point = np.asarray(point if point is not None else m.origin + m.cell * np.array(m.shape) / 2, float)
     idx = m.locate(point)
     if idx is None:
@@ -32,7 +27,7 @@ def plot_sections(m, path, point=None, obstacles=None):
     # colour scale and colour bar per index, shared by both sections.
     from matplotlib.colors import Normalize
 
-    fig = plt.figure(figsize=(17, 8))
+    fig = figure(figsize=(17, 8))
     sections = [(lambda a: a[:, :, idx[2]], (lo[0], hi[0], lo[1], hi[1]), ("x [m]", "y [m]"),
                  f"z = {m.origin[2] + m.cell * (idx[2] + 0.5):.2f} m", 1),
                 (lambda a: a[:, idx[1], :], (lo[0], hi[0], lo[2], hi[2]), ("x [m]", "z [m]"),
@@ -77,7 +72,7 @@ def plot_sections(m, path, point=None, obstacles=None):
     fig.suptitle(f"DWWIKP ({meta.get('mode', '?')}) of {meta.get('robot', '?')}, "
                  f"{meta.get('failed_joint', '?')} locked at {meta.get('locked_angle_deg', float('nan')):.1f}°"
                  f" — white = unreachable, + = pose at failure")
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def workspace_samples(robot, failed_joint, locked_angle, samples=20000, seed=0):
@@ -96,10 +91,9 @@ def plot_workspace_points(P, title, path, shown=4000, obstacles=None):
     (plots/collision.py) drawn in both."""
     from scipy.spatial import ConvexHull
 
-    plt = _plt()
     P = np.asarray(P, float)
     hull = ConvexHull(P)
-    fig = plt.figure(figsize=(13, 6))
+    fig = figure(figsize=(13, 6))
     fig.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.88, wspace=0.05)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     S = P[:shown]
@@ -121,7 +115,7 @@ def plot_workspace_points(P, title, path, shown=4000, obstacles=None):
         a.set_box_aspect((1, 1, 1))
         a.locator_params(nbins=4)
     fig.suptitle(title)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def plot_workspace(robot, failed_joint, locked_angle, path, samples=20000, seed=0, shown=4000,

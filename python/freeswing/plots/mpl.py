@@ -1,19 +1,18 @@
-"""matplotlib for the static figures: the Agg backend (no display needed) and one saver that
-writes the file whole or not at all."""
+"""matplotlib for the static figures, without pyplot: figures are ``matplotlib.figure.Figure``
+objects that belong to no backend and no global state (library code never chooses or changes
+the user's backend), and one saver writes them whole or not at all."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import Any
 
-from ..io import atomic_write
 
+def figure(**kw: Any):
+    """A new Figure (``matplotlib.figure.Figure(**kw)``); saving renders it with Agg."""
+    from matplotlib.figure import Figure
 
-def pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return Figure(**kw)
 
 
 def margins(fig, left=0.8, right=0.25, bottom=0.55, top=0.45, wspace=0.9, hspace=0.8):
@@ -30,23 +29,22 @@ def margins(fig, left=0.8, right=0.25, bottom=0.55, top=0.45, wspace=0.9, hspace
                         wspace=wspace / aw, hspace=hspace / ah)
 
 
-def save(fig, path, dpi: int = 100) -> Path:
-    """Write ``fig`` (format from the suffix, default png) and close it. PNGs use zlib level 1:
-    about a third of the encoding time of the default for files ~25 % larger."""
+def save(fig, path: str | os.PathLike, dpi: int = 100) -> Path:
+    """Write ``fig`` (format from the suffix, default png). PNGs are drawn on Agg directly and
+    encoded as RGB with zlib level 1 (see _write_png)."""
     from matplotlib.layout_engine import PlaceHolderLayoutEngine
+
+    from ..io import atomic_write
 
     path = Path(path)
     fmt = path.suffix.lstrip(".") or "png"
     if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
         # tight_layout() already placed the axes; without this savefig draws everything twice
         fig.set_layout_engine(None)
-    try:
-        if fmt == "png":
-            atomic_write(path, lambda tmp: _write_png(fig, tmp, dpi))
-        else:
-            atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt))
-    finally:
-        pyplot().close(fig)
+    if fmt == "png":
+        atomic_write(path, lambda tmp: _write_png(fig, tmp, dpi))
+    else:
+        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt))
     return path
 
 

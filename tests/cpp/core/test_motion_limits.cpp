@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "freeswing/core/units.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/motion_profile.hpp"
@@ -14,7 +15,6 @@
 using namespace freeswing;
 
 namespace {
-constexpr double kDeg = M_PI / 180;
 
 // Second differences of x(t) sampled every h: speed and acceleration by central differences.
 struct Fd {
@@ -59,22 +59,22 @@ TEST(JointDelta, ShortestEquivalentWithinLimitsByBruteForce) {
     }
   }
   // ±180° limits: 170° → −170° cannot cross the stop, so it goes the long way round.
-  EXPECT_NEAR(joint_delta(170 * kDeg, -170 * kDeg, -M_PI, M_PI), -340 * kDeg, 1e-12);
-  EXPECT_NEAR(joint_delta(170 * kDeg, -170 * kDeg, -M_PI, 1.5 * M_PI), 20 * kDeg, 1e-12);
+  EXPECT_NEAR(joint_delta(170 * kRadPerDeg, -170 * kRadPerDeg, -M_PI, M_PI), -340 * kRadPerDeg, 1e-12);
+  EXPECT_NEAR(joint_delta(170 * kRadPerDeg, -170 * kRadPerDeg, -M_PI, 1.5 * M_PI), 20 * kRadPerDeg, 1e-12);
 }
 
 TEST(MotionLimits, FileScenarioAndDefault) {
   const Robot bupt = Robot::from_file(test::data("robots/ssrms_bupt.yaml"));
   MotionLimits L = motion_limits(bupt);
-  EXPECT_NEAR(L.velocity(0), 4 * kDeg, 1e-15);
-  EXPECT_NEAR(L.acceleration(0), 2 * kDeg, 1e-15);
+  EXPECT_NEAR(L.velocity(0), 4 * kRadPerDeg, 1e-15);
+  EXPECT_NEAR(L.acceleration(0), 2 * kRadPerDeg, 1e-15);
   EXPECT_EQ(L.velocity_source[0], "file");
   EXPECT_FALSE(L.has_torque(0));
   // A scenario can only tighten what the file gives.
-  L = motion_limits(bupt, {{10 * kDeg}, {1 * kDeg}});
-  EXPECT_NEAR(L.velocity(3), 4 * kDeg, 1e-15);
+  L = motion_limits(bupt, {{10 * kRadPerDeg}, {1 * kRadPerDeg}});
+  EXPECT_NEAR(L.velocity(3), 4 * kRadPerDeg, 1e-15);
   EXPECT_EQ(L.velocity_source[3], "file");
-  EXPECT_NEAR(L.acceleration(3), 1 * kDeg, 1e-15);
+  EXPECT_NEAR(L.acceleration(3), 1 * kRadPerDeg, 1e-15);
   EXPECT_EQ(L.acceleration_source[3], "scenario");
   // URDF: speed and effort, never acceleration → the default v_max / 2 s.
   const Robot urdf = Robot::from_file(test::data("robots/canadarm2.urdf"));
@@ -86,7 +86,7 @@ TEST(MotionLimits, FileScenarioAndDefault) {
     EXPECT_GT(L.torque(i), 0);
   }
   // Per joint, and bad counts.
-  std::vector<double> per(urdf.n(), 0.5 * kDeg);
+  std::vector<double> per(urdf.n(), 0.5 * kRadPerDeg);
   L = motion_limits(urdf, {{}, per});
   EXPECT_EQ(L.acceleration_source[2], "scenario");
   EXPECT_THROW(motion_limits(urdf, {{1.0, 2.0}, {}}), InputError);

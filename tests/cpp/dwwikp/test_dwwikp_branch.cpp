@@ -5,6 +5,7 @@
 
 #include <cstring>
 
+#include "freeswing/core/units.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "freeswing/dwwikp/dwwikp_branch.hpp"
 #include "freeswing/core/error.hpp"
@@ -16,8 +17,7 @@ using namespace freeswing;
 
 namespace {
 
-const double kDeg = M_PI / 180;
-const double kLocked = 92 * kDeg;
+const double kLocked = 92 * kRadPerDeg;
 
 struct BranchMap : ::testing::Test {
   Robot robot = Robot::from_file(test::data("robots/ssrms_bupt.yaml"));
@@ -28,7 +28,7 @@ struct BranchMap : ::testing::Test {
   void SetUp() override {
     q0.resize(7);
     q0 << 114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61;
-    q0 *= kDeg;
+    q0 *= kRadPerDeg;
     F0 = fk(robot, q0.data());
     // A 8 x 8.5 x 8 m box around the start (4352 cells of 0.5 m), fixed ranges: no range pass.
     opt.has_box = true;
@@ -90,7 +90,7 @@ TEST_F(BranchMap, EveryCellHoldsAnIkSolutionAtItsCentre) {
   EXPECT_TRUE(m.branch.start_continued);
   EXPECT_LT(m.branch.start_distance, 1e-8);
   EXPECT_NEAR(m.branch.max_step, default_branch_max_step(0.5, arm_reach(robot)), 1e-15);
-  EXPECT_NEAR(m.branch.max_step, 25 * kDeg, 0.1 * kDeg);  // the reference arm: 25° at 0.5 m
+  EXPECT_NEAR(m.branch.max_step, 25 * kRadPerDeg, 0.1 * kRadPerDeg);  // the reference arm: 25° at 0.5 m
 }
 
 TEST_F(BranchMap, NeighboursAreCloseAndNewtonTracksBetweenThem) {
@@ -200,7 +200,7 @@ TEST_F(BranchMap, InputErrorsNameTheArgument) {
   o.branch_start.resize(0);
   EXPECT_NE(msg(o).find("branch_start"), std::string::npos);
   o = opt;
-  o.branch_start(1) = 80 * kDeg;
+  o.branch_start(1) = 80 * kRadPerDeg;
   EXPECT_NE(msg(o).find("locked angle"), std::string::npos);
   o = opt;
   o.box_lo = F0.p + Eigen::Vector3d(1, 1, 1);  // the start lies outside the box

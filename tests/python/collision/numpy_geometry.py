@@ -61,12 +61,8 @@ def chain_length(robot, q):
     return float(np.linalg.norm(np.diff(O, axis=0), axis=1).sum())
 
 
-def trajectory_q(csv_text):
-    """(t, Q rad) of a trajectory CSV the treatment writes."""
-    import csv
-    import io
-
-    rows = list(csv.DictReader(io.StringIO(csv_text)))
-    cols = [k for k in rows[0] if k.startswith("J") and k.endswith("_deg") and "_rate" not in k]
-    return (np.array([float(r["t_s"]) for r in rows]),
-            np.radians(np.array([[float(r[c]) for c in cols] for r in rows])))
+def trajectory_q(columns):
+    """(t, Q rad) of a trajectory the treatment writes, from its columns (TreatmentResult.series())."""
+    cols = sorted((k for k in columns if k.startswith("J") and k.endswith("_deg") and "_rate" not in k),
+                  key=lambda k: int(k[1:].split("_")[0]))
+    return np.asarray(columns["t_s"]), np.radians(np.column_stack([columns[c] for c in cols]))

@@ -236,7 +236,7 @@ def test_panda_obstacle_case_end_to_end(panda, tmp_path):
     path = tmp_path / "panda_post.yaml"
     path.write_text(text)
     res = _core.treat(str(path), str(data_dir()), None)
-    s = json.loads(res["summary_json"])
+    s = json.loads(res.summary_json())
     assert s["status"] == "done", s["message"]
     (t,) = s["tasks"]
     assert t["ok"] and t["trajectory"]["collision"]["ok"] and s["map"]["collision_cells"] > 0
@@ -246,12 +246,12 @@ def test_panda_obstacle_case_end_to_end(panda, tmp_path):
     wp = np.asarray(t["path"]["waypoints"])
     wp[0] = Tf[:3, 3]
     tr = fs.joint_trajectory(panda, 5, qf, wp, Tf[:3, :3])
-    assert tr["ok"] and np.linalg.norm(panda.fk(tr["q"][-1])[:3, 3] - goal) < 1e-3
+    assert tr.ok and np.linalg.norm(panda.fk(tr.q[-1])[:3, 3] - goal) < 1e-3
     # Dense re-sampling of the trajectory (10 points per segment): nothing collides.
-    q = tr["q"]
+    q = tr.q
     dense = (q[:-1, None, :] + np.linspace(0, 1, 10)[None, :, None] * (q[1:] - q[:-1])[:, None, :]).reshape(-1, 7)
     assert not world.collides(dense).any()
     assert t["path"]["length_m"] > 0.4 + 0.05  # a detour
     line = fs.joint_trajectory(panda, 5, qf, np.array([Tf[:3, 3], goal]), Tf[:3, :3])
-    hit = world.check_motion(list(line["t"]), line["q"])
-    assert line["ok"] and not hit["ok"] and hit["contact"]["obstacle"] == "post"
+    hit = world.check_motion(list(line.t), line.q)
+    assert line.ok and not hit["ok"] and hit["contact"]["obstacle"] == "post"

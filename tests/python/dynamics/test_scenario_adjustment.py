@@ -40,22 +40,22 @@ def test_adjustment_settles_for_each_packaged_scenario(name):
     s, robot, model = load(name)
     a = model.active_index
     target = np.radians(TARGETS[name])
-    r = _core.adjust_passive(model, target, s["adjustment"]["controller"], dt=2e-3)
-    assert r["settled"]
-    assert abs(np.degrees(r["passive_final"]) - TARGETS[name]) < 0.1
-    qa = r["series"]["qa"]
+    r = _core.adjust_passive(model, target, controller=s["adjustment"]["controller"], dt=2e-3)
+    assert r.settled
+    assert abs(np.degrees(r.passive_final) - TARGETS[name]) < 0.1
+    qa = r.series.qa
     assert np.all((qa >= robot.lower[a]) & (qa <= robot.upper[a]))
-    assert abs(np.degrees(r["active_final"] - model.qa0)) > 1  # the active joint did the work
+    assert abs(np.degrees(r.active_final - model.qa0)) > 1  # the active joint did the work
     # Within its rate limits, by finite differences of the recorded angles (10 ms apart).
-    t = r["series"]["t"]
+    t = r.series.t
     k = 5
     h = t[2 * k:] - t[k:-k]
     v = (qa[2 * k:] - qa[:-2 * k]) / (2 * h)
     acc = (qa[2 * k:] - 2 * qa[k:-k] + qa[:-2 * k]) / h**2
-    assert np.abs(v).max() <= r["active_max_velocity"] * (1 + 1e-6)
-    assert np.abs(acc[:-1]).max() <= r["active_max_acceleration"] * (1 + 1e-3)
-    if r["active_max_torque"] > 0:
-        assert r["peak_torque"] <= r["active_max_torque"]
+    assert np.abs(v).max() <= r.limits.velocity * (1 + 1e-6)
+    assert np.abs(acc[:-1]).max() <= r.limits.acceleration * (1 + 1e-3)
+    if r.limits.torque > 0:
+        assert r.peak_torque <= r.limits.torque
 
 
 def test_paper_scenario_has_the_papers_shape():
@@ -65,10 +65,10 @@ def test_paper_scenario_has_the_papers_shape():
     assert np.degrees(model.dqp0) == pytest.approx(4.0)
     for tgt in (94, 95, 97):
         r = _core.adjust_passive(model, np.radians(tgt), dt=2e-3)
-        assert r["settled"] and abs(np.degrees(r["passive_error"])) < 0.1
-        assert np.degrees(abs(r["qa_star"] - model.qa0)) < 60
-        assert r["active_settle_time"] < 20 and r["passive_settle_time"] > 15
-        assert np.degrees(r["peak_active_speed"]) <= 4 + 1e-9
+        assert r.settled and abs(np.degrees(r.passive_error)) < 0.1
+        assert np.degrees(abs(r.qa_star - model.qa0)) < 60
+        assert r.active_settle_time < 20 and r.passive_settle_time > 15
+        assert np.degrees(r.peak_active_speed) <= 4 + 1e-9
     with pytest.raises(fs.InputError, match=r"settles only within \[93\.\d+, 10\d(\.\d+)?\] deg"):
         _core.adjust_passive(model, np.radians(92), dt=2e-3)
 

@@ -1,5 +1,5 @@
 """Planners against independent references: Dijkstra written here (heapq), dense sampling of
-segments, and the path invariants the method promises (SPEC §7)."""
+segments, and the path invariants the method promises (docs/method.md §7)."""
 import heapq
 import itertools
 import math
@@ -9,7 +9,7 @@ import pytest
 
 import freeswing as fs
 from freeswing import _core
-from freeswing.planning import grid_of, measure_path, reduce_path
+from freeswing.planning import grid_of, measure_path, planner_specs, reduce_path
 from plan_maps import SHELL_GOAL, SHELL_START, random_map, shell_map
 
 MOVES = [d for d in itertools.product((-1, 0, 1), repeat=3) if d != (0, 0, 0)]
@@ -131,18 +131,18 @@ def test_astar_matches_dijkstra(seed, corner_cutting):
         res = fs.plan(vmap, random_point_in(vmap, s, rng), random_point_in(vmap, t, rng), planner="astar",
                       corner_cutting=corner_cutting)
         if ref is None:
-            assert not res["found"] and len(res["waypoints"]) == 0
+            assert not res.found and len(res.waypoints) == 0
             continue
-        assert res["found"]
-        assert res["search_cost"] == pytest.approx(ref, rel=1e-5)
-        path = cells_of_path(vmap, res["waypoints"])
+        assert res.found
+        assert res.search_cost == pytest.approx(ref, rel=1e-5)
+        path = cells_of_path(vmap, res.waypoints)
         assert path[0] == s and path[-1] == t
         for c0, c1 in zip(path[:-1], path[1:]):
             assert max(abs(c0[a] - c1[a]) for a in range(3)) == 1
             assert not np.isnan(u[c1])
         if not corner_cutting:  # no touched cell is unreachable
-            assert all(not np.isnan(u[c]) for c in path_touched_cells(vmap, res["waypoints"]))
-            assert res["cells_unreachable"] == 0
+            assert all(not np.isnan(u[c]) for c in path_touched_cells(vmap, res.waypoints))
+            assert res.cells_unreachable == 0
 
 
 @pytest.mark.parametrize("corner_cutting", [False, True])
@@ -160,18 +160,18 @@ def test_astar_ikpi_optimal_and_above_u_min(seed, corner_cutting):
         res = fs.plan(vmap, random_point_in(vmap, s, rng), random_point_in(vmap, t, rng),
                       planner="astar-ikpi", r=r, u_min=u_min, corner_cutting=corner_cutting)
         if ref is None:
-            assert not res["found"]
+            assert not res.found
             continue
         some_found = True
-        assert res["found"]
-        path = cells_of_path(vmap, res["waypoints"])
+        assert res.found
+        path = cells_of_path(vmap, res.waypoints)
         assert all(u[c] >= u_min for c in path)
         own = sum(vmap.cell * math.dist(c0, c1) + r / float(u[c1]) for c0, c1 in zip(path[:-1], path[1:]))
         assert own == pytest.approx(ref, rel=1e-5)
-        assert res["search_cost"] == pytest.approx(ref, rel=1e-5)
+        assert res.search_cost == pytest.approx(ref, rel=1e-5)
         if not corner_cutting:
-            assert res["cells_below_u_min"] == 0 and res["min_ikpi"] >= u_min
-            assert_path_valid(vmap, res["waypoints"], u_min)
+            assert res.cells_below_u_min == 0 and res.min_ikpi >= u_min
+            assert_path_valid(vmap, res.waypoints, u_min)
     assert some_found
 
 
@@ -180,8 +180,8 @@ def test_reduced_paths_valid_keep_endpoints_fewer_points():
     for planner, u_min in (("astar-ikpi", 1.2), ("astar", 0.0)):
         raw = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner=planner)
         red = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner=planner, reduce=True)
-        w, wr = raw["waypoints"], red["waypoints"]
-        assert raw["found"] and red["found"]
+        w, wr = raw.waypoints, red.waypoints
+        assert raw.found and red.found
         np.testing.assert_array_equal(wr[0], SHELL_START)
         np.testing.assert_array_equal(wr[-1], SHELL_GOAL)
         assert 2 <= len(wr) < len(w)
@@ -190,10 +190,10 @@ def test_reduced_paths_valid_keep_endpoints_fewer_points():
         assert pos == sorted(pos)
         if planner == "astar-ikpi":
             assert_path_valid(vmap, wr, u_min)
-            assert red["cells_below_u_min"] == 0
+            assert red.cells_below_u_min == 0
         else:  # reachable only: no sample in an unreachable cell
             assert_path_valid(vmap, wr, -np.inf)
-        assert red["length_m"] <= raw["length_m"] + 1e-9
+        assert red.length_m <= raw.length_m + 1e-9
 
 
 def test_reduce_path_keeps_an_invalid_input_segment():
@@ -207,11 +207,11 @@ def test_paper_like_task_traditional_crosses_low_cells_improved_does_not():
     vmap = shell_map()
     trad = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar")
     impr = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar-ikpi")
-    assert trad["cells_below_u_min"] > 0 and trad["cells_unreachable"] == 0
-    assert impr["cells_below_u_min"] == 0 and impr["min_ikpi"] >= 1.2
-    assert impr["length_m"] > trad["length_m"]
+    assert trad.cells_below_u_min > 0 and trad.cells_unreachable == 0
+    assert impr.cells_below_u_min == 0 and impr.min_ikpi >= 1.2
+    assert impr.length_m > trad.length_m
     line = measure_path(vmap, [SHELL_START, SHELL_GOAL])
-    assert line["cells_unreachable"] > 0  # the straight line crosses the unreachable core (Fig. 8)
+    assert line.cells_unreachable > 0  # the straight line crosses the unreachable core (Fig. 8)
 
 
 @pytest.mark.parametrize("seed", range(20))
@@ -295,26 +295,27 @@ def test_voxel_traversal_outside_is_reported():
     assert not inside
 
 
-OMPL = [p for p in fs.planners() if p.startswith("ompl:")]
+OMPL = [name for name, s in planner_specs().items() if s.uses_time_limit and not s.joint_space]
+MAP_PLANNERS = sorted(name for name, s in planner_specs().items() if not s.joint_space)  # no arm needed
 
 
 @pytest.mark.parametrize("planner", OMPL)
 def test_ompl_paths_are_valid(planner):
     vmap = shell_map(cell=1.0)
     res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner=planner, time_limit=0.4, seed=1)
-    assert res["time_s"] < 5.0
-    if not res["found"]:  # a time-bounded sampler may fail; it must say so, not fake a path
-        assert len(res["waypoints"]) == 0
+    assert res.time_s < 5.0
+    if not res.found:  # a time-bounded sampler may fail; it must say so, not fake a path
+        assert len(res.waypoints) == 0
         pytest.skip(f"{planner} found no path in 0.4 s")
-    w = res["waypoints"]
+    w = res.waypoints
     np.testing.assert_allclose(w[0], SHELL_START)
     np.testing.assert_allclose(w[-1], SHELL_GOAL)
     assert_path_valid(vmap, w, 1.2)
-    assert res["cells_below_u_min"] == 0
+    assert res.cells_below_u_min == 0
     # the objective OMPL optimised is the cost we measure along its path
-    assert res["search_cost"] == pytest.approx(res["cost"], rel=1e-9)
+    assert res.search_cost == pytest.approx(res.cost, rel=1e-9)
     # cost ≥ length · (1 + r / U_max)
-    assert res["cost"] >= res["length_m"] * (1 + 5.0 / np.nanmax(vmap.ikpi)) - 1e-9
+    assert res.cost >= res.length_m * (1 + 5.0 / np.nanmax(vmap.ikpi)) - 1e-9
 
 
 def test_ompl_planners_registered():
@@ -325,19 +326,19 @@ def test_ompl_planners_registered():
 def test_measure_path_against_dense_sampling():
     vmap = shell_map()
     res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar-ikpi", reduce=True)
-    m = measure_path(vmap, res["waypoints"], r=5.0, u_min=1.2)
+    m = measure_path(vmap, res.waypoints, r=5.0, u_min=1.2)
     # the length-weighted integral against a fine Riemann sum of (1 + r/U) along the path
     total, length = 0.0, 0.0
-    for a, b in zip(res["waypoints"][:-1], res["waypoints"][1:]):
+    for a, b in zip(res.waypoints[:-1], res.waypoints[1:]):
         t, i = dense_cells(vmap, a, b, n=100000)
         v = vmap.ikpi[i[:, 0], i[:, 1], i[:, 2]].astype(float)
         L = np.linalg.norm(b - a)
         total += L * np.mean(1 + 5.0 / v)
         length += L
-    assert m["length_m"] == pytest.approx(length)
-    assert m["cost"] == pytest.approx(total, rel=2e-3)
-    assert m["s1"][-1] == pytest.approx(length)
-    assert m["min_ikpi"] == pytest.approx(float(np.min(m["u"])))
+    assert m.length_m == pytest.approx(length)
+    assert m.cost == pytest.approx(total, rel=2e-3)
+    assert m.s1[-1] == pytest.approx(length)
+    assert m.min_ikpi == pytest.approx(float(np.min(m.u)))
 
 
 # --- bad input -------------------------------------------------------------------------------
@@ -351,7 +352,7 @@ def test_bad_endpoints_name_the_problem():
     with pytest.raises(fs.InputError, match=r"goal: .* below u_min"):
         fs.plan(vmap, SHELL_START, (0.2, 5.0, 5.0))  # inside the low slab
     # the traditional A* ignores u_min, so a low start is fine there
-    assert fs.plan(vmap, (0.2, 5.0, 5.0), SHELL_GOAL, planner="astar")["found"]
+    assert fs.plan(vmap, (0.2, 5.0, 5.0), SHELL_GOAL, planner="astar").found
     with pytest.raises(fs.InputError, match=r"start: must be 3"):
         fs.plan(vmap, (np.nan, 0, 0), SHELL_GOAL)
     with pytest.raises(fs.InputError, match="planner: unknown planner 'dijkstra'"):
@@ -377,9 +378,9 @@ def test_no_path_is_a_result_not_an_error(planner):
     u[6, :, :] = np.nan  # a wall splits the map in two
     vmap = fs.voxelmap.VoxelMap(origin=[0, 0, 0], cell=1.0, layers={"ikpi": u})
     res = fs.plan(vmap, [1.5, 5, 5], [10.5, 5, 5], planner=planner, time_limit=0.2)
-    assert res["found"] is False and "no path" in res["status"]
-    assert len(res["waypoints"]) == 0 and math.isnan(res["length_m"])
-    assert res["time_s"] < 3.0
+    assert res.found is False and "no path" in res.status
+    assert len(res.waypoints) == 0 and math.isnan(res.length_m)
+    assert res.time_s < 3.0
 
 
 def test_memory_cap_is_an_input_error():
@@ -388,19 +389,87 @@ def test_memory_cap_is_an_input_error():
         fs.plan(vmap, [0, 3, 1], [3, 6, 4], memory_cap=1000)
 
 
+# --- the registry's specs, checked against what each planner does ------------------------------
+
+@pytest.mark.parametrize("name", MAP_PLANNERS)
+def test_spec_honours_u_min_is_what_the_planner_does(name):
+    vmap = shell_map(cell=1.0)
+    low = (0.2, 5.0, 5.0)  # inside the low slab (U < 1.2)
+    spec = planner_specs()[name]
+    if spec.honours_u_min:
+        with pytest.raises(fs.InputError, match="below u_min"):
+            fs.plan(vmap, low, SHELL_GOAL, planner=name, time_limit=0.2)
+    else:
+        res = fs.plan(vmap, low, SHELL_GOAL, planner=name, time_limit=0.2)
+        assert res.found and res.cells_below_u_min > 0
+
+
+@pytest.mark.parametrize("name", MAP_PLANNERS)
+def test_spec_proves_infeasibility_is_what_the_planner_reports(name):
+    u = np.full((8, 6, 6), 2.0, np.float32)
+    u[4, :, :] = np.nan  # a wall: no path exists
+    vmap = fs.voxelmap.VoxelMap(origin=[0, 0, 0], cell=1.0, layers={"ikpi": u})
+    res = fs.plan(vmap, [1.5, 3, 3], [6.5, 3, 3], planner=name, time_limit=0.2)
+    assert not res.found
+    if planner_specs()[name].uses_time_limit:  # an anytime sampler searches for all of it
+        assert res.time_s >= 0.2
+    # only a complete search may call it a proof
+    assert ("within the time limit" in res.status) != planner_specs()[name].proves_infeasibility
+
+
+def test_planner_params_are_ompls_paramset():
+    specs = planner_specs()
+    assert specs["astar"].params == [] and specs["astar-ikpi"].params == []
+    if "ompl:RRTstar" not in specs:
+        pytest.skip("built without OMPL")
+    names = {p.name: p for p in specs["ompl:RRTstar"].params}
+    assert {"range", "goal_bias", "rewire_factor"} <= set(names)
+    vmap = shell_map(cell=1.0)
+    res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="ompl:RRTstar", time_limit=0.2, params={"range": 0.75})
+    assert res.request.params == {"range": "0.75"}
+    with pytest.raises(fs.InputError, match=r"params: ompl:RRTstar has no parameter 'speed' \(known: .*range"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="ompl:RRTstar", params={"speed": 2})
+    with pytest.raises(fs.InputError, match="params: astar has no parameter 'range' \\(it takes none\\)"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar", params={"range": 2})
+    with pytest.raises(fs.InputError, match=r"params\['goal_bias'\]: .* refuses the value 'lots'"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="ompl:RRTstar", time_limit=0.1, params={"goal_bias": "lots"})
+
+
+def test_plan_result_is_typed_and_serialised_once():
+    import json
+
+    vmap = shell_map()
+    res = fs.plan(vmap, SHELL_START, SHELL_GOAL, planner="astar-ikpi", reduce=True, u_min=1.2)
+    assert isinstance(res, fs.PlanResult) and res.waypoints.shape[1] == 3
+    assert len(repr(res)) < 300 and repr(res).startswith("PlanResult(planner='astar-ikpi'")
+    d = res.to_dict()
+    assert d["found"] is True and d["request"]["u_min"] == 1.2 and d["waypoints"].shape == res.waypoints.shape
+    j = json.loads(res.to_json())
+    assert j["waypoints"] == res.waypoints.tolist() and j["num_waypoints"] == len(res.waypoints)
+    assert j["request"]["start"] == list(SHELL_START) and j["request"]["reduce"] is True
+    # options: a PlanRequest and keyword overrides, the defaults in one place
+    opt = fs.PlanRequest(u_min=1.5, r=2.0)
+    assert (opt.u_min, opt.r, opt.reduce) == (1.5, 2.0, fs.PlanRequest().reduce)
+    res2 = fs.plan(vmap, SHELL_START, SHELL_GOAL, "astar-ikpi", opt, reduce=True)
+    assert (res2.request.u_min, res2.request.r, res2.request.reduce) == (1.5, 2.0, True)
+    assert opt.reduce is False  # the caller's options are not changed
+    with pytest.raises(fs.InputError, match="plan: unknown option 'umin'"):
+        fs.plan(vmap, SHELL_START, SHELL_GOAL, umin=1.0)
+
+
 @pytest.mark.parametrize("planner", ["astar", "astar-ikpi"])
 def test_start_equal_goal_is_the_zero_length_path(planner):
     """A* with start == goal returned a 0.37 m, 3-waypoint detour through the cell centre."""
     vmap = random_map((6, 6, 6), 3, p_unreachable=0.0, lo=1.5)
     p = vmap.origin + np.array([1.1, 1.3, 0.7])
     res = fs.plan(vmap, p, p, planner=planner, reduce=True)
-    assert res["found"] and res["length_m"] == 0
-    np.testing.assert_array_equal(np.asarray(res["waypoints"]), [p, p])
+    assert res.found and res.length_m == 0
+    np.testing.assert_array_equal(res.waypoints, [p, p])
     # Two points of one cell: the straight line, not via the centre.
     q = p + np.array([0.1, 0.05, 0.0])
     res = fs.plan(vmap, p, q, planner=planner)
-    assert len(res["waypoints"]) == 2
-    assert res["length_m"] == pytest.approx(np.linalg.norm(q - p))
+    assert len(res.waypoints) == 2
+    assert res.length_m == pytest.approx(np.linalg.norm(q - p))
 
 
 def test_huge_r_is_refused_not_no_path():
@@ -409,4 +478,31 @@ def test_huge_r_is_refused_not_no_path():
     a, b = vmap.origin + 0.2, vmap.origin + 2.7
     with pytest.raises(fs.InputError, match="r: above the cap"):
         fs.plan(vmap, a, b, r=1e308)
-    assert fs.plan(vmap, a, b, r=1e6)["found"]
+    assert fs.plan(vmap, a, b, r=1e6).found
+
+
+@pytest.mark.parametrize("name", sorted(n for n, s in planner_specs().items() if s.joint_space))
+def test_joint_space_planners_need_the_arm_and_return_its_path(name, bupt):
+    """The spec's joint_space: plan() refuses without the arm; with it, the joint path starts at
+    q_start, keeps the locked joint, ends at an IK solution of the goal with the start's attitude
+    (checked by FK), and the end-effector waypoints are the FK of the joint path's steps."""
+    import json
+
+    q = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
+    T = bupt.fk(q)
+    p0, goal = T[:3, 3], T[:3, 3] + np.array([0.3, 0.2, 0.1])
+    vmap = fs.voxelmap.VoxelMap(origin=p0 - 2.5, cell=0.5, layers={"ikpi": np.full((10, 10, 10), 2.0, np.float32)})
+    with pytest.raises(fs.InputError, match="needs the arm"):
+        fs.plan(vmap, p0, goal, planner=name, time_limit=0.2)
+    res = fs.plan(vmap, p0, goal, planner=name, time_limit=1.0, seed=1, arm=(bupt, "J2", q, T[:3, :3], None))
+    assert res.found, res.status
+    J = res.joint_path
+    np.testing.assert_allclose(J[0], q, atol=1e-9)
+    assert np.all(J[:, 1] == q[1])  # the failed joint stays locked
+    Tg = bupt.fk(J[-1])
+    assert np.linalg.norm(Tg[:3, 3] - goal) < 1e-6
+    assert np.linalg.norm(fs._core.rotation_error(Tg[:3, :3], T[:3, :3])) < 1e-6
+    np.testing.assert_allclose(res.waypoints[0], p0, atol=1e-9)
+    np.testing.assert_allclose(res.waypoints[-1], Tg[:3, 3], atol=1e-9)
+    j = json.loads(res.to_json())
+    np.testing.assert_allclose(np.radians(j["joint_path_deg"]), J, atol=1e-12)

@@ -1,5 +1,5 @@
 #pragma once
-// Healthy-joint stage (SPEC §5 end, paper §3.2.2): the failed joint is braked at its angle, the
+// Healthy-joint stage (docs/method.md §5 end, paper §3.2.2): the failed joint is braked at its angle, the
 // two links beside it are one body (LockedArm), and the n−1 healthy joints move from where the
 // passive stage left them to the final configuration along a planned motion: one synchronised
 // rest-to-rest move in joint space (straight line, differences taken the short way within the
@@ -11,14 +11,17 @@
 
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/dynamics/underactuated.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
 struct HealthyOptions {
   PdGains gains;                      // tracking feedback around the reference
   double dt = 1e-3;
-  double tol_q = 0.01 * M_PI / 180;   // done, after the reference, when every |e| < tol_q …
-  double tol_v = 0.005 * M_PI / 180;  // … and every |q̇| < tol_v
+  // done, after the reference, when every |e| < tol_q (0.001°: the end-effector comes back within
+  // ~0.2 mm on 10 m arms) …
+  double tol_q = 0.001 * kRadPerDeg;
+  double tol_v = 0.005 * kRadPerDeg;  // … and every |q̇| < tol_v
   double t_max = 300;                 // s, after the end of the reference
   double record_dt = 0.05;
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();

@@ -1,5 +1,5 @@
 #pragma once
-// The adjustment after the failure (SPEC §5, paper §3.2), in one implementation shared by
+// The adjustment after the failure (docs/method.md §5, paper §3.2), in one implementation shared by
 // `treat()` (the whole treatment), `freeswing adjust` and Python's `freeswing.adjust`:
 //  1. the passive joint is driven to its target by the active joint and braked there
 //     (underactuated.hpp: the active joint within its speed/acceleration/torque limits, the
@@ -25,8 +25,8 @@ struct AdjustmentOptions {
   ActiveSide side = ActiveSide::Front;
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s², base frame
   LimitOverrides limits;               // scenario speed/acceleration limits (joint_limits.hpp)
-  double healthy_tol_q = 1e-3 * M_PI / 180;  // 0.001°: the end-effector back within ~0.2 mm on 10 m arms
-  double healthy_record_dt = 0.05;     // s
+  double healthy_tol_q = HealthyOptions{}.tol_q;  // 0.001°: the end-effector back within ~0.2 mm on 10 m arms
+  double healthy_record_dt = HealthyOptions{}.record_dt;  // s
   double max_ee_excursion = INFINITY;  // m: a healthy-joint motion going farther is infeasible
 };
 

@@ -1,0 +1,100 @@
+"""The layout's rules, checked on the source: library code never imports the CLI and never
+chooses matplotlib's backend (nor pyplot, which would), and no code comment points at documents
+outside the repository ("issue N", "SPEC §")."""
+from __future__ import annotations
+
+import ast
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+PKG = REPO / "python" / "freeswing"  # the source tree (what the package ships)
+
+
+def library_modules():
+    """(path, dotted name) of every module of the package outside freeswing.cli (and __main__,
+    the command line's entry point)."""
+    for p in sorted(PKG.rglob("*.py")):
+        rel = p.relative_to(PKG.parent).with_suffix("")
+        parts = rel.parts[:-1] if rel.name == "__init__" else rel.parts
+        if parts[:2] != ("freeswing", "cli") and parts != ("freeswing", "__main__"):
+            yield p, ".".join(parts)
+
+
+def imported(path: Path, module: str) -> set[str]:
+    """Every module an import statement in the file names (function-level ones too), absolute."""
+    out = set()
+    pkg = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = pkg.split(".")
+            if node.level:
+                base = base[:len(base) - node.level + 1]
+                name = ".".join(base + ([node.module] if node.module else []))
+            else:
+                name = node.module or ""
+            out.add(name)
+            out.update(f"{name}.{a.name}" for a in node.names)
+    return out
+
+
+def test_library_never_imports_the_cli():
+    mods = list(library_modules())
+    assert len(mods) > 30  # the walk found the package
+    bad = {m: sorted(i for i in imported(p, m) if i == "freeswing.cli" or i.startswith("freeswing.cli."))
+           for p, m in mods}
+    assert not {m: v for m, v in bad.items() if v}
+
+
+def test_library_never_touches_the_backend_or_pyplot():
+    bad = []
+    for p, m in library_modules():
+        names = imported(p, m)
+        if any(n == "matplotlib.pyplot" or n.endswith(".pyplot") for n in names):
+            bad.append(f"{m}: imports pyplot")
+        if re.search(r"matplotlib\.use\(|\.switch_backend\(|MPLBACKEND", p.read_text()):
+            bad.append(f"{m}: sets the backend")
+    assert not bad
+
+
+def test_importing_and_drawing_leaves_the_backend_alone(tmp_path):
+    """At run time: every library module imported and a static figure drawn, with a backend the
+    user chose: the backend is still the user's and pyplot was never loaded."""
+    names = [m for _, m in library_modules()]
+    code = f"""
+import importlib, sys
+import matplotlib
+matplotlib.use("svg")
+for name in {names!r}:
+    importlib.import_module(name)
+import numpy as np
+from freeswing.plots.mpl import figure, save
+fig = figure()
+fig.add_subplot().plot(np.arange(3))
+save(fig, {str(tmp_path / "f.png")!r})
+assert matplotlib.get_backend() == "svg", matplotlib.get_backend()
+assert "matplotlib.pyplot" not in sys.modules
+assert not [m for m in sys.modules if m.startswith("freeswing.cli")]
+"""
+    env = {**os.environ, "PYTHONPATH": str(PKG.parent) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_no_comment_points_outside_the_repository():
+    pat = re.compile(r"SPEC\s*§|\bissue\s+#?\d+|\bissues?\s+\d+\s+(?:point|item)", re.I)
+    hits = []
+    for folder in ("cpp", "python", "apps", "bench", "tests", "tools"):
+        for p in (REPO / folder).rglob("*"):
+            if p.suffix not in (".cpp", ".hpp", ".h", ".py", ".sh", ".txt", ".cmake") or p == Path(__file__):
+                continue
+            for k, line in enumerate(p.read_text(errors="replace").splitlines(), 1):
+                if pat.search(line):
+                    hits.append(f"{p.relative_to(REPO)}:{k}: {line.strip()}")
+    assert not hits
