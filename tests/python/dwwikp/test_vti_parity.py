@@ -6,8 +6,10 @@ import pytest
 import freeswing as fs
 from freeswing.voxelmap import VoxelMap
 
-vtk = pytest.importorskip("vtk")
-from vtk.util.numpy_support import vtk_to_numpy  # noqa: E402
+# A test dependency (pyproject test extra, tools/setup.sh): imported, never skipped, so that a
+# CI machine without it fails here instead of passing without the check.
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
 
 
 def read_vti(path):

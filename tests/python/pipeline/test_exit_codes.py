@@ -3,6 +3,7 @@ stage runs (names, ranges, types, caps on the work and memory it asks for); exit
 well-formed problem without a solution. The CLI and the app never print a traceback, and the
 app's status line is always valid JSON. Each case reproduces a finding of the reliability probe."""
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -91,6 +92,25 @@ def test_bad_scenario_exits_2_before_any_stage(tmp_path, old, new, field):
     code, err = run_cli(["treat", p, "--out", tmp_path / "out2", "--no-figures"])
     assert code == 2 and field in err, err
     assert not (tmp_path / "out2").exists()
+
+
+READ_TIME = [
+    # Values that were accepted silently: refused by the scenario reader, naming the field.
+    ("manipulability: 100", "manipulability: .nan", "lock_angle.thresholds.manipulability"),
+    ("condition_number: 9", "condition_number: .nan", "lock_angle.thresholds.condition_number"),
+    ("min_singular_value: 0.85", "min_singular_value: .nan", "lock_angle.thresholds.min_singular_value"),
+    ("cell: 0.5\nadjustment", "cell: 0.5\n  characteristic_length: .nan\nadjustment",
+     "lock_angle.characteristic_length"),
+    ("path_tolerance: 0.001", "path_tolerance: -1", "trajectory.path_tolerance"),
+    ("path_tolerance: 0.001", "path_tolerance: .inf", "trajectory.path_tolerance"),
+]
+
+
+@pytest.mark.parametrize("old, new, field", READ_TIME, ids=[b[2] + ":" + b[1][-8:] for b in READ_TIME])
+def test_silently_accepted_values_are_refused_when_read(tmp_path, old, new, field):
+    p = scenario(tmp_path, old, new)
+    with pytest.raises(fs.InputError, match=re.escape(f"{p}: field '{field}'")):
+        fs._core.load_scenario(str(p))
 
 
 def test_non_utf8_key_gives_utf8_messages_and_a_json_status_line(tmp_path):

@@ -180,3 +180,71 @@ def test_amend_changes_a_run_as_one_unit(tmp_path):
     with pytest.raises(fs.InputError, match="not a freeswing run"):
         fs._core.OutputRun(str(tmp_path / "plain"), "report", "folder", True)
     assert leftovers(tmp_path, "out") == [] and leftovers(tmp_path, "plain") == []
+
+
+def _treat_cli(scenario_path, out, env=None, popen=False):
+    args = [sys.executable, "-m", "freeswing.cli", "treat", str(scenario_path), "--out", str(out),
+            "--figures", "both", "--figure-workers", "1"]
+    env = {**os.environ, **(env or {})}
+    if popen:
+        return subprocess.Popen(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return subprocess.run(args, env=env, capture_output=True, timeout=600)
+
+
+@pytest.mark.slow
+def test_killed_treat_of_another_scenario_leaves_the_finished_run(tmp_path):
+    """The probe's case: treat for one scenario killed while it writes into a folder holding a
+    finished run of another left summary.json of one run beside map.* and CSVs of the other,
+    stale trajectory_* files and 0-byte temporary figures. Here: a finished app run of scenario
+    two (tasks a, b); `freeswing treat` of scenario one (task a, PNG figures) killed while its
+    files are written, and killed again with every file staged, just before the swap: the folder
+    is still run two, whole. Then a completed run of one: only its files, none empty, none hidden,
+    and nothing beside the folder."""
+    import time
+
+    from test_exit_codes import run_app, scenario
+
+    two_tasks = "    - {name: a, goal: [4.5, 2.4, 0.3]}\n    - {name: b, goal: [4.0, 2.0, 0.5]}"
+    two = scenario(tmp_path, text=SMALL.replace("{tasks}", two_tasks), name="two.yaml")
+    one = scenario(tmp_path, text=SMALL.replace("{tasks}", two_tasks.splitlines()[0]), name="one.yaml")
+    out = tmp_path / "out"
+    code, status, err = run_app([two, "--out", out, "--quiet"], timeout=600)
+    assert code == 0, (status, err)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert "trajectory_b.csv" in before
+
+    def still_run_two():
+        m = manifest_ok(out)
+        assert m["tool"] == "freeswing-treat" and m["scenario"]["sha256"] == hashlib.sha256(two.read_bytes()).hexdigest()
+        assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+    # SIGKILL while the run's files are being written (the staging folder holds some of them).
+    proc = _treat_cli(one, out, popen=True)
+    try:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline and proc.poll() is None:
+            staged = [p for p in tmp_path.glob(".out.*/*") if p.is_file()]
+            if staged:
+                break
+            time.sleep(0.02)
+        assert proc.poll() is None, "treat finished before it could be killed"
+        proc.kill()
+    finally:
+        proc.wait(timeout=60)
+    still_run_two()
+    # SIGKILL with every file staged and the manifest being written, before the swap.
+    p = _treat_cli(one, out, env={"FREESWING_TEST_KILL_AT": "manifest"})
+    assert p.returncode == -9, p.stderr
+    still_run_two()
+    # Leftovers of the killed runs are cleared by the next run, which replaces run two whole.
+    p = _treat_cli(one, out)
+    assert p.returncode == 0, p.stderr
+    m = manifest_ok(out)
+    assert m["scenario"]["sha256"] == hashlib.sha256(one.read_bytes()).hexdigest()
+    names = {f["name"] for f in m["files"]}
+    assert "trajectory_a.csv" in names and "trajectory_b.csv" not in names
+    assert any(n.endswith(".png") for n in names), names
+    files = [p for p in out.rglob("*") if p.is_file()]
+    assert all(p.stat().st_size > 0 for p in files), [p.name for p in files if p.stat().st_size == 0]
+    assert not [p for p in out.rglob(".*")], "hidden (temporary) files in the run"
+    assert leftovers(tmp_path, "out") == []

@@ -182,7 +182,7 @@ def test_demo_folder_is_one_run_with_a_manifest(demo):
     for f in m["files"]:
         assert f["sha256"] == hashlib.sha256((out / f["name"]).read_bytes()).hexdigest(), f["name"]
     assert m["scenario"]["sha256"] == hashlib.sha256(SCEN.read_bytes()).hexdigest()
-    vtk = pytest.importorskip("vtk")
+    import vtk  # a test dependency: never skipped
     from vtk.util.numpy_support import vtk_to_numpy
 
     r = vtk.vtkXMLImageDataReader()
