@@ -39,6 +39,27 @@ def scenario(tmp_path, arm, joint, sized=True):
     return path, robot, goal
 
 
+EFFORTS = {"panda": np.array([87, 87, 87, 87, 12, 12, 12.0]), "xarm7": np.array([50, 50, 30, 30, 30, 20, 20.0])}
+
+
+def urdf_torques(arm, robot, Q, t):
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(erd_path(CHAINS[arm][0])))
+    model.gravity.linear[:] = 0
+    data = model.createData()
+    vidx = [model.joints[model.getJointId(lb)].idx_v for lb in robot.joint_labels]
+    qidx = [model.joints[model.getJointId(lb)].idx_q for lb in robot.joint_labels]
+    V = np.gradient(Q, t, axis=0)
+    A = np.gradient(V, t, axis=0)
+    out = np.empty_like(Q)
+    for m in range(len(t)):
+        qp, v, a = pin.neutral(model), np.zeros(model.nv), np.zeros(model.nv)
+        qp[qidx], v[vidx], a[vidx] = Q[m], V[m], A[m]
+        out[m] = pin.rnea(model, data, qp, v, a)[vidx]
+    return out
+
+
 def seg_dist(p, a, b):
     u = b - a
     t = np.clip(np.dot(p - a, u) / max(np.dot(u, u), 1e-300), 0, 1)
@@ -68,6 +89,16 @@ def check_treatment(tmp_path, arm, joint, sized=True):
     dt = np.diff(X["t_s"])
     v = np.abs(np.diff(Q, axis=0)) / dt[:, None]
     assert np.all(v <= robot.max_velocity * (1 + 1e-6)), (v.max(0), robot.max_velocity)
+    # Accelerations by second differences, against the documented default (a URDF has none): the
+    # joint's speed limit / 2 s (docs/defaults.md).
+    assert np.all(robot.max_acceleration == 0)
+    amax = robot.max_velocity / 2.0
+    acc = np.abs(np.diff(np.diff(Q, axis=0) / dt[:, None], axis=0)) / (0.5 * (dt[1:] + dt[:-1]))[:, None]
+    assert np.all(acc <= amax * (1 + 1e-6)), (acc.max(0) / amax)
+    # Torques: Pinocchio's Newton-Euler of the whole tree (other joints locked, in orbit) on the
+    # differenced positions, against the URDF's efforts.
+    tau = urdf_torques(arm, robot, Q, X["t_s"])
+    assert np.all(np.abs(tau) <= EFFORTS[arm] * (1 + 1e-3)), np.abs(tau).max(0) / EFFORTS[arm]
     # FK: the arm ends at the goal, holding one attitude throughout: the pose at failure's, as
     # the healthy-joint stage brought it back (within its tolerance).
     T = robot.fk(Q)
@@ -89,12 +120,9 @@ def test_treated_end_to_end_test_sized(tmp_path, arm, joint):
 
 
 # xArm7 J6: pd-shooting reaches only [-154°, 40°] of it, so it is locked at -97° (its lower limit),
-# where the goal cell lies next to a singularity. A bounded least-squares continuation reaches
-# the goal cell centre from the start with at most 14° per cell, but the branch map's seam rule
-# refuses it: a diagonal neighbour's solution differs by 38.8° against the 38.4° step (exit 3,
-# "lies in an unreachable cell"). Kept as a strict xfail until the seam rule is settled.
-XARM7_J6 = pytest.param("xarm7", "J6", marks=pytest.mark.xfail(
-    strict=True, reason="branch-map seam rule refuses a continuously reachable goal cell near a singularity"))
+# where the goal cell lies next to a singularity: the joints change fast there, 38.8° between the
+# goal cell and its corner neighbour (√3 cells apart: 0.56 of √3 × the 38.4° step per cell).
+XARM7_J6 = ("xarm7", "J6")
 
 
 @pytest.mark.slow
@@ -133,6 +161,10 @@ def test_on_the_ground_the_passive_joint_falls(tmp_path):
     assert s["exit_code"] == 3
     assert "did not settle" in s["message"] and "With gravity the passive joint is pulled toward" in s["message"]
     assert "run the scenario in orbit" in s["message"]
+    # What it computed up to there is written: the passive joint, in the written series, never
+    # comes to rest at the study's angle.
+    P = read_csv(tmp_path / "out" / "adjust_passive.csv")
+    assert abs(P["passive_deg"][-1] - s["lock_angle"]["best_angle_deg"]) > 1.0
     # The study is kinematic: the same angle and configuration as the same scenario in orbit.
     orbit = tmp_path / "orbit.yaml"
     orbit.write_text(path.read_text().replace("\ngravity: [0, 0, -9.81]", ""))
@@ -141,3 +173,27 @@ def test_on_the_ground_the_passive_joint_falls(tmp_path):
     assert s["lock_angle"]["ok"] and o["lock_angle"]["ok"], o["message"]
     assert s["lock_angle"]["best_angle_deg"] == o["lock_angle"]["best_angle_deg"]
     assert s["lock_angle"]["best_configuration_deg"] == o["lock_angle"]["best_configuration_deg"]
+
+
+@pytest.mark.slow
+def test_excursion_bound_makes_the_treatment_infeasible(tmp_path):
+    """adjustment.max_ee_excursion_m: a healthy-joint motion that takes the end-effector farther
+    from its pose at failure is infeasible (exit 3), the message giving both distances; the
+    distance is FK of the written adjust_healthy.csv."""
+    path, robot, _ = scenario(tmp_path, "panda", "J6")
+    text = path.read_text()
+    assert "adjustment: {dt: 0.005}" in text
+    path.write_text(text.replace("adjustment: {dt: 0.005}", "adjustment: {dt: 0.005, max_ee_excursion_m: 0.002}"))
+    out = tmp_path / "out"
+    s = fs.treat(str(path), str(out), figures=False)
+    assert s["exit_code"] == 3, s["message"]
+    assert s["message"].startswith("healthy-joint stage: the motion to the final configuration takes the end-effector")
+    assert "more than max_ee_excursion_m = 0.002 m" in s["message"]
+    H = read_csv(out / "adjust_healthy.csv")
+    Q = np.radians(np.column_stack([H[f"J{i + 1}_deg"] for i in range(robot.n)]))
+    exc = np.linalg.norm(robot.fk(Q)[:, :3, 3] - np.asarray(s["pose_at_failure"]["position_m"]), axis=1)
+    assert exc.max() > 0.002
+    assert abs(exc.max() - s["adjustment"]["healthy_max_ee_excursion_m"]) < 1e-3
+    said = float(s["message"].split("takes the end-effector ")[1].split(" m from")[0])
+    assert said == pytest.approx(exc.max(), abs=1e-3)
+    assert not s["tasks"] or not any(t.get("ok") for t in s["tasks"])  # stopped before planning
