@@ -10,6 +10,7 @@
 #include "py_collision_world.hpp"
 #include "freeswing/collision/collision_world.hpp"
 #include "freeswing/pipeline/scenario.hpp"
+#include "typed.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -55,6 +56,14 @@ pyb::object contact_dict(const CollisionWorld& w, const Contact& c) {
 }  // namespace
 
 void bind_collision(pybind11::module_& m) {
+  auto mc = pyb::class_<MotionCheck>(m, "MotionCheck", "A certified motion check: ok, or when and where it first collides.")
+      .def_readonly("ok", &MotionCheck::ok, "no contact along the whole motion")
+      .def_readonly("time", &MotionCheck::time, "s, when the first contact begins (NaN when ok)")
+      .def_readonly("q", &MotionCheck::q, "rad, that configuration (empty when ok)")
+      .def_readonly("min_distance", &MotionCheck::min_distance, "m, smallest distance at the checked configurations")
+      .def_readonly("checked", &MotionCheck::checked, "configurations checked (samples and refinements)");
+  typed(mc, {"ok", "time", "min_distance", "checked"});
+
   pyb::class_<PyWorld>(m, "CollisionWorld")
       .def(pyb::init([](const Robot& r, const std::string& obstacles_yaml, const std::string& source, bool self,
                         const std::vector<std::pair<std::string, std::string>>& allowed, double clearance) {

@@ -1,15 +1,13 @@
-// The whole treatment (issue 8): the same C++ pipeline as the app; Python adds figures and HTML.
+// The whole treatment: the same C++ pipeline as the app, with its result as typed classes (Python
+// adds figures and HTML; the summary and the CSV series are the core's serialisers).
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
-#include "freeswing/pipeline/treatment_report.hpp"
 #include "bindings.hpp"
-
-namespace freeswing::py {
-pyb::dict lock_result_dict(const Robot& r, const LockAngleResult& R, int seeds);
-}
+#include "freeswing/pipeline/treatment_report.hpp"
+#include "typed.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
@@ -17,18 +15,108 @@ using namespace freeswing::py;
 void bind_treatment(pybind11::module_& m) {
   m.def(
       "check_scenario",
-      [](const std::string& scenario_path, const std::string& data_dir) {
-        check_scenario(load_scenario(scenario_path, data_dir));
+      [](const std::filesystem::path& scenario_path, const std::filesystem::path& data_dir) {
+        check_scenario(load_scenario(scenario_path.string(), data_dir.string()));
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "",
       "Read a scenario and make every check the treatment makes before its work (robot file, "
       "joint, configuration, caps, map size, dynamics model); raises InputError naming the file "
       "and the field.");
+  auto task = pyb::class_<TaskResult>(m, "TaskResult", "One planning task of a treatment: its paths and trajectory.")
+      .def_readonly("name", &TaskResult::name)
+      .def_readonly("start", &TaskResult::start, "m")
+      .def_readonly("goal", &TaskResult::goal, "m")
+      .def_readonly("main", &TaskResult::main, "the scenario's planner (after reduction if asked)")
+      .def_readonly("main_raw", &TaskResult::main_raw, "the same before reduction")
+      .def_readonly("compare", &TaskResult::compare, "the comparison planners (not reduced)")
+      .def_readonly("trajectory", &TaskResult::trajectory, "along `main`")
+      .def_readonly("collision", &TaskResult::collision, "the trajectory's motion check (ok when nothing is checked)")
+      .def_readonly("collision_pair", &TaskResult::collision_pair, "the pair it met, when it collides")
+      .def_readonly("ok", &TaskResult::ok)
+      .def_readonly("message", &TaskResult::message);
+  typed(task, {"name", "ok", "main", "trajectory"});
+
+  using Collision = TreatmentResult::Collision;
+  auto col = pyb::class_<Collision>(m, "TreatmentCollision", "What a treatment checked for collisions and what each motion met.")
+      .def_readonly("active", &Collision::active, "robot shapes and something to check them against")
+      .def_property_readonly("obstacles", [](const Collision& c) {
+             std::vector<std::string> v;
+             for (const auto& o : c.obstacles) v.push_back(o.name);
+             return v; }, "the obstacles' names (their shapes: summary_json()'s collision.obstacles)")
+      .def_readonly("self_pairs", &Collision::self_pairs)
+      .def_readonly("clearance", &Collision::clearance, "m")
+      .def_readonly("at_failure", &Collision::at_failure, "the configuration at failure already collides")
+      .def_readonly("at_failure_pair", &Collision::at_failure_pair)
+      .def_readonly("passive", &Collision::passive, "the underactuated stage's motion check")
+      .def_readonly("healthy", &Collision::healthy, "the healthy-joint stage's motion check")
+      .def_readonly("passive_pair", &Collision::passive_pair)
+      .def_readonly("healthy_pair", &Collision::healthy_pair)
+      .def_readonly("warnings", &Collision::warnings);
+  typed(col, {"active", "obstacles", "at_failure", "warnings"});
+
+  auto res = pyb::class_<TreatmentResult>(m, "TreatmentResult", "The whole treatment of a scenario (radians).")
+      .def_readonly("status", &TreatmentResult::status, "exit status: 0 done, 3 infeasible")
+      .def_readonly("message", &TreatmentResult::message)
+      .def_readonly("robot_name", &TreatmentResult::robot_name)
+      .def_property_readonly("robot_path", [](const TreatmentResult& r) { return r.scenario.robot_path; })
+      .def_property_readonly("failed_joint", [](const TreatmentResult& r) { return "J" + std::to_string(r.failed + 1); })
+      .def_property_readonly("pose_at_failure", [](const TreatmentResult& r) { return r.pose_at_failure.matrix(); }, "(4, 4)")
+      .def_readonly("lock", &TreatmentResult::lock)
+      .def_readonly("lock_note", &TreatmentResult::lock_note, "why the lock angle differs from the study's choice")
+      .def_readonly("unrestricted_best_angle", &TreatmentResult::unrestricted_best_angle, "rad")
+      .def_readonly("reach", &TreatmentResult::reach, "m, arm_reach: the scale of the arm's defaults")
+      .def_readonly("reach_lo", &TreatmentResult::reach_lo, "rad, the passive joint's reachable settling range (low)")
+      .def_readonly("reach_hi", &TreatmentResult::reach_hi, "rad, ... (high)")
+      .def_readonly("limits", &TreatmentResult::limits, "every commanded motion's limits")
+      .def_readonly("gravity", &TreatmentResult::gravity, "m/s^2, base frame (zero in orbit)")
+      .def_readonly("active_joint", &TreatmentResult::active_joint)
+      .def_readonly("axis_relation", &TreatmentResult::axis_relation)
+      .def_readonly("adjustment", &TreatmentResult::adjustment, "both adjustment stages")
+      .def_readonly("max_ee_excursion", &TreatmentResult::max_ee_excursion, "m, the scenario's bound on the healthy-joint stage")
+      .def_readonly("q_final", &TreatmentResult::q_final, "rad, after the healthy stage")
+      .def_readonly("lock_angle", &TreatmentResult::lock_angle, "rad, where the passive joint was braked")
+      .def_readonly("map", &TreatmentResult::map)
+      .def_readonly("collision", &TreatmentResult::collision)
+      .def_readonly("tasks", &TreatmentResult::tasks)
+      .def_readonly("stage_times", &TreatmentResult::stage_times, "[(stage, s)]")
+      .def("summary_json", [](const TreatmentResult& r) { return treatment_summary_json(r.scenario, r); },
+           "summary.json's text (the same the compiled app writes).")
+      .def("robot", [](const TreatmentResult& r) { return Robot::from_file(r.scenario.robot_path, r.scenario.robot_chain); },
+           "The treated robot, loaded again from its file (and URDF chain).")
+      .def("series_csv", [](const TreatmentResult& r) {
+             const Robot robot = Robot::from_file(r.scenario.robot_path, r.scenario.robot_chain);
+             std::vector<std::pair<std::string, std::string>> v;
+             for (const auto& f : treatment_series_csv(robot, r)) v.emplace_back(f.name, f.text);
+             return v;
+           }, "The CSV files' (name, text), as the app writes them.")
+      .def("series", [](const TreatmentResult& r) {
+             const Robot robot = Robot::from_file(r.scenario.robot_path, r.scenario.robot_chain);
+             pyb::dict out;
+             for (const auto& t : treatment_series(robot, r)) {
+               const pyb::ssize_t w = t.columns.size(), rows = w ? t.values.size() / w : 0;
+               pyb::dict cols;
+               for (pyb::ssize_t c = 0; c < w; ++c) {
+                 pyb::array_t<double> a(rows);
+                 for (pyb::ssize_t k = 0; k < rows; ++k) a.mutable_data()[k] = t.values[k * w + c];
+                 cols[pyb::str(t.columns[c])] = a;
+               }
+               out[pyb::str(t.name)] = cols;
+             }
+             return out;
+           }, "The same series as arrays: {file name: {column: (rows,) array}} (units in the column names).")
+      .def_property_readonly("robot_base_link", [](const TreatmentResult& r) -> pyb::object {
+             const auto& b = r.scenario.robot_chain.base_link;
+             return b.empty() ? pyb::none() : pyb::cast(b); })
+      .def_property_readonly("robot_tip_link", [](const TreatmentResult& r) -> pyb::object {
+             const auto& b = r.scenario.robot_chain.tip_link;
+             return b.empty() ? pyb::none() : pyb::cast(b); });
+  typed(res, {"status", "failed_joint", "lock_angle", "message"});
+
   m.def(
       "treat",
-      [](const std::string& scenario_path, const std::string& data_dir, const pyb::object& progress,
+      [](const std::filesystem::path& scenario_path, const std::filesystem::path& data_dir, const pyb::object& progress,
          const std::string& choose, double memory_budget_bytes) {
-        const Scenario s = load_scenario(scenario_path, data_dir);
+        const Scenario s = load_scenario(scenario_path.string(), data_dir.string());
         TreatmentOptions o;
         if (!choose.empty()) parse_choose_rule(choose);  // InputError names the choices
         o.choose = choose;
@@ -38,44 +126,12 @@ void bind_treatment(pybind11::module_& m) {
             pyb::gil_scoped_acquire gil;
             progress(st, f);
           };
-        TreatmentResult R;
-        {
-          pyb::gil_scoped_release nogil;
-          R = treat(s, o);
-        }
-        const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
-        pyb::dict d;
-        d["summary_json"] = treatment_summary_json(s, R);
-        d["robot_path"] = s.robot_path;
-        d["robot_base_link"] = s.robot_chain.base_link.empty() ? pyb::none() : pyb::cast(s.robot_chain.base_link);
-        d["robot_tip_link"] = s.robot_chain.tip_link.empty() ? pyb::none() : pyb::cast(s.robot_chain.tip_link);
-        pyb::dict csv;
-        for (const auto& f : treatment_series_csv(robot, R)) csv[pyb::str(f.name)] = f.text;
-        d["csv"] = csv;
-        d["lock"] = lock_result_dict(robot, R.lock, s.lock_angle.seeds);
-        if (R.map.grid.size() > 0) {
-          pyb::dict mp;
-          mp["origin"] = R.map.grid.origin;
-          mp["cell"] = R.map.grid.cell;
-          mp["ikpi"] = grid_array(R.map.ikpi, R.map.grid);
-          mp["count"] = grid_array(R.map.count, R.map.grid);
-          mp["manipulability"] = grid_array(R.map.manipulability, R.map.grid);
-          mp["condition_number"] = grid_array(R.map.condition_number, R.map.grid);
-          mp["min_singular_value"] = grid_array(R.map.min_singular_value, R.map.grid);
-          if (!R.map.collision.empty()) mp["collision"] = grid_array(R.map.collision, R.map.grid);
-          // fixed-attitude-branch: one layer per joint, the cell's branch configuration (rad).
-          const int nj = R.map.joints;
-          for (int i = 0; i < nj && !R.map.branch_q.empty(); ++i) {
-            std::vector<float> layer(R.map.grid.size());
-            for (std::int64_t c = 0; c < R.map.grid.size(); ++c) layer[c] = R.map.branch_q[c * nj + i];
-            mp[("branch_q" + std::to_string(i + 1)).c_str()] = grid_array(layer, R.map.grid);
-          }
-          d["map"] = mp;
-        }
-        return d;
+        pyb::gil_scoped_release nogil;
+        return treat(s, o);
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
       pyb::arg("choose") = "", pyb::arg("memory_budget_bytes") = 0.0,
-      "Run the whole failure treatment of a scenario file. Returns the summary JSON text, the CSV "
-      "series, the lock-angle study and the map layers (for figures).");
+      "Run the whole failure treatment of a scenario file. choose: '' (the scenario's), 'nearest' or "
+      "'ikpi' (the rule among tied lock angles). memory_budget_bytes: the run's one memory budget "
+      "(0 = the default: 2 GiB or half the physical memory). Returns a TreatmentResult.");
 }

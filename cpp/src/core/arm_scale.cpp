@@ -6,6 +6,7 @@
 
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/core/robot.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
@@ -31,7 +32,7 @@ std::int64_t default_lock_samples(std::int64_t grid_cells) {
 }
 
 double default_branch_max_step(double cell, double reach) {
-  const double deg = M_PI / 180.0;
+  const double deg = kRadPerDeg;
   const double rel = reach > 0 ? cell / reach : 0.0;
   return std::clamp(25.0 * deg * 25.2 * rel, 2.0 * deg, 45.0 * deg);
 }

@@ -3,13 +3,20 @@
 #ifdef FREESWING_HAVE_OMPL
 #include <ompl/base/Planner.h>
 
+#include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "freeswing/planning/planner.hpp"
 
 namespace freeswing {
 std::unique_ptr<Planner> make_ompl_planner(ompl::base::PlannerAllocator alloc);
+// The planner's own ParamSet (names, defaults, range suggestions), read from an instance.
+std::vector<PlannerParam> ompl_planner_params(const ompl::base::PlannerAllocator& alloc);
+// Sets the request's params on an OMPL planner (InputError naming a refused one).
+void apply_ompl_params(ompl::base::Planner& planner, const std::map<std::string, std::string>& params);
 // The same planners in the locked arm's joint space (planner_ompl_joint.cpp).
 std::unique_ptr<Planner> make_ompl_joint_planner(ompl::base::PlannerAllocator alloc);
-}
+}  // namespace freeswing
 #endif

@@ -15,6 +15,7 @@
 #include "detail/ik_internal.hpp"
 #include "detail/locked_ik_cells.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
@@ -201,7 +202,7 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
   if (d0 > (m.branch.start_continued ? 1e-6 : thr)) {
     std::ostringstream e;
     e << "branch_start: no IK solution at the centre of its cell [" << g.center(si).transpose()
-      << "] m lies on its branch (nearest differs by " << d0 * 180 / M_PI << " deg"
+      << "] m lies on its branch (nearest differs by " << d0 * kDegPerRad << " deg"
       << (m.branch.start_continued ? "" : "; the Newton continuation to the centre failed") << ")";
     throw InfeasibleError(e.str());
   }

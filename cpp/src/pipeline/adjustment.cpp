@@ -4,19 +4,11 @@
 #include <sstream>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/units.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
 
 namespace freeswing {
-
-namespace {
-
-Eigen::Vector3d rot_error(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  Eigen::AngleAxisd aa(A * B.transpose());
-  return aa.angle() * aa.axis();
-}
-
-}  // namespace
 
 ReducedModel adjustment_model(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
                               const AdjustmentOptions& o) {
@@ -37,8 +29,8 @@ void run_passive_stage(const Robot& robot, const ReducedModel& model, double tar
   const Joint& P = robot.joints()[r.failed];
   if (!(target >= P.lower - 1e-9 && target <= P.upper + 1e-9)) {
     std::ostringstream s;
-    s << "target: " << target * 180 / M_PI << " deg is outside the limits of " << P.name << " ["
-      << P.lower * 180 / M_PI << ", " << P.upper * 180 / M_PI << "] deg";
+    s << "target: " << target * kDegPerRad << " deg is outside the limits of " << P.name << " ["
+      << P.lower * kDegPerRad << ", " << P.upper * kDegPerRad << "] deg";
     throw InputError(s.str());
   }
   PassiveOptions po = o.passive;
@@ -102,7 +94,7 @@ void run_healthy_stage(const Robot& robot, const Eigen::VectorXd& final_q, const
   r.q_final = r.healthy.q_reached;
   const Frame F = fk(robot, r.q_final.data());
   r.ee_position_error = (F.p - r.pose_at_failure.p).norm();
-  r.ee_attitude_error = rot_error(F.R, r.pose_at_failure.R).norm();
+  r.ee_attitude_error = rotation_error(F.R, r.pose_at_failure.R).norm();
   if (r.healthy.max_ee_excursion > o.max_ee_excursion) {
     std::ostringstream s;
     s << "healthy-joint stage: the motion to the final configuration takes the end-effector "
@@ -129,10 +121,10 @@ AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q
   std::string source = "given";
   if (final_q) {
     robot.check_q(*final_q, "final_q");
-    if (std::abs((*final_q)(r.failed) - target) > 0.01 * M_PI / 180) {
+    if (std::abs((*final_q)(r.failed) - target) > 0.01 * kRadPerDeg) {
       std::ostringstream s;
-      s << "final_q: its " << robot.joints()[r.failed].name << " entry " << (*final_q)(r.failed) * 180 / M_PI
-        << " deg is not the target " << target * 180 / M_PI << " deg";
+      s << "final_q: its " << robot.joints()[r.failed].name << " entry " << (*final_q)(r.failed) * kDegPerRad
+        << " deg is not the target " << target * kDegPerRad << " deg";
       throw InputError(s.str());
     }
     fq = *final_q;
@@ -142,7 +134,7 @@ AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q
     if (!fq.size()) {
       std::ostringstream s;
       s << "final_q: no configuration with " << robot.joints()[r.failed].name << " at "
-        << r.lock_angle * 180 / M_PI << " deg reaches the pose at failure; give final_q";
+        << r.lock_angle * kDegPerRad << " deg reaches the pose at failure; give final_q";
       throw InputError(s.str());
     }
   }

@@ -17,7 +17,10 @@ HELP = "underactuated adjustment of a free-swinging joint, then the healthy join
 
 
 def add_arguments(p) -> None:
-    from ..failure_treatment import DEFAULT_FRICTION_TAU, DEFAULT_OMEGA_N, DEFAULT_ZETA
+    from .._core import PassiveOptions
+
+    d = PassiveOptions()
+    DEFAULT_OMEGA_N, DEFAULT_ZETA, DEFAULT_FRICTION_TAU = d.omega_n, d.zeta, d.friction_tau
 
     add_robot_arguments(p)
     p.add_argument("--failed-joint", required=True, help="the free-swinging joint: J1..Jn")
@@ -26,7 +29,8 @@ def add_arguments(p) -> None:
     p.add_argument("--dq-deg-s", type=float, nargs="+", default=None, metavar="DEG_S",
                    help="joint velocities at failure, deg/s, J1..Jn (default: at rest)")
     p.add_argument("--target-deg", type=float, required=True, help="lock angle of the failed joint (deg)")
-    p.add_argument("--controller", default="pd-shooting", help="pd-shooting (default) or pfl")
+    p.add_argument("--controller", default=PassiveOptions().controller,
+                   help=f"a registered controller (default {PassiveOptions().controller}; see freeswing.controllers())")
     p.add_argument("--active", default="front", choices=["front", "back"],
                    help="active joint: front = J(k-1) (J2 when J1 fails), back = J(k+1)")
     p.add_argument("--omega-n", type=float, default=DEFAULT_OMEGA_N,
@@ -37,9 +41,10 @@ def add_arguments(p) -> None:
     p.add_argument("--final-q-deg", type=float, nargs="+", default=None, metavar="DEG",
                    help="final configuration (the lock-angle study's output); default: the IK solution "
                         "nearest the post-brake configuration")
-    p.add_argument("--pfl-duration", type=float, default=30.0, help="pfl reference duration, s (default 30)")
-    p.add_argument("--dt", type=float, default=1e-3, help="integration step, s (default 0.001)")
-    p.add_argument("--t-max", type=float, default=300.0, help="time limit of each stage, s (default 300)")
+    p.add_argument("--pfl-duration", type=float, default=d.pfl_duration,
+                   help=f"pfl reference duration, s (default {d.pfl_duration:g})")
+    p.add_argument("--dt", type=float, default=d.dt, help=f"integration step, s (default {d.dt:g})")
+    p.add_argument("--t-max", type=float, default=d.t_max, help=f"time limit of each stage, s (default {d.t_max:g})")
     p.add_argument("--gravity", type=float, nargs=3, default=None, metavar="G",
                    help="gravity in the base frame, m/s^2 (default: none, orbit)")
     p.add_argument("--max-velocity-deg-s", type=float, nargs="+", default=None, metavar="V",
@@ -57,58 +62,6 @@ def add_arguments(p) -> None:
 
 def _num(x, fmt=".3f"):
     return "n/a" if x is None else format(x, fmt)
-
-
-def plot(path, ad: dict, stage1: dict, stage2: dict, robot, passive_excursion=None) -> None:
-    """Paper Fig. 4 (active and passive joints), Fig. 5 (healthy joints) and the end-effector
-    distance from its pose at failure over both stages. stage1: t, qa, qp (rad); stage2: t, Q
-    (rad), excursion (m); passive_excursion: the stage-1 excursion (m) if known."""
-    from ..plots.mpl import pyplot, save
-
-    plt = pyplot()
-    k = robot.joint_index(ad["failed_joint"])
-    fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(17, 4.5))
-    t1 = np.asarray(stage1["t"])
-    ax1.plot(t1, np.degrees(stage1["qa"]), label=f"{ad['active_joint']} (active)")
-    ax1.plot(t1, np.degrees(stage1["qp"]), label=f"{ad['failed_joint']} (passive)")
-    ax1.axhline(ad["target_deg"], color="gray", ls=":", lw=1)
-    if ad.get("passive_settle_time_s") is not None:
-        ax1.axvline(ad["passive_settle_time_s"], color="gray", ls="--", lw=1, label="brake")
-    ps = ad["passive_stage"]
-    ax1.set_xlabel("time (s)")
-    ax1.set_ylabel("joint angle (deg)")
-    ax1.set_title(f"Fig. 4: passive-joint adjustment ({ad['controller']}); {ad['active_joint']} peak "
-                  f"{_num(ps['peak_velocity_ratio'], '.2f')} / {_num(ps['peak_acceleration_ratio'], '.2f')} "
-                  "of its speed / acceleration limits", fontsize=9)
-    ax1.legend(fontsize=8)
-    t2 = np.asarray(stage2["t"])
-    Q = np.asarray(stage2["Q"])
-    for i in range(robot.n):
-        if i != k and len(t2):
-            ax2.plot(t2, np.degrees(Q[:, i]), label=robot.joint_names[i])
-    hs = ad.get("healthy_stage") or {}
-    ax2.set_xlabel("time since the brake (s)")
-    ax2.set_ylabel("joint angle (deg)")
-    ax2.set_title(f"Fig. 5: healthy joints ({ad['failed_joint']} locked at {ad['passive_final_deg']:.2f}°), "
-                  f"{_num(hs.get('duration_s'), '.1f')} s, peak {_num(hs.get('peak_velocity_ratio'), '.2f')} / "
-                  f"{_num(hs.get('peak_acceleration_ratio'), '.2f')} of the limits", fontsize=9)
-    ax2.legend(ncol=2, fontsize=8)
-    t_end = float(t1[-1]) if len(t1) else 0.0
-    if passive_excursion is not None:
-        ax3.plot(t1, passive_excursion, color="tab:blue", label="passive stage")
-    if len(t2):
-        ax3.plot(t_end + t2, stage2["excursion"], color="tab:green", label="healthy-joint stage")
-    if ad.get("max_ee_excursion_bound_m") is not None:
-        ax3.axhline(ad["max_ee_excursion_bound_m"], color="tab:red", ls="--", lw=1, label="max_ee_excursion_m")
-    ax3.set_xlabel("time since the failure (s)")
-    ax3.set_ylabel("end-effector distance from its pose at failure (m)")
-    ax3.set_title(f"excursion: ≤ {_num(ad.get('passive_max_ee_excursion_m'), '.2f')} m (passive), "
-                  f"≤ {_num(ad.get('healthy_max_ee_excursion_m'), '.2f')} m (healthy)", fontsize=9)
-    ax3.legend(fontsize=8)
-    for a in (ax1, ax2, ax3):
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    save(fig, path, dpi=110)
 
 
 def print_summary(s: dict) -> None:
@@ -179,10 +132,12 @@ def run(args) -> int:
         for name, text in csv.items():
             atomic_write(folder / name, lambda tmp, text=text: Path(tmp).write_text(text))
     if args.plot:
+        from ..plots.dynamics import plot_adjustment
         from ..report.data import parse_csv
 
         p1 = parse_csv(csv["adjust_passive.csv"]) if "adjust_passive.csv" in csv else None
-        plot(args.plot, r, series["stage1"], series["stage2"], robot, None if p1 is None else p1["ee_excursion_m"])
+        plot_adjustment(args.plot, r, series["stage1"], series["stage2"], robot,
+                        None if p1 is None else p1["ee_excursion_m"])
     if r["status"] != 0:
         print(f"freeswing adjust: {r['message']}", file=sys.stderr)
     if not (r["settled"] and r["stage2_settled"]):

@@ -1,14 +1,16 @@
-"""Find the optimal locked angle of a free-swinging joint (SPEC §3, paper §2.2).
+"""Find the optimal locked angle of a free-swinging joint (docs/method.md §3, paper §2.2).
 
 The pose to keep is the end-effector pose of --q-deg, the configuration at the moment of failure.
 Exit codes: 0 done, 2 bad input, 3 no angle qualifies (set B empty: the message gives the best
 angles by each index)."""
 from __future__ import annotations
 
+import json
 import sys
 
 import numpy as np
 
+from .._core import LockAngleOptions
 from .robot_args import add_robot_arguments, load_robot
 
 HELP = "optimal locked angle of the failed joint"
@@ -19,28 +21,32 @@ def add_arguments(p) -> None:
     p.add_argument("--failed-joint", required=True, help="J1..Jn or a joint number")
     p.add_argument("--q-deg", type=float, nargs="+", required=True, metavar="DEG",
                    help="configuration at failure (deg); its FK is the pose to keep")
-    p.add_argument("--step-deg", type=float, default=1.0, help="sweep step (default 1)")
+    d = LockAngleOptions()
+    p.add_argument("--step-deg", type=float, default=float(np.degrees(d.step)),
+                   help=f"sweep step (default {np.degrees(d.step):g})")
     p.add_argument("--range-deg", type=float, nargs=2, default=None, metavar=("LO", "HI"),
                    help="sweep range (default: the joint's limits; one turn of a joint that has more)")
-    p.add_argument("--thresholds", type=float, nargs=3, default=None,
+    p.add_argument("--thresholds", type=float, nargs=3, default=d.thresholds,
                    metavar=("W_MIN", "KAPPA_MAX", "S_MIN"),
                    help="absolute set-B filter (the paper's 100 9 0.85, for its space arm); "
                         "default: --top-fraction")
-    p.add_argument("--top-fraction", type=float, default=0.1,
-                   help="set B = the best fraction of set A on all three indices (default 0.1)")
-    p.add_argument("--samples", type=int, default=None,
+    p.add_argument("--top-fraction", type=float, default=d.top_fraction,
+                   help=f"set B = the best fraction of set A on all three indices (default {d.top_fraction:g})")
+    p.add_argument("--samples", type=int, default=d.samples or None,
                    help="Monte Carlo samples per angle (default: 10 per 3 cells of the common grid, "
                         "≈ 400 000 at the default cell; the paper's 50 000 is noise-limited)")
-    p.add_argument("--seeds", type=int, default=3, help="seeds for the volume spread (default 3)")
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--cell", type=float, default=None,
+    p.add_argument("--seeds", type=int, default=d.seeds, help=f"seeds for the volume spread (default {d.seeds})")
+    p.add_argument("--seed", type=int, default=d.seed)
+    p.add_argument("--cell", type=float, default=d.cell or None,
                    help="common grid cell (m, default: the arm's reach / 25, 0.5 m on ssrms_bupt)")
     p.add_argument("--converge", action="store_true",
                    help="double the samples of the leading angles until the best volume is stable")
-    p.add_argument("--tol", type=float, default=0.01, help="convergence tolerance (relative, default 0.01)")
-    p.add_argument("--max-samples", type=int, default=3_200_000)
-    p.add_argument("--choose", default="nearest", choices=["nearest", "ikpi"],
-                   help="among tied angles: least joint motion from --q-deg first (default), or best IKPI first")
+    p.add_argument("--tol", type=float, default=d.converge_tol,
+                   help=f"convergence tolerance (relative, default {d.converge_tol:g})")
+    p.add_argument("--max-samples", type=int, default=d.max_samples)
+    p.add_argument("--choose", default=d.choose, choices=["nearest", "ikpi"],
+                   help=f"among tied angles: least joint motion from --q-deg first (nearest), or best IKPI first "
+                        f"(default {d.choose})")
     p.add_argument("--json", default=None, help="write the result as JSON")
     p.add_argument("--plot", default=None, help="write the volume-vs-angle figure (png/pdf/svg)")
 
@@ -62,8 +68,7 @@ def run(args) -> int:
                                converge=args.converge, converge_tol=args.tol,
                                max_samples=args.max_samples, progress=bar,
                                choose=args.choose)
-    out = res.to_json()
-    out["q_at_failure_deg"] = list(map(float, args.q_deg))
+    out = {"robot": robot.name, **json.loads(res.to_json()), "q_at_failure_deg": list(map(float, args.q_deg))}
     if args.json:
         write_json(args.json, out)
     th = out["thresholds"]
@@ -93,6 +98,6 @@ def run(args) -> int:
     print(f"indices: w = {bi['manipulability']:.4g}, kappa = {bi['condition_number']:.4g}, "
           f"s = {bi['min_singular_value']:.4g}; {out['timings_s']['total_s']:.2f} s")
     if args.plot:
-        plot_lock_angle(res, args.plot)
+        plot_lock_angle(res, args.plot, robot.name)
         print(f"wrote {args.plot}")
     return 0

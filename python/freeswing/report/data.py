@@ -23,15 +23,13 @@ def parse_csv(text: str) -> dict:
 class RunData:
     """summary: the summary dict (summary.json); series: CSV name → columns; vmap: the DWWIKP
     VoxelMap or None; robot_path (and for URDF trees robot_base_link / robot_tip_link): the
-    robot of the run; lock_raw: the lock-angle study's raw result (optional: the static Fig. 3's
-    convergence panel); obstacles: obstacle dicts (see plots.interactive.obstacles), default
+    robot of the run; obstacles: obstacle dicts (see plots.interactive.obstacles), default
     the summary's ``collision.obstacles``."""
     summary: dict
     series: dict
     vmap: object = None
     robot_path: str = ""
-    lock_raw: dict | None = None
-    obstacles: list = field(default=None)
+    obstacles: list | None = None
     robot_base_link: str | None = None
     robot_tip_link: str | None = None
 
@@ -78,7 +76,8 @@ class RunData:
         configuration at failure) and the healthy-joint stage, on one clock."""
         from ..plots.interactive.arm import Motion
 
-        s, out = self.summary, []
+        s = self.summary
+        out: list = []
         ad = s.get("adjustment")
         p1, p2 = self.series.get("adjust_passive.csv"), self.series.get("adjust_healthy.csv")
         if not ad or p1 is None or not len(p1["t_s"]):

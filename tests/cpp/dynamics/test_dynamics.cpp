@@ -4,6 +4,7 @@
 #include <kdl/chaindynparam.hpp>
 
 #include "alloc_counter.hpp"
+#include "freeswing/core/units.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/dynamics/healthy_stage.hpp"
 #include "freeswing/core/kinematics.hpp"
@@ -16,7 +17,6 @@ using test::data;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180;
 
 struct Full {  // the full arm's M, C(q,q̇)q̇ and G straight from KDL
   Eigen::MatrixXd M;
@@ -38,7 +38,7 @@ Full full_dynamics(const Robot& r, const Eigen::VectorXd& q, const Eigen::Vector
 
 class BothArms : public ::testing::TestWithParam<std::string> {};
 
-// The defining property (SPEC §4), for every failed joint: M is the full M's 2×2 submatrix and
+// The defining property (docs/method.md §4), for every failed joint: M is the full M's 2×2 submatrix and
 // h the full h with the other joints still, at the locked configuration and away from it in
 // (qa, qp); the closed form and KDL on the 2-DOF chain agree; gravity matches the full model's.
 TEST_P(BothArms, ReducedModelIsTheFullModelWithOtherJointsLocked) {
@@ -111,7 +111,7 @@ TEST(ReducedModel, PaperCasesPerpendicularParallelAndJ1) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
   Eigen::VectorXd q(7);
   q << 114.46, 70, 46.85, 105.59, -75.09, -77.02, -160.61;
-  q *= kDeg;
+  q *= kRadPerDeg;
   ReducedModel j2(r, 1, q);  // J2 failed: J1 active, axes perpendicular (the paper's case 1)
   EXPECT_EQ(j2.active_joint(), 0);
   EXPECT_EQ(j2.axis_relation(), AxisRelation::Perpendicular);
@@ -138,7 +138,7 @@ TEST(Simulator, EnergyConservedWithoutFrictionOrTorque) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
   Eigen::VectorXd q(7);
   q << 114.46, 70, 46.85, 105.59, -75.09, -77.02, -160.61;
-  q *= kDeg;
+  q *= kRadPerDeg;
   for (int k : {1, 3, 0}) {
     ReducedModel m(r, k, q);
     ReducedSim sim(m, 0.0, 1e-3);
@@ -206,23 +206,23 @@ TEST(Controllers, BothSettleJ2OfTheReferenceArmAt92Degrees) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
   Eigen::VectorXd q(7);
   q << 114.46, 60, 90, 0, -75.09, -77.02, -160.61;
-  q *= kDeg;
+  q *= kRadPerDeg;
   ReducedModel m(r, 1, q);
   for (const char* name : {"pd-shooting", "pfl"}) {
     PassiveOptions o;
     o.controller = name;
     o.dt = 2e-3;  // coarse keeps the test fast; the brake tolerance is what matters
-    const PassiveResult res = adjust_passive(m, 92 * kDeg, o);
+    const PassiveResult res = adjust_passive(m, 92 * kRadPerDeg, o);
     EXPECT_TRUE(res.settled) << name;
-    EXPECT_LT(std::abs(res.passive_final - 92 * kDeg), 0.1 * kDeg) << name;
-    EXPECT_LT(std::abs(res.passive_error), 0.1 * kDeg) << name;
+    EXPECT_LT(std::abs(res.passive_final - 92 * kRadPerDeg), 0.1 * kRadPerDeg) << name;
+    EXPECT_LT(std::abs(res.passive_error), 0.1 * kRadPerDeg) << name;
     EXPECT_GT(res.peak_torque, 0) << name;
     // The last recorded samples: both joints still.
     EXPECT_LT(std::abs(res.series.dqa.back()), 1e-3) << name;
   }
   PassiveOptions bad;
   bad.controller = "nope";
-  EXPECT_THROW(adjust_passive(m, 92 * kDeg, bad), InputError);
+  EXPECT_THROW(adjust_passive(m, 92 * kRadPerDeg, bad), InputError);
 }
 
 // pd-shooting's set-point really is a root of the settling map (checked by an independent,
@@ -231,15 +231,15 @@ TEST(Controllers, PdShootingSetPointIsARootOfTheSettlingMap) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
   Eigen::VectorXd q(7);
   q << 114.46, 70, 90, 0, -75.09, -77.02, -160.61;
-  q *= kDeg;
+  q *= kRadPerDeg;
   ReducedModel m(r, 1, q);
   PassiveOptions o;
   o.dt = 2e-3;
-  const PassiveResult res = adjust_passive(m, 92 * kDeg, o);
+  const PassiveResult res = adjust_passive(m, 92 * kRadPerDeg, o);
   PassiveOptions fine = o;
   fine.dt = 1e-3;
   const double settle = settling_angle(m, res.qa_star, fine, res.friction);
-  EXPECT_NEAR(settle, 92 * kDeg, 0.01 * kDeg);
+  EXPECT_NEAR(settle, 92 * kRadPerDeg, 0.01 * kRadPerDeg);
 }
 
 // Stage 2: the healthy joints reach final_q; the locked joint does not move.
@@ -248,15 +248,15 @@ TEST(HealthyStage, ReachesFinalConfiguration) {
   Eigen::VectorXd q0(7), qf(7);
   q0 << 111, 92, 90, 0, -75, -77, -160;
   qf << 114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61;
-  q0 *= kDeg;
-  qf *= kDeg;
+  q0 *= kRadPerDeg;
+  qf *= kRadPerDeg;
   HealthyOptions o;
   o.gains.omega_n = 1.5;
   o.dt = 2e-3;
-  const HealthyResult h = adjust_healthy(r, 1, 92 * kDeg, q0, qf, o);
+  const HealthyResult h = adjust_healthy(r, 1, 92 * kRadPerDeg, q0, qf, o);
   EXPECT_TRUE(h.settled);
-  EXPECT_LT(h.final_error, 0.01 * kDeg);
-  EXPECT_DOUBLE_EQ(h.q_reached(1), 92 * kDeg);
+  EXPECT_LT(h.final_error, 0.01 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(h.q_reached(1), 92 * kRadPerDeg);
   EXPECT_LT((fk(r, h.q_reached.data()).p - fk(r, qf.data()).p).norm(), 1e-3);
 }
 
@@ -265,11 +265,11 @@ TEST(FlightStyle, ControllerAndIntegratorStepsDoNotAllocate) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
   Eigen::VectorXd q(7);
   q << 114.46, 60, 90, 0, -75.09, -77.02, -160.61;
-  q *= kDeg;
+  q *= kRadPerDeg;
   ReducedModel m(r, 1, q, ActiveSide::Front, Eigen::Vector3d(0, 0, -9.81));
   ReducedSim sim(m, 5.0);
   PdActiveController pd{&m, PdGains{}, RampProfile::plan(q(0), 0, q(0) + 0.1, 0.07, 0.035), 5.0};
-  PflController pfl{&m, PdGains{}, QuinticRef{q(1), 92 * kDeg, 30}, 5.0};
+  PflController pfl{&m, PdGains{}, QuinticRef{q(1), 92 * kRadPerDeg, 30}, 5.0};
   ReducedState x;
   x << q(0), q(1), 0.01, 0.02, 0, 0;
   long n_alloc;
@@ -295,7 +295,7 @@ TEST(FlightStyle, ControllerAndIntegratorStepsDoNotAllocate) {
 // The locked-arm step (KDL ChainDynParam with preallocated buffers) is allocation-free too.
 TEST(FlightStyle, LockedArmStepDoesNotAllocate) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
-  LockedArm arm(r, 1, 92 * kDeg);
+  LockedArm arm(r, 1, 92 * kRadPerDeg);
   LockedArmSim sim(arm);
   ArmState x = ArmState::Zero(13);
   VecJ tau = VecJ::Constant(6, 10.0);

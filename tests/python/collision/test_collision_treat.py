@@ -45,7 +45,7 @@ def write(tmp_path, name="s.yaml", goal=GOAL, obstacles=TRUSS):
 
 def run(path):
     res = _core.treat(str(path), str(data_dir()), None)
-    return json.loads(res["summary_json"]), res
+    return json.loads(res.summary_json()), res
 
 
 @pytest.fixture(scope="module")
@@ -54,12 +54,12 @@ def small(tmp_path_factory):
     return p, *run(p)
 
 
-def both_halves_by_numpy(bupt, planned_csv, line_q):
+def both_halves_by_numpy(bupt, planned, line_q):
     """Independently of FCL: the planned trajectory the treatment wrote, resampled between its
     samples to 2 cm of link-point motion, keeps every capsule off the truss and off the other
     capsules; the straight line's joint trajectory, resampled alike, drives one into the truss."""
     box = {"center": [5.68, 1.25, -1.70], "size": [0.6, 0.6, 6.0]}
-    _, Q = trajectory_q(planned_csv)
+    _, Q = trajectory_q(planned)
     reach = chain_length(bupt, Q[0])
     d, d_self = bupt_distance(bupt, resample(Q, 0.02, reach), box)
     assert d.min() > 0 and d_self.min() > 0, (d.min(), d_self.min())
@@ -76,7 +76,7 @@ def test_path_goes_around_the_truss_and_is_certified(small, bupt):
     obs = s["collision"]["obstacles"]
     assert [o["name"] for o in obs] == ["truss"] and obs[0]["kind"] == "box"
     assert obs[0]["bounds"] == pytest.approx([5.38, 0.95, -4.7, 5.98, 1.55, 1.3])
-    assert s["map"]["collision_cells"] > 0 and res["map"]["collision"].sum() > 0
+    assert s["map"]["collision_cells"] > 0 and res.map.collision.sum() > 0
     assert s["collision"]["warnings"] == []  # everything the scenario asks for is checked
     # Independently: the planned trajectory's samples, re-checked, and the straight line, which
     # strikes the truss.
@@ -86,12 +86,12 @@ def test_path_goes_around_the_truss_and_is_certified(small, bupt):
     wp = np.asarray(t["path"]["waypoints"])
     wp[0] = bupt.fk(q_final)[:3, 3]
     tr = fs.joint_trajectory(bupt, 2, q_final, wp, R)
-    assert tr["ok"] and not world.collides(tr["q"]).any()
+    assert tr.ok and not world.collides(tr.q).any()
     line = fs.joint_trajectory(bupt, 2, q_final, np.array([wp[0], t["goal"]]), R)
-    assert line["ok"]
-    hit = world.check_motion(list(line["t"]), line["q"])
+    assert line.ok
+    hit = world.check_motion(list(line.t), line.q)
     assert not hit["ok"] and hit["contact"]["obstacle"] == "truss"
-    both_halves_by_numpy(bupt, res["csv"]["trajectory_around_truss.csv"], line["q"])
+    both_halves_by_numpy(bupt, res.series()["trajectory_around_truss.csv"], line.q)
     assert t["path"]["length_m"] > np.linalg.norm(np.subtract(t["goal"], t["start"])) + 0.5
 
 
@@ -170,12 +170,7 @@ def test_colliding_trajectory_is_infeasible_and_names_pair_and_time(tmp_path, bu
     assert not col["ok"] and col["pair"] == f"link L{link} and obstacle 'pebble'"
     assert col["time_s"] == pytest.approx(t_hit, abs=1e-5)
     # The written trajectory, straight joint segments between its samples (as the check takes it).
-    import csv
-    import io
-
-    rows = list(csv.DictReader(io.StringIO(res["csv"]["trajectory_around_truss.csv"])))
-    t = np.array([float(r["t_s"]) for r in rows])
-    Q = np.radians([[float(r[f"J{j}_deg"]) for j in range(1, 8)] for r in rows])
+    t, Q = trajectory_q(res.series()["trajectory_around_truss.csv"])
     u = np.linspace(0, 1, 200, endpoint=False)
     td = np.concatenate([t[:-1, None] + u * np.diff(t)[:, None]]).ravel()
     Qd = (Q[:-1, None] + u[None, :, None] * np.diff(Q, axis=0)[:, None]).reshape(-1, 7)
@@ -219,6 +214,6 @@ def test_packaged_truss_scenario(bupt):
     q_final = np.radians(s["adjustment"]["final_configuration_deg"])
     F = bupt.fk(q_final)
     line = fs.joint_trajectory(bupt, 2, q_final, np.array([F[:3, 3], t["goal"]]), F[:3, :3])
-    hit = world.check_motion(list(line["t"]), line["q"])
-    assert line["ok"] and not hit["ok"] and hit["contact"]["obstacle"] == "truss"
-    both_halves_by_numpy(bupt, res["csv"]["trajectory_around_truss.csv"], line["q"])
+    hit = world.check_motion(list(line.t), line.q)
+    assert line.ok and not hit["ok"] and hit["contact"]["obstacle"] == "truss"
+    both_halves_by_numpy(bupt, res.series()["trajectory_around_truss.csv"], line.q)

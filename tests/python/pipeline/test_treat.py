@@ -1,6 +1,7 @@
-"""The whole treatment (issue 8): the demo's invariants checked independently (FK of the
-trajectory against the path, the map's cells along the path), the compiled app against the
-Python pipeline, and bad scenario files."""
+"""The whole treatment: the invariants checked independently (FK of the trajectory against the
+path, the map's cells along the path), the compiled app against the Python pipeline, and bad
+scenario files. The default tier checks the test-sized copy of the paper's case, the slow tier
+also the packaged scenario itself (the `treated` fixture, tests/python/conftest.py)."""
 import json
 import os
 import shutil
@@ -31,23 +32,14 @@ def app_path():
     pytest.fail("freeswing-treat is not built (it should come with the package)")
 
 
-@pytest.fixture(scope="module")
-def demo(tmp_path_factory):
-    out = tmp_path_factory.mktemp("demo")
-    p = subprocess.run([sys.executable, "-m", "freeswing.cli", "demo", "--out", str(out)],
-                       capture_output=True, text=True, timeout=900)
-    assert p.returncode == 0, p.stdout + p.stderr
-    return out, json.loads((out / "summary.json").read_text())
-
-
 def seg_dist(p, a, b):
     u = b - a
     t = np.clip(np.dot(p - a, u) / max(np.dot(u, u), 1e-300), 0, 1)
     return np.linalg.norm(p - (a + t * u))
 
 
-def test_demo_files(demo):
-    out, s = demo
+def test_treatment_files(treated):
+    _, out, s = treated
     for f in ("summary.json", "report.html", "map.npz", "map.vti", "lock_angle.csv", "adjust_passive.csv",
               "adjust_healthy.csv", "plotly.min.js"):
         assert (out / f).exists(), f
@@ -56,8 +48,8 @@ def test_demo_files(demo):
     assert set(s["stage_times_s"]) >= {"lock_angle", "underactuated", "healthy", "map", "planning", "trajectory"}
 
 
-def test_demo_invariants(demo):
-    out, s = demo
+def test_treatment_invariants(treated):
+    _, out, s = treated
     robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
     la, ad = s["lock_angle"], s["adjustment"]
     # the chosen configuration keeps the pose at failure and passes the thresholds
@@ -97,10 +89,10 @@ def test_demo_invariants(demo):
         assert np.all(np.abs(np.diff(Q, axis=0)) < np.radians(2))  # one branch, no jumps
 
 
-def test_app_gives_the_same_numbers(demo, tmp_path):
-    _, s = demo
-    p = subprocess.run([app_path(), str(SCEN), "--out", str(tmp_path), "--quiet"], capture_output=True,
-                       text=True, timeout=900)
+def test_app_gives_the_same_numbers(treated, tmp_path):
+    scenario, out, s = treated
+    p = subprocess.run([app_path(), str(scenario), "--out", str(tmp_path), "--quiet"], capture_output=True,
+                       text=True, timeout=1800)
     assert p.returncode == 0, p.stderr
     status = json.loads(p.stdout.strip().splitlines()[-1])
     assert status["status"] == "done" and status["exit_code"] == 0
@@ -108,14 +100,15 @@ def test_app_gives_the_same_numbers(demo, tmp_path):
 
     def strip(d):
         if isinstance(d, dict):
-            return {k: strip(v) for k, v in d.items() if k not in ("stage_times_s", "time_s", "files")}
+            return {k: strip(v) for k, v in d.items()
+                    if k not in ("stage_times_s", "time_s", "reduce_time_s", "timings_s", "files")}
         if isinstance(d, list):
             return [strip(v) for v in d]
         return d
 
     assert strip(a) == strip(s)
     for f in ("lock_angle.csv", "adjust_passive.csv", "adjust_healthy.csv"):
-        assert (tmp_path / f).read_text() == (Path(demo[0]) / f).read_text()
+        assert (tmp_path / f).read_text() == (Path(out) / f).read_text()
 
 
 @pytest.mark.parametrize("old, new, field", [
@@ -236,18 +229,18 @@ def test_bupt_j6_passive_stage_self_collides(tmp_path):
     assert d.min() < contact - 0.04                   # not grazing: 5 cm deep by the end
 
 
-def test_demo_folder_is_one_run_with_a_manifest(demo):
+def test_treatment_folder_is_one_run_with_a_manifest(treated):
     """treat writes its folder as one unit: manifest.json lists every file with its sha256
     (checked with hashlib) and the scenario; VTK reads the same IKPI from map.vti as map.npz."""
     import hashlib
 
-    out, s = demo
+    scenario, out, s = treated
     m = json.loads((out / "manifest.json").read_text())
     files = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()} - {"manifest.json"}
     assert {f["name"] for f in m["files"]} == files
     for f in m["files"]:
         assert f["sha256"] == hashlib.sha256((out / f["name"]).read_bytes()).hexdigest(), f["name"]
-    assert m["scenario"]["sha256"] == hashlib.sha256(SCEN.read_bytes()).hexdigest()
+    assert m["scenario"]["sha256"] == hashlib.sha256(Path(scenario).read_bytes()).hexdigest()
     import vtk  # a test dependency: never skipped
     from vtk.util.numpy_support import vtk_to_numpy
 
@@ -260,8 +253,8 @@ def test_demo_folder_is_one_run_with_a_manifest(demo):
 
 
 def _cells(res, s, point):
-    m = res["map"]
-    return tuple(np.floor((np.asarray(point) - np.asarray(m["origin"])) / m["cell"]).astype(int))
+    g = res.map.grid
+    return tuple(np.floor((np.asarray(point) - np.asarray(g.origin)) / g.cell).astype(int))
 
 
 @pytest.mark.slow
@@ -280,11 +273,11 @@ def test_far_goal_connects_only_through_edges_and_corners(name, tmp_path):
 
     path = fs.data_path("scenarios", f"{name}.yaml")
     res = fs._core.treat(str(path), str(data_dir()), None)
-    s = json.loads(res["summary_json"])
+    s = json.loads(res.summary_json())
     assert s["exit_code"] == 3 and s["message"].startswith(INFEASIBLE[name]), s["message"]
     assert "corner_cutting: true" in s["message"]
     (t,) = s["tasks"]
-    ik = np.asarray(res["map"]["ikpi"], float)
+    ik = np.asarray(res.map.ikpi, float)
     ok = np.isfinite(ik) & (ik >= t["u_min"])
     a, b = _cells(res, s, t["start"]), _cells(res, s, t["goal"])
     assert ok[a] and ok[b]
@@ -401,8 +394,10 @@ def check_excursion_and_choice(s, robot, H, QH):
     return best
 
 
-def test_demo_every_written_series_within_limits(demo):
-    out, s = demo
+def test_every_written_series_within_limits(treated):
+    """The test-sized run (default tier) and `freeswing demo` on the paper scenario (slow tier,
+    the one session run shared with the other tests)."""
+    _, out, s = treated
     robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
     assert s["lock_angle"]["choice"]["rule"] == "nearest"
     _, H, QH = check_written_series_within_limits(out, s, robot)

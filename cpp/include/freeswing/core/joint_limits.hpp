@@ -16,10 +16,11 @@
 #include <vector>
 
 #include "freeswing/core/robot.hpp"
+#include "freeswing/core/units.hpp"
 
 namespace freeswing {
 
-constexpr double kDefaultMaxVelocity = 4.0 * M_PI / 180.0;  // rad/s
+constexpr double kDefaultMaxVelocity = 4.0 * kRadPerDeg;  // rad/s
 constexpr double kDefaultRampTime = 2.0;                    // s, default a_max = v_max / this
 
 // Scenario limits: empty = none; one value = every joint; n values = per joint (rad/s, rad/s²;
