@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <Eigen/SVD>
+
 #include "freeswing/core/error.hpp"
 #include "detail/ik_internal.hpp"
 
@@ -155,6 +157,29 @@ struct LockedIk::Impl {
       run_forms(endpairs[f].work, endpairs[f].inverted, pose_in, 1, &endpairs[f].plan);
     if (sph_secondary) run_forms(sph_work, sph_inverted, pose_in, 2, &sph);
   }
+  // Near a singular pose two solutions approach each other across a fold (a near-double
+  // root): the elimination may return one of the pair and the sweep's samples straddle both.
+  // The pair splits along the Jacobian's null direction, so Newton is seeded from each
+  // ill-conditioned solution a few steps along ±that direction (it converges to the twin, or
+  // back, which the deduplication drops).
+  void fold_twins(const Frame& pose_in) {
+    const size_t n0 = raw.size();
+    for (size_t r = 0; r < n0; ++r) {
+      Eigen::Matrix<double, 6, 6> J;
+      Frame F;
+      chain_jacobian(chain, raw[r].data(), J, F);
+      const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(J, Eigen::ComputeFullV);
+      const auto sv = svd.singularValues();
+      if (!(sv(5) < 1e-2 * sv(0))) continue;
+      const Eigen::Matrix<double, 6, 1> v = svd.matrixV().col(5);
+      for (double step : {0.002, 0.006, 0.02, 0.06, 0.2})
+        for (int sg = -1; sg <= 1; sg += 2) {
+          Vec6 u = raw[r];
+          for (int i = 0; i < 6; ++i) u[i] += sg * step * v(i);
+          if (newton_polish(chain, pose_in, u.data(), opt.tolerance, 30)) raw.push_back(u);
+        }
+    }
+  }
   bool sph_secondary = false;  // a snapped spherical wrist kept next to the elimination
   ReducedChain sph_work;
   bool sph_inverted = false;
@@ -285,6 +310,8 @@ struct LockedIk::Impl {
     A6inv = inv(work.A[6]);
     raw.reserve(64);
     uniq.reserve(64);
+    for (int i = 0; i < 6; ++i) by_pos[i] = i;
+    std::sort(by_pos, by_pos + 6, [&](int a, int c) { return chain.joint[a] > chain.joint[c]; });
   }
 
   void solve_raw(const Frame& pose_in) {
@@ -301,7 +328,10 @@ struct LockedIk::Impl {
         fallback(pose_in);
       } else {
         status.complete = g.complete;
-        if (!g.complete) run_secondary(pose_in);  // the union: not proven, fewer misses
+        if (!g.complete) {  // the union: not proven, fewer misses
+          run_secondary(pose_in);
+          fold_twins(pose_in);
+        }
       }
       return;
     }
@@ -315,8 +345,8 @@ struct LockedIk::Impl {
       status.complete = !st.degenerate && sph.exact;
     } else if (method == IkMethod::ClosedForm) {
       const Frame Q = mul(mul(A0inv, target), A6inv);
-      double out[8][6], res[8];
-      const int nc = split_solve(split, Q, out, res);
+      double out[8][6], res[8], cs[8][12];
+      const int nc = split_solve(split, Q, out, res, cs);
       if (nc < 0) {  // degenerate pose for the closed form: fall back
         fallback(pose_in);
         return;
@@ -324,7 +354,12 @@ struct LockedIk::Impl {
         for (int r = 0; r < nc; ++r) {
           Vec6 u;
           for (int i = 0; i < 6; ++i) u[i] = out[r][i];
-          if (newton_polish(work, target, u.data(), tol, 10)) raw.push_back(u);
+          // Verified by FK from the cosines and sines the closed form already holds; Newton
+          // only where the candidate is not exact to 1e-2·tolerance.
+          const Eigen::Matrix<double, 6, 1> e = pose_error(target, chain_fk_cs(work, cs[r]));
+          if ((e.head<3>().norm() <= 1e-2 * tol && e.tail<3>().norm() <= 1e-2 * tol) ||
+              newton_polish(work, target, u.data(), tol, 10))
+            raw.push_back(u);
         }
       }
     } else if (method == IkMethod::EndPairSweep) {
@@ -341,7 +376,10 @@ struct LockedIk::Impl {
       for (Vec6& u : raw) u = mirrored(u);
   }
 
-  // Wrap, deduplicate, expand into the limits, append full n-vectors to q.
+  // Wrap, deduplicate, expand into the limits, append full n-vectors to q, sorted.
+  // Each geometric solution's 2π copies are written as one run already in lexicographic order
+  // (the last robot joint turning fastest, copies ascending); the runs are then merged, so the
+  // ~100 rows of a ±270° arm are never sorted as a whole.
   int finish(std::vector<double>& q) {
     uniq.clear();
     for (Vec6 u : raw) {
@@ -349,14 +387,14 @@ struct LockedIk::Impl {
       bool dup = false;
       for (const Vec6& v : uniq) {
         double d = 0;
-        for (int i = 0; i < 6; ++i) d = std::max(d, std::abs(wrap_pi(u[i] - v[i])));
+        for (int i = 0; i < 6 && d < 1e-7; ++i) d = std::max(d, std::abs(wrap_pi(u[i] - v[i])));
         if (d < 1e-7) { dup = true; break; }
       }
       if (!dup) uniq.push_back(u);
     }
     const int n = chain.n;
-    const size_t first_row = q.size() / n;
-    int count = 0;
+    const size_t first = q.size();
+    run_end.clear();
     for (const Vec6& u : uniq) {
       double copies[6][4];
       int nc[6];
@@ -364,12 +402,13 @@ struct LockedIk::Impl {
       for (int i = 0; i < 6 && ok; ++i) {
         const double lo = chain.lower[i], hi = chain.upper[i];
         nc[i] = 0;
-        const int k0 = static_cast<int>(std::ceil((lo - 1e-12 - u[i]) / (2 * M_PI)));
-        for (int k = k0; nc[i] < 4; ++k) {
-          double x = u[i] + 2 * M_PI * k;
-          if (x > hi + 1e-12) break;
+        // the lowest copy ≥ lo − 1e-12 (u is wrapped to [−π, π] and the limits are finite)
+        const double z = (lo - 1e-12 - u[i]) * (0.5 / M_PI);
+        long long kz = static_cast<long long>(z);  // ceil(z), inline (|z| is small)
+        if (static_cast<double>(kz) < z) ++kz;
+        double x = u[i] + 2 * M_PI * static_cast<double>(kz);
+        for (; nc[i] < 4 && x <= hi + 1e-12; x += 2 * M_PI)
           copies[i][nc[i]++] = std::min(hi, std::max(lo, x));
-        }
         if (nc[i] == 0) ok = false;
         if (ok && !opt.all_turns && nc[i] > 1) {
           const double mid = 0.5 * (lo + hi);
@@ -381,32 +420,60 @@ struct LockedIk::Impl {
         }
       }
       if (!ok) continue;
+      size_t rows = 1;
+      for (int i = 0; i < 6; ++i) rows *= nc[i];
+      size_t base = q.size();
+      q.resize(base + rows * n);
       int idx[6] = {0, 0, 0, 0, 0, 0};
-      while (true) {
-        const size_t base = q.size();
-        q.resize(base + n);
+      for (size_t r = 0; r < rows; ++r, base += n) {
         if (chain.locked >= 0) q[base + chain.locked] = chain.locked_angle;
         for (int i = 0; i < 6; ++i) q[base + chain.joint[i]] = copies[i][idx[i]];
-        ++count;
-        int i = 0;
-        while (i < 6 && ++idx[i] == nc[i]) idx[i++] = 0;
-        if (i == 6) break;
+        int k = 0;
+        while (k < 6 && ++idx[by_pos[k]] == nc[by_pos[k]]) idx[by_pos[k++]] = 0;
+        if (k == 6) break;
       }
+      run_end.push_back(q.size());
     }
-    // Deterministic order: rows sorted lexicographically.
-    if (count > 1) {
-      double* b = q.data() + first_row * n;
-      order.resize(count);
-      for (int i = 0; i < count; ++i) order[i] = i;
-      std::sort(order.begin(), order.end(), [&](int a, int c) {
-        return std::lexicographical_compare(b + a * n, b + a * n + n, b + c * n, b + c * n + n);
-      });
-      tmp.assign(b, b + static_cast<size_t>(count) * n);
-      for (int i = 0; i < count; ++i)
-        std::memcpy(b + static_cast<size_t>(i) * n, tmp.data() + static_cast<size_t>(order[i]) * n,
-                    n * sizeof(double));
+    const int count = static_cast<int>((q.size() - first) / n);
+    const int runs = static_cast<int>(run_end.size());
+    if (runs > 1) {  // k-way merge of the sorted runs (rows are distinct: no ties)
+      size_t head[kMaxRuns];
+      const int R = std::min(runs, kMaxRuns);
+      if (runs > kMaxRuns) {  // never for ≤ 16 solutions; sort as a whole to stay correct
+        sort_rows(q.data() + first, count, n);
+        return count;
+      }
+      for (int r = 0; r < R; ++r) head[r] = r == 0 ? first : run_end[r - 1];
+      tmp.resize(q.size() - first);
+      const double* b = q.data();
+      for (size_t o = 0; o < tmp.size(); o += n) {
+        int best = -1;
+        for (int r = 0; r < R; ++r) {
+          if (head[r] == run_end[r]) continue;
+          if (best < 0 || std::lexicographical_compare(b + head[r], b + head[r] + n, b + head[best],
+                                                       b + head[best] + n))
+            best = r;
+        }
+        std::memcpy(tmp.data() + o, b + head[best], n * sizeof(double));
+        head[best] += n;
+      }
+      std::memcpy(q.data() + first, tmp.data(), tmp.size() * sizeof(double));
     }
     return count;
+  }
+  static constexpr int kMaxRuns = 64;
+  int by_pos[6] = {0, 1, 2, 3, 4, 5};  // free joints by robot position, last first (odometer)
+  std::vector<size_t> run_end;
+  void sort_rows(double* b, int count, int n) {
+    order.resize(count);
+    for (int i = 0; i < count; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](int a, int c) {
+      return std::lexicographical_compare(b + a * n, b + a * n + n, b + c * n, b + c * n + n);
+    });
+    tmp.assign(b, b + static_cast<size_t>(count) * n);
+    for (int i = 0; i < count; ++i)
+      std::memcpy(b + static_cast<size_t>(i) * n, tmp.data() + static_cast<size_t>(order[i]) * n,
+                  n * sizeof(double));
   }
 };
 
