@@ -81,7 +81,12 @@ assert matplotlib.get_backend() == "svg", matplotlib.get_backend()
 assert "matplotlib.pyplot" not in sys.modules
 assert not [m for m in sys.modules if m.startswith("freeswing.cli")]
 """
-    env = {**os.environ, "PYTHONPATH": str(PKG.parent) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    # The child imports the freeswing this session imports (the source tree with a built _core
+    # in a dev build, the installed package in CI), not the bare source tree.
+    import freeswing
+
+    here = str(Path(freeswing.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": here + os.pathsep + os.environ.get("PYTHONPATH", "")}
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
