@@ -29,6 +29,10 @@ def test_stubs_and_py_typed_are_shipped():
 
 
 def mypy(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    # An installed package (CI) is found by mypy in site-packages; run from a neutral folder
+    # then, since a cwd of site-packages makes every module there look like the user's own.
+    if PKG.parent.name in ("site-packages", "dist-packages"):
+        cwd = Path(args[args.index("--cache-dir") + 1]).parent
     return subprocess.run([sys.executable, "-m", "mypy", "--config-file", str(REPO / "pyproject.toml"),
                            "--no-error-summary", *args], cwd=cwd, capture_output=True, text=True, timeout=900)
 
