@@ -26,7 +26,7 @@ import numpy as np
 import freeswing as fs
 
 sys.path.insert(0, os.path.dirname(__file__))
-from bench_ik_eaik import load, wrap  # noqa: E402
+from bench_ik_eaik import load, set_diff, wrap  # noqa: E402
 
 SEARCHED = {"ssrms_bupt": [3, 4, 5], "canadarm2": [3, 4, 5]}
 THIRD_PARTY = {"panda": range(1, 8), "xarm7": range(1, 8)}
@@ -40,16 +40,6 @@ def reference_method(robot, j, angle):
         except ValueError:
             pass
     return None
-
-
-def set_diff(A, B, tol=1e-6):
-    """Rows of A with no row of B within tol (mod 2π)."""
-    if len(A) == 0:
-        return 0
-    if len(B) == 0:
-        return len(A)
-    d = np.abs(wrap(A[:, None, :] - B[None, :, :])).max(axis=2).min(axis=1)
-    return int((d > tol).sum())
 
 
 def groups(idx, n):
