@@ -12,10 +12,14 @@ angle), T = fk(q), and the batched solve. Reported per lock:
                solver lacks: the 1-D sweep (parallel pair or end pair, whichever the chain has)
                with 360 samples, run from both ends, every row fk-verified; `extra` counts the
                solver's rows the dense search lacks (the search is not complete).
-Rows are compared modulo 2π at 1e-6 rad (all_turns=False: one copy per joint).
+Rows are compared modulo 2π (all_turns=False: one copy per joint) as the solver deduplicates
+them: the same solution when within 1e-6 rad, or within 1e-4 rad with the pose reached within
+the tolerance (1e-10 m and rad) at their midpoint. Near a singular pose (σ_min ~ 1e-7) a root is
+located only to ~tolerance / σ_min in joint space, so two landings on one root can be 1e-6..1e-4
+apart; two distinct roots of a fold pair have a pose error between them.
 
     PYTHONPATH=python python bench/bench_ik_completeness.py [poses=100000] [dense=2000]
-        [thirdparty_poses=10000] [arms=ssrms_bupt,canadarm2,panda,xarm7]
+        [thirdparty_poses=10000] [arms=ssrms_bupt,canadarm2,panda,xarm7] [locks=all, e.g. 2,4]
 """
 import os
 import sys
@@ -26,7 +30,35 @@ import numpy as np
 import freeswing as fs
 
 sys.path.insert(0, os.path.dirname(__file__))
-from bench_ik_eaik import load, set_diff, wrap  # noqa: E402
+from bench_ik_eaik import load, wrap  # noqa: E402
+
+TOL = 1e-10  # the solver's accepted pose error (m and rad)
+
+
+def pose_err(robot, Q, T):
+    """Max of the position error (m) and the rotation angle (rad) of fk(Q) against T."""
+    F = robot.fk(Q)
+    dp = np.linalg.norm(F[..., :3, 3] - T[:3, 3], axis=-1)
+    R = np.einsum("ji,...jk->...ik", T[:3, :3], F[..., :3, :3])
+    c = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1) / 2, -1, 1)
+    return np.maximum(dp, np.arccos(c))
+
+
+def unmatched(robot, T, A, B):
+    """Rows of A that are no solution of B (the criterion above), as a boolean mask."""
+    if len(A) == 0:
+        return np.zeros(0, bool)
+    if len(B) == 0:
+        return np.ones(len(A), bool)
+    D = wrap(A[:, None, :] - B[None, :, :])
+    d = np.abs(D).max(axis=2)
+    out = d.min(axis=1) > 1e-6
+    for i in np.nonzero(out)[0]:
+        near = np.nonzero(d[i] < 1e-4)[0]
+        if len(near):
+            mid = B[near] + 0.5 * D[i, near]
+            out[i] = not (pose_err(robot, mid, T) <= TOL).any()
+    return out
 
 SEARCHED = {"ssrms_bupt": [3, 4, 5], "canadarm2": [3, 4, 5]}
 THIRD_PARTY = {"panda": range(1, 8), "xarm7": range(1, 8)}
@@ -49,8 +81,10 @@ def groups(idx, n):
     return end - counts, end
 
 
-def run_lock(robot, name, j, n_poses, dense, rng):
+def run_lock(robot, name, j, n_poses, dense, rng, skip=False):
     Q = rng.uniform(robot.lower, robot.upper, size=(n_poses, robot.n))
+    if skip:  # the same poses for the next locks as in a run of every lock
+        return n_poses, n_poses, 0
     angle = float(Q[0, j - 1])
     Q[:, j - 1] = angle
     T = np.ascontiguousarray(robot.fk(Q))
@@ -65,11 +99,16 @@ def run_lock(robot, name, j, n_poses, dense, rng):
         ts.append(time.perf_counter() - t1)
     us_med = float(np.median(ts)) * 1e6
     # the generating configuration among each pose's rows
+    s0, s1 = groups(B.index, n_poses)
     best = np.full(n_poses, np.inf)
     if len(B.q):
         d = np.abs(wrap(B.q - Q[B.index])).max(axis=1)
         np.minimum.at(best, B.index, d)
+    for k in np.nonzero((best >= 1e-6) & (best < 1e-4))[0]:  # near a singular pose: the criterion
+        if not unmatched(robot, T[k], Q[k:k + 1], B.q[s0[k]:s1[k]])[0]:
+            best[k] = 0
     found = int((best < 1e-6).sum())
+    not_found = np.nonzero(best >= 1e-6)[0]
     cert = int(np.sum(B.complete))
     cont = int(np.sum(B.continuum))
     methods = sorted(set(B.method))
@@ -80,12 +119,16 @@ def run_lock(robot, name, j, n_poses, dense, rng):
         nd = min(dense, n_poses)
         R = fs.ik_locked_batch(robot, j, angle, T[:nd], all_turns=False, method=ref_m,
                                sweep_samples=360)
-        s0, s1 = groups(B.index, n_poses)
         r0, r1 = groups(R[1], nd)
         for k in range(nd):
             ours, ref = B.q[s0[k]:s1[k]], R[0][r0[k]:r1[k]]
-            missed += set_diff(ref, ours)
-            extra += set_diff(ours, ref)
+            m = int(unmatched(robot, T[k], ref, ours).sum())
+            missed += m
+            extra += int(unmatched(robot, T[k], ours, ref).sum())
+            if m:
+                print(f"    dense-search roots missing at pose {k}", flush=True)
+    if len(not_found):
+        print(f"    generating configuration not found at poses {not_found.tolist()}", flush=True)
     print(f"{name:<11} J{j:<3} {method:<16} {'/'.join(methods)[:34]:<34} {found:>6}/{n_poses:<6} "
           f"{cert:>6} {cont:>5} {us_batch:8.1f} {us_med:8.1f} {ref_m or '-':<19} {nd:>5} "
           f"{missed:>6} {extra:>6}", flush=True)
@@ -97,6 +140,7 @@ def main():
     dense = int(sys.argv[2]) if len(sys.argv) > 2 else 2000
     n_third = int(sys.argv[3]) if len(sys.argv) > 3 else 10000
     arms = sys.argv[4].split(",") if len(sys.argv) > 4 else list(SEARCHED) + list(THIRD_PARTY)
+    only = {int(x) for x in sys.argv[5].split(",")} if len(sys.argv) > 5 else None
     fs.set_num_threads(1)
     print(f"{n_poses} poses per searched lock (ssrms_bupt, canadarm2), {n_third} per third-party "
           f"lock, dense search on {dense} of them; one thread; load {os.getloadavg()}")
@@ -110,7 +154,8 @@ def main():
         locks = SEARCHED.get(name) or THIRD_PARTY[name]
         for j in locks:
             n = n_poses if name in SEARCHED else n_third
-            found, n, missed = run_lock(robot, name, j, n, dense, rng)
+            found, n, missed = run_lock(robot, name, j, n, dense, rng,
+                                        skip=only is not None and j not in only)
             total_missed += missed + (n - found)
     print(f"total misses (generating configuration not found + dense-search roots missing): "
           f"{total_missed}")

@@ -351,24 +351,33 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
     return;
   }
   const auto& ev = sc.es.eigenvalues();
-  // Real eigenvalues (within the accuracy of a near-double root) in ascending order.
-  double xs[24];
-  int nx = 0;
+  // Real eigenvalues (within the accuracy of a near-double root) in ascending order, and the
+  // near-real complex pairs (one of each): on a near-degenerate geometry (axes that meet only to
+  // ~1 µm) a real root can come out as a pair with |Im θ3| up to ~1e-2 rad. Those are only extra
+  // candidates (Newton decides); the certificate counts the real ones. Angles compare in θ3,
+  // not in x3 = tan((θ3 − φ)/2): near the seam θ3 = φ + π, x3 is huge and an x-window
+  // proportional to 1 + x3² would join every root into one cluster.
+  double xs[24], xn[12];
+  int nx = 0, nn = 0;
   for (int i = 0; i < 24; ++i) {
     const double a = ev(i).real(), b = ev(i).imag();
     if (!std::isfinite(a)) continue;
     if (std::abs(b) <= 2e-4 * (1 + a * a)) xs[nx++] = a;  // |Im θ3| ≤ 4e-4 rad
+    else if (b > 0 && b <= 1e-2 * (1 + a * a) && nn < 12) xn[nn++] = a;  // |Im θ3| ≤ 2e-2 rad
   }
   std::sort(xs, xs + nx);
   st.eigen_real = nx;
+  double ts[24];  // θ3 − φ of each real eigenvalue, ascending
+  for (int i = 0; i < nx; ++i) ts[i] = 2 * std::atan(xs[i]);
   const size_t raw0 = raw.size();
   const Frame* L = sys.L;
-  for (int i = 0; i < nx; ++i) {
-    const double x = xs[i];
+  for (int i = 0; i < nx + nn; ++i) {
+    const bool real = i < nx;
+    const double x = real ? xs[i] : xn[i - nx];
     // A cluster (a multiple eigenvalue: two solutions with one v3, or a double root): its
     // kernel is spanned by the smallest singular vectors; each is a candidate (Newton decides).
     int kdim = 1;
-    while (i + kdim < nx && xs[i + kdim] - x <= 1e-6 * (1 + x * x)) ++kdim;
+    while (real && i + kdim < nx && ts[i + kdim] - ts[i] <= 2e-6) ++kdim;
     Eigen::Matrix<double, 12, 1> vs[4];
     int nv = 0;
     if (kdim == 1) {
@@ -460,15 +469,16 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
     for (size_t r = 0; r < sol.size(); ++r) {
       if (used[r]) continue;
       const double t3 = wrap_pi(p.sign * sol[r][p.perm[2]] - phi);
-      const double xr = std::tan(0.5 * t3);
-      if (std::abs(xr - xs[i]) <= 1e-5 * (1 + xs[i] * xs[i])) {
+      if (std::abs(wrap_pi(t3 - ts[i])) <= 2e-5) {
         used[r] = 1;
         ++matched;
         break;
       }
     }
   }
-  st.complete = matched == nx;
+  // and every distinct verified solution is one of them (a solution found from a near-real
+  // complex pair means the eigenvalues are not accurate enough to prove anything).
+  st.complete = matched == nx && matched == static_cast<int>(sol.size());
 }
 
 }  // namespace freeswing::ik

@@ -314,8 +314,10 @@ struct LockedIk::Impl {
     std::sort(by_pos, by_pos + 6, [&](int a, int c) { return chain.joint[a] > chain.joint[c]; });
   }
 
+  Frame last_pose;  // of the last solve_raw: the merge of near rows in finish() checks it
   void solve_raw(const Frame& pose_in) {
     raw.clear();
+    last_pose = pose_in;
     const Frame target = inverted ? inv(pose_in) : pose_in;
     const double tol = opt.tolerance;
     status.method = method;
@@ -380,15 +382,39 @@ struct LockedIk::Impl {
   // Each geometric solution's 2π copies are written as one run already in lexicographic order
   // (the last robot joint turning fastest, copies ascending); the runs are then merged, so the
   // ~100 rows of a ±270° arm are never sorted as a whole.
+  // Two rows closer than 1e-7 rad in every joint are one solution. Near a singular pose a root
+  // is located only to about tolerance / σ_min in joint space (1e-6 rad at σ_min ~ 1e-7), so the
+  // several sources land on it 1e-7..1e-4 apart: such rows are one solution when the chain also
+  // reaches the pose within tolerance at their midpoint (no pose error separates them; a fold
+  // pair of distinct roots has a pose error between them). The row of smaller pose error stays.
+  double pose_err(const Vec6& u) const {
+    const Eigen::Matrix<double, 6, 1> e = pose_error(last_pose, chain_fk(chain, u.data()));
+    return std::max(e.head<3>().norm(), e.tail<3>().norm());
+  }
   int finish(std::vector<double>& q) {
+    // Newton converges only linearly near a double root: a search's row can stop, accepted, up
+    // to 1e-4 rad short of the root (pose error just below tolerance). Such rows are polished
+    // on, so that they land on the root (and merge below). The closed forms' rows are exact.
+    if (!ik_method_is_closed_form(status.method))
+      for (Vec6& u : raw)
+        if (pose_err(u) > 1e-2 * opt.tolerance) newton_polish(chain, last_pose, u.data(), opt.tolerance, 60);
     uniq.clear();
     for (Vec6 u : raw) {
       for (double& x : u) x = wrap_pi(x);
       bool dup = false;
-      for (const Vec6& v : uniq) {
+      for (Vec6& v : uniq) {
         double d = 0;
-        for (int i = 0; i < 6 && d < 1e-7; ++i) d = std::max(d, std::abs(wrap_pi(u[i] - v[i])));
+        for (int i = 0; i < 6 && d < 1e-4; ++i) d = std::max(d, std::abs(wrap_pi(u[i] - v[i])));
         if (d < 1e-7) { dup = true; break; }
+        if (d < 1e-4) {
+          Vec6 mid;
+          for (int i = 0; i < 6; ++i) mid[i] = v[i] + 0.5 * wrap_pi(u[i] - v[i]);
+          if (pose_err(mid) <= opt.tolerance) {
+            if (pose_err(u) < pose_err(v)) v = u;
+            dup = true;
+            break;
+          }
+        }
       }
       if (!dup) uniq.push_back(u);
     }
