@@ -194,6 +194,8 @@ void bind_dwwikp(pybind11::module_& m) {
             "int32 per cell: colliding configurations dropped (branch mode: 1 where the branch's solution "
             "collides); None when no collision world was given")
       .def_property_readonly("reachable_cells", &DwwikpMap::reachable_cells)
+      .def_readonly("continuum_cells", &DwwikpMap::continuum_cells,
+                    "fixed-attitude: cells whose centre is a self-motion continuum (one family in count)")
       .def_property_readonly("coverage_ratio", &DwwikpMap::coverage_ratio, "samples per cell of the box");
   typed(map, {"mode", "grid", "reachable_cells", "samples"});
   with_json<DwwikpMap>(map);

@@ -77,6 +77,11 @@ void bind_lock_angle(pybind11::module_& m) {
   auto conf = pyb::class_<LockConfiguration>(m, "LockConfiguration", "A member of set A: an IK solution at one swept angle.")
       .def_readwrite("angle_index", &LockConfiguration::angle_index, "into LockAngleResult.angles")
       .def_readwrite("q", &LockConfiguration::q, "rad, the full configuration")
+      .def_readwrite("continuum", &LockConfiguration::continuum,
+                     "a self-motion continuum at this angle, counted once: q is its sample nearest the "
+                     "configuration at failure (docs/method.md)")
+      .def_readwrite("family_samples", &LockConfiguration::family_samples,
+                     "IK samples this member stands for (1: an isolated solution)")
       .def_readwrite("indices", &LockConfiguration::indices)
       .def_readwrite("in_b", &LockConfiguration::in_b, "passes the thresholds (set B)")
       .def_readwrite("collides", &LockConfiguration::collides, "against the study's collision world")
@@ -111,6 +116,10 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_readwrite("set_a_count", &LockAngleResult::set_a_count)
       .def_readwrite("set_b_count", &LockAngleResult::set_b_count)
       .def_readwrite("set_c_count", &LockAngleResult::set_c_count)
+      .def_readwrite("set_a_families", &LockAngleResult::set_a_families,
+                     "members of set A that are self-motion continua (each counted once)")
+      .def_readwrite("set_a_samples", &LockAngleResult::set_a_samples,
+                     "IK solutions before each continuum was counted once")
       .def_readwrite("set_a_colliding", &LockAngleResult::set_a_colliding, "members of set A that collide")
       .def_readwrite("set_b_colliding", &LockAngleResult::set_b_colliding, "of those, how many passed the thresholds")
       .def_property_readonly("threshold_rule", [](const LockAngleResult& r) {

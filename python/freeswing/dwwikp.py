@@ -199,7 +199,8 @@ def map_to_voxelmap(d: "_core.DwwikpMap", robot, failed_joint, locked_angle: flo
         "characteristic_length": 0.0 if options is None else float(options.characteristic_length),
         "samples": own["samples"],
         "seed": None if options is None else int(options.seed),
-        **{key: own[key] for key in ("cell", "box", "cells", "reachable_cells", "coverage_ratio", "sample_bbox")},
+        **{key: own[key] for key in ("cell", "box", "cells", "reachable_cells", "continuum_cells",
+                                     "coverage_ratio", "sample_bbox")},
         "pose": None if pose is None else np.asarray(pose).tolist(),
         "q_deg": None if q is None else np.degrees(q).tolist(),
     }

@@ -20,6 +20,10 @@ struct CellResult {
   double ikpi = std::numeric_limits<double>::quiet_NaN();    // min over the free solutions
   DegradedIndices indices;                                   // of the minimizing solution
   int best = -1;                                             // its index in solver order
+  // The centre's solutions are a self-motion continuum: ONE family (docs/method.md §6), so
+  // solutions = 1 and colliding = 1 only if every sample collides; ikpi stays the minimum over
+  // the family's free samples.
+  bool continuum = false;
 };
 
 class LockedCellSolver {

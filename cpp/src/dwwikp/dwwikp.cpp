@@ -261,6 +261,7 @@ DwwikpMap build_dwwikp(const Robot& robot, int failed, double locked_angle,
       for (std::int64_t c = c0; c < c1; ++c) {
         const CellResult& r = res[c - c0];
         m.count[c] = r.solutions;
+        m.continuum_cells += r.continuum;
         if (!m.collision.empty()) m.collision[c] = r.colliding;
         if (r.solutions > r.colliding) {
           m.ikpi[c] = static_cast<float>(r.ikpi);

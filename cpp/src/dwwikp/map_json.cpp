@@ -49,6 +49,7 @@ void write_json_fields(JsonWriter& j, const DwwikpMap& m) {
   j.key("box").array(std::vector<double>{g.origin.x(), g.origin.y(), g.origin.z(), hi.x(), hi.y(), hi.z()});
   j.field("cells", static_cast<long long>(g.size()));
   j.field("reachable_cells", static_cast<long long>(m.reachable_cells()));
+  j.field("continuum_cells", static_cast<long long>(m.continuum_cells));
   if (!m.collision.empty()) {
     long long cells = 0;  // cells left empty only by collisions
     for (std::size_t c = 0; c < m.collision.size(); ++c) cells += m.collision[c] > 0 && std::isnan(m.ikpi[c]);

@@ -51,6 +51,7 @@ void write_json_fields(JsonWriter& j, const LockAngleResult& r) {
   j.field("ok", r.ok).field("message", r.message).field("failed_joint", "J" + std::to_string(r.locked + 1));
   j.field("set_a_count", r.set_a_count).field("set_b_count", r.set_b_count).field("set_c_count", r.set_c_count);
   j.field("set_a_colliding", r.set_a_colliding).field("set_b_colliding", r.set_b_colliding);
+  j.field("set_a_families", r.set_a_families).field("set_a_samples", r.set_a_samples);
   // The thresholds that made set B: the given ones, or those the rule found.
   j.key("thresholds").begin_object()
       .field("rule", r.threshold_rule == ThresholdRule::Absolute ? "absolute" : "top_fraction");

@@ -97,6 +97,46 @@ void select_set_b(const LockAngleOptions& opt, LockAngleResult& res) {
   }
 }
 
+// Set A from the solved rows (grouped by angle, in sweep order): an angle whose pose is a
+// self-motion continuum contributes one member, its family (docs/method.md §3 step 1): the
+// sample nearest the configuration at failure with the failed joint at that angle (the joint
+// motion of the tie-break, so the least motion along the family), the first that does not
+// collide if any does not. Exact ties: the first in row order.
+std::vector<LockConfiguration> family_members(const Robot& robot, int locked,
+                                              const Eigen::VectorXd& q_failure,
+                                              const std::vector<double>& angles,
+                                              const IkBatch& batch,
+                                              std::vector<LockConfiguration> solved) {
+  std::vector<LockConfiguration> out;
+  out.reserve(solved.size());
+  const int rows = static_cast<int>(solved.size());
+  for (int s = 0; s < rows;) {
+    int e = s;
+    while (e < rows && batch.index[e] == batch.index[s]) ++e;
+    const std::int64_t k = batch.index[s];
+    if (!batch.continuum[k]) {
+      for (int t = s; t < e; ++t) out.push_back(std::move(solved[t]));
+      s = e;
+      continue;
+    }
+    Eigen::VectorXd from = q_failure;
+    from(locked) = angles[k];
+    int best = -1;
+    double best_motion = INFINITY;
+    for (int t = s; t < e; ++t) {
+      const double m = joint_motion(robot, from, solved[t].q).norm();
+      const bool better = best < 0 || (solved[best].collides && !solved[t].collides) ||
+                          (solved[best].collides == solved[t].collides && m < best_motion);
+      if (better) best = t, best_motion = m;
+    }
+    out.push_back(std::move(solved[best]));
+    out.back().continuum = true;
+    out.back().family_samples = e - s;
+    s = e;
+  }
+  return out;
+}
+
 }  // namespace
 
 ChooseRule parse_choose_rule(const std::string& s) {
@@ -249,22 +289,26 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   ik_locked_batch(robot, locked, res.angles.data(), poses.data(), count, batch, opt.ik);
   res.time_ik = since(t_ik);
   progress("inverse kinematics", 1.0);
-  const int M = batch.size();
-  res.set_a.resize(M);
+  const int rows = batch.size();
+  std::vector<LockConfiguration> solved(rows);
   const CollisionWorld* world = opt.collision && opt.collision->active() ? opt.collision : nullptr;
 #pragma omp parallel
   {
     std::optional<CollisionQuery> cq;
     if (world) cq.emplace(*world);
 #pragma omp for schedule(static)
-    for (int s = 0; s < M; ++s) {
-      LockConfiguration& c = res.set_a[s];
+    for (int s = 0; s < rows; ++s) {
+      LockConfiguration& c = solved[s];
       c.angle_index = static_cast<int>(batch.index[s]);
       c.q = Eigen::Map<const Eigen::VectorXd>(batch.q.data() + static_cast<size_t>(s) * n, n);
       c.indices = degraded_indices(robot, c.q.data(), 1u << locked, opt.char_length);
       c.collides = cq && cq->collides(c.q.data());
     }
   }
+  res.set_a = family_members(robot, locked, q_failure, res.angles, batch, std::move(solved));
+  res.set_a_samples = rows;
+  for (const auto& c : res.set_a) res.set_a_families += c.continuum;
+  const int M = static_cast<int>(res.set_a.size());
   select_set_b(opt, res);
   for (auto& c : res.set_a) {  // a colliding configuration cannot be the one the arm takes
     if (!c.collides) continue;

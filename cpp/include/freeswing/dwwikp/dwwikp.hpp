@@ -119,6 +119,9 @@ struct DwwikpMap {
   // or 1 when the branch's solution there collides); empty when no collision world was given.
   std::vector<std::int32_t> collision;
   std::int64_t samples = 0;
+  // fixed-attitude: cells whose centre's solutions are a self-motion continuum (counted as one
+  // family in `count`; the value is the minimum over its samples).
+  std::int64_t continuum_cells = 0;
   Eigen::Vector3d sample_lo = Eigen::Vector3d::Constant(NAN), sample_hi = sample_lo;  // bbox (m)
   // fixed-attitude-branch: the branch configuration of each cell, cells × joints floats (rad,
   // cell-major: branch_q[c * joints + i]); NaN where unreachable. Empty in the other modes.

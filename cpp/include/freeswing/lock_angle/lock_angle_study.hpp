@@ -2,7 +2,8 @@
 // The optimal locked angle of the failed joint (docs/method.md §3, paper §2.2 Steps 1–9).
 //
 //  A: sweep θk over its range by `step`; every IK solution of the arm with joint k locked at θk
-//     that keeps the end-effector pose at failure.
+//     that keeps the end-effector pose at failure. A self-motion continuum at θk is one member:
+//     its sample nearest the configuration at failure (docs/method.md §3 step 1).
 //  B: members of A with w > w_min, κ < κ_max, s > s_min (degraded indices, docs/method.md §2).
 //  C: the distinct θk of B.
 //  For each θk in C: Monte Carlo degraded workspace (healthy joints uniform in their limits),
@@ -79,6 +80,11 @@ struct LockAngleOptions {
 struct LockConfiguration {
   int angle_index = 0;      // into LockAngleResult::angles
   Eigen::VectorXd q;        // rad, full n-vector
+  // A self-motion continuum at this angle (IkSolutions::continuum) is ONE member of set A, its
+  // family (docs/method.md §3 step 1): q is the family's sample nearest the configuration at
+  // failure (the first that does not collide, if any), and its indices are that sample's.
+  bool continuum = false;
+  int family_samples = 1;   // the IK samples this member stands for (1: an isolated solution)
   bool collides = false;    // against LockAngleOptions::collision
   DegradedIndices indices;
   bool in_b = false;
@@ -111,6 +117,9 @@ struct LockAngleResult {
   std::vector<double> angles;           // the sweep (rad)
   std::vector<LockConfiguration> set_a;
   int set_a_count = 0, set_b_count = 0, set_c_count = 0;
+  // Members of A that are continuum families, and the IK solutions before each family was
+  // counted once (= set_a_count on an arm without a continuum).
+  int set_a_families = 0, set_a_samples = 0;
   // Members of A that collide; of those, how many pass the thresholds (left out of B for it).
   int set_a_colliding = 0, set_b_colliding = 0;
   std::vector<LockCandidate> candidates;  // set C, in sweep order
