@@ -67,7 +67,8 @@ void bind_trajectory(pybind11::module_& m) {
                      "max |tau| / tau_max over the joints with a torque limit (NaN: none)")
       .def_readwrite("peak_torque", &Trajectory::peak_torque, "N m per joint")
       .def_readwrite("slowdowns", &Trajectory::slowdowns, "resampling rounds needed to meet the limits")
-      .def_readwrite("dense_points", &Trajectory::dense_points);
+      .def_readwrite("dense_points", &Trajectory::dense_points)
+      .def_readwrite("joint_path", &Trajectory::joint_path, "True: the timing of a joint-space path (joint_path_trajectory)");
   typed(tr, {"ok", "duration", "t", "max_path_error", "max_velocity_ratio", "max_acceleration_ratio"});
   with_json<Trajectory>(tr);
 
@@ -105,6 +106,28 @@ void bind_trajectory(pybind11::module_& m) {
       "(None: options.limits, empty = the robot's). options: a TrajectoryOptions; keywords override "
       "its fields (ds, dt, max_joint_step, path_tolerance, gravity, ...). Returns a Trajectory; "
       "ok=False with a message when the path cannot be followed or a limit cannot be met.");
+
+  m.def(
+      "joint_path_trajectory",
+      [](const Robot& r, const pyb::object& failed_joint, const Eigen::MatrixXd& path, const Eigen::Vector3d& goal,
+         const Eigen::Matrix3d& attitude, const pyb::object& options, const pyb::object& limits,
+         const pyb::kwargs& kw) {
+        const int joint = one_joint(r, failed_joint);
+        require(path.cols() == r.n() && path.rows() >= 1, "joint_path: expected shape (K, " + std::to_string(r.n()) + ")");
+        TrajectoryOptions o = options_from<TrajectoryOptions>(options, kw, "joint_path_trajectory");
+        if (!limits.is_none()) o.limits = limits_arg(r, limits);
+        const std::vector<Eigen::VectorXd> P = rows(path);
+        pyb::gil_scoped_release nogil;
+        return joint_path_trajectory(r, joint, P, goal, attitude, o);
+      },
+      pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("joint_path"), pyb::arg("goal"), pyb::arg("attitude"),
+      pyb::arg("options") = pyb::none(), pyb::arg("limits") = pyb::none(),
+      "The joint trajectory of a joint-space planner's path (K, n) rad (PlanResult.joint_path; "
+      "`failed_joint` fixed): each straight joint-space segment one synchronised rest-to-rest move "
+      "within the joint speed and acceleration limits, sampled every options.dt and checked like "
+      "joint_trajectory (central differences, torque); the samples lie on the path's segments. "
+      "max_path_error / max_attitude_error: the last sample's pose vs (goal, attitude), within "
+      "path_tolerance for ok. Returns a Trajectory.");
 
   m.def(
       "track_pose",

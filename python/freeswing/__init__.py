@@ -15,7 +15,7 @@ from .failure_treatment import adjust, controller_specs, controllers, reconfigur
 from ._core import IkBatchResult, IkResult, ik_locked, ik_locked_batch, ik_method
 from .dwwikp import branch_configurations
 from .lock_angle import lock_angle_study
-from ._core import joint_trajectory
+from ._core import joint_path_trajectory, joint_trajectory
 from .treatment import treat
 # Typed options and results (C++ classes; see their to_dict() / to_json()).
 from ._core import (DwwikpMap, HealthyOptions, HealthyResult, IkpiNormalization, LockAngleOptions,
@@ -32,6 +32,7 @@ __all__ = [
     "PlanRequest", "PlanResult", "Trajectory", "TrajectoryOptions", "TreatmentResult",
     "collision_world",
     "atlas",
+    "joint_path_trajectory",
     "joint_trajectory",
     "lock_angle_study",
     "treat",

@@ -3,6 +3,7 @@ dependency, installed by tools/setup.sh)."""
 from __future__ import annotations
 
 import functools
+import xml.etree.ElementTree as ET
 from importlib import metadata
 from pathlib import Path
 
@@ -65,3 +66,36 @@ def synthetic_7dof_urdf(limits_deg, truncate=None, name="srs7") -> str:
     tool = ("<link name='flange'/><joint name='flange_joint' type='fixed'><parent link='l7'/>"
             f"<child link='flange'/><origin xyz='0 0 {z[7]}'/></joint>")
     return f"<robot name='{name}'>{links}{joints}{tool}</robot>"
+
+
+def weak_urdf(tmp_path, rel, labels, efforts):
+    """The URDF with the chain joints' effort limits replaced (everything else unchanged)."""
+    tree = ET.parse(erd_path(rel))
+    joints = {j.get("name"): j for j in tree.getroot().findall("joint")}  # not <transmission>s
+    for label, e in zip(labels, efforts):
+        joints[label].find("limit").set("effort", repr(e))
+    p = tmp_path / "weak.urdf"
+    tree.write(p)
+    return p
+
+
+def rnea_torques(model, robot, Q, t, moving):
+    """Joint torques of the chain (whole tree, other joints locked at zero, no gravity) along the
+    configurations Q at times t; velocities and accelerations by finite differences, zero for the
+    joints not in `moving` (braked)."""
+    import numpy as np
+    import pinocchio as pin
+
+    data = model.createData()
+    vidx = [model.joints[model.getJointId(lb)].idx_v for lb in robot.joint_labels]
+    qidx = [model.joints[model.getJointId(lb)].idx_q for lb in robot.joint_labels]
+    V = np.gradient(Q, t, axis=0)
+    A = np.gradient(V, t, axis=0)
+    still = [i for i in range(robot.n) if i not in moving]
+    V[:, still] = A[:, still] = 0
+    tau = np.empty_like(Q)
+    for m in range(len(t)):
+        qp, v, a = pin.neutral(model), np.zeros(model.nv), np.zeros(model.nv)
+        qp[qidx], v[vidx], a[vidx] = Q[m], V[m], A[m]
+        tau[m] = pin.rnea(model, data, qp, v, a)[vidx]
+    return tau, V

@@ -532,7 +532,12 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       std::vector<Eigen::Vector3d> wp = T.main.waypoints;
       if (st.start) wp.insert(wp.begin(), R.pose_at_failure.p);  // reach the task's start first
       wp.front() = Ff.p;
-      T.trajectory = joint_trajectory(robot, k, R.q_final, wp, Ff.R, to);
+      // A joint-space planner's path is what the arm flies (its end-effector does not hold the
+      // attitude between start and goal); a Cartesian path is followed at the attitude.
+      if (!T.main.joint_path.empty())
+        T.trajectory = joint_path_trajectory(robot, k, T.main.joint_path, T.goal, Ff.R, to);
+      else
+        T.trajectory = joint_trajectory(robot, k, R.q_final, wp, Ff.R, to);
       T.ok = T.trajectory.ok;
       if (T.ok && world->active()) {
         T.collision = check_motion(*world, T.trajectory.t, T.trajectory.q);

@@ -260,7 +260,6 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     j.end_array();
     j.key("trajectory").begin_object();
     write_json_fields(j, T.trajectory);
-    write_json_fields(j, T.trajectory);
     j.key("collision");
     write_json(j, T.collision, T.collision_pair);
     j.end_object();

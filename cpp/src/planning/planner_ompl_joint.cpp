@@ -12,10 +12,13 @@
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -48,13 +51,19 @@ struct Arm {
   }
 };
 
+using Clock = std::chrono::steady_clock;
+
 class CertifiedMotion : public ob::MotionValidator {
  public:
   CertifiedMotion(const ob::SpaceInformationPtr& si, const Arm& arm)
       : ob::MotionValidator(si),
         arm_(arm),
         query_(arm.ctx->collision ? std::make_shared<CollisionQuery>(*arm.ctx->collision) : nullptr) {}
+  // Past the deadline every motion is refused (conservative: the planner stops on its own
+  // condition, the simplifier keeps the path it has), so no check outlives the time limit.
+  void set_deadline(Clock::time_point t) { deadline_ = t; }
   bool checkMotion(const ob::State* a, const ob::State* b) const override {
+    if (Clock::now() > deadline_) return false;
     if (!si_->isValid(b)) return false;
     if (!arm_.ctx->collision) return true;
     const Eigen::VectorXd qa = arm_.full(a), qb = arm_.full(b);
@@ -89,12 +98,19 @@ class CertifiedMotion : public ob::MotionValidator {
   static constexpr double kScanStep = 2.0 * M_PI / 180;  // rad, any joint, between scanned states
   Arm arm_;
   std::shared_ptr<CollisionQuery> query_;  // the planner runs on one thread
+  Clock::time_point deadline_ = Clock::time_point::max();
 };
 
 class OmplJointPlanner : public Planner {
  public:
   explicit OmplJointPlanner(ob::PlannerAllocator alloc) : alloc_(std::move(alloc)) {}
   PlannerOutput solve(const PlanMap&, const PlanRequest& q, float) override {
+    // The whole call (goal IK, search, shortcutting) within the time limit: the search gets
+    // 85 % of it, the shortcutting the rest.
+    const Clock::time_point t0 = Clock::now();
+    const auto at = [&](double f) {
+      return t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f * q.time_limit));
+    };
     ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
     static std::once_flag once;  // OMPL's global seed: the first run of the process only
     std::call_once(once, [&] { ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(q.seed + 1)); });
@@ -120,7 +136,8 @@ class OmplJointPlanner : public Planner {
       const Eigen::VectorXd qf = arm.full(s);
       return !query->collides(qf.data());
     });
-    si->setMotionValidator(std::make_shared<CertifiedMotion>(si, arm));
+    auto motion = std::make_shared<CertifiedMotion>(si, arm);
+    si->setMotionValidator(motion);
     ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
 
     PlannerOutput out;
@@ -156,17 +173,47 @@ class OmplJointPlanner : public Planner {
     apply_ompl_params(*planner, q.params);
     ss.setPlanner(planner);
     ss.setup();
-    const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(q.time_limit));
+    const Clock::time_point search_end = at(0.85), end = at(1.0);
+    motion->set_deadline(search_end);
+    const ob::PlannerStatus status = ss.solve(ob::PlannerTerminationCondition([&] { return Clock::now() > search_end; }));
     ob::PlannerData pd(si);
     planner->getPlannerData(pd);
     out.expansions = pd.numVertices();
     out.found = ss.haveExactSolutionPath();
     out.status = out.found ? "exact solution" : "no path within the time limit (" + status.asString() + ")";
     if (!out.found) return out;
-    ss.simplifySolution(0.2 * q.time_limit);
+    // Shortcutting (OMPL's PathSimplifier, every change through the certified motion check), no
+    // B-spline smoothing: the arm stops at each vertex of the joint path (rest-to-rest moves,
+    // joint_path_trajectory), so fewer vertices make a faster motion, and a straight segment
+    // keeps its certificate.
     og::PathGeometric& path = ss.getSolutionPath();
+    motion->set_deadline(end);
+    og::PathSimplifier simplifier(si, ss.getGoal());
+    const ob::PlannerTerminationCondition until_end([&] { return Clock::now() > end; });
+    for (int round = 0; round < 5 && !until_end; ++round) {
+      bool changed = simplifier.reduceVertices(path);
+      if (!until_end) simplifier.collapseCloseVertices(path);
+      if (!until_end) changed = simplifier.shortcutPath(path) || changed;
+      if (!until_end) changed = simplifier.findBetterGoal(path, until_end) || changed;
+      if (!changed) break;
+    }
+    motion->set_deadline(Clock::time_point::max());
     out.search_cost = path.length();
     for (std::size_t k = 0; k < path.getStateCount(); ++k) out.joint_path.push_back(arm.full(path.getState(k)));
+    // Re-certified as a whole after the shortcutting (each change was certified on its own).
+    if (c.collision) {
+      const std::vector<double> s01 = [&] {
+        std::vector<double> t(out.joint_path.size());
+        for (size_t k = 0; k < t.size(); ++k) t[k] = double(k);
+        return t;
+      }();
+      const MotionCheck cert = check_motion(*c.collision, s01, out.joint_path);
+      if (!cert.ok) {
+        out.found = false, out.joint_path.clear();
+        out.status = "no path: the shortcut joint path failed its certification (" + cert.pair + ")";
+        return out;
+      }
+    }
     // The end-effector through the joint path, at joint steps of at most 1°.
     out.waypoints.push_back(q.start);
     for (std::size_t k = 1; k < out.joint_path.size(); ++k) {

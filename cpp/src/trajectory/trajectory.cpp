@@ -24,7 +24,6 @@ struct Segment {
   double L = 0;
   std::vector<DensePoint> pts;
   double v = 1, acc = 1;  // nominal arc-length speed and acceleration bounds
-  double slow = 1;        // time scale (≥ 1) that keeps the samples within the limits
 };
 
 }  // namespace
@@ -73,6 +72,125 @@ void central_differences(const std::vector<double>& t, const std::vector<Eigen::
     qdd[0] = 2.0 * (q[1] - q[0]) / (h0 * h0);
     qdd[T - 1] = 2.0 * (q[T - 2] - q[T - 1]) / (h1 * h1);
   }
+}
+
+// 3. Samples every `dt` (at most) along each segment's timing law at its time scale slow[sg]
+// (plan(sg, slow) → the segment's duration, at(sg, t, last) → q at t of it), measures them
+// against the limits (central differences, the interval speeds a controller interpolating the
+// samples commands, inverse-dynamics torque), slows down the segments that exceed one (time × c:
+// speed / c, dynamic torque and acceleration / c²; gravity torque unchanged) and repeats. Returns
+// why the limits cannot be met at any speed (gravity alone above a torque limit), or "".
+template <class PlanFn, class AtFn>
+std::string sample_within_limits(const Robot& robot, int locked, double q_locked, const MotionLimits& lim,
+                                 const TrajectoryOptions& opt, std::vector<double>& slow, PlanFn plan,
+                                 AtFn at, Trajectory& out) {
+  const int n = robot.n();
+  const Eigen::VectorXd& vmax = lim.velocity;
+  const Eigen::VectorXd& amax = lim.acceleration;
+  LockedArm arm(robot, locked, q_locked, opt.gravity);
+  std::vector<int> free = arm.free_joints();
+  const int d = arm.dof();
+  MatJ M;
+  VecJ h, g, qf(d), dqf(d), ddqf(d);
+  bool any_torque = false;
+  for (int i = 0; i < n; ++i) any_torque |= i != locked && lim.has_torque(i);
+  const size_t nseg = slow.size();
+  const double tol = 1 + opt.limit_tolerance;
+  std::vector<double> dur(nseg);
+  std::string torque_refusal;
+  for (int round = 0;; ++round) {
+    out.t.clear(), out.q.clear(), out.segment.clear();
+    // The output samples, counted in floating point before they are made (caps.hpp): their
+    // count and their memory (q, qd, qdd, τ and the CSV text, ~64 bytes per joint and sample).
+    double samples = 1;
+    for (size_t sg = 0; sg < nseg; ++sg) samples += std::ceil((dur[sg] = plan(sg, slow[sg])) / opt.dt);
+    caps::check_count(samples, caps::kTrajectorySamples, "dt", "the trajectory samples (duration / dt)");
+    caps::check_count(samples * (64.0 * n + 64), opt.memory_cap_bytes, "dt", "the trajectory's memory in bytes");
+    double t0 = 0;
+    for (size_t sg = 0; sg < nseg; ++sg) {
+      const double T = dur[sg];
+      const std::int64_t steps =
+          std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(T / opt.dt - 1e-9)));
+      for (std::int64_t m = (sg == 0 ? 0 : 1); m <= steps; ++m) {
+        Eigen::VectorXd qn = at(sg, T * m / steps, m == steps);
+        qn(locked) = q_locked;
+        out.t.push_back(t0 + T * m / steps);
+        out.q.push_back(std::move(qn));
+        out.segment.push_back(static_cast<int>(sg));
+      }
+      t0 += T;
+    }
+    out.duration = t0;
+    central_differences(out.t, out.q, out.qd, out.qdd);
+    const size_t T = out.t.size();
+    out.tau.assign(T, Eigen::VectorXd::Zero(n));
+    out.peak_torque = Eigen::VectorXd::Zero(n);
+    out.max_velocity_ratio = out.max_acceleration_ratio = 0;
+    out.max_torque_ratio = any_torque ? 0.0 : NAN;
+    std::vector<double> need(nseg, 1.0);
+    torque_refusal.clear();
+    for (size_t m = 0; m < T; ++m) {
+      double rv = 0, ra = 0, rt = 0;
+      for (int i = 0; i < n; ++i) {
+        if (i == locked) continue;
+        rv = std::max(rv, std::abs(out.qd[m](i)) / vmax(i));
+        ra = std::max(ra, std::abs(out.qdd[m](i)) / amax(i));
+        // what a controller interpolating the samples commands over the next interval
+        if (m + 1 < T)
+          rv = std::max(rv, std::abs(out.q[m + 1](i) - out.q[m](i)) / (out.t[m + 1] - out.t[m]) / vmax(i));
+      }
+      for (int c = 0; c < d; ++c) {
+        qf(c) = out.q[m](free[c]);
+        dqf(c) = out.qd[m](free[c]);
+        ddqf(c) = out.qdd[m](free[c]);
+      }
+      arm.evaluate(qf.data(), dqf.data(), M, h, g);
+      const VecJ tau = M * ddqf + h + g;
+      for (int c = 0; c < d; ++c) {
+        const int i = free[c];
+        out.tau[m](i) = tau(c);
+        out.peak_torque(i) = std::max(out.peak_torque(i), std::abs(tau(c)));
+        if (!lim.has_torque(i)) continue;
+        out.max_torque_ratio = std::max(out.max_torque_ratio, std::abs(tau(c)) / lim.torque(i));
+        const double room = lim.torque(i) - std::abs(g(c));
+        if (room <= 0) {
+          std::ostringstream s;
+          s << "trajectory: holding " << robot.joints()[i].name << " against gravity takes " << std::abs(g(c))
+            << " N m at t = " << out.t[m] << " s, above its torque limit " << lim.torque(i) << " N m";
+          torque_refusal = s.str();
+        } else {
+          rt = std::max(rt, std::abs(tau(c) - g(c)) / room);
+        }
+      }
+      out.max_velocity_ratio = std::max(out.max_velocity_ratio, rv);
+      out.max_acceleration_ratio = std::max(out.max_acceleration_ratio, ra);
+      const double c = std::max({rv, std::sqrt(ra), std::sqrt(rt)});
+      // A sample at a junction belongs to both segments it joins.
+      const int sg = out.segment[m];
+      need[sg] = std::max(need[sg], c);
+      if (m + 1 < T && out.segment[m + 1] != sg) need[out.segment[m + 1]] = std::max(need[out.segment[m + 1]], c);
+    }
+    if (!torque_refusal.empty()) break;
+    bool slowed = false;
+    for (size_t sg = 0; sg < nseg; ++sg)
+      if (need[sg] > tol) slow[sg] *= need[sg] * 1.001, slowed = true;
+    if (!slowed || round >= 12) break;
+    ++out.slowdowns;
+  }
+  return torque_refusal;
+}
+
+// Why the sampled limits are exceeded, or "" (after sample_within_limits).
+std::string limits_message(const Trajectory& out, const MotionLimits& lim, int locked, double tol) {
+  bool any_torque = false;
+  for (int i = 0; i < lim.n(); ++i) any_torque |= i != locked && lim.has_torque(i);
+  if (out.max_velocity_ratio <= tol && out.max_acceleration_ratio <= tol && (!any_torque || out.max_torque_ratio <= tol))
+    return "";
+  std::ostringstream m;
+  m << "trajectory: the joint limits are exceeded after " << out.slowdowns
+    << " slow-downs (speed " << out.max_velocity_ratio << ", acceleration " << out.max_acceleration_ratio
+    << ", torque " << out.max_torque_ratio << " of the limits)";
+  return m.str();
 }
 
 Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorXd& q_start,
@@ -185,115 +303,34 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     return out;
   }
 
-  LockedArm arm(robot, locked, q_start(locked), opt.gravity);
-  std::vector<int> free = arm.free_joints();
-  const int d = arm.dof();
-  MatJ M;
-  VecJ h, g, qf(d), dqf(d), ddqf(d);
-  bool any_torque = false;
-  for (int i = 0; i < n; ++i) any_torque |= i != locked && lim.has_torque(i);
-
   // 3. Sample, measure, slow down the segments that exceed a limit, repeat.
-  const double tol = 1 + opt.limit_tolerance;
-  for (int round = 0;; ++round) {
-    out.t.clear(), out.q.clear(), out.segment.clear();
-    // The output samples, counted in floating point before they are made (caps.hpp): their
-    // count and their memory (q, qd, qdd, τ and the CSV text, ~64 bytes per joint and sample).
-    double samples = 1;
-    for (const Segment& S : segs)
-      samples += std::ceil(RampProfile::plan(0, 0, S.L, S.v / S.slow, S.acc / (S.slow * S.slow)).duration() / opt.dt);
-    caps::check_count(samples, caps::kTrajectorySamples, "dt", "the trajectory samples (duration / dt)");
-    caps::check_count(samples * (64.0 * n + 64), opt.memory_cap_bytes, "dt", "the trajectory's memory in bytes");
-    double t0 = 0;
-    for (size_t sg = 0; sg < segs.size(); ++sg) {
-      const Segment& S = segs[sg];
-      const RampProfile prof = RampProfile::plan(0, 0, S.L, S.v / S.slow, S.acc / (S.slow * S.slow));
-      const double T = prof.duration();
-      const std::int64_t steps =
-          std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(T / opt.dt - 1e-9)));
-      size_t k = 0;
-      for (std::int64_t m = (sg == 0 ? 0 : 1); m <= steps; ++m) {
-        const double t = T * m / steps;
+  std::vector<double> slow(segs.size(), 1.0);
+  std::vector<RampProfile> prof(segs.size());
+  size_t k = 0, k_seg = SIZE_MAX;  // the dense point before the last sample, in segment k_seg
+  const std::string refusal = sample_within_limits(
+      robot, locked, q_start(locked), lim, opt, slow,
+      [&](size_t sg, double c) {
+        const Segment& S = segs[sg];
+        prof[sg] = RampProfile::plan(0, 0, S.L, S.v / c, S.acc / (c * c));
+        return prof[sg].duration();
+      },
+      [&](size_t sg, double t, bool last) -> Eigen::VectorXd {
+        const Segment& S = segs[sg];
+        if (sg != k_seg || t == 0) k = 0, k_seg = sg;
         double sv, sd, sa;
-        prof.at(t, sv, sd, sa);
+        prof[sg].at(t, sv, sd, sa);
         while (k + 2 < S.pts.size() && S.pts[k + 1].s < sv) ++k;
         const double w = std::clamp((sv - S.pts[k].s) / (S.pts[k + 1].s - S.pts[k].s), 0.0, 1.0);
         Eigen::VectorXd qs = (1 - w) * S.pts[k].q + w * S.pts[k + 1].q;
         // Exactly on the path: Newton from the interpolation (if it fails, the interpolation
         // stays and the path check below reports the deviation).
+        if (last) return S.pts.back().q;
         Eigen::VectorXd qn = qs;
-        if (m == steps) qn = S.pts.back().q;
-        else if (m > 0 && !track_pose(robot, locked, qn, S.a + sv * S.u, attitude, opt.ik_tolerance)) qn = qs;
-        qn(locked) = q_start(locked);
-        out.t.push_back(t0 + t);
-        out.q.push_back(qn);
-        out.segment.push_back(static_cast<int>(sg));
-      }
-      t0 += T;
-    }
-    out.duration = t0;
-    central_differences(out.t, out.q, out.qd, out.qdd);
-    // Ratios to the limits; the time scale each segment needs (time × c: speed / c, the dynamic
-    // torque and the acceleration / c²; gravity torque unchanged).
-    const size_t T = out.t.size();
-    out.tau.assign(T, Eigen::VectorXd::Zero(n));
-    out.peak_torque = Eigen::VectorXd::Zero(n);
-    out.max_velocity_ratio = out.max_acceleration_ratio = 0;
-    out.max_torque_ratio = any_torque ? 0.0 : NAN;
-    std::vector<double> need(segs.size(), 1.0);
-    std::string torque_refusal;
-    for (size_t m = 0; m < T; ++m) {
-      double rv = 0, ra = 0, rt = 0;
-      for (int i = 0; i < n; ++i) {
-        if (i == locked) continue;
-        rv = std::max(rv, std::abs(out.qd[m](i)) / vmax(i));
-        ra = std::max(ra, std::abs(out.qdd[m](i)) / amax(i));
-        // what a controller interpolating the samples commands over the next interval
-        if (m + 1 < T)
-          rv = std::max(rv, std::abs(out.q[m + 1](i) - out.q[m](i)) / (out.t[m + 1] - out.t[m]) / vmax(i));
-      }
-      for (int c = 0; c < d; ++c) {
-        qf(c) = out.q[m](free[c]);
-        dqf(c) = out.qd[m](free[c]);
-        ddqf(c) = out.qdd[m](free[c]);
-      }
-      arm.evaluate(qf.data(), dqf.data(), M, h, g);
-      const VecJ tau = M * ddqf + h + g;
-      for (int c = 0; c < d; ++c) {
-        const int i = free[c];
-        out.tau[m](i) = tau(c);
-        out.peak_torque(i) = std::max(out.peak_torque(i), std::abs(tau(c)));
-        if (!lim.has_torque(i)) continue;
-        out.max_torque_ratio = std::max(out.max_torque_ratio, std::abs(tau(c)) / lim.torque(i));
-        const double room = lim.torque(i) - std::abs(g(c));
-        if (room <= 0) {
-          std::ostringstream s;
-          s << "trajectory: holding " << robot.joints()[i].name << " against gravity takes " << std::abs(g(c))
-            << " N m at t = " << out.t[m] << " s, above its torque limit " << lim.torque(i) << " N m";
-          torque_refusal = s.str();
-        } else {
-          rt = std::max(rt, std::abs(tau(c) - g(c)) / room);
-        }
-      }
-      out.max_velocity_ratio = std::max(out.max_velocity_ratio, rv);
-      out.max_acceleration_ratio = std::max(out.max_acceleration_ratio, ra);
-      const double c = std::max({rv, std::sqrt(ra), std::sqrt(rt)});
-      // A sample at a junction belongs to both segments it joins.
-      const int sg = out.segment[m];
-      need[sg] = std::max(need[sg], c);
-      if (m + 1 < T && out.segment[m + 1] != sg) need[out.segment[m + 1]] = std::max(need[out.segment[m + 1]], c);
-    }
-    if (!torque_refusal.empty()) {
-      out.message = torque_refusal;
-      out.ok = false;
-      break;
-    }
-    bool slowed = false;
-    for (size_t sg = 0; sg < segs.size(); ++sg)
-      if (need[sg] > tol) segs[sg].slow *= need[sg] * 1.001, slowed = true;
-    if (!slowed || round >= 12) break;
-    ++out.slowdowns;
-  }
+        if (t > 0 && !track_pose(robot, locked, qn, S.a + sv * S.u, attitude, opt.ik_tolerance)) qn = qs;
+        return qn;
+      },
+      out);
+  out.message = refusal;
 
   // The end-effector at the samples and midway between them (where a controller interpolating
   // the samples goes).
@@ -321,13 +358,80 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     m << "trajectory: FK deviates " << out.max_path_error << " m from the path (tolerance "
       << opt.path_tolerance << " m); "
       << (mid_error >= out.max_path_error ? "between samples: use a smaller dt" : "use a smaller ds");
-  } else if (out.max_velocity_ratio > tol || out.max_acceleration_ratio > tol ||
-             (any_torque && out.max_torque_ratio > tol)) {
-    m << "trajectory: the joint limits are exceeded after " << out.slowdowns
-      << " slow-downs (speed " << out.max_velocity_ratio << ", acceleration " << out.max_acceleration_ratio
-      << ", torque " << out.max_torque_ratio << " of the limits)";
   }
   out.message = m.str();
+  if (out.message.empty()) out.message = limits_message(out, lim, locked, 1 + opt.limit_tolerance);
+  out.ok = out.message.empty();
+  return out;
+}
+
+Trajectory joint_path_trajectory(const Robot& robot, int locked, const std::vector<Eigen::VectorXd>& path,
+                                 const Eigen::Vector3d& goal, const Eigen::Matrix3d& goal_attitude,
+                                 const TrajectoryOptions& opt) {
+  const int n = robot.n();
+  require(locked >= 0 && locked < n, "failed_joint: out of range");
+  require(path.size() >= 1, "joint_path: need at least one configuration");
+  for (size_t k = 0; k < path.size(); ++k) {
+    robot.check_q(path[k], "joint_path[" + std::to_string(k) + "]");
+    require(path[k](locked) == path[0](locked),
+            "joint_path[" + std::to_string(k) + "]: the locked joint " + robot.joints()[locked].name + " moves");
+  }
+  require(goal.allFinite() && goal_attitude.allFinite(), "goal: must be finite");
+  require(std::isfinite(opt.dt) && opt.dt > 0, "trajectory options: dt must be finite and > 0");
+  require(std::isfinite(opt.path_tolerance) && opt.path_tolerance > 0,
+          "path_tolerance: must be a finite length > 0 (m)");
+  require(std::isfinite(opt.memory_cap_bytes) && opt.memory_cap_bytes > 0, "memory_cap: must be > 0");
+  require(opt.gravity.allFinite(), "gravity: must be finite");
+  require(std::isfinite(opt.limit_tolerance) && opt.limit_tolerance >= 0, "limit_tolerance: must be >= 0");
+  const MotionLimits lim = opt.limits.n() ? opt.limits : motion_limits(robot);
+  require(lim.n() == n, "limits: expected " + std::to_string(n) + " joints");
+
+  Trajectory out;
+  out.options = opt;
+  out.options.limits = lim;
+  out.joint_path = true;
+  // The straight joint-space segments (zero-length ones dropped), each one synchronised
+  // rest-to-rest move: the samples stay on the segments the planner certified.
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> segs;  // start, delta
+  for (size_t k = 0; k + 1 < path.size(); ++k)
+    if ((path[k + 1] - path[k]).cwiseAbs().maxCoeff() > 0) segs.emplace_back(path[k], path[k + 1] - path[k]);
+  if (segs.empty()) {
+    out.t.push_back(0.0);
+    out.q.push_back(path[0]);
+    out.qd.assign(1, Eigen::VectorXd::Zero(n));
+    out.qdd.assign(1, Eigen::VectorXd::Zero(n));
+    out.tau.assign(1, Eigen::VectorXd::Zero(n));
+    out.segment.push_back(0);
+  } else {
+    std::vector<double> slow(segs.size(), 1.0);
+    std::vector<SyncedMove> moves(segs.size());
+    Eigen::VectorXd dq, ddq;
+    out.message = sample_within_limits(
+        robot, locked, path[0](locked), lim, opt, slow,
+        [&](size_t sg, double c) {
+          moves[sg] = SyncedMove(segs[sg].first, segs[sg].second, lim.velocity / c, lim.acceleration / (c * c));
+          return moves[sg].duration();
+        },
+        [&](size_t sg, double t, bool last) -> Eigen::VectorXd {
+          if (last) return segs[sg].first + segs[sg].second;
+          Eigen::VectorXd q;
+          moves[sg].at(t, q, dq, ddq);
+          return q;
+        },
+        out);
+  }
+  const Frame F = fk(robot, out.q.back().data());
+  out.max_path_error = (F.p - goal).norm();
+  out.max_attitude_error = rotation_error(goal_attitude, F.R).norm();
+  if (!out.message.empty()) return out;
+  std::ostringstream m;
+  if (out.max_path_error > opt.path_tolerance || out.max_attitude_error > kGoalAttitudeTolerance) {
+    m << "trajectory: the joint path ends " << out.max_path_error << " m and " << out.max_attitude_error
+      << " rad from the goal pose (tolerance " << opt.path_tolerance << " m, " << kGoalAttitudeTolerance << " rad)";
+    out.message = m.str();
+  } else {
+    out.message = limits_message(out, lim, locked, 1 + opt.limit_tolerance);
+  }
   out.ok = out.message.empty();
   return out;
 }

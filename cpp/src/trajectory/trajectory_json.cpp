@@ -21,6 +21,8 @@ void write_json_fields(JsonWriter& j, const Trajectory& x) {
   j.field("max_velocity_ratio", x.max_velocity_ratio).field("max_acceleration_ratio", x.max_acceleration_ratio);
   j.field("max_torque_ratio", x.max_torque_ratio).field("slowdowns", x.slowdowns);
   j.field("dense_points", x.dense_points);
+  // what the arm follows: the planner's joint path, or the end-effector waypoints at the attitude
+  j.field("follows", x.joint_path ? "joint_path" : "waypoints");
 }
 
 void write_json(JsonWriter& j, const Trajectory& x) {

@@ -34,6 +34,7 @@ obstacles:
 trajectory: {{ds: 0.02, dt: 0.1, path_tolerance: 0.001}}
 """
 TRUSS = "  - {name: truss, box: {center: [5.68, 1.25, -1.70], size: [0.6, 0.6, 6.0]}}"
+TRUSS_BOX = {"center": [5.68, 1.25, -1.70], "size": [0.6, 0.6, 6.0]}
 GOAL = "[5.75, 0.25, -3.25]"
 
 
@@ -58,7 +59,7 @@ def both_halves_by_numpy(bupt, planned, line_q):
     """Independently of FCL: the planned trajectory the treatment wrote, resampled between its
     samples to 2 cm of link-point motion, keeps every capsule off the truss and off the other
     capsules; the straight line's joint trajectory, resampled alike, drives one into the truss."""
-    box = {"center": [5.68, 1.25, -1.70], "size": [0.6, 0.6, 6.0]}
+    box = TRUSS_BOX
     _, Q = trajectory_q(planned)
     reach = chain_length(bupt, Q[0])
     d, d_self = bupt_distance(bupt, resample(Q, 0.02, reach), box)
@@ -93,6 +94,47 @@ def test_path_goes_around_the_truss_and_is_certified(small, bupt):
     assert not hit["ok"] and hit["contact"]["obstacle"] == "truss"
     both_halves_by_numpy(bupt, res.series()["trajectory_around_truss.csv"], line.q)
     assert t["path"]["length_m"] > np.linalg.norm(np.subtract(t["goal"], t["start"])) + 0.5
+
+
+def test_joint_space_planner_flies_its_own_certified_path(tmp_path, bupt):
+    """planning.planner: ompl-joint:RRTConnect. The trajectory the treatment writes is the
+    planner's joint path itself (every sample on its straight joint-space segments), within the
+    robot file's speed and acceleration limits by finite differences of the written positions,
+    ending at the goal with the attitude at failure, and free by the numpy distance on the
+    written series resampled to 2 cm of link-point motion."""
+    p = write(tmp_path)
+    p.write_text(p.read_text().replace("planner: astar-ikpi", "planner: ompl-joint:RRTConnect"))
+    s, res = run(p)
+    assert s["status"] == "done", s["message"]
+    (t,) = s["tasks"]
+    assert t["ok"] and t["path"]["planner"] == "ompl-joint:RRTConnect" and t["trajectory"]["collision"]["ok"]
+    assert t["trajectory"]["follows"] == "joint_path"
+    P = np.radians(np.asarray(t["path"]["joint_path_deg"]))
+    tt, Q = trajectory_q(res.series()["trajectory_around_truss.csv"])
+    q_final = np.radians(s["adjustment"]["final_configuration_deg"])
+    np.testing.assert_allclose(Q[0], q_final, atol=1e-9)
+    np.testing.assert_allclose(P[0], q_final, atol=1e-9)
+    assert np.all(Q[:, 1] == Q[0, 1])  # J2 braked
+    # On the planner's segments (the CSV holds degrees to its printed precision).
+    dist = np.full(len(Q), np.inf)
+    for a, b in zip(P[:-1], P[1:]):
+        u = b - a
+        w = np.clip((Q - a) @ u / (u @ u), 0, 1)
+        dist = np.minimum(dist, np.linalg.norm(Q - (a + w[:, None] * u), axis=1))
+    assert dist.max() < 1e-7, dist.max()
+    # The robot file's limits, by finite differences of the written positions.
+    h = np.diff(tt)
+    v = np.diff(Q, axis=0) / h[:, None]
+    acc = 2 * (v[1:] - v[:-1]) / (h[1:] + h[:-1])[:, None]
+    assert (np.abs(v) / bupt.max_velocity).max() <= 1 + 1e-5
+    assert (np.abs(acc) / bupt.max_acceleration).max() <= 1 + 1e-5
+    # Ends at the goal with the attitude at failure.
+    F, F0 = bupt.fk(Q[-1]), bupt.fk(q_final)
+    assert np.linalg.norm(F[:3, 3] - t["goal"]) <= t["trajectory"]["path_tolerance_m"]
+    assert np.abs(F[:3, :3] - F0[:3, :3]).max() < 1e-4
+    # Free, independently of FCL.
+    d, d_self = bupt_distance(bupt, resample(Q, 0.02, chain_length(bupt, Q[0])), TRUSS_BOX)
+    assert d.min() > 0 and d_self.min() > 0, (d.min(), d_self.min())
 
 
 def test_warnings_say_what_goes_unchecked(tmp_path, bupt):

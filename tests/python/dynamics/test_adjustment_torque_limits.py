@@ -5,14 +5,13 @@ positions the treatment writes (adjust_passive.csv, adjust_healthy.csv), not fro
 reports. The efforts are lowered until they bind, so the stages must slow down to keep them."""
 import csv
 import io
-import xml.etree.ElementTree as ET
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import freeswing as fs
-from third_party_arms import erd_path
+from third_party_arms import erd_path, rnea_torques, weak_urdf
 
 # arm: (URDF, configuration at failure (deg), failed joint, target (deg), efforts J1..J7 (N m))
 CASES = {
@@ -26,39 +25,9 @@ CASES = {
 }
 
 
-def weak_urdf(tmp_path, rel, labels, efforts):
-    """The URDF with the chain joints' effort limits replaced (everything else unchanged)."""
-    tree = ET.parse(erd_path(rel))
-    joints = {j.get("name"): j for j in tree.getroot().findall("joint")}  # not <transmission>s
-    for label, e in zip(labels, efforts):
-        joints[label].find("limit").set("effort", repr(e))
-    p = tmp_path / "weak.urdf"
-    tree.write(p)
-    return p
-
-
 def read(text):
     rows = list(csv.DictReader(io.StringIO(text)))
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
-
-
-def rnea_torques(model, robot, Q, t, moving):
-    """Joint torques of the chain (whole tree, other joints locked at zero, no gravity) along the
-    configurations Q at times t; velocities and accelerations by finite differences, zero for the
-    joints not in `moving` (braked)."""
-    data = model.createData()
-    vidx = [model.joints[model.getJointId(lb)].idx_v for lb in robot.joint_labels]
-    qidx = [model.joints[model.getJointId(lb)].idx_q for lb in robot.joint_labels]
-    V = np.gradient(Q, t, axis=0)
-    A = np.gradient(V, t, axis=0)
-    still = [i for i in range(robot.n) if i not in moving]
-    V[:, still] = A[:, still] = 0
-    tau = np.empty_like(Q)
-    for m in range(len(t)):
-        qp, v, a = pin.neutral(model), np.zeros(model.nv), np.zeros(model.nv)
-        qp[qidx], v[vidx], a[vidx] = Q[m], V[m], A[m]
-        tau[m] = pin.rnea(model, data, qp, v, a)[vidx]
-    return tau, V
 
 
 @pytest.mark.parametrize("arm", sorted(CASES))

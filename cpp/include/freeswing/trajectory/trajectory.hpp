@@ -54,7 +54,8 @@ struct Trajectory {
   double max_torque_ratio = NAN;         // max |τ| / τ_max over joints with a torque limit (NaN: none)
   Eigen::VectorXd peak_torque;           // N·m per joint
   int dense_points = 0;
-  int slowdowns = 0;                     // resampling rounds needed to meet the limits
+  int slowdowns = 0;
+  bool joint_path = false;               // true: joint_path_trajectory (a joint-space planner's path)                     // resampling rounds needed to meet the limits
 };
 
 // q_start: full configuration at the first waypoint (its FK must be there); joint `locked`
@@ -62,6 +63,20 @@ struct Trajectory {
 Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorXd& q_start,
                             const std::vector<Eigen::Vector3d>& waypoints,
                             const Eigen::Matrix3d& attitude, const TrajectoryOptions& opt = {});
+
+// A joint-space planner's path (configurations; joint `locked` fixed) as the arm executes it:
+// each straight joint-space segment is one synchronised rest-to-rest move (SyncedMove: every
+// joint starts and stops together, within its speed and acceleration limits), sampled every `dt`
+// (at most) and checked like joint_trajectory's samples (finite differences, interval speeds,
+// inverse-dynamics torque; a segment over a limit is slowed down). Every sample lies on the
+// path's segments, so a certificate of the path's motion holds for the samples. ds,
+// max_joint_step and ik_tolerance are not used. For this trajectory max_path_error and
+// max_attitude_error are the end pose's distance to (goal, goal_attitude): ok needs them within
+// path_tolerance and kGoalAttitudeTolerance.
+inline constexpr double kGoalAttitudeTolerance = 1e-4;  // rad
+Trajectory joint_path_trajectory(const Robot& robot, int locked, const std::vector<Eigen::VectorXd>& path,
+                                 const Eigen::Vector3d& goal, const Eigen::Matrix3d& goal_attitude,
+                                 const TrajectoryOptions& opt = {});
 
 // One Newton solve of the healthy joints toward (p, R) from q (in place). Returns false if it
 // does not converge within `iters` or leaves the joint limits.
