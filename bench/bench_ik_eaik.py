@@ -8,6 +8,13 @@ solution sets compare within the joint limits (poses where they differ, solution
 lacks), and whether the generating configuration was found. Times are the best of 7 runs
 (the machine is shared: the least disturbed run), freeswing and EAIK interleaved.
 
+What each timed call includes: `fs.ik_locked(robot, j, angle, T)` parses its arguments (the
+joint, the pose, the keyword options) and looks its plan up in a per-thread cache;
+`solver(T)` (`solver = fs.LockedIk(robot, j, angle)`, built once outside the loop, as EAIK's
+HPRobot is) takes the pose alone. Both validate the pose (finite, orthonormal, last row),
+solve, clean up (wrap, deduplicate, 2π copies, sort) and return a new (M, n) numpy array.
+EAIK's `IK(T)` returns its solution object (its `.Q` not fetched: column `EAIK+Q` adds that).
+
     PYTHONPATH=python python bench/bench_ik_eaik.py [poses=300] [arms=ssrms_bupt,canadarm2,iiwa,panda,xarm7]
 """
 import os
@@ -94,7 +101,8 @@ def main():
     fs.set_num_threads(1)
     print(f"{n_poses} random poses per lock (generating q uniform in the limits), one thread")
     hdr = (f"{'arm':<11} {'lock':<4} {'method':<20} {'cmpl':>5} {'cont':>5} {'fs us':>8} "
-           f"{'1turn us':>8} {'EAIK us':>8} {'EAIK+Q':>8} {'fs/EAIK':>8} {'1turn/E':>8} "
+           f"{'1turn us':>8} {'obj us':>8} {'obj1 us':>8} {'EAIK us':>8} {'EAIK+Q':>8} "
+           f"{'fs/EAIK':>8} {'1turn/E':>8} {'obj/E':>6} {'obj1/E':>6} "
            f"{'EAIK family':<38} {'pose diff':>9} "
            f"{'fs-only':>7} {'EAIK-only':>9} {'q found':>8}")
     print(hdr)
@@ -116,6 +124,12 @@ def main():
             cont = sum(f.continuum for f in flags)
             us_1 = best_of(lambda: [fs.ik_locked(robot, j + 1, angle, t, all_turns=False)
                                     for t in T]) / n_poses
+            solver = fs.LockedIk(robot, j + 1, angle)
+            solver1 = fs.LockedIk(robot, j + 1, angle, all_turns=False)
+            Tl = list(T)
+            us_o = best_of(lambda: [solver(t) for t in Tl]) / n_poses
+            us_o1 = best_of(lambda: [solver1(t) for t in Tl]) / n_poses
+            assert all(np.array_equal(solver(t), S) for t, S in zip(Tl, sols))
             us_e = us_eq = float("nan")
             fam, ndiff, only_fs, only_e = "-", "-", "-", "-"
             if HPRobot is not None:
@@ -129,7 +143,11 @@ def main():
                     # again, interleaved with ours, so that a load change shows in both
                     us_fs = min(us_fs, best_of(lambda: [fs.ik_locked(robot, j + 1, angle, t)
                                                         for t in T]) / n_poses)
-                    us_e = min(us_e, best_of(lambda: [er.IK(t) for t in Te]) / n_poses)
+                    Tel = list(Te)
+                    us_o = min(us_o, best_of(lambda: [solver(t) for t in Tl]) / n_poses)
+                    us_e = min(us_e, best_of(lambda: [er.IK(t) for t in Tel]) / n_poses)
+                    us_o1 = min(us_o1, best_of(lambda: [solver1(t) for t in Tl]) / n_poses)
+                    us_e = min(us_e, best_of(lambda: [er.IK(t) for t in Tel]) / n_poses)
                     es = [er.IK(t) for t in Te]
                     ndiff = only_fs = only_e = 0
                     for S, e in zip(sols, es):
@@ -142,8 +160,11 @@ def main():
                         ndiff += (a + b) > 0
             ratio = us_fs / us_e if us_e == us_e else float("nan")
             ratio1 = us_1 / us_e if us_e == us_e else float("nan")
+            ratio_o = us_o / us_e if us_e == us_e else float("nan")
+            ratio_o1 = us_o1 / us_e if us_e == us_e else float("nan")
             print(f"{name:<11} J{j + 1:<3} {res.method:<20} {str(cmpl):>5} {cont:>5} "
-                  f"{us_fs:8.1f} {us_1:8.1f} {us_e:8.1f} {us_eq:8.1f} {ratio:8.2f} {ratio1:8.2f} "
+                  f"{us_fs:8.1f} {us_1:8.1f} {us_o:8.2f} {us_o1:8.2f} {us_e:8.2f} {us_eq:8.1f} "
+                  f"{ratio:8.2f} {ratio1:8.2f} {ratio_o:6.2f} {ratio_o1:6.2f} "
                   f"{fam[:38]:<38} {ndiff!s:>9} "
                   f"{only_fs!s:>7} {only_e!s:>9} {found:>4}/{n_poses}", flush=True)
 

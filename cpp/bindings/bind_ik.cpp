@@ -110,6 +110,17 @@ struct PyIkBatchResult {
   pyb::array_t<bool> complete, continuum;
 };
 
+// fs.LockedIk: a prepared locked arm for hot loops. One positional argument per call, no
+// keyword parsing, no option or joint conversion, no plan-cache key: the plan and the row
+// buffer live in the object. Not shared between threads (the plan's scratch is per object).
+struct PyLockedIk {
+  PyLockedIk(const Robot& r, int joint, double angle, const IkOptions& o)
+      : plan(r, joint, angle, o), n(r.n()) {}
+  LockedIk plan;
+  int n;
+  std::vector<double> q;
+};
+
 }  // namespace
 
 namespace freeswing::py {
@@ -243,6 +254,62 @@ void bind_ik(pybind11::module_& m) {
       "found in the locked chain's axes: 'three_parallel' or 'spherical_wrist' closed forms, "
       "else 'parallel_pair_sweep', else 'multistart'), or forced ('closed_form' = either closed "
       "form). full=True returns an IkResult (q, method, complete, continuum) instead of q.");
+
+  pyb::class_<PyLockedIk>(m, "LockedIk",
+                          "The arm with one joint locked, prepared for many solves: "
+                          "LockedIk(robot, failed_joint, locked_angle, *, method, all_turns, ...)"
+                          " builds the plan once; solver(pose) returns every solution (M, n) like "
+                          "ik_locked, at the kernel's cost (one positional 4x4 float64 argument, "
+                          "no per-call option parsing).")
+      .def(pyb::init([](const Robot& r, const pyb::object& failed_joint, double locked_angle,
+                        const std::string& method, bool all_turns, int sweep_samples,
+                        int multistart_seeds, int continuum_samples) {
+             return std::make_unique<PyLockedIk>(
+                 r, one_joint(r, failed_joint), locked_angle,
+                 options(method, all_turns, sweep_samples, multistart_seeds, continuum_samples));
+           }),
+           pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle"), pyb::kw_only(),
+           pyb::arg("method") = "auto", pyb::arg("all_turns") = true,
+           pyb::arg("sweep_samples") = 120, pyb::arg("multistart_seeds") = 400,
+           pyb::arg("continuum_samples") = 36)
+      .def(
+          "__call__",
+          [](PyLockedIk& s, const pyb::handle& pose) -> pyb::object {
+            static const std::string kPose = "pose";
+            const Frame F = pose_arg(pose, kPose);
+            s.q.clear();
+            int M;
+            if (ik_method_is_closed_form(s.plan.method())) {  // microseconds: keep the GIL
+              M = s.plan.solve_append(F, s.q);
+            } else {
+              pyb::gil_scoped_release nogil;
+              M = s.plan.solve_append(F, s.q);
+            }
+            DArray out(std::vector<pyb::ssize_t>{M, s.n});
+            std::copy(s.q.begin(), s.q.end(), out.mutable_data());
+            return std::move(out);
+          },
+          pyb::arg("pose"),
+          "Every solution (M, n) for `pose` (4x4; a C-ordered float64 array is read in place), "
+          "as ik_locked(robot, failed_joint, locked_angle, pose) with this object's options.")
+      .def_property_readonly("method", [](const PyLockedIk& s) {
+             return std::string(ik_method_name(s.plan.method()));
+           }, "The decomposition of this locked arm (as ik_method).")
+      .def_property_readonly("last_method", [](const PyLockedIk& s) {
+             return std::string(ik_method_name(s.plan.status().method));
+           }, "The method the last call used (a degenerate pose falls back).")
+      .def_property_readonly("last_complete", [](const PyLockedIk& s) {
+             return s.plan.status().complete;
+           }, "True when the last call's method proved that no solution was missed.")
+      .def_property_readonly("last_continuum", [](const PyLockedIk& s) {
+             return s.plan.status().continuum;
+           }, "True when the last call's pose lies on a self-motion manifold (q sampled).")
+      .def("__repr__", [](const PyLockedIk& s) {
+        const ReducedChain& c = s.plan.chain();
+        return "<LockedIk J" + std::to_string(c.locked + 1) + " locked at " +
+               std::to_string(c.locked_angle) + " rad, method='" +
+               ik_method_name(s.plan.method()) + "'>";
+      });
 
   m.def(
       "ik_locked_batch",

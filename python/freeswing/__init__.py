@@ -12,7 +12,7 @@ from .dwwikp import build_map, ikpi, ikpi_ranges
 from .planning import plan, planners
 from ._core import ReducedModel
 from .failure_treatment import adjust, controller_specs, controllers, reconfigure
-from ._core import IkBatchResult, IkResult, ik_locked, ik_locked_batch, ik_method
+from ._core import IkBatchResult, IkResult, LockedIk, ik_locked, ik_locked_batch, ik_method
 from .dwwikp import branch_configurations
 from .lock_angle import lock_angle_study
 from ._core import joint_trajectory
@@ -38,6 +38,7 @@ __all__ = [
     "InputError",
     "IkBatchResult",
     "IkResult",
+    "LockedIk",
     "ReducedModel",
     "adjust",
     "controller_specs",

@@ -50,6 +50,26 @@ Vec6 mirrored(const Vec6& u) {
   return v;
 }
 
+// True when the closed-form candidate with cosines and sines cs reproduces the pose within eps
+// (m and rad), checked on the chain's core F = Rz(u1)·A1·…·A5·Rz(u6) against
+// Q = A0⁻¹·T·A6⁻¹ (two frame products fewer than the whole chain, no rotation logarithm).
+// A0 and A6 are rigid, so with d = ‖Q.R − F.R‖_F the whole chain's rotation error is
+// θ = 2·asin(d/√8) and its position error is at most |Q.p − F.p| + d·|A6.p|: both bounded here.
+bool exact_candidate(const ReducedChain& w, const Frame& Q, const double* cs, double eps) {
+  Frame F;
+  F.R << cs[0], -cs[1], 0, cs[1], cs[0], 0, 0, 0, 1;
+  F.p.setZero();
+  for (int i = 1; i < 6; ++i) {
+    F.p.noalias() += F.R * w.A[i].p;
+    F.R = F.R * w.A[i].R;
+    mul_rz_cs(F, cs[2 * i], cs[2 * i + 1]);
+  }
+  const double d = (Q.R - F.R).norm();
+  // asin(x) ≤ 1.0001·x for x ≤ 0.02: θ ≤ 1.0001·d/√2
+  if (!(d <= 0.02 && 1.0001 * d * M_SQRT1_2 <= eps)) return false;
+  return (Q.p - F.p).norm() + d * w.A[6].p.norm() <= eps;
+}
+
 }  // namespace
 
 struct LockedIk::Impl {
@@ -356,8 +376,7 @@ struct LockedIk::Impl {
           for (int i = 0; i < 6; ++i) u[i] = out[r][i];
           // Verified by FK from the cosines and sines the closed form already holds; Newton
           // only where the candidate is not exact to 1e-2·tolerance.
-          const Eigen::Matrix<double, 6, 1> e = pose_error(target, chain_fk_cs(work, cs[r]));
-          if ((e.head<3>().norm() <= 1e-2 * tol && e.tail<3>().norm() <= 1e-2 * tol) ||
+          if (exact_candidate(work, Q, cs[r], 1e-2 * tol) ||
               newton_polish(work, target, u.data(), tol, 10))
             raw.push_back(u);
         }
@@ -436,7 +455,20 @@ struct LockedIk::Impl {
     }
     const int count = static_cast<int>((q.size() - first) / n);
     const int runs = static_cast<int>(run_end.size());
-    if (runs > 1) {  // k-way merge of the sorted runs (rows are distinct: no ties)
+    if (runs > 1 && count == runs) {  // one row per run (no extra turns): insertion sort
+      double* b = q.data() + first;
+      double row[kMaxJoints];
+      for (int i = 1; i < count; ++i) {
+        double* ri = b + static_cast<size_t>(i) * n;
+        int k = i;
+        while (k > 0 && std::lexicographical_compare(ri, ri + n, b + (k - 1) * n, b + k * n)) --k;
+        if (k == i) continue;
+        std::memcpy(row, ri, n * sizeof(double));
+        std::memmove(b + static_cast<size_t>(k + 1) * n, b + static_cast<size_t>(k) * n,
+                     static_cast<size_t>(i - k) * n * sizeof(double));
+        std::memcpy(b + static_cast<size_t>(k) * n, row, n * sizeof(double));
+      }
+    } else if (runs > 1) {  // k-way merge of the sorted runs (rows are distinct: no ties)
       size_t head[kMaxRuns];
       const int R = std::min(runs, kMaxRuns);
       if (runs > kMaxRuns) {  // never for ≤ 16 solutions; sort as a whole to stay correct
