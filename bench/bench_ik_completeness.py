@@ -13,10 +13,11 @@ angle), T = fk(q), and the batched solve. Reported per lock:
                with 360 samples, run from both ends, every row fk-verified; `extra` counts the
                solver's rows the dense search lacks (the search is not complete).
 Rows are compared modulo 2π (all_turns=False: one copy per joint) as the solver deduplicates
-them: the same solution when within 1e-6 rad, or within 1e-4 rad with the pose reached within
-the tolerance (1e-10 m and rad) at their midpoint. Near a singular pose (σ_min ~ 1e-7) a root is
-located only to ~tolerance / σ_min in joint space, so two landings on one root can be 1e-6..1e-4
-apart; two distinct roots of a fold pair have a pose error between them.
+them: the same solution when within 1e-6 rad, or within 1e-4 rad with the pose error at their
+midpoint within the tolerance (1e-10 m and rad) and at most 4x that of the two rows (+1e-14).
+Near a singular pose (σ_min ~ 1e-7) a root is located only to ~tolerance / σ_min in joint space,
+so two landings on one root can be 1e-6..1e-4 apart; two distinct roots of a fold pair have a
+bump of pose error between them.
 
     PYTHONPATH=python python bench/bench_ik_completeness.py [poses=100000] [dense=2000]
         [thirdparty_poses=10000] [arms=ssrms_bupt,canadarm2,panda,xarm7] [locks=all, e.g. 2,4]
@@ -40,8 +41,10 @@ def pose_err(robot, Q, T):
     F = robot.fk(Q)
     dp = np.linalg.norm(F[..., :3, 3] - T[:3, 3], axis=-1)
     R = np.einsum("ji,...jk->...ik", T[:3, :3], F[..., :3, :3])
-    c = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1) / 2, -1, 1)
-    return np.maximum(dp, np.arccos(c))
+    v = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
+    # atan2 of sine and cosine: arccos of the trace alone is only good to ~1e-8 rad
+    ang = np.arctan2(0.5 * np.linalg.norm(v, axis=-1), 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1))
+    return np.maximum(dp, ang)
 
 
 def unmatched(robot, T, A, B):
@@ -56,8 +59,9 @@ def unmatched(robot, T, A, B):
     for i in np.nonzero(out)[0]:
         near = np.nonzero(d[i] < 1e-4)[0]
         if len(near):
-            mid = B[near] + 0.5 * D[i, near]
-            out[i] = not (pose_err(robot, mid, T) <= TOL).any()
+            em = pose_err(robot, B[near] + 0.5 * D[i, near], T)
+            ends = np.maximum(pose_err(robot, A[i], T), pose_err(robot, B[near], T))
+            out[i] = not ((em <= TOL) & (em <= 4 * ends + 1e-14)).any()
     return out
 
 SEARCHED = {"ssrms_bupt": [3, 4, 5], "canadarm2": [3, 4, 5]}

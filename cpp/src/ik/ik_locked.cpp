@@ -397,19 +397,20 @@ struct LockedIk::Impl {
       for (Vec6& u : raw) u = mirrored(u);
   }
 
-  // Wrap, deduplicate, expand into the limits, append full n-vectors to q, sorted.
-  // Each geometric solution's 2π copies are written as one run already in lexicographic order
-  // (the last robot joint turning fastest, copies ascending); the runs are then merged, so the
-  // ~100 rows of a ±270° arm are never sorted as a whole.
   // Two rows closer than 1e-7 rad in every joint are one solution. Near a singular pose a root
   // is located only to about tolerance / σ_min in joint space (1e-6 rad at σ_min ~ 1e-7), so the
-  // several sources land on it 1e-7..1e-4 apart: such rows are one solution when the chain also
-  // reaches the pose within tolerance at their midpoint (no pose error separates them; a fold
-  // pair of distinct roots has a pose error between them). The row of smaller pose error stays.
+  // several sources land on it 1e-7..1e-4 apart: such rows are one solution when the pose error
+  // at their midpoint is within tolerance and no larger than ~that of the rows themselves (the
+  // valley of one root). A fold pair of distinct roots, each met to ~1e-15, has a bump of pose
+  // error between them (canadarm2 J4: 2.6e-5 rad apart). The row of smaller pose error stays.
   double pose_err(const Vec6& u) const {
     const Eigen::Matrix<double, 6, 1> e = pose_error(last_pose, chain_fk(chain, u.data()));
     return std::max(e.head<3>().norm(), e.tail<3>().norm());
   }
+  // Wrap, deduplicate, expand into the limits, append full n-vectors to q, sorted.
+  // Each geometric solution's 2π copies are written as one run already in lexicographic order
+  // (the last robot joint turning fastest, copies ascending); the runs are then merged, so the
+  // ~100 rows of a ±270° arm are never sorted as a whole.
   int finish(std::vector<double>& q) {
     // Newton converges only linearly near a double root: a search's row can stop, accepted, up
     // to 1e-4 rad short of the root (pose error just below tolerance). Such rows are polished
@@ -428,8 +429,9 @@ struct LockedIk::Impl {
         if (d < 1e-4) {
           Vec6 mid;
           for (int i = 0; i < 6; ++i) mid[i] = v[i] + 0.5 * wrap_pi(u[i] - v[i]);
-          if (pose_err(mid) <= opt.tolerance) {
-            if (pose_err(u) < pose_err(v)) v = u;
+          const double eu = pose_err(u), ev = pose_err(v), em = pose_err(mid);
+          if (em <= opt.tolerance && em <= 4 * std::max(eu, ev) + 1e-14) {
+            if (eu < ev) v = u;
             dup = true;
             break;
           }

@@ -10,6 +10,8 @@ end-pair sweep with 3600 samples), every row verified by forward kinematics.
   |Im θ3| ~ 2e-3 rad (the URDF's axes miss by ~1 µm); it is now tried as a candidate.
 - xArm7 J4 (pose 8425, J2 = -3e-5: J1 and J3 nearly one axis): the sources landed on each root
   up to 32 times 1e-7..1e-6 apart; such rows are one solution now.
+- canadarm2 J4 (pose 73377 of 100 000): the generating configuration and its twin, 2.6e-5 rad
+  apart and each met to ~1e-15, must stay two rows (the pose error between them is a bump).
 - xArm7 J7 (pose 6645): no row at all. Two real eigenvalues near the seam θ3 = φ + π (x3 ~ -1e6)
   made a cluster window proportional to 1 + x3² that swallowed every real root.
 """
@@ -33,6 +35,10 @@ CASES = {
     "xarm7_j4_shoulder_aligned": ("xarm7", 4, [2.9058828382594974, -2.9549062490641376e-05,
                                                -5.8864146092064455, 1.995510775137911, 3.3322344483418433,
                                                0.8255414272535255, -1.227050293333451]),
+    "canadarm2_j4_close_fold_pair": ("canadarm2", 4, [-3.0370285135210935, 4.103552008927673,
+                                                      0.29321280887613543, -4.041836477902729,
+                                                      0.3746316440415205, -4.2813094457988035,
+                                                      -3.4779631123156385]),
     "xarm7_j7_seam_cluster": ("xarm7", 7, [4.561771577136714, 1.939812656126418, -5.802352478110787,
                                            3.2276979011805547, 5.448292438182204, -1.2667157596957102,
                                            4.0852762742885425]),
@@ -76,17 +82,21 @@ def within_limits(robot, x):
 
 
 def same_root(robot, T, a, b):
-    """a and b are one solution: within 1e-6 rad, or within 1e-4 rad with the pose reached within
-    the tolerance at their midpoint (no pose error separates them)."""
+    """a and b are one solution: within 1e-6 rad, or within 1e-4 rad with the pose error at their
+    midpoint within the tolerance and no bump between them (at most 4x the rows' own, +1e-14)."""
     d = np.abs(wrap(a - b)).max()
     if d <= 1e-6:
         return True
-    return d < 1e-4 and pose_err(robot, b + 0.5 * wrap(a - b), T)[0] <= TOL
+    if d >= 1e-4:
+        return False
+    em = pose_err(robot, b + 0.5 * wrap(a - b), T)[0]
+    return em <= TOL and em <= 4 * pose_err(robot, np.array([a, b]), T).max() + 1e-14
 
 
 @pytest.fixture(scope="module")
 def arms():
-    return {"panda": load("panda"), "xarm7": load("xarm7")}
+    return {"panda": load("panda"), "xarm7": load("xarm7"),
+            "canadarm2": fs.Robot.from_file(str(fs.data_path("robots", "canadarm2.yaml")))}
 
 
 @pytest.mark.parametrize("case", list(CASES))
@@ -103,10 +113,11 @@ def test_every_root_at_a_near_singular_pose(arms, case):
     assert np.all(res.q >= robot.lower - 1e-9) and np.all(res.q <= robot.upper + 1e-9)
     # the generating configuration is among the rows
     assert any(same_root(robot, T, q, r) for r in res.q)
-    # every root of two dense independent searches is among the rows: the end-pair sweep with
-    # 3600 samples (it finds none at all on the xArm7 J4 near-real-pair pose) and numpy's Newton
-    # from 200 random seeds, both verified by forward kinematics
-    sweep = fs.ik_locked(robot, j, q[j - 1], T, all_turns=False, method="end_pair_sweep", sweep_samples=3600)
+    # every root of two dense independent searches is among the rows: the 1-D sweep with 3600
+    # samples (it finds none at all on the xArm7 J4 near-real-pair pose) and numpy's Newton from
+    # 200 random seeds, both verified by forward kinematics
+    sweep = fs.ik_locked(robot, j, q[j - 1], T, all_turns=False, sweep_samples=3600,
+                         method="sweep" if name == "canadarm2" else "end_pair_sweep")
     newton = [x for x in newton_search(robot, j, q[j - 1], T) if within_limits(robot, x)]
     assert len(newton) > 0
     for x in [*sweep, *newton]:
@@ -118,16 +129,18 @@ def test_every_root_at_a_near_singular_pose(arms, case):
             assert not same_root(robot, T, res.q[a], res.q[b])
 
 
-def test_fold_pair_is_two_roots(arms):
-    """Panda J2: the two roots 1.6e-4 rad apart are distinct (the pose is missed by far more than
-    the tolerance between them) and both are rows, each converged to ~1e-14."""
-    name, j, q = CASES["panda_j2_fold_pair"]
+@pytest.mark.parametrize("case,lo,hi", [("panda_j2_fold_pair", 1e-4, 1e-3),
+                                         ("canadarm2_j4_close_fold_pair", 1e-5, 1e-4)])
+def test_fold_pair_is_two_roots(arms, case, lo, hi):
+    """The generating configuration and its twin across the fold are both rows, each converged
+    to ~1e-14, with a bump of pose error between them far above their own."""
+    name, j, q = CASES[case]
     robot, q = arms[name], np.array(q)
     T = robot.fk(q)
     res = fs.ik_locked(robot, j, q[j - 1], T, all_turns=False)
     near = [r for r in res if np.abs(wrap(r - q)).max() < 1e-3]
     assert len(near) == 2
     a, b = near
-    assert 1e-4 < np.abs(wrap(a - b)).max() < 1e-3
-    assert pose_err(robot, a + 0.5 * wrap(b - a), T)[0] > TOL
-    assert pose_err(robot, np.array(near), T).max() < 1e-12
+    assert lo < np.abs(wrap(a - b)).max() < hi
+    assert pose_err(robot, np.array(near), T).max() < 1e-13
+    assert pose_err(robot, a + 0.5 * wrap(b - a), T)[0] > 100 * pose_err(robot, np.array(near), T).max()
