@@ -237,18 +237,8 @@ void bind_dwwikp(pybind11::module_& m) {
         MapOptions o = options_from<MapOptions>(options, kw, "build_dwwikp");
         require(std::isfinite(o.memory_cap_bytes) && o.memory_cap_bytes > 0, "memory_cap_bytes: must be > 0");
         o.memory_cap_bytes = caps::memory_budget(o.memory_cap_bytes, "memory_cap_bytes");
-        if (!collision.is_none()) {  // an argument, not an option: the world must outlive the call
-          const PyWorld& w = pyb::cast<const PyWorld&>(collision);
-          require(w.robot->n() == r.n() && w.robot->name() == r.name(),
-                  "collision: a CollisionWorld of another robot ('" + w.robot->name() + "')");
-          o.collision = w.world.get();
-        }
-        if (!progress.is_none()) {
-          o.progress = [progress](const char* stage, double f) {
-            pyb::gil_scoped_acquire gil;
-            progress(stage, f);
-          };
-        }
+        o.collision = world_arg(collision, r);  // an argument, not an option: the world must outlive the call
+        o.progress = progress_arg(progress);
         pyb::gil_scoped_release nogil;
         return build_dwwikp(r, k, locked_angle, attitude, o);
       },

@@ -3,6 +3,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+
 #include <kdl/chaindynparam.hpp>
 
 #include "arrays.hpp"
@@ -13,8 +15,8 @@
 #include "freeswing/dynamics/underactuated.hpp"
 #include "freeswing/pipeline/adjustment.hpp"
 #include "freeswing/pipeline/treatment_report.hpp"
-#include "bindings.hpp"
 #include "freeswing/dynamics/adjustment_json.hpp"
+#include "bindings.hpp"
 #include "typed.hpp"
 
 namespace freeswing::py {
@@ -70,31 +72,6 @@ void gain_fields(C& c) {
                  "rad/s, natural frequency of the PD (= gains.omega_n)");
   c.def_property("zeta", [](const O& o) { return o.gains.zeta; }, [](O& o, double v) { o.gains.zeta = v; },
                  "damping ratio of the PD (= gains.zeta)");
-}
-
-}  // namespace
-
-namespace {
-
-pyb::dict series_dict(const Series& S) {
-  pyb::dict s;
-  s["t"] = arr(S.t);
-  s["qa"] = arr(S.qa);
-  s["qp"] = arr(S.qp);
-  s["dqa"] = arr(S.dqa);
-  s["dqp"] = arr(S.dqp);
-  s["tau"] = arr(S.tau);
-  return s;
-}
-
-pyb::dict healthy_series(const Robot& r, const HealthyResult& h) {
-  pyb::dict d;
-  d["t"] = arr(h.t);
-  DArray Q = new_array({static_cast<pyb::ssize_t>(h.t.size()), r.n()});
-  std::copy(h.Q.begin(), h.Q.end(), Q.mutable_data());
-  d["Q"] = Q;
-  d["excursion"] = arr(h.excursion);
-  return d;
 }
 
 }  // namespace
@@ -240,6 +217,29 @@ void bind_dynamics(pybind11::module_& m) {
   typed(hres, {"settled", "settle_time", "final_error", "q_reached"});
   with_json<HealthyResult>(hres);
 
+  auto table = pyb::class_<SeriesTable>(m, "SeriesTable",
+                                        "A time series as its CSV file holds it: named columns (units in the "
+                                        "names, e.g. t_s, J1_deg), values (rows, columns).")
+      .def_readonly("name", &SeriesTable::name, "its file's name, e.g. adjust_passive.csv")
+      .def_readonly("columns", &SeriesTable::columns)
+      .def_property_readonly("values", [](const SeriesTable& t) {
+            const pyb::ssize_t w = t.columns.size(), rows = w ? t.values.size() / w : 0;
+            DArray a = new_array({rows, w});
+            std::copy(t.values.begin(), t.values.end(), a.mutable_data());
+            return a; }, "(rows, columns)")
+      .def("column", [](const SeriesTable& t, const std::string& c) {
+            const auto it = std::find(t.columns.begin(), t.columns.end(), c);
+            if (it == t.columns.end()) {
+              std::string all;
+              for (const auto& x : t.columns) all += (all.empty() ? "" : ", ") + x;
+              throw InputError(t.name + ": no column '" + c + "' (columns: " + all + ")");
+            }
+            const pyb::ssize_t w = t.columns.size(), rows = w ? t.values.size() / w : 0, k = it - t.columns.begin();
+            DArray a = new_array({rows});
+            for (pyb::ssize_t i = 0; i < rows; ++i) a.mutable_data()[i] = t.values[i * w + k];
+            return a; }, pyb::arg("name"), "One column, (rows,).");
+  typed(table, {"name", "columns", "values"});
+
   auto ares = pyb::class_<AdjustmentResult>(m, "AdjustmentResult",
                                             "Both adjustment stages after a failure (radians): the passive joint brought "
                                             "to its target and braked, then the healthy joints to the final configuration.")
@@ -264,8 +264,22 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readwrite("healthy_done", &AdjustmentResult::healthy_done)
       .def_readwrite("q_final", &AdjustmentResult::q_final, "rad, reached")
       .def_readwrite("ee_position_error", &AdjustmentResult::ee_position_error, "m, |FK(q_final) - pose at failure|")
-      .def_readwrite("ee_attitude_error", &AdjustmentResult::ee_attitude_error, "rad");
+      .def_readwrite("ee_attitude_error", &AdjustmentResult::ee_attitude_error, "rad")
+      .def_property("passive_excursion", [](const AdjustmentResult& a) { return arr(a.passive_excursion); },
+                    [](AdjustmentResult& a, const pyb::object& v) { a.passive_excursion = vec(v, "passive_excursion"); },
+                    "m, the end-effector's distance from its pose at failure at each passive.series sample")
+      .def_readwrite("max_ee_excursion", &AdjustmentResult::max_ee_excursion,
+                     "m, the bound the healthy-joint motion was held to (inf: none)")
+      .def("tables", &adjustment_series,
+           "The time series as tables (adjust_passive.csv, adjust_healthy.csv: columns in degrees "
+           "and seconds, as the files hold them).")
+      .def("series_csv", [](const AdjustmentResult& a) {
+             std::vector<std::pair<std::string, std::string>> v;
+             for (const auto& f : adjustment_series_csv(a)) v.emplace_back(f.name, f.text);
+             return v;
+           }, "The CSV files' (name, text), as `freeswing treat` and `freeswing adjust` write them.");
   typed(ares, {"status", "failed_joint", "active_joint", "target", "lock_angle", "ee_position_error"});
+  with_json<AdjustmentResult>(ares);
 
   pyb::class_<ReducedModel>(m, "ReducedModel",
                             "The 2-DOF active/passive model of an arm with a free-swinging joint "
@@ -443,14 +457,7 @@ void bind_dynamics(pybind11::module_& m) {
           pyb::gil_scoped_release nogil;
           a = adjust(r, k, qv, dqv, target, fq.size() ? &fq : nullptr, o);
         }
-        pyb::dict d;
-        d["summary_json"] = adjustment_json(r, a, o.max_ee_excursion);
-        pyb::dict csv;
-        for (const auto& f : adjustment_series_csv(r, a)) csv[pyb::str(f.name)] = f.text;
-        d["csv"] = csv;
-        d["stage1"] = series_dict(a.passive.series);
-        d["stage2"] = healthy_series(r, a.healthy);
-        return d;
+        return a;
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q"), pyb::arg("target"),
       pyb::arg("controller") = "pd-shooting", pyb::arg("omega_n") = PdGains{}.omega_n,
@@ -462,9 +469,8 @@ void bind_dynamics(pybind11::module_& m) {
       pyb::arg("enforce_active_limits") = PassiveOptions{}.enforce_active_limits,
       pyb::arg("limits") = pyb::none(), pyb::arg("max_ee_excursion") = NAN,
       pyb::arg("t_max") = PassiveOptions{}.t_max,
-      "Both adjustment stages, the C++ implementation `treat` uses: returns the summary JSON text "
-      "(summary.json's 'adjustment' object), the CSV texts (adjust_passive.csv, adjust_healthy.csv) "
-      "and the series (stage1: t, qa, qp, dqa, dqp, tau; stage2: t, Q, excursion).");
+      "Both adjustment stages, the C++ implementation `treat` uses. Returns an AdjustmentResult "
+      "(radians; its to_json() is summary.json's 'adjustment' object, its tables() the CSV files').");
 
   m.def(
       "coriolis_kdl",

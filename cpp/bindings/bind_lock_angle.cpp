@@ -156,20 +156,8 @@ void bind_lock_angle(pybind11::module_& m) {
         const int joint = one_joint(r, failed_joint);
         const Frame pose = pose_arg(pose_obj);
         LockAngleOptions o = options_from<LockAngleOptions>(options, kw, "lock_angle_study");
-        require(collision_obj.is_none() || pyb::isinstance<PyWorld>(collision_obj),
-                "collision: expected a CollisionWorld (freeswing.collision) or None");
-        const PyWorld* collision = collision_obj.is_none() ? nullptr : collision_obj.cast<const PyWorld*>();
-        if (collision) {
-          require(collision->robot->n() == r.n() && collision->robot->name() == r.name(),
-                  "collision: the world of another robot (" + collision->robot->name() + ")");
-          o.collision = collision->world.get();
-        }
-        if (!progress.is_none()) {
-          o.progress = [progress](const char* s, double f) {
-            pyb::gil_scoped_acquire gil;
-            progress(s, f);
-          };
-        }
+        o.collision = world_arg(collision_obj, r);
+        o.progress = progress_arg(progress);
         pyb::gil_scoped_release nogil;
         return lock_angle_study(r, joint, pose, q_failure, o);
       },

@@ -6,6 +6,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "py_collision_world.hpp"
 #include "freeswing/pipeline/treatment_report.hpp"
 #include "typed.hpp"
 
@@ -121,11 +122,7 @@ void bind_treatment(pybind11::module_& m) {
         if (!choose.empty()) parse_choose_rule(choose);  // InputError names the choices
         o.choose = choose;
         if (memory_budget_bytes > 0) o.memory_budget_bytes = memory_budget_bytes;
-        if (!progress.is_none())
-          o.progress = [progress](const char* st, double f) {
-            pyb::gil_scoped_acquire gil;
-            progress(st, f);
-          };
+        o.progress = progress_arg(progress);
         pyb::gil_scoped_release nogil;
         return treat(s, o);
       },

@@ -3,8 +3,9 @@ stage (the passive joint is brought to its target by the active joint and braked
 healthy-joint stage (the other joints move to the final configuration along a synchronised
 motion within every joint's limits; the end-effector returns to its pose at failure).
 
-One implementation: ``adjust`` calls the C++ adjustment that ``freeswing treat`` runs, and
-returns the same keys as the "adjustment" object of its summary.json.
+One implementation: ``adjust`` calls the C++ adjustment that ``freeswing treat`` runs and returns
+its typed ``AdjustmentResult`` (radians; ``to_json()`` is the "adjustment" object of summary.json,
+``tables()`` the series as its CSV files hold them).
 
 Defaults: PD gains omega_n = 0.75 rad/s, zeta = 1 (critical damping: the paper's 8 s settling
 time); viscous friction on the passive joint mu = M_pp / 5 s (a 5 s coast time constant) unless
@@ -13,7 +14,6 @@ of docs/dynamics.md where the file has none.
 """
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
@@ -52,7 +52,7 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
            friction_tau: float = DEFAULT_FRICTION_TAU, final_q=None, active: str = "front",
            gravity=None, dt: float = _D.dt, dq=None, pfl_duration: float = _D.pfl_duration,
            min_coupling: float = _D.min_coupling, enforce_active_limits: bool = _D.enforce_active_limits, limits=None,
-           max_ee_excursion_m=None, t_max: float = _D.t_max) -> dict:
+           max_ee_excursion_m=None, t_max: float = _D.t_max) -> _core.AdjustmentResult:
     """Both stages of the failure treatment from the configuration ``q`` (rad) and velocities
     ``dq`` (rad/s; None = at rest) at failure, the passive joint driven to ``target`` (rad).
 
@@ -62,19 +62,16 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
     (as a scenario's ``limits``). ``max_ee_excursion_m``: a healthy-joint motion that takes the
     end-effector farther from its pose at failure makes the result infeasible (``status`` 3).
 
-    Returns the "adjustment" object of ``treat``'s summary.json (angles in degrees, as labelled;
-    NaN as None), plus ``csv`` (the texts of adjust_passive.csv and adjust_healthy.csv) and
-    ``series`` (``stage1``: t, qa, qp, dqa, dqp, tau in s/rad/N m; ``stage2``: t, Q in rad,
-    excursion in m)."""
-    d = _core.adjust(robot, failed_joint, np.asarray(q, float), float(target), controller,
-                     omega_n=omega_n, zeta=zeta, friction=friction, friction_tau=friction_tau,
-                     final_q=None if final_q is None else np.asarray(final_q, float), active=active,
-                     gravity=gravity, dt=dt, dq=None if dq is None else np.asarray(dq, float),
-                     pfl_duration=pfl_duration, min_coupling=min_coupling,
-                     enforce_active_limits=enforce_active_limits, limits=limits,
-                     max_ee_excursion=math.nan if max_ee_excursion_m is None else float(max_ee_excursion_m),
-                     t_max=t_max)
-    out = json.loads(d["summary_json"])
-    out["csv"] = d["csv"]
-    out["series"] = {"stage1": d["stage1"], "stage2": d["stage2"]}
-    return out
+    Returns an ``AdjustmentResult`` (radians, seconds, metres): ``passive`` (the underactuated
+    stage, its ``series``: t, qa, qp, dqa, dqp, tau), ``healthy`` (t, Q, excursion), ``status``,
+    ``message``, the configurations and errors; ``passive_excursion`` per passive sample;
+    ``to_json()``: the "adjustment" object of ``treat``'s summary.json (degrees as labelled);
+    ``tables()`` / ``series_csv()``: adjust_passive.csv and adjust_healthy.csv."""
+    return _core.adjust(robot, failed_joint, np.asarray(q, float), float(target), controller,
+                        omega_n=omega_n, zeta=zeta, friction=friction, friction_tau=friction_tau,
+                        final_q=None if final_q is None else np.asarray(final_q, float), active=active,
+                        gravity=gravity, dt=dt, dq=None if dq is None else np.asarray(dq, float),
+                        pfl_duration=pfl_duration, min_coupling=min_coupling,
+                        enforce_active_limits=enforce_active_limits, limits=limits,
+                        max_ee_excursion=math.nan if max_ee_excursion_m is None else float(max_ee_excursion_m),
+                        t_max=t_max)

@@ -49,6 +49,16 @@ class VoxelMap:
             if k in _RESERVED:
                 raise ValueError(f"layers: '{k}' is a reserved name")
 
+    def __repr__(self) -> str:
+        # One line, like the typed results: the grid, the reachable count and the layer names
+        # (the arrays themselves are thousands of characters).
+        ik = self.layers.get("ikpi")
+        reach = "" if ik is None else f", reachable={int(np.count_nonzero(np.isfinite(ik)))}/{ik.size} cells"
+        o = ", ".join(f"{x:.6g}" for x in self.origin)
+        mode = f", mode={self.meta['mode']!r}" if isinstance(self.meta.get("mode"), str) else ""
+        return (f"VoxelMap(shape={self.shape}, cell={self.cell:g} m, origin=({o}){reach}, "
+                f"layers={list(self.layers)}{mode})")
+
     @property
     def shape(self) -> tuple:
         return tuple(next(iter(self.layers.values())).shape) if self.layers else (0, 0, 0)

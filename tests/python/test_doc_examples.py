@@ -101,3 +101,42 @@ def test_yaml_examples_parse(doc, tmp_path):
             f.write_text(code)
             s = _core.load_scenario(str(f), str(data_dir()))
             assert s["failed_joint"] == d["failed_joint"]
+
+
+def _source_text() -> str:
+    """Every tracked file outside the docs (code, stubs, data, tests, CI), with its path."""
+    files = subprocess.run(["git", "ls-files", "cpp", "python", "apps", "data", "tools", "bench", "examples",
+                            "tests", ".ci"], cwd=REPO, capture_output=True, text=True).stdout.split()
+    this = Path(__file__).resolve()
+    return "\n".join(f + "\n" + (REPO / f).read_text(errors="ignore") for f in files
+                     if (REPO / f).is_file() and (REPO / f).resolve() != this)
+
+
+# Names in the docs' prose that are symbols of the method (docs/method.md's equations), not code.
+MATH_NAMES = {"q_p0", "q_ref"}
+
+
+@pytest.mark.skipif(not (REPO / ".git").exists(), reason="needs the source tree")
+def test_the_docs_name_only_options_and_symbols_that_exist():
+    """A name the docs quote (`snake_case`, `fs.name`, `Class.field`) exists: snake_case names
+    somewhere in the code, data or tests (so a removed option still quoted by a doc is caught),
+    `fs.x` and `Class.field` as attributes of the package and of its bound classes."""
+    import importlib
+
+    text = _source_text()
+    stale = []
+    for path in DOCS:
+        for m in re.finditer(r"`([^`\n]+)`", path.read_text()):
+            quoted = m.group(1)
+            for name in re.findall(r"(?<![\w./-])([a-z][a-z0-9]*(?:_[a-z0-9]+)+)(?![\w(])", quoted):
+                if name not in text and name not in MATH_NAMES:
+                    stale.append(f"{path.name}: `{name}`")
+            for owner, attr in re.findall(r"(?<![\w/.-])(fs|freeswing|[A-Z][A-Za-z0-9]+)\.([A-Za-z_]\w*)(?![\w.])", quoted):
+                if owner in ("fs", "freeswing"):
+                    if not hasattr(fs, attr) and importlib.util.find_spec(f"freeswing.{attr}") is None:
+                        stale.append(f"{path.name}: `fs.{attr}`")
+                    continue
+                cls = getattr(fs, owner, None) or getattr(fs._core, owner, None)
+                if isinstance(cls, type) and not hasattr(cls, attr):
+                    stale.append(f"{path.name}: `{owner}.{attr}`")
+    assert not stale, "the docs name what no longer exists: " + ", ".join(sorted(set(stale)))

@@ -6,16 +6,6 @@
 
 namespace freeswing {
 
-namespace {
-
-std::vector<double> deg(const Eigen::VectorXd& q) {
-  std::vector<double> v(q.size());
-  for (int i = 0; i < q.size(); ++i) v[i] = rad_to_deg(q(i));
-  return v;
-}
-
-}  // namespace
-
 void write_json(JsonWriter& j, const PassiveOptions& o) {
   j.begin_object();
   j.field("controller", o.controller).field("omega_n_rad_s", o.gains.omega_n).field("zeta", o.gains.zeta);
@@ -67,12 +57,12 @@ void write_json(JsonWriter& j, const HealthyResult& r) {
   j.begin_object();
   j.field("settled", r.settled).field("settle_time_s", r.settle_time);
   j.field("final_error_deg", rad_to_deg(r.final_error));
-  j.key("q_reached_deg").array(deg(r.q_reached));
+  j.key("q_reached_deg").array(rad_to_deg(r.q_reached));
   j.key("peak_torque_nm").array(r.peak_torque);
   std::vector<std::string> joints;
   for (int i : r.free_joints) joints.push_back("J" + std::to_string(i + 1));
   j.key("free_joints").array(joints);
-  j.key("motion_deg").array(deg(r.motion));
+  j.key("motion_deg").array(rad_to_deg(r.motion));
   j.field("duration_s", r.duration).field("slowdowns", r.slowdowns);
   j.field("peak_velocity_ratio", r.peak_velocity_ratio).field("peak_acceleration_ratio", r.peak_acceleration_ratio);
   j.field("peak_torque_ratio", r.peak_torque_ratio).field("max_ee_excursion_m", r.max_ee_excursion);

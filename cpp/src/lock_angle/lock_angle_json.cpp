@@ -6,12 +6,6 @@ namespace freeswing {
 
 namespace {
 
-std::vector<double> deg(const Eigen::VectorXd& q) {
-  std::vector<double> v(q.size());
-  for (int i = 0; i < q.size(); ++i) v[i] = rad_to_deg(q(i));
-  return v;
-}
-
 void indices(JsonWriter& j, const DegradedIndices& d) {
   j.field("manipulability", d.manipulability).field("condition_number", d.condition_number);
   j.field("min_singular_value", d.min_singular_value);
@@ -24,7 +18,7 @@ void write_member(JsonWriter& j, const LockAngleResult& L, int s) {
   for (const auto& c : L.candidates)
     if (c.angle == L.angles[m.angle_index]) vol = c.volume;
   j.begin_object().field("angle_deg", rad_to_deg(L.angles[m.angle_index]));
-  j.key("configuration_deg").array(deg(m.q));
+  j.key("configuration_deg").array(rad_to_deg(m.q));
   j.field("motion_deg", rad_to_deg(m.motion)).field("ikpi", m.ikpi).field("volume_m3", vol).end_object();
 }
 
@@ -60,7 +54,7 @@ void write_json_fields(JsonWriter& j, const LockAngleResult& r) {
   j.key("best_angle_deg");
   if (r.ok) j.value(rad_to_deg(r.best_angle)); else j.null();
   j.key("best_configuration_deg");
-  if (r.ok) j.array(deg(r.best_q)); else j.null();
+  if (r.ok) j.array(rad_to_deg(r.best_q)); else j.null();
   j.key("best_indices");
   if (r.ok) {
     j.begin_object();
@@ -75,7 +69,7 @@ void write_json_fields(JsonWriter& j, const LockAngleResult& r) {
     // The choice among the tied angles and their set-B configurations: the winner and the one
     // the other rule would take, with the trade-off.
     j.key("choice").begin_object().field("rule", to_string(r.rule)).field("from_post_brake", r.from_braked);
-    j.key("motion_from_deg").array(deg(r.motion_from));
+    j.key("motion_from_deg").array(rad_to_deg(r.motion_from));
     j.key("winner");
     write_member(j, r, r.best_configuration);
     j.key("other_rule");

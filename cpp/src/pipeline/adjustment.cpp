@@ -46,12 +46,15 @@ void run_passive_stage(const Robot& robot, const ReducedModel& model, double tar
   r.q_post_brake = r.q_failure;
   r.q_post_brake(r.active) = r.passive.active_final;
   r.q_post_brake(r.failed) = r.lock_angle;
+  r.max_ee_excursion = o.max_ee_excursion;
   double ex = 0;
   Eigen::VectorXd q = r.q_failure;
   const Series& S = r.passive.series;
+  r.passive_excursion.resize(S.t.size());
   for (size_t i = 0; i < S.t.size(); ++i) {
     q(r.active) = S.qa[i], q(r.failed) = S.qp[i];
-    ex = std::max(ex, (fk(robot, q.data()).p - r.pose_at_failure.p).norm());
+    r.passive_excursion[i] = (fk(robot, q.data()).p - r.pose_at_failure.p).norm();
+    ex = std::max(ex, r.passive_excursion[i]);
   }
   r.passive_max_ee_excursion = ex;
 }

@@ -16,12 +16,6 @@ namespace freeswing {
 
 namespace {
 
-std::vector<double> deg(const Eigen::VectorXd& q) {
-  std::vector<double> v(q.size());
-  for (int i = 0; i < q.size(); ++i) v[i] = q(i) * kDegPerRad;
-  return v;
-}
-
 void write_vec3(JsonWriter& j, const Eigen::Vector3d& p) { j.array(std::vector<double>{p.x(), p.y(), p.z()}); }
 
 std::string fmt(double x) {
@@ -56,25 +50,16 @@ void write_limits(JsonWriter& j, const MotionLimits& L) {
   j.key("acceleration_source").array(L.acceleration_source).end_object();
 }
 
-// Ends of each recorded configuration of the passive stage: the arm at failure with the
-// active and passive joints where the series has them.
-double passive_excursion(const Robot& robot, const AdjustmentResult& a, size_t i) {
-  Eigen::VectorXd q = a.q_failure;
-  q(a.active) = a.passive.series.qa[i];
-  q(a.failed) = a.passive.series.qp[i];
-  return (position(robot, q.data()) - a.pose_at_failure.p).norm();
-}
-
-void write_adjustment(JsonWriter& j, const Robot& robot, const AdjustmentResult& a, double max_ee_excursion) {
+void write_adjustment(JsonWriter& j, const AdjustmentResult& a, double max_ee_excursion) {
   const PassiveResult& P = a.passive;
   const PassiveOptions& o = a.passive_options;
-  const int n = robot.n();
+  const int n = static_cast<int>(a.q_failure.size());
   j.begin_object();
-  j.field("failed_joint", robot.joints()[a.failed].name);
+  j.field("failed_joint", "J" + std::to_string(a.failed + 1));
   j.field("controller", P.controller).field("active_joint", a.active_joint).field("axis_relation", a.axis_relation);
   j.field("omega_n", o.gains.omega_n).field("zeta", o.gains.zeta).field("kp", o.gains.kp()).field("kd", o.gains.kd());
   j.field("friction", P.friction).field("dt_s", o.dt);
-  j.key("q_failure_deg").array(deg(a.q_failure)).key("dq_failure_deg_s").array(deg(a.dq_failure));
+  j.key("q_failure_deg").array(rad_to_deg(a.q_failure)).key("dq_failure_deg_s").array(rad_to_deg(a.dq_failure));
   j.field("settled", P.settled).field("target_deg", a.target * kDegPerRad);
   j.field("passive_final_deg", P.passive_final * kDegPerRad).field("passive_error_deg", P.passive_error * kDegPerRad);
   j.field("passive_settle_time_s", P.passive_settle_time);
@@ -82,7 +67,7 @@ void write_adjustment(JsonWriter& j, const Robot& robot, const AdjustmentResult&
   j.field("active_setpoint_deg", P.qa_star * kDegPerRad);
   j.field("active_settle_time_s", P.active_settle_time).field("peak_active_torque_nm", P.peak_torque);
   j.key("post_brake_configuration_deg");
-  if (a.q_post_brake.size()) j.array(deg(a.q_post_brake)); else j.null();
+  if (a.q_post_brake.size()) j.array(rad_to_deg(a.q_post_brake)); else j.null();
   j.key("passive_stage").begin_object();
   j.field("duration_s", P.t_end).field("reference_duration_s", P.reference_duration);
   j.key("active_limits").begin_object().field("max_velocity_deg_s", P.limits.velocity * kDegPerRad)
@@ -105,14 +90,14 @@ void write_adjustment(JsonWriter& j, const Robot& robot, const AdjustmentResult&
   j.field("passive_max_ee_excursion_m", a.passive_max_ee_excursion);
   j.field("final_configuration_source", a.final_q_source);
   j.key("target_configuration_deg");
-  if (a.final_q.size()) j.array(deg(a.final_q)); else j.null();
+  if (a.final_q.size()) j.array(rad_to_deg(a.final_q)); else j.null();
   if (a.healthy_done) {
     const HealthyResult& H = a.healthy;
     j.field("stage2_settled", H.settled).field("stage2_settle_time_s", H.settle_time);
     j.field("stage2_final_error_deg", H.final_error * kDegPerRad);
     j.key("healthy_stage").begin_object();
     j.field("duration_s", H.duration).field("settle_time_s", H.settle_time);
-    j.key("motion_deg").array(deg(H.motion));
+    j.key("motion_deg").array(rad_to_deg(H.motion));
     j.field("motion_norm_deg", H.motion.norm() * kDegPerRad);
     j.field("peak_velocity_ratio", H.peak_velocity_ratio).field("peak_acceleration_ratio", H.peak_acceleration_ratio);
     j.field("peak_torque_ratio", H.peak_torque_ratio);
@@ -130,22 +115,24 @@ void write_adjustment(JsonWriter& j, const Robot& robot, const AdjustmentResult&
   j.field("max_ee_excursion_bound_m", max_ee_excursion);
   j.field("ee_position_error_m", a.ee_position_error).field("ee_attitude_error_rad", a.ee_attitude_error);
   j.key("final_configuration_deg");
-  if (a.q_final.size()) j.array(deg(a.q_final)); else j.null();
+  if (a.q_final.size()) j.array(rad_to_deg(a.q_final)); else j.null();
   j.field("status", a.status).field("message", a.message);
   j.end_object();
 }
 
 }  // namespace
 
-std::string adjustment_json(const Robot& robot, const AdjustmentResult& a, double max_ee_excursion) {
+void write_json(JsonWriter& j, const AdjustmentResult& a) { write_adjustment(j, a, a.max_ee_excursion); }
+
+std::string adjustment_json(const AdjustmentResult& a) {
   JsonWriter j;
-  write_adjustment(j, robot, a, max_ee_excursion);
+  write_json(j, a);
   return j.str();
 }
 
-std::vector<SeriesTable> adjustment_series(const Robot& robot, const AdjustmentResult& a) {
+std::vector<SeriesTable> adjustment_series(const AdjustmentResult& a) {
   std::vector<SeriesTable> out;
-  const int n = robot.n();
+  const int n = static_cast<int>(a.q_failure.size());
   if (!a.passive.series.t.empty()) {
     const Series& S = a.passive.series;
     SeriesTable T{"adjust_passive.csv",
@@ -154,7 +141,7 @@ std::vector<SeriesTable> adjustment_series(const Robot& robot, const AdjustmentR
                   {}};
     for (size_t i = 0; i < S.t.size(); ++i)
       T.values.insert(T.values.end(), {S.t[i], S.qa[i] * kDegPerRad, S.qp[i] * kDegPerRad, S.dqa[i] * kDegPerRad,
-                                       S.dqp[i] * kDegPerRad, S.tau[i], passive_excursion(robot, a, i)});
+                                       S.dqp[i] * kDegPerRad, S.tau[i], a.passive_excursion[i]});
     out.push_back(std::move(T));
   }
   if (a.healthy_done && !a.healthy.t.empty()) {
@@ -173,9 +160,9 @@ std::vector<SeriesTable> adjustment_series(const Robot& robot, const AdjustmentR
   return out;
 }
 
-std::vector<CsvFile> adjustment_series_csv(const Robot& robot, const AdjustmentResult& a) {
+std::vector<CsvFile> adjustment_series_csv(const AdjustmentResult& a) {
   std::vector<CsvFile> out;
-  for (const auto& t : adjustment_series(robot, a)) out.push_back({t.name, to_csv(t)});
+  for (const auto& t : adjustment_series(a)) out.push_back({t.name, to_csv(t)});
   return out;
 }
 
@@ -186,7 +173,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.field("failed_joint", "J" + std::to_string(r.failed + 1));
   j.field("status", r.status == 0 ? "done" : "infeasible").field("exit_code", r.status);
   j.field("message", r.message);
-  j.key("q_at_failure_deg").array(deg(s.q_at_failure));
+  j.key("q_at_failure_deg").array(rad_to_deg(s.q_at_failure));
   j.key("pose_at_failure").begin_object();
   j.key("position_m");
   write_vec3(j, r.pose_at_failure.p);
@@ -234,7 +221,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
 
   if (L.ok && !r.adjustment.passive.controller.empty()) {
     j.key("adjustment");
-    write_adjustment(j, Robot::from_file(s.robot_path), r.adjustment, r.max_ee_excursion);
+    write_adjustment(j, r.adjustment, r.max_ee_excursion);
   }
   if (r.map.grid.size() > 0) {
     j.key("map").begin_object();
@@ -284,7 +271,7 @@ std::vector<SeriesTable> treatment_series(const Robot& robot, const TreatmentRes
       T.values.insert(T.values.end(), {c.angle * kDegPerRad, c.volume, c.volume_std, c.tied ? 1.0 : 0.0});
     out.push_back(std::move(T));
   }
-  for (auto& f : adjustment_series(robot, r.adjustment)) out.push_back(std::move(f));
+  for (auto& f : adjustment_series(r.adjustment)) out.push_back(std::move(f));
   for (const auto& task : r.tasks) {
     const Trajectory& X = task.trajectory;
     if (X.t.empty() || X.qd.size() != X.t.size() || X.qdd.size() != X.t.size()) continue;

@@ -86,17 +86,16 @@ def _threads(job: dict) -> int:
         return 0  # in-process: all cores
 
 
-def excursion(robot, q, adj: dict) -> float:
-    """Largest end-effector distance (m) from its position at failure over both adjustment stages,
-    by FK of the recorded series: stage 1 moves the active and the passive joint with the others
-    braked at q; stage 2 moves the healthy joints."""
-    s1, s2 = adj["series"]["stage1"], adj["series"]["stage2"]
-    k = robot.joint_index(adj["failed_joint"])
-    a = robot.joint_index(adj["active_joint"])
-    Q1 = np.tile(np.asarray(q, float), (len(s1["t"]), 1))
-    Q1[:, a] = s1["qa"]
-    Q1[:, k] = s1["qp"]
-    P = robot.positions(np.vstack([Q1, np.asarray(s2["Q"], float)]))
+def excursion(robot, q, adj) -> float:
+    """Largest end-effector distance (m) from its position at failure over both adjustment stages
+    (an AdjustmentResult), by FK of the recorded series: stage 1 moves the active and the passive
+    joint with the others braked at q; stage 2 moves the healthy joints."""
+    s1 = adj.passive.series
+    k, a = robot.joint_index(adj.failed_joint), robot.joint_index(adj.active_joint)
+    Q1 = np.tile(np.asarray(q, float), (len(s1.t), 1))
+    Q1[:, a] = s1.qa
+    Q1[:, k] = s1.qp
+    P = robot.positions(np.vstack([Q1, np.asarray(adj.healthy.Q, float).reshape(-1, robot.n)]))
     return float(np.max(np.linalg.norm(P - robot.fk(q)[:3, 3], axis=1)))
 
 
@@ -146,22 +145,24 @@ def _fill(row: dict, robot, job: dict) -> None:
         # leaving the active joint's limits): a finding about this failure, not a bad input.
         row.update(status="infeasible", adjust_feasible=False, message=f"adjustment: {e}")
         return
-    feasible = bool(adj["settled"] and adj["stage2_settled"] and adj["status"] == 0)
-    num = lambda x: np.nan if x is None else float(x)  # JSON null: a stage that did not finish
-    row.update(adjust_feasible=feasible, locked_at_deg=num(adj["passive_final_deg"]),
-               settle_time_s=num(adj["passive_settle_time_s"]), healthy_time_s=num(adj["stage2_settle_time_s"]),
+    settled, healthy_settled = adj.passive.settled, adj.healthy_done and adj.healthy.settled
+    feasible = bool(settled and healthy_settled and adj.status == 0)
+    num = lambda x: float(x) if np.isfinite(x) else np.nan  # noqa: E731 - a stage that did not finish
+    row.update(adjust_feasible=feasible, locked_at_deg=np.degrees(num(adj.passive.passive_final)),
+               settle_time_s=num(adj.passive.passive_settle_time),
+               healthy_time_s=num(adj.healthy.settle_time) if adj.healthy_done else np.nan,
                ee_excursion_m=excursion(robot, q, adj))
     if not feasible:
-        which = ("the passive joint" if not adj["settled"] else
-                 "the healthy joints" if not adj["stage2_settled"] else adj["message"])
+        which = ("the passive joint" if not settled else
+                 "the healthy joints" if not healthy_settled else adj.message)
         row.update(status="infeasible", message=f"adjustment: {which} did not settle")
         return
     row.update(status="done")
     if not o["tasks"]:
         return
     branch = o["map_mode"] == "fixed-attitude-branch"
-    q_reached = np.radians(adj["final_configuration_deg"])
-    vmap = build_map(robot, j, np.radians(adj["passive_final_deg"]), q, mode=o["map_mode"], box=o["map_box"],
+    q_reached = np.asarray(adj.q_final, float)
+    vmap = build_map(robot, j, adj.passive.passive_final, q, mode=o["map_mode"], box=o["map_box"],
                      cell=o["map_cell"], samples=o["map_samples"], seed=job["seed"], progress=False,
                      branch_start=q_reached if branch else None)
     p_reached = robot.fk(q_reached)[:3, 3]

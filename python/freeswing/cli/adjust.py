@@ -6,6 +6,7 @@ The same C++ adjustment as `freeswing treat`: --json writes the keys of its summ
 paper's Figs. 4 and 5 with the end-effector excursion."""
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -93,7 +94,7 @@ def print_summary(s: dict) -> None:
 
 def run(args) -> int:
     from ..failure_treatment import adjust
-    from ..io import atomic_write, write_json
+    from ..io import atomic_write
     from ..progress import Progress
 
     robot = load_robot(args)
@@ -122,27 +123,27 @@ def run(args) -> int:
                    gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq,
                    limits=limits or None, max_ee_excursion_m=args.max_ee_excursion_m, t_max=args.t_max)
         bar("both stages (simulating)", 1.0)
-    csv, series = r.pop("csv"), r.pop("series")
-    print_summary(r)
+    text = r.to_json()  # summary.json's "adjustment" object: the one C++ serialiser
+    s = json.loads(text)
+    print_summary(s)
     if args.json:
-        write_json(args.json, r)
+        atomic_write(args.json, lambda tmp: Path(tmp).write_text(text + "\n"))
     if args.series:
         folder = Path(args.series)
         folder.mkdir(parents=True, exist_ok=True)
-        for name, text in csv.items():
-            def write(tmp, text: str = text) -> None:
-                Path(tmp).write_text(text)
+        for name, csv_text in r.series_csv():
+            def write(tmp, csv_text: str = csv_text) -> None:
+                Path(tmp).write_text(csv_text)
 
             atomic_write(folder / name, write)
     if args.plot:
         from ..plots.dynamics import plot_adjustment
-        from ..report.data import parse_csv
 
-        p1 = parse_csv(csv["adjust_passive.csv"]) if "adjust_passive.csv" in csv else None
-        plot_adjustment(args.plot, r, series["stage1"], series["stage2"], robot,
-                        None if p1 is None else p1["ee_excursion_m"])
-    if r["status"] != 0:
-        print(f"freeswing adjust: {r['message']}", file=sys.stderr)
-    if not (r["settled"] and r["stage2_settled"]):
+        p, h = r.passive.series, r.healthy
+        plot_adjustment(args.plot, s, {"t": p.t, "qa": p.qa, "qp": p.qp},
+                        {"t": h.t, "Q": h.Q, "excursion": h.excursion}, robot, r.passive_excursion)
+    if r.status != 0:
+        print(f"freeswing adjust: {r.message}", file=sys.stderr)
+    if not (r.passive.settled and r.healthy_done and r.healthy.settled):
         return 1  # a stage did not settle within t_max
-    return r["status"]  # 0, or 3: the motion exceeds max_ee_excursion_m
+    return r.status  # 0, or 3: the motion exceeds max_ee_excursion_m

@@ -6,8 +6,7 @@ from scipy.optimize import minimize_scalar
 
 import freeswing as fs
 from freeswing.collision import collision_world, robot_shapes
-
-R_BOOM = 0.2  # ssrms_bupt / canadarm2 capsule radius
+from numpy_geometry import R_BOOM, seg_box, seg_seg
 
 
 @pytest.fixture(scope="module")
@@ -52,18 +51,8 @@ def seg_box_distance(a, b, lo, hi, R=np.eye(3), c=None):
 
 
 def seg_seg_distance(p1, q1, p2, q2):
-    """Closest distance between segments p1–q1 and p2–q2 (clamped closed form, Ericson 5.1.9)."""
-    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a, e, f = d1 @ d1, d2 @ d2, d2 @ r
-    c, b = d1 @ r, d1 @ d2
-    den = a * e - b * b
-    s = np.clip((b * f - c * e) / den, 0, 1) if den > 1e-15 else 0.0
-    t = (b * s + f) / e
-    if t < 0:
-        t, s = 0.0, np.clip(-c / a, 0, 1)
-    elif t > 1:
-        t, s = 1.0, np.clip((b - c) / a, 0, 1)
-    return np.linalg.norm(p1 + s * d1 - (p2 + t * d2))
+    """Closest distance between segments p1–q1 and p2–q2 (numpy_geometry.seg_seg on one pair)."""
+    return float(seg_seg(*(np.asarray(x, float)[None] for x in (p1, q1, p2, q2)))[0])
 
 
 def test_dh_links_are_capsules_between_frame_origins(bupt, capsules):
@@ -162,7 +151,6 @@ def test_collides_and_its_contact_match_numpy_with_many_obstacles(capsules, coun
     """Boxes, spheres and struts around the arm: collides() (bounding spheres and boxes before
     FCL's narrowphase) agrees with the numpy distances on every configuration, and the contact
     it names is a real one; with a clearance, near misses count."""
-    from numpy_geometry import seg_box, seg_seg
     from scipy.spatial.transform import Rotation
 
     bupt = capsules

@@ -5,6 +5,7 @@ positions the treatment writes (adjust_passive.csv, adjust_healthy.csv), not fro
 reports. The efforts are lowered until they bind, so the stages must slow down to keep them."""
 import csv
 import io
+import json
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -68,7 +69,8 @@ def test_both_stages_keep_the_urdf_torque_limits_by_rnea(tmp_path, arm):
     path = weak_urdf(tmp_path, rel, labels, efforts)
     robot = fs.Robot.from_file(str(path))
     q = np.radians(q_deg)
-    r = fs.adjust(robot, failed, q, np.radians(target_deg), dt=0.002)
+    res = fs.adjust(robot, failed, q, np.radians(target_deg), dt=0.002)
+    r, files = json.loads(res.to_json()), dict(res.series_csv())  # as `freeswing adjust` writes them
     assert r["status"] == 0 and r["settled"] and r["stage2_settled"], r["message"]
     ps, hs = r["passive_stage"], r["healthy_stage"]
     # The limits bind: both stages had to slow down.
@@ -81,7 +83,7 @@ def test_both_stages_keep_the_urdf_torque_limits_by_rnea(tmp_path, arm):
     # Passive stage: the active joint's torque within its limit. The passive joint carries only
     # its viscous friction, so Newton-Euler must give -mu dq_p there (the simulation obeys the
     # same rigid-body dynamics as Pinocchio's model).
-    P = read(r["csv"]["adjust_passive.csv"])
+    P = read(files["adjust_passive.csv"])
     Q1 = np.tile(q, (len(P["t_s"]), 1))
     Q1[:, a], Q1[:, k] = np.radians(P["active_deg"]), np.radians(P["passive_deg"])
     tau1, V1 = rnea_torques(model, robot, Q1, P["t_s"], [a, k])
@@ -92,7 +94,7 @@ def test_both_stages_keep_the_urdf_torque_limits_by_rnea(tmp_path, arm):
     assert np.abs(resid).max() <= 0.1 * np.abs(tau1[:, k]).max() + 1e-9
 
     # Healthy-joint stage: every healthy joint within its limit; the locked joint does not move.
-    H = read(r["csv"]["adjust_healthy.csv"])
+    H = read(files["adjust_healthy.csv"])
     Q2 = np.radians(np.column_stack([H[f"J{i + 1}_deg"] for i in range(robot.n)]))
     np.testing.assert_allclose(Q2[:, k], Q2[0, k], atol=1e-12)
     healthy = [i for i in range(robot.n) if i != k]

@@ -4,6 +4,7 @@ reported, and the written series never passes it; the lock-angle study sweeps in
 limits only (Panda J6, [-1°, 215°])."""
 import csv
 import io
+import json
 
 import numpy as np
 
@@ -24,14 +25,20 @@ def test_a_swing_into_the_limit_stop_is_stopped_and_reported():
     dq = np.zeros(robot.n)
     dq[k] = np.radians(-40)  # swinging toward its lower limit at 40°/s
     # Friction alone would carry it 5 s x 40°/s = 200° (to -160°), far past the -97° stop.
-    r = fs.adjust(robot, "J6", q, np.radians(-96), dq=dq, dt=0.002)
+    res = fs.adjust(robot, "J6", q, np.radians(-96), dq=dq, dt=0.002)
+    r, files = json.loads(res.to_json()), dict(res.series_csv())  # as `freeswing adjust` writes them
     assert r["status"] == 0 and r["settled"], r["message"]
     stop = r["passive_stage"]["limit_stop"]
     assert stop["hits"] >= 1
     assert stop["angle_deg"] == np.degrees(robot.lower[k])
-    P = read(r["csv"]["adjust_passive.csv"])
+    P = read(files["adjust_passive.csv"])
     qp = np.radians(P["passive_deg"])
     assert np.all(qp >= robot.lower[k] - 1e-9)  # never past the stop (1e-9: the file's rounding)
+    # The typed result's arrays are the file's columns (10 significant digits there).
+    np.testing.assert_allclose(res.passive.series.qp, qp, rtol=1e-9, atol=1e-12)
+    (table,) = [t for t in res.tables() if t.name == "adjust_passive.csv"]
+    np.testing.assert_allclose(table.column("ee_excursion_m"), res.passive_excursion, rtol=1e-9, atol=1e-12)
+    assert res.passive.stop_hits == stop["hits"] and res.passive.settled == r["settled"]
     at = np.flatnonzero(qp <= robot.lower[k] + 1e-6)
     assert len(at) and abs(P["t_s"][at[0]] - stop["first_time_s"]) <= 0.011  # 10 ms samples
     # It arrives swinging and the stop takes its speed (inelastic), by differences of positions.

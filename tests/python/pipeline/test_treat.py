@@ -14,6 +14,7 @@ import pytest
 
 import freeswing as fs
 from freeswing.voxelmap import VoxelMap
+from numpy_geometry import seg_seg
 
 SCEN = fs.data_path("scenarios", "paper_j2.yaml")
 REPO = Path(__file__).resolve().parents[3]
@@ -174,19 +175,6 @@ def _dh_origins(joints, q):
     return np.array(out)
 
 
-def _segment_distance(p1, q1, p2, q2):
-    """Closest distance of two segments (Ericson, Real-Time Collision Detection, 5.1.9)."""
-    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a, e, f, c, b = d1 @ d1, d2 @ d2, d2 @ r, d1 @ r, d1 @ d2
-    s = np.clip((b * f - c * e) / (a * e - b * b), 0, 1) if a * e - b * b > 1e-15 else 0.0
-    t = (b * s + f) / e
-    if t < 0:
-        t, s = 0.0, np.clip(-c / a, 0, 1)
-    elif t > 1:
-        t, s = 1.0, np.clip((b - c) / a, 0, 1)
-    return np.linalg.norm(p1 + s * d1 - (p2 + t * d2))
-
-
 @pytest.mark.slow
 def test_bupt_j6_passive_stage_self_collides(tmp_path):
     """bupt_j6: J5 drives the free-swinging J6 to the study's angle, and that motion brings the end
@@ -220,7 +208,7 @@ def test_bupt_j6_passive_stage_self_collides(tmp_path):
         q[a], q[k] = np.radians(float(r["active_deg"])), np.radians(float(r["passive_deg"]))
         O = _dh_origins(joints, q)
         t.append(float(r["t_s"]))
-        d.append(_segment_distance(O[3], O[4], O[6], O[7]))  # L4: O3-O4, L7: O6-O7
+        d.append(seg_seg(O[None, 3], O[None, 4], O[None, 6], O[None, 7])[0])  # L4: O3-O4, L7: O6-O7
     t, d = np.array(t), np.array(d)
     assert d[0] > contact and d[0] - contact < 0.01   # free at failure, by 4 mm
     first = t[np.argmax(d < contact)]

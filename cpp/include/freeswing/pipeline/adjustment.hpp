@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/kinematics.hpp"
@@ -44,6 +45,8 @@ struct AdjustmentResult {
   Eigen::VectorXd q_post_brake;        // the arm once the passive joint is braked and the active one at rest
   double lock_angle = NAN;             // rad, where the brake caught the passive joint
   double passive_max_ee_excursion = NAN;  // m, over the recorded passive-stage samples
+  std::vector<double> passive_excursion;  // m, end-effector distance from its pose at failure per recorded passive sample
+  double max_ee_excursion = INFINITY;  // m, the bound the healthy-joint motion was held to
   Eigen::VectorXd final_q;             // the healthy stage's target (re-solved at lock_angle)
   std::string final_q_source;          // "given", "ik-nearest"
   HealthyResult healthy;

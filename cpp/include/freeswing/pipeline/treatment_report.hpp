@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/json_writer.hpp"
 #include "freeswing/pipeline/treatment.hpp"
 
 namespace freeswing {
@@ -26,10 +27,11 @@ struct CsvFile {
 std::vector<CsvFile> treatment_series_csv(const Robot& robot, const TreatmentResult& r);
 
 // The adjustment alone, as `treat` writes it: the object of summary.json's "adjustment" key, and
-// adjust_passive.csv / adjust_healthy.csv (used by `freeswing adjust` too, so both faces write
-// the same keys and layouts).
-std::string adjustment_json(const Robot& robot, const AdjustmentResult& a, double max_ee_excursion);
-std::vector<SeriesTable> adjustment_series(const Robot& robot, const AdjustmentResult& a);
-std::vector<CsvFile> adjustment_series_csv(const Robot& robot, const AdjustmentResult& a);
+// adjust_passive.csv / adjust_healthy.csv (used by `freeswing adjust` and Python's
+// AdjustmentResult.to_json() / tables() too, so every face writes the same keys and layouts).
+std::string adjustment_json(const AdjustmentResult& a);
+void write_json(JsonWriter& j, const AdjustmentResult& a);  // the same object, into a writer
+std::vector<SeriesTable> adjustment_series(const AdjustmentResult& a);
+std::vector<CsvFile> adjustment_series_csv(const AdjustmentResult& a);
 
 }  // namespace freeswing
