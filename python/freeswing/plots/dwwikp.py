@@ -67,7 +67,15 @@ def plot_sections(m, path, point=None, obstacles=None):
                 ax.set_ylabel(labels[1])
             else:
                 ax.set_yticks([])
-        fig.colorbar(im, cax=fig.add_axes([x0 + 0.168, 0.14, 0.008, 0.7]))
+        cb = fig.colorbar(im, cax=fig.add_axes([x0 + 0.168, 0.14, 0.008, 0.7]))
+        if isinstance(norm, LogNorm):
+            # plain numbers at the decades and their multiples, no minor labels: the default
+            # labels are mathtext (a×10^b), each parsed and laid out as a formula
+            from matplotlib.ticker import LogLocator, NullFormatter, StrMethodFormatter
+
+            cb.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+            cb.ax.yaxis.set_major_formatter(StrMethodFormatter("{x:g}"))
+            cb.ax.yaxis.set_minor_formatter(NullFormatter())
     meta = m.meta
     fig.suptitle(f"DWWIKP ({meta.get('mode', '?')}) of {meta.get('robot', '?')}, "
                  f"{meta.get('failed_joint', '?')} locked at {meta.get('locked_angle_deg', float('nan')):.1f}°"

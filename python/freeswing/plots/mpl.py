@@ -15,6 +15,15 @@ def figure(**kw: Any):
     return Figure(**kw)
 
 
+def fast_rc():
+    """A context in which figures draw faster and look the same: titles sit at the top of their
+    axes (matplotlib otherwise measures every tick label of the axes at each draw to see whether
+    one pokes above it; ours never do)."""
+    import matplotlib
+
+    return matplotlib.rc_context({"axes.titley": 1.0})
+
+
 def margins(fig, left=0.8, right=0.25, bottom=0.55, top=0.45, wspace=0.9, hspace=0.8):
     """Place a figure's subplot grid with fixed margins and gaps in inches, sized for the
     figures' fonts (10-pt labels and titles). It stands in for tight_layout, which measures every
@@ -31,7 +40,7 @@ def margins(fig, left=0.8, right=0.25, bottom=0.55, top=0.45, wspace=0.9, hspace
 
 def save(fig, path: str | os.PathLike, dpi: int = 100) -> Path:
     """Write ``fig`` (format from the suffix, default png). PNGs are drawn on Agg directly and
-    encoded as RGB with zlib level 1 (see _write_png)."""
+    their pixels written by write_png."""
     from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
     from ..io import atomic_write
@@ -42,22 +51,52 @@ def save(fig, path: str | os.PathLike, dpi: int = 100) -> Path:
         # tight_layout() already placed the axes; without this savefig draws everything twice
         fig.set_layout_engine(None)
     if fmt == "png":
-        atomic_write(path, lambda tmp: _write_png(fig, tmp, dpi))
+        write_png(path, canvas_pixels(fig, dpi))
     else:
         atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt))
     return path
 
 
-def _write_png(fig, target, dpi) -> None:
-    """Draw on an Agg canvas and encode its pixels as RGB (the figures are opaque: a quarter less
-    to filter and compress than RGBA) with zlib level 1 (about a third of the default's encoding
-    time for files ~25 % larger)."""
+def canvas_pixels(fig, dpi=None):
+    """The figure drawn on an Agg canvas: its pixels, (height, width, 3) uint8 RGB (the figures
+    are opaque)."""
     import numpy as np
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from PIL import Image
 
-    fig.set_dpi(dpi)
+    if dpi is not None:
+        fig.set_dpi(dpi)
     canvas = FigureCanvasAgg(fig)
     canvas.draw()
-    rgb = np.asarray(canvas.buffer_rgba())[..., :3]
-    Image.fromarray(np.ascontiguousarray(rgb)).save(target, format="png", compress_level=1)
+    return np.asarray(canvas.buffer_rgba())[..., :3]
+
+
+def png_bytes(rgb) -> bytes:
+    """An RGB PNG of ``rgb`` ((height, width, 3) uint8): rows unfiltered, zlib level 1. PIL's
+    encoder picks the best of five filters for every row, which costs more than the
+    compression itself; a figure's flat backgrounds compress about as well without (the files
+    are within ~10 % of PIL's at level 1, in ~60 % of the time)."""
+    import struct
+    import zlib
+
+    import numpy as np
+
+    rgb = np.asarray(rgb)
+    if rgb.dtype != np.uint8 or rgb.ndim != 3 or rgb.shape[2] != 3:
+        raise ValueError(f"png_bytes: expected (height, width, 3) uint8 pixels, got {rgb.shape} {rgb.dtype}")
+    h, w, _ = rgb.shape
+    rows = np.zeros((h, 3 * w + 1), np.uint8)  # column 0: each row's filter type, 0 = none
+    rows[:, 1:] = rgb.reshape(h, 3 * w)
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(rows.tobytes(), 1)) + chunk(b"IEND", b""))
+
+
+def write_png(path: str | os.PathLike, rgb) -> Path:
+    """Write the pixels ``rgb`` as a PNG file, whole or not at all (see png_bytes)."""
+    from ..io import atomic_write
+
+    data = png_bytes(rgb)
+    return atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))

@@ -9,7 +9,7 @@ import numpy as np
 from .._core import PlanRequest
 from ..planning import measure_path
 from .interactive.cloud import coarsen
-from .mpl import figure, margins, save
+from .mpl import figure, margins, save, write_png
 
 STYLE = {  # label → (colour, line style)
     "straight line": ("0.35", ":"),
@@ -104,9 +104,6 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None, 
     import pathlib
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from PIL import Image
-
-    from ..io import atomic_write
 
     r, u_min = _defaults(r, u_min)
     folder = pathlib.Path(folder)
@@ -130,8 +127,7 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None, 
             h = rgb.shape[0]
             x0, y0, x1, y1 = box
             rgb = rgb[max(0, h - y1):h - max(0, y0), max(0, x0):x1]
-        atomic_write(target, lambda tmp: Image.fromarray(np.ascontiguousarray(rgb)).save(
-            tmp, format="png", compress_level=1))
+        write_png(target, rgb)
 
     def variant(drawn: dict, title: str, profile_title: str | None):
         canvas.restore_region(background)

@@ -29,8 +29,11 @@ class Job:
 
 
 def run_job(folder: str, job: Job) -> list:
+    from ..plots.mpl import fast_rc
+
     mod, name = job.func.split(":")
-    getattr(importlib.import_module(mod), name)(folder, **job.kwargs)
+    with fast_rc():
+        getattr(importlib.import_module(mod), name)(folder, **job.kwargs)
     return job.files
 
 
@@ -222,39 +225,94 @@ def _context():
     return mp.get_context("spawn")
 
 
+class _Claims:
+    """Which jobs are taken, shared by the calling process and the workers: the workers claim
+    from the front of the list (the dearest), the calling process from the back, under one
+    lock, at the moment each starts a job (nothing is reserved ahead, so they meet in the
+    middle whatever each job costs)."""
+
+    def __init__(self, ctx, n: int):
+        self.bounds = ctx.Array("l", [0, n])  # [next from the front, end of the unclaimed]
+
+    def front(self) -> int | None:
+        with self.bounds.get_lock():
+            lo, hi = self.bounds[0], self.bounds[1]
+            if lo >= hi:
+                return None
+            self.bounds[0] = lo + 1
+            return lo
+
+    def back(self) -> int | None:
+        with self.bounds.get_lock():
+            lo, hi = self.bounds[0], self.bounds[1]
+            if lo >= hi:
+                return None
+            self.bounds[1] = hi - 1
+            return hi - 1
+
+
+_worker_claims: dict[str, Any] = {}
+
+
+def _init_worker(claims: "_Claims", folder: str, jobs: list) -> None:
+    _worker_claims.update(claims=claims, folder=folder, jobs=jobs)
+
+
+def _run_claimed() -> tuple | None:
+    """In a worker: the next unclaimed job from the front, (index, files), or None."""
+    i = _worker_claims["claims"].front()
+    if i is None:
+        return None
+    return i, run_job(_worker_claims["folder"], _worker_claims["jobs"][i])
+
+
 class StaticRender:
-    """Starts the jobs (in a pool when ``workers`` > 1) and collects their files with ``wait``.
-    If the pool breaks (a worker killed, no processes allowed) the jobs left run in this
-    process, with a note on stderr."""
+    """Starts the jobs and collects their files with ``wait``. With ``workers`` = N > 1 the
+    calling process is one of the N renderers: N - 1 forked processes take the jobs from the
+    dearest down while ``wait`` draws from the cheapest up in this process, until they meet (a
+    forked worker pays for its copies of the parent's pages and for cold caches: on a 2-core
+    machine one fork, not two). If the pool breaks (a worker killed, no processes allowed) the
+    jobs left run in this process, with a note on stderr."""
 
     def __init__(self, folder, jobs: list, workers: int | None = None):
         self.given = list(jobs)  # page order
         self.folder, self.jobs = str(folder), sorted(jobs, key=lambda j: -j.cost)
         self.workers = default_workers(len(jobs)) if workers is None else workers
-        self._pool, self._futures = None, []
+        self._pool, self._futures, self._claims = None, [], None
         pooled = self.workers > 1 and len(self.jobs) > 1
         if not pooled:
             _settle_warm_up(fork=False)
         else:
+            import gc
+
             ctx = _context()
-            _settle_warm_up(fork=ctx.get_start_method() == "fork")
+            fork = ctx.get_start_method() == "fork"
+            _settle_warm_up(fork=fork)
             with warnings.catch_warnings():
                 # Python >= 3.12 warns when forking with threads alive (here OpenMP's idle
                 # workers); the children never enter OpenMP (see _context).
                 warnings.filterwarnings("ignore", message=r".*use of fork\(\) may lead to deadlocks",
                                         category=DeprecationWarning)
+                if fork:
+                    gc.freeze()  # the children's collector leaves the parent's objects (and pages) alone
                 try:
-                    self._pool = ProcessPoolExecutor(min(self.workers, len(self.jobs)), mp_context=ctx)
-                    self._futures = [self._pool.submit(run_job, self.folder, j) for j in self.jobs]
+                    self._claims = _Claims(ctx, len(self.jobs))
+                    self._pool = ProcessPoolExecutor(min(self.workers, len(self.jobs)) - 1, mp_context=ctx,
+                                                     initializer=_init_worker,
+                                                     initargs=(self._claims, self.folder, self.jobs))
+                    self._futures = [self._pool.submit(_run_claimed) for _ in self.jobs]
                 except (OSError, RuntimeError) as e:  # no processes here: render in this one
                     print(f"freeswing: figures drawn in one process ({e})", file=sys.stderr)
                     self.close()
+                finally:
+                    if fork:
+                        gc.unfreeze()
 
     def close(self):
         """Stop the pool (jobs not started are dropped)."""
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
-        self._pool, self._futures = None, []
+        self._pool, self._futures, self._claims = None, [], None
 
     def wait(self, progress=None) -> dict:
         """section → [(caption, file)] of every figure written, in job order per section."""
@@ -269,10 +327,12 @@ class StaticRender:
             progress.update(0, total=len(self.jobs), stage="figures (png)")
         try:
             if self._pool is not None:
-                index = {f: j for f, j in zip(self._futures, self.jobs)}
+                while (i := self._claims.back()) is not None:
+                    finished(self.jobs[i], run_job(self.folder, self.jobs[i]))
                 try:
                     for f in as_completed(self._futures):
-                        finished(index[f], f.result())
+                        if (r := f.result()) is not None:
+                            finished(self.jobs[r[0]], r[1])
                 except BrokenProcessPool as e:
                     print(f"freeswing: the figure processes stopped ({e}); drawing the rest here", file=sys.stderr)
             for j in self.jobs:

@@ -118,3 +118,84 @@ def test_obstacles_are_drawn_in_the_workspace_and_path_figures(tiny_data, tmp_pa
     for t in titles:
         assert tuple(map(bool, drawn[t])) == (True, True, True), (t, drawn[t])
     assert max(drawn["sections"]) >= 1  # the section through the pose at failure cuts the truss
+
+
+def test_png_writer_round_trips_through_an_independent_reader(tmp_path):
+    """plots.mpl.write_png's files decode with PIL (a separate PNG implementation) to the exact
+    pixels given, odd sizes and every byte value included; anything but RGB uint8 is refused."""
+    from PIL import Image
+
+    from freeswing.plots.mpl import png_bytes, write_png
+
+    rng = np.random.default_rng(3)
+    for h, w in ((1, 1), (7, 13), (120, 333)):
+        rgb = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+        rgb[0, 0] = (0, 128, 255)
+        p = write_png(tmp_path / f"p{h}x{w}.png", rgb)
+        with Image.open(p) as im:
+            assert im.format == "PNG" and im.mode == "RGB" and im.size == (w, h)
+            assert np.array_equal(np.asarray(im), rgb)
+    flat = np.full((200, 300, 3), 255, np.uint8)  # a figure's background: compressed
+    assert len(png_bytes(flat)) < flat.nbytes / 50
+    for bad in (np.zeros((4, 4, 4), np.uint8), np.zeros((4, 4, 3), np.float32), np.zeros((4, 4), np.uint8)):
+        with pytest.raises(ValueError, match="png_bytes"):
+            png_bytes(bad)
+
+
+def _record_job(folder, index: int, wait_for_other: bool = False) -> None:
+    """A job that notes which process ran it; with ``wait_for_other`` it first waits (up to a
+    minute) until a job has started in another process (so that the test does not depend on
+    how fast a worker starts)."""
+    import os
+    import time
+    from pathlib import Path
+
+    Path(folder, f"job{index}.pid").write_text(str(os.getpid()))
+    t0 = time.monotonic()
+    while wait_for_other and time.monotonic() - t0 < 60:
+        pids = {p.read_text() for p in Path(folder).glob("*.pid")}
+        if pids - {str(os.getpid())}:
+            break
+        time.sleep(0.01)
+    time.sleep(0.05)
+
+
+def test_the_calling_process_draws_its_share_of_the_jobs(tmp_path):
+    """With workers=2 the pool is one forked process and the caller: the worker takes the jobs
+    from the dearest down, the caller from the cheapest up, each job runs exactly once, and
+    the files come back in the given order."""
+    import os
+
+    n = 6
+    jobs = [static.Job("s", [(f"j{i}", f"job{i}.pid")], f"{__name__}:_record_job",
+                       {"index": i, "wait_for_other": i == n - 1}, cost=float(n - i)) for i in range(n)]
+    out = static.StaticRender(tmp_path, jobs[::-1], workers=2).wait()
+    assert out == {"s": [(f"j{i}", f"job{i}.pid") for i in range(n)][::-1]}
+    pids = [int((tmp_path / f"job{i}.pid").read_text()) for i in range(n)]
+    mine = [i for i, p in enumerate(pids) if p == os.getpid()]
+    theirs = [i for i, p in enumerate(pids) if p != os.getpid()]
+    assert mine and theirs and len(set(pids)) == 2, pids
+    assert max(theirs) < min(mine), pids  # they met in the middle of the cost order
+
+
+def _die_in_a_worker(folder, parent: int) -> None:
+    import os
+    from pathlib import Path
+
+    if os.getpid() != parent:
+        Path(folder, "killed.pid").write_text(str(os.getpid()))
+        os._exit(3)  # a worker killed mid-job
+    Path(folder, "dear.txt").write_text("drawn here")
+
+
+def test_a_killed_worker_leaves_its_jobs_to_the_caller(tmp_path, capfd):
+    import os
+
+    jobs = [static.Job("s", [("dear", "dear.txt")], f"{__name__}:_die_in_a_worker", {"parent": os.getpid()}, cost=9)]
+    jobs += [static.Job("s", [(f"j{i}", f"job{i}.pid")], f"{__name__}:_record_job",
+                        {"index": i, "wait_for_other": i == 2}) for i in range(3)]
+    out = static.StaticRender(tmp_path, jobs, workers=2).wait()
+    assert [f for _, f in out["s"]] == ["dear.txt", "job0.pid", "job1.pid", "job2.pid"]
+    assert (tmp_path / "dear.txt").read_text() == "drawn here"
+    assert all((tmp_path / f"job{i}.pid").is_file() for i in range(3))
+    assert "the figure processes stopped" in capfd.readouterr().err
