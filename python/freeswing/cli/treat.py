@@ -30,7 +30,7 @@ def add_figure_arguments(p) -> None:
                         "figures only; both; none: the report page with the numbers only")
     p.add_argument("--no-figures", action="store_true", help="the same as --figures none")
     p.add_argument("--figure-workers", type=int, default=None, metavar="N",
-                   help="processes rendering the PNG figures (default: one per core, at most 4; 1 = no pool)")
+                   help="processes rendering the PNG figures, this one included (default: one per core, at most 4; 1 = no pool)")
 
 
 def figure_mode(args) -> str:

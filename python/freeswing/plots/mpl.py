@@ -38,6 +38,35 @@ def margins(fig, left=0.8, right=0.25, bottom=0.55, top=0.45, wspace=0.9, hspace
                         wspace=wspace / aw, hspace=hspace / ah)
 
 
+def few_ticks(fig, nbins: int = 6) -> None:
+    """At most ``nbins`` + 1 ticks on every axis of ``fig`` placed by matplotlib's default
+    locator (2-D, 3-D and colour bars; fixed, log and hidden ticks are left alone), and none
+    outside the view: the default locator makes one beyond each end, which is never drawn but
+    is still built, formatted and measured. A tick with its label is the dearest artist of a
+    figure; about 6 per axis, not 9, still reads at a glance."""
+    from matplotlib import ticker
+
+    class InView(ticker.MaxNLocator):
+        def __call__(self):
+            lo, hi = sorted(self.axis.get_view_interval())
+            locs = super().__call__()
+            tol = 1e-9 * (hi - lo)
+            return locs[(locs >= lo - tol) & (locs <= hi + tol)]
+
+    for ax in fig.axes:
+        cb = getattr(ax, "_colorbar", None)
+        for axis in (ax.xaxis, ax.yaxis, getattr(ax, "zaxis", None)):
+            loc = axis.get_major_locator() if axis is not None else None
+            if type(loc) not in (ticker.AutoLocator, ticker.MaxNLocator):
+                continue
+            n = loc._nbins if loc._nbins != "auto" else nbins
+            new = InView(nbins=min(n, nbins), steps=[1, 2, 2.5, 5, 10])
+            if cb is not None and axis is cb.long_axis:
+                cb.locator = new
+            else:
+                axis.set_major_locator(new)
+
+
 def save(fig, path: str | os.PathLike, dpi: int = 100) -> Path:
     """Write ``fig`` (format from the suffix, default png). PNGs are drawn on Agg directly and
     their pixels written by write_png."""
@@ -50,6 +79,7 @@ def save(fig, path: str | os.PathLike, dpi: int = 100) -> Path:
     if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
         # tight_layout() already placed the axes; without this savefig draws everything twice
         fig.set_layout_engine(None)
+    few_ticks(fig)
     if fmt == "png":
         write_png(path, canvas_pixels(fig, dpi))
     else:

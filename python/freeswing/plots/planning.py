@@ -9,7 +9,7 @@ import numpy as np
 from .._core import PlanRequest
 from ..planning import measure_path
 from .interactive.cloud import coarsen
-from .mpl import figure, margins, save, write_png
+from .mpl import few_ticks, figure, margins, save, write_png
 
 STYLE = {  # label → (colour, line style)
     "straight line": ("0.35", ":"),
@@ -117,6 +117,7 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None, 
     fig.colorbar(sc, cax=fig.add_axes([0.49, 0.2, 0.01, 0.55]), label="IKPI U_e")
     prof = fig.add_axes([0.6, 0.1, 0.38, 0.8])
     prof.set_visible(False)
+    few_ticks(fig)
     canvas = FigureCanvasAgg(fig)
     canvas.draw()                       # the cells, axes and colour bar: once
     background = canvas.copy_from_bbox(fig.bbox)
@@ -144,6 +145,7 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None, 
         draw_profiles(prof, vmap, drawn, r, u_min)
         if profile_title:
             prof.set_title(profile_title)
+        few_ticks(fig)  # cla() gave the profile its default locators again
         fig.draw_artist(prof)
         # take the variant's artists away again for the next one
         for a in ax.lines[len(ax.lines) - len(drawn):] + ax.collections[-2:]:

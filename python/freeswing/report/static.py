@@ -178,7 +178,7 @@ def _warm_matplotlib(with_scipy: bool = True) -> None:
     fig.savefig(io.BytesIO(), format="png", dpi=20)
 
 
-_warming: dict[str, Any] = {"thread": None, "done": False}
+_warming: dict[str, Any] = {"thread": None, "done": False, "cpu_s": 0.0}
 
 
 def warm_up_in_background() -> None:
@@ -191,10 +191,15 @@ def warm_up_in_background() -> None:
         return
 
     def warm():
+        import time
+
+        t0 = time.thread_time()
         try:
             _warm_matplotlib()
         except Exception:  # noqa: BLE001 - the pool warms again in the foreground (and reports)
             return
+        finally:
+            _warming["cpu_s"] += time.thread_time() - t0  # the figures' share of the pipeline's CPU time
         _warming["done"] = True
 
     thread = threading.Thread(target=warm, name="freeswing-figures-warm-up", daemon=True)

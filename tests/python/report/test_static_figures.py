@@ -57,11 +57,12 @@ def test_pool_after_background_warm_up_draws_what_one_process_draws(tiny_data, t
 
     jobs = _jobs(tiny_data, "lock_angle_png", "trajectory_png")[:2]
     assert len(jobs) == 2
-    monkeypatch.setattr(static, "_warming", {"thread": None, "done": False})
+    monkeypatch.setattr(static, "_warming", {"thread": None, "done": False, "cpu_s": 0.0})
     static.warm_up_in_background()
     assert static._warming["thread"] is not None
     pooled = static.StaticRender(tmp_path / "pool", jobs, workers=2).wait()
-    assert static._warming == {"thread": None, "done": True}  # joined before the fork
+    assert static._warming["thread"] is None and static._warming["done"]  # joined before the fork
+    assert static._warming["cpu_s"] > 0
     static.warm_up_in_background()  # done: not started again
     assert static._warming["thread"] is None
     serial = static.StaticRender(tmp_path / "one", jobs, workers=1).wait()
