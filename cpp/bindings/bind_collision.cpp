@@ -4,6 +4,8 @@
 #include <pybind11/stl.h>
 
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "arrays.hpp"
 #include "bindings.hpp"
@@ -42,16 +44,32 @@ pyb::dict shape_dict(const Shape& s) {
   return d;
 }
 
-pyb::object contact_dict(const CollisionWorld& w, const Contact& c) {
-  if (!c.valid()) return pyb::none();
-  pyb::dict d;
-  d["pair"] = w.describe(c);
-  d["link"] = w.body_name(c.body);
-  d["obstacle"] = c.obstacle >= 0 ? pyb::cast(w.obstacles()[c.obstacle].name) : pyb::none();
-  d["other_link"] = c.other >= 0 ? pyb::cast(w.body_name(c.other)) : pyb::none();
-  d["distance"] = c.distance;
-  return d;
+// A contact or nearest pair, named for Python (the core's Contact holds indices).
+struct NamedContact {
+  std::string pair;                       // CollisionWorld::describe: "link L4 and obstacle truss"
+  std::string link;                       // the robot body
+  std::optional<std::string> obstacle;    // the obstacle's name, or None for a self pair
+  std::optional<std::string> other_link;  // the other body of a self pair, or None
+  double distance = INFINITY;             // m; <= 0 when the shapes overlap
+};
+
+std::optional<NamedContact> named(const CollisionWorld& w, const Contact& c) {
+  if (!c.valid()) return std::nullopt;
+  NamedContact n{w.describe(c), w.body_name(c.body), std::nullopt, std::nullopt, c.distance};
+  if (c.obstacle >= 0) n.obstacle = w.obstacles()[c.obstacle].name;
+  if (c.other >= 0) n.other_link = w.body_name(c.other);
+  return n;
 }
+
+// A certified motion check with its contacts named (the core's MotionCheck plus the world's names).
+struct NamedMotionCheck {
+  bool ok = true;
+  double time = NAN;
+  std::optional<Eigen::VectorXd> q;
+  std::optional<NamedContact> contact, closest;
+  double min_distance = INFINITY, closest_time = NAN;
+  std::int64_t checked = 0;
+};
 
 }  // namespace
 
@@ -63,6 +81,27 @@ void bind_collision(pybind11::module_& m) {
       .def_readonly("min_distance", &MotionCheck::min_distance, "m, smallest distance at the checked configurations")
       .def_readonly("checked", &MotionCheck::checked, "configurations checked (samples and refinements)");
   typed(mc, {"ok", "time", "min_distance", "checked"});
+
+  auto nc = pyb::class_<NamedContact>(m, "Contact", "A contact (or the nearest pair) of a CollisionWorld, named.")
+      .def_readonly("pair", &NamedContact::pair, "the pair in words, e.g. 'link L4 and obstacle truss'")
+      .def_readonly("link", &NamedContact::link, "the robot body")
+      .def_readonly("obstacle", &NamedContact::obstacle, "the obstacle's name (None: a self pair)")
+      .def_readonly("other_link", &NamedContact::other_link, "the other body of a self pair (None: an obstacle)")
+      .def_readonly("distance", &NamedContact::distance, "m (<= 0 when the shapes overlap)");
+  typed(nc, {"pair", "distance"});
+
+  auto nm = pyb::class_<NamedMotionCheck>(m, "WorldMotionCheck",
+                                          "CollisionWorld.check_motion's answer: ok, or when and where the motion "
+                                          "first collides, and its closest approach.")
+      .def_readonly("ok", &NamedMotionCheck::ok, "no contact along the whole motion")
+      .def_readonly("time", &NamedMotionCheck::time, "s, when the first contact begins (NaN when ok)")
+      .def_readonly("q", &NamedMotionCheck::q, "rad, that configuration (None when ok)")
+      .def_readonly("contact", &NamedMotionCheck::contact, "the first contact (None when ok)")
+      .def_readonly("min_distance", &NamedMotionCheck::min_distance, "m, smallest distance at the checked configurations")
+      .def_readonly("closest", &NamedMotionCheck::closest, "where min_distance was met (the first contact when not ok)")
+      .def_readonly("closest_time", &NamedMotionCheck::closest_time, "s")
+      .def_readonly("checked", &NamedMotionCheck::checked, "configurations checked (samples and refinements)");
+  typed(nm, {"ok", "time", "contact", "min_distance", "checked"});
 
   pyb::class_<PyWorld>(m, "CollisionWorld")
       .def(pyb::init([](const Robot& r, const std::string& obstacles_yaml, const std::string& source, bool self,
@@ -175,10 +214,10 @@ void bind_collision(pybind11::module_& m) {
             w.robot->check_q(q);
             CollisionQuery cq(*w.world);
             Contact c;
-            if (!cq.collides(q.data(), &c)) return pyb::object(pyb::none());
-            return contact_dict(*w.world, c);
+            if (!cq.collides(q.data(), &c)) return std::optional<NamedContact>();
+            return named(*w.world, c);
           },
-          pyb::arg("q"), "The first contact found at q (a dict naming the pair), or None.")
+          pyb::arg("q"), "The first contact found at q (a Contact naming the pair), or None.")
       .def(
           "nearest",
           [](PyWorld& w, const Eigen::VectorXd& q) {
@@ -186,9 +225,9 @@ void bind_collision(pybind11::module_& m) {
             CollisionQuery cq(*w.world);
             Contact c;
             cq.distance(q.data(), &c);
-            return contact_dict(*w.world, c);
+            return named(*w.world, c);
           },
-          pyb::arg("q"), "The nearest checked pair at q and its distance (a dict), or None.")
+          pyb::arg("q"), "The nearest checked pair at q and its distance (a Contact), or None.")
       .def(
           "check_motion",
           [](PyWorld& w, const std::vector<double>& t, const pyb::object& Q) {
@@ -202,16 +241,13 @@ void bind_collision(pybind11::module_& m) {
               pyb::gil_scoped_release nogil;
               r = check_motion(*w.world, t, qs);
             }
-            pyb::dict d;
-            d["ok"] = r.ok;
-            d["time"] = r.time;
-            d["contact"] = contact_dict(*w.world, r.contact);
-            d["q"] = r.q.size() ? pyb::cast(r.q) : pyb::none();
-            d["min_distance"] = r.min_distance;
-            d["closest"] = contact_dict(*w.world, r.closest);
-            d["closest_time"] = r.closest_time;
-            d["checked"] = r.checked;
-            return d;
+            NamedMotionCheck out;
+            out.ok = r.ok, out.time = r.time, out.min_distance = r.min_distance, out.closest_time = r.closest_time;
+            out.checked = r.checked;
+            if (r.q.size()) out.q = r.q;
+            out.contact = named(*w.world, r.contact);
+            out.closest = named(*w.world, r.closest);
+            return out;
           },
           pyb::arg("t"), pyb::arg("Q"),
           "Certified check of the joint-space motion through the rows of Q (straight segments): "

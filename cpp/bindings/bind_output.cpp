@@ -5,11 +5,18 @@
 #include "bindings.hpp"
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/output_run.hpp"
+#include "typed.hpp"
 
 using namespace freeswing;
 using namespace freeswing::py;
 
 void bind_output(pybind11::module_& m) {
+  auto me = pyb::class_<ManifestEntry>(m, "ManifestEntry", "A file of a committed run, as manifest.json lists it.")
+      .def_readonly("name", &ManifestEntry::name, "path inside the run, '/'-separated")
+      .def_readonly("size", &ManifestEntry::size, "bytes")
+      .def_readonly("sha256", &ManifestEntry::sha256, "lower-case hex");
+  typed(me, {"name", "size"});
+
   pyb::class_<OutputRun>(m, "OutputRun",
                          "An output folder written as one unit: files go under `staging`, commit() "
                          "writes manifest.json (size and sha256 of every file, the scenario, the "
@@ -28,19 +35,8 @@ void bind_output(pybind11::module_& m) {
       .def("write", [](const OutputRun& r, const std::string& name, const std::string& s) { r.write(name, s); },
            pyb::arg("name"), pyb::arg("text"))
       .def("set_scenario", &OutputRun::set_scenario, pyb::arg("path"))
-      .def("commit",
-           [](OutputRun& r) {
-             pyb::list out;
-             for (const auto& e : r.commit()) {
-               pyb::dict d;
-               d["name"] = e.name;
-               d["size"] = e.size;
-               d["sha256"] = e.sha256;
-               out.append(d);
-             }
-             return out;
-           },
-           "Write manifest.json and swap the run into place; returns the manifest's files.")
+      .def("commit", &OutputRun::commit,
+           "Write manifest.json and swap the run into place; returns the manifest's files (ManifestEntry).")
       .def("abort", &OutputRun::abort)
       .def("__enter__", [](OutputRun& r) -> OutputRun& { return r; }, pyb::return_value_policy::reference)
       .def("__exit__", [](OutputRun& r, const pyb::object&, const pyb::object&, const pyb::object&) {
@@ -54,6 +50,7 @@ void bind_output(pybind11::module_& m) {
         "The run's memory budget: refused (InputError) above the physical memory.");
   m.def("default_memory_budget", &caps::default_memory_budget);
   m.def("version", &freeswing_version);
+  // A dict on purpose: a table of named constants to look up by name (docs/defaults.md), not a result.
   pyb::dict c;
   c["lock_angles"] = caps::kLockAngles;
   c["lock_samples"] = caps::kLockSamples;

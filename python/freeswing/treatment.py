@@ -67,5 +67,5 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
         write_json(out / "summary.json", summary)
         run.set_scenario(os.fspath(scenario))
         manifest = run.commit()
-    summary["files"] = [f["name"] for f in manifest] + ["manifest.json"]
+    summary["files"] = [f.name for f in manifest] + ["manifest.json"]
     return summary

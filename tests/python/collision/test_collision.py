@@ -136,8 +136,8 @@ def test_self_collision_pairs_and_contact(capsules):
     names = [f"L{i}" for i in range(8)]
     for q in Q[hits][:20]:
         c = w.contact(q)
-        a, b = c["link"], c["other_link"]
-        assert c["obstacle"] is None and (a, b) in pairs
+        a, b = c.link, c.other_link
+        assert c.obstacle is None and (a, b) in pairs
         segs = capsule_segments(bupt, q)
         i, j = names.index(a) - 1, names.index(b) - 1
         assert seg_seg_distance(*segs[i], *segs[j]) <= 2 * R_BOOM + 1e-9
@@ -185,7 +185,7 @@ def test_collides_and_its_contact_match_numpy_with_many_obstacles(capsules, coun
             assert hit == (Dq.min() < clearance - 1e-9 or Dq.min() <= 0), (Dq.min(), clearance)
             if hit:
                 c = w.contact(q)
-                i, j = int(c["link"][1:]) - 1, int(c["obstacle"][1:])
+                i, j = int(c.link[1:]) - 1, int(c.obstacle[1:])
                 assert Dq[i, j] <= clearance + 1e-6
         assert 3 <= hits.sum() <= 97  # both answers exercised
 
@@ -198,7 +198,7 @@ def test_clearance_counts_near_misses(bupt):
     assert not far.collides(q)
     near = collision_world(bupt, [{"name": "b", "box": {"center": [30, 0, 0], "size": [1, 1, 1]}}],
                            self_collision=False, clearance=d + 0.01)
-    assert near.collides(q) and near.contact(q)["obstacle"] == "b"
+    assert near.collides(q) and near.contact(q).obstacle == "b"
     assert collision_world(bupt, ob, self_collision=False).obstacles[0]["kind"] == "box"
 
 
@@ -216,12 +216,12 @@ def test_motion_check_finds_a_contact_between_samples(capsules):
     w = collision_world(bupt, [wall], self_collision=False)
     assert not w.collides(q0) and not w.collides(q1)
     r = w.check_motion([0.0, 1.0], np.array([q0, q1]))
-    assert not r["ok"] and 0 < r["time"] < 1 and r["contact"]["obstacle"] == "wall"
+    assert not r.ok and 0 < r.time < 1 and r.contact.obstacle == "wall"
     # Nothing in the way: certified free, with the smallest distance reported.
     r = w0.check_motion([0.0, 1.0], np.array([q0, q1]))
-    assert r["ok"] and r["checked"] >= 2
+    assert r.ok and r.checked >= 2
     # Sampled at the two ends only, the cube is missed: the certified check refined the segment.
-    assert w.check_motion([0.0, 1.0], np.array([q0, q1]))["checked"] > 2
+    assert w.check_motion([0.0, 1.0], np.array([q0, q1])).checked > 2
 
 
 def test_bad_obstacles_name_the_field(bupt):

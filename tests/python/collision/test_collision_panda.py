@@ -191,7 +191,7 @@ def test_self_contacts_are_real_and_adjacent_links_are_not_checked(panda, urdf_g
     w = collision_world(panda)
     assert not w.collides(READY)
     near = w.nearest(READY)
-    assert near["pair"] == "links panda_link5 and panda_link7" and 0 < near["distance"] < 0.05
+    assert near.pair == "links panda_link5 and panda_link7" and 0 < near.distance < 0.05
     # Adjacent links overlap at their joints (their hulls intersect) and are never reported.
     shapes = world_shapes(urdf_geometry, pin_model, READY)
     hull = {k: v[0][1] for k, v in shapes.items()}
@@ -204,7 +204,7 @@ def test_self_contacts_are_real_and_adjacent_links_are_not_checked(panda, urdf_g
     checked = 0
     for k in hits[:6]:
         c = w.contact(Q[k])
-        a, b = c["link"], c["other_link"]
+        a, b = c.link, c.other_link
         assert abs(CHAIN.index(a) - CHAIN.index(b)) > 1
         S = world_shapes(urdf_geometry, pin_model, Q[k])
         pts = lambda s: s[1].points[s[1].vertices] if s[0] == "hull" else (  # noqa: E731
@@ -213,7 +213,7 @@ def test_self_contacts_are_real_and_adjacent_links_are_not_checked(panda, urdf_g
         # Allowing that pair: it is no longer what is reported.
         w2 = collision_world(panda, allowed_pairs=[(a, b)])
         c2 = w2.contact(Q[k])
-        assert c2 is None or {c2["link"], c2["other_link"]} != {a, b}
+        assert c2 is None or {c2.link, c2.other_link} != {a, b}
         checked += 1
     assert checked >= 3
 
@@ -254,4 +254,4 @@ def test_panda_obstacle_case_end_to_end(panda, tmp_path):
     assert t["path"]["length_m"] > 0.4 + 0.05  # a detour
     line = fs.joint_trajectory(panda, 5, qf, np.array([Tf[:3, 3], goal]), Tf[:3, :3])
     hit = world.check_motion(list(line.t), line.q)
-    assert line.ok and not hit["ok"] and hit["contact"]["obstacle"] == "post"
+    assert line.ok and not hit.ok and hit.contact.obstacle == "post"

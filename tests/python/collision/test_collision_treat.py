@@ -91,7 +91,7 @@ def test_path_goes_around_the_truss_and_is_certified(small, bupt):
     line = fs.joint_trajectory(bupt, 2, q_final, np.array([wp[0], t["goal"]]), R)
     assert line.ok
     hit = world.check_motion(list(line.t), line.q)
-    assert not hit["ok"] and hit["contact"]["obstacle"] == "truss"
+    assert not hit.ok and hit.contact.obstacle == "truss"
     both_halves_by_numpy(bupt, res.series()["trajectory_around_truss.csv"], line.q)
     assert t["path"]["length_m"] > np.linalg.norm(np.subtract(t["goal"], t["start"])) + 0.5
 
@@ -257,5 +257,5 @@ def test_packaged_truss_scenario(bupt):
     F = bupt.fk(q_final)
     line = fs.joint_trajectory(bupt, 2, q_final, np.array([F[:3, 3], t["goal"]]), F[:3, :3])
     hit = world.check_motion(list(line.t), line.q)
-    assert line.ok and not hit["ok"] and hit["contact"]["obstacle"] == "truss"
+    assert line.ok and not hit.ok and hit.contact.obstacle == "truss"
     both_halves_by_numpy(bupt, res.series()["trajectory_around_truss.csv"], line.q)
