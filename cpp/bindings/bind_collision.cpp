@@ -136,7 +136,7 @@ void bind_collision(pybind11::module_& m) {
             {
               pyb::gil_scoped_release nogil;
               const int n = w.robot->n();
-#pragma omp parallel
+#pragma omp parallel if (b.N > 1)  // one configuration: no thread start-up
               {
                 CollisionQuery cq(*w.world);
 #pragma omp for schedule(static)
@@ -158,7 +158,7 @@ void bind_collision(pybind11::module_& m) {
             {
               pyb::gil_scoped_release nogil;
               const int n = w.robot->n();
-#pragma omp parallel
+#pragma omp parallel if (b.N > 1)
               {
                 CollisionQuery cq(*w.world);
 #pragma omp for schedule(static)

@@ -485,6 +485,11 @@ bool CollisionQuery::collides(const double* q, Contact* c) {
 }
 
 void CollisionQuery::clearances(const double* q, double* env, double* pair, double rel_err) {
+  clearances_at_least(q, env, pair, rel_err, nullptr, nullptr);
+}
+
+void CollisionQuery::clearances_at_least(const double* q, double* env, double* pair, double rel_err,
+                                         const double* enough_body, const double* enough_pair) {
   const CollisionWorld& w = *world_;
   const auto& I = w.impl();
   const int B = w.robot().n() + 1;
@@ -492,18 +497,44 @@ void CollisionQuery::clearances(const double* q, double* env, double* pair, doub
   std::fill(pair, pair + w.self_pairs().size(), INFINITY);
   if (!w.active()) return;
   place(q);
+  // Bounding spheres: |c_a − c_b| − r_a − r_b bounds the distance from below (the obstacles'
+  // radii carry the clearance's padding, taken off here).
+  auto sphere_gap = [&](int ka, const Eigen::Vector3d& c, double r) {
+    return (s_->centre[ka] - c).norm() - I.shapes[ka].geom->aabb_radius - r;
+  };
   if (!w.obstacles().empty())
     for (size_t k = 0; k < I.shapes.size(); ++k) {
+      const int b = I.shapes[k].body;
+      if (enough_body) {
+        double lb = INFINITY;
+        for (size_t j = 0; j < I.obstacle_centre.size(); ++j)
+          lb = std::min(lb, sphere_gap(static_cast<int>(k), I.obstacle_centre[j], I.obstacle_radius[j] - w.clearance()));
+        if (lb >= enough_body[b]) {
+          env[b] = std::min(env[b], lb);
+          continue;
+        }
+      }
       DistData h;
       h.rel_err = rel_err;
       I.manager.distance(s_->objects[k].get(), &h, dist_callback);
-      env[I.shapes[k].body] = std::min(env[I.shapes[k].body], h.best);
+      env[b] = std::min(env[b], h.best);
     }
   for (size_t p = 0; p < w.self_pairs().size(); ++p) {
     const auto [a, b] = w.self_pairs()[p];
     for (int ka : I.by_body[a])
-      for (int kb : I.by_body[b])
+      for (int kb : I.by_body[b]) {
+        if (enough_pair) {
+          // the larger of two lower bounds: bounding spheres, world-aligned boxes
+          const fcl::AABBd &A = s_->objects[ka]->getAABB(), &Bx = s_->objects[kb]->getAABB();
+          const double box_gap = (A.min_ - Bx.max_).cwiseMax(Bx.min_ - A.max_).cwiseMax(0.0).norm();
+          const double lb = std::max(box_gap, sphere_gap(ka, s_->centre[kb], I.shapes[kb].geom->aabb_radius));
+          if (lb >= enough_pair[p]) {
+            pair[p] = std::min(pair[p], lb);
+            continue;
+          }
+        }
         pair[p] = std::min(pair[p], pair_distance(s_->objects[ka].get(), s_->objects[kb].get(), rel_err));
+      }
   }
 }
 

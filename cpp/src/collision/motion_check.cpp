@@ -26,12 +26,30 @@ struct Eval {
 
 MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
                          const std::vector<Eigen::VectorXd>& Q) {
+  if (!w.active() || Q.empty()) return MotionCheck{};
+  CollisionQuery cq(w);
+  return check_motion(cq, w, t, Q, false);
+}
+
+MotionCheck check_motion(CollisionQuery& cq, const CollisionWorld& w, const std::vector<double>& t,
+                         const std::vector<Eigen::VectorXd>& Q, bool certify_only) {
   MotionCheck out;
   if (!w.active() || Q.empty()) return out;
   const int n = w.robot().n(), B = n + 1;
   const size_t P = w.self_pairs().size();
   const double cl = w.clearance();
-  CollisionQuery cq(w);
+  // certify_only: a distance at least the clearance plus the motion bound of the joint span an
+  // evaluation serves (the whole motion for the samples, half the segment for a midpoint, whose
+  // halves it bounds) certifies every segment it ends (d_a + d_b − bound > 2 clearance), so a
+  // bounding-sphere lower bound that reaches it needs no narrowphase.
+  Eigen::VectorXd total = Eigen::VectorXd::Zero(n);
+  for (size_t k = 1; k < Q.size(); ++k) total += (Q[k] - Q[k - 1]).cwiseAbs();
+  std::vector<double> enough_body(B, cl), enough_pair(P, cl);
+  auto set_enough = [&](const Eigen::VectorXd& span) {
+    for (int i = 1; i < B; ++i) enough_body[i] = cl + 1e-9 + w.motion_bound(i, span.data());
+    for (size_t p = 0; p < P; ++p)
+      enough_pair[p] = cl + 1e-9 + w.relative_motion_bound(w.self_pairs()[p].first, w.self_pairs()[p].second, span.data());
+  };
   constexpr std::int64_t kMaxChecks = 20'000'000;  // bounded work on pathological inputs
   constexpr double kMinStep = 1e-6;                // rad: below this a near-touch is a contact
   // Distances as lower bounds within 5 % (conservative for the certificate, and FCL prunes far
@@ -42,11 +60,22 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
 
   // Distances at q; false when q is in contact (closer than the clearance).
   Eigen::VectorXd q_closest;
-  auto evaluate = [&](const Eigen::VectorXd& q, double time, Eval& e) -> bool {
+  auto evaluate = [&](const Eigen::VectorXd& q, double time, Eval& e, const Eigen::VectorXd& span) -> bool {
     e.q = q, e.t = time;
     e.env.resize(B), e.pair.resize(P);
-    cq.clearances(q.data(), e.env.data(), e.pair.data(), kRelErr);
     ++out.checked;
+    if (certify_only) {
+      // A configuration in contact needs no distances (the boolean check is far cheaper).
+      if (cq.collides(q.data())) {
+        e.free = false;
+        if (out.min_distance > 0) out.min_distance = 0, out.closest_time = time, q_closest = q;
+        return false;
+      }
+      set_enough(span);
+      cq.clearances_at_least(q.data(), e.env.data(), e.pair.data(), kRelErr, enough_body.data(), enough_pair.data());
+    } else {
+      cq.clearances(q.data(), e.env.data(), e.pair.data(), kRelErr);
+    }
     auto smallest = [&] {
       double d = INFINITY;
       for (double x : e.env) d = std::min(d, x);
@@ -92,7 +121,7 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
   Eigen::VectorXd path(n), step(n);
   auto covered = [&](const Eval& a, const Eigen::VectorXd& L) {
     const double m = out.min_distance;
-    const double floor = std::isfinite(m) ? std::max(cl, m - kApproachTol * m - 1e-3) : cl;
+    const double floor = std::isfinite(m) && !certify_only ? std::max(cl, m - kApproachTol * m - 1e-3) : cl;
     for (int i = 1; i < B; ++i)
       if (std::isfinite(a.env[i]) && !(a.env[i] - w.motion_bound(i, L.data()) > floor)) return false;
     for (size_t p = 0; p < P; ++p) {
@@ -103,7 +132,7 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
   };
 
   Eval prev;
-  if (!evaluate(Q[0], time_of(0), prev)) return report(prev);
+  if (!evaluate(Q[0], time_of(0), prev, total)) return report(prev);
   for (size_t k = 1; k < Q.size(); ++k) {
     path.setZero();
     size_t reach = k - 1;
@@ -115,13 +144,13 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
     }
     if (reach >= k) {  // samples k..reach are certified free: continue from the last of them
       Eval next;
-      evaluate(Q[reach], time_of(reach), next);
+      evaluate(Q[reach], time_of(reach), next, total);
       prev = std::move(next);
       k = reach;
       continue;
     }
     Eval next;
-    evaluate(Q[k], time_of(k), next);
+    evaluate(Q[k], time_of(k), next, total);
     // The earliest contact on the segment (a colliding sample or midpoint ends the segment
     // there: only what lies before it is searched further). Depth-first, earlier half first:
     // everything before the popped segment is certified.
@@ -141,7 +170,7 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
         break;
       }
       Eval m;
-      if (!evaluate(0.5 * (a.q + b.q), 0.5 * (a.t + b.t), m)) {
+      if (!evaluate(0.5 * (a.q + b.q), 0.5 * (a.t + b.t), m, 0.5 * (b.q - a.q).cwiseAbs())) {
         hit = m;
         stack.push_back({a, std::move(m)});
       } else {
@@ -152,7 +181,7 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
     if (hit) return report(*hit);
     prev = std::move(next);
   }
-  if (q_closest.size()) {
+  if (q_closest.size() && !certify_only) {
     out.min_distance = cq.distance(q_closest.data(), &out.closest);
     if (out.closest.valid()) out.closest_pair = w.describe(out.closest);
   }

@@ -76,7 +76,7 @@ class CertifiedMotion : public ob::MotionValidator {
         if (query_->collides(q.data())) return false;
       }
     }
-    return check_motion(*arm_.ctx->collision, {0.0, 1.0}, {qa, qb}).ok;
+    return check_motion(*query_, *arm_.ctx->collision, {0.0, 1.0}, {qa, qb}, true).ok;
   }
   bool checkMotion(const ob::State* a, const ob::State* b, std::pair<ob::State*, double>& last) const override {
     // Bisection for the last valid point (only some planners ask).
@@ -105,8 +105,9 @@ class OmplJointPlanner : public Planner {
  public:
   explicit OmplJointPlanner(ob::PlannerAllocator alloc) : alloc_(std::move(alloc)) {}
   PlannerOutput solve(const PlanMap&, const PlanRequest& q, float) override {
-    // The whole call (goal IK, search, shortcutting) within the time limit: the search gets
-    // 85 % of it, the shortcutting the rest.
+    // The whole call (goal IK, search, shortcutting, certification) within the time limit: the
+    // search until 70 % of it, the shortcutting until 85 %, the certification of the result in
+    // the rest (a check in progress at a deadline runs to its end).
     const Clock::time_point t0 = Clock::now();
     const auto at = [&](double f) {
       return t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f * q.time_limit));
@@ -173,7 +174,7 @@ class OmplJointPlanner : public Planner {
     apply_ompl_params(*planner, q.params);
     ss.setPlanner(planner);
     ss.setup();
-    const Clock::time_point search_end = at(0.85), end = at(1.0);
+    const Clock::time_point search_end = at(0.7), end = at(0.85);
     motion->set_deadline(search_end);
     const ob::PlannerStatus status = ss.solve(ob::PlannerTerminationCondition([&] { return Clock::now() > search_end; }));
     ob::PlannerData pd(si);
@@ -207,7 +208,7 @@ class OmplJointPlanner : public Planner {
         for (size_t k = 0; k < t.size(); ++k) t[k] = double(k);
         return t;
       }();
-      const MotionCheck cert = check_motion(*c.collision, s01, out.joint_path);
+      const MotionCheck cert = check_motion(*query, *c.collision, s01, out.joint_path, true);
       if (!cert.ok) {
         out.found = false, out.joint_path.clear();
         out.status = "no path: the shortcut joint path failed its certification (" + cert.pair + ")";

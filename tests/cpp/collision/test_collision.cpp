@@ -322,6 +322,12 @@ TEST(Collision, MotionCheckAgreesWithDenseResampling) {
     constexpr int kDense = 4000;
     for (int k = 0; k <= kDense && std::isinf(first_hit); ++k)
       if (cq.collides(Eigen::VectorXd(qa + (double(k) / kDense) * (qb - qa)).data())) first_hit = double(k) / kDense;
+    // The planners' variant (distances only as far as the certificate needs): the same verdict,
+    // and a contact no later than the first colliding sample.
+    CollisionQuery own(w);
+    const MotionCheck c = check_motion(own, w, {0.0, 1.0}, {qa, qb}, true);
+    EXPECT_EQ(c.ok, m.ok);
+    if (!c.ok) EXPECT_LE(c.time, first_hit + 1e-12);
     if (m.ok) {
       ++certified;
       EXPECT_TRUE(std::isinf(first_hit)) << "certified, but the sample at t = " << first_hit << " collides";
@@ -360,6 +366,9 @@ TEST(Collision, ThinObstacleBetweenFreeSamplesIsFound) {
   EXPECT_GT(m.time, 0);
   EXPECT_LT(m.time, 10);
   EXPECT_EQ(w.describe(m.contact), "link L7 and obstacle 'plate'");
+  const MotionCheck c = check_motion(cq, w, {0.0, 10.0}, {q0, q1}, true);
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(w.describe(c.contact), "link L7 and obstacle 'plate'");
 }
 
 // A URDF arm with a box, a cylinder and a sphere: distances to a ball obstacle from closed forms.

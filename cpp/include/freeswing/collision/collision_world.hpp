@@ -108,6 +108,11 @@ class CollisionQuery {
   // world.self_pairs() order): the pair's distance. Infinity where there is nothing.
   // rel_err > 0: each value is a lower bound of the distance within that relative error (faster).
   void clearances(const double* q, double* body_to_obstacles, double* pair_distance, double rel_err = 0);
+  // The same, except that where a bounding-sphere lower bound already reaches enough_body[b]
+  // (enough_pair[p]) that lower bound is written instead of the distance (no narrowphase): what a
+  // certificate needs when it only asks whether each distance exceeds a threshold.
+  void clearances_at_least(const double* q, double* body_to_obstacles, double* pair_distance, double rel_err,
+                           const double* enough_body, const double* enough_pair);
 
  private:
   void place(const double* q);
@@ -139,5 +144,11 @@ struct MotionCheck {
 // advancement), otherwise it is split in two, down to 1e-6 rad. Empty or inactive: ok.
 MotionCheck check_motion(const CollisionWorld& world, const std::vector<double>& t,
                          const std::vector<Eigen::VectorXd>& Q);
+// certify_only: only ok, contact and time are wanted (a planner's motion validator): distances
+// are computed only as far as the certificate needs them (bounding spheres that clear the whole
+// motion's bound need no narrowphase), so min_distance and closest are not the closest approach.
+// cq: the caller's query of the same world (reused: no allocation per call).
+MotionCheck check_motion(CollisionQuery& cq, const CollisionWorld& world, const std::vector<double>& t,
+                         const std::vector<Eigen::VectorXd>& Q, bool certify_only);
 
 }  // namespace freeswing
