@@ -6,8 +6,7 @@ from scipy.optimize import minimize_scalar
 
 import freeswing as fs
 from freeswing.collision import collision_world, robot_shapes
-
-R_BOOM = 0.2  # ssrms_bupt / canadarm2 capsule radius
+from numpy_geometry import R_BOOM, seg_box, seg_seg
 
 
 @pytest.fixture(scope="module")
@@ -52,18 +51,8 @@ def seg_box_distance(a, b, lo, hi, R=np.eye(3), c=None):
 
 
 def seg_seg_distance(p1, q1, p2, q2):
-    """Closest distance between segments p1–q1 and p2–q2 (clamped closed form, Ericson 5.1.9)."""
-    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a, e, f = d1 @ d1, d2 @ d2, d2 @ r
-    c, b = d1 @ r, d1 @ d2
-    den = a * e - b * b
-    s = np.clip((b * f - c * e) / den, 0, 1) if den > 1e-15 else 0.0
-    t = (b * s + f) / e
-    if t < 0:
-        t, s = 0.0, np.clip(-c / a, 0, 1)
-    elif t > 1:
-        t, s = 1.0, np.clip((b - c) / a, 0, 1)
-    return np.linalg.norm(p1 + s * d1 - (p2 + t * d2))
+    """Closest distance between segments p1–q1 and p2–q2 (numpy_geometry.seg_seg on one pair)."""
+    return float(seg_seg(*(np.asarray(x, float)[None] for x in (p1, q1, p2, q2)))[0])
 
 
 def test_dh_links_are_capsules_between_frame_origins(bupt, capsules):
@@ -147,8 +136,8 @@ def test_self_collision_pairs_and_contact(capsules):
     names = [f"L{i}" for i in range(8)]
     for q in Q[hits][:20]:
         c = w.contact(q)
-        a, b = c["link"], c["other_link"]
-        assert c["obstacle"] is None and (a, b) in pairs
+        a, b = c.link, c.other_link
+        assert c.obstacle is None and (a, b) in pairs
         segs = capsule_segments(bupt, q)
         i, j = names.index(a) - 1, names.index(b) - 1
         assert seg_seg_distance(*segs[i], *segs[j]) <= 2 * R_BOOM + 1e-9
@@ -162,7 +151,6 @@ def test_collides_and_its_contact_match_numpy_with_many_obstacles(capsules, coun
     """Boxes, spheres and struts around the arm: collides() (bounding spheres and boxes before
     FCL's narrowphase) agrees with the numpy distances on every configuration, and the contact
     it names is a real one; with a clearance, near misses count."""
-    from numpy_geometry import seg_box, seg_seg
     from scipy.spatial.transform import Rotation
 
     bupt = capsules
@@ -197,7 +185,7 @@ def test_collides_and_its_contact_match_numpy_with_many_obstacles(capsules, coun
             assert hit == (Dq.min() < clearance - 1e-9 or Dq.min() <= 0), (Dq.min(), clearance)
             if hit:
                 c = w.contact(q)
-                i, j = int(c["link"][1:]) - 1, int(c["obstacle"][1:])
+                i, j = int(c.link[1:]) - 1, int(c.obstacle[1:])
                 assert Dq[i, j] <= clearance + 1e-6
         assert 3 <= hits.sum() <= 97  # both answers exercised
 
@@ -210,7 +198,7 @@ def test_clearance_counts_near_misses(bupt):
     assert not far.collides(q)
     near = collision_world(bupt, [{"name": "b", "box": {"center": [30, 0, 0], "size": [1, 1, 1]}}],
                            self_collision=False, clearance=d + 0.01)
-    assert near.collides(q) and near.contact(q)["obstacle"] == "b"
+    assert near.collides(q) and near.contact(q).obstacle == "b"
     assert collision_world(bupt, ob, self_collision=False).obstacles[0]["kind"] == "box"
 
 
@@ -228,12 +216,12 @@ def test_motion_check_finds_a_contact_between_samples(capsules):
     w = collision_world(bupt, [wall], self_collision=False)
     assert not w.collides(q0) and not w.collides(q1)
     r = w.check_motion([0.0, 1.0], np.array([q0, q1]))
-    assert not r["ok"] and 0 < r["time"] < 1 and r["contact"]["obstacle"] == "wall"
+    assert not r.ok and 0 < r.time < 1 and r.contact.obstacle == "wall"
     # Nothing in the way: certified free, with the smallest distance reported.
     r = w0.check_motion([0.0, 1.0], np.array([q0, q1]))
-    assert r["ok"] and r["checked"] >= 2
+    assert r.ok and r.checked >= 2
     # Sampled at the two ends only, the cube is missed: the certified check refined the segment.
-    assert w.check_motion([0.0, 1.0], np.array([q0, q1]))["checked"] > 2
+    assert w.check_motion([0.0, 1.0], np.array([q0, q1])).checked > 2
 
 
 def test_bad_obstacles_name_the_field(bupt):
