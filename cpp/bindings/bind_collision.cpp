@@ -19,6 +19,8 @@ using namespace freeswing::py;
 
 namespace {
 
+// A shape as a dict on purpose: a drawing description (kind, pose, size/radius/length, mesh
+// vertices) that the plots take like summary.json's obstacle objects, from a run or from a world.
 pyb::dict shape_dict(const Shape& s) {
   pyb::dict d;
   d["kind"] = s.kind_name();
@@ -122,8 +124,8 @@ void bind_collision(pybind11::module_& m) {
            pyb::arg("clearance") = 0.0)
       .def_static(
           "from_scenario",
-          [](const std::string& path, const std::string& data_dir) {
-            const Scenario s = load_scenario(path, data_dir);
+          [](const std::filesystem::path& path, const std::filesystem::path& data_dir) {
+            const Scenario s = load_scenario(path.string(), data_dir.string());
             auto w = std::make_unique<PyWorld>();
             w->robot = std::make_shared<Robot>(Robot::from_file(s.robot_path));
             w->world = std::make_unique<CollisionWorld>(*w->robot, s.obstacles, s.collision);

@@ -9,6 +9,7 @@
 #include "freeswing/core/indices.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "bindings.hpp"
+#include "typed.hpp"
 
 namespace freeswing::py {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
@@ -170,15 +171,8 @@ void bind_ik(pybind11::module_& m) {
                              "True when the locked arm has a self-motion manifold at this pose: "
                              "q is then a parameterised sample of one family.")
       .def("__len__", [](const PyIkResult& r) { return r.q.shape(0); })
-      .def("to_dict",
-           [](const PyIkResult& r) {
-             pyb::dict d;
-             d["q"] = r.q;
-             d["method"] = r.method;
-             d["complete"] = r.complete;
-             d["continuum"] = r.continuum;
-             return d;
-           })
+      .def("to_dict", [](const pyb::object& self) { return fields_dict(self); },
+           "The fields as a dict (q, method, complete, continuum, ...).")
       .def("__repr__", [](const PyIkResult& r) {
         return "<IkResult " + std::to_string(r.q.shape(0)) + " solutions, method='" + r.method +
                "', complete=" + (r.complete ? "True" : "False") +
@@ -197,16 +191,8 @@ void bind_ik(pybind11::module_& m) {
                              "(N,) bool per input: the method proves no solution was missed.")
       .def_property_readonly("continuum", [](const PyIkBatchResult& r) { return r.continuum; },
                              "(N,) bool per input: a self-motion manifold, sampled.")
-      .def("to_dict",
-           [](const PyIkBatchResult& r) {
-             pyb::dict d;
-             d["q"] = r.q;
-             d["index"] = r.index;
-             d["method"] = r.method;
-             d["complete"] = r.complete;
-             d["continuum"] = r.continuum;
-             return d;
-           })
+      .def("to_dict", [](const pyb::object& self) { return fields_dict(self); },
+           "The fields as a dict (q, method, complete, continuum, ...).")
       .def("__repr__", [](const PyIkBatchResult& r) {
         return "<IkBatchResult " + std::to_string(r.q.shape(0)) + " solutions of " +
                std::to_string(r.complete.shape(0)) + " inputs>";

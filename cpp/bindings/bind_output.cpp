@@ -22,7 +22,9 @@ void bind_output(pybind11::module_& m) {
                          "writes manifest.json (size and sha256 of every file, the scenario, the "
                          "version) and swaps the run into place (see output_run.hpp). A context "
                          "manager: leaving the block without commit() deletes the staging folder.")
-      .def(pyb::init<const std::string&, const std::string&, const std::string&, bool>(), pyb::arg("target"),
+      .def(pyb::init([](const std::filesystem::path& target, const std::string& tool, const std::string& argname,
+                        bool amend) { return std::make_unique<OutputRun>(target.string(), tool, argname, amend); }),
+           pyb::arg("target"),
            pyb::arg("tool"), pyb::arg("argname") = "--out", pyb::arg("amend") = false,
            "amend=True: start from a copy of the existing run at target (to add or rewrite files).")
       .def_property_readonly("target", &OutputRun::target)
@@ -34,7 +36,8 @@ void bind_output(pybind11::module_& m) {
            pyb::arg("name"), pyb::arg("data"))
       .def("write", [](const OutputRun& r, const std::string& name, const std::string& s) { r.write(name, s); },
            pyb::arg("name"), pyb::arg("text"))
-      .def("set_scenario", &OutputRun::set_scenario, pyb::arg("path"))
+      .def("set_scenario", [](OutputRun& r, const std::filesystem::path& p) { r.set_scenario(p.string()); },
+           pyb::arg("path"))
       .def("commit", &OutputRun::commit,
            "Write manifest.json and swap the run into place; returns the manifest's files (ManifestEntry).")
       .def("abort", &OutputRun::abort)

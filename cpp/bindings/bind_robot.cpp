@@ -160,6 +160,8 @@ void bind_robot(pybind11::module_& m) {
       .def_property_readonly(
           "collision",
           [](const Robot& r) {
+            // Dicts on purpose: the URDF <collision> elements as written (type, size, mesh, link,
+            // pose), the input the collision world is built from, drawn like its shapes.
             static const char* kinds[] = {"box", "cylinder", "sphere", "mesh"};
             pyb::list out;
             for (const auto& list : r.collision()) {

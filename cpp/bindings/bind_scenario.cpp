@@ -19,6 +19,8 @@ void bind_scenario(pybind11::module_& m) {
       "load_scenario",
       [](const std::filesystem::path& path, const std::filesystem::path& data_dir) {
         const Scenario s = load_scenario(path.string(), data_dir.string());
+        // A dict on purpose: the scenario file's own sections and keys, validated and with defaults
+        // filled (an echo of the YAML for scripts), not a result; the stages take typed options.
         pyb::dict d;
         d["path"] = s.path;
         d["name"] = s.name;

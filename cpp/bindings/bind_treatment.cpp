@@ -92,6 +92,8 @@ void bind_treatment(pybind11::module_& m) {
            }, "The CSV files' (name, text), as the app writes them.")
       .def("series", [](const TreatmentResult& r) {
              const Robot robot = Robot::from_file(r.scenario.robot_path, r.scenario.robot_chain);
+             // A mapping on purpose: {file: {column: array}} is what `freeswing report` reads back
+             // from a run's CSV files, so the report draws from either source alike.
              pyb::dict out;
              for (const auto& t : treatment_series(robot, r)) {
                const pyb::ssize_t w = t.columns.size(), rows = w ? t.values.size() / w : 0;

@@ -248,3 +248,20 @@ def test_killed_treat_of_another_scenario_leaves_the_finished_run(tmp_path):
     assert all(p.stat().st_size > 0 for p in files), [p.name for p in files if p.stat().st_size == 0]
     assert not [p for p in out.rglob(".*")], "hidden (temporary) files in the run"
     assert leftovers(tmp_path, "out") == []
+
+
+def test_paths_may_be_pathlike_and_commit_lists_typed_entries(tmp_path):
+    """os.PathLike is taken wherever a path is (target, scenario); commit() returns the manifest's
+    entries as ManifestEntry objects whose sizes and hashes are the files' own (hashlib)."""
+    from freeswing import _core
+
+    scen = fs.data_path("scenarios", "paper_j2.yaml")  # a pathlib.Path
+    with _core.OutputRun(tmp_path / "run", "test") as run:
+        Path(run.path("a.txt")).write_text("hello")
+        run.set_scenario(scen)
+        entries = run.commit()
+    assert [e.name for e in entries] == ["a.txt"]
+    assert entries[0].size == 5 and entries[0].sha256 == hashlib.sha256(b"hello").hexdigest()
+    assert entries[0].to_dict() == {"name": "a.txt", "size": 5, "sha256": entries[0].sha256}
+    assert json.loads((tmp_path / "run" / "manifest.json").read_text())["scenario"]["path"].endswith("paper_j2.yaml")
+    assert _core.CollisionWorld.from_scenario(scen).robot.n == 7
