@@ -96,11 +96,12 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None, 
     """fig8_straight_line.png, fig9_paths.png, fig10_ikpi_profile.png in ``folder``.
     ``results`` maps labels (see STYLE) to plan results or waypoint arrays.
 
-    Figs. 8 and 9 share one figure: the workspace (3-D, the map's cells) on the left and the
-    IKPI along the path(s) on the right. The 3-D axes with the cells - most of the drawing -
-    is drawn once; each figure is that picture with its own paths, legend, title and profile
-    panel drawn over it (matplotlib blitting). Fig. 10 is Fig. 9's profile panel, cut out of
-    its pixels."""
+    One figure makes all three: the workspace (3-D, the map's cells) on the left and the IKPI
+    along the straight line and every path on the right. The 3-D axes with the cells - most of
+    the drawing - is drawn once; Fig. 8 is that picture with the straight line, its legend and
+    title drawn over it (matplotlib blitting), cut to the workspace (as the paper's Fig. 8);
+    Fig. 9 is the picture with the paths and the profile panel; Fig. 10 is that panel, cut out
+    of Fig. 9's pixels."""
     import pathlib
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -114,54 +115,52 @@ def paper_figures(folder, vmap, start, goal, results: dict, r=None, u_min=None, 
     fig = figure(figsize=(13, 5.5), dpi=dpi)
     ax, sc = workspace_axes(fig, 121, vmap, u_min, " ", obstacles)
     ax.set_position([0.0, 0.03, 0.5, 0.87])
-    fig.colorbar(sc, cax=fig.add_axes([0.49, 0.2, 0.01, 0.55]), label="IKPI U_e")
+    cax = fig.add_axes([0.49, 0.2, 0.01, 0.55])
+    fig.colorbar(sc, cax=cax, label="IKPI U_e")
     prof = fig.add_axes([0.6, 0.1, 0.38, 0.8])
     prof.set_visible(False)
     few_ticks(fig)
     canvas = FigureCanvasAgg(fig)
     canvas.draw()                       # the cells, axes and colour bar: once
     background = canvas.copy_from_bbox(fig.bbox)
+    renderer = canvas.get_renderer()
+    pad = 6
 
     def png(target, box=None):
         rgb = np.asarray(canvas.buffer_rgba())[..., :3]
-        if box is not None:             # (x0, y0, x1, y1) in pixels from the bottom left
-            h = rgb.shape[0]
-            x0, y0, x1, y1 = box
-            rgb = rgb[max(0, h - y1):h - max(0, y0), max(0, x0):x1]
+        if box is not None:             # a Bbox in pixels from the bottom left, padded
+            h, w = rgb.shape[:2]
+            x0, y0 = max(0, int(box.x0) - pad), max(0, int(box.y0) - pad)
+            x1, y1 = min(w, int(np.ceil(box.x1)) + pad), min(h, int(np.ceil(box.y1)) + pad)
+            rgb = rgb[h - y1:h - y0, x0:x1]
         write_png(target, rgb)
 
-    def variant(drawn: dict, title: str, profile_title: str | None):
+    def over_workspace(drawn: dict, title: str):
+        """The background with ``drawn``'s paths, the legend and ``title`` over the 3-D axes."""
         canvas.restore_region(background)
         draw_paths(ax, drawn)
         leg = ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.02, 0.9))
         ax.set_title(title)
-        r_ = canvas.get_renderer()
-        for a in ax.lines[len(ax.lines) - len(drawn):] + ax.collections[-2:]:
+        new = ax.lines[len(ax.lines) - len(drawn):] + ax.collections[-2:]
+        for a in new:
             ax.draw_artist(a)
         ax.draw_artist(leg)
         ax.draw_artist(ax.title)
-        prof.cla()
-        prof.set_visible(True)
-        draw_profiles(prof, vmap, drawn, r, u_min)
-        if profile_title:
-            prof.set_title(profile_title)
-        few_ticks(fig)  # cla() gave the profile its default locators again
-        fig.draw_artist(prof)
-        # take the variant's artists away again for the next one
-        for a in ax.lines[len(ax.lines) - len(drawn):] + ax.collections[-2:]:
+        for a in new:  # taken away again for the next figure
             a.remove()
         leg.remove()
-        return prof.get_tightbbox(r_)
 
-    out = []
-    b = variant(paths, "Fig. 9: improved, reduced and traditional paths", "Fig. 10: IKPI along each path")
+    from matplotlib.transforms import Bbox
+
+    over_workspace(line, "Fig. 8: the straight line from start to goal")
+    left = Bbox([[0, 0], [max(cax.get_tightbbox(renderer).x1, ax.bbox.x1), fig.bbox.y1]])
+    png(folder / "fig8_straight_line.png", left)
+    over_workspace(paths, "Fig. 9: improved, reduced and traditional paths")
+    prof.set_visible(True)
+    draw_profiles(prof, vmap, {**line, **paths}, r, u_min)
+    prof.set_title("Fig. 10: IKPI along the straight line and each path")
+    few_ticks(fig)
+    fig.draw_artist(prof)
     png(folder / "fig9_paths.png")
-    out.append(folder / "fig9_paths.png")
-    pad = 6
-    png(folder / "fig10_ikpi_profile.png",
-        (int(b.x0) - pad, int(b.y0) - pad, int(np.ceil(b.x1)) + pad, int(np.ceil(b.y1)) + pad))
-    out.append(folder / "fig10_ikpi_profile.png")
-    variant(line, "Fig. 8: the straight line from start to goal", None)
-    png(folder / "fig8_straight_line.png")
-    out.append(folder / "fig8_straight_line.png")
-    return [out[2], out[0], out[1]]
+    png(folder / "fig10_ikpi_profile.png", prof.get_tightbbox(renderer))
+    return [folder / "fig8_straight_line.png", folder / "fig9_paths.png", folder / "fig10_ikpi_profile.png"]

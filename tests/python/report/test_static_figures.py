@@ -113,9 +113,9 @@ def test_obstacles_are_drawn_in_the_workspace_and_path_figures(tiny_data, tmp_pa
                 drawn.setdefault("sections", []).append(len(hatched))
     titles = [t for t in drawn if t != "sections"]
     # fig6's two panels (samples, envelope), and the 3-D axes fig8 and fig9 share (drawn once:
-    # its title is the last one drawn over it, fig8's)
+    # its title is the last one drawn over it, fig9's)
     assert any(t.startswith("degraded workspace") for t in titles) and any(t.startswith("envelope") for t in titles)
-    assert any(t.startswith("Fig. 8") for t in titles)
+    assert any(t.startswith("Fig. 9") for t in titles)
     for t in titles:
         assert tuple(map(bool, drawn[t])) == (True, True, True), (t, drawn[t])
     assert max(drawn["sections"]) >= 1  # the section through the pose at failure cuts the truss
@@ -200,3 +200,26 @@ def test_a_killed_worker_leaves_its_jobs_to_the_caller(tmp_path, capfd):
     assert (tmp_path / "dear.txt").read_text() == "drawn here"
     assert all((tmp_path / f"job{i}.pid").is_file() for i in range(3))
     assert "the figure processes stopped" in capfd.readouterr().err
+
+
+def test_fig10_is_cut_out_of_fig9_and_fig8_is_the_workspace(tiny_data, tmp_path):
+    """One planning figure makes Figs. 8-10: Fig. 10's pixels are found, exactly, inside Fig. 9
+    (its profile panel, on the right half); Fig. 8 is the workspace part only (as tall as Fig. 9,
+    at most its left 60 %)."""
+    from PIL import Image
+
+    job = _jobs(tiny_data, "planning_png")[0]
+    static.run_job(str(tmp_path), job)
+    names = [f for _, f in job.files]
+    f8, f9, f10 = (np.asarray(Image.open(tmp_path / n)) for n in names)
+    assert f8.shape[0] == f9.shape[0] and f8.shape[1] <= 0.6 * f9.shape[1]
+    h, w = f10.shape[:2]
+    H, W = f9.shape[0] - h + 1, f9.shape[1] - w + 1
+    # offsets whose four corners match, then the whole block
+    corner = np.ones((H, W), bool)
+    for dy, dx in ((0, 0), (0, w - 1), (h - 1, 0), (h - 1, w - 1), (h // 2, w // 2)):
+        corner &= (f9[dy:dy + H, dx:dx + W] == f10[dy, dx]).all(axis=2)
+    found = [(y, x) for y, x in zip(*np.nonzero(corner))
+             if x >= f9.shape[1] // 2 and np.array_equal(f9[y:y + h, x:x + w], f10)]
+    assert found, "Fig. 10 is not a cut-out of Fig. 9"
+    assert not np.array_equal(f8, f9[:, :f8.shape[1]])  # its own line, legend and title over the workspace
