@@ -7,7 +7,7 @@ import numpy as np
 
 from ..plots.interactive.arm import arm_animation
 from ..plots.interactive.obstacles import obstacle_traces
-from ..plots.interactive.series import ikpi_profile_figure, joint_panels, lock_angle_figure
+from ..plots.interactive.series import excursion_figure, ikpi_profile_figure, joint_panels, lock_angle_figure
 from ..plots.interactive.style import PALETTE, PLANNER_STYLE
 from ..plots.interactive.workspace import workspace_figure
 
@@ -67,7 +67,32 @@ def adjustment_figures(d) -> list:
         out.append(Interactive("adjust", "stage2", "Healthy-joint stage: every other joint goes to the final "
                                "configuration (rates by finite differences of the angles); shaded: beyond the "
                                "limits", joint_panels(t, rows, cols, "Healthy-joint stage: all joints")))
+    f = excursion_interactive(ad, p1, p2)
+    if f is not None:
+        out.append(f)
     return out
+
+
+def excursion_interactive(ad, p1, p2) -> Interactive | None:
+    """The end-effector's distance from its pose at failure through both stages (one clock),
+    with the scenario's bound on the healthy-joint stage when it sets one."""
+    stages = []
+    t_end = float(p1["t_s"][-1]) if len(p1["t_s"]) else 0.0
+    if "ee_excursion_m" in p1 and len(p1["t_s"]):
+        stages.append(("underactuated stage", p1["t_s"], p1["ee_excursion_m"], PALETTE[0]))
+    if p2 is not None and "ee_excursion_m" in p2 and len(p2["t_s"]):
+        stages.append(("healthy-joint stage", t_end + np.asarray(p2["t_s"], float), p2["ee_excursion_m"], PALETTE[2]))
+    if not stages:
+        return None
+    bound = ad.get("max_ee_excursion_bound_m")
+    hs = ad.get("healthy_max_ee_excursion_m")
+    title = ("End-effector excursion: at most "
+             + (f"{hs:.3f} m in the healthy-joint stage" if hs is not None else "n/a")
+             + (f" (bound {bound:g} m)" if bound is not None else " (no bound set)"))
+    return Interactive("adjust", "excursion", "How far the end-effector strays from its pose at failure while "
+                       "the arm is brought to the locked configuration (the scenario's "
+                       "adjustment.max_ee_excursion_m bounds the healthy-joint stage, dashed when set)",
+                       excursion_figure(stages, bound, title))
 
 
 def trajectory_figure(d, task) -> Interactive | None:

@@ -82,6 +82,11 @@ def test_every_plot_renders_without_console_errors(report, browser):
         if p["scene"]:  # 3-D figures draw with WebGL
             assert p["canvas"] >= 1, p
     assert {p["id"] for p in plots if p["scene"]} == {"fig-arm", "fig-workspace"}
+    # the end-effector excursion of the adjustment: both stages drawn as SVG lines
+    ex = d.execute_script("""var e = document.getElementById('fig-excursion');
+        return e ? {traces: e._fullData.map(function(t){ return t.name; }),
+                    paths: e.querySelectorAll('.scatterlayer .trace path.js-line').length} : null;""")
+    assert ex == {"traces": ["underactuated stage", "healthy-joint stage"], "paths": 2}, ex
     # the static PNGs load too
     imgs = d.execute_script("""return Array.from(document.images).map(function(i){
         i.loading = 'eager'; return [i.getAttribute('src'), i.complete, i.naturalWidth]; });""")

@@ -32,7 +32,8 @@ def test_offline_page_with_plotly_js_beside_it(page):
     # nothing is fetched from the network: no absolute URL in any src/href
     assert not re.search(r"(src|href)\s*=\s*['\"]?(https?:)?//", html)
     assert html.count("class='fs-plot'") == len(specs) >= 8
-    assert {"lock", "stage1", "stage2", "arm", "workspace", "profile-near", "traj-near", "traj-far"} <= set(specs)
+    assert {"lock", "stage1", "stage2", "excursion", "arm", "workspace", "profile-near", "traj-near",
+            "traj-far"} <= set(specs)
     assert "report.html" in s["files"] and "plotly.min.js" in s["files"]
 
 
@@ -95,6 +96,34 @@ def test_paths_start_goal_drawn_from_the_summary(page):
         np.testing.assert_allclose(drawn["improved A*"], t["path_unreduced"]["waypoints"], atol=1e-5)
         np.testing.assert_allclose(drawn["traditional A*"], t["compare"][0]["waypoints"], atol=1e-5)
         np.testing.assert_allclose(drawn["straight line"], [t["start"], t["goal"]], atol=1e-5)
+
+
+def test_excursion_is_the_end_effectors_distance_from_the_pose_at_failure(page, tiny_data):
+    """The excursion figure's healthy-joint stage is |FK(q(t)) - p_failure| of the stage's joint
+    angles (the robot's FK here, from the CSV's angles), on the clock that follows the
+    underactuated stage; a scenario's bound is drawn as a line at its value."""
+    import copy
+
+    from freeswing.report.interactive import excursion_interactive
+
+    out, s, _, specs = page
+    ex = {t["name"]: t for t in specs["excursion"]["data"]}
+    p1 = np.genfromtxt(out / "adjust_passive.csv", delimiter=",", names=True)
+    p2 = np.genfromtxt(out / "adjust_healthy.csv", delimiter=",", names=True)
+    robot = tiny_data.robot
+    Q = np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(robot.n)]))
+    dist = np.linalg.norm(robot.positions(Q) - np.asarray(s["pose_at_failure"]["position_m"]), axis=1)
+    h = ex["healthy-joint stage"]
+    np.testing.assert_allclose(h["y"], dist, atol=1e-4)
+    np.testing.assert_allclose(h["x"], p1["t_s"][-1] + p2["t_s"], atol=1e-4)
+    np.testing.assert_allclose(ex["underactuated stage"]["y"], p1["ee_excursion_m"], atol=1e-5)
+    bound = s["adjustment"].get("max_ee_excursion_bound_m")
+    assert len(specs["excursion"]["layout"].get("shapes", [])) == (bound is not None)
+    ad = copy.deepcopy(s["adjustment"])
+    ad["max_ee_excursion_bound_m"] = 0.25
+    f = excursion_interactive(ad, tiny_data.series["adjust_passive.csv"], tiny_data.series["adjust_healthy.csv"])
+    (line,) = f.spec["layout"]["shapes"]
+    assert line["y0"] == line["y1"] == 0.25 and "0.25" in f.spec["layout"]["annotations"][0]["text"]
 
 
 def test_arm_animation_follows_the_trajectory(page):

@@ -144,3 +144,27 @@ def ikpi_profile_figure(profiles, u_min: float, title: str) -> dict:
                 "yaxis": {"title": {"text": "IKPI U_e of the crossed cell"}, "rangemode": "tozero",
                           "gridcolor": "#eee"}})
     return {"data": data, "layout": lay}
+
+
+def excursion_figure(stages, bound, title: str) -> dict:
+    """The end-effector's distance from its pose at failure against time. stages: [(label, t
+    (s), distance (m), colour)] on one clock; bound: the scenario's max_ee_excursion_m (a
+    dashed line) or None."""
+    data = [{"type": "scatter", "mode": "lines", "x": np.asarray(t, float), "y": np.asarray(e, float),
+             "name": label, "line": {"color": col, "width": 2},
+             "hovertemplate": f"{label}: %{{y:.3f}} m at t = %{{x:.2f}} s<extra></extra>"}
+            for label, t, e, col in stages]
+    shapes, notes = [], []
+    if bound is not None:
+        shapes.append({"type": "line", "xref": "paper", "x0": 0, "x1": 1, "yref": "y", "y0": bound, "y1": bound,
+                       "line": {"color": "#d62728", "dash": "dash", "width": 1.5}})
+        notes.append({"text": f"max_ee_excursion_m = {bound:g}", "xref": "paper", "x": 1, "xanchor": "right",
+                      "yref": "y", "y": bound, "yanchor": "bottom", "showarrow": False,
+                      "font": {"color": "#d62728"}})
+    lay = base_layout(title, height=360, shapes=shapes, annotations=notes)
+    top = max([float(np.nanmax(np.asarray(e, float))) for _, _, e, _ in stages if len(e)] + [bound or 0.0])
+    lay.update({"xaxis": {"title": {"text": "time since the failure (s)"}, "gridcolor": "#eee"},
+                "yaxis": {"title": {"text": "end-effector distance from its pose at failure (m)"},
+                          "range": [0, 1.08 * top if top > 0 else 1], "gridcolor": "#eee"},
+                "legend": {"orientation": "h", "y": -0.2}})
+    return {"data": data, "layout": lay}
