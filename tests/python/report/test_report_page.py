@@ -180,6 +180,8 @@ def test_lock_angle_curve_and_tied_band(page):
         assert any(sh["x0"] <= a <= sh["x1"] for sh in fig["layout"]["shapes"])
     star = next(d for d in fig["data"] if d["name"].startswith("chosen"))
     assert star["x"][0] == pytest.approx(la["best_angle_deg"])
+    rule = la["choice"]["rule"]  # the legend names the rule that chose
+    assert ("least joint motion" if rule == "nearest" else "best IKPI") in star["name"]
 
 
 def test_same_run_same_page(tiny_data, tmp_path):

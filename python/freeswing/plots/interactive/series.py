@@ -46,8 +46,10 @@ def lock_angle_figure(lock: dict, robot_name: str = "") -> dict:
     best = lock.get("best_angle_deg")
     if lock.get("ok") and best is not None and len(a):
         i = int(np.argmin(np.abs(a - best)))
+        rule = (lock.get("choice") or {}).get("rule", "nearest")
+        why = "least joint motion" if rule == "nearest" else "best IKPI"
         data.append({"type": "scatter", "mode": "markers", "x": [best], "y": [v[i]],
-                     "name": f"chosen {best:.1f}° (best IKPI among tied)",
+                     "name": f"chosen {best:.1f}° ({why} among tied)",
                      "marker": {"size": 15, "symbol": "star", "color": "#d62728"},
                      "hovertemplate": "chosen %{x:.1f}°: %{y:.1f} m³<extra></extra>"})
     title = (f"Optimal locked angle — {robot_name}, {lock.get('failed_joint', '')}: degraded-workspace "
@@ -164,7 +166,7 @@ def excursion_figure(stages, bound, title: str) -> dict:
     lay = base_layout(title, height=360, shapes=shapes, annotations=notes)
     top = max([float(np.nanmax(np.asarray(e, float))) for _, _, e, _ in stages if len(e)] + [bound or 0.0])
     lay.update({"xaxis": {"title": {"text": "time since the failure (s)"}, "gridcolor": "#eee"},
-                "yaxis": {"title": {"text": "end-effector distance from its pose at failure (m)"},
+                "yaxis": {"title": {"text": "end-effector excursion (m)"},
                           "range": [0, 1.08 * top if top > 0 else 1], "gridcolor": "#eee"},
                 "legend": {"orientation": "h", "y": -0.2}})
     return {"data": data, "layout": lay}
