@@ -36,3 +36,14 @@ def test_bad_files(tmp_path):
     np.savez(tmp_path / "partial.npz", origin=np.zeros(3), cell=0.5)
     with pytest.raises(ValueError, match="ikpi"):
         VoxelMap.load(tmp_path / "partial.npz")
+
+
+def test_repr_is_one_short_line():
+    ik = np.full((40, 30, 20), np.nan, np.float32)
+    ik[:10] = 1.5
+    m = VoxelMap(origin=[-1, -2, -3], cell=0.25, layers={"ikpi": ik, "manipulability": np.zeros(ik.shape)},
+                 meta={"mode": "fixed-attitude"})
+    r = repr(m)
+    assert "\n" not in r and len(r) < 200, r
+    assert r == ("VoxelMap(shape=(40, 30, 20), cell=0.25 m, origin=(-1, -2, -3), reachable=6000/24000 cells, "
+                 "layers=['ikpi', 'manipulability'], mode='fixed-attitude')")
