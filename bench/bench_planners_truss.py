@@ -7,7 +7,10 @@ each task's goal with the attitude at failure.
     PYTHONPATH=python python bench/bench_planners_truss.py [RUNS] [--summary DIR/summary.json]
 
 Per planner and task: end-effector path length, planning time, joint motion (Σ over the free
-joints of |Δq| along the path) and the minimum clearance of the arm's motion. The clearance is
+joints of |Δq| along the path), the duration of the executable trajectory (the A*: the
+treatment's trajectory; the joint-space planners: their joint path timed by
+joint_path_trajectory within the robot file's limits, what the treatment flies) and the minimum
+clearance of the arm's motion. The clearance is
 measured the same way for every planner: the joint motion (the A* trajectory's samples, the
 OMPL joint path) resampled at steps of at most 0.25° per joint, FCL's distance at every sample
 (obstacles and self pairs). OMPL planners: median and range over RUNS runs (default 5; one
@@ -45,10 +48,12 @@ def motion_measures(world, Q, locked):
 
 
 def trajectory_q(path):
+    """(t, Q) of a written trajectory."""
     with open(path) as f:
         rows = list(csv.DictReader(f))
     cols = [k for k in rows[0] if k.startswith("J") and k.endswith("_deg") and "_rate" not in k]
-    return np.radians(np.array([[float(r[c]) for c in cols] for r in rows]))
+    return (np.array([float(r["t_s"]) for r in rows]),
+            np.radians(np.array([[float(r[c]) for c in cols] for r in rows])))
 
 
 def main():
@@ -78,30 +83,38 @@ def main():
     rows = []
     for t in s["tasks"]:
         traj = folder / f"trajectory_{t['name']}.csv"
-        m = motion_measures(world, trajectory_q(traj), locked) if traj.exists() else {}
+        tq = trajectory_q(traj) if traj.exists() else None
+        m = motion_measures(world, tq[1], locked) if tq else {}
+        dur = f"{tq[0][-1]:.1f}" if tq else "-"
         p = t["path"]
         rows.append((t["name"], f"{p['planner']} (reduced)", f"{p['length_m']:.2f}", f"{p['time_s'] * 1e3:.1f} ms",
-                     f"{m.get('joint_motion_deg', np.nan):.0f}", f"{m.get('min_clearance_m', np.nan):.3f}"))
+                     f"{m.get('joint_motion_deg', np.nan):.0f}", dur, f"{m.get('min_clearance_m', np.nan):.3f}"))
         for c in t["compare"]:
-            rows.append((t["name"], c["planner"], f"{c['length_m']:.2f}", f"{c['time_s'] * 1e3:.1f} ms", "-", "-"))
+            rows.append((t["name"], c["planner"], f"{c['length_m']:.2f}", f"{c['time_s'] * 1e3:.1f} ms", "-", "-", "-"))
         for name, limit in JOINT_PLANNERS:
-            L, T, J, C, found = [], [], [], [], 0
+            L, T, J, D, C, found = [], [], [], [], [], 0
             for _ in range(runs):
                 r = fs.plan(open_map, F[:3, 3], t["goal"], planner=name, seed=1, time_limit=limit,
                             arm=(robot, locked + 1, q_final, F[:3, :3], world))
-                if not r["found"]:
+                if not r.found:
                     continue
                 found += 1
-                mm = motion_measures(world, r["joint_path"], locked)
-                L.append(r["length_m"]), T.append(r["time_s"]), J.append(mm["joint_motion_deg"])
-                C.append(mm["min_clearance_m"])
+                # What the arm flies: the joint path timed within the limits (as the treatment).
+                tr = fs.joint_path_trajectory(robot, locked + 1, r.joint_path, t["goal"], F[:3, :3],
+                                              dt=s["trajectory_options"]["dt_s"] if "trajectory_options" in s else 0.05)
+                assert tr.ok, tr.message
+                mm = motion_measures(world, tr.q, locked)
+                ee = robot.fk(dense(tr.q))[:, :3, 3]
+                L.append(float(np.linalg.norm(np.diff(ee, axis=0), axis=1).sum())), T.append(r.time_s)
+                J.append(mm["joint_motion_deg"]), D.append(tr.duration), C.append(mm["min_clearance_m"])
             if not found:
-                rows.append((t["name"], name, "no path", "", "", ""))
+                rows.append((t["name"], name, "no path", "", "", "", ""))
                 continue
             fmt = lambda x, f: f"{np.median(x):{f}} [{np.min(x):{f}}, {np.max(x):{f}}]"  # noqa: E731
             rows.append((t["name"], f"{name} ({found}/{runs})", fmt(L, ".2f"), fmt(np.array(T) * 1e3, ".0f") + " ms",
-                         fmt(J, ".0f"), fmt(C, ".3f")))
-    head = ("task", "planner", "path length [m]", "planning time", "joint motion [deg]", "min clearance [m]")
+                         fmt(J, ".0f"), fmt(D, ".1f"), fmt(C, ".3f")))
+    head = ("task", "planner", "path length [m]", "planning time", "joint motion [deg]", "duration [s]",
+            "min clearance [m]")
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for r in rows:

@@ -156,8 +156,8 @@ def panda_sphere_distance(pin_model, hulls, Q, c, r):
 
 def test_joint_path_is_free_and_reaches_the_goal_panda(panda, pin_model, panda_hulls):
     """The Panda, J6 braked at the ready pose, a ball between the hand and a goal 0.4 m along y.
-    Self-collision off: with the Panda's 21 self pairs of link meshes each certified motion costs
-    ~0.1-0.5 s (a distance query per pair and configuration), too slow for the default tier."""
+    Self-collision off: the numpy check here covers the ball, not the 21 hull-hull self pairs
+    (with them on, the planner's certified motion check costs 0.5-3 ms: bench_motion_check)."""
     F = panda.fk(READY)
     p0 = F[:3, 3]
     goal = p0 + [0, 0.4, 0]
