@@ -360,6 +360,8 @@ void bind_robot(pybind11::module_& m) {
           indices_batch(r, b.data(), b.N, mask, characteristic_length, w.mutable_data(),
                         k.mutable_data(), s.mutable_data());
         }
+        // A dict on purpose: three same-shaped arrays keyed by the index names a map's layers and
+        // ikpi() use (ikpi(indices) and ikpi_ranges take either form).
         pyb::dict d;
         d["manipulability"] = w;
         d["condition_number"] = k;
