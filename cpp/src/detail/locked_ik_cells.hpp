@@ -5,8 +5,10 @@
 #include <Eigen/Dense>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <vector>
 
+#include "detail/chain_reach.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
 
@@ -30,6 +32,8 @@ class LockedCellSolver {
 
   // Results for N centres (parallel inside; the first solution in solver order wins a tie).
   // Solutions that collide in `collision` (may be null) are counted and left out of the minimum.
+  // A centre whose wrist point lies outside the locked chain's provable reach (reach()) has no
+  // solution and is not solved.
   void solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out,
              const CollisionWorld* collision = nullptr) const;
 
@@ -37,6 +41,9 @@ class LockedCellSolver {
   // order (b.index[s] = its centre), solver order within a centre. Deterministic for any thread
   // count. The fixed-attitude minimum (solve) and the branch map (dwwikp_branch.cpp) use it.
   void solve_all(const Eigen::Vector3d* centres, std::int64_t N, IkBatch& b) const;
+
+  // The wrist-distance bounds of the locked chain (detail/chain_reach.hpp).
+  const WristDistanceBounds& reach() const;
 
   // Every solution at one centre, rows of n joint angles (rad), in solver order.
   std::vector<Eigen::VectorXd> solutions(const Eigen::Vector3d& centre) const;
@@ -49,6 +56,8 @@ class LockedCellSolver {
   double char_length_;
   IkpiNormalization norm_;
   IkOptions ik_;
+  mutable WristDistanceBounds reach_;
+  mutable std::once_flag reach_once_;
 };
 
 }  // namespace freeswing

@@ -1,6 +1,7 @@
 #include "detail/locked_ik_cells.hpp"
 
 #include <memory>
+#include <mutex>
 
 #include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/error.hpp"
@@ -13,6 +14,17 @@ LockedCellSolver::LockedCellSolver(const Robot& robot, int failed_joint, double 
                                    const IkpiNormalization& norm, const IkOptions& ik)
     : robot_(robot), failed_(failed_joint), locked_angle_(locked_angle), R_(attitude),
       char_length_(char_length), norm_(norm), ik_(ik) {}
+
+const WristDistanceBounds& LockedCellSolver::reach() const {
+  // Built on first use (the branch map never needs it): a few ms to tens of ms per chain.
+  std::call_once(reach_once_, [this] {
+    const ReducedChain c = reduce_chain(robot_, failed_, locked_angle_);
+    double scale = 0;
+    for (int k = 0; k <= c.m; ++k) scale += c.A[k].p.norm();
+    reach_ = wrist_distance_bounds(c, 1e-3 * scale);
+  });
+  return reach_;
+}
 
 std::vector<Eigen::VectorXd> LockedCellSolver::solutions(const Eigen::Vector3d& centre) const {
   Frame pose;
@@ -38,8 +50,23 @@ void LockedCellSolver::solve_all(const Eigen::Vector3d* centres, std::int64_t N,
 
 void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, CellResult* out,
                              const CollisionWorld* collision) const {
+  // Only the centres the locked chain can reach (kept in input order) are solved.
+  std::vector<Eigen::Vector3d> kept;
+  std::vector<std::int64_t> cell;
+  kept.reserve(N);
+  cell.reserve(N);
+  const WristDistanceBounds& reach = this->reach();
+  for (std::int64_t i = 0; i < N; ++i) {
+    Frame pose;
+    pose.R = R_;
+    pose.p = centres[i];
+    if (!reach.admits(pose)) continue;
+    kept.push_back(centres[i]);
+    cell.push_back(i);
+  }
   IkBatch b;
-  solve_all(centres, N, b);
+  if (!kept.empty()) solve_all(kept.data(), static_cast<std::int64_t>(kept.size()), b);
+  for (std::int64_t& k : b.index) k = cell[k];
   const std::int64_t M = b.size();
   const int n = robot_.n();
   const JointMask mask = JointMask(1u) << failed_;
