@@ -124,8 +124,10 @@ struct SphericalStatus {
   bool continuum = false, degenerate = false;
 };
 // Appends candidates (unpolished) to `out`; `samples` per free parameter of a continuum.
+// cs (optional): the cosine and sine of each candidate's angles, [c0, s0, …, c5, s5].
+using Cs6 = std::array<double, 12>;
 void spherical_solve(const SphericalPlan& p, const Frame& target, int samples,
-                     std::vector<Vec6>& out, SphericalStatus& st);
+                     std::vector<Vec6>& out, SphericalStatus& st, std::vector<Cs6>* cs = nullptr);
 
 // The 1-D sweep plan: the swept joint is the first (first = true) or last joint of a 6-chain
 // whose other five joints have the pattern [1][parallel pair][2] of Split (k = 2).

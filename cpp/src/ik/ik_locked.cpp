@@ -98,6 +98,7 @@ struct LockedIk::Impl {
   std::vector<Vec6> raw2;
   Frame A0inv, A6inv;
   std::vector<Vec6> raw, uniq, cand;
+  std::vector<Cs6> cand_cs;
   SweepScratch scratch;
   std::vector<int> order;
   std::vector<double> tmp;
@@ -358,9 +359,17 @@ struct LockedIk::Impl {
     if (method == IkMethod::SphericalWrist) {
       SphericalStatus st;
       cand.clear();
-      spherical_solve(sph, target, opt.continuum_samples, cand, st);
-      for (Vec6 u : cand)
-        if (newton_polish(work, target, u.data(), tol, 30)) raw.push_back(u);
+      cand_cs.clear();
+      spherical_solve(sph, target, opt.continuum_samples, cand, st, &cand_cs);
+      // Verified from the cosines and sines the closed form holds (exact_candidate); Newton
+      // only where the candidate is not exact to 1e-2·tolerance (or the geometry was snapped).
+      const Frame Q = mul(mul(A0inv, target), A6inv);
+      for (size_t r = 0; r < cand.size(); ++r) {
+        Vec6 u = cand[r];
+        if (exact_candidate(work, Q, cand_cs[r].data(), 1e-2 * tol) ||
+            newton_polish(work, target, u.data(), tol, 30))
+          raw.push_back(u);
+      }
       status.continuum = st.continuum;
       status.complete = !st.degenerate && sph.exact;
     } else if (method == IkMethod::ClosedForm) {

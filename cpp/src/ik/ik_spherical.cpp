@@ -26,11 +26,24 @@ namespace {
 
 constexpr double kGeomTol = 1e-5;
 
-inline Eigen::Matrix3d rzm(double t) {
-  const double c = std::cos(t), s = std::sin(t);
+inline Eigen::Matrix3d rzcs(double c, double s) {
   Eigen::Matrix3d R;
   R << c, -s, 0, s, c, 0, 0, 0, 1;
   return R;
+}
+inline Eigen::Matrix3d rzm(double t) { return rzcs(std::cos(t), std::sin(t)); }
+
+// The cosine and sine of t = atan2(a) − atan2(b), read off the two vectors (no sincos); from t
+// itself if either vanishes.
+inline void diff_cs(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double t, double* cs) {
+  const double n = a.norm() * b.norm();
+  if (n > 1e-300) {
+    cs[0] = a.dot(b) / n;
+    cs[1] = (a.y() * b.x() - a.x() * b.y()) / n;
+  } else {
+    cs[0] = std::cos(t);
+    cs[1] = std::sin(t);
+  }
 }
 
 // Point where axis z of a frame meets the axis of the next joint (A: next frame); false if the
@@ -93,7 +106,7 @@ bool make_spherical(const ReducedChain& c, SphericalPlan& p) {
 }
 
 void spherical_solve(const SphericalPlan& p, const Frame& target, int samples,
-                     std::vector<Vec6>& out, SphericalStatus& st) {
+                     std::vector<Vec6>& out, SphericalStatus& st, std::vector<Cs6>* cs_out) {
   const Frame* A = p.A;
   const Eigen::Vector3d W = target.R * p.w_tip + target.p;
   const Eigen::Vector3d y = A[0].R.transpose() * (W - A[0].p);
@@ -119,9 +132,10 @@ void spherical_solve(const SphericalPlan& p, const Frame& target, int samples,
   // Orientation of the wrist once u0..u2 are known.
   const Eigen::Matrix3d Mt = target.R * A[6].R.transpose();
   const Eigen::Vector3d cw = A[5].R.col(2), aw = A[4].R.row(2).transpose();
-  auto wrist = [&](const double* u) {
-    const Eigen::Matrix3d F3 =
-        A[0].R * rzm(u[0]) * A[1].R * rzm(u[1]) * A[2].R * rzm(u[2]) * A[3].R;
+  // u: u0..u2, c: their cosines and sines [c0, s0, c1, s1, c2, s2].
+  auto wrist = [&](const double* u, const double* c) {
+    const Eigen::Matrix3d F3 = A[0].R * rzcs(c[0], c[1]) * A[1].R * rzcs(c[2], c[3]) * A[2].R *
+                               rzcs(c[4], c[5]) * A[3].R;
     const Eigen::Matrix3d M = F3.transpose() * Mt;
     const Eigen::Vector3d d = M.col(2);
     const double e1 = aw.x() * cw.x() + aw.y() * cw.y(), e2 = aw.y() * cw.x() - aw.x() * cw.y();
@@ -129,48 +143,67 @@ void spherical_solve(const SphericalPlan& p, const Frame& target, int samples,
     const int n4 = trig1_roots(aw.z() * cw.z() - d.z(), e1, e2, 1e-12, u4s);
     if (n4 < 0) { st.degenerate = true; return; }
     for (int k = 0; k < n4; ++k) {
-      const Eigen::Matrix3d R4 = A[4].R * rzm(u4s[k]);
+      const double c4 = std::cos(u4s[k]), s4 = std::sin(u4s[k]);
+      const Eigen::Matrix3d R4 = A[4].R * rzcs(c4, s4);
       const Eigen::Vector3d v = R4 * cw;
-      auto finish = [&](double u3) {
-        const Eigen::Matrix3d X = (rzm(u3) * R4 * A[5].R).transpose() * M;
+      auto finish = [&](double u3, double c3, double s3) {
+        const Eigen::Matrix3d X = (rzcs(c3, s3) * R4 * A[5].R).transpose() * M;
         out.push_back({u[0], u[1], u[2], u3, u4s[k], std::atan2(X(1, 0), X(0, 0))});
+        if (!cs_out) return;
+        const double h = std::hypot(X(0, 0), X(1, 0));
+        cs_out->push_back({c[0], c[1], c[2], c[3], c[4], c[5], c3, s3, c4, s4,
+                           h > 0 ? X(0, 0) / h : 1.0, h > 0 ? X(1, 0) / h : 0.0});
       };
       if (v.head<2>().norm() < 1e-9) {  // axis 5 on axis 3: only u3 + u5 is fixed
         st.continuum = true;
-        for (int j = 0; j < samples; ++j) finish(sample(j));
+        for (int j = 0; j < samples; ++j) finish(sample(j), std::cos(sample(j)), std::sin(sample(j)));
       } else {
-        finish(std::atan2(d.y(), d.x()) - std::atan2(v.y(), v.x()));
+        const double u3 = std::atan2(d.y(), d.x()) - std::atan2(v.y(), v.x());
+        double c3[2];
+        diff_cs(d.head<2>(), v.head<2>(), u3, c3);
+        finish(u3, c3[0], c3[1]);
       }
     }
   };
 
   // Joints 0 and 1 from u2 and z = (Rz(u1)·m)_xy.
-  auto shoulder = [&](double u2, const Eigen::Vector2d& z, const Eigen::Vector3d& m) {
+  auto shoulder = [&](double u2, double c2, double s2, const Eigen::Vector2d& z,
+                      const Eigen::Vector3d& m) {
     double u[6] = {0, 0, u2, 0, 0, 0};
-    auto with_u1 = [&](double u1) {
+    double c[6] = {1, 0, 1, 0, c2, s2};
+    auto with_u1 = [&](double u1, double c1, double s1) {
       u[1] = u1;
-      const Eigen::Vector3d X = A[1].R * (rzm(u1) * m) + A[1].p;
+      c[2] = c1;
+      c[3] = s1;
+      const Eigen::Vector3d X = A[1].R * (rzcs(c1, s1) * m) + A[1].p;
       if (X.head<2>().norm() < tol && y.head<2>().norm() < tol) {  // W on axis 0
         st.continuum = true;
         for (int j = 0; j < samples; ++j) {
           u[0] = sample(j);
-          wrist(u);
+          c[0] = std::cos(u[0]);
+          c[1] = std::sin(u[0]);
+          wrist(u, c);
         }
         return;
       }
       u[0] = std::atan2(y.y(), y.x()) - std::atan2(X.y(), X.x());
-      wrist(u);
+      diff_cs(y.head<2>(), X.head<2>(), u[0], c);
+      wrist(u, c);
     };
     if (m.head<2>().norm() < tol) {  // W on axis 1
       st.continuum = true;
-      for (int j = 0; j < samples; ++j) with_u1(sample(j));
+      for (int j = 0; j < samples; ++j) with_u1(sample(j), std::cos(sample(j)), std::sin(sample(j)));
       return;
     }
-    with_u1(std::atan2(z.y(), z.x()) - std::atan2(m.y(), m.x()));
+    const double u1 = std::atan2(z.y(), z.x()) - std::atan2(m.y(), m.x());
+    double c1[2];
+    diff_cs(z, m.head<2>(), u1, c1);
+    with_u1(u1, c1[0], c1[1]);
   };
 
   auto solve_u2 = [&](double u2) {
-    const G e = eval(std::cos(u2), std::sin(u2));
+    const double c2 = std::cos(u2), s2 = std::sin(u2);
+    const G e = eval(c2, s2);
     const double r = e.m.head<2>().norm();
     Eigen::Vector2d z[2];
     int nz;
@@ -183,7 +216,7 @@ void spherical_solve(const SphericalPlan& p, const Frame& target, int samples,
     } else {
       nz = line_circle(p.a.head<2>(), e.g2, r, z);
     }
-    for (int k = 0; k < nz; ++k) shoulder(u2, z[k], e.m);
+    for (int k = 0; k < nz; ++k) shoulder(u2, c2, s2, z[k], e.m);
   };
 
   double u2s[4];
