@@ -5,14 +5,14 @@ positions the treatment writes (adjust_passive.csv, adjust_healthy.csv), not fro
 reports. The efforts are lowered until they bind, so the stages must slow down to keep them."""
 import csv
 import io
-import xml.etree.ElementTree as ET
+import json
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import freeswing as fs
-from third_party_arms import erd_path
+from third_party_arms import erd_path, rnea_torques, weak_urdf
 
 # arm: (URDF, configuration at failure (deg), failed joint, target (deg), efforts J1..J7 (N m))
 CASES = {
@@ -26,39 +26,9 @@ CASES = {
 }
 
 
-def weak_urdf(tmp_path, rel, labels, efforts):
-    """The URDF with the chain joints' effort limits replaced (everything else unchanged)."""
-    tree = ET.parse(erd_path(rel))
-    joints = {j.get("name"): j for j in tree.getroot().findall("joint")}  # not <transmission>s
-    for label, e in zip(labels, efforts):
-        joints[label].find("limit").set("effort", repr(e))
-    p = tmp_path / "weak.urdf"
-    tree.write(p)
-    return p
-
-
 def read(text):
     rows = list(csv.DictReader(io.StringIO(text)))
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
-
-
-def rnea_torques(model, robot, Q, t, moving):
-    """Joint torques of the chain (whole tree, other joints locked at zero, no gravity) along the
-    configurations Q at times t; velocities and accelerations by finite differences, zero for the
-    joints not in `moving` (braked)."""
-    data = model.createData()
-    vidx = [model.joints[model.getJointId(lb)].idx_v for lb in robot.joint_labels]
-    qidx = [model.joints[model.getJointId(lb)].idx_q for lb in robot.joint_labels]
-    V = np.gradient(Q, t, axis=0)
-    A = np.gradient(V, t, axis=0)
-    still = [i for i in range(robot.n) if i not in moving]
-    V[:, still] = A[:, still] = 0
-    tau = np.empty_like(Q)
-    for m in range(len(t)):
-        qp, v, a = pin.neutral(model), np.zeros(model.nv), np.zeros(model.nv)
-        qp[qidx], v[vidx], a[vidx] = Q[m], V[m], A[m]
-        tau[m] = pin.rnea(model, data, qp, v, a)[vidx]
-    return tau, V
 
 
 @pytest.mark.parametrize("arm", sorted(CASES))
@@ -68,7 +38,8 @@ def test_both_stages_keep_the_urdf_torque_limits_by_rnea(tmp_path, arm):
     path = weak_urdf(tmp_path, rel, labels, efforts)
     robot = fs.Robot.from_file(str(path))
     q = np.radians(q_deg)
-    r = fs.adjust(robot, failed, q, np.radians(target_deg), dt=0.002)
+    res = fs.adjust(robot, failed, q, np.radians(target_deg), dt=0.002)
+    r, files = json.loads(res.to_json()), dict(res.series_csv())  # as `freeswing adjust` writes them
     assert r["status"] == 0 and r["settled"] and r["stage2_settled"], r["message"]
     ps, hs = r["passive_stage"], r["healthy_stage"]
     # The limits bind: both stages had to slow down.
@@ -81,7 +52,7 @@ def test_both_stages_keep_the_urdf_torque_limits_by_rnea(tmp_path, arm):
     # Passive stage: the active joint's torque within its limit. The passive joint carries only
     # its viscous friction, so Newton-Euler must give -mu dq_p there (the simulation obeys the
     # same rigid-body dynamics as Pinocchio's model).
-    P = read(r["csv"]["adjust_passive.csv"])
+    P = read(files["adjust_passive.csv"])
     Q1 = np.tile(q, (len(P["t_s"]), 1))
     Q1[:, a], Q1[:, k] = np.radians(P["active_deg"]), np.radians(P["passive_deg"])
     tau1, V1 = rnea_torques(model, robot, Q1, P["t_s"], [a, k])
@@ -92,7 +63,7 @@ def test_both_stages_keep_the_urdf_torque_limits_by_rnea(tmp_path, arm):
     assert np.abs(resid).max() <= 0.1 * np.abs(tau1[:, k]).max() + 1e-9
 
     # Healthy-joint stage: every healthy joint within its limit; the locked joint does not move.
-    H = read(r["csv"]["adjust_healthy.csv"])
+    H = read(files["adjust_healthy.csv"])
     Q2 = np.radians(np.column_stack([H[f"J{i + 1}_deg"] for i in range(robot.n)]))
     np.testing.assert_allclose(Q2[:, k], Q2[0, k], atol=1e-12)
     healthy = [i for i in range(robot.n) if i != k]
