@@ -97,9 +97,9 @@ void LockedCellSolver::solve(const Eigen::Vector3d* centres, std::int64_t N, Cel
     }
     ++r.solutions;
   }
-  for (std::int64_t i = 0; i < N; ++i) {  // a continuum is one family, whatever its sampling
-    CellResult& r = out[i];
-    if (!b.continuum[i] || r.solutions == 0) continue;
+  for (size_t k = 0; k < kept.size(); ++k) {  // a continuum is one family, whatever its sampling
+    CellResult& r = out[cell[k]];
+    if (!b.continuum[k] || r.solutions == 0) continue;
     r.continuum = true;
     r.colliding = r.colliding == r.solutions ? 1 : 0;
     r.solutions = 1;
