@@ -52,8 +52,8 @@ def test_lock_angle_shows_progress_on_a_terminal_only():
 
 @pytest.mark.slow
 def test_map_treat_compare_atlas_show_progress_on_a_terminal_only(tiny_scenario, tmp_path):
-    """The other long commands of the list (map, treat, compare, atlas): a bar on a terminal,
-    nothing in a pipe; the same exit code either way."""
+    """The other long commands of the list (map, treat, compare, atlas) and `report`: a bar on
+    a terminal, nothing in a pipe; the same exit code either way."""
     from freeswing.atlas.mission import write_mission
 
     robot = str(fs.data_path("robots", "ssrms_bupt.yaml"))
@@ -63,6 +63,8 @@ def test_map_treat_compare_atlas_show_progress_on_a_terminal_only(tiny_scenario,
                           "--mode", "monte-carlo", "--cell", "1.0", "--samples", "20000",
                           "--out", str(tmp_path / f"m{k}.npz")],
         "treat": lambda k: ["treat", str(tiny_scenario), "--out", str(tmp_path / f"t{k}"), "--figures", "none"],
+        # the report of the run just treated, with its static figures (drawn by a process pool)
+        "report": lambda k: ["report", str(tmp_path / f"t{k}"), "--scenario", str(tiny_scenario), "--figures", "png"],
         "compare": lambda k: ["compare", "--map", str(tmp_path / "m0.npz"), "--pair", "4.5", "2.4", "0.3", "2", "4", "2",
                               "--planners", "astar", "astar-ikpi", "--out", str(tmp_path / f"c{k}")],
         "atlas": lambda k: ["atlas", "--robot", robot, "--mission", str(mission), "--joints", "J2", "J5",
