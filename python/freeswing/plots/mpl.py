@@ -56,10 +56,13 @@ def few_ticks(fig, nbins: int = 6) -> None:
     for ax in fig.axes:
         cb = getattr(ax, "_colorbar", None)
         for axis in (ax.xaxis, ax.yaxis, getattr(ax, "zaxis", None)):
-            loc = axis.get_major_locator() if axis is not None else None
+            if axis is None:
+                continue
+            loc = axis.get_major_locator()
             if type(loc) not in (ticker.AutoLocator, ticker.MaxNLocator):
                 continue
-            n = loc._nbins if loc._nbins != "auto" else nbins
+            n = getattr(loc, "_nbins", nbins)
+            n = nbins if n == "auto" else n
             new = InView(nbins=min(n, nbins), steps=[1, 2, 2.5, 5, 10])
             if cb is not None and axis is cb.long_axis:
                 cb.locator = new

@@ -331,7 +331,7 @@ class StaticRender:
         if progress:
             progress.update(0, total=len(self.jobs), stage="figures (png)")
         try:
-            if self._pool is not None:
+            if self._pool is not None and self._claims is not None:
                 while (i := self._claims.back()) is not None:
                     finished(self.jobs[i], run_job(self.folder, self.jobs[i]))
                 try:
