@@ -197,6 +197,7 @@ struct G6Status {
   bool degenerate = false;  // B rank-deficient or Σ singular for every x at this pose
   bool complete = false;    // every real eigenvalue is accounted for by a verified solution
   int candidates = 0, eigen_real = 0;
+  int excluded = 0;         // real eigenvalues proven to carry no real solution (no_root_in)
 };
 struct G6Scratch {
   G6System sys;
@@ -206,6 +207,7 @@ struct G6Scratch {
   Eigen::EigenSolver<Eigen::Matrix<double, 24, 24>> es;
   std::vector<Vec6> sol;
   std::vector<char> used;
+  std::vector<Vec6> deferred;  // candidates far from the eliminated equations (Newton deferred)
 };
 void general6r_lhs(const Frame& L3, const Frame& L4, const Frame& L5, G6Lhs& out);
 void general6r_perm(int k, bool rev, int* perm, double& sign);

@@ -256,6 +256,113 @@ void angles_from_kernel(const Eigen::Matrix<double, 12, 1>& v, double& t4, doubl
     }
 }
 
+// True when no real solution has v3 in [a, b]: a lower bound of ‖f‖, f = E6·m(v3, v4, v5), over
+// [a, b] × (the whole torus of v4, v5) stays positive. E6·m = 0 is necessary for every solution
+// (it is B·n = A·m with v1, v2 eliminated), so a positive bound excludes the interval. Each row
+// is of degree 1 in each angle's (1, cos, sin) and every factor is at most 1 in magnitude, so a
+// second derivative along one angle is at most L_i (the 2-norm over rows of the sum of the
+// hypot of each (cos, sin) coefficient pair) and a mixed one in angles i, j at most M_ij (the
+// 2-norm over rows of the sum of the Frobenius norms of the 2×2 (cos, sin)_i × (cos, sin)_j
+// blocks). On a box of centre c and half-widths h_i, with u = f(c)/‖f(c)‖ and J the Jacobian
+// at c (Taylor with the remainder bounded):
+//     ‖f‖ ≥ uᵀf ≥ ‖f(c)‖ − Σ |uᵀJ_i|·h_i − ½·Σ_ij M_ij·h_i·h_j   (M_ii = L_i).
+// The v4, v5 torus is covered by cells that are split in four where that is not positive; where
+// the v3 terms alone exceed ‖f(c)‖ the interval is halved instead. At most `budget` cells in all
+// (false: not proven). 1e-9 is kept free for the rounding of E6 (~1e-15 of its unit rows).
+bool no_root_in(const Eigen::Matrix<double, 6, 27>& E, double a, double b, int& budget) {
+  // coefficient index of (i3, i4, i5) ∈ {0: 1, 1: cos, 2: sin}³
+  auto at = [&](int r, int i3, int i4, int i5) { return E(r, 9 * i3 + 3 * i4 + i5); };
+  double M[3][3] = {};
+  for (int r = 0; r < 6; ++r) {
+    double l[3][3] = {};
+    for (int x = 0; x < 3; ++x)
+      for (int y = 0; y < 3; ++y) {
+        l[0][0] += std::hypot(at(r, 1, x, y), at(r, 2, x, y));
+        l[1][1] += std::hypot(at(r, x, 1, y), at(r, x, 2, y));
+        l[2][2] += std::hypot(at(r, x, y, 1), at(r, x, y, 2));
+      }
+    for (int x = 0; x < 3; ++x) {
+      double f34 = 0, f35 = 0, f45 = 0;
+      for (int p = 1; p < 3; ++p)
+        for (int q = 1; q < 3; ++q) {
+          f34 += at(r, p, q, x) * at(r, p, q, x);
+          f35 += at(r, p, x, q) * at(r, p, x, q);
+          f45 += at(r, x, p, q) * at(r, x, p, q);
+        }
+      l[0][1] += std::sqrt(f34);
+      l[0][2] += std::sqrt(f35);
+      l[1][2] += std::sqrt(f45);
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) M[i][j] += l[i][j] * l[i][j];
+  }
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) M[j][i] = M[i][j] = std::sqrt(M[i][j]);
+  constexpr double kFree = 1e-9;
+  struct Cell { double c3, h3, c4, c5, h; };
+  Cell stack[512];
+  int top = 0;
+  constexpr int kGrid = 4;
+  const double h0 = M_PI / kGrid;
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j)
+      stack[top++] = {0.5 * (a + b), 0.5 * (b - a), -M_PI + (2 * i + 1) * h0,
+                      -M_PI + (2 * j + 1) * h0, h0};
+  // the rows at v3 = c3 and their v3-derivative over the products of (1, cos, sin) of v4, v5
+  // (6×9 each), kept while cells share c3
+  Eigen::Matrix<double, 6, 9> G, G3;
+  double gc3 = NAN;
+  while (top > 0) {
+    const Cell cell = stack[--top];
+    if (--budget < 0) return false;
+    if (cell.c3 != gc3) {
+      gc3 = cell.c3;
+      const double cc = std::cos(gc3), sc = std::sin(gc3);
+      G = E.leftCols<9>() + cc * E.middleCols<9>(9) + sc * E.rightCols<9>(9);
+      G3 = -sc * E.middleCols<9>(9) + cc * E.rightCols<9>(9);
+    }
+    const double c4 = std::cos(cell.c4), s4 = std::sin(cell.c4);
+    const double c5 = std::cos(cell.c5), s5 = std::sin(cell.c5);
+    const double b4[3] = {1, c4, s4}, d4[3] = {0, -s4, c4};
+    const double b5[3] = {1, c5, s5}, d5[3] = {0, -s5, c5};
+    Eigen::Matrix<double, 9, 3> m;  // m and its derivatives along v4, v5
+    for (int y = 0; y < 3; ++y)
+      for (int z = 0; z < 3; ++z) {
+        m(3 * y + z, 0) = b4[y] * b5[z];
+        m(3 * y + z, 1) = d4[y] * b5[z];
+        m(3 * y + z, 2) = b4[y] * d5[z];
+      }
+    Eigen::Matrix<double, 6, 4> F;  // f and its gradient along v3, v4, v5 at the centre
+    F.col(0).noalias() = G * m.col(0);
+    F.col(1).noalias() = G3 * m.col(0);
+    F.rightCols<2>().noalias() = G * m.rightCols<2>();
+    const double f = F.col(0).norm();
+    if (f <= kFree) return false;  // a root
+    const double h[3] = {cell.h3, cell.h, cell.h};
+    double g[3];
+    for (int i = 0; i < 3; ++i) g[i] = std::abs(F.col(0).dot(F.col(i + 1))) / f;
+    double lower = f, lower3 = f - g[0] * h[0] - 0.5 * M[0][0] * h[0] * h[0];
+    for (int i = 0; i < 3; ++i) {
+      lower -= g[i] * h[i];
+      for (int j = 0; j < 3; ++j) lower -= 0.5 * M[i][j] * h[i] * h[j];
+    }
+    if (lower > kFree) continue;
+    if (top + 4 > 512) return false;  // too deep: not proven
+    if (lower3 <= 0.5 * f) {  // the v3 terms dominate: halve the cell in v3
+      if (!(cell.h3 > 1e-9)) return false;
+      const double hh = 0.5 * cell.h3;
+      stack[top++] = {cell.c3 - hh, hh, cell.c4, cell.c5, cell.h};
+      stack[top++] = {cell.c3 + hh, hh, cell.c4, cell.c5, cell.h};
+      continue;
+    }
+    const double hh = 0.5 * cell.h;
+    for (int t4 = -1; t4 <= 1; t4 += 2)
+      for (int t5 = -1; t5 <= 1; t5 += 2)
+        stack[top++] = {cell.c3, cell.h3, cell.c4 + t4 * hh, cell.c5 + t5 * hh, hh};
+  }
+  return true;
+}
+
 }  // namespace
 
 bool make_general6r(const ReducedChain& c, G6Plan& p) {
@@ -357,19 +464,23 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
   // candidates (Newton decides); the certificate counts the real ones. Angles compare in θ3,
   // not in x3 = tan((θ3 − φ)/2): near the seam θ3 = φ + π, x3 is huge and an x-window
   // proportional to 1 + x3² would join every root into one cluster.
-  double xs[24], xn[12];
+  double xs[24], xn[12], imn[12];  // imn: |Im θ3| of each near-real pair
   int nx = 0, nn = 0;
   for (int i = 0; i < 24; ++i) {
     const double a = ev(i).real(), b = ev(i).imag();
     if (!std::isfinite(a)) continue;
     if (std::abs(b) <= 2e-4 * (1 + a * a)) xs[nx++] = a;  // |Im θ3| ≤ 4e-4 rad
-    else if (b > 0 && b <= 1e-2 * (1 + a * a) && nn < 12) xn[nn++] = a;  // |Im θ3| ≤ 2e-2 rad
+    else if (b > 0 && b <= 1e-2 * (1 + a * a) && nn < 12) {  // |Im θ3| ≤ 2e-2 rad
+      imn[nn] = 2 * b / (1 + a * a);
+      xn[nn++] = a;
+    }
   }
   std::sort(xs, xs + nx);
   st.eigen_real = nx;
   double ts[24];  // θ3 − φ of each real eigenvalue, ascending
   for (int i = 0; i < nx; ++i) ts[i] = 2 * std::atan(xs[i]);
   const size_t raw0 = raw.size();
+  sc.deferred.clear();
   const Frame* L = sys.L;
   for (int i = 0; i < nx + nn; ++i) {
     const bool real = i < nx;
@@ -427,6 +538,11 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b)
           for (int cc = 0; cc < 3; ++cc) m(9 * a + 3 * b + cc) = b3[a] * b4[b] * b5[cc];
+      // Far from the eliminated equations (unit rows): a spurious eigenvalue's kernel vector is
+      // no monomial vector (those of the solutions meet the rows to ~1e-5, an ill-conditioned
+      // one to ~1e-2). Newton is deferred: left unmatched, the certificate must prove the
+      // eigenvalue spurious (no_root_in); if it does not, the candidate is polished after all.
+      const bool defer = real && (sys.E6 * m).norm() > 5e-2;
       const Eigen::Matrix<double, 14, 1> rhs = sys.A * m;
       const Eigen::Matrix<double, 8, 1> n = sys.qr.solve(rhs);
       // n = [c2, s2, c1, c1c2, c1s2, s1, s1c2, s1s2]
@@ -444,7 +560,8 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
       Vec6 u;
       for (int q = 0; q < 6; ++q) u[p.perm[q]] = p.sign * v[q];
       ++st.candidates;
-      if (newton_polish(c, target, u.data(), tol, 12)) raw.push_back(u);
+      if (defer) sc.deferred.push_back(u);
+      else if (newton_polish(c, target, u.data(), tol, 12)) raw.push_back(u);
     }
   }
   // The certificate: every real eigenvalue is the x3 of a distinct verified solution (a cluster
@@ -465,12 +582,15 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
   std::vector<char>& used = sc.used;
   used.assign(sol.size(), 0);
   int matched = 0;
+  bool hit[24];
   for (int i = 0; i < nx; ++i) {
+    hit[i] = false;
     for (size_t r = 0; r < sol.size(); ++r) {
       if (used[r]) continue;
       const double t3 = wrap_pi(p.sign * sol[r][p.perm[2]] - phi);
       if (std::abs(wrap_pi(t3 - ts[i])) <= 2e-5) {
         used[r] = 1;
+        hit[i] = true;
         ++matched;
         break;
       }
@@ -478,7 +598,67 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
   }
   // and every distinct verified solution is one of them (a solution found from a near-real
   // complex pair means the eigenvalues are not accurate enough to prove anything).
-  st.complete = matched == nx && matched == static_cast<int>(sol.size());
+  const bool all_sols = matched == static_cast<int>(sol.size());
+  // A real eigenvalue no verified solution accounts for is accounted for when no real solution
+  // has v3 within kExclude of it (no_root_in): a spurious root of the elimination. Special
+  // geometry carries such roots (xArm7 J4, whose shoulder axes miss by 1 µm: eight at J2 = 0
+  // and π, where no real solution is). Unmatched eigenvalues closer than 2·kExclude share one
+  // interval. Where the bound fails (a root Newton lost, a double root) the pose stays
+  // uncertified.
+  st.excluded = 0;
+  if (all_sols && (matched < nx || nn > 0)) {
+    constexpr double kExclude = 4e-3;  // rad: 10× the accuracy taken for a near-double root
+    double lo[36], hi[36];  // intervals in θ3 − φ, ascending
+    int nw = 0, count = 0;
+    for (int i = 0; i < nx; ++i) {
+      if (hit[i]) continue;
+      int j = i;
+      while (j + 1 < nx && !hit[j + 1] && ts[j + 1] - ts[j] <= 2 * kExclude) ++j;
+      lo[nw] = ts[i] - kExclude;
+      hi[nw++] = ts[j] + kExclude;
+      count += j - i + 1;
+      i = j;
+    }
+    // Near-real complex pairs whose candidates gave no solution (every solution matched a real
+    // eigenvalue): rounding may have split a real (near-double) root into such a pair (xArm7 J4:
+    // a real root came out with |Im θ3| = 2e-3 rad), so the interval around its real part,
+    // widened by twice the imaginary part, must hold no real solution either.
+    for (int k = 0; k < nn; ++k) {
+      const double t = 2 * std::atan(xn[k]), r = kExclude + 2 * imn[k];
+      int w = 0;
+      while (w < nw && hi[w] < t - r) ++w;  // insert in order, joining overlaps
+      if (w < nw && lo[w] <= t + r) {
+        lo[w] = std::min(lo[w], t - r);
+        hi[w] = std::max(hi[w], t + r);
+        while (w + 1 < nw && lo[w + 1] <= hi[w]) {
+          hi[w] = std::max(hi[w], hi[w + 1]);
+          for (int v = w + 1; v + 1 < nw; ++v) lo[v] = lo[v + 1], hi[v] = hi[v + 1];
+          --nw;
+        }
+      } else {
+        for (int v = nw; v > w; --v) lo[v] = lo[v - 1], hi[v] = hi[v - 1];
+        lo[w] = t - r;
+        hi[w] = t + r;
+        ++nw;
+      }
+    }
+    // the first and last intervals meet across θ3 − φ = ±π: one interval
+    if (nw > 1 && lo[0] + 2 * M_PI <= hi[nw - 1]) {
+      hi[nw - 1] = hi[0] + 2 * M_PI;
+      for (int w = 1; w < nw; ++w) lo[w - 1] = lo[w], hi[w - 1] = hi[w];
+      --nw;
+    }
+    bool ok = true;
+    int budget = 4000;  // cells of the bound, for all intervals of the pose
+    for (int w = 0; w < nw && ok; ++w) ok = no_root_in(sys.E6, phi + lo[w], phi + hi[w], budget);
+    if (ok) st.excluded = count;
+    st.complete = ok;
+  } else {
+    st.complete = all_sols && matched == nx;
+  }
+  if (!st.complete)
+    for (Vec6 u : sc.deferred)
+      if (newton_polish(c, target, u.data(), tol, 12)) raw.push_back(u);
 }
 
 }  // namespace freeswing::ik
