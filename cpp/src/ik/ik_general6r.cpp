@@ -542,7 +542,7 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
       // no monomial vector (those of the solutions meet the rows to ~1e-5, an ill-conditioned
       // one to ~1e-2). Newton is deferred: left unmatched, the certificate must prove the
       // eigenvalue spurious (no_root_in); if it does not, the candidate is polished after all.
-      const bool defer = real && (sys.E6 * m).norm() > 5e-2;
+      const bool defer = real && (sys.E6 * m).norm() > 0.2;
       const Eigen::Matrix<double, 14, 1> rhs = sys.A * m;
       const Eigen::Matrix<double, 8, 1> n = sys.qr.solve(rhs);
       // n = [c2, s2, c1, c1c2, c1s2, s1, s1c2, s1s2]
@@ -606,7 +606,7 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
   // interval. Where the bound fails (a root Newton lost, a double root) the pose stays
   // uncertified.
   st.excluded = 0;
-  if (all_sols && (matched < nx || nn > 0)) {
+  if (all_sols && matched < nx) {
     constexpr double kExclude = 4e-3;  // rad: 10× the accuracy taken for a near-double root
     double lo[36], hi[36];  // intervals in θ3 − φ, ascending
     int nw = 0, count = 0;
@@ -620,9 +620,10 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
       i = j;
     }
     // Near-real complex pairs whose candidates gave no solution (every solution matched a real
-    // eigenvalue): rounding may have split a real (near-double) root into such a pair (xArm7 J4:
-    // a real root came out with |Im θ3| = 2e-3 rad), so the interval around its real part,
-    // widened by twice the imaginary part, must hold no real solution either.
+    // eigenvalue): on a geometry whose elimination carries spurious roots, rounding may also
+    // have split a real (near-double) root into such a pair (xArm7 J4: a real root came out
+    // with |Im θ3| = 2e-3 rad), so the interval around its real part, widened by twice the
+    // imaginary part, must hold no real solution either.
     for (int k = 0; k < nn; ++k) {
       const double t = 2 * std::atan(xn[k]), r = kExclude + 2 * imn[k];
       int w = 0;
@@ -649,6 +650,12 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
       --nw;
     }
     bool ok = true;
+    for (int w = 0; w < nw && ok; ++w)  // an interval that holds a solution: no proof (fast)
+      for (const Vec6& x : sol) {
+        double t = wrap_pi(p.sign * x[p.perm[2]] - phi);
+        if (t < lo[w]) t += 2 * M_PI;
+        if (t <= hi[w]) ok = false;
+      }
     int budget = 4000;  // cells of the bound, for all intervals of the pose
     for (int w = 0; w < nw && ok; ++w) ok = no_root_in(sys.E6, phi + lo[w], phi + hi[w], budget);
     if (ok) st.excluded = count;
