@@ -180,6 +180,25 @@ std::string sample_within_limits(const Robot& robot, int locked, double q_locked
   return torque_refusal;
 }
 
+// The checks both entry points share (the failed joint and the options sample_within_limits
+// reads) and the limits the samples are measured against: the options' own, else the robot
+// file's. Starts `out` with the options used, limits included.
+MotionLimits checked_limits(const Robot& robot, int locked, const TrajectoryOptions& opt, Trajectory& out) {
+  const int n = robot.n();
+  require(locked >= 0 && locked < n, "failed_joint: out of range");
+  require(std::isfinite(opt.dt) && opt.dt > 0, "trajectory options: dt must be finite and > 0");
+  require(std::isfinite(opt.path_tolerance) && opt.path_tolerance > 0,
+          "path_tolerance: must be a finite length > 0 (m)");
+  require(std::isfinite(opt.memory_cap_bytes) && opt.memory_cap_bytes > 0, "memory_cap: must be > 0");
+  require(opt.gravity.allFinite(), "gravity: must be finite");
+  require(std::isfinite(opt.limit_tolerance) && opt.limit_tolerance >= 0, "limit_tolerance: must be >= 0");
+  MotionLimits lim = opt.limits.n() ? opt.limits : motion_limits(robot);
+  require(lim.n() == n, "limits: expected " + std::to_string(n) + " joints");
+  out.options = opt;
+  out.options.limits = lim;
+  return lim;
+}
+
 // Why the sampled limits are exceeded, or "" (after sample_within_limits).
 std::string limits_message(const Trajectory& out, const MotionLimits& lim, int locked, double tol) {
   bool any_torque = false;
@@ -197,31 +216,21 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
                             const std::vector<Eigen::Vector3d>& waypoints,
                             const Eigen::Matrix3d& attitude, const TrajectoryOptions& opt) {
   const int n = robot.n();
-  require(locked >= 0 && locked < n, "failed_joint: out of range");
+  Trajectory out;
+  const MotionLimits lim = checked_limits(robot, locked, opt, out);
   robot.check_q(q_start, "q_start");
   require(waypoints.size() >= 2, "waypoints: need at least two points");
   for (const auto& w : waypoints) require(w.allFinite(), "waypoints: must be finite (m)");
   require(attitude.allFinite() &&
               (attitude * attitude.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6,
           "attitude: not a rotation matrix");
-  require(std::isfinite(opt.ds) && opt.ds > 0 && std::isfinite(opt.dt) && opt.dt > 0 &&
-              std::isfinite(opt.max_joint_step) && opt.max_joint_step > 0,
-          "trajectory options: ds, dt, max_joint_step must be finite and > 0");
-  require(std::isfinite(opt.path_tolerance) && opt.path_tolerance > 0,
-          "path_tolerance: must be a finite length > 0 (m)");
-  require(std::isfinite(opt.memory_cap_bytes) && opt.memory_cap_bytes > 0, "memory_cap: must be > 0");
+  require(std::isfinite(opt.ds) && opt.ds > 0 && std::isfinite(opt.max_joint_step) && opt.max_joint_step > 0,
+          "trajectory options: ds, max_joint_step must be finite and > 0");
   // The dense IK points, counted in floating point before any work (caps.hpp).
   double length = 0;
   for (size_t seg = 0; seg + 1 < waypoints.size(); ++seg) length += (waypoints[seg + 1] - waypoints[seg]).norm();
   caps::check_count(length / opt.ds, caps::kTrajectoryPoints, "ds", "the dense IK points (path length / ds)");
-  require(opt.gravity.allFinite(), "gravity: must be finite");
-  require(std::isfinite(opt.limit_tolerance) && opt.limit_tolerance >= 0, "limit_tolerance: must be >= 0");
-  const MotionLimits lim = opt.limits.n() ? opt.limits : motion_limits(robot);
-  require(lim.n() == n, "limits: expected " + std::to_string(n) + " joints");
 
-  Trajectory out;
-  out.options = opt;
-  out.options.limits = lim;  // the limits used
   const Frame F0 = fk(robot, q_start.data());
   if ((F0.p - waypoints[0]).norm() > 1e-6 || rotation_error(attitude, F0.R).norm() > 1e-6) {
     out.message = "q_start: its end-effector pose is not the first waypoint with the given attitude";
@@ -369,7 +378,8 @@ Trajectory joint_path_trajectory(const Robot& robot, int locked, const std::vect
                                  const Eigen::Vector3d& goal, const Eigen::Matrix3d& goal_attitude,
                                  const TrajectoryOptions& opt) {
   const int n = robot.n();
-  require(locked >= 0 && locked < n, "failed_joint: out of range");
+  Trajectory out;
+  const MotionLimits lim = checked_limits(robot, locked, opt, out);
   require(path.size() >= 1, "joint_path: need at least one configuration");
   for (size_t k = 0; k < path.size(); ++k) {
     robot.check_q(path[k], "joint_path[" + std::to_string(k) + "]");
@@ -377,18 +387,6 @@ Trajectory joint_path_trajectory(const Robot& robot, int locked, const std::vect
             "joint_path[" + std::to_string(k) + "]: the locked joint " + robot.joints()[locked].name + " moves");
   }
   require(goal.allFinite() && goal_attitude.allFinite(), "goal: must be finite");
-  require(std::isfinite(opt.dt) && opt.dt > 0, "trajectory options: dt must be finite and > 0");
-  require(std::isfinite(opt.path_tolerance) && opt.path_tolerance > 0,
-          "path_tolerance: must be a finite length > 0 (m)");
-  require(std::isfinite(opt.memory_cap_bytes) && opt.memory_cap_bytes > 0, "memory_cap: must be > 0");
-  require(opt.gravity.allFinite(), "gravity: must be finite");
-  require(std::isfinite(opt.limit_tolerance) && opt.limit_tolerance >= 0, "limit_tolerance: must be >= 0");
-  const MotionLimits lim = opt.limits.n() ? opt.limits : motion_limits(robot);
-  require(lim.n() == n, "limits: expected " + std::to_string(n) + " joints");
-
-  Trajectory out;
-  out.options = opt;
-  out.options.limits = lim;
   out.joint_path = true;
   // The straight joint-space segments (zero-length ones dropped), each one synchronised
   // rest-to-rest move: the samples stay on the segments the planner certified.

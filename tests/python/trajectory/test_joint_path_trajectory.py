@@ -81,3 +81,35 @@ def test_end_off_the_goal_is_not_ok_and_bad_input_raises(weak_panda):
         fs.joint_path_trajectory(robot, "J6", moved, G[:3, 3], G[:3, :3])
     with pytest.raises(ValueError, match="joint_path"):
         fs.joint_path_trajectory(robot, "J6", P[:, :6], G[:3, 3], G[:3, :3])
+
+
+def _short_limits(robot):
+    """The robot's motion limits with one joint too few."""
+    L = _core.motion_limits(robot)
+    L.velocity, L.acceleration, L.torque = L.velocity[:-1], L.acceleration[:-1], L.torque[:-1]
+    return L
+
+
+@pytest.mark.parametrize("kw, field", [
+    ({"dt": 0.0}, "dt"),
+    ({"path_tolerance": -1.0}, "path_tolerance"),
+    ({"gravity": np.array([np.nan, 0.0, 0.0])}, "gravity"),
+    ({"limit_tolerance": -0.1}, "limit_tolerance"),
+    ("short", "limits"),
+])
+def test_both_entry_points_refuse_a_bad_shared_option_by_its_name(weak_panda, kw, field):
+    """The Cartesian and the joint-path timing check the options they share alike."""
+    robot, _ = weak_panda
+    P = np.radians(PATH_DEG)
+    G = robot.fk(P[-1])
+    o = fs.TrajectoryOptions()
+    if kw == "short":
+        o.limits = _short_limits(robot)
+    else:
+        for k, v in kw.items():
+            setattr(o, k, v)
+    with pytest.raises(ValueError, match=rf"^{field}\b|trajectory options: {field}\b"):
+        fs.joint_path_trajectory(robot, "J6", P, G[:3, 3], G[:3, :3], options=o)
+    p0 = robot.fk(P[0])[:3, 3]
+    with pytest.raises(ValueError, match=rf"^{field}\b|trajectory options: {field}\b"):
+        fs.joint_trajectory(robot, "J6", P[0], np.array([p0, p0 + [0.0, 0.0, 0.01]]), options=o)
