@@ -6,6 +6,7 @@ import pytest
 import freeswing as fs
 
 from conftest import random_q
+from ik_references import newton_residual
 
 
 def pose_errors(robot, Q, T):
@@ -113,13 +114,7 @@ def dense_search(robot, joint, angle, T, seeds=4000, iters=60, seed=0):
     Q = rng.uniform(-np.pi, np.pi, size=(seeds, n))
     Q[:, joint - 1] = angle
     for _ in range(iters):
-        F = robot.fk(Q)
-        J = robot.jacobian(Q)[:, :, free]
-        ep = T[:3, 3] - F[:, :3, 3]
-        Re = np.einsum("ij,nkj->nik", T[:3, :3], F[:, :3, :3])  # R_t R^T
-        w = 0.5 * np.stack([Re[:, 2, 1] - Re[:, 1, 2], Re[:, 0, 2] - Re[:, 2, 0],
-                            Re[:, 1, 0] - Re[:, 0, 1]], axis=1)
-        e = np.concatenate([ep, w], axis=1)
+        J, e = newton_residual(robot, Q, T, free)
         H = np.einsum("nki,nkj->nij", J, J) + 1e-6 * np.eye(6)
         d = np.linalg.solve(H, np.einsum("nki,nk->ni", J, e)[..., None])[..., 0]
         m = np.abs(d).max(axis=1, keepdims=True)

@@ -20,6 +20,7 @@ import pytest
 
 import freeswing as fs
 
+from ik_references import newton_residual
 from test_ik import pose_errors
 from thirdparty_arms import load
 
@@ -64,12 +65,8 @@ def newton_search(robot, joint, angle, T, seeds=200, iters=100, seed=0):
     Q = rng.uniform(robot.lower, robot.upper, size=(seeds, robot.n))
     Q[:, joint - 1] = angle
     for _ in range(iters):
-        F = robot.fk(Q)
-        J = robot.jacobian(Q)[:, :, free]
-        ep = T[:3, 3] - F[:, :3, 3]
-        Re = np.einsum("ij,nkj->nik", T[:3, :3], F[:, :3, :3])  # R_t R^T
-        w = 0.5 * np.stack([Re[:, 2, 1] - Re[:, 1, 2], Re[:, 0, 2] - Re[:, 2, 0], Re[:, 1, 0] - Re[:, 0, 1]], axis=1)
-        d = np.einsum("nij,nj->ni", np.linalg.pinv(J, rcond=1e-12), np.concatenate([ep, w], axis=1))
+        J, e = newton_residual(robot, Q, T, free)
+        d = np.einsum("nij,nj->ni", np.linalg.pinv(J, rcond=1e-12), e)
         d *= np.minimum(1.0, 0.5 / np.maximum(np.abs(d).max(axis=1, keepdims=True), 1e-300))
         Q[:, free] += d
     return Q[pose_err(robot, Q, T) <= 1e-12]

@@ -4,10 +4,9 @@ independent analytic solver, pip `eaik`), its J4 self-motion continuum, Panda an
 typed result of full=True."""
 import numpy as np
 import pytest
-from eaik.IK_HP import HPRobot
-
 import freeswing as fs
 
+from ik_references import eaik_exact
 from test_ik import dense_search, pose_errors, random_pose_solutions
 from thirdparty_arms import load
 
@@ -28,16 +27,8 @@ def xarm7():
 
 
 def eaik_solutions(robot, joint0, angle, T):
-    """EAIK's exact solutions (not least-squares) for the H-P model of robot at q = 0."""
-    F = robot.joint_frames(np.zeros(robot.n))
-    o = F[:, :3, 3]
-    e = HPRobot(F[: robot.n, :3, 2], np.vstack([o[0], np.diff(o, axis=0)]),
-                fixed_axes=[(joint0, angle)])
-    assert e.hasKnownDecomposition()
-    Te = T.copy()
-    Te[:3, :3] = T[:3, :3] @ F[robot.n, :3, :3].T
-    s = e.IK(Te)
-    Q = np.array(s.Q).reshape(-1, robot.n)[~np.asarray(s.is_LS, bool)]
+    """EAIK's exact solutions within the joint limits."""
+    Q = eaik_exact(robot, joint0, angle, T)
     lo, hi = robot.lower, robot.upper
     return Q[np.all((Q >= lo - 1e-9) & (Q <= hi + 1e-9), axis=1)]
 

@@ -3,10 +3,9 @@ independent analytic solver, pip `eaik`) on ssrms_bupt, canadarm2 (one copy per 
 EAIK returns) and the KUKA iiwa 14, its per-call status, and its argument errors."""
 import numpy as np
 import pytest
-from eaik.IK_HP import HPRobot
-
 import freeswing as fs
 
+from ik_references import eaik_exact
 from thirdparty_arms import load
 
 
@@ -16,15 +15,7 @@ def wrap(Q):
 
 def eaik_set(robot, joint0, angle, T):
     """EAIK's exact solutions with some 2π copy of every joint within the limits, wrapped."""
-    F = robot.joint_frames(np.zeros(robot.n))
-    o = F[:, :3, 3]
-    e = HPRobot(F[: robot.n, :3, 2], np.vstack([o[0], np.diff(o, axis=0)]),
-                fixed_axes=[(joint0, angle)])
-    assert e.hasKnownDecomposition()
-    Te = T.copy()
-    Te[:3, :3] = T[:3, :3] @ F[robot.n, :3, :3].T
-    s = e.IK(Te)
-    Q = np.array(s.Q).reshape(-1, robot.n)[~np.asarray(s.is_LS, bool)]
+    Q = eaik_exact(robot, joint0, angle, T)
     k = np.ceil((robot.lower - 1e-9 - Q) / (2 * np.pi))
     return wrap(Q[np.all(Q + 2 * np.pi * k <= robot.upper + 1e-9, axis=1)])
 
