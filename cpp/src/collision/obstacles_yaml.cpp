@@ -8,19 +8,14 @@
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/units.hpp"
+#include "detail/input_file.hpp"
 #include "detail/transforms.hpp"
 
 namespace freeswing {
 
 namespace {
 
-
-
-struct In {
-  std::string file;
-  [[noreturn]] void fail(const std::string& f, const std::string& m) const {
-    throw InputError(file + ": field '" + f + "': " + m);
-  }
+struct In : detail::InputFields {
   void keys(const YAML::Node& n, const std::set<std::string>& allowed, const std::string& f) const {
     if (!n.IsMap()) fail(f, "expected a map");
     for (auto it = n.begin(); it != n.end(); ++it) {
@@ -32,17 +27,6 @@ struct In {
         fail(f + "." + k, "unknown field (expected one of: " + all + ")");
       }
     }
-  }
-  double num(const YAML::Node& v, const std::string& f) const {
-    if (!v || !v.IsScalar()) fail(f, v ? "expected a number" : "missing");
-    double x;
-    try {
-      x = v.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(f, "expected a number, got '" + v.Scalar() + "'");
-    }
-    if (!std::isfinite(x)) fail(f, "must be finite");
-    return x;
   }
   double length(const YAML::Node& v, const std::string& f) const {
     const double x = num(v, f);
@@ -80,7 +64,7 @@ Eigen::Isometry3d pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 }  // namespace
 
 std::vector<Obstacle> parse_obstacles(const YAML::Node& list, const std::string& file, const std::string& field) {
-  In in{file};
+  In in{{file}};
   std::vector<Obstacle> out;
   if (!list || list.IsNull()) return out;
   if (!list.IsSequence()) in.fail(field, "expected a list of obstacles ({name, box: {center, size}}, ...)");
@@ -153,7 +137,7 @@ std::vector<Obstacle> obstacles_from_yaml(const std::string& text, const std::st
 }
 
 CollisionSettings parse_collision_settings(const YAML::Node& n, const std::string& file, const std::string& field) {
-  In in{file};
+  In in{{file}};
   CollisionSettings s;
   if (!n || n.IsNull()) return s;
   in.keys(n, {"self", "allowed_pairs", "clearance"}, field);

@@ -1,5 +1,6 @@
 #include "detail/input_file.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -35,6 +36,22 @@ YAML::Node load_yaml_file(const std::string& path, const std::string& what) {
   } catch (const YAML::Exception& e) {
     throw InputError(path + ": not valid YAML: " + e.what());
   }
+}
+
+void InputFields::fail(const std::string& field, const std::string& msg) const {
+  throw InputError(file + ": field '" + field + "': " + msg);
+}
+
+double InputFields::num(const YAML::Node& v, const std::string& field) const {
+  if (!v || !v.IsScalar()) fail(field, v ? "expected a number" : "missing");
+  double x;
+  try {
+    x = v.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(field, "expected a number, got '" + v.Scalar() + "'");
+  }
+  if (!std::isfinite(x)) fail(field, "must be finite");
+  return x;
 }
 
 }  // namespace freeswing::detail

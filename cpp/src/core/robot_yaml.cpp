@@ -29,28 +29,11 @@ namespace freeswing {
 
 namespace {
 
-struct Ctx {
-  std::string file;
-  [[noreturn]] void fail(const std::string& field, const std::string& msg) const {
-    throw InputError(file + ": field '" + field + "': " + msg);
-  }
-};
-
-double as_number(const YAML::Node& v, const Ctx& c, const std::string& field) {
-  if (!v.IsScalar()) c.fail(field, "expected a number");
-  double x;
-  try {
-    x = v.as<double>();
-  } catch (const YAML::Exception&) {
-    c.fail(field, "expected a number, got '" + v.Scalar() + "'");
-  }
-  if (!std::isfinite(x)) c.fail(field, "must be finite");
-  return x;
-}
+using Ctx = detail::InputFields;
 
 // A number of magnitude <= cap (caps.hpp: lengths, masses).
 double bounded(const YAML::Node& v, const Ctx& c, const std::string& field, double cap, const char* unit) {
-  const double x = as_number(v, c, field);
+  const double x = c.num(v, field);
   if (std::abs(x) > cap) {
     char b[64];
     std::snprintf(b, sizeof b, "magnitude above the cap of %g %s", cap, unit);
@@ -68,7 +51,7 @@ std::vector<double> as_list(const YAML::Node& v, const Ctx& c, const std::string
   if (!v.IsSequence()) c.fail(field, "expected a list of numbers");
   std::vector<double> out;
   for (size_t i = 0; i < v.size(); ++i)
-    out.push_back(as_number(v[i], c, field + "[" + std::to_string(i) + "]"));
+    out.push_back(c.num(v[i], field + "[" + std::to_string(i) + "]"));
   return out;
 }
 
@@ -85,8 +68,8 @@ bool angle(const YAML::Node& m, const std::string& key, const Ctx& c, const std:
            double& out) {
   const bool has_deg = bool(m[key + "_deg"]), has_rad = bool(m[key]);
   if (has_deg && has_rad) c.fail(where + key, "give either '" + key + "' or '" + key + "_deg'");
-  if (has_deg) out = as_number(m[key + "_deg"], c, where + key + "_deg") * kRadPerDeg;
-  if (has_rad) out = as_number(m[key], c, where + key);
+  if (has_deg) out = c.num(m[key + "_deg"], where + key + "_deg") * kRadPerDeg;
+  if (has_rad) out = c.num(m[key], where + key);
   return has_deg || has_rad;
 }
 
@@ -220,10 +203,10 @@ Robot read_yaml(const std::string& path) {
     }
     double v = 0;
     if (angle(j, "max_velocity", c, w, v)) joints[i].max_velocity = v;
-    if (j["max_velocity_deg_s"]) joints[i].max_velocity = as_number(j["max_velocity_deg_s"], c, w + "max_velocity_deg_s") * kRadPerDeg;
-    if (j["max_acceleration"]) joints[i].max_acceleration = as_number(j["max_acceleration"], c, w + "max_acceleration");
-    if (j["max_acceleration_deg_s2"]) joints[i].max_acceleration = as_number(j["max_acceleration_deg_s2"], c, w + "max_acceleration_deg_s2") * kRadPerDeg;
-    if (j["max_torque_nm"]) joints[i].max_torque = as_number(j["max_torque_nm"], c, w + "max_torque_nm");
+    if (j["max_velocity_deg_s"]) joints[i].max_velocity = c.num(j["max_velocity_deg_s"], w + "max_velocity_deg_s") * kRadPerDeg;
+    if (j["max_acceleration"]) joints[i].max_acceleration = c.num(j["max_acceleration"], w + "max_acceleration");
+    if (j["max_acceleration_deg_s2"]) joints[i].max_acceleration = c.num(j["max_acceleration_deg_s2"], w + "max_acceleration_deg_s2") * kRadPerDeg;
+    if (j["max_torque_nm"]) joints[i].max_torque = c.num(j["max_torque_nm"], w + "max_torque_nm");
     if (joints[i].max_velocity < 0 || joints[i].max_acceleration < 0 || joints[i].max_torque < 0)
       c.fail(w + "max_*", "speed, acceleration and torque limits must be >= 0");
     if (j["mass"]) {
@@ -236,7 +219,7 @@ Robot read_yaml(const std::string& path) {
       if (!col.IsMap()) c.fail(w + "collision", "expected a map {radius: R}");
       check_keys(col, {"radius"}, c, w + "collision.");
       if (!col["radius"]) c.fail(w + "collision.radius", "missing");
-      radius[i] = as_number(col["radius"], c, w + "collision.radius");
+      radius[i] = c.num(col["radius"], w + "collision.radius");
       if (!(radius[i] > 0)) c.fail(w + "collision.radius", "must be > 0 (m)");
     }
   }

@@ -21,11 +21,7 @@ namespace freeswing {
 namespace {
 namespace fs = std::filesystem;
 
-struct Reader {
-  std::string file;
-  [[noreturn]] void fail(const std::string& field, const std::string& msg) const {
-    throw InputError(file + ": field '" + field + "': " + msg);
-  }
+struct Reader : detail::InputFields {
   void keys(const YAML::Node& m, const std::set<std::string>& allowed, const std::string& where) const {
     if (!m.IsMap()) fail(where.empty() ? "(top level)" : where, "expected a map");
     for (auto it = m.begin(); it != m.end(); ++it) {
@@ -35,17 +31,6 @@ struct Reader {
     }
   }
   static std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
-  double num(const YAML::Node& v, const std::string& f) const {
-    if (!v.IsScalar()) fail(f, "expected a number");
-    double x;
-    try {
-      x = v.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(f, "expected a number, got '" + v.Scalar() + "'");
-    }
-    if (!std::isfinite(x)) fail(f, "must be finite");
-    return x;
-  }
   double positive(const YAML::Node& v, const std::string& f) const {
     const double x = num(v, f);
     if (!(x > 0)) fail(f, "must be > 0");
@@ -136,7 +121,7 @@ Scenario load_scenario(const std::string& path, const std::string& data_dir) {
 namespace {
 
 Scenario read_scenario(const std::string& path, const std::string& data_dir) {
-  Reader R{path};
+  Reader R{{path}};
   const YAML::Node root = detail::load_yaml_file(path, "scenario");
   Scenario s;
   s.path = path;

@@ -265,3 +265,46 @@ def test_mesh_file_size_is_capped(bupt, tmp_path):
         f.truncate(int(fs._core.CAPS["mesh_bytes"]) + 1)
     with pytest.raises(fs.InputError, match=r"mesh\.file.*above the cap"):
         fs._core.CollisionWorld(bupt, f"- {{mesh: {{file: {big}}}}}", str(tmp_path / "obs.yaml"))
+
+
+def _bad_robot(tmp_path, value):
+    text = bupt_text()
+    assert "max_velocity_deg_s: 4," in text
+    p = write(tmp_path, "r.yaml", text.replace("max_velocity_deg_s: 4,", f"max_velocity_deg_s: {value},", 1))
+    fs.Robot.from_file(str(p))
+    return p
+
+
+def _bad_scenario(tmp_path, value):
+    text = fs.data_path("scenarios", "paper_j2.yaml").read_text()
+    assert "path_tolerance: 0.001" in text
+    text = text.replace("path_tolerance: 0.001", f"path_tolerance: {value}", 1)
+    text = text.replace("robot: ../robots/", f"robot: {fs.data_path('robots')}/", 1)
+    p = write(tmp_path, "s.yaml", text)
+    fs._core.load_scenario(str(p))
+    return p
+
+
+def _bad_obstacles(tmp_path, value):
+    bupt = fs.Robot.from_file(str(BUPT))
+    fs._core.CollisionWorld(bupt, f"- {{sphere: {{center: [0, 0, 9], radius: {value}}}}}", str(tmp_path / "obs.yaml"))
+
+
+@pytest.mark.parametrize("value, why", [
+    ("abc", "expected a number, got 'abc'"),
+    (".nan", "must be finite"),
+    ("-.inf", "must be finite"),
+    ("[1, 2]", "expected a number"),
+])
+@pytest.mark.parametrize("read, field", [
+    (_bad_robot, "joints[0] (J1).max_velocity_deg_s"),
+    (_bad_scenario, "trajectory.path_tolerance"),
+    (_bad_obstacles, "obstacles[0].sphere.radius"),
+])
+def test_one_number_reader_for_robot_scenario_and_obstacles(tmp_path, read, field, value, why):
+    """The robot file, the scenario file and an obstacles list refuse a bad number in the same
+    words, naming the file and the field."""
+    name = {"_bad_robot": "r.yaml", "_bad_scenario": "s.yaml", "_bad_obstacles": "obs.yaml"}[read.__name__]
+    with pytest.raises(fs.InputError) as e:
+        read(tmp_path, value)
+    assert str(e.value) == f"{tmp_path / name}: field '{field}': {why}"
