@@ -16,6 +16,7 @@
 
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/grid.hpp"
+#include "freeswing/planning/planner.hpp"
 
 namespace freeswing::detail {
 
@@ -185,6 +186,38 @@ inline std::vector<Eigen::Vector3d> cell_path_waypoints(const GridSpec& g,
   }
   if ((goal - w.back()).norm() > 0 || w.size() == 1) w.push_back(goal);
   return w;
+}
+
+// A grid planner's solve: A* from the start's cell to the goal's through the cells with U >= lo
+// (step cost = step length + enter_cost(entered cell), in float, with grid_astar's h_step), then
+// the waypoints and search_cost = Σ (step length + cost(entered cell)) in double, the objective
+// the planner reports. `unreachable`: the status when the goal cell is not connected.
+template <class EnterCost, class Cost>
+PlannerOutput solve_on_grid(const PlanMap& m, const PlanRequest& q, float lo, EnterCost enter_cost, float h_step,
+                            Cost cost, const char* unreachable) {
+  const GridSpec& g = m.grid;
+  Index3 si, ti;
+  g.locate(q.start, si);
+  g.locate(q.goal, ti);
+  std::vector<std::int64_t> cells;
+  AStarStats st;
+  PlannerOutput out;
+  out.found = grid_astar(
+      g, g.flat(si), g.flat(ti), [&](std::int64_t f) { return m.u[f] >= lo; }, enter_cost, h_step, q.memory_cap,
+      cells, st, q.corner_cutting);
+  out.expansions = st.expansions;
+  out.state_bytes_per_cell = st.bytes_per_cell;
+  if (!out.found) {
+    out.status = unreachable;
+    return out;
+  }
+  out.status = "exact solution";
+  out.waypoints = cell_path_waypoints(g, cells, q.start, q.goal);
+  double c = 0;
+  for (std::size_t k = 1; k < cells.size(); ++k)
+    c += (g.center(g.unflat(cells[k])) - g.center(g.unflat(cells[k - 1]))).norm() + cost(cells[k]);
+  out.search_cost = c;
+  return out;
 }
 
 }  // namespace freeswing::detail
