@@ -33,7 +33,8 @@ def plot_adjustment(path: str | os.PathLike, ad: dict[str, Any], stage1: dict[st
     ps = ad["passive_stage"]
     ax1.set_xlabel("time (s)")
     ax1.set_ylabel("joint angle (deg)")
-    ax1.set_title(f"Fig. 4: passive-joint adjustment ({ad['controller']}); {ad['active_joint']} peak "
+    # Two-line titles: one line is wider than its panel and runs off the image's left edge.
+    ax1.set_title(f"Fig. 4: passive-joint adjustment ({ad['controller']})\n{ad['active_joint']} peak "
                   f"{_num(ps['peak_velocity_ratio'], '.2f')} / {_num(ps['peak_acceleration_ratio'], '.2f')} "
                   "of its speed / acceleration limits", fontsize=9)
     ax1.legend(fontsize=8)
@@ -45,7 +46,7 @@ def plot_adjustment(path: str | os.PathLike, ad: dict[str, Any], stage1: dict[st
     hs = ad.get("healthy_stage") or {}
     ax2.set_xlabel("time since the brake (s)")
     ax2.set_ylabel("joint angle (deg)")
-    ax2.set_title(f"Fig. 5: healthy joints ({ad['failed_joint']} locked at {_num(ad['passive_final_deg'], '.2f')}°), "
+    ax2.set_title(f"Fig. 5: healthy joints ({ad['failed_joint']} locked at {_num(ad['passive_final_deg'], '.2f')}°)\n"
                   f"{_num(hs.get('duration_s'), '.1f')} s, peak {_num(hs.get('peak_velocity_ratio'), '.2f')} / "
                   f"{_num(hs.get('peak_acceleration_ratio'), '.2f')} of the limits", fontsize=9)
     ax2.legend(ncol=2, fontsize=8)
@@ -58,10 +59,10 @@ def plot_adjustment(path: str | os.PathLike, ad: dict[str, Any], stage1: dict[st
         ax3.axhline(ad["max_ee_excursion_bound_m"], color="tab:red", ls="--", lw=1, label="max_ee_excursion_m")
     ax3.set_xlabel("time since the failure (s)")
     ax3.set_ylabel("end-effector distance from its pose at failure (m)")
-    ax3.set_title(f"excursion: ≤ {_num(ad.get('passive_max_ee_excursion_m'), '.2f')} m (passive), "
+    ax3.set_title(f"end-effector excursion\n≤ {_num(ad.get('passive_max_ee_excursion_m'), '.2f')} m (passive), "
                   f"≤ {_num(ad.get('healthy_max_ee_excursion_m'), '.2f')} m (healthy)", fontsize=9)
     ax3.legend(fontsize=8)
     for a in (ax1, ax2, ax3):
         a.grid(alpha=0.3)
-    margins(fig, left=0.75, right=0.2, bottom=0.55, top=0.4, wspace=0.85)  # not tight_layout: see margins
+    margins(fig, left=0.75, right=0.2, bottom=0.55, top=0.6, wspace=0.85)  # not tight_layout: see margins
     save(fig, path, dpi=110)

@@ -28,6 +28,42 @@ def kept_figures(monkeypatch):
     return made
 
 
+def assert_titles_fit(fig, r):
+    """Every axes title of the drawn figure stays 0.1 inch inside the image, and the titles of
+    side-by-side panels stay within their own column: no further than halfway into the gap
+    (between the panels' labelled boxes) to the next panel, so no two titles touch."""
+    W, H = fig.bbox.width, fig.bbox.height
+    pad = 0.1 * fig.dpi
+    flat = sorted((a for a in fig.axes if not hasattr(a, "zaxis") and a.get_label() != "<colorbar>"),
+                  key=lambda a: a.get_window_extent(r).x0)
+    for a in fig.axes:
+        if not a.get_title():
+            continue
+        t = a.title.get_window_extent(r)
+        assert pad <= t.x0 and t.x1 <= W - pad and pad <= t.y0 and t.y1 <= H - pad, (a.get_title(), t, W, H)
+    for a, b in zip(flat[:-1], flat[1:]):
+        ea, eb = a.get_window_extent(r), b.get_window_extent(r)
+        if ea.y1 < eb.y0 or eb.y1 < ea.y0:  # not side by side
+            continue
+        mid = 0.5 * (ea.x1 + b.get_tightbbox(r).x0)
+        if a.get_title():
+            assert a.title.get_window_extent(r).x1 <= mid, (a.get_title(), mid)
+        if b.get_title():
+            assert b.title.get_window_extent(r).x0 >= mid, (b.get_title(), mid)
+
+
+def test_adjustment_titles_stay_inside_the_image_and_their_panel(tiny_data, tmp_path, kept_figures):
+    """Figs. 4-5: the long one-line title of Fig. 4 ran to the image's left edge and into Fig. 5's."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    static.run_job(str(tmp_path), _jobs(tiny_data, "adjustment_png")[0])
+    (fig,) = kept_figures
+    assert [a.get_title()[:6] for a in fig.axes[:2]] == ["Fig. 4", "Fig. 5"]
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    assert_titles_fit(fig, canvas.get_renderer())
+
+
 @pytest.mark.slow
 def test_margins_keep_texts_inside_and_panels_apart(tiny_data, tmp_path, kept_figures):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -40,6 +76,7 @@ def test_margins_keep_texts_inside_and_panels_apart(tiny_data, tmp_path, kept_fi
         canvas = FigureCanvasAgg(fig)
         canvas.draw()
         r = canvas.get_renderer()
+        assert_titles_fit(fig, r)
         W, H = fig.bbox.width, fig.bbox.height
         # every axes with what it drew around it (tick labels, axis labels, title, legend)
         for a in fig.axes:
