@@ -6,6 +6,7 @@ import pty
 import subprocess
 import sys
 import threading
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
@@ -20,9 +21,9 @@ def run_lock_angle(stderr_tty: bool):
                     "--q-deg", *Q, "--step-deg", "30", "--samples", "2000", "--seeds", "1"], stderr_tty)
 
 
-def run_cli(args, stderr_tty: bool, cwd=None):
+def run_cli(args, stderr_tty: bool, cwd=None, python=("-m", "freeswing.cli")):
     """(exit code, stderr) of `python -m freeswing.cli ARGS`, stderr a pipe or a pseudo-terminal."""
-    cmd = [sys.executable, "-m", "freeswing.cli", *args]
+    cmd = [sys.executable, *python, *args]
     if not stderr_tty:
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=cwd)
         return p.returncode, p.stderr
@@ -77,6 +78,60 @@ def test_map_treat_compare_atlas_show_progress_on_a_terminal_only(tiny_scenario,
         assert f"\r{name}" in err and "%" in err and "[" in err, (name, err)
         rc2, err2 = run_cli(args(1), stderr_tty=False, cwd=tmp_path)
         assert rc2 == rc and f"{name}:" not in err2.replace(f"freeswing {name}:", "") and "\r" not in err2, (name, err2)
+
+
+# `freeswing demo` treats the packaged paper scenario (seconds); here it is pointed at a smaller
+# one (data_path answers for scenarios/paper_j2.yaml with it) to test the command's own bar.
+DEMO_ON = """import sys
+import freeswing
+from freeswing.cli import main
+scenario, real = sys.argv[1], freeswing.data_path
+freeswing.data_path = lambda *p: scenario if p == ("scenarios", "paper_j2.yaml") else real(*p)
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.fixture(scope="module")
+def smaller_scenario(tiny_scenario, tmp_path_factory):
+    """The test-sized scenario made smaller still (~0.2 s of compute): one task, fewer samples."""
+    text = tiny_scenario.read_text()
+    for old, new in [("name: tiny_j2", "name: smaller_j2"), ("range_deg: [86, 98]", "range_deg: [92, 96]"), ("samples: 5000", "samples: 1000"),
+                     ("samples: 20000", "samples: 4000"), ("dt: 0.004", "dt: 0.01"), ("  compare_with: [astar]\n", ""),
+                     ("    - {name: far, goal: [2.0, 4.0, 2.0]}\n", "")]:
+        assert old in text, old
+        text = text.replace(old, new)
+    p = tmp_path_factory.mktemp("smaller") / "smaller_j2.yaml"
+    p.write_text(text)
+    return p
+
+
+def test_demo_plan_adjust_show_progress_on_a_terminal_only(smaller_scenario, tmp_path):
+    """demo (on the smaller scenario), plan (a synthetic map) and adjust: a bar on a terminal,
+    nothing in a pipe; the same exit code either way."""
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "planning"))
+    from plan_maps import SHELL_GOAL, SHELL_START, shell_map
+
+    shell_map(cell=1.0).save(tmp_path / "shell.npz")
+    robot = str(fs.data_path("robots", "ssrms_bupt.yaml"))
+    commands = {
+        "demo": (lambda k: [str(smaller_scenario), "demo", "--out", str(tmp_path / f"d{k}"), "--figures", "none"],
+                 ("-c", DEMO_ON)),
+        "plan": (lambda k: ["plan", "--map", str(tmp_path / "shell.npz"), "--start", *map(str, SHELL_START),
+                            "--goal", *map(str, SHELL_GOAL)], ("-m", "freeswing.cli")),
+        "adjust": (lambda k: ["adjust", "--robot", robot, "--failed-joint", "J2", "--q-deg", *Q,
+                              "--dq-deg-s", "0", "4", "0", "0", "0", "0", "0", "--target-deg", "94", "--dt", "0.01"],
+                   ("-m", "freeswing.cli")),
+    }
+    for name, (args, python) in commands.items():
+        with ThreadPoolExecutor(2) as ex:  # the terminal and the pipe run side by side (2 cores)
+            tty = ex.submit(run_cli, args(0), True, tmp_path, python)
+            pipe = ex.submit(run_cli, args(1), False, tmp_path, python)
+            (rc, err), (rc2, err2) = tty.result(), pipe.result()
+        assert rc == 0, (name, err)
+        assert f"\r{name}: " in err and "100.0%" in err and "[" in err, (name, err)
+        assert rc2 == rc and f"{name}:" not in err2 and "\r" not in err2, (name, err2)
+    assert (tmp_path / "d0" / "summary.json").is_file()  # the demo ran, on the smaller scenario
+    assert "smaller_j2" in (tmp_path / "d0" / "summary.json").read_text()
 
 
 def test_one_line_per_stage_and_counted_items():
