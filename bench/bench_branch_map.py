@@ -26,7 +26,7 @@ def start_configuration(robot, joint, seed=0):
     rng = np.random.default_rng(seed)
     while True:
         q = rng.uniform(0.9 * robot.lower, 0.9 * robot.upper)
-        if fs.degraded_indices(robot, q, joint)["min_singular_value"] < 0.3:
+        if fs.degraded_indices(robot, q, joint).min_singular_value < 0.3:
             continue
         p = robot.fk(q)[:3, 3]
         try:

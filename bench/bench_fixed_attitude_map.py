@@ -37,7 +37,7 @@ def main():
     rng = np.random.default_rng(0)
     while True:  # a well-conditioned configuration at failure (seeded)
         q = rng.uniform(0.9 * robot.lower, 0.9 * robot.upper)
-        if fs.degraded_indices(robot, q, 3)["min_singular_value"] > 0.3:
+        if fs.degraded_indices(robot, q, 3).min_singular_value > 0.3:
             break
     print(f"{name}, fixed-attitude, 0.5 m cells, default box, {fs.num_threads()} thread(s)")
     print(f"{'joint':<5} {'cells':>6} {'reachable':>9} {'map wall s':>10} {'map CPU s':>9} "

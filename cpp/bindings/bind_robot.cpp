@@ -55,6 +55,12 @@ JointMask locked_mask(const Robot& r, const pyb::handle& obj, const std::string&
   return 1u << one(obj);
 }
 
+// degraded_indices' result: three same-shaped arrays, (N,) or 0-d for one (n,) configuration,
+// named as a map's layers and read by ikpi() / ikpi_ranges().
+struct IndexArrays {
+  DArray manipulability, condition_number, min_singular_value;
+};
+
 }  // namespace
 
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg) {
@@ -343,6 +349,14 @@ void bind_robot(pybind11::module_& m) {
       pyb::arg("R_target"), pyb::arg("R"),
       "The rotation vector w (rad, base axes) with R_target = exp([w]x) R; |w| is the angle between them.");
 
+  auto ia = pyb::class_<IndexArrays>(m, "IndexArrays",
+                                     "The degraded indices of configurations (degraded_indices): three "
+                                     "same-shaped arrays, (N,) or 0-d for one (n,) configuration.")
+      .def_readonly("manipulability", &IndexArrays::manipulability, "w = sqrt(det(J J^T)), J without the locked column(s)")
+      .def_readonly("condition_number", &IndexArrays::condition_number, "kappa = sigma_max / sigma_min")
+      .def_readonly("min_singular_value", &IndexArrays::min_singular_value, "sigma_min");
+  typed(ia);
+
   m.def(
       "degraded_indices",
       [](const Robot& r, const pyb::object& Q, const pyb::object& failed_joint,
@@ -360,19 +374,14 @@ void bind_robot(pybind11::module_& m) {
           indices_batch(r, b.data(), b.N, mask, characteristic_length, w.mutable_data(),
                         k.mutable_data(), s.mutable_data());
         }
-        // A dict on purpose: three same-shaped arrays keyed by the index names a map's layers and
-        // ikpi() use (ikpi(indices) and ikpi_ranges take either form).
-        pyb::dict d;
-        d["manipulability"] = w;
-        d["condition_number"] = k;
-        d["min_singular_value"] = s;
-        return d;
+        return IndexArrays{w, k, s};
       },
       pyb::arg("robot"), pyb::arg("Q"), pyb::arg("failed_joint") = pyb::none(),
       pyb::arg("characteristic_length") = 0.0,
       "Degraded manipulability, condition number and minimum singular value of the Jacobian "
       "with the failed (locked) joint(s) removed. failed_joint: 1-based number, 'J2', a list, or "
-      "None. Returns a dict of (N,) arrays (scalars for a single (n,) configuration).");
+      "None. Returns an IndexArrays of (N,) arrays (0-d for a single (n,) configuration); "
+      "to_dict(): {index name: array}.");
 
   auto lim = pyb::class_<MotionLimits>(m, "MotionLimits",
                                        "Per-joint motion limits every commanded motion respects (rad/s, rad/s^2, "

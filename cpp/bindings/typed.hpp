@@ -86,6 +86,7 @@ inline std::string repr_value(const pyb::handle& v) {
   }
   if (pyb::isinstance<pyb::array>(v)) {
     const auto a = pyb::reinterpret_borrow<pyb::array>(v);
+    if (a.ndim() == 0) return repr_value(v.attr("item")());
     if (a.ndim() == 1 && a.size() <= 6) return repr_items(v.attr("tolist")(), "[", "]");
     std::string s = "array(";
     for (pyb::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? "×" : "") + std::to_string(a.shape(i));

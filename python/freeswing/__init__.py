@@ -6,7 +6,7 @@ Angles are radians everywhere in the API; user-facing joint numbers are 1-based 
 from __future__ import annotations
 
 from . import _core
-from ._core import InputError, Robot, degraded_indices, num_threads, set_num_threads
+from ._core import IndexArrays, InputError, Robot, degraded_indices, num_threads, set_num_threads
 from .data import data_path
 from .dwwikp import build_map, ikpi, ikpi_ranges
 from .planning import plan, planners
@@ -50,6 +50,7 @@ __all__ = [
     "branch_configurations",
     "data_path",
     "degraded_indices",
+    "IndexArrays",
     "ik_locked",
     "ik_locked_batch",
     "ik_method",

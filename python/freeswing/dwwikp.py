@@ -39,7 +39,8 @@ def ikpi(robot_or_indices, Q=None, failed_joint=None, *, ranges=None, kappa_scal
          characteristic_length=0.0):
     """IKPI u = N(w) + N(s) + 1 − N(κ) ∈ [0, 3] (docs/method.md §6); higher is better.
 
-    Either ``ikpi(indices)`` with a dict like ``degraded_indices`` returns, or
+    Either ``ikpi(indices)`` with what ``degraded_indices`` returns (an ``IndexArrays``, or a
+    dict of the same three arrays), or
     ``ikpi(robot, Q, failed_joint)`` for configurations Q ((n,) or (N, n), rad).
     ``ranges``: an :class:`IkpiNormalization` or its dict form ``{"manipulability": [lo, hi],
     "condition_number": [lo, hi], "min_singular_value": [lo, hi]}`` (κ's range in κ units also on

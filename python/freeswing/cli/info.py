@@ -38,7 +38,7 @@ def report(robot, q_deg, failed_joint) -> dict:
         fj = int(fj)
     d = degraded_indices(robot, q, failed_joint=fj)
     out["failed_joint"] = None if fj is None else robot.joint_names[robot.joint_index(fj)]
-    out.update({k: float(v) for k, v in d.items()})
+    out.update({k: float(v) for k, v in d.to_dict().items()})
     return out
 
 

@@ -24,8 +24,9 @@ def test_api_shapes(bupt):
     assert bupt.jacobian(Q).shape == (5, 6, 7)
     assert bupt.mass_matrix(Q[0]).shape == (7, 7)
     d = fs.degraded_indices(bupt, Q, failed_joint=2)
-    assert set(d) == {"manipulability", "condition_number", "min_singular_value"}
-    assert all(v.shape == (5,) for v in d.values())
+    assert list(d.to_dict()) == ["manipulability", "condition_number", "min_singular_value"]
+    assert all(v.shape == (5,) for v in d.to_dict().values())
+    assert all(getattr(d, k) is v for k, v in d.to_dict().items())  # the fields themselves, not copies
     np.testing.assert_allclose(bupt.positions(Q), bupt.fk(Q)[:, :3, 3], atol=0)
 
 
@@ -34,9 +35,9 @@ def test_paper_locked_configuration(bupt):
     s ≈ 0.925, end-effector ≈ (5.10, 2.75, -0.14) m — it passes the paper's thresholds."""
     q = np.radians(PAPER_Q_DEG)
     d = fs.degraded_indices(bupt, q[None], failed_joint="J2")
-    assert d["manipulability"][0] == pytest.approx(149, abs=0.5)
-    assert d["condition_number"][0] == pytest.approx(6.8, abs=0.05)
-    assert d["min_singular_value"][0] == pytest.approx(0.925, abs=0.001)
+    assert d.manipulability[0] == pytest.approx(149, abs=0.5)
+    assert d.condition_number[0] == pytest.approx(6.8, abs=0.05)
+    assert d.min_singular_value[0] == pytest.approx(0.925, abs=0.001)
     np.testing.assert_allclose(bupt.fk(q)[:3, 3], [5.10, 2.75, -0.14], atol=0.005)
 
 
@@ -47,14 +48,14 @@ def test_indices_against_numpy_svd(bupt, fj):
     J = bupt.jacobian(Q)
     Jf = np.delete(J, fj - 1, axis=2)
     s = np.linalg.svd(Jf, compute_uv=False)
-    np.testing.assert_allclose(d["manipulability"], s.prod(axis=1), rtol=1e-9)
-    np.testing.assert_allclose(d["min_singular_value"], s[:, -1], rtol=1e-9, atol=1e-14)
-    np.testing.assert_allclose(d["condition_number"], s[:, 0] / s[:, -1], rtol=1e-8)
+    np.testing.assert_allclose(d.manipulability, s.prod(axis=1), rtol=1e-9)
+    np.testing.assert_allclose(d.min_singular_value, s[:, -1], rtol=1e-9, atol=1e-14)
+    np.testing.assert_allclose(d.condition_number, s[:, 0] / s[:, -1], rtol=1e-8)
     # Same as sqrt(det(J_f J_fᵀ)) with the column zeroed (docs/method.md §2), where that is well-conditioned.
     Jz = J.copy()
     Jz[:, :, fj - 1] = 0
     det = np.sqrt(np.abs(np.linalg.det(Jz @ np.swapaxes(Jz, 1, 2))))
-    np.testing.assert_allclose(d["manipulability"], det, rtol=1e-6)
+    np.testing.assert_allclose(d.manipulability, det, rtol=1e-6)
 
 
 def test_fewer_than_six_columns_is_not_zero(bupt):
@@ -63,8 +64,8 @@ def test_fewer_than_six_columns_is_not_zero(bupt):
     d = fs.degraded_indices(bupt, Q, failed_joint=[2, 5])
     s = np.linalg.svd(np.delete(bupt.jacobian(Q), [1, 4], axis=2), compute_uv=False)
     assert s.shape[1] == 5
-    np.testing.assert_allclose(d["manipulability"], s.prod(axis=1), rtol=1e-9)
-    assert np.all(d["manipulability"] > 0)
+    np.testing.assert_allclose(d.manipulability, s.prod(axis=1), rtol=1e-9)
+    assert np.all(d.manipulability > 0)
 
 
 def test_characteristic_length_scales_linear_rows(bupt):
@@ -74,7 +75,7 @@ def test_characteristic_length_scales_linear_rows(bupt):
     J = np.delete(bupt.jacobian(Q), 1, axis=2)
     J[:, :3, :] /= L
     s = np.linalg.svd(J, compute_uv=False)
-    np.testing.assert_allclose(d["condition_number"], s[:, 0] / s[:, -1], rtol=1e-8)
+    np.testing.assert_allclose(d.condition_number, s[:, 0] / s[:, -1], rtol=1e-8)
 
 
 def test_jacobian_finite_differences(canadarm2_urdf):
@@ -116,8 +117,8 @@ def test_batched_results_do_not_depend_on_thread_count(bupt):
         b = fs.degraded_indices(bupt, Q, 2), bupt.jacobian(Q), bupt.fk(Q)
     finally:
         fs.set_num_threads(old)
-    for k in a[0]:
-        assert np.array_equal(a[0][k], b[0][k])
+    for k in fs.dwwikp.INDEX_KEYS:
+        assert np.array_equal(getattr(a[0], k), getattr(b[0], k))
     assert np.array_equal(a[1], b[1]) and np.array_equal(a[2], b[2])
 
 

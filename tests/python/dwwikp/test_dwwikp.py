@@ -34,8 +34,8 @@ def test_ikpi_matches_numpy_formula(bupt, scale):
     Q = random_q(bupt, 3000, seed=1)
     d = fs.degraded_indices(bupt, Q, failed_joint=2)
     u = fs.ikpi(d, kappa_scale=scale)  # ranges = min/max of this set
-    ranges = {k: [float(np.min(v)), float(np.max(v))] for k, v in d.items()}
-    np.testing.assert_allclose(u, numpy_ikpi(d, ranges, scale == "log"), rtol=0, atol=1e-12)
+    ranges = {k: [float(np.min(v)), float(np.max(v))] for k, v in d.to_dict().items()}
+    np.testing.assert_allclose(u, numpy_ikpi(d.to_dict(), ranges, scale == "log"), rtol=0, atol=1e-12)
     assert u.min() >= 0 and u.max() <= 3
     # robot form, given ranges
     u2 = fs.ikpi(bupt, Q, 2, ranges=ranges, kappa_scale=scale)
@@ -56,7 +56,7 @@ def numpy_mc_map(robot, samples, seed, cell, ranges):
     """Brute force: the same samples (same counter-based RNG), rasterized by numpy."""
     Q = _core.sample_configurations(robot, "J2", LOCKED, samples, seed=seed)
     P = robot.positions(Q)
-    u = numpy_ikpi(fs.degraded_indices(robot, Q, failed_joint=2), ranges)
+    u = numpy_ikpi(fs.degraded_indices(robot, Q, failed_joint=2).to_dict(), ranges)
     lo = np.floor(P.min(0) / cell) * cell
     hi = (np.floor(P.max(0) / cell) + 1) * cell
     shape = tuple(int(x) for x in np.ceil((hi - lo) / cell - 1e-9))
@@ -218,7 +218,7 @@ def test_fixed_attitude_cells_agree_with_ik_at_centres(bupt, fa_map):
             assert np.isnan(flat_u[c])  # unreachable ⇔ no IK solution at the centre
             continue
         np.testing.assert_allclose(bupt.fk(Q)[:, :3, 3], np.broadcast_to(centres[c], (len(Q), 3)), atol=1e-8)
-        u = numpy_ikpi(fs.degraded_indices(bupt, Q, failed_joint=2), m.meta["ranges"])
+        u = numpy_ikpi(fs.degraded_indices(bupt, Q, failed_joint=2).to_dict(), m.meta["ranges"])
         assert flat_u[c] == pytest.approx(float(np.float32(u.min())), abs=1e-6)
 
 

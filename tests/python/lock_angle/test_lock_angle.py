@@ -39,7 +39,7 @@ def test_sets_match_direct_ik_and_indices(bupt, paper_result):
     Q = np.array([c.q for c in A])
     np.testing.assert_allclose(bupt.fk(Q), np.broadcast_to(pose, (len(Q), 4, 4)), atol=1e-9)
     d = fs.degraded_indices(bupt, Q, failed_joint="J2")
-    in_b = (d["manipulability"] > 100) & (d["condition_number"] < 9) & (d["min_singular_value"] > 0.85)
+    in_b = (d.manipulability > 100) & (d.condition_number < 9) & (d.min_singular_value > 0.85)
     assert np.array_equal(in_b, [c.in_b for c in A]) and r.set_b_count == in_b.sum()
     assert r.set_c_count == len(np.unique(np.array([c.angle_index for c in A])[in_b]))
 
@@ -64,7 +64,7 @@ def test_chosen_configuration_passes_thresholds_and_keeps_pose(bupt, paper_resul
     np.testing.assert_allclose(bupt.fk(q), bupt.fk(PAPER_Q), atol=1e-9)
     assert q[1] == pytest.approx(r.best_angle)
     d = fs.degraded_indices(bupt, q, failed_joint=2)
-    assert d["manipulability"] > 100 and d["condition_number"] < 9 and d["min_singular_value"] > 0.85
+    assert d.manipulability > 100 and d.condition_number < 9 and d.min_singular_value > 0.85
     best = r.candidates[r.best]
     assert best.tied
     vmax = max(c.volume for c in r.candidates)

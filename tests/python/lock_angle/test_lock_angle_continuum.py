@@ -77,8 +77,8 @@ def test_continuum_family_counts_once_in_set_a(iiwa, q_fail, study):
     Q = np.array([m.q for m in A])
     d = fs.degraded_indices(iiwa, Q, failed_joint="J4")
     for key in KEYS:
-        np.testing.assert_allclose([getattr(m.indices, key) for m in A], d[key], rtol=1e-12)
-    in_b = _top_fraction_numpy(*(d[key] for key in KEYS), 0.1)
+        np.testing.assert_allclose([getattr(m.indices, key) for m in A], getattr(d, key), rtol=1e-12)
+    in_b = _top_fraction_numpy(*(getattr(d, key) for key in KEYS), 0.1)
     assert np.array_equal(in_b, [m.in_b for m in A]) and L.set_b_count == in_b.sum()
     assert L.set_c_count == len({m.angle_index for m, b in zip(A, in_b) if b})
     # the winner is a member of B at the chosen angle, and keeps the pose
@@ -143,6 +143,6 @@ def test_fixed_attitude_cell_of_a_continuum_counts_once(iiwa, q_fail):
         cells += 1
         assert res.continuum and len(res.q) > 20
         assert n_cell == 1 and m.meta["continuum_cells"] == 1
-        v = numpy_ikpi(fs.degraded_indices(iiwa, res.q, failed_joint=4), ranges)
+        v = numpy_ikpi(fs.degraded_indices(iiwa, res.q, failed_joint=4).to_dict(), ranges)
         assert u_cell == pytest.approx(float(np.float32(v.min())), abs=1e-6)
     assert cells >= 3

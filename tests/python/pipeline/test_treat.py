@@ -58,7 +58,7 @@ def test_treatment_invariants(treated):
     T0 = robot.fk(np.radians(s["q_at_failure_deg"]))
     np.testing.assert_allclose(robot.fk(qb), T0, atol=1e-9)
     d = fs.degraded_indices(robot, qb, failed_joint="J2")
-    assert d["manipulability"] > 100 and d["condition_number"] < 9 and d["min_singular_value"] > 0.85
+    assert d.manipulability > 100 and d.condition_number < 9 and d.min_singular_value > 0.85
     # passive joint settled at the chosen angle; stage 2 returns the end-effector to T0
     assert ad["settled"] and abs(ad["passive_final_deg"] - la["best_angle_deg"]) < 0.1
     qf = np.radians(ad["final_configuration_deg"])
