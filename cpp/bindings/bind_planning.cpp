@@ -126,6 +126,7 @@ void bind_planning(pybind11::module_& m) {
       .def_readwrite("state_bytes_per_cell", &PlanResult::state_bytes_per_cell)
       .def_readwrite("time_s", &PlanResult::time_s)
       .def_readwrite("reduce_time_s", &PlanResult::reduce_time_s)
+      .def_readwrite("last_check_s", &PlanResult::last_check_s)
       .def_property_readonly("joint_path", [](const PlanResult& r) -> pyb::object {
             if (r.joint_path.empty()) return pyb::none();
             DArray jp = new_array({static_cast<pyb::ssize_t>(r.joint_path.size()), static_cast<pyb::ssize_t>(r.joint_path[0].size())});

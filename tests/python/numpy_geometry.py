@@ -66,3 +66,47 @@ def trajectory_q(columns):
     cols = sorted((k for k in columns if k.startswith("J") and k.endswith("_deg") and "_rate" not in k),
                   key=lambda k: int(k[1:].split("_")[0]))
     return np.asarray(columns["t_s"]), np.radians(np.column_stack([columns[c] for c in cols]))
+
+
+def segments_cross_triangles(P, Q, T):
+    """Whether any segment P–Q (E, 3) crosses any triangle T (M, 3, 3) (Möller–Trumbore with the
+    segment's parameter in [0, 1]; a segment in a triangle's plane counts as not crossing)."""
+    if not len(P) or not len(T):
+        return False
+    A, e1, e2 = T[:, 0], T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
+    chunk = max(1, 200_000 // len(T))  # segment-triangle pairs per vectorized step
+    for lo in range(0, len(P), chunk):
+        p, d = P[lo:lo + chunk][:, None], (Q - P)[lo:lo + chunk][:, None]
+        h = np.cross(d, e2[None])
+        a = np.einsum("emi,mi->em", h, e1)
+        ok = np.abs(a) > 1e-15
+        f = np.where(ok, 1 / np.where(ok, a, 1), 0)
+        s = p - A[None]
+        u = f * np.einsum("emi,emi->em", s, h)
+        qv = np.cross(s, e1[None])
+        v = f * np.einsum("emi,emi->em", np.broadcast_to(d, qv.shape), qv)
+        t = f * np.einsum("mi,emi->em", e2, qv)
+        if np.any(ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0) & (t <= 1)):
+            return True
+    return False
+
+
+def meshes_intersect(TA, TB):
+    """Whether the triangle surfaces TA (M, 3, 3) and TB (K, 3, 3) intersect: two triangles that
+    meet cross along a segment whose ends lie on edges of one or the other, so every edge of each
+    is tested against the other's triangles — after keeping, a few times over, only the triangles
+    whose boxes meet the other set's box (the rest cannot meet it)."""
+    for _ in range(3):
+        lo, hi = np.maximum(TA.min((0, 1)), TB.min((0, 1))), np.minimum(TA.max((0, 1)), TB.max((0, 1)))
+        if np.any(lo > hi):
+            return False
+        TA = TA[np.all((TA.max(1) >= lo) & (TA.min(1) <= hi), axis=1)]
+        TB = TB[np.all((TB.max(1) >= lo) & (TB.min(1) <= hi), axis=1)]
+        if not len(TA) or not len(TB):
+            return False
+    for X, Y in ((TA, TB), (TB, TA)):
+        P = np.concatenate([X[:, 0], X[:, 1], X[:, 2]])
+        Q = np.concatenate([X[:, 1], X[:, 2], X[:, 0]])
+        if segments_cross_triangles(P, Q, Y):
+            return True
+    return False

@@ -6,6 +6,7 @@
 // the joints between them cause)
 // the distance stays above the clearance on the whole segment; otherwise the segment is halved.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <optional>
 
@@ -32,7 +33,8 @@ MotionCheck check_motion(const CollisionWorld& w, const std::vector<double>& t,
 }
 
 MotionCheck check_motion(CollisionQuery& cq, const CollisionWorld& w, const std::vector<double>& t,
-                         const std::vector<Eigen::VectorXd>& Q, bool certify_only) {
+                         const std::vector<Eigen::VectorXd>& Q, bool certify_only,
+                         std::chrono::steady_clock::time_point deadline) {
   MotionCheck out;
   if (!w.active() || Q.empty()) return out;
   const int n = w.robot().n(), B = n + 1;
@@ -60,9 +62,25 @@ MotionCheck check_motion(CollisionQuery& cq, const CollisionWorld& w, const std:
 
   // Distances at q; false when q is in contact (closer than the clearance).
   Eigen::VectorXd q_closest;
+  // Past the deadline no configuration is checked: `late` ends the check undecided.
+  const bool timed = deadline != std::chrono::steady_clock::time_point::max();
+  bool late = false;
+  auto timed_out = [&] {
+    out.ok = false, out.timed_out = true;
+    out.pair = out.closest_pair = "not certified before the deadline";
+    return out;
+  };
   auto evaluate = [&](const Eigen::VectorXd& q, double time, Eval& e, const Eigen::VectorXd& span) -> bool {
     e.q = q, e.t = time;
-    e.env.resize(B), e.pair.resize(P);
+    e.env.assign(B, 0.0), e.pair.assign(P, 0.0);
+    if (timed) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= deadline) {
+        late = true, e.free = false;
+        return false;
+      }
+      out.last_evaluation = now;
+    }
     ++out.checked;
     if (certify_only) {
       // A configuration in contact needs no distances (the boolean check is far cheaper).
@@ -132,7 +150,7 @@ MotionCheck check_motion(CollisionQuery& cq, const CollisionWorld& w, const std:
   };
 
   Eval prev;
-  if (!evaluate(Q[0], time_of(0), prev, total)) return report(prev);
+  if (!evaluate(Q[0], time_of(0), prev, total)) return late ? timed_out() : report(prev);
   for (size_t k = 1; k < Q.size(); ++k) {
     path.setZero();
     size_t reach = k - 1;
@@ -145,12 +163,14 @@ MotionCheck check_motion(CollisionQuery& cq, const CollisionWorld& w, const std:
     if (reach >= k) {  // samples k..reach are certified free: continue from the last of them
       Eval next;
       evaluate(Q[reach], time_of(reach), next, total);
+      if (late) return timed_out();
       prev = std::move(next);
       k = reach;
       continue;
     }
     Eval next;
     evaluate(Q[k], time_of(k), next, total);
+    if (late) return timed_out();
     // The earliest contact on the segment (a colliding sample or midpoint ends the segment
     // there: only what lies before it is searched further). Depth-first, earlier half first:
     // everything before the popped segment is certified.
@@ -171,6 +191,7 @@ MotionCheck check_motion(CollisionQuery& cq, const CollisionWorld& w, const std:
       }
       Eval m;
       if (!evaluate(0.5 * (a.q + b.q), 0.5 * (a.t + b.t), m, 0.5 * (b.q - a.q).cwiseAbs())) {
+        if (late) return timed_out();
         hit = m;
         stack.push_back({a, std::move(m)});
       } else {

@@ -111,6 +111,7 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
   res.status = out.status;
   res.search_cost = out.search_cost;
   res.expansions = out.expansions;
+  res.last_check_s = out.last_check_s;
   res.state_bytes_per_cell = out.state_bytes_per_cell;
   res.raw_waypoints = out.waypoints.size();
   res.waypoints = std::move(out.waypoints);

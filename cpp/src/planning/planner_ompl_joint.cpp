@@ -53,30 +53,44 @@ struct Arm {
 
 using Clock = std::chrono::steady_clock;
 
+// The deadline bookkeeping shared by the validity checker and the motion validator: past the
+// deadline every state and motion is refused (conservative: the planner stops on its own
+// condition, the simplifier keeps the path it has) and no collision check begins.
+struct Deadline {
+  Clock::time_point at = Clock::time_point::max();
+  Clock::time_point last_check{};  // when the last collision check began
+  // Start a check now, or false past the deadline.
+  bool begin() {
+    const Clock::time_point now = Clock::now();
+    if (now >= at) return false;
+    last_check = std::max(last_check, now);
+    return true;
+  }
+};
+
 class CertifiedMotion : public ob::MotionValidator {
  public:
-  CertifiedMotion(const ob::SpaceInformationPtr& si, const Arm& arm)
+  CertifiedMotion(const ob::SpaceInformationPtr& si, const Arm& arm, std::shared_ptr<Deadline> deadline)
       : ob::MotionValidator(si),
         arm_(arm),
-        query_(arm.ctx->collision ? std::make_shared<CollisionQuery>(*arm.ctx->collision) : nullptr) {}
-  // Past the deadline every motion is refused (conservative: the planner stops on its own
-  // condition, the simplifier keeps the path it has), so no check outlives the time limit.
-  void set_deadline(Clock::time_point t) { deadline_ = t; }
+        query_(arm.ctx->collision ? std::make_shared<CollisionQuery>(*arm.ctx->collision) : nullptr),
+        deadline_(std::move(deadline)) {}
   bool checkMotion(const ob::State* a, const ob::State* b) const override {
-    if (Clock::now() > deadline_) return false;
     if (!si_->isValid(b)) return false;
     if (!arm_.ctx->collision) return true;
     const Eigen::VectorXd qa = arm_.full(a), qb = arm_.full(b);
     // Most motions a planner proposes collide: a coarse boolean scan of the segment (far cheaper
     // than the distances the certificate needs) rejects them before the certificate is tried.
-    if (query_) {
-      const int k = std::max(2, static_cast<int>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / kScanStep)));
-      for (int i = 1; i < k; ++i) {
-        const Eigen::VectorXd q = qa + (double(i) / k) * (qb - qa);
-        if (query_->collides(q.data())) return false;
-      }
+    const int k = std::max(2, static_cast<int>(std::ceil((qb - qa).cwiseAbs().maxCoeff() / kScanStep)));
+    for (int i = 1; i < k; ++i) {
+      if (!deadline_->begin()) return false;
+      const Eigen::VectorXd q = qa + (double(i) / k) * (qb - qa);
+      if (query_->collides(q.data())) return false;
     }
-    return check_motion(*query_, *arm_.ctx->collision, {0.0, 1.0}, {qa, qb}, true).ok;
+    const MotionCheck m = check_motion(*query_, *arm_.ctx->collision, {0.0, 1.0}, {qa, qb}, true, deadline_->at);
+    deadline_->last_check = std::max(deadline_->last_check, m.last_evaluation);
+    if (m.ok) certified_.push_back({qa, qb});
+    return m.ok;
   }
   bool checkMotion(const ob::State* a, const ob::State* b, std::pair<ob::State*, double>& last) const override {
     // Bisection for the last valid point (only some planners ask).
@@ -93,12 +107,31 @@ class CertifiedMotion : public ob::MotionValidator {
     si_->freeState(m);
     return false;
   }
+  // Is the straight motion u → v part of a motion this validator certified? Up to 1e-12 rad
+  // per joint off its line (the rounding of OMPL's interpolation, which the shortcutting cuts
+  // certified motions at): at most 1e-12 rad × the arm's reach off the certified sweep, far
+  // below the 1e-9 m to which the certificate's distances are computed.
+  bool certified(const Eigen::VectorXd& u, const Eigen::VectorXd& v) const {
+    if (!arm_.ctx->collision) return true;
+    constexpr double kTol = 1e-12;
+    auto on = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& d, double dd, const Eigen::VectorXd& x) {
+      const double t = dd > 0 ? std::clamp((x - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+      return (a + t * d - x).cwiseAbs().maxCoeff() <= kTol;
+    };
+    for (const auto& [a, b] : certified_) {
+      const Eigen::VectorXd d = b - a;
+      const double dd = d.squaredNorm();
+      if (on(a, d, dd, u) && on(a, d, dd, v)) return true;
+    }
+    return false;
+  }
 
  private:
   static constexpr double kScanStep = 2.0 * M_PI / 180;  // rad, any joint, between scanned states
   Arm arm_;
   std::shared_ptr<CollisionQuery> query_;  // the planner runs on one thread
-  Clock::time_point deadline_ = Clock::time_point::max();
+  std::shared_ptr<Deadline> deadline_;
+  mutable std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> certified_;  // the motions found free
 };
 
 class OmplJointPlanner : public Planner {
@@ -106,8 +139,10 @@ class OmplJointPlanner : public Planner {
   explicit OmplJointPlanner(ob::PlannerAllocator alloc) : alloc_(std::move(alloc)) {}
   PlannerOutput solve(const PlanMap&, const PlanRequest& q, float) override {
     // The whole call (goal IK, search, shortcutting, certification) within the time limit: the
-    // search until 70 % of it, the shortcutting until 85 %, the certification of the result in
-    // the rest (a check in progress at a deadline runs to its end).
+    // search until 70 % of it, the shortcutting until 90 %, in the rest the certification of any
+    // segment of the result that is not part of a motion already certified. No collision check
+    // begins after the limit; one in progress at a deadline ends after the configuration it is
+    // on (one configuration's distances: the margin by which the call may overrun).
     const Clock::time_point t0 = Clock::now();
     const auto at = [&](double f) {
       return t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f * q.time_limit));
@@ -132,21 +167,30 @@ class OmplJointPlanner : public Planner {
     og::SimpleSetup ss(space);
     const ob::SpaceInformationPtr si = ss.getSpaceInformation();
     auto query = c.collision ? std::make_shared<CollisionQuery>(*c.collision) : nullptr;
-    ss.setStateValidityChecker([arm, query](const ob::State* s) {
+    auto deadline = std::make_shared<Deadline>();
+    deadline->at = at(1.0);
+    ss.setStateValidityChecker([arm, query, deadline](const ob::State* s) {
       if (!query) return true;
+      if (!deadline->begin()) return false;
       const Eigen::VectorXd qf = arm.full(s);
       return !query->collides(qf.data());
     });
-    auto motion = std::make_shared<CertifiedMotion>(si, arm);
+    auto motion = std::make_shared<CertifiedMotion>(si, arm, deadline);
     si->setMotionValidator(motion);
     ss.setOptimizationObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si));
 
     PlannerOutput out;
+    auto finish = [&](PlannerOutput& o) -> PlannerOutput& {
+      if (deadline->last_check != Clock::time_point{})
+        o.last_check_s = std::chrono::duration<double>(deadline->last_check - t0).count();
+      return o;
+    };
+    const std::string late = "no path within the time limit";
     ob::ScopedState<> start(space);
     arm.set(start.get(), c.q_start);
-    if (query && query->collides(c.q_start.data())) {
-      out.status = "no path: the start configuration collides";
-      return out;
+    if (query) {
+      if (!deadline->begin()) return out.status = late + " (before the start was checked)", finish(out);
+      if (query->collides(c.q_start.data())) return out.status = "no path: the start configuration collides", finish(out);
     }
     // Goal states: the collision-free IK solutions at the goal.
     Frame pose;
@@ -159,38 +203,41 @@ class OmplJointPlanner : public Planner {
       const Eigen::VectorXd g = Eigen::Map<const Eigen::VectorXd>(sols[k], n);
       bool inside = true;
       for (int i = 0; i < n; ++i) inside = inside && g(i) >= robot.joints()[i].lower && g(i) <= robot.joints()[i].upper;
-      if (!inside || (query && query->collides(g.data()))) continue;
+      if (!inside) continue;
+      if (query) {
+        if (!deadline->begin()) return out.status = late + " (while the goal solutions were checked)", finish(out);
+        if (query->collides(g.data())) continue;
+      }
       ob::ScopedState<> gs(space);
       arm.set(gs.get(), g);
       goals->addState(gs);
     }
-    if (goals->getStateCount() == 0) {
-      out.status = "no path: no collision-free IK solution of the locked arm at the goal";
-      return out;
-    }
+    if (goals->getStateCount() == 0)
+      return out.status = "no path: no collision-free IK solution of the locked arm at the goal", finish(out);
     ss.setStartState(start);
     ss.setGoal(goals);
     ob::PlannerPtr planner = alloc_(si);
     apply_ompl_params(*planner, q.params);
     ss.setPlanner(planner);
     ss.setup();
-    const Clock::time_point search_end = at(0.7), end = at(0.85);
-    motion->set_deadline(search_end);
-    const ob::PlannerStatus status = ss.solve(ob::PlannerTerminationCondition([&] { return Clock::now() > search_end; }));
+    const Clock::time_point search_end = at(0.7), simplify_end = at(0.9);
+    deadline->at = search_end;
+    const ob::PlannerStatus status = ss.solve(ob::PlannerTerminationCondition([&] { return Clock::now() >= search_end; }));
     ob::PlannerData pd(si);
     planner->getPlannerData(pd);
     out.expansions = pd.numVertices();
     out.found = ss.haveExactSolutionPath();
-    out.status = out.found ? "exact solution" : "no path within the time limit (" + status.asString() + ")";
-    if (!out.found) return out;
+    out.status = out.found ? "exact solution" : late + " (" + status.asString() + ")";
+    if (!out.found) return finish(out);
     // Shortcutting (OMPL's PathSimplifier, every change through the certified motion check), no
     // B-spline smoothing: the arm stops at each vertex of the joint path (rest-to-rest moves,
     // joint_path_trajectory), so fewer vertices make a faster motion, and a straight segment
     // keeps its certificate.
     og::PathGeometric& path = ss.getSolutionPath();
-    motion->set_deadline(end);
+    const og::PathGeometric found = path;  // the search's own path (its edges were certified)
+    deadline->at = simplify_end;
     og::PathSimplifier simplifier(si, ss.getGoal());
-    const ob::PlannerTerminationCondition until_end([&] { return Clock::now() > end; });
+    const ob::PlannerTerminationCondition until_end([&] { return Clock::now() >= simplify_end; });
     for (int round = 0; round < 5 && !until_end; ++round) {
       bool changed = simplifier.reduceVertices(path);
       if (!until_end) simplifier.collapseCloseVertices(path);
@@ -198,22 +245,35 @@ class OmplJointPlanner : public Planner {
       if (!until_end) changed = simplifier.findBetterGoal(path, until_end) || changed;
       if (!changed) break;
     }
-    motion->set_deadline(Clock::time_point::max());
-    out.search_cost = path.length();
-    for (std::size_t k = 0; k < path.getStateCount(); ++k) out.joint_path.push_back(arm.full(path.getState(k)));
-    // Re-certified as a whole after the shortcutting (each change was certified on its own).
-    if (c.collision) {
-      const std::vector<double> s01 = [&] {
-        std::vector<double> t(out.joint_path.size());
-        for (size_t k = 0; k < t.size(); ++k) t[k] = double(k);
-        return t;
-      }();
-      const MotionCheck cert = check_motion(*query, *c.collision, s01, out.joint_path, true);
-      if (!cert.ok) {
-        out.found = false, out.joint_path.clear();
-        out.status = "no path: the shortcut joint path failed its certification (" + cert.pair + ")";
-        return out;
+    // Certified segment by segment: each is part of a motion the validator certified, or is
+    // certified now, before the time limit. Failing that, the search's own path (the same test);
+    // failing that, no path.
+    deadline->at = at(1.0);
+    std::string why;
+    auto certify = [&](const og::PathGeometric& p) {
+      std::vector<Eigen::VectorXd> J;
+      for (std::size_t k = 0; k < p.getStateCount(); ++k) J.push_back(arm.full(p.getState(k)));
+      for (std::size_t k = 1; k < J.size(); ++k) {
+        if (motion->certified(J[k - 1], J[k])) continue;
+        const MotionCheck cert = check_motion(*query, *c.collision, {0.0, 1.0}, {J[k - 1], J[k]}, true, deadline->at);
+        deadline->last_check = std::max(deadline->last_check, cert.last_evaluation);
+        if (!cert.ok) {
+          why = cert.pair;
+          return std::vector<Eigen::VectorXd>{};
+        }
       }
+      return J;
+    };
+    out.joint_path = certify(path);
+    out.search_cost = path.length();
+    if (out.joint_path.empty()) {
+      out.joint_path = certify(found);
+      out.search_cost = found.length();
+    }
+    if (out.joint_path.empty()) {
+      out.found = false;
+      out.status = "no path: the joint path was not certified (" + why + ")";
+      return finish(out);
     }
     // The end-effector through the joint path, at joint steps of at most 1°.
     out.waypoints.push_back(q.start);
@@ -226,7 +286,7 @@ class OmplJointPlanner : public Planner {
       }
     }
     out.waypoints.back() = q.goal;  // FK of the goal solution, up to the IK's accuracy
-    return out;
+    return finish(out);
   }
 
  private:

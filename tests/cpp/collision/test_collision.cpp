@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -343,6 +344,48 @@ TEST(Collision, MotionCheckAgreesWithDenseResampling) {
   EXPECT_EQ(compared, 40);
   EXPECT_GT(certified, 3);
   EXPECT_GT(refused, 3);
+}
+
+// A deadline: no configuration's check begins after it; a check cut short is undecided
+// (timed_out, no contact), never certified; one with time enough decides as without a deadline.
+TEST(Collision, MotionCheckHonoursItsDeadline) {
+  const Robot& r = bupt();
+  Box b{Eigen::Matrix3d::Identity(), Eigen::Vector3d(2, 4, 0), Eigen::Vector3d(0.3, 0.3, 4)};
+  const CollisionWorld w(r, {box_obstacle("strut", b)});
+  CollisionQuery cq(w);
+  std::mt19937_64 g(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  using Clock = std::chrono::steady_clock;
+  int compared = 0, cut = 0;
+  for (int trial = 0; compared < 30 && trial < 300; ++trial) {
+    const Eigen::VectorXd qa = test::random_q(r, g);
+    Eigen::VectorXd qb = qa;
+    for (int j = 0; j < r.n(); ++j) qb(j) += 1.5 * u(g);
+    if (cq.collides(qa.data()) || cq.collides(qb.data())) continue;
+    ++compared;
+    const MotionCheck full = check_motion(cq, w, {0.0, 1.0}, {qa, qb}, true);
+    const MotionCheck past = check_motion(cq, w, {0.0, 1.0}, {qa, qb}, true, Clock::now());
+    EXPECT_TRUE(past.timed_out && !past.ok && !past.contact.valid());
+    EXPECT_EQ(past.checked, 0);  // refused before its distances
+    const MotionCheck later = check_motion(cq, w, {0.0, 1.0}, {qa, qb}, true, Clock::now() + std::chrono::hours(1));
+    EXPECT_EQ(later.ok, full.ok);
+    EXPECT_FALSE(later.timed_out);
+    EXPECT_EQ(later.checked, full.checked);
+    // A deadline a few microseconds away: decided as the full check, or cut short; every check
+    // that ran began before the deadline.
+    const Clock::time_point soon = Clock::now() + std::chrono::microseconds(5 * (trial % 8));
+    const MotionCheck m = check_motion(cq, w, {0.0, 1.0}, {qa, qb}, true, soon);
+    if (m.timed_out) {
+      ++cut;
+      EXPECT_FALSE(m.ok);
+      EXPECT_LE(m.checked, full.checked);
+    } else {
+      EXPECT_EQ(m.ok, full.ok);
+    }
+    if (m.checked > 0) EXPECT_LT(m.last_evaluation, soon);
+  }
+  EXPECT_EQ(compared, 30);
+  EXPECT_GT(cut, 0);
 }
 
 TEST(Collision, ThinObstacleBetweenFreeSamplesIsFound) {

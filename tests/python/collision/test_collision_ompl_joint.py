@@ -38,6 +38,7 @@ def test_joint_path_is_free_and_reaches_the_goal_ssrms(bupt, truss_case, planner
     res = fs.plan(open_map(), F[:3, 3], goal, planner=planner, seed=1, time_limit=0.3,
                   arm=(bupt, "J2", Q_PAPER, F[:3, :3], world))
     assert res.found, res.status
+    assert res.last_check_s <= 0.3  # no collision check began after the time limit
     J = res.joint_path
     assert J.shape[1] == 7 and np.allclose(J[0], Q_PAPER, atol=1e-12)
     assert np.all(J[:, 1] == Q_PAPER[1])  # the braked joint never moves

@@ -10,6 +10,7 @@
 // to a body it is checked against (clearance 0: the shapes overlap or touch). Results and the
 // reported pair are deterministic (fixed checking order).
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -137,6 +138,10 @@ struct MotionCheck {
   double closest_time = NAN;  // s
   std::string pair, closest_pair;  // CollisionWorld::describe of contact and closest
   std::int64_t checked = 0;   // configurations checked (samples and refinements)
+  // The deadline came before the check could decide: not certified (ok is false, no contact).
+  bool timed_out = false;
+  // When the last configuration's check began (recorded when a deadline is given).
+  std::chrono::steady_clock::time_point last_evaluation{};
 };
 
 // Certified along the segments, not only at the samples: a segment is accepted when every
@@ -148,7 +153,10 @@ MotionCheck check_motion(const CollisionWorld& world, const std::vector<double>&
 // are computed only as far as the certificate needs them (bounding spheres that clear the whole
 // motion's bound need no narrowphase), so min_distance and closest are not the closest approach.
 // cq: the caller's query of the same world (reused: no allocation per call).
+// deadline: no configuration's check begins after it; a check cut short returns timed_out (so a
+// call outlives the deadline by at most one configuration's distances).
 MotionCheck check_motion(CollisionQuery& cq, const CollisionWorld& world, const std::vector<double>& t,
-                         const std::vector<Eigen::VectorXd>& Q, bool certify_only);
+                         const std::vector<Eigen::VectorXd>& Q, bool certify_only,
+                         std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
 
 }  // namespace freeswing

@@ -10,6 +10,7 @@
 // traditional A* uses lo = -inf (every reachable cell); the IKPI-constrained planners use
 // lo = u_min (or the smallest positive float when u_min = 0, so that r / U stays finite).
 #include <Eigen/Dense>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -76,6 +77,7 @@ struct PlannerOutput {
   std::int64_t expansions = 0;              // A*: cells expanded; OMPL: vertices in its graph
   double state_bytes_per_cell = 0;          // grid planners: peak search memory / map cells
   std::vector<Eigen::VectorXd> joint_path;  // joint-space planners: start … goal (rad)
+  double last_check_s = NAN;                // see PlanResult
 };
 
 // The common result, filled by plan(): every planner's path measured the same way.
@@ -100,6 +102,9 @@ struct PlanResult {
   double state_bytes_per_cell = 0;
   double time_s = 0;                        // the planner's search
   double reduce_time_s = 0;                 // point reduction
+  // Joint-space planners with collision checking: when the last collision check began, s after
+  // the planner started (never after time_limit); NaN when none ran.
+  double last_check_s = NAN;
 };
 
 class Planner {
