@@ -100,8 +100,6 @@ struct LockedIk::Impl {
   std::vector<Vec6> raw, uniq, cand;
   std::vector<Cs6> cand_cs;
   SweepScratch scratch;
-  std::vector<int> order;
-  std::vector<double> tmp;
 
   bool try_closed_form(bool inv) {
     const ReducedChain w = inv ? invert_chain(chain) : chain;
@@ -331,8 +329,7 @@ struct LockedIk::Impl {
     A6inv = inv(work.A[6]);
     raw.reserve(64);
     uniq.reserve(64);
-    for (int i = 0; i < 6; ++i) by_pos[i] = i;
-    std::sort(by_pos, by_pos + 6, [&](int a, int c) { return chain.joint[a] > chain.joint[c]; });
+    std::sort(asc, asc + 6, [&](int a, int c) { return chain.joint[a] < chain.joint[c]; });
   }
 
   Frame last_pose;  // of the last solve_raw: the merge of near rows in finish() checks it
@@ -416,10 +413,8 @@ struct LockedIk::Impl {
     const Eigen::Matrix<double, 6, 1> e = pose_error(last_pose, chain_fk(chain, u.data()));
     return std::max(e.head<3>().norm(), e.tail<3>().norm());
   }
-  // Wrap, deduplicate, expand into the limits, append full n-vectors to q, sorted.
-  // Each geometric solution's 2π copies are written as one run already in lexicographic order
-  // (the last robot joint turning fastest, copies ascending); the runs are then merged, so the
-  // ~100 rows of a ±270° arm are never sorted as a whole.
+  // Wrap, deduplicate, expand into the limits, append full n-vectors to q, sorted (emit: the
+  // ~100 rows of a ±270° arm are written in order, never sorted as a whole).
   int finish(std::vector<double>& q) {
     // Newton converges only linearly near a double root: a search's row can stop, accepted, up
     // to 1e-4 rad short of the root (pose error just below tolerance). Such rows are polished
@@ -433,7 +428,11 @@ struct LockedIk::Impl {
       bool dup = false;
       for (Vec6& v : uniq) {
         double d = 0;
-        for (int i = 0; i < 6 && d < 1e-4; ++i) d = std::max(d, std::abs(wrap_pi(u[i] - v[i])));
+        // u, v in [−π, π]: the distance mod 2π is min(|δ|, 2π − |δ|), no rounding needed
+        for (int i = 0; i < 6 && d < 1e-4; ++i) {
+          const double a = std::abs(u[i] - v[i]);
+          d = std::max(d, std::min(a, 2 * M_PI - a));
+        }
         if (d < 1e-7) { dup = true; break; }
         if (d < 1e-4) {
           Vec6 mid;
@@ -448,12 +447,15 @@ struct LockedIk::Impl {
       }
       if (!dup) uniq.push_back(u);
     }
-    const int n = chain.n;
-    const size_t first = q.size();
-    run_end.clear();
+    // Each geometric solution's copies within the limits, per joint (≤ 4 per joint: limits
+    // span < 8π), ascending.
+    nrun = 0;
+    copies.resize(uniq.size() * 24);
+    ncopies.resize(uniq.size() * 6);
+    size_t total = 0;
     for (const Vec6& u : uniq) {
-      double copies[6][4];
-      int nc[6];
+      double* cp = copies.data() + nrun * 24;
+      int* nc = ncopies.data() + nrun * 6;
       bool ok = true;
       for (int i = 0; i < 6 && ok; ++i) {
         const double lo = chain.lower[i], hi = chain.upper[i];
@@ -464,85 +466,99 @@ struct LockedIk::Impl {
         if (static_cast<double>(kz) < z) ++kz;
         double x = u[i] + 2 * M_PI * static_cast<double>(kz);
         for (; nc[i] < 4 && x <= hi + 1e-12; x += 2 * M_PI)
-          copies[i][nc[i]++] = std::min(hi, std::max(lo, x));
+          cp[4 * i + nc[i]++] = std::min(hi, std::max(lo, x));
         if (nc[i] == 0) ok = false;
         if (ok && !opt.all_turns && nc[i] > 1) {
           const double mid = 0.5 * (lo + hi);
-          double best = copies[i][0];
+          double best = cp[4 * i];
           for (int c = 1; c < nc[i]; ++c)
-            if (std::abs(copies[i][c] - mid) < std::abs(best - mid)) best = copies[i][c];
-          copies[i][0] = best;
+            if (std::abs(cp[4 * i + c] - mid) < std::abs(best - mid)) best = cp[4 * i + c];
+          cp[4 * i] = best;
           nc[i] = 1;
         }
       }
       if (!ok) continue;
       size_t rows = 1;
       for (int i = 0; i < 6; ++i) rows *= nc[i];
-      size_t base = q.size();
-      q.resize(base + rows * n);
-      int idx[6] = {0, 0, 0, 0, 0, 0};
-      for (size_t r = 0; r < rows; ++r, base += n) {
-        if (chain.locked >= 0) q[base + chain.locked] = chain.locked_angle;
-        for (int i = 0; i < 6; ++i) q[base + chain.joint[i]] = copies[i][idx[i]];
-        int k = 0;
-        while (k < 6 && ++idx[by_pos[k]] == nc[by_pos[k]]) idx[by_pos[k++]] = 0;
-        if (k == 6) break;
-      }
-      run_end.push_back(q.size());
+      total += rows;
+      ++nrun;
     }
-    const int count = static_cast<int>((q.size() - first) / n);
-    const int runs = static_cast<int>(run_end.size());
-    if (runs > 1 && count == runs) {  // one row per run (no extra turns): insertion sort
-      double* b = q.data() + first;
-      double row[kMaxJoints];
-      for (int i = 1; i < count; ++i) {
-        double* ri = b + static_cast<size_t>(i) * n;
-        int k = i;
-        while (k > 0 && std::lexicographical_compare(ri, ri + n, b + (k - 1) * n, b + k * n)) --k;
-        if (k == i) continue;
-        std::memcpy(row, ri, n * sizeof(double));
-        std::memmove(b + static_cast<size_t>(k + 1) * n, b + static_cast<size_t>(k) * n,
-                     static_cast<size_t>(i - k) * n * sizeof(double));
-        std::memcpy(b + static_cast<size_t>(k) * n, row, n * sizeof(double));
-      }
-    } else if (runs > 1) {  // k-way merge of the sorted runs (rows are distinct: no ties)
-      size_t head[kMaxRuns];
-      const int R = std::min(runs, kMaxRuns);
-      if (runs > kMaxRuns) {  // never for ≤ 16 solutions; sort as a whole to stay correct
-        sort_rows(q.data() + first, count, n);
-        return count;
-      }
-      for (int r = 0; r < R; ++r) head[r] = r == 0 ? first : run_end[r - 1];
-      tmp.resize(q.size() - first);
-      const double* b = q.data();
-      for (size_t o = 0; o < tmp.size(); o += n) {
-        int best = -1;
-        for (int r = 0; r < R; ++r) {
-          if (head[r] == run_end[r]) continue;
-          if (best < 0 || std::lexicographical_compare(b + head[r], b + head[r] + n, b + head[best],
-                                                       b + head[best] + n))
-            best = r;
-        }
-        std::memcpy(tmp.data() + o, b + head[best], n * sizeof(double));
-        head[best] += n;
-      }
-      std::memcpy(q.data() + first, tmp.data(), tmp.size() * sizeof(double));
-    }
-    return count;
+    // The rows sorted lexicographically, written in order: joint by joint in robot order, the
+    // copies of the runs still tied on the joints before are sorted, and each group of equal
+    // values recurses on the next joint; a single run is its own odometer (already in order).
+    // No row is ever compared with another as a whole.
+    const int n = chain.n;
+    const size_t first = q.size();
+    q.resize(first + total * n);
+    out_row = q.data() + first;
+    if (chain.locked >= 0) row[chain.locked] = chain.locked_angle;
+    entries.resize(static_cast<size_t>(nrun) * 25 + 8);  // the groups on one path: ≤ (1 + 6·4)·nrun
+    for (int r = 0; r < nrun; ++r) entries[r] = RunEntry{0.0, r};
+    emit(0, entries.data(), nrun, entries.data() + nrun);
+    return static_cast<int>(total);
   }
-  static constexpr int kMaxRuns = 64;
-  int by_pos[6] = {0, 1, 2, 3, 4, 5};  // free joints by robot position, last first (odometer)
-  std::vector<size_t> run_end;
-  void sort_rows(double* b, int count, int n) {
-    order.resize(count);
-    for (int i = 0; i < count; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](int a, int c) {
-      return std::lexicographical_compare(b + a * n, b + a * n + n, b + c * n, b + c * n + n);
-    });
-    tmp.assign(b, b + static_cast<size_t>(count) * n);
-    for (int i = 0; i < count; ++i)
-      std::memcpy(b + static_cast<size_t>(i) * n, tmp.data() + static_cast<size_t>(order[i]) * n,
-                  n * sizeof(double));
+  struct RunEntry {
+    double v;
+    int run;
+  };
+  std::vector<double> copies;   // per run: 6 joints × ≤ 4 copies
+  std::vector<int> ncopies;     // per run: copies per joint
+  std::vector<RunEntry> entries;
+  int nrun = 0;
+  double row[kMaxJoints];
+  double* out_row = nullptr;
+  int asc[6] = {0, 1, 2, 3, 4, 5};  // free joints by robot position, first first
+  // Writes, in lexicographic order, the rows of the runs g[0..ng) (tied on the joints at robot
+  // positions before `level`, whose values are in row); free is scratch for the deeper levels.
+  void emit(int level, const RunEntry* g, int ng, RunEntry* free) {
+    const int n = chain.n;
+    if (ng == 1 || level == 6) {
+      for (int k = 0; k < ng; ++k) {  // odometer over levels ≥ level, the last fastest
+        const double* cp = copies.data() + g[k].run * 24;
+        const int* nc = ncopies.data() + g[k].run * 6;
+        int idx[6] = {0, 0, 0, 0, 0, 0};
+        for (int l = level; l < 6; ++l) row[chain.joint[asc[l]]] = cp[4 * asc[l]];
+        for (;;) {
+          std::memcpy(out_row, row, n * sizeof(double));
+          out_row += n;
+          int l = 5;
+          for (; l >= level; --l) {
+            const int i = asc[l];
+            if (++idx[i] < nc[i]) {
+              row[chain.joint[i]] = cp[4 * i + idx[i]];
+              break;
+            }
+            idx[i] = 0;
+            row[chain.joint[i]] = cp[4 * i];
+          }
+          if (l < level) break;
+        }
+      }
+      return;
+    }
+    const int i = asc[level];
+    int ne = 0;
+    for (int k = 0; k < ng; ++k) {
+      const int r = g[k].run;
+      const double* cp = copies.data() + r * 24 + 4 * i;
+      const int nc = ncopies[r * 6 + i];
+      for (int c = 0; c < nc; ++c) {  // insertion by value (stable): a handful of entries
+        const RunEntry e{cp[c], r};
+        int p = ne++;
+        while (p > 0 && e.v < free[p - 1].v) {
+          free[p] = free[p - 1];
+          --p;
+        }
+        free[p] = e;
+      }
+    }
+    for (int a = 0; a < ne;) {
+      int b = a + 1;
+      while (b < ne && !(free[a].v < free[b].v)) ++b;  // equal values: tied on this joint
+      row[chain.joint[i]] = free[a].v;
+      emit(level + 1, free + a, b - a, free + ne);
+      a = b;
+    }
   }
 };
 

@@ -1,6 +1,6 @@
 // Real roots of a small real polynomial by derivative isolation: the roots of p' split the real
 // line into intervals on which p is monotone, each holding at most one root, found by a
-// safeguarded Newton–bisection. Exact in the sense that no simple root is missed.
+// safeguarded Laguerre–Newton–bisection. Exact in the sense that no simple root is missed.
 #include <algorithm>
 #include <cmath>
 
@@ -16,26 +16,32 @@ inline double horner(const double* c, int d, double x) {
   return v;
 }
 
-inline double horner_d(const double* c, int d, double x, double& dv) {
-  double v = c[d];
-  dv = 0;
-  for (int i = d - 1; i >= 0; --i) {
-    dv = dv * x + v;
-    v = v * x + c[i];
-  }
-  return v;
-}
-
 double refine(const double* c, int d, double lo, double hi, double flo, double fhi) {
-  // start at the secant point of the bracket (p is monotone on it): fewer Newton steps
+  // start at the secant point of the bracket (p is monotone on it)
   double x = lo - flo * (hi - lo) / (fhi - flo);
   if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
   for (int it = 0; it < 100; ++it) {
-    double df;
-    const double f = horner_d(c, d, x, df);
-    if (f == 0) return x;
-    if ((f < 0) == (flo < 0)) lo = x; else hi = x;
-    double xn = df != 0 ? x - f / df : 0.5 * (lo + hi);
+    // p, p', p'' and Horner's rounding bound 2d·ε·Σ|c_i||x|^i: once |p(x)| is below it, the
+    // sign of p(x) is noise and no step can locate the root better.
+    double v = c[d], dv = 0, ddv = 0, m = std::abs(c[d]);
+    const double ax = std::abs(x);
+    for (int i = d - 1; i >= 0; --i) {
+      ddv = ddv * x + dv;
+      dv = dv * x + v;
+      v = v * x + c[i];
+      m = m * ax + std::abs(c[i]);
+    }
+    ddv *= 2;
+    if (std::abs(v) <= 2 * d * 2.3e-16 * m) return x;
+    if ((v < 0) == (flo < 0)) lo = x; else hi = x;
+    // Laguerre's step (cubic near a simple root, and long strides far from it, where Newton
+    // on a quartic only shrinks the distance by 3/4); Newton, then bisection, if it leaves the
+    // bracket.
+    const double G = dv / v, H = G * G - ddv / v;
+    const double disc = std::max(0.0, (d - 1) * (d * H - G * G));
+    const double den = G + std::copysign(std::sqrt(disc), G);
+    double xn = den != 0 ? x - d / den : 0.5 * (lo + hi);
+    if (!(xn > lo && xn < hi)) xn = dv != 0 ? x - v / dv : 0.5 * (lo + hi);
     if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);
     if (std::abs(xn - x) <= 1e-15 * (1 + std::abs(x)) || hi - lo <= 1e-15 * (1 + std::abs(x)))
       return xn;
@@ -83,7 +89,11 @@ int poly_real_roots(const double* c, int d, double* roots) {
   for (int i = 0; i < d; ++i) {
     const double r = std::abs(c[i] / c[d]) * (i == 0 ? 0.5 : 1.0);
     const int k = d - i;
-    bound = std::max(bound, k == 1 ? r : k == 2 ? std::sqrt(r) : std::pow(r, 1.0 / k));
+    bound = std::max(bound, k == 1   ? r
+                           : k == 2 ? std::sqrt(r)
+                           : k == 3 ? std::cbrt(r)
+                           : k == 4 ? std::sqrt(std::sqrt(r))
+                                    : std::pow(r, 1.0 / k));
   }
   bound = 2 * bound * (1 + 1e-12) + 1e-300;
   double pts[10];
