@@ -70,6 +70,10 @@ struct Split {
   Eigen::Matrix2d M2;
   double p2n2 = 0, p3n2 = 0, plan_alpha_d = 0;
   double al = 0, be = 0, rho = 0, base = 0;  // the elbow: (M2ᵀp2)·p3, its cross, hypot, angle
+  // G2.R = Rz(a2)·F2, G3.R = Rz(a3)·F3 with F = diag(1, σ, σ): the group's rotation is
+  // Rz(g1 + a2 + σ2·(g2 + a3 + σ3·g3))·F2·F3, which gives g3 from the group's end frame
+  double sig2 = 1, sig3 = 1, a2 = 0, a3 = 0, ca2 = 1, sa2 = 0, ca3 = 1, sa3 = 0;
+  Eigen::Vector3d binv_x;  // B⁻¹.R·e_x
   bool ok = false;
 };
 Split make_split(int k, const Frame& A1, const Frame& G2, const Frame& G3, const Frame& B,

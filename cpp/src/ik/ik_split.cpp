@@ -30,6 +30,17 @@ Split make_split(int k, const Frame& A1, const Frame& G2, const Frame& G3, const
   const double sig2 = G2.R(2, 2) > 0 ? 1.0 : -1.0;
   const double sig3 = k == 3 ? (G3.R(2, 2) > 0 ? 1.0 : -1.0) : 1.0;
   s.sigma = sig2 * sig3;
+  s.sig2 = sig2;
+  s.sig3 = sig3;
+  s.ca2 = G2.R(0, 0);
+  s.sa2 = G2.R(1, 0);
+  s.a2 = std::atan2(s.sa2, s.ca2);
+  if (k == 3) {
+    s.ca3 = G3.R(0, 0);
+    s.sa3 = G3.R(1, 0);
+    s.a3 = std::atan2(s.sa3, s.ca3);
+  }
+  s.binv_x = s.Binv.R.col(0);
   const double c0 = G2.p.z() + (k == 3 ? sig2 * G3.p.z() : 0.0);
   s.a = A1.R.col(2);
   s.c1 = c0 + s.a.dot(A1.p);
@@ -120,29 +131,33 @@ int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res, d
     const double xn = std::sqrt(xd * xd + xc * xc);
     const double x = xn > 0 ? std::atan2(xc, xd) : -std::atan2(s.a.y(), s.a.x());
     const double cx = xn > 0 ? xd / xn : std::cos(x), sx = xn > 0 ? xc / xn : std::sin(x);
-    // G = A1⁻¹·Rz(−x)·Q·Rz(−w)·C⁻¹·Rz(−y)·B⁻¹
-    Frame H = Q;
-    mul_rz_cs(H, cw, -sw);
-    H = mul(H, s.Cinv);
-    mul_rz_cs(H, cy, -sy);
-    H = mul(H, s.Binv);
-    Frame Rx;
-    Rx.R << cx, sx, 0, -sx, cx, 0, 0, 0, 1;  // Rz(−x)
-    const Frame G = mul(s.A1inv, mul(Rx, H));
-    const Eigen::Vector2d P = G.p.head<2>();
+    // G = A1⁻¹·Rz(−x)·Q·Rz(−w)·C⁻¹·Rz(−y)·B⁻¹: only its position and its rotation's first
+    // column (G.R·e_x) are needed, as vectors pulled through the product
+    Eigen::Vector3d gx = rz_t(cy, sy, s.binv_x), gp = rz_t(cy, sy, s.Binv.p);
+    gx = s.Cinv.R * gx;
+    gp = s.Cinv.R * gp + s.Cinv.p;
+    gx = Q.R * rz_t(cw, sw, gx);
+    gp = Q.R * rz_t(cw, sw, gp) + Q.p;
+    gx = s.A1inv.R * rz_t(cx, sx, gx);
+    gp = s.A1inv.R * rz_t(cx, sx, gp) + s.A1inv.p;
+    const Eigen::Vector2d P = gp.head<2>();
     if (s.k == 2) {
       const double g1 = std::atan2(P.y(), P.x()) - std::atan2(s.p2.y(), s.p2.x());
-      const Eigen::Matrix3d X = (rz(g1).R * s.G2.R).transpose() * G.R;
+      const Eigen::Vector3d X0 = (rz(g1).R * s.G2.R).transpose() * gx;  // X·e_x
       double* o = out[nc];
       o[0] = x;
       o[1] = g1;
-      o[2] = std::atan2(X(1, 0), X(0, 0));
+      o[2] = std::atan2(X0.y(), X0.x());
       o[3] = y;
       o[4] = w;
       res[nc] = P.norm() - std::sqrt(s.p2n2);
       ++nc;
       continue;
     }
+    // the group's rotation angle ψ: G.R = Rz(ψ)·F2·F3 at a solution (G.R·e_x = (cos ψ, sin ψ, 0))
+    const double psi = std::atan2(gx.y(), gx.x());
+    const double pn = std::hypot(gx.x(), gx.y());
+    const double cpsi = pn > 0 ? gx.x() / pn : 1, spsi = pn > 0 ? gx.y() / pn : 0;
     const double rho = s.rho;
     double kap = 0.5 * (P.squaredNorm() - s.p2n2 - s.p3n2);
     if (!(rho > 0) || std::abs(kap) > rho * (1 + 1e-9)) continue;  // out of the planar reach
@@ -161,20 +176,22 @@ int split_solve(const Split& s, const Frame& Q, double (*out)[6], double* res, d
       const double gn = std::sqrt(gd * gd + gc * gc);
       const double g1 = std::atan2(gc, gd);
       const double c1 = gn > 0 ? gd / gn : std::cos(g1), s1 = gn > 0 ? gc / gn : std::sin(g1);
-      Eigen::Matrix3d R1, R2;
-      R1 << c1, -s1, 0, s1, c1, 0, 0, 0, 1;
-      R2 << c2, -s2, 0, s2, c2, 0, 0, 0, 1;
-      const Eigen::Matrix3d X = (R1 * s.G2.R * R2 * s.G3.R).transpose() * G.R;
+      // g3 = σ3·(σ2·(ψ − g1 − a2) − g2 − a3), and its cosine and sine by the same sums
       double* o = out[nc];
       o[0] = x;
       o[1] = g1;
       o[2] = g2;
-      o[3] = std::atan2(X(1, 0), X(0, 0));
+      o[3] = wrap_pi(s.sig3 * (s.sig2 * (psi - g1 - s.a2) - g2 - s.a3));
       o[4] = y;
       o[5] = w;
       if (cs) {
-        const double xn3 = std::sqrt(X(0, 0) * X(0, 0) + X(1, 0) * X(1, 0));
-        const double c3 = xn3 > 0 ? X(0, 0) / xn3 : 1, s3 = xn3 > 0 ? X(1, 0) / xn3 : 0;
+        // e^{i(ψ − g1 − a2)}, then the power σ2, times e^{−i(g2 + a3)}, then the power σ3
+        const double c12 = c1 * s.ca2 - s1 * s.sa2, s12 = s1 * s.ca2 + c1 * s.sa2;  // g1 + a2
+        double cA = cpsi * c12 + spsi * s12, sA = spsi * c12 - cpsi * s12;
+        sA *= s.sig2;
+        const double c23 = c2 * s.ca3 - s2 * s.sa3, s23 = s2 * s.ca3 + c2 * s.sa3;  // g2 + a3
+        const double c3 = cA * c23 + sA * s23;
+        const double s3 = s.sig3 * (sA * c23 - cA * s23);
         const double v[12] = {cx, sx, c1, s1, c2, s2, c3, s3, cy, sy, cw, sw};
         std::copy(v, v + 12, cs[nc]);
       }
