@@ -56,18 +56,39 @@ Vec6 mirrored(const Vec6& u) {
 // A0 and A6 are rigid, so with d = ‖Q.R − F.R‖_F the whole chain's rotation error is
 // θ = 2·asin(d/√8) and its position error is at most |Q.p − F.p| + d·|A6.p|: both bounded here.
 bool exact_candidate(const ReducedChain& w, const Frame& Q, const double* cs, double eps) {
-  Frame F;
-  F.R << cs[0], -cs[1], 0, cs[1], cs[0], 0, 0, 0, 1;
-  F.p.setZero();
+  // Plain scalars (row-major R, p): Eigen's aliased 3×3 products here went through stack
+  // temporaries (store-forwarding stalls in the hottest loop of the closed forms).
+  double R[9] = {cs[0], -cs[1], 0, cs[1], cs[0], 0, 0, 0, 1}, p[3] = {0, 0, 0};
   for (int i = 1; i < 6; ++i) {
-    F.p.noalias() += F.R * w.A[i].p;
-    F.R = F.R * w.A[i].R;
-    mul_rz_cs(F, cs[2 * i], cs[2 * i + 1]);
+    const Eigen::Matrix3d& A = w.A[i].R;
+    const Eigen::Vector3d& a = w.A[i].p;
+    const double c = cs[2 * i], s = cs[2 * i + 1];
+    // M = A.R·Rz(u_i): columns c·A0 + s·A1, −s·A0 + c·A1, A2
+    double M[9];
+    for (int r = 0; r < 3; ++r) {
+      M[3 * r] = c * A(r, 0) + s * A(r, 1);
+      M[3 * r + 1] = c * A(r, 1) - s * A(r, 0);
+      M[3 * r + 2] = A(r, 2);
+    }
+    double N[9];
+    for (int r = 0; r < 3; ++r) {
+      p[r] += R[3 * r] * a.x() + R[3 * r + 1] * a.y() + R[3 * r + 2] * a.z();
+      for (int k = 0; k < 3; ++k)
+        N[3 * r + k] = R[3 * r] * M[k] + R[3 * r + 1] * M[3 + k] + R[3 * r + 2] * M[6 + k];
+    }
+    for (int k = 0; k < 9; ++k) R[k] = N[k];
   }
-  const double d = (Q.R - F.R).norm();
+  double d2 = 0;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) {
+      const double e = Q.R(r, k) - R[3 * r + k];
+      d2 += e * e;
+    }
+  const double d = std::sqrt(d2);
   // asin(x) ≤ 1.0001·x for x ≤ 0.02: θ ≤ 1.0001·d/√2
   if (!(d <= 0.02 && 1.0001 * d * M_SQRT1_2 <= eps)) return false;
-  return (Q.p - F.p).norm() + d * w.A[6].p.norm() <= eps;
+  const double ex = Q.p.x() - p[0], ey = Q.p.y() - p[1], ez = Q.p.z() - p[2];
+  return std::sqrt(ex * ex + ey * ey + ez * ez) + d * w.A[6].p.norm() <= eps;
 }
 
 }  // namespace
@@ -424,7 +445,8 @@ struct LockedIk::Impl {
         if (pose_err(u) > 1e-2 * opt.tolerance) newton_polish(chain, last_pose, u.data(), opt.tolerance, 60);
     uniq.clear();
     for (Vec6 u : raw) {
-      for (double& x : u) x = wrap_pi(x);
+      for (double& x : u)  // most angles come from atan2, already in [−π, π]
+        if (!(std::abs(x) <= M_PI)) x = wrap_pi(x);
       bool dup = false;
       for (Vec6& v : uniq) {
         double d = 0;
@@ -459,23 +481,28 @@ struct LockedIk::Impl {
       bool ok = true;
       for (int i = 0; i < 6 && ok; ++i) {
         const double lo = chain.lower[i], hi = chain.upper[i];
+        if (!opt.all_turns) {
+          // the copy nearest the middle of the range (the lower one of a tie): within the
+          // limits if any copy is
+          const double mid = 0.5 * (lo + hi);
+          const double t = (mid - u[i]) * (0.5 / M_PI) - 0.5;
+          long long k = static_cast<long long>(t);  // ceil(t), inline and branch-free
+          k += static_cast<double>(k) < t;
+          const double x = u[i] + 2 * M_PI * static_cast<double>(k);
+          cp[4 * i] = std::min(hi, std::max(lo, x));
+          nc[i] = 1;
+          ok = x >= lo - 1e-12 && x <= hi + 1e-12;
+          continue;
+        }
         nc[i] = 0;
         // the lowest copy ≥ lo − 1e-12 (u is wrapped to [−π, π] and the limits are finite)
         const double z = (lo - 1e-12 - u[i]) * (0.5 / M_PI);
-        long long kz = static_cast<long long>(z);  // ceil(z), inline (|z| is small)
-        if (static_cast<double>(kz) < z) ++kz;
+        long long kz = static_cast<long long>(z);  // ceil(z), inline and branch-free
+        kz += static_cast<double>(kz) < z;
         double x = u[i] + 2 * M_PI * static_cast<double>(kz);
         for (; nc[i] < 4 && x <= hi + 1e-12; x += 2 * M_PI)
           cp[4 * i + nc[i]++] = std::min(hi, std::max(lo, x));
-        if (nc[i] == 0) ok = false;
-        if (ok && !opt.all_turns && nc[i] > 1) {
-          const double mid = 0.5 * (lo + hi);
-          double best = cp[4 * i];
-          for (int c = 1; c < nc[i]; ++c)
-            if (std::abs(cp[4 * i + c] - mid) < std::abs(best - mid)) best = cp[4 * i + c];
-          cp[4 * i] = best;
-          nc[i] = 1;
-        }
+        ok = nc[i] > 0;
       }
       if (!ok) continue;
       size_t rows = 1;
