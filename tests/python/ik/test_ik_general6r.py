@@ -90,8 +90,45 @@ def test_auto_uses_general_6r_without_a_closed_form(arm, joints, bupt, canadarm2
             assert np.all(res.q >= robot.lower) and np.all(res.q <= robot.upper)
             assert circ(res.q, q).max(axis=1).min() < 1e-6
             n_complete += res.complete
-        if not (arm == "xarm7" and joint >= 4):
+        if not (arm == "xarm7" and joint == 4):  # J4: test_xarm7_j4_certified_... below
             assert n_complete >= 23  # the certificate fails only near a singular pose
+
+
+def test_xarm7_j4_certified_against_an_independent_search():
+    """xArm7 J4: the shoulder axes miss by 1.08 µm (URDF π/2 = 1.5708), and the elimination
+    carries eight roots at J2 = 0 and π with no real solution. Certified poses (most of them)
+    prove those spurious (a lower bound of the eliminated equations); on each the rows must hold
+    every root of a numpy Newton search from 250 seeds over the whole torus (independent of the
+    elimination) and the generating configuration."""
+    robot = load("xarm7")
+    rng = np.random.default_rng(77)
+    Q = rng.uniform(robot.lower, robot.upper, size=(30, robot.n))
+    Q[:, 3] = Q[0, 3]
+    n_complete = checked = 0
+    for q, T in zip(Q, robot.fk(Q)):
+        res = fs.ik_locked(robot, 4, q[3], T, full=True, all_turns=False)
+        assert res.method == "general_6r"
+        assert circ(res.q, q).max(axis=1).min() < 1e-6
+        n_complete += res.complete
+        if res.complete and checked < 2:
+            checked += 1
+            for x in dense_search(robot, 4, q[3], T, seeds=250):
+                if np.all((x >= robot.lower) & (x <= robot.upper)):
+                    assert circ(res.q, x).max(axis=1).min() < 1e-6
+    assert checked == 2 and n_complete >= 27
+
+
+def test_xarm7_j4_not_certified_with_a_root_at_the_spurious_angle():
+    """A pose made with J2 = -3e-5 (J1 and J3 nearly one axis): a real root lies where the
+    spurious eigenvalues are, so the bound cannot exclude them and the pose is not certified;
+    the generating configuration is still found (the second sources run; σ_min ~ 1e-5 there,
+    so the root is located only to ~1e-6 rad)."""
+    robot = load("xarm7")
+    q = np.array([2.9058828382594974, -2.9549062490641376e-05, -5.8864146092064455,
+                  1.995510775137911, 3.3322344483418433, 0.8255414272535255, -1.227050293333451])
+    res = fs.ik_locked(robot, 4, q[3], robot.fk(q), full=True, all_turns=False)
+    assert not res.complete
+    assert circ(res.q, q).max(axis=1).min() < 1e-5
 
 
 # Two of 100 000 random poses (bench/bench_ik_completeness.py, ssrms_bupt J3) where the
