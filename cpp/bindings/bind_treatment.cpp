@@ -90,23 +90,9 @@ void bind_treatment(pybind11::module_& m) {
              for (const auto& f : treatment_series_csv(robot, r)) v.emplace_back(f.name, f.text);
              return v;
            }, "The CSV files' (name, text), as the app writes them.")
-      .def("series", [](const TreatmentResult& r) {
-             const Robot robot = Robot::from_file(r.scenario.robot_path, r.scenario.robot_chain);
-             // A mapping on purpose: {file: {column: array}} is what `freeswing report` reads back
-             // from a run's CSV files, so the report draws from either source alike.
-             pyb::dict out;
-             for (const auto& t : treatment_series(robot, r)) {
-               const pyb::ssize_t w = t.columns.size(), rows = w ? t.values.size() / w : 0;
-               pyb::dict cols;
-               for (pyb::ssize_t c = 0; c < w; ++c) {
-                 pyb::array_t<double> a(rows);
-                 for (pyb::ssize_t k = 0; k < rows; ++k) a.mutable_data()[k] = t.values[k * w + c];
-                 cols[pyb::str(t.columns[c])] = a;
-               }
-               out[pyb::str(t.name)] = cols;
-             }
-             return out;
-           }, "The same series as arrays: {file name: {column: (rows,) array}} (units in the column names).")
+      .def("tables", [](const TreatmentResult& r) {
+             return treatment_series(Robot::from_file(r.scenario.robot_path, r.scenario.robot_chain), r);
+           }, "The same series as tables (SeriesTable: the files' names and columns, units in the column names).")
       .def_property_readonly("robot_base_link", [](const TreatmentResult& r) -> pyb::object {
              const auto& b = r.scenario.robot_chain.base_link;
              return b.empty() ? pyb::none() : pyb::cast(b); })

@@ -31,6 +31,7 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
     above the physical memory); choose: override the scenario's ``lock_angle.choose``
     ("nearest": least joint motion first, or "ikpi")."""
     from .report import RunData, build_report, check_mode
+    from .report.data import table_columns
 
     mode = check_mode(figures)
     budget = 0.0 if memory_cap_mb is None else _core.memory_budget(float(memory_cap_mb) * 2**20, "memory_cap_mb")
@@ -59,7 +60,7 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
             vmap.save_meta(out / "map.json")
         # Everything from here on is the report: its time is stage_times_s["figures"].
         t1 = time.perf_counter()
-        data = RunData(summary, res.series(), vmap, res.robot_path, robot_base_link=res.robot_base_link,
+        data = RunData(summary, table_columns(res.tables()), vmap, res.robot_path, robot_base_link=res.robot_base_link,
                        robot_tip_link=res.robot_tip_link)
         build_report(out, data, mode, progress=progress, workers=workers)
         summary["stage_times_s"]["figures"] = time.perf_counter() - t1

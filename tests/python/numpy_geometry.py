@@ -62,7 +62,8 @@ def chain_length(robot, q):
 
 
 def trajectory_q(columns):
-    """(t, Q rad) of a trajectory the treatment writes, from its columns (TreatmentResult.series())."""
+    """(t, Q rad) of a trajectory the treatment writes, from its columns (TreatmentResult.tables()
+    by report.data.table_columns)."""
     cols = sorted((k for k in columns if k.startswith("J") and k.endswith("_deg") and "_rate" not in k),
                   key=lambda k: int(k[1:].split("_")[0]))
     return np.asarray(columns["t_s"]), np.radians(np.column_stack([columns[c] for c in cols]))

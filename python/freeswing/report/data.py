@@ -19,6 +19,12 @@ def parse_csv(text: str) -> dict:
     return {k: a[:, i] for i, k in enumerate(names)}
 
 
+def table_columns(tables) -> dict:
+    """SeriesTables (``TreatmentResult.tables()``) → {file name: {column: (rows,) array}}, the
+    form ``parse_csv`` gives a run's CSV files: the report draws from either source alike."""
+    return {t.name: {c: t.column(c) for c in t.columns} for t in tables}
+
+
 @dataclass
 class RunData:
     """summary: the summary dict (summary.json); series: CSV name → columns; vmap: the DWWIKP

@@ -8,6 +8,7 @@ import re
 import numpy as np
 import pytest
 
+from freeswing.report.data import table_columns
 from test_collision_treat import run, small, write  # noqa: F401 (small: a fixture)
 
 # ssrms_bupt.yaml: capsules of radius 0.2 m on L3, L4 and L7, between DH frame origins i-1 and i.
@@ -31,7 +32,7 @@ def link_distances(robot, q, p):
 
 
 def passive_qs(a):
-    """a: adjust_passive.csv's columns (TreatmentResult.series())."""
+    """a: adjust_passive.csv's columns (TreatmentResult.tables(), by report.data.table_columns)."""
     Q = np.tile(Q_FAIL, (len(a["t_s"]), 1))
     Q[:, 0], Q[:, 1] = np.radians(a["active_deg"]), np.radians(a["passive_deg"])  # J1 drives J2
     return a["t_s"], Q
@@ -51,7 +52,7 @@ def free_run(tmp_path_factory):
     p = write(tmp_path_factory.mktemp("free"), obstacles="  []\ncollision: {self: false}")
     s, res = run(p)
     assert s["status"] == "done", s["message"]
-    return res.series()
+    return table_columns(res.tables())
 
 
 def check_refusal(s, stage):
@@ -77,7 +78,7 @@ def test_passive_stage_contact_is_infeasible(tmp_path, bupt, free_run):
     tc, link = check_refusal(s, "the passive-stage motion")
     # Independently, on the written series: the motion is free before tc, and in contact at tc
     # (linear interpolation between the 12 ms samples: well within 1 cm here).
-    t2, Q2 = passive_qs(res.series()["adjust_passive.csv"])
+    t2, Q2 = passive_qs(table_columns(res.tables())["adjust_passive.csv"])
     before = t2 < tc
     assert before.any() and not before.all()
     for q in Q2[before]:
@@ -122,7 +123,7 @@ def test_healthy_stage_contact_is_infeasible(tmp_path, bupt, free_run):
     tc, link = check_refusal(s, "the healthy-joint stage")
     assert s["collision"]["passive_stage"]["ok"] is True
     assert s["collision"]["passive_stage"]["min_distance_m"] >= clear[k] - R_SMALL - R_LINK - 0.01
-    t2, Q2 = healthy_qs(res.series()["adjust_healthy.csv"])
+    t2, Q2 = healthy_qs(table_columns(res.tables())["adjust_healthy.csv"])
     for q in Q2[t2 < tc]:
         assert min(link_distances(bupt, q, center).values()) >= R_SMALL + R_LINK - 1e-6
     qc = np.array([np.interp(tc, t2, Q2[:, j]) for j in range(7)])
@@ -144,7 +145,7 @@ def test_closest_approach_of_both_stages_is_reported(small, bupt):
             assert rep["closest_pair"] == rep["pair"] and rep["closest_time_s"] == rep["time_s"]
             continue
         assert rep["min_distance_m"] > 0 and rep["closest_pair"]
-        t, Q = qs_of(res.series()[csv])
+        t, Q = qs_of(table_columns(res.tables())[csv])
         d = world.distance(Q)
         # The closest approach, measured to 5 % + 1 mm over the samples (docs/collision.md), at
         # a configuration it names: FCL's distance of the written series is within that.

@@ -11,6 +11,7 @@ import freeswing as fs
 from freeswing import _core
 from freeswing.collision import scenario_world
 from freeswing.data import data_dir
+from freeswing.report.data import table_columns
 from numpy_geometry import bupt_distance, chain_length, resample, trajectory_q
 
 SMALL = """name: small_truss
@@ -92,7 +93,7 @@ def test_path_goes_around_the_truss_and_is_certified(small, bupt):
     assert line.ok
     hit = world.check_motion(list(line.t), line.q)
     assert not hit.ok and hit.contact.obstacle == "truss"
-    both_halves_by_numpy(bupt, res.series()["trajectory_around_truss.csv"], line.q)
+    both_halves_by_numpy(bupt, table_columns(res.tables())["trajectory_around_truss.csv"], line.q)
     assert t["path"]["length_m"] > np.linalg.norm(np.subtract(t["goal"], t["start"])) + 0.5
 
 
@@ -110,7 +111,7 @@ def test_joint_space_planner_flies_its_own_certified_path(tmp_path, bupt):
     assert t["ok"] and t["path"]["planner"] == "ompl-joint:RRTConnect" and t["trajectory"]["collision"]["ok"]
     assert t["trajectory"]["follows"] == "joint_path"
     P = np.radians(np.asarray(t["path"]["joint_path_deg"]))
-    tt, Q = trajectory_q(res.series()["trajectory_around_truss.csv"])
+    tt, Q = trajectory_q(table_columns(res.tables())["trajectory_around_truss.csv"])
     q_final = np.radians(s["adjustment"]["final_configuration_deg"])
     np.testing.assert_allclose(Q[0], q_final, atol=1e-9)
     np.testing.assert_allclose(P[0], q_final, atol=1e-9)
@@ -212,7 +213,7 @@ def test_colliding_trajectory_is_infeasible_and_names_pair_and_time(tmp_path, bu
     assert not col["ok"] and col["pair"] == f"link L{link} and obstacle 'pebble'"
     assert col["time_s"] == pytest.approx(t_hit, abs=1e-5)
     # The written trajectory, straight joint segments between its samples (as the check takes it).
-    t, Q = trajectory_q(res.series()["trajectory_around_truss.csv"])
+    t, Q = trajectory_q(table_columns(res.tables())["trajectory_around_truss.csv"])
     u = np.linspace(0, 1, 200, endpoint=False)
     td = np.concatenate([t[:-1, None] + u * np.diff(t)[:, None]]).ravel()
     Qd = (Q[:-1, None] + u[None, :, None] * np.diff(Q, axis=0)[:, None]).reshape(-1, 7)
@@ -258,4 +259,4 @@ def test_packaged_truss_scenario(bupt):
     line = fs.joint_trajectory(bupt, 2, q_final, np.array([F[:3, 3], t["goal"]]), F[:3, :3])
     hit = world.check_motion(list(line.t), line.q)
     assert line.ok and not hit.ok and hit.contact.obstacle == "truss"
-    both_halves_by_numpy(bupt, res.series()["trajectory_around_truss.csv"], line.q)
+    both_halves_by_numpy(bupt, table_columns(res.tables())["trajectory_around_truss.csv"], line.q)

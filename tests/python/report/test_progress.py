@@ -91,20 +91,6 @@ sys.exit(main(sys.argv[2:]))
 """
 
 
-@pytest.fixture(scope="module")
-def smaller_scenario(tiny_scenario, tmp_path_factory):
-    """The test-sized scenario made smaller still (~0.2 s of compute): one task, fewer samples."""
-    text = tiny_scenario.read_text()
-    for old, new in [("name: tiny_j2", "name: smaller_j2"), ("range_deg: [86, 98]", "range_deg: [92, 96]"), ("samples: 5000", "samples: 1000"),
-                     ("samples: 20000", "samples: 4000"), ("dt: 0.004", "dt: 0.01"), ("  compare_with: [astar]\n", ""),
-                     ("    - {name: far, goal: [2.0, 4.0, 2.0]}\n", "")]:
-        assert old in text, old
-        text = text.replace(old, new)
-    p = tmp_path_factory.mktemp("smaller") / "smaller_j2.yaml"
-    p.write_text(text)
-    return p
-
-
 def test_demo_plan_adjust_show_progress_on_a_terminal_only(smaller_scenario, tmp_path):
     """demo (on the smaller scenario), plan (a synthetic map) and adjust: a bar on a terminal,
     nothing in a pipe; the same exit code either way."""

@@ -323,3 +323,21 @@ def test_choice_and_stage_limits_on_the_page(page):
         assert "first)" in html and f"{ch['other_rule']['motion_deg']:.1f}°" in html
     hs = s["adjustment"]["healthy_stage"]
     assert "healthy-joint motion" in html and f"{hs['duration_s']:.1f} s; peak speed" in html
+
+
+def test_result_tables_are_the_written_csv_files(smaller_scenario):
+    """The report draws from a TreatmentResult's tables or from a run's CSV files alike: the same
+    files, the same columns in the same order, the same numbers (to the CSV's 10 digits)."""
+    from freeswing import _core
+    from freeswing.report.data import parse_csv, table_columns
+
+    res = _core.treat(str(smaller_scenario))
+    tables = table_columns(res.tables())
+    files = dict(res.series_csv())
+    assert list(tables) == list(files) and len(files) >= 3  # adjust_passive, adjust_healthy, a trajectory
+    for name, text in files.items():
+        written = parse_csv(text)
+        assert list(tables[name]) == list(written), name
+        for col, a in written.items():
+            assert tables[name][col].shape == a.shape and len(a) > 1, (name, col)
+            np.testing.assert_allclose(tables[name][col], a, rtol=1e-9, atol=1e-9, err_msg=f"{name} {col}")
