@@ -4,7 +4,7 @@
 // on ssrms_bupt beside the truss of paper_j2_truss and on a URDF arm (example-robot-data's Panda:
 // its link meshes, 21 self pairs) beside a ball, self-collision on. CPU time of this thread
 // (std::clock), so the other processes on a shared machine do not count.
-//   build/dev/bench_motion_check [panda.urdf] [segments]
+//   build/dev/bench_motion_check [panda.urdf] [segments] [more.urdf ...]
 #include <cstdio>
 #include <ctime>
 #include <random>
@@ -78,12 +78,14 @@ int main(int argc, char** argv) {
   truss.translation() = Eigen::Vector3d(5.68, 1.25, -1.70);
   const CollisionWorld wb(bupt, {Obstacle{"truss", Shape::box({0.6, 0.6, 6.0}, truss)}});
   for (double step : {5.0, 30.0}) run("ssrms_bupt + truss", bupt, wb, segments, step);
-  if (argc > 1) {
-    const Robot panda = Robot::from_file(argv[1]);
+  // URDF arms (argv[1], then argv[3...]: example-robot-data's Panda, xArm7), a ball 0.2 m beside
+  // the hand at the Panda's ready pose (the same joint angles for every arm).
+  for (int k = 1; k < argc; k += k == 1 ? 2 : 1) {
+    const Robot arm = Robot::from_file(argv[k]);
     const double ready[7] = {0, -45 * kRadPerDeg, 0, -135 * kRadPerDeg, 0, 90 * kRadPerDeg, 45 * kRadPerDeg};
-    const Eigen::Vector3d p = position(panda, ready);
-    const CollisionWorld wp(panda, {Obstacle{"ball", Shape::sphere(0.06, p + Eigen::Vector3d(0, 0.2, 0))}});
-    for (double step : {5.0, 30.0}) run("panda + ball", panda, wp, segments, step);
+    const Eigen::Vector3d p = position(arm, ready);
+    const CollisionWorld wp(arm, {Obstacle{"ball", Shape::sphere(0.06, p + Eigen::Vector3d(0, 0.2, 0))}});
+    for (double step : {5.0, 30.0}) run((arm.name() + " + ball").c_str(), arm, wp, segments, step);
   }
   return 0;
 }

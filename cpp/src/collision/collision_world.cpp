@@ -118,20 +118,37 @@ bool aabb_near(const fcl::AABBd& a, const fcl::AABBd& b, double pad) {
 // Narrowphase: the pair's distance, 0 when the shapes overlap. rel_err > 0: a lower bound within
 // that relative error (FCL prunes the bounding-volume pairs that cannot bring the distance below
 // (1 + rel_err)⁻¹ of the best found, so the best found divided by 1 + rel_err bounds it from below).
-double pair_distance(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, double rel_err = 0) {
-  if (aabb_near(a->getAABB(), b->getAABB(), 0)) {  // disjoint boxes cannot overlap
+// at_least: only whether the distance reaches it is wanted; between two meshes FCL's traversal
+// then starts from that bound as the best found, so it prunes every bounding-volume pair that
+// cannot come closer (most of them), and a result at the bound means "at least at_least".
+double pair_distance(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, double rel_err = 0,
+                     double at_least = INFINITY) {
+  // Two convex shapes or two meshes: the distance first, and the collision test only when it
+  // is small. GJK's distance is not trusted at an overlap (it reported up to 0.23 mm for hulls
+  // that FCL's collision test and an independent linear program find intersecting, 3 of 150
+  // contact boundaries of the Panda), so below kOverlapGuard the collision test decides, as it
+  // does for every pair of other kinds (before the distance, where their boxes meet). Far
+  // pairs, most of them, skip the collision test.
+  constexpr double kOverlapGuard = 0.01;  // m
+  const bool convex = a->getNodeType() == fcl::GEOM_CONVEX && b->getNodeType() == fcl::GEOM_CONVEX;
+  const bool meshes = a->getObjectType() == fcl::OT_BVH && b->getObjectType() == fcl::OT_BVH;
+  auto overlap = [&] {
+    if (!aabb_near(a->getAABB(), b->getAABB(), 0)) return false;  // disjoint boxes cannot overlap
     fcl::CollisionRequestd creq;
     creq.gjk_solver_type = fcl::GST_INDEP;
     fcl::CollisionResultd cres;
-    if (fcl::collide(a, b, creq, cres) > 0) return 0.0;
-  }
+    return fcl::collide(a, b, creq, cres) > 0;
+  };
+  if (!convex && !meshes && overlap()) return 0.0;
   fcl::DistanceRequestd dreq;
   dreq.gjk_solver_type = fcl::GST_INDEP;
   dreq.distance_tolerance = 1e-9;  // GJK stops within this of the true distance
   dreq.rel_err = rel_err;
   fcl::DistanceResultd dres;
-  const double d = fcl::distance(a, b, dreq, dres);
-  return std::max(0.0, d) / (1 + rel_err);
+  if (meshes && std::isfinite(at_least)) dres.min_distance = at_least * (1 + rel_err);
+  const double d = std::max(0.0, fcl::distance(a, b, dreq, dres)) / (1 + rel_err);
+  if ((convex || meshes) && d < kOverlapGuard && overlap()) return 0.0;
+  return d;
 }
 
 bool pair_hits(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, double clearance, double& dist) {
@@ -533,7 +550,8 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
             continue;
           }
         }
-        pair[p] = std::min(pair[p], pair_distance(s_->objects[ka].get(), s_->objects[kb].get(), rel_err));
+        pair[p] = std::min(pair[p], pair_distance(s_->objects[ka].get(), s_->objects[kb].get(), rel_err,
+                                                  enough_pair ? enough_pair[p] : INFINITY));
       }
   }
 }
