@@ -10,6 +10,8 @@
 #include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
+#include <fcl/math/bv/RSS.h>
+#include <fcl/math/bv/utility.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
 
@@ -145,8 +147,11 @@ double pair_distance(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd
   dreq.distance_tolerance = 1e-9;  // GJK stops within this of the true distance
   dreq.rel_err = rel_err;
   fcl::DistanceResultd dres;
-  if (meshes && std::isfinite(at_least)) dres.min_distance = at_least * (1 + rel_err);
-  const double d = std::max(0.0, fcl::distance(a, b, dreq, dres)) / (1 + rel_err);
+  const double cap = at_least * (1 + rel_err);
+  if (meshes && std::isfinite(at_least)) dres.min_distance = cap;
+  const double raw = fcl::distance(a, b, dreq, dres);
+  if (meshes && raw >= cap) return at_least;  // nothing closer than the cap: at least at_least
+  const double d = std::max(0.0, raw) / (1 + rel_err);
   if ((convex || meshes) && d < kOverlapGuard && overlap()) return 0.0;
   return d;
 }
@@ -169,6 +174,10 @@ struct CollisionWorld::Impl {
     int body;
     Geom geom;
     Eigen::Isometry3d pose;  // in the body's frame
+    // A convex shape's rectangle-swept sphere (FCL's fit, in the shape's frame): it contains the
+    // shape, so the distance between two of them bounds the shapes' distance from below.
+    bool has_rss = false;
+    fcl::RSSd rss;
   };
   std::vector<BodyShape> shapes;             // robot shapes, by body
   std::vector<std::vector<int>> by_body;     // shape indices per body
@@ -237,7 +246,13 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
     for (Shape& sh : bodies_[b]) {
       impl_->by_body[b].push_back(static_cast<int>(impl_->shapes.size()));
       impl_->shapes.push_back({b, make_geometry(sh, "robot '" + robot.name() + "', link " + names_[b], true), sh.pose});
-      sh.convex = impl_->shapes.back().geom->getNodeType() == fcl::GEOM_CONVEX;
+      Impl::BodyShape& added = impl_->shapes.back();
+      sh.convex = added.geom->getNodeType() == fcl::GEOM_CONVEX;
+      if (sh.convex) {
+        const auto& v = static_cast<const fcl::Convexd&>(*added.geom).getVertices();
+        fcl::fit(v.data(), static_cast<int>(v.size()), added.rss);
+        added.has_rss = true;
+      }
     }
   std::set<std::string> names;
   for (size_t k = 0; k < obstacles_.size(); ++k) {
@@ -548,6 +563,17 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
           if (lb >= enough_pair[p]) {
             pair[p] = std::min(pair[p], lb);
             continue;
+          }
+          // Two convex shapes: their swept rectangles, far tighter than spheres and world boxes
+          // around long links, and a fraction of GJK's cost.
+          if (I.shapes[ka].has_rss && I.shapes[kb].has_rss) {
+            const Eigen::Isometry3d rel = s_->objects[ka]->getTransform().inverse(Eigen::Isometry) *
+                                          s_->objects[kb]->getTransform();
+            const double rss_gap = fcl::distance(rel.linear(), rel.translation(), I.shapes[ka].rss, I.shapes[kb].rss);
+            if (rss_gap >= enough_pair[p]) {
+              pair[p] = std::min(pair[p], rss_gap);
+              continue;
+            }
           }
         }
         pair[p] = std::min(pair[p], pair_distance(s_->objects[ka].get(), s_->objects[kb].get(), rel_err,

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -514,6 +515,81 @@ TEST(Collision, MeshObstacleMatchesItsBox) {
   EXPECT_EQ(wb.obstacle_at(inside), 0);
   EXPECT_EQ(wm.obstacle_at(inside), -1);
   EXPECT_EQ(wb.obstacle_at(Eigen::Vector3d(4, 3, 1.5)), -1);
+  fsys::remove_all(dir);
+}
+
+// The certificate's distances (clearances_at_least: lower bounds within rel_err, cut at a
+// threshold) never exceed the exact distances, on an arm whose links are convex meshes (checked
+// as hulls: swept-rectangle bounds before GJK) and non-convex meshes (triangle distances that
+// start from the threshold), and agree with them to rel_err where below the threshold.
+TEST(Collision, ThresholdedSelfDistancesAreLowerBounds) {
+  namespace fsys = std::filesystem;
+  const fsys::path dir = fsys::temp_directory_path() / ("fs_collision_links_" + std::to_string(::getpid()));
+  fsys::create_directories(dir);
+  auto write_boxes = [&](const std::string& name, const std::vector<std::array<double, 6>>& boxes) {
+    std::ofstream f(dir / name);
+    const int t[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                          {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+    f << "solid s\n";
+    for (const auto& b : boxes) {  // lo x y z, hi x y z
+      const double v[8][3] = {{b[0], b[1], b[2]}, {b[3], b[1], b[2]}, {b[3], b[4], b[2]}, {b[0], b[4], b[2]},
+                              {b[0], b[1], b[5]}, {b[3], b[1], b[5]}, {b[3], b[4], b[5]}, {b[0], b[4], b[5]}};
+      for (const auto& tr : t) {
+        f << "facet normal 0 0 0\nouter loop\n";
+        for (int k : tr) f << "vertex " << v[k][0] << " " << v[k][1] << " " << v[k][2] << "\n";
+        f << "endloop\nendfacet\n";
+      }
+    }
+    f << "endsolid s\n";
+  };
+  // convex, and not the same shape twice (a bound that swapped the two would go unnoticed)
+  write_boxes("bar.stl", {{{0, -0.05, -0.05, 0.5, 0.05, 0.05}}});
+  write_boxes("slab.stl", {{{0.1, -0.02, -0.15, 0.45, 0.12, 0.02}}});
+  write_boxes("post.stl", {{{0.2, -0.03, -0.03, 0.3, 0.03, 0.35}}});
+  write_boxes("ell.stl", {{{0, -0.05, -0.05, 0.5, 0.05, 0.05}}, {{0.4, -0.05, 0.05, 0.5, 0.05, 0.3}}});  // not
+  std::string urdf = "<robot name=\"links\"><link name=\"base\"/>";
+  const char* mesh[5] = {"bar", "ell", "slab", "ell", "post"};
+  for (int i = 0; i < 5; ++i)
+    urdf += "<link name=\"l" + std::to_string(i) + "\"><collision><geometry><mesh filename=\"" + mesh[i] +
+            ".stl\"/></geometry></collision></link>";
+  for (int i = 0; i < 5; ++i)
+    urdf += "<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"" +
+            (i ? "l" + std::to_string(i - 1) : std::string("base")) + "\"/><child link=\"l" + std::to_string(i) +
+            "\"/><origin xyz=\"" + (i ? "0.5" : "0") + " 0 0\"/><axis xyz=\"" + (i % 2 ? "0 1 0" : "0 0 1") +
+            "\"/><limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/></joint>";
+  urdf += "</robot>";
+  const Robot r = Robot::from_urdf_string(urdf, (dir / "links.urdf").string());
+  const CollisionWorld w(r, {});
+  int convex = 0, meshes = 0;
+  for (const auto& body : w.bodies())
+    for (const Shape& sh : body) (sh.convex ? convex : meshes) += 1;
+  ASSERT_EQ(convex, 3);
+  ASSERT_EQ(meshes, 2);
+  ASSERT_GE(w.self_pairs().size(), 6u);
+  CollisionQuery cq(w);
+  std::mt19937_64 g(21);
+  std::uniform_real_distribution<double> u(0, 0.4);
+  const size_t P = w.self_pairs().size();
+  const int B = r.n() + 1;
+  int below = 0, cut = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::VectorXd q = test::random_q(r, g);
+    std::vector<double> env(B), pair(P), env_x(B), pair_x(P), enough_body(B, 0.0), enough_pair(P);
+    for (double& e : enough_pair) e = u(g);
+    cq.clearances(q.data(), env_x.data(), pair_x.data());
+    cq.clearances_at_least(q.data(), env.data(), pair.data(), 0.05, enough_body.data(), enough_pair.data());
+    for (size_t p = 0; p < P; ++p) {
+      EXPECT_LE(pair[p], pair_x[p] + 1e-9) << "pair " << p << " at trial " << trial;
+      if (pair[p] < enough_pair[p]) {  // a distance, not only "at least the threshold"
+        ++below;
+        EXPECT_GE(pair[p], pair_x[p] / 1.05 - 1e-9) << "pair " << w.self_pairs()[p].first << "-" << w.self_pairs()[p].second << " enough " << enough_pair[p];
+      } else {
+        ++cut;
+      }
+    }
+  }
+  EXPECT_GT(below, 100);
+  EXPECT_GT(cut, 100);
   fsys::remove_all(dir);
 }
 
