@@ -122,12 +122,19 @@ def test_joint_space_planner_flies_its_own_certified_path(tmp_path, bupt):
         w = np.clip((Q - a) @ u / (u @ u), 0, 1)
         dist = np.minimum(dist, np.linalg.norm(Q - (a + w[:, None] * u), axis=1))
     assert dist.max() < 1e-7, dist.max()
-    # The robot file's limits, by finite differences of the written positions.
+    # The robot file's limits, by finite differences of the written positions, up to what the
+    # CSV's 10 significant digits allow (the moves reach the acceleration limit, and at 0.1 s
+    # steps a position rounded by e moves a second difference by up to 4 e / h²).
     h = np.diff(tt)
     v = np.diff(Q, axis=0) / h[:, None]
     acc = 2 * (v[1:] - v[:-1]) / (h[1:] + h[:-1])[:, None]
-    assert (np.abs(v) / bupt.max_velocity).max() <= 1 + 1e-5
-    assert (np.abs(acc) / bupt.max_acceleration).max() <= 1 + 1e-5
+    e_q = np.radians(0.5 * 10.0 ** (np.floor(np.log10(np.degrees(np.abs(Q)).max())) - 9))  # rad
+    e_t = 0.5 * 10.0 ** (np.floor(np.log10(tt.max())) - 9)  # s
+    v_tol = (2 * e_q + 2 * e_t * np.abs(v).max()) / h.min() / bupt.max_velocity.min()
+    a_tol = (4 * e_q + 4 * e_t * np.abs(v).max()) / h.min() ** 2 / bupt.max_acceleration.min()
+    assert a_tol < 1e-4  # the check still means something
+    assert (np.abs(v) / bupt.max_velocity).max() <= 1 + 1e-9 + v_tol
+    assert (np.abs(acc) / bupt.max_acceleration).max() <= 1 + 1e-9 + a_tol
     # Ends at the goal with the attitude at failure.
     F, F0 = bupt.fk(Q[-1]), bupt.fk(q_final)
     assert np.linalg.norm(F[:3, 3] - t["goal"]) <= t["trajectory"]["path_tolerance_m"]
