@@ -118,8 +118,7 @@ class OmplPlanner : public Planner {
  public:
   explicit OmplPlanner(ob::PlannerAllocator alloc) : alloc_(std::move(alloc)) {}
   PlannerOutput solve(const PlanMap& m, const PlanRequest& q, float lo) override {
-    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
-    seed_once(q.seed);
+    const auto turn = seeded_ompl_run(q.seed);
     const GridSpec& g = m.grid;
     auto space = std::make_shared<ob::RealVectorStateSpace>(3);
     ob::RealVectorBounds bounds(3);
@@ -169,16 +168,22 @@ class OmplPlanner : public Planner {
   }
 
  private:
-  // OMPL seeds every generator from one global seed that can only be set before the first one
-  // exists: the seed takes effect for the first OMPL run of the process only.
-  static void seed_once(std::uint64_t seed) {
-    static std::once_flag once;
-    std::call_once(once, [seed] { ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed + 1)); });
-  }
   ob::PlannerAllocator alloc_;
 };
 
 }  // namespace
+
+std::unique_lock<std::mutex> seeded_ompl_run(std::uint64_t seed) {
+  static std::mutex turns;
+  std::unique_lock<std::mutex> turn(turns);
+  // RNG::setSeed restarts the seed sequence even after generators exist; it then logs an error
+  // that is only true of a process whose runs interleave (they cannot here: one run at a time).
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  const auto s = static_cast<std::uint_fast32_t>((seed + 1) & 0xffffffffu);
+  ompl::RNG::setSeed(s == 0 ? 1 : s);  // 0 is not a seed for OMPL
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+  return turn;
+}
 
 std::unique_ptr<Planner> make_ompl_planner(ob::PlannerAllocator alloc) {
   return std::make_unique<OmplPlanner>(std::move(alloc));

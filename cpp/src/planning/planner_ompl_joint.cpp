@@ -147,9 +147,7 @@ class OmplJointPlanner : public Planner {
     const auto at = [&](double f) {
       return t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f * q.time_limit));
     };
-    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
-    static std::once_flag once;  // OMPL's global seed: the first run of the process only
-    std::call_once(once, [&] { ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(q.seed + 1)); });
+    const auto turn = seeded_ompl_run(q.seed);
     const JointSpaceContext& c = *q.joint;
     const Robot& robot = *c.robot;
     const int n = robot.n();

@@ -180,3 +180,23 @@ def test_joint_path_is_free_and_reaches_the_goal_panda(panda, pin_model, panda_h
     # The straight line to the same goal configuration strikes the ball.
     line = resample(np.array([J[0], J[-1]]), 0.01, reach)
     assert panda_sphere_distance(pin_model, panda_hulls, line, c, r).min() < 0
+
+
+def test_same_seed_same_path_whatever_ran_before(bupt, truss_case):
+    """A seed fixes a run's samples: RRT-Connect (it stops at its first path, well inside the
+    limit) returns the same joint path for seed 3 before and after runs with other seeds in the
+    same process, and another seed gives another path."""
+    world, F, goal = truss_case
+
+    def path(seed):
+        res = fs.plan(open_map(), F[:3, 3], goal, planner="ompl-joint:RRTConnect", seed=seed, time_limit=5.0,
+                      arm=(bupt, "J2", Q_PAPER, F[:3, :3], world))
+        assert res.found, res.status
+        return res.joint_path
+
+    first = path(3)
+    other = path(11)
+    path(5)
+    again = path(3)
+    assert np.array_equal(first, again)
+    assert other.shape != first.shape or not np.array_equal(other, first)
