@@ -233,7 +233,13 @@ bool kernel_vector(const G6Sigma& S, double x, Eigen::Matrix<double, 12, 1>& v) 
   for (int it = 0; it < 2; ++it) {
     Eigen::Matrix<double, 12, 1> w = lu.solve(v);
     const double nw = w.norm();
-    if (!(nw > 0) || !std::isfinite(nw)) return false;
+    if (!(nw > 0) || !std::isfinite(nw)) {
+      // An eigenvalue accurate enough to make Σ(x) singular in floating point (a zero pivot:
+      // inverse iteration divides by it): the kernel from the smallest singular vector instead.
+      const Eigen::JacobiSVD<Eigen::Matrix<double, 12, 12>> svd(M, Eigen::ComputeFullV);
+      v = svd.matrixV().col(11);
+      return v.allFinite();
+    }
     v = w / nw;
   }
   return true;

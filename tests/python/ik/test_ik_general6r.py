@@ -131,10 +131,28 @@ def test_xarm7_j4_not_certified_with_a_root_at_the_spurious_angle():
     assert circ(res.q, q).max(axis=1).min() < 1e-5
 
 
+
+def test_eigenvalue_that_makes_sigma_exactly_singular_still_gives_its_root():
+    """xArm7 J3, pose 1024 of bench_ik_completeness.py 2000: one real eigenvalue is accurate
+    enough that Σ(x3) is singular in floating point (a zero LU pivot), and inverse iteration
+    returned no kernel vector, so its solution (the generating configuration) was never a
+    candidate and the 120-sample sweeps missed it too. The root must be among the rows and the
+    pose certified (its four real eigenvalues, four solutions)."""
+    robot = load("xarm7")
+    q = np.array([-3.6733505536693456, 0.6290199920805191, -1.2076755427803842, 3.105395634656521,
+                  -4.479840391049282, 1.834126060153184, 1.3629904751791395])
+    res = fs.ik_locked(robot, 3, q[2], robot.fk(q), full=True, all_turns=False)
+    assert res.method == "general_6r"
+    assert circ(res.q, q).max(axis=1).min() < 1e-9
+    assert res.complete and len(res.q) == 4
+
+
 # Two of 100 000 random poses (bench/bench_ik_completeness.py, ssrms_bupt J3) where the
 # generating configuration was missed: near-singular poses (min singular value 0.003 and
 # 0.0016) where it has a twin 0.049 and 0.0026 rad away across a fold; the elimination returned
-# the twin, did not certify, and the 120-sample sweep straddled both.
+# the twin, did not certify, and the 120-sample sweep straddled both. (The cause was the
+# eigenvalue whose Σ(x3) came out singular in floating point, see the test above: both twins
+# are now candidates of their own eigenvalues, and the pose certifies.)
 FOLD_POSES = [
     [-1.5666136482543198, 0.9543886189964121, -0.20565870101575046, -0.7687879855305528,
      -2.3245130660253577, -3.0122699081329984, -2.2397231323912794],
@@ -145,14 +163,17 @@ FOLD_POSES = [
 
 @pytest.mark.parametrize("k", [0, 1])
 def test_fold_twin_found_near_a_singular_pose(bupt, k):
-    """The generating configuration (a root known by construction) is among the rows, and so
-    is every root of a dense 3600-sample sweep (independent of the elimination)."""
+    """The generating configuration (a root known by construction) and its twin across the
+    fold are among the rows, and so is every root of a dense 3600-sample sweep (independent of
+    the elimination). Certified: each of the pair's two real eigenvalues is matched by its own
+    verified solution."""
     q = np.array(FOLD_POSES[k])
     T = bupt.fk(q)
     res = fs.ik_locked(bupt, 3, q[2], T, full=True, all_turns=False)
-    assert not res.complete  # near-double root: not proven, and said so
+    assert res.complete
     wrap = lambda x: (x + np.pi) % (2 * np.pi) - np.pi  # noqa: E731
-    assert np.abs(wrap(res.q - q)).max(axis=1).min() < 1e-9
+    d = np.sort(np.abs(wrap(res.q - q)).max(axis=1))
+    assert d[0] < 1e-9 and 1e-3 < d[1] < 0.05  # the root and its twin
     ref = fs.ik_locked(bupt, 3, q[2], T, all_turns=False, method="sweep", sweep_samples=3600)
     assert len(ref) >= 8
     d = np.abs(wrap(ref[:, None] - res.q[None])).max(axis=2).min(axis=1)
