@@ -2,6 +2,7 @@
 // Internals shared by the ik_*.cpp files (not installed API).
 #include <array>
 #include <cmath>
+#include <complex>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -208,11 +209,14 @@ struct G6Scratch {
   G6Sigma sigma;
   Eigen::PartialPivLU<Eigen::Matrix<double, 12, 12>> lu;
   Eigen::Matrix<double, 24, 24> companion;
-  Eigen::EigenSolver<Eigen::Matrix<double, 24, 24>> es;
+  std::complex<double> ev[24];  // the companion matrix's eigenvalues
   std::vector<Vec6> sol;
   std::vector<char> used;
   std::vector<Vec6> deferred;  // candidates far from the eliminated equations (Newton deferred)
 };
+// Every eigenvalue of the general 6R's companion matrix (ik_eigenvalues.cpp); false when the
+// QR iteration does not converge.
+bool companion_eigenvalues(const Eigen::Matrix<double, 24, 24>& C, std::complex<double>* ev);
 void general6r_lhs(const Frame& L3, const Frame& L4, const Frame& L5, G6Lhs& out);
 void general6r_perm(int k, bool rev, int* perm, double& sign);
 // The eliminated system of formulation p at `target`; false if B is rank-deficient.

@@ -458,12 +458,15 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
   C.topRightCorner<12, 12>().setIdentity();
   C.bottomLeftCorner<12, 12>() = -lu.solve(S.S[0]);
   C.bottomRightCorner<12, 12>() = -lu.solve(S.S[1]);
-  sc.es.compute(C, false);
-  if (sc.es.info() != Eigen::Success) {
-    st.degenerate = true;
-    return;
+  if (!companion_eigenvalues(C, sc.ev)) {  // rare (xArm7 J4: 1 pose in 10 000): Eigen's Schur
+    const Eigen::EigenSolver<Eigen::Matrix<double, 24, 24>> es(C, false);
+    if (es.info() != Eigen::Success) {
+      st.degenerate = true;
+      return;
+    }
+    for (int i = 0; i < 24; ++i) sc.ev[i] = es.eigenvalues()(i);
   }
-  const auto& ev = sc.es.eigenvalues();
+  const std::complex<double>* ev = sc.ev;
   // Real eigenvalues (within the accuracy of a near-double root) in ascending order, and the
   // near-real complex pairs (one of each): on a near-degenerate geometry (axes that meet only to
   // ~1 µm) a real root can come out as a pair with |Im θ3| up to ~1e-2 rad. Those are only extra
@@ -473,9 +476,12 @@ void general6r_solve(const G6Plan& p, const ReducedChain& c, const Frame& target
   double xs[24], xn[12], imn[12];  // imn: |Im θ3| of each near-real pair
   int nx = 0, nn = 0;
   for (int i = 0; i < 24; ++i) {
-    const double a = ev(i).real(), b = ev(i).imag();
+    const double a = ev[i].real(), b = ev[i].imag();
     if (!std::isfinite(a)) continue;
-    if (std::abs(b) <= 2e-4 * (1 + a * a)) xs[nx++] = a;  // |Im θ3| ≤ 4e-4 rad
+    // |Im θ3| ≤ 4e-4 rad: real. A near-double root that rounding turned into a pair a ± ib is
+    // tried at a + b and a − b (its two real roots, if it has them, lie about that far apart):
+    // at a alone both candidates start between the roots, where Newton can stall near the fold.
+    if (std::abs(b) <= 2e-4 * (1 + a * a)) xs[nx++] = a + b;
     else if (b > 0 && b <= 1e-2 * (1 + a * a) && nn < 12) {  // |Im θ3| ≤ 2e-2 rad
       imn[nn] = 2 * b / (1 + a * a);
       xn[nn++] = a;
