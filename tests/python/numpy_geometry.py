@@ -111,3 +111,23 @@ def meshes_intersect(TA, TB):
         if segments_cross_triangles(P, Q, Y):
             return True
     return False
+
+
+def point_to_triangles(P, T):
+    """(N,) distance from points P (N, 3) to the triangles T (M, 3, 3): the nearest of their
+    interiors and edges, vectorized."""
+    A, B, C = T[:, 0], T[:, 1], T[:, 2]
+    n = np.cross(B - A, C - A)
+    keep = np.linalg.norm(n, axis=1) > 1e-15
+    A, B, C, n = A[keep], B[keep], C[keep], n[keep] / np.linalg.norm(n[keep], axis=1)[:, None]
+    h = np.einsum("nmi,mi->nm", P[:, None, :] - A[None], n)
+    proj = P[:, None, :] - h[..., None] * n[None]
+    inside = np.ones(h.shape, bool)
+    for U, V in ((A, B), (B, C), (C, A)):
+        inside &= np.einsum("nmi,mi->nm", np.cross((V - U)[None], proj - U[None]), n) >= -1e-15
+    d = np.where(inside, np.abs(h), np.inf)
+    for U, V in ((A, B), (B, C), (C, A)):
+        e = V - U
+        t = np.clip(np.einsum("nmi,mi->nm", P[:, None, :] - U[None], e) / np.einsum("mi,mi->m", e, e), 0, 1)
+        d = np.minimum(d, np.linalg.norm(U[None] + t[..., None] * e[None] - P[:, None, :], axis=2))
+    return d.min(1)

@@ -11,7 +11,7 @@ import pytest
 import freeswing as fs
 from freeswing.collision import collision_world
 from freeswing.voxelmap import VoxelMap
-from numpy_geometry import bupt_distance, chain_length, resample
+from numpy_geometry import bupt_distance, chain_length, point_to_triangles, resample
 
 Q_PAPER = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
 TRUSS = {"name": "truss", "box": {"center": [5.68, 1.25, -1.70], "size": [0.6, 0.6, 6.0]}}
@@ -95,21 +95,7 @@ def points_to_hull(P, H):
     the nearest of its triangles' interiors and edges."""
     inside = np.all(P @ H.equations[:, :3].T + H.equations[:, 3] <= 0, axis=1)
     S = H.points[H.simplices]
-    A, B, C = S[:, 0], S[:, 1], S[:, 2]
-    n = np.cross(B - A, C - A)
-    n /= np.linalg.norm(n, axis=1)[:, None]
-    X = P[:, None, :] - A[None]                                   # (N, M, 3)
-    h = np.einsum("nmi,mi->nm", X, n)
-    proj = P[:, None, :] - h[..., None] * n[None]
-    ok = np.ones(h.shape, bool)
-    for U, V in ((A, B), (B, C), (C, A)):
-        ok &= np.einsum("nmi,mi->nm", np.cross((V - U)[None], proj - U[None]), n) >= -1e-15
-    d = np.where(ok, np.abs(h), np.inf)
-    for U, V in ((A, B), (B, C), (C, A)):
-        e = V - U
-        t = np.clip(np.einsum("nmi,mi->nm", P[:, None, :] - U[None], e) / np.einsum("mi,mi->m", e, e), 0, 1)
-        d = np.minimum(d, np.linalg.norm(U[None] + t[..., None] * e[None] - P[:, None, :], axis=2))
-    return np.where(inside, 0.0, d.min(1))
+    return np.where(inside, 0.0, point_to_triangles(P, S))
 
 
 @pytest.fixture(scope="module")
