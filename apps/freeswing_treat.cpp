@@ -5,13 +5,20 @@
 // DIR and swapped into place, so DIR holds the previous complete run or this one) and prints one
 // status line on stdout: a JSON object with "status", "exit_code" and the key numbers.
 // Exit codes: 0 done, 2 bad input (the message names the file and field; found before any work),
-// 3 infeasible (no lock angle, no path), 1 internal error.
+// 3 infeasible (no lock angle, no path), 1 internal error, 130 interrupted (SIGINT or SIGTERM:
+// the status line is printed, the staging folder removed, DIR keeps its previous run).
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
+#include <thread>
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
@@ -24,12 +31,55 @@ using namespace freeswing;
 
 namespace {
 
+void status_line(const std::string& status, int code, const std::string& message,
+                 const TreatmentResult* r);
+
 int usage(const char* msg) {
   if (msg) std::fprintf(stderr, "freeswing-treat: error: %s\n", msg);
   std::fprintf(stderr,
                "usage: freeswing-treat SCENARIO.yaml --out DIR [--choose nearest|ikpi] [--memory-cap-mb MB] "
                "[--quiet]\n");
+  if (msg) status_line("bad-input", 2, msg, nullptr);
   return 2;
+}
+
+// SIGINT and SIGTERM are blocked in every thread (OpenMP's too: they inherit the mask) and taken
+// by one thread with sigwait(), which may do what a signal handler may not: remove the staging
+// folder, print the status line, and end the process with 130.
+std::mutex g_staging_mu;
+std::string g_staging;  // the open run's staging folder ("" if none)
+bool g_written = false;  // the run is in place
+
+void set_staging(const std::string& path) {
+  std::lock_guard<std::mutex> lock(g_staging_mu);
+  g_staging = path;
+}
+
+void start_signal_thread() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set]() {
+    int sig = 0;
+    while (sigwait(&set, &sig) != 0) {
+    }
+    {
+      std::lock_guard<std::mutex> lock(g_staging_mu);
+      std::error_code ec;
+      if (!g_staging.empty()) std::filesystem::remove_all(g_staging, ec);
+      const std::string name = sig == SIGINT ? "SIGINT" : "SIGTERM";
+      std::fprintf(stderr, "freeswing-treat: interrupted (%s)\n", name.c_str());
+      status_line("interrupted", 130,
+                  "interrupted by " + name +
+                      (g_written ? "; the run was written" : "; the output folder keeps its previous run"),
+                  nullptr);
+      std::fflush(stderr);
+      std::fflush(stdout);
+      _exit(130);
+    }
+  }).detach();
 }
 
 void status_line(const std::string& status, int code, const std::string& message,
@@ -52,6 +102,7 @@ void status_line(const std::string& status, int code, const std::string& message
 }  // namespace
 
 int main(int argc, char** argv) {
+  start_signal_thread();
   std::string scenario_path, out_dir, choose;
   bool quiet = false;
   double memory_cap_mb = 0;  // 0: the default budget
@@ -91,6 +142,7 @@ int main(int argc, char** argv) {
     opt.choose = choose;
     if (memory_cap_mb > 0) opt.memory_budget_bytes = caps::memory_budget(memory_cap_mb * (1 << 20), "--memory-cap-mb");
     OutputRun run(out_dir, "freeswing-treat");  // refuses a file or a foreign folder before any work
+    set_staging(run.staging());
     run.set_scenario(scenario_path);
     if (!quiet)
       opt.progress = [last = std::string()](const char* stage, double) mutable {
@@ -101,7 +153,13 @@ int main(int argc, char** argv) {
     try {
       run.write("summary.json", treatment_summary_json(s, r) + "\n");
       for (const auto& f : treatment_series_csv(robot, r)) run.write(f.name, f.text);
-      run.commit();
+      {
+        // The swap is not interrupted half way: the signal thread waits for it.
+        std::lock_guard<std::mutex> lock(g_staging_mu);
+        run.commit();
+        g_staging.clear();
+        g_written = true;
+      }
     } catch (const std::exception& e) {
       status_line("error", 1, std::string("cannot write the run to ") + out_dir + ": " + e.what(), &r);
       return 1;

@@ -20,8 +20,12 @@ using namespace freeswing::py;
 
 namespace {
 
-IkOptions options(const std::string& method, bool all_turns, int sweep_samples,
-                  int multistart_seeds, int continuum_samples) {
+IkOptions options(const std::string& method, bool all_turns, const pyb::handle& sweep_samples_arg,
+                  const pyb::handle& multistart_seeds_arg, const pyb::handle& continuum_samples_arg) {
+  // The ranges ik_locked.cpp requires, checked on the Python value (10**12 is no TypeError).
+  const int sweep_samples = int_arg(sweep_samples_arg, "sweep_samples", 8, 100000);
+  const int multistart_seeds = int_arg(multistart_seeds_arg, "multistart_seeds", 1, 1000000);
+  const int continuum_samples = int_arg(continuum_samples_arg, "continuum_samples", 2, 100000);
   IkOptions o;
   if (method == "auto") o.method = IkMethod::Auto;
   else if (method == "closed_form") o.method = IkMethod::ClosedForm;  // either closed form
@@ -200,15 +204,16 @@ void bind_ik(pybind11::module_& m) {
 
   m.def(
       "ik_locked",
-      [](const Robot& r, const pyb::object& failed_joint, double locked_angle,
-         const pyb::object& pose, const std::string& method, bool all_turns, int sweep_samples,
-         int multistart_seeds, int continuum_samples, bool full) -> pyb::object {
+      [](const Robot& r, const pyb::object& failed_joint, const pyb::object& locked_angle_arg,
+         const pyb::object& pose, const std::string& method, bool all_turns, const pyb::object& sweep_samples,
+         const pyb::object& multistart_seeds, const pyb::object& continuum_samples, bool full) -> pyb::object {
         int j = -1;
         if (PyLong_CheckExact(failed_joint.ptr())) {  // the common case, without conversions
           const long k = PyLong_AsLong(failed_joint.ptr());
           if (k >= 1 && k <= r.n()) j = static_cast<int>(k - 1);
         }
         if (j < 0) j = one_joint(r, failed_joint);
+        const double locked_angle = num_arg(locked_angle_arg, "locked_angle");
         static const std::string kPose = "pose";
         const Frame F = pose_arg(pose, kPose);
         const IkOptions o =
@@ -247,11 +252,11 @@ void bind_ik(pybind11::module_& m) {
                           " builds the plan once; solver(pose) returns every solution (M, n) like "
                           "ik_locked, at the kernel's cost (one positional 4x4 float64 argument, "
                           "no per-call option parsing).")
-      .def(pyb::init([](const Robot& r, const pyb::object& failed_joint, double locked_angle,
-                        const std::string& method, bool all_turns, int sweep_samples,
-                        int multistart_seeds, int continuum_samples) {
+      .def(pyb::init([](const Robot& r, const pyb::object& failed_joint, const pyb::object& locked_angle,
+                        const std::string& method, bool all_turns, const pyb::object& sweep_samples,
+                        const pyb::object& multistart_seeds, const pyb::object& continuum_samples) {
              return std::make_unique<PyLockedIk>(
-                 r, one_joint(r, failed_joint), locked_angle,
+                 r, one_joint(r, failed_joint), num_arg(locked_angle, "locked_angle"),
                  options(method, all_turns, sweep_samples, multistart_seeds, continuum_samples));
            }),
            pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle"), pyb::kw_only(),
@@ -300,8 +305,8 @@ void bind_ik(pybind11::module_& m) {
   m.def(
       "ik_locked_batch",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& locked_angles,
-         const pyb::object& poses, const std::string& method, bool all_turns, int sweep_samples,
-         int multistart_seeds, int continuum_samples, bool full) -> pyb::object {
+         const pyb::object& poses, const std::string& method, bool all_turns, const pyb::object& sweep_samples,
+         const pyb::object& multistart_seeds, const pyb::object& continuum_samples, bool full) -> pyb::object {
         const int j = one_joint(r, failed_joint);
         DArray A = as_darray(locked_angles, "locked_angles");
         DArray P = as_darray(poses, "poses");
@@ -312,6 +317,9 @@ void bind_ik(pybind11::module_& m) {
                 "locked_angles: expected a scalar or shape (N,) matching poses");
         const IkOptions o =
             options(method, all_turns, sweep_samples, multistart_seeds, continuum_samples);
+        // The per-input buffers and at least one solution row per input, before allocating.
+        check_alloc_bytes(static_cast<double>(N) * (sizeof(Frame) + 8.0 * (2 + r.n()) + 16.0),
+                          "poses: " + std::to_string(N) + " poses");
         std::vector<double> ang(N);
         const bool scalar = A.ndim() == 0 || A.shape(0) == 1;
         for (std::int64_t k = 0; k < N; ++k) ang[k] = A.data()[scalar ? 0 : k];
@@ -321,7 +329,12 @@ void bind_ik(pybind11::module_& m) {
         IkBatch B;
         {
           pyb::gil_scoped_release nogil;
-          ik_locked_batch(r, j, ang.data(), F.data(), N, B, o);
+          try {
+            ik_locked_batch(r, j, ang.data(), F.data(), N, B, o);
+          } catch (const std::bad_alloc&) {
+            throw InputError("poses: the solutions of " + std::to_string(N) +
+                             " poses do not fit in memory; pass the batch in parts");
+          }
         }
         DArray q = new_array({B.size(), r.n()});
         std::copy(B.q.begin(), B.q.end(), q.mutable_data());
@@ -348,10 +361,10 @@ void bind_ik(pybind11::module_& m) {
 
   m.def(
       "ik_method",
-      [](const Robot& r, const pyb::object& failed_joint, double locked_angle,
+      [](const Robot& r, const pyb::object& failed_joint, const pyb::object& locked_angle,
          const std::string& method) {
-        LockedIk plan(r, one_joint(r, failed_joint), locked_angle,
-                      options(method, true, 120, 400, 36));
+        LockedIk plan(r, one_joint(r, failed_joint), num_arg(locked_angle, "locked_angle"),
+                      options(method, true, pyb::int_(120), pyb::int_(400), pyb::int_(36)));
         return std::string(ik_method_name(plan.method()));
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle") = 0.0,

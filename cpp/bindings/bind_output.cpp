@@ -71,6 +71,8 @@ void bind_output(pybind11::module_& m) {
   c["urdf_depth"] = caps::kUrdfDepth;
   c["urdf_links"] = caps::kUrdfLinks;
   c["yaml_bytes"] = caps::kYamlBytes;
+  c["read_seconds"] = caps::kReadSeconds;
+  c["max_threads"] = caps::kMaxThreads;
   c["mesh_bytes"] = caps::kMeshBytes;
   m.attr("CAPS") = c;
 }

@@ -3,11 +3,13 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <climits>
 #include <optional>
 
 #include "arrays.hpp"
 #include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/batch.hpp"
+#include "freeswing/core/caps.hpp"
 #include "freeswing/core/parallel.hpp"
 #include "freeswing/core/units.hpp"
 #include "bindings.hpp"
@@ -122,8 +124,26 @@ void bind_robot(pybind11::module_& m) {
   pyb::register_exception<InputError>(m, "InputError", PyExc_ValueError);
 
   m.def("num_threads", &num_threads, "Threads used by the batched C++ loops.");
-  m.def("set_num_threads", &set_num_threads, pyb::arg("n"),
-        "Set the threads of the batched C++ loops (n <= 0: all cores). Results do not depend on it.");
+  m.def(
+      "set_num_threads",
+      [](const pyb::object& n) {
+        // Checked here, not by pybind11's int caster: '4', 2.5 and 2**31 are InputErrors.
+        if (!pyb::isinstance<pyb::int_>(n) || pyb::isinstance<pyb::bool_>(n))
+          throw InputError("threads: expected an integer number of threads, got " +
+                           std::string(pyb::str(pyb::type::of(n).attr("__name__"))) + " " +
+                           std::string(pyb::repr(n)).substr(0, 40));
+        int overflow = 0;
+        long long k = PyLong_AsLongLongAndOverflow(n.ptr(), &overflow);
+        if (overflow) k = overflow > 0 ? LLONG_MAX : -1;
+        if (k > caps::kMaxThreads)
+          throw InputError("threads: " + (overflow ? std::string("a number") : std::to_string(k)) +
+                           " is above the maximum of " +
+                           std::to_string(caps::kMaxThreads) + " threads");
+        set_num_threads(k < 0 ? 0 : static_cast<int>(k));
+      },
+      pyb::arg("n"),
+      "Set the threads of the batched C++ loops (n <= 0: all cores, at most CAPS['max_threads']; "
+      "more is an InputError). Results do not depend on it.");
 
   pyb::class_<Robot>(m, "Robot", "A serial chain of revolute joints (C++ core).")
       .def_static(

@@ -31,7 +31,10 @@ inline const CollisionWorld* world_arg(const pybind11::object& obj, const Robot&
 // A `progress=` callable (None: no callback) as the stages' callback, called with the GIL held
 // (the stages run with it released).
 inline std::function<void(const char*, double)> progress_arg(const pybind11::object& progress) {
-  if (progress.is_none()) return {};
+  if (progress.is_none() || progress.ptr() == Py_False) return {};  // False: silent, as fs.atlas
+  if (!PyCallable_Check(progress.ptr()))
+    throw InputError("progress: expected a callable progress(stage, fraction), None or False, got " +
+                     pybind11::str(pybind11::type::of(progress).attr("__name__")).cast<std::string>());
   return [progress](const char* stage, double fraction) {
     pybind11::gil_scoped_acquire gil;
     progress(stage, fraction);

@@ -47,6 +47,14 @@ def controller_specs() -> dict[str, _core.ControllerSpec]:
     return {s.name: s for s in _core.controller_specs()}
 
 
+def _number(x, name: str) -> float:
+    """``x`` as a float, or InputError naming the argument (float('x') is a plain ValueError)."""
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        raise _core.InputError(f"{name}: expected a number (rad), got {type(x).__name__} {x!r:.40}") from None
+
+
 def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
            omega_n: float = DEFAULT_OMEGA_N, zeta: float = DEFAULT_ZETA, friction=None,
            friction_tau: float = DEFAULT_FRICTION_TAU, final_q=None, active: str = "front",
@@ -67,7 +75,7 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
     ``message``, the configurations and errors; ``passive_excursion`` per passive sample;
     ``to_json()``: the "adjustment" object of ``treat``'s summary.json (degrees as labelled);
     ``tables()`` / ``series_csv()``: adjust_passive.csv and adjust_healthy.csv."""
-    return _core.adjust(robot, failed_joint, np.asarray(q, float), float(target), controller,
+    return _core.adjust(robot, failed_joint, np.asarray(q, float), _number(target, "target"), controller,
                         omega_n=omega_n, zeta=zeta, friction=friction, friction_tau=friction_tau,
                         final_q=None if final_q is None else np.asarray(final_q, float), active=active,
                         gravity=gravity, dt=dt, dq=None if dq is None else np.asarray(dq, float),

@@ -33,6 +33,8 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
     from .report import RunData, build_report, check_mode
     from .report.data import table_columns
 
+    if progress is False:  # as fs.atlas: False = silent (None here too)
+        progress = None
     mode = check_mode(figures)
     budget = 0.0 if memory_cap_mb is None else _core.memory_budget(float(memory_cap_mb) * 2**20, "memory_cap_mb")
     run = _core.OutputRun(os.fspath(out_dir), "freeswing treat")  # refuses a file or a foreign folder first

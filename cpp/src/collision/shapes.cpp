@@ -11,6 +11,7 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
+#include "detail/input_file.hpp"
 
 namespace freeswing {
 
@@ -53,15 +54,19 @@ Shape Shape::capsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double 
 
 Shape Shape::mesh(const std::string& file, const Eigen::Vector3d& scale, const Eigen::Isometry3d& pose,
                   const std::string& what) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) throw InputError(what + ": mesh file '" + file + "' does not exist");
-  const auto bytes = std::filesystem::file_size(file, ec);
-  if (ec || static_cast<double>(bytes) > caps::kMeshBytes)
-    throw InputError(what + ": mesh file '" + file + "' of " + std::to_string(bytes) + " bytes, above the cap of " +
-                     std::to_string(static_cast<long long>(caps::kMeshBytes)) + " bytes");
+  // Read through the one input-file reader (regular files only, size cap, read deadline), then
+  // parsed from memory: assimp never opens the path itself (a FIFO or /proc/kmsg would block it).
+  std::string bytes, why;
+  bool missing = false;
+  if (!detail::read_regular_file(file, caps::kMeshBytes, bytes, why, missing))
+    throw InputError(what + ": mesh file '" + file + "' " + why);
+  std::string ext = std::filesystem::path(file).extension().string();
+  if (!ext.empty()) ext.erase(0, 1);
   Assimp::Importer imp;
-  const aiScene* sc = imp.ReadFile(file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                             aiProcess_PreTransformVertices);
+  const aiScene* sc = imp.ReadFileFromMemory(bytes.data(), bytes.size(),
+                                             aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                                 aiProcess_PreTransformVertices,
+                                             ext.c_str());
   if (!sc || !sc->mRootNode)
     throw InputError(what + ": cannot read mesh '" + file + "' (" + imp.GetErrorString() + ")");
   Shape s;

@@ -4,7 +4,9 @@
 #include <openssl/evp.h>
 #include <signal.h>
 #include <stdio.h>
+#include <sys/stat.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <atomic>
@@ -14,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <set>
 #include <stdexcept>
 
 #include "freeswing/core/error.hpp"
@@ -56,6 +59,55 @@ fs::path normal(const std::string& target) {
   return p;
 }
 
+// Files (not folders) under `run` that its manifest.json does not list, '/'-separated; `ok` is
+// false if the manifest cannot be read. Those are a user's files: the swap would delete them.
+std::vector<std::string> unlisted_files(const fs::path& run, bool& ok) {
+  std::set<std::string> listed;
+  ok = true;
+  try {
+    const YAML::Node m = YAML::LoadFile((run / "manifest.json").string());  // JSON is YAML
+    for (const auto& f : m["files"]) listed.insert(f["name"].as<std::string>());
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  std::vector<std::string> extra;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(run, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    if (it->is_directory(ec) && !it->is_symlink(ec)) continue;
+    const std::string rel = fs::relative(it->path(), run, ec).generic_string();
+    if (rel != "manifest.json" && !listed.count(rel)) extra.push_back(rel);
+  }
+  std::sort(extra.begin(), extra.end());
+  return extra;
+}
+
+std::string some(const std::vector<std::string>& v) {
+  std::string s;
+  for (size_t i = 0; i < v.size() && i < 5; ++i) s += (i ? ", " : "") + v[i];
+  if (v.size() > 5) s += ", ... (" + std::to_string(v.size()) + " files)";
+  return s;
+}
+
+// The folder that receives the run must be writable, and the target itself (if it exists) must
+// be on the same file system as its parent: the run is swapped in by renaming folders, which a
+// read-only file system or a mount point refuses — found here, before any work, not at commit.
+void check_writable(const fs::path& t, const fs::path& parent, const std::string& argname,
+                    const std::string& target) {
+  struct stat ps {}, ts {};
+  if (::stat(parent.c_str(), &ps) == 0 && ::access(parent.c_str(), W_OK) != 0)
+    throw InputError(argname + ": cannot write beside '" + target + "' (the folder '" + parent.string() +
+                     "' is " + (errno == EROFS ? "on a read-only file system" : "not writable") + ")");
+  if (::stat(t.c_str(), &ts) != 0) return;
+  if (ts.st_dev != ps.st_dev)
+    throw InputError(argname + ": '" + target + "' is a mount point (another file system than its parent "
+                     "folder): a run is swapped into place by renaming the folder, which a mount point "
+                     "cannot be; give a folder inside it");
+  if (::access(t.c_str(), W_OK) != 0)
+    throw InputError(argname + ": '" + target + "' is " +
+                     (errno == EROFS ? "on a read-only file system" : "not writable"));
+}
+
 }  // namespace
 
 const char* freeswing_version() { return FREESWING_VERSION; }
@@ -82,14 +134,23 @@ std::string sha256_file(const std::string& path) {
 
 OutputRun::OutputRun(const std::string& target, const std::string& tool, const std::string& argname,
                      bool amend)
-    : tool_(tool) {
-  const fs::path t = normal(target);
+    : tool_(tool), amend_(amend) {
+  fs::path t = normal(target);
   if (t.empty() || t.filename() == "." || t.filename() == "..")
     throw InputError(argname + ": '" + target + "' is not a folder name a run can be written to");
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(t, ec))) {
+    // A symbolic link is written through: the run goes to the folder it points to (replacing the
+    // link by a folder would leave its target behind, empty or with an old run).
+    const fs::path real = fs::canonical(t, ec);
+    if (ec || !fs::is_directory(real, ec))
+      throw InputError(argname + ": '" + target + "' is a symbolic link to '" + fs::read_symlink(t, ec).string() +
+                       "', which is not an existing folder: create that folder, or give another --out");
+    t = real;
+  }
   target_ = t.string();
   const fs::path parent = t.has_parent_path() ? t.parent_path() : fs::path(".");
   const std::string name = t.filename().string();
-  std::error_code ec;
   const auto st = fs::symlink_status(t, ec);
   if (fs::exists(st)) {
     if (!fs::is_directory(fs::status(t, ec)))
@@ -97,7 +158,19 @@ OutputRun::OutputRun(const std::string& target, const std::string& tool, const s
     if (!fs::is_empty(t, ec) && !fs::exists(t / "manifest.json", ec))
       throw InputError(argname + ": '" + target + "' is a folder holding other files (no manifest.json "
                        "of a freeswing run): give a new or an empty folder");
+    if (!amend && fs::exists(t / "manifest.json", ec)) {
+      bool ok = true;
+      const std::vector<std::string> extra = unlisted_files(t, ok);
+      if (!ok)
+        throw InputError(argname + ": '" + target + "' has a manifest.json that cannot be read: it is not "
+                         "replaced (give another folder, or delete it yourself)");
+      if (!extra.empty())
+        throw InputError(argname + ": '" + target + "' holds files that are not part of its previous run (" +
+                         some(extra) + "): replacing the run would delete them; move them away, or give "
+                         "another folder");
+    }
   }
+  if (fs::exists(parent, ec)) check_writable(t, parent, argname, target);
   if (amend && !fs::exists(t / "manifest.json", ec))
     throw InputError(argname + ": '" + target + "' is not a freeswing run (no manifest.json)");
   fs::create_directories(parent, ec);
@@ -199,6 +272,14 @@ std::vector<ManifestEntry> OutputRun::commit() {
 
   const fs::path t(target_);
   std::error_code ec;
+  if (!amend_ && fs::exists(t / "manifest.json", ec)) {
+    // Files added to the previous run while this one ran: refused, not deleted with it.
+    bool ok = true;
+    const std::vector<std::string> extra = unlisted_files(t, ok);
+    if (!extra.empty())
+      throw std::runtime_error("files were added to " + target_ + " during the run (" + some(extra) +
+                               "): the new run is not swapped in, so that they are not deleted");
+  }
   if (!fs::exists(fs::symlink_status(t, ec))) {
     fs::rename(staging_, t, ec);
     if (ec) throw std::runtime_error("cannot move the run into place at " + target_ + ": " + ec.message());

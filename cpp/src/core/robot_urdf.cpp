@@ -11,6 +11,8 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -148,19 +150,29 @@ std::vector<urdf::LinkConstSharedPtr> path_between(const urdf::LinkConstSharedPt
   return {};
 }
 
+// A number for a message: 6 significant digits (std::to_string printed 1e308 with 309 digits).
+std::string short_num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
 std::string names(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "'" : ", '") + x + "'";
   return s;
 }
 
-// Size and element nesting depth, bounded before urdfdom sees the text: its XML parser recurses
-// per nesting level (deep documents overflow the stack) and takes time quadratic in the depth.
+// Size, element nesting depth and link count, bounded before urdfdom sees the text: its XML
+// parser recurses per nesting level (deep documents overflow the stack) and takes time quadratic
+// in the depth, and the model it builds frees a chain of links recursively (a chain of 140 000
+// links overflowed the stack there).
 void check_xml_bounds(const std::string& xml, const std::string& source) {
   if (static_cast<double>(xml.size()) > caps::kUrdfBytes)
     throw InputError(source + ": URDF of " + std::to_string(xml.size()) + " bytes, above the cap of " +
                      std::to_string(static_cast<long long>(caps::kUrdfBytes)) + " bytes");
   int depth = 0;
+  double links = 0;
   const size_t n = xml.size();
   for (size_t i = 0; i < n; ++i) {
     if (xml[i] != '<') continue;
@@ -181,12 +193,32 @@ void check_xml_bounds(const std::string& xml, const std::string& source) {
       else if (xml[j] == '>') break;
     }
     if (j >= n) break;  // unterminated: urdfdom reports it
+    // <link> elements of the <robot> (depth 1 before this tag opens): the model's links.
+    if (depth == 1 && xml.compare(i + 1, 4, "link") == 0 && i + 5 < n &&
+        (std::isspace(static_cast<unsigned char>(xml[i + 5])) || xml[i + 5] == '/' || xml[i + 5] == '>'))
+      ++links;
     if (xml[j - 1] != '/' && ++depth > caps::kUrdfDepth)
       throw InputError(source + ": URDF elements nested more than " + std::to_string(caps::kUrdfDepth) +
                        " deep (above the cap)");
     i = j;
   }
+  if (links > caps::kUrdfLinks)
+    throw InputError(source + ": URDF of " + std::to_string(static_cast<long long>(links)) +
+                     " links, above the cap of " + std::to_string(static_cast<long long>(caps::kUrdfLinks)));
 }
+
+// Frees urdfdom's model without recursion: a link owns its children (shared_ptr), so the last
+// reference to a chain's root freed the whole chain one stack frame per link. Dropping every
+// link's child pointers first (the model's map still owns each link) frees them one by one.
+void flatten(const urdf::ModelInterfaceSharedPtr& model) {
+  if (!model) return;
+  for (auto& kv : model->links_)
+    if (kv.second) kv.second->child_links.clear();
+}
+struct FlatFree {
+  urdf::ModelInterfaceSharedPtr model;
+  ~FlatFree() { flatten(model); }
+};
 
 // urdfdom says why it refuses a file only through console_bridge (printed on stderr): the
 // messages are collected instead and become the InputError's reason (the element at fault).
@@ -228,9 +260,11 @@ urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::stri
     throw InputError(source + ": not a valid URDF (" + (why.empty() ? "urdfdom could not parse it" : why) + ")");
   }
   // The tree walks below recurse once per link: bound the links before walking.
-  if (static_cast<double>(model->links_.size()) > caps::kUrdfLinks)
+  if (static_cast<double>(model->links_.size()) > caps::kUrdfLinks) {
+    flatten(model);
     throw InputError(source + ": URDF of " + std::to_string(model->links_.size()) + " links, above the cap of " +
                      std::to_string(static_cast<long long>(caps::kUrdfLinks)));
+  }
   return model;
 }
 
@@ -240,6 +274,7 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source,
                               const ChainSelection& sel) {
   check_xml_bounds(xml, source);
   const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, source);
+  const FlatFree free_flat{model};  // destroyed before `model`
   if (!model->getRoot()) throw InputError(source + ": URDF has no root link");
 
   std::vector<std::string> all_links;
@@ -355,8 +390,8 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source,
       J.lower = j.limits->lower;
       J.upper = j.limits->upper;
       if (!(J.lower < J.upper))
-        throw InputError(who + ": field 'limit': lower (" + std::to_string(J.lower) +
-                         ") must be below upper (" + std::to_string(J.upper) + ")");
+        throw InputError(who + ": field 'limit': lower (" + short_num(J.lower) + ") must be below upper (" +
+                         short_num(J.upper) + ")");
     } else {
       // No stop: two turns of travel either way, so no motion that winds through ±180° meets
       // a false limit (the lock-angle sweep still covers one turn).

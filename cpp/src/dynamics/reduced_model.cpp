@@ -166,6 +166,10 @@ ReducedModel::ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd
   require(dq_fail_.size() == n, "dq: expected " + std::to_string(n) + " joint velocities, got " +
                                     std::to_string(dq.size()));
   require(dq_fail_.allFinite(), "dq: must be finite");
+  // A bound on the speeds at failure (1e308 rad/s overflowed the active joint's ramp, whose
+  // message named the internal "profile"): 1000 rad/s is far above any arm's joint.
+  require(dq_fail_.cwiseAbs().maxCoeff() <= 1e3, "dq: joint velocities at failure must be at most 1000 rad/s "
+                                                 "(57296 deg/s) in magnitude");
   if (!dq_fail_.isZero(0.0)) {
     // Momentum of the two free joints through the braking impulse: M_red v = (M_full dq)_{a,p}.
     const Eigen::MatrixXd Mf = freeswing::mass_matrix(robot, q);

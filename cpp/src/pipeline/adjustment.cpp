@@ -1,5 +1,6 @@
 #include "freeswing/pipeline/adjustment.hpp"
 
+#include <cstdio>
 #include <cmath>
 #include <sstream>
 
@@ -9,6 +10,19 @@
 #include "freeswing/trajectory/trajectory.hpp"
 
 namespace freeswing {
+
+namespace {
+// An angle for a message: "%.6g deg", or "%.6g rad" where degrees would overflow (1e308 rad was
+// "inf deg").
+std::string angle_text(double rad) {
+  char b[48];
+  const double d = rad * kDegPerRad;
+  if (std::isfinite(d)) std::snprintf(b, sizeof b, "%.6g deg", d);
+  else std::snprintf(b, sizeof b, "%.6g rad", rad);
+  return b;
+}
+}  // namespace
+
 
 ReducedModel adjustment_model(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
                               const AdjustmentOptions& o) {
@@ -29,7 +43,7 @@ void run_passive_stage(const Robot& robot, const ReducedModel& model, double tar
   const Joint& P = robot.joints()[r.failed];
   if (!(target >= P.lower - 1e-9 && target <= P.upper + 1e-9)) {
     std::ostringstream s;
-    s << "target: " << target * kDegPerRad << " deg is outside the limits of " << P.name << " ["
+    s << "target: " << angle_text(target) << " is outside the limits of " << P.name << " ["
       << P.lower * kDegPerRad << ", " << P.upper * kDegPerRad << "] deg";
     throw InputError(s.str());
   }
@@ -126,8 +140,8 @@ AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q
     robot.check_q(*final_q, "final_q");
     if (std::abs((*final_q)(r.failed) - target) > 0.01 * kRadPerDeg) {
       std::ostringstream s;
-      s << "final_q: its " << robot.joints()[r.failed].name << " entry " << (*final_q)(r.failed) * kDegPerRad
-        << " deg is not the target " << target * kDegPerRad << " deg";
+      s << "final_q: its " << robot.joints()[r.failed].name << " entry " << angle_text((*final_q)(r.failed))
+        << " is not the target " << angle_text(target);
       throw InputError(s.str());
     }
     fq = *final_q;

@@ -1,6 +1,7 @@
 #include "freeswing/pipeline/treatment.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -50,6 +51,41 @@ void check_map_size(const Scenario& s, const Robot& robot, double budget) {
   } catch (const InputError& e) {  // "map.cell: …" → "<file>: field 'map.cell': …"
     const std::string m = e.what(), f = "map.cell: ";
     throw InputError(s.path + ": field 'map.cell': " + (m.compare(0, f.size(), f) == 0 ? m.substr(f.size()) : m));
+  }
+}
+
+// Every task's start and goal inside the map's box: map.box, or the ball the arm can reach (no
+// point is farther from joint 1 than the sum of the link offsets). A goal outside cannot be in
+// the map, so it is refused here rather than reported infeasible after every stage has run.
+void check_task_points(const Scenario& s, const Robot& robot) {
+  const Eigen::Vector3d j1 = robot.base().translation();
+  double reach = 0;
+  for (int i = 0; i < robot.n(); ++i) reach += robot.after(i).translation().norm();
+  const double margin = 1e-6 * (1 + reach);
+  auto num = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", x);
+    return std::string(b);
+  };
+  auto point = [&](const Eigen::Vector3d& p) { return "(" + num(p.x()) + ", " + num(p.y()) + ", " + num(p.z()) + ") m"; };
+  for (size_t ti = 0; ti < s.planning.tasks.size(); ++ti) {
+    const ScenarioTask& t = s.planning.tasks[ti];
+    for (const auto& [what, p] : {std::make_pair(std::string("goal"), std::optional<Eigen::Vector3d>(t.goal)),
+                                  std::make_pair(std::string("start"), t.start)}) {
+      if (!p) continue;
+      const std::string f = s.path + ": field 'planning.tasks[" + std::to_string(ti) + "]." + what + "': ";
+      if (s.map.box) {
+        const auto& b = *s.map.box;
+        for (int a = 0; a < 3; ++a)
+          if ((*p)(a) < b(a) - margin || (*p)(a) > b(a + 3) + margin)
+            throw InputError(f + point(*p) + " is outside map.box [" + num(b(0)) + ", " + num(b(1)) + ", " +
+                             num(b(2)) + "] .. [" + num(b(3)) + ", " + num(b(4)) + ", " + num(b(5)) + "] m");
+      }
+      const double d = (*p - j1).norm();
+      if (!(d <= reach + margin))
+        throw InputError(f + point(*p) + " is " + num(d) + " m from joint 1, beyond the arm's reach of " +
+                         num(reach) + " m (outside any map of this arm)");
+    }
   }
 }
 
@@ -152,6 +188,7 @@ void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
                        " is outside its joint limits");
   const double budget = caps::memory_budget(topt.memory_budget_bytes, "memory_cap");
   check_map_size(s, robot, budget);
+  check_task_points(s, robot);
   collision_world(s, robot);
   try {
     motion_limits(robot, s.limits, s.path + ": field 'limits'");

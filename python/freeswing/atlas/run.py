@@ -78,6 +78,85 @@ def _probe() -> dict:
     return {"version": freeswing.__version__, "cpus": os.cpu_count() or 1}
 
 
+HANDSHAKE_S = 5.0  # deadline to reach a --scheduler address and read its Dask handshake
+
+
+def check_scheduler(address, deadline_s: float = HANDSHAKE_S) -> None:
+    """ValueError unless a Dask scheduler answers at ``address`` within ``deadline_s``: the TCP
+    connection, then (tcp://) the handshake a Dask listener sends first on every connection (an
+    8-byte frame length and a small msgpack message). Dask's own client waits 30 s for a refused
+    port, for ever on a silent server, and takes an HTTP server's reply for a 3 EiB frame."""
+    import socket
+    import struct
+
+    addr = str(address)
+    scheme, _, rest = addr.rpartition("://")
+    scheme = scheme or "tcp"
+    if scheme not in ("tcp", "tls", "ws", "wss"):
+        return  # inproc://, ucx://: no socket to probe here
+    hostport = rest.split("/", 1)[0]
+    host, sep, port = hostport.rpartition(":")
+    if not sep:
+        host, port = hostport, "8786"
+    host = host.strip("[]") or "127.0.0.1"
+    try:
+        port_n = int(port)
+        if not 0 < port_n < 65536:
+            raise ValueError
+    except ValueError:
+        raise ValueError(f"scheduler: {addr}: expected tcp://HOST:PORT") from None
+    t_end = time.monotonic() + deadline_s
+    try:
+        sock = socket.create_connection((host, port_n), timeout=deadline_s)
+    except ConnectionRefusedError:
+        raise ValueError(f"scheduler: {addr}: connection refused (no Dask scheduler listens there)") from None
+    except (socket.timeout, TimeoutError):
+        raise ValueError(f"scheduler: {addr}: no answer to the connection within {deadline_s:g} s") from None
+    except OSError as e:
+        raise ValueError(f"scheduler: {addr}: cannot connect ({e.strerror or e})") from None
+    with sock:
+        if scheme != "tcp":
+            return  # TLS / websockets: the handshake is Dask's, under its own deadline
+        head = b""
+        try:
+            while len(head) < 8:
+                sock.settimeout(max(0.01, t_end - time.monotonic()))
+                chunk = sock.recv(8 - len(head))
+                if not chunk:
+                    raise ValueError(f"scheduler: {addr}: the server closed the connection without a Dask "
+                                     "handshake (not a Dask scheduler)")
+                head += chunk
+        except (socket.timeout, TimeoutError):
+            raise ValueError(f"scheduler: {addr}: no Dask handshake within {deadline_s:g} s (a server listens "
+                             "there, but it is not a Dask scheduler)") from None
+        except OSError as e:
+            raise ValueError(f"scheduler: {addr}: the connection failed ({e.strerror or e})") from None
+    (nbytes,) = struct.unpack("<Q", head)
+    if not 0 < nbytes <= 1 << 20:
+        raise ValueError(f"scheduler: {addr}: the server's first bytes {head!r} are not a Dask handshake "
+                         "(not a Dask scheduler)")
+
+
+@contextmanager
+def _no_sigint():
+    """SIGINT ignored while the local cluster's processes start: they inherit the ignored signal
+    (Python then installs no KeyboardInterrupt handler), so a Ctrl-C to the process group reaches
+    only this process, which closes the cluster, instead of printing a traceback per worker.
+    The price: a Ctrl-C during the cluster's start (a few seconds) is ignored. (Blocking it
+    instead does not reach the workers, which are spawned from Dask's threads.)"""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, handler)
+
+
 def local_cluster(workers=None):
     """A Dask LocalCluster of ``workers`` processes (default: one per core), one task at a time
     each, whose workers import this very freeswing and use their share of the cores (OpenMP:
@@ -100,7 +179,7 @@ def local_cluster(workers=None):
     # No statistical profiler in the workers: it samples every thread's stack every 10 ms, and
     # its CPU (measured: +17 % on rows of ~3 s) comes out of the rows' cores. The nannies keep
     # this configuration for the workers they restart.
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    with dask.config.set({"distributed.worker.profile.enabled": False}), _no_sigint():
         return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                             silence_logs=logging.ERROR, env=env)
 
@@ -121,10 +200,11 @@ def _client(scheduler, workers):
     elif isinstance(scheduler, Client):
         client, own = scheduler, False
     else:
+        check_scheduler(scheduler)
         try:
-            client = Client(str(scheduler), timeout=30)
-        except (OSError, TimeoutError) as e:
-            raise ValueError(f"scheduler: cannot connect to {scheduler} ({e})") from None
+            client = Client(str(scheduler), timeout=10)
+        except Exception as e:  # noqa: BLE001 - whatever Dask raises for a bad peer is a bad address
+            raise ValueError(f"scheduler: cannot connect to {scheduler} ({type(e).__name__}: {e})") from None
     try:
         if scheduler is not None:
             try:
@@ -150,9 +230,21 @@ def _client(scheduler, workers):
         yield client, threads_by_host
     finally:
         if own:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            import logging
+            import sys
+
+            # Interrupted (Ctrl-C): the scheduler's complaints about the client it can no longer
+            # reach while everything shuts down are not the user's business; one line is.
+            quiet = sys.exc_info()[0] is not None
+            if quiet:
+                logging.disable(logging.CRITICAL)
+            try:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+            finally:
+                if quiet:
+                    logging.disable(logging.NOTSET)
 
 
 def _workers(client) -> dict:
@@ -288,6 +380,8 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
         opts = resolve_options(config, tasks, robot=None if robot is None else str(robot),
                                mission=None if mission is None else str(mission), joints=joints,
                                samples=samples, seed=seed, out=None if out is None else str(out), **options)
+    if isinstance(scheduler, (str, os.PathLike)) and str(scheduler) != "inline":
+        check_scheduler(scheduler)  # before anything is written (OUT/_atlas.json)
     robot_path = resolve_robot(opts.robot)
     payload = robot_payload(robot_path, opts.base_link, opts.tip_link)
     rob = Robot.from_file(str(robot_path), base_link=opts.base_link, tip_link=opts.tip_link)

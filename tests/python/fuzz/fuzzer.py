@@ -1,8 +1,9 @@
 """A mutation fuzzer for freeswing's input files: robot files (YAML DH, URDF) and scenarios.
 
 Each case is a mutated copy of a seed file (the packaged robots and scenarios, and third-party
-URDFs when example-robot-data is installed), made deterministically from (seed, index). Its
-outcome must be one of:
+URDFs when example-robot-data is installed), made deterministically from (seed, index); a tenth
+of them also get a file-type mutation (a URDF or obstacle mesh, the scenario's robot, or the
+case file itself made a FIFO, a directory, a device or a procfs file). Its outcome must be one of:
 
 - accepted: for a robot, FK is finite at random configurations within the limits, and the mass
   matrix is finite and positive definite there (or, for a kinematics-only file, mass_matrix
@@ -248,6 +249,87 @@ def _mutate_urdf_tree(text: bytes, rng: random.Random) -> bytes:
     return ET.tostring(root)
 
 
+# ---- file-type mutations: paths that are not regular files -----------------------------------
+# Meshes, robots and scenarios pointed at kernel files (procfs: a read of /proc/kmsg blocks for
+# ever), devices, FIFOs, directories and symlinks to them. Names in LOCAL_SPECIALS are made in
+# the case's folder by materialize().
+ABSOLUTE_SPECIALS = ["/proc/kmsg", "/dev/zero", "/dev/urandom", "/proc/self/status",
+                     "/sys/kernel/mm/transparent_hugepage/enabled", "/dev/null", "/tmp", "/nonexistent/x.stl"]
+LOCAL_SPECIALS = {"fz_fifo.stl": "fifo", "fz_dir.stl": "dir", "fz_zero.stl": "/dev/zero",
+                  "fz_kmsg.stl": "/proc/kmsg", "fz_loop.stl": "fz_loop.stl"}
+
+
+def special_path(rng: random.Random) -> str:
+    return rng.choice(ABSOLUTE_SPECIALS + list(LOCAL_SPECIALS))
+
+
+def materialize(folder: Path, name: str, what: str) -> None:
+    """A FIFO, a directory or a symlink (to a device, procfs, or itself) at folder/name."""
+    p = folder / name
+    if p.exists() or p.is_symlink():
+        return
+    if what == "fifo":
+        os.mkfifo(p)
+    elif what == "dir":
+        p.mkdir()
+    else:
+        os.symlink(what, p)
+
+
+def materialize_all(folder: Path, text: bytes) -> None:
+    for name, what in LOCAL_SPECIALS.items():
+        if name.encode() in text:
+            materialize(folder, name, what)
+
+
+def mutate_file_types(kind: str, path: Path, rng: random.Random) -> None:
+    """One file-type mutation of the case at `path` (a robot or a scenario file), in place: a
+    mesh path (URDF collision, scenario obstacle), the scenario's robot path, or the case file
+    itself replaced by a FIFO, a directory or a symlink to a kernel file or device."""
+    op = rng.randrange(3)
+    if op == 0:  # the case file itself
+        what = rng.choice(["fifo", "dir", "/proc/kmsg", "/dev/zero", "/proc/self/status"])
+        path.unlink()
+        materialize(path.parent, path.name, what)
+        return
+    text = path.read_bytes()
+    target = special_path(rng)
+    if path.suffix in (".urdf", ".xml"):
+        try:
+            root = ET.fromstring(text)
+        except ET.ParseError:
+            return
+        links = root.findall("link")
+        if not links:
+            return
+        meshes = [m for m in root.iter("mesh")]
+        if meshes and rng.random() < 0.5:
+            rng.choice(meshes).attrib["filename"] = target
+        else:
+            c = ET.SubElement(rng.choice(links), "collision")
+            ET.SubElement(ET.SubElement(c, "geometry"), "mesh", filename=target)
+        text = ET.tostring(root)
+    elif kind == "scenario":
+        try:
+            doc = _load(text)
+        except Exception:  # noqa: BLE001 - not YAML any more: nothing to point elsewhere
+            return
+        if not isinstance(doc, dict):
+            return
+        if op == 1:
+            obs = doc.get("obstacles")
+            if not isinstance(obs, list):
+                obs = doc["obstacles"] = []
+            obs.append({"name": "fz_mesh", "mesh": {"file": target}})
+        else:
+            doc["robot"] = target
+        text = _dump(doc, sort_keys=False, allow_unicode=True).encode("utf-8", "surrogateescape")
+    else:
+        return
+    path.write_bytes(text)
+    materialize_all(path.parent, text)
+
+
 def make_case(kind: str, seed_path: Path, rng: random.Random) -> bytes:
     text = seed_path.read_bytes()
     rounds = rng.choice([1, 1, 1, 2, 3, 5])
@@ -273,6 +355,9 @@ class Case:
     kind: str          # "robot" | "scenario"
     seed: str          # the seed file's name
     path: str          # the mutated file (robot or scenario)
+
+
+FILE_TYPE_RATE = 0.1  # the share of cases that also get a file-type mutation
 
 
 def generate(n: int, seed: int, folder: Path) -> list:
@@ -305,6 +390,10 @@ def generate(n: int, seed: int, folder: Path) -> list:
             p = d / "scenario.yaml"
             p.write_bytes(make_case(kind, tmp, rng))
             tmp.unlink()
+        # File-type mutations from their own stream (the corpus above stays as it was).
+        frng = random.Random(f"{seed}-file-types-{i}")
+        if frng.random() < FILE_TYPE_RATE:
+            mutate_file_types(kind, p, frng)
         cases.append(Case(i, kind, src.name, str(p)))
     return cases
 

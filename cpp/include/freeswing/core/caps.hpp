@@ -25,6 +25,8 @@ constexpr int kUrdfDepth = 200;              // URDF element nesting depth
 constexpr double kUrdfLinks = 1000;          // links of a URDF tree (the tree walks recurse per link)
 constexpr double kMeshBytes = 64e6;          // collision mesh file size (STL, OBJ, DAE, ...)
 constexpr double kYamlBytes = 16e6;          // robot / scenario YAML text size
+constexpr double kReadSeconds = 30;          // deadline to read one input file whole
+constexpr int kMaxThreads = 256;             // threads of the batched C++ loops (set_num_threads)
 
 // `count` (computed in double by the caller) must be finite and <= cap; otherwise InputError
 // "<field>: <what> would be <count>, above the cap of <cap>".

@@ -37,7 +37,10 @@ struct ManifestEntry {
 class OutputRun {
  public:
   // `target`: the output folder. Throws InputError (naming `argname`) if it is an existing file,
-  // or a non-empty folder without a manifest.json (not a previous run: it is never replaced).
+  // or a non-empty folder without a manifest.json (not a previous run: it is never replaced), or
+  // a previous run holding files its manifest does not list (a user's: never deleted), or if it
+  // cannot be swapped in (read-only, not writable, a mount point). A symbolic link to a folder
+  // is written through (the run replaces the folder it points to; the link stays).
   // amend = true: the new run starts as a copy of the previous one (a command that adds or
   // rewrites some files of an existing run, such as its report); the target must then be a run.
   OutputRun(const std::string& target, const std::string& tool, const std::string& argname = "--out",
@@ -62,7 +65,7 @@ class OutputRun {
 
  private:
   std::string target_, staging_, tool_, scenario_path_, scenario_sha256_;
-  bool committed_ = false, open_ = false;
+  bool committed_ = false, open_ = false, amend_ = false;
 };
 
 // Lower-case hex SHA-256 of a file's bytes (OpenSSL); throws std::runtime_error if unreadable.

@@ -7,7 +7,7 @@
 namespace freeswing {
 
 int num_threads();
-void set_num_threads(int n);  // n <= 0: all cores
+void set_num_threads(int n);  // n <= 0: all cores; InputError above caps::kMaxThreads (256)
 
 // splitmix64: a stateless 64-bit mixer; hash(seed, index) gives independent streams.
 inline std::uint64_t splitmix64(std::uint64_t x) {
