@@ -187,8 +187,17 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
     rad("max_acceleration_deg_s2", s.limits.max_acceleration);
   }
 
-  // The robot, checked against the scenario now rather than stages later.
-  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
+  // The robot, checked against the scenario now rather than stages later; a refusal that does
+  // not name the scenario (a robot path outside its folder, /dev/zero) is given its field.
+  const Robot robot = [&] {
+    try {
+      return Robot::from_file(s.robot_path, s.robot_chain);
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      if (m.find(path) != std::string::npos) throw;
+      throw InputError(path + ": field 'robot': " + m);
+    }
+  }();
   const int k = robot.joint_index(s.failed_joint, path + ": field 'failed_joint'");
   if (s.q_at_failure.size() != robot.n())
     R.fail("q_at_failure_deg", "expected " + std::to_string(robot.n()) + " angles for robot '" +

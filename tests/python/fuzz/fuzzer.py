@@ -403,9 +403,10 @@ def generate(n: int, seed: int, folder: Path) -> list:
 # Where an InputError puts the fault: a field of the file ("field 'map.cell'"), a joint, link or
 # element of the robot (urdfdom names them in brackets: "joint [wrist_pitch]"), a line of the
 # text, or the whole file: its size, nesting or link count, its top level, XML that is not
-# well-formed (TinyXML gives no line).
+# well-formed (TinyXML gives no line), or what the path is (a FIFO, a directory, procfs, ...).
 LOCATED = re.compile(r"field '|line \d+|\bjoint\b|\blinks?\b|\bJ\d+\b|\[[^\]]*\]|top level|nested more than|"
-                     r"above the cap|not well-formed XML|'robot' element|material '|no root link|tip_link|base_link")
+                     r"above the cap|not well-formed XML|'robot' element|material '|no root link|tip_link|base_link|"
+                     r"not a regular file|is on [a-z0-9]+fs \(")
 
 def check_robot(fs, np, path: str, index: int) -> str:
     r = fs.Robot.from_file(path)
