@@ -1,4 +1,4 @@
-"""A wrong --scheduler address (issue #28, item 5): an HTTP server on the port gave "internal
+"""A wrong --scheduler address: an HTTP server on the port gave "internal
 error: MemoryError: Unable to allocate 3.07 EiB" (its reply read as a Dask frame length), a
 silent server hung for over 120 s, a refused port took 30 s, and each left OUT/_atlas.json
 behind. The address is now checked (TCP connect, then the handshake a Dask listener sends first)

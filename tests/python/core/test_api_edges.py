@@ -1,4 +1,4 @@
-"""The Python API at the edges (issue #28, items 4 and 8): thread counts beyond what libgomp can
+"""The Python API at the edges: thread counts beyond what libgomp can
 create ended the process ("libgomp: Thread creation failed", once SIGSEGV); a broadcast batch too
 big to copy was reported as "expected a numeric array"; batch outputs were not held to the memory
 budget (jacobian allocated 3.4 GB over the 2 GiB default, ik_locked_batch at 2e7 rows raised

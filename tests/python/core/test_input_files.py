@@ -1,4 +1,4 @@
-"""Input files at the edges (issue #28, items 1 and 3): every input file — scenario, robot, URDF
+"""Input files at the edges: every input file — scenario, robot, URDF
 mesh, obstacle mesh — is read only when it is a regular file that is not on a kernel pseudo file
 system, and the message says what the path is. A FIFO, /proc/kmsg (procfs: a regular file of size
 0 whose read blocks for ever), /dev/zero, a directory and a socket each hung or were refused with

@@ -1,4 +1,4 @@
-"""The app and the output folder at the edges (issue #28, items 6, 7 and 9). freeswing-treat died
+"""The app and the output folder at the edges. freeswing-treat died
 on SIGINT with no status line and left its staging folder; its argument errors printed no JSON
 line; a symlinked --out was replaced by a folder (its target left empty or holding an old run); a
 read-only --out ran the whole pipeline before failing with exit 1; files a user had put into a
@@ -167,3 +167,12 @@ def test_a_goal_far_outside_the_map_is_refused_at_load(goal, words, tmp_path):
     assert time.perf_counter() - t0 < DEADLINE_S and not (tmp_path / "o").exists()
     with pytest.raises(fs.InputError, match="planning.tasks.0..goal"):
         fs.treat(p, tmp_path / "o2", progress=False)  # progress=False: silent, as fs.atlas
+
+
+def test_a_goal_outside_map_box_is_refused_at_load(tmp_path):
+    """Inside the arm's reach, but outside the map.box the scenario asks for: the map cannot hold it."""
+    p = scenario(tmp_path, "  mode: fixed-attitude-branch\n  cell: 0.5\n",
+                 "  mode: fixed-attitude-branch\n  cell: 0.5\n  box: [-1, -1, -1, 4, 4, 4]\n")
+    code, status, _ = run_app([p, "--out", tmp_path / "o"], timeout=DEADLINE_S)
+    assert code == 2 and "planning.tasks[0].goal" in status["message"], status
+    assert "(4.5, 2.4, 0.3) m is outside map.box [-1, -1, -1] .. [4, 4, 4] m" in status["message"], status
