@@ -297,18 +297,18 @@ def mutate_file_types(kind: str, path: Path, rng: random.Random) -> None:
     if path.suffix in (".urdf", ".xml"):
         try:
             root = ET.fromstring(text)
-        except ET.ParseError:
+            links = root.findall("link")
+            if not links:
+                return
+            meshes = [m for m in root.iter("mesh")]
+            if meshes and rng.random() < 0.5:
+                rng.choice(meshes).attrib["filename"] = target
+            else:
+                c = ET.SubElement(rng.choice(links), "collision")
+                ET.SubElement(ET.SubElement(c, "geometry"), "mesh", filename=target)
+            text = ET.tostring(root)
+        except (ET.ParseError, RecursionError, ValueError):  # not XML, or too deep for ElementTree
             return
-        links = root.findall("link")
-        if not links:
-            return
-        meshes = [m for m in root.iter("mesh")]
-        if meshes and rng.random() < 0.5:
-            rng.choice(meshes).attrib["filename"] = target
-        else:
-            c = ET.SubElement(rng.choice(links), "collision")
-            ET.SubElement(ET.SubElement(c, "geometry"), "mesh", filename=target)
-        text = ET.tostring(root)
     elif kind == "scenario":
         try:
             doc = _load(text)
