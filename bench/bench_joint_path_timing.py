@@ -6,7 +6,10 @@ robot file's limits) and compared with a lower bound on ANY timing of the same p
 rest, blended corners included: joint j must cover the path's total variation V_j = sum |dq_j|
 with |v| <= v_max and |a| <= a_max, which takes at least the trapezoid time
 T(V) = V / v_max + v_max / a_max (2 sqrt(V / a_max) when V < v_max^2 / a_max), so no timing is
-faster than max_j T(V_j). The gap between the two bounds what a blend could save.
+faster than max_j T(V_j). The gap between the two bounds what a blend could save. Beside it, the
+same path flown as the treatment flies it by default (trajectory corners: blend): its corners
+blended (blend_fraction 0.5, then 0.25, 0.125 where the blend's motion is not certified
+collision-free by world.check_motion, else rest-to-rest) and timed by the time-optimal law.
 
     PYTHONPATH=python python bench/bench_joint_path_timing.py [RUNS]
 """
@@ -37,8 +40,9 @@ def main():
     vm = VoxelMap(origin=[-20.0] * 3, cell=1.0, layers={"ikpi": np.ones((40,) * 3, np.float32)})
     L = _core.motion_limits(bupt)
     print(f"load average: {os.getloadavg()[0]:.1f}")
-    print("| planner | time_limit [s] | vertices | rest-to-rest duration [s] | lower bound, any timing [s] | ratio |")
-    print("|---|---|---|---|---|---|")
+    print("| planner | time_limit [s] | vertices | rest-to-rest duration [s] | blended [s] (fraction) "
+          "| lower bound, any timing [s] | ratio rest-to-rest | ratio blended |")
+    print("|---|---|---|---|---|---|---|---|")
     for planner, limit in (("ompl-joint:RRTConnect", 1.0), ("ompl-joint:RRTstar", 5.0)):
         for seed in range(runs):
             res = fs.plan(vm, F[:3, 3], GOAL, planner=planner, seed=seed, time_limit=limit,
@@ -51,8 +55,15 @@ def main():
             assert T.ok, T.message
             V = np.abs(np.diff(J, axis=0)).sum(0)
             lower = float(trapezoid_time(V, L.velocity, L.acceleration).max())
-            print(f"| {planner.split(':')[1]} | {limit} | {len(J)} | {T.t[-1]:.1f} | {lower:.1f} | {T.t[-1] / lower:.2f} |",
-                  flush=True)
+            B, frac = T, "stops"
+            for f in (0.5, 0.25, 0.125):
+                Tb = fs.joint_path_trajectory(bupt, "J2", J, GOAL, F[:3, :3], dt=0.05, corners="blend",
+                                              blend_fraction=f)
+                if Tb.ok and world.check_motion(Tb.t, Tb.q).ok:
+                    B, frac = Tb, f
+                    break
+            print(f"| {planner.split(':')[1]} | {limit} | {len(J)} | {T.t[-1]:.1f} | {B.t[-1]:.1f} ({frac}) | {lower:.1f} "
+                  f"| {T.t[-1] / lower:.2f} | {B.t[-1] / lower:.2f} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -38,7 +38,16 @@ void bind_trajectory(pybind11::module_& m) {
       .def_readwrite("gravity", &TrajectoryOptions::gravity, "m/s^2, base frame, for the torque check (zero in orbit)")
       .def_readwrite("limit_tolerance", &TrajectoryOptions::limit_tolerance, "relative: a ratio up to 1 + this counts as within")
       .def_readwrite("ik_tolerance", &TrajectoryOptions::ik_tolerance, "m and rad, Newton convergence")
-      .def_readwrite("path_tolerance", &TrajectoryOptions::path_tolerance, "m, stated tolerance of FK vs the path");
+      .def_readwrite("path_tolerance", &TrajectoryOptions::path_tolerance, "m, stated tolerance of FK vs the path")
+      .def_property(
+          "corners", [](const TrajectoryOptions& o) { return std::string(o.corners == Corners::blend ? "blend" : "stop"); },
+          [](TrajectoryOptions& o, const std::string& v) {
+            require(v == "stop" || v == "blend", "corners: must be 'stop' or 'blend', not '" + v + "'");
+            o.corners = v == "blend" ? Corners::blend : Corners::stop;
+          },
+          "a joint-space path's corners: 'stop' (on the certified segments) or 'blend' (Bezier blends; certify the motion)")
+      .def_readwrite("blend_fraction", &TrajectoryOptions::blend_fraction,
+                     "(0, 1]: blend size, of half the shorter segment at the corner");
   typed_options<TrajectoryOptions>(opt, {"ds", "dt", "max_joint_step", "path_tolerance"});
   with_json<TrajectoryOptions>(opt);
 
@@ -68,7 +77,13 @@ void bind_trajectory(pybind11::module_& m) {
       .def_readwrite("peak_torque", &Trajectory::peak_torque, "N m per joint")
       .def_readwrite("slowdowns", &Trajectory::slowdowns, "resampling rounds needed to meet the limits")
       .def_readwrite("dense_points", &Trajectory::dense_points)
-      .def_readwrite("joint_path", &Trajectory::joint_path, "True: the timing of a joint-space path (joint_path_trajectory)");
+      .def_readwrite("joint_path", &Trajectory::joint_path, "True: the timing of a joint-space path (joint_path_trajectory)")
+      .def_readwrite("time_law_duration", &Trajectory::time_law_duration,
+                     "s, the time-optimal laws' total before any slow-down of the samples")
+      .def_readwrite("lower_bound", &Trajectory::lower_bound,
+                     "s, rest-to-rest lower bound of any timing of the written joint path")
+      .def_readwrite("corners_blended", &Trajectory::corners_blended,
+                     "True: a joint-space path flown through blended corners (no rests)");
   typed(tr, {"ok", "duration", "t", "max_path_error", "max_velocity_ratio", "max_acceleration_ratio"});
   with_json<Trajectory>(tr);
 

@@ -345,7 +345,12 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
   s.collision = parse_collision_settings(root["collision"], path);
   if (s.planning.tasks.empty()) R.fail("planning.tasks", "missing: at least one task with a goal");
   if (const YAML::Node n = root["trajectory"]) {
-    R.keys(n, {"ds", "dt", "path_tolerance"}, "trajectory");
+    R.keys(n, {"ds", "dt", "path_tolerance", "corners"}, "trajectory");
+    if (n["corners"]) {
+      const std::string c = R.str(n["corners"], "trajectory.corners");
+      if (c != "stop" && c != "blend") R.fail("trajectory.corners", "must be stop or blend, not '" + c + "'");
+      s.trajectory.corners = c == "blend" ? Corners::blend : Corners::stop;
+    }
     // Smallest steps (caps: 1e6 dense points or samples would then cover only 1 m or 1 s).
     if (n["ds"]) s.trajectory.ds = R.positive(n["ds"], "trajectory.ds");
     if (s.trajectory.ds < 1e-6) R.fail("trajectory.ds", "must be >= 1e-6 m");

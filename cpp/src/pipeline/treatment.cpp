@@ -534,10 +534,20 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       wp.front() = Ff.p;
       // A joint-space planner's path is what the arm flies (its end-effector does not hold the
       // attitude between start and goal); a Cartesian path is followed at the attitude.
-      if (!T.main.joint_path.empty())
-        T.trajectory = joint_path_trajectory(robot, k, T.main.joint_path, T.goal, Ff.R, to);
-      else
+      // Its corners are blended where the motion check certifies the blend (smaller blends,
+      // then stops, where it does not).
+      if (!T.main.joint_path.empty()) {
+        TrajectoryOptions jo = to;
+        for (double f : {0.5, 0.25, 0.125, 0.0}) {
+          jo.corners = f > 0 && s.trajectory.corners == Corners::blend ? Corners::blend : Corners::stop;
+          jo.blend_fraction = f > 0 ? f : 0.5;
+          T.trajectory = joint_path_trajectory(robot, k, T.main.joint_path, T.goal, Ff.R, jo);
+          if (!T.trajectory.corners_blended) break;
+          if (T.trajectory.ok && (!world->active() || check_motion(*world, T.trajectory.t, T.trajectory.q).ok)) break;
+        }
+      } else {
         T.trajectory = joint_trajectory(robot, k, R.q_final, wp, Ff.R, to);
+      }
       T.ok = T.trajectory.ok;
       if (T.ok && world->active()) {
         T.collision = check_motion(*world, T.trajectory.t, T.trajectory.q);

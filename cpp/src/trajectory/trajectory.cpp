@@ -7,8 +7,8 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
-#include "freeswing/core/motion_profile.hpp"
 #include "freeswing/ik/locked_arm.hpp"
+#include "freeswing/trajectory/time_optimal.hpp"
 
 namespace freeswing {
 
@@ -23,8 +23,28 @@ struct Segment {
   Eigen::Vector3d a, b, u;
   double L = 0;
   std::vector<DensePoint> pts;
-  double v = 1, acc = 1;  // nominal arc-length speed and acceleration bounds
+  TimeLaw law;  // the time-optimal law in s over the dense points
 };
+
+// The time law's limits are these fractions of the robot's: room for what the grid does not see
+// between its points (the samples are then measured against the full limits).
+constexpr double kLawLimitScale = 0.998;
+
+// q' and q'' at the points of a path q(s) from the parabola through each point and its
+// neighbours (the first and last from the parabola of their three nearest points).
+void path_derivatives(const std::vector<double>& s, const Eigen::MatrixXd& q, Eigen::MatrixXd& dq,
+                      Eigen::MatrixXd& ddq) {
+  const Eigen::Index N = static_cast<Eigen::Index>(s.size());
+  dq.resize(q.rows(), N), ddq.resize(q.rows(), N);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const Eigen::Index c = std::clamp<Eigen::Index>(i, 1, N - 2);
+    const double x0 = s[c - 1], x1 = s[c], x2 = s[c + 1], x = s[i];
+    const double d0 = (x0 - x1) * (x0 - x2), d1 = (x1 - x0) * (x1 - x2), d2 = (x2 - x0) * (x2 - x1);
+    dq.col(i) = ((2 * x - x1 - x2) / d0) * q.col(c - 1) + ((2 * x - x0 - x2) / d1) * q.col(c) +
+                ((2 * x - x0 - x1) / d2) * q.col(c + 1);
+    ddq.col(i) = (2 / d0) * q.col(c - 1) + (2 / d1) * q.col(c) + (2 / d2) * q.col(c + 1);
+  }
+}
 
 }  // namespace
 
@@ -72,6 +92,134 @@ void central_differences(const std::vector<double>& t, const std::vector<Eigen::
     qdd[0] = 2.0 * (q[1] - q[0]) / (h0 * h0);
     qdd[T - 1] = 2.0 * (q[T - 2] - q[T - 1]) / (h1 * h1);
   }
+}
+
+namespace {
+
+// A joint-space curve of straight pieces and quadratic Bézier blends, parameterised by s with
+// |dq/ds| = 1 on the lines; q' is continuous at the joins (a blend of half-size r from A = W − r·u_in
+// to B = W + r·u_out has s-length 2r and q' = u_in, u_out at its ends), q'' jumps there.
+struct JointCurve {
+  struct Piece {
+    bool blend = false;
+    Eigen::VectorXd a, b, c;  // line: from a along unit b; blend: A, W, B
+    double s0 = 0, len = 0;
+  };
+  std::vector<Piece> pieces;
+  double length = 0;
+
+  void add_line(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+    const double L = (to - from).norm();
+    if (!(L > 1e-12)) return;
+    pieces.push_back({false, from, (to - from) / L, to, length, L});
+    length += L;
+  }
+  void add_blend(const Eigen::VectorXd& A, const Eigen::VectorXd& W, const Eigen::VectorXd& B, double r) {
+    if (!(r > 1e-12)) return;
+    pieces.push_back({true, A, W, B, length, 2 * r});
+    length += 2 * r;
+  }
+  Eigen::VectorXd end() const { return pieces.back().c; }
+  void eval(size_t k, double s, Eigen::VectorXd& q, Eigen::VectorXd& dq, Eigen::VectorXd& ddq) const {
+    const Piece& p = pieces[k];
+    const double sl = std::clamp(s - p.s0, 0.0, p.len);
+    if (!p.blend) {
+      q = p.a + sl * p.b, dq = p.b, ddq.setZero(p.a.size());
+      return;
+    }
+    const double tau = sl / p.len;
+    q = (1 - tau) * (1 - tau) * p.a + 2 * tau * (1 - tau) * p.b + tau * tau * p.c;
+    dq = (2 * (1 - tau) * (p.b - p.a) + 2 * tau * (p.c - p.b)) / p.len;
+    ddq = 2 * (p.a - 2 * p.b + p.c) / (p.len * p.len);
+  }
+  // q at s (piece: a search hint, kept)
+  Eigen::VectorXd at(double s, size_t& piece) const {
+    piece = std::min(piece, pieces.size() - 1);
+    if (pieces[piece].s0 > s) piece = 0;
+    while (piece + 1 < pieces.size() && pieces[piece + 1].s0 <= s) ++piece;
+    Eigen::VectorXd q, dq, ddq;
+    eval(piece, s, q, dq, ddq);
+    return q;
+  }
+  // The time law's limits on a grid with the pieces' ends as points; at a join both pieces' q''
+  // are limited (two rows each).
+  PathLimits limits(const MotionLimits& lim, int locked, LockedArm* arm) const {
+    std::vector<double> s{0.0};
+    std::vector<size_t> left{0}, right{0};
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      const int m = std::max(16, static_cast<int>(std::ceil(1000.0 * pieces[k].len / length)));
+      for (int i = 1; i <= m; ++i) {
+        s.push_back(i == m ? pieces[k].s0 + pieces[k].len : pieces[k].s0 + pieces[k].len * i / m);
+        left.push_back(k), right.push_back(i == m && k + 1 < pieces.size() ? k + 1 : k);
+      }
+    }
+    const Eigen::Index N = static_cast<Eigen::Index>(s.size()), n = pieces[0].a.size();
+    Eigen::MatrixXd Q(n, N), dQ(n, N), ddQL(n, N), ddQR(n, N);
+    Eigen::VectorXd q, dq, ddq;
+    for (Eigen::Index i = 0; i < N; ++i) {
+      eval(right[i], s[i], q, dq, ddq);
+      Q.col(i) = q, dQ.col(i) = dq, ddQR.col(i) = ddq;
+      eval(left[i], s[i], q, dq, ddq);
+      ddQL.col(i) = ddq;
+    }
+    PathLimits P = joint_path_limits(s, Q, dQ, ddQR, lim, locked, arm, kLawLimitScale);
+    if (ddQL == ddQR) return P;
+    const PathLimits PL = joint_path_limits(s, Q, dQ, ddQL, lim, locked, arm, kLawLimitScale);
+    auto stack = [](const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+      Eigen::MatrixXd M(A.rows() + B.rows(), A.cols());
+      M << A, B;
+      return M;
+    };
+    P.a = stack(P.a, PL.a), P.b = stack(P.b, PL.b), P.lo = stack(P.lo, PL.lo), P.hi = stack(P.hi, PL.hi);
+    P.rows *= 2;
+    return P;
+  }
+};
+
+// The path through its vertices with each interior vertex blended: half-size r_k = fraction ×
+// half the shorter of its two segments (so two blends never overlap on a segment).
+JointCurve blended_curve(const std::vector<Eigen::VectorXd>& pts, double fraction) {
+  const size_t m = pts.size();
+  std::vector<double> r(m, 0.0);
+  for (size_t k = 1; k + 1 < m; ++k)
+    r[k] = fraction * 0.5 * std::min((pts[k] - pts[k - 1]).norm(), (pts[k + 1] - pts[k]).norm());
+  JointCurve C;
+  Eigen::VectorXd from = pts[0];
+  for (size_t k = 1; k + 1 < m; ++k) {
+    const Eigen::VectorXd uin = (pts[k] - pts[k - 1]).normalized(), uout = (pts[k + 1] - pts[k]).normalized();
+    const Eigen::VectorXd A = pts[k] - r[k] * uin, B = pts[k] + r[k] * uout;
+    C.add_line(from, A);
+    C.add_blend(A, pts[k], B, r[k]);
+    from = B;
+  }
+  C.add_line(from, pts[m - 1]);
+  return C;
+}
+
+}  // namespace
+
+// Why no speed meets the torque limits, if gravity alone exceeds one at a configuration (the
+// columns of Q), or "".
+std::string gravity_refusal(const Robot& robot, LockedArm& arm, const MotionLimits& lim, const Eigen::MatrixXd& Q) {
+  const int d = arm.dof();
+  MatJ M;
+  VecJ h, g, qf(d), zero = VecJ::Zero(d);
+  double worst = 1, load = 0;
+  int joint = -1;
+  for (Eigen::Index m = 0; m < Q.cols(); ++m) {
+    for (int c = 0; c < d; ++c) qf(c) = Q(arm.free_joints()[c], m);
+    arm.evaluate(qf.data(), zero.data(), M, h, g);
+    for (int c = 0; c < d; ++c) {
+      const int i = arm.free_joints()[c];
+      if (lim.has_torque(i) && std::abs(g(c)) / lim.torque(i) >= worst)
+        worst = std::abs(g(c)) / lim.torque(i), load = std::abs(g(c)), joint = i;
+    }
+  }
+  if (joint < 0) return "";
+  std::ostringstream s;  // the joint furthest above its limit
+  s << "trajectory: holding " << robot.joints()[joint].name << " against gravity takes " << load
+    << " N m on the path, above its torque limit " << lim.torque(joint) << " N m";
+  return s.str();
 }
 
 // 3. Samples every `dt` (at most) along each segment's timing law at its time scale slow[sg]
@@ -191,12 +339,22 @@ MotionLimits checked_limits(const Robot& robot, int locked, const TrajectoryOpti
           "path_tolerance: must be a finite length > 0 (m)");
   require(std::isfinite(opt.memory_cap_bytes) && opt.memory_cap_bytes > 0, "memory_cap: must be > 0");
   require(opt.gravity.allFinite(), "gravity: must be finite");
+  require(std::isfinite(opt.blend_fraction) && opt.blend_fraction > 0 && opt.blend_fraction <= 1,
+          "blend_fraction: must be in (0, 1]");
   require(std::isfinite(opt.limit_tolerance) && opt.limit_tolerance >= 0, "limit_tolerance: must be >= 0");
   MotionLimits lim = opt.limits.n() ? opt.limits : motion_limits(robot);
   require(lim.n() == n, "limits: expected " + std::to_string(n) + " joints");
   out.options = opt;
   out.options.limits = lim;
   return lim;
+}
+
+// The rest-to-rest lower bound of any timing of the written joint path (its total variation).
+double written_lower_bound(const Trajectory& out, const MotionLimits& lim, int locked) {
+  if (out.q.empty()) return 0;
+  Eigen::VectorXd V = Eigen::VectorXd::Zero(out.q[0].size());
+  for (size_t m = 1; m < out.q.size(); ++m) V += (out.q[m] - out.q[m - 1]).cwiseAbs();
+  return rest_to_rest_lower_bound(V, lim, locked);
 }
 
 // Why the sampled limits are exceeded, or "" (after sample_within_limits).
@@ -236,8 +394,9 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     out.message = "q_start: its end-effector pose is not the first waypoint with the given attitude";
     return out;
   }
-  const Eigen::VectorXd& vmax = lim.velocity;
-  const Eigen::VectorXd& amax = lim.acceleration;
+  bool any_torque = false;
+  for (int i = 0; i < n; ++i) any_torque |= i != locked && lim.has_torque(i);
+  LockedArm torque_arm(robot, locked, q_start(locked), opt.gravity);
 
   // 1–2. Dense IK along each segment and its nominal timing bounds.
   std::vector<Segment> segs;
@@ -249,7 +408,8 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
     if (S.L < 1e-12) continue;
     S.u = (S.b - S.a) / S.L;
     S.pts.push_back({0.0, q});
-    double s = 0, h = std::min(opt.ds, S.L);
+    const double ds = std::min(opt.ds, S.L / 256);  // enough grid points for the time law
+    double s = 0, h = ds;
     while (s < S.L - 1e-12) {
       const double s1 = std::min(S.L, s + h);
       Eigen::VectorXd q1 = S.pts.back().q;
@@ -258,8 +418,8 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
       if (conv && step <= opt.max_joint_step) {
         S.pts.push_back({s1, q1});
         s = s1;
-        h = std::min(opt.ds, h * 2);
-      } else if (h > opt.ds * 1e-4) {
+        h = std::min(ds, h * 2);
+      } else if (h > ds * 1e-4) {
         h *= 0.5;
       } else {
         std::ostringstream m;
@@ -272,33 +432,19 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
       }
     }
     out.dense_points += static_cast<int>(S.pts.size());
-    Eigen::VectorXd d1 = Eigen::VectorXd::Zero(n), d2 = Eigen::VectorXd::Zero(n);
-    for (size_t k = 1; k < S.pts.size(); ++k) {
-      const double dsk = S.pts[k].s - S.pts[k - 1].s;
-      const Eigen::VectorXd g = (S.pts[k].q - S.pts[k - 1].q) / dsk;
-      d1 = d1.cwiseMax(g.cwiseAbs());
-      if (k + 1 < S.pts.size()) {
-        const double ds2 = S.pts[k + 1].s - S.pts[k].s;
-        const Eigen::VectorXd g2 = (S.pts[k + 1].q - S.pts[k].q) / ds2;
-        d2 = d2.cwiseMax(((g2 - g) / (0.5 * (dsk + ds2))).cwiseAbs());
-      }
+    // 2. The time-optimal law in s over the dense points.
+    std::vector<double> sg(S.pts.size());
+    Eigen::MatrixXd Q(n, static_cast<Eigen::Index>(S.pts.size())), dQ, ddQ;
+    for (size_t k = 0; k < S.pts.size(); ++k) sg[k] = S.pts[k].s, Q.col(static_cast<Eigen::Index>(k)) = S.pts[k].q;
+    path_derivatives(sg, Q, dQ, ddQ);
+    S.law = time_optimal_law(joint_path_limits(sg, Q, dQ, ddQ, lim, locked, any_torque ? &torque_arm : nullptr,
+                                               kLawLimitScale));
+    if (!S.law.ok) {
+      out.message = any_torque ? gravity_refusal(robot, torque_arm, lim, Q) : "";
+      if (out.message.empty()) out.message = S.law.message + " on segment " + std::to_string(w + 1);
+      return out;
     }
-    d1 *= 1.05;
-    d2 *= 1.05;
-    double v = INFINITY, acc = INFINITY;
-    for (int i = 0; i < n; ++i) {
-      if (i == locked) continue;
-      if (d1(i) > 0) v = std::min(v, vmax(i) / d1(i));
-    }
-    if (!std::isfinite(v)) v = 1.0;
-    // Split a_max between the two terms: half to q'·s̈, half to q''·ṡ².
-    for (int i = 0; i < n; ++i) {
-      if (i == locked) continue;
-      if (d2(i) > 0) v = std::min(v, std::sqrt(0.5 * amax(i) / d2(i)));
-      if (d1(i) > 0) acc = std::min(acc, 0.5 * amax(i) / d1(i));
-    }
-    if (!std::isfinite(acc)) acc = 1.0;
-    S.v = v, S.acc = acc;
+    out.time_law_duration += S.law.duration;
     q = S.pts.back().q;
     segs.push_back(std::move(S));
   }
@@ -314,20 +460,19 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
 
   // 3. Sample, measure, slow down the segments that exceed a limit, repeat.
   std::vector<double> slow(segs.size(), 1.0);
-  std::vector<RampProfile> prof(segs.size());
-  size_t k = 0, k_seg = SIZE_MAX;  // the dense point before the last sample, in segment k_seg
+  std::vector<double> scale(segs.size(), 1.0);
+  size_t k = 0, k_seg = SIZE_MAX, law_hint = 0;  // the dense point before the last sample, in segment k_seg
   const std::string refusal = sample_within_limits(
       robot, locked, q_start(locked), lim, opt, slow,
       [&](size_t sg, double c) {
-        const Segment& S = segs[sg];
-        prof[sg] = RampProfile::plan(0, 0, S.L, S.v / c, S.acc / (c * c));
-        return prof[sg].duration();
+        scale[sg] = c;
+        return segs[sg].law.duration * c;
       },
       [&](size_t sg, double t, bool last) -> Eigen::VectorXd {
         const Segment& S = segs[sg];
-        if (sg != k_seg || t == 0) k = 0, k_seg = sg;
+        if (sg != k_seg || t == 0) k = 0, k_seg = sg, law_hint = 0;
         double sv, sd, sa;
-        prof[sg].at(t, sv, sd, sa);
+        S.law.at(t / scale[sg], sv, sd, sa, &law_hint);
         while (k + 2 < S.pts.size() && S.pts[k + 1].s < sv) ++k;
         const double w = std::clamp((sv - S.pts[k].s) / (S.pts[k + 1].s - S.pts[k].s), 0.0, 1.0);
         Eigen::VectorXd qs = (1 - w) * S.pts[k].q + w * S.pts[k + 1].q;
@@ -340,6 +485,7 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
       },
       out);
   out.message = refusal;
+  out.lower_bound = written_lower_bound(out, lim, locked);
 
   // The end-effector at the samples and midway between them (where a controller interpolating
   // the samples goes).
@@ -388,12 +534,25 @@ Trajectory joint_path_trajectory(const Robot& robot, int locked, const std::vect
   }
   require(goal.allFinite() && goal_attitude.allFinite(), "goal: must be finite");
   out.joint_path = true;
-  // The straight joint-space segments (zero-length ones dropped), each one synchronised
-  // rest-to-rest move: the samples stay on the segments the planner certified.
-  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> segs;  // start, delta
-  for (size_t k = 0; k + 1 < path.size(); ++k)
-    if ((path[k + 1] - path[k]).cwiseAbs().maxCoeff() > 0) segs.emplace_back(path[k], path[k + 1] - path[k]);
-  if (segs.empty()) {
+  // The path's vertices (repeats dropped) and what the arm flies between rests: each straight
+  // segment on its own (corners: stop; the samples stay on the segments the planner certified),
+  // or the whole path with its interior vertices blended (corners: blend; the caller certifies
+  // the samples' motion, treatment.cpp).
+  std::vector<Eigen::VectorXd> pts{path[0]};
+  for (size_t k = 1; k < path.size(); ++k)
+    if ((path[k] - pts.back()).cwiseAbs().maxCoeff() > 0) pts.push_back(path[k]);
+  std::vector<JointCurve> flights;
+  if (opt.corners == Corners::blend && pts.size() >= 3) {
+    flights.push_back(blended_curve(pts, opt.blend_fraction));
+    out.corners_blended = true;
+  } else {
+    for (size_t k = 0; k + 1 < pts.size(); ++k) {
+      JointCurve c;
+      c.add_line(pts[k], pts[k + 1]);
+      flights.push_back(std::move(c));
+    }
+  }
+  if (flights.empty()) {
     out.t.push_back(0.0);
     out.q.push_back(path[0]);
     out.qd.assign(1, Eigen::VectorXd::Zero(n));
@@ -401,23 +560,42 @@ Trajectory joint_path_trajectory(const Robot& robot, int locked, const std::vect
     out.tau.assign(1, Eigen::VectorXd::Zero(n));
     out.segment.push_back(0);
   } else {
-    std::vector<double> slow(segs.size(), 1.0);
-    std::vector<SyncedMove> moves(segs.size());
-    Eigen::VectorXd dq, ddq;
+    // Each flight timed rest-to-rest by the time-optimal law (a straight segment without a
+    // torque limit: the synchronised trapezoid of the slowest joint).
+    bool any_torque = false;
+    for (int i = 0; i < n; ++i) any_torque |= i != locked && lim.has_torque(i);
+    LockedArm torque_arm(robot, locked, path[0](locked), opt.gravity);
+    std::vector<TimeLaw> laws(flights.size());
+    for (size_t sg = 0; sg < flights.size(); ++sg) {
+      laws[sg] = time_optimal_law(flights[sg].limits(lim, locked, any_torque ? &torque_arm : nullptr));
+      if (!laws[sg].ok) {
+        Eigen::MatrixXd Q(n, static_cast<Eigen::Index>(pts.size()));
+        for (size_t k = 0; k < pts.size(); ++k) Q.col(static_cast<Eigen::Index>(k)) = pts[k];
+        out.message = any_torque ? gravity_refusal(robot, torque_arm, lim, Q) : "";
+        if (out.message.empty()) out.message = laws[sg].message + " on segment " + std::to_string(sg + 1);
+        return out;
+      }
+      out.time_law_duration += laws[sg].duration;
+    }
+    std::vector<double> slow(flights.size(), 1.0), scale(flights.size(), 1.0);
+    size_t hint = 0, piece = 0;
     out.message = sample_within_limits(
         robot, locked, path[0](locked), lim, opt, slow,
         [&](size_t sg, double c) {
-          moves[sg] = SyncedMove(segs[sg].first, segs[sg].second, lim.velocity / c, lim.acceleration / (c * c));
-          return moves[sg].duration();
+          scale[sg] = c;
+          return laws[sg].duration * c;
         },
         [&](size_t sg, double t, bool last) -> Eigen::VectorXd {
-          if (last) return segs[sg].first + segs[sg].second;
-          Eigen::VectorXd q;
-          moves[sg].at(t, q, dq, ddq);
-          return q;
+          const JointCurve& C = flights[sg];
+          if (last) return C.end();
+          if (t <= laws[sg].t[1] * scale[sg]) hint = 0, piece = 0;
+          double sv, sd, sa;
+          laws[sg].at(t / scale[sg], sv, sd, sa, &hint);
+          return C.at(sv, piece);
         },
         out);
   }
+  out.lower_bound = written_lower_bound(out, lim, locked);
   const Frame F = fk(robot, out.q.back().data());
   out.max_path_error = (F.p - goal).norm();
   out.max_attitude_error = rotation_error(goal_attitude, F.R).norm();

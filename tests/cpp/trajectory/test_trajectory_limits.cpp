@@ -97,9 +97,9 @@ TEST(TrajectoryLimits, OkMeansSpeedAndAccelerationHoldByFiniteDifferences) {
 }
 
 // Canadarm2 from its URDF: speed and effort from the file, acceleration the default (v_max / 2 s),
-// and torque under a weak gravity (lunar gravity alone would take J4 above its 2332 N·m: that is
-// refused, naming the joint): the trajectory slows down until the torque holds, by recursive
-// Newton–Euler of the samples.
+// and torque under a weak gravity (lunar gravity alone would take joints above their 2332 N·m:
+// that is refused, naming one): the trajectory slows down until the torque holds, by recursive
+// Newton–Euler of the samples (the time law limits the torque at every dense point).
 TEST(TrajectoryLimits, UrdfDefaultsAndTorqueUnderGravity) {
   const Robot r = Robot::from_file(test::data("robots/canadarm2.urdf"));
   Eigen::VectorXd q(7);
@@ -113,7 +113,23 @@ TEST(TrajectoryLimits, UrdfDefaultsAndTorqueUnderGravity) {
   o.limits = motion_limits(r);
   const Trajectory moon = joint_trajectory(r, 2, q, wp, F.R, o);
   EXPECT_FALSE(moon.ok);
-  EXPECT_NE(moon.message.find("holding J4 against gravity"), std::string::npos) << moon.message;
+  {  // it names a joint that gravity alone takes above its limit: KDL's Newton–Euler at rest here
+    LockedArm arm(r, 2, q(2));
+    KDL::ChainIdSolver_RNE rne(arm.chain(), KDL::Vector(0, 0, -1.62));
+    const int d = arm.dof();
+    KDL::JntArray qk(d), z(d), tau(d);
+    KDL::Wrenches f(arm.chain().getNrOfSegments(), KDL::Wrench::Zero());
+    for (int c = 0; c < d; ++c) qk(c) = q(arm.free_joints()[c]);
+    rne.CartToJnt(qk, z, z, f, tau);
+    const size_t at = moon.message.find("holding J");
+    ASSERT_NE(at, std::string::npos) << moon.message;
+    EXPECT_NE(moon.message.find("against gravity"), std::string::npos) << moon.message;
+    const int named = std::stoi(moon.message.substr(at + 9)) - 1;
+    int c = 0;
+    while (c < d && arm.free_joints()[c] != named) ++c;
+    ASSERT_LT(c, d) << moon.message;
+    EXPECT_GT(std::abs(tau(c)), 2332.0) << moon.message;
+  }
   const Eigen::Vector3d g(0, 0, -0.3);
   o.dt = 0.1;
   o.gravity = g;
@@ -131,7 +147,6 @@ TEST(TrajectoryLimits, UrdfDefaultsAndTorqueUnderGravity) {
   o.limits = tight;
   const Trajectory T2 = joint_trajectory(r, 2, q, wp, F.R, o);
   if (T2.ok) {
-    EXPECT_GT(T2.slowdowns, 0);
     EXPECT_GT(T2.duration, T.duration);
     EXPECT_LE(check(r, 2, T2, tight, g).tau, 1 + 1e-6);
   } else {  // gravity alone above a limit: refused, and it says so

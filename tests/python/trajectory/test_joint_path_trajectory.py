@@ -40,7 +40,7 @@ def test_joint_path_is_timed_within_every_limit(weak_panda):
     G = robot.fk(P[-1])
     T = fs.joint_path_trajectory(robot, "J6", P, G[:3, 3], G[:3, :3], dt=0.02)
     assert T.ok, T.message
-    assert T.slowdowns >= 1  # the torque limits bind
+    assert T.max_torque_ratio > 0.9  # the torque limits bind (the time law includes them)
     Q, t = T.q, T.t
     np.testing.assert_allclose(Q[0], P[0], atol=1e-12)
     np.testing.assert_allclose(Q[-1], P[-1], atol=1e-12)

@@ -105,6 +105,9 @@ struct Scenario {
   struct TrajectorySettings {
     double ds = TrajectoryOptions{}.ds, dt = TrajectoryOptions{}.dt,
            path_tolerance = TrajectoryOptions{}.path_tolerance;
+    // a joint-space path's corners (Cartesian corners are stops): blended where the motion check
+    // certifies the blend, else stops (treatment.cpp)
+    Corners corners = Corners::blend;
   } trajectory;
 };
 

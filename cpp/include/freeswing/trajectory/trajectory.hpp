@@ -5,9 +5,10 @@
 //     from the previous point's solution — one continuous branch by construction; a joint step
 //     larger than `max_joint_step` (a branch jump or a near-singularity) is refined, and refused
 //     if it persists;
-//  2. each segment is timed rest-to-rest with a trapezoidal profile in its arc length s, scaled
-//     so that |q'(s)|·ṡ ≤ v_max and |q'(s)|·|s̈| + |q''(s)|·ṡ² ≤ a_max for every joint (bounds of
-//     q' and q'' measured on the dense points);
+//  2. each segment (the path's corners are stops) is timed rest-to-rest by the time-optimal law
+//     in its arc length s (time_optimal.hpp, TOPP-RA on the dense points): every joint's speed
+//     |q'_j|·ṡ, acceleration q'_j·s̈ + q''_j·ṡ² and, where the robot file gives torque limits, the
+//     inverse-dynamics torque within the limits at every dense point;
 //  3. sampled every `dt` (at most), each sample solved exactly on the path by Newton from the
 //     dense points; speed and acceleration (finite differences of the samples: each interval,
 //     central differences, and from rest at both ends) and, where the robot file gives torque
@@ -26,6 +27,13 @@
 
 namespace freeswing {
 
+// What the arm does at a corner of a joint-space path (a vertex of the planner's polyline): stop
+// there (the samples stay on the certified segments), or blend it (a quadratic Bézier from
+// blend_fraction × half the shorter adjacent segment before the vertex to as far after it; the
+// caller certifies the samples' motion: the treatment checks it and falls back to stops).
+// A Cartesian path's corners are stops either way.
+enum class Corners { stop, blend };
+
 struct TrajectoryOptions {
   double ds = 0.01;                       // m between dense IK points
   double max_joint_step = 2.0 * kRadPerDeg;  // rad, per dense step, any joint
@@ -36,6 +44,8 @@ struct TrajectoryOptions {
   double path_tolerance = 1e-3;           // m, stated tolerance of FK vs path, at and between samples
   double limit_tolerance = 1e-6;          // relative: a ratio up to 1 + this counts as within
   double memory_cap_bytes = 2.0 * (1 << 30);  // the samples' memory (the run's budget)
+  Corners corners = Corners::stop;        // a joint-space path's corners
+  double blend_fraction = 0.5;            // (0, 1]: blend size, of half the shorter adjacent segment
 };
 
 struct Trajectory {
@@ -54,8 +64,11 @@ struct Trajectory {
   double max_torque_ratio = NAN;         // max |τ| / τ_max over joints with a torque limit (NaN: none)
   Eigen::VectorXd peak_torque;           // N·m per joint
   int dense_points = 0;
-  int slowdowns = 0;
-  bool joint_path = false;               // true: joint_path_trajectory (a joint-space planner's path)                     // resampling rounds needed to meet the limits
+  int slowdowns = 0;                     // resampling rounds needed to meet the limits
+  bool joint_path = false;               // true: joint_path_trajectory (a joint-space planner's path)
+  double time_law_duration = 0;          // s: the time-optimal laws' total (before any slow-down of the samples)
+  double lower_bound = 0;                // s: rest-to-rest lower bound of any timing of the written joint path
+  bool corners_blended = false;          // a joint-space path flown through blended corners (no rests)
 };
 
 // q_start: full configuration at the first waypoint (its FK must be there); joint `locked`
