@@ -15,6 +15,7 @@ import pytest
 import freeswing as fs
 from freeswing.voxelmap import VoxelMap
 from numpy_geometry import seg_seg
+from toppra_check import toppra_written_time
 
 SCEN = fs.data_path("scenarios", "paper_j2.yaml")
 REPO = Path(__file__).resolve().parents[3]
@@ -116,6 +117,7 @@ def test_app_gives_the_same_numbers(treated, tmp_path):
     ("failed_joint: J2", "failed_joint: J9", "failed_joint"),
     ("samples: 400000", "samples: lots", "lock_angle.samples"),
     ("controller: pd-shooting", "controller: magic", "adjustment.controller"),
+    ("path_tolerance: 0.001}", "path_tolerance: 0.001, corners: round}", "trajectory.corners"),
 ])
 def test_bad_scenarios_exit_2_naming_the_field(tmp_path, old, new, field):
     text = SCEN.read_text()
@@ -160,6 +162,8 @@ def test_every_packaged_scenario_is_treated(name, tmp_path):
     for t in s["tasks"]:
         assert t["ok"] and t["path"]["cells_below_u_min"] == 0
         assert t["trajectory"]["max_path_error_m"] <= t["trajectory"]["path_tolerance_m"]
+    check_written_series_within_limits(tmp_path, s, robot)
+    check_written_trajectories_against_toppra(tmp_path, s, robot)
 
 
 def _dh_origins(joints, q):
@@ -316,6 +320,28 @@ def _csv(path):
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
+def check_written_trajectories_against_toppra(out, s, robot):
+    """Every task's written joint path, timed again by pip toppra under the robot file's limits
+    (rest to rest; split where the trajectory stops, at a Cartesian corner): the written duration
+    is at most 2 % longer. Returns {task: written / toppra}."""
+    vmax = robot.max_velocity
+    amax = np.where(robot.max_acceleration > 0, robot.max_acceleration, vmax / 2.0)
+    ratios = {}
+    for t in s["tasks"]:
+        if not t["ok"]:
+            continue
+        X = _csv(out / f"trajectory_{t['name']}.csv")
+        QX = np.radians(np.column_stack([X[f"J{i + 1}_deg"] for i in range(robot.n)]))
+        ref = toppra_written_time(X["t_s"], QX, X["segment"], vmax, amax)
+        ratios[t["name"]] = X["t_s"][-1] / ref
+        assert X["t_s"][-1] <= 1.02 * ref, (t["name"], X["t_s"][-1], ref)
+        tr = t["trajectory"]
+        assert tr["flight_time_s"] == pytest.approx(X["t_s"][-1], rel=1e-9)
+        assert tr["rest_to_rest_lower_bound_s"] <= tr["flight_time_s"]
+        assert tr["ratio_to_time_law"] == pytest.approx(tr["flight_time_s"] / tr["time_law_s"])
+    return ratios
+
+
 def check_written_series_within_limits(out, s, robot):
     """Every joint series the treatment wrote, against the robot file's limits by finite
     differences of the written positions (not the rates the files or the summary report): the
@@ -395,6 +421,7 @@ def test_every_written_series_within_limits(treated):
     robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
     assert s["lock_angle"]["choice"]["rule"] == "nearest"
     _, H, QH = check_written_series_within_limits(out, s, robot)
+    check_written_trajectories_against_toppra(out, s, robot)
     check_excursion_and_choice(s, robot, H, QH)
     # the healthy stage's end is the final configuration, back at the pose at failure
     np.testing.assert_allclose(QH[-1], np.radians(s["adjustment"]["final_configuration_deg"]), atol=1e-6)

@@ -114,3 +114,35 @@ def test_joint_path_within_2_percent_of_toppra():
     T = fs.joint_path_trajectory(robot, "J3", P, G[:3, 3], G[:3, :3], dt=0.02)
     assert T.ok, T.message
     check_against_toppra(robot, T)
+
+
+def test_blended_joint_path_keeps_moving_within_limits():
+    """corners='blend': the path's vertex is passed without a rest, on a Bezier blend that stays
+    within its size of the polyline; faster than stopping, still within 2 % of toppra along the
+    blended path and within every limit by finite differences."""
+    robot = erd_robots()["panda"]
+    P = np.radians([[0, -30, 0, -120, 0, 90, 45], [30, -20, 0, -110, 20, 90, 60], [45, -30, 0, -100, 40, 90, 10]])
+    G = robot.fk(P[-1])
+    stop = fs.joint_path_trajectory(robot, "J3", P, G[:3, 3], G[:3, :3], dt=0.02)
+    T = fs.joint_path_trajectory(robot, "J3", P, G[:3, 3], G[:3, :3], dt=0.02, corners="blend", blend_fraction=0.5)
+    assert T.ok and T.corners_blended and not stop.corners_blended, T.message
+    assert T.duration < 0.95 * stop.duration
+    check_against_toppra(robot, T)
+    Q = T.q
+    np.testing.assert_array_equal(Q[0], P[0])
+    np.testing.assert_array_equal(Q[-1], P[-1])
+    assert np.all(Q[:, 2] == P[0, 2])  # the locked joint
+    # no rest at the vertex: near it the arm moves at a good part of its top speed (stopping
+    # there, the speed falls to zero)
+    speed = np.linalg.norm(np.diff(Q, axis=0), axis=1) / np.diff(T.t)
+    k = np.argmin(np.linalg.norm(Q - P[1], axis=1))
+    assert speed[k - 1:k + 1].min() > 0.2 * speed.max()
+    # within the blend's size (0.5 x half the shorter segment) of the polyline
+    r = 0.25 * min(np.linalg.norm(P[1] - P[0]), np.linalg.norm(P[2] - P[1]))
+    best = np.full(len(Q), np.inf)
+    for a, b in zip(P[:-1], P[1:]):
+        u = b - a
+        s = np.clip((Q - a) @ u / (u @ u), 0, 1)
+        best = np.minimum(best, np.linalg.norm(Q - (a + s[:, None] * u), axis=1))
+    assert best.max() <= r
+    assert best.max() > 1e-3  # it does leave the polyline (the corner is cut)
