@@ -66,7 +66,7 @@ void bind_trajectory(pybind11::module_& m) {
       .def_property("tau", [](const Trajectory& T) { return stack(T.tau, joints(T)); },
                     [](Trajectory& T, const Eigen::MatrixXd& M) { T.tau = rows(M); },
                     "(T, n) N m, inverse dynamics (0 for the locked joint)")
-      .def_readwrite("segment", &Trajectory::segment, "(T,) waypoint segment of each sample")
+      .def_readwrite("segment", &Trajectory::segment, "(T,) flight of each sample: the pieces between rests (a straight run of waypoint segments)")
       .def_readwrite("duration", &Trajectory::duration, "s")
       .def_readwrite("max_path_error", &Trajectory::max_path_error, "m, FK of the samples vs the segments")
       .def_readwrite("max_attitude_error", &Trajectory::max_attitude_error, "rad")

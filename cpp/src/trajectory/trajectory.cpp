@@ -399,14 +399,30 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
   LockedArm torque_arm(robot, locked, q_start(locked), opt.gravity);
 
   // 1–2. Dense IK along each segment and its nominal timing bounds.
+  // A run of collinear segments (the same direction within 1e-9) is one straight segment: the
+  // arm stops only where the path turns (a corner: every timing of the exact path stops there).
+  // first[w] .. last[w]: the waypoint segments (0-based) it covers, for the messages.
+  std::vector<size_t> keep{0};
+  for (size_t w = 1; w < waypoints.size(); ++w)
+    if ((waypoints[w] - waypoints[keep.back()]).norm() >= 1e-12) keep.push_back(w);
+  if (keep.size() >= 2 && keep.back() != waypoints.size() - 1) keep.back() = waypoints.size() - 1;
+  std::vector<size_t> corner{keep[0]};
+  for (size_t k = 1; k + 1 < keep.size(); ++k) {
+    const Eigen::Vector3d u0 = (waypoints[keep[k]] - waypoints[corner.back()]).normalized();
+    const Eigen::Vector3d u1 = (waypoints[keep[k + 1]] - waypoints[keep[k]]).normalized();
+    if ((u1 - u0).norm() > 1e-9) corner.push_back(keep[k]);
+  }
+  if (keep.size() >= 2) corner.push_back(keep.back());
   std::vector<Segment> segs;
   Eigen::VectorXd q = q_start;
-  for (size_t w = 0; w + 1 < waypoints.size(); ++w) {
+  for (size_t c = 0; c + 1 < corner.size(); ++c) {
     Segment S;
-    S.a = waypoints[w], S.b = waypoints[w + 1];
+    S.a = waypoints[corner[c]], S.b = waypoints[corner[c + 1]];
     S.L = (S.b - S.a).norm();
     if (S.L < 1e-12) continue;
     S.u = (S.b - S.a) / S.L;
+    const std::string seg_name = corner[c + 1] - corner[c] == 1 ? "segment " + std::to_string(corner[c] + 1)
+        : "segments " + std::to_string(corner[c] + 1) + "-" + std::to_string(corner[c + 1]);
     S.pts.push_back({0.0, q});
     const double ds = std::min(opt.ds, S.L / 256);  // enough grid points for the time law
     double s = 0, h = ds;
@@ -423,7 +439,7 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
         h *= 0.5;
       } else {
         std::ostringstream m;
-        m << "trajectory: segment " << w + 1 << " cannot be followed on one IK branch at "
+        m << "trajectory: " << seg_name << " cannot be followed on one IK branch at "
           << s << " m of " << S.L << " m (" << (conv ? "joint jump: near a singularity"
                                                      : "no IK solution within the joint limits")
           << ")";
@@ -441,7 +457,7 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
                                                kLawLimitScale));
     if (!S.law.ok) {
       out.message = any_torque ? gravity_refusal(robot, torque_arm, lim, Q) : "";
-      if (out.message.empty()) out.message = S.law.message + " on segment " + std::to_string(w + 1);
+      if (out.message.empty()) out.message = S.law.message + " on " + seg_name;
       return out;
     }
     out.time_law_duration += S.law.duration;

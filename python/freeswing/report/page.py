@@ -160,6 +160,10 @@ def _task_rows(t):
                  f"{_fmt(tr.get('max_path_error_m'), 6)} m (tolerance {_fmt(tr.get('path_tolerance_m'), 4)} m), "
                  f"peak speed {_fmt(tr.get('max_velocity_ratio'), 2)} and acceleration "
                  f"{_fmt(tr.get('max_acceleration_ratio'), 2)} of the limits"))
+    if "time_law_s" in tr:
+        rows.append(("time law", f"time-optimal (TOPP-RA) {_fmt(tr.get('time_law_s'), 2)} s, flown "
+                     f"{_fmt(tr.get('ratio_to_time_law'), 4)} × that; no rest-to-rest timing below "
+                     f"{_fmt(tr.get('rest_to_rest_lower_bound_s'), 2)} s; corners: {_fmt(tr.get('corners'))}"))
     if t.get("message"):
         rows.append(("message", _fmt(t["message"])))
     return rows

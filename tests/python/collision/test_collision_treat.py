@@ -99,7 +99,8 @@ def test_path_goes_around_the_truss_and_is_certified(small, bupt):
 
 def test_joint_space_planner_flies_its_own_certified_path(tmp_path, bupt):
     """planning.planner: ompl-joint:RRTConnect. The trajectory the treatment writes is the
-    planner's joint path itself (every sample on its straight joint-space segments), within the
+    planner's joint path itself (every sample on its straight joint-space segments, or near them
+    where its corners are blended), within the
     robot file's speed and acceleration limits by finite differences of the written positions,
     ending at the goal with the attitude at failure, and free by the numpy distance on the
     written series resampled to 2 cm of link-point motion."""
@@ -116,13 +117,20 @@ def test_joint_space_planner_flies_its_own_certified_path(tmp_path, bupt):
     np.testing.assert_allclose(Q[0], q_final, atol=1e-9)
     np.testing.assert_allclose(P[0], q_final, atol=1e-9)
     assert np.all(Q[:, 1] == Q[0, 1])  # J2 braked
-    # On the planner's segments (the CSV holds degrees to its printed precision).
+    # On the planner's segments (the CSV holds degrees to its printed precision); with its corners
+    # blended (trajectory corners: blend, the default; its motion certified by the treatment's
+    # check and by the numpy distance below), within the largest blend (half-size 0.5 x half the
+    # shorter segment at a vertex) of them.
     dist = np.full(len(Q), np.inf)
     for a, b in zip(P[:-1], P[1:]):
         u = b - a
         w = np.clip((Q - a) @ u / (u @ u), 0, 1)
         dist = np.minimum(dist, np.linalg.norm(Q - (a + w[:, None] * u), axis=1))
-    assert dist.max() < 1e-7, dist.max()
+    if t["trajectory"]["corners"] == "blend":
+        L = np.linalg.norm(np.diff(P, axis=0), axis=1)
+        assert dist.max() <= 0.25 * np.minimum(L[:-1], L[1:]).max() + 1e-7, dist.max()
+    else:
+        assert dist.max() < 1e-7, dist.max()
     # The robot file's limits, by finite differences of the written positions, up to what the
     # CSV's 10 significant digits allow (the moves reach the acceleration limit, and at 0.1 s
     # steps a position rounded by e moves a second difference by up to 4 e / h²).

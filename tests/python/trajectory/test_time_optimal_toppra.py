@@ -146,3 +146,17 @@ def test_blended_joint_path_keeps_moving_within_limits():
         best = np.minimum(best, np.linalg.norm(Q - (a + s[:, None] * u), axis=1))
     assert best.max() <= r
     assert best.max() > 1e-3  # it does leave the polyline (the corner is cut)
+
+
+def test_collinear_waypoints_are_not_stops():
+    """Waypoints on a straight line (an unreduced A* path) are not corners: the same flight as the
+    straight line itself, one piece, no rest inside."""
+    robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+    W = cart_path(robot, PAPER_Q, [[0.0, 0.6, -0.4]])
+    line = _core.joint_trajectory(robot, "J2", PAPER_Q, W, dt=0.05)
+    W3 = np.array([W[0], W[0] + 0.3 * (W[1] - W[0]), W[0] + 0.7 * (W[1] - W[0]), W[1]])
+    T = _core.joint_trajectory(robot, "J2", PAPER_Q, W3, dt=0.05)
+    assert T.ok and line.ok
+    assert set(T.segment) == {0}
+    assert T.duration == pytest.approx(line.duration, rel=1e-3)
+    check_against_toppra(robot, T)

@@ -31,7 +31,7 @@ def test_follows_path_within_limits(bupt):
     np.testing.assert_allclose(F[-1, :3, 3], W[-1], atol=1e-6)  # ends at the goal
     R0 = bupt.fk(PAPER_Q)[:3, :3]
     assert np.abs(F[:, :3, :3] - R0).max() < 1e-6              # attitude kept
-    err = max(seg_dist(F[k, :3, 3], W[s], W[s + 1]) for k, s in enumerate(T.segment))
+    err = max(min(seg_dist(F[k, :3, 3], a, b) for a, b in zip(W[:-1], W[1:])) for k in range(len(F)))
     assert err <= T.options.path_tolerance
     # limits, by finite differences of the samples written here
     vmax, amax = bupt.max_velocity, bupt.max_acceleration

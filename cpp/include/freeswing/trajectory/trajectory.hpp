@@ -55,7 +55,8 @@ struct Trajectory {
   std::vector<double> t;                 // (T,) s
   std::vector<Eigen::VectorXd> q, qd, qdd;  // (T, n); qd, qdd by central differences of q
   std::vector<Eigen::VectorXd> tau;      // (T, n) N·m, inverse dynamics (0 for the locked joint)
-  std::vector<int> segment;              // (T,) waypoint segment of each sample
+  std::vector<int> segment;              // (T,) flight of each sample: the pieces between rests (a straight
+                                         // run of waypoint segments; a blended joint path is one)
   double duration = 0;                   // s
   double max_path_error = 0;             // m: FK of samples vs the straight segments
   double max_attitude_error = 0;         // rad
