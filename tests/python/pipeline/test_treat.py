@@ -321,11 +321,13 @@ def _csv(path):
 
 
 def check_written_trajectories_against_toppra(out, s, robot):
-    """Every task's written joint path, timed again by pip toppra under the robot file's limits
-    (rest to rest; split where the trajectory stops, at a Cartesian corner): the written duration
-    is at most 2 % longer. Returns {task: written / toppra}."""
-    vmax = robot.max_velocity
-    amax = np.where(robot.max_acceleration > 0, robot.max_acceleration, vmax / 2.0)
+    """Every task's written joint path, timed again by pip toppra under the limits the run used
+    (the summary's, which a scenario may only tighten below the robot file's; rest to rest; split
+    where the trajectory stops, at a Cartesian corner): the written duration is at most 2 %
+    longer. Returns {task: written / toppra}."""
+    vmax = np.radians(s["limits"]["max_velocity_deg_s"])
+    amax = np.radians(s["limits"]["max_acceleration_deg_s2"])
+    assert np.all(vmax <= robot.max_velocity * (1 + 1e-12))
     ratios = {}
     for t in s["tasks"]:
         if not t["ok"]:
