@@ -148,6 +148,10 @@ def test_joint_space_planner_flies_its_own_certified_path(tmp_path, bupt):
     F, F0 = bupt.fk(Q[-1]), bupt.fk(q_final)
     assert np.linalg.norm(F[:3, 3] - t["goal"]) <= t["trajectory"]["path_tolerance_m"]
     assert np.abs(F[:3, :3] - F0[:3, :3]).max() < 1e-4
+    # Blended, it flies in less time than stopping at every vertex of the same path.
+    stop = fs.joint_path_trajectory(bupt, "J2", P, np.asarray(t["goal"]), F0[:3, :3], dt=0.1)
+    assert stop.ok and (tt[-1] < stop.duration) == (t["trajectory"]["corners"] == "blend" and len(P) > 2), \
+        (tt[-1], stop.duration, t["trajectory"]["corners"])
     # Free, independently of FCL.
     d, d_self = bupt_distance(bupt, resample(Q, 0.02, chain_length(bupt, Q[0])), TRUSS_BOX)
     assert d.min() > 0 and d_self.min() > 0, (d.min(), d_self.min())
