@@ -3,7 +3,10 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <tuple>
+
 #include "arrays.hpp"
+#include "freeswing/core/error.hpp"
 #include "freeswing/pipeline/scenario.hpp"
 #include "bindings.hpp"
 
@@ -12,13 +15,8 @@ using namespace freeswing::py;
 
 namespace {
 pyb::object opt(const std::optional<double>& v) { return v ? pyb::cast(*v) : pyb::none(); }
-}  // namespace
 
-void bind_scenario(pybind11::module_& m) {
-  m.def(
-      "load_scenario",
-      [](const std::filesystem::path& path, const std::filesystem::path& data_dir) {
-        const Scenario s = load_scenario(path.string(), data_dir.string());
+pyb::dict scenario_dict(const Scenario& s) {
         // A dict on purpose: the scenario file's own sections and keys, validated and with defaults
         // filled (an echo of the YAML for scripts), not a result; the stages take typed options.
         pyb::dict d;
@@ -63,6 +61,7 @@ void bind_scenario(pybind11::module_& m) {
         ad["dt"] = s.adjustment.dt;
         ad["t_max"] = s.adjustment.t_max;
         ad["max_ee_excursion_m"] = opt(s.adjustment.max_ee_excursion_m);
+        ad["params"] = s.adjustment.params;
         d["adjustment"] = ad;
         pyb::dict mp;
         mp["mode"] = s.map.mode;
@@ -100,6 +99,40 @@ void bind_scenario(pybind11::module_& m) {
         tr["path_tolerance"] = s.trajectory.path_tolerance;
         d["trajectory"] = tr;
         return d;
+}
+}  // namespace
+
+std::vector<AtlasLayer> atlas_layers(const std::vector<std::tuple<std::string, std::string, std::string>>& layers) {
+  std::vector<AtlasLayer> out;
+  for (const auto& [path, text, kind] : layers) {
+    if (kind != "atlas" && kind != "tasks")
+      throw InputError("atlas layer " + path + ": kind '" + kind + "' is not one of: atlas, tasks");
+    out.push_back({path, text, kind == "tasks" ? AtlasLayerKind::Tasks : AtlasLayerKind::Atlas});
+  }
+  return out;
+}
+
+void bind_scenario(pybind11::module_& m) {
+  m.def(
+      "load_atlas",
+      [](const std::vector<std::tuple<std::string, std::string, std::string>>& layers,
+         const std::filesystem::path& data_dir, const std::string& robot_file) {
+        const AtlasFile a = load_atlas(atlas_layers(layers), data_dir.string(), robot_file);
+        pyb::dict d = scenario_dict(a.scenario);
+        d["mission"] = a.mission.empty() ? pyb::none() : pyb::cast(a.mission);
+        d["out"] = a.out.empty() ? pyb::none() : pyb::cast(a.out);
+        d["joints"] = a.joints.empty() ? pyb::none() : pyb::cast(a.joints);
+        return d;
+      },
+      pyb::arg("layers"), pyb::arg("data_dir") = "", pyb::arg("robot_file") = "",
+      "Read an atlas's layers [(path, text, kind)], each over the one before: kind 'atlas' (an "
+      "atlas file: a scenario without the state at failure, plus mission, joints, out) or 'tasks' "
+      "(tasks, planning, map); text '' reads path. The same reader, fields, caps and messages as "
+      "load_scenario. Returns load_scenario's dict plus mission, out and joints (None: not given).");
+  m.def(
+      "load_scenario",
+      [](const std::filesystem::path& path, const std::filesystem::path& data_dir) {
+        return scenario_dict(load_scenario(path.string(), data_dir.string()));
       },
       pyb::arg("path"), pyb::arg("data_dir") = "",
       "Load and validate a scenario YAML file; errors name the field. Returns a nested dict.");

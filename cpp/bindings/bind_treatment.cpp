@@ -4,6 +4,9 @@
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <tuple>
+
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "py_collision_world.hpp"
@@ -12,6 +15,9 @@
 
 using namespace freeswing;
 using namespace freeswing::py;
+
+// bind_scenario.cpp: the atlas layers [(path, text, kind)] of load_atlas.
+std::vector<AtlasLayer> atlas_layers(const std::vector<std::tuple<std::string, std::string, std::string>>& layers);
 
 void bind_treatment(pybind11::module_& m) {
   m.def(
@@ -23,6 +29,17 @@ void bind_treatment(pybind11::module_& m) {
       "Read a scenario and make every check the treatment makes before its work (robot file, "
       "joint, configuration, caps, map size, dynamics model); raises InputError naming the file "
       "and the field.");
+  pyb::enum_<Outcome>(m, "Outcome", "How a treatment ended (bad input is an InputError, not an outcome).")
+      .value("done", Outcome::Done, "every stage asked for succeeded")
+      .value("infeasible", Outcome::Infeasible, "a well-formed problem without a solution (exit status 3)");
+  pyb::enum_<Stage>(m, "Stage", "A stage of the treatment, in order.")
+      .value("state_at_failure", Stage::StateAtFailure, "the configuration at failure already collides")
+      .value("lock_angle", Stage::LockAngle)
+      .value("adjustment", Stage::Adjustment, "the underactuated adjustment of the passive joint")
+      .value("healthy", Stage::Healthy, "the healthy-joint stage")
+      .value("map", Stage::Map)
+      .value("planning", Stage::Planning)
+      .value("trajectory", Stage::Trajectory);
   auto task = pyb::class_<TaskResult>(m, "TaskResult", "One planning task of a treatment: its paths and trajectory.")
       .def_readonly("name", &TaskResult::name)
       .def_readonly("start", &TaskResult::start, "m")
@@ -57,7 +74,9 @@ void bind_treatment(pybind11::module_& m) {
 
   auto res = pyb::class_<TreatmentResult>(m, "TreatmentResult", "The whole treatment of a scenario (radians).")
       .def_readonly("status", &TreatmentResult::status, "exit status: 0 done, 3 infeasible")
-      .def_readonly("message", &TreatmentResult::message)
+      .def_readonly("message", &TreatmentResult::message, "the reason, when infeasible")
+      .def_readonly("outcome", &TreatmentResult::outcome, "Outcome: done or infeasible (status said as an enum)")
+      .def_readonly("stage", &TreatmentResult::stage, "Stage: the stage that decided the outcome (done: the last one run)")
       .def_readonly("robot_name", &TreatmentResult::robot_name)
       .def_property_readonly("robot_path", [](const TreatmentResult& r) { return r.scenario.robot_path; })
       .def_property_readonly("failed_joint", [](const TreatmentResult& r) { return "J" + std::to_string(r.failed + 1); })
@@ -101,12 +120,37 @@ void bind_treatment(pybind11::module_& m) {
              return b.empty() ? pyb::none() : pyb::cast(b); });
   typed(res, {"status", "failed_joint", "lock_angle", "message"});
 
+  pyb::enum_<StopAfter>(m, "StopAfter", "The last stage treat() runs.")
+      .value("study", StopAfter::Study, "the lock-angle study")
+      .value("adjustment", StopAfter::Adjustment, "both adjustment stages")
+      .value("plan", StopAfter::Plan, "the map and every task's path")
+      .value("trajectory", StopAfter::Trajectory, "everything (the default)");
+  m.def(
+      "treat_atlas_state",
+      [](const std::vector<std::tuple<std::string, std::string, std::string>>& layers,
+         const std::filesystem::path& data_dir, const std::string& robot_file, const std::string& failed_joint,
+         const Eigen::VectorXd& q, const Eigen::VectorXd& dq, std::uint64_t seed, StopAfter stop_after) {
+        const AtlasFile a = load_atlas(atlas_layers(layers), data_dir.string(), robot_file);
+        Scenario s = atlas_state_scenario(a, failed_joint, q, dq, seed);
+        s.planning.compare_with.clear();  // a row reports the main planner's path only
+        TreatmentOptions o;
+        // Without tasks there is nothing to map or plan for.
+        o.stop_after = s.planning.tasks.empty() ? std::min(stop_after, StopAfter::Adjustment) : stop_after;
+        pyb::gil_scoped_release nogil;
+        return treat(s, o);
+      },
+      pyb::arg("layers"), pyb::arg("data_dir"), pyb::arg("robot_file"), pyb::arg("failed_joint"),
+      pyb::arg("q"), pyb::arg("dq"), pyb::arg("seed"), pyb::arg_v("stop_after", StopAfter::Plan, "StopAfter.plan"),
+      "One atlas row: the treatment of the atlas's scenario (load_atlas's layers) at one state "
+      "(failed joint, q, dq in rad, rad/s; the row's seed), up to stop_after (without tasks: up to "
+      "the adjustment). Returns a TreatmentResult.");
   m.def(
       "treat",
       [](const std::filesystem::path& scenario_path, const std::filesystem::path& data_dir, const pyb::object& progress,
-         const std::string& choose, double memory_budget_bytes) {
+         const std::string& choose, double memory_budget_bytes, StopAfter stop_after) {
         const Scenario s = load_scenario(scenario_path.string(), data_dir.string());
         TreatmentOptions o;
+        o.stop_after = stop_after;
         if (!choose.empty()) parse_choose_rule(choose);  // InputError names the choices
         o.choose = choose;
         if (memory_budget_bytes > 0) o.memory_budget_bytes = memory_budget_bytes;
@@ -116,7 +160,9 @@ void bind_treatment(pybind11::module_& m) {
       },
       pyb::arg("scenario"), pyb::arg("data_dir") = "", pyb::arg("progress") = pyb::none(),
       pyb::arg("choose") = "", pyb::arg("memory_budget_bytes") = 0.0,
+      pyb::arg_v("stop_after", StopAfter::Trajectory, "StopAfter.trajectory"),
       "Run the whole failure treatment of a scenario file. choose: '' (the scenario's), 'nearest' or "
       "'ikpi' (the rule among tied lock angles). memory_budget_bytes: the run's one memory budget "
-      "(0 = the default: 2 GiB or half the physical memory). Returns a TreatmentResult.");
+      "(0 = the default: 2 GiB or half the physical memory). stop_after: the last stage (StopAfter). "
+      "Returns a TreatmentResult.");
 }

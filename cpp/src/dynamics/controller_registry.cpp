@@ -7,9 +7,11 @@ namespace freeswing {
 std::unique_ptr<PassiveController> make_pd_shooting_controller();  // controller_pd_shooting.cpp
 std::unique_ptr<PassiveController> make_pfl_controller();          // controller_pfl.cpp
 
-const std::vector<ControllerInfo>& controller_registry() {
-  // {name, description, needs_friction, options}
-  static const std::vector<ControllerInfo> table = {
+namespace {
+std::vector<ControllerInfo>& registry() {
+  // {name, description, needs_friction, options}; other ControllerSpec fields set by name below
+  static std::vector<ControllerInfo> table = [] {
+    std::vector<ControllerInfo> v = {
       {{"pd-shooting",
         "the paper's PD (computed torque, Kp = wn^2, Kd = 2 zeta wn) on the active joint around a "
         "minimum-time reference within its limits; its set-point is found by a root search on the "
@@ -24,8 +26,47 @@ const std::vector<ControllerInfo>& controller_registry() {
         false,
         {"omega_n", "zeta", "pfl_duration", "min_coupling", "enforce_active_limits"}},
        make_pfl_controller},
-  };
+    };
+    for (auto& c : v)
+      if (c.spec.name == "pd-shooting") c.spec.settling_scan = true;
+    return v;
+  }();
   return table;
+}
+}  // namespace
+
+const std::vector<ControllerInfo>& controller_registry() { return registry(); }
+
+void register_controller(ControllerInfo info) {
+  if (info.spec.name.empty() || !info.make) throw InputError("register_controller: a controller needs a name and a factory");
+  for (auto& c : registry())
+    if (c.spec.name == info.spec.name) {
+      c = std::move(info);
+      return;
+    }
+  registry().push_back(std::move(info));
+}
+
+std::map<std::string, double> controller_params(const ControllerSpec& spec, const std::map<std::string, double>& given,
+                                                const std::string& field) {
+  std::map<std::string, double> out;
+  for (const auto& p : spec.params) out[p.name] = p.default_value;
+  for (const auto& [name, v] : given) {
+    const ControllerParam* p = nullptr;
+    for (const auto& q : spec.params)
+      if (q.name == name) p = &q;
+    if (!p) {
+      std::string known;
+      for (const auto& q : spec.params) known += (known.empty() ? "" : ", ") + q.name;
+      throw InputError(field + "." + name + ": controller '" + spec.name + "' has no parameter '" + name + "' (" +
+                       (known.empty() ? "it has none" : "it has: " + known) + ")");
+    }
+    if (!(v >= p->lo && v <= p->hi))
+      throw InputError(field + "." + name + ": must be in [" + std::to_string(p->lo) + ", " + std::to_string(p->hi) +
+                       "] (" + p->description + ")");
+    out[name] = v;
+  }
+  return out;
 }
 
 std::vector<std::string> controller_names() {

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -14,6 +15,7 @@
 #include "freeswing/core/sampling.hpp"
 #include "detail/obstacles_yaml.hpp"
 #include "freeswing/planning/planner.hpp"
+#include "freeswing/dynamics/controller.hpp"
 #include "detail/input_file.hpp"
 
 namespace freeswing {
@@ -108,6 +110,21 @@ void known_planner(const Reader& R, const std::string& name, const std::string& 
 
 Scenario read_scenario(const std::string& path, const std::string& data_dir);
 
+// What a file is: a scenario (one failure), an atlas layer (a scenario without the state at
+// failure, plus mission, joints and out) or a tasks file (tasks, planning and map only).
+enum class Kind { Scenario, Atlas, Tasks };
+const std::set<std::string> kScenarioKeys{"name", "description", "robot", "failed_joint", "q_at_failure_deg",
+                                          "dq_at_failure_deg_s", "seed", "gravity", "limits", "lock_angle", "ik",
+                                          "adjustment", "map", "planning", "trajectory", "obstacles", "collision"};
+std::set<std::string> atlas_keys() {
+  std::set<std::string> k = kScenarioKeys;
+  for (const char* state : {"failed_joint", "q_at_failure_deg", "dq_at_failure_deg_s"}) k.erase(state);
+  k.insert({"mission", "joints", "out"});
+  return k;
+}
+void read_fields(const Reader& R, const YAML::Node& root, Scenario& s, Kind kind, AtlasFile* atlas,
+                 const std::string& data_dir);
+
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::string& data_dir) {
@@ -125,50 +142,88 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
   const YAML::Node root = detail::load_yaml_file(path, "scenario");
   Scenario s;
   s.path = path;
-  R.keys(root, {"name", "description", "robot", "failed_joint", "q_at_failure_deg",
-                "dq_at_failure_deg_s", "seed", "gravity", "limits", "lock_angle", "ik", "adjustment",
-                "map", "planning", "trajectory", "obstacles", "collision"}, "");
+  R.keys(root, kScenarioKeys, "");
   for (const char* req : {"robot", "failed_joint", "q_at_failure_deg"})
     if (!root[req]) R.fail(req, "missing (required)");
-  s.name = root["name"] ? R.str(root["name"], "name") : fs::path(path).stem().string();
-  if (root["description"]) s.description = R.str(root["description"], "description");
+  read_fields(R, root, s, Kind::Scenario, nullptr, data_dir);
+  return s;
+}
+
+// Every field of one file into `s`: a field the file gives replaces the value before it (the
+// defaults, or an earlier atlas layer's).
+void read_fields(const Reader& R, const YAML::Node& root, Scenario& s, Kind kind, AtlasFile* atlas,
+                 const std::string& data_dir) {
+  const std::string& path = R.file;
+  const bool one_failure = kind == Kind::Scenario;
+  if (root["name"] && kind != Kind::Tasks) s.name = R.str(root["name"], "name");
+  if (s.name.empty()) s.name = fs::path(path).stem().string();
+  if (root["description"] && kind != Kind::Tasks) s.description = R.str(root["description"], "description");
+  if (atlas) {
+    auto file = [&](const char* key, std::string& out) {
+      if (!root[key]) return;
+      const std::string v = R.str(root[key], key);
+      if (v.empty() || v.find('\0') != std::string::npos) R.fail(key, "expected a file name");
+      out = (fs::path(path).parent_path() / v).lexically_normal().string();
+    };
+    file("mission", atlas->mission);
+    file("out", atlas->out);
+    if (const YAML::Node j = root["joints"]) {
+      if (!j.IsSequence() || j.size() == 0) R.fail("joints", "expected a list of joints (J1 ... Jn or 1-based numbers)");
+      atlas->joints.clear();
+      for (size_t i = 0; i < j.size(); ++i) atlas->joints.push_back(R.str(j[i], "joints[" + std::to_string(i) + "]"));
+    }
+  }
 
   // robot: a path relative to the scenario file, or the name of a packaged robot; or a map
   // {file: <that>, base_link: …, tip_link: …} selecting the chain of a URDF tree.
   std::string rob, rob_field = "robot";
-  if (root["robot"].IsMap()) {
+  if (!root["robot"]) {
+    // an atlas layer that leaves the robot to another
+  } else if (root["robot"].IsMap()) {
     const YAML::Node r = root["robot"];
     R.keys(r, {"file", "base_link", "tip_link"}, "robot");
     if (!r["file"]) R.fail("robot.file", "missing (required)");
     rob_field = "robot.file";
     rob = R.str(r["file"], rob_field);
+    s.robot_chain = {};
     if (r["base_link"]) s.robot_chain.base_link = R.str(r["base_link"], "robot.base_link");
     if (r["tip_link"]) s.robot_chain.tip_link = R.str(r["tip_link"], "robot.tip_link");
   } else {
     rob = R.str(root["robot"], "robot");
+    s.robot_chain = {};
   }
   auto exists = [](const fs::path& p) {
     std::error_code ec;  // a name the file system refuses (too long, ...) is simply not there
     return fs::exists(p, ec);
   };
-  if (rob.empty() || rob.find('\0') != std::string::npos) R.fail(rob_field, "expected a file or robot name");
-  fs::path cand = fs::path(path).parent_path() / rob;
-  if (exists(cand)) {
+  if (!root["robot"]) {
+  } else if (rob.empty() || rob.find('\0') != std::string::npos) {
+    R.fail(rob_field, "expected a file or robot name");
+  } else if (atlas && !atlas->robot_file.empty()) {
+    s.robot_path = atlas->robot_file;  // a worker's copy of the robot: the layers give its chain only
+  } else if (fs::path cand = fs::path(path).parent_path() / rob; exists(cand)) {
     s.robot_path = cand.lexically_normal().string();
   } else if (exists(rob)) {
     s.robot_path = rob;
   } else if (!data_dir.empty() && exists(fs::path(data_dir) / "robots" / (rob + ".yaml"))) {
     s.robot_path = (fs::path(data_dir) / "robots" / (rob + ".yaml")).string();
   } else {
-    R.fail(rob_field, "no robot file '" + rob + "' (relative to the scenario, or a packaged robot name)");
+    R.fail(rob_field, "no robot file '" + rob + "' (relative to the " + (one_failure ? "scenario" : "atlas file") +
+                          ", or a packaged robot name)");
   }
-  s.failed_joint = R.str(root["failed_joint"], "failed_joint");
-  auto q = R.list(root["q_at_failure_deg"], "q_at_failure_deg");
-  s.q_at_failure = Eigen::Map<Eigen::VectorXd>(q.data(), q.size()) * kRadPerDeg;
-  s.dq_at_failure = Eigen::VectorXd::Zero(q.size());
-  if (root["dq_at_failure_deg_s"]) {
-    auto dq = R.list(root["dq_at_failure_deg_s"], "dq_at_failure_deg_s", q.size());
-    s.dq_at_failure = Eigen::Map<Eigen::VectorXd>(dq.data(), dq.size()) * kRadPerDeg;
+  std::vector<double> q;
+  if (one_failure) {
+    s.failed_joint = R.str(root["failed_joint"], "failed_joint");
+    q = R.list(root["q_at_failure_deg"], "q_at_failure_deg");
+    s.q_at_failure = Eigen::Map<Eigen::VectorXd>(q.data(), q.size()) * kRadPerDeg;
+    s.dq_at_failure = Eigen::VectorXd::Zero(q.size());
+    if (root["dq_at_failure_deg_s"]) {
+      auto dq = R.list(root["dq_at_failure_deg_s"], "dq_at_failure_deg_s", q.size());
+      s.dq_at_failure = Eigen::Map<Eigen::VectorXd>(dq.data(), dq.size()) * kRadPerDeg;
+    }
+  } else if (root["limits"]) {  // per-joint limits: as many as the robot has joints
+    if (s.robot_path.empty()) R.fail("limits", "give the robot first (its joints number the limits)");
+    q.resize(Robot::from_file(s.robot_path, s.robot_chain).n());
   }
   if (root["seed"]) s.seed = static_cast<std::uint64_t>(R.count(root["seed"], "seed", 0, 1e15));
   if (root["gravity"]) s.gravity = R.vec3(root["gravity"], "gravity");
@@ -187,7 +242,8 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
     rad("max_acceleration_deg_s2", s.limits.max_acceleration);
   }
 
-  // The robot, checked against the scenario now rather than stages later.
+  // The robot, checked against the scenario now rather than stages later (an atlas: per row).
+  if (one_failure) {
   const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
   const int k = robot.joint_index(s.failed_joint, path + ": field 'failed_joint'");
   if (s.q_at_failure.size() != robot.n())
@@ -204,6 +260,7 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
   }
   const std::string why = redundancy_refusal(robot, k);
   if (!why.empty()) R.fail("failed_joint", why);
+  }
 
   if (const YAML::Node n = root["lock_angle"]) {
     R.keys(n, {"step_deg", "range_deg", "thresholds", "samples", "seeds", "cell", "characteristic_length",
@@ -257,9 +314,28 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
   if (const YAML::Node n = root["adjustment"]) {
     if (n["gravity"])
       R.fail("adjustment.gravity", "replaced by the top-level field 'gravity: [gx, gy, gz]' (m/s^2, base frame)");
-    R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "max_ee_excursion_m"}, "adjustment");
+    R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "max_ee_excursion_m", "params"}, "adjustment");
     auto& A = s.adjustment;
-    if (n["controller"]) A.controller = one_of(R, n["controller"], "adjustment.controller", {"pd-shooting", "pfl"});
+    if (n["controller"]) A.controller = R.str(n["controller"], "adjustment.controller");
+    // Through the registry: a controller registered at run time is known here too.
+    try {
+      const ControllerSpec& spec = find_controller(A.controller).spec;
+      if (const YAML::Node p = n["params"]) {
+        if (!p.IsMap()) R.fail("adjustment.params", "expected a map {name: value} of the controller's parameters");
+        A.params.clear();
+        for (auto it = p.begin(); it != p.end(); ++it) {
+          if (!it->first.IsScalar()) R.fail("adjustment.params", "a key must be a plain name");
+          A.params[it->first.Scalar()] = R.num(it->second, "adjustment.params." + it->first.Scalar());
+        }
+      }
+      controller_params(spec, A.params, "adjustment.params");
+    } catch (const InputError& e) {  // "controller: …" / "adjustment.params.x: …" → "<file>: field '…': …"
+      std::string m = e.what();
+      if (m.rfind(R.file + ": ", 0) == 0) throw;
+      if (m.rfind("controller: ", 0) == 0) R.fail("adjustment.controller", m.substr(12));
+      const size_t colon = m.find(": ");
+      R.fail(m.substr(0, colon), m.substr(colon + 2));
+    }
     if (n["omega_n"]) A.omega_n = R.positive(n["omega_n"], "adjustment.omega_n");
     if (n["zeta"]) A.zeta = R.positive(n["zeta"], "adjustment.zeta");
     if (n["friction"]) {
@@ -302,6 +378,28 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
         M.branch_start_joint_step = R.positive(b["start_joint_step_deg"], w + ".start_joint_step_deg") * kRadPerDeg;
     }
   }
+  auto read_tasks = [&](const YAML::Node& t, const std::string& where) {
+    if (!t.IsSequence() || t.size() == 0) R.fail(where, "expected a non-empty list of tasks");
+    std::vector<ScenarioTask> tasks;
+    std::set<std::string> names;
+    for (size_t i = 0; i < t.size(); ++i) {
+      const std::string w = where + "[" + std::to_string(i) + "]";
+      R.keys(t[i], {"name", "start", "goal"}, w);
+      ScenarioTask task;
+      task.name = t[i]["name"] ? R.str(t[i]["name"], w + ".name") : "task" + std::to_string(i + 1);
+      if (!one_failure) {  // an atlas names its table's columns after the tasks
+        for (char c : task.name)
+          if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
+            R.fail(w + ".name", "'" + task.name + "': use letters, digits, '_' or '-' (it names columns)");
+        if (!names.insert(task.name).second) R.fail(w + ".name", "'" + task.name + "' is used twice");
+      }
+      if (!t[i]["goal"]) R.fail(w + ".goal", "missing (required)");
+      task.goal = R.vec3(t[i]["goal"], w + ".goal");
+      if (t[i]["start"]) task.start = R.vec3(t[i]["start"], w + ".start");
+      tasks.push_back(task);
+    }
+    s.planning.tasks = std::move(tasks);
+  };
   if (const YAML::Node n = root["planning"]) {
     R.keys(n, {"planner", "compare_with", "r", "u_min", "reduce", "corner_cutting", "tasks"}, "planning");
     auto& P = s.planning;
@@ -327,23 +425,17 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
     }
     if (n["reduce"]) P.reduce = R.boolean(n["reduce"], "planning.reduce");
     if (n["corner_cutting"]) P.corner_cutting = R.boolean(n["corner_cutting"], "planning.corner_cutting");
-    if (const YAML::Node t = n["tasks"]) {
-      if (!t.IsSequence() || t.size() == 0) R.fail("planning.tasks", "expected a non-empty list of tasks");
-      for (size_t i = 0; i < t.size(); ++i) {
-        const std::string w = "planning.tasks[" + std::to_string(i) + "]";
-        R.keys(t[i], {"name", "start", "goal"}, w);
-        ScenarioTask task;
-        task.name = t[i]["name"] ? R.str(t[i]["name"], w + ".name") : "task" + std::to_string(i + 1);
-        if (!t[i]["goal"]) R.fail(w + ".goal", "missing (required)");
-        task.goal = R.vec3(t[i]["goal"], w + ".goal");
-        if (t[i]["start"]) task.start = R.vec3(t[i]["start"], w + ".start");
-        P.tasks.push_back(task);
-      }
-    }
+    if (n["tasks"]) read_tasks(n["tasks"], "planning.tasks");
   }
-  s.obstacles = parse_obstacles(root["obstacles"], path);
-  s.collision = parse_collision_settings(root["collision"], path);
-  if (s.planning.tasks.empty()) R.fail("planning.tasks", "missing: at least one task with a goal");
+  if (kind == Kind::Tasks) {
+    if (root["tasks"] && root["planning"] && root["planning"]["tasks"])
+      R.fail("tasks", "give the tasks once (top-level 'tasks' or 'planning.tasks')");
+    if (root["tasks"]) read_tasks(root["tasks"], "tasks");
+    if (!root["tasks"] && !(root["planning"] && root["planning"]["tasks"])) R.fail("tasks", "the file gives no tasks");
+  }
+  if (root["obstacles"] || one_failure) s.obstacles = parse_obstacles(root["obstacles"], path);
+  if (root["collision"] || one_failure) s.collision = parse_collision_settings(root["collision"], path);
+  if (one_failure && s.planning.tasks.empty()) R.fail("planning.tasks", "missing: at least one task with a goal");
   if (const YAML::Node n = root["trajectory"]) {
     R.keys(n, {"ds", "dt", "path_tolerance"}, "trajectory");
     // Smallest steps (caps: 1e6 dense points or samples would then cover only 1 m or 1 s).
@@ -353,10 +445,57 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
     if (s.trajectory.dt < 1e-6) R.fail("trajectory.dt", "must be >= 1e-6 s");
     if (n["path_tolerance"]) s.trajectory.path_tolerance = R.positive(n["path_tolerance"], "trajectory.path_tolerance");
   }
-  return s;
 }
 
 }  // namespace
+
+AtlasFile load_atlas(const std::vector<AtlasLayer>& layers, const std::string& data_dir,
+                     const std::string& robot_file) {
+  AtlasFile a;
+  a.robot_file = robot_file;
+  if (!robot_file.empty()) a.scenario.robot_path = robot_file;
+  for (const AtlasLayer& L : layers) {
+    Reader R{{L.path}};
+    YAML::Node root;
+    if (double(L.text.size()) > caps::kYamlBytes)
+      throw InputError(L.path + ": " + std::to_string(L.text.size()) + " bytes, above the cap of " +
+                       std::to_string(static_cast<long long>(caps::kYamlBytes)) + " bytes");
+    try {
+      root = L.text.empty() ? detail::load_yaml_file(L.path, "atlas") : YAML::Load(L.text);
+    } catch (const YAML::Exception& e) {
+      throw InputError(L.path + ": not valid YAML: " + e.what());
+    }
+    if (root.IsNull()) continue;  // an empty file
+    if (L.kind == AtlasLayerKind::Tasks)
+      R.keys(root, {"name", "description", "tasks", "planning", "map"}, "");
+    else
+      R.keys(root, atlas_keys(), "");
+    if (a.scenario.path.empty()) a.scenario.path = L.path;
+    try {
+      read_fields(R, root, a.scenario, L.kind == AtlasLayerKind::Tasks ? Kind::Tasks : Kind::Atlas, &a, data_dir);
+    } catch (const YAML::Exception& e) {
+      throw InputError(L.path + ": " + e.what());
+    }
+  }
+  return a;
+}
+
+Scenario atlas_state_scenario(const AtlasFile& atlas, const std::string& failed_joint, const Eigen::VectorXd& q,
+                              const Eigen::VectorXd& dq, std::uint64_t seed) {
+  Scenario s = atlas.scenario;
+  const std::string& path = s.path;
+  if (s.robot_path.empty()) throw InputError(path + ": field 'robot': missing (required)");
+  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
+  const int k = robot.joint_index(failed_joint, path + ": joint");
+  if (q.size() != robot.n() || dq.size() != robot.n())
+    throw InputError(path + ": the state has " + std::to_string(q.size()) + " angles and " + std::to_string(dq.size()) +
+                     " rates, robot '" + robot.name() + "' " + std::to_string(robot.n()) + " joints");
+  s.failed_joint = robot.joints()[k].name;
+  s.q_at_failure = q, s.dq_at_failure = dq, s.seed = seed;
+  const std::string why = redundancy_refusal(robot, k);
+  if (!why.empty()) throw InputError(path + ": joint " + s.failed_joint + ": " + why);
+  return s;
+}
 
 std::string redundancy_refusal(const Robot& robot, int failed) {
   const std::string who = "robot '" + robot.name() + "' with " + robot.joints()[failed].name + " locked";

@@ -9,6 +9,7 @@
 #include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
+#include "freeswing/dynamics/controller.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
 #include "freeswing/core/units.hpp"
 
@@ -140,6 +141,22 @@ bool stage_collides(const CollisionWorld& w, const std::string& stage, const std
 
 }  // namespace
 
+const char* to_string(StopAfter s) {
+  switch (s) {
+    case StopAfter::Study: return "study";
+    case StopAfter::Adjustment: return "adjustment";
+    case StopAfter::Plan: return "plan";
+    case StopAfter::Trajectory: break;
+  }
+  return "trajectory";
+}
+
+StopAfter parse_stop_after(const std::string& s) {
+  for (StopAfter v : {StopAfter::Study, StopAfter::Adjustment, StopAfter::Plan, StopAfter::Trajectory})
+    if (s == to_string(v)) return v;
+  throw InputError("stop_after: '" + s + "' is not one of: study, adjustment, plan, trajectory");
+}
+
 void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
   const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
   const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
@@ -163,7 +180,64 @@ void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
   }
 }
 
+const char* to_string(Outcome o) { return o == Outcome::Done ? "done" : "infeasible"; }
+
+const char* to_string(Stage s) {
+  switch (s) {
+    case Stage::StateAtFailure: return "state at failure";
+    case Stage::LockAngle: return "lock angle";
+    case Stage::Adjustment: return "adjustment";
+    case Stage::Healthy: return "healthy-joint stage";
+    case Stage::Map: return "map";
+    case Stage::Planning: return "planning";
+    case Stage::Trajectory: break;
+  }
+  return "trajectory";
+}
+
+namespace {
+
+TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt);
+
+// The outcome and its stage, from what the stages left in R: the last stage that ran decided it
+// (stage_times lists the stages that ran to their end; a task says whether it has a path).
+void decide_outcome(TreatmentResult& R) {
+  R.outcome = R.status == 0 ? Outcome::Done : Outcome::Infeasible;
+  const auto ran = [&](const char* name) {
+    for (const auto& [n, t] : R.stage_times)
+      if (n == name) return true;
+    return false;
+  };
+  if (R.collision.at_failure) R.stage = Stage::StateAtFailure;
+  else if (!ran("lock_angle")) R.stage = Stage::Adjustment;  // the joint coasts to rest outside its limits
+  else if (!ran("underactuated")) R.stage = Stage::LockAngle;
+  else if (!ran("healthy")) R.stage = Stage::Adjustment;
+  else if (!ran("map")) R.stage = Stage::Healthy;
+  else if (!ran("planning")) R.stage = Stage::Map;
+  else {
+    R.stage = Stage::Trajectory;
+    for (const TaskResult& T : R.tasks)
+      if (R.status != 0 && !T.main.found) {
+        R.stage = Stage::Planning;
+        break;
+      }
+  }
+}
+
+}  // namespace
+
 TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
+  TreatmentResult R = run_stages(s, topt);
+  decide_outcome(R);
+  if (R.outcome == Outcome::Done && topt.stop_after == StopAfter::Study) R.stage = Stage::LockAngle;
+  if (R.outcome == Outcome::Done && topt.stop_after == StopAfter::Adjustment) R.stage = Stage::Healthy;
+  if (R.outcome == Outcome::Done && topt.stop_after == StopAfter::Plan) R.stage = Stage::Planning;
+  return R;
+}
+
+namespace {
+
+TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   check_scenario(s, topt);  // every input check before any stage's work
   TreatmentResult R;
   R.scenario = s;
@@ -220,6 +294,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   if (s.adjustment.friction) po.friction = *s.adjustment.friction;
   po.dt = s.adjustment.dt;
   po.t_max = s.adjustment.t_max;
+  po.params = s.adjustment.params;
   const ReducedModel model = adjustment_model(robot, k, s.q_at_failure, s.dq_at_failure, ao);
   R.active_joint = robot.joints()[model.active_joint()].name;
   R.axis_relation = to_string(model.axis_relation());
@@ -274,6 +349,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     return R;
   }
   R.unrestricted_best_angle = R.lock.best_angle;
+  if (topt.stop_after == StopAfter::Study) return R;
 
   // 2. Underactuated adjustment of the passive joint through its active neighbour. If the
   // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
@@ -291,7 +367,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   };
   double allow_lo = -INFINITY, allow_hi = INFINITY;
   bool adjusted = attempt(R.lock.best_angle, R.adjustment);
-  if (!adjusted && po.controller == "pd-shooting" && !passive_is_cyclic(model)) {
+  if (!adjusted && find_controller(po.controller).spec.settling_scan && !passive_is_cyclic(model)) {
     double rlo = INFINITY, rhi = -INFINITY;
     const Joint& A = robot.joints()[model.active_joint()];
     PassiveOptions scan = po;
@@ -423,6 +499,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     R.message = R.adjustment.message;
     return R;
   }
+  if (topt.stop_after == StopAfter::Adjustment) return R;
 
   // 4. DWWIKP map with the fixed attitude of the pose at failure.
   MapOptions mo;
@@ -525,6 +602,8 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       T.message = m.str();
       R.status = 3;
       R.message = "task '" + T.name + "': " + T.message;
+    } else if (topt.stop_after == StopAfter::Plan) {
+      T.ok = true;  // a path; no trajectory asked for
     } else {
       progress("trajectory", double(ti) / s.planning.tasks.size());
       // The arm is where stage 2 left it (the pose at failure up to the controller's tolerance,
@@ -561,5 +640,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   progress("done", 1.0);
   return R;
 }
+
+}  // namespace
 
 }  // namespace freeswing

@@ -24,29 +24,45 @@ static ompl::base::PlannerAllocator allocator() {
 }
 #endif
 
-const std::vector<PlannerInfo>& planner_registry() {
-  // {name, description, honours_u_min, uses_time_limit, proves_infeasibility, joint_space, params}
-  static const std::vector<PlannerInfo> table = [] {
+namespace {
+// One registry entry; `describe` sets the spec's fields by name (what the planner does).
+PlannerInfo entry(const std::string& name, const std::string& what, const std::function<void(PlannerSpec&)>& describe,
+                  std::function<std::unique_ptr<Planner>()> make) {
+  PlannerInfo p;
+  p.spec.name = name;
+  p.spec.description = what;
+  describe(p.spec);
+  p.make = std::move(make);
+  return p;
+}
+
+std::vector<PlannerInfo>& registry() {
+  static std::vector<PlannerInfo> table = [] {
     std::vector<PlannerInfo> v = {
-        {{"astar", "traditional A* (paper Eq. 30): shortest path through reachable cells", false, false, true, false, {}},
-         make_astar_planner},
-        {{"astar-ikpi", "improved A* (paper Eq. 31): length + r/U per step, cells below u_min impassable", true,
-          false, true, false, {}},
-         make_astar_ikpi_planner},
+        entry("astar", "traditional A* (paper Eq. 30): shortest path through reachable cells",
+              [](PlannerSpec& s) { s.honours_u_min = false, s.proves_infeasibility = true; }, make_astar_planner),
+        entry("astar-ikpi", "improved A* (paper Eq. 31): length + r/U per step, cells below u_min impassable",
+              [](PlannerSpec& s) { s.honours_u_min = true, s.proves_infeasibility = true; }, make_astar_ikpi_planner),
     };
 #ifdef FREESWING_HAVE_OMPL
     auto ompl = [&v](const char* name, const char* what, ompl::base::PlannerAllocator alloc) {
-      v.push_back({{name, std::string("OMPL ") + what + ", objective integral of (1 + r/U) ds, U >= u_min", true,
-                    true, false, false, ompl_planner_params(alloc)},
-                   [alloc] { return make_ompl_planner(alloc); }});
+      v.push_back(entry(name, std::string("OMPL ") + what + ", objective integral of (1 + r/U) ds, U >= u_min",
+                        [&](PlannerSpec& s) {
+                          s.honours_u_min = true, s.uses_time_limit = true, s.params = ompl_planner_params(alloc);
+                        },
+                        [alloc] { return make_ompl_planner(alloc); }));
     };
     ompl("ompl:RRTstar", "RRT*", allocator<ompl::geometric::RRTstar>());
     ompl("ompl:PRMstar", "PRM*", allocator<ompl::geometric::PRMstar>());
     ompl("ompl:BITstar", "BIT*", allocator<ompl::geometric::BITstar>());
     ompl("ompl:InformedRRTstar", "Informed RRT*", allocator<ompl::geometric::InformedRRTstar>());
     auto joint = [&v](const char* name, const char* what, bool anytime, ompl::base::PlannerAllocator alloc) {
-      v.push_back({{name, what, false, anytime, false, true, ompl_planner_params(alloc)},
-                   [alloc] { return make_ompl_joint_planner(alloc); }});
+      v.push_back(entry(name, what,
+                        [&](PlannerSpec& s) {
+                          s.honours_u_min = false, s.uses_time_limit = anytime, s.joint_space = true;
+                          s.params = ompl_planner_params(alloc);
+                        },
+                        [alloc] { return make_ompl_joint_planner(alloc); }));
     };
     joint("ompl-joint:RRTConnect",
           "OMPL RRT-Connect in the locked arm's joint space (n-1 free joints) to a collision-free IK "
@@ -59,6 +75,19 @@ const std::vector<PlannerInfo>& planner_registry() {
     return v;
   }();
   return table;
+}
+}  // namespace
+
+const std::vector<PlannerInfo>& planner_registry() { return registry(); }
+
+void register_planner(PlannerInfo info) {
+  if (info.spec.name.empty() || !info.make) throw InputError("register_planner: a planner needs a name and a factory");
+  for (auto& p : registry())
+    if (p.spec.name == info.spec.name) {
+      p = std::move(info);
+      return;
+    }
+  registry().push_back(std::move(info));
 }
 
 std::vector<std::string> planner_names() {

@@ -1,10 +1,11 @@
 """One row of the atlas: joint k fails at state t of the mission. Runs on a Dask worker.
 
-The row is what ``freeswing lock-angle`` and ``freeswing adjust`` give for the same state,
-joint, samples and seed: the lock-angle study at the state's end-effector pose, then both
-adjustment stages to the study's angle and configuration (with the state's joint rates as the
-velocities at failure), then, per task, the DWWIKP map at the angle the joint was braked at and a
-path from the task's start to its goal. Every stage is the C++ one, called through the Python API.
+The row is the C++ treatment pipeline (``freeswing treat``'s) of the atlas's scenario at the
+state, up to the map and every task's path (no trajectory; without tasks, up to the adjustment):
+the lock-angle study at the state's end-effector pose, both adjustment stages (with the state's
+joint rates as the velocities at failure), the DWWIKP map at the angle the joint was braked at
+and a path per task. This module orchestrates nothing: it calls ``_core.treat_atlas_state`` and
+copies the typed result into the row.
 """
 from __future__ import annotations
 
@@ -21,12 +22,12 @@ _ROBOTS: dict = {}
 
 
 def task_seed(seed: int, t_s: float, joint: int) -> int:
-    """The seed of the row (t_s, joint) of an atlas run with ``seed``: a 63-bit number that depends
-    on those three alone (not on the cluster, its size or the order the rows run in). Pass it as
-    ``--seed`` to ``freeswing lock-angle`` to reproduce the row."""
+    """The seed of the row (t_s, joint) of an atlas run with ``seed``: a 49-bit number that depends
+    on those three alone (not on the cluster, its size or the order the rows run in). Give it as a
+    scenario's ``seed`` (at most 1e15) to reproduce the row with ``freeswing treat``."""
     t_bits = struct.unpack("<Q", struct.pack("<d", float(t_s) + 0.0))[0]  # exact, and -0.0 == 0.0
     state = np.random.SeedSequence([int(seed), t_bits, int(joint)]).generate_state(1, np.uint64)[0]
-    return int(state >> np.uint64(1))
+    return int(state >> np.uint64(15))
 
 
 def robot_payload(path, base_link=None, tip_link=None) -> dict:
@@ -37,16 +38,21 @@ def robot_payload(path, base_link=None, tip_link=None) -> dict:
     text = path.read_text()
     key = text if base_link is None and tip_link is None else f"{text}\0{base_link or ''}\0{tip_link or ''}"
     return {"text": text, "suffix": path.suffix, "sha256": hashlib.sha256(key.encode()).hexdigest(),
-            "name": path.name, "base_link": base_link, "tip_link": tip_link}
+            "name": path.name, "base_link": base_link, "tip_link": tip_link, "path": str(path.resolve())}
 
 
 def load_robot(payload: dict):
-    """The Robot of a payload, loaded once per worker process."""
+    """(Robot, its file on this worker) of a payload, loaded once per worker process."""
     from .. import Robot
 
     sha = payload["sha256"]
     r = _ROBOTS.get(sha)
-    if r is None:
+    original = Path(payload.get("path") or "")
+    if r is None and original.is_file() and original.read_text() == payload["text"]:
+        # The client's own file (a local worker): its meshes resolve beside it.
+        r = _ROBOTS[sha] = (Robot.from_file(str(original), base_link=payload.get("base_link"),
+                                            tip_link=payload.get("tip_link")), str(original))
+    if r is None:  # a remote worker: a copy of the text (meshes referenced relatively are not there)
         folder = Path(tempfile.gettempdir()) / f"freeswing-atlas-{os.getuid() if hasattr(os, 'getuid') else 0}"
         folder.mkdir(exist_ok=True)
         p = folder / f"{sha[:16]}{payload['suffix']}"
@@ -54,8 +60,8 @@ def load_robot(payload: dict):
             from ..io import atomic_write
 
             atomic_write(p, lambda tmp: Path(tmp).write_text(payload["text"]))
-        r = _ROBOTS[sha] = Robot.from_file(str(p), base_link=payload.get("base_link"),
-                                           tip_link=payload.get("tip_link"))
+        r = _ROBOTS[sha] = (Robot.from_file(str(p), base_link=payload.get("base_link"),
+                                            tip_link=payload.get("tip_link")), str(p))
     return r
 
 
@@ -107,80 +113,48 @@ def empty_row(job: dict) -> dict:
            "volume_m3": np.nan, "volume_std_m3": np.nan, "best_configuration_deg": None,
            "adjust_feasible": None, "locked_at_deg": np.nan, "settle_time_s": np.nan,
            "healthy_time_s": np.nan, "ee_excursion_m": np.nan}
-    for t in job["options"]["tasks"]:
+    for t in job["options"]["planning"]["tasks"]:
         row[f"task_{t['name']}_reachable"] = None
         row[f"task_{t['name']}_path_length_m"] = np.nan
     return row
 
 
-def _fill(row: dict, robot, job: dict) -> None:
-    from .. import InputError
-    from ..dwwikp import build_map
-    from ..failure_treatment import adjust
-    from ..lock_angle import lock_angle_study
-    from ..planning import plan
+def _fill(row: dict, robot, robot_file: str, job: dict) -> None:
+    from .._core import Outcome, Stage, StopAfter, treat_atlas_state
+    from ..data import data_dir
 
-    o = job["options"]
     q = np.radians(np.asarray(job["q_deg"], float))
-    dq = None if job["rate_deg_s"] is None else np.radians(np.asarray(job["rate_deg_s"], float))
-    j = job["joint"]
-    res = lock_angle_study(robot, j, q=q, step_deg=o["step_deg"], range_deg=o["range_deg"],
-                           thresholds=o["thresholds"], samples=o["samples"], seeds=o["seeds"],
-                           seed=job["seed"], cell=o["cell"])
-    row.update(set_a_count=int(res.set_a_count), set_b_count=int(res.set_b_count),
-               set_c_count=int(res.set_c_count))
-    if not res.ok:
-        row.update(status="infeasible", message=f"lock angle: {res.message}")
+    dq = np.zeros(robot.n) if job["rate_deg_s"] is None else np.radians(np.asarray(job["rate_deg_s"], float))
+    R = treat_atlas_state(job["layers"], str(data_dir()), robot_file, job["joint_name"], q, dq, job["seed"],
+                          StopAfter.plan)
+    lock, adj = R.lock, R.adjustment
+    row.update(set_a_count=int(lock.set_a_count), set_b_count=int(lock.set_b_count),
+               set_c_count=int(lock.set_c_count))
+    row.update(status="done" if R.outcome == Outcome.done else "infeasible",
+               message=f"lock angle: {R.message}" if R.stage == Stage.lock_angle else R.message)
+    if lock.ok:  # the angle the joint is locked at (re-chosen by the adjustment when it had to be)
+        best = lock.candidates[lock.best]
+        row.update(best_angle_deg=lock.best_angle_deg, volume_m3=float(best.volume),
+                   volume_std_m3=float(best.volume_std), best_configuration_deg=lock.best_configuration_deg)
+    else:  # the study's choice, which the adjustment could not reach (NaN: the study found none)
+        row["best_angle_deg"] = float(np.degrees(R.unrestricted_best_angle))
+    if not any(name == "underactuated" for name, _ in R.stage_times):
         return
-    best = res.candidates[res.best]
-    row.update(best_angle_deg=res.best_angle_deg, volume_m3=float(best.volume),
-               volume_std_m3=float(best.volume_std),
-               best_configuration_deg=res.best_configuration_deg)
-    try:
-        adj = adjust(robot, j, q, res.best_angle, o["controller"], omega_n=o["omega_n"], zeta=o["zeta"],
-                     friction=o["friction"], final_q=res.best_configuration, gravity=o["gravity"],
-                     dt=o["dt"], dq=dq)
-    except InputError as e:
-        # The controller refuses this target (no neighbour can drive the joint there, or only by
-        # leaving the active joint's limits): a finding about this failure, not a bad input.
-        row.update(status="infeasible", adjust_feasible=False, message=f"adjustment: {e}")
-        return
-    settled, healthy_settled = adj.passive.settled, adj.healthy_done and adj.healthy.settled
-    feasible = bool(settled and healthy_settled and adj.status == 0)
+    ran = len(adj.passive.series.t) > 0  # the controller accepted the target (a refusal: status infeasible)
+    settled = ran and adj.passive.settled
+    healthy = settled and adj.healthy_done and adj.healthy.settled
+    moved_ok = not R.collision.passive_pair and not R.collision.healthy_pair
+    feasible = bool(healthy and adj.status == 0 and moved_ok)
     num = lambda x: float(x) if np.isfinite(x) else np.nan  # noqa: E731 - a stage that did not finish
-    row.update(adjust_feasible=feasible, locked_at_deg=np.degrees(num(adj.passive.passive_final)),
-               settle_time_s=num(adj.passive.passive_settle_time),
-               healthy_time_s=num(adj.healthy.settle_time) if adj.healthy_done else np.nan,
-               ee_excursion_m=excursion(robot, q, adj))
-    if not feasible:
-        which = ("the passive joint" if not settled else
-                 "the healthy joints" if not healthy_settled else adj.message)
-        row.update(status="infeasible", message=f"adjustment: {which} did not settle")
-        return
-    row.update(status="done")
-    if not o["tasks"]:
-        return
-    branch = o["map_mode"] == "fixed-attitude-branch"
-    q_reached = np.asarray(adj.q_final, float)
-    vmap = build_map(robot, j, adj.passive.passive_final, q, mode=o["map_mode"], box=o["map_box"],
-                     cell=o["map_cell"], samples=o["map_samples"], seed=job["seed"], progress=False,
-                     branch_start=q_reached if branch else None)
-    p_reached = robot.fk(q_reached)[:3, 3]
-    failed = []
-    for t in o["tasks"]:
-        start = p_reached if t["start"] is None else np.asarray(t["start"], float)
-        try:
-            p = plan(vmap, start, t["goal"], planner=o["planner"], r=o["r"], u_min=o["u_min"],
-                     reduce=o["reduce"], seed=job["seed"])
-            found, length, why = bool(p.found), float(p.length_m), "no path above u_min"
-        except InputError as e:  # start or goal outside the map, unreachable or below u_min
-            found, length, why = False, np.nan, str(e)
-        row[f"task_{t['name']}_reachable"] = found
-        row[f"task_{t['name']}_path_length_m"] = length if found else np.nan
-        if not found:
-            failed.append(f"task '{t['name']}': {why}")
-    if failed:
-        row.update(status="infeasible", message="; ".join(failed))
+    row["adjust_feasible"] = feasible
+    if ran:
+        row.update(locked_at_deg=np.degrees(num(adj.passive.passive_final)),
+                   settle_time_s=num(adj.passive.passive_settle_time),
+                   healthy_time_s=num(adj.healthy.settle_time) if adj.healthy_done else np.nan,
+                   ee_excursion_m=excursion(robot, q, adj))
+    for t in R.tasks:
+        row[f"task_{t.name}_reachable"] = bool(t.ok)
+        row[f"task_{t.name}_path_length_m"] = float(t.main.length_m) if t.ok else np.nan
 
 
 def compute_row(job: dict) -> dict:
@@ -191,9 +165,9 @@ def compute_row(job: dict) -> dict:
     t0, c0 = time.perf_counter(), time.process_time()
     row = empty_row(job)
     try:
-        robot = load_robot(job["robot"])
+        robot, robot_file = load_robot(job["robot"])
         set_num_threads(_threads(job))  # per call: OpenMP's thread count is per calling thread
-        _fill(row, robot, job)
+        _fill(row, robot, robot_file, job)
     except Exception as e:  # noqa: BLE001 - any failure of a stage is this row's result
         row.update(status="error", message=f"{type(e).__name__}: {e}")
     row["worker"] = _worker_address()

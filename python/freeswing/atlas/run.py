@@ -23,9 +23,9 @@ def resolve_robot(spec) -> Path:
     p = Path(spec)
     if p.is_file():
         return p
-    for cand in (data_dir() / "robots" / f"{spec}.yaml", data_dir() / "robots" / f"{spec}.urdf"):
-        if cand.is_file():
-            return cand
+    cand = data_dir() / "robots" / f"{spec}.yaml"  # as the scenario reader resolves a name
+    if cand.is_file():
+        return cand
     raise FileNotFoundError(f"robot: {spec}: no such file, and no packaged robot of that name")
 
 
@@ -312,7 +312,7 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
         bar = Progress("atlas")
     else:
         bar = progress or None
-    common = {"robot": payload, "options": opts.row_options(), "threads": threads}
+    common = {"robot": payload, "layers": opts.layers, "options": opts.row_options(), "threads": threads}
     stats = {"rows": total, "computed": 0, "skipped": skipped, "partitions": 0, "workers": 0}
     store.open()
     writer = _Writer(store, stats, bar, total, flush_rows, flush_s)

@@ -57,7 +57,7 @@ class AtlasStore:
         from ..io import _jsonable
 
         self.meta = meta = json.loads(json.dumps(_jsonable(meta)))  # as read back from the file
-        self.task_names = [t["name"] for t in meta["row_options"]["tasks"]]
+        self.task_names = [t["name"] for t in meta["row_options"]["planning"]["tasks"]]
         self.schema = schema(self.task_names)
         self.run_id = uuid.uuid4().hex[:8]  # names this run's partitions
         self._part = 0
@@ -123,6 +123,6 @@ def _first_difference(a, b) -> str:
     if isinstance(a, dict) and isinstance(b, dict):
         for k in sorted(set(a) | set(b)):
             if a.get(k) != b.get(k):
-                return f".{k}: {a.get(k)!r} then, {b.get(k)!r} now"
+                return f".{k}{_first_difference(a.get(k), b.get(k))}"
         return ""
     return f": {a!r} then, {b!r} now"

@@ -43,12 +43,12 @@ CANADARM2_Q = [-22.994777795, -29.840938795, 40.0, -58.849295014, 24.675684796, 
 
 # Per arm: two states (the second moved and moving) and two joints: one whose study finds an
 # angle (the neighbour can drive the joint there, or - canadarm2's moving state - cannot), one
-# where set B is empty; test-sized options. ssrms_bupt's J2 sweep is 95° and 110°: within J1's
-# speed and acceleration limits the moving state can bring J2 to rest at 95° (reachable 94.5-104°),
+# where set B is empty; test-sized options. ssrms_bupt's J2 sweep is 96° and 111°: within J1's
+# speed and acceleration limits the moving state can bring J2 to rest at 96° (reachable 94.5-104°),
 # the state at rest cannot (52-76°). Panda's sweep is 0-90°, where Panda's J1 can bring J2 to rest.
 CASES = {
     "ssrms_bupt": dict(q=BUPT_Q, moved=(1, 1.0), rates=[0, 4, 0, 0, 0, 0, 0], joints=["J2", "J5"],
-                       opts=dict(samples=400, step_deg=15, range_deg=(95.0, 110.0), seeds=1, dt=0.02,
+                       opts=dict(samples=400, step_deg=15, range_deg=(96.0, 111.0), seeds=1, dt=0.02,
                                  thresholds=(100.0, 9.0, 0.85))),
     "panda": dict(q=PANDA_Q, moved=(5, 3.0), rates=[0, 0, 0, 0, 0, 10, 0], joints=["J2", "J6"],
                   opts=dict(samples=400, step_deg=15, range_deg=(0.0, 90.0), seeds=1, dt=0.02, cell=0.05,
@@ -87,52 +87,64 @@ def _same_rows(a, b):
     pd.testing.assert_frame_equal(a[cols].reset_index(drop=True), b[cols].reset_index(drop=True))
 
 
-def _direct(tmp_path, robot_name, row, o) -> dict:
-    """What `freeswing lock-angle` and `freeswing adjust` print (as JSON) for the row's state,
-    joint, samples and seed; the excursion from FK of adjust's written series."""
-    rp = _robot_file(robot_name)
-    q = [repr(float(x)) for x in row["q_deg"]]
-    la = tmp_path / f"la_{row['failed_joint']}_{row['t_s']}.json"
-    # Both sides use the same defaults (the arm's cell, set B by top fraction) unless the case sets them.
-    th = ["--thresholds", *[str(x) for x in o["thresholds"]]] if "thresholds" in o else []
-    cell = ["--cell", str(o["cell"])] if "cell" in o else []
-    args = ["lock-angle", "--robot", rp, "--failed-joint", row["failed_joint"], "--q-deg", *q,
-            "--samples", str(o["samples"]), "--seeds", str(o["seeds"]), "--step-deg", str(o["step_deg"]),
-            *cell, *th, "--seed", str(row["seed"]), "--json", str(la)]
-    if o.get("range_deg") is not None:
-        args += ["--range-deg", *map(str, o["range_deg"])]
-    code = main(args)
-    out = {"lock": json.loads(la.read_text()), "lock_code": code}
-    if code != 0:
-        return out
-    lock = out["lock"]
-    ad = tmp_path / f"ad_{row['failed_joint']}_{row['t_s']}.json"
-    series = tmp_path / f"ad_{row['failed_joint']}_{row['t_s']}"
-    try:
-        code = main(["adjust", "--robot", rp, "--failed-joint", row["failed_joint"], "--q-deg", *q,
-                     "--dq-deg-s", *[repr(float(x)) for x in row["rate_deg_s"]],
-                     "--target-deg", repr(lock["best_angle_deg"]),
-                     "--final-q-deg", *[repr(x) for x in lock["best_configuration_deg"]],
-                     "--dt", str(o["dt"]), "--json", str(ad), "--series", str(series)])
-    except SystemExit as e:  # pragma: no cover - argparse
-        raise AssertionError(e)
-    out["adjust_code"] = code
-    if ad.exists():
-        out["adjust"] = a = json.loads(ad.read_text())
-        robot = fs.Robot.from_file(rp)
-        q0 = np.radians(np.asarray(row["q_deg"], float))
-        # Stage 1 moves the active and passive joints (the others braked at q0), stage 2 the rest.
-        s1 = np.atleast_1d(np.genfromtxt(series / "adjust_passive.csv", delimiter=",", names=True))
-        Q1 = np.tile(q0, (len(s1), 1))
-        Q1[:, robot.joint_index(a["active_joint"])] = np.radians(s1["active_deg"])
-        Q1[:, robot.joint_index(a["failed_joint"])] = np.radians(s1["passive_deg"])
-        Q2 = np.zeros((0, robot.n))
-        if (series / "adjust_healthy.csv").exists():  # absent when the passive joint did not settle
-            s2 = np.atleast_1d(np.genfromtxt(series / "adjust_healthy.csv", delimiter=",", names=True))
-            Q2 = np.radians(np.column_stack([s2[f"J{i + 1}_deg"] for i in range(robot.n)]))
-        p0 = robot.fk(q0)[:3, 3]
-        out["excursion_m"] = float(np.max(np.linalg.norm(robot.positions(np.vstack([Q1, Q2])) - p0, axis=1)))
-    return out
+def _direct(tmp_path, robot_name, row, kw, stop_after="adjustment", base=None):
+    """`freeswing treat`'s pipeline (_core.treat) of a scenario with the row's state, joint and
+    seed and the atlas's options (keyword arguments `kw`, or the scenario fields `base`; without
+    tasks, a scenario needs one: the pipeline is stopped after the adjustment). Returns
+    (TreatmentResult, the excursion from FK of its series)."""
+    from freeswing.atlas.options import keyword_layer
+
+    d = dict(base) if base is not None else keyword_layer(
+        {k: v for k, v in kw.items() if k not in ("robot", "mission", "joints", "progress")})
+    d.update(robot=_robot_file(robot_name), failed_joint=row["failed_joint"],
+             q_at_failure_deg=[float(x) for x in row["q_deg"]],
+             dq_at_failure_deg_s=[float(x) for x in row["rate_deg_s"]], seed=int(row["seed"]))
+    d.setdefault("planning", {}).setdefault("tasks", [{"name": "unused", "goal": [0, 0, 0]}])
+    p = tmp_path / f"scenario_{row['failed_joint']}_{row['t_s']}.yaml"
+    p.write_text(json.dumps(d))
+    R = fs._core.treat(str(p), str(fs.data_path()), stop_after=getattr(fs._core.StopAfter, stop_after))
+    robot = fs.Robot.from_file(_robot_file(robot_name))
+    q0 = np.radians(np.asarray(row["q_deg"], float))
+    excursion = np.nan
+    adj = R.adjustment
+    s1 = adj.passive.series
+    if len(s1.t):  # stage 1 moves the active and passive joints (the others braked at q0), stage 2 the rest
+        Q1 = np.tile(q0, (len(s1.t), 1))
+        Q1[:, robot.joint_index(adj.active_joint)] = s1.qa
+        Q1[:, robot.joint_index(adj.failed_joint)] = s1.qp
+        Q2 = np.asarray(adj.healthy.Q, float).reshape(-1, robot.n)
+        excursion = float(np.max(np.linalg.norm(robot.positions(np.vstack([Q1, Q2])) - robot.fk(q0)[:3, 3], axis=1)))
+    return R, excursion
+
+
+def _same_as_treat(row, R, excursion):
+    """The row's study, adjustment and tasks are those of the TreatmentResult R."""
+    L = R.lock
+    assert (row["set_a_count"], row["set_b_count"], row["set_c_count"]) == (L.set_a_count, L.set_b_count, L.set_c_count)
+    assert row["status"] == ("done" if R.status == 0 else "infeasible")
+    assert R.message in row["message"]
+    if R.stage == fs._core.Stage.lock_angle:  # the study decided: no angle
+        assert np.isnan(row["best_angle_deg"]) and row["message"] == f"lock angle: {R.message}"
+        return
+    if not L.ok:  # the adjustment reached none of the study's angles: the row has the study's choice
+        assert row["best_angle_deg"] == np.degrees(R.unrestricted_best_angle) and np.isnan(row["volume_m3"])
+    else:
+        assert row["best_angle_deg"] == L.best_angle_deg
+        assert row["best_configuration_deg"].tolist() == list(L.best_configuration_deg)
+        assert row["volume_m3"] == L.candidates[L.best].volume
+    a = R.adjustment
+    ran = len(a.passive.series.t) > 0
+    feasible = ran and a.passive.settled and a.healthy_done and a.healthy.settled and a.status == 0 \
+        and not R.collision.passive_pair and not R.collision.healthy_pair
+    assert row["adjust_feasible"] == bool(feasible)
+    if ran:
+        assert row["locked_at_deg"] == np.degrees(a.passive.passive_final)
+        assert row["settle_time_s"] == pytest.approx(a.passive.passive_settle_time, nan_ok=True, abs=0)
+        assert row["ee_excursion_m"] == pytest.approx(excursion, rel=1e-12, abs=1e-12)
+    for t in R.tasks:  # the path, not whether the arm can fly it (the row stops before the trajectory)
+        assert row[f"task_{t.name}_reachable"] == bool(t.main.found)
+        if t.main.found:
+            assert row[f"task_{t.name}_path_length_m"] == t.main.length_m
 
 
 @pytest.mark.parametrize("robot_name", ["ssrms_bupt", "panda", pytest.param("canadarm2", marks=pytest.mark.slow)])
@@ -153,30 +165,8 @@ def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_
     _same_rows(pd.read_parquet(tmp_path / "two.parquet").sort_values(["t_s", "joint"]), two)
     statuses = set()
     for _, row in two.iterrows():
-        d = _direct(tmp_path, robot_name, row, case["opts"])
-        lock = d["lock"]
-        assert (row["set_a_count"], row["set_b_count"], row["set_c_count"]) == \
-            (lock["set_a_count"], lock["set_b_count"], lock["set_c_count"])
+        _same_as_treat(row, *_direct(tmp_path, robot_name, row, kw))
         statuses.add(row["status"])
-        if d["lock_code"] != 0:
-            assert row["status"] == "infeasible" and np.isnan(row["best_angle_deg"])
-            assert row["message"] == f"lock angle: {lock['message']}"
-            continue
-        assert row["best_angle_deg"] == lock["best_angle_deg"]
-        assert row["best_configuration_deg"].tolist() == lock["best_configuration_deg"]
-        best = [c for c in lock["candidates"] if c["angle_deg"] == lock["best_angle_deg"]]
-        assert row["volume_m3"] == best[0]["volume_m3"]
-        if "adjust" not in d:  # adjust refused the target (exit 2)
-            assert d["adjust_code"] == 2 and row["adjust_feasible"] is False
-            continue
-        a = d["adjust"]
-        step = case["opts"]["dt"] * 1.0001  # the target comes back from JSON degrees: allow a step
-        assert row["adjust_feasible"] == (d["adjust_code"] == 0), row["message"]
-        num = lambda x: np.nan if x is None else x  # JSON null: a stage that did not finish
-        assert row["settle_time_s"] == pytest.approx(num(a["passive_settle_time_s"]), abs=step, nan_ok=True)
-        assert row["healthy_time_s"] == pytest.approx(num(a["stage2_settle_time_s"]), abs=step, nan_ok=True)
-        assert row["locked_at_deg"] == pytest.approx(num(a["passive_final_deg"]), abs=1e-9, nan_ok=True)
-        assert row["ee_excursion_m"] == pytest.approx(d["excursion_m"], rel=1e-6, abs=1e-6)
     # Panda's rows were partly infeasible only through the pd-shooting set-point jump (a reference
     # corner at a sample instant), fixed: they may now all be done.
     # canadarm2: since the passive stage keeps J1 within its 4 deg/s and 2 deg/s^2, J2 settles only
@@ -234,7 +224,7 @@ def test_resume_after_an_interrupted_run(tmp_path, dask_client, bupt_ref):
     _same_rows(again, ref)
     # Other options would mix two atlases in one table: refused, naming the option.
     with pytest.raises(ValueError, match=r"r\.parquet holds an atlas made with other options "
-                                         r"\(row_options\.samples: 400 then, 500 now\)"):
+                                         r"\(row_options\.lock_angle\.samples: 400 then, 500 now\)"):
         fs.atlas(scheduler="inline", out=out, **{**kw, "samples": 500})
 
 
@@ -242,11 +232,12 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
     case = CASES["ssrms_bupt"]
     _mission(tmp_path, case)
     cfg = tmp_path / "atlas.yaml"
+    body = {"lock_angle": {"samples": 400, "step_deg": 15, "range_deg": [96, 111], "seeds": 1,
+                           "thresholds": {"manipulability": 100, "condition_number": 9, "min_singular_value": 0.85}},
+            "adjustment": {"dt": 0.02}, "map": {"cell": 1.0, "samples": 4000}, "trajectory": {"ds": 0.05, "dt": 0.2},
+            "planning": {"tasks": [{"name": "near", "goal": [4.5, 2.4, 0.3]}, {"name": "far", "goal": [40, 0, 0]}]}}
     cfg.write_text("robot: ssrms_bupt\nmission: mission.csv\njoints: [J3]\nout: cli.parquet\n"
-                   "lock_angle: {samples: 400, step_deg: 15, range_deg: [95, 110], seeds: 1, thresholds: {manipulability: 100, "
-                   "condition_number: 9, min_singular_value: 0.85}}\nadjustment: {dt: 0.02}\n"
-                   "map: {cell: 1.0, samples: 4000}\n"
-                   "planning: {tasks: [{name: near, goal: [4.5, 2.4, 0.3]}, {name: far, goal: [40, 0, 0]}]}\n")
+                   + "".join(f"{k}: {json.dumps(v)}\n" for k, v in body.items()))  # JSON is YAML
     # The command line overrides the file (joints); the out folder is relative to the file.
     code = main(["atlas", str(cfg), "--joints", "J2", "5", "--scheduler", dask_client.scheduler.address])
     text = capsys.readouterr().out
@@ -259,6 +250,8 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
     # degraded workspace. J5: no lock angle, so no task is tried.
     robot = fs.Robot.from_file(_robot_file("ssrms_bupt"))
     for _, r in df.iterrows():
+        # The row is `freeswing treat` of its state (the whole pipeline, the trajectory too).
+        _same_as_treat(r, *_direct(tmp_path, "ssrms_bupt", r, None, stop_after="trajectory", base=body))
         if r["failed_joint"] == "J5":
             assert r["task_near_reachable"] is None and np.isnan(r["task_near_path_length_m"])
             continue
@@ -285,7 +278,7 @@ def test_cli_errors_name_the_input(tmp_path, capsys):
     assert main(["atlas", "--robot", "ssrms_bupt", "--mission", str(bad), "--out", str(tmp_path / "o")]) == 2
     assert "m.csv: missing column 'J2_deg'" in capsys.readouterr().err
     assert main(["atlas", "--robot", "no_such_arm", "--mission", str(bad), "--out", str(tmp_path / "o")]) == 2
-    assert "robot: no_such_arm: no such file" in capsys.readouterr().err
+    assert "command line: field 'robot': no robot file 'no_such_arm'" in capsys.readouterr().err
     m = _mission(tmp_path, CASES["ssrms_bupt"])
     assert main(["atlas", "--robot", "ssrms_bupt", "--mission", str(m), "--joints", "J9",
                  "--out", str(tmp_path / "o")]) == 2

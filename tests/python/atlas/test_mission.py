@@ -8,8 +8,13 @@ import pytest
 
 import freeswing as fs
 from freeswing.atlas.mission import read_mission, write_mission
-from freeswing.atlas.options import read_atlas_file, resolve_options
+from freeswing.atlas.options import resolve_options
 from freeswing.atlas.row import task_seed
+
+def read_atlas_file(path):
+    """An atlas file alone, read by the C++ scenario reader."""
+    return fs._core.load_atlas([(str(path), "", "atlas")], str(fs.data_path()))
+
 
 Q = [115.624920541, 76.0, 45.641606240, 105.431264912, -76.433979715, -82.051102988, -176.106940347]
 
@@ -77,12 +82,13 @@ def test_atlas_file_errors_name_the_field(tmp_path):
     # Keyword arguments (the command line) override the file.
     f.write_text("robot: ssrms_bupt\nmission: m.csv\nlock_angle: {samples: 7, seeds: 2}\n")
     o = resolve_options(f, samples=9)
-    assert (o.samples, o.seeds, o.mission) == (9, 2, str(tmp_path / "m.csv"))
+    la = o.settings["lock_angle"]
+    assert (la["samples"], la["seeds"], o.mission) == (9, 2, str(tmp_path / "m.csv"))
 
 
 def test_task_seed_depends_on_seed_time_and_joint_only():
     s = task_seed(1, 0.5, 2)
-    assert s == task_seed(1, 0.5, 2) and 0 <= s < 2**63
+    assert s == task_seed(1, 0.5, 2) and 0 <= s < 2**49 <= 1e15  # a scenario's seed
     others = {task_seed(2, 0.5, 2), task_seed(1, 0.5 + 1e-12, 2), task_seed(1, 0.5, 3)}
     assert s not in others and len(others) == 3
     assert task_seed(1, 0.0, 1) == task_seed(1, -0.0, 1)
@@ -116,12 +122,14 @@ def test_rows_written_as_errors_are_kept_unless_retried(tmp_path, bupt):
     pd.testing.assert_frame_equal(again[cols], done[cols])
 
 
+# The command line's options are read by the scenario reader too: its messages, naming the field.
 @pytest.mark.parametrize("kw,match", [
-    (dict(range_deg=(50, 40)), r"range_deg: expected lo < hi"),
-    (dict(map_box=(0, 0, 0, 1, -1, 1)), r"map_box: expected \[xmin"),
-    (dict(samples=0), r"samples: 0 is outside \[1, "),
-    (dict(seed=-1), r"seed: -1 is outside \[0, "),
-    (dict(controller="nope"), r"controller: 'nope' is not a controller"),
+    (dict(range_deg=(50, 40)), r"^command line: field 'lock_angle\.range_deg': lower must be below upper"),
+    (dict(map_box=(0, 0, 0, 1, -1, 1)), r"^command line: field 'map\.box': each max must exceed its min"),
+    (dict(samples=0), r"^command line: field 'lock_angle\.samples': must be an integer >= 1"),
+    (dict(seed=-1), r"^command line: field 'seed': must be an integer >= 0"),
+    (dict(controller="nope"), r"^command line: field 'adjustment\.controller': unknown 'nope'"),
+    (dict(step_deg=float("nan")), r"^command line: field 'lock_angle\.step_deg': must be finite"),
 ])
 def test_options_checked_before_any_row(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -130,8 +138,9 @@ def test_options_checked_before_any_row(kw, match):
 
 def test_atlas_on_a_chain_of_a_urdf_tree(tmp_path):
     """robot: {file, base_link, tip_link} (or --base-link/--tip-link) picks the chain; the rows
-    are those of `freeswing lock-angle --tip-link` on the same chain, and differ from the default
-    chain's (the Panda's TCP sits 0.1034 m past panda_link8, so the indices differ)."""
+    are those of the treatment (`freeswing treat`) of a scenario on the same chain, and differ
+    from the default chain's (the Panda's TCP sits 0.1034 m past panda_link8, so the indices
+    differ)."""
     import json
 
     from freeswing.atlas.mission import write_mission
@@ -152,12 +161,13 @@ def test_atlas_on_a_chain_of_a_urdf_tree(tmp_path):
                 progress=False)
     rows = {tip: fs.atlas(scheduler="inline", robot=urdf, tip_link=tip, out=tmp_path / f"{tip}.parquet", **opts)
             for tip in ("panda_link8", None)}
-    la = tmp_path / "la.json"
-    assert main(["lock-angle", "--robot", urdf, "--tip-link", "panda_link8", "--failed-joint", "J6",
-                 "--q-deg", *map(str, q), "--samples", "400", "--seeds", "1", "--step-deg", "30",
-                 "--cell", "0.05", "--seed", str(int(rows["panda_link8"]["seed"][0])), "--json", str(la)]) in (0, 3)
-    direct = json.loads(la.read_text())
+    sc = tmp_path / "s.yaml"
+    sc.write_text(json.dumps({"robot": {"file": urdf, "tip_link": "panda_link8"}, "failed_joint": "J6",
+                              "q_at_failure_deg": q, "seed": int(rows["panda_link8"]["seed"][0]),
+                              "lock_angle": {"samples": 400, "seeds": 1, "step_deg": 30, "cell": 0.05},
+                              "adjustment": {"dt": 0.02}, "planning": {"tasks": [{"goal": [0, 0, 0]}]}}))
+    direct = fs._core.treat(str(sc), str(fs.data_path()), stop_after=fs._core.StopAfter.adjustment)
     r8, tcp = rows["panda_link8"].iloc[0], rows[None].iloc[0]
-    assert r8["set_a_count"] == direct["set_a_count"]
-    assert r8["best_angle_deg"] == pytest.approx(direct["best_angle_deg"], abs=1e-9)
+    assert r8["set_a_count"] == direct.lock.set_a_count and r8["set_b_count"] == direct.lock.set_b_count
+    assert r8["best_angle_deg"] == direct.lock.best_angle_deg
     assert r8["volume_m3"] != tcp["volume_m3"]

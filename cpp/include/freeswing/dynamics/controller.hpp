@@ -4,7 +4,9 @@
 // says what each one needs (ControllerSpec). A new controller is one file in cpp/src/dynamics/
 // (a PassiveController subclass and a factory function) plus one entry in
 // controller_registry.cpp.
+#include <cmath>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +24,15 @@ class PassiveController {
   virtual PassiveResult run(const ReducedModel& m, double target, const PassiveOptions& o) const = 0;
 };
 
+// A parameter a controller declares for itself (as OMPL planners do with declareParam): the
+// scenario's adjustment.params and PassiveOptions::params are checked against it by the registry.
+struct ControllerParam {
+  std::string name;
+  double default_value = 0;
+  double lo = -INFINITY, hi = INFINITY;  // the accepted range, inclusive
+  std::string description;
+};
+
 // What a controller does, so that callers never guess from its name.
 struct ControllerSpec {
   std::string name;
@@ -30,6 +41,11 @@ struct ControllerSpec {
   // The PassiveOptions fields it reads besides the common ones (dt, tol_q, tol_v, t_max,
   // record_dt, friction, friction_tau, the active joint's limits and limit_margin, passive_stops).
   std::vector<std::string> options;
+  // Its settling angle is a function of the active joint's set-point that settling_angle() scans
+  // (underactuated.hpp): when it cannot reach a target, treat() re-chooses the lock angle within
+  // the range the scan reaches.
+  bool settling_scan = false;
+  std::vector<ControllerParam> params;  // its own parameters (PassiveOptions::params)
 };
 
 struct ControllerInfo {
@@ -41,5 +57,12 @@ const std::vector<ControllerInfo>& controller_registry();
 std::vector<std::string> controller_names();
 // Throws InputError naming the registered controllers when `name` is not one of them.
 const ControllerInfo& find_controller(const std::string& name);
+// Adds a controller at run time (a plugin, a test), or replaces the one of the same name. Not
+// thread-safe: register before any stage runs.
+void register_controller(ControllerInfo info);
+// The parameters `given` (name -> value) checked against the spec's declared ones (unknown name,
+// out of range: InputError "<field>.<name>: ..."), with the defaults of those not given.
+std::map<std::string, double> controller_params(const ControllerSpec& spec, const std::map<std::string, double>& given,
+                                                const std::string& field);
 
 }  // namespace freeswing

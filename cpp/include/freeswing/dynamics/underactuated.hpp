@@ -12,6 +12,7 @@
 //                 tracks a quintic reference; refuses where |M_pa| is too weak, and lengthens the
 //                 reference until the active joint keeps its limits.
 #include <Eigen/Dense>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -104,6 +105,8 @@ struct PassiveOptions {
   // The passive joint's position limits act as inelastic stops (its velocity is lost, the
   // active joint keeps its generalized momentum); false: the limits are ignored.
   bool passive_stops = true;
+  // The controller's own parameters by name (ControllerSpec::params; checked by the registry).
+  std::map<std::string, double> params;
 };
 
 struct Series {

@@ -4,6 +4,7 @@
 // (e.g. "planning.tasks[1].goal"). Angles in the file carry `_deg`; inside, radians.
 #include <Eigen/Dense>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,6 +73,7 @@ struct Scenario {
     // The healthy-joint stage may not take the end-effector farther than this from its pose at
     // failure (m); none = no bound.
     std::optional<double> max_ee_excursion_m;
+    std::map<std::string, double> params;  // the controller's own (ControllerSpec::params)
   } adjustment;
 
   struct Map {
@@ -112,6 +114,33 @@ struct Scenario {
 // The robot is loaded and checked against the scenario (the failed joint, the configuration at
 // failure within the limits, and whether the arm can still hold a pose with that joint locked).
 Scenario load_scenario(const std::string& path, const std::string& data_dir = "");
+
+// An atlas file (docs/atlas.md): a scenario without the state at failure (the mission gives it,
+// one row per state and joint) plus the mission, the joints and the output folder. The same
+// reader as load_scenario: the same fields, caps and messages. It is read in layers, each over
+// the one before: the atlas file, a tasks file (its `tasks`, `planning` and `map`), then the
+// command line's options (YAML or JSON text in the same fields).
+enum class AtlasLayerKind { Atlas, Tasks };
+struct AtlasLayer {
+  std::string path;  // names the layer in messages; relative paths resolve against its folder
+  std::string text;  // its YAML; empty: read from `path`
+  AtlasLayerKind kind = AtlasLayerKind::Atlas;
+};
+struct AtlasFile {
+  Scenario scenario;                // failed_joint and q_at_failure empty; tasks may be empty
+  std::string mission, out;         // resolved against the layer that gave them; "" = not given
+  std::vector<std::string> joints;  // as written ("J2" or "2"); empty = every joint
+  std::string robot_file;           // load_atlas's robot_file
+};
+// robot_file: non-empty, the robot file to use whatever the layers name (a worker's copy of it;
+// the layers still give a URDF tree's chain).
+AtlasFile load_atlas(const std::vector<AtlasLayer>& layers, const std::string& data_dir = "",
+                     const std::string& robot_file = "");
+
+// The scenario of one atlas row: the atlas's scenario at the state (failed joint, q, dq; rad),
+// checked as load_scenario checks a scenario (joint, limits, redundancy). Throws InputError.
+Scenario atlas_state_scenario(const AtlasFile& atlas, const std::string& failed_joint,
+                              const Eigen::VectorXd& q, const Eigen::VectorXd& dq, std::uint64_t seed);
 
 // Why the arm cannot be treated for a failure of joint `failed` (0-based), or "" if it can: the
 // locked arm must keep exactly six joints that move the end-effector in all six directions.

@@ -13,6 +13,7 @@
 #include "freeswing/dwwikp/dwwikp.hpp"
 #include "freeswing/lock_angle/lock_angle_study.hpp"
 #include "freeswing/pipeline/adjustment.hpp"
+#include "freeswing/pipeline/outcome.hpp"
 #include "freeswing/pipeline/scenario.hpp"
 #include "freeswing/planning/planner.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
@@ -38,6 +39,8 @@ struct TreatmentResult {
   // healthy-joint motion beyond max_ee_excursion_m, no path, a path the arm cannot follow)
   int status = 0;
   std::string message;
+  Outcome outcome = Outcome::Done;   // status said as an enum (outcome.hpp)
+  Stage stage = Stage::Trajectory;   // the stage that decided it (Done: the last stage run)
   std::string robot_name;
   double reach = NAN;                // m, arm_reach: the scale of the arm's defaults
   int failed = 0;                    // 0-based
@@ -73,7 +76,14 @@ struct TreatmentResult {
   std::vector<std::pair<std::string, double>> stage_times;  // s
 };
 
+// The last stage treat() runs (the atlas asks for the stages its rows report): the lock-angle
+// study, both adjustment stages, the map and every task's path, or everything (the trajectory).
+enum class StopAfter { Study, Adjustment, Plan, Trajectory };
+const char* to_string(StopAfter s);
+StopAfter parse_stop_after(const std::string& s);  // "study" | "adjustment" | "plan" | "trajectory"
+
 struct TreatmentOptions {
+  StopAfter stop_after = StopAfter::Trajectory;
   std::function<void(const char* stage, double fraction)> progress;
   std::string choose;  // non-empty: overrides the scenario's lock_angle.choose ("nearest" | "ikpi")
   // The run's one memory budget (bytes), shared by every stage; refused above the machine's

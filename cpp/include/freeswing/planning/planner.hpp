@@ -145,6 +145,9 @@ const std::vector<PlannerInfo>& planner_registry();
 std::vector<std::string> planner_names();
 // Throws InputError naming the known planners when `name` is not registered.
 const PlannerInfo& find_planner(const std::string& name);
+// Adds a planner at run time (a plugin, a test), or replaces the one of the same name. Not
+// thread-safe: register before any stage runs.
+void register_planner(PlannerInfo info);
 
 // Validates map and request (InputError naming start/goal/r/u_min/… and what is wrong), runs the
 // planner, reduces the path if asked, and measures the result along the path.
