@@ -140,6 +140,14 @@ if(FREESWING_BUILD_TESTS)
     target_link_libraries(${b} PRIVATE freeswing_core)
   endforeach()
   target_link_libraries(bench_collision_broadphase PRIVATE fcl)  # FCL's managers, compared directly
+  # examples/cpp: programs that use the public headers only (cpp/include), each run by ctest.
+  file(GLOB FREESWING_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/examples/cpp/*.cpp)
+  foreach(e_src ${FREESWING_EXAMPLES})
+    get_filename_component(e ${e_src} NAME_WE)
+    add_executable(example_${e} ${e_src})
+    target_link_libraries(example_${e} PRIVATE freeswing_core)
+    add_test(NAME example_${e} COMMAND example_${e} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  endforeach()
 endif()
 
 if(SKBUILD)
