@@ -126,6 +126,18 @@ void bind_treatment(pybind11::module_& m) {
       .value("plan", StopAfter::Plan, "the map and every task's path")
       .value("trajectory", StopAfter::Trajectory, "everything (the default)");
   m.def(
+      "check_atlas_state",
+      [](const std::vector<std::tuple<std::string, std::string, std::string>>& layers,
+         const std::filesystem::path& data_dir, const std::string& robot_file, const std::string& failed_joint,
+         const Eigen::VectorXd& q, const Eigen::VectorXd& dq, std::uint64_t seed) {
+        check_scenario(atlas_state_scenario(load_atlas(atlas_layers(layers), data_dir.string(), robot_file),
+                                            failed_joint, q, dq, seed));
+      },
+      pyb::arg("layers"), pyb::arg("data_dir"), pyb::arg("robot_file"), pyb::arg("failed_joint"),
+      pyb::arg("q"), pyb::arg("dq"), pyb::arg("seed"),
+      "The checks treat_atlas_state's treatment makes before any stage's work (check_scenario), "
+      "for one state: InputError naming the file and the field.");
+  m.def(
       "treat_atlas_state",
       [](const std::vector<std::tuple<std::string, std::string, std::string>>& layers,
          const std::filesystem::path& data_dir, const std::string& robot_file, const std::string& failed_joint,

@@ -304,6 +304,7 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
     _check_states(old, ms, rob, opts.out)
     keep = old if not retry_errors else old[old["status"] != "error"]
     jobs = make_jobs(rob, ms, jl, opts, zip(keep["t_s"].astype(float), keep["failed_joint"]))
+    _check_inputs(opts, rob, ms, jl, robot_path)
     total = len(ms) * len(jl)
     skipped = total - len(jobs)
     if progress is None:
@@ -339,6 +340,19 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
     if tmp is not None:
         tmp.cleanup()
     return df
+
+
+def _check_inputs(opts, robot, ms, joints, robot_path) -> None:
+    """Bad input is refused here, before any row (InputError naming the file and the field): the
+    treatment's own checks (the robot's shapes and meshes, the obstacles, the dynamics model, the
+    map's size) for each joint at the mission's first state."""
+    from .._core import check_atlas_state
+    from ..data import data_dir
+
+    q = np.radians(ms.q_deg[0])
+    dq = np.zeros(robot.n) if ms.rate_deg_s is None else np.radians(ms.rate_deg_s[0])
+    for j in joints:
+        check_atlas_state(opts.layers, str(data_dir()), str(robot_path), robot.joint_names[j - 1], q, dq, opts.seed)
 
 
 def _check_states(old, ms, robot, out) -> None:

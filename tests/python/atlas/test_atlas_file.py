@@ -183,3 +183,17 @@ def test_a_file_not_in_utf8_is_named(tmp_path):
     p.write_bytes("robot: ssrms_bupt\nname: caf\xe9\nmission: m.csv\nlock_angle: {choose: n\xe9}\n".encode("latin-1"))
     err = _atlas_cli(p)
     assert "lock_angle.choose" in err
+
+
+def test_what_the_treatment_refuses_is_refused_before_any_row(tmp_path):
+    # A map too fine for the arm's reach cube passes the reader (its cell is fine alone) and is
+    # refused by the treatment's own checks: at load, before any row or the output folder.
+    from freeswing.atlas.mission import write_mission
+
+    write_mission(tmp_path / "m.csv", [0.0], [[115.6, 76.0, 45.6, 105.4, -76.4, -82.1, -176.1]])
+    a = tmp_path / "a.yaml"
+    a.write_text("robot: ssrms_bupt\nmission: m.csv\njoints: [J2]\nout: o.parquet\nmap: {cell: 0.001}\n"
+                 "planning: {tasks: [{name: g, goal: [4.5, 2.4, 0.3]}]}\n")
+    with pytest.raises(fs.InputError, match=r"a\.yaml: field 'map\.cell': .*cells of the arm's reach cube"):
+        fs.atlas(a, scheduler="inline", progress=False)
+    assert not (tmp_path / "o.parquet").exists()
