@@ -23,9 +23,9 @@ def resolve_robot(spec) -> Path:
     p = Path(spec)
     if p.is_file():
         return p
-    for cand in (data_dir() / "robots" / f"{spec}.yaml", data_dir() / "robots" / f"{spec}.urdf"):
-        if cand.is_file():
-            return cand
+    cand = data_dir() / "robots" / f"{spec}.yaml"  # as the scenario reader resolves a name
+    if cand.is_file():
+        return cand
     raise FileNotFoundError(f"robot: {spec}: no such file, and no packaged robot of that name")
 
 
@@ -398,6 +398,7 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
     _check_states(old, ms, rob, opts.out)
     keep = old if not retry_errors else old[old["status"] != "error"]
     jobs = make_jobs(rob, ms, jl, opts, zip(keep["t_s"].astype(float), keep["failed_joint"]))
+    _check_inputs(opts, rob, ms, jl, robot_path)
     total = len(ms) * len(jl)
     skipped = total - len(jobs)
     if progress is None:
@@ -406,7 +407,7 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
         bar = Progress("atlas")
     else:
         bar = progress or None
-    common = {"robot": payload, "options": opts.row_options(), "threads": threads}
+    common = {"robot": payload, "layers": opts.layers, "options": opts.row_options(), "threads": threads}
     stats = {"rows": total, "computed": 0, "skipped": skipped, "partitions": 0, "workers": 0}
     store.open()
     writer = _Writer(store, stats, bar, total, flush_rows, flush_s)
@@ -433,6 +434,19 @@ def atlas(config=None, *, robot=None, mission=None, joints=None, samples=None, s
     if tmp is not None:
         tmp.cleanup()
     return df
+
+
+def _check_inputs(opts, robot, ms, joints, robot_path) -> None:
+    """Bad input is refused here, before any row (InputError naming the file and the field): the
+    treatment's own checks (the robot's shapes and meshes, the obstacles, the dynamics model, the
+    map's size) for each joint at the mission's first state."""
+    from .._core import check_atlas_state
+    from ..data import data_dir
+
+    q = np.radians(ms.q_deg[0])
+    dq = np.zeros(robot.n) if ms.rate_deg_s is None else np.radians(ms.rate_deg_s[0])
+    for j in joints:
+        check_atlas_state(opts.layers, str(data_dir()), str(robot_path), robot.joint_names[j - 1], q, dq, opts.seed)
 
 
 def _check_states(old, ms, robot, out) -> None:
