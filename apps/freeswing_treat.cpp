@@ -38,7 +38,7 @@ void status_line(const std::string& status, int code, const std::string& message
   j.begin_object().field("tool", "freeswing-treat").field("status", status).field("exit_code", code);
   j.field("message", message);
   if (r && r->lock.ok) {
-    j.field("best_angle_deg", r->lock.best_angle * kDegPerRad);
+    j.field("best_angle_deg", grid_deg(r->lock, r->lock.best_angle));
     j.field("passive_final_deg", r->adjustment.passive.passive_final * kDegPerRad);
     j.field("ee_position_error_m", r->adjustment.ee_position_error);
     j.field("healthy_max_ee_excursion_m", r->adjustment.healthy.max_ee_excursion);

@@ -41,13 +41,30 @@ void bind_lock_angle(pybind11::module_& m) {
                       return pyb::cast(std::make_tuple(o.w_min, o.kappa_max, o.s_min));
                     },
                     [](LockAngleOptions& o, const std::optional<std::tuple<double, double, double>>& t) {
-                      o.threshold_rule = t ? ThresholdRule::Absolute : ThresholdRule::TopFraction;
-                      if (t) std::tie(o.w_min, o.kappa_max, o.s_min) = *t;
+                      if (t) o.threshold_rule = ThresholdRule::Absolute, std::tie(o.w_min, o.kappa_max, o.s_min) = *t;
+                      else if (o.threshold_rule == ThresholdRule::Absolute) o.threshold_rule = ThresholdRule::Relative;
                     },
                     "(w_min, kappa_max, s_min): the absolute set-B filter (the paper's 100, 9, 0.85 suit "
-                    "its 17 m arm only); None (default): the best top_fraction of set A on all three indices")
+                    "its 17 m arm only); None (default): threshold_rule's relative rule")
+      .def_property("threshold_rule", [](const LockAngleOptions& o) { return std::string(to_string(o.threshold_rule)); },
+                    [](LockAngleOptions& o, const std::string& v) {
+                      if (v == "relative") o.threshold_rule = ThresholdRule::Relative;
+                      else if (v == "top_fraction") o.threshold_rule = ThresholdRule::TopFraction;
+                      else if (v == "absolute") o.threshold_rule = ThresholdRule::Absolute;
+                      else throw InputError("threshold_rule: '" + v + "' is not one of: relative, top_fraction, absolute");
+                    },
+                    "set B: 'relative' (default: each index within margin of set A's best), 'top_fraction' "
+                    "(the best top_fraction of set A on all three) or 'absolute' (thresholds)")
+      .def_readwrite("margin", &LockAngleOptions::relative_margin,
+                     "the relative rule's margin: w >= (1 - m) max w, s >= (1 - m) max s, kappa <= min kappa / (1 - m)")
+      .def_readwrite("branch_margin", &LockAngleOptions::branch_margin,
+                     "the relative rule's floor for the configuration at failure's branch (0 = off)")
       .def_readwrite("top_fraction", &LockAngleOptions::top_fraction,
-                     "the share of set A kept as set B when thresholds is None (docs/defaults.md)")
+                     "the share of set A kept as set B by the top_fraction rule (docs/defaults.md)")
+      .def_readwrite("reachable_bands", &LockAngleOptions::reachable_bands,
+                     "[(lo, hi)] rad: the angles the adjustment can bring the passive joint to rest at; "
+                     "empty = unknown (all reachable). Candidates outside are marked and not chosen while a "
+                     "reachable angle ties")
       .def_property("ik_multistart_seeds", [](const LockAngleOptions& o) { return o.ik.multistart_seeds; },
                     [](LockAngleOptions& o, int v) { o.ik.multistart_seeds = v > 0 ? v : IkOptions{}.multistart_seeds; },
                     "locked IK of set A: multi-start seeds (0 = the solver's default)")
@@ -86,11 +103,15 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_readwrite("in_b", &LockConfiguration::in_b, "passes the thresholds (set B)")
       .def_readwrite("collides", &LockConfiguration::collides, "against the study's collision world")
       .def_readwrite("ikpi", &LockConfiguration::ikpi, "IKPI (NaN except for the B members of tied angles)")
-      .def_readwrite("motion", &LockConfiguration::motion, "rad, joint motion from the post-brake configuration (likewise)");
+      .def_readwrite("motion", &LockConfiguration::motion, "rad, joint motion from the post-brake configuration (likewise)")
+      .def_readwrite("time", &LockConfiguration::time, "s, the healthy joints' synchronised move over that motion (likewise)")
+      .def_readwrite("pareto", &LockConfiguration::pareto, "in the choice's Pareto set");
   typed(conf, {"angle_index", "in_b"});
 
   auto cand = pyb::class_<LockCandidate>(m, "LockCandidate", "A member of set C: an angle and its degraded-workspace volume.")
       .def_readwrite("angle", &LockCandidate::angle, "rad")
+      .def_readwrite("angle_deg", &LockCandidate::angle_deg, "deg, the sweep grid's own value")
+      .def_readwrite("reachable", &LockCandidate::reachable, "inside the reachable bands (or none given)")
       .def_readwrite("volumes", &LockCandidate::volumes, "m^3 per seed")
       .def_readwrite("volume", &LockCandidate::volume, "m^3, mean over seeds")
       .def_readwrite("volume_std", &LockCandidate::volume_std, "m^3, sample std over seeds")
@@ -112,6 +133,12 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_property_readonly("failed_joint", [](const LockAngleResult& r) { return "J" + std::to_string(r.locked + 1); })
       .def_readwrite("locked", &LockAngleResult::locked, "0-based index of the failed joint")
       .def_readwrite("angles", &LockAngleResult::angles, "rad, the sweep")
+      .def_readwrite("angles_deg", &LockAngleResult::angles_deg, "deg, the sweep grid's own values")
+      .def_readwrite("branch_added", &LockAngleResult::branch_added,
+                     "members of set B the configuration at failure's branch added (relative rule)")
+      .def_readwrite("pareto", &LockAngleResult::pareto, "indices into set_a: the choice's Pareto set")
+      .def_readwrite("chose_unreachable", &LockAngleResult::chose_unreachable,
+                     "no reachable angle tied: the winner is outside the reachable bands")
       .def_readwrite("set_a", &LockAngleResult::set_a, "set A (a copy: read it once)")
       .def_readwrite("set_a_count", &LockAngleResult::set_a_count)
       .def_readwrite("set_b_count", &LockAngleResult::set_b_count)
@@ -123,7 +150,7 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_readwrite("set_a_colliding", &LockAngleResult::set_a_colliding, "members of set A that collide")
       .def_readwrite("set_b_colliding", &LockAngleResult::set_b_colliding, "of those, how many passed the thresholds")
       .def_property_readonly("threshold_rule", [](const LockAngleResult& r) {
-             return std::string(r.threshold_rule == ThresholdRule::Absolute ? "absolute" : "top_fraction"); })
+             return std::string(to_string(r.threshold_rule)); })
       .def_property_readonly("thresholds", [](const LockAngleResult& r) {
              return std::make_tuple(r.w_min, r.kappa_max, r.s_min); },
              "(w_min, kappa_max, s_min) that made set B: the given ones, or those the rule found")
@@ -144,7 +171,9 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_property_readonly("best_indices", [](const LockAngleResult& r) -> pyb::object {
              if (!r.ok || r.best_configuration < 0) return pyb::none();
              return pyb::cast(r.set_a[r.best_configuration].indices); }, "the winner's degraded indices (None when not ok)")
-      .def_property_readonly("best_angle_deg", [](const LockAngleResult& r) { return rad_to_deg(r.best_angle); })
+      .def_property_readonly("best_angle_deg", [](const LockAngleResult& r) {
+             return r.ok && r.best >= 0 ? r.candidates[r.best].angle_deg : rad_to_deg(r.best_angle); },
+             "deg, the sweep grid's own value")
       .def_property_readonly("best_configuration_deg",
                              [](const LockAngleResult& r) { return Eigen::VectorXd(r.best_q * kDegPerRad); })
       .def_readwrite("convergence", &LockAngleResult::convergence)

@@ -14,9 +14,10 @@ import numpy as np
 from . import _core
 from .arguments import check_samples, check_seed
 from ._core import LockAngleOptions, LockAngleResult
+from .plots.lock_angle import plot_lock_pareto
 from .plots.mpl import figure, margins, save
 
-__all__ = ["LockAngleOptions", "LockAngleResult", "lock_angle_study", "plot_lock_angle"]
+__all__ = ["LockAngleOptions", "LockAngleResult", "lock_angle_study", "plot_lock_angle", "plot_lock_pareto", "sig3"]
 
 
 PAPER_THRESHOLDS = (100.0, 9.0, 0.85)  # w_min, kappa_max, s_min: the paper's, for its 17 m arm
@@ -30,6 +31,7 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
                      converge_tol: Optional[float] = None, max_samples: Optional[int] = None,
                      ik_multistart_seeds: Optional[int] = None, ik_sweep_samples: Optional[int] = None,
                      progress=None, choose: Optional[str] = None, collision=None,
+                     margin: Optional[float] = None, reachable_bands=None,
                      options: Optional[LockAngleOptions] = None) -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
     configuration at failure (rad), whose FK is the pose. ``choose``: among the angles tied
@@ -40,8 +42,11 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
     Every option defaults to ``LockAngleOptions()`` (or the given ``options``); the keywords here
     override it (``step_deg`` and ``range_deg`` in degrees, the rest as in LockAngleOptions).
     ``thresholds=(w_min, kappa_max, s_min)`` is the paper's absolute filter (``PAPER_THRESHOLDS``);
-    the default ``None`` keeps the best ``top_fraction`` of set A on all three indices, a rule
-    that suits any arm. ``samples`` and ``cell`` default to the arm's size (docs/defaults.md):
+    ``top_fraction`` keeps the best fraction of set A on all three indices; the default keeps
+    every member of set A whose three indices are each within ``margin`` (0.5) of set A's best
+    (docs/lock_angle.md "The choice"), a rule that suits any arm. ``reachable_bands``: [(lo, hi)]
+    rad, the angles the adjustment can bring the passive joint to rest at (empty: unknown); the
+    candidates outside are marked and not chosen while a reachable angle ties. ``samples`` and ``cell`` default to the arm's size (docs/defaults.md):
     cells of reach / 25 and 10 samples per 3 cells of the common grid (400 000 on the
     reference arm). ``collision``: a CollisionWorld of the robot (freeswing.collision): set-A
     configurations that collide are marked (``set_a[i].collides``) and never enter set B."""
@@ -70,8 +75,31 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
         kw["thresholds"] = tuple(float(x) for x in thresholds)
     if choose is not None:
         kw["choose"] = choose
+    if margin is not None:
+        kw["margin"] = float(margin)
+    given = [k for k, v in (("absolute", thresholds), ("top_fraction", top_fraction), ("relative", margin))
+             if v is not None]
+    if len(given) > 1:
+        raise ValueError("thresholds: give one of thresholds (absolute), top_fraction or margin (relative), "
+                         f"not {' and '.join(given)}")
+    if given:
+        kw["threshold_rule"] = given[0]
+    if reachable_bands is not None:
+        kw["reachable_bands"] = [(float(lo), float(hi)) for lo, hi in reachable_bands]
     return _core.lock_angle_study(robot, failed_joint, np.asarray(pose, float), q_fail, options,
                                   progress, collision, **kw)
+
+
+def sig3(x) -> str:
+    """A volume (or any magnitude) as printed: 3 significant digits, no exponent between 1e-4 and
+    1e7 (5622.4 -> '5620', 0.0123456 -> '0.0123'); '–' for None or NaN."""
+    if x is None or not np.isfinite(x):
+        return "–"
+    x = float(f"{float(x):.3g}")
+    if x == 0 or not 1e-4 <= abs(x) < 1e7:
+        return f"{x:.3g}"
+    decimals = max(0, 2 - int(np.floor(np.log10(abs(x)))))
+    return f"{x:.{decimals}f}"
 
 
 def plot_lock_angle(result, path: str | os.PathLike, robot_name: str = "") -> None:

@@ -27,16 +27,26 @@ CHAINS = {
     "panda": ("panda_description/urdf/panda.urdf", None, None),
     "xarm7": ("xarm_description/urdf/xarm7.urdf", None, None),
 }
+# Mobile manipulators' arms (from the torso: the arm's own chain), loaded one by one (erd_robot).
+ARM_CHAINS = {
+    "tiago": ("tiago_description/robots/tiago.urdf", "torso_lift_link", "arm_tool_link"),
+    "tiago_pro": ("tiago_pro_description/robots/tiago_pro.urdf", "torso_lift_link", "arm_right_tool_link"),
+}
 
 
 @functools.lru_cache(maxsize=None)
 def _load(name: str):
-    rel, base, tip = CHAINS[name]
+    rel, base, tip = {**CHAINS, **ARM_CHAINS}[name]
     return fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
 
 
 def erd_robots() -> dict:
     return {name: _load(name) for name in CHAINS}
+
+
+def erd_robot(name: str):
+    """One arm of CHAINS or ARM_CHAINS."""
+    return _load(name)
 
 
 def synthetic_7dof_urdf(limits_deg, truncate=None, name="srs7") -> str:

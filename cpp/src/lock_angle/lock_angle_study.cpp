@@ -10,6 +10,7 @@
 #include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/arm_scale.hpp"
 #include "freeswing/core/caps.hpp"
+#include "freeswing/core/motion_profile.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/ik/ik.hpp"
@@ -53,6 +54,29 @@ void sweep_range(const Joint& J, const LockAngleOptions& opt, double& lo, double
   }
 }
 
+// The sweep: anchor + k·step within [lo, hi] (a grid angle within kLimitTolerance outside a bound
+// counts, clamped onto it), in radians and as the grid's own values in degrees,
+// round(anchor_deg + k·step_deg, 10), which every output prints. The anchor is 0 for the joint's
+// limits (the multiples of the step: integers for an integral step) and the range's lower end for
+// a given range. A range that holds no grid angle is swept at lo alone.
+void sweep_grid(double lo, double hi, double step, double anchor, std::vector<double>& rad,
+                std::vector<double>& deg) {
+  auto round10 = [](double x) { return std::round(x * 1e10) / 1e10; };
+  double step_deg = round10(rad_to_deg(step));
+  if (std::abs(step_deg - std::round(step_deg)) < 1e-9) step_deg = std::round(step_deg);
+  const double anchor_deg = round10(rad_to_deg(anchor));
+  const double tol = kLimitTolerance / step;
+  const double k_lo = std::ceil((lo - anchor) / step - tol), k_hi = std::floor((hi - anchor) / step + tol);
+  caps::check_count(std::max(1.0, k_hi - k_lo + 1), caps::kLockAngles, "step_deg", "the swept angles");
+  rad.clear(), deg.clear();
+  for (double k = k_lo; k <= k_hi; ++k) {
+    const double d = round10(anchor_deg + k * step_deg);
+    deg.push_back(d == 0 ? 0.0 : d);  // no -0
+    rad.push_back(std::clamp(deg_to_rad(d), lo, hi));
+  }
+  if (rad.empty()) rad.push_back(lo), deg.push_back(round10(rad_to_deg(lo)));
+}
+
 // Set B (Step 2) by the options' rule; records the thresholds that made it.
 void select_set_b(const LockAngleOptions& opt, LockAngleResult& res) {
   const int M = static_cast<int>(res.set_a.size());
@@ -63,6 +87,29 @@ void select_set_b(const LockAngleOptions& opt, LockAngleResult& res) {
     for (auto& c : res.set_a)
       c.in_b = c.indices.manipulability > opt.w_min && c.indices.condition_number < opt.kappa_max &&
                c.indices.min_singular_value > opt.s_min;
+    return;
+  }
+  if (opt.threshold_rule == ThresholdRule::Relative) {
+    // Each index within the margin of set A's best (docs/lock_angle.md "The choice").
+    double w = -INFINITY, k = INFINITY, s = -INFINITY;
+    for (const auto& c : res.set_a) {
+      w = std::max(w, c.indices.manipulability);
+      k = std::min(k, c.indices.condition_number);
+      s = std::max(s, c.indices.min_singular_value);
+    }
+    const double f = 1.0 - opt.relative_margin;
+    res.relative_margin = opt.relative_margin;
+    res.w_min = f * w, res.kappa_max = k / f, res.s_min = f * s;
+    int kept = 0;
+    for (auto& c : res.set_a)
+      kept += c.in_b = c.indices.manipulability >= res.w_min && c.indices.condition_number <= res.kappa_max &&
+                       c.indices.min_singular_value >= res.s_min;
+    if (kept > 0) return;
+    // No member is within the margin on all three at once (the bests are far apart): rank set A
+    // instead, which always keeps some.
+    LockAngleOptions ranked = opt;
+    ranked.threshold_rule = ThresholdRule::TopFraction;
+    select_set_b(ranked, res);
     return;
   }
   // Percentile of each member within A for each index (the fraction of A it is at least as good
@@ -137,7 +184,70 @@ std::vector<LockConfiguration> family_members(const Robot& robot, int locked,
   return out;
 }
 
+// The relative rule's second half: the configuration at failure's branch competes. At the
+// swept angle nearest the joint's angle at failure and at every angle of set C, the non-colliding
+// member of set A nearest the configuration at failure (joint motion, its failed joint at that
+// angle) joins set B when each of its indices is within branch_margin of set A's best.
+void add_branch(const Robot& robot, int locked, const Eigen::VectorXd& q_failure, double margin,
+                LockAngleResult& res) {
+  double w = -INFINITY, k = INFINITY, s = -INFINITY;
+  for (const auto& c : res.set_a) {
+    w = std::max(w, c.indices.manipulability);
+    k = std::min(k, c.indices.condition_number);
+    s = std::max(s, c.indices.min_singular_value);
+  }
+  const double f = 1.0 - margin;
+  res.branch_margin = margin;
+  std::vector<char> angle_in(res.angles.size(), 0);
+  for (const auto& c : res.set_a)
+    if (c.in_b) angle_in[c.angle_index] = 1;
+  int own = 0;
+  for (size_t i = 1; i < res.angles.size(); ++i)
+    if (std::abs(res.angles[i] - q_failure(locked)) < std::abs(res.angles[own] - q_failure(locked))) own = int(i);
+  angle_in[own] = 1;
+  const int M = static_cast<int>(res.set_a.size());
+  for (int a = 0; a < M;) {
+    int e = a;
+    while (e < M && res.set_a[e].angle_index == res.set_a[a].angle_index) ++e;
+    const int ai = res.set_a[a].angle_index;
+    if (angle_in[ai]) {
+      Eigen::VectorXd from = q_failure;
+      from(locked) = res.angles[ai];
+      int near = -1;
+      double best = INFINITY;
+      for (int t = a; t < e; ++t) {
+        if (res.set_a[t].collides) continue;
+        const double m = joint_motion(robot, from, res.set_a[t].q).norm();
+        if (m < best) best = m, near = t;
+      }
+      if (near >= 0 && !res.set_a[near].in_b) {
+        const DegradedIndices& d = res.set_a[near].indices;
+        if (d.manipulability >= f * w && d.condition_number <= k / f && d.min_singular_value >= f * s)
+          res.set_a[near].in_b = true, ++res.branch_added;
+      }
+    }
+    a = e;
+  }
+}
+
 }  // namespace
+
+bool in_reachable_bands(const std::vector<std::pair<double, double>>& bands, double angle) {
+  if (bands.empty()) return true;
+  for (const auto& [lo, hi] : bands)
+    if (angle >= lo - kLimitTolerance && angle <= hi + kLimitTolerance) return true;
+  return false;
+}
+
+double grid_deg(const LockAngleResult& res, double angle) {
+  for (size_t i = 0; i < res.angles.size() && i < res.angles_deg.size(); ++i)
+    if (res.angles[i] == angle) return res.angles_deg[i];
+  return std::round(rad_to_deg(angle) * 1e10) / 1e10;
+}
+
+const char* to_string(ThresholdRule r) {
+  return r == ThresholdRule::Absolute ? "absolute" : r == ThresholdRule::TopFraction ? "top_fraction" : "relative";
+}
 
 ChooseRule parse_choose_rule(const std::string& s) {
   if (s == "nearest") return ChooseRule::Nearest;
@@ -151,7 +261,7 @@ bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::Ve
                        const LockAngleOptions& opt, double lo, double hi, bool braked) {
   robot.check_q(q_from, "q_from");
   // Step 6: the best angle; ties within noise are decided by the rule (least joint motion, then
-  // IKPI; or IKPI, then motion).
+  // IKPI; or IKPI, then motion) among the Pareto set of the tied configurations.
   auto allowed = [&](const LockCandidate& C) { return C.angle >= lo - 1e-12 && C.angle <= hi + 1e-12; };
   int lead = -1;
   for (size_t c = 0; c < res.candidates.size(); ++c) {
@@ -161,8 +271,11 @@ bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::Ve
     if (allowed(res.candidates[c]) && (lead < 0 || res.candidates[c].volume > res.candidates[lead].volume))
       lead = static_cast<int>(c);
   }
-  for (auto& m : res.set_a) m.ikpi = m.motion = NAN;
+  for (auto& m : res.set_a) m.ikpi = m.motion = m.time = NAN, m.pareto = false;
   res.best_configuration = res.other_rule_configuration = -1;
+  res.pareto.clear();
+  res.reachable_bands_given = !opt.reachable_bands.empty();
+  res.chose_unreachable = false;
   if (lead < 0) {
     res.ok = false;
     res.best = -1;
@@ -193,14 +306,43 @@ bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::Ve
   for (int c : tied)  // the B members themselves widen the ranges, so they stay within [0, 3]
     for (int s : res.candidates[c].configurations) acc.add(res.set_a[s].indices);
   res.ikpi_normalization = acc.normalization(KappaScale::Log);
+  // Time to reach: the healthy-joint stage's synchronised rest-to-rest move over the motion.
+  const MotionLimits L = opt.limits.n() == robot.n() ? opt.limits : motion_limits(robot);
+  Eigen::VectorXd vmax_h(n - 1), amax_h(n - 1), zero = Eigen::VectorXd::Zero(n - 1), dh(n - 1);
+  for (int i = 0, h = 0; i < n; ++i)
+    if (i != locked) vmax_h(h) = L.velocity(i), amax_h(h) = L.acceleration(i), ++h;
   for (int c : tied)
     for (int s : res.candidates[c].configurations) {
       LockConfiguration& m = res.set_a[s];
       Eigen::VectorXd from = q_from;
       if (!braked) from(locked) = res.candidates[c].angle;
       m.ikpi = ikpi(m.indices, res.ikpi_normalization);
-      m.motion = joint_motion(robot, from, m.q).norm();
+      const Eigen::VectorXd d = joint_motion(robot, from, m.q);
+      m.motion = d.norm();
+      for (int i = 0, h = 0; i < n; ++i)
+        if (i != locked) dh(h++) = d(i);
+      m.time = SyncedMove(zero, dh, vmax_h, amax_h).duration();
     }
+  // The competitors: the B members of the tied angles; only the reachable ones when one ties.
+  bool any_reachable = false;
+  for (int c : tied) any_reachable |= res.candidates[c].reachable;
+  std::vector<int> comp;  // set_a indices
+  std::vector<int> comp_cand;
+  for (int c : tied)
+    if (res.candidates[c].reachable || !any_reachable)
+      for (int s : res.candidates[c].configurations) comp.push_back(s), comp_cand.push_back(c);
+  // Pareto set: not dominated on (volume ↑, IKPI ↑, motion ↓, time ↓) by another competitor.
+  auto dominates = [&](size_t a, size_t b) {
+    const LockConfiguration &A = res.set_a[comp[a]], &B = res.set_a[comp[b]];
+    const double va = res.candidates[comp_cand[a]].volume, vb = res.candidates[comp_cand[b]].volume;
+    const bool ge = va >= vb && A.ikpi >= B.ikpi && A.motion <= B.motion && A.time <= B.time;
+    const bool gt = va > vb || A.ikpi > B.ikpi || A.motion < B.motion || A.time < B.time;
+    return ge && gt;
+  };
+  std::vector<char> on_front(comp.size(), 1);
+  for (size_t a = 0; a < comp.size(); ++a)
+    for (size_t b = 0; b < comp.size() && on_front[a]; ++b)
+      if (b != a && dominates(b, a)) on_front[a] = 0;
   // a better than b under a rule: the first key, then the second; exact ties by set order.
   constexpr double kMotionTie = 1e-9, kIkpiTie = 1e-12;
   auto better = [&](int a, int b, ChooseRule rule) {
@@ -217,21 +359,28 @@ bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::Ve
   };
   const ChooseRule other = opt.choose == ChooseRule::Nearest ? ChooseRule::Ikpi : ChooseRule::Nearest;
   int best = -1;
-  for (int c : tied) {
+  for (int c : tied) {  // each tied angle's own best, reachable or not
     auto& C = res.candidates[c];
-    for (int s : C.configurations) {
+    for (int s : C.configurations)
       if (better(s, C.best_configuration, opt.choose)) C.best_configuration = s;
-      if (better(s, res.best_configuration, opt.choose)) res.best_configuration = s, best = c;
-      if (better(s, res.other_rule_configuration, other)) res.other_rule_configuration = s;
-    }
     C.best_ikpi = res.set_a[C.best_configuration].ikpi;
   }
+  for (size_t a = 0; a < comp.size(); ++a) {  // the winners: Pareto members only
+    if (!on_front[a]) continue;
+    const int s = comp[a];
+    res.set_a[s].pareto = true;
+    res.pareto.push_back(s);
+    if (better(s, res.best_configuration, opt.choose)) res.best_configuration = s, best = comp_cand[a];
+    if (better(s, res.other_rule_configuration, other)) res.other_rule_configuration = s;
+  }
+  std::sort(res.pareto.begin(), res.pareto.end());
   res.rule = opt.choose;
   res.from_braked = braked;
   res.motion_from = q_from;
   res.best = best;
   res.best_angle = res.candidates[best].angle;
   res.best_q = res.set_a[res.best_configuration].q;
+  res.chose_unreachable = !res.candidates[best].reachable;
   res.ok = true;
   return true;
 }
@@ -251,9 +400,14 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
     require(!std::isnan(opt.w_min) && !std::isnan(opt.kappa_max) && !std::isnan(opt.s_min),
             "thresholds: must be numbers (not NaN)");
     require(opt.kappa_max >= 1, "thresholds: the condition number bound must be >= 1");
-  } else {
+  } else if (opt.threshold_rule == ThresholdRule::TopFraction) {
     require(opt.top_fraction > 0 && opt.top_fraction <= 1, "top_fraction: must be in (0, 1]");
+  } else {
+    require(opt.relative_margin >= 0 && opt.relative_margin < 1, "margin: must be in [0, 1)");
   }
+  for (const auto& [blo, bhi] : opt.reachable_bands)
+    require(std::isfinite(blo) && std::isfinite(bhi) && blo <= bhi,
+            "reachable_bands: each band must be [lo, hi] with finite lo <= hi (rad)");
   require(std::isfinite(opt.char_length) && opt.char_length >= 0,
           "characteristic_length: must be a finite length >= 0 (0 = no scaling)");
   caps::check_count(double(opt.samples), caps::kLockSamples, "samples", "the samples per angle and seed");
@@ -275,11 +429,8 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
   const Joint& J = robot.joints()[locked];
   double lo, hi;
   sweep_range(J, opt, lo, hi);
-  const double angles = std::floor((hi - lo) / opt.step + 1e-9) + 1;  // in double: no overflow
-  caps::check_count(angles, caps::kLockAngles, "step_deg", "the swept angles");
-  const int count = static_cast<int>(angles);
-  // Inside the limits exactly: the last step may overshoot `hi` by rounding.
-  for (int i = 0; i < count; ++i) res.angles.push_back(std::min(hi, lo + i * opt.step));
+  sweep_grid(lo, hi, opt.step, opt.has_range ? lo : 0.0, res.angles, res.angles_deg);
+  const int count = static_cast<int>(res.angles.size());
 
   // Step 1: set A — every IK solution at every swept angle (batched, parallel).
   progress("inverse kinematics", 0.0);
@@ -316,6 +467,9 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
     if (c.in_b) ++res.set_b_colliding, c.in_b = false;
   }
   res.set_a_count = M;
+  if (M > 0 && opt.threshold_rule == ThresholdRule::Relative && res.threshold_rule == ThresholdRule::Relative &&
+      opt.branch_margin > 0)
+    add_branch(robot, locked, q_failure, opt.branch_margin, res);
   if (M == 0) {
     res.message = "pose: the end-effector pose at failure is not reachable with the failed joint "
                   "locked at any swept angle (set A is empty)";
@@ -337,6 +491,8 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
     if (res.candidates.empty() || res.candidates.back().angle != res.angles[ai]) {
       LockCandidate c;
       c.angle = res.angles[ai];
+      c.angle_deg = res.angles_deg[ai];
+      c.reachable = in_reachable_bands(opt.reachable_bands, c.angle);
       res.candidates.push_back(c);
     }
     res.candidates.back().configurations.push_back(s);

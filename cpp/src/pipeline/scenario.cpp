@@ -219,15 +219,22 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
     R.at_most(span / L.step + 1, caps::kLockAngles, "lock_angle.step_deg", "the swept angles");
     if (const YAML::Node t = n["thresholds"]) {
       const std::string w = "lock_angle.thresholds";
-      R.keys(t, {"manipulability", "condition_number", "min_singular_value", "top_fraction"}, w);
+      R.keys(t, {"manipulability", "condition_number", "min_singular_value", "top_fraction", "margin"}, w);
       const bool abs = t["manipulability"] || t["condition_number"] || t["min_singular_value"];
-      if (abs && t["top_fraction"])
-        R.fail(w, "give either top_fraction (a rule for any arm) or absolute values "
-                  "(manipulability, condition_number, min_singular_value), not both");
+      if (int(abs) + int(bool(t["top_fraction"])) + int(bool(t["margin"])) > 1)
+        R.fail(w, "give one of margin or top_fraction (rules for any arm) or absolute values "
+                  "(manipulability, condition_number, min_singular_value)");
       if (t["top_fraction"]) {
         L.top_fraction = R.num(t["top_fraction"], w + ".top_fraction");
         if (!(L.top_fraction > 0 && L.top_fraction <= 1)) R.fail(w + ".top_fraction", "must be in (0, 1]");
+        L.threshold_rule = ThresholdRule::TopFraction;
       }
+      if (t["margin"]) {
+        L.margin = R.num(t["margin"], w + ".margin");
+        if (!(L.margin >= 0 && L.margin < 1)) R.fail(w + ".margin", "must be in [0, 1)");
+        L.threshold_rule = ThresholdRule::Relative;
+      }
+      if (abs) L.threshold_rule = ThresholdRule::Absolute;
       if (abs) {
         // Absolute values: a missing one is the paper's.
         L.absolute_thresholds = true;

@@ -229,8 +229,9 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   LockAngleOptions lo;
   lo.step = s.lock_angle.step;
   if (s.lock_angle.range) lo.has_range = true, lo.range_lo = s.lock_angle.range->first, lo.range_hi = s.lock_angle.range->second;
-  lo.threshold_rule = s.lock_angle.absolute_thresholds ? ThresholdRule::Absolute : ThresholdRule::TopFraction;
-  lo.top_fraction = s.lock_angle.top_fraction;
+  lo.threshold_rule = s.lock_angle.absolute_thresholds ? ThresholdRule::Absolute : s.lock_angle.threshold_rule;
+  lo.top_fraction = s.lock_angle.top_fraction, lo.relative_margin = s.lock_angle.margin;
+  lo.limits = R.limits;  // the time to reach a configuration within the run's limits
   lo.w_min = s.lock_angle.w_min, lo.kappa_max = s.lock_angle.kappa_max, lo.s_min = s.lock_angle.s_min;
   lo.samples = s.lock_angle.samples, lo.seeds = s.lock_angle.seeds, lo.seed = s.seed;
   lo.cell = s.lock_angle.cell, lo.char_length = s.lock_angle.characteristic_length;
@@ -309,7 +310,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     const double alo = std::max(P.lower, rlo + margin), ahi = std::min(P.upper, rhi - margin);
     bool rechosen = alo <= ahi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, alo, ahi);
     std::string how = "locked at the best reachable angle of set C";
-    if (!rechosen && alo <= ahi && lo.threshold_rule == ThresholdRule::TopFraction) {
+    if (!rechosen && alo <= ahi && lo.threshold_rule != ThresholdRule::Absolute) {
       // No member of set C is reachable: rank set A within the reachable range by the same rule
       // (a relative rule finds the best there; absolute thresholds would only be failed again).
       LockAngleOptions within = lo;

@@ -213,7 +213,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.key("lock_angle").begin_object();
   write_json_fields(j, L);
   // What the treatment did with the study's answer.
-  j.field("unrestricted_best_angle_deg", r.unrestricted_best_angle * kDegPerRad);
+  j.field("unrestricted_best_angle_deg", grid_deg(L, r.unrestricted_best_angle));
   j.field("note", r.lock_note);
   j.key("reachable_range_deg");
   if (std::isfinite(r.reach_lo)) j.array(std::vector<double>{r.reach_lo * kDegPerRad, r.reach_hi * kDegPerRad}); else j.null();
@@ -226,7 +226,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   if (r.map.grid.size() > 0) {
     j.key("map").begin_object();
     write_json_fields(j, r.map);
-    j.field("locked_angle_deg", r.lock_angle * kDegPerRad);
+    j.field("locked_angle_deg", grid_deg(r.lock, r.lock_angle));
     j.end_object();
   }
   j.key("tasks").begin_array();
@@ -265,9 +265,22 @@ std::vector<SeriesTable> treatment_series(const Robot& robot, const TreatmentRes
   std::vector<SeriesTable> out;
   const int n = robot.n();
   {
-    SeriesTable T{"lock_angle.csv", {"angle_deg", "volume_m3", "volume_std_m3", "tied"}, {}};
-    for (const auto& c : r.lock.candidates)
-      T.values.insert(T.values.end(), {c.angle * kDegPerRad, c.volume, c.volume_std, c.tied ? 1.0 : 0.0});
+    // One row per angle of set C; the choice's columns (NaN where the angle does not compete):
+    // its Pareto member nearest in motion, and how many of its configurations are on the front.
+    SeriesTable T{"lock_angle.csv", {"angle_deg", "volume_m3", "volume_std_m3", "tied", "reachable", "pareto",
+                                     "ikpi", "motion_deg", "time_s", "chosen"}, {}};
+    const LockAngleResult& L = r.lock;
+    for (size_t ci = 0; ci < L.candidates.size(); ++ci) {
+      const auto& c = L.candidates[ci];
+      int front = 0, near = -1;
+      for (int m : c.configurations)
+        if (L.set_a[m].pareto && (++front, near < 0 || L.set_a[m].motion < L.set_a[near].motion)) near = m;
+      const LockConfiguration* P = near >= 0 ? &L.set_a[near] : nullptr;
+      T.values.insert(T.values.end(), {c.angle_deg, c.volume, c.volume_std, c.tied ? 1.0 : 0.0,
+                                       c.reachable ? 1.0 : 0.0, double(front), P ? P->ikpi : NAN,
+                                       P ? P->motion * kDegPerRad : NAN, P ? P->time : NAN,
+                                       L.ok && int(ci) == L.best ? 1.0 : 0.0});
+    }
     out.push_back(std::move(T));
   }
   for (auto& f : adjustment_series(r.adjustment)) out.push_back(std::move(f));

@@ -30,8 +30,14 @@ def add_arguments(p) -> None:
                    metavar=("W_MIN", "KAPPA_MAX", "S_MIN"),
                    help="absolute set-B filter (the paper's 100 9 0.85, for its space arm); "
                         "default: --top-fraction")
-    p.add_argument("--top-fraction", type=float, default=d.top_fraction,
-                   help=f"set B = the best fraction of set A on all three indices (default {d.top_fraction:g})")
+    p.add_argument("--top-fraction", type=float, default=None,
+                   help="set B = the best fraction of set A on all three indices (e.g. 0.1)")
+    p.add_argument("--margin", type=float, default=None,
+                   help=f"set B = every member of set A with each index within this fraction of set A's best "
+                        f"(the default rule, margin {d.margin:g})")
+    p.add_argument("--reachable-bands-deg", type=float, nargs="+", default=None, metavar="DEG",
+                   help="LO1 HI1 [LO2 HI2 ...]: the angles the adjustment can bring the failed joint to rest "
+                        "at; others are marked unreachable and not chosen while a reachable angle ties")
     p.add_argument("--samples", type=int, default=d.samples or None,
                    help="Monte Carlo samples per angle (default: 10 per 3 cells of the common grid, "
                         "≈ 400 000 at the default cell; the paper's 50 000 is noise-limited)")
@@ -53,13 +59,19 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from ..io import write_json
-    from ..lock_angle import lock_angle_study, plot_lock_angle
+    from ..lock_angle import lock_angle_study, plot_lock_angle, sig3
     from ..progress import Progress
 
     robot = load_robot(args)
     q = np.radians(np.asarray(args.q_deg, float))
     if q.shape != (robot.n,):
         raise ValueError(f"--q-deg: expected {robot.n} angles (J1..J{robot.n}), got {q.size}")
+    bands = None
+    if args.reachable_bands_deg is not None:
+        b = np.radians(np.asarray(args.reachable_bands_deg, float))
+        if b.size % 2:
+            raise ValueError("--reachable-bands-deg: expected pairs LO HI, got an odd count")
+        bands = b.reshape(-1, 2).tolist()
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
     with Progress("lock-angle") as bar:
         res = lock_angle_study(robot, fj, q=q, step_deg=args.step_deg, range_deg=args.range_deg,
@@ -67,15 +79,17 @@ def run(args) -> int:
                                samples=args.samples, seeds=args.seeds, seed=args.seed, cell=args.cell,
                                converge=args.converge, converge_tol=args.tol,
                                max_samples=args.max_samples, progress=bar,
-                               choose=args.choose)
+                               choose=args.choose, margin=args.margin, reachable_bands=bands)
     out = {"robot": robot.name, **json.loads(res.to_json()), "q_at_failure_deg": list(map(float, args.q_deg))}
     if args.json:
         write_json(args.json, out)
     th = out["thresholds"]
-    rule = (f"best {args.top_fraction:g} of set A: w >= {th['manipulability']:.4g}, "
-            f"kappa <= {th['condition_number']:.4g}, s >= {th['min_singular_value']:.4g}"
-            if th["rule"] == "top_fraction" else
-            f"w > {th['manipulability']:g}, kappa < {th['condition_number']:g}, s > {th['min_singular_value']:g}")
+    box = (f"w >= {th['manipulability']:.4g}, kappa <= {th['condition_number']:.4g}, "
+           f"s >= {th['min_singular_value']:.4g}")
+    rule = {"top_fraction": lambda: f"best {th.get('top_fraction', 0):g} of set A: {box}",
+            "relative": lambda: f"within {th.get('margin', 0):g} of set A's best: {box}"}.get(
+        th["rule"], lambda: f"w > {th['manipulability']:g}, kappa < {th['condition_number']:g}, "
+                            f"s > {th['min_singular_value']:g}")()
     print(f"sets: A = {out['set_a_count']}, B = {out['set_b_count']} ({rule}), C = {out['set_c_count']}; "
           f"{out['samples']} samples x {out['seeds']} seeds per angle, cells of {out['grid']['cell']:g} m")
     if not res.ok:
@@ -85,15 +99,29 @@ def run(args) -> int:
                   f"kappa = {v['condition_number']:.4g}, s = {v['min_singular_value']:.4g})", file=sys.stderr)
         return 3
     b = out["candidates"][res.best]
-    print(f"best locked angle of {out['failed_joint']}: {out['best_angle_deg']:.2f} deg "
-          f"(volume {b['volume_m3']:.1f} ± {b['volume_std_m3']:.1f} m³, {sum(c['tied'] for c in out['candidates'])} "
-          f"angles tied within noise, IKPI {b['best_ikpi']:.3f})")
+    tied = sum(c["tied"] for c in out["candidates"])
+    print(f"best locked angle of {out['failed_joint']}: {out['best_angle_deg']:g} deg "
+          f"(volume {sig3(b['volume_m3'])} ± {sig3(b['volume_std_m3'])} m³, {tied} "
+          f"{'angle' if tied == 1 else 'angles'} tied within noise, IKPI {b['best_ikpi']:.3f})")
     print("configuration [deg]: " + " ".join(f"{x:.2f}" for x in out["best_configuration_deg"]))
     ch = out["choice"]
     for label, m in (("chosen", ch["winner"]), (f"the other rule's ({'ikpi' if ch['rule'] == 'nearest' else 'nearest'})",
                                                 ch["other_rule"])):
-        print(f"{label}: {m['angle_deg']:.0f} deg, joint motion {m['motion_deg']:.2f} deg, IKPI {m['ikpi']:.3f}, "
-              f"volume {m['volume_m3']:.1f} m³")
+        print(f"{label}: {m['angle_deg']:g} deg, joint motion {m['motion_deg']:.2f} deg ({m['time_s']:.3g} s), "
+              f"IKPI {m['ikpi']:.3f}, volume {sig3(m['volume_m3'])} m³")
+    front = sorted(ch["pareto"], key=lambda m: m["motion_deg"])
+    show = 10
+    print(f"Pareto set of the tied configurations (volume, IKPI, joint motion, time): {len(front)}"
+          + (f", the {show} of least motion shown (all in --json: choice.pareto)" if len(front) > show else ""))
+    for m in front[:show]:
+        mark = "*" if m["configuration_deg"] == ch["winner"]["configuration_deg"] else " "
+        print(f" {mark} {m['angle_deg']:8g} deg  volume {sig3(m['volume_m3']):>8} m³  IKPI {m['ikpi']:.3f}  "
+              f"motion {m['motion_deg']:7.2f} deg  time {m['time_s']:6.2f} s"
+              + ("" if m.get("reachable", True) else "  (unreachable)"))
+    if ch.get("reachable_bands_given"):
+        n_out = sum(not c["reachable"] for c in out["candidates"])
+        print(f"reachable bands: {n_out} of {len(out['candidates'])} candidate angles outside"
+              + ("; no reachable angle ties, so the choice is unreachable" if ch["chose_unreachable"] else ""))
     bi = out["best_indices"]
     print(f"indices: w = {bi['manipulability']:.4g}, kappa = {bi['condition_number']:.4g}, "
           f"s = {bi['min_singular_value']:.4g}; {out['timings_s']['total_s']:.2f} s")

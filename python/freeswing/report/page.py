@@ -86,7 +86,17 @@ def _lock_rows(la):
         ("indices w / κ / s", " / ".join(_fmt((la.get("best_indices") or {}).get(k)) for k in
                                           ("manipulability", "condition_number", "min_singular_value"))),
         ("Monte Carlo samples per angle", _fmt(la.get("samples"))),
-    ] + _choice_rows(la.get("choice"))
+    ] + _reach_rows(la) + _choice_rows(la.get("choice"))
+
+
+def _reach_rows(la):
+    """The candidate angles outside the adjustment's reachable bands (when bands were given)."""
+    if not (la.get("choice") or {}).get("reachable_bands_given"):
+        return []
+    out = [c["angle_deg"] for c in la.get("candidates", []) if not c.get("reachable", True)]
+    note = " — no reachable angle tied: the chosen one is unreachable" if la["choice"].get("chose_unreachable") else ""
+    return [("unreachable angles (outside the reachable bands)",
+             (", ".join(f"{a:g}°" for a in out) or "none") + note)]
 
 
 def _choice_rows(ch):
@@ -94,15 +104,21 @@ def _choice_rows(ch):
     if not ch:
         return []
 
+    from ..lock_angle import sig3
+
     def one(c):
         return (f"{_fmt(c.get('angle_deg'), 2)}°: joint motion {_fmt(c.get('motion_deg'), 1)}°, IKPI "
-                f"{_fmt(c.get('ikpi'))}, volume {_fmt(c.get('volume_m3'), 1)} m³")
+                f"{_fmt(c.get('ikpi'))}, volume {sig3(c.get('volume_m3'))} m³")
 
     rule = html.escape(str(ch.get("rule", "")))
     other = "ikpi" if rule == "nearest" else "nearest"
     rows = [(f"chosen ({rule})", one(ch["winner"]))] if ch.get("winner") else []
     if ch.get("other_rule"):
         rows.append((f"runner-up ({other} first)", one(ch["other_rule"])))
+    if ch.get("pareto"):
+        rows.append((f"Pareto set ({len(ch['pareto'])}: volume, IKPI, motion, time)",
+                     "<br>".join(one(m) + f", {_fmt(m.get('time_s'), 1)} s"
+                                 + ("" if m.get("reachable", True) else " (unreachable)") for m in ch["pareto"])))
     return rows
 
 

@@ -44,6 +44,12 @@ def lock_angle_png(folder, lock: dict, robot_name: str, name: str) -> None:
     plot_lock_angle(lock, os.path.join(folder, name), robot_name)
 
 
+def lock_pareto_png(folder, lock: dict, robot_name: str, name: str) -> None:
+    from ..plots.lock_angle import plot_lock_pareto
+
+    plot_lock_pareto(lock, os.path.join(folder, name), robot_name)
+
+
 def adjustment_png(folder, r: dict, robot: tuple, name: str) -> None:
     from .. import _core
     from ..plots.dynamics import plot_adjustment
@@ -97,6 +103,11 @@ def static_jobs(d) -> list:
         jobs.append(Job("lock", [("Fig. 3 — degraded-workspace volume against the locked angle (spread over seeds)",
                                   "fig3_lock_angle.png")], M + "lock_angle_png",
                         {"lock": s["lock_angle"], "robot_name": s["robot"], "name": "fig3_lock_angle.png"}, 1))
+    if (s.get("lock_angle") or {}).get("choice"):
+        jobs.append(Job("lock", [("The choice's trade-off: the configurations at the tied angles by joint motion "
+                                  "against IKPI and volume, the Pareto set filled, the chosen one starred",
+                                  "lock_pareto.png")], M + "lock_pareto_png",
+                        {"lock": s["lock_angle"], "robot_name": s["robot"], "name": "lock_pareto.png"}, 1))
     r = _adjust_for_plot(d)
     if r is not None:
         jobs.append(Job("adjust", [("Figs. 4–5 — underactuated adjustment (active and passive joint), the "
@@ -163,7 +174,7 @@ def _warm_matplotlib(with_scipy: bool = True) -> None:
         import scipy.spatial  # noqa: F401
 
     from .. import lock_angle  # noqa: F401
-    from ..plots import collision, dwwikp, dynamics, planning, trajectory  # noqa: F401
+    from ..plots import collision, dwwikp, dynamics, lock_angle as _la, planning, trajectory  # noqa: F401
     from ..plots.mpl import figure
 
     fig = figure(figsize=(2, 1))

@@ -163,6 +163,9 @@ def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_
             assert row["message"] == f"lock angle: {lock['message']}"
             continue
         assert row["best_angle_deg"] == lock["best_angle_deg"]
+        # The sweep grid's own value (docs/lock_angle.md): from the range's lower end, or 0, by steps.
+        lo, st = case["opts"].get("range_deg", (0.0,))[0], case["opts"]["step_deg"]
+        assert row["best_angle_deg"] == round(lo + round((row["best_angle_deg"] - lo) / st) * st, 10)
         assert row["best_configuration_deg"].tolist() == lock["best_configuration_deg"]
         best = [c for c in lock["candidates"] if c["angle_deg"] == lock["best_angle_deg"]]
         assert row["volume_m3"] == best[0]["volume_m3"]

@@ -58,7 +58,8 @@ def test_the_lock_angle_study_sweeps_inside_the_passive_joints_limits():
     res = fs.lock_angle_study(robot, "J6", q=q, step_deg=10, samples=10000, seeds=1)
     angles = np.asarray(res.angles)
     lo, hi = robot.lower[k], robot.upper[k]
-    assert angles[0] == lo and hi - np.radians(10) < angles[-1] <= hi  # covers the limits, inside
+    # The multiples of the step inside the limits (docs/lock_angle.md): they cover the limits.
+    assert lo <= angles[0] < lo + np.radians(10) and hi - np.radians(10) < angles[-1] <= hi
     assert np.all((angles >= lo) & (angles <= hi))
     assert lo <= np.radians(res.best_angle_deg) <= hi
     assert lo <= np.radians(res.best_configuration_deg[k]) <= hi

@@ -198,7 +198,7 @@ def test_cli_prints_this_arms_counts_not_the_papers():
     p = run_cli("--failed-joint", "J2", "--q-deg", *q, "--samples", "3000", "--seeds", "1", "--step-deg", "10")
     assert p.returncode == 0, p.stderr
     assert "2384" not in p.stdout and "paper" not in p.stdout
-    assert "best 0.1 of set A" in p.stdout and "cells of 0.5 m" in p.stdout
+    assert "within 0.25 of set A's best" in p.stdout and "cells of 0.5 m" in p.stdout
 
 
 @pytest.mark.parametrize("kw, field", [

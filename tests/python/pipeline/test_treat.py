@@ -47,6 +47,20 @@ def test_treatment_files(treated):
     html = (out / "report.html").read_text()  # the interactive report (PNGs: tests/python/report)
     assert "Stage times" in html and html.count("class='fs-plot'") >= 8
     assert set(s["stage_times_s"]) >= {"lock_angle", "underactuated", "healthy", "map", "planning", "trajectory"}
+    # lock_angle.csv: the candidates of summary.json at the grid's own angles, with the choice's columns.
+    import csv
+
+    with open(out / "lock_angle.csv") as f:
+        rows = list(csv.DictReader(f))
+    la = s["lock_angle"]
+    assert [float(r["angle_deg"]) for r in rows] == [c["angle_deg"] for c in la["candidates"]]
+    # The packaged scenarios sweep by whole degrees: every angle written is an integer.
+    assert all(float(r["angle_deg"]).is_integer() for r in rows) and float(la["best_angle_deg"]).is_integer()
+    chosen = [r for r in rows if r["chosen"] == "1"]
+    assert len(chosen) == 1 and float(chosen[0]["angle_deg"]) == la["best_angle_deg"]
+    front = {m["angle_deg"] for m in la["choice"]["pareto"]}
+    assert {float(r["angle_deg"]) for r in rows if int(r["pareto"]) > 0} == front
+    assert all(r["reachable"] == "1" for r in rows)  # no bands given
 
 
 def test_treatment_invariants(treated):

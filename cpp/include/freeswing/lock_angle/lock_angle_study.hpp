@@ -21,11 +21,13 @@
 //  leading volume changes by less than `converge_tol` (relative) or max_samples is reached.
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "freeswing/core/robot.hpp"
 
 #include "freeswing/core/grid.hpp"
+#include "freeswing/core/joint_limits.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/core/units.hpp"
@@ -45,8 +47,13 @@ const char* to_string(ChooseRule r);
 // indices at once — ranked by their worst percentile within A over the three indices, the best
 // `top_fraction` of A (at least one; ties kept). That is the filter w ≥ w*, κ ≤ κ*, s ≥ s* with
 // the three thresholds at one common percentile of A, reported in LockAngleResult::thresholds.
-// With a collision world, the members of B that collide then leave it.
-enum class ThresholdRule { TopFraction, Absolute };
+// Relative (the default, any arm; docs/lock_angle.md "The choice"): every member of set A whose
+// three indices are each within `relative_margin` of set A's best — w ≥ (1 − m)·max w,
+// s ≥ (1 − m)·max s, κ ≤ min κ / (1 − m) — so that no configuration as good as the arm's own is
+// thrown out merely because many others are good too (the top fraction's failing). With a
+// collision world, the members of B that collide then leave it.
+enum class ThresholdRule { TopFraction, Absolute, Relative };
+const char* to_string(ThresholdRule r);
 
 struct LockAngleOptions {
   double step = kRadPerDeg;         // rad
@@ -54,8 +61,14 @@ struct LockAngleOptions {
   // [−180°, 180°] when the limits contain it (the paper), else [lower, lower + 360°].
   bool has_range = false;
   double range_lo = -M_PI, range_hi = M_PI;
-  ThresholdRule threshold_rule = ThresholdRule::TopFraction;
-  double top_fraction = 0.1;
+  ThresholdRule threshold_rule = ThresholdRule::Relative;
+  double relative_margin = 0.25;    // Relative rule: each index within this fraction of set A's best
+  // Relative rule: the configuration at failure's branch competes too — at the swept angle
+  // nearest its own and at every angle of set C, the member of set A nearest it (least joint
+  // motion) joins set B when each index is within branch_margin of set A's best (not near a
+  // singularity). 0 = off.
+  double branch_margin = 0.75;
+  double top_fraction = 0.1;        // TopFraction rule
   double w_min = 100, kappa_max = 9, s_min = 0.85;  // Absolute rule (the paper's values)
   double char_length = 0;             // docs/method.md §2 scaling of linear rows, 0 = off (paper)
   std::int64_t samples = 0;           // Monte Carlo samples per candidate angle and seed;
@@ -75,7 +88,17 @@ struct LockAngleOptions {
   // Obstacles and self-collision (docs/collision.md): a member of set A that collides is kept in
   // set A (marked) but never enters set B. Null or inactive: nothing is checked.
   const CollisionWorld* collision = nullptr;
+  // The lock angles the adjustment can bring the passive joint to rest at, as [lo, hi] intervals
+  // (rad; docs/lock_angle.md). Empty = unknown: every angle counts as reachable. A candidate
+  // outside every band is marked unreachable and is not chosen while a reachable angle ties.
+  std::vector<std::pair<double, double>> reachable_bands;
+  // The speed and acceleration limits of the time to reach a configuration (n() == 0:
+  // motion_limits(robot), the robot file's and the documented defaults).
+  MotionLimits limits;
 };
+
+// True when `angle` (rad) lies in one of the bands (within kLimitTolerance), or there are none.
+bool in_reachable_bands(const std::vector<std::pair<double, double>>& bands, double angle);
 
 struct LockConfiguration {
   int angle_index = 0;      // into LockAngleResult::angles
@@ -91,10 +114,14 @@ struct LockConfiguration {
   // Set for the B members of tied angles by the choice:
   double ikpi = NAN;        // IKPI (normalization of LockAngleResult::ikpi_normalization)
   double motion = NAN;      // rad, joint motion from the (estimated or actual) post-brake configuration
+  double time = NAN;        // s, the synchronised rest-to-rest move of the healthy joints over that
+                            // motion within their speed and acceleration limits (healthy stage)
+  bool pareto = false;      // in the Pareto set of the choice (LockAngleResult::pareto)
 };
 
 struct LockCandidate {
   double angle = 0;               // rad
+  double angle_deg = 0;           // deg, the sweep grid's own value (round(k·step, 10)): outputs use it
   std::vector<double> volumes;    // m³ per seed
   double volume = 0;              // m³, mean over seeds
   double volume_std = 0;          // m³, sample std over seeds (0 for one seed)
@@ -102,6 +129,7 @@ struct LockCandidate {
   double best_ikpi = NAN;         // of its B members (set for tied candidates)
   int best_configuration = -1;    // index into set_a
   bool tied = false;
+  bool reachable = true;          // inside LockAngleOptions::reachable_bands (or none were given)
 };
 
 struct ConvergencePoint {
@@ -115,6 +143,7 @@ struct LockAngleResult {
   std::string message;                  // why no angle (set B empty, pose unreachable, …)
   int locked = 0;                       // 0-based
   std::vector<double> angles;           // the sweep (rad)
+  std::vector<double> angles_deg;       // the same in degrees, the grid's own values (outputs use these)
   std::vector<LockConfiguration> set_a;
   int set_a_count = 0, set_b_count = 0, set_c_count = 0;
   // Members of A that are continuum families, and the IK solutions before each family was
@@ -132,6 +161,12 @@ struct LockAngleResult {
   ChooseRule rule = ChooseRule::Nearest;
   int best_configuration = -1;          // index into set_a: the winner
   int other_rule_configuration = -1;    // index into set_a: the winner under the other rule
+  // The choice's trade-off: the competing configurations (B members of the tied angles; only the
+  // reachable ones when one ties) that no other competitor dominates on (volume ↑, IKPI ↑,
+  // motion ↓, time ↓). The winner is always one of them. Indices into set_a, in set order.
+  std::vector<int> pareto;
+  bool reachable_bands_given = false;   // LockAngleOptions::reachable_bands was not empty
+  bool chose_unreachable = false;       // no reachable angle tied: the winner is unreachable
   bool from_braked = false;             // the motion is from the actual post-brake configuration
   Eigen::VectorXd motion_from;          // rad, the configuration the motion is measured from
   IkpiNormalization ikpi_normalization;
@@ -141,6 +176,9 @@ struct LockAngleResult {
   // The thresholds that made set B: the given ones (Absolute), or those the rule found.
   ThresholdRule threshold_rule = ThresholdRule::TopFraction;
   double top_fraction = NAN;  // the rule's share of set A (TopFraction)
+  double relative_margin = NAN;  // the rule's margin (Relative)
+  double branch_margin = NAN;    // the branch's floor (Relative), and the members it added to B
+  int branch_added = 0;
   double w_min = NAN, kappa_max = NAN, s_min = NAN;
   double time_ik = 0, time_volume = 0, time_total = 0;     // s
 };
@@ -153,6 +191,10 @@ struct LockAngleResult {
 // candidate is in the interval.
 bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::VectorXd& q_from,
                        const LockAngleOptions& opt, double lo, double hi, bool braked = false);
+
+// An angle (rad) in degrees as outputs print it: the sweep grid's own value when it is one of the
+// swept angles, else its degrees rounded to 10 decimals.
+double grid_deg(const LockAngleResult& res, double angle);
 
 LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& pose,
                                  const Eigen::VectorXd& q_failure, const LockAngleOptions& opt);

@@ -31,7 +31,7 @@ class WorkspaceOccupancy {
   const std::vector<double>& angles() const { return angles_; }
   std::vector<std::int64_t> occupied() const;  // occupied cells per candidate
   std::vector<std::int64_t> outside() const { return outside_; }
-  const std::vector<std::uint8_t>& cells(int candidate) const { return marks_[candidate]; }
+  std::vector<std::uint8_t> cells(int candidate) const;  // 0/1 per cell, flat order
 
  private:
   const Robot& robot_;
@@ -40,7 +40,7 @@ class WorkspaceOccupancy {
   GridSpec grid_;
   std::uint64_t seed_;
   std::int64_t samples_ = 0;
-  std::vector<std::vector<std::uint8_t>> marks_;
+  std::vector<std::vector<std::uint64_t>> marks_;  // one bit per cell (a grid fits in L1/L2)
   std::vector<std::int64_t> outside_;
   std::vector<std::int64_t> count_;
 };

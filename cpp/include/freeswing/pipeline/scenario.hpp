@@ -47,7 +47,9 @@ struct Scenario {
     double step = LockAngleOptions{}.step;           // rad
     std::optional<std::pair<double, double>> range;  // rad; default the joint's limits (one turn)
     bool absolute_thresholds = LockAngleOptions{}.threshold_rule == ThresholdRule::Absolute;
-    double top_fraction = LockAngleOptions{}.top_fraction;  // thresholds: {top_fraction} (the default rule)
+    ThresholdRule threshold_rule = LockAngleOptions{}.threshold_rule;  // thresholds: {margin} / {top_fraction} / values
+    double margin = LockAngleOptions{}.relative_margin;     // thresholds: {margin} (the default rule)
+    double top_fraction = LockAngleOptions{}.top_fraction;  // thresholds: {top_fraction}
     double w_min = LockAngleOptions{}.w_min, kappa_max = LockAngleOptions{}.kappa_max,
            s_min = LockAngleOptions{}.s_min;
     std::int64_t samples = LockAngleOptions{}.samples;  // 0 = 10 per 3 cells of the common grid
