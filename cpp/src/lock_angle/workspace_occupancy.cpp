@@ -100,11 +100,12 @@ GridSpec WorkspaceOccupancy::common_grid(const Robot& robot, int locked,
 
 // Common random numbers make every candidate share the healthy joints of sample k, so the
 // end-effector position factors (factor() above): each candidate costs two products per axis and
-// an integer cell lookup instead of a forward kinematics. The samples are taken in blocks: first
-// the factored terms of a block, in parallel over samples and in cell units; then the marks, in
-// parallel over candidates, each thread marking only its own candidates' bit grids (no atomics,
-// and one grid of a few kB stays in cache while its candidate runs through the block). The marks
-// only go 0 → 1 and each candidate sees every sample: results do not depend on the thread count.
+// an integer cell lookup instead of a forward kinematics. The samples are taken in blocks, each
+// block by one thread: first the factored terms of its samples, in cell units; then, candidate by
+// candidate, the marks in that thread's own bit grids (a grid of a few kB stays in cache while
+// its candidate runs through the block). No barrier and no atomic inside: blocks are handed out
+// dynamically (a loaded machine's slow thread takes fewer), and the threads' grids are OR-ed at
+// the end. Marks only go 0 → 1, so the result does not depend on the thread count or the order.
 void WorkspaceOccupancy::add_samples(std::int64_t N) {
   require(N >= 0, "samples: must be >= 0");
   const int n = robot_.n(), k = locked_;
@@ -112,35 +113,40 @@ void WorkspaceOccupancy::add_samples(std::int64_t N) {
   std::vector<double> cs(C), sn(C);
   for (int c = 0; c < C; ++c) cs[c] = std::cos(angles_[c]), sn[c] = std::sin(angles_[c]);
   const JointMask mask = 1u << k;
-  constexpr std::int64_t kBlock = 8192;  // 8192 × 9 doubles = 576 kB: within L2 with the grids
-  const std::int64_t B = std::min<std::int64_t>(N, kBlock);
-  std::vector<double> T(9 * static_cast<size_t>(std::max<std::int64_t>(B, 1)));  // a, b, c by axis, SoA
+  constexpr std::int64_t kBlock = 8192;  // 8192 × 9 doubles = 576 kB: within L2 with a grid
+  const std::int64_t blocks = (N + kBlock - 1) / kBlock;
   const double inv = 1.0 / grid_.cell;
   const double sx = static_cast<double>(grid_.shape[0]), sy = static_cast<double>(grid_.shape[1]),
                sz = static_cast<double>(grid_.shape[2]);
   const std::int64_t stride_x = grid_.shape[1] * grid_.shape[2], stride_y = grid_.shape[2];
-#pragma omp parallel
+  const size_t words = marks_.empty() ? 0 : marks_[0].size();
+  std::vector<std::int64_t> outside(C, 0);
+#pragma omp parallel if (blocks > 1)
   {
-    std::vector<double> q(n), lq(n, 0.0);
-    for (std::int64_t m0 = 0; m0 < N; m0 += B) {
-      const std::int64_t nb = std::min(B, N - m0);
-#pragma omp for schedule(static)
+    std::vector<double> q(n), lq(n, 0.0), T(9 * kBlock);
+    std::vector<std::uint64_t> mine;  // this thread's bit grids, C × words, OR-ed into marks_ at the end
+    std::vector<std::int64_t> out_local(C, 0);
+    bool own = false;
+#pragma omp for schedule(dynamic, 1) nowait
+    for (std::int64_t blk = 0; blk < blocks; ++blk) {
+      if (!own) mine.assign(words * C, 0), own = true;
+      const std::int64_t m0 = blk * kBlock, nb = std::min(kBlock, N - m0);
       for (std::int64_t m = 0; m < nb; ++m) {
         sample_configuration(robot_, mask, lq.data(), seed_, samples_ + m0 + m, q.data());
         const Factored f = factor(robot_, k, q.data());
-        for (int a = 0; a < 3; ++a) {  // in cell units from the origin
-          T[a * B + m] = (f.a(a) - grid_.origin(a)) * inv;
-          T[(3 + a) * B + m] = f.b(a) * inv;
-          T[(6 + a) * B + m] = f.c(a) * inv;
+        for (int a = 0; a < 3; ++a) {  // in cell units from the origin, by axis (SoA)
+          T[a * kBlock + m] = (f.a(a) - grid_.origin(a)) * inv;
+          T[(3 + a) * kBlock + m] = f.b(a) * inv;
+          T[(6 + a) * kBlock + m] = f.c(a) * inv;
         }
       }
-#pragma omp for schedule(dynamic, 1)
+      const double *ax = &T[0], *ay = &T[kBlock], *az = &T[2 * kBlock], *bx = &T[3 * kBlock],
+                   *by = &T[4 * kBlock], *bz = &T[5 * kBlock], *cx = &T[6 * kBlock], *cy = &T[7 * kBlock],
+                   *cz = &T[8 * kBlock];
       for (int c = 0; c < C; ++c) {
-        std::uint64_t* bits = marks_[c].data();
+        std::uint64_t* bits = mine.data() + words * c;
         const double cc = cs[c], ss = sn[c];
         std::int64_t out = 0;
-        const double *ax = &T[0], *ay = &T[B], *az = &T[2 * B], *bx = &T[3 * B], *by = &T[4 * B],
-                     *bz = &T[5 * B], *cx = &T[6 * B], *cy = &T[7 * B], *cz = &T[8 * B];
         for (std::int64_t m = 0; m < nb; ++m) {
           const double u = ax[m] + cc * bx[m] + ss * cx[m];
           const double v = ay[m] + cc * by[m] + ss * cy[m];
@@ -153,11 +159,21 @@ void WorkspaceOccupancy::add_samples(std::int64_t N) {
                                  static_cast<std::int64_t>(w);
           bits[f >> 6] |= std::uint64_t{1} << (f & 63);
         }
-        outside_[c] += out;
+        out_local[c] += out;
+      }
+    }
+#pragma omp critical
+    if (own) {
+      for (int c = 0; c < C; ++c) {
+        std::uint64_t* dst = marks_[c].data();
+        const std::uint64_t* src = mine.data() + words * c;
+        for (size_t w = 0; w < words; ++w) dst[w] |= src[w];
+        outside[c] += out_local[c];
       }
     }
   }
   for (int c = 0; c < C; ++c) {
+    outside_[c] += outside[c];
     std::int64_t cnt = 0;
     for (std::uint64_t w : marks_[c]) cnt += __builtin_popcountll(w);
     count_[c] = cnt;
