@@ -44,6 +44,8 @@ void bind_scenario(pybind11::module_& m) {
                                ? pyb::object(pyb::make_tuple(s.lock_angle.w_min, s.lock_angle.kappa_max, s.lock_angle.s_min))
                                : pyb::object(pyb::none());
         la["top_fraction"] = s.lock_angle.top_fraction;
+        la["margin"] = s.lock_angle.margin;
+        la["threshold_rule"] = to_string(s.lock_angle.absolute_thresholds ? ThresholdRule::Absolute : s.lock_angle.threshold_rule);
         la["converge"] = s.lock_angle.converge;
         la["samples"] = s.lock_angle.samples;
         la["seeds"] = s.lock_angle.seeds;

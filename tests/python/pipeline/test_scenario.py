@@ -144,7 +144,8 @@ def test_threshold_ik_and_branch_fields(tmp_path):
     tail = "planning: {tasks: [{goal: [0.3, 0.1, 0.5]}]}\n"
     p = _write(tmp_path, f"'{urdf}'", head + tail)
     s = _core.load_scenario(str(p))
-    assert s["lock_angle"]["thresholds"] is None and s["lock_angle"]["top_fraction"] == 0.1
+    assert s["lock_angle"]["thresholds"] is None and s["lock_angle"]["threshold_rule"] == "relative"
+    assert s["lock_angle"]["margin"] == 0.25
     assert s["lock_angle"]["cell"] == 0 and s["lock_angle"]["samples"] == 0 and s["map"]["cell"] == 0
     assert s["map"]["mode"] == "fixed-attitude-branch"
     p = _write(tmp_path, f"'{urdf}'", head + "lock_angle: {thresholds: {top_fraction: 0.25}, converge: true}\n"
@@ -153,14 +154,20 @@ def test_threshold_ik_and_branch_fields(tmp_path):
                "start_joint_step_deg: 3}}\n" + tail)
     s = _core.load_scenario(str(p))
     assert s["lock_angle"]["top_fraction"] == 0.25 and s["lock_angle"]["converge"]
+    assert s["lock_angle"]["threshold_rule"] == "top_fraction"
     assert s["ik"] == {"multistart_seeds": 50, "sweep_samples": 60}
     b = s["map"]["branch"]
     assert b["max_step"] == pytest.approx(np.radians(10)) and b["start_step"] == 0.005
     assert b["start_attitude_step"] == pytest.approx(np.radians(1)) and b["start_joint_step"] == pytest.approx(np.radians(3))
+    p = _write(tmp_path, f"'{urdf}'", head + "lock_angle: {thresholds: {margin: 0.4}}\n" + tail)
+    s = _core.load_scenario(str(p))
+    assert s["lock_angle"]["margin"] == 0.4 and s["lock_angle"]["threshold_rule"] == "relative"
     p = _write(tmp_path, f"'{urdf}'", head + "lock_angle: {thresholds: {manipulability: 0.01}}\n" + tail)
     assert _core.load_scenario(str(p))["lock_angle"]["thresholds"] == (0.01, 9, 0.85)
     for bad, field in [("lock_angle: {thresholds: {top_fraction: 0.2, manipulability: 1}}", "lock_angle.thresholds"),
                        ("lock_angle: {thresholds: {top_fraction: 0}}", "lock_angle.thresholds.top_fraction"),
+                       ("lock_angle: {thresholds: {margin: 1}}", "lock_angle.thresholds.margin"),
+                       ("lock_angle: {thresholds: {margin: 0.2, top_fraction: 0.1}}", "lock_angle.thresholds"),
                        ("ik: {multistart_seeds: 0}", "ik.multistart_seeds"),
                        ("ik: {seeds: 3}", "ik.seeds"),
                        ("map: {branch: {max_step_deg: -1}}", "map.branch.max_step_deg"),

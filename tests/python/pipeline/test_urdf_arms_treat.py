@@ -149,7 +149,7 @@ def test_minimal_scenario_with_every_default(tmp_path, arm, joint):
     arm's size (cells of reach / 25, the whole workspace, 10 samples per 3 cells)."""
     s = check_treatment(tmp_path, arm, joint, sized=False)
     assert s["map"]["cell"] == erd_robots()[arm].default_cell
-    assert s["lock_angle"]["thresholds"]["rule"] == "top_fraction"
+    assert s["lock_angle"]["thresholds"]["rule"] == "relative"
 
 
 @pytest.mark.slow  # 25 s of CPU: over the default tier's budget
