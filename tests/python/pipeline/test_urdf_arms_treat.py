@@ -15,7 +15,7 @@ Q_DEG = {"panda": [0, -45, 0, -135, 0, 90, 45], "xarm7": [0, 20, 0, 60, 0, 40, 0
 GOAL_OFFSET = np.array([0.0, 0.2, 0.0])  # m, from the end-effector at failure
 # Test-sized: coarse sweep, few samples, a coarse map box around the task, fewer IK seeds, a
 # 5 ms integration step (self-collision checked, as by default).
-TEST_SIZED = ("lock_angle: {{step_deg: 10, samples: 20000, seeds: 1}}\n"
+TEST_SIZED = ("lock_angle: {{step_deg: 10, samples: 20000, seeds: 1{lock}}}\n"
               "ik: {{multistart_seeds: 100}}\n"
               "adjustment: {{dt: 0.005}}\n"
               "map: {{samples: 20000, cell: 0.05, box: [{box}]}}\n")
@@ -33,7 +33,8 @@ def scenario(tmp_path, arm, joint, sized=True):
             f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n")
     if sized:
         lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
-        text += TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]))
+        lock = LOCK_PINNED.get((arm, joint), "")
+        text += TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=lock)
     path = tmp_path / f"{arm}_{joint}.yaml"
     path.write_text(text)
     return path, robot, goal
@@ -134,6 +135,11 @@ def test_treated_end_to_end_test_sized(tmp_path, arm, joint):
 # where the goal cell lies next to a singularity: the joints change fast there, 38.8° between the
 # goal cell and its corner neighbour (√3 cells apart: 0.56 of √3 × the 38.4° step per cell).
 XARM7_J6 = ("xarm7", "J6")
+# Pinned to the study as it was (a sweep from the lower limit, -97, -87, ... deg, and set B = the
+# best 10 % of set A): with the multiples of the step (-90, -80, ...) and the relative set B the
+# treatment locks J6 elsewhere within pd-shooting's reach, where the goal cell's IKPI is 0.87 < u_min
+# (exit 3: a finding about that lock angle, not an error). This case tests the pipeline at -97 deg.
+LOCK_PINNED = {XARM7_J6: ", range_deg: [-97, 180], thresholds: {top_fraction: 0.1}"}
 
 
 @pytest.mark.slow
