@@ -167,6 +167,10 @@ def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_
     for _, row in two.iterrows():
         _same_as_treat(row, *_direct(tmp_path, robot_name, row, kw))
         statuses.add(row["status"])
+        if not np.isnan(row["best_angle_deg"]):
+            # The sweep grid's own value (docs/lock_angle.md): from the range's lower end, or 0, by steps.
+            lo, st = case["opts"].get("range_deg", (0.0,))[0], case["opts"]["step_deg"]
+            assert row["best_angle_deg"] == round(lo + round((row["best_angle_deg"] - lo) / st) * st, 10)
     # Panda's rows were partly infeasible only through the pd-shooting set-point jump (a reference
     # corner at a sample instant), fixed: they may now all be done.
     # canadarm2: since the passive stage keeps J1 within its 4 deg/s and 2 deg/s^2, J2 settles only
