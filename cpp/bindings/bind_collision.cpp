@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 
 #include "arrays.hpp"
 #include "bindings.hpp"
@@ -107,7 +108,8 @@ void bind_collision(pybind11::module_& m) {
 
   pyb::class_<PyWorld>(m, "CollisionWorld")
       .def(pyb::init([](const Robot& r, const std::string& obstacles_yaml, const std::string& source, bool self,
-                        const std::vector<std::pair<std::string, std::string>>& allowed, double clearance) {
+                        const std::vector<std::pair<std::string, std::string>>& allowed, double clearance,
+                        const std::string& srdf, int matrix_samples, bool load_shapes) {
              auto w = std::make_unique<PyWorld>();
              w->robot = std::make_shared<Robot>(r);
              std::vector<Obstacle> obs;
@@ -116,18 +118,22 @@ void bind_collision(pybind11::module_& m) {
              s.self = self;
              s.allowed_pairs = allowed;
              s.clearance = clearance;
+             s.srdf = srdf;
+             s.matrix_samples = matrix_samples;
+             s.load_shapes = load_shapes;
              w->world = std::make_unique<CollisionWorld>(*w->robot, std::move(obs), s);
              return w;
            }),
            pyb::arg("robot"), pyb::arg("obstacles_yaml") = "", pyb::arg("source") = "obstacles",
            pyb::arg("self_collision") = true, pyb::arg("allowed_pairs") = std::vector<std::pair<std::string, std::string>>{},
-           pyb::arg("clearance") = 0.0)
+           pyb::arg("clearance") = 0.0, pyb::arg("srdf") = "", pyb::arg("matrix_samples") = 10000,
+           pyb::arg("load_shapes") = false)
       .def_static(
           "from_scenario",
           [](const std::filesystem::path& path, const std::filesystem::path& data_dir) {
             const Scenario s = load_scenario(path.string(), data_dir.string());
             auto w = std::make_unique<PyWorld>();
-            w->robot = std::make_shared<Robot>(Robot::from_file(s.robot_path));
+            w->robot = std::make_shared<Robot>(Robot::from_file(s.robot_path, s.robot_chain));
             w->world = std::make_unique<CollisionWorld>(*w->robot, s.obstacles, s.collision);
             return w;
           },
@@ -142,7 +148,11 @@ void bind_collision(pybind11::module_& m) {
               pyb::dict d;
               d["name"] = w.world->body_name(static_cast<int>(b));
               pyb::list shapes;
-              for (const Shape& s : w.world->bodies()[b]) shapes.append(shape_dict(s));
+              for (size_t i = 0; i < w.world->bodies()[b].size(); ++i) {
+                pyb::dict sd = shape_dict(w.world->bodies()[b][i]);
+                sd["link"] = w.world->shape_links()[b][i];
+                shapes.append(sd);
+              }
               d["shapes"] = shapes;
               bodies.append(d);
             }
@@ -151,6 +161,16 @@ void bind_collision(pybind11::module_& m) {
           "The robot's shapes per body (0 = base, i = the link joint i moves), posed in the body's "
           "frame just after Rz(q_i) (the base's in the base frame).")
       .def_property_readonly("active", [](const PyWorld& w) { return w.world->active(); })
+      .def_property_readonly(
+          "allowed_pairs",
+          [](const PyWorld& w) {
+            std::vector<std::tuple<std::string, std::string, std::string>> v;
+            for (const auto& p : w.world->allowed_pairs()) v.emplace_back(p.link1, p.link2, p.reason);
+            return v;
+          },
+          "Link pairs never checked, (link1, link2, reason): adjacent, default, always, never, srdf: ..., user.")
+      .def_property_readonly("matrix_source", [](const PyWorld& w) { return w.world->matrix_source(); },
+                             "Where the allowed matrix came from: srdf, sampled, cache, or '' (none).")
       .def_property_readonly("clearance", [](const PyWorld& w) { return w.world->clearance(); })
       .def_property_readonly("self_pairs",
                              [](const PyWorld& w) {

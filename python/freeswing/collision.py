@@ -10,7 +10,7 @@ from .io import _jsonable
 
 
 def collision_world(robot, obstacles=None, *, self_collision: bool = True, allowed_pairs=(),
-                    clearance: float = 0.0, source="obstacles"):
+                    clearance: float = 0.0, source="obstacles", srdf=None, matrix_samples: int = 10000):
     """A ``CollisionWorld`` of ``robot`` and ``obstacles``.
 
     obstacles: a list in the scenario's ``obstacles:`` format (dicts such as
@@ -18,6 +18,9 @@ def collision_world(robot, obstacles=None, *, self_collision: bool = True, allow
         ``sphere``, ``cylinder``, ``capsule``, ``mesh``), base frame, metres; or None.
     allowed_pairs: link pairs never checked, e.g. ``[("L1", "L3")]``.
     clearance: m; a configuration closer than this to something it is checked against collides.
+    srdf: an SRDF file whose ``<disable_collisions>`` are the allowed link pairs; without one, a
+        URDF arm's matrix is sampled over ``matrix_samples`` configurations (0: only adjacent
+        links allowed), as MoveIt's setup assistant does, and cached (docs/collision.md).
     source: named in error messages; mesh files are relative to its folder.
 
     The world's ``collides(Q)``, ``distance(Q)`` take (n,) or (N, n) configurations (rad);
@@ -25,7 +28,8 @@ def collision_world(robot, obstacles=None, *, self_collision: bool = True, allow
     """
     text = "" if not obstacles else json.dumps(_jsonable(list(obstacles)))
     return _core.CollisionWorld(robot, text, str(source), bool(self_collision),
-                                [tuple(p) for p in allowed_pairs], float(clearance))
+                                [tuple(p) for p in allowed_pairs], float(clearance),
+                                "" if srdf is None else str(srdf), int(matrix_samples))
 
 
 def scenario_world(scenario_path):
@@ -38,4 +42,4 @@ def scenario_world(scenario_path):
 def robot_shapes(robot) -> list:
     """The robot's collision shapes per body: [{name, shapes: [{kind, pose (4×4), ...}]}], each
     pose in the body's frame just after Rz(q_i) (body 0: the base frame)."""
-    return _core.CollisionWorld(robot, "", "robot", False, [], 0.0).bodies
+    return _core.CollisionWorld(robot, "", "robot", False, [], 0.0, load_shapes=True).bodies

@@ -15,12 +15,19 @@
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
 
+#include <omp.h>
+
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
+#include "detail/allowed_matrix.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/core/parallel.hpp"
 
 namespace freeswing {
 
@@ -113,6 +120,10 @@ class PaddedObject : public fcl::CollisionObjectd {
   }
 };
 
+bool spheres_apart(const Eigen::Vector3d& a, double ra, const Eigen::Vector3d& b, double rb) {
+  return (a - b).squaredNorm() > (ra + rb) * (ra + rb);
+}
+
 bool aabb_near(const fcl::AABBd& a, const fcl::AABBd& b, double pad) {
   return (a.min_.array() <= b.max_.array() + pad).all() && (b.min_.array() <= a.max_.array() + pad).all();
 }
@@ -178,9 +189,11 @@ struct CollisionWorld::Impl {
     // shape, so the distance between two of them bounds the shapes' distance from below.
     bool has_rss = false;
     fcl::RSSd rss;
+    std::string link;  // the URDF link it belongs to (the body's name for DH robots)
   };
   std::vector<BodyShape> shapes;             // robot shapes, by body
   std::vector<std::vector<int>> by_body;     // shape indices per body
+  std::vector<std::vector<std::pair<int, int>>> pair_shapes;  // per self pair: its shape pairs checked
   std::vector<std::unique_ptr<PaddedObject>> obstacle_objects;
   // Bounding spheres of the obstacles (base frame, radius padded by the clearance): a pair whose
   // spheres are apart needs no narrowphase. It rejects about half the pairs the boxes pass
@@ -205,18 +218,49 @@ struct CollisionQuery::State {
   std::vector<Frame> frames;
 };
 
+namespace {
+
+// Why a URDF mesh file is missing, and how to go on.
+std::string missing_mesh_message(const std::string& what, const std::string& uri, const std::string& resolved,
+                                 const std::string& robot_file) {
+  namespace fs = std::filesystem;
+  const std::string dir = fs::path(robot_file).parent_path().string();
+  std::string m = what + ": mesh '" + uri + "' not found";
+  if (uri.rfind("package://", 0) == 0)
+    m += " (a package:// path is looked up as <folder>/<path> and <folder>/<package>/<path> in the URDF's folder '" +
+         dir + "' and every folder above it: copy the package's mesh folder there, keeping its layout)";
+  else if (uri.rfind("file://", 0) == 0 || fs::path(uri).is_absolute())
+    m += " (an absolute path: the file is not at '" + resolved + "'; fix the path in the URDF or restore the file)";
+  else
+    m += " (a relative path, relative to the URDF's folder: looked for '" + resolved +
+         "'; copy the meshes next to the URDF keeping their relative layout)";
+  return m + "; or check no collisions, which reads no mesh: collision: {self: false} and no obstacles";
+}
+
+}  // namespace
+
 CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacles, const CollisionSettings& s)
     : robot_(robot), obstacles_(std::move(obstacles)), clearance_(s.clearance), impl_(std::make_unique<Impl>()) {
   require(std::isfinite(s.clearance) && s.clearance >= 0, "collision.clearance: must be a finite length >= 0 (m)");
-  // The robot's shapes, moved from body frame i to the frame after Rz(q_i).
+  require(s.matrix_samples >= 0 && s.matrix_samples <= 10000000, "collision.matrix_samples: must be in 0..10000000");
+  // The robot's shapes, moved from body frame i to the frame after Rz(q_i). Read only when a
+  // check needs them (self-collision or obstacles): a URDF copied without its meshes works with
+  // collision: {self: false} and no obstacles.
   const int B = robot.n() + 1;
+  const bool load = s.self || !obstacles_.empty() || s.load_shapes;
   bodies_.resize(B);
   aliases_.resize(B);
+  std::vector<std::vector<std::string>>& shape_links = shape_links_;
+  shape_links.assign(B, {});
   for (int b = 0; b < B; ++b)
     names_.push_back(b < static_cast<int>(robot.link_labels().size()) ? robot.link_labels()[b] : "L" + std::to_string(b));
   for (int b = 0; b < B && b < static_cast<int>(robot.collision().size()); ++b) {
     const Eigen::Isometry3d F = b == 0 ? Eigen::Isometry3d::Identity() : robot.body(b - 1);
     for (const CollisionShape& c : robot.collision()[b]) {
+      if (!c.link.empty() && c.link != names_[b] &&
+          std::find(aliases_[b].begin(), aliases_[b].end(), c.link) == aliases_[b].end())
+        aliases_[b].push_back(c.link);
+      if (!load) continue;
       const Eigen::Isometry3d T = F * c.pose;
       const std::string what = robot.source() + ": link '" + (c.link.empty() ? names_[b] : c.link) + "': collision";
       switch (c.type) {
@@ -232,21 +276,26 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
             bodies_[b].push_back(Shape::sphere(c.size(0), Eigen::Vector3d::Zero())), bodies_[b].back().pose = T;
           }
           break;
-        case CollisionShape::Type::Mesh:
-          bodies_[b].push_back(Shape::mesh(resolve_mesh_path(c.mesh, robot.source()), c.size, T, what));
+        case CollisionShape::Type::Mesh: {
+          const std::string file = resolve_mesh_path(c.mesh, robot.source());
+          std::error_code ec;
+          if (!std::filesystem::is_regular_file(file, ec))
+            throw InputError(missing_mesh_message(what, c.mesh, file, robot.source()));
+          bodies_[b].push_back(Shape::mesh(file, c.size, T, what));
           break;
+        }
       }
-      if (!c.link.empty() && c.link != names_[b] &&
-          std::find(aliases_[b].begin(), aliases_[b].end(), c.link) == aliases_[b].end())
-        aliases_[b].push_back(c.link);
+      shape_links[b].push_back(c.link.empty() ? names_[b] : c.link);
     }
   }
   impl_->by_body.resize(B);
   for (int b = 0; b < B; ++b)
-    for (Shape& sh : bodies_[b]) {
+    for (size_t i = 0; i < bodies_[b].size(); ++i) {
+      Shape& sh = bodies_[b][i];
       impl_->by_body[b].push_back(static_cast<int>(impl_->shapes.size()));
       impl_->shapes.push_back({b, make_geometry(sh, "robot '" + robot.name() + "', link " + names_[b], true), sh.pose});
       Impl::BodyShape& added = impl_->shapes.back();
+      added.link = shape_links[b][i];
       sh.convex = added.geom->getNodeType() == fcl::GEOM_CONVEX;
       if (sh.convex) {
         const auto& v = static_cast<const fcl::Convexd&>(*added.geom).getVertices();
@@ -271,28 +320,6 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
   for (auto& o : impl_->obstacle_objects) impl_->manager.registerObject(o.get());
   impl_->manager.setup();
 
-  // Self pairs: bodies with shapes, not adjacent, not allowed by the robot file or the settings.
-  std::set<std::pair<int, int>> allowed;
-  for (const auto& [a, b] : s.allowed_pairs) {
-    int i = body_index(a, "collision.allowed_pairs"), j = body_index(b, "collision.allowed_pairs");
-    allowed.insert({std::min(i, j), std::max(i, j)});
-  }
-  if (s.self) {
-    for (int a = 0; a < B; ++a) {
-      if (impl_->by_body[a].empty()) continue;
-      for (int b = a + 1; b < B; ++b) {
-        if (impl_->by_body[b].empty()) continue;
-        // Adjacent: consecutive, or joined only through shapeless zero-length bodies (joints
-        // at one point).
-        bool adjacent = true;
-        for (int m = a + 1; m < b; ++m)
-          adjacent = adjacent && impl_->by_body[m].empty() && robot.after(m - 1).translation().norm() < 1e-9;
-        if (!adjacent && !allowed.count({a, b})) self_pairs_.push_back({a, b});
-      }
-    }
-  }
-  active_ = !impl_->shapes.empty() && (!obstacles_.empty() || !self_pairs_.empty());
-
   // Motion bounds: distance from joint j's origin to any point of body i is at most the chain
   // length between their frames plus the body's reach about its own frame.
   const int n = robot.n();
@@ -306,6 +333,227 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
       if (j > 0) chain += robot.after(j - 1).translation().norm();
     }
   }
+
+  if (s.self) build_self_pairs(s);
+  active_ = !impl_->shapes.empty() && (!obstacles_.empty() || !self_pairs_.empty());
+}
+
+// Self pairs, as MoveIt does it: every two shapes on different bodies, except link pairs that
+// are allowed (docs/collision.md): adjacent links, the SRDF's <disable_collisions> or the sampled
+// matrix, and the user's allowed_pairs (whole bodies). A body pair with no shape pair left is
+// not checked.
+void CollisionWorld::build_self_pairs(const CollisionSettings& s) {
+  const int B = robot_.n() + 1;
+  auto& I = *impl_;
+  auto key = [](std::string a, std::string b) { return a < b ? std::make_pair(a, b) : std::make_pair(b, a); };
+  std::set<std::pair<int, int>> user;
+  for (const auto& [a, b] : s.allowed_pairs) {
+    int i = body_index(a, "collision.allowed_pairs"), j = body_index(b, "collision.allowed_pairs");
+    user.insert({std::min(i, j), std::max(i, j)});
+  }
+  const bool urdf_tree = !robot_.link_tree().empty();
+  std::map<std::pair<std::string, std::string>, std::string> why;  // allowed link pairs
+  // Adjacency. URDF: links joined in the tree, or through links that carry no geometry (MoveIt's
+  // rule). DH YAML: consecutive bodies, or joined only through shapeless zero-length bodies.
+  std::set<std::pair<std::string, std::string>> adjacent;
+  if (urdf_tree) {
+    std::set<std::string> has_geometry;
+    for (const auto& sh : I.shapes) has_geometry.insert(sh.link);
+    std::map<std::string, std::set<std::string>> nb;
+    for (const auto& [child, parent] : robot_.link_tree())
+      if (!parent.empty()) nb[child].insert(parent), nb[parent].insert(child);
+    // Merge each geometry-less link into its neighbours: they become adjacent to one another.
+    for (const auto& [child, parent] : robot_.link_tree()) {
+      (void)parent;
+      if (has_geometry.count(child)) continue;
+      const std::set<std::string> around = nb[child];
+      for (const auto& u : around)
+        for (const auto& v : around)
+          if (u != v) nb[u].insert(v);
+    }
+    for (const auto& [u, vs] : nb)
+      for (const auto& v : vs) adjacent.insert(key(u, v));
+  }
+  auto body_adjacent = [&](int a, int b) {
+    bool adj = true;
+    for (int m = a + 1; m < b; ++m)
+      adj = adj && I.by_body[m].empty() && robot_.after(m - 1).translation().norm() < 1e-9;
+    return adj;
+  };
+  // Candidate link pairs (between bodies) and their shape pairs.
+  std::map<std::pair<std::string, std::string>, std::vector<std::pair<int, int>>> candidates;
+  std::map<std::pair<std::string, std::string>, std::pair<int, int>> bodies_of;
+  for (int a = 0; a < B; ++a)
+    for (int b = a + 1; b < B; ++b) {
+      if (I.by_body[a].empty() || I.by_body[b].empty()) continue;
+      if (!urdf_tree && body_adjacent(a, b)) continue;
+      for (int ka : I.by_body[a])
+        for (int kb : I.by_body[b]) {
+          const auto k = key(I.shapes[ka].link, I.shapes[kb].link);
+          if (k.first == k.second) continue;
+          candidates[k].push_back({ka, kb});
+          bodies_of[k] = {a, b};
+        }
+    }
+  for (const auto& [k, sp] : candidates) {
+    (void)sp;
+    if (adjacent.count(k)) why[k] = "adjacent";
+    else if (user.count(bodies_of[k])) why[k] = "user";
+  }
+  // The SRDF, or the sampled matrix.
+  if (!s.srdf.empty()) {
+    for (const AllowedPair& p : detail::read_srdf_disabled(s.srdf)) {
+      const auto k = key(p.link1, p.link2);
+      if (candidates.count(k) && !why.count(k)) why[k] = p.reason;
+    }
+    matrix_source_ = "srdf";
+  } else if (urdf_tree && s.matrix_samples > 0) {
+    std::vector<std::pair<std::string, std::string>> open;
+    for (const auto& [k, sp] : candidates)
+      if (!why.count(k)) open.push_back(k);
+    // Cache key: the URDF's bytes, the posed shapes (chain, off-chain joints), the open pairs,
+    // the samples and the seed.
+    std::uint64_t h = detail::fnv1a("freeswing-acm-v1");
+    {
+      std::ifstream f(robot_.source(), std::ios::binary);
+      std::ostringstream ss;
+      ss << f.rdbuf();
+      h = detail::fnv1a(ss.str(), h);
+      std::ostringstream o;
+      o.precision(17);
+      for (const auto& sh : I.shapes) o << sh.body << ' ' << sh.link << ' ' << sh.pose.matrix() << ' ' << sh.geom->aabb_radius << '\n';
+      for (const auto& k : open) o << k.first << ' ' << k.second << '\n';
+      for (const Joint& j : robot_.joints()) o << j.lower << ' ' << j.upper << '\n';
+      o << s.matrix_samples << ' ' << kMatrixSeed;
+      h = detail::fnv1a(o.str(), h);
+    }
+    const std::string cache = detail::matrix_cache_path(h);
+    std::vector<AllowedPair> found;
+    if (detail::read_cached_matrix(cache, h, found)) {
+      matrix_source_ = "cache";
+    } else {
+      found = sample_allowed_pairs(open, candidates, s.matrix_samples);
+      detail::write_cached_matrix(cache, h, found);
+      matrix_source_ = "sampled";
+    }
+    for (const AllowedPair& p : found) {
+      const auto k = key(p.link1, p.link2);
+      if (candidates.count(k) && !why.count(k)) why[k] = p.reason;
+    }
+  }
+  for (const auto& [k, r] : why) allowed_.push_back({k.first, k.second, r});
+  // What is left, per body pair.
+  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> left;
+  for (const auto& [k, sp] : candidates)
+    if (!why.count(k)) {
+      auto& v = left[bodies_of[k]];
+      v.insert(v.end(), sp.begin(), sp.end());
+    }
+  for (auto& [ab, sp] : left) {
+    std::sort(sp.begin(), sp.end());
+    self_pairs_.push_back(ab);
+    I.pair_shapes.push_back(std::move(sp));
+  }
+}
+
+// MoveIt's setup assistant's rules over the open link pairs: "default" in collision at the zero
+// configuration (clamped into the limits); then over `samples` configurations, uniform within the
+// joint limits (continuous joints over one turn) from seed kMatrixSeed: "always" in collision in
+// at least 95 % of them, "never" in none. A pair is sampled until it is known to be neither
+// (seen in collision, and free in more than 5 % of the samples), so the answer does not depend
+// on the order (blocks of samples are checked in parallel, the tallies merged in order).
+std::vector<AllowedPair> CollisionWorld::sample_allowed_pairs(
+    const std::vector<std::pair<std::string, std::string>>& open,
+    const std::map<std::pair<std::string, std::string>, std::vector<std::pair<int, int>>>& shape_pairs,
+    int samples) const {
+  const auto& I = *impl_;
+  const int n = robot_.n(), P = static_cast<int>(open.size());
+  std::vector<AllowedPair> out;
+  if (P == 0) return out;
+  std::vector<const std::vector<std::pair<int, int>>*> sp(P);
+  for (int p = 0; p < P; ++p) sp[p] = &shape_pairs.at(open[p]);
+  auto pair_collides = [&](CollisionQuery& cq, int p) {
+    for (const auto& [ka, kb] : *sp[p]) {
+      const auto& oa = *cq.s_->objects[ka];
+      const auto& ob = *cq.s_->objects[kb];
+      if (spheres_apart(cq.s_->centre[ka], I.shapes[ka].geom->aabb_radius, cq.s_->centre[kb],
+                        I.shapes[kb].geom->aabb_radius) ||
+          !oa.getAABB().overlap(ob.getAABB()))
+        continue;
+      fcl::CollisionRequestd req;
+      fcl::CollisionResultd res;
+      if (fcl::collide(&oa, &ob, req, res) > 0) return true;
+    }
+    return false;
+  };
+  std::vector<char> decided(P, 0);
+  {
+    CollisionQuery cq(*this);
+    std::vector<double> q(n);
+    for (int i = 0; i < n; ++i) q[i] = clamp_to_limits(robot_.joints()[i], 0.0);
+    cq.place(q.data());
+    for (int p = 0; p < P; ++p)
+      if (pair_collides(cq, p)) out.push_back({open[p].first, open[p].second, "default"}), decided[p] = 1;
+  }
+  std::vector<long> hit(P, 0), free_(P, 0);
+  const long free_enough = static_cast<long>(0.05 * samples);  // more free samples: never "always"
+  constexpr int kBlock = 256;
+  const int T = std::max(1, num_threads());
+  std::vector<CollisionQuery> queries;
+  for (int t = 0; t < T; ++t) queries.emplace_back(*this);
+  std::vector<int> live;
+  for (int start = 0; start < samples; start += kBlock) {
+    live.clear();
+    for (int p = 0; p < P; ++p)
+      if (!decided[p]) live.push_back(p);
+    if (live.empty()) break;
+    const int m = std::min(kBlock, samples - start);
+    std::vector<char> hits(static_cast<size_t>(m) * live.size(), 0);
+#pragma omp parallel for num_threads(T) schedule(dynamic, 8)
+    for (int i = 0; i < m; ++i) {
+      CollisionQuery& cq = queries[omp_get_thread_num()];
+      SampleRng rng(kMatrixSeed, static_cast<std::uint64_t>(start + i));
+      std::vector<double> q(n);
+      for (int j = 0; j < n; ++j) {
+        const Joint& J = robot_.joints()[j];
+        const double lo = J.continuous ? -M_PI : J.lower, hi = J.continuous ? M_PI : J.upper;
+        q[j] = lo + (hi - lo) * rng.uniform();
+      }
+      cq.place(q.data());
+      for (size_t l = 0; l < live.size(); ++l) hits[i * live.size() + l] = pair_collides(cq, live[l]);
+    }
+    for (size_t l = 0; l < live.size(); ++l) {
+      const int p = live[l];
+      for (int i = 0; i < m; ++i) (hits[i * live.size() + l] ? hit[p] : free_[p])++;
+      if (hit[p] > 0 && free_[p] > free_enough) decided[p] = 1;
+    }
+  }
+  for (int p = 0; p < P; ++p) {
+    if (decided[p]) continue;
+    if (hit[p] == 0) out.push_back({open[p].first, open[p].second, "never"});
+    else if (free_[p] <= free_enough) out.push_back({open[p].first, open[p].second, "always"});
+  }
+  return out;
+}
+
+double CollisionWorld::penetration_depth(const double* q, const Contact& c) const {
+  if (!c.valid() || c.obstacle < 0 && c.other < 0) return 0;
+  CollisionQuery cq(*this);
+  cq.place(q);
+  const auto& I = *impl_;
+  double depth = 0;
+  auto deepest = [&](const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b) {
+    fcl::CollisionRequestd req(1, true);
+    fcl::CollisionResultd res;
+    if (fcl::collide(a, b, req, res) > 0)
+      for (size_t i = 0; i < res.numContacts(); ++i) depth = std::max(depth, res.getContact(i).penetration_depth);
+  };
+  for (int ka : I.by_body[c.body]) {
+    if (c.obstacle >= 0) deepest(cq.s_->objects[ka].get(), I.obstacle_objects[c.obstacle].get());
+    else
+      for (int kb : I.by_body[c.other]) deepest(cq.s_->objects[ka].get(), cq.s_->objects[kb].get());
+  }
+  return depth;
 }
 
 CollisionWorld::~CollisionWorld() = default;
@@ -413,10 +661,6 @@ void CollisionQuery::place(const double* q) {
 
 namespace {
 
-bool spheres_apart(const Eigen::Vector3d& a, double ra, const Eigen::Vector3d& b, double rb) {
-  return (a - b).squaredNorm() > (ra + rb) * (ra + rb);
-}
-
 struct HitData {
   double clearance;
   Eigen::Vector3d centre;  // the robot shape's bounding sphere
@@ -498,10 +742,10 @@ bool CollisionQuery::collides(const double* q, Contact* c) {
       }
     }
   }
-  for (const auto& [a, b] : w.self_pairs()) {
+  for (size_t p = 0; p < w.self_pairs().size(); ++p) {
+    const auto [a, b] = w.self_pairs()[p];
     if (!aabb_near(s_->body_box[a], s_->body_box[b], cl)) continue;
-    for (int ka : I.by_body[a])
-      for (int kb : I.by_body[b]) {
+    for (const auto& [ka, kb] : I.pair_shapes[p]) {
         if (spheres_apart(s_->centre[ka], I.shapes[ka].geom->aabb_radius + cl, s_->centre[kb],
                           I.shapes[kb].geom->aabb_radius) ||
             !aabb_near(s_->objects[ka]->getAABB(), s_->objects[kb]->getAABB(), cl))
@@ -552,9 +796,7 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
       env[b] = std::min(env[b], h.best);
     }
   for (size_t p = 0; p < w.self_pairs().size(); ++p) {
-    const auto [a, b] = w.self_pairs()[p];
-    for (int ka : I.by_body[a])
-      for (int kb : I.by_body[b]) {
+    for (const auto& [ka, kb] : I.pair_shapes[p]) {
         if (enough_pair) {
           // the larger of two lower bounds: bounding spheres, world-aligned boxes
           const fcl::AABBd &A = s_->objects[ka]->getAABB(), &Bx = s_->objects[kb]->getAABB();

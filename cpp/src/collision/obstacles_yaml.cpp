@@ -140,7 +140,12 @@ CollisionSettings parse_collision_settings(const YAML::Node& n, const std::strin
   In in{{file}};
   CollisionSettings s;
   if (!n || n.IsNull()) return s;
-  in.keys(n, {"self", "allowed_pairs", "clearance"}, field);
+  in.keys(n, {"self", "allowed_pairs", "clearance", "matrix_samples"}, field);
+  if (n["matrix_samples"]) {
+    const double v = in.num(n["matrix_samples"], field + ".matrix_samples");
+    if (!(v >= 0 && v <= 1e7) || v != std::floor(v)) in.fail(field + ".matrix_samples", "expected a whole number in 0..10000000");
+    s.matrix_samples = static_cast<int>(v);
+  }
   if (n["self"]) {
     try {
       s.self = n["self"].as<bool>();

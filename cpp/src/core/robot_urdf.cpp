@@ -11,6 +11,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -310,8 +311,31 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source,
     if (joints.empty()) return;
     links.back() = from_kdl(to_kdl(body.back().inverse()) * inertia);
   };
+  // Off-chain joints at the positions chain.other_joints_deg gives (zero otherwise): the parent
+  // link's frame to the child's.
+  std::set<std::string> on_path;
+  for (size_t p = 1; p < path.size(); ++p) on_path.insert(path[p]->parent_joint->name);
+  for (const auto& [name, v] : sel.other_joints_deg) {
+    const urdf::JointConstSharedPtr j = model->getJoint(name);
+    if (!j) throw InputError(source + ": robot.other_joints_deg: no joint '" + name + "' in the URDF");
+    if (on_path.count(name))
+      throw InputError(source + ": robot.other_joints_deg: '" + name + "' is a joint of the chain (give its angle in q)");
+    if (!std::isfinite(v)) throw InputError(source + ": robot.other_joints_deg: '" + name + "' is not finite");
+  }
+  auto joint_transform = [&](const urdf::Joint& j) {
+    Eigen::Isometry3d T = to_iso(j.parent_to_joint_origin_transform);
+    const auto it = sel.other_joints_deg.find(j.name);
+    if (it == sel.other_joints_deg.end() || j.type == urdf::Joint::FIXED) return T;
+    Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+    if (!(axis.norm() > 1e-12)) return T;
+    axis.normalize();
+    Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
+    if (j.type == urdf::Joint::PRISMATIC) M.translation() = it->second * axis;
+    else if (moves(j)) M.linear() = Eigen::AngleAxisd(it->second * M_PI / 180, axis).toRotationMatrix();
+    return T * M;
+  };
   // A path link and every side subtree hanging off it (not the next path link), all rigid at
-  // the non-chain joints' zero positions, go to the current body (to the base before J1).
+  // the off-chain joints' positions, go to the current body (to the base before J1).
   std::function<void(const urdf::Link&, const Eigen::Isometry3d&, const urdf::Link*)> lump =
       [&](const urdf::Link& l, const Eigen::Isometry3d& X, const urdf::Link* next) {
         if (!joints.empty()) inertia = inertia + link_inertia(l, X);
@@ -319,7 +343,7 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source,
         for (const auto& j : l.child_joints) {
           const urdf::LinkConstSharedPtr c = model->getLink(j->child_link_name);
           if (!c || c.get() == next) continue;
-          lump(*c, X * to_iso(j->parent_to_joint_origin_transform), nullptr);
+          lump(*c, X * joint_transform(*j), nullptr);
         }
       };
   for (size_t p = 0; p < path.size(); ++p) {
@@ -383,12 +407,38 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source,
   close_body();
   after.back() = pending;  // tool frame = the tip link's frame
 
+  // The robot's fixed parts: the links above the base link and every other branch hanging off
+  // them (a mobile base, a torso, a head, the other arm), posed at the off-chain joints'
+  // positions, are shapes of the base body (collision only: the base does not move).
+  {
+    std::function<void(const urdf::Link&, const Eigen::Isometry3d&, const urdf::Link*)> fixed_part =
+        [&](const urdf::Link& l, const Eigen::Isometry3d& X, const urdf::Link* skip) {
+          add_collision(l, X, shapes[0]);
+          for (const auto& j : l.child_joints) {
+            const urdf::LinkConstSharedPtr c = model->getLink(j->child_link_name);
+            if (!c || c.get() == skip) continue;
+            fixed_part(*c, X * joint_transform(*j), nullptr);
+          }
+        };
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();  // the current link's frame in the base's
+    for (urdf::LinkConstSharedPtr l = base; l->getParent(); l = l->getParent()) {
+      X = X * joint_transform(*l->parent_joint).inverse();
+      fixed_part(*l->getParent(), X, l.get());
+    }
+  }
+  std::vector<std::pair<std::string, std::string>> tree;
+  for (const auto& name : all_links) {
+    const urdf::LinkConstSharedPtr l = model->getLink(name);
+    tree.emplace_back(name, l && l->getParent() ? l->getParent()->name : std::string());
+  }
+
   // Shapes of link i: from the frame after Rz to body frame i (= the URDF link frame).
   for (size_t i = 1; i < shapes.size(); ++i)
     for (auto& s : shapes[i]) s.pose = body[i - 1].inverse() * s.pose;
   try {
     Robot r(model->getName(), P0, after, body, links, joints);
     r.set_source(source, labels, shapes);
+    r.set_link_tree(std::move(tree));
     return r;
   } catch (const InputError& e) {
     throw InputError(source + ": " + e.what());

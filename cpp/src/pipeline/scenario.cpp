@@ -135,15 +135,29 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
 
   // robot: a path relative to the scenario file, or the name of a packaged robot; or a map
   // {file: <that>, base_link: …, tip_link: …} selecting the chain of a URDF tree.
-  std::string rob, rob_field = "robot";
+  std::string rob, rob_field = "robot", srdf;
   if (root["robot"].IsMap()) {
     const YAML::Node r = root["robot"];
-    R.keys(r, {"file", "base_link", "tip_link"}, "robot");
+    R.keys(r, {"file", "base_link", "tip_link", "srdf", "other_joints_deg"}, "robot");
     if (!r["file"]) R.fail("robot.file", "missing (required)");
     rob_field = "robot.file";
     rob = R.str(r["file"], rob_field);
     if (r["base_link"]) s.robot_chain.base_link = R.str(r["base_link"], "robot.base_link");
     if (r["tip_link"]) s.robot_chain.tip_link = R.str(r["tip_link"], "robot.tip_link");
+    // The SRDF's <disable_collisions> (relative to the scenario), and the off-chain joints'
+    // positions (deg; m for a prismatic joint): docs/collision.md.
+    if (r["srdf"]) {
+      srdf = (fs::path(path).parent_path() / R.str(r["srdf"], "robot.srdf")).lexically_normal().string();
+      std::error_code ec;
+      if (!fs::is_regular_file(srdf, ec)) R.fail("robot.srdf", "no file '" + srdf + "'");
+    }
+    if (const YAML::Node o = r["other_joints_deg"]) {
+      if (!o.IsMap()) R.fail("robot.other_joints_deg", "expected a map {joint name: value}");
+      for (const auto& kv : o) {
+        const std::string name = kv.first.Scalar();
+        s.robot_chain.other_joints_deg[name] = R.num(kv.second, "robot.other_joints_deg." + name);
+      }
+    }
   } else {
     rob = R.str(root["robot"], "robot");
   }
@@ -343,6 +357,7 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
   }
   s.obstacles = parse_obstacles(root["obstacles"], path);
   s.collision = parse_collision_settings(root["collision"], path);
+  s.collision.srdf = srdf;
   if (s.planning.tasks.empty()) R.fail("planning.tasks", "missing: at least one task with a goal");
   if (const YAML::Node n = root["trajectory"]) {
     R.keys(n, {"ds", "dt", "path_tolerance"}, "trajectory");

@@ -197,13 +197,20 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   RC.clearance = world->clearance();
   for (auto [a, b] : world->self_pairs()) RC.self_pairs.emplace_back(world->body_name(a), world->body_name(b));
   RC.warnings = collision_warnings(*world, s);
+  RC.allowed_pairs = world->allowed_pairs();
+  RC.matrix_source = world->matrix_source();
   {
     Contact c;
     if (world->active() && CollisionQuery(*world).collides(s.q_at_failure.data(), &c)) {
       RC.at_failure = true;
       RC.at_failure_pair = world->describe(c);
+      RC.at_failure_depth = world->penetration_depth(s.q_at_failure.data(), c);
       R.status = 3;
-      R.message = "the configuration at failure already collides: " + RC.at_failure_pair;
+      std::ostringstream m;
+      m.precision(3);
+      m << "the configuration at failure already collides: " << RC.at_failure_pair << " (penetration "
+        << RC.at_failure_depth * 1000 << " mm; allow the pair with collision.allowed_pairs if the model is wrong)";
+      R.message = m.str();
       return R;
     }
   }

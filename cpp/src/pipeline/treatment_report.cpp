@@ -201,6 +201,12 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     for (const auto& [a, b] : C.self_pairs) j.array(std::vector<std::string>{a, b});
     j.end_array();
     j.field("at_failure_collides", C.at_failure).field("at_failure_pair", C.at_failure_pair);
+    if (C.at_failure) j.field("at_failure_penetration_m", C.at_failure_depth);
+    j.field("allowed_matrix", C.matrix_source);
+    j.key("allowed_pairs").begin_array();
+    for (const auto& p : C.allowed_pairs)
+      j.begin_object().field("link1", p.link1).field("link2", p.link2).field("reason", p.reason).end_object();
+    j.end_array();
     j.key("passive_stage");
     write_json(j, C.passive, C.passive_pair);
     j.key("healthy_stage");

@@ -12,6 +12,8 @@
 #include <Eigen/Dense>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +33,20 @@ struct CollisionSettings {
   // Further body pairs never checked (link names as CollisionWorld::body_index takes them).
   std::vector<std::pair<std::string, std::string>> allowed_pairs;
   double clearance = 0.0;  // m
+  // The MoveIt way of allowing link pairs (docs/collision.md): an SRDF's <disable_collisions>
+  // (robot: {srdf: …}); without one, for a URDF arm, a matrix sampled as MoveIt's setup
+  // assistant does over `matrix_samples` configurations (0: none, only adjacent links), cached.
+  std::string srdf;
+  int matrix_samples = 10000;
+  // Load the robot's shapes even when nothing is checked (to draw them).
+  bool load_shapes = false;
+};
+
+// A link pair never checked, and why: "adjacent", "default" (in collision at the zero
+// configuration), "always" (in >= 95 % of the samples), "never" (in none of them), "srdf: <its
+// reason>", "user" (collision.allowed_pairs).
+struct AllowedPair {
+  std::string link1, link2, reason;
 };
 
 // What a check found: robot body `body` against obstacle `obstacle` or robot body `other`.
@@ -52,6 +68,13 @@ class CollisionWorld {
   const Robot& robot() const { return robot_; }
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
   const std::vector<std::pair<int, int>>& self_pairs() const { return self_pairs_; }
+  // The allowed link pairs (URDF link names) between bodies, with their reasons, sorted.
+  const std::vector<AllowedPair>& allowed_pairs() const { return allowed_; }
+  // Where the sampled matrix came from: "srdf", "sampled", "cache" or "" (none).
+  const std::string& matrix_source() const { return matrix_source_; }
+  // Penetration depth (m, >= 0) of a contact between two shapes at q (0 when they only touch or
+  // are apart): FCL's contact of the pair's deepest shapes.
+  double penetration_depth(const double* q, const Contact& c) const;
   double clearance() const { return clearance_; }
   // True when there is anything to check (robot shapes, and obstacles or self pairs).
   bool active() const { return active_; }
@@ -61,6 +84,8 @@ class CollisionWorld {
   // Body 0 is the base (fixed), body i (1..n) the link joint i moves. Its shapes are posed in
   // the frame just after Rz(q_i) (the base's in the base frame); names "L0".."Ln" or the URDF's.
   const std::vector<std::vector<Shape>>& bodies() const { return bodies_; }
+  // The URDF link each of those shapes belongs to (the body's name for DH robots).
+  const std::vector<std::vector<std::string>>& shape_links() const { return shape_links_; }
   // Body of a link name: "L0".."Ln", "base", a URDF link name (also of a lumped side link);
   // InputError naming `what` otherwise.
   int body_index(const std::string& name, const std::string& what) const;
@@ -82,13 +107,23 @@ class CollisionWorld {
   const Impl& impl() const { return *impl_; }
 
  private:
+  void build_self_pairs(const CollisionSettings& s);
+  std::vector<AllowedPair> sample_allowed_pairs(
+      const std::vector<std::pair<std::string, std::string>>& open,
+      const std::map<std::pair<std::string, std::string>, std::vector<std::pair<int, int>>>& shape_pairs,
+      int samples) const;
+  static constexpr std::uint64_t kMatrixSeed = 0;  // the sampled matrix's seed (docs/collision.md)
+
   const Robot& robot_;
   std::vector<Obstacle> obstacles_;
   std::vector<std::pair<int, int>> self_pairs_;
+  std::vector<AllowedPair> allowed_;
+  std::string matrix_source_;
   double clearance_ = 0;
   bool active_ = false;
   std::vector<std::vector<double>> reach_;  // reach_[body][joint]
   std::vector<std::vector<Shape>> bodies_;
+  std::vector<std::vector<std::string>> shape_links_;
   std::vector<std::string> names_;
   std::vector<std::vector<std::string>> aliases_;
   std::unique_ptr<Impl> impl_;
@@ -117,6 +152,7 @@ class CollisionQuery {
 
  private:
   void place(const double* q);
+  friend class CollisionWorld;
   const CollisionWorld* world_;
   struct State;
   std::unique_ptr<State> s_;

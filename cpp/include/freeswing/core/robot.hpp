@@ -10,6 +10,7 @@
 // The KDL chain (segments with RotZ joints, tips Pi) is built from this form.
 #include <Eigen/Dense>
 #include <kdl/chain.hpp>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,10 @@ struct CollisionShape {
 // chain of revolute joints can end at.
 struct ChainSelection {
   std::string base_link, tip_link;
+  // Positions of joints off the chain (deg, or m for a prismatic joint), by URDF joint name: the
+  // pose of the side subtrees and of the fixed parts (links above the base, other branches) that
+  // are checked for collisions. Joints not named stay at zero.
+  std::map<std::string, double> other_joints_deg;
 };
 
 class Robot {
@@ -100,6 +105,10 @@ class Robot {
   const std::vector<std::vector<CollisionShape>>& collision() const { return collision_; }
   void set_source(std::string file, std::vector<std::string> link_labels,
                   std::vector<std::vector<CollisionShape>> collision);
+  // A URDF's whole link tree as (child, parent) pairs (the root's parent is ""), for the
+  // collision model's adjacency; empty for YAML robots.
+  const std::vector<std::pair<std::string, std::string>>& link_tree() const { return link_tree_; }
+  void set_link_tree(std::vector<std::pair<std::string, std::string>> tree) { link_tree_ = std::move(tree); }
 
   // Resolves a user joint reference: "J3", "3" or a joint name → 0-based index.
   int joint_index(const std::string& ref, const std::string& argname = "joint") const;
@@ -123,6 +132,7 @@ class Robot {
   std::string source_;
   std::vector<std::string> link_labels_;
   std::vector<std::vector<CollisionShape>> collision_;
+  std::vector<std::pair<std::string, std::string>> link_tree_;
 };
 
 }  // namespace freeswing

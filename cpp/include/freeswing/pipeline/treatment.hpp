@@ -63,6 +63,9 @@ struct TreatmentResult {
     double clearance = 0;
     bool at_failure = false;         // the configuration at failure already collides
     std::string at_failure_pair;     // "link L3 and obstacle 'truss'"
+    double at_failure_depth = 0;     // m, the contact's penetration depth
+    std::vector<AllowedPair> allowed_pairs;  // link pairs not checked, with their reasons
+    std::string matrix_source;       // "srdf", "sampled", "cache" or ""
     // The two adjustment stages: the arm has to make them, so a contact along either makes
     // the treatment infeasible; both report their closest approach.
     MotionCheck passive, healthy;
