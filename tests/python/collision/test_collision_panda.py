@@ -141,7 +141,7 @@ def hulls_intersect(P, Q):
 
 
 def test_shapes_and_self_pairs_come_from_the_urdf(panda, urdf_geometry):
-    w = collision_world(panda)
+    w = collision_world(panda, matrix_samples=0)  # adjacent links only: no sampled matrix
     names = [b["name"] for b in w.bodies]
     assert names == CHAIN
     for b in w.bodies[:7]:
@@ -155,12 +155,30 @@ def test_shapes_and_self_pairs_come_from_the_urdf(panda, urdf_geometry):
     expect = sorted(k for link in ("panda_link7", "panda_hand", "panda_leftfinger", "panda_rightfinger")
                     for k, *_ in urdf_geometry[link])
     assert kinds == expect and kinds.count("box") == 8
-    # Self pairs: every pair of chain bodies that are not joined by one joint of the URDF.
+    # Self pairs (MoveIt's rule): two bodies are checked when some link of one and some link of
+    # the other are not joined by a joint of the URDF, a link without geometry (panda_link8)
+    # joining its neighbours.
     joints = {(j.find("parent").get("link"), j.find("child").get("link"))
               for j in ET.parse(URDF).getroot().iter("joint")}
-    adjacent = {frozenset(p) for p in joints if set(p) <= set(CHAIN)}
-    want = {frozenset((a, b)) for i, a in enumerate(CHAIN) for b in CHAIN[i + 1:]} - adjacent
-    assert {frozenset(p) for p in w.self_pairs} == want and len(want) == 21
+    nb = {}
+    for a, b in joints:
+        nb.setdefault(a, set()).add(b), nb.setdefault(b, set()).add(a)
+    for g in [lk for lk in nb if lk not in urdf_geometry]:
+        for u in nb[g]:
+            nb[u] |= nb[g] - {u}
+    links = [{s["link"] for s in b["shapes"]} for b in w.bodies]
+    want = {frozenset((CHAIN[i], CHAIN[j])) for i in range(8) for j in range(i + 1, 8)
+            if any(lb not in nb.get(la, ()) for la in links[i] for lb in links[j])}
+    assert {frozenset(p) for p in w.self_pairs} == want and len(want) == 22  # 21 + link6/hand
+    # With the sampled matrix (the default) a pair is dropped only for a reason it names.
+    d = collision_world(panda)
+    allowed = {frozenset((a, b)): r for a, b, r in d.allowed_pairs}
+    assert d.matrix_source in ("sampled", "cache") and {frozenset(p) for p in d.self_pairs} <= want
+    for p in want - {frozenset(p) for p in d.self_pairs}:
+        i, j = sorted(CHAIN.index(x) for x in p)
+        for la in links[i]:
+            for lb in links[j]:
+                assert allowed.get(frozenset((la, lb))) in ("adjacent", "default", "always", "never"), (la, lb)
 
 
 def test_sphere_distances_match_numpy(panda, urdf_geometry, pin_model):
@@ -188,7 +206,7 @@ def test_sphere_distances_match_numpy(panda, urdf_geometry, pin_model):
 
 
 def test_self_contacts_are_real_and_adjacent_links_are_not_checked(panda, urdf_geometry, pin_model):
-    w = collision_world(panda)
+    w = collision_world(panda, matrix_samples=0)  # every non-adjacent pair checked
     assert not w.collides(READY)
     near = w.nearest(READY)
     assert near.pair == "links panda_link5 and panda_link7" and 0 < near.distance < 0.05
@@ -211,7 +229,7 @@ def test_self_contacts_are_real_and_adjacent_links_are_not_checked(panda, urdf_g
             s[2][:3, 3] + (np.array(np.meshgrid(*[[-1, 1]] * 3)).reshape(3, -1).T * s[1]) @ s[2][:3, :3].T)
         assert any(hulls_intersect(pts(sa), pts(sb)) for sa in S[a] for sb in S[b]), c
         # Allowing that pair: it is no longer what is reported.
-        w2 = collision_world(panda, allowed_pairs=[(a, b)])
+        w2 = collision_world(panda, allowed_pairs=[(a, b)], matrix_samples=0)
         c2 = w2.contact(Q[k])
         assert c2 is None or {c2.link, c2.other_link} != {a, b}
         checked += 1

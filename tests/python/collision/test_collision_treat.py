@@ -240,7 +240,9 @@ def test_configuration_at_failure_that_collides_is_reported(tmp_path, bupt):
     assert s["exit_code"] == 3 and s["status"] == "infeasible"
     import re
 
-    m = re.fullmatch(r"the configuration at failure already collides: link (L\d) and obstacle 'tank'", s["message"])
+    m = re.fullmatch(r"the configuration at failure already collides: link (L\d) and obstacle 'tank' "
+                     r"\(penetration ([0-9.]+) mm; allow the pair with collision.allowed_pairs if the model is wrong\)",
+                     s["message"])
     assert m, s["message"]
     # The named link does reach into the tank (its capsule axis within 0.5 + 0.2 m of the centre).
     i = int(m.group(1)[1:])
@@ -248,6 +250,11 @@ def test_configuration_at_failure_that_collides_is_reported(tmp_path, bupt):
     a, b = F[i - 1][:3, 3], F[i][:3, 3]
     t = np.clip(np.dot(tip - a, b - a) / np.dot(b - a, b - a), 0, 1)
     assert np.linalg.norm(a + t * (b - a) - tip) <= 0.7 + 1e-9
+    # The penetration depth: the radii's sum less the axis-to-centre distance (capsule 0.2 m,
+    # sphere 0.5 m), numpy against FCL's contact.
+    depth = 0.7 - np.linalg.norm(a + t * (b - a) - tip)
+    assert abs(s["collision"]["at_failure_penetration_m"] - depth) < 1e-6
+    assert abs(float(m.group(2)) - 1000 * depth) < 0.05 + 1e-3 * 1000 * depth
     assert s["collision"]["at_failure_collides"]
 
 
