@@ -1,4 +1,4 @@
-"""Real arms' collision model (docs/collision.md, issue #25): meshes read only when a check needs
+"""Real arms' collision model (docs/collision.md): meshes read only when a check needs
 them, the allowed-collision matrix as MoveIt keeps it (an SRDF's <disable_collisions>, or one
 sampled as its setup assistant does, cached), and the robot's fixed parts (links above the base,
 other branches) checked against the chain. Checked against example-robot-data's own SRDFs
