@@ -120,7 +120,9 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readwrite("enforce_active_limits", &PassiveOptions::enforce_active_limits,
                      "refuse motions that take the active joint out of its position limits")
       .def_readwrite("passive_stops", &PassiveOptions::passive_stops,
-                     "the passive joint's position limits act as inelastic stops");
+                     "the passive joint's position limits act as inelastic stops")
+      .def_readwrite("brake", &PassiveOptions::brake,
+                     "auto (rest to rest where it reaches, else braked in motion), settled or in-motion");
   typed_options<PassiveOptions>(popt, {"controller", "omega_n", "zeta", "friction", "dt", "t_max"});
   with_json<PassiveOptions>(popt);
 
@@ -165,6 +167,9 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readwrite("stop_hits", &PassiveResult::stop_hits, "passive joint limit stops met by the swing")
       .def_readwrite("first_stop_time", &PassiveResult::first_stop_time, "s")
       .def_readwrite("stop_angle", &PassiveResult::stop_angle, "rad")
+      .def_readwrite("brake_in_motion", &PassiveResult::brake_in_motion, "pd-shooting braked the passive joint in motion")
+      .def_readwrite("cruise_speed", &PassiveResult::cruise_speed, "rad/s, the active joint's cruise speed (in motion)")
+      .def_readwrite("active_speed_at_brake", &PassiveResult::active_speed_at_brake, "rad/s, when the brake engaged")
       .def_readwrite("series", &PassiveResult::series);
   typed(pres, {"controller", "settled", "passive_final", "passive_settle_time", "active_final", "peak_torque"});
   with_json<PassiveResult>(pres);
@@ -270,6 +275,24 @@ void bind_dynamics(pybind11::module_& m) {
                     "m, the end-effector's distance from its pose at failure at each passive.series sample")
       .def_readwrite("max_ee_excursion", &AdjustmentResult::max_ee_excursion,
                      "m, the bound the healthy-joint motion was held to (inf: none)")
+      .def_readonly("active_spec", &AdjustmentResult::active_spec, "the active joint(s) as asked: auto, front, J3, ...")
+      .def_readonly("decision", &AdjustmentResult::decision,
+                    "which controller and active joint decided, and why the earlier ones were passed over")
+      .def_property_readonly("attempts", [](const AdjustmentResult& a) {
+            pyb::list l;
+            for (const auto& t : a.attempts) {
+              pyb::dict d;
+              d["controller"] = t.controller, d["active_joint"] = "J" + std::to_string(t.active + 1);
+              d["reached"] = t.reached, d["passive_settle_time"] = t.passive_settle_time;
+              d["closest"] = t.closest, d["message"] = t.message;
+              l.append(d);
+            }
+            return l; }, "every (controller, active joint) tried, in order: dicts (radians, seconds)")
+      .def_property_readonly("reachable_bands", [](const AdjustmentResult& a) {
+            pyb::dict d;
+            for (const auto& b : a.bands) d[pyb::str("J" + std::to_string(b.joint + 1))] = b.intervals;
+            return d; }, "per healthy joint as the active one: the lock angles [(lo, hi), ...] (rad) it can bring "
+                         "the passive joint to rest at")
       .def("tables", &adjustment_series,
            "The time series as tables (adjust_passive.csv, adjust_healthy.csv: columns in degrees "
            "and seconds, as the files hold them).")
@@ -348,12 +371,14 @@ void bind_dynamics(pybind11::module_& m) {
           require(b.single, "dq: expected one velocity vector of shape (" + std::to_string(r.n()) + ",)");
           v = Eigen::Map<const Eigen::VectorXd>(b.data(), r.n());
         }
-        return ReducedModel(r, k, config(r, q, "q"), parse_active_side(active), gravity_vec(gravity), v);
+        const ActiveSpec a = parse_active_spec(active);
+        return ReducedModel(r, k, config(r, q, "q"), active_candidates(r.n(), k, a).front(), gravity_vec(gravity), v);
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q"), pyb::arg("active") = "front",
       pyb::arg("gravity") = pyb::none(), pyb::arg("dq") = pyb::none(),
       "Dynamics model reconfiguration: the 2-DOF active/passive model of robot at q with "
-      "failed_joint free-swinging. active='front' (J(k-1); J2 when J1 fails) or 'back' (J(k+1)). "
+      "failed_joint free-swinging. active='front' (J(k-1); J2 when J1 fails; also 'auto'), 'back' (J(k+1)) "
+      "or any healthy joint 'J3' (the bodies between the two joints locked into one link). "
       "gravity: None (orbit) or a 3-vector in the base frame. dq: joint velocities at failure "
       "(rad/s, all joints; None = at rest): the other joints are braked at once and the two free "
       "joints keep their generalized momenta.");
@@ -362,6 +387,16 @@ void bind_dynamics(pybind11::module_& m) {
         "True when nothing depends on the passive angle (its rest angle is then fixed).");
   m.def("natural_rest_angle", &natural_rest_angle, pyb::arg("model"), pyb::arg("friction"),
         "qp0 + p_p(0)/friction: where a cyclic passive joint comes to rest (rad).");
+  m.def(
+      "reachable_band",
+      [](const ReducedModel& model, const pyb::object& options, int samples, const pyb::kwargs& kw) {
+        const PassiveOptions o = options_from<PassiveOptions>(options, kw, "reachable_band");
+        pyb::gil_scoped_release nogil;
+        return reachable_band(model, o, samples);
+      },
+      pyb::arg("model"), pyb::arg("options") = pyb::none(), pyb::arg("samples") = 49,
+      "The lock angles [(lo, hi), ...] (rad) the model's active joint can bring its passive joint to "
+      "rest at over pd-shooting's set-points within the active joint's limits (dynamics/reachable_band.hpp).");
   auto cspec = pyb::class_<ControllerSpec>(m, "ControllerSpec", "What a registered passive-joint controller does and reads.")
       .def_readonly("name", &ControllerSpec::name)
       .def_readonly("description", &ControllerSpec::description)
@@ -425,14 +460,14 @@ void bind_dynamics(pybind11::module_& m) {
          const std::string& controller, double omega_n, double zeta, const pyb::object& friction,
          double friction_tau, const pyb::object& final_q, const std::string& active, const pyb::object& gravity,
          double dt, const pyb::object& dq, double pfl_duration, double min_coupling, bool enforce_active_limits,
-         const pyb::object& limits, double max_ee_excursion, double t_max) {
+         const pyb::object& limits, double max_ee_excursion, double t_max, const std::string& brake, int band_samples) {
         const int k = one_joint(r, failed_joint, "failed_joint");
         const Eigen::VectorXd qv = config(r, q, "q");
         Eigen::VectorXd dqv = Eigen::VectorXd::Zero(r.n());
         if (!dq.is_none()) dqv = config(r, dq, "dq");
         require(std::isfinite(target), "target: must be finite");
         AdjustmentOptions o;
-        o.side = parse_active_side(active);
+        o.active = parse_active_spec(active);
         o.gravity = gravity_vec(gravity);
         o.limits = limit_overrides(limits, r.n());
         require(!(max_ee_excursion <= 0), "max_ee_excursion_m: must be > 0 m");
@@ -450,6 +485,9 @@ void bind_dynamics(pybind11::module_& m) {
         p.pfl_duration = pfl_duration;
         p.min_coupling = min_coupling;
         p.enforce_active_limits = enforce_active_limits;
+        p.brake = brake;
+        require(band_samples == 0 || band_samples >= 2, "band_samples: must be 0 (none) or >= 2");
+        o.band_samples = band_samples;
         Eigen::VectorXd fq;
         if (!final_q.is_none()) fq = config(r, final_q, "final_q");
         AdjustmentResult a;
@@ -463,12 +501,13 @@ void bind_dynamics(pybind11::module_& m) {
       pyb::arg("controller") = "pd-shooting", pyb::arg("omega_n") = PdGains{}.omega_n,
       pyb::arg("zeta") = PdGains{}.zeta, pyb::arg("friction") = pyb::none(),
       pyb::arg("friction_tau") = PassiveOptions{}.friction_tau, pyb::arg("final_q") = pyb::none(),
-      pyb::arg("active") = "front", pyb::arg("gravity") = pyb::none(), pyb::arg("dt") = PassiveOptions{}.dt,
+      pyb::arg("active") = "auto", pyb::arg("gravity") = pyb::none(), pyb::arg("dt") = PassiveOptions{}.dt,
       pyb::arg("dq") = pyb::none(), pyb::arg("pfl_duration") = PassiveOptions{}.pfl_duration,
       pyb::arg("min_coupling") = PassiveOptions{}.min_coupling,
       pyb::arg("enforce_active_limits") = PassiveOptions{}.enforce_active_limits,
       pyb::arg("limits") = pyb::none(), pyb::arg("max_ee_excursion") = NAN,
-      pyb::arg("t_max") = PassiveOptions{}.t_max,
+      pyb::arg("t_max") = PassiveOptions{}.t_max, pyb::arg("brake") = PassiveOptions{}.brake,
+      pyb::arg("band_samples") = AdjustmentOptions{}.band_samples,
       "Both adjustment stages, the C++ implementation `treat` uses. Returns an AdjustmentResult "
       "(radians; its to_json() is summary.json's 'adjustment' object, its tables() the CSV files').");
 

@@ -28,8 +28,9 @@ DEFAULT_FRICTION_TAU = _D.friction_tau
 
 def reconfigure(robot, failed_joint, q, active: str = "front", gravity=None, dq=None):
     """The 2-DOF active/passive model (a ``ReducedModel``) of ``robot`` at ``q`` with
-    ``failed_joint`` free-swinging: active joint J(k-1) (``active='front'``; J2 when J1 fails)
-    or J(k+1) (``'back'``). ``gravity``: None (orbit) or a base-frame 3-vector (m/s²).
+    ``failed_joint`` free-swinging: active joint J(k-1) (``active='front'``; J2 when J1 fails),
+    J(k+1) (``'back'``) or any healthy joint (``'J3'``; the bodies between the two joints are
+    locked into one link). ``gravity``: None (orbit) or a base-frame 3-vector (m/s²).
     ``dq``: the joint velocities at failure (rad/s, all joints; None = at rest). The other
     joints are braked at once and the two free joints keep their generalized momenta, so the
     model starts at ``(qa0, qp0, dqa0, dqp0)``."""
@@ -49,12 +50,24 @@ def controller_specs() -> dict[str, _core.ControllerSpec]:
 
 def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
            omega_n: float = DEFAULT_OMEGA_N, zeta: float = DEFAULT_ZETA, friction=None,
-           friction_tau: float = DEFAULT_FRICTION_TAU, final_q=None, active: str = "front",
+           friction_tau: float = DEFAULT_FRICTION_TAU, final_q=None, active="auto",
            gravity=None, dt: float = _D.dt, dq=None, pfl_duration: float = _D.pfl_duration,
            min_coupling: float = _D.min_coupling, enforce_active_limits: bool = _D.enforce_active_limits, limits=None,
-           max_ee_excursion_m=None, t_max: float = _D.t_max) -> _core.AdjustmentResult:
+           max_ee_excursion_m=None, t_max: float = _D.t_max, brake: str = _D.brake,
+           band_samples: int = 25) -> _core.AdjustmentResult:
     """Both stages of the failure treatment from the configuration ``q`` (rad) and velocities
     ``dq`` (rad/s; None = at rest) at failure, the passive joint driven to ``target`` (rad).
+
+    ``active``: ``"auto"`` (the paper's neighbour if it reaches the target, else the single
+    healthy joint that brakes the passive one soonest; then the other registered controllers),
+    ``"front"``, ``"back"``, a joint ``"J3"`` (or several, ``["J3", "J5"]`` / ``"all"``: refused,
+    no multi-joint controller is registered). The result's ``decision``, ``attempts`` and
+    ``reachable_bands`` say what was tried and what each healthy joint can reach.
+
+    ``brake``: ``"auto"`` (rest to rest where it reaches, else braked in motion: the passive joint
+    braked at rest while the active joint still moves, which then stops within its limits),
+    ``"settled"`` or ``"in-motion"``. ``band_samples``: set-points per healthy joint for
+    ``reachable_bands`` (0: none computed).
 
     ``final_q``: the final configuration (the lock-angle study's); None: the IK solution with the
     passive joint at its brake angle that reaches the pose at failure with the least joint
@@ -69,9 +82,10 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
     ``tables()`` / ``series_csv()``: adjust_passive.csv and adjust_healthy.csv."""
     return _core.adjust(robot, failed_joint, np.asarray(q, float), float(target), controller,
                         omega_n=omega_n, zeta=zeta, friction=friction, friction_tau=friction_tau,
-                        final_q=None if final_q is None else np.asarray(final_q, float), active=active,
+                        final_q=None if final_q is None else np.asarray(final_q, float),
+                        active=active if isinstance(active, str) else "[" + ", ".join(map(str, active)) + "]",
                         gravity=gravity, dt=dt, dq=None if dq is None else np.asarray(dq, float),
                         pfl_duration=pfl_duration, min_coupling=min_coupling,
                         enforce_active_limits=enforce_active_limits, limits=limits,
                         max_ee_excursion=math.nan if max_ee_excursion_m is None else float(max_ee_excursion_m),
-                        t_max=t_max)
+                        t_max=t_max, brake=brake, band_samples=band_samples)

@@ -132,4 +132,7 @@ void run_loop(const ReducedSim& sim, double target, const PassiveOptions& o, Ctl
   r.passive_error = x(1) - target;
 }
 
+// pd-shooting braked in motion (brake_in_motion.cpp).
+PassiveResult pd_shooting_in_motion(const ReducedModel& m, double target, const PassiveOptions& o, double mu);
+
 }  // namespace freeswing::passive

@@ -19,6 +19,7 @@ void write_json(JsonWriter& j, const PassiveOptions& o) {
   j.field("active_max_acceleration_deg_s2", rad_to_deg(o.active_max_acceleration));
   j.field("active_max_torque_nm", o.active_max_torque).field("limit_margin", o.limit_margin);
   j.field("enforce_active_limits", o.enforce_active_limits).field("passive_stops", o.passive_stops);
+  j.field("brake", o.brake);
   j.end_object();
 }
 
@@ -41,6 +42,8 @@ void write_json(JsonWriter& j, const PassiveResult& r) {
   j.field("peak_passive_speed_deg_s", rad_to_deg(r.peak_passive_speed));
   j.key("limit_stop").begin_object().field("hits", r.stop_hits).field("first_time_s", r.first_stop_time);
   j.field("angle_deg", rad_to_deg(r.stop_angle)).end_object();
+  j.field("brake_in_motion", r.brake_in_motion).field("cruise_speed_deg_s", rad_to_deg(r.cruise_speed));
+  j.field("active_speed_at_brake_deg_s", rad_to_deg(r.active_speed_at_brake));
   j.end_object();
 }
 

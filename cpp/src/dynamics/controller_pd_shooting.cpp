@@ -169,10 +169,28 @@ double torque_scale(const ReducedModel& m, const PassiveResult& r, double limit,
   return 0.98 * (limit - g) / std::max(r.peak_torque - g, 1e-12);
 }
 
+PassiveResult run_pd_shooting_settled(const ReducedModel& m, double target, const PassiveOptions& o, double mu);
+
 PassiveResult run_pd_shooting(const ReducedModel& m, double target, const PassiveOptions& o) {
   const double mu = friction_for(m, o);
   require(mu > 0, "friction: pd-shooting needs friction > 0 on the passive joint (without it the "
                   "passive joint never comes to rest once the active one stops); use pfl");
+  if (o.brake == "in-motion" || (o.brake == "auto" && passive_is_cyclic(m)))
+    return pd_shooting_in_motion(m, target, o, mu);
+  if (o.brake == "settled") return run_pd_shooting_settled(m, target, o, mu);
+  // auto: the paper's rest-to-rest motion where it reaches, else braked in motion.
+  try {
+    return run_pd_shooting_settled(m, target, o, mu);
+  } catch (const InputError& settled) {
+    try {
+      return pd_shooting_in_motion(m, target, o, mu);
+    } catch (const InputError& moving) {
+      throw InputError(std::string(settled.what()) + "; braked in motion: " + moving.what());
+    }
+  }
+}
+
+PassiveResult run_pd_shooting_settled(const ReducedModel& m, double target, const PassiveOptions& o, double mu) {
   const ActiveLimits L = active_limits(m, o);
   double scale = 1.0;
   for (int round = 0;; ++round) {

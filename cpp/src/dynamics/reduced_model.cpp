@@ -79,32 +79,51 @@ ActiveSide parse_active_side(const std::string& s) {
                    "joint after it), got '" + s + "'");
 }
 
+int side_joint(int n, int failed, ActiveSide side) {
+  require(failed >= 0 && failed < n, "failed_joint: out of range J1..J" + std::to_string(n));
+  if (side == ActiveSide::Front && failed >= 1) return failed - 1;
+  require(failed + 1 < n, "active: J" + std::to_string(failed + 1) +
+                              " is the last joint; it has no next joint to act as the active one");
+  return failed + 1;
+}
+
 ReducedModel::ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd& q,
                            ActiveSide side, const Eigen::Vector3d& gravity,
                            const Eigen::VectorXd& dq)
     : q0_(q), gravity_(gravity) {
+  require(robot.n() >= 2, "robot: the reduced model needs at least two joints");
+  build(robot, failed, side_joint(robot.n(), failed, side), dq);
+}
+
+ReducedModel::ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd& q, int active,
+                           const Eigen::Vector3d& gravity, const Eigen::VectorXd& dq)
+    : q0_(q), gravity_(gravity) {
+  build(robot, failed, active, dq);
+}
+
+void ReducedModel::build(const Robot& robot, int failed, int active, const Eigen::VectorXd& dq) {
+  const Eigen::VectorXd& q = q0_;
+  const Eigen::Vector3d& gravity = gravity_;
   const int n = robot.n();
   require(n >= 2, "robot: the reduced model needs at least two joints");
   require(failed >= 0 && failed < n, "failed_joint: out of range J1..J" + std::to_string(n));
+  require(active >= 0 && active < n, "active: J" + std::to_string(active + 1) + " is out of range J1..J" +
+                                         std::to_string(n));
+  require(active != failed, "active: J" + std::to_string(active + 1) +
+                                " is the failed joint; the active joint must be a healthy one");
   robot.check_q(q, "q");
   require(gravity.allFinite(), "gravity: must be finite");
-  if (side == ActiveSide::Front && failed >= 1) {
-    j1_ = failed - 1;
-    active_ = j1_;
-    passive_ = failed;
-  } else {
-    require(failed + 1 < n, "active: J" + std::to_string(failed + 1) +
-                                " is the last joint; it has no next joint to act as the active one");
-    j1_ = failed;
-    active_ = failed + 1;
-    passive_ = failed;
-  }
-  j2_ = j1_ + 1;
+  active_ = active;
+  passive_ = failed;
+  j1_ = std::min(active, failed);
+  j2_ = std::max(active, failed);
 
   Frame F[kMaxJoints + 1];
   joint_frames(robot, q.data(), F);
   base_j1_ = iso(F[j1_]);
-  f1_j2_ = robot.after(j1_);
+  const Eigen::Isometry3d F1 = base_j1_ * rot_z(q(j1_));
+  // The joints between j1 and j2 are locked at q: the distal joint's frame is fixed in F1.
+  f1_j2_ = F1.inverse() * iso(F[j2_]);
   const Eigen::Isometry3d F2 = iso(F[j2_]) * rot_z(q(j2_));
 
   auto link_body = [&](int i) {
@@ -114,15 +133,17 @@ ReducedModel::ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd
     b.inertia = robot.links()[i].inertia;
     return b;
   };
-  prox_links_ = {j1_};
-  prox_ = transform(robot.body(j1_), link_body(j1_));
-  std::vector<BodyInertia> parts;
-  for (int i = j2_; i < n; ++i) {
-    dist_links_.push_back(i);
-    const Eigen::Isometry3d W = iso(F[i]) * rot_z(q(i)) * robot.body(i);
-    parts.push_back(transform(F2.inverse() * W, link_body(i)));
-  }
-  dist_ = fuse(parts);
+  auto fused = [&](int from, int to, const Eigen::Isometry3d& frame, std::vector<int>& links) {
+    std::vector<BodyInertia> parts;
+    for (int i = from; i < to; ++i) {
+      links.push_back(i);
+      const Eigen::Isometry3d W = iso(F[i]) * rot_z(q(i)) * robot.body(i);
+      parts.push_back(transform(frame.inverse() * W, link_body(i)));
+    }
+    return fuse(parts);
+  };
+  prox_ = fused(j1_, j2_, F1, prox_links_);
+  dist_ = fused(j2_, n, F2, dist_links_);
 
   const Eigen::Vector3d z1 = F[j1_].R.col(2), z2 = F[j2_].R.col(2);
   const double c = std::min(1.0, std::abs(z1.dot(z2)));

@@ -33,6 +33,8 @@ void check_options(const PassiveOptions& o) {
   require(std::isnan(o.active_max_torque) || (std::isfinite(o.active_max_torque) && o.active_max_torque >= 0),
           "active_max_torque: must be >= 0 N m (0 = none, NaN = the robot file's)");
   require(std::isfinite(o.limit_margin) && o.limit_margin > 0 && o.limit_margin <= 1, "limit_margin: must be in (0, 1]");
+  require(o.brake == "auto" || o.brake == "settled" || o.brake == "in-motion",
+          "brake: expected auto, settled or in-motion, got '" + o.brake + "'");
   caps::check_count(o.t_max / o.dt, caps::kSimulationSteps, "dt", "the simulation steps t_max / dt");
 }
 
@@ -92,7 +94,7 @@ PassiveResult adjust_passive(const ReducedModel& m, double target, const Passive
   require(std::isfinite(target), "target: must be finite");
   const ControllerInfo& c = find_controller(o.controller);
   const double mu = friction_for(m, o);
-  if (mu > 0 && passive_is_cyclic(m)) {
+  if (mu > 0 && o.brake == "settled" && passive_is_cyclic(m)) {
     const double rest = natural_rest_angle(m, mu);
     if (std::abs(rest - target) >= o.tol_q)
       throw InputError(
@@ -102,7 +104,7 @@ PassiveResult adjust_passive(const ReducedModel& m, double target, const Passive
           "its momentum changes by friction alone and it comes to rest at " + fmt(rest * kDegPerRad) +
           " deg (angle at failure + momentum / friction) whatever the active joint does, not at the "
           "target " + fmt(target * kDegPerRad) + " deg; lock it at " + fmt(rest * kDegPerRad) +
-          " deg or choose another active joint");
+          " deg, brake it in motion (brake: in-motion) or choose another active joint");
   }
   return c.make()->run(m, target, o);
 }

@@ -1,10 +1,15 @@
 #include "freeswing/pipeline/adjustment.hpp"
 
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
+
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/units.hpp"
+#include "freeswing/dynamics/controller.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
 
@@ -12,7 +17,7 @@ namespace freeswing {
 
 ReducedModel adjustment_model(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
                               const AdjustmentOptions& o) {
-  return ReducedModel(robot, failed, q, o.side, o.gravity, dq);
+  return ReducedModel(robot, failed, q, active_candidates(robot.n(), failed, o.active).front(), o.gravity, dq);
 }
 
 void run_passive_stage(const Robot& robot, const ReducedModel& model, double target, const AdjustmentOptions& o,
@@ -57,6 +62,171 @@ void run_passive_stage(const Robot& robot, const ReducedModel& model, double tar
     ex = std::max(ex, r.passive_excursion[i]);
   }
   r.passive_max_ee_excursion = ex;
+  // Every joint's torque along the passive stage: the accelerations of the two moving joints
+  // from the reduced model, the rest from the full arm's Newton-Euler.
+  const int n = robot.n();
+  KDL::ChainIdSolver_RNE rne(robot.chain(), KDL::Vector(o.gravity.x(), o.gravity.y(), o.gravity.z()));
+  KDL::JntArray kq(n), kdq(n), kddq(n), ktau(n);
+  KDL::Wrenches fext(robot.chain().getNrOfSegments(), KDL::Wrench::Zero());
+  r.passive_joint_torque.assign(S.t.size() * n, NAN);
+  const double mu = r.passive_options.friction;
+  for (size_t i = 0; i < S.t.size(); ++i) {
+    const bool braked = std::isfinite(r.passive.passive_settle_time) && S.t[i] >= r.passive.passive_settle_time;
+    Eigen::Matrix2d M;
+    Eigen::Vector2d hg;
+    model.evaluate(S.qa[i], S.qp[i], S.dqa[i], braked ? 0.0 : S.dqp[i], M, hg);
+    Eigen::Vector2d dd;
+    if (braked)
+      dd << (S.tau[i] - hg(0)) / M(0, 0), 0.0;
+    else
+      dd = M.ldlt().solve(Eigen::Vector2d(S.tau[i], -mu * S.dqp[i]) - hg);
+    kq.data = r.q_failure;
+    kq(r.active) = S.qa[i], kq(r.failed) = S.qp[i];
+    kdq.data.setZero(), kddq.data.setZero();
+    kdq(r.active) = S.dqa[i], kdq(r.failed) = braked ? 0.0 : S.dqp[i];
+    kddq(r.active) = dd(0), kddq(r.failed) = dd(1);
+    rne.CartToJnt(kq, kdq, kddq, fext, ktau);
+    for (int j = 0; j < n; ++j) r.passive_joint_torque[i * n + j] = j == r.active ? S.tau[i] : ktau(j);
+  }
+}
+
+namespace {
+
+std::string deg(double rad) {
+  std::ostringstream s;
+  s.precision(5);
+  s << rad * kDegPerRad;
+  return s.str();
+}
+
+std::string jn(int i) { return "J" + std::to_string(i + 1); }
+
+// The angle of `bands` (one joint's) nearest to target; NaN when empty.
+double nearest_in(const AngleIntervals& v, double target) {
+  double best = NAN;
+  for (auto [a, b] : v) {
+    const double c = std::clamp(target, a, b);
+    if (std::isnan(best) || std::abs(c - target) < std::abs(best - target)) best = c;
+  }
+  return best;
+}
+
+}  // namespace
+
+bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
+                       double target, const AdjustmentOptions& o, AdjustmentResult& r) {
+  const std::vector<int> cand = active_candidates(robot.n(), failed, o.active);
+  std::vector<std::string> controllers{o.passive.controller};
+  if (o.other_controllers)
+    for (const auto& c : controller_names())
+      if (c != o.passive.controller) controllers.push_back(c);
+  std::vector<ActiveAttempt> attempts;
+  std::optional<AdjustmentResult> best, unsettled;
+  int best_attempt = -1;
+  for (const std::string& ctl : controllers) {
+    for (size_t i = 0; i < cand.size(); ++i) {
+      ActiveAttempt at;
+      at.controller = ctl;
+      at.active = cand[i];
+      AdjustmentResult tr;
+      try {
+        const ReducedModel model(robot, failed, q, cand[i], o.gravity, dq);
+        AdjustmentOptions oc = o;
+        oc.passive.controller = ctl;
+        run_passive_stage(robot, model, target, oc, tr);
+        at.reached = tr.passive.settled;
+        at.closest = tr.passive.passive_final;
+        if (at.reached)
+          at.passive_settle_time = tr.passive.passive_settle_time;
+        else
+          at.message = "the passive joint did not settle at the target within t_max (it ended at " +
+                       deg(tr.passive.passive_final) + " deg)";
+      } catch (const InputError& e) {
+        at.message = e.what();
+      }
+      attempts.push_back(at);
+      if (!at.reached && at.message.rfind("the passive joint did not settle", 0) == 0 && !unsettled)
+        unsettled = tr;
+      if (at.reached && (!best || at.passive_settle_time < best->passive.passive_settle_time)) {
+        best = std::move(tr);
+        best_attempt = static_cast<int>(attempts.size()) - 1;
+      }
+      // The paper's choice (the first candidate) is kept whenever it reaches.
+      if (best && i == 0) break;
+    }
+    if (best) break;
+  }
+  // Closest angles of the refused attempts from the bands, where they were computed.
+  for (auto& at : attempts)
+    if (std::isnan(at.closest))
+      for (const auto& b : r.bands)
+        if (b.joint == at.active) at.closest = nearest_in(b.intervals, target);
+  std::vector<ActiveJointBand> bands = std::move(r.bands);
+  if (!best) {
+    // Reached by none: every refused attempt's closest angle, from a coarse band where none was computed.
+    for (auto& at : attempts) {
+      if (!std::isnan(at.closest)) continue;
+      try {
+        const ReducedModel model(robot, failed, q, at.active, o.gravity, dq);
+        PassiveOptions po = o.passive;
+        const MotionLimits L = motion_limits(robot, o.limits);
+        po.active_max_velocity = L.velocity(at.active), po.active_max_acceleration = L.acceleration(at.active);
+        at.closest = nearest_in(reachable_band(model, po, 9), target);
+      } catch (const InputError&) {
+      }
+    }
+    r = unsettled ? std::move(*unsettled) : AdjustmentResult{};
+    r.bands = std::move(bands);
+    r.attempts = attempts;
+    r.active_spec = o.active.text();
+    r.failed = failed;
+    r.target = target;
+    if (!unsettled) {
+      r.active = cand.front();
+      r.active_joint = robot.joints()[r.active].name;
+      r.q_failure = q;
+      r.dq_failure = dq.size() ? dq : Eigen::VectorXd::Zero(robot.n());
+      r.pose_at_failure = fk(robot, q.data());
+      r.limits = motion_limits(robot, o.limits);
+      r.passive_options = o.passive;
+    }
+    std::ostringstream s;
+    s << "no controller brings " << robot.joints()[failed].name << " to rest at " << deg(target) << " deg:";
+    for (const auto& at : attempts) {
+      s << " [" << at.controller << ", active " << jn(at.active);
+      if (std::isfinite(at.closest)) s << ", closest " << deg(at.closest) << " deg";
+      s << "] " << at.message << ";";
+    }
+    r.message = s.str();
+    r.message.pop_back();
+    return false;
+  }
+  r = std::move(*best);
+  r.bands = std::move(bands);
+  r.attempts = attempts;
+  r.active_spec = o.active.text();
+  std::ostringstream d;
+  const ActiveAttempt& w = attempts[best_attempt];
+  d << w.controller << " with " << jn(w.active);
+  if (best_attempt == 0)
+    d << (cand.size() > 1 ? ": the paper's choice (the failed joint's neighbour) reaches the target"
+                          : ": as asked");
+  else {
+    d << ": the earliest brake (" << w.passive_settle_time << " s) among the joints that reach the target; passed over:";
+    for (size_t i = 0; i < attempts.size(); ++i)
+      if (static_cast<int>(i) == best_attempt)
+        continue;
+      else if (!attempts[i].reached)
+        d << " " << attempts[i].controller << "/" << jn(attempts[i].active) << " (does not reach),";
+      else
+        d << " " << attempts[i].controller << "/" << jn(attempts[i].active) << " (brakes later, at "
+          << attempts[i].passive_settle_time << " s),";
+    d.seekp(-1, std::ios_base::end);
+    d << " ";
+  }
+  r.decision = d.str();
+  while (!r.decision.empty() && r.decision.back() == ' ') r.decision.pop_back();
+  return true;
 }
 
 Eigen::VectorXd nearest_final_configuration(const Robot& robot, const AdjustmentResult& r) {
@@ -112,12 +282,15 @@ AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q
                         double target, const Eigen::VectorXd* final_q, const AdjustmentOptions& o) {
   robot.check_q(q, "q");
   require(std::isfinite(target), "target: must be finite");
-  const ReducedModel model = adjustment_model(robot, failed, q, dq, o);
   AdjustmentResult r;
-  run_passive_stage(robot, model, target, o, r);
-  if (!r.passive.settled) {
+  if (o.band_samples > 0)
+    r.bands = reachable_bands(robot, failed, q, dq, o.gravity, o.passive, motion_limits(robot, o.limits),
+                              o.band_samples);
+  if (!run_passive_stage(robot, failed, q, dq, target, o, r)) {
+    // One controller and one joint asked for: its refusal is the answer, as an InputError.
+    if (r.attempts.size() == 1 && !r.passive.series.t.size()) throw InputError(r.attempts[0].message);
     r.status = 3;
-    r.message = "adjustment: the passive joint did not settle at the target within t_max";
+    r.message = "adjustment: " + r.message;
     return r;
   }
   Eigen::VectorXd fq;

@@ -1,5 +1,7 @@
 #include "freeswing/pipeline/scenario.hpp"
 
+#include "freeswing/dynamics/active_joints.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -257,9 +259,25 @@ Scenario read_scenario(const std::string& path, const std::string& data_dir) {
   if (const YAML::Node n = root["adjustment"]) {
     if (n["gravity"])
       R.fail("adjustment.gravity", "replaced by the top-level field 'gravity: [gx, gy, gz]' (m/s^2, base frame)");
-    R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "max_ee_excursion_m"}, "adjustment");
+    R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "max_ee_excursion_m", "active", "brake"}, "adjustment");
     auto& A = s.adjustment;
     if (n["controller"]) A.controller = one_of(R, n["controller"], "adjustment.controller", {"pd-shooting", "pfl"});
+    if (const YAML::Node a = n["active"]) {
+      std::string t;
+      if (a.IsSequence()) {
+        for (std::size_t i = 0; i < a.size(); ++i) t += (i ? ", " : "[") + R.str(a[i], "adjustment.active");
+        t += "]";
+      } else {
+        t = R.str(a, "adjustment.active");
+      }
+      try {
+        parse_active_spec(t, "value");
+      } catch (const InputError& e) {
+        R.fail("adjustment.active", e.what());
+      }
+      A.active = t;
+    }
+    if (n["brake"]) A.brake = one_of(R, n["brake"], "adjustment.brake", {"auto", "settled", "in-motion"});
     if (n["omega_n"]) A.omega_n = R.positive(n["omega_n"], "adjustment.omega_n");
     if (n["zeta"]) A.zeta = R.positive(n["zeta"], "adjustment.zeta");
     if (n["friction"]) {

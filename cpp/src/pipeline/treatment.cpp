@@ -1,5 +1,6 @@
 #include "freeswing/pipeline/treatment.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -220,6 +221,8 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   if (s.adjustment.friction) po.friction = *s.adjustment.friction;
   po.dt = s.adjustment.dt;
   po.t_max = s.adjustment.t_max;
+  po.brake = s.adjustment.brake;
+  ao.active = parse_active_spec(s.adjustment.active, s.path + ": field 'adjustment.active'");
   const ReducedModel model = adjustment_model(robot, k, s.q_at_failure, s.dq_at_failure, ao);
   R.active_joint = robot.joints()[model.active_joint()].name;
   R.axis_relation = to_string(model.axis_relation());
@@ -279,11 +282,19 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
   // within the passive joint's reachable settling range) and try once more.
   progress("underactuated adjustment", 0.0);
+  // The lock angles each healthy joint can reach (summary.json's reachable_bands).
+  const std::vector<ActiveJointBand> bands =
+      ao.band_samples > 0 ? reachable_bands(robot, k, s.q_at_failure, s.dq_at_failure, ao.gravity, po, R.limits,
+                                            ao.band_samples)
+                          : std::vector<ActiveJointBand>{};
   auto attempt = [&](double angle, AdjustmentResult& out) -> bool {
     try {
       out = AdjustmentResult{};
-      run_passive_stage(robot, model, angle, ao, out);
-      return true;
+      out.bands = bands;
+      if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, ao, out)) return true;
+      // Reached by none: keep the closest attempt's result (if it ran) and say why.
+      R.message = std::string("adjustment: ") + out.message;
+      return out.passive.series.t.size() > 0;
     } catch (const InputError& e) {
       R.message = std::string("adjustment: ") + e.what();
       return false;
@@ -291,23 +302,37 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   };
   double allow_lo = -INFINITY, allow_hi = INFINITY;
   bool adjusted = attempt(R.lock.best_angle, R.adjustment);
-  if (!adjusted && po.controller == "pd-shooting" && !passive_is_cyclic(model)) {
-    double rlo = INFINITY, rhi = -INFINITY;
-    const Joint& A = robot.joints()[model.active_joint()];
-    PassiveOptions scan = po;
-    scan.active_max_velocity = R.limits.velocity(model.active_joint());
-    scan.active_max_acceleration = R.limits.acceleration(model.active_joint());
-    for (int i = 0; i <= 48; ++i) {
-      const double qa = model.qa0() - M_PI + i * (2 * M_PI / 48);
-      if (qa < A.lower || qa > A.upper) continue;
-      bool left = false;
-      const double th = settling_angle(model, qa, scan, mu, &left);
-      if (std::isfinite(th) && !left) rlo = std::min(rlo, th), rhi = std::max(rhi, th);
-    }
+  if (!adjusted && !passive_is_cyclic(model) && !band_union(bands).empty()) {
+    // The reachable lock angles of every healthy joint (reachable_band.hpp), the interval
+    // nearest the study's angle first.
+    AngleIntervals reach = band_union(bands);
+    std::sort(reach.begin(), reach.end(), [&](const auto& x, const auto& y) {
+      auto d = [&](const std::pair<double, double>& v) {
+        return std::abs(std::clamp(R.unrestricted_best_angle, v.first, v.second) - R.unrestricted_best_angle);
+      };
+      return d(x) < d(y);
+    });
+    double rlo = reach.front().first, rhi = reach.front().second;
     const double margin = 0.5 * kRadPerDeg;
     const Joint& P = robot.joints()[k];
-    const double alo = std::max(P.lower, rlo + margin), ahi = std::min(P.upper, rhi - margin);
-    bool rechosen = alo <= ahi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, alo, ahi);
+    double alo = 0, ahi = -1;
+    bool rechosen = false;
+    for (const auto& iv : reach) {
+      rlo = iv.first, rhi = iv.second;
+      alo = std::max(P.lower, rlo + margin), ahi = std::min(P.upper, rhi - margin);
+      if (alo <= ahi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, alo, ahi)) {
+        rechosen = true;
+        break;
+      }
+    }
+    if (!rechosen) {
+      // None of set C in any band: the widest band for the study's re-run below.
+      auto widest = *std::max_element(reach.begin(), reach.end(), [](const auto& x, const auto& y) {
+        return x.second - x.first < y.second - y.first;
+      });
+      rlo = widest.first, rhi = widest.second;
+      alo = std::max(P.lower, rlo + margin), ahi = std::min(P.upper, rhi - margin);
+    }
     std::string how = "locked at the best reachable angle of set C";
     if (!rechosen && alo <= ahi && lo.threshold_rule == ThresholdRule::TopFraction) {
       // No member of set C is reachable: rank set A within the reachable range by the same rule
@@ -331,7 +356,8 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       allow_lo = rlo + margin, allow_hi = rhi - margin;
       std::ostringstream m;
       m << "the study's best angle " << R.unrestricted_best_angle * kDegPerRad
-        << " deg cannot be reached by " << po.controller << " (the passive joint settles only within ["
+        << " deg cannot be reached by " << po.controller << " with " << ao.active.text()
+        << " active joints (the nearest band of reachable angles is ["
         << rlo * kDegPerRad << ", " << rhi * kDegPerRad << "] deg); " << how;
       R.lock_note = m.str();
       R.message.clear();
@@ -358,6 +384,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     }
   }
   R.stage_times.push_back({"underactuated", sw.lap()});
+  if (adjusted && !R.adjustment.active_joint.empty()) R.active_joint = R.adjustment.active_joint;
   if (!adjusted) {
     R.status = 3;
     return R;

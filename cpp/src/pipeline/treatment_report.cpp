@@ -57,6 +57,24 @@ void write_adjustment(JsonWriter& j, const AdjustmentResult& a, double max_ee_ex
   j.begin_object();
   j.field("failed_joint", "J" + std::to_string(a.failed + 1));
   j.field("controller", P.controller).field("active_joint", a.active_joint).field("axis_relation", a.axis_relation);
+  // Which active joint and controller decided, what else was tried, and the per-joint bands.
+  j.field("active_spec", a.active_spec).field("decision", a.decision);
+  j.key("active_joints").array(std::vector<std::string>{a.active_joint});
+  j.key("attempts").begin_array();
+  for (const auto& t : a.attempts) {
+    j.begin_object().field("controller", t.controller).field("active_joint", "J" + std::to_string(t.active + 1));
+    j.field("reached", t.reached).field("passive_settle_time_s", t.passive_settle_time);
+    j.field("closest_deg", t.closest * kDegPerRad).field("message", t.message).end_object();
+  }
+  j.end_array();
+  j.key("reachable_bands").begin_array();
+  for (const auto& b : a.bands) {
+    j.begin_object().field("active_joint", "J" + std::to_string(b.joint + 1));
+    j.key("intervals_deg").begin_array();
+    for (auto [lo, hi] : b.intervals) j.array(std::vector<double>{lo * kDegPerRad, hi * kDegPerRad});
+    j.end_array().field("note", b.note).end_object();
+  }
+  j.end_array();
   j.field("omega_n", o.gains.omega_n).field("zeta", o.gains.zeta).field("kp", o.gains.kp()).field("kd", o.gains.kd());
   j.field("friction", P.friction).field("dt_s", o.dt);
   j.key("q_failure_deg").array(rad_to_deg(a.q_failure)).key("dq_failure_deg_s").array(rad_to_deg(a.dq_failure));
@@ -65,6 +83,9 @@ void write_adjustment(JsonWriter& j, const AdjustmentResult& a, double max_ee_ex
   j.field("passive_settle_time_s", P.passive_settle_time);
   j.field("active_initial_deg", a.q_failure(a.active) * kDegPerRad).field("active_final_deg", P.active_final * kDegPerRad);
   j.field("active_setpoint_deg", P.qa_star * kDegPerRad);
+  j.field("brake", o.brake).field("brake_in_motion", P.brake_in_motion);
+  j.field("active_cruise_speed_deg_s", P.cruise_speed * kDegPerRad);
+  j.field("active_speed_at_brake_deg_s", P.active_speed_at_brake * kDegPerRad);
   j.field("active_settle_time_s", P.active_settle_time).field("peak_active_torque_nm", P.peak_torque);
   j.key("post_brake_configuration_deg");
   if (a.q_post_brake.size()) j.array(rad_to_deg(a.q_post_brake)); else j.null();
@@ -139,9 +160,19 @@ std::vector<SeriesTable> adjustment_series(const AdjustmentResult& a) {
                   {"t_s", "active_deg", "passive_deg", "active_rate_deg_s", "passive_rate_deg_s", "active_torque_nm",
                    "ee_excursion_m"},
                   {}};
-    for (size_t i = 0; i < S.t.size(); ++i)
+    // Every joint: angle, rate and torque (the locked ones still, at their brakes' torque).
+    for (int k = 1; k <= n; ++k)
+      for (const char* c : {"_deg", "_rate_deg_s", "_torque_nm"}) T.columns.push_back("J" + std::to_string(k) + c);
+    const bool all = a.passive_joint_torque.size() == S.t.size() * static_cast<size_t>(n);
+    for (size_t i = 0; i < S.t.size(); ++i) {
       T.values.insert(T.values.end(), {S.t[i], S.qa[i] * kDegPerRad, S.qp[i] * kDegPerRad, S.dqa[i] * kDegPerRad,
                                        S.dqp[i] * kDegPerRad, S.tau[i], a.passive_excursion[i]});
+      for (int k = 0; k < n; ++k) {
+        const double q = k == a.active ? S.qa[i] : k == a.failed ? S.qp[i] : a.q_failure(k);
+        const double v = k == a.active ? S.dqa[i] : k == a.failed ? S.dqp[i] : 0.0;
+        T.values.insert(T.values.end(), {q * kDegPerRad, v * kDegPerRad, all ? a.passive_joint_torque[i * n + k] : NAN});
+      }
+    }
     out.push_back(std::move(T));
   }
   if (a.healthy_done && !a.healthy.t.empty()) {

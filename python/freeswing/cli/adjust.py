@@ -32,8 +32,13 @@ def add_arguments(p) -> None:
     p.add_argument("--target-deg", type=float, required=True, help="lock angle of the failed joint (deg)")
     p.add_argument("--controller", default=PassiveOptions().controller,
                    help=f"a registered controller (default {PassiveOptions().controller}; see freeswing.controllers())")
-    p.add_argument("--active", default="front", choices=["front", "back"],
-                   help="active joint: front = J(k-1) (J2 when J1 fails), back = J(k+1)")
+    p.add_argument("--active", default="auto",
+                   help="active joint: auto (default: the paper's neighbour if it reaches, else the healthy "
+                        "joint that brakes the passive one soonest), front = J(k-1) (J2 when J1 fails), "
+                        "back = J(k+1), or a joint J3")
+    p.add_argument("--brake", default=d.brake, choices=["auto", "settled", "in-motion"],
+                   help="when the passive joint may be braked: auto (default: rest to rest where it reaches, "
+                        "else in motion), settled, in-motion (the active joint still moving)")
     p.add_argument("--omega-n", type=float, default=DEFAULT_OMEGA_N,
                    help=f"PD natural frequency, rad/s (default {DEFAULT_OMEGA_N})")
     p.add_argument("--zeta", type=float, default=DEFAULT_ZETA, help=f"PD damping ratio (default {DEFAULT_ZETA})")
@@ -78,6 +83,8 @@ def print_summary(s: dict) -> None:
           f"peak {_num(ps['peak_velocity_ratio'], '.2f')} of {lim['max_velocity_deg_s']:g} deg/s and "
           f"{_num(ps['peak_acceleration_ratio'], '.2f')} of {lim['max_acceleration_deg_s2']:g} deg/s^2, "
           f"peak torque {s['peak_active_torque_nm']:.4g} N m")
+    if s.get("decision"):
+        print(f"decision    {s['decision']}")
     if ps["limit_stop"]["hits"]:
         print(f"limit stop  {s['failed_joint']} hit its stop at {ps['limit_stop']['angle_deg']:.2f} deg "
               f"(t = {ps['limit_stop']['first_time_s']:.2f} s, {ps['limit_stop']['hits']} contact(s))")
@@ -121,7 +128,8 @@ def run(args) -> int:
         r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
                    zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
                    gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq,
-                   limits=limits or None, max_ee_excursion_m=args.max_ee_excursion_m, t_max=args.t_max)
+                   limits=limits or None, max_ee_excursion_m=args.max_ee_excursion_m, t_max=args.t_max,
+                   brake=args.brake)
         bar("both stages (simulating)", 1.0)
     text = r.to_json()  # summary.json's "adjustment" object: the one C++ serialiser
     s = json.loads(text)

@@ -1,6 +1,7 @@
 // Reduced (2-DOF) model against the full arm (KDL), conservation laws of the simulator, the two
 // controllers on the reference arm, and the no-allocation property of the flight-style step.
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <kdl/chaindynparam.hpp>
 
 #include "alloc_counter.hpp"
@@ -73,6 +74,49 @@ TEST_P(BothArms, ReducedModelIsTheFullModelWithOtherJointsLocked) {
       }
     }
   }
+}
+
+// Any healthy joint as the active one (the bodies between it and the passive joint locked into
+// one link): for every (passive, active) pair the model is still the full arm's 2x2 block, with
+// the other joints still, the closed form and KDL on the 2-DOF chain alike; the fused links
+// cover the arm once.
+TEST_P(BothArms, AnyHealthyJointAsActiveIsTheFullModelWithOthersLocked) {
+  Robot r = Robot::from_file(data(GetParam()));
+  std::mt19937_64 gen(21);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const Eigen::Vector3d grav(0.3, -9.81, 1.2);
+  for (int k = 0; k < r.n(); ++k) {
+    for (int a = 0; a < r.n(); ++a) {
+      if (a == k) continue;
+      Eigen::VectorXd q = test::random_q(r, gen);
+      ReducedModel m(r, k, q, a, grav);
+      ASSERT_EQ(m.active_joint(), a);
+      ASSERT_EQ(m.passive_joint(), k);
+      std::vector<int> links = m.active_links();
+      links.insert(links.end(), m.passive_links().begin(), m.passive_links().end());
+      std::sort(links.begin(), links.end());
+      EXPECT_EQ(static_cast<int>(links.size()), r.n() - std::min(a, k));
+      EXPECT_EQ(links.front(), std::min(a, k));
+      for (int s = 0; s < 2; ++s) {
+        const double qa = q(a) + (s ? 2 * U(gen) : 0), qp = q(k) + (s ? 2 * U(gen) : 0);
+        const double dqa = U(gen), dqp = U(gen);
+        Eigen::VectorXd qf = q, dq = Eigen::VectorXd::Zero(r.n());
+        qf(a) = qa, qf(k) = qp, dq(a) = dqa, dq(k) = dqp;
+        const Full F = full_dynamics(r, qf, dq, grav);
+        Eigen::Matrix2d Ms;
+        Ms << F.M(a, a), F.M(a, k), F.M(k, a), F.M(k, k);
+        const Eigen::Vector2d hs(F.h(a), F.h(k)), gs(F.g(a), F.g(k));
+        const double tol = 1e-10 * (1 + Ms.cwiseAbs().maxCoeff());
+        EXPECT_LT((m.mass_matrix(qa, qp) - Ms).cwiseAbs().maxCoeff(), tol) << "k=" << k << " a=" << a;
+        EXPECT_LT((m.bias(qa, qp, dqa, dqp) - hs).cwiseAbs().maxCoeff(), tol) << "k=" << k << " a=" << a;
+        EXPECT_LT((m.gravity_torque(qa, qp) - gs).cwiseAbs().maxCoeff(), 10 * tol) << "k=" << k << " a=" << a;
+        EXPECT_LT((m.mass_matrix_kdl(qa, qp) - Ms).cwiseAbs().maxCoeff(), tol);
+        EXPECT_LT((m.bias_kdl(qa, qp, dqa, dqp) - hs).cwiseAbs().maxCoeff(), tol);
+      }
+    }
+  }
+  EXPECT_THROW(ReducedModel(r, 2, test::random_q(r, gen), 2), InputError);
+  EXPECT_THROW(ReducedModel(r, 2, test::random_q(r, gen), r.n()), InputError);
 }
 
 // Fused links: masses add up, and the fused COM is the mass-weighted mean of the link COMs

@@ -70,7 +70,7 @@ def test_paper_scenario_has_the_papers_shape():
         assert r.active_settle_time < 20 and r.passive_settle_time > 15
         assert np.degrees(r.peak_active_speed) <= 4 + 1e-9
     with pytest.raises(fs.InputError, match=r"settles only within \[93\.\d+, 10\d(\.\d+)?\] deg"):
-        _core.adjust_passive(model, np.radians(92), dt=2e-3)
+        _core.adjust_passive(model, np.radians(92), dt=2e-3, brake="settled")
 
 
 @pytest.mark.parametrize("name", sorted(UNCONTROLLABLE))
@@ -79,7 +79,39 @@ def test_uncontrollable_joints_refuse_with_their_rest_angle(name):
     assert _core.passive_is_cyclic(model)
     k = model.passive_index
     with pytest.raises(fs.InputError, match="comes to rest at"):
-        _core.adjust_passive(model, s["q_at_failure"][k] + 0.5, dt=2e-3)
+        _core.adjust_passive(model, s["q_at_failure"][k] + 0.5, dt=2e-3, brake="settled")
+
+
+def test_cyclic_j7_is_moved_by_j2_braked_in_motion():
+    """J7 of ssrms_bupt is cyclic (axisymmetric last link): no rest-to-rest motion moves it, but
+    J2 cruising when J7 is braked at rest shifts it by -M_72 qdot_2(T) / mu (M_72/M_77 = 0.97 at
+    the packaged state). Checked against the momentum balance of the full arm: for a cyclic joint
+    mu (q7(T) - q7(0)) = p_7(0) - p_7(T) exactly, p_7 = (M(q) qdot)_7 from the full mass matrix."""
+    s, robot, _ = load("bupt_j7")
+    q0 = s["q_at_failure"]
+    m = fs.reconfigure(robot, "J7", q0, active="J2", dq=s["dq_at_failure"])
+    assert _core.passive_is_cyclic(m)
+    target = q0[6] + np.radians(5.0)
+    r = _core.adjust_passive(m, target, dt=2e-3)
+    assert r.settled and r.brake_in_motion
+    assert abs(np.degrees(r.passive_final - target)) < 0.05
+    assert abs(r.active_speed_at_brake) > 1e-3  # braked while J2 still moves
+    i = int(np.searchsorted(r.series.t, r.passive_settle_time)) - 1  # the last sample before the brake
+    q = q0.copy()
+    q[1], q[6] = r.series.qa[i], r.series.qp[i]
+    M = robot.mass_matrix(q)
+    v = np.zeros(robot.n)
+    v[1], v[6] = r.series.dqa[i], r.series.dqp[i]
+    p_T = (M @ v)[6]
+    v0 = np.zeros(robot.n)
+    v0[1], v0[6] = m.dqa0, m.dqp0
+    p_0 = (robot.mass_matrix(q0) @ v0)[6]
+    assert r.friction * (r.series.qp[i] - q0[6]) == pytest.approx(p_0 - p_T, rel=2e-3, abs=1e-6 * abs(p_0 - p_T) + 1e-9)
+    # J2 within its limits, then at rest.
+    L = r.limits
+    assert np.abs(r.series.dqa).max() <= L.velocity * (1 + 1e-6)
+    assert abs(r.series.dqa[-1]) < 1e-4
+    assert np.all((r.series.qa >= robot.lower[1]) & (r.series.qa <= robot.upper[1]))
 
 
 def test_adjust_command_takes_velocities_at_failure(tmp_path):

@@ -5,7 +5,9 @@
 //   proximal body = the link between the two joints,
 //   distal body   = every link after the distal joint, fused at the current angles.
 // Active = J(k−1) (the front joint, proximal) by default; J(k+1) when k is J1 or when the
-// "back" side is asked for (then the passive joint is the proximal one).
+// "back" side is asked for (then the passive joint is the proximal one). Any other healthy joint
+// may be the active one (the index constructor): the bodies between the two joints are locked
+// into the proximal body, those after the distal joint into the distal one, at the angles of q.
 //
 // The model is stated in absolute joint angles: at (qa, qp) = (q[a], q[p]) it is the full arm at q.
 // Two evaluations: a closed form (allocation-free, the hot path of the simulator) and KDL's
@@ -37,6 +39,9 @@ const char* to_string(AxisRelation r);
 
 enum class ActiveSide { Front, Back };
 ActiveSide parse_active_side(const std::string& s);  // "front" | "back"
+// The 0-based active joint of side for failed joint `failed` of an n-joint arm (front = J(k−1),
+// J2 when J1 fails; back = J(k+1)); InputError when the side has no joint.
+int side_joint(int n, int failed, ActiveSide side);
 
 class ReducedModel {
  public:
@@ -47,6 +52,10 @@ class ReducedModel {
   // starts with the velocities (dqa0, dqp0) that give those momenta (see dqa0(), dqp0()).
   ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd& q,
                ActiveSide side = ActiveSide::Front,
+               const Eigen::Vector3d& gravity = Eigen::Vector3d::Zero(),
+               const Eigen::VectorXd& dq = Eigen::VectorXd());
+  // Any healthy joint `active` (0-based, != failed) as the active one.
+  ReducedModel(const Robot& robot, int failed, const Eigen::VectorXd& q, int active,
                const Eigen::Vector3d& gravity = Eigen::Vector3d::Zero(),
                const Eigen::VectorXd& dq = Eigen::VectorXd());
 
@@ -100,6 +109,7 @@ class ReducedModel {
   Eigen::Vector2d gravity_torque_kdl(double qa, double qp) const;
 
  private:
+  void build(const Robot& robot, int failed, int active, const Eigen::VectorXd& dq);
   // Closed form in proximal/distal order: q1 proximal, q2 distal.
   void eval12(double q2, Eigen::Matrix2d& M, Eigen::Matrix2d* dM) const;
   Eigen::Vector2d gravity12(double q1, double q2) const;

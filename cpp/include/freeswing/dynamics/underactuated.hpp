@@ -104,6 +104,13 @@ struct PassiveOptions {
   // The passive joint's position limits act as inelastic stops (its velocity is lost, the
   // active joint keeps its generalized momentum); false: the limits are ignored.
   bool passive_stops = true;
+  // When the passive joint may be braked (docs/dynamics.md, "Braking in motion"):
+  //   settled    pd-shooting's rest-to-rest motion: the active joint comes to rest at a set-point
+  //   in-motion  pd-shooting cruises the active joint and brakes the passive one at rest while
+  //              the active one still moves (then it stops within its limits)
+  //   auto       settled where it reaches, else in-motion (a cyclic passive joint: in-motion at once)
+  // pfl brakes where its reference ends, the active joint possibly still moving, in every mode.
+  std::string brake = "auto";
 };
 
 struct Series {
@@ -139,6 +146,9 @@ struct PassiveResult {
   // Passive joint limit stops met by the swing (0 = none).
   int stop_hits = 0;
   double first_stop_time = NAN, stop_angle = NAN;  // s, rad
+  bool brake_in_motion = false;      // pd-shooting's in-motion mode decided
+  double cruise_speed = NAN;         // rad/s, its active joint's cruise speed
+  double active_speed_at_brake = NAN;  // rad/s, the active joint's speed when the brake engaged
   Series series;
 };
 
@@ -165,6 +175,12 @@ double natural_rest_angle(const ReducedModel& m, double mu);
 // active joint left its limits on the way.
 double settling_angle(const ReducedModel& m, double qa_star, const PassiveOptions& o, double mu,
                       bool* left_limits = nullptr, double scale = 1.0);
+
+// pd-shooting's in-motion map: where the passive joint comes to rest (rad) while the active joint
+// ramps from its state at failure to the cruise speed vc (rad/s) and holds it; NaN when it does
+// not within t_max, or (*left set) when the active joint could no longer stop within its limits.
+double cruise_settling_angle(const ReducedModel& m, double vc, const PassiveOptions& o, double mu,
+                             bool* left = nullptr);
 
 // The reference pd-shooting drives the active joint along (from its state at failure to rest at
 // qa_star), for the limits of o scaled as in settling_angle.

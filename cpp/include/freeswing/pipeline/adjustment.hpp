@@ -15,7 +15,9 @@
 
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/kinematics.hpp"
+#include "freeswing/dynamics/active_joints.hpp"
 #include "freeswing/dynamics/healthy_stage.hpp"
+#include "freeswing/dynamics/reachable_band.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
 #include "freeswing/dynamics/underactuated.hpp"
 
@@ -23,12 +25,29 @@ namespace freeswing {
 
 struct AdjustmentOptions {
   PassiveOptions passive;              // controller, gains, friction, dt, t_max, …
-  ActiveSide side = ActiveSide::Front;
+  // The active joint(s) (active_joints.hpp). auto: the paper's neighbour if it reaches the
+  // target, else the single healthy joint that brakes the passive one soonest (least
+  // passive_settle_time); a controller that reaches with no joint hands over to the next
+  // registered one (other_controllers).
+  ActiveSpec active;
+  bool other_controllers = true;
+  // Set-points per healthy joint for the reachable bands (AdjustmentResult::bands); 0 = none.
+  int band_samples = 25;
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // m/s², base frame
   LimitOverrides limits;               // scenario speed/acceleration limits (joint_limits.hpp)
   double healthy_tol_q = HealthyOptions{}.tol_q;  // 0.001°: the end-effector back within ~0.2 mm on 10 m arms
   double healthy_record_dt = HealthyOptions{}.record_dt;  // s
   double max_ee_excursion = INFINITY;  // m: a healthy-joint motion going farther is infeasible
+};
+
+// One (controller, active joint) tried by the passive stage, in order.
+struct ActiveAttempt {
+  std::string controller;
+  int active = 0;                      // 0-based
+  bool reached = false;                // the passive joint was braked at the target
+  double passive_settle_time = NAN;    // s, when reached
+  double closest = NAN;                // rad: where it ended, or the nearest angle of its band
+  std::string message;                 // the refusal, or why it was passed over
 };
 
 struct AdjustmentResult {
@@ -42,10 +61,19 @@ struct AdjustmentResult {
   PassiveOptions passive_options;      // as used (friction resolved)
   MotionLimits limits;
   PassiveResult passive;
+  std::string active_spec = "auto";    // as asked (ActiveSpec::text)
+  std::string decision;                // why this controller and active joint (and not the earlier ones)
+  std::vector<ActiveAttempt> attempts; // every (controller, active joint) tried, in order
+  std::vector<ActiveJointBand> bands;  // per healthy joint, when band_samples > 0
   Eigen::VectorXd q_post_brake;        // the arm once the passive joint is braked and the active one at rest
   double lock_angle = NAN;             // rad, where the brake caught the passive joint
   double passive_max_ee_excursion = NAN;  // m, over the recorded passive-stage samples
   std::vector<double> passive_excursion;  // m, end-effector distance from its pose at failure per recorded passive sample
+  // Every joint's torque per recorded passive sample (row-major, samples × n, N·m): the active
+  // joint's commanded torque; the others' from the full arm's inverse dynamics (KDL RNE) along
+  // the simulated motion: the passive joint's is its friction −μ q̇p until the brake engages and
+  // the brake's holding torque after, the locked joints' their brakes' holding torques.
+  std::vector<double> passive_joint_torque;
   double max_ee_excursion = INFINITY;  // m, the bound the healthy-joint motion was held to
   Eigen::VectorXd final_q;             // the healthy stage's target (re-solved at lock_angle)
   std::string final_q_source;          // "given", "ik-nearest"
@@ -63,6 +91,13 @@ ReducedModel adjustment_model(const Robot& robot, int failed, const Eigen::Vecto
 // refuses (the message says why).
 void run_passive_stage(const Robot& robot, const ReducedModel& model, double target, const AdjustmentOptions& o,
                        AdjustmentResult& r);
+
+// Stage 1 with the active joint(s) of o.active (see AdjustmentOptions::active): every candidate
+// tried is in r.attempts and the choice in r.decision. Returns false (r.message: each
+// controller's and joint's refusal and closest angle) when none brakes the passive joint at
+// the target.
+bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
+                       double target, const AdjustmentOptions& o, AdjustmentResult& r);
 
 // The IK solution with the passive joint at r.lock_angle that reaches the pose at failure with
 // the least joint motion from the post-brake configuration (empty if none).

@@ -72,6 +72,9 @@ struct Scenario {
     // The healthy-joint stage may not take the end-effector farther than this from its pose at
     // failure (m); none = no bound.
     std::optional<double> max_ee_excursion_m;
+    // The active joint(s): auto | front | back | J3 | [J3, J5] | all (dynamics/active_joints.hpp).
+    std::string active = "auto";
+    std::string brake = PassiveOptions{}.brake;  // auto | settled | in-motion
   } adjustment;
 
   struct Map {

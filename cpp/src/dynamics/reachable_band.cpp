@@ -1,0 +1,117 @@
+#include "freeswing/dynamics/reachable_band.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "freeswing/core/error.hpp"
+
+namespace freeswing {
+
+AngleIntervals merge_intervals(AngleIntervals v, double gap) {
+  std::sort(v.begin(), v.end());
+  AngleIntervals out;
+  for (const auto& iv : v) {
+    if (!out.empty() && iv.first <= out.back().second + gap)
+      out.back().second = std::max(out.back().second, iv.second);
+    else
+      out.push_back(iv);
+  }
+  return out;
+}
+
+AngleIntervals reachable_band(const ReducedModel& m, const PassiveOptions& o, int samples) {
+  require(samples >= 2, "samples: must be >= 2");
+  const double mu = friction_for(m, o);
+  if (!(mu > 0)) return {};
+  const double plo = m.passive_lower(), phi = m.passive_upper();
+  auto clip = [&](AngleIntervals v) {
+    AngleIntervals out;
+    for (auto [a, b] : v) {
+      a = std::max(a, plo), b = std::min(b, phi);
+      if (a <= b) out.emplace_back(a, b);
+    }
+    return merge_intervals(out);
+  };
+  // Braked in motion: the passive joint's rest angles over the active joint's cruise speeds.
+  AngleIntervals moving;
+  if (o.brake != "settled") {
+    const double vmax = o.limit_margin * active_limits(m, o).velocity;
+    const int nv = std::max(2, samples / 2) | 1;  // odd: v_c = 0 is one of them
+    bool open = false;
+    for (int i = 0; i < nv; ++i) {
+      const double vc = -vmax + 2 * vmax * i / (nv - 1);
+      const double th = cruise_settling_angle(m, vc, o, mu);
+      if (!std::isfinite(th)) {
+        open = false;
+        continue;
+      }
+      if (!open) moving.emplace_back(th, th), open = true;
+      moving.back().first = std::min(moving.back().first, th);
+      moving.back().second = std::max(moving.back().second, th);
+    }
+  }
+  if (passive_is_cyclic(m)) {
+    const double r = natural_rest_angle(m, mu);
+    if (o.brake == "in-motion") return clip(moving);
+    moving.emplace_back(r, r);
+    return clip(moving);
+  }
+  const double lo = std::max(m.active_lower(), m.qa0() - M_PI), hi = std::min(m.active_upper(), m.qa0() + M_PI);
+  std::vector<double> set_points;
+  for (int i = 0; i < samples; ++i) set_points.push_back(lo + (hi - lo) * i / (samples - 1));
+  set_points.push_back(m.qa0());  // holding still: always a candidate
+  std::sort(set_points.begin(), set_points.end());
+  AngleIntervals runs = o.brake == "in-motion" ? AngleIntervals{} : moving;
+  if (o.brake == "in-motion") return clip(moving);
+  bool open = false;
+  for (double qa : set_points) {
+    bool left = false;
+    const double th = settling_angle(m, qa, o, mu, &left);
+    if (!std::isfinite(th) || left) {
+      open = false;
+      continue;
+    }
+    if (!open) runs.emplace_back(th, th), open = true;
+    runs.back().first = std::min(runs.back().first, th);
+    runs.back().second = std::max(runs.back().second, th);
+  }
+  return clip(runs);
+}
+
+std::vector<ActiveJointBand> reachable_bands(const Robot& robot, int failed, const Eigen::VectorXd& q,
+                                             const Eigen::VectorXd& dq, const Eigen::Vector3d& gravity,
+                                             const PassiveOptions& o, const MotionLimits& limits, int samples) {
+  std::vector<ActiveJointBand> out;
+  for (int j = 0; j < robot.n(); ++j) {
+    if (j == failed) continue;
+    ActiveJointBand b;
+    b.joint = j;
+    try {
+      const ReducedModel m(robot, failed, q, j, gravity, dq);
+      PassiveOptions po = o;
+      po.active_max_velocity = limits.velocity(j);
+      po.active_max_acceleration = limits.acceleration(j);
+      const double mu = friction_for(m, po);
+      if (!(mu > 0))
+        b.note = "no friction on the passive joint: a rest-to-rest motion never brings it to rest";
+      else if (passive_is_cyclic(m))
+        b.note = "cyclic: nothing depends on the passive angle; rest to rest it comes to rest at one angle, "
+                 "braked in motion over the band";
+      b.intervals = reachable_band(m, po, samples);
+      if (b.intervals.empty() && b.note.empty())
+        b.note = "no set-point within the limits brings the passive joint to rest within t_max and its limits";
+    } catch (const InputError& e) {
+      b.note = e.what();
+    }
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+AngleIntervals band_union(const std::vector<ActiveJointBand>& bands) {
+  AngleIntervals all;
+  for (const auto& b : bands) all.insert(all.end(), b.intervals.begin(), b.intervals.end());
+  return merge_intervals(all);
+}
+
+}  // namespace freeswing
