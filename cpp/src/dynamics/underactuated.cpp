@@ -10,9 +10,7 @@ namespace freeswing {
 
 using namespace passive;
 
-namespace {
-
-void check_options(const PassiveOptions& o) {
+void check_passive_options(const PassiveOptions& o) {
   require(std::isfinite(o.gains.omega_n) && o.gains.omega_n > 0, "omega_n: must be > 0 rad/s");
   require(std::isfinite(o.gains.zeta) && o.gains.zeta > 0, "zeta: must be > 0");
   require(std::isfinite(o.dt) && o.dt > 0 && o.dt <= 0.1, "dt: must be in (0, 0.1] s");
@@ -37,8 +35,6 @@ void check_options(const PassiveOptions& o) {
           "brake: expected auto, settled or in-motion, got '" + o.brake + "'");
   caps::check_count(o.t_max / o.dt, caps::kSimulationSteps, "dt", "the simulation steps t_max / dt");
 }
-
-}  // namespace
 
 double collocated_torque(const ReducedModel& m, const ReducedState& x, double v, double mu,
                          bool braked) {
@@ -90,7 +86,7 @@ double natural_rest_angle(const ReducedModel& m, double mu) {
 }
 
 PassiveResult adjust_passive(const ReducedModel& m, double target, const PassiveOptions& o) {
-  check_options(o);
+  check_passive_options(o);
   require(std::isfinite(target), "target: must be finite");
   const ControllerInfo& c = find_controller(o.controller);
   const double mu = friction_for(m, o);

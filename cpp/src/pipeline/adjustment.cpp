@@ -116,6 +116,17 @@ double nearest_in(const AngleIntervals& v, double target) {
 bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
                        double target, const AdjustmentOptions& o, AdjustmentResult& r) {
   const std::vector<int> cand = active_candidates(robot.n(), failed, o.active);
+  // Bad input is an InputError, not a refusal of every attempt.
+  check_passive_options(o.passive);
+  find_controller(o.passive.controller);
+  robot.check_q(q, "q");
+  const Joint& P = robot.joints()[failed];
+  if (!(target >= P.lower - 1e-9 && target <= P.upper + 1e-9)) {
+    std::ostringstream s;
+    s << "target: " << target * kDegPerRad << " deg is outside the limits of " << P.name << " ["
+      << P.lower * kDegPerRad << ", " << P.upper * kDegPerRad << "] deg";
+    throw InputError(s.str());
+  }
   std::vector<std::string> controllers{o.passive.controller};
   if (o.other_controllers)
     for (const auto& c : controller_names())
@@ -283,6 +294,8 @@ AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q
   robot.check_q(q, "q");
   require(std::isfinite(target), "target: must be finite");
   AdjustmentResult r;
+  check_passive_options(o.passive);
+  find_controller(o.passive.controller);
   if (o.band_samples > 0)
     r.bands = reachable_bands(robot, failed, q, dq, o.gravity, o.passive, motion_limits(robot, o.limits),
                               o.band_samples);

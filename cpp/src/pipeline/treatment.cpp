@@ -283,6 +283,7 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
   // within the passive joint's reachable settling range) and try once more.
   progress("underactuated adjustment", 0.0);
   // The lock angles each healthy joint can reach (summary.json's reachable_bands).
+  check_passive_options(po);
   const std::vector<ActiveJointBand> bands =
       ao.band_samples > 0 ? reachable_bands(robot, k, s.q_at_failure, s.dq_at_failure, ao.gravity, po, R.limits,
                                             ao.band_samples)

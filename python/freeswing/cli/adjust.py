@@ -133,6 +133,12 @@ def run(args) -> int:
         bar("both stages (simulating)", 1.0)
     text = r.to_json()  # summary.json's "adjustment" object: the one C++ serialiser
     s = json.loads(text)
+    if r.status == 3 and len(r.passive.series.t) == 0:
+        # No controller reached the target with any active joint: the message lists every attempt.
+        if args.json:
+            atomic_write(args.json, lambda tmp: Path(tmp).write_text(text + "\n"))
+        print(f"freeswing adjust: {r.message}", file=sys.stderr)
+        return 3
     print_summary(s)
     if args.json:
         atomic_write(args.json, lambda tmp: Path(tmp).write_text(text + "\n"))

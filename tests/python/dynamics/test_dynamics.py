@@ -99,10 +99,11 @@ def test_adjust_command_end_to_end(tmp_path, bupt):
 def test_pfl_refuses_weak_coupling_with_the_figure(capsys):
     q = [114.46, 70, 46.85, 105.59, -75.09, -77.02, -160.61]
     rc = main(["adjust", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
-               "--q-deg", *map(str, q), "--target-deg", "92", "--controller", "pfl"])
-    assert rc == 2
+               "--q-deg", *map(str, q), "--target-deg", "92", "--controller", "pfl", "--active", "front"])
+    assert rc == 3  # no controller reaches with J1: each one's refusal and closest angle
     err = capsys.readouterr().err
-    assert "|M_pa|/sqrt(M_aa M_pp) = 0.00" in err and "min_coupling" in err
+    assert "[pfl, active J1, closest" in err and "|M_pa|/sqrt(M_aa M_pp) = 0.00" in err and "min_coupling" in err
+    assert "[pd-shooting, active J1, closest" in err
     rc = main(["adjust", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
                "--q-deg", *map(str, q), "--target-deg", "92", "--controller", "bang-bang"])
     assert rc == 2

@@ -152,6 +152,9 @@ struct PassiveResult {
   Series series;
 };
 
+// InputError naming the field for an invalid option (adjust_passive checks them first).
+void check_passive_options(const PassiveOptions& o);
+
 // Friction actually used for options o on model m.
 double friction_for(const ReducedModel& m, const PassiveOptions& o);
 
