@@ -288,11 +288,11 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       ao.band_samples > 0 ? reachable_bands(robot, k, s.q_at_failure, s.dq_at_failure, ao.gravity, po, R.limits,
                                             ao.band_samples)
                           : std::vector<ActiveJointBand>{};
-  auto attempt = [&](double angle, AdjustmentResult& out) -> bool {
+  auto attempt = [&](double angle, AdjustmentResult& out, const AdjustmentOptions& opts) -> bool {
     try {
       out = AdjustmentResult{};
       out.bands = bands;
-      if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, ao, out)) return true;
+      if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, opts, out)) return true;
       // Reached by none: keep the closest attempt's result (if it ran) and say why.
       R.message = std::string("adjustment: ") + out.message;
       return out.passive.series.t.size() > 0;
@@ -302,11 +302,10 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     }
   };
   double allow_lo = -INFINITY, allow_hi = INFINITY;
-  bool adjusted = attempt(R.lock.best_angle, R.adjustment);
-  if (!adjusted && !passive_is_cyclic(model) && !band_union(bands).empty()) {
-    // The reachable lock angles of every healthy joint (reachable_band.hpp), the interval
-    // nearest the study's angle first.
-    AngleIntervals reach = band_union(bands);
+  // Re-choose the lock angle within `reach` (the interval nearest the study's angle first) and
+  // try once more with `opts`.
+  auto rechoose = [&](AngleIntervals reach, const AdjustmentOptions& opts, const std::string& who) -> bool {
+    if (reach.empty()) return false;
     std::sort(reach.begin(), reach.end(), [&](const auto& x, const auto& y) {
       auto d = [&](const std::pair<double, double>& v) {
         return std::abs(std::clamp(R.unrestricted_best_angle, v.first, v.second) - R.unrestricted_best_angle);
@@ -357,12 +356,45 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       allow_lo = rlo + margin, allow_hi = rhi - margin;
       std::ostringstream m;
       m << "the study's best angle " << R.unrestricted_best_angle * kDegPerRad
-        << " deg cannot be reached by " << po.controller << " with " << ao.active.text()
-        << " active joints (the nearest band of reachable angles is ["
+        << " deg cannot be reached by " << who << " (the nearest band of reachable angles is ["
         << rlo * kDegPerRad << ", " << rhi * kDegPerRad << "] deg); " << how;
       R.lock_note = m.str();
       R.message.clear();
-      adjusted = attempt(R.lock.best_angle, R.adjustment);
+      return attempt(R.lock.best_angle, R.adjustment, opts);
+    }
+    return false;
+  };
+  // The order (docs/dynamics.md, "Any healthy joint as the active one"): the paper's neighbour
+  // rest to rest, at the study's angle and then re-chosen within its reachable range (the
+  // paper's treatment, unchanged wherever it reaches); then every active joint, controller and
+  // brake mode that `active`/`brake` allow, at the study's angle and within the union of the
+  // healthy joints' bands.
+  AdjustmentOptions paper = ao;
+  paper.active.kind = ActiveSpec::Kind::Joint;
+  paper.active.joints = {model.active_joint()};
+  paper.other_controllers = false;
+  if (paper.passive.brake == "auto") paper.passive.brake = "settled";
+  const LockAngleResult lock0 = R.lock;
+  const std::string note0 = R.lock_note;
+  const double reach_lo0 = R.reach_lo, reach_hi0 = R.reach_hi;
+  bool adjusted = attempt(R.lock.best_angle, R.adjustment, paper);
+  if (!adjusted && po.controller == "pd-shooting" && !passive_is_cyclic(model)) {
+    PassiveOptions ps = paper.passive;
+    ps.active_max_velocity = R.limits.velocity(model.active_joint());
+    ps.active_max_acceleration = R.limits.acceleration(model.active_joint());
+    adjusted = rechoose(reachable_band(model, ps, 49), paper, po.controller + " with " + R.active_joint);
+  }
+  const bool wider = ao.active.kind == ActiveSpec::Kind::Auto || ao.passive.brake == "auto" || ao.other_controllers;
+  if (!adjusted && wider) {
+    R.lock = lock0;
+    R.lock_note = note0;
+    R.reach_lo = reach_lo0, R.reach_hi = reach_hi0;
+    allow_lo = -INFINITY, allow_hi = INFINITY;
+    adjusted = attempt(R.lock.best_angle, R.adjustment, ao);
+    if (!adjusted && !passive_is_cyclic(model)) {
+      const std::string why = R.message;
+      adjusted = rechoose(band_union(bands), ao, "any controller with " + ao.active.text() + " active joints");
+      if (!adjusted && R.message.empty()) R.message = why;
     }
   }
   if (adjusted && R.adjustment.passive.settled) {
@@ -375,7 +407,15 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
       if (std::abs(R.lock.best_angle - braked_at) < 1e-12) break;
       AdjustmentResult other;
       const std::string keep = R.message;
-      if (!attempt(R.lock.best_angle, other) || !other.passive.settled) {
+      // The same kind of motion as the one that reached: its active joint and controller, and
+      // rest to rest unless it was braked in motion.
+      AdjustmentOptions same = ao;
+      same.active.kind = ActiveSpec::Kind::Joint;
+      same.active.joints = {R.adjustment.active};
+      same.passive.controller = R.adjustment.passive.controller;
+      same.other_controllers = false;
+      if (!R.adjustment.passive.brake_in_motion && same.passive.brake == "auto") same.passive.brake = "settled";
+      if (!attempt(R.lock.best_angle, other, same) || !other.passive.settled) {
         // The other angle cannot be reached: keep the braked one and choose among its members.
         R.message = keep;
         choose_lock_angle(robot, R.lock, R.adjustment.q_post_brake, lo, braked_at, braked_at, true);

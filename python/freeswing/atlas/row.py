@@ -139,11 +139,15 @@ def _fill(row: dict, robot, job: dict) -> None:
     try:
         adj = adjust(robot, j, q, res.best_angle, o["controller"], omega_n=o["omega_n"], zeta=o["zeta"],
                      friction=o["friction"], final_q=res.best_configuration, gravity=o["gravity"],
-                     dt=o["dt"], dq=dq)
+                     dt=o["dt"], dq=dq, band_samples=0)
     except InputError as e:
         # The controller refuses this target (no neighbour can drive the joint there, or only by
         # leaving the active joint's limits): a finding about this failure, not a bad input.
         row.update(status="infeasible", adjust_feasible=False, message=f"adjustment: {e}")
+        return
+    if adj.status == 3 and len(adj.passive.series.t) == 0:
+        # No controller reaches the target with any active joint: each one's refusal and closest angle.
+        row.update(status="infeasible", adjust_feasible=False, message=adj.message)
         return
     settled, healthy_settled = adj.passive.settled, adj.healthy_done and adj.healthy.settled
     feasible = bool(settled and healthy_settled and adj.status == 0)

@@ -134,9 +134,8 @@ def run(args) -> int:
     text = r.to_json()  # summary.json's "adjustment" object: the one C++ serialiser
     s = json.loads(text)
     if r.status == 3 and len(r.passive.series.t) == 0:
-        # No controller reached the target with any active joint: the message lists every attempt.
-        if args.json:
-            atomic_write(args.json, lambda tmp: Path(tmp).write_text(text + "\n"))
+        # No controller reached the target with any active joint: the message lists every attempt
+        # (no motion, so no summary, series or figure is written).
         print(f"freeswing adjust: {r.message}", file=sys.stderr)
         return 3
     print_summary(s)

@@ -118,6 +118,7 @@ TEST(FailureVelocity, CyclicPassiveJointRefusedWithItsRestAngle) {
   EXPECT_FALSE(passive_is_cyclic(ReducedModel(r, 1, q)));
   PassiveOptions o;
   o.dt = 2e-3;
+  o.brake = "settled";  // rest to rest (braked in motion, J2 can shift it: test_active_joints.py)
   const double mu = friction_for(m, o);
   const Eigen::Matrix2d M = m.mass_matrix(m.qa0(), m.qp0());
   const double rest = q(0) + (M(1, 0) * m.dqa0() + M(1, 1) * m.dqp0()) / mu;

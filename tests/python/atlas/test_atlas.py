@@ -166,8 +166,8 @@ def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_
         assert row["best_configuration_deg"].tolist() == lock["best_configuration_deg"]
         best = [c for c in lock["candidates"] if c["angle_deg"] == lock["best_angle_deg"]]
         assert row["volume_m3"] == best[0]["volume_m3"]
-        if "adjust" not in d:  # adjust refused the target (exit 2)
-            assert d["adjust_code"] == 2 and row["adjust_feasible"] is False
+        if "adjust" not in d:  # adjust refused the target (2), or no controller reaches it with any joint (3)
+            assert d["adjust_code"] in (2, 3) and row["adjust_feasible"] is False
             continue
         a = d["adjust"]
         step = case["opts"]["dt"] * 1.0001  # the target comes back from JSON degrees: allow a step
