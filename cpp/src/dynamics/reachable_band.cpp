@@ -30,7 +30,7 @@ AngleIntervals reachable_band(const ReducedModel& m, const PassiveOptions& o, in
       a = std::max(a, plo), b = std::min(b, phi);
       if (a <= b) out.emplace_back(a, b);
     }
-    return merge_intervals(out);
+    return merge_intervals(out, 0.01 * M_PI / 180);  // angles within 0.01 deg are one
   };
   // Braked in motion: the passive joint's rest angles over the active joint's cruise speeds.
   AngleIntervals moving;

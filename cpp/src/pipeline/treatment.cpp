@@ -384,6 +384,12 @@ TreatmentResult treat(const Scenario& s, const TreatmentOptions& topt) {
     ps.active_max_acceleration = R.limits.acceleration(model.active_joint());
     adjusted = rechoose(reachable_band(model, ps, 49), paper, po.controller + " with " + R.active_joint);
   }
+  if (adjusted && R.adjustment.passive.settled) R.adjustment.active_spec = ao.active.text();
+  if (adjusted && R.adjustment.passive.settled && ao.active.kind == ActiveSpec::Kind::Auto) {
+    R.adjustment.decision = R.adjustment.passive.controller + " with " + R.active_joint +
+                            ": the paper's choice (the failed joint's neighbour, rest to rest) reaches the "
+                            "target; it is tried first";
+  }
   const bool wider = ao.active.kind == ActiveSpec::Kind::Auto || ao.passive.brake == "auto" || ao.other_controllers;
   if (!adjusted && wider) {
     R.lock = lock0;
