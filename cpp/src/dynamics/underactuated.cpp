@@ -10,9 +10,7 @@ namespace freeswing {
 
 using namespace passive;
 
-namespace {
-
-void check_options(const PassiveOptions& o) {
+void check_passive_options(const PassiveOptions& o) {
   require(std::isfinite(o.gains.omega_n) && o.gains.omega_n > 0, "omega_n: must be > 0 rad/s");
   require(std::isfinite(o.gains.zeta) && o.gains.zeta > 0, "zeta: must be > 0");
   require(std::isfinite(o.dt) && o.dt > 0 && o.dt <= 0.1, "dt: must be in (0, 0.1] s");
@@ -33,10 +31,10 @@ void check_options(const PassiveOptions& o) {
   require(std::isnan(o.active_max_torque) || (std::isfinite(o.active_max_torque) && o.active_max_torque >= 0),
           "active_max_torque: must be >= 0 N m (0 = none, NaN = the robot file's)");
   require(std::isfinite(o.limit_margin) && o.limit_margin > 0 && o.limit_margin <= 1, "limit_margin: must be in (0, 1]");
+  require(o.brake == "auto" || o.brake == "settled" || o.brake == "in-motion",
+          "brake: expected auto, settled or in-motion, got '" + o.brake + "'");
   caps::check_count(o.t_max / o.dt, caps::kSimulationSteps, "dt", "the simulation steps t_max / dt");
 }
-
-}  // namespace
 
 double collocated_torque(const ReducedModel& m, const ReducedState& x, double v, double mu,
                          bool braked) {
@@ -88,11 +86,11 @@ double natural_rest_angle(const ReducedModel& m, double mu) {
 }
 
 PassiveResult adjust_passive(const ReducedModel& m, double target, const PassiveOptions& o) {
-  check_options(o);
+  check_passive_options(o);
   require(std::isfinite(target), "target: must be finite");
   const ControllerInfo& c = find_controller(o.controller);
   const double mu = friction_for(m, o);
-  if (mu > 0 && passive_is_cyclic(m)) {
+  if (mu > 0 && o.brake == "settled" && passive_is_cyclic(m)) {
     const double rest = natural_rest_angle(m, mu);
     if (std::abs(rest - target) >= o.tol_q)
       throw InputError(
@@ -102,7 +100,7 @@ PassiveResult adjust_passive(const ReducedModel& m, double target, const Passive
           "its momentum changes by friction alone and it comes to rest at " + fmt(rest * kDegPerRad) +
           " deg (angle at failure + momentum / friction) whatever the active joint does, not at the "
           "target " + fmt(target * kDegPerRad) + " deg; lock it at " + fmt(rest * kDegPerRad) +
-          " deg or choose another active joint");
+          " deg, brake it in motion (brake: in-motion) or choose another active joint");
   }
   return c.make()->run(m, target, o);
 }

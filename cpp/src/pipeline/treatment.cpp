@@ -1,5 +1,6 @@
 #include "freeswing/pipeline/treatment.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cmath>
@@ -339,6 +340,8 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   po.dt = s.adjustment.dt;
   po.t_max = s.adjustment.t_max;
   po.params = s.adjustment.params;
+  po.brake = s.adjustment.brake;
+  ao.active = parse_active_spec(s.adjustment.active, s.path + ": field 'adjustment.active'");
   const ReducedModel model = adjustment_model(robot, k, s.q_at_failure, s.dq_at_failure, ao);
   R.active_joint = robot.joints()[model.active_joint()].name;
   R.axis_relation = to_string(model.axis_relation());
@@ -400,35 +403,57 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
   // within the passive joint's reachable settling range) and try once more.
   progress("underactuated adjustment", 0.0);
-  auto attempt = [&](double angle, AdjustmentResult& out) -> bool {
+  // The lock angles each healthy joint can reach (summary.json's reachable_bands).
+  check_passive_options(po);
+  const std::vector<ActiveJointBand> bands =
+      ao.band_samples > 0 ? reachable_bands(robot, k, s.q_at_failure, s.dq_at_failure, ao.gravity, po, R.limits,
+                                            ao.band_samples)
+                          : std::vector<ActiveJointBand>{};
+  auto attempt = [&](double angle, AdjustmentResult& out, const AdjustmentOptions& opts) -> bool {
     try {
       out = AdjustmentResult{};
-      run_passive_stage(robot, model, angle, ao, out);
-      return true;
+      out.bands = bands;
+      if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, opts, out)) return true;
+      // Reached by none: keep the closest attempt's result (if it ran) and say why.
+      R.message = std::string("adjustment: ") + out.message;
+      return out.passive.series.t.size() > 0;
     } catch (const InputError& e) {
       R.message = std::string("adjustment: ") + e.what();
       return false;
     }
   };
   double allow_lo = -INFINITY, allow_hi = INFINITY;
-  bool adjusted = attempt(R.lock.best_angle, R.adjustment);
-  if (!adjusted && find_controller(po.controller).spec.settling_scan && !passive_is_cyclic(model)) {
-    double rlo = INFINITY, rhi = -INFINITY;
-    const Joint& A = robot.joints()[model.active_joint()];
-    PassiveOptions scan = po;
-    scan.active_max_velocity = R.limits.velocity(model.active_joint());
-    scan.active_max_acceleration = R.limits.acceleration(model.active_joint());
-    for (int i = 0; i <= 48; ++i) {
-      const double qa = model.qa0() - M_PI + i * (2 * M_PI / 48);
-      if (qa < A.lower || qa > A.upper) continue;
-      bool left = false;
-      const double th = settling_angle(model, qa, scan, mu, &left);
-      if (std::isfinite(th) && !left) rlo = std::min(rlo, th), rhi = std::max(rhi, th);
-    }
+  // Re-choose the lock angle within `reach` (the interval nearest the study's angle first) and
+  // try once more with `opts`.
+  auto rechoose = [&](AngleIntervals reach, const AdjustmentOptions& opts, const std::string& who) -> bool {
+    if (reach.empty()) return false;
+    std::sort(reach.begin(), reach.end(), [&](const auto& x, const auto& y) {
+      auto d = [&](const std::pair<double, double>& v) {
+        return std::abs(std::clamp(R.unrestricted_best_angle, v.first, v.second) - R.unrestricted_best_angle);
+      };
+      return d(x) < d(y);
+    });
+    double rlo = reach.front().first, rhi = reach.front().second;
     const double margin = 0.5 * kRadPerDeg;
     const Joint& P = robot.joints()[k];
-    const double alo = std::max(P.lower, rlo + margin), ahi = std::min(P.upper, rhi - margin);
-    bool rechosen = alo <= ahi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, alo, ahi);
+    double alo = 0, ahi = -1;
+    bool rechosen = false;
+    for (const auto& iv : reach) {
+      rlo = iv.first, rhi = iv.second;
+      alo = std::max(P.lower, rlo + margin), ahi = std::min(P.upper, rhi - margin);
+      if (alo <= ahi && choose_lock_angle(robot, R.lock, s.q_at_failure, lo, alo, ahi)) {
+        rechosen = true;
+        break;
+      }
+    }
+    if (!rechosen) {
+      // None of set C in any band: the widest band for the study's re-run below.
+      auto widest = *std::max_element(reach.begin(), reach.end(), [](const auto& x, const auto& y) {
+        return x.second - x.first < y.second - y.first;
+      });
+      rlo = widest.first, rhi = widest.second;
+      alo = std::max(P.lower, rlo + margin), ahi = std::min(P.upper, rhi - margin);
+    }
     std::string how = "locked at the best reachable angle of set C";
     if (!rechosen && alo <= ahi && lo.threshold_rule != ThresholdRule::Absolute) {
       // No member of set C is reachable: rank set A within the reachable range by the same rule
@@ -452,11 +477,51 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
       allow_lo = rlo + margin, allow_hi = rhi - margin;
       std::ostringstream m;
       m << "the study's best angle " << R.unrestricted_best_angle * kDegPerRad
-        << " deg cannot be reached by " << po.controller << " (the passive joint settles only within ["
+        << " deg cannot be reached by " << who << " (the nearest band of reachable angles is ["
         << rlo * kDegPerRad << ", " << rhi * kDegPerRad << "] deg); " << how;
       R.lock_note = m.str();
       R.message.clear();
-      adjusted = attempt(R.lock.best_angle, R.adjustment);
+      return attempt(R.lock.best_angle, R.adjustment, opts);
+    }
+    return false;
+  };
+  // The order (docs/dynamics.md, "Any healthy joint as the active one"): the paper's neighbour
+  // rest to rest, at the study's angle and then re-chosen within its reachable range (the
+  // paper's treatment, unchanged wherever it reaches); then every active joint, controller and
+  // brake mode that `active`/`brake` allow, at the study's angle and within the union of the
+  // healthy joints' bands.
+  AdjustmentOptions paper = ao;
+  paper.active.kind = ActiveSpec::Kind::Joint;
+  paper.active.joints = {model.active_joint()};
+  paper.other_controllers = false;
+  if (paper.passive.brake == "auto") paper.passive.brake = "settled";
+  const LockAngleResult lock0 = R.lock;
+  const std::string note0 = R.lock_note;
+  const double reach_lo0 = R.reach_lo, reach_hi0 = R.reach_hi;
+  bool adjusted = attempt(R.lock.best_angle, R.adjustment, paper);
+  if (!adjusted && find_controller(po.controller).spec.settling_scan && !passive_is_cyclic(model)) {
+    PassiveOptions ps = paper.passive;
+    ps.active_max_velocity = R.limits.velocity(model.active_joint());
+    ps.active_max_acceleration = R.limits.acceleration(model.active_joint());
+    adjusted = rechoose(reachable_band(model, ps, 49), paper, po.controller + " with " + R.active_joint);
+  }
+  if (adjusted && R.adjustment.passive.settled) R.adjustment.active_spec = ao.active.text();
+  if (adjusted && R.adjustment.passive.settled && ao.active.kind == ActiveSpec::Kind::Auto) {
+    R.adjustment.decision = R.adjustment.passive.controller + " with " + R.active_joint +
+                            ": the paper's choice (the failed joint's neighbour, rest to rest) reaches the "
+                            "target; it is tried first";
+  }
+  const bool wider = ao.active.kind == ActiveSpec::Kind::Auto || ao.passive.brake == "auto" || ao.other_controllers;
+  if (!adjusted && wider) {
+    R.lock = lock0;
+    R.lock_note = note0;
+    R.reach_lo = reach_lo0, R.reach_hi = reach_hi0;
+    allow_lo = -INFINITY, allow_hi = INFINITY;
+    adjusted = attempt(R.lock.best_angle, R.adjustment, ao);
+    if (!adjusted && !passive_is_cyclic(model)) {
+      const std::string why = R.message;
+      adjusted = rechoose(band_union(bands), ao, "any controller with " + ao.active.text() + " active joints");
+      if (!adjusted && R.message.empty()) R.message = why;
     }
   }
   if (adjusted && R.adjustment.passive.settled) {
@@ -469,7 +534,15 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
       if (std::abs(R.lock.best_angle - braked_at) < 1e-12) break;
       AdjustmentResult other;
       const std::string keep = R.message;
-      if (!attempt(R.lock.best_angle, other) || !other.passive.settled) {
+      // The same kind of motion as the one that reached: its active joint and controller, and
+      // rest to rest unless it was braked in motion.
+      AdjustmentOptions same = ao;
+      same.active.kind = ActiveSpec::Kind::Joint;
+      same.active.joints = {R.adjustment.active};
+      same.passive.controller = R.adjustment.passive.controller;
+      same.other_controllers = false;
+      if (!R.adjustment.passive.brake_in_motion && same.passive.brake == "auto") same.passive.brake = "settled";
+      if (!attempt(R.lock.best_angle, other, same) || !other.passive.settled) {
         // The other angle cannot be reached: keep the braked one and choose among its members.
         R.message = keep;
         choose_lock_angle(robot, R.lock, R.adjustment.q_post_brake, lo, braked_at, braked_at, true);
@@ -479,6 +552,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     }
   }
   R.stage_times.push_back({"underactuated", sw.lap()});
+  if (adjusted && !R.adjustment.active_joint.empty()) R.active_joint = R.adjustment.active_joint;
   if (!adjusted) {
     R.status = 3;
     return R;

@@ -76,6 +76,9 @@ struct Scenario {
     // failure (m); none = no bound.
     std::optional<double> max_ee_excursion_m;
     std::map<std::string, double> params;  // the controller's own (ControllerSpec::params)
+    // The active joint(s): auto | front | back | J3 | [J3, J5] | all (dynamics/active_joints.hpp).
+    std::string active = "auto";
+    std::string brake = PassiveOptions{}.brake;  // auto | settled | in-motion
   } adjustment;
 
   struct Map {
