@@ -279,7 +279,9 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
         case CollisionShape::Type::Mesh: {
           const std::string file = resolve_mesh_path(c.mesh, robot.source());
           std::error_code ec;
-          if (!std::filesystem::is_regular_file(file, ec))
+          // Not there at all: say how to go on. A path that is there but is no regular file (a
+          // FIFO, a directory, procfs) is refused, naming what it is, by the input-file reader.
+          if (!std::filesystem::exists(file, ec))
             throw InputError(missing_mesh_message(what, c.mesh, file, robot.source()));
           bodies_[b].push_back(Shape::mesh(file, c.size, T, what));
           break;

@@ -26,6 +26,15 @@ std::string angle_text(double rad) {
   else std::snprintf(b, sizeof b, "%.6g rad", rad);
   return b;
 }
+
+// The passive joint's target must lie within its limits (one message for every entry point).
+void check_target(const Joint& P, double target) {
+  if (target >= P.lower - 1e-9 && target <= P.upper + 1e-9) return;
+  std::ostringstream s;
+  s << "target: " << angle_text(target) << " is outside the limits of " << P.name << " ["
+    << P.lower * kDegPerRad << ", " << P.upper * kDegPerRad << "] deg";
+  throw InputError(s.str());
+}
 }  // namespace
 
 
@@ -45,13 +54,7 @@ void run_passive_stage(const Robot& robot, const ReducedModel& model, double tar
   r.pose_at_failure = fk(robot, r.q_failure.data());
   r.target = target;
   r.limits = motion_limits(robot, o.limits);
-  const Joint& P = robot.joints()[r.failed];
-  if (!(target >= P.lower - 1e-9 && target <= P.upper + 1e-9)) {
-    std::ostringstream s;
-    s << "target: " << angle_text(target) << " is outside the limits of " << P.name << " ["
-      << P.lower * kDegPerRad << ", " << P.upper * kDegPerRad << "] deg";
-    throw InputError(s.str());
-  }
+  check_target(robot.joints()[r.failed], target);
   PassiveOptions po = o.passive;
   // The active joint's rate limits: the scenario's (if any) applied like everywhere else.
   po.active_max_velocity = r.limits.velocity(r.active);
@@ -134,13 +137,10 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   check_passive_options(o.passive);
   find_controller(o.passive.controller);
   robot.check_q(q, "q");
-  const Joint& P = robot.joints()[failed];
-  if (!(target >= P.lower - 1e-9 && target <= P.upper + 1e-9)) {
-    std::ostringstream s;
-    s << "target: " << target * kDegPerRad << " deg is outside the limits of " << P.name << " ["
-      << P.lower * kDegPerRad << ", " << P.upper * kDegPerRad << "] deg";
-    throw InputError(s.str());
-  }
+  check_target(robot.joints()[failed], target);
+  // The state at failure (dq's size, finiteness, magnitude) is checked by building one model
+  // here: inside the attempts below a refusal is a finding about that attempt, not bad input.
+  if (!cand.empty()) (void)ReducedModel(robot, failed, q, cand.front(), o.gravity, dq);
   std::vector<std::string> controllers{o.passive.controller};
   if (o.other_controllers)
     for (const auto& c : controller_names())

@@ -137,7 +137,8 @@ def _fill(row: dict, robot, robot_file: str, job: dict) -> None:
         row.update(best_angle_deg=lock.best_angle_deg, volume_m3=float(best.volume),
                    volume_std_m3=float(best.volume_std), best_configuration_deg=lock.best_configuration_deg)
     else:  # the study's choice, which the adjustment could not reach (NaN: the study found none)
-        row["best_angle_deg"] = float(np.degrees(R.unrestricted_best_angle))
+        # (rounded to 10 digits as the sweep grid's own values are: docs/lock_angle.md)
+        row["best_angle_deg"] = round(float(np.degrees(R.unrestricted_best_angle)), 10)
     if not any(name == "underactuated" for name, _ in R.stage_times):
         return
     ran = len(adj.passive.series.t) > 0  # the controller accepted the target (a refusal: status infeasible)

@@ -127,7 +127,7 @@ def _same_as_treat(row, R, excursion):
         assert np.isnan(row["best_angle_deg"]) and row["message"] == f"lock angle: {R.message}"
         return
     if not L.ok:  # the adjustment reached none of the study's angles: the row has the study's choice
-        assert row["best_angle_deg"] == np.degrees(R.unrestricted_best_angle) and np.isnan(row["volume_m3"])
+        assert row["best_angle_deg"] == round(float(np.degrees(R.unrestricted_best_angle)), 10) and np.isnan(row["volume_m3"])
     else:
         assert row["best_angle_deg"] == L.best_angle_deg
         assert row["best_configuration_deg"].tolist() == list(L.best_configuration_deg)
@@ -239,7 +239,7 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
     body = {"lock_angle": {"samples": 400, "step_deg": 15, "range_deg": [96, 111], "seeds": 1,
                            "thresholds": {"manipulability": 100, "condition_number": 9, "min_singular_value": 0.85}},
             "adjustment": {"dt": 0.02}, "map": {"cell": 1.0, "samples": 4000}, "trajectory": {"ds": 0.05, "dt": 0.2},
-            "planning": {"tasks": [{"name": "near", "goal": [4.5, 2.4, 0.3]}, {"name": "far", "goal": [40, 0, 0]}]}}
+            "planning": {"tasks": [{"name": "near", "goal": [4.5, 2.4, 0.3]}, {"name": "far", "goal": [12.5, 0, 0]}]}}
     cfg.write_text("robot: ssrms_bupt\nmission: mission.csv\njoints: [J3]\nout: cli.parquet\n"
                    + "".join(f"{k}: {json.dumps(v)}\n" for k, v in body.items()))  # JSON is YAML
     # The command line overrides the file (joints); the out folder is relative to the file.
@@ -250,7 +250,8 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
     df = pd.read_parquet(tmp_path / "cli.parquet").sort_values(["t_s", "joint"])
     assert df["failed_joint"].tolist() == ["J2", "J5"] * 2
     # J2: the near goal has a path on the map at the braked angle, at least as long as the
-    # straight line from where the arm stopped (less a cell); the far one lies outside the
+    # straight line from where the arm stopped (less a cell); the far one (within the whole arm's
+    # 12.6 m reach, so not refused at load) lies outside the
     # degraded workspace. J5: no lock angle, so no task is tried.
     robot = fs.Robot.from_file(_robot_file("ssrms_bupt"))
     for _, r in df.iterrows():
