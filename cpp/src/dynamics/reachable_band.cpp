@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/parallel.hpp"
 
 namespace freeswing {
 
@@ -81,16 +83,27 @@ AngleIntervals reachable_band(const ReducedModel& m, const PassiveOptions& o, in
 std::vector<ActiveJointBand> reachable_bands(const Robot& robot, int failed, const Eigen::VectorXd& q,
                                              const Eigen::VectorXd& dq, const Eigen::Vector3d& gravity,
                                              const PassiveOptions& o, const MotionLimits& limits, int samples) {
-  std::vector<ActiveJointBand> out;
-  for (int j = 0; j < robot.n(); ++j) {
+  // One band per healthy joint, each from its own simulations: in parallel (each slot is written
+  // by one thread only, so the result does not depend on the thread count). The band is a map of
+  // where the joint can be brought, not the motion itself (every motion that is flown is
+  // simulated again at the scenario's dt and checked), so its simulations step at no less than
+  // kBandDt: the PD loop's ~1 rad/s dynamics are resolved by RK4 at 10 ms to well under the
+  // brake's 0.05 deg tolerance, at a quarter of the cost of the default 4 ms step or less.
+  constexpr double kBandDt = 0.01;  // s
+  const int n = robot.n();
+  std::vector<ActiveJointBand> all(n);
+  std::vector<std::exception_ptr> errors(n);
+#pragma omp parallel for schedule(dynamic) num_threads(num_threads())
+  for (int j = 0; j < n; ++j) {
     if (j == failed) continue;
-    ActiveJointBand b;
+    ActiveJointBand& b = all[j];
     b.joint = j;
     try {
       const ReducedModel m(robot, failed, q, j, gravity, dq);
       PassiveOptions po = o;
       po.active_max_velocity = limits.velocity(j);
       po.active_max_acceleration = limits.acceleration(j);
+      po.dt = std::max(o.dt, kBandDt);
       const double mu = friction_for(m, po);
       if (!(mu > 0))
         b.note = "no friction on the passive joint: a rest-to-rest motion never brings it to rest";
@@ -102,9 +115,15 @@ std::vector<ActiveJointBand> reachable_bands(const Robot& robot, int failed, con
         b.note = "no set-point within the limits brings the passive joint to rest within t_max and its limits";
     } catch (const InputError& e) {
       b.note = e.what();
+    } catch (...) {
+      errors[j] = std::current_exception();
     }
-    out.push_back(std::move(b));
   }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  std::vector<ActiveJointBand> out;
+  for (int j = 0; j < n; ++j)
+    if (j != failed) out.push_back(std::move(all[j]));
   return out;
 }
 

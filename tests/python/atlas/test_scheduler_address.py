@@ -52,6 +52,7 @@ def _http_server():
     return srv, srv.server_address[1]
 
 
+@pytest.mark.slow  # waits out the 5 s handshake deadline once, ~11 s wall
 def test_http_server_silent_server_and_refused_port(tmp_path):
     srv, http_port = _http_server()
     silent = socket.socket()
