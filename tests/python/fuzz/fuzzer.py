@@ -70,7 +70,8 @@ def seed_files() -> dict:
         if (erd / rel).exists():
             robots.append(erd / rel)
     scenarios = sorted((DATA / "scenarios").glob("*.yaml"))
-    return {"robot": [p for p in robots if p.exists()], "scenario": scenarios}
+    return {"robot": [p for p in robots if p.exists()], "scenario": scenarios,
+            "atlas": sorted((DATA / "missions").glob("*.yaml"))}
 
 
 # ---- mutations ------------------------------------------------------------------------------
@@ -309,7 +310,7 @@ def mutate_file_types(kind: str, path: Path, rng: random.Random) -> None:
             text = ET.tostring(root)
         except (ET.ParseError, RecursionError, ValueError):  # not XML, or too deep for ElementTree
             return
-    elif kind == "scenario":
+    elif kind in ("scenario", "atlas"):
         try:
             doc = _load(text)
         except Exception:  # noqa: BLE001 - not YAML any more: nothing to point elsewhere
@@ -352,12 +353,13 @@ def make_case(kind: str, seed_path: Path, rng: random.Random) -> bytes:
 @dataclass
 class Case:
     index: int
-    kind: str          # "robot" | "scenario"
+    kind: str          # "robot" | "scenario" | "atlas"
     seed: str          # the seed file's name
     path: str          # the mutated file (robot or scenario)
 
 
 FILE_TYPE_RATE = 0.1  # the share of cases that also get a file-type mutation
+ATLAS_SHARE = 0.1     # atlas files, as a share of the robot and scenario cases
 
 
 def generate(n: int, seed: int, folder: Path) -> list:
@@ -395,6 +397,29 @@ def generate(n: int, seed: int, folder: Path) -> list:
         if frng.random() < FILE_TYPE_RATE:
             mutate_file_types(kind, p, frng)
         cases.append(Case(i, kind, src.name, str(p)))
+    # Atlas files (a scenario without the state at failure, plus mission/joints/out), read by
+    # the same C++ reader: extra cases from their own stream, so the corpus above stays as it was.
+    arng = random.Random(f"{seed}-atlas")
+    for j in range(max(1, round(n * ATLAS_SHARE))):
+        i = n + j
+        src = arng.choice(files["atlas"])
+        d = folder / f"case{i:05d}"
+        d.mkdir(parents=True, exist_ok=True)
+        doc = _load(src.read_text())
+        robot_src = (src.parent / doc["robot"]).resolve()
+        shutil.copy(robot_src, d / robot_src.name)
+        doc["robot"] = robot_src.name
+        mission = (src.parent / doc["mission"]).resolve()
+        shutil.copy(mission, d / mission.name)
+        doc["mission"] = mission.name
+        tmp = d / "seed.yaml"
+        tmp.write_bytes(_dump(doc, sort_keys=False).encode())
+        p = d / "atlas.yaml"
+        p.write_bytes(make_case("atlas", tmp, arng))
+        tmp.unlink()
+        if arng.random() < FILE_TYPE_RATE:
+            mutate_file_types("atlas", p, arng)
+        cases.append(Case(i, "atlas", src.name, str(p)))
     return cases
 
 
@@ -462,6 +487,9 @@ def worker() -> None:
         try:
             if c["kind"] == "robot":
                 out["outcome"] = check_robot(fs, np, c["path"], c["index"])
+            elif c["kind"] == "atlas":
+                fs._core.load_atlas([(c["path"], "", "atlas")], str(DATA))
+                out["outcome"] = "accepted"
             else:
                 fs._core.check_scenario(c["path"], str(DATA))
                 out["outcome"] = "accepted"
