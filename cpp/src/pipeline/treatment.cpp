@@ -347,8 +347,18 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   R.axis_relation = to_string(model.axis_relation());
   const double mu = friction_for(model, po);
 
+  // The lock angles each healthy joint can bring the passive joint to rest at (summary.json's
+  // reachable_bands): the study marks the angles outside all of them, and its default choice
+  // passes them over while a reachable angle ties (docs/lock_angle.md).
+  check_passive_options(po);
+  const std::vector<ActiveJointBand> bands =
+      ao.band_samples > 0 ? reachable_bands(robot, k, s.q_at_failure, s.dq_at_failure, ao.gravity, po, R.limits,
+                                            ao.band_samples)
+                          : std::vector<ActiveJointBand>{};
+
   // 1. Lock-angle study.
   LockAngleOptions lo;
+  lo.reachable_bands = band_union(bands);
   lo.step = s.lock_angle.step;
   if (s.lock_angle.range) lo.has_range = true, lo.range_lo = s.lock_angle.range->first, lo.range_hi = s.lock_angle.range->second;
   lo.threshold_rule = s.lock_angle.absolute_thresholds ? ThresholdRule::Absolute : s.lock_angle.threshold_rule;
@@ -403,12 +413,6 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
   // within the passive joint's reachable settling range) and try once more.
   progress("underactuated adjustment", 0.0);
-  // The lock angles each healthy joint can reach (summary.json's reachable_bands).
-  check_passive_options(po);
-  const std::vector<ActiveJointBand> bands =
-      ao.band_samples > 0 ? reachable_bands(robot, k, s.q_at_failure, s.dq_at_failure, ao.gravity, po, R.limits,
-                                            ao.band_samples)
-                          : std::vector<ActiveJointBand>{};
   auto attempt = [&](double angle, AdjustmentResult& out, const AdjustmentOptions& opts) -> bool {
     try {
       out = AdjustmentResult{};

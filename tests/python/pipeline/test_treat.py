@@ -61,7 +61,12 @@ def test_treatment_files(treated):
     assert len(chosen) == 1 and float(chosen[0]["angle_deg"]) == la["best_angle_deg"]
     front = {m["angle_deg"] for m in la["choice"]["pareto"]}
     assert {float(r["angle_deg"]) for r in rows if int(r["pareto"]) > 0} == front
-    assert all(r["reachable"] == "1" for r in rows)  # no bands given
+    # Reachable: inside one of the healthy joints' bands of the adjustment (their union, here).
+    ivs = [iv for b in s["adjustment"]["reachable_bands"] for iv in b["intervals_deg"]]
+    assert ivs, s["adjustment"]["reachable_bands"]
+    inside = lambda a: any(lo - 1e-6 <= a <= hi + 1e-6 for lo, hi in ivs)
+    assert [r["reachable"] == "1" for r in rows] == [inside(float(r["angle_deg"])) for r in rows]
+    assert inside(la["best_angle_deg"])  # a reachable angle is chosen
 
 
 def test_treatment_invariants(treated):
