@@ -236,7 +236,16 @@ def test_self_contacts_are_real_and_adjacent_links_are_not_checked(panda, urdf_g
     assert checked >= 3
 
 
-def test_panda_obstacle_case_end_to_end(panda, tmp_path):
+# The default sweep (multiples of 10 deg) locks J6 at the arm's own 90 deg; there the A* path
+# on the fixed-attitude map is one the arm cannot fly (link 5 grazes the post at t = 0.49 s, the
+# trajectory check says so: exit 3). A known defect (a found path must be flown, or refused
+# before the search), kept in view here until the map certifies what the trajectory flies.
+@pytest.mark.parametrize("sweep", [
+    "range_deg: [-1, 209], ",
+    pytest.param("", marks=pytest.mark.xfail(strict=True, reason="the map admits a path the arm cannot fly "
+                                                                   "at the default sweep's 90 deg lock")),
+], ids=["previous-grid", "default-grid"])
+def test_panda_obstacle_case_end_to_end(panda, tmp_path, sweep):
     """The Panda, J6 failed, a post between the hand and a goal 0.4 m along y: the planned path
     goes around it and the trajectory is certified free (and re-checked here, densely), while the
     straight line from the arm to the goal strikes the post."""
@@ -249,7 +258,7 @@ def test_panda_obstacle_case_end_to_end(panda, tmp_path):
             # The sweep of the previous grid (-1, 9, ... deg): on the grid of multiples of 10 deg the
             # arm's own J6 angle, 90 deg, wins, and there the planned path's trajectory grazes the
             # post (link 5 at t = 0.49 s: a path the map admits that the arm cannot fly, exit 3).
-            "lock_angle: {step_deg: 10, range_deg: [-1, 209], samples: 20000, seeds: 1,\n"
+            "lock_angle: {step_deg: 10, " + sweep + "samples: 20000, seeds: 1,\n"
             "             thresholds: {manipulability: 0.0, condition_number: 1000, min_singular_value: 0.0}}\n"
             "adjustment: {dt: 0.005}\n"
             f"map: {{mode: fixed-attitude, samples: 20000, cell: 0.05, box: {np.r_[lo, hi].round(4).tolist()}}}\n"
