@@ -8,6 +8,7 @@ import signal
 from pathlib import Path
 
 import numpy as np
+import yaml
 import pandas as pd
 import pytest
 
@@ -315,14 +316,14 @@ def test_packaged_mission_whole_atlas_with_two_workers_killed(tmp_path, dask_cli
     assert len(df) == 140 and (df["status"] != "error").all(), df[df["status"] == "error"]["message"].tolist()
     assert (tmp_path / "report" / "report.html").exists()
     t = sorted(set(df["t_s"]))[10]
-    o = {**opts, "dt": 1e-3, "cell": 0.5, "thresholds": (100, 9, 0.85)}
+    # The rows of one state are `freeswing treat` of that state: the mission file's options with
+    # the same overrides, through the planning stage as the rows are.
+    base = yaml.safe_load(cfg.read_text())
+    for k in ("mission", "joints", "out"):
+        base.pop(k, None)
+    base["lock_angle"].update(samples=opts["samples"], step_deg=opts["step_deg"], seeds=opts["seeds"])
     for _, row in df[df["t_s"] == t].iterrows():
-        d = _direct(tmp_path, "ssrms_bupt", row, o)
-        lock = d["lock"]
-        assert row["set_b_count"] == lock["set_b_count"]
-        if d["lock_code"] == 0:
-            assert row["best_angle_deg"] == lock["best_angle_deg"]
-            assert row["adjust_feasible"] == (d.get("adjust_code") == 0)
+        _same_as_treat(row, *_direct(tmp_path, "ssrms_bupt", row, None, stop_after="plan", base=base))
 
 
 @pytest.mark.slow
