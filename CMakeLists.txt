@@ -141,10 +141,13 @@ if(FREESWING_BUILD_TESTS)
   endforeach()
   target_link_libraries(bench_collision_broadphase PRIVATE fcl)  # FCL's managers, compared directly
   # examples/cpp: programs that use the public headers only (cpp/include), each run by ctest.
+  # One target builds them all (tools/sanitize.sh builds it beside the test binary).
   file(GLOB FREESWING_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/examples/cpp/*.cpp)
+  add_custom_target(freeswing_examples)
   foreach(e_src ${FREESWING_EXAMPLES})
     get_filename_component(e ${e_src} NAME_WE)
     add_executable(example_${e} ${e_src})
+    add_dependencies(freeswing_examples example_${e})
     target_link_libraries(example_${e} PRIVATE freeswing_core)
     add_test(NAME example_${e} COMMAND example_${e} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   endforeach()

@@ -11,7 +11,7 @@ SAN="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all 
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=None \
   -DCMAKE_CXX_FLAGS="-O1 -g $SAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN" \
   -DFREESWING_BUILD_TESTS=ON -DFREESWING_BUILD_PYTHON=OFF -DFREESWING_BUILD_APPS=OFF >/dev/null
-cmake --build "$BUILD_DIR" -j"$(nproc)" --target freeswing_tests
+cmake --build "$BUILD_DIR" -j"$(nproc)" --target freeswing_tests freeswing_examples
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=0:detect_leaks=1:strict_init_order=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" -LE slow
