@@ -169,6 +169,8 @@ void bind_dwwikp(pybind11::module_& m) {
 
   auto map = pyb::class_<DwwikpMap>(m, "DwwikpMap", "A DWWIKP map: the grid, its layers (C order) and metadata.")
       .def_readonly("grid", &DwwikpMap::grid)
+      .def_readonly("infeasible", &DwwikpMap::infeasible,
+                    "why the map cannot be built for this arm (the branch start); empty when it was")
       .def_property_readonly("mode", [](const DwwikpMap& d) { return std::string(map_mode_name(d.mode)); })
       .def_property_readonly("ikpi", [](const DwwikpMap& d) { return layer(d.ikpi, d.grid); },
                              "U_e per cell (float32, NaN = unreachable), a copy")

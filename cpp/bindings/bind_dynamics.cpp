@@ -145,6 +145,8 @@ void bind_dynamics(pybind11::module_& m) {
 
   auto pres = pyb::class_<PassiveResult>(m, "PassiveResult", "The underactuated stage's outcome and its time series.")
       .def_readwrite("controller", &PassiveResult::controller)
+      .def_readonly("refusal", &PassiveResult::refusal,
+                    "why the controller cannot bring the passive joint to rest at the target; empty when it can")
       .def_readwrite("friction", &PassiveResult::friction, "N m s/rad, as used")
       .def_readwrite("settled", &PassiveResult::settled, "passive joint braked and active joint at rest")
       .def_readwrite("passive_settle_time", &PassiveResult::passive_settle_time, "s, when the brake engaged")
@@ -191,6 +193,8 @@ void bind_dynamics(pybind11::module_& m) {
   with_json<HealthyOptions>(hopt);
 
   auto hres = pyb::class_<HealthyResult>(m, "HealthyResult", "The healthy-joint stage's outcome and its time series.")
+      .def_readonly("refusal", &HealthyResult::refusal,
+                    "why the motion cannot be flown within the limits; empty when it can")
       .def_readwrite("settled", &HealthyResult::settled)
       .def_readwrite("settle_time", &HealthyResult::settle_time, "s")
       .def_readwrite("final_error", &HealthyResult::final_error, "rad, max |q - final_q| over the healthy joints at the end")

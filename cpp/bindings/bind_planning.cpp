@@ -107,6 +107,8 @@ void bind_planning(pybind11::module_& m) {
 
   auto res = pyb::class_<PlanResult>(m, "PlanResult", "A planning result, measured the same way for every planner.")
       .def_readwrite("planner", &PlanResult::planner)
+      .def_readonly("infeasible", &PlanResult::infeasible,
+                    "why the start or goal cannot be used on this map (no search ran); empty otherwise")
       .def_readwrite("request", &PlanResult::request)
       .def_readwrite("found", &PlanResult::found)
       .def_readwrite("status", &PlanResult::status)

@@ -180,6 +180,8 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
     finally:
         if shown is not None:
             shown.close()
+    if d.infeasible:  # the request cannot be mapped (the branch start): the caller's to change
+        raise _core.InputError(f"map: {d.infeasible}")
     return map_to_voxelmap(d, robot, failed_joint, float(locked_angle), o, pose=pose, q=q)
 
 

@@ -27,6 +27,14 @@ struct LimitExceeded {
   std::string what;
 };
 
+// A controller's refusal of the target (why it cannot reach it), thrown from inside its loop and
+// made PassiveResult::refusal by adjust_passive(), its one catcher. Not an InputError: that is
+// for bad options only.
+struct Refusal {
+  std::string why;
+};
+[[noreturn]] inline void refuse(const std::string& why) { throw Refusal{why}; }
+
 // Inelastic stop at the passive joint's position limits: the stop's impulse acts on the passive
 // coordinate only, so the passive joint loses its velocity and the active joint keeps its
 // generalized momentum p_a = M_aa q̇a + M_ap q̇p. Returns true if the stop acted this step.
@@ -47,7 +55,7 @@ inline bool outside_limits(const ReducedModel& m, double qa) {
 
 [[noreturn]] inline void refuse_limits(const ReducedModel& m, const std::string& who, double t, double qa,
                                 double qp, const std::string& why) {
-  throw InputError(who + ": the active joint " + jname(m.active_joint()) + " would leave its limits [" +
+  refuse(who + ": the active joint " + jname(m.active_joint()) + " would leave its limits [" +
                    fmt(m.active_lower() * kDegPerRad) + ", " + fmt(m.active_upper() * kDegPerRad) +
                    "] deg at t = " + fmt(t) + " s (" + jname(m.active_joint()) + " = " + fmt(qa * kDegPerRad) +
                    " deg, " + jname(m.passive_joint()) + " = " + fmt(qp * kDegPerRad) + " deg)" + why);
@@ -119,7 +127,7 @@ void run_loop(const ReducedSim& sim, double target, const PassiveOptions& o, Ctl
       break;
     }
     if (!x.allFinite())
-      throw InputError(r.controller + ": the simulation became non-finite at t = " + fmt(t) +
+      refuse(r.controller + ": the simulation became non-finite at t = " + fmt(t) +
                        " s (last torque " + fmt(tau) + " N m); reduce dt");
     if (o.enforce_active_limits && outside_limits(m, x(0)))
       refuse_limits(m, r.controller, t, x(0), x(1), "");

@@ -128,6 +128,7 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
                      const Eigen::Matrix3d& attitude, const MapOptions& opt, DwwikpMap& m,
                      const Eigen::VectorXd& q0, Eigen::VectorXd qc, const Index3& si, double thr,
                      Neighbours&& for_neighbours, std::vector<char>& on, std::vector<double>& BQ) {
+  auto fail = [&](const std::string& why) { m.infeasible = why; };  // a finding: m.infeasible says why
   const int n = robot.n();
   const GridSpec& g = m.grid;
   const std::int64_t C = g.size();
@@ -191,7 +192,7 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
     std::ostringstream e;
     e << "branch_start: the centre of its end-effector's cell [" << g.center(si).transpose()
       << "] m has no IK solution with the map's attitude";
-    throw InfeasibleError(e.str());
+    return fail(e.str());
   }
   if (!m.branch.start_continued) qc = q0;  // fall back to the start configuration itself
   std::vector<std::int64_t> sol(C, -1);    // the branch solution's row, -1 = not on the branch
@@ -204,7 +205,7 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
     e << "branch_start: no IK solution at the centre of its cell [" << g.center(si).transpose()
       << "] m lies on its branch (nearest differs by " << d0 * kDegPerRad << " deg"
       << (m.branch.start_continued ? "" : "; the Newton continuation to the centre failed") << ")";
-    throw InfeasibleError(e.str());
+    return fail(e.str());
   }
   if (hit[sol[start]]) {
     Contact ct;
@@ -212,7 +213,7 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
     std::ostringstream e;
     e << "branch_start: the configuration of its cell [" << g.center(si).transpose()
       << "] m collides (" << opt.collision->describe(ct) << ")";
-    throw InfeasibleError(e.str());
+    return fail(e.str());
   }
 
   // 3. Breadth-first continuation (serial, fixed neighbour order: deterministic).
@@ -256,6 +257,7 @@ void per_cell_branch(const Robot& robot, int failed, double locked_angle,
 
 void fill_branch_map(const Robot& robot, int failed, double locked_angle,
                      const Eigen::Matrix3d& attitude, const MapOptions& opt, DwwikpMap& m) {
+  auto fail = [&](const std::string& why) { m.infeasible = why; };  // a finding: m.infeasible says why
   const int n = robot.n();
   const GridSpec& g = m.grid;
   const std::int64_t C = g.size();
@@ -273,7 +275,7 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
   if (!g.locate(F0.p, si)) {
     std::ostringstream e;
     e << "branch_start: its end-effector [" << F0.p.transpose() << "] m lies outside the map box";
-    throw InfeasibleError(e.str());
+    return fail(e.str());
   }
   const std::int64_t start = g.flat(si);
   m.branch.start_cell = start;
@@ -321,7 +323,7 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
       std::ostringstream e;
       e << "branch_start: the configuration of its cell [" << g.center(si).transpose()
         << "] m collides (" << opt.collision->describe(ct) << ")";
-      throw InfeasibleError(e.str());
+      return fail(e.str());
     }
     m.branch.start_distance = 0;
     on[start] = 1;
@@ -370,6 +372,7 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
                                            opt.branch_start_attitude_step, opt.branch_start_joint_step);
     per_cell_branch(robot, failed, locked_angle, attitude, opt, m, q0, qc, si, thr,
                     for_neighbours, on, BQ);
+    if (!m.infeasible.empty()) return;
   }
 
   if (!m.collision.empty())  // a cell reached later from another side is not a collision cell

@@ -110,7 +110,7 @@ PassiveResult passive::pd_shooting_in_motion(const ReducedModel& m, double targe
     }
   }
   if (!found)
-    throw InputError("pd-shooting (braked in motion): no cruise speed of " + jname(m.active_joint()) +
+    refuse("pd-shooting (braked in motion): no cruise speed of " + jname(m.active_joint()) +
                      " within +-" + fmt(vmax * kDegPerRad) + " deg/s brings " + jname(m.passive_joint()) +
                      " to rest at " + fmt(target * kDegPerRad) + " deg while it can still stop within its limits [" +
                      fmt(m.active_lower() * kDegPerRad) + ", " + fmt(m.active_upper() * kDegPerRad) + "] deg" +
@@ -161,7 +161,7 @@ PassiveResult passive::pd_shooting_in_motion(const ReducedModel& m, double targe
       },
       r);
   if (L.torque > 0 && r.peak_torque > L.torque)
-    throw InputError("pd-shooting (braked in motion): the active joint " + jname(m.active_joint()) + " needs " +
+    refuse("pd-shooting (braked in motion): the active joint " + jname(m.active_joint()) + " needs " +
                      fmt(r.peak_torque) + " N m, above its torque limit " + fmt(L.torque) + " N m");
   return r;
 }

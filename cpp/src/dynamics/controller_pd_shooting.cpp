@@ -68,8 +68,8 @@ PassiveResult shoot(const ReducedModel& m, double target, const PassiveOptions& 
     return sa - target;
   };
   const double f0 = f(0);  // where the passive joint comes to rest if the active one stops at once
-  require(std::isfinite(f0),
-          "pd-shooting: holding " + jname(m.active_joint()) + " at its angle at failure, the " +
+  if (!std::isfinite(f0))
+    refuse("pd-shooting: holding " + jname(m.active_joint()) + " at its angle at failure, the " +
               "motion does not come to rest within the limits and t_max");
   double d_star = 0;
   if (std::abs(f0) >= 0.1 * o.tol_q) {
@@ -102,7 +102,7 @@ PassiveResult shoot(const ReducedModel& m, double target, const PassiveOptions& 
     }
     if (!found) {
       const ActiveLimits L = active_limits(m, o);
-      throw InputError(
+      refuse(
           "pd-shooting: no set-point of the active joint " + jname(m.active_joint()) +
           " within ±180° of " + fmt(qa0 * kDegPerRad) + " deg" +
           (any_cut ? " and within its limits [" + fmt(m.active_lower() * kDegPerRad) + ", " +
@@ -173,19 +173,20 @@ PassiveResult run_pd_shooting_settled(const ReducedModel& m, double target, cons
 
 PassiveResult run_pd_shooting(const ReducedModel& m, double target, const PassiveOptions& o) {
   const double mu = friction_for(m, o);
-  require(mu > 0, "friction: pd-shooting needs friction > 0 on the passive joint (without it the "
-                  "passive joint never comes to rest once the active one stops); use pfl");
+  if (!(mu > 0))
+    refuse("friction: pd-shooting needs friction > 0 on the passive joint (without it the "
+           "passive joint never comes to rest once the active one stops); use pfl");
   if (o.brake == "in-motion" || (o.brake == "auto" && passive_is_cyclic(m)))
     return pd_shooting_in_motion(m, target, o, mu);
   if (o.brake == "settled") return run_pd_shooting_settled(m, target, o, mu);
   // auto: the paper's rest-to-rest motion where it reaches, else braked in motion.
   try {
     return run_pd_shooting_settled(m, target, o, mu);
-  } catch (const InputError& settled) {
+  } catch (const Refusal& settled) {
     try {
       return pd_shooting_in_motion(m, target, o, mu);
-    } catch (const InputError& moving) {
-      throw InputError(std::string(settled.what()) + "; braked in motion: " + moving.what());
+    } catch (const Refusal& moving) {
+      refuse(settled.why + "; braked in motion: " + moving.why);
     }
   }
 }
@@ -200,9 +201,9 @@ PassiveResult run_pd_shooting_settled(const ReducedModel& m, double target, cons
     if (L.torque <= 0 || r.peak_torque <= L.torque) return r;
     std::string refusal;
     const double c = torque_scale(m, r, L.torque, refusal);
-    if (!std::isfinite(c)) throw InputError("pd-shooting: " + refusal);
+    if (!std::isfinite(c)) refuse("pd-shooting: " + refusal);
     if (round >= 6)
-      throw InputError("pd-shooting: the active joint " + jname(m.active_joint()) + " needs " + fmt(r.peak_torque) +
+      refuse("pd-shooting: the active joint " + jname(m.active_joint()) + " needs " + fmt(r.peak_torque) +
                        " N m, above its torque limit " + fmt(L.torque) + " N m, even at " + fmt(100 * scale, 3) +
                        " % of its acceleration limit");
     scale *= c;

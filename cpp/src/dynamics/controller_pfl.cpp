@@ -63,7 +63,7 @@ PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions
                                : std::string());
   };
   auto refuse_coupling = [&](double c, double t, double qa, double qp) {
-    throw InputError("pfl: the inertial coupling of " + jname(m.active_joint()) + " on " +
+    refuse("pfl: the inertial coupling of " + jname(m.active_joint()) + " on " +
                      jname(m.passive_joint()) + " is too weak: |M_pa|/sqrt(M_aa M_pp) = " +
                      fmt(c, 3) + " < min_coupling " + fmt(o.min_coupling, 3) + " at t = " +
                      fmt(t) + " s (qa = " + fmt(qa * kDegPerRad) + " deg, qp = " + fmt(qp * kDegPerRad) +
@@ -153,7 +153,7 @@ PassiveResult run_pfl(const ReducedModel& m, double target, const PassiveOptions
       last = e.what;
     }
   }
-  throw InputError("pfl: " + last + ", with every reference of the passive joint up to " + fmt(T / 1.5) +
+  refuse("pfl: " + last + ", with every reference of the passive joint up to " + fmt(T / 1.5) +
                    " s long");
 }
 

@@ -101,7 +101,10 @@ HealthyResult run(const Robot& robot, int locked, double lock_angle, const Eigen
     dq_prev = x.segment(d, d);
     sim.step(x, tau);
     t = (k + 1) * o.dt;
-    if (!x.allFinite()) throw InputError("healthy-joint simulation diverged at t = " + std::to_string(t));
+    if (!x.allFinite()) {
+      refusal = "healthy-joint simulation diverged at t = " + std::to_string(t);
+      return r;
+    }
     for (int i = 0; i < d; ++i) {
       const int j = r.free_joints[i];
       r.peak_velocity_ratio = std::max(r.peak_velocity_ratio, std::abs(x(d + i)) / L.velocity(j));
@@ -138,7 +141,10 @@ HealthyResult adjust_healthy(const Robot& robot, int locked, double lock_angle,
     std::string refusal;
     HealthyResult r = run(robot, locked, lock_angle, q_start, final_q, o, L, scale, need, refusal);
     r.slowdowns = round;
-    if (!refusal.empty()) throw InputError(refusal);
+    if (!refusal.empty()) {
+      r.refusal = refusal;
+      return r;
+    }
     // Time × c scales the dynamic torque and the accelerations by 1/c², the speeds by 1/c: slow
     // down until all fit. The tracked motion can exceed its reference's rates by a little (the
     // torque is held over each control step while M and h change: about 10 % on a 1 m arm at
@@ -150,7 +156,8 @@ HealthyResult adjust_healthy(const Robot& robot, int locked, double lock_angle,
       s << "healthy-joint stage: the limits are exceeded (peak speed " << r.peak_velocity_ratio
         << ", acceleration " << r.peak_acceleration_ratio << ", torque " << r.peak_torque_ratio
         << " of the limits) even at " << 100 * scale << " % of the acceleration limits; reduce dt";
-      throw InputError(s.str());
+      r.refusal = s.str();
+      return r;
     }
     scale /= need * 1.02;
   }

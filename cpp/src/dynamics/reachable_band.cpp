@@ -113,9 +113,7 @@ std::vector<ActiveJointBand> reachable_bands(const Robot& robot, int failed, con
       b.intervals = reachable_band(m, po, samples);
       if (b.intervals.empty() && b.note.empty())
         b.note = "no set-point within the limits brings the passive joint to rest within t_max and its limits";
-    } catch (const InputError& e) {
-      b.note = e.what();
-    } catch (...) {
+    } catch (...) {  // bad input (an InputError) too: passed on, not made a band's note
       errors[j] = std::current_exception();
     }
   }

@@ -90,19 +90,29 @@ PassiveResult adjust_passive(const ReducedModel& m, double target, const Passive
   require(std::isfinite(target), "target: must be finite");
   const ControllerInfo& c = find_controller(o.controller);
   const double mu = friction_for(m, o);
+  PassiveResult refused;
+  refused.controller = c.spec.name;
+  refused.friction = mu;
   if (mu > 0 && o.brake == "settled" && passive_is_cyclic(m)) {
     const double rest = natural_rest_angle(m, mu);
-    if (std::abs(rest - target) >= o.tol_q)
-      throw InputError(
+    if (std::abs(rest - target) >= o.tol_q) {
+      refused.refusal =
           c.spec.name + ": " + jname(m.active_joint()) + " cannot move " +
           jname(m.passive_joint()) + ": nothing in the reduced model depends on " +
           jname(m.passive_joint()) + "'s angle (inertia and gravity are the same at every angle), so " +
           "its momentum changes by friction alone and it comes to rest at " + fmt(rest * kDegPerRad) +
           " deg (angle at failure + momentum / friction) whatever the active joint does, not at the "
           "target " + fmt(target * kDegPerRad) + " deg; lock it at " + fmt(rest * kDegPerRad) +
-          " deg, brake it in motion (brake: in-motion) or choose another active joint");
+          " deg, brake it in motion (brake: in-motion) or choose another active joint";
+      return refused;
+    }
   }
-  return c.make()->run(m, target, o);
+  try {
+    return c.make()->run(m, target, o);
+  } catch (const Refusal& e) {  // a controller's finding, never an InputError (bad input passes on)
+    refused.refusal = e.why;
+    return refused;
+  }
 }
 
 }  // namespace freeswing

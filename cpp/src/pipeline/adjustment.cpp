@@ -62,6 +62,7 @@ void run_passive_stage(const Robot& robot, const ReducedModel& model, double tar
   r.passive_options = po;
   r.passive_options.friction = friction_for(model, po);
   r.passive = adjust_passive(model, target, po);
+  if (!r.passive.refusal.empty()) return;  // the controller cannot: r.passive.refusal says why
   r.passive.limits.velocity_source = r.limits.velocity_source[r.active];
   r.passive.limits.acceleration_source = r.limits.acceleration_source[r.active];
   r.lock_angle = r.passive.passive_final;
@@ -154,11 +155,14 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
       at.controller = ctl;
       at.active = cand[i];
       AdjustmentResult tr;
-      try {
-        const ReducedModel model(robot, failed, q, cand[i], o.gravity, dq);
-        AdjustmentOptions oc = o;
-        oc.passive.controller = ctl;
-        run_passive_stage(robot, model, target, oc, tr);
+      // Every candidate's model is as valid as the one built above: bad input has thrown there.
+      const ReducedModel model(robot, failed, q, cand[i], o.gravity, dq);
+      AdjustmentOptions oc = o;
+      oc.passive.controller = ctl;
+      run_passive_stage(robot, model, target, oc, tr);
+      if (!tr.passive.refusal.empty()) {
+        at.message = tr.passive.refusal;
+      } else {
         at.reached = tr.passive.settled;
         at.closest = tr.passive.passive_final;
         if (at.reached)
@@ -166,8 +170,6 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
         else
           at.message = "the passive joint did not settle at the target within t_max (it ended at " +
                        deg(tr.passive.passive_final) + " deg)";
-      } catch (const InputError& e) {
-        at.message = e.what();
       }
       attempts.push_back(at);
       if (!at.reached && at.message.rfind("the passive joint did not settle", 0) == 0 && !unsettled)
@@ -191,14 +193,11 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
     // Reached by none: every refused attempt's closest angle, from a coarse band where none was computed.
     for (auto& at : attempts) {
       if (!std::isnan(at.closest)) continue;
-      try {
-        const ReducedModel model(robot, failed, q, at.active, o.gravity, dq);
-        PassiveOptions po = o.passive;
-        const MotionLimits L = motion_limits(robot, o.limits);
-        po.active_max_velocity = L.velocity(at.active), po.active_max_acceleration = L.acceleration(at.active);
-        at.closest = nearest_in(reachable_band(model, po, 9), target);
-      } catch (const InputError&) {
-      }
+      const ReducedModel model(robot, failed, q, at.active, o.gravity, dq);
+      PassiveOptions po = o.passive;
+      const MotionLimits L = motion_limits(robot, o.limits);
+      po.active_max_velocity = L.velocity(at.active), po.active_max_acceleration = L.acceleration(at.active);
+      at.closest = nearest_in(reachable_band(model, po, 9), target);
     }
     r = unsettled ? std::move(*unsettled) : AdjustmentResult{};
     r.bands = std::move(bands);
@@ -288,6 +287,11 @@ void run_healthy_stage(const Robot& robot, const Eigen::VectorXd& final_q, const
   ho.limits = r.limits;
   ho.excursion_from = r.pose_at_failure.p;
   r.healthy = adjust_healthy(robot, r.failed, r.lock_angle, r.q_post_brake, target, ho);
+  if (!r.healthy.refusal.empty()) {
+    r.status = 3;
+    r.message = r.healthy.refusal;
+    return;
+  }
   r.healthy_done = true;
   r.q_final = r.healthy.q_reached;
   const Frame F = fk(robot, r.q_final.data());
@@ -314,8 +318,6 @@ AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q
     r.bands = reachable_bands(robot, failed, q, dq, o.gravity, o.passive, motion_limits(robot, o.limits),
                               o.band_samples);
   if (!run_passive_stage(robot, failed, q, dq, target, o, r)) {
-    // One controller and one joint asked for: its refusal is the answer, as an InputError.
-    if (r.attempts.size() == 1 && !r.passive.series.t.size()) throw InputError(r.attempts[0].message);
     r.status = 3;
     r.message = "adjustment: " + r.message;
     return r;

@@ -414,17 +414,12 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // within the passive joint's reachable settling range) and try once more.
   progress("underactuated adjustment", 0.0);
   auto attempt = [&](double angle, AdjustmentResult& out, const AdjustmentOptions& opts) -> bool {
-    try {
-      out = AdjustmentResult{};
-      out.bands = bands;
-      if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, opts, out)) return true;
-      // Reached by none: keep the closest attempt's result (if it ran) and say why.
-      R.message = std::string("adjustment: ") + out.message;
-      return out.passive.series.t.size() > 0;
-    } catch (const InputError& e) {
-      R.message = std::string("adjustment: ") + e.what();
-      return false;
-    }
+    out = AdjustmentResult{};
+    out.bands = bands;
+    if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, opts, out)) return true;
+    // Reached by none: keep the closest attempt's result (if it ran) and say why.
+    R.message = std::string("adjustment: ") + out.message;
+    return out.passive.series.t.size() > 0;
   };
   double allow_lo = -INFINITY, allow_hi = INFINITY;
   // Re-choose the lock angle within `reach` (the interval nearest the study's angle first) and
@@ -596,11 +591,10 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // 3. Healthy-joint stage: a planned motion to the chosen configuration, re-solved at the angle
   // the brake actually caught (within tol_q of the target), so the end-effector returns to T0.
   progress("healthy-joint stage", 0.0);
-  try {
-    run_healthy_stage(robot, R.lock.best_q, std::string("study (") + to_string(lo.choose) + ")", ao, R.adjustment);
-  } catch (const InputError& e) {
+  run_healthy_stage(robot, R.lock.best_q, std::string("study (") + to_string(lo.choose) + ")", ao, R.adjustment);
+  if (!R.adjustment.healthy.refusal.empty()) {  // the motion cannot keep the limits
     R.status = 3;
-    R.message = std::string("adjustment: ") + e.what();
+    R.message = "adjustment: " + R.adjustment.healthy.refusal;
     R.stage_times.push_back({"healthy", sw.lap()});
     return R;
   }
@@ -646,12 +640,11 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // The branch map continues the branch the arm is on after stage 2, where the trajectories start.
   if (mo.mode == MapMode::FixedAttitudeBranch) mo.branch_start = R.q_final;
   mo.collision = world.get();
-  try {
-    R.map = build_dwwikp(robot, k, R.lock_angle, R.pose_at_failure.R, mo);
-  } catch (const InfeasibleError& e) {
+  R.map = build_dwwikp(robot, k, R.lock_angle, R.pose_at_failure.R, mo);
+  if (!R.map.infeasible.empty()) {
     // The input is fine; the locked arm's branch cannot be mapped from where it is.
     R.status = 3;
-    R.message = std::string("map: ") + e.what();
+    R.message = "map: " + R.map.infeasible;
     R.stage_times.push_back({"map", sw.lap()});
     return R;
   }
@@ -684,9 +677,15 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     req.seed = s.seed;
     req.memory_cap = std::max(left, 1.0);
     req.corner_cutting = s.planning.corner_cutting;
-    try {
-      req.reduce = false;
-      T.main_raw = plan(s.planning.planner, pm, req);
+    // A start or goal the degraded arm cannot use (outside the map, unreachable, below u_min) is
+    // a finding about this failure, not a malformed file: plan() says so (infeasible) and the
+    // task is infeasible. The summary then keeps no path of it (main and main_raw stay empty).
+    req.reduce = false;
+    PlanResult raw = plan(s.planning.planner, pm, req);
+    if (!raw.infeasible.empty()) {
+      T.message = raw.infeasible;
+    } else {
+      T.main_raw = std::move(raw);
       if (s.planning.reduce && T.main_raw.found) {
         req.reduce = true;
         T.main = plan(s.planning.planner, pm, req);
@@ -694,11 +693,14 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         T.main = T.main_raw;
       }
       req.reduce = false;
-      for (const auto& name : s.planning.compare_with) T.compare.push_back(plan(name, pm, req));
-    } catch (const InputError& e) {
-      // A start or goal the degraded arm cannot use (outside the map, unreachable, below
-      // u_min) is a finding about this failure, not a malformed file: the task is infeasible.
-      T.message = e.what();
+      for (const auto& name : s.planning.compare_with) {
+        PlanResult c = plan(name, pm, req);
+        if (!c.infeasible.empty()) {  // a compared planner that honours u_min where the main one does not
+          T.message = c.infeasible;
+          break;
+        }
+        T.compare.push_back(std::move(c));
+      }
     }
     t_plan += sw.lap();
     if (!T.message.empty()) {
@@ -712,14 +714,13 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         // that are not traversable (thin workspaces): the paper's geometry would pass there.
         PlanRequest cut = req;
         cut.corner_cutting = true, cut.joint = nullptr;
-        try {
+        {
           const PlanResult other = plan(s.planning.planner, pm, cut);
           if (other.found)
             m << " without corner cutting: the traversable cells between them meet only at edges and corners "
                  "shared with cells that are unreachable or below u_min (with planning.corner_cutting: true, "
                  "the paper's geometry, a path of " << other.length_m << " m exists, which the trajectory stage "
                  "then checks)";
-        } catch (const InputError&) {
         }
       }
       T.message = m.str();

@@ -24,24 +24,31 @@ std::string fmt_cell(const Index3& i) {
   return "(" + std::to_string(i[0]) + ", " + std::to_string(i[1]) + ", " + std::to_string(i[2]) + ")";
 }
 
-// The cell of an endpoint, or InputError saying what is wrong with it.
-void check_endpoint(const PlanMap& m, const Eigen::Vector3d& p, const std::string& what, bool constrained,
-                    double u_min) {
+// What keeps an endpoint from being used on this map (outside it, in an unreachable cell, below
+// u_min; empty: nothing). Not finite is bad input: InputError.
+std::string endpoint_infeasible(const PlanMap& m, const Eigen::Vector3d& p, const std::string& what, bool constrained,
+                                double u_min) {
   require(p.allFinite(), what + ": must be 3 finite numbers (m)");
   Index3 i;
   if (!m.grid.locate(p, i))
-    throw InputError(what + ": " + fmt_point(p) + " is outside the map (box " + fmt_point(m.grid.origin) +
-                     " to " + fmt_point(m.grid.max_corner()) + ")");
+    return what + ": " + fmt_point(p) + " is outside the map (box " + fmt_point(m.grid.origin) + " to " +
+           fmt_point(m.grid.max_corner()) + ")";
   const float u = m.u[m.grid.flat(i)];
-  if (std::isnan(u))
-    throw InputError(what + ": " + fmt_point(p) + " lies in an unreachable cell " + fmt_cell(i) +
-                     " of the map");
+  if (std::isnan(u)) return what + ": " + fmt_point(p) + " lies in an unreachable cell " + fmt_cell(i) + " of the map";
   if (constrained && !(u >= passability_threshold(true, u_min))) {
     std::ostringstream s;
     s << what << ": " << fmt_point(p) << " lies in cell " << fmt_cell(i) << " whose IKPI " << u
       << " is below u_min = " << u_min;
-    throw InputError(s.str());
+    return s.str();
   }
+  return {};
+}
+
+// A result without a path: no waypoints, its measures NaN (not 0: nothing was measured).
+void no_path(PlanResult& res) {
+  res.waypoints.clear();
+  res.length_m = res.cost = res.search_cost = std::numeric_limits<double>::quiet_NaN();
+  res.min_ikpi = res.mean_ikpi = std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace
@@ -88,11 +95,20 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
             "planner: '" + name + "' plans in the locked arm's joint space and needs the arm (the "
             "robot, failed joint and start configuration; the treatment gives them)");
   const bool constrained = info.spec.honours_u_min;
-  check_endpoint(m, q.start, "start", constrained, q.u_min);
-  check_endpoint(m, q.goal, "goal", constrained, q.u_min);
+  std::string infeasible = endpoint_infeasible(m, q.start, "start", constrained, q.u_min);
+  if (infeasible.empty()) infeasible = endpoint_infeasible(m, q.goal, "goal", constrained, q.u_min);
   const float lo = passability_threshold(constrained, q.u_min);
 
   require(q.r <= caps::kPlanningR, "r: above the cap of 1e6 (the search costs r / U are floats)");
+  if (!infeasible.empty()) {  // no search: the endpoints cannot be used on this map
+    PlanResult res;
+    res.request = q;
+    res.planner = name;
+    res.infeasible = infeasible;
+    res.status = "infeasible endpoint";
+    no_path(res);
+    return res;
+  }
   using clock = std::chrono::steady_clock;
   auto t0 = clock::now();
   PlannerOutput out;
@@ -117,9 +133,7 @@ PlanResult plan(const std::string& name, const PlanMap& m, const PlanRequest& q)
   res.waypoints = std::move(out.waypoints);
   res.joint_path = std::move(out.joint_path);
   if (!res.found) {
-    res.waypoints.clear();
-    res.length_m = res.cost = res.search_cost = std::numeric_limits<double>::quiet_NaN();
-    res.min_ikpi = res.mean_ikpi = std::numeric_limits<double>::quiet_NaN();
+    no_path(res);
     return res;
   }
   if (q.reduce && !info.spec.joint_space) {

@@ -157,6 +157,8 @@ def run(args) -> int:
                         {"t": h.t, "Q": h.Q, "excursion": h.excursion}, robot, r.passive_excursion)
     if r.status != 0:
         print(f"freeswing adjust: {r.message}", file=sys.stderr)
+    if r.healthy.refusal:
+        return 3  # the healthy-joint motion cannot keep the limits (infeasible, the message says why)
     if not (r.passive.settled and r.healthy_done and r.healthy.settled):
         return 1  # a stage did not settle within t_max
     return r.status  # 0, or 3: the motion exceeds max_ee_excursion_m

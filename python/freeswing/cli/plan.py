@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .._core import PlanRequest
+from .._core import InputError, PlanRequest
 
 HELP = "plan a fault-tolerant path on a DWWIKP map"
 
@@ -81,6 +81,8 @@ def run(args) -> int:
         bar("planning", 0.0)
         res = plan(vmap, args.start, args.goal, planner=args.planner, reduce=args.reduce, params=params, **kw)
         bar("planning", 1.0)
+    if res.infeasible:  # the command line's start/goal: the user's to change (exit 2, as before)
+        raise InputError(res.infeasible)
     print_result(res)
     if args.json:
         out = json.loads(res.to_json())

@@ -72,9 +72,10 @@ def plan(vmap: VoxelMap | str | os.PathLike, start: Any, goal: Any, planner: str
     cell the path touches. ``corner_cutting=True`` is the paper's variant (only the cells whose
     interior the path crosses), for comparison.
 
-    Raises InputError when start/goal lie outside the map, in an unreachable cell, or (for the
-    planners whose spec ``honours_u_min``) in a cell below ``u_min``. When no path exists, or none
-    was found in time, the result has ``found=False``. The planners whose spec says
+    When start/goal lie outside the map, in an unreachable cell, or (for the planners whose spec
+    ``honours_u_min``) in a cell below ``u_min``, no search runs and the result's ``infeasible``
+    says why (``found=False``); InputError is for malformed arguments only. When no path exists,
+    or none was found in time, the result has ``found=False``. The planners whose spec says
     ``uses_time_limit`` use all of ``time_limit``; the others ignore it.
     """
     vmap = as_map(vmap)

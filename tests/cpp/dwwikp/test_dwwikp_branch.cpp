@@ -190,11 +190,10 @@ TEST_F(BranchMap, InputErrorsNameTheArgument) {
   auto msg = [&](MapOptions o) {
     o.mode = MapMode::FixedAttitudeBranch;
     try {
-      build_dwwikp(robot, 1, kLocked, F0.R, o);
+      return build_dwwikp(robot, 1, kLocked, F0.R, o).infeasible;  // a finding: the result says it
     } catch (const InputError& e) {
-      return std::string(e.what());
+      return "bad input: " + std::string(e.what());
     }
-    return std::string("no error");
   };
   MapOptions o = opt;
   o.branch_start.resize(0);
@@ -205,7 +204,7 @@ TEST_F(BranchMap, InputErrorsNameTheArgument) {
   o = opt;
   o.box_lo = F0.p + Eigen::Vector3d(1, 1, 1);  // the start lies outside the box
   o.box_hi = F0.p + Eigen::Vector3d(3, 3, 3);
-  EXPECT_NE(msg(o).find("outside the map box"), std::string::npos);
+  EXPECT_EQ(msg(o).find("branch_start: its end-effector"), 0u) << msg(o);  // infeasible, not bad input
   o = opt;
   o.memory_cap_bytes = 4352 * 40.0;  // the layers fit, not the search and solutions
   EXPECT_NE(msg(o).find("box/cell"), std::string::npos);

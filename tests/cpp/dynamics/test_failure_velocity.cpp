@@ -18,13 +18,11 @@ using test::data;
 namespace {
 
 
-std::string message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+// A controller's refusal: in its result, not thrown (exceptions are for bad input only).
+std::string message(const std::function<PassiveResult()>& f) {
+  const PassiveResult r = f();
+  EXPECT_FALSE(r.settled);
+  return r.refusal;
 }
 
 }  // namespace
@@ -123,7 +121,7 @@ TEST(FailureVelocity, CyclicPassiveJointRefusedWithItsRestAngle) {
   const Eigen::Matrix2d M = m.mass_matrix(m.qa0(), m.qp0());
   const double rest = q(0) + (M(1, 0) * m.dqa0() + M(1, 1) * m.dqp0()) / mu;
   EXPECT_NEAR(natural_rest_angle(m, mu), rest, 1e-12);
-  const std::string e = message([&] { adjust_passive(m, 90 * kRadPerDeg, o); });
+  const std::string e = message([&] { return adjust_passive(m, 90 * kRadPerDeg, o); });
   EXPECT_NE(e.find("comes to rest at"), std::string::npos) << e;
   const PassiveResult res = adjust_passive(m, rest, o);
   EXPECT_TRUE(res.settled);
@@ -139,11 +137,11 @@ TEST(FailureVelocity, PflRunawayAndPdShootingRangeAreExplained) {
   PassiveOptions o;
   o.dt = 2e-3;
   o.controller = "pfl";
-  std::string e = message([&] { adjust_passive(m, 92 * kRadPerDeg, o); });
+  std::string e = message([&] { return adjust_passive(m, 92 * kRadPerDeg, o); });
   EXPECT_NE(e.find("runs away"), std::string::npos) << e;
   EXPECT_NE(e.find("centrifugal"), std::string::npos) << e;
   o.controller = "pd-shooting";
-  e = message([&] { adjust_passive(m, 92 * kRadPerDeg, o); });
+  e = message([&] { return adjust_passive(m, 92 * kRadPerDeg, o); });
   EXPECT_NE(e.find("settles only within"), std::string::npos) << e;
 }
 
@@ -161,7 +159,7 @@ TEST(FailureVelocity, ActiveJointLimitsAreEnforced) {
   ReducedModel m(r, 1, deg({115.3596, 80, 45.9182, 105.4563, -76.2171, -80.7579, -172.2697}));
   PassiveOptions o;
   o.dt = 2e-3;
-  const std::string e = message([&] { adjust_passive(m, 62 * kRadPerDeg, o); });
+  const std::string e = message([&] { return adjust_passive(m, 62 * kRadPerDeg, o); });
   EXPECT_NE(e.find("within its limits [100, 130] deg"), std::string::npos) << e;
   o.enforce_active_limits = false;
   const PassiveResult res = adjust_passive(m, 62 * kRadPerDeg, o);

@@ -56,7 +56,13 @@ TEST(Planning, WallMeansNoPathNotAnError) {
   EXPECT_FALSE(plan("astar-ikpi", PlanMap{g, u.data()}, q).found);
   EXPECT_TRUE(plan("astar", PlanMap{g, u.data()}, q).found);  // the traditional A* ignores u_min
   u[g.flat(0, 2, 3)] = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_THROW(plan("astar", PlanMap{g, u.data()}, q), InputError);  // start unreachable
+  // A start in an unreachable cell: infeasible (no search), not bad input.
+  const PlanResult none = plan("astar", PlanMap{g, u.data()}, q);
+  EXPECT_FALSE(none.found);
+  EXPECT_EQ(none.infeasible.find("start: "), 0u) << none.infeasible;
+  EXPECT_NE(none.infeasible.find("unreachable cell"), std::string::npos) << none.infeasible;
+  q.start.x() = NAN;
+  EXPECT_THROW(plan("astar", PlanMap{g, u.data()}, q), InputError);  // not a point: bad input
 }
 
 TEST(Planning, CornerCuttingTraversalStepsDiagonalsAtOnce) {

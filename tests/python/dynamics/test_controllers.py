@@ -37,11 +37,8 @@ def test_registry_lists_every_controller_once():
 @pytest.mark.parametrize("name", sorted(fs.controller_specs()))
 def test_needs_friction_is_what_the_controller_does(model, name):
     spec = fs.controller_specs()[name]
-    try:
-        _core.adjust_passive(model, TARGETS[name], controller=name, friction=0.0, dt=4e-3, t_max=60)
-        refused = None
-    except fs.InputError as e:
-        refused = str(e)
+    r = _core.adjust_passive(model, TARGETS[name], controller=name, friction=0.0, dt=4e-3, t_max=60)
+    refused = r.refusal or None  # a refusal is the result's, not an exception
     if spec.needs_friction:
         assert refused is not None and "friction" in refused
     else:

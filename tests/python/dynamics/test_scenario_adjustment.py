@@ -1,6 +1,8 @@
 """The packaged scenarios get through the underactuated adjustment for their own failed joint
 (or, where physics forbids it, refuse with the reason), and paper_j2 is at the paper's pose.
 About 5 s in all (pd-shooting at dt = 2 ms)."""
+import re
+
 import numpy as np
 import pytest
 
@@ -69,8 +71,9 @@ def test_paper_scenario_has_the_papers_shape():
         assert np.degrees(abs(r.qa_star - model.qa0)) < 60
         assert r.active_settle_time < 20 and r.passive_settle_time > 15
         assert np.degrees(r.peak_active_speed) <= 4 + 1e-9
-    with pytest.raises(fs.InputError, match=r"settles only within \[93\.\d+, 10\d(\.\d+)?\] deg"):
-        _core.adjust_passive(model, np.radians(92), dt=2e-3, brake="settled")
+    refused = _core.adjust_passive(model, np.radians(92), dt=2e-3, brake="settled")
+    assert not refused.settled and len(refused.series.t) == 0
+    assert re.search(r"settles only within \[93\.\d+, 10\d(\.\d+)?\] deg", refused.refusal), refused.refusal
 
 
 @pytest.mark.parametrize("name", sorted(UNCONTROLLABLE))
@@ -78,8 +81,8 @@ def test_uncontrollable_joints_refuse_with_their_rest_angle(name):
     s, robot, model = load(name)
     assert _core.passive_is_cyclic(model)
     k = model.passive_index
-    with pytest.raises(fs.InputError, match="comes to rest at"):
-        _core.adjust_passive(model, s["q_at_failure"][k] + 0.5, dt=2e-3, brake="settled")
+    refused = _core.adjust_passive(model, s["q_at_failure"][k] + 0.5, dt=2e-3, brake="settled")
+    assert not refused.settled and "comes to rest at" in refused.refusal
 
 
 def test_cyclic_j7_is_moved_by_j2_braked_in_motion():

@@ -3,6 +3,7 @@ segments, and the path invariants the method promises (docs/method.md §7)."""
 import heapq
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -345,12 +346,12 @@ def test_measure_path_against_dense_sampling():
 
 def test_bad_endpoints_name_the_problem():
     vmap = shell_map()
-    with pytest.raises(fs.InputError, match=r"start: .* outside the map"):
-        fs.plan(vmap, (50, 0, 0), SHELL_GOAL)
-    with pytest.raises(fs.InputError, match=r"goal: .* unreachable cell"):
-        fs.plan(vmap, SHELL_START, (0, 0, 0))  # the unreachable core
-    with pytest.raises(fs.InputError, match=r"goal: .* below u_min"):
-        fs.plan(vmap, SHELL_START, (0.2, 5.0, 5.0))  # inside the low slab
+    # Endpoints the map cannot use: an infeasible result (no search), not an exception.
+    for start, goal, why in (((50, 0, 0), SHELL_GOAL, r"start: .* outside the map"),
+                             (SHELL_START, (0, 0, 0), r"goal: .* unreachable cell"),  # the unreachable core
+                             (SHELL_START, (0.2, 5.0, 5.0), r"goal: .* below u_min")):  # the low slab
+        res = fs.plan(vmap, start, goal)
+        assert not res.found and res.expansions == 0 and re.search(why, res.infeasible), res.infeasible
     # the traditional A* ignores u_min, so a low start is fine there
     assert fs.plan(vmap, (0.2, 5.0, 5.0), SHELL_GOAL, planner="astar").found
     with pytest.raises(fs.InputError, match=r"start: must be 3"):
@@ -397,8 +398,8 @@ def test_spec_honours_u_min_is_what_the_planner_does(name):
     low = (0.2, 5.0, 5.0)  # inside the low slab (U < 1.2)
     spec = planner_specs()[name]
     if spec.honours_u_min:
-        with pytest.raises(fs.InputError, match="below u_min"):
-            fs.plan(vmap, low, SHELL_GOAL, planner=name, time_limit=0.2)
+        res = fs.plan(vmap, low, SHELL_GOAL, planner=name, time_limit=0.2)
+        assert not res.found and "below u_min" in res.infeasible
     else:
         res = fs.plan(vmap, low, SHELL_GOAL, planner=name, time_limit=0.2)
         assert res.found and res.cells_below_u_min > 0

@@ -44,13 +44,9 @@ class InputError : public std::invalid_argument {
   explicit InputError(const std::string& what) : std::invalid_argument(escape_invalid_utf8(what)) {}
 };
 
-// A well-formed request the arm cannot carry out (a finding, not a malformed input): e.g. the
-// branch the arm is on cannot be mapped from its configuration. An InputError to callers that
-// do not distinguish; the treatment reports it as infeasible (exit 3).
-class InfeasibleError : public InputError {
- public:
-  explicit InfeasibleError(const std::string& what) : InputError(what) {}
-};
+// A well-formed request the arm cannot carry out is not an error: it is an outcome, said by the
+// stage's result (PassiveResult::refusal, HealthyResult::refusal, DwwikpMap::infeasible,
+// PlanResult::infeasible) and gathered by treat() into TreatmentResult::outcome.
 
 // Throws InputError(what) unless cond holds.
 inline void require(bool cond, const std::string& what) {

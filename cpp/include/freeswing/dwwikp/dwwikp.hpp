@@ -108,6 +108,9 @@ struct BranchInfo {
 };
 
 struct DwwikpMap {
+  // Non-empty: the map cannot be built for this arm (fixed-attitude-branch: the branch cannot be
+  // started from its configuration; why). A finding, not bad input: the layers are then not filled.
+  std::string infeasible;
   GridSpec grid;
   MapMode mode = MapMode::FixedAttitude;
   std::vector<float> ikpi;                // U_e, NaN = unreachable

@@ -26,8 +26,9 @@
 namespace freeswing {
 
 // Fills the layers of `m` (grid, normalization set; layers allocated by the caller) and
-// m.branch_q / m.branch. Throws InputError if the start is outside the box or its cell holds no
-// solution on its branch. Checks opt.memory_cap_bytes before storing each chunk of solutions.
+// m.branch_q / m.branch. Sets m.infeasible (and stops) if the start is outside the box or its
+// cell holds no solution on its branch: a finding about the arm, not bad input. Checks
+// opt.memory_cap_bytes before storing each chunk of solutions.
 void fill_branch_map(const Robot& robot, int failed_joint, double locked_angle,
                      const Eigen::Matrix3d& attitude, const MapOptions& opt, DwwikpMap& m);
 

@@ -34,6 +34,9 @@ struct HealthyOptions {
 };
 
 struct HealthyResult {
+  // Non-empty: the motion cannot be flown within the limits (why: a finding, not bad input);
+  // the rest is the last attempt's, settled false.
+  std::string refusal;
   bool settled = false;
   double settle_time = NAN;       // s
   double final_error = NAN;       // rad, max |q − final_q| over the healthy joints at the end

@@ -129,6 +129,9 @@ ActiveLimits active_limits(const ReducedModel& m, const PassiveOptions& o);
 
 struct PassiveResult {
   std::string controller;
+  // Non-empty: the controller cannot bring the passive joint to rest at the target (why: a
+  // finding about this arm and state, not bad input); settled is then false and the series empty.
+  std::string refusal;
   double friction = 0;               // used
   bool settled = false;              // passive braked and active at rest
   double passive_settle_time = NAN;  // s, when the brake engaged
@@ -162,7 +165,8 @@ void check_passive_options(const PassiveOptions& o);
 double friction_for(const ReducedModel& m, const PassiveOptions& o);
 
 // Runs the named controller (find_controller) until the passive joint is braked at target and the active joint
-// is at rest (or t_max). The simulation starts at the model's state at failure
+// is at rest (or t_max). A controller that cannot returns a result with `refusal` set; InputError
+// only for bad options or target. The simulation starts at the model's state at failure
 // (qa0, qp0, dqa0, dqp0).
 PassiveResult adjust_passive(const ReducedModel& m, double target, const PassiveOptions& o);
 

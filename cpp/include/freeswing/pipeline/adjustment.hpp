@@ -87,8 +87,8 @@ struct AdjustmentResult {
 ReducedModel adjustment_model(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
                               const AdjustmentOptions& o);
 
-// Stage 1 into `r` (fills everything up to lock_angle); throws InputError when the controller
-// refuses (the message says why).
+// Stage 1 into `r` (fills everything up to lock_angle); when the controller refuses, fills the
+// state at failure and r.passive (its `refusal` says why) and stops there.
 void run_passive_stage(const Robot& robot, const ReducedModel& model, double target, const AdjustmentOptions& o,
                        AdjustmentResult& r);
 
@@ -105,8 +105,8 @@ Eigen::VectorXd nearest_final_configuration(const Robot& robot, const Adjustment
 
 // Stage 2 into `r`, to final_q (its failed-joint entry is replaced by the brake angle and the
 // healthy joints re-solved there to the pose at failure). Sets status 3 when the motion takes
-// the end-effector farther than o.max_ee_excursion; throws InputError when a torque limit cannot
-// be met.
+// the end-effector farther than o.max_ee_excursion, or when the motion cannot keep the limits
+// (r.healthy.refusal, also r.message; healthy_done stays false).
 void run_healthy_stage(const Robot& robot, const Eigen::VectorXd& final_q, const std::string& source,
                        const AdjustmentOptions& o, AdjustmentResult& r);
 

@@ -84,6 +84,10 @@ struct PlannerOutput {
 struct PlanResult {
   std::string planner;
   PlanRequest request;                      // what was asked
+  // Non-empty: the start or goal cannot be used on this map (outside it, in an unreachable cell,
+  // below u_min): no search ran, found = false. A finding about the degraded arm, not bad input
+  // (plan() throws InputError only for a malformed request).
+  std::string infeasible;
   bool found = false;
   std::string status;
   std::vector<Eigen::Vector3d> waypoints;   // after reduction when requested
