@@ -52,17 +52,11 @@ void check_finite(std::initializer_list<double> v, const char* what) {
 
 pyb::array_t<double> arr(const std::vector<double>& v) { return pyb::array_t<double>(v.size(), v.data()); }
 
-std::vector<double> vec(const pyb::handle& a, const char* what) {
-  DArray d = as_darray(a, what);
-  require(d.ndim() == 1, std::string(what) + ": expected a 1-D array");
-  return std::vector<double>(d.data(), d.data() + d.size());
-}
 
-// A series field: a 1-D numpy array, read and written whole.
+// A series field: a 1-D numpy array (a copy), read-only like every result field.
 template <class C, class T>
 void series_field(C& c, const char* name, std::vector<double> T::*f, const char* doc) {
-  c.def_property(name, [f](const T& s) { return arr(s.*f); },
-                 [f, name](T& s, const pyb::object& a) { s.*f = vec(a, name); }, doc);
+  c.def_property_readonly(name, [f](const T& s) { return arr(s.*f); }, doc);
 }
 
 // The gains as flat fields too, so that `omega_n=` and `zeta=` work as keyword overrides.
@@ -136,43 +130,43 @@ void bind_dynamics(pybind11::module_& m) {
   typed(series, {"t"});
 
   auto alim = pyb::class_<ActiveLimits>(m, "ActiveLimits", "The active joint's limits as used (rad/s, rad/s^2, N m; torque 0 = none).")
-      .def_readwrite("velocity", &ActiveLimits::velocity, "rad/s")
-      .def_readwrite("acceleration", &ActiveLimits::acceleration, "rad/s^2")
-      .def_readwrite("torque", &ActiveLimits::torque, "N m (0 = none)")
-      .def_readwrite("velocity_source", &ActiveLimits::velocity_source, "file, scenario or default")
-      .def_readwrite("acceleration_source", &ActiveLimits::acceleration_source, "file, scenario or default");
+      .def_readonly("velocity", &ActiveLimits::velocity, "rad/s")
+      .def_readonly("acceleration", &ActiveLimits::acceleration, "rad/s^2")
+      .def_readonly("torque", &ActiveLimits::torque, "N m (0 = none)")
+      .def_readonly("velocity_source", &ActiveLimits::velocity_source, "file, scenario or default")
+      .def_readonly("acceleration_source", &ActiveLimits::acceleration_source, "file, scenario or default");
   typed(alim, {"velocity", "acceleration", "torque"});
 
   auto pres = pyb::class_<PassiveResult>(m, "PassiveResult", "The underactuated stage's outcome and its time series.")
-      .def_readwrite("controller", &PassiveResult::controller)
+      .def_readonly("controller", &PassiveResult::controller)
       .def_readonly("refusal", &PassiveResult::refusal,
                     "why the controller cannot bring the passive joint to rest at the target; empty when it can")
-      .def_readwrite("friction", &PassiveResult::friction, "N m s/rad, as used")
-      .def_readwrite("settled", &PassiveResult::settled, "passive joint braked and active joint at rest")
-      .def_readwrite("passive_settle_time", &PassiveResult::passive_settle_time, "s, when the brake engaged")
-      .def_readwrite("active_settle_time", &PassiveResult::active_settle_time, "s, when the active joint came to rest")
-      .def_readwrite("passive_final", &PassiveResult::passive_final, "rad")
-      .def_readwrite("active_final", &PassiveResult::active_final, "rad")
-      .def_readwrite("passive_error", &PassiveResult::passive_error, "rad, final - target")
-      .def_readwrite("peak_torque", &PassiveResult::peak_torque, "N m, active joint")
-      .def_readwrite("qa_star", &PassiveResult::qa_star, "rad, pd-shooting's set-point")
-      .def_readwrite("min_coupling", &PassiveResult::min_coupling, "pfl: smallest |M_pa|/sqrt(M_aa M_pp) met")
-      .def_readwrite("t_end", &PassiveResult::t_end, "s")
-      .def_readwrite("shots", &PassiveResult::shots, "pd-shooting simulations in the root search")
-      .def_readwrite("limits", &PassiveResult::limits, "the active joint's limits as used")
-      .def_readwrite("peak_active_speed", &PassiveResult::peak_active_speed, "rad/s, on the simulation (every step)")
-      .def_readwrite("peak_active_acceleration", &PassiveResult::peak_active_acceleration, "rad/s^2")
-      .def_readwrite("reference_duration", &PassiveResult::reference_duration,
+      .def_readonly("friction", &PassiveResult::friction, "N m s/rad, as used")
+      .def_readonly("settled", &PassiveResult::settled, "passive joint braked and active joint at rest")
+      .def_readonly("passive_settle_time", &PassiveResult::passive_settle_time, "s, when the brake engaged")
+      .def_readonly("active_settle_time", &PassiveResult::active_settle_time, "s, when the active joint came to rest")
+      .def_readonly("passive_final", &PassiveResult::passive_final, "rad")
+      .def_readonly("active_final", &PassiveResult::active_final, "rad")
+      .def_readonly("passive_error", &PassiveResult::passive_error, "rad, final - target")
+      .def_readonly("peak_torque", &PassiveResult::peak_torque, "N m, active joint")
+      .def_readonly("qa_star", &PassiveResult::qa_star, "rad, pd-shooting's set-point")
+      .def_readonly("min_coupling", &PassiveResult::min_coupling, "pfl: smallest |M_pa|/sqrt(M_aa M_pp) met")
+      .def_readonly("t_end", &PassiveResult::t_end, "s")
+      .def_readonly("shots", &PassiveResult::shots, "pd-shooting simulations in the root search")
+      .def_readonly("limits", &PassiveResult::limits, "the active joint's limits as used")
+      .def_readonly("peak_active_speed", &PassiveResult::peak_active_speed, "rad/s, on the simulation (every step)")
+      .def_readonly("peak_active_acceleration", &PassiveResult::peak_active_acceleration, "rad/s^2")
+      .def_readonly("reference_duration", &PassiveResult::reference_duration,
                      "s, of the active (pd-shooting) or passive (pfl) reference")
-      .def_readwrite("slowdowns", &PassiveResult::slowdowns, "re-plans at lower acceleration to meet the torque limit")
-      .def_readwrite("peak_passive_speed", &PassiveResult::peak_passive_speed, "rad/s (not commanded, reported)")
-      .def_readwrite("stop_hits", &PassiveResult::stop_hits, "passive joint limit stops met by the swing")
-      .def_readwrite("first_stop_time", &PassiveResult::first_stop_time, "s")
-      .def_readwrite("stop_angle", &PassiveResult::stop_angle, "rad")
-      .def_readwrite("brake_in_motion", &PassiveResult::brake_in_motion, "pd-shooting braked the passive joint in motion")
-      .def_readwrite("cruise_speed", &PassiveResult::cruise_speed, "rad/s, the active joint's cruise speed (in motion)")
-      .def_readwrite("active_speed_at_brake", &PassiveResult::active_speed_at_brake, "rad/s, when the brake engaged")
-      .def_readwrite("series", &PassiveResult::series);
+      .def_readonly("slowdowns", &PassiveResult::slowdowns, "re-plans at lower acceleration to meet the torque limit")
+      .def_readonly("peak_passive_speed", &PassiveResult::peak_passive_speed, "rad/s (not commanded, reported)")
+      .def_readonly("stop_hits", &PassiveResult::stop_hits, "passive joint limit stops met by the swing")
+      .def_readonly("first_stop_time", &PassiveResult::first_stop_time, "s")
+      .def_readonly("stop_angle", &PassiveResult::stop_angle, "rad")
+      .def_readonly("brake_in_motion", &PassiveResult::brake_in_motion, "pd-shooting braked the passive joint in motion")
+      .def_readonly("cruise_speed", &PassiveResult::cruise_speed, "rad/s, the active joint's cruise speed (in motion)")
+      .def_readonly("active_speed_at_brake", &PassiveResult::active_speed_at_brake, "rad/s, when the brake engaged")
+      .def_readonly("series", &PassiveResult::series);
   typed(pres, {"controller", "settled", "passive_final", "passive_settle_time", "active_final", "peak_torque"});
   with_json<PassiveResult>(pres);
 
@@ -195,33 +189,27 @@ void bind_dynamics(pybind11::module_& m) {
   auto hres = pyb::class_<HealthyResult>(m, "HealthyResult", "The healthy-joint stage's outcome and its time series.")
       .def_readonly("refusal", &HealthyResult::refusal,
                     "why the motion cannot be flown within the limits; empty when it can")
-      .def_readwrite("settled", &HealthyResult::settled)
-      .def_readwrite("settle_time", &HealthyResult::settle_time, "s")
-      .def_readwrite("final_error", &HealthyResult::final_error, "rad, max |q - final_q| over the healthy joints at the end")
-      .def_readwrite("q_reached", &HealthyResult::q_reached, "rad, the full configuration at the end")
-      .def_readwrite("peak_torque", &HealthyResult::peak_torque, "N m per healthy joint (order of free_joints)")
-      .def_readwrite("free_joints", &HealthyResult::free_joints, "0-based")
-      .def_readwrite("motion", &HealthyResult::motion, "rad, commanded joint motion (short way; 0 for the locked joint)")
-      .def_readwrite("duration", &HealthyResult::duration, "s, of the reference")
-      .def_readwrite("slowdowns", &HealthyResult::slowdowns, "re-plans at lower acceleration to meet the torque limits")
-      .def_readwrite("peak_velocity_ratio", &HealthyResult::peak_velocity_ratio, "max over joints of |dq|/v_max")
-      .def_readwrite("peak_acceleration_ratio", &HealthyResult::peak_acceleration_ratio, "max over joints of |ddq|/a_max")
-      .def_readwrite("peak_torque_ratio", &HealthyResult::peak_torque_ratio, "max over joints of |tau|/tau_max (NaN: none given)")
-      .def_readwrite("max_ee_excursion", &HealthyResult::max_ee_excursion, "m, from excursion_from")
-      .def_property("excursion", [](const HealthyResult& h) { return arr(h.excursion); },
-                    [](HealthyResult& h, const pyb::object& a) { h.excursion = vec(a, "excursion"); },
-                    "m, recorded end-effector distance from excursion_from")
-      .def_property("t", [](const HealthyResult& h) { return arr(h.t); },
-                    [](HealthyResult& h, const pyb::object& a) { h.t = vec(a, "t"); }, "s, recorded times")
-      .def_property("Q", [](const HealthyResult& h) {
+      .def_readonly("settled", &HealthyResult::settled)
+      .def_readonly("settle_time", &HealthyResult::settle_time, "s")
+      .def_readonly("final_error", &HealthyResult::final_error, "rad, max |q - final_q| over the healthy joints at the end")
+      .def_readonly("q_reached", &HealthyResult::q_reached, "rad, the full configuration at the end")
+      .def_readonly("peak_torque", &HealthyResult::peak_torque, "N m per healthy joint (order of free_joints)")
+      .def_readonly("free_joints", &HealthyResult::free_joints, "0-based")
+      .def_readonly("motion", &HealthyResult::motion, "rad, commanded joint motion (short way; 0 for the locked joint)")
+      .def_readonly("duration", &HealthyResult::duration, "s, of the reference")
+      .def_readonly("slowdowns", &HealthyResult::slowdowns, "re-plans at lower acceleration to meet the torque limits")
+      .def_readonly("peak_velocity_ratio", &HealthyResult::peak_velocity_ratio, "max over joints of |dq|/v_max")
+      .def_readonly("peak_acceleration_ratio", &HealthyResult::peak_acceleration_ratio, "max over joints of |ddq|/a_max")
+      .def_readonly("peak_torque_ratio", &HealthyResult::peak_torque_ratio, "max over joints of |tau|/tau_max (NaN: none given)")
+      .def_readonly("max_ee_excursion", &HealthyResult::max_ee_excursion, "m, from excursion_from")
+      .def_property_readonly("excursion", [](const HealthyResult& h) { return arr(h.excursion); },
+                             "m, recorded end-effector distance from excursion_from")
+      .def_property_readonly("t", [](const HealthyResult& h) { return arr(h.t); }, "s, recorded times")
+      .def_property_readonly("Q", [](const HealthyResult& h) {
             const pyb::ssize_t T = h.t.size(), n = T ? pyb::ssize_t(h.Q.size() / T) : h.q_reached.size();
             DArray Q = new_array({T, n});
             std::copy(h.Q.begin(), h.Q.end(), Q.mutable_data());
             return Q; },
-          [](HealthyResult& h, const pyb::object& a) {
-            DArray d = as_darray(a, "Q");
-            require(d.ndim() == 2 && d.shape(0) == pyb::ssize_t(h.t.size()), "Q: expected shape (len(t), n)");
-            h.Q.assign(d.data(), d.data() + d.size()); },
           "rad, recorded full configurations (len(t), n)");
   typed(hres, {"settled", "settle_time", "final_error", "q_reached"});
   with_json<HealthyResult>(hres);
@@ -252,32 +240,31 @@ void bind_dynamics(pybind11::module_& m) {
   auto ares = pyb::class_<AdjustmentResult>(m, "AdjustmentResult",
                                             "Both adjustment stages after a failure (radians): the passive joint brought "
                                             "to its target and braked, then the healthy joints to the final configuration.")
-      .def_readwrite("status", &AdjustmentResult::status, "0 done, 3 infeasible (message says why)")
-      .def_readwrite("message", &AdjustmentResult::message)
+      .def_readonly("status", &AdjustmentResult::status, "0 done, 3 infeasible (message says why)")
+      .def_readonly("message", &AdjustmentResult::message)
       .def_property_readonly("failed_joint", [](const AdjustmentResult& a) { return "J" + std::to_string(a.failed + 1); })
-      .def_readwrite("active_joint", &AdjustmentResult::active_joint)
-      .def_readwrite("axis_relation", &AdjustmentResult::axis_relation)
+      .def_readonly("active_joint", &AdjustmentResult::active_joint)
+      .def_readonly("axis_relation", &AdjustmentResult::axis_relation)
       .def_property_readonly("pose_at_failure", [](const AdjustmentResult& a) { return a.pose_at_failure.matrix(); }, "(4, 4)")
-      .def_readwrite("q_failure", &AdjustmentResult::q_failure, "rad")
-      .def_readwrite("dq_failure", &AdjustmentResult::dq_failure, "rad/s")
-      .def_readwrite("target", &AdjustmentResult::target, "rad, the passive joint's target")
-      .def_readwrite("passive_options", &AdjustmentResult::passive_options, "as used (friction resolved)")
-      .def_readwrite("limits", &AdjustmentResult::limits)
-      .def_readwrite("passive", &AdjustmentResult::passive, "the underactuated stage")
-      .def_readwrite("q_post_brake", &AdjustmentResult::q_post_brake, "rad, the passive joint braked and the active one at rest")
-      .def_readwrite("lock_angle", &AdjustmentResult::lock_angle, "rad, where the brake caught the passive joint")
-      .def_readwrite("passive_max_ee_excursion", &AdjustmentResult::passive_max_ee_excursion, "m")
-      .def_readwrite("final_q", &AdjustmentResult::final_q, "rad, the healthy stage's target (re-solved at lock_angle)")
-      .def_readwrite("final_q_source", &AdjustmentResult::final_q_source)
-      .def_readwrite("healthy", &AdjustmentResult::healthy, "the healthy-joint stage")
-      .def_readwrite("healthy_done", &AdjustmentResult::healthy_done)
-      .def_readwrite("q_final", &AdjustmentResult::q_final, "rad, reached")
-      .def_readwrite("ee_position_error", &AdjustmentResult::ee_position_error, "m, |FK(q_final) - pose at failure|")
-      .def_readwrite("ee_attitude_error", &AdjustmentResult::ee_attitude_error, "rad")
-      .def_property("passive_excursion", [](const AdjustmentResult& a) { return arr(a.passive_excursion); },
-                    [](AdjustmentResult& a, const pyb::object& v) { a.passive_excursion = vec(v, "passive_excursion"); },
+      .def_readonly("q_failure", &AdjustmentResult::q_failure, "rad")
+      .def_readonly("dq_failure", &AdjustmentResult::dq_failure, "rad/s")
+      .def_readonly("target", &AdjustmentResult::target, "rad, the passive joint's target")
+      .def_readonly("passive_options", &AdjustmentResult::passive_options, "as used (friction resolved)")
+      .def_readonly("limits", &AdjustmentResult::limits)
+      .def_readonly("passive", &AdjustmentResult::passive, "the underactuated stage")
+      .def_readonly("q_post_brake", &AdjustmentResult::q_post_brake, "rad, the passive joint braked and the active one at rest")
+      .def_readonly("lock_angle", &AdjustmentResult::lock_angle, "rad, where the brake caught the passive joint")
+      .def_readonly("passive_max_ee_excursion", &AdjustmentResult::passive_max_ee_excursion, "m")
+      .def_readonly("final_q", &AdjustmentResult::final_q, "rad, the healthy stage's target (re-solved at lock_angle)")
+      .def_readonly("final_q_source", &AdjustmentResult::final_q_source)
+      .def_readonly("healthy", &AdjustmentResult::healthy, "the healthy-joint stage")
+      .def_readonly("healthy_done", &AdjustmentResult::healthy_done)
+      .def_readonly("q_final", &AdjustmentResult::q_final, "rad, reached")
+      .def_readonly("ee_position_error", &AdjustmentResult::ee_position_error, "m, |FK(q_final) - pose at failure|")
+      .def_readonly("ee_attitude_error", &AdjustmentResult::ee_attitude_error, "rad")
+      .def_property_readonly("passive_excursion", [](const AdjustmentResult& a) { return arr(a.passive_excursion); },
                     "m, the end-effector's distance from its pose at failure at each passive.series sample")
-      .def_readwrite("max_ee_excursion", &AdjustmentResult::max_ee_excursion,
+      .def_readonly("max_ee_excursion", &AdjustmentResult::max_ee_excursion,
                      "m, the bound the healthy-joint motion was held to (inf: none)")
       .def_readonly("active_spec", &AdjustmentResult::active_spec, "the active joint(s) as asked: auto, front, J3, ...")
       .def_readonly("decision", &AdjustmentResult::decision,

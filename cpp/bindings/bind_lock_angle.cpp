@@ -18,9 +18,9 @@ using namespace freeswing::py;
 
 void bind_lock_angle(pybind11::module_& m) {
   auto di = pyb::class_<DegradedIndices>(m, "DegradedIndices", "The three degraded indices of one configuration.")
-      .def_readwrite("manipulability", &DegradedIndices::manipulability)
-      .def_readwrite("condition_number", &DegradedIndices::condition_number)
-      .def_readwrite("min_singular_value", &DegradedIndices::min_singular_value);
+      .def_readonly("manipulability", &DegradedIndices::manipulability)
+      .def_readonly("condition_number", &DegradedIndices::condition_number)
+      .def_readonly("min_singular_value", &DegradedIndices::min_singular_value);
   typed(di);
 
   auto opt = pyb::class_<LockAngleOptions>(m, "LockAngleOptions", "Options of the lock-angle study (radians, metres).")
@@ -92,82 +92,82 @@ void bind_lock_angle(pybind11::module_& m) {
   with_json<LockAngleOptions>(opt);
 
   auto conf = pyb::class_<LockConfiguration>(m, "LockConfiguration", "A member of set A: an IK solution at one swept angle.")
-      .def_readwrite("angle_index", &LockConfiguration::angle_index, "into LockAngleResult.angles")
-      .def_readwrite("q", &LockConfiguration::q, "rad, the full configuration")
-      .def_readwrite("continuum", &LockConfiguration::continuum,
+      .def_readonly("angle_index", &LockConfiguration::angle_index, "into LockAngleResult.angles")
+      .def_readonly("q", &LockConfiguration::q, "rad, the full configuration")
+      .def_readonly("continuum", &LockConfiguration::continuum,
                      "a self-motion continuum at this angle, counted once: q is its sample nearest the "
                      "configuration at failure (docs/method.md)")
-      .def_readwrite("family_samples", &LockConfiguration::family_samples,
+      .def_readonly("family_samples", &LockConfiguration::family_samples,
                      "IK samples this member stands for (1: an isolated solution)")
-      .def_readwrite("indices", &LockConfiguration::indices)
-      .def_readwrite("in_b", &LockConfiguration::in_b, "passes the thresholds (set B)")
-      .def_readwrite("collides", &LockConfiguration::collides, "against the study's collision world")
-      .def_readwrite("ikpi", &LockConfiguration::ikpi, "IKPI (NaN except for the B members of tied angles)")
-      .def_readwrite("motion", &LockConfiguration::motion, "rad, joint motion from the post-brake configuration (likewise)")
-      .def_readwrite("time", &LockConfiguration::time, "s, the healthy joints' synchronised move over that motion (likewise)")
-      .def_readwrite("pareto", &LockConfiguration::pareto, "in the choice's Pareto set");
+      .def_readonly("indices", &LockConfiguration::indices)
+      .def_readonly("in_b", &LockConfiguration::in_b, "passes the thresholds (set B)")
+      .def_readonly("collides", &LockConfiguration::collides, "against the study's collision world")
+      .def_readonly("ikpi", &LockConfiguration::ikpi, "IKPI (NaN except for the B members of tied angles)")
+      .def_readonly("motion", &LockConfiguration::motion, "rad, joint motion from the post-brake configuration (likewise)")
+      .def_readonly("time", &LockConfiguration::time, "s, the healthy joints' synchronised move over that motion (likewise)")
+      .def_readonly("pareto", &LockConfiguration::pareto, "in the choice's Pareto set");
   typed(conf, {"angle_index", "in_b"});
 
   auto cand = pyb::class_<LockCandidate>(m, "LockCandidate", "A member of set C: an angle and its degraded-workspace volume.")
-      .def_readwrite("angle", &LockCandidate::angle, "rad")
-      .def_readwrite("angle_deg", &LockCandidate::angle_deg, "deg, the sweep grid's own value")
-      .def_readwrite("reachable", &LockCandidate::reachable, "inside the reachable bands (or none given)")
-      .def_readwrite("volumes", &LockCandidate::volumes, "m^3 per seed")
-      .def_readwrite("volume", &LockCandidate::volume, "m^3, mean over seeds")
-      .def_readwrite("volume_std", &LockCandidate::volume_std, "m^3, sample std over seeds")
-      .def_readwrite("configurations", &LockCandidate::configurations, "indices into set_a of its B members")
-      .def_readwrite("best_ikpi", &LockCandidate::best_ikpi, "of its B members (tied candidates)")
-      .def_readwrite("best_configuration", &LockCandidate::best_configuration, "index into set_a")
-      .def_readwrite("tied", &LockCandidate::tied, "within tie_sigma spreads of the best volume");
+      .def_readonly("angle", &LockCandidate::angle, "rad")
+      .def_readonly("angle_deg", &LockCandidate::angle_deg, "deg, the sweep grid's own value")
+      .def_readonly("reachable", &LockCandidate::reachable, "inside the reachable bands (or none given)")
+      .def_readonly("volumes", &LockCandidate::volumes, "m^3 per seed")
+      .def_readonly("volume", &LockCandidate::volume, "m^3, mean over seeds")
+      .def_readonly("volume_std", &LockCandidate::volume_std, "m^3, sample std over seeds")
+      .def_readonly("configurations", &LockCandidate::configurations, "indices into set_a of its B members")
+      .def_readonly("best_ikpi", &LockCandidate::best_ikpi, "of its B members (tied candidates)")
+      .def_readonly("best_configuration", &LockCandidate::best_configuration, "index into set_a")
+      .def_readonly("tied", &LockCandidate::tied, "within tie_sigma spreads of the best volume");
   typed(cand, {"angle", "volume", "volume_std", "tied"});
 
   auto conv = pyb::class_<ConvergencePoint>(m, "ConvergencePoint", "The leading candidate at one sample count.")
-      .def_readwrite("samples", &ConvergencePoint::samples)
-      .def_readwrite("best_volume", &ConvergencePoint::best_volume, "m^3")
-      .def_readwrite("best_angle", &ConvergencePoint::best_angle, "rad");
+      .def_readonly("samples", &ConvergencePoint::samples)
+      .def_readonly("best_volume", &ConvergencePoint::best_volume, "m^3")
+      .def_readonly("best_angle", &ConvergencePoint::best_angle, "rad");
   typed(conv);
 
   auto res = pyb::class_<LockAngleResult>(m, "LockAngleResult", "The lock-angle study's answer (radians).")
-      .def_readwrite("ok", &LockAngleResult::ok)
-      .def_readwrite("message", &LockAngleResult::message, "why no angle qualifies, when not ok")
+      .def_readonly("ok", &LockAngleResult::ok)
+      .def_readonly("message", &LockAngleResult::message, "why no angle qualifies, when not ok")
       .def_property_readonly("failed_joint", [](const LockAngleResult& r) { return "J" + std::to_string(r.locked + 1); })
-      .def_readwrite("locked", &LockAngleResult::locked, "0-based index of the failed joint")
-      .def_readwrite("angles", &LockAngleResult::angles, "rad, the sweep")
-      .def_readwrite("angles_deg", &LockAngleResult::angles_deg, "deg, the sweep grid's own values")
-      .def_readwrite("branch_added", &LockAngleResult::branch_added,
+      .def_readonly("locked", &LockAngleResult::locked, "0-based index of the failed joint")
+      .def_readonly("angles", &LockAngleResult::angles, "rad, the sweep")
+      .def_readonly("angles_deg", &LockAngleResult::angles_deg, "deg, the sweep grid's own values")
+      .def_readonly("branch_added", &LockAngleResult::branch_added,
                      "members of set B the configuration at failure's branch added (relative rule)")
-      .def_readwrite("pareto", &LockAngleResult::pareto, "indices into set_a: the choice's Pareto set")
-      .def_readwrite("chose_unreachable", &LockAngleResult::chose_unreachable,
+      .def_readonly("pareto", &LockAngleResult::pareto, "indices into set_a: the choice's Pareto set")
+      .def_readonly("chose_unreachable", &LockAngleResult::chose_unreachable,
                      "no reachable angle tied: the winner is outside the reachable bands")
-      .def_readwrite("set_a", &LockAngleResult::set_a, "set A (a copy: read it once)")
-      .def_readwrite("set_a_count", &LockAngleResult::set_a_count)
-      .def_readwrite("set_b_count", &LockAngleResult::set_b_count)
-      .def_readwrite("set_c_count", &LockAngleResult::set_c_count)
-      .def_readwrite("set_a_families", &LockAngleResult::set_a_families,
+      .def_readonly("set_a", &LockAngleResult::set_a, "set A (a copy: read it once)")
+      .def_readonly("set_a_count", &LockAngleResult::set_a_count)
+      .def_readonly("set_b_count", &LockAngleResult::set_b_count)
+      .def_readonly("set_c_count", &LockAngleResult::set_c_count)
+      .def_readonly("set_a_families", &LockAngleResult::set_a_families,
                      "members of set A that are self-motion continua (each counted once)")
-      .def_readwrite("set_a_samples", &LockAngleResult::set_a_samples,
+      .def_readonly("set_a_samples", &LockAngleResult::set_a_samples,
                      "IK solutions before each continuum was counted once")
-      .def_readwrite("set_a_colliding", &LockAngleResult::set_a_colliding, "members of set A that collide")
-      .def_readwrite("set_b_colliding", &LockAngleResult::set_b_colliding, "of those, how many passed the thresholds")
+      .def_readonly("set_a_colliding", &LockAngleResult::set_a_colliding, "members of set A that collide")
+      .def_readonly("set_b_colliding", &LockAngleResult::set_b_colliding, "of those, how many passed the thresholds")
       .def_property_readonly("threshold_rule", [](const LockAngleResult& r) {
              return std::string(to_string(r.threshold_rule)); })
       .def_property_readonly("thresholds", [](const LockAngleResult& r) {
              return std::make_tuple(r.w_min, r.kappa_max, r.s_min); },
              "(w_min, kappa_max, s_min) that made set B: the given ones, or those the rule found")
-      .def_readwrite("candidates", &LockAngleResult::candidates, "set C, in sweep order")
-      .def_readwrite("grid", &LockAngleResult::grid, "the common grid of the volumes")
-      .def_readwrite("samples", &LockAngleResult::samples, "per candidate and seed (after convergence)")
-      .def_readwrite("seeds", &LockAngleResult::seeds)
-      .def_readwrite("best", &LockAngleResult::best, "index into candidates (-1 when not ok)")
-      .def_readwrite("best_angle", &LockAngleResult::best_angle, "rad")
-      .def_readwrite("best_configuration", &LockAngleResult::best_q, "rad")
+      .def_readonly("candidates", &LockAngleResult::candidates, "set C, in sweep order")
+      .def_readonly("grid", &LockAngleResult::grid, "the common grid of the volumes")
+      .def_readonly("samples", &LockAngleResult::samples, "per candidate and seed (after convergence)")
+      .def_readonly("seeds", &LockAngleResult::seeds)
+      .def_readonly("best", &LockAngleResult::best, "index into candidates (-1 when not ok)")
+      .def_readonly("best_angle", &LockAngleResult::best_angle, "rad")
+      .def_readonly("best_configuration", &LockAngleResult::best_q, "rad")
       .def_property_readonly("choose", [](const LockAngleResult& r) { return std::string(to_string(r.rule)); },
                              "the rule that chose among the tied angles")
-      .def_readwrite("best_configuration_index", &LockAngleResult::best_configuration, "index into set_a: the winner")
-      .def_readwrite("other_rule_configuration_index", &LockAngleResult::other_rule_configuration,
+      .def_readonly("best_configuration_index", &LockAngleResult::best_configuration, "index into set_a: the winner")
+      .def_readonly("other_rule_configuration_index", &LockAngleResult::other_rule_configuration,
                      "index into set_a: the other rule's winner")
-      .def_readwrite("from_braked", &LockAngleResult::from_braked, "the motion is from the actual post-brake configuration")
-      .def_readwrite("motion_from", &LockAngleResult::motion_from, "rad, the configuration the motion is measured from")
+      .def_readonly("from_braked", &LockAngleResult::from_braked, "the motion is from the actual post-brake configuration")
+      .def_readonly("motion_from", &LockAngleResult::motion_from, "rad, the configuration the motion is measured from")
       .def_property_readonly("best_indices", [](const LockAngleResult& r) -> pyb::object {
              if (!r.ok || r.best_configuration < 0) return pyb::none();
              return pyb::cast(r.set_a[r.best_configuration].indices); }, "the winner's degraded indices (None when not ok)")
@@ -176,13 +176,13 @@ void bind_lock_angle(pybind11::module_& m) {
              "deg, the sweep grid's own value")
       .def_property_readonly("best_configuration_deg",
                              [](const LockAngleResult& r) { return Eigen::VectorXd(r.best_q * kDegPerRad); })
-      .def_readwrite("convergence", &LockAngleResult::convergence)
-      .def_readwrite("best_by_w", &LockAngleResult::best_by_w, "index into set_a of the best manipulability")
-      .def_readwrite("best_by_kappa", &LockAngleResult::best_by_kappa, "… of the best condition number")
-      .def_readwrite("best_by_s", &LockAngleResult::best_by_s, "… of the best minimum singular value")
-      .def_readwrite("time_ik", &LockAngleResult::time_ik, "s")
-      .def_readwrite("time_volume", &LockAngleResult::time_volume, "s")
-      .def_readwrite("time_total", &LockAngleResult::time_total, "s");
+      .def_readonly("convergence", &LockAngleResult::convergence)
+      .def_readonly("best_by_w", &LockAngleResult::best_by_w, "index into set_a of the best manipulability")
+      .def_readonly("best_by_kappa", &LockAngleResult::best_by_kappa, "… of the best condition number")
+      .def_readonly("best_by_s", &LockAngleResult::best_by_s, "… of the best minimum singular value")
+      .def_readonly("time_ik", &LockAngleResult::time_ik, "s")
+      .def_readonly("time_volume", &LockAngleResult::time_volume, "s")
+      .def_readonly("time_total", &LockAngleResult::time_total, "s");
   typed(res, {"ok", "failed_joint", "best_angle", "set_a_count", "set_b_count", "set_c_count", "samples"});
   with_json<LockAngleResult>(res);
 

@@ -106,29 +106,28 @@ void bind_planning(pybind11::module_& m) {
   with_json<PlanRequest>(req);
 
   auto res = pyb::class_<PlanResult>(m, "PlanResult", "A planning result, measured the same way for every planner.")
-      .def_readwrite("planner", &PlanResult::planner)
+      .def_readonly("planner", &PlanResult::planner)
       .def_readonly("infeasible", &PlanResult::infeasible,
                     "why the start or goal cannot be used on this map (no search ran); empty otherwise")
-      .def_readwrite("request", &PlanResult::request)
-      .def_readwrite("found", &PlanResult::found)
-      .def_readwrite("status", &PlanResult::status)
-      .def_property("waypoints", [](const PlanResult& r) { return points_array(r.waypoints); },
-                    [](PlanResult& r, const pyb::object& w) { r.waypoints = as_points(w, "waypoints"); },
+      .def_readonly("request", &PlanResult::request)
+      .def_readonly("found", &PlanResult::found)
+      .def_readonly("status", &PlanResult::status)
+      .def_property_readonly("waypoints", [](const PlanResult& r) { return points_array(r.waypoints); },
                     "(k, 3) m: start … goal (after reduction when requested); empty when not found")
-      .def_readwrite("raw_waypoints", &PlanResult::raw_waypoints, "waypoints before reduction")
-      .def_readwrite("length_m", &PlanResult::length_m)
-      .def_readwrite("cost", &PlanResult::cost, "integral of (1 + r/U) ds along the path (comparable)")
-      .def_readwrite("search_cost", &PlanResult::search_cost, "the planner's own objective (before reduction)")
-      .def_readwrite("min_ikpi", &PlanResult::min_ikpi)
-      .def_readwrite("mean_ikpi", &PlanResult::mean_ikpi)
-      .def_readwrite("cells_passed", &PlanResult::cells_passed)
-      .def_readwrite("cells_below_u_min", &PlanResult::cells_below_u_min)
-      .def_readwrite("cells_unreachable", &PlanResult::cells_unreachable)
-      .def_readwrite("expansions", &PlanResult::expansions)
-      .def_readwrite("state_bytes_per_cell", &PlanResult::state_bytes_per_cell)
-      .def_readwrite("time_s", &PlanResult::time_s)
-      .def_readwrite("reduce_time_s", &PlanResult::reduce_time_s)
-      .def_readwrite("last_check_s", &PlanResult::last_check_s)
+      .def_readonly("raw_waypoints", &PlanResult::raw_waypoints, "waypoints before reduction")
+      .def_readonly("length_m", &PlanResult::length_m)
+      .def_readonly("cost", &PlanResult::cost, "integral of (1 + r/U) ds along the path (comparable)")
+      .def_readonly("search_cost", &PlanResult::search_cost, "the planner's own objective (before reduction)")
+      .def_readonly("min_ikpi", &PlanResult::min_ikpi)
+      .def_readonly("mean_ikpi", &PlanResult::mean_ikpi)
+      .def_readonly("cells_passed", &PlanResult::cells_passed)
+      .def_readonly("cells_below_u_min", &PlanResult::cells_below_u_min)
+      .def_readonly("cells_unreachable", &PlanResult::cells_unreachable)
+      .def_readonly("expansions", &PlanResult::expansions)
+      .def_readonly("state_bytes_per_cell", &PlanResult::state_bytes_per_cell)
+      .def_readonly("time_s", &PlanResult::time_s)
+      .def_readonly("reduce_time_s", &PlanResult::reduce_time_s)
+      .def_readonly("last_check_s", &PlanResult::last_check_s)
       .def_property_readonly("joint_path", [](const PlanResult& r) -> pyb::object {
             if (r.joint_path.empty()) return pyb::none();
             DArray jp = new_array({static_cast<pyb::ssize_t>(r.joint_path.size()), static_cast<pyb::ssize_t>(r.joint_path[0].size())});

@@ -52,37 +52,34 @@ void bind_trajectory(pybind11::module_& m) {
   with_json<TrajectoryOptions>(opt);
 
   auto tr = pyb::class_<Trajectory>(m, "Trajectory", "A timed joint trajectory and its checks (rad, s).")
-      .def_readwrite("options", &Trajectory::options)
-      .def_readwrite("ok", &Trajectory::ok)
-      .def_readwrite("message", &Trajectory::message, "why not, when not ok")
-      .def_property("t", [](const Trajectory& T) { return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(T.t.data(), T.t.size())); },
-                    [](Trajectory& T, const Eigen::VectorXd& t) { T.t.assign(t.data(), t.data() + t.size()); }, "(T,) s")
-      .def_property("q", [](const Trajectory& T) { return stack(T.q, joints(T)); },
-                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.q = rows(M); }, "(T, n) rad")
-      .def_property("qd", [](const Trajectory& T) { return stack(T.qd, joints(T)); },
-                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.qd = rows(M); }, "(T, n) rad/s")
-      .def_property("qdd", [](const Trajectory& T) { return stack(T.qdd, joints(T)); },
-                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.qdd = rows(M); }, "(T, n) rad/s^2")
-      .def_property("tau", [](const Trajectory& T) { return stack(T.tau, joints(T)); },
-                    [](Trajectory& T, const Eigen::MatrixXd& M) { T.tau = rows(M); },
-                    "(T, n) N m, inverse dynamics (0 for the locked joint)")
-      .def_readwrite("segment", &Trajectory::segment, "(T,) flight of each sample: the pieces between rests (a straight run of waypoint segments)")
-      .def_readwrite("duration", &Trajectory::duration, "s")
-      .def_readwrite("max_path_error", &Trajectory::max_path_error, "m, FK of the samples vs the segments")
-      .def_readwrite("max_attitude_error", &Trajectory::max_attitude_error, "rad")
-      .def_readwrite("max_velocity_ratio", &Trajectory::max_velocity_ratio, "max |qd| / v_max over samples and joints")
-      .def_readwrite("max_acceleration_ratio", &Trajectory::max_acceleration_ratio, "likewise for qdd")
-      .def_readwrite("max_torque_ratio", &Trajectory::max_torque_ratio,
+      .def_readonly("options", &Trajectory::options)
+      .def_readonly("ok", &Trajectory::ok)
+      .def_readonly("message", &Trajectory::message, "why not, when not ok")
+      .def_property_readonly(
+          "t", [](const Trajectory& T) { return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(T.t.data(), T.t.size())); },
+          "(T,) s")
+      .def_property_readonly("q", [](const Trajectory& T) { return stack(T.q, joints(T)); }, "(T, n) rad")
+      .def_property_readonly("qd", [](const Trajectory& T) { return stack(T.qd, joints(T)); }, "(T, n) rad/s")
+      .def_property_readonly("qdd", [](const Trajectory& T) { return stack(T.qdd, joints(T)); }, "(T, n) rad/s^2")
+      .def_property_readonly("tau", [](const Trajectory& T) { return stack(T.tau, joints(T)); },
+                             "(T, n) N m, inverse dynamics (0 for the locked joint)")
+      .def_readonly("segment", &Trajectory::segment, "(T,) flight of each sample: the pieces between rests (a straight run of waypoint segments)")
+      .def_readonly("duration", &Trajectory::duration, "s")
+      .def_readonly("max_path_error", &Trajectory::max_path_error, "m, FK of the samples vs the segments")
+      .def_readonly("max_attitude_error", &Trajectory::max_attitude_error, "rad")
+      .def_readonly("max_velocity_ratio", &Trajectory::max_velocity_ratio, "max |qd| / v_max over samples and joints")
+      .def_readonly("max_acceleration_ratio", &Trajectory::max_acceleration_ratio, "likewise for qdd")
+      .def_readonly("max_torque_ratio", &Trajectory::max_torque_ratio,
                      "max |tau| / tau_max over the joints with a torque limit (NaN: none)")
-      .def_readwrite("peak_torque", &Trajectory::peak_torque, "N m per joint")
-      .def_readwrite("slowdowns", &Trajectory::slowdowns, "resampling rounds needed to meet the limits")
-      .def_readwrite("dense_points", &Trajectory::dense_points)
-      .def_readwrite("joint_path", &Trajectory::joint_path, "True: the timing of a joint-space path (joint_path_trajectory)")
-      .def_readwrite("time_law_duration", &Trajectory::time_law_duration,
+      .def_readonly("peak_torque", &Trajectory::peak_torque, "N m per joint")
+      .def_readonly("slowdowns", &Trajectory::slowdowns, "resampling rounds needed to meet the limits")
+      .def_readonly("dense_points", &Trajectory::dense_points)
+      .def_readonly("joint_path", &Trajectory::joint_path, "True: the timing of a joint-space path (joint_path_trajectory)")
+      .def_readonly("time_law_duration", &Trajectory::time_law_duration,
                      "s, the time-optimal laws' total before any slow-down of the samples")
-      .def_readwrite("lower_bound", &Trajectory::lower_bound,
+      .def_readonly("lower_bound", &Trajectory::lower_bound,
                      "s, rest-to-rest lower bound of any timing of the written joint path")
-      .def_readwrite("corners_blended", &Trajectory::corners_blended,
+      .def_readonly("corners_blended", &Trajectory::corners_blended,
                      "True: a joint-space path flown through blended corners (no rests)");
   typed(tr, {"ok", "duration", "t", "max_path_error", "max_velocity_ratio", "max_acceleration_ratio"});
   with_json<Trajectory>(tr);

@@ -92,6 +92,12 @@ def tiny_treated(tiny_scenario, tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def tiny_result(tiny_scenario):
+    """The typed TreatmentResult of the test-sized scenario (_core.treat, nothing written)."""
+    return fs._core.treat(str(tiny_scenario), str(fs.data_path()))
+
+
+@pytest.fixture(scope="session")
 def paper_treated(tmp_path_factory):
     """(folder, summary) of `freeswing demo`: the full packaged paper scenario (slow tier)."""
     out = tmp_path_factory.mktemp("paper_treated")

@@ -10,8 +10,8 @@ from freeswing._core import Outcome, Stage, StopAfter
 
 
 @pytest.fixture(scope="module")
-def whole(tiny_scenario):
-    return _core.treat(str(tiny_scenario), str(fs.data_path()))
+def whole(tiny_result):
+    return tiny_result
 
 
 def _same_study(a, b):

@@ -1,0 +1,79 @@
+"""Results are read-only in Python: every field of every result class refuses assignment with
+AttributeError (the stage wrote it; a caller that wants another value makes its own). The
+instances are the real ones of a treatment of the test-sized scenario and of the stage
+functions, reached by walking their fields; the options classes stay writable (they are how
+input is built), which the last test checks so that the check can tell the two apart."""
+import numpy as np
+import pytest
+
+import freeswing as fs
+from freeswing import _core
+from freeswing.planning import measure_path
+from freeswing.voxelmap import VoxelMap
+
+# The result classes; each must be met by the walk below.
+RESULTS = {"TreatmentResult", "TaskResult", "TreatmentCollision", "LockAngleResult", "LockCandidate",
+           "LockConfiguration", "ConvergencePoint", "DegradedIndices", "AdjustmentResult", "PassiveResult",
+           "HealthyResult", "ActiveLimits", "Series", "DwwikpMap", "BranchInfo", "PlanResult", "Trajectory",
+           "PathMeasures"}
+# Inputs, held by a result as the record of what it was run with: writable by design.
+OPTIONS = {"PassiveOptions", "HealthyOptions", "LockAngleOptions", "MapOptions", "PlanRequest",
+           "TrajectoryOptions", "MotionLimits", "PdGains", "IkpiNormalization", "IndexRange", "BodyInertia",
+           "GridSpec", "Robot"}
+
+
+def fields(obj):
+    t = type(obj)
+    return [n for n in dir(t) if not n.startswith("_") and isinstance(getattr(t, n), property)]
+
+
+def walk(*roots):
+    """{class name: [instances]} of the _core objects reachable through fields and lists."""
+    seen, kept, out, todo = set(), [], {}, list(roots)
+    while todo:
+        o = todo.pop()
+        if id(o) in seen:
+            continue
+        seen.add(id(o))
+        kept.append(o)  # alive until the walk ends: a freed object's id may be given to a new one
+        if isinstance(o, (list, tuple)):
+            todo.extend(o[:2])
+            continue
+        if type(o).__module__ != "freeswing._core" or not hasattr(type(o), "__dict__"):
+            continue
+        out.setdefault(type(o).__name__, []).append(o)
+        if type(o).__name__ in OPTIONS:
+            continue
+        for n in fields(o):
+            try:
+                todo.append(getattr(o, n))
+            except Exception:  # a field that is empty for this run (None-able arrays and the like)
+                pass
+    return out
+
+
+@pytest.fixture(scope="module")
+def found(tiny_result):
+    vmap = VoxelMap(origin=(0, 0, 0), cell=1.0, layers={"ikpi": np.full((3, 3, 3), 2.0, np.float32)})
+    measures = measure_path(vmap, [(0.5, 0.5, 0.5), (2.5, 2.5, 2.5)])
+    return walk(tiny_result, measures)
+
+
+def test_every_result_class_is_met(found):
+    assert RESULTS <= set(found), sorted(RESULTS - set(found))
+
+
+@pytest.mark.parametrize("name", sorted(RESULTS))
+def test_setting_a_field_of_a_result_is_an_attribute_error(found, name):
+    obj = found[name][0]
+    names = fields(obj)
+    assert names, name
+    for n in names:
+        with pytest.raises(AttributeError):
+            setattr(obj, n, getattr(obj, n))
+
+
+def test_the_options_stay_writable():
+    o = _core.PassiveOptions()
+    o.dt = 0.002
+    assert o.dt == 0.002
