@@ -37,7 +37,7 @@ else()
   set(FREESWING_YAML yaml-cpp)
 endif()
 
-# Sources by paper stage: cpp/src/<stage>/*.cpp; private headers in cpp/src/detail/.
+# Sources by paper stage: cpp/src/<stage>/*.cpp; private headers beside their sources (cpp/src/<stage>/*.hpp).
 file(GLOB_RECURSE FREESWING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(freeswing_core STATIC ${FREESWING_SOURCES})
 target_include_directories(freeswing_core PUBLIC

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 
 from . import _core
-from .io import _jsonable
+from .io import jsonable
 
 
 def collision_world(robot, obstacles=None, *, self_collision: bool = True, allowed_pairs=(),
@@ -26,7 +26,7 @@ def collision_world(robot, obstacles=None, *, self_collision: bool = True, allow
     The world's ``collides(Q)``, ``distance(Q)`` take (n,) or (N, n) configurations (rad);
     ``contact(q)`` / ``nearest(q)`` name the pair; ``check_motion(t, Q)`` certifies a motion.
     """
-    text = "" if not obstacles else json.dumps(_jsonable(list(obstacles)))
+    text = "" if not obstacles else json.dumps(jsonable(list(obstacles)))
     return _core.CollisionWorld(robot, text, str(source), bool(self_collision),
                                 [tuple(p) for p in allowed_pairs], float(clearance),
                                 "" if srdf is None else str(srdf), int(matrix_samples))

@@ -30,15 +30,16 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], Any]) -> Path:
     return path
 
 
-def _jsonable(x: Any) -> Any:
+def jsonable(x: Any) -> Any:
+    """x with numpy values made plain Python and non-finite floats None (JSON has no NaN/Inf)."""
     import numpy as np
 
     if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
+        return {str(k): jsonable(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
+        return [jsonable(v) for v in x]
     if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
+        return jsonable(x.tolist())
     if isinstance(x, (np.floating,)):
         x = float(x)
     if isinstance(x, (np.integer,)):
@@ -53,7 +54,7 @@ def _jsonable(x: Any) -> Any:
 def write_json(path: str | os.PathLike, obj: Any) -> Path:
     def w(tmp: str) -> None:
         with open(tmp, "w") as f:
-            json.dump(_jsonable(obj), f, indent=2)
+            json.dump(jsonable(obj), f, indent=2)
             f.write("\n")
 
     return atomic_write(path, w)

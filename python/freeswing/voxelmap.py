@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .io import _jsonable, atomic_write, write_json
+from .io import atomic_write, jsonable, write_json
 
 _RESERVED = {"origin", "cell", "shape", "meta_json"}
 
@@ -140,7 +140,7 @@ class VoxelMap:
                             Origin=" ".join(repr(float(x)) for x in self.origin),
                             Spacing=" ".join([repr(self.cell)] * 3))
         fd = ET.SubElement(img, "FieldData")
-        meta = np.frombuffer(json.dumps(_jsonable(self.meta)).encode(), dtype=np.uint8)
+        meta = np.frombuffer(json.dumps(jsonable(self.meta)).encode(), dtype=np.uint8)
         _vti_array(fd, "freeswing_meta_json", meta, NumberOfTuples=str(meta.size))
         piece = ET.SubElement(img, "Piece", Extent=f"0 {nx} 0 {ny} 0 {nz}")
         cd = ET.SubElement(piece, "CellData", Scalars="ikpi" if "ikpi" in self.layers else "")

@@ -121,3 +121,72 @@ def test_one_meaning_of_a_degree():
                     hits.append(f"{p.relative_to(REPO)}:{k}: {line.strip()}")
     assert not hits
     assert "kRadPerDeg = kPi / 180.0" in units.read_text() and "kDegPerRad = 180.0 / kPi" in units.read_text()
+
+
+# --- Python: module boundaries ---------------------------------------------------------------
+def all_modules():
+    for p in sorted(PKG.rglob("*.py")):
+        rel = p.relative_to(PKG.parent).with_suffix("")
+        yield p, ".".join(rel.parts[:-1] if rel.name == "__init__" else rel.parts)
+
+
+def test_no_private_name_is_imported_from_another_module():
+    """A name with a leading underscore is its module's own (the compiled _core aside)."""
+    bad = []
+    for p, m in all_modules():
+        for node in ast.walk(ast.parse(p.read_text(), str(p))):
+            if isinstance(node, ast.ImportFrom):
+                bad += [f"{m}: from {'.' * node.level}{node.module or ''} import {a.name}" for a in node.names
+                        if a.name.startswith("_") and not a.name.startswith("__") and a.name != "_core"]
+    assert not bad
+
+
+def test_figures_are_called_not_looked_up_by_name():
+    for p in sorted((PKG / "report").rglob("*.py")) + sorted((PKG / "plots").rglob("*.py")):
+        # importlib.util.find_spec (where plotly.js is) is a location, not a lookup of code to run
+        assert not re.search(r"importlib\.import_module|__import__\(|getattr\(\s*import", p.read_text()), p
+
+
+def test_planner_labels_and_colours_live_in_one_place():
+    """The paper's planner names and the paths' colours are planner_style.py's: no other module
+    spells the table again (a label used as a key or a colour beside it)."""
+    own = PKG / "plots" / "planner_style.py"
+    pat = re.compile(r"""["']astar(?:-ikpi)?["']\s*:\s*["']|["'](?:improved|traditional) A\*[^"']*["']\s*:\s*\(""")
+    hits = [str(p.relative_to(REPO)) for p in sorted(PKG.rglob("*.py")) if p != own and pat.search(p.read_text())]
+    assert not hits
+    assert pat.search(own.read_text())
+
+
+# --- C++: layers -----------------------------------------------------------------------------
+# core <- stages <- pipeline <- bindings (and apps, and the umbrella header freeswing.hpp).
+CPP_LAYER = {"core": 0, "collision": 1, "ik": 1, "lock_angle": 1, "dwwikp": 1, "dynamics": 1, "planning": 1,
+             "trajectory": 1, "pipeline": 2}
+
+
+def cpp_layer(path: Path):
+    """(layer, folder) of a C++ file of the library, its bindings or its apps; None elsewhere."""
+    rel = path.relative_to(REPO).parts
+    if rel[:2] == ("cpp", "bindings") or rel[0] == "apps" or rel[-1] == "freeswing.hpp":
+        return 3, rel[-2]
+    folder = rel[3] if rel[:3] == ("cpp", "include", "freeswing") else rel[2] if rel[:2] == ("cpp", "src") else None
+    return (CPP_LAYER[folder], folder) if folder in CPP_LAYER else None
+
+
+def test_no_cpp_include_runs_upward_and_detail_is_gone():
+    assert not (REPO / "cpp" / "src" / "detail").exists()
+    bad, seen = [], 0
+    for p in sorted((REPO / "cpp").rglob("*")) + sorted((REPO / "apps").rglob("*")):
+        if p.suffix not in (".cpp", ".hpp"):
+            continue
+        mine = cpp_layer(p)
+        assert mine is not None, f"{p.relative_to(REPO)}: a C++ file outside the layers' folders"
+        for inc in re.findall(r'#include "([^"]+)"', p.read_text()):
+            parts = inc.split("/")
+            folder = parts[1] if parts[0] == "freeswing" and len(parts) > 2 else parts[0] if len(parts) > 1 else None
+            if folder is None:  # beside the file (bindings.hpp) or the umbrella header
+                continue
+            assert folder in CPP_LAYER, f"{p.relative_to(REPO)}: #include \"{inc}\": no such layer"
+            seen += 1
+            if CPP_LAYER[folder] > mine[0]:
+                bad.append(f"{p.relative_to(REPO)} ({mine[1]}) includes {inc}")
+    assert seen > 300 and not bad, bad

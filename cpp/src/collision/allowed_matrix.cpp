@@ -1,5 +1,5 @@
 // The allowed-collision matrix's files: SRDF <disable_collisions> and the sampled matrix's cache.
-#include "detail/allowed_matrix.hpp"
+#include "collision/allowed_matrix.hpp"
 
 #include <unistd.h>
 
@@ -10,7 +10,7 @@
 #include <regex>
 #include <sstream>
 
-#include "detail/input_file.hpp"
+#include "core/input_file.hpp"
 #include "freeswing/core/error.hpp"
 
 namespace freeswing::detail {

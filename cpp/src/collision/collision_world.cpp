@@ -24,7 +24,7 @@
 #include <set>
 #include <sstream>
 
-#include "detail/allowed_matrix.hpp"
+#include "collision/allowed_matrix.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/core/parallel.hpp"

@@ -1,5 +1,5 @@
-// Obstacles and collision settings of a scenario, from YAML (see detail/obstacles_yaml.hpp).
-#include "detail/obstacles_yaml.hpp"
+// Obstacles and collision settings of a scenario, from YAML (see obstacles_yaml.hpp).
+#include "collision/obstacles_yaml.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -8,8 +8,8 @@
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/units.hpp"
-#include "detail/input_file.hpp"
-#include "detail/transforms.hpp"
+#include "core/input_file.hpp"
+#include "core/transforms.hpp"
 
 namespace freeswing {
 

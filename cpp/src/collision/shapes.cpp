@@ -11,7 +11,7 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
-#include "detail/input_file.hpp"
+#include "core/input_file.hpp"
 
 namespace freeswing {
 

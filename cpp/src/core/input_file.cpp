@@ -1,4 +1,4 @@
-#include "detail/input_file.hpp"
+#include "core/input_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>

@@ -8,7 +8,7 @@
 
 #include <cmath>
 
-#include "detail/kdl_convert.hpp"
+#include "core/kdl_convert.hpp"
 
 namespace freeswing {
 

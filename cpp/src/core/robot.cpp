@@ -9,7 +9,7 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
-#include "detail/kdl_convert.hpp"
+#include "core/kdl_convert.hpp"
 #include "freeswing/core/kinematics.hpp"
 
 namespace freeswing {

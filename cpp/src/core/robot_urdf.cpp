@@ -23,10 +23,10 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
-#include "detail/input_file.hpp"
-#include "detail/kdl_convert.hpp"
+#include "core/input_file.hpp"
+#include "core/kdl_convert.hpp"
 #include "freeswing/core/robot.hpp"
-#include "detail/transforms.hpp"
+#include "core/transforms.hpp"
 
 namespace freeswing {
 

@@ -20,10 +20,10 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/error.hpp"
-#include "detail/input_file.hpp"
+#include "core/input_file.hpp"
 #include "freeswing/core/robot.hpp"
 #include "freeswing/core/units.hpp"
-#include "detail/transforms.hpp"
+#include "core/transforms.hpp"
 
 namespace freeswing {
 

@@ -7,7 +7,7 @@
 #include "freeswing/collision/collision_world.hpp"
 #include "freeswing/dwwikp/dwwikp_branch.hpp"
 #include "freeswing/core/error.hpp"
-#include "detail/locked_ik_cells.hpp"
+#include "dwwikp/locked_ik_cells.hpp"
 #include "freeswing/core/sampling.hpp"
 
 namespace freeswing {

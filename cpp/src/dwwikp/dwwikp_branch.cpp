@@ -12,8 +12,8 @@
 #include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/ik/ik.hpp"
-#include "detail/ik_internal.hpp"
-#include "detail/locked_ik_cells.hpp"
+#include "ik/ik_internal.hpp"
+#include "dwwikp/locked_ik_cells.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
 #include "freeswing/core/units.hpp"
 

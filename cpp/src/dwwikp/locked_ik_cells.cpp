@@ -1,4 +1,4 @@
-#include "detail/locked_ik_cells.hpp"
+#include "dwwikp/locked_ik_cells.hpp"
 
 #include <memory>
 #include <mutex>

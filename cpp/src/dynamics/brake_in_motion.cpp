@@ -8,7 +8,7 @@
 // rest during the cruise.
 #include <cmath>
 
-#include "detail/passive_loop.hpp"
+#include "dynamics/passive_loop.hpp"
 #include "freeswing/dynamics/controller.hpp"
 
 namespace freeswing {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <memory>
 
-#include "detail/passive_loop.hpp"
+#include "dynamics/passive_loop.hpp"
 #include "freeswing/dynamics/controller.hpp"
 
 namespace freeswing {

@@ -7,9 +7,9 @@
 #include <cmath>
 
 #include "freeswing/core/error.hpp"
-#include "detail/kdl_convert.hpp"
+#include "core/kdl_convert.hpp"
 #include "freeswing/core/kinematics.hpp"
-#include "detail/transforms.hpp"
+#include "core/transforms.hpp"
 
 namespace freeswing {
 

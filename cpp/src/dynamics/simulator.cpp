@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "freeswing/core/error.hpp"
-#include "detail/rk4.hpp"
+#include "dynamics/rk4.hpp"
 
 namespace freeswing {
 

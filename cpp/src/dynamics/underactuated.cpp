@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "detail/passive_loop.hpp"
+#include "dynamics/passive_loop.hpp"
 #include "freeswing/core/caps.hpp"
 #include "freeswing/dynamics/controller.hpp"
 

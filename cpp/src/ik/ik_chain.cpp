@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "freeswing/core/error.hpp"
-#include "detail/ik_internal.hpp"
+#include "ik/ik_internal.hpp"
 
 namespace freeswing {
 

@@ -9,7 +9,7 @@
 // follow (subproblem 1). The roots of r are bracketed and polished like the parallel-pair sweep.
 #include <cmath>
 
-#include "detail/ik_internal.hpp"
+#include "ik/ik_internal.hpp"
 
 namespace freeswing::ik {
 

@@ -28,7 +28,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "detail/ik_internal.hpp"
+#include "ik/ik_internal.hpp"
 
 namespace freeswing::ik {
 

@@ -7,7 +7,7 @@
 #include <Eigen/SVD>
 
 #include "freeswing/core/error.hpp"
-#include "detail/ik_internal.hpp"
+#include "ik/ik_internal.hpp"
 
 namespace freeswing {
 

@@ -1,13 +1,13 @@
 // Bounds of the distance between the first and the last axis of a 6-joint chain
-// (detail/chain_reach.hpp): a branch and bound over the four middle joints.
-#include "detail/chain_reach.hpp"
+// (ik/chain_reach.hpp): a branch and bound over the four middle joints.
+#include "ik/chain_reach.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <queue>
 #include <vector>
 
-#include "detail/ik_internal.hpp"
+#include "ik/ik_internal.hpp"
 
 namespace freeswing {
 

@@ -18,7 +18,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "detail/ik_internal.hpp"
+#include "ik/ik_internal.hpp"
 
 namespace freeswing::ik {
 

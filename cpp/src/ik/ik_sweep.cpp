@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "freeswing/core/parallel.hpp"
-#include "detail/ik_internal.hpp"
+#include "ik/ik_internal.hpp"
 
 namespace freeswing::ik {
 

@@ -3,7 +3,7 @@
 // line meeting a circle in the plane. Each returns every real root: none can be missed.
 #include <cmath>
 
-#include "detail/ik_internal.hpp"
+#include "ik/ik_internal.hpp"
 
 namespace freeswing::ik {
 

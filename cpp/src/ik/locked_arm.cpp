@@ -3,7 +3,7 @@
 #include <kdl/segment.hpp>
 
 #include "freeswing/core/error.hpp"
-#include "detail/kdl_convert.hpp"
+#include "core/kdl_convert.hpp"
 
 namespace freeswing {
 

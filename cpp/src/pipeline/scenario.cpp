@@ -15,10 +15,10 @@
 #include "freeswing/core/units.hpp"
 #include "freeswing/core/indices.hpp"
 #include "freeswing/core/sampling.hpp"
-#include "detail/obstacles_yaml.hpp"
+#include "collision/obstacles_yaml.hpp"
 #include "freeswing/planning/planner.hpp"
 #include "freeswing/dynamics/controller.hpp"
-#include "detail/input_file.hpp"
+#include "core/input_file.hpp"
 
 namespace freeswing {
 

@@ -1,7 +1,7 @@
 // `astar`: the traditional A* of the paper (Eq. 30): g = path length, h = Euclidean distance to
 // the goal, every reachable cell passable, the IKPI ignored.
 #include "freeswing/planning/planner.hpp"
-#include "detail/grid_astar.hpp"
+#include "planning/grid_astar.hpp"
 
 namespace freeswing {
 

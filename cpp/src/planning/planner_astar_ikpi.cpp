@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "freeswing/planning/planner.hpp"
-#include "detail/grid_astar.hpp"
+#include "planning/grid_astar.hpp"
 
 namespace freeswing {
 

@@ -3,7 +3,7 @@
 // no sampling resolution), and the objective is ∫ (1 + r/U) ds, integrated exactly over the
 // traversed cells. Any ompl::base::PlannerAllocator can be wrapped (see planner_registry.cpp).
 #ifdef FREESWING_HAVE_OMPL
-#include "detail/planner_ompl.hpp"
+#include "planning/planner_ompl.hpp"
 
 #include <ompl/base/Goal.h>
 #include <ompl/base/MotionValidator.h>

@@ -23,7 +23,7 @@
 #include <memory>
 #include <mutex>
 
-#include "detail/planner_ompl.hpp"
+#include "planning/planner_ompl.hpp"
 #include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/core/units.hpp"

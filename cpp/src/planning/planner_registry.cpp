@@ -9,7 +9,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 
-#include "detail/planner_ompl.hpp"
+#include "planning/planner_ompl.hpp"
 #endif
 
 namespace freeswing {

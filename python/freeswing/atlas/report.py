@@ -46,7 +46,7 @@ def write_report(df, folder, info: dict, opts, figures: str = "both") -> list:
     from ..report import check_mode
     from ..report.files import ReportFiles
     from ..report.interactive import Interactive
-    from ..report.page import CSS, LOADER, _plot
+    from ..report.page import CSS, LOADER, plot_html
 
     mode = check_mode(figures)
     files = ReportFiles(folder)
@@ -72,7 +72,7 @@ def write_report(df, folder, info: dict, opts, figures: str = "both") -> list:
     if (df["status"] != "done").any():
         parts.append("<h2>Why rows are not done</h2>" + _table(
             ["rows", "reason (numbers shown as #)"], _reasons(df)))
-    parts.append("<h2>Heat maps</h2>" + "".join(_plot(f) for f in figs))
+    parts.append("<h2>Heat maps</h2>" + "".join(plot_html(f) for f in figs))
     parts.append("".join(f"<figure><img src='{html.escape(n)}' alt='{html.escape(c)}'>"
                          f"<figcaption>{html.escape(c)}</figcaption></figure>" for n, c in pngs))
     parts.append("<h2>Options</h2>" + _table(["option", "value"], [[k, v] for k, v in opts.row_options().items()]))

@@ -54,9 +54,9 @@ class AtlasStore:
         self.path = Path(path)
         if self.path.exists() and not self.path.is_dir():
             raise ValueError(f"out: {self.path} exists and is not an atlas folder")
-        from ..io import _jsonable
+        from ..io import jsonable
 
-        self.meta = meta = json.loads(json.dumps(_jsonable(meta)))  # as read back from the file
+        self.meta = meta = json.loads(json.dumps(jsonable(meta)))  # as read back from the file
         self.task_names = [t["name"] for t in meta["row_options"]["planning"]["tasks"]]
         self.schema = schema(self.task_names)
         self.run_id = uuid.uuid4().hex[:8]  # names this run's partitions

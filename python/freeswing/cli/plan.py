@@ -101,7 +101,9 @@ def run(args) -> int:
         except ValueError:
             pass
         if res.found:
-            label = {"astar-ikpi": "improved A*", "astar": "traditional A*"}.get(args.planner, args.planner)
+            from ..plots.planner_style import planner_label
+
+            label = planner_label(args.planner)
             if args.reduce and args.planner == "astar-ikpi":
                 raw = plan(vmap, args.start, args.goal, planner=args.planner, **kw)
                 labelled["improved A*"] = raw.waypoints

@@ -10,13 +10,9 @@ from .._core import PlanRequest
 from ..planning import measure_path
 from .interactive.cloud import coarsen
 from .mpl import few_ticks, figure, margins, save, write_png
+from .planner_style import mpl_path_style
 
-STYLE = {  # label → (colour, line style)
-    "straight line": ("0.35", ":"),
-    "traditional A*": ("tab:red", "-"),
-    "improved A*": ("tab:blue", "-"),
-    "improved A*, reduced": ("tab:green", "--"),
-}
+STYLE = mpl_path_style()  # label → (colour, line style): planner_style.py, as in the interactive figures
 
 
 def _cells_scatter(ax, vmap, u_min, max_points=4000):

@@ -115,7 +115,9 @@ class RunData:
     @staticmethod
     def planner_label(name: str) -> str:
         """The paper's names for its two planners; other planners keep their registry name."""
-        return {"astar-ikpi": "improved A*", "astar": "traditional A*"}.get(name, name)
+        from ..plots.planner_style import planner_label
+
+        return planner_label(name)
 
     @classmethod
     def task_paths(cls, task: dict) -> dict:

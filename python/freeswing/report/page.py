@@ -60,7 +60,8 @@ def _table(rows) -> str:
     return f"<table>{body}</table>"
 
 
-def _plot(fig) -> str:
+def plot_html(fig) -> str:
+    """An interactive figure as HTML: its div, its spec (JSON) and its caption."""
     did = f"fig-{html.escape(fig.key)}"
     return (f"<figure><div class='fs-plot' id='{did}'></div>"
             f"<script type='application/json' id='{did}-spec'>{figure_json(fig.spec)}</script>"
@@ -195,7 +196,7 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     only_png = not interactive
 
     def figs(section):
-        return "".join(_plot(f) for f in by_section.get(section, [])) + _images(static.get(section), only_png)
+        return "".join(plot_html(f) for f in by_section.get(section, [])) + _images(static.get(section), only_png)
 
     parts = [f"<h1>freeswing — {html.escape(str(s.get('scenario', '')))}</h1>",
              f"<p>Robot <b>{html.escape(str(s.get('robot', '')))}</b>, failed joint <b>{_fmt(s.get('failed_joint'))}</b>; "

@@ -1,17 +1,17 @@
 """The static PNG figures of a run (the paper's Figs. 3–10 and the trajectories) as jobs that
 render in a process pool while the main process builds the interactive page.
 
-A job is plain data (a function's dotted name and picklable arguments); each worker imports
-matplotlib once and writes its files through the same atomic writer as everything else.
+A job is plain data (a module-level figure function, which travels to a worker by reference, and
+picklable arguments); each worker imports matplotlib once and writes its files through the same
+atomic writer as everything else.
 """
 from __future__ import annotations
 
-import importlib
 import multiprocessing as mp
 import os
 import sys
 import warnings
-from typing import Any
+from typing import Any, Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
@@ -23,7 +23,7 @@ import numpy as np
 class Job:
     section: str          # report section (see interactive.Interactive.section)
     files: list           # [(caption, file name relative to the folder)]
-    func: str             # "module:function", called as function(folder, **kwargs)
+    func: Callable        # a figure function below, called as func(folder, **kwargs)
     kwargs: dict = field(default_factory=dict)
     cost: float = 1.0     # rough relative cost: the pool starts the dearest first
 
@@ -31,9 +31,8 @@ class Job:
 def run_job(folder: str, job: Job) -> list:
     from ..plots.mpl import fast_rc
 
-    mod, name = job.func.split(":")
     with fast_rc():
-        getattr(importlib.import_module(mod), name)(folder, **job.kwargs)
+        job.func(folder, **job.kwargs)
     return job.files
 
 
@@ -97,22 +96,22 @@ def _adjust_for_plot(d) -> dict | None:
 
 
 def static_jobs(d) -> list:
-    s, M = d.summary, "freeswing.report.static:"
+    s = d.summary
     jobs = []
     if (s.get("lock_angle") or {}).get("candidates"):
         jobs.append(Job("lock", [("Fig. 3 — degraded-workspace volume against the locked angle (spread over seeds)",
-                                  "fig3_lock_angle.png")], M + "lock_angle_png",
+                                  "fig3_lock_angle.png")], lock_angle_png,
                         {"lock": s["lock_angle"], "robot_name": s["robot"], "name": "fig3_lock_angle.png"}, 1))
     if (s.get("lock_angle") or {}).get("choice"):
         jobs.append(Job("lock", [("The choice's trade-off: the configurations at the tied angles by joint motion "
                                   "against IKPI and volume, the Pareto set filled, the chosen one starred",
-                                  "lock_pareto.png")], M + "lock_pareto_png",
+                                  "lock_pareto.png")], lock_pareto_png,
                         {"lock": s["lock_angle"], "robot_name": s["robot"], "name": "lock_pareto.png"}, 1))
     r = _adjust_for_plot(d)
     if r is not None:
         jobs.append(Job("adjust", [("Figs. 4–5 — underactuated adjustment (active and passive joint), the "
                                     "healthy-joint stage, and the end-effector's distance from its pose at "
-                                    "failure over both", "fig4_5_adjustment.png")], M + "adjustment_png",
+                                    "failure over both", "fig4_5_adjustment.png")], adjustment_png,
                         {"r": r, "robot": d.robot_spec, "name": "fig4_5_adjustment.png"}, 1))
     vmap = d.vmap
     if vmap is not None:
@@ -125,10 +124,10 @@ def static_jobs(d) -> list:
 
         P, title = workspace_samples(d.robot, s["failed_joint"], float(np.radians(s["map"]["locked_angle_deg"])))
         jobs.append(Job("map", [("Fig. 6 — degraded workspace: end-effector point cloud and envelope",
-                                 "fig6_workspace.png")], M + "workspace_png",
+                                 "fig6_workspace.png")], workspace_png,
                         {"points": P, "title": title, "name": "fig6_workspace.png", "obstacles": d.obstacles}, 3))
         jobs.append(Job("map", [("Fig. 7 — map sections through the pose at failure, coloured by each index and "
-                                 "by IKPI", "fig7_sections.png")], M + "sections_png",
+                                 "by IKPI", "fig7_sections.png")], sections_png,
                         {"vmap": small, "point": s["pose_at_failure"]["position_m"], "name": "fig7_sections.png",
                          "obstacles": d.obstacles}, 4))
         for t in s.get("tasks", []):
@@ -138,7 +137,7 @@ def static_jobs(d) -> list:
             results = {k: w for k, (w, _) in d.task_paths(t).items() if k != "straight line"}
             files = [(f"Task {t['name']}: {stem.replace('_', ' ')}", f"{sub}/{stem}.png")
                      for stem in ("fig8_straight_line", "fig9_paths", "fig10_ikpi_profile")]
-            jobs.append(Job(f"task:{t['name']}", files, M + "planning_png",
+            jobs.append(Job(f"task:{t['name']}", files, planning_png,
                             {"vmap": small, "subdir": sub, "start": t["start"], "goal": t["goal"],
                              "results": results, "r": t["r"], "u_min": t["u_min"], "obstacles": d.obstacles}, 3))
     for t in s.get("tasks", []):
@@ -146,7 +145,7 @@ def static_jobs(d) -> list:
         if tr is not None and len(tr["t_s"]) > 1 and t.get("trajectory", {}).get("ok"):
             name = f"task_{t['name']}/trajectory.png"
             jobs.append(Job(f"task:{t['name']}", [(f"Task {t['name']}: joint trajectory of the locked arm", name)],
-                            M + "trajectory_png", {"tr": tr, "task": t, "name": name}, 1))
+                            trajectory_png, {"tr": tr, "task": t, "name": name}, 1))
     return jobs
 
 

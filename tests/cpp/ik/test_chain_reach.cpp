@@ -1,4 +1,4 @@
-// The wrist-distance bounds of a locked chain (detail/chain_reach.hpp) against brute force:
+// The wrist-distance bounds of a locked chain (ik/chain_reach.hpp) against brute force:
 // every sampled configuration within the limits lies inside them, and the upper one is tight
 // (the sampled maximum is within a few percent of the chain's length; random sampling misses
 // the minimum by more, so only containment is checked there).
@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <random>
 
-#include "detail/chain_reach.hpp"
+#include "ik/chain_reach.hpp"
 #include "freeswing/core/kinematics.hpp"
 #include "test_helpers.hpp"
 

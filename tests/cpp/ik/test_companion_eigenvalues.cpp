@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "detail/ik_internal.hpp"
+#include "ik/ik_internal.hpp"
 
 using Mat24 = Eigen::Matrix<double, 24, 24>;
 

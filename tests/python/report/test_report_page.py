@@ -259,7 +259,7 @@ import freeswing as fs
 from freeswing.report import RunData
 from freeswing.report.static import StaticRender, static_jobs
 d = RunData.from_folder({str(tiny_html[0])!r}, {str(fs.data_path("robots", "ssrms_bupt.yaml"))!r})
-jobs = [j for j in static_jobs(d) if j.func.endswith(("lock_angle_png", "trajectory_png"))][:2]
+jobs = [j for j in static_jobs(d) if j.func.__name__ in ("lock_angle_png", "trajectory_png")][:2]
 out = StaticRender({str(tmp_path)!r}, jobs, workers=2).wait()
 print("RAN", *[f for imgs in out.values() for _, f in imgs])
 """)

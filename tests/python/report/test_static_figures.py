@@ -9,7 +9,7 @@ from freeswing.report import static
 
 
 def _jobs(data, *names):
-    return [j for j in static.static_jobs(data) if j.func.split(":")[1] in names]
+    return [j for j in static.static_jobs(data) if j.func.__name__ in names]
 
 
 @pytest.fixture
@@ -205,7 +205,7 @@ def test_the_calling_process_draws_its_share_of_the_jobs(tmp_path):
     import os
 
     n = 6
-    jobs = [static.Job("s", [(f"j{i}", f"job{i}.pid")], f"{__name__}:_record_job",
+    jobs = [static.Job("s", [(f"j{i}", f"job{i}.pid")], _record_job,
                        {"index": i, "wait_for_other": i == n - 1}, cost=float(n - i)) for i in range(n)]
     out = static.StaticRender(tmp_path, jobs[::-1], workers=2).wait()
     assert out == {"s": [(f"j{i}", f"job{i}.pid") for i in range(n)][::-1]}
@@ -229,8 +229,8 @@ def _die_in_a_worker(folder, parent: int) -> None:
 def test_a_killed_worker_leaves_its_jobs_to_the_caller(tmp_path, capfd):
     import os
 
-    jobs = [static.Job("s", [("dear", "dear.txt")], f"{__name__}:_die_in_a_worker", {"parent": os.getpid()}, cost=9)]
-    jobs += [static.Job("s", [(f"j{i}", f"job{i}.pid")], f"{__name__}:_record_job",
+    jobs = [static.Job("s", [("dear", "dear.txt")], _die_in_a_worker, {"parent": os.getpid()}, cost=9)]
+    jobs += [static.Job("s", [(f"j{i}", f"job{i}.pid")], _record_job,
                         {"index": i, "wait_for_other": i == 2}) for i in range(3)]
     out = static.StaticRender(tmp_path, jobs, workers=2).wait()
     assert [f for _, f in out["s"]] == ["dear.txt", "job0.pid", "job1.pid", "job2.pid"]

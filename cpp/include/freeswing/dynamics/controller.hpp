@@ -22,7 +22,7 @@ class PassiveController {
   // joint is braked at target and the active joint is at rest (or t_max).
   // When it cannot (no set-point reaches the target, a limit would be exceeded, ...), it returns
   // a result whose `refusal` says why, or throws passive::Refusal{why} from inside its loop
-  // (detail/passive_loop.hpp), which adjust_passive() turns into that same result. It throws
+  // (cpp/src/dynamics/passive_loop.hpp), which adjust_passive() turns into that same result. It throws
   // InputError only for bad input (an option out of range): adjust_passive() and the treatment
   // pass an InputError on, they never make an outcome of one.
   virtual PassiveResult run(const ReducedModel& m, double target, const PassiveOptions& o) const = 0;

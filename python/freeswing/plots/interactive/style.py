@@ -1,18 +1,14 @@
 """Shared look of the interactive figures: colours, fonts, and the axes of a grid of panels."""
 from __future__ import annotations
 
+from ..planner_style import PATH_STYLE
+
 FONT = {"family": "Helvetica, Arial, sans-serif", "size": 12}
 COLORSCALE = "Viridis"           # IKPI colour scale (also the static figures' cmap)
 IKPI_RANGE = (0.0, 3.0)          # U_e = N(w) + N(s) + 1 - N(kappa) lies in [0, 3]
 PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
            "#17becf", "#bcbd22", "#7f7f7f"]
-# Planner labels in the order (and colours) of the paper's Fig. 9.
-PLANNER_STYLE = {
-    "straight line": ("#595959", "dot"),
-    "traditional A*": ("#d62728", "solid"),
-    "improved A*": ("#1f77b4", "solid"),
-    "improved A*, reduced": ("#2ca02c", "dash"),
-}
+PLANNER_STYLE = PATH_STYLE  # path label -> (colour, dash): planner_style.py, shared with the static figures
 LIMIT_FILL = "rgba(214, 39, 40, 0.13)"   # beyond a limit
 BAND_FILL = "rgba(31, 119, 180, 0.18)"   # spread bands (std over seeds)
 TIED_FILL = "rgba(255, 127, 14, 0.18)"   # tied lock angles

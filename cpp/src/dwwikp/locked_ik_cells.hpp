@@ -8,7 +8,7 @@
 #include <mutex>
 #include <vector>
 
-#include "detail/chain_reach.hpp"
+#include "ik/chain_reach.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/dwwikp/ikpi.hpp"
 
@@ -46,7 +46,7 @@ class LockedCellSolver {
   // count. The fixed-attitude minimum (solve) and the branch map (dwwikp_branch.cpp) use it.
   void solve_all(const Eigen::Vector3d* centres, std::int64_t N, IkBatch& b) const;
 
-  // The wrist-distance bounds of the locked chain (detail/chain_reach.hpp).
+  // The wrist-distance bounds of the locked chain (ik/chain_reach.hpp).
   const WristDistanceBounds& reach() const;
 
   // Every solution at one centre, rows of n joint angles (rad), in solver order.
