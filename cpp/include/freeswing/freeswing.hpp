@@ -10,6 +10,7 @@
 #include "freeswing/core/output_run.hpp"
 #include "freeswing/core/parallel.hpp"
 #include "freeswing/core/robot.hpp"
+#include "freeswing/core/robot_format.hpp"
 #include "freeswing/core/sampling.hpp"
 #include "freeswing/core/singular_values.hpp"
 #include "freeswing/collision/collision_json.hpp"

@@ -26,6 +26,7 @@
 #include "core/input_file.hpp"
 #include "core/kdl_convert.hpp"
 #include "freeswing/core/robot.hpp"
+#include "freeswing/core/robot_format.hpp"
 #include "core/transforms.hpp"
 
 namespace freeswing {
@@ -482,6 +483,16 @@ Robot Robot::from_urdf_string(const std::string& xml, const std::string& source,
 
 Robot Robot::from_urdf(const std::string& path, const ChainSelection& chain) {
   return from_urdf_string(detail::read_input_file(path, "robot", caps::kUrdfBytes), path, chain);
+}
+
+RobotFormat urdf_robot_format() {
+  RobotFormat f;
+  f.name = "urdf";
+  f.description = "URDF: a tree of links; ChainSelection picks the chain";
+  f.extensions = {".urdf", ".URDF", ".xml"};
+  f.selects_chain = true;
+  f.load = [](const std::string& path, const ChainSelection& chain) { return Robot::from_urdf(path, chain); };
+  return f;
 }
 
 }  // namespace freeswing

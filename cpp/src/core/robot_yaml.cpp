@@ -22,6 +22,7 @@
 #include "freeswing/core/error.hpp"
 #include "core/input_file.hpp"
 #include "freeswing/core/robot.hpp"
+#include "freeswing/core/robot_format.hpp"
 #include "freeswing/core/units.hpp"
 #include "core/transforms.hpp"
 
@@ -266,18 +267,13 @@ Robot read_yaml(const std::string& path) {
 
 }  // namespace
 
-Robot Robot::from_file(const std::string& path, const ChainSelection& chain) {
-  auto ends = [&](const std::string& s) {
-    return path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0;
-  };
-  if (ends(".urdf") || ends(".URDF") || ends(".xml")) return from_urdf(path, chain);
-  if (ends(".yaml") || ends(".yml")) {
-    if (!chain.base_link.empty() || !chain.tip_link.empty())
-      throw InputError(path + ": base_link/tip_link select links of a URDF tree; a YAML DH file "
-                              "is one chain already");
-    return from_yaml(path);
-  }
-  throw InputError(path + ": unknown robot file type (expected .yaml, .yml or .urdf)");
+RobotFormat yaml_robot_format() {
+  RobotFormat f;
+  f.name = "yaml";
+  f.description = "freeswing's DH file: one chain, its joints' limits and the links' inertia";
+  f.extensions = {".yaml", ".yml"};
+  f.load = [](const std::string& path, const ChainSelection&) { return Robot::from_yaml(path); };
+  return f;
 }
 
 }  // namespace freeswing

@@ -75,8 +75,9 @@ class Robot {
         std::vector<Eigen::Isometry3d> body, std::vector<LinkInertia> links,
         std::vector<Joint> joints);
 
-  // Loaders: YAML DH file (.yaml/.yml) or URDF (.urdf/.xml), chosen by extension. `chain`
-  // selects the base and tip links of a URDF tree (a YAML file is one chain: it must be empty).
+  // Loaders: from_file picks the format by extension from the registry (robot_format.hpp:
+  // YAML DH file .yaml/.yml, URDF .urdf/.xml, and any registered). `chain` selects the base and
+  // tip links of a URDF tree (a format that is one chain refuses a selection).
   static Robot from_file(const std::string& path, const ChainSelection& chain = {});
   static Robot from_yaml(const std::string& path);
   static Robot from_urdf(const std::string& path, const ChainSelection& chain = {});
