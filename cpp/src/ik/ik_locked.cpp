@@ -101,19 +101,17 @@ struct LockedIk::Impl {
   IkMethod method = IkMethod::MultiStart;
   Split split;                // ClosedForm
   SphericalPlan sph;          // SphericalWrist
-  struct EndPairForm {        // EndPairSweep: one or two formulations (chain and its inverse)
+  template <class Plan>
+  struct Form {               // one formulation of a sweep: the chain or its inverse, and its plan
     ReducedChain work;
     bool inverted = false;
-    EndPairPlan plan;
+    Plan plan;
   };
+  using EndPairForm = Form<EndPairPlan>;  // EndPairSweep: one or two formulations
+  using SweepForm = Form<SweepPlan>;      // Sweep: one or two formulations
   EndPairForm endpairs[2];
   int nendpair = 0;
   IkStatus status;            // of the last solve
-  struct SweepForm {          // Sweep: one or two formulations (chain and its inverse)
-    ReducedChain work;
-    bool inverted = false;
-    SweepPlan plan;
-  };
   SweepForm sweeps[2];
   int nsweep = 0;
   std::vector<Vec6> raw2;

@@ -42,14 +42,7 @@ void register_toy() {
   register_controller(c);
 }
 
-std::string message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+const auto message = test::input_error_message;
 
 }  // namespace
 

@@ -37,6 +37,32 @@ Full full_dynamics(const Robot& r, const Eigen::VectorXd& q, const Eigen::Vector
   return {H.data, c.data, g.data};
 }
 
+// The reduced model m of (passive, active) against the full arm's 2x2 block (M, h, gravity) at q
+// and at `samples` - 1 random offsets of (qa, qp), with random speeds: its closed form and KDL
+// on its 2-DOF chain alike.
+void expect_full_block(const Robot& r, const ReducedModel& m, const Eigen::VectorXd& q, const Eigen::Vector3d& grav,
+                       int samples, std::mt19937_64& gen, const std::string& where) {
+  std::uniform_real_distribution<double> U(-1, 1);
+  const int a = m.active_joint(), p = m.passive_joint();
+  for (int s = 0; s < samples; ++s) {
+    const double qa = q(a) + (s ? 2 * U(gen) : 0), qp = q(p) + (s ? 2 * U(gen) : 0);
+    const double dqa = U(gen), dqp = U(gen);
+    Eigen::VectorXd qf = q, dq = Eigen::VectorXd::Zero(r.n());
+    qf(a) = qa, qf(p) = qp, dq(a) = dqa, dq(p) = dqp;
+    const Full F = full_dynamics(r, qf, dq, grav);
+    Eigen::Matrix2d Ms;
+    Ms << F.M(a, a), F.M(a, p), F.M(p, a), F.M(p, p);
+    const Eigen::Vector2d hs(F.h(a), F.h(p)), gs(F.g(a), F.g(p));
+    const double tol = 1e-10 * (1 + Ms.cwiseAbs().maxCoeff());
+    EXPECT_LT((m.mass_matrix(qa, qp) - Ms).cwiseAbs().maxCoeff(), tol) << where;
+    EXPECT_LT((m.bias(qa, qp, dqa, dqp) - hs).cwiseAbs().maxCoeff(), tol) << where;
+    EXPECT_LT((m.gravity_torque(qa, qp) - gs).cwiseAbs().maxCoeff(), 10 * tol) << where;
+    EXPECT_LT((m.mass_matrix_kdl(qa, qp) - Ms).cwiseAbs().maxCoeff(), tol) << where;
+    EXPECT_LT((m.bias_kdl(qa, qp, dqa, dqp) - hs).cwiseAbs().maxCoeff(), tol) << where;
+    EXPECT_LT((m.gravity_torque_kdl(qa, qp) - gs).cwiseAbs().maxCoeff(), 10 * tol) << where;
+  }
+}
+
 class BothArms : public ::testing::TestWithParam<std::string> {};
 
 // The defining property (docs/method.md §4), for every failed joint: M is the full M's 2×2 submatrix and
@@ -45,7 +71,6 @@ class BothArms : public ::testing::TestWithParam<std::string> {};
 TEST_P(BothArms, ReducedModelIsTheFullModelWithOtherJointsLocked) {
   Robot r = Robot::from_file(data(GetParam()));
   std::mt19937_64 gen(11);
-  std::uniform_real_distribution<double> U(-1, 1);
   const Eigen::Vector3d grav(0.3, -9.81, 1.2);
   for (int k = 0; k < r.n(); ++k) {
     for (int t = 0; t < 4; ++t) {
@@ -54,24 +79,7 @@ TEST_P(BothArms, ReducedModelIsTheFullModelWithOtherJointsLocked) {
       const int a = m.active_joint(), p = m.passive_joint();
       EXPECT_EQ(p, k);
       EXPECT_EQ(a, k == 0 ? 1 : k - 1);
-      for (int s = 0; s < 3; ++s) {
-        const double qa = q(a) + (s ? 2 * U(gen) : 0), qp = q(p) + (s ? 2 * U(gen) : 0);
-        const double dqa = U(gen), dqp = U(gen);
-        Eigen::VectorXd qf = q, dq = Eigen::VectorXd::Zero(r.n());
-        qf(a) = qa, qf(p) = qp, dq(a) = dqa, dq(p) = dqp;
-        const Full F = full_dynamics(r, qf, dq, grav);
-        Eigen::Matrix2d Ms;
-        Ms << F.M(a, a), F.M(a, p), F.M(p, a), F.M(p, p);
-        const Eigen::Vector2d hs(F.h(a), F.h(p)), gs(F.g(a), F.g(p));
-        const double sM = 1e-10 * (1 + Ms.cwiseAbs().maxCoeff());
-        const double sh = 1e-10 * (1 + Ms.cwiseAbs().maxCoeff());
-        EXPECT_LT((m.mass_matrix(qa, qp) - Ms).cwiseAbs().maxCoeff(), sM) << "k=" << k;
-        EXPECT_LT((m.bias(qa, qp, dqa, dqp) - hs).cwiseAbs().maxCoeff(), sh) << "k=" << k;
-        EXPECT_LT((m.gravity_torque(qa, qp) - gs).cwiseAbs().maxCoeff(), 10 * sh) << "k=" << k;
-        EXPECT_LT((m.mass_matrix_kdl(qa, qp) - Ms).cwiseAbs().maxCoeff(), sM);
-        EXPECT_LT((m.bias_kdl(qa, qp, dqa, dqp) - hs).cwiseAbs().maxCoeff(), sh);
-        EXPECT_LT((m.gravity_torque_kdl(qa, qp) - gs).cwiseAbs().maxCoeff(), 10 * sh);
-      }
+      expect_full_block(r, m, q, grav, 3, gen, "k=" + std::to_string(k));
     }
   }
 }
@@ -83,7 +91,6 @@ TEST_P(BothArms, ReducedModelIsTheFullModelWithOtherJointsLocked) {
 TEST_P(BothArms, AnyHealthyJointAsActiveIsTheFullModelWithOthersLocked) {
   Robot r = Robot::from_file(data(GetParam()));
   std::mt19937_64 gen(21);
-  std::uniform_real_distribution<double> U(-1, 1);
   const Eigen::Vector3d grav(0.3, -9.81, 1.2);
   for (int k = 0; k < r.n(); ++k) {
     for (int a = 0; a < r.n(); ++a) {
@@ -97,22 +104,7 @@ TEST_P(BothArms, AnyHealthyJointAsActiveIsTheFullModelWithOthersLocked) {
       std::sort(links.begin(), links.end());
       EXPECT_EQ(static_cast<int>(links.size()), r.n() - std::min(a, k));
       EXPECT_EQ(links.front(), std::min(a, k));
-      for (int s = 0; s < 2; ++s) {
-        const double qa = q(a) + (s ? 2 * U(gen) : 0), qp = q(k) + (s ? 2 * U(gen) : 0);
-        const double dqa = U(gen), dqp = U(gen);
-        Eigen::VectorXd qf = q, dq = Eigen::VectorXd::Zero(r.n());
-        qf(a) = qa, qf(k) = qp, dq(a) = dqa, dq(k) = dqp;
-        const Full F = full_dynamics(r, qf, dq, grav);
-        Eigen::Matrix2d Ms;
-        Ms << F.M(a, a), F.M(a, k), F.M(k, a), F.M(k, k);
-        const Eigen::Vector2d hs(F.h(a), F.h(k)), gs(F.g(a), F.g(k));
-        const double tol = 1e-10 * (1 + Ms.cwiseAbs().maxCoeff());
-        EXPECT_LT((m.mass_matrix(qa, qp) - Ms).cwiseAbs().maxCoeff(), tol) << "k=" << k << " a=" << a;
-        EXPECT_LT((m.bias(qa, qp, dqa, dqp) - hs).cwiseAbs().maxCoeff(), tol) << "k=" << k << " a=" << a;
-        EXPECT_LT((m.gravity_torque(qa, qp) - gs).cwiseAbs().maxCoeff(), 10 * tol) << "k=" << k << " a=" << a;
-        EXPECT_LT((m.mass_matrix_kdl(qa, qp) - Ms).cwiseAbs().maxCoeff(), tol);
-        EXPECT_LT((m.bias_kdl(qa, qp, dqa, dqp) - hs).cwiseAbs().maxCoeff(), tol);
-      }
+      expect_full_block(r, m, q, grav, 2, gen, "k=" + std::to_string(k) + " a=" + std::to_string(a));
     }
   }
   EXPECT_THROW(ReducedModel(r, 2, test::random_q(r, gen), 2), InputError);
@@ -153,9 +145,7 @@ INSTANTIATE_TEST_SUITE_P(Dynamics, BothArms,
 
 TEST(ReducedModel, PaperCasesPerpendicularParallelAndJ1) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
-  Eigen::VectorXd q(7);
-  q << 114.46, 70, 46.85, 105.59, -75.09, -77.02, -160.61;
-  q *= kRadPerDeg;
+  const Eigen::VectorXd q = test::deg({114.46, 70, 46.85, 105.59, -75.09, -77.02, -160.61});
   ReducedModel j2(r, 1, q);  // J2 failed: J1 active, axes perpendicular (the paper's case 1)
   EXPECT_EQ(j2.active_joint(), 0);
   EXPECT_EQ(j2.axis_relation(), AxisRelation::Perpendicular);
@@ -180,9 +170,7 @@ TEST(ReducedModel, PaperCasesPerpendicularParallelAndJ1) {
 // With μ = 0 and τ = 0 the kinetic energy is conserved (60 s at 1 ms).
 TEST(Simulator, EnergyConservedWithoutFrictionOrTorque) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
-  Eigen::VectorXd q(7);
-  q << 114.46, 70, 46.85, 105.59, -75.09, -77.02, -160.61;
-  q *= kRadPerDeg;
+  const Eigen::VectorXd q = test::deg({114.46, 70, 46.85, 105.59, -75.09, -77.02, -160.61});
   for (int k : {1, 3, 0}) {
     ReducedModel m(r, k, q);
     ReducedSim sim(m, 0.0, 1e-3);
@@ -248,9 +236,7 @@ TEST(LockedArm, MatchesFullModelWithJointRemoved) {
 // The paper scenario's J2 to 92°, two failure configurations: both controllers within 0.1°.
 TEST(Controllers, BothSettleJ2OfTheReferenceArmAt92Degrees) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
-  Eigen::VectorXd q(7);
-  q << 114.46, 60, 90, 0, -75.09, -77.02, -160.61;
-  q *= kRadPerDeg;
+  const Eigen::VectorXd q = test::deg({114.46, 60, 90, 0, -75.09, -77.02, -160.61});
   ReducedModel m(r, 1, q);
   for (const char* name : {"pd-shooting", "pfl"}) {
     PassiveOptions o;
@@ -273,9 +259,7 @@ TEST(Controllers, BothSettleJ2OfTheReferenceArmAt92Degrees) {
 // finer simulation at half the step).
 TEST(Controllers, PdShootingSetPointIsARootOfTheSettlingMap) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
-  Eigen::VectorXd q(7);
-  q << 114.46, 70, 90, 0, -75.09, -77.02, -160.61;
-  q *= kRadPerDeg;
+  const Eigen::VectorXd q = test::deg({114.46, 70, 90, 0, -75.09, -77.02, -160.61});
   ReducedModel m(r, 1, q);
   PassiveOptions o;
   o.dt = 2e-3;
@@ -307,9 +291,7 @@ TEST(HealthyStage, ReachesFinalConfiguration) {
 // Flight-style: one controller step + one integrator step allocate nothing.
 TEST(FlightStyle, ControllerAndIntegratorStepsDoNotAllocate) {
   Robot r = Robot::from_file(data("robots/ssrms_bupt.yaml"));
-  Eigen::VectorXd q(7);
-  q << 114.46, 60, 90, 0, -75.09, -77.02, -160.61;
-  q *= kRadPerDeg;
+  const Eigen::VectorXd q = test::deg({114.46, 60, 90, 0, -75.09, -77.02, -160.61});
   ReducedModel m(r, 1, q, ActiveSide::Front, Eigen::Vector3d(0, 0, -9.81));
   ReducedSim sim(m, 5.0);
   PdActiveController pd{&m, PdGains{}, RampProfile::plan(q(0), 0, q(0) + 0.1, 0.07, 0.035), 5.0};

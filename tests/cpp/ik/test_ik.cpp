@@ -97,6 +97,16 @@ INSTANTIATE_TEST_SUITE_P(Arms, EveryLock, ::testing::ValuesIn(cases()),
 
 // Independent dense search: Newton from many seeds on the 7-joint robot's own fk/jacobian with
 // the locked column removed; distinct solutions modulo 2π.
+// Adds q to sols unless one of them equals it modulo 2π (to 1e-6 rad).
+void add_distinct(std::vector<std::vector<double>>& sols, const std::vector<double>& q) {
+  for (const auto& o : sols) {
+    double d = 0;
+    for (size_t i = 0; i < q.size(); ++i) d = std::max(d, std::abs(wrap(o[i] - q[i])));
+    if (d < 1e-6) return;
+  }
+  sols.push_back(q);
+}
+
 std::vector<std::vector<double>> dense_search(const Robot& r, int locked, double angle,
                                               const Frame& T, int seeds) {
   const int n = r.n();
@@ -130,13 +140,7 @@ std::vector<std::vector<double>> dense_search(const Robot& r, int locked, double
     if (!ok) continue;
     for (double& x : q) x = wrap(x);
     q[locked] = angle;
-    bool dup = false;
-    for (auto& o : sols) {
-      double d = 0;
-      for (int i = 0; i < n; ++i) d = std::max(d, std::abs(wrap(o[i] - q[i])));
-      if (d < 1e-6) dup = true;
-    }
-    if (!dup) sols.push_back(q);
+    add_distinct(sols, q);
   }
   return sols;
 }
@@ -158,13 +162,7 @@ TEST_P(EveryLock, SolutionCountEqualsDenseSearch) {
     for (int s = 0; s < S.size(); ++s) {
       std::vector<double> x(S[s], S[s] + n);
       for (double& v : x) v = wrap(v);
-      bool dup = false;
-      for (auto& o : mine) {
-        double d = 0;
-        for (int i = 0; i < n; ++i) d = std::max(d, std::abs(wrap(o[i] - x[i])));
-        if (d < 1e-6) dup = true;
-      }
-      if (!dup) mine.push_back(x);
+      add_distinct(mine, x);
     }
     // Every dense-search solution is found. The closed form's count equals the dense search's;
     // for the numerical method the dense search can miss near-double pairs (two genuine

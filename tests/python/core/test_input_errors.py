@@ -189,11 +189,12 @@ def test_bad_seeds_are_input_errors(bupt, seed):
         fs.build_map(bupt, 2, 1.0, mode="monte-carlo", cell=2.0, samples=100, seed=seed, progress=False)
 
 
-def _flat_chain_urdf(n_links, joint_text='<limit lower="-1" upper="1" effort="1" velocity="1"/>'):
+def _flat_chain_urdf(n_links, joint_text='<limit lower="-1" upper="1" effort="1" velocity="1"/>',
+                     joint_type="revolute"):
     """A URDF whose links form one chain n_links long (flat XML: no nesting)."""
     parts = ['<robot name="chain"><link name="l0"/>']
     for i in range(1, n_links):
-        parts.append(f'<link name="l{i}"/><joint name="j{i}" type="revolute"><parent link="l{i - 1}"/>'
+        parts.append(f'<link name="l{i}"/><joint name="j{i}" type="{joint_type}"><parent link="l{i - 1}"/>'
                      f'<child link="l{i}"/>{joint_text}</joint>')
     parts.append("</robot>")
     return "".join(parts)

@@ -19,6 +19,7 @@ import freeswing as fs
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "pipeline"))
 from test_treat import app_path  # noqa: E402
+from test_input_errors import _flat_chain_urdf  # noqa: E402  (this folder: a chain of n links)
 
 ROBOT = fs.data_path("robots", "ssrms_bupt.yaml")
 SCEN = fs.data_path("scenarios", "paper_j2.yaml")
@@ -47,9 +48,21 @@ def specials(tmp_path, ext):
     return out, s
 
 
+# Defined in every child: what one load gives, "accepted" or the InputError's message.
+CHILD_PRELUDE = """
+import json, freeswing as fs
+def outcome(load):
+    try:
+        load()
+        return "accepted"
+    except fs.InputError as e:
+        return str(e)
+"""
+
+
 def run_py(code, timeout=DEADLINE_S):
-    """A Python snippet in a subprocess; its last stdout line is JSON."""
-    r = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
+    """A Python snippet in a subprocess (after CHILD_PRELUDE); its last stdout line is JSON."""
+    r = subprocess.run([sys.executable, "-c", CHILD_PRELUDE + textwrap.dedent(code)], capture_output=True, text=True,
                        timeout=timeout)
     assert r.returncode == 0, (r.returncode, r.stderr[-2000:])
     return json.loads(r.stdout.strip().splitlines()[-1])
@@ -60,17 +73,9 @@ def test_robot_and_scenario_files_that_are_not_regular_files(ext, tmp_path):
     paths, sock = specials(tmp_path, ext)
     try:
         got = run_py(f"""
-            import json, freeswing as fs
             out = {{}}
             for name, p in {json.dumps({k: str(v[0]) for k, v in paths.items()})}.items():
-                row = []
-                for load in (lambda: fs.Robot.from_file(p), lambda: fs._core.load_scenario(p)):
-                    try:
-                        load()
-                        row.append("accepted")
-                    except fs.InputError as e:
-                        row.append(str(e))
-                out[name] = row
+                out[name] = [outcome(lambda: fs.Robot.from_file(p)), outcome(lambda: fs._core.load_scenario(p))]
             print(json.dumps(out))
         """)
     finally:
@@ -99,22 +104,12 @@ def test_urdf_and_obstacle_meshes_that_are_not_regular_files(tmp_path):
         cases[name] = str(u)
     try:
         got = run_py(f"""
-            import json, freeswing as fs
             arm = fs.Robot.from_file({str(ROBOT)!r})
             out = {{}}
             for name, (urdf, mesh) in {json.dumps({k: (cases[k], str(v[0])) for k, v in paths.items()})}.items():
-                row = []
-                try:
-                    fs._core.CollisionWorld(fs.Robot.from_file(urdf))
-                    row.append("accepted")
-                except fs.InputError as e:
-                    row.append(str(e))
-                try:
-                    fs._core.CollisionWorld(arm, "- {{name: o, mesh: {{file: '" + mesh + "'}}}}", "obst.yaml")
-                    row.append("accepted")
-                except fs.InputError as e:
-                    row.append(str(e))
-                out[name] = row
+                obstacle = "- {{name: o, mesh: {{file: '" + mesh + "'}}}}"
+                out[name] = [outcome(lambda: fs._core.CollisionWorld(fs.Robot.from_file(urdf))),
+                             outcome(lambda: fs._core.CollisionWorld(arm, obstacle, "obst.yaml"))]
             print(json.dumps(out))
         """)
     finally:
@@ -138,12 +133,7 @@ def test_app_on_a_fifo_and_on_proc_kmsg(tmp_path):
 
 
 def _deep_chain(n):
-    parts = ['<robot name="deep"><link name="l0"/>']
-    for i in range(1, n):
-        parts.append(f'<link name="l{i}"/><joint name="j{i}" type="fixed"><parent link="l{i - 1}"/>'
-                     f'<child link="l{i}"/></joint>')
-    parts.append("</robot>")
-    return "".join(parts)
+    return _flat_chain_urdf(n, joint_type="fixed", joint_text="")
 
 
 def test_urdf_of_140000_fixed_links_in_a_chain_is_refused_cleanly(tmp_path):
@@ -157,12 +147,7 @@ def test_urdf_of_140000_fixed_links_in_a_chain_is_refused_cleanly(tmp_path):
     cap = int(fs._core.CAPS["urdf_links"])
     want = f"140000 links, above the cap of {cap}"
     got = run_py(f"""
-        import json, freeswing as fs
-        try:
-            fs.Robot.from_file({str(p)!r})
-            print(json.dumps("accepted"))
-        except fs.InputError as e:
-            print(json.dumps(str(e)))
+        print(json.dumps(outcome(lambda: fs.Robot.from_file({str(p)!r}))))
     """)
     assert want in got and str(p) in got, got
     r = subprocess.run([sys.executable, "-m", "freeswing.cli", "info", "--robot", str(p), "--q-deg", "0"], capture_output=True, text=True,
