@@ -63,7 +63,7 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
         # Everything from here on is the report: its time is stage_times_s["figures"].
         t1 = time.perf_counter()
         data = RunData(summary, table_columns(res.tables()), vmap, res.robot_path, robot_base_link=res.robot_base_link,
-                       robot_tip_link=res.robot_tip_link)
+                       robot_tip_link=res.robot_tip_link, result=res)
         build_report(out, data, mode, progress=progress, workers=workers)
         summary["stage_times_s"]["figures"] = time.perf_counter() - t1
         summary["stage_times_s"]["pipeline_python_call"] = t_pipeline

@@ -59,7 +59,7 @@ def build_report(folder, data: RunData, figures: str = DEFAULT_FIGURES, progress
         for _, name in images:
             files.record(name)
     js = files.plotly_js() if interactive else None
-    files.text("report.html", render_page(data.summary, interactive, static, js))
+    files.text("report.html", render_page(data.summary, interactive, static, js, result=data.result))
     return files.written
 
 

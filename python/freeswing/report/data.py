@@ -30,7 +30,8 @@ class RunData:
     """summary: the summary dict (summary.json); series: CSV name → columns; vmap: the DWWIKP
     VoxelMap or None; robot_path (and for URDF trees robot_base_link / robot_tip_link): the
     robot of the run; obstacles: obstacle dicts (see plots.interactive.obstacles), default
-    the summary's ``collision.obstacles``."""
+    the summary's ``collision.obstacles``; result: the typed TreatmentResult when the report is
+    drawn straight from a run (the page reads its fields, see page.render_page), else None."""
     summary: dict
     series: dict
     vmap: object = None
@@ -38,6 +39,7 @@ class RunData:
     obstacles: list | None = None
     robot_base_link: str | None = None
     robot_tip_link: str | None = None
+    result: object = None
 
     def __post_init__(self):
         if self.obstacles is None:

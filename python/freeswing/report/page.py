@@ -78,7 +78,22 @@ def _images(images, open_: bool) -> str:
     return f"<details><summary>Static figures (PNG, {len(images)})</summary>{body}</details>"
 
 
-def _lock_rows(la):
+def _json_number(x):
+    """A typed number as summary.json writes it (an integral float without ".0"), so that the
+    page reads the same from either source."""
+    return int(x) if isinstance(x, float) and x.is_integer() else x
+
+
+def _lock_rows(la, lock=None):
+    """la: the summary's lock_angle; lock: the typed LockAngleResult, which (when given) the
+    counts, the best angle, configuration, indices and samples are read from."""
+    if lock is not None:
+        ix = lock.best_indices
+        la = dict(la, set_a_count=lock.set_a_count, set_b_count=lock.set_b_count, set_c_count=lock.set_c_count,
+                  best_angle_deg=_json_number(lock.best_angle_deg),
+                  best_configuration_deg=[float(x) for x in lock.best_configuration_deg],
+                  best_indices={k: getattr(ix, k) for k in ("manipulability", "condition_number", "min_singular_value")},
+                  samples=lock.samples)
     return [
         ("sets A / B / C", f"{la.get('set_a_count')} / {la.get('set_b_count')} / {la.get('set_c_count')} "
                            "(paper: 2384 / 119 / 79)"),
@@ -157,7 +172,11 @@ def _stage_limit_rows(ad):
     return rows
 
 
-def _map_rows(mp):
+def _map_rows(mp, dmap=None):
+    """mp: the summary's map; dmap: the typed DwwikpMap (read instead when given)."""
+    if dmap is not None:
+        mp = {"mode": dmap.mode, "cell": _json_number(dmap.grid.cell), "shape": list(dmap.grid.shape),
+              "reachable_cells": dmap.reachable_cells, "cells": dmap.grid.size}
     return [("mode", _fmt(mp.get("mode"))), ("cell", f"{_fmt(mp.get('cell'), 2)} m"),
             ("grid", " × ".join(map(str, mp.get("shape", [])))),
             ("reachable cells", f"{mp.get('reachable_cells')} of {mp.get('cells')}")]
@@ -186,10 +205,15 @@ def _task_rows(t):
     return rows
 
 
-def render_page(summary: dict, interactive=(), static=None, plotly_js: str | None = None) -> str:
+def render_page(summary: dict, interactive=(), static=None, plotly_js: str | None = None, result=None) -> str:
     """The page's HTML. interactive: Interactive figures; static: section → [(caption, file)];
-    plotly_js: the plotly.js file name beside the page (needed when there are interactive figures)."""
+    plotly_js: the plotly.js file name beside the page (needed when there are interactive figures);
+    result: the typed TreatmentResult. When given, the header (robot, failed joint, status,
+    message), the locked-angle numbers, the map and the stage times are read from its fields; the
+    rest (scenario name, choice rows, adjustment, tasks) from the summary for now. The page is the
+    same bytes either way (tests/python/report/test_page_typed.py)."""
     s, static = summary, static or {}
+    r = result
     by_section: dict = {}
     for f in interactive:
         by_section.setdefault(f.section, []).append(f)
@@ -198,27 +222,37 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     def figs(section):
         return "".join(plot_html(f) for f in by_section.get(section, [])) + _images(static.get(section), only_png)
 
+    if r is not None:
+        robot, failed, status, message = r.robot_name, r.failed_joint, r.outcome.name, r.message
+    else:
+        robot, failed, status, message = s.get("robot", ""), s.get("failed_joint"), s.get("status", ""), s.get("message", "")
     parts = [f"<h1>freeswing — {html.escape(str(s.get('scenario', '')))}</h1>",
-             f"<p>Robot <b>{html.escape(str(s.get('robot', '')))}</b>, failed joint <b>{_fmt(s.get('failed_joint'))}</b>; "
-             f"status <b>{_fmt(s.get('status', ''))}</b> {html.escape(str(s.get('message', '')))}</p>"]
+             f"<p>Robot <b>{html.escape(str(robot))}</b>, failed joint <b>{_fmt(failed)}</b>; "
+             f"status <b>{_fmt(status)}</b> {html.escape(str(message))}</p>"]
     nav = [("lock", "Locked angle"), ("adjust", "Adjustment"), ("arm", "Arm motion"), ("map", "Workspace")]
     nav += [(f"task-{t['name']}", f"Task {t['name']}") for t in s.get("tasks", [])]
     parts.append("<nav>" + "".join(f"<a href='#{html.escape(a)}'>{html.escape(b)}</a>" for a, b in nav) + "</nav>")
     la, ad, mp = s.get("lock_angle") or {}, s.get("adjustment") or {}, s.get("map") or {}
-    parts.append("<h2 id='lock'>1. Optimal locked angle</h2>" + _table(_lock_rows(la)) + figs("lock"))
+    parts.append("<h2 id='lock'>1. Optimal locked angle</h2>" + _table(_lock_rows(la, r.lock if r is not None else None)) + figs("lock"))
     if ad:
         parts.append("<h2 id='adjust'>2. Underactuated and healthy-joint adjustment</h2>" + _table(_adjust_rows(ad))
                      + figs("adjust"))
     if by_section.get("arm"):
         parts.append("<h2 id='arm'>Arm motion: adjustment and trajectories</h2>" + figs("arm"))
-    if mp:
-        parts.append("<h2 id='map'>3. Degraded workspace with IKPI (DWWIKP)</h2>" + _table(_map_rows(mp)) + figs("map"))
+    dmap = r.map if r is not None and r.map.grid.size > 0 else None
+    if mp or dmap is not None:
+        parts.append("<h2 id='map'>3. Degraded workspace with IKPI (DWWIKP)</h2>" + _table(_map_rows(mp, dmap)) + figs("map"))
     for t in s.get("tasks", []):
         parts.append(f"<h2 id='task-{html.escape(t['name'])}'>4. Task {html.escape(t['name'])}</h2>"
                      + _table(_task_rows(t)) + figs(f"task:{t['name']}"))
     # The computation's stages (the figures and this page are timed after it is written: see
     # stage_times_s.figures in summary.json).
-    st = {k: v for k, v in (s.get("stage_times_s") or {}).items()
+    if r is not None:  # the summary's stage times, with their total as the serialiser sums it
+        times = dict(r.stage_times)
+        times["total"] = sum(t for _, t in r.stage_times)
+    else:
+        times = s.get("stage_times_s") or {}
+    st = {k: v for k, v in times.items()
           if v is not None and k not in ("figures", "pipeline_python_call")}
     parts.append("<h2>Stage times</h2>" + _table([(k, f"{v:.3f} s") for k, v in st.items()])
                  + "<p>The figures and this page: <code>stage_times_s.figures</code> in summary.json.</p>")
