@@ -88,11 +88,12 @@ def _lock_rows(la, lock=None):
     """la: the summary's lock_angle; lock: the typed LockAngleResult, which (when given) the
     counts, the best angle, configuration, indices and samples are read from."""
     if lock is not None:
-        ix = lock.best_indices
+        ix = lock.best_indices  # no best angle (lock.ok false): none, as the summary's nulls
         la = dict(la, set_a_count=lock.set_a_count, set_b_count=lock.set_b_count, set_c_count=lock.set_c_count,
-                  best_angle_deg=_json_number(lock.best_angle_deg),
-                  best_configuration_deg=[float(x) for x in lock.best_configuration_deg],
-                  best_indices={k: getattr(ix, k) for k in ("manipulability", "condition_number", "min_singular_value")},
+                  best_angle_deg=_json_number(lock.best_angle_deg) if lock.ok else None,
+                  best_configuration_deg=[float(x) for x in lock.best_configuration_deg] if lock.ok else None,
+                  best_indices={k: getattr(ix, k) for k in ("manipulability", "condition_number", "min_singular_value")}
+                  if lock.ok and ix is not None else None,
                   samples=lock.samples)
     return [
         ("sets A / B / C", f"{la.get('set_a_count')} / {la.get('set_b_count')} / {la.get('set_c_count')} "

@@ -1,9 +1,13 @@
 """The report page drawn from the typed TreatmentResult is the same bytes as the page drawn from
-summary.json read back from disk (issue #27 item 3), on the test-sized scenario. The typed path
-gets a summary with every field it should read from the result removed, so a field still read
-from the dict would change the page (or raise) and fail the comparison."""
+summary.json read back from disk (issue #27 item 3), on the test-sized scenario and on its
+infeasible variant (no angle passes the thresholds). The typed path gets a summary with every
+field it should read from the result removed, so a field still read from the dict would change
+the page (or raise) and fail the comparison."""
 import json
 
+import pytest
+
+import freeswing as fs
 from freeswing.report.page import render_page
 
 # What render_page reads from the result when it has one (the rest is still the summary's).
@@ -12,19 +16,31 @@ TYPED_LOCK = ("set_a_count", "set_b_count", "set_c_count", "best_angle_deg", "be
               "best_indices", "samples")
 
 
-def test_page_from_typed_result_is_byte_identical_to_page_from_summary_json(tiny_result, tmp_path):
+@pytest.fixture(params=["done", "infeasible"])
+def result(request, tiny_result, tiny_scenario, tmp_path):
+    if request.param == "done":
+        return tiny_result
+    p = tmp_path / "infeasible.yaml"  # 0.2 s: the run stops after the lock-angle study
+    p.write_text(tiny_scenario.read_text().replace("manipulability: 100,", "manipulability: 1.0e12,"))
+    r = fs._core.treat(str(p), str(fs.data_path()))
+    assert r.outcome.name == "infeasible"
+    return r
+
+
+def test_page_from_typed_result_is_byte_identical_to_page_from_summary_json(result, tmp_path):
     path = tmp_path / "summary.json"
-    path.write_text(tiny_result.summary_json())
+    path.write_text(result.summary_json())
     from_json = json.loads(path.read_text())
     page_json = render_page(from_json)
 
     stripped = {k: v for k, v in from_json.items() if k not in TYPED_TOP}
     stripped["lock_angle"] = {k: v for k, v in from_json["lock_angle"].items() if k not in TYPED_LOCK}
-    page_typed = render_page(stripped, result=tiny_result)
+    page_typed = render_page(stripped, result=result)
 
     assert page_typed.encode() == page_json.encode()
     # The rows the typed path draws are there (not two empty pages alike).
-    for text in ("sets A / B / C", "reachable cells", "Stage times", "ssrms_bupt", "lock_angle"):
+    for text in ("sets A / B / C", "Stage times", "ssrms_bupt", "lock_angle", result.outcome.name):
         assert text in page_typed
+    assert ("reachable cells" in page_typed) == (result.outcome.name == "done")
     # The stripped summary alone lacks them: the typed rows came from the result.
     assert render_page(stripped).encode() != page_json.encode()
