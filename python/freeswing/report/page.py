@@ -3,8 +3,11 @@ from the file beside the page: no network) and its static PNG figures."""
 from __future__ import annotations
 
 import html
+import math
 
 from .encode import figure_json
+
+_DEG = 180.0 / math.pi  # the core's kDegPerRad: the same double, so the same degrees
 
 CSS = """
 body{font-family:Helvetica,Arial,sans-serif;max-width:1200px;margin:1.5em auto;padding:0 1em;color:#222}
@@ -79,9 +82,18 @@ def _images(images, open_: bool) -> str:
 
 
 def _json_number(x):
-    """A typed number as summary.json writes it (an integral float without ".0"), so that the
-    page reads the same from either source."""
-    return int(x) if isinstance(x, float) and x.is_integer() else x
+    """A typed number as summary.json writes it (non-finite as null, an integral float without
+    ".0"), so that the page reads the same from either source."""
+    if isinstance(x, float):
+        if not math.isfinite(x):
+            return None
+        return int(x) if x.is_integer() else x
+    return x
+
+
+def _ratio(x, limit):
+    """x / limit as the serialiser writes it: none without a positive limit."""
+    return _json_number(x / limit) if limit > 0 else None
 
 
 def _lock_rows(la, lock=None):
@@ -137,6 +149,33 @@ def _choice_rows(ch):
                      "<br>".join(one(m) + f", {_fmt(m.get('time_s'), 1)} s"
                                  + ("" if m.get("reachable", True) else " (unreachable)") for m in ch["pareto"])))
     return rows
+
+
+def _adjustment_of(a) -> dict:
+    """The values the adjustment rows show, read from the typed AdjustmentResult (the summary's
+    names and units: degrees where named _deg)."""
+    P, H, J = a.passive, a.healthy, _json_number
+    g = a.passive_options.gains
+    ad = {"failed_joint": a.failed_joint, "controller": P.controller, "omega_n": J(g.omega_n), "zeta": J(g.zeta),
+          "friction": J(P.friction), "active_joint": a.active_joint, "axis_relation": a.axis_relation,
+          "passive_final_deg": J(P.passive_final * _DEG), "passive_settle_time_s": J(P.passive_settle_time),
+          "active_final_deg": J(P.active_final * _DEG), "active_settle_time_s": J(P.active_settle_time),
+          "peak_active_torque_nm": J(P.peak_torque),
+          "stage2_final_error_deg": J(H.final_error * _DEG) if a.healthy_done else None,
+          "ee_position_error_m": J(a.ee_position_error),
+          "passive_stage": {"duration_s": J(P.t_end),
+                            "peak_velocity_ratio": _ratio(P.peak_active_speed, P.limits.velocity),
+                            "peak_acceleration_ratio": _ratio(P.peak_active_acceleration, P.limits.acceleration),
+                            "peak_torque_ratio": _ratio(P.peak_torque, P.limits.torque),
+                            "max_ee_excursion_m": J(a.passive_max_ee_excursion),
+                            "limit_stop": {"hits": P.stop_hits, "first_time_s": J(P.first_stop_time),
+                                           "angle_deg": J(P.stop_angle * _DEG)}},
+          "healthy_stage": None}
+    if a.healthy_done:
+        ad["healthy_stage"] = {"duration_s": J(H.duration), "peak_velocity_ratio": J(H.peak_velocity_ratio),
+                               "peak_acceleration_ratio": J(H.peak_acceleration_ratio),
+                               "peak_torque_ratio": J(H.peak_torque_ratio), "max_ee_excursion_m": J(H.max_ee_excursion)}
+    return ad
 
 
 def _adjust_rows(ad):
@@ -215,6 +254,8 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     same bytes either way (tests/python/report/test_page_typed.py)."""
     s, static = summary, static or {}
     r = result
+    if r is not None:  # the summary writes an adjustment when the study found an angle and a controller ran
+        s = dict(s, adjustment=_adjustment_of(r.adjustment) if r.lock.ok and r.adjustment.passive.controller else None)
     by_section: dict = {}
     for f in interactive:
         by_section.setdefault(f.section, []).append(f)
