@@ -222,6 +222,26 @@ def _map_rows(mp, dmap=None):
             ("reachable cells", f"{mp.get('reachable_cells')} of {mp.get('cells')}")]
 
 
+def _path_of(p) -> dict:
+    """The values the task rows show of one PlanResult."""
+    J = _json_number
+    return {"planner": p.planner, "found": p.found, "length_m": J(p.length_m), "waypoints": list(p.waypoints),
+            "min_ikpi": J(p.min_ikpi), "mean_ikpi": J(p.mean_ikpi), "cells_below_u_min": p.cells_below_u_min}
+
+
+def _task_of(T) -> dict:
+    """The values the task rows show, read from the typed TaskResult (the summary's names)."""
+    J, x = _json_number, T.trajectory
+    return {"name": T.name, "message": T.message, "start": [J(float(v)) for v in T.start], "goal": [J(float(v)) for v in T.goal],
+            "path": _path_of(T.main), "compare": [_path_of(c) for c in T.compare],
+            "trajectory": {"ok": x.ok, "duration_s": J(x.duration), "max_path_error_m": J(x.max_path_error),
+                           "path_tolerance_m": J(x.options.path_tolerance), "max_velocity_ratio": J(x.max_velocity_ratio),
+                           "max_acceleration_ratio": J(x.max_acceleration_ratio), "time_law_s": J(x.time_law_duration),
+                           "ratio_to_time_law": J(x.duration / x.time_law_duration if x.time_law_duration > 0 else 1.0),
+                           "rest_to_rest_lower_bound_s": J(x.lower_bound),
+                           "corners": "blend" if x.corners_blended else "stop"}}
+
+
 def _task_rows(t):
     p = t.get("path", {})
     rows = [("start → goal", f"{[round(x, 2) for x in t['start']]} → {[round(x, 2) for x in t['goal']]} m"),
@@ -255,7 +275,8 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     s, static = summary, static or {}
     r = result
     if r is not None:  # the summary writes an adjustment when the study found an angle and a controller ran
-        s = dict(s, adjustment=_adjustment_of(r.adjustment) if r.lock.ok and r.adjustment.passive.controller else None)
+        s = dict(s, adjustment=_adjustment_of(r.adjustment) if r.lock.ok and r.adjustment.passive.controller else None,
+                 tasks=[_task_of(T) for T in r.tasks])
     by_section: dict = {}
     for f in interactive:
         by_section.setdefault(f.section, []).append(f)

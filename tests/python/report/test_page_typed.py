@@ -11,7 +11,7 @@ import freeswing as fs
 from freeswing.report.page import render_page
 
 # What render_page reads from the result when it has one (the rest is still the summary's).
-TYPED_TOP = ("robot", "failed_joint", "status", "message", "adjustment", "map", "stage_times_s")
+TYPED_TOP = ("robot", "failed_joint", "status", "message", "adjustment", "map", "tasks", "stage_times_s")
 TYPED_LOCK = ("set_a_count", "set_b_count", "set_c_count", "best_angle_deg", "best_configuration_deg",
               "best_indices", "samples")
 
@@ -43,6 +43,6 @@ def test_page_from_typed_result_is_byte_identical_to_page_from_summary_json(resu
         assert text in page_typed
     done = result.outcome.name == "done"
     assert ("reachable cells" in page_typed) == done and ("settles at" in page_typed) == done
-    assert ("healthy-joint motion" in page_typed) == done
+    assert ("healthy-joint motion" in page_typed) == done and ("joint trajectory" in page_typed) == done
     # The stripped summary alone lacks them: the typed rows came from the result.
     assert render_page(stripped).encode() != page_json.encode()
