@@ -46,3 +46,18 @@ def test_page_from_typed_result_is_byte_identical_to_page_from_summary_json(resu
     assert ("healthy-joint motion" in page_typed) == done and ("joint trajectory" in page_typed) == done
     # The stripped summary alone lacks them: the typed rows came from the result.
     assert render_page(stripped).encode() != page_json.encode()
+
+
+def test_written_report_equals_the_report_rebuilt_from_the_files(tiny_treated, tmp_path):
+    """The whole report.html that treat() writes from the typed result (figures included) is the
+    same bytes as the one drawn from what it wrote to disk: summary.json, the CSV series and
+    map.npz (RunData.from_folder, no typed result)."""
+    from freeswing.report import RunData, build_report
+
+    out, _ = tiny_treated
+    data = RunData.from_folder(out, fs.data_path("robots", "ssrms_bupt.yaml"))
+    assert data.result is None
+    build_report(tmp_path, data, "html")
+    written = (out / "report.html").read_bytes()
+    assert b"fs-plot" in written and b"sets A / B / C" in written
+    assert (tmp_path / "report.html").read_bytes() == written
