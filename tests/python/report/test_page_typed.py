@@ -1,5 +1,5 @@
 """The report page drawn from the typed TreatmentResult is the same bytes as the page drawn from
-summary.json read back from disk (issue #27 item 3), on the test-sized scenario and on its
+summary.json read back from disk, on the test-sized scenario and on its
 infeasible variant (no angle passes the thresholds). The typed path gets a summary with every
 field it should read from the result removed, so a field still read from the dict would change
 the page (or raise) and fail the comparison."""
