@@ -386,8 +386,9 @@ bool choose_lock_angle(const Robot& robot, LockAngleResult& res, const Eigen::Ve
 }
 
 LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& pose,
-                                 const Eigen::VectorXd& q_failure, const LockAngleOptions& opt) {
+                                 const Eigen::VectorXd& q_failure, const LockAngleOptions& options) {
   const auto t_start = Clock::now();
+  LockAngleOptions opt = options;  // its reachable_bands may be filled on demand below
   const int n = robot.n();
   require(locked >= 0 && locked < n, "failed_joint: out of range");
   check_pose(pose, "pose");
@@ -483,7 +484,15 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
     if (better(res.best_by_s, [](const DegradedIndices& x) { return x.min_singular_value; })) res.best_by_s = s;
   }
 
-  // Steps 2–3: sets B and C.
+  // Steps 2–3: sets B and C. The bands on demand only now, when set B is not empty: a study that
+  // ends with an empty set B does not pay for them.
+  if (opt.reachable_bands_on_demand &&
+      std::any_of(res.set_a.begin(), res.set_a.end(), [](const auto& m) { return m.in_b; })) {
+    opt.reachable_bands = opt.reachable_bands_on_demand();
+    for (const auto& [blo, bhi] : opt.reachable_bands)
+      require(std::isfinite(blo) && std::isfinite(bhi) && blo <= bhi,
+              "reachable_bands: each band must be [lo, hi] with finite lo <= hi (rad)");
+  }
   for (int s = 0; s < M; ++s) {
     if (!res.set_a[s].in_b) continue;
     ++res.set_b_count;

@@ -350,15 +350,21 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // The lock angles each healthy joint can bring the passive joint to rest at (summary.json's
   // reachable_bands): the study marks the angles outside all of them, and its default choice
   // passes them over while a reachable angle ties (docs/lock_angle.md).
+  // Computed on demand, when the study's set B is not empty: a study that ends there (most rows of
+  // a mission atlas) does not pay for the dynamics simulations.
   check_passive_options(po);
-  const std::vector<ActiveJointBand> bands =
-      ao.band_samples > 0 ? reachable_bands(robot, k, s.q_at_failure, s.dq_at_failure, ao.gravity, po, R.limits,
-                                            ao.band_samples)
-                          : std::vector<ActiveJointBand>{};
+  std::vector<ActiveJointBand> bands;
+  bool bands_done = false;
+  auto compute_bands = [&]() -> const std::vector<ActiveJointBand>& {
+    if (!bands_done && ao.band_samples > 0)
+      bands = reachable_bands(robot, k, s.q_at_failure, s.dq_at_failure, ao.gravity, po, R.limits, ao.band_samples);
+    bands_done = true;
+    return bands;
+  };
 
   // 1. Lock-angle study.
   LockAngleOptions lo;
-  lo.reachable_bands = band_union(bands);
+  lo.reachable_bands_on_demand = [&] { return band_union(compute_bands()); };
   lo.step = s.lock_angle.step;
   if (s.lock_angle.range) lo.has_range = true, lo.range_lo = s.lock_angle.range->first, lo.range_hi = s.lock_angle.range->second;
   lo.threshold_rule = s.lock_angle.absolute_thresholds ? ThresholdRule::Absolute : s.lock_angle.threshold_rule;
@@ -407,6 +413,9 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     return R;
   }
   R.unrestricted_best_angle = R.lock.best_angle;
+  // The bands the study used (it asked for them: its set B is not empty), for the re-choices below.
+  lo.reachable_bands = band_union(compute_bands());
+  lo.reachable_bands_on_demand = nullptr;
   if (topt.stop_after == StopAfter::Study) return R;
 
   // 2. Underactuated adjustment of the passive joint through its active neighbour. If the

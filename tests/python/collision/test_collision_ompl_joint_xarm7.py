@@ -83,7 +83,9 @@ def test_joint_path_is_free_reaches_the_goal_and_is_flown_xarm7(xarm7_meshes):
     world = collision_world(robot, [{"name": "ball", "sphere": {"center": c.tolist(), "radius": r}}],
                             self_collision=False)
     res = fs.plan(open_map(lo=-1.5, cells=30, cell=0.1), p0, goal, planner="ompl-joint:RRTConnect", seed=3,
-                  time_limit=0.5, arm=(robot, "J5", Q0, F[:3, :3], world))
+                  # RRTConnect stops at its first path: a long limit costs nothing when it
+                  # succeeds, and a loaded machine (0.5 s failed at load 15) does not fail it.
+                  time_limit=10.0, arm=(robot, "J5", Q0, F[:3, :3], world))
     assert res.found, res.status
     J = res.joint_path
     assert np.allclose(J[0], Q0) and np.all(J[:, 4] == Q0[4])

@@ -2,6 +2,7 @@
 // A minimal streaming JSON writer (objects, arrays, numbers, strings, bools, null). Non-finite
 // numbers are written as null, as JSON has no NaN/Inf.
 #include <Eigen/Core>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -29,9 +30,13 @@ class JsonWriter {
     if (!std::isfinite(x)) {
       out_ += "null";
     } else {
+      // The shortest text that reads back as the same double: a grid angle 0.3 is "0.3", not
+      // %.17g's "0.29999999999999999".
+      // Beyond 1e17 in exponent form, as %.17g did: a reader must not take 1e20 for an integer.
       char b[32];
-      std::snprintf(b, sizeof b, "%.17g", x);
-      out_ += b;
+      const auto r = std::abs(x) >= 1e17 ? std::to_chars(b, b + sizeof b, x, std::chars_format::scientific)
+                                         : std::to_chars(b, b + sizeof b, x);
+      out_.append(b, r.ptr);
     }
     return *this;
   }

@@ -92,6 +92,10 @@ struct LockAngleOptions {
   // (rad; docs/lock_angle.md). Empty = unknown: every angle counts as reachable. A candidate
   // outside every band is marked unreachable and is not chosen while a reachable angle ties.
   std::vector<std::pair<double, double>> reachable_bands;
+  // When set, the study calls it once, only if set B is not empty, and uses what it returns as
+  // reachable_bands: the treatment's bands cost dynamics simulations, wasted on a study that ends
+  // with an empty set B (most rows of a mission atlas).
+  std::function<std::vector<std::pair<double, double>>()> reachable_bands_on_demand;
   // The speed and acceleration limits of the time to reach a configuration (n() == 0:
   // motion_limits(robot), the robot file's and the documented defaults).
   MotionLimits limits;
