@@ -232,11 +232,16 @@ void bind_robot(pybind11::module_& m) {
                                return v;
                              }, "Joint speed limits (rad/s, 0 = not given).")
       .def_property_readonly("max_acceleration",
+                             [](const Robot& r) { return Eigen::VectorXd(motion_limits(r, {}, "limits").acceleration); },
+                             "Joint acceleration limits the motions use (rad/s²): the robot file's, else the default "
+                             "(the joint's speed limit / 2 s; a URDF gives none: docs/defaults.md). "
+                             "max_acceleration_given says which.")
+      .def_property_readonly("max_acceleration_given",
                              [](const Robot& r) {
-                               Eigen::VectorXd v(r.n());
-                               for (int i = 0; i < r.n(); ++i) v(i) = r.joints()[i].max_acceleration;
+                               std::vector<bool> v;
+                               for (auto& j : r.joints()) v.push_back(j.max_acceleration > 0);
                                return v;
-                             }, "Joint acceleration limits (rad/s², 0 = not given).")
+                             }, "Per joint: True where the robot file gives the acceleration limit.")
       .def_property_readonly("link_masses",
                              [](const Robot& r) {
                                Eigen::VectorXd v(r.n());

@@ -18,6 +18,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -65,6 +66,21 @@ std::shared_ptr<fcl::Convexd> convex_hull_of(const Shape& s) {
   auto verts = std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(v));
   auto faces = std::make_shared<const std::vector<int>>();
   return std::make_shared<fcl::Convexd>(verts, 0, faces);
+}
+
+// The convex hull of a mesh that is not convex (its vertices; FCL's support function searches
+// them): it contains the mesh, so GJK's distance between two hulls bounds the meshes' distance
+// from below at a fraction of the triangle-mesh distance's cost (bench/bench_self_distance_coal.py).
+std::shared_ptr<fcl::Convexd> vertex_hull(const Shape& s) {
+  std::vector<Eigen::Vector3d> v = s.vertices;
+  std::sort(v.begin(), v.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  auto c = std::make_shared<fcl::Convexd>(std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(v)), 0,
+                                          std::make_shared<const std::vector<int>>());
+  c->computeLocalAABB();
+  return c;
 }
 
 Geom make_geometry(const Shape& s, const std::string& what, bool convex_if_near = false) {
@@ -189,6 +205,13 @@ struct CollisionWorld::Impl {
     // shape, so the distance between two of them bounds the shapes' distance from below.
     bool has_rss = false;
     fcl::RSSd rss;
+    // A mesh that is not convex: its convex hull (a lower bound before the mesh distance).
+    std::shared_ptr<fcl::Convexd> hull;
+    // A mesh checked as its hull (convex within 1 %): its triangles too, for the distance to a
+    // mesh that is not convex. FCL's mesh-to-convex distance runs GJK against every triangle the
+    // traversal reaches, each support step a scan of the hull's vertices (TIAGo Pro: seconds a
+    // configuration); mesh-to-mesh prunes by bounding volumes instead.
+    Geom mesh_bvh;
     std::string link;  // the URDF link it belongs to (the body's name for DH robots)
   };
   std::vector<BodyShape> shapes;             // robot shapes, by body
@@ -301,6 +324,12 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
       sh.convex = added.geom->getNodeType() == fcl::GEOM_CONVEX;
       if (sh.convex) {
         const auto& v = static_cast<const fcl::Convexd&>(*added.geom).getVertices();
+        fcl::fit(v.data(), static_cast<int>(v.size()), added.rss);
+        added.has_rss = true;
+        if (sh.kind == Shape::Kind::Mesh) added.mesh_bvh = make_geometry(sh, "robot '" + robot.name() + "', link " + names_[b]);
+      } else if (added.geom->getObjectType() == fcl::OT_BVH) {
+        added.hull = vertex_hull(sh);
+        const auto& v = added.hull->getVertices();  // the rss contains the hull, so the mesh
         fcl::fit(v.data(), static_cast<int>(v.size()), added.rss);
         added.has_rss = true;
       }
@@ -762,6 +791,17 @@ bool CollisionQuery::collides(const double* q, Contact* c) {
   return false;
 }
 
+namespace {
+// GJK on a hull given by its vertices searches them all at each support step: worth it before
+// the mesh distance only for a few hundred vertices (TIAGo Pro's meshes have thousands: there
+// the rectangle-swept spheres and the mesh traversal's pruning from the bound decide).
+constexpr size_t kHullGjkMaxVertices = 256;
+bool small_hull(const CollisionWorld::Impl::BodyShape& s) {
+  const auto* c = s.hull ? s.hull.get() : dynamic_cast<const fcl::Convexd*>(s.geom.get());
+  return c && c->getVertices().size() <= kHullGjkMaxVertices;
+}
+}  // namespace
+
 void CollisionQuery::clearances(const double* q, double* env, double* pair, double rel_err) {
   clearances_at_least(q, env, pair, rel_err, nullptr, nullptr);
 }
@@ -819,9 +859,32 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
               continue;
             }
           }
+          // A mesh that is not convex: GJK between the hulls (each shape's own geometry when
+          // convex) before the triangle-mesh distance. GJK's distance is a lower bound to its
+          // tolerance; a hull overlap (gap 0) says nothing and falls through.
+          if ((I.shapes[ka].hull || I.shapes[kb].hull) && small_hull(I.shapes[ka]) && small_hull(I.shapes[kb])) {
+            const fcl::CollisionGeometryd* ga = I.shapes[ka].hull ? I.shapes[ka].hull.get() : I.shapes[ka].geom.get();
+            const fcl::CollisionGeometryd* gb = I.shapes[kb].hull ? I.shapes[kb].hull.get() : I.shapes[kb].geom.get();
+            if (ga->getNodeType() == fcl::GEOM_CONVEX && gb->getNodeType() == fcl::GEOM_CONVEX) {
+              fcl::DistanceRequestd dreq;
+              dreq.gjk_solver_type = fcl::GST_INDEP;
+              dreq.distance_tolerance = 1e-9;
+              fcl::DistanceResultd dres;
+              const double gap = fcl::distance(ga, s_->objects[ka]->getTransform(), gb, s_->objects[kb]->getTransform(),
+                                               dreq, dres) - 1e-6;
+              if (gap >= enough_pair[p]) {
+                pair[p] = std::min(pair[p], gap);
+                continue;
+              }
+            }
+          }
         }
-        pair[p] = std::min(pair[p], pair_distance(s_->objects[ka].get(), s_->objects[kb].get(), rel_err,
-                                                  enough_pair ? enough_pair[p] : INFINITY));
+        // A mesh that is not convex against a hull: the hull's own triangles (mesh to mesh).
+        const fcl::CollisionObjectd *oa = s_->objects[ka].get(), *ob = s_->objects[kb].get();
+        std::optional<fcl::CollisionObjectd> ta, tb;
+        if (I.shapes[ka].hull && I.shapes[kb].mesh_bvh) tb.emplace(I.shapes[kb].mesh_bvh, ob->getTransform()), ob = &*tb;
+        if (I.shapes[kb].hull && I.shapes[ka].mesh_bvh) ta.emplace(I.shapes[ka].mesh_bvh, oa->getTransform()), oa = &*ta;
+        pair[p] = std::min(pair[p], pair_distance(oa, ob, rel_err, enough_pair ? enough_pair[p] : INFINITY));
       }
   }
 }

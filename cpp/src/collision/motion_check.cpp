@@ -91,6 +91,14 @@ MotionCheck check_motion(CollisionQuery& cq, const CollisionWorld& w, const std:
       }
       set_enough(span);
       cq.clearances_at_least(q.data(), e.env.data(), e.pair.data(), kRelErr, enough_body.data(), enough_pair.data());
+    } else if (std::isfinite(out.min_distance)) {
+      // A pair whose lower bound (bounding volumes, hulls) is at least the closest approach met
+      // so far plus what the certificate needs of it cannot be the closest approach nor stop a
+      // certificate: the bound serves. Only the others are measured (to kRelErr).
+      set_enough(span);
+      for (double& x : enough_body) x += out.min_distance;
+      for (double& x : enough_pair) x += out.min_distance;
+      cq.clearances_at_least(q.data(), e.env.data(), e.pair.data(), kRelErr, enough_body.data(), enough_pair.data());
     } else {
       cq.clearances(q.data(), e.env.data(), e.pair.data(), kRelErr);
     }

@@ -295,9 +295,10 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
   const ReducedChain rc = reduce_chain(robot, failed, locked_angle);
   double u0[6];
   for (int i = 0; i < 6; ++i) u0[i] = q0(rc.joint[i]);
-  const bool continued = !opt.branch_per_cell &&
-                         continue_chain(rc, u0, F0.p, g.center(si), attitude);
-  if (continued) {
+  // The start cell holds the arm's own configuration at its exact end-effector position (not
+  // its cell's centre, which the branch may not reach within the limits): the trajectory starts
+  // there and flies straight to the next waypoint, so the neighbours are continued from F0.p.
+  if (!opt.branch_per_cell) {
     m.branch.start_continued = true;
     const double need = C * (map_bytes_per_cell(m.mode, n) + (6.0 + n) * sizeof(double));
     if (need > opt.memory_cap_bytes) {
@@ -324,6 +325,7 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
       throw InfeasibleError(e.str());
     }
     m.branch.start_distance = 0;
+    m.branch.start_point = F0.p;
     on[start] = 1;
     std::deque<std::int64_t> queue{start};
     while (!queue.empty()) {
@@ -333,8 +335,10 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
         if (on[c]) return;
         double u[6];
         std::copy(&U[p * 6], &U[p * 6] + 6, u);
-        if (!continue_chain(rc, u, g.center(g.unflat(p)), g.center(g.unflat(c)), attitude) ||
-            joint_distance(u, &U[p * 6], 6) >= thr * cells) {
+        const Eigen::Vector3d from = p == start ? F0.p : g.center(g.unflat(p));
+        const Eigen::Vector3d to = g.center(g.unflat(c));
+        const double dist = p == start ? std::max(cells, (to - from).norm() / g.cell) : cells;
+        if (!continue_chain(rc, u, from, to, attitude) || joint_distance(u, &U[p * 6], 6) >= thr * dist) {
           ++m.branch.rejected_steps;
           return;
         }
@@ -392,6 +396,70 @@ void fill_branch_map(const Robot& robot, int failed, double locked_angle,
     for (int i = 0; i < n; ++i) m.branch_q[c * n + i] = static_cast<float>(q[i]);
   }
   if (opt.progress) opt.progress("map", 1.0);
+}
+
+std::string branch_reaches(const Robot& robot, int failed, const DwwikpMap& m, const Eigen::Matrix3d& attitude,
+                           const Eigen::Vector3d& p, Eigen::VectorXd* q_out) {
+  const GridSpec& g = m.grid;
+  const int n = robot.n();
+  Index3 ci;
+  if (m.mode != MapMode::FixedAttitudeBranch || m.joints != n || !g.locate(p, ci)) return "";
+  const std::int64_t c = g.flat(ci);
+  if (!std::isfinite(m.branch_q[c * n])) return "";
+  Eigen::VectorXd q(n);
+  for (int i = 0; i < n; ++i) q(i) = m.branch_q[c * n + i];
+  const bool own = c == m.branch.start_cell && m.branch.start_point.allFinite();
+  const Eigen::Vector3d a = own ? m.branch.start_point : g.center(ci);
+  // The map keeps floats: refine at the point they were computed for (no motion, same branch).
+  if (!track_pose(robot, failed, q, a, attitude, 1e-10))
+    return "";  // not this check's concern: the map's own value is what the planner uses
+  const double L = (p - a).norm();
+  const double max_joint = 2.0 * kRadPerDeg, h0 = std::max(L / 4096, std::min(L, 0.25 * g.cell));
+  double s = 0, h = h0;
+  auto point = [](const Eigen::Vector3d& x) {
+    std::ostringstream o;
+    o.precision(4);
+    o << "(" << x.x() << ", " << x.y() << ", " << x.z() << ") m";
+    return o.str();
+  };
+  while (s < L - 1e-12) {
+    const double s1 = std::min(L, s + h);
+    Eigen::VectorXd q1 = q;
+    const Eigen::Vector3d x = a + (L > 0 ? s1 / L : 0.0) * (p - a);
+    const bool conv = track_pose(robot, failed, q1, x, attitude, 1e-10);
+    if (conv && (q1 - q).cwiseAbs().maxCoeff() <= max_joint) {
+      q = q1, s = s1, h = std::min(h0, 2 * h);
+      continue;
+    }
+    if (h > h0 * 1e-4) {
+      h *= 0.5;
+      continue;
+    }
+    // Why: the pose is solved but a joint is past its limit, or Newton finds no nearby solution.
+    std::ostringstream e;
+    e.precision(4);
+    const Frame F = fk(robot, q1.data());
+    const bool solved = (F.p - x).norm() < 1e-8 && rotation_error(attitude, F.R).norm() < 1e-8;
+    std::string past;
+    for (int i = 0; i < n && solved; ++i) {
+      const Joint& J = robot.joints()[i];
+      if (within_limits(J, q1(i))) continue;
+      std::ostringstream j;
+      j.precision(4);
+      j << (past.empty() ? "" : ", ") << "J" << i + 1 << " (" << J.name << ") would pass its "
+        << (q1(i) < J.lower ? "lower" : "upper") << " limit " << (q1(i) < J.lower ? J.lower : J.upper) * kDegPerRad
+        << " deg";
+      past += j.str();
+    }
+    e << "continued on the arm's IK branch from " << (own ? "the arm's own position " : "its cell's centre ")
+      << point(a) << ", " << s << " m of the " << L << " m to " << point(p) << ", ";
+    if (!past.empty()) e << past;
+    else if (conv) e << "a joint jumps (a singularity of the locked arm lies in between)";
+    else e << "no IK solution near the branch (the branch folds back: the point is outside its reach)";
+    return e.str();
+  }
+  if (q_out) *q_out = q;
+  return "";
 }
 
 }  // namespace freeswing

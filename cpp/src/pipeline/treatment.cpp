@@ -14,6 +14,7 @@
 #include "freeswing/dynamics/controller.hpp"
 #include "freeswing/dynamics/reduced_model.hpp"
 #include "freeswing/core/units.hpp"
+#include "freeswing/dwwikp/dwwikp_branch.hpp"
 
 namespace freeswing {
 
@@ -684,6 +685,23 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     req.seed = s.seed;
     req.memory_cap = std::max(left, 1.0);
     req.corner_cutting = s.planning.corner_cutting;
+    // The exact start and goal on the branch the trajectory flies, before any search: a cell
+    // centre the branch reaches does not make its point reachable within the joint limits.
+    if (mo.mode == MapMode::FixedAttitudeBranch && !find_planner(s.planning.planner).spec.joint_space) {
+      for (const auto& [what, p] : {std::make_pair("start", st.start), std::make_pair("goal", std::optional(T.goal))}) {
+        if (!p || !T.message.empty()) continue;
+        const std::string why = branch_reaches(robot, k, R.map, Ff.R, *p);
+        if (!why.empty()) T.message = std::string("the ") + what + " is not reachable on the arm's IK branch within the "
+                                      "joint limits (refused before the search): " + why;
+      }
+    }
+    if (!T.message.empty()) {
+      R.status = 3;
+      R.message = "task '" + T.name + "': " + T.message;
+      R.tasks.push_back(std::move(T));
+      t_plan += sw.lap();
+      continue;
+    }
     try {
       req.reduce = false;
       T.main_raw = plan(s.planning.planner, pm, req);

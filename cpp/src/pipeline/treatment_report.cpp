@@ -118,6 +118,7 @@ void write_adjustment(JsonWriter& j, const AdjustmentResult& a, double max_ee_ex
     j.field("stage2_final_error_deg", H.final_error * kDegPerRad);
     j.key("healthy_stage").begin_object();
     j.field("duration_s", H.duration).field("settle_time_s", H.settle_time);
+    j.field("series_duration_s", H.t.empty() ? 0.0 : H.t.back());  // adjust_healthy.csv's last t
     j.key("motion_deg").array(rad_to_deg(H.motion));
     j.field("motion_norm_deg", H.motion.norm() * kDegPerRad);
     j.field("peak_velocity_ratio", H.peak_velocity_ratio).field("peak_acceleration_ratio", H.peak_acceleration_ratio);

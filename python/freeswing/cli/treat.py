@@ -54,7 +54,8 @@ def print_summary(s: dict, out) -> None:
               f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg)")
         if ad.get("healthy_stage"):
             hs = ad["healthy_stage"]
-            print(f"  healthy      {hs['duration_s']:.1f} s, joint motion {hs['motion_norm_deg']:.1f} deg, end-effector "
+            # The written series' duration (adjust_healthy.csv), the reference's plus the settling.
+            print(f"  healthy      {hs.get('series_duration_s', hs['duration_s']):.1f} s, joint motion {hs['motion_norm_deg']:.1f} deg, end-effector "
                   f"at most {ad['healthy_max_ee_excursion_m']:.2f} m from its pose; back within "
                   f"{ad['ee_position_error_m']:.2e} m")
     elif ad:

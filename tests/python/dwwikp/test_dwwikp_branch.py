@@ -43,13 +43,19 @@ def test_layers_meta_and_round_trip(bupt, tmp_path):
     # same configurations); count is 1 on the continued branch, the solutions per centre per cell.
     P = fs.branch_configurations(p)
     assert np.array_equal(on, np.isfinite(P[..., 0]))
+    # The start cell holds the arm's own configuration (at its exact end-effector position, not
+    # the cell's centre: the trajectory starts there); per-cell, the solution at the centre.
+    start = tuple(np.floor((bupt.fk(PAPER_Q)[:3, 3] - m.origin) / m.cell).astype(int))
+    np.testing.assert_allclose(Q[start], PAPER_Q, atol=1e-6)
+    on_start = on.copy()
+    on[start] = False  # the other cells: the centre's solutions
     np.testing.assert_allclose(Q[on], P[on], atol=1e-6)
-    assert np.array_equal(m.layers["count"], on.astype(np.int32))
+    assert np.array_equal(m.layers["count"], on_start.astype(np.int32))
     # Subset of the all-branch map, never below its minimum; same solution counts.
     assert not np.any(on & ~np.isfinite(f.ikpi))
     assert np.all(m.ikpi[on] >= f.ikpi[on])
     assert np.array_equal(p.layers["count"], f.layers["count"])
-    assert 0 < on.sum() < np.isfinite(f.ikpi).sum()
+    assert 0 < on_start.sum() < np.isfinite(f.ikpi).sum()
     # FK of the stored configurations (numpy side) = the cell centres, with the start's attitude.
     idx = np.argwhere(on)[::7]
     R0 = bupt.fk(PAPER_Q)[:3, :3]

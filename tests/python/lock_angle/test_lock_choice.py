@@ -31,7 +31,7 @@ def short_way(frm, to, lo, hi):
 
 def rate_limits(robot):
     v = np.where(robot.max_velocity > 0, robot.max_velocity, np.radians(4.0))  # docs/defaults.md
-    a = np.where(robot.max_acceleration > 0, robot.max_acceleration, v / 2.0)
+    a = np.where(robot.max_acceleration_given, robot.max_acceleration, v / 2.0)
     return v, a
 
 

@@ -373,7 +373,7 @@ def check_written_series_within_limits(out, s, robot):
     # A file without acceleration limits (every URDF) gets the documented default: the joint's
     # speed limit / 2 s (docs/defaults.md).
     vmax = robot.max_velocity
-    amax = np.where(robot.max_acceleration > 0, robot.max_acceleration, vmax / 2.0)
+    amax = np.where(robot.max_acceleration_given, robot.max_acceleration, vmax / 2.0)
     worst = {}
 
     def check(name, t, Q, cols, v0=None):

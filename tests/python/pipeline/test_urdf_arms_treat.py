@@ -92,8 +92,10 @@ def check_treatment(tmp_path, arm, joint, sized=True):
     assert np.all(v <= robot.max_velocity * (1 + 1e-6)), (v.max(0), robot.max_velocity)
     # Accelerations by second differences, against the documented default (a URDF has none): the
     # joint's speed limit / 2 s (docs/defaults.md).
-    assert np.all(robot.max_acceleration == 0)
+    # robot.max_acceleration reports that default.
+    assert not any(robot.max_acceleration_given)
     amax = robot.max_velocity / 2.0
+    np.testing.assert_allclose(robot.max_acceleration, amax, rtol=1e-12)
     acc = np.abs(np.diff(np.diff(Q, axis=0) / dt[:, None], axis=0)) / (0.5 * (dt[1:] + dt[:-1]))[:, None]
     assert np.all(acc <= amax * (1 + 1e-6)), (acc.max(0) / amax)
     # Torques: Pinocchio's Newton-Euler of the whole tree (other joints locked, in orbit) on the

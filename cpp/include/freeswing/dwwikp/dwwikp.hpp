@@ -103,6 +103,9 @@ struct BranchInfo {
   double max_step = NAN;              // rad: the neighbour threshold used
   std::int64_t rejected_steps = 0;    // neighbour attempts refused (nearest solution too far)
   std::int64_t rejected_seams = 0;    // refused because another reached neighbour disagreed
+  // Where the start cell's configuration is: the arm's own end-effector position (continuation;
+  // NaN in per-cell mode, where it is the cell's centre).
+  Eigen::Vector3d start_point = Eigen::Vector3d::Constant(NAN);
   bool per_cell = false;              // the branch came from the per-cell solve (not Newton
                                       // continuation between neighbours)
 };

@@ -20,6 +20,8 @@
 //         seams between branch cells);
 //     else the cell may still be reached later from another neighbour;
 //  4. U_e = the IKPI of the cell's branch solution (in parallel); count = solutions at the centre.
+#include <string>
+
 #include "freeswing/core/arm_scale.hpp"
 #include "freeswing/dwwikp/dwwikp.hpp"
 
@@ -30,5 +32,15 @@ namespace freeswing {
 // solution on its branch. Checks opt.memory_cap_bytes before storing each chunk of solutions.
 void fill_branch_map(const Robot& robot, int failed_joint, double locked_angle,
                      const Eigen::Matrix3d& attitude, const MapOptions& opt, DwwikpMap& m);
+
+// Whether the branch of map `m` reaches the point p at `attitude` within the joint limits, as the
+// path follower (trajectory.hpp) would: the branch configuration of p's cell, continued by Newton
+// (steps of at most a quarter cell, each joint moving at most 2 deg a step) from where it was
+// computed (the cell's centre, or the arm's own position in the start cell) to p. Returns "" if
+// it does (and p's configuration in *q_out) or if p's cell is not on the branch (the planner
+// says so), else why not: the joint that would pass its limit, or the fold the branch meets.
+std::string branch_reaches(const Robot& robot, int failed_joint, const DwwikpMap& m,
+                           const Eigen::Matrix3d& attitude, const Eigen::Vector3d& p,
+                           Eigen::VectorXd* q_out = nullptr);
 
 }  // namespace freeswing

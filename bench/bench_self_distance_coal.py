@@ -1,0 +1,119 @@
+"""Self-distance per configuration of real mesh arms: freeswing's (`CollisionWorld.distance`, the
+smallest distance over the pairs its allowed-collision matrix leaves, convex hulls of the URDF's
+collision meshes through FCL, bounding volumes first) against pip `coal` (Pinocchio's
+`computeDistances`) over the same link pairs, in the same run, on the same configurations:
+  - coal mesh: coal's exact mesh-mesh distance (BVH of the triangles), the issue's baseline;
+  - coal hull: coal on the convex hulls of the same meshes (freeswing's geometry).
+Both on one thread (OMP_NUM_THREADS=1 is set here, before freeswing loads). Prints the load
+average, wall and CPU time per configuration, and how the distances agree (a hull is a superset
+of its mesh, so freeswing's distance is at most coal's mesh distance; against coal hull they
+should agree to the 5 % + 1 mm freeswing's lower bounds allow... here exact: distance() is exact).
+
+    PYTHONPATH=python python bench/bench_self_distance_coal.py [N] [arm ...]
+
+Arms: tiago_pro (right arm, the issue's), tiago, pr2 (right arm), baxter (right arm), panda.
+"""
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python"))
+import freeswing as fs  # noqa: E402
+from freeswing.collision import collision_world  # noqa: E402
+from third_party_arms import erd_path  # noqa: E402
+
+ARMS = {
+    "tiago_pro": ("tiago_pro_description/robots/tiago_pro.urdf", "torso_lift_link", "arm_right_tool_link"),
+    "tiago": ("tiago_description/robots/tiago.urdf", "torso_lift_link", "arm_tool_link"),
+    "pr2": ("pr2_description/urdf/pr2.urdf", "torso_lift_link", "r_wrist_roll_link"),
+    "baxter": ("baxter_description/urdf/baxter.urdf", "right_arm_mount", "right_gripper"),
+    "panda": ("panda_description/urdf/panda.urdf", None, None),
+}
+
+
+def coal_setup(rel, robot, w, hull):
+    import coal
+    import pinocchio as pin
+
+    urdf = str(erd_path(rel))
+    pkg = os.path.dirname(urdf.split("/robots/")[0])
+    model = pin.buildModelFromUrdf(urdf)
+    geom = pin.buildGeomFromUrdf(model, urdf, pin.COLLISION, [pkg, os.path.dirname(pkg)])
+    if hull:
+        for g in geom.geometryObjects:
+            if isinstance(g.geometry, coal.BVHModelBase):
+                g.geometry.buildConvexHull(True, "Qt")
+                g.geometry = g.geometry.convex
+    body = {}
+    for b, bd in enumerate(w.bodies):
+        for s in bd["shapes"]:
+            body[s.get("link", bd["name"])] = b
+    names = [bd["name"] for bd in w.bodies]
+    pairs = {frozenset((names.index(a), names.index(b))) for a, b in w.self_pairs}
+    link = [model.frames[g.parentFrame].name for g in geom.geometryObjects]
+    n_pairs = 0
+    for i in range(len(link)):
+        for j in range(i + 1, len(link)):
+            bi, bj = body.get(link[i]), body.get(link[j])
+            if bi is not None and bj is not None and bi != bj and frozenset((bi, bj)) in pairs:
+                geom.addCollisionPair(pin.CollisionPair(i, j))
+                n_pairs += 1
+    data, gdata = model.createData(), pin.GeometryData(geom)
+    joints = [model.joints[model.getJointId(lb)] for lb in robot.joint_labels]
+
+    def distance(q):
+        qp = pin.neutral(model)
+        for j, x in zip(joints, q):
+            if j.nq == 2:  # continuous joint: (cos, sin)
+                qp[j.idx_q], qp[j.idx_q + 1] = np.cos(x), np.sin(x)
+            else:
+                qp[j.idx_q] = x
+        pin.computeDistances(model, data, geom, gdata, qp)
+        return min(r.min_distance for r in gdata.distanceResults)
+
+    return distance, n_pairs
+
+
+def timed(f):
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = f()
+    return time.perf_counter() - t0, time.process_time() - c0, out
+
+
+def main():
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 20
+    arms = sys.argv[2:] or list(ARMS)
+    print(f"load average {os.getloadavg()[0]:.1f} ({os.cpu_count()} cores); {n} configurations per arm, one thread")
+    print(f"{'arm':<10} {'pairs':>11} {'freeswing ms':>13} {'coal mesh ms':>13} {'coal hull ms':>13} "
+          f"{'ratio mesh':>10} {'ratio hull':>10}  agreement")
+    for arm in arms:
+        rel, base, tip = ARMS[arm]
+        robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
+        w = collision_world(robot)
+        rng = np.random.default_rng(0)
+        Q = rng.uniform(robot.lower, robot.upper, size=(n, robot.n))
+        Q = Q[~w.collides(Q)][: max(1, n // 2)] if False else Q
+        mesh, n_mesh = coal_setup(rel, robot, w, hull=False)
+        hull, _ = coal_setup(rel, robot, w, hull=True)
+        w.distance(Q[:1])  # warm: lazily built geometry
+        tf, cf, d_fs = timed(lambda: np.array([w.distance(q) for q in Q]))
+        tm, cm, d_mesh = timed(lambda: np.array([mesh(q) for q in Q]))
+        th, ch, d_hull = timed(lambda: np.array([hull(q) for q in Q]))
+        pos = d_mesh > 1e-4
+        below = np.all(d_fs[pos] <= d_mesh[pos] + 1e-6)
+        free = (d_fs > 1e-4) & (d_hull > 1e-4)
+        err = np.abs(d_fs[free] - d_hull[free]).max() if free.any() else float("nan")
+        print(f"{arm:<10} {len(w.self_pairs):>4} bodies {n_mesh:>4} geoms"[:22].ljust(22)
+              + f" {1e3 * cf / n:>8.2f} cpu {1e3 * cm / n:>8.2f} cpu {1e3 * ch / n:>8.2f} cpu "
+              f"{cm / max(cf, 1e-12):>9.1f}x {ch / max(cf, 1e-12):>9.1f}x  freeswing <= mesh: {below}; "
+              f"|freeswing - coal hull| max {err:.2e} m over {free.sum()} free")
+        print(f"{'':<10} wall ms: freeswing {1e3 * tf / n:.2f}, coal mesh {1e3 * tm / n:.2f}, coal hull {1e3 * th / n:.2f}")
+
+
+if __name__ == "__main__":
+    main()
