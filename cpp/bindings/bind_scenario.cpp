@@ -116,6 +116,12 @@ std::vector<AtlasLayer> atlas_layers(const std::vector<std::tuple<std::string, s
 
 void bind_scenario(pybind11::module_& m) {
   m.def(
+      "redundancy_refusal",
+      [](const Robot& r, const pybind11::object& failed_joint) { return redundancy_refusal(r, one_joint(r, failed_joint)); },
+      pybind11::arg("robot"), pybind11::arg("failed_joint"),
+      "Why the arm cannot keep a 6-DOF end-effector pose with this joint locked (not 6 joints left, or their "
+      "Jacobian of rank < 6 everywhere), or '' (treat refuses such a scenario; so does lock-angle).");
+  m.def(
       "load_atlas",
       [](const std::vector<std::tuple<std::string, std::string, std::string>>& layers,
          const std::filesystem::path& data_dir, const std::string& robot_file) {

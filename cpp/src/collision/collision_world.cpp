@@ -839,12 +839,16 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
     }
   for (size_t p = 0; p < w.self_pairs().size(); ++p) {
     for (const auto& [ka, kb] : I.pair_shapes[p]) {
-        if (enough_pair) {
+        // What this shape pair must be measured below: the certificate's need, or the pair's
+        // smallest distance so far (its other shape pairs): a shape pair at least that far
+        // changes nothing, and the mesh traversal prunes from it (per-pair caching of the best).
+        const double need = enough_pair ? std::min(enough_pair[p], pair[p]) : pair[p];
+        if (enough_pair || std::isfinite(need)) {
           // the larger of two lower bounds: bounding spheres, world-aligned boxes
           const fcl::AABBd &A = s_->objects[ka]->getAABB(), &Bx = s_->objects[kb]->getAABB();
           const double box_gap = (A.min_ - Bx.max_).cwiseMax(Bx.min_ - A.max_).cwiseMax(0.0).norm();
           const double lb = std::max(box_gap, sphere_gap(ka, s_->centre[kb], I.shapes[kb].geom->aabb_radius));
-          if (lb >= enough_pair[p]) {
+          if (lb >= need) {
             pair[p] = std::min(pair[p], lb);
             continue;
           }
@@ -854,7 +858,7 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
             const Eigen::Isometry3d rel = s_->objects[ka]->getTransform().inverse(Eigen::Isometry) *
                                           s_->objects[kb]->getTransform();
             const double rss_gap = fcl::distance(rel.linear(), rel.translation(), I.shapes[ka].rss, I.shapes[kb].rss);
-            if (rss_gap >= enough_pair[p]) {
+            if (rss_gap >= need) {
               pair[p] = std::min(pair[p], rss_gap);
               continue;
             }
@@ -872,7 +876,7 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
               fcl::DistanceResultd dres;
               const double gap = fcl::distance(ga, s_->objects[ka]->getTransform(), gb, s_->objects[kb]->getTransform(),
                                                dreq, dres) - 1e-6;
-              if (gap >= enough_pair[p]) {
+              if (gap >= need) {
                 pair[p] = std::min(pair[p], gap);
                 continue;
               }
@@ -884,7 +888,7 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
         std::optional<fcl::CollisionObjectd> ta, tb;
         if (I.shapes[ka].hull && I.shapes[kb].mesh_bvh) tb.emplace(I.shapes[kb].mesh_bvh, ob->getTransform()), ob = &*tb;
         if (I.shapes[kb].hull && I.shapes[ka].mesh_bvh) ta.emplace(I.shapes[ka].mesh_bvh, oa->getTransform()), oa = &*ta;
-        pair[p] = std::min(pair[p], pair_distance(oa, ob, rel_err, enough_pair ? enough_pair[p] : INFINITY));
+        pair[p] = std::min(pair[p], pair_distance(oa, ob, rel_err, need));
       }
   }
 }

@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 
-from .._core import LockAngleOptions
+from .._core import LockAngleOptions, redundancy_refusal
 from .robot_args import add_robot_arguments, load_robot
 
 HELP = "optimal locked angle of the failed joint"
@@ -73,6 +73,11 @@ def run(args) -> int:
             raise ValueError("--reachable-bands-deg: expected pairs LO HI, got an odd count")
         bands = b.reshape(-1, 2).tolist()
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
+    # A lock that leaves no 6-DOF pose: refused as treat refuses it, before any sampling.
+    why = redundancy_refusal(robot, fj)
+    if why:
+        print(f"freeswing lock-angle: {why}", file=sys.stderr)
+        return 3
     with Progress("lock-angle") as bar:
         res = lock_angle_study(robot, fj, q=q, step_deg=args.step_deg, range_deg=args.range_deg,
                                thresholds=args.thresholds, top_fraction=args.top_fraction,

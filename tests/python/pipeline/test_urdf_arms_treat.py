@@ -217,3 +217,44 @@ def test_excursion_bound_makes_the_treatment_infeasible(tmp_path):
     said = float(s["message"].split("takes the end-effector ")[1].split(" m from")[0])
     assert said == pytest.approx(exc.max(), abs=1e-3)
     assert not s["tasks"] or not any(t.get("ok") for t in s["tasks"])  # stopped before planning
+
+
+# Mobile manipulators' and dual-arm robots' right arms (issue 25's done-when), with their fixed
+# parts (torso, head, the other arm) as obstacles and the sampled allowed-collision matrix: the
+# default collision settings. (file, base_link, tip_link, q at failure in deg, failed joint)
+WHOLE_ROBOT_ARMS = {
+    "pr2": ("pr2_description/urdf/pr2.urdf", "torso_lift_link", "r_wrist_roll_link", [-20, 10, -40, -60, 0, -40, 0], "J3"),
+    "baxter": ("baxter_description/urdf/baxter.urdf", "right_arm_mount", "right_gripper", [0, -30, 0, 60, 0, 30, 0], "J2"),
+}
+
+
+@pytest.mark.slow  # 10-50 s each under load: the meshes' self-distances of the healthy stage
+@pytest.mark.parametrize("arm", sorted(WHOLE_ROBOT_ARMS))
+def test_right_arm_of_a_whole_robot_treated_with_default_collision(tmp_path, arm):
+    """A minimal test-sized scenario (robot, failed joint, q, a goal 0.2 m away) treated end to end
+    with the default collision model; the written trajectory is checked here: within the URDF's
+    limits (positions, speeds by finite differences), FK at the goal, and free of contacts when
+    re-sampled densely (the world's own check at 10 points per written step)."""
+    rel, base, tip, q_deg, joint = WHOLE_ROBOT_ARMS[arm]
+    robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
+    p0 = robot.fk(np.radians(q_deg))[:3, 3]
+    goal = p0 + GOAL_OFFSET
+    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+    path = tmp_path / f"{arm}.yaml"
+    path.write_text(f"robot: {{file: '{erd_path(rel)}', base_link: {base}, tip_link: {tip}}}\n"
+                    f"failed_joint: {joint}\nq_at_failure_deg: {q_deg}\n"
+                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
+                    + TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=""))
+    out = tmp_path / "out"
+    s = fs.treat(str(path), str(out), figures=False)
+    assert s["exit_code"] == 0, s["message"]
+    assert not s["collision"]["at_failure_collides"] and s["collision"]["allowed_matrix"] in ("sampled", "cache")
+    X = read_csv(out / "trajectory_reach.csv")
+    Q = np.radians(np.column_stack([X[f"J{i + 1}_deg"] for i in range(robot.n)]))
+    assert np.all(Q >= robot.lower - 1e-9) and np.all(Q <= robot.upper + 1e-9)
+    v = np.abs(np.diff(Q, axis=0)) / np.diff(X["t_s"])[:, None]
+    assert np.all(v <= robot.max_velocity * (1 + 1e-6))
+    assert np.linalg.norm(robot.fk(Q[-1])[:3, 3] - goal) <= s["tasks"][0]["trajectory"]["path_tolerance_m"]
+    world = fs.collision.scenario_world(path)
+    dense = (Q[:-1, None, :] + np.linspace(0, 1, 10)[None, :, None] * (Q[1:] - Q[:-1])[:, None, :]).reshape(-1, robot.n)
+    assert not world.collides(dense).any()

@@ -21,7 +21,7 @@ def _hover(df, task_names) -> list:
     for r in df.itertuples(index=False):
         msg = r.message if len(r.message) <= 160 else r.message[:157] + "…"
         lines = [f"<b>{r.failed_joint} fails at t = {r.t_s:g} s: {r.status}</b>",
-                 f"lock angle {_num(r.best_angle_deg, '.1f')}°, volume {_num(r.volume_m3, '.1f')} m³, "
+                 f"lock angle {_num(r.best_angle_deg, '.1f')}°, volume {_num(r.volume_m3, '.3g')} m³, "
                  f"sets A/B/C {r.set_a_count}/{r.set_b_count}/{r.set_c_count}"]
         if r.adjust_feasible is not None and r.adjust_feasible is not np.nan:
             lines.append(f"adjustment {'feasible' if r.adjust_feasible else 'refused'}; braked after "

@@ -34,7 +34,7 @@ def lock_angle_figure(lock: dict, robot_name: str = "") -> dict:
              "hoverinfo": "skip"},
             {"type": "scatter", "mode": "lines+markers", "x": ag, "y": vg, "name": "mean volume",
              "line": {"color": PALETTE[0], "width": 1.5}, "marker": {"size": 4},
-             "customdata": sg, "hovertemplate": "%{x:.1f}°: %{y:.1f} ± %{customdata:.1f} m³<extra></extra>"}]
+             "customdata": sg, "hovertemplate": "%{x:.1f}°: %{y:.3g} ± %{customdata:.3g} m³<extra></extra>"}]
     shapes = [{"type": "rect", "xref": "x", "yref": "paper", "x0": a[i] - step / 2, "x1": a[j - 1] + step / 2,
                "y0": 0, "y1": 1, "fillcolor": TIED_FILL, "line": {"width": 0}, "layer": "below"}
               for i, j in _runs(tied)]
@@ -51,7 +51,7 @@ def lock_angle_figure(lock: dict, robot_name: str = "") -> dict:
         data.append({"type": "scatter", "mode": "markers", "x": [best], "y": [v[i]],
                      "name": f"chosen {best:.1f}° ({why} among tied)",
                      "marker": {"size": 15, "symbol": "star", "color": "#d62728"},
-                     "hovertemplate": "chosen %{x:.1f}°: %{y:.1f} m³<extra></extra>"})
+                     "hovertemplate": "chosen %{x:.1f}°: %{y:.3g} m³<extra></extra>"})
     title = (f"Optimal locked angle — {robot_name}, {lock.get('failed_joint', '')}: degraded-workspace "
              f"volume of set C ({lock.get('set_c_count', len(a))} angles)")
     lay = base_layout(title, height=430, shapes=shapes)
