@@ -7,7 +7,7 @@ collision meshes through FCL, bounding volumes first) against pip `coal` (Pinocc
 Both on one thread (OMP_NUM_THREADS=1 is set here, before freeswing loads). Prints the load
 average, wall and CPU time per configuration, and how the distances agree (a hull is a superset
 of its mesh, so freeswing's distance is at most coal's mesh distance; against coal hull they
-should agree to the 5 % + 1 mm freeswing's lower bounds allow... here exact: distance() is exact).
+agree where both hull: distance() is exact).
 
     PYTHONPATH=python python bench/bench_self_distance_coal.py [N] [arm ...]
 
@@ -56,11 +56,13 @@ def coal_setup(rel, robot, w, hull):
     names = [bd["name"] for bd in w.bodies]
     pairs = {frozenset((names.index(a), names.index(b))) for a, b in w.self_pairs}
     link = [model.frames[g.parentFrame].name for g in geom.geometryObjects]
+    allowed = {frozenset((a, b)) for a, b, _ in w.allowed_pairs}  # link pairs freeswing never checks
     n_pairs = 0
     for i in range(len(link)):
         for j in range(i + 1, len(link)):
             bi, bj = body.get(link[i]), body.get(link[j])
-            if bi is not None and bj is not None and bi != bj and frozenset((bi, bj)) in pairs:
+            if (bi is not None and bj is not None and bi != bj and frozenset((bi, bj)) in pairs
+                    and frozenset((link[i], link[j])) not in allowed):
                 geom.addCollisionPair(pin.CollisionPair(i, j))
                 n_pairs += 1
     data, gdata = model.createData(), pin.GeometryData(geom)
@@ -97,7 +99,6 @@ def main():
         w = collision_world(robot)
         rng = np.random.default_rng(0)
         Q = rng.uniform(robot.lower, robot.upper, size=(n, robot.n))
-        Q = Q[~w.collides(Q)][: max(1, n // 2)] if False else Q
         mesh, n_mesh = coal_setup(rel, robot, w, hull=False)
         hull, _ = coal_setup(rel, robot, w, hull=True)
         w.distance(Q[:1])  # warm: lazily built geometry

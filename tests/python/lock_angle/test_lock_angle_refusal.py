@@ -40,4 +40,4 @@ def test_locked_elbow_of_a_spherical_wrist_arm_is_refused(tmp_path, capsys):
     code = main(["lock-angle", "--robot", str(urdf), "--failed-joint", "J4", "--q-deg", *q, "--samples", "2000"])
     err = capsys.readouterr().err
     assert code == 3
-    assert "cannot move the end-effector in all 6 directions" in err and "with j4 locked" in err
+    assert "cannot move the end-effector in all 6 directions" in err and "with j4 locked" in err.lower()

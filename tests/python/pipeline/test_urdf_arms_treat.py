@@ -258,3 +258,41 @@ def test_right_arm_of_a_whole_robot_treated_with_default_collision(tmp_path, arm
     world = fs.collision.scenario_world(path)
     dense = (Q[:-1, None, :] + np.linspace(0, 1, 10)[None, :, None] * (Q[1:] - Q[:-1])[:, None, :]).reshape(-1, robot.n)
     assert not world.collides(dense).any()
+
+
+# (arm chain, q at failure in deg or None for q = 0 clamped into the limits, failed joint)
+FOUND_IS_FLOWN = [
+    (("tiago_description/robots/tiago.urdf", "torso_lift_link", "arm_tool_link"), None, "J4"),
+    (("pr2_description/urdf/pr2.urdf", "torso_lift_link", "r_wrist_roll_link"), [-20, 10, -40, -60, 0, -40, 0], "J4"),
+    (("tiago_pro_description/robots/tiago_pro.urdf", "torso_lift_link", "arm_right_tool_link"), None, "J2"),
+    (("baxter_description/urdf/baxter.urdf", "right_arm_mount", "right_gripper"), [0, -30, 0, 60, 0, 30, 0], "J5"),
+]
+
+
+@pytest.mark.slow  # 2-40 s each under load
+@pytest.mark.parametrize("chain, q_deg, joint", FOUND_IS_FLOWN, ids=["tiago-J4", "pr2-J4", "tiago_pro-J2", "baxter-J5"])
+def test_a_found_path_is_flown_or_refused_before_the_search(tmp_path, chain, q_deg, joint):
+    """Third-party arms, default collision, a test-sized scenario with a goal 0.2 m away: a task
+    whose path is found is flown (trajectory ok); otherwise it is refused with its reason before
+    any search (no path, and the message is one of the endpoint refusals), or an earlier stage
+    said why. Never: a path found that the trajectory cannot follow (issue 25: TIAGo Pro J2)."""
+    rel, base, tip = chain
+    robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
+    q = np.radians(q_deg) if q_deg is not None else np.clip(np.zeros(robot.n), robot.lower, robot.upper)
+    p0 = robot.fk(q)[:3, 3]
+    goal = p0 + GOAL_OFFSET
+    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+    path = tmp_path / "arm.yaml"
+    path.write_text(f"robot: {{file: '{erd_path(rel)}', base_link: {base}, tip_link: {tip}}}\n"
+                    f"failed_joint: {joint}\nq_at_failure_deg: {np.degrees(q).round(9).tolist()}\n"
+                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
+                    + TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=""))
+    s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
+    for t in s["tasks"]:
+        if t["path"]["found"]:
+            assert t["trajectory"]["ok"], t["trajectory"]["message"]
+        else:
+            assert any(k in t["message"] for k in ("lies in an unreachable cell", "is below u_min",
+                                                   "not reachable on the arm's IK branch", "outside the map")), t["message"]
+    if s["exit_code"] != 0 and not s["tasks"]:
+        assert not s["message"].startswith("map: branch_start"), s["message"]  # the map starts from the arm
