@@ -68,9 +68,10 @@ std::shared_ptr<fcl::Convexd> convex_hull_of(const Shape& s) {
   return std::make_shared<fcl::Convexd>(verts, 0, faces);
 }
 
-// The convex hull of a mesh that is not convex (its vertices; FCL's support function searches
-// them): it contains the mesh, so GJK's distance between two hulls bounds the meshes' distance
-// from below at a fraction of the triangle-mesh distance's cost (bench/bench_self_distance_coal.py).
+// The vertices of a mesh that is not convex, as an FCL convex (it marks the shape as such, and
+// its rectangle-swept sphere is fitted to them: a lower bound before the triangle-mesh distance).
+// GJK on it is not used as a bound: its support step scans every vertex, and its distance is an
+// upper estimate until it converges (tests/cpp/collision: ThresholdedSelfDistancesAreLowerBounds).
 std::shared_ptr<fcl::Convexd> vertex_hull(const Shape& s) {
   std::vector<Eigen::Vector3d> v = s.vertices;
   std::sort(v.begin(), v.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -205,7 +206,7 @@ struct CollisionWorld::Impl {
     // shape, so the distance between two of them bounds the shapes' distance from below.
     bool has_rss = false;
     fcl::RSSd rss;
-    // A mesh that is not convex: its convex hull (a lower bound before the mesh distance).
+    // A mesh that is not convex: its convex hull (its vertices; the RSS below is fitted to them).
     std::shared_ptr<fcl::Convexd> hull;
     // A mesh checked as its hull (convex within 1 %): its triangles too, for the distance to a
     // mesh that is not convex. FCL's mesh-to-convex distance runs GJK against every triangle the
@@ -791,17 +792,6 @@ bool CollisionQuery::collides(const double* q, Contact* c) {
   return false;
 }
 
-namespace {
-// GJK on a hull given by its vertices searches them all at each support step: worth it before
-// the mesh distance only for a few hundred vertices (TIAGo Pro's meshes have thousands: there
-// the rectangle-swept spheres and the mesh traversal's pruning from the bound decide).
-constexpr size_t kHullGjkMaxVertices = 256;
-bool small_hull(const CollisionWorld::Impl::BodyShape& s) {
-  const auto* c = s.hull ? s.hull.get() : dynamic_cast<const fcl::Convexd*>(s.geom.get());
-  return c && c->getVertices().size() <= kHullGjkMaxVertices;
-}
-}  // namespace
-
 void CollisionQuery::clearances(const double* q, double* env, double* pair, double rel_err) {
   clearances_at_least(q, env, pair, rel_err, nullptr, nullptr);
 }
@@ -861,25 +851,6 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
             if (rss_gap >= need) {
               pair[p] = std::min(pair[p], rss_gap);
               continue;
-            }
-          }
-          // A mesh that is not convex: GJK between the hulls (each shape's own geometry when
-          // convex) before the triangle-mesh distance. GJK's distance is a lower bound to its
-          // tolerance; a hull overlap (gap 0) says nothing and falls through.
-          if ((I.shapes[ka].hull || I.shapes[kb].hull) && small_hull(I.shapes[ka]) && small_hull(I.shapes[kb])) {
-            const fcl::CollisionGeometryd* ga = I.shapes[ka].hull ? I.shapes[ka].hull.get() : I.shapes[ka].geom.get();
-            const fcl::CollisionGeometryd* gb = I.shapes[kb].hull ? I.shapes[kb].hull.get() : I.shapes[kb].geom.get();
-            if (ga->getNodeType() == fcl::GEOM_CONVEX && gb->getNodeType() == fcl::GEOM_CONVEX) {
-              fcl::DistanceRequestd dreq;
-              dreq.gjk_solver_type = fcl::GST_INDEP;
-              dreq.distance_tolerance = 1e-9;
-              fcl::DistanceResultd dres;
-              const double gap = fcl::distance(ga, s_->objects[ka]->getTransform(), gb, s_->objects[kb]->getTransform(),
-                                               dreq, dres) - 1e-6;
-              if (gap >= need) {
-                pair[p] = std::min(pair[p], gap);
-                continue;
-              }
             }
           }
         }

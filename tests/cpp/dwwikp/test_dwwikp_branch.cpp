@@ -70,8 +70,11 @@ TEST_F(BranchMap, EveryCellHoldsAnIkSolutionAtItsCentre) {
     const Eigen::VectorXd q = q_of(m, c);
     EXPECT_EQ(q(1), static_cast<float>(kLocked));
     const Frame F = fk(robot, q.data());
-    // float storage: ~1e-7 rad per joint on ~15 m of arm.
-    ASSERT_LT((F.p - m.grid.center(m.grid.unflat(c))).norm(), 2e-5) << "cell " << c;
+    // float storage: ~1e-7 rad per joint on ~15 m of arm. The start cell holds the start
+    // configuration itself, at its own end-effector position (not the centre).
+    const Eigen::Vector3d at = c == m.branch.start_cell ? F0.p : m.grid.center(m.grid.unflat(c));
+    ASSERT_LT((F.p - at).norm(), 2e-5) << "cell " << c;
+    if (c == m.branch.start_cell) EXPECT_LT((q - q0).cwiseAbs().maxCoeff(), 1e-6);
     ASSERT_LT((F.R - F0.R).norm(), 2e-6);
     for (int i = 0; i < 7; ++i) {
       EXPECT_GE(q(i), robot.joints()[i].lower - 1e-6);
@@ -83,7 +86,7 @@ TEST_F(BranchMap, EveryCellHoldsAnIkSolutionAtItsCentre) {
     EXPECT_GE(m.count[c], 1);
   }
   EXPECT_GT(reached, 500);
-  // The start cell holds the start configuration carried to its centre.
+  // The start cell holds the start configuration at its own end-effector position.
   Index3 si;
   ASSERT_TRUE(m.grid.locate(F0.p, si));
   EXPECT_EQ(m.branch.start_cell, m.grid.flat(si));
@@ -160,13 +163,15 @@ TEST_F(BranchMap, SubsetOfTheAllBranchMapAndNeverBelowItsMinimum) {
     EXPECT_EQ(b.count[c], std::isnan(b.ikpi[c]) ? 0 : 1);
     EXPECT_EQ(p.count[c], f.count[c]);
     EXPECT_EQ(std::isnan(b.ikpi[c]), std::isnan(p.ikpi[c])) << "cell " << c;
-    for (int i = 0; i < b.joints && !std::isnan(b.ikpi[c]); ++i)
+    // (the start cell: the start configuration at its own position, per-cell at the centre)
+    const bool start = c == b.branch.start_cell;
+    for (int i = 0; i < b.joints && !std::isnan(b.ikpi[c]) && !start; ++i)
       EXPECT_NEAR(b.branch_q[c * b.joints + i], p.branch_q[c * p.joints + i], 1e-5);
     nf += !std::isnan(f.ikpi[c]);
     if (std::isnan(b.ikpi[c])) continue;
     ++nb;
     ASSERT_FALSE(std::isnan(f.ikpi[c])) << "cell " << c;
-    EXPECT_GE(b.ikpi[c], f.ikpi[c]);
+    if (!start) EXPECT_GE(b.ikpi[c], f.ikpi[c]);
   }
   EXPECT_GT(nb, 0);
   EXPECT_LT(nb, nf);  // the arm cannot reach every cell on one branch

@@ -219,7 +219,7 @@ def test_excursion_bound_makes_the_treatment_infeasible(tmp_path):
     assert not s["tasks"] or not any(t.get("ok") for t in s["tasks"])  # stopped before planning
 
 
-# Mobile manipulators' and dual-arm robots' right arms (issue 25's done-when), with their fixed
+# Mobile manipulators' and dual-arm robots' right arms, with their fixed
 # parts (torso, head, the other arm) as obstacles and the sampled allowed-collision matrix: the
 # default collision settings. (file, base_link, tip_link, q at failure in deg, failed joint)
 WHOLE_ROBOT_ARMS = {
@@ -275,7 +275,7 @@ def test_a_found_path_is_flown_or_refused_before_the_search(tmp_path, chain, q_d
     """Third-party arms, default collision, a test-sized scenario with a goal 0.2 m away: a task
     whose path is found is flown (trajectory ok); otherwise it is refused with its reason before
     any search (no path, and the message is one of the endpoint refusals), or an earlier stage
-    said why. Never: a path found that the trajectory cannot follow (issue 25: TIAGo Pro J2)."""
+    said why. Never: a path found that the trajectory cannot follow (as TIAGo Pro J2 once had)."""
     rel, base, tip = chain
     robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
     q = np.radians(q_deg) if q_deg is not None else np.clip(np.zeros(robot.n), robot.lower, robot.upper)
