@@ -18,6 +18,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -65,6 +66,22 @@ std::shared_ptr<fcl::Convexd> convex_hull_of(const Shape& s) {
   auto verts = std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(v));
   auto faces = std::make_shared<const std::vector<int>>();
   return std::make_shared<fcl::Convexd>(verts, 0, faces);
+}
+
+// The vertices of a mesh that is not convex, as an FCL convex (it marks the shape as such, and
+// its rectangle-swept sphere is fitted to them: a lower bound before the triangle-mesh distance).
+// GJK on it is not used as a bound: its support step scans every vertex, and its distance is an
+// upper estimate until it converges (tests/cpp/collision: ThresholdedSelfDistancesAreLowerBounds).
+std::shared_ptr<fcl::Convexd> vertex_hull(const Shape& s) {
+  std::vector<Eigen::Vector3d> v = s.vertices;
+  std::sort(v.begin(), v.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  auto c = std::make_shared<fcl::Convexd>(std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(v)), 0,
+                                          std::make_shared<const std::vector<int>>());
+  c->computeLocalAABB();
+  return c;
 }
 
 Geom make_geometry(const Shape& s, const std::string& what, bool convex_if_near = false) {
@@ -189,6 +206,13 @@ struct CollisionWorld::Impl {
     // shape, so the distance between two of them bounds the shapes' distance from below.
     bool has_rss = false;
     fcl::RSSd rss;
+    // A mesh that is not convex: its convex hull (its vertices; the RSS below is fitted to them).
+    std::shared_ptr<fcl::Convexd> hull;
+    // A mesh checked as its hull (convex within 1 %): its triangles too, for the distance to a
+    // mesh that is not convex. FCL's mesh-to-convex distance runs GJK against every triangle the
+    // traversal reaches, each support step a scan of the hull's vertices (TIAGo Pro: seconds a
+    // configuration); mesh-to-mesh prunes by bounding volumes instead.
+    Geom mesh_bvh;
     std::string link;  // the URDF link it belongs to (the body's name for DH robots)
   };
   std::vector<BodyShape> shapes;             // robot shapes, by body
@@ -301,6 +325,12 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
       sh.convex = added.geom->getNodeType() == fcl::GEOM_CONVEX;
       if (sh.convex) {
         const auto& v = static_cast<const fcl::Convexd&>(*added.geom).getVertices();
+        fcl::fit(v.data(), static_cast<int>(v.size()), added.rss);
+        added.has_rss = true;
+        if (sh.kind == Shape::Kind::Mesh) added.mesh_bvh = make_geometry(sh, "robot '" + robot.name() + "', link " + names_[b]);
+      } else if (added.geom->getObjectType() == fcl::OT_BVH) {
+        added.hull = vertex_hull(sh);
+        const auto& v = added.hull->getVertices();  // the rss contains the hull, so the mesh
         fcl::fit(v.data(), static_cast<int>(v.size()), added.rss);
         added.has_rss = true;
       }
@@ -799,12 +829,16 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
     }
   for (size_t p = 0; p < w.self_pairs().size(); ++p) {
     for (const auto& [ka, kb] : I.pair_shapes[p]) {
-        if (enough_pair) {
+        // What this shape pair must be measured below: the certificate's need, or the pair's
+        // smallest distance so far (its other shape pairs): a shape pair at least that far
+        // changes nothing, and the mesh traversal prunes from it (per-pair caching of the best).
+        const double need = enough_pair ? std::min(enough_pair[p], pair[p]) : pair[p];
+        if (enough_pair || std::isfinite(need)) {
           // the larger of two lower bounds: bounding spheres, world-aligned boxes
           const fcl::AABBd &A = s_->objects[ka]->getAABB(), &Bx = s_->objects[kb]->getAABB();
           const double box_gap = (A.min_ - Bx.max_).cwiseMax(Bx.min_ - A.max_).cwiseMax(0.0).norm();
           const double lb = std::max(box_gap, sphere_gap(ka, s_->centre[kb], I.shapes[kb].geom->aabb_radius));
-          if (lb >= enough_pair[p]) {
+          if (lb >= need) {
             pair[p] = std::min(pair[p], lb);
             continue;
           }
@@ -814,14 +848,18 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
             const Eigen::Isometry3d rel = s_->objects[ka]->getTransform().inverse(Eigen::Isometry) *
                                           s_->objects[kb]->getTransform();
             const double rss_gap = fcl::distance(rel.linear(), rel.translation(), I.shapes[ka].rss, I.shapes[kb].rss);
-            if (rss_gap >= enough_pair[p]) {
+            if (rss_gap >= need) {
               pair[p] = std::min(pair[p], rss_gap);
               continue;
             }
           }
         }
-        pair[p] = std::min(pair[p], pair_distance(s_->objects[ka].get(), s_->objects[kb].get(), rel_err,
-                                                  enough_pair ? enough_pair[p] : INFINITY));
+        // A mesh that is not convex against a hull: the hull's own triangles (mesh to mesh).
+        const fcl::CollisionObjectd *oa = s_->objects[ka].get(), *ob = s_->objects[kb].get();
+        std::optional<fcl::CollisionObjectd> ta, tb;
+        if (I.shapes[ka].hull && I.shapes[kb].mesh_bvh) tb.emplace(I.shapes[kb].mesh_bvh, ob->getTransform()), ob = &*tb;
+        if (I.shapes[kb].hull && I.shapes[ka].mesh_bvh) ta.emplace(I.shapes[ka].mesh_bvh, oa->getTransform()), oa = &*ta;
+        pair[p] = std::min(pair[p], pair_distance(oa, ob, rel_err, need));
       }
   }
 }
