@@ -357,6 +357,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
                           : std::vector<ActiveJointBand>{};
 
   // 1. Lock-angle study.
+  R.adjustment.bands = bands;  // in summary.json whatever decides the row
   LockAngleOptions lo;
   lo.reachable_bands = band_union(bands);
   lo.step = s.lock_angle.step;
@@ -376,30 +377,69 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   lo.memory_cap_bytes = budget;
   lo.progress = [&](const char* st, double f) { progress("lock angle", f); (void)st; };
   lo.collision = world.get();  // a colliding configuration is never chosen
-  if (passive_is_cyclic(model)) {
-    // No neighbour can move this joint (docs/method.md §4's model does not depend on its angle): it coasts
-    // to rest at one angle whatever the active joint does, so that is the only lock angle.
+  // A cyclic joint's angle does not enter the reduced model (docs/method.md §4): rest to rest it
+  // coasts to one angle whatever moves, so only braking it in motion moves it. The study sweeps
+  // the band the healthy joints can bring it to that way (the hull of their union, its gaps
+  // marked unreachable); without bands, the natural rest angle is the only lock angle.
+  const bool cyclic = passive_is_cyclic(model);
+  AngleIntervals cyclic_band;
+  if (cyclic) {
     const Joint& J = robot.joints()[k];
-    double rest = natural_rest_angle(model, mu);
-    if (rest > J.upper || rest < J.lower) rest = std::remainder(rest, 2 * M_PI);
-    std::ostringstream m;
-    m << R.active_joint << " cannot drive " << robot.joints()[k].name
-      << " (nothing in the reduced model depends on its angle): it coasts to rest at "
-      << rest * kDegPerRad << " deg, the only possible lock angle";
-    R.lock_note = m.str();
-    if (rest < J.lower || rest > J.upper) {
-      R.status = 3;
-      R.message = "adjustment: " + R.lock_note + ", outside the joint's limits";
-      return R;
+    for (auto [a, b] : lo.reachable_bands) {
+      a = std::max(a, J.lower), b = std::min(b, J.upper);
+      if (a <= b) cyclic_band.emplace_back(a, b);
     }
-    lo.has_range = true, lo.range_lo = rest, lo.range_hi = rest;
-    // With one possible angle the thresholds cannot select anything: keep every configuration
-    // there (set B = set A) and let the rule pick; the summary carries the indices.
-    lo.threshold_rule = ThresholdRule::Absolute;
-    lo.w_min = -INFINITY, lo.kappa_max = INFINITY, lo.s_min = -INFINITY;
-    R.lock_note += "; thresholds waived (one possible angle)";
+    const double rest0 = natural_rest_angle(model, mu);
+    std::ostringstream m;
+    m.precision(6);
+    if (cyclic_band.empty()) {
+      double rest = rest0;
+      if (rest > J.upper || rest < J.lower) rest = std::remainder(rest, 2 * M_PI);
+      m << R.active_joint << " cannot drive " << J.name
+        << " (nothing in the reduced model depends on its angle): it coasts to rest at " << rest * kDegPerRad
+        << " deg, the only possible lock angle";
+      if (!bands.empty()) m << " (no healthy joint can move it braked in motion within its limits)";
+      R.lock_note = m.str();
+      if (rest < J.lower || rest > J.upper) {
+        R.status = 3;
+        R.message = "adjustment: " + R.lock_note + ", outside the joint's limits";
+        return R;
+      }
+      lo.has_range = true, lo.range_lo = rest, lo.range_hi = rest;
+    } else {
+      // The band's ends less the re-choice's 0.5 deg margin (the bands step at 10 ms, the motion at dt).
+      const double margin = 0.5 * kRadPerDeg;
+      double a = cyclic_band.front().first, b = cyclic_band.back().second;
+      if (b - a > 2 * margin) a += margin, b -= margin;
+      // Narrower than one step of the sweep: one angle, the one it coasts to (no motion needed).
+      if (b - a < lo.step) a = b = std::clamp(rest0, a, b);
+      lo.has_range = true, lo.range_lo = a, lo.range_hi = b;
+      R.reach_lo = cyclic_band.front().first, R.reach_hi = cyclic_band.back().second;
+      m << J.name << " is cyclic (nothing in the reduced model depends on its angle; rest to rest it coasts to "
+        << rest0 * kDegPerRad << " deg): the study sweeps the band the healthy joints can brake it at in motion, [";
+      for (size_t i = 0; i < cyclic_band.size(); ++i)
+        m << (i ? "] U [" : "") << cyclic_band[i].first * kDegPerRad << ", " << cyclic_band[i].second * kDegPerRad;
+      m << "] deg";
+      R.lock_note = m.str();
+    }
+    if (lo.range_hi - lo.range_lo < lo.step) {
+      // With one possible angle the thresholds cannot select anything: keep every configuration
+      // there (set B = set A) and let the rule pick; the summary carries the indices.
+      lo.threshold_rule = ThresholdRule::Absolute;
+      lo.w_min = -INFINITY, lo.kappa_max = INFINITY, lo.s_min = -INFINITY;
+      R.lock_note += "; thresholds waived (one possible angle)";
+    }
   }
   R.lock = lock_angle_study(robot, k, R.pose_at_failure, s.q_at_failure, lo);
+  if (cyclic && !R.lock.ok && R.lock.set_a_count > 0 && R.lock.set_b_count == 0 && std::isfinite(lo.w_min)) {
+    // No configuration within the band passes the thresholds: waive them there, as for the one
+    // rest angle (the study then ranks set A within the band by the rule; the note says so).
+    const std::string why = R.lock.message;
+    lo.threshold_rule = ThresholdRule::Absolute;
+    lo.w_min = -INFINITY, lo.kappa_max = INFINITY, lo.s_min = -INFINITY;
+    R.lock = lock_angle_study(robot, k, R.pose_at_failure, s.q_at_failure, lo);
+    R.lock_note += "; thresholds waived within the band (" + why + ")";
+  }
   R.stage_times.push_back({"lock_angle", sw.lap()});
   if (!R.lock.ok) {
     R.status = 3;
@@ -522,7 +562,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     R.reach_lo = reach_lo0, R.reach_hi = reach_hi0;
     allow_lo = -INFINITY, allow_hi = INFINITY;
     adjusted = attempt(R.lock.best_angle, R.adjustment, ao);
-    if (!adjusted && !passive_is_cyclic(model)) {
+    if (!adjusted && (!cyclic || !cyclic_band.empty())) {
       const std::string why = R.message;
       adjusted = rechoose(band_union(bands), ao, "any controller with " + ao.active.text() + " active joints");
       if (!adjusted && R.message.empty()) R.message = why;
@@ -556,6 +596,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     }
   }
   R.stage_times.push_back({"underactuated", sw.lap()});
+  if (adjusted && R.adjustment.passive.settled) R.message.clear();  // an earlier attempt's refusal is not the outcome
   if (adjusted && !R.adjustment.active_joint.empty()) R.active_joint = R.adjustment.active_joint;
   if (!adjusted) {
     R.status = 3;

@@ -50,6 +50,17 @@ void write_limits(JsonWriter& j, const MotionLimits& L) {
   j.key("acceleration_source").array(L.acceleration_source).end_object();
 }
 
+void write_bands(JsonWriter& j, const std::vector<ActiveJointBand>& bands) {
+  j.begin_array();
+  for (const auto& b : bands) {
+    j.begin_object().field("active_joint", "J" + std::to_string(b.joint + 1));
+    j.key("intervals_deg").begin_array();
+    for (auto [lo, hi] : b.intervals) j.array(std::vector<double>{lo * kDegPerRad, hi * kDegPerRad});
+    j.end_array().field("note", b.note).end_object();
+  }
+  j.end_array();
+}
+
 void write_adjustment(JsonWriter& j, const AdjustmentResult& a, double max_ee_excursion) {
   const PassiveResult& P = a.passive;
   const PassiveOptions& o = a.passive_options;
@@ -67,14 +78,8 @@ void write_adjustment(JsonWriter& j, const AdjustmentResult& a, double max_ee_ex
     j.field("closest_deg", t.closest * kDegPerRad).field("message", t.message).end_object();
   }
   j.end_array();
-  j.key("reachable_bands").begin_array();
-  for (const auto& b : a.bands) {
-    j.begin_object().field("active_joint", "J" + std::to_string(b.joint + 1));
-    j.key("intervals_deg").begin_array();
-    for (auto [lo, hi] : b.intervals) j.array(std::vector<double>{lo * kDegPerRad, hi * kDegPerRad});
-    j.end_array().field("note", b.note).end_object();
-  }
-  j.end_array();
+  j.key("reachable_bands");
+  write_bands(j, a.bands);
   j.field("omega_n", o.gains.omega_n).field("zeta", o.gains.zeta).field("kp", o.gains.kp()).field("kd", o.gains.kd());
   j.field("friction", P.friction).field("dt_s", o.dt);
   j.key("q_failure_deg").array(rad_to_deg(a.q_failure)).key("dq_failure_deg_s").array(rad_to_deg(a.dq_failure));
@@ -254,6 +259,9 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.field("note", r.lock_note);
   j.key("reachable_range_deg");
   if (std::isfinite(r.reach_lo)) j.array(std::vector<double>{r.reach_lo * kDegPerRad, r.reach_hi * kDegPerRad}); else j.null();
+  // The healthy joints' bands the study was given (also when it or the adjustment found nothing).
+  j.key("reachable_bands");
+  write_bands(j, r.adjustment.bands);
   j.end_object();
 
   if (L.ok && !r.adjustment.passive.controller.empty()) {

@@ -105,6 +105,19 @@ def excursion(robot, q, adj) -> float:
     return float(np.max(np.linalg.norm(P - robot.fk(q)[:3, 3], axis=1)))
 
 
+def band_union_deg(bands: dict) -> list:
+    """The union of the healthy joints' bands (``AdjustmentResult.reachable_bands``, rad) as
+    flat [lo1, hi1, lo2, hi2, ...] in degrees, sorted and disjoint: the lock angles some healthy
+    joint can bring the failed joint to rest at."""
+    out: list = []
+    for lo, hi in sorted(iv for ivs in bands.values() for iv in ivs):
+        if out and lo <= out[-1][1]:
+            out[-1][1] = max(out[-1][1], hi)
+        else:
+            out.append([lo, hi])
+    return [float(np.degrees(x)) for iv in out for x in iv]
+
+
 def empty_row(job: dict) -> dict:
     row = {"t_s": job["t_s"], "failed_joint": job["joint_name"], "joint": job["joint"],
            "seed": job["seed"], "status": "error", "message": "",
@@ -112,7 +125,7 @@ def empty_row(job: dict) -> dict:
            "best_angle_deg": np.nan, "set_a_count": -1, "set_b_count": -1, "set_c_count": -1,
            "volume_m3": np.nan, "volume_std_m3": np.nan, "best_configuration_deg": None,
            "adjust_feasible": None, "locked_at_deg": np.nan, "settle_time_s": np.nan,
-           "healthy_time_s": np.nan, "ee_excursion_m": np.nan}
+           "healthy_time_s": np.nan, "ee_excursion_m": np.nan, "reachable_band_deg": None}
     for t in job["options"]["planning"]["tasks"]:
         row[f"task_{t['name']}_reachable"] = None
         row[f"task_{t['name']}_path_length_m"] = np.nan
@@ -130,6 +143,7 @@ def _fill(row: dict, robot, robot_file: str, job: dict) -> None:
     lock, adj = R.lock, R.adjustment
     row.update(set_a_count=int(lock.set_a_count), set_b_count=int(lock.set_b_count),
                set_c_count=int(lock.set_c_count))
+    row["reachable_band_deg"] = band_union_deg(adj.reachable_bands)
     row.update(status="done" if R.outcome == Outcome.done else "infeasible",
                message=f"lock angle: {R.message}" if R.stage == Stage.lock_angle else R.message)
     if lock.ok:  # the angle the joint is locked at (re-chosen by the adjustment when it had to be)

@@ -27,6 +27,7 @@ _BASE = [
     ("best_configuration_deg", "list<float64>"),
     ("adjust_feasible", "bool"), ("locked_at_deg", "float64"), ("settle_time_s", "float64"),
     ("healthy_time_s", "float64"), ("ee_excursion_m", "float64"),
+    ("reachable_band_deg", "list<float64>"),
 ]
 _TAIL = [("worker", "string"), ("time_s", "float64"), ("cpu_time_s", "float64")]
 
