@@ -7,7 +7,7 @@ import numpy as np
 
 from ..plots.interactive.arm import arm_animation
 from ..plots.interactive.obstacles import obstacle_traces
-from ..plots.interactive.series import excursion_figure, ikpi_profile_figure, joint_panels, lock_angle_figure
+from ..plots.interactive.series import bands_figure, excursion_figure, ikpi_profile_figure, joint_panels, lock_angle_figure
 from ..plots.interactive.style import PALETTE, PLANNER_STYLE
 from ..plots.interactive.workspace import workspace_figure
 
@@ -70,6 +70,12 @@ def adjustment_figures(d) -> list:
     f = excursion_interactive(ad, p1, p2)
     if f is not None:
         out.append(f)
+    if ad.get("reachable_bands"):
+        out.append(Interactive("adjust", "bands", "The lock angles each healthy joint, as the active joint, can "
+                               "bring the failed joint to rest at within its limits (summary.json's "
+                               "adjustment.reachable_bands; rest to rest or braked in motion), and the chosen angle",
+                               bands_figure(ad["reachable_bands"], ad.get("target_deg"), ad.get("active_joint"),
+                                            f"Reachable lock angles of {s.get('failed_joint', '')} by active joint")))
     return out
 
 

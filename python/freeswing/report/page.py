@@ -156,6 +156,22 @@ def _stage_limit_rows(ad):
     return rows
 
 
+def _bands_table(bands, chosen) -> str:
+    """Per active joint: the lock angles it can bring the failed joint to rest at (summary.json's
+    reachable_bands), whether the chosen angle is among them, and the band's note."""
+    if not bands:
+        return ""
+    head = "<tr><th>active joint</th><th>reachable lock angles</th><th>chosen angle inside</th><th>note</th></tr>"
+    body = ""
+    for b in bands:
+        ivs = b.get("intervals_deg") or []
+        text = ", ".join(f"[{lo:.2f}, {hi:.2f}]°" for lo, hi in ivs) or "none"
+        inside = chosen is not None and any(lo - 1e-9 <= chosen <= hi + 1e-9 for lo, hi in ivs)
+        body += (f"<tr><td>{_fmt(b.get('active_joint'))}</td><td>{text}</td><td>{_fmt(inside)}</td>"
+                 f"<td>{_fmt(b.get('note') or '')}</td></tr>")
+    return f"<table class='fs-bands'>{head}{body}</table>"
+
+
 def _map_rows(mp):
     return [("mode", _fmt(mp.get("mode"))), ("cell", f"{_fmt(mp.get('cell'), 2)} m"),
             ("grid", " × ".join(map(str, mp.get("shape", [])))),
@@ -205,9 +221,12 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     parts.append("<nav>" + "".join(f"<a href='#{html.escape(a)}'>{html.escape(b)}</a>" for a, b in nav) + "</nav>")
     la, ad, mp = s.get("lock_angle") or {}, s.get("adjustment") or {}, s.get("map") or {}
     parts.append("<h2 id='lock'>1. Optimal locked angle</h2>" + _table(_lock_rows(la)) + figs("lock"))
+    if not ad and la.get("reachable_bands"):  # the study decided: the bands it was given
+        parts.append("<h3>Reachable lock angles by active joint</h3>" + _bands_table(la["reachable_bands"], None))
     if ad:
+        bands = _bands_table(ad.get("reachable_bands"), ad.get("target_deg"))
         parts.append("<h2 id='adjust'>2. Underactuated and healthy-joint adjustment</h2>" + _table(_adjust_rows(ad))
-                     + figs("adjust"))
+                     + ("<h3>Reachable lock angles by active joint</h3>" + bands if bands else "") + figs("adjust"))
     if by_section.get("arm"):
         parts.append("<h2 id='arm'>Arm motion: adjustment and trajectories</h2>" + figs("arm"))
     if mp:

@@ -341,3 +341,34 @@ def test_result_tables_are_the_written_csv_files(smaller_scenario):
         for col, a in written.items():
             assert tables[name][col].shape == a.shape and len(a) > 1, (name, col)
             np.testing.assert_allclose(tables[name][col], a, rtol=1e-9, atol=1e-9, err_msg=f"{name} {col}")
+
+
+def test_reachable_bands_figure_and_table_are_summary_json_s(page):
+    """The adjustment section draws and tabulates summary.json's adjustment.reachable_bands: one
+    row per healthy joint, its intervals, and the chosen angle (read back from the page here)."""
+    import html as html_mod
+    import json
+
+    out, _, html, specs = page
+    ad = json.loads((out / "summary.json").read_text())["adjustment"]
+    bands = ad["reachable_bands"]
+    assert len(bands) == 6 and any(b["intervals_deg"] for b in bands)
+    fig = specs["bands"]
+    assert [t["name"] for t in fig["data"]] == [b["active_joint"] for b in bands]
+    for t, b in zip(fig["data"], bands):
+        x = [v for v in t["x"] if v is not None]
+        np.testing.assert_allclose(np.reshape(x, (-1, 2)) if x else np.empty((0, 2)),
+                                   np.reshape(b["intervals_deg"], (-1, 2)), rtol=0, atol=1e-9)
+    line = fig["layout"]["shapes"][0]
+    assert line["x0"] == line["x1"] == pytest.approx(ad["target_deg"], abs=1e-9)
+    # The table: one row per joint, its intervals at 0.01°, and whether the chosen angle is inside.
+    table = re.search(r"<table class='fs-bands'>(.*?)</table>", html, re.S).group(1)
+    rows = re.findall(r"<tr><td>(J\d+)</td><td>(.*?)</td><td>(yes|no)</td>", table)
+    assert [r[0] for r in rows] == [b["active_joint"] for b in bands]
+    for (_, text, inside), b in zip(rows, bands):
+        got = [tuple(map(float, m)) for m in re.findall(r"\[(-?[\d.]+), (-?[\d.]+)\]", html_mod.unescape(text))]
+        np.testing.assert_allclose(np.reshape(got, (-1, 2)) if got else np.empty((0, 2)),
+                                   np.reshape(b["intervals_deg"], (-1, 2)), atol=0.005 + 1e-9)
+        t = ad["target_deg"]
+        assert (inside == "yes") == any(lo - 1e-9 <= t <= hi + 1e-9 for lo, hi in b["intervals_deg"])
+    assert rows[[b["active_joint"] for b in bands].index(ad["active_joint"])][2] == "yes"

@@ -170,3 +170,31 @@ def excursion_figure(stages, bound, title: str) -> dict:
                           "range": [0, 1.08 * top if top > 0 else 1], "gridcolor": "#eee"},
                 "legend": {"orientation": "h", "y": -0.2}})
     return {"data": data, "layout": lay}
+
+
+def bands_figure(bands, chosen_deg, decided: str, title: str) -> dict:
+    """The lock angles each healthy joint can bring the failed joint to rest at, one row per
+    active joint (summary.json's ``reachable_bands``: [{active_joint, intervals_deg, note}]),
+    against the chosen angle (a vertical line). decided: the active joint that moved it (drawn
+    in the accent colour)."""
+    data = []
+    for b in bands:
+        j = b["active_joint"]
+        x, y = [], []
+        for lo, hi in b["intervals_deg"]:
+            x += [lo, hi, None]
+            y += [j, j, None]
+        col = PALETTE[1] if j == decided else PALETTE[0]
+        data.append({"type": "scatter", "mode": "lines+markers", "x": x, "y": y, "name": j, "showlegend": False,
+                     "line": {"color": col, "width": 8}, "marker": {"color": col, "size": 9, "symbol": "line-ns-open"},
+                     "hovertemplate": f"{j}: %{{x:.2f}}°<extra></extra>"})
+    shapes, notes = [], []
+    if chosen_deg is not None and np.isfinite(chosen_deg):
+        shapes.append({"type": "line", "xref": "x", "x0": chosen_deg, "x1": chosen_deg, "yref": "paper", "y0": 0,
+                       "y1": 1, "line": {"color": "#d62728", "dash": "dash", "width": 1.5}})
+        notes.append({"text": f"chosen {chosen_deg:.2f}°", "xref": "x", "x": chosen_deg, "yref": "paper", "y": 1,
+                      "yanchor": "bottom", "showarrow": False, "font": {"color": "#d62728"}})
+    lay = base_layout(title, height=120 + 32 * max(1, len(bands)), shapes=shapes, annotations=notes)
+    lay.update({"xaxis": {"title": {"text": "lock angle of the failed joint (deg)"}, "gridcolor": "#eee"},
+                "yaxis": {"title": {"text": "active joint"}, "type": "category", "autorange": "reversed"}})
+    return {"data": data, "layout": lay}
