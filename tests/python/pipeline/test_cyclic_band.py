@@ -1,0 +1,98 @@
+"""The band a free J1 of ssrms_bupt (cyclic: a fixed base in orbit) can be locked in, at the
+packaged mission's first state, against the physics of the full arm written here (a numpy model
+of the DH file, tests/python/pipeline/test_cyclic_treat.py): braked in motion with one healthy
+joint j moving, mu (q1(T) - q1(0)) = p1(0) - p1(T) and p1(T) = M_1j(q(T)) qdot_j(T), so joint j's
+band lies within rest +- max over q_j of |M_1j| v_j / mu (rest = q1(0) + p1(0) / mu), and it
+holds the rest angle (v_j = 0). The issue's bound for several joints moving at once,
++- sum_j |M_1j| v_j / mu, is not reached by one joint at a time: a strict xfail until a
+multi-joint controller is there."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+import freeswing as fs
+from test_cyclic_treat import dh_mass_matrix
+
+pytestmark = pytest.mark.slow  # the bands: 6 joints x (25 set-points + 13 cruise speeds) simulations
+
+
+@pytest.fixture(scope="module")
+def j1_at_mission_start(tmp_path_factory):
+    joints = yaml.safe_load(fs.data_path("robots", "ssrms_bupt.yaml").read_text())["joints"]
+    m = pd.read_csv(fs.data_path("missions", "paper_task.csv"))
+    q = m.iloc[0][[f"J{k}_deg" for k in range(1, 8)]].to_numpy(float)
+    dq = m.iloc[0][[f"J{k}_rate_deg_s" for k in range(1, 8)]].to_numpy(float)
+    d = dict(robot=str(fs.data_path("robots", "ssrms_bupt.yaml")), failed_joint="J1",
+             q_at_failure_deg=q.tolist(), dq_at_failure_deg_s=dq.tolist(),
+             lock_angle=dict(samples=300, seeds=1, step_deg=1),
+             planning=dict(tasks=[dict(name="paper_goal", goal=[4.5, 2.4, 0.3])]))
+    p = tmp_path_factory.mktemp("j1") / "j1.json"
+    p.write_text(json.dumps(d))
+    R = fs._core.treat(str(p), str(fs.data_path()), stop_after=fs._core.StopAfter.study)
+    return joints, np.radians(q), np.radians(dq), R
+
+
+def _physics(joints, q, dq):
+    M = dh_mass_matrix(joints, q)
+    mu = M[0, 0] / 5.0  # the default friction: M_pp / 5 s (docs/defaults.md)
+    v = np.radians([j["max_velocity_deg_s"] for j in joints])
+    rest = q[0] + (M @ dq)[0] / mu
+    return M, mu, v, rest
+
+
+def test_each_joints_band_is_within_what_its_momentum_allows(j1_at_mission_start):
+    joints, q, dq, R = j1_at_mission_start
+    M, mu, v, rest = _physics(joints, q, dq)
+    bands = R.adjustment.reachable_bands
+    assert sorted(bands) == [f"J{j}" for j in range(2, 8)]
+    for name, ivs in bands.items():
+        j = int(name[1:]) - 1
+        assert ivs, name
+        lo, hi = np.radians(joints[j]["limits_deg"])
+        peak = 0.0
+        for qj in np.linspace(lo, hi, 181):  # q1 does not enter M: only q_j moves
+            qq = q.copy()
+            qq[j] = qj
+            peak = max(peak, abs(dh_mass_matrix(joints, qq)[0, j]))
+        reach = peak * v[j] / mu
+        flat = np.asarray(ivs, float)
+        assert flat.min() >= rest - reach - 1e-6 and flat.max() <= rest + reach + 1e-6, (name, np.degrees(flat),
+                                                                                          np.degrees([rest, reach]))
+        assert any(a - 1e-6 <= rest <= b + 1e-6 for a, b in ivs), name  # holding still: the rest angle
+    # The widest (J3 here) reaches at least a degree either way: the joint is not pinned to its rest angle.
+    union = np.asarray([iv for ivs in bands.values() for iv in ivs])
+    assert union.min() < rest - np.radians(1) and union.max() > rest + np.radians(1)
+
+
+@pytest.mark.xfail(strict=True, reason="one active joint at a time: the band is about max_j, not sum_j, of "
+                                       "|M_1j| v_j / mu (several joints at once need a multi-joint controller)")
+def test_band_is_at_least_the_sum_over_the_healthy_joints(j1_at_mission_start):
+    joints, q, dq, R = j1_at_mission_start
+    M, mu, v, rest = _physics(joints, q, dq)
+    S = np.sum(np.abs(M[0, 1:]) * v[1:]) / mu
+    union = np.asarray([iv for ivs in R.adjustment.reachable_bands.values() for iv in ivs])
+    assert union.min() <= rest - S and union.max() >= rest + S
+
+
+def test_an_infeasible_atlas_row_of_j1_gives_the_band(j1_at_mission_start, tmp_path):
+    """The atlas row (column reachable_band_deg: the union, flat, in degrees) says which angles the
+    healthy joints could lock J1 at, whatever stage made the row infeasible."""
+    from freeswing.atlas.mission import write_mission
+
+    joints, q, dq, R = j1_at_mission_start
+    m = write_mission(tmp_path / "m.csv", [0.0], [np.degrees(q).tolist()], [np.degrees(dq).tolist()])
+    df = fs.atlas(str(fs.data_path("missions", "paper_task.yaml")), mission=m, joints=["J1"], samples=300, seeds=1,
+                  scheduler="inline", progress=False)
+    row = df.iloc[0]
+    _, _, _, rest = _physics(joints, q, dq)
+    band = np.reshape(row["reachable_band_deg"], (-1, 2))
+    union = np.degrees([iv for ivs in R.adjustment.reachable_bands.values() for iv in ivs])
+    assert band.min() == pytest.approx(union.min(), abs=1e-9) and band.max() == pytest.approx(union.max(), abs=1e-9)
+    assert any(a - 1e-6 <= np.degrees(rest) <= b + 1e-6 for a, b in band)
+    if row["status"] == "infeasible":
+        assert row["message"]
+    else:  # done: locked inside the band
+        assert any(a - 0.05 <= row["locked_at_deg"] <= b + 0.05 for a, b in band)
