@@ -6,8 +6,9 @@ failed_joint: J1
 # Adjustment: J1 cannot be moved by J2 in orbit. Nothing in the 2-DOF model depends on J1's
 # angle (fixed base, no gravity torque about a vertical J1), so J1's momentum changes by friction
 # alone and it comes to rest at q1 + p1/mu whatever J2 does (here at rest: where it failed).
-# adjust_passive refuses any other target with that explanation; the pipeline has to lock J1
-# where it stops (docs/dynamics.md, "Joints no neighbour can move").
+# Rest to rest adjust_passive refuses any other target with that explanation; braked in motion a
+# healthy joint shifts it, and the pipeline locks J1 within the band the healthy joints can brake
+# it at that way (docs/dynamics.md, "Cyclic joints in treat").
 q_at_failure_deg: [116.564965, 60.000000, 44.653440, 105.429059, -76.508486, -87.304642, 168.683867]
 dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]
 seed: 1

@@ -5,8 +5,9 @@ robot: ../robots/ssrms_bupt.yaml
 failed_joint: J7
 # Adjustment: J7 cannot be moved by J6. The last link is axisymmetric about J7 (COM on the axis,
 # Ixx = Iyy), so nothing depends on J7's angle and it is not coupled to J6 at all: it comes to
-# rest where friction stops it. adjust_passive refuses any other target with that explanation;
-# the pipeline has to lock J7 where it stops (docs/dynamics.md).
+# rest where friction stops it. Rest to rest adjust_passive refuses any other target with that
+# explanation; braked in motion (J2 still moving) it is shifted, and the pipeline locks J7 within
+# the band the healthy joints can brake it at that way (docs/dynamics.md, "Cyclic joints in treat").
 q_at_failure_deg: [116.564965, 60.000000, 44.653440, 105.429059, -76.508486, -87.304642, 168.683867]
 dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]
 seed: 1

@@ -139,6 +139,7 @@ PassiveResult passive::pd_shooting_in_motion(const ReducedModel& m, double targe
   RampProfile stop;
   double t_brake = 0;
   bool stopping = false;
+  double t_now = 0;  // the loop's time, for the stop's end below
   struct Shifted {
     const RampProfile* p;
     double t0;
@@ -147,11 +148,15 @@ PassiveResult passive::pd_shooting_in_motion(const ReducedModel& m, double targe
   run_loop(
       ReducedSim(m, mu, o.dt), target, o,
       [&](const ReducedState& x, double t, bool braked) {
+        t_now = t;
         if (braked && stopping) return pd_torque(m, o.gains, Shifted{&stop, t_brake}, mu, o.dt, x, t, true);
         return pd_torque(m, o.gains, ref, mu, o.dt, x, t, braked);
       },
       [&](const ReducedState& x, bool braked) {
-        return braked && stopping && std::abs(x(0) - stop.end()) < o.tol_q && std::abs(x(2)) < o.tol_v;
+        // At rest once the stop's ramp has ended: earlier, |q̇a| < tol_v can hold for a step while
+        // the joint still decelerates at its limit, and the stage would end moving.
+        return braked && stopping && t_now >= t_brake + stop.duration() && std::abs(x(0) - stop.end()) < o.tol_q &&
+               std::abs(x(2)) < o.tol_v;
       },
       [&](const ReducedState& x) {
         t_brake = r.passive_settle_time;

@@ -271,7 +271,7 @@ def _cells(res, s, point):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(INFEASIBLE))
 def test_far_goal_connects_only_through_edges_and_corners(name, tmp_path):
-    """bupt_j1 (J1 locked where it coasts) and bupt_j4 (J4, the elbow, locked): at the fixed
+    """bupt_j1 (J1 locked within the band the healthy joints can brake it at) and bupt_j4 (J4, the elbow, locked): at the fixed
     attitude the degraded arm's workspace on the 0.5 m branch map is thin: its traversable cells
     connect start and goal through edges and corners only. Conservative planning (a move or segment may pass a
     face, edge or corner only if every cell touching it is traversable, i.e. 6-connectivity) has
