@@ -39,6 +39,27 @@ endif()
 
 # Sources by paper stage: cpp/src/<stage>/*.cpp; private headers in cpp/src/detail/.
 file(GLOB_RECURSE FREESWING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
+# CasADi (its C++ library, headers, CMake config and bundled IPOPT come with the pip wheel
+# `casadi`, tools/setup.sh): the ocp controller (cpp/src/dynamics/controller_ocp*.cpp). Found
+# through the Python that has it; without it the ocp sources are left out and ocp is unregistered.
+option(FREESWING_WITH_CASADI "Build the ocp controller on CasADi/IPOPT (pip casadi)" ON)
+if(FREESWING_WITH_CASADI AND NOT casadi_DIR)
+  find_program(FREESWING_PY3 NAMES python3 python)
+  if(FREESWING_PY3)
+    execute_process(COMMAND ${FREESWING_PY3} -c "import casadi, os; print(os.path.join(os.path.dirname(casadi.__file__), 'cmake'))"
+      OUTPUT_VARIABLE FREESWING_CASADI_CMAKE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _casadi_rc)
+    if(_casadi_rc EQUAL 0 AND EXISTS "${FREESWING_CASADI_CMAKE}/casadi-config.cmake")
+      set(casadi_DIR ${FREESWING_CASADI_CMAKE})
+    endif()
+  endif()
+endif()
+if(FREESWING_WITH_CASADI)
+  find_package(casadi CONFIG QUIET)
+endif()
+if(NOT casadi_FOUND)
+  list(FILTER FREESWING_SOURCES EXCLUDE REGEX "controller_ocp[^/]*\\.cpp$")
+  message(STATUS "freeswing: casadi not found (pip install casadi): the ocp controller is not built")
+endif()
 add_library(freeswing_core STATIC ${FREESWING_SOURCES})
 target_include_directories(freeswing_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
@@ -51,6 +72,17 @@ if(TARGET assimp::assimp)
   target_link_libraries(freeswing_core PRIVATE assimp::assimp)
 else()
   target_link_libraries(freeswing_core PRIVATE ${ASSIMP_LIBRARIES})
+endif()
+if(casadi_FOUND)
+  # The wheel's libraries sit in its package folder: the rpath lets apps, tests and _core find
+  # libcasadi and its plugins (IPOPT is loaded by CasADi at run time from the same folder).
+  get_target_property(_casadi_lib casadi::casadi IMPORTED_LOCATION_RELEASE)
+  get_filename_component(FREESWING_CASADI_LIBDIR "${_casadi_lib}" DIRECTORY)
+  target_link_libraries(freeswing_core PUBLIC casadi::casadi)
+  target_compile_definitions(freeswing_core PUBLIC FREESWING_HAVE_CASADI=1)
+  set(CMAKE_BUILD_RPATH ${CMAKE_BUILD_RPATH} ${FREESWING_CASADI_LIBDIR})
+  set(CMAKE_INSTALL_RPATH ${CMAKE_INSTALL_RPATH} ${FREESWING_CASADI_LIBDIR})
+  message(STATUS "freeswing: casadi ${casadi_VERSION} from ${FREESWING_CASADI_LIBDIR}")
 endif()
 if(ompl_FOUND OR OMPL_FOUND)
   target_include_directories(freeswing_core PUBLIC ${OMPL_INCLUDE_DIRS})
