@@ -1,4 +1,5 @@
 #include "freeswing/dynamics/active_joints.hpp"
+#include "freeswing/dynamics/controller.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -88,11 +89,16 @@ std::vector<int> active_candidates(int n, int failed, const ActiveSpec& spec, co
   switch (spec.kind) {
     case ActiveSpec::Kind::Side: return {side_joint(n, failed, spec.side)};
     case ActiveSpec::Kind::Joint: check(spec.joints.at(0)); return {spec.joints[0]};
-    case ActiveSpec::Kind::Several:
+    case ActiveSpec::Kind::Several: {
       for (int j : spec.joints) check(j);
-      throw InputError(field + ": '" + spec.text() + "' asks for several active joints at once, which needs a "
-                       "multi-joint controller; none is registered in this build (give one joint, or auto to "
-                       "try every single one)");
+      bool several = false;
+      for (const auto& c : controller_registry()) several = several || c.spec.several_joints;
+      if (!several)
+        throw InputError(field + ": '" + spec.text() + "' asks for several active joints at once, which needs a "
+                         "multi-joint controller; none is registered in this build (give one joint, or auto to "
+                         "try every single one)");
+      return {};  // no single joint: several_active_joints() gives the set
+    }
     default: break;
   }
   std::vector<int> c{side_joint(n, failed, ActiveSide::Front)};
@@ -100,6 +106,23 @@ std::vector<int> active_candidates(int n, int failed, const ActiveSpec& spec, co
     for (int j : {failed - d, failed + d})
       if (j >= 0 && j < n && std::find(c.begin(), c.end(), j) == c.end()) c.push_back(j);
   return c;
+}
+
+}  // namespace freeswing
+
+namespace freeswing {
+
+std::vector<int> several_active_joints(int n, int failed, const ActiveSpec& spec, const std::string& field) {
+  if (spec.kind == ActiveSpec::Kind::Several && !spec.joints.empty()) {
+    (void)active_candidates(n, failed, spec, field);  // range and failed-joint checks
+    std::vector<int> v = spec.joints;
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+  std::vector<int> v;
+  for (int j = 0; j < n; ++j)
+    if (j != failed) v.push_back(j);
+  return v;
 }
 
 }  // namespace freeswing

@@ -6,6 +6,13 @@ namespace freeswing {
 
 std::unique_ptr<PassiveController> make_pd_shooting_controller();  // controller_pd_shooting.cpp
 std::unique_ptr<PassiveController> make_pfl_controller();          // controller_pfl.cpp
+#ifdef FREESWING_HAVE_CASADI
+std::unique_ptr<PassiveController> make_ocp_controller();          // controller_ocp.cpp
+#endif
+
+PassiveResult PassiveController::run_several(const SeveralJointsProblem&) const {
+  throw InputError("this controller drives one active joint (several joints at once: controller ocp)");
+}
 
 namespace {
 std::vector<ControllerInfo>& registry() {
@@ -27,6 +34,27 @@ std::vector<ControllerInfo>& registry() {
         {"omega_n", "zeta", "pfl_duration", "min_coupling", "enforce_active_limits"}},
        make_pfl_controller},
     };
+#ifdef FREESWING_HAVE_CASADI
+    {
+      ControllerInfo ocp{{"ocp",
+                          "several active joints at once by optimal control on the whole arm: direct multiple "
+                          "shooting of the full n-joint dynamics (CasADi AD, IPOPT), free duration T, objective "
+                          "T + effort_weight * integral of sum (qdd_j / a_max_j)^2; the passive joint unactuated "
+                          "(its friction only), every active joint's limits as constraints",
+                          true,
+                          {"omega_n", "zeta"}},
+                         make_ocp_controller};
+      ocp.spec.several_joints = true;
+      ocp.spec.params = {
+          {"intervals", 24, 4, 400, "shooting intervals N over the duration T"},
+          {"substeps", 2, 1, 20, "RK4 steps per shooting interval"},
+          {"effort_weight", 0.05, 0, 1e4, "w of T + w * integral of sum (qdd_j / a_max_j)^2 dt (s per unit)"},
+          {"max_iter", 600, 1, 1e5, "IPOPT iterations"},
+          {"guess_duration", 0, 0, 1e5, "s, T of the initial guess without a warm start (0: from the limits)"},
+      };
+      v.push_back(std::move(ocp));
+    }
+#endif
     for (auto& c : v)
       if (c.spec.name == "pd-shooting") c.spec.settling_scan = true;
     return v;

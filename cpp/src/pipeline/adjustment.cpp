@@ -40,7 +40,55 @@ void check_target(const Joint& P, double target) {
 
 ReducedModel adjustment_model(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
                               const AdjustmentOptions& o) {
-  return ReducedModel(robot, failed, q, active_candidates(robot.n(), failed, o.active).front(), o.gravity, dq);
+  const std::vector<int> c = active_candidates(robot.n(), failed, o.active);
+  return ReducedModel(robot, failed, q, c.empty() ? several_active_joints(robot.n(), failed, o.active).front() : c.front(),
+                      o.gravity, dq);
+}
+
+// Stage 1 by a several-joint controller (ocp) moving `active` at once: fills r as the
+// single-joint stage does, from the whole-arm series of its simulated motion.
+void run_several_stage(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
+                       const std::vector<int>& active, double target, const AdjustmentOptions& o,
+                       const ControllerInfo& ctl, const PassiveResult* warm, int warm_active, AdjustmentResult& r) {
+  const int n = robot.n();
+  const ReducedModel model(robot, failed, q, active.front(), o.gravity, dq);
+  r.failed = failed;
+  r.active = active.front();
+  r.active_joint = robot.joints()[r.active].name;
+  r.axis_relation = to_string(model.axis_relation());
+  r.q_failure = q;
+  r.dq_failure = dq.size() ? dq : Eigen::VectorXd::Zero(n);
+  r.pose_at_failure = fk(robot, q.data());
+  r.target = target;
+  r.limits = motion_limits(robot, o.limits);
+  check_target(robot.joints()[failed], target);
+  SeveralJointsProblem p;
+  p.robot = &robot, p.failed = failed, p.q = q, p.dq = r.dq_failure, p.active = active, p.gravity = o.gravity;
+  p.target = target, p.o = o.passive, p.o.controller = ctl.spec.name;
+  if (ctl.spec.name != o.passive.controller) p.o.params.clear();  // the asked controller's own
+  p.friction = friction_for(model, o.passive);
+  p.max_velocity = r.limits.velocity, p.max_acceleration = r.limits.acceleration, p.max_torque = r.limits.torque;
+  p.warm = warm, p.warm_active = warm_active;
+  r.passive_options = p.o;
+  r.passive_options.friction = p.friction;
+  r.passive_options.active_max_velocity = r.limits.velocity(r.active);
+  r.passive_options.active_max_acceleration = r.limits.acceleration(r.active);
+  r.passive = ctl.make()->run_several(p);
+  r.passive.limits.velocity_source = r.limits.velocity_source[r.active];
+  r.passive.limits.acceleration_source = r.limits.acceleration_source[r.active];
+  r.lock_angle = r.passive.passive_final;
+  r.q_post_brake = r.passive.q_final;
+  r.q_post_brake(failed) = r.lock_angle;
+  r.max_ee_excursion = o.max_ee_excursion;
+  const Series& S = r.passive.series;
+  r.passive_excursion.resize(S.t.size());
+  double ex = 0;
+  for (size_t i = 0; i < S.t.size(); ++i) {
+    r.passive_excursion[i] = (fk(robot, &S.Q[i * n]).p - r.pose_at_failure.p).norm();
+    ex = std::max(ex, r.passive_excursion[i]);
+  }
+  r.passive_max_ee_excursion = ex;
+  r.passive_joint_torque = S.Tau;
 }
 
 void run_passive_stage(const Robot& robot, const ReducedModel& model, double target, const AdjustmentOptions& o,
@@ -141,23 +189,33 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   // The state at failure (dq's size, finiteness, magnitude) is checked by building one model
   // here: inside the attempts below a refusal is a finding about that attempt, not bad input.
   if (!cand.empty()) (void)ReducedModel(robot, failed, q, cand.front(), o.gravity, dq);
-  std::vector<std::string> controllers{o.passive.controller};
-  if (o.other_controllers)
-    for (const auto& c : controller_names())
-      if (c != o.passive.controller) controllers.push_back(c);
+  // Single-joint controllers over the single candidates; the several-joint one (ocp) after them.
+  const bool asked_several = find_controller(o.passive.controller).spec.several_joints;
+  std::vector<std::string> controllers;
+  if (!asked_several) controllers.push_back(o.passive.controller);
+  if (o.other_controllers || asked_several)
+    for (const auto& c : controller_registry())
+      if (c.spec.name != o.passive.controller && !c.spec.several_joints) controllers.push_back(c.spec.name);
+  // Several joints asked for: the single-joint motions of its joints are only warm starts.
+  const bool several = o.active.kind == ActiveSpec::Kind::Several || asked_several;
+  const bool one_asked = o.active.kind == ActiveSpec::Kind::Joint || o.active.kind == ActiveSpec::Kind::Side;
+  const std::vector<int> several_set = one_asked ? cand : several_active_joints(robot.n(), failed, o.active);
+  const std::vector<int> warm_cand = several ? several_set : cand;
+  if (several) controllers = {"pd-shooting"};
   std::vector<ActiveAttempt> attempts;
   std::optional<AdjustmentResult> best, unsettled;
   int best_attempt = -1;
   for (const std::string& ctl : controllers) {
-    for (size_t i = 0; i < cand.size(); ++i) {
+    for (size_t i = 0; i < warm_cand.size(); ++i) {
       ActiveAttempt at;
       at.controller = ctl;
-      at.active = cand[i];
+      at.active = warm_cand[i];
       AdjustmentResult tr;
       try {
-        const ReducedModel model(robot, failed, q, cand[i], o.gravity, dq);
+        const ReducedModel model(robot, failed, q, warm_cand[i], o.gravity, dq);
         AdjustmentOptions oc = o;
         oc.passive.controller = ctl;
+        if (ctl != o.passive.controller) oc.passive.params.clear();  // the asked controller's own
         run_passive_stage(robot, model, target, oc, tr);
         at.reached = tr.passive.settled;
         at.closest = tr.passive.passive_final;
@@ -177,9 +235,38 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
         best_attempt = static_cast<int>(attempts.size()) - 1;
       }
       // The paper's choice (the first candidate) is kept whenever it reaches.
-      if (best && i == 0) break;
+      if (best && i == 0 && !several) break;
     }
     if (best) break;
+  }
+  // Several joints at once (ocp): asked for, or auto once no single joint reaches.
+  const ControllerInfo* multi = nullptr;
+  for (const auto& c : controller_registry())
+    if (c.spec.several_joints && (!multi || c.spec.name == o.passive.controller)) multi = &c;
+  if (multi && (several || (o.active.kind == ActiveSpec::Kind::Auto && !best && o.other_controllers))) {
+    const std::vector<int>& set = several_set;
+    ActiveAttempt at;
+    at.controller = multi->spec.name;
+    at.active = set.front();
+    at.joints = set;
+    AdjustmentResult tr;
+    try {
+      run_several_stage(robot, failed, q, dq, set, target, o, *multi, best ? &best->passive : nullptr,
+                        best ? best->active : -1, tr);
+      at.reached = tr.passive.settled;
+      at.closest = tr.passive.passive_final;
+      at.passive_settle_time = tr.passive.passive_settle_time;
+    } catch (const InputError& e) {
+      at.message = e.what();
+    }
+    attempts.push_back(at);
+    // Asked for several joints: the ocp motion is the answer; auto: it reaches where no single joint did.
+    if (at.reached && (several || !best)) {
+      best = std::move(tr);
+      best_attempt = static_cast<int>(attempts.size()) - 1;
+    } else if (several) {
+      best.reset();
+    }
   }
   // Closest angles of the refused attempts from the bands, where they were computed.
   for (auto& at : attempts)
@@ -207,7 +294,7 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
     r.failed = failed;
     r.target = target;
     if (!unsettled) {
-      r.active = cand.front();
+      r.active = cand.empty() ? warm_cand.front() : cand.front();
       r.active_joint = robot.joints()[r.active].name;
       r.q_failure = q;
       r.dq_failure = dq.size() ? dq : Eigen::VectorXd::Zero(robot.n());
@@ -232,12 +319,18 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   r.active_spec = o.active.text();
   std::ostringstream d;
   const ActiveAttempt& w = attempts[best_attempt];
-  d << w.controller << " with " << jn(w.active);
-  if (best_attempt == 0)
+  d << w.controller << " with ";
+  if (w.joints.empty()) d << jn(w.active);
+  else
+    for (size_t i = 0; i < w.joints.size(); ++i) d << (i ? "+" : "") << jn(w.joints[i]);
+  if (!w.joints.empty() && several)
+    d << ": as asked (several joints at once)";
+  else if (best_attempt == 0)
     d << (cand.size() > 1 ? ": the paper's choice (the failed joint's neighbour) reaches the target"
                           : ": as asked");
   else {
-    d << ": the earliest brake (" << w.passive_settle_time << " s) among the joints that reach the target; passed over:";
+    d << (w.joints.empty() ? ": the earliest brake (" : ": no single joint reaches the target; several at once brake it at (")
+      << w.passive_settle_time << " s)" << (w.joints.empty() ? " among the joints that reach the target" : "") << "; passed over:";
     for (size_t i = 0; i < attempts.size(); ++i)
       if (static_cast<int>(i) == best_attempt)
         continue;

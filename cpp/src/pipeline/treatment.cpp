@@ -543,6 +543,8 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
       AdjustmentOptions same = ao;
       same.active.kind = ActiveSpec::Kind::Joint;
       same.active.joints = {R.adjustment.active};
+      if (R.adjustment.passive.active_joints.size() > 1)  // ocp: the same joints at once
+        same.active.kind = ActiveSpec::Kind::Several, same.active.joints = R.adjustment.passive.active_joints;
       same.passive.controller = R.adjustment.passive.controller;
       same.other_controllers = false;
       if (!R.adjustment.passive.brake_in_motion && same.passive.brake == "auto") same.passive.brake = "settled";

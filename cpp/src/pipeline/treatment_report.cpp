@@ -59,10 +59,25 @@ void write_adjustment(JsonWriter& j, const AdjustmentResult& a, double max_ee_ex
   j.field("controller", P.controller).field("active_joint", a.active_joint).field("axis_relation", a.axis_relation);
   // Which active joint and controller decided, what else was tried, and the per-joint bands.
   j.field("active_spec", a.active_spec).field("decision", a.decision);
-  j.key("active_joints").array(std::vector<std::string>{a.active_joint});
+  std::vector<std::string> act{a.active_joint};
+  if (P.active_joints.size() > 1) {
+    act.clear();
+    for (int i : P.active_joints) act.push_back("J" + std::to_string(i + 1));
+  }
+  j.key("active_joints").array(act);
+  if (!P.solver_status.empty()) {  // ocp: what IPOPT did
+    j.key("ocp").begin_object().field("solver_status", P.solver_status).field("iterations", P.solver_iterations);
+    j.field("duration_s", P.reference_duration).field("solve_cpu_s", P.solve_seconds);
+    j.field("warm_started", P.warm_started).end_object();
+  }
   j.key("attempts").begin_array();
   for (const auto& t : a.attempts) {
     j.begin_object().field("controller", t.controller).field("active_joint", "J" + std::to_string(t.active + 1));
+    if (!t.joints.empty()) {
+      std::vector<std::string> js;
+      for (int i : t.joints) js.push_back("J" + std::to_string(i + 1));
+      j.key("active_joints").array(js);
+    }
     j.field("reached", t.reached).field("passive_settle_time_s", t.passive_settle_time);
     j.field("closest_deg", t.closest * kDegPerRad).field("message", t.message).end_object();
   }
@@ -167,9 +182,10 @@ std::vector<SeriesTable> adjustment_series(const AdjustmentResult& a) {
     for (size_t i = 0; i < S.t.size(); ++i) {
       T.values.insert(T.values.end(), {S.t[i], S.qa[i] * kDegPerRad, S.qp[i] * kDegPerRad, S.dqa[i] * kDegPerRad,
                                        S.dqp[i] * kDegPerRad, S.tau[i], a.passive_excursion[i]});
+      const bool whole = S.n_all == n && S.Q.size() == S.t.size() * static_cast<size_t>(n);  // ocp: every joint
       for (int k = 0; k < n; ++k) {
-        const double q = k == a.active ? S.qa[i] : k == a.failed ? S.qp[i] : a.q_failure(k);
-        const double v = k == a.active ? S.dqa[i] : k == a.failed ? S.dqp[i] : 0.0;
+        const double q = whole ? S.Q[i * n + k] : k == a.active ? S.qa[i] : k == a.failed ? S.qp[i] : a.q_failure(k);
+        const double v = whole ? S.dQ[i * n + k] : k == a.active ? S.dqa[i] : k == a.failed ? S.dqp[i] : 0.0;
         T.values.insert(T.values.end(), {q * kDegPerRad, v * kDegPerRad, all ? a.passive_joint_torque[i * n + k] : NAN});
       }
     }

@@ -6,8 +6,8 @@
 //               single healthy joint; the default
 //   front, back the paper's neighbour J(k−1) / J(k+1)
 //   J3          that joint
-//   [J3, J5], all  several joints at once (needs a multi-joint controller; none is registered in
-//               this build, so these are refused with a message saying so)
+//   [J3, J5], all  several joints at once by the multi-joint controller ocp (controller_ocp.cpp;
+//               refused with a message saying so where the build has no CasADi)
 #include <string>
 #include <vector>
 
@@ -32,5 +32,8 @@ ActiveSpec parse_active_spec(const std::string& text, const std::string& field =
 // outward (nearer first, proximal before distal at equal distance). InputError naming `field` for
 // an out-of-range or failed joint, and for Several (no multi-joint controller is registered).
 std::vector<int> active_candidates(int n, int failed, const ActiveSpec& spec, const std::string& field = "active");
+// The joints a several-joint controller (ocp) moves at once: Several's list (checked), else every
+// healthy joint (all, and auto once every single joint has failed); sorted, 0-based.
+std::vector<int> several_active_joints(int n, int failed, const ActiveSpec& spec, const std::string& field = "active");
 
 }  // namespace freeswing

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/dynamics/ocp.hpp"
 #include "freeswing/dynamics/underactuated.hpp"
 
 namespace freeswing {
@@ -22,6 +23,8 @@ class PassiveController {
   // joint is braked at target and the active joint is at rest (or t_max); InputError when the
   // controller cannot (naming why).
   virtual PassiveResult run(const ReducedModel& m, double target, const PassiveOptions& o) const = 0;
+  // Several active joints on the whole arm (ControllerSpec::several_joints); the others refuse.
+  virtual PassiveResult run_several(const SeveralJointsProblem& p) const;
 };
 
 // A parameter a controller declares for itself (as OMPL planners do with declareParam): the
@@ -46,6 +49,9 @@ struct ControllerSpec {
   // the range the scan reaches.
   bool settling_scan = false;
   std::vector<ControllerParam> params;  // its own parameters (PassiveOptions::params)
+  // Drives several joints at once on the whole arm (run_several): active: [J3, J5] | all, and
+  // auto once every single joint has failed; not tried as a single-joint controller by auto.
+  bool several_joints = false;
 };
 
 struct ControllerInfo {

@@ -118,6 +118,10 @@ struct PassiveOptions {
 
 struct Series {
   std::vector<double> t, qa, qp, dqa, dqp, tau;
+  // Several active joints (ocp): every joint's angle, rate and torque per sample (row-major,
+  // samples × n_all); empty otherwise. qa, dqa, tau are then the first active joint's.
+  int n_all = 0;
+  std::vector<double> Q, dQ, Tau;
 };
 
 // The active joint's limits actually used (resolved from PassiveOptions and the robot file).
@@ -152,6 +156,12 @@ struct PassiveResult {
   bool brake_in_motion = false;      // pd-shooting's in-motion mode decided
   double cruise_speed = NAN;         // rad/s, its active joint's cruise speed
   double active_speed_at_brake = NAN;  // rad/s, the active joint's speed when the brake engaged
+  std::vector<int> active_joints;    // ocp: every joint it moved (0-based); empty: the model's one
+  Eigen::VectorXd q_final;           // ocp: the whole arm once the active joints are at rest
+  std::string solver_status;         // ocp: IPOPT's status
+  int solver_iterations = 0;
+  double solve_seconds = NAN;        // ocp: CPU time of building and solving the NLP
+  bool warm_started = false;         // ocp: from a single-joint motion
   Series series;
 };
 

@@ -43,7 +43,8 @@ struct AdjustmentOptions {
 // One (controller, active joint) tried by the passive stage, in order.
 struct ActiveAttempt {
   std::string controller;
-  int active = 0;                      // 0-based
+  int active = 0;                      // 0-based (the first of `joints` for a several-joint controller)
+  std::vector<int> joints;             // several at once (ocp): all of them; empty: `active` alone
   bool reached = false;                // the passive joint was braked at the target
   double passive_settle_time = NAN;    // s, when reached
   double closest = NAN;                // rad: where it ended, or the nearest angle of its band
