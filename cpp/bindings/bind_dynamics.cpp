@@ -170,6 +170,11 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readwrite("brake_in_motion", &PassiveResult::brake_in_motion, "pd-shooting braked the passive joint in motion")
       .def_readwrite("cruise_speed", &PassiveResult::cruise_speed, "rad/s, the active joint's cruise speed (in motion)")
       .def_readwrite("active_speed_at_brake", &PassiveResult::active_speed_at_brake, "rad/s, when the brake engaged")
+      .def_readwrite("active_joints", &PassiveResult::active_joints, "ocp: the 0-based joints it moved at once")
+      .def_readwrite("solver_status", &PassiveResult::solver_status, "ocp: IPOPT's return status")
+      .def_readwrite("solver_iterations", &PassiveResult::solver_iterations, "ocp: IPOPT iterations")
+      .def_readwrite("solve_seconds", &PassiveResult::solve_seconds, "ocp: CPU s of building and solving the NLP")
+      .def_readwrite("warm_started", &PassiveResult::warm_started, "ocp: warm-started from a single-joint motion")
       .def_readwrite("series", &PassiveResult::series);
   typed(pres, {"controller", "settled", "passive_final", "passive_settle_time", "active_final", "peak_torque"});
   with_json<PassiveResult>(pres);
@@ -460,7 +465,8 @@ void bind_dynamics(pybind11::module_& m) {
          const std::string& controller, double omega_n, double zeta, const pyb::object& friction,
          double friction_tau, const pyb::object& final_q, const std::string& active, const pyb::object& gravity,
          double dt, const pyb::object& dq, double pfl_duration, double min_coupling, bool enforce_active_limits,
-         const pyb::object& limits, double max_ee_excursion, double t_max, const std::string& brake, int band_samples) {
+         const pyb::object& limits, double max_ee_excursion, double t_max, const std::string& brake, int band_samples,
+         const pyb::dict& params) {
         const int k = one_joint(r, failed_joint, "failed_joint");
         const Eigen::VectorXd qv = config(r, q, "q");
         Eigen::VectorXd dqv = Eigen::VectorXd::Zero(r.n());
@@ -486,6 +492,7 @@ void bind_dynamics(pybind11::module_& m) {
         p.min_coupling = min_coupling;
         p.enforce_active_limits = enforce_active_limits;
         p.brake = brake;
+        for (const auto& [key, val] : params) p.params[pyb::cast<std::string>(key)] = pyb::cast<double>(val);
         require(band_samples == 0 || band_samples >= 2, "band_samples: must be 0 (none) or >= 2");
         o.band_samples = band_samples;
         Eigen::VectorXd fq;
@@ -507,7 +514,7 @@ void bind_dynamics(pybind11::module_& m) {
       pyb::arg("enforce_active_limits") = PassiveOptions{}.enforce_active_limits,
       pyb::arg("limits") = pyb::none(), pyb::arg("max_ee_excursion") = NAN,
       pyb::arg("t_max") = PassiveOptions{}.t_max, pyb::arg("brake") = PassiveOptions{}.brake,
-      pyb::arg("band_samples") = AdjustmentOptions{}.band_samples,
+      pyb::arg("band_samples") = AdjustmentOptions{}.band_samples, pyb::arg("params") = pyb::dict(),
       "Both adjustment stages, the C++ implementation `treat` uses. Returns an AdjustmentResult "
       "(radians; its to_json() is summary.json's 'adjustment' object, its tables() the CSV files').");
 

@@ -62,15 +62,17 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
            gravity=None, dt: float = _D.dt, dq=None, pfl_duration: float = _D.pfl_duration,
            min_coupling: float = _D.min_coupling, enforce_active_limits: bool = _D.enforce_active_limits, limits=None,
            max_ee_excursion_m=None, t_max: float = _D.t_max, brake: str = _D.brake,
-           band_samples: int = 25) -> _core.AdjustmentResult:
+           band_samples: int = 25, params=None) -> _core.AdjustmentResult:
     """Both stages of the failure treatment from the configuration ``q`` (rad) and velocities
     ``dq`` (rad/s; None = at rest) at failure, the passive joint driven to ``target`` (rad).
 
     ``active``: ``"auto"`` (the paper's neighbour if it reaches the target, else the single
     healthy joint that brakes the passive one soonest; then the other registered controllers),
-    ``"front"``, ``"back"``, a joint ``"J3"`` (or several, ``["J3", "J5"]`` / ``"all"``: refused,
-    no multi-joint controller is registered). The result's ``decision``, ``attempts`` and
-    ``reachable_bands`` say what was tried and what each healthy joint can reach.
+    ``"front"``, ``"back"``, a joint ``"J3"``, or several at once, ``["J3", "J5"]`` / ``"all"``
+    (the ``ocp`` controller; auto tries it with every healthy joint once no single one reaches).
+    The result's ``decision``, ``attempts`` and ``reachable_bands`` say what was tried and what
+    each healthy joint can reach. ``params``: the controller's own parameters by name (e.g.
+    ``{"intervals": 16}`` for ocp; ``freeswing.controllers()``).
 
     ``brake``: ``"auto"`` (rest to rest where it reaches, else braked in motion: the passive joint
     braked at rest while the active joint still moves, which then stops within its limits),
@@ -96,4 +98,4 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
                         pfl_duration=pfl_duration, min_coupling=min_coupling,
                         enforce_active_limits=enforce_active_limits, limits=limits,
                         max_ee_excursion=math.nan if max_ee_excursion_m is None else float(max_ee_excursion_m),
-                        t_max=t_max, brake=brake, band_samples=band_samples)
+                        t_max=t_max, brake=brake, band_samples=band_samples, params=dict(params or {}))

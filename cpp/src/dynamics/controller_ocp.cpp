@@ -207,6 +207,8 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
     tmax[j] = p.max_torque.size() && p.max_torque(i) > 0 ? margin * p.max_torque(i) : 0;
   }
 
+  // The passive joint's aim at T: the target at rest, corrected below by the simulated miss.
+  double aim_q = p.target, aim_v = 0;
   auto solve = [&](const DM& X0, const DM& U0, double T0, casadi::Dict& stats, DM& Xs, DM& Us, double& Ts) {
     casadi::Opti opti;
     MX X = opti.variable(L.nx(), N + 1), U = opti.variable(m, N), T = opti.variable();
@@ -217,19 +219,33 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
       const int i = p.active[j];
       opti.subject_to(X(L.q(j), 0) == p.q(i));
       opti.subject_to(X(L.dq(j), 0) == dq0(i));
-      opti.subject_to(opti.bounded(lo[j], X(L.q(j), Slice()), hi[j]));
+      // Positions kept a hair inside the limits (tracking and the cubic between checks).
+      const double inset = std::min(0.1 * kRadPerDeg, 0.01 * (hi[j] - lo[j]));
+      opti.subject_to(opti.bounded(lo[j] + inset, X(L.q(j), Slice()), hi[j] - inset));
       opti.subject_to(opti.bounded(-vmax[j], X(L.dq(j), Slice()), vmax[j]));
       opti.subject_to(opti.bounded(-amax[j], X(L.a(j), Slice()), amax[j]));
+      // Between nodes (constant jerk: q cubic, q̇ quadratic) at quarter points too.
+      {
+        const MX q0 = X(L.q(j), Slice(0, N)), v0 = X(L.dq(j), Slice(0, N)), a0 = X(L.a(j), Slice(0, N));
+        const MX jr = U(j, Slice());
+        for (double fr : {0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}) {
+          const MX sI = fr * hN;
+          const MX qs = q0 + v0 * sI + a0 * sI * sI / 2 + jr * sI * sI * sI / 6;
+          const MX vs = v0 + a0 * sI + jr * sI * sI / 2;
+          opti.subject_to(opti.bounded(lo[j] + inset, qs, hi[j] - inset));
+          opti.subject_to(opti.bounded(-vmax[j], vs, vmax[j]));
+        }
+      }
       // Able to stop within the position limits after the brake, at the acceleration limit.
       const MX vT = X(L.dq(j), N), qT = X(L.q(j), N);
-      opti.subject_to(vT * fabs(vT) <= 2 * amax[j] * (hi[j] - qT));
-      opti.subject_to(-vT * fabs(vT) <= 2 * amax[j] * (qT - lo[j]));
+      opti.subject_to(vT * fabs(vT) <= 2 * amax[j] * (hi[j] - inset - qT));
+      opti.subject_to(-vT * fabs(vT) <= 2 * amax[j] * (qT - lo[j] - inset));
     }
     opti.subject_to(X(L.q(m), 0) == p.q(k));
     opti.subject_to(X(L.dq(m), 0) == dq0(k));
     if (p.o.passive_stops) opti.subject_to(opti.bounded(P.lower, X(L.q(m), Slice()), P.upper));
-    opti.subject_to(X(L.q(m), N) == p.target);
-    opti.subject_to(X(L.dq(m), N) == 0);
+    opti.subject_to(X(L.q(m), N) == aim_q);
+    opti.subject_to(X(L.dq(m), N) == aim_v);
     bool any_torque = false;
     for (double t : tmax) any_torque = any_torque || t > 0;
     if (any_torque) {
@@ -243,7 +259,7 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
       effort += sumsqr(X(L.a(j), Slice(0, N)) / amax[j]);
       jerk += sumsqr(U(j, Slice()) / amax[j]);
     }
-    opti.minimize(T + w * effort * hN + 1e-4 * jerk * hN);
+    opti.minimize(T + w * effort * hN + 1e-3 * jerk * hN);
     opti.set_initial(X, X0);
     opti.set_initial(U, U0);
     opti.set_initial(T, T0);
@@ -252,10 +268,16 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
                        {"tol", 1e-9},               {"constr_viol_tol", 1e-10},
                        {"acceptable_tol", 1e-7},    {"sb", "yes"},
                        {"mu_strategy", "adaptive"}, {"max_cpu_time", std::max(1.0, 4 * p.o.t_max)}};
+    if (prm.at("exact_hessian") == 0) sopts["hessian_approximation"] = "limited-memory";
     opti.solver("ipopt", popts, sopts);
-    casadi::OptiSol sol = opti.solve_limited();
-    stats = opti.stats();
-    Xs = sol.value(X), Us = sol.value(U), Ts = static_cast<double>(sol.value(T));
+    try {
+      casadi::OptiSol sol = opti.solve_limited();
+      stats = opti.stats();
+      Xs = sol.value(X), Us = sol.value(U), Ts = static_cast<double>(sol.value(T));
+    } catch (const std::exception& e) {  // a failed solve (restoration failure, …): not this guess
+      stats = opti.stats();
+      if (!stats.count("return_status")) stats["return_status"] = std::string("error");
+    }
   };
 
   // Initial guesses: the warm start (a single-joint motion resampled at the nodes), else a loop
@@ -314,19 +336,25 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
     }
   }
 
-  DM Xs, Us;
+  DM Xs, Us = DM::zeros(m, N);
   double Ts = NAN;
   std::string status;
   int iters = 0;
-  bool ok = false, warm_used = false;
+  bool warm_used = false;
+  // The solver's model integrates each interval by RK4, the simulation by far finer steps: the
+  // passive joint's miss at T is that discretization error, nearly the same for a nearby aim. So
+  // the aim is shifted by the miss and the problem re-solved from its solution (at most 3 times).
+  const int max_pass = 4;
+  for (int pass = 0; pass < max_pass; ++pass) {
+  bool ok = false;
   for (size_t g = 0; g < guesses.size() && !ok; ++g) {
     casadi::Dict stats;
-    DM U0 = DM::zeros(m, N);
+    const DM U0 = pass ? Us : DM::zeros(m, N);
     solve(guesses[g].first, U0, guesses[g].second, stats, Xs, Us, Ts);
     status = stats.count("return_status") ? stats.at("return_status").get_str() : "?";
     iters += stats.count("iter_count") ? static_cast<int>(stats.at("iter_count")) : 0;
     ok = status == "Solve_Succeeded" || status == "Solved_To_Acceptable_Level";
-    warm_used = ok && p.warm && g == 0 && p.warm->settled;
+    if (pass == 0) warm_used = ok && p.warm && g == 0 && p.warm->settled;
   }
   const double solve_cpu = cpu_seconds() - t0;
   if (report) {
@@ -352,6 +380,8 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
   };
 
   // Simulation: steps aligned with the intervals, at most o.dt.
+  double eq = 0, ev = 0;
+  bool miss = false;
   OcpSim sim(p);
   const int per = std::max(1, static_cast<int>(std::ceil(hI / p.o.dt - 1e-9)));
   const double dts = hI / per;
@@ -422,8 +452,10 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
   for (int st = 0;; ++st) {
     if (!braked && st == steps) {
       // The brake instant T: the passive joint must be at the target, at rest.
-      const double eq = q(k) - p.target, ev = dq(k);
+      eq = q(k) - p.target, ev = dq(k);
       if (!(std::abs(eq) <= p.o.tol_q && std::abs(ev) <= p.o.tol_v)) {
+        miss = true;
+        if (pass + 1 < max_pass) break;
         std::ostringstream s;
         s << "ocp: the simulated motion ends " << P.name << " at " << deg(q(k)) << " deg, rate " << ev * kDegPerRad
           << " deg/s (IPOPT's plan: " << deg(p.target) << " deg at rest after " << Ts << " s); off by more than tol";
@@ -468,6 +500,11 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
     t = (st + 1) * dts;
     if (t > p.o.t_max + t_stop_end + t_hold + 1) break;
   }
+  if (miss) {
+    aim_q -= eq, aim_v -= ev;
+    guesses = {{Xs, Ts}};
+    continue;
+  }
   if (!violation.empty()) throw InputError("ocp: the simulated motion breaks a limit: " + violation);
   if (peak_v > 1 + 1e-6 || peak_a > 1 + 1e-6 || peak_tau > 1 + 1e-6) {
     std::ostringstream s;
@@ -492,7 +529,10 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
   R.solver_iterations = iters;
   R.solve_seconds = solve_cpu;
   R.warm_started = warm_used;
+  R.solve_seconds = cpu_seconds() - t0;
   return R;
+  }
+  throw InputError("ocp: unreachable");
 }
 
 namespace {

@@ -51,6 +51,7 @@ std::vector<ControllerInfo>& registry() {
           {"effort_weight", 0.05, 0, 1e4, "w of T + w * integral of sum (qdd_j / a_max_j)^2 dt (s per unit)"},
           {"max_iter", 600, 1, 1e5, "IPOPT iterations"},
           {"guess_duration", 0, 0, 1e5, "s, T of the initial guess without a warm start (0: from the limits)"},
+          {"exact_hessian", 0, 0, 1, "1: IPOPT with the exact Hessian (CasADi AD); 0: limited-memory BFGS of the AD gradients"},
       };
       v.push_back(std::move(ocp));
     }
