@@ -39,7 +39,8 @@ export PATH="$BIN:$PATH"
 echo "== pip: build tools and Python dependencies"
 $PY -m pip install -q --disable-pip-version-check "scikit-build-core>=0.8" "pybind11>=2.11" \
   "pybind11-stubgen>=2.5" mypy "cmake>=3.18" ninja numpy matplotlib scipy PyYAML pandas pyarrow "dask[distributed]" "plotly>=5.19" \
-  pytest pytest-xdist pin example-robot-data "selenium>=4.11" Pillow vtk "eaik>=1.2" "toppra>=0.6"
+  pytest pytest-xdist pin example-robot-data "selenium>=4.11" Pillow vtk "eaik>=1.2" "toppra>=0.6" \
+  "casadi>=3.6"
 echo "== build and install freeswing (C++ core, apps, tests, Python module)"
 $PY -m pip install -q --disable-pip-version-check --no-build-isolation \
   -Cbuild-dir=build/pip -Ccmake.define.FREESWING_BUILD_TESTS=ON .

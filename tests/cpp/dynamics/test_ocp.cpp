@@ -7,6 +7,8 @@
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 
 #include "freeswing/core/units.hpp"
+#include "freeswing/core/joint_limits.hpp"
+#include "freeswing/dynamics/ocp.hpp"
 #include "freeswing/pipeline/adjustment.hpp"
 #include "test_helpers.hpp"
 
@@ -15,27 +17,48 @@ using test::data;
 
 TEST(Ocp, TwoJointsBrakeThePassiveOneAtTheTarget) {
   const Robot r = Robot::from_file(data("robots/kuka_iiwa14.yaml"));
-  Eigen::VectorXd q(7);
+  const int n = 7, k = 3;
+  Eigen::VectorXd q(n);
   q << 0.1, 0.5, 0.0, -1.2, 0.3, 0.6, 0.0;
-  AdjustmentOptions o;
-  o.active = parse_active_spec("[J2, J3]");
-  o.passive.controller = "ocp";
-  o.passive.dt = 0.004;
-  o.passive.params = {{"intervals", 12}};
-  o.band_samples = 0;
-  const double target = q(3) + 3 * kRadPerDeg;
-  AdjustmentResult res;
-  ASSERT_TRUE(run_passive_stage(r, 3, q, Eigen::VectorXd(), target, o, res)) << res.message;
-  const PassiveResult& P = res.passive;
+  const MotionLimits L = motion_limits(r);
+  SeveralJointsProblem p;
+  p.robot = &r, p.failed = k, p.q = q, p.active = {1, 2};
+  p.target = q(k) + 3 * kRadPerDeg;
+  p.o.dt = 0.004;
+  p.o.params = {{"intervals", 6}, {"substeps", 1}};
+  p.friction = 0.05;
+  p.max_velocity = L.velocity, p.max_acceleration = L.acceleration, p.max_torque = L.torque;
+  const PassiveResult P = ocp_adjust(p);
   EXPECT_TRUE(P.settled);
   EXPECT_EQ(P.active_joints, (std::vector<int>{1, 2}));
-  EXPECT_NEAR(P.passive_final, target, o.passive.tol_q);
-  const int n = 7;
+  EXPECT_NEAR(P.passive_final, p.target, p.o.tol_q);
   const Series& S = P.series;
   ASSERT_EQ(S.Q.size(), S.t.size() * n);
-  for (size_t i = 0; i < S.t.size(); ++i)
+  // Locked joints still; active ones within their limits; the passive torque is its friction
+  // before the brake, and the active torques are KDL's inverse dynamics of the recorded motion
+  // (accelerations by central differences of the recorded rates).
+  KDL::ChainIdSolver_RNE rne(r.chain(), KDL::Vector::Zero());
+  KDL::JntArray kq(n), kdq(n), kddq(n), ktau(n);
+  KDL::Wrenches fext(r.chain().getNrOfSegments(), KDL::Wrench::Zero());
+  double peak = 0, worst = 0;
+  for (size_t i = 1; i + 1 < S.t.size(); ++i) {
     for (int j : {0, 4, 5, 6}) EXPECT_EQ(S.Q[i * n + j], q(j));
-  std::printf("ocp: T = %.3f s, %d iterations, %.2f s CPU, %s\n", P.reference_duration, P.solver_iterations,
-              P.solve_seconds, P.solver_status.c_str());
+    for (int j : {1, 2}) {
+      EXPECT_LE(std::abs(S.dQ[i * n + j]), L.velocity(j) * (1 + 1e-6));
+      EXPECT_TRUE(within_limits(r.joints()[j], S.Q[i * n + j]));
+    }
+    if (S.t[i + 1] > P.passive_settle_time - 0.02) continue;
+    for (int j = 0; j < n; ++j) {
+      kq(j) = S.Q[i * n + j], kdq(j) = S.dQ[i * n + j];
+      kddq(j) = (S.dQ[(i + 1) * n + j] - S.dQ[(i - 1) * n + j]) / (S.t[i + 1] - S.t[i - 1]);
+    }
+    rne.CartToJnt(kq, kdq, kddq, fext, ktau);
+    EXPECT_NEAR(S.Tau[i * n + k], -p.friction * S.dQ[i * n + k], 1e-12);
+    for (int j : {1, 2}) peak = std::max(peak, std::abs(S.Tau[i * n + j])), worst = std::max(worst, std::abs(ktau(j) - S.Tau[i * n + j]));
+  }
+  EXPECT_GT(peak, 0);
+  EXPECT_LE(worst, 0.05 * peak);
+  std::printf("ocp: T = %.3f s, %d iterations, %.2f s CPU, %s; torque residual %.3g of peak %.3g N m\n", P.reference_duration,
+              P.solver_iterations, P.solve_seconds, P.solver_status.c_str(), worst, peak);
 }
 #endif
