@@ -44,7 +44,11 @@ file(GLOB_RECURSE FREESWING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 # through the Python that has it; without it the ocp sources are left out and ocp is unregistered.
 option(FREESWING_WITH_CASADI "Build the ocp controller on CasADi/IPOPT (pip casadi)" ON)
 if(FREESWING_WITH_CASADI AND NOT casadi_DIR)
-  find_program(FREESWING_PY3 NAMES python3 python)
+  if(Python_EXECUTABLE)  # scikit-build-core's interpreter (pip install)
+    set(FREESWING_PY3 ${Python_EXECUTABLE})
+  else()
+    find_program(FREESWING_PY3 NAMES python3 python)
+  endif()
   if(FREESWING_PY3)
     execute_process(COMMAND ${FREESWING_PY3} -c "import casadi, os; print(os.path.join(os.path.dirname(casadi.__file__), 'cmake'))"
       OUTPUT_VARIABLE FREESWING_CASADI_CMAKE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _casadi_rc)
