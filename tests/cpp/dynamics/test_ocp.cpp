@@ -15,14 +15,19 @@
 using namespace freeswing;
 using test::data;
 
-TEST(Ocp, TwoJointsBrakeThePassiveOneAtTheTarget) {
+class OcpGravity : public ::testing::TestWithParam<double> {};
+
+TEST_P(OcpGravity, TwoJointsBrakeThePassiveOneAtTheTarget) {
+  const Eigen::Vector3d grav(0, 0, -GetParam());
   const Robot r = Robot::from_file(data("robots/kuka_iiwa14.yaml"));
-  const int n = 7, k = 3;
+  // In orbit J4 fails; on the ground J1 (its axis vertical: gravity loads the moving and the
+  // locked joints, not the free one, which a stand-still brake could then not catch).
+  const int n = 7, k = GetParam() > 0 ? 0 : 3;
   Eigen::VectorXd q(n);
   q << 0.1, 0.5, 0.0, -1.2, 0.3, 0.6, 0.0;
   const MotionLimits L = motion_limits(r);
   SeveralJointsProblem p;
-  p.robot = &r, p.failed = k, p.q = q, p.active = {1, 2};
+  p.robot = &r, p.failed = k, p.q = q, p.active = {1, 2}, p.gravity = grav;
   p.target = q(k) + 3 * kRadPerDeg;
   p.o.dt = 0.004;
   p.o.params = {{"intervals", 6}, {"substeps", 1}};
@@ -37,12 +42,13 @@ TEST(Ocp, TwoJointsBrakeThePassiveOneAtTheTarget) {
   // Locked joints still; active ones within their limits; the passive torque is its friction
   // before the brake, and the active torques are KDL's inverse dynamics of the recorded motion
   // (accelerations by central differences of the recorded rates).
-  KDL::ChainIdSolver_RNE rne(r.chain(), KDL::Vector::Zero());
+  KDL::ChainIdSolver_RNE rne(r.chain(), KDL::Vector(grav.x(), grav.y(), grav.z()));
   KDL::JntArray kq(n), kdq(n), kddq(n), ktau(n);
   KDL::Wrenches fext(r.chain().getNrOfSegments(), KDL::Wrench::Zero());
   double peak = 0, worst = 0;
   for (size_t i = 1; i + 1 < S.t.size(); ++i) {
-    for (int j : {0, 4, 5, 6}) EXPECT_EQ(S.Q[i * n + j], q(j));
+    for (int j = 0; j < n; ++j)
+      if (j != k && j != 1 && j != 2) EXPECT_EQ(S.Q[i * n + j], q(j));
     for (int j : {1, 2}) {
       EXPECT_LE(std::abs(S.dQ[i * n + j]), L.velocity(j) * (1 + 1e-6));
       EXPECT_TRUE(within_limits(r.joints()[j], S.Q[i * n + j]));
@@ -61,4 +67,7 @@ TEST(Ocp, TwoJointsBrakeThePassiveOneAtTheTarget) {
   std::printf("ocp: T = %.3f s, %d iterations, %.2f s CPU, %s; torque residual %.3g of peak %.3g N m\n", P.reference_duration,
               P.solver_iterations, P.solve_seconds, P.solver_status.c_str(), worst, peak);
 }
+
+// In orbit and under gravity (the passive joint then hangs: its link's weight acts on it too).
+INSTANTIATE_TEST_SUITE_P(OrbitAndGround, OcpGravity, ::testing::Values(0.0, 9.81));
 #endif
