@@ -267,7 +267,7 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
     casadi::Dict sopts{{"print_level", 0},          {"max_iter", static_cast<int>(prm.at("max_iter"))},
                        {"tol", 1e-9},               {"constr_viol_tol", 1e-10},
                        {"acceptable_tol", 1e-7},    {"sb", "yes"},
-                       {"mu_strategy", "adaptive"}, {"max_cpu_time", std::max(1.0, 4 * p.o.t_max)}};
+                       {"mu_strategy", "adaptive"}, {"max_cpu_time", prm.at("max_cpu_s")}};
     if (prm.at("exact_hessian") == 0) sopts["hessian_approximation"] = "limited-memory";
     opti.solver("ipopt", popts, sopts);
     try {

@@ -262,7 +262,10 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
             assert r["task_near_reachable"] is None and np.isnan(r["task_near_path_length_m"])
             continue
         if r["t_s"] == 0:  # J2 at rest at failure: J1 within its limits can bring it to 52-76° only
-            assert r["adjust_feasible"] is False and "settles only within" in r["message"]
+            if "ocp" not in fs.controllers():
+                assert r["adjust_feasible"] is False and "settles only within" in r["message"]
+            else:  # auto then drives every healthy joint at once (ocp), which reaches
+                assert r["adjust_feasible"] is True, r["message"]
             continue
         assert r["adjust_feasible"] is True
         q_end = np.array(r["best_configuration_deg"])
