@@ -408,7 +408,9 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readonly("needs_friction", &ControllerSpec::needs_friction,
                     "refuses a passive joint without friction (it would never come to rest)")
       .def_readonly("options", &ControllerSpec::options,
-                    "the PassiveOptions fields it reads besides the common ones");
+                    "the PassiveOptions fields it reads besides the common ones")
+      .def_readonly("several_joints", &ControllerSpec::several_joints,
+                    "drives several joints at once on the whole arm (ocp), not a 2-DOF model");
   typed(cspec, {"name", "needs_friction", "options"});
   m.def("controller_specs", [] {
     std::vector<ControllerSpec> v;

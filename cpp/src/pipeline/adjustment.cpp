@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <sstream>
 
@@ -205,13 +206,21 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   std::vector<ActiveAttempt> attempts;
   std::optional<AdjustmentResult> best, unsettled;
   int best_attempt = -1;
+  // One attempt: a refusal (InputError) is a finding about it, kept as its message.
+  auto attempt_once = [](ActiveAttempt& at, const std::function<void()>& body) {
+    try {
+      body();
+    } catch (const InputError& e) {
+      at.message = e.what();
+    }
+  };
   for (const std::string& ctl : controllers) {
     for (size_t i = 0; i < warm_cand.size(); ++i) {
       ActiveAttempt at;
       at.controller = ctl;
       at.active = warm_cand[i];
       AdjustmentResult tr;
-      try {
+      attempt_once(at, [&] {
         const ReducedModel model(robot, failed, q, warm_cand[i], o.gravity, dq);
         AdjustmentOptions oc = o;
         oc.passive.controller = ctl;
@@ -224,9 +233,7 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
         else
           at.message = "the passive joint did not settle at the target within t_max (it ended at " +
                        deg(tr.passive.passive_final) + " deg)";
-      } catch (const InputError& e) {
-        at.message = e.what();
-      }
+      });
       attempts.push_back(at);
       if (!at.reached && at.message.rfind("the passive joint did not settle", 0) == 0 && !unsettled)
         unsettled = tr;
@@ -250,15 +257,13 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
     at.active = set.front();
     at.joints = set;
     AdjustmentResult tr;
-    try {
+    attempt_once(at, [&] {
       run_several_stage(robot, failed, q, dq, set, target, o, *multi, best ? &best->passive : nullptr,
                         best ? best->active : -1, tr);
       at.reached = tr.passive.settled;
       at.closest = tr.passive.passive_final;
       at.passive_settle_time = tr.passive.passive_settle_time;
-    } catch (const InputError& e) {
-      at.message = e.what();
-    }
+    });
     attempts.push_back(at);
     // Asked for several joints: the ocp motion is the answer; auto: it reaches where no single joint did.
     if (at.reached && (several || !best)) {

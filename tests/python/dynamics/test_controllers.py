@@ -12,6 +12,8 @@ Q = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, 
 DQ = np.radians([0, 4, 0, 0, 0, 0, 0])
 # Within J1's limits (4°/s, 2°/s²) pd-shooting brings J2 to 93.4–102° from this state, pfl to 92°.
 TARGETS = {"pd-shooting": np.radians(95.0), "pfl": np.radians(92.0)}
+# The controllers of the 2-DOF model (ocp drives several joints on the whole arm: test_ocp.py).
+TWO_DOF = sorted(n for n, s in fs.controller_specs().items() if not s.several_joints)
 COMMON = {"dt", "tol_q", "tol_v", "t_max", "record_dt", "friction", "friction_tau", "active_max_velocity",
           "active_max_acceleration", "active_max_torque", "limit_margin", "passive_stops"}
 OTHER = {"pfl_duration": 12.0, "min_coupling": 0.001, "omega_n": 0.9, "zeta": 0.8, "enforce_active_limits": False}
@@ -34,7 +36,7 @@ def test_registry_lists_every_controller_once():
         _core.controller_spec("bang-bang")
 
 
-@pytest.mark.parametrize("name", sorted(fs.controller_specs()))
+@pytest.mark.parametrize("name", TWO_DOF)
 def test_needs_friction_is_what_the_controller_does(model, name):
     spec = fs.controller_specs()[name]
     try:
@@ -48,7 +50,7 @@ def test_needs_friction_is_what_the_controller_does(model, name):
         assert refused is None or "needs friction" not in refused
 
 
-@pytest.mark.parametrize("name", sorted(fs.controller_specs()))
+@pytest.mark.parametrize("name", TWO_DOF)
 def test_options_outside_the_spec_change_nothing(model, name):
     spec = fs.controller_specs()[name]
     base = _core.adjust_passive(model, TARGETS[name], controller=name, dt=4e-3)
