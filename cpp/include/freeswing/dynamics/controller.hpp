@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/dynamics/ocp.hpp"
 #include "freeswing/dynamics/underactuated.hpp"
 
 namespace freeswing {
@@ -26,6 +27,8 @@ class PassiveController {
   // InputError only for bad input (an option out of range): adjust_passive() and the treatment
   // pass an InputError on, they never make an outcome of one.
   virtual PassiveResult run(const ReducedModel& m, double target, const PassiveOptions& o) const = 0;
+  // Several active joints on the whole arm (ControllerSpec::several_joints); the others refuse.
+  virtual PassiveResult run_several(const SeveralJointsProblem& p) const;
 };
 
 // A parameter a controller declares for itself (as OMPL planners do with declareParam): the
@@ -50,6 +53,9 @@ struct ControllerSpec {
   // the range the scan reaches.
   bool settling_scan = false;
   std::vector<ControllerParam> params;  // its own parameters (PassiveOptions::params)
+  // Drives several joints at once on the whole arm (run_several): active: [J3, J5] | all, and
+  // auto once every single joint has failed; not tried as a single-joint controller by auto.
+  bool several_joints = false;
 };
 
 struct ControllerInfo {
