@@ -12,6 +12,7 @@ from freeswing.report.page import render_page
 
 # What render_page reads from the result when it has one (the rest is still the summary's).
 TYPED_TOP = ("robot", "failed_joint", "status", "message", "adjustment", "map", "tasks", "stage_times_s")
+TYPED_NOT_YET = ("reachable_bands", "target_deg")  # the adjustment's, from the summary for now
 TYPED_LOCK = ("set_a_count", "set_b_count", "set_c_count", "best_angle_deg", "best_configuration_deg",
               "best_indices", "samples")
 
@@ -35,6 +36,8 @@ def test_page_from_typed_result_is_byte_identical_to_page_from_summary_json(resu
 
     stripped = {k: v for k, v in from_json.items() if k not in TYPED_TOP}
     stripped["lock_angle"] = {k: v for k, v in from_json["lock_angle"].items() if k not in TYPED_LOCK}
+    if from_json.get("adjustment"):  # still read from the summary: the bands table and its target
+        stripped["adjustment"] = {k: from_json["adjustment"][k] for k in TYPED_NOT_YET}
     page_typed = render_page(stripped, result=result)
 
     assert page_typed.encode() == page_json.encode()
