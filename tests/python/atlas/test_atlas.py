@@ -148,7 +148,10 @@ def _same_as_treat(row, R, excursion):
             assert row[f"task_{t.name}_path_length_m"] == t.main.length_m
 
 
-@pytest.mark.parametrize("robot_name", ["ssrms_bupt", "panda", pytest.param("canadarm2", marks=pytest.mark.slow)])
+# ssrms_bupt's J2 row at rest is treated by ocp (every healthy joint at once) in each of the runs
+# compared here: 10 s of CPU, over the default tier's budget; the third-party arm stays in it.
+@pytest.mark.parametrize("robot_name", [pytest.param("ssrms_bupt", marks=pytest.mark.slow), "panda",
+                                        pytest.param("canadarm2", marks=pytest.mark.slow)])
 def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_client, bupt_ref, robot_name):
     case = CASES[robot_name]
     if robot_name == "ssrms_bupt":
