@@ -53,7 +53,7 @@ case "$what" in
     ctest --test-dir build/pip --output-on-failure -j2 -LE slow
     echo "== pytest (Python)"
     # Run from tests/ so that `import freeswing` is the installed package, not the source tree.
-    # Two worker processes (pytest-xdist), one per core: the tier's ~160 s of tests in ~90 s.
+    # Two worker processes (pytest-xdist), one per core: the tier's ~165 s of CPU in ~92 s (ctest: ~11 s).
     $PY -m pytest -q -p no:cacheprovider -n 2 tests/python ;;
   test-slow)
     echo "== ctest (C++, slow tier)"
