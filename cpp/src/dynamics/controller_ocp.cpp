@@ -268,7 +268,10 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
     casadi::Dict sopts{{"print_level", 0},          {"max_iter", static_cast<int>(prm.at("max_iter"))},
                        {"tol", 1e-9},               {"constr_viol_tol", 1e-10},
                        {"acceptable_tol", 1e-7},    {"sb", "yes"},
-                       {"mu_strategy", "adaptive"}, {"max_cpu_time", prm.at("max_cpu_s")}};
+                       {"mu_strategy", "adaptive"}};
+    // A CPU-time cap makes the answer depend on the machine: only when asked for (max_iter bounds
+    // the work deterministically).
+    if (prm.at("max_cpu_s") > 0) sopts["max_cpu_time"] = prm.at("max_cpu_s");
     if (prm.at("exact_hessian") == 0) sopts["hessian_approximation"] = "limited-memory";
     opti.solver("ipopt", popts, sopts);
     try {

@@ -49,8 +49,9 @@ std::vector<ControllerInfo>& registry() {
           {"intervals", 12, 4, 400, "shooting intervals N over the duration T"},
           {"substeps", 2, 1, 20, "RK4 steps per shooting interval"},
           {"effort_weight", 0.05, 0, 1e4, "w of T + w * integral of sum (qdd_j / a_max_j)^2 dt (s per unit)"},
-          {"max_iter", 300, 1, 1e5, "IPOPT iterations per solve"},
-          {"max_cpu_s", 8, 0.1, 1e5, "s of CPU per IPOPT solve (each initial guess, each correction)"},
+          {"max_iter", 150, 1, 1e5, "IPOPT iterations per solve"},
+          {"max_cpu_s", 0, 0, 1e5, "s of CPU per IPOPT solve (each initial guess, each correction); "
+                                   "0: no cap (a cap makes the result depend on the machine)"},
           {"guess_duration", 0, 0, 1e5, "s, T of the initial guess without a warm start (0: from the limits)"},
           {"exact_hessian", 0, 0, 1, "1: IPOPT with the exact Hessian (CasADi AD); 0: limited-memory BFGS of the AD gradients"},
       };

@@ -360,11 +360,11 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     if (!bands_done && ao.band_samples > 0)
       bands = reachable_bands(robot, k, s.q_at_failure, s.dq_at_failure, ao.gravity, po, R.limits, ao.band_samples);
     bands_done = true;
+    R.adjustment.bands = bands;  // in summary.json whatever decides the row
     return bands;
   };
 
   // 1. Lock-angle study.
-  R.adjustment.bands = bands;  // in summary.json whatever decides the row
   LockAngleOptions lo;
   lo.reachable_bands_on_demand = [&] { return band_union(compute_bands()); };
   lo.step = s.lock_angle.step;
@@ -391,6 +391,9 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   const bool cyclic = passive_is_cyclic(model);
   AngleIntervals cyclic_band;
   if (cyclic) {
+    // The band sets the sweep itself: needed now, whatever the study finds.
+    lo.reachable_bands = band_union(compute_bands());
+    lo.reachable_bands_on_demand = nullptr;
     const Joint& J = robot.joints()[k];
     for (auto [a, b] : lo.reachable_bands) {
       a = std::max(a, J.lower), b = std::min(b, J.upper);

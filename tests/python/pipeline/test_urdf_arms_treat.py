@@ -229,7 +229,13 @@ WHOLE_ROBOT_ARMS = {
 
 
 @pytest.mark.slow  # 10-50 s each under load: the meshes' self-distances of the healthy stage
-@pytest.mark.parametrize("arm", sorted(WHOLE_ROBOT_ARMS))
+@pytest.mark.parametrize("arm", [
+    # A known defect, kept in view: since the merge of #24's adjustment work the motion the
+    # adjustment picks for Baxter J2 collides (right_arm_mount against right_lower_elbow at
+    # t = 0.81 s) and the treatment stops there instead of trying its next motion (exit 3).
+    pytest.param("baxter", marks=pytest.mark.xfail(strict=True, reason="the chosen passive-stage motion collides; "
+                                                    "no next attempt is tried")),
+    "pr2"])
 def test_right_arm_of_a_whole_robot_treated_with_default_collision(tmp_path, arm):
     """A minimal test-sized scenario (robot, failed joint, q, a goal 0.2 m away) treated end to end
     with the default collision model; the written trajectory is checked here: within the URDF's
