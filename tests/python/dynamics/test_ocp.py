@@ -6,22 +6,12 @@ keeps the robot file's limits by finite differences, where no single joint reach
 import json
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 import freeswing as fs
-from third_party_arms import erd_path, erd_robots
-from test_active_joints import XARM, read, rnea
+from test_active_joints import read, rnea, xarm  # noqa: F401  (xarm: the shared fixture, in orbit)
 
 pytestmark = pytest.mark.skipif("ocp" not in fs.controllers(), reason="built without CasADi (no ocp)")
-
-
-@pytest.fixture(scope="module")
-def xarm():
-    robot = erd_robots()["xarm7"]
-    model = pin.buildModelFromUrdf(str(erd_path(XARM)))
-    model.gravity.linear[:] = 0  # in orbit
-    return robot, model
 
 
 def check_every_joint(robot, model, res, active):
