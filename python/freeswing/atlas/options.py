@@ -29,7 +29,8 @@ from pathlib import Path
 
 # Keyword arguments (the command line's options) and the scenario fields they set.
 _LOCK = {"step_deg": "step_deg", "range_deg": "range_deg", "samples": "samples", "seeds": "seeds", "cell": "cell"}
-_ADJUST = {"controller": "controller", "omega_n": "omega_n", "zeta": "zeta", "friction": "friction", "dt": "dt"}
+_ADJUST = {"controller": "controller", "active": "active", "brake": "brake", "omega_n": "omega_n", "zeta": "zeta",
+           "friction": "friction", "dt": "dt"}
 _MAP = {"map_mode": "mode", "map_cell": "cell", "map_samples": "samples", "map_box": "box"}
 _PLAN = {"planner": "planner", "r": "r", "u_min": "u_min", "reduce": "reduce"}
 KEYWORDS = {"robot", "base_link", "tip_link", "mission", "joints", "out", "seed", "thresholds", "gravity",

@@ -69,6 +69,18 @@ def bupt_ref(tmp_path_factory):
     return kw, fs.atlas(scheduler="inline", **kw)
 
 
+@pytest.fixture(scope="module")
+def bupt_front_ref(tmp_path_factory):
+    """The same with the paper's controller only (J2 driven by J1): the kill and resume tests are
+    about the cluster and the store, not about which joints drive J2, and `auto` would solve an
+    ocp (every healthy joint at once, about 5 s of CPU) for the J2 row at rest in every run."""
+    case = CASES["ssrms_bupt"]
+    m = _mission(tmp_path_factory.mktemp("bupt_front"), case)
+    kw = dict(robot="ssrms_bupt", mission=m, joints=case["joints"], progress=False, active="front",
+              **case["opts"])
+    return kw, fs.atlas(scheduler="inline", **kw)
+
+
 def _mission(tmp_path, case):
     q2 = list(case["q"])
     i, d = case["moved"]
@@ -152,10 +164,10 @@ def _same_as_treat(row, R, excursion):
 # compared here: 10 s of CPU, over the default tier's budget; the third-party arm stays in it.
 @pytest.mark.parametrize("robot_name", [pytest.param("ssrms_bupt", marks=pytest.mark.slow), "panda",
                                         pytest.param("canadarm2", marks=pytest.mark.slow)])
-def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_client, bupt_ref, robot_name):
+def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_client, request, robot_name):
     case = CASES[robot_name]
-    if robot_name == "ssrms_bupt":
-        kw, here = bupt_ref
+    if robot_name == "ssrms_bupt":  # the fixture only here: it solves an ocp (slow tier)
+        kw, here = request.getfixturevalue("bupt_ref")
     else:
         kw = dict(robot=_robot_file(robot_name), mission=_mission(tmp_path, case), joints=case["joints"],
                   progress=False, **case["opts"])
@@ -186,8 +198,8 @@ def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_
         assert "done" in statuses and (robot_name == "panda" or "infeasible" in statuses)
 
 
-def test_a_worker_killed_mid_run_is_retried_and_the_table_is_complete(tmp_path, dask_client, bupt_ref):
-    kw, ref = bupt_ref
+def test_a_worker_killed_mid_run_is_retried_and_the_table_is_complete(tmp_path, dask_client, bupt_front_ref):
+    kw, ref = bupt_front_ref
     pids = dask_client.run(os.getpid)
     killed = []
 
@@ -207,8 +219,8 @@ def test_a_worker_killed_mid_run_is_retried_and_the_table_is_complete(tmp_path, 
     dask_client.wait_for_workers(2, timeout=60)  # the nanny restarted it
 
 
-def test_resume_after_an_interrupted_run(tmp_path, dask_client, bupt_ref):
-    kw, ref = bupt_ref
+def test_resume_after_an_interrupted_run(tmp_path, dask_client, bupt_front_ref):
+    kw, ref = bupt_front_ref
     out = tmp_path / "r.parquet"
     def interrupt(stage, fraction):
         if round(fraction * len(ref)) == 2:
@@ -242,7 +254,7 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
     cfg = tmp_path / "atlas.yaml"
     body = {"lock_angle": {"samples": 400, "step_deg": 15, "range_deg": [96, 111], "seeds": 1,
                            "thresholds": {"manipulability": 100, "condition_number": 9, "min_singular_value": 0.85}},
-            "adjustment": {"dt": 0.02}, "map": {"cell": 1.0, "samples": 4000}, "trajectory": {"ds": 0.05, "dt": 0.2},
+            "adjustment": {"dt": 0.02, "active": "front"}, "map": {"cell": 1.0, "samples": 4000}, "trajectory": {"ds": 0.05, "dt": 0.2},
             "planning": {"tasks": [{"name": "near", "goal": [4.5, 2.4, 0.3]}, {"name": "far", "goal": [12.5, 0, 0]}]}}
     cfg.write_text("robot: ssrms_bupt\nmission: mission.csv\njoints: [J3]\nout: cli.parquet\n"
                    + "".join(f"{k}: {json.dumps(v)}\n" for k, v in body.items()))  # JSON is YAML
@@ -265,10 +277,9 @@ def test_cli_with_an_atlas_file_and_tasks_on_a_running_scheduler(tmp_path, dask_
             assert r["task_near_reachable"] is None and np.isnan(r["task_near_path_length_m"])
             continue
         if r["t_s"] == 0:  # J2 at rest at failure: J1 within its limits can bring it to 52-76° only
-            if "ocp" not in fs.controllers():
-                assert r["adjust_feasible"] is False and "settles only within" in r["message"]
-            else:  # auto then drives every healthy joint at once (ocp), which reaches
-                assert r["adjust_feasible"] is True, r["message"]
+            # (with `auto`, ocp drives every healthy joint at once and reaches: the slow tier's
+            # cluster-equality test of ssrms_bupt)
+            assert r["adjust_feasible"] is False and "settles only within" in r["message"]
             continue
         assert r["adjust_feasible"] is True
         q_end = np.array(r["best_configuration_deg"])
