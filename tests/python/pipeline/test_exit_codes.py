@@ -39,12 +39,26 @@ def run_app(args, timeout=120):
     return r.returncode, status, err
 
 
-def run_cli(args, timeout=120):
-    r = subprocess.run([sys.executable, "-m", "freeswing.cli", *map(str, args)], capture_output=True,
-                       timeout=timeout)
-    err = r.stderr.decode("utf-8")
+def run_cli(args, timeout=120, process=False):
+    """`freeswing ARGS`: (exit code, stderr). In this process by default (`cli.main`, what the
+    console script runs; a Python start costs 0.35 s of CPU per case); process=True runs
+    `python -m freeswing.cli` (the real exit status, stderr's bytes decoded as UTF-8)."""
+    if process:
+        r = subprocess.run([sys.executable, "-m", "freeswing.cli", *map(str, args)], capture_output=True,
+                           timeout=timeout)
+        code, err = r.returncode, r.stderr.decode("utf-8")
+    else:
+        import contextlib
+        import io
+
+        from freeswing.cli import main
+
+        buf = io.StringIO()
+        with contextlib.redirect_stderr(buf), contextlib.redirect_stdout(io.StringIO()):
+            code = main([str(a) for a in args])
+        err = buf.getvalue()
     assert "Traceback" not in err, err
-    return r.returncode, err
+    return code, err
 
 
 BAD = [
@@ -119,7 +133,7 @@ def test_non_utf8_key_gives_utf8_messages_and_a_json_status_line(tmp_path):
     p = scenario(tmp_path, text=text)
     code, status, err = run_app([p, "--out", tmp_path / "out"])
     assert code == 2 and "unknown field" in status["message"] and "\\xff" in status["message"], status
-    code, err = run_cli(["treat", p, "--out", tmp_path / "o"])
+    code, err = run_cli(["treat", p, "--out", tmp_path / "o"], process=True)
     assert code == 2 and "\\xff" in err
     with pytest.raises(fs.InputError, match=r"\\xff"):
         fs._core.load_scenario(str(p))
@@ -131,7 +145,7 @@ def test_treat_out_existing_file_and_scenario_directory(tmp_path):
     f.write_text("precious")
     code, status, _ = run_app([SCEN, "--out", f])
     assert code == 2 and "not a folder" in status["message"]
-    code, err = run_cli(["treat", SCEN, "--out", f])
+    code, err = run_cli(["treat", SCEN, "--out", f], process=True)
     assert code == 2 and "not a folder" in err
     assert f.read_text() == "precious"
     code, status, _ = run_app([tmp_path, "--out", tmp_path / "o"])
