@@ -486,6 +486,9 @@ void bind_dynamics(pybind11::module_& m) {
         p.enforce_active_limits = enforce_active_limits;
         p.brake = brake;
         for (const auto& [key, val] : params) p.params[pyb::cast<std::string>(key)] = pyb::cast<double>(val);
+        // Unknown names and values out of range are refused here, as the scenario reader does
+        // (a pd-shooting run ignored params={"nope": 1}).
+        controller_params(find_controller(controller).spec, p.params, "params");
         require(band_samples == 0 || band_samples >= 2, "band_samples: must be 0 (none) or >= 2");
         o.band_samples = band_samples;
         Eigen::VectorXd fq;

@@ -32,6 +32,9 @@ def add_arguments(p) -> None:
     p.add_argument("--target-deg", type=float, required=True, help="lock angle of the failed joint (deg)")
     p.add_argument("--controller", default=PassiveOptions().controller,
                    help=f"a registered controller (default {PassiveOptions().controller}; see freeswing.controllers())")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter of the controller's own (adjustment.params; e.g. intervals=16 for ocp), "
+                        "repeatable")
     p.add_argument("--active", default="auto",
                    help="active joint: auto (default: the paper's neighbour if it reaches, else the healthy "
                         "joint that brakes the passive one soonest), front = J(k-1) (J2 when J1 fails), "
@@ -123,13 +126,22 @@ def run(args) -> int:
     if args.max_acceleration_deg_s2 is not None:
         limits["max_acceleration_deg_s2"] = args.max_acceleration_deg_s2
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
+    params = {}
+    for kv in args.param:
+        k, eq, v = kv.partition("=")
+        try:
+            params[k] = float(v) if eq and k else None
+        except ValueError:
+            params[k] = None
+        if params[k] is None:
+            raise ValueError(f"--param: expected NAME=VALUE with a number, got {kv!r}")
     with Progress("adjust") as bar:
         bar("both stages (simulating)", 0.0)
         r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
                    zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
                    gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq,
                    limits=limits or None, max_ee_excursion_m=args.max_ee_excursion_m, t_max=args.t_max,
-                   brake=args.brake)
+                   brake=args.brake, params=params)
         bar("both stages (simulating)", 1.0)
     text = r.to_json()  # summary.json's "adjustment" object: the one C++ serialiser
     s = json.loads(text)

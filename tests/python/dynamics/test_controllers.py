@@ -61,3 +61,22 @@ def test_options_outside_the_spec_change_nothing(model, name):
     used = [k for k in spec.options if k in ("omega_n", "pfl_duration")]
     r = _core.adjust_passive(model, TARGETS[name], controller=name, dt=4e-3, **{used[0]: OTHER[used[0]]})
     assert not np.array_equal(r.series.qa[: len(base.series.qa)], base.series.qa[: len(r.series.qa)])
+
+
+def test_params_are_checked_against_the_controllers_spec(bupt, capsys):
+    """A parameter a controller does not have, or out of its spec's range, is refused by name, in
+    Python and on the command line (`--param`), as the scenario reader refuses `adjustment.params`
+    (fs.adjust ignored params={"nope": 1} for pd-shooting). Refused before any simulation."""
+    from freeswing.cli import main
+
+    with pytest.raises(fs.InputError, match=r"params\.nope: controller 'pd-shooting' has no parameter 'nope'"):
+        fs.adjust(bupt, "J2", Q, np.radians(92.0), "pd-shooting", dq=DQ, params={"nope": 1.0})
+    cli = ["adjust", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
+           "--q-deg", *map(str, np.degrees(Q)), "--target-deg", "92"]
+    assert main(cli + ["--param", "nope=1"]) == 2
+    assert "params.nope: controller 'pd-shooting' has no parameter 'nope'" in capsys.readouterr().err
+    assert main(cli + ["--param", "intervals"]) == 2
+    assert "--param: expected NAME=VALUE with a number, got 'intervals'" in capsys.readouterr().err
+    if "ocp" in fs.controllers():  # the value reaches the spec's range check: ocp's intervals >= 2
+        assert main(cli + ["--controller", "ocp", "--active", "all", "--param", "intervals=1"]) == 2
+        assert "params.intervals: must be in" in capsys.readouterr().err
