@@ -302,3 +302,28 @@ def test_a_found_path_is_flown_or_refused_before_the_search(tmp_path, chain, q_d
                                                    "not reachable on the arm's IK branch", "outside the map")), t["message"]
     if s["exit_code"] != 0 and not s["tasks"]:
         assert not s["message"].startswith("map: branch_start"), s["message"]  # the map starts from the arm
+
+
+# #24: every joint of the third-party arms is treated. Each of the 14 failures of Panda's and
+# xArm7's test-sized scenario (in orbit) ends done, its written series checked as above, except the
+# elbow (J4): there a controller finds the motion (the adjustment's series are checked within the
+# limits) but with the elbow and the attitude held the end-effector moves on a sphere, off which
+# the task's goal lies: a finding about the task (exit 3 at the map or the planning), not the drive.
+EVERY_JOINT = [(arm, f"J{j}") for arm in ("panda", "xarm7") for j in range(1, 8)]
+
+
+@pytest.mark.slow  # 1-3 s of CPU each, 15 s in all
+@pytest.mark.parametrize("arm, joint", EVERY_JOINT, ids=[f"{a}-{j}" for a, j in EVERY_JOINT])
+def test_every_joint_of_the_third_party_arms_is_treated(tmp_path, arm, joint):
+    if joint != "J4":
+        check_treatment(tmp_path, arm, joint)
+        return
+    from test_treat import check_written_series_within_limits
+
+    path, robot, _ = scenario(tmp_path, arm, joint)
+    s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
+    a = s["adjustment"]
+    assert s["exit_code"] == 3 and a["settled"] and a["stage2_settled"], s["message"]
+    assert (s["message"].startswith("map: branch_start:")
+            or "lies in an unreachable cell" in s["message"]), s["message"]
+    check_written_series_within_limits(tmp_path / "out", s, robot)
