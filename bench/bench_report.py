@@ -52,7 +52,7 @@ def one(scen: str, mode: str) -> dict:
         c0, t0 = cpu_now(), time.perf_counter()
         s = fs.treat(scen, out, figures=mode)
         wall, total = time.perf_counter() - t0, cpu_now() - c0
-        size = sum(os.path.getsize(os.path.join(out, f)) for f in s["files"]) / 2**20
+        size = sum(os.path.getsize(os.path.join(out, f)) for f in s.files) / 2**20
     warm = static._warming["cpu_s"]
     return {"mode": mode, "stage": s["stage_times_s"], "wall": wall, "cpu": total, "files": len(s["files"]),
             "mib": size, "cpu_pipeline": cpu["pipeline"] - warm, "cpu_figures": cpu["figures"] + warm,

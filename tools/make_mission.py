@@ -28,11 +28,11 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     scen = Path(a.scenario) if Path(a.scenario).is_file() else fs.data_path("scenarios", f"{a.scenario}.yaml")
     with tempfile.TemporaryDirectory() as tmp:
-        s = fs.treat(scen, tmp, figures=False)
+        r = fs.treat(scen, tmp, figures=False).result
         f = Path(tmp) / f"trajectory_{a.task}.csv"
         if not f.exists():
             print(f"make_mission: the treatment of {scen} wrote no trajectory for task '{a.task}' "
-                  f"({s['status']}: {s['message']})", file=sys.stderr)
+                  f"({r.outcome.name}: {r.message})", file=sys.stderr)
             return 3
         tr = np.genfromtxt(f, delimiter=",", names=True)
     n = sum(1 for c in tr.dtype.names if c.endswith("_deg") and c[1:-4].isdigit())

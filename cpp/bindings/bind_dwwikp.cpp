@@ -168,7 +168,6 @@ void bind_dwwikp(pybind11::module_& m) {
   with_json<MapOptions>(opt);
 
   auto map = pyb::class_<DwwikpMap>(m, "DwwikpMap", "A DWWIKP map: the grid, its layers (C order) and metadata.")
-      .def_readonly("grid", &DwwikpMap::grid)
       .def_readonly("infeasible", &DwwikpMap::infeasible,
                     "why the map cannot be built for this arm (the branch start); empty when it was")
       .def_property_readonly("mode", [](const DwwikpMap& d) { return std::string(map_mode_name(d.mode)); })
@@ -179,7 +178,6 @@ void bind_dwwikp(pybind11::module_& m) {
       .def_property_readonly("manipulability", [](const DwwikpMap& d) { return layer(d.manipulability, d.grid); })
       .def_property_readonly("condition_number", [](const DwwikpMap& d) { return layer(d.condition_number, d.grid); })
       .def_property_readonly("min_singular_value", [](const DwwikpMap& d) { return layer(d.min_singular_value, d.grid); })
-      .def_readonly("normalization", &DwwikpMap::normalization)
       .def_readonly("samples", &DwwikpMap::samples)
       .def_readonly("sample_lo", &DwwikpMap::sample_lo, "m, the samples' bounding box")
       .def_readonly("sample_hi", &DwwikpMap::sample_hi)
@@ -199,6 +197,8 @@ void bind_dwwikp(pybind11::module_& m) {
       .def_readonly("continuum_cells", &DwwikpMap::continuum_cells,
                     "fixed-attitude: cells whose centre is a self-motion continuum (one family in count)")
       .def_property_readonly("coverage_ratio", &DwwikpMap::coverage_ratio, "samples per cell of the box");
+  readonly_view(map, "grid", &DwwikpMap::grid, "the map's grid (read-only)");
+  readonly_view(map, "normalization", &DwwikpMap::normalization, "the IKPI's index ranges (read-only)");
   typed(map, {"mode", "grid", "reachable_cells", "samples"});
   with_json<DwwikpMap>(map);
 

@@ -242,6 +242,15 @@ void bind_dynamics(pybind11::module_& m) {
             return a; }, pyb::arg("name"), "One column, (rows,).");
   typed(table, {"name", "columns", "values"});
 
+  auto band = pyb::class_<ActiveJointBand>(m, "ActiveJointBand",
+                                           "The lock angles one healthy joint, as the active one, can bring the passive "
+                                           "joint to rest at.")
+      .def_property_readonly("active_joint", [](const ActiveJointBand& b) { return "J" + std::to_string(b.joint + 1); })
+      .def_readonly("joint", &ActiveJointBand::joint, "0-based")
+      .def_readonly("intervals", &ActiveJointBand::intervals, "rad, [(lo, hi), ...]")
+      .def_readonly("note", &ActiveJointBand::note, "why empty or a single angle (cyclic, no friction, a refusal)");
+  typed(band, {"active_joint", "intervals", "note"});
+
   auto ares = pyb::class_<AdjustmentResult>(m, "AdjustmentResult",
                                             "Both adjustment stages after a failure (radians): the passive joint brought "
                                             "to its target and braked, then the healthy joints to the final configuration.")
@@ -254,8 +263,6 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readonly("q_failure", &AdjustmentResult::q_failure, "rad")
       .def_readonly("dq_failure", &AdjustmentResult::dq_failure, "rad/s")
       .def_readonly("target", &AdjustmentResult::target, "rad, the passive joint's target")
-      .def_readonly("passive_options", &AdjustmentResult::passive_options, "as used (friction resolved)")
-      .def_readonly("limits", &AdjustmentResult::limits)
       .def_readonly("passive", &AdjustmentResult::passive, "the underactuated stage")
       .def_readonly("q_post_brake", &AdjustmentResult::q_post_brake, "rad, the passive joint braked and the active one at rest")
       .def_readonly("lock_angle", &AdjustmentResult::lock_angle, "rad, where the brake caught the passive joint")
@@ -289,6 +296,8 @@ void bind_dynamics(pybind11::module_& m) {
             for (const auto& b : a.bands) d[pyb::str("J" + std::to_string(b.joint + 1))] = b.intervals;
             return d; }, "per healthy joint as the active one: the lock angles [(lo, hi), ...] (rad) it can bring "
                          "the passive joint to rest at")
+      .def_readonly("bands", &AdjustmentResult::bands,
+                    "ActiveJointBand per healthy joint (the study's reachable bands, with their notes)")
       .def("tables", &adjustment_series,
            "The time series as tables (adjust_passive.csv, adjust_healthy.csv: columns in degrees "
            "and seconds, as the files hold them).")
@@ -297,6 +306,8 @@ void bind_dynamics(pybind11::module_& m) {
              for (const auto& f : adjustment_series_csv(a)) v.emplace_back(f.name, f.text);
              return v;
            }, "The CSV files' (name, text), as `freeswing treat` and `freeswing adjust` write them.");
+  readonly_view(ares, "passive_options", &AdjustmentResult::passive_options, "as used (friction resolved; read-only)");
+  readonly_view(ares, "limits", &AdjustmentResult::limits, "the motions' limits (read-only)");
   typed(ares, {"status", "failed_joint", "active_joint", "target", "lock_angle", "ee_position_error"});
   with_json<AdjustmentResult>(ares);
 

@@ -137,6 +137,8 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_readonly("branch_added", &LockAngleResult::branch_added,
                      "members of set B the configuration at failure's branch added (relative rule)")
       .def_readonly("pareto", &LockAngleResult::pareto, "indices into set_a: the choice's Pareto set")
+      .def_readonly("reachable_bands_given", &LockAngleResult::reachable_bands_given,
+                    "the study was given reachable bands (its candidates' `reachable` then says something)")
       .def_readonly("chose_unreachable", &LockAngleResult::chose_unreachable,
                      "no reachable angle tied: the winner is outside the reachable bands")
       .def_readonly("set_a", &LockAngleResult::set_a, "set A (a copy: read it once)")
@@ -155,7 +157,6 @@ void bind_lock_angle(pybind11::module_& m) {
              return std::make_tuple(r.w_min, r.kappa_max, r.s_min); },
              "(w_min, kappa_max, s_min) that made set B: the given ones, or those the rule found")
       .def_readonly("candidates", &LockAngleResult::candidates, "set C, in sweep order")
-      .def_readonly("grid", &LockAngleResult::grid, "the common grid of the volumes")
       .def_readonly("samples", &LockAngleResult::samples, "per candidate and seed (after convergence)")
       .def_readonly("seeds", &LockAngleResult::seeds)
       .def_readonly("best", &LockAngleResult::best, "index into candidates (-1 when not ok)")
@@ -177,12 +178,15 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_property_readonly("best_configuration_deg",
                              [](const LockAngleResult& r) { return Eigen::VectorXd(r.best_q * kDegPerRad); })
       .def_readonly("convergence", &LockAngleResult::convergence)
+      .def("grid_deg", [](const LockAngleResult& r, double angle) { return grid_deg(r, angle); }, pyb::arg("angle"),
+           "deg of an angle (rad) as the summary writes it: the sweep grid's own value for a grid angle")
       .def_readonly("best_by_w", &LockAngleResult::best_by_w, "index into set_a of the best manipulability")
       .def_readonly("best_by_kappa", &LockAngleResult::best_by_kappa, "… of the best condition number")
       .def_readonly("best_by_s", &LockAngleResult::best_by_s, "… of the best minimum singular value")
       .def_readonly("time_ik", &LockAngleResult::time_ik, "s")
       .def_readonly("time_volume", &LockAngleResult::time_volume, "s")
       .def_readonly("time_total", &LockAngleResult::time_total, "s");
+  readonly_view(res, "grid", &LockAngleResult::grid, "the common grid of the volumes (read-only)");
   typed(res, {"ok", "failed_joint", "best_angle", "set_a_count", "set_b_count", "set_c_count", "samples"});
   with_json<LockAngleResult>(res);
 

@@ -109,7 +109,6 @@ void bind_planning(pybind11::module_& m) {
       .def_readonly("planner", &PlanResult::planner)
       .def_readonly("infeasible", &PlanResult::infeasible,
                     "why the start or goal cannot be used on this map (no search ran); empty otherwise")
-      .def_readonly("request", &PlanResult::request)
       .def_readonly("found", &PlanResult::found)
       .def_readonly("status", &PlanResult::status)
       .def_property_readonly("waypoints", [](const PlanResult& r) { return points_array(r.waypoints); },
@@ -135,6 +134,7 @@ void bind_planning(pybind11::module_& m) {
               for (int i = 0; i < r.joint_path[k].size(); ++i) jp.mutable_at(k, i) = r.joint_path[k](i);
             return std::move(jp); },
             "joint-space planners: (k, n) rad, start … goal (waypoints is the end-effector through them); else None");
+  readonly_view(res, "request", &PlanResult::request, "the request it answers (read-only)");
   typed(res, {"planner", "found", "status", "waypoints", "length_m", "cost", "min_ikpi", "cells_below_u_min"});
   with_json<PlanResult>(res);
 

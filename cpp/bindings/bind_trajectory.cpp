@@ -52,7 +52,6 @@ void bind_trajectory(pybind11::module_& m) {
   with_json<TrajectoryOptions>(opt);
 
   auto tr = pyb::class_<Trajectory>(m, "Trajectory", "A timed joint trajectory and its checks (rad, s).")
-      .def_readonly("options", &Trajectory::options)
       .def_readonly("ok", &Trajectory::ok)
       .def_readonly("message", &Trajectory::message, "why not, when not ok")
       .def_property_readonly(
@@ -81,6 +80,7 @@ void bind_trajectory(pybind11::module_& m) {
                      "s, rest-to-rest lower bound of any timing of the written joint path")
       .def_readonly("corners_blended", &Trajectory::corners_blended,
                      "True: a joint-space path flown through blended corners (no rests)");
+  readonly_view(tr, "options", &Trajectory::options, "the options it was timed with (read-only)");
   typed(tr, {"ok", "duration", "t", "max_path_error", "max_velocity_ratio", "max_acceleration_ratio"});
   with_json<Trajectory>(tr);
 

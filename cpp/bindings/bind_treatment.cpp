@@ -19,6 +19,35 @@ using namespace freeswing::py;
 // bind_scenario.cpp: the atlas layers [(path, text, kind)] of load_atlas.
 std::vector<AtlasLayer> atlas_layers(const std::vector<std::tuple<std::string, std::string, std::string>>& layers);
 
+namespace {
+
+// An obstacle as a drawing description, on purpose a dict: the same keys and numbers as
+// summary.json's collision.obstacles (collision_json.cpp), which the plots take from a file too.
+pyb::dict obstacle_drawing(const Obstacle& o) {
+  const Shape& sh = o.shape;
+  pyb::dict d;
+  d["name"] = o.name;
+  d["kind"] = sh.kind_name();
+  const Eigen::Vector3d c = sh.pose.translation();
+  d["center"] = std::vector<double>{c.x(), c.y(), c.z()};
+  std::vector<std::vector<double>> R;
+  for (int i = 0; i < 3; ++i) R.push_back({sh.pose(i, 0), sh.pose(i, 1), sh.pose(i, 2)});
+  d["rotation"] = R;
+  if (sh.kind == Shape::Kind::Box) d["size"] = std::vector<double>{sh.size.x(), sh.size.y(), sh.size.z()};
+  if (sh.kind != Shape::Kind::Box && sh.kind != Shape::Kind::Mesh) d["radius"] = sh.radius;
+  if (sh.kind == Shape::Kind::Cylinder || sh.kind == Shape::Kind::Capsule) d["length"] = sh.length;
+  if (sh.kind == Shape::Kind::Mesh) {
+    d["file"] = sh.source;
+    d["triangles"] = static_cast<long long>(sh.triangles.size());
+  }
+  Eigen::Vector3d lo, hi;
+  sh.bounds(lo, hi);
+  d["bounds"] = std::vector<double>{lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
+  return d;
+}
+
+}  // namespace
+
 void bind_treatment(pybind11::module_& m) {
   m.def(
       "check_scenario",
@@ -61,6 +90,11 @@ void bind_treatment(pybind11::module_& m) {
              std::vector<std::string> v;
              for (const auto& o : c.obstacles) v.push_back(o.name);
              return v; }, "the obstacles' names (their shapes: summary_json()'s collision.obstacles)")
+      .def_property_readonly("obstacle_shapes", [](const Collision& c) {
+             pyb::list l;
+             for (const auto& o : c.obstacles) l.append(obstacle_drawing(o));
+             return l; }, "the obstacles as summary.json's collision.obstacles lists them (dicts: name, kind, "
+                          "center, rotation, size / radius / length, bounds; the form the plots draw)")
       .def_readonly("self_pairs", &Collision::self_pairs)
       .def_readonly("clearance", &Collision::clearance, "m")
       .def_readonly("at_failure", &Collision::at_failure, "the configuration at failure already collides")
@@ -77,17 +111,26 @@ void bind_treatment(pybind11::module_& m) {
       .def_readonly("message", &TreatmentResult::message, "the reason, when infeasible")
       .def_readonly("outcome", &TreatmentResult::outcome, "Outcome: done or infeasible (status said as an enum)")
       .def_readonly("stage", &TreatmentResult::stage, "Stage: the stage that decided the outcome (done: the last one run)")
+      .def_property_readonly("scenario_name", [](const TreatmentResult& r) { return r.scenario.name; },
+                             "the scenario's name (its file's `name`)")
       .def_readonly("robot_name", &TreatmentResult::robot_name)
       .def_property_readonly("robot_path", [](const TreatmentResult& r) { return r.scenario.robot_path; })
       .def_property_readonly("failed_joint", [](const TreatmentResult& r) { return "J" + std::to_string(r.failed + 1); })
       .def_property_readonly("pose_at_failure", [](const TreatmentResult& r) { return r.pose_at_failure.matrix(); }, "(4, 4)")
+      .def_property_readonly("q_at_failure", [](const TreatmentResult& r) { return r.scenario.q_at_failure; },
+                             "rad, the configuration at failure")
+      .def_property_readonly("planning_r", [](const TreatmentResult& r) { return r.scenario.planning.r; },
+                             "the planners' IKPI weight r (every task's)")
+      .def_property_readonly("u_min", [](const TreatmentResult& r) { return r.scenario.planning.u_min; },
+                             "the planners' IKPI floor U_min (every task's)")
+      .def_property_readonly("reduce", [](const TreatmentResult& r) { return r.scenario.planning.reduce; },
+                             "every task's main path is point-reduced")
       .def_readonly("lock", &TreatmentResult::lock)
       .def_readonly("lock_note", &TreatmentResult::lock_note, "why the lock angle differs from the study's choice")
       .def_readonly("unrestricted_best_angle", &TreatmentResult::unrestricted_best_angle, "rad")
       .def_readonly("reach", &TreatmentResult::reach, "m, arm_reach: the scale of the arm's defaults")
       .def_readonly("reach_lo", &TreatmentResult::reach_lo, "rad, the passive joint's reachable settling range (low)")
       .def_readonly("reach_hi", &TreatmentResult::reach_hi, "rad, ... (high)")
-      .def_readonly("limits", &TreatmentResult::limits, "every commanded motion's limits")
       .def_readonly("gravity", &TreatmentResult::gravity, "m/s^2, base frame (zero in orbit)")
       .def_readonly("active_joint", &TreatmentResult::active_joint)
       .def_readonly("axis_relation", &TreatmentResult::axis_relation)
@@ -99,8 +142,10 @@ void bind_treatment(pybind11::module_& m) {
       .def_readonly("collision", &TreatmentResult::collision)
       .def_readonly("tasks", &TreatmentResult::tasks)
       .def_readonly("stage_times", &TreatmentResult::stage_times, "[(stage, s)]")
-      .def("summary_json", [](const TreatmentResult& r) { return treatment_summary_json(r.scenario, r); },
-           "summary.json's text (the same the compiled app writes).")
+      .def("summary_json", [](const TreatmentResult& r, const std::vector<std::pair<std::string, double>>& after_total) {
+             return treatment_summary_json(r.scenario, r, after_total); }, pyb::arg("after_total") = std::vector<std::pair<std::string, double>>{},
+           "summary.json's text (the same the compiled app writes); after_total: [(name, s)] of stage "
+           "times measured outside the pipeline, written after stage_times_s.total.")
       .def("robot", [](const TreatmentResult& r) { return Robot::from_file(r.scenario.robot_path, r.scenario.robot_chain); },
            "The treated robot, loaded again from its file (and URDF chain).")
       .def("series_csv", [](const TreatmentResult& r) {
@@ -118,6 +163,7 @@ void bind_treatment(pybind11::module_& m) {
       .def_property_readonly("robot_tip_link", [](const TreatmentResult& r) -> pyb::object {
              const auto& b = r.scenario.robot_chain.tip_link;
              return b.empty() ? pyb::none() : pyb::cast(b); });
+  readonly_view(res, "limits", &TreatmentResult::limits, "every commanded motion's limits (read-only)");
   typed(res, {"status", "failed_joint", "lock_angle", "message"});
 
   pyb::enum_<StopAfter>(m, "StopAfter", "The last stage treat() runs.")

@@ -1,8 +1,10 @@
 #include "bindings.hpp"
+#include "typed.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "freeswing C++ core";
   // Explicit order: each part may use the types bound by the parts before it.
+  freeswing::py::bind_read_only_view(m);  // results hold their options through it
   bind_robot(m);
   bind_output(m);
   bind_collision(m);

@@ -96,6 +96,8 @@ inline std::string repr_value(const pyb::handle& v) {
   if (pyb::isinstance<pyb::list>(v)) return repr_items(v, "[", "]");
   if (pyb::isinstance<pyb::dict>(v))
     return pyb::len(v) ? "{" + std::to_string(pyb::len(v)) + " items}" : "{}";
+  if (pyb::hasattr(pyb::type::of(v), "viewed_type"))  // a ReadOnlyView: named by what it views
+    return "<" + v.attr("viewed_type").attr("__name__").cast<std::string>() + ">";
   return "<" + pyb::type::of(v).attr("__name__").cast<std::string>() + ">";
 }
 
@@ -162,6 +164,73 @@ Cls& typed_options(Cls& c, std::vector<std::string> repr_fields = {}) {
   c.def("__copy__", [](const T& x) { return T(x); });
   c.def("__deepcopy__", [](const T& x, const pyb::dict&) { return T(x); }, pyb::arg("memo"));
   return typed(c, std::move(repr_fields));
+}
+
+// Read-only fields, each named once with its member and doc:
+//   readonly(cls, FS_FIELD(T, member, "doc"), FS_FIELD(T, other), ...);
+// (def_readonly for each, in order: the same properties as one .def_readonly chain).
+template <class T, class D>
+struct Field {
+  const char* name;
+  D T::*member;
+  const char* doc;
+};
+template <class T, class D>
+Field<T, D> field(const char* name, D T::*member, const char* doc = "") { return {name, member, doc}; }
+// FS_FIELD(T, member) or FS_FIELD(T, member, "doc"): the name is the member's.
+#define FS_FIELD(T, ...) FS_FIELD_(T, __VA_ARGS__, "")
+#define FS_FIELD_(T, member, doc, ...) ::freeswing::py::field(#member, &T::member, doc)
+
+template <class Cls, class... F>
+Cls& readonly(Cls& c, const F&... f) {
+  (c.def_readonly(f.name, f.member, f.doc), ...);
+  return c;
+}
+
+// A read-only view of an object a result holds by value that is writable elsewhere (the options
+// a stage was run with, its grid): reads go through (nested objects as views too), assignment is
+// an AttributeError; copy.copy() gives a writable copy.
+struct ReadOnlyView {
+  pyb::object target;
+};
+
+inline pyb::object read_only_view(pyb::object v) {
+  const pyb::handle t = pyb::type::of(v);
+  const bool bound = pyb::hasattr(t, "__module__") && pyb::str(t.attr("__module__")).cast<std::string>() == "freeswing._core";
+  if (!bound || pyb::hasattr(t, "__members__") || pyb::isinstance<ReadOnlyView>(v)) return v;  // enums stay
+  return pyb::cast(ReadOnlyView{std::move(v)});
+}
+
+// Binds ReadOnlyView once (module.cpp, before the results).
+inline void bind_read_only_view(pyb::module_& m) {
+  pyb::class_<ReadOnlyView>(m, "ReadOnlyView",
+                            "A read-only view of the options (or grid) a result holds: reads go through, assignment "
+                            "raises AttributeError; copy.copy() gives a writable copy.")
+      .def("__getattr__", [](const ReadOnlyView& v, const std::string& k) {
+             return read_only_view(v.target.attr(k.c_str())); })
+      .def("__setattr__", [](const ReadOnlyView& v, const std::string& k, const pyb::object&) {
+             const std::string cls = pyb::type::of(v.target).attr("__name__").cast<std::string>();
+             throw pyb::attribute_error(cls + "." + k + ": read-only (held by a result: what it was run with; "
+                                        "copy.copy() gives a writable " + cls + ")"); })
+      .def("__dir__", [](const ReadOnlyView& v) { return pyb::module_::import("builtins").attr("dir")(v.target); })
+      .def("__repr__", [](const ReadOnlyView& v) { return pyb::repr(v.target); })
+      .def("__eq__", [](const ReadOnlyView& v, const pyb::object& o) {
+             return v.target.equal(pyb::isinstance<ReadOnlyView>(o) ? o.cast<const ReadOnlyView&>().target : o); })
+      .def("__copy__", [](const ReadOnlyView& v) { return pyb::module_::import("copy").attr("copy")(v.target); })
+      .def("__deepcopy__", [](const ReadOnlyView& v, const pyb::dict& memo) {
+             return pyb::module_::import("copy").attr("deepcopy")(v.target, memo); }, pyb::arg("memo"))
+      .def_property_readonly("viewed_type", [](const ReadOnlyView& v) { return pyb::type::of(v.target); },
+                             "the class of the object viewed");
+}
+
+// A field of a result holding such an object: a ReadOnlyView of it (kept alive by the result).
+template <class Cls, class T, class D>
+Cls& readonly_view(Cls& c, const char* name, D T::*member, const char* doc = "") {
+  c.def_property_readonly(name, [member](const pyb::object& self) {
+    const T& t = self.cast<const T&>();
+    return read_only_view(pyb::cast(&(t.*member), pyb::return_value_policy::reference_internal, self));
+  }, doc);
+  return c;
 }
 
 // to_json(): the core's serialiser `std::string to_json(const T&)`.

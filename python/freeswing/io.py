@@ -51,6 +51,12 @@ def jsonable(x: Any) -> Any:
     return x
 
 
+def read_summary(folder: str | os.PathLike) -> dict:
+    """A treatment folder's summary.json as a dict (the file's form, for tools; a run just made
+    is read from its typed TreatmentResult instead)."""
+    return json.loads((Path(folder) / "summary.json").read_text())
+
+
 def write_json(path: str | os.PathLike, obj: Any) -> Path:
     def w(tmp: str) -> None:
         with open(tmp, "w") as f:

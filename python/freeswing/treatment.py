@@ -2,28 +2,56 @@
 ``freeswing-treat`` runs), then every file a user wants to look at: summary.json, the CSV series,
 the map (.npz, .vti), the figures and one HTML report page, written as one run
 (freeswing._core.OutputRun: staged, with manifest.json, swapped into place). The summary and the
-series are the core's serialisers; the report is drawn from the result's arrays (no CSV is parsed
+series are the core's serialisers; the report is drawn from the typed result (no file is parsed
 back)."""
 from __future__ import annotations
 
-import json
 import os
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
 
 from . import _core
 from .data import data_dir
-from .io import write_json
+
+
+@dataclass(frozen=True)
+class Treatment:
+    """What treat() computed and wrote. result: the typed TreatmentResult (read-only fields;
+    ``result.outcome``, ``result.status`` is the exit status); folder: where it was written;
+    files: the written files' names, manifest.json last; figures_s and pipeline_python_call_s:
+    the two stage times measured outside the pipeline (summary.json's stage_times_s.figures and
+    .pipeline_python_call)."""
+    result: Any
+    folder: Path
+    files: tuple
+    figures_s: float
+    pipeline_python_call_s: float
+
+    @property
+    def stage_times(self) -> dict:
+        """{stage: s} as summary.json's stage_times_s: the pipeline's stages, their total, then the
+        figures and the Python call."""
+        times = dict(self.result.stage_times)
+        times["total"] = sum(t for _, t in self.result.stage_times)
+        times.update(figures=self.figures_s, pipeline_python_call=self.pipeline_python_call_s)
+        return times
+
+    def summary(self) -> dict:
+        """summary.json as written, read back from the folder (the file's form, for tools)."""
+        from .io import read_summary
+
+        return read_summary(self.folder)
 
 
 def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any = None,
           figures: Any = "html", workers: Optional[int] = None,
-          memory_cap_mb: Optional[float] = None, choose: Optional[str] = None) -> dict:
+          memory_cap_mb: Optional[float] = None, choose: Optional[str] = None) -> Treatment:
     """Run the scenario and write everything into ``out_dir`` as one unit (an OutputRun: built in
     a staging folder beside it, with manifest.json, then swapped into place; a failure or a kill
-    leaves the previous run there). Returns the summary dict (the same numbers the compiled app
-    writes), with the written files listed under ``files``.
+    leaves the previous run there). Returns a Treatment: the typed result, with the folder and the
+    files written (summary.json holds the same numbers the compiled app writes).
 
     figures: "html" (interactive report, default), "png" (static figures), "both" or "none"
     (see freeswing.report); workers: processes for the PNG figures (None = one per core);
@@ -48,7 +76,6 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
             warm_up_in_background()
         t0 = time.perf_counter()
         res = _core.treat(os.fspath(scenario), str(data_dir()), progress, choose or "", budget)
-        summary = json.loads(res.summary_json())
         t_pipeline = time.perf_counter() - t0
         for name, text in res.series_csv():
             run.write(name, text)
@@ -62,13 +89,12 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
             vmap.save_meta(out / "map.json")
         # Everything from here on is the report: its time is stage_times_s["figures"].
         t1 = time.perf_counter()
-        data = RunData(summary, table_columns(res.tables()), vmap, res.robot_path, robot_base_link=res.robot_base_link,
+        data = RunData(None, table_columns(res.tables()), vmap, res.robot_path, robot_base_link=res.robot_base_link,
                        robot_tip_link=res.robot_tip_link, result=res)
         build_report(out, data, mode, progress=progress, workers=workers)
-        summary["stage_times_s"]["figures"] = time.perf_counter() - t1
-        summary["stage_times_s"]["pipeline_python_call"] = t_pipeline
-        write_json(out / "summary.json", summary)
+        t_figures = time.perf_counter() - t1
+        times = [("figures", t_figures), ("pipeline_python_call", t_pipeline)]
+        run.write("summary.json", res.summary_json(times) + "\n")  # the core's serialiser, as the app
         run.set_scenario(os.fspath(scenario))
         manifest = run.commit()
-    summary["files"] = [f.name for f in manifest] + ["manifest.json"]
-    return summary
+    return Treatment(res, Path(out_dir), tuple(f.name for f in manifest) + ("manifest.json",), t_figures, t_pipeline)

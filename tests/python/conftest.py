@@ -83,12 +83,12 @@ def tiny_scenario(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def tiny_treated(tiny_scenario, tmp_path_factory):
-    """(folder, summary) of freeswing.treat on the test-sized scenario (interactive report); the
-    summary also lists the files written."""
+    """(folder, summary) of freeswing.treat on the test-sized scenario (interactive report): the
+    summary as written (summary.json read back), with the written files' names under "files"."""
     out = tmp_path_factory.mktemp("tiny_treated")
-    s = fs.treat(tiny_scenario, out)
-    assert s["status"] == "done", s["message"]
-    return out, s
+    t = fs.treat(tiny_scenario, out)
+    assert t.result.outcome.name == "done", t.result.message
+    return out, dict(t.summary(), files=list(t.files))
 
 
 @pytest.fixture(scope="session")

@@ -1,8 +1,13 @@
 """Results are read-only in Python: every field of every result class refuses assignment with
-AttributeError (the stage wrote it; a caller that wants another value makes its own). The
-instances are the real ones of a treatment of the test-sized scenario and of the stage
-functions, reached by walking their fields; the options classes stay writable (they are how
-input is built), which the last test checks so that the check can tell the two apart."""
+AttributeError (the stage wrote it; a caller that wants another value makes its own). So does
+every field of the options (and grids) a result holds as the record of what it was run with: a
+result gives them as read-only views, nested objects included, and copy.copy() of a view is a
+writable options object of its own. The instances are the real ones of a treatment of the
+test-sized scenario and of the stage functions, reached by walking their fields; the options
+classes stay writable where they are built (they are how input is made), which the last tests
+check so that the checks can tell the two apart."""
+import copy
+
 import numpy as np
 import pytest
 
@@ -15,15 +20,23 @@ from freeswing.voxelmap import VoxelMap
 RESULTS = {"TreatmentResult", "TaskResult", "TreatmentCollision", "LockAngleResult", "LockCandidate",
            "LockConfiguration", "ConvergencePoint", "DegradedIndices", "AdjustmentResult", "PassiveResult",
            "HealthyResult", "ActiveLimits", "Series", "DwwikpMap", "BranchInfo", "PlanResult", "Trajectory",
-           "PathMeasures"}
+           "PathMeasures", "ActiveJointBand"}
+# The options (and grids) results hold, each met through a result as a read-only view.
+HELD = {"MotionLimits", "TrajectoryOptions", "PlanRequest", "GridSpec", "IkpiNormalization", "IndexRange",
+        "PassiveOptions", "PdGains"}
 # Inputs, held by a result as the record of what it was run with: writable by design.
 OPTIONS = {"PassiveOptions", "HealthyOptions", "LockAngleOptions", "MapOptions", "PlanRequest",
            "TrajectoryOptions", "MotionLimits", "PdGains", "IkpiNormalization", "IndexRange", "BodyInertia",
            "GridSpec", "Robot"}
 
 
+def _type(obj):
+    """The class of obj, or of what obj views when it is a read-only view."""
+    return obj.viewed_type if type(obj).__name__ == "ReadOnlyView" else type(obj)
+
+
 def fields(obj):
-    t = type(obj)
+    t = _type(obj)
     return [n for n in dir(t) if not n.startswith("_") and isinstance(getattr(t, n), property)]
 
 
@@ -41,8 +54,9 @@ def walk(*roots):
             continue
         if type(o).__module__ != "freeswing._core" or not hasattr(type(o), "__dict__"):
             continue
-        out.setdefault(type(o).__name__, []).append(o)
-        if type(o).__name__ in OPTIONS:
+        view = type(o).__name__ == "ReadOnlyView"
+        out.setdefault(f"held {_type(o).__name__}" if view else type(o).__name__, []).append(o)
+        if type(o).__name__ in OPTIONS:  # a writable options object (none is reached through a result)
             continue
         for n in fields(o):
             try:
@@ -71,6 +85,34 @@ def test_setting_a_field_of_a_result_is_an_attribute_error(found, name):
     for n in names:
         with pytest.raises(AttributeError):
             setattr(obj, n, getattr(obj, n))
+
+
+def test_every_held_options_class_is_met(found):
+    assert {f"held {n}" for n in HELD} <= set(found), sorted({f"held {n}" for n in HELD} - set(found))
+    assert not set(found) & OPTIONS, sorted(set(found) & OPTIONS)  # each one a view, none writable
+
+
+@pytest.mark.parametrize("name", sorted(HELD))
+def test_setting_a_field_of_the_options_a_result_holds_is_an_attribute_error(found, name):
+    for obj in found[f"held {name}"][:2]:
+        names = fields(obj)
+        assert names, name
+        for n in names:
+            with pytest.raises(AttributeError, match="read-only"):
+                setattr(obj, n, getattr(obj, n))
+
+
+def test_a_copy_of_held_options_is_writable_and_leaves_the_result_alone(tiny_result):
+    held = tiny_result.adjustment.passive_options
+    dt = held.dt
+    mine = copy.copy(held)
+    assert type(mine) is _core.PassiveOptions and mine.dt == dt
+    mine.dt = dt * 2
+    mine.gains.omega_n = 123.0
+    assert tiny_result.adjustment.passive_options.dt == dt
+    assert tiny_result.adjustment.passive_options.gains.omega_n != 123.0
+    with pytest.raises(AttributeError):
+        held.gains.omega_n = 123.0
 
 
 def test_the_options_stay_writable():

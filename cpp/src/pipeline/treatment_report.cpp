@@ -219,7 +219,8 @@ std::vector<CsvFile> adjustment_series_csv(const AdjustmentResult& a) {
   return out;
 }
 
-std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) {
+std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r,
+                                   const std::vector<std::pair<std::string, double>>& after_total) {
   JsonWriter j;
   j.begin_object();
   j.field("scenario", s.name).field("robot", r.robot_name).field("reach_m", r.reach);
@@ -318,7 +319,9 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
   j.key("stage_times_s").begin_object();
   double total = 0;
   for (const auto& [name, t] : r.stage_times) j.field(name, t), total += t;
-  j.field("total", total).end_object();
+  j.field("total", total);
+  for (const auto& [name, t] : after_total) j.field(name, t);
+  j.end_object();
   j.end_object();
   return j.str();
 }

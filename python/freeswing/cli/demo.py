@@ -19,7 +19,7 @@ def run(args) -> int:
     from .treat import figure_mode, print_summary
 
     with Progress("demo") as bar:
-        s = treat(data_path("scenarios", "paper_j2.yaml"), args.out, progress=bar, figures=figure_mode(args),
+        t = treat(data_path("scenarios", "paper_j2.yaml"), args.out, progress=bar, figures=figure_mode(args),
                   workers=args.figure_workers)
-    print_summary(s, args.out)
-    return int(s["exit_code"])
+    print_summary(t, args.out)
+    return int(t.result.status)

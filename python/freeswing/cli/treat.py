@@ -43,39 +43,46 @@ def figure_mode(args) -> str:
     return args.figures or DEFAULT_FIGURES
 
 
-def print_summary(s: dict, out) -> None:
-    la = s["lock_angle"]
-    print(f"scenario {s['scenario']}: {s['robot']}, {s['failed_joint']} free-swinging -> {s['status']}")
-    print(f"  lock angle   sets A/B/C = {la['set_a_count']}/{la['set_b_count']}/{la['set_c_count']}, "
-          f"best {la['best_angle_deg']:.1f} deg" if la["ok"] else f"  lock angle   {la['message']}")
-    ad = s.get("adjustment")
-    if ad and ad["settled"]:
-        print(f"  adjustment   {ad['controller']}: {ad['passive_final_deg']:.3f} deg after {ad['passive_settle_time_s']:.1f} s "
-              f"({ad['active_joint']} at {ad['active_final_deg']:.2f} deg)")
-        if ad.get("healthy_stage"):
-            hs = ad["healthy_stage"]
+def print_summary(t, out) -> None:
+    """The run in a few lines, from the typed result (t: the Treatment treat() returns)."""
+    import numpy as np
+
+    r = t.result
+    L, a = r.lock, r.adjustment
+    deg = np.degrees
+    print(f"scenario {r.scenario_name}: {r.robot_name}, {r.failed_joint} free-swinging -> {r.outcome.name}")
+    print(f"  lock angle   sets A/B/C = {L.set_a_count}/{L.set_b_count}/{L.set_c_count}, "
+          f"best {L.best_angle_deg:.1f} deg" if L.ok else f"  lock angle   {L.message}")
+    P = a.passive
+    adjusted = L.ok and bool(P.controller)  # summary.json has an adjustment once a controller ran
+    if adjusted and P.settled:
+        print(f"  adjustment   {P.controller}: {deg(P.passive_final):.3f} deg after {P.passive_settle_time:.1f} s "
+              f"({a.active_joint} at {deg(P.active_final):.2f} deg)")
+        if a.healthy_done:
+            H = a.healthy
             # The written series' duration (adjust_healthy.csv), the reference's plus the settling.
-            print(f"  healthy      {hs.get('series_duration_s', hs['duration_s']):.1f} s, joint motion {hs['motion_norm_deg']:.1f} deg, end-effector "
-                  f"at most {ad['healthy_max_ee_excursion_m']:.2f} m from its pose; back within "
-                  f"{ad['ee_position_error_m']:.2e} m")
-    elif ad:
-        print(f"  adjustment   {ad['controller']}: not settled at {ad['target_deg']:.2f} deg "
-              f"(ended at {ad['passive_final_deg']:.2f} deg)")
-    mp = s.get("map")
-    if mp:
-        col = f", {mp['collision_cells']} emptied by collisions" if mp.get("collision_cells") else ""
-        print(f"  map          {mp['mode']}: {mp['reachable_cells']} of {mp['cells']} cells reachable{col}")
-    for w in (s.get("collision") or {}).get("warnings", []):
+            series_s = float(H.t[-1]) if len(H.t) else 0.0
+            print(f"  healthy      {series_s:.1f} s, joint motion {deg(np.linalg.norm(H.motion)):.1f} deg, end-effector "
+                  f"at most {H.max_ee_excursion:.2f} m from its pose; back within "
+                  f"{a.ee_position_error:.2e} m")
+    elif adjusted:
+        print(f"  adjustment   {P.controller}: not settled at {deg(a.target):.2f} deg "
+              f"(ended at {deg(P.passive_final):.2f} deg)")
+    mp = r.map
+    if mp.grid.size > 0:
+        hit = mp.collision  # cells emptied only by collisions (None: nothing checked)
+        n_hit = int(((hit > 0) & np.isnan(mp.ikpi)).sum()) if hit is not None else 0
+        col = f", {n_hit} emptied by collisions" if n_hit else ""
+        print(f"  map          {mp.mode}: {mp.reachable_cells} of {mp.grid.size} cells reachable{col}")
+    for w in r.collision.warnings:
         print(f"  collision    warning: {w}")
-    for t in s["tasks"]:
-        p = t["path"]
-        msg = (f"{p['length_m']:.2f} m, {len(p['waypoints'])} waypoints, IKPI >= {p['min_ikpi']:.2f}"
-               if p["found"] else "no path")
-        tr = t["trajectory"]
-        tmsg = f"; trajectory {tr['duration_s']:.1f} s" if tr["ok"] else (f"; trajectory: {tr['message']}" if p["found"] else "")
-        print(f"  task {t['name']:<10} {msg}{tmsg}")
-    st = s["stage_times_s"]
-    print("  times [s]    " + ", ".join(f"{k} {v:.2f}" for k, v in st.items()))
+    for T in r.tasks:
+        p, tr = T.main, T.trajectory
+        msg = (f"{p.length_m:.2f} m, {len(p.waypoints)} waypoints, IKPI >= {p.min_ikpi:.2f}"
+               if p.found else "no path")
+        tmsg = f"; trajectory {tr.duration:.1f} s" if tr.ok else (f"; trajectory: {tr.message}" if p.found else "")
+        print(f"  task {T.name:<10} {msg}{tmsg}")
+    print("  times [s]    " + ", ".join(f"{k} {v:.2f}" for k, v in t.stage_times.items()))
     print(f"wrote {out}/summary.json and {out}/report.html")
 
 
@@ -84,9 +91,9 @@ def run(args) -> int:
     from ..treatment import treat
 
     with Progress("treat") as bar:
-        s = treat(args.scenario, args.out, progress=bar, figures=figure_mode(args), workers=args.figure_workers,
+        t = treat(args.scenario, args.out, progress=bar, figures=figure_mode(args), workers=args.figure_workers,
                   choose=getattr(args, "choose", None), memory_cap_mb=args.memory_cap_mb)
-    print_summary(s, args.out)
-    if s["status"] != "done":
-        print(f"freeswing treat: {s['message']}", file=sys.stderr)
-    return int(s["exit_code"])
+    print_summary(t, args.out)
+    if t.result.outcome.name != "done":
+        print(f"freeswing treat: {t.result.message}", file=sys.stderr)
+    return int(t.result.status)

@@ -4,6 +4,8 @@ the browser, offline) and/or static PNG figures (matplotlib, in a process pool).
     from freeswing.report import build_report, RunData
     files = build_report(folder, RunData(summary, series, vmap, robot_path), figures="both")
 
+(``RunData(None, series, vmap, robot_path, result=r)`` draws from a typed TreatmentResult ``r``.)
+
 ``figures``: "html" (interactive, the default), "png" (static images only), "both", or "none"
 (the page with the numbers only). See docs/report.md.
 """
@@ -59,7 +61,7 @@ def build_report(folder, data: RunData, figures: str = DEFAULT_FIGURES, progress
         for _, name in images:
             files.record(name)
     js = files.plotly_js() if interactive else None
-    files.text("report.html", render_page(data.summary, interactive, static, js, result=data.result))
+    files.text("report.html", render_page(data.summary, interactive, static, js))
     return files.written
 
 

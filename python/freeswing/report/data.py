@@ -27,12 +27,13 @@ def table_columns(tables) -> dict:
 
 @dataclass
 class RunData:
-    """summary: the summary dict (summary.json); series: CSV name → columns; vmap: the DWWIKP
-    VoxelMap or None; robot_path (and for URDF trees robot_base_link / robot_tip_link): the
-    robot of the run; obstacles: obstacle dicts (see plots.interactive.obstacles), default
-    the summary's ``collision.obstacles``; result: the typed TreatmentResult when the report is
-    drawn straight from a run (the page reads its fields, see page.render_page), else None."""
-    summary: dict
+    """summary: summary.json's dict (a run read from its folder), or None with ``result``, the
+    typed TreatmentResult of a run just made, which the report then draws from (its view,
+    report/view.py: summary.json's keys and numbers, built from the result's fields); series: CSV
+    name → columns; vmap: the DWWIKP VoxelMap or None; robot_path (and for URDF trees
+    robot_base_link / robot_tip_link): the robot of the run; obstacles: obstacle dicts (see
+    plots.interactive.obstacles), default the run's ``collision.obstacles``."""
+    summary: dict | None
     series: dict
     vmap: object = None
     robot_path: str = ""
@@ -42,6 +43,12 @@ class RunData:
     result: object = None
 
     def __post_init__(self):
+        if self.summary is None:
+            if self.result is None:
+                raise ValueError("RunData: a summary or a result")
+            from .view import run_view
+
+            self.summary = run_view(self.result)
         if self.obstacles is None:
             c = self.summary.get("collision") or {}
             self.obstacles = list(c.get("obstacles") or self.summary.get("obstacles") or [])
@@ -50,16 +57,16 @@ class RunData:
     def from_folder(cls, folder, robot_path, base_link=None, tip_link=None) -> "RunData":
         """What a treatment wrote into ``folder`` (summary.json, the CSV series, map.npz), with
         the run's robot file (the compiled app and ``treat`` write the same files)."""
-        import json
         from pathlib import Path
 
+        from ..io import read_summary
         from ..voxelmap import VoxelMap
 
         folder = Path(folder)
         sp = folder / "summary.json"
         if not sp.is_file():
             raise FileNotFoundError(f"{sp}: no summary.json (not a treatment output folder?)")
-        summary = json.loads(sp.read_text())
+        summary = read_summary(folder)
         series = {p.name: parse_csv(p.read_text()) for p in sorted(folder.glob("*.csv"))}
         vmap = VoxelMap.load(folder / "map.npz") if (folder / "map.npz").is_file() else None
         return cls(summary, series, vmap, str(robot_path), robot_base_link=base_link, robot_tip_link=tip_link)

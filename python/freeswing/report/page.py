@@ -3,11 +3,8 @@ from the file beside the page: no network) and its static PNG figures."""
 from __future__ import annotations
 
 import html
-import math
 
 from .encode import figure_json
-
-_DEG = 180.0 / math.pi  # the core's kDegPerRad: the same double, so the same degrees
 
 CSS = """
 body{font-family:Helvetica,Arial,sans-serif;max-width:1200px;margin:1.5em auto;padding:0 1em;color:#222}
@@ -81,32 +78,8 @@ def _images(images, open_: bool) -> str:
     return f"<details><summary>Static figures (PNG, {len(images)})</summary>{body}</details>"
 
 
-def _json_number(x):
-    """A typed number as summary.json writes it (non-finite as null, an integral float without
-    ".0"), so that the page reads the same from either source."""
-    if isinstance(x, float):
-        if not math.isfinite(x):
-            return None
-        return int(x) if x.is_integer() else x
-    return x
-
-
-def _ratio(x, limit):
-    """x / limit as the serialiser writes it: none without a positive limit."""
-    return _json_number(x / limit) if limit > 0 else None
-
-
-def _lock_rows(la, lock=None):
-    """la: the summary's lock_angle; lock: the typed LockAngleResult, which (when given) the
-    counts, the best angle, configuration, indices and samples are read from."""
-    if lock is not None:
-        ix = lock.best_indices  # no best angle (lock.ok false): none, as the summary's nulls
-        la = dict(la, set_a_count=lock.set_a_count, set_b_count=lock.set_b_count, set_c_count=lock.set_c_count,
-                  best_angle_deg=_json_number(lock.best_angle_deg) if lock.ok else None,
-                  best_configuration_deg=[float(x) for x in lock.best_configuration_deg] if lock.ok else None,
-                  best_indices={k: getattr(ix, k) for k in ("manipulability", "condition_number", "min_singular_value")}
-                  if lock.ok and ix is not None else None,
-                  samples=lock.samples)
+def _lock_rows(la):
+    """la: the summary's lock_angle (or the view of the typed result's, report/view.py)."""
     return [
         ("sets A / B / C", f"{la.get('set_a_count')} / {la.get('set_b_count')} / {la.get('set_c_count')} "
                            "(paper: 2384 / 119 / 79)"),
@@ -149,33 +122,6 @@ def _choice_rows(ch):
                      "<br>".join(one(m) + f", {_fmt(m.get('time_s'), 1)} s"
                                  + ("" if m.get("reachable", True) else " (unreachable)") for m in ch["pareto"])))
     return rows
-
-
-def _adjustment_of(a) -> dict:
-    """The values the adjustment rows show, read from the typed AdjustmentResult (the summary's
-    names and units: degrees where named _deg)."""
-    P, H, J = a.passive, a.healthy, _json_number
-    g = a.passive_options.gains
-    ad = {"failed_joint": a.failed_joint, "controller": P.controller, "omega_n": J(g.omega_n), "zeta": J(g.zeta),
-          "friction": J(P.friction), "active_joint": a.active_joint, "axis_relation": a.axis_relation,
-          "passive_final_deg": J(P.passive_final * _DEG), "passive_settle_time_s": J(P.passive_settle_time),
-          "active_final_deg": J(P.active_final * _DEG), "active_settle_time_s": J(P.active_settle_time),
-          "peak_active_torque_nm": J(P.peak_torque),
-          "stage2_final_error_deg": J(H.final_error * _DEG) if a.healthy_done else None,
-          "ee_position_error_m": J(a.ee_position_error),
-          "passive_stage": {"duration_s": J(P.t_end),
-                            "peak_velocity_ratio": _ratio(P.peak_active_speed, P.limits.velocity),
-                            "peak_acceleration_ratio": _ratio(P.peak_active_acceleration, P.limits.acceleration),
-                            "peak_torque_ratio": _ratio(P.peak_torque, P.limits.torque),
-                            "max_ee_excursion_m": J(a.passive_max_ee_excursion),
-                            "limit_stop": {"hits": P.stop_hits, "first_time_s": J(P.first_stop_time),
-                                           "angle_deg": J(P.stop_angle * _DEG)}},
-          "healthy_stage": None}
-    if a.healthy_done:
-        ad["healthy_stage"] = {"duration_s": J(H.duration), "peak_velocity_ratio": J(H.peak_velocity_ratio),
-                               "peak_acceleration_ratio": J(H.peak_acceleration_ratio),
-                               "peak_torque_ratio": J(H.peak_torque_ratio), "max_ee_excursion_m": J(H.max_ee_excursion)}
-    return ad
 
 
 def _adjust_rows(ad):
@@ -228,34 +174,10 @@ def _bands_table(bands, chosen) -> str:
     return f"<table class='fs-bands'>{head}{body}</table>"
 
 
-def _map_rows(mp, dmap=None):
-    """mp: the summary's map; dmap: the typed DwwikpMap (read instead when given)."""
-    if dmap is not None:
-        mp = {"mode": dmap.mode, "cell": _json_number(dmap.grid.cell), "shape": list(dmap.grid.shape),
-              "reachable_cells": dmap.reachable_cells, "cells": dmap.grid.size}
+def _map_rows(mp):
     return [("mode", _fmt(mp.get("mode"))), ("cell", f"{_fmt(mp.get('cell'), 2)} m"),
             ("grid", " × ".join(map(str, mp.get("shape", [])))),
             ("reachable cells", f"{mp.get('reachable_cells')} of {mp.get('cells')}")]
-
-
-def _path_of(p) -> dict:
-    """The values the task rows show of one PlanResult."""
-    J = _json_number
-    return {"planner": p.planner, "found": p.found, "length_m": J(p.length_m), "waypoints": list(p.waypoints),
-            "min_ikpi": J(p.min_ikpi), "mean_ikpi": J(p.mean_ikpi), "cells_below_u_min": p.cells_below_u_min}
-
-
-def _task_of(T) -> dict:
-    """The values the task rows show, read from the typed TaskResult (the summary's names)."""
-    J, x = _json_number, T.trajectory
-    return {"name": T.name, "message": T.message, "start": [J(float(v)) for v in T.start], "goal": [J(float(v)) for v in T.goal],
-            "path": _path_of(T.main), "compare": [_path_of(c) for c in T.compare],
-            "trajectory": {"ok": x.ok, "duration_s": J(x.duration), "max_path_error_m": J(x.max_path_error),
-                           "path_tolerance_m": J(x.options.path_tolerance), "max_velocity_ratio": J(x.max_velocity_ratio),
-                           "max_acceleration_ratio": J(x.max_acceleration_ratio), "time_law_s": J(x.time_law_duration),
-                           "ratio_to_time_law": J(x.duration / x.time_law_duration if x.time_law_duration > 0 else 1.0),
-                           "rest_to_rest_lower_bound_s": J(x.lower_bound),
-                           "corners": "blend" if x.corners_blended else "stop"}}
 
 
 def _task_rows(t):
@@ -281,21 +203,12 @@ def _task_rows(t):
     return rows
 
 
-def render_page(summary: dict, interactive=(), static=None, plotly_js: str | None = None, result=None) -> str:
-    """The page's HTML. interactive: Interactive figures; static: section → [(caption, file)];
-    plotly_js: the plotly.js file name beside the page (needed when there are interactive figures);
-    result: the typed TreatmentResult. When given, the header (robot, failed joint, status,
-    message), the locked-angle numbers, the map and the stage times are read from its fields; the
-    rest (scenario name, choice rows, adjustment, tasks) from the summary for now. The page is the
-    same bytes either way (tests/python/report/test_page_typed.py)."""
+def render_page(summary: dict, interactive=(), static=None, plotly_js: str | None = None) -> str:
+    """The page's HTML. summary: summary.json, or the view of a typed TreatmentResult
+    (report/view.py; the page is the same bytes either way, tests/python/report/test_page_typed.py);
+    interactive: Interactive figures; static: section → [(caption, file)]; plotly_js: the plotly.js
+    file name beside the page (needed when there are interactive figures)."""
     s, static = summary, static or {}
-    r = result
-    if r is not None:  # the summary writes an adjustment when the study found an angle and a controller ran
-        ad = _adjustment_of(r.adjustment) if r.lock.ok and r.adjustment.passive.controller else None
-        if ad is not None:  # the bands and the target: from the summary for now
-            sa = s.get("adjustment") or {}
-            ad.update({k: sa[k] for k in ("reachable_bands", "target_deg") if k in sa})
-        s = dict(s, adjustment=ad, tasks=[_task_of(T) for T in r.tasks])
     by_section: dict = {}
     for f in interactive:
         by_section.setdefault(f.section, []).append(f)
@@ -304,10 +217,7 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     def figs(section):
         return "".join(plot_html(f) for f in by_section.get(section, [])) + _images(static.get(section), only_png)
 
-    if r is not None:
-        robot, failed, status, message = r.robot_name, r.failed_joint, r.outcome.name, r.message
-    else:
-        robot, failed, status, message = s.get("robot", ""), s.get("failed_joint"), s.get("status", ""), s.get("message", "")
+    robot, failed, status, message = s.get("robot", ""), s.get("failed_joint"), s.get("status", ""), s.get("message", "")
     parts = [f"<h1>freeswing — {html.escape(str(s.get('scenario', '')))}</h1>",
              f"<p>Robot <b>{html.escape(str(robot))}</b>, failed joint <b>{_fmt(failed)}</b>; "
              f"status <b>{_fmt(status)}</b> {html.escape(str(message))}</p>"]
@@ -315,7 +225,7 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     nav += [(f"task-{t['name']}", f"Task {t['name']}") for t in s.get("tasks", [])]
     parts.append("<nav>" + "".join(f"<a href='#{html.escape(a)}'>{html.escape(b)}</a>" for a, b in nav) + "</nav>")
     la, ad, mp = s.get("lock_angle") or {}, s.get("adjustment") or {}, s.get("map") or {}
-    parts.append("<h2 id='lock'>1. Optimal locked angle</h2>" + _table(_lock_rows(la, r.lock if r is not None else None)) + figs("lock"))
+    parts.append("<h2 id='lock'>1. Optimal locked angle</h2>" + _table(_lock_rows(la)) + figs("lock"))
     if not ad and la.get("reachable_bands"):  # the study decided: the bands it was given
         parts.append("<h3>Reachable lock angles by active joint</h3>" + _bands_table(la["reachable_bands"], None))
     if ad:
@@ -324,19 +234,14 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
                      + ("<h3>Reachable lock angles by active joint</h3>" + bands if bands else "") + figs("adjust"))
     if by_section.get("arm"):
         parts.append("<h2 id='arm'>Arm motion: adjustment and trajectories</h2>" + figs("arm"))
-    dmap = r.map if r is not None and r.map.grid.size > 0 else None
-    if mp or dmap is not None:
-        parts.append("<h2 id='map'>3. Degraded workspace with IKPI (DWWIKP)</h2>" + _table(_map_rows(mp, dmap)) + figs("map"))
+    if mp:
+        parts.append("<h2 id='map'>3. Degraded workspace with IKPI (DWWIKP)</h2>" + _table(_map_rows(mp)) + figs("map"))
     for t in s.get("tasks", []):
         parts.append(f"<h2 id='task-{html.escape(t['name'])}'>4. Task {html.escape(t['name'])}</h2>"
                      + _table(_task_rows(t)) + figs(f"task:{t['name']}"))
     # The computation's stages (the figures and this page are timed after it is written: see
     # stage_times_s.figures in summary.json).
-    if r is not None:  # the summary's stage times, with their total as the serialiser sums it
-        times = dict(r.stage_times)
-        times["total"] = sum(t for _, t in r.stage_times)
-    else:
-        times = s.get("stage_times_s") or {}
+    times = s.get("stage_times_s") or {}
     st = {k: v for k, v in times.items()
           if v is not None and k not in ("figures", "pipeline_python_call")}
     parts.append("<h2>Stage times</h2>" + _table([(k, f"{v:.3f} s") for k, v in st.items()])

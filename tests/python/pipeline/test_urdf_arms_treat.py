@@ -76,7 +76,7 @@ def read_csv(path):
 def check_treatment(tmp_path, arm, joint, sized=True):
     path, robot, goal = scenario(tmp_path, arm, joint, sized)
     out = tmp_path / "out"
-    s = fs.treat(str(path), str(out), figures=False)
+    s = fs.treat(str(path), str(out), figures=False).summary()
     assert s["exit_code"] == 0, s["message"]
     t = s["tasks"][0]
     assert t["path"]["found"] and t["trajectory"]["ok"]
@@ -166,7 +166,7 @@ def test_locked_elbow_is_a_finding_not_bad_input(tmp_path):
     sphere, so the map cannot start there or does not reach the goal off that sphere. The
     scenario is fine: exit 3 (infeasible), not 2 (bad input)."""
     path, _, _ = scenario(tmp_path, "panda", "J4")
-    s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
+    s = fs.treat(str(path), str(tmp_path / "out"), figures=False).summary()
     assert s["exit_code"] == 3, s["message"]
     assert (s["message"].startswith("map: branch_start:")
             or "lies in an unreachable cell" in s["message"]), s["message"]
@@ -177,7 +177,7 @@ def test_on_the_ground_the_passive_joint_falls(tmp_path):
     """With gravity the passive joint hangs where gravity puts it: the treatment says so."""
     path, _, _ = scenario(tmp_path, "panda", "J6")
     path.write_text(path.read_text().replace("adjustment: {dt: 0.005}", "adjustment: {dt: 0.005}\ngravity: [0, 0, -9.81]"))
-    s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
+    s = fs.treat(str(path), str(tmp_path / "out"), figures=False).summary()
     assert s["exit_code"] == 3
     assert "did not settle" in s["message"] and "With gravity the passive joint is pulled toward" in s["message"]
     assert "run the scenario in orbit" in s["message"]
@@ -189,7 +189,7 @@ def test_on_the_ground_the_passive_joint_falls(tmp_path):
     orbit = tmp_path / "orbit.yaml"
     orbit.write_text(path.read_text().replace("\ngravity: [0, 0, -9.81]", ""))
     assert "gravity" not in orbit.read_text()
-    o = fs.treat(str(orbit), str(tmp_path / "out_orbit"), figures=False)
+    o = fs.treat(str(orbit), str(tmp_path / "out_orbit"), figures=False).summary()
     assert s["lock_angle"]["ok"] and o["lock_angle"]["ok"], o["message"]
     assert s["lock_angle"]["best_angle_deg"] == o["lock_angle"]["best_angle_deg"]
     assert s["lock_angle"]["best_configuration_deg"] == o["lock_angle"]["best_configuration_deg"]
@@ -205,7 +205,7 @@ def test_excursion_bound_makes_the_treatment_infeasible(tmp_path):
     assert "adjustment: {dt: 0.005}" in text
     path.write_text(text.replace("adjustment: {dt: 0.005}", "adjustment: {dt: 0.005, max_ee_excursion_m: 0.002}"))
     out = tmp_path / "out"
-    s = fs.treat(str(path), str(out), figures=False)
+    s = fs.treat(str(path), str(out), figures=False).summary()
     assert s["exit_code"] == 3, s["message"]
     assert s["message"].startswith("healthy-joint stage: the motion to the final configuration takes the end-effector")
     assert "more than max_ee_excursion_m = 0.002 m" in s["message"]
@@ -252,7 +252,7 @@ def test_right_arm_of_a_whole_robot_treated_with_default_collision(tmp_path, arm
                     f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
                     + TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=""))
     out = tmp_path / "out"
-    s = fs.treat(str(path), str(out), figures=False)
+    s = fs.treat(str(path), str(out), figures=False).summary()
     assert s["exit_code"] == 0, s["message"]
     assert not s["collision"]["at_failure_collides"] and s["collision"]["allowed_matrix"] in ("sampled", "cache")
     X = read_csv(out / "trajectory_reach.csv")
@@ -293,7 +293,7 @@ def test_a_found_path_is_flown_or_refused_before_the_search(tmp_path, chain, q_d
                     f"failed_joint: {joint}\nq_at_failure_deg: {np.degrees(q).round(9).tolist()}\n"
                     f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
                     + TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=""))
-    s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
+    s = fs.treat(str(path), str(tmp_path / "out"), figures=False).summary()
     for t in s["tasks"]:
         if t["path"]["found"]:
             assert t["trajectory"]["ok"], t["trajectory"]["message"]

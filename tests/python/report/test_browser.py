@@ -43,9 +43,9 @@ def chrome():
 def report(tiny_scenario, tmp_path_factory):
     """The tiny run with both kinds of figures (the PNGs from the process pool)."""
     out = tmp_path_factory.mktemp("tiny_both")
-    s = fs.treat(tiny_scenario, out, figures="both", workers=2)
-    assert s["status"] == "done", s["message"]
-    return out, s
+    t = fs.treat(tiny_scenario, out, figures="both", workers=2)
+    assert t.result.outcome.name == "done", t.result.message
+    return out, dict(t.summary(), files=list(t.files))
 
 
 @pytest.fixture(scope="module")

@@ -1,20 +1,17 @@
-"""The report page drawn from the typed TreatmentResult is the same bytes as the page drawn from
-summary.json read back from disk, on the test-sized scenario and on its
-infeasible variant (no angle passes the thresholds). The typed path gets a summary with every
-field it should read from the result removed, so a field still read from the dict would change
-the page (or raise) and fail the comparison."""
+"""The report drawn from the typed TreatmentResult is the report drawn from the files: its view
+(report/view.py, built from the result's fields) holds the very numbers the core's serialiser
+writes to summary.json, and the page drawn from either is the same bytes, on the test-sized
+scenario and on its infeasible variant (no angle passes the thresholds). treat() draws its report
+from the result alone (RunData without a summary) and parses nothing back."""
 import json
+import re
+from pathlib import Path
 
 import pytest
 
 import freeswing as fs
 from freeswing.report.page import render_page
-
-# What render_page reads from the result when it has one (the rest is still the summary's).
-TYPED_TOP = ("robot", "failed_joint", "status", "message", "adjustment", "map", "tasks", "stage_times_s")
-TYPED_NOT_YET = ("reachable_bands", "target_deg")  # the adjustment's, from the summary for now
-TYPED_LOCK = ("set_a_count", "set_b_count", "set_c_count", "best_angle_deg", "best_configuration_deg",
-              "best_indices", "samples")
+from freeswing.report.view import run_view
 
 
 @pytest.fixture(params=["done", "infeasible"])
@@ -28,27 +25,57 @@ def result(request, tiny_result, tiny_scenario, tmp_path):
     return r
 
 
+def _same(view, ref, where="summary"):
+    """Every key of the view is in the serialiser's JSON with the same value (exact numbers)."""
+    if isinstance(view, dict):
+        assert isinstance(ref, dict), where
+        for k, v in view.items():
+            assert k in ref, f"{where}.{k}: not in summary.json"
+            _same(v, ref[k], f"{where}.{k}")
+    elif isinstance(view, list):
+        assert isinstance(ref, list) and len(view) == len(ref), where
+        for i, (v, r) in enumerate(zip(view, ref)):
+            _same(v, r, f"{where}[{i}]")
+    else:
+        assert type(view) is type(ref) and view == ref, f"{where}: {view!r} != {ref!r}"
+
+
+def test_the_view_holds_the_serialisers_numbers(result, tmp_path):
+    ref = json.loads(result.summary_json())
+    view = run_view(result)
+    _same(view, ref)
+    # It holds what the report draws: the sections of a done run, the study of an infeasible one.
+    done = result.outcome.name == "done"
+    assert {"scenario", "robot", "lock_angle", "tasks", "stage_times_s"} <= set(view)
+    assert ("adjustment" in view) == ("map" in view) == done
+    if done:
+        la = view["lock_angle"]
+        assert la["choice"]["winner"] and la["choice"]["pareto"] and la["tied_configurations"]
+        assert view["adjustment"]["reachable_bands"] and view["tasks"][0]["path"]["waypoints"]
+
+
 def test_page_from_typed_result_is_byte_identical_to_page_from_summary_json(result, tmp_path):
     path = tmp_path / "summary.json"
     path.write_text(result.summary_json())
-    from_json = json.loads(path.read_text())
-    page_json = render_page(from_json)
-
-    stripped = {k: v for k, v in from_json.items() if k not in TYPED_TOP}
-    stripped["lock_angle"] = {k: v for k, v in from_json["lock_angle"].items() if k not in TYPED_LOCK}
-    if from_json.get("adjustment"):  # still read from the summary: the bands table and its target
-        stripped["adjustment"] = {k: from_json["adjustment"][k] for k in TYPED_NOT_YET}
-    page_typed = render_page(stripped, result=result)
-
+    page_json = render_page(json.loads(path.read_text()))
+    page_typed = render_page(run_view(result))
     assert page_typed.encode() == page_json.encode()
-    # The rows the typed path draws are there (not two empty pages alike).
-    for text in ("sets A / B / C", "Stage times", "ssrms_bupt", "lock_angle", result.outcome.name):
+    # The rows drawn are there (not two empty pages alike).
+    for text in ("sets A / B / C", "Stage times", "ssrms_bupt", "tiny_j2", result.outcome.name):
         assert text in page_typed
     done = result.outcome.name == "done"
     assert ("reachable cells" in page_typed) == done and ("settles at" in page_typed) == done
     assert ("healthy-joint motion" in page_typed) == done and ("joint trajectory" in page_typed) == done
-    # The stripped summary alone lacks them: the typed rows came from the result.
-    assert render_page(stripped).encode() != page_json.encode()
+    assert ("chosen (nearest)" in page_typed) == done and ("reachable lock angles" in page_typed) == done
+
+
+def test_treat_parses_nothing_back():
+    """treat(), the report and the CLI's printout read the typed result: no JSON parsing there
+    (summary.json is read back only by RunData.from_folder, through io.read_summary)."""
+    root = Path(fs.__file__).parent
+    files = [root / "treatment.py", root / "cli" / "treat.py", *sorted((root / "report").glob("*.py"))]
+    found = [f.name for f in files if re.search(r"json\.loads?\(", f.read_text())]
+    assert found == [], found
 
 
 def test_written_report_equals_the_report_rebuilt_from_the_files(tiny_treated, tmp_path):

@@ -303,8 +303,8 @@ def test_an_infeasible_run_still_gets_its_page(tiny_scenario, tmp_path):
     text = tiny_scenario.read_text().replace("manipulability: 100,", "manipulability: 1.0e12,")
     p = tmp_path / "infeasible.yaml"
     p.write_text(text)
-    s = fs.treat(p, tmp_path / "out", figures="both", workers=1)
-    assert s["status"] == "infeasible" and s["exit_code"] == 3
+    r = fs.treat(p, tmp_path / "out", figures="both", workers=1).result
+    assert r.outcome.name == "infeasible" and r.status == 3
     html = (tmp_path / "out" / "report.html").read_text()
     assert "infeasible" in html and "Stage times" in html
     specs = page_specs(html)

@@ -9,7 +9,10 @@
 
 namespace freeswing {
 
-std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r);
+// summary.json's text. after_total: stage times measured outside the pipeline (`freeswing
+// treat`'s figures and its Python call), written after the total, which does not count them.
+std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r,
+                                   const std::vector<std::pair<std::string, double>>& after_total = {});
 
 // One time series: named columns (units in the names), values row-major.
 struct SeriesTable {
