@@ -77,33 +77,33 @@ struct NamedMotionCheck {
 }  // namespace
 
 void bind_collision(pybind11::module_& m) {
-  auto mc = pyb::class_<MotionCheck>(m, "MotionCheck", "A certified motion check: ok, or when and where it first collides.")
-      .def_readonly("ok", &MotionCheck::ok, "no contact along the whole motion")
-      .def_readonly("time", &MotionCheck::time, "s, when the first contact begins (NaN when ok)")
-      .def_readonly("q", &MotionCheck::q, "rad, that configuration (empty when ok)")
-      .def_readonly("min_distance", &MotionCheck::min_distance, "m, smallest distance at the checked configurations")
-      .def_readonly("checked", &MotionCheck::checked, "configurations checked (samples and refinements)");
+  auto mc = pyb::class_<MotionCheck>(m, "MotionCheck", "A certified motion check: ok, or when and where it first collides.");
+  readonly(mc, FS_FIELD(MotionCheck, ok, "no contact along the whole motion"),
+               FS_FIELD(MotionCheck, time, "s, when the first contact begins (NaN when ok)"),
+               FS_FIELD(MotionCheck, q, "rad, that configuration (empty when ok)"),
+               FS_FIELD(MotionCheck, min_distance, "m, smallest distance at the checked configurations"),
+               FS_FIELD(MotionCheck, checked, "configurations checked (samples and refinements)"));
   typed(mc, {"ok", "time", "min_distance", "checked"});
 
-  auto nc = pyb::class_<NamedContact>(m, "Contact", "A contact (or the nearest pair) of a CollisionWorld, named.")
-      .def_readonly("pair", &NamedContact::pair, "the pair in words, e.g. 'link L4 and obstacle truss'")
-      .def_readonly("link", &NamedContact::link, "the robot body")
-      .def_readonly("obstacle", &NamedContact::obstacle, "the obstacle's name (None: a self pair)")
-      .def_readonly("other_link", &NamedContact::other_link, "the other body of a self pair (None: an obstacle)")
-      .def_readonly("distance", &NamedContact::distance, "m (<= 0 when the shapes overlap)");
+  auto nc = pyb::class_<NamedContact>(m, "Contact", "A contact (or the nearest pair) of a CollisionWorld, named.");
+  readonly(nc, FS_FIELD(NamedContact, pair, "the pair in words, e.g. 'link L4 and obstacle truss'"),
+               FS_FIELD(NamedContact, link, "the robot body"),
+               FS_FIELD(NamedContact, obstacle, "the obstacle's name (None: a self pair)"),
+               FS_FIELD(NamedContact, other_link, "the other body of a self pair (None: an obstacle)"),
+               FS_FIELD(NamedContact, distance, "m (<= 0 when the shapes overlap)"));
   typed(nc, {"pair", "distance"});
 
   auto nm = pyb::class_<NamedMotionCheck>(m, "WorldMotionCheck",
                                           "CollisionWorld.check_motion's answer: ok, or when and where the motion "
-                                          "first collides, and its closest approach.")
-      .def_readonly("ok", &NamedMotionCheck::ok, "no contact along the whole motion")
-      .def_readonly("time", &NamedMotionCheck::time, "s, when the first contact begins (NaN when ok)")
-      .def_readonly("q", &NamedMotionCheck::q, "rad, that configuration (None when ok)")
-      .def_readonly("contact", &NamedMotionCheck::contact, "the first contact (None when ok)")
-      .def_readonly("min_distance", &NamedMotionCheck::min_distance, "m, smallest distance at the checked configurations")
-      .def_readonly("closest", &NamedMotionCheck::closest, "where min_distance was met (the first contact when not ok)")
-      .def_readonly("closest_time", &NamedMotionCheck::closest_time, "s")
-      .def_readonly("checked", &NamedMotionCheck::checked, "configurations checked (samples and refinements)");
+                                          "first collides, and its closest approach.");
+  readonly(nm, FS_FIELD(NamedMotionCheck, ok, "no contact along the whole motion"),
+               FS_FIELD(NamedMotionCheck, time, "s, when the first contact begins (NaN when ok)"),
+               FS_FIELD(NamedMotionCheck, q, "rad, that configuration (None when ok)"),
+               FS_FIELD(NamedMotionCheck, contact, "the first contact (None when ok)"),
+               FS_FIELD(NamedMotionCheck, min_distance, "m, smallest distance at the checked configurations"),
+               FS_FIELD(NamedMotionCheck, closest, "where min_distance was met (the first contact when not ok)"),
+               FS_FIELD(NamedMotionCheck, closest_time, "s"),
+               FS_FIELD(NamedMotionCheck, checked, "configurations checked (samples and refinements)"));
   typed(nm, {"ok", "time", "contact", "min_distance", "checked"});
 
   pyb::class_<PyWorld>(m, "CollisionWorld")

@@ -91,14 +91,14 @@ void bind_dwwikp(pybind11::module_& m) {
   typed(norm);
   with_json<IkpiNormalization>(norm);
 
-  auto bi = pyb::class_<BranchInfo>(m, "BranchInfo", "What the fixed-attitude-branch continuation did.")
-      .def_readonly("start_cell", &BranchInfo::start_cell, "flat index of the start's cell")
-      .def_readonly("start_distance", &BranchInfo::start_distance, "rad")
-      .def_readonly("start_continued", &BranchInfo::start_continued)
-      .def_readonly("max_step", &BranchInfo::max_step, "rad, the neighbour threshold used")
-      .def_readonly("rejected_steps", &BranchInfo::rejected_steps)
-      .def_readonly("rejected_seams", &BranchInfo::rejected_seams)
-      .def_property_readonly("solver", [](const BranchInfo& b) { return std::string(b.per_cell ? "per-cell" : "continuation"); });
+  auto bi = pyb::class_<BranchInfo>(m, "BranchInfo", "What the fixed-attitude-branch continuation did.");
+  readonly(bi, FS_FIELD(BranchInfo, start_cell, "flat index of the start's cell"),
+               FS_FIELD(BranchInfo, start_distance, "rad"),
+               FS_FIELD(BranchInfo, start_continued),
+               FS_FIELD(BranchInfo, max_step, "rad, the neighbour threshold used"),
+               FS_FIELD(BranchInfo, rejected_steps),
+               FS_FIELD(BranchInfo, rejected_seams));
+  bi.def_property_readonly("solver", [](const BranchInfo& b) { return std::string(b.per_cell ? "per-cell" : "continuation"); });
   typed(bi);
 
   auto opt = pyb::class_<MapOptions>(m, "MapOptions", "Options of the DWWIKP map builder (metres, radians).")
@@ -167,22 +167,21 @@ void bind_dwwikp(pybind11::module_& m) {
   typed_options<MapOptions>(opt, {"mode", "samples", "seed", "cell", "box"});
   with_json<MapOptions>(opt);
 
-  auto map = pyb::class_<DwwikpMap>(m, "DwwikpMap", "A DWWIKP map: the grid, its layers (C order) and metadata.")
-      .def_readonly("infeasible", &DwwikpMap::infeasible,
-                    "why the map cannot be built for this arm (the branch start); empty when it was")
-      .def_property_readonly("mode", [](const DwwikpMap& d) { return std::string(map_mode_name(d.mode)); })
+  auto map = pyb::class_<DwwikpMap>(m, "DwwikpMap", "A DWWIKP map: the grid, its layers (C order) and metadata.");
+  readonly(map, FS_FIELD(DwwikpMap, infeasible, "why the map cannot be built for this arm (the branch start); empty when it was"));
+  map.def_property_readonly("mode", [](const DwwikpMap& d) { return std::string(map_mode_name(d.mode)); })
       .def_property_readonly("ikpi", [](const DwwikpMap& d) { return layer(d.ikpi, d.grid); },
                              "U_e per cell (float32, NaN = unreachable), a copy")
       .def_property_readonly("count", [](const DwwikpMap& d) { return layer(d.count, d.grid); },
                              "int32: samples in the cell, or IK solutions at its centre")
       .def_property_readonly("manipulability", [](const DwwikpMap& d) { return layer(d.manipulability, d.grid); })
       .def_property_readonly("condition_number", [](const DwwikpMap& d) { return layer(d.condition_number, d.grid); })
-      .def_property_readonly("min_singular_value", [](const DwwikpMap& d) { return layer(d.min_singular_value, d.grid); })
-      .def_readonly("samples", &DwwikpMap::samples)
-      .def_readonly("sample_lo", &DwwikpMap::sample_lo, "m, the samples' bounding box")
-      .def_readonly("sample_hi", &DwwikpMap::sample_hi)
-      .def_readonly("joints", &DwwikpMap::joints, "branch mode: joints per branch configuration (else 0)")
-      .def_property_readonly("branch_q", [](const DwwikpMap& d) -> pyb::object {
+      .def_property_readonly("min_singular_value", [](const DwwikpMap& d) { return layer(d.min_singular_value, d.grid); });
+  readonly(map, FS_FIELD(DwwikpMap, samples),
+                FS_FIELD(DwwikpMap, sample_lo, "m, the samples' bounding box"),
+                FS_FIELD(DwwikpMap, sample_hi),
+                FS_FIELD(DwwikpMap, joints, "branch mode: joints per branch configuration (else 0)"));
+  map.def_property_readonly("branch_q", [](const DwwikpMap& d) -> pyb::object {
             if (d.branch_q.empty()) return pyb::none();
             pyb::array_t<float> bq({d.grid.shape[0], d.grid.shape[1], d.grid.shape[2], static_cast<pyb::ssize_t>(d.joints)});
             std::copy(d.branch_q.begin(), d.branch_q.end(), bq.mutable_data());

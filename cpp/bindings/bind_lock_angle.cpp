@@ -17,10 +17,10 @@ using namespace freeswing;
 using namespace freeswing::py;
 
 void bind_lock_angle(pybind11::module_& m) {
-  auto di = pyb::class_<DegradedIndices>(m, "DegradedIndices", "The three degraded indices of one configuration.")
-      .def_readonly("manipulability", &DegradedIndices::manipulability)
-      .def_readonly("condition_number", &DegradedIndices::condition_number)
-      .def_readonly("min_singular_value", &DegradedIndices::min_singular_value);
+  auto di = pyb::class_<DegradedIndices>(m, "DegradedIndices", "The three degraded indices of one configuration.");
+  readonly(di, FS_FIELD(DegradedIndices, manipulability),
+               FS_FIELD(DegradedIndices, condition_number),
+               FS_FIELD(DegradedIndices, min_singular_value));
   typed(di);
 
   auto opt = pyb::class_<LockAngleOptions>(m, "LockAngleOptions", "Options of the lock-angle study (radians, metres).")
@@ -91,85 +91,77 @@ void bind_lock_angle(pybind11::module_& m) {
   typed_options<LockAngleOptions>(opt, {"step", "range", "thresholds", "samples", "seeds", "cell"});
   with_json<LockAngleOptions>(opt);
 
-  auto conf = pyb::class_<LockConfiguration>(m, "LockConfiguration", "A member of set A: an IK solution at one swept angle.")
-      .def_readonly("angle_index", &LockConfiguration::angle_index, "into LockAngleResult.angles")
-      .def_readonly("q", &LockConfiguration::q, "rad, the full configuration")
-      .def_readonly("continuum", &LockConfiguration::continuum,
-                     "a self-motion continuum at this angle, counted once: q is its sample nearest the "
-                     "configuration at failure (docs/method.md)")
-      .def_readonly("family_samples", &LockConfiguration::family_samples,
-                     "IK samples this member stands for (1: an isolated solution)")
-      .def_readonly("indices", &LockConfiguration::indices)
-      .def_readonly("in_b", &LockConfiguration::in_b, "passes the thresholds (set B)")
-      .def_readonly("collides", &LockConfiguration::collides, "against the study's collision world")
-      .def_readonly("ikpi", &LockConfiguration::ikpi, "IKPI (NaN except for the B members of tied angles)")
-      .def_readonly("motion", &LockConfiguration::motion, "rad, joint motion from the post-brake configuration (likewise)")
-      .def_readonly("time", &LockConfiguration::time, "s, the healthy joints' synchronised move over that motion (likewise)")
-      .def_readonly("pareto", &LockConfiguration::pareto, "in the choice's Pareto set");
+  auto conf = pyb::class_<LockConfiguration>(m, "LockConfiguration", "A member of set A: an IK solution at one swept angle.");
+  readonly(conf, FS_FIELD(LockConfiguration, angle_index, "into LockAngleResult.angles"),
+                 FS_FIELD(LockConfiguration, q, "rad, the full configuration"),
+                 FS_FIELD(LockConfiguration, continuum, "a self-motion continuum at this angle, counted once: q is its sample nearest the configuration at failure (docs/method.md)"),
+                 FS_FIELD(LockConfiguration, family_samples, "IK samples this member stands for (1: an isolated solution)"),
+                 FS_FIELD(LockConfiguration, indices),
+                 FS_FIELD(LockConfiguration, in_b, "passes the thresholds (set B)"),
+                 FS_FIELD(LockConfiguration, collides, "against the study's collision world"),
+                 FS_FIELD(LockConfiguration, ikpi, "IKPI (NaN except for the B members of tied angles)"),
+                 FS_FIELD(LockConfiguration, motion, "rad, joint motion from the post-brake configuration (likewise)"),
+                 FS_FIELD(LockConfiguration, time, "s, the healthy joints' synchronised move over that motion (likewise)"),
+                 FS_FIELD(LockConfiguration, pareto, "in the choice's Pareto set"));
   typed(conf, {"angle_index", "in_b"});
 
-  auto cand = pyb::class_<LockCandidate>(m, "LockCandidate", "A member of set C: an angle and its degraded-workspace volume.")
-      .def_readonly("angle", &LockCandidate::angle, "rad")
-      .def_readonly("angle_deg", &LockCandidate::angle_deg, "deg, the sweep grid's own value")
-      .def_readonly("reachable", &LockCandidate::reachable, "inside the reachable bands (or none given)")
-      .def_readonly("volumes", &LockCandidate::volumes, "m^3 per seed")
-      .def_readonly("volume", &LockCandidate::volume, "m^3, mean over seeds")
-      .def_readonly("volume_std", &LockCandidate::volume_std, "m^3, sample std over seeds")
-      .def_readonly("configurations", &LockCandidate::configurations, "indices into set_a of its B members")
-      .def_readonly("best_ikpi", &LockCandidate::best_ikpi, "of its B members (tied candidates)")
-      .def_readonly("best_configuration", &LockCandidate::best_configuration, "index into set_a")
-      .def_readonly("tied", &LockCandidate::tied, "within tie_sigma spreads of the best volume");
+  auto cand = pyb::class_<LockCandidate>(m, "LockCandidate", "A member of set C: an angle and its degraded-workspace volume.");
+  readonly(cand, FS_FIELD(LockCandidate, angle, "rad"),
+                 FS_FIELD(LockCandidate, angle_deg, "deg, the sweep grid's own value"),
+                 FS_FIELD(LockCandidate, reachable, "inside the reachable bands (or none given)"),
+                 FS_FIELD(LockCandidate, volumes, "m^3 per seed"),
+                 FS_FIELD(LockCandidate, volume, "m^3, mean over seeds"),
+                 FS_FIELD(LockCandidate, volume_std, "m^3, sample std over seeds"),
+                 FS_FIELD(LockCandidate, configurations, "indices into set_a of its B members"),
+                 FS_FIELD(LockCandidate, best_ikpi, "of its B members (tied candidates)"),
+                 FS_FIELD(LockCandidate, best_configuration, "index into set_a"),
+                 FS_FIELD(LockCandidate, tied, "within tie_sigma spreads of the best volume"));
   typed(cand, {"angle", "volume", "volume_std", "tied"});
 
-  auto conv = pyb::class_<ConvergencePoint>(m, "ConvergencePoint", "The leading candidate at one sample count.")
-      .def_readonly("samples", &ConvergencePoint::samples)
-      .def_readonly("best_volume", &ConvergencePoint::best_volume, "m^3")
-      .def_readonly("best_angle", &ConvergencePoint::best_angle, "rad");
+  auto conv = pyb::class_<ConvergencePoint>(m, "ConvergencePoint", "The leading candidate at one sample count.");
+  readonly(conv, FS_FIELD(ConvergencePoint, samples),
+                 FS_FIELD(ConvergencePoint, best_volume, "m^3"),
+                 FS_FIELD(ConvergencePoint, best_angle, "rad"));
   typed(conv);
 
-  auto res = pyb::class_<LockAngleResult>(m, "LockAngleResult", "The lock-angle study's answer (radians).")
-      .def_readonly("ok", &LockAngleResult::ok)
-      .def_readonly("message", &LockAngleResult::message, "why no angle qualifies, when not ok")
-      .def_property_readonly("failed_joint", [](const LockAngleResult& r) { return "J" + std::to_string(r.locked + 1); })
-      .def_readonly("locked", &LockAngleResult::locked, "0-based index of the failed joint")
-      .def_readonly("angles", &LockAngleResult::angles, "rad, the sweep")
-      .def_readonly("angles_deg", &LockAngleResult::angles_deg, "deg, the sweep grid's own values")
-      .def_readonly("branch_added", &LockAngleResult::branch_added,
-                     "members of set B the configuration at failure's branch added (relative rule)")
-      .def_readonly("pareto", &LockAngleResult::pareto, "indices into set_a: the choice's Pareto set")
-      .def_readonly("reachable_bands_given", &LockAngleResult::reachable_bands_given,
-                    "the study was given reachable bands (its candidates' `reachable` then says something)")
-      .def_readonly("chose_unreachable", &LockAngleResult::chose_unreachable,
-                     "no reachable angle tied: the winner is outside the reachable bands")
-      .def_readonly("set_a", &LockAngleResult::set_a, "set A (a copy: read it once)")
-      .def_readonly("set_a_count", &LockAngleResult::set_a_count)
-      .def_readonly("set_b_count", &LockAngleResult::set_b_count)
-      .def_readonly("set_c_count", &LockAngleResult::set_c_count)
-      .def_readonly("set_a_families", &LockAngleResult::set_a_families,
-                     "members of set A that are self-motion continua (each counted once)")
-      .def_readonly("set_a_samples", &LockAngleResult::set_a_samples,
-                     "IK solutions before each continuum was counted once")
-      .def_readonly("set_a_colliding", &LockAngleResult::set_a_colliding, "members of set A that collide")
-      .def_readonly("set_b_colliding", &LockAngleResult::set_b_colliding, "of those, how many passed the thresholds")
-      .def_property_readonly("threshold_rule", [](const LockAngleResult& r) {
+  auto res = pyb::class_<LockAngleResult>(m, "LockAngleResult", "The lock-angle study's answer (radians).");
+  readonly(res, FS_FIELD(LockAngleResult, ok),
+                FS_FIELD(LockAngleResult, message, "why no angle qualifies, when not ok"));
+  res.def_property_readonly("failed_joint", [](const LockAngleResult& r) { return "J" + std::to_string(r.locked + 1); });
+  readonly(res, FS_FIELD(LockAngleResult, locked, "0-based index of the failed joint"),
+                FS_FIELD(LockAngleResult, angles, "rad, the sweep"),
+                FS_FIELD(LockAngleResult, angles_deg, "deg, the sweep grid's own values"),
+                FS_FIELD(LockAngleResult, branch_added, "members of set B the configuration at failure's branch added (relative rule)"),
+                FS_FIELD(LockAngleResult, pareto, "indices into set_a: the choice's Pareto set"),
+                FS_FIELD(LockAngleResult, reachable_bands_given, "the study was given reachable bands (its candidates' `reachable` then says something)"),
+                FS_FIELD(LockAngleResult, chose_unreachable, "no reachable angle tied: the winner is outside the reachable bands"),
+                FS_FIELD(LockAngleResult, set_a, "set A (a copy: read it once)"),
+                FS_FIELD(LockAngleResult, set_a_count),
+                FS_FIELD(LockAngleResult, set_b_count),
+                FS_FIELD(LockAngleResult, set_c_count),
+                FS_FIELD(LockAngleResult, set_a_families, "members of set A that are self-motion continua (each counted once)"),
+                FS_FIELD(LockAngleResult, set_a_samples, "IK solutions before each continuum was counted once"),
+                FS_FIELD(LockAngleResult, set_a_colliding, "members of set A that collide"),
+                FS_FIELD(LockAngleResult, set_b_colliding, "of those, how many passed the thresholds"));
+  res.def_property_readonly("threshold_rule", [](const LockAngleResult& r) {
              return std::string(to_string(r.threshold_rule)); })
       .def_property_readonly("thresholds", [](const LockAngleResult& r) {
              return std::make_tuple(r.w_min, r.kappa_max, r.s_min); },
-             "(w_min, kappa_max, s_min) that made set B: the given ones, or those the rule found")
-      .def_readonly("candidates", &LockAngleResult::candidates, "set C, in sweep order")
-      .def_readonly("samples", &LockAngleResult::samples, "per candidate and seed (after convergence)")
-      .def_readonly("seeds", &LockAngleResult::seeds)
-      .def_readonly("best", &LockAngleResult::best, "index into candidates (-1 when not ok)")
-      .def_readonly("best_angle", &LockAngleResult::best_angle, "rad")
-      .def_readonly("best_configuration", &LockAngleResult::best_q, "rad")
+             "(w_min, kappa_max, s_min) that made set B: the given ones, or those the rule found");
+  readonly(res, FS_FIELD(LockAngleResult, candidates, "set C, in sweep order"),
+                FS_FIELD(LockAngleResult, samples, "per candidate and seed (after convergence)"),
+                FS_FIELD(LockAngleResult, seeds),
+                FS_FIELD(LockAngleResult, best, "index into candidates (-1 when not ok)"),
+                FS_FIELD(LockAngleResult, best_angle, "rad"));
+  res.def_readonly("best_configuration", &LockAngleResult::best_q, "rad")
       .def_property_readonly("choose", [](const LockAngleResult& r) { return std::string(to_string(r.rule)); },
                              "the rule that chose among the tied angles")
       .def_readonly("best_configuration_index", &LockAngleResult::best_configuration, "index into set_a: the winner")
       .def_readonly("other_rule_configuration_index", &LockAngleResult::other_rule_configuration,
-                     "index into set_a: the other rule's winner")
-      .def_readonly("from_braked", &LockAngleResult::from_braked, "the motion is from the actual post-brake configuration")
-      .def_readonly("motion_from", &LockAngleResult::motion_from, "rad, the configuration the motion is measured from")
-      .def_property_readonly("best_indices", [](const LockAngleResult& r) -> pyb::object {
+                     "index into set_a: the other rule's winner");
+  readonly(res, FS_FIELD(LockAngleResult, from_braked, "the motion is from the actual post-brake configuration"),
+                FS_FIELD(LockAngleResult, motion_from, "rad, the configuration the motion is measured from"));
+  res.def_property_readonly("best_indices", [](const LockAngleResult& r) -> pyb::object {
              if (!r.ok || r.best_configuration < 0) return pyb::none();
              return pyb::cast(r.set_a[r.best_configuration].indices); }, "the winner's degraded indices (None when not ok)")
       .def_property_readonly("best_angle_deg", [](const LockAngleResult& r) {

@@ -36,6 +36,20 @@ std::vector<Eigen::Vector3d> as_points(const pyb::handle& obj, const std::string
   return p;
 }
 
+// The measures a planner's path and a measured polyline share, bound once for both (the same
+// names and meaning: measure_path's, docs/planning.md).
+template <class Cls>
+void measure_fields(Cls& c) {
+  using T = typename Cls::type;
+  c.def_readonly("length_m", &T::length_m, "m")
+      .def_readonly("cost", &T::cost, "integral of (1 + r/U) ds along the path (comparable)")
+      .def_readonly("min_ikpi", &T::min_ikpi, "over the cells it crosses (reachable ones)")
+      .def_readonly("mean_ikpi", &T::mean_ikpi, "over the cells it crosses (reachable ones)")
+      .def_readonly("cells_passed", &T::cells_passed)
+      .def_readonly("cells_below_u_min", &T::cells_below_u_min)
+      .def_readonly("cells_unreachable", &T::cells_unreachable);
+}
+
 DArray points_array(const std::vector<Eigen::Vector3d>& p) {
   DArray a = new_array({static_cast<pyb::ssize_t>(p.size()), 3});
   auto w = a.mutable_unchecked<2>();
@@ -58,24 +72,20 @@ struct MeasuredPath : PathMeasures {
 }  // namespace
 
 void bind_planning(pybind11::module_& m) {
-  auto param = pyb::class_<PlannerParam>(m, "PlannerParam", "One parameter of a planner's own (OMPL ParamSet style).")
-      .def_readonly("name", &PlannerParam::name)
-      .def_readonly("default_value", &PlannerParam::default_value)
-      .def_readonly("range", &PlannerParam::range, "OMPL's range suggestion ('lo:step:hi', 'a,b' or '')");
+  auto param = pyb::class_<PlannerParam>(m, "PlannerParam", "One parameter of a planner's own (OMPL ParamSet style).");
+  readonly(param, FS_FIELD(PlannerParam, name),
+                  FS_FIELD(PlannerParam, default_value),
+                  FS_FIELD(PlannerParam, range, "OMPL's range suggestion ('lo:step:hi', 'a,b' or '')"));
   typed(param, {"name", "default_value", "range"});
 
-  auto spec = pyb::class_<PlannerSpec>(m, "PlannerSpec", "What a registered planner does and the parameters it takes.")
-      .def_readonly("name", &PlannerSpec::name)
-      .def_readonly("description", &PlannerSpec::description)
-      .def_readonly("honours_u_min", &PlannerSpec::honours_u_min,
-                    "cells below u_min are impassable; a start or goal below it is refused")
-      .def_readonly("uses_time_limit", &PlannerSpec::uses_time_limit,
-                    "an anytime sampler: it runs for the whole time_limit")
-      .def_readonly("proves_infeasibility", &PlannerSpec::proves_infeasibility,
-                    "found=False means that no path exists, not that none was found in time")
-      .def_readonly("joint_space", &PlannerSpec::joint_space,
-                    "plans in the locked arm's joint space: plan() needs arm=; no point reduction")
-      .def_readonly("params", &PlannerSpec::params);
+  auto spec = pyb::class_<PlannerSpec>(m, "PlannerSpec", "What a registered planner does and the parameters it takes.");
+  readonly(spec, FS_FIELD(PlannerSpec, name),
+                 FS_FIELD(PlannerSpec, description),
+                 FS_FIELD(PlannerSpec, honours_u_min, "cells below u_min are impassable; a start or goal below it is refused"),
+                 FS_FIELD(PlannerSpec, uses_time_limit, "an anytime sampler: it runs for the whole time_limit"),
+                 FS_FIELD(PlannerSpec, proves_infeasibility, "found=False means that no path exists, not that none was found in time"),
+                 FS_FIELD(PlannerSpec, joint_space, "plans in the locked arm's joint space: plan() needs arm=; no point reduction"),
+                 FS_FIELD(PlannerSpec, params));
   typed(spec, {"name", "honours_u_min", "uses_time_limit", "proves_infeasibility", "joint_space", "params"});
   with_json<PlannerSpec>(spec);
 
@@ -105,48 +115,35 @@ void bind_planning(pybind11::module_& m) {
   typed_options<PlanRequest>(req, {"start", "goal", "r", "u_min", "reduce", "seed", "time_limit", "params"});
   with_json<PlanRequest>(req);
 
-  auto res = pyb::class_<PlanResult>(m, "PlanResult", "A planning result, measured the same way for every planner.")
-      .def_readonly("planner", &PlanResult::planner)
-      .def_readonly("infeasible", &PlanResult::infeasible,
-                    "why the start or goal cannot be used on this map (no search ran); empty otherwise")
-      .def_readonly("found", &PlanResult::found)
-      .def_readonly("status", &PlanResult::status)
-      .def_property_readonly("waypoints", [](const PlanResult& r) { return points_array(r.waypoints); },
-                    "(k, 3) m: start … goal (after reduction when requested); empty when not found")
-      .def_readonly("raw_waypoints", &PlanResult::raw_waypoints, "waypoints before reduction")
-      .def_readonly("length_m", &PlanResult::length_m)
-      .def_readonly("cost", &PlanResult::cost, "integral of (1 + r/U) ds along the path (comparable)")
-      .def_readonly("search_cost", &PlanResult::search_cost, "the planner's own objective (before reduction)")
-      .def_readonly("min_ikpi", &PlanResult::min_ikpi)
-      .def_readonly("mean_ikpi", &PlanResult::mean_ikpi)
-      .def_readonly("cells_passed", &PlanResult::cells_passed)
-      .def_readonly("cells_below_u_min", &PlanResult::cells_below_u_min)
-      .def_readonly("cells_unreachable", &PlanResult::cells_unreachable)
-      .def_readonly("expansions", &PlanResult::expansions)
-      .def_readonly("state_bytes_per_cell", &PlanResult::state_bytes_per_cell)
-      .def_readonly("time_s", &PlanResult::time_s)
-      .def_readonly("reduce_time_s", &PlanResult::reduce_time_s)
-      .def_readonly("last_check_s", &PlanResult::last_check_s)
-      .def_property_readonly("joint_path", [](const PlanResult& r) -> pyb::object {
+  auto res = pyb::class_<PlanResult>(m, "PlanResult", "A planning result, measured the same way for every planner.");
+  readonly(res, FS_FIELD(PlanResult, planner),
+                FS_FIELD(PlanResult, infeasible, "why the start or goal cannot be used on this map (no search ran); empty otherwise"),
+                FS_FIELD(PlanResult, found),
+                FS_FIELD(PlanResult, status));
+  res.def_property_readonly("waypoints", [](const PlanResult& r) { return points_array(r.waypoints); },
+                    "(k, 3) m: start … goal (after reduction when requested); empty when not found");
+  readonly(res, FS_FIELD(PlanResult, raw_waypoints, "waypoints before reduction"),
+                FS_FIELD(PlanResult, search_cost, "the planner's own objective (before reduction)"),
+                FS_FIELD(PlanResult, expansions),
+                FS_FIELD(PlanResult, state_bytes_per_cell),
+                FS_FIELD(PlanResult, time_s),
+                FS_FIELD(PlanResult, reduce_time_s),
+                FS_FIELD(PlanResult, last_check_s));
+  res.def_property_readonly("joint_path", [](const PlanResult& r) -> pyb::object {
             if (r.joint_path.empty()) return pyb::none();
             DArray jp = new_array({static_cast<pyb::ssize_t>(r.joint_path.size()), static_cast<pyb::ssize_t>(r.joint_path[0].size())});
             for (size_t k = 0; k < r.joint_path.size(); ++k)
               for (int i = 0; i < r.joint_path[k].size(); ++i) jp.mutable_at(k, i) = r.joint_path[k](i);
             return std::move(jp); },
             "joint-space planners: (k, n) rad, start … goal (waypoints is the end-effector through them); else None");
+  measure_fields(res);
   readonly_view(res, "request", &PlanResult::request, "the request it answers (read-only)");
   typed(res, {"planner", "found", "status", "waypoints", "length_m", "cost", "min_ikpi", "cells_below_u_min"});
   with_json<PlanResult>(res);
 
-  auto meas = pyb::class_<MeasuredPath>(m, "PathMeasures", "Measures of a polyline on a map, with its per-cell profile.")
-      .def_readonly("length_m", &MeasuredPath::length_m)
-      .def_readonly("cost", &MeasuredPath::cost)
-      .def_readonly("min_ikpi", &MeasuredPath::min_ikpi)
-      .def_readonly("mean_ikpi", &MeasuredPath::mean_ikpi)
-      .def_readonly("cells_passed", &MeasuredPath::cells_passed)
-      .def_readonly("cells_below_u_min", &MeasuredPath::cells_below_u_min)
-      .def_readonly("cells_unreachable", &MeasuredPath::cells_unreachable)
-      .def_readonly("inside", &MeasuredPath::inside, "False if a waypoint lies outside the map")
+  auto meas = pyb::class_<MeasuredPath>(m, "PathMeasures", "Measures of a polyline on a map, with its per-cell profile.");
+  measure_fields(meas);
+  meas.def_readonly("inside", &MeasuredPath::inside, "False if a waypoint lies outside the map")
       .def_property_readonly("cells", [](const MeasuredPath& p) {
             pyb::array_t<std::int64_t> c(static_cast<pyb::ssize_t>(p.profile.cells.size()));
             std::copy(p.profile.cells.begin(), p.profile.cells.end(), c.mutable_data());

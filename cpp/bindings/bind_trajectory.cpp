@@ -51,35 +51,31 @@ void bind_trajectory(pybind11::module_& m) {
   typed_options<TrajectoryOptions>(opt, {"ds", "dt", "max_joint_step", "path_tolerance"});
   with_json<TrajectoryOptions>(opt);
 
-  auto tr = pyb::class_<Trajectory>(m, "Trajectory", "A timed joint trajectory and its checks (rad, s).")
-      .def_readonly("ok", &Trajectory::ok)
-      .def_readonly("message", &Trajectory::message, "why not, when not ok")
-      .def_property_readonly(
+  auto tr = pyb::class_<Trajectory>(m, "Trajectory", "A timed joint trajectory and its checks (rad, s).");
+  readonly(tr, FS_FIELD(Trajectory, ok),
+               FS_FIELD(Trajectory, message, "why not, when not ok"));
+  tr.def_property_readonly(
           "t", [](const Trajectory& T) { return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(T.t.data(), T.t.size())); },
           "(T,) s")
       .def_property_readonly("q", [](const Trajectory& T) { return stack(T.q, joints(T)); }, "(T, n) rad")
       .def_property_readonly("qd", [](const Trajectory& T) { return stack(T.qd, joints(T)); }, "(T, n) rad/s")
       .def_property_readonly("qdd", [](const Trajectory& T) { return stack(T.qdd, joints(T)); }, "(T, n) rad/s^2")
       .def_property_readonly("tau", [](const Trajectory& T) { return stack(T.tau, joints(T)); },
-                             "(T, n) N m, inverse dynamics (0 for the locked joint)")
-      .def_readonly("segment", &Trajectory::segment, "(T,) flight of each sample: the pieces between rests (a straight run of waypoint segments)")
-      .def_readonly("duration", &Trajectory::duration, "s")
-      .def_readonly("max_path_error", &Trajectory::max_path_error, "m, FK of the samples vs the segments")
-      .def_readonly("max_attitude_error", &Trajectory::max_attitude_error, "rad")
-      .def_readonly("max_velocity_ratio", &Trajectory::max_velocity_ratio, "max |qd| / v_max over samples and joints")
-      .def_readonly("max_acceleration_ratio", &Trajectory::max_acceleration_ratio, "likewise for qdd")
-      .def_readonly("max_torque_ratio", &Trajectory::max_torque_ratio,
-                     "max |tau| / tau_max over the joints with a torque limit (NaN: none)")
-      .def_readonly("peak_torque", &Trajectory::peak_torque, "N m per joint")
-      .def_readonly("slowdowns", &Trajectory::slowdowns, "resampling rounds needed to meet the limits")
-      .def_readonly("dense_points", &Trajectory::dense_points)
-      .def_readonly("joint_path", &Trajectory::joint_path, "True: the timing of a joint-space path (joint_path_trajectory)")
-      .def_readonly("time_law_duration", &Trajectory::time_law_duration,
-                     "s, the time-optimal laws' total before any slow-down of the samples")
-      .def_readonly("lower_bound", &Trajectory::lower_bound,
-                     "s, rest-to-rest lower bound of any timing of the written joint path")
-      .def_readonly("corners_blended", &Trajectory::corners_blended,
-                     "True: a joint-space path flown through blended corners (no rests)");
+                             "(T, n) N m, inverse dynamics (0 for the locked joint)");
+  readonly(tr, FS_FIELD(Trajectory, segment, "(T,) flight of each sample: the pieces between rests (a straight run of waypoint segments)"),
+               FS_FIELD(Trajectory, duration, "s"),
+               FS_FIELD(Trajectory, max_path_error, "m, FK of the samples vs the segments"),
+               FS_FIELD(Trajectory, max_attitude_error, "rad"),
+               FS_FIELD(Trajectory, max_velocity_ratio, "max |qd| / v_max over samples and joints"),
+               FS_FIELD(Trajectory, max_acceleration_ratio, "likewise for qdd"),
+               FS_FIELD(Trajectory, max_torque_ratio, "max |tau| / tau_max over the joints with a torque limit (NaN: none)"),
+               FS_FIELD(Trajectory, peak_torque, "N m per joint"),
+               FS_FIELD(Trajectory, slowdowns, "resampling rounds needed to meet the limits"),
+               FS_FIELD(Trajectory, dense_points),
+               FS_FIELD(Trajectory, joint_path, "True: the timing of a joint-space path (joint_path_trajectory)"),
+               FS_FIELD(Trajectory, time_law_duration, "s, the time-optimal laws' total before any slow-down of the samples"),
+               FS_FIELD(Trajectory, lower_bound, "s, rest-to-rest lower bound of any timing of the written joint path"),
+               FS_FIELD(Trajectory, corners_blended, "True: a joint-space path flown through blended corners (no rests)"));
   readonly_view(tr, "options", &Trajectory::options, "the options it was timed with (read-only)");
   typed(tr, {"ok", "duration", "t", "max_path_error", "max_velocity_ratio", "max_acceleration_ratio"});
   with_json<Trajectory>(tr);

@@ -69,24 +69,24 @@ void bind_treatment(pybind11::module_& m) {
       .value("map", Stage::Map)
       .value("planning", Stage::Planning)
       .value("trajectory", Stage::Trajectory);
-  auto task = pyb::class_<TaskResult>(m, "TaskResult", "One planning task of a treatment: its paths and trajectory.")
-      .def_readonly("name", &TaskResult::name)
-      .def_readonly("start", &TaskResult::start, "m")
-      .def_readonly("goal", &TaskResult::goal, "m")
-      .def_readonly("main", &TaskResult::main, "the scenario's planner (after reduction if asked)")
-      .def_readonly("main_raw", &TaskResult::main_raw, "the same before reduction")
-      .def_readonly("compare", &TaskResult::compare, "the comparison planners (not reduced)")
-      .def_readonly("trajectory", &TaskResult::trajectory, "along `main`")
-      .def_readonly("collision", &TaskResult::collision, "the trajectory's motion check (ok when nothing is checked)")
-      .def_readonly("collision_pair", &TaskResult::collision_pair, "the pair it met, when it collides")
-      .def_readonly("ok", &TaskResult::ok)
-      .def_readonly("message", &TaskResult::message);
+  auto task = pyb::class_<TaskResult>(m, "TaskResult", "One planning task of a treatment: its paths and trajectory.");
+  readonly(task, FS_FIELD(TaskResult, name),
+                 FS_FIELD(TaskResult, start, "m"),
+                 FS_FIELD(TaskResult, goal, "m"),
+                 FS_FIELD(TaskResult, main, "the scenario's planner (after reduction if asked)"),
+                 FS_FIELD(TaskResult, main_raw, "the same before reduction"),
+                 FS_FIELD(TaskResult, compare, "the comparison planners (not reduced)"),
+                 FS_FIELD(TaskResult, trajectory, "along `main`"),
+                 FS_FIELD(TaskResult, collision, "the trajectory's motion check (ok when nothing is checked)"),
+                 FS_FIELD(TaskResult, collision_pair, "the pair it met, when it collides"),
+                 FS_FIELD(TaskResult, ok),
+                 FS_FIELD(TaskResult, message));
   typed(task, {"name", "ok", "main", "trajectory"});
 
   using Collision = TreatmentResult::Collision;
-  auto col = pyb::class_<Collision>(m, "TreatmentCollision", "What a treatment checked for collisions and what each motion met.")
-      .def_readonly("active", &Collision::active, "robot shapes and something to check them against")
-      .def_property_readonly("obstacles", [](const Collision& c) {
+  auto col = pyb::class_<Collision>(m, "TreatmentCollision", "What a treatment checked for collisions and what each motion met.");
+  readonly(col, FS_FIELD(Collision, active, "robot shapes and something to check them against"));
+  col.def_property_readonly("obstacles", [](const Collision& c) {
              std::vector<std::string> v;
              for (const auto& o : c.obstacles) v.push_back(o.name);
              return v; }, "the obstacles' names (their shapes: summary_json()'s collision.obstacles)")
@@ -106,15 +106,15 @@ void bind_treatment(pybind11::module_& m) {
       .def_readonly("warnings", &Collision::warnings);
   typed(col, {"active", "obstacles", "at_failure", "warnings"});
 
-  auto res = pyb::class_<TreatmentResult>(m, "TreatmentResult", "The whole treatment of a scenario (radians).")
-      .def_readonly("status", &TreatmentResult::status, "exit status: 0 done, 3 infeasible")
-      .def_readonly("message", &TreatmentResult::message, "the reason, when infeasible")
-      .def_readonly("outcome", &TreatmentResult::outcome, "Outcome: done or infeasible (status said as an enum)")
-      .def_readonly("stage", &TreatmentResult::stage, "Stage: the stage that decided the outcome (done: the last one run)")
-      .def_property_readonly("scenario_name", [](const TreatmentResult& r) { return r.scenario.name; },
-                             "the scenario's name (its file's `name`)")
-      .def_readonly("robot_name", &TreatmentResult::robot_name)
-      .def_property_readonly("robot_path", [](const TreatmentResult& r) { return r.scenario.robot_path; })
+  auto res = pyb::class_<TreatmentResult>(m, "TreatmentResult", "The whole treatment of a scenario (radians).");
+  readonly(res, FS_FIELD(TreatmentResult, status, "exit status: 0 done, 3 infeasible"),
+                FS_FIELD(TreatmentResult, message, "the reason, when infeasible"),
+                FS_FIELD(TreatmentResult, outcome, "Outcome: done or infeasible (status said as an enum)"),
+                FS_FIELD(TreatmentResult, stage, "Stage: the stage that decided the outcome (done: the last one run)"));
+  res.def_property_readonly("scenario_name", [](const TreatmentResult& r) { return r.scenario.name; },
+                             "the scenario's name (its file's `name`)");
+  readonly(res, FS_FIELD(TreatmentResult, robot_name));
+  res.def_property_readonly("robot_path", [](const TreatmentResult& r) { return r.scenario.robot_path; })
       .def_property_readonly("failed_joint", [](const TreatmentResult& r) { return "J" + std::to_string(r.failed + 1); })
       .def_property_readonly("pose_at_failure", [](const TreatmentResult& r) { return r.pose_at_failure.matrix(); }, "(4, 4)")
       .def_property_readonly("q_at_failure", [](const TreatmentResult& r) { return r.scenario.q_at_failure; },
@@ -124,25 +124,25 @@ void bind_treatment(pybind11::module_& m) {
       .def_property_readonly("u_min", [](const TreatmentResult& r) { return r.scenario.planning.u_min; },
                              "the planners' IKPI floor U_min (every task's)")
       .def_property_readonly("reduce", [](const TreatmentResult& r) { return r.scenario.planning.reduce; },
-                             "every task's main path is point-reduced")
-      .def_readonly("lock", &TreatmentResult::lock)
-      .def_readonly("lock_note", &TreatmentResult::lock_note, "why the lock angle differs from the study's choice")
-      .def_readonly("unrestricted_best_angle", &TreatmentResult::unrestricted_best_angle, "rad")
-      .def_readonly("reach", &TreatmentResult::reach, "m, arm_reach: the scale of the arm's defaults")
-      .def_readonly("reach_lo", &TreatmentResult::reach_lo, "rad, the passive joint's reachable settling range (low)")
-      .def_readonly("reach_hi", &TreatmentResult::reach_hi, "rad, ... (high)")
-      .def_readonly("gravity", &TreatmentResult::gravity, "m/s^2, base frame (zero in orbit)")
-      .def_readonly("active_joint", &TreatmentResult::active_joint)
-      .def_readonly("axis_relation", &TreatmentResult::axis_relation)
-      .def_readonly("adjustment", &TreatmentResult::adjustment, "both adjustment stages")
-      .def_readonly("max_ee_excursion", &TreatmentResult::max_ee_excursion, "m, the scenario's bound on the healthy-joint stage")
-      .def_readonly("q_final", &TreatmentResult::q_final, "rad, after the healthy stage")
-      .def_readonly("lock_angle", &TreatmentResult::lock_angle, "rad, where the passive joint was braked")
-      .def_readonly("map", &TreatmentResult::map)
-      .def_readonly("collision", &TreatmentResult::collision)
-      .def_readonly("tasks", &TreatmentResult::tasks)
-      .def_readonly("stage_times", &TreatmentResult::stage_times, "[(stage, s)]")
-      .def("summary_json", [](const TreatmentResult& r, const std::vector<std::pair<std::string, double>>& after_total) {
+                             "every task's main path is point-reduced");
+  readonly(res, FS_FIELD(TreatmentResult, lock),
+                FS_FIELD(TreatmentResult, lock_note, "why the lock angle differs from the study's choice"),
+                FS_FIELD(TreatmentResult, unrestricted_best_angle, "rad"),
+                FS_FIELD(TreatmentResult, reach, "m, arm_reach: the scale of the arm's defaults"),
+                FS_FIELD(TreatmentResult, reach_lo, "rad, the passive joint's reachable settling range (low)"),
+                FS_FIELD(TreatmentResult, reach_hi, "rad, ... (high)"),
+                FS_FIELD(TreatmentResult, gravity, "m/s^2, base frame (zero in orbit)"),
+                FS_FIELD(TreatmentResult, active_joint),
+                FS_FIELD(TreatmentResult, axis_relation),
+                FS_FIELD(TreatmentResult, adjustment, "both adjustment stages"),
+                FS_FIELD(TreatmentResult, max_ee_excursion, "m, the scenario's bound on the healthy-joint stage"),
+                FS_FIELD(TreatmentResult, q_final, "rad, after the healthy stage"),
+                FS_FIELD(TreatmentResult, lock_angle, "rad, where the passive joint was braked"),
+                FS_FIELD(TreatmentResult, map),
+                FS_FIELD(TreatmentResult, collision),
+                FS_FIELD(TreatmentResult, tasks),
+                FS_FIELD(TreatmentResult, stage_times, "[(stage, s)]"));
+  res.def("summary_json", [](const TreatmentResult& r, const std::vector<std::pair<std::string, double>>& after_total) {
              return treatment_summary_json(r.scenario, r, after_total); }, pyb::arg("after_total") = std::vector<std::pair<std::string, double>>{},
            "summary.json's text (the same the compiled app writes); after_total: [(name, s)] of stage "
            "times measured outside the pipeline, written after stage_times_s.total.")
