@@ -54,7 +54,7 @@ def one(scen: str, mode: str) -> dict:
         wall, total = time.perf_counter() - t0, cpu_now() - c0
         size = sum(os.path.getsize(os.path.join(out, f)) for f in s.files) / 2**20
     warm = static._warming["cpu_s"]
-    return {"mode": mode, "stage": s["stage_times_s"], "wall": wall, "cpu": total, "files": len(s["files"]),
+    return {"mode": mode, "stage": s.stage_times, "wall": wall, "cpu": total, "files": len(s.files),
             "mib": size, "cpu_pipeline": cpu["pipeline"] - warm, "cpu_figures": cpu["figures"] + warm,
             "load": os.getloadavg()[0]}
 

@@ -214,8 +214,6 @@ inline void bind_read_only_view(pyb::module_& m) {
                                         "copy.copy() gives a writable " + cls + ")"); })
       .def("__dir__", [](const ReadOnlyView& v) { return pyb::module_::import("builtins").attr("dir")(v.target); })
       .def("__repr__", [](const ReadOnlyView& v) { return pyb::repr(v.target); })
-      .def("__eq__", [](const ReadOnlyView& v, const pyb::object& o) {
-             return v.target.equal(pyb::isinstance<ReadOnlyView>(o) ? o.cast<const ReadOnlyView&>().target : o); })
       .def("__copy__", [](const ReadOnlyView& v) { return pyb::module_::import("copy").attr("copy")(v.target); })
       .def("__deepcopy__", [](const ReadOnlyView& v, const pyb::dict& memo) {
              return pyb::module_::import("copy").attr("deepcopy")(v.target, memo); }, pyb::arg("memo"))

@@ -16,7 +16,7 @@ from ._core import IkBatchResult, IkResult, LockedIk, ik_locked, ik_locked_batch
 from .dwwikp import branch_configurations
 from .lock_angle import lock_angle_study
 from ._core import joint_path_trajectory, joint_trajectory
-from .treatment import treat
+from .treatment import Treatment, treat
 # Typed options and results (C++ classes; see their to_dict() / to_json()).
 from ._core import (DwwikpMap, HealthyOptions, HealthyResult, IkpiNormalization, LockAngleOptions,
                     LockAngleResult, MapOptions, PassiveOptions, PassiveResult, PathMeasures, PlannerSpec,
@@ -36,6 +36,7 @@ __all__ = [
     "joint_trajectory",
     "lock_angle_study",
     "treat",
+    "Treatment",
     "InputError",
     "IkBatchResult",
     "IkResult",

@@ -89,8 +89,7 @@ def treat(scenario: str | os.PathLike, out_dir: str | os.PathLike, progress: Any
             vmap.save_meta(out / "map.json")
         # Everything from here on is the report: its time is stage_times_s["figures"].
         t1 = time.perf_counter()
-        data = RunData(None, table_columns(res.tables()), vmap, res.robot_path, robot_base_link=res.robot_base_link,
-                       robot_tip_link=res.robot_tip_link, result=res)
+        data = RunData.of_result(res, table_columns(res.tables()), vmap)
         build_report(out, data, mode, progress=progress, workers=workers)
         t_figures = time.perf_counter() - t1
         times = [("figures", t_figures), ("pipeline_python_call", t_pipeline)]

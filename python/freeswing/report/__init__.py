@@ -4,7 +4,7 @@ the browser, offline) and/or static PNG figures (matplotlib, in a process pool).
     from freeswing.report import build_report, RunData
     files = build_report(folder, RunData(summary, series, vmap, robot_path), figures="both")
 
-(``RunData(None, series, vmap, robot_path, result=r)`` draws from a typed TreatmentResult ``r``.)
+(``RunData.of_result(r, series, vmap)`` draws from a typed TreatmentResult ``r``.)
 
 ``figures``: "html" (interactive, the default), "png" (static images only), "both", or "none"
 (the page with the numbers only). See docs/report.md.

@@ -27,13 +27,13 @@ def table_columns(tables) -> dict:
 
 @dataclass
 class RunData:
-    """summary: summary.json's dict (a run read from its folder), or None with ``result``, the
-    typed TreatmentResult of a run just made, which the report then draws from (its view,
-    report/view.py: summary.json's keys and numbers, built from the result's fields); series: CSV
-    name → columns; vmap: the DWWIKP VoxelMap or None; robot_path (and for URDF trees
-    robot_base_link / robot_tip_link): the robot of the run; obstacles: obstacle dicts (see
-    plots.interactive.obstacles), default the run's ``collision.obstacles``."""
-    summary: dict | None
+    """summary: summary.json's dict, or for a run just made the view of its typed result
+    (report/view.py: summary.json's keys and numbers, built from the result's fields; see
+    of_result); series: CSV name → columns; vmap: the DWWIKP VoxelMap or None; robot_path (and
+    for URDF trees robot_base_link / robot_tip_link): the robot of the run; obstacles: obstacle
+    dicts (see plots.interactive.obstacles), default the run's ``collision.obstacles``; result:
+    the typed TreatmentResult the view was built from, or None."""
+    summary: dict
     series: dict
     vmap: object = None
     robot_path: str = ""
@@ -43,15 +43,17 @@ class RunData:
     result: object = None
 
     def __post_init__(self):
-        if self.summary is None:
-            if self.result is None:
-                raise ValueError("RunData: a summary or a result")
-            from .view import run_view
-
-            self.summary = run_view(self.result)
         if self.obstacles is None:
             c = self.summary.get("collision") or {}
             self.obstacles = list(c.get("obstacles") or self.summary.get("obstacles") or [])
+
+    @classmethod
+    def of_result(cls, result, series: dict, vmap=None) -> "RunData":
+        """A run just made, drawn from its typed TreatmentResult (nothing read back from a file)."""
+        from .view import run_view
+
+        return cls(run_view(result), series, vmap, result.robot_path, robot_base_link=result.robot_base_link,
+                   robot_tip_link=result.robot_tip_link, result=result)
 
     @classmethod
     def from_folder(cls, folder, robot_path, base_link=None, tip_link=None) -> "RunData":
