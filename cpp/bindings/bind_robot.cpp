@@ -105,7 +105,8 @@ LimitOverrides limit_overrides(const pyb::handle& obj, int n, const std::string&
   return o;
 }
 
-MotionLimits limits_arg(const Robot& r, const pyb::handle& obj, const std::string& arg) {
+MotionLimits limits_arg(const Robot& r, const pyb::handle& given, const std::string& arg) {
+  const pyb::object obj = unwrap_view(pyb::reinterpret_borrow<pyb::object>(given));  // a result's limits too
   if (pyb::isinstance<MotionLimits>(obj)) {
     const MotionLimits L = obj.cast<MotionLimits>();
     require(L.n() == r.n() && L.acceleration.size() == r.n() && L.torque.size() == r.n(),

@@ -111,6 +111,18 @@ inline std::string short_repr(const pyb::handle& self, const std::vector<std::st
   return s + ")";
 }
 
+// A read-only view of an object a result holds by value that is writable elsewhere (the options
+// a stage was run with, its grid): reads go through (nested objects as views too), assignment is
+// an AttributeError; copy.copy() gives a writable copy.
+struct ReadOnlyView {
+  pyb::object target;
+};
+
+// What a view views (an argument given as a result's options is taken as those options).
+inline pyb::object unwrap_view(const pyb::object& o) {
+  return pyb::isinstance<ReadOnlyView>(o) ? o.cast<const ReadOnlyView&>().target : o;
+}
+
 // Sets each keyword on obj (a bound options object); unknown names are an InputError naming the
 // function and the known fields.
 inline void set_fields(pyb::object& obj, const pyb::dict& kw, const std::string& what) {
@@ -139,7 +151,7 @@ inline void set_fields(pyb::object& obj, const pyb::dict& kw, const std::string&
 // Options T from `options` (None = T's defaults; else a T, copied) and keyword overrides.
 template <class T>
 T options_from(const pyb::object& options, const pyb::dict& kw, const std::string& what) {
-  pyb::object o = options.is_none() ? pyb::cast(T()) : pyb::cast(T(options.cast<const T&>()));
+  pyb::object o = options.is_none() ? pyb::cast(T()) : pyb::cast(T(unwrap_view(options).cast<const T&>()));
   set_fields(o, kw, what);
   return o.cast<T>();
 }
@@ -186,13 +198,6 @@ Cls& readonly(Cls& c, const F&... f) {
   (c.def_readonly(f.name, f.member, f.doc), ...);
   return c;
 }
-
-// A read-only view of an object a result holds by value that is writable elsewhere (the options
-// a stage was run with, its grid): reads go through (nested objects as views too), assignment is
-// an AttributeError; copy.copy() gives a writable copy.
-struct ReadOnlyView {
-  pyb::object target;
-};
 
 inline pyb::object read_only_view(pyb::object v) {
   const pyb::handle t = pyb::type::of(v);

@@ -115,6 +115,19 @@ def test_a_copy_of_held_options_is_writable_and_leaves_the_result_alone(tiny_res
         held.gains.omega_n = 123.0
 
 
+def test_held_options_are_taken_as_arguments(tiny_result):
+    """A result's options and limits given back to a stage function are those options (its own
+    copy: the result is not changed)."""
+    T = tiny_result.tasks[0]
+    assert T.main.found
+    held = T.trajectory.options
+    again = _core.joint_trajectory(tiny_result.robot(), tiny_result.failed_joint, tiny_result.q_final,
+                                   T.main.waypoints, options=held, limits=tiny_result.limits, ds=held.ds * 2)
+    assert again.options.ds == held.ds * 2 and again.options.path_tolerance == held.path_tolerance
+    assert np.array_equal(again.options.limits.velocity, tiny_result.limits.velocity)
+    assert T.trajectory.options.ds == held.ds
+
+
 def test_the_options_stay_writable():
     o = _core.PassiveOptions()
     o.dt = 0.002
