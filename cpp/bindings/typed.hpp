@@ -1,6 +1,8 @@
 #pragma once
 // Typed options and results for Python. Every bound class gets
-//   - read-write fields (def_readwrite / def_property), typed in the generated stubs;
+//   - fields typed in the generated stubs: read-write for options (def_readwrite), read-only for
+//     results (def_readonly, `readonly(cls, FS_FIELD(...))`; the options a result holds are
+//     ReadOnlyViews, `readonly_view`);
 //   - a short __repr__ of a few chosen fields (arrays shown by their shape);
 //   - to_dict(): {field: value} in the object's own units (rad, m, s; arrays as numpy, nested
 //     results as dicts);
