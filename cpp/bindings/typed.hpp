@@ -1,6 +1,8 @@
 #pragma once
 // Typed options and results for Python. Every bound class gets
-//   - read-write fields (def_readwrite / def_property), typed in the generated stubs;
+//   - fields typed in the generated stubs: read-write for options (def_readwrite), read-only for
+//     results (def_readonly, `readonly(cls, FS_FIELD(...))`; the options a result holds are
+//     ReadOnlyViews, `readonly_view`);
 //   - a short __repr__ of a few chosen fields (arrays shown by their shape);
 //   - to_dict(): {field: value} in the object's own units (rad, m, s; arrays as numpy, nested
 //     results as dicts);
@@ -96,6 +98,8 @@ inline std::string repr_value(const pyb::handle& v) {
   if (pyb::isinstance<pyb::list>(v)) return repr_items(v, "[", "]");
   if (pyb::isinstance<pyb::dict>(v))
     return pyb::len(v) ? "{" + std::to_string(pyb::len(v)) + " items}" : "{}";
+  if (pyb::hasattr(pyb::type::of(v), "viewed_type"))  // a ReadOnlyView: named by what it views
+    return "<" + v.attr("viewed_type").attr("__name__").cast<std::string>() + ">";
   return "<" + pyb::type::of(v).attr("__name__").cast<std::string>() + ">";
 }
 
@@ -107,6 +111,18 @@ inline std::string short_repr(const pyb::handle& self, const std::vector<std::st
     first = false;
   }
   return s + ")";
+}
+
+// A read-only view of an object a result holds by value that is writable elsewhere (the options
+// a stage was run with, its grid): reads go through (nested objects as views too), assignment is
+// an AttributeError; copy.copy() gives a writable copy.
+struct ReadOnlyView {
+  pyb::object target;
+};
+
+// What a view views (an argument given as a result's options is taken as those options).
+inline pyb::object unwrap_view(const pyb::object& o) {
+  return pyb::isinstance<ReadOnlyView>(o) ? o.cast<const ReadOnlyView&>().target : o;
 }
 
 // Sets each keyword on obj (a bound options object); unknown names are an InputError naming the
@@ -137,7 +153,7 @@ inline void set_fields(pyb::object& obj, const pyb::dict& kw, const std::string&
 // Options T from `options` (None = T's defaults; else a T, copied) and keyword overrides.
 template <class T>
 T options_from(const pyb::object& options, const pyb::dict& kw, const std::string& what) {
-  pyb::object o = options.is_none() ? pyb::cast(T()) : pyb::cast(T(options.cast<const T&>()));
+  pyb::object o = options.is_none() ? pyb::cast(T()) : pyb::cast(T(unwrap_view(options).cast<const T&>()));
   set_fields(o, kw, what);
   return o.cast<T>();
 }
@@ -162,6 +178,64 @@ Cls& typed_options(Cls& c, std::vector<std::string> repr_fields = {}) {
   c.def("__copy__", [](const T& x) { return T(x); });
   c.def("__deepcopy__", [](const T& x, const pyb::dict&) { return T(x); }, pyb::arg("memo"));
   return typed(c, std::move(repr_fields));
+}
+
+// Read-only fields, each named once with its member and doc:
+//   readonly(cls, FS_FIELD(T, member, "doc"), FS_FIELD(T, other), ...);
+// (def_readonly for each, in order: the same properties as one .def_readonly chain).
+template <class T, class D>
+struct Field {
+  const char* name;
+  D T::*member;
+  const char* doc;
+};
+template <class T, class D>
+Field<T, D> field(const char* name, D T::*member, const char* doc = "") { return {name, member, doc}; }
+// FS_FIELD(T, member) or FS_FIELD(T, member, "doc"): the name is the member's.
+#define FS_FIELD(T, ...) FS_FIELD_(T, __VA_ARGS__, "")
+#define FS_FIELD_(T, member, doc, ...) ::freeswing::py::field(#member, &T::member, doc)
+
+template <class Cls, class... F>
+Cls& readonly(Cls& c, const F&... f) {
+  (c.def_readonly(f.name, f.member, f.doc), ...);
+  return c;
+}
+
+inline pyb::object read_only_view(pyb::object v) {
+  const pyb::handle t = pyb::type::of(v);
+  const bool bound = pyb::hasattr(t, "__module__") && pyb::str(t.attr("__module__")).cast<std::string>() == "freeswing._core";
+  if (!bound || pyb::hasattr(t, "__members__") || pyb::isinstance<ReadOnlyView>(v)) return v;  // enums stay
+  return pyb::cast(ReadOnlyView{std::move(v)});
+}
+
+// Binds ReadOnlyView once (module.cpp, before the results).
+inline void bind_read_only_view(pyb::module_& m) {
+  pyb::class_<ReadOnlyView>(m, "ReadOnlyView",
+                            "A read-only view of the options (or grid) a result holds: reads go through, assignment "
+                            "raises AttributeError; copy.copy() gives a writable copy.")
+      .def("__getattr__", [](const ReadOnlyView& v, const std::string& k) {
+             return read_only_view(v.target.attr(k.c_str())); })
+      .def("__setattr__", [](const ReadOnlyView& v, const std::string& k, const pyb::object&) {
+             const std::string cls = pyb::type::of(v.target).attr("__name__").cast<std::string>();
+             throw pyb::attribute_error(cls + "." + k + ": read-only (held by a result: what it was run with; "
+                                        "copy.copy() gives a writable " + cls + ")"); })
+      .def("__dir__", [](const ReadOnlyView& v) { return pyb::module_::import("builtins").attr("dir")(v.target); })
+      .def("__repr__", [](const ReadOnlyView& v) { return pyb::repr(v.target); })
+      .def("__copy__", [](const ReadOnlyView& v) { return pyb::module_::import("copy").attr("copy")(v.target); })
+      .def("__deepcopy__", [](const ReadOnlyView& v, const pyb::dict& memo) {
+             return pyb::module_::import("copy").attr("deepcopy")(v.target, memo); }, pyb::arg("memo"))
+      .def_property_readonly("viewed_type", [](const ReadOnlyView& v) { return pyb::type::of(v.target); },
+                             "the class of the object viewed");
+}
+
+// A field of a result holding such an object: a ReadOnlyView of it (kept alive by the result).
+template <class Cls, class T, class D>
+Cls& readonly_view(Cls& c, const char* name, D T::*member, const char* doc = "") {
+  c.def_property_readonly(name, [member](const pyb::object& self) {
+    const T& t = self.cast<const T&>();
+    return read_only_view(pyb::cast(&(t.*member), pyb::return_value_policy::reference_internal, self));
+  }, doc);
+  return c;
 }
 
 // to_json(): the core's serialiser `std::string to_json(const T&)`.

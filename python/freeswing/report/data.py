@@ -27,11 +27,12 @@ def table_columns(tables) -> dict:
 
 @dataclass
 class RunData:
-    """summary: the summary dict (summary.json); series: CSV name → columns; vmap: the DWWIKP
-    VoxelMap or None; robot_path (and for URDF trees robot_base_link / robot_tip_link): the
-    robot of the run; obstacles: obstacle dicts (see plots.interactive.obstacles), default
-    the summary's ``collision.obstacles``; result: the typed TreatmentResult when the report is
-    drawn straight from a run (the page reads its fields, see page.render_page), else None."""
+    """summary: summary.json's dict, or for a run just made the view of its typed result
+    (report/view.py: summary.json's keys and numbers, built from the result's fields; see
+    of_result); series: CSV name → columns; vmap: the DWWIKP VoxelMap or None; robot_path (and
+    for URDF trees robot_base_link / robot_tip_link): the robot of the run; obstacles: obstacle
+    dicts (see plots.interactive.obstacles), default the run's ``collision.obstacles``; result:
+    the typed TreatmentResult the view was built from, or None."""
     summary: dict
     series: dict
     vmap: object = None
@@ -47,19 +48,27 @@ class RunData:
             self.obstacles = list(c.get("obstacles") or self.summary.get("obstacles") or [])
 
     @classmethod
+    def of_result(cls, result, series: dict, vmap=None) -> "RunData":
+        """A run just made, drawn from its typed TreatmentResult (nothing read back from a file)."""
+        from .view import run_view
+
+        return cls(run_view(result), series, vmap, result.robot_path, robot_base_link=result.robot_base_link,
+                   robot_tip_link=result.robot_tip_link, result=result)
+
+    @classmethod
     def from_folder(cls, folder, robot_path, base_link=None, tip_link=None) -> "RunData":
         """What a treatment wrote into ``folder`` (summary.json, the CSV series, map.npz), with
         the run's robot file (the compiled app and ``treat`` write the same files)."""
-        import json
         from pathlib import Path
 
+        from ..io import read_summary
         from ..voxelmap import VoxelMap
 
         folder = Path(folder)
         sp = folder / "summary.json"
         if not sp.is_file():
             raise FileNotFoundError(f"{sp}: no summary.json (not a treatment output folder?)")
-        summary = json.loads(sp.read_text())
+        summary = read_summary(folder)
         series = {p.name: parse_csv(p.read_text()) for p in sorted(folder.glob("*.csv"))}
         vmap = VoxelMap.load(folder / "map.npz") if (folder / "map.npz").is_file() else None
         return cls(summary, series, vmap, str(robot_path), robot_base_link=base_link, robot_tip_link=tip_link)
