@@ -321,7 +321,7 @@ def test_every_joint_of_the_third_party_arms_is_treated(tmp_path, arm, joint):
     from test_treat import check_written_series_within_limits
 
     path, robot, _ = scenario(tmp_path, arm, joint)
-    s = fs.treat(str(path), str(tmp_path / "out"), figures=False)
+    s = fs.treat(str(path), str(tmp_path / "out"), figures=False).summary()
     a = s["adjustment"]
     assert s["exit_code"] == 3 and a["settled"] and a["stage2_settled"], s["message"]
     assert (s["message"].startswith("map: branch_start:")
