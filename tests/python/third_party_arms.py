@@ -109,3 +109,46 @@ def rnea_torques(model, robot, Q, t, moving):
         qp[qidx], v[vidx], a[vidx] = Q[m], V[m], A[m]
         tau[m] = pin.rnea(model, data, qp, v, a)[vidx]
     return tau, V
+
+
+class CoalContacts:
+    """An independent contact check of a chain's configurations: Pinocchio's model and collision
+    geometry of the whole URDF (the exact meshes, through coal), the robot's other joints at zero.
+    contacts(q) gives the pairs of URDF links in contact that the freeswing world `world` checks:
+    links of different bodies (a joint between them), the pair not in its allowed matrix."""
+
+    def __init__(self, rel, robot, world):
+        import os
+
+        import pinocchio as pin
+
+        robots_dir = str(erd_path(rel)).split("/robots/")[0]  # package://example-robot-data/robots/...
+        pkg = os.path.dirname(robots_dir)
+        self.pin = pin
+        self.model = pin.buildModelFromUrdf(str(erd_path(rel)))
+        self.geom = pin.buildGeomFromUrdf(self.model, str(erd_path(rel)), pin.COLLISION, [pkg, os.path.dirname(pkg)])
+        self.geom.addAllCollisionPairs()
+        self.data, self.gdata = self.model.createData(), pin.GeometryData(self.geom)
+        self.link = [self.model.frames[g.parentFrame].name for g in self.geom.geometryObjects]
+        self.qidx = [self.model.joints[self.model.getJointId(lb)].idx_q for lb in robot.joint_labels]
+        self.allowed = {frozenset((a, b)) for a, b, _ in world.allowed_pairs}
+        self.body = {}
+        for b, bd in enumerate(world.bodies):
+            for s in bd["shapes"]:
+                self.body[s.get("link", bd["name"])] = b
+
+    def contacts(self, q):
+        pin = self.pin
+        qp = pin.neutral(self.model)
+        qp[self.qidx] = q
+        pin.computeCollisions(self.model, self.data, self.geom, self.gdata, qp, False)
+        pairs = set()
+        for k, cp in enumerate(self.geom.collisionPairs):
+            if not self.gdata.collisionResults[k].isCollision():
+                continue
+            a, b = self.link[cp.first], self.link[cp.second]
+            if a == b or a not in self.body or b not in self.body or self.body[a] == self.body[b]:
+                continue  # one rigid body (no joint between them)
+            if frozenset((a, b)) not in self.allowed:
+                pairs.add((a, b))
+        return pairs

@@ -179,6 +179,32 @@ double nearest_in(const AngleIntervals& v, double target) {
   return best;
 }
 
+// The collision judgement of an attempt that reached: its whole-arm passive-stage motion (the
+// two moving joints over q at failure, or every joint of a several-joint motion) against
+// o.collision, certified between the samples. A contact refuses the attempt, naming the time
+// and the pair, so that the next attempt is tried.
+constexpr const char* kCollides = "the passive-stage motion collides at t = ";
+void judge_collision(const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAttempt& at) {
+  if (!o.collision || !o.collision->active() || !at.reached) return;
+  const Series& S = tr.passive.series;
+  const int n = static_cast<int>(tr.q_failure.size());
+  std::vector<Eigen::VectorXd> Q(S.t.size(), tr.q_failure);
+  for (size_t m = 0; m < S.t.size(); ++m)
+    if (S.n_all == n)
+      Q[m] = Eigen::Map<const Eigen::VectorXd>(&S.Q[m * n], n);
+    else
+      Q[m](tr.active) = S.qa[m], Q[m](tr.failed) = S.qp[m];
+  tr.passive_collision = check_motion(*o.collision, S.t, Q);
+  tr.passive_collision_checked = true;
+  if (tr.passive_collision.ok) return;
+  std::ostringstream m;
+  m << kCollides << tr.passive_collision.time << " s: " << tr.passive_collision.pair;
+  at.reached = false;
+  at.message = m.str();
+}
+
+bool collided(const ActiveAttempt& at) { return at.message.rfind(kCollides, 0) == 0; }
+
 }  // namespace
 
 bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
@@ -206,7 +232,7 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   const std::vector<int> warm_cand = several ? several_set : cand;
   if (several) controllers = {"pd-shooting"};
   std::vector<ActiveAttempt> attempts;
-  std::optional<AdjustmentResult> best, unsettled;
+  std::optional<AdjustmentResult> best, unsettled, collides;  // collides: the first that reached but collides
   int best_attempt = -1;
   for (const std::string& ctl : controllers) {
     for (size_t i = 0; i < warm_cand.size(); ++i) {
@@ -231,9 +257,13 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
           at.message = "the passive joint did not settle at the target within t_max (it ended at " +
                        deg(tr.passive.passive_final) + " deg)";
       }
+      // Only a motion that would be chosen is checked (not the warm starts of several joints).
+      if (!several && at.reached && (!best || at.passive_settle_time < best->passive.passive_settle_time))
+        judge_collision(o, tr, at);
       attempts.push_back(at);
       if (!at.reached && at.message.rfind("the passive joint did not settle", 0) == 0 && !unsettled)
         unsettled = tr;
+      if (collided(at) && !collides) collides = tr;
       if (at.reached && (!best || at.passive_settle_time < best->passive.passive_settle_time)) {
         best = std::move(tr);
         best_attempt = static_cast<int>(attempts.size()) - 1;
@@ -263,6 +293,8 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
       at.closest = tr.passive.passive_final;
       at.passive_settle_time = tr.passive.passive_settle_time;
     }
+    if (at.reached && (several || !best)) judge_collision(o, tr, at);
+    if (collided(at) && !collides) collides = tr;
     attempts.push_back(at);
     // Asked for several joints: the ocp motion is the answer; auto: it reaches where no single joint did.
     if (at.reached && (several || !best)) {
@@ -288,13 +320,18 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
       po.active_max_velocity = L.velocity(at.active), po.active_max_acceleration = L.acceleration(at.active);
       at.closest = nearest_in(reachable_band(model, po, 9), target);
     }
-    r = unsettled ? std::move(*unsettled) : AdjustmentResult{};
+    // A motion that reached but collides first (its series and contact are the finding), else
+    // one that did not settle.
+    const bool kept = collides || unsettled;
+    if (collides) r = std::move(*collides);
+    else if (unsettled) r = std::move(*unsettled);
+    else r = AdjustmentResult{};
     r.bands = std::move(bands);
     r.attempts = attempts;
     r.active_spec = o.active.text();
     r.failed = failed;
     r.target = target;
-    if (!unsettled) {
+    if (!kept) {
       r.active = cand.empty() ? warm_cand.front() : cand.front();
       r.active_joint = robot.joints()[r.active].name;
       r.q_failure = q;
@@ -336,7 +373,8 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
       if (static_cast<int>(i) == best_attempt)
         continue;
       else if (!attempts[i].reached)
-        d << " " << attempts[i].controller << "/" << jn(attempts[i].active) << " (does not reach),";
+        d << " " << attempts[i].controller << "/" << jn(attempts[i].active)
+          << (collided(attempts[i]) ? " (" + attempts[i].message + ")," : " (does not reach),");
       else
         d << " " << attempts[i].controller << "/" << jn(attempts[i].active) << " (brakes later, at "
           << attempts[i].passive_settle_time << " s),";

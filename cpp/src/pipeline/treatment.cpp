@@ -343,6 +343,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   po.params = s.adjustment.params;
   po.brake = s.adjustment.brake;
   ao.active = parse_active_spec(s.adjustment.active, s.path + ": field 'adjustment.active'");
+  ao.collision = world->active() ? world.get() : nullptr;  // a colliding motion refuses its attempt
   const ReducedModel model = adjustment_model(robot, k, s.q_at_failure, s.dq_at_failure, ao);
   R.active_joint = robot.joints()[model.active_joint()].name;
   R.axis_relation = to_string(model.axis_relation());
@@ -470,11 +471,26 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     out = AdjustmentResult{};
     out.bands = bands;
     if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, opts, out)) return true;
-    // Reached by none: keep the closest attempt's result (if it ran) and say why.
+    // Reached by none: keep the closest attempt's result (if it ran) and say why. One that did
+    // not settle ends the treatment; one that reached but collides lets the next options be tried.
     R.message = std::string("adjustment: ") + out.message;
-    return out.passive.series.t.size() > 0;
+    return out.passive.series.t.size() > 0 && !out.passive.settled;
   };
   double allow_lo = -INFINITY, allow_hi = INFINITY;
+  // What the re-choice's note says of a failed attempt whose kept motion reached but collides.
+  auto unless_collides = [&]() -> std::string {
+    const AdjustmentResult& a = R.adjustment;
+    if (!a.passive_collision_checked || a.passive_collision.ok) return "";
+    std::ostringstream m;
+    m << " without a collision (" << a.passive.controller << " with ";
+    if (a.passive.active_joints.size() > 1)
+      for (size_t i = 0; i < a.passive.active_joints.size(); ++i) m << (i ? "+" : "") << "J" << a.passive.active_joints[i] + 1;
+    else
+      m << "J" << a.active + 1;
+    m << " reaches it, but its motion collides at t = " << a.passive_collision.time << " s: " << a.passive_collision.pair
+      << ")";
+    return m.str();
+  };
   // Re-choose the lock angle within `reach` (the interval nearest the study's angle first) and
   // try once more with `opts`.
   auto rechoose = [&](AngleIntervals reach, const AdjustmentOptions& opts, const std::string& who) -> bool {
@@ -555,7 +571,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     PassiveOptions ps = paper.passive;
     ps.active_max_velocity = R.limits.velocity(model.active_joint());
     ps.active_max_acceleration = R.limits.acceleration(model.active_joint());
-    adjusted = rechoose(reachable_band(model, ps, 49), paper, po.controller + " with " + R.active_joint);
+    adjusted = rechoose(reachable_band(model, ps, 49), paper, po.controller + " with " + R.active_joint + unless_collides());
   }
   if (adjusted && R.adjustment.passive.settled) R.adjustment.active_spec = ao.active.text();
   if (adjusted && R.adjustment.passive.settled && ao.active.kind == ActiveSpec::Kind::Auto) {
@@ -572,7 +588,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     adjusted = attempt(R.lock.best_angle, R.adjustment, ao);
     if (!adjusted && (!cyclic || !cyclic_band.empty())) {
       const std::string why = R.message;
-      adjusted = rechoose(band_union(bands), ao, "any controller with " + ao.active.text() + " active joints");
+      adjusted = rechoose(band_union(bands), ao, "any controller with " + ao.active.text() + " active joints" + unless_collides());
       if (!adjusted && R.message.empty()) R.message = why;
     }
   }
@@ -610,6 +626,10 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   if (adjusted && !R.adjustment.active_joint.empty()) R.active_joint = R.adjustment.active_joint;
   if (!adjusted) {
     R.status = 3;
+    if (R.adjustment.passive_collision_checked) {  // the kept motion's contact (R.message names each attempt's)
+      RC.passive = R.adjustment.passive_collision;
+      RC.passive_pair = RC.passive.pair;
+    }
     return R;
   }
   if (!R.adjustment.passive.settled) {
@@ -635,7 +655,9 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     return R;
   }
   R.lock_angle = R.adjustment.lock_angle;
-  if (world->active()) {
+  if (world->active() && R.adjustment.passive_collision_checked) {
+    RC.passive = R.adjustment.passive_collision;  // judged within the attempts: clear
+  } else if (world->active()) {
     // The passive stage moves the active and the passive joint only.
     const Series& S = R.adjustment.passive.series;
     const int a = R.adjustment.active;

@@ -3,7 +3,6 @@ them, the allowed-collision matrix as MoveIt keeps it (an SRDF's <disable_collis
 sampled as its setup assistant does, cached), and the robot's fixed parts (links above the base,
 other branches) checked against the chain. Checked against example-robot-data's own SRDFs
 (parsed here with ElementTree) and against Pinocchio + coal on the exact meshes."""
-import os
 import shutil
 import xml.etree.ElementTree as ET
 
@@ -12,7 +11,7 @@ import pytest
 
 import freeswing as fs
 from freeswing.collision import collision_world
-from third_party_arms import erd_path
+from third_party_arms import CoalContacts, erd_path
 
 PANDA = "panda_description/urdf/panda.urdf"
 BAXTER = ("baxter_description/urdf/baxter.urdf", "right_arm_mount", "right_gripper")
@@ -123,47 +122,17 @@ def test_sampled_matrix_is_deterministic_cached_and_reasoned(tmp_path, monkeypat
 
 # --- the robot's fixed parts, against coal ------------------------------------------------------
 
-def coal_reference(chain, robot):
-    """Pinocchio's model and collision geometry of the whole URDF (exact meshes through coal)."""
-    pin = pytest.importorskip("pinocchio")
-    rel = chain[0]
-    robots_dir = str(erd_path(rel)).split("/robots/")[0]  # package://example-robot-data/robots/...
-    pkg = os.path.dirname(robots_dir)
-    model = pin.buildModelFromUrdf(str(erd_path(rel)))
-    geom = pin.buildGeomFromUrdf(model, str(erd_path(rel)), pin.COLLISION, [pkg, os.path.dirname(pkg)])
-    geom.addAllCollisionPairs()
-    link = [model.frames[g.parentFrame].name for g in geom.geometryObjects]
-    qidx = [model.joints[model.getJointId(lb)].idx_q for lb in robot.joint_labels]
-    return pin, model, geom, link, qidx
-
-
 def misses_against_coal(chain, n, seed):
+    pytest.importorskip("pinocchio")
     robot = load(chain)
     w = collision_world(robot)
-    allowed = {frozenset((a, b)) for a, b, _ in w.allowed_pairs}
-    body = {}
-    for b, bd in enumerate(w.bodies):
-        for s in bd["shapes"]:
-            body[s.get("link", bd["name"])] = b
-    pin, model, geom, link, qidx = coal_reference(chain, robot)
-    data, gdata = model.createData(), pin.GeometryData(geom)
+    coal = CoalContacts(chain[0], robot, w)
     rng = np.random.default_rng(seed)
     Q = rng.uniform(robot.lower, robot.upper, size=(n, robot.n))
     flagged = w.collides(Q)
     misses, colliding, with_base = [], 0, 0
     for q, f in zip(Q, flagged):
-        qp = pin.neutral(model)
-        qp[qidx] = q
-        pin.computeCollisions(model, data, geom, gdata, qp, False)
-        pairs = set()
-        for k, cp in enumerate(geom.collisionPairs):
-            if not gdata.collisionResults[k].isCollision():
-                continue
-            a, b = link[cp.first], link[cp.second]
-            if a == b or a not in body or b not in body or body[a] == body[b]:
-                continue  # one rigid body (no joint between them)
-            if frozenset((a, b)) not in allowed:
-                pairs.add((a, b))
+        pairs = coal.contacts(q)
         if pairs:
             colliding += 1
             with_base += any("base" in a or "base" in b or "torso" in a or "torso" in b for a, b in pairs)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import freeswing as fs
-from third_party_arms import CHAINS, erd_path, erd_robots
+from third_party_arms import CHAINS, CoalContacts, erd_path, erd_robots
 
 Q_DEG = {"panda": [0, -45, 0, -135, 0, 90, 45], "xarm7": [0, 20, 0, 60, 0, 40, 0]}
 GOAL_OFFSET = np.array([0.0, 0.2, 0.0])  # m, from the end-effector at failure
@@ -229,18 +229,17 @@ WHOLE_ROBOT_ARMS = {
 
 
 @pytest.mark.slow  # 10-50 s each under load: the meshes' self-distances of the healthy stage
-@pytest.mark.parametrize("arm", [
-    # A known defect, kept in view: since the merge of #24's adjustment work the motion the
-    # adjustment picks for Baxter J2 collides (right_arm_mount against right_lower_elbow at
-    # t = 0.81 s) and the treatment stops there instead of trying its next motion (exit 3).
-    pytest.param("baxter", marks=pytest.mark.xfail(strict=True, reason="the chosen passive-stage motion collides; "
-                                                    "no next attempt is tried")),
-    "pr2"])
+@pytest.mark.parametrize("arm", ["baxter", "pr2"])
 def test_right_arm_of_a_whole_robot_treated_with_default_collision(tmp_path, arm):
     """A minimal test-sized scenario (robot, failed joint, q, a goal 0.2 m away) treated end to end
     with the default collision model; the written trajectory is checked here: within the URDF's
     limits (positions, speeds by finite differences), FK at the goal, and free of contacts when
-    re-sampled densely (the world's own check at 10 points per written step)."""
+    re-sampled densely (the world's own check at 10 points per written step). Both adjustment
+    stages and the trajectory are also free of contact by coal on the exact meshes (Pinocchio's
+    geometry of the whole URDF), and the stages' written rates keep the URDF's speed limits.
+    Baxter J2: the motion that first brakes J2 at the study's angle collides (the ocp motion
+    strikes right_arm_mount with right_lower_elbow): that attempt is refused, and the treatment
+    goes on to a motion that is clear."""
     rel, base, tip, q_deg, joint = WHOLE_ROBOT_ARMS[arm]
     robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
     p0 = robot.fk(np.radians(q_deg))[:3, 3]
@@ -264,6 +263,25 @@ def test_right_arm_of_a_whole_robot_treated_with_default_collision(tmp_path, arm
     world = fs.collision.scenario_world(path)
     dense = (Q[:-1, None, :] + np.linspace(0, 1, 10)[None, :, None] * (Q[1:] - Q[:-1])[:, None, :]).reshape(-1, robot.n)
     assert not world.collides(dense).any()
+    # The adjustment's two stages, as written: within the limits, clear by the world's check and by coal.
+    P, H = read_csv(out / "adjust_passive.csv"), read_csv(out / "adjust_healthy.csv")
+    coal = CoalContacts(rel, robot, world)
+    for X in (P, H, read_csv(out / "trajectory_reach.csv")):
+        Q = np.radians(np.column_stack([X[f"J{i + 1}_deg"] for i in range(robot.n)]))
+        assert np.all(Q >= robot.lower - 1e-9) and np.all(Q <= robot.upper + 1e-9)
+        v = np.abs(np.diff(Q, axis=0)) / np.diff(X["t_s"])[:, None]
+        moving = [i for i in range(robot.n) if i != robot.joint_index(joint)]  # the passive joint swings free
+        assert np.all(v[:, moving] <= robot.max_velocity[moving] * (1 + 1e-3)), v.max(axis=0)
+        dense = (Q[:-1, None, :] + np.linspace(0, 1, 4)[None, :, None] * (Q[1:] - Q[:-1])[:, None, :]).reshape(-1, robot.n)
+        assert not world.collides(dense).any()
+        hits = [(np.degrees(q).round(2).tolist(), c) for q in dense[::2] for c in [coal.contacts(q)] if c]
+        assert hits == [], hits[:3]
+    if arm == "baxter":
+        # The first motion found collides (the summary's attempts are the last round's: the note
+        # says why the angle was re-chosen); the one chosen is certified clear.
+        note = s["lock_angle"]["note"]
+        assert "without a collision" in note and "collides at t = " in note and "right_lower_elbow" in note, note
+        assert s["collision"]["passive_stage"]["ok"] and s["collision"]["passive_stage"]["min_distance_m"] > 0
 
 
 # (arm chain, q at failure in deg or None for q = 0 clamped into the limits, failed joint)

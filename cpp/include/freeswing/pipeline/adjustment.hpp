@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/collision/collision_world.hpp"
 #include "freeswing/core/joint_limits.hpp"
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/dynamics/active_joints.hpp"
@@ -38,6 +39,10 @@ struct AdjustmentOptions {
   double healthy_tol_q = HealthyOptions{}.tol_q;  // 0.001°: the end-effector back within ~0.2 mm on 10 m arms
   double healthy_record_dt = HealthyOptions{}.record_dt;  // s
   double max_ee_excursion = INFINITY;  // m: a healthy-joint motion going farther is infeasible
+  // The world the passive-stage motion must keep clear of (null: not checked). Each attempt that
+  // reaches is judged on its whole-arm motion (certified between samples): one that collides is
+  // refused, its message naming the time and the pair, and the next attempt is tried.
+  const CollisionWorld* collision = nullptr;
 };
 
 // One (controller, active joint) tried by the passive stage, in order.
@@ -69,6 +74,10 @@ struct AdjustmentResult {
   Eigen::VectorXd q_post_brake;        // the arm once the passive joint is braked and the active one at rest
   double lock_angle = NAN;             // rad, where the brake caught the passive joint
   double passive_max_ee_excursion = NAN;  // m, over the recorded passive-stage samples
+  // The passive-stage motion against AdjustmentOptions::collision (when given and the stage ran):
+  // ok for a chosen motion; the contact of a refused one.
+  bool passive_collision_checked = false;
+  MotionCheck passive_collision;
   std::vector<double> passive_excursion;  // m, end-effector distance from its pose at failure per recorded passive sample
   // Every joint's torque per recorded passive sample (row-major, samples × n, N·m): the active
   // joint's commanded torque; the others' from the full arm's inverse dynamics (KDL RNE) along
