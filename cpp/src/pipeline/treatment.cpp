@@ -467,10 +467,25 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
   // within the passive joint's reachable settling range) and try once more.
   progress("underactuated adjustment", 0.0);
+  // The motions refused for a collision by the rounds that did not decide (a round's own
+  // attempts are in its result): said in the decision, or in the message when none reaches.
+  std::vector<std::string> collided;
+  size_t collided_last_round = 0;  // where the last failed round's entries begin
+  std::optional<AdjustmentResult> first_collided;  // the first motion that reached but collides
   auto attempt = [&](double angle, AdjustmentResult& out, const AdjustmentOptions& opts) -> bool {
     out = AdjustmentResult{};
     out.bands = bands;
     if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, opts, out)) return true;
+    collided_last_round = collided.size();
+    for (const ActiveAttempt& at : out.attempts)
+      if (at.message.rfind("the passive-stage motion collides", 0) == 0) {
+        std::ostringstream m;
+        m << at.controller << "/J" << at.active + 1;
+        for (size_t j = 1; j < at.joints.size(); ++j) m << "+J" << at.joints[j] + 1;
+        m << " at " << angle * kDegPerRad << " deg (" << at.message << ")";
+        collided.push_back(m.str());
+      }
+    if (out.passive_collision_checked && !out.passive_collision.ok && !first_collided) first_collided = out;
     // Reached by none: keep the closest attempt's result (if it ran) and say why. One that did
     // not settle ends the treatment; one that reached but collides lets the next options be tried.
     R.message = std::string("adjustment: ") + out.message;
@@ -624,8 +639,19 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   R.stage_times.push_back({"underactuated", sw.lap()});
   if (adjusted && R.adjustment.passive.settled) R.message.clear();  // an earlier attempt's refusal is not the outcome
   if (adjusted && !R.adjustment.active_joint.empty()) R.active_joint = R.adjustment.active_joint;
+  auto listed = [&](size_t from, size_t to) {
+    std::string l;
+    for (size_t i = from; i < to; ++i) l += (i > from ? ", " : "") + collided[i];
+    return l;
+  };
+  if (adjusted && R.adjustment.passive.settled && !collided.empty())
+    R.adjustment.decision += "; other motions refused for a collision: " + listed(0, collided.size());
   if (!adjusted) {
     R.status = 3;
+    if (collided_last_round > 0) R.message += "; earlier, refused for a collision: " + listed(0, collided_last_round);
+    // The motion written and reported is one that collides, where one did (the finding).
+    if (first_collided && !(R.adjustment.passive_collision_checked && !R.adjustment.passive_collision.ok))
+      R.adjustment = std::move(*first_collided);
     if (R.adjustment.passive_collision_checked) {  // the kept motion's contact (R.message names each attempt's)
       RC.passive = R.adjustment.passive_collision;
       RC.passive_pair = RC.passive.pair;

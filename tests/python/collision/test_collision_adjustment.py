@@ -1,6 +1,7 @@
 """The adjustment motions with obstacles: the arm has to make the passive-stage and healthy-joint
-motions, so a contact along either makes the treatment infeasible (exit 3), the message naming
-the stage, the time and the pair; the contact is checked against the written series with a numpy
+motions, so a contact along the passive stage refuses that motion (the next one is tried) and
+one along the healthy stage makes the treatment infeasible (exit 3), the message naming the
+stage, the time and the pair; the contact is checked against the written series with a numpy
 distance (segment to point), and the motion before it is free. Test-sized: the small truss
 scenario of test_collision_treat, with a probe sphere placed on the arm's way."""
 import re
@@ -68,24 +69,48 @@ def check_refusal(s, stage):
     return tc, link
 
 
-def test_passive_stage_contact_is_infeasible(tmp_path, bupt, free_run):
+def whole_arm_qs(a):
+    """The whole arm along a written adjust_passive.csv (its J<k>_deg columns)."""
+    return a["t_s"], np.radians(np.column_stack([a[f"J{i}_deg"] for i in range(1, 8)]))
+
+
+def test_passive_stage_contact_refuses_that_motion(tmp_path, bupt, free_run):
+    """A probe on the way of the paper's motion (J1 drives J2 to the study's angle): that motion
+    is refused at the time and pair of the contact, and the treatment goes on to a motion that
+    is clear (a collision refuses an attempt, not the treatment)."""
     t, Q = passive_qs(free_run["adjust_passive.csv"])
     # The probe sits where the tip passes halfway through the passive stage.
     mid = len(t) // 2
     center = bupt.joint_frames(Q[mid])[7][:3, 3]
     assert min(link_distances(bupt, Q_FAIL, center).values()) > R_PROBE + R_LINK + 0.05
     s, res = run(write(tmp_path, obstacles=probe(center) + "\ncollision: {self: false}"))
-    tc, link = check_refusal(s, "the passive-stage motion")
-    # Independently, on the written series: the motion is free before tc, and in contact at tc
-    # (linear interpolation between the 12 ms samples: well within 1 cm here).
-    t2, Q2 = passive_qs(table_columns(res.tables())["adjust_passive.csv"])
-    before = t2 < tc
+    assert s["exit_code"] == 0, s["message"]
+    d = s["adjustment"]["decision"]
+    m = re.search(r"pd-shooting/J1 at ([0-9.e+-]+) deg \(the passive-stage motion collides at t = ([0-9.e+-]+) s: "
+                  r"link (L\d) and obstacle 'probe'\)", d)
+    assert m, d
+    angle, tc, link = float(m.group(1)), float(m.group(2)), int(m.group(3)[1:])
+    assert s["adjustment"]["active_joint"] != "J1" or s["lock_angle"]["best_angle_deg"] != angle
+    # The refused motion is the free run's (J1 to the same angle): independently, on its written
+    # series, free before tc and in contact at tc (linear interpolation between the 12 ms samples:
+    # well within 1 cm here).
+    free = free_run["adjust_passive.csv"]
+    assert angle == pytest.approx(free["passive_deg"][-1], abs=0.1)  # the target; the brake catches within 0.1°
+    before = t < tc
     assert before.any() and not before.all()
-    for q in Q2[before]:
+    for q in Q[before]:
         assert min(link_distances(bupt, q, center).values()) >= R_PROBE + R_LINK - 1e-6
-    qc = np.array([np.interp(tc, t2, Q2[:, j]) for j in range(7)])
+    qc = np.array([np.interp(tc, t, Q[:, j]) for j in range(7)])
     assert link_distances(bupt, qc, center)[link] <= R_PROBE + R_LINK + 0.01
-    assert 0 < tc < t2[mid] + 1e-9  # no later than the sample the probe was put on
+    assert 0 < tc < t[mid] + 1e-9  # no later than the sample the probe was put on
+    # The motion chosen instead clears the probe all along its written series (numpy), as the
+    # summary's certified check says.
+    rep = s["collision"]["passive_stage"]
+    assert rep["ok"] is True and rep["pair"] == ""
+    t2, Q2 = whole_arm_qs(table_columns(res.tables())["adjust_passive.csv"])
+    d2 = np.array([min(link_distances(bupt, q, center).values()) for q in Q2]) - R_PROBE - R_LINK
+    assert d2.min() > 0
+    assert rep["min_distance_m"] <= d2.min() * 1.05 + 1e-3  # measured to 5 % (+ 1 mm), between the samples too
     # The lock-angle study saw the probe too: its colliding members of set A, counted in the
     # summary, are those a numpy distance puts in it.
     A = {"q": np.array([c.q for c in res.lock.set_a]), "collides": np.array([c.collides for c in res.lock.set_a]),
