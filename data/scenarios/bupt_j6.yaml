@@ -8,8 +8,8 @@ failed_joint: J6
 # [-104.5, -66.5] or [66.5, 104.5] deg, and J5 moves carry J6 toward -90 deg (its largest
 # inertia about J5): from the old -87.3 deg only [-113.6, -87.3] was reachable; from -70 deg
 # pd-shooting settles J6 anywhere in about [-88, -70] deg (J5 -69.95 -> -33.15 deg for -85 deg).
-# The treatment is infeasible (exit 3): the J5 move to the study's angle (-74 deg) brings the end
-# link (L7) into the second boom (L4) at t = 1.87 s (docs/collision.md).
+# The J5 move to the study's angle (-74 deg) brings the end link (L7) into the second boom (L4)
+# at t = 1.87 s: that motion is refused, and J3 braked in motion treats it (docs/collision.md).
 q_at_failure_deg: [111.368307823, 119.400047963, 50.020471401, 106.205407631, -69.952382880, -70.000000000, -132.773972881]
 dq_at_failure_deg_s: [0, 0, 0, 0, 0, 0, 0]
 seed: 1

@@ -469,7 +469,12 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   progress("underactuated adjustment", 0.0);
   // The motions refused for a collision by the rounds that did not decide (a round's own
   // attempts are in its result): said in the decision, or in the message when none reaches.
-  std::vector<std::string> collided;
+  struct Collided {
+    double angle;
+    ActiveAttempt at;
+    std::string text;
+  };
+  std::vector<Collided> collided;  // each motion once
   size_t collided_last_round = 0;  // where the last failed round's entries begin
   std::optional<AdjustmentResult> first_collided;  // the first motion that reached but collides
   auto attempt = [&](double angle, AdjustmentResult& out, const AdjustmentOptions& opts) -> bool {
@@ -483,7 +488,8 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         m << at.controller << "/J" << at.active + 1;
         for (size_t j = 1; j < at.joints.size(); ++j) m << "+J" << at.joints[j] + 1;
         m << " at " << angle * kDegPerRad << " deg (" << at.message << ")";
-        collided.push_back(m.str());
+        if (std::none_of(collided.begin(), collided.end(), [&](const Collided& c) { return c.text == m.str(); }))
+          collided.push_back({angle, at, m.str()});
       }
     if (out.passive_collision_checked && !out.passive_collision.ok && !first_collided) first_collided = out;
     // Reached by none: keep the closest attempt's result (if it ran) and say why. One that did
@@ -639,16 +645,28 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   R.stage_times.push_back({"underactuated", sw.lap()});
   if (adjusted && R.adjustment.passive.settled) R.message.clear();  // an earlier attempt's refusal is not the outcome
   if (adjusted && !R.adjustment.active_joint.empty()) R.active_joint = R.adjustment.active_joint;
+  // The entries [from, to), less those the deciding round's own attempts list (same angle).
   auto listed = [&](size_t from, size_t to) {
     std::string l;
-    for (size_t i = from; i < to; ++i) l += (i > from ? ", " : "") + collided[i];
+    for (size_t i = from; i < to; ++i) {
+      const Collided& c = collided[i];
+      const bool own = c.angle == R.adjustment.target &&
+                       std::any_of(R.adjustment.attempts.begin(), R.adjustment.attempts.end(), [&](const ActiveAttempt& a) {
+                         return a.controller == c.at.controller && a.active == c.at.active && a.joints == c.at.joints &&
+                                a.message == c.at.message;
+                       });
+      if (!own) l += (l.empty() ? "" : ", ") + c.text;
+    }
     return l;
   };
-  if (adjusted && R.adjustment.passive.settled && !collided.empty())
-    R.adjustment.decision += "; other motions refused for a collision: " + listed(0, collided.size());
+  if (adjusted && R.adjustment.passive.settled && !collided.empty()) {
+    const std::string l = listed(0, collided.size());
+    if (!l.empty()) R.adjustment.decision += "; other motions refused for a collision: " + l;
+  }
   if (!adjusted) {
     R.status = 3;
-    if (collided_last_round > 0) R.message += "; earlier, refused for a collision: " + listed(0, collided_last_round);
+    const std::string l = listed(0, collided_last_round);
+    if (!l.empty()) R.message += "; earlier, refused for a collision: " + l;
     // The motion written and reported is one that collides, where one did (the finding).
     if (first_collided && !(R.adjustment.passive_collision_checked && !R.adjustment.passive_collision.ok))
       R.adjustment = std::move(*first_collided);

@@ -157,8 +157,8 @@ def test_bad_scenarios_exit_2_naming_the_field(tmp_path, old, new, field):
 # with the reason checked independently in their own test.
 INFEASIBLE = {"bupt_j1": "task 'far_goal': no path from start to goal above u_min = 1 without corner cutting",
               "bupt_j4": "task 'far_goal': no path from start to goal above u_min = 1.2 without corner cutting"}
-# bupt_j6's documented answer is infeasible too: its passive-stage motion brings the end link
-# against the boom (test_bupt_j6_passive_stage_self_collides).
+# bupt_j6: the paper's J5 motion brings the end link against the boom and is refused; another
+# joint treats it (test_bupt_j6_colliding_motion_is_refused_and_another_treats).
 OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml")
                if p.stem not in ("paper_j2", "bupt_j6", *INFEASIBLE))
 
@@ -198,46 +198,65 @@ def _dh_origins(joints, q):
     return np.array(out)
 
 
+def _bupt_l4_l7(joints, Q):
+    """(L4–L7, L3–L7) capsule-axis distances (m) of ssrms_bupt along configurations Q, from the
+    robot file's DH numbers (L_i: O_{i-1}–O_i)."""
+    out = []
+    for q in Q:
+        O = _dh_origins(joints, q)
+        out.append((seg_seg(O[None, 3], O[None, 4], O[None, 6], O[None, 7])[0],
+                    seg_seg(O[None, 2], O[None, 3], O[None, 6], O[None, 7])[0]))
+    return np.array(out)
+
+
 @pytest.mark.slow
-def test_bupt_j6_passive_stage_self_collides(tmp_path):
-    """bupt_j6: J5 drives the free-swinging J6 to the study's angle, and that motion brings the end
-    link's capsule (L7, 0.2 m) into the second boom's (L4, 0.2 m): a real contact of the robot
-    file's geometry, not an adjacency rule (three joints and 0.71 m of wrist offsets lie between
-    them). The answer is infeasible (exit 3) naming the stage, the time and the pair. Checked
-    here from the written adjust_passive.csv with DH frames and segment distances computed in
-    numpy: 4 mm of clearance at failure, contact from the reported time on."""
+def test_bupt_j6_colliding_motion_is_refused_and_another_treats(tmp_path):
+    """bupt_j6: J5 (the paper's neighbour) drives the free-swinging J6 to the study's angle, and
+    that motion brings the end link's capsule (L7, 0.2 m) into the second boom's (L4, 0.2 m): a
+    real contact of the robot file's geometry, not an adjacency rule (three joints and 0.71 m of
+    wrist offsets lie between them). That motion is refused, naming the time and the pair, and
+    the treatment goes on: J3 brakes J6 there along a motion that is clear (exit 0). Checked
+    here with DH frames and segment distances computed in numpy: J5's motion (re-run by
+    freeswing.adjust, no collision model) has 4 mm of clearance at failure and is in contact from
+    the reported time on; the written adjust_passive.csv keeps both capsule pairs apart."""
     import csv
+    import re
 
     import yaml
 
     scen = fs.data_path("scenarios", "bupt_j6.yaml")
     p = subprocess.run([app_path(), str(scen), "--out", str(tmp_path), "--quiet"], capture_output=True,
                        text=True, timeout=900)
-    assert p.returncode == 3, p.stdout + p.stderr
+    assert p.returncode == 0, p.stdout + p.stderr
     s = json.loads((tmp_path / "summary.json").read_text())
-    assert s["message"].startswith("adjustment: the passive-stage motion collides at t = "), s["message"]
-    assert s["message"].endswith("links L4 and L7"), s["message"]
-    c = s["collision"]["passive_stage"]
-    assert not c["ok"] and c["pair"] == "links L4 and L7"
+    m = re.search(r"pd-shooting/J5 \(the passive-stage motion collides at t = ([0-9.e+-]+) s: links L4 and L7\)",
+                  s["adjustment"]["decision"])
+    assert m, s["adjustment"]["decision"]
+    tc = float(m.group(1))
+    assert s["collision"]["passive_stage"]["ok"] and s["adjustment"]["active_joint"] != "J5"
     joints = yaml.safe_load(fs.data_path("robots", "ssrms_bupt.yaml").read_text())["joints"]
     contact = 2 * joints[3]["collision"]["radius"]  # both capsules: 0.2 m
-    assert contact == 2 * joints[6]["collision"]["radius"] == pytest.approx(0.4)
-    with open(tmp_path / "adjust_passive.csv") as f:
-        rows = list(csv.DictReader(f))
-    k, a = 5, 4  # J6 passive, J5 active (0-based)
-    q = np.radians(s["q_at_failure_deg"])
-    t, d = [], []
-    for r in rows:
-        q[a], q[k] = np.radians(float(r["active_deg"])), np.radians(float(r["passive_deg"]))
-        O = _dh_origins(joints, q)
-        t.append(float(r["t_s"]))
-        d.append(seg_seg(O[None, 3], O[None, 4], O[None, 6], O[None, 7])[0])  # L4: O3-O4, L7: O6-O7
-    t, d = np.array(t), np.array(d)
+    assert contact == 2 * joints[6]["collision"]["radius"] == joints[2]["collision"]["radius"] * 2 == pytest.approx(0.4)
+    # The refused motion: J5 to the same target, rest to rest.
+    robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+    q0 = np.radians(s["q_at_failure_deg"])
+    target = np.radians(s["lock_angle"]["best_angle_deg"])
+    r = fs.adjust(robot, 6, q0, target, "pd-shooting", active="J5", brake="settled", band_samples=0)
+    S = r.passive.series
+    Q = np.tile(q0, (len(S.t), 1))
+    Q[:, 4], Q[:, 5] = S.qa, S.qp
+    t, d = np.asarray(S.t), _bupt_l4_l7(joints, Q)[:, 0]
     assert d[0] > contact and d[0] - contact < 0.01   # free at failure, by 4 mm
     first = t[np.argmax(d < contact)]
-    assert abs(first - c["time_s"]) <= 0.011          # the reported time, within one 10 ms sample
-    assert np.all(d[t < c["time_s"] - 0.011] > contact)
+    assert abs(first - tc) <= 0.011                   # the reported time, within one 10 ms sample
+    assert np.all(d[t < tc - 0.011] > contact)
     assert d.min() < contact - 0.04                   # not grazing: 5 cm deep by the end
+    # The motion chosen, as written: both pairs apart all along.
+    with open(tmp_path / "adjust_passive.csv") as f:
+        rows = list(csv.DictReader(f))
+    Qw = np.radians([[float(row[f"J{i}_deg"]) for i in range(1, 8)] for row in rows])
+    assert abs(np.degrees(Qw[-1, 5]) - s["lock_angle"]["best_angle_deg"]) < 0.1
+    assert _bupt_l4_l7(joints, Qw).min() > contact
 
 
 def test_treatment_folder_is_one_run_with_a_manifest(treated):
