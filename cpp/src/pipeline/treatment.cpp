@@ -812,8 +812,16 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     // A start or goal the degraded arm cannot use (outside the map, unreachable, below u_min) is
     // a finding about this failure, not a malformed file: plan() says so (infeasible) and the
     // task is infeasible. The summary then keeps no path of it (main and main_raw stay empty).
+    // A path whose trajectory collides is planned again around the cell the end-effector is in
+    // at the contact (a fixed-attitude map keeps each cell's best solution over every branch;
+    // the trajectory flies one branch, which can strike where that solution does not), at most
+    // kMaxReplans times: a path found is then one the arm flies, or the task says why not.
+    constexpr int kMaxReplans = 8;
+    std::vector<float> u_task;  // the map's IKPI with those cells made unreachable (first re-plan on)
+    PlanMap pm_task = pm;
+    for (int replan = 0;; ++replan) {
     req.reduce = false;
-    PlanResult raw = T.message.empty() ? plan(s.planning.planner, pm, req) : PlanResult{};
+    PlanResult raw = T.message.empty() ? plan(s.planning.planner, pm_task, req) : PlanResult{};
     if (!T.message.empty()) {
       // refused before the search (above)
     } else if (!raw.infeasible.empty()) {
@@ -822,12 +830,13 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
       T.main_raw = std::move(raw);
       if (s.planning.reduce && T.main_raw.found) {
         req.reduce = true;
-        T.main = plan(s.planning.planner, pm, req);
+        T.main = plan(s.planning.planner, pm_task, req);
       } else {
         T.main = T.main_raw;
       }
       req.reduce = false;
       for (const auto& name : s.planning.compare_with) {
+        if (replan > 0) break;  // the comparison is on the map as built
         PlanResult c = plan(name, pm, req);
         if (!c.infeasible.empty()) {  // a compared planner that honours u_min where the main one does not
           T.message = c.infeasible;
@@ -849,7 +858,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         PlanRequest cut = req;
         cut.corner_cutting = true, cut.joint = nullptr;
         {
-          const PlanResult other = plan(s.planning.planner, pm, cut);
+          const PlanResult other = plan(s.planning.planner, pm_task, cut);
           if (other.found)
             m << " without corner cutting: the traversable cells between them meet only at edges and corners "
                  "shared with cells that are unreachable or below u_min (with planning.corner_cutting: true, "
@@ -857,6 +866,9 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
                  "then checks)";
         }
       }
+      if (!T.replanned_around.empty())
+        m << ", once the " << T.replanned_around.size() << " cell(s) where earlier paths' trajectories collide are "
+          << "blocked (replanned_around)";
       T.message = m.str();
       R.status = 3;
       R.message = "task '" + T.name + "': " + T.message;
@@ -892,14 +904,35 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
           T.ok = false;
           T.collision_pair = world->describe(T.collision.contact);
           T.trajectory.message = "trajectory: " + motion_message(*world, T.collision);
+          // Around the end-effector's cell at the contact, when it is neither the start's nor the goal's.
+          Index3 c, cs, cg;
+          const Eigen::Vector3d at = fk(robot, T.collision.q.data()).p;
+          if (T.main.joint_path.empty() && replan < kMaxReplans && R.map.grid.locate(at, c) &&
+              R.map.grid.locate(T.start, cs) && R.map.grid.locate(T.goal, cg) && c != cs && c != cg &&
+              !std::isnan(pm_task.u[R.map.grid.flat(c)])) {
+            if (u_task.empty()) u_task = R.map.ikpi, pm_task.u = u_task.data();
+            u_task[R.map.grid.flat(c)] = NAN;
+            std::ostringstream m;
+            m << "cell [" << c[0] << ", " << c[1] << ", " << c[2] << "] (end-effector at [" << at.x() << ", " << at.y()
+              << ", " << at.z() << "] m): " << T.trajectory.message;
+            T.replanned_around.push_back(m.str());
+            T.collision = MotionCheck{}, T.collision_pair.clear();
+            t_traj += sw.lap();
+            continue;
+          }
         }
       }
       if (!T.ok) {
         T.message = T.trajectory.message;
+        if (!T.replanned_around.empty())
+          T.message += " (after " + std::to_string(T.replanned_around.size()) + " re-plan(s) around the cells where "
+                       "earlier paths' trajectories collide: replanned_around)";
         R.status = 3;
         R.message = "task '" + T.name + "': " + T.message;
       }
       t_traj += sw.lap();
+    }
+    break;
     }
     R.tasks.push_back(std::move(T));
   }

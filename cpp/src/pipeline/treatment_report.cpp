@@ -304,6 +304,9 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r) 
     write_json(j, T.main);
     j.key("path_unreduced");
     write_json(j, T.main_raw);
+    j.key("replanned_around").begin_array();
+    for (const auto& c : T.replanned_around) j.value(c);
+    j.end_array();
     j.key("compare").begin_array();
     for (const auto& c : T.compare) write_json(j, c);
     j.end_array();

@@ -5,6 +5,7 @@ by Pinocchio's forward kinematics, each link mesh as the convex hull of its vert
 scipy's qhull: freeswing checks a link mesh convex to 1 % as its hull); self contacts against a
 linear-programming test of the two hulls' intersection; and an obstacle case treated end to end."""
 import json
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -236,15 +237,11 @@ def test_self_contacts_are_real_and_adjacent_links_are_not_checked(panda, urdf_g
     assert checked >= 3
 
 
-# The default sweep (multiples of 10 deg) locks J6 at the arm's own 90 deg; there the A* path
-# on the fixed-attitude map is one the arm cannot fly (link 5 grazes the post at t = 0.49 s, the
-# trajectory check says so: exit 3). A known defect (a found path must be flown, or refused
-# before the search), kept in view here until the map certifies what the trajectory flies.
-@pytest.mark.parametrize("sweep", [
-    "range_deg: [-1, 209], ",
-    pytest.param("", marks=pytest.mark.xfail(strict=True, reason="the map admits a path the arm cannot fly "
-                                                                   "at the default sweep's 90 deg lock")),
-], ids=["previous-grid", "default-grid"])
+# The default sweep (multiples of 10 deg) locks J6 at the arm's own 90 deg; there the first A*
+# path on the fixed-attitude map is one the arm cannot fly (its trajectory brings link 5 against
+# the post): the treatment plans again around the end-effector's cell at the contact, and flies
+# the new path.
+@pytest.mark.parametrize("sweep", ["range_deg: [-1, 209], ", ""], ids=["previous-grid", "default-grid"])
 def test_panda_obstacle_case_end_to_end(panda, tmp_path, sweep):
     """The Panda, J6 failed, a post between the hand and a goal 0.4 m along y: the planned path
     goes around it and the trajectory is certified free (and re-checked here, densely), while the
@@ -275,13 +272,37 @@ def test_panda_obstacle_case_end_to_end(panda, tmp_path, sweep):
     Tf = panda.fk(qf)
     wp = np.asarray(t["path"]["waypoints"])
     wp[0] = Tf[:3, 3]
-    tr = fs.joint_trajectory(panda, 5, qf, wp, Tf[:3, :3])
+    tr = fs.joint_trajectory(panda, "J6", qf, wp, Tf[:3, :3])
     assert tr.ok and np.linalg.norm(panda.fk(tr.q[-1])[:3, 3] - goal) < 1e-3
     # Dense re-sampling of the trajectory (10 points per segment): nothing collides.
     q = tr.q
     dense = (q[:-1, None, :] + np.linspace(0, 1, 10)[None, :, None] * (q[1:] - q[:-1])[:, None, :]).reshape(-1, 7)
     assert not world.collides(dense).any()
     assert t["path"]["length_m"] > 0.4 + 0.05  # a detour
-    line = fs.joint_trajectory(panda, 5, qf, np.array([Tf[:3, 3], goal]), Tf[:3, :3])
+    line = fs.joint_trajectory(panda, "J6", qf, np.array([Tf[:3, 3], goal]), Tf[:3, :3])
     hit = world.check_motion(list(line.t), line.q)
     assert line.ok and not hit.ok and hit.contact.obstacle == "post"
+    if sweep:
+        assert t["replanned_around"] == []
+        return
+    # The default grid: the path first found on the map as built (planned again here) is flown
+    # into the post; the cell the treatment planned around is the end-effector's at that contact,
+    # and the path it flies keeps out of that cell.
+    (entry,) = t["replanned_around"]
+    m = re.fullmatch(r"cell \[(\d+), (\d+), (\d+)\] \(end-effector at \[[^]]*\] m\): trajectory: collides at "
+                     r"t = ([0-9.e+-]+) s: link (\w+) and obstacle 'post'", entry)
+    assert m, entry
+    cell, tc = np.array([int(m.group(i)) for i in (1, 2, 3)]), float(m.group(4))
+    g = res.map.grid
+    first = _core.plan(t["path"]["planner"], g, res.map.ikpi, t["start"], t["goal"], r=t["r"], u_min=t["u_min"],
+                       reduce=t["reduced"], corner_cutting=t["corner_cutting"])
+    wp1 = np.asarray(first.waypoints)
+    wp1[0] = Tf[:3, 3]
+    tr1 = fs.joint_trajectory(panda, "J6", qf, wp1, Tf[:3, :3], options=res.tasks[0].trajectory.options)  # as the task's
+    hit1 = world.check_motion(list(tr1.t), tr1.q)
+    assert tr1.ok and not hit1.ok and hit1.time == pytest.approx(tc, rel=1e-5) and hit1.contact.link == m.group(5)
+    lo_c = np.asarray(g.origin) + cell * g.cell
+    assert np.all(panda.fk(hit1.q)[:3, 3] >= lo_c) and np.all(panda.fk(hit1.q)[:3, 3] <= lo_c + g.cell)
+    pts = np.concatenate([a + np.linspace(0, 1, 200)[:, None] * (b - a) for a, b in zip(wp[:-1], wp[1:])])
+    inside = np.all((pts > lo_c + 1e-6) & (pts < lo_c + g.cell - 1e-6), axis=1)
+    assert not inside.any()

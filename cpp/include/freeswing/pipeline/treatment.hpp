@@ -29,6 +29,9 @@ struct TaskResult {
   Trajectory trajectory;             // along `main`
   MotionCheck collision;             // of the trajectory (ok when nothing is checked)
   std::string collision_pair;        // the pair it met, when it collides
+  // The cells the path was planned again around, each with the earlier trajectory's contact there
+  // (a fixed-attitude map's path the arm's branch cannot fly; treatment.cpp, kMaxReplans).
+  std::vector<std::string> replanned_around;
   bool ok = false;
   std::string message;
 };
