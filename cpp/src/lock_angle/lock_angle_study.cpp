@@ -513,6 +513,23 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
     const DegradedIndices& bk = res.set_a[res.best_by_kappa].indices;
     const DegradedIndices& bs = res.set_a[res.best_by_s].indices;
     std::ostringstream m;
+    if (res.threshold_rule != ThresholdRule::Absolute) {
+      // A rule relative to set A always keeps some members: here every one it kept collides.
+      // Say what decided: the rule, the bounds it found, and the collisions.
+      m.precision(4);
+      m << "collisions: set B is empty: the ";
+      if (res.threshold_rule == ThresholdRule::Relative)
+        m << "relative rule (each index within " << res.relative_margin * 100 << " % of set A's best";
+      else
+        m << "top-fraction rule (the top " << res.top_fraction * 100 << " % of set A";
+      m << ": w >= " << res.w_min << ", kappa <= " << res.kappa_max << ", s >= " << res.s_min << ") keeps "
+        << res.set_b_colliding << " of the " << M << " configurations of set A, and every one collides (" << res.set_a_colliding
+        << " of set A collide); a colliding configuration cannot be the arm's (allow a pair with collision.allowed_pairs "
+           "if the model is wrong, or sweep other angles with lock_angle.range_deg)";
+      res.message = m.str();
+      res.time_total = since(t_start);
+      return res;
+    }
     m << "thresholds: no configuration of set A (" << M << ") passes w > " << opt.w_min
       << ", kappa < " << opt.kappa_max << ", s > " << opt.s_min
       << " (set B is empty)";

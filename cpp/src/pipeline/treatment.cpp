@@ -812,10 +812,11 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     // A start or goal the degraded arm cannot use (outside the map, unreachable, below u_min) is
     // a finding about this failure, not a malformed file: plan() says so (infeasible) and the
     // task is infeasible. The summary then keeps no path of it (main and main_raw stay empty).
-    // A path whose trajectory collides is planned again around the cell the end-effector is in
-    // at the contact (a fixed-attitude map keeps each cell's best solution over every branch;
-    // the trajectory flies one branch, which can strike where that solution does not), at most
-    // kMaxReplans times: a path found is then one the arm flies, or the task says why not.
+    // A path whose trajectory collides, or cannot be followed on the arm's IK branch, is planned
+    // again around the cell the end-effector is in there (a fixed-attitude map keeps each cell's
+    // best solution over every branch; the trajectory flies one branch, which can strike or
+    // leave its limits where that solution does not), at most kMaxReplans times: a path found
+    // is then one the arm flies, or the task says why not.
     constexpr int kMaxReplans = 8;
     std::vector<float> u_task;  // the map's IKPI with those cells made unreachable (first re-plan on)
     PlanMap pm_task = pm;
@@ -867,8 +868,8 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         }
       }
       if (!T.replanned_around.empty())
-        m << ", once the " << T.replanned_around.size() << " cell(s) where earlier paths' trajectories collide are "
-          << "blocked (replanned_around)";
+        m << ", once the " << T.replanned_around.size() << " cell(s) where earlier paths' trajectories could not go "
+          << "on are blocked (replanned_around)";
       T.message = m.str();
       R.status = 3;
       R.message = "task '" + T.name + "': " + T.message;
@@ -898,35 +899,39 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         T.trajectory = joint_trajectory(robot, k, R.q_final, wp, Ff.R, to);
       }
       T.ok = T.trajectory.ok;
+      // Around the end-effector's cell where the trajectory cannot go on (collision or branch),
+      // when it is neither the start's nor the goal's; false: no re-plan.
+      auto replan_around = [&](const Eigen::Vector3d& at) {
+        Index3 c, cs, cg;
+        if (!T.main.joint_path.empty() || replan >= kMaxReplans || !R.map.grid.locate(at, c) ||
+            !R.map.grid.locate(T.start, cs) || !R.map.grid.locate(T.goal, cg) || c == cs || c == cg ||
+            std::isnan(pm_task.u[R.map.grid.flat(c)]))
+          return false;
+        if (u_task.empty()) u_task = R.map.ikpi, pm_task.u = u_task.data();
+        u_task[R.map.grid.flat(c)] = NAN;
+        std::ostringstream m;
+        m << "cell [" << c[0] << ", " << c[1] << ", " << c[2] << "] (end-effector at [" << at.x() << ", " << at.y()
+          << ", " << at.z() << "] m): " << T.trajectory.message;
+        T.replanned_around.push_back(m.str());
+        T.collision = MotionCheck{}, T.collision_pair.clear();
+        t_traj += sw.lap();
+        return true;
+      };
+      if (!T.ok && T.trajectory.unfollowed_at.allFinite() && replan_around(T.trajectory.unfollowed_at)) continue;
       if (T.ok && world->active()) {
         T.collision = check_motion(*world, T.trajectory.t, T.trajectory.q);
         if (!T.collision.ok) {
           T.ok = false;
           T.collision_pair = world->describe(T.collision.contact);
           T.trajectory.message = "trajectory: " + motion_message(*world, T.collision);
-          // Around the end-effector's cell at the contact, when it is neither the start's nor the goal's.
-          Index3 c, cs, cg;
-          const Eigen::Vector3d at = fk(robot, T.collision.q.data()).p;
-          if (T.main.joint_path.empty() && replan < kMaxReplans && R.map.grid.locate(at, c) &&
-              R.map.grid.locate(T.start, cs) && R.map.grid.locate(T.goal, cg) && c != cs && c != cg &&
-              !std::isnan(pm_task.u[R.map.grid.flat(c)])) {
-            if (u_task.empty()) u_task = R.map.ikpi, pm_task.u = u_task.data();
-            u_task[R.map.grid.flat(c)] = NAN;
-            std::ostringstream m;
-            m << "cell [" << c[0] << ", " << c[1] << ", " << c[2] << "] (end-effector at [" << at.x() << ", " << at.y()
-              << ", " << at.z() << "] m): " << T.trajectory.message;
-            T.replanned_around.push_back(m.str());
-            T.collision = MotionCheck{}, T.collision_pair.clear();
-            t_traj += sw.lap();
-            continue;
-          }
+          if (replan_around(fk(robot, T.collision.q.data()).p)) continue;
         }
       }
       if (!T.ok) {
         T.message = T.trajectory.message;
         if (!T.replanned_around.empty())
           T.message += " (after " + std::to_string(T.replanned_around.size()) + " re-plan(s) around the cells where "
-                       "earlier paths' trajectories collide: replanned_around)";
+                       "earlier paths' trajectories could not go on: replanned_around)";
         R.status = 3;
         R.message = "task '" + T.name + "': " + T.message;
       }

@@ -444,6 +444,7 @@ Trajectory joint_trajectory(const Robot& robot, int locked, const Eigen::VectorX
                                                      : "no IK solution within the joint limits")
           << ")";
         out.message = m.str();
+        out.unfollowed_at = S.a + std::min(S.L, s + h) * S.u;  // just past the last point followed
         return out;  // no partial trajectory
       }
     }

@@ -2,6 +2,7 @@
 set B (so it is never the chosen configuration), with counts. Checked against a numpy distance
 (capsule axis to a sphere's centre) on every member of set A."""
 import json
+import re
 
 import numpy as np
 import pytest
@@ -71,6 +72,17 @@ def test_every_member_colliding_empties_set_b_with_a_message(bupt):
     L = fs.lock_angle_study(bupt, "J2", q=Q_FAIL, collision=world, **STUDY)
     assert not L.ok and L.set_b_count == 0 and L.set_a_colliding == L.set_a_count > 0
     assert "collide" in L.message and "set B is empty" in L.message
+    # What decided is said: the relative rule's bounds (each index within 25 % of set A's best,
+    # computed here from set A), not the absolute thresholds it never used.
+    assert "w > 100" not in L.message and "relative rule (each index within 25 % of set A's best" in L.message
+    I = np.array([[c.indices.manipulability, c.indices.condition_number, c.indices.min_singular_value]
+                  for c in L.set_a])
+    m = re.search(r"w >= ([0-9.e+-]+), kappa <= ([0-9.e+-]+), s >= ([0-9.e+-]+)\) keeps (\d+) of the (\d+)", L.message)
+    assert m, L.message
+    np.testing.assert_allclose([float(m.group(i)) for i in (1, 2, 3)],
+                               [0.75 * I[:, 0].max(), I[:, 1].min() / 0.75, 0.75 * I[:, 2].max()], rtol=1e-3)
+    kept = ((I[:, 0] >= 0.75 * I[:, 0].max()) & (I[:, 1] <= I[:, 1].min() / 0.75) & (I[:, 2] >= 0.75 * I[:, 2].max())).sum()
+    assert int(m.group(4)) == kept == L.set_b_colliding and int(m.group(5)) == L.set_a_count
 
 
 def test_world_of_another_robot_is_refused(bupt, canadarm2):

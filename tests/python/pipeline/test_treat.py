@@ -259,6 +259,28 @@ def test_bupt_j6_colliding_motion_is_refused_and_another_treats(tmp_path):
     assert _bupt_l4_l7(joints, Qw).min() > contact
 
 
+def test_console_healthy_time_is_the_written_series_duration(tiny_treated, capsys):
+    """`freeswing treat`'s "healthy" line gives the healthy stage's time as written: the last t of
+    adjust_healthy.csv (read here), not the reference motion's duration; a summary whose
+    reference duration is made to differ by 1 s still prints the written figure."""
+    import copy
+    import csv
+
+    from freeswing.cli.treat import print_summary
+
+    out, s = tiny_treated
+    with open(out / "adjust_healthy.csv") as f:
+        last_t = float(list(csv.DictReader(f))[-1]["t_s"])
+    hs = s["adjustment"]["healthy_stage"]
+    assert hs["series_duration_s"] == pytest.approx(last_t, abs=1e-6)
+    s2 = copy.deepcopy(s)
+    s2["adjustment"]["healthy_stage"]["duration_s"] = last_t + 1.0
+    for summary in (s, s2):
+        print_summary(summary, out)
+        (line,) = [x for x in capsys.readouterr().out.splitlines() if x.lstrip().startswith("healthy")]
+        assert line.split()[1] == f"{last_t:.1f}", line
+
+
 def test_treatment_folder_is_one_run_with_a_manifest(treated):
     """treat writes its folder as one unit: manifest.json lists every file with its sha256
     (checked with hashlib) and the scenario; VTK reads the same IKPI from map.vti as map.npz."""
