@@ -524,8 +524,12 @@ LockAngleResult lock_angle_study(const Robot& robot, int locked, const Frame& po
         m << "top-fraction rule (the top " << res.top_fraction * 100 << " % of set A";
       m << ": w >= " << res.w_min << ", kappa <= " << res.kappa_max << ", s >= " << res.s_min << ") keeps "
         << res.set_b_colliding << " of the " << M << " configurations of set A, and every one collides (" << res.set_a_colliding
-        << " of set A collide); a colliding configuration cannot be the arm's (allow a pair with collision.allowed_pairs "
-           "if the model is wrong, or sweep other angles with lock_angle.range_deg)";
+        << " of set A collide)";
+      if (res.set_a_colliding < M)
+        m << "; " << M - res.set_a_colliding << " members of set A are free but outside these bounds (a wider "
+          << "lock_angle.thresholds margin or top_fraction admits them)";
+      m << "; a colliding configuration cannot be the arm's (allow a pair with collision.allowed_pairs if the model "
+           "is wrong, or sweep other angles with lock_angle.range_deg)";
       res.message = m.str();
       res.time_total = since(t_start);
       return res;

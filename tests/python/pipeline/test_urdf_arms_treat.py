@@ -284,6 +284,45 @@ def test_right_arm_of_a_whole_robot_treated_with_default_collision(tmp_path, arm
         assert s["collision"]["passive_stage"]["ok"] and s["collision"]["passive_stage"]["min_distance_m"] > 0
 
 
+@pytest.mark.slow  # about 20 s: Baxter's sampled matrix and study
+def test_every_rule_kept_lock_candidate_colliding_is_said_as_such(tmp_path):
+    """Baxter's right arm, J3 failed: every configuration the relative rule keeps collides. The
+    message says what decided: the rule's bounds (recomputed here from set A's indices), how many
+    it kept, that all of them collide, and how many members of set A are free outside the bounds;
+    not absolute thresholds the rule never used."""
+    import re
+
+    from freeswing import _core
+    from freeswing.data import data_dir
+
+    rel, base, tip, q_deg, _ = WHOLE_ROBOT_ARMS["baxter"]
+    robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
+    p0 = robot.fk(np.radians(q_deg))[:3, 3]
+    goal = p0 + GOAL_OFFSET
+    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+    path = tmp_path / "baxter_j3.yaml"
+    path.write_text(f"robot: {{file: '{erd_path(rel)}', base_link: {base}, tip_link: {tip}}}\n"
+                    f"failed_joint: J3\nq_at_failure_deg: {q_deg}\n"
+                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
+                    + TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=""))
+    res = _core.treat(str(path), str(data_dir()), None)
+    L = res.lock
+    assert res.status == 3 and not L.ok and L.set_b_count == 0
+    msg = res.message
+    assert "w > 100" not in msg and "kappa < 9" not in msg, msg
+    m = re.search(r"relative rule \(each index within 25 % of set A's best: w >= ([0-9.e+-]+), kappa <= ([0-9.e+-]+), "
+                  r"s >= ([0-9.e+-]+)\) keeps (\d+) of the (\d+) configurations of set A, and every one collides "
+                  r"\((\d+) of set A collide\); (\d+) members of set A are free", msg)
+    assert m, msg
+    I = np.array([[c.indices.manipulability, c.indices.condition_number, c.indices.min_singular_value] for c in L.set_a])
+    hit = np.array([c.collides for c in L.set_a])
+    bounds = [0.75 * I[:, 0].max(), I[:, 1].min() / 0.75, 0.75 * I[:, 2].max()]
+    np.testing.assert_allclose([float(m.group(i)) for i in (1, 2, 3)], bounds, rtol=1e-3)
+    kept = (I[:, 0] >= bounds[0]) & (I[:, 1] <= bounds[1]) & (I[:, 2] >= bounds[2])
+    assert int(m.group(4)) == kept.sum() > 0 and hit[kept].all()
+    assert int(m.group(5)) == len(I) and int(m.group(6)) == hit.sum() and int(m.group(7)) == (~hit).sum() > 0
+
+
 # (arm chain, q at failure in deg or None for q = 0 clamped into the limits, failed joint)
 FOUND_IS_FLOWN = [
     (("tiago_description/robots/tiago.urdf", "torso_lift_link", "arm_tool_link"), None, "J4"),
