@@ -900,10 +900,21 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
       }
       T.ok = T.trajectory.ok;
       // Around the end-effector's cell where the trajectory cannot go on (collision or branch),
-      // when it is neither the start's nor the goal's; false: no re-plan.
+      // when that is on the planned path (not on the way to a task's start) and the cell is
+      // neither the start's nor the goal's; false: no re-plan.
+      auto on_path = [&](const Eigen::Vector3d& at) {
+        double d = INFINITY;
+        const auto& W = T.main.waypoints;
+        for (size_t i = 0; i + 1 < W.size(); ++i) {
+          const Eigen::Vector3d u = W[i + 1] - W[i];
+          const double f = u.squaredNorm() > 0 ? std::clamp((at - W[i]).dot(u) / u.squaredNorm(), 0.0, 1.0) : 0.0;
+          d = std::min(d, (W[i] + f * u - at).norm());
+        }
+        return d <= std::max(2 * to.path_tolerance, 0.1 * R.map.grid.cell);
+      };
       auto replan_around = [&](const Eigen::Vector3d& at) {
         Index3 c, cs, cg;
-        if (!T.main.joint_path.empty() || replan >= kMaxReplans || !R.map.grid.locate(at, c) ||
+        if (!T.main.joint_path.empty() || replan >= kMaxReplans || !on_path(at) || !R.map.grid.locate(at, c) ||
             !R.map.grid.locate(T.start, cs) || !R.map.grid.locate(T.goal, cg) || c == cs || c == cg ||
             std::isnan(pm_task.u[R.map.grid.flat(c)]))
           return false;
