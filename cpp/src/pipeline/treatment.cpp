@@ -343,6 +343,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   po.params = s.adjustment.params;
   po.brake = s.adjustment.brake;
   ao.active = parse_active_spec(s.adjustment.active, s.path + ": field 'adjustment.active'");
+  ao.collision = world->active() ? world.get() : nullptr;  // a colliding motion refuses its attempt
   const ReducedModel model = adjustment_model(robot, k, s.q_at_failure, s.dq_at_failure, ao);
   R.active_joint = robot.joints()[model.active_joint()].name;
   R.axis_relation = to_string(model.axis_relation());
@@ -466,15 +467,51 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // controller cannot reach the study's angle, re-choose among the angles it can reach (set C
   // within the passive joint's reachable settling range) and try once more.
   progress("underactuated adjustment", 0.0);
+  // The motions refused for a collision by the rounds that did not decide (a round's own
+  // attempts are in its result): said in the decision, or in the message when none reaches.
+  struct Collided {
+    double angle;
+    ActiveAttempt at;
+    std::string text;
+  };
+  std::vector<Collided> collided;  // each motion once
+  size_t collided_last_round = 0;  // where the last failed round's entries begin
+  std::optional<AdjustmentResult> first_collided;  // the first motion that reached but collides
   auto attempt = [&](double angle, AdjustmentResult& out, const AdjustmentOptions& opts) -> bool {
     out = AdjustmentResult{};
     out.bands = bands;
     if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, opts, out)) return true;
-    // Reached by none: keep the closest attempt's result (if it ran) and say why.
+    collided_last_round = collided.size();
+    for (const ActiveAttempt& at : out.attempts)
+      if (at.message.rfind("the passive-stage motion collides", 0) == 0) {
+        std::ostringstream m;
+        m << at.controller << "/J" << at.active + 1;
+        for (size_t j = 1; j < at.joints.size(); ++j) m << "+J" << at.joints[j] + 1;
+        m << " at " << angle * kDegPerRad << " deg (" << at.message << ")";
+        if (std::none_of(collided.begin(), collided.end(), [&](const Collided& c) { return c.text == m.str(); }))
+          collided.push_back({angle, at, m.str()});
+      }
+    if (out.passive_collision_checked && !out.passive_collision.ok && !first_collided) first_collided = out;
+    // Reached by none: keep the closest attempt's result (if it ran) and say why. One that did
+    // not settle ends the treatment; one that reached but collides lets the next options be tried.
     R.message = std::string("adjustment: ") + out.message;
-    return out.passive.series.t.size() > 0;
+    return out.passive.series.t.size() > 0 && !out.passive.settled;
   };
   double allow_lo = -INFINITY, allow_hi = INFINITY;
+  // What the re-choice's note says of a failed attempt whose kept motion reached but collides.
+  auto unless_collides = [&]() -> std::string {
+    const AdjustmentResult& a = R.adjustment;
+    if (!a.passive_collision_checked || a.passive_collision.ok) return "";
+    std::ostringstream m;
+    m << " without a collision (" << a.passive.controller << " with ";
+    if (a.passive.active_joints.size() > 1)
+      for (size_t i = 0; i < a.passive.active_joints.size(); ++i) m << (i ? "+" : "") << "J" << a.passive.active_joints[i] + 1;
+    else
+      m << "J" << a.active + 1;
+    m << " reaches it, but its motion collides at t = " << a.passive_collision.time << " s: " << a.passive_collision.pair
+      << ")";
+    return m.str();
+  };
   // Re-choose the lock angle within `reach` (the interval nearest the study's angle first) and
   // try once more with `opts`.
   auto rechoose = [&](AngleIntervals reach, const AdjustmentOptions& opts, const std::string& who) -> bool {
@@ -555,7 +592,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     PassiveOptions ps = paper.passive;
     ps.active_max_velocity = R.limits.velocity(model.active_joint());
     ps.active_max_acceleration = R.limits.acceleration(model.active_joint());
-    adjusted = rechoose(reachable_band(model, ps, 49), paper, po.controller + " with " + R.active_joint);
+    adjusted = rechoose(reachable_band(model, ps, 49), paper, po.controller + " with " + R.active_joint + unless_collides());
   }
   if (adjusted && R.adjustment.passive.settled) R.adjustment.active_spec = ao.active.text();
   if (adjusted && R.adjustment.passive.settled && ao.active.kind == ActiveSpec::Kind::Auto) {
@@ -572,7 +609,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     adjusted = attempt(R.lock.best_angle, R.adjustment, ao);
     if (!adjusted && (!cyclic || !cyclic_band.empty())) {
       const std::string why = R.message;
-      adjusted = rechoose(band_union(bands), ao, "any controller with " + ao.active.text() + " active joints");
+      adjusted = rechoose(band_union(bands), ao, "any controller with " + ao.active.text() + " active joints" + unless_collides());
       if (!adjusted && R.message.empty()) R.message = why;
     }
   }
@@ -608,8 +645,35 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   R.stage_times.push_back({"underactuated", sw.lap()});
   if (adjusted && R.adjustment.passive.settled) R.message.clear();  // an earlier attempt's refusal is not the outcome
   if (adjusted && !R.adjustment.active_joint.empty()) R.active_joint = R.adjustment.active_joint;
+  // The entries [from, to), less those the deciding round's own attempts list (same angle).
+  auto listed = [&](size_t from, size_t to) {
+    std::string l;
+    for (size_t i = from; i < to; ++i) {
+      const Collided& c = collided[i];
+      const bool own = c.angle == R.adjustment.target &&
+                       std::any_of(R.adjustment.attempts.begin(), R.adjustment.attempts.end(), [&](const ActiveAttempt& a) {
+                         return a.controller == c.at.controller && a.active == c.at.active && a.joints == c.at.joints &&
+                                a.message == c.at.message;
+                       });
+      if (!own) l += (l.empty() ? "" : ", ") + c.text;
+    }
+    return l;
+  };
+  if (adjusted && R.adjustment.passive.settled && !collided.empty()) {
+    const std::string l = listed(0, collided.size());
+    if (!l.empty()) R.adjustment.decision += "; other motions refused for a collision: " + l;
+  }
   if (!adjusted) {
     R.status = 3;
+    const std::string l = listed(0, collided_last_round);
+    if (!l.empty()) R.message += "; earlier, refused for a collision: " + l;
+    // The motion written and reported is one that collides, where one did (the finding).
+    if (first_collided && !(R.adjustment.passive_collision_checked && !R.adjustment.passive_collision.ok))
+      R.adjustment = std::move(*first_collided);
+    if (R.adjustment.passive_collision_checked) {  // the kept motion's contact (R.message names each attempt's)
+      RC.passive = R.adjustment.passive_collision;
+      RC.passive_pair = RC.passive.pair;
+    }
     return R;
   }
   if (!R.adjustment.passive.settled) {
@@ -635,7 +699,9 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     return R;
   }
   R.lock_angle = R.adjustment.lock_angle;
-  if (world->active()) {
+  if (world->active() && R.adjustment.passive_collision_checked) {
+    RC.passive = R.adjustment.passive_collision;  // judged within the attempts: clear
+  } else if (world->active()) {
     // The passive stage moves the active and the passive joint only.
     const Series& S = R.adjustment.passive.series;
     const int a = R.adjustment.active;
@@ -746,8 +812,17 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     // A start or goal the degraded arm cannot use (outside the map, unreachable, below u_min) is
     // a finding about this failure, not a malformed file: plan() says so (infeasible) and the
     // task is infeasible. The summary then keeps no path of it (main and main_raw stay empty).
+    // A path whose trajectory collides, or cannot be followed on the arm's IK branch, is planned
+    // again around the cell the end-effector is in there (a fixed-attitude map keeps each cell's
+    // best solution over every branch; the trajectory flies one branch, which can strike or
+    // leave its limits where that solution does not), at most kMaxReplans times: a path found
+    // is then one the arm flies, or the task says why not.
+    constexpr int kMaxReplans = 8;
+    std::vector<float> u_task;  // the map's IKPI with those cells made unreachable (first re-plan on)
+    PlanMap pm_task = pm;
+    for (int replan = 0;; ++replan) {
     req.reduce = false;
-    PlanResult raw = T.message.empty() ? plan(s.planning.planner, pm, req) : PlanResult{};
+    PlanResult raw = T.message.empty() ? plan(s.planning.planner, pm_task, req) : PlanResult{};
     if (!T.message.empty()) {
       // refused before the search (above)
     } else if (!raw.infeasible.empty()) {
@@ -756,12 +831,13 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
       T.main_raw = std::move(raw);
       if (s.planning.reduce && T.main_raw.found) {
         req.reduce = true;
-        T.main = plan(s.planning.planner, pm, req);
+        T.main = plan(s.planning.planner, pm_task, req);
       } else {
         T.main = T.main_raw;
       }
       req.reduce = false;
       for (const auto& name : s.planning.compare_with) {
+        if (replan > 0) break;  // the comparison is on the map as built
         PlanResult c = plan(name, pm, req);
         if (!c.infeasible.empty()) {  // a compared planner that honours u_min where the main one does not
           T.message = c.infeasible;
@@ -783,7 +859,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         PlanRequest cut = req;
         cut.corner_cutting = true, cut.joint = nullptr;
         {
-          const PlanResult other = plan(s.planning.planner, pm, cut);
+          const PlanResult other = plan(s.planning.planner, pm_task, cut);
           if (other.found)
             m << " without corner cutting: the traversable cells between them meet only at edges and corners "
                  "shared with cells that are unreachable or below u_min (with planning.corner_cutting: true, "
@@ -791,6 +867,9 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
                  "then checks)";
         }
       }
+      if (!T.replanned_around.empty())
+        m << ", once the " << T.replanned_around.size() << " cell(s) where earlier paths' trajectories could not go "
+          << "on are blocked (replanned_around)";
       T.message = m.str();
       R.status = 3;
       R.message = "task '" + T.name + "': " + T.message;
@@ -820,20 +899,56 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         T.trajectory = joint_trajectory(robot, k, R.q_final, wp, Ff.R, to);
       }
       T.ok = T.trajectory.ok;
+      // Around the end-effector's cell where the trajectory cannot go on (collision or branch),
+      // when that is on the planned path (not on the way to a task's start) and the cell is
+      // neither the start's nor the goal's; false: no re-plan.
+      auto on_path = [&](const Eigen::Vector3d& at) {
+        double d = INFINITY;
+        const auto& W = T.main.waypoints;
+        for (size_t i = 0; i + 1 < W.size(); ++i) {
+          const Eigen::Vector3d u = W[i + 1] - W[i];
+          const double f = u.squaredNorm() > 0 ? std::clamp((at - W[i]).dot(u) / u.squaredNorm(), 0.0, 1.0) : 0.0;
+          d = std::min(d, (W[i] + f * u - at).norm());
+        }
+        return d <= std::max(2 * to.path_tolerance, 0.1 * R.map.grid.cell);
+      };
+      auto replan_around = [&](const Eigen::Vector3d& at) {
+        Index3 c, cs, cg;
+        if (!T.main.joint_path.empty() || replan >= kMaxReplans || !on_path(at) || !R.map.grid.locate(at, c) ||
+            !R.map.grid.locate(T.start, cs) || !R.map.grid.locate(T.goal, cg) || c == cs || c == cg ||
+            std::isnan(pm_task.u[R.map.grid.flat(c)]))
+          return false;
+        if (u_task.empty()) u_task = R.map.ikpi, pm_task.u = u_task.data();
+        u_task[R.map.grid.flat(c)] = NAN;
+        std::ostringstream m;
+        m << "cell [" << c[0] << ", " << c[1] << ", " << c[2] << "] (end-effector at [" << at.x() << ", " << at.y()
+          << ", " << at.z() << "] m): " << T.trajectory.message;
+        T.replanned_around.push_back(m.str());
+        T.collision = MotionCheck{}, T.collision_pair.clear();
+        t_traj += sw.lap();
+        return true;
+      };
+      if (!T.ok && T.trajectory.unfollowed_at.allFinite() && replan_around(T.trajectory.unfollowed_at)) continue;
       if (T.ok && world->active()) {
         T.collision = check_motion(*world, T.trajectory.t, T.trajectory.q);
         if (!T.collision.ok) {
           T.ok = false;
           T.collision_pair = world->describe(T.collision.contact);
           T.trajectory.message = "trajectory: " + motion_message(*world, T.collision);
+          if (replan_around(fk(robot, T.collision.q.data()).p)) continue;
         }
       }
       if (!T.ok) {
         T.message = T.trajectory.message;
+        if (!T.replanned_around.empty())
+          T.message += " (after " + std::to_string(T.replanned_around.size()) + " re-plan(s) around the cells where "
+                       "earlier paths' trajectories could not go on: replanned_around)";
         R.status = 3;
         R.message = "task '" + T.name + "': " + T.message;
       }
       t_traj += sw.lap();
+    }
+    break;
     }
     R.tasks.push_back(std::move(T));
   }
