@@ -75,7 +75,7 @@ void bind_dwwikp(pybind11::module_& m) {
       .def(pyb::init([](double lo, double hi) { return IndexRange{lo, hi}; }), pyb::arg("lo"), pyb::arg("hi"))
       .def_readwrite("lo", &IndexRange::lo)
       .def_readwrite("hi", &IndexRange::hi);
-  typed(range);
+  typed(copyable<IndexRange>(range));
 
   auto norm = pyb::class_<IkpiNormalization>(m, "IkpiNormalization",
                                              "The IKPI normalization: a range per index and the scale of kappa.")
@@ -88,7 +88,7 @@ void bind_dwwikp(pybind11::module_& m) {
                     "'log' (default) or 'linear'")
       .def_static("from_dict", [](const pyb::dict& d) { return as_normalization(d, ""); }, pyb::arg("d"),
                   "From the dict form of map metadata ({'manipulability': [lo, hi], ...}).");
-  typed(norm);
+  typed(copyable<IkpiNormalization>(norm));
   with_json<IkpiNormalization>(norm);
 
   auto bi = pyb::class_<BranchInfo>(m, "BranchInfo", "What the fixed-attitude-branch continuation did.");

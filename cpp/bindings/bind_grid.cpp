@@ -6,6 +6,7 @@
 #include "freeswing/core/grid.hpp"
 #include "freeswing/core/sampling.hpp"
 #include "bindings.hpp"
+#include "typed.hpp"
 
 namespace freeswing::py {
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg);
@@ -15,7 +16,7 @@ using namespace freeswing;
 using namespace freeswing::py;
 
 void bind_grid(pybind11::module_& m) {
-  pyb::class_<GridSpec>(m, "GridSpec", "Voxel grid geometry: origin (min corner, m), cell (m), shape.")
+  auto grid = pyb::class_<GridSpec>(m, "GridSpec", "Voxel grid geometry: origin (min corner, m), cell (m), shape.")
       .def(pyb::init([](const Eigen::Vector3d& origin, double cell, const Index3& shape) {
              GridSpec g;
              g.origin = origin;
@@ -31,6 +32,7 @@ void bind_grid(pybind11::module_& m) {
       .def_readonly("cell", &GridSpec::cell)
       .def_readonly("shape", &GridSpec::shape)
       .def_property_readonly("size", &GridSpec::size)
+
       .def("check_memory", &GridSpec::check_memory, pyb::arg("bytes_per_cell"), pyb::arg("cap_bytes"),
            pyb::arg("what") = "grid")
       .def("__repr__", [](const GridSpec& g) {
@@ -39,6 +41,7 @@ void bind_grid(pybind11::module_& m) {
                std::to_string(g.shape[0]) + ", " + std::to_string(g.shape[1]) + ", " +
                std::to_string(g.shape[2]) + "))";
       });
+  copyable<GridSpec>(grid);  // a result holds its grid as a read-only view; copy.copy() gives a GridSpec
 
   m.def(
       "sample_configurations",

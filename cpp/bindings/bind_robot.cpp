@@ -418,7 +418,7 @@ void bind_robot(pybind11::module_& m) {
       .def_readwrite("torque", &MotionLimits::torque, "N m (0 = not given)")
       .def_readwrite("velocity_source", &MotionLimits::velocity_source, "file, scenario or default")
       .def_readwrite("acceleration_source", &MotionLimits::acceleration_source, "file, scenario or default");
-  typed(lim, {"velocity", "acceleration", "torque"});
+  typed(copyable<MotionLimits>(lim), {"velocity", "acceleration", "torque"});
   m.def(
       "motion_limits", [](const Robot& r, const pyb::object& limits) { return limits_arg(r, limits); },
       pyb::arg("robot"), pyb::arg("limits") = pyb::none(),

@@ -167,6 +167,14 @@ Cls& typed(Cls& c, std::vector<std::string> repr_fields = {}) {
   return c;
 }
 
+// copy.copy / copy.deepcopy: a value of its own (a result's read-only view copies through these).
+template <class T, class Cls>
+Cls& copyable(Cls& c) {
+  c.def("__copy__", [](const T& x) { return T(x); });
+  c.def("__deepcopy__", [](const T& x, const pyb::dict&) { return T(x); }, pyb::arg("memo"));
+  return c;
+}
+
 template <class T, class Cls>
 Cls& typed_options(Cls& c, std::vector<std::string> repr_fields = {}) {
   c.def(pyb::init([](const pyb::kwargs& kw) {
@@ -175,8 +183,7 @@ Cls& typed_options(Cls& c, std::vector<std::string> repr_fields = {}) {
           return o.cast<T>();
         }),
         "Defaults, with any field given as a keyword.");
-  c.def("__copy__", [](const T& x) { return T(x); });
-  c.def("__deepcopy__", [](const T& x, const pyb::dict&) { return T(x); }, pyb::arg("memo"));
+  copyable<T>(c);
   return typed(c, std::move(repr_fields));
 }
 

@@ -4,6 +4,7 @@ import resource
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -82,13 +83,20 @@ def tiny_scenario(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def tiny_treated(tiny_scenario, tmp_path_factory):
-    """(folder, summary) of freeswing.treat on the test-sized scenario (interactive report): the
-    summary as written (summary.json read back), with the written files' names under "files"."""
+def tiny_treatment(tiny_scenario, tmp_path_factory):
+    """The Treatment freeswing.treat returns on the test-sized scenario (interactive report)."""
     out = tmp_path_factory.mktemp("tiny_treated")
     t = fs.treat(tiny_scenario, out)
     assert t.result.outcome.name == "done", t.result.message
-    return out, dict(t.summary(), files=list(t.files))
+    return t
+
+
+@pytest.fixture(scope="session")
+def tiny_treated(tiny_treatment):
+    """(folder, summary) of that run: the summary as written (summary.json read back), with the
+    written files' names under "files"."""
+    t = tiny_treatment
+    return Path(t.folder), dict(t.summary(), files=list(t.files))
 
 
 @pytest.fixture(scope="session")

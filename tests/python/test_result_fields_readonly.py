@@ -132,3 +132,16 @@ def test_the_options_stay_writable():
     o = _core.PassiveOptions()
     o.dt = 0.002
     assert o.dt == 0.002
+
+
+@pytest.mark.parametrize("name", sorted(HELD))
+def test_every_held_class_copies_to_an_object_of_its_own(found, name):
+    """copy.copy() of each held view gives the viewed class itself, with the same field values, so
+    that it can be passed on (a GridSpec to plan(), limits to a stage function) or changed."""
+    view = found[f"held {name}"][0]
+    mine = copy.copy(view)
+    assert type(mine) is view.viewed_type
+    for n in fields(view):
+        a, b = getattr(view, n), getattr(mine, n)
+        if type(b).__module__ != "freeswing._core":
+            np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=n)

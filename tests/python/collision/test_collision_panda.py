@@ -4,6 +4,7 @@ self pairs against the URDF read here; distances against numpy (the STL files re
 by Pinocchio's forward kinematics, each link mesh as the convex hull of its vertices from
 scipy's qhull: freeswing checks a link mesh convex to 1 % as its hull); self contacts against a
 linear-programming test of the two hulls' intersection; and an obstacle case treated end to end."""
+import copy
 import json
 import re
 import xml.etree.ElementTree as ET
@@ -293,7 +294,7 @@ def test_panda_obstacle_case_end_to_end(panda, tmp_path, sweep):
                      r"t = ([0-9.e+-]+) s: link (\w+) and obstacle 'post'", entry)
     assert m, entry
     cell, tc = np.array([int(m.group(i)) for i in (1, 2, 3)]), float(m.group(4))
-    g = res.map.grid
+    g = copy.copy(res.map.grid)  # a GridSpec of its own (the result holds a read-only view)
     first = _core.plan(t["path"]["planner"], g, res.map.ikpi, t["start"], t["goal"], r=t["r"], u_min=t["u_min"],
                        reduce=t["reduced"], corner_cutting=t["corner_cutting"])
     wp1 = np.asarray(first.waypoints)

@@ -259,24 +259,29 @@ def test_bupt_j6_colliding_motion_is_refused_and_another_treats(tmp_path):
     assert _bupt_l4_l7(joints, Qw).min() > contact
 
 
-def test_console_healthy_time_is_the_written_series_duration(tiny_treated, capsys):
+def test_console_healthy_time_is_the_written_series_duration(tiny_treatment, capsys):
     """`freeswing treat`'s "healthy" line gives the healthy stage's time as written: the last t of
-    adjust_healthy.csv (read here), not the reference motion's duration; a summary whose
-    reference duration is made to differ by 1 s still prints the written figure."""
-    import copy
+    adjust_healthy.csv (read here), not the reference motion's duration; a result whose reference
+    duration is made to differ by 1 s still prints the written figure."""
     import csv
 
     from freeswing.cli.treat import print_summary
 
-    out, s = tiny_treated
+    class Over:  # the object with some attributes replaced (results are read-only)
+        def __init__(self, obj, **over):
+            self._obj, self._over = obj, over
+
+        def __getattr__(self, k):
+            return self._over[k] if k in self._over else getattr(self._obj, k)
+
+    t = tiny_treatment
+    out = Path(t.folder)
     with open(out / "adjust_healthy.csv") as f:
         last_t = float(list(csv.DictReader(f))[-1]["t_s"])
-    hs = s["adjustment"]["healthy_stage"]
-    assert hs["series_duration_s"] == pytest.approx(last_t, abs=1e-6)
-    s2 = copy.deepcopy(s)
-    s2["adjustment"]["healthy_stage"]["duration_s"] = last_t + 1.0
-    for summary in (s, s2):
-        print_summary(summary, out)
+    r, a = t.result, t.result.adjustment
+    t2 = Over(t, result=Over(r, adjustment=Over(a, healthy=Over(a.healthy, duration=a.healthy.duration + 1.0))))
+    for run in (t, t2):
+        print_summary(run, out)
         (line,) = [x for x in capsys.readouterr().out.splitlines() if x.lstrip().startswith("healthy")]
         assert line.split()[1] == f"{last_t:.1f}", line
 
