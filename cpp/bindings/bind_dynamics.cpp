@@ -286,7 +286,7 @@ void bind_dynamics(pybind11::module_& m) {
             return l; }, "every (controller, active joint) tried, in order: dicts (radians, seconds)")
       .def_property_readonly("reachable_bands", [](const AdjustmentResult& a) {
             pyb::dict d;
-            for (const auto& b : a.bands) d[pyb::str("J" + std::to_string(b.joint + 1))] = b.intervals;
+            for (const auto& b : a.bands) d[pyb::str(band_label(b))] = b.intervals;
             return d; }, "per healthy joint as the active one: the lock angles [(lo, hi), ...] (rad) it can bring "
                          "the passive joint to rest at")
       .def("tables", &adjustment_series,

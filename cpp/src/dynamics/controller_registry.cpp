@@ -6,6 +6,7 @@ namespace freeswing {
 
 std::unique_ptr<PassiveController> make_pd_shooting_controller();  // controller_pd_shooting.cpp
 std::unique_ptr<PassiveController> make_pfl_controller();          // controller_pfl.cpp
+std::unique_ptr<PassiveController> make_cruise_controller();       // controller_cruise.cpp
 #ifdef FREESWING_HAVE_CASADI
 std::unique_ptr<PassiveController> make_ocp_controller();          // controller_ocp.cpp
 #endif
@@ -33,6 +34,14 @@ std::vector<ControllerInfo>& registry() {
         false,
         {"omega_n", "zeta", "pfl_duration", "min_coupling", "enforce_active_limits"}},
        make_pfl_controller},
+      {{"cruise",
+        "several active joints braked in motion together: each ramps at its acceleration limit to a common "
+        "fraction c of its speed limit in the sign of its coupling M_pj at failure, the passive joint is "
+        "braked the moment it is at rest, then each active joint stops within its limits; c is found by a "
+        "root search on the simulated rest angle (whole-arm dynamics, no solver)",
+        true,
+        {}},
+       make_cruise_controller},
     };
 #ifdef FREESWING_HAVE_CASADI
     {
@@ -58,8 +67,10 @@ std::vector<ControllerInfo>& registry() {
       v.push_back(std::move(ocp));
     }
 #endif
-    for (auto& c : v)
+    for (auto& c : v) {
       if (c.spec.name == "pd-shooting") c.spec.settling_scan = true;
+      if (c.spec.name == "cruise") c.spec.several_joints = true;
+    }
     return v;
   }();
   return table;

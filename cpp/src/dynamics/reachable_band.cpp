@@ -6,6 +6,7 @@
 
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/parallel.hpp"
+#include "freeswing/dynamics/several_cruise.hpp"
 
 namespace freeswing {
 
@@ -122,7 +123,37 @@ std::vector<ActiveJointBand> reachable_bands(const Robot& robot, int failed, con
   std::vector<ActiveJointBand> out;
   for (int j = 0; j < n; ++j)
     if (j != failed) out.push_back(std::move(all[j]));
+  // Every healthy joint at once, braked in motion: the sum of their couplings, not the largest.
+  if (o.brake != "settled" && out.size() >= 2) {
+    SeveralJointsProblem p;
+    p.robot = &robot, p.failed = failed, p.q = q, p.dq = dq, p.gravity = gravity, p.o = o;
+    for (const auto& b : out) p.active.push_back(b.joint);
+    const ReducedModel m(robot, failed, q, p.active.front(), gravity, dq);
+    p.friction = friction_for(m, o);
+    p.max_velocity = limits.velocity, p.max_acceleration = limits.acceleration, p.max_torque = limits.torque;
+    ActiveJointBand b;
+    b.joint = p.active.front();
+    b.joints = p.active;
+    const Joint& P = robot.joints()[failed];
+    for (auto [lo, hi] : several_cruise_band(p, std::max(3, samples / 2) | 1, std::max(o.dt, kBandDt))) {
+      lo = std::max(lo, P.lower), hi = std::min(hi, P.upper);
+      if (lo <= hi) b.intervals.emplace_back(lo, hi);
+    }
+    if (!(p.friction > 0))
+      b.note = "no friction on the passive joint: it never comes to rest";
+    else
+      b.note = "every healthy joint at once at a common fraction of its speed limit, in the sign of its coupling, "
+               "braked in motion (controller cruise)";
+    out.push_back(std::move(b));
+  }
   return out;
+}
+
+std::string band_label(const ActiveJointBand& b) {
+  if (b.joints.empty()) return "J" + std::to_string(b.joint + 1);
+  std::string s;
+  for (int j : b.joints) s += (s.empty() ? "J" : "+J") + std::to_string(j + 1);
+  return s;
 }
 
 AngleIntervals band_union(const std::vector<ActiveJointBand>& bands) {

@@ -12,6 +12,8 @@
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/units.hpp"
 #include "freeswing/dynamics/controller.hpp"
+#include "freeswing/dynamics/several_cruise.hpp"
+#include "freeswing/core/kinematics.hpp"
 #include "freeswing/ik/ik.hpp"
 #include "freeswing/trajectory/trajectory.hpp"
 
@@ -243,16 +245,58 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
     }
     if (best) break;
   }
-  // Several joints at once (ocp): asked for, or auto once no single joint reaches.
-  const ControllerInfo* multi = nullptr;
-  for (const auto& c : controller_registry())
-    if (c.spec.several_joints && (!multi || c.spec.name == o.passive.controller)) multi = &c;
-  if (multi && (several || (o.active.kind == ActiveSpec::Kind::Auto && !best && o.other_controllers))) {
+  // Several joints at once: asked for (ocp, or the several-joint controller asked), or auto once
+  // no single joint reaches: cruise (cheap) and then ocp, each only where the necessary
+  // condition below allows (docs/dynamics.md, "When auto tries several joints").
+  std::vector<const ControllerInfo*> multis;
+  {
+    const ControllerInfo* asked = nullptr;
+    const ControllerInfo* ocp = nullptr;
+    for (const auto& c : controller_registry()) {
+      if (!c.spec.several_joints) continue;
+      if (c.spec.name == o.passive.controller) asked = &c;
+      if (c.spec.name == "ocp" || !ocp) ocp = &c;
+    }
+    if (asked)
+      multis = {asked};
+    else if (several && ocp)
+      multis = {ocp};
+    else if (o.active.kind == ActiveSpec::Kind::Auto && o.other_controllers)
+      for (const auto& c : controller_registry())
+        if (c.spec.several_joints) multis.push_back(&c);
+  }
+  const bool auto_multi = !several && !asked_several;
+  // The necessary condition of auto (several_cruise.hpp, cyclic_reach_bound): a cyclic passive
+  // joint braked at rest lies within rest ± Σ_j v_j sqrt(M̄_pp M̄_jj)/μ whatever moves it.
+  std::string out_of_reach;
+  if (auto_multi && !multis.empty() && !several_set.empty()) {
+    const ReducedModel model(robot, failed, q, several_set.front(), o.gravity, dq);
+    if (passive_is_cyclic(model)) {
+      const double mu = friction_for(model, o.passive);
+      const Eigen::VectorXd dq0 = dq.size() ? dq : Eigen::VectorXd::Zero(robot.n());
+      const double rest = q(failed) + (mass_matrix(robot, q) * dq0)(failed) / mu;
+      const double bound = cyclic_reach_bound(robot, failed, several_set, motion_limits(robot, o.limits).velocity, mu);
+      if (std::abs(target - rest) > bound) {
+        std::ostringstream s;
+        s << "not tried: " << robot.joints()[failed].name << " is cyclic, so wherever several joints brake it at rest it "
+          << "lies within " << deg(rest) << " +- " << deg(bound) << " deg (the momentum bound of its coupling within "
+          << "the speed limits), and the target is " << deg(std::abs(target - rest)) << " deg from that rest angle";
+        out_of_reach = s.str();
+      }
+    }
+  }
+  for (const ControllerInfo* multi : multis) {
+    if (best && !several) break;  // auto: a single joint (or an earlier several-joint motion) reaches
     const std::vector<int>& set = several_set;
     ActiveAttempt at;
     at.controller = multi->spec.name;
     at.active = set.front();
     at.joints = set;
+    if (!out_of_reach.empty()) {
+      at.message = out_of_reach;
+      attempts.push_back(at);
+      continue;
+    }
     AdjustmentResult tr;
     run_several_stage(robot, failed, q, dq, set, target, o, *multi, best ? &best->passive : nullptr,
                       best ? best->active : -1, tr);
@@ -264,7 +308,7 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
       at.passive_settle_time = tr.passive.passive_settle_time;
     }
     attempts.push_back(at);
-    // Asked for several joints: the ocp motion is the answer; auto: it reaches where no single joint did.
+    // Asked for several joints: the several-joint motion is the answer; auto: it reaches where no single joint did.
     if (at.reached && (several || !best)) {
       best = std::move(tr);
       best_attempt = static_cast<int>(attempts.size()) - 1;
@@ -276,12 +320,12 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   for (auto& at : attempts)
     if (std::isnan(at.closest))
       for (const auto& b : r.bands)
-        if (b.joint == at.active) at.closest = nearest_in(b.intervals, target);
+        if (b.joint == at.active && b.joints.empty() == at.joints.empty()) at.closest = nearest_in(b.intervals, target);
   std::vector<ActiveJointBand> bands = std::move(r.bands);
   if (!best) {
     // Reached by none: every refused attempt's closest angle, from a coarse band where none was computed.
     for (auto& at : attempts) {
-      if (!std::isnan(at.closest)) continue;
+      if (!std::isnan(at.closest) || !at.joints.empty()) continue;
       const ReducedModel model(robot, failed, q, at.active, o.gravity, dq);
       PassiveOptions po = o.passive;
       const MotionLimits L = motion_limits(robot, o.limits);

@@ -53,7 +53,7 @@ void write_limits(JsonWriter& j, const MotionLimits& L) {
 void write_bands(JsonWriter& j, const std::vector<ActiveJointBand>& bands) {
   j.begin_array();
   for (const auto& b : bands) {
-    j.begin_object().field("active_joint", "J" + std::to_string(b.joint + 1));
+    j.begin_object().field("active_joint", band_label(b));
     j.key("intervals_deg").begin_array();
     for (auto [lo, hi] : b.intervals) j.array(std::vector<double>{lo * kDegPerRad, hi * kDegPerRad});
     j.end_array().field("note", b.note).end_object();

@@ -4,8 +4,9 @@ of the DH file, tests/python/pipeline/test_cyclic_treat.py): braked in motion wi
 joint j moving, mu (q1(T) - q1(0)) = p1(0) - p1(T) and p1(T) = M_1j(q(T)) qdot_j(T), so joint j's
 band lies within rest +- max over q_j of |M_1j| v_j / mu (rest = q1(0) + p1(0) / mu), and it
 holds the rest angle (v_j = 0). The issue's bound for several joints moving at once,
-+- sum_j |M_1j| v_j / mu, is not reached by one joint at a time: a strict xfail until a
-multi-joint controller is there."""
++- sum_j |M_1j| v_j / mu, is not reached by one joint at a time; the several-joint band (every
+healthy joint at once braked in motion, the controller `cruise`) reaches it, and `treat` locks J1
+at its edges with a motion checked here by the same momentum balance and by finite differences."""
 import json
 
 import numpy as np
@@ -46,8 +47,9 @@ def _physics(joints, q, dq):
 def test_each_joints_band_is_within_what_its_momentum_allows(j1_at_mission_start):
     joints, q, dq, R = j1_at_mission_start
     M, mu, v, rest = _physics(joints, q, dq)
-    bands = R.adjustment.reachable_bands
+    bands = {k: v for k, v in R.adjustment.reachable_bands.items() if "+" not in k}
     assert sorted(bands) == [f"J{j}" for j in range(2, 8)]
+    assert set(R.adjustment.reachable_bands) - set(bands) == {"J2+J3+J4+J5+J6+J7"}
     for name, ivs in bands.items():
         j = int(name[1:]) - 1
         assert ivs, name
@@ -67,14 +69,53 @@ def test_each_joints_band_is_within_what_its_momentum_allows(j1_at_mission_start
     assert union.min() < rest - np.radians(1) and union.max() > rest + np.radians(1)
 
 
-@pytest.mark.xfail(strict=True, reason="one active joint at a time: the band is about max_j, not sum_j, of "
-                                       "|M_1j| v_j / mu (several joints at once need a multi-joint controller)")
 def test_band_is_at_least_the_sum_over_the_healthy_joints(j1_at_mission_start):
     joints, q, dq, R = j1_at_mission_start
     M, mu, v, rest = _physics(joints, q, dq)
     S = np.sum(np.abs(M[0, 1:]) * v[1:]) / mu
-    union = np.asarray([iv for ivs in R.adjustment.reachable_bands.values() for iv in ivs])
-    assert union.min() <= rest - S and union.max() >= rest + S
+    single = np.asarray([iv for k, ivs in R.adjustment.reachable_bands.items() if "+" not in k for iv in ivs])
+    assert single.min() > rest - S or single.max() < rest + S  # one joint at a time does not
+    several = R.adjustment.reachable_bands["J2+J3+J4+J5+J6+J7"]
+    assert any(a <= rest - S and b >= rest + S for a, b in several), (np.degrees(several), np.degrees([rest, S]))
+
+
+@pytest.mark.parametrize("side", [-1, 1])
+def test_cruise_locks_j1_beyond_every_single_joint(j1_at_mission_start, tmp_path, side):
+    """At rest +- S (beyond what any one joint reaches), `adjust` with active auto brakes J1 there
+    by several joints at once: the full arm's momentum balance on the written series (numpy
+    model), the passive joint at rest at the lock angle, every series within the file's limits
+    by finite differences."""
+    from freeswing.report.data import table_columns
+
+    joints, q, dq, R = j1_at_mission_start
+    M, mu, v, rest = _physics(joints, q, dq)
+    S = np.sum(np.abs(M[0, 1:]) * v[1:]) / mu
+    target = rest + side * 1.02 * S
+    robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+    res = fs.adjust(robot, "J1", q, target, dq=dq)
+    assert res.passive.settled and res.passive.controller == "cruise", res.message
+    assert sorted(res.passive.active_joints) == list(range(1, 7))
+    P = table_columns(res.tables())["adjust_passive.csv"]
+    t = P["t_s"]
+    Q = np.radians(np.column_stack([P[f"J{i}_deg"] for i in range(1, 8)]))
+    V = np.radians(np.column_stack([P[f"J{i}_rate_deg_s"] for i in range(1, 8)]))
+    T = res.passive.passive_settle_time
+    i = int(np.searchsorted(t, T - 1e-9)) - 1
+    after = t >= T - 1e-9
+    assert np.abs(Q[after, 0] - target).max() < np.radians(0.1)
+    assert np.abs(np.degrees(V[after, 0])).max() < 0.01
+    assert np.abs(V[i, 1:]).max() > np.radians(1)  # braked in motion
+    pT = (dh_mass_matrix(joints, Q[i]) @ V[i])[0]
+    p0 = (M @ dq)[0]
+    assert mu * (Q[i, 0] - q[0]) == pytest.approx(p0 - pT, rel=5e-3)
+    dt = np.diff(t)
+    for j in range(1, 7):
+        lo, hi = np.radians(joints[j]["limits_deg"])
+        assert Q[:, j].min() >= lo and Q[:, j].max() <= hi
+        w = np.diff(Q[:, j]) / dt
+        assert np.abs(w).max() <= v[j] * (1 + 1e-6)
+        acc = np.diff(w) / (0.5 * (dt[1:] + dt[:-1]))
+        assert np.abs(acc).max() <= np.radians(joints[j]["max_acceleration_deg_s2"]) * (1 + 1e-3)
 
 
 def test_an_infeasible_atlas_row_of_j1_gives_the_band(j1_at_mission_start, tmp_path):

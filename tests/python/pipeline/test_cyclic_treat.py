@@ -77,7 +77,8 @@ def check_cyclic_lock(out, mass_matrix, n, moved_deg):
     k = int(s["failed_joint"][1:]) - 1
     lock = la["best_angle_deg"]
     # Inside the band of the joint that drove it, and in summary.json's union.
-    band = next(b for b in ad["reachable_bands"] if b["active_joint"] == ad["active_joint"])
+    who = "+".join(ad["active_joints"]) if len(ad["active_joints"]) > 1 else ad["active_joint"]
+    band = next(b for b in ad["reachable_bands"] if b["active_joint"] == who)
     assert any(lo - 1e-6 <= lock <= hi + 1e-6 for lo, hi in band["intervals_deg"]), (lock, band)
     assert la["reachable_bands"] == ad["reachable_bands"]
     assert ad["brake_in_motion"] and abs(ad["active_speed_at_brake_deg_s"]) > 1e-3

@@ -34,13 +34,19 @@ AngleIntervals merge_intervals(AngleIntervals v, double gap = 0.0);
 AngleIntervals reachable_band(const ReducedModel& m, const PassiveOptions& o, int samples = 49);
 
 struct ActiveJointBand {
-  int joint = 0;               // 0-based active joint
+  int joint = 0;               // 0-based active joint (the first of `joints` when several)
+  std::vector<int> joints;     // several joints at once (the cruise band, several_cruise.hpp); empty: `joint` alone
   AngleIntervals intervals;    // rad
   std::string note;            // why empty or a single angle ("cyclic", "no friction", a refusal)
 };
 
+// "J3", or "J2+J3+J5" for several joints at once (summary.json's active_joint of a band).
+std::string band_label(const ActiveJointBand& b);
+
 // reachable_band for every healthy joint as the active one, the scenario's rate limits applied
-// to each (limits: motion_limits of the robot and the scenario).
+// to each (limits: motion_limits of the robot and the scenario). Unless o.brake is "settled",
+// one more band last: every healthy joint at once braked in motion (several_cruise_band over
+// samples/2 fractions of their speed limits), what the controller `cruise` flies.
 std::vector<ActiveJointBand> reachable_bands(const Robot& robot, int failed, const Eigen::VectorXd& q,
                                              const Eigen::VectorXd& dq, const Eigen::Vector3d& gravity,
                                              const PassiveOptions& o, const MotionLimits& limits,
