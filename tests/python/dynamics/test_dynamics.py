@@ -47,7 +47,7 @@ def test_reconfigure_cases(bupt):
         fs.reconfigure(bupt, "J2", q, active="sideways")
     with pytest.raises(fs.InputError, match="failed_joint"):
         fs.reconfigure(bupt, "J9", q)
-    assert set(fs.controllers()) - {"ocp"} == {"pd-shooting", "pfl"}  # ocp: where built with CasADi
+    assert set(fs.controllers()) - {"ocp"} == {"pd-shooting", "pfl", "cruise"}  # ocp: where built with CasADi
 
 
 def test_adjust_command_end_to_end(tmp_path, bupt):

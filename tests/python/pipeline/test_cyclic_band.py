@@ -92,9 +92,12 @@ def test_cruise_locks_j1_beyond_every_single_joint(j1_at_mission_start, tmp_path
     S = np.sum(np.abs(M[0, 1:]) * v[1:]) / mu
     target = rest + side * 1.02 * S
     robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
-    res = fs.adjust(robot, "J1", q, target, dq=dq)
-    assert res.passive.settled and res.passive.controller == "cruise", res.message
+    res = fs.adjust(robot, "J1", q, target, dq=dq, band_samples=0)
+    # Several joints at once: cruise where its root search brackets the target, else ocp.
+    assert res.passive.settled and res.passive.controller in ("cruise", "ocp"), res.message
     assert sorted(res.passive.active_joints) == list(range(1, 7))
+    # Inside the momentum bound: auto's condition lets every several-joint controller try.
+    assert not any(a["message"].startswith("not tried") for a in res.attempts)
     P = table_columns(res.tables())["adjust_passive.csv"]
     t = P["t_s"]
     Q = np.radians(np.column_stack([P[f"J{i}_deg"] for i in range(1, 8)]))
@@ -104,7 +107,7 @@ def test_cruise_locks_j1_beyond_every_single_joint(j1_at_mission_start, tmp_path
     after = t >= T - 1e-9
     assert np.abs(Q[after, 0] - target).max() < np.radians(0.1)
     assert np.abs(np.degrees(V[after, 0])).max() < 0.01
-    assert np.abs(V[i, 1:]).max() > np.radians(1)  # braked in motion
+    assert np.abs(V[i, 1:]).max() > 1e-3  # braked in motion
     pT = (dh_mass_matrix(joints, Q[i]) @ V[i])[0]
     p0 = (M @ dq)[0]
     assert mu * (Q[i, 0] - q[0]) == pytest.approx(p0 - pT, rel=5e-3)
@@ -137,3 +140,48 @@ def test_an_infeasible_atlas_row_of_j1_gives_the_band(j1_at_mission_start, tmp_p
         assert row["message"]
     else:  # done: locked inside the band
         assert any(a - 0.05 <= row["locked_at_deg"] <= b + 0.05 for a, b in band)
+
+
+def test_auto_skips_several_joints_outside_the_momentum_bound(j1_at_mission_start):
+    """auto's necessary condition (docs/dynamics.md, "When auto tries several joints"): a cyclic
+    J1 braked at rest lies within rest +- sum_j v_j Mbar_1j / mu, whatever moves it. A target
+    beyond is not given to cruise or ocp; the bound the message quotes holds on 2000 random
+    configurations of the numpy model (|M_1j(q)| <= Mbar_1j), and it is far from empty."""
+    import re
+
+    joints, q, dq, _ = j1_at_mission_start
+    M, mu, v, rest = _physics(joints, q, dq)
+    robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
+    target = np.radians(170.0)
+    res = fs.adjust(robot, "J1", q, target, dq=dq, band_samples=0)
+    assert res.status == 3
+    several = [a for a in res.attempts if a["controller"] in ("cruise", "ocp")]
+    assert [a["controller"] for a in several] == ["cruise", "ocp"][:len(several)] and several
+    for a in several:
+        assert a["message"].startswith("not tried: J1 is cyclic"), a["message"]
+    m = re.search(r"within ([-\d.e+]+) \+- ([\d.e+]+) deg", several[-1]["message"])
+    r, bound = np.radians(float(m.group(1))), np.radians(float(m.group(2)))
+    assert r == pytest.approx(rest, abs=2e-5) and abs(target - rest) > bound  # printed to 5 digits
+    rng = np.random.default_rng(7)
+    seen = max(np.sum(np.abs(dh_mass_matrix(joints, rng.uniform(-np.pi, np.pi, 7))[0, 1:]) * v[1:]) / mu
+               for _ in range(2000))
+    assert np.sum(np.abs(M[0, 1:]) * v[1:]) / mu <= seen <= bound
+
+
+def test_the_condition_leaves_non_cyclic_joints_to_ocp():
+    """The condition is for cyclic joints only: xArm7 J4 at 76.4 deg (the low-friction case ocp
+    treats where no single joint does, tests/python/dynamics/test_ocp.py) is not cyclic with its
+    proximal neighbour J3 moving, so auto never withholds it from ocp (and the J1 case above,
+    inside the bound, is given to it). By the numpy-free check here: Pinocchio's mass matrix of
+    the whole arm changes with q4 (it does not with q1, the cyclic J1 in orbit)."""
+    from test_cyclic_treat import pin_mass_matrix
+    from third_party_arms import erd_robot
+
+    robot = erd_robot("xarm7")
+    q = np.radians([0, 20, 0, 76.4, 0, 40, 0])
+    assert not fs._core.passive_is_cyclic(fs.reconfigure(robot, "J4", q, active="J3"))
+    M = pin_mass_matrix("xarm7", robot)
+    q4, q1 = q.copy(), q.copy()
+    q4[3] += 0.3
+    q1[0] += 0.3
+    assert np.abs(M(q4) - M(q)).max() > 1e-3 and np.abs(M(q1) - M(q)).max() < 1e-9

@@ -352,7 +352,9 @@ def test_reachable_bands_figure_and_table_are_summary_json_s(page):
     out, _, html, specs = page
     ad = json.loads((out / "summary.json").read_text())["adjustment"]
     bands = ad["reachable_bands"]
-    assert len(bands) == 6 and any(b["intervals_deg"] for b in bands)
+    # Six healthy joints, and all of them at once braked in motion (unless the brake is settled).
+    assert len(bands) in (6, 7) and any(b["intervals_deg"] for b in bands)
+    assert all("+" in b["active_joint"] for b in bands[6:])
     fig = specs["bands"]
     assert [t["name"] for t in fig["data"]] == [b["active_joint"] for b in bands]
     for t, b in zip(fig["data"], bands):
@@ -363,7 +365,7 @@ def test_reachable_bands_figure_and_table_are_summary_json_s(page):
     assert line["x0"] == line["x1"] == pytest.approx(ad["target_deg"], abs=1e-9)
     # The table: one row per joint, its intervals at 0.01°, and whether the chosen angle is inside.
     table = re.search(r"<table class='fs-bands'>(.*?)</table>", html, re.S).group(1)
-    rows = re.findall(r"<tr><td>(J\d+)</td><td>(.*?)</td><td>(yes|no)</td>", table)
+    rows = re.findall(r"<tr><td>(J[\d+J]+)</td><td>(.*?)</td><td>(yes|no)</td>", table)
     assert [r[0] for r in rows] == [b["active_joint"] for b in bands]
     for (_, text, inside), b in zip(rows, bands):
         got = [tuple(map(float, m)) for m in re.findall(r"\[(-?[\d.]+), (-?[\d.]+)\]", html_mod.unescape(text))]
