@@ -69,7 +69,9 @@ def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
     ``active``: ``"auto"`` (the paper's neighbour if it reaches the target, else the single
     healthy joint that brakes the passive one soonest; then the other registered controllers),
     ``"front"``, ``"back"``, a joint ``"J3"``, or several at once, ``["J3", "J5"]`` / ``"all"``
-    (the ``ocp`` controller; auto tries it with every healthy joint once no single one reaches).
+    (the ``ocp`` controller; auto, once no single one reaches, tries every healthy joint at once:
+    ``cruise``, braked in motion together, then ``ocp``; for a cyclic joint only within its
+    momentum bound, docs/dynamics.md "When auto tries several joints").
     The result's ``decision``, ``attempts`` and ``reachable_bands`` say what was tried and what
     each healthy joint can reach. ``params``: the controller's own parameters by name (e.g.
     ``{"intervals": 16}`` for ocp; ``freeswing.controllers()``).
