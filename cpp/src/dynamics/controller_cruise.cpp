@@ -375,6 +375,14 @@ PassiveResult cruise_adjust(const SeveralJointsProblem& p) {
   return R;
 }
 
+bool passive_cyclic_with(const Robot& robot, int failed, const std::vector<int>& moving, const Eigen::VectorXd& q,
+                         const Eigen::Vector3d& gravity, const Eigen::VectorXd& dq) {
+  if (moving.empty()) return false;
+  bool cyclic = failed < *std::min_element(moving.begin(), moving.end()) || failed == robot.n() - 1;
+  for (int a : moving) cyclic = cyclic && passive_is_cyclic(ReducedModel(robot, failed, q, a, gravity, dq));
+  return cyclic;
+}
+
 double cyclic_reach_bound(const Robot& robot, int failed, const std::vector<int>& active, const Eigen::VectorXd& v,
                           double mu) {
   if (!(mu > 0)) return INFINITY;

@@ -124,7 +124,9 @@ std::vector<ActiveJointBand> reachable_bands(const Robot& robot, int failed, con
   for (int j = 0; j < n; ++j)
     if (j != failed) out.push_back(std::move(all[j]));
   // Every healthy joint at once, braked in motion: the sum of their couplings, not the largest.
-  if (o.brake != "settled" && out.size() >= 2) {
+  std::vector<int> healthy;
+  for (const auto& b : out) healthy.push_back(b.joint);
+  if (o.brake != "settled" && out.size() >= 2 && passive_cyclic_with(robot, failed, healthy, q, gravity, dq)) {
     SeveralJointsProblem p;
     p.robot = &robot, p.failed = failed, p.q = q, p.dq = dq, p.gravity = gravity, p.o = o;
     for (const auto& b : out) p.active.push_back(b.joint);

@@ -269,16 +269,18 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   // The necessary condition of auto (several_cruise.hpp, cyclic_reach_bound): a cyclic passive
   // joint braked at rest lies within rest ± Σ_j v_j sqrt(M̄_pp M̄_jj)/μ whatever moves it.
   std::string out_of_reach;
+  const bool cyclic_all =
+      !several_set.empty() && passive_cyclic_with(robot, failed, several_set, q, o.gravity, dq);
+  if (auto_multi) {
+    // cruise in auto only for a cyclic joint, which rest to rest cannot move: elsewhere single
+    // joints and ocp reach with shorter motions (cruise's take the arm far from its pose).
+    multis.erase(std::remove_if(multis.begin(), multis.end(),
+                                [&](const ControllerInfo* c) { return c->spec.name == "cruise" && !cyclic_all; }),
+                 multis.end());
+  }
   if (auto_multi && !multis.empty() && !several_set.empty()) {
-    // Cyclic for the joints moving together: the passive joint proximal to all of them (they and
-    // it turn the distal bodies rigidly about its axis) or the last one, and nothing in the
-    // two-joint model with any of them depends on its angle (in orbit, or gravity along its axis;
-    // an axisymmetric last link).
-    bool cyclic = failed < several_set.front() || failed == robot.n() - 1;
-    for (int a : several_set)
-      cyclic = cyclic && passive_is_cyclic(ReducedModel(robot, failed, q, a, o.gravity, dq));
     const ReducedModel model(robot, failed, q, several_set.front(), o.gravity, dq);
-    if (cyclic) {
+    if (cyclic_all) {
       const double mu = friction_for(model, o.passive);
       const Eigen::VectorXd dq0 = dq.size() ? dq : Eigen::VectorXd::Zero(robot.n());
       const double rest = q(failed) + (mass_matrix(robot, q) * dq0)(failed) / mu;

@@ -139,9 +139,8 @@ def test_xarm7_j4_lock_angle_refused_by_its_neighbour_is_treated_by_another_join
     reached = [a for a in s["attempts"] if a["reached"]]
     assert s["passive_settle_time_s"] == min(a["passive_settle_time_s"] for a in reached)
     assert s["active_joint"] in s["decision"]
-    # One band per healthy joint, and the band of all of them at once braked in motion (cruise).
-    assert {b["active_joint"] for b in s["reachable_bands"]} == {f"J{i}" for i in (1, 2, 3, 5, 6, 7)} | {
-        "J1+J2+J3+J5+J6+J7"}
+    # One band per healthy joint (J4 is not cyclic: no band of all of them at once, cruise).
+    assert {b["active_joint"] for b in s["reachable_bands"]} == {f"J{i}" for i in (1, 2, 3, 5, 6, 7)}
     assert s["stage2_settled"] and s["ee_position_error_m"] < 1e-3
     check_written_series(robot, model, res)
 

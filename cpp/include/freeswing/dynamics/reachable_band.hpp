@@ -44,9 +44,10 @@ struct ActiveJointBand {
 std::string band_label(const ActiveJointBand& b);
 
 // reachable_band for every healthy joint as the active one, the scenario's rate limits applied
-// to each (limits: motion_limits of the robot and the scenario). Unless o.brake is "settled",
-// one more band last: every healthy joint at once braked in motion (several_cruise_band over
-// samples/2 fractions of their speed limits), what the controller `cruise` flies.
+// to each (limits: motion_limits of the robot and the scenario). For a passive joint cyclic with
+// every healthy joint (passive_cyclic_with), unless o.brake is "settled", one more band last:
+// every healthy joint at once braked in motion (several_cruise_band over samples/2 fractions of
+// their speed limits), what the controller `cruise` flies.
 std::vector<ActiveJointBand> reachable_bands(const Robot& robot, int failed, const Eigen::VectorXd& q,
                                              const Eigen::VectorXd& dq, const Eigen::Vector3d& gravity,
                                              const PassiveOptions& o, const MotionLimits& limits,

@@ -45,6 +45,13 @@ AngleIntervals several_cruise_band(const SeveralJointsProblem& p, int samples, d
 // every joint (Series::Q, dQ, Tau). What it cannot do is a refusal in the result.
 PassiveResult cruise_adjust(const SeveralJointsProblem& p);
 
+// The passive joint is cyclic for the joints `moving` with it: proximal to all of them (they and it
+// turn the distal bodies rigidly about its axis) or the last joint, and nothing in the two-joint
+// model with any of them depends on its angle (passive_is_cyclic: in orbit or gravity along its
+// axis; an axisymmetric last link). Then rest to rest cannot move it, and cruise is what can.
+bool passive_cyclic_with(const Robot& robot, int failed, const std::vector<int>& moving, const Eigen::VectorXd& q,
+                         const Eigen::Vector3d& gravity, const Eigen::VectorXd& dq);
+
 // A necessary condition on any motion of a cyclic passive joint p (passive_is_cyclic) braked at
 // rest at T, the joints in `active` within their speed limits v (rad/s, per joint of the arm):
 //   |q_p(T) − rest| = |p_p(T)| / μ ≤ Σ_j v_j M̄_pj / μ,   rest = q_p(0) + p_p(0)/μ,
