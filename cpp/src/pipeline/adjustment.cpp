@@ -188,7 +188,7 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   const std::vector<int> cand = active_candidates(robot.n(), failed, o.active);
   // Bad input is an InputError, not a refusal of every attempt.
   check_passive_options(o.passive);
-  find_controller(o.passive.controller);
+  (void)controller_params(find_controller(o.passive.controller).spec, o.passive.params, "params");
   robot.check_q(q, "q");
   check_target(robot.joints()[failed], target);
   // The state at failure (dq's size, finiteness, magnitude) is checked by building one model

@@ -60,6 +60,9 @@ def add_arguments(p) -> None:
     p.add_argument("--max-ee-excursion-m", type=float, default=None,
                    help="infeasible (exit 3) if the healthy-joint motion takes the end-effector farther "
                         "than this from its pose at failure")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter of the controller (repeatable; e.g. --param intervals=16 for ocp; "
+                        "the scenario's adjustment.params; the names: `freeswing info --controllers`)")
     p.add_argument("--json", default=None, help="write the summary as JSON (summary.json's 'adjustment' keys)")
     p.add_argument("--series", default=None, metavar="DIR",
                    help="write adjust_passive.csv and adjust_healthy.csv into DIR")
@@ -122,6 +125,15 @@ def run(args) -> int:
         limits["max_velocity_deg_s"] = args.max_velocity_deg_s
     if args.max_acceleration_deg_s2 is not None:
         limits["max_acceleration_deg_s2"] = args.max_acceleration_deg_s2
+    params = {}
+    for kv in args.param:
+        k, eq, v = kv.partition("=")
+        try:
+            if not (eq and k):
+                raise ValueError
+            params[k] = float(v)
+        except ValueError:
+            raise ValueError(f"--param: expected NAME=NUMBER, got {kv!r}") from None
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
     with Progress("adjust") as bar:
         bar("both stages (simulating)", 0.0)
@@ -129,7 +141,7 @@ def run(args) -> int:
                    zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
                    gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq,
                    limits=limits or None, max_ee_excursion_m=args.max_ee_excursion_m, t_max=args.t_max,
-                   brake=args.brake)
+                   brake=args.brake, params=params)
         bar("both stages (simulating)", 1.0)
     text = r.to_json()  # summary.json's "adjustment" object: the one C++ serialiser
     s = json.loads(text)

@@ -108,3 +108,10 @@ def test_pfl_refuses_weak_coupling_with_the_figure(capsys):
                "--q-deg", *map(str, q), "--target-deg", "92", "--controller", "bang-bang"])
     assert rc == 2
     assert "pd-shooting, pfl" in capsys.readouterr().err
+    # --param: the controller's own parameters, checked against what it declares.
+    base = ["adjust", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
+            "--q-deg", *map(str, q), "--target-deg", "92", "--controller", "pd-shooting", "--active", "front"]
+    assert main(base + ["--param", "intervals"]) == 2
+    assert "--param: expected NAME=NUMBER, got 'intervals'" in capsys.readouterr().err
+    assert main(base + ["--param", "intervals=8"]) == 2
+    assert "params.intervals: controller 'pd-shooting' has no parameter 'intervals'" in capsys.readouterr().err
