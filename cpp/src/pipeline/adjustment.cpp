@@ -188,7 +188,7 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   const std::vector<int> cand = active_candidates(robot.n(), failed, o.active);
   // Bad input is an InputError, not a refusal of every attempt.
   check_passive_options(o.passive);
-  (void)controller_params(find_controller(o.passive.controller).spec, o.passive.params, "params");
+  find_controller(o.passive.controller);
   robot.check_q(q, "q");
   check_target(robot.joints()[failed], target);
   // The state at failure (dq's size, finiteness, magnitude) is checked by building one model
@@ -461,7 +461,8 @@ AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q
   require(std::isfinite(target), "target: must be finite");
   AdjustmentResult r;
   check_passive_options(o.passive);
-  find_controller(o.passive.controller);
+  // The asked controller's own parameters, checked up front (a name it does not declare is bad input).
+  (void)controller_params(find_controller(o.passive.controller).spec, o.passive.params, "params");
   if (o.band_samples > 0)
     r.bands = reachable_bands(robot, failed, q, dq, o.gravity, o.passive, motion_limits(robot, o.limits),
                               o.band_samples);
