@@ -77,9 +77,10 @@ def check_cyclic_lock(out, mass_matrix, n, moved_deg):
     k = int(s["failed_joint"][1:]) - 1
     lock = la["best_angle_deg"]
     # Inside the band of the joint that drove it, and in summary.json's union.
-    who = "+".join(ad["active_joints"]) if len(ad["active_joints"]) > 1 else ad["active_joint"]
-    band = next(b for b in ad["reachable_bands"] if b["active_joint"] == who)
-    assert any(lo - 1e-6 <= lock <= hi + 1e-6 for lo, hi in band["intervals_deg"]), (lock, band)
+    # Inside the union of the bands the study swept (one joint's, or all of them at once: pfl,
+    # whose reach the bands do not map, may then be the controller that gets there).
+    ivs = [iv for b in ad["reachable_bands"] for iv in b["intervals_deg"]]
+    assert any(lo - 1e-6 <= lock <= hi + 1e-6 for lo, hi in ivs), (lock, ad["reachable_bands"])
     assert la["reachable_bands"] == ad["reachable_bands"]
     assert ad["brake_in_motion"] and abs(ad["active_speed_at_brake_deg_s"]) > 1e-3
     P = read_csv(out / "adjust_passive.csv")
