@@ -245,8 +245,10 @@ void bind_dynamics(pybind11::module_& m) {
   auto band = pyb::class_<ActiveJointBand>(m, "ActiveJointBand",
                                            "The lock angles one healthy joint, as the active one, can bring the passive "
                                            "joint to rest at.")
-      .def_property_readonly("active_joint", [](const ActiveJointBand& b) { return "J" + std::to_string(b.joint + 1); })
+      .def_property_readonly("active_joint", [](const ActiveJointBand& b) { return band_label(b); },
+                             "J3, or J2+J3+... for the band of several joints moved at once")
       .def_readonly("joint", &ActiveJointBand::joint, "0-based")
+      .def_readonly("joints", &ActiveJointBand::joints, "0-based, the several-joint band's joints (else empty)")
       .def_readonly("intervals", &ActiveJointBand::intervals, "rad, [(lo, hi), ...]")
       .def_readonly("note", &ActiveJointBand::note, "why empty or a single angle (cyclic, no friction, a refusal)");
   typed(band, {"active_joint", "intervals", "note"});
@@ -293,7 +295,7 @@ void bind_dynamics(pybind11::module_& m) {
             return l; }, "every (controller, active joint) tried, in order: dicts (radians, seconds)")
       .def_property_readonly("reachable_bands", [](const AdjustmentResult& a) {
             pyb::dict d;
-            for (const auto& b : a.bands) d[pyb::str("J" + std::to_string(b.joint + 1))] = b.intervals;
+            for (const auto& b : a.bands) d[pyb::str(band_label(b))] = b.intervals;
             return d; }, "per healthy joint as the active one: the lock angles [(lo, hi), ...] (rad) it can bring "
                          "the passive joint to rest at")
       .def_readonly("bands", &AdjustmentResult::bands,
@@ -497,9 +499,6 @@ void bind_dynamics(pybind11::module_& m) {
         p.enforce_active_limits = enforce_active_limits;
         p.brake = brake;
         for (const auto& [key, val] : params) p.params[pyb::cast<std::string>(key)] = pyb::cast<double>(val);
-        // Unknown names and values out of range are refused here, as the scenario reader does
-        // (a pd-shooting run ignored params={"nope": 1}).
-        controller_params(find_controller(controller).spec, p.params, "params");
         require(band_samples == 0 || band_samples >= 2, "band_samples: must be 0 (none) or >= 2");
         o.band_samples = band_samples;
         Eigen::VectorXd fq;

@@ -32,9 +32,6 @@ def add_arguments(p) -> None:
     p.add_argument("--target-deg", type=float, required=True, help="lock angle of the failed joint (deg)")
     p.add_argument("--controller", default=PassiveOptions().controller,
                    help=f"a registered controller (default {PassiveOptions().controller}; see freeswing.controllers())")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help="a parameter of the controller's own (adjustment.params; e.g. intervals=16 for ocp), "
-                        "repeatable")
     p.add_argument("--active", default="auto",
                    help="active joint: auto (default: the paper's neighbour if it reaches, else the healthy "
                         "joint that brakes the passive one soonest), front = J(k-1) (J2 when J1 fails), "
@@ -63,6 +60,9 @@ def add_arguments(p) -> None:
     p.add_argument("--max-ee-excursion-m", type=float, default=None,
                    help="infeasible (exit 3) if the healthy-joint motion takes the end-effector farther "
                         "than this from its pose at failure")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter of the controller (repeatable; e.g. --param intervals=16 for ocp; "
+                        "the scenario's adjustment.params; the names: `freeswing info --controllers`)")
     p.add_argument("--json", default=None, help="write the summary as JSON (summary.json's 'adjustment' keys)")
     p.add_argument("--series", default=None, metavar="DIR",
                    help="write adjust_passive.csv and adjust_healthy.csv into DIR")
@@ -125,16 +125,6 @@ def run(args) -> int:
         limits["max_velocity_deg_s"] = args.max_velocity_deg_s
     if args.max_acceleration_deg_s2 is not None:
         limits["max_acceleration_deg_s2"] = args.max_acceleration_deg_s2
-    fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
-    params = {}
-    for kv in args.param:
-        k, eq, v = kv.partition("=")
-        try:
-            params[k] = float(v) if eq and k else None
-        except ValueError:
-            params[k] = None
-        if params[k] is None:
-            raise ValueError(f"--param: expected NAME=VALUE with a number, got {kv!r}")
     with Progress("adjust") as bar:
         bar("both stages (simulating)", 0.0)
         r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,

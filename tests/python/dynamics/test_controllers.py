@@ -76,7 +76,7 @@ def test_params_are_checked_against_the_controllers_spec(bupt, capsys):
     assert main(cli + ["--param", "nope=1"]) == 2
     assert "params.nope: controller 'pd-shooting' has no parameter 'nope'" in capsys.readouterr().err
     assert main(cli + ["--param", "intervals"]) == 2
-    assert "--param: expected NAME=VALUE with a number, got 'intervals'" in capsys.readouterr().err
+    assert "--param: expected NAME=NUMBER, got 'intervals'" in capsys.readouterr().err
     if "ocp" in fs.controllers():  # the value reaches the spec's range check: ocp's intervals >= 2
         assert main(cli + ["--controller", "ocp", "--active", "all", "--param", "intervals=1"]) == 2
         assert "params.intervals: must be in" in capsys.readouterr().err

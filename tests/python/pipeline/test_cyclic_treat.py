@@ -16,6 +16,7 @@ import pytest
 import yaml
 
 import freeswing as fs
+from freeswing.report.view import bands as view_bands
 from third_party_arms import CHAINS, erd_path, erd_robots
 
 
@@ -77,8 +78,10 @@ def check_cyclic_lock(out, mass_matrix, n, moved_deg):
     k = int(s["failed_joint"][1:]) - 1
     lock = la["best_angle_deg"]
     # Inside the band of the joint that drove it, and in summary.json's union.
-    band = next(b for b in ad["reachable_bands"] if b["active_joint"] == ad["active_joint"])
-    assert any(lo - 1e-6 <= lock <= hi + 1e-6 for lo, hi in band["intervals_deg"]), (lock, band)
+    # Inside the union of the bands the study swept (one joint's, or all of them at once: pfl,
+    # whose reach the bands do not map, may then be the controller that gets there).
+    ivs = [iv for b in ad["reachable_bands"] for iv in b["intervals_deg"]]
+    assert any(lo - 1e-6 <= lock <= hi + 1e-6 for lo, hi in ivs), (lock, ad["reachable_bands"])
     assert la["reachable_bands"] == ad["reachable_bands"]
     assert ad["brake_in_motion"] and abs(ad["active_speed_at_brake_deg_s"]) > 1e-3
     P = read_csv(out / "adjust_passive.csv")
@@ -124,8 +127,10 @@ def test_bupt_j7_locks_inside_its_band_braked_in_motion(tmp_path):
     text = text.replace("samples: 50000", "samples: 3000").replace("seeds: 3", "seeds: 1")
     scen = tmp_path / "bupt_j7.yaml"
     scen.write_text(text)
-    fs.treat(str(scen), str(tmp_path / "out"), figures="none")
+    t = fs.treat(str(scen), str(tmp_path / "out"), figures="none")
     s = check_cyclic_lock(tmp_path / "out", lambda q: dh_mass_matrix(joints, q), 7, moved_deg=0.2)
+    # The typed result's bands (the report's source), the several-joint band too, are summary.json's.
+    assert view_bands(t.result.adjustment.bands) == s["adjustment"]["reachable_bands"]
     assert "is cyclic" in s["lock_angle"]["note"]
 
 
@@ -139,6 +144,8 @@ def test_xarm7_j1_in_orbit_locks_inside_its_band_braked_in_motion(tmp_path):
     # picks 0.02 deg from the rest angle.)
     path.write_text(path.read_text().replace("step_deg: 10", "step_deg: 0.5"))
     assert fs._core.passive_is_cyclic(fs.reconfigure(robot, "J1", np.radians([0, 20, 0, 60, 0, 40, 0]), active="J2"))
-    fs.treat(str(path), str(tmp_path / "out"), figures="none")
+    t = fs.treat(str(path), str(tmp_path / "out"), figures="none")
     s = check_cyclic_lock(tmp_path / "out", pin_mass_matrix("xarm7", robot), 7, moved_deg=0.01)
+    # The typed result's bands (the report's source), the several-joint band too, are summary.json's.
+    assert view_bands(t.result.adjustment.bands) == s["adjustment"]["reachable_bands"]
     assert "is cyclic" in s["lock_angle"]["note"]
