@@ -125,6 +125,16 @@ def run(args) -> int:
         limits["max_velocity_deg_s"] = args.max_velocity_deg_s
     if args.max_acceleration_deg_s2 is not None:
         limits["max_acceleration_deg_s2"] = args.max_acceleration_deg_s2
+    params = {}
+    for kv in args.param:
+        k, eq, v = kv.partition("=")
+        try:
+            if not (eq and k):
+                raise ValueError
+            params[k] = float(v)
+        except ValueError:
+            raise ValueError(f"--param: expected NAME=NUMBER, got {kv!r}") from None
+    fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
     with Progress("adjust") as bar:
         bar("both stages (simulating)", 0.0)
         r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
