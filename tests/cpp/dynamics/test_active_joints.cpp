@@ -35,12 +35,10 @@ TEST(ActiveSpec, CandidatesStartWithThePapersNeighbourAndCoverEveryHealthyJoint)
   EXPECT_THROW(active_candidates(7, 3, parse_active_spec("J4")), InputError);  // the failed joint
   EXPECT_THROW(active_candidates(7, 3, parse_active_spec("J9")), InputError);
   EXPECT_THROW(active_candidates(7, 6, parse_active_spec("back")), InputError);
-#ifdef FREESWING_HAVE_CASADI
-  EXPECT_TRUE(active_candidates(7, 3, parse_active_spec("[J3, J5]")).empty());  // ocp moves them at once
+  // A several-joint controller is registered in every build (cruise; ocp too with CasADi), so
+  // several joints at once are no single candidate: several_active_joints() gives the set.
+  EXPECT_TRUE(active_candidates(7, 3, parse_active_spec("[J3, J5]")).empty());
   EXPECT_EQ(several_active_joints(7, 3, parse_active_spec("[J5, J3]")), (std::vector<int>{2, 4}));
   EXPECT_EQ(several_active_joints(7, 3, parse_active_spec("all")), (std::vector<int>{0, 1, 2, 4, 5, 6}));
   EXPECT_THROW(several_active_joints(7, 3, parse_active_spec("[J3, J4]")), InputError);  // J4 failed
-#else
-  EXPECT_THROW(active_candidates(7, 3, parse_active_spec("[J3, J5]")), InputError);  // no multi-joint controller
-#endif
 }
