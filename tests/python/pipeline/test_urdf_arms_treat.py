@@ -40,6 +40,21 @@ def scenario(tmp_path, arm, joint, sized=True):
     return path, robot, goal
 
 
+def chain_scenario(tmp_path, name, rel, base, tip, joint, q_deg):
+    """(path, robot, goal): the test-sized scenario of a whole robot's sub-chain (base_link ->
+    tip_link), failing at `joint` from `q_deg`, with one goal 0.2 m from the end-effector."""
+    robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
+    p0 = robot.fk(np.radians(q_deg))[:3, 3]
+    goal = p0 + GOAL_OFFSET
+    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(f"robot: {{file: '{erd_path(rel)}', base_link: {base}, tip_link: {tip}}}\n"
+                    f"failed_joint: {joint}\nq_at_failure_deg: {list(q_deg)}\n"
+                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
+                    + TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=""))
+    return path, robot, goal
+
+
 EFFORTS = {"panda": np.array([87, 87, 87, 87, 12, 12, 12.0]), "xarm7": np.array([50, 50, 30, 30, 30, 20, 20.0])}
 
 
@@ -241,15 +256,7 @@ def test_right_arm_of_a_whole_robot_treated_with_default_collision(tmp_path, arm
     strikes right_arm_mount with right_lower_elbow): that attempt is refused, and the treatment
     goes on to a motion that is clear."""
     rel, base, tip, q_deg, joint = WHOLE_ROBOT_ARMS[arm]
-    robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
-    p0 = robot.fk(np.radians(q_deg))[:3, 3]
-    goal = p0 + GOAL_OFFSET
-    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
-    path = tmp_path / f"{arm}.yaml"
-    path.write_text(f"robot: {{file: '{erd_path(rel)}', base_link: {base}, tip_link: {tip}}}\n"
-                    f"failed_joint: {joint}\nq_at_failure_deg: {q_deg}\n"
-                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
-                    + TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=""))
+    path, robot, goal = chain_scenario(tmp_path, arm, rel, base, tip, joint, q_deg)
     out = tmp_path / "out"
     s = fs.treat(str(path), str(out), figures=False).summary()
     assert s["exit_code"] == 0, s["message"]
@@ -296,15 +303,7 @@ def test_every_rule_kept_lock_candidate_colliding_is_said_as_such(tmp_path):
     from freeswing.data import data_dir
 
     rel, base, tip, q_deg, _ = WHOLE_ROBOT_ARMS["baxter"]
-    robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
-    p0 = robot.fk(np.radians(q_deg))[:3, 3]
-    goal = p0 + GOAL_OFFSET
-    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
-    path = tmp_path / "baxter_j3.yaml"
-    path.write_text(f"robot: {{file: '{erd_path(rel)}', base_link: {base}, tip_link: {tip}}}\n"
-                    f"failed_joint: J3\nq_at_failure_deg: {q_deg}\n"
-                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
-                    + TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=""))
+    path, robot, goal = chain_scenario(tmp_path, "baxter_j3", rel, base, tip, "J3", q_deg)
     res = _core.treat(str(path), str(data_dir()), None)
     L = res.lock
     assert res.status == 3 and not L.ok and L.set_b_count == 0
@@ -342,14 +341,7 @@ def test_a_found_path_is_flown_or_refused_before_the_search(tmp_path, chain, q_d
     rel, base, tip = chain
     robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
     q = np.radians(q_deg) if q_deg is not None else np.clip(np.zeros(robot.n), robot.lower, robot.upper)
-    p0 = robot.fk(q)[:3, 3]
-    goal = p0 + GOAL_OFFSET
-    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
-    path = tmp_path / "arm.yaml"
-    path.write_text(f"robot: {{file: '{erd_path(rel)}', base_link: {base}, tip_link: {tip}}}\n"
-                    f"failed_joint: {joint}\nq_at_failure_deg: {np.degrees(q).round(9).tolist()}\n"
-                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
-                    + TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=""))
+    path, robot, goal = chain_scenario(tmp_path, "arm", rel, base, tip, joint, np.degrees(q).round(9).tolist())
     s = fs.treat(str(path), str(tmp_path / "out"), figures=False).summary()
     for t in s["tasks"]:
         if t["path"]["found"]:
