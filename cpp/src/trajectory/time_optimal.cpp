@@ -127,10 +127,18 @@ TimeLaw time_optimal_law(const PathLimits& P) {
   const size_t N = N1 - 1;
   std::vector<double> Klo(N1, 0.0), Khi(N1, 0.0);
   PointProblem pp;
-  pp.al.reserve(P.rows + 1), pp.be.reserve(P.rows + 1), pp.ga.reserve(P.rows + 1), pp.de.reserve(P.rows + 1);
+  pp.al.reserve(2 * P.rows + 1), pp.be.reserve(2 * P.rows + 1), pp.ga.reserve(2 * P.rows + 1), pp.de.reserve(2 * P.rows + 1);
+  // Point i's rows, and point i+1's in the interval's unknowns (x_{i+1} = x_i + 2 Δ_i u_i): the
+  // first-order interpolation scheme of Pham & Pham (§VI-A). Collocation at s_i alone lets u_i
+  // break a limit at s_{i+1} wherever |q'| grows fast along the path (near a singularity:
+  // +22 % on bupt_j1's far goal at ds = 1 cm).
   auto load = [&](size_t i) {
     pp.reset(P.x_max[i]);
     for (int r = 0; r < P.rows; ++r) pp.add(P.a(r, i), P.b(r, i), P.lo(r, i), P.hi(r, i));
+    if (i + 1 >= N1) return;
+    const double D2 = 2 * (P.s[i + 1] - P.s[i]);
+    for (int r = 0; r < P.rows; ++r)
+      pp.add(P.a(r, i + 1) + D2 * P.b(r, i + 1), P.b(r, i + 1), P.lo(r, i + 1), P.hi(r, i + 1));
   };
   auto fail = [&](size_t i, const char* why) {
     std::ostringstream m;

@@ -44,7 +44,7 @@ TEST(TimeOptimalLaw, OneJointIsTheTrapezoidOrTriangleOfItsLimits) {
       for (int N : {100, 1000}) {
         const TimeLaw T = line_law(len, c, L, N);
         ASSERT_TRUE(T.ok) << T.message;
-        // collocation on N intervals: within a few grid steps of the exact switch
+        // N intervals: within a few grid steps of the exact switch
         EXPECT_NEAR(T.duration, exact, exact * 4.0 / N) << len << " " << c << " " << N;
         EXPECT_EQ(T.x.front(), 0.0);
         EXPECT_EQ(T.x.back(), 0.0);
@@ -111,4 +111,36 @@ TEST(TimeOptimalLaw, ImpossibleRowIsRefusedNotIgnored) {
   const TimeLaw T = time_optimal_law(P);
   EXPECT_FALSE(T.ok);
   EXPECT_NE(T.message.find("no feasible speed"), std::string::npos);
+}
+
+TEST(TimeOptimalLaw, SteepPathKeepsTheLimitAtBothEndsOfEveryInterval) {
+  // One joint along q = e^{k s}: |q'| grows by e^{kΔ} across each interval (a joint near a
+  // singularity of the Cartesian path). The joint moves monotonically, so the time-optimal law
+  // is exactly the joint's own trapezoid over its travel e^{kL} − 1. The law's s̈ on an interval
+  // must keep the acceleration limit at its end as well as at its start: at the start alone
+  // (collocation) the end exceeds it by up to e^{kΔ} − 1, 8 % here.
+  const int N = 100;
+  const double len = 2.0, k = 4.0, v = 100.0, a = 1.0;  // a triangle: acceleration-bound
+  const MotionLimits L = limits(2, v, a);
+  std::vector<double> s(N + 1);
+  Eigen::MatrixXd q(2, N + 1), dq(2, N + 1), ddq(2, N + 1);
+  for (int i = 0; i <= N; ++i) {
+    s[i] = len * i / N;
+    const double e = std::exp(k * s[i]);
+    q.col(i) << e, 0.3;
+    dq.col(i) << k * e, 0;
+    ddq.col(i) << k * k * e, 0;
+  }
+  const TimeLaw T = time_optimal_law(joint_path_limits(s, q, dq, ddq, L, 1, nullptr));
+  ASSERT_TRUE(T.ok) << T.message;
+  ASSERT_GT(std::exp(k * len / N) - 1, 0.08);
+  for (int i = 0; i < N; ++i)
+    for (int end : {i, i + 1}) {  // x at the interval's ends, the interval's s̈
+      const double acc = dq(0, end) * T.u[i] + ddq(0, end) * T.x[end];
+      EXPECT_LE(std::abs(acc), a * (1 + 1e-9)) << "interval " << i << ", point " << end;
+    }
+  const double V = q(0, N) - q(0, 0);
+  const double exact = V > v * v / a ? V / v + v / a : 2 * std::sqrt(V / a);
+  EXPECT_GE(T.duration, exact * (1 - 1e-9));
+  EXPECT_LE(T.duration, exact * 1.05) << T.duration << " vs " << exact;
 }

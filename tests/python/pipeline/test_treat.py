@@ -162,12 +162,6 @@ INFEASIBLE = {"bupt_j4": "task 'far_goal': no path from start to goal above u_mi
 # joint treats it (test_bupt_j6_colliding_motion_is_refused_and_another_treats).
 OTHER = sorted(p.stem for p in fs.data_path("scenarios").glob("*.yaml")
                if p.stem not in ("paper_j2", "bupt_j6", *INFEASIBLE))
-# bupt_j1, treated since J1 locks within the several-joint band: every check holds but the last,
-# its far_goal flight takes 27.43 s where toppra times the same written path in 24.81 s (1.11x,
-# over the 2 % the time law keeps elsewhere): a finding for the time law, kept visible here.
-SLOW_FLIGHT = {"bupt_j1": "far_goal flown in 27.43 s, toppra 24.81 s on the same path (1.11x > 1.02x)"}
-OTHER = [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=SLOW_FLIGHT[n])) if n in SLOW_FLIGHT else n
-         for n in OTHER]
 
 
 @pytest.mark.slow
