@@ -27,11 +27,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "python")
 PAPER_Q_DEG = [114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61]
 
 
-def case(name, robot, failed, q, target, **kw):
+def case(name, robot, failed, q, target, **kw):  # kw: PassiveOptions fields
     fq = np.array(q, float)
     fq[robot.joint_index(failed)] = target
     w0, c0 = time.perf_counter(), time.process_time()
-    res = fs.adjust(robot, failed, q, target, controller="ocp", active="all", band_samples=0, final_q=fq, **kw)
+    res = fs.adjust(robot, failed, q, target, fs.AdjustmentOptions(
+        passive=fs.PassiveOptions(controller="ocp", **kw), active="all", band_samples=0), final_q=fq)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     s = json.loads(res.to_json())
     return {"case": name, "status": res.status, "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),

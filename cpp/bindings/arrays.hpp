@@ -149,6 +149,7 @@ Eigen::Vector3d gravity_vec(const pyb::handle& g);
 // a MotionLimits (checked against the robot); or the scenario-style overrides
 // {"max_velocity_deg_s": x | [n], "max_acceleration_deg_s2": x | [n]}.
 MotionLimits limits_arg(const Robot& r, const pyb::handle& obj, const std::string& arg = "limits");
+// (n <= 0: any count, checked against the robot by motion_limits.)
 LimitOverrides limit_overrides(const pyb::handle& obj, int n, const std::string& arg = "limits");
 
 // A (4, 4) homogeneous transform → Frame, checked (finite, orthonormal, last row) (bind_ik.cpp).

@@ -36,6 +36,31 @@ Eigen::VectorXd config(const Robot& r, const pyb::handle& q, const std::string& 
   return v;
 }
 
+// An active-joint argument as ActiveSpec text: a string, or a list of joints (names or 1-based).
+std::string active_text(const pyb::object& v) {
+  if (!(pyb::isinstance<pyb::list>(v) || pyb::isinstance<pyb::tuple>(v))) {
+    require(pyb::isinstance<pyb::str>(v), "active: expected auto, front, back, a joint 'J3' or a list of joints");
+    return v.cast<std::string>();
+  }
+  std::string s = "[";
+  for (auto x : v) s += (s.size() > 1 ? ", " : "") + pyb::str(x).cast<std::string>();
+  return s + "]";
+}
+
+// LimitOverrides as the dict the setter takes (degrees; None when nothing is overridden).
+pyb::object limit_overrides_dict(const LimitOverrides& L) {
+  if (L.max_velocity.empty() && L.max_acceleration.empty()) return pyb::none();
+  pyb::dict d;
+  auto deg = [](const std::vector<double>& v) {
+    std::vector<double> out;
+    for (double x : v) out.push_back(x * kDegPerRad);
+    return out;
+  };
+  if (!L.max_velocity.empty()) d["max_velocity_deg_s"] = deg(L.max_velocity);
+  if (!L.max_acceleration.empty()) d["max_acceleration_deg_s2"] = deg(L.max_acceleration);
+  return std::move(d);
+}
+
 }  // namespace
 
 namespace freeswing::py {
@@ -116,7 +141,9 @@ void bind_dynamics(pybind11::module_& m) {
       .def_readwrite("passive_stops", &PassiveOptions::passive_stops,
                      "the passive joint's position limits act as inelastic stops")
       .def_readwrite("brake", &PassiveOptions::brake,
-                     "auto (rest to rest where it reaches, else braked in motion), settled or in-motion");
+                     "auto (rest to rest where it reaches, else braked in motion), settled or in-motion")
+      .def_readwrite("params", &PassiveOptions::params,
+                     "the controller's own parameters by name (assign a dict; freeswing.controller_specs())");
   typed_options<PassiveOptions>(popt, {"controller", "omega_n", "zeta", "friction", "dt", "t_max"});
   with_json<PassiveOptions>(popt);
 
@@ -129,49 +156,47 @@ void bind_dynamics(pybind11::module_& m) {
   series_field(series, "tau", &Series::tau, "active joint torque (N m)");
   typed(series, {"t"});
 
-  auto alim = pyb::class_<ActiveLimits>(m, "ActiveLimits", "The active joint's limits as used (rad/s, rad/s^2, N m; torque 0 = none).")
-      .def_readonly("velocity", &ActiveLimits::velocity, "rad/s")
-      .def_readonly("acceleration", &ActiveLimits::acceleration, "rad/s^2")
-      .def_readonly("torque", &ActiveLimits::torque, "N m (0 = none)")
-      .def_readonly("velocity_source", &ActiveLimits::velocity_source, "file, scenario or default")
-      .def_readonly("acceleration_source", &ActiveLimits::acceleration_source, "file, scenario or default");
+  auto alim = pyb::class_<ActiveLimits>(m, "ActiveLimits", "The active joint's limits as used (rad/s, rad/s^2, N m; torque 0 = none).");
+  readonly(alim, FS_FIELD(ActiveLimits, velocity, "rad/s"),
+           FS_FIELD(ActiveLimits, acceleration, "rad/s^2"),
+           FS_FIELD(ActiveLimits, torque, "N m (0 = none)"),
+           FS_FIELD(ActiveLimits, velocity_source, "file, scenario or default"),
+           FS_FIELD(ActiveLimits, acceleration_source, "file, scenario or default"));
   typed(alim, {"velocity", "acceleration", "torque"});
 
-  auto pres = pyb::class_<PassiveResult>(m, "PassiveResult", "The underactuated stage's outcome and its time series.")
-      .def_readonly("controller", &PassiveResult::controller)
-      .def_readonly("refusal", &PassiveResult::refusal,
-                    "why the controller cannot bring the passive joint to rest at the target; empty when it can")
-      .def_readonly("friction", &PassiveResult::friction, "N m s/rad, as used")
-      .def_readonly("settled", &PassiveResult::settled, "passive joint braked and active joint at rest")
-      .def_readonly("passive_settle_time", &PassiveResult::passive_settle_time, "s, when the brake engaged")
-      .def_readonly("active_settle_time", &PassiveResult::active_settle_time, "s, when the active joint came to rest")
-      .def_readonly("passive_final", &PassiveResult::passive_final, "rad")
-      .def_readonly("active_final", &PassiveResult::active_final, "rad")
-      .def_readonly("passive_error", &PassiveResult::passive_error, "rad, final - target")
-      .def_readonly("peak_torque", &PassiveResult::peak_torque, "N m, active joint")
-      .def_readonly("qa_star", &PassiveResult::qa_star, "rad, pd-shooting's set-point")
-      .def_readonly("min_coupling", &PassiveResult::min_coupling, "pfl: smallest |M_pa|/sqrt(M_aa M_pp) met")
-      .def_readonly("t_end", &PassiveResult::t_end, "s")
-      .def_readonly("shots", &PassiveResult::shots, "pd-shooting simulations in the root search")
-      .def_readonly("limits", &PassiveResult::limits, "the active joint's limits as used")
-      .def_readonly("peak_active_speed", &PassiveResult::peak_active_speed, "rad/s, on the simulation (every step)")
-      .def_readonly("peak_active_acceleration", &PassiveResult::peak_active_acceleration, "rad/s^2")
-      .def_readonly("reference_duration", &PassiveResult::reference_duration,
-                     "s, of the active (pd-shooting) or passive (pfl) reference")
-      .def_readonly("slowdowns", &PassiveResult::slowdowns, "re-plans at lower acceleration to meet the torque limit")
-      .def_readonly("peak_passive_speed", &PassiveResult::peak_passive_speed, "rad/s (not commanded, reported)")
-      .def_readonly("stop_hits", &PassiveResult::stop_hits, "passive joint limit stops met by the swing")
-      .def_readonly("first_stop_time", &PassiveResult::first_stop_time, "s")
-      .def_readonly("stop_angle", &PassiveResult::stop_angle, "rad")
-      .def_readonly("brake_in_motion", &PassiveResult::brake_in_motion, "pd-shooting braked the passive joint in motion")
-      .def_readonly("cruise_speed", &PassiveResult::cruise_speed, "rad/s, the active joint's cruise speed (in motion)")
-      .def_readonly("active_speed_at_brake", &PassiveResult::active_speed_at_brake, "rad/s, when the brake engaged")
-      .def_readonly("active_joints", &PassiveResult::active_joints, "ocp: the 0-based joints it moved at once")
-      .def_readonly("solver_status", &PassiveResult::solver_status, "ocp: IPOPT's return status")
-      .def_readonly("solver_iterations", &PassiveResult::solver_iterations, "ocp: IPOPT iterations")
-      .def_readonly("solve_seconds", &PassiveResult::solve_seconds, "ocp: CPU s of building and solving the NLP")
-      .def_readonly("warm_started", &PassiveResult::warm_started, "ocp: warm-started from a single-joint motion")
-      .def_readonly("series", &PassiveResult::series);
+  auto pres = pyb::class_<PassiveResult>(m, "PassiveResult", "The underactuated stage's outcome and its time series.");
+  readonly(pres, FS_FIELD(PassiveResult, controller),
+           FS_FIELD(PassiveResult, refusal, "why the controller cannot bring the passive joint to rest at the target; empty when it can"),
+           FS_FIELD(PassiveResult, friction, "N m s/rad, as used"),
+           FS_FIELD(PassiveResult, settled, "passive joint braked and active joint at rest"),
+           FS_FIELD(PassiveResult, passive_settle_time, "s, when the brake engaged"),
+           FS_FIELD(PassiveResult, active_settle_time, "s, when the active joint came to rest"),
+           FS_FIELD(PassiveResult, passive_final, "rad"),
+           FS_FIELD(PassiveResult, active_final, "rad"),
+           FS_FIELD(PassiveResult, passive_error, "rad, final - target"),
+           FS_FIELD(PassiveResult, peak_torque, "N m, active joint"),
+           FS_FIELD(PassiveResult, qa_star, "rad, pd-shooting's set-point"),
+           FS_FIELD(PassiveResult, min_coupling, "pfl: smallest |M_pa|/sqrt(M_aa M_pp) met"),
+           FS_FIELD(PassiveResult, t_end, "s"),
+           FS_FIELD(PassiveResult, shots, "pd-shooting simulations in the root search"),
+           FS_FIELD(PassiveResult, limits, "the active joint's limits as used"),
+           FS_FIELD(PassiveResult, peak_active_speed, "rad/s, on the simulation (every step)"),
+           FS_FIELD(PassiveResult, peak_active_acceleration, "rad/s^2"),
+           FS_FIELD(PassiveResult, reference_duration, "s, of the active (pd-shooting) or passive (pfl) reference"),
+           FS_FIELD(PassiveResult, slowdowns, "re-plans at lower acceleration to meet the torque limit"),
+           FS_FIELD(PassiveResult, peak_passive_speed, "rad/s (not commanded, reported)"),
+           FS_FIELD(PassiveResult, stop_hits, "passive joint limit stops met by the swing"),
+           FS_FIELD(PassiveResult, first_stop_time, "s"),
+           FS_FIELD(PassiveResult, stop_angle, "rad"),
+           FS_FIELD(PassiveResult, brake_in_motion, "pd-shooting braked the passive joint in motion"),
+           FS_FIELD(PassiveResult, cruise_speed, "rad/s, the active joint's cruise speed (in motion)"),
+           FS_FIELD(PassiveResult, active_speed_at_brake, "rad/s, when the brake engaged"),
+           FS_FIELD(PassiveResult, active_joints, "ocp: the 0-based joints it moved at once"),
+           FS_FIELD(PassiveResult, solver_status, "ocp: IPOPT's return status"),
+           FS_FIELD(PassiveResult, solver_iterations, "ocp: IPOPT iterations"),
+           FS_FIELD(PassiveResult, solve_seconds, "ocp: CPU s of building and solving the NLP"),
+           FS_FIELD(PassiveResult, warm_started, "ocp: warm-started from a single-joint motion"),
+           FS_FIELD(PassiveResult, series));
   typed(pres, {"controller", "settled", "passive_final", "passive_settle_time", "active_final", "peak_torque"});
   with_json<PassiveResult>(pres);
 
@@ -191,23 +216,62 @@ void bind_dynamics(pybind11::module_& m) {
   typed_options<HealthyOptions>(hopt, {"omega_n", "zeta", "dt", "t_max"});
   with_json<HealthyOptions>(hopt);
 
-  auto hres = pyb::class_<HealthyResult>(m, "HealthyResult", "The healthy-joint stage's outcome and its time series.")
-      .def_readonly("refusal", &HealthyResult::refusal,
-                    "why the motion cannot be flown within the limits; empty when it can")
-      .def_readonly("settled", &HealthyResult::settled)
-      .def_readonly("settle_time", &HealthyResult::settle_time, "s")
-      .def_readonly("final_error", &HealthyResult::final_error, "rad, max |q - final_q| over the healthy joints at the end")
-      .def_readonly("q_reached", &HealthyResult::q_reached, "rad, the full configuration at the end")
-      .def_readonly("peak_torque", &HealthyResult::peak_torque, "N m per healthy joint (order of free_joints)")
-      .def_readonly("free_joints", &HealthyResult::free_joints, "0-based")
-      .def_readonly("motion", &HealthyResult::motion, "rad, commanded joint motion (short way; 0 for the locked joint)")
-      .def_readonly("duration", &HealthyResult::duration, "s, of the reference")
-      .def_readonly("slowdowns", &HealthyResult::slowdowns, "re-plans at lower acceleration to meet the torque limits")
-      .def_readonly("peak_velocity_ratio", &HealthyResult::peak_velocity_ratio, "max over joints of |dq|/v_max")
-      .def_readonly("peak_acceleration_ratio", &HealthyResult::peak_acceleration_ratio, "max over joints of |ddq|/a_max")
-      .def_readonly("peak_torque_ratio", &HealthyResult::peak_torque_ratio, "max over joints of |tau|/tau_max (NaN: none given)")
-      .def_readonly("max_ee_excursion", &HealthyResult::max_ee_excursion, "m, from excursion_from")
-      .def_property_readonly("excursion", [](const HealthyResult& h) { return arr(h.excursion); },
+  // Both stages' options (freeswing.adjust(..., options=)): every AdjustmentOptions field a
+  // Python caller sets, one line each (a new C++ field gets its line here; `collision` is given
+  // by the treatment, not from Python). Setters check what the core takes as given.
+  auto aopt = pyb::class_<AdjustmentOptions>(m, "AdjustmentOptions",
+                                             "Options of both adjustment stages (freeswing.adjust(..., options=)): "
+                                             "the passive stage's in `passive`, the choice of active joint, the bands, "
+                                             "gravity, the scenario's limits and the excursion bound.");
+  aopt.def_readwrite("passive", &AdjustmentOptions::passive,
+                     "PassiveOptions: controller, gains, friction, dt, t_max, brake, params, ...")
+      .def_property("active", [](const AdjustmentOptions& o) { return o.active.text(); },
+                    [](AdjustmentOptions& o, const pyb::object& v) { o.active = parse_active_spec(active_text(v)); },
+                    "auto, front, back, a joint 'J3', several at once ['J3', 'J5'] (or '[J3, J5]'), or 'all'")
+      .def_readwrite("other_controllers", &AdjustmentOptions::other_controllers,
+                     "a controller that reaches with no joint hands over to the next registered one")
+      .def_property("band_samples", [](const AdjustmentOptions& o) { return o.band_samples; },
+                    [](AdjustmentOptions& o, int v) {
+                      require(v == 0 || v >= 2, "band_samples: must be 0 (none) or >= 2");
+                      o.band_samples = v; },
+                    "set-points per healthy joint for the result's reachable bands (0: none)")
+      .def_property("gravity", [](const AdjustmentOptions& o) { return Eigen::Vector3d(o.gravity); },
+                    [](AdjustmentOptions& o, const pyb::object& v) { o.gravity = gravity_vec(v); },
+                    "m/s^2, base frame (None or zero: orbit)")
+      .def_property("limits", [](const AdjustmentOptions& o) { return limit_overrides_dict(o.limits); },
+                    [](AdjustmentOptions& o, const pyb::object& v) { o.limits = limit_overrides(v, 0); },
+                    "the scenario's {max_velocity_deg_s, max_acceleration_deg_s2} (one value or one per joint; "
+                    "None: the robot file's and the defaults)")
+      .def_readwrite("healthy_tol_q", &AdjustmentOptions::healthy_tol_q, "rad, the healthy stage's settling tolerance")
+      .def_readwrite("healthy_record_dt", &AdjustmentOptions::healthy_record_dt, "s between the healthy stage's samples")
+      .def_property("max_ee_excursion",
+                    [](const AdjustmentOptions& o) -> pyb::object {
+                      return std::isinf(o.max_ee_excursion) ? pyb::none() : pyb::cast(o.max_ee_excursion); },
+                    [](AdjustmentOptions& o, const pyb::object& v) {
+                      if (v.is_none()) { o.max_ee_excursion = INFINITY; return; }
+                      const double x = v.cast<double>();
+                      require(std::isfinite(x) && x > 0, "max_ee_excursion: must be > 0 m (None: no bound)");
+                      o.max_ee_excursion = x; },
+                    "m: a healthy-joint motion taking the end-effector farther from its pose at failure is "
+                    "infeasible (None: no bound)");
+  typed_options<AdjustmentOptions>(aopt, {"active", "band_samples", "max_ee_excursion"});
+
+  auto hres = pyb::class_<HealthyResult>(m, "HealthyResult", "The healthy-joint stage's outcome and its time series.");
+  readonly(hres, FS_FIELD(HealthyResult, refusal, "why the motion cannot be flown within the limits; empty when it can"),
+           FS_FIELD(HealthyResult, settled),
+           FS_FIELD(HealthyResult, settle_time, "s"),
+           FS_FIELD(HealthyResult, final_error, "rad, max |q - final_q| over the healthy joints at the end"),
+           FS_FIELD(HealthyResult, q_reached, "rad, the full configuration at the end"),
+           FS_FIELD(HealthyResult, peak_torque, "N m per healthy joint (order of free_joints)"),
+           FS_FIELD(HealthyResult, free_joints, "0-based"),
+           FS_FIELD(HealthyResult, motion, "rad, commanded joint motion (short way; 0 for the locked joint)"),
+           FS_FIELD(HealthyResult, duration, "s, of the reference"),
+           FS_FIELD(HealthyResult, slowdowns, "re-plans at lower acceleration to meet the torque limits"),
+           FS_FIELD(HealthyResult, peak_velocity_ratio, "max over joints of |dq|/v_max"),
+           FS_FIELD(HealthyResult, peak_acceleration_ratio, "max over joints of |ddq|/a_max"),
+           FS_FIELD(HealthyResult, peak_torque_ratio, "max over joints of |tau|/tau_max (NaN: none given)"),
+           FS_FIELD(HealthyResult, max_ee_excursion, "m, from excursion_from"));
+  hres.def_property_readonly("excursion", [](const HealthyResult& h) { return arr(h.excursion); },
                              "m, recorded end-effector distance from excursion_from")
       .def_property_readonly("t", [](const HealthyResult& h) { return arr(h.t); }, "s, recorded times")
       .def_property_readonly("Q", [](const HealthyResult& h) {
@@ -221,10 +285,10 @@ void bind_dynamics(pybind11::module_& m) {
 
   auto table = pyb::class_<SeriesTable>(m, "SeriesTable",
                                         "A time series as its CSV file holds it: named columns (units in the "
-                                        "names, e.g. t_s, J1_deg), values (rows, columns).")
-      .def_readonly("name", &SeriesTable::name, "its file's name, e.g. adjust_passive.csv")
-      .def_readonly("columns", &SeriesTable::columns)
-      .def_property_readonly("values", [](const SeriesTable& t) {
+                                        "names, e.g. t_s, J1_deg), values (rows, columns).");
+  readonly(table, FS_FIELD(SeriesTable, name, "its file's name, e.g. adjust_passive.csv"),
+           FS_FIELD(SeriesTable, columns));
+  table.def_property_readonly("values", [](const SeriesTable& t) {
             const pyb::ssize_t w = t.columns.size(), rows = w ? t.values.size() / w : 0;
             DArray a = new_array({rows, w});
             std::copy(t.values.begin(), t.values.end(), a.mutable_data());
@@ -244,46 +308,45 @@ void bind_dynamics(pybind11::module_& m) {
 
   auto band = pyb::class_<ActiveJointBand>(m, "ActiveJointBand",
                                            "The lock angles one healthy joint, as the active one, can bring the passive "
-                                           "joint to rest at.")
-      .def_property_readonly("active_joint", [](const ActiveJointBand& b) { return band_label(b); },
-                             "J3, or J2+J3+... for the band of several joints moved at once")
-      .def_readonly("joint", &ActiveJointBand::joint, "0-based")
-      .def_readonly("joints", &ActiveJointBand::joints, "0-based, the several-joint band's joints (else empty)")
-      .def_readonly("intervals", &ActiveJointBand::intervals, "rad, [(lo, hi), ...]")
-      .def_readonly("note", &ActiveJointBand::note, "why empty or a single angle (cyclic, no friction, a refusal)");
+                                           "joint to rest at.");
+  band.def_property_readonly("active_joint", [](const ActiveJointBand& b) { return band_label(b); },
+                             "J3, or J2+J3+... for the band of several joints moved at once");
+  readonly(band, FS_FIELD(ActiveJointBand, joint, "0-based"),
+           FS_FIELD(ActiveJointBand, joints, "0-based, the several-joint band's joints (else empty)"),
+           FS_FIELD(ActiveJointBand, intervals, "rad, [(lo, hi), ...]"),
+           FS_FIELD(ActiveJointBand, note, "why empty or a single angle (cyclic, no friction, a refusal)"));
   typed(band, {"active_joint", "intervals", "note"});
 
   auto ares = pyb::class_<AdjustmentResult>(m, "AdjustmentResult",
                                             "Both adjustment stages after a failure (radians): the passive joint brought "
-                                            "to its target and braked, then the healthy joints to the final configuration.")
-      .def_readonly("status", &AdjustmentResult::status, "0 done, 3 infeasible (message says why)")
-      .def_readonly("message", &AdjustmentResult::message)
-      .def_property_readonly("failed_joint", [](const AdjustmentResult& a) { return "J" + std::to_string(a.failed + 1); })
-      .def_readonly("active_joint", &AdjustmentResult::active_joint)
-      .def_readonly("axis_relation", &AdjustmentResult::axis_relation)
-      .def_property_readonly("pose_at_failure", [](const AdjustmentResult& a) { return a.pose_at_failure.matrix(); }, "(4, 4)")
-      .def_readonly("q_failure", &AdjustmentResult::q_failure, "rad")
-      .def_readonly("dq_failure", &AdjustmentResult::dq_failure, "rad/s")
-      .def_readonly("target", &AdjustmentResult::target, "rad, the passive joint's target")
-      .def_readonly("passive", &AdjustmentResult::passive, "the underactuated stage")
-      .def_readonly("q_post_brake", &AdjustmentResult::q_post_brake, "rad, the passive joint braked and the active one at rest")
-      .def_readonly("lock_angle", &AdjustmentResult::lock_angle, "rad, where the brake caught the passive joint")
-      .def_readonly("passive_max_ee_excursion", &AdjustmentResult::passive_max_ee_excursion, "m")
-      .def_readonly("final_q", &AdjustmentResult::final_q, "rad, the healthy stage's target (re-solved at lock_angle)")
-      .def_readonly("final_q_source", &AdjustmentResult::final_q_source)
-      .def_readonly("healthy", &AdjustmentResult::healthy, "the healthy-joint stage")
-      .def_readonly("healthy_done", &AdjustmentResult::healthy_done)
-      .def_readonly("q_final", &AdjustmentResult::q_final, "rad, reached")
-      .def_readonly("ee_position_error", &AdjustmentResult::ee_position_error, "m, |FK(q_final) - pose at failure|")
-      .def_readonly("ee_attitude_error", &AdjustmentResult::ee_attitude_error, "rad")
-      .def_property_readonly("passive_excursion", [](const AdjustmentResult& a) { return arr(a.passive_excursion); },
-                    "m, the end-effector's distance from its pose at failure at each passive.series sample")
-      .def_readonly("max_ee_excursion", &AdjustmentResult::max_ee_excursion,
-                     "m, the bound the healthy-joint motion was held to (inf: none)")
-      .def_readonly("active_spec", &AdjustmentResult::active_spec, "the active joint(s) as asked: auto, front, J3, ...")
-      .def_readonly("decision", &AdjustmentResult::decision,
-                    "which controller and active joint decided, and why the earlier ones were passed over")
-      .def_property_readonly("attempts", [](const AdjustmentResult& a) {
+                                            "to its target and braked, then the healthy joints to the final configuration.");
+  readonly(ares, FS_FIELD(AdjustmentResult, status, "0 done, 3 infeasible (message says why)"),
+           FS_FIELD(AdjustmentResult, message));
+  ares.def_property_readonly("failed_joint", [](const AdjustmentResult& a) { return "J" + std::to_string(a.failed + 1); });
+  readonly(ares, FS_FIELD(AdjustmentResult, active_joint),
+           field("active_index", &AdjustmentResult::active, "0-based, the active joint (the first of several)"),
+           FS_FIELD(AdjustmentResult, axis_relation));
+  ares.def_property_readonly("pose_at_failure", [](const AdjustmentResult& a) { return a.pose_at_failure.matrix(); }, "(4, 4)");
+  readonly(ares, FS_FIELD(AdjustmentResult, q_failure, "rad"),
+           FS_FIELD(AdjustmentResult, dq_failure, "rad/s"),
+           FS_FIELD(AdjustmentResult, target, "rad, the passive joint's target"),
+           FS_FIELD(AdjustmentResult, passive, "the underactuated stage"),
+           FS_FIELD(AdjustmentResult, q_post_brake, "rad, the passive joint braked and the active one at rest"),
+           FS_FIELD(AdjustmentResult, lock_angle, "rad, where the brake caught the passive joint"),
+           FS_FIELD(AdjustmentResult, passive_max_ee_excursion, "m"),
+           FS_FIELD(AdjustmentResult, final_q, "rad, the healthy stage's target (re-solved at lock_angle)"),
+           FS_FIELD(AdjustmentResult, final_q_source),
+           FS_FIELD(AdjustmentResult, healthy, "the healthy-joint stage"),
+           FS_FIELD(AdjustmentResult, healthy_done),
+           FS_FIELD(AdjustmentResult, q_final, "rad, reached"),
+           FS_FIELD(AdjustmentResult, ee_position_error, "m, |FK(q_final) - pose at failure|"),
+           FS_FIELD(AdjustmentResult, ee_attitude_error, "rad"));
+  ares.def_property_readonly("passive_excursion", [](const AdjustmentResult& a) { return arr(a.passive_excursion); },
+                    "m, the end-effector's distance from its pose at failure at each passive.series sample");
+  readonly(ares, FS_FIELD(AdjustmentResult, max_ee_excursion, "m, the bound the healthy-joint motion was held to (inf: none)"),
+           FS_FIELD(AdjustmentResult, active_spec, "the active joint(s) as asked: auto, front, J3, ..."),
+           FS_FIELD(AdjustmentResult, decision, "which controller and active joint decided, and why the earlier ones were passed over"));
+  ares.def_property_readonly("attempts", [](const AdjustmentResult& a) {
             pyb::list l;
             for (const auto& t : a.attempts) {
               pyb::dict d;
@@ -297,10 +360,9 @@ void bind_dynamics(pybind11::module_& m) {
             pyb::dict d;
             for (const auto& b : a.bands) d[pyb::str(band_label(b))] = b.intervals;
             return d; }, "per healthy joint as the active one: the lock angles [(lo, hi), ...] (rad) it can bring "
-                         "the passive joint to rest at")
-      .def_readonly("bands", &AdjustmentResult::bands,
-                    "ActiveJointBand per healthy joint (the study's reachable bands, with their notes)")
-      .def("tables", &adjustment_series,
+                         "the passive joint to rest at");
+  readonly(ares, FS_FIELD(AdjustmentResult, bands, "ActiveJointBand per healthy joint (the study's reachable bands, with their notes)"));
+  ares.def("tables", &adjustment_series,
            "The time series as tables (adjust_passive.csv, adjust_healthy.csv: columns in degrees "
            "and seconds, as the files hold them).")
       .def("series_csv", [](const AdjustmentResult& a) {
@@ -406,15 +468,12 @@ void bind_dynamics(pybind11::module_& m) {
       pyb::arg("model"), pyb::arg("options") = pyb::none(), pyb::arg("samples") = 49,
       "The lock angles [(lo, hi), ...] (rad) the model's active joint can bring its passive joint to "
       "rest at over pd-shooting's set-points within the active joint's limits (dynamics/reachable_band.hpp).");
-  auto cspec = pyb::class_<ControllerSpec>(m, "ControllerSpec", "What a registered passive-joint controller does and reads.")
-      .def_readonly("name", &ControllerSpec::name)
-      .def_readonly("description", &ControllerSpec::description)
-      .def_readonly("needs_friction", &ControllerSpec::needs_friction,
-                    "refuses a passive joint without friction (it would never come to rest)")
-      .def_readonly("options", &ControllerSpec::options,
-                    "the PassiveOptions fields it reads besides the common ones")
-      .def_readonly("several_joints", &ControllerSpec::several_joints,
-                    "drives several joints at once on the whole arm (ocp), not a 2-DOF model");
+  auto cspec = pyb::class_<ControllerSpec>(m, "ControllerSpec", "What a registered passive-joint controller does and reads.");
+  readonly(cspec, FS_FIELD(ControllerSpec, name),
+           FS_FIELD(ControllerSpec, description),
+           FS_FIELD(ControllerSpec, needs_friction, "refuses a passive joint without friction (it would never come to rest)"),
+           FS_FIELD(ControllerSpec, options, "the PassiveOptions fields it reads besides the common ones"),
+           FS_FIELD(ControllerSpec, several_joints, "drives several joints at once on the whole arm (ocp), not a 2-DOF model"));
   typed(cspec, {"name", "needs_friction", "options"});
   m.def("controller_specs", [] {
     std::vector<ControllerSpec> v;
@@ -468,39 +527,16 @@ void bind_dynamics(pybind11::module_& m) {
   m.def(
       "adjust",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& q, double target,
-         const std::string& controller, double omega_n, double zeta, const pyb::object& friction,
-         double friction_tau, const pyb::object& final_q, const std::string& active, const pyb::object& gravity,
-         double dt, const pyb::object& dq, double pfl_duration, double min_coupling, bool enforce_active_limits,
-         const pyb::object& limits, double max_ee_excursion, double t_max, const std::string& brake, int band_samples,
-         const pyb::dict& params) {
+         const pyb::object& options, const pyb::object& dq, const pyb::object& final_q) {
         const int k = one_joint(r, failed_joint, "failed_joint");
         const Eigen::VectorXd qv = config(r, q, "q");
         Eigen::VectorXd dqv = Eigen::VectorXd::Zero(r.n());
         if (!dq.is_none()) dqv = config(r, dq, "dq");
         require(std::isfinite(target), "target: must be finite");
-        AdjustmentOptions o;
-        o.active = parse_active_spec(active);
-        o.gravity = gravity_vec(gravity);
-        o.limits = limit_overrides(limits, r.n());
-        require(!(max_ee_excursion <= 0), "max_ee_excursion_m: must be > 0 m");
-        o.max_ee_excursion = std::isnan(max_ee_excursion) ? INFINITY : max_ee_excursion;
-        PassiveOptions& p = o.passive;
-        p.controller = controller;
-        p.gains = {omega_n, zeta};
-        if (!friction.is_none()) {
-          p.friction = friction.cast<double>();
-          require(std::isfinite(p.friction) && p.friction >= 0, "friction: must be finite and >= 0 N m s/rad");
-        }
-        p.friction_tau = friction_tau;
-        p.dt = dt;
-        p.t_max = t_max;
-        p.pfl_duration = pfl_duration;
-        p.min_coupling = min_coupling;
-        p.enforce_active_limits = enforce_active_limits;
-        p.brake = brake;
-        for (const auto& [key, val] : params) p.params[pyb::cast<std::string>(key)] = pyb::cast<double>(val);
-        require(band_samples == 0 || band_samples >= 2, "band_samples: must be 0 (none) or >= 2");
-        o.band_samples = band_samples;
+        require(options.is_none() || pyb::isinstance<AdjustmentOptions>(unwrap_view(options)),
+                "options: expected an AdjustmentOptions, got " +
+                    pyb::type::of(options).attr("__name__").cast<std::string>());
+        const AdjustmentOptions o = options_from<AdjustmentOptions>(options, pyb::dict(), "adjust");
         Eigen::VectorXd fq;
         if (!final_q.is_none()) fq = config(r, final_q, "final_q");
         AdjustmentResult a;
@@ -511,18 +547,11 @@ void bind_dynamics(pybind11::module_& m) {
         return a;
       },
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("q"), pyb::arg("target"),
-      pyb::arg("controller") = "pd-shooting", pyb::arg("omega_n") = PdGains{}.omega_n,
-      pyb::arg("zeta") = PdGains{}.zeta, pyb::arg("friction") = pyb::none(),
-      pyb::arg("friction_tau") = PassiveOptions{}.friction_tau, pyb::arg("final_q") = pyb::none(),
-      pyb::arg("active") = "auto", pyb::arg("gravity") = pyb::none(), pyb::arg("dt") = PassiveOptions{}.dt,
-      pyb::arg("dq") = pyb::none(), pyb::arg("pfl_duration") = PassiveOptions{}.pfl_duration,
-      pyb::arg("min_coupling") = PassiveOptions{}.min_coupling,
-      pyb::arg("enforce_active_limits") = PassiveOptions{}.enforce_active_limits,
-      pyb::arg("limits") = pyb::none(), pyb::arg("max_ee_excursion") = NAN,
-      pyb::arg("t_max") = PassiveOptions{}.t_max, pyb::arg("brake") = PassiveOptions{}.brake,
-      pyb::arg("band_samples") = AdjustmentOptions{}.band_samples, pyb::arg("params") = pyb::dict(),
-      "Both adjustment stages, the C++ implementation `treat` uses. Returns an AdjustmentResult "
-      "(radians; its to_json() is summary.json's 'adjustment' object, its tables() the CSV files').");
+      pyb::arg("options") = pyb::none(), pyb::kw_only(), pyb::arg("dq") = pyb::none(),
+      pyb::arg("final_q") = pyb::none(),
+      "Both adjustment stages, the C++ implementation `treat` uses, with an AdjustmentOptions "
+      "(None: its defaults). Returns an AdjustmentResult (radians; its to_json() is summary.json's "
+      "'adjustment' object, its tables() the CSV files').");
 
   m.def(
       "coriolis_kdl",

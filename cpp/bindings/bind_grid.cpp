@@ -32,6 +32,8 @@ void bind_grid(pybind11::module_& m) {
       .def_readonly("cell", &GridSpec::cell)
       .def_readonly("shape", &GridSpec::shape)
       .def_property_readonly("size", &GridSpec::size)
+      .def_property_readonly("max_corner", &GridSpec::max_corner, "m, the corner opposite the origin")
+      .def("unflat", &GridSpec::unflat, pyb::arg("flat"), "A flat (C-order) cell index as (i, j, k).")
 
       .def("check_memory", &GridSpec::check_memory, pyb::arg("bytes_per_cell"), pyb::arg("cap_bytes"),
            pyb::arg("what") = "grid")

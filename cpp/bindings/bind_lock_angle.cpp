@@ -148,7 +148,9 @@ void bind_lock_angle(pybind11::module_& m) {
       .def_property_readonly("thresholds", [](const LockAngleResult& r) {
              return std::make_tuple(r.w_min, r.kappa_max, r.s_min); },
              "(w_min, kappa_max, s_min) that made set B: the given ones, or those the rule found");
-  readonly(res, FS_FIELD(LockAngleResult, candidates, "set C, in sweep order"),
+  readonly(res, FS_FIELD(LockAngleResult, top_fraction, "the top_fraction rule's share of set A (else NaN)"),
+                FS_FIELD(LockAngleResult, relative_margin, "the relative rule's margin (else NaN)"),
+                FS_FIELD(LockAngleResult, candidates, "set C, in sweep order"),
                 FS_FIELD(LockAngleResult, samples, "per candidate and seed (after convergence)"),
                 FS_FIELD(LockAngleResult, seeds),
                 FS_FIELD(LockAngleResult, best, "index into candidates (-1 when not ok)"),

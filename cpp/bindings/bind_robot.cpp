@@ -95,8 +95,8 @@ LimitOverrides limit_overrides(const pyb::handle& obj, int n, const std::string&
                                : k == "max_acceleration_deg_s2" ? &o.max_acceleration : nullptr;
     require(out != nullptr, arg + ": unknown key '" + k + "' (max_velocity_deg_s, max_acceleration_deg_s2)");
     DArray a = as_darray(item.second, arg + "." + k);
-    require(a.ndim() <= 1 && (a.size() == 1 || a.size() == n),
-            arg + "." + k + ": expected one value or " + std::to_string(n));
+    require(a.ndim() <= 1 && a.size() >= 1 && (a.size() == 1 || n <= 0 || a.size() == n),  // n <= 0: counted later
+            arg + "." + k + ": expected one value or " + (n > 0 ? std::to_string(n) : std::string("one per joint")));
     for (pyb::ssize_t i = 0; i < a.size(); ++i) {
       require(std::isfinite(a.data()[i]) && a.data()[i] > 0, arg + "." + k + ": must be > 0");
       out->push_back(a.data()[i] * kRadPerDeg);

@@ -18,7 +18,8 @@ from .lock_angle import lock_angle_study
 from ._core import joint_path_trajectory, joint_trajectory
 from .treatment import Treatment, treat
 # Typed options and results (C++ classes; see their to_dict() / to_json()).
-from ._core import (DwwikpMap, HealthyOptions, HealthyResult, IkpiNormalization, LockAngleOptions,
+from ._core import (AdjustmentOptions, AdjustmentResult, DwwikpMap, HealthyOptions, HealthyResult,
+                    IkpiNormalization, LockAngleOptions,
                     LockAngleResult, MapOptions, PassiveOptions, PassiveResult, PathMeasures, PlannerSpec,
                     PlanRequest, PlanResult, Trajectory, TrajectoryOptions, TreatmentResult)
 from .collision import collision_world
@@ -27,7 +28,8 @@ from .atlas.run import atlas  # the function; its modules: freeswing.atlas.<name
 __version__ = "0.1.0"
 
 __all__ = [
-    "DwwikpMap", "HealthyOptions", "HealthyResult", "IkpiNormalization", "LockAngleOptions",
+    "AdjustmentOptions", "AdjustmentResult", "DwwikpMap", "HealthyOptions", "HealthyResult",
+    "IkpiNormalization", "LockAngleOptions",
     "LockAngleResult", "MapOptions", "PassiveOptions", "PassiveResult", "PathMeasures", "PlannerSpec",
     "PlanRequest", "PlanResult", "Trajectory", "TrajectoryOptions", "TreatmentResult",
     "collision_world",

@@ -6,7 +6,7 @@ paper §4.1).
 """
 from __future__ import annotations
 
-import json
+import math
 from typing import Any, Optional
 
 import numpy as np
@@ -14,6 +14,7 @@ import numpy as np
 from .arguments import check_samples, check_seed
 from . import _core
 from ._core import IkpiNormalization, MapOptions
+from .io import as_read_back
 from .progress import Progress
 from .voxelmap import VoxelMap
 
@@ -185,35 +186,47 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
     return map_to_voxelmap(d, robot, failed_joint, float(locked_angle), o, pose=pose, q=q)
 
 
+def _ranges(n) -> dict:
+    """An IkpiNormalization as the map JSON's "ranges"."""
+    return {k: [getattr(n, k).lo, getattr(n, k).hi] for k in INDEX_KEYS} | {"kappa_scale": n.kappa_scale}
+
+
 def map_to_voxelmap(d: "_core.DwwikpMap", robot, failed_joint, locked_angle: float,
                     options: Optional[MapOptions] = None, pose=None, q=None) -> VoxelMap:
-    """A C++ DwwikpMap as a VoxelMap: its layers, and as metadata the map's own JSON form (the
-    serialiser summary.json uses) plus what it was built from."""
+    """A C++ DwwikpMap as a VoxelMap: its layers, and as metadata the map's typed fields (the
+    values and units of its JSON form, the serialiser summary.json uses) plus what it was built
+    from."""
     k = robot.joint_index(failed_joint)
-    own = json.loads(d.to_json())
+    g = d.grid
+    deg = 180.0 / math.pi  # the core's kDegPerRad
     meta: dict[str, Any] = {
         "kind": "dwwikp",
         "robot": robot.name,
         "failed_joint": robot.joint_names[k],
         "locked_angle_rad": float(locked_angle),
         "locked_angle_deg": float(np.degrees(locked_angle)),
-        **{key: own[key] for key in ("mode", "ranges", "kappa_scale")},
+        "mode": d.mode, "ranges": as_read_back(_ranges(d.normalization)), "kappa_scale": d.normalization.kappa_scale,
         "ranges_from": "given" if options is not None and options.ranges is not None else "samples (min, max)",
         "characteristic_length": 0.0 if options is None else float(options.characteristic_length),
-        "samples": own["samples"],
+        "samples": d.samples,
         "seed": None if options is None else int(options.seed),
-        **{key: own[key] for key in ("cell", "box", "cells", "reachable_cells", "continuum_cells",
-                                     "coverage_ratio", "sample_bbox")},
+        **as_read_back({"cell": g.cell, "box": [*g.origin, *g.max_corner], "cells": g.size,
+                        "reachable_cells": d.reachable_cells, "continuum_cells": d.continuum_cells,
+                        "coverage_ratio": d.coverage_ratio, "sample_bbox": [*d.sample_lo, *d.sample_hi]}),
         "pose": None if pose is None else np.asarray(pose).tolist(),
         "q_deg": None if q is None else np.degrees(q).tolist(),
     }
     layers = {name: getattr(d, name) for name in ("ikpi", "count", *INDEX_KEYS)}
     if d.collision is not None:
         layers["collision"] = d.collision
-        meta["collision_cells"] = own["collision_cells"]
+        meta["collision_cells"] = int(((d.collision > 0) & np.isnan(d.ikpi)).sum())  # emptied only by collisions
     if d.branch_q is not None:
-        bq = d.branch_q
+        bq, B = d.branch_q, d.branch
         layers.update({f"branch_q{i + 1}": bq[..., i].copy() for i in range(bq.shape[-1])})
         start = None if options is None or options.branch_start is None else np.degrees(options.branch_start).tolist()
-        meta["branch"] = {**own["branch"], "start_q_deg": start}
-    return VoxelMap(origin=np.asarray(d.grid.origin), cell=float(d.grid.cell), layers=layers, meta=meta)
+        meta["branch"] = {**as_read_back({"start_cell": list(g.unflat(B.start_cell)),
+                                          "start_distance_deg": B.start_distance * deg,
+                                          "start_continued": B.start_continued, "max_step_deg": B.max_step * deg,
+                                          "rejected_steps": B.rejected_steps, "rejected_seams": B.rejected_seams,
+                                          "solver": B.solver}), "start_q_deg": start}
+    return VoxelMap(origin=np.asarray(g.origin), cell=float(g.cell), layers=layers, meta=meta)

@@ -14,11 +14,14 @@ of docs/dynamics.md where the file has none.
 """
 from __future__ import annotations
 
-import math
+from typing import Optional
 
 import numpy as np
 
 from . import _core
+from ._core import AdjustmentOptions, AdjustmentResult, PassiveOptions
+
+__all__ = ["AdjustmentOptions", "PassiveOptions", "adjust", "controller_specs", "controllers", "reconfigure"]
 
 _D = _core.PassiveOptions()  # the defaults live in the C++ option structs
 DEFAULT_OMEGA_N = _D.omega_n
@@ -56,48 +59,47 @@ def _number(x, name: str) -> float:
         raise _core.InputError(f"{name}: expected a number (rad), got {type(x).__name__} {x!r:.40}") from None
 
 
-def adjust(robot, failed_joint, q, target, controller: str = _D.controller, *,
-           omega_n: float = DEFAULT_OMEGA_N, zeta: float = DEFAULT_ZETA, friction=None,
-           friction_tau: float = DEFAULT_FRICTION_TAU, final_q=None, active="auto",
-           gravity=None, dt: float = _D.dt, dq=None, pfl_duration: float = _D.pfl_duration,
-           min_coupling: float = _D.min_coupling, enforce_active_limits: bool = _D.enforce_active_limits, limits=None,
-           max_ee_excursion_m=None, t_max: float = _D.t_max, brake: str = _D.brake,
-           band_samples: int = 25, params=None) -> _core.AdjustmentResult:
+def adjust(robot, failed_joint, q, target, options: Optional[AdjustmentOptions] = None, *, dq=None,
+           final_q=None) -> AdjustmentResult:
     """Both stages of the failure treatment from the configuration ``q`` (rad) and velocities
     ``dq`` (rad/s; None = at rest) at failure, the passive joint driven to ``target`` (rad).
 
-    ``active``: ``"auto"`` (the paper's neighbour if it reaches the target, else the single
-    healthy joint that brakes the passive one soonest; then the other registered controllers),
-    ``"front"``, ``"back"``, a joint ``"J3"``, or several at once, ``["J3", "J5"]`` / ``"all"``
-    (the ``ocp`` controller; auto, once no single one reaches, tries every healthy joint at once:
-    ``cruise``, braked in motion together, then ``ocp``; for a cyclic joint only within its
-    momentum bound, docs/dynamics.md "When auto tries several joints").
-    The result's ``decision``, ``attempts`` and ``reachable_bands`` say what was tried and what
-    each healthy joint can reach. ``params``: the controller's own parameters by name (e.g.
-    ``{"intervals": 16}`` for ocp; ``freeswing.controllers()``).
+    ``options``: an :class:`AdjustmentOptions` (None: its defaults), e.g.
+    ``AdjustmentOptions(passive=PassiveOptions(controller="pfl", dt=2e-3), active="J3")``; the
+    core checks every field and names it in its message. Its fields:
 
-    ``brake``: ``"auto"`` (rest to rest where it reaches, else braked in motion: the passive joint
-    braked at rest while the active joint still moves, which then stops within its limits),
-    ``"settled"`` or ``"in-motion"``. ``band_samples``: set-points per healthy joint for
-    ``reachable_bands`` (0: none computed).
+    - ``passive``: the underactuated stage's :class:`PassiveOptions` (``controller``, gains
+      ``omega_n``/``zeta``, ``friction`` (None: M_pp / ``friction_tau``), ``dt``, ``t_max``,
+      ``pfl_duration``, ``min_coupling``, ``enforce_active_limits``, ``brake``, and ``params``,
+      the controller's own parameters by name, e.g. ``{"intervals": 16}`` for ocp;
+      ``freeswing.controllers()``). ``brake``: ``"auto"`` (rest to rest where it reaches, else
+      braked in motion: the passive joint braked at rest while the active joint still moves,
+      which then stops within its limits), ``"settled"`` or ``"in-motion"``.
+    - ``active``: ``"auto"`` (the paper's neighbour if it reaches the target, else the single
+      healthy joint that brakes the passive one soonest; then the other registered
+      controllers), ``"front"``, ``"back"``, a joint ``"J3"``, or several at once,
+      ``["J3", "J5"]`` / ``"all"`` (the ``ocp`` controller; auto, once no single one reaches,
+      tries every healthy joint at once: ``cruise``, braked in motion together, then ``ocp``;
+      for a cyclic joint only within its momentum bound, docs/dynamics.md "When auto tries
+      several joints").
+    - ``band_samples``: set-points per healthy joint for ``reachable_bands`` (0: none computed).
+    - ``gravity``: None (orbit) or a base-frame 3-vector (m/s²).
+    - ``limits``: ``{"max_velocity_deg_s": x or [n], "max_acceleration_deg_s2": x or [n]}`` (as a
+      scenario's ``limits``).
+    - ``max_ee_excursion`` (m): a healthy-joint motion that takes the end-effector farther from
+      its pose at failure makes the result infeasible (``status`` 3).
 
     ``final_q``: the final configuration (the lock-angle study's); None: the IK solution with the
     passive joint at its brake angle that reaches the pose at failure with the least joint
-    motion. ``limits``: ``{"max_velocity_deg_s": x or [n], "max_acceleration_deg_s2": x or [n]}``
-    (as a scenario's ``limits``). ``max_ee_excursion_m``: a healthy-joint motion that takes the
-    end-effector farther from its pose at failure makes the result infeasible (``status`` 3).
+    motion.
 
-    Returns an ``AdjustmentResult`` (radians, seconds, metres): ``passive`` (the underactuated
-    stage, its ``series``: t, qa, qp, dqa, dqp, tau), ``healthy`` (t, Q, excursion), ``status``,
-    ``message``, the configurations and errors; ``passive_excursion`` per passive sample;
-    ``to_json()``: the "adjustment" object of ``treat``'s summary.json (degrees as labelled);
-    ``tables()`` / ``series_csv()``: adjust_passive.csv and adjust_healthy.csv."""
-    return _core.adjust(robot, failed_joint, np.asarray(q, float), _number(target, "target"), controller,
-                        omega_n=omega_n, zeta=zeta, friction=friction, friction_tau=friction_tau,
-                        final_q=None if final_q is None else np.asarray(final_q, float),
-                        active=active if isinstance(active, str) else "[" + ", ".join(map(str, active)) + "]",
-                        gravity=gravity, dt=dt, dq=None if dq is None else np.asarray(dq, float),
-                        pfl_duration=pfl_duration, min_coupling=min_coupling,
-                        enforce_active_limits=enforce_active_limits, limits=limits,
-                        max_ee_excursion=math.nan if max_ee_excursion_m is None else float(max_ee_excursion_m),
-                        t_max=t_max, brake=brake, band_samples=band_samples, params=dict(params or {}))
+    The result's ``decision``, ``attempts`` and ``reachable_bands`` say what was tried and what
+    each healthy joint can reach. Returns an ``AdjustmentResult`` (radians, seconds, metres):
+    ``passive`` (the underactuated stage, its ``series``: t, qa, qp, dqa, dqp, tau), ``healthy``
+    (t, Q, excursion), ``status``, ``message``, the configurations and errors;
+    ``passive_excursion`` per passive sample; ``to_json()``: the "adjustment" object of
+    ``treat``'s summary.json (degrees as labelled); ``tables()`` / ``series_csv()``:
+    adjust_passive.csv and adjust_healthy.csv."""
+    return _core.adjust(robot, failed_joint, np.asarray(q, float), _number(target, "target"), options,
+                        dq=None if dq is None else np.asarray(dq, float),
+                        final_q=None if final_q is None else np.asarray(final_q, float))

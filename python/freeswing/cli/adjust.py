@@ -6,13 +6,15 @@ The same C++ adjustment as `freeswing treat`: --json writes the keys of its summ
 paper's Figs. 4 and 5 with the end-effector excursion."""
 from __future__ import annotations
 
-import json
+import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from .robot_args import add_robot_arguments, load_robot
+
+_DEG = 180.0 / math.pi
 
 HELP = "underactuated adjustment of a free-swinging joint, then the healthy joints"
 
@@ -70,41 +72,59 @@ def add_arguments(p) -> None:
 
 
 def _num(x, fmt=".3f"):
-    return "n/a" if x is None else format(x, fmt)
+    return "n/a" if x is None or not math.isfinite(x) else format(x, fmt)
 
 
-def print_summary(s: dict) -> None:
-    ps, hs = s["passive_stage"], s.get("healthy_stage") or {}
-    lim = ps["active_limits"]
-    print(f"{s['failed_joint']} free-swinging, active {s['active_joint']} ({s['axis_relation']} axes), "
-          f"controller {s['controller']}")
-    print(f"gains       omega_n = {s['omega_n']:g} rad/s, zeta = {s['zeta']:g} (Kp = {s['kp']:.4g}, "
-          f"Kd = {s['kd']:.4g}); dt = {s['dt_s']:g} s; friction {s['friction']:.4g} N m s/rad")
-    print(f"passive     {s['failed_joint']} -> {_num(s['passive_final_deg'])} deg (target {s['target_deg']:g}), "
-          f"braked at {_num(s['passive_settle_time_s'], '.2f')} s" + ("" if s["settled"] else "  [NOT SETTLED]"))
-    print(f"active      {s['active_joint']} {s['active_initial_deg']:.2f} -> {_num(s['active_final_deg'], '.2f')} deg, "
-          f"peak {_num(ps['peak_velocity_ratio'], '.2f')} of {lim['max_velocity_deg_s']:g} deg/s and "
-          f"{_num(ps['peak_acceleration_ratio'], '.2f')} of {lim['max_acceleration_deg_s2']:g} deg/s^2, "
-          f"peak torque {s['peak_active_torque_nm']:.4g} N m")
-    if s.get("decision"):
-        print(f"decision    {s['decision']}")
-    if ps["limit_stop"]["hits"]:
-        print(f"limit stop  {s['failed_joint']} hit its stop at {ps['limit_stop']['angle_deg']:.2f} deg "
-              f"(t = {ps['limit_stop']['first_time_s']:.2f} s, {ps['limit_stop']['hits']} contact(s))")
-    if hs:
-        print(f"healthy     to the final configuration ({s['final_configuration_source']}) in "
-              f"{_num(hs['duration_s'], '.2f')} s, joint motion {hs['motion_norm_deg']:.2f} deg, peak "
-              f"{hs['peak_velocity_ratio']:.2f} / {hs['peak_acceleration_ratio']:.2f} of the speed / acceleration "
-              f"limits" + ("" if s["stage2_settled"] else "  [NOT SETTLED]"))
-        print(f"excursion   end-effector at most {s['passive_max_ee_excursion_m']:.3f} m (passive stage), "
-              f"{s['healthy_max_ee_excursion_m']:.3f} m (healthy stage) from its pose at failure")
-        print(f"end-effector back at the pose at failure within {s['ee_position_error_m']:.3g} m, "
-              f"{s['ee_attitude_error_rad']:.3g} rad")
+def _ratio(x, limit):
+    return x / limit if limit > 0 else math.nan
+
+
+def print_summary(r) -> None:
+    """The run in a few lines, from the typed AdjustmentResult (the numbers its to_json() holds)."""
+    deg = _DEG.__mul__  # x * 180/pi, the core's kDegPerRad (the same degrees as to_json())
+    P, o = r.passive, r.passive_options
+    g, lim = o.gains, P.limits
+    print(f"{r.failed_joint} free-swinging, active {r.active_joint} ({r.axis_relation} axes), "
+          f"controller {P.controller}")
+    print(f"gains       omega_n = {g.omega_n:g} rad/s, zeta = {g.zeta:g} (Kp = {g.kp:.4g}, "
+          f"Kd = {g.kd:.4g}); dt = {o.dt:g} s; friction {P.friction:.4g} N m s/rad")
+    print(f"passive     {r.failed_joint} -> {_num(deg(P.passive_final))} deg (target {deg(r.target):g}), "
+          f"braked at {_num(P.passive_settle_time, '.2f')} s" + ("" if P.settled else "  [NOT SETTLED]"))
+    print(f"active      {r.active_joint} {deg(r.q_failure[r.active_index]):.2f} -> {_num(deg(P.active_final), '.2f')} deg, "
+          f"peak {_num(_ratio(P.peak_active_speed, lim.velocity), '.2f')} of {deg(lim.velocity):g} deg/s and "
+          f"{_num(_ratio(P.peak_active_acceleration, lim.acceleration), '.2f')} of {deg(lim.acceleration):g} deg/s^2, "
+          f"peak torque {P.peak_torque:.4g} N m")
+    if r.decision:
+        print(f"decision    {r.decision}")
+    if P.stop_hits:
+        print(f"limit stop  {r.failed_joint} hit its stop at {deg(P.stop_angle):.2f} deg "
+              f"(t = {P.first_stop_time:.2f} s, {P.stop_hits} contact(s))")
+    if r.healthy_done:
+        H = r.healthy
+        print(f"healthy     to the final configuration ({r.final_q_source}) in "
+              f"{_num(H.duration, '.2f')} s, joint motion {deg(float(np.linalg.norm(H.motion))):.2f} deg, peak "
+              f"{H.peak_velocity_ratio:.2f} / {H.peak_acceleration_ratio:.2f} of the speed / acceleration "
+              f"limits" + ("" if H.settled else "  [NOT SETTLED]"))
+        print(f"excursion   end-effector at most {r.passive_max_ee_excursion:.3f} m (passive stage), "
+              f"{H.max_ee_excursion:.3f} m (healthy stage) from its pose at failure")
+        print(f"end-effector back at the pose at failure within {r.ee_position_error:.3g} m, "
+              f"{r.ee_attitude_error:.3g} rad")
+
+
+def options_of(args, limits: dict, params: dict):
+    """The AdjustmentOptions the arguments ask for (checked by the core, naming the field)."""
+    from .._core import AdjustmentOptions, PassiveOptions
+
+    passive = PassiveOptions(controller=args.controller, omega_n=args.omega_n, zeta=args.zeta, friction=args.friction,
+                             dt=args.dt, pfl_duration=args.pfl_duration, t_max=args.t_max, brake=args.brake,
+                             params=params)
+    return AdjustmentOptions(passive=passive, active=args.active, gravity=args.gravity, limits=limits or None,
+                             max_ee_excursion=args.max_ee_excursion_m)
 
 
 def run(args) -> int:
     from ..failure_treatment import adjust
-    from ..io import atomic_write
+    from ..io import atomic_write, write_json_text
     from ..progress import Progress
 
     robot = load_robot(args)
@@ -137,22 +157,16 @@ def run(args) -> int:
     fj = int(args.failed_joint) if str(args.failed_joint).isdigit() else args.failed_joint
     with Progress("adjust") as bar:
         bar("both stages (simulating)", 0.0)
-        r = adjust(robot, fj, q, np.radians(args.target_deg), args.controller, omega_n=args.omega_n,
-                   zeta=args.zeta, friction=args.friction, final_q=fq, active=args.active,
-                   gravity=args.gravity, dt=args.dt, pfl_duration=args.pfl_duration, dq=dq,
-                   limits=limits or None, max_ee_excursion_m=args.max_ee_excursion_m, t_max=args.t_max,
-                   brake=args.brake, params=params)
+        r = adjust(robot, fj, q, np.radians(args.target_deg), options_of(args, limits, params), dq=dq, final_q=fq)
         bar("both stages (simulating)", 1.0)
-    text = r.to_json()  # summary.json's "adjustment" object: the one C++ serialiser
-    s = json.loads(text)
     if r.status == 3 and len(r.passive.series.t) == 0:
         # No controller reached the target with any active joint: the message lists every attempt
         # (no motion, so no summary, series or figure is written).
         print(f"freeswing adjust: {r.message}", file=sys.stderr)
         return 3
-    print_summary(s)
-    if args.json:
-        atomic_write(args.json, lambda tmp: Path(tmp).write_text(text + "\n"))
+    print_summary(r)
+    if args.json:  # summary.json's "adjustment" object: the one C++ serialiser
+        write_json_text(args.json, r.to_json())
     if args.series:
         folder = Path(args.series)
         folder.mkdir(parents=True, exist_ok=True)
@@ -162,10 +176,13 @@ def run(args) -> int:
 
             atomic_write(folder / name, write)
     if args.plot:
+        from ..io import as_read_back
         from ..plots.dynamics import plot_adjustment
+        from ..report.view import adjustment_view
 
         p, h = r.passive.series, r.healthy
-        plot_adjustment(args.plot, s, {"t": p.t, "qa": p.qa, "qp": p.qp},
+        plot_adjustment(args.plot, as_read_back(adjustment_view(r, r.max_ee_excursion)),
+                        {"t": p.t, "qa": p.qa, "qp": p.qp},
                         {"t": h.t, "Q": h.Q, "excursion": h.excursion}, robot, r.passive_excursion)
     if r.status != 0:
         print(f"freeswing adjust: {r.message}", file=sys.stderr)

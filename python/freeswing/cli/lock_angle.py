@@ -5,7 +5,7 @@ Exit codes: 0 done, 2 bad input, 3 no angle qualifies (set B empty: the message 
 angles by each index)."""
 from __future__ import annotations
 
-import json
+import math
 import sys
 
 import numpy as np
@@ -57,8 +57,20 @@ def add_arguments(p) -> None:
     p.add_argument("--plot", default=None, help="write the volume-vs-angle figure (png/pdf/svg)")
 
 
+_DEG = 180.0 / math.pi  # the core's kDegPerRad: the same degrees as to_json()
+
+
+def _candidate_of(res, m) -> tuple:
+    """(volume m^3, reachable) of the candidate angle of set-A member m (as the serialiser finds it)."""
+    vol, reachable = math.nan, True
+    for c in res.candidates:
+        if c.angle == res.angles[m.angle_index]:
+            vol, reachable = c.volume, c.reachable
+    return vol, reachable
+
+
 def run(args) -> int:
-    from ..io import write_json
+    from ..io import object_text, write_json_text
     from ..lock_angle import lock_angle_study, plot_lock_angle, sig3
     from ..progress import Progress
 
@@ -85,51 +97,54 @@ def run(args) -> int:
                                converge=args.converge, converge_tol=args.tol,
                                max_samples=args.max_samples, progress=bar,
                                choose=args.choose, margin=args.margin, reachable_bands=bands)
-    out = {"robot": robot.name, **json.loads(res.to_json()), "q_at_failure_deg": list(map(float, args.q_deg))}
-    if args.json:
-        write_json(args.json, out)
-    th = out["thresholds"]
-    box = (f"w >= {th['manipulability']:.4g}, kappa <= {th['condition_number']:.4g}, "
-           f"s >= {th['min_singular_value']:.4g}")
-    rule = {"top_fraction": lambda: f"best {th.get('top_fraction', 0):g} of set A: {box}",
-            "relative": lambda: f"within {th.get('margin', 0):g} of set A's best: {box}"}.get(
-        th["rule"], lambda: f"w > {th['manipulability']:g}, kappa < {th['condition_number']:g}, "
-                            f"s > {th['min_singular_value']:g}")()
-    print(f"sets: A = {out['set_a_count']}, B = {out['set_b_count']} ({rule}), C = {out['set_c_count']}; "
-          f"{out['samples']} samples x {out['seeds']} seeds per angle, cells of {out['grid']['cell']:g} m")
+    if args.json:  # the core's serialiser, between the run's robot and configuration
+        write_json_text(args.json, object_text(res.to_json(), first={"robot": robot.name},
+                                               last={"q_at_failure_deg": list(map(float, args.q_deg))}))
+    A = res.set_a  # a copy: read once
+    w, kappa, s_min = res.thresholds
+    box = f"w >= {w:.4g}, kappa <= {kappa:.4g}, s >= {s_min:.4g}"
+    rule = {"top_fraction": lambda: f"best {res.top_fraction:g} of set A: {box}",
+            "relative": lambda: f"within {res.relative_margin:g} of set A's best: {box}"}.get(
+        res.threshold_rule, lambda: f"w > {w:g}, kappa < {kappa:g}, s > {s_min:g}")()
+    print(f"sets: A = {res.set_a_count}, B = {res.set_b_count} ({rule}), C = {res.set_c_count}; "
+          f"{res.samples} samples x {res.seeds} seeds per angle, cells of {res.grid.cell:g} m")
     if not res.ok:
         print(f"freeswing lock-angle: {res.message}", file=sys.stderr)
-        for k, v in out["best_by_index"].items():
-            print(f"  best by {k:<18}: {v['angle_deg']:8.2f} deg (w = {v['manipulability']:.4g}, "
-                  f"kappa = {v['condition_number']:.4g}, s = {v['min_singular_value']:.4g})", file=sys.stderr)
+        if res.best_by_w >= 0:
+            for k, i in (("manipulability", res.best_by_w), ("condition_number", res.best_by_kappa),
+                         ("min_singular_value", res.best_by_s)):
+                ix = A[i].indices
+                print(f"  best by {k:<18}: {res.angles_deg[A[i].angle_index]:8.2f} deg (w = {ix.manipulability:.4g}, "
+                      f"kappa = {ix.condition_number:.4g}, s = {ix.min_singular_value:.4g})", file=sys.stderr)
         return 3
-    b = out["candidates"][res.best]
-    tied = sum(c["tied"] for c in out["candidates"])
-    print(f"best locked angle of {out['failed_joint']}: {out['best_angle_deg']:g} deg "
-          f"(volume {sig3(b['volume_m3'])} ± {sig3(b['volume_std_m3'])} m³, {tied} "
-          f"{'angle' if tied == 1 else 'angles'} tied within noise, IKPI {b['best_ikpi']:.3f})")
-    print("configuration [deg]: " + " ".join(f"{x:.2f}" for x in out["best_configuration_deg"]))
-    ch = out["choice"]
-    for label, m in (("chosen", ch["winner"]), (f"the other rule's ({'ikpi' if ch['rule'] == 'nearest' else 'nearest'})",
-                                                ch["other_rule"])):
-        print(f"{label}: {m['angle_deg']:g} deg, joint motion {m['motion_deg']:.2f} deg ({m['time_s']:.3g} s), "
-              f"IKPI {m['ikpi']:.3f}, volume {sig3(m['volume_m3'])} m³")
-    front = sorted(ch["pareto"], key=lambda m: m["motion_deg"])
+    b = res.candidates[res.best]
+    tied = sum(c.tied for c in res.candidates)
+    print(f"best locked angle of {res.failed_joint}: {b.angle_deg:g} deg "
+          f"(volume {sig3(b.volume)} ± {sig3(b.volume_std)} m³, {tied} "
+          f"{'angle' if tied == 1 else 'angles'} tied within noise, IKPI {b.best_ikpi:.3f})")
+    print("configuration [deg]: " + " ".join(f"{x * _DEG:.2f}" for x in res.best_configuration))
+    win = res.best_configuration_index
+    other = "ikpi" if res.choose == "nearest" else "nearest"
+    for label, i in (("chosen", win), (f"the other rule's ({other})", res.other_rule_configuration_index)):
+        m, (vol, _) = A[i], _candidate_of(res, A[i])
+        print(f"{label}: {res.angles_deg[m.angle_index]:g} deg, joint motion {m.motion * _DEG:.2f} deg ({m.time:.3g} s), "
+              f"IKPI {m.ikpi:.3f}, volume {sig3(vol)} m³")
+    front = sorted(res.pareto, key=lambda i: A[i].motion)
     show = 10
     print(f"Pareto set of the tied configurations (volume, IKPI, joint motion, time): {len(front)}"
           + (f", the {show} of least motion shown (all in --json: choice.pareto)" if len(front) > show else ""))
-    for m in front[:show]:
-        mark = "*" if m["configuration_deg"] == ch["winner"]["configuration_deg"] else " "
-        print(f" {mark} {m['angle_deg']:8g} deg  volume {sig3(m['volume_m3']):>8} m³  IKPI {m['ikpi']:.3f}  "
-              f"motion {m['motion_deg']:7.2f} deg  time {m['time_s']:6.2f} s"
-              + ("" if m.get("reachable", True) else "  (unreachable)"))
-    if ch.get("reachable_bands_given"):
-        n_out = sum(not c["reachable"] for c in out["candidates"])
-        print(f"reachable bands: {n_out} of {len(out['candidates'])} candidate angles outside"
-              + ("; no reachable angle ties, so the choice is unreachable" if ch["chose_unreachable"] else ""))
-    bi = out["best_indices"]
-    print(f"indices: w = {bi['manipulability']:.4g}, kappa = {bi['condition_number']:.4g}, "
-          f"s = {bi['min_singular_value']:.4g}; {out['timings_s']['total_s']:.2f} s")
+    for i in front[:show]:
+        m, (vol, reachable) = A[i], _candidate_of(res, A[i])
+        mark = "*" if list(m.q) == list(A[win].q) else " "
+        print(f" {mark} {res.angles_deg[m.angle_index]:8g} deg  volume {sig3(vol):>8} m³  IKPI {m.ikpi:.3f}  "
+              f"motion {m.motion * _DEG:7.2f} deg  time {m.time:6.2f} s" + ("" if reachable else "  (unreachable)"))
+    if res.reachable_bands_given:
+        n_out = sum(not c.reachable for c in res.candidates)
+        print(f"reachable bands: {n_out} of {len(res.candidates)} candidate angles outside"
+              + ("; no reachable angle ties, so the choice is unreachable" if res.chose_unreachable else ""))
+    bi = A[win].indices
+    print(f"indices: w = {bi.manipulability:.4g}, kappa = {bi.condition_number:.4g}, "
+          f"s = {bi.min_singular_value:.4g}; {res.time_total:.2f} s")
     if args.plot:
         plot_lock_angle(res, args.plot, robot.name)
         print(f"wrote {args.plot}")

@@ -4,7 +4,6 @@ registered planner (`freeswing plan --list`). Prints the path measures; --json w
 comparison), --figures DIR the paper-like Figs. 8-10."""
 from __future__ import annotations
 
-import json
 import sys
 
 from .._core import InputError, PlanRequest
@@ -54,7 +53,7 @@ def print_result(res, out=None) -> None:
 
 
 def run(args) -> int:
-    from ..io import write_json
+    from ..io import object_text, write_json_text
     from ..planning import as_map, plan, planner_specs
     from ..progress import Progress
 
@@ -84,10 +83,8 @@ def run(args) -> int:
     if res.infeasible:  # the command line's start/goal: the user's to change (exit 2, as before)
         raise InputError(res.infeasible)
     print_result(res)
-    if args.json:
-        out = json.loads(res.to_json())
-        out["map"] = str(args.map)
-        write_json(args.json, out)
+    if args.json:  # the core's serialiser, then the map it planned on
+        write_json_text(args.json, object_text(res.to_json(), last={"map": str(args.map)}))
         print(f"wrote {args.json}")
     if args.plot or args.figures:
         from ..plots.planning import paper_figures, plot_plan

@@ -9,28 +9,9 @@ import math
 
 import numpy as np
 
+from ..io import as_read_back
+
 _DEG = 180.0 / math.pi  # the core's kDegPerRad: the same double, so the same degrees
-
-
-def plain(x):
-    """A value as summary.json reads back: non-finite floats as None, an integral float below
-    1e17 as an int (the serialiser writes 94.0 as "94"), arrays and tuples as lists."""
-    if isinstance(x, (bool, np.bool_)):
-        return bool(x)
-    if isinstance(x, (int, np.integer)):
-        return int(x)
-    if isinstance(x, (float, np.floating)):
-        x = float(x)
-        if not math.isfinite(x):
-            return None
-        return int(x) if x.is_integer() and abs(x) < 1e17 else x
-    if isinstance(x, np.ndarray):
-        return [plain(v) for v in x.tolist()]
-    if isinstance(x, (list, tuple)):
-        return [plain(v) for v in x]
-    if isinstance(x, dict):
-        return {k: plain(v) for k, v in x.items()}
-    return x
 
 
 def _ratio(x, limit):
@@ -150,4 +131,4 @@ def run_view(r) -> dict:
     times = dict(r.stage_times)
     times["total"] = sum(t for _, t in r.stage_times)  # in the serialiser's order
     out["stage_times_s"] = times
-    return plain(out)
+    return as_read_back(out)

@@ -126,11 +126,12 @@ def test_xarm7_j4_lock_angle_refused_by_its_neighbour_is_treated_by_another_join
     there (the refusal of before), another healthy joint can."""
     robot, model = xarm
     q, target = np.radians(XARM_Q_J4), np.radians(80.0)
-    front = fs.adjust(robot, "J4", q, target, active="front", brake="settled", dt=0.002, band_samples=0)
+    front = fs.adjust(robot, "J4", q, target, fs.AdjustmentOptions(
+        passive=fs.PassiveOptions(brake="settled", dt=0.002), active="front", band_samples=0))
     assert front.status == 3
     assert "[pd-shooting, active J3, closest 76.4 deg] pd-shooting: no set-point" in front.message
     assert "[pfl, active J3" in front.message  # every controller's attempt, with its closest angle
-    res = fs.adjust(robot, "J4", q, target, dt=0.002, band_samples=9)
+    res = fs.adjust(robot, "J4", q, target, fs.AdjustmentOptions(passive=fs.PassiveOptions(dt=0.002), band_samples=9))
     s = json.loads(res.to_json())
     assert res.status == 0, res.message
     assert s["attempts"][0]["active_joint"] == "J3" and not s["attempts"][0]["reached"]
@@ -150,8 +151,8 @@ def test_single_joint_braked_in_motion_obeys_the_equation_of_motion(xarm):
     motion on the written series by Pinocchio, at rest at the written lock angle."""
     robot, model = xarm
     q, target = np.radians(XARM_Q_J4), np.radians(80.0)
-    res = fs.adjust(robot, "J4", q, target, active="J6", brake="in-motion", dt=0.002, band_samples=0,
-                    controller="pd-shooting")
+    res = fs.adjust(robot, "J4", q, target, fs.AdjustmentOptions(
+        passive=fs.PassiveOptions(controller="pd-shooting", brake="in-motion", dt=0.002), active="J6", band_samples=0))
     assert res.status == 0, res.message
     assert res.passive.brake_in_motion and abs(res.passive.active_speed_at_brake) > np.radians(0.1)
     check_written_series(robot, model, res)

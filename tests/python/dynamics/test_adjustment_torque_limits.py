@@ -38,7 +38,7 @@ def test_both_stages_keep_the_urdf_torque_limits_by_rnea(tmp_path, arm):
     path = weak_urdf(tmp_path, rel, labels, efforts)
     robot = fs.Robot.from_file(str(path))
     q = np.radians(q_deg)
-    res = fs.adjust(robot, failed, q, np.radians(target_deg), dt=0.002)
+    res = fs.adjust(robot, failed, q, np.radians(target_deg), fs.AdjustmentOptions(passive=fs.PassiveOptions(dt=0.002)))
     r, files = json.loads(res.to_json()), dict(res.series_csv())  # as `freeswing adjust` writes them
     assert r["status"] == 0 and r["settled"] and r["stage2_settled"], r["message"]
     ps, hs = r["passive_stage"], r["healthy_stage"]

@@ -70,7 +70,8 @@ def test_params_are_checked_against_the_controllers_spec(bupt, capsys):
     from freeswing.cli import main
 
     with pytest.raises(fs.InputError, match=r"params\.nope: controller 'pd-shooting' has no parameter 'nope'"):
-        fs.adjust(bupt, "J2", Q, np.radians(92.0), "pd-shooting", dq=DQ, params={"nope": 1.0})
+        fs.adjust(bupt, "J2", Q, np.radians(92.0),
+                  fs.AdjustmentOptions(passive=fs.PassiveOptions(controller="pd-shooting", params={"nope": 1.0})), dq=DQ)
     cli = ["adjust", "--robot", str(fs.data_path("robots", "ssrms_bupt.yaml")), "--failed-joint", "J2",
            "--q-deg", *map(str, np.degrees(Q)), "--target-deg", "92"]
     assert main(cli + ["--param", "nope=1"]) == 2

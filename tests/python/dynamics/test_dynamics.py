@@ -85,7 +85,8 @@ def test_adjust_command_end_to_end(tmp_path, bupt):
     assert {"t_s", "J1_deg", "J7_deg", "ee_excursion_m"} <= set(p2.dtype.names)
     assert png.stat().st_size > 10000
     # Python's face is the same run: the typed result's JSON is the file's, its arrays the columns.
-    r = fs.adjust(bupt, "J2", np.radians(STRETCHED_Q_DEG), np.radians(92), dt=0.002)
+    r = fs.adjust(bupt, "J2", np.radians(STRETCHED_Q_DEG), np.radians(92),
+                  fs.AdjustmentOptions(passive=fs.PassiveOptions(dt=0.002)))
     assert json.loads(r.to_json()) == s
     assert np.degrees(r.passive.passive_final) == pytest.approx(s["passive_final_deg"], abs=1e-9)
     np.testing.assert_allclose(np.degrees(r.healthy.Q[:, 0]), p2["J1_deg"], rtol=1e-9, atol=1e-9)

@@ -72,8 +72,9 @@ def test_two_joints_loop_the_free_joint_where_no_single_joint_reaches(xarm):
     target = np.radians(86.0)
     fq = q.copy()
     fq[3] = target
-    res = fs.adjust(robot, "J4", q, target, controller="ocp", active=["J3", "J5"], dt=0.005, band_samples=0,
-                    friction=0.002, params={"intervals": 10}, final_q=fq)
+    res = fs.adjust(robot, "J4", q, target, fs.AdjustmentOptions(
+        passive=fs.PassiveOptions(controller="ocp", dt=0.005, friction=0.002, params={"intervals": 10}),
+        active=["J3", "J5"], band_samples=0), final_q=fq)
     s = json.loads(res.to_json())
     assert res.status == 0, res.message
     singles = [a for a in s["attempts"] if a["controller"] == "pd-shooting"]

@@ -25,7 +25,7 @@ def test_a_swing_into_the_limit_stop_is_stopped_and_reported():
     dq = np.zeros(robot.n)
     dq[k] = np.radians(-40)  # swinging toward its lower limit at 40°/s
     # Friction alone would carry it 5 s x 40°/s = 200° (to -160°), far past the -97° stop.
-    res = fs.adjust(robot, "J6", q, np.radians(-96), dq=dq, dt=0.002)
+    res = fs.adjust(robot, "J6", q, np.radians(-96), fs.AdjustmentOptions(passive=fs.PassiveOptions(dt=0.002)), dq=dq)
     r, files = json.loads(res.to_json()), dict(res.series_csv())  # as `freeswing adjust` writes them
     assert r["status"] == 0 and r["settled"], r["message"]
     stop = r["passive_stage"]["limit_stop"]

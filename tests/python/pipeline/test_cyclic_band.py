@@ -92,7 +92,7 @@ def test_cruise_locks_j1_beyond_every_single_joint(j1_at_mission_start, tmp_path
     S = np.sum(np.abs(M[0, 1:]) * v[1:]) / mu
     target = rest + side * 1.02 * S
     robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
-    res = fs.adjust(robot, "J1", q, target, dq=dq, band_samples=0)
+    res = fs.adjust(robot, "J1", q, target, fs.AdjustmentOptions(band_samples=0), dq=dq)
     # Several joints at once: cruise where its root search brackets the target, else ocp.
     assert res.passive.settled and res.passive.controller in ("cruise", "ocp"), res.message
     assert sorted(res.passive.active_joints) == list(range(1, 7))
@@ -153,7 +153,7 @@ def test_auto_skips_several_joints_outside_the_momentum_bound(j1_at_mission_star
     M, mu, v, rest = _physics(joints, q, dq)
     robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
     target = np.radians(170.0)
-    res = fs.adjust(robot, "J1", q, target, dq=dq, band_samples=0)
+    res = fs.adjust(robot, "J1", q, target, fs.AdjustmentOptions(band_samples=0), dq=dq)
     assert res.status == 3
     several = [a for a in res.attempts if a["controller"] in ("cruise", "ocp")]
     assert [a["controller"] for a in several] == ["cruise", "ocp"][:len(several)] and several

@@ -248,7 +248,8 @@ def test_bupt_j6_colliding_motion_is_refused_and_another_treats(tmp_path):
     robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
     q0 = np.radians(s["q_at_failure_deg"])
     target = np.radians(s["lock_angle"]["best_angle_deg"])
-    r = fs.adjust(robot, 6, q0, target, "pd-shooting", active="J5", brake="settled", band_samples=0)
+    r = fs.adjust(robot, 6, q0, target, fs.AdjustmentOptions(
+        passive=fs.PassiveOptions(controller="pd-shooting", brake="settled"), active="J5", band_samples=0))
     S = r.passive.series
     Q = np.tile(q0, (len(S.t), 1))
     Q[:, 4], Q[:, 5] = S.qa, S.qp
