@@ -20,14 +20,14 @@ from freeswing.voxelmap import VoxelMap
 RESULTS = {"TreatmentResult", "TaskResult", "TreatmentCollision", "LockAngleResult", "LockCandidate",
            "LockConfiguration", "ConvergencePoint", "DegradedIndices", "AdjustmentResult", "PassiveResult",
            "HealthyResult", "ActiveLimits", "Series", "DwwikpMap", "BranchInfo", "PlanResult", "Trajectory",
-           "PathMeasures", "ActiveJointBand"}
+           "PathMeasures", "ActiveJointBand", "SeriesTable", "ControllerSpec"}
 # The options (and grids) results hold, each met through a result as a read-only view.
 HELD = {"MotionLimits", "TrajectoryOptions", "PlanRequest", "GridSpec", "IkpiNormalization", "IndexRange",
         "PassiveOptions", "PdGains"}
 # Inputs, held by a result as the record of what it was run with: writable by design.
 OPTIONS = {"PassiveOptions", "HealthyOptions", "LockAngleOptions", "MapOptions", "PlanRequest",
            "TrajectoryOptions", "MotionLimits", "PdGains", "IkpiNormalization", "IndexRange", "BodyInertia",
-           "GridSpec", "Robot"}
+           "GridSpec", "Robot", "AdjustmentOptions"}
 
 
 def _type(obj):
@@ -70,7 +70,8 @@ def walk(*roots):
 def found(tiny_result):
     vmap = VoxelMap(origin=(0, 0, 0), cell=1.0, layers={"ikpi": np.full((3, 3, 3), 2.0, np.float32)})
     measures = measure_path(vmap, [(0.5, 0.5, 0.5), (2.5, 2.5, 2.5)])
-    return walk(tiny_result, measures)
+    # The tables and the controller registry's specs come from methods and functions, not fields.
+    return walk(tiny_result, measures, *tiny_result.adjustment.tables(), *_core.controller_specs())
 
 
 def test_every_result_class_is_met(found):
@@ -132,6 +133,21 @@ def test_the_options_stay_writable():
     o = _core.PassiveOptions()
     o.dt = 0.002
     assert o.dt == 0.002
+    a = _core.AdjustmentOptions()
+    a.passive.dt = 0.002  # the nested options in place, as a result's are not
+    a.band_samples = 0
+    assert a.passive.dt == 0.002 and a.band_samples == 0
+
+
+def test_the_reduced_model_is_read_only(tiny_result):
+    """The 2-DOF model reconfigure() gives (bind_dynamics, like its results): no field can be set."""
+    a = tiny_result.adjustment
+    m = fs.reconfigure(tiny_result.robot(), a.failed_joint, a.q_failure)
+    names = fields(m)
+    assert len(names) > 10
+    for n in names:
+        with pytest.raises(AttributeError):
+            setattr(m, n, getattr(m, n))
 
 
 @pytest.mark.parametrize("name", sorted(HELD))

@@ -50,7 +50,40 @@ def test_reconfigure_cases(bupt):
     assert set(fs.controllers()) - {"ocp"} == {"pd-shooting", "pfl", "cruise"}  # ocp: where built with CasADi
 
 
-def test_adjust_command_end_to_end(tmp_path, bupt):
+def summary_lines(s) -> list:
+    """freeswing adjust's printout formatted from its --json file (the core serialiser's text): the
+    reference the command's printout from the typed result is checked against."""
+    ps, hs, lim = s["passive_stage"], s["healthy_stage"], s["passive_stage"]["active_limits"]
+    num = lambda x, f=".3f": "n/a" if x is None else format(x, f)  # noqa: E731
+    out = [f"{s['failed_joint']} free-swinging, active {s['active_joint']} ({s['axis_relation']} axes), "
+           f"controller {s['controller']}",
+           f"gains       omega_n = {s['omega_n']:g} rad/s, zeta = {s['zeta']:g} (Kp = {s['kp']:.4g}, "
+           f"Kd = {s['kd']:.4g}); dt = {s['dt_s']:g} s; friction {s['friction']:.4g} N m s/rad",
+           f"passive     {s['failed_joint']} -> {num(s['passive_final_deg'])} deg (target {s['target_deg']:g}), "
+           f"braked at {num(s['passive_settle_time_s'], '.2f')} s" + ("" if s["settled"] else "  [NOT SETTLED]"),
+           f"active      {s['active_joint']} {s['active_initial_deg']:.2f} -> {num(s['active_final_deg'], '.2f')} deg, "
+           f"peak {num(ps['peak_velocity_ratio'], '.2f')} of {lim['max_velocity_deg_s']:g} deg/s and "
+           f"{num(ps['peak_acceleration_ratio'], '.2f')} of {lim['max_acceleration_deg_s2']:g} deg/s^2, "
+           f"peak torque {s['peak_active_torque_nm']:.4g} N m"]
+    if s["decision"]:
+        out.append(f"decision    {s['decision']}")
+    if ps["limit_stop"]["hits"]:
+        st = ps["limit_stop"]
+        out.append(f"limit stop  {s['failed_joint']} hit its stop at {st['angle_deg']:.2f} deg "
+                   f"(t = {st['first_time_s']:.2f} s, {st['hits']} contact(s))")
+    if hs:
+        out += [f"healthy     to the final configuration ({s['final_configuration_source']}) in "
+                f"{num(hs['duration_s'], '.2f')} s, joint motion {hs['motion_norm_deg']:.2f} deg, peak "
+                f"{hs['peak_velocity_ratio']:.2f} / {hs['peak_acceleration_ratio']:.2f} of the speed / acceleration "
+                "limits" + ("" if s["stage2_settled"] else "  [NOT SETTLED]"),
+                f"excursion   end-effector at most {s['passive_max_ee_excursion_m']:.3f} m (passive stage), "
+                f"{s['healthy_max_ee_excursion_m']:.3f} m (healthy stage) from its pose at failure",
+                f"end-effector back at the pose at failure within {s['ee_position_error_m']:.3g} m, "
+                f"{s['ee_attitude_error_rad']:.3g} rad"]
+    return out
+
+
+def test_adjust_command_end_to_end(tmp_path, bupt, capsys):
     out = tmp_path / "a.json"
     series = tmp_path / "series"
     png = tmp_path / "a.png"
@@ -59,6 +92,8 @@ def test_adjust_command_end_to_end(tmp_path, bupt):
                "--json", str(out), "--series", str(series), "--plot", str(png)])
     assert rc == 0
     s = json.loads(out.read_text())
+    # The printout, from the typed result, says what the serialiser's text says.
+    assert capsys.readouterr().out.splitlines() == summary_lines(s)
     # The keys of treat's summary.json "adjustment" object: one implementation, one layout.
     for key in ["controller", "passive_final_deg", "passive_settle_time_s", "active_final_deg",
                 "stage2_final_error_deg", "ee_position_error_m", "peak_active_torque_nm", "omega_n", "zeta",

@@ -9,7 +9,7 @@ import pytest
 
 import freeswing as fs
 from freeswing import _core
-from freeswing.lock_angle import PAPER_THRESHOLDS, lock_angle_study
+from freeswing.lock_angle import PAPER_THRESHOLDS, lock_angle_study, sig3
 
 PAPER_Q = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
 SMALL = dict(samples=4000, seeds=2, step_deg=3.0, thresholds=PAPER_THRESHOLDS, cell=0.5)
@@ -132,6 +132,19 @@ def test_cli_json_plot_and_empty_b(tmp_path):
     assert set(j["grid"]) >= {"origin", "cell", "shape"}
     assert set(j["candidates"][0]) >= {"angle_deg", "volume_m3", "volume_std_m3"}
     assert (tmp_path / "f.png").stat().st_size > 10000
+    # The printout, from the typed result, says what the --json file (the serialiser's text) says.
+    lines, th, ch, bi = p.stdout.splitlines(), j["thresholds"], j["choice"], j["best_indices"]
+    assert lines[0] == (f"sets: A = {j['set_a_count']}, B = {j['set_b_count']} (within {th['margin']:g} of set A's "
+                        f"best: w >= {th['manipulability']:.4g}, kappa <= {th['condition_number']:.4g}, s >= "
+                        f"{th['min_singular_value']:.4g}), C = {j['set_c_count']}; {j['samples']} samples x "
+                        f"{j['seeds']} seeds per angle, cells of {j['grid']['cell']:g} m")
+    assert lines[1].startswith(f"best locked angle of J2: {j['best_angle_deg']:g} deg")
+    assert lines[2] == "configuration [deg]: " + " ".join(f"{x:.2f}" for x in j["best_configuration_deg"])
+    for line, m in zip(lines[3:5], (ch["winner"], ch["other_rule"])):
+        assert line.endswith(f": {m['angle_deg']:g} deg, joint motion {m['motion_deg']:.2f} deg "
+                             f"({m['time_s']:.3g} s), IKPI {m['ikpi']:.3f}, volume {sig3(m['volume_m3'])} m³")
+    assert lines[-2] == (f"indices: w = {bi['manipulability']:.4g}, kappa = {bi['condition_number']:.4g}, "
+                         f"s = {bi['min_singular_value']:.4g}; {j['timings_s']['total_s']:.2f} s")
     p = run_cli("--failed-joint", "J2", "--q-deg", *q, "--thresholds", "1e6", "9", "0.85", "--step-deg", "5")
     assert p.returncode == 3
     assert "set B is empty" in p.stderr and "best by manipulability" in p.stderr

@@ -70,10 +70,12 @@ def test_page_from_typed_result_is_byte_identical_to_page_from_summary_json(resu
 
 
 def test_treat_parses_nothing_back():
-    """treat(), the report and the CLI's printout read the typed result: no JSON parsing there
-    (summary.json is read back only by RunData.from_folder, through io.read_summary)."""
+    """treat(), the report, the map's metadata and the CLIs' printouts read the typed results: no
+    JSON parsing there (summary.json is read back only by RunData.from_folder, through
+    io.read_summary)."""
     root = Path(fs.__file__).parent
-    files = [root / "treatment.py", root / "cli" / "treat.py", *sorted((root / "report").glob("*.py"))]
+    files = [root / "treatment.py", root / "dwwikp.py", *(root / "cli" / f"{c}.py" for c in ("treat", "adjust", "plan",
+             "lock_angle", "map")), *sorted((root / "report").glob("*.py"))]
     found = [f.name for f in files if re.search(r"json\.loads?\(", f.read_text())]
     assert found == [], found
 
