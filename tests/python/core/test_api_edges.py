@@ -116,3 +116,25 @@ def test_messages_show_huge_numbers_briefly_and_name_the_argument(bupt, tmp_path
     with pytest.raises(fs.InputError, match=r"lower \(1e\+308\) must be below upper \(0\)") as e:
         fs.Robot.from_file(str(urdf))
     assert "0" * 20 not in str(e.value)
+
+
+def test_adjustment_options_check_each_field_by_name(bupt):
+    """AdjustmentOptions (fs.adjust's only options) refuses a bad value as it is set, naming the
+    field; the passive stage's fields are checked by the core when adjust runs, before any
+    simulation; anything else given as options is refused by type."""
+    bad = {"band_samples": 1, "max_ee_excursion": -1.0, "gravity": [1.0, 2.0], "limits": {"max_speed": 1.0},
+           "active": 3, "nope": 1}
+    for field, value in bad.items():
+        with pytest.raises(fs.InputError, match=rf"\b{field}\b"):
+            fs.AdjustmentOptions(**{field: value})
+    o = fs.AdjustmentOptions(active=["J3", "J5"], limits={"max_velocity_deg_s": 2.0}, max_ee_excursion=0.5)
+    assert o.active == "[J3, J5]" and o.max_ee_excursion == 0.5
+    assert o.limits["max_velocity_deg_s"] == pytest.approx([2.0], rel=1e-15)
+    q = np.full(bupt.n, 0.3)
+    o.passive.dt = 0.5  # nested options are set in place
+    with pytest.raises(fs.InputError, match=r"^dt: must be in \(0, 0.1\] s"):
+        fs.adjust(bupt, 2, q, 0.3, o)
+    with pytest.raises(fs.InputError, match="options: expected an AdjustmentOptions, got PassiveOptions"):
+        fs.adjust(bupt, 2, q, 0.3, fs.PassiveOptions())
+    with pytest.raises(fs.InputError, match=r"limits.max_velocity_deg_s: expected one value \(all joints\) or 7 \(J1..J7\), got 2"):
+        fs.adjust(bupt, 2, q, 0.3, fs.AdjustmentOptions(limits={"max_velocity_deg_s": [1.0, 2.0]}))
