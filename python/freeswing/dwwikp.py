@@ -6,6 +6,7 @@ paper §4.1).
 """
 from __future__ import annotations
 
+import copy
 import math
 from typing import Any, Optional
 
@@ -89,22 +90,17 @@ def branch_configurations(m: VoxelMap) -> np.ndarray:
     return np.stack([m.layers[k] for k in names], axis=-1)
 
 
-def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Optional[str] = None,
-              box=None, cell: Optional[float] = None, samples: Optional[int] = None,
-              seed: Optional[int] = None, ranges=None, kappa_scale: Optional[str] = None,
-              characteristic_length: Optional[float] = None, memory_cap_mb: Optional[float] = None,
-              progress=None, branch_start=None, branch_max_step: Optional[float] = None,
-              branch_solver: Optional[str] = None, collision=None,
-              branch_start_step: Optional[float] = None, ik_multistart_seeds: Optional[int] = None,
-              ik_sweep_samples: Optional[int] = None,
-              options: Optional[MapOptions] = None) -> VoxelMap:
+def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, options: Optional[MapOptions] = None,
+              progress=None, collision=None, branch_start=None, memory_cap_mb: Optional[float] = None,
+              **overrides: Any) -> VoxelMap:
     """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
     (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
     samples in the cell, or IK solutions at its centre) and the three indices (float32) of the
     configuration that gave the cell's minimum.
 
-    Every option defaults to ``MapOptions()`` (or the given ``options``); a keyword given here
-    overrides it.
+    Every option defaults to ``MapOptions()`` (or the given ``options``); any other keyword
+    overrides the MapOptions field of its name (checked by MapOptions, an unknown name refused
+    naming the known ones; None: not given). The arguments, then the fields:
 
     pose_or_q: the end-effector pose at failure (4×4) or the configuration at failure (n,);
         fixed-attitude mode keeps its attitude. Not needed in monte-carlo mode.
@@ -140,19 +136,17 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
         ``branch_start`` to its cell's centre; 0 = the default, reach / 600.
     ik_multistart_seeds, ik_sweep_samples: options of the locked-arm IK (None = its defaults).
     """
-    o = MapOptions() if options is None else options.__copy__()
-    if samples is not None:
-        samples = check_samples(samples, "samples", "map_samples", lo=0)
-    if seed is not None:
-        seed = check_seed(seed)
-    given = dict(mode=mode, box=box, cell=cell, samples=samples, seed=seed, ranges=ranges,
-                 kappa_scale=kappa_scale, characteristic_length=characteristic_length,
-                 branch_max_step=branch_max_step, branch_solver=branch_solver,
-                 branch_start_step=branch_start_step, ik_multistart_seeds=ik_multistart_seeds,
-                 ik_sweep_samples=ik_sweep_samples)
-    for k, v in given.items():
-        if v is not None:
-            setattr(o, k, [float(x) for x in v] if k == "box" else v)
+    given = {k: v for k, v in overrides.items() if v is not None}
+    if "samples" in given:
+        given["samples"] = check_samples(given["samples"], "samples", "map_samples", lo=0)
+    if "seed" in given:
+        given["seed"] = check_seed(given["seed"])
+    if "box" in given:
+        given["box"] = [float(x) for x in given["box"]]
+    checked = MapOptions(**given)  # each name and value checked by the core's keyword constructor
+    o = MapOptions() if options is None else copy.copy(options)
+    for k in given:
+        setattr(o, k, getattr(checked, k))
     if memory_cap_mb is not None:  # refused above the physical memory, naming the argument
         o.memory_cap_bytes = _core.memory_budget(float(memory_cap_mb) * 2**20, "memory_cap_mb")
     if o.mode not in MODES:  # the setter checks it; kept for the message's wording

@@ -23,24 +23,21 @@ __all__ = ["LockAngleOptions", "LockAngleResult", "lock_angle_study", "plot_lock
 PAPER_THRESHOLDS = (100.0, 9.0, 0.85)  # w_min, kappa_max, s_min: the paper's, for its 17 m arm
 
 
-def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Optional[float] = None,
-                     range_deg=None, thresholds=None, top_fraction: Optional[float] = None,
-                     samples: Optional[int] = None, seeds: Optional[int] = None, seed: Optional[int] = None,
-                     cell: Optional[float] = None, tie_sigma: Optional[float] = None,
-                     characteristic_length: Optional[float] = None, converge: Optional[bool] = None,
-                     converge_tol: Optional[float] = None, max_samples: Optional[int] = None,
-                     ik_multistart_seeds: Optional[int] = None, ik_sweep_samples: Optional[int] = None,
-                     progress=None, choose: Optional[str] = None, collision=None,
-                     margin: Optional[float] = None, reachable_bands=None,
-                     options: Optional[LockAngleOptions] = None) -> LockAngleResult:
+def lock_angle_study(robot, failed_joint, pose=None, *, q=None, options: Optional[LockAngleOptions] = None,
+                     progress=None, collision=None, step_deg: Optional[float] = None, range_deg=None,
+                     thresholds=None, top_fraction: Optional[float] = None, margin: Optional[float] = None,
+                     reachable_bands=None, **overrides: Any) -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
     configuration at failure (rad), whose FK is the pose. ``choose``: among the angles tied
     within noise and their set-B configurations, ``"nearest"`` (default) takes the least joint
     motion from ``q`` (its failed joint at each candidate angle; differences the short way within
     the limits), then the best IKPI; ``"ikpi"`` the best IKPI, then the least motion.
 
-    Every option defaults to ``LockAngleOptions()`` (or the given ``options``); the keywords here
-    override it (``step_deg`` and ``range_deg`` in degrees, the rest as in LockAngleOptions).
+    Every option defaults to ``LockAngleOptions()`` (or the given ``options``); any other keyword
+    overrides the LockAngleOptions field of its name (``samples``, ``seeds``, ``seed``, ``cell``,
+    ``choose``, ``converge``, ...; checked by the core, an unknown name refused naming the known
+    ones; None: not given). The keywords named here convert: ``step_deg`` and ``range_deg`` (in
+    degrees), and the set-B rule, one of ``thresholds``, ``top_fraction`` or ``margin``.
     ``thresholds=(w_min, kappa_max, s_min)`` is the paper's absolute filter (``PAPER_THRESHOLDS``);
     ``top_fraction`` keeps the best fraction of set A on all three indices; the default keeps
     every member of set A whose three indices are each within ``margin`` (0.5) of set A's best
@@ -55,11 +52,7 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
     q_fail = np.zeros(robot.n) if q is None else np.asarray(q, float)
     if pose is None:
         pose = robot.fk(q_fail)
-    kw: dict[str, Any] = dict(samples=samples, seeds=seeds, seed=seed, cell=cell, tie_sigma=tie_sigma,
-                              characteristic_length=characteristic_length, converge=converge,
-                              converge_tol=converge_tol, max_samples=max_samples, top_fraction=top_fraction,
-                              ik_multistart_seeds=ik_multistart_seeds, ik_sweep_samples=ik_sweep_samples)
-    kw = {k: v for k, v in kw.items() if v is not None}
+    kw: dict[str, Any] = {k: v for k, v in {**overrides, "top_fraction": top_fraction}.items() if v is not None}
     for name, cap in (("samples", "lock_samples"), ("seeds", "lock_seeds"), ("max_samples", "lock_samples")):
         if name in kw:
             kw[name] = check_samples(kw[name], name, cap)
@@ -73,8 +66,6 @@ def lock_angle_study(robot, failed_joint, pose=None, *, q=None, step_deg: Option
         if len(tuple(thresholds)) != 3:
             raise ValueError("thresholds: expected (w_min, kappa_max, s_min)")
         kw["thresholds"] = tuple(float(x) for x in thresholds)
-    if choose is not None:
-        kw["choose"] = choose
     if margin is not None:
         kw["margin"] = float(margin)
     given = [k for k, v in (("absolute", thresholds), ("top_fraction", top_fraction), ("relative", margin))
