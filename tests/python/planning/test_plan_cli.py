@@ -31,6 +31,7 @@ def test_plan_command_json_and_figures(map_file, tmp_path, capsys):
               "time_s"):
         assert k in res
     assert res["planner"] == "astar-ikpi" and res["found"] and res["cells_below_u_min"] == 0
+    assert list(res)[-1] == "map" and res["map"] == str(map_file)  # after the core's own keys
     assert res["waypoints"][0] == list(SHELL_START) and res["waypoints"][-1] == list(SHELL_GOAL)
     assert (tmp_path / "fig.png").stat().st_size > 10000
     for f in ("fig8_straight_line.png", "fig9_paths.png", "fig10_ikpi_profile.png"):
@@ -150,3 +151,14 @@ def test_packaged_paper_task():
     assert trad.found and trad.cells_below_u_min > 0
     assert impr.found and impr.cells_below_u_min == 0 and impr.min_ikpi >= u_min
     assert red.cells_below_u_min == 0 and len(red.waypoints) <= len(impr.waypoints)
+
+
+def test_object_text_puts_keys_around_the_cores_text():
+    """The --json files of plan and lock-angle: the core's object text, unparsed, between added keys."""
+    from freeswing.io import object_text
+
+    text = object_text('{"a":0.1,"b":[1,2]}', first={"robot": "r"}, last={"map": "m.npz", "x": float("nan")})
+    assert json.loads(text) == {"robot": "r", "a": 0.1, "b": [1, 2], "map": "m.npz", "x": None}
+    assert list(json.loads(text)) == ["robot", "a", "b", "map", "x"] and '"a":0.1,"b":[1,2]' in text
+    assert json.loads(object_text("{}", last={"map": "m"})) == {"map": "m"}
+    assert object_text('{"a":1}') == '{"a":1}'
