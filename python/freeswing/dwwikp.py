@@ -6,7 +6,8 @@ paper §4.1).
 """
 from __future__ import annotations
 
-import json
+import copy
+import math
 from typing import Any, Optional
 
 import numpy as np
@@ -14,6 +15,7 @@ import numpy as np
 from .arguments import check_samples, check_seed
 from . import _core
 from ._core import IkpiNormalization, MapOptions
+from .io import as_read_back
 from .progress import Progress
 from .voxelmap import VoxelMap
 
@@ -88,22 +90,17 @@ def branch_configurations(m: VoxelMap) -> np.ndarray:
     return np.stack([m.layers[k] for k in names], axis=-1)
 
 
-def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Optional[str] = None,
-              box=None, cell: Optional[float] = None, samples: Optional[int] = None,
-              seed: Optional[int] = None, ranges=None, kappa_scale: Optional[str] = None,
-              characteristic_length: Optional[float] = None, memory_cap_mb: Optional[float] = None,
-              progress=None, branch_start=None, branch_max_step: Optional[float] = None,
-              branch_solver: Optional[str] = None, collision=None,
-              branch_start_step: Optional[float] = None, ik_multistart_seeds: Optional[int] = None,
-              ik_sweep_samples: Optional[int] = None,
-              options: Optional[MapOptions] = None) -> VoxelMap:
+def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, options: Optional[MapOptions] = None,
+              progress=None, collision=None, branch_start=None, memory_cap_mb: Optional[float] = None,
+              **overrides: Any) -> VoxelMap:
     """The DWWIKP of ``robot`` with ``failed_joint`` ("J2" or 1-based) locked at ``locked_angle``
     (rad), as a VoxelMap with layers ``ikpi`` (float32, NaN = unreachable), ``count`` (int32:
     samples in the cell, or IK solutions at its centre) and the three indices (float32) of the
     configuration that gave the cell's minimum.
 
-    Every option defaults to ``MapOptions()`` (or the given ``options``); a keyword given here
-    overrides it.
+    Every option defaults to ``MapOptions()`` (or the given ``options``); any other keyword
+    overrides the MapOptions field of its name (checked by MapOptions, an unknown name refused
+    naming the known ones; None: not given). The arguments, then the fields:
 
     pose_or_q: the end-effector pose at failure (4×4) or the configuration at failure (n,);
         fixed-attitude mode keeps its attitude. Not needed in monte-carlo mode.
@@ -139,19 +136,17 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
         ``branch_start`` to its cell's centre; 0 = the default, reach / 600.
     ik_multistart_seeds, ik_sweep_samples: options of the locked-arm IK (None = its defaults).
     """
-    o = MapOptions() if options is None else options.__copy__()
-    if samples is not None:
-        samples = check_samples(samples, "samples", "map_samples", lo=0)
-    if seed is not None:
-        seed = check_seed(seed)
-    given = dict(mode=mode, box=box, cell=cell, samples=samples, seed=seed, ranges=ranges,
-                 kappa_scale=kappa_scale, characteristic_length=characteristic_length,
-                 branch_max_step=branch_max_step, branch_solver=branch_solver,
-                 branch_start_step=branch_start_step, ik_multistart_seeds=ik_multistart_seeds,
-                 ik_sweep_samples=ik_sweep_samples)
-    for k, v in given.items():
-        if v is not None:
-            setattr(o, k, [float(x) for x in v] if k == "box" else v)
+    given = {k: v for k, v in overrides.items() if v is not None}
+    if "samples" in given:
+        given["samples"] = check_samples(given["samples"], "samples", "map_samples", lo=0)
+    if "seed" in given:
+        given["seed"] = check_seed(given["seed"])
+    if "box" in given:
+        given["box"] = [float(x) for x in given["box"]]
+    checked = MapOptions(**given)  # each name and value checked by the core's keyword constructor
+    o = MapOptions() if options is None else copy.copy(options)
+    for k in given:
+        setattr(o, k, getattr(checked, k))
     if memory_cap_mb is not None:  # refused above the physical memory, naming the argument
         o.memory_cap_bytes = _core.memory_budget(float(memory_cap_mb) * 2**20, "memory_cap_mb")
     if o.mode not in MODES:  # the setter checks it; kept for the message's wording
@@ -185,35 +180,47 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, mode: Option
     return map_to_voxelmap(d, robot, failed_joint, float(locked_angle), o, pose=pose, q=q)
 
 
+def _ranges(n) -> dict:
+    """An IkpiNormalization as the map JSON's "ranges"."""
+    return {k: [getattr(n, k).lo, getattr(n, k).hi] for k in INDEX_KEYS} | {"kappa_scale": n.kappa_scale}
+
+
 def map_to_voxelmap(d: "_core.DwwikpMap", robot, failed_joint, locked_angle: float,
                     options: Optional[MapOptions] = None, pose=None, q=None) -> VoxelMap:
-    """A C++ DwwikpMap as a VoxelMap: its layers, and as metadata the map's own JSON form (the
-    serialiser summary.json uses) plus what it was built from."""
+    """A C++ DwwikpMap as a VoxelMap: its layers, and as metadata the map's typed fields (the
+    values and units of its JSON form, the serialiser summary.json uses) plus what it was built
+    from."""
     k = robot.joint_index(failed_joint)
-    own = json.loads(d.to_json())
+    g = d.grid
+    deg = 180.0 / math.pi  # the core's kDegPerRad
     meta: dict[str, Any] = {
         "kind": "dwwikp",
         "robot": robot.name,
         "failed_joint": robot.joint_names[k],
         "locked_angle_rad": float(locked_angle),
         "locked_angle_deg": float(np.degrees(locked_angle)),
-        **{key: own[key] for key in ("mode", "ranges", "kappa_scale")},
+        "mode": d.mode, "ranges": as_read_back(_ranges(d.normalization)), "kappa_scale": d.normalization.kappa_scale,
         "ranges_from": "given" if options is not None and options.ranges is not None else "samples (min, max)",
         "characteristic_length": 0.0 if options is None else float(options.characteristic_length),
-        "samples": own["samples"],
+        "samples": d.samples,
         "seed": None if options is None else int(options.seed),
-        **{key: own[key] for key in ("cell", "box", "cells", "reachable_cells", "continuum_cells",
-                                     "coverage_ratio", "sample_bbox")},
+        **as_read_back({"cell": g.cell, "box": [*g.origin, *g.max_corner], "cells": g.size,
+                        "reachable_cells": d.reachable_cells, "continuum_cells": d.continuum_cells,
+                        "coverage_ratio": d.coverage_ratio, "sample_bbox": [*d.sample_lo, *d.sample_hi]}),
         "pose": None if pose is None else np.asarray(pose).tolist(),
         "q_deg": None if q is None else np.degrees(q).tolist(),
     }
     layers = {name: getattr(d, name) for name in ("ikpi", "count", *INDEX_KEYS)}
     if d.collision is not None:
         layers["collision"] = d.collision
-        meta["collision_cells"] = own["collision_cells"]
+        meta["collision_cells"] = int(((d.collision > 0) & np.isnan(d.ikpi)).sum())  # emptied only by collisions
     if d.branch_q is not None:
-        bq = d.branch_q
+        bq, B = d.branch_q, d.branch
         layers.update({f"branch_q{i + 1}": bq[..., i].copy() for i in range(bq.shape[-1])})
         start = None if options is None or options.branch_start is None else np.degrees(options.branch_start).tolist()
-        meta["branch"] = {**own["branch"], "start_q_deg": start}
-    return VoxelMap(origin=np.asarray(d.grid.origin), cell=float(d.grid.cell), layers=layers, meta=meta)
+        meta["branch"] = {**as_read_back({"start_cell": list(g.unflat(B.start_cell)),
+                                          "start_distance_deg": B.start_distance * deg,
+                                          "start_continued": B.start_continued, "max_step_deg": B.max_step * deg,
+                                          "rejected_steps": B.rejected_steps, "rejected_seams": B.rejected_seams,
+                                          "solver": B.solver}), "start_q_deg": start}
+    return VoxelMap(origin=np.asarray(g.origin), cell=float(g.cell), layers=layers, meta=meta)
