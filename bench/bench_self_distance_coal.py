@@ -5,9 +5,12 @@ collision meshes through FCL, bounding volumes first) against pip `coal` (Pinocc
   - coal mesh: coal's exact mesh-mesh distance (BVH of the triangles), the issue's baseline;
   - coal hull: coal on the convex hulls of the same meshes (freeswing's geometry).
 Both on one thread (OMP_NUM_THREADS=1 is set here, before freeswing loads). Prints the load
-average, wall and CPU time per configuration, and how the distances agree (a hull is a superset
-of its mesh, so freeswing's distance is at most coal's mesh distance; against coal hull they
-agree where both hull: distance() is exact).
+average, wall and CPU time per configuration, for freeswing's smallest distance (`distance`) and
+for every pair's (`pair_distances`, what the motion check's certificates use), over all the
+random configurations and over those coal finds free (a contact ends freeswing's search at once);
+and how the distances agree (a hull is a superset of its mesh, so freeswing's distance is at most
+coal's mesh distance; tests/python/collision/test_collision_mesh_distance.py checks them against
+coal on the same geometry).
 
     PYTHONPATH=python python bench/bench_self_distance_coal.py [N] [arm ...]
 
@@ -90,9 +93,15 @@ def timed(f):
 def main():
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 20
     arms = sys.argv[2:] or list(ARMS)
-    print(f"load average {os.getloadavg()[0]:.1f} ({os.cpu_count()} cores); {n} configurations per arm, one thread")
-    print(f"{'arm':<10} {'pairs':>11} {'freeswing ms':>13} {'coal mesh ms':>13} {'coal hull ms':>13} "
-          f"{'ratio mesh':>10} {'ratio hull':>10}  agreement")
+    print(f"load average {os.getloadavg()[0]:.1f} ({os.cpu_count()} cores); {n} configurations per arm, one thread; "
+          "CPU ms per configuration")
+    print("  distance: freeswing's smallest distance (CollisionWorld.distance: pairs in the order of their lower "
+          "bounds, each measured from the best so far)")
+    print("  per pair: every pair measured (CollisionWorld.pair_distances, what the motion check's certificates use)")
+    print("  coal: pinocchio.computeDistances, every pair, exact meshes (the baseline) or hulls")
+    print("  ratio = coal mesh CPU / freeswing CPU (> 1: freeswing faster); 'free' = the configurations coal finds free")
+    print(f"{'arm':<10} {'pairs':>15} {'distance':>9} {'per pair':>9} {'coal mesh':>10} {'coal hull':>10} "
+          f"{'ratio':>7} {'ratio/pair':>10} {'free: n':>8} {'distance':>9} {'coal mesh':>10} {'ratio':>7}  agreement")
     for arm in arms:
         rel, base, tip = ARMS[arm]
         robot = fs.Robot.from_file(str(erd_path(rel)), base_link=base, tip_link=tip)
@@ -101,19 +110,30 @@ def main():
         Q = rng.uniform(robot.lower, robot.upper, size=(n, robot.n))
         mesh, n_mesh = coal_setup(rel, robot, w, hull=False)
         hull, _ = coal_setup(rel, robot, w, hull=True)
-        w.distance(Q[:1])  # warm: lazily built geometry
-        tf, cf, d_fs = timed(lambda: np.array([w.distance(q) for q in Q]))
+        w.distance(Q[:2])  # warm: lazily built geometry
+        # Batches: one query object for all (as the motion check keeps one), OMP_NUM_THREADS=1.
+        tf, cf, d_fs = timed(lambda: w.distance(Q))
+        tp, cp, d_pair = timed(lambda: w.pair_distances(Q))
         tm, cm, d_mesh = timed(lambda: np.array([mesh(q) for q in Q]))
         th, ch, d_hull = timed(lambda: np.array([hull(q) for q in Q]))
         pos = d_mesh > 1e-4
         below = np.all(d_fs[pos] <= d_mesh[pos] + 1e-6)
-        free = (d_fs > 1e-4) & (d_hull > 1e-4)
-        err = np.abs(d_fs[free] - d_hull[free]).max() if free.any() else float("nan")
-        print(f"{arm:<10} {len(w.self_pairs):>4} bodies {n_mesh:>4} geoms"[:22].ljust(22)
-              + f" {1e3 * cf / n:>8.2f} cpu {1e3 * cm / n:>8.2f} cpu {1e3 * ch / n:>8.2f} cpu "
-              f"{cm / max(cf, 1e-12):>9.1f}x {ch / max(cf, 1e-12):>9.1f}x  freeswing <= mesh: {below}; "
-              f"|freeswing - coal hull| max {err:.2e} m over {free.sum()} free")
-        print(f"{'':<10} wall ms: freeswing {1e3 * tf / n:.2f}, coal mesh {1e3 * tm / n:.2f}, coal hull {1e3 * th / n:.2f}")
+        same = np.allclose(d_fs, d_pair.min(axis=1), atol=1e-9) if d_pair.size else True
+        # The free configurations alone (a contact ends freeswing's search at once).
+        Qf = Q[pos]
+        if len(Qf):
+            _, cff, _ = timed(lambda: w.distance(Qf))
+            _, cmf, _ = timed(lambda: [mesh(q) for q in Qf])
+            free_cols = (f"{len(Qf):>8} {1e3 * cff / len(Qf):>9.3f} {1e3 * cmf / len(Qf):>10.3f} "
+                         f"{cmf / max(cff, 1e-12):>6.1f}x")
+        else:
+            free_cols = f"{0:>8} {'-':>9} {'-':>10} {'-':>7}"
+        print(f"{arm:<10} {len(w.self_pairs):>3} bodies {n_mesh:>3} geoms"[:26].ljust(26)
+              + f" {1e3 * cf / n:>9.3f} {1e3 * cp / n:>9.3f} {1e3 * cm / n:>10.3f} {1e3 * ch / n:>10.3f} "
+              f"{cm / max(cf, 1e-12):>6.1f}x {cm / max(cp, 1e-12):>9.1f}x " + free_cols
+              + f"  freeswing <= coal mesh: {below}; distance = min(per pair): {same}")
+        print(f"{'':<10} wall ms: distance {1e3 * tf / n:.3f}, per pair {1e3 * tp / n:.3f}, "
+              f"coal mesh {1e3 * tm / n:.3f}, coal hull {1e3 * th / n:.3f}")
 
 
 if __name__ == "__main__":

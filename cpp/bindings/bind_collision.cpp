@@ -231,6 +231,27 @@ void bind_collision(pybind11::module_& m) {
           },
           pyb::arg("q"), "Smallest distance (m) between checked pairs per configuration (0 = overlap).")
       .def(
+          "pair_distances",
+          [](PyWorld& w, const pyb::object& q) -> pyb::object {
+            Batch b = as_batch(q, w.robot->n(), "q");
+            const auto P = static_cast<pyb::ssize_t>(w.world->self_pairs().size());
+            DArray out(std::vector<pyb::ssize_t>{static_cast<pyb::ssize_t>(b.N), P});
+            double* o = out.mutable_data();
+            {
+              pyb::gil_scoped_release nogil;
+              const int n = w.robot->n();
+              CollisionQuery cq(*w.world);
+              std::vector<double> env(n + 1);
+              for (std::int64_t k = 0; k < b.N; ++k) cq.clearances(b.data() + k * n, env.data(), o + k * P);
+            }
+            if (b.single) return out.attr("reshape")(P);
+            return std::move(out);
+          },
+          pyb::arg("q"),
+          "Each self pair's distance (m, 0 = overlap) in self_pairs order, per configuration ((n,) "
+          "or (N, n), rad): every pair measured, as the motion check's certificates use them "
+          "(distance() measures only the nearest).")
+      .def(
           "contact",
           [](PyWorld& w, const Eigen::VectorXd& q) {
             w.robot->check_q(q);

@@ -18,6 +18,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <optional>
 #include <filesystem>
 #include <fstream>
@@ -126,6 +127,33 @@ Geom make_geometry(const Shape& s, const std::string& what, bool convex_if_near 
   }
 }
 
+// A rectangle-swept sphere that contains a primitive, in the shape's frame (FCL's RSS: axis
+// columns along the rectangle's long side, its short side and its normal; To its corner): a
+// sphere is a point swept, a capsule a segment, a cylinder lies inside the capsule of its axis,
+// a box inside its mid-plane rectangle (the two longest sides) swept by half its shortest side.
+fcl::RSSd primitive_rss(const Shape& s) {
+  fcl::RSSd r;
+  r.axis.setIdentity();
+  r.To.setZero();
+  r.l[0] = r.l[1] = 0;
+  r.r = s.radius;
+  if (s.kind == Shape::Kind::Capsule || s.kind == Shape::Kind::Cylinder) {
+    r.axis.col(0) = Eigen::Vector3d::UnitZ(), r.axis.col(1) = Eigen::Vector3d::UnitX(),
+    r.axis.col(2) = Eigen::Vector3d::UnitY();
+    r.To = Eigen::Vector3d(0, 0, -0.5 * s.length);
+    r.l[0] = s.length;
+  } else if (s.kind == Shape::Kind::Box) {
+    std::array<int, 3> ax{0, 1, 2};
+    std::sort(ax.begin(), ax.end(), [&](int a, int b) { return s.size(a) > s.size(b); });
+    const Eigen::Vector3d e0 = Eigen::Vector3d::Unit(ax[0]), e1 = Eigen::Vector3d::Unit(ax[1]);
+    r.axis.col(0) = e0, r.axis.col(1) = e1, r.axis.col(2) = e0.cross(e1);
+    r.To = -0.5 * s.size(ax[0]) * e0 - 0.5 * s.size(ax[1]) * e1;
+    r.l[0] = s.size(ax[0]), r.l[1] = s.size(ax[1]);
+    r.r = 0.5 * s.size(ax[2]);
+  }
+  return r;
+}
+
 // A collision object whose bounding box is padded by the clearance, so that the broadphase
 // reports every pair closer than it.
 class PaddedObject : public fcl::CollisionObjectd {
@@ -148,9 +176,10 @@ bool aabb_near(const fcl::AABBd& a, const fcl::AABBd& b, double pad) {
 // Narrowphase: the pair's distance, 0 when the shapes overlap. rel_err > 0: a lower bound within
 // that relative error (FCL prunes the bounding-volume pairs that cannot bring the distance below
 // (1 + rel_err)⁻¹ of the best found, so the best found divided by 1 + rel_err bounds it from below).
-// at_least: only whether the distance reaches it is wanted; between two meshes FCL's traversal
-// then starts from that bound as the best found, so it prunes every bounding-volume pair that
-// cannot come closer (most of them), and a result at the bound means "at least at_least".
+// at_least: only whether the distance reaches it is wanted; for a mesh (against a mesh or any
+// shape) FCL's traversal then starts from that bound as the best found, so it prunes every
+// bounding-volume pair that cannot come closer (most of them), and a result at the bound means
+// "at least at_least".
 double pair_distance(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b, double rel_err = 0,
                      double at_least = INFINITY) {
   // Two convex shapes or two meshes: the distance first, and the collision test only when it
@@ -162,6 +191,8 @@ double pair_distance(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd
   constexpr double kOverlapGuard = 0.01;  // m
   const bool convex = a->getNodeType() == fcl::GEOM_CONVEX && b->getNodeType() == fcl::GEOM_CONVEX;
   const bool meshes = a->getObjectType() == fcl::OT_BVH && b->getObjectType() == fcl::OT_BVH;
+  // A mesh against anything: FCL's traversal prunes from the result's starting distance.
+  const bool traversal = a->getObjectType() == fcl::OT_BVH || b->getObjectType() == fcl::OT_BVH;
   auto overlap = [&] {
     if (!aabb_near(a->getAABB(), b->getAABB(), 0)) return false;  // disjoint boxes cannot overlap
     fcl::CollisionRequestd creq;
@@ -176,9 +207,9 @@ double pair_distance(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd
   dreq.rel_err = rel_err;
   fcl::DistanceResultd dres;
   const double cap = at_least * (1 + rel_err);
-  if (meshes && std::isfinite(at_least)) dres.min_distance = cap;
+  if (traversal && std::isfinite(at_least)) dres.min_distance = cap;
   const double raw = fcl::distance(a, b, dreq, dres);
-  if (meshes && raw >= cap) return at_least;  // nothing closer than the cap: at least at_least
+  if (traversal && raw >= cap) return at_least;  // nothing closer than the cap: at least at_least
   const double d = std::max(0.0, raw) / (1 + rel_err);
   if ((convex || meshes) && d < kOverlapGuard && overlap()) return 0.0;
   return d;
@@ -236,7 +267,16 @@ constexpr size_t kLinearScanMax = 64;
 }  // namespace
 
 struct CollisionQuery::State {
+  struct Candidate {
+    double lb;  // a lower bound of the shape pair's distance
+    int p, ka, kb;
+  };
+  std::vector<Candidate> candidates;                            // distance()'s shape pairs
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;  // per robot shape
+  // Per hull shape that keeps its mesh's triangles (BodyShape::mesh_bvh): that mesh, placed as
+  // the hull when measured against a mesh that is not convex. Built once (FCL's object
+  // constructor recomputes the geometry's bounds, a pass over every vertex).
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> mesh_objects;
   std::vector<Eigen::Vector3d> centre;                          // its bounding sphere's centre
   std::vector<fcl::AABBd> body_box;
   std::vector<Frame> frames;
@@ -332,6 +372,9 @@ CollisionWorld::CollisionWorld(const Robot& robot, std::vector<Obstacle> obstacl
         added.hull = vertex_hull(sh);
         const auto& v = added.hull->getVertices();  // the rss contains the hull, so the mesh
         fcl::fit(v.data(), static_cast<int>(v.size()), added.rss);
+        added.has_rss = true;
+      } else {
+        added.rss = primitive_rss(sh);
         added.has_rss = true;
       }
     }
@@ -648,6 +691,8 @@ CollisionQuery::CollisionQuery(const CollisionWorld& w) : world_(&w), s_(std::ma
   for (const auto& sh : I.shapes) {
     s_->objects.push_back(std::make_unique<fcl::CollisionObjectd>(sh.geom));
     s_->objects.back()->setUserData(nullptr);  // FCL leaves it uninitialized; null = robot object
+    s_->mesh_objects.push_back(sh.mesh_bvh ? std::make_unique<fcl::CollisionObjectd>(sh.mesh_bvh) : nullptr);
+    if (sh.mesh_bvh) s_->mesh_objects.back()->setUserData(nullptr);
   }
   s_->centre.resize(I.shapes.size());
   s_->body_box.resize(I.by_body.size());
@@ -792,6 +837,36 @@ bool CollisionQuery::collides(const double* q, Contact* c) {
   return false;
 }
 
+double CollisionQuery::lower_bound(int ka, int kb) const {
+  const auto& I = world_->impl();
+  // Bounding spheres and world-aligned boxes (cheap), then the swept rectangles (far tighter
+  // around long links and large meshes, and a fraction of GJK's cost).
+  const fcl::AABBd &A = s_->objects[ka]->getAABB(), &Bx = s_->objects[kb]->getAABB();
+  const double box_gap = (A.min_ - Bx.max_).cwiseMax(Bx.min_ - A.max_).cwiseMax(0.0).norm();
+  const double sphere_gap =
+      (s_->centre[ka] - s_->centre[kb]).norm() - I.shapes[ka].geom->aabb_radius - I.shapes[kb].geom->aabb_radius;
+  const double lb = std::max(box_gap, sphere_gap);
+  if (!I.shapes[ka].has_rss || !I.shapes[kb].has_rss) return lb;
+  const Eigen::Isometry3d rel =
+      s_->objects[ka]->getTransform().inverse(Eigen::Isometry) * s_->objects[kb]->getTransform();
+  return std::max(lb, fcl::distance(rel.linear(), rel.translation(), I.shapes[ka].rss, I.shapes[kb].rss));
+}
+
+double CollisionQuery::shape_pair_distance(int ka, int kb, double rel_err, double at_least) const {
+  const auto& I = world_->impl();
+  // A mesh that is not convex against a hull: the hull's own triangles (mesh to mesh).
+  const fcl::CollisionObjectd *oa = s_->objects[ka].get(), *ob = s_->objects[kb].get();
+  auto triangles = [&](int k, const fcl::CollisionObjectd* o) {
+    fcl::CollisionObjectd& m = *s_->mesh_objects[k];
+    m.setTransform(o->getTransform());
+    m.computeAABB();
+    return &m;
+  };
+  if (I.shapes[ka].hull && I.shapes[kb].mesh_bvh) ob = triangles(kb, ob);
+  if (I.shapes[kb].hull && I.shapes[ka].mesh_bvh) oa = triangles(ka, oa);
+  return pair_distance(oa, ob, rel_err, at_least);
+}
+
 void CollisionQuery::clearances(const double* q, double* env, double* pair, double rel_err) {
   clearances_at_least(q, env, pair, rel_err, nullptr, nullptr);
 }
@@ -827,63 +902,56 @@ void CollisionQuery::clearances_at_least(const double* q, double* env, double* p
       I.manager.distance(s_->objects[k].get(), &h, dist_callback);
       env[b] = std::min(env[b], h.best);
     }
+  // Per self pair, its shape pairs nearest bound first: the first measured gives the pair a
+  // small distance early, which prunes the others (a mesh's traversal starts from it).
+  auto& cand = s_->candidates;
   for (size_t p = 0; p < w.self_pairs().size(); ++p) {
-    for (const auto& [ka, kb] : I.pair_shapes[p]) {
-        // What this shape pair must be measured below: the certificate's need, or the pair's
-        // smallest distance so far (its other shape pairs): a shape pair at least that far
-        // changes nothing, and the mesh traversal prunes from it (per-pair caching of the best).
-        const double need = enough_pair ? std::min(enough_pair[p], pair[p]) : pair[p];
-        if (enough_pair || std::isfinite(need)) {
-          // the larger of two lower bounds: bounding spheres, world-aligned boxes
-          const fcl::AABBd &A = s_->objects[ka]->getAABB(), &Bx = s_->objects[kb]->getAABB();
-          const double box_gap = (A.min_ - Bx.max_).cwiseMax(Bx.min_ - A.max_).cwiseMax(0.0).norm();
-          const double lb = std::max(box_gap, sphere_gap(ka, s_->centre[kb], I.shapes[kb].geom->aabb_radius));
-          if (lb >= need) {
-            pair[p] = std::min(pair[p], lb);
-            continue;
-          }
-          // Two convex shapes: their swept rectangles, far tighter than spheres and world boxes
-          // around long links, and a fraction of GJK's cost.
-          if (I.shapes[ka].has_rss && I.shapes[kb].has_rss) {
-            const Eigen::Isometry3d rel = s_->objects[ka]->getTransform().inverse(Eigen::Isometry) *
-                                          s_->objects[kb]->getTransform();
-            const double rss_gap = fcl::distance(rel.linear(), rel.translation(), I.shapes[ka].rss, I.shapes[kb].rss);
-            if (rss_gap >= need) {
-              pair[p] = std::min(pair[p], rss_gap);
-              continue;
-            }
-          }
-        }
-        // A mesh that is not convex against a hull: the hull's own triangles (mesh to mesh).
-        const fcl::CollisionObjectd *oa = s_->objects[ka].get(), *ob = s_->objects[kb].get();
-        std::optional<fcl::CollisionObjectd> ta, tb;
-        if (I.shapes[ka].hull && I.shapes[kb].mesh_bvh) tb.emplace(I.shapes[kb].mesh_bvh, ob->getTransform()), ob = &*tb;
-        if (I.shapes[kb].hull && I.shapes[ka].mesh_bvh) ta.emplace(I.shapes[ka].mesh_bvh, oa->getTransform()), oa = &*ta;
-        pair[p] = std::min(pair[p], pair_distance(oa, ob, rel_err, need));
+    cand.clear();
+    for (const auto& [ka, kb] : I.pair_shapes[p]) cand.push_back({lower_bound(ka, kb), static_cast<int>(p), ka, kb});
+    std::sort(cand.begin(), cand.end(), [](const State::Candidate& x, const State::Candidate& y) { return x.lb < y.lb; });
+    for (const auto& x : cand) {
+      // What this shape pair must be measured below: the certificate's need, or the pair's
+      // smallest distance so far (its other shape pairs): a shape pair whose bound reaches it
+      // changes nothing, nor do the ones after it (farther bounds).
+      const double need = enough_pair ? std::min(enough_pair[p], pair[p]) : pair[p];
+      if (x.lb >= need) {
+        pair[p] = std::min(pair[p], x.lb);
+        break;
       }
+      pair[p] = std::min(pair[p], shape_pair_distance(x.ka, x.kb, rel_err, need));
+    }
   }
 }
 
 double CollisionQuery::distance(const double* q, Contact* c) {
+  // Only the smallest distance is wanted: the shape pairs are measured in the order of their
+  // lower bounds (bounding spheres, boxes, swept rectangles), each from the smallest distance
+  // found so far (a mesh's traversal prunes every bounding volume beyond it), and the pairs
+  // whose bound reaches it are not measured: they cannot be nearer.
   const CollisionWorld& w = *world_;
-  const int B = w.robot().n() + 1;
-  std::vector<double> env(B), pair(w.self_pairs().size());
-  clearances(q, env.data(), pair.data());
   double best = INFINITY;
   Contact bc;
-  if (w.active() && !w.obstacles().empty()) {
-    // Which obstacle: recomputed for the nearest body only (clearances keeps minima).
-    for (int b = 0; b < B; ++b)
-      if (env[b] < best) best = env[b], bc = Contact{b, -1, -1, env[b]};
-    if (bc.valid()) {
-      const auto& I = w.impl();
+  if (c) *c = bc;
+  if (!w.active()) return best;
+  place(q);
+  const auto& I = w.impl();
+  if (!w.obstacles().empty())
+    for (size_t k = 0; k < I.shapes.size(); ++k) {
       DistData h;
-      for (int k : I.by_body[bc.body]) I.manager.distance(s_->objects[k].get(), &h, dist_callback);
-      bc.obstacle = h.obstacle;
+      h.best = best;
+      I.manager.distance(s_->objects[k].get(), &h, dist_callback);
+      if (h.obstacle >= 0 && h.best < best) best = h.best, bc = Contact{I.shapes[k].body, h.obstacle, -1, best};
     }
+  auto& cand = s_->candidates;
+  cand.clear();
+  for (size_t p = 0; p < w.self_pairs().size(); ++p)
+    for (const auto& [ka, kb] : I.pair_shapes[p]) cand.push_back({lower_bound(ka, kb), static_cast<int>(p), ka, kb});
+  std::sort(cand.begin(), cand.end(), [](const State::Candidate& x, const State::Candidate& y) { return x.lb < y.lb; });
+  for (const auto& x : cand) {
+    if (x.lb >= best || best <= 0) break;
+    const double d = shape_pair_distance(x.ka, x.kb, 0, best);
+    if (d < best) best = d, bc = Contact{w.self_pairs()[x.p].first, -1, w.self_pairs()[x.p].second, d};
   }
-  for (size_t p = 0; p < pair.size(); ++p)
-    if (pair[p] < best) best = pair[p], bc = Contact{w.self_pairs()[p].first, -1, w.self_pairs()[p].second, pair[p]};
   if (c) *c = bc;
   return best;
 }

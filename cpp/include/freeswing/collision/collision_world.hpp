@@ -152,6 +152,10 @@ class CollisionQuery {
 
  private:
   void place(const double* q);
+  // After place(): a lower bound of the distance between robot shapes ka and kb, and their
+  // distance (pair_distance's rel_err and at_least).
+  double lower_bound(int ka, int kb) const;
+  double shape_pair_distance(int ka, int kb, double rel_err, double at_least) const;
   friend class CollisionWorld;
   const CollisionWorld* world_;
   struct State;
