@@ -152,3 +152,100 @@ class CoalContacts:
             if frozenset((a, b)) not in self.allowed:
                 pairs.add((a, b))
         return pairs
+
+
+class CoalDistances:
+    """An independent distance of a chain's self pairs: coal (through Pinocchio's geometry of the
+    whole URDF, other joints at zero) on the geometry freeswing's world `world` measures, pair by
+    pair: a link mesh freeswing checks as its convex hull (world.bodies' `convex`) is coal's hull
+    of it (`buildConvexHull`), except against a mesh that is not convex, where both are the
+    triangles; every other mesh is coal's triangle mesh (its BVH); primitives are coal's.
+    pairs(q) gives, per world.self_pairs entry, the smallest coal distance (m, clamped at 0) over
+    its geometry pairs; collides(q) whether coal finds any of them in contact."""
+
+    def __init__(self, rel, robot, world):
+        import os
+
+        import coal
+        import numpy as np
+        import pinocchio as pin
+
+        robots_dir = str(erd_path(rel)).split("/robots/")[0]
+        pkg = os.path.dirname(robots_dir)
+        self.pin, self.coal, self.np = pin, coal, np
+        self.model = pin.buildModelFromUrdf(str(erd_path(rel)))
+        self.geom = pin.buildGeomFromUrdf(self.model, str(erd_path(rel)), pin.COLLISION, [pkg, os.path.dirname(pkg)])
+        self.data, self.gdata = self.model.createData(), pin.GeometryData(self.geom)
+        self.joints = [self.model.joints[self.model.getJointId(lb)] for lb in robot.joint_labels]
+        body, convex = {}, {}
+        for b, bd in enumerate(world.bodies):
+            for s in bd["shapes"]:
+                link = s.get("link", bd["name"])
+                body[link] = b
+                if s["kind"] == "mesh":
+                    convex[(link, os.path.basename(s["file"]))] = s["convex"]
+        names = [bd["name"] for bd in world.bodies]
+        index = {frozenset((names.index(a), names.index(b))): p for p, (a, b) in enumerate(world.self_pairs)}
+        allowed = {frozenset((a, b)) for a, b, _ in world.allowed_pairs}
+        # Per geometry: (its triangles or primitive, its hull or None, whether it is a mesh that is not convex).
+        self.shapes = []
+        for g in self.geom.geometryObjects:
+            link = self.model.frames[g.parentFrame].name
+            mesh = isinstance(g.geometry, coal.BVHModelBase)
+            hull = None
+            if mesh and convex[(link, os.path.basename(g.meshPath))]:
+                g.geometry.buildConvexHull(True, "Qt")
+                hull = g.geometry.convex
+            self.shapes.append((link, g.geometry, hull, mesh and hull is None))
+        self.pairs_of = []  # (geometry i, geometry j, self pair index)
+        for i in range(len(self.shapes)):
+            for j in range(i + 1, len(self.shapes)):
+                li, lj = self.shapes[i][0], self.shapes[j][0]
+                bi, bj = body.get(li), body.get(lj)
+                if bi is None or bj is None or bi == bj or frozenset((li, lj)) in allowed:
+                    continue
+                p = index.get(frozenset((bi, bj)))
+                if p is not None:
+                    self.pairs_of.append((i, j, p))
+        self.n_pairs = len(world.self_pairs)
+
+    def _place(self, q):
+        pin, np = self.pin, self.np
+        qp = pin.neutral(self.model)
+        for j, x in zip(self.joints, q):
+            if j.nq == 2:  # continuous: (cos, sin)
+                qp[j.idx_q], qp[j.idx_q + 1] = np.cos(x), np.sin(x)
+            else:
+                qp[j.idx_q] = x
+        pin.updateGeometryPlacements(self.model, self.data, self.geom, self.gdata, qp)
+
+    def _geometry(self, i, j):
+        _, gi, hi, _ = self.shapes[i]
+        _, gj, hj, _ = self.shapes[j]
+        tri_i, tri_j = self.shapes[i][3], self.shapes[j][3]  # meshes that are not convex
+        return (hi if hi is not None and not tri_j else gi), (hj if hj is not None and not tri_i else gj)
+
+    def _tf(self, k):
+        M = self.gdata.oMg[k]
+        return self.coal.Transform3s(M.rotation, M.translation)
+
+    def pairs(self, q):
+        coal, np = self.coal, self.np
+        self._place(q)
+        out = np.full(self.n_pairs, np.inf)
+        for i, j, p in self.pairs_of:
+            gi, gj = self._geometry(i, j)
+            res = coal.DistanceResult()
+            d = coal.distance(gi, self._tf(i), gj, self._tf(j), coal.DistanceRequest(), res)
+            out[p] = min(out[p], max(d, 0.0))
+        return out
+
+    def collides(self, q):
+        coal = self.coal
+        self._place(q)
+        for i, j, _ in self.pairs_of:
+            gi, gj = self._geometry(i, j)
+            res = coal.CollisionResult()
+            if coal.collide(gi, self._tf(i), gj, self._tf(j), coal.CollisionRequest(), res):
+                return True
+        return False

@@ -488,7 +488,9 @@ void CollisionWorld::build_self_pairs(const CollisionSettings& s) {
       if (!why.count(k)) open.push_back(k);
     // Cache key: the URDF's bytes, the posed shapes (chain, off-chain joints), the open pairs,
     // the samples and the seed.
-    std::uint64_t h = detail::fnv1a("freeswing-acm-v1");
+    // v2: Collada meshes read as authored (v1 turned Z_UP ones to assimp's Y_UP, which the
+    // bounds' radius below did not see).
+    std::uint64_t h = detail::fnv1a("freeswing-acm-v2");
     {
       std::ifstream f(robot_.source(), std::ios::binary);
       std::ostringstream ss;
@@ -496,7 +498,8 @@ void CollisionWorld::build_self_pairs(const CollisionSettings& s) {
       h = detail::fnv1a(ss.str(), h);
       std::ostringstream o;
       o.precision(17);
-      for (const auto& sh : I.shapes) o << sh.body << ' ' << sh.link << ' ' << sh.pose.matrix() << ' ' << sh.geom->aabb_radius << '\n';
+      for (const auto& sh : I.shapes) o << sh.body << ' ' << sh.link << ' ' << sh.pose.matrix() << ' ' << sh.geom->aabb_radius << ' '
+                                     << sh.geom->aabb_center.transpose() << '\n';
       for (const auto& k : open) o << k.first << ' ' << k.second << '\n';
       for (const Joint& j : robot_.joints()) o << j.lower << ' ' << j.upper << '\n';
       o << s.matrix_samples << ' ' << kMatrixSeed;

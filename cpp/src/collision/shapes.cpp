@@ -2,6 +2,7 @@
 #include "freeswing/collision/shapes.hpp"
 
 #include <assimp/Importer.hpp>
+#include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -63,6 +64,10 @@ Shape Shape::mesh(const std::string& file, const Eigen::Vector3d& scale, const E
   std::string ext = std::filesystem::path(file).extension().string();
   if (!ext.empty()) ext.erase(0, 1);
   Assimp::Importer imp;
+  // Vertices as authored, z up as in the URDF: assimp would turn a Collada file's Z_UP scene
+  // into its own Y_UP convention (a rotation on the root node). MoveIt (geometric_shapes) and
+  // coal read them so; Baxter's torso and pedestal are such files. Unit scaling still applies.
+  imp.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   const aiScene* sc = imp.ReadFileFromMemory(bytes.data(), bytes.size(),
                                              aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
                                                  aiProcess_PreTransformVertices,
