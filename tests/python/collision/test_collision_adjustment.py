@@ -175,3 +175,80 @@ def test_closest_approach_of_both_stages_is_reported(small, bupt):
         # The closest approach, measured to 5 % + 1 mm over the samples (docs/collision.md), at
         # a configuration it names: FCL's distance of the written series is within that.
         assert rep["min_distance_m"] <= d.min() * 1.05 + 1e-3 + 1e-9
+
+
+def capsule_shell_stl(path, a, b, radius, n=24, rings=6):
+    """A closed triangle mesh of the capsule surface of `radius` around segment a-b (ASCII STL).
+    Returns the facets' nearest approach to the axis (the polygon's apothem)."""
+    length = np.linalg.norm(b - a)
+    u = (b - a) / length
+    v = np.cross(u, [0, 0, 1.0])
+    v /= np.linalg.norm(v)
+    w = np.cross(u, v)
+    prof = [(-radius * np.cos(t), radius * np.sin(t)) for t in np.linspace(0, np.pi / 2, rings + 1)]
+    prof += [(length + radius * np.sin(t), radius * np.cos(t)) for t in np.linspace(0, np.pi / 2, rings + 1)]
+    phis = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    R = [[a + x * u + r * (np.cos(p) * v + np.sin(p) * w) for p in phis] for x, r in prof]
+    tris = []
+    for i in range(len(R) - 1):
+        for j in range(n):
+            p00, p01, p10, p11 = R[i][j], R[i][(j + 1) % n], R[i + 1][j], R[i + 1][(j + 1) % n]
+            tris += [(p00, p10, p11), (p00, p11, p01)]
+    tris = [t for t in tris if np.linalg.norm(np.cross(t[1] - t[0], t[2] - t[0])) > 1e-12]  # the poles
+    with open(path, "w") as f:
+        f.write("solid shell\n")
+        for t in tris:
+            f.write("facet normal 0 0 0\nouter loop\n" + "".join(f"vertex {p[0]:.9f} {p[1]:.9f} {p[2]:.9f}\n" for p in t)
+                    + "endloop\nendfacet\n")
+        f.write("endsolid shell\n")
+    return radius * np.cos(np.pi / n)
+
+
+@pytest.mark.slow
+def test_every_passive_motion_colliding_is_infeasible_naming_each(tmp_path, bupt):
+    """The small truss scenario with the last link L7 shut in a closed shell (a mesh obstacle, a
+    surface) 25 mm off its capsule at failure: every passive-stage motion moves L7, so every
+    motion that reaches the lock angle collides, whatever the controller or active joint. The
+    treatment ends infeasible (exit 3), its message naming each such motion's time and pair; the
+    motion kept and written is one of them, and its contact at the reported time is checked with
+    numpy (L7's capsule against the shell's facets), free before it."""
+    F = bupt.joint_frames(Q_FAIL)
+    a, b = F[6][:3, 3], F[7][:3, 3]  # L7's capsule axis at failure
+    outer = R_LINK + 0.025
+    inner = capsule_shell_stl(tmp_path / "shell.stl", a, b, outer)
+    # L7 fixed to the end-effector: the lock-angle study's configurations (the pose at failure) keep it inside.
+    s, res = run(write(tmp_path, obstacles="  - {name: shell, mesh: {file: shell.stl}}\ncollision: {self: false}"))
+    assert s["exit_code"] == 3 and s["status"] == "infeasible", s["message"]
+    msg = s["message"]
+    assert msg.startswith("adjustment: no controller brings J2 to rest"), msg
+    hits = re.findall(r"\[([a-z-]+), active (J\d), closest [0-9.e+-]+ deg\] the passive-stage motion collides at "
+                      r"t = ([0-9.e+-]+) s: link (L\d) and obstacle 'shell'", msg)
+    earlier = re.findall(r"([a-z-]+)/(J\d) at [0-9.e+-]+ deg \(the passive-stage motion collides at t = ([0-9.e+-]+) s: "
+                         r"link (L\d) and obstacle 'shell'\)", msg)
+    # Several controllers and active joints reach, and every one of them collides: no attempt of
+    # the final round reached and was clear (an attempt's message is a refusal or a collision).
+    assert len({c for c, *_ in hits + earlier}) >= 2 and len({j for _, j, *_ in hits + earlier}) >= 2, msg
+    for at in s["adjustment"]["attempts"]:
+        assert at["message"], at
+    # The kept motion is one that collides: its certified contact is the summary's.
+    rep = s["collision"]["passive_stage"]
+    assert rep["ok"] is False and rep["pair"] == "link L7 and obstacle 'shell'"
+    tc = rep["time_s"]
+    assert any(float(t) == pytest.approx(tc, rel=1e-5) for *_, t, _ in hits + earlier)
+    t, Q = whole_arm_qs(table_columns(res.tables())["adjust_passive.csv"])
+    np.testing.assert_allclose(Q[0], Q_FAIL, atol=1e-9)
+
+    def reach(q):  # how far L7's capsule reaches from the shell's axis (numpy, 401 points on its axis)
+        G = bupt.joint_frames(q)
+        pts = G[6][:3, 3] + np.linspace(0, 1, 401)[:, None] * (G[7][:3, 3] - G[6][:3, 3])
+        u = b - a
+        f = np.clip((pts - a) @ u / (u @ u), 0, 1)
+        return np.linalg.norm(a + f[:, None] * u - pts, axis=1).max() + R_LINK
+
+    assert reach(Q_FAIL) == pytest.approx(R_LINK, abs=1e-9)  # free at failure: 25 mm inside
+    for q in Q[t < tc - 1e-9]:
+        assert reach(q) <= outer + 1e-9  # inside the shell's vertices before the contact
+    qc = np.array([np.interp(tc, t, Q[:, j]) for j in range(7)])
+    assert inner - 2e-3 <= reach(qc) <= outer + 2e-3  # on the shell at the reported time
+    # and the arm does leave it later: a real contact, not a graze
+    assert max(reach(q) for q in Q) > outer + 0.01
