@@ -186,7 +186,9 @@ double nearest_in(const AngleIntervals& v, double target) {
 // o.collision, certified between the samples. A contact refuses the attempt, naming the time
 // and the pair, so that the next attempt is tried.
 constexpr const char* kCollides = "the passive-stage motion collides at t = ";
-void judge_collision(const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAttempt& at) {
+constexpr const char* kHealthyCollides = "the healthy-joint stage collides at t = ";
+void judge_healthy(const Robot& robot, const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAttempt& at);
+void judge_collision(const Robot& robot, const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAttempt& at) {
   if (!o.collision || !o.collision->active() || !at.reached) return;
   const Series& S = tr.passive.series;
   const int n = static_cast<int>(tr.q_failure.size());
@@ -198,14 +200,53 @@ void judge_collision(const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAtt
       Q[m](tr.active) = S.qa[m], Q[m](tr.failed) = S.qp[m];
   tr.passive_collision = check_motion(*o.collision, S.t, Q);
   tr.passive_collision_checked = true;
-  if (tr.passive_collision.ok) return;
+  if (tr.passive_collision.ok) {
+    if (o.healthy_final) judge_healthy(robot, o, tr, at);
+    return;
+  }
   std::ostringstream m;
   m << kCollides << tr.passive_collision.time << " s: " << tr.passive_collision.pair;
   at.reached = false;
   at.message = m.str();
 }
 
-bool collided(const ActiveAttempt& at) { return at.message.rfind(kCollides, 0) == 0; }
+// The healthy-joint stage from the attempt's braked state, to the final configuration the
+// caller chooses for it (AdjustmentOptions::healthy_final), against o.collision: a contact
+// refuses the attempt as a passive-stage one does, so that the next attempt (or, in the
+// treatment, another lock angle) is tried. A healthy motion that cannot keep the limits is left
+// to the caller (not judged here: it says why).
+void judge_healthy(const Robot& robot, const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAttempt& at) {
+  const Eigen::VectorXd fq = o.healthy_final(tr);
+  if (!fq.size()) return;
+  AdjustmentResult h;  // what run_healthy_stage reads of the braked state
+  h.failed = tr.failed, h.lock_angle = tr.lock_angle, h.q_post_brake = tr.q_post_brake;
+  h.pose_at_failure = tr.pose_at_failure, h.passive_options = tr.passive_options, h.limits = tr.limits;
+  run_healthy_stage(robot, fq, "judged", o, h);
+  if (!h.healthy.refusal.empty() || h.healthy.t.empty()) return;
+  const int n = robot.n();
+  std::vector<Eigen::VectorXd> Q;
+  Q.reserve(h.healthy.t.size());
+  for (size_t m = 0; m < h.healthy.t.size(); ++m) Q.push_back(Eigen::Map<const Eigen::VectorXd>(&h.healthy.Q[m * n], n));
+  tr.healthy_collision = check_motion(*o.collision, h.healthy.t, Q);
+  tr.healthy_collision_checked = true;
+  tr.healthy_judged_from = fq;
+  // The series is kept either way: the caller's own healthy stage from the same final
+  // configuration is this one, and a refused one is the finding.
+  tr.healthy = std::move(h.healthy);
+  tr.final_q = std::move(h.final_q), tr.final_q_source = h.final_q_source;
+  tr.healthy_done = h.healthy_done, tr.q_final = std::move(h.q_final);
+  tr.ee_position_error = h.ee_position_error, tr.ee_attitude_error = h.ee_attitude_error;
+  if (tr.healthy_collision.ok) return;
+  std::ostringstream m;
+  m << kHealthyCollides << tr.healthy_collision.time << " s: " << tr.healthy_collision.pair;
+  at.reached = false;
+  at.message = m.str();
+}
+
+// Refused for a collision of either stage (the next attempt is tried).
+bool collided(const ActiveAttempt& at) {
+  return at.message.rfind(kCollides, 0) == 0 || at.message.rfind(kHealthyCollides, 0) == 0;
+}
 
 }  // namespace
 
@@ -261,7 +302,7 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
       }
       // Only a motion that would be chosen is checked (not the warm starts of several joints).
       if (!several && at.reached && (!best || at.passive_settle_time < best->passive.passive_settle_time))
-        judge_collision(o, tr, at);
+        judge_collision(robot, o, tr, at);
       attempts.push_back(at);
       if (!at.reached && at.message.rfind("the passive joint did not settle", 0) == 0 && !unsettled)
         unsettled = tr;
@@ -324,37 +365,64 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
       }
     }
   }
+  // auto: cruise reached the target but was refused for a collision. ocp is then not tried at
+  // this target: it knows no obstacles either and costs about ten cruise runs; the treatment
+  // tries another lock angle instead (docs/dynamics.md, "When auto tries several joints").
+  std::string cruise_collided;
   for (const ControllerInfo* multi : multis) {
     if (best && !several) break;  // auto: a single joint (or an earlier several-joint motion) reaches
-    const std::vector<int>& set = several_set;
-    ActiveAttempt at;
-    at.controller = multi->spec.name;
-    at.active = set.front();
-    at.joints = set;
-    if (!out_of_reach.empty()) {
-      at.message = out_of_reach;
+    std::vector<int> set = several_set;
+    // cruise's passive-stage motion with a self contact of bodies a < b: only the joints a+1..b
+    // set their relative pose, so cruise without them cannot bring that pair into contact; it is
+    // tried again without them (at most twice), while the joint stays cyclic with the rest.
+    for (int fewer_round = 0;; ++fewer_round) {
+      ActiveAttempt at;
+      at.controller = multi->spec.name;
+      at.active = set.front();
+      at.joints = set;
+      if (!out_of_reach.empty()) {
+        at.message = out_of_reach;
+        attempts.push_back(at);
+        break;
+      }
+      if (auto_multi && !cruise_collided.empty() && multi->spec.name != "cruise") {
+        at.message = "not tried: " + cruise_collided;
+        attempts.push_back(at);
+        break;
+      }
+      AdjustmentResult tr;
+      run_several_stage(robot, failed, q, dq, set, target, o, *multi, best ? &best->passive : nullptr,
+                        best ? best->active : -1, tr);
+      if (!tr.passive.refusal.empty()) {
+        at.message = tr.passive.refusal;
+      } else {
+        at.reached = tr.passive.settled;
+        at.closest = tr.passive.passive_final;
+        at.passive_settle_time = tr.passive.passive_settle_time;
+      }
+      if (at.reached && (several || !best)) judge_collision(robot, o, tr, at);
+      if (collided(at) && !collides) collides = tr;
+      const bool is_cruise = auto_multi && multi->spec.name == "cruise";
+      if (is_cruise && collided(at) && cruise_collided.empty())
+        cruise_collided = "cruise reaches the target, but its motion collides (" + at.message +
+                          "), so another lock angle is tried instead";
+      const Contact c = tr.passive_collision.contact;
       attempts.push_back(at);
-      continue;
-    }
-    AdjustmentResult tr;
-    run_several_stage(robot, failed, q, dq, set, target, o, *multi, best ? &best->passive : nullptr,
-                      best ? best->active : -1, tr);
-    if (!tr.passive.refusal.empty()) {
-      at.message = tr.passive.refusal;
-    } else {
-      at.reached = tr.passive.settled;
-      at.closest = tr.passive.passive_final;
-      at.passive_settle_time = tr.passive.passive_settle_time;
-    }
-    if (at.reached && (several || !best)) judge_collision(o, tr, at);
-    if (collided(at) && !collides) collides = tr;
-    attempts.push_back(at);
-    // Asked for several joints: the several-joint motion is the answer; auto: it reaches where no single joint did.
-    if (at.reached && (several || !best)) {
-      best = std::move(tr);
-      best_attempt = static_cast<int>(attempts.size()) - 1;
-    } else if (several) {
-      best.reset();
+      // Asked for several joints: the several-joint motion is the answer; auto: it reaches where no single joint did.
+      if (at.reached && (several || !best)) {
+        best = std::move(tr);
+        best_attempt = static_cast<int>(attempts.size()) - 1;
+      } else if (several) {
+        best.reset();
+      }
+      if (best || !is_cruise || fewer_round >= 2 || at.message.rfind(kCollides, 0) != 0 || c.other < 0) break;
+      const int lo_body = std::min(c.body, c.other), hi_body = std::max(c.body, c.other);
+      std::vector<int> fewer;
+      for (int j : set)
+        if (j < lo_body || j >= hi_body) fewer.push_back(j);  // joint j (0-based) moves body j + 1
+      if (fewer.empty() || fewer.size() == set.size() || !passive_cyclic_with(robot, failed, fewer, q, o.gravity, dq))
+        break;
+      set = std::move(fewer);
     }
   }
   // Closest angles of the refused attempts from the bands, where they were computed.
@@ -422,14 +490,21 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   else {
     d << (w.joints.empty() ? ": the earliest brake (" : ": no single joint reaches the target; several at once brake it at (")
       << w.passive_settle_time << " s)" << (w.joints.empty() ? " among the joints that reach the target" : "") << "; passed over:";
+    auto who = [&](const ActiveAttempt& a) {  // controller/J2, or controller/J2+J3+… for several
+      std::string t = a.controller + "/" + (a.joints.empty() ? jn(a.active) : "");
+      for (size_t j = 0; j < a.joints.size(); ++j) t += (j ? "+" : "") + jn(a.joints[j]);
+      return t;
+    };
     for (size_t i = 0; i < attempts.size(); ++i)
       if (static_cast<int>(i) == best_attempt)
         continue;
       else if (!attempts[i].reached)
-        d << " " << attempts[i].controller << "/" << jn(attempts[i].active)
-          << (collided(attempts[i]) ? " (" + attempts[i].message + ")," : " (does not reach),");
+        d << " " << who(attempts[i])
+          << (collided(attempts[i])                             ? " (" + attempts[i].message + "),"
+              : attempts[i].message.rfind("not tried", 0) == 0 ? " (not tried),"
+                                                                : " (does not reach),");
       else
-        d << " " << attempts[i].controller << "/" << jn(attempts[i].active) << " (brakes later, at "
+        d << " " << who(attempts[i]) << " (brakes later, at "
           << attempts[i].passive_settle_time << " s),";
     d.seekp(-1, std::ios_base::end);
     d << " ";

@@ -391,6 +391,9 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // marked unreachable); without bands, the natural rest angle is the only lock angle.
   const bool cyclic = passive_is_cyclic(model);
   AngleIntervals cyclic_band;
+  // Where the joint ends untreated: a cyclic one where it coasts to, another at its angle at
+  // failure (the reference of the re-choice after a collision, below).
+  double rest_angle = s.q_at_failure(k);
   if (cyclic) {
     // The band sets the sweep itself: needed now, whatever the study finds.
     lo.reachable_bands = band_union(compute_bands());
@@ -401,6 +404,7 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
       if (a <= b) cyclic_band.emplace_back(a, b);
     }
     const double rest0 = natural_rest_angle(model, mu);
+    rest_angle = rest0;
     std::ostringstream m;
     m.precision(6);
     if (cyclic_band.empty()) {
@@ -483,7 +487,8 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, opts, out)) return true;
     collided_last_round = collided.size();
     for (const ActiveAttempt& at : out.attempts)
-      if (at.message.rfind("the passive-stage motion collides", 0) == 0) {
+      if (at.message.rfind("the passive-stage motion collides", 0) == 0 ||
+          at.message.rfind("the healthy-joint stage collides", 0) == 0) {
         std::ostringstream m;
         m << at.controller << "/J" << at.active + 1;
         for (size_t j = 1; j < at.joints.size(); ++j) m << "+J" << at.joints[j] + 1;
@@ -491,13 +496,29 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         if (std::none_of(collided.begin(), collided.end(), [&](const Collided& c) { return c.text == m.str(); }))
           collided.push_back({angle, at, m.str()});
       }
-    if (out.passive_collision_checked && !out.passive_collision.ok && !first_collided) first_collided = out;
+    if (((out.passive_collision_checked && !out.passive_collision.ok) ||
+         (out.healthy_collision_checked && !out.healthy_collision.ok)) && !first_collided)
+      first_collided = out;
     // Reached by none: keep the closest attempt's result (if it ran) and say why. One that did
     // not settle ends the treatment; one that reached but collides lets the next options be tried.
     R.message = std::string("adjustment: ") + out.message;
     return out.passive.series.t.size() > 0 && !out.passive.settled;
   };
   double allow_lo = -INFINITY, allow_hi = INFINITY;
+  // The healthy-joint stage is judged within the attempts (AdjustmentOptions::healthy_final):
+  // from an attempt's braked state, to the configuration the treatment would then choose for it
+  // (as the re-choice after the brake below: its angle if the choice stays there, else the
+  // braked angle's own best member), so that a motion whose way back collides is refused while
+  // other motions and angles can still be tried.
+  if (world->active())
+    ao.healthy_final = [&](const AdjustmentResult& r) -> Eigen::VectorXd {
+      LockAngleResult L = R.lock;
+      if (choose_lock_angle(robot, L, r.q_post_brake, lo, allow_lo, allow_hi, true) &&
+          std::abs(L.best_angle - r.target) < 1e-12)
+        return L.best_q;
+      if (choose_lock_angle(robot, L, r.q_post_brake, lo, r.target, r.target, true)) return L.best_q;
+      return {};
+    };
   // What the re-choice's note says of a failed attempt whose kept motion reached but collides.
   auto unless_collides = [&]() -> std::string {
     const AdjustmentResult& a = R.adjustment;
@@ -514,8 +535,14 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   };
   // Re-choose the lock angle within `reach` (the interval nearest the study's angle first) and
   // try once more with `opts`.
-  auto rechoose = [&](AngleIntervals reach, const AdjustmentOptions& opts, const std::string& who) -> bool {
+  // skip: an angle just tried with the same options; chosen again, it is not tried twice.
+  auto rechoose = [&](AngleIntervals reach, const AdjustmentOptions& opts, const std::string& who,
+                      double skip = NAN) -> bool {
     if (reach.empty()) return false;
+    const LockAngleResult lock_before = R.lock;
+    const std::string note_before = R.lock_note;
+    const double reach_lo_before = R.reach_lo, reach_hi_before = R.reach_hi;
+    const double allow_lo_before = allow_lo, allow_hi_before = allow_hi;
     std::sort(reach.begin(), reach.end(), [&](const auto& x, const auto& y) {
       auto d = [&](const std::pair<double, double>& v) {
         return std::abs(std::clamp(R.unrestricted_best_angle, v.first, v.second) - R.unrestricted_best_angle);
@@ -568,6 +595,11 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
       m << "the study's best angle " << R.unrestricted_best_angle * kDegPerRad
         << " deg cannot be reached by " << who << " (the nearest band of reachable angles is ["
         << rlo * kDegPerRad << ", " << rhi * kDegPerRad << "] deg); " << how;
+      if (R.lock.best_angle == skip) {  // the same attempt again: its refusal stands
+        R.lock = lock_before, R.lock_note = note_before, R.reach_lo = reach_lo_before, R.reach_hi = reach_hi_before;
+        allow_lo = allow_lo_before, allow_hi = allow_hi_before;
+        return false;
+      }
       R.lock_note = m.str();
       R.message.clear();
       return attempt(R.lock.best_angle, R.adjustment, opts);
@@ -606,12 +638,73 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     R.lock_note = note0;
     R.reach_lo = reach_lo0, R.reach_hi = reach_hi0;
     allow_lo = -INFINITY, allow_hi = INFINITY;
-    adjusted = attempt(R.lock.best_angle, R.adjustment, ao);
+    const double tried = R.lock.best_angle;
+    adjusted = attempt(tried, R.adjustment, ao);
     if (!adjusted && (!cyclic || !cyclic_band.empty())) {
       const std::string why = R.message;
-      adjusted = rechoose(band_union(bands), ao, "any controller with " + ao.active.text() + " active joints" + unless_collides());
+      adjusted = rechoose(band_union(bands), ao, "any controller with " + ao.active.text() + " active joints" + unless_collides(),
+                          tried);
       if (!adjusted && R.message.empty()) R.message = why;
     }
+  }
+  // Every motion that reaches the chosen angle collides (in either stage): the study chooses
+  // again among set C within the bands the healthy joints reach, less the angles refused so far;
+  // for a cyclic joint only nearer the angle it coasts to than every refused one (the healthy
+  // joints then take the arm less far from its pose). At most kCollisionRechoices more angles.
+  constexpr size_t kCollisionRechoices = 3;
+  std::vector<double> refused_angles;
+  auto collision_refused = [&] {
+    const AdjustmentResult& a = R.adjustment;
+    return (a.passive_collision_checked && !a.passive_collision.ok) ||
+           (a.healthy_collision_checked && !a.healthy_collision.ok);
+  };
+  while (!adjusted && collision_refused() && refused_angles.size() < kCollisionRechoices) {
+    refused_angles.push_back(R.adjustment.target);
+    const Joint& P = robot.joints()[k];
+    AngleIntervals reach = band_union(bands);
+    const double margin = reach.empty() ? 0.0 : 0.5 * kRadPerDeg;  // as the re-choice within a band
+    if (reach.empty()) reach = {{P.lower, P.upper}};
+    double w = INFINITY;  // cyclic: strictly nearer the rest angle
+    if (cyclic)
+      for (double a : refused_angles) w = std::min(w, std::abs(a - rest_angle) - 1e-9);
+    AngleIntervals allowed;  // the bands within the window, less half a step around each refused angle
+    for (const auto& iv : reach) {
+      std::vector<std::pair<double, double>> parts = {
+          {std::max({P.lower, iv.first + margin, rest_angle - w}), std::min({P.upper, iv.second - margin, rest_angle + w})}};
+      for (double a : refused_angles) {
+        std::vector<std::pair<double, double>> cut;
+        for (auto [x, y] : parts) {
+          if (x < a - 0.5 * lo.step) cut.emplace_back(x, std::min(y, a - 0.5 * lo.step));
+          if (y > a + 0.5 * lo.step) cut.emplace_back(std::max(x, a + 0.5 * lo.step), y);
+        }
+        parts = std::move(cut);
+      }
+      for (auto [x, y] : parts)
+        if (x <= y) allowed.emplace_back(x, y);
+    }
+    // Nearest the rest angle first (cyclic), else nearest the study's own angle.
+    const double ref = cyclic ? rest_angle : R.unrestricted_best_angle;
+    std::sort(allowed.begin(), allowed.end(), [&](const auto& x, const auto& y) {
+      auto d = [&](const std::pair<double, double>& v) { return std::abs(std::clamp(ref, v.first, v.second) - ref); };
+      return d(x) < d(y);
+    });
+    LockAngleResult L = R.lock;
+    bool chosen = false;
+    double alo = 0, ahi = 0;
+    for (const auto& iv : allowed)
+      if (choose_lock_angle(robot, L, s.q_at_failure, lo, iv.first, iv.second)) {
+        chosen = true, alo = iv.first, ahi = iv.second;
+        break;
+      }
+    if (!chosen) break;  // no other member of set C: the refusals stand
+    std::ostringstream m;
+    m << "; every motion that reaches " << R.adjustment.target * kDegPerRad << " deg collides, so the angle is "
+      << "chosen again among set C within [" << alo * kDegPerRad << ", " << ahi * kDegPerRad << "] deg";
+    if (cyclic) m << " (nearer " << rest_angle * kDegPerRad << " deg, where " << P.name << " coasts to)";
+    R.lock = std::move(L);
+    R.lock_note += m.str();
+    allow_lo = alo, allow_hi = ahi;
+    adjusted = attempt(R.lock.best_angle, R.adjustment, wider ? ao : paper);
   }
   if (adjusted && R.adjustment.passive.settled) {
     // The configuration is chosen again from where the arm actually is once the passive joint
@@ -639,6 +732,11 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
         choose_lock_angle(robot, R.lock, R.adjustment.q_post_brake, lo, braked_at, braked_at, true);
         break;
       }
+      // The decision is the first round's (why this kind of motion), re-planned at the new angle.
+      std::ostringstream d;
+      d << R.adjustment.decision << "; re-planned at " << R.lock.best_angle * kDegPerRad
+        << " deg, the study's choice from where the brake at " << braked_at * kDegPerRad << " deg left the arm";
+      other.decision = d.str();
       R.adjustment = std::move(other);
     }
   }
@@ -668,11 +766,14 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
     const std::string l = listed(0, collided_last_round);
     if (!l.empty()) R.message += "; earlier, refused for a collision: " + l;
     // The motion written and reported is one that collides, where one did (the finding).
-    if (first_collided && !(R.adjustment.passive_collision_checked && !R.adjustment.passive_collision.ok))
-      R.adjustment = std::move(*first_collided);
+    if (first_collided && !collision_refused()) R.adjustment = std::move(*first_collided);
     if (R.adjustment.passive_collision_checked) {  // the kept motion's contact (R.message names each attempt's)
       RC.passive = R.adjustment.passive_collision;
       RC.passive_pair = RC.passive.pair;
+    }
+    if (R.adjustment.healthy_collision_checked) {  // its way back, judged within the attempts
+      RC.healthy = R.adjustment.healthy_collision;
+      RC.healthy_pair = RC.healthy.pair;
     }
     return R;
   }

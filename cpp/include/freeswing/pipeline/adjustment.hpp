@@ -9,6 +9,7 @@
 //     actually caught, so the end-effector comes back to its pose at failure.
 // The end-effector excursion from the pose at failure is measured in both stages.
 #include <Eigen/Dense>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,8 @@
 #include "freeswing/dynamics/underactuated.hpp"
 
 namespace freeswing {
+
+struct AdjustmentResult;
 
 struct AdjustmentOptions {
   PassiveOptions passive;              // controller, gains, friction, dt, t_max, …
@@ -43,6 +46,12 @@ struct AdjustmentOptions {
   // reaches is judged on its whole-arm motion (certified between samples): one that collides is
   // refused, its message naming the time and the pair, and the next attempt is tried.
   const CollisionWorld* collision = nullptr;
+  // The healthy-joint stage judged within the attempts too (with `collision`): the final
+  // configuration for an attempt's braked state (an empty vector: not judged). An attempt whose
+  // passive motion is clear has its healthy-joint motion run from where it leaves the arm; one
+  // that collides is refused ("the healthy-joint stage collides at t = …: pair", its series kept
+  // in the result as the finding) and the next attempt is tried. Null: not judged here.
+  std::function<Eigen::VectorXd(const AdjustmentResult&)> healthy_final;
 };
 
 // One (controller, active joint) tried by the passive stage, in order.
@@ -78,6 +87,12 @@ struct AdjustmentResult {
   // ok for a chosen motion; the contact of a refused one.
   bool passive_collision_checked = false;
   MotionCheck passive_collision;
+  // The healthy-joint motion from this braked state against AdjustmentOptions::collision, when
+  // AdjustmentOptions::healthy_final judged it within the attempts (healthy: its series, from
+  // healthy_judged_from).
+  bool healthy_collision_checked = false;
+  MotionCheck healthy_collision;
+  Eigen::VectorXd healthy_judged_from;  // the final configuration given to that healthy stage
   std::vector<double> passive_excursion;  // m, end-effector distance from its pose at failure per recorded passive sample
   // Every joint's torque per recorded passive sample (row-major, samples × n, N·m): the active
   // joint's commanded torque; the others' from the full arm's inverse dynamics (KDL RNE) along
