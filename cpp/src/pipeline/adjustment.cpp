@@ -222,7 +222,7 @@ void judge_healthy(const Robot& robot, const AdjustmentOptions& o, AdjustmentRes
   h.failed = tr.failed, h.lock_angle = tr.lock_angle, h.q_post_brake = tr.q_post_brake;
   h.pose_at_failure = tr.pose_at_failure, h.passive_options = tr.passive_options, h.limits = tr.limits;
   run_healthy_stage(robot, fq, "judged", o, h);
-  if (!h.healthy.refusal.empty() || h.healthy.t.empty()) return;
+  if (!h.healthy.refusal.empty() || h.healthy.t.empty() || h.status != 0) return;  // the caller says why
   const int n = robot.n();
   std::vector<Eigen::VectorXd> Q;
   Q.reserve(h.healthy.t.size());

@@ -619,12 +619,14 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   const LockAngleResult lock0 = R.lock;
   const std::string note0 = R.lock_note;
   const double reach_lo0 = R.reach_lo, reach_hi0 = R.reach_hi;
-  bool adjusted = attempt(R.lock.best_angle, R.adjustment, paper);
+  const double tried0 = R.lock.best_angle;
+  bool adjusted = attempt(tried0, R.adjustment, paper);
   if (!adjusted && find_controller(po.controller).spec.settling_scan && !passive_is_cyclic(model)) {
     PassiveOptions ps = paper.passive;
     ps.active_max_velocity = R.limits.velocity(model.active_joint());
     ps.active_max_acceleration = R.limits.acceleration(model.active_joint());
-    adjusted = rechoose(reachable_band(model, ps, 49), paper, po.controller + " with " + R.active_joint + unless_collides());
+    adjusted = rechoose(reachable_band(model, ps, 49), paper, po.controller + " with " + R.active_joint + unless_collides(),
+                        tried0);
   }
   if (adjusted && R.adjustment.passive.settled) R.adjustment.active_spec = ao.active.text();
   if (adjusted && R.adjustment.passive.settled && ao.active.kind == ActiveSpec::Kind::Auto) {
@@ -814,7 +816,14 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   // 3. Healthy-joint stage: a planned motion to the chosen configuration, re-solved at the angle
   // the brake actually caught (within tol_q of the target), so the end-effector returns to T0.
   progress("healthy-joint stage", 0.0);
-  run_healthy_stage(robot, R.lock.best_q, std::string("study (") + to_string(lo.choose) + ")", ao, R.adjustment);
+  // Judged within the attempts from this final configuration: that motion, already checked.
+  const bool judged = R.adjustment.healthy_collision_checked && R.adjustment.healthy_collision.ok &&
+                      R.adjustment.healthy_judged_from.size() == R.lock.best_q.size() &&
+                      R.adjustment.healthy_judged_from == R.lock.best_q;
+  if (judged)
+    R.adjustment.final_q_source = std::string("study (") + to_string(lo.choose) + ")";
+  else
+    run_healthy_stage(robot, R.lock.best_q, std::string("study (") + to_string(lo.choose) + ")", ao, R.adjustment);
   if (!R.adjustment.healthy.refusal.empty()) {  // the motion cannot keep the limits
     R.status = 3;
     R.message = "adjustment: " + R.adjustment.healthy.refusal;
@@ -824,7 +833,9 @@ TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   R.q_final = R.adjustment.q_final;
   const Frame Ff = fk(robot, R.q_final.data());
   const HealthyResult& H = R.adjustment.healthy;
-  if (world->active() && !H.t.empty()) {
+  if (judged) {
+    RC.healthy = R.adjustment.healthy_collision;
+  } else if (world->active() && !H.t.empty()) {
     const int n = robot.n();
     std::vector<Eigen::VectorXd> Q;
     for (size_t m = 0; m < H.t.size(); ++m) Q.push_back(Eigen::Map<const Eigen::VectorXd>(&H.Q[m * n], n));

@@ -4,6 +4,7 @@ one along the healthy stage makes the treatment infeasible (exit 3), the message
 stage, the time and the pair; the contact is checked against the written series with a numpy
 distance (segment to point), and the motion before it is free. Test-sized: the small truss
 scenario of test_collision_treat, with a probe sphere placed on the arm's way."""
+import json
 import re
 
 import numpy as np
@@ -121,39 +122,128 @@ def test_passive_stage_contact_refuses_that_motion(tmp_path, bupt, free_run):
     assert 0 <= s["lock_angle"]["set_b_colliding"] <= expect.sum() and not (A["in_b"] & expect).any()
 
 
-def test_healthy_stage_contact_is_infeasible(tmp_path, bupt, free_run):
-    tp, Qp = passive_qs(free_run["adjust_passive.csv"])
-    t, Q = healthy_qs(free_run["adjust_healthy.csv"])
-    # The probe goes on the point of a capsule axis, over the healthy-stage samples, farthest
-    # from everything the arm occupied before (at failure and along the passive stage)
-    cand, when = [], []
+# J1 alone drives J2, rest to rest: the attempts are pd-shooting and pfl with J1 (test-sized).
+J1_SETTLED = "adjustment: {controller: pd-shooting, dt: 0.004, active: J1, brake: settled}"
+
+
+def scenario(tmp_path, name, obstacles, range_deg=(86, 98), step=2):
+    """The small scenario, J1 alone rest to rest, the study swept over range_deg by step."""
+    p = write(tmp_path, name=name, obstacles=obstacles)
+    text = p.read_text().replace("adjustment: {controller: pd-shooting, dt: 0.004}", J1_SETTLED)
+    text = text.replace("range_deg: [86, 98]", f"range_deg: [{range_deg[0]}, {range_deg[1]}]")
+    p.write_text(text.replace("step_deg: 2,", f"step_deg: {step},"))
+    return p
+
+
+def capsule_points(robot, Q, t):
+    """Points along each capsule axis at every sample, and the time of each."""
+    pts, when = [], []
     for m, q in enumerate(Q):
-        F = bupt.joint_frames(q)
+        F = robot.joint_frames(q)
         for i in CAPSULES:
             for f in np.linspace(0, 1, 11):
-                cand.append(F[i - 1][:3, 3] + f * (F[i][:3, 3] - F[i - 1][:3, 3]))
+                pts.append(F[i - 1][:3, 3] + f * (F[i][:3, 3] - F[i - 1][:3, 3]))
                 when.append(t[m])
-    tips, when = np.array(cand), np.array(when)
-    # (and from the final configuration: the lock-angle study would drop it if the probe hit it)
-    avoid = list(Qp[::10]) + [Q[-1]]
-    segs = [(F[i - 1][:3, 3], F[i][:3, 3]) for q in avoid for F in [bupt.joint_frames(q)] for i in CAPSULES]
-    A, B = (np.array(x) for x in zip(*segs))  # (S, 3) each
+    return np.array(pts), np.array(when)
+
+
+def clearance_from(robot, points, Qs):
+    """Per point: its distance to the nearest capsule axis over the configurations Qs (numpy)."""
+    segs = [(F[i - 1][:3, 3], F[i][:3, 3]) for q in Qs for F in [robot.joint_frames(q)] for i in CAPSULES]
+    A, B = (np.array(x) for x in zip(*segs))
     u = B - A
-    w = np.clip(np.einsum("ksd,sd->ks", tips[:, None, :] - A[None], u) / np.einsum("sd,sd->s", u, u), 0, 1)
-    clear = np.linalg.norm(A[None] + w[..., None] * u[None] - tips[:, None, :], axis=2).min(axis=1)
+    w = np.clip(np.einsum("ksd,sd->ks", points[:, None, :] - A[None], u) / np.einsum("sd,sd->s", u, u), 0, 1)
+    return np.linalg.norm(A[None] + w[..., None] * u[None] - points[:, None, :], axis=2).min(axis=1)
+
+
+def run_adjustment(path):
+    """The treatment of `path` up to the adjustment (no map or tasks): (summary, result)."""
+    from freeswing import _core
+    from freeswing.data import data_dir
+
+    res = _core.treat(str(path), str(data_dir()), stop_after=_core.StopAfter.adjustment)
+    return json.loads(res.summary_json()), res
+
+
+def free_stages(tmp_path, angle):
+    """Where J1 driving J2 to `angle` (the study restricted to it, no obstacles) takes the arm:
+    (passive t, Q), (healthy t, Q) from the written series."""
+    s, res = run_adjustment(scenario(tmp_path, f"free_{angle}.yaml", "  []\ncollision: {self: false}", (angle, angle + 1)))
+    assert s["status"] == "done" and s["lock_angle"]["best_angle_deg"] == angle, s["message"]
+    cols = table_columns(res.tables())
+    return passive_qs(cols["adjust_passive.csv"]), healthy_qs(cols["adjust_healthy.csv"])
+
+
+def probe_on_healthy_way(robot, healthy, avoid, r=R_SMALL, margin=0.02):
+    """A probe centre on a capsule axis along the healthy-stage samples, farthest from every
+    configuration in `avoid` (numpy: at least r + margin off their capsules), and the time the
+    arm is there."""
+    tips, when = capsule_points(robot, healthy[1], healthy[0])
+    clear = clearance_from(robot, tips, avoid)
     k = int(np.argmax(clear))
-    assert clear[k] > R_SMALL + R_LINK + 0.02, clear[k]
-    center = tips[k]
-    s, res = run(write(tmp_path, obstacles=probe(center, R_SMALL) + "\ncollision: {self: false}"))
-    tc, link = check_refusal(s, "the healthy-joint stage")
+    assert clear[k] > r + R_LINK + margin, clear[k]
+    return tips[k], when[k], clear[k]
+
+
+def test_healthy_stage_contact_refuses_the_attempt_and_is_infeasible_when_every_one_collides(tmp_path, bupt):
+    """The study restricted to 94 deg: J1's motion there reaches, its way back strikes a probe
+    put on that way, and no other motion or angle is left: infeasible, the healthy-stage contact
+    named in the message and in the summary's collision report, and the series written is that
+    motion (free before the contact, in it at the time given: numpy)."""
+    (tp, Qp), (t, Q) = free_stages(tmp_path, 94)
+    center, when, clear = probe_on_healthy_way(bupt, (t, Q), list(Qp[::10]) + [Q[-1]])
+    s, res = run_adjustment(scenario(tmp_path, "p.yaml", probe(center, R_SMALL) + "\ncollision: {self: false}", (94, 95)))
+    assert s["exit_code"] == 3 and s["status"] == "infeasible"
+    m = re.search(r"\[pd-shooting, active J1[^]]*\] the healthy-joint stage collides at t = ([0-9.e+-]+) s: "
+                  r"link (L\d) and obstacle 'probe'", s["message"])
+    assert m, s["message"]
+    tc, link = float(m.group(1)), int(m.group(2)[1:])
+    rep = s["collision"]["healthy_stage"]
+    assert rep["ok"] is False and rep["pair"] == f"link L{link} and obstacle 'probe'"
+    assert rep["time_s"] == pytest.approx(tc, rel=1e-5)
     assert s["collision"]["passive_stage"]["ok"] is True
-    assert s["collision"]["passive_stage"]["min_distance_m"] >= clear[k] - R_SMALL - R_LINK - 0.01
     t2, Q2 = healthy_qs(table_columns(res.tables())["adjust_healthy.csv"])
     for q in Q2[t2 < tc]:
         assert min(link_distances(bupt, q, center).values()) >= R_SMALL + R_LINK - 1e-6
     qc = np.array([np.interp(tc, t2, Q2[:, j]) for j in range(7)])
     assert link_distances(bupt, qc, center)[link] <= R_SMALL + R_LINK + 0.02
-    assert tc <= when[k] + 1e-9
+    assert tc <= when + 1e-9
+
+
+@pytest.mark.slow  # about 10-60 s of CPU: the attempts after the refused one
+def test_a_healthy_stage_contact_refuses_the_first_choice_and_a_later_one_is_clear(tmp_path, bupt):
+    """A probe on the way back from the first choice's motion (pd-shooting with J1 to the study's
+    angle, from the free run): that motion is refused for its healthy-stage contact, which the
+    free run's written series confirm (numpy), and the treatment goes on to a motion (another
+    controller, or another angle of set C) whose written series of both stages keep off the probe
+    (numpy), as the treatment's own checks say."""
+    s0, r0 = run_adjustment(scenario(tmp_path, "free.yaml", "  []\ncollision: {self: false}", (94, 100), 6))
+    assert s0["status"] == "done" and "pd-shooting with J1" in s0["adjustment"]["decision"], s0["message"]
+    first = s0["lock_angle"]["best_angle_deg"]
+    cols0 = table_columns(r0.tables())
+    (tp, Qp), (ta, Qa) = passive_qs(cols0["adjust_passive.csv"]), healthy_qs(cols0["adjust_healthy.csv"])
+    center, when, clear = probe_on_healthy_way(bupt, (ta, Qa), list(Qp[::10]) + [Qa[-1]])
+    s, res = run_adjustment(scenario(tmp_path, "p.yaml", probe(center, R_SMALL) + "\ncollision: {self: false}", (94, 100), 6))
+    assert s["exit_code"] == 0, s["message"]
+    d = s["adjustment"]["decision"]
+    m = re.search(r"pd-shooting/J1(?: at ([0-9.]+) deg)? \(the healthy-joint stage collides at t = ([0-9.e+-]+) s: "
+                  r"link (L\d) and obstacle 'probe'\)", d)
+    assert m, d
+    assert m.group(1) is None or float(m.group(1)) == first
+    tc, link = float(m.group(2)), int(m.group(3)[1:])
+    # The refused motion's contact, independently on the free run's series of that motion.
+    qc = np.array([np.interp(tc, ta, Qa[:, j]) for j in range(7)])
+    assert link_distances(bupt, qc, center)[link] <= R_SMALL + R_LINK + 0.02
+    for q in Qa[ta < tc - 0.2]:
+        assert min(link_distances(bupt, q, center).values()) >= R_SMALL + R_LINK - 1e-6
+    # The motion chosen keeps off the probe along both written series (numpy), and the
+    # treatment's own checks of both stages say so.
+    cols = table_columns(res.tables())
+    for key, (t2, Q2) in (("passive_stage", whole_arm_qs(cols["adjust_passive.csv"])),
+                          ("healthy_stage", healthy_qs(cols["adjust_healthy.csv"]))):
+        assert s["collision"][key]["ok"] is True
+        dmin = min(min(link_distances(bupt, q, center).values()) for q in Q2)
+        assert dmin > R_SMALL + R_LINK, (key, dmin)
 
 
 def test_closest_approach_of_both_stages_is_reported(small, bupt):
