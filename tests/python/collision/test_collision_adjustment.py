@@ -222,8 +222,10 @@ def test_a_healthy_stage_contact_refuses_the_first_choice_and_a_later_one_is_cle
     first = s0["lock_angle"]["best_angle_deg"]
     cols0 = table_columns(r0.tables())
     (tp, Qp), (ta, Qa) = passive_qs(cols0["adjust_passive.csv"]), healthy_qs(cols0["adjust_healthy.csv"])
-    center, when, clear = probe_on_healthy_way(bupt, (ta, Qa), list(Qp[::10]) + [Qa[-1]])
-    s, res = run_adjustment(scenario(tmp_path, "p.yaml", probe(center, R_SMALL) + "\ncollision: {self: false}", (94, 100), 6))
+    # That way passes within about 0.22 m of the passive stage's capsule axes: a 5 mm probe.
+    r = 0.005
+    center, when, clear = probe_on_healthy_way(bupt, (ta, Qa), list(Qp[::10]) + [Qa[-1]], r, 0.005)
+    s, res = run_adjustment(scenario(tmp_path, "p.yaml", probe(center, r) + "\ncollision: {self: false}", (94, 100), 6))
     assert s["exit_code"] == 0, s["message"]
     d = s["adjustment"]["decision"]
     m = re.search(r"pd-shooting/J1(?: at ([0-9.]+) deg)? \(the healthy-joint stage collides at t = ([0-9.e+-]+) s: "
@@ -233,9 +235,9 @@ def test_a_healthy_stage_contact_refuses_the_first_choice_and_a_later_one_is_cle
     tc, link = float(m.group(2)), int(m.group(3)[1:])
     # The refused motion's contact, independently on the free run's series of that motion.
     qc = np.array([np.interp(tc, ta, Qa[:, j]) for j in range(7)])
-    assert link_distances(bupt, qc, center)[link] <= R_SMALL + R_LINK + 0.02
+    assert link_distances(bupt, qc, center)[link] <= r + R_LINK + 0.02
     for q in Qa[ta < tc - 0.2]:
-        assert min(link_distances(bupt, q, center).values()) >= R_SMALL + R_LINK - 1e-6
+        assert min(link_distances(bupt, q, center).values()) >= r + R_LINK - 1e-6
     # The motion chosen keeps off the probe along both written series (numpy), and the
     # treatment's own checks of both stages say so.
     cols = table_columns(res.tables())
@@ -243,7 +245,7 @@ def test_a_healthy_stage_contact_refuses_the_first_choice_and_a_later_one_is_cle
                           ("healthy_stage", healthy_qs(cols["adjust_healthy.csv"]))):
         assert s["collision"][key]["ok"] is True
         dmin = min(min(link_distances(bupt, q, center).values()) for q in Q2)
-        assert dmin > R_SMALL + R_LINK, (key, dmin)
+        assert dmin > r + R_LINK, (key, dmin)
 
 
 def test_closest_approach_of_both_stages_is_reported(small, bupt):
