@@ -405,25 +405,8 @@ double cyclic_reach_bound(const Robot& robot, int failed, const std::vector<int>
   return b / mu;
 }
 
-namespace {
-class CruiseController : public PassiveController {
- public:
-  PassiveResult run(const ReducedModel&, double, const PassiveOptions&) const override {
-    passive::refuse("cruise: drives several joints on the whole arm (active: [J3, J5] | all)");
-  }
-  PassiveResult run_several(const SeveralJointsProblem& p) const override {
-    try {
-      return cruise_adjust(p);
-    } catch (const passive::Refusal& e) {
-      PassiveResult r;
-      r.controller = "cruise";
-      r.refusal = e.why;
-      return r;
-    }
-  }
-};
-}  // namespace
-
-std::unique_ptr<PassiveController> make_cruise_controller() { return std::make_unique<CruiseController>(); }
+std::unique_ptr<PassiveController> make_cruise_controller() {
+  return std::make_unique<SeveralJointsController>("cruise", cruise_adjust);
+}
 
 }  // namespace freeswing

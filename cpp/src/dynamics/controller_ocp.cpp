@@ -539,26 +539,8 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
   passive::refuse("ocp: no pass of the target correction ended at the target");
 }
 
-namespace {
-class OcpController : public PassiveController {
- public:
-  PassiveResult run(const ReducedModel&, double, const PassiveOptions&) const override {
-    passive::refuse("ocp: drives several joints on the whole arm (active: [J3, J5] | all)");
-  }
-  // What it cannot do is a refusal in the result (controller.hpp's contract), never an exception.
-  PassiveResult run_several(const SeveralJointsProblem& p) const override {
-    try {
-      return ocp_adjust(p);
-    } catch (const passive::Refusal& e) {
-      PassiveResult r;
-      r.controller = "ocp";
-      r.refusal = e.why;
-      return r;
-    }
-  }
-};
-}  // namespace
-
-std::unique_ptr<PassiveController> make_ocp_controller() { return std::make_unique<OcpController>(); }
+std::unique_ptr<PassiveController> make_ocp_controller() {
+  return std::make_unique<SeveralJointsController>("ocp", +[](const SeveralJointsProblem& p) { return ocp_adjust(p); });
+}
 
 }  // namespace freeswing

@@ -1,4 +1,5 @@
 // The registry of passive-joint controllers by name: one entry per controller, with its spec.
+#include "dynamics/passive_loop.hpp"
 #include "freeswing/core/error.hpp"
 #include "freeswing/dynamics/controller.hpp"
 
@@ -13,6 +14,21 @@ std::unique_ptr<PassiveController> make_ocp_controller();          // controller
 
 PassiveResult PassiveController::run_several(const SeveralJointsProblem&) const {
   throw InputError("this controller drives one active joint (several joints at once: controller ocp)");
+}
+
+PassiveResult SeveralJointsController::run(const ReducedModel&, double, const PassiveOptions&) const {
+  passive::refuse(name_ + ": drives several joints on the whole arm (active: [J3, J5] | all)");
+}
+
+PassiveResult SeveralJointsController::run_several(const SeveralJointsProblem& p) const {
+  try {
+    return solve_(p);
+  } catch (const passive::Refusal& e) {
+    PassiveResult r;
+    r.controller = name_;
+    r.refusal = e.why;
+    return r;
+  }
 }
 
 namespace {

@@ -31,6 +31,21 @@ class PassiveController {
   virtual PassiveResult run_several(const SeveralJointsProblem& p) const;
 };
 
+// A controller of several joints at once (ControllerSpec::several_joints: cruise, ocp) whose motion
+// is one function of the whole-arm problem: it refuses the 2-DOF call, and a passive::Refusal from
+// `solve` becomes the result's refusal, the controller named (never an exception: the contract above).
+class SeveralJointsController : public PassiveController {
+ public:
+  using Solve = PassiveResult (*)(const SeveralJointsProblem&);
+  SeveralJointsController(std::string name, Solve solve) : name_(std::move(name)), solve_(solve) {}
+  PassiveResult run(const ReducedModel& m, double target, const PassiveOptions& o) const override;
+  PassiveResult run_several(const SeveralJointsProblem& p) const override;
+
+ private:
+  std::string name_;
+  Solve solve_;
+};
+
 // A parameter a controller declares for itself (as OMPL planners do with declareParam): the
 // scenario's adjustment.params and PassiveOptions::params are checked against it by the registry.
 struct ControllerParam {
