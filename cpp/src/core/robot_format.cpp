@@ -1,15 +1,16 @@
 #include "freeswing/core/robot_format.hpp"
 
 #include "freeswing/core/error.hpp"
+#include "freeswing/core/registry.hpp"
 
 namespace freeswing {
 
 namespace {
-std::vector<RobotFormat>& registry() {
-  static std::vector<RobotFormat> formats = {
+Registry<RobotFormat>& registry() {
+  static Registry<RobotFormat> formats{{
       yaml_robot_format(),  // robot_yaml.cpp
       urdf_robot_format(),  // robot_urdf.cpp
-  };
+  }};
   return formats;
 }
 
@@ -18,27 +19,23 @@ bool ends_with(const std::string& s, const std::string& tail) {
 }
 }  // namespace
 
-const std::vector<RobotFormat>& robot_formats() { return registry(); }
+const std::vector<RobotFormat>& robot_formats() { return registry().entries(); }
 
+// By extension, not by name: the registry's own lookup is by name.
 const RobotFormat& robot_format_for(const std::string& path) {
-  std::string known;
-  for (const RobotFormat& f : registry())
+  std::vector<std::string> known;
+  for (const RobotFormat& f : robot_formats())
     for (const std::string& e : f.extensions) {
       if (ends_with(path, e)) return f;
-      known += (known.empty() ? "" : ", ") + e;
+      known.push_back(e);
     }
-  throw InputError(path + ": unknown robot file type (expected " + known + ")");
+  throw InputError(path + ": unknown robot file type (expected " + join_names(known) + ")");
 }
 
 void register_robot_format(RobotFormat format) {
   if (format.name.empty() || format.extensions.empty() || !format.load)
     throw InputError("register_robot_format: a format needs a name, its extensions and a loader");
-  for (RobotFormat& f : registry())
-    if (f.name == format.name) {
-      f = std::move(format);
-      return;
-    }
-  registry().push_back(std::move(format));
+  registry().add(std::move(format));
 }
 
 Robot Robot::from_file(const std::string& path, const ChainSelection& chain) {

@@ -16,9 +16,9 @@ PassiveResult PassiveController::run_several(const SeveralJointsProblem&) const 
 }
 
 namespace {
-std::vector<ControllerInfo>& registry() {
+Registry<ControllerInfo>& registry() {
   // {name, description, needs_friction, options}; other ControllerSpec fields set by name below
-  static std::vector<ControllerInfo> table = [] {
+  static Registry<ControllerInfo> table{[] {
     std::vector<ControllerInfo> v = {
       {{"pd-shooting",
         "the paper's PD (computed torque, Kp = wn^2, Kd = 2 zeta wn) on the active joint around a "
@@ -72,22 +72,14 @@ std::vector<ControllerInfo>& registry() {
       if (c.spec.name == "cruise") c.spec.several_joints = true;
     }
     return v;
-  }();
+  }()};
   return table;
 }
 }  // namespace
 
-const std::vector<ControllerInfo>& controller_registry() { return registry(); }
+const std::vector<ControllerInfo>& controller_registry() { return registry().entries(); }
 
-void register_controller(ControllerInfo info) {
-  if (info.spec.name.empty() || !info.make) throw InputError("register_controller: a controller needs a name and a factory");
-  for (auto& c : registry())
-    if (c.spec.name == info.spec.name) {
-      c = std::move(info);
-      return;
-    }
-  registry().push_back(std::move(info));
-}
+void register_controller(ControllerInfo info) { registry().add(named_with_factory(std::move(info), "controller")); }
 
 std::map<std::string, double> controller_params(const ControllerSpec& spec, const std::map<std::string, double>& given,
                                                 const std::string& field) {
@@ -98,8 +90,9 @@ std::map<std::string, double> controller_params(const ControllerSpec& spec, cons
     for (const auto& q : spec.params)
       if (q.name == name) p = &q;
     if (!p) {
-      std::string known;
-      for (const auto& q : spec.params) known += (known.empty() ? "" : ", ") + q.name;
+      std::vector<std::string> names;
+      for (const auto& q : spec.params) names.push_back(q.name);
+      const std::string known = join_names(names);
       throw InputError(field + "." + name + ": controller '" + spec.name + "' has no parameter '" + name + "' (" +
                        (known.empty() ? "it has none" : "it has: " + known) + ")");
     }
@@ -111,19 +104,11 @@ std::map<std::string, double> controller_params(const ControllerSpec& spec, cons
   return out;
 }
 
-std::vector<std::string> controller_names() {
-  std::vector<std::string> n;
-  for (const auto& c : controller_registry()) n.push_back(c.spec.name);
-  return n;
-}
+std::vector<std::string> controller_names() { return registry().names(); }
 
 const ControllerInfo& find_controller(const std::string& name) {
-  std::string names;
-  for (const auto& c : controller_registry()) {
-    if (name == c.spec.name) return c;
-    names += (names.empty() ? "" : ", ") + c.spec.name;
-  }
-  throw InputError("controller: unknown '" + name + "' (choose one of: " + names + ")");
+  return registry().get<InputError>(
+      name, [&](const std::string& known) { return "controller: unknown '" + name + "' (choose one of: " + known + ")"; });
 }
 
 }  // namespace freeswing

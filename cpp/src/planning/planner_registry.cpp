@@ -36,8 +36,8 @@ PlannerInfo entry(const std::string& name, const std::string& what, const std::f
   return p;
 }
 
-std::vector<PlannerInfo>& registry() {
-  static std::vector<PlannerInfo> table = [] {
+Registry<PlannerInfo>& registry() {
+  static Registry<PlannerInfo> table{[] {
     std::vector<PlannerInfo> v = {
         entry("astar", "traditional A* (paper Eq. 30): shortest path through reachable cells",
               [](PlannerSpec& s) { s.honours_u_min = false, s.proves_infeasibility = true; }, make_astar_planner),
@@ -73,35 +73,20 @@ std::vector<PlannerInfo>& registry() {
           true, allocator<ompl::geometric::RRTstar>());
 #endif
     return v;
-  }();
+  }()};
   return table;
 }
 }  // namespace
 
-const std::vector<PlannerInfo>& planner_registry() { return registry(); }
+const std::vector<PlannerInfo>& planner_registry() { return registry().entries(); }
 
-void register_planner(PlannerInfo info) {
-  if (info.spec.name.empty() || !info.make) throw InputError("register_planner: a planner needs a name and a factory");
-  for (auto& p : registry())
-    if (p.spec.name == info.spec.name) {
-      p = std::move(info);
-      return;
-    }
-  registry().push_back(std::move(info));
-}
+void register_planner(PlannerInfo info) { registry().add(named_with_factory(std::move(info), "planner")); }
 
-std::vector<std::string> planner_names() {
-  std::vector<std::string> n;
-  for (const auto& p : planner_registry()) n.push_back(p.spec.name);
-  return n;
-}
+std::vector<std::string> planner_names() { return registry().names(); }
 
 const PlannerInfo& find_planner(const std::string& name) {
-  for (const auto& p : planner_registry())
-    if (p.spec.name == name) return p;
-  std::string known;
-  for (const auto& p : planner_registry()) known += (known.empty() ? "" : ", ") + p.spec.name;
-  throw InputError("planner: unknown planner '" + name + "' (known: " + known + ")");
+  return registry().get<InputError>(
+      name, [&](const std::string& known) { return "planner: unknown planner '" + name + "' (known: " + known + ")"; });
 }
 
 }  // namespace freeswing

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "freeswing/core/registry.hpp"
 #include "freeswing/dynamics/ocp.hpp"
 #include "freeswing/dynamics/underactuated.hpp"
 
@@ -58,10 +59,7 @@ struct ControllerSpec {
   bool several_joints = false;
 };
 
-struct ControllerInfo {
-  ControllerSpec spec;
-  std::function<std::unique_ptr<PassiveController>()> make;
-};
+using ControllerInfo = RegistryEntry<ControllerSpec, PassiveController>;
 
 const std::vector<ControllerInfo>& controller_registry();
 std::vector<std::string> controller_names();

@@ -20,6 +20,7 @@
 
 #include "freeswing/core/caps.hpp"
 #include "freeswing/core/grid.hpp"
+#include "freeswing/core/registry.hpp"
 #include "freeswing/planning/voxel_traversal.hpp"
 
 namespace freeswing {
@@ -140,10 +141,7 @@ struct PlannerSpec {
   std::vector<PlannerParam> params;
 };
 
-struct PlannerInfo {
-  PlannerSpec spec;
-  std::function<std::unique_ptr<Planner>()> make;
-};
+using PlannerInfo = RegistryEntry<PlannerSpec, Planner>;
 
 const std::vector<PlannerInfo>& planner_registry();
 std::vector<std::string> planner_names();
