@@ -46,6 +46,19 @@ inline void to_basis3(const double* f, int stride, double* a) {
   a[2 * stride] = (2.0 / 3.0) * (f1 * kGs[1] + f2 * kGs[2]);
 }
 
+// A 3-point map f(in, stride, out) applied along each of the three axes of a 3×3×3 block (index
+// 9a + 3b + c), the first axis first: grid values → coefficients, or one basis to another.
+template <class F>
+inline void along_three_axes(const double* in, double* out, F f) {
+  double t1[27], t2[27];
+  for (int b = 0; b < 3; ++b)
+    for (int c = 0; c < 3; ++c) f(in + 3 * b + c, 9, t1 + 3 * b + c);
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c) f(t1 + 9 * a + c, 3, t2 + 9 * a + c);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) f(t2 + 9 * a + 3 * b, 1, out + 9 * a + 3 * b);
+}
+
 inline void f14(const Eigen::Vector3d& p, const Eigen::Vector3d& l, double* f, int stride) {
   const double pp = p.dot(p), pl = p.dot(l);
   const Eigen::Vector3d x = p.cross(l);
@@ -83,14 +96,8 @@ void general6r_lhs(const Frame& L3, const Frame& L4, const Frame& L5, G6Lhs& out
   }
   // grid values → basis coefficients along each of the three angles
   for (int k = 0; k < 14; ++k) {
-    double* v = vals + 27 * k;
     double t[27];
-    for (int b = 0; b < 3; ++b)
-      for (int c = 0; c < 3; ++c) to_basis3(v + 3 * b + c, 9, t + 3 * b + c);
-    for (int a = 0; a < 3; ++a)
-      for (int c = 0; c < 3; ++c) to_basis3(t + 9 * a + c, 3, v + 9 * a + c);
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) to_basis3(v + 9 * a + 3 * b, 1, t + 9 * a + 3 * b);
+    along_three_axes(vals + 27 * k, t, to_basis3);
     for (int i = 0; i < 27; ++i) out.A(k, i) = t[i];
   }
 }
@@ -170,14 +177,8 @@ static void build_sigma(const Eigen::Matrix<double, 6, 27>& E6, double phi, G6Si
       out[stride] = 2 * s;
       out[2 * stride] = a - c;
     };
-    double t1[27], t2[27], P[27];
-    const double* ein = &e[0][0][0];
-    for (int b = 0; b < 3; ++b)
-      for (int c = 0; c < 3; ++c) conv(ein + 3 * b + c, 9, t1 + 3 * b + c);
-    for (int a = 0; a < 3; ++a)
-      for (int c = 0; c < 3; ++c) conv(t1 + 9 * a + c, 3, t2 + 9 * a + c);
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) conv(t2 + 9 * a + 3 * b, 1, P + 9 * a + 3 * b);
+    double P[27];
+    along_three_axes(&e[0][0][0], P, conv);
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
         for (int c = 0; c < 3; ++c) {

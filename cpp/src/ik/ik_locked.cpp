@@ -250,6 +250,28 @@ struct LockedIk::Impl {
     sweeps[nsweep++] = f;
     return true;
   }
+  // Every formulation of a kind this chain has, both directions.
+  void try_sweeps() {
+    try_sweep(false, true) || try_sweep(false, false);
+    try_sweep(true, true) || try_sweep(true, false);
+  }
+  void try_endpairs() {
+    try_endpair(false);
+    try_endpair(true);
+  }
+  // The first of the n formulations found becomes the method; a method asked for by name that
+  // found none is refused with `why`.
+  template <class Form>
+  bool adopt_first(IkMethod m, const Form* forms, int n, IkMethod want, const std::string& why) {
+    const bool found = n > 0;
+    if (found) {
+      method = m;
+      work = forms[0].work;
+      inverted = forms[0].inverted;
+    }
+    require(found || want == IkMethod::Auto, why);
+    return found;
+  }
 
   void init(const IkOptions& o) {
     opt = o;
@@ -302,12 +324,8 @@ struct LockedIk::Impl {
         work = chain;
         inverted = false;
         if (want == IkMethod::Auto) {  // the sweeps as the second source (run_secondary)
-          try_sweep(false, true) || try_sweep(false, false);
-          try_sweep(true, true) || try_sweep(true, false);
-          if (nsweep == 0) {
-            try_endpair(false);
-            try_endpair(true);
-          }
+          try_sweeps();
+          if (nsweep == 0) try_endpairs();
         }
       }
       require(done || want == IkMethod::Auto,
@@ -315,29 +333,15 @@ struct LockedIk::Impl {
               "choice of eliminated joints is degenerate for its geometry)");
     }
     if (!done && (want == IkMethod::Auto || want == IkMethod::Sweep)) {
-      try_sweep(false, true) || try_sweep(false, false);
-      try_sweep(true, true) || try_sweep(true, false);
-      done = nsweep > 0;
-      if (done) {
-        method = IkMethod::Sweep;
-        work = sweeps[0].work;
-        inverted = sweeps[0].inverted;
-      }
-      require(done || want == IkMethod::Auto,
-              "options.method: sweep needs a consecutive parallel axis pair with two joints "
-              "on one side and two on the other (after the swept end joint)");
+      try_sweeps();
+      done = adopt_first(IkMethod::Sweep, sweeps, nsweep, want,
+                         "options.method: sweep needs a consecutive parallel axis pair with two joints "
+                         "on one side and two on the other (after the swept end joint)");
     }
     if (!done && (want == IkMethod::Auto || want == IkMethod::EndPairSweep)) {
-      try_endpair(false);
-      try_endpair(true);
-      done = nendpair > 0;
-      if (done) {
-        method = IkMethod::EndPairSweep;
-        work = endpairs[0].work;
-        inverted = endpairs[0].inverted;
-      }
-      require(done || want == IkMethod::Auto,
-              "options.method: end_pair_sweep needs the first or last two axes to meet");
+      try_endpairs();
+      done = adopt_first(IkMethod::EndPairSweep, endpairs, nendpair, want,
+                         "options.method: end_pair_sweep needs the first or last two axes to meet");
     }
     if (!done) {
       work = chain;
