@@ -178,15 +178,20 @@ bool traverse_segment_touching(const GridSpec& g, const Eigen::Vector3d& p0, con
     return true;
   };
 
-  // The start point: on a face of a moving axis it also touches the cell behind.
-  {
-    AxisCells s[3];
+  // The cells an endpoint u touches, per axis, with i the cell of the interval it ends: on a face
+  // of a moving axis also the cell on the face's other side.
+  auto endpoint_axes = [&](const Eigen::Vector3d& u, AxisCells* s) {
     for (int a = 0; a < 3; ++a) {
       std::int64_t r;
       if (!moving[a]) s[a] = fixed[a];
-      else if (detail::on_face(u0(a), r)) s[a].add(r - 1, g.shape[a]), s[a].add(r, g.shape[a]);
+      else if (detail::on_face(u(a), r)) s[a].add(r - 1, g.shape[a]), s[a].add(r, g.shape[a]);
       else s[a].add(i[a], g.shape[a]);
     }
+  };
+  // The start point: on a face of a moving axis it also touches the cell behind.
+  {
+    AxisCells s[3];
+    endpoint_axes(u0, s);
     if (!visit_point(s, nullptr, &i, 0.0)) return false;
   }
   double t = 0.0;
@@ -196,12 +201,7 @@ bool traverse_segment_touching(const GridSpec& g, const Eigen::Vector3d& p0, con
       if (!visit_interval(i, t, 1.0)) return false;
       // The end point: on a face of a moving axis it also touches the cell ahead.
       AxisCells s[3];
-      for (int a = 0; a < 3; ++a) {
-        std::int64_t r;
-        if (!moving[a]) s[a] = fixed[a];
-        else if (detail::on_face(u1(a), r)) s[a].add(r - 1, g.shape[a]), s[a].add(r, g.shape[a]);
-        else s[a].add(i[a], g.shape[a]);
-      }
+      endpoint_axes(u1, s);
       return visit_point(s, &i, nullptr, 1.0);
     }
     if (!visit_interval(i, t, t_next)) return false;
