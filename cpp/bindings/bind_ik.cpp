@@ -20,6 +20,17 @@ using namespace freeswing::py;
 
 namespace {
 
+// ik_locked and ik_locked_batch: the same arguments around their two inputs (the locked angle or
+// angles, the pose or poses), with IkOptions' defaults.
+template <class F>
+void def_locked_ik(pyb::module_& m, const char* name, F&& f, const char* angle, const char* pose, const char* doc) {
+  const IkOptions d;
+  m.def(name, std::forward<F>(f), pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg(angle), pyb::arg(pose),
+        pyb::kw_only(), pyb::arg("method") = "auto", pyb::arg("all_turns") = d.all_turns,
+        pyb::arg("sweep_samples") = d.sweep_samples, pyb::arg("multistart_seeds") = d.multistart_seeds,
+        pyb::arg("continuum_samples") = d.continuum_samples, pyb::arg("full") = false, doc);
+}
+
 IkOptions options(const std::string& method, bool all_turns, const pyb::handle& sweep_samples_arg,
                   const pyb::handle& multistart_seeds_arg, const pyb::handle& continuum_samples_arg) {
   // The ranges ik_locked.cpp requires, checked on the Python value (10**12 is no TypeError).
@@ -161,19 +172,18 @@ Frame pose_arg(const pyb::handle& obj, const std::string& arg) {
 }  // namespace freeswing::py
 
 void bind_ik(pybind11::module_& m) {
-  pyb::class_<PyIkResult>(m, "IkResult",
-                          "Every solution of one locked-joint IK solve, with what the method "
-                          "proves about them.")
-      .def_property_readonly("q", [](const PyIkResult& r) { return r.q; },
-                             "(M, n) solutions (rad), sorted; the locked joint at its angle.")
-      .def_property_readonly("method", [](const PyIkResult& r) { return r.method; },
-                             "The decomposition used: 'three_parallel', 'spherical_wrist', "
-                             "'parallel_pair_sweep' or 'multistart'.")
-      .def_property_readonly("complete", [](const PyIkResult& r) { return r.complete; },
-                             "True when the method proves that no solution was missed.")
-      .def_property_readonly("continuum", [](const PyIkResult& r) { return r.continuum; },
-                             "True when the locked arm has a self-motion manifold at this pose: "
-                             "q is then a parameterised sample of one family.")
+  auto ik_result = pyb::class_<PyIkResult>(m, "IkResult",
+                                           "Every solution of one locked-joint IK solve, with what the method "
+                                           "proves about them.");
+  readonly(ik_result, FS_FIELD(PyIkResult, q, "(M, n) solutions (rad), sorted; the locked joint at its angle."),
+           FS_FIELD(PyIkResult, method,
+                    "The decomposition used: 'three_parallel', 'spherical_wrist', "
+                    "'parallel_pair_sweep' or 'multistart'."),
+           FS_FIELD(PyIkResult, complete, "True when the method proves that no solution was missed."),
+           FS_FIELD(PyIkResult, continuum,
+                    "True when the locked arm has a self-motion manifold at this pose: "
+                    "q is then a parameterised sample of one family."));
+  ik_result
       .def("__len__", [](const PyIkResult& r) { return r.q.shape(0); })
       .def("to_dict", [](const pyb::object& self) { return fields_dict(self); },
            "The fields as a dict (q, method, complete, continuum, ...).")
@@ -182,19 +192,15 @@ void bind_ik(pybind11::module_& m) {
                "', complete=" + (r.complete ? "True" : "False") +
                ", continuum=" + (r.continuum ? "True" : "False") + ">";
       });
-  pyb::class_<PyIkBatchResult>(m, "IkBatchResult",
-                               "Solutions of a batched locked-joint IK solve, with per-input "
-                               "method, completeness and continuum flags.")
-      .def_property_readonly("q", [](const PyIkBatchResult& r) { return r.q; },
-                             "(M, n) solutions of every input, grouped by input in input order.")
-      .def_property_readonly("index", [](const PyIkBatchResult& r) { return r.index; },
-                             "(M,) the input of each solution.")
-      .def_property_readonly("method", [](const PyIkBatchResult& r) { return r.method; },
-                             "Per input: the decomposition used.")
-      .def_property_readonly("complete", [](const PyIkBatchResult& r) { return r.complete; },
-                             "(N,) bool per input: the method proves no solution was missed.")
-      .def_property_readonly("continuum", [](const PyIkBatchResult& r) { return r.continuum; },
-                             "(N,) bool per input: a self-motion manifold, sampled.")
+  auto ik_batch = pyb::class_<PyIkBatchResult>(m, "IkBatchResult",
+                                                "Solutions of a batched locked-joint IK solve, with per-input "
+                                                "method, completeness and continuum flags.");
+  readonly(ik_batch, FS_FIELD(PyIkBatchResult, q, "(M, n) solutions of every input, grouped by input in input order."),
+           FS_FIELD(PyIkBatchResult, index, "(M,) the input of each solution."),
+           FS_FIELD(PyIkBatchResult, method, "Per input: the decomposition used."),
+           FS_FIELD(PyIkBatchResult, complete, "(N,) bool per input: the method proves no solution was missed."),
+           FS_FIELD(PyIkBatchResult, continuum, "(N,) bool per input: a self-motion manifold, sampled."));
+  ik_batch
       .def("to_dict", [](const pyb::object& self) { return fields_dict(self); },
            "The fields as a dict (q, method, complete, continuum, ...).")
       .def("__repr__", [](const PyIkBatchResult& r) {
@@ -202,8 +208,8 @@ void bind_ik(pybind11::module_& m) {
                std::to_string(r.complete.shape(0)) + " inputs>";
       });
 
-  m.def(
-      "ik_locked",
+  def_locked_ik(
+      m, "ik_locked",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& locked_angle_arg,
          const pyb::object& pose, const std::string& method, bool all_turns, const pyb::object& sweep_samples,
          const pyb::object& multistart_seeds, const pyb::object& continuum_samples, bool full) -> pyb::object {
@@ -234,10 +240,7 @@ void bind_ik(pybind11::module_& m) {
         const IkStatus st = plan.status();
         return pyb::cast(PyIkResult{out, ik_method_name(st.method), st.complete, st.continuum});
       },
-      pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angle"), pyb::arg("pose"),
-      pyb::kw_only(), pyb::arg("method") = "auto", pyb::arg("all_turns") = true,
-      pyb::arg("sweep_samples") = 120, pyb::arg("multistart_seeds") = 400,
-      pyb::arg("continuum_samples") = 36, pyb::arg("full") = false,
+      "locked_angle", "pose",
       "Every joint solution (M, n) reaching `pose` (4×4) with `failed_joint` (1-based number or "
       "'J2') locked at `locked_angle` (rad, within its limits). Rows are within the joint limits "
       "(all 2π copies where a range exceeds 360°, unless all_turns=False), sorted, reproduce the "
@@ -302,8 +305,8 @@ void bind_ik(pybind11::module_& m) {
                ik_method_name(s.plan.method()) + "'>";
       });
 
-  m.def(
-      "ik_locked_batch",
+  def_locked_ik(
+      m, "ik_locked_batch",
       [](const Robot& r, const pyb::object& failed_joint, const pyb::object& locked_angles,
          const pyb::object& poses, const std::string& method, bool all_turns, const pyb::object& sweep_samples,
          const pyb::object& multistart_seeds, const pyb::object& continuum_samples, bool full) -> pyb::object {
@@ -350,10 +353,7 @@ void bind_ik(pybind11::module_& m) {
         }
         return pyb::cast(std::move(res));
       },
-      pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("locked_angles"), pyb::arg("poses"),
-      pyb::kw_only(), pyb::arg("method") = "auto", pyb::arg("all_turns") = true,
-      pyb::arg("sweep_samples") = 120, pyb::arg("multistart_seeds") = 400,
-      pyb::arg("continuum_samples") = 36, pyb::arg("full") = false,
+      "locked_angles", "poses",
       "Batched ik_locked over N (locked angle, pose) pairs, in parallel (OpenMP): locked_angles "
       "(N,) or a scalar, poses (N, 4, 4). Returns (solutions (M, n), index (M,)) where index[s] "
       "is the input of solution s; grouped by input in input order, thread-count independent. "
