@@ -63,6 +63,30 @@ struct IndexArrays {
   DArray manipulability, condition_number, min_singular_value;
 };
 
+// A kinematics function of one configuration (n,) or of a batch (N, n): the rows checked against
+// the robot (`arg` names them), an output of `shape` per row ((N, shape...) for a batch), filled
+// by f(rows, N, out) without the GIL.
+template <class F>
+DArray per_configuration(const Robot& r, const pyb::object& q, const char* arg, std::vector<pyb::ssize_t> shape, F f) {
+  Batch b = as_batch(q, r.n(), arg);
+  check_batch(r, b.data(), b.N, arg);
+  if (!b.single) shape.insert(shape.begin(), b.N);
+  DArray out = new_array(shape);
+  {
+    pyb::gil_scoped_release nogil;
+    f(b.data(), b.N, out.mutable_data());
+  }
+  return out;
+}
+
+// One configuration (n,) checked against the robot; a batch is refused naming `what`.
+Batch one_configuration(const Robot& r, const pyb::object& q, const std::string& what) {
+  Batch b = as_batch(q, r.n(), "q");
+  require(b.single, "q: " + what + " takes one configuration of shape (n,)");
+  check_batch(r, b.data(), 1, "q");
+  return b;
+}
+
 }  // namespace
 
 JointMask parse_locked(const Robot& r, const pyb::handle& obj, const std::string& arg) {
@@ -255,62 +279,38 @@ void bind_robot(pybind11::module_& m) {
       .def(
           "fk",
           [](const Robot& r, const pyb::object& q) {
-            Batch b = as_batch(q, r.n(), "q");
-            check_batch(r, b.data(), b.N, "q");
-            DArray out = b.single ? new_array({4, 4}) : new_array({b.N, 4, 4});
-            {
-              pyb::gil_scoped_release nogil;
-              fk_batch(r, b.data(), b.N, out.mutable_data());
-            }
-            return out;
+            return per_configuration(r, q, "q", {4, 4},
+                                     [&](const double* Q, std::int64_t N, double* out) { fk_batch(r, Q, N, out); });
           },
           pyb::arg("q"), "End-effector pose: (n,) → (4, 4) or (N, n) → (N, 4, 4).")
       .def(
           "positions",
           [](const Robot& r, const pyb::object& q) {
-            Batch b = as_batch(q, r.n(), "Q");
-            check_batch(r, b.data(), b.N, "Q");
-            DArray out = b.single ? new_array({3}) : new_array({b.N, 3});
-            {
-              pyb::gil_scoped_release nogil;
-              positions_batch(r, b.data(), b.N, out.mutable_data());
-            }
-            return out;
+            return per_configuration(r, q, "Q", {3},
+                                     [&](const double* Q, std::int64_t N, double* out) { positions_batch(r, Q, N, out); });
           },
           pyb::arg("Q"), "End-effector positions: (N, n) → (N, 3).")
       .def(
           "jacobian",
           [](const Robot& r, const pyb::object& q) {
-            Batch b = as_batch(q, r.n(), "q");
-            check_batch(r, b.data(), b.N, "q");
-            DArray out = b.single ? new_array({6, r.n()}) : new_array({b.N, 6, r.n()});
-            {
-              pyb::gil_scoped_release nogil;
-              jacobian_batch(r, b.data(), b.N, out.mutable_data());
-            }
-            return out;
+            return per_configuration(r, q, "q", {6, r.n()},
+                                     [&](const double* Q, std::int64_t N, double* out) { jacobian_batch(r, Q, N, out); });
           },
           pyb::arg("q"), "Geometric Jacobian, base frame, rows [v; ω]: (6, n) or (N, 6, n).")
       .def(
           "joint_frames",
           [](const Robot& r, const pyb::object& q) {
-            Batch b = as_batch(q, r.n(), "q");
-            check_batch(r, b.data(), b.N, "q");
             const int n = r.n();
-            DArray out = b.single ? new_array({n + 1, 4, 4}) : new_array({b.N, n + 1, 4, 4});
-            {
-              pyb::gil_scoped_release nogil;
+            return per_configuration(r, q, "q", {n + 1, 4, 4}, [&](const double* Q, std::int64_t N, double* o) {
               std::vector<Frame> F(n + 1);
-              double* o = out.mutable_data();
-              for (std::int64_t k = 0; k < b.N; ++k) {
-                joint_frames(r, b.data() + k * n, F.data());
+              for (std::int64_t k = 0; k < N; ++k) {
+                joint_frames(r, Q + k * n, F.data());
                 for (int i = 0; i <= n; ++i, o += 16) {
                   Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> T(o);
                   T = F[i].matrix();
                 }
               }
-            }
-            return out;
+            });
           },
           pyb::arg("q"),
           "Frames 0..n: frame i < n has joint i+1's axis as z; frame n is the end-effector. "
@@ -318,9 +318,7 @@ void bind_robot(pybind11::module_& m) {
       .def(
           "body_frames",
           [](const Robot& r, const pyb::object& q) {
-            Batch b = as_batch(q, r.n(), "q");
-            require(b.single, "q: body_frames takes one configuration of shape (n,)");
-            check_batch(r, b.data(), 1, "q");
+            const Batch b = one_configuration(r, q, "body_frames");
             std::vector<Frame> F(r.n() + 1);
             joint_frames(r, b.data(), F.data());
             DArray out = new_array({r.n(), 4, 4});
@@ -359,9 +357,7 @@ void bind_robot(pybind11::module_& m) {
       .def(
           "mass_matrix",
           [](const Robot& r, const pyb::object& q) {
-            Batch b = as_batch(q, r.n(), "q");
-            require(b.single, "q: mass_matrix takes one configuration of shape (n,)");
-            check_batch(r, b.data(), 1, "q");
+            const Batch b = one_configuration(r, q, "mass_matrix");
             return mass_matrix(r, Eigen::Map<const Eigen::VectorXd>(b.data(), r.n()));
           },
           pyb::arg("q"), "Joint-space inertia matrix M(q) (n, n) from KDL::ChainDynParam.")
