@@ -44,28 +44,7 @@ int position3r(const EndPairPlan& P, const Eigen::Vector3d& y, const Eigen::Vect
     return e;
   };
   double us[4];
-  int nu;
-  if (P.kcase == 0) {
-    constexpr double kC[8] = {1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2, 0, M_SQRT1_2};
-    constexpr double kS[8] = {0, M_SQRT1_2, 1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2};
-    double Fs[8], scale = 0;
-    for (int j = 0; j < 8; ++j) {
-      const G e = eval(kC[j], kS[j]);
-      const Eigen::Vector2d ag(P.a.y() * e.g1 - P.b.y() * e.g2, -P.a.x() * e.g1 + P.b.x() * e.g2);
-      Fs[j] = ag.squaredNorm() - P.det * P.det * e.m.head<2>().squaredNorm();
-      scale += ag.squaredNorm() + P.det * P.det * e.m.squaredNorm();
-    }
-    nu = trig2_roots(Fs, 1e-13 * scale, us);
-  } else {
-    double E[4];
-    const double cs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-    for (int j = 0; j < 4; ++j) {
-      const G e = eval(cs[j][0], cs[j][1]);
-      E[j] = P.kcase == 1 ? e.g2 : e.g1 - P.lambda * e.g2;
-    }
-    nu = trig1_roots(0.25 * (E[0] + E[1] + E[2] + E[3]), 0.5 * (E[0] - E[2]),
-                     0.5 * (E[1] - E[3]), 1e-10 * P.scale * P.scale, us);
-  }
+  const int nu = position_angle_roots(P, eval, 1e-10 * P.scale * P.scale, us);
   if (nu < 0) return -1;
   const double tol = 1e-9 * P.scale;
   int n = 0;
@@ -73,16 +52,7 @@ int position3r(const EndPairPlan& P, const Eigen::Vector3d& y, const Eigen::Vect
     const G e = eval(std::cos(us[k]), std::sin(us[k]));
     const double r = e.m.head<2>().norm();
     Eigen::Vector2d z[2];
-    int nz;
-    if (P.kcase == 0) {
-      z[0] = Eigen::Vector2d(P.a.y() * e.g1 - P.b.y() * e.g2, -P.a.x() * e.g1 + P.b.x() * e.g2) /
-             P.det;
-      nz = 1;
-    } else if (P.kcase == 1) {
-      nz = line_circle(P.b.head<2>(), e.g1, r, z);
-    } else {
-      nz = line_circle(P.a.head<2>(), e.g2, r, z);
-    }
+    const int nz = position_xy(P, e, r, z);
     if (nz < 0 || (nz > 0 && r < tol)) return -1;
     for (int i = 0; i < nz && n < 4; ++i) {
       const double u3 = std::atan2(z[i].y(), z[i].x()) - std::atan2(e.m.y(), e.m.x());
@@ -100,18 +70,12 @@ int position3r(const EndPairPlan& P, const Eigen::Vector3d& y, const Eigen::Vect
 }  // namespace
 
 bool make_endpair(const ReducedChain& c, EndPairPlan& p) {
-  p.ok = false;
-  if (c.m != 6) return false;
-  for (int i = 0; i < 7; ++i) p.A[i] = c.A[i];
-  double L = 1;
-  for (int i = 1; i < 6; ++i) L += c.A[i].p.norm();
+  if (!begin_plan(c, p)) return false;
+  const double L = chain_scale(c);
   // axes 0 and 1 meet: axis 1 (through A1.p along A1.R·e_z) crosses the z axis of frame 0
-  const Eigen::Vector3d d = c.A[1].R.col(2);
-  const Eigen::Vector2d dxy = d.head<2>();
-  if (dxy.squaredNorm() < 1e-16) return false;
-  const double t = -c.A[1].p.head<2>().dot(dxy) / dxy.squaredNorm();
-  if ((c.A[1].p.head<2>() + t * dxy).norm() > kGeomTol * L) return false;
-  const Eigen::Vector3d S0(0, 0, c.A[1].p.z() + t * d.z());
+  double s0, miss;
+  if (!meet_next(c.A[1], kGeomTol * L, s0, miss)) return false;
+  const Eigen::Vector3d S0(0, 0, s0);
   p.S = c.A[0].R * S0 + c.A[0].p;
   const Frame A1i = inv(c.A[1]);
   p.s1 = A1i.R * S0 + A1i.p;

@@ -108,6 +108,45 @@ int trig2_roots(const double* Fs, double eps, double* y);
 // z ∈ R² with c·z = g and |z| = r (a line meets a circle): ≤ 2 solutions, or −1 if c ≈ 0.
 int line_circle(const Eigen::Vector2d& c, double g, double r, Eigen::Vector2d* z);
 
+// The angles u of the 3R positioning's one equation (a SphericalPlan or EndPairPlan: a, b, det,
+// kcase, lambda), given e = eval(cos u, sin u) with the point e.m and e.g1, e.g2. kcase 0: the
+// quartic |adj·g|² = det²·|m_xy|² from its samples at jπ/4; otherwise one degree-1 equation,
+// g2 = 0 (axes 0 ∥ 1) or g1 − λ·g2 = 0 (K singular), ≡ 0 below eps1. ≤ 4 roots; −1: no
+// equation fixes u.
+template <class Plan, class Eval>
+int position_angle_roots(const Plan& p, Eval eval, double eps1, double* us) {
+  if (p.kcase == 0) {
+    constexpr double kC[8] = {1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2, 0, M_SQRT1_2};
+    constexpr double kS[8] = {0, M_SQRT1_2, 1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2};
+    double Fs[8], scale = 0;
+    for (int j = 0; j < 8; ++j) {
+      const auto e = eval(kC[j], kS[j]);
+      const Eigen::Vector2d ag(p.a.y() * e.g1 - p.b.y() * e.g2, -p.a.x() * e.g1 + p.b.x() * e.g2);
+      Fs[j] = ag.squaredNorm() - p.det * p.det * e.m.template head<2>().squaredNorm();
+      scale += ag.squaredNorm() + p.det * p.det * e.m.squaredNorm();
+    }
+    return trig2_roots(Fs, 1e-13 * scale, us);
+  }
+  double E[4];
+  const double cs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  for (int j = 0; j < 4; ++j) {
+    const auto e = eval(cs[j][0], cs[j][1]);
+    E[j] = p.kcase == 1 ? e.g2 : e.g1 - p.lambda * e.g2;
+  }
+  return trig1_roots(0.25 * (E[0] + E[1] + E[2] + E[3]), 0.5 * (E[0] - E[2]), 0.5 * (E[1] - E[3]), eps1, us);
+}
+// At a root u (e = eval(cos u, sin u), r = |e.m_xy|): the xy z of the positioned point, adj·g / det
+// (kcase 0), or where the degree-1 case's line meets the circle |z| = r. The count (≤ 2), or −1
+// when the line is degenerate.
+template <class Plan, class G>
+int position_xy(const Plan& p, const G& e, double r, Eigen::Vector2d* z) {
+  if (p.kcase == 0) {
+    z[0] = Eigen::Vector2d(p.a.y() * e.g1 - p.b.y() * e.g2, -p.a.x() * e.g1 + p.b.x() * e.g2) / p.det;
+    return 1;
+  }
+  return p.kcase == 1 ? line_circle(p.b.template head<2>(), e.g1, r, z) : line_circle(p.a.template head<2>(), e.g2, r, z);
+}
+
 // Spherical wrist: free joints 4, 5, 6 of the chain meet at one point W (Pieper). W's position
 // fixes joints 1–3 (a 3R positioning problem: a quartic, or two trig. equations of degree 1
 // when joints 1 and 2 meet or are parallel); the wrist's three rotations then follow in closed
@@ -125,6 +164,34 @@ struct SphericalPlan {
   bool exact = true;      // the axes meet to rounding (not snapped within kGeomTol)
 };
 bool make_spherical(const ReducedChain& c, SphericalPlan& p);
+
+// A closed-form plan's start (SphericalPlan, EndPairPlan): not ok, and the chain's frames copied;
+// false for a chain that is not 6 joints.
+template <class Plan>
+bool begin_plan(const ReducedChain& c, Plan& p) {
+  p.ok = false;
+  if (c.m != 6) return false;
+  for (int i = 0; i < 7; ++i) p.A[i] = c.A[i];
+  return true;
+}
+// The length scale of a 6-joint chain's tolerances: 1 + the lengths of its inner offsets (m).
+inline double chain_scale(const ReducedChain& c) {
+  double L = 1;
+  for (int i = 1; i < 6; ++i) L += c.A[i].p.norm();
+  return L;
+}
+// Point where axis z of a frame meets the axis of the next joint (A: next frame), at height s on
+// z, missing it by `miss`; false if the axes are parallel or miss by more than tol.
+inline bool meet_next(const Frame& A, double tol, double& s, double& miss) {
+  const Eigen::Vector3d d = A.R.col(2);
+  const Eigen::Vector2d dxy = d.head<2>();
+  if (dxy.squaredNorm() < 1e-16) return false;
+  const double t = -A.p.head<2>().dot(dxy) / dxy.squaredNorm();
+  miss = (A.p.head<2>() + t * dxy).norm();
+  if (miss > tol) return false;
+  s = A.p.z() + t * d.z();
+  return true;
+}
 struct SphericalStatus {
   bool continuum = false, degenerate = false;
 };

@@ -46,27 +46,12 @@ inline void diff_cs(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double t
   }
 }
 
-// Point where axis z of a frame meets the axis of the next joint (A: next frame); false if the
-// axes are parallel or skew.
-bool meet_next(const Frame& A, double tol, double& s, double& miss) {
-  const Eigen::Vector3d d = A.R.col(2);
-  const Eigen::Vector2d dxy = d.head<2>();
-  if (dxy.squaredNorm() < 1e-16) return false;
-  const double t = -A.p.head<2>().dot(dxy) / dxy.squaredNorm();
-  miss = (A.p.head<2>() + t * dxy).norm();
-  if (miss > tol) return false;
-  s = A.p.z() + t * d.z();
-  return true;
-}
 
 }  // namespace
 
 bool make_spherical(const ReducedChain& c, SphericalPlan& p) {
-  p.ok = false;
-  if (c.m != 6) return false;
-  for (int i = 0; i < 7; ++i) p.A[i] = c.A[i];
-  double L = 1;
-  for (int i = 1; i < 6; ++i) L += c.A[i].p.norm();
+  if (!begin_plan(c, p)) return false;
+  const double L = chain_scale(c);
   // Axes that meet within 1e-5·L (URDFs round π/2 to 1.5708: 4e-6 rad) are taken to meet: the
   // closed form then seeds Newton on the true chain, which moves each solution by O(1e-5).
   const double tol = kGeomTol * L;
@@ -206,44 +191,12 @@ void spherical_solve(const SphericalPlan& p, const Frame& target, int samples,
     const G e = eval(c2, s2);
     const double r = e.m.head<2>().norm();
     Eigen::Vector2d z[2];
-    int nz;
-    if (p.kcase == 0) {
-      z[0] = Eigen::Vector2d(p.a.y() * e.g1 - p.b.y() * e.g2, -p.a.x() * e.g1 + p.b.x() * e.g2) /
-             p.det;
-      nz = 1;
-    } else if (p.kcase == 1) {
-      nz = line_circle(p.b.head<2>(), e.g1, r, z);
-    } else {
-      nz = line_circle(p.a.head<2>(), e.g2, r, z);
-    }
+    const int nz = position_xy(p, e, r, z);
     for (int k = 0; k < nz; ++k) shoulder(u2, c2, s2, z[k], e.m);
   };
 
   double u2s[4];
-  int n2;
-  if (p.kcase == 0) {
-    constexpr double kC[8] = {1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2, 0, M_SQRT1_2};
-    constexpr double kS[8] = {0, M_SQRT1_2, 1, M_SQRT1_2, 0, -M_SQRT1_2, -1, -M_SQRT1_2};
-    double Fs[8], scale = 0;
-    for (int j = 0; j < 8; ++j) {
-      const G e = eval(kC[j], kS[j]);
-      const Eigen::Vector2d ag(p.a.y() * e.g1 - p.b.y() * e.g2, -p.a.x() * e.g1 + p.b.x() * e.g2);
-      const double rxy2 = e.m.head<2>().squaredNorm();
-      Fs[j] = ag.squaredNorm() - p.det * p.det * rxy2;
-      scale += ag.squaredNorm() + p.det * p.det * e.m.squaredNorm();
-    }
-    n2 = trig2_roots(Fs, 1e-13 * scale, u2s);
-  } else {
-    // one degree-1 equation in u2: E = g2 (axes 0 ∥ 1) or g1 − λ·g2 (K singular)
-    double E[4];
-    const double cs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-    for (int j = 0; j < 4; ++j) {
-      const G e = eval(cs[j][0], cs[j][1]);
-      E[j] = p.kcase == 1 ? e.g2 : e.g1 - p.lambda * e.g2;
-    }
-    n2 = trig1_roots(0.25 * (E[0] + E[1] + E[2] + E[3]), 0.5 * (E[0] - E[2]),
-                     0.5 * (E[1] - E[3]), 1e-10 * L2, u2s);
-  }
+  const int n2 = position_angle_roots(p, eval, 1e-10 * L2, u2s);
   if (n2 < 0) {  // no equation fixes u2: a continuum (or, for the quartic, a degenerate pose)
     st.continuum = true;
     for (int j = 0; j < samples; ++j) solve_u2(sample(j));
