@@ -9,6 +9,7 @@
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/core/output_run.hpp"
 #include "freeswing/core/parallel.hpp"
+#include "freeswing/core/registry.hpp"
 #include "freeswing/core/robot.hpp"
 #include "freeswing/core/robot_format.hpp"
 #include "freeswing/core/sampling.hpp"
