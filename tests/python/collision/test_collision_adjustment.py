@@ -75,6 +75,7 @@ def whole_arm_qs(a):
     return a["t_s"], np.radians(np.column_stack([a[f"J{i}_deg"] for i in range(1, 8)]))
 
 
+@pytest.mark.slow  # 2.6 s of CPU with its free run; the adjustment-level refusal is in the default tier (C++)
 def test_passive_stage_contact_refuses_that_motion(tmp_path, bupt, free_run):
     """A probe on the way of the paper's motion (J1 drives J2 to the study's angle): that motion
     is refused at the time and pair of the contact, and the treatment goes on to a motion that
@@ -185,6 +186,7 @@ def probe_on_healthy_way(robot, healthy, avoid, r=R_SMALL, margin=0.02):
     return tips[k], when[k], clear[k]
 
 
+@pytest.mark.slow  # 1.6 s of CPU: every attempt's healthy stage is simulated
 def test_healthy_stage_contact_refuses_the_attempt_and_is_infeasible_when_every_one_collides(tmp_path, bupt):
     """The study restricted to 94 deg: J1's motion there reaches, its way back strikes a probe
     put on that way, and no other motion or angle is left: infeasible, the healthy-stage contact
