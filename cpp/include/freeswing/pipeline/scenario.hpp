@@ -113,7 +113,7 @@ struct Scenario {
     double ds = TrajectoryOptions{}.ds, dt = TrajectoryOptions{}.dt,
            path_tolerance = TrajectoryOptions{}.path_tolerance;
     // a joint-space path's corners (Cartesian corners are stops): blended where the motion check
-    // certifies the blend, else stops (treatment.cpp)
+    // certifies the blend, else stops (task_stage.cpp)
     Corners corners = Corners::blend;
   } trajectory;
 };

@@ -30,7 +30,7 @@ struct TaskResult {
   MotionCheck collision;             // of the trajectory (ok when nothing is checked)
   std::string collision_pair;        // the pair it met, when it collides
   // The cells the path was planned again around, each with the earlier trajectory's contact there
-  // (a fixed-attitude map's path the arm's branch cannot fly; treatment.cpp, kMaxReplans).
+  // (a fixed-attitude map's path the arm's branch cannot fly; task_stage.cpp, kMaxReplans).
   std::vector<std::string> replanned_around;
   bool ok = false;
   std::string message;
