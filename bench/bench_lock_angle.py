@@ -31,7 +31,7 @@ from freeswing.lock_angle import lock_angle_study
 q = np.radians(%(q)r)
 robot = fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml")))
 kw = %(kw)r
-lock_angle_study(robot, "J2", q=q, samples=2000, seeds=1, step_deg=10)  # warm-up (IK plans, pages)
+lock_angle_study(robot, "J2", q=q, samples=2000, seeds=1, step=np.radians(10))  # warm-up (IK plans, pages)
 out = {}
 for threads in %(threads)r:
     fs.set_num_threads(threads)

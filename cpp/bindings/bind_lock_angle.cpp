@@ -55,12 +55,17 @@ void bind_lock_angle(pybind11::module_& m) {
                     },
                     "set B: 'relative' (default: each index within margin of set A's best), 'top_fraction' "
                     "(the best top_fraction of set A on all three) or 'absolute' (thresholds)")
-      .def_readwrite("margin", &LockAngleOptions::relative_margin,
-                     "the relative rule's margin: w >= (1 - m) max w, s >= (1 - m) max s, kappa <= min kappa / (1 - m)")
+      // Setting a rule's own parameter selects the rule, as a scenario's lock_angle.thresholds does.
+      .def_property("margin", [](const LockAngleOptions& o) { return o.relative_margin; },
+                    [](LockAngleOptions& o, double v) { o.relative_margin = v, o.threshold_rule = ThresholdRule::Relative; },
+                    "the relative rule's margin: w >= (1 - m) max w, s >= (1 - m) max s, kappa <= min kappa / (1 - m); "
+                    "setting it selects that rule")
       .def_readwrite("branch_margin", &LockAngleOptions::branch_margin,
                      "the relative rule's floor for the configuration at failure's branch (0 = off)")
-      .def_readwrite("top_fraction", &LockAngleOptions::top_fraction,
-                     "the share of set A kept as set B by the top_fraction rule (docs/defaults.md)")
+      .def_property("top_fraction", [](const LockAngleOptions& o) { return o.top_fraction; },
+                    [](LockAngleOptions& o, double v) { o.top_fraction = v, o.threshold_rule = ThresholdRule::TopFraction; },
+                    "the share of set A kept as set B by the top_fraction rule (docs/defaults.md); setting it "
+                    "selects that rule")
       .def_readwrite("reachable_bands", &LockAngleOptions::reachable_bands,
                      "[(lo, hi)] rad: the angles the adjustment can bring the passive joint to rest at; "
                      "empty = unknown (all reachable). Candidates outside are marked and not chosen while a "
@@ -200,8 +205,8 @@ void bind_lock_angle(pybind11::module_& m) {
       pyb::arg("robot"), pyb::arg("failed_joint"), pyb::arg("pose"), pyb::arg("q_failure"),
       pyb::arg("options") = pyb::none(), pyb::arg("progress") = pyb::none(), pyb::arg("collision") = pyb::none(),
       "The lock-angle study (docs/method.md §3, radians). options: a LockAngleOptions; keywords "
-      "override its fields (thresholds None: the best top_fraction of set A on all three indices; "
-      "samples / cell 0: the arm's defaults, docs/defaults.md; choose: 'nearest' or 'ikpi'). "
+      "override its fields (an unknown name refused, naming the known ones; samples / cell 0: the "
+      "arm's defaults, docs/defaults.md; choose: 'nearest' or 'ikpi'). "
       "collision: a CollisionWorld (its colliding members of set A leave set B). Returns a "
       "LockAngleResult; ok=False with a message when no angle qualifies.");
 }

@@ -7,7 +7,8 @@ import freeswing as fs
 
 robot = fs.Robot.from_file(fs.data_path("robots", "ssrms_bupt.yaml"))
 q_at_failure = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
-res = fs.lock_angle_study(robot, "J2", q=q_at_failure, samples=5000, seeds=1, step_deg=10, range_deg=(80, 110))
+opts = fs.LockAngleOptions(samples=5000, seeds=1, step=np.radians(10), range=np.radians((80, 110)))  # radians
+res = fs.lock_angle_study(robot, "J2", q=q_at_failure, options=opts)
 print(f"lock J2 at {res.best_angle_deg:.0f} deg: set A {res.set_a_count}, B {res.set_b_count}, C {res.set_c_count}")
 best = res.candidates[res.best]
 print(f"workspace volume there {best.volume:.1f} m^3")

@@ -24,59 +24,50 @@ PAPER_THRESHOLDS = (100.0, 9.0, 0.85)  # w_min, kappa_max, s_min: the paper's, f
 
 
 def lock_angle_study(robot, failed_joint, pose=None, *, q=None, options: Optional[LockAngleOptions] = None,
-                     progress=None, collision=None, step_deg: Optional[float] = None, range_deg=None,
-                     thresholds=None, top_fraction: Optional[float] = None, margin: Optional[float] = None,
-                     reachable_bands=None, **overrides: Any) -> LockAngleResult:
+                     progress=None, collision=None, **overrides: Any) -> LockAngleResult:
     """Run the lock-angle study. ``pose``: the (4, 4) end-effector pose to keep; or give ``q``, the
-    configuration at failure (rad), whose FK is the pose. ``choose``: among the angles tied
-    within noise and their set-B configurations, ``"nearest"`` (default) takes the least joint
-    motion from ``q`` (its failed joint at each candidate angle; differences the short way within
-    the limits), then the best IKPI; ``"ikpi"`` the best IKPI, then the least motion.
+    configuration at failure (rad), whose FK is the pose.
 
-    Every option defaults to ``LockAngleOptions()`` (or the given ``options``); any other keyword
-    overrides the LockAngleOptions field of its name (``samples``, ``seeds``, ``seed``, ``cell``,
-    ``choose``, ``converge``, ...; checked by the core, an unknown name refused naming the known
-    ones; None: not given). The keywords named here convert: ``step_deg`` and ``range_deg`` (in
-    degrees), and the set-B rule, one of ``thresholds``, ``top_fraction`` or ``margin``.
-    ``thresholds=(w_min, kappa_max, s_min)`` is the paper's absolute filter (``PAPER_THRESHOLDS``);
-    ``top_fraction`` keeps the best fraction of set A on all three indices; the default keeps
-    every member of set A whose three indices are each within ``margin`` (0.5) of set A's best
-    (docs/lock_angle.md "The choice"), a rule that suits any arm. ``reachable_bands``: [(lo, hi)]
-    rad, the angles the adjustment can bring the passive joint to rest at (empty: unknown); the
-    candidates outside are marked and not chosen while a reachable angle ties. ``samples`` and ``cell`` default to the arm's size (docs/defaults.md):
-    cells of reach / 25 and 10 samples per 3 cells of the common grid (400 000 on the
-    reference arm). ``collision``: a CollisionWorld of the robot (freeswing.collision): set-A
-    configurations that collide are marked (``set_a[i].collides``) and never enter set B."""
+    ``options``: a :class:`LockAngleOptions` (None: its defaults; radians and metres), e.g.
+    ``LockAngleOptions(step=np.radians(5), range=np.radians((60, 120)), samples=20_000)``. Any
+    keyword overrides the field of its name (None: not given), checked by the core: an unknown
+    name is refused naming the known fields. The fields (docs/lock_angle.md):
+
+    - ``step``, ``range``: the sweep (rad; ``range`` None: the joint's limits).
+    - The set-B rule, selected by setting its parameter (as a scenario's ``lock_angle.thresholds``
+      does; give one): ``margin`` (the default rule: every member of set A whose three indices
+      are each within ``margin``, 0.5, of set A's best; suits any arm), ``top_fraction`` (the best
+      fraction of set A on all three indices) or ``thresholds=(w_min, kappa_max, s_min)`` (the
+      paper's absolute filter, ``PAPER_THRESHOLDS``); ``threshold_rule`` names it.
+    - ``choose``: among the angles tied within noise and their set-B configurations,
+      ``"nearest"`` (default) takes the least joint motion from ``q`` (its failed joint at each
+      candidate angle; differences the short way within the limits), then the best IKPI;
+      ``"ikpi"`` the best IKPI, then the least motion.
+    - ``reachable_bands``: [(lo, hi)] rad, the angles the adjustment can bring the passive joint
+      to rest at (empty: unknown); the candidates outside are marked and not chosen while a
+      reachable angle ties.
+    - ``samples`` and ``cell`` default to the arm's size (docs/defaults.md): cells of reach / 25
+      and 10 samples per 3 cells of the common grid (400 000 on the reference arm); ``seeds``,
+      ``seed``, ``converge``, ``converge_tol``, ``max_samples``, ``ik_multistart_seeds``, ...
+
+    The run's context: ``progress`` (a callable(stage, fraction)) and ``collision``, a
+    CollisionWorld of the robot (freeswing.collision): set-A configurations that collide are
+    marked (``set_a[i].collides``) and never enter set B."""
     if pose is None and q is None:
         raise ValueError("pose: give the pose to keep, or q (the configuration at failure)")
     q_fail = np.zeros(robot.n) if q is None else np.asarray(q, float)
     if pose is None:
         pose = robot.fk(q_fail)
-    kw: dict[str, Any] = {k: v for k, v in {**overrides, "top_fraction": top_fraction}.items() if v is not None}
+    kw: dict[str, Any] = {k: v for k, v in overrides.items() if v is not None}
     for name, cap in (("samples", "lock_samples"), ("seeds", "lock_seeds"), ("max_samples", "lock_samples")):
         if name in kw:
             kw[name] = check_samples(kw[name], name, cap)
     if "seed" in kw:
         kw["seed"] = check_seed(kw["seed"])
-    if step_deg is not None:
-        kw["step"] = float(np.radians(step_deg))
-    if range_deg is not None:
-        kw["range"] = tuple(float(x) for x in np.radians(np.asarray(range_deg, float)))
-    if thresholds is not None:
-        if len(tuple(thresholds)) != 3:
-            raise ValueError("thresholds: expected (w_min, kappa_max, s_min)")
-        kw["thresholds"] = tuple(float(x) for x in thresholds)
-    if margin is not None:
-        kw["margin"] = float(margin)
-    given = [k for k, v in (("absolute", thresholds), ("top_fraction", top_fraction), ("relative", margin))
-             if v is not None]
-    if len(given) > 1:
-        raise ValueError("thresholds: give one of thresholds (absolute), top_fraction or margin (relative), "
-                         f"not {' and '.join(given)}")
-    if given:
-        kw["threshold_rule"] = given[0]
-    if reachable_bands is not None:
-        kw["reachable_bands"] = [(float(lo), float(hi)) for lo, hi in reachable_bands]
+    rules = [k for k in ("thresholds", "top_fraction", "margin") if k in kw]
+    if len(rules) > 1:  # each selects its rule: two would leave the last one's silently
+        raise ValueError(f"thresholds: give one of thresholds (absolute), top_fraction or margin (relative), "
+                         f"not {' and '.join(rules)}")
     return _core.lock_angle_study(robot, failed_joint, np.asarray(pose, float), q_fail, options,
                                   progress, collision, **kw)
 

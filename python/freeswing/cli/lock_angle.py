@@ -91,7 +91,8 @@ def run(args) -> int:
         print(f"freeswing lock-angle: {why}", file=sys.stderr)
         return 3
     with Progress("lock-angle") as bar:
-        res = lock_angle_study(robot, fj, q=q, step_deg=args.step_deg, range_deg=args.range_deg,
+        res = lock_angle_study(robot, fj, q=q, step=np.radians(args.step_deg),
+                               range=None if args.range_deg is None else tuple(np.radians(args.range_deg)),
                                thresholds=args.thresholds, top_fraction=args.top_fraction,
                                samples=args.samples, seeds=args.seeds, seed=args.seed, cell=args.cell,
                                converge=args.converge, converge_tol=args.tol,

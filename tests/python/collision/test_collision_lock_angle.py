@@ -13,7 +13,7 @@ from freeswing.collision import collision_world
 Q_FAIL = np.radians([115.624920541, 76.0, 45.64160624, 105.431264912, -76.433979715, -82.051102988, -176.106940347])
 CAPSULES = (3, 4, 7)  # ssrms_bupt.yaml: radius 0.2 m, between DH frame origins i-1 and i
 R_LINK, R_TANK = 0.2, 0.6
-STUDY = dict(step_deg=2, range_deg=[80, 110], samples=1000, seeds=1)
+STUDY = dict(step=np.radians(2), range=np.radians((80, 110)), samples=1000, seeds=1)
 
 
 def axis_distance(robot, q, p):

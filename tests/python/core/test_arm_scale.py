@@ -37,7 +37,7 @@ def test_lock_angle_defaults_follow_the_arm(bupt):
     common grid (rounded up to 10 000; 400 000 on the reference arm)."""
     panda = erd_robots()["panda"]
     q = np.radians([0, -45, 0, -135, 0, 90, 45])
-    r = fs.lock_angle_study(panda, "J1", q=q, step_deg=60, seeds=1)
+    r = fs.lock_angle_study(panda, "J1", q=q, step=np.radians(60), seeds=1)
     assert r.ok, r.message
     g = r.grid
     assert g.cell == panda.default_cell
@@ -48,5 +48,5 @@ def test_lock_angle_defaults_follow_the_arm(bupt):
 
 def test_default_samples_on_the_reference_arm_are_the_trustworthy_count(bupt):
     q = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
-    r = fs.lock_angle_study(bupt, "J2", q=q, step_deg=45, seeds=1, thresholds=(100, 9, 0.85))
+    r = fs.lock_angle_study(bupt, "J2", q=q, step=np.radians(45), seeds=1, thresholds=(100, 9, 0.85))
     assert np.prod(r.grid.shape) == 120000 and r.samples == 400000  # docs/lock_angle.md

@@ -55,7 +55,7 @@ def test_the_lock_angle_study_sweeps_inside_the_passive_joints_limits():
     robot = erd_robots()["panda"]
     k = robot.joint_index("J6")
     q = np.radians([0, -45, 0, -135, 0, 90, 45])
-    res = fs.lock_angle_study(robot, "J6", q=q, step_deg=10, samples=10000, seeds=1)
+    res = fs.lock_angle_study(robot, "J6", q=q, step=np.radians(10), samples=10000, seeds=1)
     angles = np.asarray(res.angles)
     lo, hi = robot.lower[k], robot.upper[k]
     # The multiples of the step inside the limits (docs/lock_angle.md): they cover the limits.

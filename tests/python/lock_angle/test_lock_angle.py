@@ -12,7 +12,7 @@ from freeswing import _core
 from freeswing.lock_angle import PAPER_THRESHOLDS, lock_angle_study, sig3
 
 PAPER_Q = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
-SMALL = dict(samples=4000, seeds=2, step_deg=3.0, thresholds=PAPER_THRESHOLDS, cell=0.5)
+SMALL = dict(samples=4000, seeds=2, step=np.radians(3.0), thresholds=PAPER_THRESHOLDS, cell=0.5)
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +72,7 @@ def test_chosen_configuration_passes_thresholds_and_keeps_pose(bupt, paper_resul
 
 
 def test_deterministic_for_seed_and_threads(bupt):
-    kw = dict(samples=3000, seeds=2, step_deg=10.0)
+    kw = dict(samples=3000, seeds=2, step=np.radians(10.0))
     old = fs.num_threads()
     try:
         fs.set_num_threads(1)
@@ -87,12 +87,44 @@ def test_deterministic_for_seed_and_threads(bupt):
 
 
 def test_convergence_grows_samples_and_volume(bupt):
-    r = lock_angle_study(bupt, "J2", q=PAPER_Q, samples=2000, seeds=1, step_deg=30.0,
+    r = lock_angle_study(bupt, "J2", q=PAPER_Q, samples=2000, seeds=1, step=np.radians(30.0),
                          converge=True, converge_tol=1e-9, max_samples=16000)
     conv = r.convergence
     assert [c.samples for c in conv] == [2000, 4000, 8000, 16000]
     assert all(b.best_volume >= a.best_volume for a, b in zip(conv, conv[1:]))  # occupancy only grows
     assert r.samples == 16000
+
+
+def test_a_misnamed_option_is_refused_naming_it_and_every_field(bupt):
+    """The study's options are LockAngleOptions' fields (radians): a keyword of another name, the
+    former degree keywords among them, is an InputError naming it and the options' fields (read
+    here from the class itself), before any work; so is a misnamed field of the options object
+    and of build_map's MapOptions."""
+    fields = lambda cls: {k for k, v in vars(cls).items() if isinstance(v, property)}  # noqa: E731
+    known = lambda msg: set(msg.split("(known: ", 1)[1].rstrip(")").split(", "))  # noqa: E731
+    for bad in ("step_deg", "range_deg", "sampels"):
+        with pytest.raises(fs.InputError, match=rf"^lock_angle_study: unknown option '{bad}' \(known: ") as e:
+            lock_angle_study(bupt, "J2", q=PAPER_Q, **{bad: 1.0})
+        assert known(str(e.value)) == fields(fs.LockAngleOptions)
+    with pytest.raises(fs.InputError, match=r"^LockAngleOptions: unknown option 'cel' \(known: ") as e:
+        fs.LockAngleOptions(cel=0.5)
+    assert known(str(e.value)) == fields(fs.LockAngleOptions)
+    with pytest.raises(fs.InputError, match=r"^MapOptions: unknown option 'cel' \(known: ") as e:
+        fs.build_map(bupt, "J2", 1.6, PAPER_Q, cel=0.5)
+    assert known(str(e.value)) == fields(fs.MapOptions)
+
+
+def test_a_set_b_rule_is_selected_by_setting_its_parameter(bupt):
+    """As a scenario's lock_angle.thresholds: margin selects the relative rule, top_fraction its
+    own, thresholds the absolute one (the default: relative); giving two is refused."""
+    assert fs.LockAngleOptions().threshold_rule == "relative"
+    assert fs.LockAngleOptions(top_fraction=0.2).threshold_rule == "top_fraction"
+    assert fs.LockAngleOptions(thresholds=PAPER_THRESHOLDS).threshold_rule == "absolute"
+    o = fs.LockAngleOptions(top_fraction=0.2)
+    o.margin = 0.3
+    assert (o.threshold_rule, o.margin, o.top_fraction) == ("relative", 0.3, 0.2)
+    with pytest.raises(ValueError, match="give one of thresholds .* not top_fraction and margin"):
+        lock_angle_study(bupt, "J2", q=PAPER_Q, top_fraction=0.2, margin=0.3)
 
 
 def test_errors(bupt):
@@ -165,7 +197,7 @@ def _top_fraction_numpy(w, k, s, f):
 
 @pytest.mark.parametrize("f", [0.1, 0.35])
 def test_top_fraction_rule_matches_numpy(bupt, f):
-    r = lock_angle_study(bupt, "J2", q=PAPER_Q, samples=2000, seeds=1, step_deg=6.0, top_fraction=f)
+    r = lock_angle_study(bupt, "J2", q=PAPER_Q, samples=2000, seeds=1, step=np.radians(6.0), top_fraction=f)
     set_a = r.set_a
     A = {k: np.array([getattr(c.indices, k) for c in set_a]) for k in ("manipulability", "condition_number",
                                                                        "min_singular_value")}
@@ -190,7 +222,7 @@ def test_sweep_stays_inside_whole_degree_limits(tmp_path):
     q = np.radians([10, 40, 0, -70, 0, 50, 0])
     # 240 steps of 1° overshoot the truncated limit by 6e-12 rad; test-sized IK (few seeds).
     assert r.lower[3] + 240 * np.radians(1.0) > r.upper[3] + 1e-12
-    res = lock_angle_study(r, "J4", q=q, samples=2000, seeds=1, step_deg=1.0, ik_multistart_seeds=8)
+    res = lock_angle_study(r, "J4", q=q, samples=2000, seeds=1, step=np.radians(1.0), ik_multistart_seeds=8)
     a = np.asarray(res.angles)
     assert len(a) == 241 and a.min() >= r.lower[3] and a.max() <= r.upper[3]
     assert a[0] == r.lower[3] and a[-1] == r.upper[3]  # the sweep ends on the limit
@@ -201,7 +233,7 @@ def test_sweep_of_more_than_a_turn_covers_one_turn():
 
     xarm = erd_robots()["xarm7"]  # J1, J3, J5, J7: ±360°
     q = np.radians([0, 20, 0, 60, 0, 40, 0])
-    res = lock_angle_study(xarm, "J3", q=q, samples=2000, seeds=1, step_deg=10.0)
+    res = lock_angle_study(xarm, "J3", q=q, samples=2000, seeds=1, step=np.radians(10.0))
     a = np.degrees(res.angles)
     np.testing.assert_allclose(a, np.arange(-180, 180.1, 10), atol=1e-9)
 

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "dwwikp"))
 from test_dwwikp import numpy_ikpi  # noqa: E402
 
 KEYS = ("manipulability", "condition_number", "min_singular_value")
-STUDY = dict(samples=2000, seeds=2, step_deg=10.0, cell=0.2)
+STUDY = dict(samples=2000, seeds=2, step=np.radians(10.0), cell=0.2)
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +100,7 @@ def test_without_a_continuum_set_a_is_every_solution(arm, joint):
     robot = (fs.Robot.from_file(str(fs.data_path("robots", "ssrms_bupt.yaml"))) if arm == "ssrms_bupt"
              else load(arm))
     q = np.random.default_rng(11).uniform(robot.lower, robot.upper)
-    L = lock_angle_study(robot, joint, q=q, **{**STUDY, "step_deg": 20.0, "cell": 0.5})
+    L = lock_angle_study(robot, joint, q=q, **{**STUDY, "step": np.radians(20.0), "cell": 0.5})
     angles = np.asarray(L.angles)
     B = fs.ik_locked_batch(robot, joint, angles, np.broadcast_to(robot.fk(q), (len(angles), 4, 4)).copy(),
                            full=True)

@@ -91,7 +91,7 @@ def check_choice(robot, k, q, j):
 
 def test_pareto_set_and_winner_on_the_paper_arm(bupt):
     q = np.radians(PAPER_Q_DEG)
-    r = lock_angle_study(bupt, "J2", q=q, samples=20000, seeds=2, step_deg=2.0)
+    r = lock_angle_study(bupt, "J2", q=q, samples=20000, seeds=2, step=np.radians(2.0))
     j = json.loads(r.to_json())
     assert len(j["choice"]["pareto"]) >= 1
     check_choice(bupt, 1, q, j)
@@ -155,7 +155,7 @@ def test_default_needs_no_more_motion_than_the_arms_own_angle(arm):
     robot = erd_robot(arm)
     q = np.radians(ARMS[arm])
     k = 1
-    r = lock_angle_study(robot, "J2", q=q, samples=20000, seeds=2, step_deg=2.0, ik_multistart_seeds=100)
+    r = lock_angle_study(robot, "J2", q=q, samples=20000, seeds=2, step=np.radians(2.0), ik_multistart_seeds=100)
     j = json.loads(r.to_json())
     win = check_choice(robot, k, q, j)
     pose = robot.fk(q)
@@ -199,14 +199,14 @@ def test_default_needs_no_more_motion_than_the_arms_own_angle(arm):
 
 def test_angles_are_the_grids_own_values(bupt):
     q = np.radians(PAPER_Q_DEG)
-    r = lock_angle_study(bupt, "J2", q=q, samples=3000, seeds=1, step_deg=3.0)
+    r = lock_angle_study(bupt, "J2", q=q, samples=3000, seeds=1, step=np.radians(3.0))
     j = json.loads(r.to_json())
     for c in j["candidates"]:
         assert c["angle_deg"] == round(c["angle_deg"] / 3) * 3 and float(c["angle_deg"]).is_integer()
     assert j["best_angle_deg"] in {c["angle_deg"] for c in j["candidates"]}
     assert r.best_angle_deg == j["best_angle_deg"]
     # A step that is not integral over a given range: round(lo + k x step, 10).
-    r = lock_angle_study(bupt, "J2", q=q, samples=2000, seeds=1, step_deg=0.7, range_deg=(60.5, 70))
+    r = lock_angle_study(bupt, "J2", q=q, samples=2000, seeds=1, step=np.radians(0.7), range=np.radians((60.5, 70)))
     j = json.loads(r.to_json())
     got = [c["angle_deg"] for c in j["candidates"]]
     assert got and all(a == round(60.5 + round((a - 60.5) / 0.7) * 0.7, 10) for a in got)
@@ -216,7 +216,7 @@ def test_angles_are_the_grids_own_values(bupt):
 
 def test_reachable_bands_mark_and_steer_the_choice(bupt):
     q = np.radians(PAPER_Q_DEG)
-    kw = dict(samples=20000, seeds=2, step_deg=2.0)
+    kw = dict(samples=20000, seeds=2, step=np.radians(2.0))
     free = json.loads(lock_angle_study(bupt, "J2", q=q, **kw).to_json())
     tied = sorted(c["angle_deg"] for c in free["candidates"] if c["tied"])
     chosen = free["choice"]["winner"]["angle_deg"]
