@@ -7,7 +7,7 @@ import freeswing as fs
 
 robot = fs.Robot.from_file(fs.data_path("robots", "ssrms_bupt.yaml"))
 q = np.radians([114.46, 92, 46.85, 105.59, -75.09, -77.02, -160.61])
-m = fs.build_map(robot, "J2", np.radians(92), robot.fk(q), mode="fixed-attitude", cell=1.0)
+m = fs.build_map(robot, "J2", np.radians(92), robot.fk(q), options=fs.MapOptions(mode="fixed-attitude", cell=1.0))
 reachable = np.isfinite(m.ikpi)
 print(f"map {m.ikpi.shape}: {reachable.sum()} reachable cells, IKPI {np.nanmin(m.ikpi):.2f}..{np.nanmax(m.ikpi):.2f}")
 assert reachable.any()

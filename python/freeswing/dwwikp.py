@@ -98,9 +98,11 @@ def build_map(robot, failed_joint, locked_angle, pose_or_q=None, *, options: Opt
     samples in the cell, or IK solutions at its centre) and the three indices (float32) of the
     configuration that gave the cell's minimum.
 
-    Every option defaults to ``MapOptions()`` (or the given ``options``); any other keyword
-    overrides the MapOptions field of its name (checked by MapOptions, an unknown name refused
-    naming the known ones; None: not given). The arguments, then the fields:
+    ``options``: a :class:`MapOptions` (None: its defaults), e.g.
+    ``MapOptions(mode="monte-carlo", cell=0.5, samples=200_000)``; any keyword of a field's name
+    overrides that field (checked by the core's MapOptions: an unknown name is refused naming the
+    known fields; None: not given). ``progress``, ``collision``, ``branch_start`` and
+    ``memory_cap_mb`` are the run's context. The arguments, then the fields:
 
     pose_or_q: the end-effector pose at failure (4×4) or the configuration at failure (n,);
         fixed-attitude mode keeps its attitude. Not needed in monte-carlo mode.
