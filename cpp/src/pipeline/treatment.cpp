@@ -183,14 +183,16 @@ StopAfter parse_stop_after(const std::string& s) {
   throw InputError("stop_after: '" + s + "' is not one of: study, adjustment, plan, trajectory");
 }
 
-void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
-  const Robot robot = Robot::from_file(s.robot_path, s.robot_chain);
+namespace {
+
+// The checks before any stage's work, on the run's robot (check_scenario, treat's set-up).
+void check_inputs(const Scenario& s, const TreatmentOptions& topt, const Robot& robot) {
   const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
   if (s.q_at_failure.size() != robot.n())
     throw InputError(s.path + ": field 'q_at_failure_deg': expected " + std::to_string(robot.n()) +
                      " angles for robot '" + robot.name() + "', got " + std::to_string(s.q_at_failure.size()));
   for (int i = 0; i < robot.n(); ++i)
-    if (s.q_at_failure(i) < robot.joints()[i].lower - 1e-9 || s.q_at_failure(i) > robot.joints()[i].upper + 1e-9)
+    if (!within_limits(robot.joints()[i], s.q_at_failure(i)))
       throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
                        " is outside its joint limits");
   const double budget = caps::memory_budget(topt.memory_budget_bytes, "memory_cap");
@@ -205,6 +207,12 @@ void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
   } catch (const InputError& e) {
     throw InputError(s.path + ": " + e.what());
   }
+}
+
+}  // namespace
+
+void check_scenario(const Scenario& s, const TreatmentOptions& topt) {
+  check_inputs(s, topt, Robot::from_file(s.robot_path, s.robot_chain));
 }
 
 const char* to_string(Outcome o) { return o == Outcome::Done ? "done" : "infeasible"; }
@@ -266,24 +274,19 @@ namespace {
 
 using namespace stages;
 
-// The set-up: the robot (loaded once for the run), the failed joint, the configuration at
-// failure within the joint limits, and what every stage reads of the scenario (the pose at
-// failure, the motion limits, gravity, the healthy-joint stage's bound).
-Arm set_up(const Scenario& s, TreatmentResult& R) {
+// The set-up: the robot (loaded once for the run), every input check on it, the failed joint,
+// and what every stage reads of the scenario (the pose at failure, the motion limits, gravity,
+// the healthy-joint stage's bound).
+Arm set_up(const Scenario& s, const TreatmentOptions& topt, TreatmentResult& R) {
   Arm arm{Robot::from_file(s.robot_path, s.robot_chain), 0};
   const Robot& robot = arm.robot;
+  check_inputs(s, topt, robot);  // every input check before any stage's work
+  R.scenario = s;
   R.robot_name = robot.name();
   R.reach = arm_reach(robot);
   const int k = robot.joint_index(s.failed_joint, s.path + ": field 'failed_joint'");
   arm.k = k;
   R.failed = k;
-  if (s.q_at_failure.size() != robot.n())
-    throw InputError(s.path + ": field 'q_at_failure_deg': expected " + std::to_string(robot.n()) +
-                     " angles for robot '" + robot.name() + "', got " + std::to_string(s.q_at_failure.size()));
-  for (int i = 0; i < robot.n(); ++i)
-    if (!within_limits(robot.joints()[i], s.q_at_failure(i)))
-      throw InputError(s.path + ": field 'q_at_failure_deg': J" + std::to_string(i + 1) +
-                       " is outside its joint limits");
   R.pose_at_failure = fk(robot, s.q_at_failure.data());
   R.limits = motion_limits(robot, s.limits, s.path + ": field 'limits'");
   R.gravity = s.gravity ? *s.gravity : Eigen::Vector3d::Zero();
@@ -551,11 +554,9 @@ bool map_stage(Run& run, const Arm& arm, const CollisionWorld& world, const Stud
 
 // The stages in order, each after the one before it succeeded, up to topt.stop_after.
 TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
-  check_scenario(s, topt);  // every input check before any stage's work
   TreatmentResult R;
-  R.scenario = s;
   Run run{s, topt, {}};
-  const Arm arm = set_up(s, R);
+  const Arm arm = set_up(s, topt, R);
   const std::unique_ptr<const CollisionWorld> world = collision_stage(s, arm, R);
   if (R.status != 0) return R;
   Dynamics dyn = reduced_model_stage(s, arm, *world, R);
