@@ -555,8 +555,8 @@ bool map_stage(Run& run, const Arm& arm, const CollisionWorld& world, const Stud
 // The stages in order, each after the one before it succeeded, up to topt.stop_after.
 TreatmentResult run_stages(const Scenario& s, const TreatmentOptions& topt) {
   TreatmentResult R;
-  Run run{s, topt, {}};
   const Arm arm = set_up(s, topt, R);
+  Run run{s, topt, {}};  // the stage times from here: the input checks are not a stage's
   const std::unique_ptr<const CollisionWorld> world = collision_stage(s, arm, R);
   if (R.status != 0) return R;
   Dynamics dyn = reduced_model_stage(s, arm, *world, R);
