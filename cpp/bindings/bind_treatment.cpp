@@ -10,6 +10,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "py_collision_world.hpp"
+#include "freeswing/pipeline/summary_reader.hpp"
 #include "freeswing/pipeline/treatment_report.hpp"
 #include "typed.hpp"
 
@@ -165,6 +166,16 @@ void bind_treatment(pybind11::module_& m) {
              return b.empty() ? pyb::none() : pyb::cast(b); });
   readonly_view(res, "limits", &TreatmentResult::limits, "every commanded motion's limits (read-only)");
   typed(res, {"status", "failed_joint", "lock_angle", "message"});
+
+  auto sf = pyb::class_<SummaryFile>(m, "SummaryFile", "summary.json read back (read_summary): the typed result and what the file does not hold.");
+  readonly(sf, FS_FIELD(SummaryFile, result, "the TreatmentResult: every field summary.json holds"),
+               FS_FIELD(SummaryFile, after_total, "[(stage, s)] written after stage_times_s.total (figures, pipeline_python_call)"),
+               FS_FIELD(SummaryFile, absent, "what the result lacks because the file does not hold it (\"adjustment\", \"map\", the series, ...)"));
+  m.def("read_summary", [](const std::filesystem::path& path) { return read_summary(path.string()); }, pyb::arg("path"),
+        "summary.json read back into a TreatmentResult (SummaryFile: .result, .absent, .after_total); InputError "
+        "naming the file and the field for a malformed file or another summary_version.");
+  m.def("parse_summary", &parse_summary, pyb::arg("text"), pyb::arg("where") = "summary.json",
+        "read_summary from summary.json's text (where: its name in errors).");
 
   pyb::enum_<StopAfter>(m, "StopAfter", "The last stage treat() runs.")
       .value("study", StopAfter::Study, "the lock-angle study")

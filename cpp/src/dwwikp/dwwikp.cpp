@@ -35,6 +35,7 @@ double map_bytes_per_cell(MapMode mode, int joints) {
 }
 
 std::int64_t DwwikpMap::reachable_cells() const {
+  if (ikpi.empty() && reachable_as_read >= 0) return reachable_as_read;
   return std::count_if(ikpi.begin(), ikpi.end(), [](float u) { return !std::isnan(u); });
 }
 

@@ -50,8 +50,8 @@ void write_json_fields(JsonWriter& j, const DwwikpMap& m) {
   j.field("cells", static_cast<long long>(g.size()));
   j.field("reachable_cells", static_cast<long long>(m.reachable_cells()));
   j.field("continuum_cells", static_cast<long long>(m.continuum_cells));
-  if (!m.collision.empty()) {
-    long long cells = 0;  // cells left empty only by collisions
+  if (!m.collision.empty() || m.collision_cells_as_read >= 0) {
+    long long cells = m.collision.empty() ? m.collision_cells_as_read : 0;  // cells left empty only by collisions
     for (std::size_t c = 0; c < m.collision.size(); ++c) cells += m.collision[c] > 0 && std::isnan(m.ikpi[c]);
     j.field("collision_cells", cells);
   }

@@ -11,6 +11,7 @@
 #include "freeswing/planning/plan_json.hpp"
 #include "freeswing/trajectory/trajectory_json.hpp"
 #include "freeswing/core/units.hpp"
+#include "freeswing/pipeline/summary_reader.hpp"
 
 namespace freeswing {
 
@@ -138,7 +139,7 @@ void write_adjustment(JsonWriter& j, const AdjustmentResult& a, double max_ee_ex
     j.field("stage2_final_error_deg", H.final_error * kDegPerRad);
     j.key("healthy_stage").begin_object();
     j.field("duration_s", H.duration).field("settle_time_s", H.settle_time);
-    j.field("series_duration_s", H.t.empty() ? 0.0 : H.t.back());  // adjust_healthy.csv's last t
+    j.field("series_duration_s", !H.t.empty() ? H.t.back() : std::isnan(H.series_end_as_read) ? 0.0 : H.series_end_as_read);  // adjust_healthy.csv's last t
     j.key("motion_deg").array(rad_to_deg(H.motion));
     j.field("motion_norm_deg", H.motion.norm() * kDegPerRad);
     j.field("peak_velocity_ratio", H.peak_velocity_ratio).field("peak_acceleration_ratio", H.peak_acceleration_ratio);
@@ -223,6 +224,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r,
                                    const std::vector<std::pair<std::string, double>>& after_total) {
   JsonWriter j;
   j.begin_object();
+  j.field("summary_version", kSummaryVersion);  // summary_reader.hpp reads this version
   j.field("scenario", s.name).field("robot", r.robot_name).field("reach_m", r.reach);
   j.field("failed_joint", "J" + std::to_string(r.failed + 1));
   j.field("status", r.status == 0 ? "done" : "infeasible").field("exit_code", r.status);

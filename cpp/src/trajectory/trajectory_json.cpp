@@ -16,7 +16,7 @@ void write_json(JsonWriter& j, const TrajectoryOptions& o) {
 
 void write_json_fields(JsonWriter& j, const Trajectory& x) {
   j.field("ok", x.ok).field("message", x.message);
-  j.field("duration_s", x.duration).field("samples", static_cast<long long>(x.t.size()));
+  j.field("duration_s", x.duration).field("samples", x.t.empty() && x.samples_as_read >= 0 ? x.samples_as_read : static_cast<long long>(x.t.size()));
   j.field("max_path_error_m", x.max_path_error).field("path_tolerance_m", x.options.path_tolerance);
   j.field("max_attitude_error_rad", x.max_attitude_error);
   j.field("max_velocity_ratio", x.max_velocity_ratio).field("max_acceleration_ratio", x.max_acceleration_ratio);

@@ -134,6 +134,9 @@ struct DwwikpMap {
   int joints = 0;
   std::vector<float> branch_q;
   BranchInfo branch;
+  // A map read back from summary.json (summary_reader.hpp) has no layers, only their counts
+  // (-1: counted from the layers).
+  std::int64_t reachable_as_read = -1, collision_cells_as_read = -1;
 
   std::int64_t reachable_cells() const;
   double coverage_ratio() const { return grid.size() ? double(samples) / grid.size() : 0.0; }

@@ -53,6 +53,7 @@ struct HealthyResult {
   std::vector<double> t;            // recorded times
   std::vector<double> Q;            // recorded full configurations, row-major (len(t) × n)
   std::vector<double> excursion;    // recorded end-effector distance from excursion_from (m)
+  double series_end_as_read = NAN;  // s, t's last value, read back from summary.json (t is not in it)
 };
 
 // q_start: full configuration at the start, at rest (the locked joint's entry is its lock

@@ -70,6 +70,7 @@ struct Trajectory {
   double time_law_duration = 0;          // s: the time-optimal laws' total (before any slow-down of the samples)
   double lower_bound = 0;                // s: rest-to-rest lower bound of any timing of the written joint path
   bool corners_blended = false;          // a joint-space path flown through blended corners (no rests)
+  std::int64_t samples_as_read = -1;     // t's size, read back from summary.json (t is not in it)
   // Where a Cartesian path could not be followed on one IK branch (the message says why), m;
   // NaN otherwise.
   Eigen::Vector3d unfollowed_at = Eigen::Vector3d::Constant(NAN);
