@@ -17,6 +17,7 @@ from .dwwikp import branch_configurations
 from .lock_angle import lock_angle_study
 from ._core import joint_path_trajectory, joint_trajectory
 from .treatment import Treatment, treat
+from ._core import SummaryFile, read_summary  # summary.json read back into a TreatmentResult
 # Typed options and results (C++ classes; see their to_dict() / to_json()).
 from ._core import (AdjustmentOptions, AdjustmentResult, DwwikpMap, HealthyOptions, HealthyResult,
                     IkpiNormalization, LockAngleOptions,
@@ -38,6 +39,8 @@ __all__ = [
     "joint_trajectory",
     "lock_angle_study",
     "treat",
+    "read_summary",
+    "SummaryFile",
     "Treatment",
     "InputError",
     "IkBatchResult",
