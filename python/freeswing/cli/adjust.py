@@ -176,12 +176,10 @@ def run(args) -> int:
 
             atomic_write(folder / name, write)
     if args.plot:
-        from ..io import as_read_back
         from ..plots.dynamics import plot_adjustment
-        from ..report.view import adjustment_view
 
         p, h = r.passive.series, r.healthy
-        plot_adjustment(args.plot, as_read_back(adjustment_view(r, r.max_ee_excursion)),
+        plot_adjustment(args.plot, r,
                         {"t": p.t, "qa": p.qa, "qp": p.qp},
                         {"t": h.t, "Q": h.Q, "excursion": h.excursion}, robot, r.passive_excursion)
     if r.status != 0:

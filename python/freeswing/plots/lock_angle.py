@@ -2,10 +2,11 @@
 compete (the set-B members of the angles tied in volume) by joint motion from the configuration
 at failure against IKPI and against volume, the Pareto set filled, the winner starred.
 
-``lock``: the study's JSON (``LockAngleResult.to_json()`` parsed, or summary.json's
+``lock``: a LockAngleResult, or its JSON (``LockAngleResult.to_json()`` parsed, or summary.json's
 ``lock_angle`` block)."""
 from __future__ import annotations
 
+import json
 import os
 
 import numpy as np
@@ -13,7 +14,9 @@ import numpy as np
 from .mpl import figure, margins, save
 
 
-def plot_lock_pareto(lock: dict, path: str | os.PathLike, robot_name: str = "") -> None:
+def plot_lock_pareto(lock, path: str | os.PathLike, robot_name: str = "") -> None:
+    if hasattr(lock, "to_json"):  # a LockAngleResult: its members as the serialiser writes them
+        lock = json.loads(lock.to_json())
     ch = lock.get("choice") or {}
     members = lock.get("tied_configurations") or []
     if not members or not ch:

@@ -4,8 +4,9 @@ from __future__ import annotations
 from .mpl import figure, margins, save
 
 
-def plot_trajectory(tr: dict, task: dict, path) -> None:
-    """tr: the trajectory CSV's columns (t_s, J*_deg, J*_rate_deg_s); task: its summary entry."""
+def plot_trajectory(tr: dict, x, path) -> None:
+    """tr: the trajectory CSV's columns (t_s, J*_deg, J*_rate_deg_s); x: its Trajectory (the
+    typed result: duration, max_path_error, max_velocity_ratio, max_acceleration_ratio)."""
     t = tr["t_s"]
     joints = sorted({k.split("_")[0] for k in tr if k.startswith("J") and k.endswith("_deg")},
                     key=lambda s: int(s[1:]))
@@ -16,10 +17,9 @@ def plot_trajectory(tr: dict, task: dict, path) -> None:
         ax[1].plot(t, tr[f"{j}_rate_deg_s"], label=j, lw=1.2)
     ax[0].set_xlabel("t (s)"), ax[0].set_ylabel("joint angle (deg)")
     ax[1].set_xlabel("t (s)"), ax[1].set_ylabel("joint rate (deg/s)")
-    x = task["trajectory"]
-    ax[0].set_title(f"joint trajectory, {x['duration_s']:.1f} s; FK off the path ≤ {x['max_path_error_m']:.1e} m",
+    ax[0].set_title(f"joint trajectory, {x.duration:.1f} s; FK off the path ≤ {x.max_path_error:.1e} m",
                     fontsize=10)
-    ax[1].set_title(f"peak speed {x['max_velocity_ratio']:.2f}, acceleration {x['max_acceleration_ratio']:.2f} "
+    ax[1].set_title(f"peak speed {x.max_velocity_ratio:.2f}, acceleration {x.max_acceleration_ratio:.2f} "
                     "of the limits", fontsize=10)
     for a in ax:
         a.grid(alpha=0.3)

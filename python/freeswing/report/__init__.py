@@ -2,9 +2,10 @@
 the browser, offline) and/or static PNG figures (matplotlib, in a process pool).
 
     from freeswing.report import build_report, RunData
-    files = build_report(folder, RunData(summary, series, vmap, robot_path), figures="both")
+    files = build_report(folder, RunData(result, series, vmap, robot_path), figures="both")
 
-(``RunData.of_result(r, series, vmap)`` draws from a typed TreatmentResult ``r``.)
+(``result``: the typed TreatmentResult of a run just made, or fs.read_summary(path).result of one
+written; ``RunData.of_result(r, series, vmap)`` and ``RunData.from_folder(folder, robot)``.)
 
 ``figures``: "html" (interactive, the default), "png" (static images only), "both", or "none"
 (the page with the numbers only). See docs/report.md.
@@ -61,7 +62,7 @@ def build_report(folder, data: RunData, figures: str = DEFAULT_FIGURES, progress
         for _, name in images:
             files.record(name)
     js = files.plotly_js() if interactive else None
-    files.text("report.html", render_page(data.summary, interactive, static, js))
+    files.text("report.html", render_page(data.result, interactive, static, js))
     return files.written
 
 

@@ -3,7 +3,7 @@ files a treatment writes), plus the motions of the arm rebuilt from the series."
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -27,51 +27,47 @@ def table_columns(tables) -> dict:
 
 @dataclass
 class RunData:
-    """summary: summary.json's dict, or for a run just made the view of its typed result
-    (report/view.py: summary.json's keys and numbers, built from the result's fields; see
-    of_result); series: CSV name → columns; vmap: the DWWIKP VoxelMap or None; robot_path (and
-    for URDF trees robot_base_link / robot_tip_link): the robot of the run; obstacles: obstacle
-    dicts (see plots.interactive.obstacles), default the run's ``collision.obstacles``; result:
-    the typed TreatmentResult the view was built from, or None."""
-    summary: dict
+    """result: the run's typed TreatmentResult (a run just made, or its summary.json read back by
+    fs.read_summary: the report draws from its fields either way); series: CSV name → columns;
+    vmap: the DWWIKP VoxelMap or None; robot_path (and for URDF trees robot_base_link /
+    robot_tip_link): the robot of the run; obstacles: obstacle dicts (see
+    plots.interactive.obstacles), default the run's ``collision.obstacle_shapes``."""
+    result: object
     series: dict
     vmap: object = None
     robot_path: str = ""
     obstacles: list | None = None
     robot_base_link: str | None = None
     robot_tip_link: str | None = None
-    result: object = None
 
     def __post_init__(self):
         if self.obstacles is None:
-            c = self.summary.get("collision") or {}
-            self.obstacles = list(c.get("obstacles") or self.summary.get("obstacles") or [])
+            self.obstacles = list(self.result.collision.obstacle_shapes)
 
     @classmethod
     def of_result(cls, result, series: dict, vmap=None) -> "RunData":
         """A run just made, drawn from its typed TreatmentResult (nothing read back from a file)."""
-        from .view import run_view
-
-        return cls(run_view(result), series, vmap, result.robot_path, robot_base_link=result.robot_base_link,
-                   robot_tip_link=result.robot_tip_link, result=result)
+        return cls(result, series, vmap, result.robot_path, robot_base_link=result.robot_base_link,
+                   robot_tip_link=result.robot_tip_link)
 
     @classmethod
     def from_folder(cls, folder, robot_path, base_link=None, tip_link=None) -> "RunData":
-        """What a treatment wrote into ``folder`` (summary.json, the CSV series, map.npz), with
-        the run's robot file (the compiled app and ``treat`` write the same files)."""
+        """What a treatment wrote into ``folder`` (summary.json read back into a TreatmentResult by
+        fs.read_summary, the CSV series, map.npz), with the run's robot file (the compiled app and
+        ``treat`` write the same files)."""
         from pathlib import Path
 
-        from ..io import read_summary
+        from .. import _core
         from ..voxelmap import VoxelMap
 
         folder = Path(folder)
         sp = folder / "summary.json"
         if not sp.is_file():
             raise FileNotFoundError(f"{sp}: no summary.json (not a treatment output folder?)")
-        summary = read_summary(folder)
+        result = _core.read_summary(str(sp)).result
         series = {p.name: parse_csv(p.read_text()) for p in sorted(folder.glob("*.csv"))}
         vmap = VoxelMap.load(folder / "map.npz") if (folder / "map.npz").is_file() else None
-        return cls(summary, series, vmap, str(robot_path), robot_base_link=base_link, robot_tip_link=tip_link)
+        return cls(result, series, vmap, str(robot_path), robot_base_link=base_link, robot_tip_link=tip_link)
 
     @property
     def robot_spec(self) -> tuple:
@@ -92,17 +88,17 @@ class RunData:
         """The underactuated stage (active and passive joints move, the others braked at the
         configuration at failure) and the healthy-joint stage, on one clock."""
         from ..plots.interactive.arm import Motion
+        from .page import has_adjustment
 
-        s = self.summary
+        r = self.result
         out: list = []
-        ad = s.get("adjustment")
         p1, p2 = self.series.get("adjust_passive.csv"), self.series.get("adjust_healthy.csv")
-        if not ad or p1 is None or not len(p1["t_s"]):
+        if not has_adjustment(r) or p1 is None or not len(p1["t_s"]):
             return out
-        q0 = np.radians(np.asarray(s["q_at_failure_deg"], float))
+        q0 = np.radians(np.degrees(np.asarray(r.q_at_failure, float)))  # as summary.json's degrees read back
         Q = np.repeat(q0[None], len(p1["t_s"]), 0)
-        Q[:, self.joint(ad["active_joint"])] = np.radians(p1["active_deg"])
-        Q[:, self.joint(s["failed_joint"])] = np.radians(p1["passive_deg"])
+        Q[:, self.joint(r.adjustment.active_joint)] = np.radians(p1["active_deg"])
+        Q[:, self.joint(r.failed_joint)] = np.radians(p1["passive_deg"])
         out.append(Motion("underactuated stage", p1["t_s"], Q))
         if p2 is not None and len(p2["t_s"]):
             n = self.robot.n
@@ -130,19 +126,17 @@ class RunData:
 
         return planner_label(name)
 
-    @classmethod
-    def task_paths(cls, task: dict) -> dict:
-        """label → (waypoints (k, 3), the planner's measures or None) of every planner that
-        found a path, after the straight line from start to goal."""
-        paths = {"straight line": (np.array([task["start"], task["goal"]], float), None)}
-        main = task.get("path", {})
-        label = cls.planner_label(main.get("planner", ""))
-        raw = task.get("path_unreduced", {})
-        if task.get("reduced") and raw.get("found"):
-            paths[label] = (np.array(raw["waypoints"], float), raw)
-        if main.get("found"):
-            paths[f"{label}, reduced" if task.get("reduced") else label] = (np.array(main["waypoints"], float), main)
-        for c in task.get("compare", []):
-            if c.get("found"):
-                paths.setdefault(cls.planner_label(c["planner"]), (np.array(c["waypoints"], float), c))
+    def task_paths(self, task) -> dict:
+        """label → (waypoints (k, 3), the planner's PlanResult or None) of every planner that
+        found a path, after the straight line from start to goal (task: a TaskResult)."""
+        paths = {"straight line": (np.array([task.start, task.goal], float), None)}
+        main, raw, reduced = task.main, task.main_raw, self.result.reduce
+        label = self.planner_label(main.planner)
+        if reduced and raw.found:
+            paths[label] = (np.asarray(raw.waypoints, float).reshape(-1, 3), raw)
+        if main.found:
+            paths[f"{label}, reduced" if reduced else label] = (np.asarray(main.waypoints, float).reshape(-1, 3), main)
+        for c in task.compare:
+            if c.found:
+                paths.setdefault(self.planner_label(c.planner), (np.asarray(c.waypoints, float).reshape(-1, 3), c))
         return paths

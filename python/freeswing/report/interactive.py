@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..io import as_read_back
+from .page import DEG, has_adjustment
 from ..plots.interactive.arm import arm_animation
 from ..plots.interactive.obstacles import obstacle_traces
 from ..plots.interactive.series import bands_figure, excursion_figure, ikpi_profile_figure, joint_panels, lock_angle_figure
@@ -37,14 +39,20 @@ def _joint_label(robot, i, failed=None, active=None):
     return f"{robot.joint_names[i]}{tag}"
 
 
+def _num(x):
+    """A number as summary.json reads back (None when not finite, 94.0 as 94): the figure
+    specs hold the same JSON either way."""
+    return as_read_back(x)
+
+
 def adjustment_figures(d) -> list:
-    s, robot = d.summary, d.robot
-    ad = s.get("adjustment")
+    r, robot = d.result, d.robot
+    a = r.adjustment
     p1, p2 = d.series.get("adjust_passive.csv"), d.series.get("adjust_healthy.csv")
     out: list = []
-    if not ad or p1 is None:
+    if not has_adjustment(r) or p1 is None:
         return out
-    ia, ip = d.joint(ad["active_joint"]), d.joint(s["failed_joint"])
+    ia, ip = d.joint(a.active_joint), d.joint(r.failed_joint)
     cols = [("angle", "deg", False), ("rate", "deg/s", True)]
     rows = []
     for i, y, dy, col in ((ia, p1["active_deg"], p1["active_rate_deg_s"], PALETTE[3]),
@@ -67,19 +75,21 @@ def adjustment_figures(d) -> list:
         out.append(Interactive("adjust", "stage2", "Healthy-joint stage: every other joint goes to the final "
                                "configuration (rates by finite differences of the angles); shaded: beyond the "
                                "limits", joint_panels(t, rows, cols, "Healthy-joint stage: all joints")))
-    f = excursion_interactive(ad, p1, p2)
+    f = excursion_interactive(r, p1, p2)
     if f is not None:
         out.append(f)
-    if ad.get("reachable_bands"):
+    if a.bands:
+        bands = [{"active_joint": b.active_joint, "intervals_deg": _num([[lo * DEG, hi * DEG] for lo, hi in b.intervals]),
+                  "note": b.note} for b in a.bands]
         out.append(Interactive("adjust", "bands", "The lock angles each healthy joint, as the active joint, can "
                                "bring the failed joint to rest at within its limits (summary.json's "
                                "adjustment.reachable_bands; rest to rest or braked in motion), and the chosen angle",
-                               bands_figure(ad["reachable_bands"], ad.get("target_deg"), ad.get("active_joint"),
-                                            f"Reachable lock angles of {s.get('failed_joint', '')} by active joint")))
+                               bands_figure(bands, _num(a.target * DEG), a.active_joint,
+                                            f"Reachable lock angles of {r.failed_joint} by active joint")))
     return out
 
 
-def excursion_interactive(ad, p1, p2) -> Interactive | None:
+def excursion_interactive(r, p1, p2) -> Interactive | None:
     """The end-effector's distance from its pose at failure through both stages (one clock),
     with the scenario's bound on the healthy-joint stage when it sets one."""
     stages = []
@@ -90,8 +100,9 @@ def excursion_interactive(ad, p1, p2) -> Interactive | None:
         stages.append(("healthy-joint stage", t_end + np.asarray(p2["t_s"], float), p2["ee_excursion_m"], PALETTE[2]))
     if not stages:
         return None
-    bound = ad.get("max_ee_excursion_bound_m")
-    hs = ad.get("healthy_max_ee_excursion_m")
+    a = r.adjustment
+    bound = _num(r.max_ee_excursion)
+    hs = _num(a.healthy.max_ee_excursion if a.healthy_done else None)
     title = ("End-effector excursion: at most "
              + (f"{hs:.3f} m in the healthy-joint stage" if hs is not None else "n/a")
              + (f" (bound {bound:g} m)" if bound is not None else " (no bound set)"))
@@ -102,23 +113,22 @@ def excursion_interactive(ad, p1, p2) -> Interactive | None:
 
 
 def trajectory_figure(d, task) -> Interactive | None:
-    tr = d.trajectory(task["name"])
+    tr = d.trajectory(task.name)
     if tr is None or len(tr["t_s"]) < 2:
         return None
     robot = d.robot
-    ip = d.joint(d.summary["failed_joint"])
+    ip = d.joint(d.result.failed_joint)
     rows = []
     for i in range(robot.n):
         j = f"J{i + 1}"
         lq, lv, la = _limits(robot, i)
         rows.append((_joint_label(robot, i, failed=ip), PALETTE[i % len(PALETTE)],
                      [(tr[f"{j}_deg"], lq), (tr[f"{j}_rate_deg_s"], lv), (tr[f"{j}_acc_deg_s2"], la)]))
-    x = task.get("trajectory", {})
+    x = task.trajectory
     cols = [("angle", "deg", False), ("rate", "deg/s", True), ("acceleration", "deg/s²", True)]
-    title = (f"Task {task['name']}: joint trajectory, {x.get('duration_s', float('nan')):.1f} s; peak speed "
-             f"{x.get('max_velocity_ratio', float('nan')):.2f} and acceleration "
-             f"{x.get('max_acceleration_ratio', float('nan')):.2f} of the limits")
-    return Interactive(f"task:{task['name']}", f"traj-{task['name']}",
+    title = (f"Task {task.name}: joint trajectory, {x.duration:.1f} s; peak speed "
+             f"{x.max_velocity_ratio:.2f} and acceleration {x.max_acceleration_ratio:.2f} of the limits")
+    return Interactive(f"task:{task.name}", f"traj-{task.name}",
                        "Joint angles, rates and accelerations along the path; shaded: beyond each joint's limits",
                        joint_panels(tr["t_s"], rows, cols, title))
 
@@ -126,10 +136,10 @@ def trajectory_figure(d, task) -> Interactive | None:
 def _path_entries(paths_by_task) -> list:
     entries = []
     for name, paths in paths_by_task.items():
-        for label, (w, info) in paths.items():
-            text = "" if not info else (
-                f"length {info['length_m']:.2f} m, IKPI min {info['min_ikpi']:.2f} / mean "
-                f"{info['mean_ikpi']:.2f}, {info['cells_below_u_min']} cells below U_min")
+        for label, (w, p) in paths.items():
+            text = "" if p is None else (
+                f"length {p.length_m:.2f} m, IKPI min {p.min_ikpi:.2f} / mean "
+                f"{p.mean_ikpi:.2f}, {p.cells_below_u_min} cells below U_min")
             entries.append({"label": label, "points": w, "group": f"task {name}", "text": text})
     return entries
 
@@ -137,27 +147,28 @@ def _path_entries(paths_by_task) -> list:
 def map_figure(d, paths_by_task) -> Interactive | None:
     if d.vmap is None:
         return None
-    s = d.summary
-    u_min = next((t["u_min"] for t in s.get("tasks", [])), None)
-    markers = [{"label": "pose at failure", "point": s["pose_at_failure"]["position_m"], "symbol": "x",
+    r = d.result
+    u_min = _num(r.u_min) if r.tasks else None
+    markers = [{"label": "pose at failure", "point": _num(np.asarray(r.pose_at_failure)[:3, 3]), "symbol": "x",
                 "color": "#d62728", "text": "failure", "group": "poses"}]
-    for t in s.get("tasks", []):
-        markers.append({"label": f"goal {t['name']}", "point": t["goal"], "symbol": "diamond", "color": "black",
-                        "text": t["name"], "group": f"task {t['name']}", "showlegend": False})
-    mp = s.get("map", {})
+    for t in r.tasks:
+        markers.append({"label": f"goal {t.name}", "point": _num(t.goal), "symbol": "diamond", "color": "black",
+                        "text": t.name, "group": f"task {t.name}", "showlegend": False})
+    locked = r.lock.grid_deg(r.lock_angle) if r.map.grid.size > 0 else float("nan")
     spec = workspace_figure(d.vmap, u_min=u_min, paths=_path_entries(paths_by_task), markers=markers,
                             obstacles=d.obstacles,
-                            title=f"DWWIKP ({mp.get('mode', '')}), {s['failed_joint']} locked at "
-                                  f"{mp.get('locked_angle_deg', float('nan')):.2f}°")
+                            title=f"DWWIKP ({r.map.mode if r.map.grid.size > 0 else ''}), {r.failed_joint} locked at "
+                                  f"{locked:.2f}°")
     return Interactive("map", "workspace", "The degraded workspace coloured by IKPI with every planned path "
                        "(start = the pose at failure). Drag to turn; the sliders raise the IKPI floor and move "
                        "section planes; click legend entries to hide them.", spec)
 
 
 def arm_figure(d, paths_by_task) -> Interactive | None:
+    r = d.result
     motions = d.adjustment_motions()
-    for t in d.summary.get("tasks", []):
-        m = d.trajectory_motion(t["name"])
+    for t in r.tasks:
+        m = d.trajectory_motion(t.name)
         if m is not None:
             motions.append(m)
     if not motions:
@@ -172,14 +183,13 @@ def arm_figure(d, paths_by_task) -> Interactive | None:
                            "x": w[:, 0], "y": w[:, 1], "z": w[:, 2], "legendgroup": f"path {name}",
                            "line": {"color": col, "width": 3, "dash": dash}, "opacity": 0.7, "hoverinfo": "name"})
     static += obstacle_traces(d.obstacles)
-    ip = d.joint(d.summary["failed_joint"])
-    ad = d.summary.get("adjustment") or {}
+    ip = d.joint(r.failed_joint)
     hl = {ip: "#d62728"}
-    if ad.get("active_joint"):
-        hl[d.joint(ad["active_joint"])] = "#ff7f0e"
+    if has_adjustment(r) and r.adjustment.active_joint:
+        hl[d.joint(r.adjustment.active_joint)] = "#ff7f0e"
     spec = arm_animation(d.robot, motions, static_traces=static, highlight=hl,
-                         title=f"{d.summary['robot']}: the arm through the treatment "
-                               f"({d.summary['failed_joint']} red, active joint orange)")
+                         title=f"{r.robot_name}: the arm through the treatment "
+                               f"({r.failed_joint} red, active joint orange)")
     return Interactive("arm", "arm", "The arm's links (lines between the frame origins) along the adjustment "
                        "stages and each trajectory, with the end-effector's trace. ▶ plays a motion; the slider "
                        "scrubs through all of them.", spec)
@@ -190,33 +200,33 @@ def profile_figure(d, task, paths) -> Interactive | None:
         return None
     from ..planning import measure_path
 
+    r = d.result
     prof = []
     for label, (w, _) in paths.items():
-        m = measure_path(d.vmap, w, r=task["r"], u_min=task["u_min"])
+        m = measure_path(d.vmap, w, r=r.planning_r, u_min=r.u_min)
         prof.append((label, m.s0, m.s1, m.u))
-    return Interactive(f"task:{task['name']}", f"profile-{task['name']}",
+    return Interactive(f"task:{task.name}", f"profile-{task.name}",
                        "IKPI of every cell each path crosses (unreachable cells at 0)",
-                       ikpi_profile_figure(prof, task["u_min"], f"Task {task['name']}: IKPI along each path"))
+                       ikpi_profile_figure(prof, _num(r.u_min), f"Task {task.name}: IKPI along each path"))
 
 
 def interactive_figures(d, progress=None) -> list:
     """Every interactive figure of the run, in page order."""
-    s = d.summary
-    paths_by_task = {t["name"]: d.task_paths(t) for t in s.get("tasks", []) if t.get("path", {}).get("found")}
+    r = d.result
+    paths_by_task = {t.name: d.task_paths(t) for t in r.tasks if t.main.found}
     out = []
-    la = s.get("lock_angle") or {}
-    if la.get("candidates"):
+    L = r.lock
+    if len(L.candidates):
         out.append(Interactive("lock", "lock", "Degraded-workspace volume against the locked angle: band = ±1 "
                                "std over seeds; shaded = angles tied with the best within noise",
-                               lock_angle_figure({"failed_joint": s.get("failed_joint", ""), **la},
-                                                 s.get("robot", ""))))
+                               lock_angle_figure(L, r.failed_joint, r.robot_name)))
     out += adjustment_figures(d)
     for f in (arm_figure(d, paths_by_task), map_figure(d, paths_by_task)):
         if f is not None:
             out.append(f)
-    for t in s.get("tasks", []):
-        if t["name"] in paths_by_task:
-            f = profile_figure(d, t, paths_by_task[t["name"]])
+    for t in r.tasks:
+        if t.name in paths_by_task:
+            f = profile_figure(d, t, paths_by_task[t.name])
             if f is not None:
                 out.append(f)
         f = trajectory_figure(d, t)

@@ -3,8 +3,12 @@ from the file beside the page: no network) and its static PNG figures."""
 from __future__ import annotations
 
 import html
+import math
 
+from ..io import as_read_back
 from .encode import figure_json
+
+DEG = 180.0 / math.pi  # the core's kDegPerRad: the same double, so the same degrees as summary.json
 
 CSS = """
 body{font-family:Helvetica,Arial,sans-serif;max-width:1200px;margin:1.5em auto;padding:0 1em;color:#222}
@@ -46,6 +50,9 @@ LOADER = """
 
 
 def _fmt(x, nd=3):
+    """A number as the page prints it: a non-finite one as "–", an integral one without decimals
+    (as summary.json writes it: 94.0 is "94"), the rest with nd decimals."""
+    x = as_read_back(x)
     if x is None:
         return "–"
     if isinstance(x, bool):
@@ -78,137 +85,170 @@ def _images(images, open_: bool) -> str:
     return f"<details><summary>Static figures (PNG, {len(images)})</summary>{body}</details>"
 
 
-def _lock_rows(la):
-    """la: the summary's lock_angle (or the view of the typed result's, report/view.py)."""
+def _lock_rows(L, bands):
+    """L: the LockAngleResult; bands: the healthy joints' reachable bands it was given."""
+    ok = L.ok
+    ix = L.set_a[L.best_configuration_index].indices if ok else None
     return [
-        ("sets A / B / C", f"{la.get('set_a_count')} / {la.get('set_b_count')} / {la.get('set_c_count')} "
-                           "(paper: 2384 / 119 / 79)"),
-        ("best locked angle", f"{_fmt(la.get('best_angle_deg'), 2)}° (paper: 92°)"),
-        ("configuration", ", ".join(f"{x:.2f}" for x in (la.get("best_configuration_deg") or [])) + " °"),
-        ("indices w / κ / s", " / ".join(_fmt((la.get("best_indices") or {}).get(k)) for k in
+        ("sets A / B / C", f"{L.set_a_count} / {L.set_b_count} / {L.set_c_count} (paper: 2384 / 119 / 79)"),
+        ("best locked angle", f"{_fmt(L.best_angle_deg if ok else None, 2)}° (paper: 92°)"),
+        ("configuration", ", ".join(f"{x:.2f}" for x in (L.best_configuration_deg if ok else [])) + " °"),
+        ("indices w / κ / s", " / ".join(_fmt(getattr(ix, k) if ix else None) for k in
                                           ("manipulability", "condition_number", "min_singular_value"))),
-        ("Monte Carlo samples per angle", _fmt(la.get("samples"))),
-    ] + _reach_rows(la) + _choice_rows(la.get("choice"))
+        ("Monte Carlo samples per angle", _fmt(L.samples)),
+    ] + (_reach_rows(L) + _choice_rows(L) if ok else [])
 
 
-def _reach_rows(la):
+def _reach_rows(L):
     """The candidate angles outside the adjustment's reachable bands (when bands were given)."""
-    if not (la.get("choice") or {}).get("reachable_bands_given"):
+    if not L.reachable_bands_given:
         return []
-    out = [c["angle_deg"] for c in la.get("candidates", []) if not c.get("reachable", True)]
-    note = " — no reachable angle tied: the chosen one is unreachable" if la["choice"].get("chose_unreachable") else ""
+    out = [c.angle_deg for c in L.candidates if not c.reachable]
+    note = " — no reachable angle tied: the chosen one is unreachable" if L.chose_unreachable else ""
     return [("unreachable angles (outside the reachable bands)",
              (", ".join(f"{a:g}°" for a in out) or "none") + note)]
 
 
-def _choice_rows(ch):
-    """The configuration chosen by the rule and the runner-up the other rule would take."""
-    if not ch:
-        return []
+def _member(L, i):
+    """(angle_deg, motion_deg, ikpi, volume_m3, time_s, reachable) of set A's member i as the choice
+    saw it (its angle's candidate's volume and reach)."""
+    m = L.set_a[i]
+    vol, reachable = math.nan, True
+    for c in L.candidates:
+        if c.angle == L.angles[m.angle_index]:
+            vol, reachable = c.volume, c.reachable
+    return L.angles_deg[m.angle_index], m.motion * DEG, m.ikpi, vol, m.time, reachable
 
+
+def _choice_rows(L):
+    """The configuration chosen by the rule and the runner-up the other rule would take."""
     from ..lock_angle import sig3
 
     def one(c):
-        return (f"{_fmt(c.get('angle_deg'), 2)}°: joint motion {_fmt(c.get('motion_deg'), 1)}°, IKPI "
-                f"{_fmt(c.get('ikpi'))}, volume {sig3(c.get('volume_m3'))} m³")
+        return (f"{_fmt(c[0], 2)}°: joint motion {_fmt(c[1], 1)}°, IKPI {_fmt(c[2])}, volume "
+                f"{sig3(as_read_back(c[3]))} m³")
 
-    rule = html.escape(str(ch.get("rule", "")))
+    rule = html.escape(L.choose)
     other = "ikpi" if rule == "nearest" else "nearest"
-    rows = [(f"chosen ({rule})", one(ch["winner"]))] if ch.get("winner") else []
-    if ch.get("other_rule"):
-        rows.append((f"runner-up ({other} first)", one(ch["other_rule"])))
-    if ch.get("pareto"):
-        rows.append((f"Pareto set ({len(ch['pareto'])}: volume, IKPI, motion, time)",
-                     "<br>".join(one(m) + f", {_fmt(m.get('time_s'), 1)} s"
-                                 + ("" if m.get("reachable", True) else " (unreachable)") for m in ch["pareto"])))
+    rows = [(f"chosen ({rule})", one(_member(L, L.best_configuration_index))),
+            (f"runner-up ({other} first)", one(_member(L, L.other_rule_configuration_index)))]
+    pareto = [_member(L, i) for i in L.pareto]
+    if pareto:
+        rows.append((f"Pareto set ({len(pareto)}: volume, IKPI, motion, time)",
+                     "<br>".join(one(m) + f", {_fmt(m[4], 1)} s" + ("" if m[5] else " (unreachable)") for m in pareto)))
     return rows
 
 
-def _adjust_rows(ad):
+def _ratio(x, limit):
+    return x / limit if limit > 0 else math.nan
+
+
+def _adjust_rows(a):
+    """a: the AdjustmentResult."""
+    P, H, g = a.passive, a.healthy, a.passive_options.gains
     return [
-        ("controller", f"{html.escape(str(ad.get('controller', '')))} (ω<sub>n</sub> = {_fmt(ad.get('omega_n'))} rad/s, "
-                       f"ζ = {_fmt(ad.get('zeta'))}, friction μ = {_fmt(ad.get('friction'))} N·m·s/rad)"),
-        ("active joint, axes", f"{_fmt(ad.get('active_joint'))}, {_fmt(ad.get('axis_relation'))}"),
-        ("passive joint", f"settles at {_fmt(ad.get('passive_final_deg'))}° after {_fmt(ad.get('passive_settle_time_s'), 1)} s "
+        ("controller", f"{html.escape(P.controller)} (ω<sub>n</sub> = {_fmt(g.omega_n)} rad/s, "
+                       f"ζ = {_fmt(g.zeta)}, friction μ = {_fmt(P.friction)} N·m·s/rad)"),
+        ("active joint, axes", f"{_fmt(a.active_joint)}, {_fmt(a.axis_relation)}"),
+        ("passive joint", f"settles at {_fmt(P.passive_final * DEG)}° after {_fmt(P.passive_settle_time, 1)} s "
                           "(paper: 92° after 35 s)"),
-        ("active joint", f"stops at {_fmt(ad.get('active_final_deg'))}° after {_fmt(ad.get('active_settle_time_s'), 1)} s "
+        ("active joint", f"stops at {_fmt(P.active_final * DEG)}° after {_fmt(P.active_settle_time, 1)} s "
                          "(paper: 19.94° after 8 s)"),
-        ("peak active torque", f"{_fmt(ad.get('peak_active_torque_nm'), 1)} N·m"),
-        ("healthy stage", f"final error {_fmt(ad.get('stage2_final_error_deg'), 4)}°, end-effector back within "
-                          f"{_fmt(ad.get('ee_position_error_m'), 6)} m"),
-    ] + _stage_limit_rows(ad)
+        ("peak active torque", f"{_fmt(P.peak_torque, 1)} N·m"),
+        ("healthy stage", f"final error {_fmt(H.final_error * DEG if a.healthy_done else None, 4)}°, end-effector "
+                          f"back within {_fmt(a.ee_position_error, 6)} m"),
+    ] + _stage_limit_rows(a)
 
 
-def _stage_limit_rows(ad):
+def _stage_limit_rows(a):
     """Per stage: duration, peak speed / acceleration / torque as ratios to the limits, and the
     end-effector's largest distance from its pose at failure."""
-    rows = []
-    for name, st in (("passive stage", ad.get("passive_stage")), ("healthy-joint motion", ad.get("healthy_stage"))):
-        if not st:
-            continue
-        rows.append((name, f"{_fmt(st.get('duration_s'), 1)} s; peak speed {_fmt(st.get('peak_velocity_ratio'), 3)}, "
-                           f"acceleration {_fmt(st.get('peak_acceleration_ratio'), 3)}, torque "
-                           f"{_fmt(st.get('peak_torque_ratio'), 3)} of the limits; end-effector at most "
-                           f"{_fmt(st.get('max_ee_excursion_m'), 3)} m from its pose at failure"))
-    stop = (ad.get("passive_stage") or {}).get("limit_stop") or {}
-    if stop.get("hits"):
-        rows.append(("passive-joint limit stop", f"{_fmt(ad.get('failed_joint'))} reached its limit stop at "
-                     f"{_fmt(stop.get('angle_deg'), 2)}° (first at t = {_fmt(stop.get('first_time_s'), 2)} s, "
-                     f"{stop['hits']} contact(s))"))
+    P, H, lim = a.passive, a.healthy, a.passive.limits
+    stages = [("passive stage", (P.t_end, _ratio(P.peak_active_speed, lim.velocity),
+                                 _ratio(P.peak_active_acceleration, lim.acceleration), _ratio(P.peak_torque, lim.torque),
+                                 a.passive_max_ee_excursion))]
+    if a.healthy_done:
+        stages.append(("healthy-joint motion", (H.duration, H.peak_velocity_ratio, H.peak_acceleration_ratio,
+                                                H.peak_torque_ratio, H.max_ee_excursion)))
+    rows = [(name, f"{_fmt(d, 1)} s; peak speed {_fmt(v, 3)}, acceleration {_fmt(ac, 3)}, torque {_fmt(tq, 3)} of the "
+                   f"limits; end-effector at most {_fmt(ex, 3)} m from its pose at failure")
+            for name, (d, v, ac, tq, ex) in stages]
+    if P.stop_hits:
+        rows.append(("passive-joint limit stop", f"{_fmt(a.failed_joint)} reached its limit stop at "
+                     f"{_fmt(P.stop_angle * DEG, 2)}° (first at t = {_fmt(P.first_stop_time, 2)} s, "
+                     f"{P.stop_hits} contact(s))"))
     return rows
 
 
 def _bands_table(bands, chosen) -> str:
-    """Per active joint: the lock angles it can bring the failed joint to rest at (summary.json's
-    reachable_bands), whether the chosen angle is among them, and the band's note."""
+    """Per active joint: the lock angles it can bring the failed joint to rest at (ActiveJointBands),
+    whether the chosen angle (deg, or None) is among them, and the band's note."""
     if not bands:
         return ""
     head = "<tr><th>active joint</th><th>reachable lock angles</th><th>chosen angle inside</th><th>note</th></tr>"
     body = ""
     for b in bands:
-        ivs = b.get("intervals_deg") or []
+        ivs = [(lo * DEG, hi * DEG) for lo, hi in b.intervals]
         text = ", ".join(f"[{lo:.2f}, {hi:.2f}]°" for lo, hi in ivs) or "none"
         inside = chosen is not None and any(lo - 1e-9 <= chosen <= hi + 1e-9 for lo, hi in ivs)
-        body += (f"<tr><td>{_fmt(b.get('active_joint'))}</td><td>{text}</td><td>{_fmt(inside)}</td>"
-                 f"<td>{_fmt(b.get('note') or '')}</td></tr>")
+        body += (f"<tr><td>{_fmt(b.active_joint)}</td><td>{text}</td><td>{_fmt(inside)}</td>"
+                 f"<td>{_fmt(b.note or '')}</td></tr>")
     return f"<table class='fs-bands'>{head}{body}</table>"
 
 
-def _map_rows(mp):
-    return [("mode", _fmt(mp.get("mode"))), ("cell", f"{_fmt(mp.get('cell'), 2)} m"),
-            ("grid", " × ".join(map(str, mp.get("shape", [])))),
-            ("reachable cells", f"{mp.get('reachable_cells')} of {mp.get('cells')}")]
+def _map_rows(m):
+    g = m.grid
+    return [("mode", _fmt(m.mode)), ("cell", f"{_fmt(g.cell, 2)} m"), ("grid", " × ".join(map(str, g.shape))),
+            ("reachable cells", f"{m.reachable_cells} of {g.size}")]
+
+
+def _plan_text(p, waypoints: bool) -> str:
+    return (f"found {_fmt(p.found)}, length {_fmt(p.length_m, 2)} m, "
+            + (f"{len(p.waypoints)} waypoints, IKPI min {_fmt(p.min_ikpi)} / mean {_fmt(p.mean_ikpi)}, " if waypoints
+               else f"IKPI min {_fmt(p.min_ikpi)}, ")
+            + f"cells below U_min {_fmt(p.cells_below_u_min)}")
 
 
 def _task_rows(t):
-    p = t.get("path", {})
-    rows = [("start → goal", f"{[round(x, 2) for x in t['start']]} → {[round(x, 2) for x in t['goal']]} m"),
-            (p.get("planner", "path"), f"found {_fmt(p.get('found'))}, length {_fmt(p.get('length_m'), 2)} m, "
-             f"{len(p.get('waypoints', []))} waypoints, IKPI min {_fmt(p.get('min_ikpi'))} / mean {_fmt(p.get('mean_ikpi'))}, "
-             f"cells below U_min {_fmt(p.get('cells_below_u_min'))}")]
-    for c in t.get("compare", []):
-        rows.append((c["planner"], f"found {_fmt(c.get('found'))}, length {_fmt(c.get('length_m'), 2)} m, IKPI min "
-                     f"{_fmt(c.get('min_ikpi'))}, cells below U_min {_fmt(c.get('cells_below_u_min'))}"))
-    tr = t.get("trajectory", {})
-    rows.append(("joint trajectory", f"{_fmt(tr.get('ok'))}: {_fmt(tr.get('duration_s'), 1)} s, FK off the path ≤ "
-                 f"{_fmt(tr.get('max_path_error_m'), 6)} m (tolerance {_fmt(tr.get('path_tolerance_m'), 4)} m), "
-                 f"peak speed {_fmt(tr.get('max_velocity_ratio'), 2)} and acceleration "
-                 f"{_fmt(tr.get('max_acceleration_ratio'), 2)} of the limits"))
-    if "time_law_s" in tr:
-        rows.append(("time law", f"time-optimal (TOPP-RA) {_fmt(tr.get('time_law_s'), 2)} s, flown "
-                     f"{_fmt(tr.get('ratio_to_time_law'), 4)} × that; no rest-to-rest timing below "
-                     f"{_fmt(tr.get('rest_to_rest_lower_bound_s'), 2)} s; corners: {_fmt(tr.get('corners'))}"))
-    if t.get("message"):
-        rows.append(("message", _fmt(t["message"])))
+    """t: a TaskResult."""
+    def at(v):
+        return [round(x, 2) for x in as_read_back(v)]
+
+    x = t.trajectory
+    law = x.time_law_duration
+    rows = [("start → goal", f"{at(t.start)} → {at(t.goal)} m"), (t.main.planner, _plan_text(t.main, True))]
+    rows += [(c.planner, _plan_text(c, False)) for c in t.compare]
+    rows.append(("joint trajectory", f"{_fmt(x.ok)}: {_fmt(x.duration, 1)} s, FK off the path ≤ "
+                 f"{_fmt(x.max_path_error, 6)} m (tolerance {_fmt(x.options.path_tolerance, 4)} m), "
+                 f"peak speed {_fmt(x.max_velocity_ratio, 2)} and acceleration "
+                 f"{_fmt(x.max_acceleration_ratio, 2)} of the limits"))
+    rows.append(("time law", f"time-optimal (TOPP-RA) {_fmt(law, 2)} s, flown "
+                 f"{_fmt(x.duration / law if law > 0 else 1.0, 4)} × that; no rest-to-rest timing below "
+                 f"{_fmt(x.lower_bound, 2)} s; corners: {'blend' if x.corners_blended else 'stop'}"))
+    if t.message:
+        rows.append(("message", _fmt(t.message)))
     return rows
 
 
-def render_page(summary: dict, interactive=(), static=None, plotly_js: str | None = None) -> str:
-    """The page's HTML. summary: summary.json, or the view of a typed TreatmentResult
-    (report/view.py; the page is the same bytes either way, tests/python/report/test_page_typed.py);
+def has_adjustment(r) -> bool:
+    """The run reached the adjustment (as the serialiser decides whether to write it)."""
+    return bool(r.lock.ok and r.adjustment.passive.controller)
+
+
+def stage_times(r) -> dict:
+    """{stage: s} of the pipeline's stages and their total (summary.json's stage_times_s without
+    the times measured outside the pipeline)."""
+    times = dict(r.stage_times)
+    times["total"] = sum(t for _, t in r.stage_times)  # in the serialiser's order
+    return times
+
+
+def render_page(r, interactive=(), static=None, plotly_js: str | None = None) -> str:
+    """The page's HTML. r: the run's TreatmentResult (a run just made, or summary.json read back
+    by fs.read_summary: the same bytes either way, tests/python/report/test_page_typed.py);
     interactive: Interactive figures; static: section → [(caption, file)]; plotly_js: the plotly.js
     file name beside the page (needed when there are interactive figures)."""
-    s, static = summary, static or {}
+    static = static or {}
     by_section: dict = {}
     for f in interactive:
         by_section.setdefault(f.section, []).append(f)
@@ -217,33 +257,31 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
     def figs(section):
         return "".join(plot_html(f) for f in by_section.get(section, [])) + _images(static.get(section), only_png)
 
-    robot, failed, status, message = s.get("robot", ""), s.get("failed_joint"), s.get("status", ""), s.get("message", "")
-    parts = [f"<h1>freeswing — {html.escape(str(s.get('scenario', '')))}</h1>",
-             f"<p>Robot <b>{html.escape(str(robot))}</b>, failed joint <b>{_fmt(failed)}</b>; "
-             f"status <b>{_fmt(status)}</b> {html.escape(str(message))}</p>"]
+    name = html.escape(r.scenario_name)
+    parts = [f"<h1>freeswing — {name}</h1>",
+             f"<p>Robot <b>{html.escape(r.robot_name)}</b>, failed joint <b>{_fmt(r.failed_joint)}</b>; "
+             f"status <b>{_fmt(r.outcome.name)}</b> {html.escape(r.message)}</p>"]
     nav = [("lock", "Locked angle"), ("adjust", "Adjustment"), ("arm", "Arm motion"), ("map", "Workspace")]
-    nav += [(f"task-{t['name']}", f"Task {t['name']}") for t in s.get("tasks", [])]
+    nav += [(f"task-{t.name}", f"Task {t.name}") for t in r.tasks]
     parts.append("<nav>" + "".join(f"<a href='#{html.escape(a)}'>{html.escape(b)}</a>" for a, b in nav) + "</nav>")
-    la, ad, mp = s.get("lock_angle") or {}, s.get("adjustment") or {}, s.get("map") or {}
-    parts.append("<h2 id='lock'>1. Optimal locked angle</h2>" + _table(_lock_rows(la)) + figs("lock"))
-    if not ad and la.get("reachable_bands"):  # the study decided: the bands it was given
-        parts.append("<h3>Reachable lock angles by active joint</h3>" + _bands_table(la["reachable_bands"], None))
-    if ad:
-        bands = _bands_table(ad.get("reachable_bands"), ad.get("target_deg"))
-        parts.append("<h2 id='adjust'>2. Underactuated and healthy-joint adjustment</h2>" + _table(_adjust_rows(ad))
-                     + ("<h3>Reachable lock angles by active joint</h3>" + bands if bands else "") + figs("adjust"))
+    a, bands = r.adjustment, r.adjustment.bands
+    parts.append("<h2 id='lock'>1. Optimal locked angle</h2>" + _table(_lock_rows(r.lock, bands)) + figs("lock"))
+    if not has_adjustment(r) and bands:  # the study decided: the bands it was given
+        parts.append("<h3>Reachable lock angles by active joint</h3>" + _bands_table(bands, None))
+    if has_adjustment(r):
+        table = _bands_table(bands, a.target * DEG)
+        parts.append("<h2 id='adjust'>2. Underactuated and healthy-joint adjustment</h2>" + _table(_adjust_rows(a))
+                     + ("<h3>Reachable lock angles by active joint</h3>" + table if table else "") + figs("adjust"))
     if by_section.get("arm"):
         parts.append("<h2 id='arm'>Arm motion: adjustment and trajectories</h2>" + figs("arm"))
-    if mp:
-        parts.append("<h2 id='map'>3. Degraded workspace with IKPI (DWWIKP)</h2>" + _table(_map_rows(mp)) + figs("map"))
-    for t in s.get("tasks", []):
-        parts.append(f"<h2 id='task-{html.escape(t['name'])}'>4. Task {html.escape(t['name'])}</h2>"
-                     + _table(_task_rows(t)) + figs(f"task:{t['name']}"))
+    if r.map.grid.size > 0:
+        parts.append("<h2 id='map'>3. Degraded workspace with IKPI (DWWIKP)</h2>" + _table(_map_rows(r.map)) + figs("map"))
+    for t in r.tasks:
+        parts.append(f"<h2 id='task-{html.escape(t.name)}'>4. Task {html.escape(t.name)}</h2>"
+                     + _table(_task_rows(t)) + figs(f"task:{t.name}"))
     # The computation's stages (the figures and this page are timed after it is written: see
     # stage_times_s.figures in summary.json).
-    times = s.get("stage_times_s") or {}
-    st = {k: v for k, v in times.items()
-          if v is not None and k not in ("figures", "pipeline_python_call")}
+    st = {k: v for k, v in stage_times(r).items() if math.isfinite(v)}
     parts.append("<h2>Stage times</h2>" + _table([(k, f"{v:.3f} s") for k, v in st.items()])
                  + "<p>The figures and this page: <code>stage_times_s.figures</code> in summary.json.</p>")
     scripts = ""
@@ -252,5 +290,5 @@ def render_page(summary: dict, interactive=(), static=None, plotly_js: str | Non
             raise ValueError("plotly_js: the page has interactive figures but no plotly.js file")
         scripts = f"<script src='{html.escape(plotly_js)}' charset='utf-8'></script><script>{LOADER}</script>"
     return (f"<!doctype html><html lang='en'><head><meta charset='utf-8'><title>freeswing report — "
-            f"{html.escape(str(s.get('scenario', '')))}</title><meta name='viewport' content='width=device-width'>"
+            f"{name}</title><meta name='viewport' content='width=device-width'>"
             f"<style>{CSS}</style></head><body>{''.join(parts)}{scripts}</body></html>\n")

@@ -37,24 +37,40 @@ def run_job(folder: str, job: Job) -> list:
 
 
 # -- the figure functions (called in the workers) ---------------------------------------------
-def lock_angle_png(folder, lock: dict, robot_name: str, name: str) -> None:
+# A job carries the run as summary.json's text (plain, picklable); each worker reads it back
+# into a TreatmentResult once (the C++ reader, fs.read_summary) and draws from its fields.
+_read_back: dict = {}
+
+
+def run_of(summary: str):
+    """The TreatmentResult of summary.json's text (read once per process)."""
+    if _read_back.get("text") is not summary:
+        from .. import _core
+
+        _read_back.update(text=summary, result=_core.parse_summary(summary).result)
+    return _read_back["result"]
+
+
+def lock_angle_png(folder, summary: str, name: str) -> None:
     from ..lock_angle import plot_lock_angle
 
-    plot_lock_angle(lock, os.path.join(folder, name), robot_name)
+    r = run_of(summary)
+    plot_lock_angle(r.lock, os.path.join(folder, name), r.robot_name)
 
 
-def lock_pareto_png(folder, lock: dict, robot_name: str, name: str) -> None:
+def lock_pareto_png(folder, summary: str, name: str) -> None:
     from ..plots.lock_angle import plot_lock_pareto
 
-    plot_lock_pareto(lock, os.path.join(folder, name), robot_name)
+    r = run_of(summary)
+    plot_lock_pareto(r.lock, os.path.join(folder, name), r.robot_name)
 
 
-def adjustment_png(folder, r: dict, robot: tuple, name: str) -> None:
+def adjustment_png(folder, summary: str, series: dict, robot: tuple, name: str) -> None:
     from .. import _core
     from ..plots.dynamics import plot_adjustment
 
-    plot_adjustment(os.path.join(folder, name), r["adjustment"], r["stage1"], r["stage2"],
-                    _core.Robot.from_file(*robot), r["passive_excursion"])
+    plot_adjustment(os.path.join(folder, name), run_of(summary).adjustment, series["stage1"], series["stage2"],
+                    _core.Robot.from_file(*robot), series["passive_excursion"])
 
 
 def workspace_png(folder, points, title: str, name: str, obstacles=None) -> None:
@@ -76,43 +92,48 @@ def planning_png(folder, vmap, subdir: str, start, goal, results: dict, r: float
     paper_figures(os.path.join(folder, subdir), vmap, start, goal, results, r, u_min, obstacles=obstacles)
 
 
-def trajectory_png(folder, tr: dict, task: dict, name: str) -> None:
+def trajectory_png(folder, tr: dict, summary: str, task: int, name: str) -> None:
     from ..plots.trajectory import plot_trajectory
 
-    plot_trajectory(tr, task, os.path.join(folder, name))
+    plot_trajectory(tr, run_of(summary).tasks[task].trajectory, os.path.join(folder, name))
 
 
 # -- the jobs of a run -------------------------------------------------------------------------
-def _adjust_for_plot(d) -> dict | None:
-    ad = d.summary.get("adjustment")
+def _adjust_series(d) -> dict | None:
+    from .page import has_adjustment
+
     p1, p2 = d.series.get("adjust_passive.csv"), d.series.get("adjust_healthy.csv")
-    if not ad or p1 is None or p2 is None:
+    if not has_adjustment(d.result) or p1 is None or p2 is None:
         return None
     n = d.robot.n
     return {"stage1": {"t": p1["t_s"], "qa": np.radians(p1["active_deg"]), "qp": np.radians(p1["passive_deg"])},
             "stage2": {"t": p2["t_s"], "Q": np.radians(np.column_stack([p2[f"J{i + 1}_deg"] for i in range(n)])),
                        "excursion": p2.get("ee_excursion_m")},
-            "passive_excursion": p1.get("ee_excursion_m"), "adjustment": ad}
+            "passive_excursion": p1.get("ee_excursion_m")}
 
 
 def static_jobs(d) -> list:
-    s = d.summary
+    from ..io import as_read_back
+
+    r = d.result
+    L = r.lock
+    summary = r.summary_json()  # what the workers read the run from
     jobs = []
-    if (s.get("lock_angle") or {}).get("candidates"):
+    if len(L.candidates):
         jobs.append(Job("lock", [("Fig. 3 — degraded-workspace volume against the locked angle (spread over seeds)",
                                   "fig3_lock_angle.png")], lock_angle_png,
-                        {"lock": s["lock_angle"], "robot_name": s["robot"], "name": "fig3_lock_angle.png"}, 1))
-    if (s.get("lock_angle") or {}).get("choice"):
+                        {"summary": summary, "name": "fig3_lock_angle.png"}, 1))
+    if L.ok:
         jobs.append(Job("lock", [("The choice's trade-off: the configurations at the tied angles by joint motion "
                                   "against IKPI and volume, the Pareto set filled, the chosen one starred",
                                   "lock_pareto.png")], lock_pareto_png,
-                        {"lock": s["lock_angle"], "robot_name": s["robot"], "name": "lock_pareto.png"}, 1))
-    r = _adjust_for_plot(d)
-    if r is not None:
+                        {"summary": summary, "name": "lock_pareto.png"}, 1))
+    series = _adjust_series(d)
+    if series is not None:
         jobs.append(Job("adjust", [("Figs. 4–5 — underactuated adjustment (active and passive joint), the "
                                     "healthy-joint stage, and the end-effector's distance from its pose at "
                                     "failure over both", "fig4_5_adjustment.png")], adjustment_png,
-                        {"r": r, "robot": d.robot_spec, "name": "fig4_5_adjustment.png"}, 1))
+                        {"summary": summary, "series": series, "robot": d.robot_spec, "name": "fig4_5_adjustment.png"}, 1))
     vmap = d.vmap
     if vmap is not None:
         from ..voxelmap import VoxelMap
@@ -122,30 +143,31 @@ def static_jobs(d) -> list:
                          layers={k: vmap.layers[k] for k in keep if k in vmap.layers}, meta=dict(vmap.meta))
         from ..plots.dwwikp import workspace_samples
 
-        P, title = workspace_samples(d.robot, s["failed_joint"], float(np.radians(s["map"]["locked_angle_deg"])))
+        P, title = workspace_samples(d.robot, r.failed_joint, float(np.radians(L.grid_deg(r.lock_angle))))
         jobs.append(Job("map", [("Fig. 6 — degraded workspace: end-effector point cloud and envelope",
                                  "fig6_workspace.png")], workspace_png,
                         {"points": P, "title": title, "name": "fig6_workspace.png", "obstacles": d.obstacles}, 3))
+        point = as_read_back(np.asarray(r.pose_at_failure)[:3, 3])
         jobs.append(Job("map", [("Fig. 7 — map sections through the pose at failure, coloured by each index and "
                                  "by IKPI", "fig7_sections.png")], sections_png,
-                        {"vmap": small, "point": s["pose_at_failure"]["position_m"], "name": "fig7_sections.png",
-                         "obstacles": d.obstacles}, 4))
-        for t in s.get("tasks", []):
-            if not t["path"]["found"]:
+                        {"vmap": small, "point": point, "name": "fig7_sections.png", "obstacles": d.obstacles}, 4))
+        for t in r.tasks:
+            if not t.main.found:
                 continue
-            sub = f"task_{t['name']}"
+            sub = f"task_{t.name}"
             results = {k: w for k, (w, _) in d.task_paths(t).items() if k != "straight line"}
-            files = [(f"Task {t['name']}: {stem.replace('_', ' ')}", f"{sub}/{stem}.png")
+            files = [(f"Task {t.name}: {stem.replace('_', ' ')}", f"{sub}/{stem}.png")
                      for stem in ("fig8_straight_line", "fig9_paths", "fig10_ikpi_profile")]
-            jobs.append(Job(f"task:{t['name']}", files, planning_png,
-                            {"vmap": small, "subdir": sub, "start": t["start"], "goal": t["goal"],
-                             "results": results, "r": t["r"], "u_min": t["u_min"], "obstacles": d.obstacles}, 3))
-    for t in s.get("tasks", []):
-        tr = d.trajectory(t["name"])
-        if tr is not None and len(tr["t_s"]) > 1 and t.get("trajectory", {}).get("ok"):
-            name = f"task_{t['name']}/trajectory.png"
-            jobs.append(Job(f"task:{t['name']}", [(f"Task {t['name']}: joint trajectory of the locked arm", name)],
-                            trajectory_png, {"tr": tr, "task": t, "name": name}, 1))
+            jobs.append(Job(f"task:{t.name}", files, planning_png,
+                            {"vmap": small, "subdir": sub, "start": as_read_back(t.start), "goal": as_read_back(t.goal),
+                             "results": results, "r": as_read_back(r.planning_r), "u_min": as_read_back(r.u_min),
+                             "obstacles": d.obstacles}, 3))
+    for i, t in enumerate(r.tasks):
+        tr = d.trajectory(t.name)
+        if tr is not None and len(tr["t_s"]) > 1 and t.trajectory.ok:
+            name = f"task_{t.name}/trajectory.png"
+            jobs.append(Job(f"task:{t.name}", [(f"Task {t.name}: joint trajectory of the locked arm", name)],
+                            trajectory_png, {"tr": tr, "summary": summary, "task": i, "name": name}, 1))
     return jobs
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...io import as_read_back
 from .style import (BAND_FILL, LIMIT_FILL, PALETTE, PLANNER_STYLE, TIED_FILL, axis_name, axis_ref,
                     base_layout, panel_grid)
 
@@ -15,14 +16,13 @@ def _runs(mask: np.ndarray):
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
 
 
-def lock_angle_figure(lock: dict, robot_name: str = "") -> dict:
-    """``lock``: the summary's lock_angle section (candidates with angle_deg, volume_m3,
-    volume_std_m3, tied)."""
-    c = lock.get("candidates") or []
-    a = np.array([x["angle_deg"] for x in c], float)
-    v = np.array([x["volume_m3"] for x in c], float)
-    s = np.array([x.get("volume_std_m3") or 0.0 for x in c], float)
-    tied = np.array([bool(x.get("tied")) for x in c])
+def lock_angle_figure(lock, failed_joint: str = "", robot_name: str = "") -> dict:
+    """``lock``: a LockAngleResult (set C's candidates: angle, volume, spread over seeds, tied)."""
+    c = lock.candidates
+    a = np.array([x.angle_deg for x in c], float)
+    v = np.array([x.volume for x in c], float)
+    s = np.array([x.volume_std if np.isfinite(x.volume_std) else 0.0 for x in c], float)
+    tied = np.array([bool(x.tied) for x in c])
     order = np.argsort(a)
     a, v, s, tied = a[order], v[order], s[order], tied[order]
     step = float(np.min(np.diff(a))) if len(a) > 1 else 1.0
@@ -43,17 +43,17 @@ def lock_angle_figure(lock: dict, robot_name: str = "") -> dict:
                      "name": "tied within noise (band)",
                      "marker": {"size": 8, "symbol": "circle-open", "color": "#ff7f0e", "line": {"width": 1.5}},
                      "hovertemplate": "tied: %{x:.1f}°<extra></extra>"})
-    best = lock.get("best_angle_deg")
-    if lock.get("ok") and best is not None and len(a):
+    best = as_read_back(lock.best_angle_deg) if lock.ok else None  # the JSON number summary.json holds
+    if best is not None and len(a):
         i = int(np.argmin(np.abs(a - best)))
-        rule = (lock.get("choice") or {}).get("rule", "nearest")
+        rule = lock.choose
         why = "least joint motion" if rule == "nearest" else "best IKPI"
         data.append({"type": "scatter", "mode": "markers", "x": [best], "y": [v[i]],
                      "name": f"chosen {best:.1f}° ({why} among tied)",
                      "marker": {"size": 15, "symbol": "star", "color": "#d62728"},
                      "hovertemplate": "chosen %{x:.1f}°: %{y:.3g} m³<extra></extra>"})
-    title = (f"Optimal locked angle — {robot_name}, {lock.get('failed_joint', '')}: degraded-workspace "
-             f"volume of set C ({lock.get('set_c_count', len(a))} angles)")
+    title = (f"Optimal locked angle — {robot_name}, {failed_joint or lock.failed_joint}: degraded-workspace "
+             f"volume of set C ({lock.set_c_count} angles)")
     lay = base_layout(title, height=430, shapes=shapes)
     lay.update({"xaxis": {"title": {"text": "locked angle (deg)"}, "gridcolor": "#eee", "zeroline": False},
                 "yaxis": {"title": {"text": "volume (m³)"}, "gridcolor": "#eee", "zeroline": False},
