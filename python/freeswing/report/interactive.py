@@ -75,7 +75,7 @@ def adjustment_figures(d) -> list:
         out.append(Interactive("adjust", "stage2", "Healthy-joint stage: every other joint goes to the final "
                                "configuration (rates by finite differences of the angles); shaded: beyond the "
                                "limits", joint_panels(t, rows, cols, "Healthy-joint stage: all joints")))
-    f = excursion_interactive(r, p1, p2)
+    f = excursion_interactive(p1, p2, r.max_ee_excursion, a.healthy.max_ee_excursion if a.healthy_done else None)
     if f is not None:
         out.append(f)
     if a.bands:
@@ -89,9 +89,10 @@ def adjustment_figures(d) -> list:
     return out
 
 
-def excursion_interactive(r, p1, p2) -> Interactive | None:
+def excursion_interactive(p1, p2, bound, healthy_max) -> Interactive | None:
     """The end-effector's distance from its pose at failure through both stages (one clock),
-    with the scenario's bound on the healthy-joint stage when it sets one."""
+    with the scenario's bound on the healthy-joint stage when it sets one (bound: m, inf = none;
+    healthy_max: the healthy-joint stage's largest distance, m, or None)."""
     stages = []
     t_end = float(p1["t_s"][-1]) if len(p1["t_s"]) else 0.0
     if "ee_excursion_m" in p1 and len(p1["t_s"]):
@@ -100,9 +101,7 @@ def excursion_interactive(r, p1, p2) -> Interactive | None:
         stages.append(("healthy-joint stage", t_end + np.asarray(p2["t_s"], float), p2["ee_excursion_m"], PALETTE[2]))
     if not stages:
         return None
-    a = r.adjustment
-    bound = _num(r.max_ee_excursion)
-    hs = _num(a.healthy.max_ee_excursion if a.healthy_done else None)
+    bound, hs = _num(bound), _num(healthy_max)
     title = ("End-effector excursion: at most "
              + (f"{hs:.3f} m in the healthy-joint stage" if hs is not None else "n/a")
              + (f" (bound {bound:g} m)" if bound is not None else " (no bound set)"))

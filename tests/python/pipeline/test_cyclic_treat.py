@@ -16,8 +16,14 @@ import pytest
 import yaml
 
 import freeswing as fs
-from freeswing.report.view import bands as view_bands
+from freeswing.io import as_read_back
 from third_party_arms import CHAINS, erd_path, erd_robots
+
+
+def view_bands(bands):
+    """ActiveJointBands as summary.json writes them (reachable_bands), from the typed fields."""
+    return [{"active_joint": b.active_joint, "intervals_deg": as_read_back(np.degrees(np.asarray(b.intervals)).reshape(-1, 2)),
+             "note": b.note} for b in bands]
 
 
 def dh_mass_matrix(joints, q):

@@ -102,8 +102,6 @@ def test_excursion_is_the_end_effectors_distance_from_the_pose_at_failure(page, 
     """The excursion figure's healthy-joint stage is |FK(q(t)) - p_failure| of the stage's joint
     angles (the robot's FK here, from the CSV's angles), on the clock that follows the
     underactuated stage; a scenario's bound is drawn as a line at its value."""
-    import copy
-
     from freeswing.report.interactive import excursion_interactive
 
     out, s, _, specs = page
@@ -119,9 +117,8 @@ def test_excursion_is_the_end_effectors_distance_from_the_pose_at_failure(page, 
     np.testing.assert_allclose(ex["underactuated stage"]["y"], p1["ee_excursion_m"], atol=1e-5)
     bound = s["adjustment"].get("max_ee_excursion_bound_m")
     assert len(specs["excursion"]["layout"].get("shapes", [])) == (bound is not None)
-    ad = copy.deepcopy(s["adjustment"])
-    ad["max_ee_excursion_bound_m"] = 0.25
-    f = excursion_interactive(ad, tiny_data.series["adjust_passive.csv"], tiny_data.series["adjust_healthy.csv"])
+    f = excursion_interactive(tiny_data.series["adjust_passive.csv"], tiny_data.series["adjust_healthy.csv"], 0.25,
+                              s["adjustment"]["healthy_max_ee_excursion_m"])
     (line,) = f.spec["layout"]["shapes"]
     assert line["y0"] == line["y1"] == 0.25 and "0.25" in f.spec["layout"]["annotations"][0]["text"]
 
@@ -280,11 +277,9 @@ def test_obstacles_of_the_summary_are_drawn(tiny_data, tmp_path):
     import copy
 
     d = copy.copy(tiny_data)
-    d.summary = {**tiny_data.summary, "collision": {"obstacles": [
+    d.obstacles = [
         {"name": "truss", "kind": "box", "center": [3, 3, 1], "rotation": np.eye(3).tolist(), "size": [1, 2, 0.5]},
-        {"name": "tank", "kind": "sphere", "center": [-2, 1, 0], "rotation": np.eye(3).tolist(), "radius": 0.8}]}}
-    d.obstacles = None
-    d.__post_init__()
+        {"name": "tank", "kind": "sphere", "center": [-2, 1, 0], "rotation": np.eye(3).tolist(), "radius": 0.8}]
     build_report(tmp_path, d, "html")
     specs = page_specs((tmp_path / "report.html").read_text())
     for key in ("workspace", "arm"):

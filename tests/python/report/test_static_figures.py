@@ -119,7 +119,7 @@ def test_obstacles_are_drawn_in_the_workspace_and_path_figures(tiny_data, tmp_pa
 
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    c = np.array(tiny_data.summary["pose_at_failure"]["position_m"], float)
+    c = np.asarray(tiny_data.result.pose_at_failure)[:3, 3]
     d = copy.copy(tiny_data)
     d.obstacles = [
         {"name": "truss", "kind": "box", "center": (c + [1, 0, 0]).tolist(), "rotation": np.eye(3).tolist(),
