@@ -46,8 +46,8 @@ def test_a_swing_into_the_limit_stop_is_stopped_and_reported():
     assert v[at[0] - 2] < np.radians(-5)
     assert abs(v[at[0]]) < np.radians(0.5)
     assert abs(r["passive_final_deg"] - (-96)) < 0.05
-    # The report says so.
-    rows = dict(_stage_limit_rows(r))
+    # The report says so (drawn from the typed result).
+    rows = dict(_stage_limit_rows(res))
     assert "reached its limit stop at -97.00°" in rows["passive-joint limit stop"]
 
 
