@@ -62,3 +62,19 @@ def test_written_report_equals_the_report_rebuilt_from_the_files(tiny_treated, t
     written = (out / "report.html").read_bytes()
     assert b"fs-plot" in written and b"sets A / B / C" in written
     assert (tmp_path / "report.html").read_bytes() == written
+
+
+@pytest.mark.slow
+def test_report_dir_redraws_every_file_of_the_run_byte_for_byte(tiny_scenario, tmp_path):
+    """`figures="both"`: the page and every PNG that treat() draws from the run's typed result are
+    the same bytes as those `freeswing report DIR` draws from the files (summary.json through the
+    C++ reader, the CSV series, map.npz), PNG workers and all (about 6 s of CPU)."""
+    from freeswing.report import RunData, build_report
+
+    t = fs.treat(tiny_scenario, tmp_path / "run", figures="both", workers=2)
+    data = RunData.from_folder(t.folder, fs.data_path("robots", "ssrms_bupt.yaml"))
+    files = build_report(tmp_path / "redo", data, "both", workers=2)
+    pngs = [f for f in files if f.endswith(".png")]
+    assert len(pngs) >= 10 and "report.html" in files
+    for f in files:
+        assert (tmp_path / "redo" / f).read_bytes() == (t.folder / f).read_bytes(), f
