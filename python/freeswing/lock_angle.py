@@ -5,9 +5,8 @@ of the C++ study, and the paper's Fig. 3 (degraded-workspace volume against lock
 ``to_json()`` is the text ``freeswing lock-angle --json`` and summary.json carry)."""
 from __future__ import annotations
 
-import json
 import os
-from typing import Any, Optional
+from typing import Any, NamedTuple, Optional
 
 import numpy as np
 
@@ -16,6 +15,8 @@ from .arguments import check_samples, check_seed
 from ._core import LockAngleOptions, LockAngleResult
 from .plots.lock_angle import plot_lock_pareto
 from .plots.mpl import figure, margins, save
+
+DEG = 180.0 / np.pi  # the core's kDegPerRad: the same degrees as summary.json
 
 __all__ = ["LockAngleOptions", "LockAngleResult", "lock_angle_study", "plot_lock_angle", "plot_lock_pareto", "sig3"]
 
@@ -93,26 +94,52 @@ def sig3(x) -> str:
     return f"{x:.{decimals}f}"
 
 
+class Member(NamedTuple):
+    """A member of set A as the choice saw it (summary.json's winner / pareto / tied entries)."""
+    angle_deg: float
+    motion_deg: float
+    ikpi: float
+    volume_m3: float   # its angle's candidate's
+    time_s: float
+    reachable: bool    # its angle's candidate's
+    pareto: bool
+
+
+def member(L, i: int) -> Member:
+    """Set A's member i of a LockAngleResult with its angle's volume and reach."""
+    m = L.set_a[i]
+    vol, reachable = float("nan"), True
+    for c in L.candidates:
+        if c.angle == L.angles[m.angle_index]:
+            vol, reachable = c.volume, c.reachable
+    return Member(L.angles_deg[m.angle_index], m.motion * DEG, m.ikpi, vol, m.time, reachable, m.pareto)
+
+
+def tied_members(L) -> list:
+    """The members at the tied angles (the choice's competitors), in set order."""
+    return [member(L, i) for c in L.candidates if c.tied for i in c.configurations]
+
+
 def plot_lock_angle(result, path: str | os.PathLike, robot_name: str = "") -> None:
     """The paper's Fig. 3: degraded-workspace volume against the locked angle, with the spread
     over seeds; a second panel shows the convergence of the best volume with samples.
 
-    ``result``: a LockAngleResult, or its JSON form (``json.loads(result.to_json())``, the
-    ``lock_angle`` block of summary.json)."""
-    r = json.loads(result.to_json()) if hasattr(result, "to_json") else result
-    conv = r.get("convergence") or []
-    cands = r["candidates"]
+    ``result``: a LockAngleResult (a study's, a treatment's ``result.lock``, or one read back by
+    fs.read_summary)."""
+    r = result
+    conv = [(c.samples, c.best_volume, r.grid_deg(c.best_angle)) for c in r.convergence]
+    cands = r.candidates
     ncol = 2 if len(conv) > 1 else 1
     fig = figure(figsize=(7.5 * ncol, 4.6))
     axes = fig.subplots(1, ncol, squeeze=False)
     ax = axes[0, 0]
-    a = np.array([c["angle_deg"] for c in cands], float)
-    v = np.array([c["volume_m3"] for c in cands], float)
-    s = np.array([c.get("volume_std_m3") or 0.0 for c in cands], float)
-    tied = np.array([bool(c.get("tied")) for c in cands], bool)
+    a = np.array([c.angle_deg for c in cands], float)
+    v = np.array([c.volume for c in cands], float)
+    s = np.array([c.volume_std if np.isfinite(c.volume_std) else 0.0 for c in cands], float)
+    tied = np.array([bool(c.tied) for c in cands], bool)
     best = None
-    if r.get("ok") and len(a):
-        best = int(np.argmin(np.abs(a - r["best_angle_deg"])))
+    if r.ok and len(a):
+        best = int(np.argmin(np.abs(a - r.best_angle_deg)))
     # Break the line where set C has a gap (angles that failed the thresholds).
     gap = np.r_[False, np.diff(a) > 1.5 * np.min(np.diff(a))] if len(a) > 2 else np.zeros(len(a), bool)
     a, v, s = (np.insert(x, np.flatnonzero(gap), np.nan) for x in (a, v, s))
@@ -123,24 +150,23 @@ def plot_lock_angle(result, path: str | os.PathLike, robot_name: str = "") -> No
         ax.plot(a[tied], v[tied], "o", mfc="none", color="tab:orange", ms=7, label="tied within noise")
     if best is not None:
         b = cands[best]
-        rule = (r.get("choice") or {}).get("rule", "nearest")
-        ax.axvline(b["angle_deg"], color="tab:red", ls="--", lw=1)
-        ax.plot([b["angle_deg"]], [b["volume_m3"]], "*", color="tab:red", ms=14,
-                label=f"chosen {b['angle_deg']:.0f}° ("
+        rule = r.choose
+        ax.axvline(b.angle_deg, color="tab:red", ls="--", lw=1)
+        ax.plot([b.angle_deg], [b.volume], "*", color="tab:red", ms=14,
+                label=f"chosen {b.angle_deg:.0f}° ("
                       + ("least joint motion" if rule == "nearest" else "best IKPI") + " among tied)")
-    ax.set_xlabel(f"locked angle of {r['failed_joint']} (deg)")
+    ax.set_xlabel(f"locked angle of {r.failed_joint} (deg)")
     ax.set_ylabel("degraded workspace volume (m³)")
     who = f"{robot_name}, " if robot_name else ""
-    ax.set_title(f"{who}{r['failed_joint']} failed: set C = {r['set_c_count']} angles, "
-                 f"{r['samples']} samples × {r.get('seeds', 1)} seeds", fontsize=10)
+    ax.set_title(f"{who}{r.failed_joint} failed: set C = {r.set_c_count} angles, "
+                 f"{r.samples} samples × {r.seeds} seeds", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower center")
     if ncol == 2:
         ax2 = axes[0, 1]
-        ax2.semilogx([c["samples"] for c in conv], [c["best_volume_m3"] for c in conv], "o-")
-        for c in conv:
-            ax2.annotate(f"{c['best_angle_deg']:.0f}°", (c["samples"], c["best_volume_m3"]),
-                         textcoords="offset points", xytext=(4, -10), fontsize=8)
+        ax2.semilogx([c[0] for c in conv], [c[1] for c in conv], "o-")
+        for n, vol, deg in conv:
+            ax2.annotate(f"{deg:.0f}°", (n, vol), textcoords="offset points", xytext=(4, -10), fontsize=8)
         ax2.set_xlabel("Monte Carlo samples per candidate")
         ax2.set_ylabel("best volume (m³)")
         ax2.set_title("convergence of the leading candidate", fontsize=10)

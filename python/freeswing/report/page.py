@@ -109,33 +109,23 @@ def _reach_rows(L):
              (", ".join(f"{a:g}°" for a in out) or "none") + note)]
 
 
-def _member(L, i):
-    """(angle_deg, motion_deg, ikpi, volume_m3, time_s, reachable) of set A's member i as the choice
-    saw it (its angle's candidate's volume and reach)."""
-    m = L.set_a[i]
-    vol, reachable = math.nan, True
-    for c in L.candidates:
-        if c.angle == L.angles[m.angle_index]:
-            vol, reachable = c.volume, c.reachable
-    return L.angles_deg[m.angle_index], m.motion * DEG, m.ikpi, vol, m.time, reachable
-
-
 def _choice_rows(L):
     """The configuration chosen by the rule and the runner-up the other rule would take."""
-    from ..lock_angle import sig3
+    from ..lock_angle import member, sig3
 
-    def one(c):
-        return (f"{_fmt(c[0], 2)}°: joint motion {_fmt(c[1], 1)}°, IKPI {_fmt(c[2])}, volume "
-                f"{sig3(as_read_back(c[3]))} m³")
+    def one(m):
+        return (f"{_fmt(m.angle_deg, 2)}°: joint motion {_fmt(m.motion_deg, 1)}°, IKPI {_fmt(m.ikpi)}, volume "
+                f"{sig3(as_read_back(m.volume_m3))} m³")
 
     rule = html.escape(L.choose)
     other = "ikpi" if rule == "nearest" else "nearest"
-    rows = [(f"chosen ({rule})", one(_member(L, L.best_configuration_index))),
-            (f"runner-up ({other} first)", one(_member(L, L.other_rule_configuration_index)))]
-    pareto = [_member(L, i) for i in L.pareto]
+    rows = [(f"chosen ({rule})", one(member(L, L.best_configuration_index))),
+            (f"runner-up ({other} first)", one(member(L, L.other_rule_configuration_index)))]
+    pareto = [member(L, i) for i in L.pareto]
     if pareto:
         rows.append((f"Pareto set ({len(pareto)}: volume, IKPI, motion, time)",
-                     "<br>".join(one(m) + f", {_fmt(m[4], 1)} s" + ("" if m[5] else " (unreachable)") for m in pareto)))
+                     "<br>".join(one(m) + f", {_fmt(m.time_s, 1)} s" + ("" if m.reachable else " (unreachable)")
+                                 for m in pareto)))
     return rows
 
 
