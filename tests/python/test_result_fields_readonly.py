@@ -20,7 +20,7 @@ from freeswing.voxelmap import VoxelMap
 RESULTS = {"TreatmentResult", "TaskResult", "TreatmentCollision", "LockAngleResult", "LockCandidate",
            "LockConfiguration", "ConvergencePoint", "DegradedIndices", "AdjustmentResult", "PassiveResult",
            "HealthyResult", "ActiveLimits", "Series", "DwwikpMap", "BranchInfo", "PlanResult", "Trajectory",
-           "PathMeasures", "ActiveJointBand", "SeriesTable", "ControllerSpec"}
+           "PathMeasures", "ActiveJointBand", "SeriesTable", "ControllerSpec", "SummaryFile"}
 # The options (and grids) results hold, each met through a result as a read-only view.
 HELD = {"MotionLimits", "TrajectoryOptions", "PlanRequest", "GridSpec", "IkpiNormalization", "IndexRange",
         "PassiveOptions", "PdGains"}
@@ -70,8 +70,10 @@ def walk(*roots):
 def found(tiny_result):
     vmap = VoxelMap(origin=(0, 0, 0), cell=1.0, layers={"ikpi": np.full((3, 3, 3), 2.0, np.float32)})
     measures = measure_path(vmap, [(0.5, 0.5, 0.5), (2.5, 2.5, 2.5)])
-    # The tables and the controller registry's specs come from methods and functions, not fields.
-    return walk(tiny_result, measures, *tiny_result.adjustment.tables(), *_core.controller_specs())
+    # The tables, the controller registry's specs and summary.json read back come from methods and
+    # functions, not fields.
+    return walk(tiny_result, measures, *tiny_result.adjustment.tables(), *_core.controller_specs(),
+                _core.parse_summary(tiny_result.summary_json()))
 
 
 def test_every_result_class_is_met(found):

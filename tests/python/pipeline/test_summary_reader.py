@@ -112,3 +112,21 @@ def test_not_json_and_no_file(tmp_path):
         fs.read_summary(p)
     with pytest.raises(fs.InputError, match="no such file"):
         fs.read_summary(tmp_path / "none.json")
+
+
+@pytest.mark.slow
+def test_the_paper_demos_summary_reads_back_to_the_same_text(paper_treated):
+    """The full paper scenario of `freeswing demo` (its figures' and Python call's times after the
+    total): summary.json as written, character for character."""
+    out, _ = paper_treated
+    f = fs.read_summary(out / "summary.json")
+    assert f.result.summary_json(f.after_total) + "\n" == (out / "summary.json").read_text()
+    assert [k for k, _ in f.after_total] == ["figures", "pipeline_python_call"]
+
+
+@pytest.mark.slow
+def test_a_run_among_obstacles_reads_back_to_the_same_text(tmp_path):
+    """The packaged truss scenario (obstacles, collision checks of every stage)."""
+    r = _core.treat(str(fs.data_path("scenarios", "paper_j2_truss.yaml")), str(fs.data_path()))
+    f = _round_trip(r, tmp_path)
+    assert len(f.result.collision.obstacles) == len(r.collision.obstacles) > 0
