@@ -1,4 +1,4 @@
-"""What a report is drawn from: the run's summary, its CSV series, its map and its robot (the
+"""What a report is drawn from: the run's typed result, its CSV series, its map and its robot (the
 files a treatment writes), plus the motions of the arm rebuilt from the series."""
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+
+from .._core import TreatmentResult
 
 
 def parse_csv(text: str) -> dict:
@@ -32,7 +34,7 @@ class RunData:
     vmap: the DWWIKP VoxelMap or None; robot_path (and for URDF trees robot_base_link /
     robot_tip_link): the robot of the run; obstacles: obstacle dicts (see
     plots.interactive.obstacles), default the run's ``collision.obstacle_shapes``."""
-    result: object
+    result: TreatmentResult
     series: dict
     vmap: object = None
     robot_path: str = ""
@@ -95,7 +97,7 @@ class RunData:
         p1, p2 = self.series.get("adjust_passive.csv"), self.series.get("adjust_healthy.csv")
         if not has_adjustment(r) or p1 is None or not len(p1["t_s"]):
             return out
-        q0 = np.radians(np.degrees(np.asarray(r.q_at_failure, float)))  # as summary.json's degrees read back
+        q0 = np.radians(np.degrees(r.q_at_failure))  # as summary.json's degrees read back
         Q = np.repeat(q0[None], len(p1["t_s"]), 0)
         Q[:, self.joint(r.adjustment.active_joint)] = np.radians(p1["active_deg"])
         Q[:, self.joint(r.failed_joint)] = np.radians(p1["passive_deg"])
