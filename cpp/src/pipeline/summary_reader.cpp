@@ -624,6 +624,12 @@ SummaryFile parse_summary(const std::string& text, const std::string& where) {
   if (status != "done" && status != "infeasible") s["status"].fail("expected done or infeasible, got '" + status + "'");
   r.outcome = status == "done" ? Outcome::Done : Outcome::Infeasible;
   r.status = s["exit_code"].int32();
+  const std::string stage = s["stage"].str();
+  const Stage stages[] = {Stage::StateAtFailure, Stage::LockAngle, Stage::Adjustment, Stage::Healthy,
+                          Stage::Map, Stage::Planning, Stage::Trajectory};
+  const auto st = std::find_if(std::begin(stages), std::end(stages), [&](Stage x) { return stage == to_string(x); });
+  if (st == std::end(stages)) s["stage"].fail("unknown stage '" + stage + "'");
+  r.stage = *st;
   r.message = s["message"].str();
   sc.q_at_failure = rad_vector(s["q_at_failure_deg"]);
   sc.failed_joint = "J" + std::to_string(r.failed + 1);
@@ -704,8 +710,7 @@ SummaryFile parse_summary(const std::string& text, const std::string& where) {
   }
   if (!after) (void)s["stage_times_s"]["total"];  // fails: missing
   out.absent.insert(out.absent.end(), {"series (the CSV files)", "map layers (map.npz)", "robot file",
-                                       "set A beyond the members written", "mesh obstacles' triangles",
-                                       "the deciding stage"});
+                                       "set A beyond the members written", "mesh obstacles' triangles"});
   return out;
 }
 

@@ -228,6 +228,7 @@ std::string treatment_summary_json(const Scenario& s, const TreatmentResult& r,
   j.field("scenario", s.name).field("robot", r.robot_name).field("reach_m", r.reach);
   j.field("failed_joint", "J" + std::to_string(r.failed + 1));
   j.field("status", r.status == 0 ? "done" : "infeasible").field("exit_code", r.status);
+  j.field("stage", to_string(r.stage));  // the stage that decided it (done: the last one run)
   j.field("message", r.message);
   j.key("q_at_failure_deg").array(rad_to_deg(s.q_at_failure));
   j.key("pose_at_failure").begin_object();

@@ -38,7 +38,7 @@ def test_test_sized_run_reads_back_to_the_same_text(tiny_result, tmp_path):
     assert "adjustment" not in f.absent and "map" not in f.absent and "map layers (map.npz)" in f.absent
     # The typed fields hold the run's own numbers, not just the same text: radians to within one
     # rounding (two doubles a rounding apart can print as the same degrees), the rest exactly.
-    assert r.scenario_name == r0.scenario_name and r.failed_joint == r0.failed_joint
+    assert r.scenario_name == r0.scenario_name and r.failed_joint == r0.failed_joint and r.stage == r0.stage
     np.testing.assert_allclose(r.q_at_failure, r0.q_at_failure, rtol=4e-16, atol=0)
     assert abs(r.lock.best_angle - r0.lock.best_angle) <= 4e-16 * abs(r0.lock.best_angle)
     assert abs(r.lock_angle - r0.lock_angle) <= np.radians(1e-10)  # written rounded to 1e-10° (grid_deg)
@@ -55,6 +55,7 @@ def test_infeasible_run_reads_back_to_the_same_text(infeasible, tmp_path):
     f = _round_trip(infeasible, tmp_path)
     assert {"adjustment", "map"} <= set(f.absent)
     assert f.result.outcome.name == "infeasible" and f.result.status == 3 and f.result.message == infeasible.message
+    assert f.result.stage == infeasible.stage == _core.Stage.lock_angle
     assert not f.result.lock.ok and f.result.tasks == [] or len(f.result.tasks) == len(infeasible.tasks)
 
 
