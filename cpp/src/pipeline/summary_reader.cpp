@@ -502,11 +502,13 @@ void read_map(const In& v, DwwikpMap& m) {
   const In sh = v["shape"];
   if (sh.size() != 3) sh.fail("expected 3 integers");
   for (int a = 0; a < 3; ++a) m.grid.shape[a] = sh[a].integer();
+  (void)v["box"].nums();  // origin and shape's
   if (v["cells"].integer() != m.grid.size()) v["cells"].fail("not the product of shape");
   m.reachable_as_read = v["reachable_cells"].integer();
   m.continuum_cells = v["continuum_cells"].integer();
   if (v.has("collision_cells")) m.collision_cells_as_read = v["collision_cells"].integer();
   m.samples = v["samples"].integer();
+  (void)v["coverage_ratio"].num();  // samples / cells
   const std::vector<double> bb = v["sample_bbox"].nums();
   if (bb.size() != 6) v["sample_bbox"].fail("expected 6 numbers");
   m.sample_lo = {bb[0], bb[1], bb[2]}, m.sample_hi = {bb[3], bb[4], bb[5]};
@@ -524,6 +526,7 @@ void read_map(const In& v, DwwikpMap& m) {
   } catch (const InputError& e) {
     r["kappa_scale"].fail(e.what());
   }
+  (void)v["kappa_scale"].str();  // ranges.kappa_scale
   if (m.mode == MapMode::FixedAttitudeBranch) {
     const In b = v["branch"];
     BranchInfo& B = m.branch;
@@ -545,6 +548,7 @@ void read_plan(const In& v, PlanResult& p) {
   p.status = v["status"].str();
   const In w = v["waypoints"];
   for (std::size_t i = 0; i < w.size(); ++i) p.waypoints.push_back(w[i].vec3());
+  (void)v["num_waypoints"].integer();  // waypoints' count
   p.raw_waypoints = v["raw_waypoints"].integer();
   p.length_m = v["length_m"].num();
   p.cost = v["cost"].num();

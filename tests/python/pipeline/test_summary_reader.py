@@ -3,6 +3,7 @@ the read result again gives the serialiser's text, character for character, on t
 run (tasks, paths, trajectories, the map), its infeasible variant (the study alone), a URDF arm
 (Panda, up to the adjustment); a malformed file is an InputError naming the file and the field."""
 import json
+import re
 
 import numpy as np
 import pytest
@@ -131,3 +132,37 @@ def test_a_run_among_obstacles_reads_back_to_the_same_text(tmp_path):
     r = _core.treat(str(fs.data_path("scenarios", "paper_j2_truss.yaml")), str(fs.data_path()))
     f = _round_trip(r, tmp_path)
     assert len(f.result.collision.obstacles) == len(r.collision.obstacles) > 0
+
+
+@pytest.mark.slow
+def test_every_field_written_is_read(tiny_result, tmp_path):
+    """Each field of the test-sized run's summary.json (the first entry of each list), dropped in
+    turn, is an InputError naming it: the reader reads every field the serialiser writes (but the
+    sections a run may stop before, and the stage times). About 400 files, 4 s of CPU."""
+    import copy
+
+    d0 = json.loads(tiny_result.summary_json())
+    optional = {"adjustment", "map", "limits", "stage_times_s.", "lock_angle.best_by_index."}
+
+    def fields(x, path=""):
+        if isinstance(x, dict):
+            for k, v in x.items():
+                p = f"{path}.{k}" if path else k
+                yield p, (k,)
+                yield from ((q, (k, *ks)) for q, ks in fields(v, p))
+        elif isinstance(x, list) and x:
+            yield from ((q, (0, *ks)) for q, ks in fields(x[0], f"{path}[0]"))
+
+    checked = 0
+    for name, keys in fields(d0):
+        if name in optional or any(name.startswith(o) for o in optional if o.endswith(".")):
+            continue
+        d = copy.deepcopy(d0)
+        o = d
+        for k in keys[:-1]:
+            o = o[k]
+        del o[keys[-1]]
+        with pytest.raises(fs.InputError, match=re.escape(f"field '{name}': missing")):
+            _core.parse_summary(json.dumps(d))
+        checked += 1
+    assert checked > 350
