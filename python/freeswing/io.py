@@ -51,6 +51,9 @@ def jsonable(x: Any) -> Any:
     return x
 
 
+DEG_PER_RAD = 180.0 / 3.14159265358979323846  # the core's kDegPerRad: x * it gives the degrees summary.json holds
+
+
 def as_read_back(x: Any) -> Any:
     """A value as the core's JSON text reads back: non-finite floats as None, an integral float
     below 1e17 as an int (the serialiser writes 94.0 as "94"), arrays and tuples as lists. Values

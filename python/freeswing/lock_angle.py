@@ -14,9 +14,8 @@ from . import _core
 from .arguments import check_samples, check_seed
 from ._core import LockAngleOptions, LockAngleResult
 from .plots.lock_angle import plot_lock_pareto
+from .io import DEG_PER_RAD as DEG
 from .plots.mpl import figure, margins, save
-
-DEG = 180.0 / np.pi  # the core's kDegPerRad: the same degrees as summary.json
 
 __all__ = ["LockAngleOptions", "LockAngleResult", "lock_angle_study", "plot_lock_angle", "plot_lock_pareto", "sig3"]
 

@@ -9,9 +9,8 @@ from typing import Any, Optional
 
 import numpy as np
 
+from ..io import DEG_PER_RAD as DEG
 from .mpl import figure, margins, save
-
-DEG = 180.0 / math.pi  # the core's kDegPerRad: the same degrees as summary.json
 
 
 def _num(x: Optional[float], fmt: str = ".3f") -> str:

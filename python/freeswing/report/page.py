@@ -5,10 +5,8 @@ from __future__ import annotations
 import html
 import math
 
-from ..io import as_read_back
+from ..io import DEG_PER_RAD as DEG, as_read_back
 from .encode import figure_json
-
-DEG = 180.0 / math.pi  # the core's kDegPerRad: the same double, so the same degrees as summary.json
 
 CSS = """
 body{font-family:Helvetica,Arial,sans-serif;max-width:1200px;margin:1.5em auto;padding:0 1em;color:#222}
