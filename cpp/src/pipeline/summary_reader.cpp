@@ -204,9 +204,13 @@ std::vector<ActiveJointBand> read_bands(const In& v) {
     b.joint = label.joint();
     if (s.find('+') != std::string::npos) {  // "J2+J3+J5"
       for (std::size_t p = 0; p < s.size();) {
-        const std::size_t q = s.find('+', p);
-        b.joints.push_back(std::stoi(s.substr(p + 1, q == std::string::npos ? std::string::npos : q - p - 1)) - 1);
-        p = q == std::string::npos ? s.size() : q + 1;
+        const std::size_t q = std::min(s.find('+', p), s.size());
+        const std::string one = s.substr(p, q - p);
+        char* end = nullptr;
+        const long j = one.size() > 1 && one[0] == 'J' ? std::strtol(one.c_str() + 1, &end, 10) : 0;
+        if (j < 1 || *end != '\0') label.fail("expected joints 'J<k>+J<l>...', got '" + s + "'");
+        b.joints.push_back(static_cast<int>(j - 1));
+        p = q + 1;
       }
     }
     const In iv = v[i]["intervals_deg"];
@@ -303,7 +307,9 @@ void read_lock(const In& v, LockAngleResult& L) {
     c.volume = cs[i]["volume_m3"].num();
     c.volume_std = cs[i]["volume_std_m3"].num();
     c.volumes = cs[i]["volumes_m3"].nums();
-    c.configurations.resize(cs[i]["b_configurations"].integer(), -1);
+    const long long nb = cs[i]["b_configurations"].integer();
+    if (nb < 0 || nb > L.set_b_count) cs[i]["b_configurations"].fail("not between 0 and set_b_count");
+    c.configurations.resize(static_cast<std::size_t>(nb), -1);
     c.tied = cs[i]["tied"].boolean();
     c.reachable = cs[i]["reachable"].boolean();
     c.best_ikpi = cs[i]["best_ikpi"].num();

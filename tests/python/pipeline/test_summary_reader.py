@@ -98,6 +98,11 @@ def test_a_field_of_the_wrong_type_is_named(tiny_result, tmp_path):
     assert msg == f"{p}: field 'lock_angle.set_b_count': expected an integer, got '119'"
     msg, p = _broken(tiny_result, tmp_path, lambda d: d["adjustment"].update(settled=1))
     assert msg == f"{p}: field 'adjustment.settled': expected true or false, got '1'"
+    msg, p = _broken(tiny_result, tmp_path, lambda d: d["adjustment"]["reachable_bands"][0].update(active_joint="J2+Jx"))
+    assert msg == f"{p}: field 'adjustment.reachable_bands[0].active_joint': expected joints 'J<k>+J<l>...', got 'J2+Jx'"
+    # a count that would size an allocation is checked against the file's own counts
+    msg, p = _broken(tiny_result, tmp_path, lambda d: d["lock_angle"]["candidates"][0].update(b_configurations=10**15))
+    assert msg == f"{p}: field 'lock_angle.candidates[0].b_configurations': not between 0 and set_b_count"
 
 
 def test_another_version_is_refused(tiny_result, tmp_path):
