@@ -618,6 +618,9 @@ SummaryFile parse_summary(const std::string& text, const std::string& where) {
   }
   const In s(root, "", &where);
   if (!root.IsMap()) throw InputError(where + ": not a summary.json (expected a JSON object)");
+  if (!root["summary_version"])  // before the reader existed, summary.json had no version
+    throw InputError(where + ": field 'summary_version': missing: a summary.json written by a freeswing from before "
+                     "summary files were versioned cannot be read back; treat the scenario again to report it");
   const long long version = s["summary_version"].integer();
   if (version != kSummaryVersion)
     s["summary_version"].fail("this freeswing reads version " + std::to_string(kSummaryVersion) + ", the file is version " +

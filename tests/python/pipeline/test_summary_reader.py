@@ -109,7 +109,7 @@ def test_another_version_is_refused(tiny_result, tmp_path):
     msg, p = _broken(tiny_result, tmp_path, lambda d: d.update(summary_version=2))
     assert msg.startswith(f"{p}: field 'summary_version': ") and "version 1" in msg and "version 2" in msg
     msg, p = _broken(tiny_result, tmp_path, lambda d: d.pop("summary_version"))
-    assert msg == f"{p}: field 'summary_version': missing"
+    assert msg.startswith(f"{p}: field 'summary_version': missing: ") and "treat the scenario again" in msg
 
 
 def test_not_json_and_no_file(tmp_path):
