@@ -49,7 +49,7 @@ std::string active_text(const pyb::object& v) {
 
 // LimitOverrides as the dict the setter takes (degrees; None when nothing is overridden).
 pyb::object limit_overrides_dict(const LimitOverrides& L) {
-  if (L.max_velocity.empty() && L.max_acceleration.empty()) return pyb::none();
+  if (L.max_velocity.empty() && L.max_acceleration.empty() && L.brake_torque.empty()) return pyb::none();
   pyb::dict d;
   auto deg = [](const std::vector<double>& v) {
     std::vector<double> out;
@@ -58,6 +58,7 @@ pyb::object limit_overrides_dict(const LimitOverrides& L) {
   };
   if (!L.max_velocity.empty()) d["max_velocity_deg_s"] = deg(L.max_velocity);
   if (!L.max_acceleration.empty()) d["max_acceleration_deg_s2"] = deg(L.max_acceleration);
+  if (!L.brake_torque.empty()) d["brake_torque_nm"] = L.brake_torque;
   return std::move(d);
 }
 
@@ -270,7 +271,11 @@ void bind_dynamics(pybind11::module_& m) {
            FS_FIELD(HealthyResult, peak_velocity_ratio, "max over joints of |dq|/v_max"),
            FS_FIELD(HealthyResult, peak_acceleration_ratio, "max over joints of |ddq|/a_max"),
            FS_FIELD(HealthyResult, peak_torque_ratio, "max over joints of |tau|/tau_max (NaN: none given)"),
-           FS_FIELD(HealthyResult, max_ee_excursion, "m, from excursion_from"));
+           FS_FIELD(HealthyResult, max_ee_excursion, "m, from excursion_from"),
+           FS_FIELD(HealthyResult, peak_holding_torque,
+                    "N m, the largest torque the locked joint's brake holds (its row of the whole arm's inverse "
+                    "dynamics, every simulation step)"),
+           FS_FIELD(HealthyResult, peak_holding_time, "s, when"));
   hres.def_property_readonly("excursion", [](const HealthyResult& h) { return arr(h.excursion); },
                              "m, recorded end-effector distance from excursion_from")
       .def_property_readonly("t", [](const HealthyResult& h) { return arr(h.t); }, "s, recorded times")
@@ -345,7 +350,18 @@ void bind_dynamics(pybind11::module_& m) {
                     "m, the end-effector's distance from its pose at failure at each passive.series sample");
   readonly(ares, FS_FIELD(AdjustmentResult, max_ee_excursion, "m, the bound the healthy-joint motion was held to (inf: none)"),
            FS_FIELD(AdjustmentResult, active_spec, "the active joint(s) as asked: auto, front, J3, ..."),
-           FS_FIELD(AdjustmentResult, decision, "which controller and active joint decided, and why the earlier ones were passed over"));
+           FS_FIELD(AdjustmentResult, decision, "which controller and active joint decided, and why the earlier ones were passed over"),
+           FS_FIELD(AdjustmentResult, brake_torque,
+                    "N m the failed joint's brake holds (limits.brake_torque: the robot file's or the scenario's; "
+                    "0: not given, not checked)"),
+           FS_FIELD(AdjustmentResult, brake_torque_source, "file, scenario or '' (none)"),
+           FS_FIELD(AdjustmentResult, peak_holding_torque,
+                    "N m, the largest torque the brake must hold: the passive row of the whole arm's inverse "
+                    "dynamics over the passive stage after the brake and the healthy-joint stage"),
+           FS_FIELD(AdjustmentResult, peak_holding_time, "s, within peak_holding_stage"),
+           FS_FIELD(AdjustmentResult, peak_holding_stage, "passive (after the brake) or healthy"),
+           FS_FIELD(AdjustmentResult, holding_torque_ratio, "peak_holding_torque / brake_torque (NaN: no brake torque)"),
+           FS_FIELD(AdjustmentResult, passive_holding_torque, "N m, the passive stage's part (recorded samples after the brake)"));
   ares.def_property_readonly("attempts", [](const AdjustmentResult& a) {
             pyb::list l;
             for (const auto& t : a.attempts) {

@@ -112,18 +112,26 @@ Eigen::Vector3d gravity_vec(const pyb::handle& g) {
 LimitOverrides limit_overrides(const pyb::handle& obj, int n, const std::string& arg) {
   LimitOverrides o;
   if (obj.is_none()) return o;
-  require(pyb::isinstance<pyb::dict>(obj), arg + ": expected a dict with max_velocity_deg_s and/or max_acceleration_deg_s2");
+  require(pyb::isinstance<pyb::dict>(obj),
+          arg + ": expected a dict with max_velocity_deg_s, max_acceleration_deg_s2 and/or brake_torque_nm");
   for (auto item : pyb::reinterpret_borrow<pyb::dict>(obj)) {
     const std::string k = item.first.cast<std::string>();
+    const bool brake = k == "brake_torque_nm";  // N m, not degrees; 0 in a per-joint list: none for that joint
     std::vector<double>* out = k == "max_velocity_deg_s" ? &o.max_velocity
-                               : k == "max_acceleration_deg_s2" ? &o.max_acceleration : nullptr;
-    require(out != nullptr, arg + ": unknown key '" + k + "' (max_velocity_deg_s, max_acceleration_deg_s2)");
+                               : k == "max_acceleration_deg_s2" ? &o.max_acceleration
+                               : brake ? &o.brake_torque : nullptr;
+    require(out != nullptr,
+            arg + ": unknown key '" + k + "' (max_velocity_deg_s, max_acceleration_deg_s2, brake_torque_nm)");
     DArray a = as_darray(item.second, arg + "." + k);
     require(a.ndim() <= 1 && a.size() >= 1 && (a.size() == 1 || n <= 0 || a.size() == n),  // n <= 0: counted later
             arg + "." + k + ": expected one value or " + (n > 0 ? std::to_string(n) : std::string("one per joint")));
     for (pyb::ssize_t i = 0; i < a.size(); ++i) {
-      require(std::isfinite(a.data()[i]) && a.data()[i] > 0, arg + "." + k + ": must be > 0");
-      out->push_back(a.data()[i] * kRadPerDeg);
+      const double x = a.data()[i];
+      if (brake && a.size() > 1)
+        require(std::isfinite(x) && x >= 0, arg + "." + k + ": must be >= 0 (0: no brake torque for that joint)");
+      else
+        require(std::isfinite(x) && x > 0, arg + "." + k + ": must be > 0");
+      out->push_back(brake ? x : x * kRadPerDeg);
     }
   }
   return o;
@@ -261,6 +269,13 @@ void bind_robot(pybind11::module_& m) {
                              "Joint acceleration limits the motions use (rad/s²): the robot file's, else the default "
                              "(the joint's speed limit / 2 s; a URDF gives none: docs/defaults.md). "
                              "max_acceleration_given says which.")
+      .def_property_readonly("brake_torque",
+                             [](const Robot& r) {
+                               Eigen::VectorXd v(r.n());
+                               for (int i = 0; i < r.n(); ++i) v(i) = r.joints()[i].brake_torque;
+                               return v;
+                             }, "The torque each joint's brake holds once engaged (N m, the YAML file's "
+                                "brake_torque_nm; 0 = not given, not checked; URDF has none).")
       .def_property_readonly("max_acceleration_given",
                              [](const Robot& r) {
                                std::vector<bool> v;
@@ -413,11 +428,15 @@ void bind_robot(pybind11::module_& m) {
       .def_readwrite("acceleration", &MotionLimits::acceleration, "rad/s^2")
       .def_readwrite("torque", &MotionLimits::torque, "N m (0 = not given)")
       .def_readwrite("velocity_source", &MotionLimits::velocity_source, "file, scenario or default")
-      .def_readwrite("acceleration_source", &MotionLimits::acceleration_source, "file, scenario or default");
+      .def_readwrite("acceleration_source", &MotionLimits::acceleration_source, "file, scenario or default")
+      .def_readwrite("brake_torque", &MotionLimits::brake_torque,
+                     "N m a braked joint's brake holds (0 = not given, not checked)")
+      .def_readwrite("brake_torque_source", &MotionLimits::brake_torque_source, "file, scenario or '' (none)");
   typed(copyable<MotionLimits>(lim), {"velocity", "acceleration", "torque"});
   m.def(
       "motion_limits", [](const Robot& r, const pyb::object& limits) { return limits_arg(r, limits); },
       pyb::arg("robot"), pyb::arg("limits") = pyb::none(),
       "The robot's motion limits: its file's, else the defaults (docs/defaults.md), tightened by the "
-      "scenario-style overrides {max_velocity_deg_s, max_acceleration_deg_s2} (one value or one per joint).");
+      "scenario-style overrides {max_velocity_deg_s, max_acceleration_deg_s2, brake_torque_nm} (one value or one "
+      "per joint).");
 }

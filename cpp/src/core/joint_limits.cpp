@@ -46,14 +46,25 @@ MotionLimits motion_limits(const Robot& robot, const LimitOverrides& o, const st
   L.velocity.resize(n);
   L.acceleration.resize(n);
   L.torque.resize(n);
+  L.brake_torque.resize(n);
   L.velocity_source.resize(n);
   L.acceleration_source.resize(n);
+  L.brake_torque_source.resize(n);
   for (int i = 0; i < n; ++i) {
     const double sv = pick(o.max_velocity, i, n, what + ".max_velocity_deg_s");
     const double sa = pick(o.max_acceleration, i, n, what + ".max_acceleration_deg_s2");
     rate_limits(robot.joints()[i], sv, sa, L.velocity(i), L.acceleration(i), &L.velocity_source[i],
                 &L.acceleration_source[i]);
     L.torque(i) = robot.joints()[i].max_torque;
+    // The brake: the file's, lowered by the scenario's; the scenario's where the file is silent.
+    const double file_brake = robot.joints()[i].brake_torque;
+    const double sb = pick(o.brake_torque, i, n, what + ".brake_torque_nm");
+    if (std::isfinite(sb) && (file_brake <= 0 || sb < file_brake))
+      L.brake_torque(i) = sb, L.brake_torque_source[i] = "scenario";
+    else if (file_brake > 0)
+      L.brake_torque(i) = file_brake, L.brake_torque_source[i] = "file";
+    else
+      L.brake_torque(i) = 0;
   }
   return L;
 }

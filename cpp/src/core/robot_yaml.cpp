@@ -8,6 +8,7 @@
 //     - {offset_deg: 0, d: 0.5, a: 0, alpha_deg: 90, limits_deg: [-180, 180],
 //        max_velocity_deg_s: 4, max_acceleration_deg_s2: 1, max_torque_nm: 2332,
 //        mass: 42.5, com: [0, -0.25, 0], inertia: [0.8854, 0.0531, 0.8854],
+//        brake_torque_nm: 3000,         # optional: the torque its brake holds (checked once braked)
 //        collision: {radius: 0.2}}      # optional: a capsule from DH frame i-1 to frame i
 //
 // Angles take a `_deg` key or the plain key in radians. inertia: [ixx, iyy, izz] (diagonal),
@@ -182,7 +183,7 @@ Robot read_yaml(const std::string& path) {
     check_keys(j,
                {"name", "offset", "offset_deg", "d", "a", "alpha", "alpha_deg", "limits",
                 "limits_deg", "max_velocity", "max_velocity_deg_s", "max_acceleration",
-                "max_acceleration_deg_s2", "max_torque_nm", "mass", "com", "inertia", "collision"},
+                "max_acceleration_deg_s2", "max_torque_nm", "brake_torque_nm", "mass", "com", "inertia", "collision"},
                c, w);
     joints[i].name = "J" + std::to_string(i + 1);
     if (j["name"]) joints[i].label = as_string(j["name"], c, w + "name");
@@ -210,6 +211,10 @@ Robot read_yaml(const std::string& path) {
     if (j["max_torque_nm"]) joints[i].max_torque = c.num(j["max_torque_nm"], w + "max_torque_nm");
     if (joints[i].max_velocity < 0 || joints[i].max_acceleration < 0 || joints[i].max_torque < 0)
       c.fail(w + "max_*", "speed, acceleration and torque limits must be >= 0");
+    if (j["brake_torque_nm"]) {  // absent: the brake's holding torque is not checked
+      joints[i].brake_torque = c.num(j["brake_torque_nm"], w + "brake_torque_nm");
+      if (!(joints[i].brake_torque > 0)) c.fail(w + "brake_torque_nm", "must be > 0 (N m; leave it out where unknown)");
+    }
     if (j["mass"]) {
       links[i].mass = bounded(j["mass"], c, w + "mass", caps::kMass, "kg");
       if (links[i].mass < 0) c.fail(w + "mass", "must be >= 0");

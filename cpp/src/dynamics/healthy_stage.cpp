@@ -8,6 +8,7 @@
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/kinematics.hpp"
 #include "freeswing/core/motion_profile.hpp"
+#include "freeswing/dynamics/brake_hold.hpp"
 
 namespace freeswing {
 
@@ -66,6 +67,9 @@ HealthyResult run(const Robot& robot, int locked, double lock_angle, const Eigen
     r.Q.insert(r.Q.end(), q.data(), q.data() + n);
     r.excursion.push_back(excursion);
   };
+  BrakeHold hold(robot, locked, o.gravity);
+  HoldPeak hold_peak;
+  Eigen::VectorXd qf(n), dqf = Eigen::VectorXd::Zero(n), ddqf = Eigen::VectorXd::Zero(n);
   const auto target = (q0 + delta).eval();
   for (long k = 0; k < steps; ++k) {
     ref.at(t, qr, dqr, ddqr);
@@ -83,6 +87,12 @@ HealthyResult run(const Robot& robot, int locked, double lock_angle, const Eigen
     ref.at(t + o.dt, qr1, dqr1, ddqr1);
     v = (dqr1 - dqr) / o.dt + o.gains.kd() * (dqr - x.segment(d, d)) + o.gains.kp() * (qr - x.head(d));
     tau = M * v + h + g;
+    {  // the brake's torque: the healthy joints' accelerations under the held torque
+      const VecJ a = M.ldlt().solve(tau - h - g);
+      qf = arm.full(x.data());
+      for (int i = 0; i < d; ++i) dqf(r.free_joints[i]) = x(d + i), ddqf(r.free_joints[i]) = a(i);
+      hold_peak.add(t, hold.torque(qf.data(), dqf.data(), ddqf.data()));
+    }
     for (int i = 0; i < d; ++i) {
       const int j = r.free_joints[i];
       r.peak_torque[i] = std::max(r.peak_torque[i], std::abs(tau(i)));
@@ -113,6 +123,7 @@ HealthyResult run(const Robot& robot, int locked, double lock_angle, const Eigen
     }
   }
   record();
+  r.peak_holding_torque = hold_peak.torque, r.peak_holding_time = hold_peak.time;
   r.settle_time = r.settled ? t : NAN;
   r.final_error = (target - x.head(d)).cwiseAbs().maxCoeff();
   r.q_reached = arm.full(x.data());

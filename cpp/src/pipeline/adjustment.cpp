@@ -11,6 +11,7 @@
 
 #include "freeswing/core/error.hpp"
 #include "freeswing/core/units.hpp"
+#include "freeswing/dynamics/brake_hold.hpp"
 #include "freeswing/dynamics/controller.hpp"
 #include "freeswing/dynamics/several_cruise.hpp"
 #include "freeswing/core/kinematics.hpp"
@@ -37,6 +38,43 @@ void check_target(const Joint& P, double target) {
   s << "target: " << angle_text(target) << " is outside the limits of " << P.name << " ["
     << P.lower * kDegPerRad << ", " << P.upper * kDegPerRad << "] deg";
   throw InputError(s.str());
+}
+
+// The brake's holding torque over both parts, and its ratio to the brake torque.
+void combine_holding(AdjustmentResult& r) {
+  r.peak_holding_torque = r.passive_holding_torque, r.peak_holding_time = r.passive_holding_time;
+  r.peak_holding_stage = std::isfinite(r.passive_holding_torque) ? "passive" : "";
+  const double h = r.healthy.peak_holding_torque;
+  if (!r.healthy.t.empty() && std::isfinite(h) && !(h <= r.peak_holding_torque))
+    r.peak_holding_torque = h, r.peak_holding_time = r.healthy.peak_holding_time, r.peak_holding_stage = "healthy";
+  r.holding_torque_ratio = r.brake_torque > 0 ? r.peak_holding_torque / r.brake_torque : NAN;
+}
+
+// The passive stage's part: every recorded sample from the brake on (its torque there is the
+// brake's holding torque, passive_joint_torque), and the brake torque in force.
+void passive_holding(AdjustmentResult& r) {
+  const size_t n = static_cast<size_t>(r.q_failure.size());
+  const Series& S = r.passive.series;
+  const double tb = r.passive.passive_settle_time;
+  HoldPeak pk;
+  if (std::isfinite(tb) && r.passive_joint_torque.size() == S.t.size() * n)
+    for (size_t i = 0; i < S.t.size(); ++i)
+      if (S.t[i] >= tb) pk.add(S.t[i], r.passive_joint_torque[i * n + r.failed]);
+  r.passive_holding_torque = pk.torque, r.passive_holding_time = pk.time;
+  r.brake_torque = r.limits.has_brake_torque(r.failed) ? r.limits.brake_torque(r.failed) : 0;
+  r.brake_torque_source = r.brake_torque > 0 ? r.limits.brake_torque_source[r.failed] : "";
+  combine_holding(r);
+}
+
+// "the brake of J4 cannot hold it: the healthy-joint stage needs 143 N m at t = 2.35 s, above its
+// brake torque 120 N m (scenario)".
+constexpr const char* kBrakeSlips = "the brake of ";
+std::string brake_message(const Robot& robot, const AdjustmentResult& r, const char* stage, double torque, double t) {
+  std::ostringstream s;
+  s << kBrakeSlips << robot.joints()[r.failed].name << " cannot hold it: " << stage << " needs " << torque
+    << " N m at t = " << t << " s, above its brake torque " << r.brake_torque << " N m ("
+    << (r.brake_torque_source == "file" ? "robot file" : r.brake_torque_source) << ")";
+  return s.str();
 }
 }  // namespace
 
@@ -93,6 +131,7 @@ void run_several_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   }
   r.passive_max_ee_excursion = ex;
   r.passive_joint_torque = S.Tau;
+  passive_holding(r);
 }
 
 void run_passive_stage(const Robot& robot, const ReducedModel& model, double target, const AdjustmentOptions& o,
@@ -158,6 +197,7 @@ void run_passive_stage(const Robot& robot, const ReducedModel& model, double tar
     rne.CartToJnt(kq, kdq, kddq, fext, ktau);
     for (int j = 0; j < n; ++j) r.passive_joint_torque[i * n + j] = j == r.active ? S.tau[i] : ktau(j);
   }
+  passive_holding(r);
 }
 
 namespace {
@@ -211,37 +251,79 @@ void judge_collision(const Robot& robot, const AdjustmentOptions& o, AdjustmentR
 }
 
 // The healthy-joint stage from the attempt's braked state, to the final configuration the
-// caller chooses for it (AdjustmentOptions::healthy_final), against o.collision: a contact
-// refuses the attempt as a passive-stage one does, so that the next attempt (or, in the
-// treatment, another lock angle) is tried. A healthy motion that cannot keep the limits is left
-// to the caller (not judged here: it says why).
-void judge_healthy(const Robot& robot, const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAttempt& at) {
+// caller chooses for it (AdjustmentOptions::healthy_final), kept in `tr` (healthy_judged_from):
+// the caller's own healthy stage from the same final configuration is this one. False where it
+// is not run here (no hook, no configuration) or cannot keep the limits (the caller says why).
+bool healthy_of_attempt(const Robot& robot, const AdjustmentOptions& o, AdjustmentResult& tr) {
+  if (tr.healthy_judged_from.size()) return true;
+  if (!o.healthy_final) return false;
   const Eigen::VectorXd fq = o.healthy_final(tr);
-  if (!fq.size()) return;
+  if (!fq.size()) return false;
   AdjustmentResult h;  // what run_healthy_stage reads of the braked state
   h.failed = tr.failed, h.lock_angle = tr.lock_angle, h.q_post_brake = tr.q_post_brake;
   h.pose_at_failure = tr.pose_at_failure, h.passive_options = tr.passive_options, h.limits = tr.limits;
+  h.brake_torque = tr.brake_torque, h.brake_torque_source = tr.brake_torque_source;
   run_healthy_stage(robot, fq, "judged", o, h);
-  if (!h.healthy.refusal.empty() || h.healthy.t.empty() || h.status != 0) return;  // the caller says why
-  const int n = robot.n();
-  std::vector<Eigen::VectorXd> Q;
-  Q.reserve(h.healthy.t.size());
-  for (size_t m = 0; m < h.healthy.t.size(); ++m) Q.push_back(Eigen::Map<const Eigen::VectorXd>(&h.healthy.Q[m * n], n));
-  tr.healthy_collision = check_motion(*o.collision, h.healthy.t, Q);
-  tr.healthy_collision_checked = true;
+  // A stage the brake cannot hold is judged (judge_brake); other refusals are the caller's.
+  if (!h.healthy.refusal.empty() || h.healthy.t.empty() || (h.status != 0 && h.brake_refusal.empty())) return false;
   tr.healthy_judged_from = fq;
-  // The series is kept either way: the caller's own healthy stage from the same final
-  // configuration is this one, and a refused one is the finding.
   tr.healthy = std::move(h.healthy);
   tr.final_q = std::move(h.final_q), tr.final_q_source = h.final_q_source;
   tr.healthy_done = h.healthy_done, tr.q_final = std::move(h.q_final);
   tr.ee_position_error = h.ee_position_error, tr.ee_attitude_error = h.ee_attitude_error;
+  combine_holding(tr);
+  return true;
+}
+
+// The healthy-joint stage against o.collision: a contact refuses the attempt as a passive-stage
+// one does, so that the next attempt (or, in the treatment, another lock angle) is tried. A
+// healthy motion that cannot keep the limits is left to the caller (not judged here: it says
+// why). The series is kept either way (a refused one is the finding).
+void judge_healthy(const Robot& robot, const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAttempt& at) {
+  if (!healthy_of_attempt(robot, o, tr)) return;
+  const int n = robot.n();
+  std::vector<Eigen::VectorXd> Q;
+  Q.reserve(tr.healthy.t.size());
+  for (size_t m = 0; m < tr.healthy.t.size(); ++m) Q.push_back(Eigen::Map<const Eigen::VectorXd>(&tr.healthy.Q[m * n], n));
+  tr.healthy_collision = check_motion(*o.collision, tr.healthy.t, Q);
+  tr.healthy_collision_checked = true;
   if (tr.healthy_collision.ok) return;
   std::ostringstream m;
   m << kHealthyCollides << tr.healthy_collision.time << " s: " << tr.healthy_collision.pair;
   at.reached = false;
   at.message = m.str();
 }
+
+// The brake's judgement of an attempt that reached (where a brake torque is given): the torque
+// the braked joint must hold over the passive stage after the brake, then over the healthy-joint
+// stage from the attempt's braked state (run here if the collision judgement did not), within
+// the brake torque; more refuses the attempt, naming the stage, the time and both torques, so
+// that the next attempt is tried. Without a hook the healthy stage is checked when it runs
+// (run_healthy_stage: status 3).
+void judge_brake(const Robot& robot, const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAttempt& at) {
+  if (!at.reached || !(tr.brake_torque > 0)) return;
+  if (tr.passive_holding_torque > tr.brake_torque) {
+    at.reached = false;
+    at.message = brake_message(robot, tr, "the passive stage after the brake", tr.passive_holding_torque,
+                               tr.passive_holding_time);
+    return;
+  }
+  if (!healthy_of_attempt(robot, o, tr)) return;
+  if (tr.healthy.peak_holding_torque > tr.brake_torque) {
+    at.reached = false;
+    at.message = brake_message(robot, tr, "the healthy-joint stage", tr.healthy.peak_holding_torque,
+                               tr.healthy.peak_holding_time);
+  }
+}
+
+// Both judgements of an attempt that reached: collisions (either stage), then the brake.
+void judge_attempt(const Robot& robot, const AdjustmentOptions& o, AdjustmentResult& tr, ActiveAttempt& at) {
+  judge_collision(robot, o, tr, at);
+  judge_brake(robot, o, tr, at);
+}
+
+// Refused because the brake cannot hold the braked joint.
+bool slipped(const ActiveAttempt& at) { return at.message.rfind(kBrakeSlips, 0) == 0; }
 
 // Refused for a collision of either stage (the next attempt is tried).
 bool collided(const ActiveAttempt& at) {
@@ -276,6 +358,7 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
   if (several) controllers = {"pd-shooting"};
   std::vector<ActiveAttempt> attempts;
   std::optional<AdjustmentResult> best, unsettled, collides;  // collides: the first that reached but collides
+  std::optional<AdjustmentResult> slips;  // the first that reached but its brake cannot hold
   int best_attempt = -1;
   for (const std::string& ctl : controllers) {
     for (size_t i = 0; i < warm_cand.size(); ++i) {
@@ -302,11 +385,12 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
       }
       // Only a motion that would be chosen is checked (not the warm starts of several joints).
       if (!several && at.reached && (!best || at.passive_settle_time < best->passive.passive_settle_time))
-        judge_collision(robot, o, tr, at);
+        judge_attempt(robot, o, tr, at);
       attempts.push_back(at);
       if (!at.reached && at.message.rfind("the passive joint did not settle", 0) == 0 && !unsettled)
         unsettled = tr;
       if (collided(at) && !collides) collides = tr;
+      if (slipped(at) && !slips) slips = tr;
       if (at.reached && (!best || at.passive_settle_time < best->passive.passive_settle_time)) {
         best = std::move(tr);
         best_attempt = static_cast<int>(attempts.size()) - 1;
@@ -400,8 +484,9 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
         at.closest = tr.passive.passive_final;
         at.passive_settle_time = tr.passive.passive_settle_time;
       }
-      if (at.reached && (several || !best)) judge_collision(robot, o, tr, at);
+      if (at.reached && (several || !best)) judge_attempt(robot, o, tr, at);
       if (collided(at) && !collides) collides = tr;
+      if (slipped(at) && !slips) slips = tr;
       const bool is_cruise = auto_multi && multi->spec.name == "cruise";
       if (is_cruise && collided(at) && cruise_collided.empty())
         cruise_collided = "cruise reaches the target, but its motion collides (" + at.message +
@@ -441,10 +526,11 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
       po.active_max_velocity = L.velocity(at.active), po.active_max_acceleration = L.acceleration(at.active);
       at.closest = nearest_in(reachable_band(model, po, 9), target);
     }
-    // A motion that reached but collides first (its series and contact are the finding), else
-    // one that did not settle.
-    const bool kept = collides || unsettled;
+    // A motion that reached but collides first (its series and contact are the finding), else one
+    // whose brake cannot hold, else one that did not settle.
+    const bool kept = collides || slips || unsettled;
     if (collides) r = std::move(*collides);
+    else if (slips) r = std::move(*slips);
     else if (unsettled) r = std::move(*unsettled);
     else r = AdjustmentResult{};
     r.bands = std::move(bands);
@@ -500,7 +586,7 @@ bool run_passive_stage(const Robot& robot, int failed, const Eigen::VectorXd& q,
         continue;
       else if (!attempts[i].reached)
         d << " " << who(attempts[i])
-          << (collided(attempts[i])                             ? " (" + attempts[i].message + "),"
+          << (collided(attempts[i]) || slipped(attempts[i])   ? " (" + attempts[i].message + "),"
               : attempts[i].message.rfind("not tried", 0) == 0 ? " (not tried),"
                                                                 : " (does not reach),");
       else
@@ -548,6 +634,8 @@ void run_healthy_stage(const Robot& robot, const Eigen::VectorXd& final_q, const
   ho.limits = r.limits;
   ho.excursion_from = r.pose_at_failure.p;
   r.healthy = adjust_healthy(robot, r.failed, r.lock_angle, r.q_post_brake, target, ho);
+  r.brake_refusal.clear();
+  combine_holding(r);
   if (!r.healthy.refusal.empty()) {
     r.status = 3;
     r.message = r.healthy.refusal;
@@ -565,6 +653,11 @@ void run_healthy_stage(const Robot& robot, const Eigen::VectorXd& final_q, const
       << o.max_ee_excursion << " m";
     r.status = 3;
     r.message = s.str();
+  } else if (r.brake_torque > 0 && r.healthy.peak_holding_torque > r.brake_torque) {
+    r.brake_refusal = brake_message(robot, r, "the healthy-joint stage", r.healthy.peak_holding_torque,
+                                    r.healthy.peak_holding_time);
+    r.status = 3;
+    r.message = "adjustment: " + r.brake_refusal;
   }
 }
 
@@ -579,7 +672,15 @@ AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q
   if (o.band_samples > 0)
     r.bands = reachable_bands(robot, failed, q, dq, o.gravity, o.passive, motion_limits(robot, o.limits),
                               o.band_samples);
-  if (!run_passive_stage(robot, failed, q, dq, target, o, r)) {
+  // With a brake torque, every attempt's healthy-joint stage is judged within the attempts too
+  // (judge_brake), to the final configuration the stage below would take.
+  AdjustmentOptions oj = o;
+  if (!oj.healthy_final && motion_limits(robot, o.limits).has_brake_torque(failed))
+    oj.healthy_final = [&](const AdjustmentResult& a) -> Eigen::VectorXd {
+      if (final_q) return *final_q;
+      return nearest_final_configuration(robot, a);
+    };
+  if (!run_passive_stage(robot, failed, q, dq, target, oj, r)) {
     r.status = 3;
     r.message = "adjustment: " + r.message;
     return r;
@@ -605,7 +706,10 @@ AdjustmentResult adjust(const Robot& robot, int failed, const Eigen::VectorXd& q
       throw InputError(s.str());
     }
   }
-  run_healthy_stage(robot, fq, source, o, r);
+  if (r.healthy_judged_from.size() == fq.size() && r.healthy_judged_from == fq)
+    r.final_q_source = source;  // judged within the attempts from this configuration: that motion
+  else
+    run_healthy_stage(robot, fq, source, o, r);
   return r;
 }
 

@@ -244,7 +244,7 @@ void read_fields(const Reader& R, const YAML::Node& root, Scenario& s, Kind kind
   if (root["seed"]) s.seed = static_cast<std::uint64_t>(R.count(root["seed"], "seed", 0, 1e15));
   if (root["gravity"]) s.gravity = R.vec3(root["gravity"], "gravity");
   if (const YAML::Node n = root["limits"]) {
-    R.keys(n, {"max_velocity_deg_s", "max_acceleration_deg_s2"}, "limits");
+    R.keys(n, {"max_velocity_deg_s", "max_acceleration_deg_s2", "brake_torque_nm"}, "limits");
     auto rad = [&](const char* key, std::vector<double>& out) {
       if (!n[key]) return;
       const std::string f = std::string("limits.") + key;
@@ -256,6 +256,14 @@ void read_fields(const Reader& R, const YAML::Node& root, Scenario& s, Kind kind
     };
     rad("max_velocity_deg_s", s.limits.max_velocity);
     rad("max_acceleration_deg_s2", s.limits.max_acceleration);
+    // The brakes' holding torques (N m): one value for every joint, or one per joint (0: none
+    // for that joint); where the robot file gives one, only a lower value counts.
+    if (n["brake_torque_nm"]) {
+      s.limits.brake_torque = R.scalar_or_list(n["brake_torque_nm"], "limits.brake_torque_nm", q.size());
+      const bool one = s.limits.brake_torque.size() == 1;
+      for (double x : s.limits.brake_torque)
+        if (one ? !(x > 0) : !(x >= 0)) R.fail("limits.brake_torque_nm", one ? "must be > 0 (N m)" : "must be >= 0 (N m; 0: no brake torque for that joint)");
+    }
   }
 
   // The robot, checked against the scenario now rather than stages later (an atlas: per row);

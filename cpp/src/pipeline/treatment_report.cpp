@@ -155,6 +155,14 @@ void write_adjustment(JsonWriter& j, const AdjustmentResult& a, double max_ee_ex
     j.field("healthy_max_ee_excursion_m", NAN);
   }
   j.field("max_ee_excursion_bound_m", max_ee_excursion);
+  // The failed joint's brake: the torque it holds once engaged (docs/dynamics.md, "The brake's holding torque").
+  j.key("brake_hold").begin_object();
+  j.field("brake_torque_nm", a.brake_torque > 0 ? a.brake_torque : NAN).field("brake_torque_source", a.brake_torque_source);
+  j.field("peak_holding_torque_nm", a.peak_holding_torque).field("peak_stage", a.peak_holding_stage);
+  j.field("peak_time_s", a.peak_holding_time).field("ratio", a.holding_torque_ratio);
+  j.field("passive_stage_nm", a.passive_holding_torque);
+  j.field("healthy_stage_nm", a.healthy.t.empty() ? NAN : a.healthy.peak_holding_torque);
+  j.end_object();
   j.field("ee_position_error_m", a.ee_position_error).field("ee_attitude_error_rad", a.ee_attitude_error);
   j.key("final_configuration_deg");
   if (a.q_final.size()) j.array(rad_to_deg(a.q_final)); else j.null();

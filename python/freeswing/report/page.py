@@ -134,9 +134,20 @@ def _adjust_rows(ad):
         ("active joint", f"stops at {_fmt(ad.get('active_final_deg'))}° after {_fmt(ad.get('active_settle_time_s'), 1)} s "
                          "(paper: 19.94° after 8 s)"),
         ("peak active torque", f"{_fmt(ad.get('peak_active_torque_nm'), 1)} N·m"),
+        _brake_row(ad.get("brake_hold") or {}),
         ("healthy stage", f"final error {_fmt(ad.get('stage2_final_error_deg'), 4)}°, end-effector back within "
                           f"{_fmt(ad.get('ee_position_error_m'), 6)} m"),
     ] + _stage_limit_rows(ad)
+
+
+def _brake_row(b):
+    """The failed joint's brake: the peak torque it holds once engaged, against its brake torque."""
+    need = (f"peak {_fmt(b.get('peak_holding_torque_nm'), 1)} N·m ({_fmt(b.get('peak_stage'))} stage, "
+            f"t = {_fmt(b.get('peak_time_s'), 2)} s)")
+    if b.get("brake_torque_nm") is None:
+        return ("brake holding torque", need + "; no brake torque given (not checked)")
+    return ("brake holding torque", need + f" of its {_fmt(b.get('brake_torque_nm'), 1)} N·m "
+            f"({_fmt(b.get('brake_torque_source'))}): {_fmt(b.get('ratio'), 3)}")
 
 
 def _stage_limit_rows(ad):

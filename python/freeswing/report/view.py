@@ -81,7 +81,11 @@ def adjustment_view(a, max_ee_excursion) -> dict:
            "passive_max_ee_excursion_m": a.passive_max_ee_excursion,
            "stage2_final_error_deg": H.final_error * _DEG if a.healthy_done else math.nan,
            "healthy_stage": None, "healthy_max_ee_excursion_m": H.max_ee_excursion if a.healthy_done else math.nan,
-           "max_ee_excursion_bound_m": max_ee_excursion, "ee_position_error_m": a.ee_position_error}
+           "max_ee_excursion_bound_m": max_ee_excursion, "ee_position_error_m": a.ee_position_error,
+           "brake_hold": {"brake_torque_nm": a.brake_torque if a.brake_torque > 0 else None,
+                          "brake_torque_source": a.brake_torque_source,
+                          "peak_holding_torque_nm": a.peak_holding_torque, "peak_stage": a.peak_holding_stage,
+                          "peak_time_s": a.peak_holding_time, "ratio": a.holding_torque_ratio}}
     if a.healthy_done:
         out["healthy_stage"] = {"duration_s": H.duration, "peak_velocity_ratio": H.peak_velocity_ratio,
                                 "peak_acceleration_ratio": H.peak_acceleration_ratio,

@@ -8,7 +8,10 @@
 //                 speed in 2 s: 2°/s² at 4°/s; URDF has no acceleration limits, so every URDF
 //                 arm gets this, scaled to its own speed limits);
 //   torque:       the robot file's (URDF effort, YAML max_torque_nm); no default: not checked
-//                 where the file is silent.
+//                 where the file is silent;
+//   brake torque: the torque a joint's brake holds once engaged (YAML brake_torque_nm; URDF has
+//                 no such element): the robot file's, or the scenario's where the file is silent
+//                 (a scenario value can only lower the file's); no default: not checked.
 // A scenario may set speed/acceleration limits for all joints or per joint: a value replaces the
 // default, and can only tighten a limit the robot file gives (the file is the law).
 #include <Eigen/Dense>
@@ -27,15 +30,19 @@ constexpr double kDefaultRampTime = 2.0;                    // s, default a_max 
 // a value <= 0 or NaN in a per-joint list = none for that joint).
 struct LimitOverrides {
   std::vector<double> max_velocity, max_acceleration;
+  std::vector<double> brake_torque;  // N·m (scenario limits.brake_torque_nm)
 };
 
 struct MotionLimits {
   Eigen::VectorXd velocity;       // rad/s, > 0
   Eigen::VectorXd acceleration;   // rad/s², > 0
   Eigen::VectorXd torque;         // N·m, 0 = not given (not checked)
+  Eigen::VectorXd brake_torque;   // N·m a braked joint's brake holds, 0 = not given (not checked)
   std::vector<std::string> velocity_source, acceleration_source;  // "file", "scenario", "default"
+  std::vector<std::string> brake_torque_source;                   // "file", "scenario", "" (none)
   int n() const { return static_cast<int>(velocity.size()); }
   bool has_torque(int i) const { return torque(i) > 0; }
+  bool has_brake_torque(int i) const { return brake_torque.size() > i && brake_torque(i) > 0; }
 };
 
 // Speed and acceleration limits of one joint, with scenario values (NaN = none).

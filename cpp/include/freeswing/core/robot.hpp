@@ -33,6 +33,7 @@ struct Joint {
   double max_velocity = 0.0;      // rad/s, 0 = not given
   double max_acceleration = 0.0;  // rad/s^2, 0 = not given
   double max_torque = 0.0;        // N·m, 0 = not given
+  double brake_torque = 0.0;      // N·m its brake can hold once engaged (YAML brake_torque_nm), 0 = not given
 };
 
 inline bool within_limits(const Joint& j, double q) {

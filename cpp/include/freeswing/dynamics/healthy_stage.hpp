@@ -49,6 +49,11 @@ struct HealthyResult {
   double peak_velocity_ratio = 0, peak_acceleration_ratio = 0, peak_torque_ratio = NAN;
   std::vector<double> peak_torque;  // N·m per healthy joint (order of free_joints)
   std::vector<int> free_joints;     // 0-based
+  // The locked joint's brake (brake_hold.hpp): the largest |τ| it holds, the locked row of the
+  // whole arm's inverse dynamics at every simulation step (the healthy joints' accelerations
+  // under the held torque), and when.
+  double peak_holding_torque = NAN;  // N·m
+  double peak_holding_time = NAN;    // s
   double max_ee_excursion = 0;      // m, largest end-effector distance from excursion_from
   std::vector<double> t;            // recorded times
   std::vector<double> Q;            // recorded full configurations, row-major (len(t) × n)

@@ -99,6 +99,19 @@ struct AdjustmentResult {
   // the simulated motion: the passive joint's is its friction −μ q̇p until the brake engages and
   // the brake's holding torque after, the locked joints' their brakes' holding torques.
   std::vector<double> passive_joint_torque;
+  // The failed joint's brake (dynamics/brake_hold.hpp; limits.brake_torque: the robot file's or
+  // the scenario's): the torque it must hold once engaged, the passive row of the whole arm's
+  // inverse dynamics with its own rate and acceleration zero, over the recorded passive-stage
+  // samples after the brake and every step of the healthy-joint stage. Where a brake torque is
+  // given, an attempt needing more is refused (its message names the stage, time and torques).
+  double brake_torque = 0;             // N·m available (0: not given, not checked)
+  std::string brake_torque_source;     // "file", "scenario", "" (none)
+  double peak_holding_torque = NAN;    // N·m needed, max |τ_p| over both parts (NaN: none ran)
+  double peak_holding_time = NAN;      // s, within peak_holding_stage
+  std::string peak_holding_stage;      // "passive" (after the brake) or "healthy"
+  double holding_torque_ratio = NAN;   // peak_holding_torque / brake_torque (NaN: no brake torque)
+  double passive_holding_torque = NAN, passive_holding_time = NAN;  // the passive stage's part (N·m, s)
+  std::string brake_refusal;           // the brake cannot hold the healthy-joint stage (status 3)
   double max_ee_excursion = INFINITY;  // m, the bound the healthy-joint motion was held to
   Eigen::VectorXd final_q;             // the healthy stage's target (re-solved at lock_angle)
   std::string final_q_source;          // "given", "ik-nearest"
