@@ -34,6 +34,7 @@ pyb::dict scenario_dict(const Scenario& s) {
         pyb::dict lim;
         lim["max_velocity"] = s.limits.max_velocity;
         lim["max_acceleration"] = s.limits.max_acceleration;
+        lim["brake_torque"] = s.limits.brake_torque;  // N m
         d["limits"] = lim;
         pyb::dict la;
         la["step"] = s.lock_angle.step;

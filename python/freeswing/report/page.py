@@ -142,11 +142,12 @@ def _adjust_rows(ad):
 
 def _brake_row(b):
     """The failed joint's brake: the peak torque it holds once engaged, against its brake torque."""
-    need = (f"peak {_fmt(b.get('peak_holding_torque_nm'), 1)} N·m ({_fmt(b.get('peak_stage'))} stage, "
-            f"t = {_fmt(b.get('peak_time_s'), 2)} s)")
+    def nm(x):  # 4 significant digits: brakes range from a wrist's mN m to a boom's kN m
+        return f"{x:.4g} N·m" if isinstance(x, (int, float)) else "–"
+    need = f"peak {nm(b.get('peak_holding_torque_nm'))} ({_fmt(b.get('peak_stage'))} stage, t = {_fmt(b.get('peak_time_s'), 2)} s)"
     if b.get("brake_torque_nm") is None:
         return ("brake holding torque", need + "; no brake torque given (not checked)")
-    return ("brake holding torque", need + f" of its {_fmt(b.get('brake_torque_nm'), 1)} N·m "
+    return ("brake holding torque", need + f" of its {nm(b.get('brake_torque_nm'))} "
             f"({_fmt(b.get('brake_torque_source'))}): {_fmt(b.get('ratio'), 3)}")
 
 

@@ -10,6 +10,7 @@ refuses that attempt (the next one is tried, or exit 3 naming the joint, the sta
 both torques); just above, the same motion is chosen."""
 import csv
 import io
+import json
 
 import numpy as np
 import pinocchio as pin
@@ -17,6 +18,8 @@ import pytest
 import yaml
 
 import freeswing as fs
+from freeswing.report import page
+from freeswing.report.view import adjustment_view
 from dh_numpy import dh_mass_matrix
 from third_party_arms import erd_path, erd_robots
 
@@ -157,6 +160,19 @@ def test_auto_passes_over_the_motion_the_brake_cannot_hold_and_chooses_one_it_ho
     peak = free.peak_holding_torque
     kept = run(1.02 * peak)
     assert kept.status == 0 and kept.active_joint == "J4" and kept.peak_holding_torque == pytest.approx(peak, rel=1e-9)
+    # summary.json's adjustment.brake_hold (the same writer as `treat`), the report's view and row.
+    b = json.loads(kept.to_json())["brake_hold"]
+    assert b == {"brake_torque_nm": pytest.approx(1.02 * peak), "brake_torque_source": "scenario",
+                 "peak_holding_torque_nm": pytest.approx(peak), "peak_stage": kept.peak_holding_stage,
+                 "peak_time_s": pytest.approx(kept.peak_holding_time), "ratio": pytest.approx(1 / 1.02),
+                 "passive_stage_nm": pytest.approx(kept.passive_holding_torque),
+                 "healthy_stage_nm": pytest.approx(kept.healthy.peak_holding_torque)}
+    view = adjustment_view(kept, kept.max_ee_excursion)["brake_hold"]
+    assert all(view[k] == b[k] for k in view)
+    row = dict(page._adjust_rows({"brake_hold": b}))["brake holding torque"]
+    assert f"peak {peak:.4g} N·m" in row and f"of its {1.02 * peak:.4g} N·m (scenario): 0.980" in row
+    free_row = dict(page._adjust_rows(json.loads(free.to_json())))["brake holding torque"]
+    assert "no brake torque given (not checked)" in free_row
     res = run(0.98 * peak)
     assert res.status == 0 and res.active_joint != "J4", res.message
     assert res.attempts[0]["active_joint"] == "J4" and not res.attempts[0]["reached"]
@@ -220,3 +236,20 @@ def test_brake_torque_fields_are_checked_naming_the_file_and_the_field(tmp_path)
             fs.Robot.from_file(str(p))
     with pytest.raises(fs.InputError, match="brake_torque_nm: must be >= 0"):
         fs._core.motion_limits(r, {"brake_torque_nm": [0, -1, 0, 0, 0, 0, 0]})
+
+
+def _scenario(tmp_path, limits_text):
+    text = fs.data_path("scenarios", "paper_j2.yaml").read_text()
+    text = text.replace("robot: ../robots/", f"robot: {fs.data_path('robots')}/", 1)
+    p = tmp_path / "s.yaml"
+    p.write_text(text + f"limits: {limits_text}\n")
+    return fs._core.load_scenario(str(p))
+
+
+def test_scenario_brake_torque_is_one_value_or_one_per_joint(tmp_path):
+    assert _scenario(tmp_path, "{brake_torque_nm: 3000}")["limits"]["brake_torque"] == [3000]
+    assert _scenario(tmp_path, "{brake_torque_nm: [0, 3000, 0, 0, 0, 0, 0]}")["limits"]["brake_torque"][1] == 3000
+    for bad, why in (("0", "must be > 0"), ("[0, -1, 0, 0, 0, 0, 0]", "must be >= 0"), ("[1, 2]", "expected 7 values"),
+                     ("abc", "expected a number")):
+        with pytest.raises(fs.InputError, match=rf"s\.yaml: field 'limits\.brake_torque_nm': {why}"):
+            _scenario(tmp_path, f"{{brake_torque_nm: {bad}}}")
