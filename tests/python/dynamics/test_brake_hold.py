@@ -11,6 +11,7 @@ both torques); just above, the same motion is chosen."""
 import csv
 import io
 import json
+import re
 
 import numpy as np
 import pinocchio as pin
@@ -253,3 +254,54 @@ def test_scenario_brake_torque_is_one_value_or_one_per_joint(tmp_path):
                      ("abc", "expected a number")):
         with pytest.raises(fs.InputError, match=rf"s\.yaml: field 'limits\.brake_torque_nm': {why}"):
             _scenario(tmp_path, f"{{brake_torque_nm: {bad}}}")
+
+
+PANDA_Q = [0, -45, 0, -135, 0, 90, 45]
+
+
+def panda_treatment(tmp_path, name, extra=""):
+    """`treat` to the adjustment of Panda J6 failing (test_urdf_arms_treat's test-sized case), in
+    orbit, with self-collision: its summary.json."""
+    from freeswing import _core
+    from freeswing.data import data_dir
+
+    robot = erd_robots()["panda"]
+    p0 = robot.fk(np.radians(PANDA_Q))[:3, 3]
+    goal = p0 + [0.0, 0.2, 0.0]
+    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+    path = tmp_path / name
+    path.write_text(f"robot: '{erd_path('panda_description/urdf/panda.urdf')}'\nfailed_joint: J6\n"
+                    f"q_at_failure_deg: {PANDA_Q}\n"
+                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
+                    "lock_angle: {step_deg: 10, samples: 20000, seeds: 1}\nik: {multistart_seeds: 100}\n"
+                    "adjustment: {dt: 0.005}\n"
+                    f"map: {{samples: 20000, cell: 0.05, box: [{', '.join(f'{x:.4f}' for x in np.r_[lo, hi])}]}}\n"
+                    + extra)
+    res = _core.treat(str(path), str(data_dir()), stop_after=_core.StopAfter.adjustment)
+    return json.loads(res.summary_json())
+
+
+@pytest.mark.slow  # three treatments to the adjustment: 0.5 s, 5 s (every attempt refused) and 0.5 s of CPU
+def test_treat_refuses_every_motion_its_brake_cannot_hold_from_the_scenario_limits(tmp_path):
+    """The scenario's limits.brake_torque_nm through `treat` (the healthy stage judged within the
+    attempts with the collision world): at 1.02 x the peak of the free run's motion it is kept and
+    summary.json's brake_hold gives the ratio; at 0.98 x, that motion is refused and here every
+    other one too (each needs more), exit 3 naming each attempt's stage, time and torques."""
+    s0 = panda_treatment(tmp_path, "free.yaml")
+    assert s0["exit_code"] == 0, s0["message"]
+    b0 = s0["adjustment"]["brake_hold"]
+    assert b0["brake_torque_nm"] is None and b0["peak_holding_torque_nm"] > 0
+    peak, first = b0["peak_holding_torque_nm"], s0["adjustment"]["active_joint"]
+    limits = "limits: {{brake_torque_nm: [0, 0, 0, 0, 0, {:.9g}, 0]}}\n"
+    s = panda_treatment(tmp_path, "above.yaml", limits.format(1.02 * peak))
+    assert s["exit_code"] == 0 and s["adjustment"]["active_joint"] == first, s["message"]
+    assert s["adjustment"]["brake_hold"]["ratio"] == pytest.approx(1 / 1.02, rel=1e-6)
+    s = panda_treatment(tmp_path, "below.yaml", limits.format(0.98 * peak))
+    assert s["exit_code"] == 3, s["message"]
+    refusals = re.findall(r"\[(\S+), active (J\d)[^]]*\] the brake of J6 cannot hold it: (the [a-z -]+) needs "
+                          r"([0-9.e+-]+) N m at t = [0-9.e+-]+ s, above its brake torque ([0-9.e+-]+) N m \(scenario\)",
+                          s["message"])
+    assert ("pd-shooting", first) in {(c, j) for c, j, *_ in refusals}, s["message"]
+    for _, _, stage, need, have in refusals:
+        assert stage in ("the passive stage after the brake", "the healthy-joint stage")
+        assert float(need) > float(have) == pytest.approx(0.98 * peak, rel=1e-5)
