@@ -62,7 +62,8 @@ void passive_holding(AdjustmentResult& r) {
       if (S.t[i] >= tb) pk.add(S.t[i], r.passive_joint_torque[i * n + r.failed]);
   r.passive_holding_torque = pk.torque, r.passive_holding_time = pk.time;
   r.brake_torque = r.limits.has_brake_torque(r.failed) ? r.limits.brake_torque(r.failed) : 0;
-  r.brake_torque_source = r.brake_torque > 0 ? r.limits.brake_torque_source[r.failed] : "";
+  const auto& src = r.limits.brake_torque_source;  // a MotionLimits built by hand may leave it empty
+  r.brake_torque_source = r.brake_torque > 0 && static_cast<int>(src.size()) > r.failed ? src[r.failed] : "";
   combine_holding(r);
 }
 
