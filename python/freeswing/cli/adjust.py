@@ -59,6 +59,9 @@ def add_arguments(p) -> None:
                    help="speed limit, one value (all joints) or J1..Jn; tightens the robot file's")
     p.add_argument("--max-acceleration-deg-s2", type=float, nargs="+", default=None, metavar="A",
                    help="acceleration limit, one value (all joints) or J1..Jn; tightens the robot file's")
+    p.add_argument("--brake-torque-nm", type=float, nargs="+", default=None, metavar="T",
+                   help="the brakes' holding torques, N m, one value (all joints) or J1..Jn (0: none); a motion "
+                        "whose braked joint needs more is refused (the scenario's limits.brake_torque_nm)")
     p.add_argument("--max-ee-excursion-m", type=float, default=None,
                    help="infeasible (exit 3) if the healthy-joint motion takes the end-effector farther "
                         "than this from its pose at failure")
@@ -99,6 +102,11 @@ def print_summary(r) -> None:
     if P.stop_hits:
         print(f"limit stop  {r.failed_joint} hit its stop at {deg(P.stop_angle):.2f} deg "
               f"(t = {P.first_stop_time:.2f} s, {P.stop_hits} contact(s))")
+    if np.isfinite(r.peak_holding_torque):
+        print(f"brake       {r.failed_joint} holds at most {r.peak_holding_torque:.4g} N m ({r.peak_holding_stage} "
+              f"stage, t = {r.peak_holding_time:.2f} s)"
+              + (f" of its {r.brake_torque:.4g} N m ({r.brake_torque_source}): {r.holding_torque_ratio:.3f}"
+                 if r.brake_torque > 0 else "; no brake torque given (not checked)"))
     if r.healthy_done:
         H = r.healthy
         print(f"healthy     to the final configuration ({r.final_q_source}) in "
@@ -145,6 +153,8 @@ def run(args) -> int:
         limits["max_velocity_deg_s"] = args.max_velocity_deg_s
     if args.max_acceleration_deg_s2 is not None:
         limits["max_acceleration_deg_s2"] = args.max_acceleration_deg_s2
+    if args.brake_torque_nm is not None:
+        limits["brake_torque_nm"] = args.brake_torque_nm
     params = {}
     for kv in args.param:
         k, eq, v = kv.partition("=")

@@ -19,6 +19,7 @@ import pytest
 import yaml
 
 import freeswing as fs
+from freeswing.cli import main
 from freeswing.report import page
 from freeswing.report.view import adjustment_view
 from dh_numpy import dh_mass_matrix
@@ -305,3 +306,18 @@ def test_treat_refuses_every_motion_its_brake_cannot_hold_from_the_scenario_limi
     for _, _, stage, need, have in refusals:
         assert stage in ("the passive stage after the brake", "the healthy-joint stage")
         assert float(need) > float(have) == pytest.approx(0.98 * peak, rel=1e-5)
+
+
+def test_adjust_command_takes_the_brake_torque(xarm_free, capsys):
+    """`freeswing adjust --brake-torque-nm`: J6's motion kept at 1.02 x its peak (the printout gives
+    the ratio), refused at 0.98 x with exit 3 naming the joint and both torques."""
+    peak = xarm_free.peak_holding_torque
+    base = ["adjust", "--robot", str(erd_path(XARM)), "--failed-joint", "J4", "--q-deg", *map(str, XARM_Q_J4),
+            "--target-deg", "80", "--dt", "0.002", "--controller", "pd-shooting", "--brake", "in-motion",
+            "--active", "J6", "--brake-torque-nm"]
+    assert main(base + ["0", "0", "0", f"{1.02 * peak:.9g}", "0", "0", "0"]) == 0
+    out = capsys.readouterr().out
+    assert f"brake       J4 holds at most {peak:.4g} N m" in out and "(scenario): 0.980" in out
+    assert main(base + ["0", "0", "0", f"{0.98 * peak:.9g}", "0", "0", "0"]) == 3
+    err = capsys.readouterr().err
+    assert "the brake of J4 cannot hold it" in err and f"above its brake torque {0.98 * peak:.6g} N m" in err

@@ -71,6 +71,12 @@ def summary_lines(s) -> list:
         st = ps["limit_stop"]
         out.append(f"limit stop  {s['failed_joint']} hit its stop at {st['angle_deg']:.2f} deg "
                    f"(t = {st['first_time_s']:.2f} s, {st['hits']} contact(s))")
+    b = s["brake_hold"]
+    if b["peak_holding_torque_nm"] is not None:
+        out.append(f"brake       {s['failed_joint']} holds at most {b['peak_holding_torque_nm']:.4g} N m "
+                   f"({b['peak_stage']} stage, t = {b['peak_time_s']:.2f} s)"
+                   + (f" of its {b['brake_torque_nm']:.4g} N m ({b['brake_torque_source']}): {b['ratio']:.3f}"
+                      if b["brake_torque_nm"] is not None else "; no brake torque given (not checked)"))
     if hs:
         out += [f"healthy     to the final configuration ({s['final_configuration_source']}) in "
                 f"{num(hs['duration_s'], '.2f')} s, joint motion {hs['motion_norm_deg']:.2f} deg, peak "
