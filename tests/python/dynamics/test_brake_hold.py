@@ -308,6 +308,7 @@ def test_treat_refuses_every_motion_its_brake_cannot_hold_from_the_scenario_limi
         assert float(need) > float(have) == pytest.approx(0.98 * peak, rel=1e-5)
 
 
+@pytest.mark.slow  # 0.5 s of CPU, the refusal of the test above through the command line (the default tier is full)
 def test_adjust_command_takes_the_brake_torque(xarm_free, capsys):
     """`freeswing adjust --brake-torque-nm`: J6's motion kept at 1.02 x its peak (the printout gives
     the ratio), refused at 0.98 x with exit 3 naming the joint and both torques."""
