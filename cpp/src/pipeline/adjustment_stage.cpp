@@ -100,9 +100,10 @@ bool AdjustmentStage::attempt(double angle, AdjustmentResult& out, const Adjustm
 // from an attempt's braked state, to the configuration the treatment would then choose for it
 // (as the re-choice after the brake below: its angle if the choice stays there, else the
 // braked angle's own best member), so that a motion whose way back collides is refused while
-// other motions and angles can still be tried.
+// other motions and angles can still be tried. So is the brake's holding torque, where one is given
+// (judge_brake), with or without a collision world.
 void AdjustmentStage::judge_healthy_within_attempts() {
-  if (world.active())
+  if (world.active() || R.limits.has_brake_torque(k))
     // It outlives this object (in dyn.ao): it holds what it reads, not `this`.
     ao.healthy_final = [&R = R, &robot = robot, &lo = lo, &allow_lo = allow_lo,
                         &allow_hi = allow_hi](const AdjustmentResult& r) -> Eigen::VectorXd {

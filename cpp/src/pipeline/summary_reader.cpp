@@ -489,6 +489,15 @@ void read_adjustment(const In& v, AdjustmentResult& a, const MotionLimits& limit
     v["healthy_max_ee_excursion_m"].num();
   }
   a.max_ee_excursion = v["max_ee_excursion_bound_m"].num(INFINITY);
+  const In bh = v["brake_hold"];  // the failed joint's brake (null torque: none given)
+  a.brake_torque = bh["brake_torque_nm"].num(0);
+  a.brake_torque_source = bh["brake_torque_source"].str();
+  a.peak_holding_torque = bh["peak_holding_torque_nm"].num();
+  a.peak_holding_stage = bh["peak_stage"].str();
+  a.peak_holding_time = bh["peak_time_s"].num();
+  a.holding_torque_ratio = bh["ratio"].num();
+  a.passive_holding_torque = bh["passive_stage_nm"].num();
+  a.healthy.peak_holding_torque = bh["healthy_stage_nm"].num();
   a.ee_position_error = v["ee_position_error_m"].num();
   a.ee_attitude_error = v["ee_attitude_error_rad"].num();
   a.q_final = rad_vector_or_empty(v["final_configuration_deg"]);

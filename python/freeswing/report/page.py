@@ -143,9 +143,22 @@ def _adjust_rows(a):
         ("active joint", f"stops at {_fmt(P.active_final * DEG)}° after {_fmt(P.active_settle_time, 1)} s "
                          "(paper: 19.94° after 8 s)"),
         ("peak active torque", f"{_fmt(P.peak_torque, 1)} N·m"),
+        _brake_row(a),
         ("healthy stage", f"final error {_fmt(H.final_error * DEG if a.healthy_done else None, 4)}°, end-effector "
                           f"back within {_fmt(a.ee_position_error, 6)} m"),
     ] + _stage_limit_rows(a)
+
+
+def _brake_row(a):
+    """The failed joint's brake: the peak torque it holds once engaged, against its brake torque."""
+    def nm(x):  # 4 significant digits: brakes range from a wrist's mN m to a boom's kN m
+        return f"{x:.4g} N·m" if math.isfinite(x) else "–"
+    need = (f"peak {nm(a.peak_holding_torque)} ({_fmt(a.peak_holding_stage)} stage, "
+            f"t = {_fmt(a.peak_holding_time, 2)} s)")
+    if not a.brake_torque > 0:
+        return ("brake holding torque", need + "; no brake torque given (not checked)")
+    return ("brake holding torque", need + f" of its {nm(a.brake_torque)} "
+            f"({_fmt(a.brake_torque_source)}): {_fmt(a.holding_torque_ratio, 3)}")
 
 
 def _stage_limit_rows(a):
