@@ -28,15 +28,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python"))
 import freeswing as fs  # noqa: E402
 from freeswing.collision import collision_world  # noqa: E402
-from third_party_arms import erd_path  # noqa: E402
-
-ARMS = {
-    "tiago_pro": ("tiago_pro_description/robots/tiago_pro.urdf", "torso_lift_link", "arm_right_tool_link"),
-    "tiago": ("tiago_description/robots/tiago.urdf", "torso_lift_link", "arm_tool_link"),
-    "pr2": ("pr2_description/urdf/pr2.urdf", "torso_lift_link", "r_wrist_roll_link"),
-    "baxter": ("baxter_description/urdf/baxter.urdf", "right_arm_mount", "right_gripper"),
-    "panda": ("panda_description/urdf/panda.urdf", None, None),
-}
+from third_party_arms import MESH_ARMS as ARMS, erd_path  # noqa: E402
 
 
 def coal_setup(rel, robot, w, hull):

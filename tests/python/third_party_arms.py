@@ -32,6 +32,15 @@ ARM_CHAINS = {
     "tiago": ("tiago_description/robots/tiago.urdf", "torso_lift_link", "arm_tool_link"),
     "tiago_pro": ("tiago_pro_description/robots/tiago_pro.urdf", "torso_lift_link", "arm_right_tool_link"),
 }
+# The mesh arms whose collision model is checked against coal (tests/python/collision and
+# bench/bench_self_distance_coal.py), each by its own chain.
+MESH_ARMS = {
+    "tiago_pro": ARM_CHAINS["tiago_pro"],
+    "tiago": ARM_CHAINS["tiago"],
+    "pr2": ("pr2_description/urdf/pr2.urdf", "torso_lift_link", "r_wrist_roll_link"),
+    "baxter": ("baxter_description/urdf/baxter.urdf", "right_arm_mount", "right_gripper"),
+    "panda": CHAINS["panda"],
+}
 
 
 @functools.lru_cache(maxsize=None)

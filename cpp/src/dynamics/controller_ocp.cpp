@@ -15,6 +15,7 @@
 #include "freeswing/dynamics/chain_rnea.hpp"
 #include "freeswing/dynamics/controller.hpp"
 #include "freeswing/dynamics/ocp.hpp"
+#include "freeswing/dynamics/several_cruise.hpp"
 #include "dynamics/passive_loop.hpp"
 
 namespace freeswing {
@@ -169,21 +170,7 @@ PassiveResult ocp_adjust(const SeveralJointsProblem& p, OcpReport* report) {
   const ChainRneaData dg = chain_rnea_data(robot, p.gravity), d0 = chain_rnea_data(robot);
 
   // The free joints' velocities once the others are braked: their generalized momenta kept.
-  Eigen::VectorXd dq0 = Eigen::VectorXd::Zero(n);
-  if (p.dq.size() == n && p.dq.cwiseAbs().maxCoeff() > 0) {
-    std::vector<int> F = p.active;
-    F.push_back(k);
-    const Eigen::MatrixXd M = mass_matrix(robot, p.q);
-    const Eigen::VectorXd mom = M * p.dq;
-    Eigen::MatrixXd A(F.size(), F.size());
-    Eigen::VectorXd b(F.size());
-    for (size_t r = 0; r < F.size(); ++r) {
-      b(r) = mom(F[r]);
-      for (size_t c = 0; c < F.size(); ++c) A(r, c) = M(F[r], F[c]);
-    }
-    const Eigen::VectorXd v = A.ldlt().solve(b);
-    for (size_t r = 0; r < F.size(); ++r) dq0(F[r]) = v(r);
-  }
+  const Eigen::VectorXd dq0 = free_joint_rates(p);
 
   // One shooting interval: ns RK4 steps of h/ns (SX, differentiated by CasADi).
   SX x = SX::sym("x", L.nx()), u = SX::sym("u", m), h = SX::sym("h");

@@ -13,15 +13,8 @@ import pytest
 
 import freeswing as fs
 from freeswing.collision import collision_world
-from third_party_arms import CoalDistances, erd_path
+from third_party_arms import MESH_ARMS as ARMS, CoalDistances, erd_path
 
-ARMS = {
-    "baxter": ("baxter_description/urdf/baxter.urdf", "right_arm_mount", "right_gripper"),
-    "tiago": ("tiago_description/robots/tiago.urdf", "torso_lift_link", "arm_tool_link"),
-    "pr2": ("pr2_description/urdf/pr2.urdf", "torso_lift_link", "r_wrist_roll_link"),
-    "tiago_pro": ("tiago_pro_description/robots/tiago_pro.urdf", "torso_lift_link", "arm_right_tool_link"),
-    "panda": ("panda_description/urdf/panda.urdf", None, None),
-}
 TOL = 1e-5  # m: GJK's and the traversals' tolerance is far below
 FREE = 1e-3  # m: compared where both say the pair is at least this far apart
 
