@@ -1,8 +1,9 @@
 // 2. The underactuated adjustment of a treatment (stages.hpp): the passive joint brought to the
 // study's lock angle through a healthy joint and braked. If no controller reaches the study's
 // angle, the angle is chosen again among those it can reach (set C within the passive joint's
-// reachable range) and tried once more; if every motion that reaches collides, again away from
-// the refused angles; and once braked, from where the arm actually is.
+// reachable range) and tried once more; if every motion that reaches is refused by a judgement
+// of the attempt (it collides, or its brake cannot hold the joint), again away from the refused
+// angles; and once braked, from where the arm actually is.
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -16,8 +17,16 @@ namespace freeswing::stages {
 
 namespace {
 
-// A motion refused for a collision by a round that did not decide (a round's own attempts are
-// in its result): said in the decision, or in the message when none reaches.
+// The judgements that refuse an attempt that reached (adjustment.cpp: judge_attempt), by the
+// start of its message: a collision of either stage, or a brake that cannot hold the joint.
+bool collision_judged(const ActiveAttempt& at) {
+  return at.message.rfind("the passive-stage motion collides", 0) == 0 ||
+         at.message.rfind("the healthy-joint stage collides", 0) == 0;
+}
+bool brake_judged(const ActiveAttempt& at) { return at.message.rfind("the brake of ", 0) == 0; }
+
+// A motion refused by a judgement (collision or brake) in a round that did not decide (a round's
+// own attempts are in its result): said in the decision, or in the message when none reaches.
 struct Collided {
   double angle;
   ActiveAttempt at;
@@ -40,7 +49,7 @@ class AdjustmentStage {
   bool rechoose(AngleIntervals reach, const AdjustmentOptions& opts, const std::string& who, double skip = NAN);
   bool restudy_within(double alo, double ahi, std::string& how);
   bool first_attempts();
-  bool collision_refused() const;
+  bool judged_refused() const;
   bool choose_away_from_collisions(std::vector<double>& refused_angles);
   void rechoose_from_braked();
   std::string listed(size_t from, size_t to) const;
@@ -65,9 +74,9 @@ class AdjustmentStage {
   TreatmentResult& R;
   TreatmentResult::Collision& RC;
 
-  std::vector<Collided> collided;  // each motion once
+  std::vector<Collided> collided;  // each motion refused by a judgement, once
   size_t collided_last_round = 0;  // where the last failed round's entries begin
-  std::optional<AdjustmentResult> first_collided;  // the first motion that reached but collides
+  std::optional<AdjustmentResult> first_collided;  // the first motion that reached but was refused by a judgement
   AdjustmentOptions paper;  // the paper's treatment: its neighbour, rest to rest
   bool wider = false;       // `active`/`brake` allow more than the paper's treatment
 };
@@ -78,17 +87,17 @@ bool AdjustmentStage::attempt(double angle, AdjustmentResult& out, const Adjustm
   if (run_passive_stage(robot, k, s.q_at_failure, s.dq_at_failure, angle, opts, out)) return true;
   collided_last_round = collided.size();
   for (const ActiveAttempt& at : out.attempts)
-    if (at.message.rfind("the passive-stage motion collides", 0) == 0 ||
-        at.message.rfind("the healthy-joint stage collides", 0) == 0) {
+    if (collision_judged(at) || brake_judged(at)) {
       std::ostringstream m;
       m << at.controller << "/J" << at.active + 1;
       for (size_t j = 1; j < at.joints.size(); ++j) m << "+J" << at.joints[j] + 1;
-      m << " at " << angle * kDegPerRad << " deg (" << at.message << ")";
+      m << " at " << angle * kDegPerRad << " deg (" << at.message << ")";  // it names the judgement
       if (std::none_of(collided.begin(), collided.end(), [&](const Collided& c) { return c.text == m.str(); }))
         collided.push_back({angle, at, m.str()});
     }
-  if (((out.passive_collision_checked && !out.passive_collision.ok) ||
-       (out.healthy_collision_checked && !out.healthy_collision.ok)) && !first_collided)
+  if (!first_collided && std::any_of(out.attempts.begin(), out.attempts.end(), [](const ActiveAttempt& at) {
+        return collision_judged(at) || brake_judged(at);
+      }))
     first_collided = out;
   // Reached by none: keep the closest attempt's result (if it ran) and say why. One that did
   // not settle ends the treatment; one that reached but collides lets the next options be tried.
@@ -252,13 +261,15 @@ bool AdjustmentStage::first_attempts() {
   return adjusted;
 }
 
-bool AdjustmentStage::collision_refused() const {
-  const AdjustmentResult& a = R.adjustment;
-  return (a.passive_collision_checked && !a.passive_collision.ok) ||
-         (a.healthy_collision_checked && !a.healthy_collision.ok);
+// No motion was kept at the chosen angle, and some that reached were refused by a judgement of
+// the attempt: a collision (either stage) or a brake that cannot hold the joint.
+bool AdjustmentStage::judged_refused() const {
+  return std::any_of(R.adjustment.attempts.begin(), R.adjustment.attempts.end(),
+                     [](const ActiveAttempt& at) { return collision_judged(at) || brake_judged(at); });
 }
 
-// Every motion that reaches the chosen angle collides (in either stage): the study chooses
+// Every motion that reaches the chosen angle is refused by a judgement (it collides in either
+// stage, or the brake cannot hold the joint): the study chooses
 // again among set C within the bands the healthy joints reach, less the angles refused so far;
 // for a cyclic joint only nearer the angle it coasts to than every refused one (the healthy
 // joints then take the arm less far from its pose). False: no other member of set C (the
@@ -302,9 +313,14 @@ bool AdjustmentStage::choose_away_from_collisions(std::vector<double>& refused_a
       break;
     }
   if (!chosen) return false;
+  const auto& A = R.adjustment.attempts;
+  const bool collides = std::any_of(A.begin(), A.end(), collision_judged);
+  const bool slips = std::any_of(A.begin(), A.end(), brake_judged);
   std::ostringstream m;
-  m << "; every motion that reaches " << R.adjustment.target * kDegPerRad << " deg collides, so the angle is "
-    << "chosen again among set C within [" << alo * kDegPerRad << ", " << ahi * kDegPerRad << "] deg";
+  m << "; every motion that reaches " << R.adjustment.target * kDegPerRad << " deg "
+    << (collides && slips ? "collides or needs more than its brake holds"
+                          : slips ? "needs more than its brake holds" : "collides")
+    << ", so the angle is chosen again among set C within [" << alo * kDegPerRad << ", " << ahi * kDegPerRad << "] deg";
   if (cyclic) m << " (nearer " << rest_angle * kDegPerRad << " deg, where " << P.name << " coasts to)";
   R.lock = std::move(L);
   R.lock_note += m.str();
@@ -347,7 +363,7 @@ void AdjustmentStage::rechoose_from_braked() {
   }
 }
 
-// The entries [from, to) of the motions refused for a collision, less those the deciding
+// The entries [from, to) of the motions refused by a judgement (collision or brake), less those the deciding
 // round's own attempts list (same angle).
 std::string AdjustmentStage::listed(size_t from, size_t to) const {
   std::string l;
@@ -368,8 +384,8 @@ std::string AdjustmentStage::listed(size_t from, size_t to) const {
 bool AdjustmentStage::refused() {
   R.status = 3;
   const std::string l = listed(0, collided_last_round);
-  if (!l.empty()) R.message += "; earlier, refused for a collision: " + l;
-  if (first_collided && !collision_refused()) R.adjustment = std::move(*first_collided);
+  if (!l.empty()) R.message += "; earlier, refused by a collision or the brake: " + l;
+  if (first_collided && !judged_refused()) R.adjustment = std::move(*first_collided);
   if (R.adjustment.passive_collision_checked) {  // the kept motion's contact (R.message names each attempt's)
     RC.passive = R.adjustment.passive_collision;
     RC.passive_pair = RC.passive.pair;
@@ -423,10 +439,10 @@ bool AdjustmentStage::passive_motion_clear() {
 bool AdjustmentStage::run() {
   judge_healthy_within_attempts();
   bool adjusted = first_attempts();
-  // At most kCollisionRechoices more angles after a collision.
+  // At most kCollisionRechoices more angles after a refusal by a judgement (collision or brake).
   constexpr size_t kCollisionRechoices = 3;
   std::vector<double> refused_angles;
-  while (!adjusted && collision_refused() && refused_angles.size() < kCollisionRechoices) {
+  while (!adjusted && judged_refused() && refused_angles.size() < kCollisionRechoices) {
     if (!choose_away_from_collisions(refused_angles)) break;  // no other member of set C: the refusals stand
     adjusted = attempt(R.lock.best_angle, R.adjustment, wider ? ao : paper);
   }
@@ -436,7 +452,7 @@ bool AdjustmentStage::run() {
   if (adjusted && !R.adjustment.active_joint.empty()) R.active_joint = R.adjustment.active_joint;
   if (adjusted && R.adjustment.passive.settled && !collided.empty()) {
     const std::string l = listed(0, collided.size());
-    if (!l.empty()) R.adjustment.decision += "; other motions refused for a collision: " + l;
+    if (!l.empty()) R.adjustment.decision += "; other motions refused by a collision or the brake: " + l;
   }
   if (!adjusted) return refused();
   if (!R.adjustment.passive.settled) return not_settled();

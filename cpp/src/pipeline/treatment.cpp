@@ -479,8 +479,10 @@ bool healthy_stage(Run& run, const Arm& arm, const CollisionWorld& world, const 
   const Robot& robot = arm.robot;
   auto& RC = R.collision;
   run.progress("healthy-joint stage", 0.0);
-  // Judged within the attempts from this final configuration: that motion, already checked.
-  const bool judged = R.adjustment.healthy_collision_checked && R.adjustment.healthy_collision.ok &&
+  // Judged within the attempts from this final configuration: that motion, already checked
+  // (against the collision world, and the brake's holding torque where one is given).
+  const bool judged = (world.active() ? R.adjustment.healthy_collision_checked && R.adjustment.healthy_collision.ok
+                                      : R.adjustment.healthy_judged_from.size() > 0) &&
                       R.adjustment.healthy_judged_from.size() == R.lock.best_q.size() &&
                       R.adjustment.healthy_judged_from == R.lock.best_q;
   if (judged)
@@ -496,7 +498,7 @@ bool healthy_stage(Run& run, const Arm& arm, const CollisionWorld& world, const 
   }
   R.q_final = R.adjustment.q_final;
   const HealthyResult& H = R.adjustment.healthy;
-  if (judged) {
+  if (judged && world.active()) {
     RC.healthy = R.adjustment.healthy_collision;
   } else if (world.active() && !H.t.empty()) {
     const int n = robot.n();

@@ -279,28 +279,36 @@ def panda_treatment(tmp_path, name, extra=""):
     return json.loads(res.summary_json())
 
 
-@pytest.mark.slow  # three treatments to the adjustment: 0.5 s, 5 s (every attempt refused) and 0.5 s of CPU
-def test_treat_refuses_every_motion_its_brake_cannot_hold_from_the_scenario_limits(tmp_path):
+@pytest.mark.slow  # three treatments to the adjustment: 0.5 s, 0.5 s and 5 s (every motion at the first angle refused) of CPU
+def test_treat_passes_over_an_angle_whose_every_motion_its_brake_cannot_hold(tmp_path):
     """The scenario's limits.brake_torque_nm through `treat` (the healthy stage judged within the
     attempts with the collision world): at 1.02 x the peak of the free run's motion it is kept and
     summary.json's brake_hold gives the ratio; at 0.98 x, that motion is refused and here every
-    other one too (each needs more), exit 3 naming each attempt's stage, time and torques."""
+    other one at that angle too (each needs more), so the lock angle is chosen again among set C
+    (as after a collision): another angle, whose motion the brake holds; the decision lists each
+    motion refused at the first angle with its stage and torques."""
     s0 = panda_treatment(tmp_path, "free.yaml")
     assert s0["exit_code"] == 0, s0["message"]
     b0 = s0["adjustment"]["brake_hold"]
     assert b0["brake_torque_nm"] is None and b0["peak_holding_torque_nm"] > 0
     peak, first = b0["peak_holding_torque_nm"], s0["adjustment"]["active_joint"]
+    angle0 = s0["lock_angle"]["best_angle_deg"]
     limits = "limits: {{brake_torque_nm: [0, 0, 0, 0, 0, {:.9g}, 0]}}\n"
     s = panda_treatment(tmp_path, "above.yaml", limits.format(1.02 * peak))
     assert s["exit_code"] == 0 and s["adjustment"]["active_joint"] == first, s["message"]
+    assert s["lock_angle"]["best_angle_deg"] == angle0
     assert s["adjustment"]["brake_hold"]["ratio"] == pytest.approx(1 / 1.02, rel=1e-6)
     s = panda_treatment(tmp_path, "below.yaml", limits.format(0.98 * peak))
-    assert s["exit_code"] == 3, s["message"]
-    refusals = re.findall(r"\[(\S+), active (J\d)[^]]*\] the brake of J6 cannot hold it: (the [a-z -]+) needs "
-                          r"([0-9.e+-]+) N m at t = [0-9.e+-]+ s, above its brake torque ([0-9.e+-]+) N m \(scenario\)",
-                          s["message"])
-    assert ("pd-shooting", first) in {(c, j) for c, j, *_ in refusals}, s["message"]
-    for _, _, stage, need, have in refusals:
+    assert s["exit_code"] == 0, s["message"]
+    assert s["lock_angle"]["best_angle_deg"] != angle0
+    bh = s["adjustment"]["brake_hold"]
+    assert bh["brake_torque_nm"] == pytest.approx(0.98 * peak, rel=1e-6) and bh["ratio"] < 1
+    refusals = re.findall(r"(\S+)/(J\d)\S* at ([0-9.e+-]+) deg \(the brake of J6 cannot hold it: (the [a-z -]+) needs "
+                          r"([0-9.e+-]+) N m at t = [0-9.e+-]+ s, above its brake torque ([0-9.e+-]+) N m \(scenario\)\)",
+                          s["adjustment"]["decision"])
+    assert ("pd-shooting", first) in {(c, j) for c, j, *_ in refusals}, s["adjustment"]["decision"]
+    for _, _, at, stage, need, have in refusals:
+        assert float(at) == pytest.approx(angle0)
         assert stage in ("the passive stage after the brake", "the healthy-joint stage")
         assert float(need) > float(have) == pytest.approx(0.98 * peak, rel=1e-5)
 
