@@ -327,3 +327,89 @@ def test_adjust_command_takes_the_brake_torque(xarm_free, capsys):
     assert main(base + ["0", "0", "0", f"{0.98 * peak:.9g}", "0", "0", "0"]) == 3
     err = capsys.readouterr().err
     assert "the brake of J4 cannot hold it" in err and f"above its brake torque {0.98 * peak:.6g} N m" in err
+
+
+@pytest.mark.slow  # two whole treatments (no collision world): about 1.5 s and 5 s of CPU
+def test_treat_without_a_collision_world_judges_the_brake_within_the_attempts(tmp_path):
+    """No collision world (`collision: {self: false}`, no obstacles): the brake is still judged
+    within the attempts (the healthy_final hook), so a brake torque just below the free run's
+    peak moves the whole `fs.treat` to another motion or angle rather than to exit 3, and the
+    healthy stage judged there is the one written (not refused a second time). Its holding torque
+    on the written series, by Pinocchio's rnea passive row, stays within the brake torque; the
+    written rates keep the URDF's limits (finite differences) and the last row is at the pose at
+    failure (Pinocchio's forward kinematics)."""
+    robot = erd_robots()["panda"]
+    model = pin.buildModelFromUrdf(str(erd_path("panda_description/urdf/panda.urdf")))
+    model.gravity.linear[:] = 0  # in orbit
+    k = 5  # J6
+
+    def run(name, extra=""):
+        p0 = robot.fk(np.radians(PANDA_Q))[:3, 3]
+        goal = p0 + [0.0, 0.2, 0.0]
+        lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(f"robot: '{erd_path('panda_description/urdf/panda.urdf')}'\nfailed_joint: J6\n"
+                        f"q_at_failure_deg: {PANDA_Q}\ncollision: {{self: false}}\n"
+                        f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
+                        "lock_angle: {step_deg: 10, samples: 20000, seeds: 1}\nik: {multistart_seeds: 100}\n"
+                        "adjustment: {dt: 0.005}\n"
+                        f"map: {{samples: 20000, cell: 0.05, box: [{', '.join(f'{x:.4f}' for x in np.r_[lo, hi])}]}}\n"
+                        + extra)
+        tr = fs.treat(path, tmp_path / name, figures="none")
+        return json.loads((tr.folder / "summary.json").read_text()), tr.folder
+
+    s0, _ = run("free")
+    assert s0["exit_code"] == 0, s0["message"]
+    peak = s0["adjustment"]["brake_hold"]["peak_holding_torque_nm"]
+    brake = 0.98 * peak
+    s, folder = run("below", f"limits: {{brake_torque_nm: [0, 0, 0, 0, 0, {brake:.9g}, 0]}}\n")
+    assert s["exit_code"] == 0, s["message"]
+    a0, a = s0["adjustment"], s["adjustment"]
+    assert (a["active_joint"], s["lock_angle"]["best_angle_deg"]) != (a0["active_joint"], s0["lock_angle"]["best_angle_deg"])
+    assert "the brake of J6 cannot hold it" in a["decision"], a["decision"]
+    assert a["brake_hold"]["ratio"] < 1 and a["brake_hold"]["brake_torque_nm"] == pytest.approx(brake, rel=1e-6)
+
+    P = read((folder / "adjust_passive.csv").read_text())
+    H = read((folder / "adjust_healthy.csv").read_text())
+    Q1 = np.radians(np.column_stack([P[f"J{i + 1}_deg"] for i in range(robot.n)]))
+    Q2 = np.radians(np.column_stack([H[f"J{i + 1}_deg"] for i in range(robot.n)]))
+    t1, t2 = P["t_s"], H["t_s"]
+    b = np.flatnonzero(t1 >= s["adjustment"]["passive_settle_time_s"] - 1e-9)[0] \
+        if "passive_settle_time_s" in s["adjustment"] else len(t1)
+    p1 = pin_holding(model, robot, t1[b:], Q1[b:], k)[2:].max() if b + 3 < len(t1) else 0.0
+    assert p1 <= brake
+    # The healthy stage is written at its default 50 ms, too coarse for second differences at the
+    # corners of its speed profiles (20 % low here). The same motion at every 5 ms step: `fs.adjust` of the
+    # chosen controller and joint to the chosen angle and configuration (its own healthy stage)
+    # gives the written rows at their times, and Pinocchio's peak on it is within the brake torque.
+    o = fs.AdjustmentOptions(passive=fs.PassiveOptions(controller=a["controller"], dt=a["dt_s"],
+                                                       brake="in-motion" if a["brake_in_motion"] else "settled"),
+                             active=a["active_joint"], band_samples=0, healthy_record_dt=a["dt_s"],
+                             limits={"brake_torque_nm": [0, 0, 0, 0, 0, brake, 0]})
+    fq = np.radians(a["target_configuration_deg"])
+    fq[k] = np.radians(a["target_deg"])
+    r = fs.adjust(robot, "J6", np.radians(PANDA_Q), np.radians(a["target_deg"]), o, final_q=fq)
+    assert r.status == 0, r.message
+    (_, _), (tf, Qf) = written(r, robot)
+    at = np.searchsorted(tf, t2 - 1e-9)
+    assert np.allclose(tf[at], t2) and np.allclose(Qf[at], Q2, atol=1e-7)
+    p2 = pin_holding(model, robot, tf, Qf, k)[1:-1].max()
+    assert p2 <= brake
+    # The core's peak uses each 5 ms step's own acceleration; second differences average it over
+    # +-1 step (1.3 % at 2 ms steps on xArm7, above; 4.2 % measured here at 5 ms): bound 5 %.
+    assert p2 == pytest.approx(a["brake_hold"]["healthy_stage_nm"], rel=0.05)
+    vmax = np.array([model.velocityLimit[model.joints[model.getJointId(lb)].idx_v] for lb in robot.joint_labels])
+    for t, Q in ((t1, Q1), (t2, Q2)):
+        assert np.all(np.abs(np.diff(Q, axis=0) / np.diff(t)[:, None]) <= vmax * 1.001)
+    # The last written row: J6 at the lock angle, the end-effector back at its pose at failure.
+    data = model.createData()
+    qidx = [model.joints[model.getJointId(lb)].idx_q for lb in robot.joint_labels]
+
+    def ee(q):
+        qp = pin.neutral(model)
+        qp[qidx] = q
+        pin.framesForwardKinematics(model, data, qp)
+        return data.oMf[model.getFrameId(robot.link_labels[-1])].translation.copy()
+
+    assert np.degrees(Q2[-1, k]) == pytest.approx(s["lock_angle"]["best_angle_deg"], abs=0.1)
+    assert np.linalg.norm(ee(Q2[-1]) - ee(np.radians(PANDA_Q))) < 1e-3
