@@ -7,6 +7,8 @@ import xml.etree.ElementTree as ET
 from importlib import metadata
 from pathlib import Path
 
+import numpy as np
+
 import freeswing as fs
 
 
@@ -56,6 +58,42 @@ def erd_robots() -> dict:
 def erd_robot(name: str):
     """One arm of CHAINS or ARM_CHAINS."""
     return _load(name)
+
+
+def in_orbit(name: str):
+    """(freeswing Robot, Pinocchio model without gravity) of a packaged arm of CHAINS."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(erd_path(CHAINS[name][0])))
+    model.gravity.linear[:] = 0
+    return erd_robots()[name], model
+
+
+# The test-sized treatment of an arm of CHAINS: one goal 0.2 m from the end-effector at failure, a
+# coarse sweep, few samples, a coarse map box around the task, fewer IK seeds and a 5 ms step.
+GOAL_OFFSET = np.array([0.0, 0.2, 0.0])  # m, from the end-effector at failure
+TEST_SIZED = ("lock_angle: {{step_deg: 10, samples: 20000, seeds: 1{lock}}}\n"
+              "ik: {{multistart_seeds: 100}}\n"
+              "adjustment: {{dt: 0.005}}\n"
+              "map: {{samples: 20000, cell: 0.05, box: [{box}]}}\n")
+
+
+def sized_scenario(arm: str, joint: str, q_deg, lock: str = "", sized: bool = True):
+    """(scenario text, robot, goal) of `arm` (CHAINS) failing at `joint` from `q_deg`; `lock`:
+    more lock_angle fields (", range_deg: [...]"); sized=False: the scenario's defaults."""
+    rel, base, tip = CHAINS[arm]
+    robot = erd_robots()[arm]
+    p0 = robot.fk(np.radians(q_deg))[:3, 3]
+    goal = p0 + GOAL_OFFSET
+    links = "".join(f", {k}: {v}" for k, v in (("base_link", base), ("tip_link", tip)) if v)
+    text = (f"robot: {{file: '{erd_path(rel)}'{links}}}\n"
+            f"failed_joint: {joint}\n"
+            f"q_at_failure_deg: {list(q_deg)}\n"
+            f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n")
+    if sized:
+        lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+        text += TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=lock)
+    return text, robot, goal
 
 
 def synthetic_7dof_urdf(limits_deg, truncate=None, name="srs7") -> str:

@@ -19,7 +19,7 @@ from freeswing import _core
 from freeswing.data import data_dir
 from freeswing.report.data import table_columns
 from test_collision_panda import URDF, point_shape, read_stl, urdf_geometry  # noqa: F401 (a fixture)
-from third_party_arms import erd_robots
+from third_party_arms import erd_robots, sized_scenario
 
 Q_FAIL = [0, -45, 0, -135, 0, 90, 45]  # test_urdf_arms_treat's Panda configuration
 R_PROBE = 0.01  # m
@@ -61,17 +61,9 @@ class ProbeDistance:
 
 
 def scenario(tmp_path, name, obstacles):
-    robot = erd_robots()["panda"]
-    p0 = robot.fk(np.radians(Q_FAIL))[:3, 3]
-    goal = p0 + [0.0, 0.2, 0.0]
-    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+    text, _, _ = sized_scenario("panda", "J6", Q_FAIL)
     path = tmp_path / name
-    path.write_text(f"robot: '{URDF}'\nfailed_joint: J6\nq_at_failure_deg: {Q_FAIL}\n"
-                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
-                    "lock_angle: {step_deg: 10, samples: 20000, seeds: 1}\nik: {multistart_seeds: 100}\n"
-                    "adjustment: {dt: 0.005}\n"
-                    f"map: {{samples: 20000, cell: 0.05, box: [{', '.join(f'{x:.4f}' for x in np.r_[lo, hi])}]}}\n"
-                    f"obstacles: {obstacles}\ncollision: {{self: false}}\n")
+    path.write_text(text + f"obstacles: {obstacles}\ncollision: {{self: false}}\n")
     return path
 
 

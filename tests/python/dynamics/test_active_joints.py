@@ -11,17 +11,12 @@ import pinocchio as pin
 import pytest
 
 import freeswing as fs
-from third_party_arms import erd_path, erd_robots
-
-XARM = "xarm_description/urdf/xarm7.urdf"
+from third_party_arms import in_orbit
 
 
 @pytest.fixture(scope="module")
 def xarm():
-    robot = erd_robots()["xarm7"]
-    model = pin.buildModelFromUrdf(str(erd_path(XARM)))
-    model.gravity.linear[:] = 0  # in orbit
-    return robot, model
+    return in_orbit("xarm7")
 
 
 def pin_index(model, robot):

@@ -22,7 +22,7 @@ import freeswing as fs
 from freeswing.cli import main
 from freeswing.report import page
 from dh_numpy import dh_mass_matrix
-from third_party_arms import erd_path, erd_robots
+from third_party_arms import erd_path, in_orbit, sized_scenario
 
 XARM = "xarm_description/urdf/xarm7.urdf"
 XARM_Q_J4 = [0, 20, 0, 76.4, 0, 40, 0]  # J4 failing at 76.4 deg, the issue's case
@@ -78,10 +78,7 @@ def peaks(res, robot, holding):
 
 @pytest.fixture(scope="module")
 def xarm():
-    robot = erd_robots()["xarm7"]
-    model = pin.buildModelFromUrdf(str(erd_path(XARM)))
-    model.gravity.linear[:] = 0  # in orbit
-    return robot, model
+    return in_orbit("xarm7")
 
 
 def xarm_case(brake_nm=None, active="J6"):
@@ -263,18 +260,9 @@ def panda_treatment(tmp_path, name, extra=""):
     from freeswing import _core
     from freeswing.data import data_dir
 
-    robot = erd_robots()["panda"]
-    p0 = robot.fk(np.radians(PANDA_Q))[:3, 3]
-    goal = p0 + [0.0, 0.2, 0.0]
-    lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+    text, _, _ = sized_scenario("panda", "J6", PANDA_Q)
     path = tmp_path / name
-    path.write_text(f"robot: '{erd_path('panda_description/urdf/panda.urdf')}'\nfailed_joint: J6\n"
-                    f"q_at_failure_deg: {PANDA_Q}\n"
-                    f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
-                    "lock_angle: {step_deg: 10, samples: 20000, seeds: 1}\nik: {multistart_seeds: 100}\n"
-                    "adjustment: {dt: 0.005}\n"
-                    f"map: {{samples: 20000, cell: 0.05, box: [{', '.join(f'{x:.4f}' for x in np.r_[lo, hi])}]}}\n"
-                    + extra)
+    path.write_text(text + extra)
     res = _core.treat(str(path), str(data_dir()), stop_after=_core.StopAfter.adjustment)
     return json.loads(res.summary_json())
 
@@ -338,23 +326,13 @@ def test_treat_without_a_collision_world_judges_the_brake_within_the_attempts(tm
     on the written series, by Pinocchio's rnea passive row, stays within the brake torque; the
     written rates keep the URDF's limits (finite differences) and the last row is at the pose at
     failure (Pinocchio's forward kinematics)."""
-    robot = erd_robots()["panda"]
-    model = pin.buildModelFromUrdf(str(erd_path("panda_description/urdf/panda.urdf")))
-    model.gravity.linear[:] = 0  # in orbit
+    robot, model = in_orbit("panda")
     k = 5  # J6
 
     def run(name, extra=""):
-        p0 = robot.fk(np.radians(PANDA_Q))[:3, 3]
-        goal = p0 + [0.0, 0.2, 0.0]
-        lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
+        text, _, _ = sized_scenario("panda", "J6", PANDA_Q)
         path = tmp_path / f"{name}.yaml"
-        path.write_text(f"robot: '{erd_path('panda_description/urdf/panda.urdf')}'\nfailed_joint: J6\n"
-                        f"q_at_failure_deg: {PANDA_Q}\ncollision: {{self: false}}\n"
-                        f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n"
-                        "lock_angle: {step_deg: 10, samples: 20000, seeds: 1}\nik: {multistart_seeds: 100}\n"
-                        "adjustment: {dt: 0.005}\n"
-                        f"map: {{samples: 20000, cell: 0.05, box: [{', '.join(f'{x:.4f}' for x in np.r_[lo, hi])}]}}\n"
-                        + extra)
+        path.write_text(text + "collision: {self: false}\n" + extra)
         tr = fs.treat(path, tmp_path / name, figures="none")
         return json.loads((tr.folder / "summary.json").read_text()), tr.folder
 

@@ -9,32 +9,13 @@ import numpy as np
 import pytest
 
 import freeswing as fs
-from third_party_arms import CHAINS, CoalContacts, erd_path, erd_robots
+from third_party_arms import CHAINS, GOAL_OFFSET, TEST_SIZED, CoalContacts, erd_path, erd_robots, sized_scenario
 
 Q_DEG = {"panda": [0, -45, 0, -135, 0, 90, 45], "xarm7": [0, 20, 0, 60, 0, 40, 0]}
-GOAL_OFFSET = np.array([0.0, 0.2, 0.0])  # m, from the end-effector at failure
-# Test-sized: coarse sweep, few samples, a coarse map box around the task, fewer IK seeds, a
-# 5 ms integration step (self-collision checked, as by default).
-TEST_SIZED = ("lock_angle: {{step_deg: 10, samples: 20000, seeds: 1{lock}}}\n"
-              "ik: {{multistart_seeds: 100}}\n"
-              "adjustment: {{dt: 0.005}}\n"
-              "map: {{samples: 20000, cell: 0.05, box: [{box}]}}\n")
 
 
 def scenario(tmp_path, arm, joint, sized=True):
-    rel, base, tip = CHAINS[arm]
-    robot = erd_robots()[arm]
-    p0 = robot.fk(np.radians(Q_DEG[arm]))[:3, 3]
-    goal = p0 + GOAL_OFFSET
-    links = "".join(f", {k}: {v}" for k, v in (("base_link", base), ("tip_link", tip)) if v)
-    text = (f"robot: {{file: '{erd_path(rel)}'{links}}}\n"
-            f"failed_joint: {joint}\n"
-            f"q_at_failure_deg: {Q_DEG[arm]}\n"
-            f"planning: {{tasks: [{{name: reach, goal: [{', '.join(f'{x:.6f}' for x in goal)}]}}]}}\n")
-    if sized:
-        lo, hi = np.minimum(p0, goal) - 0.06, np.maximum(p0, goal) + 0.06
-        lock = LOCK_PINNED.get((arm, joint), "")
-        text += TEST_SIZED.format(box=", ".join(f"{x:.4f}" for x in np.r_[lo, hi]), lock=lock)
+    text, robot, goal = sized_scenario(arm, joint, Q_DEG[arm], LOCK_PINNED.get((arm, joint), ""), sized)
     path = tmp_path / f"{arm}_{joint}.yaml"
     path.write_text(text)
     return path, robot, goal
