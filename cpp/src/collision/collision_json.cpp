@@ -16,7 +16,9 @@ void write_json_fields(JsonWriter& j, const Shape& sh) {
   if (sh.kind != Shape::Kind::Box && sh.kind != Shape::Kind::Mesh) j.field("radius", sh.radius);
   if (sh.kind == Shape::Kind::Cylinder || sh.kind == Shape::Kind::Capsule) j.field("length", sh.length);
   if (sh.kind == Shape::Kind::Mesh)
-    j.field("file", sh.source).field("triangles", static_cast<long long>(sh.triangles.size()));
+    j.field("file", sh.source)
+        .field("triangles", sh.triangles.empty() && sh.triangles_as_read >= 0 ? sh.triangles_as_read
+                                                                              : static_cast<long long>(sh.triangles.size()));
   Eigen::Vector3d lo, hi;
   sh.bounds(lo, hi);
   j.key("bounds").array(std::vector<double>{lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()});

@@ -140,6 +140,10 @@ void Shape::bounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const {
       break;
     }
     default: {
+      if (vertices.empty() && bounds_lo_as_read.allFinite()) {  // read back without its triangles
+        lo = bounds_lo_as_read, hi = bounds_hi_as_read;
+        return;
+      }
       lo.setConstant(INFINITY), hi.setConstant(-INFINITY);
       for (const auto& v : vertices) {
         const Eigen::Vector3d p = pose * v;

@@ -157,7 +157,13 @@ Shape read_shape(const In& o) {
   if (sh.kind == Shape::Kind::Box) sh.size = o["size"].vec3();
   if (sh.kind != Shape::Kind::Box && sh.kind != Shape::Kind::Mesh) sh.radius = o["radius"].num();
   if (sh.kind == Shape::Kind::Cylinder || sh.kind == Shape::Kind::Capsule) sh.length = o["length"].num();
-  if (sh.kind == Shape::Kind::Mesh) sh.source = o["file"].str();  // its triangles are not in the file
+  if (sh.kind == Shape::Kind::Mesh) {  // its triangles are not in the file: its bounds and count are
+    sh.source = o["file"].str();
+    sh.triangles_as_read = o["triangles"].integer();
+    const In b = o["bounds"];
+    if (b.size() != 6) b.fail("expected 6 numbers (lo xyz, hi xyz)");
+    for (int i = 0; i < 3; ++i) sh.bounds_lo_as_read(i) = b[i].num(), sh.bounds_hi_as_read(i) = b[i + 3].num();
+  }
   return sh;
 }
 

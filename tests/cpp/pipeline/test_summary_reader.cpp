@@ -45,7 +45,15 @@ TreatmentResult hand_made() {
   r.reach_lo = -1.0, r.reach_hi = angle(rng);
   Obstacle box{"truss", Shape::box({1, 2, 0.5}, Eigen::Isometry3d(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ())))};
   box.shape.pose.translation() = Eigen::Vector3d(3, 3.3, 1);
-  r.collision.obstacles = {box, {"tank", Shape::sphere(0.8, {-2, 1, 0})}};
+  // A mesh (a tetrahedron, turned and moved): summary.json keeps its bounds and triangle count.
+  Obstacle mesh{"module", Shape{}};
+  mesh.shape.kind = Shape::Kind::Mesh;
+  mesh.shape.source = "/somewhere/module.stl";
+  mesh.shape.vertices = {{0, 0, 0}, {1.5, 0, 0}, {0, 0.5, 0}, {0, 0, 2}};
+  mesh.shape.triangles = {{{0, 1, 2}}, {{0, 1, 3}}, {{0, 2, 3}}, {{1, 2, 3}}};
+  mesh.shape.pose = Eigen::Isometry3d(Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 1, 0).normalized()));
+  mesh.shape.pose.translation() = Eigen::Vector3d(4, 3, -1);
+  r.collision.obstacles = {box, {"tank", Shape::sphere(0.8, {-2, 1, 0})}, mesh};
   r.collision.warnings = {"a warning"};
   TaskResult t;
   t.name = "near";
@@ -80,6 +88,15 @@ TEST(SummaryReader, WritesBackTheSameText) {
   EXPECT_EQ(f.after_total.size(), 1u);
   EXPECT_NE(std::find(f.absent.begin(), f.absent.end(), "adjustment"), f.absent.end());
   EXPECT_EQ(f.result.tasks.at(0).main.request.params.at("weight"), "1.5");
+  // The mesh's bounds as its vertices give them (what the report draws), without its triangles.
+  const Shape& m0 = r.collision.obstacles.at(2).shape;
+  const Shape& m1 = f.result.collision.obstacles.at(2).shape;
+  Eigen::Vector3d lo0, hi0, lo1, hi1;
+  m0.bounds(lo0, hi0), m1.bounds(lo1, hi1);
+  EXPECT_TRUE(m1.triangles.empty());
+  EXPECT_EQ(m1.triangles_as_read, 4);
+  EXPECT_LT((lo1 - lo0).norm() + (hi1 - hi0).norm(), 1e-12);
+  EXPECT_GT((hi0 - lo0).minCoeff(), 0.3);  // a real box, not a point
   for (Eigen::Index i = 0; i < r.scenario.q_at_failure.size(); ++i)  // within one rounding of the radians
     EXPECT_NEAR(f.result.scenario.q_at_failure(i), r.scenario.q_at_failure(i), 4e-16 * std::abs(r.scenario.q_at_failure(i)));
 }

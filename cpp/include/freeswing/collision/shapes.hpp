@@ -5,6 +5,7 @@
 // (a robot body's moving frame, or the base frame for obstacles).
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct Shape {
   std::string source;  // the mesh file, or empty
   // A robot link mesh checked as its convex hull (convex to within 1 % of its size).
   bool convex = false;
+  // A mesh read back from summary.json (pipeline/summary_reader.cpp), which holds its bounds and
+  // triangle count but not its triangles: what bounds() and the writer give while it has none.
+  Eigen::Vector3d bounds_lo_as_read = Eigen::Vector3d::Constant(NAN), bounds_hi_as_read = Eigen::Vector3d::Constant(NAN);
+  long long triangles_as_read = -1;
 
   static Shape box(const Eigen::Vector3d& size, const Eigen::Isometry3d& pose);
   static Shape sphere(double radius, const Eigen::Vector3d& center);
