@@ -130,16 +130,18 @@ def dense_search(robot, joint, angle, T, seeds=4000, iters=60, seed=0):
     return sols
 
 
-@pytest.mark.parametrize("joint", [2, 7])
-def test_closed_form_count_equals_dense_search(bupt, joint):
-    for s in range(2):
-        q = random_q(bupt, 1, seed=40 + s)[0]
-        T = bupt.fk(q)
-        S = fs.ik_locked(bupt, joint, q[joint - 1], T)
-        ref = dense_search(bupt, joint, q[joint - 1], T)
-        assert len(ref) == S.shape[0]
-        for x in ref:
-            assert np.abs(np.angle(np.exp(1j * (S - x)))).max(axis=1).min() < 1e-6
+# One random state per joint in the default tier, a second in the slow tier (the dense search is
+# 2 s of CPU per state).
+@pytest.mark.parametrize("joint,seed", [(2, 40), (7, 40), pytest.param(2, 41, marks=pytest.mark.slow),
+                                        pytest.param(7, 41, marks=pytest.mark.slow)])
+def test_closed_form_count_equals_dense_search(bupt, joint, seed):
+    q = random_q(bupt, 1, seed=seed)[0]
+    T = bupt.fk(q)
+    S = fs.ik_locked(bupt, joint, q[joint - 1], T)
+    ref = dense_search(bupt, joint, q[joint - 1], T)
+    assert len(ref) == S.shape[0]
+    for x in ref:
+        assert np.abs(np.angle(np.exp(1j * (S - x)))).max(axis=1).min() < 1e-6
 
 
 def test_batch_error_inside_the_parallel_loop_is_an_input_error():
