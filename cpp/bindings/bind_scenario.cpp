@@ -65,6 +65,9 @@ pyb::dict scenario_dict(const Scenario& s) {
         ad["t_max"] = s.adjustment.t_max;
         ad["max_ee_excursion_m"] = opt(s.adjustment.max_ee_excursion_m);
         ad["params"] = s.adjustment.params;
+        ad["active"] = s.adjustment.active;
+        ad["brake"] = s.adjustment.brake;
+        ad["rechoices"] = s.adjustment.rechoices;
         d["adjustment"] = ad;
         pyb::dict mp;
         mp["mode"] = s.map.mode;

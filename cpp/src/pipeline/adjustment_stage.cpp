@@ -50,6 +50,13 @@ class AdjustmentStage {
   bool restudy_within(double alo, double ahi, std::string& how);
   bool first_attempts();
   bool judged_refused() const;
+  // The member of set C the study would choose next, away from the refused angles: the study's
+  // result for it and the interval it was chosen within.
+  struct NextAngle {
+    LockAngleResult lock;
+    double lo, hi;
+  };
+  std::optional<NextAngle> next_angle(const std::vector<double>& refused_angles) const;
   bool choose_away_from_collisions(std::vector<double>& refused_angles);
   void rechoose_from_braked();
   std::string listed(size_t from, size_t to) const;
@@ -79,6 +86,7 @@ class AdjustmentStage {
   std::optional<AdjustmentResult> first_collided;  // the first motion that reached but was refused by a judgement
   AdjustmentOptions paper;  // the paper's treatment: its neighbour, rest to rest
   bool wider = false;       // `active`/`brake` allow more than the paper's treatment
+  std::string cap_note;     // the re-choices stopped by adjustment.rechoices with set C not exhausted
 };
 
 bool AdjustmentStage::attempt(double angle, AdjustmentResult& out, const AdjustmentOptions& opts) {
@@ -274,8 +282,7 @@ bool AdjustmentStage::judged_refused() const {
 // for a cyclic joint only nearer the angle it coasts to than every refused one (the healthy
 // joints then take the arm less far from its pose). False: no other member of set C (the
 // refusals stand); else the chosen angle is tried.
-bool AdjustmentStage::choose_away_from_collisions(std::vector<double>& refused_angles) {
-  refused_angles.push_back(R.adjustment.target);
+std::optional<AdjustmentStage::NextAngle> AdjustmentStage::next_angle(const std::vector<double>& refused_angles) const {
   const Joint& P = robot.joints()[k];
   AngleIntervals reach = band_union(bands);
   const double margin = reach.empty() ? 0.0 : 0.5 * kRadPerDeg;  // as the re-choice within a band
@@ -304,15 +311,21 @@ bool AdjustmentStage::choose_away_from_collisions(std::vector<double>& refused_a
     auto d = [&](const std::pair<double, double>& v) { return std::abs(std::clamp(ref, v.first, v.second) - ref); };
     return d(x) < d(y);
   });
-  LockAngleResult L = R.lock;
-  bool chosen = false;
-  double alo = 0, ahi = 0;
+  NextAngle next{R.lock, 0, 0};
   for (const auto& iv : allowed)
-    if (choose_lock_angle(robot, L, s.q_at_failure, lo, iv.first, iv.second)) {
-      chosen = true, alo = iv.first, ahi = iv.second;
-      break;
+    if (choose_lock_angle(robot, next.lock, s.q_at_failure, lo, iv.first, iv.second)) {
+      next.lo = iv.first, next.hi = iv.second;
+      return next;
     }
-  if (!chosen) return false;
+  return std::nullopt;
+}
+
+bool AdjustmentStage::choose_away_from_collisions(std::vector<double>& refused_angles) {
+  refused_angles.push_back(R.adjustment.target);
+  std::optional<NextAngle> next = next_angle(refused_angles);
+  if (!next) return false;
+  const Joint& P = robot.joints()[k];
+  const double alo = next->lo, ahi = next->hi;
   const auto& A = R.adjustment.attempts;
   const bool collides = std::any_of(A.begin(), A.end(), collision_judged);
   const bool slips = std::any_of(A.begin(), A.end(), brake_judged);
@@ -322,7 +335,7 @@ bool AdjustmentStage::choose_away_from_collisions(std::vector<double>& refused_a
                           : slips ? "needs more than its brake holds" : "collides")
     << ", so the angle is chosen again among set C within [" << alo * kDegPerRad << ", " << ahi * kDegPerRad << "] deg";
   if (cyclic) m << " (nearer " << rest_angle * kDegPerRad << " deg, where " << P.name << " coasts to)";
-  R.lock = std::move(L);
+  R.lock = std::move(next->lock);
   R.lock_note += m.str();
   allow_lo = alo, allow_hi = ahi;
   return true;
@@ -385,6 +398,7 @@ bool AdjustmentStage::refused() {
   R.status = 3;
   const std::string l = listed(0, collided_last_round);
   if (!l.empty()) R.message += "; earlier, refused by a collision or the brake: " + l;
+  R.message += cap_note;
   if (first_collided && !judged_refused()) R.adjustment = std::move(*first_collided);
   if (R.adjustment.passive_collision_checked) {  // the kept motion's contact (R.message names each attempt's)
     RC.passive = R.adjustment.passive_collision;
@@ -439,12 +453,23 @@ bool AdjustmentStage::passive_motion_clear() {
 bool AdjustmentStage::run() {
   judge_healthy_within_attempts();
   bool adjusted = first_attempts();
-  // At most kCollisionRechoices more angles after a refusal by a judgement (collision or brake).
-  constexpr size_t kCollisionRechoices = 3;
+  // At most adjustment.rechoices more angles after a refusal by a judgement (collision or brake).
+  const size_t cap = static_cast<size_t>(std::max(0, s.adjustment.rechoices));
   std::vector<double> refused_angles;
-  while (!adjusted && judged_refused() && refused_angles.size() < kCollisionRechoices) {
+  while (!adjusted && judged_refused() && refused_angles.size() < cap) {
     if (!choose_away_from_collisions(refused_angles)) break;  // no other member of set C: the refusals stand
     adjusted = attempt(R.lock.best_angle, R.adjustment, wider ? ao : paper);
+  }
+  if (!adjusted && judged_refused() && refused_angles.size() == cap) {  // stopped by the cap: say what is left
+    std::vector<double> tried = refused_angles;
+    tried.push_back(R.adjustment.target);
+    if (const std::optional<NextAngle> next = next_angle(tried)) {
+      std::ostringstream m;
+      m << "; set C's next angle, " << next->lock.best_angle * kDegPerRad << " deg, was not tried: "
+        << cap << " other angle" << (cap == 1 ? " was" : "s were")
+        << " tried after the first refusal (adjustment.rechoices: " << cap << "; raise it to try more)";
+      cap_note = m.str();
+    }
   }
   if (adjusted && R.adjustment.passive.settled) rechoose_from_braked();
   R.stage_times.push_back({"underactuated", sw.lap()});

@@ -356,7 +356,7 @@ void read_fields(const Reader& R, const YAML::Node& root, Scenario& s, Kind kind
     if (n["gravity"])
       R.fail("adjustment.gravity", "replaced by the top-level field 'gravity: [gx, gy, gz]' (m/s^2, base frame)");
     R.keys(n, {"controller", "omega_n", "zeta", "friction", "dt", "t_max", "max_ee_excursion_m", "params", "active",
-               "brake"}, "adjustment");
+               "brake", "rechoices"}, "adjustment");
     auto& A = s.adjustment;
     if (n["controller"]) A.controller = R.str(n["controller"], "adjustment.controller");
     // Through the registry: a controller registered at run time is known here too.
@@ -394,6 +394,7 @@ void read_fields(const Reader& R, const YAML::Node& root, Scenario& s, Kind kind
       A.active = t;
     }
     if (n["brake"]) A.brake = one_of(R, n["brake"], "adjustment.brake", {"auto", "settled", "in-motion"});
+    if (n["rechoices"]) A.rechoices = static_cast<int>(R.count(n["rechoices"], "adjustment.rechoices", 0, 1000));
     if (n["omega_n"]) A.omega_n = R.positive(n["omega_n"], "adjustment.omega_n");
     if (n["zeta"]) A.zeta = R.positive(n["zeta"], "adjustment.zeta");
     if (n["friction"]) {

@@ -254,27 +254,31 @@ def test_scenario_brake_torque_is_one_value_or_one_per_joint(tmp_path):
 PANDA_Q = [0, -45, 0, -135, 0, 90, 45]
 
 
-def panda_treatment(tmp_path, name, extra=""):
+def panda_treatment(tmp_path, name, extra="", adjustment=""):
     """`treat` to the adjustment of Panda J6 failing (test_urdf_arms_treat's test-sized case), in
-    orbit, with self-collision: its summary.json."""
+    orbit, with self-collision: its summary.json. `adjustment`: more adjustment fields (", x: 1")."""
     from freeswing import _core
     from freeswing.data import data_dir
 
     text, _, _ = sized_scenario("panda", "J6", PANDA_Q)
+    assert "adjustment: {dt: 0.005}" in text
+    text = text.replace("adjustment: {dt: 0.005}", "adjustment: {dt: 0.005" + adjustment + "}")
     path = tmp_path / name
     path.write_text(text + extra)
     res = _core.treat(str(path), str(data_dir()), stop_after=_core.StopAfter.adjustment)
     return json.loads(res.summary_json())
 
 
-@pytest.mark.slow  # three treatments to the adjustment: 0.5 s, 0.5 s and 5 s (every motion at the first angle refused) of CPU
+@pytest.mark.slow  # four treatments to the adjustment: 0.5 s, 0.5 s, 5 s and 5 s (every motion at the first angle refused) of CPU
 def test_treat_passes_over_an_angle_whose_every_motion_its_brake_cannot_hold(tmp_path):
     """The scenario's limits.brake_torque_nm through `treat` (the healthy stage judged within the
     attempts with the collision world): at 1.02 x the peak of the free run's motion it is kept and
     summary.json's brake_hold gives the ratio; at 0.98 x, that motion is refused and here every
     other one at that angle too (each needs more), so the lock angle is chosen again among set C
     (as after a collision): another angle, whose motion the brake holds; the decision lists each
-    motion refused at the first angle with its stage and torques."""
+    motion refused at the first angle with its stage and torques. With `adjustment.rechoices: 0`
+    no other angle is tried: exit 3, whose message names the angle the default run went on to
+    lock at as set C's next one, not tried, and the field that allows it."""
     s0 = panda_treatment(tmp_path, "free.yaml")
     assert s0["exit_code"] == 0, s0["message"]
     b0 = s0["adjustment"]["brake_hold"]
@@ -299,6 +303,12 @@ def test_treat_passes_over_an_angle_whose_every_motion_its_brake_cannot_hold(tmp
         assert float(at) == pytest.approx(angle0)
         assert stage in ("the passive stage after the brake", "the healthy-joint stage")
         assert float(need) > float(have) == pytest.approx(0.98 * peak, rel=1e-5)
+    capped = panda_treatment(tmp_path, "capped.yaml", limits.format(0.98 * peak), adjustment=", rechoices: 0")
+    assert capped["exit_code"] == 3 and capped["lock_angle"]["best_angle_deg"] == angle0, capped["message"]
+    m = re.search(r"set C's next angle, ([0-9.e+-]+) deg, was not tried: 0 other angles were tried after the first "
+                  r"refusal \(adjustment.rechoices: 0; raise it to try more\)", capped["message"])
+    assert m, capped["message"]
+    assert float(m.group(1)) == pytest.approx(s["lock_angle"]["best_angle_deg"], abs=1e-4)
 
 
 @pytest.mark.slow  # 0.5 s of CPU, the refusal of the test above through the command line (the default tier is full)

@@ -79,6 +79,9 @@ struct Scenario {
     // The active joint(s): auto | front | back | J3 | [J3, J5] | all (dynamics/active_joints.hpp).
     std::string active = "auto";
     std::string brake = PassiveOptions{}.brake;  // auto | settled | in-motion
+    // More lock angles of set C tried when every motion to the chosen one is refused by a
+    // judgement (collision or brake); each costs a round of attempts (docs/collision.md).
+    int rechoices = 3;
   } adjustment;
 
   struct Map {
