@@ -68,7 +68,8 @@ BAD = [
     ("controller: pd-shooting", "controller: pd_shooting", "adjustment.controller"),
     ("controller: pd-shooting", "{controller: pd-shooting, t_max: 1e12}", "adjustment.t_max"),  # exited 3
     ("controller: pd-shooting", "{controller: pd-shooting, dt: 1e-9}", "adjustment.dt"),       # ran forever
-    ("controller: pd-shooting", "{controller: pd-shooting, rechoices: 1.5}", "adjustment.rechoices"),
+    ("controller: pd-shooting", "{controller: pd-shooting, rechoices: 1.5}",
+     "adjustment.rechoices': must be an integer >= 0"),  # the field is known, its value is not
     ("seeds: 2", "seeds: 4294967297", "lock_angle.seeds"),                # silently became 1
     ("samples: 400000", "samples: 1e12", "lock_angle.samples"),           # ran forever
     ("step_deg: 1", "step_deg: 1e-7", "lock_angle.step_deg"),             # exit 1, std::vector max_size
