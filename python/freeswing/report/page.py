@@ -38,6 +38,9 @@ LOADER = """
     var spec;
     try { spec = JSON.parse(document.getElementById(div.id + '-spec').textContent); }
     catch (e) { st.errors.push(div.id + ': ' + e); console.error(e); finish(); return; }
+    // The div holds the figure's height: plotly.js 4 sizes a responsive figure from its
+    // container on every redraw, and an empty div would shrink it to 200 px at the first restyle.
+    if (spec.layout && spec.layout.height) div.style.height = spec.layout.height + 'px';
     Plotly.newPlot(div, spec.data, spec.layout, {responsive: true, displaylogo: false, scrollZoom: true})
       .then(function(gd){ return spec.frames ? Plotly.addFrames(gd, spec.frames) : gd; })
       .then(function(){ div.setAttribute('data-rendered', '1'); st.rendered++; finish(); },

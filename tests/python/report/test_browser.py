@@ -118,6 +118,10 @@ def test_sliders_and_animation_work_in_the_browser(report, browser):
         }, function(e){ done({error: String(e)}); });""")
     assert res.get("section") is True and res["rows"] > 0, res
     assert res["hidden"] == res["floorHidden"] > 0, res
+    # the figure keeps its own height through the restyles (plotly.js 4 shrank a responsive one
+    # in an unsized div to 200 px)
+    h = d.execute_script("return document.getElementById('fig-workspace')._fullLayout.height")
+    assert h == page_specs((report[0] / "report.html").read_text())["workspace"]["layout"]["height"]
     # jump the arm to the last frame: the drawn links are that frame's
     res = d.execute_async_script("""
         var done = arguments[arguments.length - 1];
