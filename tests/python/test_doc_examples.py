@@ -57,7 +57,10 @@ def app_dir() -> str:
     return str(REPO / "build" / "dev") if from_source else str(Path(sys.executable).parent)
 
 
-@pytest.mark.parametrize("doc", [p.name for p in DOCS if blocks(p, "bash")])
+# README's shell blocks (treatments and an atlas of the packaged arm: 6 s of CPU) in the slow tier,
+# the docs' in the default one.
+@pytest.mark.parametrize("doc", [pytest.param(p.name, marks=pytest.mark.slow) if p.name == "README.md" else p.name
+                                 for p in DOCS if blocks(p, "bash")])
 def test_shell_examples_run(doc, tmp_path):
     path = next(p for p in DOCS if p.name == doc)
     cwd = scratch(tmp_path)

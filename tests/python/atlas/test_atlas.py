@@ -198,6 +198,7 @@ def test_rows_equal_direct_runs_and_do_not_depend_on_the_cluster(tmp_path, dask_
         assert "done" in statuses and (robot_name == "panda" or "infeasible" in statuses)
 
 
+@pytest.mark.slow  # 2.3 s of CPU; the default tier keeps the resumed run (an interrupted atlas)
 def test_a_worker_killed_mid_run_is_retried_and_the_table_is_complete(tmp_path, dask_client, bupt_front_ref):
     kw, ref = bupt_front_ref
     pids = dask_client.run(os.getpid)

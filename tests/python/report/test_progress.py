@@ -91,6 +91,7 @@ sys.exit(main(sys.argv[2:]))
 """
 
 
+@pytest.mark.slow  # six command-line runs (3.3 s of CPU); the default tier keeps the bar's own tests
 def test_demo_plan_adjust_show_progress_on_a_terminal_only(smaller_scenario, tmp_path):
     """demo (on the smaller scenario), plan (a synthetic map) and adjust: a bar on a terminal,
     nothing in a pipe; the same exit code either way."""
